@@ -1,0 +1,2 @@
+//! Placeholder: filled by the owning work stream.
+fn main() {}

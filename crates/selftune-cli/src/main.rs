@@ -1,0 +1,2 @@
+//! The `selftune` command line.
+fn main() {}

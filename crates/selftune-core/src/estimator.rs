@@ -1,0 +1,293 @@
+//! Online estimators of models linear in their parameters.
+//!
+//! An [`Estimator`] fits `y_t = φ_tᵀ θ + e_t` one sample at a time. At each
+//! [`update`](Estimator::update) it forms the a-priori prediction error
+//! `ε_t = y_t − φ_tᵀ θ̂_{t−1}`, corrects `θ̂` and returns `ε_t`. Recursive least
+//! squares with forgetting, its robust variants, Kalman-filter estimation and
+//! normalized gradient all fit this shape (`selftune-rls`).
+//!
+//! # Contract
+//!
+//! Implementations uphold, and the tests of `selftune-rls` check:
+//! - [`parameters`](Estimator::parameters) reflects the last successful update;
+//! - a rejected sample (a NaN or infinite `φ` or `y`) returns an error and leaves
+//!   the whole state untouched;
+//! - [`reset`](Estimator::reset) restores the state the estimator was built with
+//!   (`θ₀`, `P₀`, counters);
+//! - a covariance, where there is one, is symmetric and positive definite;
+//! - `update` does not allocate.
+//!
+//! A shape mismatch (a `φ` whose length is not
+//! [`n_parameters`](Estimator::n_parameters)) is a programming error: it returns
+//! [`EstimatorErrorKind::DimensionMismatch`], never a panic.
+
+use crate::Scalar;
+
+/// The error an [`Estimator`] returns.
+pub trait EstimatorError: core::fmt::Debug {
+    /// The kind of error, for generic code.
+    fn kind(&self) -> EstimatorErrorKind;
+}
+
+/// What went wrong in an estimator, independent of the implementation.
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Hash)]
+#[non_exhaustive]
+pub enum EstimatorErrorKind {
+    /// `φ` or `y` held a NaN or an infinity; the state is unchanged.
+    NonFiniteSample,
+    /// `φ` (or an output slice) has the wrong length.
+    DimensionMismatch,
+    /// The update would have produced a non-finite or indefinite state; it was not applied.
+    NumericalFailure,
+    /// Another error.
+    Other,
+}
+
+impl EstimatorError for core::convert::Infallible {
+    fn kind(&self) -> EstimatorErrorKind {
+        match *self {}
+    }
+}
+
+impl EstimatorError for EstimatorErrorKind {
+    fn kind(&self) -> EstimatorErrorKind {
+        *self
+    }
+}
+
+/// Returned by a provided method an implementation does not support.
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Hash, Default)]
+pub struct Unsupported;
+
+impl core::fmt::Display for Unsupported {
+    fn fmt(&self, f: &mut core::fmt::Formatter<'_>) -> core::fmt::Result {
+        f.write_str("not supported by this implementation")
+    }
+}
+
+impl core::error::Error for Unsupported {}
+
+crate::flags::flag_set! {
+    /// Per-step flags an estimator raises (a small bit set).
+    ///
+    /// # Examples
+    ///
+    /// ```
+    /// use selftune_core::EstimatorFlags;
+    ///
+    /// let f = EstimatorFlags::GUARD_ACTIVE | EstimatorFlags::POORLY_EXCITED;
+    /// assert!(f.contains(EstimatorFlags::GUARD_ACTIVE));
+    /// assert!(!f.contains(EstimatorFlags::RESET));
+    /// ```
+    pub struct EstimatorFlags {
+        /// An anti-windup guard (a trace or diagonal bound, a constant trace, a
+        /// variable forgetting factor) changed the update this step.
+        GUARD_ACTIVE = 0,
+        /// The regressor carried little new information (for example a small
+        /// `φᵀPφ`, or a small eigenvalue of the information matrix).
+        POORLY_EXCITED = 1,
+        /// The covariance was reset this step.
+        RESET = 2,
+        /// Adaptation is disabled: the error was computed, nothing was updated.
+        FROZEN = 3,
+        /// The prediction error lay inside the dead zone: nothing was updated.
+        DEAD_ZONE = 4,
+    }
+}
+
+/// What an estimator reports about its last update.
+///
+/// Fields an implementation does not compute are `None`.
+#[derive(Debug, Clone, Copy, PartialEq, Default)]
+#[non_exhaustive]
+pub struct Diagnostics<T> {
+    /// The number of samples accepted since construction or the last reset.
+    pub samples: u64,
+    /// The a-priori prediction error `y − φᵀθ̂_{t−1}`.
+    pub a_priori_error: T,
+    /// The a-posteriori error `y − φᵀθ̂_t`; for least squares `|a posteriori| ≤ |a priori|`.
+    pub a_posteriori_error: T,
+    /// The trace of the covariance `P`, if there is one.
+    pub trace_p: Option<T>,
+    /// `‖θ̂_t − θ̂_{t−1}‖₂`.
+    pub delta_theta_norm: T,
+    /// The excitation `φᵀPφ` (or the implementation's measure of it), if computed.
+    pub excitation: Option<T>,
+    /// The forgetting factor in force this step, if there is one.
+    pub forgetting_factor: Option<T>,
+    /// Flags raised this step.
+    pub flags: EstimatorFlags,
+}
+
+impl<T: Scalar> Diagnostics<T> {
+    /// Diagnostics with every error zero and no optional field.
+    pub fn new() -> Self {
+        Self {
+            samples: 0,
+            a_priori_error: T::zero(),
+            a_posteriori_error: T::zero(),
+            trace_p: None,
+            delta_theta_norm: T::zero(),
+            excitation: None,
+            forgetting_factor: None,
+            flags: EstimatorFlags::NONE,
+        }
+    }
+}
+
+/// An online estimator of `θ` in `y_t = φ_tᵀ θ + e_t`.
+///
+/// Required: [`update`](Self::update), [`parameters`](Self::parameters) and
+/// [`reset`](Self::reset). The rest is provided; implementations with a
+/// covariance, diagnostics or a freeze switch override those methods.
+///
+/// # Examples
+///
+/// A gradient estimator written against the trait, with the provided
+/// prediction helper:
+///
+/// ```
+/// use selftune_core::{Estimator, EstimatorErrorKind};
+///
+/// struct Lms { theta: [f64; 2], gain: f64 }
+/// impl Estimator for Lms {
+///     type Error = EstimatorErrorKind;
+///     fn update(&mut self, phi: &[f64], y: f64) -> Result<f64, Self::Error> {
+///         if phi.len() != 2 { return Err(EstimatorErrorKind::DimensionMismatch); }
+///         if !y.is_finite() || phi.iter().any(|v| !v.is_finite()) {
+///             return Err(EstimatorErrorKind::NonFiniteSample);
+///         }
+///         let e = y - self.predict(phi);
+///         for (t, p) in self.theta.iter_mut().zip(phi) { *t += self.gain * e * p; }
+///         Ok(e)
+///     }
+///     fn parameters(&self) -> &[f64] { &self.theta }
+///     fn reset(&mut self) { self.theta = [0.0; 2]; }
+/// }
+///
+/// let mut est = Lms { theta: [0.0; 2], gain: 0.5 };
+/// for k in 0..200 {
+///     let phi = [1.0, if k % 2 == 0 { 1.0 } else { -1.0 }];
+///     let y = 2.0 * phi[0] - 1.0 * phi[1];
+///     est.update(&phi, y).unwrap();
+/// }
+/// assert!((est.parameters()[0] - 2.0).abs() < 1e-9);
+/// assert!(est.update(&[f64::NAN, 0.0], 1.0).is_err());
+/// ```
+pub trait Estimator<T: Scalar = f64> {
+    /// The error `update` returns.
+    type Error: EstimatorError;
+
+    /// Takes one sample: forms the a-priori error `y − φᵀθ̂`, updates the
+    /// estimate and returns that error.
+    ///
+    /// # Errors
+    ///
+    /// A non-finite `φ` or `y` ([`EstimatorErrorKind::NonFiniteSample`]) or a
+    /// `φ` of the wrong length ([`EstimatorErrorKind::DimensionMismatch`]): the
+    /// state is left untouched.
+    fn update(&mut self, phi: &[T], y: T) -> Result<T, Self::Error>;
+
+    /// The current estimate `θ̂`.
+    fn parameters(&self) -> &[T];
+
+    /// Restores the state the estimator was built with.
+    fn reset(&mut self);
+
+    /// The number of parameters, `parameters().len()`.
+    fn n_parameters(&self) -> usize {
+        self.parameters().len()
+    }
+
+    /// The one-step prediction `φᵀθ̂`.
+    ///
+    /// # Panics
+    ///
+    /// Does not panic; a `φ` shorter or longer than `θ̂` is truncated to the
+    /// shorter of the two.
+    fn predict(&self, phi: &[T]) -> T {
+        self.parameters()
+            .iter()
+            .zip(phi)
+            .fold(T::zero(), |acc, (t, p)| acc + *t * *p)
+    }
+
+    /// The residual `y − φᵀθ̂` with the current estimate (no update).
+    fn residual(&self, phi: &[T], y: T) -> T {
+        y - self.predict(phi)
+    }
+
+    /// Copies the covariance `P` (row-major, `n × n`) into `out`.
+    ///
+    /// # Errors
+    ///
+    /// [`Unsupported`] where the estimator has no covariance (the default).
+    ///
+    /// # Panics
+    ///
+    /// Implementations panic if `out.len() != n²`.
+    fn covariance(&self, out: &mut [T]) -> Result<(), Unsupported> {
+        let _ = out;
+        Err(Unsupported)
+    }
+
+    /// What the estimator reports about its last update.
+    fn diagnostics(&self) -> Diagnostics<T> {
+        Diagnostics::new()
+    }
+
+    /// Enables (`true`) or freezes (`false`) adaptation. A frozen estimator
+    /// still returns the a-priori error from `update` but changes nothing.
+    ///
+    /// # Errors
+    ///
+    /// [`Unsupported`] where the implementation cannot freeze (the default).
+    fn set_adaptation(&mut self, enabled: bool) -> Result<(), Unsupported> {
+        let _ = enabled;
+        Err(Unsupported)
+    }
+
+    /// Whether adaptation is enabled (`true` unless frozen).
+    fn adaptation_enabled(&self) -> bool {
+        true
+    }
+}
+
+macro_rules! forward_estimator {
+    ($($ptr:ty),*) => {$(
+        impl<T: Scalar, E: Estimator<T> + ?Sized> Estimator<T> for $ptr {
+            type Error = E::Error;
+            fn update(&mut self, phi: &[T], y: T) -> Result<T, Self::Error> {
+                (**self).update(phi, y)
+            }
+            fn parameters(&self) -> &[T] {
+                (**self).parameters()
+            }
+            fn reset(&mut self) {
+                (**self).reset()
+            }
+            fn n_parameters(&self) -> usize {
+                (**self).n_parameters()
+            }
+            fn predict(&self, phi: &[T]) -> T {
+                (**self).predict(phi)
+            }
+            fn covariance(&self, out: &mut [T]) -> Result<(), Unsupported> {
+                (**self).covariance(out)
+            }
+            fn diagnostics(&self) -> Diagnostics<T> {
+                (**self).diagnostics()
+            }
+            fn set_adaptation(&mut self, enabled: bool) -> Result<(), Unsupported> {
+                (**self).set_adaptation(enabled)
+            }
+            fn adaptation_enabled(&self) -> bool {
+                (**self).adaptation_enabled()
+            }
+        }
+    )*};
+}
+
+forward_estimator!(&mut E);
+#[cfg(feature = "alloc")]
+forward_estimator!(alloc::boxed::Box<E>);
