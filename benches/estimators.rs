@@ -1,2 +1,212 @@
-//! Placeholder: filled by the owning work stream.
-fn main() {}
+//! The estimator updates beside a plain hand-written RLS baseline in the same run.
+//!
+//! - `rls_update/hand_written/n`: RLS with forgetting on `[[f64; N]; N]`, no
+//!   checks, no diagnostics (the baseline);
+//! - `rls_update/selftune/n`: `selftune_rls::Rls` (standard form) through the
+//!   `Estimator` trait: sample checks, exact symmetry, diagnostics;
+//! - `rls_update/faer_kernels/n`: the same update built from faer `matmul`
+//!   calls on `Mat` (what the per-step path would cost on faer's kernels);
+//! - `variants/*/n`: UD, Kalman, directional forgetting, trace bound, Joseph,
+//!   normalized gradient.
+//!
+//! Run: `cargo bench -p selftune --bench estimators -- --warm-up-time 1 --measurement-time 3`
+use std::hint::black_box;
+
+use criterion::{criterion_group, criterion_main, BenchmarkId, Criterion};
+use faer::linalg::matmul::matmul;
+use faer::{Accum, Mat, Par};
+use rand::{Rng, SeedableRng};
+use rand_chacha::ChaCha8Rng;
+use selftune::core::Estimator;
+use selftune::rls::{
+    CovarianceUpdate, Forgetting, KalmanEstimator, NormalizedGradient, Rls, RlsError, UdRls,
+};
+
+const LAMBDA: f64 = 0.995;
+const SAMPLES: usize = 512;
+
+/// A plain RLS with forgetting on fixed-size arrays: the baseline.
+struct HandRls<const N: usize> {
+    theta: [f64; N],
+    p: [[f64; N]; N],
+    lambda: f64,
+}
+
+impl<const N: usize> HandRls<N> {
+    fn new(alpha: f64, lambda: f64) -> Self {
+        let mut p = [[0.0; N]; N];
+        for (i, row) in p.iter_mut().enumerate() {
+            row[i] = alpha;
+        }
+        Self {
+            theta: [0.0; N],
+            p,
+            lambda,
+        }
+    }
+
+    #[inline(never)]
+    fn update(&mut self, phi: &[f64; N], y: f64) -> f64 {
+        let mut g = [0.0; N];
+        for (gi, row) in g.iter_mut().zip(&self.p) {
+            *gi = row.iter().zip(phi).map(|(a, b)| a * b).sum();
+        }
+        let r: f64 = phi.iter().zip(&g).map(|(a, b)| a * b).sum();
+        let eps = y - self.theta.iter().zip(phi).map(|(a, b)| a * b).sum::<f64>();
+        let inv_s = 1.0 / (self.lambda + r);
+        let inv_l = 1.0 / self.lambda;
+        for (t, gi) in self.theta.iter_mut().zip(&g) {
+            *t += gi * inv_s * eps;
+        }
+        for (row, gi) in self.p.iter_mut().zip(&g) {
+            for (pij, gj) in row.iter_mut().zip(&g) {
+                *pij = (*pij - gi * gj * inv_s) * inv_l;
+            }
+        }
+        eps
+    }
+}
+
+/// The RLS update built from faer kernels (`matmul`, `zip!`) on `Mat`.
+struct FaerRls {
+    theta: Mat<f64>,
+    p: Mat<f64>,
+    phi: Mat<f64>,
+    g: Mat<f64>,
+    scalar: Mat<f64>,
+    lambda: f64,
+}
+
+impl FaerRls {
+    fn new(n: usize, alpha: f64, lambda: f64) -> Self {
+        Self {
+            theta: Mat::zeros(n, 1),
+            p: Mat::from_fn(n, n, |i, j| if i == j { alpha } else { 0.0 }),
+            phi: Mat::zeros(n, 1),
+            g: Mat::zeros(n, 1),
+            scalar: Mat::zeros(1, 1),
+            lambda,
+        }
+    }
+
+    #[inline(never)]
+    fn update(&mut self, phi: &[f64], y: f64) -> f64 {
+        self.phi.col_as_slice_mut(0).copy_from_slice(phi);
+        matmul(&mut self.g, Accum::Replace, &self.p, &self.phi, 1.0, Par::Seq);
+        matmul(&mut self.scalar, Accum::Replace, self.phi.transpose(), &self.g, 1.0, Par::Seq);
+        let r = self.scalar[(0, 0)];
+        matmul(&mut self.scalar, Accum::Replace, self.phi.transpose(), &self.theta, 1.0, Par::Seq);
+        let eps = y - self.scalar[(0, 0)];
+        let inv_s = 1.0 / (self.lambda + r);
+        self.scalar[(0, 0)] = eps * inv_s;
+        matmul(&mut self.theta, Accum::Add, &self.g, &self.scalar, 1.0, Par::Seq);
+        matmul(&mut self.p, Accum::Add, &self.g, self.g.transpose(), -inv_s, Par::Seq);
+        let inv_l = 1.0 / self.lambda;
+        faer::zip!(self.p.as_mut()).for_each(|faer::unzip!(x)| *x *= inv_l);
+        eps
+    }
+}
+
+fn data(n: usize) -> (Vec<f64>, Vec<f64>) {
+    let mut rng = ChaCha8Rng::seed_from_u64(42);
+    let theta: Vec<f64> = (0..n).map(|_| rng.random_range(-1.0..1.0)).collect();
+    let phi: Vec<f64> = (0..SAMPLES * n).map(|_| rng.random_range(-1.0..1.0)).collect();
+    let y = phi
+        .chunks(n)
+        .map(|row| {
+            row.iter().zip(&theta).map(|(a, b)| a * b).sum::<f64>() + 0.01 * rng.random_range(-1.0..1.0)
+        })
+        .collect();
+    (phi, y)
+}
+
+fn bench_estimator(
+    c: &mut criterion::BenchmarkGroup<'_, criterion::measurement::WallTime>,
+    name: &str,
+    n: usize,
+    mut est: impl Estimator<f64, Error = RlsError>,
+) {
+    let (phi, y) = data(n);
+    let mut k = 0;
+    c.bench_function(BenchmarkId::new(name, n), |b| {
+        b.iter(|| {
+            k = (k + 1) % SAMPLES;
+            black_box(est.update(black_box(&phi[k * n..(k + 1) * n]), black_box(y[k])))
+        })
+    });
+}
+
+macro_rules! hand {
+    ($group:expr, $n:literal) => {{
+        let (phi, y) = data($n);
+        let rows: Vec<[f64; $n]> = phi
+            .chunks($n)
+            .map(|r| <[f64; $n]>::try_from(r).unwrap())
+            .collect();
+        let mut est = HandRls::<$n>::new(1e4, LAMBDA);
+        let mut k = 0;
+        $group.bench_function(BenchmarkId::new("hand_written", $n), |b| {
+            b.iter(|| {
+                k = (k + 1) % SAMPLES;
+                black_box(est.update(black_box(&rows[k]), black_box(y[k])))
+            })
+        });
+    }};
+}
+
+fn rls_update(c: &mut Criterion) {
+    let mut group = c.benchmark_group("rls_update");
+    for n in [4usize, 9, 16, 32] {
+        match n {
+            4 => hand!(group, 4),
+            9 => hand!(group, 9),
+            16 => hand!(group, 16),
+            _ => hand!(group, 32),
+        }
+        let est = Rls::builder(n).forgetting_factor(LAMBDA).build().unwrap();
+        bench_estimator(&mut group, "selftune", n, est);
+        let (phi, y) = data(n);
+        let mut est = FaerRls::new(n, 1e4, LAMBDA);
+        let mut k = 0;
+        group.bench_function(BenchmarkId::new("faer_kernels", n), |b| {
+            b.iter(|| {
+                k = (k + 1) % SAMPLES;
+                black_box(est.update(black_box(&phi[k * n..(k + 1) * n]), black_box(y[k])))
+            })
+        });
+    }
+    group.finish();
+}
+
+fn variants(c: &mut Criterion) {
+    let mut group = c.benchmark_group("variants");
+    for n in [4usize, 9, 16, 32] {
+        match n {
+            4 => hand!(group, 4),
+            9 => hand!(group, 9),
+            16 => hand!(group, 16),
+            _ => hand!(group, 32),
+        }
+        let rls = || Rls::builder(n).forgetting_factor(LAMBDA);
+        bench_estimator(&mut group, "ud", n, UdRls::builder(n).forgetting_factor(LAMBDA).build().unwrap());
+        bench_estimator(
+            &mut group,
+            "kalman",
+            n,
+            KalmanEstimator::builder(n).process_noise_scalar(1e-4).build().unwrap(),
+        );
+        bench_estimator(&mut group, "directional", n, rls().forgetting(Forgetting::Directional).build().unwrap());
+        bench_estimator(&mut group, "trace_bound", n, rls().trace_bound(1e4 * n as f64).build().unwrap());
+        bench_estimator(
+            &mut group,
+            "joseph",
+            n,
+            rls().covariance_update(CovarianceUpdate::Joseph).build().unwrap(),
+        );
+        bench_estimator(&mut group, "normalized_gradient", n, NormalizedGradient::builder(n).build().unwrap());
+    }
+    group.finish();
+}
+
+criterion_group!(benches, rls_update, variants);
+criterion_main!(benches);

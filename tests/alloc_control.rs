@@ -1,6 +1,126 @@
-//! Placeholder: filled by the owning work stream.
+//! The control laws and whole regulator steps allocate nothing after
+//! construction (counting global allocator, per thread).
 #[path = "common/counting_alloc.rs"]
 mod counting_alloc;
 
 #[global_allocator]
 static GLOBAL: counting_alloc::Counting = counting_alloc::Counting;
+
+use counting_alloc::allocations_in;
+use selftune::control::{
+    Actuator, B0Projection, Design, DesignInput, DesignSetup, Gmv, Pi, PolePlacement,
+    SelfTuningRegulator, UStar, WarmUp,
+};
+use selftune::core::{ArxOrders, ArxParameters, Controller, OperatingPoint};
+use selftune::rls::Rls;
+
+/// A deterministic pseudo-measurement around 400 V (no RNG allocation inside the loop).
+fn measurement(k: usize) -> f64 {
+    400.0 + (k as f64 * 0.37).sin() + 0.3 * (k as f64 * 1.91).cos()
+}
+
+fn seed_theta() -> Vec<f64> {
+    vec![-1.2, 0.4, -0.1, 0.02, 0.3, 0.1, 0.05, 0.02, 0.01]
+}
+
+#[test]
+fn gmv_law_step_does_not_allocate() {
+    for nk in [1, 3] {
+        for u_star in [UStar::Model, UStar::Fixed(462.0), UStar::LowPass { smoothing: 0.1 }] {
+            let o = ArxOrders::new(4, 5, nk).unwrap();
+            let mut law = Gmv::builder().control_penalty(0.0725).u_star(u_star).build().unwrap();
+            law.start(&DesignSetup {
+                orders: o,
+                incremental: false,
+                operating_point: OperatingPoint::absolute(),
+                initial_input: 462.0,
+            })
+            .unwrap();
+            let theta = seed_theta();
+            let y = [400.0; 5];
+            let v = vec![462.0; o.input_history()];
+            let (n, _) = allocations_in(|| {
+                let mut acc = 0.0;
+                for k in 0..1000 {
+                    let x = DesignInput {
+                        model: ArxParameters::new(o, &theta).unwrap(),
+                        outputs: &y,
+                        inputs: &v,
+                        reference: 400.0 + k as f64 * 1e-3,
+                    };
+                    acc += law.compute(&x).input.unwrap();
+                    law.applied(462.0);
+                }
+                acc
+            });
+            assert_eq!(n, 0, "GMV law with nk = {nk}, {u_star:?} allocated");
+        }
+    }
+}
+
+#[test]
+fn whole_regulator_step_with_rls_does_not_allocate() {
+    let o = ArxOrders::new(4, 5, 1).unwrap();
+    for (label, incremental, warm) in [("absolute", false, 0), ("incremental", true, 0), ("warm-up", false, 500)] {
+        let est = Rls::builder(9)
+            .forgetting_factor(0.995)
+            .initial_parameters(&seed_theta())
+            .initial_covariance_scalar(1e2)
+            .build()
+            .unwrap();
+        let law = Gmv::builder().control_penalty(0.0725).u_star(UStar::Model).build().unwrap();
+        let mut reg = SelfTuningRegulator::builder(o, est, law)
+            .operating_point(OperatingPoint::new(400.0, 462.0).unwrap())
+            .incremental(incremental)
+            .actuator(Actuator::dwig().with_rate_limit(50.0).unwrap())
+            .b0_projection(B0Projection::positive(1e-3).unwrap())
+            .warm_up(WarmUp::prbs(warm, 462.0, 5.0, 10, 1).unwrap())
+            .initial_input(462.0)
+            .initial_output(400.0)
+            .build()
+            .unwrap();
+        // warm the regulator up first (any lazy state), then count
+        for k in 0..20 {
+            let u = reg.control(400.0, measurement(k)).unwrap();
+            reg.applied(u);
+        }
+        let (n, _) = allocations_in(|| {
+            for k in 20..1020 {
+                let y = if k % 97 == 0 { f64::NAN } else { measurement(k) };
+                let u = reg.control(400.0, y).unwrap();
+                reg.applied(u);
+                let _ = reg.health();
+                let _ = reg.estimator_diagnostics();
+            }
+        });
+        assert_eq!(n, 0, "regulator step ({label}) allocated");
+    }
+}
+
+#[test]
+fn pole_placement_and_pi_steps_do_not_allocate() {
+    let o = ArxOrders::new(4, 5, 1).unwrap();
+    let est = Rls::builder(9)
+        .initial_parameters(&seed_theta())
+        .initial_covariance_scalar(1e2)
+        .build()
+        .unwrap();
+    let pp = PolePlacement::builder().closed_loop_poles(&[0.7, 0.7]).unwrap().build().unwrap();
+    let mut reg = SelfTuningRegulator::builder(o, est, pp)
+        .operating_point(OperatingPoint::new(400.0, 462.0).unwrap())
+        .actuator(Actuator::dwig())
+        .initial_input(462.0)
+        .initial_output(400.0)
+        .build()
+        .unwrap();
+    let mut pi = Pi::builder(0.5, 0.1, 0.005).bias(462.0).actuator(Actuator::dwig()).build().unwrap();
+    let (n, _) = allocations_in(|| {
+        for k in 0..1000 {
+            let u = reg.control(400.0, measurement(k)).unwrap();
+            reg.applied(u);
+            let u = pi.control(400.0, measurement(k)).unwrap();
+            pi.applied(u);
+        }
+    });
+    assert_eq!(n, 0, "pole placement / PI step allocated");
+}

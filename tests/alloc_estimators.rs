@@ -1,6 +1,88 @@
-//! Placeholder: filled by the owning work stream.
+//! Every estimator's `update` allocates nothing after construction, in every
+//! configuration (counting global allocator, per thread).
 #[path = "common/counting_alloc.rs"]
 mod counting_alloc;
 
 #[global_allocator]
 static GLOBAL: counting_alloc::Counting = counting_alloc::Counting;
+
+use counting_alloc::allocations_in;
+use selftune::core::{ArxOrders, ArxRegressor, Estimator};
+use selftune::rls::{
+    CovarianceReset, CovarianceUpdate, Forgetting, Guard, KalmanEstimator, NormalizedGradient, Rls,
+    RlsError, UdRls,
+};
+
+fn estimators(n: usize) -> Vec<(&'static str, Box<dyn Estimator<f64, Error = RlsError>>)> {
+    let rls = |f: fn(selftune::rls::RlsBuilder<f64>) -> selftune::rls::RlsBuilder<f64>| {
+        Box::new(f(Rls::builder(n).forgetting_factor(0.98)).build().unwrap())
+            as Box<dyn Estimator<f64, Error = RlsError>>
+    };
+    vec![
+        ("rls standard", rls(|b| b)),
+        ("rls symmetrized", rls(|b| b.covariance_update(CovarianceUpdate::Symmetrized))),
+        ("rls joseph", rls(|b| b.covariance_update(CovarianceUpdate::Joseph))),
+        ("rls directional", rls(|b| b.forgetting(Forgetting::Directional))),
+        ("rls constant trace", rls(|b| b.guard(Guard::ConstantTrace { trace: 50.0 }))),
+        ("rls trace bound", rls(|b| b.trace_bound(1e6))),
+        ("rls diagonal bounds", rls(|b| b.diagonal_bounds(1e-3, 1e5))),
+        ("rls reset schedule", rls(|b| b.covariance_reset(CovarianceReset::Every { samples: 7 }))),
+        ("rls reset trace", rls(|b| b.covariance_reset(CovarianceReset::WhenTraceBelow { min_trace: 1.0 }))),
+        ("rls dead zone", rls(|b| b.dead_zone(1e-3))),
+        ("ud", Box::new(UdRls::builder(n).forgetting_factor(0.98).build().unwrap())),
+        (
+            "kalman",
+            Box::new(KalmanEstimator::builder(n).process_noise(&full_r1(n)).build().unwrap()),
+        ),
+        ("kalman diagonal", Box::new(KalmanEstimator::builder(n).build().unwrap())),
+        ("normalized gradient", Box::new(NormalizedGradient::builder(n).build().unwrap())),
+    ]
+}
+
+fn full_r1(n: usize) -> Vec<f64> {
+    (0..n * n)
+        .map(|k| if k / n == k % n { 1e-3 } else { 1e-4 })
+        .collect()
+}
+
+#[test]
+fn estimator_updates_do_not_allocate() {
+    // the seed's model: na = 4, nb = 5, nk = 1
+    let orders = ArxOrders::new(4, 5, 1).unwrap();
+    let n = orders.n_parameters();
+    for (name, mut est) in estimators(n) {
+        let mut reg = ArxRegressor::<f64, [f64; 8]>::fixed(orders).unwrap();
+        let mut phi = [0.0; 9];
+        let mut y = 0.0;
+        let (count, sum) = allocations_in(|| {
+            let mut sum = 0.0;
+            for t in 0..500 {
+                let u = if (t * 7919) % 13 < 6 { 1.0 } else { -1.0 };
+                reg.push_input(u);
+                reg.regressor(&mut phi);
+                y = 0.6 * y + 0.3 * u + 0.01 * ((t % 5) as f64 - 2.0);
+                sum += est.update(&phi, y).unwrap();
+                // the diagnostics and the covariance copy are allocation-free too
+                sum += est.diagnostics().a_priori_error;
+                reg.push_output(y);
+            }
+            // rejected samples do not allocate either
+            assert!(est.update(&[f64::NAN; 9], 0.0).is_err());
+            assert!(est.update(&[0.0; 3], 0.0).is_err());
+            est.reset();
+            sum
+        });
+        assert!(sum.is_finite());
+        assert_eq!(count, 0, "{name}: update allocated {count} times");
+    }
+}
+
+#[test]
+fn covariance_copy_does_not_allocate() {
+    let n = 9;
+    for (name, est) in estimators(n) {
+        let mut p = vec![0.0; n * n];
+        let (count, _) = allocations_in(|| est.covariance(&mut p).is_ok());
+        assert_eq!(count, 0, "{name}: covariance copy allocated");
+    }
+}

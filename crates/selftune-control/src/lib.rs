@@ -1,3 +1,51 @@
-//! Control laws for self-tuning regulators: generalized minimum variance, minimum variance, pole placement, PI, and model analysis.
+//! Control laws for self-tuning regulators: generalized minimum variance (the
+//! seed's law (14)), minimum variance, pole placement, a PI baseline, and the
+//! analysis of an estimated model.
+//!
+//! The pieces:
+//!
+//! - [`Design`]: from ARX parameters and the signal history to an input. Two
+//!   adaptive designs implement it: [`Gmv`] (generalized minimum variance with
+//!   control penalty `ρ` and a steady-state input [`UStar`]; `ρ = 0` is plain
+//!   minimum variance) and [`PolePlacement`] (indirect RST with integral action).
+//! - [`SelfTuningRegulator`]: any [`Estimator`](selftune_core::Estimator)
+//!   composed with any [`Design`], behind the core [`Controller`](selftune_core::Controller)
+//!   trait, with actuator and rate limits, a `b̂₀` projection, fallbacks,
+//!   warm-up, freezing, deviation variables, a bias term or an incremental model.
+//! - [`Pi`]: a fixed-gain discrete PI with anti-windup, the non-adaptive baseline.
+//! - [`analysis`]: poles, zeros, the minimum-phase check and `ρ_crit`.
+//! - [`poly`]: the polynomial identities (the d-step predictor).
+//!
+//! Nothing here depends on an estimator or plant crate: the regulator is
+//! generic over the core traits. The maths is in `docs/control.md`.
+//!
+//! # Example
+//!
+//! See [`SelfTuningRegulator`].
 #![forbid(unsafe_code)]
 #![deny(missing_docs)]
+
+extern crate alloc;
+
+mod actuator;
+pub mod analysis;
+mod design;
+mod error;
+mod gmv;
+mod history;
+mod pi;
+mod pole_placement;
+pub mod poly;
+mod regulator;
+
+pub use actuator::Actuator;
+pub use design::{Action, Design, DesignInput, DesignSetup, FallbackReason};
+pub use error::{ControlConfigError, RegulatorError};
+pub use gmv::{Gmv, GmvBuilder, UStar};
+pub use history::SignalHistory;
+pub use pi::{Pi, PiBuilder};
+pub use pole_placement::{PolePlacement, PolePlacementBuilder};
+pub use regulator::{
+    B0Projection, B0Sign, FallbackPolicy, SelfTuningRegulator, SelfTuningRegulatorBuilder, WarmUp,
+    WarmUpInput,
+};

@@ -1,3 +1,49 @@
-//! The double-winded induction generator reference plant and simple plants (ARX, first order plus dead time, DC motor).
+//! Plants for selftune: the double-winded induction generator (DWIG) of the
+//! seed paper, and small plants that show the [`Plant`](selftune_core::Plant)
+//! traits are general.
+//!
+//! - [`Dwig`]: the 7th-order DWIG reference plant (six flux linkages and the
+//!   rotor speed), integrated by fixed-step RK4, with its operating-point
+//!   solver, linearization and sampled linear model.
+//! - [`ArxPlant`]: a discrete ARX plant with known θ and optional seeded noise.
+//! - [`Fopdt`]: first order plus dead time, solved exactly.
+//! - [`DcMotor`]: a DC motor, the core's [`Rk4`](selftune_core::Rk4) over
+//!   [`DcMotorModel`].
+//!
+//! Every plant implements [`Plant`](selftune_core::Plant) and
+//! [`SteadyState`](selftune_core::SteadyState); errors are typed
+//! ([`Error`], [`ParameterError`]) and map onto the core's
+//! [`PlantErrorKind`](selftune_core::PlantErrorKind).
+//!
+//! # Example
+//!
+//! ```
+//! use selftune_core::{Plant, SteadyState};
+//! use selftune_plants::{Dwig, Sensor};
+//!
+//! let mut dwig = Dwig::reference().with_sensor(Sensor::MovingRms);
+//! let u = dwig.steady_input(400.0).unwrap();   // ≈ 462 V of excitation
+//! dwig.initialize_steady_state(u).unwrap();
+//! dwig.set_exogenous("consumer_resistance", 35.2).unwrap(); // +10 % Rc
+//! for _ in 0..100 { dwig.step(u, 0.005).unwrap(); }       // 0.5 s at Ts = 5 ms
+//! assert!((dwig.output() - 402.63).abs() < 0.01);
+//! ```
 #![forbid(unsafe_code)]
 #![deny(missing_docs)]
+
+mod arx_plant;
+mod dc_motor;
+pub mod dwig;
+mod error;
+mod fopdt;
+mod linalg;
+
+pub use dwig::{
+    Dwig, DwigCircuit, DwigModel, DwigParameters, InductanceMatrix, Linearization, PowerFlows, SampledModel, Sensor,
+    DEFAULT_STEP, EXOGENOUS_NAMES, N_STATES, OUTPUT_NAMES, STATE_NAMES,
+};
+pub use arx_plant::ArxPlant;
+pub use dc_motor::{DcMotor, DcMotorModel, DcMotorParameters};
+pub use error::{Error, ParameterError};
+pub use fopdt::Fopdt;
+pub use linalg::Root;

@@ -1,3 +1,68 @@
-//! Recursive least squares with forgetting and its robust variants, Kalman and gradient estimators, and batch least squares, on faer.
+//! Recursive least squares with forgetting and its robust variants, Kalman
+//! and gradient estimators, and batch least squares, on faer.
+//!
+//! Every estimator fits `y_t = φ_tᵀ θ + e_t` one sample at a time and
+//! implements [`selftune_core::Estimator`]; all of them return the one error
+//! type [`RlsError`], so a runner can hold
+//! `Box<dyn Estimator<f64, Error = RlsError>>`.
+//!
+//! | type | update | covariance |
+//! |---|---|---|
+//! | [`Rls`] | RLS with exponential or directional forgetting, guards, resets, dead zone | `P` (faer `Mat`), exactly symmetric |
+//! | [`UdRls`] | Bierman's UD-factorized RLS | `P = U D Uᵀ` |
+//! | [`KalmanEstimator`] | Kalman filter for random-walk parameters (`R1`, `R2`) | `P` |
+//! | [`NormalizedGradient`] | normalized gradient (adaptation gain, bias) | none |
+//!
+//! [`batch`] holds offline least squares (faer QR), an ARX fit and the
+//! regularized solution RLS computes recursively. The maths, the knobs and a
+//! "which estimator when" table are in `docs/estimation.md`.
+//!
+//! faer does the numerically delicate work (Cholesky and LDLᵀ factorizations
+//! of `P₀`, eigenvalues for conditioning, QR for batch problems), always in
+//! `f64`; the per-step updates are tight loops over faer's column slices
+//! (faer's per-call overhead dominates at `n ≤ 32`), allocate nothing and keep
+//! `P` exactly symmetric.
+//!
+//! # Example
+//!
+//! ```
+//! use selftune_core::{Estimator, EstimatorFlags};
+//! use selftune_rls::{Rls, RlsError};
+//!
+//! let mut est = Rls::builder(2)
+//!     .forgetting_factor(0.995)
+//!     .initial_parameters(&[0.0, 0.0])
+//!     .initial_covariance_scalar(1.0e4)
+//!     .trace_bound(1.0e5)
+//!     .build()?;
+//! for t in 0..100 {
+//!     let phi = [1.0, (t as f64 * 0.7).sin()];
+//!     est.update(&phi, 3.0 * phi[0] - 2.0 * phi[1])?;
+//! }
+//! assert!((est.parameters()[0] - 3.0).abs() < 1e-4);
+//! let d = est.diagnostics();
+//! assert!(d.a_posteriori_error.abs() <= d.a_priori_error.abs());
+//! assert!(!d.flags.contains(EstimatorFlags::FROZEN));
+//! # Ok::<(), RlsError>(())
+//! ```
 #![forbid(unsafe_code)]
 #![deny(missing_docs)]
+
+pub mod batch;
+mod builder;
+mod covariance;
+mod error;
+mod kernel;
+mod options;
+pub mod gradient;
+pub mod kalman;
+pub mod rls;
+pub mod ud;
+
+pub use builder::RlsBuilder;
+pub use error::RlsError;
+pub use options::{CovarianceReset, CovarianceUpdate, Forgetting, Guard};
+pub use gradient::{NormalizedGradient, NormalizedGradientBuilder};
+pub use kalman::{KalmanBuilder, KalmanEstimator};
+pub use rls::Rls;
+pub use ud::{UdRls, UdRlsBuilder};

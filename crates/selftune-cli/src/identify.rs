@@ -1,0 +1,359 @@
+//! `selftune identify`: offline ARX identification from logged data, in the
+//! manner of MATLAB's `recursiveARX` used from a shell.
+//!
+//! The regressor's history before the first sample is zero. The recursive
+//! methods write one row per sample (the estimate after that sample and its
+//! a-priori error); `batch` fits once on the rows with a complete regressor
+//! (`t ≥ max(na, nk + nb − 1)`) and writes the constant estimate with each
+//! row's residual.
+
+use std::fs::File;
+use std::path::{Path, PathBuf};
+
+use anyhow::{anyhow, bail, Context, Result};
+use clap::{Args, ValueEnum};
+use selftune_control::analysis;
+use selftune_core::{ArxOrders, ArxParameters, ArxRegressor, Estimator, OperatingPoint};
+use selftune_sim::scenario::{build_estimator, parameter_names, EstimatorSection, Prior};
+
+/// The identification method.
+#[derive(Debug, Clone, Copy, PartialEq, Eq, ValueEnum)]
+pub enum Method {
+    /// Recursive least squares with exponential forgetting.
+    Rls,
+    /// Bierman's UD-factorized RLS.
+    Ud,
+    /// Kalman-filter estimation (random-walk parameters).
+    Kalman,
+    /// Normalized gradient.
+    Ngrad,
+    /// Batch least squares (one fit on all complete rows).
+    Batch,
+}
+
+/// Arguments of `selftune identify`.
+#[derive(Debug, Args)]
+pub struct IdentifyArgs {
+    /// The logged data: a CSV with a header.
+    #[arg(long)]
+    pub data: PathBuf,
+    /// The input column's name.
+    #[arg(long, default_value = "u")]
+    pub u: String,
+    /// The output column's name.
+    #[arg(long, default_value = "y")]
+    pub y: String,
+    /// The number of poles, na ≥ 1.
+    #[arg(long)]
+    pub na: usize,
+    /// The number of B coefficients, nb ≥ 1.
+    #[arg(long)]
+    pub nb: usize,
+    /// The input delay in samples, nk ≥ 1.
+    #[arg(long, default_value_t = 1)]
+    pub nk: usize,
+    /// The method.
+    #[arg(long, value_enum, default_value_t = Method::Rls)]
+    pub method: Method,
+    /// The forgetting factor λ ∈ (0, 1] (rls, ud).
+    #[arg(long)]
+    pub forgetting_factor: Option<f64>,
+    /// P₀ = α·I (rls, ud, kalman); default 1000.
+    #[arg(long)]
+    pub p0: Option<f64>,
+    /// The parameters' random-walk variance R1 (kalman); default 0.
+    #[arg(long)]
+    pub r1: Option<f64>,
+    /// The measurement variance R2 (kalman); default 1.
+    #[arg(long)]
+    pub r2: Option<f64>,
+    /// The adaptation gain γ ∈ (0, 2) (ngrad); default 0.5.
+    #[arg(long)]
+    pub gain: Option<f64>,
+    /// The normalization bias (ngrad); default 1.
+    #[arg(long)]
+    pub normalization_bias: Option<f64>,
+    /// Add a constant term c to the model.
+    #[arg(long)]
+    pub constant: bool,
+    /// The output CSV: one row per sample, `k,a1…,b0…[,c],error`.
+    #[arg(long)]
+    pub out: Option<PathBuf>,
+}
+
+/// Reads columns `u` and `y` of a CSV; errors name the line and the column.
+pub fn read_columns(path: &Path, u_name: &str, y_name: &str) -> Result<(Vec<f64>, Vec<f64>)> {
+    let file = File::open(path).with_context(|| format!("cannot read {}", path.display()))?;
+    let name = path.display().to_string();
+    let mut reader = csv::ReaderBuilder::new()
+        .has_headers(true)
+        .trim(csv::Trim::All)
+        .from_reader(file);
+    let headers = reader
+        .headers()
+        .map_err(|e| anyhow!("{name}: line 1: cannot read the header: {e}"))?
+        .clone();
+    let find = |col: &str| -> Result<usize> {
+        headers.iter().position(|h| h == col).ok_or_else(|| {
+            anyhow!(
+                "{name}: line 1: no column `{col}` in the header (found: {})",
+                headers.iter().collect::<Vec<_>>().join(", ")
+            )
+        })
+    };
+    let (iu, iy) = (find(u_name)?, find(y_name)?);
+    let (mut u, mut y) = (Vec::new(), Vec::new());
+    for record in reader.records() {
+        let record = record.map_err(|e| match e.position() {
+            Some(p) => anyhow!("{name}: line {}: {}", p.line(), e.kind_message()),
+            None => anyhow!("{name}: {e}"),
+        })?;
+        let line = record.position().map_or(0, |p| p.line());
+        let cell = |i: usize, col: &str| -> Result<f64> {
+            let text = record.get(i).unwrap_or("");
+            let v: f64 = text.parse().map_err(|_| {
+                anyhow!("{name}: line {line}, column {} (`{col}`): `{text}` is not a number", i + 1)
+            })?;
+            if !v.is_finite() {
+                bail!("{name}: line {line}, column {} (`{col}`): `{text}` is not finite", i + 1);
+            }
+            Ok(v)
+        };
+        u.push(cell(iu, u_name)?);
+        y.push(cell(iy, y_name)?);
+    }
+    if y.is_empty() {
+        bail!("{name}: no data rows");
+    }
+    Ok((u, y))
+}
+
+trait KindMessage {
+    fn kind_message(&self) -> String;
+}
+
+impl KindMessage for csv::Error {
+    fn kind_message(&self) -> String {
+        match self.kind() {
+            csv::ErrorKind::UnequalLengths {
+                expected_len, len, ..
+            } => format!("{len} fields, the header has {expected_len}"),
+            csv::ErrorKind::Utf8 { .. } => "the row is not valid UTF-8".into(),
+            _ => self.to_string().lines().next().unwrap_or("malformed row").to_string(),
+        }
+    }
+}
+
+/// The rows of the output: the estimate after each sample and its error.
+pub struct Identified {
+    /// `theta[k]` after sample `k`.
+    pub theta: Vec<Vec<f64>>,
+    /// The a-priori error of sample `k` (batch: the residual).
+    pub error: Vec<f64>,
+}
+
+/// Identifies an ARX model of `orders` from `u`, `y`.
+pub fn identify(args: &IdentifyArgs, orders: ArxOrders, u: &[f64], y: &[f64]) -> Result<Identified> {
+    let n = orders.n_parameters();
+    let mut reg = ArxRegressor::<f64, Vec<f64>>::new(orders).map_err(|e| anyhow!("{e}"))?;
+    let mut phi = vec![0.0; n];
+    let mut theta = Vec::with_capacity(y.len());
+    let mut error = Vec::with_capacity(y.len());
+    if args.method == Method::Batch {
+        let fit = selftune_rls::batch::fit_arx(orders, u, y, OperatingPoint::absolute())
+            .map_err(|e| anyhow!("batch least squares: {e}"))?;
+        for (&ut, &yt) in u.iter().zip(y) {
+            reg.regressor(&mut phi);
+            let pred: f64 = phi.iter().zip(&fit.theta).map(|(p, t)| p * t).sum();
+            theta.push(fit.theta.clone());
+            error.push(yt - pred);
+            reg.push_output(yt);
+            reg.push_input(ut);
+        }
+        return Ok(Identified { theta, error });
+    }
+    let kind = match args.method {
+        Method::Rls => "rls",
+        Method::Ud => "ud",
+        Method::Kalman => "kalman",
+        Method::Ngrad => "ngrad",
+        Method::Batch => unreachable!("handled above"),
+    };
+    let section = EstimatorSection {
+        kind: kind.into(),
+        na: orders.na(),
+        nb: orders.nb(),
+        nk: orders.nk(),
+        constant: orders.has_constant(),
+        forgetting_factor: args.forgetting_factor,
+        p0: args.p0,
+        r1: args.r1,
+        r2: args.r2,
+        gain: args.gain,
+        normalization_bias: args.normalization_bias,
+        ..EstimatorSection::default()
+    };
+    let mut est = build_estimator(&section, n, &Prior::default()).map_err(|e| anyhow!("{e}"))?;
+    for (t, (&ut, &yt)) in u.iter().zip(y).enumerate() {
+        reg.regressor(&mut phi);
+        let e = est
+            .update(&phi, yt)
+            .map_err(|e| anyhow!("sample {t}: the estimator refused it: {e}"))?;
+        theta.push(est.parameters().to_vec());
+        error.push(e);
+        reg.push_output(yt);
+        reg.push_input(ut);
+    }
+    Ok(Identified { theta, error })
+}
+
+/// `100·(1 − ‖y − ŷ‖/‖y − ȳ‖)`, the NRMSE fit in percent.
+pub fn nrmse_fit(y: &[f64], yhat: &[f64]) -> f64 {
+    let mean = y.iter().sum::<f64>() / y.len() as f64;
+    let num: f64 = y.iter().zip(yhat).map(|(a, b)| (a - b).powi(2)).sum();
+    let den: f64 = y.iter().map(|a| (a - mean).powi(2)).sum();
+    if den == 0.0 {
+        return if num == 0.0 { 100.0 } else { f64::NEG_INFINITY };
+    }
+    100.0 * (1.0 - (num / den).sqrt())
+}
+
+/// The one-step predictions and the free-run simulation of a fixed model.
+pub fn predictions(orders: ArxOrders, theta: &[f64], u: &[f64], y: &[f64]) -> (Vec<f64>, Vec<f64>) {
+    let dot = |phi: &[f64]| phi.iter().zip(theta).map(|(p, t)| p * t).sum::<f64>();
+    let n = orders.n_parameters();
+    let mut phi = vec![0.0; n];
+    let (mut r1, mut r2) = match (ArxRegressor::<f64, Vec<f64>>::new(orders), ArxRegressor::<f64, Vec<f64>>::new(orders)) {
+        (Ok(a), Ok(b)) => (a, b),
+        _ => return (vec![f64::NAN; y.len()], vec![f64::NAN; y.len()]),
+    };
+    let (mut one, mut sim) = (Vec::with_capacity(y.len()), Vec::with_capacity(y.len()));
+    for (&ut, &yt) in u.iter().zip(y) {
+        r1.regressor(&mut phi);
+        one.push(dot(&phi));
+        r2.regressor(&mut phi);
+        let s = dot(&phi);
+        sim.push(s);
+        r1.push_output(yt);
+        r1.push_input(ut);
+        r2.push_output(if s.is_finite() { s } else { f64::NAN });
+        r2.push_input(ut);
+    }
+    (one, sim)
+}
+
+fn format_roots(roots: &[analysis::Root]) -> String {
+    if roots.is_empty() {
+        return "none".into();
+    }
+    roots
+        .iter()
+        .map(|r| {
+            if r.im.abs() < 1e-12 {
+                format!("{:.5}", r.re)
+            } else {
+                format!("{:.5}{:+.5}j (|z| = {:.5})", r.re, r.im, r.modulus())
+            }
+        })
+        .collect::<Vec<_>>()
+        .join(", ")
+}
+
+/// Runs `selftune identify`.
+pub fn run(args: IdentifyArgs) -> Result<()> {
+    let orders = ArxOrders::new(args.na, args.nb, args.nk)
+        .map_err(|e| anyhow!("{e}"))?
+        .with_constant(args.constant);
+    let (u, y) = read_columns(&args.data, &args.u, &args.y)?;
+    if y.len() <= orders.first_complete_sample() {
+        bail!(
+            "{}: {} rows are too few for na = {}, nb = {}, nk = {}",
+            args.data.display(),
+            y.len(),
+            orders.na(),
+            orders.nb(),
+            orders.nk()
+        );
+    }
+    let result = identify(&args, orders, &u, &y)?;
+    let out = args
+        .out
+        .clone()
+        .unwrap_or_else(|| crate::default_out("identify").with_extension("csv"));
+    if let Some(dir) = out.parent().filter(|d| !d.as_os_str().is_empty()) {
+        crate::output::ensure_dir(dir)?;
+    }
+    let names = parameter_names(orders);
+    let ctx = || format!("writing {}", out.display());
+    let mut w = csv::Writer::from_path(&out).with_context(ctx)?;
+    let mut header = vec!["k".to_string()];
+    header.extend(names.iter().cloned());
+    header.push("error".into());
+    w.write_record(&header).with_context(ctx)?;
+    for (k, (theta, e)) in result.theta.iter().zip(&result.error).enumerate() {
+        let mut row = vec![k.to_string()];
+        row.extend(theta.iter().map(|v| v.to_string()));
+        row.push(e.to_string());
+        w.write_record(&row).with_context(ctx)?;
+    }
+    w.flush().with_context(ctx)?;
+
+    let last = result.theta.last().cloned().unwrap_or_default();
+    let model = ArxParameters::new(orders, &last).map_err(|e| anyhow!("{e}"))?;
+    let (one, sim) = predictions(orders, &last, &u, &y);
+    let from = orders.first_complete_sample();
+    let fit1 = nrmse_fit(&y[from..], &one[from..]);
+    let fits = nrmse_fit(&y[from..], &sim[from..]);
+    println!(
+        "ARX({}, {}, {}) by {:?} on {} samples → {}",
+        orders.na(),
+        orders.nb(),
+        orders.nk(),
+        args.method,
+        y.len(),
+        out.display()
+    );
+    let terms = |coef: &[f64], names: &[String]| {
+        names
+            .iter()
+            .zip(coef)
+            .map(|(n, v)| format!("{n} = {v:.6}"))
+            .collect::<Vec<_>>()
+            .join(", ")
+    };
+    println!("  A(q⁻¹): {}", terms(model.a(), &names[..orders.na()]));
+    println!(
+        "  B(q⁻¹): {}",
+        terms(model.b(), &names[orders.na()..orders.na() + orders.nb()])
+    );
+    if let Some(c) = model.c() {
+        println!("  c = {c:.6}");
+    }
+    let fmt_fit = |f: f64| if f.is_finite() { format!("{f:.2} %") } else { "— (diverges)".into() };
+    println!(
+        "  fit (NRMSE): one-step prediction {}, simulation {}",
+        fmt_fit(fit1),
+        fmt_fit(fits)
+    );
+    match analysis::poles(&model) {
+        Ok(p) => println!("  poles: {}", format_roots(&p)),
+        Err(e) => println!("  poles: not computed ({e})"),
+    }
+    match analysis::zeros(&model) {
+        Ok(z) => println!("  zeros: {}", format_roots(&z)),
+        Err(e) => println!("  zeros: not computed ({e})"),
+    }
+    Ok(())
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn nrmse_of_a_perfect_and_of_a_mean_model() {
+        let y = [1.0, 2.0, 3.0];
+        assert_eq!(nrmse_fit(&y, &y), 100.0);
+        assert_eq!(nrmse_fit(&y, &[2.0; 3]), 0.0);
+    }
+}

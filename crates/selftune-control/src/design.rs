@@ -1,0 +1,178 @@
+//! The design abstraction: from an ARX model and the signal history to an input.
+//!
+//! A self-tuning regulator alternates two steps: the estimator refines `θ̂`,
+//! then a [`Design`] turns the model `Â y = q^{−nk} B̂ v + ĉ` into the input
+//! `v_t` for this sample. `v` is the input in the variables of the model: the
+//! input itself, its deviation from an operating point, or its increment `Δu`
+//! in an incremental model. The design sees
+//!
+//! - the model as an [`ArxParameters`] view (after any projection the regulator
+//!   applied; in an incremental model `Â` already carries the factor `1 − q⁻¹`),
+//! - the outputs `y_t, y_{t−1}, …` and the past inputs `v_{t−1}, v_{t−2}, …`
+//!   (latest first, in model variables),
+//! - the reference `w_t` in model variables.
+//!
+//! It returns an [`Action`]: an input, or no input and the reason why (a
+//! near-zero gain, a singular design), so the regulator can apply its
+//! documented fallback instead of dividing by nearly zero.
+
+use selftune_core::{ArxOrders, ArxParameters, OperatingPoint, Scalar};
+
+use crate::ControlConfigError;
+
+/// What a design is told once, before the first sample.
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct DesignSetup<T> {
+    /// The orders of the model the design will see (in an incremental model
+    /// `na` is one more than the estimator's).
+    pub orders: ArxOrders,
+    /// Whether the design's input is the increment `Δu` (integral action is
+    /// then in the model).
+    pub incremental: bool,
+    /// The operating point of the deviation variables (the origin in absolute
+    /// variables), so a design can convert settings given in absolute units.
+    pub operating_point: OperatingPoint<T>,
+    /// The input applied before the first sample, in model variables.
+    pub initial_input: T,
+}
+
+/// The data of one design step. See the [module docs](self).
+#[derive(Debug, Clone, Copy)]
+pub struct DesignInput<'a, T> {
+    /// The model used for the design.
+    pub model: ArxParameters<'a, T>,
+    /// `y_t, y_{t−1}, …, y_{t−na}` in model variables (`na + 1` values).
+    pub outputs: &'a [T],
+    /// `v_{t−1}, v_{t−2}, …` in model variables (`nk + nb − 1` values).
+    pub inputs: &'a [T],
+    /// The reference `w_t` in model variables.
+    pub reference: T,
+}
+
+/// Why a design produced no input, or fell back for part of it.
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Hash)]
+#[non_exhaustive]
+pub enum FallbackReason {
+    /// `|b̂₀ + ρ|` (the gain the law divides by) is below its threshold.
+    SmallGain,
+    /// `|B̂(1)|` is below its threshold, so `u*` from the model is not defined.
+    SmallStaticGain,
+    /// The design equations are (nearly) singular, e.g. `Â` and `B̂` share a root.
+    SingularDesign,
+    /// The computed input is not finite.
+    NonFinite,
+    /// The design was not [started](Design::start) for these orders.
+    NotStarted,
+}
+
+/// The outcome of one design step.
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct Action<T> {
+    /// The input in model variables; `None` asks the regulator for its fallback.
+    pub input: Option<T>,
+    /// The steady-state input `u*` in model variables, where the design has one.
+    pub u_star: Option<T>,
+    /// Set when the design fell back, fully (`input` is `None`) or in part
+    /// (for example `u*` from the model kept its last valid value).
+    pub fallback: Option<FallbackReason>,
+}
+
+impl<T> Action<T> {
+    /// A normal input.
+    pub fn input(input: T, u_star: Option<T>) -> Self {
+        Self {
+            input: Some(input),
+            u_star,
+            fallback: None,
+        }
+    }
+
+    /// No input, for `reason`.
+    pub fn fallback(reason: FallbackReason, u_star: Option<T>) -> Self {
+        Self {
+            input: None,
+            u_star,
+            fallback: Some(reason),
+        }
+    }
+}
+
+/// A control design for an ARX model, recomputed every sample.
+///
+/// Required: [`start`](Self::start) and [`compute`](Self::compute). A design
+/// allocates only in `start`; `compute` and `applied` must not allocate.
+///
+/// # Examples
+///
+/// A deadbeat design for a first-order model written against the trait:
+///
+/// ```
+/// use selftune_control::{Action, Design, DesignInput, DesignSetup, FallbackReason, ControlConfigError};
+/// use selftune_core::{ArxOrders, ArxParameters, OperatingPoint};
+///
+/// struct Deadbeat;
+/// impl Design<f64> for Deadbeat {
+///     fn start(&mut self, _setup: &DesignSetup<f64>) -> Result<(), ControlConfigError> { Ok(()) }
+///     fn compute(&mut self, x: &DesignInput<'_, f64>) -> Action<f64> {
+///         let (a, b) = (x.model.a()[0], x.model.b()[0]);
+///         if b.abs() < 1e-9 { return Action::fallback(FallbackReason::SmallGain, None); }
+///         Action::input((x.reference + a * x.outputs[0]) / b, None)
+///     }
+/// }
+///
+/// let orders = ArxOrders::new(1, 1, 1).unwrap();
+/// let theta = [-0.5, 2.0];
+/// let x = DesignInput {
+///     model: ArxParameters::new(orders, &theta).unwrap(),
+///     outputs: &[1.0, 0.0],
+///     inputs: &[0.0],
+///     reference: 3.0,
+/// };
+/// // y_{t+1} = 0.5 y_t + 2 u_t = 3  ⇒  u_t = 1.25
+/// assert_eq!(Deadbeat.compute(&x).input, Some(1.25));
+/// ```
+pub trait Design<T: Scalar = f64> {
+    /// Prepares for a model structure: sizes the work buffers (the only place a
+    /// design allocates) and resets the design's own state.
+    ///
+    /// # Errors
+    ///
+    /// [`ControlConfigError`] when the design cannot serve this structure (for
+    /// example an option that needs absolute variables in an incremental model).
+    fn start(&mut self, setup: &DesignSetup<T>) -> Result<(), ControlConfigError>;
+
+    /// Computes the input for this sample.
+    fn compute(&mut self, input: &DesignInput<'_, T>) -> Action<T>;
+
+    /// Tells the design the input the plant received, in model variables
+    /// (for example to low-pass it into `u*`). The default does nothing.
+    fn applied(&mut self, v: T) {
+        let _ = v;
+    }
+
+    /// Restores the state `start` left. The default does nothing.
+    fn reset(&mut self) {}
+
+    /// The control penalty `ρ` where the design has one; `None` by default.
+    fn control_penalty(&self) -> Option<T> {
+        None
+    }
+}
+
+impl<T: Scalar, D: Design<T> + ?Sized> Design<T> for &mut D {
+    fn start(&mut self, setup: &DesignSetup<T>) -> Result<(), ControlConfigError> {
+        (**self).start(setup)
+    }
+    fn compute(&mut self, input: &DesignInput<'_, T>) -> Action<T> {
+        (**self).compute(input)
+    }
+    fn applied(&mut self, v: T) {
+        (**self).applied(v)
+    }
+    fn reset(&mut self) {
+        (**self).reset()
+    }
+    fn control_penalty(&self) -> Option<T> {
+        (**self).control_penalty()
+    }
+}

@@ -1,0 +1,440 @@
+//! Generalized minimum variance: the seed's law (14).
+//!
+//! For the model `A y_t = q^{−1} B u_t + c + e_t` (`nk = 1`) the law minimizes
+//! `E[φ²_{t+1}]` for the generalized output
+//! `φ_{t+1} = y_{t+1} − w_t + ρ (u_t − u*_t)` (Clarke & Gawthrop 1975). Setting
+//! the prediction of `φ` to zero gives `ŷ_{t+1} = w_t + ρ (u*_t − u_t)`, i.e.
+//!
+//! ```text
+//! (B̂(q⁻¹) + ρ) u_t = w_t − q[1 − Â(q⁻¹)] y_t − ĉ + ρ u*_t            (14)
+//! u_t = (w_t − Σ (−âᵢ) y_{t+1−i} − Σ_{j≥1} b̂_j u_{t−j} − ĉ + ρ u*_t) / (b̂₀ + ρ)
+//! ```
+//!
+//! With a fixed `u*` the closed-loop characteristic polynomial is `B + ρA`
+//! (see [`rho_crit`](crate::analysis::rho_crit)); `ρ = 0` is plain minimum
+//! variance, which needs a minimum-phase `B`.
+//!
+//! For `nk = d > 1` the law uses the d-step predictor of
+//! [`predictor_polynomials`](crate::poly::predictor_polynomials)
+//! (`A F + q^{−d} G = 1`): `(F B̂ + ρ) u_t = w_t − G y_t − F(1) ĉ + ρ u*_t`,
+//! which sets `ŷ_{t+d|t} = w_t + ρ (u*_t − u_t)`. Since `F B = b̂₀ + …` the gain is
+//! still `b̂₀ + ρ`, and the closed-loop polynomial is again
+//! `A (F B + ρ) + q^{−d} B G = B + ρA`.
+
+use alloc::vec;
+use alloc::vec::Vec;
+use selftune_core::{ArxOrders, Scalar};
+
+use crate::design::{Action, Design, DesignInput, DesignSetup, FallbackReason};
+use crate::error::{non_negative, positive, ControlConfigError};
+
+/// How the law chooses the steady-state input `u*`.
+///
+/// | strategy | steady state | trade-off |
+/// |---|---|---|
+/// | [`Fixed`](UStar::Fixed) | `y = w` only if the fixed value is right; a load change leaves an offset `∝ ρ` | simple and predictable; no dependence on `B̂(1)` |
+/// | [`Model`](UStar::Model) | `y = w` with the exact model | follows the operating point, but divides by `B̂(1)`, which forgetting can make small (a fallback keeps the last valid value) |
+/// | [`LowPass`](UStar::LowPass) | the penalty drags `u` towards its own recent mean: a slow drift instead of an offset | no model division; the filter adds a slow pole |
+///
+/// An incremental (`Δu`) model gives integral action instead: there the
+/// penalty is on `Δu` and `u* = 0`, whatever the strategy.
+#[derive(Debug, Clone, Copy, PartialEq)]
+#[non_exhaustive]
+pub enum UStar<T> {
+    /// A fixed operating value, in absolute units (the regulator's operating
+    /// point is subtracted in deviation variables).
+    Fixed(T),
+    /// The input at which the model's steady-state output equals `w`:
+    /// `(Â(1) w − ĉ) / B̂(1)` in the model's variables (`u₀ + Â(1)(w − y₀)/B̂(1)`
+    /// in deviation variables).
+    Model,
+    /// A first-order low-pass of the applied input,
+    /// `u*_t = u*_{t−1} + α (u_{t−1} − u*_{t−1})`, `α ∈ (0, 1]`, started at the
+    /// initial input.
+    LowPass {
+        /// The smoothing factor `α`.
+        smoothing: T,
+    },
+}
+
+/// The generalized minimum-variance law (14), with plain minimum variance as `ρ = 0`.
+///
+/// # Examples
+///
+/// The law on a known first-order model, standalone:
+///
+/// ```
+/// use selftune_control::{Design, DesignInput, DesignSetup, Gmv, UStar};
+/// use selftune_core::{ArxOrders, ArxParameters, OperatingPoint};
+///
+/// let orders = ArxOrders::new(1, 2, 1)?;
+/// let mut law = Gmv::<f64>::builder().control_penalty(0.5).u_star(UStar::Fixed(1.0)).build()?;
+/// law.start(&DesignSetup {
+///     orders,
+///     incremental: false,
+///     operating_point: OperatingPoint::absolute(),
+///     initial_input: 0.0,
+/// })?;
+/// let theta = [-0.8, 1.0, 0.5]; // y_{t+1} = 0.8 y_t + u_t + 0.5 u_{t−1}
+/// let x = DesignInput {
+///     model: ArxParameters::new(orders, &theta)?,
+///     outputs: &[2.0],
+///     inputs: &[1.0],
+///     reference: 3.0,
+/// };
+/// let u = law.compute(&x).input.unwrap();
+/// // (b0 + ρ) u = w − 0.8·2 − 0.5·1 + ρ u*  ⇒  1.5 u = 1.4
+/// assert!((u - 1.4 / 1.5).abs() < 1e-12);
+/// # Ok::<(), Box<dyn std::error::Error>>(())
+/// ```
+#[derive(Debug, Clone)]
+pub struct Gmv<T = f64> {
+    rho: T,
+    strategy: UStar<T>,
+    min_gain: T,
+    min_static_gain: T,
+    // state, set by `start`
+    orders: Option<ArxOrders>,
+    incremental: bool,
+    fixed: T,
+    initial: T,
+    u_star: T,
+    f: Vec<T>,
+    g: Vec<T>,
+    fb: Vec<T>,
+}
+
+/// Builds a [`Gmv`] law; see [`Gmv::builder`].
+#[derive(Debug, Clone)]
+pub struct GmvBuilder<T> {
+    rho: T,
+    strategy: UStar<T>,
+    min_gain: T,
+    min_static_gain: T,
+}
+
+fn f64_of<T: Scalar>(x: T) -> f64 {
+    x.to_f64().unwrap_or(f64::NAN)
+}
+
+impl<T: Scalar> GmvBuilder<T> {
+    /// The control penalty `ρ ≥ 0` (default 0: plain minimum variance).
+    pub fn control_penalty(mut self, rho: T) -> Self {
+        self.rho = rho;
+        self
+    }
+
+    /// The `u*` strategy (default [`UStar::Model`]).
+    pub fn u_star(mut self, strategy: UStar<T>) -> Self {
+        self.strategy = strategy;
+        self
+    }
+
+    /// The smallest `|b̂₀ + ρ|` the law divides by (default `1e-9`); below it
+    /// the law returns no input ([`FallbackReason::SmallGain`]).
+    pub fn min_gain(mut self, min_gain: T) -> Self {
+        self.min_gain = min_gain;
+        self
+    }
+
+    /// The smallest `|B̂(1)|` for `u*` from the model (default `1e-9`); below
+    /// it `u*` keeps its last valid value ([`FallbackReason::SmallStaticGain`]).
+    pub fn min_static_gain(mut self, min_static_gain: T) -> Self {
+        self.min_static_gain = min_static_gain;
+        self
+    }
+
+    /// Validates and builds the law.
+    ///
+    /// # Errors
+    ///
+    /// [`ControlConfigError`] naming `control_penalty` (negative or not finite),
+    /// `min_gain` or `min_static_gain` (not positive), `u_star` (a fixed value
+    /// that is not finite) or `smoothing` (outside `(0, 1]`).
+    pub fn build(self) -> Result<Gmv<T>, ControlConfigError> {
+        non_negative("control_penalty", f64_of(self.rho))?;
+        positive("min_gain", f64_of(self.min_gain))?;
+        positive("min_static_gain", f64_of(self.min_static_gain))?;
+        match self.strategy {
+            UStar::Fixed(v) if !v.is_finite() => {
+                return Err(ControlConfigError::NonFinite { field: "u_star" })
+            }
+            UStar::LowPass { smoothing } => {
+                let s = f64_of(smoothing);
+                if !(s > 0.0 && s <= 1.0) {
+                    return Err(ControlConfigError::OutOfRange {
+                        field: "smoothing",
+                        range: "(0, 1]",
+                        value: s,
+                    });
+                }
+            }
+            _ => {}
+        }
+        Ok(Gmv {
+            rho: self.rho,
+            strategy: self.strategy,
+            min_gain: self.min_gain,
+            min_static_gain: self.min_static_gain,
+            orders: None,
+            incremental: false,
+            fixed: T::zero(),
+            initial: T::zero(),
+            u_star: T::zero(),
+            f: Vec::new(),
+            g: Vec::new(),
+            fb: Vec::new(),
+        })
+    }
+}
+
+impl<T: Scalar> Gmv<T> {
+    /// A builder with `ρ = 0`, `u*` from the model and thresholds `1e-9`.
+    pub fn builder() -> GmvBuilder<T> {
+        let tiny = T::from(1e-9).unwrap_or_else(T::epsilon);
+        GmvBuilder {
+            rho: T::zero(),
+            strategy: UStar::Model,
+            min_gain: tiny,
+            min_static_gain: tiny,
+        }
+    }
+
+    /// Plain minimum variance: `ρ = 0` (for minimum-phase `B` only).
+    ///
+    /// # Examples
+    ///
+    /// ```
+    /// use selftune_control::{Design, Gmv};
+    /// assert_eq!(Gmv::<f64>::minimum_variance().control_penalty(), Some(0.0));
+    /// ```
+    pub fn minimum_variance() -> Self {
+        // The default builder validates trivially.
+        Self::builder()
+            .build()
+            .unwrap_or_else(|_| unreachable!("default GMV configuration is valid"))
+    }
+
+    /// The `u*` strategy.
+    pub fn u_star_strategy(&self) -> UStar<T> {
+        self.strategy
+    }
+
+    /// The `u*` of the last step in model variables (the initial input before
+    /// the first step).
+    pub fn u_star(&self) -> T {
+        self.u_star
+    }
+
+    #[inline]
+    fn model_u_star(&mut self, a_at_one: T, b_at_one: T, c: T, w: T) -> (T, bool) {
+        if b_at_one.abs() < self.min_static_gain {
+            return (self.u_star, true);
+        }
+        let u = (a_at_one * w - c) / b_at_one;
+        if u.is_finite() {
+            self.u_star = u;
+            (u, false)
+        } else {
+            (self.u_star, true)
+        }
+    }
+}
+
+impl<T: Scalar> Design<T> for Gmv<T> {
+    fn start(&mut self, setup: &DesignSetup<T>) -> Result<(), ControlConfigError> {
+        let o = setup.orders;
+        let d = o.nk();
+        self.orders = Some(o);
+        self.incremental = setup.incremental;
+        self.fixed = match self.strategy {
+            UStar::Fixed(v) => v - setup.operating_point.u0,
+            _ => T::zero(),
+        };
+        self.initial = if setup.incremental {
+            T::zero()
+        } else {
+            match self.strategy {
+                UStar::Fixed(_) => self.fixed,
+                _ => setup.initial_input,
+            }
+        };
+        self.u_star = self.initial;
+        if d > 1 {
+            self.f = vec![T::zero(); d];
+            self.g = vec![T::zero(); o.na()];
+            self.fb = vec![T::zero(); d + o.nb() - 1];
+        } else {
+            self.f.clear();
+            self.g.clear();
+            self.fb.clear();
+        }
+        Ok(())
+    }
+
+    fn compute(&mut self, x: &DesignInput<'_, T>) -> Action<T> {
+        let m = &x.model;
+        let o = m.orders();
+        if self.orders != Some(o) {
+            return Action::fallback(FallbackReason::NotStarted, None);
+        }
+        let (a, b) = (m.a(), m.b());
+        let c = m.c().unwrap_or_else(T::zero);
+        let (y, v, w) = (x.outputs, x.inputs, x.reference);
+        let rho = self.rho;
+
+        let (u_star, static_fallback) = if self.incremental {
+            (T::zero(), false)
+        } else {
+            match self.strategy {
+                UStar::Fixed(_) => (self.fixed, false),
+                UStar::LowPass { .. } => (self.u_star, false),
+                UStar::Model => self.model_u_star(m.a_at_one(), m.b_at_one(), c, w),
+            }
+        };
+
+        let prediction = if o.nk() == 1 {
+            // ŷ_{t+1} without the u_t term: Σ −aᵢ y_{t+1−i} + Σ_{j≥1} b_j v_{t−j} + c
+            let mut p = c;
+            for (ai, yi) in a.iter().zip(y) {
+                p = p - *ai * *yi;
+            }
+            for (bj, vj) in b[1..].iter().zip(v) {
+                p = p + *bj * *vj;
+            }
+            p
+        } else {
+            crate::poly::predictor_polynomials(a, &mut self.f, &mut self.g);
+            crate::poly::mul(&self.f, b, &mut self.fb);
+            let f1 = crate::poly::at_one(&self.f);
+            let mut p = f1 * c;
+            for (gi, yi) in self.g.iter().zip(y) {
+                p = p + *gi * *yi;
+            }
+            for (bj, vj) in self.fb[1..].iter().zip(v) {
+                p = p + *bj * *vj;
+            }
+            p
+        };
+
+        let gain = b[0] + rho;
+        if gain.is_nan() || gain.abs() < self.min_gain {
+            return Action::fallback(FallbackReason::SmallGain, Some(u_star));
+        }
+        let u = (w - prediction + rho * u_star) / gain;
+        if !u.is_finite() {
+            return Action::fallback(FallbackReason::NonFinite, Some(u_star));
+        }
+        Action {
+            input: Some(u),
+            u_star: Some(u_star),
+            fallback: static_fallback.then_some(FallbackReason::SmallStaticGain),
+        }
+    }
+
+    fn applied(&mut self, v: T) {
+        if let UStar::LowPass { smoothing } = self.strategy {
+            if !self.incremental && v.is_finite() {
+                self.u_star = self.u_star + smoothing * (v - self.u_star);
+            }
+        }
+    }
+
+    fn reset(&mut self) {
+        self.u_star = self.initial;
+    }
+
+    fn control_penalty(&self) -> Option<T> {
+        Some(self.rho)
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use selftune_core::{ArxParameters, OperatingPoint};
+
+    fn setup(orders: ArxOrders) -> DesignSetup<f64> {
+        DesignSetup {
+            orders,
+            incremental: false,
+            operating_point: OperatingPoint::absolute(),
+            initial_input: 0.0,
+        }
+    }
+
+    #[test]
+    fn rejects_bad_configuration() {
+        assert!(Gmv::<f64>::builder()
+            .control_penalty(f64::NAN)
+            .build()
+            .is_err());
+        assert!(Gmv::builder()
+            .u_star(UStar::LowPass { smoothing: 0.0 })
+            .build()
+            .is_err());
+        assert!(Gmv::<f64>::builder().min_gain(0.0).build().is_err());
+    }
+
+    #[test]
+    fn small_gain_falls_back_instead_of_dividing() {
+        let o = ArxOrders::new(1, 1, 1).unwrap();
+        let mut law = Gmv::minimum_variance();
+        law.start(&setup(o)).unwrap();
+        let theta = [-0.5, 1e-12];
+        let x = DesignInput {
+            model: ArxParameters::new(o, &theta).unwrap(),
+            outputs: &[1.0],
+            inputs: &[0.0],
+            reference: 1.0,
+        };
+        let act = law.compute(&x);
+        assert_eq!(act.input, None);
+        assert_eq!(act.fallback, Some(FallbackReason::SmallGain));
+    }
+
+    #[test]
+    fn unstarted_law_falls_back() {
+        let o = ArxOrders::new(1, 1, 1).unwrap();
+        let mut law = Gmv::minimum_variance();
+        let theta = [-0.5, 1.0];
+        let x = DesignInput {
+            model: ArxParameters::new(o, &theta).unwrap(),
+            outputs: &[1.0],
+            inputs: &[0.0],
+            reference: 1.0,
+        };
+        assert_eq!(law.compute(&x).fallback, Some(FallbackReason::NotStarted));
+    }
+
+    #[test]
+    fn delayed_law_sets_the_d_step_prediction_to_the_reference() {
+        // A y = q^{-2} B u; simulate with the law, ρ = 0: y_{t+2} = w exactly.
+        let o = ArxOrders::new(2, 2, 2).unwrap();
+        let theta = [-1.2, 0.35, 1.0, 0.4];
+        let mut law = Gmv::minimum_variance();
+        law.start(&setup(o)).unwrap();
+        let (mut y, mut u) = (vec![0.0; 3], vec![0.0; 4]);
+        let w = 2.0;
+        let mut ys = Vec::new();
+        for _t in 0..30 {
+            // y_t from the model
+            let yt = -theta[0] * y[0] - theta[1] * y[1] + theta[2] * u[1] + theta[3] * u[2];
+            y.rotate_right(1);
+            y[0] = yt;
+            ys.push(yt);
+            let x = DesignInput {
+                model: ArxParameters::new(o, &theta).unwrap(),
+                outputs: &y[..2],
+                inputs: &u[..3],
+                reference: w,
+            };
+            let ut = law.compute(&x).input.unwrap();
+            u.rotate_right(1);
+            u[0] = ut;
+        }
+        for yt in &ys[3..] {
+            approx::assert_abs_diff_eq!(*yt, w, epsilon = 1e-9);
+        }
+    }
+}

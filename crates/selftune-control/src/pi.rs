@@ -1,0 +1,287 @@
+//! A fixed-gain discrete PI with back-calculation anti-windup: the baseline.
+//!
+//! ```text
+//! e_t = w_t − y_t
+//! v_t = u_bias + K e_t + I_t                       (the unsaturated command)
+//! u_t = sat(v_t)                                   (rate limit, then range)
+//! I_{t+1} = I_t + K (Ts/Ti) e_t + (Ts/Tt)(u_applied,t − v_t)
+//! ```
+//!
+//! The last term (back-calculation, Åström & Hägglund) bleeds the integrator
+//! whenever the plant received less than was asked for, so a long saturation
+//! does not wind it up; it uses the input the plant really got
+//! ([`Controller::applied`]). The integral is the forward-Euler sum of
+//! `K e / Ti`.
+
+use selftune_core::{Controller, Health, Scalar};
+
+use crate::error::{finite, positive, ControlConfigError};
+use crate::{Actuator, RegulatorError};
+
+/// A discrete PI controller with anti-windup.
+///
+/// # Examples
+///
+/// ```
+/// use selftune_control::{Actuator, Pi};
+/// use selftune_core::Controller;
+///
+/// let mut pi = Pi::<f64>::builder(0.5, 0.2, 0.01) // K, Ti [s], Ts [s]
+///     .bias(1.0)
+///     .actuator(Actuator::new(0.0, 10.0)?)
+///     .build()?;
+/// // A first-order plant y_{t+1} = 0.95 y_t + 0.05 u_t, from rest.
+/// let mut y: f64 = 0.0;
+/// for _ in 0..2000 {
+///     let u = pi.control(2.0, y)?;
+///     pi.applied(u);
+///     y = 0.95 * y + 0.05 * u;
+/// }
+/// assert!((y - 2.0).abs() < 1e-6);
+/// # Ok::<(), Box<dyn std::error::Error>>(())
+/// ```
+#[derive(Debug, Clone)]
+pub struct Pi<T = f64> {
+    gain: T,
+    integral_time: T,
+    sample_time: T,
+    tracking_time: T,
+    bias: T,
+    actuator: Actuator<T>,
+    // state
+    integral: T,
+    error: T,
+    unsaturated: T,
+    last_applied: T,
+    last_command: T,
+    pending: bool,
+    health: Health,
+}
+
+/// Builds a [`Pi`]; see [`Pi::builder`].
+#[derive(Debug, Clone)]
+pub struct PiBuilder<T> {
+    gain: T,
+    integral_time: T,
+    sample_time: T,
+    tracking_time: Option<T>,
+    bias: T,
+    actuator: Actuator<T>,
+}
+
+impl<T: Scalar> PiBuilder<T> {
+    /// The back-calculation tracking time `Tt > 0` in seconds (default `Ti`).
+    pub fn tracking_time(mut self, tt: T) -> Self {
+        self.tracking_time = Some(tt);
+        self
+    }
+
+    /// The input at zero error and zero integral (default 0): the operating
+    /// input, so the loop starts bumpless from it.
+    pub fn bias(mut self, u0: T) -> Self {
+        self.bias = u0;
+        self
+    }
+
+    /// Actuator range and rate limit (default unlimited).
+    pub fn actuator(mut self, actuator: Actuator<T>) -> Self {
+        self.actuator = actuator;
+        self
+    }
+
+    /// Validates and builds.
+    ///
+    /// # Errors
+    ///
+    /// [`ControlConfigError`] naming `gain` (zero or not finite; a negative
+    /// gain is a reverse-acting loop and allowed), `integral_time`,
+    /// `sample_time` or `tracking_time` (not positive) or `bias` (not finite).
+    pub fn build(self) -> Result<Pi<T>, ControlConfigError> {
+        let f = |x: T| x.to_f64().unwrap_or(f64::NAN);
+        let k = finite("gain", f(self.gain))?;
+        if k == 0.0 {
+            return Err(ControlConfigError::NotPositive {
+                field: "gain",
+                value: k,
+            });
+        }
+        positive("integral_time", f(self.integral_time))?;
+        positive("sample_time", f(self.sample_time))?;
+        let tt = self.tracking_time.unwrap_or(self.integral_time);
+        positive("tracking_time", f(tt))?;
+        finite("bias", f(self.bias))?;
+        let start = self.actuator.clamp(self.bias);
+        Ok(Pi {
+            gain: self.gain,
+            integral_time: self.integral_time,
+            sample_time: self.sample_time,
+            tracking_time: tt,
+            bias: self.bias,
+            actuator: self.actuator,
+            integral: T::zero(),
+            error: T::zero(),
+            unsaturated: start,
+            last_applied: start,
+            last_command: start,
+            pending: false,
+            health: Health::NONE,
+        })
+    }
+}
+
+impl<T: Scalar> Pi<T> {
+    /// A builder with gain `K`, integral time `Ti` (s) and sample time `Ts` (s).
+    pub fn builder(gain: T, integral_time: T, sample_time: T) -> PiBuilder<T> {
+        PiBuilder {
+            gain,
+            integral_time,
+            sample_time,
+            tracking_time: None,
+            bias: T::zero(),
+            actuator: Actuator::unlimited(),
+        }
+    }
+
+    /// The integrator state `I_t`.
+    pub fn integral(&self) -> T {
+        self.integral
+    }
+
+    /// The gain `K`.
+    pub fn gain(&self) -> T {
+        self.gain
+    }
+
+    fn integrate(&mut self, applied: T) {
+        let ts = self.sample_time;
+        self.integral = self.integral
+            + self.gain * ts / self.integral_time * self.error
+            + ts / self.tracking_time * (applied - self.unsaturated);
+        self.last_applied = applied;
+        self.pending = false;
+    }
+}
+
+impl<T: Scalar> Controller<T> for Pi<T> {
+    type Error = RegulatorError;
+
+    /// # Errors
+    ///
+    /// [`RegulatorError::NonFiniteReference`] for a non-finite reference. A
+    /// non-finite measurement holds the last applied input
+    /// ([`Health::MEASUREMENT_REJECTED`]) and freezes the integrator for the sample.
+    fn control(&mut self, reference: T, measurement: T) -> Result<T, Self::Error> {
+        if !reference.is_finite() {
+            return Err(RegulatorError::NonFiniteReference);
+        }
+        if self.pending {
+            self.integrate(self.last_command);
+        }
+        self.health = Health::NONE;
+        if !measurement.is_finite() {
+            self.health.insert(Health::MEASUREMENT_REJECTED);
+            self.error = T::zero();
+            self.unsaturated = self.last_applied;
+            self.last_command = self.last_applied;
+            self.pending = true;
+            return Ok(self.last_applied);
+        }
+        self.error = reference - measurement;
+        let v = self.bias + self.gain * self.error + self.integral;
+        let (mut u, h) = self.actuator.limit(v, self.last_applied);
+        self.health.insert(h);
+        if !u.is_finite() {
+            u = self.actuator.clamp(self.last_applied);
+            self.health.insert(Health::FALLBACK);
+        }
+        self.unsaturated = if v.is_finite() { v } else { u };
+        self.last_command = u;
+        self.pending = true;
+        Ok(u)
+    }
+
+    fn applied(&mut self, u: T) {
+        if u.is_finite() {
+            self.integrate(u);
+        }
+    }
+
+    fn reset(&mut self) {
+        let start = self.actuator.clamp(self.bias);
+        self.integral = T::zero();
+        self.error = T::zero();
+        self.unsaturated = start;
+        self.last_applied = start;
+        self.last_command = start;
+        self.pending = false;
+        self.health = Health::NONE;
+    }
+
+    fn health(&self) -> Health {
+        self.health
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    fn run(pi: &mut Pi<f64>, w: f64, n: usize, y: &mut f64) -> f64 {
+        let mut umax: f64 = 0.0;
+        for _ in 0..n {
+            let u = pi.control(w, *y).unwrap();
+            pi.applied(u);
+            umax = umax.max(u);
+            *y = 0.95 * *y + 0.05 * u;
+        }
+        umax
+    }
+
+    #[test]
+    fn anti_windup_limits_overshoot_after_saturation() {
+        // Unreachable reference for a while (saturation), then a reachable one.
+        let act = Actuator::new(0.0, 3.0).unwrap();
+        let build = |tt: f64| {
+            Pi::builder(2.0, 0.5, 0.01)
+                .tracking_time(tt)
+                .actuator(act)
+                .build()
+                .unwrap()
+        };
+        let overshoot = |mut pi: Pi<f64>| {
+            let mut y = 0.0;
+            run(&mut pi, 5.0, 500, &mut y); // saturated at 3
+            let mut peak = f64::MIN;
+            for _ in 0..500 {
+                let u = pi.control(1.0, y).unwrap();
+                pi.applied(u);
+                y = 0.95 * y + 0.05 * u;
+                peak = peak.max(y);
+            }
+            (peak - 1.0, pi.integral())
+        };
+        let (with_aw, i_aw) = overshoot(build(0.05));
+        let (weak_aw, i_weak) = overshoot(build(1e6));
+        assert!(with_aw < weak_aw, "{with_aw} vs {weak_aw}");
+        assert!(i_aw.abs() < i_weak.abs());
+    }
+
+    #[test]
+    fn validates_and_holds_on_nan() {
+        assert!(Pi::builder(0.0, 1.0, 0.01).build().is_err());
+        assert!(Pi::builder(1.0, -1.0, 0.01).build().is_err());
+        assert!(Pi::builder(1.0, 1.0, 0.0).build().is_err());
+        assert!(Pi::builder(1.0, 1.0, 0.01)
+            .tracking_time(f64::NAN)
+            .build()
+            .is_err());
+        let mut pi = Pi::builder(1.0, 1.0, 0.01).bias(4.0).build().unwrap();
+        let u = pi.control(1.0, 0.0).unwrap();
+        pi.applied(u);
+        assert_eq!(pi.control(1.0, f64::NAN).unwrap(), u);
+        assert!(pi.health().contains(Health::MEASUREMENT_REJECTED));
+        assert!(pi.control(f64::INFINITY, 0.0).is_err());
+        pi.reset();
+        assert_eq!(pi.integral(), 0.0);
+    }
+}

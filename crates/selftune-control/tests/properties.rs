@@ -1,0 +1,240 @@
+//! Property tests of the laws (issue 4 §3) that need no other crate.
+
+use approx::assert_relative_eq;
+use proptest::prelude::*;
+use selftune_control::poly::{mul, predictor_polynomials};
+use selftune_control::{
+    Actuator, Design, DesignInput, DesignSetup, Gmv, Pi, PolePlacement, SelfTuningRegulator, UStar,
+};
+use selftune_core::{ArxOrders, ArxParameters, Controller, Estimator, EstimatorErrorKind, OperatingPoint};
+
+const CASES: u32 = 64;
+
+fn setup(orders: ArxOrders) -> DesignSetup<f64> {
+    DesignSetup {
+        orders,
+        incremental: false,
+        operating_point: OperatingPoint::absolute(),
+        initial_input: 0.0,
+    }
+}
+
+/// Random orders and a random model/history with |b0| ≥ 0.2.
+fn model_and_history() -> impl Strategy<Value = (ArxOrders, Vec<f64>, Vec<f64>, Vec<f64>)> {
+    (1usize..=4, 1usize..=5, 1usize..=3, any::<bool>()).prop_flat_map(|(na, nb, nk, c)| {
+        let o = ArxOrders::new(na, nb, nk).unwrap().with_constant(c);
+        let n = o.n_parameters();
+        (
+            Just(o),
+            prop::collection::vec(-2.0..2.0f64, n),
+            prop::collection::vec(-10.0..10.0f64, na + 1),
+            prop::collection::vec(-10.0..10.0f64, nk + nb - 1),
+            0.2..3.0f64,
+            any::<bool>(),
+        )
+            .prop_map(|(o, mut theta, y, v, b0, neg)| {
+                theta[o.na()] = if neg { -b0 } else { b0 };
+                (o, theta, y, v)
+            })
+    })
+}
+
+fn law(rho: f64, u_star: UStar<f64>, o: ArxOrders) -> Gmv<f64> {
+    let mut g = Gmv::builder().control_penalty(rho).u_star(u_star).build().unwrap();
+    g.start(&setup(o)).unwrap();
+    g
+}
+
+fn compute(g: &mut Gmv<f64>, o: ArxOrders, theta: &[f64], y: &[f64], v: &[f64], w: f64) -> Option<f64> {
+    g.compute(&DesignInput {
+        model: ArxParameters::new(o, theta).unwrap(),
+        outputs: y,
+        inputs: v,
+        reference: w,
+    })
+    .input
+}
+
+proptest! {
+    #![proptest_config(ProptestConfig::with_cases(CASES))]
+
+    /// With a fixed u*, u is affine in w with slope 1/(b0 + ρ).
+    #[test]
+    fn law_is_affine_in_the_reference((o, theta, y, v) in model_and_history(), rho in 0.0..5.0f64,
+                                      w1 in -5.0..5.0f64, w2 in -5.0..5.0f64, us in -3.0..3.0f64) {
+        let b0 = theta[o.na()];
+        prop_assume!((b0 + rho).abs() > 0.1);
+        let mut g = law(rho, UStar::Fixed(us), o);
+        let u1 = compute(&mut g, o, &theta, &y, &v, w1).unwrap();
+        let u2 = compute(&mut g, o, &theta, &y, &v, w2).unwrap();
+        let slope = 1.0 / (b0 + rho);
+        prop_assert!(((u2 - u1) - slope * (w2 - w1)).abs() <= 1e-9 * (1.0 + u1.abs() + u2.abs()));
+    }
+
+    /// As ρ → ∞, u → u*.
+    #[test]
+    fn large_penalty_drives_the_input_to_u_star((o, theta, y, v) in model_and_history(), us in -3.0..3.0f64,
+                                               w in -5.0..5.0f64) {
+        let mut errs = Vec::new();
+        for rho in [1e2, 1e4, 1e6] {
+            let mut g = law(rho, UStar::Fixed(us), o);
+            errs.push((compute(&mut g, o, &theta, &y, &v, w).unwrap() - us).abs());
+        }
+        prop_assert!(errs[2] < 1e-3, "{errs:?}");
+        prop_assert!(errs[2] <= errs[0] + 1e-12);
+    }
+
+    /// With the exact model and u* from the model, (y ≡ w, u ≡ u*) is a fixed
+    /// point of the closed loop: the law returns u* there (any nk, with or without bias).
+    #[test]
+    fn model_u_star_makes_y_equal_w_a_steady_state((o, theta, _y, _v) in model_and_history(),
+                                                   rho in 0.0..5.0f64, w in -5.0..5.0f64) {
+        let p = ArxParameters::new(o, &theta).unwrap();
+        prop_assume!(p.b_at_one().abs() > 0.1 && (theta[o.na()] + rho).abs() > 0.1);
+        let u_star = (p.a_at_one() * w - p.c().unwrap_or(0.0)) / p.b_at_one();
+        let y = vec![w; o.na() + 1];
+        let v = vec![u_star; o.input_history()];
+        let mut g = law(rho, UStar::Model, o);
+        let u = compute(&mut g, o, &theta, &y, &v, w).unwrap();
+        assert_relative_eq!(u, u_star, epsilon = 1e-9, max_relative = 1e-9);
+        // and the model's output at that input is w
+        let steady_y = (p.b_at_one() * u + p.c().unwrap_or(0.0)) / p.a_at_one();
+        prop_assume!(p.a_at_one().abs() > 0.1);
+        assert_relative_eq!(steady_y, w, epsilon = 1e-8, max_relative = 1e-8);
+    }
+
+    /// A F + q^{−d} G = 1 holds exactly for integer coefficients and to
+    /// rounding for real ones.
+    #[test]
+    fn predictor_identity_holds(a_int in prop::collection::vec(-3i32..=3, 1..=5), d in 1usize..=4,
+                                a_real in prop::collection::vec(-1.5..1.5f64, 1..=5)) {
+        for (a, exact) in [(a_int.iter().map(|&v| v as f64).collect::<Vec<_>>(), true), (a_real.clone(), false)] {
+            let na = a.len();
+            let (mut f, mut g) = (vec![0.0; d], vec![0.0; na]);
+            predictor_polynomials(&a, &mut f, &mut g);
+            let mut a_full = vec![1.0];
+            a_full.extend_from_slice(&a);
+            let mut lhs = vec![0.0; na + d];
+            mul(&a_full, &f, &mut lhs);
+            for (m, gm) in g.iter().enumerate() {
+                lhs[d + m] += gm;
+            }
+            let scale = lhs.iter().chain(&g).fold(1.0f64, |s, v| s.max(v.abs()));
+            for (k, l) in lhs.iter().enumerate() {
+                let expected = if k == 0 { 1.0 } else { 0.0 };
+                if exact {
+                    prop_assert_eq!(*l, expected);
+                } else {
+                    prop_assert!((l - expected).abs() <= 1e-12 * scale, "k={} lhs={} scale={}", k, l, scale);
+                }
+            }
+        }
+    }
+
+    /// The pole-placement Diophantine A Δ R' + q^{−d} B S = P holds for random coprime A, B.
+    #[test]
+    fn pole_placement_identity_holds(na in 1usize..=3, nb in 1usize..=3, d in 1usize..=2,
+                                     coeffs in prop::collection::vec(-1.0..1.0f64, 6),
+                                     poles in prop::collection::vec(-0.9..0.9f64, 0..=3)) {
+        let o = ArxOrders::new(na, nb, d).unwrap();
+        let mut theta: Vec<f64> = coeffs[..na + nb].to_vec();
+        theta[na] += if theta[na] >= 0.0 { 0.5 } else { -0.5 };
+        let mut pp = PolePlacement::builder().closed_loop_poles(&poles).unwrap().build().unwrap();
+        pp.start(&setup(o)).unwrap();
+        let act = pp.compute(&DesignInput {
+            model: ArxParameters::new(o, &theta).unwrap(),
+            outputs: &vec![0.0; na + 1],
+            inputs: &vec![0.0; d + nb - 1],
+            reference: 1.0,
+        });
+        prop_assume!(act.input.is_some()); // (nearly) common factors are reported, not solved
+        let (a, b) = (&theta[..na], &theta[na..]);
+        let mut a_delta = vec![0.0; na + 2];
+        a_delta[0] = 1.0;
+        let mut prev = 1.0;
+        for i in 0..na { a_delta[i + 1] = a[i] - prev; prev = a[i]; }
+        a_delta[na + 1] = -prev;
+        let n = na + d + nb;
+        let mut lhs = vec![0.0; n];
+        for (j, r) in pp.r_prime().iter().enumerate() {
+            for (i, c) in a_delta.iter().enumerate() { lhs[i + j] += c * r; }
+        }
+        for (k, s) in pp.s().iter().enumerate() {
+            for (i, c) in b.iter().enumerate() { lhs[d + i + k] += c * s; }
+        }
+        let scale = pp.r_prime().iter().chain(pp.s()).fold(1.0f64, |m, v| m.max(v.abs()));
+        for (k, l) in lhs.iter().enumerate() {
+            let p = pp.characteristic().get(k).copied().unwrap_or(0.0);
+            prop_assert!((l - p).abs() <= 1e-9 * scale, "k={} lhs={} p={}", k, l, p);
+        }
+    }
+}
+
+/// Normalized-gradient estimator (a stand-in; the RLS of `selftune-rls` is
+/// tested with the regulator in the top-level tests).
+struct Ng(Vec<f64>);
+impl Estimator for Ng {
+    type Error = EstimatorErrorKind;
+    fn update(&mut self, phi: &[f64], y: f64) -> Result<f64, Self::Error> {
+        if !y.is_finite() || phi.iter().any(|p| !p.is_finite()) {
+            return Err(EstimatorErrorKind::NonFiniteSample);
+        }
+        let e = y - self.predict(phi);
+        let n = 1.0 + phi.iter().map(|p| p * p).sum::<f64>();
+        let next: Vec<f64> = self.0.iter().zip(phi).map(|(t, p)| t + e * p / n).collect();
+        if next.iter().all(|v| v.is_finite()) {
+            self.0 = next;
+            Ok(e)
+        } else {
+            Err(EstimatorErrorKind::NumericalFailure)
+        }
+    }
+    fn parameters(&self) -> &[f64] {
+        &self.0
+    }
+    fn reset(&mut self) {}
+}
+
+fn wild() -> impl Strategy<Value = f64> {
+    prop_oneof![
+        4 => -1e3..1e3f64,
+        1 => Just(f64::NAN),
+        1 => Just(f64::INFINITY),
+        1 => Just(f64::NEG_INFINITY),
+        1 => prop::num::f64::NORMAL,
+    ]
+}
+
+proptest! {
+    #![proptest_config(ProptestConfig::with_cases(CASES))]
+
+    /// Whatever the measurements (NaN, ±∞, huge), the commands are finite and
+    /// inside the actuator range, for the GMV regulator and the PI.
+    #[test]
+    fn commands_stay_finite_and_inside_the_limits(ys in prop::collection::vec(wild(), 1..120),
+                                                  ws in prop::collection::vec(-1e3..1e3f64, 120),
+                                                  rho in 0.0..1.0f64, lo in -10.0..0.0f64, span in 0.1..100.0f64,
+                                                  rate in prop::option::of(0.01..10.0f64),
+                                                  incremental in any::<bool>(), noise in -1e3..1e3f64) {
+        let o = ArxOrders::new(2, 3, 1).unwrap();
+        let mut act = Actuator::new(lo, lo + span).unwrap();
+        if let Some(r) = rate { act = act.with_rate_limit(r).unwrap(); }
+        let law = Gmv::builder().control_penalty(rho).u_star(UStar::Model).build().unwrap();
+        let mut reg = SelfTuningRegulator::builder(o, Ng(vec![0.0, 0.0, 0.1, 0.0, 0.0]), law)
+            .actuator(act)
+            .incremental(incremental)
+            .initial_input(lo)
+            .build()
+            .unwrap();
+        let mut pi = Pi::builder(2.0, 0.1, 0.01).actuator(act).build().unwrap();
+        for (k, &y) in ys.iter().enumerate() {
+            let u = reg.control(ws[k], y).unwrap();
+            prop_assert!(u.is_finite() && u >= lo && u <= lo + span, "u = {}", u);
+            // the plant received something else (noise), sometimes
+            reg.applied(if k % 3 == 0 { act.clamp(u + noise) } else { u });
+            let up = pi.control(ws[k], y).unwrap();
+            prop_assert!(up.is_finite() && up >= lo && up <= lo + span);
+            pi.applied(up);
+        }
+    }
+}

@@ -1,0 +1,242 @@
+//! A discrete ARX plant with known parameters: the workhorse of property
+//! tests and examples, since an estimator run on it must recover θ.
+//!
+//! ```text
+//! A(q⁻¹) y_t = B(q⁻¹) u_{t−nk} + c + d + e_t,   e_t ~ N(0, σ²) (optional, seeded)
+//! ```
+//!
+//! with θ laid out as in [`ArxParameters`] (`[a1…a_na, b0…b_{nb−1}(, c)]`) and
+//! `d` the exogenous signal `offset` (a step load disturbance, zero by default).
+//! One [`Plant::step`] is one sample: `dt` must equal the plant's sample time.
+
+use rand::SeedableRng;
+use rand_chacha::ChaCha8Rng;
+use rand_distr::{Distribution, Normal};
+use selftune_core::{ArxOrders, ArxParameters, ArxRegressor, Plant, PlantErrorKind, SteadyState};
+
+use crate::error::{positive, Error, ParameterError};
+
+/// A discrete ARX plant `A(q⁻¹) y = B(q⁻¹) u_{t−nk} + c + d + e` with known θ.
+///
+/// It starts at rest (zero history) unless put into a steady state with
+/// [`SteadyState::initialize_steady_state`].
+///
+/// # Examples
+///
+/// ```
+/// use selftune_core::{ArxOrders, Plant, SteadyState};
+/// use selftune_plants::ArxPlant;
+///
+/// // y_t = 0.5 y_{t−1} + 2 u_{t−1}: static gain 4.
+/// let orders = ArxOrders::new(1, 1, 1).unwrap();
+/// let mut p = ArxPlant::new(orders, &[-0.5, 2.0], 0.01).unwrap();
+/// p.step(1.0, 0.01).unwrap();
+/// assert_eq!(p.output(), 2.0);
+/// p.step(1.0, 0.01).unwrap();
+/// assert_eq!(p.output(), 3.0);
+/// assert_eq!(p.steady_input(4.0).unwrap(), 1.0);
+/// assert!(p.step(1.0, 0.02).is_err()); // one step is one sample
+/// ```
+#[derive(Debug, Clone)]
+pub struct ArxPlant {
+    orders: ArxOrders,
+    theta: Vec<f64>,
+    regressor: ArxRegressor<f64, Vec<f64>>,
+    phi: Vec<f64>,
+    sample_time: f64,
+    y: f64,
+    offset: f64,
+    noise: Option<(Normal<f64>, ChaCha8Rng)>,
+}
+
+impl ArxPlant {
+    /// The plant with `orders`, parameters `theta` and the sample time `sample_time` (s).
+    ///
+    /// # Errors
+    ///
+    /// [`Error::Parameter`] naming `theta` (wrong length or a non-finite entry)
+    /// or `sample_time` (not positive and finite).
+    pub fn new(orders: ArxOrders, theta: &[f64], sample_time: f64) -> Result<Self, Error> {
+        if ArxParameters::new(orders, theta).is_err() {
+            return Err(ParameterError::new(
+                "theta",
+                theta.len() as f64,
+                "must have na + nb (+1 with a constant) entries",
+            )
+            .into());
+        }
+        if let Some(v) = theta.iter().copied().find(|v| !v.is_finite()) {
+            return Err(ParameterError::new("theta", v, "every entry must be finite").into());
+        }
+        positive("sample_time", sample_time)?;
+        let regressor = ArxRegressor::new(orders).map_err(|_| {
+            ParameterError::new("orders", 0.0, "the regressor could not be built")
+        })?;
+        Ok(Self {
+            orders,
+            theta: theta.to_vec(),
+            regressor,
+            phi: vec![0.0; orders.n_parameters()],
+            sample_time,
+            y: 0.0,
+            offset: 0.0,
+            noise: None,
+        })
+    }
+
+    /// The same plant with Gaussian equation noise `e_t ~ N(0, std_dev²)`
+    /// drawn from a ChaCha8 generator seeded with `seed`.
+    ///
+    /// # Errors
+    ///
+    /// [`Error::Parameter`] naming `noise_std_dev` if it is negative or not finite.
+    ///
+    /// # Examples
+    ///
+    /// ```
+    /// use selftune_core::{ArxOrders, Plant};
+    /// use selftune_plants::ArxPlant;
+    ///
+    /// let o = ArxOrders::new(1, 1, 1).unwrap();
+    /// let run = |seed| {
+    ///     let mut p = ArxPlant::new(o, &[-0.5, 1.0], 1.0).unwrap().with_noise(0.1, seed).unwrap();
+    ///     (0..10).map(|_| { p.step(1.0, 1.0).unwrap(); p.output() }).collect::<Vec<_>>()
+    /// };
+    /// assert_eq!(run(7), run(7)); // deterministic
+    /// assert_ne!(run(7), run(8));
+    /// ```
+    pub fn with_noise(mut self, std_dev: f64, seed: u64) -> Result<Self, Error> {
+        crate::error::non_negative("noise_std_dev", std_dev)?;
+        let normal = Normal::new(0.0, std_dev)
+            .map_err(|_| ParameterError::new("noise_std_dev", std_dev, "must be non-negative and finite"))?;
+        self.noise = Some((normal, ChaCha8Rng::seed_from_u64(seed)));
+        Ok(self)
+    }
+
+    /// The orders.
+    pub fn orders(&self) -> ArxOrders {
+        self.orders
+    }
+
+    /// The true parameters θ.
+    pub fn theta(&self) -> &[f64] {
+        &self.theta
+    }
+
+    /// The sample time, s.
+    pub fn sample_time(&self) -> f64 {
+        self.sample_time
+    }
+
+    fn parameters(&self) -> ArxParameters<'_, f64> {
+        // The length was checked at construction.
+        match ArxParameters::new(self.orders, &self.theta) {
+            Ok(p) => p,
+            Err(_) => unreachable!("θ's length is checked in ArxPlant::new"),
+        }
+    }
+
+    fn constant(&self) -> f64 {
+        self.parameters().c().unwrap_or(0.0) + self.offset
+    }
+}
+
+impl Plant<f64> for ArxPlant {
+    type Error = Error;
+
+    /// Applies `u_t` and produces `y_{t+1}`.
+    fn step(&mut self, u: f64, dt: f64) -> Result<(), Error> {
+        if !u.is_finite() {
+            return Err(Error::InvalidInput {
+                name: "u",
+                value: u,
+                requirement: "must be finite",
+            });
+        }
+        if !(dt.is_finite() && (dt - self.sample_time).abs() <= 1e-9 * self.sample_time) {
+            return Err(Error::InvalidStep { value: dt });
+        }
+        self.regressor.push_input(u);
+        let n = self.orders.na() + self.orders.nb();
+        let mut phi = core::mem::take(&mut self.phi);
+        self.regressor.regressor(&mut phi);
+        let mut y: f64 = phi[..n].iter().zip(&self.theta[..n]).map(|(p, t)| p * t).sum();
+        self.phi = phi;
+        y += self.constant();
+        if let Some((normal, rng)) = &mut self.noise {
+            y += normal.sample(rng);
+        }
+        self.regressor.push_output(y);
+        self.y = y;
+        Ok(())
+    }
+
+    fn output(&self) -> f64 {
+        self.y
+    }
+
+    fn outputs(&self, out: &mut [f64]) {
+        out[0] = self.y;
+    }
+
+    fn output_names(&self) -> &[&'static str] {
+        &["y"]
+    }
+
+    fn exogenous_names(&self) -> &[&'static str] {
+        &["offset"]
+    }
+
+    fn exogenous(&self, name: &str) -> Result<f64, PlantErrorKind> {
+        match name {
+            "offset" => Ok(self.offset),
+            _ => Err(PlantErrorKind::UnknownSignal),
+        }
+    }
+
+    fn set_exogenous(&mut self, name: &str, value: f64) -> Result<(), PlantErrorKind> {
+        match name {
+            "offset" if value.is_finite() => {
+                self.offset = value;
+                Ok(())
+            }
+            "offset" => Err(PlantErrorKind::InvalidValue),
+            _ => Err(PlantErrorKind::UnknownSignal),
+        }
+    }
+}
+
+impl SteadyState<f64> for ArxPlant {
+    /// Fills the history as if the plant had rested at `u` forever (noise-free).
+    fn initialize_steady_state(&mut self, u: f64) -> Result<(), Error> {
+        if !u.is_finite() {
+            return Err(Error::InvalidInput {
+                name: "u",
+                value: u,
+                requirement: "must be finite",
+            });
+        }
+        let p = self.parameters();
+        let a1 = p.a_at_one();
+        if a1 == 0.0 {
+            return Err(Error::NoSteadyState {
+                reason: "A(1) = 0: the plant integrates",
+            });
+        }
+        let y = (p.b_at_one() * u + self.constant()) / a1;
+        self.regressor.fill(y, u);
+        self.y = y;
+        Ok(())
+    }
+
+    fn steady_input(&self, y: f64) -> Result<f64, Error> {
+        let p = self.parameters();
+        let b1 = p.b_at_one();
+        if b1 == 0.0 || !y.is_finite() {
+            return Err(Error::NoSteadyState {
+                reason: "B(1) = 0 (no static gain) or a non-finite output",
+            });
+        }
+        Ok((p.a_at_one() * y - self.constant()) / b1)
+    }
+}

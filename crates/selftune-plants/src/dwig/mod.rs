@@ -1,0 +1,87 @@
+//! The double-winded induction generator (DWIG), the seed's 7th-order plant.
+//!
+//! A cage induction machine whose stator carries two windings in the same
+//! slots: winding 1 feeds a balanced consumer `Rc`, winding 2 is fed by a
+//! controllable 50 Hz voltage source of RMS line-to-line magnitude `U_exc` (the
+//! control input), and a prime mover drives the shaft with torque `T_m`. The
+//! controlled output is the terminal voltage of winding 1.
+//!
+//! The model (see [`DwigModel`] and `docs/reference-plant.md`) is written in a
+//! synchronous dq frame with the amplitude-invariant Park transform: six flux
+//! linkages and the rotor's electrical speed. [`Dwig`] integrates it with
+//! classical RK4 at a fixed internal step behind the sampled
+//! [`Plant`](selftune_core::Plant) trait, the input held over each interval.
+
+mod linear;
+mod model;
+mod params;
+mod plant;
+mod sensor;
+mod steady;
+
+pub use linear::{Linearization, SampledModel};
+pub use model::{DwigModel, PowerFlows, N_STATES, STATE_NAMES};
+pub use params::{DwigCircuit, DwigParameters, InductanceMatrix};
+pub use plant::{Dwig, DEFAULT_STEP};
+pub use sensor::Sensor;
+
+use crate::error::Error;
+
+/// The names of the DWIG's outputs, in the order of
+/// [`Plant::outputs`](selftune_core::Plant::outputs). The controlled output,
+/// `terminal_voltage`, is first; it is the sensor's value (instantaneous or
+/// moving RMS), while `instantaneous_voltage` is always the instantaneous one.
+pub const OUTPUT_NAMES: [&str; 12] = [
+    "terminal_voltage",
+    "speed_rpm",
+    "electromagnetic_torque",
+    "load_current",
+    "excitation_current",
+    "rotor_current",
+    "load_power",
+    "excitation_power",
+    "mechanical_power",
+    "copper_losses",
+    "slip",
+    "instantaneous_voltage",
+];
+
+/// The names of the DWIG's exogenous signals.
+pub const EXOGENOUS_NAMES: [&str; 2] = ["mechanical_torque", "consumer_resistance"];
+
+/// Refuses a negative or non-finite excitation voltage.
+pub(crate) fn check_excitation(u: f64) -> Result<(), Error> {
+    if u.is_finite() && u >= 0.0 {
+        Ok(())
+    } else {
+        Err(Error::InvalidInput {
+            name: "excitation_voltage",
+            value: u,
+            requirement: "the excitation voltage is a magnitude: it must be finite and non-negative",
+        })
+    }
+}
+
+/// Writes every output; `y` is the sensor's terminal voltage.
+pub(crate) fn write_outputs(m: &DwigModel, x: &[f64; N_STATES], u: f64, y: f64, out: &mut [f64]) {
+    let (id, iq) = m.currents(x);
+    let mag = |k: usize| (id[k] * id[k] + iq[k] * iq[k]).sqrt();
+    let pf = m.power_flows(x, u);
+    let wm = x[6] / m.p;
+    let rms = core::f64::consts::FRAC_1_SQRT_2;
+    let vals = [
+        y,
+        wm * 60.0 / (2.0 * core::f64::consts::PI),
+        m.electromagnetic_torque(x),
+        rms * mag(0),
+        rms * mag(1),
+        rms * mag(2),
+        pf.load,
+        pf.excitation,
+        pf.mechanical,
+        pf.copper,
+        (m.w1 - x[6]) / m.w1,
+        m.terminal_voltage(x),
+    ];
+    out[..OUTPUT_NAMES.len()].copy_from_slice(&vals);
+}

@@ -1,0 +1,427 @@
+//! [`Dwig`]: the DWIG model integrated by fixed-step RK4 behind the sampled `Plant` trait.
+
+use selftune_core::plant::substeps;
+use selftune_core::{rk4_step, Plant, PlantErrorKind, Rk4Work, SteadyState};
+
+use super::linear::{Linearization, SampledModel};
+use super::model::{DwigModel, PowerFlows, N_STATES};
+use super::params::{DwigCircuit, DwigParameters};
+use super::sensor::{RmsWindow, Sensor};
+use super::{check_excitation, write_outputs, EXOGENOUS_NAMES, OUTPUT_NAMES};
+use crate::error::Error;
+
+/// The default internal RK4 step, s: the accuracy study in
+/// `docs/reference-plant.md` puts its terminal-voltage error below 1 mV
+/// (2.5 ppm) on the validation steps.
+pub const DEFAULT_STEP: f64 = 5e-5;
+
+/// The double-winded induction generator as a sampled plant.
+///
+/// - input: `excitation_voltage`, U_exc (RMS line-to-line, V; a magnitude:
+///   negative or non-finite values are refused);
+/// - exogenous signals: `mechanical_torque` (N·m) and `consumer_resistance`
+///   (Ω per phase, positive and finite: an open circuit is refused);
+/// - outputs: [`OUTPUT_NAMES`](super::OUTPUT_NAMES), the controlled output
+///   `terminal_voltage` first, measured by the chosen [`Sensor`].
+///
+/// It starts in the steady state of its nominal inputs. [`Plant::step`] holds
+/// `u` over `dt` and takes `⌈dt/h⌉` equal RK4 steps of at most `h`
+/// ([`DEFAULT_STEP`] unless [set](Plant::set_integration_step)); it does not
+/// allocate (the moving-RMS window is sized at construction for steps down to
+/// `h/2`, and regrown only if a hold interval shorter than that is used).
+///
+/// # Examples
+///
+/// The seed's first validation case: a +10 % torque step.
+///
+/// ```
+/// use selftune_core::Plant;
+/// use selftune_plants::Dwig;
+///
+/// let mut dwig = Dwig::reference();
+/// assert!((dwig.output() - 400.0).abs() < 1e-3);
+/// dwig.set_mechanical_torque(39.6).unwrap();
+/// for _ in 0..100 { dwig.step(462.0, 0.01).unwrap(); } // 1 s
+/// assert!(dwig.output() > 400.5);
+/// assert!(dwig.step(-1.0, 0.01).is_err());
+/// ```
+#[derive(Debug, Clone)]
+pub struct Dwig {
+    model: DwigModel,
+    params: Option<DwigParameters>,
+    x: [f64; N_STATES],
+    u: f64,
+    h: f64,
+    sensor: Sensor,
+    window: RmsWindow,
+    work: Rk4Work<f64, N_STATES>,
+}
+
+impl Dwig {
+    /// The reference machine at its nominal operating point.
+    pub fn reference() -> Self {
+        // The reference parameters are valid and have a steady state (tested).
+        match Self::new(DwigParameters::default()) {
+            Ok(d) => d,
+            Err(e) => unreachable!("the reference machine is valid: {e}"),
+        }
+    }
+
+    /// A DWIG from the equivalent-circuit parameters, started in the steady
+    /// state of the parameters' nominal inputs.
+    ///
+    /// # Errors
+    ///
+    /// [`Error::Parameter`] naming an invalid field; [`Error::NoSteadyState`]
+    /// when the nominal inputs have no stable steady state.
+    pub fn new(params: DwigParameters) -> Result<Self, Error> {
+        let circuit = params.circuit()?;
+        let mut d = Self::from_circuit(circuit)?;
+        d.params = Some(params);
+        Ok(d)
+    }
+
+    /// A DWIG from the inductance-matrix form, started in the steady state of
+    /// the circuit's nominal inputs.
+    ///
+    /// # Errors
+    ///
+    /// As [`new`](Self::new).
+    ///
+    /// # Examples
+    ///
+    /// ```
+    /// use selftune_core::Plant;
+    /// use selftune_plants::{Dwig, DwigParameters};
+    ///
+    /// let circuit = DwigParameters::default().circuit().unwrap();
+    /// let a = Dwig::from_circuit(circuit).unwrap();
+    /// let b = Dwig::reference();
+    /// assert!((a.output() - b.output()).abs() < 1e-9);
+    /// ```
+    pub fn from_circuit(circuit: DwigCircuit) -> Result<Self, Error> {
+        let model = DwigModel::new(circuit)?;
+        let u = circuit.excitation_voltage;
+        let x = model.steady_state(u)?;
+        let period = 1.0 / circuit.frequency;
+        let window = RmsWindow::new(period, DEFAULT_STEP, model.terminal_voltage_sq(&x));
+        Ok(Self {
+            model,
+            params: None,
+            x,
+            u,
+            h: DEFAULT_STEP,
+            sensor: Sensor::Instantaneous,
+            window,
+            work: Rk4Work::default(),
+        })
+    }
+
+    /// The same plant with the sensor `sensor` (the window is filled from the current state).
+    #[must_use]
+    pub fn with_sensor(mut self, sensor: Sensor) -> Self {
+        self.set_sensor(sensor);
+        self
+    }
+
+    /// Chooses the sensor; the moving-RMS window is filled from the current state.
+    pub fn set_sensor(&mut self, sensor: Sensor) {
+        self.sensor = sensor;
+        self.window.fill(self.model.terminal_voltage_sq(&self.x));
+    }
+
+    /// The same plant with the internal step `h`.
+    ///
+    /// # Errors
+    ///
+    /// [`Error::InvalidStep`] for an `h` that is not positive and finite.
+    pub fn with_integration_step(mut self, h: f64) -> Result<Self, Error> {
+        self.set_step(h)?;
+        Ok(self)
+    }
+
+    fn set_step(&mut self, h: f64) -> Result<(), Error> {
+        if !(h > 0.0 && h.is_finite()) {
+            return Err(Error::InvalidStep { value: h });
+        }
+        self.h = h;
+        self.window.reserve_for(h / 2.0);
+        Ok(())
+    }
+
+    /// The sensor in use.
+    pub fn sensor(&self) -> Sensor {
+        self.sensor
+    }
+
+    /// The continuous model (with the exogenous signals in force).
+    pub fn model(&self) -> &DwigModel {
+        &self.model
+    }
+
+    /// The equivalent-circuit parameters this plant was built from, if it
+    /// was built from them (not from an inductance matrix).
+    pub fn parameters(&self) -> Option<&DwigParameters> {
+        self.params.as_ref()
+    }
+
+    /// The inductance-matrix form (nominal inputs as built).
+    pub fn circuit(&self) -> &DwigCircuit {
+        self.model.circuit()
+    }
+
+    /// The state `[ψd1, ψq1, ψd2, ψq2, ψdr, ψqr, ω]` (Wb, rad/s).
+    pub fn state(&self) -> &[f64; N_STATES] {
+        &self.x
+    }
+
+    /// Replaces the state; the moving-RMS window is filled from it.
+    ///
+    /// # Errors
+    ///
+    /// [`Error::InvalidSignal`] naming `state` for a non-finite entry.
+    pub fn set_state(&mut self, x: [f64; N_STATES]) -> Result<(), Error> {
+        if let Some(v) = x.iter().copied().find(|v| !v.is_finite()) {
+            return Err(Error::InvalidSignal {
+                name: "state",
+                value: v,
+                requirement: "every state must be finite",
+            });
+        }
+        self.x = x;
+        self.window.fill(self.model.terminal_voltage_sq(&x));
+        Ok(())
+    }
+
+    /// The excitation voltage held during the last step (initially the nominal one).
+    pub fn excitation_voltage(&self) -> f64 {
+        self.u
+    }
+
+    /// The mechanical torque in force, N·m.
+    pub fn mechanical_torque(&self) -> f64 {
+        self.model.tm
+    }
+
+    /// Changes the mechanical torque (from the next step).
+    ///
+    /// # Errors
+    ///
+    /// [`Error::InvalidSignal`] for a non-finite value.
+    pub fn set_mechanical_torque(&mut self, tm: f64) -> Result<(), Error> {
+        if !tm.is_finite() {
+            return Err(Error::InvalidSignal {
+                name: "mechanical_torque",
+                value: tm,
+                requirement: "must be finite",
+            });
+        }
+        self.model.set_tm(tm);
+        Ok(())
+    }
+
+    /// The consumer resistance in force, Ω.
+    pub fn consumer_resistance(&self) -> f64 {
+        self.model.rc
+    }
+
+    /// Changes the consumer resistance (from the next step; the terminal
+    /// voltage jumps with it since i1 is continuous).
+    ///
+    /// # Errors
+    ///
+    /// [`Error::OpenCircuit`] for `+∞`; [`Error::InvalidSignal`] for a value
+    /// that is not positive and finite.
+    pub fn set_consumer_resistance(&mut self, rc: f64) -> Result<(), Error> {
+        if rc == f64::INFINITY {
+            return Err(Error::OpenCircuit);
+        }
+        if !(rc > 0.0 && rc.is_finite()) {
+            return Err(Error::InvalidSignal {
+                name: "consumer_resistance",
+                value: rc,
+                requirement: "must be positive and finite",
+            });
+        }
+        self.model.set_rc(rc);
+        Ok(())
+    }
+
+    /// The power flows at the current state and input.
+    pub fn power_flows(&self) -> PowerFlows {
+        self.model.power_flows(&self.x, self.u)
+    }
+
+    /// The stored energy W_mag + W_kin at the current state, J.
+    pub fn stored_energy(&self) -> f64 {
+        self.model.stored_energy(&self.x)
+    }
+
+    /// The steady state for the excitation voltage `u` and the exogenous
+    /// signals in force (see [`DwigModel::steady_state`]); the plant is not changed.
+    ///
+    /// # Errors
+    ///
+    /// As [`DwigModel::steady_state`].
+    pub fn steady_state(&self, u: f64) -> Result<[f64; N_STATES], Error> {
+        self.model.steady_state(u)
+    }
+
+    /// All outputs of the steady state for `u`, in the order of [`OUTPUT_NAMES`](super::OUTPUT_NAMES).
+    ///
+    /// # Errors
+    ///
+    /// As [`DwigModel::steady_state`].
+    ///
+    /// # Examples
+    ///
+    /// ```
+    /// use selftune_plants::Dwig;
+    ///
+    /// let y = Dwig::reference().steady_outputs(462.0).unwrap();
+    /// assert!((y[0] - 399.9999).abs() < 1e-3);     // terminal_voltage, V
+    /// assert!((y[1] - 1527.4366).abs() < 1e-3);    // speed_rpm
+    /// assert!((y[2] - 35.5201).abs() < 1e-3);      // electromagnetic_torque, N·m
+    /// ```
+    pub fn steady_outputs(&self, u: f64) -> Result<[f64; OUTPUT_NAMES.len()], Error> {
+        let x = self.model.steady_state(u)?;
+        let mut out = [0.0; OUTPUT_NAMES.len()];
+        let y = self.model.terminal_voltage(&x);
+        write_outputs(&self.model, &x, u, y, &mut out);
+        Ok(out)
+    }
+
+    /// The linearization at the steady state of the current excitation
+    /// voltage and exogenous signals.
+    ///
+    /// # Errors
+    ///
+    /// As [`DwigModel::steady_state`].
+    pub fn linearize(&self) -> Result<Linearization, Error> {
+        let x = self.model.steady_state(self.u)?;
+        Ok(self.model.linearize(&x, self.u))
+    }
+
+    /// The sampled linear model from the excitation voltage to this plant's
+    /// sensor at the sample time `ts`, around the steady state of the current
+    /// inputs (see [`Linearization::sample`]).
+    ///
+    /// # Errors
+    ///
+    /// As [`linearize`](Self::linearize) and [`Linearization::sample`].
+    ///
+    /// # Examples
+    ///
+    /// ```
+    /// use selftune_plants::{Dwig, Sensor};
+    ///
+    /// let m = Dwig::reference().sampled_model(0.01).unwrap();
+    /// assert_eq!(m.order(), 7);
+    /// assert!(m.poles().iter().all(|p| p.norm() < 1.0));
+    /// assert!((m.static_gain() - 0.85).abs() < 0.1); // about 0.85 V per volt of excitation
+    /// ```
+    pub fn sampled_model(&self, ts: f64) -> Result<SampledModel, Error> {
+        self.linearize()?.sample(ts, self.sensor)
+    }
+
+    /// The instantaneous terminal voltage, whatever the sensor, V.
+    pub fn instantaneous_voltage(&self) -> f64 {
+        self.model.terminal_voltage(&self.x)
+    }
+}
+
+impl Plant<f64> for Dwig {
+    type Error = Error;
+
+    fn step(&mut self, u: f64, dt: f64) -> Result<(), Error> {
+        check_excitation(u)?;
+        let (n, h) = substeps(dt, self.h).ok_or(Error::InvalidStep { value: dt })?;
+        let mut x = self.x;
+        match self.sensor {
+            Sensor::Instantaneous => {
+                for _ in 0..n {
+                    rk4_step(&self.model, &mut x, u, h, &mut self.work);
+                }
+            }
+            Sensor::MovingRms => {
+                self.window.reserve_for(h);
+                for _ in 0..n {
+                    rk4_step(&self.model, &mut x, u, h, &mut self.work);
+                    self.window.push(self.model.terminal_voltage_sq(&x), h);
+                }
+            }
+        }
+        if x.iter().any(|v| !v.is_finite()) {
+            self.window.fill(self.model.terminal_voltage_sq(&self.x));
+            return Err(Error::NonFiniteState);
+        }
+        self.x = x;
+        self.u = u;
+        Ok(())
+    }
+
+    fn output(&self) -> f64 {
+        match self.sensor {
+            Sensor::Instantaneous => self.model.terminal_voltage(&self.x),
+            Sensor::MovingRms => self.window.rms(),
+        }
+    }
+
+    /// # Panics
+    ///
+    /// If `out` is shorter than [`OUTPUT_NAMES`](super::OUTPUT_NAMES).
+    fn outputs(&self, out: &mut [f64]) {
+        write_outputs(&self.model, &self.x, self.u, self.output(), out);
+    }
+
+    fn output_names(&self) -> &[&'static str] {
+        &OUTPUT_NAMES
+    }
+
+    fn input_name(&self) -> &'static str {
+        "excitation_voltage"
+    }
+
+    fn exogenous_names(&self) -> &[&'static str] {
+        &EXOGENOUS_NAMES
+    }
+
+    fn exogenous(&self, name: &str) -> Result<f64, PlantErrorKind> {
+        match name {
+            "mechanical_torque" => Ok(self.model.tm),
+            "consumer_resistance" => Ok(self.model.rc),
+            _ => Err(PlantErrorKind::UnknownSignal),
+        }
+    }
+
+    fn set_exogenous(&mut self, name: &str, value: f64) -> Result<(), PlantErrorKind> {
+        match name {
+            "mechanical_torque" => self.set_mechanical_torque(value).map_err(Into::into),
+            "consumer_resistance" => self.set_consumer_resistance(value).map_err(Into::into),
+            _ => Err(PlantErrorKind::UnknownSignal),
+        }
+    }
+
+    fn integration_step(&self) -> Option<f64> {
+        Some(self.h)
+    }
+
+    fn set_integration_step(&mut self, h: f64) -> Result<(), PlantErrorKind> {
+        self.set_step(h).map_err(Into::into)
+    }
+}
+
+impl SteadyState<f64> for Dwig {
+    /// Puts the plant into the steady state for `u` (and fills the sensor window).
+    fn initialize_steady_state(&mut self, u: f64) -> Result<(), Error> {
+        let x = self.model.steady_state(u)?;
+        self.x = x;
+        self.u = u;
+        self.window.fill(self.model.terminal_voltage_sq(&x));
+        Ok(())
+    }
+
+    fn steady_input(&self, y: f64) -> Result<f64, Error> {
+        self.model.steady_input(y)
+    }
+}

@@ -1,0 +1,358 @@
+//! The builder of [`Rls`]: every option is validated in [`RlsBuilder::build`].
+
+use faer::Mat;
+use selftune_core::{Diagnostics, Scalar};
+
+use crate::covariance::InitialCovariance;
+use crate::kernel::{to_f64, trace};
+use crate::options::{CovarianceReset, CovarianceUpdate, Forgetting, Guard};
+use crate::rls::{Rls, RlsConfig};
+use crate::RlsError;
+
+/// The default `P₀ = 10⁴·I` (MATLAB's `InitialParameterCovariance`).
+pub(crate) const DEFAULT_ALPHA: f64 = 1.0e4;
+/// The default excitation threshold on `φᵀPφ` below which a sample is flagged
+/// poorly exciting.
+pub(crate) const DEFAULT_EXCITATION_THRESHOLD: f64 = 1.0e-6;
+
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub(crate) enum LambdaSpec<T> {
+    Value(T),
+    TimeConstant { sample_time: T, time_constant: T },
+}
+
+/// Resolves and validates a forgetting factor.
+pub(crate) fn resolve_lambda<T: Scalar>(spec: LambdaSpec<T>) -> Result<T, RlsError> {
+    let lambda = match spec {
+        LambdaSpec::Value(l) => l,
+        LambdaSpec::TimeConstant {
+            sample_time,
+            time_constant,
+        } => {
+            let ok = sample_time.is_finite()
+                && time_constant.is_finite()
+                && sample_time > T::zero()
+                && time_constant > sample_time;
+            if !ok {
+                return Err(RlsError::InvalidTimeConstant {
+                    sample_time: to_f64(sample_time),
+                    time_constant: to_f64(time_constant),
+                });
+            }
+            T::one() - sample_time / time_constant
+        }
+    };
+    if !(lambda > T::zero() && lambda <= T::one()) {
+        return Err(RlsError::InvalidForgettingFactor {
+            value: to_f64(lambda),
+        });
+    }
+    Ok(lambda)
+}
+
+/// Validates `θ₀` (or zeros).
+pub(crate) fn resolve_theta0<T: Scalar>(
+    theta0: Option<&Vec<T>>,
+    n: usize,
+) -> Result<Vec<T>, RlsError> {
+    match theta0 {
+        None => Ok(vec![T::zero(); n]),
+        Some(t) => {
+            crate::covariance::check_len("initial_parameters", n, t.len())?;
+            if t.iter().any(|v| !v.is_finite()) {
+                return Err(RlsError::NonFinite {
+                    field: "initial_parameters",
+                });
+            }
+            Ok(t.clone())
+        }
+    }
+}
+
+/// Validates an optional non-negative scalar option.
+pub(crate) fn check_nonneg<T: Scalar>(v: T, field: &'static str) -> Result<(), RlsError> {
+    if !v.is_finite() {
+        return Err(RlsError::NonFinite { field });
+    }
+    if v < T::zero() {
+        return Err(RlsError::InvalidOption {
+            field,
+            reason: "must be non-negative",
+        });
+    }
+    Ok(())
+}
+
+/// Builds an [`Rls`]; see [`Rls::builder`].
+///
+/// Defaults: `λ = 1`, `θ₀ = 0`, `P₀ = 10⁴·I`, [`CovarianceUpdate::Standard`],
+/// [`Forgetting::Exponential`], no guard, no reset, no dead zone, excitation
+/// threshold `1e-6` on `φᵀPφ`.
+#[derive(Debug, Clone)]
+#[must_use]
+pub struct RlsBuilder<T: Scalar = f64> {
+    n: usize,
+    lambda: LambdaSpec<T>,
+    theta0: Option<Vec<T>>,
+    p0: InitialCovariance<T>,
+    update: CovarianceUpdate,
+    forgetting: Forgetting,
+    guard: Guard<T>,
+    reset: CovarianceReset<T>,
+    dead_zone: T,
+    excitation_threshold: T,
+}
+
+impl<T: Scalar> RlsBuilder<T> {
+    pub(crate) fn new(n: usize) -> Self {
+        Self {
+            n,
+            lambda: LambdaSpec::Value(T::one()),
+            theta0: None,
+            p0: InitialCovariance::Scalar(crate::kernel::from_f64(DEFAULT_ALPHA)),
+            update: CovarianceUpdate::Standard,
+            forgetting: Forgetting::Exponential,
+            guard: Guard::None,
+            reset: CovarianceReset::Never,
+            dead_zone: T::zero(),
+            excitation_threshold: crate::kernel::from_f64(DEFAULT_EXCITATION_THRESHOLD),
+        }
+    }
+
+    /// The forgetting factor `λ ∈ (0, 1]` (`1`: no forgetting). The memory is
+    /// about `1/(1 − λ)` samples.
+    pub fn forgetting_factor(mut self, lambda: T) -> Self {
+        self.lambda = LambdaSpec::Value(lambda);
+        self
+    }
+
+    /// The forgetting factor from a time constant: `λ = 1 − Ts/τ`
+    /// (`0 < Ts < τ`), a memory of about `τ` seconds.
+    pub fn forgetting_time_constant(mut self, sample_time: T, time_constant: T) -> Self {
+        self.lambda = LambdaSpec::TimeConstant {
+            sample_time,
+            time_constant,
+        };
+        self
+    }
+
+    /// The initial estimate `θ₀` (length `n`, finite).
+    pub fn initial_parameters(mut self, theta0: &[T]) -> Self {
+        self.theta0 = Some(theta0.to_vec());
+        self
+    }
+
+    /// `P₀ = α·I` with `α > 0`.
+    pub fn initial_covariance_scalar(mut self, alpha: T) -> Self {
+        self.p0 = InitialCovariance::Scalar(alpha);
+        self
+    }
+
+    /// `P₀ = diag(d)` with every `dᵢ > 0`.
+    pub fn initial_covariance_diagonal(mut self, d: &[T]) -> Self {
+        self.p0 = InitialCovariance::Diagonal(d.to_vec());
+        self
+    }
+
+    /// A full `P₀`, row-major `n × n`, symmetric positive definite (checked by
+    /// a faer Cholesky factorization).
+    pub fn initial_covariance(mut self, p0_row_major: &[T]) -> Self {
+        self.p0 = InitialCovariance::Full(p0_row_major.to_vec());
+        self
+    }
+
+    /// How the covariance update is evaluated.
+    pub fn covariance_update(mut self, form: CovarianceUpdate) -> Self {
+        self.update = form;
+        self
+    }
+
+    /// Exponential or directional forgetting.
+    pub fn forgetting(mut self, forgetting: Forgetting) -> Self {
+        self.forgetting = forgetting;
+        self
+    }
+
+    /// An anti-windup guard on `P`.
+    pub fn guard(mut self, guard: Guard<T>) -> Self {
+        self.guard = guard;
+        self
+    }
+
+    /// Shorthand for [`Guard::ConstantTrace`].
+    pub fn constant_trace(self, trace: T) -> Self {
+        self.guard(Guard::ConstantTrace { trace })
+    }
+
+    /// Shorthand for [`Guard::TraceBound`].
+    pub fn trace_bound(self, max_trace: T) -> Self {
+        self.guard(Guard::TraceBound { max_trace })
+    }
+
+    /// Shorthand for [`Guard::DiagonalBounds`].
+    pub fn diagonal_bounds(self, min: T, max: T) -> Self {
+        self.guard(Guard::DiagonalBounds { min, max })
+    }
+
+    /// When to reset `P` to `P₀`.
+    pub fn covariance_reset(mut self, reset: CovarianceReset<T>) -> Self {
+        self.reset = reset;
+        self
+    }
+
+    /// A dead zone: a sample whose a-priori error satisfies `|ε| ≤ width` changes
+    /// nothing (`width ≥ 0`; `0`, the default, disables it). Protects the
+    /// estimate from drifting on noise once the model is good.
+    pub fn dead_zone(mut self, width: T) -> Self {
+        self.dead_zone = width;
+        self
+    }
+
+    /// The threshold on `φᵀPφ` below which a sample is flagged
+    /// [`POORLY_EXCITED`](selftune_core::EstimatorFlags::POORLY_EXCITED) (`≥ 0`).
+    pub fn excitation_threshold(mut self, threshold: T) -> Self {
+        self.excitation_threshold = threshold;
+        self
+    }
+
+    /// Validates the configuration and builds the estimator.
+    ///
+    /// # Errors
+    ///
+    /// - [`RlsError::ZeroParameters`] if `n = 0`;
+    /// - [`RlsError::InvalidForgettingFactor`] if `λ ∉ (0, 1]`,
+    ///   [`RlsError::InvalidTimeConstant`] for a bad `(Ts, τ)`;
+    /// - [`RlsError::LengthMismatch`] for a `θ₀` or `P₀` of the wrong length;
+    /// - [`RlsError::NonFinite`], [`RlsError::NotSymmetric`],
+    ///   [`RlsError::NotPositiveDefinite`] for a bad `θ₀` or `P₀`;
+    /// - [`RlsError::InvalidOption`] for a guard, reset, dead zone or threshold
+    ///   out of range (a bound below what `P₀` already has, a zero period, …).
+    ///
+    /// # Examples
+    ///
+    /// ```
+    /// use selftune_rls::{Rls, RlsError};
+    ///
+    /// let est: Rls = Rls::builder(2)
+    ///     .forgetting_time_constant(0.01, 2.0) // λ = 0.995
+    ///     .initial_parameters(&[0.5, 1.0])
+    ///     .initial_covariance(&[2.0, 0.5, 0.5, 1.0])
+    ///     .build()?;
+    /// assert!((est.forgetting_factor() - 0.995).abs() < 1e-12);
+    /// let bad = Rls::builder(2).initial_covariance(&[1.0, 2.0, 2.0, 1.0]).build();
+    /// assert!(matches!(bad, Err(RlsError::NotPositiveDefinite { .. })));
+    /// # Ok::<(), RlsError>(())
+    /// ```
+    pub fn build(self) -> Result<Rls<T>, RlsError> {
+        let n = self.n;
+        if n == 0 {
+            return Err(RlsError::ZeroParameters);
+        }
+        let lambda = resolve_lambda(self.lambda)?;
+        let theta0 = resolve_theta0(self.theta0.as_ref(), n)?;
+        let p0 = self.p0.build(n, "initial_covariance")?;
+        check_nonneg(self.dead_zone, "dead_zone")?;
+        check_nonneg(self.excitation_threshold, "excitation_threshold")?;
+        validate_guard(&self.guard, &p0)?;
+        validate_reset(&self.reset, &p0)?;
+        let config = RlsConfig {
+            lambda,
+            theta0: theta0.clone(),
+            p0: p0.clone(),
+            update: self.update,
+            forgetting: self.forgetting,
+            guard: self.guard,
+            reset: self.reset,
+            dead_zone: self.dead_zone,
+            excitation_threshold: self.excitation_threshold,
+        };
+        Ok(Rls::from_parts(config, theta0, p0))
+    }
+}
+
+pub(crate) fn validate_guard<T: Scalar>(guard: &Guard<T>, p0: &Mat<T>) -> Result<(), RlsError> {
+    let tr0 = trace(p0);
+    match *guard {
+        Guard::None => Ok(()),
+        Guard::ConstantTrace { trace } => {
+            if !trace.is_finite() {
+                return Err(RlsError::NonFinite { field: "constant_trace" });
+            }
+            if trace <= T::zero() {
+                return Err(RlsError::InvalidOption {
+                    field: "constant_trace",
+                    reason: "must be positive",
+                });
+            }
+            Ok(())
+        }
+        Guard::TraceBound { max_trace } => {
+            if !max_trace.is_finite() {
+                return Err(RlsError::NonFinite { field: "trace_bound" });
+            }
+            if max_trace < tr0 {
+                return Err(RlsError::InvalidOption {
+                    field: "trace_bound",
+                    reason: "must be at least trace(P0)",
+                });
+            }
+            Ok(())
+        }
+        Guard::DiagonalBounds { min, max } => {
+            if !min.is_finite() || !max.is_finite() {
+                return Err(RlsError::NonFinite { field: "diagonal_bounds" });
+            }
+            if min < T::zero() || max <= min {
+                return Err(RlsError::InvalidOption {
+                    field: "diagonal_bounds",
+                    reason: "need 0 <= min < max",
+                });
+            }
+            if (0..p0.ncols()).any(|i| p0.col_as_slice(i)[i] > max) {
+                return Err(RlsError::InvalidOption {
+                    field: "diagonal_bounds",
+                    reason: "max must be at least every diagonal element of P0",
+                });
+            }
+            Ok(())
+        }
+    }
+}
+
+pub(crate) fn validate_reset<T: Scalar>(
+    reset: &CovarianceReset<T>,
+    p0: &Mat<T>,
+) -> Result<(), RlsError> {
+    match *reset {
+        CovarianceReset::Never => Ok(()),
+        CovarianceReset::Every { samples } => {
+            if samples == 0 {
+                return Err(RlsError::InvalidOption {
+                    field: "covariance_reset",
+                    reason: "the period must be at least one sample",
+                });
+            }
+            Ok(())
+        }
+        CovarianceReset::WhenTraceBelow { min_trace } => {
+            if !min_trace.is_finite() {
+                return Err(RlsError::NonFinite { field: "covariance_reset" });
+            }
+            if min_trace <= T::zero() || min_trace >= trace(p0) {
+                return Err(RlsError::InvalidOption {
+                    field: "covariance_reset",
+                    reason: "need 0 < min_trace < trace(P0)",
+                });
+            }
+            Ok(())
+        }
+    }
+}
+
+/// Diagnostics of a fresh estimator.
+pub(crate) fn fresh_diagnostics<T: Scalar>(p: &Mat<T>, lambda: Option<T>) -> Diagnostics<T> {
+    let mut d = Diagnostics::new();
+    d.trace_p = Some(trace(p));
+    d.forgetting_factor = lambda;
+    d
+}

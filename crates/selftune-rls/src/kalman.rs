@@ -1,0 +1,329 @@
+//! Kalman-filter estimation of random-walk parameters.
+//!
+//! The parameters are modelled as a random walk observed through the
+//! regression, `θ_{t+1} = θ_t + w_t`, `y_t = φ_tᵀθ_t + e_t` with
+//! `cov(w) = R1`, `var(e) = R2`. The Kalman filter is
+//!
+//! ```text
+//! g = P φ,   s = R2 + φᵀ g,   K = g / s
+//! θ̂ ← θ̂ + K ε
+//! P ← P − g gᵀ / s + R1
+//! ```
+//!
+//! `R1` replaces forgetting: it keeps the gain alive along the directions it
+//! names, at a bounded rate, instead of inflating all of `P` (MATLAB's
+//! `EstimationMethod = 'KalmanFilter'`; Ljung, *System Identification*, §11.2;
+//! Åström & Wittenmark, *Adaptive Control*, §2.3). With `R1 = 0` and `P₀`
+//! scaled by `R2` it is RLS with `λ = 1`.
+
+use faer::Mat;
+use selftune_core::{Diagnostics, Estimator, EstimatorFlags, Scalar, Unsupported};
+
+use crate::builder::{fresh_diagnostics, resolve_theta0, DEFAULT_ALPHA};
+use crate::covariance::{self, check_len, InitialCovariance};
+use crate::kernel::{self, dot, from_f64, mat_vec, sym_rank1, trace};
+use crate::RlsError;
+
+#[derive(Debug, Clone)]
+enum ProcessNoise<T> {
+    Scalar(T),
+    Diagonal(Vec<T>),
+    Full(Vec<T>),
+}
+
+/// Builds a [`KalmanEstimator`]; see [`KalmanEstimator::builder`].
+///
+/// Defaults (MATLAB's): `θ₀ = 0`, `P₀ = 10⁴·I`, `R1 = 0.1·I`, `R2 = 1`.
+#[derive(Debug, Clone)]
+#[must_use]
+pub struct KalmanBuilder<T: Scalar = f64> {
+    n: usize,
+    theta0: Option<Vec<T>>,
+    p0: InitialCovariance<T>,
+    r1: ProcessNoise<T>,
+    r2: T,
+}
+
+impl<T: Scalar> KalmanBuilder<T> {
+    /// The initial estimate `θ₀`.
+    pub fn initial_parameters(mut self, theta0: &[T]) -> Self {
+        self.theta0 = Some(theta0.to_vec());
+        self
+    }
+    /// `P₀ = α·I`, `α > 0`.
+    pub fn initial_covariance_scalar(mut self, alpha: T) -> Self {
+        self.p0 = InitialCovariance::Scalar(alpha);
+        self
+    }
+    /// `P₀ = diag(d)`, `dᵢ > 0`.
+    pub fn initial_covariance_diagonal(mut self, d: &[T]) -> Self {
+        self.p0 = InitialCovariance::Diagonal(d.to_vec());
+        self
+    }
+    /// A full SPD `P₀`, row-major.
+    pub fn initial_covariance(mut self, p0_row_major: &[T]) -> Self {
+        self.p0 = InitialCovariance::Full(p0_row_major.to_vec());
+        self
+    }
+    /// `R1 = q·I`, `q ≥ 0`.
+    pub fn process_noise_scalar(mut self, q: T) -> Self {
+        self.r1 = ProcessNoise::Scalar(q);
+        self
+    }
+    /// `R1 = diag(q)`, every `qᵢ ≥ 0`.
+    pub fn process_noise_diagonal(mut self, q: &[T]) -> Self {
+        self.r1 = ProcessNoise::Diagonal(q.to_vec());
+        self
+    }
+    /// A full `R1`, row-major, symmetric positive semi-definite.
+    pub fn process_noise(mut self, r1_row_major: &[T]) -> Self {
+        self.r1 = ProcessNoise::Full(r1_row_major.to_vec());
+        self
+    }
+    /// The measurement-noise variance `R2 > 0`.
+    pub fn measurement_variance(mut self, r2: T) -> Self {
+        self.r2 = r2;
+        self
+    }
+
+    /// Validates and builds.
+    ///
+    /// # Errors
+    ///
+    /// As [`RlsBuilder::build`](crate::RlsBuilder::build) for `n`, `θ₀`, `P₀`;
+    /// for `R1`: [`RlsError::LengthMismatch`], [`RlsError::NonFinite`],
+    /// [`RlsError::NotSymmetric`], [`RlsError::NotPositiveDefinite`] (not
+    /// positive semi-definite, by faer's eigenvalues); for `R2`:
+    /// [`RlsError::NonFinite`] or [`RlsError::InvalidOption`] if `R2 ≤ 0`.
+    ///
+    /// # Examples
+    ///
+    /// ```
+    /// use selftune_rls::{KalmanEstimator, RlsError};
+    ///
+    /// let est: Result<KalmanEstimator, _> = KalmanEstimator::builder(2)
+    ///     .process_noise_diagonal(&[1e-4, 0.0])
+    ///     .measurement_variance(0.01)
+    ///     .build();
+    /// assert!(est.is_ok());
+    /// let bad = KalmanEstimator::<f64>::builder(2).measurement_variance(0.0).build();
+    /// assert!(matches!(bad, Err(RlsError::InvalidOption { .. })));
+    /// ```
+    pub fn build(self) -> Result<KalmanEstimator<T>, RlsError> {
+        let n = self.n;
+        if n == 0 {
+            return Err(RlsError::ZeroParameters);
+        }
+        let theta0 = resolve_theta0(self.theta0.as_ref(), n)?;
+        let p0 = self.p0.build(n, "initial_covariance")?;
+        let field = "process_noise";
+        let (r1, r1_diagonal) = match &self.r1 {
+            ProcessNoise::Scalar(q) => {
+                crate::builder::check_nonneg(*q, field)?;
+                let q = *q;
+                (Mat::from_fn(n, n, |i, j| if i == j { q } else { T::zero() }), true)
+            }
+            ProcessNoise::Diagonal(q) => {
+                check_len(field, n, q.len())?;
+                for &v in q {
+                    crate::builder::check_nonneg(v, field)?;
+                }
+                (Mat::from_fn(n, n, |i, j| if i == j { q[i] } else { T::zero() }), true)
+            }
+            ProcessNoise::Full(m) => {
+                check_len(field, n * n, m.len())?;
+                let r1 = covariance::symmetric_from_row_major(m, n, field)?;
+                covariance::check_positive_semidefinite(&r1, field)?;
+                (r1, false)
+            }
+        };
+        if !self.r2.is_finite() {
+            return Err(RlsError::NonFinite {
+                field: "measurement_variance",
+            });
+        }
+        if self.r2 <= T::zero() {
+            return Err(RlsError::InvalidOption {
+                field: "measurement_variance",
+                reason: "must be positive",
+            });
+        }
+        let diag = fresh_diagnostics(&p0, None);
+        Ok(KalmanEstimator {
+            theta0: theta0.clone(),
+            p0: p0.clone(),
+            r1,
+            r1_diagonal,
+            r2: self.r2,
+            theta: theta0,
+            p: p0,
+            g: vec![T::zero(); n],
+            samples: 0,
+            adapting: true,
+            diag,
+        })
+    }
+}
+
+/// Kalman-filter estimation of random-walk parameters (process covariance
+/// `R1`, measurement variance `R2`); see the [module docs](crate::kalman).
+///
+/// # Examples
+///
+/// Tracking a drifting gain:
+///
+/// ```
+/// use selftune_core::Estimator;
+/// use selftune_rls::KalmanEstimator;
+///
+/// let mut est = KalmanEstimator::builder(1)
+///     .process_noise_scalar(1e-3)
+///     .measurement_variance(1e-2)
+///     .build()?;
+/// for t in 0..2000 {
+///     let b = 1.0 + 0.0005 * t as f64; // slowly drifting parameter
+///     let phi = [if t % 2 == 0 { 1.0 } else { -1.0 }];
+///     est.update(&phi, b * phi[0])?;
+/// }
+/// assert!((est.parameters()[0] - 2.0).abs() < 0.01);
+/// # Ok::<(), selftune_rls::RlsError>(())
+/// ```
+#[derive(Debug, Clone)]
+pub struct KalmanEstimator<T: Scalar = f64> {
+    theta0: Vec<T>,
+    p0: Mat<T>,
+    r1: Mat<T>,
+    r1_diagonal: bool,
+    r2: T,
+    theta: Vec<T>,
+    p: Mat<T>,
+    g: Vec<T>,
+    samples: u64,
+    adapting: bool,
+    diag: Diagnostics<T>,
+}
+
+impl<T: Scalar> KalmanEstimator<T> {
+    /// A builder for `n` parameters; see [`KalmanBuilder`].
+    pub fn builder(n: usize) -> KalmanBuilder<T> {
+        KalmanBuilder {
+            n,
+            theta0: None,
+            p0: InitialCovariance::Scalar(from_f64(DEFAULT_ALPHA)),
+            r1: ProcessNoise::Scalar(from_f64(0.1)),
+            r2: T::one(),
+        }
+    }
+
+    /// The measurement variance `R2`.
+    pub fn measurement_variance(&self) -> T {
+        self.r2
+    }
+
+    /// The covariance `P` as a faer view.
+    pub fn covariance_matrix(&self) -> faer::MatRef<'_, T> {
+        self.p.as_ref()
+    }
+}
+
+impl<T: Scalar> Estimator<T> for KalmanEstimator<T> {
+    type Error = RlsError;
+
+    /// One Kalman step.
+    ///
+    /// # Errors
+    ///
+    /// [`RlsError::DimensionMismatch`], [`RlsError::NonFiniteSample`],
+    /// [`RlsError::NumericalFailure`] if `φᵀPφ` is negative or not finite; the
+    /// state is then unchanged.
+    fn update(&mut self, phi: &[T], y: T) -> Result<T, RlsError> {
+        let n = self.theta.len();
+        kernel::check_sample(n, phi, y)?;
+        let eps = y - dot(&self.theta, phi);
+        if !self.adapting {
+            self.diag.a_priori_error = eps;
+            self.diag.a_posteriori_error = eps;
+            self.diag.delta_theta_norm = T::zero();
+            self.diag.flags = EstimatorFlags::FROZEN;
+            return Ok(eps);
+        }
+        mat_vec(&self.p, phi, &mut self.g);
+        let r = dot(phi, &self.g);
+        if !r.is_finite() || r < T::zero() {
+            return Err(RlsError::NumericalFailure {
+                reason: "phi'P phi is negative or not finite",
+            });
+        }
+        let inv_s = T::one() / (self.r2 + r);
+        let mut step2 = T::zero();
+        for (t, &g) in self.theta.iter_mut().zip(&self.g) {
+            let d = g * inv_s * eps;
+            *t = *t + d;
+            step2 = step2 + d * d;
+        }
+        sym_rank1(&mut self.p, &self.g, inv_s, T::one());
+        if self.r1_diagonal {
+            for j in 0..n {
+                let q = self.r1.col_as_slice(j)[j];
+                let v = &mut self.p.col_as_slice_mut(j)[j];
+                *v = *v + q;
+            }
+        } else {
+            for j in 0..n {
+                let q = self.r1.col_as_slice(j);
+                for (v, &qij) in self.p.col_as_slice_mut(j).iter_mut().zip(q) {
+                    *v = *v + qij;
+                }
+            }
+        }
+        self.samples += 1;
+        let d = &mut self.diag;
+        d.samples = self.samples;
+        d.a_priori_error = eps;
+        d.a_posteriori_error = y - dot(&self.theta, phi);
+        d.trace_p = Some(trace(&self.p));
+        d.delta_theta_norm = step2.sqrt();
+        d.excitation = Some(r);
+        d.flags = EstimatorFlags::NONE;
+        Ok(eps)
+    }
+
+    fn parameters(&self) -> &[T] {
+        &self.theta
+    }
+
+    fn reset(&mut self) {
+        self.theta.copy_from_slice(&self.theta0);
+        for j in 0..self.p.ncols() {
+            self.p
+                .col_as_slice_mut(j)
+                .copy_from_slice(self.p0.col_as_slice(j));
+        }
+        self.samples = 0;
+        self.adapting = true;
+        self.diag = fresh_diagnostics(&self.p, None);
+    }
+
+    /// # Panics
+    ///
+    /// If `out.len() != n²`.
+    fn covariance(&self, out: &mut [T]) -> Result<(), Unsupported> {
+        let n = self.theta.len();
+        assert_eq!(out.len(), n * n, "covariance output must hold n² values");
+        kernel::copy_row_major(&self.p, out);
+        Ok(())
+    }
+
+    fn diagnostics(&self) -> Diagnostics<T> {
+        self.diag
+    }
+
+    fn set_adaptation(&mut self, enabled: bool) -> Result<(), Unsupported> {
+        self.adapting = enabled;
+        Ok(())
+    }
+
+    fn adaptation_enabled(&self) -> bool {
+        self.adapting
+    }
+}

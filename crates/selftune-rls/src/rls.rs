@@ -1,0 +1,437 @@
+//! Recursive least squares with forgetting, and its guarded variants.
+//!
+//! With `g = P_{t−1} φ_t`, `r = φ_tᵀ g` and `s = λ + r`:
+//!
+//! ```text
+//! ε_t = y_t − φ_tᵀ θ̂_{t−1}          a-priori error
+//! K_t = g / s                        gain
+//! θ̂_t = θ̂_{t−1} + K_t ε_t
+//! P_t = (P_{t−1} − g gᵀ / s) / λ
+//! ```
+//!
+//! which minimizes `Σ λ^{t−k} e_k² + λ^t (θ − θ₀)ᵀ P₀⁻¹ (θ − θ₀)` exactly
+//! (Ljung, *System Identification*, 2nd ed., §11.2; Åström & Wittenmark,
+//! *Adaptive Control*, 2nd ed., §2.2). The options of [`RlsBuilder`] change
+//! how `P` is updated: [`CovarianceUpdate`], [`Forgetting::Directional`],
+//! a [`Guard`], a [`CovarianceReset`] and a dead zone.
+
+use faer::{Mat, MatRef};
+use selftune_core::{Diagnostics, Estimator, EstimatorFlags, Scalar, Unsupported};
+
+use crate::builder::{fresh_diagnostics, RlsBuilder};
+use crate::covariance;
+use crate::kernel::{self, dot, mat_vec, sym_rank1, trace};
+use crate::options::{CovarianceReset, CovarianceUpdate, Forgetting, Guard};
+use crate::RlsError;
+
+/// The immutable configuration of an [`Rls`].
+#[derive(Debug, Clone)]
+pub(crate) struct RlsConfig<T> {
+    pub(crate) lambda: T,
+    pub(crate) theta0: Vec<T>,
+    pub(crate) p0: Mat<T>,
+    pub(crate) update: CovarianceUpdate,
+    pub(crate) forgetting: Forgetting,
+    pub(crate) guard: Guard<T>,
+    pub(crate) reset: CovarianceReset<T>,
+    pub(crate) dead_zone: T,
+    pub(crate) excitation_threshold: T,
+}
+
+/// Recursive least squares with forgetting, its covariance `P` in faer storage.
+///
+/// Build it with [`Rls::builder`]; it implements [`Estimator`]. `update`
+/// allocates nothing, keeps `P` exactly symmetric, and rejects a NaN or
+/// infinite sample with [`RlsError::NonFiniteSample`] leaving the state
+/// untouched.
+///
+/// # Examples
+///
+/// Identify `y = 2 u_{t−1} − 0.5 y_{t−1}` from noise-free data:
+///
+/// ```
+/// use selftune_core::Estimator;
+/// use selftune_rls::Rls;
+///
+/// let mut est = Rls::builder(2).forgetting_factor(0.99).build()?;
+/// let (mut y, mut u) = (0.0_f64, 1.0_f64);
+/// for t in 0..200 {
+///     let phi = [-y, u];
+///     let y_next = 0.5 * y + 2.0 * u; // a1 = −0.5, b0 = 2
+///     est.update(&phi, y_next)?;
+///     y = y_next;
+///     u = if (t * 7) % 5 < 2 { 1.0 } else { -1.0 };
+/// }
+/// let theta = est.parameters();
+/// // the prior P₀ = 10⁴·I biases the estimate by about 1/(10⁴·N)
+/// assert!((theta[0] + 0.5).abs() < 1e-4 && (theta[1] - 2.0).abs() < 1e-4);
+/// assert!(est.update(&[f64::NAN, 0.0], 1.0).is_err());
+/// # Ok::<(), selftune_rls::RlsError>(())
+/// ```
+#[derive(Debug, Clone)]
+pub struct Rls<T: Scalar = f64> {
+    config: RlsConfig<T>,
+    theta: Vec<T>,
+    p: Mat<T>,
+    /// Scratch: `P φ`.
+    g: Vec<T>,
+    /// Scratch: the gain `K`.
+    k: Vec<T>,
+    /// Scratch: Joseph's second correction.
+    h: Vec<T>,
+    samples: u64,
+    adapting: bool,
+    diag: Diagnostics<T>,
+}
+
+impl<T: Scalar> Rls<T> {
+    /// A builder for an estimator of `n` parameters; see [`RlsBuilder`].
+    pub fn builder(n: usize) -> RlsBuilder<T> {
+        RlsBuilder::new(n)
+    }
+
+    pub(crate) fn from_parts(config: RlsConfig<T>, theta: Vec<T>, p: Mat<T>) -> Self {
+        let n = theta.len();
+        let diag = fresh_diagnostics(&p, Some(config.lambda));
+        Self {
+            config,
+            theta,
+            p,
+            g: vec![T::zero(); n],
+            k: vec![T::zero(); n],
+            h: vec![T::zero(); n],
+            samples: 0,
+            adapting: true,
+            diag,
+        }
+    }
+
+    /// The configured forgetting factor `λ`.
+    pub fn forgetting_factor(&self) -> T {
+        self.config.lambda
+    }
+
+    /// The covariance update form.
+    pub fn covariance_update(&self) -> CovarianceUpdate {
+        self.config.update
+    }
+
+    /// Exponential or directional forgetting.
+    pub fn forgetting(&self) -> Forgetting {
+        self.config.forgetting
+    }
+
+    /// The anti-windup guard.
+    pub fn guard(&self) -> Guard<T> {
+        self.config.guard
+    }
+
+    /// The covariance `P` as a faer view (column-major).
+    pub fn covariance_matrix(&self) -> MatRef<'_, T> {
+        self.p.as_ref()
+    }
+
+    /// The eigenvalues of `P`, nondecreasing, by faer's symmetric eigensolver
+    /// (computed in `f64`; allocates, not for the per-step path).
+    ///
+    /// # Errors
+    ///
+    /// [`RlsError::NumericalFailure`] if the eigensolver does not converge.
+    pub fn covariance_eigenvalues(&self) -> Result<Vec<f64>, RlsError> {
+        covariance::eigenvalues(&self.p)
+    }
+
+    /// `cond(P) = λ_max/λ_min` (infinite if `P` is singular), by faer.
+    ///
+    /// # Errors
+    ///
+    /// As [`covariance_eigenvalues`](Self::covariance_eigenvalues).
+    pub fn covariance_condition_number(&self) -> Result<f64, RlsError> {
+        let ev = self.covariance_eigenvalues()?;
+        let (lo, hi) = (ev[0], ev[ev.len() - 1]);
+        Ok(if lo > 0.0 { hi / lo } else { f64::INFINITY })
+    }
+
+    /// The forgetting factor to use this step with exponential forgetting: `λ`,
+    /// raised toward 1 by a bound guard that would otherwise be exceeded.
+    fn effective_lambda(&self, r: T) -> T {
+        let lambda = self.config.lambda;
+        let s = lambda + r;
+        match self.config.guard {
+            Guard::TraceBound { max_trace } => {
+                // trace after the update = (tr P − ‖g‖²/s)/λ
+                let shrunk = trace(&self.p) - dot(&self.g, &self.g) / s;
+                (shrunk / max_trace).max(lambda).min(T::one())
+            }
+            Guard::DiagonalBounds { max, .. } => {
+                let mut worst = T::zero();
+                for (i, &gi) in self.g.iter().enumerate() {
+                    worst = worst.max(self.p.col_as_slice(i)[i] - gi * gi / s);
+                }
+                (worst / max).max(lambda).min(T::one())
+            }
+            _ => lambda,
+        }
+    }
+
+    /// The exponential-forgetting covariance update with gain `K = g/s`.
+    fn update_covariance(&mut self, phi: &[T], s: T, lambda: T) {
+        let inv_s = T::one() / s;
+        let inv_l = T::one() / lambda;
+        for (k, &g) in self.k.iter_mut().zip(&self.g) {
+            *k = g * inv_s;
+        }
+        match self.config.update {
+            CovarianceUpdate::Standard => sym_rank1(&mut self.p, &self.g, inv_s, inv_l),
+            CovarianceUpdate::Symmetrized => {
+                // textbook P − K (φᵀP) on every element, then (P + Pᵀ)/2
+                for (j, &gj) in self.g.iter().enumerate() {
+                    let col = self.p.col_as_slice_mut(j);
+                    for (pij, &ki) in col.iter_mut().zip(&self.k) {
+                        *pij = (*pij - ki * gj) * inv_l;
+                    }
+                }
+                kernel::symmetrize(&mut self.p);
+            }
+            CovarianceUpdate::Joseph => {
+                // A = (I − Kφᵀ) P = P − K gᵀ
+                for (j, &gj) in self.g.iter().enumerate() {
+                    let col = self.p.col_as_slice_mut(j);
+                    for (pij, &ki) in col.iter_mut().zip(&self.k) {
+                        *pij = *pij - ki * gj;
+                    }
+                }
+                // A (I − Kφᵀ)ᵀ + λ K Kᵀ = A − (Aφ) Kᵀ + λ K Kᵀ, with Aφ from the rounded A
+                mat_vec(&self.p, phi, &mut self.h);
+                for (j, &kj) in self.k.iter().enumerate() {
+                    let col = self.p.col_as_slice_mut(j);
+                    for ((pij, &hi), &ki) in col.iter_mut().zip(&self.h).zip(&self.k) {
+                        *pij = (*pij - hi * kj + lambda * ki * kj) * inv_l;
+                    }
+                }
+                kernel::symmetrize(&mut self.p);
+            }
+        }
+    }
+
+    /// Applies the post-update part of a guard; returns whether it acted.
+    fn apply_guard(&mut self) -> bool {
+        match self.config.guard {
+            Guard::None => false,
+            Guard::ConstantTrace { trace: c } => {
+                let t = trace(&self.p);
+                let f = c / t;
+                kernel::scale(&mut self.p, f);
+                (f - T::one()).abs() > T::epsilon().sqrt()
+            }
+            Guard::TraceBound { max_trace } => {
+                let t = trace(&self.p);
+                if t > max_trace {
+                    kernel::scale(&mut self.p, max_trace / t);
+                    true
+                } else {
+                    false
+                }
+            }
+            Guard::DiagonalBounds { min, max } => {
+                let n = self.p.ncols();
+                let mut acted = false;
+                // congruence P ← D P D, D_ii = sqrt(max/P_ii) where P_ii > max
+                for i in 0..n {
+                    let pii = self.p.col_as_slice(i)[i];
+                    self.h[i] = if pii > max {
+                        acted = true;
+                        (max / pii).sqrt()
+                    } else {
+                        T::one()
+                    };
+                }
+                if acted {
+                    for j in 0..n {
+                        let dj = self.h[j];
+                        let col = self.p.col_as_slice_mut(j);
+                        for (pij, &di) in col.iter_mut().zip(&self.h) {
+                            *pij = *pij * (di * dj);
+                        }
+                    }
+                    for i in 0..n {
+                        let v = &mut self.p.col_as_slice_mut(i)[i];
+                        if *v > max {
+                            *v = max;
+                        }
+                    }
+                }
+                for i in 0..n {
+                    let v = &mut self.p.col_as_slice_mut(i)[i];
+                    if *v < min {
+                        *v = min;
+                        acted = true;
+                    }
+                }
+                acted
+            }
+        }
+    }
+
+    /// Resets `P` to `P₀` if the reset rule fires; returns whether it did.
+    fn apply_reset(&mut self) -> bool {
+        let fire = match self.config.reset {
+            CovarianceReset::Never => false,
+            CovarianceReset::Every { samples } => self.samples % samples == 0,
+            CovarianceReset::WhenTraceBelow { min_trace } => trace(&self.p) < min_trace,
+        };
+        if fire {
+            for j in 0..self.p.ncols() {
+                self.p
+                    .col_as_slice_mut(j)
+                    .copy_from_slice(self.config.p0.col_as_slice(j));
+            }
+        }
+        fire
+    }
+
+    fn update_inner(&mut self, phi: &[T], y: T) -> Result<T, RlsError> {
+        kernel::check_sample(self.theta.len(), phi, y)?;
+        let eps = y - dot(&self.theta, phi);
+        let mut flags = EstimatorFlags::NONE;
+        if !self.adapting || (self.config.dead_zone > T::zero() && eps.abs() <= self.config.dead_zone) {
+            flags |= if self.adapting {
+                EstimatorFlags::DEAD_ZONE
+            } else {
+                EstimatorFlags::FROZEN
+            };
+            let d = &mut self.diag;
+            d.a_priori_error = eps;
+            d.a_posteriori_error = eps;
+            d.delta_theta_norm = T::zero();
+            d.excitation = None;
+            d.flags = flags;
+            return Ok(eps);
+        }
+
+        mat_vec(&self.p, phi, &mut self.g);
+        let r = dot(phi, &self.g);
+        if !r.is_finite() || r < T::zero() {
+            return Err(RlsError::NumericalFailure {
+                reason: "phi'P phi is negative or not finite",
+            });
+        }
+        if r < self.config.excitation_threshold {
+            flags |= EstimatorFlags::POORLY_EXCITED;
+        }
+
+        let lambda_used = match self.config.forgetting {
+            Forgetting::Exponential => {
+                let lambda = self.effective_lambda(r);
+                if lambda > self.config.lambda {
+                    flags |= EstimatorFlags::GUARD_ACTIVE;
+                }
+                self.update_covariance(phi, lambda + r, lambda);
+                lambda
+            }
+            Forgetting::Directional => {
+                self.directional_update(r);
+                self.config.lambda
+            }
+        };
+
+        let mut step2 = T::zero();
+        for (t, &k) in self.theta.iter_mut().zip(&self.k) {
+            let d = k * eps;
+            *t = *t + d;
+            step2 = step2 + d * d;
+        }
+        self.samples += 1;
+        if self.apply_guard() {
+            flags |= EstimatorFlags::GUARD_ACTIVE;
+        }
+        if self.apply_reset() {
+            flags |= EstimatorFlags::RESET;
+        }
+        let d = &mut self.diag;
+        d.samples = self.samples;
+        d.a_priori_error = eps;
+        d.a_posteriori_error = y - dot(&self.theta, phi);
+        d.trace_p = Some(trace(&self.p));
+        d.delta_theta_norm = step2.sqrt();
+        d.excitation = Some(r);
+        d.forgetting_factor = Some(lambda_used);
+        d.flags = flags;
+        Ok(eps)
+    }
+
+    /// Kulhavý's directional forgetting: `P⁻¹ ← P⁻¹ + β φφᵀ`,
+    /// `β = λ − (1 − λ)/r`, so `P ← P − g gᵀ β/(1 + β r)`; gain `K = g/(1 + r)`.
+    fn directional_update(&mut self, r: T) {
+        let lambda = self.config.lambda;
+        let one = T::one();
+        let inv = one / (one + r);
+        for (k, &g) in self.k.iter_mut().zip(&self.g) {
+            *k = g * inv;
+        }
+        // Below this r forgetting along φ is skipped: the direction carries no
+        // information worth discounting, and 1/r would amplify rounding.
+        let c = if r > T::epsilon() * (one + trace(&self.p)) {
+            let beta = lambda - (one - lambda) / r;
+            // β/(1 + βr) with 1 + βr = λ(1 + r) > 0
+            beta / (lambda * (one + r))
+        } else {
+            inv
+        };
+        sym_rank1(&mut self.p, &self.g, c, one);
+    }
+}
+
+impl<T: Scalar> Estimator<T> for Rls<T> {
+    type Error = RlsError;
+
+    /// One RLS step; see the [module docs](crate::rls).
+    ///
+    /// # Errors
+    ///
+    /// [`RlsError::DimensionMismatch`], [`RlsError::NonFiniteSample`], or
+    /// [`RlsError::NumericalFailure`] if `φᵀPφ` is negative or not finite; in
+    /// every case the state is unchanged.
+    fn update(&mut self, phi: &[T], y: T) -> Result<T, RlsError> {
+        self.update_inner(phi, y)
+    }
+
+    fn parameters(&self) -> &[T] {
+        &self.theta
+    }
+
+    fn reset(&mut self) {
+        self.theta.copy_from_slice(&self.config.theta0);
+        for j in 0..self.p.ncols() {
+            self.p
+                .col_as_slice_mut(j)
+                .copy_from_slice(self.config.p0.col_as_slice(j));
+        }
+        self.samples = 0;
+        self.adapting = true;
+        self.diag = fresh_diagnostics(&self.p, Some(self.config.lambda));
+    }
+
+    /// # Panics
+    ///
+    /// If `out.len() != n²`.
+    fn covariance(&self, out: &mut [T]) -> Result<(), Unsupported> {
+        let n = self.theta.len();
+        assert_eq!(out.len(), n * n, "covariance output must hold n² values");
+        kernel::copy_row_major(&self.p, out);
+        Ok(())
+    }
+
+    fn diagnostics(&self) -> Diagnostics<T> {
+        self.diag
+    }
+
+    fn set_adaptation(&mut self, enabled: bool) -> Result<(), Unsupported> {
+        self.adapting = enabled;
+        Ok(())
+    }
+
+    fn adaptation_enabled(&self) -> bool {
+        self.adapting
+    }
+}

@@ -1,0 +1,357 @@
+//! Bierman's UD-factorized RLS.
+//!
+//! The covariance is kept as `P = U D Uᵀ` with `U` unit upper triangular and
+//! `D` diagonal, never as `P` itself. With `f = Uᵀφ`, `v = D f` and
+//! `α₀ = λ`, each step runs, for `j = 1 … n`,
+//!
+//! ```text
+//! α_j  = α_{j−1} + f_j v_j
+//! D_j ← D_j α_{j−1} / (α_j λ)
+//! U_ij ← U_ij − (f_j/α_{j−1}) k_i,   k_i ← k_i + U_ij v_j   (i < j, old U_ij in k)
+//! k_j  = v_j
+//! ```
+//!
+//! then `K = k/α_n`, `θ̂ ← θ̂ + K ε`. `D` stays positive whenever the data are
+//! finite (each factor `α_{j−1}/α_j` is positive), so `P` stays positive
+//! definite even in `f32`, where the standard form can lose definiteness
+//! (Bierman, *Factorization Methods for Discrete Sequential Estimation*, 1977,
+//! ch. V; Ljung & Söderström, *Theory and Practice of Recursive
+//! Identification*, 1983, §6.2). `U, D` are initialized from faer's LDLᵀ
+//! factorization of `P₀` (of the reversed matrix, which turns `L D Lᵀ` into
+//! `U D Uᵀ`), computed in `f64`.
+
+use faer::{Mat, Side};
+use selftune_core::{Diagnostics, Estimator, EstimatorFlags, Scalar, Unsupported};
+
+use crate::builder::{resolve_lambda, resolve_theta0, LambdaSpec, DEFAULT_ALPHA};
+use crate::covariance::InitialCovariance;
+use crate::kernel::{self, dot, from_f64, to_f64};
+use crate::RlsError;
+
+/// Builds a [`UdRls`]; see [`UdRls::builder`].
+///
+/// Defaults: `λ = 1`, `θ₀ = 0`, `P₀ = 10⁴·I`.
+#[derive(Debug, Clone)]
+#[must_use]
+pub struct UdRlsBuilder<T: Scalar = f64> {
+    n: usize,
+    lambda: LambdaSpec<T>,
+    theta0: Option<Vec<T>>,
+    p0: InitialCovariance<T>,
+}
+
+impl<T: Scalar> UdRlsBuilder<T> {
+    /// The forgetting factor `λ ∈ (0, 1]`.
+    pub fn forgetting_factor(mut self, lambda: T) -> Self {
+        self.lambda = LambdaSpec::Value(lambda);
+        self
+    }
+    /// `λ = 1 − Ts/τ` (`0 < Ts < τ`).
+    pub fn forgetting_time_constant(mut self, sample_time: T, time_constant: T) -> Self {
+        self.lambda = LambdaSpec::TimeConstant {
+            sample_time,
+            time_constant,
+        };
+        self
+    }
+    /// The initial estimate `θ₀`.
+    pub fn initial_parameters(mut self, theta0: &[T]) -> Self {
+        self.theta0 = Some(theta0.to_vec());
+        self
+    }
+    /// `P₀ = α·I`, `α > 0`.
+    pub fn initial_covariance_scalar(mut self, alpha: T) -> Self {
+        self.p0 = InitialCovariance::Scalar(alpha);
+        self
+    }
+    /// `P₀ = diag(d)`, `dᵢ > 0`.
+    pub fn initial_covariance_diagonal(mut self, d: &[T]) -> Self {
+        self.p0 = InitialCovariance::Diagonal(d.to_vec());
+        self
+    }
+    /// A full SPD `P₀`, row-major.
+    pub fn initial_covariance(mut self, p0_row_major: &[T]) -> Self {
+        self.p0 = InitialCovariance::Full(p0_row_major.to_vec());
+        self
+    }
+
+    /// Validates and builds; `U D Uᵀ = P₀` by faer's LDLᵀ.
+    ///
+    /// # Errors
+    ///
+    /// As [`RlsBuilder::build`](crate::RlsBuilder::build) for `n`, `λ`, `θ₀`
+    /// and `P₀`; [`RlsError::NotPositiveDefinite`] if the LDLᵀ factorization
+    /// yields a non-positive pivot.
+    ///
+    /// # Examples
+    ///
+    /// ```
+    /// use selftune_core::Estimator;
+    /// use selftune_rls::UdRls;
+    ///
+    /// let est: UdRls = UdRls::builder(2)
+    ///     .initial_covariance(&[4.0, 1.0, 1.0, 2.0])
+    ///     .build()?;
+    /// let mut p = [0.0; 4];
+    /// est.covariance(&mut p).unwrap();
+    /// for (a, b) in p.iter().zip([4.0, 1.0, 1.0, 2.0]) { assert!((a - b).abs() < 1e-12); }
+    /// # Ok::<(), selftune_rls::RlsError>(())
+    /// ```
+    pub fn build(self) -> Result<UdRls<T>, RlsError> {
+        let n = self.n;
+        if n == 0 {
+            return Err(RlsError::ZeroParameters);
+        }
+        let lambda = resolve_lambda(self.lambda)?;
+        let theta0 = resolve_theta0(self.theta0.as_ref(), n)?;
+        let p0 = self.p0.build(n, "initial_covariance")?;
+        let (u0, d0) = ud_factor(&p0)?;
+        Ok(UdRls {
+            lambda,
+            theta0: theta0.clone(),
+            u0: u0.clone(),
+            d0: d0.clone(),
+            theta: theta0,
+            u: u0,
+            d: d0,
+            f: vec![T::zero(); n],
+            v: vec![T::zero(); n],
+            k: vec![T::zero(); n],
+            samples: 0,
+            adapting: true,
+            diag: Diagnostics::new(),
+        })
+    }
+}
+
+/// `P = U D Uᵀ` from faer's LDLᵀ of `J P J` (`J` the exchange matrix), in `f64`.
+fn ud_factor<T: Scalar>(p: &Mat<T>) -> Result<(Mat<T>, Vec<T>), RlsError> {
+    let n = p.ncols();
+    let rev = Mat::from_fn(n, n, |i, j| to_f64(p.col_as_slice(n - 1 - j)[n - 1 - i]));
+    let ldlt = rev
+        .ldlt(Side::Lower)
+        .map_err(|_| RlsError::NotPositiveDefinite {
+            field: "initial_covariance",
+        })?;
+    let l = ldlt.L();
+    let dd = ldlt.D();
+    let dcol = dd.column_vector();
+    let d: Vec<f64> = (0..n).map(|i| dcol[n - 1 - i]).collect();
+    if d.iter().any(|&v| !(v > 0.0) || !v.is_finite()) {
+        return Err(RlsError::NotPositiveDefinite {
+            field: "initial_covariance",
+        });
+    }
+    // U = J L J: U[i][j] = L[n−1−i][n−1−j], unit upper triangular
+    let u = Mat::from_fn(n, n, |i, j| {
+        if i == j {
+            T::one()
+        } else if i < j {
+            from_f64(l[(n - 1 - i, n - 1 - j)])
+        } else {
+            T::zero()
+        }
+    });
+    Ok((u, d.into_iter().map(from_f64).collect()))
+}
+
+/// RLS with exponential forgetting in Bierman's UD factorization `P = U D Uᵀ`.
+///
+/// Numerically the most robust form here: `P` stays positive definite by
+/// construction, also in `f32`. Costs about the same as [`Rls`](crate::Rls)
+/// per step (`≈ 1.5 n²` multiply-adds); allocates nothing in `update`.
+///
+/// # Examples
+///
+/// ```
+/// use selftune_core::Estimator;
+/// use selftune_rls::UdRls;
+///
+/// let mut est = UdRls::<f32>::builder(2).forgetting_factor(0.99).build()?;
+/// for t in 0..300 {
+///     let phi = [1.0f32, ((t % 7) as f32) - 3.0];
+///     est.update(&phi, 0.5 * phi[0] + 1.5 * phi[1])?;
+/// }
+/// assert!((est.parameters()[1] - 1.5).abs() < 1e-3);
+/// # Ok::<(), selftune_rls::RlsError>(())
+/// ```
+#[derive(Debug, Clone)]
+pub struct UdRls<T: Scalar = f64> {
+    lambda: T,
+    theta0: Vec<T>,
+    u0: Mat<T>,
+    d0: Vec<T>,
+    theta: Vec<T>,
+    u: Mat<T>,
+    d: Vec<T>,
+    f: Vec<T>,
+    v: Vec<T>,
+    k: Vec<T>,
+    samples: u64,
+    adapting: bool,
+    diag: Diagnostics<T>,
+}
+
+impl<T: Scalar> UdRls<T> {
+    /// A builder for `n` parameters; see [`UdRlsBuilder`].
+    pub fn builder(n: usize) -> UdRlsBuilder<T> {
+        UdRlsBuilder {
+            n,
+            lambda: LambdaSpec::Value(T::one()),
+            theta0: None,
+            p0: InitialCovariance::Scalar(from_f64(DEFAULT_ALPHA)),
+        }
+    }
+
+    /// The forgetting factor `λ`.
+    pub fn forgetting_factor(&self) -> T {
+        self.lambda
+    }
+
+    /// The diagonal factor `D` (every element positive).
+    pub fn d(&self) -> &[T] {
+        &self.d
+    }
+
+    /// The unit upper triangular factor `U` as a faer view.
+    pub fn u(&self) -> faer::MatRef<'_, T> {
+        self.u.as_ref()
+    }
+
+    fn trace(&self) -> T {
+        // trace(U D Uᵀ) = Σ_j d_j Σ_{i≤j} U_ij²
+        let mut t = T::zero();
+        for (j, &dj) in self.d.iter().enumerate() {
+            let col = &self.u.col_as_slice(j)[..j];
+            t = t + dj * (T::one() + dot(col, col));
+        }
+        t
+    }
+}
+
+impl<T: Scalar> Estimator<T> for UdRls<T> {
+    type Error = RlsError;
+
+    /// One Bierman step; see the [module docs](crate::ud).
+    ///
+    /// # Errors
+    ///
+    /// [`RlsError::DimensionMismatch`], [`RlsError::NonFiniteSample`], or
+    /// [`RlsError::NumericalFailure`] if `φᵀPφ` is not finite; the state is
+    /// then unchanged.
+    fn update(&mut self, phi: &[T], y: T) -> Result<T, RlsError> {
+        let n = self.theta.len();
+        kernel::check_sample(n, phi, y)?;
+        let eps = y - dot(&self.theta, phi);
+        if !self.adapting {
+            self.diag.a_priori_error = eps;
+            self.diag.a_posteriori_error = eps;
+            self.diag.delta_theta_norm = T::zero();
+            self.diag.flags = EstimatorFlags::FROZEN;
+            return Ok(eps);
+        }
+        // f = Uᵀ φ, v = D f
+        let mut r = T::zero();
+        for j in 0..n {
+            let col = &self.u.col_as_slice(j)[..j];
+            let fj = phi[j] + dot(col, &phi[..j]);
+            self.f[j] = fj;
+            self.v[j] = self.d[j] * fj;
+            r = r + fj * self.v[j];
+        }
+        if !r.is_finite() {
+            return Err(RlsError::NumericalFailure {
+                reason: "phi'P phi is not finite",
+            });
+        }
+        let lambda = self.lambda;
+        let mut alpha = lambda;
+        for j in 0..n {
+            let (fj, vj) = (self.f[j], self.v[j]);
+            let alpha_prev = alpha;
+            alpha = alpha + fj * vj;
+            self.d[j] = self.d[j] * alpha_prev / (alpha * lambda);
+            let mu = -fj / alpha_prev;
+            let col = &mut self.u.col_as_slice_mut(j)[..j];
+            for (uij, ki) in col.iter_mut().zip(&mut self.k[..j]) {
+                let old = *uij;
+                *uij = old + mu * *ki;
+                *ki = *ki + old * vj;
+            }
+            self.k[j] = vj;
+        }
+        let inv = T::one() / alpha;
+        let mut step2 = T::zero();
+        for (t, &k) in self.theta.iter_mut().zip(&self.k) {
+            let d = k * inv * eps;
+            *t = *t + d;
+            step2 = step2 + d * d;
+        }
+        self.samples += 1;
+        let d = &mut self.diag;
+        d.samples = self.samples;
+        d.a_priori_error = eps;
+        d.a_posteriori_error = y - dot(&self.theta, phi);
+        d.delta_theta_norm = step2.sqrt();
+        d.excitation = Some(r);
+        d.forgetting_factor = Some(lambda);
+        d.flags = EstimatorFlags::NONE;
+        Ok(eps)
+    }
+
+    fn parameters(&self) -> &[T] {
+        &self.theta
+    }
+
+    fn reset(&mut self) {
+        self.theta.copy_from_slice(&self.theta0);
+        self.d.copy_from_slice(&self.d0);
+        for j in 0..self.u.ncols() {
+            self.u
+                .col_as_slice_mut(j)
+                .copy_from_slice(self.u0.col_as_slice(j));
+        }
+        self.samples = 0;
+        self.adapting = true;
+        self.diag = Diagnostics::new();
+    }
+
+    /// `P = U D Uᵀ`, evaluated on the upper triangle and mirrored.
+    ///
+    /// # Panics
+    ///
+    /// If `out.len() != n²`.
+    fn covariance(&self, out: &mut [T]) -> Result<(), Unsupported> {
+        let n = self.theta.len();
+        assert_eq!(out.len(), n * n, "covariance output must hold n² values");
+        for i in 0..n {
+            for j in i..n {
+                // P_ij = Σ_{k ≥ j} U_ik D_k U_jk
+                let mut s = T::zero();
+                for k in j..n {
+                    let col = self.u.col_as_slice(k);
+                    s = s + col[i] * self.d[k] * col[j];
+                }
+                out[i * n + j] = s;
+                out[j * n + i] = s;
+            }
+        }
+        Ok(())
+    }
+
+    fn diagnostics(&self) -> Diagnostics<T> {
+        let mut d = self.diag;
+        d.trace_p = Some(self.trace());
+        d.forgetting_factor = Some(self.lambda);
+        d
+    }
+
+    fn set_adaptation(&mut self, enabled: bool) -> Result<(), Unsupported> {
+        self.adapting = enabled;
+        Ok(())
+    }
+
+    fn adaptation_enabled(&self) -> bool {
+        self.adapting
+    }
+}

@@ -1,0 +1,131 @@
+//! Shared helpers for the integration tests: seeded ARX data and independent
+//! checks (faer Cholesky for positive definiteness).
+#![allow(dead_code)]
+
+use faer::{Mat, Side};
+use rand::{Rng, SeedableRng};
+use rand_chacha::ChaCha8Rng;
+use selftune_core::{ArxOrders, ArxRegressor, Estimator};
+
+/// A random stable `A` (real roots of modulus ≤ 0.8) and a random `B`.
+/// Returns `θ = [a1 … a_na, b0 … b_{nb−1}]`.
+pub fn random_arx(rng: &mut ChaCha8Rng, orders: ArxOrders) -> Vec<f64> {
+    // A(z) = Π (1 − r_i z⁻¹)
+    let mut a = vec![1.0];
+    for _ in 0..orders.na() {
+        let r: f64 = rng.random_range(-0.8..0.8);
+        let mut next = vec![0.0; a.len() + 1];
+        for (k, &c) in a.iter().enumerate() {
+            next[k] += c;
+            next[k + 1] -= r * c;
+        }
+        a = next;
+    }
+    let mut theta: Vec<f64> = a[1..].to_vec();
+    for _ in 0..orders.nb() {
+        let b: f64 = rng.random_range(0.2..1.0);
+        theta.push(if rng.random::<bool>() { b } else { -b });
+    }
+    theta
+}
+
+/// Noise-free data of the ARX model `theta` under a random ±1 input (persistently
+/// exciting of every order). Returns the regressors (row-major) and outputs of
+/// the samples `t ≥ first_complete_sample`.
+pub fn arx_data(
+    rng: &mut ChaCha8Rng,
+    orders: ArxOrders,
+    theta: &[f64],
+    samples: usize,
+) -> (Vec<f64>, Vec<f64>) {
+    let n = orders.n_parameters();
+    let mut reg = ArxRegressor::<f64, Vec<f64>>::new(orders).unwrap();
+    let mut phi = vec![0.0; n];
+    let (mut rows, mut ys) = (Vec::new(), Vec::new());
+    for t in 0..samples + orders.first_complete_sample() {
+        // φ for y_t: −y_{t−1} … −y_{t−na}, u_{t−nk} …
+        reg.regressor(&mut phi);
+        let y: f64 = phi.iter().zip(theta).map(|(p, t)| p * t).sum();
+        if t >= orders.first_complete_sample() {
+            rows.extend_from_slice(&phi);
+            ys.push(y);
+        }
+        reg.push_output(y);
+        let u: f64 = if rng.random::<bool>() { 1.0 } else { -1.0 };
+        reg.push_input(u);
+    }
+    (rows, ys)
+}
+
+/// Gaussian-ish random regressors and outputs `y = φᵀθ + noise`.
+pub fn random_regression(
+    rng: &mut ChaCha8Rng,
+    n: usize,
+    rows: usize,
+    noise: f64,
+) -> (Vec<f64>, Vec<f64>, Vec<f64>) {
+    let theta: Vec<f64> = (0..n).map(|_| rng.random_range(-2.0..2.0)).collect();
+    let mut phi = Vec::with_capacity(rows * n);
+    let mut y = Vec::with_capacity(rows);
+    for _ in 0..rows {
+        let row: Vec<f64> = (0..n).map(|_| rng.random_range(-1.0..1.0)).collect();
+        let v: f64 = row.iter().zip(&theta).map(|(p, t)| p * t).sum();
+        y.push(v + noise * rng.random_range(-1.0..1.0));
+        phi.extend(row);
+    }
+    (theta, phi, y)
+}
+
+/// A random SPD matrix `M Mᵀ + c·I`, row-major.
+pub fn random_spd(rng: &mut ChaCha8Rng, n: usize, c: f64) -> Vec<f64> {
+    let m: Vec<f64> = (0..n * n).map(|_| rng.random_range(-1.0..1.0)).collect();
+    let mut p = vec![0.0; n * n];
+    for i in 0..n {
+        for j in 0..n {
+            let s: f64 = (0..n).map(|k| m[i * n + k] * m[j * n + k]).sum();
+            p[i * n + j] = s + if i == j { c } else { 0.0 };
+        }
+    }
+    // exactly symmetric
+    for i in 0..n {
+        for j in 0..i {
+            p[i * n + j] = p[j * n + i];
+        }
+    }
+    p
+}
+
+pub fn rng(seed: u64) -> ChaCha8Rng {
+    ChaCha8Rng::seed_from_u64(seed)
+}
+
+/// The covariance of an estimator, row-major.
+pub fn covariance_of<E: Estimator<f64>>(est: &E) -> Vec<f64> {
+    let n = est.n_parameters();
+    let mut p = vec![0.0; n * n];
+    est.covariance(&mut p).unwrap();
+    p
+}
+
+/// Exactly symmetric (bit for bit).
+pub fn exactly_symmetric(p: &[f64], n: usize) -> bool {
+    (0..n).all(|i| (0..i).all(|j| p[i * n + j] == p[j * n + i]))
+}
+
+/// Positive definite by an independent faer Cholesky.
+pub fn positive_definite(p: &[f64], n: usize) -> bool {
+    p.iter().all(|v| v.is_finite())
+        && Mat::from_fn(n, n, |i, j| p[i * n + j]).llt(Side::Lower).is_ok()
+}
+
+pub fn trace(p: &[f64], n: usize) -> f64 {
+    (0..n).map(|i| p[i * n + i]).sum()
+}
+
+pub fn max_rel_diff(a: &[f64], b: &[f64]) -> f64 {
+    let scale = b.iter().fold(0.0f64, |s, v| s.max(v.abs())).max(1e-300);
+    a.iter()
+        .zip(b)
+        .fold(0.0f64, |s, (x, y)| s.max((x - y).abs()))
+        / scale
+}

@@ -1,0 +1,678 @@
+//! The runner: a plant, a law, a sample time and a schedule, stepped to the end.
+//!
+//! Each sample `k` at `t_k = k·Ts` the runner
+//!
+//! 1. applies the events due at `t_k` and advances any reference ramp;
+//! 2. reads the plant's outputs; the controller sees `y_k` (+ measurement noise);
+//! 3. asks the law for a command `u_c` (`Controller::control(w_k, y_k)`, or the
+//!    open-loop value), adds the PRBS and the input noise, clamps the sum to the
+//!    input limits and tells the controller what the plant will receive
+//!    (`Controller::applied`);
+//! 4. records the sample and hands it to the observers;
+//! 5. holds the input over `[t_k, t_{k+1})` (zero-order hold) and steps the
+//!    plant, splitting the interval at the internal step where an event
+//!    falls, or stepping one internal step at a time while a ramp of a plant
+//!    signal or of the open-loop input is in progress.
+//!
+//! A run ends [`Finished`](Termination::Finished) after the sample at
+//! `t = duration`, or early when the output leaves the divergence bound
+//! ([`Diverged`](Termination::Diverged)), when a state, output or command is
+//! not finite ([`NonFinite`](Termination::NonFinite)), or when the plant
+//! refuses an input or the controller fails ([`Failed`](Termination::Failed));
+//! the traces up to that sample are kept.
+//!
+//! The traces are allocated once, before the first sample: the loop itself
+//! does not allocate (`tests/alloc_sim.rs` checks that the allocations of a
+//! run do not grow with its duration).
+
+use selftune_core::{plant::substeps, Controller, Health, Plant, PlantError};
+use selftune_core::{PlantErrorKind, SteadyState};
+
+use crate::events::{ActiveRamp, Event, Signal};
+use crate::noise::{NoiseEntry, NoiseSpec, PrbsSpec};
+use crate::record::{Observer, Record, SimResult, Termination, Trace};
+use crate::SimError;
+
+/// The law of a run: an open-loop input, or a feedback controller.
+#[derive(Debug, Clone)]
+pub enum Law<C> {
+    /// Holds an input value (changed by [`Signal::Input`] events).
+    Open {
+        /// The input in force.
+        value: f64,
+    },
+    /// A feedback controller.
+    Closed(C),
+}
+
+/// The controller type of an open-loop run: it has no values and is never called.
+#[derive(Debug, Clone, Copy, PartialEq, Eq)]
+pub enum OpenLoop {}
+
+impl Controller for OpenLoop {
+    type Error = core::convert::Infallible;
+    fn control(&mut self, _: f64, _: f64) -> Result<f64, Self::Error> {
+        match *self {}
+    }
+    fn applied(&mut self, _: f64) {
+        match *self {}
+    }
+}
+
+struct Observed<'a> {
+    observer: Box<dyn Observer + 'a>,
+    every: usize,
+}
+
+/// A configured run, in the builder style of argmin's `Executor`.
+///
+/// # Examples
+///
+/// A first-order lag in open loop, its input stepped at t = 1 s:
+///
+/// ```
+/// use selftune_core::{Plant, PlantErrorKind};
+/// use selftune_sim::{Event, Signal, Simulation};
+///
+/// struct Lag { y: f64 }
+/// impl Plant for Lag {
+///     type Error = PlantErrorKind;
+///     fn step(&mut self, u: f64, dt: f64) -> Result<(), PlantErrorKind> {
+///         let a = (-dt).exp();
+///         self.y = a * self.y + (1.0 - a) * u;
+///         Ok(())
+///     }
+///     fn output(&self) -> f64 { self.y }
+///     fn outputs(&self, out: &mut [f64]) { out[0] = self.y; }
+///     fn output_names(&self) -> &[&'static str] { &["y"] }
+/// }
+///
+/// let result = Simulation::open_loop(Lag { y: 0.0 }, 0.0, 0.01)?
+///     .duration(6.0)?
+///     .event(Event::set(1.0, Signal::Input, 2.0))
+///     .run()?;
+/// assert!(result.termination.is_finished());
+/// let y = &result.trace.output;
+/// assert_eq!(y.len(), 601);
+/// assert!((y[600] - 2.0 * (1.0 - (-5.0f64).exp())).abs() < 1e-9);
+/// # Ok::<(), selftune_sim::SimError>(())
+/// ```
+pub struct Simulation<'a, P, C> {
+    plant: P,
+    law: Law<C>,
+    sample_time: f64,
+    duration: f64,
+    reference: Option<f64>,
+    events: Vec<Event>,
+    noise: Option<NoiseSpec>,
+    prbs: Option<PrbsSpec>,
+    input_limits: Option<(f64, f64)>,
+    divergence_bound: Option<f64>,
+    observers: Vec<Observed<'a>>,
+    parameter_names: Option<Vec<String>>,
+    record: bool,
+}
+
+fn check_positive(field: &'static str, v: f64) -> Result<f64, SimError> {
+    if v > 0.0 && v.is_finite() {
+        Ok(v)
+    } else {
+        Err(SimError::setting(field, "must be positive and finite"))
+    }
+}
+
+impl<'a, P: Plant> Simulation<'a, P, OpenLoop> {
+    /// An open-loop run holding `input`; `sample_time` is the recording interval (s).
+    ///
+    /// # Errors
+    ///
+    /// [`SimError::InvalidSetting`] for a non-finite `input` or a `sample_time`
+    /// that is not positive and finite.
+    pub fn open_loop(plant: P, input: f64, sample_time: f64) -> Result<Self, SimError> {
+        if !input.is_finite() {
+            return Err(SimError::setting("input", "must be finite"));
+        }
+        Self::with_law(plant, Law::Open { value: input }, sample_time)
+    }
+}
+
+impl<'a, P: Plant, C: Controller> Simulation<'a, P, C> {
+    /// A closed-loop run of `controller` on `plant` sampled every `sample_time` seconds.
+    ///
+    /// # Errors
+    ///
+    /// [`SimError::InvalidSetting`] for a `sample_time` that is not positive and finite.
+    pub fn closed_loop(plant: P, controller: C, sample_time: f64) -> Result<Self, SimError> {
+        Self::with_law(plant, Law::Closed(controller), sample_time)
+    }
+
+    /// A run with an explicit [`Law`].
+    ///
+    /// # Errors
+    ///
+    /// As [`closed_loop`](Self::closed_loop).
+    pub fn with_law(plant: P, law: Law<C>, sample_time: f64) -> Result<Self, SimError> {
+        let sample_time = check_positive("sample_time", sample_time)?;
+        Ok(Self {
+            plant,
+            law,
+            sample_time,
+            duration: 10.0,
+            reference: None,
+            events: Vec::new(),
+            noise: None,
+            prbs: None,
+            input_limits: None,
+            divergence_bound: None,
+            observers: Vec::new(),
+            parameter_names: None,
+            record: true,
+        })
+    }
+
+    /// The simulated time (s); 10 s by default. The last sample is at `duration`.
+    ///
+    /// # Errors
+    ///
+    /// [`SimError::InvalidSetting`] unless positive and finite.
+    pub fn duration(mut self, duration: f64) -> Result<Self, SimError> {
+        self.duration = check_positive("duration", duration)?;
+        Ok(self)
+    }
+
+    /// The plant's internal integration step (s).
+    ///
+    /// # Errors
+    ///
+    /// [`SimError::Plant`] if the plant refuses it (not positive, or the plant has none).
+    pub fn plant_step(mut self, h: f64) -> Result<Self, SimError> {
+        self.plant
+            .set_integration_step(h)
+            .map_err(|kind| SimError::Plant {
+                what: format!("plant_step = {h}"),
+                kind,
+            })?;
+        Ok(self)
+    }
+
+    /// The initial reference; by default the plant's output at the start.
+    ///
+    /// # Errors
+    ///
+    /// [`SimError::InvalidSetting`] for a non-finite value.
+    pub fn reference(mut self, w: f64) -> Result<Self, SimError> {
+        if !w.is_finite() {
+            return Err(SimError::setting("reference", "must be finite"));
+        }
+        self.reference = Some(w);
+        Ok(self)
+    }
+
+    /// Adds a scheduled event.
+    #[must_use]
+    pub fn event(mut self, event: Event) -> Self {
+        self.events.push(event);
+        self
+    }
+
+    /// Adds scheduled events.
+    #[must_use]
+    pub fn events(mut self, events: impl IntoIterator<Item = Event>) -> Self {
+        self.events.extend(events);
+        self
+    }
+
+    /// Adds excitation noise.
+    #[must_use]
+    pub fn noise(mut self, noise: NoiseSpec) -> Self {
+        self.noise = Some(noise);
+        self
+    }
+
+    /// Adds a PRBS to the input.
+    #[must_use]
+    pub fn prbs(mut self, prbs: PrbsSpec) -> Self {
+        self.prbs = Some(prbs);
+        self
+    }
+
+    /// Clamps the input the plant receives (after noise and PRBS) to `[low, high]`.
+    ///
+    /// # Errors
+    ///
+    /// [`SimError::InvalidSetting`] naming `input_limits` unless `low < high`, both finite.
+    pub fn input_limits(mut self, low: f64, high: f64) -> Result<Self, SimError> {
+        if !(low.is_finite() && high.is_finite() && low < high) {
+            return Err(SimError::setting(
+                "input_limits",
+                "must be finite with low < high",
+            ));
+        }
+        self.input_limits = Some((low, high));
+        Ok(self)
+    }
+
+    /// Ends the run as [`Diverged`](Termination::Diverged) when `|y| > bound`.
+    ///
+    /// # Errors
+    ///
+    /// [`SimError::InvalidSetting`] unless positive (it may be infinite).
+    pub fn divergence_bound(mut self, bound: f64) -> Result<Self, SimError> {
+        if !(bound > 0.0) {
+            return Err(SimError::setting("divergence_bound", "must be positive"));
+        }
+        self.divergence_bound = Some(bound);
+        Ok(self)
+    }
+
+    /// Adds an observer called every `every` samples (and at the end).
+    ///
+    /// `every = 0` is taken as 1.
+    #[must_use]
+    pub fn observer(mut self, observer: impl Observer + 'a, every: usize) -> Self {
+        self.observers.push(Observed {
+            observer: Box::new(observer),
+            every: every.max(1),
+        });
+        self
+    }
+
+    /// Names the controller's parameters in the trace (default `theta1…`).
+    #[must_use]
+    pub fn parameter_names(mut self, names: Vec<String>) -> Self {
+        self.parameter_names = Some(names);
+        self
+    }
+
+    /// Keeps (`true`, the default) or drops the traces; observers are called either way.
+    #[must_use]
+    pub fn record(mut self, record: bool) -> Self {
+        self.record = record;
+        self
+    }
+
+    /// The plant.
+    pub fn plant(&self) -> &P {
+        &self.plant
+    }
+
+    /// The plant, mutably (to change a signal or the state before the run).
+    pub fn plant_mut(&mut self) -> &mut P {
+        &mut self.plant
+    }
+
+    /// The number of samples a run records: `⌊duration/Ts⌋ + 1`.
+    pub fn n_samples(&self) -> usize {
+        (self.duration / self.sample_time + 1e-9).floor() as usize + 1
+    }
+
+    fn validate_events(&self) -> Result<Vec<Event>, SimError> {
+        let mut events = self.events.clone();
+        for e in &events {
+            let invalid = |reason: String| SimError::InvalidEvent {
+                time: e.time,
+                reason,
+            };
+            e.validate().map_err(invalid)?;
+            match &e.signal {
+                Signal::Input if matches!(self.law, Law::Closed(_)) => {
+                    return Err(invalid(format!(
+                        "the input `{}` can only be scheduled in an open-loop run",
+                        self.plant.input_name()
+                    )));
+                }
+                Signal::Exogenous(name) => {
+                    if self.plant.exogenous(name).is_err() {
+                        return Err(invalid(format!(
+                            "the plant has no signal `{name}` (it has: {})",
+                            self.plant.exogenous_names().join(", ")
+                        )));
+                    }
+                }
+                _ => {}
+            }
+        }
+        // A stable sort keeps the file's order for events at the same time.
+        events.sort_by(|a, b| a.time.total_cmp(&b.time));
+        Ok(events)
+    }
+
+    /// Runs to the end.
+    ///
+    /// # Errors
+    ///
+    /// [`SimError::InvalidEvent`] for an event on an unknown signal, an input
+    /// event in closed loop or bad event numbers. Failures during the run are
+    /// not errors: see [`Termination`].
+    pub fn run(self) -> Result<SimResult, SimError> {
+        let events = self.validate_events()?;
+        let n_samples = self.n_samples();
+        let Simulation {
+            plant,
+            law,
+            sample_time,
+            duration: _,
+            reference,
+            noise,
+            prbs,
+            input_limits,
+            divergence_bound,
+            observers,
+            parameter_names,
+            record,
+            ..
+        } = self;
+        let n_params = match &law {
+            Law::Closed(c) => c.estimates().len(),
+            Law::Open { .. } => 0,
+        };
+        let parameter_names = parameter_names
+            .filter(|names| names.len() == n_params)
+            .unwrap_or_else(|| (1..=n_params).map(|j| format!("theta{j}")).collect());
+        let output_names: Vec<String> = plant.output_names().iter().map(|s| s.to_string()).collect();
+        let trace = if record {
+            Trace::with_capacity(n_samples, output_names, parameter_names)
+        } else {
+            Trace::with_capacity(0, output_names, parameter_names)
+        };
+        let w0 = reference.unwrap_or_else(|| plant.output());
+        let granularity = plant.integration_step().unwrap_or(sample_time);
+        let (n_sub, h_sub) = substeps(sample_time, granularity)
+            .ok_or_else(|| SimError::setting("plant_step", "must be positive and finite"))?;
+        let mut state = LoopState {
+            plant,
+            law,
+            trace,
+            record,
+            observers,
+            slots: Vec::with_capacity(events.len()),
+            ramps: Vec::with_capacity(events.len()),
+            events,
+            next_event: 0,
+            reference: w0,
+            noise: noise.map(|n| (n.entry(), n.source())),
+            prbs: prbs.map(|p| p.generator()),
+            input_limits,
+            divergence_bound,
+            outputs: Vec::new(),
+            sample_time,
+            n_sub,
+            h_sub,
+        };
+        state.outputs = vec![0.0; state.plant.n_outputs()];
+        state.assign_slots();
+        let termination = state.run(n_samples);
+        for o in state.observers.iter_mut() {
+            o.observer.finish(&termination);
+        }
+        Ok(SimResult {
+            termination,
+            trace: state.trace,
+            sample_time,
+        })
+    }
+}
+
+impl<'a, P: SteadyState, C: Controller> Simulation<'a, P, C> {
+    /// Puts the plant into its steady state for the constant input `u0` (and
+    /// its current exogenous signals) before the run.
+    ///
+    /// # Errors
+    ///
+    /// [`SimError::Plant`] if the plant has no steady state for `u0`.
+    pub fn steady_state(mut self, u0: f64) -> Result<Self, SimError> {
+        self.plant
+            .initialize_steady_state(u0)
+            .map_err(|e| SimError::Plant {
+                what: format!("steady state at input {u0}"),
+                kind: e.kind(),
+            })?;
+        Ok(self)
+    }
+}
+
+/// The mutable state of a run in progress.
+struct LoopState<'a, P, C> {
+    plant: P,
+    law: Law<C>,
+    trace: Trace,
+    record: bool,
+    observers: Vec<Observed<'a>>,
+    events: Vec<Event>,
+    /// The slot (index into `ramps`' `slot`) of each event's signal.
+    slots: Vec<usize>,
+    ramps: Vec<ActiveRamp>,
+    next_event: usize,
+    reference: f64,
+    noise: Option<(NoiseEntry, crate::noise::NoiseSource)>,
+    prbs: Option<crate::noise::Prbs>,
+    input_limits: Option<(f64, f64)>,
+    divergence_bound: Option<f64>,
+    outputs: Vec<f64>,
+    sample_time: f64,
+    n_sub: usize,
+    h_sub: f64,
+}
+
+enum Stop {
+    NonFinite(&'static str),
+    Failed(String),
+}
+
+impl<P: Plant, C: Controller> LoopState<'_, P, C> {
+    /// One slot per event (events on the same signal share a ramp slot by
+    /// cancelling each other's ramps: see `fire`).
+    fn assign_slots(&mut self) {
+        for i in 0..self.events.len() {
+            let slot = (0..i)
+                .find(|&j| self.events[j].signal == self.events[i].signal)
+                .unwrap_or(i);
+            self.slots.push(slot);
+        }
+    }
+
+    fn value_of(&self, signal: &Signal) -> f64 {
+        match signal {
+            Signal::Exogenous(name) => self.plant.exogenous(name).unwrap_or(f64::NAN),
+            Signal::Input => match self.law {
+                Law::Open { value } => value,
+                Law::Closed(_) => f64::NAN,
+            },
+            Signal::Reference => self.reference,
+        }
+    }
+
+    fn set_value(&mut self, event: usize, v: f64) -> Result<(), Stop> {
+        match &self.events[event].signal {
+            Signal::Exogenous(name) => self.plant.set_exogenous(name, v).map_err(|kind| {
+                Stop::Failed(format!("the plant refused {name} = {v}: {kind}"))
+            }),
+            Signal::Input => {
+                if let Law::Open { value } = &mut self.law {
+                    *value = v;
+                }
+                Ok(())
+            }
+            Signal::Reference => {
+                self.reference = v;
+                Ok(())
+            }
+        }
+    }
+
+    /// Applies every event due at `t` (and the ramps' values at `t`).
+    fn fire_due(&mut self, t: f64) -> Result<(), Stop> {
+        let tol = 1e-9 * self.sample_time;
+        while self.next_event < self.events.len() && self.events[self.next_event].time <= t + tol {
+            let i = self.next_event;
+            self.next_event += 1;
+            let slot = self.slots[i];
+            self.ramps.retain(|r| r.slot != slot);
+            let current = self.value_of(&self.events[i].signal);
+            match self.events[i].action {
+                crate::Action::Set(v) => self.set_value(i, v)?,
+                crate::Action::Scale(s) => self.set_value(i, s * current)?,
+                crate::Action::Ramp { end, target } => self.ramps.push(ActiveRamp {
+                    slot,
+                    start: self.events[i].time,
+                    end,
+                    from: current,
+                    to: target.resolve(current),
+                }),
+            }
+        }
+        // Ramps keep the slot's first event index; `set_value` only needs the signal.
+        let mut j = 0;
+        while j < self.ramps.len() {
+            let r = self.ramps[j];
+            let v = r.value_at(t);
+            let event = self.first_event_of_slot(r.slot);
+            self.set_value(event, v)?;
+            if t + tol >= r.end {
+                self.ramps.swap_remove(j);
+            } else {
+                j += 1;
+            }
+        }
+        Ok(())
+    }
+
+    fn first_event_of_slot(&self, slot: usize) -> usize {
+        slot
+    }
+
+    /// Whether a ramp in progress changes the plant or the open-loop input.
+    fn plant_ramp_active(&self) -> bool {
+        self.ramps
+            .iter()
+            .any(|r| !matches!(self.events[r.slot].signal, Signal::Reference))
+    }
+
+    fn clamp(&self, u: f64) -> f64 {
+        match self.input_limits {
+            Some((lo, hi)) => u.clamp(lo, hi),
+            None => u,
+        }
+    }
+
+    fn plant_step(&mut self, u: f64, dt: f64) -> Result<(), Stop> {
+        self.plant.step(u, dt).map_err(|e| match e.kind() {
+            PlantErrorKind::NonFiniteState => Stop::NonFinite("plant state"),
+            kind => Stop::Failed(format!("the plant refused the input {u}: {kind}")),
+        })
+    }
+
+    /// Holds the input over `[t, t + Ts)`; `extra` is the PRBS plus input noise.
+    fn advance(&mut self, t: f64, command: f64, extra: f64, u: f64) -> Result<(), Stop> {
+        let t_next = t + self.sample_time;
+        let tol = 1e-9 * self.sample_time;
+        let event_inside = self.next_event < self.events.len()
+            && self.events[self.next_event].time < t_next - tol;
+        if !event_inside && !self.plant_ramp_active() {
+            return self.plant_step(u, self.sample_time);
+        }
+        let mut m = 0;
+        while m < self.n_sub {
+            let tm = t + m as f64 * self.h_sub;
+            if m > 0 {
+                self.fire_due(tm)?;
+            }
+            // The input in force: an open-loop value may have changed at tm.
+            let u_now = match self.law {
+                Law::Open { value } if value != command => self.clamp(value + extra),
+                _ => u,
+            };
+            let steps = if self.plant_ramp_active() {
+                1
+            } else if self.next_event < self.events.len()
+                && self.events[self.next_event].time < t_next - tol
+            {
+                let te = self.events[self.next_event].time;
+                let mi = ((te - t) / self.h_sub - 1e-9).ceil() as usize;
+                mi.clamp(m + 1, self.n_sub) - m
+            } else {
+                self.n_sub - m
+            };
+            self.plant_step(u_now, steps as f64 * self.h_sub)?;
+            m += steps;
+        }
+        Ok(())
+    }
+
+    fn run(&mut self, n_samples: usize) -> Termination {
+        for k in 0..n_samples {
+            let t = k as f64 * self.sample_time;
+            match self.sample(k, t, k + 1 == n_samples) {
+                Ok(None) => {}
+                Ok(Some(term)) => return term,
+                Err(Stop::NonFinite(what)) => return Termination::NonFinite { time: t, what },
+                Err(Stop::Failed(cause)) => return Termination::Failed { time: t, cause },
+            }
+        }
+        Termination::Finished
+    }
+
+    fn sample(&mut self, k: usize, t: f64, last: bool) -> Result<Option<Termination>, Stop> {
+        self.fire_due(t)?;
+        let y = self.plant.output();
+        self.plant.outputs(&mut self.outputs);
+        if !y.is_finite() {
+            return Err(Stop::NonFinite("output"));
+        }
+        if let Some(bound) = self.divergence_bound {
+            if y.abs() > bound {
+                return Ok(Some(Termination::Diverged { time: t, output: y }));
+            }
+        }
+        let (input_noise, measurement_noise) = match &mut self.noise {
+            Some((NoiseEntry::Input, src)) => (src.sample(), 0.0),
+            Some((NoiseEntry::Measurement, src)) => (0.0, src.sample()),
+            None => (0.0, 0.0),
+        };
+        let measurement = y + measurement_noise;
+        let command = match &mut self.law {
+            Law::Open { value } => *value,
+            Law::Closed(c) => c.control(self.reference, measurement).map_err(|e| {
+                Stop::Failed(format!("the controller failed: {e:?}"))
+            })?,
+        };
+        if !command.is_finite() {
+            return Err(Stop::NonFinite("command"));
+        }
+        let prbs = self.prbs.as_mut().map_or(0.0, |p| p.value_at(t));
+        let extra = prbs + input_noise;
+        let u = self.clamp(command + extra);
+        if let Law::Closed(c) = &mut self.law {
+            c.applied(u);
+        }
+        let (estimates, diagnostics, health): (&[f64], _, _) = match &self.law {
+            Law::Closed(c) => (c.estimates(), c.estimator_diagnostics(), c.health()),
+            Law::Open { .. } => (&[], None, Health::NONE),
+        };
+        let record = Record {
+            k,
+            time: t,
+            reference: self.reference,
+            output: y,
+            measurement,
+            command,
+            input: u,
+            outputs: &self.outputs,
+            estimates,
+            diagnostics,
+            health,
+        };
+        if self.record {
+            self.trace.push(&record);
+        }
+        for o in self.observers.iter_mut() {
+            if k % o.every == 0 || last {
+                o.observer.observe(&record);
+            }
+        }
+        if !last {
+            self.advance(t, command, extra, u)?;
+        }
+        Ok(None)
+    }
+}

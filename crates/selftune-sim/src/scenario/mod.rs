@@ -1,0 +1,518 @@
+//! Scenario files: a whole run described in TOML.
+//!
+//! ```toml
+//! [simulation]
+//! duration = 15.0          # s
+//! sample_time = 0.01       # s
+//! seed = 1
+//! [plant]
+//! model = "dwig"
+//! consumer_resistance = 32.0
+//! [controller]
+//! kind = "open-loop"
+//! value = 462.0
+//! [[event]]
+//! time = 5.0
+//! signal = "mechanical_torque"
+//! scale = 1.1
+//! ```
+//!
+//! [`Scenario::from_toml`] reads a file in two passes: toml parses it into its
+//! spanned tree, then a checked reader walks the tree, so that an unknown key,
+//! a wrong type or an out-of-range value is a [`ScenarioError`] naming the
+//! key's dotted path and its line. Every key, its unit and its default are in
+//! `docs/scenarios.md`.
+
+mod controller;
+mod plant;
+mod reader;
+mod run;
+mod schema;
+
+pub use controller::{
+    build_estimator, parameter_names, BoxedEstimator, ControllerFailure, Prior, ScenarioController, ScenarioDesign,
+    ScenarioRegulator,
+};
+pub use plant::ScenarioPlant;
+pub use run::{Identification, ScenarioRun, ScenarioSimulation};
+
+pub use reader::ScenarioError;
+pub use schema::{
+    ControllerSection, EstimatorSection, EventSection, IdentificationSection, MetricsSection,
+    NoiseSection, PlantSection, PrbsSection, SimulationSection,
+};
+
+use reader::{LineMap, Lines, TableReader};
+use toml::de::DeTable;
+
+/// The numeric keys each plant model accepts in `[plant]` (besides `model`,
+/// `sensor` and `initial_state`).
+pub fn plant_keys(model: &str) -> Option<&'static [&'static str]> {
+    Some(match model {
+        "dwig" => &[
+            "frequency",
+            "pole_pairs",
+            "r1",
+            "r2",
+            "r3",
+            "leakage1",
+            "leakage2",
+            "leakage3",
+            "mutual_leakage",
+            "magnetizing",
+            "turns_ratio",
+            "inertia",
+            "friction",
+            "consumer_resistance",
+            "mechanical_torque",
+            "excitation_voltage",
+        ],
+        "arx" => &["nk", "c", "noise_variance", "noise_seed", "initial_input", "disturbance"],
+        "fopdt" => &["gain", "time_constant", "dead_time", "initial_input", "disturbance"],
+        "dc-motor" => &[
+            "resistance",
+            "inductance",
+            "torque_constant",
+            "inertia",
+            "friction",
+            "load_torque",
+            "initial_input",
+        ],
+        _ => return None,
+    })
+}
+
+/// The array keys each plant model accepts in `[plant]`.
+fn plant_array_keys(model: &str) -> &'static [&'static str] {
+    match model {
+        "arx" => &["a", "b"],
+        _ => &[],
+    }
+}
+
+/// The plant models a scenario can name.
+pub const PLANT_MODELS: [&str; 4] = ["dwig", "arx", "fopdt", "dc-motor"];
+/// The controller kinds a scenario can name.
+pub const CONTROLLER_KINDS: [&str; 5] = ["open-loop", "gmv", "mv", "pole-placement", "pi"];
+/// The estimator kinds a scenario can name.
+pub const ESTIMATOR_KINDS: [&str; 4] = ["rls", "ud", "kalman", "ngrad"];
+
+/// A whole run: the plant, the law, the schedule and what to measure.
+#[derive(Debug, Clone, PartialEq, Default)]
+pub struct Scenario {
+    /// `[simulation]`.
+    pub simulation: SimulationSection,
+    /// `[plant]`.
+    pub plant: PlantSection,
+    /// `[controller]`.
+    pub controller: ControllerSection,
+    /// `[estimator]` (required by the adaptive controllers).
+    pub estimator: Option<EstimatorSection>,
+    /// `[noise]`.
+    pub noise: Option<NoiseSection>,
+    /// `[prbs]`.
+    pub prbs: Option<PrbsSection>,
+    /// `[identification]`.
+    pub identification: Option<IdentificationSection>,
+    /// `[metrics]`.
+    pub metrics: MetricsSection,
+    /// `[[event]]`, in file order.
+    pub events: Vec<EventSection>,
+    lines: LineMap,
+}
+
+const TOP_KEYS: [&str; 9] = [
+    "simulation",
+    "plant",
+    "controller",
+    "estimator",
+    "noise",
+    "prbs",
+    "identification",
+    "metrics",
+    "event",
+];
+
+fn required<T>(v: Option<T>, t: &TableReader<'_, '_>, key: &str) -> Result<T, ScenarioError> {
+    v.ok_or_else(|| t.error_here(key, "is required"))
+}
+
+impl Scenario {
+    /// Reads a scenario from TOML text.
+    ///
+    /// # Errors
+    ///
+    /// A [`ScenarioError`] naming the key and its line: a TOML syntax error, an
+    /// unknown key or section, a wrong type, a value out of range, or a
+    /// missing required key (`plant.model`, `controller.kind`).
+    ///
+    /// # Examples
+    ///
+    /// ```
+    /// use selftune_sim::scenario::Scenario;
+    ///
+    /// let s = Scenario::from_toml("[plant]\nmodel = \"dwig\"\n[controller]\nkind = \"open-loop\"\n")?;
+    /// assert_eq!(s.simulation.sample_time, 0.01);
+    ///
+    /// let err = Scenario::from_toml("[simulation]\nduraton = 3.0\n").unwrap_err();
+    /// assert_eq!(err.line, 2);
+    /// assert_eq!(err.key, "simulation.duraton");
+    /// let err = Scenario::from_toml("[simulation]\n\nsample_time = -1\n").unwrap_err();
+    /// assert_eq!(err.to_string(), "line 3: `simulation.sample_time`: -1 is out of range: must be positive");
+    /// # Ok::<(), selftune_sim::scenario::ScenarioError>(())
+    /// ```
+    pub fn from_toml(src: &str) -> Result<Self, ScenarioError> {
+        let lines = Lines::new(src);
+        let doc = DeTable::parse(src).map_err(|e| ScenarioError {
+            line: e.span().map_or(0, |s| lines.line(s.start)),
+            key: String::new(),
+            message: e.message().lines().next().unwrap_or("invalid TOML").to_string(),
+        })?;
+        let mut seen = LineMap::new();
+        let mut root = TableReader::new(&lines, "", doc.get_ref(), doc.span(), &mut seen);
+        let simulation = match root.table("simulation")? {
+            Some(t) => read_simulation(t)?,
+            None => SimulationSection::default(),
+        };
+        let plant = match root.table("plant")? {
+            Some(t) => read_plant(t)?,
+            None => return Err(ScenarioError::new("plant", "the [plant] section is required")),
+        };
+        let controller = match root.table("controller")? {
+            Some(t) => read_controller(t)?,
+            None => {
+                return Err(ScenarioError::new(
+                    "controller",
+                    "the [controller] section is required",
+                ))
+            }
+        };
+        let estimator = root.table("estimator")?.map(read_estimator).transpose()?;
+        let noise = root.table("noise")?.map(read_noise).transpose()?;
+        let prbs = root.table("prbs")?.map(read_prbs).transpose()?;
+        let identification = root.table("identification")?.map(read_identification).transpose()?;
+        let metrics = match root.table("metrics")? {
+            Some(t) => read_metrics(t)?,
+            None => MetricsSection::default(),
+        };
+        let event_tables = root.array_of_tables("event")?;
+        let mut events = Vec::with_capacity(event_tables.len());
+        for (i, (table, span)) in event_tables.into_iter().enumerate() {
+            let (lines, seen) = root.parts();
+            let t = TableReader::new(lines, format!("event[{i}]"), table, span, seen);
+            events.push(read_event(t)?);
+        }
+        root.finish(&TOP_KEYS)?;
+        let s = Scenario {
+            simulation,
+            plant,
+            controller,
+            estimator,
+            noise,
+            prbs,
+            identification,
+            metrics,
+            events,
+            lines: seen,
+        };
+        s.check_consistency()?;
+        Ok(s)
+    }
+
+    /// The line of a key (dotted path such as `controller.control_penalty`) in
+    /// the file it was read from; 0 if unknown.
+    pub fn line_of(&self, key: &str) -> usize {
+        self.lines.get(key).copied().unwrap_or(0)
+    }
+
+    /// An error at a key of this scenario, with its line.
+    pub fn error_at(&self, key: &str, message: impl Into<String>) -> ScenarioError {
+        ScenarioError {
+            line: self.line_of(key),
+            key: key.to_string(),
+            message: message.into(),
+        }
+    }
+
+    /// Checks the relations between sections (the controller needs an
+    /// estimator, a ramp's end after its start, ...).
+    ///
+    /// # Errors
+    ///
+    /// A [`ScenarioError`] naming the key.
+    pub fn check_consistency(&self) -> Result<(), ScenarioError> {
+        let adaptive = matches!(self.controller.kind.as_str(), "gmv" | "mv" | "pole-placement");
+        if adaptive && self.estimator.is_none() {
+            return Err(self.error_at(
+                "controller.kind",
+                format!("`{}` needs an [estimator] section", self.controller.kind),
+            ));
+        }
+        if self.simulation.sample_time > self.simulation.duration {
+            return Err(self.error_at(
+                "simulation.sample_time",
+                "must not exceed `simulation.duration`",
+            ));
+        }
+        if let Some(e) = &self.estimator {
+            if let Some(theta0) = &e.theta0 {
+                let n = e.na + e.nb + usize::from(e.constant);
+                if theta0.len() != n {
+                    return Err(self.error_at(
+                        "estimator.theta0",
+                        format!("has {} elements, the model has {n} parameters", theta0.len()),
+                    ));
+                }
+            }
+        }
+        for (i, e) in self.events.iter().enumerate() {
+            let key = |k: &str| format!("event[{i}].{k}");
+            if let Some(end) = e.end {
+                if end <= e.time {
+                    return Err(self.error_at(&key("end"), "a ramp must end after its `time`"));
+                }
+            }
+        }
+        Ok(())
+    }
+}
+
+fn read_simulation(mut t: TableReader<'_, '_>) -> Result<SimulationSection, ScenarioError> {
+    let d = SimulationSection::default();
+    let s = SimulationSection {
+        duration: t.positive("duration")?.unwrap_or(d.duration),
+        sample_time: t.positive("sample_time")?.unwrap_or(d.sample_time),
+        plant_step: t.positive("plant_step")?,
+        seed: t.u64("seed")?.unwrap_or(d.seed),
+        divergence_bound: t.positive("divergence_bound")?,
+    };
+    t.finish(&["duration", "sample_time", "plant_step", "seed", "divergence_bound"])?;
+    Ok(s)
+}
+
+fn read_plant(mut t: TableReader<'_, '_>) -> Result<PlantSection, ScenarioError> {
+    let model = required(t.choice("model", &PLANT_MODELS)?, &t, "model")?;
+    let keys = plant_keys(&model).unwrap_or(&[]);
+    let arrays = plant_array_keys(&model);
+    let sensor = if model == "dwig" {
+        t.choice("sensor", &["instantaneous", "moving-rms"])?
+    } else {
+        None
+    };
+    let initial_state = t.f64_array("initial_state")?;
+    let mut s = PlantSection {
+        model: model.clone(),
+        sensor,
+        parameters: Vec::new(),
+        arrays: Vec::new(),
+        initial_state,
+    };
+    for key in t.keys() {
+        if keys.contains(&key.as_str()) {
+            if let Some(v) = t.f64(&key)? {
+                s.parameters.push((key, v));
+            }
+        } else if arrays.contains(&key.as_str()) {
+            if let Some(v) = t.f64_array(&key)? {
+                s.arrays.push((key, v));
+            }
+        }
+    }
+    let mut allowed = vec!["model", "initial_state"];
+    if model == "dwig" {
+        allowed.push("sensor");
+    }
+    allowed.extend_from_slice(keys);
+    allowed.extend_from_slice(arrays);
+    t.finish(&allowed)?;
+    Ok(s)
+}
+
+fn limits(t: &mut TableReader<'_, '_>) -> Result<Option<(f64, f64)>, ScenarioError> {
+    let line_err = |t: &TableReader<'_, '_>, m: &str| t.error_here("limits", m);
+    match t.f64_array("limits")? {
+        None => Ok(None),
+        Some(v) if v.len() == 2 && v[0] < v[1] => Ok(Some((v[0], v[1]))),
+        Some(_) => Err(line_err(t, "must be [low, high] with low < high")),
+    }
+}
+
+fn read_controller(mut t: TableReader<'_, '_>) -> Result<ControllerSection, ScenarioError> {
+    let kind = required(t.choice("kind", &CONTROLLER_KINDS)?, &t, "kind")?;
+    let c = ControllerSection {
+        value: t.f64("value")?,
+        reference: t.f64("reference")?,
+        limits: limits(&mut t)?,
+        rate_limit: t.positive("rate_limit")?,
+        control_penalty: t.non_negative("control_penalty")?,
+        u_star: t.choice("u_star", &["model", "fixed", "filtered"])?,
+        u_star_value: t.f64("u_star_value")?,
+        u_star_time_constant: t.positive("u_star_time_constant")?,
+        close_at: t.non_negative("close_at")?,
+        variables: t.choice("variables", &["absolute", "deviation"])?,
+        incremental: t.bool("incremental")?,
+        b0_sign: t.choice("b0_sign", &["positive", "negative", "free"])?,
+        b0_min: t.non_negative("b0_min")?,
+        fallback: t.choice("fallback", &["hold", "u-star"])?,
+        poles: t.f64_array("poles")?,
+        kp: t.f64("kp")?,
+        ki: t.non_negative("ki")?,
+        kind,
+    };
+    if let Some(poles) = &c.poles {
+        if poles.iter().any(|p| p.abs() >= 1.0) {
+            return Err(t.error_here("poles", "every pole must lie inside the unit circle"));
+        }
+    }
+    t.finish(&[
+        "kind",
+        "value",
+        "reference",
+        "limits",
+        "rate_limit",
+        "control_penalty",
+        "u_star",
+        "u_star_value",
+        "u_star_time_constant",
+        "close_at",
+        "variables",
+        "incremental",
+        "b0_sign",
+        "b0_min",
+        "fallback",
+        "poles",
+        "kp",
+        "ki",
+    ])?;
+    Ok(c)
+}
+
+fn read_estimator(mut t: TableReader<'_, '_>) -> Result<EstimatorSection, ScenarioError> {
+    let e = EstimatorSection {
+        kind: t.choice("kind", &ESTIMATOR_KINDS)?.unwrap_or_else(|| "rls".into()),
+        na: t.usize_in("na", 1, 32)?.unwrap_or(4),
+        nb: t.usize_in("nb", 1, 32)?.unwrap_or(5),
+        nk: t.usize_in("nk", 1, 32)?.unwrap_or(1),
+        constant: t.bool("constant")?.unwrap_or(false),
+        forgetting_factor: t.f64_where(
+            "forgetting_factor",
+            |l| l > 0.0 && l <= 1.0,
+            "must be in (0, 1]",
+        )?,
+        forgetting: t.choice("forgetting", &["exponential", "directional"])?,
+        p0: t.positive("p0")?,
+        theta0: t.f64_array("theta0")?,
+        covariance_update: t.choice("covariance_update", &["standard", "symmetric", "joseph"])?,
+        trace_bound: t.positive("trace_bound")?,
+        constant_trace: t.positive("constant_trace")?,
+        dead_zone: t.non_negative("dead_zone")?,
+        r1: t.non_negative("r1")?,
+        r2: t.positive("r2")?,
+        gain: t.positive("gain")?,
+        normalization_bias: t.non_negative("normalization_bias")?,
+    };
+    t.finish(&[
+        "kind",
+        "na",
+        "nb",
+        "nk",
+        "constant",
+        "forgetting_factor",
+        "forgetting",
+        "p0",
+        "theta0",
+        "covariance_update",
+        "trace_bound",
+        "constant_trace",
+        "dead_zone",
+        "r1",
+        "r2",
+        "gain",
+        "normalization_bias",
+    ])?;
+    Ok(e)
+}
+
+fn read_noise(mut t: TableReader<'_, '_>) -> Result<NoiseSection, ScenarioError> {
+    let d = NoiseSection::default();
+    let n = NoiseSection {
+        variance: t.non_negative("variance")?.unwrap_or(d.variance),
+        entry: t.choice("entry", &["input", "measurement"])?.unwrap_or(d.entry),
+        seed: t.u64("seed")?,
+    };
+    t.finish(&["variance", "entry", "seed"])?;
+    Ok(n)
+}
+
+fn read_prbs(mut t: TableReader<'_, '_>) -> Result<PrbsSection, ScenarioError> {
+    let d = PrbsSection::default();
+    let p = PrbsSection {
+        amplitude: t.non_negative("amplitude")?.unwrap_or(d.amplitude),
+        hold: t.positive("hold")?.unwrap_or(d.hold),
+        order: t.usize_in("order", 2, 20)?.map_or(d.order, |o| o as u32),
+        start: t.non_negative("start")?.unwrap_or(d.start),
+        end: t.positive("end")?,
+        seed: t.u64("seed")?,
+    };
+    if p.end.is_some_and(|e| e <= p.start) {
+        return Err(t.error_here("end", "must be after `start`"));
+    }
+    t.finish(&["amplitude", "hold", "order", "start", "end", "seed"])?;
+    Ok(p)
+}
+
+fn read_identification(mut t: TableReader<'_, '_>) -> Result<IdentificationSection, ScenarioError> {
+    let d = IdentificationSection::default();
+    let s = IdentificationSection {
+        duration: t.positive("duration")?.unwrap_or(d.duration),
+        amplitude: t.non_negative("amplitude")?.unwrap_or(d.amplitude),
+        hold: t.positive("hold")?.unwrap_or(d.hold),
+        order: t.usize_in("order", 2, 20)?.map_or(d.order, |o| o as u32),
+        p0_scale: t.positive("p0_scale")?.unwrap_or(d.p0_scale),
+        p0: t.positive("p0")?,
+        noise: t.bool("noise")?.unwrap_or(d.noise),
+    };
+    t.finish(&["duration", "amplitude", "hold", "order", "p0_scale", "p0", "noise"])?;
+    Ok(s)
+}
+
+fn read_metrics(mut t: TableReader<'_, '_>) -> Result<MetricsSection, ScenarioError> {
+    let d = MetricsSection::default();
+    let m = MetricsSection {
+        from: t.non_negative("from")?,
+        band: t.positive("band")?.unwrap_or(d.band),
+        band_fraction: t.positive("band_fraction")?.unwrap_or(d.band_fraction),
+        open_loop_deviation: t.f64_where("open_loop_deviation", |v| v != 0.0, "must not be zero")?,
+        steady_window: t.positive("steady_window")?.unwrap_or(d.steady_window),
+    };
+    t.finish(&["from", "band", "band_fraction", "open_loop_deviation", "steady_window"])?;
+    Ok(m)
+}
+
+fn read_event(mut t: TableReader<'_, '_>) -> Result<EventSection, ScenarioError> {
+    let time = required(t.non_negative("time")?, &t, "time")?;
+    let signal = required(t.string("signal")?, &t, "signal")?;
+    let value = t.f64("value")?;
+    let scale = t.f64("scale")?;
+    let end = t.positive("end")?;
+    match (value, scale) {
+        (Some(_), Some(_)) => {
+            return Err(t.error_here("scale", "give either `value` or `scale`, not both"))
+        }
+        (None, None) => return Err(t.error_here("value", "an event needs `value` or `scale`")),
+        _ => {}
+    }
+    let line = t.line();
+    t.finish(&["time", "signal", "value", "scale", "end"])?;
+    Ok(EventSection {
+        time,
+        signal,
+        value,
+        scale,
+        end,
+        line,
+    })
+}
+
+#[cfg(test)]
+mod tests;

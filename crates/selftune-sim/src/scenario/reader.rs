@@ -1,0 +1,368 @@
+//! A checked reader over toml's spanned document tree.
+//!
+//! serde's `flatten` and untagged enums lose toml's positions, so scenario
+//! files are read in a second pass over [`toml::de::DeTable`]: every access
+//! names its key, every error carries the key's dotted path and its line, and
+//! [`TableReader::finish`] refuses the keys nobody asked for.
+
+use std::collections::BTreeMap;
+use std::ops::Range;
+
+use toml::de::{DeTable, DeValue};
+use toml::Spanned;
+
+/// An error in a scenario file, naming the key and its line.
+#[derive(Debug, Clone, PartialEq, Eq, thiserror::Error)]
+#[error("line {line}: `{key}`: {message}")]
+pub struct ScenarioError {
+    /// The 1-based line of the offending key or value (0 when not from a file).
+    pub line: usize,
+    /// The dotted path of the key (`controller.control_penalty`, `event[2].time`).
+    pub key: String,
+    /// What is wrong.
+    pub message: String,
+}
+
+impl ScenarioError {
+    /// An error not tied to a line of the file.
+    pub fn new(key: impl Into<String>, message: impl Into<String>) -> Self {
+        Self {
+            line: 0,
+            key: key.into(),
+            message: message.into(),
+        }
+    }
+}
+
+/// Line starts of the source, for offsets → lines.
+#[derive(Debug, Clone)]
+pub(crate) struct Lines {
+    starts: Vec<usize>,
+}
+
+impl Lines {
+    pub fn new(src: &str) -> Self {
+        let mut starts = vec![0];
+        starts.extend(src.match_indices('\n').map(|(i, _)| i + 1));
+        Self { starts }
+    }
+    pub fn line(&self, offset: usize) -> usize {
+        self.starts.partition_point(|&s| s <= offset)
+    }
+}
+
+/// Records the line of every key read, for errors found after parsing.
+pub(crate) type LineMap = BTreeMap<String, usize>;
+
+/// A table being read.
+pub(crate) struct TableReader<'a, 'i> {
+    lines: &'a Lines,
+    path: String,
+    line: usize,
+    table: &'a DeTable<'i>,
+    used: Vec<String>,
+    seen: &'a mut LineMap,
+}
+
+fn type_name(v: &DeValue<'_>) -> &'static str {
+    match v {
+        DeValue::String(_) => "a string",
+        DeValue::Integer(_) => "an integer",
+        DeValue::Float(_) => "a float",
+        DeValue::Boolean(_) => "a boolean",
+        DeValue::Datetime(_) => "a datetime",
+        DeValue::Array(_) => "an array",
+        DeValue::Table(_) => "a table",
+    }
+}
+
+fn number(v: &DeValue<'_>) -> Option<f64> {
+    match v {
+        DeValue::Float(f) => f.as_str().replace('_', "").parse::<f64>().ok(),
+        DeValue::Integer(i) => {
+            i64::from_str_radix(&i.as_str().replace('_', ""), i.radix()).ok().map(|v| v as f64)
+        }
+        _ => None,
+    }
+}
+
+impl<'a, 'i> TableReader<'a, 'i> {
+    pub fn new(
+        lines: &'a Lines,
+        path: impl Into<String>,
+        table: &'a DeTable<'i>,
+        span: Range<usize>,
+        seen: &'a mut LineMap,
+    ) -> Self {
+        Self {
+            lines,
+            path: path.into(),
+            line: lines.line(span.start),
+            table,
+            used: Vec::new(),
+            seen,
+        }
+    }
+
+    /// The dotted path of `key`.
+    pub fn key_path(&self, key: &str) -> String {
+        if self.path.is_empty() {
+            key.to_string()
+        } else {
+            format!("{}.{key}", self.path)
+        }
+    }
+
+    /// The table's own line.
+    pub fn line(&self) -> usize {
+        self.line
+    }
+
+    /// An error at this table.
+    pub fn error_here(&self, key: &str, message: impl Into<String>) -> ScenarioError {
+        ScenarioError {
+            line: self.line,
+            key: self.key_path(key),
+            message: message.into(),
+        }
+    }
+
+    fn get(&mut self, key: &str) -> Option<(&'a Spanned<DeValue<'i>>, usize)> {
+        let (k, v) = self.table.iter().find(|(k, _)| k.get_ref().as_ref() == key)?;
+        self.used.push(key.to_string());
+        let line = self.lines.line(k.span().start);
+        self.seen.insert(self.key_path(key), line);
+        Some((v, line))
+    }
+
+    fn err(&self, key: &str, line: usize, message: impl Into<String>) -> ScenarioError {
+        ScenarioError {
+            line,
+            key: self.key_path(key),
+            message: message.into(),
+        }
+    }
+
+    /// The names of the keys present.
+    pub fn keys(&self) -> Vec<String> {
+        self.table.iter().map(|(k, _)| k.get_ref().to_string()).collect()
+    }
+
+    /// A finite number (an integer is accepted), if present.
+    pub fn f64(&mut self, key: &str) -> Result<Option<f64>, ScenarioError> {
+        let Some((v, line)) = self.get(key) else {
+            return Ok(None);
+        };
+        match number(v.get_ref()) {
+            Some(x) if x.is_finite() => Ok(Some(x)),
+            Some(_) => Err(self.err(key, line, "must be a finite number")),
+            None => Err(self.err(
+                key,
+                line,
+                format!("expected a number, found {}", type_name(v.get_ref())),
+            )),
+        }
+    }
+
+    /// A finite number checked by `ok`, whose failure message is `rule`.
+    pub fn f64_where(
+        &mut self,
+        key: &str,
+        ok: impl Fn(f64) -> bool,
+        rule: &str,
+    ) -> Result<Option<f64>, ScenarioError> {
+        let line = self.line_of_key(key);
+        match self.f64(key)? {
+            Some(v) if !ok(v) => Err(self.err(key, line, format!("{v} is out of range: {rule}"))),
+            other => Ok(other),
+        }
+    }
+
+    /// A positive finite number.
+    pub fn positive(&mut self, key: &str) -> Result<Option<f64>, ScenarioError> {
+        self.f64_where(key, |v| v > 0.0, "must be positive")
+    }
+
+    /// A non-negative finite number.
+    pub fn non_negative(&mut self, key: &str) -> Result<Option<f64>, ScenarioError> {
+        self.f64_where(key, |v| v >= 0.0, "must be non-negative")
+    }
+
+    fn line_of_key(&self, key: &str) -> usize {
+        self.table
+            .iter()
+            .find(|(k, _)| k.get_ref().as_ref() == key)
+            .map_or(self.line, |(k, _)| self.lines.line(k.span().start))
+    }
+
+    /// A non-negative integer, if present.
+    pub fn u64(&mut self, key: &str) -> Result<Option<u64>, ScenarioError> {
+        let Some((v, line)) = self.get(key) else {
+            return Ok(None);
+        };
+        match v.get_ref() {
+            DeValue::Integer(i) => u64::from_str_radix(&i.as_str().replace('_', ""), i.radix())
+                .map(Some)
+                .map_err(|_| self.err(key, line, "must be a non-negative integer")),
+            other => Err(self.err(
+                key,
+                line,
+                format!("expected an integer, found {}", type_name(other)),
+            )),
+        }
+    }
+
+    /// An integer in `lo..=hi`, if present.
+    pub fn usize_in(&mut self, key: &str, lo: usize, hi: usize) -> Result<Option<usize>, ScenarioError> {
+        let line = self.line_of_key(key);
+        match self.u64(key)? {
+            Some(v) if (v as u128) < lo as u128 || v as u128 > hi as u128 => Err(self.err(
+                key,
+                line,
+                format!("{v} is out of range: must be between {lo} and {hi}"),
+            )),
+            Some(v) => Ok(Some(v as usize)),
+            None => Ok(None),
+        }
+    }
+
+    /// A boolean, if present.
+    pub fn bool(&mut self, key: &str) -> Result<Option<bool>, ScenarioError> {
+        let Some((v, line)) = self.get(key) else {
+            return Ok(None);
+        };
+        match v.get_ref() {
+            DeValue::Boolean(b) => Ok(Some(*b)),
+            other => Err(self.err(
+                key,
+                line,
+                format!("expected a boolean, found {}", type_name(other)),
+            )),
+        }
+    }
+
+    /// A string, if present.
+    pub fn string(&mut self, key: &str) -> Result<Option<String>, ScenarioError> {
+        let Some((v, line)) = self.get(key) else {
+            return Ok(None);
+        };
+        match v.get_ref() {
+            DeValue::String(s) => Ok(Some(s.to_string())),
+            other => Err(self.err(
+                key,
+                line,
+                format!("expected a string, found {}", type_name(other)),
+            )),
+        }
+    }
+
+    /// One of `choices`, if present.
+    pub fn choice(&mut self, key: &str, choices: &[&str]) -> Result<Option<String>, ScenarioError> {
+        let line = self.line_of_key(key);
+        match self.string(key)? {
+            Some(s) if !choices.contains(&s.as_str()) => Err(self.err(
+                key,
+                line,
+                format!("unknown value \"{s}\" (expected one of: {})", choices.join(", ")),
+            )),
+            other => Ok(other),
+        }
+    }
+
+    /// An array of finite numbers, if present.
+    pub fn f64_array(&mut self, key: &str) -> Result<Option<Vec<f64>>, ScenarioError> {
+        let Some((v, line)) = self.get(key) else {
+            return Ok(None);
+        };
+        let DeValue::Array(items) = v.get_ref() else {
+            return Err(self.err(
+                key,
+                line,
+                format!("expected an array of numbers, found {}", type_name(v.get_ref())),
+            ));
+        };
+        items
+            .iter()
+            .enumerate()
+            .map(|(i, item)| {
+                number(item.get_ref()).filter(|x| x.is_finite()).ok_or_else(|| {
+                    self.err(
+                        key,
+                        self.lines.line(item.span().start),
+                        format!("element {i} must be a finite number"),
+                    )
+                })
+            })
+            .collect::<Result<Vec<_>, _>>()
+            .map(Some)
+    }
+
+    /// A sub-table, if present.
+    pub fn table(&mut self, key: &str) -> Result<Option<TableReader<'_, 'i>>, ScenarioError> {
+        let Some((v, line)) = self.get(key) else {
+            return Ok(None);
+        };
+        match v.get_ref() {
+            DeValue::Table(t) => Ok(Some(TableReader::new(
+                self.lines,
+                self.key_path(key),
+                t,
+                v.span(),
+                self.seen,
+            ))),
+            other => Err(self.err(
+                key,
+                line,
+                format!("expected a table, found {}", type_name(other)),
+            )),
+        }
+    }
+
+    /// The tables of an array of tables (`[[event]]`), with their spans.
+    pub fn array_of_tables(
+        &mut self,
+        key: &str,
+    ) -> Result<Vec<(&'a DeTable<'i>, Range<usize>)>, ScenarioError> {
+        let Some((v, line)) = self.get(key) else {
+            return Ok(Vec::new());
+        };
+        let DeValue::Array(items) = v.get_ref() else {
+            return Err(self.err(
+                key,
+                line,
+                format!("expected an array of tables ([[{key}]]), found {}", type_name(v.get_ref())),
+            ));
+        };
+        items
+            .iter()
+            .map(|item| match item.get_ref() {
+                DeValue::Table(t) => Ok((t, item.span())),
+                other => Err(self.err(
+                    key,
+                    self.lines.line(item.span().start),
+                    format!("expected a table, found {}", type_name(other)),
+                )),
+            })
+            .collect()
+    }
+
+    /// The reader's line map (to open sibling readers on array elements).
+    pub fn parts(&mut self) -> (&'a Lines, &mut LineMap) {
+        (self.lines, self.seen)
+    }
+
+    /// Refuses every key that was not read; `allowed` lists them for the message.
+    pub fn finish(self, allowed: &[&str]) -> Result<(), ScenarioError> {
+        for (k, _) in self.table.iter() {
+            let name = k.get_ref().as_ref();
+            if !self.used.iter().any(|u| u == name) {
+                let mut msg = "unknown key".to_string();
+                if !allowed.is_empty() {
+                    msg.push_str(&format!(" (expected one of: {})", allowed.join(", ")));
+                }
+                return Err(self.err(name, self.lines.line(k.span().start), msg));
+            }
+        }
+        Ok(())
+    }
+}

@@ -1,0 +1,342 @@
+//! Turning a [`Scenario`] into runs: the identification pre-run, the main run, its metrics.
+
+use selftune_core::{OperatingPoint, Plant};
+use selftune_rls::batch;
+
+use super::controller::{build_controller, orders, parameter_names, Prior, ScenarioController, Start};
+use super::plant::{build_plant, ScenarioPlant};
+use super::{Scenario, ScenarioError};
+use crate::{
+    Action, Event, Law, LoopMetrics, MetricsConfig, NoiseEntry, NoiseSpec, PrbsSpec, Signal,
+    SimResult, Simulation, Target, Trace,
+};
+
+/// The simulation a scenario builds (add observers, then [`Simulation::run`]).
+pub type ScenarioSimulation = Simulation<'static, ScenarioPlant, ScenarioController>;
+
+/// The result of the identification pre-run.
+#[derive(Debug, Clone, PartialEq)]
+#[non_exhaustive]
+pub struct Identification {
+    /// The batch least-squares estimate θ̂ (the main run's θ₀).
+    pub theta: Vec<f64>,
+    /// The P₀ handed to the estimator, row-major.
+    pub p0: Vec<f64>,
+    /// The batch covariance σ̂²(ΦᵀΦ)⁻¹, row-major.
+    pub covariance: Vec<f64>,
+    /// σ̂², the residual variance.
+    pub residual_variance: f64,
+    /// The rows used.
+    pub rows: usize,
+    /// cond(Φ).
+    pub condition_number: f64,
+    /// The names of the parameters.
+    pub parameter_names: Vec<String>,
+    /// The open-loop traces of the pre-run.
+    pub trace: Trace,
+}
+
+/// A scenario's run: the identification (if any), the traces and the metrics.
+#[derive(Debug, Clone, PartialEq)]
+#[non_exhaustive]
+pub struct ScenarioRun {
+    /// The identification pre-run.
+    pub identification: Option<Identification>,
+    /// The main run.
+    pub result: SimResult,
+    /// Its metrics.
+    pub metrics: LoopMetrics,
+}
+
+/// A seed for a derived stream (the identification run's noise), far from the
+/// user's seed sequence.
+fn derived_seed(seed: u64, stream: u64) -> u64 {
+    seed.wrapping_mul(0x9E37_79B9_7F4A_7C15)
+        .wrapping_add(stream.wrapping_mul(0xD1B5_4A32_D192_ED03))
+}
+
+impl Scenario {
+    fn noise_spec(&self) -> Result<Option<NoiseSpec>, ScenarioError> {
+        self.noise
+            .as_ref()
+            .map(|n| {
+                let entry = if n.entry == "measurement" {
+                    NoiseEntry::Measurement
+                } else {
+                    NoiseEntry::Input
+                };
+                NoiseSpec::new(n.variance, n.seed.unwrap_or(self.simulation.seed), entry)
+                    .map_err(|e| self.error_at("noise.variance", e.to_string()))
+            })
+            .transpose()
+    }
+
+    fn limits(&self) -> Option<(f64, f64)> {
+        self.controller.limits.or(match self.plant.model.as_str() {
+            "dwig" => Some((0.0, 700.0)),
+            _ => None,
+        })
+    }
+
+    fn events(&self, plant: &ScenarioPlant) -> Result<Vec<Event>, ScenarioError> {
+        self.events
+            .iter()
+            .enumerate()
+            .map(|(i, e)| {
+                let signal = match e.signal.as_str() {
+                    "reference" => Signal::Reference,
+                    "input" => Signal::Input,
+                    name if name == plant.input_name() => Signal::Input,
+                    name if plant.exogenous_names().contains(&name) => {
+                        Signal::Exogenous(name.to_string())
+                    }
+                    name => {
+                        return Err(self.error_at(
+                            &format!("event[{i}].signal"),
+                            format!(
+                                "unknown signal \"{name}\" (expected \"reference\", \"{}\" or one of: {})",
+                                plant.input_name(),
+                                plant.exogenous_names().join(", ")
+                            ),
+                        ))
+                    }
+                };
+                if signal == Signal::Input && self.controller.kind != "open-loop" {
+                    return Err(self.error_at(
+                        &format!("event[{i}].signal"),
+                        format!("the input `{}` can only be scheduled in an open-loop run", e.signal),
+                    ));
+                }
+                let target = match (e.value, e.scale) {
+                    (Some(v), _) => Target::Value(v),
+                    (None, Some(f)) => Target::Scale(f),
+                    (None, None) => {
+                        return Err(self.error_at(&format!("event[{i}]"), "needs `value` or `scale`"))
+                    }
+                };
+                let action = match (e.end, target) {
+                    (Some(end), target) => Action::Ramp { end, target },
+                    (None, Target::Value(v)) => Action::Set(v),
+                    (None, Target::Scale(f)) => Action::Scale(f),
+                };
+                Ok(Event {
+                    time: e.time,
+                    signal,
+                    action,
+                })
+            })
+            .collect()
+    }
+
+    /// The metrics configuration: `[metrics]`, `from` defaulting to the first event's time.
+    pub fn metrics_config(&self) -> MetricsConfig {
+        let m = &self.metrics;
+        MetricsConfig {
+            from: m.from.unwrap_or_else(|| {
+                self.events
+                    .iter()
+                    .map(|e| e.time)
+                    .fold(None, |a: Option<f64>, t| Some(a.map_or(t, |a| a.min(t))))
+                    .unwrap_or(0.0)
+            }),
+            band_absolute: m.band,
+            band_fraction: m.band_fraction,
+            open_loop_deviation: m.open_loop_deviation,
+            steady_window: m.steady_window,
+        }
+    }
+
+    /// Runs the identification pre-run of `[identification]`: a separate
+    /// open-loop run from the same initial steady state with a PRBS of
+    /// `±amplitude` around the initial input (plus the scenario's noise unless
+    /// `noise = false`), then batch least squares on it in the estimator's
+    /// variables. `None` without an `[identification]` section.
+    ///
+    /// # Errors
+    ///
+    /// A [`ScenarioError`] if the plant cannot be built, the section needs an
+    /// `[estimator]`, or the fit fails (for example a rank-deficient regressor).
+    pub fn identify(&self) -> Result<Option<Identification>, ScenarioError> {
+        let Some(id) = &self.identification else {
+            return Ok(None);
+        };
+        let e = self
+            .estimator
+            .as_ref()
+            .ok_or_else(|| self.error_at("identification", "needs an [estimator] section"))?;
+        let orders = orders(self, e)?;
+        let (plant, u0) = build_plant(self)?;
+        let y0 = plant.output();
+        let sim_err = |key: &str, e: crate::SimError| self.error_at(key, e.to_string());
+        let prbs = PrbsSpec::new(id.amplitude, id.hold, self.simulation.seed)
+            .and_then(|p| p.with_order(id.order))
+            .map_err(|e| sim_err("identification", e))?;
+        let mut sim = Simulation::<_, ScenarioController>::with_law(
+            plant,
+            Law::Open { value: u0 },
+            self.simulation.sample_time,
+        )
+        .and_then(|s| s.duration(id.duration))
+        .map_err(|e| sim_err("identification.duration", e))?
+        .prbs(prbs);
+        if let Some((lo, hi)) = self.limits() {
+            sim = sim.input_limits(lo, hi).map_err(|e| sim_err("controller.limits", e))?;
+        }
+        if id.noise {
+            if let Some(n) = self.noise_spec()? {
+                sim = sim.noise(n.with_seed(derived_seed(n.seed(), 1)));
+            }
+        }
+        let result = sim.run().map_err(|e| sim_err("identification", e))?;
+        if !result.termination.is_finished() {
+            return Err(self.error_at(
+                "identification",
+                format!("the pre-run did not finish: {}", result.termination),
+            ));
+        }
+        let trace = result.trace;
+        let incremental = self.controller.incremental.unwrap_or(false);
+        let deviation = self.controller.variables.as_deref() == Some("deviation");
+        let (u, y, op) = if incremental {
+            let d = |v: &[f64]| -> Vec<f64> {
+                std::iter::once(0.0).chain(v.windows(2).map(|w| w[1] - w[0])).collect()
+            };
+            (d(&trace.input), d(&trace.measurement), OperatingPoint::absolute())
+        } else if deviation {
+            (
+                trace.input.clone(),
+                trace.measurement.clone(),
+                OperatingPoint { y0, u0 },
+            )
+        } else {
+            (trace.input.clone(), trace.measurement.clone(), OperatingPoint::absolute())
+        };
+        let fit = batch::fit_arx(orders, &u, &y, op)
+            .map_err(|err| self.error_at("identification", format!("batch least squares failed: {err}")))?;
+        let n = orders.n_parameters();
+        let p0 = match id.p0 {
+            Some(alpha) => (0..n * n)
+                .map(|i| if i % (n + 1) == 0 { alpha } else { 0.0 })
+                .collect(),
+            None => fit.covariance.iter().map(|v| v * id.p0_scale).collect(),
+        };
+        Ok(Some(Identification {
+            theta: fit.theta.clone(),
+            p0,
+            covariance: fit.covariance.clone(),
+            residual_variance: fit.residual_variance,
+            rows: fit.rows,
+            condition_number: fit.condition_number,
+            parameter_names: parameter_names(orders),
+            trace,
+        }))
+    }
+
+    /// Builds the main run (with the prior of `identification`, if given): the
+    /// plant at its steady state, the law, the events, the noise, the PRBS and
+    /// the limits. Add observers to it, then run it.
+    ///
+    /// # Errors
+    ///
+    /// A [`ScenarioError`] naming the key whose value the plant, the
+    /// estimator, the controller or the runner refused.
+    pub fn simulation(
+        &self,
+        identification: Option<&Identification>,
+    ) -> Result<ScenarioSimulation, ScenarioError> {
+        let (plant, u0) = build_plant(self)?;
+        let y0 = plant.output();
+        let events = self.events(&plant)?;
+        let ts = self.simulation.sample_time;
+        let limits = self.limits();
+        let sim_err = |key: &str, e: crate::SimError| self.error_at(key, e.to_string());
+        let (law, names) = if self.controller.kind == "open-loop" {
+            let value = self.controller.value.unwrap_or(u0);
+            (Law::Open { value }, Vec::new())
+        } else {
+            let prior = identification.map_or_else(Prior::default, |id| Prior {
+                theta0: Some(id.theta.clone()),
+                p0: Some(id.p0.clone()),
+            });
+            let start = Start {
+                y0,
+                u0,
+                sample_time: ts,
+                limits,
+            };
+            let c = build_controller(self, start, &prior)?;
+            let names = self
+                .estimator
+                .as_ref()
+                .map(|e| orders(self, e).map(parameter_names))
+                .transpose()?
+                .unwrap_or_default();
+            (Law::Closed(c), names)
+        };
+        let mut sim = Simulation::with_law(plant, law, ts)
+            .and_then(|s| s.duration(self.simulation.duration))
+            .map_err(|e| sim_err("simulation", e))?
+            .events(events)
+            .parameter_names(names);
+        if let Some(w) = self.controller.reference {
+            sim = sim.reference(w).map_err(|e| sim_err("controller.reference", e))?;
+        }
+        if let Some((lo, hi)) = limits {
+            sim = sim.input_limits(lo, hi).map_err(|e| sim_err("controller.limits", e))?;
+        }
+        if let Some(b) = self.simulation.divergence_bound {
+            sim = sim
+                .divergence_bound(b)
+                .map_err(|e| sim_err("simulation.divergence_bound", e))?;
+        }
+        if let Some(n) = self.noise_spec()? {
+            sim = sim.noise(n);
+        }
+        if let Some(p) = &self.prbs {
+            let mut spec = PrbsSpec::new(p.amplitude, p.hold, p.seed.unwrap_or(self.simulation.seed))
+                .and_then(|s| s.with_order(p.order))
+                .map_err(|e| sim_err("prbs", e))?;
+            if p.start > 0.0 || p.end.is_some() {
+                spec = spec
+                    .with_window(p.start, p.end.unwrap_or(f64::INFINITY))
+                    .map_err(|e| sim_err("prbs", e))?;
+            }
+            sim = sim.prbs(spec);
+        }
+        Ok(sim)
+    }
+
+    /// Runs the scenario: the identification pre-run if there is one, then the
+    /// main run from its prior, then the metrics.
+    ///
+    /// # Errors
+    ///
+    /// As [`identify`](Self::identify) and [`simulation`](Self::simulation).
+    pub fn run(&self) -> Result<ScenarioRun, ScenarioError> {
+        let identification = self.identify()?;
+        let result = self
+            .simulation(identification.as_ref())?
+            .run()
+            .map_err(|e| self.error_at("event", e.to_string()))?;
+        let metrics = LoopMetrics::compute(&result.trace, self.metrics_config());
+        Ok(ScenarioRun {
+            identification,
+            result,
+            metrics,
+        })
+    }
+
+    /// A copy with the seed (of the run, its noise and its PRBS) replaced.
+    #[must_use]
+    pub fn with_seed(&self, seed: u64) -> Self {
+        let mut s = self.clone();
+        s.simulation.seed = seed;
+        if let Some(n) = &mut s.noise {
+            n.seed = None;
+        }
+        if let Some(p) = &mut s.prbs {
+            p.seed = None;
+        }
+        s
+    }
+}

@@ -1,0 +1,143 @@
+use super::*;
+
+const SEED_CASE: &str = r#"
+[simulation]
+duration = 15.0
+sample_time = 0.005
+plant_step = 1e-4
+seed = 7
+
+[plant]
+model = "dwig"
+consumer_resistance = 32.0
+sensor = "moving-rms"
+
+[controller]
+kind = "gmv"
+control_penalty = 0.0725
+u_star = "model"
+limits = [0.0, 700.0]
+close_at = 1.0
+
+[estimator]
+kind = "rls"
+na = 4
+nb = 5
+nk = 1
+forgetting_factor = 0.995
+
+[noise]
+variance = 0.01
+entry = "input"
+
+[identification]
+duration = 10.0
+amplitude = 5.0
+hold = 0.05
+
+[[event]]
+time = 5.0
+signal = "mechanical_torque"
+scale = 1.1
+
+[[event]]
+time = 8.0
+end = 10.0
+signal = "consumer_resistance"
+value = 30
+"#;
+
+#[test]
+fn the_seed_case_parses() {
+    let s = Scenario::from_toml(SEED_CASE).unwrap();
+    assert_eq!(s.simulation.sample_time, 0.005);
+    assert_eq!(s.simulation.plant_step, Some(1e-4));
+    assert_eq!(s.simulation.seed, 7);
+    assert_eq!(s.plant.parameter("consumer_resistance"), Some(32.0));
+    assert_eq!(s.plant.sensor.as_deref(), Some("moving-rms"));
+    assert_eq!(s.controller.control_penalty, Some(0.0725));
+    assert_eq!(s.controller.limits, Some((0.0, 700.0)));
+    let e = s.estimator.as_ref().unwrap();
+    assert_eq!((e.na, e.nb, e.nk), (4, 5, 1));
+    assert_eq!(e.forgetting_factor, Some(0.995));
+    assert_eq!(s.noise.as_ref().unwrap().variance, 0.01);
+    assert_eq!(s.events.len(), 2);
+    assert_eq!(s.events[0].scale, Some(1.1));
+    assert_eq!(s.events[1].value, Some(30.0));
+    assert_eq!(s.events[1].end, Some(10.0));
+    assert_eq!(s.line_of("controller.control_penalty"), 15);
+    assert_eq!(s.line_of("event[1].end"), 43);
+}
+
+fn err(src: &str) -> ScenarioError {
+    Scenario::from_toml(src).unwrap_err()
+}
+
+const MIN: &str = "[plant]\nmodel = \"dwig\"\n[controller]\nkind = \"open-loop\"\n";
+
+#[test]
+fn unknown_keys_are_named_with_their_line() {
+    let e = err(&format!("{MIN}[simulation]\nduration = 1.0\nsampletime = 0.01\n"));
+    assert_eq!((e.line, e.key.as_str()), (7, "simulation.sampletime"));
+    assert!(e.message.contains("unknown key"), "{e}");
+    let e = err("[plant]\nmodel = \"dwig\"\nconsumer_resistence = 3.0\n[controller]\nkind = \"open-loop\"\n");
+    assert_eq!((e.line, e.key.as_str()), (3, "plant.consumer_resistence"));
+    let e = err(&format!("{MIN}[extra]\nx = 1\n"));
+    assert_eq!((e.line, e.key.as_str()), (5, "extra"));
+    let e = err(&format!("{MIN}[[event]]\ntime = 1.0\nsignal = \"reference\"\nvalue = 1.0\nramp = 2.0\n"));
+    assert_eq!((e.line, e.key.as_str()), (9, "event[0].ramp"));
+}
+
+#[test]
+fn wrong_types_are_named_with_their_line() {
+    let e = err(&format!("{MIN}[simulation]\nduration = \"long\"\n"));
+    assert_eq!((e.line, e.key.as_str()), (6, "simulation.duration"));
+    assert!(e.message.contains("expected a number, found a string"), "{e}");
+    let e = err(&format!("{MIN}[simulation]\nseed = 1.5\n"));
+    assert!(e.message.contains("expected an integer"), "{e}");
+    let e = err(&format!("{MIN}[estimator]\nconstant = 1\n"));
+    assert_eq!(e.key, "estimator.constant");
+    let e = err(&format!("{MIN}[estimator]\ntheta0 = [1.0, \"x\"]\n"));
+    assert!(e.message.contains("element 1"), "{e}");
+    let e = err("plant = 3\n");
+    assert_eq!((e.line, e.key.as_str()), (1, "plant"));
+}
+
+#[test]
+fn out_of_range_values_are_named_with_their_line() {
+    let e = err(&format!("{MIN}[estimator]\n\nforgetting_factor = 1.5\n"));
+    assert_eq!((e.line, e.key.as_str()), (7, "estimator.forgetting_factor"));
+    assert!(e.message.contains("(0, 1]"), "{e}");
+    let e = err(&format!("{MIN}[estimator]\nna = 0\n"));
+    assert!(e.message.contains("between 1 and 32"), "{e}");
+    let e = err(&format!("{MIN}[noise]\nvariance = -0.01\n"));
+    assert_eq!(e.key, "noise.variance");
+    let e = err("[plant]\nmodel = \"dwig\"\n[controller]\nkind = \"gmv\"\ncontrol_penalty = -1\n");
+    assert_eq!((e.line, e.key.as_str()), (5, "controller.control_penalty"));
+    let e = err("[plant]\nmodel = \"dwg\"\n");
+    assert!(e.message.contains("expected one of: dwig"), "{e}");
+    let e = err(&format!("{MIN}[controller.x]\n"));
+    assert!(e.key.starts_with("controller"), "{e}");
+}
+
+#[test]
+fn relations_between_sections_are_checked() {
+    let e = err("[plant]\nmodel = \"dwig\"\n[controller]\nkind = \"gmv\"\n");
+    assert_eq!((e.line, e.key.as_str()), (4, "controller.kind"));
+    assert!(e.message.contains("[estimator]"));
+    let e = err(&format!("{MIN}[estimator]\nna = 1\nnb = 1\ntheta0 = [1.0]\n"));
+    assert_eq!(e.key, "estimator.theta0");
+    let e = err(&format!("{MIN}[[event]]\ntime = 2.0\nend = 1.0\nsignal = \"reference\"\nvalue = 1\n"));
+    assert_eq!((e.line, e.key.as_str()), (7, "event[0].end"));
+    let e = err(&format!("{MIN}[[event]]\ntime = 2.0\nsignal = \"reference\"\n"));
+    assert!(e.message.contains("`value` or `scale`"));
+    let e = err("[controller]\nkind = \"pi\"\n");
+    assert!(e.message.contains("[plant]"));
+}
+
+#[test]
+fn syntax_errors_have_a_line() {
+    let e = err("[plant]\nmodel = \"dwig\n");
+    assert_eq!(e.line, 2, "{e}");
+    assert!(!e.to_string().contains('\n'));
+}
