@@ -92,15 +92,50 @@ impl FaerRls {
     #[inline(never)]
     fn update(&mut self, phi: &[f64], y: f64) -> f64 {
         self.phi.col_as_slice_mut(0).copy_from_slice(phi);
-        matmul(&mut self.g, Accum::Replace, &self.p, &self.phi, 1.0, Par::Seq);
-        matmul(&mut self.scalar, Accum::Replace, self.phi.transpose(), &self.g, 1.0, Par::Seq);
+        matmul(
+            &mut self.g,
+            Accum::Replace,
+            &self.p,
+            &self.phi,
+            1.0,
+            Par::Seq,
+        );
+        matmul(
+            &mut self.scalar,
+            Accum::Replace,
+            self.phi.transpose(),
+            &self.g,
+            1.0,
+            Par::Seq,
+        );
         let r = self.scalar[(0, 0)];
-        matmul(&mut self.scalar, Accum::Replace, self.phi.transpose(), &self.theta, 1.0, Par::Seq);
+        matmul(
+            &mut self.scalar,
+            Accum::Replace,
+            self.phi.transpose(),
+            &self.theta,
+            1.0,
+            Par::Seq,
+        );
         let eps = y - self.scalar[(0, 0)];
         let inv_s = 1.0 / (self.lambda + r);
         self.scalar[(0, 0)] = eps * inv_s;
-        matmul(&mut self.theta, Accum::Add, &self.g, &self.scalar, 1.0, Par::Seq);
-        matmul(&mut self.p, Accum::Add, &self.g, self.g.transpose(), -inv_s, Par::Seq);
+        matmul(
+            &mut self.theta,
+            Accum::Add,
+            &self.g,
+            &self.scalar,
+            1.0,
+            Par::Seq,
+        );
+        matmul(
+            &mut self.p,
+            Accum::Add,
+            &self.g,
+            self.g.transpose(),
+            -inv_s,
+            Par::Seq,
+        );
         let inv_l = 1.0 / self.lambda;
         faer::zip!(self.p.as_mut()).for_each(|faer::unzip!(x)| *x *= inv_l);
         eps
@@ -110,11 +145,14 @@ impl FaerRls {
 fn data(n: usize) -> (Vec<f64>, Vec<f64>) {
     let mut rng = ChaCha8Rng::seed_from_u64(42);
     let theta: Vec<f64> = (0..n).map(|_| rng.random_range(-1.0..1.0)).collect();
-    let phi: Vec<f64> = (0..SAMPLES * n).map(|_| rng.random_range(-1.0..1.0)).collect();
+    let phi: Vec<f64> = (0..SAMPLES * n)
+        .map(|_| rng.random_range(-1.0..1.0))
+        .collect();
     let y = phi
         .chunks(n)
         .map(|row| {
-            row.iter().zip(&theta).map(|(a, b)| a * b).sum::<f64>() + 0.01 * rng.random_range(-1.0..1.0)
+            row.iter().zip(&theta).map(|(a, b)| a * b).sum::<f64>()
+                + 0.01 * rng.random_range(-1.0..1.0)
         })
         .collect();
     (phi, y)
@@ -188,22 +226,48 @@ fn variants(c: &mut Criterion) {
             _ => hand!(group, 32),
         }
         let rls = || Rls::builder(n).forgetting_factor(LAMBDA);
-        bench_estimator(&mut group, "ud", n, UdRls::builder(n).forgetting_factor(LAMBDA).build().unwrap());
+        bench_estimator(
+            &mut group,
+            "ud",
+            n,
+            UdRls::builder(n).forgetting_factor(LAMBDA).build().unwrap(),
+        );
         bench_estimator(
             &mut group,
             "kalman",
             n,
-            KalmanEstimator::builder(n).process_noise_scalar(1e-4).build().unwrap(),
+            KalmanEstimator::builder(n)
+                .process_noise_scalar(1e-4)
+                .build()
+                .unwrap(),
         );
-        bench_estimator(&mut group, "directional", n, rls().forgetting(Forgetting::Directional).build().unwrap());
-        bench_estimator(&mut group, "trace_bound", n, rls().trace_bound(1e4 * n as f64).build().unwrap());
+        bench_estimator(
+            &mut group,
+            "directional",
+            n,
+            rls().forgetting(Forgetting::Directional).build().unwrap(),
+        );
+        bench_estimator(
+            &mut group,
+            "trace_bound",
+            n,
+            rls().trace_bound(1e4 * n as f64).build().unwrap(),
+        );
         bench_estimator(
             &mut group,
             "joseph",
             n,
-            rls().covariance_update(CovarianceUpdate::Joseph).build().unwrap(),
+            rls()
+                .covariance_update(CovarianceUpdate::Joseph)
+                .build()
+                .unwrap(),
         );
-        bench_estimator(&mut group, "normalized_gradient", n, NormalizedGradient::builder(n).build().unwrap());
+        bench_estimator(
+            &mut group,
+            "normalized_gradient",
+            n,
+            NormalizedGradient::builder(n).build().unwrap(),
+        );
     }
     group.finish();
 }

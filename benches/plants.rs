@@ -1,2 +1,155 @@
-//! Placeholder: filled by the owning work stream.
-fn main() {}
+//! Plant benchmarks: one DWIG RK4 step and one simulated second (20,000 steps
+//! of 5e-5 s), each beside a hand-written fixed-array RK4 of the same
+//! equations in the same run, plus the simple plants.
+//!
+//! `cargo bench -p selftune --bench plants -- --warm-up-time 1 --measurement-time 3`
+use std::hint::black_box;
+
+use criterion::{criterion_group, criterion_main, Criterion};
+use selftune::core::{ArxOrders, Plant, SteadyState};
+use selftune::plants::{
+    ArxPlant, DcMotorModel, DcMotorParameters, Dwig, DwigParameters, Fopdt, Sensor,
+};
+
+/// The baseline: the DWIG's equations on plain arrays, hand-written.
+struct Baseline {
+    g: [[f64; 3]; 3],
+    r: [f64; 3],
+    w1: f64,
+    p: f64,
+    p_over_j: f64,
+    f_over_p: f64,
+    tm: f64,
+}
+
+impl Baseline {
+    fn new() -> Self {
+        let c = DwigParameters::default().circuit().unwrap();
+        Self {
+            g: c.inductance.inverse().unwrap(),
+            r: [c.r1 + c.consumer_resistance, c.r2, c.r3],
+            w1: 2.0 * std::f64::consts::PI * c.frequency,
+            p: f64::from(c.pole_pairs),
+            p_over_j: f64::from(c.pole_pairs) / c.inertia,
+            f_over_p: c.friction / f64::from(c.pole_pairs),
+            tm: c.mechanical_torque,
+        }
+    }
+
+    #[inline(always)]
+    fn f(&self, x: &[f64; 7], u: f64) -> [f64; 7] {
+        let g = &self.g;
+        let id = |k: usize| g[k][0] * x[0] + g[k][1] * x[2] + g[k][2] * x[4];
+        let iq = |k: usize| g[k][0] * x[1] + g[k][1] * x[3] + g[k][2] * x[5];
+        let (id0, iq0, id1, iq1, id2, iq2) = (id(0), iq(0), id(1), iq(1), id(2), iq(2));
+        let wr = self.w1 - x[6];
+        let te = 1.5 * self.p * (x[4] * iq2 - x[5] * id2);
+        [
+            -self.r[0] * id0 + self.w1 * x[1],
+            -self.r[0] * iq0 - self.w1 * x[0],
+            0.816_496_580_927_726 * u - self.r[1] * id1 + self.w1 * x[3],
+            -self.r[1] * iq1 - self.w1 * x[2],
+            -self.r[2] * id2 + wr * x[5],
+            -self.r[2] * iq2 - wr * x[4],
+            self.p_over_j * (self.tm - te - self.f_over_p * x[6]),
+        ]
+    }
+
+    #[inline(always)]
+    fn step(&self, x: &mut [f64; 7], u: f64, h: f64) {
+        let add = |a: &[f64; 7], b: &[f64; 7], s: f64| {
+            std::array::from_fn::<f64, 7, _>(|i| a[i] + s * b[i])
+        };
+        let k1 = self.f(x, u);
+        let k2 = self.f(&add(x, &k1, h / 2.0), u);
+        let k3 = self.f(&add(x, &k2, h / 2.0), u);
+        let k4 = self.f(&add(x, &k3, h), u);
+        for i in 0..7 {
+            x[i] += h / 6.0 * (k1[i] + 2.0 * (k2[i] + k3[i]) + k4[i]);
+        }
+    }
+}
+
+fn dwig(c: &mut Criterion) {
+    let h = 5e-5;
+    let base = Baseline::new();
+    let x0 = *Dwig::reference().state();
+
+    let mut g = c.benchmark_group("dwig_rk4_step");
+    let mut x = x0;
+    g.bench_function("baseline", |b| {
+        b.iter(|| {
+            base.step(black_box(&mut x), black_box(462.0), black_box(h));
+        })
+    });
+    let mut d = Dwig::reference();
+    g.bench_function("selftune_instantaneous", |b| {
+        b.iter(|| d.step(black_box(462.0), black_box(h)))
+    });
+    let mut d = Dwig::reference().with_sensor(Sensor::MovingRms);
+    g.bench_function("selftune_moving_rms", |b| {
+        b.iter(|| d.step(black_box(462.0), black_box(h)))
+    });
+    g.finish();
+
+    let mut g = c.benchmark_group("dwig_one_second");
+    g.sample_size(20);
+    g.bench_function("baseline_20000_steps", |b| {
+        b.iter(|| {
+            let mut x = x0;
+            for _ in 0..20_000 {
+                base.step(&mut x, black_box(462.0), h);
+            }
+            black_box(x)
+        })
+    });
+    for (name, sensor) in [
+        ("selftune_instantaneous", Sensor::Instantaneous),
+        ("selftune_moving_rms", Sensor::MovingRms),
+    ] {
+        let mut d = Dwig::reference().with_sensor(sensor);
+        g.bench_function(name, |b| {
+            b.iter(|| {
+                // 200 samples of Ts = 5 ms, 100 internal steps each.
+                for _ in 0..200 {
+                    d.step(black_box(462.0), 0.005).unwrap();
+                }
+                black_box(d.output())
+            })
+        });
+    }
+    g.finish();
+}
+
+fn simple(c: &mut Criterion) {
+    let mut g = c.benchmark_group("simple_plants");
+    let o = ArxOrders::new(4, 5, 1).unwrap();
+    let theta = [-1.6, 1.1, -0.58, 0.21, 0.45, -0.59, 0.36, -0.26, 0.11];
+    let mut arx = ArxPlant::new(o, &theta, 0.005)
+        .unwrap()
+        .with_noise(0.1, 1)
+        .unwrap();
+    g.bench_function("arx_4_5_1_noisy_step", |b| {
+        b.iter(|| arx.step(black_box(1.0), 0.005))
+    });
+    let mut f = Fopdt::new(2.0, 1.0, 0.5, 0.01).unwrap();
+    let mut k = 0u32;
+    g.bench_function("fopdt_step_changing_input", |b| {
+        b.iter(|| {
+            k = k.wrapping_add(1);
+            f.step(black_box(f64::from(k % 7)), 0.01)
+        })
+    });
+    let mut m = DcMotorModel::new(DcMotorParameters::default())
+        .unwrap()
+        .into_plant(1e-4)
+        .unwrap();
+    m.initialize_steady_state(12.0).unwrap();
+    g.bench_function("dc_motor_10ms_hold", |b| {
+        b.iter(|| m.step(black_box(12.0), 0.01))
+    });
+    g.finish();
+}
+
+criterion_group!(benches, dwig, simple);
+criterion_main!(benches);

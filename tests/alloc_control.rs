@@ -26,9 +26,17 @@ fn seed_theta() -> Vec<f64> {
 #[test]
 fn gmv_law_step_does_not_allocate() {
     for nk in [1, 3] {
-        for u_star in [UStar::Model, UStar::Fixed(462.0), UStar::LowPass { smoothing: 0.1 }] {
+        for u_star in [
+            UStar::Model,
+            UStar::Fixed(462.0),
+            UStar::LowPass { smoothing: 0.1 },
+        ] {
             let o = ArxOrders::new(4, 5, nk).unwrap();
-            let mut law = Gmv::builder().control_penalty(0.0725).u_star(u_star).build().unwrap();
+            let mut law = Gmv::builder()
+                .control_penalty(0.0725)
+                .u_star(u_star)
+                .build()
+                .unwrap();
             law.start(&DesignSetup {
                 orders: o,
                 incremental: false,
@@ -61,14 +69,22 @@ fn gmv_law_step_does_not_allocate() {
 #[test]
 fn whole_regulator_step_with_rls_does_not_allocate() {
     let o = ArxOrders::new(4, 5, 1).unwrap();
-    for (label, incremental, warm) in [("absolute", false, 0), ("incremental", true, 0), ("warm-up", false, 500)] {
+    for (label, incremental, warm) in [
+        ("absolute", false, 0),
+        ("incremental", true, 0),
+        ("warm-up", false, 500),
+    ] {
         let est = Rls::builder(9)
             .forgetting_factor(0.995)
             .initial_parameters(&seed_theta())
             .initial_covariance_scalar(1e2)
             .build()
             .unwrap();
-        let law = Gmv::builder().control_penalty(0.0725).u_star(UStar::Model).build().unwrap();
+        let law = Gmv::builder()
+            .control_penalty(0.0725)
+            .u_star(UStar::Model)
+            .build()
+            .unwrap();
         let mut reg = SelfTuningRegulator::builder(o, est, law)
             .operating_point(OperatingPoint::new(400.0, 462.0).unwrap())
             .incremental(incremental)
@@ -86,7 +102,11 @@ fn whole_regulator_step_with_rls_does_not_allocate() {
         }
         let (n, _) = allocations_in(|| {
             for k in 20..1020 {
-                let y = if k % 97 == 0 { f64::NAN } else { measurement(k) };
+                let y = if k % 97 == 0 {
+                    f64::NAN
+                } else {
+                    measurement(k)
+                };
                 let u = reg.control(400.0, y).unwrap();
                 reg.applied(u);
                 let _ = reg.health();
@@ -105,7 +125,11 @@ fn pole_placement_and_pi_steps_do_not_allocate() {
         .initial_covariance_scalar(1e2)
         .build()
         .unwrap();
-    let pp = PolePlacement::builder().closed_loop_poles(&[0.7, 0.7]).unwrap().build().unwrap();
+    let pp = PolePlacement::builder()
+        .closed_loop_poles(&[0.7, 0.7])
+        .unwrap()
+        .build()
+        .unwrap();
     let mut reg = SelfTuningRegulator::builder(o, est, pp)
         .operating_point(OperatingPoint::new(400.0, 462.0).unwrap())
         .actuator(Actuator::dwig())
@@ -113,7 +137,11 @@ fn pole_placement_and_pi_steps_do_not_allocate() {
         .initial_output(400.0)
         .build()
         .unwrap();
-    let mut pi = Pi::builder(0.5, 0.1, 0.005).bias(462.0).actuator(Actuator::dwig()).build().unwrap();
+    let mut pi = Pi::builder(0.5, 0.1, 0.005)
+        .bias(462.0)
+        .actuator(Actuator::dwig())
+        .build()
+        .unwrap();
     let (n, _) = allocations_in(|| {
         for k in 0..1000 {
             let u = reg.control(400.0, measurement(k)).unwrap();

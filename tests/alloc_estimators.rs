@@ -20,22 +20,54 @@ fn estimators(n: usize) -> Vec<(&'static str, Box<dyn Estimator<f64, Error = Rls
     };
     vec![
         ("rls standard", rls(|b| b)),
-        ("rls symmetrized", rls(|b| b.covariance_update(CovarianceUpdate::Symmetrized))),
-        ("rls joseph", rls(|b| b.covariance_update(CovarianceUpdate::Joseph))),
-        ("rls directional", rls(|b| b.forgetting(Forgetting::Directional))),
-        ("rls constant trace", rls(|b| b.guard(Guard::ConstantTrace { trace: 50.0 }))),
+        (
+            "rls symmetrized",
+            rls(|b| b.covariance_update(CovarianceUpdate::Symmetrized)),
+        ),
+        (
+            "rls joseph",
+            rls(|b| b.covariance_update(CovarianceUpdate::Joseph)),
+        ),
+        (
+            "rls directional",
+            rls(|b| b.forgetting(Forgetting::Directional)),
+        ),
+        (
+            "rls constant trace",
+            rls(|b| b.guard(Guard::ConstantTrace { trace: 50.0 })),
+        ),
         ("rls trace bound", rls(|b| b.trace_bound(1e6))),
         ("rls diagonal bounds", rls(|b| b.diagonal_bounds(1e-3, 1e5))),
-        ("rls reset schedule", rls(|b| b.covariance_reset(CovarianceReset::Every { samples: 7 }))),
-        ("rls reset trace", rls(|b| b.covariance_reset(CovarianceReset::WhenTraceBelow { min_trace: 1.0 }))),
+        (
+            "rls reset schedule",
+            rls(|b| b.covariance_reset(CovarianceReset::Every { samples: 7 })),
+        ),
+        (
+            "rls reset trace",
+            rls(|b| b.covariance_reset(CovarianceReset::WhenTraceBelow { min_trace: 1.0 })),
+        ),
         ("rls dead zone", rls(|b| b.dead_zone(1e-3))),
-        ("ud", Box::new(UdRls::builder(n).forgetting_factor(0.98).build().unwrap())),
+        (
+            "ud",
+            Box::new(UdRls::builder(n).forgetting_factor(0.98).build().unwrap()),
+        ),
         (
             "kalman",
-            Box::new(KalmanEstimator::builder(n).process_noise(&full_r1(n)).build().unwrap()),
+            Box::new(
+                KalmanEstimator::builder(n)
+                    .process_noise(&full_r1(n))
+                    .build()
+                    .unwrap(),
+            ),
         ),
-        ("kalman diagonal", Box::new(KalmanEstimator::builder(n).build().unwrap())),
-        ("normalized gradient", Box::new(NormalizedGradient::builder(n).build().unwrap())),
+        (
+            "kalman diagonal",
+            Box::new(KalmanEstimator::builder(n).build().unwrap()),
+        ),
+        (
+            "normalized gradient",
+            Box::new(NormalizedGradient::builder(n).build().unwrap()),
+        ),
     ]
 }
 

@@ -1,20 +1,166 @@
-//! End-to-end runs of the shipped scenarios.
+//! End-to-end runs: the shipped scenario files, determinism, and closed loops
+//! with known outcomes on the DWIG and on simple plants.
+
+use approx::assert_relative_eq;
 use selftune_sim::scenario::Scenario;
 
-fn load(name: &str) -> Scenario {
+fn scenario_file(name: &str) -> String {
     let path = format!("{}/../../examples/scenarios/{name}", env!("CARGO_MANIFEST_DIR"));
-    let src = std::fs::read_to_string(&path).unwrap();
-    Scenario::from_toml(&src).unwrap()
+    std::fs::read_to_string(&path).unwrap_or_else(|e| panic!("{path}: {e}"))
+}
+
+fn load(name: &str) -> Scenario {
+    Scenario::from_toml(&scenario_file(name)).unwrap_or_else(|e| panic!("{name}: {e}"))
 }
 
 #[test]
-fn probe() {
-    for name in ["open_loop_torque.toml", "table1_case3.toml", "gmv_deviation.toml"] {
-        let t0 = std::time::Instant::now();
-        let s = load(name);
-        let r = s.run().unwrap();
-        let tr = &r.result.trace;
-        println!("{name}: {} in {:?}; y end {:.3}, metrics {:?}", r.result.termination, t0.elapsed(), tr.output.last().unwrap(), r.metrics);
-        if let Some(id) = &r.identification { println!("  theta {:?} rows {} cond {:e}", id.theta, id.rows, id.condition_number); }
+fn every_shipped_scenario_parses_and_runs_to_the_end() {
+    let dir = format!("{}/../../examples/scenarios", env!("CARGO_MANIFEST_DIR"));
+    let mut names: Vec<_> = std::fs::read_dir(&dir)
+        .unwrap()
+        .map(|e| e.unwrap().file_name().into_string().unwrap())
+        .filter(|n| n.ends_with(".toml"))
+        .collect();
+    names.sort();
+    assert!(names.len() >= 6, "{names:?}");
+    for name in names {
+        let mut s = load(&name);
+        s.simulation.duration = s.simulation.duration.min(6.0);
+        if let Some(id) = &mut s.identification {
+            id.duration = 4.0;
+        }
+        let run = s.run().unwrap_or_else(|e| panic!("{name}: {e}"));
+        assert!(run.result.termination.is_finished(), "{name}: {}", run.result.termination);
+        let n = (s.simulation.duration / s.simulation.sample_time).round() as usize + 1;
+        assert_eq!(run.result.trace.len(), n, "{name}");
     }
+}
+
+/// The open-loop torque step reproduces the reference plant's documented scale:
+/// 399.9999 V → about 401.08 V, with a peak near 401.2 V.
+#[test]
+fn open_loop_torque_step_matches_the_reference_plant() {
+    let run = load("open_loop_torque.toml").run().unwrap();
+    let t = &run.result.trace;
+    assert_relative_eq!(t.output[0], 400.0, epsilon = 1e-3);
+    let before = t.output[t.index_at(4.99)];
+    assert_relative_eq!(before, 400.0, epsilon = 1e-3);
+    let m = &run.metrics;
+    let steady = m.steady_output.unwrap();
+    assert!((steady - 401.08).abs() < 0.03, "steady {steady}");
+    let peak = m.peak_deviation.unwrap() + 400.0;
+    assert!((peak - 401.2).abs() < 0.1, "peak {peak}");
+    // the torque doubled nothing else: the input is held
+    assert!(t.input.iter().all(|&u| u == 462.0));
+    let torque = t.output_named("electromagnetic_torque").unwrap();
+    assert!(torque[t.len() - 1] > 1.09 * torque[0]);
+}
+
+#[test]
+fn the_same_seed_gives_a_bit_identical_trace() {
+    let mut s = load("table1_case3.toml");
+    s.simulation.duration = 6.0;
+    if let Some(id) = &mut s.identification {
+        id.duration = 3.0;
+    }
+    let a = s.run().unwrap();
+    let b = s.run().unwrap();
+    assert_eq!(a.result.trace, b.result.trace);
+    assert_eq!(a.identification, b.identification);
+    let c = s.with_seed(2).run().unwrap();
+    assert_ne!(a.result.trace.input, c.result.trace.input);
+}
+
+/// The seed's loop, closest configuration: after the torque step the
+/// regulator brings the terminal voltage back to the reference.
+#[test]
+fn the_self_tuning_loop_rejects_the_torque_step() {
+    let run = load("table1_case3.toml").run().unwrap();
+    assert!(run.result.termination.is_finished());
+    let m = &run.metrics;
+    let steady = m.steady_output.unwrap();
+    assert!((steady - 400.0).abs() < 0.1, "steady output {steady}");
+    // the open loop would have settled 1.08 V higher
+    assert!(m.peak_deviation.unwrap().abs() < 1.08, "{m:?}");
+    // the excitation voltage moved down to absorb the extra mechanical power
+    assert!(m.steady_input.unwrap() < 462.0);
+    let id = run.identification.as_ref().unwrap();
+    assert_eq!(id.theta.len(), 9);
+    assert!(id.rows > 1900);
+    let t = &run.result.trace;
+    assert_eq!(t.parameter_names[0], "a1");
+    assert!(t.trace_p.iter().all(|p| p.is_some_and(f64::is_finite)));
+}
+
+const ARX_PLANT: &str = r#"
+[simulation]
+duration = 20.0
+sample_time = 0.1
+seed = 3
+
+[plant]
+model = "arx"
+a = [-1.2, 0.35]   # poles 0.7 and 0.5
+b = [0.5, 0.25]    # a zero at −0.5: minimum phase
+initial_input = 1.0
+
+[[event]]
+time = 2.0
+signal = "reference"
+value = 4.0
+"#;
+
+fn arx_with(controller: &str, estimator: &str) -> Scenario {
+    Scenario::from_toml(&format!("{ARX_PLANT}\n{controller}\n{estimator}")).unwrap()
+}
+
+#[test]
+fn a_pi_tracks_a_reference_step_on_an_arx_plant() {
+    let s = arx_with("[controller]\nkind = \"pi\"\nkp = 0.3\nti = 0.5\n", "");
+    let run = s.run().unwrap();
+    let m = &run.metrics;
+    assert!((m.steady_output.unwrap() - 4.0).abs() < 1e-3, "{m:?}");
+    // static gain B(1)/A(1) = 0.75/0.15 = 5: the steady input is 4/5
+    assert_relative_eq!(m.steady_input.unwrap(), 0.8, epsilon = 1e-3);
+    assert!(m.settling_time_absolute.is_some());
+}
+
+#[test]
+fn adaptive_designs_learn_an_arx_plant_and_track() {
+    for controller in [
+        "[controller]\nkind = \"pole-placement\"\npoles = [0.6, 0.6]\n",
+        "[controller]\nkind = \"gmv\"\ncontrol_penalty = 0.1\nu_star = \"model\"\n",
+        "[controller]\nkind = \"mv\"\nu_star = \"model\"\n",
+    ] {
+        let s = arx_with(
+            controller,
+            "[estimator]\nkind = \"rls\"\nna = 2\nnb = 2\nnk = 1\nconstant = false\np0 = 100.0\ntheta0 = [0.0, 0.0, 1.0, 0.0]\n\n[prbs]\namplitude = 0.05\nhold = 0.1\n",
+        );
+        let run = s.run().unwrap();
+        assert!(run.result.termination.is_finished(), "{controller}");
+        let t = &run.result.trace;
+        let k = t.len() - 1;
+        // the estimates converged to the plant's θ
+        for (j, truth) in [-1.2, 0.35, 0.5, 0.25].iter().enumerate() {
+            assert!((t.estimates[j][k] - truth).abs() < 1e-3, "{controller}: θ{j} = {}", t.estimates[j][k]);
+        }
+        let y_end = run.metrics.steady_output.unwrap();
+        assert!((y_end - 4.0).abs() < 0.1, "{controller}: y = {y_end}");
+    }
+}
+
+#[test]
+fn scenario_errors_name_the_key_and_line() {
+    let bad = "[plant]\nmodel = \"dwig\"\n[controller]\nkind = \"open-loop\"\n[[event]]\ntime = 1.0\nsignal = \"torque\"\nscale = 1.1\n";
+    let s = Scenario::from_toml(bad).unwrap();
+    let err = s.run().unwrap_err();
+    assert_eq!(err.key, "event[0].signal");
+    assert_eq!(err.line, 7);
+    assert!(err.message.contains("mechanical_torque"), "{err}");
+    let bad = "[plant]\nmodel = \"dwig\"\nconsumer_resistance = -3.0\n[controller]\nkind = \"open-loop\"\n";
+    let err = Scenario::from_toml(bad).unwrap().run().unwrap_err();
+    assert_eq!((err.key.as_str(), err.line), ("plant.consumer_resistance", 3), "{err}");
+    let closed = "[plant]\nmodel = \"dwig\"\n[controller]\nkind = \"pi\"\nkp = 1.0\nti = 1.0\n[[event]]\ntime = 1.0\nsignal = \"excitation_voltage\"\nvalue = 400\n";
+    let err = Scenario::from_toml(closed).unwrap().run().unwrap_err();
+    assert!(err.message.contains("open-loop"), "{err}");
 }

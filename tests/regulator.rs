@@ -1,7 +1,7 @@
 //! The self-tuning regulator with the estimator of `selftune-rls` (issue 4 §3).
 //!
-//! The plant is a known ARX model with seeded white equation noise
-//! (`A y_t = B u_{t−1} + c + e_t`, C = 1), simulated here by a few lines so the
+//! The plant is `selftune_plants::ArxPlant`, a known ARX model with seeded
+//! white equation noise (`A y_t = B u_{t−1} + c + d + e_t`, C = 1), so the
 //! expected closed-loop behaviour can be stated exactly.
 
 use proptest::prelude::*;
@@ -12,66 +12,52 @@ use selftune::control::analysis::{rho_crit, RhoCrit, RhoCritOptions};
 use selftune::control::{
     Actuator, B0Projection, Gmv, PolePlacement, SelfTuningRegulator, UStar, WarmUp,
 };
+use selftune::core::Plant;
 use selftune::core::{ArxOrders, ArxParameters, Controller, Health};
+use selftune::plants::ArxPlant;
 use selftune::rls::Rls;
 
-/// A known ARX plant `A y_t = q^{−nk} B u_t + c + e_t` with seeded Gaussian noise.
-struct ArxSim {
-    a: Vec<f64>,
-    b: Vec<f64>,
-    nk: usize,
-    c: f64,
-    y: Vec<f64>,
-    u: Vec<f64>,
-    noise: Normal<f64>,
-    rng: ChaCha8Rng,
+/// The known ARX plant of `selftune-plants` (one step = one sample, Ts = 1).
+fn arx_plant(a: &[f64], b: &[f64], c: Option<f64>, sigma: f64, seed: u64) -> ArxPlant {
+    let orders = ArxOrders::new(a.len(), b.len(), 1)
+        .unwrap()
+        .with_constant(c.is_some());
+    let mut theta: Vec<f64> = a.iter().chain(b).copied().collect();
+    theta.extend(c);
+    let p = ArxPlant::new(orders, &theta, 1.0).unwrap();
+    if sigma > 0.0 {
+        p.with_noise(sigma, seed).unwrap()
+    } else {
+        p
+    }
 }
 
-impl ArxSim {
-    fn new(a: &[f64], b: &[f64], nk: usize, sigma: f64, seed: u64) -> Self {
-        Self {
-            a: a.to_vec(),
-            b: b.to_vec(),
-            nk,
-            c: 0.0,
-            y: vec![0.0; a.len()],
-            u: vec![0.0; nk + b.len()],
-            noise: Normal::new(0.0, sigma).unwrap(),
-            rng: ChaCha8Rng::seed_from_u64(seed),
-        }
-    }
-    /// Applies u_t; returns (y_{t+1}, e_{t+1}).
-    fn step(&mut self, u: f64) -> (f64, f64) {
-        self.u.rotate_right(1);
-        self.u[0] = u;
-        let e = self.noise.sample(&mut self.rng);
-        let mut y = self.c + e;
-        for (ai, yi) in self.a.iter().zip(&self.y) {
-            y -= ai * yi;
-        }
-        for (j, bj) in self.b.iter().enumerate() {
-            y += bj * self.u[self.nk - 1 + j];
-        }
-        self.y.rotate_right(1);
-        self.y[0] = y;
-        (y, e)
-    }
+/// Applies `u` for one sample and returns the new output.
+fn step(plant: &mut ArxPlant, u: f64) -> f64 {
+    plant.step(u, 1.0).unwrap();
+    plant.output()
 }
 
 /// A random plant of order 2 with stable A (poles in |z| < 0.95) and
 /// minimum-phase B = b0 (1 + β q⁻¹), |β| < 0.8, b0 ∈ [0.5, 2].
 fn stable_minimum_phase() -> impl Strategy<Value = ([f64; 2], [f64; 2])> {
-    (0.0..0.95f64, 0.0..std::f64::consts::PI, 0.5..2.0f64, -0.8..0.8f64).prop_map(|(r, ang, b0, beta)| {
-        // poles r e^{±j ang}: A = 1 − 2 r cos(ang) q⁻¹ + r² q⁻²
-        ([-2.0 * r * ang.cos(), r * r], [b0, b0 * beta])
-    })
+    (
+        0.0..0.95f64,
+        0.0..std::f64::consts::PI,
+        0.5..2.0f64,
+        -0.8..0.8f64,
+    )
+        .prop_map(|(r, ang, b0, beta)| {
+            // poles r e^{±j ang}: A = 1 − 2 r cos(ang) q⁻¹ + r² q⁻²
+            ([-2.0 * r * ang.cos(), r * r], [b0, b0 * beta])
+        })
 }
 
 proptest! {
     #![proptest_config(ProptestConfig::with_cases(16))]
 
-    /// Exact model, ρ = 0: y_{t+1} = w_t + e_{t+1}, i.e. the one-step
-    /// prediction equals the reference (deadbeat on a known ARX plant).
+    /// Exact model, ρ = 0, noise-free: y_{t+1} = w_t for a random reference,
+    /// i.e. the one-step prediction equals the reference (deadbeat on a known ARX plant).
     #[test]
     fn exact_model_minimum_variance_is_deadbeat((a, b) in stable_minimum_phase(), seed in 0u64..1000) {
         let orders = ArxOrders::new(2, 2, 1).unwrap();
@@ -79,16 +65,15 @@ proptest! {
         let est = Rls::builder(4).initial_parameters(&theta).build().unwrap();
         let mut reg = SelfTuningRegulator::builder(orders, est, Gmv::minimum_variance()).build().unwrap();
         reg.set_adaptation(false);
-        let mut plant = ArxSim::new(&a, &b, 1, 0.1, seed);
+        let mut plant = arx_plant(&a, &b, None, 0.0, seed);
         let mut y = 0.0;
-        let mut rng = ChaCha8Rng::seed_from_u64(seed + 1);
+        let mut rng = ChaCha8Rng::seed_from_u64(seed);
         for _ in 0..200 {
             let w = Normal::new(0.0, 2.0).unwrap().sample(&mut rng);
             let u = reg.control(w, y).unwrap();
             reg.applied(u);
-            let (y_next, e) = plant.step(u);
-            prop_assert!((y_next - w - e).abs() < 1e-9 * (1.0 + w.abs()), "y={} w={} e={}", y_next, w, e);
-            y = y_next;
+            y = step(&mut plant, u);
+            prop_assert!((y - w).abs() < 1e-9 * (1.0 + w.abs()), "y={} w={}", y, w);
         }
     }
 
@@ -111,13 +96,13 @@ proptest! {
             .actuator(Actuator::new(-100.0, 100.0).unwrap())
             .build()
             .unwrap();
-        let mut plant = ArxSim::new(&a, &b, 1, sigma2.sqrt(), seed);
+        let mut plant = arx_plant(&a, &b, None, sigma2.sqrt(), seed);
         let (w, mut y) = (1.0, 0.0);
         let (mut sum, mut sum2, mut n) = (0.0, 0.0, 0.0);
         for t in 0..3000 {
             let u = reg.control(w, y).unwrap();
             reg.applied(u);
-            y = plant.step(u).0;
+            y = step(&mut plant, u);
             if t >= 1000 {
                 let d = y - w;
                 sum += d;
@@ -140,21 +125,30 @@ fn exact_model_with_model_u_star_settles_at_the_reference() {
     let orders = ArxOrders::new(2, 2, 1).unwrap().with_constant(true);
     let theta = [a[0], a[1], b[0], b[1], c];
     let est = Rls::builder(5).initial_parameters(&theta).build().unwrap();
-    let law = Gmv::builder().control_penalty(0.3).u_star(UStar::Model).build().unwrap();
-    let mut reg = SelfTuningRegulator::builder(orders, est, law).build().unwrap();
+    let law = Gmv::builder()
+        .control_penalty(0.3)
+        .u_star(UStar::Model)
+        .build()
+        .unwrap();
+    let mut reg = SelfTuningRegulator::builder(orders, est, law)
+        .build()
+        .unwrap();
     reg.set_adaptation(false);
-    let mut plant = ArxSim::new(&a, &b, 1, 0.0, 0);
-    plant.c = c;
+    let mut plant = arx_plant(&a, &b, Some(c), 0.0, 0);
     let mut y = 0.0;
     for _ in 0..300 {
         let u = reg.control(50.0, y).unwrap();
         reg.applied(u);
-        y = plant.step(u).0;
+        y = step(&mut plant, u);
     }
     approx::assert_abs_diff_eq!(y, 50.0, epsilon = 1e-8);
     let u_star = reg.u_star().unwrap();
     let p = ArxParameters::new(orders, &theta).unwrap();
-    approx::assert_abs_diff_eq!(u_star, (p.a_at_one() * 50.0 - c) / p.b_at_one(), epsilon = 1e-9);
+    approx::assert_abs_diff_eq!(
+        u_star,
+        (p.a_at_one() * 50.0 - c) / p.b_at_one(),
+        epsilon = 1e-9
+    );
 }
 
 /// Pole placement adapts on a non-minimum-phase plant (where minimum variance
@@ -163,26 +157,36 @@ fn exact_model_with_model_u_star_settles_at_the_reference() {
 fn pole_placement_handles_a_non_minimum_phase_plant() {
     let (a, b) = ([-1.5, 0.7], [1.0, 1.5]); // zero at −1.5
     let orders = ArxOrders::new(2, 2, 1).unwrap();
-    let est = Rls::builder(4).initial_covariance_scalar(1e3).build().unwrap();
-    let pp = PolePlacement::builder().closed_loop_poles(&[0.6, 0.6]).unwrap().build().unwrap();
+    let est = Rls::builder(4)
+        .initial_covariance_scalar(1e3)
+        .build()
+        .unwrap();
+    let pp = PolePlacement::builder()
+        .closed_loop_poles(&[0.6, 0.6])
+        .unwrap()
+        .build()
+        .unwrap();
     let mut reg = SelfTuningRegulator::builder(orders, est, pp)
         .warm_up(WarmUp::prbs(100, 0.0, 1.0, 2, 9).unwrap())
         .actuator(Actuator::new(-50.0, 50.0).unwrap())
         .build()
         .unwrap();
-    let mut plant = ArxSim::new(&a, &b, 1, 0.01, 3);
+    let mut plant = arx_plant(&a, &b, None, 0.01, 3);
     let (w, mut y) = (2.0, 0.0);
     let mut tail = Vec::new();
     let mut before_load = Vec::new();
     for t in 0..1200 {
         if t == 600 {
             before_load = reg.estimates().to_vec();
-            plant.c = 0.5; // load change
+            plant.set_exogenous("offset", 0.5).unwrap(); // load change
         }
         let u = reg.control(w, y).unwrap();
-        assert!(!reg.health().contains(Health::FALLBACK) || t < 100, "fallback at {t}");
+        assert!(
+            !reg.health().contains(Health::FALLBACK) || t < 100,
+            "fallback at {t}"
+        );
         reg.applied(u);
-        y = plant.step(u).0;
+        y = step(&mut plant, u);
         if (400..600).contains(&t) || t >= 1000 {
             tail.push(y);
         }
@@ -205,7 +209,11 @@ fn rho_crit_separates_unstable_from_stable_loops() {
     let b = [1.0, 1.0, -1.5, 1.0];
     let orders = ArxOrders::new(1, 4, 1).unwrap();
     let theta = [a[0], b[0], b[1], b[2], b[3]];
-    let rc = rho_crit(&ArxParameters::new(orders, &theta).unwrap(), &RhoCritOptions::default()).unwrap();
+    let rc = rho_crit(
+        &ArxParameters::new(orders, &theta).unwrap(),
+        &RhoCritOptions::default(),
+    )
+    .unwrap();
     let (lower, value) = match rc {
         RhoCrit::Finite { lower, value, .. } => (lower, value),
         other => panic!("expected a finite ρ_crit, got {other:?}"),
@@ -213,16 +221,22 @@ fn rho_crit_separates_unstable_from_stable_loops() {
     assert!(value > 0.0);
     let peak_input = |rho: f64| {
         let est = Rls::builder(5).initial_parameters(&theta).build().unwrap();
-        let law = Gmv::builder().control_penalty(rho).u_star(UStar::Fixed(0.0)).build().unwrap();
-        let mut reg = SelfTuningRegulator::builder(orders, est, law).build().unwrap();
+        let law = Gmv::builder()
+            .control_penalty(rho)
+            .u_star(UStar::Fixed(0.0))
+            .build()
+            .unwrap();
+        let mut reg = SelfTuningRegulator::builder(orders, est, law)
+            .build()
+            .unwrap();
         reg.set_adaptation(false);
-        let mut plant = ArxSim::new(&a, &b, 1, 0.1, 11);
+        let mut plant = arx_plant(&a, &b, None, 0.1, 11);
         let mut y = 0.0;
         let mut peak: f64 = 0.0;
         for t in 0..3000 {
             let u = reg.control(0.0, y).unwrap();
             reg.applied(u);
-            y = plant.step(u).0;
+            y = step(&mut plant, u);
             if t > 2000 {
                 peak = peak.max(u.abs());
             }
@@ -232,5 +246,65 @@ fn rho_crit_separates_unstable_from_stable_loops() {
     let unstable = peak_input(lower * 0.5);
     let stable = peak_input(value * 2.0);
     assert!(stable < 5.0, "peak input {stable} above ρ_crit");
-    assert!(unstable > 100.0 * stable, "peak input {unstable} below ρ_crit vs {stable}");
+    assert!(
+        unstable > 100.0 * stable,
+        "peak input {unstable} below ρ_crit vs {stable}"
+    );
+}
+
+/// The DWIG's sampled linear models: with the one-cycle RMS sensor the zeros
+/// lie on the unit circle (plain minimum variance is marginal at best), with
+/// the instantaneous sensor they do not; ρ_crit of each model is reported.
+#[test]
+fn dwig_sampled_models_zeros_and_rho_crit() {
+    use selftune::plants::{Dwig, Sensor};
+    for (sensor, ts) in [
+        (Sensor::MovingRms, 0.005),
+        (Sensor::MovingRms, 0.01),
+        (Sensor::Instantaneous, 0.005),
+        (Sensor::Instantaneous, 0.01),
+    ] {
+        let m = Dwig::reference()
+            .with_sensor(sensor)
+            .sampled_model(ts)
+            .unwrap();
+        let (a, b) = (m.a(), m.b());
+        let orders = ArxOrders::new(a.len(), b.len(), 1).unwrap();
+        let theta: Vec<f64> = a.iter().chain(b).copied().collect();
+        let model = ArxParameters::new(orders, &theta).unwrap();
+        let zeros = selftune::control::analysis::zeros(&model).unwrap();
+        let max_zero = zeros.iter().map(|z| z.modulus()).fold(0.0, f64::max);
+        let mp = selftune::control::analysis::is_minimum_phase(&model, 1e-6).unwrap();
+        let rc = rho_crit(&model, &RhoCritOptions::default()).unwrap();
+        let r0 = selftune::control::analysis::closed_loop_radius(a, b, 0.0).unwrap();
+        let margin = RhoCritOptions {
+            stability_margin: 0.05,
+            ..RhoCritOptions::default()
+        };
+        let rc_margin = rho_crit(&model, &margin).unwrap();
+        println!(
+            "{sensor:?} Ts={ts}: order {}, max |zero| {max_zero:.9}, minimum phase {mp}, radius(ρ=0) {r0:.9}, \
+             ρ_crit {:.3e} ({rc:?}), ρ for all roots in |z| < 0.95: {:.4e}",
+            a.len(),
+            rc.value(),
+            rc_margin.value()
+        );
+        let s = b.iter().fold(0.0f64, |m, v| m.max(v.abs()));
+        if matches!(sensor, Sensor::MovingRms) {
+            // zeros on the circle: MV is marginal; any ρ > 0 moves them inside
+            assert!(!mp);
+            approx::assert_abs_diff_eq!(max_zero, 1.0, epsilon = 1e-6);
+            approx::assert_abs_diff_eq!(r0, 1.0, epsilon = 1e-6);
+            assert!(rc.value() <= 1e-8 * s);
+        } else {
+            assert!(mp);
+            assert_eq!(rc.value(), 0.0);
+        }
+        // the margin version is a real bracket of the definition
+        if let RhoCrit::Finite { lower, upper, .. } = rc_margin {
+            let radius = |rho| selftune::control::analysis::closed_loop_radius(a, b, rho).unwrap();
+            assert!(radius(upper * 1.0001) < 0.95);
+            assert!(lower == 0.0 || radius(lower) >= 0.95);
+        }
+    }
 }

@@ -85,7 +85,7 @@ fn main() -> ExitCode {
         Command::Run(a) => run::run(a),
         Command::Identify(a) => identify::run(a),
         Command::Sweep(a) => sweep::run(a),
-        Command::Paper(a) => paper::run(a),
+        Command::Paper(a) => paper::run(&a),
     };
     match result {
         Ok(()) => ExitCode::SUCCESS,

@@ -260,7 +260,7 @@ pub enum RhoCrit {
     Finite {
         /// The estimate (the stable end of the bracket).
         value: f64,
-        /// A penalty at which the loop is unstable (`0` if none was found).
+        /// A penalty at which the loop is unstable or marginal (`0` if only `ρ = 0` is).
         lower: f64,
         /// A penalty above which the loop is stable.
         upper: f64,
@@ -294,6 +294,12 @@ pub struct RhoCritOptions {
     /// A pole of `A` with `|z| ≥ 1 − root_tolerance` counts as on or outside the
     /// circle (default `1e-9`).
     pub root_tolerance: f64,
+    /// The loop counts as stable when every closed-loop root has
+    /// `|z| < 1 − stability_margin` (default 0: strictly inside, to the
+    /// accuracy of the eigenvalues, about `1e-12` for the orders used here).
+    /// A positive margin gives the penalty that puts every root inside the
+    /// circle of radius `1 − margin`.
+    pub stability_margin: f64,
 }
 
 impl Default for RhoCritOptions {
@@ -304,11 +310,17 @@ impl Default for RhoCritOptions {
             high: 1e8,
             relative_tolerance: 1e-6,
             root_tolerance: 1e-9,
+            stability_margin: 0.0,
         }
     }
 }
 
 /// `ρ_crit` of the model (see the [module docs](self)).
+///
+/// When the loop is unstable or marginal only at `ρ = 0` (for example zeros
+/// exactly on the unit circle that move inside for any `ρ > 0`), the result
+/// is the bracket `[0, low·s]` (`value = low·s`): `ρ_crit` is zero to the
+/// resolution of the grid.
 ///
 /// # Errors
 ///
@@ -348,6 +360,10 @@ pub fn rho_crit(
     if !(o.root_tolerance >= 0.0 && o.root_tolerance < 1.0) {
         return Err(AnalysisError::InvalidOption("root_tolerance"));
     }
+    if !(o.stability_margin >= 0.0 && o.stability_margin < 1.0) {
+        return Err(AnalysisError::InvalidOption("stability_margin"));
+    }
+    let limit = 1.0 - o.stability_margin;
     let (a, b) = (model.a(), model.b());
     if a.iter().chain(b).any(|v| !v.is_finite()) {
         return Err(AnalysisError::NonFinite);
@@ -358,11 +374,11 @@ pub fn rho_crit(
     if pole_radius > 1.0 + o.root_tolerance {
         return Ok(RhoCrit::Infinite(NoCriticalPenalty::UnstableModel));
     }
-    if pole_radius >= 1.0 - o.root_tolerance {
+    if pole_radius >= limit.min(1.0 - o.root_tolerance) {
         return Ok(RhoCrit::Infinite(NoCriticalPenalty::RootOnUnitCircle));
     }
     let stable =
-        |rho: f64| -> Result<bool, AnalysisError> { Ok(closed_loop_radius(a, b, rho)? < 1.0) };
+        |rho: f64| -> Result<bool, AnalysisError> { Ok(closed_loop_radius(a, b, rho)? < limit) };
 
     let s = b.iter().fold(0.0_f64, |m, v| m.max(v.abs()));
     let s = if s > 0.0 { s } else { 1.0 };
@@ -404,23 +420,23 @@ pub fn rho_crit(
                     upper: 0.0,
                 });
             }
-            // unstable at 0, stable from the bottom of the grid up
-            0.0
+            // Unstable (or marginal, e.g. zeros on the circle) at ρ = 0 only,
+            // stable on the whole grid: ρ_crit lies in [0, low·s]. Below the
+            // grid the roots sit within rounding of the circle, so the bracket
+            // is reported as is rather than bisected into noise.
+            return Ok(RhoCrit::Finite {
+                value: upper,
+                lower: 0.0,
+                upper,
+            });
         }
     };
     while upper - lower > o.relative_tolerance * upper {
-        let mid = if lower > 0.0 {
-            (lower * upper).sqrt()
-        } else {
-            0.5 * upper
-        };
+        let mid = (lower * upper).sqrt();
         if stable(mid)? {
             upper = mid;
         } else {
             lower = mid;
-        }
-        if upper < f64::MIN_POSITIVE {
-            break;
         }
     }
     Ok(RhoCrit::Finite {

@@ -28,6 +28,18 @@ use selftune_core::{ArxOrders, Scalar};
 use crate::design::{Action, Design, DesignInput, DesignSetup, FallbackReason};
 use crate::error::{non_negative, positive, ControlConfigError};
 
+/// `Σ pᵢ qᵢ` over the shorter of the two slices.
+#[inline(always)]
+fn dot<T: Scalar>(p: &[T], q: &[T]) -> T {
+    let n = p.len().min(q.len());
+    let (p, q) = (&p[..n], &q[..n]);
+    let mut s = T::zero();
+    for i in 0..n {
+        s = s + p[i] * q[i];
+    }
+    s
+}
+
 /// How the law chooses the steady-state input `u*`.
 ///
 /// | strategy | steady state | trade-off |
@@ -226,6 +238,15 @@ impl<T: Scalar> Gmv<T> {
         self.u_star
     }
 
+    /// `ŷ_{t+d|t}` without the `u_t` term, from the d-step predictor.
+    #[inline(never)]
+    fn delayed_prediction(&mut self, a: &[T], b: &[T], c: T, y: &[T], v: &[T]) -> T {
+        crate::poly::predictor_polynomials(a, &mut self.f, &mut self.g);
+        crate::poly::mul(&self.f, b, &mut self.fb);
+        let f1 = crate::poly::at_one(&self.f);
+        f1 * c + dot(&self.g, y) + dot(&self.fb[1..], v)
+    }
+
     #[inline]
     fn model_u_star(&mut self, a_at_one: T, b_at_one: T, c: T, w: T) -> (T, bool) {
         if b_at_one.abs() < self.min_static_gain {
@@ -272,6 +293,7 @@ impl<T: Scalar> Design<T> for Gmv<T> {
         Ok(())
     }
 
+    #[inline]
     fn compute(&mut self, x: &DesignInput<'_, T>) -> Action<T> {
         let m = &x.model;
         let o = m.orders();
@@ -294,27 +316,11 @@ impl<T: Scalar> Design<T> for Gmv<T> {
         };
 
         let prediction = if o.nk() == 1 {
-            // ŷ_{t+1} without the u_t term: Σ −aᵢ y_{t+1−i} + Σ_{j≥1} b_j v_{t−j} + c
-            let mut p = c;
-            for (ai, yi) in a.iter().zip(y) {
-                p = p - *ai * *yi;
-            }
-            for (bj, vj) in b[1..].iter().zip(v) {
-                p = p + *bj * *vj;
-            }
-            p
+            // ŷ_{t+1} without the u_t term: Σ −aᵢ y_{t+1−i} + Σ_{j≥1} b_j v_{t−j} + c,
+            // as two independent sums (half the dependency chain).
+            c + (dot(&b[1..], v) - dot(a, y))
         } else {
-            crate::poly::predictor_polynomials(a, &mut self.f, &mut self.g);
-            crate::poly::mul(&self.f, b, &mut self.fb);
-            let f1 = crate::poly::at_one(&self.f);
-            let mut p = f1 * c;
-            for (gi, yi) in self.g.iter().zip(y) {
-                p = p + *gi * *yi;
-            }
-            for (bj, vj) in self.fb[1..].iter().zip(v) {
-                p = p + *bj * *vj;
-            }
-            p
+            self.delayed_prediction(a, b, c, y, v)
         };
 
         let gain = b[0] + rho;
@@ -332,6 +338,7 @@ impl<T: Scalar> Design<T> for Gmv<T> {
         }
     }
 
+    #[inline]
     fn applied(&mut self, v: T) {
         if let UStar::LowPass { smoothing } = self.strategy {
             if !self.incremental && v.is_finite() {

@@ -22,7 +22,7 @@
 
 use alloc::vec;
 use alloc::vec::Vec;
-use faer::dyn_stack::{MemBuffer, MemStack};
+use faer::dyn_stack::{MemBuffer, MemStack, StackReq};
 use faer::linalg::lu::partial_pivoting::{factor, solve};
 use faer::{Mat, Par};
 use selftune_core::ArxOrders;
@@ -63,6 +63,7 @@ pub struct PolePlacement {
     perm: Vec<usize>,
     perm_inv: Vec<usize>,
     scratch: MemBuffer,
+    scratch_req: StackReq,
     a_delta: Vec<f64>,
     r_prime: Vec<f64>,
     s: Vec<f64>,
@@ -77,6 +78,27 @@ impl core::fmt::Debug for PolePlacement {
             .field("r_prime", &self.r_prime)
             .field("s", &self.s)
             .finish_non_exhaustive()
+    }
+}
+
+impl Clone for PolePlacement {
+    /// A copy with its own (fresh) scratch buffer.
+    fn clone(&self) -> Self {
+        Self {
+            p: self.p.clone(),
+            tolerance: self.tolerance,
+            orders: self.orders,
+            n: self.n,
+            sylvester: self.sylvester.clone(),
+            rhs: self.rhs.clone(),
+            perm: self.perm.clone(),
+            perm_inv: self.perm_inv.clone(),
+            scratch: MemBuffer::new(self.scratch_req),
+            scratch_req: self.scratch_req,
+            a_delta: self.a_delta.clone(),
+            r_prime: self.r_prime.clone(),
+            s: self.s.clone(),
+        }
     }
 }
 
@@ -158,7 +180,8 @@ impl PolePlacementBuilder {
             rhs: Mat::zeros(0, 1),
             perm: Vec::new(),
             perm_inv: Vec::new(),
-            scratch: MemBuffer::new(faer::dyn_stack::StackReq::EMPTY),
+            scratch: MemBuffer::new(StackReq::EMPTY),
+            scratch_req: StackReq::EMPTY,
             a_delta: Vec::new(),
             r_prime: Vec::new(),
             s: Vec::new(),
@@ -286,10 +309,10 @@ impl Design<f64> for PolePlacement {
         self.rhs = Mat::zeros(n, 1);
         self.perm = vec![0; n];
         self.perm_inv = vec![0; n];
-        self.scratch = MemBuffer::new(
+        self.scratch_req =
             factor::lu_in_place_scratch::<usize, f64>(n, n, Par::Seq, Default::default())
-                .or(solve::solve_in_place_scratch::<usize, f64>(n, 1, Par::Seq)),
-        );
+                .or(solve::solve_in_place_scratch::<usize, f64>(n, 1, Par::Seq));
+        self.scratch = MemBuffer::new(self.scratch_req);
         self.a_delta = vec![0.0; o.na() + 2];
         self.r_prime = vec![0.0; o.nk() + o.nb() - 1];
         self.s = vec![0.0; o.na() + 1];

@@ -6,7 +6,9 @@ use selftune_control::poly::{mul, predictor_polynomials};
 use selftune_control::{
     Actuator, Design, DesignInput, DesignSetup, Gmv, Pi, PolePlacement, SelfTuningRegulator, UStar,
 };
-use selftune_core::{ArxOrders, ArxParameters, Controller, Estimator, EstimatorErrorKind, OperatingPoint};
+use selftune_core::{
+    ArxOrders, ArxParameters, Controller, Estimator, EstimatorErrorKind, OperatingPoint,
+};
 
 const CASES: u32 = 64;
 
@@ -40,12 +42,23 @@ fn model_and_history() -> impl Strategy<Value = (ArxOrders, Vec<f64>, Vec<f64>, 
 }
 
 fn law(rho: f64, u_star: UStar<f64>, o: ArxOrders) -> Gmv<f64> {
-    let mut g = Gmv::builder().control_penalty(rho).u_star(u_star).build().unwrap();
+    let mut g = Gmv::builder()
+        .control_penalty(rho)
+        .u_star(u_star)
+        .build()
+        .unwrap();
     g.start(&setup(o)).unwrap();
     g
 }
 
-fn compute(g: &mut Gmv<f64>, o: ArxOrders, theta: &[f64], y: &[f64], v: &[f64], w: f64) -> Option<f64> {
+fn compute(
+    g: &mut Gmv<f64>,
+    o: ArxOrders,
+    theta: &[f64],
+    y: &[f64],
+    v: &[f64],
+    w: f64,
+) -> Option<f64> {
     g.compute(&DesignInput {
         model: ArxParameters::new(o, theta).unwrap(),
         outputs: y,

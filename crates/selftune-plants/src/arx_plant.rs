@@ -69,9 +69,8 @@ impl ArxPlant {
             return Err(ParameterError::new("theta", v, "every entry must be finite").into());
         }
         positive("sample_time", sample_time)?;
-        let regressor = ArxRegressor::new(orders).map_err(|_| {
-            ParameterError::new("orders", 0.0, "the regressor could not be built")
-        })?;
+        let regressor = ArxRegressor::new(orders)
+            .map_err(|_| ParameterError::new("orders", 0.0, "the regressor could not be built"))?;
         Ok(Self {
             orders,
             theta: theta.to_vec(),
@@ -107,8 +106,9 @@ impl ArxPlant {
     /// ```
     pub fn with_noise(mut self, std_dev: f64, seed: u64) -> Result<Self, Error> {
         crate::error::non_negative("noise_std_dev", std_dev)?;
-        let normal = Normal::new(0.0, std_dev)
-            .map_err(|_| ParameterError::new("noise_std_dev", std_dev, "must be non-negative and finite"))?;
+        let normal = Normal::new(0.0, std_dev).map_err(|_| {
+            ParameterError::new("noise_std_dev", std_dev, "must be non-negative and finite")
+        })?;
         self.noise = Some((normal, ChaCha8Rng::seed_from_u64(seed)));
         Ok(self)
     }
@@ -160,7 +160,11 @@ impl Plant<f64> for ArxPlant {
         let n = self.orders.na() + self.orders.nb();
         let mut phi = core::mem::take(&mut self.phi);
         self.regressor.regressor(&mut phi);
-        let mut y: f64 = phi[..n].iter().zip(&self.theta[..n]).map(|(p, t)| p * t).sum();
+        let mut y: f64 = phi[..n]
+            .iter()
+            .zip(&self.theta[..n])
+            .map(|(p, t)| p * t)
+            .sum();
         self.phi = phi;
         y += self.constant();
         if let Some((normal, rng)) = &mut self.noise {

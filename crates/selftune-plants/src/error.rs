@@ -40,7 +40,11 @@ pub(crate) fn positive(field: &'static str, value: f64) -> Result<(), ParameterE
     if value > 0.0 && value.is_finite() {
         Ok(())
     } else {
-        Err(ParameterError::new(field, value, "must be positive and finite"))
+        Err(ParameterError::new(
+            field,
+            value,
+            "must be positive and finite",
+        ))
     }
 }
 

@@ -57,7 +57,12 @@ impl Fopdt {
     ///
     /// [`Error::Parameter`] naming the field: a non-finite `gain`, a
     /// non-positive `time_constant` or `sample_time`, a negative `dead_time`.
-    pub fn new(gain: f64, time_constant: f64, dead_time: f64, sample_time: f64) -> Result<Self, Error> {
+    pub fn new(
+        gain: f64,
+        time_constant: f64,
+        dead_time: f64,
+        sample_time: f64,
+    ) -> Result<Self, Error> {
         crate::error::finite("gain", gain)?;
         positive("time_constant", time_constant)?;
         non_negative("dead_time", dead_time)?;
@@ -101,9 +106,11 @@ impl Fopdt {
     fn advance(&mut self, t_end: f64) {
         let mut t = self.t;
         while t < t_end {
-            // The delayed input at t is the last switch at or before t − L.
-            let s = t - self.dead_time;
-            while self.switches.len() > 1 && self.switches[1].0 <= s {
+            // The delayed input at t is the last switch that reached the
+            // output at or before t (arrival = switch time + L; the same
+            // expression decides popping and the segment's end, so every
+            // segment is strictly positive).
+            while self.switches.len() > 1 && self.switches[1].0 + self.dead_time <= t {
                 self.switches.pop_front();
             }
             let u = self.switches[0].1;

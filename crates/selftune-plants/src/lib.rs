@@ -38,12 +38,12 @@ mod error;
 mod fopdt;
 mod linalg;
 
-pub use dwig::{
-    Dwig, DwigCircuit, DwigModel, DwigParameters, InductanceMatrix, Linearization, PowerFlows, SampledModel, Sensor,
-    DEFAULT_STEP, EXOGENOUS_NAMES, N_STATES, OUTPUT_NAMES, STATE_NAMES,
-};
 pub use arx_plant::ArxPlant;
 pub use dc_motor::{DcMotor, DcMotorModel, DcMotorParameters};
+pub use dwig::{
+    Dwig, DwigCircuit, DwigModel, DwigParameters, InductanceMatrix, Linearization, PowerFlows,
+    SampledModel, Sensor, DEFAULT_STEP, EXOGENOUS_NAMES, N_STATES, OUTPUT_NAMES, STATE_NAMES,
+};
 pub use error::{Error, ParameterError};
 pub use fopdt::Fopdt;
 pub use linalg::Root;

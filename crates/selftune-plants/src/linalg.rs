@@ -164,7 +164,9 @@ mod tests {
         let back = poly_roots(&p).unwrap();
         assert_eq!(back.len(), 3);
         for r in roots {
-            assert!(back.iter().any(|b| (b.re - r.re).abs() < 1e-12 && (b.im - r.im).abs() < 1e-12));
+            assert!(back
+                .iter()
+                .any(|b| (b.re - r.re).abs() < 1e-12 && (b.im - r.im).abs() < 1e-12));
         }
     }
 }

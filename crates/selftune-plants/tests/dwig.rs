@@ -54,7 +54,10 @@ fn the_unstable_root_is_never_returned() {
     }
     // Beyond the pull-out torque (≈ 200 N·m) there is none.
     d.set_mechanical_torque(260.0).unwrap();
-    assert!(matches!(d.steady_state(U0), Err(Error::NoSteadyState { .. })));
+    assert!(matches!(
+        d.steady_state(U0),
+        Err(Error::NoSteadyState { .. })
+    ));
     // Motoring: a braking load below synchronous speed.
     d.set_mechanical_torque(-20.0).unwrap();
     assert!(d.steady_state(U0).unwrap()[6] < w1);
@@ -86,10 +89,17 @@ fn steady_input_inverts_the_steady_output() {
     assert!(d.steady_input(-1.0).is_err());
     assert!(d.steady_input(f64::NAN).is_err());
     // Far too low a voltage: the pull-out torque falls below the 36 N·m load.
-    assert!(matches!(d.steady_input(40.0), Err(Error::NoSteadyState { .. })));
+    assert!(matches!(
+        d.steady_input(40.0),
+        Err(Error::NoSteadyState { .. })
+    ));
     let mut p = Dwig::reference();
     p.initialize_steady_state(500.0).unwrap();
-    assert_relative_eq!(p.output(), d.steady_outputs(500.0).unwrap()[0], epsilon = 1e-9);
+    assert_relative_eq!(
+        p.output(),
+        d.steady_outputs(500.0).unwrap()[0],
+        epsilon = 1e-9
+    );
     assert_eq!(p.excitation_voltage(), 500.0);
 }
 
@@ -190,28 +200,46 @@ fn bad_inputs_are_refused_and_leave_the_state_untouched() {
         assert!(e.to_string().contains("excitation_voltage"), "{e}");
     }
     for dt in [0.0, -0.01, f64::NAN] {
-        assert_eq!(d.step(U0, dt).unwrap_err().kind(), PlantErrorKind::InvalidStep);
+        assert_eq!(
+            d.step(U0, dt).unwrap_err().kind(),
+            PlantErrorKind::InvalidStep
+        );
     }
     assert_eq!(d.state(), &x0);
-    assert_eq!(d.set_consumer_resistance(f64::INFINITY), Err(Error::OpenCircuit));
+    assert_eq!(
+        d.set_consumer_resistance(f64::INFINITY),
+        Err(Error::OpenCircuit)
+    );
     assert!(Error::OpenCircuit.to_string().contains("open circuit"));
     for rc in [0.0, -3.0, f64::NAN] {
         assert!(matches!(
             d.set_consumer_resistance(rc),
-            Err(Error::InvalidSignal { name: "consumer_resistance", .. })
+            Err(Error::InvalidSignal {
+                name: "consumer_resistance",
+                ..
+            })
         ));
     }
     assert_eq!(
         d.set_exogenous("consumer_resistance", f64::INFINITY),
         Err(PlantErrorKind::InvalidValue)
     );
-    assert_eq!(d.set_exogenous("mechanical_torque", f64::NAN), Err(PlantErrorKind::InvalidValue));
-    assert_eq!(d.set_exogenous("torque", 1.0), Err(PlantErrorKind::UnknownSignal));
+    assert_eq!(
+        d.set_exogenous("mechanical_torque", f64::NAN),
+        Err(PlantErrorKind::InvalidValue)
+    );
+    assert_eq!(
+        d.set_exogenous("torque", 1.0),
+        Err(PlantErrorKind::UnknownSignal)
+    );
     assert_eq!(d.exogenous("torque"), Err(PlantErrorKind::UnknownSignal));
     assert_eq!(d.consumer_resistance(), 32.0);
     assert_eq!(d.exogenous("mechanical_torque"), Ok(36.0));
     assert!(d.set_state([f64::NAN; N_STATES]).is_err());
-    assert_eq!(d.set_integration_step(0.0), Err(PlantErrorKind::InvalidStep));
+    assert_eq!(
+        d.set_integration_step(0.0),
+        Err(PlantErrorKind::InvalidStep)
+    );
     assert!(d.initialize_steady_state(-5.0).is_err());
     assert_eq!(d.state(), &x0);
     let bad = DwigParameters {
@@ -281,18 +309,14 @@ fn the_energy_balance_holds_over_a_run() {
 
 fn finite_state() -> impl Strategy<Value = ([f64; N_STATES], f64)> {
     let x0 = *Dwig::reference().state();
-    (
-        proptest::array::uniform7(-0.5f64..0.5),
-        0.0f64..700.0,
-    )
-        .prop_map(move |(dx, u)| {
-            let mut x = x0;
-            for k in 0..6 {
-                x[k] += dx[k];
-            }
-            x[6] += 200.0 * dx[6];
-            (x, u)
-        })
+    (proptest::array::uniform7(-0.5f64..0.5), 0.0f64..700.0).prop_map(move |(dx, u)| {
+        let mut x = x0;
+        for k in 0..6 {
+            x[k] += dx[k];
+        }
+        x[6] += 200.0 * dx[6];
+        (x, u)
+    })
 }
 
 proptest! {

@@ -29,13 +29,20 @@ fn arx_plant_follows_its_difference_equation() {
     assert_relative_eq!(p.steady_input(16.5).unwrap(), 2.0, epsilon = 1e-12);
     // The offset is a step load disturbance.
     p.set_exogenous("offset", 0.2).unwrap();
-    assert_relative_eq!(p.steady_input(16.5).unwrap(), 2.0 - 0.2 / 1.5, epsilon = 1e-12);
+    assert_relative_eq!(
+        p.steady_input(16.5).unwrap(),
+        2.0 - 0.2 / 1.5,
+        epsilon = 1e-12
+    );
 }
 
 #[test]
 fn arx_plant_noise_has_the_requested_spread() {
     let o = ArxOrders::new(1, 1, 1).unwrap();
-    let mut p = ArxPlant::new(o, &[-0.8, 1.0], 1.0).unwrap().with_noise(0.5, 42).unwrap();
+    let mut p = ArxPlant::new(o, &[-0.8, 1.0], 1.0)
+        .unwrap()
+        .with_noise(0.5, 42)
+        .unwrap();
     let (mut prev, mut s, mut s2) = (0.0, 0.0, 0.0);
     let n = 20_000;
     for _ in 0..n {
@@ -58,16 +65,40 @@ fn arx_plant_refuses_bad_configuration() {
         Error::Parameter(p) => p.field,
         other => panic!("{other}"),
     };
-    assert_eq!(field(ArxPlant::new(o, &[1.0, 2.0], 1.0).unwrap_err()), "theta");
-    assert_eq!(field(ArxPlant::new(o, &[1.0, f64::NAN, 1.0], 1.0).unwrap_err()), "theta");
-    assert_eq!(field(ArxPlant::new(o, &[1.0, 0.0, 1.0], 0.0).unwrap_err()), "sample_time");
+    assert_eq!(
+        field(ArxPlant::new(o, &[1.0, 2.0], 1.0).unwrap_err()),
+        "theta"
+    );
+    assert_eq!(
+        field(ArxPlant::new(o, &[1.0, f64::NAN, 1.0], 1.0).unwrap_err()),
+        "theta"
+    );
+    assert_eq!(
+        field(ArxPlant::new(o, &[1.0, 0.0, 1.0], 0.0).unwrap_err()),
+        "sample_time"
+    );
     let p = ArxPlant::new(o, &[0.1, 0.0, 1.0], 1.0).unwrap();
-    assert_eq!(field(p.clone().with_noise(-1.0, 0).unwrap_err()), "noise_std_dev");
+    assert_eq!(
+        field(p.clone().with_noise(-1.0, 0).unwrap_err()),
+        "noise_std_dev"
+    );
     let mut p = p;
-    assert_eq!(p.step(f64::NAN, 1.0).unwrap_err().kind(), PlantErrorKind::InvalidInput);
-    assert_eq!(p.step(1.0, 0.5).unwrap_err().kind(), PlantErrorKind::InvalidStep);
-    assert_eq!(p.set_exogenous("offset", f64::INFINITY), Err(PlantErrorKind::InvalidValue));
-    assert_eq!(p.set_exogenous("nope", 1.0), Err(PlantErrorKind::UnknownSignal));
+    assert_eq!(
+        p.step(f64::NAN, 1.0).unwrap_err().kind(),
+        PlantErrorKind::InvalidInput
+    );
+    assert_eq!(
+        p.step(1.0, 0.5).unwrap_err().kind(),
+        PlantErrorKind::InvalidStep
+    );
+    assert_eq!(
+        p.set_exogenous("offset", f64::INFINITY),
+        Err(PlantErrorKind::InvalidValue)
+    );
+    assert_eq!(
+        p.set_exogenous("nope", 1.0),
+        Err(PlantErrorKind::UnknownSignal)
+    );
     // An integrating plant has no steady state.
     let mut int = ArxPlant::new(ArxOrders::new(1, 1, 1).unwrap(), &[-1.0, 1.0], 1.0).unwrap();
     assert!(int.initialize_steady_state(1.0).is_err());
@@ -116,17 +147,39 @@ fn fopdt_delays_a_changing_input_and_refuses_bad_parameters() {
     // The pulse [0.1, 0.3) reaches the output over [0.45, 0.65).
     assert!(ys[..9].iter().all(|y| *y == 0.0), "{ys:?}");
     assert_relative_eq!(ys[12], 1.0 - (-2.0f64).exp(), epsilon = 1e-12); // t = 0.65
-    assert!(ys[29] < 1e-4);
+    assert_relative_eq!(
+        ys[29],
+        (1.0 - (-2.0f64).exp()) * (-8.5f64).exp(),
+        max_relative = 1e-9
+    );
     let field = |e: Error| match e {
         Error::Parameter(p) => p.field,
         other => panic!("{other}"),
     };
-    assert_eq!(field(Fopdt::new(1.0, 0.0, 0.1, 0.1).unwrap_err()), "time_constant");
-    assert_eq!(field(Fopdt::new(1.0, 1.0, -0.1, 0.1).unwrap_err()), "dead_time");
-    assert_eq!(field(Fopdt::new(f64::NAN, 1.0, 0.1, 0.1).unwrap_err()), "gain");
-    assert_eq!(field(Fopdt::new(1.0, 1.0, 0.1, 0.0).unwrap_err()), "sample_time");
-    assert_eq!(p.step(f64::NAN, 0.05).unwrap_err().kind(), PlantErrorKind::InvalidInput);
-    assert_eq!(p.step(1.0, -1.0).unwrap_err().kind(), PlantErrorKind::InvalidStep);
+    assert_eq!(
+        field(Fopdt::new(1.0, 0.0, 0.1, 0.1).unwrap_err()),
+        "time_constant"
+    );
+    assert_eq!(
+        field(Fopdt::new(1.0, 1.0, -0.1, 0.1).unwrap_err()),
+        "dead_time"
+    );
+    assert_eq!(
+        field(Fopdt::new(f64::NAN, 1.0, 0.1, 0.1).unwrap_err()),
+        "gain"
+    );
+    assert_eq!(
+        field(Fopdt::new(1.0, 1.0, 0.1, 0.0).unwrap_err()),
+        "sample_time"
+    );
+    assert_eq!(
+        p.step(f64::NAN, 0.05).unwrap_err().kind(),
+        PlantErrorKind::InvalidInput
+    );
+    assert_eq!(
+        p.step(1.0, -1.0).unwrap_err().kind(),
+        PlantErrorKind::InvalidStep
+    );
     p.set_exogenous("disturbance", 0.5).unwrap();
     p.initialize_steady_state(2.0).unwrap();
     assert_relative_eq!(p.output(), 2.5);
@@ -154,7 +207,10 @@ fn dc_motor_reaches_its_analytic_steady_state() {
     m.set_exogenous("load_torque", 0.1).unwrap();
     m.step(24.0, 1.0).unwrap();
     assert!(m.output() < w);
-    assert_eq!(m.set_exogenous("load_torque", f64::NAN), Err(PlantErrorKind::InvalidValue));
+    assert_eq!(
+        m.set_exogenous("load_torque", f64::NAN),
+        Err(PlantErrorKind::InvalidValue)
+    );
     let bad = DcMotorParameters {
         inertia: 0.0,
         ..params

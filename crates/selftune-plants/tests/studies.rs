@@ -53,7 +53,10 @@ fn rk4_accuracy_study() {
     let rec = 1e-3;
     println!("| step h (s) | torque +10 %: max |Δy| (V) | Rc +10 %: max |Δy| (V) | U_exc +10 %: max |Δy| (V) | ratio to h/2 |");
     println!("|---|---|---|---|---|");
-    let refs: Vec<Vec<f64>> = cases().iter().map(|(_, c)| trace(h_ref, *c, 0.5, rec)).collect();
+    let refs: Vec<Vec<f64>> = cases()
+        .iter()
+        .map(|(_, c)| trace(h_ref, *c, 0.5, rec))
+        .collect();
     let mut prev: Option<f64> = None;
     for h in steps {
         let errs: Vec<f64> = cases()
@@ -61,12 +64,20 @@ fn rk4_accuracy_study() {
             .zip(&refs)
             .map(|((_, c), r)| {
                 let y = trace(h, *c, 0.5, rec);
-                y.iter().zip(r).map(|(a, b)| (a - b).abs()).fold(0.0, f64::max)
+                y.iter()
+                    .zip(r)
+                    .map(|(a, b)| (a - b).abs())
+                    .fold(0.0, f64::max)
             })
             .collect();
         let worst = errs.iter().copied().fold(0.0, f64::max);
-        let ratio = prev.map(|p| format!("{:.1}", worst / p)).unwrap_or_else(|| "–".into());
-        println!("| {h:.0e} | {:.2e} | {:.2e} | {:.2e} | {ratio} |", errs[0], errs[1], errs[2]);
+        let ratio = prev
+            .map(|p| format!("{:.1}", worst / p))
+            .unwrap_or_else(|| "–".into());
+        println!(
+            "| {h:.0e} | {:.2e} | {:.2e} | {:.2e} | {ratio} |",
+            errs[0], errs[1], errs[2]
+        );
         prev = Some(worst);
         if h <= 5e-5 {
             assert!(worst < 1e-3, "h = {h}: {worst} V");
@@ -111,7 +122,11 @@ fn open_loop_validation_responses() {
             let y1 = d.output();
             d.outputs(&mut out);
             let ss = d.steady_outputs(u).unwrap();
-            assert!((y1 - ss[0]).abs() < 1e-6, "{name}: {y1} vs steady {}", ss[0]);
+            assert!(
+                (y1 - ss[0]).abs() < 1e-6,
+                "{name}: {y1} vs steady {}",
+                ss[0]
+            );
             println!(
                 "| {name} | {sensor:?} | {y0:.4} | {y1:.4} | {:+.4} | {:.5} | {peak:+.4} | {t_peak:.3} | {:+.3} |",
                 y1 - y0,
@@ -132,11 +147,18 @@ fn sampled_models_and_their_arx_projection() {
     for e in lin.eigenvalues().unwrap() {
         println!("  {e:.2}");
     }
-    println!("continuous static gain: {:.6} V/V", lin.static_gain().unwrap());
+    println!(
+        "continuous static gain: {:.6} V/V",
+        lin.static_gain().unwrap()
+    );
     for ts in [0.005, 0.01] {
         for sensor in [Sensor::Instantaneous, Sensor::MovingRms] {
             let m = lin.sample(ts, sensor).unwrap();
-            println!("\nTs = {ts} s, {sensor:?}: order {}, static gain {:.6}", m.order(), m.static_gain());
+            println!(
+                "\nTs = {ts} s, {sensor:?}: order {}, static gain {:.6}",
+                m.order(),
+                m.static_gain()
+            );
             let show = |v: &[selftune_plants::Root]| {
                 v.iter()
                     .filter(|r| r.norm() > 1e-3)
@@ -149,7 +171,9 @@ fn sampled_models_and_their_arx_projection() {
             // ARX(4,5,1) projection.
             let n = 20_000;
             let mut rng = ChaCha8Rng::seed_from_u64(1);
-            let du: Vec<f64> = (0..n).map(|_| if rng.random::<bool>() { 1.0 } else { -1.0 }).collect();
+            let du: Vec<f64> = (0..n)
+                .map(|_| if rng.random::<bool>() { 1.0 } else { -1.0 })
+                .collect();
             let mut dy = vec![0.0; n];
             m.simulate(&du, &mut dy);
             let (na, nb) = (4usize, 5usize);
@@ -171,7 +195,9 @@ fn sampled_models_and_their_arx_projection() {
                     }
                 }
             }
-            let llt = ata.llt(faer::Side::Lower).expect("the white input excites every direction");
+            let llt = ata
+                .llt(faer::Side::Lower)
+                .expect("the white input excites every direction");
             let theta = faer::linalg::solvers::Solve::solve(&llt, &atb);
             let th: Vec<f64> = (0..p).map(|i| theta[(i, 0)]).collect();
             let mut sse = 0.0;

@@ -55,9 +55,11 @@ fn check_problem(phi: &[f64], n: usize, y: &[f64]) -> Result<usize, RlsError> {
 
 /// `cond(A)` from faer's singular values.
 fn condition_number(a: MatRef<'_, f64>) -> Result<f64, RlsError> {
-    let sv = a.singular_values().map_err(|_| RlsError::NumericalFailure {
-        reason: "singular value decomposition did not converge",
-    })?;
+    let sv = a
+        .singular_values()
+        .map_err(|_| RlsError::NumericalFailure {
+            reason: "singular value decomposition did not converge",
+        })?;
     let (hi, lo) = (sv[0], sv[sv.len() - 1]);
     Ok(if lo > 0.0 { hi / lo } else { f64::INFINITY })
 }
@@ -259,7 +261,11 @@ pub fn regularized(
     llt.L().solve_lower_triangular_in_place(&mut l_inv);
     let prior_w = lambda.powi(rows.min(i32::MAX as usize) as i32).sqrt();
     let m = rows + n;
-    let weight = |t: usize| lambda.powi((rows - 1 - t).min(i32::MAX as usize) as i32).sqrt();
+    let weight = |t: usize| {
+        lambda
+            .powi((rows - 1 - t).min(i32::MAX as usize) as i32)
+            .sqrt()
+    };
     let a = Mat::from_fn(m, n, |i, j| {
         if i < rows {
             weight(i) * phi[i * n + j]
@@ -273,7 +279,10 @@ pub fn regularized(
                 weight(i) * y[i]
             } else {
                 let k = i - rows;
-                prior_w * (0..n).map(|j| l_inv.col_as_slice(j)[k] * theta0[j]).sum::<f64>()
+                prior_w
+                    * (0..n)
+                        .map(|j| l_inv.col_as_slice(j)[k] * theta0[j])
+                        .sum::<f64>()
             }
         })
         .collect();

@@ -276,7 +276,9 @@ pub(crate) fn validate_guard<T: Scalar>(guard: &Guard<T>, p0: &Mat<T>) -> Result
         Guard::None => Ok(()),
         Guard::ConstantTrace { trace } => {
             if !trace.is_finite() {
-                return Err(RlsError::NonFinite { field: "constant_trace" });
+                return Err(RlsError::NonFinite {
+                    field: "constant_trace",
+                });
             }
             if trace <= T::zero() {
                 return Err(RlsError::InvalidOption {
@@ -288,7 +290,9 @@ pub(crate) fn validate_guard<T: Scalar>(guard: &Guard<T>, p0: &Mat<T>) -> Result
         }
         Guard::TraceBound { max_trace } => {
             if !max_trace.is_finite() {
-                return Err(RlsError::NonFinite { field: "trace_bound" });
+                return Err(RlsError::NonFinite {
+                    field: "trace_bound",
+                });
             }
             if max_trace < tr0 {
                 return Err(RlsError::InvalidOption {
@@ -300,7 +304,9 @@ pub(crate) fn validate_guard<T: Scalar>(guard: &Guard<T>, p0: &Mat<T>) -> Result
         }
         Guard::DiagonalBounds { min, max } => {
             if !min.is_finite() || !max.is_finite() {
-                return Err(RlsError::NonFinite { field: "diagonal_bounds" });
+                return Err(RlsError::NonFinite {
+                    field: "diagonal_bounds",
+                });
             }
             if min < T::zero() || max <= min {
                 return Err(RlsError::InvalidOption {
@@ -336,7 +342,9 @@ pub(crate) fn validate_reset<T: Scalar>(
         }
         CovarianceReset::WhenTraceBelow { min_trace } => {
             if !min_trace.is_finite() {
-                return Err(RlsError::NonFinite { field: "covariance_reset" });
+                return Err(RlsError::NonFinite {
+                    field: "covariance_reset",
+                });
             }
             if min_trace <= T::zero() || min_trace >= trace(p0) {
                 return Err(RlsError::InvalidOption {

@@ -35,7 +35,11 @@ impl<T: Scalar> InitialCovariance<T> {
                 if a <= T::zero() {
                     return Err(RlsError::NotPositiveDefinite { field });
                 }
-                Ok(Mat::from_fn(n, n, |i, j| if i == j { a } else { T::zero() }))
+                Ok(Mat::from_fn(
+                    n,
+                    n,
+                    |i, j| if i == j { a } else { T::zero() },
+                ))
             }
             InitialCovariance::Diagonal(d) => {
                 check_len(field, n, d.len())?;
@@ -45,7 +49,11 @@ impl<T: Scalar> InitialCovariance<T> {
                 if d.iter().any(|&v| v <= T::zero()) {
                     return Err(RlsError::NotPositiveDefinite { field });
                 }
-                Ok(Mat::from_fn(n, n, |i, j| if i == j { d[i] } else { T::zero() }))
+                Ok(Mat::from_fn(
+                    n,
+                    n,
+                    |i, j| if i == j { d[i] } else { T::zero() },
+                ))
             }
             InitialCovariance::Full(m) => {
                 check_len(field, n * n, m.len())?;
@@ -57,7 +65,11 @@ impl<T: Scalar> InitialCovariance<T> {
     }
 }
 
-pub(crate) fn check_len(field: &'static str, expected: usize, found: usize) -> Result<(), RlsError> {
+pub(crate) fn check_len(
+    field: &'static str,
+    expected: usize,
+    found: usize,
+) -> Result<(), RlsError> {
     if expected != found {
         return Err(RlsError::LengthMismatch {
             field,

@@ -34,7 +34,9 @@ pub enum RlsError {
         value: f64,
     },
     /// A sample time or time constant is not positive and finite, or `Ts ≥ τ`.
-    #[error("invalid time constant: Ts = {sample_time}, tau = {time_constant} (need 0 < Ts < tau)")]
+    #[error(
+        "invalid time constant: Ts = {sample_time}, tau = {time_constant} (need 0 < Ts < tau)"
+    )]
     InvalidTimeConstant {
         /// The sample time given.
         sample_time: f64,

@@ -121,14 +121,20 @@ impl<T: Scalar> KalmanBuilder<T> {
             ProcessNoise::Scalar(q) => {
                 crate::builder::check_nonneg(*q, field)?;
                 let q = *q;
-                (Mat::from_fn(n, n, |i, j| if i == j { q } else { T::zero() }), true)
+                (
+                    Mat::from_fn(n, n, |i, j| if i == j { q } else { T::zero() }),
+                    true,
+                )
             }
             ProcessNoise::Diagonal(q) => {
                 check_len(field, n, q.len())?;
                 for &v in q {
                     crate::builder::check_nonneg(v, field)?;
                 }
-                (Mat::from_fn(n, n, |i, j| if i == j { q[i] } else { T::zero() }), true)
+                (
+                    Mat::from_fn(n, n, |i, j| if i == j { q[i] } else { T::zero() }),
+                    true,
+                )
             }
             ProcessNoise::Full(m) => {
                 check_len(field, n * n, m.len())?;

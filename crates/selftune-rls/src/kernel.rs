@@ -13,9 +13,40 @@
 use faer::Mat;
 use selftune_core::Scalar;
 
-/// `out = P φ`, column by column.
+/// Calls the fixed-size instance `$fixed::<N>` for `n` in `1..=16` (the sizes
+/// of adaptive loops, where a compile-time length lets the compiler unroll and
+/// vectorize without remainder handling), `$dynamic` otherwise.
+macro_rules! dispatch {
+    ($n:expr, $fixed:ident, $dynamic:ident, ($($arg:expr),*)) => {
+        match $n {
+            1 => $fixed::<T, 1>($($arg),*),
+            2 => $fixed::<T, 2>($($arg),*),
+            3 => $fixed::<T, 3>($($arg),*),
+            4 => $fixed::<T, 4>($($arg),*),
+            5 => $fixed::<T, 5>($($arg),*),
+            6 => $fixed::<T, 6>($($arg),*),
+            7 => $fixed::<T, 7>($($arg),*),
+            8 => $fixed::<T, 8>($($arg),*),
+            9 => $fixed::<T, 9>($($arg),*),
+            10 => $fixed::<T, 10>($($arg),*),
+            11 => $fixed::<T, 11>($($arg),*),
+            12 => $fixed::<T, 12>($($arg),*),
+            13 => $fixed::<T, 13>($($arg),*),
+            14 => $fixed::<T, 14>($($arg),*),
+            15 => $fixed::<T, 15>($($arg),*),
+            16 => $fixed::<T, 16>($($arg),*),
+            _ => $dynamic($($arg),*),
+        }
+    };
+}
+
+/// `out = P φ`, column by column (`P` is `n × n`, `n = phi.len() = out.len()`).
 #[inline]
 pub(crate) fn mat_vec<T: Scalar>(p: &Mat<T>, phi: &[T], out: &mut [T]) {
+    dispatch!(phi.len(), mat_vec_fixed, mat_vec_dyn, (p, phi, out))
+}
+
+fn mat_vec_dyn<T: Scalar>(p: &Mat<T>, phi: &[T], out: &mut [T]) {
     out.fill(T::zero());
     for (j, &pj) in phi.iter().enumerate() {
         let col = p.col_as_slice(j);
@@ -23,6 +54,26 @@ pub(crate) fn mat_vec<T: Scalar>(p: &Mat<T>, phi: &[T], out: &mut [T]) {
             *o = *o + c * pj;
         }
     }
+}
+
+#[inline]
+fn mat_vec_fixed<T: Scalar, const N: usize>(p: &Mat<T>, phi: &[T], out: &mut [T]) {
+    if out.len() != N {
+        return mat_vec_dyn(p, phi, out);
+    }
+    let Ok(phi_n) = <&[T; N]>::try_from(phi) else {
+        return mat_vec_dyn(p, phi, out);
+    };
+    let mut acc = [T::zero(); N];
+    for (j, &pj) in phi_n.iter().enumerate() {
+        let Ok(col) = <&[T; N]>::try_from(p.col_as_slice(j)) else {
+            return mat_vec_dyn(p, phi, out);
+        };
+        for (a, &c) in acc.iter_mut().zip(col) {
+            *a = *a + c * pj;
+        }
+    }
+    out.copy_from_slice(&acc);
 }
 
 /// `aᵀ b`.
@@ -34,11 +85,32 @@ pub(crate) fn dot<T: Scalar>(a: &[T], b: &[T]) -> T {
 /// `P ← (P − c·g gᵀ)·scale`, exactly symmetric for a symmetric `P`.
 #[inline]
 pub(crate) fn sym_rank1<T: Scalar>(p: &mut Mat<T>, g: &[T], c: T, scale: T) {
+    dispatch!(g.len(), sym_rank1_fixed, sym_rank1_dyn, (p, g, c, scale))
+}
+
+fn sym_rank1_dyn<T: Scalar>(p: &mut Mat<T>, g: &[T], c: T, scale: T) {
     for (j, &gj) in g.iter().enumerate() {
         let col = p.col_as_slice_mut(j);
-        let cg = gj;
         for (pij, &gi) in col.iter_mut().zip(g) {
-            *pij = (*pij - (gi * cg) * c) * scale;
+            *pij = (*pij - (gi * gj) * c) * scale;
+        }
+    }
+}
+
+#[inline]
+fn sym_rank1_fixed<T: Scalar, const N: usize>(p: &mut Mat<T>, g: &[T], c: T, scale: T) {
+    let Ok(g_n) = <&[T; N]>::try_from(g) else {
+        return sym_rank1_dyn(p, g, c, scale);
+    };
+    if p.nrows() != N || p.ncols() != N {
+        return sym_rank1_dyn(p, g, c, scale);
+    }
+    for (j, &gj) in g_n.iter().enumerate() {
+        let Ok(col) = <&mut [T; N]>::try_from(p.col_as_slice_mut(j)) else {
+            return;
+        };
+        for (pij, &gi) in col.iter_mut().zip(g_n) {
+            *pij = (*pij - (gi * gj) * c) * scale;
         }
     }
 }

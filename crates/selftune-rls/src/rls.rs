@@ -294,7 +294,9 @@ impl<T: Scalar> Rls<T> {
         kernel::check_sample(self.theta.len(), phi, y)?;
         let eps = y - dot(&self.theta, phi);
         let mut flags = EstimatorFlags::NONE;
-        if !self.adapting || (self.config.dead_zone > T::zero() && eps.abs() <= self.config.dead_zone) {
+        if !self.adapting
+            || (self.config.dead_zone > T::zero() && eps.abs() <= self.config.dead_zone)
+        {
             flags |= if self.adapting {
                 EstimatorFlags::DEAD_ZONE
             } else {

@@ -137,7 +137,7 @@ fn ud_factor<T: Scalar>(p: &Mat<T>) -> Result<(Mat<T>, Vec<T>), RlsError> {
     let dd = ldlt.D();
     let dcol = dd.column_vector();
     let d: Vec<f64> = (0..n).map(|i| dcol[n - 1 - i]).collect();
-    if d.iter().any(|&v| !(v > 0.0) || !v.is_finite()) {
+    if d.iter().any(|&v| v.is_nan() || v <= 0.0 || v.is_infinite()) {
         return Err(RlsError::NotPositiveDefinite {
             field: "initial_covariance",
         });

@@ -6,7 +6,9 @@ mod common;
 
 use common::*;
 use proptest::prelude::*;
-use selftune_core::{ArxOrders, Estimator, EstimatorError, EstimatorErrorKind, EstimatorFlags, OperatingPoint};
+use selftune_core::{
+    ArxOrders, Estimator, EstimatorError, EstimatorErrorKind, EstimatorFlags, OperatingPoint,
+};
 use selftune_rls::{
     batch, CovarianceReset, Forgetting, Guard, KalmanEstimator, NormalizedGradient, Rls, RlsError,
     UdRls,
@@ -22,7 +24,13 @@ fn all_estimators(n: usize) -> Vec<Box<dyn Estimator<f64, Error = RlsError>>> {
                 .build()
                 .unwrap(),
         ),
-        Box::new(Rls::builder(n).forgetting_factor(0.95).trace_bound(1e5).build().unwrap()),
+        Box::new(
+            Rls::builder(n)
+                .forgetting_factor(0.95)
+                .trace_bound(1e5)
+                .build()
+                .unwrap(),
+        ),
         Box::new(UdRls::builder(n).forgetting_factor(0.99).build().unwrap()),
         Box::new(KalmanEstimator::builder(n).build().unwrap()),
         Box::new(NormalizedGradient::builder(n).build().unwrap()),
@@ -35,34 +43,96 @@ fn invalid_rls_configurations_are_rejected() {
     let e = |b: selftune_rls::RlsBuilder<f64>| b.build().unwrap_err();
     assert_eq!(e(Rls::builder(0)), ZeroParameters);
     for l in [0.0, -0.5, 1.0 + 1e-12, f64::NAN, f64::INFINITY] {
-        assert!(matches!(e(Rls::builder(2).forgetting_factor(l)), InvalidForgettingFactor { .. }), "{l}");
+        assert!(
+            matches!(
+                e(Rls::builder(2).forgetting_factor(l)),
+                InvalidForgettingFactor { .. }
+            ),
+            "{l}"
+        );
     }
-    for (ts, tau) in [(0.0, 1.0), (-1.0, 1.0), (1.0, 1.0), (2.0, 1.0), (f64::NAN, 1.0), (0.1, f64::INFINITY)] {
-        assert!(matches!(e(Rls::builder(2).forgetting_time_constant(ts, tau)), InvalidTimeConstant { .. }));
+    for (ts, tau) in [
+        (0.0, 1.0),
+        (-1.0, 1.0),
+        (1.0, 1.0),
+        (2.0, 1.0),
+        (f64::NAN, 1.0),
+        (0.1, f64::INFINITY),
+    ] {
+        assert!(matches!(
+            e(Rls::builder(2).forgetting_time_constant(ts, tau)),
+            InvalidTimeConstant { .. }
+        ));
     }
-    assert!(matches!(e(Rls::builder(2).initial_parameters(&[1.0])), LengthMismatch { .. }));
-    assert!(matches!(e(Rls::builder(2).initial_parameters(&[1.0, f64::NAN])), NonFinite { .. }));
-    for a in [0.0, -1.0] {
-        assert!(matches!(e(Rls::builder(2).initial_covariance_scalar(a)), NotPositiveDefinite { .. }));
-    }
-    assert!(matches!(e(Rls::builder(2).initial_covariance_scalar(f64::INFINITY)), NonFinite { .. }));
-    assert!(matches!(e(Rls::builder(2).initial_covariance_diagonal(&[1.0, 0.0])), NotPositiveDefinite { .. }));
-    assert!(matches!(e(Rls::builder(2).initial_covariance_diagonal(&[1.0])), LengthMismatch { .. }));
-    assert!(matches!(e(Rls::builder(2).initial_covariance(&[1.0, 0.5, 0.4, 1.0])), NotSymmetric { .. }));
-    assert!(matches!(e(Rls::builder(2).initial_covariance(&[1.0, 2.0, 2.0, 1.0])), NotPositiveDefinite { .. }));
-    assert!(matches!(e(Rls::builder(2).initial_covariance(&[1.0, 0.0, 0.0])), LengthMismatch { .. }));
-    assert!(matches!(e(Rls::builder(2).initial_covariance(&[1.0, 0.0, 0.0, f64::NAN])), NonFinite { .. }));
-    // guards, resets, dead zone, excitation threshold
-    assert!(matches!(e(Rls::builder(2).constant_trace(0.0)), InvalidOption { .. }));
-    assert!(matches!(e(Rls::builder(2).constant_trace(f64::NAN)), NonFinite { .. }));
     assert!(matches!(
-        e(Rls::builder(2).initial_covariance_scalar(10.0).trace_bound(19.0)),
+        e(Rls::builder(2).initial_parameters(&[1.0])),
+        LengthMismatch { .. }
+    ));
+    assert!(matches!(
+        e(Rls::builder(2).initial_parameters(&[1.0, f64::NAN])),
+        NonFinite { .. }
+    ));
+    for a in [0.0, -1.0] {
+        assert!(matches!(
+            e(Rls::builder(2).initial_covariance_scalar(a)),
+            NotPositiveDefinite { .. }
+        ));
+    }
+    assert!(matches!(
+        e(Rls::builder(2).initial_covariance_scalar(f64::INFINITY)),
+        NonFinite { .. }
+    ));
+    assert!(matches!(
+        e(Rls::builder(2).initial_covariance_diagonal(&[1.0, 0.0])),
+        NotPositiveDefinite { .. }
+    ));
+    assert!(matches!(
+        e(Rls::builder(2).initial_covariance_diagonal(&[1.0])),
+        LengthMismatch { .. }
+    ));
+    assert!(matches!(
+        e(Rls::builder(2).initial_covariance(&[1.0, 0.5, 0.4, 1.0])),
+        NotSymmetric { .. }
+    ));
+    assert!(matches!(
+        e(Rls::builder(2).initial_covariance(&[1.0, 2.0, 2.0, 1.0])),
+        NotPositiveDefinite { .. }
+    ));
+    assert!(matches!(
+        e(Rls::builder(2).initial_covariance(&[1.0, 0.0, 0.0])),
+        LengthMismatch { .. }
+    ));
+    assert!(matches!(
+        e(Rls::builder(2).initial_covariance(&[1.0, 0.0, 0.0, f64::NAN])),
+        NonFinite { .. }
+    ));
+    // guards, resets, dead zone, excitation threshold
+    assert!(matches!(
+        e(Rls::builder(2).constant_trace(0.0)),
         InvalidOption { .. }
     ));
-    assert!(matches!(e(Rls::builder(2).diagonal_bounds(1.0, 1.0)), InvalidOption { .. }));
-    assert!(matches!(e(Rls::builder(2).diagonal_bounds(-1.0, 1e5)), InvalidOption { .. }));
     assert!(matches!(
-        e(Rls::builder(2).initial_covariance_scalar(10.0).diagonal_bounds(0.0, 5.0)),
+        e(Rls::builder(2).constant_trace(f64::NAN)),
+        NonFinite { .. }
+    ));
+    assert!(matches!(
+        e(Rls::builder(2)
+            .initial_covariance_scalar(10.0)
+            .trace_bound(19.0)),
+        InvalidOption { .. }
+    ));
+    assert!(matches!(
+        e(Rls::builder(2).diagonal_bounds(1.0, 1.0)),
+        InvalidOption { .. }
+    ));
+    assert!(matches!(
+        e(Rls::builder(2).diagonal_bounds(-1.0, 1e5)),
+        InvalidOption { .. }
+    ));
+    assert!(matches!(
+        e(Rls::builder(2)
+            .initial_covariance_scalar(10.0)
+            .diagonal_bounds(0.0, 5.0)),
         InvalidOption { .. }
     ));
     assert!(matches!(
@@ -75,55 +145,122 @@ fn invalid_rls_configurations_are_rejected() {
             .covariance_reset(CovarianceReset::WhenTraceBelow { min_trace: 2.0 })),
         InvalidOption { .. }
     ));
-    assert!(matches!(e(Rls::builder(2).dead_zone(-0.1)), InvalidOption { .. }));
-    assert!(matches!(e(Rls::builder(2).excitation_threshold(f64::NAN)), NonFinite { .. }));
+    assert!(matches!(
+        e(Rls::builder(2).dead_zone(-0.1)),
+        InvalidOption { .. }
+    ));
+    assert!(matches!(
+        e(Rls::builder(2).excitation_threshold(f64::NAN)),
+        NonFinite { .. }
+    ));
     assert_eq!(e(Rls::builder(0)).kind(), EstimatorErrorKind::Other);
 }
 
 #[test]
 fn invalid_variant_configurations_are_rejected() {
     use RlsError::*;
-    assert_eq!(UdRls::<f64>::builder(0).build().unwrap_err(), ZeroParameters);
-    assert!(matches!(UdRls::<f64>::builder(2).forgetting_factor(1.5).build(), Err(InvalidForgettingFactor { .. })));
+    assert_eq!(
+        UdRls::<f64>::builder(0).build().unwrap_err(),
+        ZeroParameters
+    );
     assert!(matches!(
-        UdRls::<f64>::builder(2).initial_covariance(&[1.0, 2.0, 2.0, 1.0]).build(),
-        Err(NotPositiveDefinite { .. })
-    ));
-    assert!(matches!(KalmanEstimator::<f64>::builder(2).measurement_variance(-1.0).build(), Err(InvalidOption { .. })));
-    assert!(matches!(KalmanEstimator::<f64>::builder(2).process_noise_scalar(-1.0).build(), Err(InvalidOption { .. })));
-    assert!(matches!(
-        KalmanEstimator::<f64>::builder(2).process_noise(&[1.0, 2.0, 2.0, 1.0]).build(),
-        Err(NotPositiveDefinite { .. })
+        UdRls::<f64>::builder(2).forgetting_factor(1.5).build(),
+        Err(InvalidForgettingFactor { .. })
     ));
     assert!(matches!(
-        KalmanEstimator::<f64>::builder(2).process_noise_diagonal(&[1.0]).build(),
+        UdRls::<f64>::builder(2)
+            .initial_covariance(&[1.0, 2.0, 2.0, 1.0])
+            .build(),
+        Err(NotPositiveDefinite { .. })
+    ));
+    assert!(matches!(
+        KalmanEstimator::<f64>::builder(2)
+            .measurement_variance(-1.0)
+            .build(),
+        Err(InvalidOption { .. })
+    ));
+    assert!(matches!(
+        KalmanEstimator::<f64>::builder(2)
+            .process_noise_scalar(-1.0)
+            .build(),
+        Err(InvalidOption { .. })
+    ));
+    assert!(matches!(
+        KalmanEstimator::<f64>::builder(2)
+            .process_noise(&[1.0, 2.0, 2.0, 1.0])
+            .build(),
+        Err(NotPositiveDefinite { .. })
+    ));
+    assert!(matches!(
+        KalmanEstimator::<f64>::builder(2)
+            .process_noise_diagonal(&[1.0])
+            .build(),
         Err(LengthMismatch { .. })
     ));
     // a positive semi-definite R1 is fine
-    assert!(KalmanEstimator::<f64>::builder(2).process_noise(&[1.0, 1.0, 1.0, 1.0]).build().is_ok());
+    assert!(KalmanEstimator::<f64>::builder(2)
+        .process_noise(&[1.0, 1.0, 1.0, 1.0])
+        .build()
+        .is_ok());
     for g in [0.0, 2.0, -1.0, f64::NAN] {
-        assert!(NormalizedGradient::<f64>::builder(2).adaptation_gain(g).build().is_err(), "{g}");
+        assert!(
+            NormalizedGradient::<f64>::builder(2)
+                .adaptation_gain(g)
+                .build()
+                .is_err(),
+            "{g}"
+        );
     }
-    assert!(NormalizedGradient::<f64>::builder(2).normalization_bias(-1.0).build().is_err());
-    assert_eq!(NormalizedGradient::<f64>::builder(0).build().unwrap_err(), ZeroParameters);
+    assert!(NormalizedGradient::<f64>::builder(2)
+        .normalization_bias(-1.0)
+        .build()
+        .is_err());
+    assert_eq!(
+        NormalizedGradient::<f64>::builder(0).build().unwrap_err(),
+        ZeroParameters
+    );
 }
 
 #[test]
 fn invalid_batch_problems_are_rejected() {
     use RlsError::*;
-    assert_eq!(batch::least_squares(&[], 0, &[]).unwrap_err(), ZeroParameters);
-    assert!(matches!(batch::least_squares(&[1.0, 2.0, 3.0], 2, &[1.0, 2.0]), Err(LengthMismatch { .. })));
-    assert!(matches!(batch::least_squares(&[1.0, 2.0], 2, &[1.0]), Err(NotEnoughRows { .. })));
-    assert!(matches!(batch::least_squares(&[1.0, f64::NAN, 1.0, 1.0, 0.0, 1.0], 2, &[1.0; 3]), Err(NonFinite { .. })));
+    assert_eq!(
+        batch::least_squares(&[], 0, &[]).unwrap_err(),
+        ZeroParameters
+    );
+    assert!(matches!(
+        batch::least_squares(&[1.0, 2.0, 3.0], 2, &[1.0, 2.0]),
+        Err(LengthMismatch { .. })
+    ));
+    assert!(matches!(
+        batch::least_squares(&[1.0, 2.0], 2, &[1.0]),
+        Err(NotEnoughRows { .. })
+    ));
+    assert!(matches!(
+        batch::least_squares(&[1.0, f64::NAN, 1.0, 1.0, 0.0, 1.0], 2, &[1.0; 3]),
+        Err(NonFinite { .. })
+    ));
     // two identical columns
     let phi = [1.0, 1.0, 2.0, 2.0, 3.0, 3.0];
-    assert!(matches!(batch::least_squares(&phi, 2, &[1.0, 2.0, 3.0]), Err(RankDeficient { .. })));
+    assert!(matches!(
+        batch::least_squares(&phi, 2, &[1.0, 2.0, 3.0]),
+        Err(RankDeficient { .. })
+    ));
     let orders = ArxOrders::new(2, 2, 1).unwrap();
     let op = OperatingPoint::absolute();
-    assert!(matches!(batch::fit_arx(orders, &[0.0; 5], &[0.0; 6], op), Err(LengthMismatch { .. })));
-    assert!(matches!(batch::fit_arx(orders, &[0.0; 5], &[0.0; 5], op), Err(NotEnoughRows { .. })));
+    assert!(matches!(
+        batch::fit_arx(orders, &[0.0; 5], &[0.0; 6], op),
+        Err(LengthMismatch { .. })
+    ));
+    assert!(matches!(
+        batch::fit_arx(orders, &[0.0; 5], &[0.0; 5], op),
+        Err(NotEnoughRows { .. })
+    ));
     // a constant input does not excite the model
-    assert!(matches!(batch::fit_arx(orders, &[1.0; 50], &[0.0; 50], op), Err(RankDeficient { .. })));
+    assert!(matches!(
+        batch::fit_arx(orders, &[1.0; 50], &[0.0; 50], op),
+        Err(RankDeficient { .. })
+    ));
     assert!(matches!(
         batch::regularized(&[1.0], 1, &[1.0], &[0.0], &[-1.0], 1.0),
         Err(NotPositiveDefinite { .. })
@@ -236,7 +373,11 @@ fn covariance_reset_on_schedule_and_on_condition() {
     for k in 1..=30u64 {
         est.update(&[1.0, (k as f64).sin()], 1.0).unwrap();
         let d = est.diagnostics();
-        assert_eq!(d.flags.contains(EstimatorFlags::RESET), k % 10 == 0, "step {k}");
+        assert_eq!(
+            d.flags.contains(EstimatorFlags::RESET),
+            k % 10 == 0,
+            "step {k}"
+        );
         if k % 10 == 0 {
             assert_eq!(d.trace_p, Some(200.0));
         }
@@ -253,7 +394,10 @@ fn covariance_reset_on_schedule_and_on_condition() {
         if d.flags.contains(EstimatorFlags::RESET) {
             resets += 1;
         }
-        assert!(d.trace_p.unwrap() >= 0.5 * 0.5, "trace fell far below the threshold");
+        assert!(
+            d.trace_p.unwrap() >= 0.5 * 0.5,
+            "trace fell far below the threshold"
+        );
     }
     assert!(resets >= 1);
 }

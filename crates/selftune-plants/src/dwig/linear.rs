@@ -32,8 +32,8 @@
 use super::model::{DwigModel, N_STATES};
 use super::sensor::Sensor;
 use crate::error::Error;
-use crate::linalg::{eigenvalues, expm, poly_from_roots, poly_roots};
 pub use crate::linalg::Root;
+use crate::linalg::{eigenvalues, expm, poly_from_roots, poly_roots};
 
 /// The linearization of the DWIG at an operating point.
 ///
@@ -301,7 +301,8 @@ impl SampledModel {
         for (k, &u) in du.iter().enumerate() {
             dy[k] = (0..n).map(|i| self.c[i] * x[i]).sum();
             for i in 0..n {
-                next[i] = (0..n).map(|j| self.phi[i * n + j] * x[j]).sum::<f64>() + self.gamma[i] * u;
+                next[i] =
+                    (0..n).map(|j| self.phi[i * n + j] * x[j]).sum::<f64>() + self.gamma[i] * u;
             }
             core::mem::swap(&mut x, &mut next);
         }

@@ -57,7 +57,8 @@ pub(crate) fn check_excitation(u: f64) -> Result<(), Error> {
         Err(Error::InvalidInput {
             name: "excitation_voltage",
             value: u,
-            requirement: "the excitation voltage is a magnitude: it must be finite and non-negative",
+            requirement:
+                "the excitation voltage is a magnitude: it must be finite and non-negative",
         })
     }
 }

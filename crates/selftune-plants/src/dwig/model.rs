@@ -25,7 +25,9 @@ pub(crate) const SQRT_2_3: f64 = 0.816_496_580_927_726;
 pub(crate) const SQRT_3_2: f64 = 1.224_744_871_391_589;
 
 /// The names of the DWIG's states, in the order of [`DwigModel`]'s state vector.
-pub const STATE_NAMES: [&str; N_STATES] = ["psi_d1", "psi_q1", "psi_d2", "psi_q2", "psi_dr", "psi_qr", "omega"];
+pub const STATE_NAMES: [&str; N_STATES] = [
+    "psi_d1", "psi_q1", "psi_d2", "psi_q2", "psi_dr", "psi_qr", "omega",
+];
 
 /// The DWIG's right-hand side `f(x, u)` with its exogenous signals
 /// (`consumer_resistance`, `mechanical_torque`).

@@ -361,11 +361,35 @@ mod tests {
         let cases: [(DwigParameters, &str); 7] = [
             (DwigParameters { r3: 0.0, ..d }, "r3"),
             (DwigParameters { inertia: -1.0, ..d }, "inertia"),
-            (DwigParameters { magnetizing: f64::NAN, ..d }, "magnetizing"),
+            (
+                DwigParameters {
+                    magnetizing: f64::NAN,
+                    ..d
+                },
+                "magnetizing",
+            ),
             (DwigParameters { pole_pairs: 0, ..d }, "pole_pairs"),
-            (DwigParameters { consumer_resistance: f64::INFINITY, ..d }, "consumer_resistance"),
-            (DwigParameters { excitation_voltage: -1.0, ..d }, "excitation_voltage"),
-            (DwigParameters { mechanical_torque: f64::NAN, ..d }, "mechanical_torque"),
+            (
+                DwigParameters {
+                    consumer_resistance: f64::INFINITY,
+                    ..d
+                },
+                "consumer_resistance",
+            ),
+            (
+                DwigParameters {
+                    excitation_voltage: -1.0,
+                    ..d
+                },
+                "excitation_voltage",
+            ),
+            (
+                DwigParameters {
+                    mechanical_torque: f64::NAN,
+                    ..d
+                },
+                "mechanical_torque",
+            ),
         ];
         for (p, field) in cases {
             assert_eq!(p.validate().unwrap_err().field, field);

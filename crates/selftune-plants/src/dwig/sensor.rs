@@ -184,7 +184,11 @@ mod tests {
         assert_relative_eq!(w.mean_sq(), 1.0, epsilon = 1e-12);
         // A 1.5e-3 step of 9.0, then compare with the hand-computed mean.
         w.push(9.0, 1.5e-3);
-        assert_relative_eq!(w.mean_sq(), (9.0 * 1.5e-3 + 1.0 * 18.5e-3) / 0.02, epsilon = 1e-12);
+        assert_relative_eq!(
+            w.mean_sq(),
+            (9.0 * 1.5e-3 + 1.0 * 18.5e-3) / 0.02,
+            epsilon = 1e-12
+        );
     }
 
     #[test]

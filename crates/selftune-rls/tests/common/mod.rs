@@ -100,7 +100,7 @@ pub fn rng(seed: u64) -> ChaCha8Rng {
 }
 
 /// The covariance of an estimator, row-major.
-pub fn covariance_of<E: Estimator<f64>>(est: &E) -> Vec<f64> {
+pub fn covariance_of<E: Estimator<f64> + ?Sized>(est: &E) -> Vec<f64> {
     let n = est.n_parameters();
     let mut p = vec![0.0; n * n];
     est.covariance(&mut p).unwrap();
@@ -115,7 +115,9 @@ pub fn exactly_symmetric(p: &[f64], n: usize) -> bool {
 /// Positive definite by an independent faer Cholesky.
 pub fn positive_definite(p: &[f64], n: usize) -> bool {
     p.iter().all(|v| v.is_finite())
-        && Mat::from_fn(n, n, |i, j| p[i * n + j]).llt(Side::Lower).is_ok()
+        && Mat::from_fn(n, n, |i, j| p[i * n + j])
+            .llt(Side::Lower)
+            .is_ok()
 }
 
 pub fn trace(p: &[f64], n: usize) -> f64 {

@@ -1,8 +1,8 @@
 //! The estimators and controllers a scenario can name, behind enums.
 
 use selftune_control::{
-    Actuator, B0Projection, B0Sign, Design, DesignInput, DesignSetup, FallbackPolicy, Gmv,
-    SelfTuningRegulator, UStar, WarmUp,
+    Actuator, B0Projection, B0Sign, Design, DesignInput, DesignSetup, FallbackPolicy, Gmv, Pi,
+    PolePlacement, SelfTuningRegulator, UStar, WarmUp,
 };
 use selftune_control::{Action, ControlConfigError};
 use selftune_core::{
@@ -19,38 +19,39 @@ use super::{EstimatorSection, Scenario, ScenarioError};
 pub type BoxedEstimator = Box<dyn Estimator<f64, Error = RlsError> + Send>;
 
 /// The adaptive designs a scenario can name.
-#[derive(Debug, Clone)]
+#[derive(Debug)]
 #[non_exhaustive]
 pub enum ScenarioDesign {
     /// Generalized minimum variance (ρ = 0: minimum variance).
     Gmv(Gmv<f64>),
+    /// Indirect pole placement with integral action.
+    PolePlacement(Box<PolePlacement>),
+}
+
+macro_rules! design {
+    ($self:expr, $d:ident => $e:expr) => {
+        match $self {
+            ScenarioDesign::Gmv($d) => $e,
+            ScenarioDesign::PolePlacement($d) => $e,
+        }
+    };
 }
 
 impl Design<f64> for ScenarioDesign {
     fn start(&mut self, setup: &DesignSetup<f64>) -> Result<(), ControlConfigError> {
-        match self {
-            ScenarioDesign::Gmv(d) => d.start(setup),
-        }
+        design!(self, d => d.start(setup))
     }
     fn compute(&mut self, input: &DesignInput<'_, f64>) -> Action<f64> {
-        match self {
-            ScenarioDesign::Gmv(d) => d.compute(input),
-        }
+        design!(self, d => d.compute(input))
     }
     fn applied(&mut self, v: f64) {
-        match self {
-            ScenarioDesign::Gmv(d) => d.applied(v),
-        }
+        design!(self, d => d.applied(v))
     }
     fn reset(&mut self) {
-        match self {
-            ScenarioDesign::Gmv(d) => d.reset(),
-        }
+        design!(self, d => d.reset())
     }
     fn control_penalty(&self) -> Option<f64> {
-        match self {
-            ScenarioDesign::Gmv(d) => d.control_penalty(),
-        }
+        design!(self, d => d.control_penalty())
     }
 }
 
@@ -62,6 +63,17 @@ pub type ScenarioRegulator = SelfTuningRegulator<BoxedEstimator, ScenarioDesign,
 pub enum ScenarioController {
     /// A self-tuning regulator.
     Regulator(Box<ScenarioRegulator>),
+    /// A fixed-gain PI.
+    Pi(Box<Pi<f64>>),
+}
+
+macro_rules! ctrl {
+    ($self:expr, $c:ident => $e:expr) => {
+        match $self {
+            ScenarioController::Regulator($c) => $e,
+            ScenarioController::Pi($c) => $e,
+        }
+    };
 }
 
 impl core::fmt::Debug for ScenarioController {
@@ -72,6 +84,7 @@ impl core::fmt::Debug for ScenarioController {
                 .field("orders", &r.orders())
                 .field("samples", &r.samples())
                 .finish_non_exhaustive(),
+            ScenarioController::Pi(p) => p.fmt(f),
         }
     }
 }
@@ -102,34 +115,22 @@ fn failure<E: ControllerError + core::fmt::Display>(e: E) -> ControllerFailure {
 impl Controller for ScenarioController {
     type Error = ControllerFailure;
     fn control(&mut self, reference: f64, measurement: f64) -> Result<f64, ControllerFailure> {
-        match self {
-            ScenarioController::Regulator(r) => r.control(reference, measurement).map_err(failure),
-        }
+        ctrl!(self, c => c.control(reference, measurement).map_err(failure))
     }
     fn applied(&mut self, u: f64) {
-        match self {
-            ScenarioController::Regulator(r) => r.applied(u),
-        }
+        ctrl!(self, c => c.applied(u))
     }
     fn reset(&mut self) {
-        match self {
-            ScenarioController::Regulator(r) => r.reset(),
-        }
+        ctrl!(self, c => c.reset())
     }
     fn health(&self) -> Health {
-        match self {
-            ScenarioController::Regulator(r) => r.health(),
-        }
+        ctrl!(self, c => c.health())
     }
     fn estimates(&self) -> &[f64] {
-        match self {
-            ScenarioController::Regulator(r) => r.estimates(),
-        }
+        ctrl!(self, c => c.estimates())
     }
     fn estimator_diagnostics(&self) -> Option<Diagnostics<f64>> {
-        match self {
-            ScenarioController::Regulator(r) => r.estimator_diagnostics(),
-        }
+        ctrl!(self, c => c.estimator_diagnostics())
     }
 }
 
@@ -285,6 +286,31 @@ pub(crate) fn build_controller(
 ) -> Result<ScenarioController, ScenarioError> {
     let c = &s.controller;
     let kind = c.kind.as_str();
+    let actuator = match start.limits {
+        Some((lo, hi)) => {
+            let mut a = Actuator::new(lo, hi).map_err(|err| s.error_at("controller.limits", err.to_string()))?;
+            if let Some(rate) = c.rate_limit {
+                a = a
+                    .with_rate_limit(rate * start.sample_time)
+                    .map_err(|err| s.error_at("controller.rate_limit", err.to_string()))?;
+            }
+            Some(a)
+        }
+        None => None,
+    };
+    if kind == "pi" {
+        let kp = c.kp.ok_or_else(|| s.error_at("controller.kind", "a PI needs `kp`"))?;
+        let ti = c.ti.ok_or_else(|| s.error_at("controller.kind", "a PI needs `ti`"))?;
+        let mut b = Pi::builder(kp, ti, start.sample_time).bias(start.u0);
+        if let Some(tt) = c.tracking_time {
+            b = b.tracking_time(tt);
+        }
+        if let Some(a) = actuator {
+            b = b.actuator(a);
+        }
+        let pi = b.build().map_err(|err| control_error(s, err))?;
+        return Ok(ScenarioController::Pi(Box::new(pi)));
+    }
     let e = s
         .estimator
         .as_ref()
@@ -314,6 +340,15 @@ pub(crate) fn build_controller(
                 .map_err(|err| control_error(s, err))?;
             ScenarioDesign::Gmv(law)
         }
+        "pole-placement" => {
+            let mut b = PolePlacement::builder();
+            if let Some(p) = &c.poles {
+                b = b
+                    .closed_loop_poles(p)
+                    .map_err(|err| s.error_at("controller.poles", err.to_string()))?;
+            }
+            ScenarioDesign::PolePlacement(Box::new(b.build().map_err(|err| control_error(s, err))?))
+        }
         other => {
             return Err(s.error_at(
                 "controller.kind",
@@ -330,13 +365,7 @@ pub(crate) fn build_controller(
         let op = OperatingPoint::new(start.y0, start.u0).map_err(|err| s.error_at("controller.variables", err.to_string()))?;
         b = b.operating_point(op);
     }
-    if let Some((lo, hi)) = start.limits {
-        let mut a = Actuator::new(lo, hi).map_err(|err| s.error_at("controller.limits", err.to_string()))?;
-        if let Some(rate) = c.rate_limit {
-            a = a
-                .with_rate_limit(rate * start.sample_time)
-                .map_err(|err| s.error_at("controller.rate_limit", err.to_string()))?;
-        }
+    if let Some(a) = actuator {
         b = b.actuator(a);
     }
     if let Some(sign) = c.b0_sign.as_deref() {

@@ -67,12 +67,12 @@ pub fn plant_keys(model: &str) -> Option<&'static [&'static str]> {
             "mechanical_torque",
             "excitation_voltage",
         ],
-        "arx" => &["nk", "c", "noise_variance", "noise_seed", "initial_input", "disturbance"],
-        "fopdt" => &["gain", "time_constant", "dead_time", "initial_input", "disturbance"],
+        "arx" => &["nk", "c", "noise_variance", "noise_seed", "initial_input"],
+        "fopdt" => &["gain", "time_constant", "dead_time", "initial_input"],
         "dc-motor" => &[
             "resistance",
             "inductance",
-            "torque_constant",
+            "motor_constant",
             "inertia",
             "friction",
             "load_torque",
@@ -242,6 +242,14 @@ impl Scenario {
     /// A [`ScenarioError`] naming the key.
     pub fn check_consistency(&self) -> Result<(), ScenarioError> {
         let adaptive = matches!(self.controller.kind.as_str(), "gmv" | "mv" | "pole-placement");
+        if self.controller.kind == "pi" {
+            for key in ["kp", "ti"] {
+                let present = if key == "kp" { self.controller.kp.is_some() } else { self.controller.ti.is_some() };
+                if !present {
+                    return Err(self.error_at("controller.kind", format!("a PI needs `controller.{key}`")));
+                }
+            }
+        }
         if adaptive && self.estimator.is_none() {
             return Err(self.error_at(
                 "controller.kind",
@@ -356,7 +364,8 @@ fn read_controller(mut t: TableReader<'_, '_>) -> Result<ControllerSection, Scen
         fallback: t.choice("fallback", &["hold", "u-star"])?,
         poles: t.f64_array("poles")?,
         kp: t.f64("kp")?,
-        ki: t.non_negative("ki")?,
+        ti: t.positive("ti")?,
+        tracking_time: t.positive("tracking_time")?,
         kind,
     };
     if let Some(poles) = &c.poles {
@@ -382,7 +391,8 @@ fn read_controller(mut t: TableReader<'_, '_>) -> Result<ControllerSection, Scen
         "fallback",
         "poles",
         "kp",
-        "ki",
+        "ti",
+        "tracking_time",
     ])?;
     Ok(c)
 }

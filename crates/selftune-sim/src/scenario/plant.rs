@@ -1,7 +1,8 @@
 //! The plants a scenario can name, behind one enum.
 
 use selftune_core::{Plant, PlantErrorKind, SteadyState};
-use selftune_plants::{Dwig, DwigParameters, Sensor};
+use selftune_core::ArxOrders;
+use selftune_plants::{ArxPlant, DcMotor, DcMotorModel, DcMotorParameters, Dwig, DwigParameters, Fopdt, Sensor};
 
 use super::{Scenario, ScenarioError};
 
@@ -11,12 +12,21 @@ use super::{Scenario, ScenarioError};
 pub enum ScenarioPlant {
     /// The DWIG reference plant.
     Dwig(Box<Dwig>),
+    /// A discrete ARX plant with known θ.
+    Arx(Box<ArxPlant>),
+    /// A first-order-plus-dead-time plant.
+    Fopdt(Box<Fopdt>),
+    /// A DC motor.
+    DcMotor(Box<DcMotor>),
 }
 
 macro_rules! dispatch {
     ($self:expr, $p:ident => $e:expr) => {
         match $self {
             ScenarioPlant::Dwig($p) => $e,
+            ScenarioPlant::Arx($p) => $e,
+            ScenarioPlant::Fopdt($p) => $e,
+            ScenarioPlant::DcMotor($p) => $e,
         }
     };
 }
@@ -95,6 +105,55 @@ pub(crate) fn build_plant(s: &Scenario) -> Result<(ScenarioPlant, f64), Scenario
             let dwig = dwig.with_sensor(sensor);
             (ScenarioPlant::Dwig(Box::new(dwig)), params.excitation_voltage)
         }
+        "arx" => {
+            let a = section.array("a").ok_or_else(|| s.error_at("plant", "an ARX plant needs `a`"))?;
+            let b = section.array("b").ok_or_else(|| s.error_at("plant", "an ARX plant needs `b`"))?;
+            let nk = section.parameter("nk").unwrap_or(1.0);
+            if nk.fract() != 0.0 || nk < 1.0 {
+                return Err(s.error_at("plant.nk", "must be a positive integer"));
+            }
+            let c = section.parameter("c");
+            let orders = ArxOrders::new(a.len(), b.len(), nk as usize)
+                .map_err(|e| s.error_at("plant", e.to_string()))?
+                .with_constant(c.is_some());
+            let mut theta = a.to_vec();
+            theta.extend_from_slice(b);
+            theta.extend(c);
+            let mut p = ArxPlant::new(orders, &theta, s.simulation.sample_time)
+                .map_err(|e| plant_error(s, &e))?;
+            if let Some(var) = section.parameter("noise_variance") {
+                if var < 0.0 {
+                    return Err(s.error_at("plant.noise_variance", "must be non-negative"));
+                }
+                let seed = section.parameter("noise_seed").unwrap_or(s.simulation.seed as f64);
+                p = p.with_noise(var.sqrt(), seed.max(0.0) as u64).map_err(|e| plant_error(s, &e))?;
+            }
+            (ScenarioPlant::Arx(Box::new(p)), section.parameter("initial_input").unwrap_or(0.0))
+        }
+        "fopdt" => {
+            let p = Fopdt::new(
+                section.parameter("gain").unwrap_or(1.0),
+                section.parameter("time_constant").unwrap_or(1.0),
+                section.parameter("dead_time").unwrap_or(0.0),
+                s.simulation.sample_time,
+            )
+            .map_err(|e| plant_error(s, &e))?;
+            (ScenarioPlant::Fopdt(Box::new(p)), section.parameter("initial_input").unwrap_or(0.0))
+        }
+        "dc-motor" => {
+            let mut table = toml::Table::new();
+            for (k, v) in section.parameters.iter().filter(|(k, _)| k != "initial_input") {
+                table.insert(k.clone(), toml::Value::Float(*v));
+            }
+            let params: DcMotorParameters = toml::Value::Table(table)
+                .try_into()
+                .map_err(|e: toml::de::Error| s.error_at("plant", e.message().to_string()))?;
+            let h = s.simulation.plant_step.unwrap_or(1e-4);
+            let p = DcMotorModel::new(params)
+                .and_then(|m| m.into_plant(h))
+                .map_err(|e| plant_error(s, &e))?;
+            (ScenarioPlant::DcMotor(Box::new(p)), section.parameter("initial_input").unwrap_or(0.0))
+        }
         other => {
             return Err(s.error_at(
                 "plant.model",
@@ -120,6 +179,18 @@ pub(crate) fn build_plant(s: &Scenario) -> Result<(ScenarioPlant, f64), Scenario
                     )
                 })?;
                 d.set_state(x).map_err(|e| s.error_at("plant.initial_state", e.to_string()))?;
+            }
+            ScenarioPlant::DcMotor(d) => {
+                let x: [f64; 2] = x0.as_slice().try_into().map_err(|_| {
+                    s.error_at("plant.initial_state", format!("needs 2 values [current, speed], found {}", x0.len()))
+                })?;
+                d.set_state(x).map_err(|e| s.error_at("plant.initial_state", e.to_string()))?;
+            }
+            _ => {
+                return Err(s.error_at(
+                    "plant.initial_state",
+                    format!("the plant model \"{}\" takes no initial state: it starts at the steady state of `initial_input`", section.model),
+                ))
             }
         }
     }

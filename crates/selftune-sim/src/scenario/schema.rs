@@ -99,10 +99,12 @@ pub struct ControllerSection {
     pub fallback: Option<String>,
     /// `poles` (pole placement): desired closed-loop poles (real, in z).
     pub poles: Option<Vec<f64>>,
-    /// `kp` (pi).
+    /// `kp` (pi): the proportional gain K.
     pub kp: Option<f64>,
-    /// `ki` (pi), 1/s.
-    pub ki: Option<f64>,
+    /// `ti` (pi): the integral time Ti, s.
+    pub ti: Option<f64>,
+    /// `tracking_time` (pi): the anti-windup tracking time Tt, s (default Ti).
+    pub tracking_time: Option<f64>,
 }
 
 /// `[estimator]`.

@@ -1,0 +1,266 @@
+//! Running cases over seeds in parallel: the identification pre-runs (one per
+//! configuration, model order, operating point and seed, shared by every λ, ρ
+//! and disturbance), the closed-loop runs and the figures of each run.
+//!
+//! Jobs go through `selftune_sim::sweep::par_map`, which returns results in
+//! the jobs' order, and every run seeds its own generators: the output does
+//! not depend on the number of threads.
+
+use std::collections::HashMap;
+use std::sync::atomic::{AtomicUsize, Ordering};
+
+use anyhow::{anyhow, Result};
+use selftune_sim::scenario::{Identification, Scenario};
+use selftune_sim::sweep::par_map;
+use selftune_sim::{LoopMetrics, MetricsConfig, SimResult, Trace};
+
+use super::model::{check, ModelCheck};
+use super::setup::{Case, Plan};
+
+/// The open-loop effect of a disturbance (the scale of the closed-loop figures).
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct Scale {
+    /// The steady-state change of the terminal voltage (V).
+    pub steady: f64,
+    /// The peak deviation (V, signed).
+    pub peak: f64,
+}
+
+/// The figures of one closed-loop run.
+#[derive(Debug, Clone)]
+pub struct Outcome {
+    /// The noise seed.
+    pub seed: u64,
+    /// How the run ended.
+    pub termination: String,
+    /// Whether it ran to the end.
+    pub finished: bool,
+    /// The library's metrics from the disturbance on.
+    pub metrics: LoopMetrics,
+    /// `max |y − w|` from the loop's closing on (V).
+    pub peak_since_close: f64,
+    /// The largest excitation voltage from the loop's closing on (V).
+    pub max_input_since_close: f64,
+    /// `∫(y − w)² dt` from the loop's closing on (V²·s).
+    pub ise_since_close: f64,
+    /// trace(P) when the loop closes.
+    pub trace_p_close: Option<f64>,
+    /// The largest trace(P) of the run.
+    pub trace_p_max: Option<f64>,
+    /// A burst: the run ended early, the input hit a limit, or `|y − w|`
+    /// exceeded the burst threshold after the loop closed.
+    pub burst: bool,
+    /// The final estimate.
+    pub theta_final: Vec<f64>,
+    /// The final model against the law.
+    pub model_final: Option<ModelCheck>,
+}
+
+/// A case's runs over the seeds, and its identification models.
+#[derive(Debug, Clone)]
+pub struct CaseRuns {
+    /// The case.
+    pub case: Case,
+    /// One outcome per seed, in seed order.
+    pub outcomes: Vec<Outcome>,
+    /// The identified model of each seed against the law (θ₀).
+    pub models_initial: Vec<Option<ModelCheck>>,
+}
+
+impl CaseRuns {
+    /// The seed whose `ISE since closing` is nearest the median, and the worst seed.
+    pub fn typical_and_worst(&self) -> (u64, u64) {
+        let mut scores: Vec<(f64, u64)> = self
+            .outcomes
+            .iter()
+            .map(|o| (score(o), o.seed))
+            .collect();
+        scores.sort_by(|a, b| a.0.total_cmp(&b.0));
+        let median = scores[scores.len() / 2].0;
+        let typical = scores
+            .iter()
+            .min_by(|a, b| (a.0 - median).abs().total_cmp(&(b.0 - median).abs()))
+            .map_or(1, |s| s.1);
+        let worst = scores.last().map_or(1, |s| s.1);
+        (typical, worst)
+    }
+
+    /// The number of bursts.
+    pub fn bursts(&self) -> usize {
+        self.outcomes.iter().filter(|o| o.burst).count()
+    }
+}
+
+/// A run's score for picking typical and worst seeds: ISE since closing
+/// (a run that ended early counts as infinitely bad).
+pub fn score(o: &Outcome) -> f64 {
+    if o.finished {
+        o.ise_since_close
+    } else {
+        f64::INFINITY
+    }
+}
+
+/// The burst threshold on `|y − w|` (V) for a disturbance of open-loop scale `s`:
+/// twice the open-loop peak, and at least 2 V.
+pub fn burst_threshold(s: Scale) -> f64 {
+    (2.0 * s.peak.abs()).max(2.0)
+}
+
+/// The scenario of a case and seed.
+///
+/// # Errors
+///
+/// If the generated file does not parse (a bug).
+pub fn scenario(plan: &Plan, case: &Case, seed: u64) -> Result<Scenario> {
+    Scenario::from_toml(&case.scenario_toml(plan, seed))
+        .map_err(|e| anyhow!("internal scenario of {}: {e}", case.key()))
+}
+
+fn identify(plan: &Plan, case: &Case, seed: u64) -> Result<Identification> {
+    let s = scenario(plan, case, seed)?;
+    let mut id = s
+        .identify()
+        .map_err(|e| anyhow!("identification of {} (seed {seed}): {e}", case.key()))?
+        .ok_or_else(|| anyhow!("{}: no identification section", case.key()))?;
+    id.trace = Trace::default();
+    Ok(id)
+}
+
+/// Runs one case and seed from its identification, keeping the traces.
+///
+/// # Errors
+///
+/// If the scenario cannot be built or the run cannot start.
+pub fn run_one(plan: &Plan, case: &Case, seed: u64, id: &Identification) -> Result<SimResult> {
+    let s = scenario(plan, case, seed)?;
+    s.simulation(Some(id))
+        .map_err(|e| anyhow!("{} (seed {seed}): {e}", case.key()))?
+        .run()
+        .map_err(|e| anyhow!("{} (seed {seed}): {e}", case.key()))
+}
+
+/// The metrics configuration of a case.
+pub fn metrics_config(plan: &Plan, scale: Scale) -> MetricsConfig {
+    let mut m = MetricsConfig::default();
+    m.from = plan.step;
+    m.band_absolute = 1.0;
+    m.band_fraction = BAND_FRACTION;
+    m.open_loop_deviation = Some(scale.steady);
+    m.steady_window = 1.0;
+    m
+}
+
+/// The relative settling band, as a fraction of the open-loop steady change.
+pub const BAND_FRACTION: f64 = 0.5;
+
+/// The figures of a run.
+pub fn outcome(plan: &Plan, case: Option<&Case>, seed: u64, result: &SimResult, scale: Scale) -> Outcome {
+    let t = &result.trace;
+    let metrics = LoopMetrics::compute(t, metrics_config(plan, scale));
+    let k0 = t.time.partition_point(|&x| x < plan.close - 1e-9);
+    let mut peak = 0.0f64;
+    let mut umax = f64::NEG_INFINITY;
+    let mut at_limit = false;
+    let mut ise = 0.0;
+    for k in k0..t.len() {
+        let e = t.output[k] - t.reference[k];
+        peak = peak.max(e.abs());
+        umax = umax.max(t.input[k]);
+        at_limit |= t.command[k] <= 0.0 || t.command[k] >= 700.0;
+        if k > k0 {
+            let e0 = t.output[k - 1] - t.reference[k - 1];
+            ise += 0.5 * (e * e + e0 * e0) * (t.time[k] - t.time[k - 1]);
+        }
+    }
+    let trace_p_close = t.trace_p.get(k0).copied().flatten();
+    let trace_p_max = t.trace_p.iter().flatten().copied().reduce(f64::max);
+    let finished = result.termination.is_finished();
+    let theta_final: Vec<f64> = t.estimates.iter().filter_map(|c| c.last().copied()).collect();
+    let model_final = case.and_then(|c| {
+        check(&theta_final, c.na, c.nb, c.config.incremental(), c.rho)
+    });
+    Outcome {
+        seed,
+        termination: result.termination.to_string(),
+        finished,
+        metrics,
+        peak_since_close: peak,
+        max_input_since_close: umax,
+        ise_since_close: ise,
+        trace_p_close,
+        trace_p_max,
+        burst: !finished || at_limit || peak > burst_threshold(scale),
+        theta_final,
+        model_final,
+    }
+}
+
+/// The identifications of a set of cases, keyed by `(ident_key, seed)`.
+pub type Identifications = HashMap<(String, u64), Identification>;
+
+/// Runs every case over every seed of the plan; `scale` gives each case's
+/// open-loop scale; `tick` is called after each job.
+///
+/// # Errors
+///
+/// If an identification or a run cannot be set up (a failure during a run is
+/// an outcome, not an error).
+pub fn run_cases(
+    plan: &Plan,
+    cases: &[Case],
+    scale: &(dyn Fn(&Case) -> Scale + Sync),
+    ids: &mut Identifications,
+    counter: &AtomicUsize,
+    tick: &(dyn Fn() + Sync),
+) -> Result<Vec<CaseRuns>> {
+    // The missing identifications, one job per key and seed.
+    let mut jobs: Vec<(Case, u64)> = Vec::new();
+    for case in cases {
+        for &seed in &plan.seeds {
+            let key = (case.ident_key(), seed);
+            if !ids.contains_key(&key) && !jobs.iter().any(|(c, s)| (c.ident_key(), *s) == key) {
+                jobs.push((*case, seed));
+            }
+        }
+    }
+    let fitted = par_map(&jobs, |(case, seed)| identify(plan, case, *seed), &|| {});
+    for ((case, seed), id) in jobs.iter().zip(fitted) {
+        ids.insert((case.ident_key(), *seed), id?);
+    }
+    let ids: &Identifications = ids;
+    // The closed-loop runs.
+    let runs: Vec<(usize, u64)> = (0..cases.len())
+        .flat_map(|i| plan.seeds.iter().map(move |&s| (i, s)))
+        .collect();
+    let results = par_map(
+        &runs,
+        |&(i, seed)| -> Result<Outcome> {
+            let case = &cases[i];
+            let id = &ids[&(case.ident_key(), seed)];
+            let result = run_one(plan, case, seed, id)?;
+            counter.fetch_add(1, Ordering::Relaxed);
+            Ok(outcome(plan, Some(case), seed, &result, scale(case)))
+        },
+        tick,
+    );
+    let mut out: Vec<CaseRuns> = cases
+        .iter()
+        .map(|c| CaseRuns {
+            case: *c,
+            outcomes: Vec::with_capacity(plan.seeds.len()),
+            models_initial: plan
+                .seeds
+                .iter()
+                .map(|&s| {
+                    let id = &ids[&(c.ident_key(), s)];
+                    check(&id.theta, c.na, c.nb, c.config.incremental(), c.rho)
+                })
+                .collect(),
+        })
+        .collect();
+    for ((i, _), r) in runs.iter().zip(results) {
+        out[*i].outcomes.push(r?);
+    }
+    Ok(out)
+}

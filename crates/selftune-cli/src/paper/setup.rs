@@ -1,0 +1,410 @@
+//! What the paper job runs: the two configurations, Table I's pairs, the
+//! disturbances, the operating points and the scenario files they make.
+//!
+//! Every closed-loop case is a scenario file (TOML, the `selftune run`
+//! schema), written next to the report so one case can be rerun on its own.
+
+use std::fmt::Write as _;
+
+/// The seeds and the time line of the runs.
+#[derive(Debug, Clone)]
+pub struct Plan {
+    /// A reduced job (the integration test): fewer seeds, shorter runs.
+    pub quick: bool,
+    /// The noise seeds every case runs with.
+    pub seeds: Vec<u64>,
+    /// The identification pre-run's length (s).
+    pub ident: f64,
+    /// The closed-loop run's length (s).
+    pub duration: f64,
+    /// When the loop closes (s).
+    pub close: f64,
+    /// When the disturbance starts (s).
+    pub step: f64,
+    /// The end of the torque ramp (s).
+    pub ramp_end: f64,
+    /// The open-loop validation's length (s).
+    pub open_loop_duration: f64,
+}
+
+impl Plan {
+    /// The full job (`quick = false`) or the reduced one, with `seeds` seeds.
+    pub fn new(quick: bool, seeds: usize) -> Self {
+        let seeds = (1..=seeds as u64).collect();
+        if quick {
+            Self {
+                quick,
+                seeds,
+                ident: 2.0,
+                duration: 4.0,
+                close: 0.5,
+                step: 2.0,
+                ramp_end: 3.0,
+                open_loop_duration: 4.0,
+            }
+        } else {
+            Self {
+                quick,
+                seeds,
+                ident: 10.0,
+                duration: 15.0,
+                close: 1.0,
+                step: 5.0,
+                ramp_end: 8.0,
+                open_loop_duration: 10.0,
+            }
+        }
+    }
+}
+
+/// The two ways of running Table I.
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Hash, PartialOrd, Ord)]
+pub enum Config {
+    /// What the seed states, plus the stated assumptions.
+    Closest,
+    /// selftune's design for this plant.
+    Recommended,
+}
+
+impl Config {
+    /// Both, in report order.
+    pub const ALL: [Config; 2] = [Config::Closest, Config::Recommended];
+
+    /// A file-name friendly name.
+    pub fn key(self) -> &'static str {
+        match self {
+            Config::Closest => "closest",
+            Config::Recommended => "recommended",
+        }
+    }
+
+    /// The name in the report.
+    pub fn label(self) -> &'static str {
+        match self {
+            Config::Closest => "closest to the seed",
+            Config::Recommended => "recommended",
+        }
+    }
+
+    /// The sample time (s).
+    pub fn sample_time(self) -> f64 {
+        match self {
+            Config::Closest => 0.005,
+            Config::Recommended => 0.01,
+        }
+    }
+
+    /// Whether the model is incremental (integral action).
+    pub fn incremental(self) -> bool {
+        matches!(self, Config::Recommended)
+    }
+}
+
+/// What the seed reports for one case of Table I.
+#[derive(Debug, Clone, Copy)]
+pub struct SeedFigures {
+    /// The overshoot of the terminal voltage (V).
+    pub overshoot: f64,
+    /// The settling time as the seed states it (s).
+    pub settling: &'static str,
+    /// The largest excitation voltage (V), if stated.
+    pub spike: Option<f64>,
+    /// The steady excitation voltage (V), if stated.
+    pub steady: Option<f64>,
+}
+
+/// One row of the seed's Table I.
+#[derive(Debug, Clone, Copy)]
+pub struct Pair {
+    /// The case number (I … V).
+    pub case: &'static str,
+    /// λ.
+    pub lambda: f64,
+    /// ρ.
+    pub rho: f64,
+    /// The seed's comment.
+    pub comment: &'static str,
+    /// The seed's figures in its study cases.
+    pub seed: SeedFigures,
+    /// The seed's rank (1 = best; ties share a rank).
+    pub seed_rank: u8,
+}
+
+/// The seed's Table I and the figures quoted in its study cases.
+pub const TABLE_I: [Pair; 5] = [
+    Pair {
+        case: "I",
+        lambda: 0.995,
+        rho: 0.0750,
+        comment: "Acceptable",
+        seed: SeedFigures {
+            overshoot: 5.0,
+            settling: "up to 7",
+            spike: Some(485.0),
+            steady: None,
+        },
+        seed_rank: 3,
+    },
+    Pair {
+        case: "II",
+        lambda: 0.995,
+        rho: 0.0720,
+        comment: "Poor",
+        seed: SeedFigures {
+            overshoot: 13.0,
+            settling: "5",
+            spike: Some(540.0),
+            steady: None,
+        },
+        seed_rank: 4,
+    },
+    Pair {
+        case: "III",
+        lambda: 0.995,
+        rho: 0.0725,
+        comment: "Best",
+        seed: SeedFigures {
+            overshoot: 8.0,
+            settling: "2",
+            spike: None,
+            steady: Some(462.0),
+        },
+        seed_rank: 1,
+    },
+    Pair {
+        case: "IV",
+        lambda: 0.995,
+        rho: 0.0730,
+        comment: "Good",
+        seed: SeedFigures {
+            overshoot: 8.0,
+            settling: "3",
+            spike: Some(495.0),
+            steady: None,
+        },
+        seed_rank: 2,
+    },
+    Pair {
+        case: "V",
+        lambda: 0.990,
+        rho: 0.0725,
+        comment: "Poor",
+        seed: SeedFigures {
+            overshoot: 12.0,
+            settling: "5–6",
+            spike: Some(550.0),
+            steady: None,
+        },
+        seed_rank: 4,
+    },
+];
+
+/// The disturbances.
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Hash, PartialOrd, Ord)]
+pub enum Disturbance {
+    /// Mechanical torque +10 % (the seed's case).
+    TorqueStep,
+    /// Consumer resistance +10 % (an unload).
+    ResistanceUp,
+    /// Consumer resistance −30 % (a heavy load).
+    ResistanceDown,
+    /// Mechanical torque ramp to +20 %.
+    TorqueRamp,
+    /// Excitation voltage +10 % (open loop only).
+    ExcitationStep,
+}
+
+impl Disturbance {
+    /// A file-name friendly name.
+    pub fn key(self) -> &'static str {
+        match self {
+            Disturbance::TorqueStep => "torque_step",
+            Disturbance::ResistanceUp => "rc_up10",
+            Disturbance::ResistanceDown => "rc_down30",
+            Disturbance::TorqueRamp => "torque_ramp",
+            Disturbance::ExcitationStep => "excitation_step",
+        }
+    }
+
+    /// The name in the report.
+    pub fn label(self, plan: &Plan) -> String {
+        match self {
+            Disturbance::TorqueStep => format!("T_m +10 % at {} s", plan.step),
+            Disturbance::ResistanceUp => format!("R_c +10 % at {} s", plan.step),
+            Disturbance::ResistanceDown => format!("R_c −30 % at {} s", plan.step),
+            Disturbance::TorqueRamp => {
+                format!("T_m ramp to +20 % over {}–{} s", plan.step, plan.ramp_end)
+            }
+            Disturbance::ExcitationStep => format!("U_exc +10 % at {} s", plan.step),
+        }
+    }
+
+    /// The `[[event]]` table.
+    pub fn event_toml(self, plan: &Plan) -> String {
+        let (signal, scale, end) = match self {
+            Disturbance::TorqueStep => ("mechanical_torque", 1.1, None),
+            Disturbance::ResistanceUp => ("consumer_resistance", 1.1, None),
+            Disturbance::ResistanceDown => ("consumer_resistance", 0.7, None),
+            Disturbance::TorqueRamp => ("mechanical_torque", 1.2, Some(plan.ramp_end)),
+            Disturbance::ExcitationStep => ("excitation_voltage", 1.1, None),
+        };
+        let mut s = format!(
+            "[[event]]\ntime = {:?}\nsignal = \"{signal}\"\nscale = {scale:?}\n",
+            plan.step
+        );
+        if let Some(end) = end {
+            let _ = writeln!(s, "end = {end:?}");
+        }
+        s
+    }
+}
+
+/// The operating point of a run.
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub enum Operating {
+    /// The reference machine's nominal point (R_c = 32 Ω, U_exc = 462 V).
+    Nominal,
+    /// R_c doubled (half the load power) with the excitation voltage that
+    /// keeps the terminal voltage at its nominal value.
+    Far {
+        /// The consumer resistance (Ω).
+        consumer_resistance: f64,
+        /// The excitation voltage of the steady state (V).
+        excitation_voltage: f64,
+    },
+}
+
+impl Operating {
+    /// A file-name friendly name.
+    pub fn key(self) -> &'static str {
+        match self {
+            Operating::Nominal => "nominal",
+            Operating::Far { .. } => "far",
+        }
+    }
+
+    /// The `[plant]` keys of the operating point.
+    pub fn plant_toml(self) -> String {
+        match self {
+            Operating::Nominal => String::new(),
+            Operating::Far {
+                consumer_resistance,
+                excitation_voltage,
+            } => format!(
+                "consumer_resistance = {consumer_resistance:?}\nexcitation_voltage = {excitation_voltage:?}\n"
+            ),
+        }
+    }
+}
+
+/// One closed-loop case with the self-tuning regulator.
+#[derive(Debug, Clone, Copy)]
+pub struct Case {
+    /// The configuration.
+    pub config: Config,
+    /// `na`.
+    pub na: usize,
+    /// `nb`.
+    pub nb: usize,
+    /// λ.
+    pub lambda: f64,
+    /// ρ.
+    pub rho: f64,
+    /// The disturbance.
+    pub disturbance: Disturbance,
+    /// The operating point.
+    pub operating: Operating,
+}
+
+impl Case {
+    /// A Table I case (order 5, torque step, nominal point).
+    pub fn table1(config: Config, pair: &Pair) -> Self {
+        Self {
+            config,
+            na: 4,
+            nb: 5,
+            lambda: pair.lambda,
+            rho: pair.rho,
+            disturbance: Disturbance::TorqueStep,
+            operating: Operating::Nominal,
+        }
+    }
+
+    /// What the identification pre-run depends on (not λ, ρ or the disturbance).
+    pub fn ident_key(&self) -> String {
+        format!(
+            "{}-arx{}{}-{}",
+            self.config.key(),
+            self.na,
+            self.nb,
+            self.operating.key()
+        )
+    }
+
+    /// A file-name friendly name.
+    pub fn key(&self) -> String {
+        format!(
+            "{}_arx{}{}_l{}_r{}_{}_{}",
+            self.config.key(),
+            self.na,
+            self.nb,
+            self.lambda,
+            self.rho,
+            self.disturbance.key(),
+            self.operating.key()
+        )
+    }
+
+    /// The scenario file of this case with one seed.
+    pub fn scenario_toml(&self, plan: &Plan, seed: u64) -> String {
+        let c = self.config;
+        let mut s = String::new();
+        let _ = writeln!(
+            s,
+            "# selftune paper: {} configuration, ARX({},{},1), λ = {}, ρ = {}, {}.",
+            c.label(),
+            self.na,
+            self.nb,
+            self.lambda,
+            self.rho,
+            self.disturbance.label(plan)
+        );
+        let _ = write!(
+            s,
+            "[simulation]\nduration = {:?}\nsample_time = {:?}\nplant_step = 1e-4\nseed = {seed}\n\n",
+            plan.duration,
+            c.sample_time()
+        );
+        let _ = write!(
+            s,
+            "[plant]\nmodel = \"dwig\"\nsensor = \"moving-rms\"\n{}\n",
+            self.operating.plant_toml()
+        );
+        let _ = write!(
+            s,
+            "[controller]\nkind = \"gmv\"\ncontrol_penalty = {:?}\nu_star = \"model\"\nlimits = [0.0, 700.0]\nclose_at = {:?}\n",
+            self.rho, plan.close
+        );
+        if c == Config::Recommended {
+            s.push_str("variables = \"deviation\"\nincremental = true\nb0_sign = \"positive\"\nb0_min = 1e-3\n");
+        }
+        let _ = write!(
+            s,
+            "\n[estimator]\nkind = \"rls\"\nna = {}\nnb = {}\nnk = 1\nforgetting_factor = {:?}\n",
+            self.na, self.nb, self.lambda
+        );
+        if c == Config::Recommended {
+            let _ = writeln!(s, "trace_bound = {TRACE_BOUND:?}");
+        }
+        let _ = write!(
+            s,
+            "\n[identification]\nduration = {:?}\namplitude = 5.0\nhold = 0.05\n\n[noise]\nvariance = 0.01\nentry = \"input\"\n\n{}",
+            plan.ident,
+            self.disturbance.event_toml(plan)
+        );
+        s
+    }
+}
+
+/// The recommended configuration's bound on trace(P).
+pub const TRACE_BOUND: f64 = 10.0;

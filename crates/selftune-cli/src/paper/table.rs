@@ -1,0 +1,232 @@
+//! Summaries over seeds, `table1.csv` and the terminal table.
+
+use std::path::Path;
+
+use anyhow::{Context, Result};
+use selftune_sim::sweep::Summary;
+
+use super::exec::{CaseRuns, Outcome};
+use super::setup::{Pair, TABLE_I};
+
+/// A metric of a run, by name.
+pub struct Metric {
+    /// The CSV column stem.
+    pub key: &'static str,
+    /// Extracts the value (`None` = not settled / not available).
+    pub get: fn(&Outcome) -> Option<f64>,
+}
+
+/// The metrics of issue 7 §3 (and the figures beside them), in CSV order.
+pub const METRICS: [Metric; 12] = [
+    Metric {
+        key: "peak_deviation_v",
+        get: |o| o.metrics.peak_deviation.map(f64::abs),
+    },
+    Metric {
+        key: "relative_peak",
+        get: |o| o.metrics.relative_peak,
+    },
+    Metric {
+        key: "overshoot_v",
+        get: |o| Some(o.metrics.overshoot),
+    },
+    Metric {
+        key: "settling_1v_s",
+        get: |o| o.metrics.settling_time_absolute,
+    },
+    Metric {
+        key: "settling_relative_s",
+        get: |o| o.metrics.settling_time_relative,
+    },
+    Metric {
+        key: "max_excitation_v",
+        get: |o| o.metrics.peak_input,
+    },
+    Metric {
+        key: "steady_excitation_v",
+        get: |o| o.metrics.steady_input,
+    },
+    Metric {
+        key: "ise_v2s",
+        get: |o| Some(o.metrics.ise),
+    },
+    Metric {
+        key: "peak_since_close_v",
+        get: |o| Some(o.peak_since_close),
+    },
+    Metric {
+        key: "max_excitation_since_close_v",
+        get: |o| Some(o.max_input_since_close),
+    },
+    Metric {
+        key: "ise_since_close_v2s",
+        get: |o| Some(o.ise_since_close),
+    },
+    Metric {
+        key: "max_trace_p",
+        get: |o| o.trace_p_max,
+    },
+];
+
+/// The summary of a metric over a case's seeds.
+pub fn summary(runs: &CaseRuns, key: &str) -> Summary {
+    summary_of(&runs.outcomes, key)
+}
+
+/// The summary of a metric over outcomes.
+pub fn summary_of(outcomes: &[Outcome], key: &str) -> Summary {
+    let m = METRICS.iter().find(|m| m.key == key);
+    Summary::of(outcomes.iter().map(|o| m.and_then(|m| (m.get)(o))))
+}
+
+/// `median [q25–q75]` with `digits` decimals; unsettled runs counted.
+pub fn fmt_summary(s: &Summary, digits: usize) -> String {
+    let f = |v: Option<f64>| v.map_or_else(|| "–".to_string(), |v| format!("{v:.digits$}"));
+    let mut out = match s.median {
+        Some(_) => format!("{} [{}–{}]", f(s.median), f(s.q25), f(s.q75)),
+        None => "–".to_string(),
+    };
+    if s.missing > 0 {
+        out.push_str(&format!(" ({} n/a)", s.missing));
+    }
+    out
+}
+
+/// The pair of Table I with this λ and ρ.
+pub fn pair_of(runs: &CaseRuns) -> Option<&'static Pair> {
+    TABLE_I
+        .iter()
+        .find(|p| p.lambda == runs.case.lambda && p.rho == runs.case.rho)
+}
+
+/// Writes `table1.csv`: one row per configuration and pair, with `seeds`,
+/// `bursts` and, per metric, `_median`, `_q25`, `_q75`, `_min`, `_max` and
+/// `_missing` (runs where the figure does not exist, e.g. never settled).
+///
+/// # Errors
+///
+/// If the file cannot be written.
+pub fn write_csv(path: &Path, rows: &[CaseRuns]) -> Result<()> {
+    let ctx = || format!("writing {}", path.display());
+    let mut w = csv::Writer::from_path(path).with_context(ctx)?;
+    let mut header: Vec<String> = [
+        "configuration",
+        "case",
+        "lambda",
+        "rho",
+        "sample_time_s",
+        "seeds",
+        "bursts",
+        "seed_comment",
+        "seed_overshoot_v",
+        "seed_settling_s",
+        "seed_max_excitation_v",
+        "seed_steady_excitation_v",
+    ]
+    .iter()
+    .map(|s| s.to_string())
+    .collect();
+    for m in &METRICS {
+        for s in ["median", "q25", "q75", "min", "max", "missing"] {
+            header.push(format!("{}_{s}", m.key));
+        }
+    }
+    w.write_record(&header).with_context(ctx)?;
+    let cell = |v: Option<f64>| v.map_or_else(String::new, |v| format!("{v}"));
+    for r in rows {
+        let pair = pair_of(r);
+        let mut row = vec![
+            r.case.config.key().to_string(),
+            pair.map_or("", |p| p.case).to_string(),
+            format!("{}", r.case.lambda),
+            format!("{}", r.case.rho),
+            format!("{}", r.case.config.sample_time()),
+            r.outcomes.len().to_string(),
+            r.bursts().to_string(),
+            pair.map_or("", |p| p.comment).to_string(),
+            cell(pair.map(|p| p.seed.overshoot)),
+            pair.map_or("", |p| p.seed.settling).to_string(),
+            cell(pair.and_then(|p| p.seed.spike)),
+            cell(pair.and_then(|p| p.seed.steady)),
+        ];
+        for m in &METRICS {
+            let s = summary(r, m.key);
+            row.extend([
+                cell(s.median),
+                cell(s.q25),
+                cell(s.q75),
+                cell(s.min),
+                cell(s.max),
+                s.missing.to_string(),
+            ]);
+        }
+        w.write_record(&row).with_context(ctx)?;
+    }
+    w.flush().with_context(ctx)?;
+    Ok(())
+}
+
+/// The Table I comparison as Markdown rows (one table per configuration).
+pub fn markdown(rows: &[CaseRuns]) -> String {
+    let mut s = String::from(
+        "| case | λ | ρ | seed says | seed: overshoot / settling / U_exc | bursts | peak \\|Δy\\| (V) | ×open loop | settling ±1 V (s) | settling ±½·open loop (s) | max U_exc after step (V) | steady U_exc (V) | ISE (V²s) |\n\
+         |---|---|---|---|---|---|---|---|---|---|---|---|---|\n",
+    );
+    for r in rows {
+        let Some(p) = pair_of(r) else { continue };
+        let seed_u = match (p.seed.spike, p.seed.steady) {
+            (Some(v), _) => format!("spikes {v:.0} V"),
+            (None, Some(v)) => format!("settles at {v:.0} V"),
+            _ => "–".into(),
+        };
+        s.push_str(&format!(
+            "| {} | {} | {} | {} | {:.0} V / {} s / {} | {}/{} | {} | {} | {} | {} | {} | {} | {} |\n",
+            p.case,
+            p.lambda,
+            p.rho,
+            p.comment,
+            p.seed.overshoot,
+            p.seed.settling,
+            seed_u,
+            r.bursts(),
+            r.outcomes.len(),
+            fmt_summary(&summary(r, "peak_deviation_v"), 2),
+            fmt_summary(&summary(r, "relative_peak"), 2),
+            fmt_summary(&summary(r, "settling_1v_s"), 2),
+            fmt_summary(&summary(r, "settling_relative_s"), 2),
+            fmt_summary(&summary(r, "max_excitation_v"), 1),
+            fmt_summary(&summary(r, "steady_excitation_v"), 1),
+            fmt_summary(&summary(r, "ise_v2s"), 3),
+        ));
+    }
+    s
+}
+
+/// The table for the terminal.
+pub fn terminal(rows: &[CaseRuns]) -> String {
+    let mut s = format!(
+        "{:<12} {:<4} {:>6} {:>7} {:>7} {:>22} {:>20} {:>20} {:>16}\n",
+        "config", "case", "λ", "ρ", "bursts", "peak |Δy| V", "settle ±1 V s", "max U_exc V", "ISE V²s"
+    );
+    for r in rows {
+        let case = pair_of(r).map_or("", |p| p.case);
+        let short = |key: &str, d: usize| {
+            let m = summary(r, key);
+            let f = |v: Option<f64>| v.map_or_else(|| "–".to_string(), |v| format!("{v:.d$}"));
+            format!("{} [{}–{}]", f(m.median), f(m.q25), f(m.q75))
+        };
+        s.push_str(&format!(
+            "{:<12} {:<4} {:>6} {:>7} {:>7} {:>22} {:>20} {:>20} {:>16}\n",
+            r.case.config.key(),
+            case,
+            r.case.lambda,
+            r.case.rho,
+            format!("{}/{}", r.bursts(), r.outcomes.len()),
+            short("peak_deviation_v", 2),
+            short("settling_1v_s", 2),
+            short("max_excitation_v", 1),
+            short("ise_v2s", 3),
+        ));
+    }
+    s
+}

@@ -1,0 +1,469 @@
+//! Property tests of the robust variants (issue 3 §2): wind-up and its guards,
+//! agreement of the covariance forms, UD in f32, directional forgetting's
+//! invariant subspace, Kalman ≡ RLS, and convergence of every variant.
+
+mod common;
+
+use common::*;
+use faer::Mat;
+use proptest::prelude::*;
+use rand::Rng;
+use selftune_core::{ArxOrders, ArxRegressor, Estimator, EstimatorFlags};
+use selftune_rls::{
+    CovarianceReset, CovarianceUpdate, Forgetting, KalmanEstimator, NormalizedGradient, Rls,
+    RlsError, UdRls,
+};
+
+type Boxed = Box<dyn Estimator<f64, Error = RlsError>>;
+
+fn config(cases: u32) -> ProptestConfig {
+    ProptestConfig {
+        cases,
+        ..ProptestConfig::default()
+    }
+}
+
+/// ARX(na, nb) data with an exciting ±1 input, then `hold` samples of a
+/// constant input (the regressor settles to a constant vector), then exciting
+/// again. Returns the regressor rows and outputs.
+fn data_with_constant_stretch(
+    seed: u64,
+    orders: ArxOrders,
+    theta: &[f64],
+    hold: usize,
+) -> (Vec<f64>, Vec<f64>) {
+    let mut r = rng(seed);
+    let n = orders.n_parameters();
+    let mut reg = ArxRegressor::<f64, Vec<f64>>::new(orders).unwrap();
+    let mut phi = vec![0.0; n];
+    let (mut rows, mut ys) = (Vec::new(), Vec::new());
+    let total = 200 + hold + 200;
+    for t in 0..total {
+        reg.regressor(&mut phi);
+        let y: f64 = phi.iter().zip(theta).map(|(p, t)| p * t).sum();
+        rows.extend_from_slice(&phi);
+        ys.push(y);
+        reg.push_output(y);
+        let u = if (200..200 + hold).contains(&t) {
+            0.7
+        } else if r.random::<bool>() {
+            1.0
+        } else {
+            -1.0
+        };
+        reg.push_input(u);
+    }
+    (rows, ys)
+}
+
+/// Every variant with a covariance, with a name and the bound it promises on trace(P).
+fn guarded_variants(n: usize, lambda: f64, alpha: f64) -> Vec<(&'static str, Boxed, Option<f64>)> {
+    let b = || {
+        Rls::builder(n)
+            .forgetting_factor(lambda)
+            .initial_covariance_scalar(alpha)
+    };
+    let tr0 = alpha * n as f64;
+    vec![
+        (
+            "directional",
+            Box::new(b().forgetting(Forgetting::Directional).build().unwrap()) as Boxed,
+            None,
+        ),
+        (
+            "trace bound",
+            Box::new(b().trace_bound(10.0 * tr0).build().unwrap()),
+            Some(10.0 * tr0),
+        ),
+        (
+            "constant trace",
+            Box::new(b().constant_trace(tr0).build().unwrap()),
+            Some(tr0 * (1.0 + 1e-9)),
+        ),
+        (
+            "diagonal bounds",
+            Box::new(b().diagonal_bounds(1e-6, 10.0 * alpha).build().unwrap()),
+            Some(10.0 * alpha * n as f64),
+        ),
+        (
+            "reset schedule",
+            Box::new(
+                b().covariance_reset(CovarianceReset::Every { samples: 50 })
+                    .build()
+                    .unwrap(),
+            ),
+            None,
+        ),
+        (
+            "kalman",
+            Box::new(
+                KalmanEstimator::builder(n)
+                    .initial_covariance_scalar(alpha)
+                    .process_noise_scalar(1e-4)
+                    .measurement_variance(1.0)
+                    .build()
+                    .unwrap(),
+            ),
+            None,
+        ),
+        (
+            "ud",
+            Box::new(
+                UdRls::builder(n)
+                    .forgetting_factor(lambda)
+                    .initial_covariance_scalar(alpha)
+                    .build()
+                    .unwrap(),
+            ),
+            None,
+        ),
+        (
+            "joseph",
+            Box::new(
+                b().covariance_update(CovarianceUpdate::Joseph)
+                    .build()
+                    .unwrap(),
+            ),
+            None,
+        ),
+    ]
+}
+
+proptest! {
+    #![proptest_config(config(12))]
+
+    /// Over a run with a long constant-input stretch, plain exponential
+    /// forgetting winds up (trace(P) grows by more than three orders of
+    /// magnitude), while every variant keeps P exactly symmetric (UD: by
+    /// construction), positive definite and finite, and the bounded variants
+    /// keep their bound.
+    #[test]
+    fn guards_prevent_windup_that_plain_forgetting_shows(
+        seed in any::<u64>(), na in 1usize..=3, nb in 1usize..=3,
+        lambda in prop::sample::select(vec![0.9f64, 0.95, 0.98]),
+    ) {
+        let orders = ArxOrders::new(na, nb, 1).unwrap();
+        let n = orders.n_parameters();
+        let theta = random_arx(&mut rng(seed ^ 0x5eed), orders);
+        // long enough for λ^{−hold} ≥ 10⁵
+        let hold = (5.0 * std::f64::consts::LN_10 / -lambda.ln()).ceil() as usize;
+        let (phi, y) = data_with_constant_stretch(seed, orders, &theta, hold);
+        let alpha = 1.0;
+
+        let mut plain = Rls::builder(n).forgetting_factor(lambda).initial_covariance_scalar(alpha).build().unwrap();
+        let mut trace_before = 0.0;
+        let mut trace_max: f64 = 0.0;
+        for (k, (row, &yt)) in phi.chunks(n).zip(&y).enumerate() {
+            plain.update(row, yt).unwrap();
+            let t = plain.diagnostics().trace_p.unwrap();
+            if k == 199 { trace_before = t; }
+            if k >= 200 { trace_max = trace_max.max(t); }
+        }
+        prop_assert!(trace_max > 1e3 * trace_before,
+            "plain forgetting did not wind up: {trace_before:e} -> {trace_max:e}");
+
+        for (name, mut est, bound) in guarded_variants(n, lambda, alpha) {
+            let mut est_max: f64 = 0.0;
+            for (k, (row, &yt)) in phi.chunks(n).zip(&y).enumerate() {
+                est.update(row, yt).unwrap();
+                if k % 23 == 0 || k == y.len() - 1 {
+                    let p = covariance_of(&est);
+                    prop_assert!(exactly_symmetric(&p, n), "{name}: P not symmetric at {k}");
+                    prop_assert!(positive_definite(&p, n), "{name}: P not SPD at {k}");
+                    let t = trace(&p, n);
+                    est_max = est_max.max(t);
+                    if let Some(b) = bound {
+                        prop_assert!(t <= b * (1.0 + 1e-12), "{name}: trace {t} above its bound {b}");
+                    }
+                }
+            }
+            if name == "directional" || bound.is_some() {
+                prop_assert!(est_max < 1e-2 * trace_max, "{name}: wound up to {est_max:e}");
+            }
+        }
+    }
+
+    /// Joseph, symmetrized and UD agree with the standard form in f64.
+    #[test]
+    fn covariance_forms_agree_in_f64(
+        seed in any::<u64>(), n in 1usize..=10,
+        lambda in prop::sample::select(vec![1.0, 0.99, 0.95]),
+    ) {
+        let mut r = rng(seed);
+        let (_, phi, y) = random_regression(&mut r, n, 400, 0.3);
+        let p0 = random_spd(&mut r, n, 1.0);
+        let b = || Rls::builder(n).forgetting_factor(lambda).initial_covariance(&p0);
+        let mut standard = b().build().unwrap();
+        let mut others: Vec<(&str, Boxed)> = vec![
+            ("symmetrized", Box::new(b().covariance_update(CovarianceUpdate::Symmetrized).build().unwrap())),
+            ("joseph", Box::new(b().covariance_update(CovarianceUpdate::Joseph).build().unwrap())),
+            ("ud", Box::new(UdRls::builder(n).forgetting_factor(lambda).initial_covariance(&p0).build().unwrap())),
+        ];
+        for (row, &yt) in phi.chunks(n).zip(&y) {
+            let e = standard.update(row, yt).unwrap();
+            for (name, o) in others.iter_mut() {
+                let eo = o.update(row, yt).unwrap();
+                prop_assert!((e - eo).abs() <= 1e-9 * (1.0 + e.abs()), "{name}: ε {eo} vs {e}");
+            }
+        }
+        let p_std = covariance_of(&standard);
+        for (name, o) in &others {
+            let dt = max_rel_diff(o.parameters(), standard.parameters());
+            let dp = max_rel_diff(&covariance_of(o), &p_std);
+            prop_assert!(dt < 1e-10 && dp < 1e-9, "{name}: θ {dt:e}, P {dp:e}");
+        }
+    }
+
+    /// Directional forgetting leaves P⁻¹ unchanged on the directions the data
+    /// never excite: with P₀ = α·I, P v = α v for every v ⊥ the excited
+    /// subspace; exponential forgetting does not (P v = α λ^{−N} v).
+    #[test]
+    fn directional_forgetting_keeps_unexcited_directions(
+        seed in any::<u64>(), n in 2usize..=8, lambda in 0.9f64..0.999, alpha in 0.1f64..100.0,
+    ) {
+        let mut r = rng(seed);
+        let k = r.random_range(1..n); // dimension of the excited subspace
+        // a random orthogonal basis Q by faer QR
+        let a = Mat::from_fn(n, n, |_, _| r.random_range(-1.0..1.0));
+        let q = a.qr().compute_Q();
+        let mut dir = Rls::builder(n)
+            .forgetting(Forgetting::Directional)
+            .forgetting_factor(lambda)
+            .initial_covariance_scalar(alpha)
+            .build()
+            .unwrap();
+        let mut expo = Rls::builder(n).forgetting_factor(lambda).initial_covariance_scalar(alpha).build().unwrap();
+        let steps = 300;
+        for _ in 0..steps {
+            // φ = Σ_{j<k} z_j q_j
+            let z: Vec<f64> = (0..k).map(|_| r.random_range(-1.0..1.0)).collect();
+            let phi: Vec<f64> = (0..n).map(|i| (0..k).map(|j| q[(i, j)] * z[j]).sum()).collect();
+            let y = phi.iter().sum::<f64>();
+            dir.update(&phi, y).unwrap();
+            expo.update(&phi, y).unwrap();
+        }
+        let pd = covariance_of(&dir);
+        let pe = covariance_of(&expo);
+        for j in k..n {
+            let v: Vec<f64> = (0..n).map(|i| q[(i, j)]).collect();
+            let pv: Vec<f64> = (0..n).map(|i| (0..n).map(|l| pd[i * n + l] * v[l]).sum()).collect();
+            let err = pv.iter().zip(&v).map(|(a, b)| (a - alpha * b).abs()).fold(0.0, f64::max);
+            prop_assert!(err < 1e-8 * alpha, "directional: ‖Pv − αv‖ = {err:e}");
+            let vpv: f64 = (0..n).map(|i| v[i] * (0..n).map(|l| pe[i * n + l] * v[l]).sum::<f64>()).sum();
+            prop_assert!(vpv > 2.0 * alpha, "exponential forgetting should have grown P along v");
+        }
+        prop_assert!(positive_definite(&pd, n));
+    }
+
+    /// The Kalman estimator with R1 = 0 and P₀ scaled by R2 gives the same θ̂
+    /// as RLS with λ = 1.
+    #[test]
+    fn kalman_with_zero_process_noise_is_rls(
+        seed in any::<u64>(), n in 1usize..=8, r2 in 0.01f64..100.0,
+    ) {
+        let mut r = rng(seed);
+        let (_, phi, y) = random_regression(&mut r, n, 300, 0.5);
+        let p0 = random_spd(&mut r, n, 0.5);
+        let p0_k: Vec<f64> = p0.iter().map(|v| v * r2).collect();
+        let mut rls = Rls::builder(n).initial_covariance(&p0).build().unwrap();
+        let mut kal = KalmanEstimator::builder(n)
+            .initial_covariance(&p0_k)
+            .process_noise_scalar(0.0)
+            .measurement_variance(r2)
+            .build()
+            .unwrap();
+        for (row, &yt) in phi.chunks(n).zip(&y) {
+            rls.update(row, yt).unwrap();
+            kal.update(row, yt).unwrap();
+        }
+        let err = max_rel_diff(kal.parameters(), rls.parameters());
+        prop_assert!(err < 1e-9, "relative difference {err:e}");
+    }
+}
+
+fn all_variants(n: usize) -> Vec<(&'static str, Boxed, f64)> {
+    let b = || Rls::builder(n).forgetting_factor(0.98);
+    vec![
+        ("standard", Box::new(b().build().unwrap()) as Boxed, 1e-8),
+        (
+            "symmetrized",
+            Box::new(
+                b().covariance_update(CovarianceUpdate::Symmetrized)
+                    .build()
+                    .unwrap(),
+            ),
+            1e-8,
+        ),
+        (
+            "joseph",
+            Box::new(
+                b().covariance_update(CovarianceUpdate::Joseph)
+                    .build()
+                    .unwrap(),
+            ),
+            1e-8,
+        ),
+        (
+            "directional",
+            Box::new(b().forgetting(Forgetting::Directional).build().unwrap()),
+            1e-6,
+        ),
+        (
+            "constant trace",
+            Box::new(
+                b().forgetting_factor(1.0)
+                    .constant_trace(1.0)
+                    .build()
+                    .unwrap(),
+            ),
+            1e-8,
+        ),
+        (
+            "trace bound",
+            Box::new(b().trace_bound(1e5 * n as f64).build().unwrap()),
+            1e-8,
+        ),
+        (
+            "diagonal bounds",
+            Box::new(b().diagonal_bounds(1e-8, 1e4).build().unwrap()),
+            1e-8,
+        ),
+        (
+            "reset",
+            Box::new(
+                b().covariance_reset(CovarianceReset::Every { samples: 500 })
+                    .build()
+                    .unwrap(),
+            ),
+            1e-8,
+        ),
+        (
+            "ud",
+            Box::new(UdRls::builder(n).forgetting_factor(0.98).build().unwrap()),
+            1e-8,
+        ),
+        (
+            "kalman",
+            Box::new(
+                KalmanEstimator::builder(n)
+                    .process_noise_scalar(1e-3)
+                    .build()
+                    .unwrap(),
+            ),
+            1e-8,
+        ),
+        (
+            "normalized gradient",
+            Box::new(NormalizedGradient::builder(n).build().unwrap()),
+            1e-3,
+        ),
+    ]
+}
+
+proptest! {
+    #![proptest_config(config(12))]
+
+    /// Every variant converges to the true θ on a persistently exciting,
+    /// noise-free ARX plant (normalized gradient, a first-order method, to a
+    /// looser tolerance; directional forgetting keeps a trace of its prior
+    /// along weakly excited directions).
+    #[test]
+    fn every_variant_converges_on_noise_free_arx(
+        seed in any::<u64>(), na in 1usize..=2, nb in 1usize..=2,
+    ) {
+        let mut r = rng(seed);
+        let orders = ArxOrders::new(na, nb, 1).unwrap();
+        let theta = random_arx(&mut r, orders);
+        let (phi, y) = arx_data(&mut r, orders, &theta, 3000);
+        let n = orders.n_parameters();
+        for (name, mut est, tol) in all_variants(n) {
+            for (row, &yt) in phi.chunks(n).zip(&y) {
+                est.update(row, yt).unwrap();
+            }
+            let err = max_rel_diff(est.parameters(), &theta);
+            prop_assert!(err < tol, "{name}: relative error {err:e} > {tol:e}");
+        }
+    }
+}
+
+fn min_eigenvalue_2x2(p: &[f32]) -> f64 {
+    let (a, b, c) = (f64::from(p[0]), f64::from(p[1]), f64::from(p[3]));
+    (a + c) / 2.0 - (((a - c) / 2.0).powi(2) + b * b).sqrt()
+}
+
+/// An ill-conditioned f32 case: nearly collinear regressors φ = [1, 1 ± 10⁻⁴]
+/// with P₀ = 10⁶·I and λ = 0.99. The standard form loses positive
+/// definiteness within a few steps; UD keeps D > 0 (hence P = U D Uᵀ positive
+/// definite) at every step and a far better estimate.
+#[test]
+fn ud_keeps_positive_definiteness_in_f32_where_the_standard_form_fails() {
+    let mut standard = Rls::<f32>::builder(2)
+        .forgetting_factor(0.99)
+        .initial_covariance_scalar(1e6)
+        .build()
+        .unwrap();
+    let mut ud = UdRls::<f32>::builder(2)
+        .forgetting_factor(0.99)
+        .initial_covariance_scalar(1e6)
+        .build()
+        .unwrap();
+    let mut standard_lost = None;
+    for t in 0..2000 {
+        let phi = [1.0f32, 1.0 + 1e-4 * if t % 2 == 0 { 1.0 } else { -1.0 }];
+        let y = phi[0] + 2.0 * phi[1];
+        // the standard form may even refuse a sample once φᵀPφ < 0
+        let _ = standard.update(&phi, y);
+        ud.update(&phi, y).unwrap();
+        let mut p = [0f32; 4];
+        standard.covariance(&mut p).unwrap();
+        let min_eig = min_eigenvalue_2x2(&p);
+        if standard_lost.is_none() && (min_eig.is_nan() || min_eig <= 0.0) {
+            standard_lost = Some(t);
+        }
+        assert!(
+            ud.d().iter().all(|&d| d > 0.0 && d.is_finite()),
+            "UD lost D > 0 at {t}"
+        );
+        let mut q = [0f32; 4];
+        ud.covariance(&mut q).unwrap();
+        assert!(
+            min_eigenvalue_2x2(&q) > 0.0,
+            "U D Uᵀ not positive definite at {t}"
+        );
+    }
+    assert!(
+        standard_lost.is_some(),
+        "the standard form kept P positive definite: the case is not ill-conditioned"
+    );
+    let err = |est: &dyn Estimator<f32, Error = RlsError>| {
+        (f64::from(est.parameters()[0]) - 1.0).abs() + (f64::from(est.parameters()[1]) - 2.0).abs()
+    };
+    assert!(err(&ud) < 1e-2, "UD estimate error {}", err(&ud));
+    assert!(
+        err(&ud) < 0.1 * err(&standard),
+        "UD {} vs standard {}",
+        err(&ud),
+        err(&standard)
+    );
+}
+
+/// The poorly-excited flag is raised on a constant regressor and the guard flag
+/// while a trace bound acts.
+#[test]
+fn flags_report_poor_excitation_and_active_guards() {
+    let mut est = Rls::builder(2)
+        .forgetting_factor(0.9)
+        .initial_covariance_scalar(1.0)
+        .trace_bound(4.0)
+        .excitation_threshold(1e-2)
+        .build()
+        .unwrap();
+    let (mut poor, mut guard) = (false, false);
+    for _ in 0..300 {
+        est.update(&[1.0, 0.0], 1.0).unwrap();
+        let f = est.diagnostics().flags;
+        poor |= f.contains(EstimatorFlags::POORLY_EXCITED);
+        guard |= f.contains(EstimatorFlags::GUARD_ACTIVE);
+    }
+    assert!(poor && guard);
+}
