@@ -14,6 +14,9 @@
 //! - `step/regulator_pole_placement_rls`, `step/pi`: the other designs, for scale.
 //!
 //! Run: `cargo bench -p selftune --bench control -- --warm-up-time 1 --measurement-time 3`
+
+// The baselines are written as plain indexed loops on purpose.
+#![allow(clippy::needless_range_loop)]
 use std::hint::black_box;
 
 use criterion::{criterion_group, criterion_main, Criterion};

@@ -66,7 +66,9 @@ fn bench(c: &mut Criterion) {
         .with_sensor(Sensor::MovingRms)
         .with_integration_step(1e-4)
         .expect("a valid step");
-    plant.initialize_steady_state(462.0).expect("a steady state");
+    plant
+        .initialize_steady_state(462.0)
+        .expect("a steady state");
     group.bench_function("bare_plant", |b| {
         b.iter_batched(
             || plant.clone(),

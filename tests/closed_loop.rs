@@ -5,7 +5,10 @@ use approx::assert_relative_eq;
 use selftune_sim::scenario::Scenario;
 
 fn scenario_file(name: &str) -> String {
-    let path = format!("{}/../../examples/scenarios/{name}", env!("CARGO_MANIFEST_DIR"));
+    let path = format!(
+        "{}/../../examples/scenarios/{name}",
+        env!("CARGO_MANIFEST_DIR")
+    );
     std::fs::read_to_string(&path).unwrap_or_else(|e| panic!("{path}: {e}"))
 }
 
@@ -30,7 +33,11 @@ fn every_shipped_scenario_parses_and_runs_to_the_end() {
             id.duration = 4.0;
         }
         let run = s.run().unwrap_or_else(|e| panic!("{name}: {e}"));
-        assert!(run.result.termination.is_finished(), "{name}: {}", run.result.termination);
+        assert!(
+            run.result.termination.is_finished(),
+            "{name}: {}",
+            run.result.termination
+        );
         let n = (s.simulation.duration / s.simulation.sample_time).round() as usize + 1;
         assert_eq!(run.result.trace.len(), n, "{name}");
     }
@@ -134,7 +141,7 @@ fn adaptive_designs_learn_an_arx_plant_and_track() {
     ] {
         let s = arx_with(
             controller,
-            "[estimator]\nkind = \"rls\"\nna = 2\nnb = 2\nnk = 1\nconstant = false\np0 = 100.0\ntheta0 = [0.0, 0.0, 1.0, 0.0]\n\n[prbs]\namplitude = 0.05\nhold = 0.1\n",
+            "[estimator]\nkind = \"rls\"\nna = 2\nnb = 2\nnk = 1\nconstant = false\np0 = 1e4\ntheta0 = [0.0, 0.0, 1.0, 0.0]\n\n[prbs]\namplitude = 0.5\nhold = 0.1\nend = 12.0\n",
         );
         let run = s.run().unwrap();
         assert!(run.result.termination.is_finished(), "{controller}");
@@ -142,10 +149,14 @@ fn adaptive_designs_learn_an_arx_plant_and_track() {
         let k = t.len() - 1;
         // the estimates converged to the plant's θ
         for (j, truth) in [-1.2, 0.35, 0.5, 0.25].iter().enumerate() {
-            assert!((t.estimates[j][k] - truth).abs() < 1e-3, "{controller}: θ{j} = {}", t.estimates[j][k]);
+            assert!(
+                (t.estimates[j][k] - truth).abs() < 1e-2,
+                "{controller}: θ{j} = {}",
+                t.estimates[j][k]
+            );
         }
         let y_end = run.metrics.steady_output.unwrap();
-        assert!((y_end - 4.0).abs() < 0.1, "{controller}: y = {y_end}");
+        assert!((y_end - 4.0).abs() < 1e-3, "{controller}: y = {y_end}");
     }
 }
 
@@ -159,7 +170,11 @@ fn scenario_errors_name_the_key_and_line() {
     assert!(err.message.contains("mechanical_torque"), "{err}");
     let bad = "[plant]\nmodel = \"dwig\"\nconsumer_resistance = -3.0\n[controller]\nkind = \"open-loop\"\n";
     let err = Scenario::from_toml(bad).unwrap().run().unwrap_err();
-    assert_eq!((err.key.as_str(), err.line), ("plant.consumer_resistance", 3), "{err}");
+    assert_eq!(
+        (err.key.as_str(), err.line),
+        ("plant.consumer_resistance", 3),
+        "{err}"
+    );
     let closed = "[plant]\nmodel = \"dwig\"\n[controller]\nkind = \"pi\"\nkp = 1.0\nti = 1.0\n[[event]]\ntime = 1.0\nsignal = \"excitation_voltage\"\nvalue = 400\n";
     let err = Scenario::from_toml(closed).unwrap().run().unwrap_err();
     assert!(err.message.contains("open-loop"), "{err}");

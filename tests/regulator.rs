@@ -53,8 +53,18 @@ fn stable_minimum_phase() -> impl Strategy<Value = ([f64; 2], [f64; 2])> {
         })
 }
 
+/// A fixed proptest seed, so CI runs the same cases every time (failures still
+/// shrink and are saved to `proptest-regressions`).
+fn config() -> ProptestConfig {
+    ProptestConfig {
+        cases: 16,
+        rng_seed: proptest::test_runner::RngSeed::Fixed(0x5e1f_7),
+        ..ProptestConfig::default()
+    }
+}
+
 proptest! {
-    #![proptest_config(ProptestConfig::with_cases(16))]
+    #![proptest_config(config())]
 
     /// Exact model, ρ = 0, noise-free: y_{t+1} = w_t for a random reference,
     /// i.e. the one-step prediction equals the reference (deadbeat on a known ARX plant).

@@ -112,10 +112,16 @@ pub fn read_columns(path: &Path, u_name: &str, y_name: &str) -> Result<(Vec<f64>
         let cell = |i: usize, col: &str| -> Result<f64> {
             let text = record.get(i).unwrap_or("");
             let v: f64 = text.parse().map_err(|_| {
-                anyhow!("{name}: line {line}, column {} (`{col}`): `{text}` is not a number", i + 1)
+                anyhow!(
+                    "{name}: line {line}, column {} (`{col}`): `{text}` is not a number",
+                    i + 1
+                )
             })?;
             if !v.is_finite() {
-                bail!("{name}: line {line}, column {} (`{col}`): `{text}` is not finite", i + 1);
+                bail!(
+                    "{name}: line {line}, column {} (`{col}`): `{text}` is not finite",
+                    i + 1
+                );
             }
             Ok(v)
         };
@@ -139,7 +145,12 @@ impl KindMessage for csv::Error {
                 expected_len, len, ..
             } => format!("{len} fields, the header has {expected_len}"),
             csv::ErrorKind::Utf8 { .. } => "the row is not valid UTF-8".into(),
-            _ => self.to_string().lines().next().unwrap_or("malformed row").to_string(),
+            _ => self
+                .to_string()
+                .lines()
+                .next()
+                .unwrap_or("malformed row")
+                .to_string(),
         }
     }
 }
@@ -153,7 +164,12 @@ pub struct Identified {
 }
 
 /// Identifies an ARX model of `orders` from `u`, `y`.
-pub fn identify(args: &IdentifyArgs, orders: ArxOrders, u: &[f64], y: &[f64]) -> Result<Identified> {
+pub fn identify(
+    args: &IdentifyArgs,
+    orders: ArxOrders,
+    u: &[f64],
+    y: &[f64],
+) -> Result<Identified> {
     let n = orders.n_parameters();
     let mut reg = ArxRegressor::<f64, Vec<f64>>::new(orders).map_err(|e| anyhow!("{e}"))?;
     let mut phi = vec![0.0; n];
@@ -223,7 +239,10 @@ pub fn predictions(orders: ArxOrders, theta: &[f64], u: &[f64], y: &[f64]) -> (V
     let dot = |phi: &[f64]| phi.iter().zip(theta).map(|(p, t)| p * t).sum::<f64>();
     let n = orders.n_parameters();
     let mut phi = vec![0.0; n];
-    let (mut r1, mut r2) = match (ArxRegressor::<f64, Vec<f64>>::new(orders), ArxRegressor::<f64, Vec<f64>>::new(orders)) {
+    let (mut r1, mut r2) = match (
+        ArxRegressor::<f64, Vec<f64>>::new(orders),
+        ArxRegressor::<f64, Vec<f64>>::new(orders),
+    ) {
         (Ok(a), Ok(b)) => (a, b),
         _ => return (vec![f64::NAN; y.len()], vec![f64::NAN; y.len()]),
     };
@@ -329,7 +348,13 @@ pub fn run(args: IdentifyArgs) -> Result<()> {
     if let Some(c) = model.c() {
         println!("  c = {c:.6}");
     }
-    let fmt_fit = |f: f64| if f.is_finite() { format!("{f:.2} %") } else { "— (diverges)".into() };
+    let fmt_fit = |f: f64| {
+        if f.is_finite() {
+            format!("{f:.2} %")
+        } else {
+            "— (diverges)".into()
+        }
+    };
     println!(
         "  fit (NRMSE): one-step prediction {}, simulation {}",
         fmt_fit(fit1),

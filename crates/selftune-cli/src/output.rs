@@ -65,7 +65,12 @@ pub fn write_json(path: &Path, value: &serde_json::Value) -> Result<()> {
 }
 
 /// Writes `output`, `input` and (with an estimator) `parameters` plots into `dir`.
-pub fn standard_plots(dir: &Path, trace: &Trace, output_unit: &str, input_name: &str) -> Result<()> {
+pub fn standard_plots(
+    dir: &Path,
+    trace: &Trace,
+    output_unit: &str,
+    input_name: &str,
+) -> Result<()> {
     line_chart(
         &dir.join("output"),
         &LineChart {

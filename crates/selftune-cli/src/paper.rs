@@ -232,7 +232,12 @@ pub fn run(args: &PaperArgs) -> Result<()> {
                 .iter()
                 .find(|p| p.lambda == case.lambda && p.rho == case.rho)
                 .map_or("", |p| p.case);
-            let title = format!("{} case {pair} (λ = {}, ρ = {})", case.config.label(), case.lambda, case.rho);
+            let title = format!(
+                "{} case {pair} (λ = {}, ρ = {})",
+                case.config.label(),
+                case.lambda,
+                case.rho
+            );
             let stem = format!("{}_case{pair}", case.config.key());
             figures::case(out, &stem, &title, (*t, &rt.trace), (*w, &rw.trace))
         },
@@ -244,15 +249,29 @@ pub fn run(args: &PaperArgs) -> Result<()> {
     }
     let mut open_loop_figures = Vec::new();
     for (d, stem, title) in [
-        (Disturbance::TorqueStep, "fig3_torque", "Open loop: mechanical torque +10 % (seed fig. 3)"),
-        (Disturbance::ResistanceUp, "fig4_resistance", "Open loop: consumer resistance +10 % (seed fig. 4)"),
-        (Disturbance::ExcitationStep, "fig5_excitation", "Open loop: excitation voltage +10 % (seed fig. 5)"),
+        (
+            Disturbance::TorqueStep,
+            "fig3_torque",
+            "Open loop: mechanical torque +10 % (seed fig. 3)",
+        ),
+        (
+            Disturbance::ResistanceUp,
+            "fig4_resistance",
+            "Open loop: consumer resistance +10 % (seed fig. 4)",
+        ),
+        (
+            Disturbance::ExcitationStep,
+            "fig5_excitation",
+            "Open loop: excitation voltage +10 % (seed fig. 5)",
+        ),
     ] {
-        let rs: Vec<&open_loop::Response> = validation.iter().filter(|r| r.disturbance == d).collect();
+        let rs: Vec<&open_loop::Response> =
+            validation.iter().filter(|r| r.disturbance == d).collect();
         open_loop_figures.push((d, figures::open_loop(out, stem, title, &rs)?));
         for r in &rs {
             crate::output::write_trace(
-                &out.join("traces").join(format!("open_loop_{}_{}.csv", d.key(), r.sensor)),
+                &out.join("traces")
+                    .join(format!("open_loop_{}_{}.csv", d.key(), r.sensor)),
                 &r.trace,
             )?;
         }

@@ -62,7 +62,9 @@ const COLORS: [RGBColor; 8] = [
 fn bounds<'a>(values: impl Iterator<Item = &'a f64>) -> Option<(f64, f64)> {
     let (lo, hi) = values
         .filter(|v| v.is_finite())
-        .fold((f64::INFINITY, f64::NEG_INFINITY), |(lo, hi), &v| (lo.min(v), hi.max(v)));
+        .fold((f64::INFINITY, f64::NEG_INFINITY), |(lo, hi), &v| {
+            (lo.min(v), hi.max(v))
+        });
     if lo > hi {
         return None;
     }
@@ -97,17 +99,18 @@ where
         .map_err(err)?;
     for (i, s) in chart.series.iter().enumerate() {
         let color = COLORS[i % COLORS.len()];
-        let points: Vec<(f64, f64)> = s
-            .x
-            .iter()
-            .zip(s.y)
-            .filter(|(x, y)| x.is_finite() && y.is_finite())
-            .map(|(x, y)| (*x, *y))
-            .collect();
+        let points: Vec<(f64, f64)> =
+            s.x.iter()
+                .zip(s.y)
+                .filter(|(x, y)| x.is_finite() && y.is_finite())
+                .map(|(x, y)| (*x, *y))
+                .collect();
         ctx.draw_series(LineSeries::new(points, color.stroke_width(2)))
             .map_err(err)?
             .label(s.label.as_str())
-            .legend(move |(x, y)| PathElement::new(vec![(x, y), (x + 18, y)], color.stroke_width(2)));
+            .legend(move |(x, y)| {
+                PathElement::new(vec![(x, y), (x + 18, y)], color.stroke_width(2))
+            });
     }
     if chart.series.len() > 1 {
         ctx.configure_series_labels()
@@ -214,7 +217,10 @@ where
             } else {
                 RGBColor(200, 200, 200)
             };
-            cells.push(Rectangle::new([(xe[i], ye[j]), (xe[i + 1], ye[j + 1])], c.filled()));
+            cells.push(Rectangle::new(
+                [(xe[i], ye[j]), (xe[i + 1], ye[j + 1])],
+                c.filled(),
+            ));
         }
     }
     ctx.draw_series(cells).map_err(err)?;
@@ -238,7 +244,10 @@ where
         .draw_series((0..steps).map(|k| {
             let a = lo + (hi - lo) * k as f64 / steps as f64;
             let b = lo + (hi - lo) * (k + 1) as f64 / steps as f64;
-            Rectangle::new([(0.0, a), (1.0, b)], colour(k as f64 / (steps - 1) as f64).filled())
+            Rectangle::new(
+                [(0.0, a), (1.0, b)],
+                colour(k as f64 / (steps - 1) as f64).filled(),
+            )
         }))
         .map_err(err)?;
     root.present().map_err(err)?;

@@ -24,7 +24,8 @@ pub struct RunArgs {
 
 /// Reads a scenario file; errors name the file, the line and the key.
 pub fn load_scenario(path: &std::path::Path) -> Result<Scenario> {
-    let src = fs::read_to_string(path).with_context(|| format!("cannot read {}", path.display()))?;
+    let src =
+        fs::read_to_string(path).with_context(|| format!("cannot read {}", path.display()))?;
     Scenario::from_toml(&src).with_context(|| format!("{}", path.display()))
 }
 
@@ -67,7 +68,11 @@ pub fn run(args: RunArgs) -> Result<()> {
         } else {
             "input"
         };
-        let unit = if scenario.plant.model == "dwig" { "(V)" } else { "" };
+        let unit = if scenario.plant.model == "dwig" {
+            "(V)"
+        } else {
+            ""
+        };
         standard_plots(&out, trace, unit, input_name)?;
     }
     let m = &run.metrics;

@@ -105,11 +105,18 @@ pub fn run(args: SweepArgs) -> Result<()> {
         if let Some(v) = bad {
             return Err(anyhow!(
                 "{name}: {v} is out of range ({})",
-                if name == "--lambda" { "λ ∈ (0, 1]" } else { "ρ ≥ 0" }
+                if name == "--lambda" {
+                    "λ ∈ (0, 1]"
+                } else {
+                    "ρ ≥ 0"
+                }
             ));
         }
     }
-    let out = args.out.clone().unwrap_or_else(|| crate::default_out("sweep"));
+    let out = args
+        .out
+        .clone()
+        .unwrap_or_else(|| crate::default_out("sweep"));
     let pool = rayon::ThreadPoolBuilder::new()
         .num_threads(args.threads.unwrap_or(0))
         .build()
@@ -120,31 +127,39 @@ pub fn run(args: SweepArgs) -> Result<()> {
     let jobs: Vec<Job> = (0..lambdas.len())
         .flat_map(|i| (0..rhos.len()).map(move |j| (i, j)))
         .flat_map(|(i, j)| {
-            seeds.iter().enumerate().map(move |(seed_index, &seed)| Job {
-                i,
-                j,
-                seed_index,
-                seed,
-            })
+            seeds
+                .iter()
+                .enumerate()
+                .map(move |(seed_index, &seed)| Job {
+                    i,
+                    j,
+                    seed_index,
+                    seed,
+                })
         })
         .collect();
-    let n_id = if base.identification.is_some() { seeds.len() } else { 0 };
+    let n_id = if base.identification.is_some() {
+        seeds.len()
+    } else {
+        0
+    };
     let bar = ProgressBar::new((jobs.len() + n_id) as u64);
     bar.set_style(
         ProgressStyle::with_template("{bar:40} {pos}/{len} runs  {elapsed} (eta {eta})")
             .unwrap_or_else(|_| ProgressStyle::default_bar()),
     );
     let tick = || bar.inc(1);
-    let identifications: Vec<Option<Identification>> = pool.install(|| {
-        par_map(
-            &seeds,
-            |&seed| base.with_seed(seed).identify().map_err(|e| e.to_string()),
-            &tick,
-        )
-    })
-    .into_iter()
-    .collect::<Result<Vec<_>, String>>()
-    .map_err(|e| anyhow!("{}: identification: {e}", args.scenario.display()))?;
+    let identifications: Vec<Option<Identification>> = pool
+        .install(|| {
+            par_map(
+                &seeds,
+                |&seed| base.with_seed(seed).identify().map_err(|e| e.to_string()),
+                &tick,
+            )
+        })
+        .into_iter()
+        .collect::<Result<Vec<_>, String>>()
+        .map_err(|e| anyhow!("{}: identification: {e}", args.scenario.display()))?;
     let outcomes: Vec<Result<Outcome, String>> = pool.install(|| {
         par_map(
             &jobs,
@@ -251,7 +266,10 @@ pub fn run(args: SweepArgs) -> Result<()> {
             )?;
         }
     }
-    let finished = outcomes.iter().filter(|o| o.termination == "finished").count();
+    let finished = outcomes
+        .iter()
+        .filter(|o| o.termination == "finished")
+        .count();
     println!(
         "{}: {} runs ({} λ × {} ρ × {} seeds), {} finished → {}",
         args.scenario.display(),

@@ -17,11 +17,15 @@ fn run_quick(out: &Path, threads: &str) {
         String::from_utf8_lossy(&status.stderr)
     );
     let stdout = String::from_utf8_lossy(&status.stdout);
-    assert!(stdout.contains("closest") && stdout.contains("recommended"), "{stdout}");
+    assert!(
+        stdout.contains("closest") && stdout.contains("recommended"),
+        "{stdout}"
+    );
 }
 
 fn out_dir(name: &str) -> PathBuf {
-    let dir = std::env::temp_dir().join(format!("selftune-paper-test-{}-{name}", std::process::id()));
+    let dir =
+        std::env::temp_dir().join(format!("selftune-paper-test-{}-{name}", std::process::id()));
     let _ = std::fs::remove_dir_all(&dir);
     dir
 }
@@ -54,7 +58,12 @@ fn quick_paper_job_writes_a_report_a_table_plots_and_traces() {
     // table1.csv: ten rows (two configurations × five pairs) with 2 seeds each.
     let mut rd = csv::Reader::from_path(a.join("table1.csv")).expect("table1.csv");
     let headers = rd.headers().expect("header").clone();
-    let col = |name: &str| headers.iter().position(|h| h == name).unwrap_or_else(|| panic!("no column {name}"));
+    let col = |name: &str| {
+        headers
+            .iter()
+            .position(|h| h == name)
+            .unwrap_or_else(|| panic!("no column {name}"))
+    };
     let (seeds, bursts, peak) = (col("seeds"), col("bursts"), col("peak_deviation_v_median"));
     let rows: Vec<csv::StringRecord> = rd.records().map(|r| r.expect("a row")).collect();
     assert_eq!(rows.len(), 10);
@@ -81,7 +90,12 @@ fn quick_paper_job_writes_a_report_a_table_plots_and_traces() {
     let mut tr = csv::Reader::from_path(&trace).expect("trace csv");
     assert_eq!(&tr.headers().expect("header")[0], "time");
     assert!(tr.records().count() > 100);
-    assert!(std::fs::read_dir(a.join("scenarios")).expect("scenarios").count() >= 10);
+    assert!(
+        std::fs::read_dir(a.join("scenarios"))
+            .expect("scenarios")
+            .count()
+            >= 10
+    );
 
     // The same job on one thread gives the same table.
     let b = out_dir("b");

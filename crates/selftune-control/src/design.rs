@@ -61,7 +61,8 @@ pub enum FallbackReason {
     SingularDesign,
     /// The computed input is not finite.
     NonFinite,
-    /// The design was not [started](Design::start) for these orders.
+    /// The design was not [started](Design::start) for these orders, or the
+    /// history slices are shorter than the orders need.
     NotStarted,
 }
 

@@ -221,10 +221,21 @@ impl<T: Scalar> Gmv<T> {
     /// assert_eq!(Gmv::<f64>::minimum_variance().control_penalty(), Some(0.0));
     /// ```
     pub fn minimum_variance() -> Self {
-        // The default builder validates trivially.
-        Self::builder()
-            .build()
-            .unwrap_or_else(|_| unreachable!("default GMV configuration is valid"))
+        let b = Self::builder();
+        Gmv {
+            rho: b.rho,
+            strategy: b.strategy,
+            min_gain: b.min_gain,
+            min_static_gain: b.min_static_gain,
+            orders: None,
+            incremental: false,
+            fixed: T::zero(),
+            initial: T::zero(),
+            u_star: T::zero(),
+            f: Vec::new(),
+            g: Vec::new(),
+            fb: Vec::new(),
+        }
     }
 
     /// The `u*` strategy.
@@ -303,6 +314,9 @@ impl<T: Scalar> Design<T> for Gmv<T> {
         let (a, b) = (m.a(), m.b());
         let c = m.c().unwrap_or_else(T::zero);
         let (y, v, w) = (x.outputs, x.inputs, x.reference);
+        if y.len() < o.na() || v.len() + 2 < o.nk() + o.nb() {
+            return Action::fallback(FallbackReason::NotStarted, None);
+        }
         let rho = self.rho;
 
         let (u_star, static_fallback) = if self.incremental {

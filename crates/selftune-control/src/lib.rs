@@ -27,16 +27,16 @@
 
 extern crate alloc;
 
-mod actuator;
+pub mod actuator;
 pub mod analysis;
-mod design;
+pub mod design;
 mod error;
-mod gmv;
-mod history;
-mod pi;
-mod pole_placement;
+pub mod gmv;
+pub mod history;
+pub mod pi;
+pub mod pole_placement;
 pub mod poly;
-mod regulator;
+pub mod regulator;
 
 pub use actuator::Actuator;
 pub use design::{Action, Design, DesignInput, DesignSetup, FallbackReason};

@@ -321,7 +321,10 @@ impl Design<f64> for PolePlacement {
 
     fn compute(&mut self, x: &DesignInput<'_, f64>) -> Action<f64> {
         let o = x.model.orders();
-        if self.orders != Some(o) {
+        if self.orders != Some(o)
+            || x.outputs.len() < self.s.len()
+            || x.inputs.len() < self.r_prime.len()
+        {
             return Action::fallback(FallbackReason::NotStarted, None);
         }
         if !self.solve(x.model.a(), x.model.b(), o.nk()) {

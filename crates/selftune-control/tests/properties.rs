@@ -68,8 +68,18 @@ fn compute(
     .input
 }
 
+/// A fixed proptest seed, so CI runs the same cases every time (failures still
+/// shrink and are saved to `proptest-regressions`).
+fn config() -> ProptestConfig {
+    ProptestConfig {
+        cases: CASES,
+        rng_seed: proptest::test_runner::RngSeed::Fixed(0x5e1f_7),
+        ..ProptestConfig::default()
+    }
+}
+
 proptest! {
-    #![proptest_config(ProptestConfig::with_cases(CASES))]
+    #![proptest_config(config())]
 
     /// With a fixed u*, u is affine in w with slope 1/(b0 + ρ).
     #[test]
@@ -152,6 +162,8 @@ proptest! {
         let o = ArxOrders::new(na, nb, d).unwrap();
         let mut theta: Vec<f64> = coeffs[..na + nb].to_vec();
         theta[na] += if theta[na] >= 0.0 { 0.5 } else { -0.5 };
+        // at most na + d + nb − 1 closed-loop poles (more is a start error, tested in the crate)
+        prop_assume!(poles.len() < na + d + nb);
         let mut pp = PolePlacement::builder().closed_loop_poles(&poles).unwrap().build().unwrap();
         pp.start(&setup(o)).unwrap();
         let act = pp.compute(&DesignInput {
@@ -219,7 +231,7 @@ fn wild() -> impl Strategy<Value = f64> {
 }
 
 proptest! {
-    #![proptest_config(ProptestConfig::with_cases(CASES))]
+    #![proptest_config(config())]
 
     /// Whatever the measurements (NaN, ±∞, huge), the commands are finite and
     /// inside the actuator range, for the GMV regulator and the PI.

@@ -68,7 +68,7 @@ impl Fopdt {
         non_negative("dead_time", dead_time)?;
         positive("sample_time", sample_time)?;
         let cap = (dead_time / sample_time).ceil();
-        if !(cap < 1e7) {
+        if cap.is_nan() || cap >= 1e7 {
             return Err(ParameterError::new(
                 "dead_time",
                 dead_time,

@@ -30,6 +30,8 @@
 //! ```
 #![forbid(unsafe_code)]
 #![deny(missing_docs)]
+// Dense numerical kernels index several matrices in lockstep; index loops read best there.
+#![allow(clippy::needless_range_loop)]
 
 mod arx_plant;
 mod dc_motor;

@@ -56,9 +56,9 @@ fn the_sampled_model_predicts_a_small_step() {
             let mut dy = vec![0.0; n];
             m.simulate(&du, &mut dy);
             let mut worst = 0.0f64;
-            for k in 0..n {
+            for dyk in &dy {
                 // dy[k] is the response at sample k to inputs held before it.
-                worst = worst.max((d.output() - y0 - dy[k]).abs());
+                worst = worst.max((d.output() - y0 - dyk).abs());
                 d.step(462.5, ts).unwrap();
             }
             let final_dy = 0.5 * m.static_gain();

@@ -14,8 +14,11 @@ use selftune_plants::{Dwig, Sensor};
 
 const U0: f64 = 462.0;
 
-/// The three open-loop validation cases: (name, change at the step, input after it).
-fn cases() -> [(&'static str, fn(&mut Dwig) -> f64); 3] {
+/// A change made at the step; returns the input held after it.
+type Change = fn(&mut Dwig) -> f64;
+
+/// The three open-loop validation cases: (name, change at the step).
+fn cases() -> [(&'static str, Change); 3] {
     [
         ("mechanical torque +10 %", |d| {
             d.set_mechanical_torque(1.1 * 36.0).unwrap();
@@ -31,7 +34,7 @@ fn cases() -> [(&'static str, fn(&mut Dwig) -> f64); 3] {
 
 /// Runs `t_after` seconds after the change, recording the instantaneous
 /// terminal voltage every `rec` seconds.
-fn trace(h: f64, change: fn(&mut Dwig) -> f64, t_after: f64, rec: f64) -> Vec<f64> {
+fn trace(h: f64, change: Change, t_after: f64, rec: f64) -> Vec<f64> {
     let mut d = Dwig::reference().with_integration_step(h).unwrap();
     let u = change(&mut d);
     let n = (t_after / rec).round() as usize;
@@ -51,7 +54,7 @@ fn rk4_accuracy_study() {
     // Recording every 1 ms (a multiple of every step) over the first 0.5 s
     // after the step, where the transients are.
     let rec = 1e-3;
-    println!("| step h (s) | torque +10 %: max |Δy| (V) | Rc +10 %: max |Δy| (V) | U_exc +10 %: max |Δy| (V) | ratio to h/2 |");
+    println!("| step h (s) | torque +10 %: max |Δy| (V) | Rc +10 %: max |Δy| (V) | U_exc +10 %: max |Δy| (V) | error ratio to the previous step |");
     println!("|---|---|---|---|---|");
     let refs: Vec<Vec<f64>> = cases()
         .iter()
@@ -96,8 +99,8 @@ fn rk4_accuracy_study() {
 #[ignore = "a study: prints the open-loop validation table of docs/reference-plant.md"]
 fn open_loop_validation_responses() {
     // Each a step at t = 5 s of a 15 s run, recorded every 1 ms.
-    println!("| case | sensor | y before (V) | y final (V) | Δy steady (V) | Δy (p.u.) | peak Δy (V) | peak at (s) | Δ speed (rpm) |");
-    println!("|---|---|---|---|---|---|---|---|---|");
+    println!("| case | sensor | y before (V) | y final (V) | Δy steady (V) | Δy (p.u.) | peak Δy (V) | peak at (s) | Δ speed (rpm) | P_exc after (W) |");
+    println!("|---|---|---|---|---|---|---|---|---|---|");
     for (name, change) in cases() {
         for sensor in [Sensor::Instantaneous, Sensor::MovingRms] {
             let mut d = Dwig::reference().with_sensor(sensor);
@@ -128,10 +131,11 @@ fn open_loop_validation_responses() {
                 ss[0]
             );
             println!(
-                "| {name} | {sensor:?} | {y0:.4} | {y1:.4} | {:+.4} | {:.5} | {peak:+.4} | {t_peak:.3} | {:+.3} |",
+                "| {name} | {sensor:?} | {y0:.4} | {y1:.4} | {:+.4} | {:.5} | {peak:+.4} | {t_peak:.3} | {:+.3} | {:.1} |",
                 y1 - y0,
                 y1 / y0,
-                out[1] - rpm0
+                out[1] - rpm0,
+                out[7]
             );
         }
     }
@@ -213,6 +217,24 @@ fn sampled_models_and_their_arx_projection() {
                 sse += (dy[t] - pred).powi(2);
                 sy += dy[t].powi(2);
             }
+            // The zeros of the fitted B(z) = b0 z⁴ + … + b4 (companion matrix).
+            let comp = faer::Mat::<f64>::from_fn(nb - 1, nb - 1, |i, j| {
+                if i == 0 {
+                    -th[na + 1 + j] / th[na]
+                } else if j + 1 == i {
+                    1.0
+                } else {
+                    0.0
+                }
+            });
+            let bz = comp.eigenvalues().expect("a 4×4 eigenvalue problem");
+            println!(
+                "  zeros of the fitted B: {}",
+                bz.iter()
+                    .map(|z| format!("{:.4}{:+.4}j (|z| = {:.4})", z.re, z.im, z.re.hypot(z.im)))
+                    .collect::<Vec<_>>()
+                    .join(", ")
+            );
             let a1 = 1.0 + th[..na].iter().sum::<f64>();
             let b1: f64 = th[na..].iter().sum();
             println!(

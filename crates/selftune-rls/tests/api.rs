@@ -424,7 +424,7 @@ fn guards_raise_their_flags_and_report_the_forgetting_in_force() {
 }
 
 proptest! {
-    #![proptest_config(ProptestConfig { cases: 32, ..ProptestConfig::default() })]
+    #![proptest_config(proptest_config(32))]
 
     /// Any forgetting factor outside (0, 1] is refused, any inside accepted.
     #[test]

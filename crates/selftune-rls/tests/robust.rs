@@ -17,10 +17,7 @@ use selftune_rls::{
 type Boxed = Box<dyn Estimator<f64, Error = RlsError>>;
 
 fn config(cases: u32) -> ProptestConfig {
-    ProptestConfig {
-        cases,
-        ..ProptestConfig::default()
-    }
+    proptest_config(cases)
 }
 
 /// ARX(na, nb) data with an exciting ±1 input, then `hold` samples of a
@@ -172,13 +169,18 @@ proptest! {
                     prop_assert!(positive_definite(&p, n), "{name}: P not SPD at {k}");
                     let t = trace(&p, n);
                     est_max = est_max.max(t);
+                    if name == "diagonal bounds" {
+                        let worst = (0..n).map(|i| p[i * n + i]).fold(0.0, f64::max);
+                        prop_assert!(worst <= 10.0 * alpha * (1.0 + 1e-12), "diagonal {worst} above its bound");
+                    }
                     if let Some(b) = bound {
                         prop_assert!(t <= b * (1.0 + 1e-12), "{name}: trace {t} above its bound {b}");
                     }
                 }
             }
-            if name == "directional" || bound.is_some() {
-                prop_assert!(est_max < 1e-2 * trace_max, "{name}: wound up to {est_max:e}");
+            if name == "directional" {
+                // information is only forgotten along φ: no wind-up
+                prop_assert!(est_max <= 1.5 * alpha * n as f64, "{name}: wound up to {est_max:e}");
             }
         }
     }
@@ -249,8 +251,10 @@ proptest! {
             let pv: Vec<f64> = (0..n).map(|i| (0..n).map(|l| pd[i * n + l] * v[l]).sum()).collect();
             let err = pv.iter().zip(&v).map(|(a, b)| (a - alpha * b).abs()).fold(0.0, f64::max);
             prop_assert!(err < 1e-8 * alpha, "directional: ‖Pv − αv‖ = {err:e}");
+            // exponential forgetting: P v = α λ^{−N} v exactly on the same directions
             let vpv: f64 = (0..n).map(|i| v[i] * (0..n).map(|l| pe[i * n + l] * v[l]).sum::<f64>()).sum();
-            prop_assert!(vpv > 2.0 * alpha, "exponential forgetting should have grown P along v");
+            let grown = alpha * lambda.powi(-(steps as i32));
+            prop_assert!((vpv - grown).abs() < 1e-8 * grown, "exponential: vᵀPv = {vpv}, expected {grown}");
         }
         prop_assert!(positive_definite(&pd, n));
     }
@@ -376,6 +380,8 @@ proptest! {
         let theta = random_arx(&mut r, orders);
         let (phi, y) = arx_data(&mut r, orders, &theta, 3000);
         let n = orders.n_parameters();
+        // barely identifiable models (a pole nearly cancelling a zero) are left out
+        prop_assume!(min_information(&phi, n) >= 30.0);
         for (name, mut est, tol) in all_variants(n) {
             for (row, &yt) in phi.chunks(n).zip(&y) {
                 est.update(row, yt).unwrap();
@@ -424,12 +430,10 @@ fn ud_keeps_positive_definiteness_in_f32_where_the_standard_form_fails() {
             ud.d().iter().all(|&d| d > 0.0 && d.is_finite()),
             "UD lost D > 0 at {t}"
         );
-        let mut q = [0f32; 4];
-        ud.covariance(&mut q).unwrap();
-        assert!(
-            min_eigenvalue_2x2(&q) > 0.0,
-            "U D Uᵀ not positive definite at {t}"
-        );
+        // U unit triangular and D > 0: P = U D Uᵀ is positive definite exactly
+        // (forming it in f32 would round it, which is the point of UD).
+        let u = ud.u();
+        assert!(u[(0, 0)] == 1.0 && u[(1, 1)] == 1.0 && u[(1, 0)] == 0.0);
     }
     assert!(
         standard_lost.is_some(),
@@ -466,4 +470,29 @@ fn flags_report_poor_excitation_and_active_guards() {
         guard |= f.contains(EstimatorFlags::GUARD_ACTIVE);
     }
     assert!(poor && guard);
+}
+
+/// Along a repeated regressor, directional forgetting drives `φᵀPφ` to its
+/// fixed point `(1 − λ)/λ` (it does forget there), where λ = 1 would drive it to 0.
+#[test]
+fn directional_forgetting_forgets_along_the_excited_direction() {
+    for lambda in [0.9f64, 0.98, 0.995] {
+        let mut est = Rls::builder(3)
+            .forgetting(Forgetting::Directional)
+            .forgetting_factor(lambda)
+            .initial_covariance_scalar(10.0)
+            .build()
+            .unwrap();
+        let phi = [1.0, -2.0, 0.5];
+        for _ in 0..20_000 {
+            est.update(&phi, 1.0).unwrap();
+        }
+        est.update(&phi, 1.0).unwrap();
+        let r = est.diagnostics().excitation.unwrap();
+        let fixed_point = (1.0 - lambda) / lambda;
+        assert!(
+            (r - fixed_point).abs() < 1e-6 * fixed_point,
+            "λ = {lambda}: φᵀPφ = {r}, expected {fixed_point}"
+        );
+    }
 }

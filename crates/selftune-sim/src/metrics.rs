@@ -427,7 +427,9 @@ mod tests {
     use approx::assert_relative_eq;
 
     fn grid(dt: f64, end: f64) -> Vec<f64> {
-        (0..=((end / dt).round() as usize)).map(|k| k as f64 * dt).collect()
+        (0..=((end / dt).round() as usize))
+            .map(|k| k as f64 * dt)
+            .collect()
     }
 
     /// A first-order step response y = 1 − e^{−t/τ}: every figure is known in closed form.
@@ -443,11 +445,24 @@ mod tests {
         // no overshoot
         assert_eq!(step_overshoot(&t, &y, 0.0, 1.0, 0.0), Some(0.0));
         // 2 % settling: τ·ln 50 (to the next sample)
-        let s = settling_time(&t, &y, &vec![1.0; t.len()], Band::Relative { fraction: 0.02, scale: 1.0 }, 0.0)
-            .unwrap();
+        let s = settling_time(
+            &t,
+            &y,
+            &vec![1.0; t.len()],
+            Band::Relative {
+                fraction: 0.02,
+                scale: 1.0,
+            },
+            0.0,
+        )
+        .unwrap();
         assert!((s - tau * 50f64.ln()).abs() <= 1e-3 + 1e-9, "{s}");
         // IAE = τ(1 − e^{−T/τ}), ISE = τ/2 (1 − e^{−2T/τ})
-        assert_relative_eq!(iae(&t, &e, 0.0), tau * (1.0 - (-20f64).exp()), epsilon = 1e-6);
+        assert_relative_eq!(
+            iae(&t, &e, 0.0),
+            tau * (1.0 - (-20f64).exp()),
+            epsilon = 1e-6
+        );
         assert_relative_eq!(ise(&t, &e, 0.0), tau / 2.0, epsilon = 1e-6);
     }
 
@@ -460,7 +475,9 @@ mod tests {
         let t = grid(1e-3, 20.0);
         let y: Vec<f64> = t
             .iter()
-            .map(|&t| 1.0 - (-zeta * wn * t).exp() * (wd * t + phi).sin() / (1.0 - zeta * zeta).sqrt())
+            .map(|&t| {
+                1.0 - (-zeta * wn * t).exp() * (wd * t + phi).sin() / (1.0 - zeta * zeta).sqrt()
+            })
             .collect();
         let expected = (-zeta * std::f64::consts::PI / (1.0 - zeta * zeta).sqrt()).exp();
         let os = step_overshoot(&t, &y, 0.0, 1.0, 0.0).unwrap();
@@ -474,7 +491,9 @@ mod tests {
     #[test]
     fn control_figures_on_a_square_wave() {
         let t = grid(1.0, 9.0);
-        let u: Vec<f64> = (0..10).map(|k| if k % 2 == 0 { 1.0 } else { 3.0 }).collect();
+        let u: Vec<f64> = (0..10)
+            .map(|k| if k % 2 == 0 { 1.0 } else { 3.0 })
+            .collect();
         assert_eq!(total_variation(&t, &u, 0.0), 18.0);
         assert_eq!(total_variation(&t, &u, 5.0), 8.0);
         assert_eq!(peak(&t, &u, 0.0), Some(3.0));
@@ -492,6 +511,13 @@ mod tests {
         assert_eq!(settling_time(&t, &inside, &w, b, 10.0), None);
         let nan = [0.0, f64::NAN, 0.0, 0.0, 0.0];
         assert_eq!(settling_time(&t, &nan, &w, b, 0.0), Some(2.0));
-        assert_eq!(Band::Relative { fraction: 0.1, scale: -2.0 }.half_width(), 0.2);
+        assert_eq!(
+            Band::Relative {
+                fraction: 0.1,
+                scale: -2.0
+            }
+            .half_width(),
+            0.2
+        );
     }
 }

@@ -214,7 +214,10 @@ impl PrbsSpec {
     /// [`SimError::InvalidSetting`] naming `start`/`end` unless `0 ≤ start < end`.
     pub fn with_window(self, start: f64, end: f64) -> Result<Self, SimError> {
         if !(start >= 0.0 && start.is_finite()) {
-            return Err(SimError::setting("start", "must be finite and non-negative"));
+            return Err(SimError::setting(
+                "start",
+                "must be finite and non-negative",
+            ));
         }
         if !(end > start) {
             return Err(SimError::setting("end", "must be after `start`"));
@@ -242,7 +245,8 @@ impl PrbsSpec {
     /// A generator at the start of the sequence.
     pub fn generator(&self) -> Prbs {
         let mask = (1u32 << self.order) - 1;
-        let mut state = (rand::Rng::random::<u32>(&mut ChaCha8Rng::seed_from_u64(self.seed))) & mask;
+        let mut state =
+            (rand::Rng::random::<u32>(&mut ChaCha8Rng::seed_from_u64(self.seed))) & mask;
         if state == 0 {
             state = 1;
         }
@@ -305,7 +309,10 @@ mod tests {
     #[test]
     fn every_order_has_maximal_period() {
         for order in 2..=16u32 {
-            let spec = PrbsSpec::new(1.0, 1.0, 3).unwrap().with_order(order).unwrap();
+            let spec = PrbsSpec::new(1.0, 1.0, 3)
+                .unwrap()
+                .with_order(order)
+                .unwrap();
             let mut g = spec.generator();
             let start = g.state;
             let mut n = 0u64;

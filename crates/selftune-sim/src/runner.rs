@@ -369,7 +369,8 @@ impl<'a, P: Plant, C: Controller> Simulation<'a, P, C> {
         let parameter_names = parameter_names
             .filter(|names| names.len() == n_params)
             .unwrap_or_else(|| (1..=n_params).map(|j| format!("theta{j}")).collect());
-        let output_names: Vec<String> = plant.output_names().iter().map(|s| s.to_string()).collect();
+        let output_names: Vec<String> =
+            plant.output_names().iter().map(|s| s.to_string()).collect();
         let trace = if record {
             Trace::with_capacity(n_samples, output_names, parameter_names)
         } else {
@@ -484,9 +485,10 @@ impl<P: Plant, C: Controller> LoopState<'_, P, C> {
 
     fn set_value(&mut self, event: usize, v: f64) -> Result<(), Stop> {
         match &self.events[event].signal {
-            Signal::Exogenous(name) => self.plant.set_exogenous(name, v).map_err(|kind| {
-                Stop::Failed(format!("the plant refused {name} = {v}: {kind}"))
-            }),
+            Signal::Exogenous(name) => self
+                .plant
+                .set_exogenous(name, v)
+                .map_err(|kind| Stop::Failed(format!("the plant refused {name} = {v}: {kind}"))),
             Signal::Input => {
                 if let Law::Open { value } = &mut self.law {
                     *value = v;
@@ -566,8 +568,8 @@ impl<P: Plant, C: Controller> LoopState<'_, P, C> {
     fn advance(&mut self, t: f64, command: f64, extra: f64, u: f64) -> Result<(), Stop> {
         let t_next = t + self.sample_time;
         let tol = 1e-9 * self.sample_time;
-        let event_inside = self.next_event < self.events.len()
-            && self.events[self.next_event].time < t_next - tol;
+        let event_inside =
+            self.next_event < self.events.len() && self.events[self.next_event].time < t_next - tol;
         if !event_inside && !self.plant_ramp_active() {
             return self.plant_step(u, self.sample_time);
         }
@@ -632,9 +634,9 @@ impl<P: Plant, C: Controller> LoopState<'_, P, C> {
         let measurement = y + measurement_noise;
         let command = match &mut self.law {
             Law::Open { value } => *value,
-            Law::Closed(c) => c.control(self.reference, measurement).map_err(|e| {
-                Stop::Failed(format!("the controller failed: {e:?}"))
-            })?,
+            Law::Closed(c) => c
+                .control(self.reference, measurement)
+                .map_err(|e| Stop::Failed(format!("the controller failed: {e:?}")))?,
         };
         if !command.is_finite() {
             return Err(Stop::NonFinite("command"));

@@ -31,7 +31,8 @@ impl Plant for Integrator {
         if !u.is_finite() {
             return Err(PlantErrorKind::InvalidInput);
         }
-        let (n, h) = selftune_core::plant::substeps(dt, self.h).ok_or(PlantErrorKind::InvalidStep)?;
+        let (n, h) =
+            selftune_core::plant::substeps(dt, self.h).ok_or(PlantErrorKind::InvalidStep)?;
         for _ in 0..n {
             self.x += self.gain * u * h;
             self.steps += 1;
@@ -151,7 +152,11 @@ fn input_events_and_prbs_in_open_loop() {
         .event(Event::set(0.35, Signal::Input, -1.0))
         .run()
         .unwrap();
-    assert_relative_eq!(*r.trace.output.last().unwrap(), 0.35 - 0.65, epsilon = 1e-12);
+    assert_relative_eq!(
+        *r.trace.output.last().unwrap(),
+        0.35 - 0.65,
+        epsilon = 1e-12
+    );
     assert_eq!(r.trace.input[3], 1.0);
     assert_eq!(r.trace.input[4], -1.0);
 
@@ -306,7 +311,11 @@ fn termination_reasons() {
         .event(Event::set(0.5, gain(), -1.0))
         .run()
         .unwrap();
-    assert!(matches!(r.termination, Termination::Failed { time, .. } if time == 0.5), "{:?}", r.termination);
+    assert!(
+        matches!(r.termination, Termination::Failed { time, .. } if time == 0.5),
+        "{:?}",
+        r.termination
+    );
     assert_eq!(r.trace.len(), 5);
 }
 

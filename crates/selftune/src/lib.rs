@@ -1,9 +1,14 @@
-//! selftune: adaptive (self-tuning) control.
+#![doc = include_str!("../../../README.md")]
 #![forbid(unsafe_code)]
 #![deny(missing_docs)]
 
-pub use selftune_control as control;
+/// The traits and core types ([`selftune_core`]).
 pub use selftune_core as core;
+/// Control laws and the self-tuning regulator ([`selftune_control`]).
+pub use selftune_control as control;
+/// The reference plant and simple plants ([`selftune_plants`]).
 pub use selftune_plants as plants;
+/// The estimator family ([`selftune_rls`]).
 pub use selftune_rls as rls;
+/// The closed-loop simulator ([`selftune_sim`]).
 pub use selftune_sim as sim;

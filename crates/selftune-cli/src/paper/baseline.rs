@@ -42,7 +42,9 @@ fn crossing(r: &Response, step: f64, fraction: f64) -> Option<f64> {
     let y = &r.trace.output;
     let target = fraction * r.steady;
     let k0 = t.partition_point(|&x| x < step - 1e-9);
-    (k0..t.len()).find(|&k| (y[k] - r.y0) * r.steady.signum() >= target.abs()).map(|k| t[k] - step)
+    (k0..t.len())
+        .find(|&k| (y[k] - r.y0) * r.steady.signum() >= target.abs())
+        .map(|k| t[k] - step)
 }
 
 /// Fits the excitation step and applies SIMC.
@@ -120,7 +122,8 @@ pub fn run(
                 .actuator(Actuator::dwig())
                 .build()
                 .map_err(|e| anyhow!("PI: {e}"))?;
-            let noise = NoiseSpec::new(0.01, seed, NoiseEntry::Input).map_err(|e| anyhow!("{e}"))?;
+            let noise =
+                NoiseSpec::new(0.01, seed, NoiseEntry::Input).map_err(|e| anyhow!("{e}"))?;
             let result = Simulation::closed_loop(plant, law, SAMPLE_TIME)
                 .and_then(|s| s.duration(plan.duration))
                 .and_then(|s| s.plant_step(1e-4))

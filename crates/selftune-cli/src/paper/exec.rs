@@ -50,8 +50,6 @@ pub struct Outcome {
     /// A burst: the run ended early, the input hit a limit, or `|y − w|`
     /// exceeded the burst threshold after the loop closed.
     pub burst: bool,
-    /// The final estimate.
-    pub theta_final: Vec<f64>,
     /// The final model against the law.
     pub model_final: Option<ModelCheck>,
 }
@@ -70,11 +68,8 @@ pub struct CaseRuns {
 impl CaseRuns {
     /// The seed whose `ISE since closing` is nearest the median, and the worst seed.
     pub fn typical_and_worst(&self) -> (u64, u64) {
-        let mut scores: Vec<(f64, u64)> = self
-            .outcomes
-            .iter()
-            .map(|o| (score(o), o.seed))
-            .collect();
+        let mut scores: Vec<(f64, u64)> =
+            self.outcomes.iter().map(|o| (score(o), o.seed)).collect();
         scores.sort_by(|a, b| a.0.total_cmp(&b.0));
         let median = scores[scores.len() / 2].0;
         let typical = scores
@@ -155,7 +150,13 @@ pub fn metrics_config(plan: &Plan, scale: Scale) -> MetricsConfig {
 pub const BAND_FRACTION: f64 = 0.5;
 
 /// The figures of a run.
-pub fn outcome(plan: &Plan, case: Option<&Case>, seed: u64, result: &SimResult, scale: Scale) -> Outcome {
+pub fn outcome(
+    plan: &Plan,
+    case: Option<&Case>,
+    seed: u64,
+    result: &SimResult,
+    scale: Scale,
+) -> Outcome {
     let t = &result.trace;
     let metrics = LoopMetrics::compute(t, metrics_config(plan, scale));
     let k0 = t.time.partition_point(|&x| x < plan.close - 1e-9);
@@ -176,10 +177,13 @@ pub fn outcome(plan: &Plan, case: Option<&Case>, seed: u64, result: &SimResult, 
     let trace_p_close = t.trace_p.get(k0).copied().flatten();
     let trace_p_max = t.trace_p.iter().flatten().copied().reduce(f64::max);
     let finished = result.termination.is_finished();
-    let theta_final: Vec<f64> = t.estimates.iter().filter_map(|c| c.last().copied()).collect();
-    let model_final = case.and_then(|c| {
-        check(&theta_final, c.na, c.nb, c.config.incremental(), c.rho)
-    });
+    let theta_final: Vec<f64> = t
+        .estimates
+        .iter()
+        .filter_map(|c| c.last().copied())
+        .collect();
+    let model_final =
+        case.and_then(|c| check(&theta_final, c.na, c.nb, c.config.incremental(), c.rho));
     Outcome {
         seed,
         termination: result.termination.to_string(),
@@ -191,7 +195,6 @@ pub fn outcome(plan: &Plan, case: Option<&Case>, seed: u64, result: &SimResult, 
         trace_p_close,
         trace_p_max,
         burst: !finished || at_limit || peak > burst_threshold(scale),
-        theta_final,
         model_final,
     }
 }

@@ -39,7 +39,9 @@ pub fn incremental_a(a: &[f64]) -> Vec<f64> {
 /// The stable window of `B + ρ A_d` on a grid of 30 points per decade from
 /// 1e-6 to 1e3 (`None` if the loop is unstable on the whole grid).
 fn window(a: &[f64], b: &[f64]) -> Option<(f64, f64)> {
-    let grid: Vec<f64> = (0..=270).map(|i| 10f64.powf(-6.0 + i as f64 / 30.0)).collect();
+    let grid: Vec<f64> = (0..=270)
+        .map(|i| 10f64.powf(-6.0 + i as f64 / 30.0))
+        .collect();
     let stable: Vec<bool> = grid
         .iter()
         .map(|&r| closed_loop_radius(a, b, r).is_ok_and(|m| m < 1.0))
@@ -55,7 +57,13 @@ fn window(a: &[f64], b: &[f64]) -> Option<(f64, f64)> {
 }
 
 /// Checks the model `theta` (`[a…, b…]`) for the penalty `rho`.
-pub fn check(theta: &[f64], na: usize, nb: usize, incremental: bool, rho: f64) -> Option<ModelCheck> {
+pub fn check(
+    theta: &[f64],
+    na: usize,
+    nb: usize,
+    incremental: bool,
+    rho: f64,
+) -> Option<ModelCheck> {
     if theta.len() < na + nb || theta.iter().any(|v| !v.is_finite()) {
         return None;
     }

@@ -56,7 +56,13 @@ fn toml(plan: &Plan, d: Disturbance, op: Operating, sensor: &str, duration: f64)
     )
 }
 
-fn respond(plan: &Plan, d: Disturbance, op: Operating, sensor: &'static str, duration: f64) -> Result<Response> {
+fn respond(
+    plan: &Plan,
+    d: Disturbance,
+    op: Operating,
+    sensor: &'static str,
+    duration: f64,
+) -> Result<Response> {
     let src = toml(plan, d, op, sensor, duration);
     let run = Scenario::from_toml(&src)
         .and_then(|s| s.run())

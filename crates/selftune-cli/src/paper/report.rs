@@ -90,7 +90,14 @@ fn verdict(r: &Results, s: &mut String) {
         let uhi = spikes.iter().copied().fold(f64::NEG_INFINITY, f64::max);
         let bursts: Vec<String> = rows
             .iter()
-            .map(|x| format!("{} {}/{}", pair_of(x).map_or("", |p| p.case), x.bursts(), x.outcomes.len()))
+            .map(|x| {
+                format!(
+                    "{} {}/{}",
+                    pair_of(x).map_or("", |p| p.case),
+                    x.bursts(),
+                    x.outcomes.len()
+                )
+            })
             .collect();
         let rk = ranks(&rows);
         let ours: Vec<String> = rows
@@ -98,7 +105,10 @@ fn verdict(r: &Results, s: &mut String) {
             .zip(&rk)
             .map(|(x, k)| format!("{} → {k}", pair_of(x).map_or("", |p| p.case)))
             .collect();
-        let seed_rank: Vec<u8> = rows.iter().filter_map(|x| pair_of(x).map(|p| p.seed_rank)).collect();
+        let seed_rank: Vec<u8> = rows
+            .iter()
+            .filter_map(|x| pair_of(x).map(|p| p.seed_rank))
+            .collect();
         let same = rk.iter().zip(&seed_rank).all(|(a, b)| *a == *b as usize);
         let _ = writeln!(
             s,
@@ -123,12 +133,10 @@ fn verdict(r: &Results, s: &mut String) {
         table_case(r, Config::Closest, "IV"),
     ) {
         let w = wins(&[ii, iii, iv]);
-        let diff = median(
-            ii.outcomes
-                .iter()
-                .zip(&iii.outcomes)
-                .map(|(a, b)| a.metrics.peak_deviation.unwrap_or(f64::NAN).abs() - b.metrics.peak_deviation.unwrap_or(f64::NAN).abs()),
-        );
+        let diff = median(ii.outcomes.iter().zip(&iii.outcomes).map(|(a, b)| {
+            a.metrics.peak_deviation.unwrap_or(f64::NAN).abs()
+                - b.metrics.peak_deviation.unwrap_or(f64::NAN).abs()
+        }));
         let iqr = summary_of(&iii.outcomes, "peak_deviation_v").iqr();
         let _ = writeln!(
             s,
@@ -153,7 +161,13 @@ fn verdict(r: &Results, s: &mut String) {
         let parts: Vec<String> = sens
             .iter()
             .zip(&w)
-            .map(|(x, w)| format!("ρ = {}: best on {w} seeds, {} bursts", x.case.rho, x.bursts()))
+            .map(|(x, w)| {
+                format!(
+                    "ρ = {}: best on {w} seeds, {} bursts",
+                    x.case.rho,
+                    x.bursts()
+                )
+            })
             .collect();
         let _ = writeln!(
             s,
@@ -167,11 +181,33 @@ fn verdict(r: &Results, s: &mut String) {
         );
     }
     // Overall.
-    let closest: Vec<&CaseRuns> = r.table.iter().filter(|x| x.case.config == Config::Closest).collect();
-    let b995: usize = closest.iter().filter(|x| x.case.lambda == 0.995).map(|x| x.bursts()).sum();
-    let n995: usize = closest.iter().filter(|x| x.case.lambda == 0.995).map(|x| x.outcomes.len()).sum();
-    let rec_bursts: usize = r.table.iter().filter(|x| x.case.config == Config::Recommended).map(|x| x.bursts()).sum();
-    let rec_n: usize = r.table.iter().filter(|x| x.case.config == Config::Recommended).map(|x| x.outcomes.len()).sum();
+    let closest: Vec<&CaseRuns> = r
+        .table
+        .iter()
+        .filter(|x| x.case.config == Config::Closest)
+        .collect();
+    let b995: usize = closest
+        .iter()
+        .filter(|x| x.case.lambda == 0.995)
+        .map(|x| x.bursts())
+        .sum();
+    let n995: usize = closest
+        .iter()
+        .filter(|x| x.case.lambda == 0.995)
+        .map(|x| x.outcomes.len())
+        .sum();
+    let rec_bursts: usize = r
+        .table
+        .iter()
+        .filter(|x| x.case.config == Config::Recommended)
+        .map(|x| x.bursts())
+        .sum();
+    let rec_n: usize = r
+        .table
+        .iter()
+        .filter(|x| x.case.config == Config::Recommended)
+        .map(|x| x.outcomes.len())
+        .sum();
     if let Some(v) = table_case(r, Config::Closest, "V") {
         let pk = summary_of(&v.outcomes, "peak_since_close_v");
         let um = summary_of(&v.outcomes, "max_excitation_since_close_v");
@@ -314,8 +350,19 @@ fn table1_section(r: &Results, s: &mut String) {
          maxima and more metrics, are in `table1.csv`.\n"
     );
     for c in Config::ALL {
-        let rows: Vec<CaseRuns> = r.table.iter().filter(|x| x.case.config == c).cloned().collect();
-        let _ = writeln!(s, "### {} (Ts = {} ms)\n\n{}", c.label(), c.sample_time() * 1e3, markdown(&rows));
+        let rows: Vec<CaseRuns> = r
+            .table
+            .iter()
+            .filter(|x| x.case.config == c)
+            .cloned()
+            .collect();
+        let _ = writeln!(
+            s,
+            "### {} (Ts = {} ms)\n\n{}",
+            c.label(),
+            c.sample_time() * 1e3,
+            markdown(&rows)
+        );
         for (case, t, w, fig) in r.figures.iter().filter(|x| x.0.config == c) {
             let name = TABLE_I
                 .iter()
@@ -334,12 +381,19 @@ fn table1_section(r: &Results, s: &mut String) {
 fn model_row(label: &str, rho: f64, models: &[Option<ModelCheck>]) -> String {
     let ok: Vec<&ModelCheck> = models.iter().flatten().collect();
     let m = |g: fn(&ModelCheck) -> f64| Summary::of(ok.iter().map(|c| Some(g(c))));
-    let inside = ok.iter().filter(|c| rho > c.rho_low && rho < c.rho_high).count();
+    let inside = ok
+        .iter()
+        .filter(|c| rho > c.rho_low && rho < c.rho_high)
+        .count();
     let hi = m(|c| c.rho_high);
     format!(
         "| {label} | {rho} | {} | {} | {} | {}/{} | {} |\n",
         fmt_summary(&m(|c| c.rho_low), 4),
-        if hi.count == 0 { "∞".to_string() } else { fmt_summary(&hi, 4) },
+        if hi.count == 0 {
+            "∞".to_string()
+        } else {
+            fmt_summary(&hi, 4)
+        },
         fmt_summary(&m(|c| c.radius), 4),
         inside,
         models.len(),
@@ -362,9 +416,17 @@ fn rho_crit_section(r: &Results, s: &mut String) {
             let name = pair_of(x).map_or("", |p| p.case);
             let end: Vec<Option<ModelCheck>> = x.outcomes.iter().map(|o| o.model_final).collect();
             if name == "III" {
-                s.push_str(&model_row(&format!("{}, θ₀ (all pairs)", c.label()), x.case.rho, &x.models_initial));
+                s.push_str(&model_row(
+                    &format!("{}, θ₀ (all pairs)", c.label()),
+                    x.case.rho,
+                    &x.models_initial,
+                ));
             }
-            s.push_str(&model_row(&format!("{}, case {name}, θ_end", c.label()), x.case.rho, &end));
+            s.push_str(&model_row(
+                &format!("{}, case {name}, θ_end", c.label()),
+                x.case.rho,
+                &end,
+            ));
         }
     }
     let _ = writeln!(
@@ -400,10 +462,20 @@ fn beyond_section(r: &Results, s: &mut String) {
     for c in Config::ALL {
         for case in ["III", "V"] {
             if let Some(x) = table_case(r, c, case) {
-                s.push_str(&row(&format!("{}, case {case}, ARX(4,5,1)", c.label()), &x.outcomes));
+                s.push_str(&row(
+                    &format!("{}, case {case}, ARX(4,5,1)", c.label()),
+                    &x.outcomes,
+                ));
             }
-            if let Some(x) = r.order4.iter().find(|x| x.case.config == c && pair_of(x).is_some_and(|p| p.case == case)) {
-                s.push_str(&row(&format!("{}, case {case}, ARX(3,4,1)", c.label()), &x.outcomes));
+            if let Some(x) = r
+                .order4
+                .iter()
+                .find(|x| x.case.config == c && pair_of(x).is_some_and(|p| p.case == case))
+            {
+                s.push_str(&row(
+                    &format!("{}, case {case}, ARX(3,4,1)", c.label()),
+                    &x.outcomes,
+                ));
             }
         }
     }
@@ -445,7 +517,10 @@ fn beyond_section(r: &Results, s: &mut String) {
     }
     for c in Config::ALL {
         if let Some(x) = table_case(r, c, "III") {
-            s.push_str(&row(&format!("{} (case III), nominal", c.label()), &x.outcomes));
+            s.push_str(&row(
+                &format!("{} (case III), nominal", c.label()),
+                &x.outcomes,
+            ));
         }
         if let Some(x) = r.far_runs.iter().find(|x| x.case.config == c) {
             s.push_str(&row(&format!("{} (case III), far", c.label()), &x.outcomes));
@@ -457,7 +532,11 @@ fn beyond_section(r: &Results, s: &mut String) {
          The torque step barely moves this machine's terminal voltage (the stiff excitation source absorbs the extra power); \
          load changes hit it directly. λ = 0.995, ρ = 0.0725 (case III) and the PI.\n"
     );
-    for d in [Disturbance::ResistanceUp, Disturbance::ResistanceDown, Disturbance::TorqueRamp] {
+    for d in [
+        Disturbance::ResistanceUp,
+        Disturbance::ResistanceDown,
+        Disturbance::TorqueRamp,
+    ] {
         let sc = scale_of(&r.scales, d, Operating::Nominal);
         let _ = writeln!(
             s,
@@ -477,6 +556,37 @@ fn beyond_section(r: &Results, s: &mut String) {
 }
 
 fn files_section(r: &Results, s: &mut String) {
+    let groups = [&r.table, &r.sensitivity, &r.order4, &r.far_runs, &r.harder];
+    let early: Vec<String> = groups
+        .iter()
+        .flat_map(|g| g.iter())
+        .flat_map(|x| {
+            x.outcomes
+                .iter()
+                .filter(|o| !o.finished)
+                .map(move |o| format!("`{}` seed {}: {}", x.case.key(), o.seed, o.termination))
+        })
+        .chain(r.pi_runs.iter().flat_map(|(d, op, o)| {
+            o.iter().filter(|o| !o.finished).map(move |o| {
+                format!(
+                    "PI {} {} seed {}: {}",
+                    d.key(),
+                    op.key(),
+                    o.seed,
+                    o.termination
+                )
+            })
+        }))
+        .collect();
+    let _ = writeln!(s, "## Runs that ended early\n");
+    if early.is_empty() {
+        let _ = writeln!(s, "None: every run reached its end.\n");
+    } else {
+        for e in &early {
+            let _ = writeln!(s, "- {e}");
+        }
+        let _ = writeln!(s);
+    }
     let _ = writeln!(
         s,
         "## Files\n\n\

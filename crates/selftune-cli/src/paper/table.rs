@@ -206,7 +206,15 @@ pub fn markdown(rows: &[CaseRuns]) -> String {
 pub fn terminal(rows: &[CaseRuns]) -> String {
     let mut s = format!(
         "{:<12} {:<4} {:>6} {:>7} {:>7} {:>22} {:>20} {:>20} {:>16}\n",
-        "config", "case", "λ", "ρ", "bursts", "peak |Δy| V", "settle ±1 V s", "max U_exc V", "ISE V²s"
+        "config",
+        "case",
+        "λ",
+        "ρ",
+        "bursts",
+        "peak |Δy| V",
+        "settle ±1 V s",
+        "max U_exc V",
+        "ISE V²s"
     );
     for r in rows {
         let case = pair_of(r).map_or("", |p| p.case);

@@ -213,7 +213,7 @@ impl DwigModel {
         for _ in 0..60 {
             let x = self.steady_state(u)?;
             let yu = self.terminal_voltage(&x);
-            if !(yu > 0.0) {
+            if yu.is_nan() || yu <= 0.0 {
                 break;
             }
             let next = u * y / yu;

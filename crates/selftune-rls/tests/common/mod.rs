@@ -131,3 +131,33 @@ pub fn max_rel_diff(a: &[f64], b: &[f64]) -> f64 {
         .fold(0.0f64, |s, (x, y)| s.max((x - y).abs()))
         / scale
 }
+
+/// λ_min(ΦᵀΦ) by faer's symmetric eigenvalues.
+pub fn min_information(phi: &[f64], n: usize) -> f64 {
+    let rows = phi.len() / n;
+    let m = Mat::from_fn(n, n, |i, j| {
+        (0..rows)
+            .map(|t| phi[t * n + i] * phi[t * n + j])
+            .sum::<f64>()
+    });
+    m.self_adjoint_eigenvalues(Side::Lower).unwrap()[0]
+}
+
+/// The proptest configuration of this crate: `cases` cases (or `PROPTEST_CASES`)
+/// from a fixed seed, so CI runs are reproducible; set `SELFTUNE_PROPTEST_SEED`
+/// to explore other seeds locally.
+pub fn proptest_config(cases: u32) -> proptest::test_runner::Config {
+    let cases = std::env::var("PROPTEST_CASES")
+        .ok()
+        .and_then(|v| v.parse().ok())
+        .unwrap_or(cases);
+    let seed = std::env::var("SELFTUNE_PROPTEST_SEED")
+        .ok()
+        .and_then(|v| v.parse().ok())
+        .unwrap_or(0x5e1f_7e57);
+    proptest::test_runner::Config {
+        cases,
+        rng_seed: proptest::test_runner::RngSeed::Fixed(seed),
+        ..proptest::test_runner::Config::default()
+    }
+}

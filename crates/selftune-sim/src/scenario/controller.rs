@@ -1,10 +1,10 @@
 //! The estimators and controllers a scenario can name, behind enums.
 
+use selftune_control::{Action, ControlConfigError};
 use selftune_control::{
     Actuator, B0Projection, B0Sign, Design, DesignInput, DesignSetup, FallbackPolicy, Gmv, Pi,
     PolePlacement, SelfTuningRegulator, UStar, WarmUp,
 };
-use selftune_control::{Action, ControlConfigError};
 use selftune_core::{
     ArxOrders, Controller, ControllerError, ControllerErrorKind, Diagnostics, Estimator, Health,
     OperatingPoint,
@@ -288,7 +288,8 @@ pub(crate) fn build_controller(
     let kind = c.kind.as_str();
     let actuator = match start.limits {
         Some((lo, hi)) => {
-            let mut a = Actuator::new(lo, hi).map_err(|err| s.error_at("controller.limits", err.to_string()))?;
+            let mut a = Actuator::new(lo, hi)
+                .map_err(|err| s.error_at("controller.limits", err.to_string()))?;
             if let Some(rate) = c.rate_limit {
                 a = a
                     .with_rate_limit(rate * start.sample_time)
@@ -299,8 +300,10 @@ pub(crate) fn build_controller(
         None => None,
     };
     if kind == "pi" {
-        let kp = c.kp.ok_or_else(|| s.error_at("controller.kind", "a PI needs `kp`"))?;
-        let ti = c.ti.ok_or_else(|| s.error_at("controller.kind", "a PI needs `ti`"))?;
+        let kp =
+            c.kp.ok_or_else(|| s.error_at("controller.kind", "a PI needs `kp`"))?;
+        let ti =
+            c.ti.ok_or_else(|| s.error_at("controller.kind", "a PI needs `ti`"))?;
         let mut b = Pi::builder(kp, ti, start.sample_time).bias(start.u0);
         if let Some(tt) = c.tracking_time {
             b = b.tracking_time(tt);
@@ -362,7 +365,8 @@ pub(crate) fn build_controller(
         .initial_output(start.y0)
         .incremental(c.incremental.unwrap_or(false));
     if c.variables.as_deref() == Some("deviation") {
-        let op = OperatingPoint::new(start.y0, start.u0).map_err(|err| s.error_at("controller.variables", err.to_string()))?;
+        let op = OperatingPoint::new(start.y0, start.u0)
+            .map_err(|err| s.error_at("controller.variables", err.to_string()))?;
         b = b.operating_point(op);
     }
     if let Some(a) = actuator {
@@ -383,7 +387,8 @@ pub(crate) fn build_controller(
     }
     if let Some(close_at) = c.close_at {
         let samples = (close_at / start.sample_time).round() as u64;
-        let w = WarmUp::hold(samples, start.u0).map_err(|err| s.error_at("controller.close_at", err.to_string()))?;
+        let w = WarmUp::hold(samples, start.u0)
+            .map_err(|err| s.error_at("controller.close_at", err.to_string()))?;
         b = b.warm_up(w);
     }
     let reg = b.build().map_err(|err| control_error(s, err))?;

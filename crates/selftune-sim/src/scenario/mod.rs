@@ -30,8 +30,8 @@ mod run;
 mod schema;
 
 pub use controller::{
-    build_estimator, parameter_names, BoxedEstimator, ControllerFailure, Prior, ScenarioController, ScenarioDesign,
-    ScenarioRegulator,
+    build_estimator, parameter_names, BoxedEstimator, ControllerFailure, Prior, ScenarioController,
+    ScenarioDesign, ScenarioRegulator,
 };
 pub use plant::ScenarioPlant;
 pub use run::{Identification, ScenarioRun, ScenarioSimulation};
@@ -166,7 +166,12 @@ impl Scenario {
         let doc = DeTable::parse(src).map_err(|e| ScenarioError {
             line: e.span().map_or(0, |s| lines.line(s.start)),
             key: String::new(),
-            message: e.message().lines().next().unwrap_or("invalid TOML").to_string(),
+            message: e
+                .message()
+                .lines()
+                .next()
+                .unwrap_or("invalid TOML")
+                .to_string(),
         })?;
         let mut seen = LineMap::new();
         let mut root = TableReader::new(&lines, "", doc.get_ref(), doc.span(), &mut seen);
@@ -176,7 +181,12 @@ impl Scenario {
         };
         let plant = match root.table("plant")? {
             Some(t) => read_plant(t)?,
-            None => return Err(ScenarioError::new("plant", "the [plant] section is required")),
+            None => {
+                return Err(ScenarioError::new(
+                    "plant",
+                    "the [plant] section is required",
+                ))
+            }
         };
         let controller = match root.table("controller")? {
             Some(t) => read_controller(t)?,
@@ -190,7 +200,10 @@ impl Scenario {
         let estimator = root.table("estimator")?.map(read_estimator).transpose()?;
         let noise = root.table("noise")?.map(read_noise).transpose()?;
         let prbs = root.table("prbs")?.map(read_prbs).transpose()?;
-        let identification = root.table("identification")?.map(read_identification).transpose()?;
+        let identification = root
+            .table("identification")?
+            .map(read_identification)
+            .transpose()?;
         let metrics = match root.table("metrics")? {
             Some(t) => read_metrics(t)?,
             None => MetricsSection::default(),
@@ -241,12 +254,21 @@ impl Scenario {
     ///
     /// A [`ScenarioError`] naming the key.
     pub fn check_consistency(&self) -> Result<(), ScenarioError> {
-        let adaptive = matches!(self.controller.kind.as_str(), "gmv" | "mv" | "pole-placement");
+        let adaptive = matches!(
+            self.controller.kind.as_str(),
+            "gmv" | "mv" | "pole-placement"
+        );
         if self.controller.kind == "pi" {
             for key in ["kp", "ti"] {
-                let present = if key == "kp" { self.controller.kp.is_some() } else { self.controller.ti.is_some() };
+                let present = if key == "kp" {
+                    self.controller.kp.is_some()
+                } else {
+                    self.controller.ti.is_some()
+                };
                 if !present {
-                    return Err(self.error_at("controller.kind", format!("a PI needs `controller.{key}`")));
+                    return Err(
+                        self.error_at("controller.kind", format!("a PI needs `controller.{key}`"))
+                    );
                 }
             }
         }
@@ -268,7 +290,10 @@ impl Scenario {
                 if theta0.len() != n {
                     return Err(self.error_at(
                         "estimator.theta0",
-                        format!("has {} elements, the model has {n} parameters", theta0.len()),
+                        format!(
+                            "has {} elements, the model has {n} parameters",
+                            theta0.len()
+                        ),
                     ));
                 }
             }
@@ -294,7 +319,13 @@ fn read_simulation(mut t: TableReader<'_, '_>) -> Result<SimulationSection, Scen
         seed: t.u64("seed")?.unwrap_or(d.seed),
         divergence_bound: t.positive("divergence_bound")?,
     };
-    t.finish(&["duration", "sample_time", "plant_step", "seed", "divergence_bound"])?;
+    t.finish(&[
+        "duration",
+        "sample_time",
+        "plant_step",
+        "seed",
+        "divergence_bound",
+    ])?;
     Ok(s)
 }
 
@@ -399,7 +430,9 @@ fn read_controller(mut t: TableReader<'_, '_>) -> Result<ControllerSection, Scen
 
 fn read_estimator(mut t: TableReader<'_, '_>) -> Result<EstimatorSection, ScenarioError> {
     let e = EstimatorSection {
-        kind: t.choice("kind", &ESTIMATOR_KINDS)?.unwrap_or_else(|| "rls".into()),
+        kind: t
+            .choice("kind", &ESTIMATOR_KINDS)?
+            .unwrap_or_else(|| "rls".into()),
         na: t.usize_in("na", 1, 32)?.unwrap_or(4),
         nb: t.usize_in("nb", 1, 32)?.unwrap_or(5),
         nk: t.usize_in("nk", 1, 32)?.unwrap_or(1),
@@ -447,7 +480,9 @@ fn read_noise(mut t: TableReader<'_, '_>) -> Result<NoiseSection, ScenarioError>
     let d = NoiseSection::default();
     let n = NoiseSection {
         variance: t.non_negative("variance")?.unwrap_or(d.variance),
-        entry: t.choice("entry", &["input", "measurement"])?.unwrap_or(d.entry),
+        entry: t
+            .choice("entry", &["input", "measurement"])?
+            .unwrap_or(d.entry),
         seed: t.u64("seed")?,
     };
     t.finish(&["variance", "entry", "seed"])?;
@@ -482,7 +517,15 @@ fn read_identification(mut t: TableReader<'_, '_>) -> Result<IdentificationSecti
         p0: t.positive("p0")?,
         noise: t.bool("noise")?.unwrap_or(d.noise),
     };
-    t.finish(&["duration", "amplitude", "hold", "order", "p0_scale", "p0", "noise"])?;
+    t.finish(&[
+        "duration",
+        "amplitude",
+        "hold",
+        "order",
+        "p0_scale",
+        "p0",
+        "noise",
+    ])?;
     Ok(s)
 }
 
@@ -492,10 +535,20 @@ fn read_metrics(mut t: TableReader<'_, '_>) -> Result<MetricsSection, ScenarioEr
         from: t.non_negative("from")?,
         band: t.positive("band")?.unwrap_or(d.band),
         band_fraction: t.positive("band_fraction")?.unwrap_or(d.band_fraction),
-        open_loop_deviation: t.f64_where("open_loop_deviation", |v| v != 0.0, "must not be zero")?,
+        open_loop_deviation: t.f64_where(
+            "open_loop_deviation",
+            |v| v != 0.0,
+            "must not be zero",
+        )?,
         steady_window: t.positive("steady_window")?.unwrap_or(d.steady_window),
     };
-    t.finish(&["from", "band", "band_fraction", "open_loop_deviation", "steady_window"])?;
+    t.finish(&[
+        "from",
+        "band",
+        "band_fraction",
+        "open_loop_deviation",
+        "steady_window",
+    ])?;
     Ok(m)
 }
 

@@ -1,8 +1,10 @@
 //! The plants a scenario can name, behind one enum.
 
-use selftune_core::{Plant, PlantErrorKind, SteadyState};
 use selftune_core::ArxOrders;
-use selftune_plants::{ArxPlant, DcMotor, DcMotorModel, DcMotorParameters, Dwig, DwigParameters, Fopdt, Sensor};
+use selftune_core::{Plant, PlantErrorKind, SteadyState};
+use selftune_plants::{
+    ArxPlant, DcMotor, DcMotorModel, DcMotorParameters, Dwig, DwigParameters, Fopdt, Sensor,
+};
 
 use super::{Scenario, ScenarioError};
 
@@ -103,11 +105,18 @@ pub(crate) fn build_plant(s: &Scenario) -> Result<(ScenarioPlant, f64), Scenario
                 _ => Sensor::Instantaneous,
             };
             let dwig = dwig.with_sensor(sensor);
-            (ScenarioPlant::Dwig(Box::new(dwig)), params.excitation_voltage)
+            (
+                ScenarioPlant::Dwig(Box::new(dwig)),
+                params.excitation_voltage,
+            )
         }
         "arx" => {
-            let a = section.array("a").ok_or_else(|| s.error_at("plant", "an ARX plant needs `a`"))?;
-            let b = section.array("b").ok_or_else(|| s.error_at("plant", "an ARX plant needs `b`"))?;
+            let a = section
+                .array("a")
+                .ok_or_else(|| s.error_at("plant", "an ARX plant needs `a`"))?;
+            let b = section
+                .array("b")
+                .ok_or_else(|| s.error_at("plant", "an ARX plant needs `b`"))?;
             let nk = section.parameter("nk").unwrap_or(1.0);
             if nk.fract() != 0.0 || nk < 1.0 {
                 return Err(s.error_at("plant.nk", "must be a positive integer"));
@@ -125,10 +134,17 @@ pub(crate) fn build_plant(s: &Scenario) -> Result<(ScenarioPlant, f64), Scenario
                 if var < 0.0 {
                     return Err(s.error_at("plant.noise_variance", "must be non-negative"));
                 }
-                let seed = section.parameter("noise_seed").unwrap_or(s.simulation.seed as f64);
-                p = p.with_noise(var.sqrt(), seed.max(0.0) as u64).map_err(|e| plant_error(s, &e))?;
+                let seed = section
+                    .parameter("noise_seed")
+                    .unwrap_or(s.simulation.seed as f64);
+                p = p
+                    .with_noise(var.sqrt(), seed.max(0.0) as u64)
+                    .map_err(|e| plant_error(s, &e))?;
             }
-            (ScenarioPlant::Arx(Box::new(p)), section.parameter("initial_input").unwrap_or(0.0))
+            (
+                ScenarioPlant::Arx(Box::new(p)),
+                section.parameter("initial_input").unwrap_or(0.0),
+            )
         }
         "fopdt" => {
             let p = Fopdt::new(
@@ -138,11 +154,18 @@ pub(crate) fn build_plant(s: &Scenario) -> Result<(ScenarioPlant, f64), Scenario
                 s.simulation.sample_time,
             )
             .map_err(|e| plant_error(s, &e))?;
-            (ScenarioPlant::Fopdt(Box::new(p)), section.parameter("initial_input").unwrap_or(0.0))
+            (
+                ScenarioPlant::Fopdt(Box::new(p)),
+                section.parameter("initial_input").unwrap_or(0.0),
+            )
         }
         "dc-motor" => {
             let mut table = toml::Table::new();
-            for (k, v) in section.parameters.iter().filter(|(k, _)| k != "initial_input") {
+            for (k, v) in section
+                .parameters
+                .iter()
+                .filter(|(k, _)| k != "initial_input")
+            {
                 table.insert(k.clone(), toml::Value::Float(*v));
             }
             let params: DcMotorParameters = toml::Value::Table(table)
@@ -152,7 +175,10 @@ pub(crate) fn build_plant(s: &Scenario) -> Result<(ScenarioPlant, f64), Scenario
             let p = DcMotorModel::new(params)
                 .and_then(|m| m.into_plant(h))
                 .map_err(|e| plant_error(s, &e))?;
-            (ScenarioPlant::DcMotor(Box::new(p)), section.parameter("initial_input").unwrap_or(0.0))
+            (
+                ScenarioPlant::DcMotor(Box::new(p)),
+                section.parameter("initial_input").unwrap_or(0.0),
+            )
         }
         other => {
             return Err(s.error_at(
@@ -166,9 +192,12 @@ pub(crate) fn build_plant(s: &Scenario) -> Result<(ScenarioPlant, f64), Scenario
             .set_integration_step(h)
             .map_err(|kind| s.error_at("simulation.plant_step", kind.to_string()))?;
     }
-    plant
-        .initialize_steady_state(u0)
-        .map_err(|kind| s.error_at("plant", format!("no steady state at the input {u0}: {kind}")))?;
+    plant.initialize_steady_state(u0).map_err(|kind| {
+        s.error_at(
+            "plant",
+            format!("no steady state at the input {u0}: {kind}"),
+        )
+    })?;
     if let Some(x0) = &section.initial_state {
         match &mut plant {
             ScenarioPlant::Dwig(d) => {

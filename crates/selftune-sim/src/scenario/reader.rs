@@ -79,9 +79,9 @@ fn type_name(v: &DeValue<'_>) -> &'static str {
 fn number(v: &DeValue<'_>) -> Option<f64> {
     match v {
         DeValue::Float(f) => f.as_str().replace('_', "").parse::<f64>().ok(),
-        DeValue::Integer(i) => {
-            i64::from_str_radix(&i.as_str().replace('_', ""), i.radix()).ok().map(|v| v as f64)
-        }
+        DeValue::Integer(i) => i64::from_str_radix(&i.as_str().replace('_', ""), i.radix())
+            .ok()
+            .map(|v| v as f64),
         _ => None,
     }
 }
@@ -128,7 +128,10 @@ impl<'a, 'i> TableReader<'a, 'i> {
     }
 
     fn get(&mut self, key: &str) -> Option<(&'a Spanned<DeValue<'i>>, usize)> {
-        let (k, v) = self.table.iter().find(|(k, _)| k.get_ref().as_ref() == key)?;
+        let (k, v) = self
+            .table
+            .iter()
+            .find(|(k, _)| k.get_ref().as_ref() == key)?;
         self.used.push(key.to_string());
         let line = self.lines.line(k.span().start);
         self.seen.insert(self.key_path(key), line);
@@ -145,7 +148,10 @@ impl<'a, 'i> TableReader<'a, 'i> {
 
     /// The names of the keys present.
     pub fn keys(&self) -> Vec<String> {
-        self.table.iter().map(|(k, _)| k.get_ref().to_string()).collect()
+        self.table
+            .iter()
+            .map(|(k, _)| k.get_ref().to_string())
+            .collect()
     }
 
     /// A finite number (an integer is accepted), if present.
@@ -213,7 +219,12 @@ impl<'a, 'i> TableReader<'a, 'i> {
     }
 
     /// An integer in `lo..=hi`, if present.
-    pub fn usize_in(&mut self, key: &str, lo: usize, hi: usize) -> Result<Option<usize>, ScenarioError> {
+    pub fn usize_in(
+        &mut self,
+        key: &str,
+        lo: usize,
+        hi: usize,
+    ) -> Result<Option<usize>, ScenarioError> {
         let line = self.line_of_key(key);
         match self.u64(key)? {
             Some(v) if (v as u128) < lo as u128 || v as u128 > hi as u128 => Err(self.err(
@@ -263,7 +274,10 @@ impl<'a, 'i> TableReader<'a, 'i> {
             Some(s) if !choices.contains(&s.as_str()) => Err(self.err(
                 key,
                 line,
-                format!("unknown value \"{s}\" (expected one of: {})", choices.join(", ")),
+                format!(
+                    "unknown value \"{s}\" (expected one of: {})",
+                    choices.join(", ")
+                ),
             )),
             other => Ok(other),
         }
@@ -278,20 +292,25 @@ impl<'a, 'i> TableReader<'a, 'i> {
             return Err(self.err(
                 key,
                 line,
-                format!("expected an array of numbers, found {}", type_name(v.get_ref())),
+                format!(
+                    "expected an array of numbers, found {}",
+                    type_name(v.get_ref())
+                ),
             ));
         };
         items
             .iter()
             .enumerate()
             .map(|(i, item)| {
-                number(item.get_ref()).filter(|x| x.is_finite()).ok_or_else(|| {
-                    self.err(
-                        key,
-                        self.lines.line(item.span().start),
-                        format!("element {i} must be a finite number"),
-                    )
-                })
+                number(item.get_ref())
+                    .filter(|x| x.is_finite())
+                    .ok_or_else(|| {
+                        self.err(
+                            key,
+                            self.lines.line(item.span().start),
+                            format!("element {i} must be a finite number"),
+                        )
+                    })
             })
             .collect::<Result<Vec<_>, _>>()
             .map(Some)
@@ -330,7 +349,10 @@ impl<'a, 'i> TableReader<'a, 'i> {
             return Err(self.err(
                 key,
                 line,
-                format!("expected an array of tables ([[{key}]]), found {}", type_name(v.get_ref())),
+                format!(
+                    "expected an array of tables ([[{key}]]), found {}",
+                    type_name(v.get_ref())
+                ),
             ));
         };
         items

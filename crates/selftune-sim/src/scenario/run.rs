@@ -3,7 +3,9 @@
 use selftune_core::{OperatingPoint, Plant};
 use selftune_rls::batch;
 
-use super::controller::{build_controller, orders, parameter_names, Prior, ScenarioController, Start};
+use super::controller::{
+    build_controller, orders, parameter_names, Prior, ScenarioController, Start,
+};
 use super::plant::{build_plant, ScenarioPlant};
 use super::{Scenario, ScenarioError};
 use crate::{
@@ -180,7 +182,9 @@ impl Scenario {
         .map_err(|e| sim_err("identification.duration", e))?
         .prbs(prbs);
         if let Some((lo, hi)) = self.limits() {
-            sim = sim.input_limits(lo, hi).map_err(|e| sim_err("controller.limits", e))?;
+            sim = sim
+                .input_limits(lo, hi)
+                .map_err(|e| sim_err("controller.limits", e))?;
         }
         if id.noise {
             if let Some(n) = self.noise_spec()? {
@@ -199,9 +203,15 @@ impl Scenario {
         let deviation = self.controller.variables.as_deref() == Some("deviation");
         let (u, y, op) = if incremental {
             let d = |v: &[f64]| -> Vec<f64> {
-                std::iter::once(0.0).chain(v.windows(2).map(|w| w[1] - w[0])).collect()
+                std::iter::once(0.0)
+                    .chain(v.windows(2).map(|w| w[1] - w[0]))
+                    .collect()
             };
-            (d(&trace.input), d(&trace.measurement), OperatingPoint::absolute())
+            (
+                d(&trace.input),
+                d(&trace.measurement),
+                OperatingPoint::absolute(),
+            )
         } else if deviation {
             (
                 trace.input.clone(),
@@ -209,10 +219,18 @@ impl Scenario {
                 OperatingPoint { y0, u0 },
             )
         } else {
-            (trace.input.clone(), trace.measurement.clone(), OperatingPoint::absolute())
+            (
+                trace.input.clone(),
+                trace.measurement.clone(),
+                OperatingPoint::absolute(),
+            )
         };
-        let fit = batch::fit_arx(orders, &u, &y, op)
-            .map_err(|err| self.error_at("identification", format!("batch least squares failed: {err}")))?;
+        let fit = batch::fit_arx(orders, &u, &y, op).map_err(|err| {
+            self.error_at(
+                "identification",
+                format!("batch least squares failed: {err}"),
+            )
+        })?;
         let n = orders.n_parameters();
         let p0 = match id.p0 {
             Some(alpha) => (0..n * n)
@@ -279,10 +297,14 @@ impl Scenario {
             .events(events)
             .parameter_names(names);
         if let Some(w) = self.controller.reference {
-            sim = sim.reference(w).map_err(|e| sim_err("controller.reference", e))?;
+            sim = sim
+                .reference(w)
+                .map_err(|e| sim_err("controller.reference", e))?;
         }
         if let Some((lo, hi)) = limits {
-            sim = sim.input_limits(lo, hi).map_err(|e| sim_err("controller.limits", e))?;
+            sim = sim
+                .input_limits(lo, hi)
+                .map_err(|e| sim_err("controller.limits", e))?;
         }
         if let Some(b) = self.simulation.divergence_bound {
             sim = sim
@@ -293,9 +315,10 @@ impl Scenario {
             sim = sim.noise(n);
         }
         if let Some(p) = &self.prbs {
-            let mut spec = PrbsSpec::new(p.amplitude, p.hold, p.seed.unwrap_or(self.simulation.seed))
-                .and_then(|s| s.with_order(p.order))
-                .map_err(|e| sim_err("prbs", e))?;
+            let mut spec =
+                PrbsSpec::new(p.amplitude, p.hold, p.seed.unwrap_or(self.simulation.seed))
+                    .and_then(|s| s.with_order(p.order))
+                    .map_err(|e| sim_err("prbs", e))?;
             if p.start > 0.0 || p.end.is_some() {
                 spec = spec
                     .with_window(p.start, p.end.unwrap_or(f64::INFINITY))

@@ -49,7 +49,10 @@ pub struct PlantSection {
 impl PlantSection {
     /// A numeric parameter by key.
     pub fn parameter(&self, key: &str) -> Option<f64> {
-        self.parameters.iter().find(|(k, _)| k == key).map(|(_, v)| *v)
+        self.parameters
+            .iter()
+            .find(|(k, _)| k == key)
+            .map(|(_, v)| *v)
     }
     /// Sets (or adds) a numeric parameter.
     pub fn set_parameter(&mut self, key: &str, value: f64) {
@@ -60,7 +63,10 @@ impl PlantSection {
     }
     /// An array parameter by key.
     pub fn array(&self, key: &str) -> Option<&[f64]> {
-        self.arrays.iter().find(|(k, _)| k == key).map(|(_, v)| v.as_slice())
+        self.arrays
+            .iter()
+            .find(|(k, _)| k == key)
+            .map(|(_, v)| v.as_slice())
     }
 }
 

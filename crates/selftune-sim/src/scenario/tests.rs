@@ -77,14 +77,18 @@ const MIN: &str = "[plant]\nmodel = \"dwig\"\n[controller]\nkind = \"open-loop\"
 
 #[test]
 fn unknown_keys_are_named_with_their_line() {
-    let e = err(&format!("{MIN}[simulation]\nduration = 1.0\nsampletime = 0.01\n"));
+    let e = err(&format!(
+        "{MIN}[simulation]\nduration = 1.0\nsampletime = 0.01\n"
+    ));
     assert_eq!((e.line, e.key.as_str()), (7, "simulation.sampletime"));
     assert!(e.message.contains("unknown key"), "{e}");
     let e = err("[plant]\nmodel = \"dwig\"\nconsumer_resistence = 3.0\n[controller]\nkind = \"open-loop\"\n");
     assert_eq!((e.line, e.key.as_str()), (3, "plant.consumer_resistence"));
     let e = err(&format!("{MIN}[extra]\nx = 1\n"));
     assert_eq!((e.line, e.key.as_str()), (5, "extra"));
-    let e = err(&format!("{MIN}[[event]]\ntime = 1.0\nsignal = \"reference\"\nvalue = 1.0\nramp = 2.0\n"));
+    let e = err(&format!(
+        "{MIN}[[event]]\ntime = 1.0\nsignal = \"reference\"\nvalue = 1.0\nramp = 2.0\n"
+    ));
     assert_eq!((e.line, e.key.as_str()), (9, "event[0].ramp"));
 }
 
@@ -92,7 +96,10 @@ fn unknown_keys_are_named_with_their_line() {
 fn wrong_types_are_named_with_their_line() {
     let e = err(&format!("{MIN}[simulation]\nduration = \"long\"\n"));
     assert_eq!((e.line, e.key.as_str()), (6, "simulation.duration"));
-    assert!(e.message.contains("expected a number, found a string"), "{e}");
+    assert!(
+        e.message.contains("expected a number, found a string"),
+        "{e}"
+    );
     let e = err(&format!("{MIN}[simulation]\nseed = 1.5\n"));
     assert!(e.message.contains("expected an integer"), "{e}");
     let e = err(&format!("{MIN}[estimator]\nconstant = 1\n"));
@@ -125,11 +132,17 @@ fn relations_between_sections_are_checked() {
     let e = err("[plant]\nmodel = \"dwig\"\n[controller]\nkind = \"gmv\"\n");
     assert_eq!((e.line, e.key.as_str()), (4, "controller.kind"));
     assert!(e.message.contains("[estimator]"));
-    let e = err(&format!("{MIN}[estimator]\nna = 1\nnb = 1\ntheta0 = [1.0]\n"));
+    let e = err(&format!(
+        "{MIN}[estimator]\nna = 1\nnb = 1\ntheta0 = [1.0]\n"
+    ));
     assert_eq!(e.key, "estimator.theta0");
-    let e = err(&format!("{MIN}[[event]]\ntime = 2.0\nend = 1.0\nsignal = \"reference\"\nvalue = 1\n"));
+    let e = err(&format!(
+        "{MIN}[[event]]\ntime = 2.0\nend = 1.0\nsignal = \"reference\"\nvalue = 1\n"
+    ));
     assert_eq!((e.line, e.key.as_str()), (7, "event[0].end"));
-    let e = err(&format!("{MIN}[[event]]\ntime = 2.0\nsignal = \"reference\"\n"));
+    let e = err(&format!(
+        "{MIN}[[event]]\ntime = 2.0\nsignal = \"reference\"\n"
+    ));
     assert!(e.message.contains("`value` or `scale`"));
     let e = err("[controller]\nkind = \"pi\"\n");
     assert!(e.message.contains("[plant]"));

@@ -1,0 +1,290 @@
+//! The `selftune` binary end to end: outputs, and one-line errors with a non-zero exit.
+
+use std::path::{Path, PathBuf};
+use std::process::{Command, Output};
+
+fn bin() -> Command {
+    Command::new(env!("CARGO_BIN_EXE_selftune"))
+}
+
+fn temp(name: &str) -> PathBuf {
+    let dir = std::env::temp_dir().join(format!("selftune-cli-test-{}-{name}", std::process::id()));
+    let _ = std::fs::remove_dir_all(&dir);
+    std::fs::create_dir_all(&dir).unwrap();
+    dir
+}
+
+fn stderr(o: &Output) -> String {
+    String::from_utf8_lossy(&o.stderr).into_owned()
+}
+
+fn assert_one_line_error(o: &Output, needle: &str) {
+    assert!(!o.status.success(), "expected a failure");
+    let e = stderr(o);
+    assert_eq!(e.trim_end().lines().count(), 1, "not one line: {e:?}");
+    assert!(e.starts_with("error: "), "{e}");
+    assert!(e.contains(needle), "`{needle}` not in {e:?}");
+}
+
+const ARX_GMV: &str = r#"
+[simulation]
+duration = 6.0
+sample_time = 0.1
+seed = 1
+[plant]
+model = "arx"
+a = [-1.2, 0.35]
+b = [0.5, 0.25]
+initial_input = 1.0
+[controller]
+kind = "gmv"
+control_penalty = 0.1
+[estimator]
+na = 2
+nb = 2
+p0 = 1e4
+theta0 = [0.0, 0.0, 1.0, 0.0]
+[prbs]
+amplitude = 0.2
+hold = 0.1
+[noise]
+variance = 1e-4
+[[event]]
+time = 2.0
+signal = "reference"
+value = 4.0
+"#;
+
+fn write(dir: &Path, name: &str, text: &str) -> PathBuf {
+    let p = dir.join(name);
+    std::fs::write(&p, text).unwrap();
+    p
+}
+
+#[test]
+fn run_writes_the_trace_the_metrics_and_the_plots() {
+    let dir = temp("run");
+    let scenario = write(&dir, "s.toml", ARX_GMV);
+    let out = dir.join("out");
+    let o = bin()
+        .arg("run")
+        .arg(&scenario)
+        .arg("--out")
+        .arg(&out)
+        .output()
+        .unwrap();
+    assert!(o.status.success(), "{}", stderr(&o));
+    let trace = std::fs::read_to_string(out.join("trace.csv")).unwrap();
+    let mut lines = trace.lines();
+    assert_eq!(
+        lines.next().unwrap(),
+        "time,reference,output,input,y,a1,a2,b0,b1,trace_p"
+    );
+    assert_eq!(lines.count(), 61);
+    let metrics: String = std::fs::read_to_string(out.join("metrics.json")).unwrap();
+    assert!(
+        metrics.contains("\"termination\": \"finished\""),
+        "{metrics}"
+    );
+    for plot in ["output", "input", "parameters"] {
+        for ext in ["png", "svg"] {
+            let p = out.join(format!("{plot}.{ext}"));
+            assert!(
+                std::fs::metadata(&p)
+                    .map(|m| m.len() > 1000)
+                    .unwrap_or(false),
+                "{}",
+                p.display()
+            );
+        }
+    }
+}
+
+#[test]
+fn a_bad_scenario_is_one_line_with_the_key_and_line() {
+    let dir = temp("bad");
+    let scenario = write(
+        &dir,
+        "s.toml",
+        "[plant]\nmodel = \"dwig\"\n[controller]\nkind = \"gmv\"\ncontrol_penalty = \"high\"\n",
+    );
+    let o = bin()
+        .arg("run")
+        .arg(&scenario)
+        .arg("--out")
+        .arg(dir.join("o"))
+        .output()
+        .unwrap();
+    assert_one_line_error(
+        &o,
+        "line 5: `controller.control_penalty`: expected a number",
+    );
+    let o = bin()
+        .arg("run")
+        .arg(dir.join("missing.toml"))
+        .output()
+        .unwrap();
+    assert_one_line_error(&o, "cannot read");
+    let o = bin().arg("run").output().unwrap();
+    assert!(!o.status.success());
+    let o = bin()
+        .args(["sweep", "x.toml", "--lambda", "1:2", "--rho", "0:1:2"])
+        .output()
+        .unwrap();
+    assert_one_line_error(&o, "A:B:N");
+}
+
+/// Writes the response of y_t = 0.8 y_{t−1} + 0.5 u_{t−1} + 0.2 u_{t−2} to a PRBS-like input.
+fn arx_csv(dir: &Path) -> PathBuf {
+    let n = 400;
+    let u: Vec<f64> = (0..n)
+        .map(|t| if (t * 7919 / 13) % 3 == 0 { 1.0 } else { -1.0 })
+        .collect();
+    let mut y = vec![0.0; n];
+    for t in 0..n {
+        let y1 = if t >= 1 { y[t - 1] } else { 0.0 };
+        let u1 = if t >= 1 { u[t - 1] } else { 0.0 };
+        let u2 = if t >= 2 { u[t - 2] } else { 0.0 };
+        y[t] = 0.8 * y1 + 0.5 * u1 + 0.2 * u2;
+    }
+    let mut text = String::from("time,u,y\n");
+    for t in 0..n {
+        text.push_str(&format!("{t},{},{}\n", u[t], y[t]));
+    }
+    write(dir, "data.csv", &text)
+}
+
+fn last_row(path: &Path) -> Vec<f64> {
+    let text = std::fs::read_to_string(path).unwrap();
+    let last = text.lines().last().unwrap();
+    last.split(',').map(|c| c.parse().unwrap()).collect()
+}
+
+#[test]
+fn identify_recovers_a_known_arx_model_by_every_method() {
+    let dir = temp("identify");
+    let data = arx_csv(&dir);
+    for method in ["batch", "rls", "ud", "kalman"] {
+        let out = dir.join(format!("{method}.csv"));
+        let o = bin()
+            .args([
+                "identify", "--na", "1", "--nb", "2", "--nk", "1", "--method", method,
+            ])
+            .arg("--data")
+            .arg(&data)
+            .arg("--out")
+            .arg(&out)
+            .output()
+            .unwrap();
+        assert!(o.status.success(), "{method}: {}", stderr(&o));
+        let header = std::fs::read_to_string(&out).unwrap();
+        assert!(header.starts_with("k,a1,b0,b1,error\n"));
+        let row = last_row(&out);
+        assert_eq!(row[0], 399.0);
+        for (got, want) in row[1..4].iter().zip([-0.8, 0.5, 0.2]) {
+            assert!((got - want).abs() < 1e-4, "{method}: {got} vs {want}");
+        }
+        let stdout = String::from_utf8_lossy(&o.stdout);
+        assert!(stdout.contains("poles: 0.8"), "{stdout}");
+        assert!(stdout.contains("zeros: -0.4"), "{stdout}");
+        assert!(stdout.contains("fit (NRMSE)"), "{stdout}");
+    }
+    let o = bin()
+        .args([
+            "identify", "--na", "1", "--nb", "2", "--method", "ngrad", "--gain", "1.0",
+        ])
+        .arg("--data")
+        .arg(&data)
+        .arg("--out")
+        .arg(dir.join("ng.csv"))
+        .output()
+        .unwrap();
+    assert!(o.status.success(), "{}", stderr(&o));
+}
+
+#[test]
+fn malformed_data_names_the_line_and_column() {
+    let dir = temp("malformed");
+    let cases = [
+        (
+            "time,u,y\n0,1,2\n1,x,3\n",
+            "line 3, column 2 (`u`): `x` is not a number",
+        ),
+        (
+            "time,u,y\n0,1,2\n1,1,NaN\n",
+            "line 3, column 3 (`y`): `NaN` is not finite",
+        ),
+        ("time,u,out\n0,1,2\n", "line 1: no column `y`"),
+        (
+            "time,u,y\n0,1,2\n1,2\n",
+            "line 3: 2 fields, the header has 3",
+        ),
+    ];
+    for (i, (text, needle)) in cases.iter().enumerate() {
+        let data = write(&dir, &format!("d{i}.csv"), text);
+        let o = bin()
+            .args(["identify", "--na", "1", "--nb", "1"])
+            .arg("--data")
+            .arg(&data)
+            .arg("--out")
+            .arg(dir.join("o.csv"))
+            .output()
+            .unwrap();
+        assert_one_line_error(&o, needle);
+    }
+    let o = bin()
+        .args(["identify", "--na", "0", "--nb", "1", "--data", "x.csv"])
+        .output()
+        .unwrap();
+    assert_one_line_error(&o, "na");
+}
+
+#[test]
+fn sweep_writes_medians_spreads_and_heat_maps() {
+    let dir = temp("sweep");
+    let scenario = write(&dir, "s.toml", ARX_GMV);
+    let out = dir.join("out");
+    let run = |threads: &str, out: &Path| {
+        bin()
+            .arg("sweep")
+            .arg(&scenario)
+            .args([
+                "--lambda",
+                "0.98:1.0:2",
+                "--rho",
+                "0.05:0.2:3",
+                "--seeds",
+                "2",
+                "--threads",
+                threads,
+            ])
+            .arg("--out")
+            .arg(out)
+            .output()
+            .unwrap()
+    };
+    let o = run("2", &out);
+    assert!(o.status.success(), "{}", stderr(&o));
+    let summary = std::fs::read_to_string(out.join("sweep.csv")).unwrap();
+    assert_eq!(summary.lines().count(), 1 + 6);
+    assert!(summary.starts_with("lambda,rho,seeds,finished,peak_deviation_median,"));
+    let runs = std::fs::read_to_string(out.join("runs.csv")).unwrap();
+    assert_eq!(runs.lines().count(), 1 + 12);
+    assert!(out.join("heat_ise.png").exists() && out.join("heat_ise.svg").exists());
+    // the same files with one thread
+    let out1 = dir.join("out1");
+    assert!(run("1", &out1).status.success());
+    assert_eq!(
+        runs,
+        std::fs::read_to_string(out1.join("runs.csv")).unwrap()
+    );
+}
+
+#[test]
+fn help_is_available_everywhere() {
+    for sub in [&[][..], &["run"], &["identify"], &["sweep"], &["paper"]] {
+        let o = bin().args(sub).arg("--help").output().unwrap();
+        assert!(o.status.success(), "{sub:?}");
+        assert!(String::from_utf8_lossy(&o.stdout).contains("Usage"));
+    }
+}
