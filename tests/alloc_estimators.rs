@@ -13,10 +13,11 @@ use selftune::rls::{
     RlsError, UdRls,
 };
 
-fn estimators(n: usize) -> Vec<(&'static str, Box<dyn Estimator<f64, Error = RlsError>>)> {
+type Boxed = Box<dyn Estimator<f64, Error = RlsError>>;
+
+fn estimators(n: usize) -> Vec<(&'static str, Boxed)> {
     let rls = |f: fn(selftune::rls::RlsBuilder<f64>) -> selftune::rls::RlsBuilder<f64>| {
-        Box::new(f(Rls::builder(n).forgetting_factor(0.98)).build().unwrap())
-            as Box<dyn Estimator<f64, Error = RlsError>>
+        Box::new(f(Rls::builder(n).forgetting_factor(0.98)).build().unwrap()) as Boxed
     };
     vec![
         ("rls standard", rls(|b| b)),

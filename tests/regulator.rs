@@ -58,7 +58,7 @@ fn stable_minimum_phase() -> impl Strategy<Value = ([f64; 2], [f64; 2])> {
 fn config() -> ProptestConfig {
     ProptestConfig {
         cases: 16,
-        rng_seed: proptest::test_runner::RngSeed::Fixed(0x5e1f_7),
+        rng_seed: proptest::test_runner::RngSeed::Fixed(0x0005_e1f7),
         ..ProptestConfig::default()
     }
 }

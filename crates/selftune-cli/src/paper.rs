@@ -24,7 +24,6 @@ mod setup;
 mod table;
 
 use std::path::PathBuf;
-use std::sync::atomic::{AtomicUsize, Ordering};
 use std::time::Instant;
 
 use anyhow::{anyhow, Result};
@@ -63,6 +62,7 @@ pub(crate) struct Results {
     figures: Vec<(Case, u64, u64, figures::CaseFigures)>,
     open_loop_figures: Vec<(Disturbance, String)>,
     closed_loop_runs: usize,
+    mean_run_seconds: f64,
     identification_runs: usize,
     elapsed: f64,
 }
@@ -186,11 +186,11 @@ pub fn run(args: &PaperArgs) -> Result<()> {
         ProgressStyle::with_template("{bar:40} {pos}/{len} closed-loop runs {elapsed}")
             .unwrap_or_else(|_| ProgressStyle::default_bar()),
     );
-    let counter = AtomicUsize::new(0);
+    let stats = exec::RunStats::default();
     let tick = || bar.inc(1);
     let scale = |c: &Case| scale_of(&scales, c.disturbance, c.operating);
     let mut ids = Identifications::new();
-    let mut runs = run_cases(&plan, &all, &scale, &mut ids, &counter, &tick)?;
+    let mut runs = run_cases(&plan, &all, &scale, &mut ids, &stats, &tick)?;
     let identification_runs = ids.len();
     let mut take = |n: usize| -> Vec<CaseRuns> { runs.drain(..n).collect() };
     let table = take(table_cases.len());
@@ -206,7 +206,7 @@ pub fn run(args: &PaperArgs) -> Result<()> {
     let pi = baseline::tune(&plan, excitation_rms)?;
     let mut pi_runs = Vec::new();
     for (d, op) in pi_list {
-        let o = baseline::run(&plan, pi, d, op, scale_of(&scales, d, op), &counter)?;
+        let o = baseline::run(&plan, pi, d, op, scale_of(&scales, d, op), &stats)?;
         bar.inc(plan.seeds.len() as u64);
         pi_runs.push((d, op, o));
     }
@@ -292,7 +292,8 @@ pub fn run(args: &PaperArgs) -> Result<()> {
         pi_runs,
         figures: figure_list,
         open_loop_figures,
-        closed_loop_runs: counter.load(Ordering::Relaxed),
+        closed_loop_runs: stats.runs(),
+        mean_run_seconds: stats.mean_seconds(),
         identification_runs,
         elapsed: start.elapsed().as_secs_f64(),
     };
@@ -301,8 +302,9 @@ pub fn run(args: &PaperArgs) -> Result<()> {
     std::fs::write(&path, text).map_err(|e| anyhow!("writing {}: {e}", path.display()))?;
     print!("{}", table::terminal(&results.table));
     println!(
-        "{} closed-loop runs (+{} identification pre-runs, {} rerun for the plots) in {:.1} s → {}",
+        "{} closed-loop runs ({:.1} ms each on average) + {} identification pre-runs + {} reruns for the plots in {:.1} s → {}",
         results.closed_loop_runs,
+        results.mean_run_seconds * 1e3,
         results.identification_runs,
         2 * results.figures.len(),
         results.elapsed,

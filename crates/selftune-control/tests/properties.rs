@@ -73,7 +73,7 @@ fn compute(
 fn config() -> ProptestConfig {
     ProptestConfig {
         cases: CASES,
-        rng_seed: proptest::test_runner::RngSeed::Fixed(0x5e1f_7),
+        rng_seed: proptest::test_runner::RngSeed::Fixed(0x0005_e1f7),
         ..ProptestConfig::default()
     }
 }

@@ -361,3 +361,26 @@ proptest! {
         }
     }
 }
+
+#[test]
+fn the_model_under_the_core_rk4_gives_the_same_trajectory() {
+    use selftune_core::Rk4;
+    let mut d = Dwig::reference();
+    d.set_mechanical_torque(39.6).unwrap();
+    let mut r = Rk4::new(d.model().clone(), *d.state(), 5e-5).unwrap();
+    assert_eq!(r.exogenous_names(), d.exogenous_names());
+    for _ in 0..20 {
+        d.step(500.0, 0.005).unwrap();
+        r.step(500.0, 0.005).unwrap();
+    }
+    for (a, b) in d.state().iter().zip(r.state()) {
+        assert_relative_eq!(*a, *b, max_relative = 1e-12);
+    }
+    let (mut o1, mut o2) = ([0.0; 12], [0.0; 12]);
+    d.outputs(&mut o1);
+    r.outputs(&mut o2);
+    for (a, b) in o1.iter().zip(o2) {
+        assert_relative_eq!(*a, b, max_relative = 1e-9, epsilon = 1e-9);
+    }
+    assert_eq!(r.step(-1.0, 0.005), Err(PlantErrorKind::InvalidInput));
+}

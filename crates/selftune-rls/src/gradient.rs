@@ -102,7 +102,7 @@ impl<T: Scalar> NormalizedGradientBuilder<T> {
 /// use selftune_core::Estimator;
 /// use selftune_rls::NormalizedGradient;
 ///
-/// let mut est = NormalizedGradient::builder(2).adaptation_gain(1.0).build()?;
+/// let mut est = NormalizedGradient::<f64>::builder(2).adaptation_gain(1.0).build()?;
 /// for t in 0..500 {
 ///     let phi = [1.0, if t % 3 == 0 { 1.0 } else { -0.5 }];
 ///     est.update(&phi, 2.0 * phi[0] - phi[1])?;

@@ -16,7 +16,7 @@ use selftune_core::Scalar;
 /// Calls the fixed-size instance `$fixed::<N>` for `n` in `1..=16` (the sizes
 /// of adaptive loops, where a compile-time length lets the compiler unroll and
 /// vectorize without remainder handling), `$dynamic` otherwise.
-macro_rules! dispatch {
+macro_rules! dispatch_impl {
     ($n:expr, $fixed:ident, $dynamic:ident, ($($arg:expr),*)) => {
         match $n {
             1 => $fixed::<T, 1>($($arg),*),
@@ -39,11 +39,12 @@ macro_rules! dispatch {
         }
     };
 }
+pub(crate) use dispatch_impl as dispatch;
 
 /// `out = P φ`, column by column (`P` is `n × n`, `n = phi.len() = out.len()`).
 #[inline]
 pub(crate) fn mat_vec<T: Scalar>(p: &Mat<T>, phi: &[T], out: &mut [T]) {
-    dispatch!(phi.len(), mat_vec_fixed, mat_vec_dyn, (p, phi, out))
+    dispatch_impl!(phi.len(), mat_vec_fixed, mat_vec_dyn, (p, phi, out))
 }
 
 fn mat_vec_dyn<T: Scalar>(p: &Mat<T>, phi: &[T], out: &mut [T]) {
@@ -85,7 +86,7 @@ pub(crate) fn dot<T: Scalar>(a: &[T], b: &[T]) -> T {
 /// `P ← (P − c·g gᵀ)·scale`, exactly symmetric for a symmetric `P`.
 #[inline]
 pub(crate) fn sym_rank1<T: Scalar>(p: &mut Mat<T>, g: &[T], c: T, scale: T) {
-    dispatch!(g.len(), sym_rank1_fixed, sym_rank1_dyn, (p, g, c, scale))
+    dispatch_impl!(g.len(), sym_rank1_fixed, sym_rank1_dyn, (p, g, c, scale))
 }
 
 fn sym_rank1_dyn<T: Scalar>(p: &mut Mat<T>, g: &[T], c: T, scale: T) {

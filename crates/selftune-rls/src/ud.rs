@@ -117,6 +117,7 @@ impl<T: Scalar> UdRlsBuilder<T> {
             f: vec![T::zero(); n],
             v: vec![T::zero(); n],
             k: vec![T::zero(); n],
+            ra: vec![T::zero(); 2 * (n + 1)],
             samples: 0,
             adapting: true,
             diag: Diagnostics::new(),
@@ -187,9 +188,113 @@ pub struct UdRls<T: Scalar = f64> {
     f: Vec<T>,
     v: Vec<T>,
     k: Vec<T>,
+    /// Scratch: `α_j` then `1/α_j`, `j = 0 … n`.
+    ra: Vec<T>,
     samples: u64,
     adapting: bool,
     diag: Diagnostics<T>,
+}
+
+/// Pass 1 of Bierman's update: `f = Uᵀφ`, `v = D f`, `r = φᵀPφ = fᵀv`, and the
+/// reciprocals `1/α_j` of the prefix sums `α_j = λ + Σ_{i<j} f_i v_i` (all
+/// independent divisions, so they pipeline). Nothing of the state is written.
+#[inline(always)]
+#[allow(clippy::too_many_arguments)]
+fn ud_pass1<T: Scalar>(
+    n: usize,
+    u: &Mat<T>,
+    d: &[T],
+    phi: &[T],
+    lambda: T,
+    f: &mut [T],
+    v: &mut [T],
+    ra: &mut [T],
+) -> T {
+    let (al, ra) = ra.split_at_mut(n + 1);
+    let mut alpha = lambda;
+    al[0] = alpha;
+    for j in 0..n {
+        let col = &u.col_as_slice(j)[..j];
+        let fj = phi[j] + dot(col, &phi[..j]);
+        f[j] = fj;
+        v[j] = d[j] * fj;
+        alpha = alpha + fj * v[j];
+        al[j + 1] = alpha;
+    }
+    for (r, &a) in ra[..=n].iter_mut().zip(al.iter()) {
+        *r = T::one() / a;
+    }
+    alpha - lambda
+}
+
+/// Pass 2: updates `U`, `D` and the unnormalized gain `k` (see the module docs).
+/// `ra` holds `α_0 … α_n` then `1/α_0 … 1/α_n`.
+#[inline(always)]
+#[allow(clippy::too_many_arguments)]
+fn ud_pass2<T: Scalar>(
+    n: usize,
+    u: &mut Mat<T>,
+    d: &mut [T],
+    f: &[T],
+    v: &[T],
+    ra: &[T],
+    inv_lambda: T,
+    k: &mut [T],
+) {
+    let (al, ra) = ra.split_at(n + 1);
+    for j in 0..n {
+        let (fj, vj) = (f[j], v[j]);
+        // D_j ← D_j α_{j−1}/(α_j λ), in 0-based indices α_j/α_{j+1}
+        d[j] = d[j] * (al[j] * ra[j + 1]) * inv_lambda;
+        let mu = -fj * ra[j];
+        let col = &mut u.col_as_slice_mut(j)[..j];
+        for (uij, ki) in col.iter_mut().zip(&mut k[..j]) {
+            let old = *uij;
+            *uij = old + mu * *ki;
+            *ki = *ki + old * vj;
+        }
+        k[j] = vj;
+    }
+}
+
+/// Both passes with a compile-time `n` (`N`), so the triangular loops unroll.
+#[allow(clippy::too_many_arguments)]
+fn ud_fixed<T: Scalar, const N: usize>(
+    u: &mut Mat<T>,
+    d: &mut [T],
+    phi: &[T],
+    lambda: T,
+    f: &mut [T],
+    v: &mut [T],
+    ra: &mut [T],
+    k: &mut [T],
+) -> Option<T> {
+    let r = ud_pass1(N, u, d, phi, lambda, f, v, ra);
+    if !r.is_finite() {
+        return None;
+    }
+    ud_pass2(N, u, d, f, v, ra, T::one() / lambda, k);
+    Some(ra[2 * N + 1])
+}
+
+#[allow(clippy::too_many_arguments)]
+fn ud_dyn<T: Scalar>(
+    u: &mut Mat<T>,
+    d: &mut [T],
+    phi: &[T],
+    lambda: T,
+    f: &mut [T],
+    v: &mut [T],
+    ra: &mut [T],
+    k: &mut [T],
+) -> Option<T> {
+    let n = phi.len();
+    let r = ud_pass1(n, u, d, phi, lambda, f, v, ra);
+    if !r.is_finite() {
+        return None;
+    }
+    ud_pass2(n, u, d, f, v, ra, T::one() / lambda, k);
+    Some(ra[2 * n + 1])
 }
 
 impl<T: Scalar> UdRls<T> {
@@ -250,37 +355,27 @@ impl<T: Scalar> Estimator<T> for UdRls<T> {
             self.diag.flags = EstimatorFlags::FROZEN;
             return Ok(eps);
         }
-        // f = Uᵀ φ, v = D f
-        let mut r = T::zero();
-        for j in 0..n {
-            let col = &self.u.col_as_slice(j)[..j];
-            let fj = phi[j] + dot(col, &phi[..j]);
-            self.f[j] = fj;
-            self.v[j] = self.d[j] * fj;
-            r = r + fj * self.v[j];
-        }
-        if !r.is_finite() {
+        let lambda = self.lambda;
+        let Some(inv) = crate::kernel::dispatch!(
+            n,
+            ud_fixed,
+            ud_dyn,
+            (
+                &mut self.u,
+                &mut self.d,
+                phi,
+                lambda,
+                &mut self.f,
+                &mut self.v,
+                &mut self.ra,
+                &mut self.k
+            )
+        ) else {
             return Err(RlsError::NumericalFailure {
                 reason: "phi'P phi is not finite",
             });
-        }
-        let lambda = self.lambda;
-        let mut alpha = lambda;
-        for j in 0..n {
-            let (fj, vj) = (self.f[j], self.v[j]);
-            let alpha_prev = alpha;
-            alpha = alpha + fj * vj;
-            self.d[j] = self.d[j] * alpha_prev / (alpha * lambda);
-            let mu = -fj / alpha_prev;
-            let col = &mut self.u.col_as_slice_mut(j)[..j];
-            for (uij, ki) in col.iter_mut().zip(&mut self.k[..j]) {
-                let old = *uij;
-                *uij = old + mu * *ki;
-                *ki = *ki + old * vj;
-            }
-            self.k[j] = vj;
-        }
-        let inv = T::one() / alpha;
+        };
+        let r = dot(&self.f, &self.v);
         let mut step2 = T::zero();
         for (t, &k) in self.theta.iter_mut().zip(&self.k) {
             let d = k * inv * eps;

@@ -235,7 +235,7 @@ proptest! {
             .build()
             .unwrap();
         let mut expo = Rls::builder(n).forgetting_factor(lambda).initial_covariance_scalar(alpha).build().unwrap();
-        let steps = 300;
+        let steps: i32 = 300;
         for _ in 0..steps {
             // φ = Σ_{j<k} z_j q_j
             let z: Vec<f64> = (0..k).map(|_| r.random_range(-1.0..1.0)).collect();
@@ -253,7 +253,7 @@ proptest! {
             prop_assert!(err < 1e-8 * alpha, "directional: ‖Pv − αv‖ = {err:e}");
             // exponential forgetting: P v = α λ^{−N} v exactly on the same directions
             let vpv: f64 = (0..n).map(|i| v[i] * (0..n).map(|l| pe[i * n + l] * v[l]).sum::<f64>()).sum();
-            let grown = alpha * lambda.powi(-(steps as i32));
+            let grown = alpha * lambda.powi(-steps);
             prop_assert!((vpv - grown).abs() < 1e-8 * grown, "exponential: vᵀPv = {vpv}, expected {grown}");
         }
         prop_assert!(positive_definite(&pd, n));

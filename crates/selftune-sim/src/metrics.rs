@@ -163,8 +163,9 @@ pub fn settling_time(
         return None;
     }
     let delta = band.half_width();
-    let outside = |k: usize| !((y[k] - target[k]).abs() <= delta);
-    match (k0..time.len()).rev().find(|&k| outside(k)) {
+    // a NaN error is outside the band
+    let inside = |k: usize| (y[k] - target[k]).abs() <= delta;
+    match (k0..time.len()).rev().find(|&k| !inside(k)) {
         None => Some(0.0),
         Some(k) if k + 1 == time.len() => None,
         Some(k) => Some(time[k + 1] - from),

@@ -219,7 +219,7 @@ impl PrbsSpec {
                 "must be finite and non-negative",
             ));
         }
-        if !(end > start) {
+        if end.partial_cmp(&start) != Some(core::cmp::Ordering::Greater) {
             return Err(SimError::setting("end", "must be after `start`"));
         }
         Ok(Self { start, end, ..self })

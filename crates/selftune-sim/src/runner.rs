@@ -258,7 +258,7 @@ impl<'a, P: Plant, C: Controller> Simulation<'a, P, C> {
     ///
     /// [`SimError::InvalidSetting`] unless positive (it may be infinite).
     pub fn divergence_bound(mut self, bound: f64) -> Result<Self, SimError> {
-        if !(bound > 0.0) {
+        if bound.partial_cmp(&0.0) != Some(core::cmp::Ordering::Greater) {
             return Err(SimError::setting("divergence_bound", "must be positive"));
         }
         self.divergence_bound = Some(bound);
@@ -321,13 +321,11 @@ impl<'a, P: Plant, C: Controller> Simulation<'a, P, C> {
                         self.plant.input_name()
                     )));
                 }
-                Signal::Exogenous(name) => {
-                    if self.plant.exogenous(name).is_err() {
-                        return Err(invalid(format!(
-                            "the plant has no signal `{name}` (it has: {})",
-                            self.plant.exogenous_names().join(", ")
-                        )));
-                    }
+                Signal::Exogenous(name) if self.plant.exogenous(name).is_err() => {
+                    return Err(invalid(format!(
+                        "the plant has no signal `{name}` (it has: {})",
+                        self.plant.exogenous_names().join(", ")
+                    )));
                 }
                 _ => {}
             }

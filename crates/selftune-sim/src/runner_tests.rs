@@ -232,7 +232,7 @@ fn input_noise_reaches_the_plant_and_the_controller_is_told() {
         assert_eq!(r.trace.input[k], expected);
         assert_eq!(r.trace.command[k], c.commands[k]);
     }
-    assert!(r.trace.input.iter().any(|&u| u == 1.5), "the limit was hit");
+    assert!(r.trace.input.contains(&1.5), "the limit was hit");
     // the plant integrated exactly the applied inputs
     let x: f64 = c.applied[..20].iter().map(|u| u * 0.1).sum();
     assert_relative_eq!(*r.trace.output.last().unwrap(), x, epsilon = 1e-12);

@@ -85,7 +85,7 @@ pub fn run(
     disturbance: Disturbance,
     operating: Operating,
     scale: Scale,
-    counter: &std::sync::atomic::AtomicUsize,
+    stats: &super::exec::RunStats,
 ) -> Result<Vec<Outcome>> {
     let params = match operating {
         Operating::Nominal => DwigParameters::default(),
@@ -124,7 +124,7 @@ pub fn run(
                 .map_err(|e| anyhow!("PI: {e}"))?;
             let noise =
                 NoiseSpec::new(0.01, seed, NoiseEntry::Input).map_err(|e| anyhow!("{e}"))?;
-            let result = Simulation::closed_loop(plant, law, SAMPLE_TIME)
+            let sim = Simulation::closed_loop(plant, law, SAMPLE_TIME)
                 .and_then(|s| s.duration(plan.duration))
                 .and_then(|s| s.plant_step(1e-4))
                 .and_then(|s| s.input_limits(0.0, 700.0))
@@ -134,10 +134,10 @@ pub fn run(
                     time: plan.step,
                     signal: Signal::Exogenous(signal.into()),
                     action,
-                })
-                .run()
+                });
+            let result = stats
+                .time(|| sim.run())
                 .map_err(|e| anyhow!("PI run: {e}"))?;
-            counter.fetch_add(1, std::sync::atomic::Ordering::Relaxed);
             Ok(outcome(plan, None, seed, &result, scale))
         },
         &|| {},

@@ -7,7 +7,8 @@
 //! not depend on the number of threads.
 
 use std::collections::HashMap;
-use std::sync::atomic::{AtomicUsize, Ordering};
+use std::sync::atomic::{AtomicU64, AtomicUsize, Ordering};
+use std::time::Instant;
 
 use anyhow::{anyhow, Result};
 use selftune_sim::scenario::{Identification, Scenario};
@@ -16,6 +17,36 @@ use selftune_sim::{LoopMetrics, MetricsConfig, SimResult, Trace};
 
 use super::model::{check, ModelCheck};
 use super::setup::{Case, Plan};
+
+/// Counts closed-loop runs and the time they take (each on its own thread).
+#[derive(Debug, Default)]
+pub struct RunStats {
+    runs: AtomicUsize,
+    nanos: AtomicU64,
+}
+
+impl RunStats {
+    /// Times `f` as one closed-loop run.
+    pub fn time<T>(&self, f: impl FnOnce() -> T) -> T {
+        let start = Instant::now();
+        let out = f();
+        let ns = u64::try_from(start.elapsed().as_nanos()).unwrap_or(u64::MAX);
+        self.nanos.fetch_add(ns, Ordering::Relaxed);
+        self.runs.fetch_add(1, Ordering::Relaxed);
+        out
+    }
+
+    /// The number of runs timed.
+    pub fn runs(&self) -> usize {
+        self.runs.load(Ordering::Relaxed)
+    }
+
+    /// The mean time of one run (s).
+    pub fn mean_seconds(&self) -> f64 {
+        let n = self.runs().max(1) as f64;
+        self.nanos.load(Ordering::Relaxed) as f64 * 1e-9 / n
+    }
+}
 
 /// The open-loop effect of a disturbance (the scale of the closed-loop figures).
 #[derive(Debug, Clone, Copy, PartialEq)]
@@ -137,13 +168,13 @@ pub fn run_one(plan: &Plan, case: &Case, seed: u64, id: &Identification) -> Resu
 
 /// The metrics configuration of a case.
 pub fn metrics_config(plan: &Plan, scale: Scale) -> MetricsConfig {
-    let mut m = MetricsConfig::default();
-    m.from = plan.step;
-    m.band_absolute = 1.0;
-    m.band_fraction = BAND_FRACTION;
-    m.open_loop_deviation = Some(scale.steady);
-    m.steady_window = 1.0;
-    m
+    MetricsConfig {
+        from: plan.step,
+        band_absolute: 1.0,
+        band_fraction: BAND_FRACTION,
+        open_loop_deviation: Some(scale.steady),
+        steady_window: 1.0,
+    }
 }
 
 /// The relative settling band, as a fraction of the open-loop steady change.
@@ -214,7 +245,7 @@ pub fn run_cases(
     cases: &[Case],
     scale: &(dyn Fn(&Case) -> Scale + Sync),
     ids: &mut Identifications,
-    counter: &AtomicUsize,
+    stats: &RunStats,
     tick: &(dyn Fn() + Sync),
 ) -> Result<Vec<CaseRuns>> {
     // The missing identifications, one job per key and seed.
@@ -241,8 +272,7 @@ pub fn run_cases(
         |&(i, seed)| -> Result<Outcome> {
             let case = &cases[i];
             let id = &ids[&(case.ident_key(), seed)];
-            let result = run_one(plan, case, seed, id)?;
-            counter.fetch_add(1, Ordering::Relaxed);
+            let result = stats.time(|| run_one(plan, case, seed, id))?;
             Ok(outcome(plan, Some(case), seed, &result, scale(case)))
         },
         tick,

@@ -499,7 +499,7 @@ fn beyond_section(r: &Results, s: &mut String) {
         "\n## 5. The fixed PI baseline against the adaptive loop\n\n\
          The PI (Ts = {} ms, anti-windup by back-calculation) is tuned once at the nominal point: a first-order-plus-dead-time fit \
          of the open-loop U_exc step (RMS sensor) gives k = {:.4} V/V, τ = {:.4} s, θ = {:.4} s; SIMC with τc = {:.4} s gives \
-         K = {:.3}, Ti = {:.4} s. The far operating point is {} (half the load power); the adaptive loops identify there \
+         K = {:.3}, Ti = {:.4} s. The far operating point: {} (half the load power); the adaptive loops identify there \
          in their pre-run, the PI keeps its nominal gains. Disturbance: T_m +10 %.\n\n| controller, operating point {ROW_HEAD}|---{ROW_RULE}",
         super::baseline::SAMPLE_TIME * 1e3,
         pi.k,
@@ -596,8 +596,10 @@ fn files_section(r: &Results, s: &mut String) {
          - `traces/`: CSV traces of the typical and worst seed of each Table I case and of the open-loop runs (columns as `selftune run`).\n\
          - `scenarios/`: the scenario file of every adaptive case (seed 1); `selftune run scenarios/<file>.toml --out DIR` reruns one \
          (change `seed` for another realization).\n\n\
-         Job: {} closed-loop runs and {} identification pre-runs in {:.1} s (wall clock, including the {} reruns for the plots).\n",
+         Job: {} closed-loop runs (mean {:.1} ms of one thread each) and {} identification pre-runs in {:.1} s (wall clock, \
+         including the {} reruns for the plots).\n",
         r.closed_loop_runs,
+        r.mean_run_seconds * 1e3,
         r.identification_runs,
         r.elapsed,
         2 * r.figures.len()

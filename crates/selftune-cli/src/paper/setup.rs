@@ -408,3 +408,61 @@ impl Case {
 
 /// The recommended configuration's bound on trace(P).
 pub const TRACE_BOUND: f64 = 10.0;
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use selftune_sim::scenario::Scenario;
+
+    #[test]
+    fn every_case_makes_a_valid_scenario() {
+        let plan = Plan::new(false, 3);
+        assert_eq!(plan.seeds, vec![1, 2, 3]);
+        let far = Operating::Far {
+            consumer_resistance: 64.0,
+            excitation_voltage: 444.9,
+        };
+        for config in Config::ALL {
+            for pair in &TABLE_I {
+                for d in [
+                    Disturbance::TorqueStep,
+                    Disturbance::ResistanceDown,
+                    Disturbance::TorqueRamp,
+                ] {
+                    for op in [Operating::Nominal, far] {
+                        let case = Case {
+                            disturbance: d,
+                            operating: op,
+                            ..Case::table1(config, pair)
+                        };
+                        let src = case.scenario_toml(&plan, 7);
+                        let s = Scenario::from_toml(&src).unwrap_or_else(|e| panic!("{e}\n{src}"));
+                        assert_eq!(s.simulation.sample_time, config.sample_time());
+                        assert_eq!(s.simulation.seed, 7);
+                        assert_eq!(s.controller.control_penalty, Some(pair.rho));
+                        assert_eq!(
+                            s.controller.incremental.unwrap_or(false),
+                            config.incremental()
+                        );
+                        assert_eq!(s.events.len(), 1);
+                        assert_eq!(s.events[0].end.is_some(), d == Disturbance::TorqueRamp);
+                        assert_eq!(
+                            s.plant.parameter("consumer_resistance").is_some(),
+                            op != Operating::Nominal
+                        );
+                    }
+                }
+            }
+        }
+    }
+
+    #[test]
+    fn identification_is_shared_across_penalties_not_configurations() {
+        let a = Case::table1(Config::Closest, &TABLE_I[0]);
+        let b = Case::table1(Config::Closest, &TABLE_I[4]);
+        let c = Case::table1(Config::Recommended, &TABLE_I[0]);
+        assert_eq!(a.ident_key(), b.ident_key());
+        assert_ne!(a.ident_key(), c.ident_key());
+        assert_ne!(a.key(), b.key());
+    }
+}

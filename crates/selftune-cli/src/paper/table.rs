@@ -238,3 +238,15 @@ pub fn terminal(rows: &[CaseRuns]) -> String {
     }
     s
 }
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn summaries_print_median_and_quartiles() {
+        let s = Summary::of([Some(1.0), Some(2.0), Some(3.0), None]);
+        assert_eq!(fmt_summary(&s, 1), "2.0 [1.5–2.5] (1 n/a)");
+        assert_eq!(fmt_summary(&Summary::of([None]), 2), "– (1 n/a)");
+    }
+}

@@ -1,7 +1,7 @@
 //! [`Dwig`]: the DWIG model integrated by fixed-step RK4 behind the sampled `Plant` trait.
 
 use selftune_core::plant::substeps;
-use selftune_core::{rk4_step, Plant, PlantErrorKind, Rk4Work, SteadyState};
+use selftune_core::{Plant, PlantErrorKind, SteadyState};
 
 use super::linear::{Linearization, SampledModel};
 use super::model::{DwigModel, PowerFlows, N_STATES};
@@ -54,7 +54,6 @@ pub struct Dwig {
     h: f64,
     sensor: Sensor,
     window: RmsWindow,
-    work: Rk4Work<f64, N_STATES>,
 }
 
 impl Dwig {
@@ -113,7 +112,6 @@ impl Dwig {
             h: DEFAULT_STEP,
             sensor: Sensor::Instantaneous,
             window,
-            work: Rk4Work::default(),
         })
     }
 
@@ -330,28 +328,60 @@ impl Dwig {
     }
 }
 
+/// One classical RK4 step on fixed arrays (the core's `rk4_step` works on
+/// slices through `ContinuousPlant`; this is the same scheme without the
+/// slice-to-array copies, so the hot loop matches a hand-written one).
+#[inline(always)]
+fn rk4(m: &DwigModel, x: &mut [f64; N_STATES], u: f64, h: f64) {
+    let (mut k1, mut k2, mut k3, mut k4) = (
+        [0.0; N_STATES],
+        [0.0; N_STATES],
+        [0.0; N_STATES],
+        [0.0; N_STATES],
+    );
+    let half = 0.5 * h;
+    m.rhs(x, u, &mut k1);
+    let t: [f64; N_STATES] = core::array::from_fn(|i| x[i] + half * k1[i]);
+    m.rhs(&t, u, &mut k2);
+    let t: [f64; N_STATES] = core::array::from_fn(|i| x[i] + half * k2[i]);
+    m.rhs(&t, u, &mut k3);
+    let t: [f64; N_STATES] = core::array::from_fn(|i| x[i] + h * k3[i]);
+    m.rhs(&t, u, &mut k4);
+    let sixth = h / 6.0;
+    for i in 0..N_STATES {
+        x[i] += sixth * (k1[i] + 2.0 * (k2[i] + k3[i]) + k4[i]);
+    }
+}
+
 impl Plant<f64> for Dwig {
     type Error = Error;
 
     fn step(&mut self, u: f64, dt: f64) -> Result<(), Error> {
         check_excitation(u)?;
-        let (n, h) = substeps(dt, self.h).ok_or(Error::InvalidStep { value: dt })?;
+        // Fast path: one internal step (the common call in a fine-grained loop).
+        let (n, h) = if dt == self.h {
+            (1, dt)
+        } else {
+            substeps(dt, self.h).ok_or(Error::InvalidStep { value: dt })?
+        };
         let mut x = self.x;
         match self.sensor {
             Sensor::Instantaneous => {
                 for _ in 0..n {
-                    rk4_step(&self.model, &mut x, u, h, &mut self.work);
+                    rk4(&self.model, &mut x, u, h);
                 }
             }
             Sensor::MovingRms => {
                 self.window.reserve_for(h);
                 for _ in 0..n {
-                    rk4_step(&self.model, &mut x, u, h, &mut self.work);
+                    rk4(&self.model, &mut x, u, h);
                     self.window.push(self.model.terminal_voltage_sq(&x), h);
                 }
             }
         }
-        if x.iter().any(|v| !v.is_finite()) {
+        // A sum is non-finite iff an entry is (or the state is astronomically large,
+        // which is divergence too).
+        if !x.iter().sum::<f64>().is_finite() {
             self.window.fill(self.model.terminal_voltage_sq(&self.x));
             return Err(Error::NonFiniteState);
         }

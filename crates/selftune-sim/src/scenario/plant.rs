@@ -33,6 +33,8 @@ macro_rules! dispatch {
     };
 }
 
+// The DC motor's error already is `PlantErrorKind`: its `into` is the identity.
+#[allow(clippy::useless_conversion)]
 impl Plant for ScenarioPlant {
     type Error = PlantErrorKind;
     fn step(&mut self, u: f64, dt: f64) -> Result<(), PlantErrorKind> {
@@ -70,6 +72,7 @@ impl Plant for ScenarioPlant {
     }
 }
 
+#[allow(clippy::useless_conversion)]
 impl SteadyState for ScenarioPlant {
     fn initialize_steady_state(&mut self, u: f64) -> Result<(), PlantErrorKind> {
         dispatch!(self, p => p.initialize_steady_state(u).map_err(Into::into))
