@@ -165,6 +165,9 @@ pub fn run(args: &PaperArgs) -> Result<()> {
     ];
     let all: Vec<Case> = groups.iter().flat_map(|g| g.iter().copied()).collect();
     for c in &all {
+        if !needed.contains(&(c.disturbance, c.operating)) {
+            return Err(anyhow!("no open-loop scale for the case {}", c.key()));
+        }
         let path = out.join("scenarios").join(format!("{}.toml", c.key()));
         std::fs::write(&path, c.scenario_toml(&plan, 1))
             .map_err(|e| anyhow!("writing {}: {e}", path.display()))?;

@@ -28,19 +28,6 @@ use selftune_core::{ArxOrders, Scalar};
 use crate::design::{Action, Design, DesignInput, DesignSetup, FallbackReason};
 use crate::error::{non_negative, positive, ControlConfigError};
 
-/// The fallback when the law cannot divide (`|b̂₀ + ρ|` too small) or its
-/// result is not finite.
-#[cold]
-#[inline(never)]
-fn fallback_for<T: Scalar>(gain: T, min_gain: T, u_star: T) -> Action<T> {
-    let reason = if gain.is_nan() || gain.abs() < min_gain {
-        FallbackReason::SmallGain
-    } else {
-        FallbackReason::NonFinite
-    };
-    Action::fallback(reason, Some(u_star))
-}
-
 /// `Σ pᵢ qᵢ` over the shorter of the two slices.
 #[inline(always)]
 fn dot<T: Scalar>(p: &[T], q: &[T]) -> T {
@@ -351,10 +338,12 @@ impl<T: Scalar> Design<T> for Gmv<T> {
         };
 
         let gain = b[0] + rho;
+        if gain.is_nan() || gain.abs() < self.min_gain {
+            return Action::fallback(FallbackReason::SmallGain, Some(u_star));
+        }
         let u = (w - prediction + rho * u_star) / gain;
-        // One test on the hot path; the reason is sorted out on the cold one.
-        if !(gain.abs() >= self.min_gain && u.is_finite()) {
-            return fallback_for(gain, self.min_gain, u_star);
+        if !u.is_finite() {
+            return Action::fallback(FallbackReason::NonFinite, Some(u_star));
         }
         Action {
             input: Some(u),

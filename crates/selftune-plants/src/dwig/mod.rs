@@ -50,6 +50,7 @@ pub const OUTPUT_NAMES: [&str; 12] = [
 pub const EXOGENOUS_NAMES: [&str; 2] = ["mechanical_torque", "consumer_resistance"];
 
 /// Refuses a negative or non-finite excitation voltage.
+#[inline]
 pub(crate) fn check_excitation(u: f64) -> Result<(), Error> {
     if u.is_finite() && u >= 0.0 {
         Ok(())

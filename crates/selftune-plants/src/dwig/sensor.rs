@@ -104,7 +104,10 @@ impl RmsWindow {
     #[inline]
     pub(crate) fn push(&mut self, value_sq: f64, h: f64) {
         let cap = self.values.len();
-        let head = (self.tail + self.len) % cap;
+        let mut head = self.tail + self.len;
+        if head >= cap {
+            head -= cap;
+        }
         self.values[head] = value_sq;
         self.weights[head] = h;
         self.len += 1;
@@ -116,7 +119,10 @@ impl RmsWindow {
             if self.len > 1 && self.sum_w - w_old >= self.period {
                 self.sum_w -= w_old;
                 self.sum_wv -= w_old * self.values[self.tail];
-                self.tail = (self.tail + 1) % cap;
+                self.tail += 1;
+                if self.tail == cap {
+                    self.tail = 0;
+                }
                 self.len -= 1;
             } else {
                 break;
