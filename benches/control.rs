@@ -3,6 +3,8 @@
 //!
 //! - `law/hand_written`: the GMV law (14) for ARX(4,5,1) as two dot products
 //!   (length 4 each, plus `b₀`) and a division on fixed arrays;
+//! - `law/hand_written_model_u_star`: the same with `u* = A(1) w / B(1)` (two
+//!   more sums and a division), the baseline of `law/gmv_model_u_star`;
 //! - `law/gmv_fixed_u_star`, `law/gmv_model_u_star`: `selftune_control::Gmv`
 //!   through the `Design` trait (orders check, `u*`, gain guard, NaN guard);
 //! - `step/hand_written_rls_plus_law`: one sample of a hand-written loop —
@@ -40,8 +42,8 @@ fn measurements() -> Vec<f64> {
 }
 
 /// The law by hand: u = (w − Σ −aᵢ y_{t+1−i} − Σ_{j≥1} b_j v_{t−j} + ρ u*) / (b₀ + ρ).
-#[inline(never)]
-fn hand_law(theta: &[f64; N], y: &[f64; 4], v: &[f64; 4], w: f64, u_star: f64) -> f64 {
+#[inline(always)]
+fn law_body(theta: &[f64; N], y: &[f64; 4], v: &[f64; 4], w: f64, u_star: f64) -> f64 {
     let mut p = 0.0;
     for i in 0..4 {
         p -= theta[i] * y[i];
@@ -50,6 +52,20 @@ fn hand_law(theta: &[f64; N], y: &[f64; 4], v: &[f64; 4], w: f64, u_star: f64) -
         p += theta[5 + j] * v[j];
     }
     (w - p + RHO * u_star) / (theta[4] + RHO)
+}
+
+/// The law by hand with a given `u*`.
+#[inline(never)]
+fn hand_law(theta: &[f64; N], y: &[f64; 4], v: &[f64; 4], w: f64, u_star: f64) -> f64 {
+    law_body(theta, y, v, w, u_star)
+}
+
+/// The law by hand with `u*` from the model: `u* = A(1) w / B(1)` (no constant).
+#[inline(never)]
+fn hand_law_model_u_star(theta: &[f64; N], y: &[f64; 4], v: &[f64; 4], w: f64) -> f64 {
+    let a1 = 1.0 + theta[0] + theta[1] + theta[2] + theta[3];
+    let b1 = theta[4] + theta[5] + theta[6] + theta[7] + theta[8];
+    law_body(theta, y, v, w, a1 * w / b1)
 }
 
 fn bench_law(c: &mut Criterion) {
@@ -68,6 +84,19 @@ fn bench_law(c: &mut Criterion) {
                 black_box(&v),
                 w,
                 0.0,
+            ))
+        })
+    });
+    g.bench_function("hand_written_model_u_star", |bch| {
+        let y4 = [y[0], y[1], y[2], y[3]];
+        let mut w = 0.0;
+        bch.iter(|| {
+            w += 1e-9;
+            black_box(hand_law_model_u_star(
+                black_box(&THETA),
+                black_box(&y4),
+                black_box(&v),
+                w,
             ))
         })
     });

@@ -323,7 +323,7 @@ pub fn run(args: IdentifyArgs) -> Result<()> {
     let from = orders.first_complete_sample();
     let fit1 = nrmse_fit(&y[from..], &one[from..]);
     let fits = nrmse_fit(&y[from..], &sim[from..]);
-    println!(
+    say!(
         "ARX({}, {}, {}) by {:?} on {} samples → {}",
         orders.na(),
         orders.nb(),
@@ -340,13 +340,13 @@ pub fn run(args: IdentifyArgs) -> Result<()> {
             .collect::<Vec<_>>()
             .join(", ")
     };
-    println!("  A(q⁻¹): {}", terms(model.a(), &names[..orders.na()]));
-    println!(
+    say!("  A(q⁻¹): {}", terms(model.a(), &names[..orders.na()]));
+    say!(
         "  B(q⁻¹): {}",
         terms(model.b(), &names[orders.na()..orders.na() + orders.nb()])
     );
     if let Some(c) = model.c() {
-        println!("  c = {c:.6}");
+        say!("  c = {c:.6}");
     }
     let fmt_fit = |f: f64| {
         if f.is_finite() {
@@ -355,18 +355,18 @@ pub fn run(args: IdentifyArgs) -> Result<()> {
             "— (diverges)".into()
         }
     };
-    println!(
+    say!(
         "  fit (NRMSE): one-step prediction {}, simulation {}",
         fmt_fit(fit1),
         fmt_fit(fits)
     );
     match analysis::poles(&model) {
-        Ok(p) => println!("  poles: {}", format_roots(&p)),
-        Err(e) => println!("  poles: not computed ({e})"),
+        Ok(p) => say!("  poles: {}", format_roots(&p)),
+        Err(e) => say!("  poles: not computed ({e})"),
     }
     match analysis::zeros(&model) {
-        Ok(z) => println!("  zeros: {}", format_roots(&z)),
-        Err(e) => println!("  zeros: not computed ({e})"),
+        Ok(z) => say!("  zeros: {}", format_roots(&z)),
+        Err(e) => say!("  zeros: not computed ({e})"),
     }
     Ok(())
 }

@@ -77,14 +77,14 @@ pub fn run(args: RunArgs) -> Result<()> {
     }
     let m = &run.metrics;
     let fmt = |v: Option<f64>| v.map_or_else(|| "—".to_string(), |v| format!("{v:.4}"));
-    println!(
+    say!(
         "{}: {} ({} samples) → {}",
         args.scenario.display(),
         termination,
         trace.len(),
         out.display()
     );
-    println!(
+    say!(
         "  peak deviation {}  settling (±{}) {} s  ISE {:.4}  peak input {}  steady input {}",
         fmt(m.peak_deviation),
         m.config.band_absolute,

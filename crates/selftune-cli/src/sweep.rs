@@ -270,7 +270,7 @@ pub fn run(args: SweepArgs) -> Result<()> {
         .iter()
         .filter(|o| o.termination == "finished")
         .count();
-    println!(
+    say!(
         "{}: {} runs ({} λ × {} ρ × {} seeds), {} finished → {}",
         args.scenario.display(),
         outcomes.len(),

@@ -161,18 +161,23 @@ pub trait Design<T: Scalar = f64> {
 }
 
 impl<T: Scalar, D: Design<T> + ?Sized> Design<T> for &mut D {
+    #[inline]
     fn start(&mut self, setup: &DesignSetup<T>) -> Result<(), ControlConfigError> {
         (**self).start(setup)
     }
+    #[inline]
     fn compute(&mut self, input: &DesignInput<'_, T>) -> Action<T> {
         (**self).compute(input)
     }
+    #[inline]
     fn applied(&mut self, v: T) {
         (**self).applied(v)
     }
+    #[inline]
     fn reset(&mut self) {
         (**self).reset()
     }
+    #[inline]
     fn control_penalty(&self) -> Option<T> {
         (**self).control_penalty()
     }

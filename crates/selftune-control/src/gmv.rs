@@ -28,16 +28,60 @@ use selftune_core::{ArxOrders, Scalar};
 use crate::design::{Action, Design, DesignInput, DesignSetup, FallbackReason};
 use crate::error::{non_negative, positive, ControlConfigError};
 
-/// `Σ pᵢ qᵢ` over the shorter of the two slices.
+/// `Σ pᵢ qᵢ` over the shorter of the two slices, summed left to right.
+///
+/// Unrolled by four with a single accumulator: the order of the additions
+/// (and so the result, bit for bit) is that of the plain loop, without its
+/// per-element loop overhead for the short slices of an ARX model.
 #[inline(always)]
 fn dot<T: Scalar>(p: &[T], q: &[T]) -> T {
     let n = p.len().min(q.len());
     let (p, q) = (&p[..n], &q[..n]);
+    let (pc, qc) = (p.chunks_exact(4), q.chunks_exact(4));
+    let (pr, qr) = (pc.remainder(), qc.remainder());
     let mut s = T::zero();
-    for i in 0..n {
-        s = s + p[i] * q[i];
+    for (p4, q4) in pc.zip(qc) {
+        s = s + p4[0] * q4[0];
+        s = s + p4[1] * q4[1];
+        s = s + p4[2] * q4[2];
+        s = s + p4[3] * q4[3];
+    }
+    for (&pi, &qi) in pr.iter().zip(qr) {
+        s = s + pi * qi;
     }
     s
+}
+
+/// `start + Σ pᵢ`, summed left to right (as [`dot`], unrolled by four).
+#[inline(always)]
+fn sum_from<T: Scalar>(start: T, p: &[T]) -> T {
+    let pc = p.chunks_exact(4);
+    let pr = pc.remainder();
+    let mut s = start;
+    for p4 in pc {
+        s = s + p4[0];
+        s = s + p4[1];
+        s = s + p4[2];
+        s = s + p4[3];
+    }
+    for &pi in pr {
+        s = s + pi;
+    }
+    s
+}
+
+/// Where `u*` comes from in this structure, fixed by [`Design::start`] so
+/// that `compute` dispatches once (an incremental model has `u* = 0`).
+#[derive(Debug, Clone, Copy, PartialEq, Eq)]
+enum Source {
+    /// Incremental model: `u* = 0`.
+    Zero,
+    /// [`UStar::Fixed`], converted to model variables.
+    Fixed,
+    /// [`UStar::Model`].
+    Model,
+    /// [`UStar::LowPass`]: the filter state.
+    Filtered,
 }
 
 /// How the law chooses the steady-state input `u*`.
@@ -108,6 +152,7 @@ pub struct Gmv<T = f64> {
     // state, set by `start`
     orders: Option<ArxOrders>,
     incremental: bool,
+    source: Source,
     fixed: T,
     initial: T,
     u_star: T,
@@ -190,6 +235,7 @@ impl<T: Scalar> GmvBuilder<T> {
             min_static_gain: self.min_static_gain,
             orders: None,
             incremental: false,
+            source: Source::Zero,
             fixed: T::zero(),
             initial: T::zero(),
             u_star: T::zero(),
@@ -229,6 +275,7 @@ impl<T: Scalar> Gmv<T> {
             min_static_gain: b.min_static_gain,
             orders: None,
             incremental: false,
+            source: Source::Zero,
             fixed: T::zero(),
             initial: T::zero(),
             u_star: T::zero(),
@@ -258,8 +305,11 @@ impl<T: Scalar> Gmv<T> {
         f1 * c + dot(&self.g, y) + dot(&self.fb[1..], v)
     }
 
+    /// `u*` from the model, `(Â(1) w − ĉ) / B̂(1)`; keeps the last valid
+    /// value (and says so) when `|B̂(1)|` is too small or the result is not finite.
     #[inline]
-    fn model_u_star(&mut self, a_at_one: T, b_at_one: T, c: T, w: T) -> (T, bool) {
+    fn model_u_star(&mut self, a: &[T], b: &[T], c: T, w: T) -> (T, bool) {
+        let (a_at_one, b_at_one) = (sum_from(T::one(), a), sum_from(T::zero(), b));
         if b_at_one.abs() < self.min_static_gain {
             return (self.u_star, true);
         }
@@ -279,6 +329,12 @@ impl<T: Scalar> Design<T> for Gmv<T> {
         let d = o.nk();
         self.orders = Some(o);
         self.incremental = setup.incremental;
+        self.source = match (setup.incremental, self.strategy) {
+            (true, _) => Source::Zero,
+            (false, UStar::Fixed(_)) => Source::Fixed,
+            (false, UStar::Model) => Source::Model,
+            (false, UStar::LowPass { .. }) => Source::Filtered,
+        };
         self.fixed = match self.strategy {
             UStar::Fixed(v) => v - setup.operating_point.u0,
             _ => T::zero(),
@@ -311,22 +367,25 @@ impl<T: Scalar> Design<T> for Gmv<T> {
         if self.orders != Some(o) {
             return Action::fallback(FallbackReason::NotStarted, None);
         }
-        let (a, b) = (m.a(), m.b());
-        let c = m.c().unwrap_or_else(T::zero);
         let (y, v, w) = (x.outputs, x.inputs, x.reference);
         if y.len() < o.na() || v.len() + 2 < o.nk() + o.nb() {
             return Action::fallback(FallbackReason::NotStarted, None);
         }
+        // `ArxParameters` guarantees `θ` has `na + nb (+ 1)` entries.
+        let (a, rest) = m.as_slice().split_at(o.na());
+        let (b, rest) = rest.split_at(o.nb());
+        let c = if o.has_constant() {
+            rest[0]
+        } else {
+            T::zero()
+        };
         let rho = self.rho;
 
-        let (u_star, static_fallback) = if self.incremental {
-            (T::zero(), false)
-        } else {
-            match self.strategy {
-                UStar::Fixed(_) => (self.fixed, false),
-                UStar::LowPass { .. } => (self.u_star, false),
-                UStar::Model => self.model_u_star(m.a_at_one(), m.b_at_one(), c, w),
-            }
+        let (u_star, static_fallback) = match self.source {
+            Source::Zero => (T::zero(), false),
+            Source::Fixed => (self.fixed, false),
+            Source::Filtered => (self.u_star, false),
+            Source::Model => self.model_u_star(a, b, c, w),
         };
 
         let prediction = if o.nk() == 1 {
