@@ -68,6 +68,12 @@ fn hand_law_model_u_star(theta: &[f64; N], y: &[f64; 4], v: &[f64; 4], w: f64) -
     law_body(theta, y, v, w, a1 * w / b1)
 }
 
+/// One law step as one out-of-line call returning the input, like `hand_law`.
+#[inline(never)]
+fn gmv_law(law: &mut Gmv<f64>, x: &DesignInput<'_, f64>) -> Option<f64> {
+    law.compute(x).input
+}
+
 fn bench_law(c: &mut Criterion) {
     let o = ArxOrders::new(4, 5, 1).unwrap();
     let y = [0.5, 0.4, -0.2, 0.1, 0.0];
@@ -126,7 +132,7 @@ fn bench_law(c: &mut Criterion) {
             };
             bch.iter(|| {
                 x.reference += 1e-9;
-                black_box(law.compute(black_box(&x)).input)
+                black_box(gmv_law(&mut law, black_box(&x)))
             })
         });
         if matches!(u_star, UStar::Fixed(_)) {
@@ -141,7 +147,7 @@ fn bench_law(c: &mut Criterion) {
                         inputs: black_box(&v),
                         reference: w,
                     };
-                    black_box(law.compute(&x).input)
+                    black_box(gmv_law(&mut law, &x))
                 })
             });
         }

@@ -307,7 +307,7 @@ impl<T: Scalar> Gmv<T> {
 
     /// `u*` from the model, `(Â(1) w − ĉ) / B̂(1)`; keeps the last valid
     /// value (and says so) when `|B̂(1)|` is too small or the result is not finite.
-    #[inline]
+    #[inline(always)]
     fn model_u_star(&mut self, a: &[T], b: &[T], c: T, w: T) -> (T, bool) {
         let (a_at_one, b_at_one) = (sum_from(T::one(), a), sum_from(T::zero(), b));
         if b_at_one.abs() < self.min_static_gain {
@@ -360,7 +360,9 @@ impl<T: Scalar> Design<T> for Gmv<T> {
         Ok(())
     }
 
-    #[inline]
+    // Inlined into its caller, so that the parts of the `Action` a caller
+    // does not read and the branches it does not take cost nothing.
+    #[inline(always)]
     fn compute(&mut self, x: &DesignInput<'_, T>) -> Action<T> {
         let m = &x.model;
         let o = m.orders();
@@ -374,11 +376,7 @@ impl<T: Scalar> Design<T> for Gmv<T> {
         // `ArxParameters` guarantees `θ` has `na + nb (+ 1)` entries.
         let (a, rest) = m.as_slice().split_at(o.na());
         let (b, rest) = rest.split_at(o.nb());
-        let c = if o.has_constant() {
-            rest[0]
-        } else {
-            T::zero()
-        };
+        let c = if o.has_constant() { rest[0] } else { T::zero() };
         let rho = self.rho;
 
         let (u_star, static_fallback) = match self.source {

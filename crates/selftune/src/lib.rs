@@ -2,10 +2,10 @@
 #![forbid(unsafe_code)]
 #![deny(missing_docs)]
 
-/// The traits and core types ([`selftune_core`]).
-pub use selftune_core as core;
 /// Control laws and the self-tuning regulator ([`selftune_control`]).
 pub use selftune_control as control;
+/// The traits and core types ([`selftune_core`]).
+pub use selftune_core as core;
 /// The reference plant and simple plants ([`selftune_plants`]).
 pub use selftune_plants as plants;
 /// The estimator family ([`selftune_rls`]).

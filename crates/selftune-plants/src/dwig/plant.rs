@@ -52,8 +52,26 @@ pub struct Dwig {
     x: [f64; N_STATES],
     u: f64,
     h: f64,
+    /// The last hold interval and its split `(n, dt/n)` into internal steps
+    /// (so a loop at a fixed sample time does not redo `⌈dt/h⌉` per call).
+    split: Split,
     sensor: Sensor,
     window: RmsWindow,
+}
+
+/// A hold interval `dt` and its split into `n` internal steps of `h = dt/n`.
+#[derive(Debug, Clone, Copy)]
+struct Split {
+    dt: f64,
+    n: usize,
+    h: f64,
+}
+
+impl Split {
+    /// The split of `dt = h` itself: one step.
+    fn single(h: f64) -> Self {
+        Self { dt: h, n: 1, h }
+    }
 }
 
 impl Dwig {
@@ -110,6 +128,7 @@ impl Dwig {
             x,
             u,
             h: DEFAULT_STEP,
+            split: Split::single(DEFAULT_STEP),
             sensor: Sensor::Instantaneous,
             window,
         })
@@ -143,6 +162,7 @@ impl Dwig {
             return Err(Error::InvalidStep { value: h });
         }
         self.h = h;
+        self.split = Split::single(h);
         self.window.reserve_for(h / 2.0);
         Ok(())
     }
@@ -328,6 +348,60 @@ impl Dwig {
     }
 }
 
+impl Dwig {
+    /// `step` for a hold interval other than the internal step: `n = ⌈dt/h⌉`
+    /// equal steps (the split is cached for the next call with the same `dt`).
+    #[inline(never)]
+    fn hold(&mut self, u: f64, dt: f64) -> Result<(), Error> {
+        // `dt == split.dt` is false for a NaN `dt`, which `substeps` refuses.
+        if dt != self.split.dt {
+            let (n, h) = substeps(dt, self.h).ok_or(Error::InvalidStep { value: dt })?;
+            self.window.reserve_for(h);
+            self.split = Split { dt, n, h };
+        }
+        let Split { n, h, .. } = self.split;
+        let mut x = self.x;
+        match self.sensor {
+            Sensor::Instantaneous => {
+                for _ in 0..n {
+                    rk4(&self.model, &mut x, u, h);
+                }
+            }
+            Sensor::MovingRms => {
+                for _ in 0..n {
+                    rk4(&self.model, &mut x, u, h);
+                    self.window.push(self.model.terminal_voltage_sq(&x), h);
+                }
+            }
+        }
+        self.commit(x, u)
+    }
+
+    /// Applies the integrated state `x` unless it diverged.
+    #[inline(always)]
+    fn commit(&mut self, x: [f64; N_STATES], u: f64) -> Result<(), Error> {
+        // The sum is finite iff every entry is: a NaN or an infinity propagates
+        // through the additions (∞ − ∞ is NaN); entries that are all finite but
+        // overflow the sum (|x| ~ 1e308) are divergence too.
+        let sum = ((x[0] + x[1]) + (x[2] + x[3])) + ((x[4] + x[5]) + x[6]);
+        if !sum.is_finite() {
+            return Err(self.diverged());
+        }
+        self.x = x;
+        self.u = u;
+        Ok(())
+    }
+
+    /// The diverged step is dropped: the moving-RMS window (which saw its
+    /// samples) is refilled from the state kept.
+    #[cold]
+    #[inline(never)]
+    fn diverged(&mut self) -> Error {
+        self.window.fill(self.model.terminal_voltage_sq(&self.x));
+        Error::NonFiniteState
+    }
+}
+
 /// One classical RK4 step on fixed arrays (the core's `rk4_step` works on
 /// slices through `ContinuousPlant`; this is the same scheme without the
 /// slice-to-array copies, so the hot loop matches a hand-written one).
@@ -359,36 +433,18 @@ impl Plant<f64> for Dwig {
     #[inline]
     fn step(&mut self, u: f64, dt: f64) -> Result<(), Error> {
         check_excitation(u)?;
-        // Fast path: one internal step (the common call in a fine-grained loop).
-        let (n, h) = if dt == self.h {
-            (1, dt)
-        } else {
-            substeps(dt, self.h).ok_or(Error::InvalidStep { value: dt })?
-        };
+        if dt != self.h {
+            return self.hold(u, dt);
+        }
+        // One internal step (the common call in a fine-grained loop), kept
+        // small enough to inline: no loop, no split, no window sizing (the
+        // window is sized for steps down to h/2 whenever h is set).
         let mut x = self.x;
-        match self.sensor {
-            Sensor::Instantaneous => {
-                for _ in 0..n {
-                    rk4(&self.model, &mut x, u, h);
-                }
-            }
-            Sensor::MovingRms => {
-                self.window.reserve_for(h);
-                for _ in 0..n {
-                    rk4(&self.model, &mut x, u, h);
-                    self.window.push(self.model.terminal_voltage_sq(&x), h);
-                }
-            }
+        rk4(&self.model, &mut x, u, dt);
+        if self.sensor == Sensor::MovingRms {
+            self.window.push(self.model.terminal_voltage_sq(&x), dt);
         }
-        // A sum is non-finite iff an entry is (or the state is astronomically large,
-        // which is divergence too).
-        if !x.iter().sum::<f64>().is_finite() {
-            self.window.fill(self.model.terminal_voltage_sq(&self.x));
-            return Err(Error::NonFiniteState);
-        }
-        self.x = x;
-        self.u = u;
-        Ok(())
+        self.commit(x, u)
     }
 
     fn output(&self) -> f64 {

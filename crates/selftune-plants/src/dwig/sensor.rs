@@ -45,6 +45,12 @@ pub(crate) struct RmsWindow {
     sum_w: f64,
     /// Pushes since the sums were last recomputed.
     since_refresh: usize,
+    /// The shortest step the buffers are sized for.
+    min_step: f64,
+    /// `period·(1 − 1e-12)`: a sample is dropped once the rest of the window
+    /// spans this much (the slack keeps the rounding of the running sums from
+    /// deciding whether the oldest of equal steps is dropped or trimmed to ~0).
+    drop_at: f64,
 }
 
 impl RmsWindow {
@@ -52,6 +58,8 @@ impl RmsWindow {
     pub(crate) fn new(period: f64, h: f64, value_sq: f64) -> Self {
         let cap = Self::capacity_for(period, h / 2.0);
         let mut w = Self {
+            min_step: h / 2.0,
+            drop_at: period * (1.0 - 1e-12),
             period,
             values: vec![0.0; cap],
             weights: vec![0.0; cap],
@@ -78,7 +86,12 @@ impl RmsWindow {
 
     /// Makes room for steps of length `h` (allocates only when `h` is smaller
     /// than any step the window was sized for).
+    #[inline]
     pub(crate) fn reserve_for(&mut self, h: f64) {
+        if h >= self.min_step {
+            return;
+        }
+        self.min_step = h;
         let cap = Self::capacity_for(self.period, h);
         if cap > self.values.len() {
             let fill = self.mean_sq();
@@ -113,28 +126,24 @@ impl RmsWindow {
         self.len += 1;
         self.sum_wv += value_sq * h;
         self.sum_w += h;
-        // Drop samples entirely outside the window.
-        loop {
+        // Drop samples entirely outside the window (with equal steps spanning
+        // the period: exactly one per push).
+        while self.len > 1 && self.sum_w - self.weights[self.tail] >= self.drop_at {
             let w_old = self.weights[self.tail];
-            if self.len > 1 && self.sum_w - w_old >= self.period {
-                self.sum_w -= w_old;
-                self.sum_wv -= w_old * self.values[self.tail];
-                self.tail += 1;
-                if self.tail == cap {
-                    self.tail = 0;
-                }
-                self.len -= 1;
-            } else {
-                break;
+            self.sum_w -= w_old;
+            self.sum_wv -= w_old * self.values[self.tail];
+            self.tail += 1;
+            if self.tail == cap {
+                self.tail = 0;
             }
+            self.len -= 1;
         }
-        // Trim the oldest sample to the part still inside the window.
-        let excess = self.sum_w - self.period;
-        if excess > 0.0 {
-            self.weights[self.tail] -= excess;
-            self.sum_wv -= excess * self.values[self.tail];
-            self.sum_w = self.period;
-        }
+        // Trim the oldest sample to the part still inside the window
+        // (branch-free: the excess is zero when the window is not full).
+        let excess = (self.sum_w - self.period).max(0.0);
+        self.weights[self.tail] -= excess;
+        self.sum_wv -= excess * self.values[self.tail];
+        self.sum_w = self.sum_w.min(self.period);
         self.since_refresh += 1;
         if self.since_refresh >= cap {
             self.refresh();
