@@ -9,11 +9,19 @@
 //!   events and recording on top of the same plant integration.
 //!
 //! The loop's overhead is `closed_loop_str / bare_plant − 1` (target < 5 %).
+//!
+//! On a loaded machine wall-clock times drift more between benches than the
+//! loop costs; `SIM_BENCH_ONCE=bare|open|closed` (optionally with
+//! `SIM_BENCH_RUNS=n`, default 2) skips criterion and runs that workload `n`
+//! times inside `measured_*` functions, for a load-independent instruction
+//! count: `valgrind --tool=callgrind --collect-atstart=no
+//! '--toggle-collect=*measured_*' target/release/deps/sim-<hash>`.
 
-use criterion::{criterion_group, criterion_main, BatchSize, Criterion};
+use criterion::{criterion_group, BatchSize, Criterion};
 use selftune::core::{Plant, SteadyState};
 use selftune::plants::{Dwig, Sensor};
-use selftune::sim::scenario::Scenario;
+use selftune::sim::scenario::{Scenario, ScenarioSimulation};
+use selftune::sim::SimResult;
 use std::hint::black_box;
 
 const SCENARIO: &str = r#"
@@ -58,10 +66,7 @@ sensor = "moving-rms"
 kind = "open-loop"
 "#;
 
-fn bench(c: &mut Criterion) {
-    let mut group = c.benchmark_group("sim_15s");
-    group.sample_size(10);
-
+fn reference_plant() -> Dwig {
     let mut plant = Dwig::reference()
         .with_sensor(Sensor::MovingRms)
         .with_integration_step(1e-4)
@@ -69,24 +74,59 @@ fn bench(c: &mut Criterion) {
     plant
         .initialize_steady_state(462.0)
         .expect("a steady state");
+    plant
+}
+
+#[inline(never)]
+fn measured_bare(mut p: Dwig) -> f64 {
+    for _ in 0..1500 {
+        p.step(black_box(462.0), 0.01).expect("a valid input");
+    }
+    black_box(p.output())
+}
+
+#[inline(never)]
+fn measured_run(sim: ScenarioSimulation) -> SimResult {
+    sim.run().expect("a run")
+}
+
+/// One workload `runs` times, outside criterion (for instruction counts).
+fn once(which: &str, runs: usize) {
+    let plant = reference_plant();
+    let open = Scenario::from_toml(OPEN_LOOP).expect("a valid scenario");
+    let closed = Scenario::from_toml(SCENARIO).expect("a valid scenario");
+    for _ in 0..runs {
+        match which {
+            "bare" => {
+                black_box(measured_bare(plant.clone()));
+            }
+            "open" => {
+                let sim = open.simulation(None).expect("a valid scenario");
+                black_box(measured_run(sim));
+            }
+            "closed" => {
+                let sim = closed.simulation(None).expect("a valid scenario");
+                black_box(measured_run(sim));
+            }
+            other => panic!("SIM_BENCH_ONCE={other}: expected bare, open or closed"),
+        }
+    }
+}
+
+fn bench(c: &mut Criterion) {
+    let mut group = c.benchmark_group("sim_15s");
+    group.sample_size(10);
+
+    let plant = reference_plant();
     group.bench_function("bare_plant", |b| {
-        b.iter_batched(
-            || plant.clone(),
-            |mut p| {
-                for _ in 0..1500 {
-                    p.step(black_box(462.0), 0.01).expect("a valid input");
-                }
-                black_box(p.output())
-            },
-            BatchSize::LargeInput,
-        )
+        b.iter_batched(|| plant.clone(), measured_bare, BatchSize::LargeInput)
     });
 
     let open = Scenario::from_toml(OPEN_LOOP).expect("a valid scenario");
     group.bench_function("open_loop_runner", |b| {
         b.iter_batched(
             || open.simulation(None).expect("a valid scenario"),
-            |sim| black_box(sim.run().expect("a run")),
+            |sim| black_box(measured_run(sim)),
             BatchSize::LargeInput,
         )
     });
@@ -97,7 +137,7 @@ fn bench(c: &mut Criterion) {
     group.bench_function("closed_loop_str", |b| {
         b.iter_batched(
             || closed.simulation(None).expect("a valid scenario"),
-            |sim| black_box(sim.run().expect("a run")),
+            |sim| black_box(measured_run(sim)),
             BatchSize::LargeInput,
         )
     });
@@ -105,4 +145,16 @@ fn bench(c: &mut Criterion) {
 }
 
 criterion_group!(benches, bench);
-criterion_main!(benches);
+
+fn main() {
+    if let Ok(which) = std::env::var("SIM_BENCH_ONCE") {
+        let runs = std::env::var("SIM_BENCH_RUNS")
+            .ok()
+            .and_then(|n| n.parse().ok())
+            .unwrap_or(2);
+        once(&which, runs);
+        return;
+    }
+    benches();
+    Criterion::default().configure_from_args().final_summary();
+}

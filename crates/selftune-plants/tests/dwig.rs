@@ -274,6 +274,31 @@ fn a_diverging_integration_is_reported_not_applied() {
 }
 
 #[test]
+fn a_diverging_single_internal_step_is_reported_not_applied() {
+    // The same divergence through the one-internal-step path (dt = h), with either sensor.
+    for sensor in [Sensor::Instantaneous, Sensor::MovingRms] {
+        let h = 1e-3;
+        let mut d = Dwig::reference()
+            .with_sensor(sensor)
+            .with_integration_step(h)
+            .unwrap();
+        d.set_consumer_resistance(3200.0).unwrap();
+        let mut err = None;
+        for _ in 0..20_000 {
+            let before = *d.state();
+            if let Err(e) = d.step(U0, h) {
+                assert_eq!(d.state(), &before);
+                err = Some(e);
+                break;
+            }
+        }
+        assert_eq!(err, Some(Error::NonFiniteState), "{sensor:?}");
+        assert!(d.output().is_finite(), "{sensor:?}");
+        assert!(d.step(-1.0, h).is_err() && d.step(f64::NAN, h).is_err());
+    }
+}
+
+#[test]
 fn the_energy_balance_holds_over_a_run() {
     // +10 % excitation and +10 % torque at once: a large transient.
     let h = 5e-5;

@@ -430,7 +430,7 @@ fn rk4(m: &DwigModel, x: &mut [f64; N_STATES], u: f64, h: f64) {
 impl Plant<f64> for Dwig {
     type Error = Error;
 
-    #[inline]
+    #[inline(always)]
     fn step(&mut self, u: f64, dt: f64) -> Result<(), Error> {
         check_excitation(u)?;
         if dt != self.h {
