@@ -59,13 +59,15 @@ pub mod arx;
 pub mod controller;
 pub mod error;
 pub mod estimator;
-pub mod plant;
 mod flags;
+pub mod plant;
 
 pub use arx::{ArxOrders, ArxParameters, ArxRegressor, OperatingPoint};
 pub use controller::{Controller, ControllerError, ControllerErrorKind, Health};
 pub use error::ConfigError;
-pub use estimator::{Diagnostics, Estimator, EstimatorError, EstimatorErrorKind, EstimatorFlags, Unsupported};
+pub use estimator::{
+    Diagnostics, Estimator, EstimatorError, EstimatorErrorKind, EstimatorFlags, Unsupported,
+};
 pub use plant::{
     rk4_step, ContinuousPlant, Equilibrium, Plant, PlantError, PlantErrorKind, Rk4, Rk4Work,
     SteadyState,
