@@ -48,7 +48,7 @@ pub struct LineChart<'a> {
     pub series: Vec<Series<'a>>,
 }
 
-const COLORS: [RGBColor; 8] = [
+const COLORS: [RGBColor; 11] = [
     RGBColor(31, 119, 180),
     RGBColor(214, 39, 40),
     RGBColor(44, 160, 44),
@@ -57,6 +57,9 @@ const COLORS: [RGBColor; 8] = [
     RGBColor(140, 86, 75),
     RGBColor(227, 119, 194),
     RGBColor(23, 190, 207),
+    RGBColor(188, 189, 34),
+    RGBColor(0, 0, 0),
+    RGBColor(127, 127, 127),
 ];
 
 fn bounds<'a>(values: impl Iterator<Item = &'a f64>) -> Option<(f64, f64)> {
