@@ -192,21 +192,11 @@ impl Plant<f64> for ArxPlant {
     }
 
     fn exogenous(&self, name: &str) -> Result<f64, PlantErrorKind> {
-        match name {
-            "offset" => Ok(self.offset),
-            _ => Err(PlantErrorKind::UnknownSignal),
-        }
+        crate::error::get_signal(name, "offset", self.offset)
     }
 
     fn set_exogenous(&mut self, name: &str, value: f64) -> Result<(), PlantErrorKind> {
-        match name {
-            "offset" if value.is_finite() => {
-                self.offset = value;
-                Ok(())
-            }
-            "offset" => Err(PlantErrorKind::InvalidValue),
-            _ => Err(PlantErrorKind::UnknownSignal),
-        }
+        crate::error::set_signal(name, "offset", &mut self.offset, value)
     }
 }
 

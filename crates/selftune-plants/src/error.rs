@@ -157,3 +157,30 @@ impl From<Error> for PlantErrorKind {
         e.kind()
     }
 }
+
+/// Reads a plant's single exogenous signal `signal` (held in `value`) by `name`.
+pub(crate) fn get_signal(name: &str, signal: &str, value: f64) -> Result<f64, PlantErrorKind> {
+    if name == signal {
+        Ok(value)
+    } else {
+        Err(PlantErrorKind::UnknownSignal)
+    }
+}
+
+/// Sets a plant's single exogenous signal `signal` (held in `slot`) by `name`;
+/// the value must be finite.
+pub(crate) fn set_signal(
+    name: &str,
+    signal: &str,
+    slot: &mut f64,
+    value: f64,
+) -> Result<(), PlantErrorKind> {
+    if name != signal {
+        return Err(PlantErrorKind::UnknownSignal);
+    }
+    if !value.is_finite() {
+        return Err(PlantErrorKind::InvalidValue);
+    }
+    *slot = value;
+    Ok(())
+}

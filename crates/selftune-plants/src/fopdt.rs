@@ -167,21 +167,11 @@ impl Plant<f64> for Fopdt {
     }
 
     fn exogenous(&self, name: &str) -> Result<f64, PlantErrorKind> {
-        match name {
-            "disturbance" => Ok(self.disturbance),
-            _ => Err(PlantErrorKind::UnknownSignal),
-        }
+        crate::error::get_signal(name, "disturbance", self.disturbance)
     }
 
     fn set_exogenous(&mut self, name: &str, value: f64) -> Result<(), PlantErrorKind> {
-        match name {
-            "disturbance" if value.is_finite() => {
-                self.disturbance = value;
-                Ok(())
-            }
-            "disturbance" => Err(PlantErrorKind::InvalidValue),
-            _ => Err(PlantErrorKind::UnknownSignal),
-        }
+        crate::error::set_signal(name, "disturbance", &mut self.disturbance, value)
     }
 }
 
