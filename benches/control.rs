@@ -34,11 +34,20 @@ const RHO: f64 = 0.0725;
 const N: usize = 9;
 const THETA: [f64; N] = [-1.2, 0.4, -0.1, 0.02, 0.3, 0.1, 0.05, 0.02, 0.01];
 
-/// Deterministic measurements around 400 V (precomputed: no RNG in the timed loop).
-fn measurements() -> Vec<f64> {
-    (0..1024)
-        .map(|k| 400.0 + (k as f64 * 0.37).sin() + 0.3 * (k as f64 * 1.91).cos())
-        .collect()
+/// Seeded pseudo-random measurements around 400 V and a dither for the applied
+/// input (precomputed: no RNG in the timed loop). White measurements and a
+/// white dither keep the regressor persistently exciting in closed loop, so
+/// forgetting cannot wind `P` up to overflow over the millions of iterations
+/// criterion runs, which would leave only the rejected-update path to time;
+/// each step bench asserts afterwards that no update was rejected.
+fn measurements() -> (Vec<f64>, Vec<f64>) {
+    use rand::{Rng, SeedableRng};
+    let mut rng = rand_chacha::ChaCha8Rng::seed_from_u64(4);
+    let y = (0..1024)
+        .map(|_| 400.0 + rng.random_range(-1.0..1.0))
+        .collect();
+    let d = (0..1024).map(|_| rng.random_range(-1.0..1.0)).collect();
+    (y, d)
 }
 
 /// The law by hand: u = (w − Σ −aᵢ y_{t+1−i} − Σ_{j≥1} b_j v_{t−j} + ρ u*) / (b₀ + ρ).
@@ -66,6 +75,30 @@ fn hand_law_model_u_star(theta: &[f64; N], y: &[f64; 4], v: &[f64; 4], w: f64) -
     let a1 = 1.0 + theta[0] + theta[1] + theta[2] + theta[3];
     let b1 = theta[4] + theta[5] + theta[6] + theta[7] + theta[8];
     law_body(theta, y, v, w, a1 * w / b1)
+}
+
+/// The law by hand with the safeguards issue 4 asks of any law, on the same
+/// fixed arrays as `hand_law`: the model's orders checked against the
+/// structure the law was set up for (three integer comparisons), no division
+/// by a tiny or NaN `b₀ + ρ`, no NaN or infinite output.
+#[inline(never)]
+fn hand_law_guarded(
+    orders: &(usize, usize, usize),
+    theta: &[f64; N],
+    y: &[f64; 4],
+    v: &[f64; 4],
+    w: f64,
+    u_star: f64,
+) -> Option<f64> {
+    if *orders != (4, 5, 1) {
+        return None;
+    }
+    let gain = theta[4] + RHO;
+    if gain.is_nan() || gain.abs() < 1e-9 {
+        return None;
+    }
+    let u = law_body(theta, y, v, w, u_star);
+    u.is_finite().then_some(u)
 }
 
 /// One law step as one out-of-line call returning the input, like `hand_law`.
@@ -103,6 +136,21 @@ fn bench_law(c: &mut Criterion) {
                 black_box(&y4),
                 black_box(&v),
                 w,
+            ))
+        })
+    });
+    g.bench_function("hand_written_guarded", |bch| {
+        let y4 = [y[0], y[1], y[2], y[3]];
+        let mut w = 0.0;
+        bch.iter(|| {
+            w += 1e-9;
+            black_box(hand_law_guarded(
+                black_box(&(4, 5, 1)),
+                black_box(&THETA),
+                black_box(&y4),
+                black_box(&v),
+                w,
+                0.0,
             ))
         })
     });
@@ -178,7 +226,7 @@ impl HandLoop {
     }
 
     #[inline(never)]
-    fn step(&mut self, w: f64, y_meas: f64) -> f64 {
+    fn step(&mut self, w: f64, y_meas: f64, dither: f64) -> f64 {
         let y_new = y_meas - 400.0;
         // regressor φ_t = [−y_{t−1} … −y_{t−4}, v_{t−1} … v_{t−5}]
         let mut phi = [0.0; N];
@@ -213,7 +261,7 @@ impl HandLoop {
         let y4 = [self.y[0], self.y[1], self.y[2], self.y[3]];
         let v4 = [self.v[0], self.v[1], self.v[2], self.v[3]];
         let v_new = hand_law(&self.theta, &y4, &v4, w - 400.0, u_star);
-        let u = (v_new + 462.0).clamp(0.0, 700.0);
+        let u = (v_new + 462.0 + dither).clamp(0.0, 700.0);
         // applied
         self.v.copy_within(0..4, 1);
         self.v[0] = u - 462.0;
@@ -222,7 +270,7 @@ impl HandLoop {
 }
 
 fn bench_step(c: &mut Criterion) {
-    let ys = measurements();
+    let (ys, dither) = measurements();
     let o = ArxOrders::new(4, 5, 1).unwrap();
     let mut g = c.benchmark_group("step");
     g.bench_function("hand_written_rls_plus_law", |bch| {
@@ -230,8 +278,12 @@ fn bench_step(c: &mut Criterion) {
         let mut k = 0;
         bch.iter(|| {
             k = (k + 1) & 1023;
-            black_box(h.step(400.0, black_box(ys[k])))
-        })
+            black_box(h.step(400.0, black_box(ys[k]), dither[k]))
+        });
+        assert!(
+            h.p.iter().flatten().all(|v| v.is_finite()),
+            "P overflowed: the bench timed non-finite arithmetic"
+        );
     });
     let op = OperatingPoint::new(400.0, 462.0).unwrap();
     g.bench_function("regulator_gmv_rls", |bch| {
@@ -258,9 +310,15 @@ fn bench_step(c: &mut Criterion) {
         bch.iter(|| {
             k = (k + 1) & 1023;
             let u = reg.control(400.0, black_box(ys[k])).unwrap();
+            let u = (u + dither[k]).clamp(0.0, 700.0);
             reg.applied(u);
             black_box(u)
-        })
+        });
+        assert_eq!(
+            reg.rejected_updates(),
+            0,
+            "the bench timed rejected updates"
+        );
     });
     g.bench_function("regulator_pole_placement_rls", |bch| {
         let est = Rls::builder(N)
@@ -285,9 +343,15 @@ fn bench_step(c: &mut Criterion) {
         bch.iter(|| {
             k = (k + 1) & 1023;
             let u = reg.control(400.0, black_box(ys[k])).unwrap();
+            let u = (u + dither[k]).clamp(0.0, 700.0);
             reg.applied(u);
             black_box(u)
-        })
+        });
+        assert_eq!(
+            reg.rejected_updates(),
+            0,
+            "the bench timed rejected updates"
+        );
     });
     g.bench_function("pi", |bch| {
         let mut pi = Pi::builder(0.5, 0.1, 0.005)

@@ -52,6 +52,41 @@ fn dot<T: Scalar>(p: &[T], q: &[T]) -> T {
     s
 }
 
+/// `Σ pᵢ qᵢ` over the first `N` entries, or `None` if either slice is shorter.
+#[inline(always)]
+fn dot_fixed<T: Scalar, const N: usize>(p: &[T], q: &[T]) -> Option<T> {
+    let p = <&[T; N]>::try_from(p.get(..N)?).ok()?;
+    let q = <&[T; N]>::try_from(q.get(..N)?).ok()?;
+    let mut s = T::zero();
+    for i in 0..N {
+        s = s + p[i] * q[i];
+    }
+    Some(s)
+}
+
+/// [`dot`] over the first `n` entries, with a fully unrolled body for the
+/// orders of adaptive loops (`n ≤ 8`) behind one jump; the same additions in
+/// the same order as [`dot`], so the same result bit for bit.
+#[inline(always)]
+fn dot_n<T: Scalar>(n: usize, p: &[T], q: &[T]) -> T {
+    let fixed = match n {
+        0 => Some(T::zero()),
+        1 => dot_fixed::<T, 1>(p, q),
+        2 => dot_fixed::<T, 2>(p, q),
+        3 => dot_fixed::<T, 3>(p, q),
+        4 => dot_fixed::<T, 4>(p, q),
+        5 => dot_fixed::<T, 5>(p, q),
+        6 => dot_fixed::<T, 6>(p, q),
+        7 => dot_fixed::<T, 7>(p, q),
+        8 => dot_fixed::<T, 8>(p, q),
+        _ => None,
+    };
+    match fixed {
+        Some(s) => s,
+        None => dot(&p[..n.min(p.len())], q),
+    }
+}
+
 /// `start + Σ pᵢ`, summed left to right (as [`dot`], unrolled by four).
 #[inline(always)]
 fn sum_from<T: Scalar>(start: T, p: &[T]) -> T {
@@ -389,7 +424,7 @@ impl<T: Scalar> Design<T> for Gmv<T> {
         let prediction = if o.nk() == 1 {
             // ŷ_{t+1} without the u_t term: Σ −aᵢ y_{t+1−i} + Σ_{j≥1} b_j v_{t−j} + c,
             // as two independent sums (half the dependency chain).
-            c + (dot(&b[1..], v) - dot(a, y))
+            c + (dot_n(o.nb() - 1, &b[1..], v) - dot_n(o.na(), a, y))
         } else {
             self.delayed_prediction(a, b, c, y, v)
         };
@@ -438,6 +473,18 @@ mod tests {
             incremental: false,
             operating_point: OperatingPoint::absolute(),
             initial_input: 0.0,
+        }
+    }
+
+    #[test]
+    fn unrolled_dot_products_equal_the_loop_bit_for_bit() {
+        // irrational-ish values so that the order of the additions matters
+        let p: Vec<f64> = (0..12).map(|i| (i as f64 * 0.731).sin() * 1e3).collect();
+        let q: Vec<f64> = (0..12).map(|i| (i as f64 * 1.37).cos() / 7.0).collect();
+        for n in 0..=11 {
+            let looped = p[..n].iter().zip(&q).fold(0.0, |s, (a, b)| s + a * b);
+            assert_eq!(dot_n(n, &p, &q).to_bits(), looped.to_bits(), "n = {n}");
+            assert_eq!(dot(&p[..n], &q).to_bits(), looped.to_bits(), "n = {n}");
         }
     }
 

@@ -116,6 +116,156 @@ fn sym_rank1_fixed<T: Scalar, const N: usize>(p: &mut Mat<T>, g: &[T], c: T, sca
     }
 }
 
+/// What one plain RLS step ([`plain_step`]) reports.
+#[derive(Debug, Clone, Copy)]
+pub(crate) struct PlainStep<T> {
+    /// `r = φᵀ P φ` (before the update).
+    pub(crate) r: T,
+    /// `Σ (Δθᵢ)²`.
+    pub(crate) step2: T,
+    /// `y − φᵀ θ̂` after the update.
+    pub(crate) a_posteriori: T,
+    /// `trace(P)` after the update.
+    pub(crate) trace: T,
+}
+
+/// One whole RLS step with exponential forgetting and the standard covariance
+/// update, fused over arrays of a compile-time length for `n ≤ 16`:
+/// `g = Pφ`, `r = φᵀg`, `K = g/(λ + r)`, `θ ← θ + Kε`,
+/// `P ← (P − g gᵀ/(λ + r))/λ`, then `y − φᵀθ` and `trace(P)`.
+///
+/// Each quantity is evaluated with the same expressions in the same order as
+/// the separate kernels ([`mat_vec`], [`dot`], [`sym_rank1`], [`trace`]), so
+/// the results are the same bit for bit; fusing only removes the run-time
+/// lengths and the per-call checks. `None` (and nothing but the scratch `g`
+/// written) when `r` is negative or not finite.
+#[inline]
+#[allow(clippy::too_many_arguments)]
+pub(crate) fn plain_step<T: Scalar>(
+    p: &mut Mat<T>,
+    theta: &mut [T],
+    phi: &[T],
+    y: T,
+    eps: T,
+    lambda: T,
+    g: &mut [T],
+    k: &mut [T],
+) -> Option<PlainStep<T>> {
+    dispatch_impl!(
+        phi.len(),
+        plain_step_fixed,
+        plain_step_dyn,
+        (p, theta, phi, y, eps, lambda, g, k)
+    )
+}
+
+#[allow(clippy::too_many_arguments)]
+fn plain_step_dyn<T: Scalar>(
+    p: &mut Mat<T>,
+    theta: &mut [T],
+    phi: &[T],
+    y: T,
+    eps: T,
+    lambda: T,
+    g: &mut [T],
+    k: &mut [T],
+) -> Option<PlainStep<T>> {
+    mat_vec_dyn(p, phi, g);
+    let r = dot(phi, g);
+    if !r.is_finite() || r < T::zero() {
+        return None;
+    }
+    let inv_s = T::one() / (lambda + r);
+    let inv_l = T::one() / lambda;
+    for (ki, &gi) in k.iter_mut().zip(g.iter()) {
+        *ki = gi * inv_s;
+    }
+    sym_rank1_dyn(p, g, inv_s, inv_l);
+    let mut step2 = T::zero();
+    for (t, &ki) in theta.iter_mut().zip(k.iter()) {
+        let d = ki * eps;
+        *t = *t + d;
+        step2 = step2 + d * d;
+    }
+    Some(PlainStep {
+        r,
+        step2,
+        a_posteriori: y - dot(theta, phi),
+        trace: trace(p),
+    })
+}
+
+#[inline]
+#[allow(clippy::too_many_arguments)]
+fn plain_step_fixed<T: Scalar, const N: usize>(
+    p: &mut Mat<T>,
+    theta: &mut [T],
+    phi: &[T],
+    y: T,
+    eps: T,
+    lambda: T,
+    g: &mut [T],
+    k: &mut [T],
+) -> Option<PlainStep<T>> {
+    let (Ok(phi_n), true, true, true) = (
+        <&[T; N]>::try_from(phi),
+        theta.len() == N && g.len() == N && k.len() == N,
+        p.nrows() == N,
+        p.ncols() == N,
+    ) else {
+        return plain_step_dyn(p, theta, phi, y, eps, lambda, g, k);
+    };
+    // g = P φ, column by column
+    let mut gn = [T::zero(); N];
+    for (j, &pj) in phi_n.iter().enumerate() {
+        let Ok(col) = <&[T; N]>::try_from(p.col_as_slice(j)) else {
+            return plain_step_dyn(p, theta, phi, y, eps, lambda, g, k);
+        };
+        for (a, &c) in gn.iter_mut().zip(col) {
+            *a = *a + c * pj;
+        }
+    }
+    g.copy_from_slice(&gn);
+    let r = phi_n
+        .iter()
+        .zip(&gn)
+        .fold(T::zero(), |s, (&x, &gi)| s + x * gi);
+    if !r.is_finite() || r < T::zero() {
+        return None;
+    }
+    let inv_s = T::one() / (lambda + r);
+    let inv_l = T::one() / lambda;
+    let mut kn = [T::zero(); N];
+    for (ki, &gi) in kn.iter_mut().zip(&gn) {
+        *ki = gi * inv_s;
+    }
+    k.copy_from_slice(&kn);
+    let mut tr = T::zero();
+    for (j, &gj) in gn.iter().enumerate() {
+        let Ok(col) = <&mut [T; N]>::try_from(p.col_as_slice_mut(j)) else {
+            return None;
+        };
+        for (pij, &gi) in col.iter_mut().zip(&gn) {
+            *pij = (*pij - (gi * gj) * inv_s) * inv_l;
+        }
+        tr = tr + col[j];
+    }
+    let mut step2 = T::zero();
+    let mut post = T::zero();
+    for ((t, &ki), &x) in theta.iter_mut().zip(&kn).zip(phi_n) {
+        let d = ki * eps;
+        *t = *t + d;
+        step2 = step2 + d * d;
+        post = post + *t * x;
+    }
+    Some(PlainStep {
+        r,
+        step2,
+        a_posteriori: y - post,
+        trace: tr,
+    })
+}
+
 /// `P ← P·s`.
 #[inline]
 pub(crate) fn scale<T: Scalar>(p: &mut Mat<T>, s: T) {
@@ -188,4 +338,74 @@ pub(crate) fn check_sample<T: Scalar>(n: usize, phi: &[T], y: T) -> Result<(), c
         return Err(crate::RlsError::NonFiniteSample);
     }
     Ok(())
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use rand::{Rng, SeedableRng};
+
+    /// The fused fixed-size step gives the separate kernels' results bit for
+    /// bit, for every dispatched size and beyond (17 runs the dynamic path).
+    #[test]
+    fn fused_step_equals_the_separate_kernels_bit_for_bit() {
+        let mut rng = rand_chacha::ChaCha8Rng::seed_from_u64(7);
+        for n in 1..=17 {
+            // a random SPD P = A Aᵀ + I, symmetric by construction
+            let a = Mat::<f64>::from_fn(n, n, |_, _| rng.random_range(-1.0..1.0));
+            let p0 = Mat::<f64>::from_fn(n, n, |i, j| {
+                (0..n).map(|k| a[(i, k)] * a[(j, k)]).sum::<f64>() + f64::from(u8::from(i == j))
+            });
+            let theta0: Vec<f64> = (0..n).map(|_| rng.random_range(-1.0..1.0)).collect();
+            let phi: Vec<f64> = (0..n).map(|_| rng.random_range(-2.0..2.0)).collect();
+            let (y, lambda) = (0.3, 0.98);
+            let eps = y - dot(&theta0, &phi);
+
+            let (mut p1, mut t1) = (p0.clone(), theta0.clone());
+            let (mut g1, mut k1) = (vec![0.0; n], vec![0.0; n]);
+            let fused = plain_step(&mut p1, &mut t1, &phi, y, eps, lambda, &mut g1, &mut k1)
+                .expect("a valid step");
+
+            let (mut p2, mut t2) = (p0.clone(), theta0.clone());
+            let (mut g2, mut k2) = (vec![0.0; n], vec![0.0; n]);
+            mat_vec(&p2, &phi, &mut g2);
+            let r = dot(&phi, &g2);
+            let inv_s = 1.0 / (lambda + r);
+            for (k, &g) in k2.iter_mut().zip(&g2) {
+                *k = g * inv_s;
+            }
+            sym_rank1(&mut p2, &g2, inv_s, 1.0 / lambda);
+            let mut step2 = 0.0;
+            for (t, &k) in t2.iter_mut().zip(&k2) {
+                *t += k * eps;
+                step2 += (k * eps) * (k * eps);
+            }
+            assert_eq!(fused.r.to_bits(), r.to_bits(), "n = {n}");
+            assert_eq!(fused.step2.to_bits(), step2.to_bits(), "n = {n}");
+            assert_eq!(
+                fused.a_posteriori.to_bits(),
+                (y - dot(&t2, &phi)).to_bits(),
+                "n = {n}"
+            );
+            assert_eq!(fused.trace.to_bits(), trace(&p2).to_bits(), "n = {n}");
+            assert_eq!(t1, t2, "n = {n}");
+            assert_eq!((g1, k1), (g2, k2), "n = {n}");
+            for j in 0..n {
+                for i in 0..n {
+                    assert_eq!(p1[(i, j)].to_bits(), p2[(i, j)].to_bits(), "n = {n}");
+                    assert_eq!(p1[(i, j)].to_bits(), p1[(j, i)].to_bits(), "n = {n}");
+                }
+            }
+        }
+    }
+
+    #[test]
+    fn fused_step_refuses_a_negative_excitation() {
+        let mut p = Mat::<f64>::from_fn(2, 2, |i, j| if i == j { -1.0 } else { 0.0 });
+        let (mut t, mut g, mut k) = (vec![0.0; 2], vec![0.0; 2], vec![0.0; 2]);
+        let before = p.clone();
+        assert!(plain_step(&mut p, &mut t, &[1.0, 1.0], 1.0, 1.0, 0.99, &mut g, &mut k).is_none());
+        assert_eq!(p, before);
+        assert_eq!(t, vec![0.0; 2]);
+    }
 }

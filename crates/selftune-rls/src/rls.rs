@@ -82,6 +82,9 @@ pub struct Rls<T: Scalar = f64> {
     samples: u64,
     adapting: bool,
     diag: Diagnostics<T>,
+    /// Exponential forgetting, standard update, no guard and no reset: the
+    /// step runs as one fused kernel ([`kernel::plain_step`]).
+    plain: bool,
 }
 
 impl<T: Scalar> Rls<T> {
@@ -93,7 +96,12 @@ impl<T: Scalar> Rls<T> {
     pub(crate) fn from_parts(config: RlsConfig<T>, theta: Vec<T>, p: Mat<T>) -> Self {
         let n = theta.len();
         let diag = fresh_diagnostics(&p, Some(config.lambda));
+        let plain = matches!(config.forgetting, Forgetting::Exponential)
+            && matches!(config.update, CovarianceUpdate::Standard)
+            && matches!(config.guard, Guard::None)
+            && matches!(config.reset, CovarianceReset::Never);
         Self {
+            plain,
             config,
             theta,
             p,
@@ -307,6 +315,37 @@ impl<T: Scalar> Rls<T> {
             d.a_posteriori_error = eps;
             d.delta_theta_norm = T::zero();
             d.excitation = None;
+            d.flags = flags;
+            return Ok(eps);
+        }
+
+        if self.plain {
+            let Some(st) = kernel::plain_step(
+                &mut self.p,
+                &mut self.theta,
+                phi,
+                y,
+                eps,
+                self.config.lambda,
+                &mut self.g,
+                &mut self.k,
+            ) else {
+                return Err(RlsError::NumericalFailure {
+                    reason: "phi'P phi is negative or not finite",
+                });
+            };
+            if st.r < self.config.excitation_threshold {
+                flags |= EstimatorFlags::POORLY_EXCITED;
+            }
+            self.samples += 1;
+            let d = &mut self.diag;
+            d.samples = self.samples;
+            d.a_priori_error = eps;
+            d.a_posteriori_error = st.a_posteriori;
+            d.trace_p = Some(st.trace);
+            d.delta_theta_norm = st.step2.sqrt();
+            d.excitation = Some(st.r);
+            d.forgetting_factor = Some(self.config.lambda);
             d.flags = flags;
             return Ok(eps);
         }

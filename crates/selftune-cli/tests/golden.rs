@@ -1,0 +1,488 @@
+//! Golden-trace regression tests: `selftune run` on the small scenarios in
+//! `tests/data/golden/*.toml` must reproduce the committed traces
+//! `tests/data/golden/<name>.csv`.
+//!
+//! Each scenario is run by the binary into a temporary directory and its
+//! `trace.csv` is compared with the golden file: the same header, the same
+//! number of rows and of fields per row, empty cells where the golden file has
+//! them, and every number within
+//!
+//! ```text
+//! |a − b| ≤ max(ABS_TOL, REL_TOL · max(|a|, |b|)),  ABS_TOL = 1e-9, REL_TOL = 1e-6
+//! ```
+//!
+//! (the rule of `approx::relative_eq!(a, b, epsilon = 1e-9, max_relative = 1e-6)`;
+//! `approx` is not a dependency of this crate, so the rule is written out).
+//! The same scenario and seed give a byte-identical trace on one machine (a
+//! test below checks it), but faer picks its SIMD kernels at run time and libm
+//! may differ, so a golden file from another machine can differ in the last
+//! bits; perturbing the scenarios' parameters by a relative 1e-12 moves no
+//! cell by more than a relative 5e-10, so last-bit noise stays many orders of
+//! magnitude inside the tolerance while a change of the numbers larger than
+//! about 1e-6 fails the test.
+//!
+//! # Regenerating the golden files
+//!
+//! After a change that is *meant* to change the numbers:
+//!
+//! ```text
+//! SELFTUNE_BLESS=1 cargo test -p selftune-cli --test golden
+//! ```
+//!
+//! writes each produced trace over its golden file instead of comparing (and
+//! prints which files it wrote). Review the diff before committing it.
+
+use std::fmt;
+use std::path::{Path, PathBuf};
+use std::process::Command;
+
+/// Absolute tolerance (the `epsilon` of `approx::relative_eq!`).
+const ABS_TOL: f64 = 1e-9;
+/// Relative tolerance (the `max_relative` of `approx::relative_eq!`).
+const REL_TOL: f64 = 1e-6;
+
+fn golden_dir() -> PathBuf {
+    let dir = Path::new(env!("CARGO_MANIFEST_DIR")).join("../../tests/data/golden");
+    dir.canonicalize().unwrap_or(dir)
+}
+
+fn bless() -> bool {
+    std::env::var_os("SELFTUNE_BLESS").is_some_and(|v| v == "1")
+}
+
+fn temp(name: &str) -> PathBuf {
+    let dir = std::env::temp_dir().join(format!(
+        "selftune-golden-test-{}-{name}",
+        std::process::id()
+    ));
+    let _ = std::fs::remove_dir_all(&dir);
+    std::fs::create_dir_all(&dir).unwrap();
+    dir
+}
+
+/// Runs `selftune run tests/data/golden/<scenario>.toml --out <out> --no-plots`
+/// and returns the trace it wrote.
+fn run_scenario(scenario: &str, out: &Path) -> String {
+    let path = golden_dir().join(format!("{scenario}.toml"));
+    let o = Command::new(env!("CARGO_BIN_EXE_selftune"))
+        .arg("run")
+        .arg(&path)
+        .arg("--out")
+        .arg(out)
+        .arg("--no-plots")
+        .output()
+        .unwrap();
+    assert!(
+        o.status.success(),
+        "{}: {}",
+        path.display(),
+        String::from_utf8_lossy(&o.stderr)
+    );
+    let trace = out.join("trace.csv");
+    std::fs::read_to_string(&trace).unwrap_or_else(|e| panic!("{}: {e}", trace.display()))
+}
+
+/// One cell that differs: 1-based line number in the file (the header is line 1).
+#[derive(Debug, Clone, PartialEq)]
+struct Cell {
+    line: usize,
+    column: String,
+    golden: String,
+    produced: String,
+    /// |a − b| / max(|a|, |b|), or infinity when a cell is not a number.
+    relative: f64,
+}
+
+impl fmt::Display for Cell {
+    fn fmt(&self, f: &mut fmt::Formatter<'_>) -> fmt::Result {
+        write!(
+            f,
+            "line {}, column `{}`: golden {:?}, produced {:?}",
+            self.line, self.column, self.golden, self.produced
+        )?;
+        if let (Ok(a), Ok(b)) = (self.golden.parse::<f64>(), self.produced.parse::<f64>()) {
+            write!(
+                f,
+                " (|Δ| = {:.3e}, relative {:.3e})",
+                (a - b).abs(),
+                self.relative
+            )?;
+        }
+        Ok(())
+    }
+}
+
+/// Why a produced trace does not match its golden file.
+#[derive(Debug, Clone, PartialEq)]
+enum Difference {
+    Header {
+        golden: String,
+        produced: String,
+    },
+    FieldCount {
+        line: usize,
+        golden: usize,
+        produced: usize,
+    },
+    Cells {
+        first: Box<Cell>,
+        worst: Box<Cell>,
+        count: usize,
+    },
+    RowCount {
+        golden: usize,
+        produced: usize,
+    },
+}
+
+impl fmt::Display for Difference {
+    fn fmt(&self, f: &mut fmt::Formatter<'_>) -> fmt::Result {
+        match self {
+            Self::Header { golden, produced } => {
+                write!(
+                    f,
+                    "line 1: headers differ:\n  golden   {golden}\n  produced {produced}"
+                )
+            }
+            Self::FieldCount {
+                line,
+                golden,
+                produced,
+            } => write!(
+                f,
+                "line {line}: golden has {golden} fields, produced {produced}"
+            ),
+            Self::Cells {
+                first,
+                worst,
+                count,
+            } => {
+                write!(f, "{count} cell(s) out of tolerance; first at {first}")?;
+                if worst != first {
+                    write!(f, "; worst at {worst}")?;
+                }
+                Ok(())
+            }
+            Self::RowCount { golden, produced } => {
+                write!(f, "golden has {golden} data rows, produced {produced}")
+            }
+        }
+    }
+}
+
+/// Whether two cells agree: identical text (empty, `NaN`, …) or two numbers
+/// within the tolerance. Returns the relative difference when they do not.
+fn cell_difference(golden: &str, produced: &str) -> Option<f64> {
+    if golden == produced {
+        return None;
+    }
+    match (golden.parse::<f64>(), produced.parse::<f64>()) {
+        (Ok(a), Ok(b)) => {
+            let diff = (a - b).abs();
+            let scale = a.abs().max(b.abs());
+            if diff <= ABS_TOL.max(REL_TOL * scale) {
+                None
+            } else if scale > 0.0 {
+                Some(diff / scale)
+            } else {
+                Some(f64::INFINITY)
+            }
+        }
+        _ => Some(f64::INFINITY),
+    }
+}
+
+/// Compares a produced trace with its golden text (see the module docs).
+fn compare(golden: &str, produced: &str) -> Result<(), Difference> {
+    let mut g = golden.lines();
+    let mut p = produced.lines();
+    let (gh, ph) = (g.next().unwrap_or(""), p.next().unwrap_or(""));
+    if gh != ph {
+        return Err(Difference::Header {
+            golden: gh.to_owned(),
+            produced: ph.to_owned(),
+        });
+    }
+    let names: Vec<&str> = gh.split(',').collect();
+    let g_rows: Vec<&str> = g.collect();
+    let p_rows: Vec<&str> = p.collect();
+    let mut first: Option<Cell> = None;
+    let mut worst: Option<Cell> = None;
+    let mut count = 0;
+    for (i, (gr, pr)) in g_rows.iter().zip(&p_rows).enumerate() {
+        let line = i + 2;
+        let gc: Vec<&str> = gr.split(',').collect();
+        let pc: Vec<&str> = pr.split(',').collect();
+        if gc.len() != pc.len() || gc.len() != names.len() {
+            return Err(Difference::FieldCount {
+                line,
+                golden: gc.len(),
+                produced: pc.len(),
+            });
+        }
+        for ((name, a), b) in names.iter().zip(&gc).zip(&pc) {
+            if let Some(relative) = cell_difference(a, b) {
+                count += 1;
+                let cell = Cell {
+                    line,
+                    column: (*name).to_owned(),
+                    golden: (*a).to_owned(),
+                    produced: (*b).to_owned(),
+                    relative,
+                };
+                if worst.as_ref().is_none_or(|w| relative > w.relative) {
+                    worst = Some(cell.clone());
+                }
+                first.get_or_insert(cell);
+            }
+        }
+    }
+    if let (Some(first), Some(worst)) = (first, worst) {
+        return Err(Difference::Cells {
+            first: Box::new(first),
+            worst: Box::new(worst),
+            count,
+        });
+    }
+    if g_rows.len() != p_rows.len() {
+        return Err(Difference::RowCount {
+            golden: g_rows.len(),
+            produced: p_rows.len(),
+        });
+    }
+    Ok(())
+}
+
+/// Runs a scenario and compares its trace with the golden file (or, with
+/// `SELFTUNE_BLESS=1`, writes the trace over the golden file).
+fn check(scenario: &str) {
+    let out = temp(scenario);
+    let produced = run_scenario(scenario, &out);
+    let golden_path = golden_dir().join(format!("{scenario}.csv"));
+    if bless() {
+        // write then rename, so a test reading the golden file never sees half of it
+        let partial = golden_path.with_extension(format!("csv.{}.tmp", std::process::id()));
+        std::fs::write(&partial, &produced).unwrap();
+        std::fs::rename(&partial, &golden_path).unwrap();
+        println!(
+            "SELFTUNE_BLESS=1: wrote {} ({} rows)",
+            golden_path.display(),
+            produced.lines().count().saturating_sub(1)
+        );
+        let _ = std::fs::remove_dir_all(&out);
+        return;
+    }
+    let golden = std::fs::read_to_string(&golden_path).unwrap_or_else(|e| {
+        panic!(
+            "{}: {e} (create it with SELFTUNE_BLESS=1 cargo test -p selftune-cli --test golden)",
+            golden_path.display()
+        )
+    });
+    match compare(&golden, &produced) {
+        Ok(()) => {
+            let _ = std::fs::remove_dir_all(&out);
+        }
+        Err(d) => panic!(
+            "{}: {d}\n(produced trace kept in {}; if the change is intended, regenerate with \
+             SELFTUNE_BLESS=1 cargo test -p selftune-cli --test golden)",
+            golden_path.display(),
+            out.join("trace.csv").display()
+        ),
+    }
+}
+
+/// (a) The DWIG under RLS + GMV in deviation variables, identification pre-run,
+/// input noise, torque +10 %.
+#[test]
+fn golden_dwig_gmv_rls() {
+    check("dwig_gmv_rls");
+}
+
+/// (b) A DC motor under a pole-placement self-tuning regulator with a UD
+/// estimator, measurement noise, a reference step and a load step.
+#[test]
+fn golden_dc_motor_pole_placement_ud() {
+    check("dc_motor_pole_placement_ud");
+}
+
+/// (c) The DWIG in open loop: a torque step and a consumer-resistance ramp.
+#[test]
+fn golden_dwig_open_loop_events() {
+    check("dwig_open_loop_events");
+}
+
+/// (d) A fixed PI law on a first-order plant with dead time, limits and rate limit.
+#[test]
+fn golden_fopdt_pi() {
+    check("fopdt_pi");
+}
+
+/// (e) An ARX plant under an incremental GMV regulator with a Kalman estimator.
+#[test]
+fn golden_arx_gmv_kalman() {
+    check("arx_gmv_kalman");
+}
+
+/// Every scenario file in the golden folder has its test above, and its golden trace.
+/// (f) the seed's estimator: plain RLS, the fused kernel of selftune-rls.
+#[test]
+fn golden_dwig_gmv_plain_rls() {
+    check("dwig_gmv_plain_rls");
+}
+
+#[test]
+fn every_golden_scenario_is_tested() {
+    const TESTED: [&str; 6] = [
+        "arx_gmv_kalman",
+        "dc_motor_pole_placement_ud",
+        "dwig_gmv_plain_rls",
+        "dwig_gmv_rls",
+        "dwig_open_loop_events",
+        "fopdt_pi",
+    ];
+    let mut found: Vec<String> = std::fs::read_dir(golden_dir())
+        .unwrap()
+        .filter_map(|e| {
+            let name = e.ok()?.file_name().into_string().ok()?;
+            Some(name.strip_suffix(".toml")?.to_owned())
+        })
+        .collect();
+    found.sort();
+    assert_eq!(found, TESTED, "add a #[test] calling check(\"<name>\")");
+    if !bless() {
+        for name in TESTED {
+            assert!(
+                golden_dir().join(format!("{name}.csv")).is_file(),
+                "{name}.csv"
+            );
+        }
+    }
+}
+
+/// The comparison is not vacuous: one cell of a golden trace moved by a
+/// relative 1e-4 is reported with its line and column, while a relative 1e-12
+/// (last-bit noise) passes.
+#[test]
+fn the_comparison_reports_a_perturbed_cell() {
+    let golden = if bless() {
+        // the golden file may be being rewritten: use a fresh run of the same scenario
+        let out = temp("perturbed");
+        let trace = run_scenario("dwig_gmv_rls", &out);
+        let _ = std::fs::remove_dir_all(&out);
+        trace
+    } else {
+        std::fs::read_to_string(golden_dir().join("dwig_gmv_rls.csv")).unwrap()
+    };
+    assert_eq!(compare(&golden, &golden), Ok(()));
+    let column = "electromagnetic_torque";
+    let index = golden
+        .lines()
+        .next()
+        .unwrap()
+        .split(',')
+        .position(|c| c == column)
+        .unwrap();
+    let line = 152; // the 151st data row
+    let perturb = |factor: f64| -> (String, String) {
+        let mut lines: Vec<String> = golden.lines().map(str::to_owned).collect();
+        let mut cells: Vec<String> = lines[line - 1].split(',').map(str::to_owned).collect();
+        let v: f64 = cells[index].parse().unwrap();
+        assert!(v.abs() > 1.0, "pick a cell well away from zero: {v}");
+        let original = cells[index].clone();
+        cells[index] = format!("{}", v * factor);
+        lines[line - 1] = cells.join(",");
+        (lines.join("\n") + "\n", original)
+    };
+
+    let (changed, original) = perturb(1.0 + 1e-4);
+    match compare(&golden, &changed) {
+        Err(Difference::Cells {
+            first,
+            worst,
+            count,
+        }) => {
+            assert_eq!(count, 1);
+            assert_eq!(first, worst);
+            assert_eq!(first.line, line);
+            assert_eq!(first.column, column);
+            assert_eq!(first.golden, original);
+            assert!((first.relative - 1e-4).abs() < 1e-6, "{first}");
+            let message = Difference::Cells {
+                first,
+                worst,
+                count,
+            }
+            .to_string();
+            assert!(
+                message.contains(&format!("line {line}, column `{column}`")),
+                "{message}"
+            );
+        }
+        other => panic!("expected a cell mismatch, got {other:?}"),
+    }
+    let (noise, _) = perturb(1.0 + 1e-12);
+    assert_ne!(noise, golden);
+    assert_eq!(compare(&golden, &noise), Ok(()));
+}
+
+/// The other kinds of difference: header, empty against a number, field and row counts.
+#[test]
+fn the_comparison_reports_structural_differences() {
+    let g = "time,output,a1\n0,1,\n0.1,2,0.5\n";
+    assert_eq!(compare(g, g), Ok(()));
+    assert!(matches!(
+        compare(g, "time,output,b0\n0,1,\n0.1,2,0.5\n"),
+        Err(Difference::Header { .. })
+    ));
+    match compare(g, "time,output,a1\n0,1,0\n0.1,2,0.5\n") {
+        Err(Difference::Cells { first, count, .. }) => {
+            assert_eq!((first.line, first.column.as_str(), count), (2, "a1", 1));
+        }
+        other => panic!("{other:?}"),
+    }
+    assert_eq!(
+        compare(g, "time,output,a1\n0,1,\n0.1,2\n"),
+        Err(Difference::FieldCount {
+            line: 3,
+            golden: 3,
+            produced: 2
+        })
+    );
+    assert_eq!(
+        compare(g, "time,output,a1\n0,1,\n"),
+        Err(Difference::RowCount {
+            golden: 2,
+            produced: 1
+        })
+    );
+    // absolute tolerance near zero, relative elsewhere
+    assert_eq!(cell_difference("0", "5e-10"), None);
+    assert!(cell_difference("0", "2e-9").is_some());
+    assert_eq!(cell_difference("400", "400.0003"), None);
+    assert!(cell_difference("400", "400.001").is_some());
+    assert!(cell_difference("1", "x").is_some());
+}
+
+/// The same scenario and seed give a byte-identical `trace.csv` on one machine
+/// (the CLI end of the simulator's determinism; `cli.rs` checks the sweep's
+/// independence of the thread count, not this).
+#[test]
+fn the_same_scenario_twice_gives_a_byte_identical_trace() {
+    for scenario in ["dwig_gmv_rls", "arx_gmv_kalman"] {
+        let first = temp(&format!("{scenario}-twice-1"));
+        let second = temp(&format!("{scenario}-twice-2"));
+        let a = run_scenario(scenario, &first);
+        let b = run_scenario(scenario, &second);
+        if a != b {
+            let line = a
+                .lines()
+                .zip(b.lines())
+                .position(|(x, y)| x != y)
+                .map_or(a.lines().count().min(b.lines().count()), |i| i)
+                + 1;
+            panic!("{scenario}: two runs differ first at line {line}");
+        }
+        let _ = std::fs::remove_dir_all(&first);
+        let _ = std::fs::remove_dir_all(&second);
+    }
+}
