@@ -13,7 +13,7 @@
 //! Criterion times the benches one after the other, so a change of machine
 //! load between them shows up as overhead. Two other modes skip criterion:
 //!
-//! - `SIM_BENCH_PAIRED=rounds` interleaves five workloads round by round in a
+//! - `SIM_BENCH_PAIRED=rounds` interleaves six workloads round by round in a
 //!   rotating order, each timed with a wall clock, and prints the median of the
 //!   per-round ratios to the bare plant, so a load change hits all alike:
 //!   `bare_plant`; `replay_plant` (the bare plant driven by the closed loop's
@@ -21,7 +21,8 @@
 //!   `closed_loop_str`; the same without recording; and `hand_written_str`, a
 //!   minimal self-tuning regulator written by hand on fixed arrays (plain
 //!   RLS and the law, no checks, no diagnostics, recording only `y` and `u`),
-//!   the floor of what any closed loop costs in place.
+//!   the floor of what any closed loop costs in place; and the same recording
+//!   by hand the 28 columns the runner records.
 //! - `SIM_BENCH_ONCE=bare|open|closed|replay|hand` (optionally with
 //!   `SIM_BENCH_RUNS=n`, default 2) runs that workload `n` times inside
 //!   `measured_*` functions, for a load-independent instruction count:
@@ -222,6 +223,42 @@ fn measured_hand_loop(mut p: Dwig, torque: f64, y_rec: &mut Vec<f64>, u_rec: &mu
     black_box(p.output())
 }
 
+/// [`measured_hand_loop`] recording what the runner records, by hand: 28
+/// columns of `f64` allocated for the run (time, reference, output,
+/// measurement, command, input, the 12 plant outputs, the 9 estimates,
+/// trace(P)), pushed every sample.
+#[inline(never)]
+fn measured_hand_loop_recorded(mut p: Dwig, torque: f64) -> [Vec<f64>; 28] {
+    use rand::SeedableRng;
+    use rand_distr::Distribution;
+    let mut rng = rand_chacha::ChaCha8Rng::seed_from_u64(1);
+    let noise = rand_distr::Normal::new(0.0, 0.1).expect("a valid deviation");
+    let mut c = HandStr::new();
+    let mut cols: [Vec<f64>; 28] = std::array::from_fn(|_| Vec::with_capacity(1500));
+    let mut outs = [0.0; 12];
+    for k in 0..1500 {
+        if k == 500 {
+            p.set_exogenous("mechanical_torque", 1.1 * torque)
+                .expect("a known signal");
+        }
+        let y = p.output();
+        p.outputs(&mut outs);
+        let command = c.control(400.0, y);
+        let u = (command + noise.sample(&mut rng)).clamp(0.0, 700.0);
+        c.applied(u);
+        let mut row = [0.0; 28];
+        row[..6].copy_from_slice(&[k as f64 * 0.01, 400.0, y, y, command, u]);
+        row[6..18].copy_from_slice(&outs);
+        row[18..27].copy_from_slice(&c.theta);
+        row[27] = (0..9).map(|i| c.p[i][i]).sum();
+        for (col, &v) in cols.iter_mut().zip(&row) {
+            col.push(v);
+        }
+        p.step(u, 0.01).expect("a valid input");
+    }
+    cols
+}
+
 #[inline(never)]
 fn measured_run(sim: ScenarioSimulation) -> SimResult {
     sim.run().expect("a run")
@@ -294,9 +331,9 @@ fn bench(c: &mut Criterion) {
 
 criterion_group!(benches, bench);
 
-/// `SIM_BENCH_PAIRED=rounds`: the five workloads interleaved round by round
-/// (bare, replay, closed, hand-written, closed without recording, in a
-/// rotating order), each timed with a wall clock, so that a change of machine
+/// `SIM_BENCH_PAIRED=rounds`: the six workloads interleaved round by round
+/// (bare, replay, closed, hand-written, closed without recording,
+/// hand-written with full recording, in a rotating order), each timed with a wall clock, so that a change of machine
 /// load or clock frequency hits all alike. Prints the median time of each and
 /// the medians of the per-round ratios. Round 0 is discarded (warm-up).
 fn paired(rounds: usize) {
@@ -308,12 +345,26 @@ fn paired(rounds: usize) {
         .exogenous("mechanical_torque")
         .expect("a known signal");
     let (mut y_rec, mut u_rec) = (Vec::with_capacity(1500), Vec::with_capacity(1500));
-    let mut t = [Vec::new(), Vec::new(), Vec::new(), Vec::new(), Vec::new()];
+    let mut t = [
+        Vec::new(),
+        Vec::new(),
+        Vec::new(),
+        Vec::new(),
+        Vec::new(),
+        Vec::new(),
+    ];
     for r in 0..rounds + 1 {
-        let mut round = [0.0; 5];
-        for i in 0..5 {
-            let w = (r + i) % 5;
+        let mut round = [0.0; 6];
+        for i in 0..6 {
+            let w = (r + i) % 6;
             match w {
+                5 => {
+                    let p = plant.clone();
+                    let s = Instant::now();
+                    let cols = measured_hand_loop_recorded(p, torque);
+                    round[5] = s.elapsed().as_secs_f64();
+                    drop(black_box(cols));
+                }
                 4 => {
                     let sim = closed
                         .simulation(None)
@@ -367,6 +418,7 @@ fn paired(rounds: usize) {
     let mut replay_bare: Vec<f64> = (0..rounds).map(|k| t[1][k] / t[0][k] - 1.0).collect();
     let mut hand_bare: Vec<f64> = (0..rounds).map(|k| t[3][k] / t[0][k] - 1.0).collect();
     let mut norec_bare: Vec<f64> = (0..rounds).map(|k| t[4][k] / t[0][k] - 1.0).collect();
+    let mut hand_rec_bare: Vec<f64> = (0..rounds).map(|k| t[5][k] / t[0][k] - 1.0).collect();
     let mh = median(&mut t[3]);
     let (mb, mr, mc) = (median(&mut t[0]), median(&mut t[1]), median(&mut t[2]));
     println!("rounds: {rounds}");
@@ -381,6 +433,10 @@ fn paired(rounds: usize) {
     println!(
         "hand vs bare     median of per-round ratios {:+.2} %",
         100.0 * median(&mut hand_bare)
+    );
+    println!(
+        "hand, recording 28 columns, vs bare median of per-round ratios {:+.2} %",
+        100.0 * median(&mut hand_rec_bare)
     );
     println!(
         "closed vs bare   median of per-round ratios {:+.2} %",
