@@ -116,7 +116,8 @@ fn sym_rank1_fixed<T: Scalar, const N: usize>(p: &mut Mat<T>, g: &[T], c: T, sca
     }
 }
 
-/// What one plain RLS step ([`plain_step`]) reports.
+/// What one RLS step reports for its diagnostics (from [`plain_step`], or
+/// assembled by the general path).
 #[derive(Debug, Clone, Copy)]
 pub(crate) struct PlainStep<T> {
     /// `r = φᵀ P φ` (before the update).

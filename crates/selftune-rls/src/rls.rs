@@ -338,15 +338,7 @@ impl<T: Scalar> Rls<T> {
                 flags |= EstimatorFlags::POORLY_EXCITED;
             }
             self.samples += 1;
-            let d = &mut self.diag;
-            d.samples = self.samples;
-            d.a_priori_error = eps;
-            d.a_posteriori_error = st.a_posteriori;
-            d.trace_p = Some(st.trace);
-            d.delta_theta_norm = st.step2.sqrt();
-            d.excitation = Some(st.r);
-            d.forgetting_factor = Some(self.config.lambda);
-            d.flags = flags;
+            self.record_step(eps, st, self.config.lambda, flags);
             return Ok(eps);
         }
 
@@ -389,16 +381,28 @@ impl<T: Scalar> Rls<T> {
         if self.apply_reset() {
             flags |= EstimatorFlags::RESET;
         }
+        let st = kernel::PlainStep {
+            r,
+            step2,
+            a_posteriori: y - dot(&self.theta, phi),
+            trace: trace(&self.p),
+        };
+        self.record_step(eps, st, lambda_used, flags);
+        Ok(eps)
+    }
+
+    /// The diagnostics of an update that adapted.
+    #[inline]
+    fn record_step(&mut self, eps: T, st: kernel::PlainStep<T>, lambda: T, flags: EstimatorFlags) {
         let d = &mut self.diag;
         d.samples = self.samples;
         d.a_priori_error = eps;
-        d.a_posteriori_error = y - dot(&self.theta, phi);
-        d.trace_p = Some(trace(&self.p));
-        d.delta_theta_norm = step2.sqrt();
-        d.excitation = Some(r);
-        d.forgetting_factor = Some(lambda_used);
+        d.a_posteriori_error = st.a_posteriori;
+        d.trace_p = Some(st.trace);
+        d.delta_theta_norm = st.step2.sqrt();
+        d.excitation = Some(st.r);
+        d.forgetting_factor = Some(lambda);
         d.flags = flags;
-        Ok(eps)
     }
 
     /// Kulhavý's directional forgetting: `P⁻¹ ← P⁻¹ + β φφᵀ`,
