@@ -2,11 +2,22 @@
 //! in the same run (issue 4 §4).
 //!
 //! - `law/hand_written`: the GMV law (14) for ARX(4,5,1) as two dot products
-//!   (length 4 each, plus `b₀`) and a division on fixed arrays;
-//! - `law/hand_written_model_u_star`: the same with `u* = A(1) w / B(1)` (two
-//!   more sums and a division), the baseline of `law/gmv_model_u_star`;
+//!   (length 4 each, plus `b₀`) and a division on fixed arrays: orders known
+//!   at compile time, no checks;
+//! - `law/hand_written_guarded`: the same with the checks any law needs (the
+//!   orders it was written for, no division by a tiny or NaN `b₀ + ρ`, no
+//!   non-finite output);
+//! - `law/hand_written_slices`: the same law written by hand for orders known
+//!   only at run time (`θ` and the histories as slices, iterator sums), no
+//!   checks: the like-for-like baseline of a law that takes its orders from
+//!   the model, as `Gmv` does;
+//! - `law/hand_written_model_u_star`, `law/hand_written_slices_model_u_star`:
+//!   the fixed-array and the slice law with `u* = A(1) w / B(1)` (two more
+//!   sums and a division), the baselines of `law/gmv_model_u_star`;
 //! - `law/gmv_fixed_u_star`, `law/gmv_model_u_star`: `selftune_control::Gmv`
 //!   through the `Design` trait (orders check, `u*`, gain guard, NaN guard);
+//! - `law/gmv_fixed_u_star_with_view`: the same, building the `ArxParameters`
+//!   view from the orders and `θ` every call, as the regulator does;
 //! - `step/hand_written_rls_plus_law`: one sample of a hand-written loop —
 //!   shift the history, plain RLS update with forgetting (n = 9, `[[f64; 9]; 9]`,
 //!   no checks, no diagnostics), then the law;
@@ -16,12 +27,24 @@
 //! - `step/regulator_pole_placement_rls`, `step/pi`: the other designs, for scale.
 //!
 //! Run: `cargo bench -p selftune --bench control -- --warm-up-time 1 --measurement-time 3`
+//!
+//! `CONTROL_BENCH_PAIRED=rounds cargo bench -p selftune --bench control`
+//! instead interleaves the law workloads and the two GMV step workloads round
+//! by round in a rotating order (each round 2²¹ calls of each law and 2¹⁶
+//! samples of each step, timed with a wall clock) and prints the
+//! median time per call and the medians of the per-round ratios, so that a
+//! change of load or clock hits all alike. Round 0 is discarded (warm-up).
+//! Every law is one `#[inline(never)]` function, so an instruction count per
+//! call is load-independent:
+//! `CONTROL_BENCH_PAIRED=1 valgrind --tool=callgrind target/release/deps/control-<hash>`,
+//! then `callgrind_annotate` (each law runs 2 × 2²¹ times; `gmv_law` serves two
+//! workloads, so 4 × 2²¹).
 
 // The baselines are written as plain indexed loops on purpose.
 #![allow(clippy::needless_range_loop)]
 use std::hint::black_box;
 
-use criterion::{criterion_group, criterion_main, Criterion};
+use criterion::{criterion_group, Criterion};
 use selftune::control::{
     Actuator, B0Projection, Design, DesignInput, DesignSetup, Gmv, Pi, PolePlacement,
     SelfTuningRegulator, UStar,
@@ -101,105 +124,225 @@ fn hand_law_guarded(
     u.is_finite().then_some(u)
 }
 
+/// The law by hand for orders known only at run time, as one would write it
+/// for a model read from a file: `θ = [a₁ … a_na, b₀ … b_{nb−1}]` and the
+/// histories as slices, the sums as iterator folds (what `hand_law` does on
+/// fixed arrays), no checks.
+#[inline(never)]
+fn hand_law_slices(theta: &[f64], na: usize, y: &[f64], v: &[f64], w: f64, u_star: f64) -> f64 {
+    let (a, b) = theta.split_at(na);
+    let p = b[1..].iter().zip(v).map(|(b, v)| b * v).sum::<f64>()
+        - a.iter().zip(y).map(|(a, y)| a * y).sum::<f64>();
+    (w - p + RHO * u_star) / (b[0] + RHO)
+}
+
+/// [`hand_law_slices`] with `u* = A(1) w / B(1)` (no constant), the sums as
+/// iterator folds.
+#[inline(never)]
+fn hand_law_slices_model_u_star(theta: &[f64], na: usize, y: &[f64], v: &[f64], w: f64) -> f64 {
+    let (a, b) = theta.split_at(na);
+    let a1 = 1.0 + a.iter().sum::<f64>();
+    let b1 = b.iter().sum::<f64>();
+    let p = b[1..].iter().zip(v).map(|(b, v)| b * v).sum::<f64>()
+        - a.iter().zip(y).map(|(a, y)| a * y).sum::<f64>();
+    (w - p + RHO * a1 * w / b1) / (b[0] + RHO)
+}
+
 /// One law step as one out-of-line call returning the input, like `hand_law`.
 #[inline(never)]
 fn gmv_law(law: &mut Gmv<f64>, x: &DesignInput<'_, f64>) -> Option<f64> {
     law.compute(x).input
 }
 
-fn bench_law(c: &mut Criterion) {
-    let o = ArxOrders::new(4, 5, 1).unwrap();
-    let y = [0.5, 0.4, -0.2, 0.1, 0.0];
-    let v = [1.0, -0.5, 0.25, 0.1];
-    let mut g = c.benchmark_group("law");
-    g.bench_function("hand_written", |bch| {
-        let y4 = [y[0], y[1], y[2], y[3]];
-        let mut w = 0.0;
-        bch.iter(|| {
-            w += 1e-9;
+/// [`gmv_law`] for `u*` from the model, as a separate symbol so that an
+/// instruction count separates the two strategies.
+#[inline(never)]
+fn gmv_law_model(law: &mut Gmv<f64>, x: &DesignInput<'_, f64>) -> Option<f64> {
+    // (`or` keeps the linker from merging it with `gmv_law`; on the timed
+    // path `input` is always `Some`)
+    let a = law.compute(x);
+    a.input.or(a.u_star)
+}
+
+/// The data every law workload reads: ARX(4,5,1) parameters and histories.
+struct LawData {
+    model: ArxParameters<'static, f64>,
+    y: [f64; 5],
+    y4: [f64; 4],
+    v: [f64; 4],
+}
+
+impl LawData {
+    fn new() -> Self {
+        let o = ArxOrders::new(4, 5, 1).unwrap();
+        Self {
+            model: ArxParameters::new(o, &THETA).unwrap(),
+            y: [0.5, 0.4, -0.2, 0.1, 0.0],
+            y4: [0.5, 0.4, -0.2, 0.1],
+            v: [1.0, -0.5, 0.25, 0.1],
+        }
+    }
+}
+
+/// A law set up for ARX(4,5,1) in absolute variables.
+fn started_gmv(u_star: UStar<f64>) -> Gmv<f64> {
+    let mut law = Gmv::builder()
+        .control_penalty(RHO)
+        .u_star(u_star)
+        .build()
+        .unwrap();
+    law.start(&DesignSetup {
+        orders: ArxOrders::new(4, 5, 1).unwrap(),
+        incremental: false,
+        operating_point: OperatingPoint::absolute(),
+        initial_input: 0.0,
+    })
+    .unwrap();
+    law
+}
+
+/// The law workloads, in the order they are reported. One call of workload
+/// `k` with reference `w` is [`law_call`]; criterion and the paired mode
+/// both loop over it.
+const LAWS: [&str; 8] = [
+    "hand_written",
+    "hand_written_guarded",
+    "hand_written_slices",
+    "hand_written_model_u_star",
+    "hand_written_slices_model_u_star",
+    "gmv_fixed_u_star",
+    "gmv_model_u_star",
+    "gmv_fixed_u_star_with_view",
+];
+
+/// The two laws of `LAWS`: `u*` fixed and `u*` from the model.
+struct Laws {
+    fixed: Gmv<f64>,
+    from_model: Gmv<f64>,
+}
+
+/// One call of workload `K` (an index into [`LAWS`]) with reference `w`
+/// (written into `x` for the `Gmv` workloads); a const parameter, so that
+/// each timed loop is monomorphic.
+#[inline(always)]
+fn law_call<const K: usize>(d: &LawData, laws: &mut Laws, x: &mut DesignInput<'_, f64>, w: f64) {
+    x.reference = w;
+    match K {
+        0 => {
             black_box(hand_law(
                 black_box(&THETA),
-                black_box(&y4),
-                black_box(&v),
+                black_box(&d.y4),
+                black_box(&d.v),
                 w,
                 0.0,
-            ))
-        })
-    });
-    g.bench_function("hand_written_model_u_star", |bch| {
-        let y4 = [y[0], y[1], y[2], y[3]];
-        let mut w = 0.0;
-        bch.iter(|| {
-            w += 1e-9;
-            black_box(hand_law_model_u_star(
-                black_box(&THETA),
-                black_box(&y4),
-                black_box(&v),
-                w,
-            ))
-        })
-    });
-    g.bench_function("hand_written_guarded", |bch| {
-        let y4 = [y[0], y[1], y[2], y[3]];
-        let mut w = 0.0;
-        bch.iter(|| {
-            w += 1e-9;
+            ));
+        }
+        1 => {
             black_box(hand_law_guarded(
                 black_box(&(4, 5, 1)),
                 black_box(&THETA),
-                black_box(&y4),
-                black_box(&v),
+                black_box(&d.y4),
+                black_box(&d.v),
                 w,
                 0.0,
-            ))
-        })
-    });
-    for (name, u_star) in [
-        ("gmv_fixed_u_star", UStar::Fixed(0.0)),
-        ("gmv_model_u_star", UStar::Model),
-    ] {
-        let mut law = Gmv::builder()
-            .control_penalty(RHO)
-            .u_star(u_star)
-            .build()
-            .unwrap();
-        law.start(&DesignSetup {
-            orders: o,
-            incremental: false,
-            operating_point: OperatingPoint::absolute(),
-            initial_input: 0.0,
-        })
-        .unwrap();
-        let model = ArxParameters::new(o, &THETA).unwrap();
-        g.bench_function(name, |bch| {
-            let mut x = DesignInput {
-                model,
-                outputs: &y,
-                inputs: &v,
-                reference: 0.0,
+            ));
+        }
+        2 => {
+            black_box(hand_law_slices(
+                black_box(&THETA[..]),
+                black_box(4),
+                black_box(&d.y[..]),
+                black_box(&d.v[..]),
+                w,
+                0.0,
+            ));
+        }
+        3 => {
+            black_box(hand_law_model_u_star(
+                black_box(&THETA),
+                black_box(&d.y4),
+                black_box(&d.v),
+                w,
+            ));
+        }
+        4 => {
+            black_box(hand_law_slices_model_u_star(
+                black_box(&THETA[..]),
+                black_box(4),
+                black_box(&d.y[..]),
+                black_box(&d.v[..]),
+                w,
+            ));
+        }
+        5 => {
+            black_box(gmv_law(&mut laws.fixed, black_box(&*x)));
+        }
+        6 => {
+            black_box(gmv_law_model(&mut laws.from_model, black_box(&*x)));
+        }
+        _ => {
+            // the view built every call from the orders and θ, as the regulator does
+            let x = DesignInput {
+                model: ArxParameters::new(d.model.orders(), black_box(&THETA)).unwrap(),
+                outputs: black_box(&d.y),
+                inputs: black_box(&d.v),
+                reference: w,
             };
-            bch.iter(|| {
-                x.reference += 1e-9;
-                black_box(gmv_law(&mut law, black_box(&x)))
-            })
-        });
-        if matches!(u_star, UStar::Fixed(_)) {
-            // the same, building the `ArxParameters` view every call (as the regulator does)
-            g.bench_function("gmv_fixed_u_star_with_view", |bch| {
-                let mut w = 0.0;
-                bch.iter(|| {
-                    w += 1e-9;
-                    let x = DesignInput {
-                        model: ArxParameters::new(o, black_box(&THETA)).unwrap(),
-                        outputs: black_box(&y),
-                        inputs: black_box(&v),
-                        reference: w,
-                    };
-                    black_box(gmv_law(&mut law, &x))
-                })
-            });
+            black_box(gmv_law(&mut laws.fixed, &x));
         }
     }
+}
+
+/// `n` calls of workload `K` with a reference rising by `1e-9` per call: the
+/// one timed loop, out of line, that criterion (`iter_custom`) and the paired
+/// mode both run, so that both time the same machine code.
+#[inline(never)]
+fn run_law<const K: usize>(n: u64, d: &LawData, laws: &mut Laws) {
+    // one input, built once; each call only writes the reference (the
+    // regulator inlines `compute` and builds it in registers)
+    let mut x = DesignInput {
+        model: d.model,
+        outputs: &d.y,
+        inputs: &d.v,
+        reference: 0.0,
+    };
+    let mut w = 0.0;
+    for _ in 0..n {
+        w += 1e-9;
+        law_call::<K>(d, laws, &mut x, w);
+    }
+}
+
+/// Criterion for workload `K`.
+fn bench_law_k<const K: usize>(
+    g: &mut criterion::BenchmarkGroup<'_, criterion::measurement::WallTime>,
+    d: &LawData,
+    laws: &mut Laws,
+) {
+    g.bench_function(LAWS[K], |bch| {
+        bch.iter_custom(|iters| {
+            let s = std::time::Instant::now();
+            run_law::<K>(iters, d, laws);
+            s.elapsed()
+        })
+    });
+}
+
+fn bench_law(c: &mut Criterion) {
+    let d = LawData::new();
+    let mut laws = Laws {
+        fixed: started_gmv(UStar::Fixed(0.0)),
+        from_model: started_gmv(UStar::Model),
+    };
+    let mut g = c.benchmark_group("law");
+    bench_law_k::<0>(&mut g, &d, &mut laws);
+    bench_law_k::<1>(&mut g, &d, &mut laws);
+    bench_law_k::<2>(&mut g, &d, &mut laws);
+    bench_law_k::<3>(&mut g, &d, &mut laws);
+    bench_law_k::<4>(&mut g, &d, &mut laws);
+    bench_law_k::<5>(&mut g, &d, &mut laws);
+    bench_law_k::<6>(&mut g, &d, &mut laws);
+    bench_law_k::<7>(&mut g, &d, &mut laws);
     g.finish();
 }
 
@@ -269,6 +412,60 @@ impl HandLoop {
     }
 }
 
+/// The regulator of `step/regulator_gmv_rls`: RLS + GMV for ARX(4,5,1) in
+/// deviation variables, DWIG actuator, `b₀` projection, `u*` from the model.
+fn gmv_regulator() -> SelfTuningRegulator<Rls<f64>, Gmv<f64>> {
+    let est = Rls::builder(N)
+        .forgetting_factor(LAMBDA)
+        .initial_parameters(&THETA)
+        .initial_covariance_scalar(100.0)
+        .build()
+        .unwrap();
+    let law = Gmv::builder()
+        .control_penalty(RHO)
+        .u_star(UStar::Model)
+        .build()
+        .unwrap();
+    SelfTuningRegulator::builder(ArxOrders::new(4, 5, 1).unwrap(), est, law)
+        .operating_point(OperatingPoint::new(400.0, 462.0).unwrap())
+        .actuator(Actuator::dwig())
+        .b0_projection(B0Projection::positive(1e-3).unwrap())
+        .initial_input(462.0)
+        .initial_output(400.0)
+        .build()
+        .unwrap()
+}
+
+/// `n` samples of the hand-written loop (paired mode); ns per sample.
+#[inline(never)]
+fn time_hand_steps(n: usize, h: &mut HandLoop, ys: &[f64], dither: &[f64]) -> f64 {
+    let s = std::time::Instant::now();
+    for i in 0..n {
+        let k = i & 1023;
+        black_box(h.step(400.0, black_box(ys[k]), dither[k]));
+    }
+    s.elapsed().as_secs_f64() * 1e9 / n as f64
+}
+
+/// `n` samples of the GMV regulator (paired mode); ns per sample.
+#[inline(never)]
+fn time_regulator_steps(
+    n: usize,
+    reg: &mut SelfTuningRegulator<Rls<f64>, Gmv<f64>>,
+    ys: &[f64],
+    dither: &[f64],
+) -> f64 {
+    let s = std::time::Instant::now();
+    for i in 0..n {
+        let k = i & 1023;
+        let u = reg.control(400.0, black_box(ys[k])).unwrap();
+        let u = (u + dither[k]).clamp(0.0, 700.0);
+        reg.applied(u);
+        black_box(u);
+    }
+    s.elapsed().as_secs_f64() * 1e9 / n as f64
+}
+
 fn bench_step(c: &mut Criterion) {
     let (ys, dither) = measurements();
     let o = ArxOrders::new(4, 5, 1).unwrap();
@@ -287,25 +484,7 @@ fn bench_step(c: &mut Criterion) {
     });
     let op = OperatingPoint::new(400.0, 462.0).unwrap();
     g.bench_function("regulator_gmv_rls", |bch| {
-        let est = Rls::builder(N)
-            .forgetting_factor(LAMBDA)
-            .initial_parameters(&THETA)
-            .initial_covariance_scalar(100.0)
-            .build()
-            .unwrap();
-        let law = Gmv::builder()
-            .control_penalty(RHO)
-            .u_star(UStar::Model)
-            .build()
-            .unwrap();
-        let mut reg = SelfTuningRegulator::builder(o, est, law)
-            .operating_point(op)
-            .actuator(Actuator::dwig())
-            .b0_projection(B0Projection::positive(1e-3).unwrap())
-            .initial_input(462.0)
-            .initial_output(400.0)
-            .build()
-            .unwrap();
+        let mut reg = gmv_regulator();
         let mut k = 0;
         bch.iter(|| {
             k = (k + 1) & 1023;
@@ -370,5 +549,84 @@ fn bench_step(c: &mut Criterion) {
     g.finish();
 }
 
+/// [`run_law`] timed; nanoseconds per call.
+fn time_law<const K: usize>(n: u64, d: &LawData, laws: &mut Laws) -> f64 {
+    let s = std::time::Instant::now();
+    run_law::<K>(n, d, laws);
+    s.elapsed().as_secs_f64() * 1e9 / n as f64
+}
+
+/// `CONTROL_BENCH_PAIRED=rounds`: see the crate docs.
+fn paired(rounds: usize) {
+    const CALLS: u64 = 1 << 21;
+    let d = LawData::new();
+    let mut laws = Laws {
+        fixed: started_gmv(UStar::Fixed(0.0)),
+        from_model: started_gmv(UStar::Model),
+    };
+    let (ys, dither) = measurements();
+    let mut hand = HandLoop::new();
+    let mut reg = gmv_regulator();
+    const STEPS: usize = 1 << 16;
+    let n = LAWS.len() + 2;
+    let mut t: Vec<Vec<f64>> = vec![Vec::new(); n];
+    for r in 0..=rounds {
+        for i in 0..n {
+            let k = (r + i) % n;
+            let ns = match k {
+                8 => time_hand_steps(STEPS, &mut hand, &ys, &dither),
+                9 => time_regulator_steps(STEPS, &mut reg, &ys, &dither),
+                0 => time_law::<0>(CALLS, &d, &mut laws),
+                1 => time_law::<1>(CALLS, &d, &mut laws),
+                2 => time_law::<2>(CALLS, &d, &mut laws),
+                3 => time_law::<3>(CALLS, &d, &mut laws),
+                4 => time_law::<4>(CALLS, &d, &mut laws),
+                5 => time_law::<5>(CALLS, &d, &mut laws),
+                6 => time_law::<6>(CALLS, &d, &mut laws),
+                _ => time_law::<7>(CALLS, &d, &mut laws),
+            };
+            if r > 0 {
+                t[k].push(ns);
+            }
+        }
+    }
+    let median = |mut v: Vec<f64>| {
+        v.sort_by(f64::total_cmp);
+        v[v.len() / 2]
+    };
+    assert_eq!(
+        reg.rejected_updates(),
+        0,
+        "the bench timed rejected updates"
+    );
+    assert!(
+        hand.p.iter().flatten().all(|v| v.is_finite()),
+        "P overflowed"
+    );
+    let names: Vec<&str> = LAWS
+        .iter()
+        .copied()
+        .chain(["step/hand_written_rls_plus_law", "step/regulator_gmv_rls"])
+        .collect();
+    for (name, times) in names.iter().zip(&t) {
+        println!(
+            "{name:34} {:6.2} ns/call (median of {rounds})",
+            median(times.clone())
+        );
+    }
+    let ratio = |a: usize, b: usize| median(t[a].iter().zip(&t[b]).map(|(x, y)| x / y).collect());
+    for (a, b) in [(5, 0), (5, 1), (5, 2), (6, 3), (6, 4), (7, 5), (9, 8)] {
+        println!("{:>26} / {:34} {:.3}", names[a], names[b], ratio(a, b));
+    }
+}
+
 criterion_group!(benches, bench_law, bench_step);
-criterion_main!(benches);
+
+fn main() {
+    if let Ok(rounds) = std::env::var("CONTROL_BENCH_PAIRED") {
+        paired(rounds.parse().expect("CONTROL_BENCH_PAIRED=<rounds>"));
+        return;
+    }
+    benches();
+    Criterion::default().configure_from_args().final_summary();
+}

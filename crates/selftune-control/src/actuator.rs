@@ -41,6 +41,21 @@ impl<T: Scalar> Actuator<T> {
     ///
     /// [`ControlConfigError::EmptyRange`] unless `min < max`;
     /// [`ControlConfigError::NonFinite`] for a NaN end.
+    ///
+    /// # Examples
+    ///
+    /// ```
+    /// use selftune_control::{Actuator, ControlConfigError};
+    ///
+    /// let act = Actuator::new(-1.0, f64::INFINITY)?;
+    /// assert_eq!((act.min(), act.max()), (-1.0, f64::INFINITY));
+    /// assert!(matches!(Actuator::new(5.0, 1.0), Err(ControlConfigError::EmptyRange { .. })));
+    /// assert_eq!(
+    ///     Actuator::new(f64::NAN, 1.0),
+    ///     Err(ControlConfigError::NonFinite { field: "min" })
+    /// );
+    /// # Ok::<(), ControlConfigError>(())
+    /// ```
     pub fn new(min: T, max: T) -> Result<Self, ControlConfigError> {
         if min.is_nan() {
             return Err(ControlConfigError::NonFinite { field: "min" });
@@ -63,6 +78,18 @@ impl<T: Scalar> Actuator<T> {
     }
 
     /// No limits at all (the regulator still never emits a non-finite value).
+    ///
+    /// # Examples
+    ///
+    /// ```
+    /// use selftune_control::Actuator;
+    ///
+    /// let act = Actuator::<f64>::unlimited();
+    /// assert_eq!(act, Actuator::default());
+    /// let (u, h) = act.limit(-1e12, 0.0);
+    /// assert_eq!(u, -1e12);
+    /// assert!(h.is_empty());
+    /// ```
     pub fn unlimited() -> Self {
         Self {
             min: T::neg_infinity(),
@@ -72,6 +99,16 @@ impl<T: Scalar> Actuator<T> {
     }
 
     /// The DWIG's excitation source: 0–700 V, no rate limit.
+    ///
+    /// # Examples
+    ///
+    /// ```
+    /// use selftune_control::Actuator;
+    ///
+    /// let act = Actuator::<f64>::dwig();
+    /// assert_eq!((act.min(), act.max(), act.rate_limit()), (0.0, 700.0, None));
+    /// assert_eq!(act.clamp(-20.0), 0.0);
+    /// ```
     pub fn dwig() -> Self {
         Self {
             min: T::zero(),
@@ -84,7 +121,21 @@ impl<T: Scalar> Actuator<T> {
     ///
     /// # Errors
     ///
-    /// [`ControlConfigError::NotPositive`] unless `rate > 0` and finite.
+    /// [`ControlConfigError::NotPositive`] unless `rate > 0`;
+    /// [`ControlConfigError::NonFinite`] for a NaN or infinite `rate`.
+    ///
+    /// # Examples
+    ///
+    /// ```
+    /// use selftune_control::{Actuator, ControlConfigError};
+    ///
+    /// let act = Actuator::new(0.0, 10.0)?.with_rate_limit(0.5)?;
+    /// assert_eq!(act.rate_limit(), Some(0.5));
+    /// assert_eq!(act.limit(10.0, 2.0).0, 2.5);
+    /// let err = Actuator::<f64>::dwig().with_rate_limit(0.0).unwrap_err();
+    /// assert_eq!(err, ControlConfigError::NotPositive { field: "rate_limit", value: 0.0 });
+    /// # Ok::<(), ControlConfigError>(())
+    /// ```
     pub fn with_rate_limit(mut self, rate: T) -> Result<Self, ControlConfigError> {
         let r = rate.to_f64().unwrap_or(f64::NAN);
         finite("rate_limit", r)?;
@@ -94,27 +145,99 @@ impl<T: Scalar> Actuator<T> {
     }
 
     /// The lower end of the range.
+    ///
+    /// # Examples
+    ///
+    /// ```
+    /// use selftune_control::Actuator;
+    ///
+    /// assert_eq!(Actuator::new(-5.0, 5.0)?.min(), -5.0);
+    /// assert_eq!(Actuator::<f64>::unlimited().min(), f64::NEG_INFINITY);
+    /// # Ok::<(), selftune_control::ControlConfigError>(())
+    /// ```
     pub fn min(&self) -> T {
         self.min
     }
     /// The upper end of the range.
+    ///
+    /// # Examples
+    ///
+    /// ```
+    /// use selftune_control::Actuator;
+    ///
+    /// assert_eq!(Actuator::new(-5.0, 5.0)?.max(), 5.0);
+    /// assert_eq!(Actuator::<f64>::dwig().max(), 700.0);
+    /// # Ok::<(), selftune_control::ControlConfigError>(())
+    /// ```
     pub fn max(&self) -> T {
         self.max
     }
     /// The rate limit per sample, if any.
+    ///
+    /// # Examples
+    ///
+    /// ```
+    /// use selftune_control::Actuator;
+    ///
+    /// let act = Actuator::<f64>::dwig();
+    /// assert_eq!(act.rate_limit(), None);
+    /// assert_eq!(act.with_rate_limit(25.0)?.rate_limit(), Some(25.0));
+    /// # Ok::<(), selftune_control::ControlConfigError>(())
+    /// ```
     pub fn rate_limit(&self) -> Option<T> {
         self.rate
     }
 
-    /// Clamps `x` to the range (no health report).
+    /// Clamps `x` to the range (no health report); the rate limit does not apply.
+    /// A NaN stays NaN: no range can say which input it meant (as [`limit`](Self::limit)).
+    ///
+    /// # Examples
+    ///
+    /// ```
+    /// use selftune_control::Actuator;
+    ///
+    /// let act = Actuator::new(0.0, 10.0)?.with_rate_limit(1.0)?;
+    /// assert_eq!(act.clamp(12.0), 10.0);
+    /// assert_eq!(act.clamp(-3.0), 0.0);
+    /// assert_eq!(act.clamp(4.5), 4.5);
+    /// assert!(act.clamp(f64::NAN).is_nan());
+    /// # Ok::<(), selftune_control::ControlConfigError>(())
+    /// ```
     #[inline]
     pub fn clamp(&self, x: T) -> T {
+        if x.is_nan() {
+            return x;
+        }
         x.max(self.min).min(self.max)
     }
 
     /// Applies the rate limit against `previous` (the last applied input), then
     /// the range; reports what it changed. A non-finite `previous` disables the
     /// rate limit for this sample.
+    ///
+    /// A NaN `command` is returned unchanged, with no flag: the actuator cannot
+    /// choose an input for it. Its callers decide — the regulator and [`Pi`](crate::Pi)
+    /// hold the last applied input and report [`Health::FALLBACK`]. An infinite
+    /// command is clamped to a finite end of the range like any other.
+    ///
+    /// # Examples
+    ///
+    /// ```
+    /// use selftune_control::Actuator;
+    /// use selftune_core::Health;
+    ///
+    /// let act = Actuator::new(0.0, 10.0)?.with_rate_limit(2.0)?;
+    /// assert_eq!(act.limit(5.0, 4.0), (5.0, Health::NONE));
+    /// assert_eq!(act.limit(9.0, 4.0), (6.0, Health::RATE_LIMITED));
+    /// // Rate-limited to 11, then clamped to 10: both are reported.
+    /// assert_eq!(act.limit(20.0, 9.0), (10.0, Health::RATE_LIMITED | Health::SATURATED));
+    /// // No valid previous input: only the range applies.
+    /// assert_eq!(act.limit(9.0, f64::NAN), (9.0, Health::NONE));
+    /// // A NaN command is not an input: it comes back NaN, for the caller to handle.
+    /// assert!(act.limit(f64::NAN, 4.0).0.is_nan());
+    /// assert_eq!(act.limit(f64::INFINITY, 9.5), (10.0, Health::RATE_LIMITED | Health::SATURATED));
+    /// # Ok::<(), selftune_control::ControlConfigError>(())
+    /// ```
     #[inline]
     pub fn limit(&self, command: T, previous: T) -> (T, Health) {
         let mut h = Health::NONE;
@@ -152,6 +275,22 @@ impl<T: Scalar> Default for Actuator<T> {
 #[cfg(test)]
 mod tests {
     use super::*;
+
+    #[test]
+    fn nan_passes_through_and_infinities_are_clamped() {
+        let act = Actuator::new(0.0, 10.0)
+            .unwrap()
+            .with_rate_limit(1.0)
+            .unwrap();
+        for prev in [5.0, f64::NAN] {
+            let (u, h) = act.limit(f64::NAN, prev);
+            assert!(u.is_nan());
+            assert_eq!(h, Health::NONE);
+        }
+        assert!(Actuator::<f64>::unlimited().clamp(f64::NAN).is_nan());
+        assert_eq!(act.limit(f64::NEG_INFINITY, f64::NAN).0, 0.0);
+        assert_eq!(act.clamp(f64::INFINITY), 10.0);
+    }
 
     #[test]
     fn validates_the_range() {

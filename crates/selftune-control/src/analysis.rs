@@ -32,6 +32,18 @@ use faer::Mat;
 use selftune_core::ArxParameters;
 
 /// A root in the complex plane.
+///
+/// # Examples
+///
+/// ```
+/// use selftune_control::analysis::roots;
+///
+/// let r = roots(&[1.0, 0.0, 4.0])?; // z² + 4: z = ±2j
+/// assert_eq!(r.len(), 2);
+/// assert!(r.iter().all(|z| z.re.abs() < 1e-12 && (z.im.abs() - 2.0).abs() < 1e-12));
+/// assert!((r[0].im + r[1].im).abs() < 1e-12); // a conjugate pair
+/// # Ok::<(), selftune_control::analysis::AnalysisError>(())
+/// ```
 #[derive(Debug, Clone, Copy, PartialEq, Default)]
 pub struct Root {
     /// Real part.
@@ -42,12 +54,36 @@ pub struct Root {
 
 impl Root {
     /// `|z|`.
+    ///
+    /// # Examples
+    ///
+    /// ```
+    /// use selftune_control::analysis::Root;
+    ///
+    /// assert_eq!(Root { re: 3.0, im: -4.0 }.modulus(), 5.0);
+    /// assert_eq!(Root::default().modulus(), 0.0);
+    /// ```
     pub fn modulus(&self) -> f64 {
         self.re.hypot(self.im)
     }
 }
 
 /// Why an analysis failed.
+///
+/// # Examples
+///
+/// ```
+/// use selftune_control::analysis::{rho_crit, roots, AnalysisError, RhoCritOptions};
+/// use selftune_core::{ArxOrders, ArxParameters};
+///
+/// assert_eq!(roots(&[1.0, f64::NAN]), Err(AnalysisError::NonFinite));
+/// let model = ArxParameters::new(ArxOrders::new(1, 1, 1)?, &[-0.5, 1.0])?;
+/// let coarse = RhoCritOptions { points_per_decade: 1, ..RhoCritOptions::default() };
+/// let err = rho_crit(&model, &coarse).unwrap_err();
+/// assert_eq!(err, AnalysisError::InvalidOption("points_per_decade"));
+/// assert_eq!(err.to_string(), "invalid analysis option `points_per_decade`");
+/// # Ok::<(), Box<dyn std::error::Error>>(())
+/// ```
 #[derive(Debug, Clone, Copy, PartialEq, Eq, thiserror::Error)]
 #[non_exhaustive]
 pub enum AnalysisError {
@@ -65,7 +101,9 @@ pub enum AnalysisError {
 /// The roots of `c0 zᵐ + c1 z^{m−1} + … + c_m` (highest power first).
 ///
 /// Leading zero coefficients are dropped (roots at infinity are not returned);
-/// an all-zero or constant polynomial has no roots.
+/// an all-zero or constant polynomial has no roots. The roots are the
+/// eigenvalues of the companion matrix in the order faer returns them (no
+/// particular order; sort them if the order matters).
 ///
 /// # Errors
 ///
@@ -241,6 +279,27 @@ pub fn closed_loop_radius(a: &[f64], b: &[f64], rho: f64) -> Result<f64, Analysi
 }
 
 /// Why `ρ_crit` is infinite.
+///
+/// # Examples
+///
+/// ```
+/// use selftune_control::analysis::{rho_crit, NoCriticalPenalty, RhoCrit, RhoCritOptions};
+/// use selftune_core::{ArxOrders, ArxParameters};
+///
+/// let o = ArxOrders::new(1, 1, 1)?;
+/// let opts = RhoCritOptions::default();
+/// let unstable = ArxParameters::new(o, &[-1.5, 1.0])?; // pole at 1.5
+/// let integrator = ArxParameters::new(o, &[-1.0, 1.0])?; // pole at 1
+/// let slow = ArxParameters::new(o, &[-0.9, 1.0])?; // pole at 0.9
+/// use NoCriticalPenalty::{PoleOutsideMargin, RootOnUnitCircle, UnstableModel};
+/// assert_eq!(rho_crit(&unstable, &opts)?, RhoCrit::Infinite(UnstableModel));
+/// assert_eq!(rho_crit(&integrator, &opts)?, RhoCrit::Infinite(RootOnUnitCircle));
+/// // stable, but |0.9| is outside a margin of 0.2 (|z| < 0.8 required)
+/// let margin = RhoCritOptions { stability_margin: 0.2, ..opts };
+/// assert_eq!(rho_crit(&slow, &margin)?, RhoCrit::Infinite(PoleOutsideMargin));
+/// assert!(rho_crit(&slow, &opts)?.value().is_finite());
+/// # Ok::<(), Box<dyn std::error::Error>>(())
+/// ```
 #[derive(Debug, Clone, Copy, PartialEq, Eq, Hash)]
 #[non_exhaustive]
 pub enum NoCriticalPenalty {
@@ -249,9 +308,32 @@ pub enum NoCriticalPenalty {
     /// `A` has a root on the unit circle (within the root tolerance), e.g. the
     /// integrator of an incremental model: the roots approach the circle as ρ → ∞.
     RootOnUnitCircle,
+    /// `A` is stable but has a root `r` with `1 − stability_margin ≤ |r| < 1`
+    /// ([`RhoCritOptions::stability_margin`]): as ρ → ∞ the closed-loop roots
+    /// approach the roots of `A`, which the margin excludes.
+    PoleOutsideMargin,
 }
 
 /// The result of [`rho_crit`].
+///
+/// # Examples
+///
+/// The bracket of a non-minimum-phase model (`ρ_crit = 2/3`, see [`rho_crit`]):
+///
+/// ```
+/// use selftune_control::analysis::{closed_loop_radius, rho_crit, RhoCrit, RhoCritOptions};
+/// use selftune_core::{ArxOrders, ArxParameters};
+///
+/// let model = ArxParameters::new(ArxOrders::new(1, 2, 1)?, &[-0.5, 1.0, 2.0])?;
+/// let r = rho_crit(&model, &RhoCritOptions::default())?;
+/// let RhoCrit::Finite { value, lower, upper } = r else {
+///     panic!("a stable A has a finite ρ_crit");
+/// };
+/// assert!(lower < value && value == upper && upper - lower <= 1e-6 * upper);
+/// assert!(closed_loop_radius(model.a(), model.b(), lower)? >= 1.0);
+/// assert!(closed_loop_radius(model.a(), model.b(), upper)? < 1.0);
+/// # Ok::<(), Box<dyn std::error::Error>>(())
+/// ```
 #[derive(Debug, Clone, Copy, PartialEq)]
 pub enum RhoCrit {
     /// `ρ_crit` is finite: the loop is stable for every `ρ > upper` (on the grid
@@ -271,6 +353,17 @@ pub enum RhoCrit {
 
 impl RhoCrit {
     /// The value, `f64::INFINITY` for [`RhoCrit::Infinite`].
+    ///
+    /// # Examples
+    ///
+    /// ```
+    /// use selftune_control::analysis::{NoCriticalPenalty, RhoCrit};
+    ///
+    /// let finite = RhoCrit::Finite { value: 0.5, lower: 0.4999, upper: 0.5 };
+    /// assert_eq!(finite.value(), 0.5);
+    /// let none = RhoCrit::Infinite(NoCriticalPenalty::UnstableModel);
+    /// assert_eq!(none.value(), f64::INFINITY);
+    /// ```
     pub fn value(&self) -> f64 {
         match *self {
             RhoCrit::Finite { value, .. } => value,
@@ -280,6 +373,25 @@ impl RhoCrit {
 }
 
 /// Options of [`rho_crit`].
+///
+/// # Examples
+///
+/// A stability margin asks for every closed-loop root inside `|z| < 0.8`; for
+/// `A = 1 − 0.5 q⁻¹`, `B = 1 + 2 q⁻¹` that is `|2 − 0.5ρ| < 0.8 (1 + ρ)`, i.e.
+/// `ρ > 12/13` instead of `ρ > 2/3`:
+///
+/// ```
+/// use selftune_control::analysis::{rho_crit, RhoCritOptions};
+/// use selftune_core::{ArxOrders, ArxParameters};
+///
+/// let model = ArxParameters::new(ArxOrders::new(1, 2, 1)?, &[-0.5, 1.0, 2.0])?;
+/// let opts = RhoCritOptions::default();
+/// assert_eq!((opts.points_per_decade, opts.stability_margin), (40, 0.0));
+/// assert!((rho_crit(&model, &opts)?.value() - 2.0 / 3.0).abs() < 1e-5);
+/// let margin = RhoCritOptions { stability_margin: 0.2, ..opts };
+/// assert!((rho_crit(&model, &margin)?.value() - 12.0 / 13.0).abs() < 1e-5);
+/// # Ok::<(), Box<dyn std::error::Error>>(())
+/// ```
 #[derive(Debug, Clone, Copy, PartialEq)]
 pub struct RhoCritOptions {
     /// Grid points per decade (default 40, at least 2).
@@ -374,8 +486,11 @@ pub fn rho_crit(
     if pole_radius > 1.0 + o.root_tolerance {
         return Ok(RhoCrit::Infinite(NoCriticalPenalty::UnstableModel));
     }
-    if pole_radius >= limit.min(1.0 - o.root_tolerance) {
+    if pole_radius >= 1.0 - o.root_tolerance {
         return Ok(RhoCrit::Infinite(NoCriticalPenalty::RootOnUnitCircle));
+    }
+    if pole_radius >= limit {
+        return Ok(RhoCrit::Infinite(NoCriticalPenalty::PoleOutsideMargin));
     }
     let stable =
         |rho: f64| -> Result<bool, AnalysisError> { Ok(closed_loop_radius(a, b, rho)? < limit) };

@@ -21,6 +21,27 @@ use selftune_core::{ArxOrders, ArxParameters, OperatingPoint, Scalar};
 use crate::ControlConfigError;
 
 /// What a design is told once, before the first sample.
+///
+/// # Examples
+///
+/// A fixed `u*` given in absolute units is converted to deviation variables
+/// once, in [`start`](Design::start):
+///
+/// ```
+/// use selftune_control::{Design, DesignSetup, Gmv, UStar};
+/// use selftune_core::{ArxOrders, OperatingPoint};
+///
+/// let setup = DesignSetup {
+///     orders: ArxOrders::new(2, 2, 1)?,
+///     incremental: false,
+///     operating_point: OperatingPoint::new(10.0, 2.0)?, // (y₀, u₀)
+///     initial_input: 0.0,
+/// };
+/// let mut law = Gmv::builder().u_star(UStar::Fixed(5.0)).build()?;
+/// law.start(&setup)?;
+/// assert_eq!(law.u_star(), 3.0); // u* − u₀
+/// # Ok::<(), Box<dyn std::error::Error>>(())
+/// ```
 #[derive(Debug, Clone, Copy, PartialEq)]
 pub struct DesignSetup<T> {
     /// The orders of the model the design will see (in an incremental model
@@ -37,19 +58,80 @@ pub struct DesignSetup<T> {
 }
 
 /// The data of one design step. See the [module docs](self).
+///
+/// # Examples
+///
+/// ```
+/// use selftune_control::{Design, DesignInput, DesignSetup, Gmv};
+/// use selftune_core::{ArxOrders, ArxParameters, OperatingPoint};
+///
+/// let orders = ArxOrders::new(1, 2, 1)?;
+/// let theta = [-0.5, 2.0, 1.0]; // y_{t+1} = 0.5 y_t + 2 u_t + u_{t−1}
+/// let x = DesignInput {
+///     model: ArxParameters::new(orders, &theta)?,
+///     outputs: &[1.0, 0.0], // y_t, y_{t−1}
+///     inputs: &[0.5],       // u_{t−1}
+///     reference: 3.0,
+/// };
+/// let mut mv = Gmv::minimum_variance();
+/// # let setup = DesignSetup {
+/// #     orders,
+/// #     incremental: false,
+/// #     operating_point: OperatingPoint::absolute(),
+/// #     initial_input: 0.0,
+/// # };
+/// mv.start(&setup)?;
+/// // ρ = 0: 2 u_t = w − 0.5 y_t − u_{t−1} = 2
+/// assert_eq!(mv.compute(&x).input, Some(1.0));
+/// # Ok::<(), Box<dyn std::error::Error>>(())
+/// ```
 #[derive(Debug, Clone, Copy)]
 pub struct DesignInput<'a, T> {
     /// The model used for the design.
     pub model: ArxParameters<'a, T>,
-    /// `y_t, y_{t−1}, …, y_{t−na}` in model variables (`na + 1` values).
+    /// `y_t, y_{t−1}, …, y_{t−na}` in model variables, newest first. The
+    /// regulator passes these `na + 1` values, enough for every design here;
+    /// a design reads what it needs (the GMV law the first `na`, pole
+    /// placement `deg S + 1`) and falls back with
+    /// [`FallbackReason::NotStarted`] when given fewer.
     pub outputs: &'a [T],
-    /// `v_{t−1}, v_{t−2}, …` in model variables (`nk + nb − 1` values).
+    /// `v_{t−1}, v_{t−2}, …` in model variables, newest first. The regulator
+    /// passes `nk + nb − 1` values; the GMV law reads `nk + nb − 2`, pole
+    /// placement `deg R′`, with the same fallback when given fewer.
     pub inputs: &'a [T],
     /// The reference `w_t` in model variables.
     pub reference: T,
 }
 
 /// Why a design produced no input, or fell back for part of it.
+///
+/// # Examples
+///
+/// ```
+/// use selftune_control::{Design, DesignInput, DesignSetup, FallbackReason, Gmv};
+/// use selftune_core::{ArxOrders, ArxParameters, OperatingPoint};
+///
+/// let orders = ArxOrders::new(1, 1, 1)?;
+/// let theta = [-0.5, 1e-12]; // b̂₀ ≈ 0: the law would divide by almost nothing
+/// let x = DesignInput {
+///     model: ArxParameters::new(orders, &theta)?,
+///     outputs: &[1.0],
+///     inputs: &[0.0],
+///     reference: 1.0,
+/// };
+/// let mut mv = Gmv::minimum_variance();
+/// assert_eq!(mv.compute(&x).fallback, Some(FallbackReason::NotStarted));
+/// # let setup = DesignSetup {
+/// #     orders,
+/// #     incremental: false,
+/// #     operating_point: OperatingPoint::absolute(),
+/// #     initial_input: 0.0,
+/// # };
+/// mv.start(&setup)?;
+/// let act = mv.compute(&x);
+/// assert_eq!((act.input, act.fallback), (None, Some(FallbackReason::SmallGain)));
+/// # Ok::<(), Box<dyn std::error::Error>>(())
+/// ```
 #[derive(Debug, Clone, Copy, PartialEq, Eq, Hash)]
 #[non_exhaustive]
 pub enum FallbackReason {
@@ -67,6 +149,27 @@ pub enum FallbackReason {
 }
 
 /// The outcome of one design step.
+///
+/// # Examples
+///
+/// How a caller might read it (the regulator's own fallback is configurable):
+///
+/// ```
+/// use selftune_control::{Action, FallbackReason};
+///
+/// let hold = 2.0;
+/// let apply = |a: Action<f64>| a.input.or(a.u_star).unwrap_or(hold);
+/// assert_eq!(apply(Action::input(1.5, Some(1.0))), 1.5);
+/// assert_eq!(apply(Action::fallback(FallbackReason::SmallGain, Some(1.0))), 1.0);
+/// assert_eq!(apply(Action::fallback(FallbackReason::NonFinite, None)), hold);
+/// // A partial fallback: an input, but `u*` kept its last valid value.
+/// let partial = Action {
+///     input: Some(0.8),
+///     u_star: Some(1.0),
+///     fallback: Some(FallbackReason::SmallStaticGain),
+/// };
+/// assert_eq!(apply(partial), 0.8);
+/// ```
 #[derive(Debug, Clone, Copy, PartialEq)]
 pub struct Action<T> {
     /// The input in model variables; `None` asks the regulator for its fallback.
@@ -80,6 +183,15 @@ pub struct Action<T> {
 
 impl<T> Action<T> {
     /// A normal input.
+    ///
+    /// # Examples
+    ///
+    /// ```
+    /// use selftune_control::Action;
+    ///
+    /// let a = Action::input(1.5, Some(1.0));
+    /// assert_eq!(a, Action { input: Some(1.5), u_star: Some(1.0), fallback: None });
+    /// ```
     pub fn input(input: T, u_star: Option<T>) -> Self {
         Self {
             input: Some(input),
@@ -89,6 +201,16 @@ impl<T> Action<T> {
     }
 
     /// No input, for `reason`.
+    ///
+    /// # Examples
+    ///
+    /// ```
+    /// use selftune_control::{Action, FallbackReason};
+    ///
+    /// let a = Action::<f64>::fallback(FallbackReason::SingularDesign, None);
+    /// assert_eq!(a.input, None);
+    /// assert_eq!(a.fallback, Some(FallbackReason::SingularDesign));
+    /// ```
     pub fn fallback(reason: FallbackReason, u_star: Option<T>) -> Self {
         Self {
             input: None,

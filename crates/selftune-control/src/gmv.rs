@@ -23,7 +23,7 @@
 
 use alloc::vec;
 use alloc::vec::Vec;
-use selftune_core::{ArxOrders, Scalar};
+use selftune_core::{ArxOrders, ArxParameters, Scalar};
 
 use crate::design::{Action, Design, DesignInput, DesignSetup, FallbackReason};
 use crate::error::{non_negative, positive, ControlConfigError};
@@ -64,12 +64,18 @@ fn dot_fixed<T: Scalar, const N: usize>(p: &[T], q: &[T]) -> Option<T> {
     Some(s)
 }
 
-/// [`dot`] over the first `n` entries, with a fully unrolled body for the
-/// orders of adaptive loops (`n ≤ 8`) behind one jump; the same additions in
-/// the same order as [`dot`], so the same result bit for bit.
+/// The longest sums [`compute`](Design::compute) unrolls; longer orders take
+/// the out-of-line general path.
+const UNROLLED: usize = 8;
+
+/// [`dot`] over the first `n ≤ UNROLLED` entries as a fully unrolled body
+/// behind one jump, or `None` if either slice is shorter than `n` (or
+/// `n > UNROLLED`). The same additions in the same order as [`dot`], so the
+/// same result bit for bit; the length checks are those of the fixed bodies,
+/// so a caller needs none of its own.
 #[inline(always)]
-fn dot_n<T: Scalar>(n: usize, p: &[T], q: &[T]) -> T {
-    let fixed = match n {
+fn dot_n<T: Scalar>(n: usize, p: &[T], q: &[T]) -> Option<T> {
+    match n {
         0 => Some(T::zero()),
         1 => dot_fixed::<T, 1>(p, q),
         2 => dot_fixed::<T, 2>(p, q),
@@ -80,10 +86,39 @@ fn dot_n<T: Scalar>(n: usize, p: &[T], q: &[T]) -> T {
         7 => dot_fixed::<T, 7>(p, q),
         8 => dot_fixed::<T, 8>(p, q),
         _ => None,
+    }
+}
+
+/// `start + Σ pᵢ` over the first `N` entries, or `None` if `p` is shorter.
+#[inline(always)]
+fn sum_fixed<T: Scalar, const N: usize>(start: T, p: &[T]) -> Option<T> {
+    let p = <&[T; N]>::try_from(p.get(..N)?).ok()?;
+    let mut s = start;
+    for pi in p {
+        s = s + *pi;
+    }
+    Some(s)
+}
+
+/// [`sum_from`] with a fully unrolled body for `p.len() ≤ 8`, as [`dot_n`]:
+/// the same additions in the same order, so the same result bit for bit.
+#[inline(always)]
+fn sum_n<T: Scalar>(start: T, p: &[T]) -> T {
+    let fixed = match p.len() {
+        0 => Some(start),
+        1 => sum_fixed::<T, 1>(start, p),
+        2 => sum_fixed::<T, 2>(start, p),
+        3 => sum_fixed::<T, 3>(start, p),
+        4 => sum_fixed::<T, 4>(start, p),
+        5 => sum_fixed::<T, 5>(start, p),
+        6 => sum_fixed::<T, 6>(start, p),
+        7 => sum_fixed::<T, 7>(start, p),
+        8 => sum_fixed::<T, 8>(start, p),
+        _ => None,
     };
     match fixed {
         Some(s) => s,
-        None => dot(&p[..n.min(p.len())], q),
+        None => sum_from(start, p),
     }
 }
 
@@ -105,18 +140,15 @@ fn sum_from<T: Scalar>(start: T, p: &[T]) -> T {
     s
 }
 
-/// Where `u*` comes from in this structure, fixed by [`Design::start`] so
-/// that `compute` dispatches once (an incremental model has `u* = 0`).
-#[derive(Debug, Clone, Copy, PartialEq, Eq)]
-enum Source {
-    /// Incremental model: `u* = 0`.
-    Zero,
-    /// [`UStar::Fixed`], converted to model variables.
-    Fixed,
-    /// [`UStar::Model`].
-    Model,
-    /// [`UStar::LowPass`]: the filter state.
-    Filtered,
+/// `Â`, `B̂` and the constant `ĉ` (zero without one) of a model.
+#[inline(always)]
+fn split<'a, T: Scalar>(m: &ArxParameters<'a, T>) -> (&'a [T], &'a [T], T) {
+    let o = m.orders();
+    // `ArxParameters` guarantees `θ` has `na + nb (+ 1)` entries.
+    let (a, rest) = m.as_slice().split_at(o.na());
+    let (b, rest) = rest.split_at(o.nb());
+    // (`rest` is `[c]` with a constant and empty without one)
+    (a, b, rest.first().copied().unwrap_or_else(T::zero))
 }
 
 /// How the law chooses the steady-state input `u*`.
@@ -129,6 +161,41 @@ enum Source {
 ///
 /// An incremental (`Δu`) model gives integral action instead: there the
 /// penalty is on `Δu` and `u* = 0`, whatever the strategy.
+///
+/// # Examples
+///
+/// The exact model `y_{t+1} = 0.5 y_t + 2 u_t` under the law with `ρ = 1`: `u*`
+/// from the model reaches `y = w`, a fixed `u* = 0` leaves the steady state
+/// `y = 0.8 w`.
+///
+/// ```
+/// use selftune_control::{Design, DesignInput, DesignSetup, Gmv, UStar};
+/// use selftune_core::{ArxOrders, ArxParameters, OperatingPoint};
+///
+/// let orders = ArxOrders::new(1, 1, 1)?;
+/// # let setup = DesignSetup {
+/// #     orders: orders,
+/// #     incremental: false,
+/// #     operating_point: OperatingPoint::absolute(),
+/// #     initial_input: 0.0,
+/// # };
+/// let run = |strategy| -> Result<f64, Box<dyn std::error::Error>> {
+///     let mut law = Gmv::builder().control_penalty(1.0).u_star(strategy).build()?;
+///     law.start(&setup)?;
+///     let (mut y, mut u) = (0.0, 0.0);
+///     for _ in 0..50 {
+///         let model = ArxParameters::new(orders, &[-0.5, 2.0])?;
+///         let x = DesignInput { model, outputs: &[y], inputs: &[u], reference: 4.0 };
+///         u = law.compute(&x).input.unwrap_or(u);
+///         law.applied(u);
+///         y = 0.5 * y + 2.0 * u;
+///     }
+///     Ok(y)
+/// };
+/// assert!((run(UStar::Model)? - 4.0).abs() < 1e-9);
+/// assert!((run(UStar::Fixed(0.0))? - 3.2).abs() < 1e-9); // an offset ∝ ρ
+/// # Ok::<(), Box<dyn std::error::Error>>(())
+/// ```
 #[derive(Debug, Clone, Copy, PartialEq)]
 #[non_exhaustive]
 pub enum UStar<T> {
@@ -187,8 +254,11 @@ pub struct Gmv<T = f64> {
     // state, set by `start`
     orders: Option<ArxOrders>,
     incremental: bool,
-    source: Source,
-    fixed: T,
+    /// `u*` from the model this structure (not incremental, [`UStar::Model`]);
+    /// otherwise `u_star` holds `u*` (zero, the fixed value or the filter state).
+    from_model: bool,
+    /// `nk = 1` and sums of at most [`UNROLLED`] terms: the inline path.
+    unrolled: bool,
     initial: T,
     u_star: T,
     f: Vec<T>,
@@ -197,6 +267,21 @@ pub struct Gmv<T = f64> {
 }
 
 /// Builds a [`Gmv`] law; see [`Gmv::builder`].
+///
+/// The setters store their values; [`build`](Self::build) validates them.
+///
+/// # Examples
+///
+/// ```
+/// use selftune_control::{Design, Gmv, GmvBuilder, UStar};
+///
+/// let builder: GmvBuilder<f64> = Gmv::builder().control_penalty(0.1).min_gain(1e-6);
+/// let law = builder.clone().build()?;
+/// assert_eq!(law.control_penalty(), Some(0.1));
+/// assert_eq!(law.u_star_strategy(), UStar::Model);
+/// assert!(builder.control_penalty(f64::NAN).build().is_err());
+/// # Ok::<(), selftune_control::ControlConfigError>(())
+/// ```
 #[derive(Debug, Clone)]
 pub struct GmvBuilder<T> {
     rho: T,
@@ -211,12 +296,73 @@ fn f64_of<T: Scalar>(x: T) -> f64 {
 
 impl<T: Scalar> GmvBuilder<T> {
     /// The control penalty `ρ ≥ 0` (default 0: plain minimum variance).
+    ///
+    /// # Examples
+    ///
+    /// With a fixed `u* = 0` the law is `(b̂₀ + ρ) u_t = w_t − 0.5 y_t` on this model:
+    ///
+    /// ```
+    /// use selftune_control::{ControlConfigError, Design, DesignInput, DesignSetup, Gmv, UStar};
+    /// use selftune_core::{ArxOrders, ArxParameters, OperatingPoint};
+    ///
+    /// let orders = ArxOrders::new(1, 1, 1)?;
+    /// # let setup = DesignSetup {
+    /// #     orders: orders,
+    /// #     incremental: false,
+    /// #     operating_point: OperatingPoint::absolute(),
+    /// #     initial_input: 0.0,
+    /// # };
+    /// let theta = [-0.5, 2.0]; // b̂₀ = 2
+    /// let x = DesignInput {
+    ///     model: ArxParameters::new(orders, &theta)?,
+    ///     outputs: &[1.0],
+    ///     inputs: &[0.0],
+    ///     reference: 3.0,
+    /// };
+    /// for (rho, u) in [(0.0, 1.25), (0.5, 1.0)] {
+    ///     let mut law = Gmv::builder().control_penalty(rho).u_star(UStar::Fixed(0.0)).build()?;
+    ///     law.start(&setup)?;
+    ///     assert_eq!(law.compute(&x).input, Some(u));
+    /// }
+    /// let err = Gmv::<f64>::builder().control_penalty(-1.0).build().unwrap_err();
+    /// assert!(matches!(err, ControlConfigError::Negative { field: "control_penalty", .. }));
+    /// # Ok::<(), Box<dyn std::error::Error>>(())
+    /// ```
     pub fn control_penalty(mut self, rho: T) -> Self {
         self.rho = rho;
         self
     }
 
     /// The `u*` strategy (default [`UStar::Model`]).
+    ///
+    /// # Examples
+    ///
+    /// `u*` from the model is `Â(1) w / B̂(1) = 0.5 · 4 / 2` here:
+    ///
+    /// ```
+    /// use selftune_control::{Design, DesignInput, DesignSetup, Gmv, UStar};
+    /// use selftune_core::{ArxOrders, ArxParameters, OperatingPoint};
+    ///
+    /// let orders = ArxOrders::new(1, 1, 1)?;
+    /// # let setup = DesignSetup {
+    /// #     orders: orders,
+    /// #     incremental: false,
+    /// #     operating_point: OperatingPoint::absolute(),
+    /// #     initial_input: 0.0,
+    /// # };
+    /// let x = DesignInput {
+    ///     model: ArxParameters::new(orders, &[-0.5, 2.0])?,
+    ///     outputs: &[0.0],
+    ///     inputs: &[0.0],
+    ///     reference: 4.0,
+    /// };
+    /// for (strategy, u_star) in [(UStar::Fixed(3.0), 3.0), (UStar::Model, 1.0)] {
+    ///     let mut law = Gmv::builder().control_penalty(1.0).u_star(strategy).build()?;
+    ///     law.start(&setup)?;
+    ///     assert_eq!(law.compute(&x).u_star, Some(u_star));
+    /// }
+    /// # Ok::<(), Box<dyn std::error::Error>>(())
+    /// ```
     pub fn u_star(mut self, strategy: UStar<T>) -> Self {
         self.strategy = strategy;
         self
@@ -224,6 +370,35 @@ impl<T: Scalar> GmvBuilder<T> {
 
     /// The smallest `|b̂₀ + ρ|` the law divides by (default `1e-9`); below it
     /// the law returns no input ([`FallbackReason::SmallGain`]).
+    ///
+    /// # Examples
+    ///
+    /// ```
+    /// use selftune_control::{ControlConfigError, Design, DesignInput, DesignSetup};
+    /// use selftune_control::{FallbackReason, Gmv};
+    /// use selftune_core::{ArxOrders, ArxParameters, OperatingPoint};
+    ///
+    /// let orders = ArxOrders::new(1, 1, 1)?;
+    /// # let setup = DesignSetup {
+    /// #     orders: orders,
+    /// #     incremental: false,
+    /// #     operating_point: OperatingPoint::absolute(),
+    /// #     initial_input: 0.0,
+    /// # };
+    /// let x = DesignInput {
+    ///     model: ArxParameters::new(orders, &[-0.5, 0.3])?,
+    ///     outputs: &[1.0],
+    ///     inputs: &[0.0],
+    ///     reference: 1.0,
+    /// };
+    /// let mut cautious = Gmv::builder().min_gain(0.5).build()?; // |b̂₀ + ρ| = 0.3 < 0.5
+    /// cautious.start(&setup)?;
+    /// let act = cautious.compute(&x);
+    /// assert_eq!((act.input, act.fallback), (None, Some(FallbackReason::SmallGain)));
+    /// let err = Gmv::<f64>::builder().min_gain(0.0).build().unwrap_err();
+    /// assert_eq!(err, ControlConfigError::NotPositive { field: "min_gain", value: 0.0 });
+    /// # Ok::<(), Box<dyn std::error::Error>>(())
+    /// ```
     pub fn min_gain(mut self, min_gain: T) -> Self {
         self.min_gain = min_gain;
         self
@@ -231,6 +406,37 @@ impl<T: Scalar> GmvBuilder<T> {
 
     /// The smallest `|B̂(1)|` for `u*` from the model (default `1e-9`); below
     /// it `u*` keeps its last valid value ([`FallbackReason::SmallStaticGain`]).
+    ///
+    /// # Examples
+    ///
+    /// `B̂(1) = 0.3` is below the threshold: the law still acts, with `u*` at
+    /// its last valid value (here the initial input, 0).
+    ///
+    /// ```
+    /// use selftune_control::{Design, DesignInput, DesignSetup, FallbackReason, Gmv};
+    /// use selftune_core::{ArxOrders, ArxParameters, OperatingPoint};
+    ///
+    /// let orders = ArxOrders::new(1, 1, 1)?;
+    /// # let setup = DesignSetup {
+    /// #     orders: orders,
+    /// #     incremental: false,
+    /// #     operating_point: OperatingPoint::absolute(),
+    /// #     initial_input: 0.0,
+    /// # };
+    /// let x = DesignInput {
+    ///     model: ArxParameters::new(orders, &[-0.5, 0.3])?,
+    ///     outputs: &[0.0],
+    ///     inputs: &[0.0],
+    ///     reference: 1.0,
+    /// };
+    /// let mut law = Gmv::builder().control_penalty(1.0).min_static_gain(0.5).build()?;
+    /// law.start(&setup)?;
+    /// let act = law.compute(&x);
+    /// assert_eq!(act.fallback, Some(FallbackReason::SmallStaticGain));
+    /// assert_eq!(act.u_star, Some(0.0));
+    /// assert_eq!(act.input, Some(1.0 / (0.3 + 1.0))); // (w + ρ·0) / (b̂₀ + ρ)
+    /// # Ok::<(), Box<dyn std::error::Error>>(())
+    /// ```
     pub fn min_static_gain(mut self, min_static_gain: T) -> Self {
         self.min_static_gain = min_static_gain;
         self
@@ -243,6 +449,20 @@ impl<T: Scalar> GmvBuilder<T> {
     /// [`ControlConfigError`] naming `control_penalty` (negative or not finite),
     /// `min_gain` or `min_static_gain` (not positive), `u_star` (a fixed value
     /// that is not finite) or `smoothing` (outside `(0, 1]`).
+    ///
+    /// # Examples
+    ///
+    /// ```
+    /// use selftune_control::{ControlConfigError, Gmv, UStar};
+    ///
+    /// assert!(Gmv::<f64>::builder().build().is_ok());
+    /// let err = Gmv::builder().u_star(UStar::Fixed(f64::NAN)).build().unwrap_err();
+    /// assert_eq!(err, ControlConfigError::NonFinite { field: "u_star" });
+    /// let err = Gmv::builder().u_star(UStar::LowPass { smoothing: 1.5 }).build().unwrap_err();
+    /// assert!(matches!(err, ControlConfigError::OutOfRange { field: "smoothing", .. }));
+    /// let err = Gmv::<f64>::builder().min_static_gain(-1.0).build().unwrap_err();
+    /// assert!(matches!(err, ControlConfigError::NotPositive { field: "min_static_gain", .. }));
+    /// ```
     pub fn build(self) -> Result<Gmv<T>, ControlConfigError> {
         non_negative("control_penalty", f64_of(self.rho))?;
         positive("min_gain", f64_of(self.min_gain))?;
@@ -263,26 +483,23 @@ impl<T: Scalar> GmvBuilder<T> {
             }
             _ => {}
         }
-        Ok(Gmv {
-            rho: self.rho,
-            strategy: self.strategy,
-            min_gain: self.min_gain,
-            min_static_gain: self.min_static_gain,
-            orders: None,
-            incremental: false,
-            source: Source::Zero,
-            fixed: T::zero(),
-            initial: T::zero(),
-            u_star: T::zero(),
-            f: Vec::new(),
-            g: Vec::new(),
-            fb: Vec::new(),
-        })
+        Ok(Gmv::unstarted(self))
     }
 }
 
 impl<T: Scalar> Gmv<T> {
     /// A builder with `ρ = 0`, `u*` from the model and thresholds `1e-9`.
+    ///
+    /// # Examples
+    ///
+    /// ```
+    /// use selftune_control::{Design, Gmv, UStar};
+    ///
+    /// let law = Gmv::<f64>::builder().build()?;
+    /// assert_eq!(law.control_penalty(), Some(0.0));
+    /// assert_eq!(law.u_star_strategy(), UStar::Model);
+    /// # Ok::<(), selftune_control::ControlConfigError>(())
+    /// ```
     pub fn builder() -> GmvBuilder<T> {
         let tiny = T::from(1e-9).unwrap_or_else(T::epsilon);
         GmvBuilder {
@@ -302,7 +519,11 @@ impl<T: Scalar> Gmv<T> {
     /// assert_eq!(Gmv::<f64>::minimum_variance().control_penalty(), Some(0.0));
     /// ```
     pub fn minimum_variance() -> Self {
-        let b = Self::builder();
+        Self::unstarted(Self::builder())
+    }
+
+    /// The law of a validated builder, before [`Design::start`].
+    fn unstarted(b: GmvBuilder<T>) -> Self {
         Gmv {
             rho: b.rho,
             strategy: b.strategy,
@@ -310,8 +531,8 @@ impl<T: Scalar> Gmv<T> {
             min_static_gain: b.min_static_gain,
             orders: None,
             incremental: false,
-            source: Source::Zero,
-            fixed: T::zero(),
+            from_model: false,
+            unrolled: false,
             initial: T::zero(),
             u_star: T::zero(),
             f: Vec::new(),
@@ -321,30 +542,113 @@ impl<T: Scalar> Gmv<T> {
     }
 
     /// The `u*` strategy.
+    ///
+    /// # Examples
+    ///
+    /// ```
+    /// use selftune_control::{Gmv, UStar};
+    ///
+    /// let law = Gmv::builder().u_star(UStar::LowPass { smoothing: 0.2 }).build()?;
+    /// assert_eq!(law.u_star_strategy(), UStar::LowPass { smoothing: 0.2 });
+    /// assert_eq!(Gmv::<f64>::minimum_variance().u_star_strategy(), UStar::Model);
+    /// # Ok::<(), selftune_control::ControlConfigError>(())
+    /// ```
     pub fn u_star_strategy(&self) -> UStar<T> {
         self.strategy
     }
 
-    /// The `u*` of the last step in model variables (the initial input before
-    /// the first step).
+    /// The `u*` of the last step in model variables. Before the first step it
+    /// is the fixed value converted to model variables for [`UStar::Fixed`],
+    /// zero for an incremental model, and the initial input for
+    /// [`UStar::Model`] and [`UStar::LowPass`].
+    ///
+    /// # Examples
+    ///
+    /// A low-pass `u*` starts at the initial input and moves by `α (v − u*)`
+    /// for each applied input `v`:
+    ///
+    /// ```
+    /// use selftune_control::{Design, DesignSetup, Gmv, UStar};
+    /// use selftune_core::{ArxOrders, OperatingPoint};
+    ///
+    /// let orders = ArxOrders::new(1, 1, 1)?;
+    /// # let setup = DesignSetup {
+    /// #     orders: orders,
+    /// #     incremental: false,
+    /// #     operating_point: OperatingPoint::absolute(),
+    /// #     initial_input: 1.0,
+    /// # };
+    /// let mut law = Gmv::builder().u_star(UStar::LowPass { smoothing: 0.5 }).build()?;
+    /// law.start(&setup)?; // initial input 1
+    /// assert_eq!(law.u_star(), 1.0);
+    /// law.applied(5.0);
+    /// assert_eq!(law.u_star(), 3.0);
+    /// law.applied(5.0);
+    /// assert_eq!(law.u_star(), 4.0);
+    /// # Ok::<(), Box<dyn std::error::Error>>(())
+    /// ```
     pub fn u_star(&self) -> T {
         self.u_star
     }
 
-    /// `ŷ_{t+d|t}` without the `u_t` term, from the d-step predictor.
+    /// The law for `nk = d > 1`, through the d-step predictor, and for
+    /// `nk = 1` with more than [`UNROLLED`] terms in a sum.
     #[inline(never)]
-    fn delayed_prediction(&mut self, a: &[T], b: &[T], c: T, y: &[T], v: &[T]) -> T {
-        crate::poly::predictor_polynomials(a, &mut self.f, &mut self.g);
-        crate::poly::mul(&self.f, b, &mut self.fb);
-        let f1 = crate::poly::at_one(&self.f);
-        f1 * c + dot(&self.g, y) + dot(&self.fb[1..], v)
+    fn compute_general(&mut self, x: &DesignInput<'_, T>) -> Action<T> {
+        let o = x.model.orders();
+        let (y, v, w) = (x.outputs, x.inputs, x.reference);
+        if y.len() < o.na() || v.len() + 2 < o.nk() + o.nb() {
+            return Action::fallback(FallbackReason::NotStarted, None);
+        }
+        let (a, b, c) = split(&x.model);
+        let (u_star, static_fallback) = self.u_star_for(a, b, c, w);
+        let prediction = if o.nk() == 1 {
+            c + (dot(&b[1..], v) - dot(a, y))
+        } else {
+            crate::poly::predictor_polynomials(a, &mut self.f, &mut self.g);
+            crate::poly::mul(&self.f, b, &mut self.fb);
+            let f1 = crate::poly::at_one(&self.f);
+            f1 * c + dot(&self.g, y) + dot(&self.fb[1..], v)
+        };
+        self.finish(b[0], w, prediction, u_star, static_fallback)
+    }
+
+    /// `u*` in model variables for this step, and whether `u*` from the
+    /// model fell back to its last valid value.
+    #[inline(always)]
+    fn u_star_for(&mut self, a: &[T], b: &[T], c: T, w: T) -> (T, bool) {
+        if self.from_model {
+            self.model_u_star(a, b, c, w)
+        } else {
+            (self.u_star, false)
+        }
+    }
+
+    /// `u = (w − prediction + ρ u*) / (b̂₀ + ρ)`, guarded against a small or
+    /// NaN gain and a non-finite result.
+    #[inline(always)]
+    fn finish(&self, b0: T, w: T, prediction: T, u_star: T, static_fallback: bool) -> Action<T> {
+        let rho = self.rho;
+        let gain = b0 + rho;
+        if gain.is_nan() || gain.abs() < self.min_gain {
+            return Action::fallback(FallbackReason::SmallGain, Some(u_star));
+        }
+        let u = (w - prediction + rho * u_star) / gain;
+        if !u.is_finite() {
+            return Action::fallback(FallbackReason::NonFinite, Some(u_star));
+        }
+        Action {
+            input: Some(u),
+            u_star: Some(u_star),
+            fallback: static_fallback.then_some(FallbackReason::SmallStaticGain),
+        }
     }
 
     /// `u*` from the model, `(Â(1) w − ĉ) / B̂(1)`; keeps the last valid
     /// value (and says so) when `|B̂(1)|` is too small or the result is not finite.
     #[inline(always)]
     fn model_u_star(&mut self, a: &[T], b: &[T], c: T, w: T) -> (T, bool) {
-        let (a_at_one, b_at_one) = (sum_from(T::one(), a), sum_from(T::zero(), b));
+        let (a_at_one, b_at_one) = (sum_n(T::one(), a), sum_n(T::zero(), b));
         if b_at_one.abs() < self.min_static_gain {
             return (self.u_star, true);
         }
@@ -364,23 +668,15 @@ impl<T: Scalar> Design<T> for Gmv<T> {
         let d = o.nk();
         self.orders = Some(o);
         self.incremental = setup.incremental;
-        self.source = match (setup.incremental, self.strategy) {
-            (true, _) => Source::Zero,
-            (false, UStar::Fixed(_)) => Source::Fixed,
-            (false, UStar::Model) => Source::Model,
-            (false, UStar::LowPass { .. }) => Source::Filtered,
-        };
-        self.fixed = match self.strategy {
-            UStar::Fixed(v) => v - setup.operating_point.u0,
-            _ => T::zero(),
-        };
-        self.initial = if setup.incremental {
-            T::zero()
-        } else {
-            match self.strategy {
-                UStar::Fixed(_) => self.fixed,
-                _ => setup.initial_input,
-            }
+        self.from_model = !setup.incremental && matches!(self.strategy, UStar::Model);
+        self.unrolled = d == 1 && o.na() <= UNROLLED && o.nb() <= UNROLLED + 1;
+        // An incremental model has `u* = 0`; a fixed `u*` is converted to model
+        // variables once; the filter and `u*` from the model start at the
+        // initial input. `applied` changes `u_star` only for the filter.
+        self.initial = match (setup.incremental, self.strategy) {
+            (true, _) => T::zero(),
+            (false, UStar::Fixed(v)) => v - setup.operating_point.u0,
+            (false, _) => setup.initial_input,
         };
         self.u_star = self.initial;
         if d > 1 {
@@ -396,7 +692,10 @@ impl<T: Scalar> Design<T> for Gmv<T> {
     }
 
     // Inlined into its caller, so that the parts of the `Action` a caller
-    // does not read and the branches it does not take cost nothing.
+    // does not read and the branches it does not take cost nothing. Only
+    // `nk = 1` with sums of at most `UNROLLED` terms is inline; the rest is a
+    // call to an out-of-line function after which nothing is live, so the
+    // inline path needs few registers and no loops.
     #[inline(always)]
     fn compute(&mut self, x: &DesignInput<'_, T>) -> Action<T> {
         let m = &x.model;
@@ -404,44 +703,20 @@ impl<T: Scalar> Design<T> for Gmv<T> {
         if self.orders != Some(o) {
             return Action::fallback(FallbackReason::NotStarted, None);
         }
+        // (`self.unrolled` was set for these orders by `start`)
+        if !self.unrolled {
+            return self.compute_general(x);
+        }
         let (y, v, w) = (x.outputs, x.inputs, x.reference);
-        if y.len() < o.na() || v.len() + 2 < o.nk() + o.nb() {
+        let (a, b, c) = split(m);
+        // ŷ_{t+1} without the u_t term: Σ −aᵢ y_{t+1−i} + Σ_{j≥1} b_j v_{t−j} + c,
+        // as two independent sums (half the dependency chain); `None` when a
+        // history slice is shorter than the orders need.
+        let (Some(bv), Some(ay)) = (dot_n(o.nb() - 1, &b[1..], v), dot_n(o.na(), a, y)) else {
             return Action::fallback(FallbackReason::NotStarted, None);
-        }
-        // `ArxParameters` guarantees `θ` has `na + nb (+ 1)` entries.
-        let (a, rest) = m.as_slice().split_at(o.na());
-        let (b, rest) = rest.split_at(o.nb());
-        let c = if o.has_constant() { rest[0] } else { T::zero() };
-        let rho = self.rho;
-
-        let (u_star, static_fallback) = match self.source {
-            Source::Zero => (T::zero(), false),
-            Source::Fixed => (self.fixed, false),
-            Source::Filtered => (self.u_star, false),
-            Source::Model => self.model_u_star(a, b, c, w),
         };
-
-        let prediction = if o.nk() == 1 {
-            // ŷ_{t+1} without the u_t term: Σ −aᵢ y_{t+1−i} + Σ_{j≥1} b_j v_{t−j} + c,
-            // as two independent sums (half the dependency chain).
-            c + (dot_n(o.nb() - 1, &b[1..], v) - dot_n(o.na(), a, y))
-        } else {
-            self.delayed_prediction(a, b, c, y, v)
-        };
-
-        let gain = b[0] + rho;
-        if gain.is_nan() || gain.abs() < self.min_gain {
-            return Action::fallback(FallbackReason::SmallGain, Some(u_star));
-        }
-        let u = (w - prediction + rho * u_star) / gain;
-        if !u.is_finite() {
-            return Action::fallback(FallbackReason::NonFinite, Some(u_star));
-        }
-        Action {
-            input: Some(u),
-            u_star: Some(u_star),
-            fallback: static_fallback.then_some(FallbackReason::SmallStaticGain),
-        }
+        let (u_star, static_fallback) = self.u_star_for(a, b, c, w);
+        self.finish(b[0], w, c + (bv - ay), u_star, static_fallback)
     }
 
     #[inline]
@@ -483,8 +758,27 @@ mod tests {
         let q: Vec<f64> = (0..12).map(|i| (i as f64 * 1.37).cos() / 7.0).collect();
         for n in 0..=11 {
             let looped = p[..n].iter().zip(&q).fold(0.0, |s, (a, b)| s + a * b);
-            assert_eq!(dot_n(n, &p, &q).to_bits(), looped.to_bits(), "n = {n}");
+            if n <= UNROLLED {
+                assert_eq!(
+                    dot_n(n, &p, &q).unwrap().to_bits(),
+                    looped.to_bits(),
+                    "n = {n}"
+                );
+            } else {
+                assert_eq!(dot_n(n, &p, &q), None, "n = {n}");
+            }
+            if (1..=UNROLLED).contains(&n) {
+                assert_eq!(dot_n(n, &p[..n], &q[..n - 1]), None, "n = {n}");
+                assert_eq!(dot_n(n, &p[..n - 1], &q[..n]), None, "n = {n}");
+            }
             assert_eq!(dot(&p[..n], &q).to_bits(), looped.to_bits(), "n = {n}");
+            let summed = p[..n].iter().fold(0.5, |s, a| s + a);
+            assert_eq!(sum_n(0.5, &p[..n]).to_bits(), summed.to_bits(), "n = {n}");
+            assert_eq!(
+                sum_from(0.5, &p[..n]).to_bits(),
+                summed.to_bits(),
+                "n = {n}"
+            );
         }
     }
 

@@ -33,6 +33,16 @@ pub struct SignalHistory<T> {
 impl<T: Scalar> SignalHistory<T> {
     /// A history of `capacity` samples, all equal to `initial`. A zero capacity
     /// is raised to one.
+    ///
+    /// # Examples
+    ///
+    /// ```
+    /// use selftune_control::SignalHistory;
+    ///
+    /// let h = SignalHistory::new(3, 1.5);
+    /// assert_eq!(h.as_slice(), &[1.5, 1.5, 1.5]);
+    /// assert_eq!(SignalHistory::new(0, 0.0).capacity(), 1);
+    /// ```
     pub fn new(capacity: usize, initial: T) -> Self {
         let capacity = capacity.max(1);
         Self {
@@ -43,11 +53,35 @@ impl<T: Scalar> SignalHistory<T> {
     }
 
     /// The number of samples kept.
+    ///
+    /// # Examples
+    ///
+    /// ```
+    /// use selftune_control::SignalHistory;
+    ///
+    /// let mut h = SignalHistory::new(4, 0.0);
+    /// h.push(1.0);
+    /// assert_eq!(h.capacity(), 4);
+    /// assert_eq!(h.as_slice().len(), h.capacity());
+    /// ```
     pub fn capacity(&self) -> usize {
         self.capacity
     }
 
     /// Records a new latest sample, dropping the oldest.
+    ///
+    /// # Examples
+    ///
+    /// ```
+    /// use selftune_control::SignalHistory;
+    ///
+    /// let mut h = SignalHistory::new(2, 0.0);
+    /// h.push(1.0);
+    /// assert_eq!(h.as_slice(), &[1.0, 0.0]);
+    /// h.push(2.0);
+    /// h.push(3.0); // 1.0 is dropped
+    /// assert_eq!(h.as_slice(), &[3.0, 2.0]);
+    /// ```
     #[inline]
     pub fn push(&mut self, x: T) {
         self.head = if self.head == 0 {
@@ -60,12 +94,38 @@ impl<T: Scalar> SignalHistory<T> {
     }
 
     /// The samples, latest first (`as_slice()[k]` is `k` samples before the latest).
+    ///
+    /// # Examples
+    ///
+    /// ```
+    /// use selftune_control::SignalHistory;
+    ///
+    /// let mut h = SignalHistory::new(3, 0.0);
+    /// for x in [1.0, 2.0, 3.0, 4.0, 5.0] {
+    ///     h.push(x);
+    /// }
+    /// // A dot product with the lags is a plain slice operation.
+    /// let b = [1.0, 0.5, 0.25];
+    /// let s: f64 = b.iter().zip(h.as_slice()).map(|(b, u)| b * u).sum();
+    /// assert_eq!(s, 5.0 + 0.5 * 4.0 + 0.25 * 3.0);
+    /// ```
     #[inline]
     pub fn as_slice(&self) -> &[T] {
         &self.buf[self.head..self.head + self.capacity]
     }
 
     /// The sample `k` samples before the latest; zero beyond the capacity.
+    ///
+    /// # Examples
+    ///
+    /// ```
+    /// use selftune_control::SignalHistory;
+    ///
+    /// let mut h = SignalHistory::new(2, 7.0);
+    /// h.push(1.0);
+    /// assert_eq!((h.lag(0), h.lag(1)), (1.0, 7.0));
+    /// assert_eq!(h.lag(2), 0.0); // beyond the capacity
+    /// ```
     #[inline]
     pub fn lag(&self, k: usize) -> T {
         if k < self.capacity {
@@ -76,6 +136,20 @@ impl<T: Scalar> SignalHistory<T> {
     }
 
     /// Sets every sample to `x`.
+    ///
+    /// # Examples
+    ///
+    /// ```
+    /// use selftune_control::SignalHistory;
+    ///
+    /// let mut h = SignalHistory::new(3, 0.0);
+    /// h.push(1.0);
+    /// h.push(2.0);
+    /// h.fill(4.0);
+    /// assert_eq!(h.as_slice(), &[4.0, 4.0, 4.0]);
+    /// h.push(5.0);
+    /// assert_eq!(h.as_slice(), &[5.0, 4.0, 4.0]);
+    /// ```
     pub fn fill(&mut self, x: T) {
         self.buf.fill(x);
         self.head = 0;

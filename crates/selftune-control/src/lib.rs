@@ -33,6 +33,7 @@ pub mod design;
 mod error;
 pub mod gmv;
 pub mod history;
+pub mod known;
 pub mod pi;
 pub mod pole_placement;
 pub mod poly;
@@ -43,6 +44,7 @@ pub use design::{Action, Design, DesignInput, DesignSetup, FallbackReason};
 pub use error::{ControlConfigError, RegulatorError};
 pub use gmv::{Gmv, GmvBuilder, UStar};
 pub use history::SignalHistory;
+pub use known::KnownModel;
 pub use pi::{Pi, PiBuilder};
 pub use pole_placement::{PolePlacement, PolePlacementBuilder};
 pub use regulator::{

@@ -59,6 +59,22 @@ pub struct Pi<T = f64> {
 }
 
 /// Builds a [`Pi`]; see [`Pi::builder`].
+///
+/// Nothing is checked until [`build`](Self::build), so one builder can be
+/// cloned into several controllers.
+///
+/// # Examples
+///
+/// ```
+/// use selftune_control::{Actuator, Pi};
+/// use selftune_core::Controller;
+///
+/// let base = Pi::<f64>::builder(1.0, 0.5, 0.01).actuator(Actuator::dwig());
+/// let mut pi = base.clone().bias(350.0).build()?;
+/// assert_eq!(pi.control(2.0, 2.0)?, 350.0); // zero error: the bias
+/// assert!(base.tracking_time(-1.0).build().is_err());
+/// # Ok::<(), Box<dyn std::error::Error>>(())
+/// ```
 #[derive(Debug, Clone)]
 pub struct PiBuilder<T> {
     gain: T,
@@ -71,6 +87,28 @@ pub struct PiBuilder<T> {
 
 impl<T: Scalar> PiBuilder<T> {
     /// The back-calculation tracking time `Tt > 0` in seconds (default `Ti`).
+    ///
+    /// # Examples
+    ///
+    /// One saturated sample, `I₁ = K (Ts/Ti) e₀ + (Ts/Tt)(u₀ − v₀)
+    /// = 0.5 + (0.1/Tt)(1 − 5)`: a shorter `Tt` bleeds the integrator harder.
+    ///
+    /// ```
+    /// use approx::assert_abs_diff_eq;
+    /// use selftune_control::{Actuator, ControlConfigError, Pi};
+    /// use selftune_core::Controller;
+    ///
+    /// for (tt, integral) in [(1.0, 0.1), (0.2, -1.5)] {
+    ///     let builder = Pi::builder(1.0, 1.0, 0.1).actuator(Actuator::new(0.0, 1.0)?);
+    ///     let mut pi = builder.tracking_time(tt).build()?;
+    ///     let u = pi.control(5.0, 0.0)?; // asks for 5, gets 1
+    ///     pi.applied(u);
+    ///     assert_abs_diff_eq!(pi.integral(), integral, epsilon = 1e-12);
+    /// }
+    /// let err = Pi::builder(1.0, 1.0, 0.1).tracking_time(0.0).build().unwrap_err();
+    /// assert_eq!(err, ControlConfigError::NotPositive { field: "tracking_time", value: 0.0 });
+    /// # Ok::<(), Box<dyn std::error::Error>>(())
+    /// ```
     pub fn tracking_time(mut self, tt: T) -> Self {
         self.tracking_time = Some(tt);
         self
@@ -78,12 +116,38 @@ impl<T: Scalar> PiBuilder<T> {
 
     /// The input at zero error and zero integral (default 0): the operating
     /// input, so the loop starts bumpless from it.
+    ///
+    /// # Examples
+    ///
+    /// ```
+    /// use selftune_control::{ControlConfigError, Pi};
+    /// use selftune_core::Controller;
+    ///
+    /// let mut pi = Pi::builder(2.0, 1.0, 0.1).bias(3.0).build()?;
+    /// assert_eq!(pi.control(1.0, 1.0)?, 3.0); // no error, no integral: u = bias
+    /// let err = Pi::builder(2.0, 1.0, 0.1).bias(f64::NAN).build().unwrap_err();
+    /// assert_eq!(err, ControlConfigError::NonFinite { field: "bias" });
+    /// # Ok::<(), Box<dyn std::error::Error>>(())
+    /// ```
     pub fn bias(mut self, u0: T) -> Self {
         self.bias = u0;
         self
     }
 
     /// Actuator range and rate limit (default unlimited).
+    ///
+    /// # Examples
+    ///
+    /// ```
+    /// use selftune_control::{Actuator, Pi};
+    /// use selftune_core::{Controller, Health};
+    ///
+    /// let act = Actuator::new(0.0, 10.0)?;
+    /// let mut pi = Pi::builder(1.0, 1.0, 0.1).actuator(act).build()?;
+    /// assert_eq!(pi.control(100.0, 0.0)?, 10.0);
+    /// assert!(pi.health().contains(Health::SATURATED));
+    /// # Ok::<(), Box<dyn std::error::Error>>(())
+    /// ```
     pub fn actuator(mut self, actuator: Actuator<T>) -> Self {
         self.actuator = actuator;
         self
@@ -96,12 +160,33 @@ impl<T: Scalar> PiBuilder<T> {
     /// [`ControlConfigError`] naming `gain` (zero or not finite; a negative
     /// gain is a reverse-acting loop and allowed), `integral_time`,
     /// `sample_time` or `tracking_time` (not positive) or `bias` (not finite).
+    ///
+    /// # Examples
+    ///
+    /// ```
+    /// use selftune_control::{ControlConfigError, Pi};
+    /// use selftune_core::Controller;
+    ///
+    /// let err = Pi::<f64>::builder(0.0, 1.0, 0.1).build().unwrap_err();
+    /// assert_eq!(
+    ///     err,
+    ///     ControlConfigError::OutOfRange { field: "gain", range: "(−∞, 0) ∪ (0, ∞)", value: 0.0 }
+    /// );
+    /// assert_eq!(err.to_string(), "`gain` must lie in (−∞, 0) ∪ (0, ∞), got 0");
+    /// let err = Pi::<f64>::builder(1.0, 1.0, -0.1).build().unwrap_err();
+    /// assert_eq!(err, ControlConfigError::NotPositive { field: "sample_time", value: -0.1 });
+    /// // A negative gain is a reverse-acting loop: u = K e = −1 for e = 1.
+    /// let mut reverse = Pi::builder(-1.0, 1.0, 0.1).build()?;
+    /// assert_eq!(reverse.control(1.0, 0.0)?, -1.0);
+    /// # Ok::<(), Box<dyn std::error::Error>>(())
+    /// ```
     pub fn build(self) -> Result<Pi<T>, ControlConfigError> {
         let f = |x: T| x.to_f64().unwrap_or(f64::NAN);
         let k = finite("gain", f(self.gain))?;
         if k == 0.0 {
-            return Err(ControlConfigError::NotPositive {
+            return Err(ControlConfigError::OutOfRange {
                 field: "gain",
+                range: "(−∞, 0) ∪ (0, ∞)",
                 value: k,
             });
         }
@@ -131,6 +216,20 @@ impl<T: Scalar> PiBuilder<T> {
 
 impl<T: Scalar> Pi<T> {
     /// A builder with gain `K`, integral time `Ti` (s) and sample time `Ts` (s).
+    ///
+    /// The defaults: `Tt = Ti`, bias 0, an unlimited actuator.
+    ///
+    /// # Examples
+    ///
+    /// ```
+    /// use selftune_control::Pi;
+    /// use selftune_core::Controller;
+    ///
+    /// let mut pi = Pi::builder(0.5, 2.0, 0.1).build()?; // K, Ti [s], Ts [s]
+    /// // The first sample is proportional only: u = K e.
+    /// assert_eq!(pi.control(1.0, 0.0)?, 0.5);
+    /// # Ok::<(), Box<dyn std::error::Error>>(())
+    /// ```
     pub fn builder(gain: T, integral_time: T, sample_time: T) -> PiBuilder<T> {
         PiBuilder {
             gain,
@@ -143,11 +242,40 @@ impl<T: Scalar> Pi<T> {
     }
 
     /// The integrator state `I_t`.
+    ///
+    /// # Examples
+    ///
+    /// Unsaturated, the integrator adds `K (Ts/Ti) e = 2 · 0.1 · 1` per sample:
+    ///
+    /// ```
+    /// use approx::assert_abs_diff_eq;
+    /// use selftune_control::Pi;
+    /// use selftune_core::Controller;
+    ///
+    /// let mut pi = Pi::builder(2.0, 1.0, 0.1).build()?;
+    /// for _ in 0..3 {
+    ///     let u = pi.control(1.0, 0.0)?;
+    ///     pi.applied(u);
+    /// }
+    /// assert_abs_diff_eq!(pi.integral(), 0.6, epsilon = 1e-12);
+    /// pi.reset();
+    /// assert_eq!(pi.integral(), 0.0);
+    /// # Ok::<(), Box<dyn std::error::Error>>(())
+    /// ```
     pub fn integral(&self) -> T {
         self.integral
     }
 
     /// The gain `K`.
+    ///
+    /// # Examples
+    ///
+    /// ```
+    /// use selftune_control::Pi;
+    ///
+    /// assert_eq!(Pi::builder(-0.5, 1.0, 0.01).build()?.gain(), -0.5);
+    /// # Ok::<(), selftune_control::ControlConfigError>(())
+    /// ```
     pub fn gain(&self) -> T {
         self.gain
     }

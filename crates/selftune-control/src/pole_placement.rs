@@ -103,6 +103,20 @@ impl Clone for PolePlacement {
 }
 
 /// Builds a [`PolePlacement`]; see [`PolePlacement::builder`].
+///
+/// # Examples
+///
+/// ```
+/// use selftune_control::PolePlacement;
+///
+/// let pp = PolePlacement::builder()
+///     .closed_loop_poles(&[0.5, 0.5])?
+///     .tolerance(1e-12)
+///     .build()?;
+/// // P = (1 − 0.5 q⁻¹)²
+/// assert_eq!(pp.characteristic(), &[1.0, -1.0, 0.25]);
+/// # Ok::<(), selftune_control::ControlConfigError>(())
+/// ```
 #[derive(Debug, Clone)]
 pub struct PolePlacementBuilder {
     p: Vec<f64>,
@@ -112,11 +126,29 @@ pub struct PolePlacementBuilder {
 impl PolePlacementBuilder {
     /// The desired closed-loop poles (real, in the `z` plane), `P = Π (1 − pᵢ q⁻¹)`.
     /// Poles beyond those given are placed at the origin (deadbeat observer).
+    /// It replaces an earlier [`characteristic`](Self::characteristic): the last
+    /// of the two calls wins.
     ///
     /// # Errors
     ///
     /// [`ControlConfigError::OutOfRange`] naming `closed_loop_poles` for a pole
     /// that is not strictly inside the unit circle (or not finite).
+    ///
+    /// # Examples
+    ///
+    /// ```
+    /// use selftune_control::{ControlConfigError, PolePlacement};
+    ///
+    /// let pp = PolePlacement::builder().closed_loop_poles(&[0.5, -0.25])?.build()?;
+    /// // P = (1 − 0.5 q⁻¹)(1 + 0.25 q⁻¹)
+    /// assert_eq!(pp.characteristic(), &[1.0, -0.25, -0.125]);
+    /// let err = PolePlacement::builder().closed_loop_poles(&[0.5, 1.0]).unwrap_err();
+    /// assert_eq!(
+    ///     err,
+    ///     ControlConfigError::OutOfRange { field: "closed_loop_poles", range: "(−1, 1)", value: 1.0 }
+    /// );
+    /// # Ok::<(), ControlConfigError>(())
+    /// ```
     pub fn closed_loop_poles(mut self, poles: &[f64]) -> Result<Self, ControlConfigError> {
         let mut p = vec![1.0];
         for &z in poles {
@@ -137,11 +169,31 @@ impl PolePlacementBuilder {
 
     /// The desired characteristic polynomial `P = 1 + p1 q⁻¹ + …` directly
     /// (complex pole pairs, an observer polynomial already multiplied in).
+    /// It replaces the poles of an earlier [`closed_loop_poles`](Self::closed_loop_poles):
+    /// the last of the two calls wins.
     ///
     /// # Errors
     ///
-    /// [`ControlConfigError`] naming `characteristic` if it is empty, does not
-    /// start with 1, or holds a non-finite coefficient.
+    /// [`ControlConfigError::Unsupported`], whose message names
+    /// `characteristic`, if it is empty or does not start with 1;
+    /// [`ControlConfigError::NonFinite`] naming `characteristic` for a NaN or
+    /// infinite coefficient.
+    ///
+    /// # Examples
+    ///
+    /// The complex pair `0.5 ± 0.5i`, `P = 1 − q⁻¹ + 0.5 q⁻²`:
+    ///
+    /// ```
+    /// use selftune_control::{ControlConfigError, PolePlacement};
+    ///
+    /// let pp = PolePlacement::builder().characteristic(&[1.0, -1.0, 0.5])?.build()?;
+    /// assert_eq!(pp.characteristic(), &[1.0, -1.0, 0.5]);
+    /// let not_monic = PolePlacement::builder().characteristic(&[2.0, -1.0]).unwrap_err();
+    /// assert!(matches!(not_monic, ControlConfigError::Unsupported(_)));
+    /// let nan = PolePlacement::builder().characteristic(&[1.0, f64::NAN]).unwrap_err();
+    /// assert_eq!(nan, ControlConfigError::NonFinite { field: "characteristic" });
+    /// # Ok::<(), ControlConfigError>(())
+    /// ```
     pub fn characteristic(mut self, p: &[f64]) -> Result<Self, ControlConfigError> {
         if p.first() != Some(&1.0) {
             return Err(ControlConfigError::Unsupported(
@@ -158,7 +210,29 @@ impl PolePlacementBuilder {
     }
 
     /// The relative pivot tolerance below which the Sylvester system counts as
-    /// singular (default `1e-9`).
+    /// singular (default `1e-9`). It is checked by [`build`](Self::build).
+    ///
+    /// # Examples
+    ///
+    /// `A = 1 − 0.5 q⁻¹` and `B = 1 − 0.4999 q⁻¹` nearly share a root: the
+    /// default tolerance still solves the design, a coarse one refuses it.
+    ///
+    /// ```
+    /// use selftune_control::{Design, DesignInput, DesignSetup, FallbackReason, PolePlacement};
+    /// use selftune_core::{ArxOrders, ArxParameters, OperatingPoint};
+    ///
+    /// let orders = ArxOrders::new(1, 2, 1)?;
+    /// let setup = DesignSetup { orders, incremental: false, operating_point: OperatingPoint::absolute(), initial_input: 0.0 };
+    /// let theta = [-0.5, 1.0, -0.4999];
+    /// let x = DesignInput { model: ArxParameters::new(orders, &theta)?, outputs: &[0.0; 2], inputs: &[0.0; 2], reference: 1.0 };
+    /// let mut fine = PolePlacement::builder().build()?;
+    /// fine.start(&setup)?;
+    /// assert!(fine.compute(&x).input.is_some());
+    /// let mut coarse = PolePlacement::builder().tolerance(1e-2).build()?;
+    /// coarse.start(&setup)?;
+    /// assert_eq!(coarse.compute(&x).fallback, Some(FallbackReason::SingularDesign));
+    /// # Ok::<(), Box<dyn std::error::Error>>(())
+    /// ```
     pub fn tolerance(mut self, tolerance: f64) -> Self {
         self.tolerance = tolerance;
         self
@@ -168,7 +242,20 @@ impl PolePlacementBuilder {
     ///
     /// # Errors
     ///
-    /// [`ControlConfigError::NotPositive`] naming `tolerance`.
+    /// [`ControlConfigError::NotPositive`] naming `tolerance`
+    /// ([`ControlConfigError::NonFinite`] if it is not finite).
+    ///
+    /// # Examples
+    ///
+    /// ```
+    /// use selftune_control::{ControlConfigError, PolePlacement};
+    ///
+    /// assert!(PolePlacement::builder().tolerance(1e-6).build().is_ok());
+    /// let err = PolePlacement::builder().tolerance(0.0).build().unwrap_err();
+    /// assert_eq!(err, ControlConfigError::NotPositive { field: "tolerance", value: 0.0 });
+    /// let err = PolePlacement::builder().tolerance(f64::NAN).build().unwrap_err();
+    /// assert_eq!(err, ControlConfigError::NonFinite { field: "tolerance" });
+    /// ```
     pub fn build(self) -> Result<PolePlacement, ControlConfigError> {
         positive("tolerance", self.tolerance)?;
         Ok(PolePlacement {
@@ -191,6 +278,17 @@ impl PolePlacementBuilder {
 
 impl PolePlacement {
     /// A builder with all closed-loop poles at the origin (deadbeat) and tolerance `1e-9`.
+    ///
+    /// # Examples
+    ///
+    /// ```
+    /// use selftune_control::PolePlacement;
+    ///
+    /// let pp = PolePlacement::builder().build()?;
+    /// assert_eq!(pp.characteristic(), &[1.0]); // P = 1: deadbeat
+    /// assert!(pp.r_prime().is_empty() && pp.s().is_empty()); // no design before `start`
+    /// # Ok::<(), selftune_control::ControlConfigError>(())
+    /// ```
     pub fn builder() -> PolePlacementBuilder {
         PolePlacementBuilder {
             p: vec![1.0],
@@ -199,16 +297,68 @@ impl PolePlacement {
     }
 
     /// The desired characteristic polynomial `P`.
+    ///
+    /// # Examples
+    ///
+    /// ```
+    /// use selftune_control::PolePlacement;
+    ///
+    /// let pp = PolePlacement::builder().closed_loop_poles(&[0.75])?.build()?;
+    /// assert_eq!(pp.characteristic(), &[1.0, -0.75]);
+    /// # Ok::<(), selftune_control::ControlConfigError>(())
+    /// ```
     pub fn characteristic(&self) -> &[f64] {
         &self.p
     }
 
     /// `R'` of the last design (`R = (1 − q⁻¹) R'`), `r'_0 = 1`.
+    ///
+    /// # Examples
+    ///
+    /// For `y_{t+1} = 0.5 y_t + 0.5 u_t` (`na = nb = nk = 1`) `R'` has degree
+    /// `nk + nb − 2 = 0`:
+    ///
+    /// ```
+    /// use selftune_control::{Design, DesignInput, DesignSetup, PolePlacement};
+    /// use selftune_core::{ArxOrders, ArxParameters, OperatingPoint};
+    ///
+    /// let orders = ArxOrders::new(1, 1, 1)?;
+    /// let mut pp = PolePlacement::builder().closed_loop_poles(&[0.5])?.build()?;
+    /// pp.start(&DesignSetup { orders, incremental: false, operating_point: OperatingPoint::absolute(), initial_input: 0.0 })?;
+    /// let theta = [-0.5, 0.5];
+    /// # let x = DesignInput { model: ArxParameters::new(orders, &theta)?, outputs: &[0.0; 2], inputs: &[0.0], reference: 1.0 };
+    /// # assert!(pp.compute(&x).input.is_some());
+    /// // … after one `compute` with this model:
+    /// assert_eq!(pp.r_prime().len(), 1);
+    /// approx::assert_abs_diff_eq!(pp.r_prime()[0], 1.0, epsilon = 1e-12);
+    /// # Ok::<(), Box<dyn std::error::Error>>(())
+    /// ```
     pub fn r_prime(&self) -> &[f64] {
         &self.r_prime
     }
 
     /// `S` of the last design.
+    ///
+    /// # Examples
+    ///
+    /// For `y_{t+1} = 0.5 y_t + 0.5 u_t` and `P = 1 − 0.5 q⁻¹` the identity
+    /// `(1 − 0.5 q⁻¹)(1 − q⁻¹)·1 + q⁻¹·0.5·(s₀ + s₁ q⁻¹) = P` gives `S = 2 − q⁻¹`,
+    /// and the first input from rest towards `w = 1` is `S(1)·w / r'₀ = 1`:
+    ///
+    /// ```
+    /// use selftune_control::{Design, DesignInput, DesignSetup, PolePlacement};
+    /// use selftune_core::{ArxOrders, ArxParameters, OperatingPoint};
+    ///
+    /// let orders = ArxOrders::new(1, 1, 1)?;
+    /// let mut pp = PolePlacement::builder().closed_loop_poles(&[0.5])?.build()?;
+    /// pp.start(&DesignSetup { orders, incremental: false, operating_point: OperatingPoint::absolute(), initial_input: 0.0 })?;
+    /// let theta = [-0.5, 0.5];
+    /// let x = DesignInput { model: ArxParameters::new(orders, &theta)?, outputs: &[0.0; 2], inputs: &[0.0], reference: 1.0 };
+    /// let u = pp.compute(&x).input.unwrap();
+    /// approx::assert_abs_diff_eq!(pp.s(), &[2.0, -1.0][..], epsilon = 1e-12);
+    /// approx::assert_abs_diff_eq!(u, 1.0, epsilon = 1e-12);
+    /// # Ok::<(), Box<dyn std::error::Error>>(())
+    /// ```
     pub fn s(&self) -> &[f64] {
         &self.s
     }

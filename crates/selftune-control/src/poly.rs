@@ -111,6 +111,18 @@ pub fn mul<T: Scalar>(p: &[T], r: &[T], out: &mut [T]) {
 }
 
 /// The value at `q⁻¹ = 1`, the sum of the coefficients.
+///
+/// # Examples
+///
+/// ```
+/// use selftune_control::poly::at_one;
+///
+/// // B = 1 + 0.5 q⁻¹ has the static gain B(1) = 1.5.
+/// assert_eq!(at_one(&[1.0, 0.5]), 1.5);
+/// // 1 − q⁻¹ (an integrator's factor) vanishes at q⁻¹ = 1.
+/// assert_eq!(at_one(&[1.0, -1.0]), 0.0);
+/// assert_eq!(at_one::<f64>(&[]), 0.0);
+/// ```
 pub fn at_one<T: Scalar>(p: &[T]) -> T {
     p.iter().fold(T::zero(), |s, &v| s + v)
 }

@@ -4,7 +4,8 @@ use approx::assert_relative_eq;
 use proptest::prelude::*;
 use selftune_control::poly::{mul, predictor_polynomials};
 use selftune_control::{
-    Actuator, Design, DesignInput, DesignSetup, Gmv, Pi, PolePlacement, SelfTuningRegulator, UStar,
+    Actuator, Design, DesignInput, DesignSetup, FallbackReason, Gmv, Pi, PolePlacement,
+    SelfTuningRegulator, UStar,
 };
 use selftune_core::{
     ArxOrders, ArxParameters, Controller, Estimator, EstimatorErrorKind, OperatingPoint,
@@ -78,8 +79,107 @@ fn config() -> ProptestConfig {
     }
 }
 
+/// The law (14) for `nk = 1` as documented, summed left to right in plain
+/// loops: `u = (w − (c + (Σ_{j≥1} b_j v_{t−j} − Σ aᵢ y_{t+1−i})) + ρ u*) / (b₀ + ρ)`,
+/// with `u* = (A(1) w − c) / B(1)` from the model or a fixed value.
+fn law_by_formula(
+    o: ArxOrders,
+    theta: &[f64],
+    y: &[f64],
+    v: &[f64],
+    w: f64,
+    rho: f64,
+    fixed: Option<f64>,
+) -> f64 {
+    let (a, rest) = theta.split_at(o.na());
+    let (b, rest) = rest.split_at(o.nb());
+    let c = rest.first().copied().unwrap_or(0.0);
+    let bv = b[1..].iter().zip(v).fold(0.0, |s, (p, q)| s + p * q);
+    let ay = a.iter().zip(y).fold(0.0, |s, (p, q)| s + p * q);
+    let u_star = fixed.unwrap_or_else(|| {
+        let a1 = a.iter().fold(1.0, |s, p| s + p);
+        let b1 = b.iter().fold(0.0, |s, p| s + p);
+        (a1 * w - c) / b1
+    });
+    (w - (c + (bv - ay)) + rho * u_star) / (b[0] + rho)
+}
+
+/// Orders across the boundary of the law's unrolled inline path (sums of up
+/// to 8 terms) and its out-of-line general path, `nk = 1`.
+fn long_model() -> impl Strategy<Value = (ArxOrders, Vec<f64>, Vec<f64>, Vec<f64>)> {
+    (1usize..=12, 1usize..=12, any::<bool>()).prop_flat_map(|(na, nb, c)| {
+        let o = ArxOrders::new(na, nb, 1).unwrap().with_constant(c);
+        (
+            Just(o),
+            prop::collection::vec(-1.0..1.0f64, o.n_parameters()),
+            prop::collection::vec(-10.0..10.0f64, na + 1),
+            prop::collection::vec(-10.0..10.0f64, nb - 1),
+            0.5..3.0f64,
+        )
+            .prop_map(|(o, mut theta, y, v, b0)| {
+                theta[o.na()] = b0;
+                // B(1) away from zero for u* from the model
+                theta[o.na() + o.nb() - 1] += 3.0 * b0;
+                (o, theta, y, v)
+            })
+    })
+}
+
 proptest! {
     #![proptest_config(config())]
+
+    /// For `nk = 1` both code paths of the law (the inline, unrolled one for
+    /// sums of up to 8 terms and the general one beyond) compute the
+    /// documented formula bit for bit, with a fixed u* and with u* from the model.
+    #[test]
+    fn law_equals_its_formula_bit_for_bit_on_both_paths((o, theta, y, v) in long_model(),
+                                                        rho in 0.0..2.0f64, w in -5.0..5.0f64,
+                                                        us in -3.0..3.0f64) {
+        for fixed in [Some(us), None] {
+            let strategy = fixed.map_or(UStar::Model, UStar::Fixed);
+            let mut g = law(rho, strategy, o);
+            let u = compute(&mut g, o, &theta, &y, &v, w).unwrap();
+            let expected = law_by_formula(o, &theta, &y, &v, w, rho, fixed);
+            prop_assert_eq!(u.to_bits(), expected.to_bits(), "{:?} u* {:?}: {} vs {}", o, fixed, u, expected);
+        }
+    }
+
+    /// History slices shorter than the orders need, or a model with other
+    /// orders than the law was started for, give no input (`NotStarted`), on
+    /// both code paths and for `nk > 1`; never a panic.
+    #[test]
+    fn short_histories_and_other_orders_fall_back((o, theta, y, v) in long_model(), nk in 1usize..=3,
+                                                   short_y in any::<bool>()) {
+        let o = ArxOrders::new(o.na(), o.nb(), nk).unwrap().with_constant(o.has_constant());
+        let v: Vec<f64> = v.iter().copied().chain(core::iter::repeat_n(0.5, nk - 1)).collect();
+        let mut g = law(0.1, UStar::Model, o);
+        let (y_short, v_short) = if short_y || v.is_empty() {
+            (&y[..o.na() - 1], &v[..])
+        } else {
+            (&y[..], &v[..v.len() - 1])
+        };
+        let x = DesignInput {
+            model: ArxParameters::new(o, &theta).unwrap(),
+            outputs: y_short,
+            inputs: v_short,
+            reference: 1.0,
+        };
+        prop_assert_eq!(g.compute(&x).fallback, Some(FallbackReason::NotStarted));
+        prop_assert_eq!(g.compute(&x).input, None);
+        // the full histories work
+        prop_assert!(compute(&mut g, o, &theta, &y, &v, 1.0).is_some());
+        // a model with one more pole than the law was started for does not
+        let other = ArxOrders::new(o.na() + 1, o.nb(), nk).unwrap().with_constant(o.has_constant());
+        let theta_other: Vec<f64> = core::iter::once(0.1).chain(theta.iter().copied()).collect();
+        let y_other: Vec<f64> = y.iter().copied().chain([0.0]).collect();
+        let x = DesignInput {
+            model: ArxParameters::new(other, &theta_other).unwrap(),
+            outputs: &y_other,
+            inputs: &v,
+            reference: 1.0,
+        };
+        prop_assert_eq!(g.compute(&x).fallback, Some(FallbackReason::NotStarted));
+    }
 
     /// With a fixed u*, u is affine in w with slope 1/(b0 + ρ).
     #[test]

@@ -15,6 +15,29 @@ use crate::Actuator;
 /// Defaults: absolute variables, no increment, no actuator limits, no
 /// projection, [`FallbackPolicy::Hold`], no warm-up, initial input `u₀` (0 in
 /// absolute variables, clamped into the actuator range), history unfilled.
+///
+/// # Examples
+///
+/// ```
+/// use selftune_control::{Actuator, Gmv, SelfTuningRegulator};
+/// use selftune_core::{ArxOrders, OperatingPoint};
+/// use selftune_control::KnownModel; // a known, fixed θ: the numbers below are exact
+/// # use selftune_core::Estimator;
+///
+/// let orders = ArxOrders::new(1, 1, 1)?;
+/// let reg = SelfTuningRegulator::builder(orders, KnownModel::new(&[-0.9, 0.5])?, Gmv::minimum_variance())
+///     .build()?;
+/// assert_eq!(reg.last_applied(), 0.0);
+/// assert_eq!(reg.actuator(), &Actuator::unlimited());
+/// assert!(!reg.in_warm_up() && reg.adaptation_enabled());
+/// // the default initial input u₀ = 800 is clamped into 0–700 V
+/// let reg = SelfTuningRegulator::builder(orders, KnownModel::new(&[-0.9, 0.5])?, Gmv::minimum_variance())
+///     .operating_point(OperatingPoint::new(0.0, 800.0)?)
+///     .actuator(Actuator::dwig())
+///     .build()?;
+/// assert_eq!(reg.last_applied(), 700.0);
+/// # Ok::<(), Box<dyn std::error::Error>>(())
+/// ```
 #[derive(Debug, Clone)]
 pub struct SelfTuningRegulatorBuilder<E, D, T> {
     orders: ArxOrders,
@@ -53,36 +76,155 @@ where
     }
 
     /// Deviation variables around `op`: the model sees `y − y₀` and `u − u₀`.
+    ///
+    /// # Examples
+    ///
+    /// ```
+    /// use selftune_control::{Gmv, SelfTuningRegulator};
+    /// use selftune_core::{ArxOrders, Controller, OperatingPoint};
+    /// use selftune_control::KnownModel; // a known, fixed θ: the numbers below are exact
+    /// # use selftune_core::Estimator;
+    ///
+    /// let orders = ArxOrders::new(1, 1, 1)?;
+    /// let mut reg = SelfTuningRegulator::builder(orders, KnownModel::new(&[-0.9, 0.5])?, Gmv::minimum_variance())
+    ///     .operating_point(OperatingPoint::new(10.0, 5.0)?) // (y₀, u₀)
+    ///     .build()?;
+    /// assert_eq!(reg.last_applied(), 5.0); // the initial input defaults to u₀
+    /// // the model sees y − y₀ = 0 and w − y₀ = 1: v = 1 / 0.5, u = u₀ + v
+    /// assert_eq!(reg.control(11.0, 10.0)?, 7.0);
+    /// # Ok::<(), Box<dyn std::error::Error>>(())
+    /// ```
     pub fn operating_point(mut self, op: OperatingPoint<T>) -> Self {
         self.op = op;
         self
     }
 
     /// An incremental (`Δu`) model: integral action (default `false`).
+    ///
+    /// # Examples
+    ///
+    /// ```
+    /// use selftune_control::{ControlConfigError, Gmv, SelfTuningRegulator};
+    /// use selftune_core::{ArxOrders, Controller};
+    /// use selftune_control::KnownModel; // a known, fixed θ: the numbers below are exact
+    /// # use selftune_core::Estimator;
+    ///
+    /// let orders = ArxOrders::new(1, 1, 1)?;
+    /// let mut reg = SelfTuningRegulator::builder(orders, KnownModel::new(&[-0.9, 0.5])?, Gmv::minimum_variance())
+    ///     .incremental(true)
+    ///     .initial_input(1.0)
+    ///     .build()?;
+    /// assert_eq!(reg.design_orders().na(), 2);
+    /// assert_eq!(reg.control(1.0, 0.0)?, 3.0); // u = 1 + Δu, Δu = 1 / 0.5
+    /// let err = SelfTuningRegulator::builder(orders.with_constant(true), KnownModel::new(&[-0.9, 0.5, 0.0])?, Gmv::minimum_variance())
+    ///     .incremental(true)
+    ///     .build()
+    ///     .unwrap_err();
+    /// assert!(matches!(err, ControlConfigError::Unsupported(_)));
+    /// # Ok::<(), Box<dyn std::error::Error>>(())
+    /// ```
     pub fn incremental(mut self, incremental: bool) -> Self {
         self.incremental = incremental;
         self
     }
 
     /// Actuator range and rate limit (default: unlimited).
+    ///
+    /// # Examples
+    ///
+    /// ```
+    /// use selftune_control::{Actuator, Gmv, SelfTuningRegulator};
+    /// use selftune_core::{ArxOrders, Controller, Health};
+    /// use selftune_control::KnownModel; // a known, fixed θ: the numbers below are exact
+    /// # use selftune_core::Estimator;
+    ///
+    /// let orders = ArxOrders::new(1, 1, 1)?;
+    /// let mut reg = SelfTuningRegulator::builder(orders, KnownModel::new(&[-0.9, 0.5])?, Gmv::minimum_variance())
+    ///     .actuator(Actuator::new(-1.0, 1.0)?)
+    ///     .build()?;
+    /// assert_eq!(reg.control(1.0, 0.0)?, 1.0); // the law asks for 2
+    /// assert!(reg.health().contains(Health::SATURATED));
+    /// # Ok::<(), Box<dyn std::error::Error>>(())
+    /// ```
     pub fn actuator(mut self, actuator: Actuator<T>) -> Self {
         self.actuator = actuator;
         self
     }
 
     /// A projection of `b̂₀` (default: none).
+    ///
+    /// # Examples
+    ///
+    /// An estimate with the wrong sign of `b̂₀`:
+    ///
+    /// ```
+    /// use selftune_control::{B0Projection, Gmv, SelfTuningRegulator};
+    /// use selftune_core::{ArxOrders, Controller, Health};
+    /// use selftune_control::KnownModel; // a known, fixed θ: the numbers below are exact
+    /// # use selftune_core::Estimator;
+    ///
+    /// let orders = ArxOrders::new(1, 1, 1)?;
+    /// let mut reg = SelfTuningRegulator::builder(orders, KnownModel::new(&[-0.9, -0.5])?, Gmv::minimum_variance())
+    ///     .b0_projection(B0Projection::positive(0.25)?)
+    ///     .build()?;
+    /// assert_eq!(reg.control(1.0, 0.0)?, 4.0); // u = w / 0.25
+    /// assert!(reg.health().contains(Health::PROJECTED));
+    /// assert_eq!(reg.design_parameters(), &[-0.9, 0.25]);
+    /// assert_eq!(reg.estimates(), &[-0.9, -0.5]); // the estimator's θ̂ is left alone
+    /// # Ok::<(), Box<dyn std::error::Error>>(())
+    /// ```
     pub fn b0_projection(mut self, projection: B0Projection<T>) -> Self {
         self.projection = projection;
         self
     }
 
     /// What to do when the design returns no input (default: hold).
+    ///
+    /// # Examples
+    ///
+    /// With `b̂₀ = 0` and `ρ = 0` the law cannot divide; here the regulator applies `u*`:
+    ///
+    /// ```
+    /// use selftune_control::{FallbackPolicy, Gmv, SelfTuningRegulator, UStar};
+    /// use selftune_core::{ArxOrders, Controller, Health};
+    /// use selftune_control::KnownModel; // a known, fixed θ: the numbers below are exact
+    /// # use selftune_core::Estimator;
+    ///
+    /// let orders = ArxOrders::new(1, 1, 1)?;
+    /// let law = Gmv::builder().u_star(UStar::Fixed(3.0)).build()?;
+    /// let mut reg = SelfTuningRegulator::builder(orders, KnownModel::new(&[-0.9, 0.0])?, law)
+    ///     .fallback(FallbackPolicy::UStar)
+    ///     .build()?;
+    /// assert_eq!(reg.control(1.0, 0.0)?, 3.0);
+    /// assert!(reg.health().contains(Health::FALLBACK));
+    /// # Ok::<(), Box<dyn std::error::Error>>(())
+    /// ```
     pub fn fallback(mut self, policy: FallbackPolicy) -> Self {
         self.fallback = policy;
         self
     }
 
     /// A warm-up phase that identifies without acting (default: none).
+    ///
+    /// # Examples
+    ///
+    /// ```
+    /// use selftune_control::{Gmv, SelfTuningRegulator, WarmUp};
+    /// use selftune_core::{ArxOrders, Controller, Health};
+    /// use selftune_control::KnownModel; // a known, fixed θ: the numbers below are exact
+    /// # use selftune_core::Estimator;
+    ///
+    /// let orders = ArxOrders::new(1, 1, 1)?;
+    /// let mut reg = SelfTuningRegulator::builder(orders, KnownModel::new(&[-0.9, 0.5])?, Gmv::minimum_variance())
+    ///     .warm_up(WarmUp::hold(2, 0.5)?)
+    ///     .build()?;
+    /// for _ in 0..2 {
+    ///     assert_eq!(reg.control(1.0, 0.0)?, 0.5);
+    ///     assert!(reg.health().contains(Health::WARMING_UP));
+    /// }
+    /// assert_eq!(reg.control(1.0, 0.0)?, 2.0); // then the law acts
+    /// # Ok::<(), Box<dyn std::error::Error>>(())
+    /// ```
     pub fn warm_up(mut self, warm_up: WarmUp<T>) -> Self {
         self.warm_up = warm_up;
         self
@@ -90,6 +232,25 @@ where
 
     /// The input applied before the first sample (absolute units): the first
     /// held value and the start of the integrator and of a low-pass `u*`.
+    ///
+    /// # Examples
+    ///
+    /// With `b̂₀ = 0` the law falls back to holding, and the first value held is the initial input:
+    ///
+    /// ```
+    /// use selftune_control::{Gmv, SelfTuningRegulator};
+    /// use selftune_core::{ArxOrders, Controller};
+    /// use selftune_control::KnownModel; // a known, fixed θ: the numbers below are exact
+    /// # use selftune_core::Estimator;
+    ///
+    /// let orders = ArxOrders::new(1, 1, 1)?;
+    /// let mut reg = SelfTuningRegulator::builder(orders, KnownModel::new(&[-0.9, 0.0])?, Gmv::minimum_variance())
+    ///     .initial_input(0.5)
+    ///     .build()?;
+    /// assert_eq!(reg.last_applied(), 0.5);
+    /// assert_eq!(reg.control(1.0, 0.0)?, 0.5);
+    /// # Ok::<(), Box<dyn std::error::Error>>(())
+    /// ```
     pub fn initial_input(mut self, u: T) -> Self {
         self.initial_input = Some(u);
         self
@@ -99,6 +260,32 @@ where
     /// forever, so the estimator updates from the first sample. Without it the
     /// estimator waits for a complete history (`max(na + 1, nk + nb − 1)` samples,
     /// one more in an incremental model).
+    ///
+    /// # Examples
+    ///
+    /// With `na = nb = nk = 1` the estimator otherwise waits `max(na + 1, nk + nb − 1) = 2` samples:
+    ///
+    /// ```
+    /// use selftune_control::{Gmv, SelfTuningRegulator};
+    /// use selftune_core::{ArxOrders, Controller};
+    /// use selftune_control::KnownModel; // a known, fixed θ: the numbers below are exact
+    /// # use selftune_core::Estimator;
+    ///
+    /// let orders = ArxOrders::new(1, 1, 1)?;
+    /// let mut filled = SelfTuningRegulator::builder(orders, KnownModel::new(&[-0.9, 0.5])?, Gmv::minimum_variance())
+    ///     .initial_output(0.0)
+    ///     .build()?;
+    /// let mut empty = SelfTuningRegulator::builder(orders, KnownModel::new(&[-0.9, 0.5])?, Gmv::minimum_variance())
+    ///     .build()?;
+    /// let mut updates = Vec::new();
+    /// for _ in 0..3 {
+    ///     filled.control(1.0, 0.0)?;
+    ///     empty.control(1.0, 0.0)?;
+    ///     updates.push((filled.estimator().updates(), empty.estimator().updates()));
+    /// }
+    /// assert_eq!(updates, [(1, 0), (2, 0), (3, 1)]);
+    /// # Ok::<(), Box<dyn std::error::Error>>(())
+    /// ```
     pub fn initial_output(mut self, y: T) -> Self {
         self.initial_output = Some(y);
         self
@@ -112,9 +299,33 @@ where
     ///   `orders.n_parameters()` parameters;
     /// - [`ControlConfigError::Unsupported`] for an incremental model with a constant;
     /// - [`ControlConfigError::NonFinite`] naming `initial_input` or `initial_output`;
-    /// - [`ControlConfigError::OutOfRange`] naming `initial_input` (or the
-    ///   warm-up `center`) outside the actuator range;
+    /// - [`ControlConfigError::OutOfRange`] naming `initial_input`, or a warm-up
+    ///   level (`warm_up_input`; `center`, `center - amplitude` or
+    ///   `center + amplitude` of a PRBS), outside the actuator range;
     /// - whatever the design's [`start`](Design::start) refuses.
+    ///
+    /// # Examples
+    ///
+    /// ```
+    /// use selftune_control::{Actuator, ControlConfigError, Gmv, SelfTuningRegulator};
+    /// use selftune_core::ArxOrders;
+    /// use selftune_control::KnownModel; // a known, fixed θ: the numbers below are exact
+    /// # use selftune_core::Estimator;
+    ///
+    /// let orders = ArxOrders::new(1, 1, 1)?;
+    /// let err = SelfTuningRegulator::builder(orders, KnownModel::new(&[-0.9, 0.5, 0.0])?, Gmv::minimum_variance())
+    ///     .build()
+    ///     .unwrap_err();
+    /// assert_eq!(err, ControlConfigError::ParameterCount { expected: 2, found: 3 });
+    /// let err = SelfTuningRegulator::builder(orders, KnownModel::new(&[-0.9, 0.5])?, Gmv::minimum_variance())
+    ///     .actuator(Actuator::dwig())
+    ///     .initial_input(800.0)
+    ///     .build()
+    ///     .unwrap_err();
+    /// let range = "the actuator range";
+    /// assert_eq!(err, ControlConfigError::OutOfRange { field: "initial_input", range, value: 800.0 });
+    /// # Ok::<(), Box<dyn std::error::Error>>(())
+    /// ```
     pub fn build(mut self) -> Result<SelfTuningRegulator<E, D, T>, ControlConfigError> {
         let o = self.orders;
         let found = self.estimator.n_parameters();
@@ -156,16 +367,32 @@ where
                 });
             }
         }
-        let (center, seed) = match self.warm_up.input() {
-            WarmUpInput::Hold(u) => (u, 1),
-            WarmUpInput::Prbs { center, seed, .. } => (center, seed),
+        // Every warm-up level must lie in the actuator range, or the plant
+        // would not get the excitation the warm-up promises.
+        let (levels, seed) = match self.warm_up.input() {
+            WarmUpInput::Hold(u) => ([("warm_up_input", u); 3], 1),
+            WarmUpInput::Prbs {
+                center,
+                amplitude,
+                seed,
+                ..
+            } => (
+                [
+                    ("center", center),
+                    ("center - amplitude", center - amplitude),
+                    ("center + amplitude", center + amplitude),
+                ],
+                seed,
+            ),
         };
-        if self.warm_up.samples() > 0 && !in_range(center) {
-            return Err(ControlConfigError::OutOfRange {
-                field: "center",
-                range: "the actuator range",
-                value: f(center),
-            });
+        if self.warm_up.samples() > 0 {
+            if let Some(&(field, level)) = levels.iter().find(|(_, l)| !in_range(*l)) {
+                return Err(ControlConfigError::OutOfRange {
+                    field,
+                    range: "the actuator range",
+                    value: f(level),
+                });
+            }
         }
         let design_orders = if self.incremental {
             ArxOrders::new(o.na() + 1, o.nb(), o.nk())?

@@ -133,6 +133,24 @@ where
     ///
     /// The estimator must have `orders.n_parameters()` parameters; a prior
     /// `θ₀` and `P₀` are the estimator's own settings.
+    ///
+    /// # Examples
+    ///
+    /// Minimum variance on `y_{t+1} = 0.9 y_t + 0.5 u_t`:
+    ///
+    /// ```
+    /// use selftune_control::{Gmv, SelfTuningRegulator};
+    /// use selftune_core::{ArxOrders, Controller};
+    /// use selftune_control::KnownModel; // a known, fixed θ: the numbers below are exact
+    /// # use selftune_core::Estimator;
+    ///
+    /// let orders = ArxOrders::new(1, 1, 1)?;
+    /// let mut reg = SelfTuningRegulator::builder(orders, KnownModel::new(&[-0.9, 0.5])?, Gmv::minimum_variance())
+    ///     .build()?;
+    /// // u = (w − 0.9 y) / 0.5: deadbeat, y_{t+1} = 0.9·0 + 0.5·2 = w
+    /// assert_eq!(reg.control(1.0, 0.0)?, 2.0);
+    /// # Ok::<(), Box<dyn std::error::Error>>(())
+    /// ```
     pub fn builder(
         orders: ArxOrders,
         estimator: E,
@@ -142,37 +160,167 @@ where
     }
 
     /// The estimator.
+    ///
+    /// # Examples
+    ///
+    /// ```
+    /// use selftune_control::{Gmv, SelfTuningRegulator};
+    /// use selftune_core::{ArxOrders, Controller};
+    /// use selftune_control::KnownModel; // a known, fixed θ: the numbers below are exact
+    /// # use selftune_core::Estimator;
+    ///
+    /// let orders = ArxOrders::new(1, 1, 1)?;
+    /// let mut reg = SelfTuningRegulator::builder(orders, KnownModel::new(&[-0.9, 0.5])?, Gmv::minimum_variance())
+    ///     .initial_output(0.0)
+    ///     .build()?;
+    /// reg.control(1.0, 0.0)?;
+    /// assert_eq!(reg.estimator().updates(), 1);
+    /// assert_eq!(reg.estimator().parameters(), reg.estimates());
+    /// # Ok::<(), Box<dyn std::error::Error>>(())
+    /// ```
     pub fn estimator(&self) -> &E {
         &self.estimator
     }
 
     /// The estimator, mutably (for example to change its settings mid-run).
+    ///
+    /// # Examples
+    ///
+    /// Changing the estimate changes the next input:
+    ///
+    /// ```
+    /// use selftune_control::{Gmv, SelfTuningRegulator};
+    /// use selftune_core::{ArxOrders, Controller};
+    /// use selftune_control::KnownModel; // a known, fixed θ: the numbers below are exact
+    /// # use selftune_core::Estimator;
+    ///
+    /// let orders = ArxOrders::new(1, 1, 1)?;
+    /// let mut reg = SelfTuningRegulator::builder(orders, KnownModel::new(&[-0.9, 0.5])?, Gmv::minimum_variance())
+    ///     .build()?;
+    /// assert_eq!(reg.control(1.0, 0.0)?, 2.0);
+    /// reg.estimator_mut().parameters_mut()[1] = 0.25;
+    /// assert_eq!(reg.control(1.0, 0.0)?, 4.0); // u = w / b̂₀
+    /// # Ok::<(), Box<dyn std::error::Error>>(())
+    /// ```
     pub fn estimator_mut(&mut self) -> &mut E {
         &mut self.estimator
     }
 
     /// The design.
+    ///
+    /// # Examples
+    ///
+    /// ```
+    /// use selftune_control::{Design, Gmv, SelfTuningRegulator, UStar};
+    /// use selftune_core::ArxOrders;
+    /// use selftune_control::KnownModel; // a known, fixed θ: the numbers below are exact
+    /// # use selftune_core::Estimator;
+    ///
+    /// let orders = ArxOrders::new(1, 1, 1)?;
+    /// let law = Gmv::builder().control_penalty(0.5).u_star(UStar::Fixed(1.0)).build()?;
+    /// let reg = SelfTuningRegulator::builder(orders, KnownModel::new(&[-0.9, 0.5])?, law).build()?;
+    /// assert_eq!(reg.design().control_penalty(), Some(0.5));
+    /// assert_eq!(reg.design().u_star(), 1.0);
+    /// # Ok::<(), Box<dyn std::error::Error>>(())
+    /// ```
     pub fn design(&self) -> &D {
         &self.design
     }
 
     /// The design, mutably.
+    ///
+    /// # Examples
+    ///
+    /// A replacement design must be [started](Design::start) for the model the
+    /// regulator's design sees, or it falls back at every sample:
+    ///
+    /// ```
+    /// use selftune_control::{Design, DesignSetup, Gmv, SelfTuningRegulator, UStar};
+    /// use selftune_core::{ArxOrders, Controller, OperatingPoint};
+    /// use selftune_control::KnownModel; // a known, fixed θ: the numbers below are exact
+    /// # use selftune_core::Estimator;
+    ///
+    /// let orders = ArxOrders::new(1, 1, 1)?;
+    /// let mut reg = SelfTuningRegulator::builder(orders, KnownModel::new(&[-0.9, 0.5])?, Gmv::minimum_variance())
+    ///     .build()?;
+    /// let mut law = Gmv::builder().control_penalty(0.5).u_star(UStar::Fixed(0.0)).build()?;
+    /// let operating_point = OperatingPoint::absolute();
+    /// law.start(&DesignSetup { orders: reg.design_orders(), incremental: false, operating_point, initial_input: 0.0 })?;
+    /// *reg.design_mut() = law;
+    /// // (b̂₀ + ρ) u = w − 0.9 y + ρ u*  ⇒  u = 1 / (0.5 + 0.5)
+    /// assert_eq!(reg.control(1.0, 0.0)?, 1.0);
+    /// # Ok::<(), Box<dyn std::error::Error>>(())
+    /// ```
     pub fn design_mut(&mut self) -> &mut D {
         &mut self.design
     }
 
     /// The estimator's model orders.
+    ///
+    /// # Examples
+    ///
+    /// ```
+    /// use selftune_control::{Gmv, SelfTuningRegulator};
+    /// use selftune_core::ArxOrders;
+    /// use selftune_control::KnownModel; // a known, fixed θ: the numbers below are exact
+    /// # use selftune_core::Estimator;
+    ///
+    /// let orders = ArxOrders::new(1, 1, 1)?;
+    /// let reg = SelfTuningRegulator::builder(orders, KnownModel::new(&[-0.9, 0.5])?, Gmv::minimum_variance())
+    ///     .build()?;
+    /// assert_eq!(reg.orders(), orders);
+    /// assert_eq!(reg.design_orders(), orders); // the same without an increment
+    /// # Ok::<(), Box<dyn std::error::Error>>(())
+    /// ```
     pub fn orders(&self) -> ArxOrders {
         self.orders
     }
 
     /// The orders of the model the design sees (`na + 1` in an incremental model).
+    ///
+    /// # Examples
+    ///
+    /// ```
+    /// use selftune_control::{Gmv, SelfTuningRegulator};
+    /// use selftune_core::ArxOrders;
+    /// use selftune_control::KnownModel; // a known, fixed θ: the numbers below are exact
+    /// # use selftune_core::Estimator;
+    ///
+    /// let orders = ArxOrders::new(1, 1, 1)?;
+    /// let reg = SelfTuningRegulator::builder(orders, KnownModel::new(&[-0.9, 0.5])?, Gmv::minimum_variance())
+    ///     .incremental(true)
+    ///     .build()?;
+    /// assert_eq!(reg.orders(), orders);
+    /// assert_eq!(reg.design_orders(), ArxOrders::new(2, 1, 1)?);
+    /// # Ok::<(), Box<dyn std::error::Error>>(())
+    /// ```
     pub fn design_orders(&self) -> ArxOrders {
         self.design_orders
     }
 
     /// The parameters the design used at the last step (after projection and,
     /// in an incremental model, with `Â` multiplied by `1 − q⁻¹`).
+    ///
+    /// # Examples
+    ///
+    /// In an incremental model the design sees `Ā = (1 − q⁻¹) Â`:
+    ///
+    /// ```
+    /// use selftune_control::{Gmv, SelfTuningRegulator};
+    /// use selftune_core::{ArxOrders, Controller};
+    /// use selftune_control::KnownModel; // a known, fixed θ: the numbers below are exact
+    /// # use selftune_core::Estimator;
+    ///
+    /// let orders = ArxOrders::new(1, 1, 1)?;
+    /// let mut reg = SelfTuningRegulator::builder(orders, KnownModel::new(&[-0.9, 0.5])?, Gmv::minimum_variance())
+    ///     .incremental(true)
+    ///     .build()?;
+    /// reg.control(1.0, 0.0)?;
+    /// // (1 − q⁻¹)(1 − 0.9 q⁻¹) = 1 − 1.9 q⁻¹ + 0.9 q⁻², b̂₀ unchanged
+    /// approx::assert_abs_diff_eq!(reg.design_parameters(), &[-1.9, 0.9, 0.5][..], epsilon = 1e-12);
+    /// assert_eq!(reg.estimates(), &[-0.9, 0.5]);
+    /// # Ok::<(), Box<dyn std::error::Error>>(())
+    /// ```
     pub fn design_parameters(&self) -> &[T] {
         &self.theta_design
     }
@@ -180,42 +328,213 @@ where
     /// Freezes (`false`) or resumes (`true`) adaptation. A frozen regulator
     /// keeps acting on its last estimate and reports [`Health::FROZEN`]; the
     /// estimator is simply not updated, so this works with any estimator.
+    ///
+    /// # Examples
+    ///
+    /// ```
+    /// use selftune_control::{Gmv, SelfTuningRegulator};
+    /// use selftune_core::{ArxOrders, Controller, Health};
+    /// use selftune_control::KnownModel; // a known, fixed θ: the numbers below are exact
+    /// # use selftune_core::Estimator;
+    ///
+    /// let orders = ArxOrders::new(1, 1, 1)?;
+    /// let mut reg = SelfTuningRegulator::builder(orders, KnownModel::new(&[-0.9, 0.5])?, Gmv::minimum_variance())
+    ///     .initial_output(0.0)
+    ///     .build()?;
+    /// reg.set_adaptation(false);
+    /// assert_eq!(reg.control(1.0, 0.0)?, 2.0); // still acting on θ̂
+    /// assert!(reg.health().contains(Health::FROZEN));
+    /// assert_eq!(reg.estimator().updates(), 0);
+    /// reg.set_adaptation(true);
+    /// reg.control(1.0, 1.0)?;
+    /// assert!(!reg.health().contains(Health::FROZEN));
+    /// assert_eq!(reg.estimator().updates(), 1);
+    /// # Ok::<(), Box<dyn std::error::Error>>(())
+    /// ```
     pub fn set_adaptation(&mut self, enabled: bool) {
         self.adaptation = enabled;
     }
 
     /// Whether adaptation is enabled.
+    ///
+    /// # Examples
+    ///
+    /// ```
+    /// use selftune_control::{Gmv, SelfTuningRegulator};
+    /// use selftune_core::ArxOrders;
+    /// use selftune_control::KnownModel; // a known, fixed θ: the numbers below are exact
+    /// # use selftune_core::Estimator;
+    ///
+    /// let orders = ArxOrders::new(1, 1, 1)?;
+    /// let mut reg = SelfTuningRegulator::builder(orders, KnownModel::new(&[-0.9, 0.5])?, Gmv::minimum_variance())
+    ///     .build()?;
+    /// assert!(reg.adaptation_enabled());
+    /// reg.set_adaptation(false);
+    /// assert!(!reg.adaptation_enabled());
+    /// # Ok::<(), Box<dyn std::error::Error>>(())
+    /// ```
     pub fn adaptation_enabled(&self) -> bool {
         self.adaptation
     }
 
     /// The number of samples `control` has handled since construction or reset.
+    ///
+    /// # Examples
+    ///
+    /// A rejected (non-finite) measurement is a sample too:
+    ///
+    /// ```
+    /// use selftune_control::{Gmv, SelfTuningRegulator};
+    /// use selftune_core::{ArxOrders, Controller};
+    /// use selftune_control::KnownModel; // a known, fixed θ: the numbers below are exact
+    /// # use selftune_core::Estimator;
+    ///
+    /// let orders = ArxOrders::new(1, 1, 1)?;
+    /// let mut reg = SelfTuningRegulator::builder(orders, KnownModel::new(&[-0.9, 0.5])?, Gmv::minimum_variance())
+    ///     .build()?;
+    /// assert_eq!(reg.samples(), 0);
+    /// reg.control(1.0, 0.0)?;
+    /// reg.control(1.0, f64::NAN)?;
+    /// assert_eq!(reg.samples(), 2);
+    /// reg.reset();
+    /// assert_eq!(reg.samples(), 0);
+    /// # Ok::<(), Box<dyn std::error::Error>>(())
+    /// ```
     pub fn samples(&self) -> u64 {
         self.samples
     }
 
     /// Whether the regulator is still in its warm-up phase.
+    ///
+    /// # Examples
+    ///
+    /// ```
+    /// use selftune_control::{Gmv, SelfTuningRegulator, WarmUp};
+    /// use selftune_core::{ArxOrders, Controller};
+    /// use selftune_control::KnownModel; // a known, fixed θ: the numbers below are exact
+    /// # use selftune_core::Estimator;
+    ///
+    /// let orders = ArxOrders::new(1, 1, 1)?;
+    /// let mut reg = SelfTuningRegulator::builder(orders, KnownModel::new(&[-0.9, 0.5])?, Gmv::minimum_variance())
+    ///     .warm_up(WarmUp::hold(2, 0.5)?)
+    ///     .build()?;
+    /// assert!(reg.in_warm_up());
+    /// reg.control(1.0, 0.0)?;
+    /// assert!(reg.in_warm_up());
+    /// reg.control(1.0, 0.0)?;
+    /// assert!(!reg.in_warm_up());
+    /// # Ok::<(), Box<dyn std::error::Error>>(())
+    /// ```
     pub fn in_warm_up(&self) -> bool {
         self.samples < self.warm_up.samples()
     }
 
     /// The last input the plant received (absolute units).
+    ///
+    /// # Examples
+    ///
+    /// The command counts as applied at the next sample unless the loop tells the
+    /// regulator otherwise through [`applied`](Controller::applied):
+    ///
+    /// ```
+    /// use selftune_control::{Gmv, SelfTuningRegulator};
+    /// use selftune_core::{ArxOrders, Controller};
+    /// use selftune_control::KnownModel; // a known, fixed θ: the numbers below are exact
+    /// # use selftune_core::Estimator;
+    ///
+    /// let orders = ArxOrders::new(1, 1, 1)?;
+    /// let mut reg = SelfTuningRegulator::builder(orders, KnownModel::new(&[-0.9, 0.5])?, Gmv::minimum_variance())
+    ///     .initial_input(0.5)
+    ///     .build()?;
+    /// assert_eq!(reg.last_applied(), 0.5);
+    /// let u = reg.control(1.0, 0.0)?;
+    /// reg.control(1.0, 0.0)?;
+    /// assert_eq!(reg.last_applied(), u);
+    /// reg.applied(1.5); // the plant got something else
+    /// assert_eq!(reg.last_applied(), 1.5);
+    /// # Ok::<(), Box<dyn std::error::Error>>(())
+    /// ```
     pub fn last_applied(&self) -> T {
         self.last_applied
     }
 
     /// The `u*` of the last step in absolute units, if the design has one.
+    ///
+    /// # Examples
+    ///
+    /// A fixed `u*` in deviation variables is still reported in absolute units:
+    ///
+    /// ```
+    /// use selftune_control::{Gmv, SelfTuningRegulator, UStar};
+    /// use selftune_core::{ArxOrders, Controller, OperatingPoint};
+    /// use selftune_control::KnownModel; // a known, fixed θ: the numbers below are exact
+    /// # use selftune_core::Estimator;
+    ///
+    /// let orders = ArxOrders::new(1, 1, 1)?;
+    /// let law = Gmv::builder().control_penalty(0.5).u_star(UStar::Fixed(462.0)).build()?;
+    /// let mut reg = SelfTuningRegulator::builder(orders, KnownModel::new(&[-0.9, 0.5])?, law)
+    ///     .operating_point(OperatingPoint::new(10.0, 400.0)?)
+    ///     .build()?;
+    /// assert_eq!(reg.u_star(), None); // before the first step
+    /// reg.control(10.0, 10.0)?;
+    /// assert_eq!(reg.u_star(), Some(462.0));
+    /// # Ok::<(), Box<dyn std::error::Error>>(())
+    /// ```
     pub fn u_star(&self) -> Option<T> {
         self.u_star
     }
 
     /// How many samples the estimator refused (its previous estimate was kept
     /// and [`Health::ESTIMATOR_GUARD`] raised).
+    ///
+    /// # Examples
+    ///
+    /// ```
+    /// use selftune_control::{Gmv, SelfTuningRegulator};
+    /// use selftune_core::{ArxOrders, Controller, Estimator, EstimatorErrorKind, Health};
+    ///
+    /// // An estimator that refuses every sample.
+    /// struct Refuses([f64; 2]);
+    /// impl Estimator for Refuses {
+    ///     type Error = EstimatorErrorKind;
+    ///     fn update(&mut self, _: &[f64], _: f64) -> Result<f64, Self::Error> {
+    ///         Err(EstimatorErrorKind::NumericalFailure)
+    ///     }
+    ///     fn parameters(&self) -> &[f64] { &self.0 }
+    ///     fn reset(&mut self) {}
+    /// }
+    ///
+    /// let orders = ArxOrders::new(1, 1, 1)?;
+    /// let mut reg = SelfTuningRegulator::builder(orders, Refuses([-0.9, 0.5]), Gmv::minimum_variance())
+    ///     .initial_output(0.0)
+    ///     .build()?;
+    /// assert_eq!(reg.control(1.0, 0.0)?, 2.0); // acts on the previous estimate
+    /// assert_eq!(reg.rejected_updates(), 1);
+    /// assert!(reg.health().contains(Health::ESTIMATOR_GUARD));
+    /// # Ok::<(), Box<dyn std::error::Error>>(())
+    /// ```
     pub fn rejected_updates(&self) -> u64 {
         self.rejected_updates
     }
 
     /// The actuator limits.
+    ///
+    /// # Examples
+    ///
+    /// ```
+    /// use selftune_control::{Actuator, Gmv, SelfTuningRegulator};
+    /// use selftune_core::ArxOrders;
+    /// use selftune_control::KnownModel; // a known, fixed θ: the numbers below are exact
+    /// # use selftune_core::Estimator;
+    ///
+    /// let orders = ArxOrders::new(1, 1, 1)?;
+    /// let reg = SelfTuningRegulator::builder(orders, KnownModel::new(&[-0.9, 0.5])?, Gmv::minimum_variance())
+    ///     .actuator(Actuator::dwig())
+    ///     .build()?;
+    /// assert_eq!((reg.actuator().min(), reg.actuator().max()), (0.0, 700.0));
+    /// assert_eq!(reg.actuator().rate_limit(), None);
+    /// # Ok::<(), Box<dyn std::error::Error>>(())
+    /// ```
     pub fn actuator(&self) -> &Actuator<T> {
         &self.actuator
     }

@@ -6,6 +6,26 @@ use crate::error::{finite, non_negative, ControlConfigError};
 
 /// What the regulator does when the design returns no input (a near-zero
 /// `|b̂₀ + ρ|`, a singular design, a non-finite result).
+///
+/// # Examples
+///
+/// With `b̂₀ = 0` and `ρ = 0` the law cannot divide; the default holds the last input:
+///
+/// ```
+/// use selftune_control::{FallbackPolicy, Gmv, SelfTuningRegulator};
+/// use selftune_core::{ArxOrders, Controller, Health};
+/// use selftune_control::KnownModel; // a known, fixed θ: the numbers below are exact
+/// # use selftune_core::Estimator;
+///
+/// assert_eq!(FallbackPolicy::default(), FallbackPolicy::Hold);
+/// let orders = ArxOrders::new(1, 1, 1)?;
+/// let mut reg = SelfTuningRegulator::builder(orders, KnownModel::new(&[-0.9, 0.0])?, Gmv::minimum_variance())
+///     .initial_input(1.0)
+///     .build()?;
+/// assert_eq!(reg.control(1.0, 0.0)?, 1.0);
+/// assert!(reg.health().contains(Health::FALLBACK));
+/// # Ok::<(), Box<dyn std::error::Error>>(())
+/// ```
 #[derive(Debug, Clone, Copy, PartialEq, Eq, Hash, Default)]
 #[non_exhaustive]
 pub enum FallbackPolicy {
@@ -17,6 +37,21 @@ pub enum FallbackPolicy {
 }
 
 /// The sign a parameter projection enforces on `b̂₀`.
+///
+/// # Examples
+///
+/// ```
+/// use selftune_control::{B0Projection, B0Sign};
+///
+/// let free = B0Projection::new(B0Sign::Free, 0.1)?;
+/// assert_eq!(free.sign(), B0Sign::Free);
+/// let (mut small, mut large) = (-0.01, -2.0);
+/// assert!(free.apply(&mut small));
+/// assert_eq!(small, -0.1); // the sign of the estimate is kept
+/// assert!(!free.apply(&mut large));
+/// assert_eq!(large, -2.0);
+/// # Ok::<(), selftune_control::ControlConfigError>(())
+/// ```
 #[derive(Debug, Clone, Copy, PartialEq, Eq, Hash)]
 pub enum B0Sign {
     /// `b̂₀ ≥ min_magnitude`.
@@ -58,6 +93,20 @@ impl<T: Scalar> B0Projection<T> {
     /// # Errors
     ///
     /// [`ControlConfigError`] naming `min_magnitude` if it is negative or not finite.
+    ///
+    /// # Examples
+    ///
+    /// ```
+    /// use selftune_control::{B0Projection, B0Sign, ControlConfigError};
+    ///
+    /// let p = B0Projection::new(B0Sign::Negative, 0.5)?;
+    /// assert_eq!((p.sign(), p.min_magnitude()), (B0Sign::Negative, 0.5));
+    /// let err = B0Projection::new(B0Sign::Positive, -1.0).unwrap_err();
+    /// assert_eq!(err, ControlConfigError::Negative { field: "min_magnitude", value: -1.0 });
+    /// let err = B0Projection::new(B0Sign::Free, f64::NAN).unwrap_err();
+    /// assert_eq!(err, ControlConfigError::NonFinite { field: "min_magnitude" });
+    /// # Ok::<(), selftune_control::ControlConfigError>(())
+    /// ```
     pub fn new(sign: B0Sign, min_magnitude: T) -> Result<Self, ControlConfigError> {
         non_negative("min_magnitude", min_magnitude.to_f64().unwrap_or(f64::NAN))?;
         Ok(Self {
@@ -71,6 +120,20 @@ impl<T: Scalar> B0Projection<T> {
     /// # Errors
     ///
     /// As [`new`](Self::new).
+    ///
+    /// # Examples
+    ///
+    /// ```
+    /// use selftune_control::B0Projection;
+    ///
+    /// let p = B0Projection::positive(0.05)?;
+    /// let (mut zero, mut right) = (0.0, 0.2);
+    /// assert!(p.apply(&mut zero));
+    /// assert_eq!(zero, 0.05);
+    /// assert!(!p.apply(&mut right));
+    /// assert_eq!(right, 0.2);
+    /// # Ok::<(), selftune_control::ControlConfigError>(())
+    /// ```
     pub fn positive(min_magnitude: T) -> Result<Self, ControlConfigError> {
         Self::new(B0Sign::Positive, min_magnitude)
     }
@@ -80,11 +143,40 @@ impl<T: Scalar> B0Projection<T> {
     /// # Errors
     ///
     /// As [`new`](Self::new).
+    ///
+    /// # Examples
+    ///
+    /// ```
+    /// use selftune_control::B0Projection;
+    ///
+    /// let p = B0Projection::negative(0.1)?;
+    /// let (mut wrong, mut right) = (0.5, -2.0);
+    /// assert!(p.apply(&mut wrong));
+    /// assert_eq!(wrong, -0.1);
+    /// assert!(!p.apply(&mut right));
+    /// assert_eq!(right, -2.0);
+    /// assert!(B0Projection::negative(-0.1).is_err());
+    /// # Ok::<(), selftune_control::ControlConfigError>(())
+    /// ```
     pub fn negative(min_magnitude: T) -> Result<Self, ControlConfigError> {
         Self::new(B0Sign::Negative, min_magnitude)
     }
 
     /// No projection (the default).
+    ///
+    /// # Examples
+    ///
+    /// ```
+    /// use selftune_control::B0Projection;
+    ///
+    /// let p = B0Projection::<f64>::none();
+    /// assert_eq!(p, B0Projection::default());
+    /// for b0 in [-3.0, 0.0, 1e-12] {
+    ///     let mut b = b0;
+    ///     assert!(!p.apply(&mut b));
+    ///     assert_eq!(b, b0);
+    /// }
+    /// ```
     pub fn none() -> Self {
         Self {
             sign: B0Sign::Free,
@@ -93,18 +185,61 @@ impl<T: Scalar> B0Projection<T> {
     }
 
     /// The enforced sign.
+    ///
+    /// # Examples
+    ///
+    /// ```
+    /// use selftune_control::{B0Projection, B0Sign};
+    ///
+    /// assert_eq!(B0Projection::positive(0.1)?.sign(), B0Sign::Positive);
+    /// assert_eq!(B0Projection::negative(0.1)?.sign(), B0Sign::Negative);
+    /// assert_eq!(B0Projection::<f64>::none().sign(), B0Sign::Free);
+    /// # Ok::<(), selftune_control::ControlConfigError>(())
+    /// ```
     pub fn sign(&self) -> B0Sign {
         self.sign
     }
 
     /// The minimum magnitude.
+    ///
+    /// # Examples
+    ///
+    /// ```
+    /// use selftune_control::B0Projection;
+    ///
+    /// assert_eq!(B0Projection::negative(0.2)?.min_magnitude(), 0.2);
+    /// assert_eq!(B0Projection::<f64>::none().min_magnitude(), 0.0);
+    /// # Ok::<(), selftune_control::ControlConfigError>(())
+    /// ```
     pub fn min_magnitude(&self) -> T {
         self.min_magnitude
     }
 
-    /// Projects `b0` in place; returns whether it changed.
+    /// Projects `b0` in place; returns whether it changed. A NaN `b0` is left
+    /// as it is (there is nothing to project; the design's gain guard then
+    /// falls back), and is not reported as changed.
+    ///
+    /// # Examples
+    ///
+    /// ```
+    /// use selftune_control::{B0Projection, B0Sign};
+    ///
+    /// let p = B0Projection::new(B0Sign::Free, 0.1)?;
+    /// let (mut zero, mut small, mut large) = (0.0, -0.05, 0.3);
+    /// assert!(p.apply(&mut zero));
+    /// assert_eq!(zero, 0.1); // zero counts as positive
+    /// assert!(p.apply(&mut small));
+    /// assert_eq!(small, -0.1);
+    /// assert!(!p.apply(&mut large));
+    /// assert_eq!(large, 0.3);
+    /// # Ok::<(), selftune_control::ControlConfigError>(())
+    /// ```
     #[inline]
     pub fn apply(&self, b0: &mut T) -> bool {
+        if b0.is_nan() {
+            // nothing to project: the design's gain guard falls back
+            return false;
+        }
         let m = self.min_magnitude;
         let new = match self.sign {
             B0Sign::Positive => b0.max(m),
@@ -132,6 +267,21 @@ impl<T: Scalar> Default for B0Projection<T> {
 }
 
 /// The input the regulator applies while it warms up (identifies without acting).
+///
+/// # Examples
+///
+/// ```
+/// use selftune_control::{WarmUp, WarmUpInput};
+///
+/// assert_eq!(WarmUp::hold(50, 2.0)?.input(), WarmUpInput::Hold(2.0));
+/// match WarmUp::prbs(100, 462.0, 20.0, 5, 7)?.input() {
+///     WarmUpInput::Prbs { center, amplitude, hold, seed } => {
+///         assert_eq!((center, amplitude, hold, seed), (462.0, 20.0, 5, 7));
+///     }
+///     other => panic!("not a PRBS: {other:?}"),
+/// }
+/// # Ok::<(), selftune_control::ControlConfigError>(())
+/// ```
 #[derive(Debug, Clone, Copy, PartialEq)]
 #[non_exhaustive]
 pub enum WarmUpInput<T> {
@@ -148,7 +298,8 @@ pub enum WarmUpInput<T> {
         amplitude: T,
         /// Samples per level (≥ 1).
         hold: u32,
-        /// The LFSR seed (0 is replaced by 1).
+        /// The seed; scrambled into the register's (non-zero) initial state, so
+        /// that small and nearby seeds give unrelated sequences.
         seed: u32,
     },
 }
@@ -174,6 +325,17 @@ pub struct WarmUp<T = f64> {
 
 impl<T: Scalar> WarmUp<T> {
     /// No warm-up: the law acts from the first sample (the default).
+    ///
+    /// # Examples
+    ///
+    /// ```
+    /// use selftune_control::{WarmUp, WarmUpInput};
+    ///
+    /// let w = WarmUp::<f64>::none();
+    /// assert_eq!(w.samples(), 0);
+    /// assert_eq!(w.input(), WarmUpInput::Hold(0.0));
+    /// assert_eq!(w, WarmUp::default());
+    /// ```
     pub fn none() -> Self {
         Self {
             samples: 0,
@@ -186,6 +348,18 @@ impl<T: Scalar> WarmUp<T> {
     /// # Errors
     ///
     /// [`ControlConfigError::NonFinite`] naming `warm_up_input`.
+    ///
+    /// # Examples
+    ///
+    /// ```
+    /// use selftune_control::{ControlConfigError, WarmUp, WarmUpInput};
+    ///
+    /// let w = WarmUp::hold(200, 462.0)?;
+    /// assert_eq!((w.samples(), w.input()), (200, WarmUpInput::Hold(462.0)));
+    /// let err = WarmUp::hold(200, f64::NAN).unwrap_err();
+    /// assert_eq!(err, ControlConfigError::NonFinite { field: "warm_up_input" });
+    /// # Ok::<(), selftune_control::ControlConfigError>(())
+    /// ```
     pub fn hold(samples: u64, input: T) -> Result<Self, ControlConfigError> {
         finite("warm_up_input", input.to_f64().unwrap_or(f64::NAN))?;
         Ok(Self {
@@ -200,6 +374,30 @@ impl<T: Scalar> WarmUp<T> {
     ///
     /// [`ControlConfigError`] naming `center` (not finite), `amplitude`
     /// (negative or not finite) or `hold` (zero).
+    ///
+    /// # Examples
+    ///
+    /// In a regulator the warm-up input alternates between `center ± amplitude`,
+    /// each level held `hold` samples:
+    ///
+    /// ```
+    /// use selftune_control::{ControlConfigError, Gmv, SelfTuningRegulator, WarmUp};
+    /// use selftune_core::{ArxOrders, Controller};
+    /// use selftune_control::KnownModel; // a known, fixed θ: the numbers below are exact
+    /// # use selftune_core::Estimator;
+    ///
+    /// let orders = ArxOrders::new(1, 1, 1)?;
+    /// let mut reg = SelfTuningRegulator::builder(orders, KnownModel::new(&[-0.9, 0.5])?, Gmv::minimum_variance())
+    ///     .warm_up(WarmUp::prbs(400, 462.0, 20.0, 4, 0x2545_F491)?)
+    ///     .build()?;
+    /// let u: Vec<f64> = (0..400).map(|_| reg.control(462.0, 0.0)).collect::<Result<_, _>>()?;
+    /// assert!(u.chunks(4).all(|level| level.iter().all(|&v| v == level[0])));
+    /// assert!(u.contains(&442.0) && u.contains(&482.0));
+    /// assert!(u.iter().all(|&v| v == 442.0 || v == 482.0));
+    /// let err = WarmUp::prbs(400, 462.0, 20.0, 0, 1).unwrap_err();
+    /// assert_eq!(err, ControlConfigError::NotPositive { field: "hold", value: 0.0 });
+    /// # Ok::<(), Box<dyn std::error::Error>>(())
+    /// ```
     pub fn prbs(
         samples: u64,
         center: T,
@@ -227,11 +425,42 @@ impl<T: Scalar> WarmUp<T> {
     }
 
     /// The length of the warm-up in samples.
+    ///
+    /// # Examples
+    ///
+    /// The regulator applies the warm-up input for exactly `samples` samples:
+    ///
+    /// ```
+    /// use selftune_control::{Gmv, SelfTuningRegulator, WarmUp};
+    /// use selftune_core::{ArxOrders, Controller};
+    /// use selftune_control::KnownModel; // a known, fixed θ: the numbers below are exact
+    /// # use selftune_core::Estimator;
+    ///
+    /// let w = WarmUp::hold(3, 0.5)?;
+    /// assert_eq!(w.samples(), 3);
+    /// let orders = ArxOrders::new(1, 1, 1)?;
+    /// let mut reg = SelfTuningRegulator::builder(orders, KnownModel::new(&[-0.9, 0.5])?, Gmv::minimum_variance())
+    ///     .warm_up(w)
+    ///     .build()?;
+    /// let u: Vec<f64> = (0..4).map(|_| reg.control(1.0, 0.0)).collect::<Result<_, _>>()?;
+    /// assert_eq!(u, [0.5, 0.5, 0.5, 2.0]);
+    /// # Ok::<(), Box<dyn std::error::Error>>(())
+    /// ```
     pub fn samples(&self) -> u64 {
         self.samples
     }
 
     /// The warm-up input.
+    ///
+    /// # Examples
+    ///
+    /// ```
+    /// use selftune_control::{WarmUp, WarmUpInput};
+    ///
+    /// assert_eq!(WarmUp::hold(3, 0.5)?.input(), WarmUpInput::Hold(0.5));
+    /// assert!(matches!(WarmUp::prbs(3, 0.5, 0.1, 1, 9)?.input(), WarmUpInput::Prbs { hold: 1, .. }));
+    /// # Ok::<(), selftune_control::ControlConfigError>(())
+    /// ```
     pub fn input(&self) -> WarmUpInput<T> {
         self.input
     }
@@ -253,7 +482,12 @@ pub(crate) struct Prbs {
 
 impl Prbs {
     pub(crate) fn new(seed: u32) -> Self {
-        let s = seed & 0x7FFF_FFFF;
+        // The seed is scrambled (a multiplication by an odd 64-bit constant,
+        // a bijection, then its top 31 bits): used as the register directly,
+        // a small seed such as 1 starts with 27 equal levels and excites
+        // nothing for the first 27 holds.
+        let mixed = (u64::from(seed) + 1).wrapping_mul(0x9E37_79B9_7F4A_7C15);
+        let s = (mixed >> 33) as u32 & 0x7FFF_FFFF;
         let s = if s == 0 { 1 } else { s };
         Self {
             state: s,
@@ -296,6 +530,32 @@ mod tests {
         assert!((ones - 0.5).abs() < 0.05, "fraction of ones {ones}");
         p.reset();
         assert_eq!(p.next(4), levels[0]);
+    }
+
+    #[test]
+    fn small_seeds_start_exciting_at_once() {
+        // Unscrambled, seed 1 started with 27 equal levels and seed 7 with 25.
+        for seed in 0..256 {
+            let mut p = Prbs::new(seed);
+            let first: alloc::vec::Vec<bool> = (0..12).map(|_| p.next(1)).collect();
+            assert!(
+                first.contains(&true) && first.contains(&false),
+                "seed {seed}: the first 12 levels are all equal"
+            );
+        }
+    }
+
+    #[test]
+    fn nan_b0_is_left_for_the_design() {
+        for p in [
+            B0Projection::none(),
+            B0Projection::positive(0.1).unwrap(),
+            B0Projection::negative(0.1).unwrap(),
+        ] {
+            let mut b0 = f64::NAN;
+            assert!(!p.apply(&mut b0));
+            assert!(b0.is_nan());
+        }
     }
 
     #[test]
