@@ -189,7 +189,8 @@ impl<T: Scalar> Actuator<T> {
     }
 
     /// Clamps `x` to the range (no health report); the rate limit does not apply.
-    /// A NaN stays NaN: no range can say which input it meant (as [`limit`](Self::limit)).
+    /// A NaN stays NaN, as with [`f64::clamp`]: no range can say which input it
+    /// meant ([`limit`](Self::limit) holds the previous input instead).
     ///
     /// # Examples
     ///
@@ -215,10 +216,12 @@ impl<T: Scalar> Actuator<T> {
     /// the range; reports what it changed. A non-finite `previous` disables the
     /// rate limit for this sample.
     ///
-    /// A NaN `command` is returned unchanged, with no flag: the actuator cannot
-    /// choose an input for it. Its callers decide — the regulator and [`Pi`](crate::Pi)
-    /// hold the last applied input and report [`Health::FALLBACK`]. An infinite
-    /// command is clamped to a finite end of the range like any other.
+    /// A NaN `command` is not an input: the actuator holds `previous` (clamped
+    /// to the range) and reports [`Health::FALLBACK`]; if `previous` is not
+    /// finite either, there is nothing to hold and the NaN comes back, still
+    /// flagged, for the caller to replace (the regulator and [`Pi`](crate::Pi)
+    /// fall back to their initial input). An infinite command is limited like
+    /// any other, to a finite end of a finite range.
     ///
     /// # Examples
     ///
@@ -233,13 +236,16 @@ impl<T: Scalar> Actuator<T> {
     /// assert_eq!(act.limit(20.0, 9.0), (10.0, Health::RATE_LIMITED | Health::SATURATED));
     /// // No valid previous input: only the range applies.
     /// assert_eq!(act.limit(9.0, f64::NAN), (9.0, Health::NONE));
-    /// // A NaN command is not an input: it comes back NaN, for the caller to handle.
-    /// assert!(act.limit(f64::NAN, 4.0).0.is_nan());
+    /// // A NaN command is not an input: the previous one is held.
+    /// assert_eq!(act.limit(f64::NAN, 4.0), (4.0, Health::FALLBACK));
     /// assert_eq!(act.limit(f64::INFINITY, 9.5), (10.0, Health::RATE_LIMITED | Health::SATURATED));
     /// # Ok::<(), selftune_control::ControlConfigError>(())
     /// ```
     #[inline]
     pub fn limit(&self, command: T, previous: T) -> (T, Health) {
+        if command.is_nan() {
+            return (self.clamp(previous), Health::FALLBACK);
+        }
         let mut h = Health::NONE;
         let mut u = command;
         if let Some(r) = self.rate {
@@ -277,16 +283,16 @@ mod tests {
     use super::*;
 
     #[test]
-    fn nan_passes_through_and_infinities_are_clamped() {
+    fn nan_holds_the_previous_input_and_infinities_are_limited() {
         let act = Actuator::new(0.0, 10.0)
             .unwrap()
             .with_rate_limit(1.0)
             .unwrap();
-        for prev in [5.0, f64::NAN] {
-            let (u, h) = act.limit(f64::NAN, prev);
-            assert!(u.is_nan());
-            assert_eq!(h, Health::NONE);
-        }
+        assert_eq!(act.limit(f64::NAN, 5.0), (5.0, Health::FALLBACK));
+        assert_eq!(act.limit(f64::NAN, 12.0), (10.0, Health::FALLBACK));
+        let (u, h) = act.limit(f64::NAN, f64::NAN);
+        assert!(u.is_nan());
+        assert_eq!(h, Health::FALLBACK);
         assert!(Actuator::<f64>::unlimited().clamp(f64::NAN).is_nan());
         assert_eq!(act.limit(f64::NEG_INFINITY, f64::NAN).0, 0.0);
         assert_eq!(act.clamp(f64::INFINITY), 10.0);
