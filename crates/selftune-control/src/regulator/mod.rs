@@ -42,8 +42,9 @@ use selftune_core::{
     OperatingPoint, Scalar,
 };
 
-use crate::design::{Action, Design, DesignInput, FallbackReason};
+use crate::design::{Action, Design, DesignInput, DesignSetup, FallbackReason};
 use crate::history::SignalHistory;
+use crate::ControlConfigError;
 use crate::{Actuator, RegulatorError};
 use options::Prbs;
 
@@ -227,12 +228,63 @@ where
         &self.design
     }
 
-    /// The design, mutably.
+    /// Replaces the design, [starting](Design::start) the new one for the
+    /// model the regulator's design sees, and returns the old one.
+    ///
+    /// The new design starts at the input last applied (in the design's
+    /// variables: `u − u₀`, or 0 in an incremental model), so a `u*` filter or
+    /// `u*` from the model continues from where the loop is: a bumpless switch
+    /// as far as `u*` is concerned. The estimator, the histories and the
+    /// actuator's state are kept. Prefer this to [`design_mut`](Self::design_mut)
+    /// when the whole design changes.
+    ///
+    /// # Errors
+    ///
+    /// The new design's [`start`](Design::start) error, for example a pole
+    /// placement whose polynomials do not fit the orders. The regulator then
+    /// keeps its old design, unchanged.
     ///
     /// # Examples
     ///
-    /// A replacement design must be [started](Design::start) for the model the
-    /// regulator's design sees, or it falls back at every sample:
+    /// ```
+    /// use selftune_control::{Design, Gmv, SelfTuningRegulator, UStar};
+    /// use selftune_core::{ArxOrders, Controller};
+    /// use selftune_control::KnownModel; // a known, fixed θ: the numbers below are exact
+    ///
+    /// let orders = ArxOrders::new(1, 1, 1)?;
+    /// let mut reg = SelfTuningRegulator::builder(orders, KnownModel::new(&[-0.9, 0.5])?, Gmv::minimum_variance())
+    ///     .build()?;
+    /// let law = Gmv::builder().control_penalty(0.5).u_star(UStar::Fixed(0.0)).build()?;
+    /// let old = reg.set_design(law)?;
+    /// assert_eq!(old.control_penalty(), Some(0.0));
+    /// // (b̂₀ + ρ) u = w − 0.9 y + ρ u*  ⇒  u = 1 / (0.5 + 0.5)
+    /// assert_eq!(reg.control(1.0, 0.0)?, 1.0);
+    /// # Ok::<(), Box<dyn std::error::Error>>(())
+    /// ```
+    pub fn set_design(&mut self, mut design: D) -> Result<D, ControlConfigError> {
+        let initial_input = if self.incremental {
+            T::zero()
+        } else {
+            self.last_applied - self.op.u0
+        };
+        design.start(&DesignSetup {
+            orders: self.design_orders,
+            incremental: self.incremental,
+            operating_point: self.op,
+            initial_input,
+        })?;
+        Ok(core::mem::replace(&mut self.design, design))
+    }
+
+    /// The design, mutably: for changing a design's own settings in place.
+    ///
+    /// To replace the whole design use [`set_design`](Self::set_design),
+    /// which starts it.
+    ///
+    /// # Examples
+    ///
+    /// A design assigned here must be [started](Design::start) for the model
+    /// the regulator's design sees, or it falls back at every sample:
     ///
     /// ```
     /// use selftune_control::{Design, DesignSetup, Gmv, SelfTuningRegulator, UStar};

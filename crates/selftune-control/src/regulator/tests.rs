@@ -393,3 +393,70 @@ fn freezing_stops_adaptation_and_reset_restores() {
     assert_eq!(reg.estimates(), &[0.0, 1.0]);
     assert_eq!(reg.samples(), 0);
 }
+
+#[test]
+fn set_design_starts_the_new_design_and_keeps_the_old_one_on_error() {
+    use crate::PolePlacement;
+    let (a, b) = ([-0.8], [0.5]);
+    let theta = vec![a[0], b[0]];
+    let pp = |poles: &[f64]| {
+        PolePlacement::builder()
+            .closed_loop_poles(poles)
+            .unwrap()
+            .build()
+            .unwrap()
+    };
+    // na + nk + nb = 3 poles fit ARX(1, 1, 1); four do not.
+    let mut reg = SelfTuningRegulator::builder(orders(1, 1, 1), Known(theta), pp(&[0.3]))
+        .build()
+        .unwrap();
+    let mut twin = reg.clone();
+    let err = reg.set_design(pp(&[0.1, 0.2, 0.3, 0.4])).unwrap_err();
+    assert!(matches!(err, ControlConfigError::Unsupported(_)), "{err:?}");
+    assert_eq!(reg.design().characteristic(), &[1.0, -0.3]);
+    // the failed swap left the loop exactly as it was
+    let (mut plant, mut y) = (Plant::new(&a, &b, 1, 0.0, 0.0, 0.0), 0.0);
+    for t in 0..30 {
+        let w = if t < 15 { 1.0 } else { 2.0 };
+        let u = reg.control(w, y).unwrap();
+        assert_eq!(u.to_bits(), twin.control(w, y).unwrap().to_bits());
+        reg.applied(u);
+        twin.applied(u);
+        y = plant.step(u, 0.0);
+    }
+    // a design that fits is started for the regulator's orders and acts at once
+    let old = reg.set_design(pp(&[0.5, 0.5])).unwrap();
+    assert_eq!(old.characteristic(), &[1.0, -0.3]);
+    let u = reg.control(2.0, y).unwrap();
+    assert!(
+        u.is_finite() && reg.health().is_empty(),
+        "{:?}",
+        reg.health()
+    );
+}
+
+#[test]
+fn set_design_starts_a_u_star_filter_at_the_applied_input() {
+    let theta = vec![-0.8, 0.5];
+    let mut reg =
+        SelfTuningRegulator::builder(orders(1, 1, 1), Known(theta), Gmv::minimum_variance())
+            .build()
+            .unwrap();
+    let (mut plant, mut y, mut u) = (Plant::new(&[-0.8], &[0.5], 1, 0.0, 0.0, 0.0), 0.0, 0.0);
+    for _ in 0..20 {
+        u = reg.control(1.0, y).unwrap();
+        reg.applied(u);
+        y = plant.step(u, 0.0);
+    }
+    // steady state of y = 0.8 y + 0.5 u at y = 1: u = 0.4
+    assert_abs_diff_eq!(u, 0.4, epsilon = 1e-12);
+    let filtered = Gmv::builder()
+        .control_penalty(1.0)
+        .u_star(UStar::LowPass { smoothing: 0.1 })
+        .build()
+        .unwrap();
+    reg.set_design(filtered).unwrap();
+    assert_eq!(reg.design().u_star(), u);
+    // u* is the input the loop already holds, so the switch is bumpless
+    assert_abs_diff_eq!(reg.control(1.0, y).unwrap(), u, epsilon = 1e-12);
+}
