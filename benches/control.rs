@@ -18,18 +18,24 @@
 //!   through the `Design` trait (orders check, `u*`, gain guard, NaN guard);
 //! - `law/gmv_fixed_u_star_with_view`: the same, building the `ArxParameters`
 //!   view from the orders and `θ` every call, as the regulator does;
+//! - `law/fixed_order_gmv_fixed_u_star`, `law/fixed_order_gmv_model_u_star`:
+//!   `selftune_control::FixedOrderGmv<f64, 4, 5>`, the same law with the
+//!   orders known at compile time, the library's counterpart of the
+//!   fixed-array baselines (with all of `Gmv`'s guards);
 //! - `step/hand_written_rls_plus_law`: one sample of a hand-written loop —
 //!   shift the history, plain RLS update with forgetting (n = 9, `[[f64; 9]; 9]`,
 //!   no checks, no diagnostics), then the law;
 //! - `step/regulator_gmv_rls`: `SelfTuningRegulator<Rls, Gmv>` `control` +
 //!   `applied` for ARX(4,5,1) in deviation variables with the DWIG actuator,
 //!   a `b₀` projection and `u*` from the model;
+//! - `step/regulator_fixed_order_gmv_rls`: the same regulator with
+//!   `FixedOrderGmv<f64, 4, 5>`;
 //! - `step/regulator_pole_placement_rls`, `step/pi`: the other designs, for scale.
 //!
 //! Run: `cargo bench -p selftune --bench control -- --warm-up-time 1 --measurement-time 3`
 //!
 //! `CONTROL_BENCH_PAIRED=rounds cargo bench -p selftune --bench control`
-//! instead interleaves the law workloads and the two GMV step workloads round
+//! instead interleaves the law workloads and the three GMV step workloads round
 //! by round in a rotating order (each round 2²¹ calls of each law and 2¹⁶
 //! samples of each step, timed with a wall clock) and prints the
 //! median time per call and the medians of the per-round ratios, so that a
@@ -46,8 +52,8 @@ use std::hint::black_box;
 
 use criterion::{criterion_group, Criterion};
 use selftune::control::{
-    Actuator, B0Projection, Design, DesignInput, DesignSetup, Gmv, Pi, PolePlacement,
-    SelfTuningRegulator, UStar,
+    Actuator, B0Projection, Design, DesignInput, DesignSetup, FixedOrderGmv, Gmv, Pi,
+    PolePlacement, SelfTuningRegulator, UStar,
 };
 use selftune::core::{ArxOrders, ArxParameters, Controller, OperatingPoint};
 use selftune::rls::Rls;
@@ -164,6 +170,22 @@ fn gmv_law_model(law: &mut Gmv<f64>, x: &DesignInput<'_, f64>) -> Option<f64> {
     a.input.or(a.u_star)
 }
 
+/// [`gmv_law`] with the orders known at compile time.
+#[inline(never)]
+fn fixed_order_law(law: &mut FixedOrderGmv<f64, 4, 5>, x: &DesignInput<'_, f64>) -> Option<f64> {
+    law.compute(x).input
+}
+
+/// [`gmv_law_model`] with the orders known at compile time.
+#[inline(never)]
+fn fixed_order_law_model(
+    law: &mut FixedOrderGmv<f64, 4, 5>,
+    x: &DesignInput<'_, f64>,
+) -> Option<f64> {
+    let a = law.compute(x);
+    a.input.or(a.u_star)
+}
+
 /// The data every law workload reads: ARX(4,5,1) parameters and histories.
 struct LawData {
     model: ArxParameters<'static, f64>,
@@ -184,13 +206,14 @@ impl LawData {
     }
 }
 
-/// A law set up for ARX(4,5,1) in absolute variables.
-fn started_gmv(u_star: UStar<f64>) -> Gmv<f64> {
-    let mut law = Gmv::builder()
+/// A law `D` set up for ARX(4,5,1) in absolute variables.
+fn started<D: Design<f64>>(u_star: UStar<f64>, wrap: impl FnOnce(Gmv<f64>) -> D) -> D {
+    let gmv = Gmv::builder()
         .control_penalty(RHO)
         .u_star(u_star)
         .build()
         .unwrap();
+    let mut law = wrap(gmv);
     law.start(&DesignSetup {
         orders: ArxOrders::new(4, 5, 1).unwrap(),
         incremental: false,
@@ -201,10 +224,21 @@ fn started_gmv(u_star: UStar<f64>) -> Gmv<f64> {
     law
 }
 
+impl Laws {
+    fn new() -> Self {
+        Self {
+            fixed: started(UStar::Fixed(0.0), |g| g),
+            from_model: started(UStar::Model, |g| g),
+            fixed_order: started(UStar::Fixed(0.0), FixedOrderGmv::new),
+            fixed_order_model: started(UStar::Model, FixedOrderGmv::new),
+        }
+    }
+}
+
 /// The law workloads, in the order they are reported. One call of workload
 /// `k` with reference `w` is [`law_call`]; criterion and the paired mode
 /// both loop over it.
-const LAWS: [&str; 8] = [
+const LAWS: [&str; 10] = [
     "hand_written",
     "hand_written_guarded",
     "hand_written_slices",
@@ -213,12 +247,17 @@ const LAWS: [&str; 8] = [
     "gmv_fixed_u_star",
     "gmv_model_u_star",
     "gmv_fixed_u_star_with_view",
+    "fixed_order_gmv_fixed_u_star",
+    "fixed_order_gmv_model_u_star",
 ];
 
-/// The two laws of `LAWS`: `u*` fixed and `u*` from the model.
+/// The laws of `LAWS`: `u*` fixed and `u*` from the model, with run-time
+/// and with compile-time orders.
 struct Laws {
     fixed: Gmv<f64>,
     from_model: Gmv<f64>,
+    fixed_order: FixedOrderGmv<f64, 4, 5>,
+    fixed_order_model: FixedOrderGmv<f64, 4, 5>,
 }
 
 /// One call of workload `K` (an index into [`LAWS`]) with reference `w`
@@ -280,6 +319,15 @@ fn law_call<const K: usize>(d: &LawData, laws: &mut Laws, x: &mut DesignInput<'_
         6 => {
             black_box(gmv_law_model(&mut laws.from_model, black_box(&*x)));
         }
+        8 => {
+            black_box(fixed_order_law(&mut laws.fixed_order, black_box(&*x)));
+        }
+        9 => {
+            black_box(fixed_order_law_model(
+                &mut laws.fixed_order_model,
+                black_box(&*x),
+            ));
+        }
         _ => {
             // the view built every call from the orders and θ, as the regulator does
             let x = DesignInput {
@@ -330,10 +378,7 @@ fn bench_law_k<const K: usize>(
 
 fn bench_law(c: &mut Criterion) {
     let d = LawData::new();
-    let mut laws = Laws {
-        fixed: started_gmv(UStar::Fixed(0.0)),
-        from_model: started_gmv(UStar::Model),
-    };
+    let mut laws = Laws::new();
     let mut g = c.benchmark_group("law");
     bench_law_k::<0>(&mut g, &d, &mut laws);
     bench_law_k::<1>(&mut g, &d, &mut laws);
@@ -343,6 +388,8 @@ fn bench_law(c: &mut Criterion) {
     bench_law_k::<5>(&mut g, &d, &mut laws);
     bench_law_k::<6>(&mut g, &d, &mut laws);
     bench_law_k::<7>(&mut g, &d, &mut laws);
+    bench_law_k::<8>(&mut g, &d, &mut laws);
+    bench_law_k::<9>(&mut g, &d, &mut laws);
     g.finish();
 }
 
@@ -413,8 +460,11 @@ impl HandLoop {
 }
 
 /// The regulator of `step/regulator_gmv_rls`: RLS + GMV for ARX(4,5,1) in
-/// deviation variables, DWIG actuator, `b₀` projection, `u*` from the model.
-fn gmv_regulator() -> SelfTuningRegulator<Rls<f64>, Gmv<f64>> {
+/// deviation variables, DWIG actuator, `b₀` projection, `u*` from the model;
+/// `wrap` turns the law into the design (`|g| g` or `FixedOrderGmv::new`).
+fn gmv_regulator<D: Design<f64>>(
+    wrap: impl FnOnce(Gmv<f64>) -> D,
+) -> SelfTuningRegulator<Rls<f64>, D> {
     let est = Rls::builder(N)
         .forgetting_factor(LAMBDA)
         .initial_parameters(&THETA)
@@ -426,7 +476,7 @@ fn gmv_regulator() -> SelfTuningRegulator<Rls<f64>, Gmv<f64>> {
         .u_star(UStar::Model)
         .build()
         .unwrap();
-    SelfTuningRegulator::builder(ArxOrders::new(4, 5, 1).unwrap(), est, law)
+    SelfTuningRegulator::builder(ArxOrders::new(4, 5, 1).unwrap(), est, wrap(law))
         .operating_point(OperatingPoint::new(400.0, 462.0).unwrap())
         .actuator(Actuator::dwig())
         .b0_projection(B0Projection::positive(1e-3).unwrap())
@@ -449,9 +499,9 @@ fn time_hand_steps(n: usize, h: &mut HandLoop, ys: &[f64], dither: &[f64]) -> f6
 
 /// `n` samples of the GMV regulator (paired mode); ns per sample.
 #[inline(never)]
-fn time_regulator_steps(
+fn time_regulator_steps<D: Design<f64>>(
     n: usize,
-    reg: &mut SelfTuningRegulator<Rls<f64>, Gmv<f64>>,
+    reg: &mut SelfTuningRegulator<Rls<f64>, D>,
     ys: &[f64],
     dither: &[f64],
 ) -> f64 {
@@ -464,6 +514,54 @@ fn time_regulator_steps(
         black_box(u);
     }
     s.elapsed().as_secs_f64() * 1e9 / n as f64
+}
+
+/// [`time_regulator_steps`] for `step/regulator_gmv_rls`, as its own symbol
+/// so that an instruction count (inclusive) separates the two regulators.
+#[inline(never)]
+fn time_gmv_regulator_steps(
+    n: usize,
+    reg: &mut SelfTuningRegulator<Rls<f64>, Gmv<f64>>,
+    ys: &[f64],
+    dither: &[f64],
+) -> f64 {
+    time_regulator_steps(n, reg, ys, dither)
+}
+
+/// [`time_regulator_steps`] for `step/regulator_fixed_order_gmv_rls`.
+#[inline(never)]
+fn time_fixed_order_regulator_steps(
+    n: usize,
+    reg: &mut SelfTuningRegulator<Rls<f64>, FixedOrderGmv<f64, 4, 5>>,
+    ys: &[f64],
+    dither: &[f64],
+) -> f64 {
+    time_regulator_steps(n, reg, ys, dither)
+}
+
+/// Criterion for one GMV regulator: `control` + `applied` per sample.
+fn bench_regulator<D: Design<f64>>(
+    g: &mut criterion::BenchmarkGroup<'_, criterion::measurement::WallTime>,
+    name: &str,
+    mut reg: SelfTuningRegulator<Rls<f64>, D>,
+    ys: &[f64],
+    dither: &[f64],
+) {
+    g.bench_function(name, |bch| {
+        let mut k = 0;
+        bch.iter(|| {
+            k = (k + 1) & 1023;
+            let u = reg.control(400.0, black_box(ys[k])).unwrap();
+            let u = (u + dither[k]).clamp(0.0, 700.0);
+            reg.applied(u);
+            black_box(u)
+        });
+    });
+    assert_eq!(
+        reg.rejected_updates(),
+        0,
+        "the bench timed rejected updates"
+    );
 }
 
 fn bench_step(c: &mut Criterion) {
@@ -483,22 +581,20 @@ fn bench_step(c: &mut Criterion) {
         );
     });
     let op = OperatingPoint::new(400.0, 462.0).unwrap();
-    g.bench_function("regulator_gmv_rls", |bch| {
-        let mut reg = gmv_regulator();
-        let mut k = 0;
-        bch.iter(|| {
-            k = (k + 1) & 1023;
-            let u = reg.control(400.0, black_box(ys[k])).unwrap();
-            let u = (u + dither[k]).clamp(0.0, 700.0);
-            reg.applied(u);
-            black_box(u)
-        });
-        assert_eq!(
-            reg.rejected_updates(),
-            0,
-            "the bench timed rejected updates"
-        );
-    });
+    bench_regulator(
+        &mut g,
+        "regulator_gmv_rls",
+        gmv_regulator(|g| g),
+        &ys,
+        &dither,
+    );
+    bench_regulator(
+        &mut g,
+        "regulator_fixed_order_gmv_rls",
+        gmv_regulator(FixedOrderGmv::<f64, 4, 5>::new),
+        &ys,
+        &dither,
+    );
     g.bench_function("regulator_pole_placement_rls", |bch| {
         let est = Rls::builder(N)
             .forgetting_factor(LAMBDA)
@@ -560,22 +656,27 @@ fn time_law<const K: usize>(n: u64, d: &LawData, laws: &mut Laws) -> f64 {
 fn paired(rounds: usize) {
     const CALLS: u64 = 1 << 21;
     let d = LawData::new();
-    let mut laws = Laws {
-        fixed: started_gmv(UStar::Fixed(0.0)),
-        from_model: started_gmv(UStar::Model),
-    };
+    let mut laws = Laws::new();
     let (ys, dither) = measurements();
     let mut hand = HandLoop::new();
-    let mut reg = gmv_regulator();
+    let mut reg = gmv_regulator(|g| g);
+    let mut reg_fixed = gmv_regulator(FixedOrderGmv::<f64, 4, 5>::new);
     const STEPS: usize = 1 << 16;
-    let n = LAWS.len() + 2;
+    // the law workloads, then the three steps
+    const HAND_STEP: usize = LAWS.len();
+    const REG_STEP: usize = HAND_STEP + 1;
+    const REG_FIXED_STEP: usize = HAND_STEP + 2;
+    let n = LAWS.len() + 3;
     let mut t: Vec<Vec<f64>> = vec![Vec::new(); n];
     for r in 0..=rounds {
         for i in 0..n {
             let k = (r + i) % n;
             let ns = match k {
-                8 => time_hand_steps(STEPS, &mut hand, &ys, &dither),
-                9 => time_regulator_steps(STEPS, &mut reg, &ys, &dither),
+                HAND_STEP => time_hand_steps(STEPS, &mut hand, &ys, &dither),
+                REG_STEP => time_gmv_regulator_steps(STEPS, &mut reg, &ys, &dither),
+                REG_FIXED_STEP => {
+                    time_fixed_order_regulator_steps(STEPS, &mut reg_fixed, &ys, &dither)
+                }
                 0 => time_law::<0>(CALLS, &d, &mut laws),
                 1 => time_law::<1>(CALLS, &d, &mut laws),
                 2 => time_law::<2>(CALLS, &d, &mut laws),
@@ -583,7 +684,9 @@ fn paired(rounds: usize) {
                 4 => time_law::<4>(CALLS, &d, &mut laws),
                 5 => time_law::<5>(CALLS, &d, &mut laws),
                 6 => time_law::<6>(CALLS, &d, &mut laws),
-                _ => time_law::<7>(CALLS, &d, &mut laws),
+                7 => time_law::<7>(CALLS, &d, &mut laws),
+                8 => time_law::<8>(CALLS, &d, &mut laws),
+                _ => time_law::<9>(CALLS, &d, &mut laws),
             };
             if r > 0 {
                 t[k].push(ns);
@@ -595,7 +698,7 @@ fn paired(rounds: usize) {
         v[v.len() / 2]
     };
     assert_eq!(
-        reg.rejected_updates(),
+        reg.rejected_updates() + reg_fixed.rejected_updates(),
         0,
         "the bench timed rejected updates"
     );
@@ -606,7 +709,11 @@ fn paired(rounds: usize) {
     let names: Vec<&str> = LAWS
         .iter()
         .copied()
-        .chain(["step/hand_written_rls_plus_law", "step/regulator_gmv_rls"])
+        .chain([
+            "step/hand_written_rls_plus_law",
+            "step/regulator_gmv_rls",
+            "step/regulator_fixed_order_gmv_rls",
+        ])
         .collect();
     for (name, times) in names.iter().zip(&t) {
         println!(
@@ -615,7 +722,21 @@ fn paired(rounds: usize) {
         );
     }
     let ratio = |a: usize, b: usize| median(t[a].iter().zip(&t[b]).map(|(x, y)| x / y).collect());
-    for (a, b) in [(5, 0), (5, 1), (5, 2), (6, 3), (6, 4), (7, 5), (9, 8)] {
+    let pairs = [
+        (5, 0),
+        (5, 1),
+        (5, 2),
+        (6, 3),
+        (6, 4),
+        (7, 5),
+        (8, 0),
+        (8, 1),
+        (9, 3),
+        (8, 5),
+        (REG_STEP, HAND_STEP),
+        (REG_FIXED_STEP, HAND_STEP),
+    ];
+    for (a, b) in pairs {
         println!("{:>26} / {:34} {:.3}", names[a], names[b], ratio(a, b));
     }
 }

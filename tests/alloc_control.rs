@@ -8,8 +8,8 @@ static GLOBAL: counting_alloc::Counting = counting_alloc::Counting;
 
 use counting_alloc::allocations_in;
 use selftune::control::{
-    Actuator, B0Projection, Design, DesignInput, DesignSetup, Gmv, Pi, PolePlacement,
-    SelfTuningRegulator, UStar, WarmUp,
+    Actuator, B0Projection, Design, DesignInput, DesignSetup, FixedOrderGmv, Gmv, Pi,
+    PolePlacement, SelfTuningRegulator, UStar, WarmUp,
 };
 use selftune::core::{ArxOrders, ArxParameters, Controller, OperatingPoint};
 use selftune::rls::Rls;
@@ -64,6 +64,63 @@ fn gmv_law_step_does_not_allocate() {
             assert_eq!(n, 0, "GMV law with nk = {nk}, {u_star:?} allocated");
         }
     }
+}
+
+#[test]
+fn fixed_order_law_and_its_regulator_do_not_allocate() {
+    let o = ArxOrders::new(4, 5, 1).unwrap();
+    let gmv = || {
+        Gmv::builder()
+            .control_penalty(0.0725)
+            .u_star(UStar::Model)
+            .build()
+            .unwrap()
+    };
+    let mut law = FixedOrderGmv::<f64, 4, 5>::new(gmv());
+    law.start(&DesignSetup {
+        orders: o,
+        incremental: false,
+        operating_point: OperatingPoint::absolute(),
+        initial_input: 462.0,
+    })
+    .unwrap();
+    let theta = seed_theta();
+    let (y, v) = ([400.0; 5], [462.0; 5]);
+    let (n, _) = allocations_in(|| {
+        let mut acc = 0.0;
+        for k in 0..1000 {
+            let x = DesignInput {
+                model: ArxParameters::new(o, &theta).unwrap(),
+                outputs: &y,
+                inputs: &v,
+                reference: 400.0 + k as f64 * 1e-3,
+            };
+            acc += law.compute(&x).input.unwrap();
+            law.applied(462.0);
+        }
+        acc
+    });
+    assert_eq!(n, 0, "FixedOrderGmv law allocated");
+    let est = Rls::builder(9)
+        .forgetting_factor(0.995)
+        .initial_parameters(&theta)
+        .initial_covariance_scalar(1e2)
+        .build()
+        .unwrap();
+    let mut reg = SelfTuningRegulator::builder(o, est, FixedOrderGmv::<f64, 4, 5>::new(gmv()))
+        .operating_point(OperatingPoint::new(400.0, 462.0).unwrap())
+        .actuator(Actuator::dwig())
+        .initial_input(462.0)
+        .initial_output(400.0)
+        .build()
+        .unwrap();
+    let (n, _) = allocations_in(|| {
+        for k in 0..1000 {
+            let u = reg.control(400.0, measurement(k)).unwrap();
+            reg.applied(u);
+        }
+    });
+    assert_eq!(n, 0, "regulator step with FixedOrderGmv allocated");
 }
 
 #[test]

@@ -28,7 +28,13 @@ use selftune_core::{ArxOrders, ArxParameters, Scalar};
 use crate::design::{Action, Design, DesignInput, DesignSetup, FallbackReason};
 use crate::error::{non_negative, positive, ControlConfigError};
 
-/// `Σ pᵢ qᵢ` over the shorter of the two slices, summed left to right.
+mod fixed_order;
+pub use fixed_order::FixedOrderGmv;
+
+/// `Σ pᵢ qᵢ` over the shorter of the two slices, summed left to right from
+/// the first product (`p₀q₀ + p₁q₁ + …`, not `0 + p₀q₀ + …`: the leading
+/// `0 +` would lengthen the dependency chain by one addition and turn a
+/// `−0.0` sum into `+0.0`); zero for empty slices.
 ///
 /// Unrolled by four with a single accumulator: the order of the additions
 /// (and so the result, bit for bit) is that of the plain loop, without its
@@ -36,10 +42,13 @@ use crate::error::{non_negative, positive, ControlConfigError};
 #[inline(always)]
 fn dot<T: Scalar>(p: &[T], q: &[T]) -> T {
     let n = p.len().min(q.len());
-    let (p, q) = (&p[..n], &q[..n]);
+    if n == 0 {
+        return T::zero();
+    }
+    let mut s = p[0] * q[0];
+    let (p, q) = (&p[1..n], &q[1..n]);
     let (pc, qc) = (p.chunks_exact(4), q.chunks_exact(4));
     let (pr, qr) = (pc.remainder(), qc.remainder());
-    let mut s = T::zero();
     for (p4, q4) in pc.zip(qc) {
         s = s + p4[0] * q4[0];
         s = s + p4[1] * q4[1];
@@ -52,13 +61,17 @@ fn dot<T: Scalar>(p: &[T], q: &[T]) -> T {
     s
 }
 
-/// `Σ pᵢ qᵢ` over the first `N` entries, or `None` if either slice is shorter.
+/// `Σ pᵢ qᵢ` over the first `N` entries, summed as [`dot`] (from the first
+/// product), or `None` if either slice is shorter.
 #[inline(always)]
 fn dot_fixed<T: Scalar, const N: usize>(p: &[T], q: &[T]) -> Option<T> {
     let p = <&[T; N]>::try_from(p.get(..N)?).ok()?;
     let q = <&[T; N]>::try_from(q.get(..N)?).ok()?;
-    let mut s = T::zero();
-    for i in 0..N {
+    if N == 0 {
+        return Some(T::zero());
+    }
+    let mut s = p[0] * q[0];
+    for i in 1..N {
         s = s + p[i] * q[i];
     }
     Some(s)
@@ -648,7 +661,12 @@ impl<T: Scalar> Gmv<T> {
     /// value (and says so) when `|B̂(1)|` is too small or the result is not finite.
     #[inline(always)]
     fn model_u_star(&mut self, a: &[T], b: &[T], c: T, w: T) -> (T, bool) {
-        let (a_at_one, b_at_one) = (sum_n(T::one(), a), sum_n(T::zero(), b));
+        // B̂(1) = b̂₀ + b̂₁ + … from b̂₀, as the dot products (no leading `0 +`)
+        let b_at_one = match b.split_first() {
+            Some((&b0, rest)) => sum_n(b0, rest),
+            None => T::zero(),
+        };
+        let a_at_one = sum_n(T::one(), a);
         if b_at_one.abs() < self.min_static_gain {
             return (self.u_star, true);
         }
@@ -757,7 +775,11 @@ mod tests {
         let p: Vec<f64> = (0..12).map(|i| (i as f64 * 0.731).sin() * 1e3).collect();
         let q: Vec<f64> = (0..12).map(|i| (i as f64 * 1.37).cos() / 7.0).collect();
         for n in 0..=11 {
-            let looped = p[..n].iter().zip(&q).fold(0.0, |s, (a, b)| s + a * b);
+            // from the first product, as `dot` documents
+            let mut products = p[..n].iter().zip(&q).map(|(a, b)| a * b);
+            let looped = products
+                .next()
+                .map_or(0.0, |first| products.fold(first, |s, x| s + x));
             if n <= UNROLLED {
                 assert_eq!(
                     dot_n(n, &p, &q).unwrap().to_bits(),

@@ -7,7 +7,8 @@
 //! - [`Design`]: from ARX parameters and the signal history to an input. Two
 //!   adaptive designs implement it: [`Gmv`] (generalized minimum variance with
 //!   control penalty `ρ` and a steady-state input [`UStar`]; `ρ = 0` is plain
-//!   minimum variance) and [`PolePlacement`] (indirect RST with integral action).
+//!   minimum variance) and [`PolePlacement`] (indirect RST with integral action);
+//!   [`FixedOrderGmv`] is [`Gmv`] for orders known at compile time.
 //! - [`SelfTuningRegulator`]: any [`Estimator`](selftune_core::Estimator)
 //!   composed with any [`Design`], behind the core [`Controller`](selftune_core::Controller)
 //!   trait, with actuator and rate limits, a `b̂₀` projection, fallbacks,
@@ -42,7 +43,7 @@ pub mod regulator;
 pub use actuator::Actuator;
 pub use design::{Action, Design, DesignInput, DesignSetup, FallbackReason};
 pub use error::{ControlConfigError, RegulatorError};
-pub use gmv::{Gmv, GmvBuilder, UStar};
+pub use gmv::{FixedOrderGmv, Gmv, GmvBuilder, UStar};
 pub use history::SignalHistory;
 pub use known::KnownModel;
 pub use pi::{Pi, PiBuilder};

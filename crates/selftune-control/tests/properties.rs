@@ -94,11 +94,16 @@ fn law_by_formula(
     let (a, rest) = theta.split_at(o.na());
     let (b, rest) = rest.split_at(o.nb());
     let c = rest.first().copied().unwrap_or(0.0);
-    let bv = b[1..].iter().zip(v).fold(0.0, |s, (p, q)| s + p * q);
-    let ay = a.iter().zip(y).fold(0.0, |s, (p, q)| s + p * q);
+    // every sum left to right from its first term (`x₀ + x₁ + …`, no leading `0 +`)
+    fn sum(mut terms: impl Iterator<Item = f64>) -> f64 {
+        let first = terms.next();
+        first.map_or(0.0, |first| terms.fold(first, |s, x| s + x))
+    }
+    let bv = sum(b[1..].iter().zip(v).map(|(p, q)| p * q));
+    let ay = sum(a.iter().zip(y).map(|(p, q)| p * q));
     let u_star = fixed.unwrap_or_else(|| {
         let a1 = a.iter().fold(1.0, |s, p| s + p);
-        let b1 = b.iter().fold(0.0, |s, p| s + p);
+        let b1 = sum(b.iter().copied());
         (a1 * w - c) / b1
     });
     (w - (c + (bv - ay)) + rho * u_star) / (b[0] + rho)
@@ -361,5 +366,147 @@ proptest! {
             prop_assert!(up.is_finite() && up >= lo && up <= lo + span);
             pi.applied(up);
         }
+    }
+}
+
+/// `(input, u*, fallback)` of an action, floats as bits, for exact comparison.
+fn action_bits(
+    a: &selftune_control::Action<f64>,
+) -> (Option<u64>, Option<u64>, Option<FallbackReason>) {
+    (
+        a.input.map(f64::to_bits),
+        a.u_star.map(f64::to_bits),
+        a.fallback,
+    )
+}
+
+/// Runs `FixedOrderGmv<f64, NA, NB>` and the `Gmv` it wraps side by side over
+/// `steps` samples of a random model and history (θ, y, v, w redrawn from
+/// `vals` each sample, some entries NaN or tiny when `vals` says so) and
+/// checks that every action is the same bit for bit; then checks the orders
+/// and history guards.
+fn fixed_order_matches_gmv<const NA: usize, const NB: usize>(
+    constant: bool,
+    strategy: UStar<f64>,
+    rho: f64,
+    vals: &[f64],
+) -> Result<(), TestCaseError> {
+    use selftune_control::FixedOrderGmv;
+    let o = ArxOrders::new(NA, NB, 1).unwrap().with_constant(constant);
+    let n = o.n_parameters();
+    let gmv = Gmv::builder()
+        .control_penalty(rho)
+        .u_star(strategy)
+        .build()
+        .unwrap();
+    let mut fixed = FixedOrderGmv::<f64, NA, NB>::new(gmv.clone());
+    let mut dynamic = gmv;
+    let s = DesignSetup {
+        initial_input: 0.3,
+        ..setup(o)
+    };
+    fixed.start(&s).unwrap();
+    dynamic.start(&s).unwrap();
+    let per_step = n + NA + NB;
+    for chunk in vals.chunks_exact(per_step + 1) {
+        let (theta, rest) = chunk.split_at(n);
+        let (y, rest) = rest.split_at(NA);
+        let (v, w) = rest.split_at(NB - 1);
+        let x = DesignInput {
+            model: ArxParameters::new(o, theta).unwrap(),
+            outputs: y,
+            inputs: v,
+            reference: w[0],
+        };
+        let (af, ad) = (fixed.compute(&x), dynamic.compute(&x));
+        prop_assert_eq!(action_bits(&af), action_bits(&ad), "{:?} {:?}", o, strategy);
+        let applied = af.input.unwrap_or(0.0);
+        fixed.applied(applied);
+        dynamic.applied(applied);
+        // a history one sample short is refused by both
+        let short_y = DesignInput {
+            outputs: &y[..NA - 1],
+            ..x
+        };
+        prop_assert_eq!(
+            fixed.compute(&short_y).fallback,
+            Some(FallbackReason::NotStarted)
+        );
+        if NB > 1 {
+            let short_v = DesignInput {
+                inputs: &v[..NB - 2],
+                ..x
+            };
+            prop_assert_eq!(
+                fixed.compute(&short_v).fallback,
+                Some(FallbackReason::NotStarted)
+            );
+        }
+    }
+    // other orders: refused by `start`, and a model of other orders by `compute`
+    for (na, nb, nk) in [(NA + 1, NB, 1), (NA, NB + 1, 1), (NA, NB, 2)] {
+        let other = ArxOrders::new(na, nb, nk).unwrap().with_constant(constant);
+        let mut f = FixedOrderGmv::<f64, NA, NB>::new(Gmv::minimum_variance());
+        prop_assert!(matches!(
+            f.start(&setup(other)),
+            Err(selftune_control::ControlConfigError::Unsupported(_))
+        ));
+    }
+    let flipped = ArxOrders::new(NA, NB, 1).unwrap().with_constant(!constant);
+    let theta = vec![0.5; flipped.n_parameters()];
+    let x = DesignInput {
+        model: ArxParameters::new(flipped, &theta).unwrap(),
+        outputs: &[0.0; NA],
+        inputs: &[0.0; NB],
+        reference: 1.0,
+    };
+    prop_assert_eq!(fixed.compute(&x).fallback, Some(FallbackReason::NotStarted));
+    Ok(())
+}
+
+/// Values for `fixed_order_matches_gmv`: mostly ordinary, sometimes NaN,
+/// infinite, zero or tiny, so that the gain, `B̂(1)` and finiteness guards
+/// are exercised too.
+fn law_values() -> impl Strategy<Value = Vec<f64>> {
+    prop::collection::vec(
+        prop_oneof![
+            8 => -3.0..3.0f64,
+            1 => Just(f64::NAN),
+            1 => Just(f64::INFINITY),
+            1 => Just(0.0),
+            1 => Just(1e-300),
+        ],
+        12 * 30,
+    )
+}
+
+fn strategies() -> impl Strategy<Value = UStar<f64>> {
+    prop_oneof![
+        (-3.0..3.0f64).prop_map(UStar::Fixed),
+        Just(UStar::Model),
+        (0.01..1.0f64).prop_map(|smoothing| UStar::LowPass { smoothing }),
+    ]
+}
+
+proptest! {
+    #![proptest_config(ProptestConfig { cases: CASES, ..ProptestConfig::default() })]
+
+    /// `FixedOrderGmv` gives `Gmv`'s actions bit for bit — input, `u*` and
+    /// fallback, also for NaN, infinite and tiny parameters — for orders on
+    /// both sides of `Gmv`'s unrolled limit, with and without a constant,
+    /// for every `u*` strategy; and it refuses other orders and short histories.
+    #[test]
+    fn fixed_order_law_equals_the_run_time_law(constant in any::<bool>(), strategy in strategies(),
+                                              rho in prop_oneof![Just(0.0), 0.0..2.0f64],
+                                              vals in law_values()) {
+        fixed_order_matches_gmv::<1, 1>(constant, strategy, rho, &vals)?;
+        fixed_order_matches_gmv::<1, 2>(constant, strategy, rho, &vals)?;
+        fixed_order_matches_gmv::<2, 1>(constant, strategy, rho, &vals)?;
+        fixed_order_matches_gmv::<2, 3>(constant, strategy, rho, &vals)?;
+        fixed_order_matches_gmv::<4, 5>(constant, strategy, rho, &vals)?;
+        fixed_order_matches_gmv::<5, 5>(constant, strategy, rho, &vals)?;
+        fixed_order_matches_gmv::<8, 9>(constant, strategy, rho, &vals)?;
+        fixed_order_matches_gmv::<9, 3>(constant, strategy, rho, &vals)?;
+        fixed_order_matches_gmv::<3, 12>(constant, strategy, rho, &vals)?;
     }
 }
