@@ -539,7 +539,7 @@ fn time_fixed_order_regulator_steps(
     time_regulator_steps(n, reg, ys, dither)
 }
 
-/// Criterion for one GMV regulator: `control` + `applied` per sample.
+/// Criterion for one regulator: `control` + `applied` per sample.
 fn bench_regulator<D: Design<f64>>(
     g: &mut criterion::BenchmarkGroup<'_, criterion::measurement::WallTime>,
     name: &str,
@@ -595,39 +595,25 @@ fn bench_step(c: &mut Criterion) {
         &ys,
         &dither,
     );
-    g.bench_function("regulator_pole_placement_rls", |bch| {
-        let est = Rls::builder(N)
-            .forgetting_factor(LAMBDA)
-            .initial_parameters(&THETA)
-            .initial_covariance_scalar(100.0)
-            .build()
-            .unwrap();
-        let pp = PolePlacement::builder()
-            .closed_loop_poles(&[0.7, 0.7])
-            .unwrap()
-            .build()
-            .unwrap();
-        let mut reg = SelfTuningRegulator::builder(o, est, pp)
-            .operating_point(op)
-            .actuator(Actuator::dwig())
-            .initial_input(462.0)
-            .initial_output(400.0)
-            .build()
-            .unwrap();
-        let mut k = 0;
-        bch.iter(|| {
-            k = (k + 1) & 1023;
-            let u = reg.control(400.0, black_box(ys[k])).unwrap();
-            let u = (u + dither[k]).clamp(0.0, 700.0);
-            reg.applied(u);
-            black_box(u)
-        });
-        assert_eq!(
-            reg.rejected_updates(),
-            0,
-            "the bench timed rejected updates"
-        );
-    });
+    let est = Rls::builder(N)
+        .forgetting_factor(LAMBDA)
+        .initial_parameters(&THETA)
+        .initial_covariance_scalar(100.0)
+        .build()
+        .unwrap();
+    let pp = PolePlacement::builder()
+        .closed_loop_poles(&[0.7, 0.7])
+        .unwrap()
+        .build()
+        .unwrap();
+    let pp_reg = SelfTuningRegulator::builder(o, est, pp)
+        .operating_point(op)
+        .actuator(Actuator::dwig())
+        .initial_input(462.0)
+        .initial_output(400.0)
+        .build()
+        .unwrap();
+    bench_regulator(&mut g, "regulator_pole_placement_rls", pp_reg, &ys, &dither);
     g.bench_function("pi", |bch| {
         let mut pi = Pi::builder(0.5, 0.1, 0.005)
             .bias(462.0)

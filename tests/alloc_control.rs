@@ -23,6 +23,29 @@ fn seed_theta() -> Vec<f64> {
     vec![-1.2, 0.4, -0.1, 0.02, 0.3, 0.1, 0.05, 0.02, 0.01]
 }
 
+/// Allocations in 1000 `compute` + `applied` calls of a started law for the
+/// seed's θ with orders `o`.
+fn law_allocations<D: Design<f64>>(law: &mut D, o: ArxOrders) -> u64 {
+    let theta = seed_theta();
+    let y = [400.0; 5];
+    let v = vec![462.0; o.input_history()];
+    let (n, _) = allocations_in(|| {
+        let mut acc = 0.0;
+        for k in 0..1000 {
+            let x = DesignInput {
+                model: ArxParameters::new(o, &theta).unwrap(),
+                outputs: &y,
+                inputs: &v,
+                reference: 400.0 + k as f64 * 1e-3,
+            };
+            acc += law.compute(&x).input.unwrap();
+            law.applied(462.0);
+        }
+        acc
+    });
+    n
+}
+
 #[test]
 fn gmv_law_step_does_not_allocate() {
     for nk in [1, 3] {
@@ -44,23 +67,7 @@ fn gmv_law_step_does_not_allocate() {
                 initial_input: 462.0,
             })
             .unwrap();
-            let theta = seed_theta();
-            let y = [400.0; 5];
-            let v = vec![462.0; o.input_history()];
-            let (n, _) = allocations_in(|| {
-                let mut acc = 0.0;
-                for k in 0..1000 {
-                    let x = DesignInput {
-                        model: ArxParameters::new(o, &theta).unwrap(),
-                        outputs: &y,
-                        inputs: &v,
-                        reference: 400.0 + k as f64 * 1e-3,
-                    };
-                    acc += law.compute(&x).input.unwrap();
-                    law.applied(462.0);
-                }
-                acc
-            });
+            let n = law_allocations(&mut law, o);
             assert_eq!(n, 0, "GMV law with nk = {nk}, {u_star:?} allocated");
         }
     }
@@ -84,26 +91,14 @@ fn fixed_order_law_and_its_regulator_do_not_allocate() {
         initial_input: 462.0,
     })
     .unwrap();
-    let theta = seed_theta();
-    let (y, v) = ([400.0; 5], [462.0; 5]);
-    let (n, _) = allocations_in(|| {
-        let mut acc = 0.0;
-        for k in 0..1000 {
-            let x = DesignInput {
-                model: ArxParameters::new(o, &theta).unwrap(),
-                outputs: &y,
-                inputs: &v,
-                reference: 400.0 + k as f64 * 1e-3,
-            };
-            acc += law.compute(&x).input.unwrap();
-            law.applied(462.0);
-        }
-        acc
-    });
-    assert_eq!(n, 0, "FixedOrderGmv law allocated");
+    assert_eq!(
+        law_allocations(&mut law, o),
+        0,
+        "FixedOrderGmv law allocated"
+    );
     let est = Rls::builder(9)
         .forgetting_factor(0.995)
-        .initial_parameters(&theta)
+        .initial_parameters(&seed_theta())
         .initial_covariance_scalar(1e2)
         .build()
         .unwrap();
