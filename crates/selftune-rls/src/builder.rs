@@ -10,10 +10,10 @@ use crate::rls::{Rls, RlsConfig};
 use crate::RlsError;
 
 /// The default `P₀ = 10⁴·I` (MATLAB's `InitialParameterCovariance`).
-pub(crate) const DEFAULT_ALPHA: f64 = 1.0e4;
+pub(crate) const DEFAULT_ALPHA: f64 = crate::defaults::INITIAL_COVARIANCE_SCALE;
 /// The default excitation threshold on `φᵀPφ` below which a sample is flagged
 /// poorly exciting.
-pub(crate) const DEFAULT_EXCITATION_THRESHOLD: f64 = 1.0e-6;
+pub(crate) const DEFAULT_EXCITATION_THRESHOLD: f64 = crate::defaults::EXCITATION_THRESHOLD;
 
 #[derive(Debug, Clone, Copy, PartialEq)]
 pub(crate) enum LambdaSpec<T> {
@@ -107,7 +107,7 @@ impl<T: Scalar> RlsBuilder<T> {
     pub(crate) fn new(n: usize) -> Self {
         Self {
             n,
-            lambda: LambdaSpec::Value(T::one()),
+            lambda: LambdaSpec::Value(crate::kernel::from_f64(crate::defaults::FORGETTING_FACTOR)),
             theta0: None,
             p0: InitialCovariance::Scalar(crate::kernel::from_f64(DEFAULT_ALPHA)),
             update: CovarianceUpdate::Standard,

@@ -126,8 +126,8 @@ impl<T: Scalar> NormalizedGradient<T> {
     pub fn builder(n: usize) -> NormalizedGradientBuilder<T> {
         NormalizedGradientBuilder {
             n,
-            gain: T::one(),
-            bias: T::from(f64::EPSILON).unwrap_or_else(T::epsilon),
+            gain: T::from(crate::defaults::GRADIENT_GAIN).unwrap_or_else(T::one),
+            bias: T::from(crate::defaults::GRADIENT_NORMALIZATION_BIAS).unwrap_or_else(T::epsilon),
             theta0: None,
         }
     }

@@ -216,8 +216,8 @@ impl<T: Scalar> KalmanEstimator<T> {
             n,
             theta0: None,
             p0: InitialCovariance::Scalar(from_f64(DEFAULT_ALPHA)),
-            r1: ProcessNoise::Scalar(from_f64(0.1)),
-            r2: T::one(),
+            r1: ProcessNoise::Scalar(from_f64(crate::defaults::KALMAN_PROCESS_NOISE)),
+            r2: from_f64(crate::defaults::KALMAN_MEASUREMENT_NOISE),
         }
     }
 

@@ -51,6 +51,7 @@
 pub mod batch;
 mod builder;
 mod covariance;
+pub mod defaults;
 mod error;
 pub mod gradient;
 pub mod kalman;

@@ -1,0 +1,34 @@
+//! The one source of every estimator default.
+//!
+//! The library builders, the scenario files of `selftune-sim` and the CLI's
+//! `selftune identify` all read these constants, so the same method name gives
+//! the same estimator everywhere. Where MATLAB's online estimators
+//! (`recursiveARX`, `recursiveLS`) have a default, it is MATLAB's.
+//!
+//! | quantity | constant | value | MATLAB |
+//! |---|---|---|---|
+//! | initial covariance `P₀ = α·I` | [`INITIAL_COVARIANCE_SCALE`] | 10⁴ | `InitialParameterCovariance` = 10000 |
+//! | forgetting factor λ | [`FORGETTING_FACTOR`] | 1 | `ForgettingFactor` = 1 |
+//! | Kalman parameter random walk `R1 = r₁·I` | [`KALMAN_PROCESS_NOISE`] | 0.1 | `ProcessNoiseCovariance` = 0.1 |
+//! | Kalman measurement variance `R2` | [`KALMAN_MEASUREMENT_NOISE`] | 1 | (the innovations are scaled by 1) |
+//! | normalized gradient gain γ | [`GRADIENT_GAIN`] | 1 | `AdaptationGain` = 1 |
+//! | normalized gradient bias `b` | [`GRADIENT_NORMALIZATION_BIAS`] | `f64::EPSILON` | `NormalizationBias` = eps |
+//! | poorly-excited threshold on `φᵀPφ` | [`EXCITATION_THRESHOLD`] | 10⁻⁶ | — |
+
+/// The default `α` of `P₀ = α·I` (MATLAB's `InitialParameterCovariance`).
+pub const INITIAL_COVARIANCE_SCALE: f64 = 1.0e4;
+/// The default forgetting factor λ (no forgetting; MATLAB's `ForgettingFactor`).
+pub const FORGETTING_FACTOR: f64 = 1.0;
+/// The default Kalman parameter random-walk variance `r₁` of `R1 = r₁·I`
+/// (MATLAB's `ProcessNoiseCovariance`).
+pub const KALMAN_PROCESS_NOISE: f64 = 0.1;
+/// The default Kalman measurement variance `R2`.
+pub const KALMAN_MEASUREMENT_NOISE: f64 = 1.0;
+/// The default normalized-gradient adaptation gain γ (MATLAB's `AdaptationGain`).
+pub const GRADIENT_GAIN: f64 = 1.0;
+/// The default normalized-gradient normalization bias (MATLAB's
+/// `NormalizationBias`, `eps`).
+pub const GRADIENT_NORMALIZATION_BIAS: f64 = f64::EPSILON;
+/// The default threshold on `φᵀPφ` below which a sample is flagged poorly
+/// exciting.
+pub const EXCITATION_THRESHOLD: f64 = 1.0e-6;
