@@ -20,7 +20,7 @@ use faer::{Mat, Side};
 use selftune_core::{ArxOrders, OperatingPoint};
 
 use crate::covariance::{check_len, symmetric_from_row_major};
-use crate::RlsError;
+use crate::{BatchError, BuildError};
 
 /// The result of a batch least-squares fit.
 #[derive(Debug, Clone, PartialEq)]
@@ -38,26 +38,26 @@ pub struct BatchFit {
     pub condition_number: f64,
 }
 
-fn check_problem(phi: &[f64], n: usize, y: &[f64]) -> Result<usize, RlsError> {
+fn check_problem(phi: &[f64], n: usize, y: &[f64]) -> Result<usize, BatchError> {
     if n == 0 {
-        return Err(RlsError::ZeroParameters);
+        return Err(BuildError::ZeroParameters.into());
     }
     let rows = y.len();
     check_len("phi", rows * n, phi.len())?;
     if phi.iter().any(|v| !v.is_finite()) {
-        return Err(RlsError::NonFinite { field: "phi" });
+        return Err(BuildError::NonFinite { field: "phi" }.into());
     }
     if y.iter().any(|v| !v.is_finite()) {
-        return Err(RlsError::NonFinite { field: "y" });
+        return Err(BuildError::NonFinite { field: "y" }.into());
     }
     Ok(rows)
 }
 
 /// `cond(A)` from faer's singular values.
-fn condition_number(a: MatRef<'_, f64>) -> Result<f64, RlsError> {
+fn condition_number(a: MatRef<'_, f64>) -> Result<f64, BatchError> {
     let sv = a
         .singular_values()
-        .map_err(|_| RlsError::NumericalFailure {
+        .map_err(|_| BatchError::NumericalFailure {
             reason: "singular value decomposition did not converge",
         })?;
     let (hi, lo) = (sv[0], sv[sv.len() - 1]);
@@ -66,11 +66,11 @@ fn condition_number(a: MatRef<'_, f64>) -> Result<f64, RlsError> {
 
 /// Solves `min ‖A θ − b‖²` by faer's QR; refuses a rank-deficient `A`.
 /// Returns `θ`, `R⁻¹` (`n × n`) and `cond(A)`.
-fn qr_solve(a: &Mat<f64>, b: &[f64]) -> Result<(Vec<f64>, Mat<f64>, f64), RlsError> {
+fn qr_solve(a: &Mat<f64>, b: &[f64]) -> Result<(Vec<f64>, Mat<f64>, f64), BatchError> {
     let (m, n) = (a.nrows(), a.ncols());
     let cond = condition_number(a.as_ref())?;
     if !cond.is_finite() || cond * f64::EPSILON * (m.max(n) as f64) >= 1.0 {
-        return Err(RlsError::RankDeficient {
+        return Err(BatchError::RankDeficient {
             condition_number: cond,
         });
     }
@@ -88,9 +88,10 @@ fn qr_solve(a: &Mat<f64>, b: &[f64]) -> Result<(Vec<f64>, Mat<f64>, f64), RlsErr
 ///
 /// # Errors
 ///
-/// [`RlsError::ZeroParameters`], [`RlsError::LengthMismatch`] if
-/// `phi.len() != y.len()·n`, [`RlsError::NonFinite`], [`RlsError::NotEnoughRows`]
-/// if `N ≤ n` (the residual variance needs `N > n`), [`RlsError::RankDeficient`]
+/// [`BatchError::Input`] with [`BuildError::ZeroParameters`],
+/// [`BuildError::LengthMismatch`] if `phi.len() != y.len()·n` or
+/// [`BuildError::NonFinite`]; [`BatchError::NotEnoughRows`]
+/// if `N ≤ n` (the residual variance needs `N > n`), [`BatchError::RankDeficient`]
 /// if `cond(Φ)·ε·max(N, n) ≥ 1`.
 ///
 /// # Examples
@@ -106,12 +107,12 @@ fn qr_solve(a: &Mat<f64>, b: &[f64]) -> Result<(Vec<f64>, Mat<f64>, f64), RlsErr
 /// assert!((fit.theta[0] - 1.0).abs() < 1e-12 && (fit.theta[1] - 2.0).abs() < 1e-12);
 /// assert!(fit.residual_variance < 1e-20);
 /// assert_eq!(fit.rows, 4);
-/// # Ok::<(), selftune_rls::RlsError>(())
+/// # Ok::<(), Box<dyn std::error::Error>>(())
 /// ```
-pub fn least_squares(phi: &[f64], n: usize, y: &[f64]) -> Result<BatchFit, RlsError> {
+pub fn least_squares(phi: &[f64], n: usize, y: &[f64]) -> Result<BatchFit, BatchError> {
     let rows = check_problem(phi, n, y)?;
     if rows <= n {
-        return Err(RlsError::NotEnoughRows {
+        return Err(BatchError::NotEnoughRows {
             rows,
             needed: n + 1,
         });
@@ -154,9 +155,10 @@ pub fn least_squares(phi: &[f64], n: usize, y: &[f64]) -> Result<BatchFit, RlsEr
 ///
 /// # Errors
 ///
-/// [`RlsError::LengthMismatch`] if `u.len() != y.len()`, [`RlsError::NonFinite`],
-/// [`RlsError::NotEnoughRows`] if fewer than `n + 1` complete rows remain,
-/// [`RlsError::RankDeficient`] for an input that does not excite the model.
+/// [`BatchError::Input`] with [`BuildError::LengthMismatch`] if
+/// `u.len() != y.len()` or [`BuildError::NonFinite`];
+/// [`BatchError::NotEnoughRows`] if fewer than `n + 1` complete rows remain,
+/// [`BatchError::RankDeficient`] for an input that does not excite the model.
 ///
 /// # Examples
 ///
@@ -180,12 +182,13 @@ pub fn fit_arx(
     u: &[f64],
     y: &[f64],
     op: OperatingPoint<f64>,
-) -> Result<BatchFit, RlsError> {
+) -> Result<BatchFit, BatchError> {
     check_len("u", y.len(), u.len())?;
     if !op.y0.is_finite() || !op.u0.is_finite() {
-        return Err(RlsError::NonFinite {
+        return Err(BuildError::NonFinite {
             field: "operating_point",
-        });
+        }
+        .into());
     }
     let (na, nb, nk) = (orders.na(), orders.nb(), orders.nk());
     let n = orders.n_parameters();
@@ -217,9 +220,9 @@ pub fn fit_arx(
 /// # Errors
 ///
 /// As [`least_squares`] for `phi` and `y` (any `N ≥ 0` is allowed: the prior
-/// makes the problem well posed), [`RlsError::LengthMismatch`] /
-/// [`RlsError::NotPositiveDefinite`] for `θ₀` or `P₀`,
-/// [`RlsError::InvalidForgettingFactor`] for `λ ∉ (0, 1]`.
+/// makes the problem well posed); [`BatchError::Input`] with
+/// [`BuildError::LengthMismatch`] / [`BuildError::NotPositiveDefinite`] for
+/// `θ₀` or `P₀`, [`BuildError::InvalidForgettingFactor`] for `λ ∉ (0, 1]`.
 ///
 /// # Examples
 ///
@@ -233,7 +236,7 @@ pub fn fit_arx(
 /// let mut rls = Rls::builder(2).initial_covariance_scalar(10.0).build()?;
 /// for (row, &yt) in phi.chunks(2).zip(&y) { rls.update(row, yt)?; }
 /// for (a, b) in batch.iter().zip(rls.parameters()) { assert!((a - b).abs() < 1e-12); }
-/// # Ok::<(), selftune_rls::RlsError>(())
+/// # Ok::<(), Box<dyn std::error::Error>>(())
 /// ```
 pub fn regularized(
     phi: &[f64],
@@ -242,21 +245,21 @@ pub fn regularized(
     theta0: &[f64],
     p0: &[f64],
     forgetting_factor: f64,
-) -> Result<Vec<f64>, RlsError> {
+) -> Result<Vec<f64>, BatchError> {
     let rows = check_problem(phi, n, y)?;
     check_len("theta0", n, theta0.len())?;
     if theta0.iter().any(|v| !v.is_finite()) {
-        return Err(RlsError::NonFinite { field: "theta0" });
+        return Err(BuildError::NonFinite { field: "theta0" }.into());
     }
     check_len("p0", n * n, p0.len())?;
     let lambda = forgetting_factor;
     if !(lambda > 0.0 && lambda <= 1.0) {
-        return Err(RlsError::InvalidForgettingFactor { value: lambda });
+        return Err(BuildError::InvalidForgettingFactor { value: lambda }.into());
     }
     let p0 = symmetric_from_row_major(p0, n, "p0")?;
     let llt = p0
         .llt(Side::Lower)
-        .map_err(|_| RlsError::NotPositiveDefinite { field: "p0" })?;
+        .map_err(|_| BuildError::NotPositiveDefinite { field: "p0" })?;
     let mut l_inv = Mat::<f64>::identity(n, n);
     llt.L().solve_lower_triangular_in_place(&mut l_inv);
     let prior_w = lambda.powi(rows.min(i32::MAX as usize) as i32).sqrt();

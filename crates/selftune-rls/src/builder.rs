@@ -4,16 +4,11 @@ use faer::Mat;
 use selftune_core::{Diagnostics, Scalar};
 
 use crate::covariance::InitialCovariance;
-use crate::kernel::{to_f64, trace};
+use crate::defaults;
+use crate::kernel::{from_f64, to_f64, trace};
 use crate::options::{CovarianceReset, CovarianceUpdate, Forgetting, Guard};
 use crate::rls::{Rls, RlsConfig};
-use crate::RlsError;
-
-/// The default `P₀ = 10⁴·I` (MATLAB's `InitialParameterCovariance`).
-pub(crate) const DEFAULT_ALPHA: f64 = crate::defaults::INITIAL_COVARIANCE_SCALE;
-/// The default excitation threshold on `φᵀPφ` below which a sample is flagged
-/// poorly exciting.
-pub(crate) const DEFAULT_EXCITATION_THRESHOLD: f64 = crate::defaults::EXCITATION_THRESHOLD;
+use crate::BuildError;
 
 #[derive(Debug, Clone, Copy, PartialEq)]
 pub(crate) enum LambdaSpec<T> {
@@ -22,7 +17,7 @@ pub(crate) enum LambdaSpec<T> {
 }
 
 /// Resolves and validates a forgetting factor.
-pub(crate) fn resolve_lambda<T: Scalar>(spec: LambdaSpec<T>) -> Result<T, RlsError> {
+pub(crate) fn resolve_lambda<T: Scalar>(spec: LambdaSpec<T>) -> Result<T, BuildError> {
     let lambda = match spec {
         LambdaSpec::Value(l) => l,
         LambdaSpec::TimeConstant {
@@ -34,7 +29,7 @@ pub(crate) fn resolve_lambda<T: Scalar>(spec: LambdaSpec<T>) -> Result<T, RlsErr
                 && sample_time > T::zero()
                 && time_constant > sample_time;
             if !ok {
-                return Err(RlsError::InvalidTimeConstant {
+                return Err(BuildError::InvalidTimeConstant {
                     sample_time: to_f64(sample_time),
                     time_constant: to_f64(time_constant),
                 });
@@ -43,7 +38,7 @@ pub(crate) fn resolve_lambda<T: Scalar>(spec: LambdaSpec<T>) -> Result<T, RlsErr
         }
     };
     if !(lambda > T::zero() && lambda <= T::one()) {
-        return Err(RlsError::InvalidForgettingFactor {
+        return Err(BuildError::InvalidForgettingFactor {
             value: to_f64(lambda),
         });
     }
@@ -54,13 +49,13 @@ pub(crate) fn resolve_lambda<T: Scalar>(spec: LambdaSpec<T>) -> Result<T, RlsErr
 pub(crate) fn resolve_theta0<T: Scalar>(
     theta0: Option<&Vec<T>>,
     n: usize,
-) -> Result<Vec<T>, RlsError> {
+) -> Result<Vec<T>, BuildError> {
     match theta0 {
         None => Ok(vec![T::zero(); n]),
         Some(t) => {
             crate::covariance::check_len("initial_parameters", n, t.len())?;
             if t.iter().any(|v| !v.is_finite()) {
-                return Err(RlsError::NonFinite {
+                return Err(BuildError::NonFinite {
                     field: "initial_parameters",
                 });
             }
@@ -70,12 +65,12 @@ pub(crate) fn resolve_theta0<T: Scalar>(
 }
 
 /// Validates an optional non-negative scalar option.
-pub(crate) fn check_nonneg<T: Scalar>(v: T, field: &'static str) -> Result<(), RlsError> {
+pub(crate) fn check_nonneg<T: Scalar>(v: T, field: &'static str) -> Result<(), BuildError> {
     if !v.is_finite() {
-        return Err(RlsError::NonFinite { field });
+        return Err(BuildError::NonFinite { field });
     }
     if v < T::zero() {
-        return Err(RlsError::InvalidOption {
+        return Err(BuildError::InvalidOption {
             field,
             reason: "must be non-negative",
         });
@@ -85,9 +80,12 @@ pub(crate) fn check_nonneg<T: Scalar>(v: T, field: &'static str) -> Result<(), R
 
 /// Builds an [`Rls`]; see [`Rls::builder`].
 ///
-/// Defaults: `λ = 1`, `θ₀ = 0`, `P₀ = 10⁴·I`, [`CovarianceUpdate::Standard`],
-/// [`Forgetting::Exponential`], no guard, no reset, no dead zone, excitation
-/// threshold `1e-6` on `φᵀPφ`.
+/// Defaults: `λ` = [`defaults::FORGETTING_FACTOR`] (1), `θ₀ = 0`,
+/// `P₀ = α·I` with `α` = [`defaults::INITIAL_COVARIANCE_SCALE`] (10⁴),
+/// [`CovarianceUpdate::Standard`], [`Forgetting::Exponential`], no guard, no
+/// reset, no dead zone, excitation threshold
+/// [`defaults::EXCITATION_THRESHOLD`] (10⁻⁶) on `φᵀPφ`; every default is in
+/// the [table of defaults](crate::defaults).
 #[derive(Debug, Clone)]
 #[must_use]
 pub struct RlsBuilder<T: Scalar = f64> {
@@ -107,15 +105,15 @@ impl<T: Scalar> RlsBuilder<T> {
     pub(crate) fn new(n: usize) -> Self {
         Self {
             n,
-            lambda: LambdaSpec::Value(crate::kernel::from_f64(crate::defaults::FORGETTING_FACTOR)),
+            lambda: LambdaSpec::Value(from_f64(defaults::FORGETTING_FACTOR)),
             theta0: None,
-            p0: InitialCovariance::Scalar(crate::kernel::from_f64(DEFAULT_ALPHA)),
+            p0: InitialCovariance::Scalar(from_f64(defaults::INITIAL_COVARIANCE_SCALE)),
             update: CovarianceUpdate::Standard,
             forgetting: Forgetting::Exponential,
             guard: Guard::None,
             reset: CovarianceReset::Never,
             dead_zone: T::zero(),
-            excitation_threshold: crate::kernel::from_f64(DEFAULT_EXCITATION_THRESHOLD),
+            excitation_threshold: from_f64(defaults::EXCITATION_THRESHOLD),
         }
     }
 
@@ -219,19 +217,19 @@ impl<T: Scalar> RlsBuilder<T> {
     ///
     /// # Errors
     ///
-    /// - [`RlsError::ZeroParameters`] if `n = 0`;
-    /// - [`RlsError::InvalidForgettingFactor`] if `λ ∉ (0, 1]`,
-    ///   [`RlsError::InvalidTimeConstant`] for a bad `(Ts, τ)`;
-    /// - [`RlsError::LengthMismatch`] for a `θ₀` or `P₀` of the wrong length;
-    /// - [`RlsError::NonFinite`], [`RlsError::NotSymmetric`],
-    ///   [`RlsError::NotPositiveDefinite`] for a bad `θ₀` or `P₀`;
-    /// - [`RlsError::InvalidOption`] for a guard, reset, dead zone or threshold
+    /// - [`BuildError::ZeroParameters`] if `n = 0`;
+    /// - [`BuildError::InvalidForgettingFactor`] if `λ ∉ (0, 1]`,
+    ///   [`BuildError::InvalidTimeConstant`] for a bad `(Ts, τ)`;
+    /// - [`BuildError::LengthMismatch`] for a `θ₀` or `P₀` of the wrong length;
+    /// - [`BuildError::NonFinite`], [`BuildError::NotSymmetric`],
+    ///   [`BuildError::NotPositiveDefinite`] for a bad `θ₀` or `P₀`;
+    /// - [`BuildError::InvalidOption`] for a guard, reset, dead zone or threshold
     ///   out of range (a bound below what `P₀` already has, a zero period, …).
     ///
     /// # Examples
     ///
     /// ```
-    /// use selftune_rls::{Rls, RlsError};
+    /// use selftune_rls::{Rls, BuildError};
     ///
     /// let est: Rls = Rls::builder(2)
     ///     .forgetting_time_constant(0.01, 2.0) // λ = 0.995
@@ -240,13 +238,13 @@ impl<T: Scalar> RlsBuilder<T> {
     ///     .build()?;
     /// assert!((est.forgetting_factor() - 0.995).abs() < 1e-12);
     /// let bad = Rls::builder(2).initial_covariance(&[1.0, 2.0, 2.0, 1.0]).build();
-    /// assert!(matches!(bad, Err(RlsError::NotPositiveDefinite { .. })));
-    /// # Ok::<(), RlsError>(())
+    /// assert!(matches!(bad, Err(BuildError::NotPositiveDefinite { .. })));
+    /// # Ok::<(), BuildError>(())
     /// ```
-    pub fn build(self) -> Result<Rls<T>, RlsError> {
+    pub fn build(self) -> Result<Rls<T>, BuildError> {
         let n = self.n;
         if n == 0 {
-            return Err(RlsError::ZeroParameters);
+            return Err(BuildError::ZeroParameters);
         }
         let lambda = resolve_lambda(self.lambda)?;
         let theta0 = resolve_theta0(self.theta0.as_ref(), n)?;
@@ -270,18 +268,18 @@ impl<T: Scalar> RlsBuilder<T> {
     }
 }
 
-pub(crate) fn validate_guard<T: Scalar>(guard: &Guard<T>, p0: &Mat<T>) -> Result<(), RlsError> {
+pub(crate) fn validate_guard<T: Scalar>(guard: &Guard<T>, p0: &Mat<T>) -> Result<(), BuildError> {
     let tr0 = trace(p0);
     match *guard {
         Guard::None => Ok(()),
         Guard::ConstantTrace { trace } => {
             if !trace.is_finite() {
-                return Err(RlsError::NonFinite {
+                return Err(BuildError::NonFinite {
                     field: "constant_trace",
                 });
             }
             if trace <= T::zero() {
-                return Err(RlsError::InvalidOption {
+                return Err(BuildError::InvalidOption {
                     field: "constant_trace",
                     reason: "must be positive",
                 });
@@ -290,12 +288,12 @@ pub(crate) fn validate_guard<T: Scalar>(guard: &Guard<T>, p0: &Mat<T>) -> Result
         }
         Guard::TraceBound { max_trace } => {
             if !max_trace.is_finite() {
-                return Err(RlsError::NonFinite {
+                return Err(BuildError::NonFinite {
                     field: "trace_bound",
                 });
             }
             if max_trace < tr0 {
-                return Err(RlsError::InvalidOption {
+                return Err(BuildError::InvalidOption {
                     field: "trace_bound",
                     reason: "must be at least trace(P0)",
                 });
@@ -304,18 +302,18 @@ pub(crate) fn validate_guard<T: Scalar>(guard: &Guard<T>, p0: &Mat<T>) -> Result
         }
         Guard::DiagonalBounds { min, max } => {
             if !min.is_finite() || !max.is_finite() {
-                return Err(RlsError::NonFinite {
+                return Err(BuildError::NonFinite {
                     field: "diagonal_bounds",
                 });
             }
             if min < T::zero() || max <= min {
-                return Err(RlsError::InvalidOption {
+                return Err(BuildError::InvalidOption {
                     field: "diagonal_bounds",
                     reason: "need 0 <= min < max",
                 });
             }
             if (0..p0.ncols()).any(|i| p0.col_as_slice(i)[i] > max) {
-                return Err(RlsError::InvalidOption {
+                return Err(BuildError::InvalidOption {
                     field: "diagonal_bounds",
                     reason: "max must be at least every diagonal element of P0",
                 });
@@ -328,12 +326,12 @@ pub(crate) fn validate_guard<T: Scalar>(guard: &Guard<T>, p0: &Mat<T>) -> Result
 pub(crate) fn validate_reset<T: Scalar>(
     reset: &CovarianceReset<T>,
     p0: &Mat<T>,
-) -> Result<(), RlsError> {
+) -> Result<(), BuildError> {
     match *reset {
         CovarianceReset::Never => Ok(()),
         CovarianceReset::Every { samples } => {
             if samples == 0 {
-                return Err(RlsError::InvalidOption {
+                return Err(BuildError::InvalidOption {
                     field: "covariance_reset",
                     reason: "the period must be at least one sample",
                 });
@@ -342,12 +340,12 @@ pub(crate) fn validate_reset<T: Scalar>(
         }
         CovarianceReset::WhenTraceBelow { min_trace } => {
             if !min_trace.is_finite() {
-                return Err(RlsError::NonFinite {
+                return Err(BuildError::NonFinite {
                     field: "covariance_reset",
                 });
             }
             if min_trace <= T::zero() || min_trace >= trace(p0) {
-                return Err(RlsError::InvalidOption {
+                return Err(BuildError::InvalidOption {
                     field: "covariance_reset",
                     reason: "need 0 < min_trace < trace(P0)",
                 });

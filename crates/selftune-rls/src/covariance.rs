@@ -10,7 +10,7 @@ use faer::{Mat, Side};
 use selftune_core::Scalar;
 
 use crate::kernel::{from_f64, to_f64, to_f64_mat};
-use crate::RlsError;
+use crate::{BuildError, RlsError};
 
 /// How the initial covariance `P₀` is given.
 #[derive(Debug, Clone, PartialEq)]
@@ -25,15 +25,15 @@ pub(crate) enum InitialCovariance<T> {
 
 impl<T: Scalar> InitialCovariance<T> {
     /// Builds `P₀` (`n × n`), exactly symmetric, or says why it cannot.
-    pub(crate) fn build(&self, n: usize, field: &'static str) -> Result<Mat<T>, RlsError> {
+    pub(crate) fn build(&self, n: usize, field: &'static str) -> Result<Mat<T>, BuildError> {
         match self {
             InitialCovariance::Scalar(alpha) => {
                 let a = *alpha;
                 if !a.is_finite() {
-                    return Err(RlsError::NonFinite { field });
+                    return Err(BuildError::NonFinite { field });
                 }
                 if a <= T::zero() {
-                    return Err(RlsError::NotPositiveDefinite { field });
+                    return Err(BuildError::NotPositiveDefinite { field });
                 }
                 Ok(Mat::from_fn(
                     n,
@@ -44,10 +44,10 @@ impl<T: Scalar> InitialCovariance<T> {
             InitialCovariance::Diagonal(d) => {
                 check_len(field, n, d.len())?;
                 if d.iter().any(|v| !v.is_finite()) {
-                    return Err(RlsError::NonFinite { field });
+                    return Err(BuildError::NonFinite { field });
                 }
                 if d.iter().any(|&v| v <= T::zero()) {
-                    return Err(RlsError::NotPositiveDefinite { field });
+                    return Err(BuildError::NotPositiveDefinite { field });
                 }
                 Ok(Mat::from_fn(
                     n,
@@ -69,9 +69,9 @@ pub(crate) fn check_len(
     field: &'static str,
     expected: usize,
     found: usize,
-) -> Result<(), RlsError> {
+) -> Result<(), BuildError> {
     if expected != found {
-        return Err(RlsError::LengthMismatch {
+        return Err(BuildError::LengthMismatch {
             field,
             expected,
             found,
@@ -86,16 +86,16 @@ pub(crate) fn symmetric_from_row_major<T: Scalar>(
     m: &[T],
     n: usize,
     field: &'static str,
-) -> Result<Mat<T>, RlsError> {
+) -> Result<Mat<T>, BuildError> {
     if m.iter().any(|v| !v.is_finite()) {
-        return Err(RlsError::NonFinite { field });
+        return Err(BuildError::NonFinite { field });
     }
     let max_abs = m.iter().fold(0.0f64, |s, &v| s.max(to_f64(v).abs()));
     for i in 0..n {
         for j in 0..i {
             let (a, b) = (to_f64(m[i * n + j]), to_f64(m[j * n + i]));
             if (a - b).abs() > 1e-12 * max_abs {
-                return Err(RlsError::NotSymmetric { field });
+                return Err(BuildError::NotSymmetric { field });
             }
         }
     }
@@ -119,11 +119,11 @@ pub(crate) fn symmetric_from_row_major<T: Scalar>(
 pub(crate) fn check_positive_definite<T: Scalar>(
     p: &Mat<T>,
     field: &'static str,
-) -> Result<(), RlsError> {
+) -> Result<(), BuildError> {
     let p64 = to_f64_mat(p);
     match p64.llt(Side::Lower) {
         Ok(_) => Ok(()),
-        Err(_) => Err(RlsError::NotPositiveDefinite { field }),
+        Err(_) => Err(BuildError::NotPositiveDefinite { field }),
     }
 }
 
@@ -132,16 +132,17 @@ pub(crate) fn check_positive_definite<T: Scalar>(
 pub(crate) fn check_positive_semidefinite<T: Scalar>(
     p: &Mat<T>,
     field: &'static str,
-) -> Result<(), RlsError> {
+) -> Result<(), BuildError> {
     let p64 = to_f64_mat(p);
-    let ev = p64
-        .self_adjoint_eigenvalues(Side::Lower)
-        .map_err(|_| RlsError::NumericalFailure {
-            reason: "eigenvalue decomposition did not converge",
-        })?;
+    let ev =
+        p64.self_adjoint_eigenvalues(Side::Lower)
+            .map_err(|_| BuildError::NumericalFailure {
+                field,
+                reason: "eigenvalue decomposition did not converge",
+            })?;
     let max = ev.iter().fold(0.0f64, |s, v| s.max(v.abs()));
     if ev.iter().any(|&v| v < -1e-12 * max) {
-        return Err(RlsError::NotPositiveDefinite { field });
+        return Err(BuildError::NotPositiveDefinite { field });
     }
     Ok(())
 }

@@ -1,29 +1,32 @@
-//! The one error type of every estimator in this crate.
+//! The error types of this crate: one for a configuration ([`BuildError`],
+//! returned by every builder's `build`), one for a step ([`RlsError`], the
+//! `Estimator::Error` of every estimator here), one for a batch problem
+//! ([`BatchError`]).
 
-use selftune_core::{ConfigError, EstimatorError, EstimatorErrorKind};
+use selftune_core::{EstimatorError, EstimatorErrorKind};
 
-/// Why an estimator refused a configuration, a sample or a batch problem.
+/// Why a builder refused a configuration.
 ///
-/// Every estimator of this crate ([`Rls`](crate::Rls), [`UdRls`](crate::UdRls),
-/// [`KalmanEstimator`](crate::KalmanEstimator),
-/// [`NormalizedGradient`](crate::NormalizedGradient)) and the [`batch`](crate::batch)
-/// functions return this one type, so a runner can hold
-/// `Box<dyn Estimator<f64, Error = RlsError>>`. Values are reported as `f64`
-/// whatever the estimator's scalar.
+/// Returned by the `build` of every builder of this crate
+/// ([`RlsBuilder`](crate::RlsBuilder), [`UdRlsBuilder`](crate::UdRlsBuilder),
+/// [`KalmanBuilder`](crate::KalmanBuilder),
+/// [`NormalizedGradientBuilder`](crate::NormalizedGradientBuilder)). Values
+/// are reported as `f64` whatever the estimator's scalar.
 ///
 /// # Examples
 ///
 /// ```
 /// use selftune_core::{EstimatorError, EstimatorErrorKind};
-/// use selftune_rls::{Rls, RlsError};
+/// use selftune_rls::{BuildError, Rls};
 ///
 /// let err = Rls::<f64>::builder(3).forgetting_factor(1.5).build().unwrap_err();
-/// assert!(matches!(err, RlsError::InvalidForgettingFactor { .. }));
+/// assert!(matches!(err, BuildError::InvalidForgettingFactor { .. }));
+/// assert_eq!(err.to_string(), "the forgetting factor must lie in (0, 1], got 1.5");
 /// assert_eq!(err.kind(), EstimatorErrorKind::Other);
 /// ```
 #[derive(Debug, Clone, PartialEq, thiserror::Error)]
 #[non_exhaustive]
-pub enum RlsError {
+pub enum BuildError {
     /// The model has no parameters (`n = 0`).
     #[error("the number of parameters must be at least 1")]
     ZeroParameters,
@@ -59,7 +62,8 @@ pub enum RlsError {
         /// The field's name.
         field: &'static str,
     },
-    /// A matrix that must be symmetric positive definite is not.
+    /// A matrix that must be symmetric positive definite (or, for `R1`,
+    /// semi-definite) is not.
     #[error("`{field}` must be symmetric positive definite")]
     NotPositiveDefinite {
         /// The field's name.
@@ -79,7 +83,49 @@ pub enum RlsError {
         /// What is wrong with it.
         reason: &'static str,
     },
-    /// A regressor of the wrong length was passed to `update`; the state is unchanged.
+    /// A factorization needed to validate a matrix did not converge.
+    #[error("`{field}` could not be checked: {reason}")]
+    NumericalFailure {
+        /// The field's name.
+        field: &'static str,
+        /// What failed.
+        reason: &'static str,
+    },
+}
+
+impl EstimatorError for BuildError {
+    fn kind(&self) -> EstimatorErrorKind {
+        match self {
+            BuildError::LengthMismatch { .. } => EstimatorErrorKind::DimensionMismatch,
+            _ => EstimatorErrorKind::Other,
+        }
+    }
+}
+
+/// Why an estimator refused a sample (the state is then unchanged).
+///
+/// The `Estimator::Error` of every estimator of this crate
+/// ([`Rls`](crate::Rls), [`UdRls`](crate::UdRls),
+/// [`KalmanEstimator`](crate::KalmanEstimator),
+/// [`NormalizedGradient`](crate::NormalizedGradient)), so a runner can hold
+/// `Box<dyn Estimator<f64, Error = RlsError>>`.
+///
+/// # Examples
+///
+/// ```
+/// use selftune_core::{Estimator, EstimatorError, EstimatorErrorKind};
+/// use selftune_rls::{Rls, RlsError};
+///
+/// let mut est = Rls::builder(2).build()?;
+/// let err = est.update(&[1.0, f64::NAN], 0.0).unwrap_err();
+/// assert_eq!(err, RlsError::NonFiniteSample);
+/// assert_eq!(err.kind(), EstimatorErrorKind::NonFiniteSample);
+/// # Ok::<(), selftune_rls::BuildError>(())
+/// ```
+#[derive(Debug, Clone, PartialEq, thiserror::Error)]
+#[non_exhaustive]
+pub enum RlsError {
+    /// A regressor of the wrong length was passed to `update`.
     #[error("the regressor has length {found}, expected {expected}")]
     DimensionMismatch {
         /// The number of parameters.
@@ -87,16 +133,47 @@ pub enum RlsError {
         /// The regressor's length.
         found: usize,
     },
-    /// `φ` or `y` held a NaN or an infinity; the state is unchanged.
+    /// `φ` or `y` held a NaN or an infinity.
     #[error("the sample holds a NaN or an infinity; it was rejected")]
     NonFiniteSample,
-    /// The update would have produced a non-finite or indefinite state; it was not applied.
+    /// The update would have produced a non-finite or indefinite state, or an
+    /// eigensolver did not converge.
     #[error("numerical failure: {reason}; the update was not applied")]
     NumericalFailure {
         /// What failed.
         reason: &'static str,
     },
-    /// A batch problem has fewer usable rows than it needs.
+}
+
+impl EstimatorError for RlsError {
+    fn kind(&self) -> EstimatorErrorKind {
+        match self {
+            RlsError::NonFiniteSample => EstimatorErrorKind::NonFiniteSample,
+            RlsError::DimensionMismatch { .. } => EstimatorErrorKind::DimensionMismatch,
+            RlsError::NumericalFailure { .. } => EstimatorErrorKind::NumericalFailure,
+        }
+    }
+}
+
+/// Why a [`batch`](crate::batch) problem could not be solved.
+///
+/// # Examples
+///
+/// ```
+/// use selftune_rls::{batch, BatchError};
+///
+/// let err = batch::least_squares(&[1.0, 2.0], 2, &[1.0]).unwrap_err();
+/// assert_eq!(err, BatchError::NotEnoughRows { rows: 1, needed: 3 });
+/// assert_eq!(err.to_string(), "the batch problem has 1 usable rows, needs at least 3");
+/// ```
+#[derive(Debug, Clone, PartialEq, thiserror::Error)]
+#[non_exhaustive]
+pub enum BatchError {
+    /// An input (`Φ`, `y`, `θ₀`, `P₀`, `λ`, the operating point) is invalid,
+    /// described as for a builder.
+    #[error(transparent)]
+    Input(#[from] BuildError),
+    /// The problem has fewer usable rows than it needs.
     #[error("the batch problem has {rows} usable rows, needs at least {needed}")]
     NotEnoughRows {
         /// The rows available.
@@ -104,25 +181,25 @@ pub enum RlsError {
         /// The rows needed.
         needed: usize,
     },
-    /// The regression matrix of a batch problem is (numerically) rank deficient.
+    /// The regression matrix is (numerically) rank deficient.
     #[error("the regressors are rank deficient (condition number {condition_number:e})")]
     RankDeficient {
         /// `σ_max / σ_min` of the regression matrix (may be infinite).
         condition_number: f64,
     },
-    /// A core type refused its configuration.
-    #[error(transparent)]
-    Config(#[from] ConfigError),
+    /// The singular value decomposition did not converge.
+    #[error("numerical failure: {reason}")]
+    NumericalFailure {
+        /// What failed.
+        reason: &'static str,
+    },
 }
 
-impl EstimatorError for RlsError {
+impl EstimatorError for BatchError {
     fn kind(&self) -> EstimatorErrorKind {
         match self {
-            RlsError::NonFiniteSample => EstimatorErrorKind::NonFiniteSample,
-            RlsError::DimensionMismatch { .. } | RlsError::LengthMismatch { .. } => {
-                EstimatorErrorKind::DimensionMismatch
-            }
-            RlsError::NumericalFailure { .. } => EstimatorErrorKind::NumericalFailure,
+            BatchError::Input(e) => e.kind(),
+            BatchError::NumericalFailure { .. } => EstimatorErrorKind::NumericalFailure,
             _ => EstimatorErrorKind::Other,
         }
     }

@@ -15,12 +15,15 @@
 use selftune_core::{Diagnostics, Estimator, EstimatorFlags, Scalar, Unsupported};
 
 use crate::builder::{check_nonneg, resolve_theta0};
-use crate::kernel::{self, dot};
-use crate::RlsError;
+use crate::defaults;
+use crate::kernel::{self, dot, from_f64};
+use crate::{BuildError, RlsError};
 
 /// Builds a [`NormalizedGradient`]; see [`NormalizedGradient::builder`].
 ///
-/// Defaults (MATLAB's): `γ = 1`, `b = eps` (`f64::EPSILON` in `T`), `θ₀ = 0`.
+/// Defaults (MATLAB's): `γ` = [`defaults::GRADIENT_GAIN`] (1), `b` =
+/// [`defaults::GRADIENT_NORMALIZATION_BIAS`] (`f64::EPSILON`, rounded to `T`),
+/// `θ₀ = 0`; see the [table of defaults](crate::defaults).
 #[derive(Debug, Clone)]
 #[must_use]
 pub struct NormalizedGradientBuilder<T: Scalar = f64> {
@@ -51,31 +54,31 @@ impl<T: Scalar> NormalizedGradientBuilder<T> {
     ///
     /// # Errors
     ///
-    /// [`RlsError::ZeroParameters`]; [`RlsError::InvalidOption`] for
-    /// `γ ∉ (0, 2)` or `b < 0`; [`RlsError::NonFinite`] /
-    /// [`RlsError::LengthMismatch`] for bad values or a `θ₀` of the wrong length.
+    /// [`BuildError::ZeroParameters`]; [`BuildError::InvalidOption`] for
+    /// `γ ∉ (0, 2)` or `b < 0`; [`BuildError::NonFinite`] /
+    /// [`BuildError::LengthMismatch`] for bad values or a `θ₀` of the wrong length.
     ///
     /// # Examples
     ///
     /// ```
-    /// use selftune_rls::{NormalizedGradient, RlsError};
+    /// use selftune_rls::{NormalizedGradient, BuildError};
     ///
     /// assert!(NormalizedGradient::<f64>::builder(3).adaptation_gain(0.5).build().is_ok());
     /// let bad = NormalizedGradient::<f64>::builder(3).adaptation_gain(2.0).build();
-    /// assert!(matches!(bad, Err(RlsError::InvalidOption { .. })));
+    /// assert!(matches!(bad, Err(BuildError::InvalidOption { .. })));
     /// ```
-    pub fn build(self) -> Result<NormalizedGradient<T>, RlsError> {
+    pub fn build(self) -> Result<NormalizedGradient<T>, BuildError> {
         if self.n == 0 {
-            return Err(RlsError::ZeroParameters);
+            return Err(BuildError::ZeroParameters);
         }
         if !self.gain.is_finite() {
-            return Err(RlsError::NonFinite {
+            return Err(BuildError::NonFinite {
                 field: "adaptation_gain",
             });
         }
         let two = T::one() + T::one();
         if !(self.gain > T::zero() && self.gain < two) {
-            return Err(RlsError::InvalidOption {
+            return Err(BuildError::InvalidOption {
                 field: "adaptation_gain",
                 reason: "must lie in (0, 2) for a stable update",
             });
@@ -108,7 +111,7 @@ impl<T: Scalar> NormalizedGradientBuilder<T> {
 ///     est.update(&phi, 2.0 * phi[0] - phi[1])?;
 /// }
 /// assert!((est.parameters()[0] - 2.0).abs() < 1e-6);
-/// # Ok::<(), selftune_rls::RlsError>(())
+/// # Ok::<(), Box<dyn std::error::Error>>(())
 /// ```
 #[derive(Debug, Clone)]
 pub struct NormalizedGradient<T: Scalar = f64> {
@@ -126,8 +129,8 @@ impl<T: Scalar> NormalizedGradient<T> {
     pub fn builder(n: usize) -> NormalizedGradientBuilder<T> {
         NormalizedGradientBuilder {
             n,
-            gain: T::from(crate::defaults::GRADIENT_GAIN).unwrap_or_else(T::one),
-            bias: T::from(crate::defaults::GRADIENT_NORMALIZATION_BIAS).unwrap_or_else(T::epsilon),
+            gain: from_f64(defaults::GRADIENT_GAIN),
+            bias: from_f64(defaults::GRADIENT_NORMALIZATION_BIAS),
             theta0: None,
         }
     }

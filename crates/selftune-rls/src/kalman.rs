@@ -19,10 +19,11 @@
 use faer::Mat;
 use selftune_core::{Diagnostics, Estimator, EstimatorFlags, Scalar, Unsupported};
 
-use crate::builder::{fresh_diagnostics, resolve_theta0, DEFAULT_ALPHA};
+use crate::builder::{fresh_diagnostics, resolve_theta0};
 use crate::covariance::{self, check_len, InitialCovariance};
+use crate::defaults;
 use crate::kernel::{self, dot, from_f64, mat_vec, sym_rank1, trace};
-use crate::RlsError;
+use crate::{BuildError, RlsError};
 
 #[derive(Debug, Clone)]
 enum ProcessNoise<T> {
@@ -33,7 +34,11 @@ enum ProcessNoise<T> {
 
 /// Builds a [`KalmanEstimator`]; see [`KalmanEstimator::builder`].
 ///
-/// Defaults (MATLAB's): `θ₀ = 0`, `P₀ = 10⁴·I`, `R1 = 0.1·I`, `R2 = 1`.
+/// Defaults (MATLAB's): `θ₀ = 0`, `P₀ = α·I` with `α` =
+/// [`defaults::INITIAL_COVARIANCE_SCALE`] (10⁴), `R1 = r₁·I` with `r₁` =
+/// [`defaults::KALMAN_PROCESS_NOISE`] (0.1), `R2` =
+/// [`defaults::KALMAN_MEASUREMENT_NOISE`] (1); see the
+/// [table of defaults](crate::defaults).
 #[derive(Debug, Clone)]
 #[must_use]
 pub struct KalmanBuilder<T: Scalar = f64> {
@@ -91,15 +96,15 @@ impl<T: Scalar> KalmanBuilder<T> {
     /// # Errors
     ///
     /// As [`RlsBuilder::build`](crate::RlsBuilder::build) for `n`, `θ₀`, `P₀`;
-    /// for `R1`: [`RlsError::LengthMismatch`], [`RlsError::NonFinite`],
-    /// [`RlsError::NotSymmetric`], [`RlsError::NotPositiveDefinite`] (not
+    /// for `R1`: [`BuildError::LengthMismatch`], [`BuildError::NonFinite`],
+    /// [`BuildError::NotSymmetric`], [`BuildError::NotPositiveDefinite`] (not
     /// positive semi-definite, by faer's eigenvalues); for `R2`:
-    /// [`RlsError::NonFinite`] or [`RlsError::InvalidOption`] if `R2 ≤ 0`.
+    /// [`BuildError::NonFinite`] or [`BuildError::InvalidOption`] if `R2 ≤ 0`.
     ///
     /// # Examples
     ///
     /// ```
-    /// use selftune_rls::{KalmanEstimator, RlsError};
+    /// use selftune_rls::{KalmanEstimator, BuildError};
     ///
     /// let est: Result<KalmanEstimator, _> = KalmanEstimator::builder(2)
     ///     .process_noise_diagonal(&[1e-4, 0.0])
@@ -107,12 +112,12 @@ impl<T: Scalar> KalmanBuilder<T> {
     ///     .build();
     /// assert!(est.is_ok());
     /// let bad = KalmanEstimator::<f64>::builder(2).measurement_variance(0.0).build();
-    /// assert!(matches!(bad, Err(RlsError::InvalidOption { .. })));
+    /// assert!(matches!(bad, Err(BuildError::InvalidOption { .. })));
     /// ```
-    pub fn build(self) -> Result<KalmanEstimator<T>, RlsError> {
+    pub fn build(self) -> Result<KalmanEstimator<T>, BuildError> {
         let n = self.n;
         if n == 0 {
-            return Err(RlsError::ZeroParameters);
+            return Err(BuildError::ZeroParameters);
         }
         let theta0 = resolve_theta0(self.theta0.as_ref(), n)?;
         let p0 = self.p0.build(n, "initial_covariance")?;
@@ -144,12 +149,12 @@ impl<T: Scalar> KalmanBuilder<T> {
             }
         };
         if !self.r2.is_finite() {
-            return Err(RlsError::NonFinite {
+            return Err(BuildError::NonFinite {
                 field: "measurement_variance",
             });
         }
         if self.r2 <= T::zero() {
-            return Err(RlsError::InvalidOption {
+            return Err(BuildError::InvalidOption {
                 field: "measurement_variance",
                 reason: "must be positive",
             });
@@ -192,7 +197,7 @@ impl<T: Scalar> KalmanBuilder<T> {
 ///     est.update(&phi, b * phi[0])?;
 /// }
 /// assert!((est.parameters()[0] - 2.0).abs() < 0.01);
-/// # Ok::<(), selftune_rls::RlsError>(())
+/// # Ok::<(), Box<dyn std::error::Error>>(())
 /// ```
 #[derive(Debug, Clone)]
 pub struct KalmanEstimator<T: Scalar = f64> {
@@ -215,9 +220,9 @@ impl<T: Scalar> KalmanEstimator<T> {
         KalmanBuilder {
             n,
             theta0: None,
-            p0: InitialCovariance::Scalar(from_f64(DEFAULT_ALPHA)),
-            r1: ProcessNoise::Scalar(from_f64(crate::defaults::KALMAN_PROCESS_NOISE)),
-            r2: from_f64(crate::defaults::KALMAN_MEASUREMENT_NOISE),
+            p0: InitialCovariance::Scalar(from_f64(defaults::INITIAL_COVARIANCE_SCALE)),
+            r1: ProcessNoise::Scalar(from_f64(defaults::KALMAN_PROCESS_NOISE)),
+            r2: from_f64(defaults::KALMAN_MEASUREMENT_NOISE),
         }
     }
 
@@ -226,9 +231,9 @@ impl<T: Scalar> KalmanEstimator<T> {
         self.r2
     }
 
-    /// The covariance `P` as a faer view.
-    pub fn covariance_matrix(&self) -> faer::MatRef<'_, T> {
-        self.p.as_ref()
+    /// The covariance `P`, a read-only view (exactly symmetric).
+    pub fn covariance_matrix(&self) -> crate::MatrixView<'_, T> {
+        crate::MatrixView::new(&self.p)
     }
 }
 

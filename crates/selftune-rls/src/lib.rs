@@ -2,13 +2,18 @@
 //! and gradient estimators, and batch least squares, on faer.
 //!
 //! Every estimator fits `y_t = φ_tᵀ θ + e_t` one sample at a time and
-//! implements [`selftune_core::Estimator`]; all of them return the one error
-//! type [`RlsError`], so a runner can hold
-//! `Box<dyn Estimator<f64, Error = RlsError>>`.
+//! implements [`selftune_core::Estimator`]. A builder's `build` validates the
+//! configuration and refuses it with a [`BuildError`]; `update` refuses a
+//! sample with an [`RlsError`], the one step error of every estimator here, so
+//! a runner can hold `Box<dyn Estimator<f64, Error = RlsError>>`; the
+//! [`batch`] functions return a [`BatchError`]. Every default (P₀, λ, the
+//! Kalman `R1`/`R2`, the gradient's gain and bias) is defined once, in the
+//! [table of defaults](defaults), which the scenario files and the CLI read
+//! too.
 //!
 //! | type | update | covariance |
 //! |---|---|---|
-//! | [`Rls`] | RLS with exponential or directional forgetting, guards, resets, dead zone | `P` (faer `Mat`), exactly symmetric |
+//! | [`Rls`] | RLS with exponential or directional forgetting, guards, resets, dead zone | `P`, exactly symmetric |
 //! | [`UdRls`] | Bierman's UD-factorized RLS | `P = U D Uᵀ` |
 //! | [`KalmanEstimator`] | Kalman filter for random-walk parameters (`R1`, `R2`) | `P` |
 //! | [`NormalizedGradient`] | normalized gradient (adaptation gain, bias) | none |
@@ -21,13 +26,14 @@
 //! of `P₀`, eigenvalues for conditioning, QR for batch problems), always in
 //! `f64`; the per-step updates are tight loops over faer's column slices
 //! (faer's per-call overhead dominates at `n ≤ 32`), allocate nothing and keep
-//! `P` exactly symmetric.
+//! `P` exactly symmetric. faer stays inside: the public API takes and returns
+//! slices, and a matrix is read through a [`MatrixView`].
 //!
 //! # Example
 //!
 //! ```
 //! use selftune_core::{Estimator, EstimatorFlags};
-//! use selftune_rls::{Rls, RlsError};
+//! use selftune_rls::Rls;
 //!
 //! let mut est = Rls::builder(2)
 //!     .forgetting_factor(0.995)
@@ -43,7 +49,7 @@
 //! let d = est.diagnostics();
 //! assert!(d.a_posteriori_error.abs() <= d.a_priori_error.abs());
 //! assert!(!d.flags.contains(EstimatorFlags::FROZEN));
-//! # Ok::<(), RlsError>(())
+//! # Ok::<(), Box<dyn std::error::Error>>(())
 //! ```
 #![forbid(unsafe_code)]
 #![deny(missing_docs)]
@@ -56,14 +62,16 @@ mod error;
 pub mod gradient;
 pub mod kalman;
 mod kernel;
+mod matrix;
 mod options;
 pub mod rls;
 pub mod ud;
 
 pub use builder::RlsBuilder;
-pub use error::RlsError;
+pub use error::{BatchError, BuildError, RlsError};
 pub use gradient::{NormalizedGradient, NormalizedGradientBuilder};
 pub use kalman::{KalmanBuilder, KalmanEstimator};
+pub use matrix::MatrixView;
 pub use options::{CovarianceReset, CovarianceUpdate, Forgetting, Guard};
 pub use rls::Rls;
 pub use ud::{UdRls, UdRlsBuilder};

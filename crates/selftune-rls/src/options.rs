@@ -52,7 +52,7 @@ pub enum Forgetting {
 ///     .guard(Guard::TraceBound { max_trace: 100.0 })
 ///     .build()?;
 /// assert_eq!(est.guard(), Guard::TraceBound { max_trace: 100.0 });
-/// # Ok::<(), selftune_rls::RlsError>(())
+/// # Ok::<(), selftune_rls::BuildError>(())
 /// ```
 #[derive(Debug, Clone, Copy, PartialEq, Default)]
 #[non_exhaustive]

@@ -15,12 +15,13 @@
 //! how `P` is updated: [`CovarianceUpdate`], [`Forgetting::Directional`],
 //! a [`Guard`], a [`CovarianceReset`] and a dead zone.
 
-use faer::{Mat, MatRef};
+use faer::Mat;
 use selftune_core::{Diagnostics, Estimator, EstimatorFlags, Scalar, Unsupported};
 
 use crate::builder::{fresh_diagnostics, RlsBuilder};
 use crate::covariance;
 use crate::kernel::{self, dot, mat_vec, sym_rank1, trace};
+use crate::matrix::MatrixView;
 use crate::options::{CovarianceReset, CovarianceUpdate, Forgetting, Guard};
 use crate::RlsError;
 
@@ -38,7 +39,7 @@ pub(crate) struct RlsConfig<T> {
     pub(crate) excitation_threshold: T,
 }
 
-/// Recursive least squares with forgetting, its covariance `P` in faer storage.
+/// Recursive least squares with forgetting.
 ///
 /// Build it with [`Rls::builder`]; it implements [`Estimator`]. `update`
 /// allocates nothing, keeps `P` exactly symmetric, and rejects a NaN or
@@ -66,7 +67,7 @@ pub(crate) struct RlsConfig<T> {
 /// // the prior P₀ = 10⁴·I biases the estimate by about 1/(10⁴·N)
 /// assert!((theta[0] + 0.5).abs() < 1e-4 && (theta[1] - 2.0).abs() < 1e-4);
 /// assert!(est.update(&[f64::NAN, 0.0], 1.0).is_err());
-/// # Ok::<(), selftune_rls::RlsError>(())
+/// # Ok::<(), Box<dyn std::error::Error>>(())
 /// ```
 #[derive(Debug, Clone)]
 pub struct Rls<T: Scalar = f64> {
@@ -134,9 +135,9 @@ impl<T: Scalar> Rls<T> {
         self.config.guard
     }
 
-    /// The covariance `P` as a faer view (column-major).
-    pub fn covariance_matrix(&self) -> MatRef<'_, T> {
-        self.p.as_ref()
+    /// The covariance `P`, a read-only view (exactly symmetric).
+    pub fn covariance_matrix(&self) -> MatrixView<'_, T> {
+        MatrixView::new(&self.p)
     }
 
     /// The eigenvalues of `P`, nondecreasing, by faer's symmetric eigensolver

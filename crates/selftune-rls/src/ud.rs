@@ -23,14 +23,17 @@
 use faer::{Mat, Side};
 use selftune_core::{Diagnostics, Estimator, EstimatorFlags, Scalar, Unsupported};
 
-use crate::builder::{resolve_lambda, resolve_theta0, LambdaSpec, DEFAULT_ALPHA};
+use crate::builder::{resolve_lambda, resolve_theta0, LambdaSpec};
 use crate::covariance::InitialCovariance;
+use crate::defaults;
 use crate::kernel::{self, dot, from_f64, to_f64};
-use crate::RlsError;
+use crate::{BuildError, RlsError};
 
 /// Builds a [`UdRls`]; see [`UdRls::builder`].
 ///
-/// Defaults: `λ = 1`, `θ₀ = 0`, `P₀ = 10⁴·I`.
+/// Defaults: `λ` = [`defaults::FORGETTING_FACTOR`] (1), `θ₀ = 0`,
+/// `P₀ = α·I` with `α` = [`defaults::INITIAL_COVARIANCE_SCALE`] (10⁴); see the
+/// [table of defaults](crate::defaults).
 #[derive(Debug, Clone)]
 #[must_use]
 pub struct UdRlsBuilder<T: Scalar = f64> {
@@ -80,7 +83,7 @@ impl<T: Scalar> UdRlsBuilder<T> {
     /// # Errors
     ///
     /// As [`RlsBuilder::build`](crate::RlsBuilder::build) for `n`, `λ`, `θ₀`
-    /// and `P₀`; [`RlsError::NotPositiveDefinite`] if the LDLᵀ factorization
+    /// and `P₀`; [`BuildError::NotPositiveDefinite`] if the LDLᵀ factorization
     /// yields a non-positive pivot.
     ///
     /// # Examples
@@ -95,12 +98,12 @@ impl<T: Scalar> UdRlsBuilder<T> {
     /// let mut p = [0.0; 4];
     /// est.covariance(&mut p).unwrap();
     /// for (a, b) in p.iter().zip([4.0, 1.0, 1.0, 2.0]) { assert!((a - b).abs() < 1e-12); }
-    /// # Ok::<(), selftune_rls::RlsError>(())
+    /// # Ok::<(), Box<dyn std::error::Error>>(())
     /// ```
-    pub fn build(self) -> Result<UdRls<T>, RlsError> {
+    pub fn build(self) -> Result<UdRls<T>, BuildError> {
         let n = self.n;
         if n == 0 {
-            return Err(RlsError::ZeroParameters);
+            return Err(BuildError::ZeroParameters);
         }
         let lambda = resolve_lambda(self.lambda)?;
         let theta0 = resolve_theta0(self.theta0.as_ref(), n)?;
@@ -126,12 +129,12 @@ impl<T: Scalar> UdRlsBuilder<T> {
 }
 
 /// `P = U D Uᵀ` from faer's LDLᵀ of `J P J` (`J` the exchange matrix), in `f64`.
-fn ud_factor<T: Scalar>(p: &Mat<T>) -> Result<(Mat<T>, Vec<T>), RlsError> {
+fn ud_factor<T: Scalar>(p: &Mat<T>) -> Result<(Mat<T>, Vec<T>), BuildError> {
     let n = p.ncols();
     let rev = Mat::from_fn(n, n, |i, j| to_f64(p.col_as_slice(n - 1 - j)[n - 1 - i]));
     let ldlt = rev
         .ldlt(Side::Lower)
-        .map_err(|_| RlsError::NotPositiveDefinite {
+        .map_err(|_| BuildError::NotPositiveDefinite {
             field: "initial_covariance",
         })?;
     let l = ldlt.L();
@@ -139,7 +142,7 @@ fn ud_factor<T: Scalar>(p: &Mat<T>) -> Result<(Mat<T>, Vec<T>), RlsError> {
     let dcol = dd.column_vector();
     let d: Vec<f64> = (0..n).map(|i| dcol[n - 1 - i]).collect();
     if d.iter().any(|&v| v.is_nan() || v <= 0.0 || v.is_infinite()) {
-        return Err(RlsError::NotPositiveDefinite {
+        return Err(BuildError::NotPositiveDefinite {
             field: "initial_covariance",
         });
     }
@@ -174,7 +177,7 @@ fn ud_factor<T: Scalar>(p: &Mat<T>) -> Result<(Mat<T>, Vec<T>), RlsError> {
 ///     est.update(&phi, 0.5 * phi[0] + 1.5 * phi[1])?;
 /// }
 /// assert!((est.parameters()[1] - 1.5).abs() < 1e-3);
-/// # Ok::<(), selftune_rls::RlsError>(())
+/// # Ok::<(), Box<dyn std::error::Error>>(())
 /// ```
 #[derive(Debug, Clone)]
 pub struct UdRls<T: Scalar = f64> {
@@ -302,9 +305,9 @@ impl<T: Scalar> UdRls<T> {
     pub fn builder(n: usize) -> UdRlsBuilder<T> {
         UdRlsBuilder {
             n,
-            lambda: LambdaSpec::Value(T::one()),
+            lambda: LambdaSpec::Value(from_f64(defaults::FORGETTING_FACTOR)),
             theta0: None,
-            p0: InitialCovariance::Scalar(from_f64(DEFAULT_ALPHA)),
+            p0: InitialCovariance::Scalar(from_f64(defaults::INITIAL_COVARIANCE_SCALE)),
         }
     }
 
@@ -318,9 +321,9 @@ impl<T: Scalar> UdRls<T> {
         &self.d
     }
 
-    /// The unit upper triangular factor `U` as a faer view.
-    pub fn u(&self) -> faer::MatRef<'_, T> {
-        self.u.as_ref()
+    /// The unit upper triangular factor `U`, a read-only view.
+    pub fn u(&self) -> crate::MatrixView<'_, T> {
+        crate::MatrixView::new(&self.u)
     }
 
     fn trace(&self) -> T {

@@ -39,7 +39,7 @@ fn all_estimators(n: usize) -> Vec<Box<dyn Estimator<f64, Error = RlsError>>> {
 
 #[test]
 fn invalid_rls_configurations_are_rejected() {
-    use RlsError::*;
+    use selftune_rls::BuildError::*;
     let e = |b: selftune_rls::RlsBuilder<f64>| b.build().unwrap_err();
     assert_eq!(e(Rls::builder(0)), ZeroParameters);
     for l in [0.0, -0.5, 1.0 + 1e-12, f64::NAN, f64::INFINITY] {
@@ -158,7 +158,7 @@ fn invalid_rls_configurations_are_rejected() {
 
 #[test]
 fn invalid_variant_configurations_are_rejected() {
-    use RlsError::*;
+    use selftune_rls::BuildError::*;
     assert_eq!(
         UdRls::<f64>::builder(0).build().unwrap_err(),
         ZeroParameters
@@ -223,14 +223,15 @@ fn invalid_variant_configurations_are_rejected() {
 
 #[test]
 fn invalid_batch_problems_are_rejected() {
-    use RlsError::*;
+    use selftune_rls::BatchError::{Input, NotEnoughRows, RankDeficient};
+    use selftune_rls::BuildError::*;
     assert_eq!(
         batch::least_squares(&[], 0, &[]).unwrap_err(),
-        ZeroParameters
+        Input(ZeroParameters)
     );
     assert!(matches!(
         batch::least_squares(&[1.0, 2.0, 3.0], 2, &[1.0, 2.0]),
-        Err(LengthMismatch { .. })
+        Err(Input(LengthMismatch { .. }))
     ));
     assert!(matches!(
         batch::least_squares(&[1.0, 2.0], 2, &[1.0]),
@@ -238,7 +239,7 @@ fn invalid_batch_problems_are_rejected() {
     ));
     assert!(matches!(
         batch::least_squares(&[1.0, f64::NAN, 1.0, 1.0, 0.0, 1.0], 2, &[1.0; 3]),
-        Err(NonFinite { .. })
+        Err(Input(NonFinite { .. }))
     ));
     // two identical columns
     let phi = [1.0, 1.0, 2.0, 2.0, 3.0, 3.0];
@@ -250,7 +251,7 @@ fn invalid_batch_problems_are_rejected() {
     let op = OperatingPoint::absolute();
     assert!(matches!(
         batch::fit_arx(orders, &[0.0; 5], &[0.0; 6], op),
-        Err(LengthMismatch { .. })
+        Err(Input(LengthMismatch { .. }))
     ));
     assert!(matches!(
         batch::fit_arx(orders, &[0.0; 5], &[0.0; 5], op),
@@ -263,11 +264,11 @@ fn invalid_batch_problems_are_rejected() {
     ));
     assert!(matches!(
         batch::regularized(&[1.0], 1, &[1.0], &[0.0], &[-1.0], 1.0),
-        Err(NotPositiveDefinite { .. })
+        Err(Input(NotPositiveDefinite { .. }))
     ));
     assert!(matches!(
         batch::regularized(&[1.0], 1, &[1.0], &[0.0], &[1.0], 0.0),
-        Err(InvalidForgettingFactor { .. })
+        Err(Input(InvalidForgettingFactor { .. }))
     ));
 }
 

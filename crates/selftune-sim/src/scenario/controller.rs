@@ -10,7 +10,8 @@ use selftune_core::{
     OperatingPoint,
 };
 use selftune_rls::{
-    CovarianceUpdate, Forgetting, KalmanEstimator, NormalizedGradient, Rls, RlsError, UdRls,
+    BuildError, CovarianceUpdate, Forgetting, KalmanEstimator, NormalizedGradient, Rls, RlsError,
+    UdRls,
 };
 
 use super::{EstimatorSection, Scenario, ScenarioError};
@@ -169,13 +170,13 @@ pub struct Prior {
 ///
 /// # Errors
 ///
-/// The estimator crate's [`RlsError`] for an option it refuses, or an
+/// The estimator crate's [`BuildError`] for an option it refuses, or an
 /// unknown `kind`.
 pub fn build_estimator(
     e: &EstimatorSection,
     n: usize,
     prior: &Prior,
-) -> Result<BoxedEstimator, RlsError> {
+) -> Result<BoxedEstimator, BuildError> {
     let theta0 = prior.theta0.clone().or_else(|| e.theta0.clone());
     let p0 = prior.p0.clone();
     let alpha = e.p0.unwrap_or(1000.0);
@@ -249,7 +250,7 @@ pub fn build_estimator(
             }
             Ok(Box::new(b.build()?))
         }
-        _ => Err(RlsError::InvalidOption {
+        _ => Err(BuildError::InvalidOption {
             field: "kind",
             reason: "unknown estimator kind (expected rls, ud, kalman or ngrad)",
         }),
