@@ -113,23 +113,53 @@ proptest! {
         prop_assert!(err < tol, "relative difference {err:e} > {tol:e} (cond {})", fit.condition_number);
     }
 
-    /// |a-posteriori error| ≤ |a-priori error| at every step, and P stays exactly
-    /// symmetric and positive definite (faer Cholesky) over a long random run.
+    /// |a-posteriori error| ≤ |a-priori error| at every step, and more: the
+    /// a-posteriori error is exactly `ε_post = λ ε_prior / (λ + φᵀPφ)` (with
+    /// `P` before the update), which a frozen or mis-scaled gain violates. P
+    /// stays exactly symmetric and positive definite (faer Cholesky) over a long
+    /// random run, also on ill-conditioned regressors (`conditioning` > 1: the
+    /// columns scaled over that range and nearly collinear; for n ≥ 2,
+    /// cond(ΦᵀΦ) ≥ 10⁹, and about 10¹⁴ with the spread 10⁵).
     #[test]
     fn a_posteriori_bound_and_spd_over_long_runs(
         seed in any::<u64>(), n in 1usize..=10,
         lambda in prop::sample::select(vec![1.0, 0.999, 0.98, 0.9]),
         form in prop::sample::select(vec![CovarianceUpdate::Standard, CovarianceUpdate::Symmetrized, CovarianceUpdate::Joseph]),
+        conditioning in prop::sample::select(vec![1.0, 1e3, 1e5]),
     ) {
         let mut r = rng(seed);
-        let (_, phi, y) = random_regression(&mut r, n, 2000, 0.5);
+        let (_, phi, y) = if conditioning > 1.0 {
+            ill_conditioned_regression(&mut r, n, 2000, 0.5, conditioning)
+        } else {
+            random_regression(&mut r, n, 2000, 0.5)
+        };
+        if conditioning > 1.0 && n >= 2 {
+            let cond = information_condition(&phi, n);
+            prop_assert!(cond >= 1e9, "the ill-conditioned case has cond(ΦᵀΦ) = {cond:e} only");
+        }
         let mut est = Rls::builder(n).forgetting_factor(lambda).covariance_update(form).build().unwrap();
         for (k, (row, &yt)) in phi.chunks(n).zip(&y).enumerate() {
+            let theta_before = est.parameters().to_vec();
             est.update(row, yt).unwrap();
             let d = est.diagnostics();
             prop_assert!(
                 d.a_posteriori_error.abs() <= d.a_priori_error.abs() * (1.0 + 1e-12) + 1e-14,
                 "step {k}: |post| {} > |prior| {}", d.a_posteriori_error, d.a_priori_error
+            );
+            // ε_post = λ ε / (λ + r), r = φᵀP_{k−1}φ; both sides are computed
+            // from y − φᵀθ̂ in rounding, so the tolerance scales with those
+            // terms (before and after the update) and with ε itself.
+            let r_k = d.excitation.expect("an adapting step reports φᵀPφ");
+            let l = d.forgetting_factor.expect("RLS reports its λ");
+            let expected = l * d.a_priori_error / (l + r_k);
+            let terms: f64 = yt.abs()
+                + row.iter().zip(&theta_before).map(|(p, t)| (p * t).abs()).sum::<f64>()
+                + row.iter().zip(est.parameters()).map(|(p, t)| (p * t).abs()).sum::<f64>();
+            let tol = 1e-9 * (terms + d.a_priori_error.abs());
+            prop_assert!(
+                (d.a_posteriori_error - expected).abs() <= tol,
+                "step {k}: ε_post {} but λε/(λ + φᵀPφ) = {expected} (tolerance {tol:e})",
+                d.a_posteriori_error
             );
             if k % 97 == 0 {
                 let p = covariance_of(&est);

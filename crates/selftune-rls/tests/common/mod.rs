@@ -76,6 +76,42 @@ pub fn random_regression(
     (theta, phi, y)
 }
 
+/// Ill-conditioned regressors and outputs `y = φᵀθ + noise`: a common random
+/// component shared by every column (so they are nearly collinear) plus an
+/// independent one, with column `j` scaled by `spread^{−j/(n−1)}` (from 1 down
+/// to `1/spread`). `cond(ΦᵀΦ)` grows roughly as `spread²` times the collinearity.
+pub fn ill_conditioned_regression(
+    rng: &mut ChaCha8Rng,
+    n: usize,
+    rows: usize,
+    noise: f64,
+    spread: f64,
+) -> (Vec<f64>, Vec<f64>, Vec<f64>) {
+    let theta: Vec<f64> = (0..n).map(|_| rng.random_range(-2.0..2.0)).collect();
+    let scale: Vec<f64> = (0..n)
+        .map(|j| {
+            if n > 1 {
+                spread.powf(-(j as f64) / (n - 1) as f64)
+            } else {
+                1.0
+            }
+        })
+        .collect();
+    let mut phi = Vec::with_capacity(rows * n);
+    let mut y = Vec::with_capacity(rows);
+    for _ in 0..rows {
+        let common: f64 = rng.random_range(-1.0..1.0);
+        let row: Vec<f64> = scale
+            .iter()
+            .map(|&s| s * (common + 1e-2 * rng.random_range(-1.0..1.0)))
+            .collect();
+        let v: f64 = row.iter().zip(&theta).map(|(p, t)| p * t).sum();
+        y.push(v + noise * rng.random_range(-1.0..1.0));
+        phi.extend(row);
+    }
+    (theta, phi, y)
+}
+
 /// A random SPD matrix `M Mᵀ + c·I`, row-major.
 pub fn random_spd(rng: &mut ChaCha8Rng, n: usize, c: f64) -> Vec<f64> {
     let m: Vec<f64> = (0..n * n).map(|_| rng.random_range(-1.0..1.0)).collect();
@@ -141,6 +177,18 @@ pub fn min_information(phi: &[f64], n: usize) -> f64 {
             .sum::<f64>()
     });
     m.self_adjoint_eigenvalues(Side::Lower).unwrap()[0]
+}
+
+/// `cond(ΦᵀΦ) = λ_max/λ_min` by faer's symmetric eigenvalues.
+pub fn information_condition(phi: &[f64], n: usize) -> f64 {
+    let rows = phi.len() / n;
+    let m = Mat::from_fn(n, n, |i, j| {
+        (0..rows)
+            .map(|t| phi[t * n + i] * phi[t * n + j])
+            .sum::<f64>()
+    });
+    let ev = m.self_adjoint_eigenvalues(Side::Lower).unwrap();
+    ev[n - 1] / ev[0]
 }
 
 /// The proptest configuration of this crate: `cases` cases (or `PROPTEST_CASES`)
