@@ -53,55 +53,98 @@ fn data_with_constant_stretch(
     (rows, ys)
 }
 
-/// Every variant with a covariance, with a name and the bound it promises on trace(P).
-fn guarded_variants(n: usize, lambda: f64, alpha: f64) -> Vec<(&'static str, Boxed, Option<f64>)> {
+/// What a variant promises about `trace(P)` over a run with a quiet stretch.
+#[derive(Debug, Clone, Copy)]
+enum Promise {
+    /// `trace(P) ≤ bound` at every step (a trace bound, a constant trace,
+    /// diagonal bounds `max` (`n·max`), a reset every `m` samples
+    /// (`tr P₀·λ^{−m}`: between resets `P ≤ λ^{−m} P₀`)).
+    TraceAtMost(f64),
+    /// Directional forgetting: information is only forgotten along φ, so no
+    /// wind-up (`trace(P) ≤ 1.5 tr P₀`).
+    NoWindup,
+    /// Kalman: `P_k ≤ P_{k−1} + R1`, so `tr P_k ≤ tr P₀ + k·tr R1` and each step
+    /// adds at most `tr R1`: linear growth, not exponential.
+    LinearGrowth {
+        /// `tr R1`.
+        trace_r1: f64,
+    },
+    /// No guard: UD and Joseph are numerical forms of the same update and wind
+    /// up exactly as plain forgetting does (their peak trace equals plain's
+    /// to 1e-6 relative).
+    SameWindupAsPlain,
+    /// Resetting *when the trace falls below* a threshold protects against a
+    /// vanishing gain, not against wind-up (as `docs/estimation.md` says): the
+    /// trace still grows by more than 10³ over the quiet stretch.
+    Unbounded,
+}
+
+/// Every variant with a covariance, with a name and the promise it makes on trace(P).
+fn guarded_variants(n: usize, lambda: f64, alpha: f64) -> Vec<(&'static str, Boxed, Promise)> {
     let b = || {
         Rls::builder(n)
             .forgetting_factor(lambda)
             .initial_covariance_scalar(alpha)
     };
     let tr0 = alpha * n as f64;
+    let reset_period = 50u64;
+    let r1 = 1e-4;
     vec![
         (
             "directional",
             Box::new(b().forgetting(Forgetting::Directional).build().unwrap()) as Boxed,
-            None,
+            Promise::NoWindup,
         ),
         (
             "trace bound",
             Box::new(b().trace_bound(10.0 * tr0).build().unwrap()),
-            Some(10.0 * tr0),
+            Promise::TraceAtMost(10.0 * tr0),
         ),
         (
             "constant trace",
             Box::new(b().constant_trace(tr0).build().unwrap()),
-            Some(tr0 * (1.0 + 1e-9)),
+            Promise::TraceAtMost(tr0 * (1.0 + 1e-9)),
         ),
         (
             "diagonal bounds",
             Box::new(b().diagonal_bounds(1e-6, 10.0 * alpha).build().unwrap()),
-            Some(10.0 * alpha * n as f64),
+            Promise::TraceAtMost(10.0 * alpha * n as f64),
         ),
         (
             "reset schedule",
             Box::new(
-                b().covariance_reset(CovarianceReset::Every { samples: 50 })
-                    .build()
-                    .unwrap(),
+                b().covariance_reset(CovarianceReset::Every {
+                    samples: reset_period,
+                })
+                .build()
+                .unwrap(),
             ),
-            None,
+            Promise::TraceAtMost(tr0 * lambda.powi(-(reset_period as i32))),
+        ),
+        (
+            "reset below a trace",
+            Box::new(
+                b().covariance_reset(CovarianceReset::WhenTraceBelow {
+                    min_trace: 0.5 * tr0,
+                })
+                .build()
+                .unwrap(),
+            ),
+            Promise::Unbounded,
         ),
         (
             "kalman",
             Box::new(
                 KalmanEstimator::builder(n)
                     .initial_covariance_scalar(alpha)
-                    .process_noise_scalar(1e-4)
+                    .process_noise_scalar(r1)
                     .measurement_variance(1.0)
                     .build()
                     .unwrap(),
             ),
-            None,
+            Promise::LinearGrowth {
+                trace_r1: r1 * n as f64,
+            },
         ),
         (
             "ud",
@@ -112,7 +155,7 @@ fn guarded_variants(n: usize, lambda: f64, alpha: f64) -> Vec<(&'static str, Box
                     .build()
                     .unwrap(),
             ),
-            None,
+            Promise::SameWindupAsPlain,
         ),
         (
             "joseph",
@@ -121,7 +164,7 @@ fn guarded_variants(n: usize, lambda: f64, alpha: f64) -> Vec<(&'static str, Box
                     .build()
                     .unwrap(),
             ),
-            None,
+            Promise::SameWindupAsPlain,
         ),
     ]
 }
@@ -132,8 +175,12 @@ proptest! {
     /// Over a run with a long constant-input stretch, plain exponential
     /// forgetting winds up (trace(P) grows by more than three orders of
     /// magnitude), while every variant keeps P exactly symmetric (UD: by
-    /// construction), positive definite and finite, and the bounded variants
-    /// keep their bound.
+    /// construction), positive definite and finite, and each keeps the
+    /// promise it makes on trace(P), checked at every step ([`Promise`]):
+    /// the guards their bound, Kalman its linear growth, directional
+    /// forgetting no wind-up; UD and Joseph (no guard) wind up exactly like
+    /// plain forgetting, and resetting when the trace falls below a threshold
+    /// does not bound the growth.
     #[test]
     fn guards_prevent_windup_that_plain_forgetting_shows(
         seed in any::<u64>(), na in 1usize..=3, nb in 1usize..=3,
@@ -146,6 +193,7 @@ proptest! {
         let hold = (5.0 * std::f64::consts::LN_10 / -lambda.ln()).ceil() as usize;
         let (phi, y) = data_with_constant_stretch(seed, orders, &theta, hold);
         let alpha = 1.0;
+        let tr0 = alpha * n as f64;
 
         let mut plain = Rls::builder(n).forgetting_factor(lambda).initial_covariance_scalar(alpha).build().unwrap();
         let mut trace_before = 0.0;
@@ -159,10 +207,30 @@ proptest! {
         prop_assert!(trace_max > 1e3 * trace_before,
             "plain forgetting did not wind up: {trace_before:e} -> {trace_max:e}");
 
-        for (name, mut est, bound) in guarded_variants(n, lambda, alpha) {
+        for (name, mut est, promise) in guarded_variants(n, lambda, alpha) {
             let mut est_max: f64 = 0.0;
+            let (mut stretch_start, mut stretch_max) = (0.0, 0.0f64);
+            let mut previous = tr0;
             for (k, (row, &yt)) in phi.chunks(n).zip(&y).enumerate() {
                 est.update(row, yt).unwrap();
+                let tk = est.diagnostics().trace_p.unwrap();
+                if k == 199 { stretch_start = tk; }
+                if k >= 200 { stretch_max = stretch_max.max(tk); }
+                match promise {
+                    Promise::TraceAtMost(b) => {
+                        prop_assert!(tk <= b * (1.0 + 1e-12), "{name}: trace {tk} above its bound {b} at {k}");
+                    }
+                    Promise::LinearGrowth { trace_r1 } => {
+                        let steps = (k + 1) as f64;
+                        let bound = tr0 + steps * trace_r1;
+                        prop_assert!(tk <= bound * (1.0 + 1e-12),
+                            "{name}: trace {tk} above tr P₀ + k·tr R1 = {bound} at {k}");
+                        prop_assert!(tk - previous <= trace_r1 * (1.0 + 1e-9) + 1e-12 * previous,
+                            "{name}: one step added {} > tr R1 = {trace_r1} at {k}", tk - previous);
+                    }
+                    _ => {}
+                }
+                previous = tk;
                 if k % 23 == 0 || k == y.len() - 1 {
                     let p = covariance_of(&est);
                     prop_assert!(exactly_symmetric(&p, n), "{name}: P not symmetric at {k}");
@@ -173,14 +241,25 @@ proptest! {
                         let worst = (0..n).map(|i| p[i * n + i]).fold(0.0, f64::max);
                         prop_assert!(worst <= 10.0 * alpha * (1.0 + 1e-12), "diagonal {worst} above its bound");
                     }
-                    if let Some(b) = bound {
+                    if let Promise::TraceAtMost(b) = promise {
                         prop_assert!(t <= b * (1.0 + 1e-12), "{name}: trace {t} above its bound {b}");
                     }
                 }
             }
-            if name == "directional" {
-                // information is only forgotten along φ: no wind-up
-                prop_assert!(est_max <= 1.5 * alpha * n as f64, "{name}: wound up to {est_max:e}");
+            match promise {
+                Promise::NoWindup => {
+                    // information is only forgotten along φ: no wind-up
+                    prop_assert!(est_max <= 1.5 * alpha * n as f64, "{name}: wound up to {est_max:e}");
+                }
+                Promise::SameWindupAsPlain => {
+                    prop_assert!((stretch_max - trace_max).abs() <= 1e-6 * trace_max,
+                        "{name}: peak trace {stretch_max:e}, plain forgetting's {trace_max:e}");
+                }
+                Promise::Unbounded => {
+                    prop_assert!(stretch_max > 1e3 * stretch_start,
+                        "{name}: did not wind up ({stretch_start:e} -> {stretch_max:e})");
+                }
+                _ => {}
             }
         }
     }
