@@ -200,3 +200,43 @@ proptest! {
         prop_assert!(fit.residual_variance < 1e-20);
     }
 }
+
+/// The model generator explores what plants have: over 400 second-order draws
+/// it gives complex pairs and real roots, roots of modulus ≥ 0.9 (slow or
+/// lightly damped modes) and, always, a stable `A` (every root inside 0.98).
+/// (The earlier generator gave only real roots in ±0.8, which this fails.)
+#[test]
+fn random_arx_explores_complex_and_slow_poles() {
+    let mut r = rng(11);
+    let orders = ArxOrders::new(2, 1, 1).unwrap();
+    let (mut complex, mut real, mut slow) = (0, 0, 0);
+    for _ in 0..400 {
+        let theta = random_arx(&mut r, orders);
+        // z² + a1 z + a2 = 0
+        let (a1, a2) = (theta[0], theta[1]);
+        let disc = a1 * a1 - 4.0 * a2;
+        let modulus = if disc < 0.0 {
+            complex += 1;
+            a2.sqrt()
+        } else {
+            real += 1;
+            let s = disc.sqrt();
+            ((-a1 + s) / 2.0).abs().max(((-a1 - s) / 2.0).abs())
+        };
+        assert!(
+            modulus <= 0.98 + 1e-12,
+            "unstable or too slow: |p| = {modulus}"
+        );
+        if modulus >= 0.9 {
+            slow += 1;
+        }
+    }
+    assert!(
+        complex >= 100 && real >= 100,
+        "complex {complex}, real {real}"
+    );
+    assert!(
+        slow >= 60,
+        "only {slow} of 400 models have a root of modulus ≥ 0.9"
+    );
+}

@@ -7,19 +7,45 @@ use rand::{Rng, SeedableRng};
 use rand_chacha::ChaCha8Rng;
 use selftune_core::{ArxOrders, ArxRegressor, Estimator};
 
-/// A random stable `A` (real roots of modulus ≤ 0.8) and a random `B`.
-/// Returns `θ = [a1 … a_na, b0 … b_{nb−1}]`.
+/// A random stable `A` and a random `B`. Returns
+/// `θ = [a1 … a_na, b0 … b_{nb−1}]`.
+///
+/// The roots of `A` explore what a plant has: complex pairs (with
+/// probability 1/2 while two roots remain) as well as real roots of either
+/// sign, and one root (or pair) in four near the unit circle, of modulus in
+/// `[0.9, 0.98]`; the others have modulus below 0.9.
 pub fn random_arx(rng: &mut ChaCha8Rng, orders: ArxOrders) -> Vec<f64> {
-    // A(z) = Π (1 − r_i z⁻¹)
+    // A(z) = Π (1 − r_i z⁻¹) Π (1 − 2ρ cos ω z⁻¹ + ρ² z⁻²)
     let mut a = vec![1.0];
-    for _ in 0..orders.na() {
-        let r: f64 = rng.random_range(-0.8..0.8);
-        let mut next = vec![0.0; a.len() + 1];
+    let times = |a: &[f64], f: &[f64]| {
+        let mut next = vec![0.0; a.len() + f.len() - 1];
         for (k, &c) in a.iter().enumerate() {
-            next[k] += c;
-            next[k + 1] -= r * c;
+            for (l, &d) in f.iter().enumerate() {
+                next[k + l] += c * d;
+            }
         }
-        a = next;
+        next
+    };
+    let mut left = orders.na();
+    while left > 0 {
+        let modulus: f64 = if rng.random_range(0..4) == 0 {
+            rng.random_range(0.9..=0.98)
+        } else {
+            rng.random_range(0.0..0.9)
+        };
+        if left >= 2 && rng.random::<bool>() {
+            let omega: f64 = rng.random_range(0.05..std::f64::consts::PI - 0.05);
+            a = times(&a, &[1.0, -2.0 * modulus * omega.cos(), modulus * modulus]);
+            left -= 2;
+        } else {
+            let r = if rng.random::<bool>() {
+                modulus
+            } else {
+                -modulus
+            };
+            a = times(&a, &[1.0, -r]);
+            left -= 1;
+        }
     }
     let mut theta: Vec<f64> = a[1..].to_vec();
     for _ in 0..orders.nb() {
