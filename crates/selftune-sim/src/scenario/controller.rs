@@ -1,4 +1,8 @@
 //! The estimators and controllers a scenario can name, behind enums.
+//!
+//! One dispatch style for the whole scenario layer: an enum with one variant
+//! per implementation and [`delegate!`](super::delegate) forwarding each trait
+//! method to the variant (static dispatch, no allocation per step).
 
 use selftune_control::{Action, ControlConfigError};
 use selftune_control::{
@@ -7,17 +11,73 @@ use selftune_control::{
 };
 use selftune_core::{
     ArxOrders, Controller, ControllerError, ControllerErrorKind, Diagnostics, Estimator, Health,
-    OperatingPoint,
+    OperatingPoint, Unsupported,
 };
 use selftune_rls::{
-    BuildError, CovarianceUpdate, Forgetting, KalmanEstimator, NormalizedGradient, Rls, RlsError,
+    defaults, BuildError, CovarianceUpdate, Forgetting, KalmanEstimator, NormalizedGradient, Rls,
+    RlsError,
     UdRls,
 };
 
-use super::{EstimatorSection, Scenario, ScenarioError};
+use super::{
+    B0SignKind, ControllerLaw, CovarianceForm, EstimatorMethod, EstimatorSection,
+    FallbackKind, ForgettingKind, GmvSection, RegulatorSection, Scenario, ScenarioError,
+    UStarKind, VariablesKind,
+};
 
-/// Any estimator of `selftune-rls` (they share the error type).
-pub type BoxedEstimator = Box<dyn Estimator<f64, Error = RlsError> + Send>;
+/// The estimators a scenario can name (they share the error type [`RlsError`]).
+#[derive(Debug, Clone)]
+#[non_exhaustive]
+pub enum ScenarioEstimator {
+    /// Recursive least squares.
+    Rls(Box<Rls<f64>>),
+    /// Bierman's UD-factorized RLS.
+    Ud(Box<UdRls<f64>>),
+    /// Kalman-filter estimation.
+    Kalman(Box<KalmanEstimator<f64>>),
+    /// The normalized gradient.
+    Ngrad(Box<NormalizedGradient<f64>>),
+}
+
+macro_rules! estimator {
+    ($self:expr, $e:ident => $body:expr) => {
+        super::delegate!($self, ScenarioEstimator { Rls, Ud, Kalman, Ngrad }, $e => $body)
+    };
+}
+
+impl Estimator<f64> for ScenarioEstimator {
+    type Error = RlsError;
+    fn update(&mut self, phi: &[f64], y: f64) -> Result<f64, RlsError> {
+        estimator!(self, e => e.update(phi, y))
+    }
+    fn parameters(&self) -> &[f64] {
+        estimator!(self, e => e.parameters())
+    }
+    fn reset(&mut self) {
+        estimator!(self, e => e.reset())
+    }
+    fn n_parameters(&self) -> usize {
+        estimator!(self, e => e.n_parameters())
+    }
+    fn predict(&self, phi: &[f64]) -> f64 {
+        estimator!(self, e => e.predict(phi))
+    }
+    fn residual(&self, phi: &[f64], y: f64) -> f64 {
+        estimator!(self, e => e.residual(phi, y))
+    }
+    fn covariance(&self, out: &mut [f64]) -> Result<(), Unsupported> {
+        estimator!(self, e => e.covariance(out))
+    }
+    fn diagnostics(&self) -> Diagnostics<f64> {
+        estimator!(self, e => e.diagnostics())
+    }
+    fn set_adaptation(&mut self, enabled: bool) -> Result<(), Unsupported> {
+        estimator!(self, e => e.set_adaptation(enabled))
+    }
+    fn adaptation_enabled(&self) -> bool {
+        estimator!(self, e => e.adaptation_enabled())
+    }
+}
 
 /// The adaptive designs a scenario can name.
 #[derive(Debug)]
@@ -31,10 +91,7 @@ pub enum ScenarioDesign {
 
 macro_rules! design {
     ($self:expr, $d:ident => $e:expr) => {
-        match $self {
-            ScenarioDesign::Gmv($d) => $e,
-            ScenarioDesign::PolePlacement($d) => $e,
-        }
+        super::delegate!($self, ScenarioDesign { Gmv, PolePlacement }, $d => $e)
     };
 }
 
@@ -57,7 +114,7 @@ impl Design<f64> for ScenarioDesign {
 }
 
 /// The self-tuning regulator a scenario builds.
-pub type ScenarioRegulator = SelfTuningRegulator<BoxedEstimator, ScenarioDesign, f64>;
+pub type ScenarioRegulator = SelfTuningRegulator<ScenarioEstimator, ScenarioDesign, f64>;
 
 /// The feedback controller a scenario builds.
 #[non_exhaustive]
@@ -70,10 +127,7 @@ pub enum ScenarioController {
 
 macro_rules! ctrl {
     ($self:expr, $c:ident => $e:expr) => {
-        match $self {
-            ScenarioController::Regulator($c) => $e,
-            ScenarioController::Pi($c) => $e,
-        }
+        super::delegate!($self, ScenarioController { Regulator, Pi }, $c => $e)
     };
 }
 
@@ -142,12 +196,12 @@ pub(crate) fn orders(s: &Scenario, e: &EstimatorSection) -> Result<ArxOrders, Sc
         .map_err(|err| s.error_at("estimator", err.to_string()))
 }
 
-/// The names `a1…a_na, b0…b_{nb−1}(, c)`.
+/// The names `a1…a_na, b0…b_{nb−1}(, bias)` of θ's entries.
 pub fn parameter_names(orders: ArxOrders) -> Vec<String> {
     let mut names: Vec<String> = (1..=orders.na()).map(|i| format!("a{i}")).collect();
     names.extend((0..orders.nb()).map(|j| format!("b{j}")));
     if orders.has_constant() {
-        names.push("c".into());
+        names.push("bias".into());
     }
     names
 }
@@ -164,97 +218,99 @@ pub struct Prior {
 /// Builds the estimator an `[estimator]` section describes, for `n` parameters,
 /// with a prior that overrides the section's `theta0`/`p0`.
 ///
-/// Defaults: λ = 1, P₀ = 1000·I (`p0`), θ₀ = 0. `kalman` uses `r1` (0) as
-/// the random-walk variance of every parameter and `r2` (1) as the
-/// measurement variance; `ngrad` uses `gain` (0.5) and `normalization_bias` (1).
+/// A key the section leaves out takes the library's default, from
+/// [`selftune_rls::defaults`] (the same as the estimator's builder): λ = 1,
+/// P₀ = 10⁴·I, θ₀ = 0; `kalman` R1 = 0.1·I, R2 = 1; `ngrad` γ = 1, bias = ε.
 ///
 /// # Errors
 ///
-/// The estimator crate's [`BuildError`] for an option it refuses, or an
-/// unknown `kind`.
+/// The estimator crate's [`BuildError`] for an option it refuses.
 pub fn build_estimator(
     e: &EstimatorSection,
     n: usize,
     prior: &Prior,
-) -> Result<BoxedEstimator, BuildError> {
-    let theta0 = prior.theta0.clone().or_else(|| e.theta0.clone());
-    let p0 = prior.p0.clone();
-    let alpha = e.p0.unwrap_or(1000.0);
-    match e.kind.as_str() {
-        "rls" => {
-            let mut b = Rls::builder(n);
-            if let Some(l) = e.forgetting_factor {
-                b = b.forgetting_factor(l);
-            }
-            if let Some(t) = &theta0 {
+) -> Result<ScenarioEstimator, BuildError> {
+    let theta0 = prior.theta0.as_deref().or(e.theta0.as_deref());
+    let p0 = |scalar: Option<f64>| match &prior.p0 {
+        Some(p0) => Covariance::Matrix(p0),
+        None => Covariance::Scalar(scalar.unwrap_or(defaults::INITIAL_COVARIANCE_SCALE)),
+    };
+    Ok(match &e.method {
+        EstimatorMethod::Rls(r) => {
+            let mut b = Rls::builder(n)
+                .forgetting_factor(r.forgetting_factor.unwrap_or(defaults::FORGETTING_FACTOR));
+            if let Some(t) = theta0 {
                 b = b.initial_parameters(t);
             }
-            b = match &p0 {
-                Some(p0) => b.initial_covariance(p0),
-                None => b.initial_covariance_scalar(alpha),
+            b = match p0(r.p0) {
+                Covariance::Matrix(p) => b.initial_covariance(p),
+                Covariance::Scalar(a) => b.initial_covariance_scalar(a),
             };
-            if let Some(form) = e.covariance_update.as_deref() {
+            if let Some(form) = r.covariance_update {
                 b = b.covariance_update(match form {
-                    "joseph" => CovarianceUpdate::Joseph,
-                    "symmetric" => CovarianceUpdate::Symmetrized,
-                    _ => CovarianceUpdate::Standard,
+                    CovarianceForm::Joseph => CovarianceUpdate::Joseph,
+                    CovarianceForm::Symmetric => CovarianceUpdate::Symmetrized,
+                    CovarianceForm::Standard => CovarianceUpdate::Standard,
                 });
             }
-            if e.forgetting.as_deref() == Some("directional") {
+            if r.forgetting == Some(ForgettingKind::Directional) {
                 b = b.forgetting(Forgetting::Directional);
             }
-            if let Some(t) = e.trace_bound {
+            if let Some(t) = r.trace_bound {
                 b = b.trace_bound(t);
             }
-            if let Some(t) = e.constant_trace {
+            if let Some(t) = r.constant_trace {
                 b = b.constant_trace(t);
             }
-            if let Some(w) = e.dead_zone {
+            if let Some(w) = r.dead_zone {
                 b = b.dead_zone(w);
             }
-            Ok(Box::new(b.build()?))
+            ScenarioEstimator::Rls(Box::new(b.build()?))
         }
-        "ud" => {
-            let mut b = UdRls::builder(n);
-            if let Some(l) = e.forgetting_factor {
-                b = b.forgetting_factor(l);
-            }
-            if let Some(t) = &theta0 {
+        EstimatorMethod::Ud(u) => {
+            let mut b = UdRls::builder(n)
+                .forgetting_factor(u.forgetting_factor.unwrap_or(defaults::FORGETTING_FACTOR));
+            if let Some(t) = theta0 {
                 b = b.initial_parameters(t);
             }
-            b = match &p0 {
-                Some(p0) => b.initial_covariance(p0),
-                None => b.initial_covariance_scalar(alpha),
+            b = match p0(u.p0) {
+                Covariance::Matrix(p) => b.initial_covariance(p),
+                Covariance::Scalar(a) => b.initial_covariance_scalar(a),
             };
-            Ok(Box::new(b.build()?))
+            ScenarioEstimator::Ud(Box::new(b.build()?))
         }
-        "kalman" => {
+        EstimatorMethod::Kalman(k) => {
             let mut b = KalmanEstimator::builder(n)
-                .process_noise_scalar(e.r1.unwrap_or(0.0))
-                .measurement_variance(e.r2.unwrap_or(1.0));
-            if let Some(t) = &theta0 {
+                .process_noise_scalar(k.r1.unwrap_or(defaults::KALMAN_PROCESS_NOISE))
+                .measurement_variance(k.r2.unwrap_or(defaults::KALMAN_MEASUREMENT_NOISE));
+            if let Some(t) = theta0 {
                 b = b.initial_parameters(t);
             }
-            b = match &p0 {
-                Some(p0) => b.initial_covariance(p0),
-                None => b.initial_covariance_scalar(alpha),
+            b = match p0(k.p0) {
+                Covariance::Matrix(p) => b.initial_covariance(p),
+                Covariance::Scalar(a) => b.initial_covariance_scalar(a),
             };
-            Ok(Box::new(b.build()?))
+            ScenarioEstimator::Kalman(Box::new(b.build()?))
         }
-        "ngrad" => {
+        EstimatorMethod::Ngrad(g) => {
             let mut b = NormalizedGradient::builder(n)
-                .adaptation_gain(e.gain.unwrap_or(0.5))
-                .normalization_bias(e.normalization_bias.unwrap_or(1.0));
-            if let Some(t) = &theta0 {
+                .adaptation_gain(g.gain.unwrap_or(defaults::GRADIENT_GAIN))
+                .normalization_bias(
+                    g.normalization_bias
+                        .unwrap_or(defaults::GRADIENT_NORMALIZATION_BIAS),
+                );
+            if let Some(t) = theta0 {
                 b = b.initial_parameters(t);
             }
-            Ok(Box::new(b.build()?))
+            ScenarioEstimator::Ngrad(Box::new(b.build()?))
         }
-        _ => Err(BuildError::InvalidOption {
-            field: "kind",
-            reason: "unknown estimator kind (expected rls, ud, kalman or ngrad)",
-        }),
-    }
+    })
+}
+
+/// P₀ from the prior (a matrix) or the section (`p0·I`).
+enum Covariance<'a> {
+    Matrix(&'a [f64]),
+    Scalar(f64),
 }
 
 fn scenario_estimator(
@@ -262,7 +318,7 @@ fn scenario_estimator(
     e: &EstimatorSection,
     n: usize,
     prior: &Prior,
-) -> Result<BoxedEstimator, ScenarioError> {
+) -> Result<ScenarioEstimator, ScenarioError> {
     build_estimator(e, n, prior).map_err(|err| s.error_at("estimator", err.to_string()))
 }
 
@@ -279,93 +335,103 @@ fn control_error(s: &Scenario, e: ControlConfigError) -> ScenarioError {
     s.error_at("controller", e.to_string())
 }
 
-/// Builds the feedback controller of `[controller]`.
+/// The actuator of `[controller]` (`limits`, `rate_limit`), if limited.
+fn actuator(s: &Scenario, start: Start) -> Result<Option<Actuator<f64>>, ScenarioError> {
+    let Some((lo, hi)) = start.limits else {
+        return Ok(None);
+    };
+    let mut a =
+        Actuator::new(lo, hi).map_err(|err| s.error_at("controller.limits", err.to_string()))?;
+    if let Some(rate) = s.controller.rate_limit {
+        a = a
+            .with_rate_limit(rate * start.sample_time)
+            .map_err(|err| s.error_at("controller.rate_limit", err.to_string()))?;
+    }
+    Ok(Some(a))
+}
+
+/// Builds the feedback controller of `[controller]` (not open loop).
 pub(crate) fn build_controller(
     s: &Scenario,
     start: Start,
     prior: &Prior,
 ) -> Result<ScenarioController, ScenarioError> {
-    let c = &s.controller;
-    let kind = c.kind.as_str();
-    let actuator = match start.limits {
-        Some((lo, hi)) => {
-            let mut a = Actuator::new(lo, hi)
-                .map_err(|err| s.error_at("controller.limits", err.to_string()))?;
-            if let Some(rate) = c.rate_limit {
-                a = a
-                    .with_rate_limit(rate * start.sample_time)
-                    .map_err(|err| s.error_at("controller.rate_limit", err.to_string()))?;
+    let actuator = actuator(s, start)?;
+    let (design, regulator) = match &s.controller.law {
+        ControllerLaw::Pi(p) => {
+            let mut b = Pi::builder(p.kp, p.ti, start.sample_time).bias(start.u0);
+            if let Some(tt) = p.tracking_time {
+                b = b.tracking_time(tt);
             }
-            Some(a)
+            if let Some(a) = actuator {
+                b = b.actuator(a);
+            }
+            let pi = b.build().map_err(|err| control_error(s, err))?;
+            return Ok(ScenarioController::Pi(Box::new(pi)));
         }
-        None => None,
+        ControllerLaw::Gmv { law, regulator } => (gmv(s, law, start)?, regulator),
+        ControllerLaw::Mv { law, regulator } => (gmv(s, law, start)?, regulator),
+        ControllerLaw::PolePlacement { poles, regulator } => {
+            let mut b = PolePlacement::builder();
+            if let Some(p) = poles {
+                b = b
+                    .closed_loop_poles(p)
+                    .map_err(|err| s.error_at("controller.poles", err.to_string()))?;
+            }
+            let law = b.build().map_err(|err| control_error(s, err))?;
+            (ScenarioDesign::PolePlacement(Box::new(law)), regulator)
+        }
+        ControllerLaw::OpenLoop { .. } => {
+            return Err(s.error_at("controller.kind", "an open loop has no controller"))
+        }
     };
-    if kind == "pi" {
-        let kp =
-            c.kp.ok_or_else(|| s.error_at("controller.kind", "a PI needs `kp`"))?;
-        let ti =
-            c.ti.ok_or_else(|| s.error_at("controller.kind", "a PI needs `ti`"))?;
-        let mut b = Pi::builder(kp, ti, start.sample_time).bias(start.u0);
-        if let Some(tt) = c.tracking_time {
-            b = b.tracking_time(tt);
-        }
-        if let Some(a) = actuator {
-            b = b.actuator(a);
-        }
-        let pi = b.build().map_err(|err| control_error(s, err))?;
-        return Ok(ScenarioController::Pi(Box::new(pi)));
-    }
     let e = s
         .estimator
         .as_ref()
         .ok_or_else(|| s.error_at("controller.kind", "needs an [estimator] section"))?;
     let orders = orders(s, e)?;
-    let design = match kind {
-        "gmv" | "mv" => {
-            let rho = if kind == "mv" {
-                0.0
-            } else {
-                c.control_penalty.unwrap_or(0.0)
-            };
-            let strategy = match c.u_star.as_deref() {
-                Some("fixed") => UStar::Fixed(c.u_star_value.unwrap_or(start.u0)),
-                Some("filtered") => {
-                    let tau = c.u_star_time_constant.unwrap_or(1.0);
-                    UStar::LowPass {
-                        smoothing: (start.sample_time / tau).min(1.0),
-                    }
-                }
-                _ => UStar::Model,
-            };
-            let law = Gmv::builder()
-                .control_penalty(rho)
-                .u_star(strategy)
-                .build()
-                .map_err(|err| control_error(s, err))?;
-            ScenarioDesign::Gmv(law)
-        }
-        "pole-placement" => {
-            let mut b = PolePlacement::builder();
-            if let Some(p) = &c.poles {
-                b = b
-                    .closed_loop_poles(p)
-                    .map_err(|err| s.error_at("controller.poles", err.to_string()))?;
-            }
-            ScenarioDesign::PolePlacement(Box::new(b.build().map_err(|err| control_error(s, err))?))
-        }
-        other => {
-            return Err(s.error_at(
-                "controller.kind",
-                format!("the controller \"{other}\" is not available in this build"),
-            ))
-        }
-    };
     let estimator = scenario_estimator(s, e, orders.n_parameters(), prior)?;
-    let mut b = SelfTuningRegulator::builder(orders, estimator, design)
+    let b = SelfTuningRegulator::builder(orders, estimator, design)
         .initial_input(start.u0)
-        .initial_output(start.y0)
-        .incremental(c.incremental.unwrap_or(false));
-    if c.variables.as_deref() == Some("deviation") {
+        .initial_output(start.y0);
+    let b = configure_regulator(s, b, regulator, actuator, start)?;
+    let reg = b.build().map_err(|err| control_error(s, err))?;
+    Ok(ScenarioController::Regulator(Box::new(reg)))
+}
+
+/// The GMV law of `[controller]` (`mv`: ρ = 0).
+fn gmv(s: &Scenario, law: &GmvSection, start: Start) -> Result<ScenarioDesign, ScenarioError> {
+    let strategy = match law.u_star {
+        Some(UStarKind::Fixed) => UStar::Fixed(law.u_star_value.unwrap_or(start.u0)),
+        Some(UStarKind::Filtered) => {
+            let tau = law.u_star_time_constant.unwrap_or(1.0);
+            UStar::LowPass {
+                smoothing: (start.sample_time / tau).min(1.0),
+            }
+        }
+        _ => UStar::Model,
+    };
+    let law = Gmv::builder()
+        .control_penalty(law.control_penalty.unwrap_or(0.0))
+        .u_star(strategy)
+        .build()
+        .map_err(|err| control_error(s, err))?;
+    Ok(ScenarioDesign::Gmv(law))
+}
+
+type RegulatorBuilder =
+    selftune_control::SelfTuningRegulatorBuilder<ScenarioEstimator, ScenarioDesign, f64>;
+
+/// The regulator's keys of `[controller]`.
+fn configure_regulator(
+    s: &Scenario,
+    mut b: RegulatorBuilder,
+    r: &RegulatorSection,
+    actuator: Option<Actuator<f64>>,
+    start: Start,
+) -> Result<RegulatorBuilder, ScenarioError> {
+    b = b.incremental(r.incremental);
+    if r.variables == Some(VariablesKind::Deviation) {
         let op = OperatingPoint::new(start.y0, start.u0)
             .map_err(|err| s.error_at("controller.variables", err.to_string()))?;
         b = b.operating_point(op);
@@ -373,25 +439,24 @@ pub(crate) fn build_controller(
     if let Some(a) = actuator {
         b = b.actuator(a);
     }
-    if let Some(sign) = c.b0_sign.as_deref() {
+    if let Some(sign) = r.b0_sign {
         let sign = match sign {
-            "positive" => B0Sign::Positive,
-            "negative" => B0Sign::Negative,
-            _ => B0Sign::Free,
+            B0SignKind::Positive => B0Sign::Positive,
+            B0SignKind::Negative => B0Sign::Negative,
+            B0SignKind::Free => B0Sign::Free,
         };
-        let p = B0Projection::new(sign, c.b0_min.unwrap_or(0.0))
+        let p = B0Projection::new(sign, r.b0_min.unwrap_or(0.0))
             .map_err(|err| s.error_at("controller.b0_min", err.to_string()))?;
         b = b.b0_projection(p);
     }
-    if c.fallback.as_deref() == Some("u-star") {
+    if r.fallback == Some(FallbackKind::UStar) {
         b = b.fallback(FallbackPolicy::UStar);
     }
-    if let Some(close_at) = c.close_at {
+    if let Some(close_at) = r.close_at {
         let samples = (close_at / start.sample_time).round() as u64;
         let w = WarmUp::hold(samples, start.u0)
             .map_err(|err| s.error_at("controller.close_at", err.to_string()))?;
         b = b.warm_up(w);
     }
-    let reg = b.build().map_err(|err| control_error(s, err))?;
-    Ok(ScenarioController::Regulator(Box::new(reg)))
+    Ok(b)
 }

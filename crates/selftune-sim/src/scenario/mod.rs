@@ -23,6 +23,18 @@
 //! key's dotted path and its line. Every key, its unit and its default are in
 //! `docs/scenarios.md`.
 
+/// Forwards an expression to the variant of an enum of implementations:
+/// `delegate!(self, Enum { A, B }, x => x.method())`. The scenario layer's one
+/// dispatch style (static, no allocation per step).
+macro_rules! delegate {
+    ($self:expr, $enum:ident { $($variant:ident),+ $(,)? }, $x:ident => $body:expr) => {
+        match $self {
+            $( $enum::$variant($x) => $body, )+
+        }
+    };
+}
+pub(crate) use delegate;
+
 mod controller;
 mod plant;
 mod reader;
@@ -30,75 +42,59 @@ mod run;
 mod schema;
 
 pub use controller::{
-    build_estimator, parameter_names, BoxedEstimator, ControllerFailure, Prior, ScenarioController,
-    ScenarioDesign, ScenarioRegulator,
+    build_estimator, parameter_names, ControllerFailure, Prior, ScenarioController,
+    ScenarioDesign, ScenarioEstimator, ScenarioRegulator,
 };
 pub use plant::ScenarioPlant;
 pub use run::{Identification, ScenarioRun, ScenarioSimulation};
 
-pub use reader::ScenarioError;
+pub use reader::{Choice, ScenarioError};
 pub use schema::{
-    ControllerSection, EstimatorSection, EventSection, IdentificationSection, MetricsSection,
-    NoiseSection, PlantSection, PrbsSection, SimulationSection,
+    ArxSection, B0SignKind, ControllerKind, ControllerLaw, ControllerSection, CovarianceForm,
+    DcMotorSection, DwigSection, DwigSensor, EstimatorKind, EstimatorMethod, EstimatorSection,
+    EventSection, FallbackKind, FopdtSection, ForgettingKind, GmvSection, IdentificationSection,
+    KalmanSection, MetricsSection, NgradSection, NoiseEntryKind, NoiseSection, PiSection,
+    PlantModel, PlantSection, PrbsSection, RegulatorSection, RlsSection, SimulationSection,
+    UStarKind, UdSection, VariablesKind,
 };
 
 use reader::{LineMap, Lines, TableReader};
 use toml::de::DeTable;
 
-/// The numeric keys each plant model accepts in `[plant]` (besides `model`,
-/// `sensor` and `initial_state`).
-pub fn plant_keys(model: &str) -> Option<&'static [&'static str]> {
-    Some(match model {
-        "dwig" => &[
-            "frequency",
-            "pole_pairs",
-            "r1",
-            "r2",
-            "r3",
-            "leakage1",
-            "leakage2",
-            "leakage3",
-            "mutual_leakage",
-            "magnetizing",
-            "turns_ratio",
-            "inertia",
-            "friction",
-            "consumer_resistance",
-            "mechanical_torque",
-            "excitation_voltage",
-        ],
-        "arx" => &["nk", "c", "noise_variance", "noise_seed", "initial_input"],
-        "fopdt" => &["gain", "time_constant", "dead_time", "initial_input"],
-        "dc-motor" => &[
-            "resistance",
-            "inductance",
-            "motor_constant",
-            "inertia",
-            "friction",
-            "load_torque",
-            "initial_input",
-        ],
-        _ => return None,
-    })
-}
+/// The keys of the DWIG reference machine's table a `[plant]` section may set
+/// (the fields of [`selftune_plants::DwigParameters`]).
+pub const DWIG_KEYS: [&str; 16] = [
+    "frequency",
+    "pole_pairs",
+    "r1",
+    "r2",
+    "r3",
+    "leakage1",
+    "leakage2",
+    "leakage3",
+    "mutual_leakage",
+    "magnetizing",
+    "turns_ratio",
+    "inertia",
+    "friction",
+    "consumer_resistance",
+    "mechanical_torque",
+    "excitation_voltage",
+];
 
-/// The array keys each plant model accepts in `[plant]`.
-fn plant_array_keys(model: &str) -> &'static [&'static str] {
-    match model {
-        "arx" => &["a", "b"],
-        _ => &[],
-    }
-}
-
-/// The plant models a scenario can name.
-pub const PLANT_MODELS: [&str; 4] = ["dwig", "arx", "fopdt", "dc-motor"];
-/// The controller kinds a scenario can name.
-pub const CONTROLLER_KINDS: [&str; 5] = ["open-loop", "gmv", "mv", "pole-placement", "pi"];
-/// The estimator kinds a scenario can name.
-pub const ESTIMATOR_KINDS: [&str; 4] = ["rls", "ud", "kalman", "ngrad"];
+/// The keys of a DC motor's parameters a `[plant]` section may set (the
+/// fields of [`selftune_plants::DcMotorParameters`]).
+pub const DC_MOTOR_KEYS: [&str; 6] = [
+    "resistance",
+    "inductance",
+    "motor_constant",
+    "inertia",
+    "friction",
+    "load_torque",
+];
 
 /// A whole run: the plant, the law, the schedule and what to measure.
-#[derive(Debug, Clone, PartialEq, Default)]
+#[derive(Debug, Clone, PartialEq)]
 pub struct Scenario {
     /// `[simulation]`.
     pub simulation: SimulationSection,
@@ -120,18 +116,6 @@ pub struct Scenario {
     pub events: Vec<EventSection>,
     lines: LineMap,
 }
-
-const TOP_KEYS: [&str; 9] = [
-    "simulation",
-    "plant",
-    "controller",
-    "estimator",
-    "noise",
-    "prbs",
-    "identification",
-    "metrics",
-    "event",
-];
 
 fn required<T>(v: Option<T>, t: &TableReader<'_, '_>, key: &str) -> Result<T, ScenarioError> {
     v.ok_or_else(|| t.error_here(key, "is required"))
@@ -215,7 +199,7 @@ impl Scenario {
             let t = TableReader::new(lines, format!("event[{i}]"), table, span, seen);
             events.push(read_event(t)?);
         }
-        root.finish(&TOP_KEYS)?;
+        root.finish()?;
         let s = Scenario {
             simulation,
             plant,
@@ -254,28 +238,11 @@ impl Scenario {
     ///
     /// A [`ScenarioError`] naming the key.
     pub fn check_consistency(&self) -> Result<(), ScenarioError> {
-        let adaptive = matches!(
-            self.controller.kind.as_str(),
-            "gmv" | "mv" | "pole-placement"
-        );
-        if self.controller.kind == "pi" {
-            for key in ["kp", "ti"] {
-                let present = if key == "kp" {
-                    self.controller.kp.is_some()
-                } else {
-                    self.controller.ti.is_some()
-                };
-                if !present {
-                    return Err(
-                        self.error_at("controller.kind", format!("a PI needs `controller.{key}`"))
-                    );
-                }
-            }
-        }
-        if adaptive && self.estimator.is_none() {
+        let kind = self.controller.kind();
+        if kind.is_adaptive() && self.estimator.is_none() {
             return Err(self.error_at(
                 "controller.kind",
-                format!("`{}` needs an [estimator] section", self.controller.kind),
+                format!("`{kind}` needs an [estimator] section"),
             ));
         }
         if self.simulation.sample_time > self.simulation.duration {
@@ -319,160 +286,198 @@ fn read_simulation(mut t: TableReader<'_, '_>) -> Result<SimulationSection, Scen
         seed: t.u64("seed")?.unwrap_or(d.seed),
         divergence_bound: t.positive("divergence_bound")?,
     };
-    t.finish(&[
-        "duration",
-        "sample_time",
-        "plant_step",
-        "seed",
-        "divergence_bound",
-    ])?;
+    t.finish()?;
     Ok(s)
+}
+
+/// The keys of `keys` the table sets, in the order of `keys`.
+fn parameters(
+    t: &mut TableReader<'_, '_>,
+    keys: &[&'static str],
+) -> Result<Vec<(&'static str, f64)>, ScenarioError> {
+    let mut out = Vec::new();
+    for &key in keys {
+        if let Some(v) = t.f64(key)? {
+            out.push((key, v));
+        }
+    }
+    Ok(out)
 }
 
 fn read_plant(mut t: TableReader<'_, '_>) -> Result<PlantSection, ScenarioError> {
-    let model = required(t.choice("model", &PLANT_MODELS)?, &t, "model")?;
-    let keys = plant_keys(&model).unwrap_or(&[]);
-    let arrays = plant_array_keys(&model);
-    let sensor = if model == "dwig" {
-        t.choice("sensor", &["instantaneous", "moving-rms"])?
-    } else {
-        None
-    };
-    let initial_state = t.f64_array("initial_state")?;
-    let mut s = PlantSection {
-        model: model.clone(),
-        sensor,
-        parameters: Vec::new(),
-        arrays: Vec::new(),
-        initial_state,
-    };
-    for key in t.keys() {
-        if keys.contains(&key.as_str()) {
-            if let Some(v) = t.f64(&key)? {
-                s.parameters.push((key, v));
+    let model = required(t.choice::<PlantModel>("model")?, &t, "model")?;
+    let section = match model {
+        PlantModel::Dwig => PlantSection::Dwig(DwigSection {
+            sensor: t.choice("sensor")?,
+            initial_state: t.f64_array("initial_state")?,
+            parameters: parameters(&mut t, &DWIG_KEYS)?,
+        }),
+        PlantModel::Arx => {
+            if t.line_if_present("c").is_some() {
+                return Err(t.error_at_key(
+                    "c",
+                    "the ARX bias constant is now called `bias` (`c` is kept for the noise polynomial C)",
+                ));
             }
-        } else if arrays.contains(&key.as_str()) {
-            if let Some(v) = t.f64_array(&key)? {
-                s.arrays.push((key, v));
-            }
+            PlantSection::Arx(ArxSection {
+                a: required(t.f64_array("a")?, &t, "a")?,
+                b: required(t.f64_array("b")?, &t, "b")?,
+                nk: t.usize_in("nk", 1, 1024)?.unwrap_or(1),
+                bias: t.f64("bias")?,
+                noise_variance: t.non_negative("noise_variance")?,
+                noise_seed: t.u64("noise_seed")?,
+                initial_input: t.f64("initial_input")?.unwrap_or(0.0),
+            })
         }
-    }
-    let mut allowed = vec!["model", "initial_state"];
-    if model == "dwig" {
-        allowed.push("sensor");
-    }
-    allowed.extend_from_slice(keys);
-    allowed.extend_from_slice(arrays);
-    t.finish(&allowed)?;
-    Ok(s)
+        PlantModel::Fopdt => {
+            let d = FopdtSection::default();
+            PlantSection::Fopdt(FopdtSection {
+                gain: t.f64("gain")?.unwrap_or(d.gain),
+                time_constant: t.f64("time_constant")?.unwrap_or(d.time_constant),
+                dead_time: t.f64("dead_time")?.unwrap_or(d.dead_time),
+                initial_input: t.f64("initial_input")?.unwrap_or(d.initial_input),
+            })
+        }
+        PlantModel::DcMotor => PlantSection::DcMotor(DcMotorSection {
+            initial_state: t.f64_array("initial_state")?,
+            initial_input: t.f64("initial_input")?.unwrap_or(0.0),
+            parameters: parameters(&mut t, &DC_MOTOR_KEYS)?,
+        }),
+    };
+    t.finish()?;
+    Ok(section)
 }
 
 fn limits(t: &mut TableReader<'_, '_>) -> Result<Option<(f64, f64)>, ScenarioError> {
-    let line_err = |t: &TableReader<'_, '_>, m: &str| t.error_here("limits", m);
     match t.f64_array("limits")? {
         None => Ok(None),
         Some(v) if v.len() == 2 && v[0] < v[1] => Ok(Some((v[0], v[1]))),
-        Some(_) => Err(line_err(t, "must be [low, high] with low < high")),
+        Some(_) => Err(t.error_here("limits", "must be [low, high] with low < high")),
     }
+}
+
+fn read_gmv(t: &mut TableReader<'_, '_>, penalty: bool) -> Result<GmvSection, ScenarioError> {
+    Ok(GmvSection {
+        control_penalty: if penalty {
+            t.non_negative("control_penalty")?
+        } else {
+            None
+        },
+        u_star: t.choice("u_star")?,
+        u_star_value: t.f64("u_star_value")?,
+        u_star_time_constant: t.positive("u_star_time_constant")?,
+    })
+}
+
+fn read_regulator(t: &mut TableReader<'_, '_>) -> Result<RegulatorSection, ScenarioError> {
+    Ok(RegulatorSection {
+        close_at: t.non_negative("close_at")?,
+        variables: t.choice("variables")?,
+        incremental: t.bool("incremental")?.unwrap_or(false),
+        b0_sign: t.choice("b0_sign")?,
+        b0_min: t.non_negative("b0_min")?,
+        fallback: t.choice("fallback")?,
+    })
 }
 
 fn read_controller(mut t: TableReader<'_, '_>) -> Result<ControllerSection, ScenarioError> {
-    let kind = required(t.choice("kind", &CONTROLLER_KINDS)?, &t, "kind")?;
-    let c = ControllerSection {
-        value: t.f64("value")?,
-        reference: t.f64("reference")?,
-        limits: limits(&mut t)?,
-        rate_limit: t.positive("rate_limit")?,
-        control_penalty: t.non_negative("control_penalty")?,
-        u_star: t.choice("u_star", &["model", "fixed", "filtered"])?,
-        u_star_value: t.f64("u_star_value")?,
-        u_star_time_constant: t.positive("u_star_time_constant")?,
-        close_at: t.non_negative("close_at")?,
-        variables: t.choice("variables", &["absolute", "deviation"])?,
-        incremental: t.bool("incremental")?,
-        b0_sign: t.choice("b0_sign", &["positive", "negative", "free"])?,
-        b0_min: t.non_negative("b0_min")?,
-        fallback: t.choice("fallback", &["hold", "u-star"])?,
-        poles: t.f64_array("poles")?,
-        kp: t.f64("kp")?,
-        ti: t.positive("ti")?,
-        tracking_time: t.positive("tracking_time")?,
-        kind,
-    };
-    if let Some(poles) = &c.poles {
-        if poles.iter().any(|p| p.abs() >= 1.0) {
-            return Err(t.error_here("poles", "every pole must lie inside the unit circle"));
+    let kind = required(t.choice::<ControllerKind>("kind")?, &t, "kind")?;
+    let reference = t.f64("reference")?;
+    let limits = limits(&mut t)?;
+    let rate_limit = t.positive("rate_limit")?;
+    let law = match kind {
+        ControllerKind::OpenLoop => ControllerLaw::OpenLoop {
+            value: t.f64("value")?,
+        },
+        ControllerKind::Gmv => ControllerLaw::Gmv {
+            law: read_gmv(&mut t, true)?,
+            regulator: read_regulator(&mut t)?,
+        },
+        ControllerKind::Mv => ControllerLaw::Mv {
+            law: read_gmv(&mut t, false)?,
+            regulator: read_regulator(&mut t)?,
+        },
+        ControllerKind::PolePlacement => {
+            let poles = t.f64_array("poles")?;
+            if poles.iter().flatten().any(|p| p.abs() >= 1.0) {
+                return Err(t.error_here("poles", "every pole must lie inside the unit circle"));
+            }
+            ControllerLaw::PolePlacement {
+                poles,
+                regulator: read_regulator(&mut t)?,
+            }
         }
-    }
-    t.finish(&[
-        "kind",
-        "value",
-        "reference",
-        "limits",
-        "rate_limit",
-        "control_penalty",
-        "u_star",
-        "u_star_value",
-        "u_star_time_constant",
-        "close_at",
-        "variables",
-        "incremental",
-        "b0_sign",
-        "b0_min",
-        "fallback",
-        "poles",
-        "kp",
-        "ti",
-        "tracking_time",
-    ])?;
-    Ok(c)
+        ControllerKind::Pi => {
+            let kp = t.f64("kp")?;
+            let ti = t.positive("ti")?;
+            let tracking_time = t.positive("tracking_time")?;
+            let (Some(kp), Some(ti)) = (kp, ti) else {
+                let key = if kp.is_none() { "kp" } else { "ti" };
+                let line = t.line_if_present("kind").unwrap_or(t.line());
+                return Err(ScenarioError {
+                    line,
+                    key: t.key_path("kind"),
+                    message: format!("a PI needs `controller.{key}`"),
+                });
+            };
+            ControllerLaw::Pi(PiSection {
+                kp,
+                ti,
+                tracking_time,
+            })
+        }
+    };
+    t.finish()?;
+    Ok(ControllerSection {
+        reference,
+        limits,
+        rate_limit,
+        law,
+    })
 }
 
 fn read_estimator(mut t: TableReader<'_, '_>) -> Result<EstimatorSection, ScenarioError> {
-    let e = EstimatorSection {
-        kind: t
-            .choice("kind", &ESTIMATOR_KINDS)?
-            .unwrap_or_else(|| "rls".into()),
+    let kind = t.choice("kind")?.unwrap_or(EstimatorKind::Rls);
+    let mut e = EstimatorSection {
         na: t.usize_in("na", 1, 32)?.unwrap_or(4),
         nb: t.usize_in("nb", 1, 32)?.unwrap_or(5),
         nk: t.usize_in("nk", 1, 32)?.unwrap_or(1),
         constant: t.bool("constant")?.unwrap_or(false),
-        forgetting_factor: t.f64_where(
+        theta0: t.f64_array("theta0")?,
+        ..EstimatorSection::default()
+    };
+    let lambda = |t: &mut TableReader<'_, '_>| {
+        t.f64_where(
             "forgetting_factor",
             |l| l > 0.0 && l <= 1.0,
             "must be in (0, 1]",
-        )?,
-        forgetting: t.choice("forgetting", &["exponential", "directional"])?,
-        p0: t.positive("p0")?,
-        theta0: t.f64_array("theta0")?,
-        covariance_update: t.choice("covariance_update", &["standard", "symmetric", "joseph"])?,
-        trace_bound: t.positive("trace_bound")?,
-        constant_trace: t.positive("constant_trace")?,
-        dead_zone: t.non_negative("dead_zone")?,
-        r1: t.non_negative("r1")?,
-        r2: t.positive("r2")?,
-        gain: t.positive("gain")?,
-        normalization_bias: t.non_negative("normalization_bias")?,
+        )
     };
-    t.finish(&[
-        "kind",
-        "na",
-        "nb",
-        "nk",
-        "constant",
-        "forgetting_factor",
-        "forgetting",
-        "p0",
-        "theta0",
-        "covariance_update",
-        "trace_bound",
-        "constant_trace",
-        "dead_zone",
-        "r1",
-        "r2",
-        "gain",
-        "normalization_bias",
-    ])?;
+    e.method = match kind {
+        EstimatorKind::Rls => EstimatorMethod::Rls(RlsSection {
+            forgetting_factor: lambda(&mut t)?,
+            forgetting: t.choice("forgetting")?,
+            p0: t.positive("p0")?,
+            covariance_update: t.choice("covariance_update")?,
+            trace_bound: t.positive("trace_bound")?,
+            constant_trace: t.positive("constant_trace")?,
+            dead_zone: t.non_negative("dead_zone")?,
+        }),
+        EstimatorKind::Ud => EstimatorMethod::Ud(UdSection {
+            forgetting_factor: lambda(&mut t)?,
+            p0: t.positive("p0")?,
+        }),
+        EstimatorKind::Kalman => EstimatorMethod::Kalman(KalmanSection {
+            p0: t.positive("p0")?,
+            r1: t.non_negative("r1")?,
+            r2: t.positive("r2")?,
+        }),
+        EstimatorKind::Ngrad => EstimatorMethod::Ngrad(NgradSection {
+            gain: t.positive("gain")?,
+            normalization_bias: t.non_negative("normalization_bias")?,
+        }),
+    };
+    t.finish()?;
     Ok(e)
 }
 
@@ -480,12 +485,10 @@ fn read_noise(mut t: TableReader<'_, '_>) -> Result<NoiseSection, ScenarioError>
     let d = NoiseSection::default();
     let n = NoiseSection {
         variance: t.non_negative("variance")?.unwrap_or(d.variance),
-        entry: t
-            .choice("entry", &["input", "measurement"])?
-            .unwrap_or(d.entry),
+        entry: t.choice("entry")?.unwrap_or(d.entry),
         seed: t.u64("seed")?,
     };
-    t.finish(&["variance", "entry", "seed"])?;
+    t.finish()?;
     Ok(n)
 }
 
@@ -502,7 +505,7 @@ fn read_prbs(mut t: TableReader<'_, '_>) -> Result<PrbsSection, ScenarioError> {
     if p.end.is_some_and(|e| e <= p.start) {
         return Err(t.error_here("end", "must be after `start`"));
     }
-    t.finish(&["amplitude", "hold", "order", "start", "end", "seed"])?;
+    t.finish()?;
     Ok(p)
 }
 
@@ -517,15 +520,7 @@ fn read_identification(mut t: TableReader<'_, '_>) -> Result<IdentificationSecti
         p0: t.positive("p0")?,
         noise: t.bool("noise")?.unwrap_or(d.noise),
     };
-    t.finish(&[
-        "duration",
-        "amplitude",
-        "hold",
-        "order",
-        "p0_scale",
-        "p0",
-        "noise",
-    ])?;
+    t.finish()?;
     Ok(s)
 }
 
@@ -542,13 +537,7 @@ fn read_metrics(mut t: TableReader<'_, '_>) -> Result<MetricsSection, ScenarioEr
         )?,
         steady_window: t.positive("steady_window")?.unwrap_or(d.steady_window),
     };
-    t.finish(&[
-        "from",
-        "band",
-        "band_fraction",
-        "open_loop_deviation",
-        "steady_window",
-    ])?;
+    t.finish()?;
     Ok(m)
 }
 
@@ -566,7 +555,7 @@ fn read_event(mut t: TableReader<'_, '_>) -> Result<EventSection, ScenarioError>
         _ => {}
     }
     let line = t.line();
-    t.finish(&["time", "signal", "value", "scale", "end"])?;
+    t.finish()?;
     Ok(EventSection {
         time,
         signal,

@@ -6,7 +6,10 @@ use selftune_plants::{
     ArxPlant, DcMotor, DcMotorModel, DcMotorParameters, Dwig, DwigParameters, Fopdt, Sensor,
 };
 
-use super::{Scenario, ScenarioError};
+use super::{
+    ArxSection, DcMotorSection, DwigSection, DwigSensor, PlantModel, PlantSection, Scenario,
+    ScenarioError,
+};
 
 /// The plant a scenario builds (enum dispatch: no virtual call per step).
 #[derive(Debug, Clone)]
@@ -24,12 +27,7 @@ pub enum ScenarioPlant {
 
 macro_rules! dispatch {
     ($self:expr, $p:ident => $e:expr) => {
-        match $self {
-            ScenarioPlant::Dwig($p) => $e,
-            ScenarioPlant::Arx($p) => $e,
-            ScenarioPlant::Fopdt($p) => $e,
-            ScenarioPlant::DcMotor($p) => $e,
-        }
+        super::delegate!($self, ScenarioPlant { Dwig, Arx, Fopdt, DcMotor }, $p => $e)
     };
 }
 
@@ -82,113 +80,25 @@ impl SteadyState for ScenarioPlant {
     }
 }
 
-/// The plant, its nominal (initial) input.
+/// The plant, its nominal (initial) input, at its steady state (or the
+/// section's `initial_state`).
 pub(crate) fn build_plant(s: &Scenario) -> Result<(ScenarioPlant, f64), ScenarioError> {
-    let section = &s.plant;
-    let (mut plant, u0) = match section.model.as_str() {
-        "dwig" => {
-            let mut table = toml::Table::new();
-            for (k, v) in &section.parameters {
-                let value = if k == "pole_pairs" {
-                    if v.fract() != 0.0 || *v < 1.0 {
-                        return Err(s.error_at("plant.pole_pairs", "must be a positive integer"));
-                    }
-                    toml::Value::Integer(*v as i64)
-                } else {
-                    toml::Value::Float(*v)
-                };
-                table.insert(k.clone(), value);
-            }
-            let params: DwigParameters = toml::Value::Table(table)
-                .try_into()
-                .map_err(|e: toml::de::Error| s.error_at("plant", e.message().to_string()))?;
-            let dwig = Dwig::new(params).map_err(|e| plant_error(s, &e))?;
-            let sensor = match section.sensor.as_deref() {
-                Some("moving-rms") => Sensor::MovingRms,
-                _ => Sensor::Instantaneous,
-            };
-            let dwig = dwig.with_sensor(sensor);
-            (
-                ScenarioPlant::Dwig(Box::new(dwig)),
-                params.excitation_voltage,
-            )
-        }
-        "arx" => {
-            let a = section
-                .array("a")
-                .ok_or_else(|| s.error_at("plant", "an ARX plant needs `a`"))?;
-            let b = section
-                .array("b")
-                .ok_or_else(|| s.error_at("plant", "an ARX plant needs `b`"))?;
-            let nk = section.parameter("nk").unwrap_or(1.0);
-            if nk.fract() != 0.0 || nk < 1.0 {
-                return Err(s.error_at("plant.nk", "must be a positive integer"));
-            }
-            let c = section.parameter("c");
-            let orders = ArxOrders::new(a.len(), b.len(), nk as usize)
-                .map_err(|e| s.error_at("plant", e.to_string()))?
-                .with_constant(c.is_some());
-            let mut theta = a.to_vec();
-            theta.extend_from_slice(b);
-            theta.extend(c);
-            let mut p = ArxPlant::new(orders, &theta, s.simulation.sample_time)
-                .map_err(|e| plant_error(s, &e))?;
-            if let Some(var) = section.parameter("noise_variance") {
-                if var < 0.0 {
-                    return Err(s.error_at("plant.noise_variance", "must be non-negative"));
-                }
-                let seed = section
-                    .parameter("noise_seed")
-                    .unwrap_or(s.simulation.seed as f64);
-                p = p
-                    .with_noise(var.sqrt(), seed.max(0.0) as u64)
-                    .map_err(|e| plant_error(s, &e))?;
-            }
-            (
-                ScenarioPlant::Arx(Box::new(p)),
-                section.parameter("initial_input").unwrap_or(0.0),
-            )
-        }
-        "fopdt" => {
-            let p = Fopdt::new(
-                section.parameter("gain").unwrap_or(1.0),
-                section.parameter("time_constant").unwrap_or(1.0),
-                section.parameter("dead_time").unwrap_or(0.0),
-                s.simulation.sample_time,
-            )
-            .map_err(|e| plant_error(s, &e))?;
-            (
-                ScenarioPlant::Fopdt(Box::new(p)),
-                section.parameter("initial_input").unwrap_or(0.0),
-            )
-        }
-        "dc-motor" => {
-            let mut table = toml::Table::new();
-            for (k, v) in section
-                .parameters
-                .iter()
-                .filter(|(k, _)| k != "initial_input")
-            {
-                table.insert(k.clone(), toml::Value::Float(*v));
-            }
-            let params: DcMotorParameters = toml::Value::Table(table)
-                .try_into()
-                .map_err(|e: toml::de::Error| s.error_at("plant", e.message().to_string()))?;
-            let h = s.simulation.plant_step.unwrap_or(1e-4);
-            let p = DcMotorModel::new(params)
-                .and_then(|m| m.into_plant(h))
-                .map_err(|e| plant_error(s, &e))?;
-            (
-                ScenarioPlant::DcMotor(Box::new(p)),
-                section.parameter("initial_input").unwrap_or(0.0),
-            )
-        }
-        other => {
-            return Err(s.error_at(
-                "plant.model",
-                format!("the plant model \"{other}\" is not available in this build"),
-            ))
-        }
+    let (mut plant, u0) = match &s.plant {
+        PlantSection::Dwig(d) => dwig(s, d)?,
+        PlantSection::Arx(a) => arx(s, a)?,
+        PlantSection::Fopdt(f) => (
+            ScenarioPlant::Fopdt(Box::new(
+                Fopdt::new(
+                    f.gain,
+                    f.time_constant,
+                    f.dead_time,
+                    s.simulation.sample_time,
+                )
+                .map_err(|e| plant_error(s, &e))?,
+            )),
+            f.initial_input,
+        ),
+        PlantSection::DcMotor(d) => dc_motor(s, d)?,
     };
     if let Some(h) = s.simulation.plant_step {
         plant
@@ -201,32 +111,103 @@ pub(crate) fn build_plant(s: &Scenario) -> Result<(ScenarioPlant, f64), Scenario
             format!("no steady state at the input {u0}: {kind}"),
         )
     })?;
-    if let Some(x0) = &section.initial_state {
-        match &mut plant {
-            ScenarioPlant::Dwig(d) => {
-                let x: [f64; selftune_plants::N_STATES] = x0.as_slice().try_into().map_err(|_| {
-                    s.error_at(
-                        "plant.initial_state",
-                        format!("needs {} values, found {}", selftune_plants::N_STATES, x0.len()),
-                    )
-                })?;
-                d.set_state(x).map_err(|e| s.error_at("plant.initial_state", e.to_string()))?;
-            }
-            ScenarioPlant::DcMotor(d) => {
-                let x: [f64; 2] = x0.as_slice().try_into().map_err(|_| {
-                    s.error_at("plant.initial_state", format!("needs 2 values [current, speed], found {}", x0.len()))
-                })?;
-                d.set_state(x).map_err(|e| s.error_at("plant.initial_state", e.to_string()))?;
-            }
-            _ => {
-                return Err(s.error_at(
-                    "plant.initial_state",
-                    format!("the plant model \"{}\" takes no initial state: it starts at the steady state of `initial_input`", section.model),
-                ))
-            }
-        }
-    }
+    set_initial_state(s, &mut plant)?;
     Ok((plant, u0))
+}
+
+/// Deserializes a parameter table of the plants crate from the section's keys.
+fn parameter_table<T: serde::de::DeserializeOwned>(
+    s: &Scenario,
+    parameters: &[(&'static str, f64)],
+) -> Result<T, ScenarioError> {
+    let mut table = toml::Table::new();
+    for &(k, v) in parameters {
+        let value = if k == "pole_pairs" {
+            if v.fract() != 0.0 || v < 1.0 {
+                return Err(s.error_at("plant.pole_pairs", "must be a positive integer"));
+            }
+            toml::Value::Integer(v as i64)
+        } else {
+            toml::Value::Float(v)
+        };
+        table.insert(k.to_string(), value);
+    }
+    toml::Value::Table(table)
+        .try_into()
+        .map_err(|e: toml::de::Error| s.error_at("plant", e.message().to_string()))
+}
+
+fn dwig(s: &Scenario, d: &DwigSection) -> Result<(ScenarioPlant, f64), ScenarioError> {
+    let params: DwigParameters = parameter_table(s, &d.parameters)?;
+    let sensor = match d.sensor {
+        Some(DwigSensor::MovingRms) => Sensor::MovingRms,
+        _ => Sensor::Instantaneous,
+    };
+    let dwig = Dwig::new(params)
+        .map_err(|e| plant_error(s, &e))?
+        .with_sensor(sensor);
+    Ok((
+        ScenarioPlant::Dwig(Box::new(dwig)),
+        params.excitation_voltage,
+    ))
+}
+
+fn arx(s: &Scenario, a: &ArxSection) -> Result<(ScenarioPlant, f64), ScenarioError> {
+    let orders = ArxOrders::new(a.a.len(), a.b.len(), a.nk)
+        .map_err(|e| s.error_at("plant", e.to_string()))?
+        .with_constant(a.bias.is_some());
+    let mut theta = a.a.clone();
+    theta.extend_from_slice(&a.b);
+    theta.extend(a.bias);
+    let mut p = ArxPlant::new(orders, &theta, s.simulation.sample_time)
+        .map_err(|e| plant_error(s, &e))?;
+    if let Some(variance) = a.noise_variance {
+        // The file gives a variance; the plant takes the standard deviation.
+        p = p
+            .with_noise(variance.sqrt(), a.noise_seed.unwrap_or(s.simulation.seed))
+            .map_err(|e| plant_error(s, &e))?;
+    }
+    Ok((ScenarioPlant::Arx(Box::new(p)), a.initial_input))
+}
+
+fn dc_motor(s: &Scenario, d: &DcMotorSection) -> Result<(ScenarioPlant, f64), ScenarioError> {
+    let params: DcMotorParameters = parameter_table(s, &d.parameters)?;
+    let h = s.simulation.plant_step.unwrap_or(1e-4);
+    let p = DcMotorModel::new(params)
+        .and_then(|m| m.into_plant(h))
+        .map_err(|e| plant_error(s, &e))?;
+    Ok((ScenarioPlant::DcMotor(Box::new(p)), d.initial_input))
+}
+
+/// Replaces the steady state by the section's `initial_state`, if it has one.
+fn set_initial_state(s: &Scenario, plant: &mut ScenarioPlant) -> Result<(), ScenarioError> {
+    const KEY: &str = "plant.initial_state";
+    let wrong = |n: usize, what: &str, found: usize| {
+        s.error_at(KEY, format!("needs {n} values{what}, found {found}"))
+    };
+    match (plant, &s.plant) {
+        (ScenarioPlant::Dwig(d), PlantSection::Dwig(DwigSection {
+            initial_state: Some(x0),
+            ..
+        })) => {
+            let x: [f64; selftune_plants::N_STATES] = x0
+                .as_slice()
+                .try_into()
+                .map_err(|_| wrong(selftune_plants::N_STATES, "", x0.len()))?;
+            d.set_state(x).map_err(|e| s.error_at(KEY, e.to_string()))
+        }
+        (ScenarioPlant::DcMotor(d), PlantSection::DcMotor(DcMotorSection {
+            initial_state: Some(x0),
+            ..
+        })) => {
+            let x: [f64; 2] = x0
+                .as_slice()
+                .try_into()
+                .map_err(|_| wrong(2, " [current, speed]", x0.len()))?;
+            d.set_state(x).map_err(|e| s.error_at(KEY, e.to_string()))
+        }
+        _ => Ok(()),
+    }
 }
 
 /// A plant-crate error, placed at the key it names when it names one.
@@ -235,8 +216,13 @@ fn plant_error(s: &Scenario, e: &selftune_plants::Error) -> ScenarioError {
     if let selftune_plants::Error::Parameter(p) = e {
         return s.error_at(&format!("plant.{}", p.field), msg);
     }
-    let key = super::plant_keys(&s.plant.model)
-        .unwrap_or(&[])
+    let keys: &[&str] = match s.plant.model() {
+        PlantModel::Dwig => &super::DWIG_KEYS,
+        PlantModel::DcMotor => &super::DC_MOTOR_KEYS,
+        PlantModel::Arx => &["a", "b", "nk", "bias", "noise_variance"],
+        _ => &["gain", "time_constant", "dead_time"],
+    };
+    let key = keys
         .iter()
         .find(|k| msg.contains(*k))
         .map_or_else(|| "plant".to_string(), |k| format!("plant.{k}"));

@@ -3,7 +3,9 @@
 //! serde's `flatten` and untagged enums lose toml's positions, so scenario
 //! files are read in a second pass over [`toml::de::DeTable`]: every access
 //! names its key, every error carries the key's dotted path and its line, and
-//! [`TableReader::finish`] refuses the keys nobody asked for.
+//! [`TableReader::finish`] refuses the keys nobody asked for, listing the ones
+//! that were asked for (so each key is written once, where it is read).
+//! Values with a fixed set of spellings are [`Choice`] enums.
 
 use std::collections::BTreeMap;
 use std::ops::Range;
@@ -54,13 +56,65 @@ impl Lines {
 /// Records the line of every key read, for errors found after parsing.
 pub(crate) type LineMap = BTreeMap<String, usize>;
 
+/// A value spelled as one of a fixed set of strings in a scenario file.
+pub trait Choice: Copy + Sized + 'static {
+    /// Every spelling and its value, in the order error messages list them.
+    const CHOICES: &'static [(&'static str, Self)];
+
+    /// The spelling of `self` in a scenario file.
+    fn name(self) -> &'static str
+    where
+        Self: PartialEq,
+    {
+        Self::CHOICES
+            .iter()
+            .find(|(_, v)| *v == self)
+            .map_or("", |(n, _)| n)
+    }
+
+    /// The spellings, comma-separated (for messages).
+    fn names() -> String {
+        Self::CHOICES
+            .iter()
+            .map(|(n, _)| *n)
+            .collect::<Vec<_>>()
+            .join(", ")
+    }
+}
+
+/// Declares a [`Choice`] enum: its variants, their spellings and docs.
+macro_rules! choice {
+    (
+        $(#[$meta:meta])*
+        pub enum $name:ident {
+            $( $(#[$vmeta:meta])* $variant:ident = $spelling:literal, )+
+        }
+    ) => {
+        $(#[$meta])*
+        #[derive(Debug, Clone, Copy, PartialEq, Eq)]
+        #[non_exhaustive]
+        pub enum $name {
+            $( $(#[$vmeta])* $variant, )+
+        }
+        impl $crate::scenario::Choice for $name {
+            const CHOICES: &'static [(&'static str, Self)] = &[$(($spelling, Self::$variant)),+];
+        }
+        impl core::fmt::Display for $name {
+            fn fmt(&self, f: &mut core::fmt::Formatter<'_>) -> core::fmt::Result {
+                f.write_str($crate::scenario::Choice::name(*self))
+            }
+        }
+    };
+}
+pub(crate) use choice;
+
 /// A table being read.
 pub(crate) struct TableReader<'a, 'i> {
     lines: &'a Lines,
     path: String,
     line: usize,
     table: &'a DeTable<'i>,
-    used: Vec<String>,
+    asked: Vec<&'static str>,
     seen: &'a mut LineMap,
 }
 
@@ -99,7 +153,7 @@ impl<'a, 'i> TableReader<'a, 'i> {
             path: path.into(),
             line: lines.line(span.start),
             table,
-            used: Vec::new(),
+            asked: Vec::new(),
             seen,
         }
     }
@@ -127,12 +181,14 @@ impl<'a, 'i> TableReader<'a, 'i> {
         }
     }
 
-    fn get(&mut self, key: &str) -> Option<(&'a Spanned<DeValue<'i>>, usize)> {
+    fn get(&mut self, key: &'static str) -> Option<(&'a Spanned<DeValue<'i>>, usize)> {
+        if !self.asked.contains(&key) {
+            self.asked.push(key);
+        }
         let (k, v) = self
             .table
             .iter()
             .find(|(k, _)| k.get_ref().as_ref() == key)?;
-        self.used.push(key.to_string());
         let line = self.lines.line(k.span().start);
         self.seen.insert(self.key_path(key), line);
         Some((v, line))
@@ -146,16 +202,21 @@ impl<'a, 'i> TableReader<'a, 'i> {
         }
     }
 
-    /// The names of the keys present.
-    pub fn keys(&self) -> Vec<String> {
+    /// The line of `key` if the table has it (without reading it).
+    pub fn line_if_present(&self, key: &str) -> Option<usize> {
         self.table
             .iter()
-            .map(|(k, _)| k.get_ref().to_string())
-            .collect()
+            .find(|(k, _)| k.get_ref().as_ref() == key)
+            .map(|(k, _)| self.lines.line(k.span().start))
+    }
+
+    /// An error at `key`'s own line (the table's line if absent).
+    pub fn error_at_key(&self, key: &str, message: impl Into<String>) -> ScenarioError {
+        self.err(key, self.line_of_key(key), message)
     }
 
     /// A finite number (an integer is accepted), if present.
-    pub fn f64(&mut self, key: &str) -> Result<Option<f64>, ScenarioError> {
+    pub fn f64(&mut self, key: &'static str) -> Result<Option<f64>, ScenarioError> {
         let Some((v, line)) = self.get(key) else {
             return Ok(None);
         };
@@ -173,7 +234,7 @@ impl<'a, 'i> TableReader<'a, 'i> {
     /// A finite number checked by `ok`, whose failure message is `rule`.
     pub fn f64_where(
         &mut self,
-        key: &str,
+        key: &'static str,
         ok: impl Fn(f64) -> bool,
         rule: &str,
     ) -> Result<Option<f64>, ScenarioError> {
@@ -185,12 +246,12 @@ impl<'a, 'i> TableReader<'a, 'i> {
     }
 
     /// A positive finite number.
-    pub fn positive(&mut self, key: &str) -> Result<Option<f64>, ScenarioError> {
+    pub fn positive(&mut self, key: &'static str) -> Result<Option<f64>, ScenarioError> {
         self.f64_where(key, |v| v > 0.0, "must be positive")
     }
 
     /// A non-negative finite number.
-    pub fn non_negative(&mut self, key: &str) -> Result<Option<f64>, ScenarioError> {
+    pub fn non_negative(&mut self, key: &'static str) -> Result<Option<f64>, ScenarioError> {
         self.f64_where(key, |v| v >= 0.0, "must be non-negative")
     }
 
@@ -202,7 +263,7 @@ impl<'a, 'i> TableReader<'a, 'i> {
     }
 
     /// A non-negative integer, if present.
-    pub fn u64(&mut self, key: &str) -> Result<Option<u64>, ScenarioError> {
+    pub fn u64(&mut self, key: &'static str) -> Result<Option<u64>, ScenarioError> {
         let Some((v, line)) = self.get(key) else {
             return Ok(None);
         };
@@ -221,7 +282,7 @@ impl<'a, 'i> TableReader<'a, 'i> {
     /// An integer in `lo..=hi`, if present.
     pub fn usize_in(
         &mut self,
-        key: &str,
+        key: &'static str,
         lo: usize,
         hi: usize,
     ) -> Result<Option<usize>, ScenarioError> {
@@ -238,7 +299,7 @@ impl<'a, 'i> TableReader<'a, 'i> {
     }
 
     /// A boolean, if present.
-    pub fn bool(&mut self, key: &str) -> Result<Option<bool>, ScenarioError> {
+    pub fn bool(&mut self, key: &'static str) -> Result<Option<bool>, ScenarioError> {
         let Some((v, line)) = self.get(key) else {
             return Ok(None);
         };
@@ -253,7 +314,7 @@ impl<'a, 'i> TableReader<'a, 'i> {
     }
 
     /// A string, if present.
-    pub fn string(&mut self, key: &str) -> Result<Option<String>, ScenarioError> {
+    pub fn string(&mut self, key: &'static str) -> Result<Option<String>, ScenarioError> {
         let Some((v, line)) = self.get(key) else {
             return Ok(None);
         };
@@ -267,24 +328,27 @@ impl<'a, 'i> TableReader<'a, 'i> {
         }
     }
 
-    /// One of `choices`, if present.
-    pub fn choice(&mut self, key: &str, choices: &[&str]) -> Result<Option<String>, ScenarioError> {
+    /// One of `T`'s spellings, if present.
+    pub fn choice<T: Choice>(&mut self, key: &'static str) -> Result<Option<T>, ScenarioError> {
         let line = self.line_of_key(key);
         match self.string(key)? {
-            Some(s) if !choices.contains(&s.as_str()) => Err(self.err(
-                key,
-                line,
-                format!(
-                    "unknown value \"{s}\" (expected one of: {})",
-                    choices.join(", ")
-                ),
-            )),
-            other => Ok(other),
+            Some(s) => T::CHOICES
+                .iter()
+                .find(|(n, _)| *n == s)
+                .map(|(_, v)| Some(*v))
+                .ok_or_else(|| {
+                    self.err(
+                        key,
+                        line,
+                        format!("unknown value \"{s}\" (expected one of: {})", T::names()),
+                    )
+                }),
+            None => Ok(None),
         }
     }
 
     /// An array of finite numbers, if present.
-    pub fn f64_array(&mut self, key: &str) -> Result<Option<Vec<f64>>, ScenarioError> {
+    pub fn f64_array(&mut self, key: &'static str) -> Result<Option<Vec<f64>>, ScenarioError> {
         let Some((v, line)) = self.get(key) else {
             return Ok(None);
         };
@@ -317,7 +381,7 @@ impl<'a, 'i> TableReader<'a, 'i> {
     }
 
     /// A sub-table, if present.
-    pub fn table(&mut self, key: &str) -> Result<Option<TableReader<'_, 'i>>, ScenarioError> {
+    pub fn table(&mut self, key: &'static str) -> Result<Option<TableReader<'_, 'i>>, ScenarioError> {
         let Some((v, line)) = self.get(key) else {
             return Ok(None);
         };
@@ -340,7 +404,7 @@ impl<'a, 'i> TableReader<'a, 'i> {
     /// The tables of an array of tables (`[[event]]`), with their spans.
     pub fn array_of_tables(
         &mut self,
-        key: &str,
+        key: &'static str,
     ) -> Result<Vec<(&'a DeTable<'i>, Range<usize>)>, ScenarioError> {
         let Some((v, line)) = self.get(key) else {
             return Ok(Vec::new());
@@ -373,14 +437,14 @@ impl<'a, 'i> TableReader<'a, 'i> {
         (self.lines, self.seen)
     }
 
-    /// Refuses every key that was not read; `allowed` lists them for the message.
-    pub fn finish(self, allowed: &[&str]) -> Result<(), ScenarioError> {
+    /// Refuses every key that was not asked for, listing those that were.
+    pub fn finish(self) -> Result<(), ScenarioError> {
         for (k, _) in self.table.iter() {
             let name = k.get_ref().as_ref();
-            if !self.used.iter().any(|u| u == name) {
+            if !self.asked.contains(&name) {
                 let mut msg = "unknown key".to_string();
-                if !allowed.is_empty() {
-                    msg.push_str(&format!(" (expected one of: {})", allowed.join(", ")));
+                if !self.asked.is_empty() {
+                    msg.push_str(&format!(" (expected one of: {})", self.asked.join(", ")));
                 }
                 return Err(self.err(name, self.lines.line(k.span().start), msg));
             }

@@ -7,7 +7,10 @@ use super::controller::{
     build_controller, orders, parameter_names, Prior, ScenarioController, Start,
 };
 use super::plant::{build_plant, ScenarioPlant};
-use super::{Scenario, ScenarioError};
+use super::{
+    ControllerKind, ControllerLaw, NoiseEntryKind, PlantModel, Scenario, ScenarioError,
+    VariablesKind,
+};
 use crate::{
     Action, Event, Law, LoopMetrics, MetricsConfig, NoiseEntry, NoiseSpec, PrbsSpec, Signal,
     SimResult, Simulation, Target, Trace,
@@ -62,10 +65,9 @@ impl Scenario {
         self.noise
             .as_ref()
             .map(|n| {
-                let entry = if n.entry == "measurement" {
-                    NoiseEntry::Measurement
-                } else {
-                    NoiseEntry::Input
+                let entry = match n.entry {
+                    NoiseEntryKind::Measurement => NoiseEntry::Measurement,
+                    _ => NoiseEntry::Input,
                 };
                 NoiseSpec::new(n.variance, n.seed.unwrap_or(self.simulation.seed), entry)
                     .map_err(|e| self.error_at("noise.variance", e.to_string()))
@@ -74,8 +76,8 @@ impl Scenario {
     }
 
     fn limits(&self) -> Option<(f64, f64)> {
-        self.controller.limits.or(match self.plant.model.as_str() {
-            "dwig" => Some((0.0, 700.0)),
+        self.controller.limits.or(match self.plant.model() {
+            PlantModel::Dwig => Some((0.0, 700.0)),
             _ => None,
         })
     }
@@ -103,7 +105,7 @@ impl Scenario {
                         ))
                     }
                 };
-                if signal == Signal::Input && self.controller.kind != "open-loop" {
+                if signal == Signal::Input && self.controller.kind() != ControllerKind::OpenLoop {
                     return Err(self.error_at(
                         &format!("event[{i}].signal"),
                         format!("the input `{}` can only be scheduled in an open-loop run", e.signal),
@@ -199,8 +201,10 @@ impl Scenario {
             ));
         }
         let trace = result.trace;
-        let incremental = self.controller.incremental.unwrap_or(false);
-        let deviation = self.controller.variables.as_deref() == Some("deviation");
+        let regulator = self.controller.regulator();
+        let incremental = regulator.is_some_and(|r| r.incremental);
+        let deviation =
+            regulator.is_some_and(|r| r.variables == Some(VariablesKind::Deviation));
         let (u, y, op) = if incremental {
             let d = |v: &[f64]| -> Vec<f64> {
                 std::iter::once(0.0)
@@ -268,8 +272,8 @@ impl Scenario {
         let ts = self.simulation.sample_time;
         let limits = self.limits();
         let sim_err = |key: &str, e: crate::SimError| self.error_at(key, e.to_string());
-        let (law, names) = if self.controller.kind == "open-loop" {
-            let value = self.controller.value.unwrap_or(u0);
+        let (law, names) = if let ControllerLaw::OpenLoop { value } = self.controller.law {
+            let value = value.unwrap_or(u0);
             (Law::Open { value }, Vec::new())
         } else {
             let prior = identification.map_or_else(Prior::default, |id| Prior {

@@ -1,7 +1,13 @@
 //! The scenario file's sections as plain data (every field public, so a
 //! program can read a file and change a field before running it).
 //!
-//! `docs/scenarios.md` documents every key with its unit and default.
+//! A section whose keys depend on a `kind` (or the plant's `model`) is an enum
+//! with one struct per kind: a key of another kind is an unknown key. Values
+//! spelled as one of a few strings are [`Choice`](super::Choice) enums.
+//! `docs/scenarios.md` documents every key with its unit and default; the
+//! estimator defaults are [`selftune_rls::defaults`].
+
+use super::reader::choice;
 
 /// `[simulation]`.
 #[derive(Debug, Clone, PartialEq)]
@@ -30,126 +36,510 @@ impl Default for SimulationSection {
     }
 }
 
-/// `[plant]`.
-#[derive(Debug, Clone, PartialEq, Default)]
-pub struct PlantSection {
-    /// `model`: `"dwig"`, `"arx"`, `"fopdt"` or `"dc-motor"`.
-    pub model: String,
-    /// `sensor` (DWIG): `"instantaneous"` or `"moving-rms"`.
-    pub sensor: Option<String>,
-    /// Numeric parameters of the model, by key (for the DWIG, any key of the
-    /// reference machine's table), in file order.
-    pub parameters: Vec<(String, f64)>,
-    /// Array parameters (an ARX plant's `a` and `b`), by key.
-    pub arrays: Vec<(String, Vec<f64>)>,
-    /// `initial_state`: the state at t = 0 instead of the steady state.
-    pub initial_state: Option<Vec<f64>>,
+choice! {
+    /// `plant.model`.
+    pub enum PlantModel {
+        /// `"dwig"`: the DWIG reference plant.
+        Dwig = "dwig",
+        /// `"arx"`: a discrete ARX plant with known θ.
+        Arx = "arx",
+        /// `"fopdt"`: first order plus dead time.
+        Fopdt = "fopdt",
+        /// `"dc-motor"`: a DC motor.
+        DcMotor = "dc-motor",
+    }
+}
+
+choice! {
+    /// `plant.sensor` (DWIG).
+    pub enum DwigSensor {
+        /// `"instantaneous"`: the amplitude of the instantaneous phase voltage.
+        Instantaneous = "instantaneous",
+        /// `"moving-rms"`: the RMS over one electrical cycle.
+        MovingRms = "moving-rms",
+    }
+}
+
+/// `[plant]`: one section per `model`.
+#[derive(Debug, Clone, PartialEq)]
+#[non_exhaustive]
+pub enum PlantSection {
+    /// `model = "dwig"`.
+    Dwig(DwigSection),
+    /// `model = "arx"`.
+    Arx(ArxSection),
+    /// `model = "fopdt"`.
+    Fopdt(FopdtSection),
+    /// `model = "dc-motor"`.
+    DcMotor(DcMotorSection),
 }
 
 impl PlantSection {
-    /// A numeric parameter by key.
-    pub fn parameter(&self, key: &str) -> Option<f64> {
-        self.parameters
-            .iter()
-            .find(|(k, _)| k == key)
-            .map(|(_, v)| *v)
-    }
-    /// Sets (or adds) a numeric parameter.
-    pub fn set_parameter(&mut self, key: &str, value: f64) {
-        match self.parameters.iter_mut().find(|(k, _)| k == key) {
-            Some((_, v)) => *v = value,
-            None => self.parameters.push((key.to_string(), value)),
+    /// The model.
+    pub fn model(&self) -> PlantModel {
+        match self {
+            Self::Dwig(_) => PlantModel::Dwig,
+            Self::Arx(_) => PlantModel::Arx,
+            Self::Fopdt(_) => PlantModel::Fopdt,
+            Self::DcMotor(_) => PlantModel::DcMotor,
         }
     }
-    /// An array parameter by key.
-    pub fn array(&self, key: &str) -> Option<&[f64]> {
-        self.arrays
-            .iter()
-            .find(|(k, _)| k == key)
-            .map(|(_, v)| v.as_slice())
+
+    /// A numeric parameter of a DWIG or a DC motor by key (`None` for the
+    /// other models and for a key the file leaves at its default).
+    pub fn parameter(&self, key: &str) -> Option<f64> {
+        let list = match self {
+            Self::Dwig(d) => &d.parameters,
+            Self::DcMotor(d) => &d.parameters,
+            _ => return None,
+        };
+        list.iter().find(|(k, _)| *k == key).map(|(_, v)| *v)
     }
 }
 
-/// `[controller]`.
+/// `[plant]` with `model = "dwig"`.
 #[derive(Debug, Clone, PartialEq, Default)]
+pub struct DwigSection {
+    /// `sensor` (`"instantaneous"`).
+    pub sensor: Option<DwigSensor>,
+    /// The keys of the reference machine's table the file sets, in file
+    /// order (the others keep the reference machine's values).
+    pub parameters: Vec<(&'static str, f64)>,
+    /// `initial_state`: the 7 states at t = 0 instead of the steady state.
+    pub initial_state: Option<Vec<f64>>,
+}
+
+/// `[plant]` with `model = "arx"`.
+#[derive(Debug, Clone, PartialEq, Default)]
+pub struct ArxSection {
+    /// `a = [a1, …]` (required).
+    pub a: Vec<f64>,
+    /// `b = [b0, …]` (required).
+    pub b: Vec<f64>,
+    /// `nk` (1): the input delay in samples.
+    pub nk: usize,
+    /// `bias`: the constant term of the equation (none).
+    pub bias: Option<f64>,
+    /// `noise_variance`: the variance σ² of the equation noise `e` (none).
+    pub noise_variance: Option<f64>,
+    /// `noise_seed` (default `simulation.seed`).
+    pub noise_seed: Option<u64>,
+    /// `initial_input` (0).
+    pub initial_input: f64,
+}
+
+/// `[plant]` with `model = "fopdt"`.
+#[derive(Debug, Clone, PartialEq)]
+pub struct FopdtSection {
+    /// `gain` K (1).
+    pub gain: f64,
+    /// `time_constant` τ, s (1).
+    pub time_constant: f64,
+    /// `dead_time` L, s (0).
+    pub dead_time: f64,
+    /// `initial_input` (0).
+    pub initial_input: f64,
+}
+
+impl Default for FopdtSection {
+    fn default() -> Self {
+        Self {
+            gain: 1.0,
+            time_constant: 1.0,
+            dead_time: 0.0,
+            initial_input: 0.0,
+        }
+    }
+}
+
+/// `[plant]` with `model = "dc-motor"`.
+#[derive(Debug, Clone, PartialEq, Default)]
+pub struct DcMotorSection {
+    /// The motor parameters the file sets, in file order (the others keep
+    /// their defaults).
+    pub parameters: Vec<(&'static str, f64)>,
+    /// `initial_input` (0), V.
+    pub initial_input: f64,
+    /// `initial_state = [current, speed]` instead of the steady state.
+    pub initial_state: Option<Vec<f64>>,
+}
+
+choice! {
+    /// `controller.kind`.
+    pub enum ControllerKind {
+        /// `"open-loop"`: a held input.
+        OpenLoop = "open-loop",
+        /// `"gmv"`: generalized minimum variance.
+        Gmv = "gmv",
+        /// `"mv"`: minimum variance (GMV with ρ = 0).
+        Mv = "mv",
+        /// `"pole-placement"`: indirect pole placement with integral action.
+        PolePlacement = "pole-placement",
+        /// `"pi"`: a fixed-gain PI.
+        Pi = "pi",
+    }
+}
+
+impl ControllerKind {
+    /// Whether the controller is a self-tuning regulator (needs `[estimator]`).
+    pub fn is_adaptive(self) -> bool {
+        matches!(self, Self::Gmv | Self::Mv | Self::PolePlacement)
+    }
+}
+
+choice! {
+    /// `controller.u_star`: how the GMV law's u* is chosen.
+    pub enum UStarKind {
+        /// `"model"`: the model's steady input for the reference.
+        Model = "model",
+        /// `"fixed"`: `u_star_value`.
+        Fixed = "fixed",
+        /// `"filtered"`: a low-pass of the applied input.
+        Filtered = "filtered",
+    }
+}
+
+choice! {
+    /// `controller.variables`.
+    pub enum VariablesKind {
+        /// `"absolute"`: the plant's own variables.
+        Absolute = "absolute",
+        /// `"deviation"`: deviations from the initial operating point.
+        Deviation = "deviation",
+    }
+}
+
+choice! {
+    /// `controller.b0_sign`.
+    pub enum B0SignKind {
+        /// `"positive"`.
+        Positive = "positive",
+        /// `"negative"`.
+        Negative = "negative",
+        /// `"free"`.
+        Free = "free",
+    }
+}
+
+choice! {
+    /// `controller.fallback`: what the regulator applies when the model is unusable.
+    pub enum FallbackKind {
+        /// `"hold"`: the last input.
+        Hold = "hold",
+        /// `"u-star"`: u*.
+        UStar = "u-star",
+    }
+}
+
+/// `[controller]`: the keys every kind takes, and the kind's own section.
+#[derive(Debug, Clone, PartialEq)]
 pub struct ControllerSection {
-    /// `kind`: `"open-loop"`, `"gmv"`, `"mv"`, `"pole-placement"` or `"pi"`.
-    pub kind: String,
-    /// `value` (open loop): the input held (default: the plant's nominal input).
-    pub value: Option<f64>,
     /// `reference`: the set point (default: the output at the start).
     pub reference: Option<f64>,
     /// `limits = [low, high]`: the actuator range (DWIG default 0–700 V).
     pub limits: Option<(f64, f64)>,
     /// `rate_limit`: the largest input change per second.
     pub rate_limit: Option<f64>,
-    /// `control_penalty` ρ (gmv).
+    /// `kind` and its keys.
+    pub law: ControllerLaw,
+}
+
+impl Default for ControllerSection {
+    fn default() -> Self {
+        Self {
+            reference: None,
+            limits: None,
+            rate_limit: None,
+            law: ControllerLaw::OpenLoop { value: None },
+        }
+    }
+}
+
+impl ControllerSection {
+    /// The kind.
+    pub fn kind(&self) -> ControllerKind {
+        match &self.law {
+            ControllerLaw::OpenLoop { .. } => ControllerKind::OpenLoop,
+            ControllerLaw::Gmv { .. } => ControllerKind::Gmv,
+            ControllerLaw::Mv { .. } => ControllerKind::Mv,
+            ControllerLaw::PolePlacement { .. } => ControllerKind::PolePlacement,
+            ControllerLaw::Pi(_) => ControllerKind::Pi,
+        }
+    }
+
+    /// The self-tuning regulator's keys (`None` for open loop and PI).
+    pub fn regulator(&self) -> Option<&RegulatorSection> {
+        match &self.law {
+            ControllerLaw::Gmv { regulator, .. }
+            | ControllerLaw::Mv { regulator, .. }
+            | ControllerLaw::PolePlacement { regulator, .. } => Some(regulator),
+            _ => None,
+        }
+    }
+
+    /// The GMV control penalty ρ (`None` unless `kind = "gmv"`).
+    pub fn control_penalty(&self) -> Option<f64> {
+        match &self.law {
+            ControllerLaw::Gmv { law, .. } => law.control_penalty,
+            _ => None,
+        }
+    }
+
+    /// Sets ρ of a GMV controller; `false` (and nothing changed) for another kind.
+    pub fn set_control_penalty(&mut self, rho: f64) -> bool {
+        match &mut self.law {
+            ControllerLaw::Gmv { law, .. } => {
+                law.control_penalty = Some(rho);
+                true
+            }
+            _ => false,
+        }
+    }
+}
+
+/// `controller.kind` and that kind's keys.
+#[derive(Debug, Clone, PartialEq)]
+#[non_exhaustive]
+pub enum ControllerLaw {
+    /// `"open-loop"`.
+    OpenLoop {
+        /// `value`: the input held (default: the plant's nominal input).
+        value: Option<f64>,
+    },
+    /// `"gmv"`.
+    Gmv {
+        /// The law's keys.
+        law: GmvSection,
+        /// The regulator's keys.
+        regulator: RegulatorSection,
+    },
+    /// `"mv"` (a GMV law with ρ = 0: `control_penalty` is refused).
+    Mv {
+        /// The law's keys (`control_penalty` is `None`).
+        law: GmvSection,
+        /// The regulator's keys.
+        regulator: RegulatorSection,
+    },
+    /// `"pole-placement"`.
+    PolePlacement {
+        /// `poles`: desired closed-loop poles (real, in z, inside the unit circle).
+        poles: Option<Vec<f64>>,
+        /// The regulator's keys.
+        regulator: RegulatorSection,
+    },
+    /// `"pi"`.
+    Pi(PiSection),
+}
+
+/// The GMV law's keys of `[controller]`.
+#[derive(Debug, Clone, PartialEq, Default)]
+pub struct GmvSection {
+    /// `control_penalty` ρ (0).
     pub control_penalty: Option<f64>,
-    /// `u_star`: `"model"`, `"fixed"` or `"filtered"`.
-    pub u_star: Option<String>,
+    /// `u_star` (`"model"`).
+    pub u_star: Option<UStarKind>,
     /// `u_star_value`: the fixed u* (default: the initial input).
     pub u_star_value: Option<f64>,
-    /// `u_star_time_constant`, s: the low-pass of a filtered u*.
+    /// `u_star_time_constant`, s (1): the low-pass of a filtered u*.
     pub u_star_time_constant: Option<f64>,
+}
+
+/// The self-tuning regulator's keys of `[controller]` (gmv, mv, pole-placement).
+#[derive(Debug, Clone, PartialEq, Default)]
+pub struct RegulatorSection {
     /// `close_at`, s: the loop identifies without acting before this time.
     pub close_at: Option<f64>,
-    /// `variables`: `"absolute"` or `"deviation"` (around the initial operating point).
-    pub variables: Option<String>,
-    /// `incremental`: an incremental (Δu) model with integral action.
-    pub incremental: Option<bool>,
-    /// `b0_sign`: `"positive"`, `"negative"` or `"free"`.
-    pub b0_sign: Option<String>,
-    /// `b0_min`: the smallest |b̂₀| the projection allows.
+    /// `variables` (`"absolute"`).
+    pub variables: Option<VariablesKind>,
+    /// `incremental` (false): an incremental (Δu) model with integral action.
+    pub incremental: bool,
+    /// `b0_sign`: the sign of b̂₀ the projection keeps (no projection).
+    pub b0_sign: Option<B0SignKind>,
+    /// `b0_min` (0): the smallest |b̂₀| the projection allows.
     pub b0_min: Option<f64>,
-    /// `fallback`: `"hold"` or `"u-star"`.
-    pub fallback: Option<String>,
-    /// `poles` (pole placement): desired closed-loop poles (real, in z).
-    pub poles: Option<Vec<f64>>,
-    /// `kp` (pi): the proportional gain K.
-    pub kp: Option<f64>,
-    /// `ti` (pi): the integral time Ti, s.
-    pub ti: Option<f64>,
-    /// `tracking_time` (pi): the anti-windup tracking time Tt, s (default Ti).
+    /// `fallback` (`"hold"`).
+    pub fallback: Option<FallbackKind>,
+}
+
+/// `[controller]` with `kind = "pi"`.
+#[derive(Debug, Clone, PartialEq, Default)]
+pub struct PiSection {
+    /// `kp`: the proportional gain K (required).
+    pub kp: f64,
+    /// `ti`: the integral time Ti, s (required).
+    pub ti: f64,
+    /// `tracking_time`: the anti-windup tracking time Tt, s (default Ti).
     pub tracking_time: Option<f64>,
 }
 
-/// `[estimator]`.
-#[derive(Debug, Clone, PartialEq, Default)]
+choice! {
+    /// `estimator.kind`.
+    pub enum EstimatorKind {
+        /// `"rls"`: recursive least squares.
+        Rls = "rls",
+        /// `"ud"`: Bierman's UD-factorized RLS.
+        Ud = "ud",
+        /// `"kalman"`: Kalman-filter estimation (random-walk parameters).
+        Kalman = "kalman",
+        /// `"ngrad"`: the normalized gradient.
+        Ngrad = "ngrad",
+    }
+}
+
+choice! {
+    /// `estimator.forgetting` (rls).
+    pub enum ForgettingKind {
+        /// `"exponential"`.
+        Exponential = "exponential",
+        /// `"directional"`.
+        Directional = "directional",
+    }
+}
+
+choice! {
+    /// `estimator.covariance_update` (rls).
+    pub enum CovarianceForm {
+        /// `"standard"`.
+        Standard = "standard",
+        /// `"symmetric"`: the standard form, symmetrized.
+        Symmetric = "symmetric",
+        /// `"joseph"`: Joseph's form.
+        Joseph = "joseph",
+    }
+}
+
+/// `[estimator]`: the model structure every kind shares, and the kind's keys.
+#[derive(Debug, Clone, PartialEq)]
 pub struct EstimatorSection {
-    /// `kind`: `"rls"`, `"ud"`, `"kalman"`, `"ngrad"`.
-    pub kind: String,
     /// `na` (4).
     pub na: usize,
     /// `nb` (5).
     pub nb: usize,
     /// `nk` (1).
     pub nk: usize,
-    /// `constant`: a bias term `c` in the model (false).
+    /// `constant` (false): a bias term `bias` in the model.
     pub constant: bool,
-    /// `forgetting_factor` λ (1).
-    pub forgetting_factor: Option<f64>,
-    /// `forgetting`: `"exponential"` or `"directional"`.
-    pub forgetting: Option<String>,
-    /// `p0`: P₀ = p0·I (1000).
-    pub p0: Option<f64>,
     /// `theta0`: θ₀ (zeros).
     pub theta0: Option<Vec<f64>>,
-    /// `covariance_update`: `"standard"`, `"symmetric"`, `"joseph"`.
-    pub covariance_update: Option<String>,
-    /// `trace_bound`: an upper bound on trace(P).
+    /// `kind` (`"rls"`) and its keys.
+    pub method: EstimatorMethod,
+}
+
+impl Default for EstimatorSection {
+    fn default() -> Self {
+        Self {
+            na: 4,
+            nb: 5,
+            nk: 1,
+            constant: false,
+            theta0: None,
+            method: EstimatorMethod::Rls(RlsSection::default()),
+        }
+    }
+}
+
+impl EstimatorSection {
+    /// The kind.
+    pub fn kind(&self) -> EstimatorKind {
+        match &self.method {
+            EstimatorMethod::Rls(_) => EstimatorKind::Rls,
+            EstimatorMethod::Ud(_) => EstimatorKind::Ud,
+            EstimatorMethod::Kalman(_) => EstimatorKind::Kalman,
+            EstimatorMethod::Ngrad(_) => EstimatorKind::Ngrad,
+        }
+    }
+
+    /// The forgetting factor λ (`None` for a kind without one or left at its default).
+    pub fn forgetting_factor(&self) -> Option<f64> {
+        match &self.method {
+            EstimatorMethod::Rls(r) => r.forgetting_factor,
+            EstimatorMethod::Ud(u) => u.forgetting_factor,
+            _ => None,
+        }
+    }
+
+    /// Sets λ of an `rls` or `ud` estimator; `false` (and nothing changed) for another kind.
+    pub fn set_forgetting_factor(&mut self, lambda: f64) -> bool {
+        match &mut self.method {
+            EstimatorMethod::Rls(r) => r.forgetting_factor = Some(lambda),
+            EstimatorMethod::Ud(u) => u.forgetting_factor = Some(lambda),
+            _ => return false,
+        }
+        true
+    }
+}
+
+/// `estimator.kind` and that kind's keys. A key left out takes the default of
+/// [`selftune_rls::defaults`].
+#[derive(Debug, Clone, PartialEq)]
+#[non_exhaustive]
+pub enum EstimatorMethod {
+    /// `"rls"`.
+    Rls(RlsSection),
+    /// `"ud"`.
+    Ud(UdSection),
+    /// `"kalman"`.
+    Kalman(KalmanSection),
+    /// `"ngrad"`.
+    Ngrad(NgradSection),
+}
+
+/// `[estimator]` with `kind = "rls"`.
+#[derive(Debug, Clone, PartialEq, Default)]
+pub struct RlsSection {
+    /// `forgetting_factor` λ ([`FORGETTING_FACTOR`](selftune_rls::defaults::FORGETTING_FACTOR)).
+    pub forgetting_factor: Option<f64>,
+    /// `forgetting` (`"exponential"`).
+    pub forgetting: Option<ForgettingKind>,
+    /// `p0`: P₀ = p0·I ([`INITIAL_COVARIANCE_SCALE`](selftune_rls::defaults::INITIAL_COVARIANCE_SCALE)).
+    pub p0: Option<f64>,
+    /// `covariance_update` (`"standard"`).
+    pub covariance_update: Option<CovarianceForm>,
+    /// `trace_bound`: an upper bound on trace(P) (none).
     pub trace_bound: Option<f64>,
-    /// `constant_trace`: keep trace(P) at this value.
+    /// `constant_trace`: keep trace(P) at this value (none).
     pub constant_trace: Option<f64>,
-    /// `dead_zone`: no update when |ε| is below it.
+    /// `dead_zone`: no update when |ε| is below it (none).
     pub dead_zone: Option<f64>,
-    /// `r1` (kalman): the parameters' random-walk variance.
+}
+
+/// `[estimator]` with `kind = "ud"`.
+#[derive(Debug, Clone, PartialEq, Default)]
+pub struct UdSection {
+    /// `forgetting_factor` λ ([`FORGETTING_FACTOR`](selftune_rls::defaults::FORGETTING_FACTOR)).
+    pub forgetting_factor: Option<f64>,
+    /// `p0`: P₀ = p0·I ([`INITIAL_COVARIANCE_SCALE`](selftune_rls::defaults::INITIAL_COVARIANCE_SCALE)).
+    pub p0: Option<f64>,
+}
+
+/// `[estimator]` with `kind = "kalman"`.
+#[derive(Debug, Clone, PartialEq, Default)]
+pub struct KalmanSection {
+    /// `p0`: P₀ = p0·I ([`INITIAL_COVARIANCE_SCALE`](selftune_rls::defaults::INITIAL_COVARIANCE_SCALE)).
+    pub p0: Option<f64>,
+    /// `r1`: the parameters' random-walk variance ([`KALMAN_PROCESS_NOISE`](selftune_rls::defaults::KALMAN_PROCESS_NOISE)).
     pub r1: Option<f64>,
-    /// `r2` (kalman): the measurement variance.
+    /// `r2`: the measurement variance ([`KALMAN_MEASUREMENT_NOISE`](selftune_rls::defaults::KALMAN_MEASUREMENT_NOISE)).
     pub r2: Option<f64>,
-    /// `gain` (ngrad): the adaptation gain.
+}
+
+/// `[estimator]` with `kind = "ngrad"`.
+#[derive(Debug, Clone, PartialEq, Default)]
+pub struct NgradSection {
+    /// `gain` γ ([`GRADIENT_GAIN`](selftune_rls::defaults::GRADIENT_GAIN)).
     pub gain: Option<f64>,
-    /// `normalization_bias` (ngrad).
+    /// `normalization_bias` ([`GRADIENT_NORMALIZATION_BIAS`](selftune_rls::defaults::GRADIENT_NORMALIZATION_BIAS)).
     pub normalization_bias: Option<f64>,
+}
+
+choice! {
+    /// `noise.entry`.
+    pub enum NoiseEntryKind {
+        /// `"input"`: added to the plant's input.
+        Input = "input",
+        /// `"measurement"`: added to the measured output.
+        Measurement = "measurement",
+    }
 }
 
 /// `[noise]`.
@@ -157,8 +547,8 @@ pub struct EstimatorSection {
 pub struct NoiseSection {
     /// `variance` σ² (0.01, the seed's value), in the squared unit of the signal.
     pub variance: f64,
-    /// `entry`: `"input"` (default) or `"measurement"`.
-    pub entry: String,
+    /// `entry` (`"input"`).
+    pub entry: NoiseEntryKind,
     /// `seed` (default `simulation.seed`).
     pub seed: Option<u64>,
 }
@@ -167,13 +557,15 @@ impl Default for NoiseSection {
     fn default() -> Self {
         Self {
             variance: 0.01,
-            entry: "input".into(),
+            entry: NoiseEntryKind::Input,
             seed: None,
         }
     }
 }
 
-/// `[prbs]`: a PRBS added to the input during the run.
+/// `[prbs]`: a PRBS added to the input during the run. The file gives times
+/// in seconds; they become samples of `simulation.sample_time` when the run
+/// is built.
 #[derive(Debug, Clone, PartialEq)]
 pub struct PrbsSection {
     /// `amplitude` (5), input unit.

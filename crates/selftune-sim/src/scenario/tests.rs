@@ -54,12 +54,15 @@ fn the_seed_case_parses() {
     assert_eq!(s.simulation.plant_step, Some(1e-4));
     assert_eq!(s.simulation.seed, 7);
     assert_eq!(s.plant.parameter("consumer_resistance"), Some(32.0));
-    assert_eq!(s.plant.sensor.as_deref(), Some("moving-rms"));
-    assert_eq!(s.controller.control_penalty, Some(0.0725));
+    let PlantSection::Dwig(dwig) = &s.plant else {
+        panic!("a DWIG")
+    };
+    assert_eq!(dwig.sensor, Some(DwigSensor::MovingRms));
+    assert_eq!(s.controller.control_penalty(), Some(0.0725));
     assert_eq!(s.controller.limits, Some((0.0, 700.0)));
     let e = s.estimator.as_ref().unwrap();
     assert_eq!((e.na, e.nb, e.nk), (4, 5, 1));
-    assert_eq!(e.forgetting_factor, Some(0.995));
+    assert_eq!(e.forgetting_factor(), Some(0.995));
     assert_eq!(s.noise.as_ref().unwrap().variance, 0.01);
     assert_eq!(s.events.len(), 2);
     assert_eq!(s.events[0].scale, Some(1.1));
@@ -153,4 +156,53 @@ fn syntax_errors_have_a_line() {
     let e = err("[plant]\nmodel = \"dwig\n");
     assert_eq!(e.line, 2, "{e}");
     assert!(!e.to_string().contains('\n'));
+}
+
+#[test]
+fn kinds_are_enums_and_unknown_kinds_name_the_allowed_values_and_the_line() {
+    let e = err(&format!("{MIN}[estimator]\nkind = \"rls\"\ncovariance_update = \"josef\"\n"));
+    assert_eq!((e.line, e.key.as_str()), (7, "estimator.covariance_update"));
+    assert!(
+        e.message.contains("expected one of: standard, symmetric, joseph"),
+        "{e}"
+    );
+    let e = err(&format!("{MIN}[estimator]\nkind = \"lms\"\n"));
+    assert_eq!((e.line, e.key.as_str()), (6, "estimator.kind"));
+    assert!(e.message.contains("rls, ud, kalman, ngrad"), "{e}");
+    let s = Scenario::from_toml(&format!("{MIN}[estimator]\nkind = \"kalman\"\n")).unwrap();
+    assert_eq!(s.estimator.unwrap().kind(), EstimatorKind::Kalman);
+}
+
+#[test]
+fn a_key_of_another_kind_is_an_unknown_key() {
+    // `trace_bound` belongs to `rls`, `control_penalty` to `gmv`.
+    let e = err(&format!("{MIN}[estimator]\nkind = \"ud\"\ntrace_bound = 1.0\n"));
+    assert_eq!((e.line, e.key.as_str()), (7, "estimator.trace_bound"));
+    assert!(e.message.contains("unknown key (expected one of: kind, na"), "{e}");
+    let e = err("[plant]\nmodel = \"dwig\"\n[controller]\nkind = \"pi\"\nkp = 1\nti = 1\ncontrol_penalty = 1\n");
+    assert_eq!((e.line, e.key.as_str()), (7, "controller.control_penalty"));
+    let e = err("[plant]\nmodel = \"fopdt\"\ninitial_state = [1.0]\n[controller]\nkind = \"open-loop\"\n");
+    assert_eq!((e.line, e.key.as_str()), (3, "plant.initial_state"));
+}
+
+#[test]
+fn the_old_arx_bias_key_c_is_refused_naming_bias() {
+    let arx = "[plant]\nmodel = \"arx\"\na = [-0.5]\nb = [1.0]\n";
+    let e = err(&format!("{arx}c = 0.2\n[controller]\nkind = \"open-loop\"\n"));
+    assert_eq!((e.line, e.key.as_str()), (5, "plant.c"));
+    assert!(e.message.contains("`bias`"), "{e}");
+    let s =
+        Scenario::from_toml(&format!("{arx}bias = 0.2\n[controller]\nkind = \"open-loop\"\n"))
+            .unwrap();
+    let PlantSection::Arx(a) = &s.plant else {
+        panic!("an ARX plant")
+    };
+    assert_eq!(a.bias, Some(0.2));
+}
+
+#[test]
+fn a_pi_needs_its_gains() {
+    let e = err("[plant]\nmodel = \"dwig\"\n[controller]\nkind = \"pi\"\nkp = 1.0\n");
+    assert_eq!((e.line, e.key.as_str()), (4, "controller.kind"));
+    assert_eq!(e.message, "a PI needs `controller.ti`");
 }
