@@ -14,7 +14,10 @@ use anyhow::{anyhow, bail, Context, Result};
 use clap::{Args, ValueEnum};
 use selftune_control::analysis;
 use selftune_core::{ArxOrders, ArxParameters, ArxRegressor, Estimator, OperatingPoint};
-use selftune_sim::scenario::{build_estimator, parameter_names, EstimatorSection, Prior};
+use selftune_sim::scenario::{
+    build_estimator, parameter_names, EstimatorMethod, EstimatorSection, KalmanSection,
+    NgradSection, Prior, RlsSection, UdSection,
+};
 
 /// The identification method.
 #[derive(Debug, Clone, Copy, PartialEq, Eq, ValueEnum)]
@@ -55,28 +58,29 @@ pub struct IdentifyArgs {
     /// The method.
     #[arg(long, value_enum, default_value_t = Method::Rls)]
     pub method: Method,
-    /// The forgetting factor λ ∈ (0, 1] (rls, ud).
+    // The defaults below are `selftune_rls::defaults` (MATLAB's values).
+    /// The forgetting factor λ ∈ (0, 1] (rls, ud); default 1.
     #[arg(long)]
     pub forgetting_factor: Option<f64>,
-    /// P₀ = α·I (rls, ud, kalman); default 1000.
+    /// P₀ = α·I (rls, ud, kalman); default 1e4.
     #[arg(long)]
     pub p0: Option<f64>,
-    /// The parameters' random-walk variance R1 (kalman); default 0.
+    /// The parameters' random-walk variance R1 (kalman); default 0.1.
     #[arg(long)]
     pub r1: Option<f64>,
     /// The measurement variance R2 (kalman); default 1.
     #[arg(long)]
     pub r2: Option<f64>,
-    /// The adaptation gain γ ∈ (0, 2) (ngrad); default 0.5.
+    /// The adaptation gain γ ∈ (0, 2) (ngrad); default 1.
     #[arg(long)]
     pub gain: Option<f64>,
-    /// The normalization bias (ngrad); default 1.
+    /// The normalization bias (ngrad); default f64::EPSILON.
     #[arg(long)]
     pub normalization_bias: Option<f64>,
-    /// Add a constant term c to the model.
+    /// Add a constant term `bias` to the model.
     #[arg(long)]
     pub constant: bool,
-    /// The output CSV: one row per sample, `k,a1…,b0…[,c],error`.
+    /// The output CSV: one row per sample, `k,a1…,b0…[,bias],error`.
     #[arg(long)]
     pub out: Option<PathBuf>,
 }
@@ -188,26 +192,34 @@ pub fn identify(
         }
         return Ok(Identified { theta, error });
     }
-    let kind = match args.method {
-        Method::Rls => "rls",
-        Method::Ud => "ud",
-        Method::Kalman => "kalman",
-        Method::Ngrad => "ngrad",
+    let method = match args.method {
+        Method::Rls => EstimatorMethod::Rls(RlsSection {
+            forgetting_factor: args.forgetting_factor,
+            p0: args.p0,
+            ..RlsSection::default()
+        }),
+        Method::Ud => EstimatorMethod::Ud(UdSection {
+            forgetting_factor: args.forgetting_factor,
+            p0: args.p0,
+        }),
+        Method::Kalman => EstimatorMethod::Kalman(KalmanSection {
+            p0: args.p0,
+            r1: args.r1,
+            r2: args.r2,
+        }),
+        Method::Ngrad => EstimatorMethod::Ngrad(NgradSection {
+            gain: args.gain,
+            normalization_bias: args.normalization_bias,
+        }),
         Method::Batch => unreachable!("handled above"),
     };
     let section = EstimatorSection {
-        kind: kind.into(),
         na: orders.na(),
         nb: orders.nb(),
         nk: orders.nk(),
         constant: orders.has_constant(),
-        forgetting_factor: args.forgetting_factor,
-        p0: args.p0,
-        r1: args.r1,
-        r2: args.r2,
-        gain: args.gain,
-        normalization_bias: args.normalization_bias,
-        ..EstimatorSection::default()
+        theta0: None,
+        method,
     };
     let mut est = build_estimator(&section, n, &Prior::default()).map_err(|e| anyhow!("{e}"))?;
     for (t, (&ut, &yt)) in u.iter().zip(y).enumerate() {
@@ -346,7 +358,7 @@ pub fn run(args: IdentifyArgs) -> Result<()> {
         terms(model.b(), &names[orders.na()..orders.na() + orders.nb()])
     );
     if let Some(c) = model.c() {
-        say!("  c = {c:.6}");
+        say!("  bias = {c:.6}");
     }
     let fmt_fit = |f: f64| {
         if f.is_finite() {

@@ -5,7 +5,7 @@ use std::path::PathBuf;
 
 use anyhow::{Context, Result};
 use clap::Args;
-use selftune_sim::scenario::Scenario;
+use selftune_sim::scenario::{PlantModel, Scenario};
 
 use crate::output::{ensure_dir, standard_plots, write_json, write_trace};
 
@@ -63,12 +63,12 @@ pub fn run(args: RunArgs) -> Result<()> {
     });
     write_json(&out.join("metrics.json"), &json)?;
     if !args.no_plots {
-        let input_name = if scenario.plant.model == "dwig" {
+        let input_name = if scenario.plant.model() == PlantModel::Dwig {
             "excitation_voltage (V)"
         } else {
             "input"
         };
-        let unit = if scenario.plant.model == "dwig" {
+        let unit = if scenario.plant.model() == PlantModel::Dwig {
             "(V)"
         } else {
             ""

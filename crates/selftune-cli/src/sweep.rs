@@ -88,7 +88,7 @@ fn opt(v: Option<f64>) -> String {
 /// Runs `selftune sweep`.
 pub fn run(args: SweepArgs) -> Result<()> {
     let base = crate::run::load_scenario(&args.scenario)?;
-    if base.estimator.is_none() || base.controller.kind == "open-loop" {
+    if base.estimator.is_none() || base.controller.regulator().is_none() {
         return Err(anyhow!(
             "{}: a sweep needs an adaptive controller with an [estimator] section",
             args.scenario.display()
@@ -166,9 +166,9 @@ pub fn run(args: SweepArgs) -> Result<()> {
             |job| {
                 let mut s = base.with_seed(job.seed);
                 if let Some(e) = &mut s.estimator {
-                    e.forgetting_factor = Some(lambdas[job.i]);
+                    e.set_forgetting_factor(lambdas[job.i]);
                 }
-                s.controller.control_penalty = Some(rhos[job.j]);
+                s.controller.set_control_penalty(rhos[job.j]);
                 let id = identifications.get(job.seed_index).and_then(|o| o.as_ref());
                 let result = s
                     .simulation(id)

@@ -439,9 +439,9 @@ mod tests {
                         let s = Scenario::from_toml(&src).unwrap_or_else(|e| panic!("{e}\n{src}"));
                         assert_eq!(s.simulation.sample_time, config.sample_time());
                         assert_eq!(s.simulation.seed, 7);
-                        assert_eq!(s.controller.control_penalty, Some(pair.rho));
+                        assert_eq!(s.controller.control_penalty(), Some(pair.rho));
                         assert_eq!(
-                            s.controller.incremental.unwrap_or(false),
+                            s.controller.regulator().is_some_and(|r| r.incremental),
                             config.incremental()
                         );
                         assert_eq!(s.events.len(), 1);
