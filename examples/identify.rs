@@ -31,7 +31,7 @@ fn main() -> Result<(), Box<dyn Error>> {
     let prbs = PrbsSpec::new(5.0, 0.05, 1)?;
     let result = Simulation::open_loop(plant, u0, 0.005)?
         .steady_state(u0)?
-        .duration(10.0)?
+        .duration(10.0)
         .prbs(prbs)
         .run()?;
     let t = &result.trace;

@@ -10,7 +10,7 @@ use std::path::PathBuf;
 use anyhow::{anyhow, Context, Result};
 use clap::Args;
 use indicatif::{ProgressBar, ProgressStyle};
-use selftune_sim::scenario::Identification;
+use selftune_sim::scenario::{Identification, Scenario};
 use selftune_sim::sweep::{par_map, Range, Summary};
 use selftune_sim::LoopMetrics;
 
@@ -85,9 +85,8 @@ fn opt(v: Option<f64>) -> String {
     v.map_or_else(String::new, |v| v.to_string())
 }
 
-/// Runs `selftune sweep`.
-pub fn run(args: SweepArgs) -> Result<()> {
-    let base = crate::run::load_scenario(&args.scenario)?;
+/// Refuses a scenario or a grid the sweep cannot run.
+fn check(args: &SweepArgs, base: &Scenario) -> Result<()> {
     if base.estimator.is_none() || base.controller.regulator().is_none() {
         return Err(anyhow!(
             "{}: a sweep needs an adaptive controller with an [estimator] section",
@@ -113,37 +112,82 @@ pub fn run(args: SweepArgs) -> Result<()> {
             ));
         }
     }
-    let out = args
-        .out
-        .clone()
-        .unwrap_or_else(|| crate::default_out("sweep"));
+    Ok(())
+}
+
+/// The grid and its runs, in job order (λ, then ρ, then the seed).
+struct Grid {
+    lambdas: Vec<f64>,
+    rhos: Vec<f64>,
+    seeds: Vec<u64>,
+    jobs: Vec<Job>,
+}
+
+impl Grid {
+    fn new(args: &SweepArgs, base: &Scenario) -> Self {
+        let lambdas = args.lambda.points();
+        let rhos = args.rho.points();
+        let seeds: Vec<u64> = (0..args.seeds).map(|s| base.simulation.seed + s).collect();
+        let jobs = (0..lambdas.len())
+            .flat_map(|i| (0..rhos.len()).map(move |j| (i, j)))
+            .flat_map(|(i, j)| {
+                seeds
+                    .iter()
+                    .enumerate()
+                    .map(move |(seed_index, &seed)| Job {
+                        i,
+                        j,
+                        seed_index,
+                        seed,
+                    })
+            })
+            .collect();
+        Self {
+            lambdas,
+            rhos,
+            seeds,
+            jobs,
+        }
+    }
+}
+
+/// Runs one grid point with one seed.
+fn run_job(
+    base: &Scenario,
+    grid: &Grid,
+    job: &Job,
+    identifications: &[Option<Identification>],
+) -> Result<Outcome, String> {
+    let mut s = base.with_seed(job.seed);
+    if let Some(e) = &mut s.estimator {
+        e.set_forgetting_factor(grid.lambdas[job.i]);
+    }
+    s.controller.set_control_penalty(grid.rhos[job.j]);
+    let id = identifications.get(job.seed_index).and_then(|o| o.as_ref());
+    let result = s
+        .simulation(id)
+        .map_err(|e| e.to_string())?
+        .run()
+        .map_err(|e| e.to_string())?;
+    let metrics = LoopMetrics::compute(&result.trace, s.metrics_config());
+    Ok(Outcome {
+        termination: result.termination.name().to_string(),
+        figures: figures(&metrics),
+    })
+}
+
+/// Runs the identification pre-runs (one per seed) and the grid, in parallel.
+fn execute(args: &SweepArgs, base: &Scenario, grid: &Grid) -> Result<Vec<Outcome>> {
     let pool = rayon::ThreadPoolBuilder::new()
         .num_threads(args.threads.unwrap_or(0))
         .build()
         .context("starting the worker threads")?;
-    let lambdas = args.lambda.points();
-    let rhos = args.rho.points();
-    let seeds: Vec<u64> = (0..args.seeds).map(|s| base.simulation.seed + s).collect();
-    let jobs: Vec<Job> = (0..lambdas.len())
-        .flat_map(|i| (0..rhos.len()).map(move |j| (i, j)))
-        .flat_map(|(i, j)| {
-            seeds
-                .iter()
-                .enumerate()
-                .map(move |(seed_index, &seed)| Job {
-                    i,
-                    j,
-                    seed_index,
-                    seed,
-                })
-        })
-        .collect();
     let n_id = if base.identification.is_some() {
-        seeds.len()
+        grid.seeds.len()
     } else {
         0
     };
-    let bar = ProgressBar::new((jobs.len() + n_id) as u64);
+    let bar = ProgressBar::new((grid.jobs.len() + n_id) as u64);
     bar.set_style(
         ProgressStyle::with_template("{bar:40} {pos}/{len} runs  {elapsed} (eta {eta})")
             .unwrap_or_else(|_| ProgressStyle::default_bar()),
@@ -152,7 +196,7 @@ pub fn run(args: SweepArgs) -> Result<()> {
     let identifications: Vec<Option<Identification>> = pool
         .install(|| {
             par_map(
-                &seeds,
+                &grid.seeds,
                 |&seed| base.with_seed(seed).identify().map_err(|e| e.to_string()),
                 &tick,
             )
@@ -162,57 +206,49 @@ pub fn run(args: SweepArgs) -> Result<()> {
         .map_err(|e| anyhow!("{}: identification: {e}", args.scenario.display()))?;
     let outcomes: Vec<Result<Outcome, String>> = pool.install(|| {
         par_map(
-            &jobs,
-            |job| {
-                let mut s = base.with_seed(job.seed);
-                if let Some(e) = &mut s.estimator {
-                    e.set_forgetting_factor(lambdas[job.i]);
-                }
-                s.controller.set_control_penalty(rhos[job.j]);
-                let id = identifications.get(job.seed_index).and_then(|o| o.as_ref());
-                let result = s
-                    .simulation(id)
-                    .map_err(|e| e.to_string())?
-                    .run()
-                    .map_err(|e| e.to_string())?;
-                let metrics = LoopMetrics::compute(&result.trace, s.metrics_config());
-                Ok(Outcome {
-                    termination: result.termination.name().to_string(),
-                    figures: figures(&metrics),
-                })
-            },
+            &grid.jobs,
+            |job| run_job(base, grid, job, &identifications),
             &tick,
         )
     });
     bar.finish_and_clear();
-    let outcomes: Vec<Outcome> = outcomes
+    outcomes
         .into_iter()
         .collect::<Result<_, _>>()
-        .map_err(|e| anyhow!("{}: {e}", args.scenario.display()))?;
-    ensure_dir(&out)?;
+        .map_err(|e| anyhow!("{}: {e}", args.scenario.display()))
+}
 
-    // every run
-    let runs_path = out.join("runs.csv");
-    let ctx = |p: &PathBuf| format!("writing {}", p.display());
-    let mut w = csv::Writer::from_path(&runs_path).with_context(|| ctx(&runs_path))?;
+fn ctx(p: &std::path::Path) -> String {
+    format!("writing {}", p.display())
+}
+
+/// `runs.csv`: every run.
+fn write_runs(path: &std::path::Path, grid: &Grid, outcomes: &[Outcome]) -> Result<()> {
+    let mut w = csv::Writer::from_path(path).with_context(|| ctx(path))?;
     let mut header = vec!["lambda", "rho", "seed", "termination"];
     header.extend(METRICS);
-    w.write_record(&header).with_context(|| ctx(&runs_path))?;
-    for (job, o) in jobs.iter().zip(&outcomes) {
+    w.write_record(&header).with_context(|| ctx(path))?;
+    for (job, o) in grid.jobs.iter().zip(outcomes) {
         let mut row = vec![
-            lambdas[job.i].to_string(),
-            rhos[job.j].to_string(),
+            grid.lambdas[job.i].to_string(),
+            grid.rhos[job.j].to_string(),
             job.seed.to_string(),
             o.termination.clone(),
         ];
         row.extend(o.figures.iter().map(|v| opt(*v)));
-        w.write_record(&row).with_context(|| ctx(&runs_path))?;
+        w.write_record(&row).with_context(|| ctx(path))?;
     }
-    w.flush().with_context(|| ctx(&runs_path))?;
+    w.flush().with_context(|| ctx(path))
+}
 
-    // medians and spreads per grid point
-    let sum_path = out.join("sweep.csv");
-    let mut w = csv::Writer::from_path(&sum_path).with_context(|| ctx(&sum_path))?;
+/// `sweep.csv`: medians and spreads per grid point; returns the median grid of
+/// each metric (`[metric][λ][ρ]`).
+fn write_summary(
+    path: &std::path::Path,
+    grid: &Grid,
+    outcomes: &[Outcome],
+) -> Result<Vec<Vec<Vec<f64>>>> {
+    let mut w = csv::Writer::from_path(path).with_context(|| ctx(path))?;
     let mut header: Vec<String> = ["lambda", "rho", "seeds", "finished"]
         .iter()
         .map(|s| s.to_string())
@@ -222,49 +258,71 @@ pub fn run(args: SweepArgs) -> Result<()> {
             header.push(format!("{m}_{s}"));
         }
     }
-    w.write_record(&header).with_context(|| ctx(&sum_path))?;
-    let per_point = seeds.len();
-    let mut medians = vec![vec![vec![f64::NAN; rhos.len()]; lambdas.len()]; METRICS.len()];
+    w.write_record(&header).with_context(|| ctx(path))?;
+    let per_point = grid.seeds.len();
+    let mut medians =
+        vec![vec![vec![f64::NAN; grid.rhos.len()]; grid.lambdas.len()]; METRICS.len()];
     for (p, chunk) in outcomes.chunks(per_point).enumerate() {
-        let job = &jobs[p * per_point];
+        let job = &grid.jobs[p * per_point];
         let finished = chunk.iter().filter(|o| o.termination == "finished").count();
         let mut row = vec![
-            lambdas[job.i].to_string(),
-            rhos[job.j].to_string(),
+            grid.lambdas[job.i].to_string(),
+            grid.rhos[job.j].to_string(),
             per_point.to_string(),
             finished.to_string(),
         ];
-        for (m, grid) in medians.iter_mut().enumerate() {
+        for (m, g) in medians.iter_mut().enumerate() {
             let s = Summary::of(chunk.iter().map(|o| o.figures[m]));
-            grid[job.i][job.j] = s.median.unwrap_or(f64::NAN);
+            g[job.i][job.j] = s.median.unwrap_or(f64::NAN);
             for v in [s.median, s.q25, s.q75, s.min, s.max] {
                 row.push(opt(v));
             }
             row.push(s.missing.to_string());
         }
-        w.write_record(&row).with_context(|| ctx(&sum_path))?;
+        w.write_record(&row).with_context(|| ctx(path))?;
     }
-    w.flush().with_context(|| ctx(&sum_path))?;
+    w.flush().with_context(|| ctx(path))?;
+    Ok(medians)
+}
 
+/// The heat maps of four medians.
+fn plot(out: &std::path::Path, grid: &Grid, medians: &[Vec<Vec<f64>>]) -> Result<()> {
+    for (m, title) in [
+        (0, "median |peak deviation| after the disturbance"),
+        (1, "median settling time (absolute band), s"),
+        (4, "median ISE"),
+        (5, "median peak input after the disturbance"),
+    ] {
+        heat_map(
+            &out.join(format!("heat_{}", METRICS[m])),
+            &HeatMap {
+                title: title.into(),
+                x_label: "forgetting factor λ".into(),
+                y_label: "control penalty ρ".into(),
+                x: &grid.lambdas,
+                y: &grid.rhos,
+                values: medians[m].clone(),
+            },
+        )?;
+    }
+    Ok(())
+}
+
+/// Runs `selftune sweep`.
+pub fn run(args: SweepArgs) -> Result<()> {
+    let base = crate::run::load_scenario(&args.scenario)?;
+    check(&args, &base)?;
+    let out = args
+        .out
+        .clone()
+        .unwrap_or_else(|| crate::default_out("sweep"));
+    let grid = Grid::new(&args, &base);
+    let outcomes = execute(&args, &base, &grid)?;
+    ensure_dir(&out)?;
+    write_runs(&out.join("runs.csv"), &grid, &outcomes)?;
+    let medians = write_summary(&out.join("sweep.csv"), &grid, &outcomes)?;
     if !args.no_plots {
-        for (m, title) in [
-            (0, "median |peak deviation| after the disturbance"),
-            (1, "median settling time (absolute band), s"),
-            (4, "median ISE"),
-            (5, "median peak input after the disturbance"),
-        ] {
-            heat_map(
-                &out.join(format!("heat_{}", METRICS[m])),
-                &HeatMap {
-                    title: title.into(),
-                    x_label: "forgetting factor λ".into(),
-                    y_label: "control penalty ρ".into(),
-                    x: &lambdas,
-                    y: &rhos,
-                    values: medians[m].clone(),
-                },
-            )?;
-        }
+        plot(&out, &grid, &medians)?;
     }
     let finished = outcomes
         .iter()
@@ -274,9 +332,9 @@ pub fn run(args: SweepArgs) -> Result<()> {
         "{}: {} runs ({} λ × {} ρ × {} seeds), {} finished → {}",
         args.scenario.display(),
         outcomes.len(),
-        lambdas.len(),
-        rhos.len(),
-        per_point,
+        grid.lambdas.len(),
+        grid.rhos.len(),
+        grid.seeds.len(),
         finished,
         out.display()
     );

@@ -8,8 +8,8 @@
 //!   runner splits a sample interval at the internal step where an event
 //!   falls, so an event at 5.003 s with a plant step of 1e-4 s acts from
 //!   5.0030 s, not from the next sample);
-//! - [`Action::Scale`] multiplies the value **in force at that moment**;
-//! - a ramp ([`Action::Ramp`]) starts at the event's time from the value in
+//! - [`EventAction::Scale`] multiplies the value **in force at that moment**;
+//! - a ramp ([`EventAction::Ramp`]) starts at the event's time from the value in
 //!   force then and moves linearly to its [`Target`], reached at `end`:
 //!   `v(t) = v₀ + (v₁ − v₀)·(t − t₀)/(t₁ − t₀)`. During a ramp of a plant
 //!   signal the plant is stepped one internal step at a time, the value
@@ -58,7 +58,7 @@ impl Target {
 
 /// What an event does to its signal.
 #[derive(Debug, Clone, Copy, PartialEq)]
-pub enum Action {
+pub enum EventAction {
     /// Sets the signal to a value.
     Set(f64),
     /// Multiplies the value in force.
@@ -79,10 +79,10 @@ pub enum Action {
 /// The seed's torque disturbance, +10 % at t = 5 s:
 ///
 /// ```
-/// use selftune_sim::{Action, Event, Signal};
+/// use selftune_sim::{Event, EventAction, Signal};
 ///
 /// let e = Event::scale(5.0, Signal::Exogenous("mechanical_torque".into()), 1.1);
-/// assert_eq!(e.action, Action::Scale(1.1));
+/// assert_eq!(e.action, EventAction::Scale(1.1));
 /// ```
 #[derive(Debug, Clone, PartialEq)]
 pub struct Event {
@@ -91,7 +91,7 @@ pub struct Event {
     /// The signal changed.
     pub signal: Signal,
     /// What happens to it.
-    pub action: Action,
+    pub action: EventAction,
 }
 
 impl Event {
@@ -100,7 +100,7 @@ impl Event {
         Self {
             time,
             signal,
-            action: Action::Set(value),
+            action: EventAction::Set(value),
         }
     }
 
@@ -109,7 +109,7 @@ impl Event {
         Self {
             time,
             signal,
-            action: Action::Scale(factor),
+            action: EventAction::Scale(factor),
         }
     }
 
@@ -118,7 +118,7 @@ impl Event {
         Self {
             time: start,
             signal,
-            action: Action::Ramp { end, target },
+            action: EventAction::Ramp { end, target },
         }
     }
 
@@ -135,9 +135,9 @@ impl Event {
             }
         };
         match self.action {
-            Action::Set(v) => finite(v, "value"),
-            Action::Scale(s) => finite(s, "scale"),
-            Action::Ramp { end, target } => {
+            EventAction::Set(v) => finite(v, "value"),
+            EventAction::Scale(s) => finite(s, "scale"),
+            EventAction::Ramp { end, target } => {
                 if !(end.is_finite() && end > self.time) {
                     return Err("a ramp's end must be finite and after its start".into());
                 }

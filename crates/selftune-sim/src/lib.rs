@@ -34,7 +34,7 @@ pub mod scenario;
 pub mod sweep;
 
 pub use error::SimError;
-pub use events::{Action, Event, Signal, Target};
+pub use events::{Event, EventAction, Signal, Target};
 pub use metrics::{LoopMetrics, MetricsConfig};
 pub use noise::{NoiseEntry, NoiseSource, NoiseSpec, Prbs, PrbsSpec};
 pub use record::{Observer, Record, SimResult, Termination, Trace};

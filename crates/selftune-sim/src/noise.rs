@@ -1,7 +1,10 @@
 //! Seeded excitation noise and the PRBS identification input.
 //!
 //! **Noise.** The seed excites its loop with "a stochastic noise with variance
-//! σ² = 0.01". [`NoiseSpec`] draws one Gaussian sample `n_k ~ N(0, σ²)` per
+//! σ² = 0.01". [`NoiseSpec`] is given the standard deviation σ (as
+//! `selftune_plants::ArxPlant::with_noise` and `rand_distr::Normal` are; a
+//! scenario file's `[noise] variance` is converted with `√` when read) and
+//! draws one Gaussian sample `n_k ~ N(0, σ²)` per
 //! sample interval from a `ChaCha8Rng` seeded with `seed`, held over the
 //! interval, and adds it either to the plant input (the plant receives
 //! `u_k + n_k` and the controller is told exactly that through
@@ -32,49 +35,49 @@ pub enum NoiseEntry {
     Measurement,
 }
 
-/// A seeded white Gaussian noise of variance `variance`.
+/// A seeded white Gaussian noise of standard deviation σ.
 ///
 /// # Examples
 ///
 /// ```
 /// use selftune_sim::{NoiseEntry, NoiseSpec};
 ///
-/// let spec = NoiseSpec::new(0.01, 7, NoiseEntry::Input).unwrap();
+/// let spec = NoiseSpec::with_std_dev(0.1, 7, NoiseEntry::Input).unwrap(); // σ² = 0.01
 /// let mut a = spec.source();
 /// let mut b = spec.source();
 /// assert_eq!(a.sample(), b.sample()); // same seed, same sequence
-/// assert!(NoiseSpec::new(-1.0, 7, NoiseEntry::Input).is_err());
+/// assert!(NoiseSpec::with_std_dev(-1.0, 7, NoiseEntry::Input).is_err());
 /// ```
 #[derive(Debug, Clone, Copy, PartialEq)]
 pub struct NoiseSpec {
-    variance: f64,
+    std_dev: f64,
     seed: u64,
     entry: NoiseEntry,
 }
 
 impl NoiseSpec {
-    /// Noise of variance `variance` (σ², in the squared unit of the signal it enters).
+    /// Noise of standard deviation `std_dev` (σ, in the unit of the signal it enters).
     ///
     /// # Errors
     ///
-    /// [`SimError::InvalidSetting`] naming `variance` if it is negative or not finite.
-    pub fn new(variance: f64, seed: u64, entry: NoiseEntry) -> Result<Self, SimError> {
-        if !(variance >= 0.0 && variance.is_finite()) {
+    /// [`SimError::InvalidSetting`] naming `std_dev` if it is negative or not finite.
+    pub fn with_std_dev(std_dev: f64, seed: u64, entry: NoiseEntry) -> Result<Self, SimError> {
+        if !(std_dev >= 0.0 && std_dev.is_finite()) {
             return Err(SimError::setting(
-                "variance",
+                "std_dev",
                 "must be finite and non-negative",
             ));
         }
         Ok(Self {
-            variance,
+            std_dev,
             seed,
             entry,
         })
     }
 
-    /// σ².
-    pub fn variance(&self) -> f64 {
-        self.variance
+    /// σ.
+    pub fn std_dev(&self) -> f64 {
+        self.std_dev
     }
     /// The seed.
     pub fn seed(&self) -> u64 {
@@ -94,8 +97,8 @@ impl NoiseSpec {
     pub fn source(&self) -> NoiseSource {
         NoiseSource {
             rng: ChaCha8Rng::seed_from_u64(self.seed),
-            // σ = √variance is finite and non-negative: `Normal::new` cannot fail.
-            normal: Normal::new(0.0, self.variance.sqrt()).ok(),
+            // σ is finite and non-negative: `Normal::new` cannot fail.
+            normal: Normal::new(0.0, self.std_dev).ok(),
         }
     }
 }
@@ -348,7 +351,7 @@ mod tests {
 
     #[test]
     fn noise_has_the_requested_variance() {
-        let spec = NoiseSpec::new(0.01, 42, NoiseEntry::Measurement).unwrap();
+        let spec = NoiseSpec::with_std_dev(0.1, 42, NoiseEntry::Measurement).unwrap();
         let mut s = spec.source();
         let n = 40_000;
         let xs: Vec<f64> = (0..n).map(|_| s.sample()).collect();
@@ -356,7 +359,9 @@ mod tests {
         let var = xs.iter().map(|x| (x - mean).powi(2)).sum::<f64>() / (n - 1) as f64;
         assert!(mean.abs() < 3e-3, "mean {mean}");
         assert!((var - 0.01).abs() < 5e-4, "variance {var}");
-        let mut z = NoiseSpec::new(0.0, 1, NoiseEntry::Input).unwrap().source();
+        let mut z = NoiseSpec::with_std_dev(0.0, 1, NoiseEntry::Input)
+            .unwrap()
+            .source();
         assert_eq!(z.sample(), 0.0);
     }
 }

@@ -88,7 +88,7 @@ struct Observed<'a> {
 /// }
 ///
 /// let result = Simulation::open_loop(Lag { y: 0.0 }, 0.0, 0.01)?
-///     .duration(6.0)?
+///     .duration(6.0)
 ///     .event(Event::set(1.0, Signal::Input, 2.0))
 ///     .run()?;
 /// assert!(result.termination.is_finished());
@@ -111,6 +111,7 @@ pub struct Simulation<'a, P, C> {
     observers: Vec<Observed<'a>>,
     parameter_names: Option<Vec<String>>,
     record: bool,
+    invalid: Option<SimError>,
 }
 
 fn check_positive(field: &'static str, v: f64) -> Result<f64, SimError> {
@@ -167,45 +168,59 @@ impl<'a, P: Plant, C: Controller> Simulation<'a, P, C> {
             observers: Vec::new(),
             parameter_names: None,
             record: true,
+            invalid: None,
         })
+    }
+
+    /// Keeps the first invalid setting for [`run`](Self::run) to report.
+    fn invalid(mut self, error: Result<(), SimError>) -> Self {
+        if let (None, Err(e)) = (&self.invalid, error) {
+            self.invalid = Some(e);
+        }
+        self
     }
 
     /// The simulated time (s); 10 s by default. The last sample is at `duration`.
     ///
-    /// # Errors
-    ///
-    /// [`SimError::InvalidSetting`] unless positive and finite.
-    pub fn duration(mut self, duration: f64) -> Result<Self, SimError> {
-        self.duration = check_positive("duration", duration)?;
-        Ok(self)
+    /// It must be positive and finite: [`run`](Self::run) reports
+    /// [`SimError::InvalidSetting`] otherwise (and the setting is not applied).
+    #[must_use]
+    pub fn duration(mut self, duration: f64) -> Self {
+        match check_positive("duration", duration) {
+            Ok(d) => {
+                self.duration = d;
+                self
+            }
+            Err(e) => self.invalid(Err(e)),
+        }
     }
 
-    /// The plant's internal integration step (s).
+    /// The plant's internal integration step (s), set on the plant at once.
     ///
-    /// # Errors
-    ///
-    /// [`SimError::Plant`] if the plant refuses it (not positive, or the plant has none).
-    pub fn plant_step(mut self, h: f64) -> Result<Self, SimError> {
-        self.plant
+    /// [`run`](Self::run) reports [`SimError::Plant`] if the plant refused it
+    /// (not positive, or the plant has none).
+    #[must_use]
+    pub fn plant_step(mut self, h: f64) -> Self {
+        let result = self
+            .plant
             .set_integration_step(h)
             .map_err(|kind| SimError::Plant {
                 what: format!("plant_step = {h}"),
                 kind,
-            })?;
-        Ok(self)
+            });
+        self.invalid(result)
     }
 
     /// The initial reference; by default the plant's output at the start.
     ///
-    /// # Errors
-    ///
-    /// [`SimError::InvalidSetting`] for a non-finite value.
-    pub fn reference(mut self, w: f64) -> Result<Self, SimError> {
+    /// [`run`](Self::run) reports [`SimError::InvalidSetting`] for a non-finite value.
+    #[must_use]
+    pub fn reference(mut self, w: f64) -> Self {
         if !w.is_finite() {
-            return Err(SimError::setting("reference", "must be finite"));
+            return self.invalid(Err(SimError::setting("reference", "must be finite")));
         }
         self.reference = Some(w);
-        Ok(self)
+        self
     }
 
     /// Adds a scheduled event.
@@ -236,33 +251,41 @@ impl<'a, P: Plant, C: Controller> Simulation<'a, P, C> {
         self
     }
 
-    /// Clamps the input the plant receives (after noise and PRBS) to `[low, high]`.
+    /// Clamps the input the plant receives (after noise and PRBS) to
+    /// `[low, high]`: the plant's actuator saturation, which the runner owns.
     ///
-    /// # Errors
-    ///
-    /// [`SimError::InvalidSetting`] naming `input_limits` unless `low < high`, both finite.
-    pub fn input_limits(mut self, low: f64, high: f64) -> Result<Self, SimError> {
+    /// A controller's own range (`selftune_control::Actuator`) limits its
+    /// command before noise and PRBS are added; this clamp limits what the
+    /// plant physically receives. A scenario sets both from one key,
+    /// `controller.limits`. [`run`](Self::run) reports
+    /// [`SimError::InvalidSetting`] naming `input_limits` unless `low < high`,
+    /// both finite.
+    #[must_use]
+    pub fn input_limits(mut self, low: f64, high: f64) -> Self {
         if !(low.is_finite() && high.is_finite() && low < high) {
-            return Err(SimError::setting(
+            return self.invalid(Err(SimError::setting(
                 "input_limits",
                 "must be finite with low < high",
-            ));
+            )));
         }
         self.input_limits = Some((low, high));
-        Ok(self)
+        self
     }
 
     /// Ends the run as [`Diverged`](Termination::Diverged) when `|y| > bound`.
     ///
-    /// # Errors
-    ///
-    /// [`SimError::InvalidSetting`] unless positive (it may be infinite).
-    pub fn divergence_bound(mut self, bound: f64) -> Result<Self, SimError> {
+    /// [`run`](Self::run) reports [`SimError::InvalidSetting`] unless positive
+    /// (it may be infinite).
+    #[must_use]
+    pub fn divergence_bound(mut self, bound: f64) -> Self {
         if bound.partial_cmp(&0.0) != Some(core::cmp::Ordering::Greater) {
-            return Err(SimError::setting("divergence_bound", "must be positive"));
+            return self.invalid(Err(SimError::setting(
+                "divergence_bound",
+                "must be positive",
+            )));
         }
         self.divergence_bound = Some(bound);
-        Ok(self)
+        self
     }
 
     /// Adds an observer called every `every` samples (and at the end).
@@ -339,10 +362,15 @@ impl<'a, P: Plant, C: Controller> Simulation<'a, P, C> {
     ///
     /// # Errors
     ///
+    /// The first invalid setting ([`SimError::InvalidSetting`], or
+    /// [`SimError::Plant`] for a refused `plant_step`);
     /// [`SimError::InvalidEvent`] for an event on an unknown signal, an input
     /// event in closed loop or bad event numbers. Failures during the run are
     /// not errors: see [`Termination`].
-    pub fn run(self) -> Result<SimResult, SimError> {
+    pub fn run(mut self) -> Result<SimResult, SimError> {
+        if let Some(e) = self.invalid.take() {
+            return Err(e);
+        }
         let events = self.validate_events()?;
         let n_samples = self.n_samples();
         let Simulation {
@@ -510,9 +538,9 @@ impl<P: Plant, C: Controller> LoopState<'_, P, C> {
             self.ramps.retain(|r| r.slot != slot);
             let current = self.value_of(&self.events[i].signal);
             match self.events[i].action {
-                crate::Action::Set(v) => self.set_value(i, v)?,
-                crate::Action::Scale(s) => self.set_value(i, s * current)?,
-                crate::Action::Ramp { end, target } => self.ramps.push(ActiveRamp {
+                crate::EventAction::Set(v) => self.set_value(i, v)?,
+                crate::EventAction::Scale(s) => self.set_value(i, s * current)?,
+                crate::EventAction::Ramp { end, target } => self.ramps.push(ActiveRamp {
                     slot,
                     start: self.events[i].time,
                     end,

@@ -92,7 +92,6 @@ fn final_x(events: Vec<Event>) -> f64 {
     let r = Simulation::open_loop(Integrator::new(), 1.0, 0.1)
         .unwrap()
         .duration(1.0)
-        .unwrap()
         .events(events)
         .run()
         .unwrap();
@@ -148,7 +147,6 @@ fn input_events_and_prbs_in_open_loop() {
     let r = Simulation::open_loop(Integrator::new(), 1.0, 0.1)
         .unwrap()
         .duration(1.0)
-        .unwrap()
         .event(Event::set(0.35, Signal::Input, -1.0))
         .run()
         .unwrap();
@@ -164,7 +162,6 @@ fn input_events_and_prbs_in_open_loop() {
     let r = Simulation::open_loop(Integrator::new(), 10.0, 0.1)
         .unwrap()
         .duration(2.0)
-        .unwrap()
         .prbs(prbs)
         .run()
         .unwrap();
@@ -213,16 +210,13 @@ fn recorder() -> Recorder {
 #[test]
 fn input_noise_reaches_the_plant_and_the_controller_is_told() {
     let mut c = recorder();
-    let noise = NoiseSpec::new(0.01, 5, NoiseEntry::Input).unwrap();
+    let noise = NoiseSpec::with_std_dev(0.01f64.sqrt(), 5, NoiseEntry::Input).unwrap();
     let r = Simulation::closed_loop(Integrator::new(), &mut c, 0.1)
         .unwrap()
         .duration(2.0)
-        .unwrap()
         .reference(1.0)
-        .unwrap()
         .noise(noise)
         .input_limits(-0.5, 1.5)
-        .unwrap()
         .run()
         .unwrap();
     let mut src = noise.source();
@@ -241,13 +235,11 @@ fn input_noise_reaches_the_plant_and_the_controller_is_told() {
 #[test]
 fn measurement_noise_is_seen_by_the_controller_only() {
     let mut c = recorder();
-    let noise = NoiseSpec::new(0.04, 9, NoiseEntry::Measurement).unwrap();
+    let noise = NoiseSpec::with_std_dev(0.04f64.sqrt(), 9, NoiseEntry::Measurement).unwrap();
     let r = Simulation::closed_loop(Integrator::new(), &mut c, 0.1)
         .unwrap()
         .duration(1.0)
-        .unwrap()
         .reference(1.0)
-        .unwrap()
         .noise(noise)
         .run()
         .unwrap();
@@ -265,8 +257,7 @@ fn the_same_seed_gives_an_identical_trace() {
         Simulation::closed_loop(Integrator::new(), recorder(), 0.1)
             .unwrap()
             .duration(3.0)
-            .unwrap()
-            .noise(NoiseSpec::new(0.01, seed, NoiseEntry::Input).unwrap())
+            .noise(NoiseSpec::with_std_dev(0.01f64.sqrt(), seed, NoiseEntry::Input).unwrap())
             .event(Event::ramp(1.0, 2.0, Signal::Reference, Target::Value(2.0)))
             .run()
             .unwrap()
@@ -284,11 +275,8 @@ fn termination_reasons() {
     let r = Simulation::closed_loop(Integrator::new(), c, 0.1)
         .unwrap()
         .duration(100.0)
-        .unwrap()
         .reference(1.0)
-        .unwrap()
         .divergence_bound(1e3)
-        .unwrap()
         .run()
         .unwrap();
     assert_eq!(r.termination.name(), "diverged");
@@ -299,9 +287,7 @@ fn termination_reasons() {
     let r = Simulation::closed_loop(Integrator::new(), c, 0.1)
         .unwrap()
         .duration(100.0)
-        .unwrap()
         .reference(1.0)
-        .unwrap()
         .run()
         .unwrap();
     assert_eq!(r.termination.name(), "non-finite", "{}", r.termination);
@@ -323,7 +309,7 @@ fn termination_reasons() {
 fn bad_settings_and_events_are_errors() {
     assert!(Simulation::open_loop(Integrator::new(), 1.0, 0.0).is_err());
     let s = Simulation::open_loop(Integrator::new(), 1.0, 0.1).unwrap();
-    assert!(s.duration(-1.0).is_err());
+    assert!(s.duration(-1.0).run().is_err());
     let err = Simulation::open_loop(Integrator::new(), 1.0, 0.1)
         .unwrap()
         .event(Event::set(1.0, Signal::Exogenous("torque".into()), 1.0))
@@ -339,6 +325,7 @@ fn bad_settings_and_events_are_errors() {
     assert!(Simulation::open_loop(Integrator::new(), 1.0, 0.1)
         .unwrap()
         .plant_step(0.0)
+        .run()
         .is_err());
 }
 
@@ -358,7 +345,6 @@ fn observers_see_every_nth_sample_and_the_end() {
     let r = Simulation::open_loop(Integrator::new(), 1.0, 0.1)
         .unwrap()
         .duration(1.0)
-        .unwrap()
         .observer(&mut obs, 4)
         .record(false)
         .run()
@@ -375,7 +361,6 @@ fn splitting_keeps_the_integration_grid() {
     let r = Simulation::open_loop(p, 1.0, 0.1)
         .unwrap()
         .duration(1.0)
-        .unwrap()
         .event(Event::set(0.55, gain(), 2.0))
         .run()
         .unwrap();

@@ -11,7 +11,7 @@ use anyhow::{anyhow, Result};
 use selftune_control::{Actuator, Pi};
 use selftune_plants::{Dwig, DwigParameters, Sensor};
 use selftune_sim::sweep::par_map;
-use selftune_sim::{Action, Event, NoiseEntry, NoiseSpec, Signal, Simulation, Target};
+use selftune_sim::{Event, EventAction, NoiseEntry, NoiseSpec, Signal, Simulation, Target};
 
 use super::exec::{outcome, Outcome, Scale};
 use super::open_loop::Response;
@@ -99,12 +99,12 @@ pub fn run(
         },
     };
     let (signal, action) = match disturbance {
-        Disturbance::TorqueStep => ("mechanical_torque", Action::Scale(1.1)),
-        Disturbance::ResistanceUp => ("consumer_resistance", Action::Scale(1.1)),
-        Disturbance::ResistanceDown => ("consumer_resistance", Action::Scale(0.7)),
+        Disturbance::TorqueStep => ("mechanical_torque", EventAction::Scale(1.1)),
+        Disturbance::ResistanceUp => ("consumer_resistance", EventAction::Scale(1.1)),
+        Disturbance::ResistanceDown => ("consumer_resistance", EventAction::Scale(0.7)),
         Disturbance::TorqueRamp => (
             "mechanical_torque",
-            Action::Ramp {
+            EventAction::Ramp {
                 end: plan.ramp_end,
                 target: Target::Scale(1.2),
             },
@@ -122,12 +122,14 @@ pub fn run(
                 .actuator(Actuator::dwig())
                 .build()
                 .map_err(|e| anyhow!("PI: {e}"))?;
-            let noise =
-                NoiseSpec::new(0.01, seed, NoiseEntry::Input).map_err(|e| anyhow!("{e}"))?;
+            let noise = NoiseSpec::with_std_dev(0.01f64.sqrt(), seed, NoiseEntry::Input)
+                .map_err(|e| anyhow!("{e}"))?;
             let sim = Simulation::closed_loop(plant, law, SAMPLE_TIME)
-                .and_then(|s| s.duration(plan.duration))
-                .and_then(|s| s.plant_step(1e-4))
-                .and_then(|s| s.input_limits(0.0, 700.0))
+                .map(|s| {
+                    s.duration(plan.duration)
+                        .plant_step(1e-4)
+                        .input_limits(0.0, 700.0)
+                })
                 .map_err(|e| anyhow!("PI run: {e}"))?
                 .noise(noise)
                 .event(Event {

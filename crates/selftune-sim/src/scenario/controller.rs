@@ -20,9 +20,9 @@ use selftune_rls::{
 };
 
 use super::{
-    B0SignKind, ControllerLaw, CovarianceForm, EstimatorMethod, EstimatorSection,
-    FallbackKind, ForgettingKind, GmvSection, RegulatorSection, Scenario, ScenarioError,
-    UStarKind, VariablesKind,
+    B0SignKind, ControllerLaw, CovarianceForm, EstimatorMethod, EstimatorSection, FallbackKind,
+    ForgettingKind, GmvSection, RegulatorSection, Scenario, ScenarioError, UStarKind,
+    VariablesKind,
 };
 
 /// The estimators a scenario can name (they share the error type [`RlsError`]).

@@ -42,8 +42,8 @@ mod run;
 mod schema;
 
 pub use controller::{
-    build_estimator, parameter_names, ControllerFailure, Prior, ScenarioController,
-    ScenarioDesign, ScenarioEstimator, ScenarioRegulator,
+    build_estimator, parameter_names, ControllerFailure, Prior, ScenarioController, ScenarioDesign,
+    ScenarioEstimator, ScenarioRegulator,
 };
 pub use plant::ScenarioPlant;
 pub use run::{Identification, ScenarioRun, ScenarioSimulation};

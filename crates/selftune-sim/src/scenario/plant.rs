@@ -159,8 +159,8 @@ fn arx(s: &Scenario, a: &ArxSection) -> Result<(ScenarioPlant, f64), ScenarioErr
     let mut theta = a.a.clone();
     theta.extend_from_slice(&a.b);
     theta.extend(a.bias);
-    let mut p = ArxPlant::new(orders, &theta, s.simulation.sample_time)
-        .map_err(|e| plant_error(s, &e))?;
+    let mut p =
+        ArxPlant::new(orders, &theta, s.simulation.sample_time).map_err(|e| plant_error(s, &e))?;
     if let Some(variance) = a.noise_variance {
         // The file gives a variance; the plant takes the standard deviation.
         p = p
@@ -186,20 +186,26 @@ fn set_initial_state(s: &Scenario, plant: &mut ScenarioPlant) -> Result<(), Scen
         s.error_at(KEY, format!("needs {n} values{what}, found {found}"))
     };
     match (plant, &s.plant) {
-        (ScenarioPlant::Dwig(d), PlantSection::Dwig(DwigSection {
-            initial_state: Some(x0),
-            ..
-        })) => {
+        (
+            ScenarioPlant::Dwig(d),
+            PlantSection::Dwig(DwigSection {
+                initial_state: Some(x0),
+                ..
+            }),
+        ) => {
             let x: [f64; selftune_plants::N_STATES] = x0
                 .as_slice()
                 .try_into()
                 .map_err(|_| wrong(selftune_plants::N_STATES, "", x0.len()))?;
             d.set_state(x).map_err(|e| s.error_at(KEY, e.to_string()))
         }
-        (ScenarioPlant::DcMotor(d), PlantSection::DcMotor(DcMotorSection {
-            initial_state: Some(x0),
-            ..
-        })) => {
+        (
+            ScenarioPlant::DcMotor(d),
+            PlantSection::DcMotor(DcMotorSection {
+                initial_state: Some(x0),
+                ..
+            }),
+        ) => {
             let x: [f64; 2] = x0
                 .as_slice()
                 .try_into()

@@ -381,7 +381,10 @@ impl<'a, 'i> TableReader<'a, 'i> {
     }
 
     /// A sub-table, if present.
-    pub fn table(&mut self, key: &'static str) -> Result<Option<TableReader<'_, 'i>>, ScenarioError> {
+    pub fn table(
+        &mut self,
+        key: &'static str,
+    ) -> Result<Option<TableReader<'_, 'i>>, ScenarioError> {
         let Some((v, line)) = self.get(key) else {
             return Ok(None);
         };

@@ -12,7 +12,7 @@ use super::{
     VariablesKind,
 };
 use crate::{
-    Action, Event, Law, LoopMetrics, MetricsConfig, NoiseEntry, NoiseSpec, PrbsSpec, Signal,
+    Event, EventAction, Law, LoopMetrics, MetricsConfig, NoiseEntry, NoiseSpec, PrbsSpec, Signal,
     SimResult, Simulation, Target, Trace,
 };
 
@@ -69,7 +69,9 @@ impl Scenario {
                     NoiseEntryKind::Measurement => NoiseEntry::Measurement,
                     _ => NoiseEntry::Input,
                 };
-                NoiseSpec::new(n.variance, n.seed.unwrap_or(self.simulation.seed), entry)
+                // The file gives the variance σ²; the runner takes σ.
+                let std_dev = n.variance.sqrt();
+                NoiseSpec::with_std_dev(std_dev, n.seed.unwrap_or(self.simulation.seed), entry)
                     .map_err(|e| self.error_at("noise.variance", e.to_string()))
             })
             .transpose()
@@ -119,9 +121,9 @@ impl Scenario {
                     }
                 };
                 let action = match (e.end, target) {
-                    (Some(end), target) => Action::Ramp { end, target },
-                    (None, Target::Value(v)) => Action::Set(v),
-                    (None, Target::Scale(f)) => Action::Scale(f),
+                    (Some(end), target) => EventAction::Ramp { end, target },
+                    (None, Target::Value(v)) => EventAction::Set(v),
+                    (None, Target::Scale(f)) => EventAction::Scale(f),
                 };
                 Ok(Event {
                     time: e.time,
@@ -180,13 +182,11 @@ impl Scenario {
             Law::Open { value: u0 },
             self.simulation.sample_time,
         )
-        .and_then(|s| s.duration(id.duration))
-        .map_err(|e| sim_err("identification.duration", e))?
+        .map_err(|e| sim_err("identification", e))?
+        .duration(id.duration)
         .prbs(prbs);
         if let Some((lo, hi)) = self.limits() {
-            sim = sim
-                .input_limits(lo, hi)
-                .map_err(|e| sim_err("controller.limits", e))?;
+            sim = sim.input_limits(lo, hi);
         }
         if id.noise {
             if let Some(n) = self.noise_spec()? {
@@ -203,8 +203,7 @@ impl Scenario {
         let trace = result.trace;
         let regulator = self.controller.regulator();
         let incremental = regulator.is_some_and(|r| r.incremental);
-        let deviation =
-            regulator.is_some_and(|r| r.variables == Some(VariablesKind::Deviation));
+        let deviation = regulator.is_some_and(|r| r.variables == Some(VariablesKind::Deviation));
         let (u, y, op) = if incremental {
             let d = |v: &[f64]| -> Vec<f64> {
                 std::iter::once(0.0)
@@ -296,24 +295,19 @@ impl Scenario {
             (Law::Closed(c), names)
         };
         let mut sim = Simulation::with_law(plant, law, ts)
-            .and_then(|s| s.duration(self.simulation.duration))
             .map_err(|e| sim_err("simulation", e))?
+            .duration(self.simulation.duration)
             .events(events)
             .parameter_names(names);
+        // The reader checked these values: the setters cannot refuse them.
         if let Some(w) = self.controller.reference {
-            sim = sim
-                .reference(w)
-                .map_err(|e| sim_err("controller.reference", e))?;
+            sim = sim.reference(w);
         }
         if let Some((lo, hi)) = limits {
-            sim = sim
-                .input_limits(lo, hi)
-                .map_err(|e| sim_err("controller.limits", e))?;
+            sim = sim.input_limits(lo, hi);
         }
         if let Some(b) = self.simulation.divergence_bound {
-            sim = sim
-                .divergence_bound(b)
-                .map_err(|e| sim_err("simulation.divergence_bound", e))?;
+            sim = sim.divergence_bound(b);
         }
         if let Some(n) = self.noise_spec()? {
             sim = sim.noise(n);

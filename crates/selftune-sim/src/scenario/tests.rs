@@ -160,10 +160,13 @@ fn syntax_errors_have_a_line() {
 
 #[test]
 fn kinds_are_enums_and_unknown_kinds_name_the_allowed_values_and_the_line() {
-    let e = err(&format!("{MIN}[estimator]\nkind = \"rls\"\ncovariance_update = \"josef\"\n"));
+    let e = err(&format!(
+        "{MIN}[estimator]\nkind = \"rls\"\ncovariance_update = \"josef\"\n"
+    ));
     assert_eq!((e.line, e.key.as_str()), (7, "estimator.covariance_update"));
     assert!(
-        e.message.contains("expected one of: standard, symmetric, joseph"),
+        e.message
+            .contains("expected one of: standard, symmetric, joseph"),
         "{e}"
     );
     let e = err(&format!("{MIN}[estimator]\nkind = \"lms\"\n"));
@@ -176,24 +179,34 @@ fn kinds_are_enums_and_unknown_kinds_name_the_allowed_values_and_the_line() {
 #[test]
 fn a_key_of_another_kind_is_an_unknown_key() {
     // `trace_bound` belongs to `rls`, `control_penalty` to `gmv`.
-    let e = err(&format!("{MIN}[estimator]\nkind = \"ud\"\ntrace_bound = 1.0\n"));
+    let e = err(&format!(
+        "{MIN}[estimator]\nkind = \"ud\"\ntrace_bound = 1.0\n"
+    ));
     assert_eq!((e.line, e.key.as_str()), (7, "estimator.trace_bound"));
-    assert!(e.message.contains("unknown key (expected one of: kind, na"), "{e}");
+    assert!(
+        e.message.contains("unknown key (expected one of: kind, na"),
+        "{e}"
+    );
     let e = err("[plant]\nmodel = \"dwig\"\n[controller]\nkind = \"pi\"\nkp = 1\nti = 1\ncontrol_penalty = 1\n");
     assert_eq!((e.line, e.key.as_str()), (7, "controller.control_penalty"));
-    let e = err("[plant]\nmodel = \"fopdt\"\ninitial_state = [1.0]\n[controller]\nkind = \"open-loop\"\n");
+    let e = err(
+        "[plant]\nmodel = \"fopdt\"\ninitial_state = [1.0]\n[controller]\nkind = \"open-loop\"\n",
+    );
     assert_eq!((e.line, e.key.as_str()), (3, "plant.initial_state"));
 }
 
 #[test]
 fn the_old_arx_bias_key_c_is_refused_naming_bias() {
     let arx = "[plant]\nmodel = \"arx\"\na = [-0.5]\nb = [1.0]\n";
-    let e = err(&format!("{arx}c = 0.2\n[controller]\nkind = \"open-loop\"\n"));
+    let e = err(&format!(
+        "{arx}c = 0.2\n[controller]\nkind = \"open-loop\"\n"
+    ));
     assert_eq!((e.line, e.key.as_str()), (5, "plant.c"));
     assert!(e.message.contains("`bias`"), "{e}");
-    let s =
-        Scenario::from_toml(&format!("{arx}bias = 0.2\n[controller]\nkind = \"open-loop\"\n"))
-            .unwrap();
+    let s = Scenario::from_toml(&format!(
+        "{arx}bias = 0.2\n[controller]\nkind = \"open-loop\"\n"
+    ))
+    .unwrap();
     let PlantSection::Arx(a) = &s.plant else {
         panic!("an ARX plant")
     };
