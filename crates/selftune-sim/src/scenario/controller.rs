@@ -15,8 +15,7 @@ use selftune_core::{
 };
 use selftune_rls::{
     defaults, BuildError, CovarianceUpdate, Forgetting, KalmanEstimator, NormalizedGradient, Rls,
-    RlsError,
-    UdRls,
+    RlsError, UdRls,
 };
 
 use super::{
