@@ -356,14 +356,27 @@ proptest! {
         prop_assert!(p.balance_residual().abs() < 1e-10 * scale, "{p:?}");
     }
 
+    /// The right-hand side is at most quadratic in the state (flux × current
+    /// products in the rotor equations and the torque) and affine in `u`, so a
+    /// central difference is exact up to rounding for *any* step. A large step
+    /// (1 % of the coordinate, at least 1e-2) keeps rounding near
+    /// `ε·max|f|/h ≈ 1e-13` relative, so the tolerance can be 1e-10 of the
+    /// row's scale: a 1e-6 relative error in one entry fails. The terminal
+    /// voltage is `√(quadratic)`, so its gradient is checked through the exact
+    /// central difference of `V²`, whose gradient is `2V·∇V`.
     #[test]
     fn the_jacobian_matches_finite_differences((x, u) in finite_state()) {
         let d = Dwig::reference();
         let m = d.model();
         let (a, b) = m.jacobian(&x);
         let c = m.terminal_voltage_gradient(&x);
+        let v = m.terminal_voltage(&x);
+        let v_sq = |x: &[f64; N_STATES]| {
+            let v = m.terminal_voltage(x);
+            v * v
+        };
         for j in 0..N_STATES {
-            let h = 1e-6 * x[j].abs().max(1e-3);
+            let h = 1e-2 * x[j].abs().max(1.0);
             let (mut xp, mut xm) = (x, x);
             xp[j] += h;
             xm[j] -= h;
@@ -372,17 +385,31 @@ proptest! {
             m.rhs(&xm, u, &mut fm);
             for i in 0..N_STATES {
                 let fd = (fp[i] - fm[i]) / (2.0 * h);
-                let tol = 1e-6 * (a[i][j].abs() + 1.0) + 1e-7 * fp[i].abs().max(fm[i].abs()) / h;
-                prop_assert!((fd - a[i][j]).abs() < tol, "∂f{i}/∂x{j}: {} vs {fd}", a[i][j]);
+                // Rounding in the difference is ~ε·max(|f(x ± h)|)/h; the row's
+                // largest entry sets the scale of a meaningful error.
+                let row = a[i].iter().fold(0.0f64, |s, v| s.max(v.abs()));
+                let tol = 1e-10 * (row + fp[i].abs().max(fm[i].abs()) / h);
+                prop_assert!(
+                    (fd - a[i][j]).abs() <= tol,
+                    "∂f{i}/∂x{j}: {} vs {fd} (tolerance {tol:e})", a[i][j]
+                );
             }
-            let fd = (m.terminal_voltage(&xp) - m.terminal_voltage(&xm)) / (2.0 * h);
-            prop_assert!((fd - c[j]).abs() < 1e-5 * (c[j].abs() + 1.0), "∂y/∂x{j}: {} vs {fd}", c[j]);
+            let fd = (v_sq(&xp) - v_sq(&xm)) / (2.0 * h);
+            let grad_sq = 2.0 * v * c[j];
+            let scale = v_sq(&xp).max(v_sq(&xm)) / h + 2.0 * v * c.iter().fold(0.0f64, |s, g| s.max(g.abs()));
+            prop_assert!(
+                (fd - grad_sq).abs() <= 1e-10 * scale,
+                "∂(y²)/∂x{j}: 2y·{} = {grad_sq} vs {fd}", c[j]
+            );
         }
+        let du = 1.0;
         let (mut fp, mut fm) = ([0.0; N_STATES], [0.0; N_STATES]);
-        m.rhs(&x, u + 1e-3, &mut fp);
-        m.rhs(&x, u - 1e-3, &mut fm);
+        m.rhs(&x, u + du, &mut fp);
+        m.rhs(&x, u - du, &mut fm);
         for i in 0..N_STATES {
-            prop_assert!(((fp[i] - fm[i]) / 2e-3 - b[i]).abs() < 1e-6);
+            let fd = (fp[i] - fm[i]) / (2.0 * du);
+            let tol = 1e-10 * (b[i].abs() + fp[i].abs().max(fm[i].abs()) / du);
+            prop_assert!((fd - b[i]).abs() <= tol, "∂f{i}/∂u: {} vs {fd}", b[i]);
         }
     }
 }
