@@ -199,17 +199,28 @@ proptest! {
         prop_assert!(((u2 - u1) - slope * (w2 - w1)).abs() <= 1e-9 * (1.0 + u1.abs() + u2.abs()));
     }
 
-    /// As ρ → ∞, u → u*.
+    /// As ρ → ∞, u → u*: the law (14) is `(b̂₀ + ρ)(u − u*) = w − r − b̂₀ u*`,
+    /// with `r` the prediction without the `b̂₀ u` term, so `|u − u*|` falls as
+    /// `1/(b̂₀ + ρ)`. The identity is checked at every ρ, to a tolerance scaled
+    /// to its terms; `r` is read off the law at ρ = 0 and u* = 0 (`u₀ = (w − r)/b̂₀`).
     #[test]
     fn large_penalty_drives_the_input_to_u_star((o, theta, y, v) in model_and_history(), us in -3.0..3.0f64,
                                                w in -5.0..5.0f64) {
+        let b0 = theta[o.na()];
+        let mut g = law(0.0, UStar::Fixed(0.0), o);
+        let w_minus_r = b0 * compute(&mut g, o, &theta, &y, &v, w).unwrap();
+        let r = w - w_minus_r;
         let mut errs = Vec::new();
         for rho in [1e2, 1e4, 1e6] {
             let mut g = law(rho, UStar::Fixed(us), o);
-            errs.push((compute(&mut g, o, &theta, &y, &v, w).unwrap() - us).abs());
+            let u = compute(&mut g, o, &theta, &y, &v, w).unwrap();
+            let lhs = (u - us) * (b0 + rho);
+            let rhs = w - r - b0 * us;
+            let tol = 1e-9 * (w.abs() + r.abs() + (b0.abs() + rho) * us.abs());
+            prop_assert!((lhs - rhs).abs() <= tol, "ρ = {rho}: (u − u*)(b̂₀ + ρ) = {lhs}, w − r − b̂₀u* = {rhs}");
+            errs.push((u - us).abs());
         }
-        prop_assert!(errs[2] < 1e-3, "{errs:?}");
-        prop_assert!(errs[2] <= errs[0] + 1e-12);
+        prop_assert!(errs[2] <= errs[0] + 1e-12, "{errs:?}");
     }
 
     /// With the exact model and u* from the model, (y ≡ w, u ≡ u*) is a fixed
@@ -464,20 +475,33 @@ fn fixed_order_matches_gmv<const NA: usize, const NB: usize>(
     Ok(())
 }
 
-/// Values for `fixed_order_matches_gmv`: mostly ordinary, sometimes NaN,
-/// infinite, zero or tiny, so that the gain, `B̂(1)` and finiteness guards
-/// are exercised too.
+/// Values for `fixed_order_matches_gmv`: ordinary values in ±3, and in about
+/// one case in four a single entry replaced by a special value (NaN, ±∞, zero
+/// or tiny) so that the gain, `B̂(1)` and finiteness guards are exercised too.
+/// One special value at most: every other step of the case is finite, so the
+/// law's arithmetic (not only its fallbacks) is compared on every order.
 fn law_values() -> impl Strategy<Value = Vec<f64>> {
-    prop::collection::vec(
+    const LEN: usize = 12 * 30;
+    let special = prop_oneof![
+        Just(f64::NAN),
+        Just(f64::INFINITY),
+        Just(f64::NEG_INFINITY),
+        Just(0.0),
+        Just(1e-300),
+    ];
+    (
+        prop::collection::vec(-3.0..3.0f64, LEN),
         prop_oneof![
-            8 => -3.0..3.0f64,
-            1 => Just(f64::NAN),
-            1 => Just(f64::INFINITY),
-            1 => Just(0.0),
-            1 => Just(1e-300),
+            3 => Just(None),
+            1 => (0..LEN, special).prop_map(Some),
         ],
-        12 * 30,
     )
+        .prop_map(|(mut vals, special)| {
+            if let Some((at, value)) = special {
+                vals[at] = value;
+            }
+            vals
+        })
 }
 
 fn strategies() -> impl Strategy<Value = UStar<f64>> {
