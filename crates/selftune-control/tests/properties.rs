@@ -308,6 +308,19 @@ proptest! {
             let p = pp.characteristic().get(k).copied().unwrap_or(0.0);
             prop_assert!((l - p).abs() <= 1e-9 * scale, "k={} lhs={} p={}", k, l, p);
         }
+        // and the sum is Π(1 − pᵢ q⁻¹) of the poles asked for, built here from
+        // the poles (not from the design's own `characteristic()`)
+        let mut wanted = vec![1.0];
+        for &p in &poles {
+            let mut next = wanted.clone();
+            next.push(0.0);
+            for (k, c) in wanted.iter().enumerate() { next[k + 1] -= p * c; }
+            wanted = next;
+        }
+        for (k, l) in lhs.iter().enumerate() {
+            let p = wanted.get(k).copied().unwrap_or(0.0);
+            prop_assert!((l - p).abs() <= 1e-9 * scale, "k={} A Δ R' + q^-d B S = {} but Π(1 − pᵢ q⁻¹) = {}", k, l, p);
+        }
     }
 }
 
