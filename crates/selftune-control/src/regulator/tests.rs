@@ -154,8 +154,9 @@ fn known_model_mv_is_deadbeat() {
 
 #[test]
 fn adaptive_gmv_converges_with_a_bias_term() {
-    // Absolute variables around y ≈ 10, u ≈ 20: A(1) y = B(1) u + c.
-    let (a, b, c) = ([-0.6], [0.3, 0.1], 0.0);
+    // Absolute variables around y ≈ 10, u ≈ 5: A(1) y = B(1) u + c with
+    // c = 2 (the bias carries half of the steady-state output).
+    let (a, b, c) = ([-0.6], [0.3, 0.1], 2.0);
     let o = orders(1, 2, 1).with_constant(true);
     let est = TestRls::new(&[0.0, 0.1, 0.0, 0.0], 1e3, 1.0);
     let law = Gmv::builder()
@@ -180,6 +181,15 @@ fn adaptive_gmv_converges_with_a_bias_term() {
     assert_abs_diff_eq!(y, 10.0, epsilon = 0.05);
     assert!(reg.u_star().is_some());
     assert_eq!(reg.estimates().len(), 4);
+    // the bias is identified (θ = [a₁, b₀, b₁, c]): the transient from y = 0
+    // to 10 excites every regressor; observed |ĉ − c| ≈ 2e-3, the others ≈ 3e-5
+    let theta = reg.estimates();
+    assert_abs_diff_eq!(theta[3], c, epsilon = 1e-2);
+    for (est, truth) in theta[..3].iter().zip([a[0], b[0], b[1]]) {
+        assert_abs_diff_eq!(*est, truth, epsilon = 1e-3);
+    }
+    // and so is u* = (A(1) w − c) / B(1) = (0.4·10 − 2) / 0.4 = 5
+    assert_abs_diff_eq!(reg.u_star().unwrap(), 5.0, epsilon = 2e-2);
     assert!(reg.estimator_diagnostics().is_some());
 }
 
@@ -198,6 +208,8 @@ fn nan_measurement_holds_the_last_applied_input() {
     assert!(reg.health().contains(Health::MEASUREMENT_REJECTED));
     let u3 = reg.control(1.0, f64::INFINITY).unwrap();
     assert!(u3.is_finite());
+    // an infinite measurement is rejected like NaN: the last applied input is held
+    assert_eq!(u3, u1 + 0.25);
     assert!(reg.control(f64::NAN, 0.0).is_err());
 }
 
