@@ -89,9 +89,25 @@ proptest! {
 
     /// The self-tuning property (Åström & Wittenmark, ch. 4): on a random stable
     /// minimum-phase ARX plant with nk = 1 and white equation noise of variance
-    /// σ² = 0.01, RLS (λ = 1) + minimum variance from a poor prior reaches an
-    /// output variance within 25 % of the minimum-variance bound σ², measured
-    /// over samples 1000–3000.
+    /// σ² = 0.01, RLS (λ = 1) + minimum variance from a poor prior reaches the
+    /// minimum-variance floor, measured over samples 1000–3000.
+    ///
+    /// The floor is the variance of the equation noise `e` itself (with the true
+    /// model, `y_{t+1} − w = e_{t+1}` exactly), so the output variance is
+    /// divided by the variance of the *realized* noise over the same samples,
+    /// which removes the sampling error of `var e` (3 % standard deviation at
+    /// N = 2000). What is left: with `y − w = e + δ` (δ the one-step error of
+    /// the estimated model), `var(y − w)/var(e) = 1 + Σδ²/Σe² + 2Σeδ/Σe²` (up
+    /// to the means).
+    /// - The cost of learning `Σδ²/Σe²` is one-sided (≥ 0); for RLS with λ = 1
+    ///   `E δ_t² ≈ σ² n/t`, so over t ∈ [1000, 3000) it is ≈ n ln 3/N = 0.0022
+    ///   (n = 4, N = 2000); allowing 4× that for the closed-loop transient,
+    ///   `L = 0.0088` (observed 0.0005–0.0055 on the 16 cases).
+    /// - The cross term has mean 0 (`e_{t+1}` is independent of δ_t) and standard
+    ///   deviation ≈ `2√(L/N)` = 0.0021; four of them: 0.0084.
+    ///
+    /// So the band is `1 − 0.0084 ≤ var(y − w)/var(e) ≤ 1 + 0.0088 + 0.0084`
+    /// (observed 0.9991–1.0072), and the learning cost is asserted on its own.
     #[test]
     fn self_tuning_regulator_reaches_the_minimum_variance_bound((a, b) in stable_minimum_phase(), seed in 0u64..1000) {
         let sigma2: f64 = 0.01;
@@ -108,22 +124,43 @@ proptest! {
             .unwrap();
         let mut plant = arx_plant(&a, &b, None, sigma2.sqrt(), seed);
         let (w, mut y) = (1.0, 0.0);
+        // the realized equation noise e_{t+1} = y_{t+1} + a₁y_t + a₂y_{t−1} − b₀u_t − b₁u_{t−1}
+        let (mut y_prev, mut u_prev) = (0.0, 0.0);
         let (mut sum, mut sum2, mut n) = (0.0, 0.0, 0.0);
+        let (mut sum_e, mut sum_e2, mut sum_delta2) = (0.0, 0.0, 0.0);
         for t in 0..3000 {
             let u = reg.control(w, y).unwrap();
             reg.applied(u);
-            y = step(&mut plant, u);
+            let y_next = step(&mut plant, u);
+            let e = y_next + a[0] * y + a[1] * y_prev - b[0] * u - b[1] * u_prev;
+            (y_prev, y, u_prev) = (y, y_next, u);
             if t >= 1000 {
                 let d = y - w;
                 sum += d;
                 sum2 += d * d;
                 n += 1.0;
+                sum_e += e;
+                sum_e2 += e * e;
+                sum_delta2 += (d - e) * (d - e);
             }
         }
         let var = sum2 / n - (sum / n).powi(2);
-        prop_assert!(var < 1.25 * sigma2, "variance {} vs bound {}", var, sigma2);
-        prop_assert!(var > 0.75 * sigma2, "variance {} below the bound {}?", var, sigma2);
+        let var_e = sum_e2 / n - (sum_e / n).powi(2);
+        let learning = 4.0 * 4.0 * 3.0f64.ln() / n;
+        let cross = 4.0 * 2.0 * (learning / n).sqrt();
+        let ratio = var / var_e;
+        prop_assert!(
+            ratio <= 1.0 + learning + cross && ratio >= 1.0 - cross,
+            "var(y − w)/var(e) = {} outside [{}, {}] (var e = {})",
+            ratio, 1.0 - cross, 1.0 + learning + cross, var_e
+        );
+        prop_assert!(
+            sum_delta2 / sum_e2 <= learning,
+            "cost of learning Σδ²/Σe² = {} above {}", sum_delta2 / sum_e2, learning
+        );
         prop_assert!((sum / n).abs() < 0.02, "mean error {}", sum / n);
+        // the mean error beyond the noise's own sample mean (observed ≤ 0.0041)
+        prop_assert!(((sum - sum_e) / n).abs() < 0.01, "mean of δ {}", (sum - sum_e) / n);
     }
 }
 
