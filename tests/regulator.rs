@@ -104,9 +104,9 @@ proptest! {
     ///   (n = 4, N = 2000); allowing 4× that for the closed-loop transient,
     ///   `L = 0.0088` (observed 0.0005–0.0055 on the 16 cases).
     /// - The cross term has mean 0 (`e_{t+1}` is independent of δ_t) and standard
-    ///   deviation ≈ `2√(L/N)` = 0.0021; four of them: 0.0084.
+    ///   deviation ≈ `2√(L/N)` = 0.0042; four of them: 0.017.
     ///
-    /// So the band is `1 − 0.0084 ≤ var(y − w)/var(e) ≤ 1 + 0.0088 + 0.0084`
+    /// So the band is `1 − 0.017 ≤ var(y − w)/var(e) ≤ 1 + 0.0088 + 0.017`
     /// (observed 0.9991–1.0072), and the learning cost is asserted on its own.
     #[test]
     fn self_tuning_regulator_reaches_the_minimum_variance_bound((a, b) in stable_minimum_phase(), seed in 0u64..1000) {
