@@ -240,9 +240,12 @@ fn pole_placement_handles_a_non_minimum_phase_plant() {
     }
     let mean = tail.iter().sum::<f64>() / tail.len() as f64;
     approx::assert_abs_diff_eq!(mean, w, epsilon = 0.01);
-    // identified in closed loop before the (unmodelled) load change
+    // identified in closed loop before the (unmodelled) load change: with
+    // σ = 0.01 and ~500 samples of an input of spread ~0.5, the standard error
+    // of each estimate is about σ/(√N·σ_u) ≈ 1e-3 (observed errors ≤ 6.3e-4),
+    // so the tolerance is 5e-3 (about 0.3 % of b₁)
     for (e, t) in before_load.iter().zip([a[0], a[1], b[0], b[1]]) {
-        approx::assert_abs_diff_eq!(*e, t, epsilon = 0.1);
+        approx::assert_abs_diff_eq!(*e, t, epsilon = 5e-3);
     }
 }
 
