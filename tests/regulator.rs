@@ -350,11 +350,23 @@ fn dwig_sampled_models_zeros_and_rho_crit() {
             assert!(mp);
             assert_eq!(rc.value(), 0.0);
         }
-        // the margin version is a real bracket of the definition
-        if let RhoCrit::Finite { lower, upper, .. } = rc_margin {
-            let radius = |rho| selftune::control::analysis::closed_loop_radius(a, b, rho).unwrap();
-            assert!(radius(upper * 1.0001) < 0.95);
-            assert!(lower == 0.0 || radius(lower) >= 0.95);
+        // Every model here has its open-loop poles inside |z| < 0.95 and
+        // zeros that a penalty moves inside the margin, so the margin version is
+        // finite by construction, and a real bracket of the definition.
+        let RhoCrit::Finite { lower, upper, .. } = rc_margin else {
+            panic!("{sensor:?} Ts={ts}: expected a finite ρ_crit with a 0.05 margin, got {rc_margin:?}");
+        };
+        let radius = |rho| selftune::control::analysis::closed_loop_radius(a, b, rho).unwrap();
+        assert!(radius(upper * 1.0001) < 0.95);
+        assert!(lower == 0.0 || radius(lower) >= 0.95);
+        if r0 >= 0.95 {
+            // zeros on the circle: a positive penalty is needed for the margin
+            assert!(
+                upper > 0.0,
+                "{sensor:?} Ts={ts}: radius(0) = {r0} needs ρ > 0"
+            );
+        } else {
+            assert_eq!(upper, 0.0);
         }
     }
 }
