@@ -191,7 +191,17 @@ fn identify_recovers_a_known_arx_model_by_every_method() {
     }
     let o = bin()
         .args([
-            "identify", "--na", "1", "--nb", "2", "--method", "ngrad", "--gain", "1.0",
+            "identify",
+            "--na",
+            "1",
+            "--nb",
+            "2",
+            "--method",
+            "ngrad",
+            "--gain",
+            "1.0",
+            "--normalization-bias",
+            "1.0",
         ])
         .arg("--data")
         .arg(&data)
@@ -200,6 +210,53 @@ fn identify_recovers_a_known_arx_model_by_every_method() {
         .output()
         .unwrap();
     assert!(o.status.success(), "{}", stderr(&o));
+    check_ngrad_rows(&data, &dir.join("ng.csv"), 1.0, 1.0);
+}
+
+/// Every row of `selftune identify --method ngrad` (ARX(1, 2, 1), zero history
+/// before the first sample) against the library's `NormalizedGradient` fed
+/// the same regressors, bit for bit (the CSV writes shortest round-trip
+/// decimals); and against the known answer of the normalized-gradient step
+/// itself: with gain γ and bias β the a-posteriori residual is
+/// `y − φᵀθ⁺ = e·(1 − γ|φ|²/(β + |φ|²))`, e the printed a-priori error.
+fn check_ngrad_rows(data: &Path, out: &Path, gain: f64, bias: f64) {
+    use selftune_core::Estimator;
+    let text = std::fs::read_to_string(data).unwrap();
+    let (u, y): (Vec<f64>, Vec<f64>) = text
+        .lines()
+        .skip(1)
+        .map(|l| {
+            let c: Vec<f64> = l.split(',').map(|v| v.parse().unwrap()).collect();
+            (c[1], c[2])
+        })
+        .unzip();
+    let mut lib = selftune_rls::NormalizedGradient::builder(3)
+        .adaptation_gain(gain)
+        .normalization_bias(bias)
+        .build()
+        .unwrap();
+    let rows = std::fs::read_to_string(out).unwrap();
+    let mut lines = rows.lines();
+    assert_eq!(lines.next(), Some("k,a1,b0,b1,error"));
+    let mut count = 0;
+    for (t, line) in lines.enumerate() {
+        let row: Vec<f64> = line.split(',').map(|c| c.parse().unwrap()).collect();
+        let at = |k: usize, v: &[f64]| if t >= k { v[t - k] } else { 0.0 };
+        let phi = [-at(1, &y), at(1, &u), at(2, &u)];
+        let e = lib.update(&phi, y[t]).unwrap();
+        assert_eq!(row[0], t as f64);
+        assert_eq!(&row[1..4], lib.parameters(), "row {t}");
+        assert_eq!(row[4], e, "row {t}: the a-priori error");
+        let norm2: f64 = phi.iter().map(|p| p * p).sum();
+        let post = y[t] - phi.iter().zip(&row[1..4]).map(|(p, q)| p * q).sum::<f64>();
+        let want = e * (1.0 - gain * norm2 / (bias + norm2));
+        assert!(
+            (post - want).abs() <= 1e-12 * (1.0 + e.abs() + y[t].abs()),
+            "row {t}: a-posteriori residual {post}, the step gives {want}"
+        );
+        count += 1;
+    }
+    assert_eq!(count, u.len());
 }
 
 #[test]
