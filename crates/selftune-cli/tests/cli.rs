@@ -327,6 +327,7 @@ fn sweep_writes_medians_spreads_and_heat_maps() {
     assert!(summary.starts_with("lambda,rho,seeds,finished,peak_deviation_median,"));
     let runs = std::fs::read_to_string(out.join("runs.csv")).unwrap();
     assert_eq!(runs.lines().count(), 1 + 12);
+    check_sweep_values(&dir, &runs, &summary);
     assert!(out.join("heat_ise.png").exists() && out.join("heat_ise.svg").exists());
     // the same files with one thread
     let out1 = dir.join("out1");
@@ -335,6 +336,135 @@ fn sweep_writes_medians_spreads_and_heat_maps() {
         runs,
         std::fs::read_to_string(out1.join("runs.csv")).unwrap()
     );
+}
+
+fn cells(line: &str) -> Vec<&str> {
+    line.split(',').collect()
+}
+
+fn number(cell: &str) -> Option<f64> {
+    (!cell.is_empty()).then(|| cell.parse().unwrap())
+}
+
+/// The values of a sweep (`ARX_GMV`, λ ∈ {0.98, 1}, ρ ∈ {0.05, 0.125, 0.2},
+/// seeds 1 and 2):
+/// - the grid and seeds of `runs.csv` are the ones asked for;
+/// - the first and the last run are the figures of `selftune run` on the
+///   same scenario with that λ, ρ and seed written in (`metrics.json`);
+/// - every summary cell of `sweep.csv` is recomputed from `runs.csv`: the
+///   median and quartiles by linear interpolation between order statistics
+///   (`q(p) = s[⌊p(n−1)⌋] + (s[⌈p(n−1)⌉] − s[⌊p(n−1)⌋])·frac`), the extremes,
+///   and the count of missing cells.
+fn check_sweep_values(dir: &Path, runs: &str, summary: &str) {
+    let mut lines = runs.lines();
+    let header = cells(lines.next().unwrap());
+    let metrics = &header[4..];
+    let rows: Vec<Vec<&str>> = lines.map(cells).collect();
+    let mut grid = Vec::new();
+    for l in ["0.98", "1"] {
+        for r in ["0.05", "0.125", "0.2"] {
+            for seed in ["1", "2"] {
+                grid.push((l, r, seed));
+            }
+        }
+    }
+    let got: Vec<(&str, &str, &str)> = rows.iter().map(|r| (r[0], r[1], r[2])).collect();
+    assert_eq!(got, grid);
+    for row in [&rows[0], &rows[rows.len() - 1]] {
+        let (lambda, rho, seed) = (row[0], row[1], row[2]);
+        let scenario = ARX_GMV
+            .replace("seed = 1", &format!("seed = {seed}"))
+            .replace("control_penalty = 0.1", &format!("control_penalty = {rho}"))
+            .replace(
+                "[estimator]\n",
+                &format!("[estimator]\nforgetting_factor = {lambda}\n"),
+            );
+        let name = format!("single-{lambda}-{rho}-{seed}");
+        let path = write(dir, &format!("{name}.toml"), &scenario);
+        let o = bin()
+            .arg("run")
+            .arg(&path)
+            .arg("--out")
+            .arg(dir.join(&name))
+            .arg("--no-plots")
+            .output()
+            .unwrap();
+        assert!(o.status.success(), "{}", stderr(&o));
+        let json: serde_json::Value = serde_json::from_str(
+            &std::fs::read_to_string(dir.join(&name).join("metrics.json")).unwrap(),
+        )
+        .unwrap();
+        assert_eq!(json["termination"], row[3]);
+        for (m, cell) in metrics.iter().zip(&row[4..]) {
+            let single = json["metrics"][m].as_f64();
+            // the sweep reports |peak deviation|
+            let single = if *m == "peak_deviation" {
+                single.map(f64::abs)
+            } else {
+                single
+            };
+            // (serde_json's default float parser may be one ulp off: 1e-15 relative)
+            match (number(cell), single) {
+                (Some(a), Some(b)) => {
+                    assert!((a - b).abs() <= 1e-15 * b.abs(), "{name}: {m}: {a} vs {b}")
+                }
+                (a, b) => assert_eq!(a, b, "{name}: {m}"),
+            }
+        }
+    }
+    let mut lines = summary.lines();
+    let sum_header = cells(lines.next().unwrap());
+    for (p, line) in lines.enumerate() {
+        let row = cells(line);
+        let chunk = &rows[2 * p..2 * p + 2];
+        assert_eq!((row[0], row[1]), (chunk[0][0], chunk[0][1]));
+        assert_eq!(row[2], "2");
+        let finished = chunk.iter().filter(|r| r[3] == "finished").count();
+        assert_eq!(row[3], finished.to_string());
+        for (m, name) in metrics.iter().enumerate() {
+            let mut v: Vec<f64> = chunk.iter().filter_map(|r| number(r[4 + m])).collect();
+            v.sort_by(f64::total_cmp);
+            let q = |p: f64| {
+                let pos = p * (v.len() - 1) as f64;
+                let (lo, hi) = (pos.floor() as usize, pos.ceil() as usize);
+                v[lo] + (v[hi] - v[lo]) * (pos - lo as f64)
+            };
+            let want: [Option<f64>; 5] = if v.is_empty() {
+                [None; 5]
+            } else {
+                [
+                    Some(q(0.5)),
+                    Some(q(0.25)),
+                    Some(q(0.75)),
+                    v.first().copied(),
+                    v.last().copied(),
+                ]
+            };
+            let at = 4 + 6 * m;
+            assert_eq!(sum_header[at], format!("{name}_median"));
+            for (k, w) in want.iter().enumerate() {
+                let g = number(row[at + k]);
+                match (g, w) {
+                    (Some(g), Some(w)) => assert!(
+                        (g - w).abs() <= 1e-12 * w.abs().max(1e-300),
+                        "{} at λ = {}, ρ = {}: {g} vs {w}",
+                        sum_header[at + k],
+                        row[0],
+                        row[1]
+                    ),
+                    _ => assert_eq!(
+                        g,
+                        *w,
+                        "{} at λ = {}, ρ = {}",
+                        sum_header[at + k],
+                        row[0],
+                        row[1]
+                    ),
+                }
+            }
+            assert_eq!(row[at + 5], (2 - v.len()).to_string(), "{name}_missing");
+        }
+    }
 }
 
 #[test]
