@@ -253,41 +253,141 @@ fn compare(golden: &str, produced: &str) -> Result<(), Difference> {
     Ok(())
 }
 
-/// Runs a scenario and compares its trace with the golden file (or, with
-/// `SELFTUNE_BLESS=1`, writes the trace over the golden file).
+/// The files of a run compared with golden files: `trace.csv` as
+/// `<name>.csv`, `metrics.json` as `<name>.metrics.json`, and (for a scenario
+/// with an identification pre-run) `identification.csv` as
+/// `<name>.identification.csv`.
+const OUTPUTS: [(&str, &str); 3] = [
+    ("trace.csv", "csv"),
+    ("metrics.json", "metrics.json"),
+    ("identification.csv", "identification.csv"),
+];
+
+/// The leaves of a JSON document as `(path, value)`, in document order;
+/// numbers keep their text, so they are compared by `cell_difference`.
+fn json_leaves(v: &serde_json::Value, path: &str, out: &mut Vec<(String, String)>) {
+    match v {
+        serde_json::Value::Object(map) => {
+            for (k, x) in map {
+                json_leaves(x, &format!("{path}.{k}"), out);
+            }
+        }
+        serde_json::Value::Array(items) => {
+            for (i, x) in items.iter().enumerate() {
+                json_leaves(x, &format!("{path}[{i}]"), out);
+            }
+        }
+        serde_json::Value::String(text) => out.push((path.to_owned(), format!("{text:?}"))),
+        other => out.push((path.to_owned(), other.to_string())),
+    }
+}
+
+/// Compares a produced `metrics.json` with its golden text: the same keys in
+/// the same places, strings and `null` identical, numbers within the trace's
+/// tolerance. `scenario` (the path the binary was given) is compared by its
+/// file name. Returns the first difference, naming the key.
+fn compare_json(golden: &str, produced: &str) -> Result<(), String> {
+    let leaves = |text: &str| -> Result<Vec<(String, String)>, String> {
+        let mut v: serde_json::Value = serde_json::from_str(text).map_err(|e| e.to_string())?;
+        if let Some(scenario) = v.get_mut("scenario") {
+            if let Some(path) = scenario.as_str() {
+                let name = Path::new(path)
+                    .file_name()
+                    .map(|n| n.to_string_lossy().into_owned());
+                *scenario = serde_json::Value::String(name.unwrap_or_default());
+            }
+        }
+        let mut out = Vec::new();
+        json_leaves(&v, "", &mut out);
+        Ok(out)
+    };
+    let (g, p) = (leaves(golden)?, leaves(produced)?);
+    for ((gk, gv), (pk, pv)) in g.iter().zip(&p) {
+        if gk != pk {
+            return Err(format!("key `{gk}` in the golden file, `{pk}` produced"));
+        }
+        if let Some(relative) = cell_difference(gv, pv) {
+            return Err(format!(
+                "`{gk}`: golden {gv}, produced {pv} (relative {relative:e})"
+            ));
+        }
+    }
+    if g.len() != p.len() {
+        return Err(format!(
+            "golden has {} values, produced {}",
+            g.len(),
+            p.len()
+        ));
+    }
+    Ok(())
+}
+
+/// Runs a scenario and compares its outputs (see [`OUTPUTS`]) with the golden
+/// files (or, with `SELFTUNE_BLESS=1`, writes them over the golden files).
 fn check(scenario: &str) {
     let out = temp(scenario);
-    let produced = run_scenario(scenario, &out);
-    let golden_path = golden_dir().join(format!("{scenario}.csv"));
-    if bless() {
-        // write then rename, so a test reading the golden file never sees half of it
-        let partial = golden_path.with_extension(format!("csv.{}.tmp", std::process::id()));
-        std::fs::write(&partial, &produced).unwrap();
-        std::fs::rename(&partial, &golden_path).unwrap();
-        println!(
-            "SELFTUNE_BLESS=1: wrote {} ({} rows)",
-            golden_path.display(),
-            produced.lines().count().saturating_sub(1)
-        );
-        let _ = std::fs::remove_dir_all(&out);
-        return;
-    }
-    let golden = std::fs::read_to_string(&golden_path).unwrap_or_else(|e| {
-        panic!(
-            "{}: {e} (create it with SELFTUNE_BLESS=1 cargo test -p selftune-cli --test golden)",
-            golden_path.display()
-        )
-    });
-    match compare(&golden, &produced) {
-        Ok(()) => {
-            let _ = std::fs::remove_dir_all(&out);
+    run_scenario(scenario, &out);
+    let mut failures = Vec::new();
+    for (file, ext) in OUTPUTS {
+        let produced_path = out.join(file);
+        let golden_path = golden_dir().join(format!("{scenario}.{ext}"));
+        let produced = std::fs::read_to_string(&produced_path).ok();
+        if bless() {
+            match &produced {
+                Some(text) => {
+                    let text = if ext.ends_with("json") {
+                        // the binary writes the path it was given: keep the file name only
+                        let mut v: serde_json::Value = serde_json::from_str(text).unwrap();
+                        if let Some(name) =
+                            Path::new(v["scenario"].as_str().unwrap_or_default()).file_name()
+                        {
+                            v["scenario"] =
+                                serde_json::Value::String(name.to_string_lossy().into_owned());
+                        }
+                        serde_json::to_string_pretty(&v).unwrap() + "\n"
+                    } else {
+                        text.clone()
+                    };
+                    // write then rename, so a test reading the golden file never sees half of it
+                    let partial = golden_path.with_extension(format!("{}.tmp", std::process::id()));
+                    std::fs::write(&partial, &text).unwrap();
+                    std::fs::rename(&partial, &golden_path).unwrap();
+                    println!("SELFTUNE_BLESS=1: wrote {}", golden_path.display());
+                }
+                None => {
+                    let _ = std::fs::remove_file(&golden_path);
+                }
+            }
+            continue;
         }
-        Err(d) => panic!(
-            "{}: {d}\n(produced trace kept in {}; if the change is intended, regenerate with \
-             SELFTUNE_BLESS=1 cargo test -p selftune-cli --test golden)",
-            golden_path.display(),
-            out.join("trace.csv").display()
-        ),
+        let golden = std::fs::read_to_string(&golden_path).ok();
+        let result = match (&golden, &produced) {
+            (None, None) => Ok(()),
+            (Some(_), None) => Err(format!("the run wrote no {file}")),
+            (None, Some(_)) => Err(format!(
+                "the run wrote {file}, there is no golden {} (create it with \
+                 SELFTUNE_BLESS=1 cargo test -p selftune-cli --test golden)",
+                golden_path.display()
+            )),
+            (Some(g), Some(p)) if ext.ends_with("json") => compare_json(g, p),
+            (Some(g), Some(p)) => compare(g, p).map_err(|d| d.to_string()),
+        };
+        if let Err(d) = result {
+            failures.push(format!(
+                "{}: {d}\n(produced file kept in {})",
+                golden_path.display(),
+                produced_path.display()
+            ));
+        }
+    }
+    if failures.is_empty() {
+        let _ = std::fs::remove_dir_all(&out);
+    } else {
+        panic!(
+            "{}\n(if the change is intended, regenerate with SELFTUNE_BLESS=1 cargo test -p \
+             selftune-cli --test golden)",
+            failures.join("\n")
+        );
     }
 }
 
@@ -351,10 +451,12 @@ fn every_golden_scenario_is_tested() {
     assert_eq!(found, TESTED, "add a #[test] calling check(\"<name>\")");
     if !bless() {
         for name in TESTED {
-            assert!(
-                golden_dir().join(format!("{name}.csv")).is_file(),
-                "{name}.csv"
-            );
+            for ext in ["csv", "metrics.json"] {
+                assert!(
+                    golden_dir().join(format!("{name}.{ext}")).is_file(),
+                    "{name}.{ext}"
+                );
+            }
         }
     }
 }
