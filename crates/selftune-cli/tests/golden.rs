@@ -16,10 +16,15 @@
 //! The same scenario and seed give a byte-identical trace on one machine (a
 //! test below checks it), but faer picks its SIMD kernels at run time and libm
 //! may differ, so a golden file from another machine can differ in the last
-//! bits; perturbing the scenarios' parameters by a relative 1e-12 moves no
-//! cell by more than a relative 5e-10, so last-bit noise stays many orders of
-//! magnitude inside the tolerance while a change of the numbers larger than
-//! about 1e-6 fails the test.
+//! bits; perturbing the scenarios' physical parameters by a relative 1e-12
+//! moves no cell by more than a relative 1e-7 (a test below checks it; the
+//! worst, 5.9e-8, is an estimate in `dwig_gmv_plain_rls`), so last-bit noise
+//! stays an order of magnitude inside the tolerance while a change of the
+//! numbers larger than about 1e-6 fails the test.
+//!
+//! `metrics.json` (as `<name>.metrics.json`) and, where the scenario has an
+//! identification pre-run, `identification.csv` (as
+//! `<name>.identification.csv`) are compared by the same rule.
 //!
 //! # Regenerating the golden files
 //!
@@ -525,6 +530,117 @@ fn the_comparison_reports_a_perturbed_cell() {
     let (noise, _) = perturb(1.0 + 1e-12);
     assert_ne!(noise, golden);
     assert_eq!(compare(&golden, &noise), Ok(()));
+}
+
+/// Multiplies every floating-point literal of a scenario's physical
+/// parameters by `factor`: every key outside `[simulation]` except times,
+/// durations, holds and seeds (so the sample grid and the event times stay
+/// where they are). Integer literals (orders, counts) are left alone.
+fn nudge_scenario(text: &str, factor: f64) -> String {
+    const KEEP: [&str; 6] = ["seed", "time", "end", "hold", "duration", "warm_up"];
+    let mut section = String::new();
+    let mut out = String::new();
+    for line in text.lines() {
+        let trimmed = line.trim();
+        if trimmed.starts_with('[') {
+            section = trimmed.to_owned();
+        }
+        let nudged = match line.split_once('=') {
+            Some((key, value))
+                if !trimmed.starts_with('#')
+                    && section != "[simulation]"
+                    && !value.contains('"')
+                    && !KEEP.contains(&key.trim()) =>
+            {
+                let mut v = String::new();
+                let mut token = String::new();
+                let flush = |token: &mut String, v: &mut String| {
+                    let is_float = token.contains(['.', 'e', 'E']);
+                    match token.parse::<f64>() {
+                        Ok(x) if is_float => v.push_str(&format!("{:?}", x * factor)),
+                        _ => v.push_str(token),
+                    }
+                    token.clear();
+                };
+                for ch in value.chars() {
+                    if ch.is_ascii_alphanumeric() || matches!(ch, '.' | '-' | '+' | '_') {
+                        token.push(ch);
+                    } else {
+                        flush(&mut token, &mut v);
+                        v.push(ch);
+                    }
+                }
+                flush(&mut token, &mut v);
+                format!("{key}={v}")
+            }
+            _ => line.to_owned(),
+        };
+        out.push_str(&nudged);
+        out.push('\n');
+    }
+    out
+}
+
+/// The sensitivity behind the tolerance: nudging every scenario's physical
+/// parameters by a relative 1e-12 (last-bit noise of a different machine is
+/// of that order) moves some cells, and none by more than a relative 1e-7 —
+/// measured worst 5.9e-8 (`dwig_gmv_plain_rls`, the estimate `b3`, an
+/// amplification of ~6e4), 2.5e-8 (`dc_motor_pole_placement_ud`), ≤ 3e-10 in
+/// the other four — an order of magnitude inside `REL_TOL` = 1e-6.
+#[test]
+fn a_last_bit_nudge_of_the_parameters_stays_inside_the_tolerance() {
+    let names: Vec<String> = std::fs::read_dir(golden_dir())
+        .unwrap()
+        .filter_map(|e| {
+            let name = e.ok()?.file_name().into_string().ok()?;
+            Some(name.strip_suffix(".toml")?.to_owned())
+        })
+        .collect();
+    assert_eq!(names.len(), 6);
+    for name in names {
+        let text = std::fs::read_to_string(golden_dir().join(format!("{name}.toml"))).unwrap();
+        let nudged = nudge_scenario(&text, 1.0 + 1e-12);
+        assert_ne!(nudged, text, "{name}: nothing to nudge");
+        let dir = temp(&format!("nudge-{name}"));
+        let scenario = dir.join(format!("{name}.toml"));
+        std::fs::write(&scenario, nudged).unwrap();
+        let o = Command::new(env!("CARGO_BIN_EXE_selftune"))
+            .arg("run")
+            .arg(&scenario)
+            .arg("--out")
+            .arg(dir.join("out"))
+            .arg("--no-plots")
+            .output()
+            .unwrap();
+        assert!(
+            o.status.success(),
+            "{name}: {}",
+            String::from_utf8_lossy(&o.stderr)
+        );
+        let produced = std::fs::read_to_string(dir.join("out/trace.csv")).unwrap();
+        let golden = if bless() {
+            run_scenario(&name, &dir.join("plain"))
+        } else {
+            std::fs::read_to_string(golden_dir().join(format!("{name}.csv"))).unwrap()
+        };
+        let (mut changed, mut worst) = (0usize, 0.0f64);
+        for (g, p) in golden.lines().zip(produced.lines()).skip(1) {
+            for (a, b) in g.split(',').zip(p.split(',')) {
+                if a != b {
+                    changed += 1;
+                    let (a, b): (f64, f64) = (a.parse().unwrap(), b.parse().unwrap());
+                    worst = worst.max((a - b).abs() / a.abs().max(b.abs()));
+                }
+            }
+        }
+        assert_eq!(golden.lines().count(), produced.lines().count(), "{name}");
+        assert!(changed > 0, "{name}: the nudge moved no cell");
+        assert!(
+            worst <= 1e-7,
+            "{name}: a 1e-12 nudge moved a cell by a relative {worst:e}"
+        );
+        let _ = std::fs::remove_dir_all(&dir);
+    }
 }
 
 /// The other kinds of difference: header, empty against a number, field and row counts.
