@@ -1,11 +1,10 @@
-//! The studies whose tables are in `docs/reference-plant.md`. Ignored by
-//! default (they print tables and take a few seconds in release); run with
+//! The studies whose tables are in `docs/reference-plant.md`. They run with
+//! the other tests (about 0.5 s together in the test profile) and assert the
+//! tables' figures to the precision printed there; to see the tables, run
 //!
 //! ```text
-//! cargo test -p selftune-plants --release --test studies -- --ignored --nocapture
+//! cargo test -p selftune-plants --test studies -- --nocapture --test-threads=1
 //! ```
-//!
-//! Each study still asserts what the docs claim about it.
 
 use rand::{Rng, SeedableRng};
 use rand_chacha::ChaCha8Rng;
@@ -46,9 +45,29 @@ fn trace(h: f64, change: Change, t_after: f64, rec: f64) -> Vec<f64> {
     y
 }
 
+/// `|got − want| ≤ tol`, naming the quantity.
+#[track_caller]
+fn near(what: &str, got: f64, want: f64, tol: f64) {
+    assert!(
+        (got - want).abs() <= tol,
+        "{what}: {got} (docs: {want} ± {tol:e})"
+    );
+}
+
+/// The accuracy table: the errors against the h = 1e-6 reference to 5 % (the
+/// docs print two digits), the two torque entries that sit near rounding
+/// (≤ 1e-10 V) only as bounds, fourth-order convergence up to 5e-5 s, and the
+/// stability limit of classical RK4 between 5e-4 s (stable) and 6e-4 s.
 #[test]
-#[ignore = "a study: prints the accuracy table of docs/reference-plant.md"]
 fn rk4_accuracy_study() {
+    // (h, [torque, Rc, U_exc] errors in V, ratio to the previous row) from the docs
+    let table: [(f64, [f64; 3], Option<f64>); 5] = [
+        (1e-5, [7.7e-12, 7.0e-8, 4.1e-8], None),
+        (2e-5, [1.0e-10, 1.2e-6, 6.8e-7], Some(16.6)),
+        (5e-5, [4.3e-9, 5.1e-5, 3.0e-5], Some(44.0)),
+        (1e-4, [8.3e-8, 1.0e-3, 5.7e-4], Some(19.6)),
+        (2e-4, [1.9e-6, 2.5e-2, 1.3e-2], Some(24.5)),
+    ];
     let steps = [1e-5, 2e-5, 5e-5, 1e-4, 2e-4];
     let h_ref = 1e-6;
     // Recording every 1 ms (a multiple of every step) over the first 0.5 s
@@ -61,7 +80,7 @@ fn rk4_accuracy_study() {
         .map(|(_, c)| trace(h_ref, *c, 0.5, rec))
         .collect();
     let mut prev: Option<f64> = None;
-    for h in steps {
+    for (row, h) in steps.into_iter().enumerate() {
         let errs: Vec<f64> = cases()
             .iter()
             .zip(&refs)
@@ -81,6 +100,22 @@ fn rk4_accuracy_study() {
             "| {h:.0e} | {:.2e} | {:.2e} | {:.2e} | {ratio} |",
             errs[0], errs[1], errs[2]
         );
+        let (h_doc, want, ratio_doc) = table[row];
+        assert_eq!(h, h_doc);
+        for (k, (&got, &want)) in errs.iter().zip(&want).enumerate() {
+            if want <= 1e-10 {
+                assert!(
+                    got <= 2.0 * want,
+                    "h = {h}, case {k}: {got:e} V above 2 × {want:e}"
+                );
+            } else {
+                // the docs print two digits: 5 % covers their rounding
+                near(&format!("h = {h}, case {k} (V)"), got, want, 0.05 * want);
+            }
+        }
+        if let (Some(p), Some(r)) = (prev, ratio_doc) {
+            near(&format!("h = {h}: error ratio"), worst / p, r, 0.05);
+        }
         prev = Some(worst);
         if h <= 5e-5 {
             assert!(worst < 1e-3, "h = {h}: {worst} V");
@@ -92,12 +127,27 @@ fn rk4_accuracy_study() {
         d.set_consumer_resistance(35.2).unwrap();
         let ok = (0..100).all(|_| d.step(U0, 0.01).is_ok()) && (d.output() - 402.6).abs() < 5.0;
         println!("h = {h:.0e}: {}", if ok { "stable" } else { "diverges" });
+        // the docs: stable at 5e-4 s, divergent at 6e-4 s
+        assert_eq!(ok, h <= 5e-4, "h = {h:e}: stable {ok}");
     }
 }
 
+/// The open-loop validation table, every figure to half a unit of its last
+/// printed digit.
 #[test]
-#[ignore = "a study: prints the open-loop validation table of docs/reference-plant.md"]
 fn open_loop_validation_responses() {
+    // (y final, Δy steady, y final p.u., peak Δy, peak at, Δ speed, P_exc after)
+    // per case, instantaneous then moving RMS, from the docs
+    let table: [[f64; 7]; 6] = [
+        [401.0754, 1.0756, 1.00269, 1.2163, 5.076, 2.646, -745.7],
+        [401.0754, 1.0756, 1.00269, 1.2103, 5.087, 2.646, -745.7],
+        [402.6294, 2.6295, 1.00657, 2.7023, 5.054, -0.170, -643.1],
+        [402.6294, 2.6295, 1.00657, 2.6979, 5.065, -0.170, -643.1],
+        [437.8703, 37.8704, 1.09468, 38.0056, 5.152, -4.572, 835.0],
+        [437.8703, 37.8704, 1.09468, 37.9987, 5.163, -4.572, 835.0],
+    ];
+    let half = [5e-5, 5e-5, 5e-6, 5e-5, 5e-4, 5e-4, 0.05];
+    let mut rows = table.iter();
     // Each a step at t = 5 s of a 15 s run, recorded every 1 ms.
     println!("| case | sensor | y before (V) | y final (V) | Δy steady (V) | Δy (p.u.) | peak Δy (V) | peak at (s) | Δ speed (rpm) | P_exc after (W) |");
     println!("|---|---|---|---|---|---|---|---|---|---|");
@@ -137,15 +187,67 @@ fn open_loop_validation_responses() {
                 out[1] - rpm0,
                 out[7]
             );
+            near(&format!("{name}, {sensor:?}: y before"), y0, 399.9999, 5e-5);
+            let got = [y1, y1 - y0, y1 / y0, peak, t_peak, out[1] - rpm0, out[7]];
+            let want = rows.next().unwrap();
+            for (k, ((&g, &w), &tol)) in got.iter().zip(want).zip(&half).enumerate() {
+                // (+1e-9: a figure printed exactly on its half-digit boundary)
+                near(&format!("{name}, {sensor:?}: column {k}"), g, w, tol + 1e-9);
+            }
         }
     }
 }
 
 /// Least-squares ARX(4,5,1) fit of the sampled linear model driven by a
-/// seeded white input: what an estimator should find on this plant without noise.
+/// seeded white input: what an estimator should find on this plant without
+/// noise. Asserts the docs' figures: the orders and static gain, the zeros
+/// on the unit circle of the moving RMS (3 at 5 ms, 1 at 10 ms), the fitted
+/// coefficients and B(1)/A(1) to half a unit of the fourth decimal, the
+/// residual ratio to 4 % (two printed digits), and the largest modulus of the fitted B's zeros
+/// (outside the unit circle only for the moving RMS at 5 ms).
 #[test]
-#[ignore = "a study: prints the sampled models and their ARX(4,5,1) projections"]
 fn sampled_models_and_their_arx_projection() {
+    // (order, zeros with |z| = 1, a1…a4, b0…b4, B(1)/A(1), residual ratio, max |zero of B̂|)
+    type Row = (usize, usize, [f64; 4], [f64; 5], f64, f64, f64);
+    let table: [Row; 4] = [
+        (
+            7,
+            0,
+            [-1.6491, 1.0994, -0.5802, 0.2105],
+            [0.4471, -0.5891, 0.3634, -0.2639, 0.1065],
+            0.7949,
+            1.6e-6,
+            0.7243,
+        ),
+        (
+            11,
+            3,
+            [-0.5082, -0.1790, 0.0570, 0.0117],
+            [0.1074, 0.0740, 0.0810, 0.0809, -0.0359],
+            0.8056,
+            6.5e-4,
+            1.0360,
+        ),
+        (
+            7,
+            0,
+            [-1.6745, 0.7190, 0.2007, -0.1547],
+            [0.5953, -0.8561, 0.2303, 0.1885, -0.0837],
+            0.8208,
+            2.0e-7,
+            0.7525,
+        ),
+        (
+            9,
+            1,
+            [-0.8871, 0.1243, 0.1305, -0.0212],
+            [0.2359, 0.1385, -0.1401, -0.0000, 0.0430],
+            0.7999,
+            3.4e-5,
+            0.9990,
+        ),
+    ];
+    let mut rows = table.iter();
     let lin = Dwig::reference().linearize().unwrap();
     println!("continuous eigenvalues (1/s):");
     for e in lin.eigenvalues().unwrap() {
@@ -154,6 +256,12 @@ fn sampled_models_and_their_arx_projection() {
     println!(
         "continuous static gain: {:.6} V/V",
         lin.static_gain().unwrap()
+    );
+    near(
+        "static gain (V/V)",
+        lin.static_gain().unwrap(),
+        0.819001,
+        5e-7,
     );
     for ts in [0.005, 0.01] {
         for sensor in [Sensor::Instantaneous, Sensor::MovingRms] {
@@ -172,6 +280,22 @@ fn sampled_models_and_their_arx_projection() {
             };
             println!("  poles (|p| > 1e-3): {}", show(m.poles()));
             println!("  zeros (|z| > 1e-3): {}", show(m.zeros()));
+            let (order, on_circle, a_doc, b_doc, gain_doc, residual_doc, max_zero_doc) =
+                *rows.next().unwrap();
+            let what = format!("Ts = {ts}, {sensor:?}");
+            assert_eq!(m.order(), order, "{what}: order");
+            near(
+                &format!("{what}: static gain"),
+                m.static_gain(),
+                0.819001,
+                5e-7,
+            );
+            let circle = m
+                .zeros()
+                .iter()
+                .filter(|z| (z.norm() - 1.0).abs() < 1e-6)
+                .count();
+            assert_eq!(circle, on_circle, "{what}: zeros on the unit circle");
             // ARX(4,5,1) projection.
             let n = 20_000;
             let mut rng = ChaCha8Rng::seed_from_u64(1);
@@ -237,6 +361,28 @@ fn sampled_models_and_their_arx_projection() {
             );
             let a1 = 1.0 + th[..na].iter().sum::<f64>();
             let b1: f64 = th[na..].iter().sum();
+            for (k, (&got, &want)) in th.iter().zip(a_doc.iter().chain(&b_doc)).enumerate() {
+                near(&format!("{what}: θ[{k}]"), got, want, 5e-5 + 1e-9);
+            }
+            near(
+                &format!("{what}: B(1)/A(1)"),
+                b1 / a1,
+                gain_doc,
+                5e-5 + 1e-9,
+            );
+            near(
+                &format!("{what}: residual ratio"),
+                sse / sy,
+                residual_doc,
+                0.04 * residual_doc,
+            );
+            let max_zero = bz.iter().map(|z| z.re.hypot(z.im)).fold(0.0, f64::max);
+            near(
+                &format!("{what}: max |zero of B̂|"),
+                max_zero,
+                max_zero_doc,
+                5e-5 + 1e-9,
+            );
             println!(
                 "  ARX(4,5,1) on a ±1 V PRBS: a = {:?}\n                             b = {:?}\n  gain B(1)/A(1) = {:.4}, one-step residual {:.2e} of the output variance",
                 th[..na].iter().map(|v| format!("{v:.4}")).collect::<Vec<_>>(),
