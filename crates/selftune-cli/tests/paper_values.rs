@@ -20,7 +20,6 @@ use std::collections::HashMap;
 use std::path::{Path, PathBuf};
 use std::process::Command;
 
-use selftune_core::Plant;
 use selftune_plants::Dwig;
 
 /// The seed's Table I: case, forgetting factor λ and control penalty ρ.
