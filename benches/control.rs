@@ -58,6 +58,12 @@ use selftune::control::{
 use selftune::core::{ArxOrders, ArxParameters, Controller, OperatingPoint};
 use selftune::rls::Rls;
 
+/// The DWIG's excitation source as an actuator (the range comes from the plant).
+fn dwig_actuator() -> Actuator {
+    let (lo, hi) = selftune::plants::dwig::EXCITATION_VOLTAGE_RANGE;
+    Actuator::new(lo, hi).unwrap()
+}
+
 const LAMBDA: f64 = 0.995;
 const RHO: f64 = 0.0725;
 const N: usize = 9;
@@ -478,7 +484,7 @@ fn gmv_regulator<D: Design<f64>>(
         .unwrap();
     SelfTuningRegulator::builder(ArxOrders::new(4, 5, 1).unwrap(), est, wrap(law))
         .operating_point(OperatingPoint::new(400.0, 462.0).unwrap())
-        .actuator(Actuator::dwig())
+        .actuator(dwig_actuator())
         .b0_projection(B0Projection::positive(1e-3).unwrap())
         .initial_input(462.0)
         .initial_output(400.0)
@@ -608,7 +614,7 @@ fn bench_step(c: &mut Criterion) {
         .unwrap();
     let pp_reg = SelfTuningRegulator::builder(o, est, pp)
         .operating_point(op)
-        .actuator(Actuator::dwig())
+        .actuator(dwig_actuator())
         .initial_input(462.0)
         .initial_output(400.0)
         .build()
@@ -617,7 +623,7 @@ fn bench_step(c: &mut Criterion) {
     g.bench_function("pi", |bch| {
         let mut pi = Pi::builder(0.5, 0.1, 0.005)
             .bias(462.0)
-            .actuator(Actuator::dwig())
+            .actuator(dwig_actuator())
             .build()
             .unwrap();
         let mut k = 0;

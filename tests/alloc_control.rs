@@ -14,6 +14,12 @@ use selftune::control::{
 use selftune::core::{ArxOrders, ArxParameters, Controller, OperatingPoint};
 use selftune::rls::Rls;
 
+/// The DWIG's excitation source as an actuator (the range comes from the plant).
+fn dwig_actuator() -> Actuator {
+    let (lo, hi) = selftune::plants::dwig::EXCITATION_VOLTAGE_RANGE;
+    Actuator::new(lo, hi).unwrap()
+}
+
 /// A deterministic pseudo-measurement around 400 V (no RNG allocation inside the loop).
 fn measurement(k: usize) -> f64 {
     400.0 + (k as f64 * 0.37).sin() + 0.3 * (k as f64 * 1.91).cos()
@@ -104,7 +110,7 @@ fn fixed_order_law_and_its_regulator_do_not_allocate() {
         .unwrap();
     let mut reg = SelfTuningRegulator::builder(o, est, FixedOrderGmv::<f64, 4, 5>::new(gmv()))
         .operating_point(OperatingPoint::new(400.0, 462.0).unwrap())
-        .actuator(Actuator::dwig())
+        .actuator(dwig_actuator())
         .initial_input(462.0)
         .initial_output(400.0)
         .build()
@@ -140,7 +146,7 @@ fn whole_regulator_step_with_rls_does_not_allocate() {
         let mut reg = SelfTuningRegulator::builder(o, est, law)
             .operating_point(OperatingPoint::new(400.0, 462.0).unwrap())
             .incremental(incremental)
-            .actuator(Actuator::dwig().with_rate_limit(50.0).unwrap())
+            .actuator(dwig_actuator().with_rate_limit(50.0).unwrap())
             .b0_projection(B0Projection::positive(1e-3).unwrap())
             .warm_up(WarmUp::prbs(warm, 462.0, 5.0, 10, 1).unwrap())
             .initial_input(462.0)
@@ -184,14 +190,14 @@ fn pole_placement_and_pi_steps_do_not_allocate() {
         .unwrap();
     let mut reg = SelfTuningRegulator::builder(o, est, pp)
         .operating_point(OperatingPoint::new(400.0, 462.0).unwrap())
-        .actuator(Actuator::dwig())
+        .actuator(dwig_actuator())
         .initial_input(462.0)
         .initial_output(400.0)
         .build()
         .unwrap();
     let mut pi = Pi::builder(0.5, 0.1, 0.005)
         .bias(462.0)
-        .actuator(Actuator::dwig())
+        .actuator(dwig_actuator())
         .build()
         .unwrap();
     let (n, _) = allocations_in(|| {

@@ -1,4 +1,4 @@
-//! `selftune paper`: reproduces the seed's study cases, honestly.
+//! `selftune paper`: reruns the seed's study cases over many noise seeds.
 //!
 //! One command runs (1) the open-loop validation of the seed's figures 3–5,
 //! (2) Table I's five (λ, ρ) pairs in two configurations — *closest to the
@@ -10,9 +10,13 @@
 //! plots (PNG + SVG), CSV traces and the scenario file of every case into
 //! the output folder, and prints Table I.
 //!
-//! Every number in the report comes from the runs of that invocation; runs
-//! are deterministic (each seeds its own generators; results come back in
-//! job order whatever the thread count).
+//! The job is planned, executed, then rendered: [`Job`] holds the plan and the
+//! studies (each a [`study::Study`]: a name and its cases); the execution
+//! returns the runs keyed by study and case ([`study::Runs`]); the report
+//! reads them by key and by typed metric ([`table::Metric`]), never by
+//! position. Every number in the report comes from the runs of that
+//! invocation; runs are deterministic (each seeds its own generators; results
+//! come back in job order whatever the thread count).
 
 mod baseline;
 mod exec;
@@ -21,16 +25,19 @@ mod model;
 mod open_loop;
 mod report;
 mod setup;
+mod study;
 mod table;
+mod verdict;
 
-use std::path::PathBuf;
+use std::path::{Path, PathBuf};
 use std::time::Instant;
 
 use anyhow::{anyhow, Result};
 use indicatif::{ProgressBar, ProgressStyle};
 
-use exec::{run_cases, CaseRuns, Identifications, Scale};
-use setup::{Case, Config, Disturbance, Operating, Plan, TABLE_I};
+use exec::{run_cases, Identifications, Scale};
+use setup::{Case, Disturbance, Operating, Plan, TABLE_I};
+use study::{Runs, Study, StudyId};
 
 /// Arguments of `selftune paper`.
 #[derive(Debug, Clone, clap::Args)]
@@ -52,11 +59,7 @@ pub(crate) struct Results {
     validation: Vec<open_loop::Response>,
     scales: Vec<open_loop::Response>,
     far: Operating,
-    table: Vec<CaseRuns>,
-    sensitivity: Vec<CaseRuns>,
-    order4: Vec<CaseRuns>,
-    far_runs: Vec<CaseRuns>,
-    harder: Vec<CaseRuns>,
+    runs: Runs,
     pi: baseline::PiTuning,
     pi_runs: Vec<(Disturbance, Operating, Vec<exec::Outcome>)>,
     figures: Vec<(Case, u64, u64, figures::CaseFigures)>,
@@ -80,107 +83,80 @@ fn scale_of(scales: &[open_loop::Response], d: Disturbance, op: Operating) -> Sc
         )
 }
 
-/// Runs the paper job.
-///
-/// # Errors
-///
-/// If the output folder cannot be written, a run cannot be set up, or a
-/// plot fails. A run that bursts or diverges is a result, not an error.
-pub fn run(args: &PaperArgs) -> Result<()> {
-    let start = Instant::now();
-    let seeds = args.seeds.unwrap_or(if args.quick { 2 } else { 20 });
-    if seeds == 0 {
-        return Err(anyhow!("--seeds must be at least 1"));
-    }
-    let plan = Plan::new(args.quick, seeds);
-    let out = &args.out;
-    for sub in ["", "plots", "traces", "scenarios"] {
-        crate::output::ensure_dir(&out.join(sub))?;
-    }
+/// What the job runs: the seeds and time line, the adaptive studies, the PI
+/// cases and the open-loop scales they are measured against.
+struct Job {
+    plan: Plan,
+    studies: Vec<Study>,
+    /// The adaptive cases, each once, in study order.
+    cases: Vec<Case>,
+    /// The PI baseline's (disturbance, operating point) runs.
+    pi_cases: Vec<(Disturbance, Operating)>,
+    /// The open-loop scales measured (report order).
+    scales: Vec<(Disturbance, Operating)>,
+}
 
-    // (1) open loop, and the scale of every disturbance.
-    let validation = open_loop::validation(&plan)?;
-    let far = open_loop::far_point()?;
-    let nominal = Operating::Nominal;
-    let needed = [
-        (Disturbance::TorqueStep, nominal),
-        (Disturbance::ResistanceUp, nominal),
-        (Disturbance::ResistanceDown, nominal),
-        (Disturbance::TorqueRamp, nominal),
-        (Disturbance::TorqueStep, far),
-    ];
-    let scales = open_loop::scales(&plan, &needed)?;
-
-    // (2) Table I and (4) the cases beyond it.
-    let table_cases: Vec<Case> = Config::ALL
-        .iter()
-        .flat_map(|&c| TABLE_I.iter().map(move |p| Case::table1(c, p)))
-        .collect();
-    let best = &TABLE_I[2];
-    let sensitivity_cases: Vec<Case> = [0.0720, 0.0730, 0.0750]
-        .iter()
-        .map(|&rho| Case {
-            lambda: 0.990,
-            rho,
-            ..Case::table1(Config::Closest, best)
-        })
-        .collect();
-    let order4_cases: Vec<Case> = Config::ALL
-        .iter()
-        .flat_map(|&c| {
-            [&TABLE_I[2], &TABLE_I[4]].map(|p| Case {
-                na: 3,
-                nb: 4,
-                ..Case::table1(c, p)
-            })
-        })
-        .collect();
-    let far_cases: Vec<Case> = Config::ALL
-        .iter()
-        .map(|&c| Case {
-            operating: far,
-            ..Case::table1(c, best)
-        })
-        .collect();
-    let harder_list = [
-        Disturbance::ResistanceUp,
-        Disturbance::ResistanceDown,
-        Disturbance::TorqueRamp,
-    ];
-    let harder_cases: Vec<Case> = Config::ALL
-        .iter()
-        .flat_map(|&c| {
-            harder_list.map(|d| Case {
-                disturbance: d,
-                ..Case::table1(c, best)
-            })
-        })
-        .collect();
-    let groups = [
-        &table_cases,
-        &sensitivity_cases,
-        &order4_cases,
-        &far_cases,
-        &harder_cases,
-    ];
-    let all: Vec<Case> = groups.iter().flat_map(|g| g.iter().copied()).collect();
-    for c in &all {
-        if !needed.contains(&(c.disturbance, c.operating)) {
-            return Err(anyhow!("no open-loop scale for the case {}", c.key()));
+impl Job {
+    /// Plans the job with the far operating point `far`.
+    ///
+    /// # Errors
+    ///
+    /// If a case or a PI run has no open-loop scale in the plan.
+    fn new(plan: Plan, far: Operating) -> Result<Self> {
+        let nominal = Operating::Nominal;
+        let scales = vec![
+            (Disturbance::TorqueStep, nominal),
+            (Disturbance::ResistanceUp, nominal),
+            (Disturbance::ResistanceDown, nominal),
+            (Disturbance::TorqueRamp, nominal),
+            (Disturbance::TorqueStep, far),
+        ];
+        let pi_cases = vec![
+            (Disturbance::TorqueStep, nominal),
+            (Disturbance::TorqueStep, far),
+            (Disturbance::ResistanceUp, nominal),
+            (Disturbance::ResistanceDown, nominal),
+            (Disturbance::TorqueRamp, nominal),
+        ];
+        let studies = study::all(far);
+        let cases = study::distinct_cases(&studies);
+        for c in &cases {
+            if !scales.contains(&(c.disturbance, c.operating)) {
+                return Err(anyhow!("no open-loop scale for the case {}", c.key()));
+            }
         }
-        let path = out.join("scenarios").join(format!("{}.toml", c.key()));
-        std::fs::write(&path, c.scenario_toml(&plan, 1))
-            .map_err(|e| anyhow!("writing {}: {e}", path.display()))?;
+        if let Some((d, op)) = pi_cases.iter().find(|x| !scales.contains(x)) {
+            return Err(anyhow!(
+                "no open-loop scale for the PI run {} {}",
+                d.key(),
+                op.key()
+            ));
+        }
+        Ok(Self {
+            plan,
+            studies,
+            cases,
+            pi_cases,
+            scales,
+        })
     }
-    let pi_list = [
-        (Disturbance::TorqueStep, nominal),
-        (Disturbance::TorqueStep, far),
-        (Disturbance::ResistanceUp, nominal),
-        (Disturbance::ResistanceDown, nominal),
-        (Disturbance::TorqueRamp, nominal),
-    ];
-    let total = (all.len() + pi_list.len()) * plan.seeds.len();
-    let bar = if args.quick {
+
+    /// The number of closed-loop runs (without the reruns for the plots).
+    fn closed_loop_runs(&self) -> usize {
+        (self.cases.len() + self.pi_cases.len()) * self.plan.seeds.len()
+    }
+}
+
+/// The adaptive runs and the PI baseline of a job.
+struct Executed {
+    runs: Runs,
+    ids: Identifications,
+    pi: baseline::PiTuning,
+    pi_runs: Vec<(Disturbance, Operating, Vec<exec::Outcome>)>,
+}
+
+fn progress(quick: bool, total: usize) -> ProgressBar {
+    let bar = if quick {
         ProgressBar::hidden()
     } else {
         ProgressBar::new(total as u64)
@@ -189,52 +165,84 @@ pub fn run(args: &PaperArgs) -> Result<()> {
         ProgressStyle::with_template("{bar:40} {pos}/{len} closed-loop runs {elapsed}")
             .unwrap_or_else(|_| ProgressStyle::default_bar()),
     );
-    let stats = exec::RunStats::default();
+    bar
+}
+
+/// Writes the scenario file (seed 1) of every adaptive case.
+fn write_scenarios(job: &Job, out: &Path) -> Result<()> {
+    for c in &job.cases {
+        let path = out.join("scenarios").join(format!("{}.toml", c.key()));
+        std::fs::write(&path, c.scenario_toml(&job.plan, 1))
+            .map_err(|e| anyhow!("writing {}: {e}", path.display()))?;
+    }
+    Ok(())
+}
+
+/// Runs every adaptive case and the PI baseline over the plan's seeds.
+fn execute(
+    job: &Job,
+    validation: &[open_loop::Response],
+    scales: &[open_loop::Response],
+    stats: &exec::RunStats,
+    bar: &ProgressBar,
+) -> Result<Executed> {
+    let plan = &job.plan;
     let tick = || bar.inc(1);
-    let scale = |c: &Case| scale_of(&scales, c.disturbance, c.operating);
+    let scale = |c: &Case| scale_of(scales, c.disturbance, c.operating);
     let mut ids = Identifications::new();
-    let mut runs = run_cases(&plan, &all, &scale, &mut ids, &stats, &tick)?;
-    let identification_runs = ids.len();
-    let mut take = |n: usize| -> Vec<CaseRuns> { runs.drain(..n).collect() };
-    let table = take(table_cases.len());
-    let sensitivity = take(sensitivity_cases.len());
-    let order4 = take(order4_cases.len());
-    let far_runs = take(far_cases.len());
-    let harder = take(harder_cases.len());
+    let all = run_cases(plan, &job.cases, &scale, &mut ids, stats, &tick)?;
+    let runs = Runs::collect(&job.studies, all)?;
 
     let excitation_rms = validation
         .iter()
         .find(|r| r.disturbance == Disturbance::ExcitationStep && r.sensor == "moving-rms")
         .ok_or_else(|| anyhow!("no excitation step response"))?;
-    let pi = baseline::tune(&plan, excitation_rms)?;
+    let pi = baseline::tune(plan, excitation_rms)?;
     let mut pi_runs = Vec::new();
-    for (d, op) in pi_list {
-        let o = baseline::run(&plan, pi, d, op, scale_of(&scales, d, op), &stats)?;
+    for &(d, op) in &job.pi_cases {
+        let o = baseline::run(plan, pi, d, op, scale_of(scales, d, op), stats)?;
         bar.inc(plan.seeds.len() as u64);
         pi_runs.push((d, op, o));
     }
-    bar.finish_and_clear();
+    Ok(Executed {
+        runs,
+        ids,
+        pi,
+        pi_runs,
+    })
+}
 
-    // (5) figures: typical and worst seed of every Table I case.
-    let jobs: Vec<(Case, u64, u64)> = table
+/// The Table I pair of a case's λ and ρ (`""` if none).
+fn pair_name(case: &Case) -> &'static str {
+    TABLE_I
+        .iter()
+        .find(|p| p.lambda == case.lambda && p.rho == case.rho)
+        .map_or("", |p| p.case)
+}
+
+/// The figures of the typical and the worst seed of every Table I case
+/// (each rerun with its traces).
+fn case_figures(
+    plan: &Plan,
+    out: &Path,
+    runs: &Runs,
+    ids: &Identifications,
+) -> Result<Vec<(Case, u64, u64, figures::CaseFigures)>> {
+    let jobs: Vec<(Case, u64, u64)> = runs
+        .study(StudyId::TableI)
         .iter()
         .map(|r| {
             let (t, w) = r.typical_and_worst();
             (r.case, t, w)
         })
         .collect();
-    let plan_ref = &plan;
-    let ids_ref = &ids;
     let rendered = selftune_sim::sweep::par_map(
         &jobs,
         |(case, t, w)| -> Result<figures::CaseFigures> {
-            let id = |s: u64| &ids_ref[&(case.ident_key(), s)];
-            let rt = exec::run_one(plan_ref, case, *t, id(*t))?;
-            let rw = exec::run_one(plan_ref, case, *w, id(*w))?;
-            let pair = TABLE_I
-                .iter()
-                .find(|p| p.lambda == case.lambda && p.rho == case.rho)
-                .map_or("", |p| p.case);
+            let id = |s: u64| &ids[&(case.ident_key(), s)];
+            let rt = exec::run_one(plan, case, *t, id(*t))?;
+            let rw = exec::run_one(plan, case, *w, id(*w))?;
+            let pair = pair_name(case);
             let title = format!(
                 "{} case {pair} (λ = {}, ρ = {})",
                 case.config.label(),
@@ -246,11 +254,18 @@ pub fn run(args: &PaperArgs) -> Result<()> {
         },
         &|| {},
     );
-    let mut figure_list = Vec::new();
-    for ((case, t, w), f) in jobs.iter().zip(rendered) {
-        figure_list.push((*case, *t, *w, f?));
-    }
-    let mut open_loop_figures = Vec::new();
+    jobs.iter()
+        .zip(rendered)
+        .map(|((case, t, w), f)| Ok((*case, *t, *w, f?)))
+        .collect()
+}
+
+/// Figures 3–5 and the open-loop traces.
+fn open_loop_figures(
+    out: &Path,
+    validation: &[open_loop::Response],
+) -> Result<Vec<(Disturbance, String)>> {
+    let mut list = Vec::new();
     for (d, stem, title) in [
         (
             Disturbance::TorqueStep,
@@ -270,7 +285,7 @@ pub fn run(args: &PaperArgs) -> Result<()> {
     ] {
         let rs: Vec<&open_loop::Response> =
             validation.iter().filter(|r| r.disturbance == d).collect();
-        open_loop_figures.push((d, figures::open_loop(out, stem, title, &rs)?));
+        list.push((d, figures::open_loop(out, stem, title, &rs)?));
         for r in &rs {
             crate::output::write_trace(
                 &out.join("traces")
@@ -279,31 +294,15 @@ pub fn run(args: &PaperArgs) -> Result<()> {
             )?;
         }
     }
+    Ok(list)
+}
 
-    table::write_csv(&out.join("table1.csv"), &table)?;
-    let results = Results {
-        plan,
-        validation,
-        scales,
-        far,
-        table,
-        sensitivity,
-        order4,
-        far_runs,
-        harder,
-        pi,
-        pi_runs,
-        figures: figure_list,
-        open_loop_figures,
-        closed_loop_runs: stats.runs(),
-        mean_run_seconds: stats.mean_seconds(),
-        identification_runs,
-        elapsed: start.elapsed().as_secs_f64(),
-    };
-    let text = report::render(&results);
+/// Writes `report.md` and prints Table I and the job's figures.
+fn render(out: &Path, results: &Results) -> Result<()> {
+    let text = report::render(results);
     let path = out.join("report.md");
     std::fs::write(&path, text).map_err(|e| anyhow!("writing {}: {e}", path.display()))?;
-    print!("{}", table::terminal(&results.table));
+    print!("{}", table::terminal(results.runs.study(StudyId::TableI)));
     println!(
         "{} closed-loop runs ({:.1} ms each on average) + {} identification pre-runs + {} reruns for the plots in {:.1} s → {}",
         results.closed_loop_runs,
@@ -314,4 +313,56 @@ pub fn run(args: &PaperArgs) -> Result<()> {
         path.display()
     );
     Ok(())
+}
+
+/// Runs the paper job.
+///
+/// # Errors
+///
+/// If the output folder cannot be written, a run cannot be set up, or a
+/// plot fails. A run that bursts or diverges is a result, not an error.
+pub fn run(args: &PaperArgs) -> Result<()> {
+    let start = Instant::now();
+    let seeds = args.seeds.unwrap_or(if args.quick { 2 } else { 20 });
+    if seeds == 0 {
+        return Err(anyhow!("--seeds must be at least 1"));
+    }
+    let out = &args.out;
+    for sub in ["", "plots", "traces", "scenarios"] {
+        crate::output::ensure_dir(&out.join(sub))?;
+    }
+    // Plan: the open-loop runs first (the far point and the scales come from them).
+    let plan = Plan::new(args.quick, seeds);
+    let validation = open_loop::validation(&plan)?;
+    let far = open_loop::far_point()?;
+    let job = Job::new(plan, far)?;
+    let scales = open_loop::scales(&job.plan, &job.scales)?;
+    write_scenarios(&job, out)?;
+
+    // Execute.
+    let bar = progress(args.quick, job.closed_loop_runs());
+    let stats = exec::RunStats::default();
+    let done = execute(&job, &validation, &scales, &stats, &bar)?;
+    bar.finish_and_clear();
+    let figures = case_figures(&job.plan, out, &done.runs, &done.ids)?;
+    let open_loop_figures = open_loop_figures(out, &validation)?;
+
+    // Render.
+    table::write_csv(&out.join("table1.csv"), done.runs.study(StudyId::TableI))?;
+    let results = Results {
+        plan: job.plan,
+        validation,
+        scales,
+        far,
+        runs: done.runs,
+        pi: done.pi,
+        pi_runs: done.pi_runs,
+        figures,
+        open_loop_figures,
+        closed_loop_runs: stats.runs(),
+        mean_run_seconds: stats.mean_seconds(),
+        identification_runs: done.ids.len(),
+        elapsed: start.elapsed().as_secs_f64(),
+    };
+    render(out, &results)
 }

@@ -18,7 +18,7 @@ use crate::error::{finite, positive, ControlConfigError};
 /// use selftune_control::Actuator;
 /// use selftune_core::Health;
 ///
-/// let act = Actuator::dwig().with_rate_limit(50.0)?;
+/// let act = Actuator::new(0.0, 700.0)?.with_rate_limit(50.0)?;
 /// let (u, h) = act.limit(800.0, 680.0);
 /// assert_eq!(u, 700.0);
 /// assert!(h.contains(Health::SATURATED));
@@ -98,25 +98,6 @@ impl<T: Scalar> Actuator<T> {
         }
     }
 
-    /// The DWIG's excitation source: 0–700 V, no rate limit.
-    ///
-    /// # Examples
-    ///
-    /// ```
-    /// use selftune_control::Actuator;
-    ///
-    /// let act = Actuator::<f64>::dwig();
-    /// assert_eq!((act.min(), act.max(), act.rate_limit()), (0.0, 700.0, None));
-    /// assert_eq!(act.clamp(-20.0), 0.0);
-    /// ```
-    pub fn dwig() -> Self {
-        Self {
-            min: T::zero(),
-            max: T::from(700.0).unwrap_or_else(T::infinity),
-            rate: None,
-        }
-    }
-
     /// The same range with a rate limit of `rate` input units per sample.
     ///
     /// # Errors
@@ -132,7 +113,7 @@ impl<T: Scalar> Actuator<T> {
     /// let act = Actuator::new(0.0, 10.0)?.with_rate_limit(0.5)?;
     /// assert_eq!(act.rate_limit(), Some(0.5));
     /// assert_eq!(act.limit(10.0, 2.0).0, 2.5);
-    /// let err = Actuator::<f64>::dwig().with_rate_limit(0.0).unwrap_err();
+    /// let err = Actuator::new(0.0, 700.0)?.with_rate_limit(0.0).unwrap_err();
     /// assert_eq!(err, ControlConfigError::NotPositive { field: "rate_limit", value: 0.0 });
     /// # Ok::<(), ControlConfigError>(())
     /// ```
@@ -166,7 +147,7 @@ impl<T: Scalar> Actuator<T> {
     /// use selftune_control::Actuator;
     ///
     /// assert_eq!(Actuator::new(-5.0, 5.0)?.max(), 5.0);
-    /// assert_eq!(Actuator::<f64>::dwig().max(), 700.0);
+    /// assert_eq!(Actuator::new(0.0, 700.0)?.max(), 700.0);
     /// # Ok::<(), selftune_control::ControlConfigError>(())
     /// ```
     pub fn max(&self) -> T {
@@ -179,7 +160,7 @@ impl<T: Scalar> Actuator<T> {
     /// ```
     /// use selftune_control::Actuator;
     ///
-    /// let act = Actuator::<f64>::dwig();
+    /// let act = Actuator::new(0.0, 700.0)?;
     /// assert_eq!(act.rate_limit(), None);
     /// assert_eq!(act.with_rate_limit(25.0)?.rate_limit(), Some(25.0));
     /// # Ok::<(), selftune_control::ControlConfigError>(())
@@ -303,9 +284,8 @@ mod tests {
         assert!(Actuator::new(1.0, 1.0).is_err());
         assert!(Actuator::new(f64::NAN, 1.0).is_err());
         assert!(Actuator::new(f64::NEG_INFINITY, 1.0).is_ok());
-        assert!(Actuator::<f64>::dwig().with_rate_limit(0.0).is_err());
-        assert!(Actuator::<f64>::dwig()
-            .with_rate_limit(f64::INFINITY)
-            .is_err());
+        let act = Actuator::new(0.0, 700.0).unwrap();
+        assert!(act.with_rate_limit(0.0).is_err());
+        assert!(act.with_rate_limit(f64::INFINITY).is_err());
     }
 }

@@ -69,7 +69,7 @@ pub struct Pi<T = f64> {
 /// use selftune_control::{Actuator, Pi};
 /// use selftune_core::Controller;
 ///
-/// let base = Pi::<f64>::builder(1.0, 0.5, 0.01).actuator(Actuator::dwig());
+/// let base = Pi::<f64>::builder(1.0, 0.5, 0.01).actuator(Actuator::new(0.0, 700.0)?);
 /// let mut pi = base.clone().bias(350.0).build()?;
 /// assert_eq!(pi.control(2.0, 2.0)?, 350.0); // zero error: the bias
 /// assert!(base.tracking_time(-1.0).build().is_err());

@@ -9,6 +9,7 @@
 
 use anyhow::{anyhow, Result};
 use selftune_control::{Actuator, Pi};
+use selftune_plants::dwig::EXCITATION_VOLTAGE_RANGE;
 use selftune_plants::{Dwig, DwigParameters, Sensor};
 use selftune_sim::sweep::par_map;
 use selftune_sim::{Event, EventAction, NoiseEntry, NoiseSpec, Signal, Simulation, Target};
@@ -111,6 +112,8 @@ pub fn run(
         ),
         Disturbance::ExcitationStep => return Err(anyhow!("the PI controls the excitation")),
     };
+    let (lo, hi) = EXCITATION_VOLTAGE_RANGE;
+    let actuator = Actuator::new(lo, hi).map_err(|e| anyhow!("PI actuator: {e}"))?;
     let results = par_map(
         &plan.seeds,
         |&seed| -> Result<Outcome> {
@@ -119,7 +122,7 @@ pub fn run(
                 .with_sensor(Sensor::MovingRms);
             let law = Pi::builder(pi.gain, pi.integral_time, SAMPLE_TIME)
                 .bias(params.excitation_voltage)
-                .actuator(Actuator::dwig())
+                .actuator(actuator)
                 .build()
                 .map_err(|e| anyhow!("PI: {e}"))?;
             let noise = NoiseSpec::with_std_dev(0.01f64.sqrt(), seed, NoiseEntry::Input)
@@ -128,7 +131,7 @@ pub fn run(
                 .map(|s| {
                     s.duration(plan.duration)
                         .plant_step(1e-4)
-                        .input_limits(0.0, 700.0)
+                        .input_limits(lo, hi)
                 })
                 .map_err(|e| anyhow!("PI run: {e}"))?
                 .noise(noise)

@@ -11,12 +11,13 @@ use std::sync::atomic::{AtomicU64, AtomicUsize, Ordering};
 use std::time::Instant;
 
 use anyhow::{anyhow, Result};
+use selftune_plants::dwig::EXCITATION_VOLTAGE_RANGE;
 use selftune_sim::scenario::{Identification, Scenario};
 use selftune_sim::sweep::par_map;
 use selftune_sim::{LoopMetrics, MetricsConfig, SimResult, Trace};
 
 use super::model::{check, ModelCheck};
-use super::setup::{Case, Plan};
+use super::setup::{Case, Pair, Plan, TABLE_I};
 
 /// Counts closed-loop runs and the time they take (each on its own thread).
 #[derive(Debug, Default)]
@@ -78,7 +79,8 @@ pub struct Outcome {
     pub trace_p_close: Option<f64>,
     /// The largest trace(P) of the run.
     pub trace_p_max: Option<f64>,
-    /// A burst: the run ended early, the input hit a limit, or `|y − w|`
+    /// A burst: the run ended early, the command reached an end of the
+    /// excitation source's range, or `|y − w|`
     /// exceeded the burst threshold after the loop closed.
     pub burst: bool,
     /// The final model against the law.
@@ -114,6 +116,13 @@ impl CaseRuns {
     /// The number of bursts.
     pub fn bursts(&self) -> usize {
         self.outcomes.iter().filter(|o| o.burst).count()
+    }
+
+    /// The pair of Table I with this case's λ and ρ, if any.
+    pub fn pair(&self) -> Option<&'static Pair> {
+        TABLE_I
+            .iter()
+            .find(|p| p.lambda == self.case.lambda && p.rho == self.case.rho)
     }
 }
 
@@ -191,6 +200,7 @@ pub fn outcome(
     let t = &result.trace;
     let metrics = LoopMetrics::compute(t, metrics_config(plan, scale));
     let k0 = t.time.partition_point(|&x| x < plan.close - 1e-9);
+    let (lo, hi) = EXCITATION_VOLTAGE_RANGE;
     let mut peak = 0.0f64;
     let mut umax = f64::NEG_INFINITY;
     let mut at_limit = false;
@@ -199,7 +209,7 @@ pub fn outcome(
         let e = t.output[k] - t.reference[k];
         peak = peak.max(e.abs());
         umax = umax.max(t.input[k]);
-        at_limit |= t.command[k] <= 0.0 || t.command[k] >= 700.0;
+        at_limit |= t.command[k] <= lo || t.command[k] >= hi;
         if k > k0 {
             let e0 = t.output[k - 1] - t.reference[k - 1];
             ise += 0.5 * (e * e + e0 * e0) * (t.time[k] - t.time[k - 1]);

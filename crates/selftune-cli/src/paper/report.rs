@@ -5,15 +5,15 @@ use std::fmt::Write as _;
 
 use selftune_sim::sweep::Summary;
 
-use super::exec::{burst_threshold, score, CaseRuns, Outcome, BAND_FRACTION};
+use selftune_plants::dwig::EXCITATION_VOLTAGE_RANGE;
+
+use super::exec::{CaseRuns, Outcome, BAND_FRACTION};
 use super::model::ModelCheck;
 use super::setup::{Config, Disturbance, Operating, TABLE_I, TRACE_BOUND};
-use super::table::{fmt_summary, markdown, pair_of, summary_of};
+use super::study::{best_pair, pair, StudyId, HARDER, ORDER4_PAIRS};
+use super::table::{fmt_summary, markdown, summary_of, Metric};
+use super::verdict::FINE;
 use super::{scale_of, Results};
-
-fn f(v: Option<f64>, d: usize) -> String {
-    v.map_or_else(|| "–".into(), |v| format!("{v:.d$}"))
-}
 
 /// The compact row of figures used by the studies beyond Table I.
 fn row(label: &str, outcomes: &[Outcome]) -> String {
@@ -21,229 +21,17 @@ fn row(label: &str, outcomes: &[Outcome]) -> String {
     format!(
         "| {label} | {bursts}/{} | {} | {} | {} | {} | {} | {} |\n",
         outcomes.len(),
-        fmt_summary(&summary_of(outcomes, "peak_deviation_v"), 2),
-        fmt_summary(&summary_of(outcomes, "settling_1v_s"), 2),
-        fmt_summary(&summary_of(outcomes, "settling_relative_s"), 2),
-        fmt_summary(&summary_of(outcomes, "max_excitation_v"), 1),
-        fmt_summary(&summary_of(outcomes, "steady_excitation_v"), 1),
-        fmt_summary(&summary_of(outcomes, "ise_v2s"), 3),
+        fmt_summary(&summary_of(outcomes, Metric::PeakDeviation), 2),
+        fmt_summary(&summary_of(outcomes, Metric::Settling1V), 2),
+        fmt_summary(&summary_of(outcomes, Metric::SettlingRelative), 2),
+        fmt_summary(&summary_of(outcomes, Metric::MaxExcitation), 1),
+        fmt_summary(&summary_of(outcomes, Metric::SteadyExcitation), 1),
+        fmt_summary(&summary_of(outcomes, Metric::Ise), 3),
     )
 }
 
 const ROW_HEAD: &str = "| bursts | peak \\|Δy\\| (V) | settling ±1 V (s) | settling ±½·open loop (s) | max U_exc after step (V) | steady U_exc (V) | ISE (V²s) |\n";
 const ROW_RULE: &str = "|---|---|---|---|---|---|---|";
-
-fn median(v: impl IntoIterator<Item = f64>) -> Option<f64> {
-    Summary::of(v.into_iter().map(Some)).median
-}
-
-fn table_case<'a>(r: &'a Results, c: Config, case: &str) -> Option<&'a CaseRuns> {
-    r.table
-        .iter()
-        .find(|x| x.case.config == c && pair_of(x).is_some_and(|p| p.case == case))
-}
-
-/// Ranks by median ISE since the loop closed (1 = best).
-fn ranks(rows: &[&CaseRuns]) -> Vec<usize> {
-    let med: Vec<f64> = rows
-        .iter()
-        .map(|r| median(r.outcomes.iter().map(score)).unwrap_or(f64::INFINITY))
-        .collect();
-    med.iter()
-        .map(|m| 1 + med.iter().filter(|o| *o < m).count())
-        .collect()
-}
-
-/// For each seed, which of `rows` has the lowest ISE since closing: counts per row.
-fn wins(rows: &[&CaseRuns]) -> Vec<usize> {
-    let mut w = vec![0; rows.len()];
-    let n = rows.iter().map(|r| r.outcomes.len()).min().unwrap_or(0);
-    for k in 0..n {
-        let best = (0..rows.len())
-            .min_by(|&a, &b| score(&rows[a].outcomes[k]).total_cmp(&score(&rows[b].outcomes[k])));
-        if let Some(b) = best {
-            w[b] += 1;
-        }
-    }
-    w
-}
-
-fn verdict(r: &Results, s: &mut String) {
-    let _ = writeln!(s, "## Verdict on Table I\n");
-    let ol = scale_of(&r.scales, Disturbance::TorqueStep, Operating::Nominal);
-    for c in Config::ALL {
-        let rows: Vec<&CaseRuns> = TABLE_I
-            .iter()
-            .filter_map(|p| table_case(r, c, p.case))
-            .collect();
-        let peaks: Vec<f64> = rows
-            .iter()
-            .filter_map(|x| summary_of(&x.outcomes, "peak_deviation_v").median)
-            .collect();
-        let spikes: Vec<f64> = rows
-            .iter()
-            .filter_map(|x| summary_of(&x.outcomes, "max_excitation_v").median)
-            .collect();
-        let lo = peaks.iter().copied().fold(f64::INFINITY, f64::min);
-        let hi = peaks.iter().copied().fold(f64::NEG_INFINITY, f64::max);
-        let ulo = spikes.iter().copied().fold(f64::INFINITY, f64::min);
-        let uhi = spikes.iter().copied().fold(f64::NEG_INFINITY, f64::max);
-        let bursts: Vec<String> = rows
-            .iter()
-            .map(|x| {
-                format!(
-                    "{} {}/{}",
-                    pair_of(x).map_or("", |p| p.case),
-                    x.bursts(),
-                    x.outcomes.len()
-                )
-            })
-            .collect();
-        let rk = ranks(&rows);
-        let ours: Vec<String> = rows
-            .iter()
-            .zip(&rk)
-            .map(|(x, k)| format!("{} → {k}", pair_of(x).map_or("", |p| p.case)))
-            .collect();
-        let seed_rank: Vec<u8> = rows
-            .iter()
-            .filter_map(|x| pair_of(x).map(|p| p.seed_rank))
-            .collect();
-        let same = rk.iter().zip(&seed_rank).all(|(a, b)| *a == *b as usize);
-        let _ = writeln!(
-            s,
-            "- **{}** (Ts = {} ms): the median peak deviation after the torque step is {lo:.2}–{hi:.2} V over the five pairs \
-             (the seed: 5–13 V; open loop: {:.2} V peak, {:.2} V steady), the median largest excitation voltage after the step \
-             {ulo:.1}–{uhi:.1} V (the seed: spikes of 485–550 V). Bursts (|y − w| > {:.1} V after closing, a limit hit, or an early end): {}. \
-             Our ranking by median ISE since closing: {} (the seed: I 3, II 4, III 1, IV 2, V 4) — {}.",
-            c.label(),
-            c.sample_time() * 1e3,
-            ol.peak,
-            ol.steady,
-            burst_threshold(ol),
-            bursts.join(", "),
-            ours.join(", "),
-            if same { "the same order" } else { "not the seed's order" }
-        );
-    }
-    // The fine ranking at λ = 0.995.
-    if let (Some(ii), Some(iii), Some(iv)) = (
-        table_case(r, Config::Closest, "II"),
-        table_case(r, Config::Closest, "III"),
-        table_case(r, Config::Closest, "IV"),
-    ) {
-        let w = wins(&[ii, iii, iv]);
-        let diff = median(ii.outcomes.iter().zip(&iii.outcomes).map(|(a, b)| {
-            a.metrics.peak_deviation.unwrap_or(f64::NAN).abs()
-                - b.metrics.peak_deviation.unwrap_or(f64::NAN).abs()
-        }));
-        let iqr = summary_of(&iii.outcomes, "peak_deviation_v").iqr();
-        let _ = writeln!(
-            s,
-            "- **The fine ρ ranking (0.0720 poor, 0.0725 best, 0.0730 good at λ = 0.995)**, closest configuration: per seed, the lowest ISE \
-             since closing goes to II (ρ = 0.0720) {} times, III (0.0725) {} times, IV (0.0730) {} times out of {}. The median paired \
-             difference of the peak deviation II − III is {} V against a seed-to-seed interquartile range of {} V for III.",
-            w[0],
-            w[1],
-            w[2],
-            iii.outcomes.len(),
-            f(diff, 4),
-            f(iqr, 4)
-        );
-    }
-    let mut sens: Vec<&CaseRuns> = r.sensitivity.iter().collect();
-    if let Some(v) = table_case(r, Config::Closest, "V") {
-        sens.push(v);
-    }
-    sens.sort_by(|a, b| a.case.rho.total_cmp(&b.case.rho));
-    if !sens.is_empty() {
-        let w = wins(&sens);
-        let parts: Vec<String> = sens
-            .iter()
-            .zip(&w)
-            .map(|(x, w)| {
-                format!(
-                    "ρ = {}: best on {w} seeds, {} bursts",
-                    x.case.rho,
-                    x.bursts()
-                )
-            })
-            .collect();
-        let _ = writeln!(
-            s,
-            "- **At λ = 0.990** (closest configuration) the same four penalties give: {}. {}",
-            parts.join("; "),
-            if w.iter().filter(|&&k| k > 0).count() > 1 {
-                "Which penalty looks best changes with the noise realization, so a ranking from one realization per case is not reproducible."
-            } else {
-                "One penalty wins on every seed here."
-            }
-        );
-    }
-    // Overall.
-    let closest: Vec<&CaseRuns> = r
-        .table
-        .iter()
-        .filter(|x| x.case.config == Config::Closest)
-        .collect();
-    let b995: usize = closest
-        .iter()
-        .filter(|x| x.case.lambda == 0.995)
-        .map(|x| x.bursts())
-        .sum();
-    let n995: usize = closest
-        .iter()
-        .filter(|x| x.case.lambda == 0.995)
-        .map(|x| x.outcomes.len())
-        .sum();
-    let rec_bursts: usize = r
-        .table
-        .iter()
-        .filter(|x| x.case.config == Config::Recommended)
-        .map(|x| x.bursts())
-        .sum();
-    let rec_n: usize = r
-        .table
-        .iter()
-        .filter(|x| x.case.config == Config::Recommended)
-        .map(|x| x.outcomes.len())
-        .sum();
-    if let Some(v) = table_case(r, Config::Closest, "V") {
-        let pk = summary_of(&v.outcomes, "peak_since_close_v");
-        let um = summary_of(&v.outcomes, "max_excitation_since_close_v");
-        let _ = writeln!(
-            s,
-            "- **Overall.** Closest configuration, λ = 0.995 (cases I–IV): {b995} bursts in {n995} runs. λ = 0.990 (case V): {} bursts in {}; \
-             its largest |y − w| after closing has median {} V and maximum {} V, its largest excitation voltage median {} V and maximum {} V. \
-             {} Recommended configuration: {rec_bursts} bursts in {rec_n} runs, all five pairs within {} V of each other in median peak deviation.",
-            v.bursts(),
-            v.outcomes.len(),
-            f(pk.median, 2),
-            f(pk.max, 2),
-            f(um.median, 1),
-            f(um.max, 1),
-            if b995 == 0 && v.bursts() > 0 {
-                "So the seed's magnitudes (5–13 V, 485–550 V) look like our bursting λ = 0.990 runs; at λ = 0.995 our loop does not burst \
-                 within the run and the seed's distinctions between cases I–IV (acceptable / poor / best / good) do not reproduce: the \
-                 penalties 0.0720–0.0750 give nearly the same response."
-            } else {
-                "Bursts are not confined to λ = 0.990 here; see the table below."
-            },
-            {
-                let rec: Vec<f64> = r
-                    .table
-                    .iter()
-                    .filter(|x| x.case.config == Config::Recommended)
-                    .filter_map(|x| summary_of(&x.outcomes, "peak_deviation_v").median)
-                    .collect();
-                let lo = rec.iter().copied().fold(f64::INFINITY, f64::min);
-                let hi = rec.iter().copied().fold(f64::NEG_INFINITY, f64::max);
-                format!("{:.3}", hi - lo)
-            }
-        );
-    }
-    let _ = writeln!(s);
-}
 
 fn assumptions(r: &Results, s: &mut String) {
     let p = &r.plan;
@@ -253,7 +41,7 @@ fn assumptions(r: &Results, s: &mut String) {
          Both configurations: the reference DWIG (7.5 kW, 400 V, R_c = 32 Ω, T_m = 36 N·m, U_exc = 462 V) integrated by RK4 with a \
          1e-4 s step (open-loop validation: 5e-5 s), the one-cycle (20 ms) RMS sensor, ARX(4,5,1) (θ = [a1…a4, b0…b4]) identified \
          by RLS with exponential forgetting, the law (14) with u* from the model, N(0, 0.01 V²) white noise added to the excitation \
-         voltage, the actuator 0–700 V, an identification pre-run (a separate {ident} s open-loop run with a ±5 V PRBS, 50 ms hold, \
+         voltage, the actuator {ulo}–{uhi} V, an identification pre-run (a separate {ident} s open-loop run with a ±5 V PRBS, 50 ms hold, \
          around the operating point, plus the same noise) whose batch least-squares fit gives θ₀ and P₀ = σ̂²(ΦᵀΦ)⁻¹, then a {dur} s \
          closed-loop run that starts from θ₀, P₀, identifies without acting until the loop closes at t = {close} s and steps the \
          mechanical torque +10 % at t = {step} s. Each case runs with {n} noise seeds (1…{n}); the seed of a run drives its \
@@ -276,6 +64,8 @@ fn assumptions(r: &Results, s: &mut String) {
         close = p.close,
         step = p.step,
         n = p.seeds.len(),
+        ulo = EXCITATION_VOLTAGE_RANGE.0,
+        uhi = EXCITATION_VOLTAGE_RANGE.1,
     );
     if p.quick {
         let _ = writeln!(
@@ -351,7 +141,8 @@ fn table1_section(r: &Results, s: &mut String) {
     );
     for c in Config::ALL {
         let rows: Vec<CaseRuns> = r
-            .table
+            .runs
+            .study(StudyId::TableI)
             .iter()
             .filter(|x| x.case.config == c)
             .cloned()
@@ -412,10 +203,15 @@ fn rho_crit_section(r: &Results, s: &mut String) {
          | model | ρ | ρ_crit (ρ_low) | ρ_high | closed-loop radius at ρ | ρ inside the window | largest \\|zero\\| |\n|---|---|---|---|---|---|---|"
     );
     for c in Config::ALL {
-        for x in r.table.iter().filter(|x| x.case.config == c) {
-            let name = pair_of(x).map_or("", |p| p.case);
+        for x in r
+            .runs
+            .study(StudyId::TableI)
+            .iter()
+            .filter(|x| x.case.config == c)
+        {
+            let name = x.pair().map_or("", |p| p.case);
             let end: Vec<Option<ModelCheck>> = x.outcomes.iter().map(|o| o.model_final).collect();
-            if name == "III" {
+            if name == best_pair().case {
                 s.push_str(&model_row(
                     &format!("{}, θ₀ (all pairs)", c.label()),
                     x.case.rho,
@@ -429,21 +225,39 @@ fn rho_crit_section(r: &Results, s: &mut String) {
             ));
         }
     }
+    let growth = |c: Config| {
+        let ratios = r
+            .runs
+            .study(StudyId::TableI)
+            .iter()
+            .filter(|x| x.case.config == c)
+            .flat_map(|x| x.outcomes.iter())
+            .map(|o| match (o.trace_p_max, o.trace_p_close) {
+                (Some(m), Some(c)) if c > 0.0 => Some(m / c),
+                _ => None,
+            });
+        Summary::of(ratios).median
+    };
+    let g = |v: Option<f64>| v.map_or_else(|| "–".into(), |v| format!("{v:.3e}"));
     let _ = writeln!(
         s,
         "\nThe covariance: trace(P) when the loop closes and its largest value in the run (medians [25 %–75 %]). In absolute \
-         volts the regressor is nearly constant, so exponential forgetting inflates P along the unexcited directions.\n\n\
-         | case | trace(P) at closing | largest trace(P) |\n|---|---|---|"
+         volts the regressor is nearly constant, and exponential forgetting can inflate P along the directions the data do not \
+         excite: the largest trace(P) of a run is a median {} times its value at closing in the closest configuration and {} \
+         times in the recommended one.\n\n\
+         | case | trace(P) at closing | largest trace(P) |\n|---|---|---|",
+        g(growth(Config::Closest)),
+        g(growth(Config::Recommended))
     );
-    for x in &r.table {
-        let name = pair_of(x).map_or("", |p| p.case);
+    for x in r.runs.study(StudyId::TableI) {
+        let name = x.pair().map_or("", |p| p.case);
         let at = Summary::of(x.outcomes.iter().map(|o| o.trace_p_close));
         let _ = writeln!(
             s,
             "| {}, case {name} | {} | {} |",
             x.case.config.label(),
             fmt_sci(&at),
-            fmt_sci(&summary_of(&x.outcomes, "max_trace_p"))
+            fmt_sci(&summary_of(&x.outcomes, Metric::MaxTraceP))
         );
     }
     let _ = writeln!(s);
@@ -454,24 +268,20 @@ fn fmt_sci(s: &Summary) -> String {
     format!("{} [{}–{}]", g(s.median), g(s.q25), g(s.q75))
 }
 
-fn beyond_section(r: &Results, s: &mut String) {
+fn order4_section(r: &Results, s: &mut String) {
     let _ = writeln!(
         s,
         "## 4. Order 4 (na = 3, nb = 4) against the seed's order 5\n\n| model {ROW_HEAD}|---{ROW_RULE}"
     );
     for c in Config::ALL {
-        for case in ["III", "V"] {
-            if let Some(x) = table_case(r, c, case) {
+        for case in ORDER4_PAIRS {
+            if let Some(x) = r.runs.table(c, case) {
                 s.push_str(&row(
                     &format!("{}, case {case}, ARX(4,5,1)", c.label()),
                     &x.outcomes,
                 ));
             }
-            if let Some(x) = r
-                .order4
-                .iter()
-                .find(|x| x.case.config == c && pair_of(x).is_some_and(|p| p.case == case))
-            {
+            if let Some(x) = r.runs.case(StudyId::Order4, c, case) {
                 s.push_str(&row(
                     &format!("{}, case {case}, ARX(3,4,1)", c.label()),
                     &x.outcomes,
@@ -479,20 +289,42 @@ fn beyond_section(r: &Results, s: &mut String) {
             }
         }
     }
-    let _ = writeln!(
-        s,
-        "\n## 4b. The penalties of Table I at λ = 0.990 (closest configuration)\n\n\
-         The seed ranks ρ = 0.0720 / 0.0725 / 0.0730 at λ = 0.995 only; here the same penalties (and 0.0750) with λ = 0.990, \
-         where the estimator bursts, over the same seeds.\n\n| ρ {ROW_HEAD}|---{ROW_RULE}"
-    );
-    let mut sens: Vec<&CaseRuns> = r.sensitivity.iter().collect();
-    if let Some(v) = table_case(r, Config::Closest, "V") {
+}
+
+fn sensitivity_section(r: &Results, s: &mut String) {
+    let fine: Vec<String> = FINE
+        .iter()
+        .map(|&n| format!("{:.4}", pair(n).rho))
+        .collect();
+    let mut sens: Vec<&CaseRuns> = r.runs.study(StudyId::Sensitivity).iter().collect();
+    if let Some(v) = r.runs.table(Config::Closest, "V") {
         sens.push(v);
     }
     sens.sort_by(|a, b| a.case.rho.total_cmp(&b.case.rho));
+    let others: Vec<String> = sens
+        .iter()
+        .map(|x| x.case.rho)
+        .filter(|rho| !FINE.iter().any(|&n| pair(n).rho == *rho))
+        .map(|rho| format!("{rho:.4}"))
+        .collect();
+    let v = pair("V");
+    let _ = writeln!(
+        s,
+        "\n## 4b. The penalties of Table I at λ = {:.3} (closest configuration)\n\n\
+         The seed ranks ρ = {} at λ = {:.3} only; here the same penalties (and {}) with λ = {:.3} (case V's), over the same \
+         seeds.\n\n| ρ {ROW_HEAD}|---{ROW_RULE}",
+        v.lambda,
+        fine.join(" / "),
+        best_pair().lambda,
+        others.join(", "),
+        v.lambda
+    );
     for x in &sens {
         s.push_str(&row(&format!("{}", x.case.rho), &x.outcomes));
     }
+}
+
+fn pi_section(r: &Results, s: &mut String) {
     let pi = r.pi;
     let _ = writeln!(
         s,
@@ -515,28 +347,48 @@ fn beyond_section(r: &Results, s: &mut String) {
             s.push_str(&row(&format!("PI, {}", op.key()), o));
         }
     }
+    let best = best_pair().case;
     for c in Config::ALL {
-        if let Some(x) = table_case(r, c, "III") {
+        if let Some(x) = r.runs.table(c, best) {
             s.push_str(&row(
-                &format!("{} (case III), nominal", c.label()),
+                &format!("{} (case {best}), nominal", c.label()),
                 &x.outcomes,
             ));
         }
-        if let Some(x) = r.far_runs.iter().find(|x| x.case.config == c) {
-            s.push_str(&row(&format!("{} (case III), far", c.label()), &x.outcomes));
+        if let Some(x) = r.runs.case(StudyId::FarPoint, c, best) {
+            s.push_str(&row(
+                &format!("{} (case {best}), far", c.label()),
+                &x.outcomes,
+            ));
         }
     }
+}
+
+fn harder_section(r: &Results, s: &mut String) {
+    let steady = |d: Disturbance| scale_of(&r.scales, d, Operating::Nominal).steady;
+    let y0 = r
+        .scales
+        .iter()
+        .find(|v| v.disturbance == Disturbance::TorqueStep && v.operating == Operating::Nominal)
+        .map_or(f64::NAN, |v| v.y0);
+    let torque = steady(Disturbance::TorqueStep);
+    let others: Vec<String> = HARDER
+        .iter()
+        .map(|&d| format!("{} {:+.2} V", d.label(&r.plan), steady(d)))
+        .collect();
+    let best = best_pair();
     let _ = writeln!(
         s,
         "\n## 6. Harder disturbances\n\n\
-         The torque step barely moves this machine's terminal voltage (the stiff excitation source absorbs the extra power); \
-         load changes hit it directly. λ = 0.995, ρ = 0.0725 (case III) and the PI.\n"
+         In open loop the torque step moves this machine's terminal voltage by {torque:+.2} V ({:+.2} % of {y0:.1} V); the \
+         disturbances below: {}. λ = {}, ρ = {} (case {}) and the PI.\n",
+        100.0 * torque / y0,
+        others.join(", "),
+        best.lambda,
+        best.rho,
+        best.case
     );
-    for d in [
-        Disturbance::ResistanceUp,
-        Disturbance::ResistanceDown,
-        Disturbance::TorqueRamp,
-    ] {
+    for d in HARDER {
         let sc = scale_of(&r.scales, d, Operating::Nominal);
         let _ = writeln!(
             s,
@@ -548,7 +400,12 @@ fn beyond_section(r: &Results, s: &mut String) {
         if let Some((_, _, o)) = r.pi_runs.iter().find(|x| x.0 == d) {
             s.push_str(&row("PI", o));
         }
-        for x in r.harder.iter().filter(|x| x.case.disturbance == d) {
+        for x in r
+            .runs
+            .study(StudyId::Harder)
+            .iter()
+            .filter(|x| x.case.disturbance == d)
+        {
             s.push_str(&row(x.case.config.label(), &x.outcomes));
         }
         let _ = writeln!(s);
@@ -556,10 +413,10 @@ fn beyond_section(r: &Results, s: &mut String) {
 }
 
 fn files_section(r: &Results, s: &mut String) {
-    let groups = [&r.table, &r.sensitivity, &r.order4, &r.far_runs, &r.harder];
-    let early: Vec<String> = groups
+    let early: Vec<String> = r
+        .runs
         .iter()
-        .flat_map(|g| g.iter())
+        .flat_map(|(_, g)| g.iter())
         .flat_map(|x| {
             x.outcomes
                 .iter()
@@ -611,7 +468,7 @@ pub fn render(r: &Results) -> String {
     let mut s = String::new();
     let _ = writeln!(
         s,
-        "# selftune paper: the seed's study cases, reproduced\n\n\
+        "# selftune paper: the seed's study cases, rerun over many noise seeds\n\n\
          Written by `selftune paper` ({} closed-loop runs, {} seeds per case, {:.1} s). The seed: Szeidert, Filip, Prostean, Vasar, \
          *Above Modelling and Adaptive Control of a Double Winded Induction Generator* — a minimum-variance self-tuning regulator \
          of the terminal voltage through the excitation voltage, Table I's five (λ, ρ) pairs under a +10 % mechanical torque step.\n",
@@ -619,12 +476,16 @@ pub fn render(r: &Results) -> String {
         r.plan.seeds.len(),
         r.elapsed
     );
-    verdict(r, &mut s);
+    let torque = scale_of(&r.scales, Disturbance::TorqueStep, Operating::Nominal);
+    super::verdict::render(&r.runs, torque, &mut s);
     assumptions(r, &mut s);
     open_loop_section(r, &mut s);
     table1_section(r, &mut s);
     rho_crit_section(r, &mut s);
-    beyond_section(r, &mut s);
+    order4_section(r, &mut s);
+    sensitivity_section(r, &mut s);
+    pi_section(r, &mut s);
+    harder_section(r, &mut s);
     files_section(r, &mut s);
     s
 }

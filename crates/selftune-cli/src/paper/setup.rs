@@ -6,6 +6,8 @@
 
 use std::fmt::Write as _;
 
+use selftune_plants::dwig::EXCITATION_VOLTAGE_RANGE;
+
 /// The seeds and the time line of the runs.
 #[derive(Debug, Clone)]
 pub struct Plan {
@@ -382,8 +384,8 @@ impl Case {
         );
         let _ = write!(
             s,
-            "[controller]\nkind = \"gmv\"\ncontrol_penalty = {:?}\nu_star = \"model\"\nlimits = [0.0, 700.0]\nclose_at = {:?}\n",
-            self.rho, plan.close
+            "[controller]\nkind = \"gmv\"\ncontrol_penalty = {:?}\nu_star = \"model\"\nlimits = [{:?}, {:?}]\nclose_at = {:?}\n",
+            self.rho, EXCITATION_VOLTAGE_RANGE.0, EXCITATION_VOLTAGE_RANGE.1, plan.close
         );
         if c == Config::Recommended {
             s.push_str("variables = \"deviation\"\nincremental = true\nb0_sign = \"positive\"\nb0_min = 1e-3\n");

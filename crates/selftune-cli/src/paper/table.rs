@@ -6,77 +6,98 @@ use anyhow::{Context, Result};
 use selftune_sim::sweep::Summary;
 
 use super::exec::{CaseRuns, Outcome};
-use super::setup::{Pair, TABLE_I};
 
-/// A metric of a run, by name.
-pub struct Metric {
-    /// The CSV column stem.
-    pub key: &'static str,
-    /// Extracts the value (`None` = not settled / not available).
-    pub get: fn(&Outcome) -> Option<f64>,
+/// A metric of a run (typed: a misspelt metric does not compile).
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Hash)]
+pub enum Metric {
+    /// `|peak y − w|` after the disturbance (V).
+    PeakDeviation,
+    /// The peak relative to the open-loop deviation.
+    RelativePeak,
+    /// `max(y − w, 0)` after the disturbance (V).
+    Overshoot,
+    /// The settling time into ±1 V (s).
+    Settling1V,
+    /// The settling time into ±`BAND_FRACTION`·(open-loop steady change) (s).
+    SettlingRelative,
+    /// The largest excitation voltage after the disturbance (V).
+    MaxExcitation,
+    /// The mean excitation voltage over the last second (V).
+    SteadyExcitation,
+    /// `∫(y − w)² dt` after the disturbance (V²·s).
+    Ise,
+    /// `max |y − w|` from the loop's closing on (V).
+    PeakSinceClose,
+    /// The largest excitation voltage from the loop's closing on (V).
+    MaxExcitationSinceClose,
+    /// `∫(y − w)² dt` from the loop's closing on (V²·s).
+    IseSinceClose,
+    /// The largest trace(P) of the run.
+    MaxTraceP,
 }
 
-/// The metrics of issue 7 §3 (and the figures beside them), in CSV order.
-pub const METRICS: [Metric; 12] = [
-    Metric {
-        key: "peak_deviation_v",
-        get: |o| o.metrics.peak_deviation.map(f64::abs),
-    },
-    Metric {
-        key: "relative_peak",
-        get: |o| o.metrics.relative_peak,
-    },
-    Metric {
-        key: "overshoot_v",
-        get: |o| Some(o.metrics.overshoot),
-    },
-    Metric {
-        key: "settling_1v_s",
-        get: |o| o.metrics.settling_time_absolute,
-    },
-    Metric {
-        key: "settling_relative_s",
-        get: |o| o.metrics.settling_time_relative,
-    },
-    Metric {
-        key: "max_excitation_v",
-        get: |o| o.metrics.peak_input,
-    },
-    Metric {
-        key: "steady_excitation_v",
-        get: |o| o.metrics.steady_input,
-    },
-    Metric {
-        key: "ise_v2s",
-        get: |o| Some(o.metrics.ise),
-    },
-    Metric {
-        key: "peak_since_close_v",
-        get: |o| Some(o.peak_since_close),
-    },
-    Metric {
-        key: "max_excitation_since_close_v",
-        get: |o| Some(o.max_input_since_close),
-    },
-    Metric {
-        key: "ise_since_close_v2s",
-        get: |o| Some(o.ise_since_close),
-    },
-    Metric {
-        key: "max_trace_p",
-        get: |o| o.trace_p_max,
-    },
-];
+impl Metric {
+    /// The metrics of issue 7 §3 (and the figures beside them), in CSV order.
+    pub const ALL: [Metric; 12] = [
+        Metric::PeakDeviation,
+        Metric::RelativePeak,
+        Metric::Overshoot,
+        Metric::Settling1V,
+        Metric::SettlingRelative,
+        Metric::MaxExcitation,
+        Metric::SteadyExcitation,
+        Metric::Ise,
+        Metric::PeakSinceClose,
+        Metric::MaxExcitationSinceClose,
+        Metric::IseSinceClose,
+        Metric::MaxTraceP,
+    ];
+
+    /// The CSV column stem.
+    pub fn key(self) -> &'static str {
+        match self {
+            Metric::PeakDeviation => "peak_deviation_v",
+            Metric::RelativePeak => "relative_peak",
+            Metric::Overshoot => "overshoot_v",
+            Metric::Settling1V => "settling_1v_s",
+            Metric::SettlingRelative => "settling_relative_s",
+            Metric::MaxExcitation => "max_excitation_v",
+            Metric::SteadyExcitation => "steady_excitation_v",
+            Metric::Ise => "ise_v2s",
+            Metric::PeakSinceClose => "peak_since_close_v",
+            Metric::MaxExcitationSinceClose => "max_excitation_since_close_v",
+            Metric::IseSinceClose => "ise_since_close_v2s",
+            Metric::MaxTraceP => "max_trace_p",
+        }
+    }
+
+    /// The value of a run (`None` = not settled / not available).
+    pub fn get(self, o: &Outcome) -> Option<f64> {
+        match self {
+            Metric::PeakDeviation => o.metrics.peak_deviation.map(f64::abs),
+            Metric::RelativePeak => o.metrics.relative_peak,
+            Metric::Overshoot => Some(o.metrics.overshoot),
+            Metric::Settling1V => o.metrics.settling_time_absolute,
+            Metric::SettlingRelative => o.metrics.settling_time_relative,
+            Metric::MaxExcitation => o.metrics.peak_input,
+            Metric::SteadyExcitation => o.metrics.steady_input,
+            Metric::Ise => Some(o.metrics.ise),
+            Metric::PeakSinceClose => Some(o.peak_since_close),
+            Metric::MaxExcitationSinceClose => Some(o.max_input_since_close),
+            Metric::IseSinceClose => Some(o.ise_since_close),
+            Metric::MaxTraceP => o.trace_p_max,
+        }
+    }
+}
 
 /// The summary of a metric over a case's seeds.
-pub fn summary(runs: &CaseRuns, key: &str) -> Summary {
-    summary_of(&runs.outcomes, key)
+pub fn summary(runs: &CaseRuns, metric: Metric) -> Summary {
+    summary_of(&runs.outcomes, metric)
 }
 
 /// The summary of a metric over outcomes.
-pub fn summary_of(outcomes: &[Outcome], key: &str) -> Summary {
-    let m = METRICS.iter().find(|m| m.key == key);
-    Summary::of(outcomes.iter().map(|o| m.and_then(|m| (m.get)(o))))
+pub fn summary_of(outcomes: &[Outcome], metric: Metric) -> Summary {
+    Summary::of(outcomes.iter().map(|o| metric.get(o)))
 }
 
 /// `median [q25–q75]` with `digits` decimals; unsettled runs counted.
@@ -90,13 +111,6 @@ pub fn fmt_summary(s: &Summary, digits: usize) -> String {
         out.push_str(&format!(" ({} n/a)", s.missing));
     }
     out
-}
-
-/// The pair of Table I with this λ and ρ.
-pub fn pair_of(runs: &CaseRuns) -> Option<&'static Pair> {
-    TABLE_I
-        .iter()
-        .find(|p| p.lambda == runs.case.lambda && p.rho == runs.case.rho)
 }
 
 /// Writes `table1.csv`: one row per configuration and pair, with `seeds`,
@@ -126,15 +140,15 @@ pub fn write_csv(path: &Path, rows: &[CaseRuns]) -> Result<()> {
     .iter()
     .map(|s| s.to_string())
     .collect();
-    for m in &METRICS {
+    for m in Metric::ALL {
         for s in ["median", "q25", "q75", "min", "max", "missing"] {
-            header.push(format!("{}_{s}", m.key));
+            header.push(format!("{}_{s}", m.key()));
         }
     }
     w.write_record(&header).with_context(ctx)?;
     let cell = |v: Option<f64>| v.map_or_else(String::new, |v| format!("{v}"));
     for r in rows {
-        let pair = pair_of(r);
+        let pair = r.pair();
         let mut row = vec![
             r.case.config.key().to_string(),
             pair.map_or("", |p| p.case).to_string(),
@@ -149,8 +163,8 @@ pub fn write_csv(path: &Path, rows: &[CaseRuns]) -> Result<()> {
             cell(pair.and_then(|p| p.seed.spike)),
             cell(pair.and_then(|p| p.seed.steady)),
         ];
-        for m in &METRICS {
-            let s = summary(r, m.key);
+        for m in Metric::ALL {
+            let s = summary(r, m);
             row.extend([
                 cell(s.median),
                 cell(s.q25),
@@ -173,7 +187,7 @@ pub fn markdown(rows: &[CaseRuns]) -> String {
          |---|---|---|---|---|---|---|---|---|---|---|---|---|\n",
     );
     for r in rows {
-        let Some(p) = pair_of(r) else { continue };
+        let Some(p) = r.pair() else { continue };
         let seed_u = match (p.seed.spike, p.seed.steady) {
             (Some(v), _) => format!("spikes {v:.0} V"),
             (None, Some(v)) => format!("settles at {v:.0} V"),
@@ -190,13 +204,13 @@ pub fn markdown(rows: &[CaseRuns]) -> String {
             seed_u,
             r.bursts(),
             r.outcomes.len(),
-            fmt_summary(&summary(r, "peak_deviation_v"), 2),
-            fmt_summary(&summary(r, "relative_peak"), 2),
-            fmt_summary(&summary(r, "settling_1v_s"), 2),
-            fmt_summary(&summary(r, "settling_relative_s"), 2),
-            fmt_summary(&summary(r, "max_excitation_v"), 1),
-            fmt_summary(&summary(r, "steady_excitation_v"), 1),
-            fmt_summary(&summary(r, "ise_v2s"), 3),
+            fmt_summary(&summary(r, Metric::PeakDeviation), 2),
+            fmt_summary(&summary(r, Metric::RelativePeak), 2),
+            fmt_summary(&summary(r, Metric::Settling1V), 2),
+            fmt_summary(&summary(r, Metric::SettlingRelative), 2),
+            fmt_summary(&summary(r, Metric::MaxExcitation), 1),
+            fmt_summary(&summary(r, Metric::SteadyExcitation), 1),
+            fmt_summary(&summary(r, Metric::Ise), 3),
         ));
     }
     s
@@ -217,9 +231,9 @@ pub fn terminal(rows: &[CaseRuns]) -> String {
         "ISE V²s"
     );
     for r in rows {
-        let case = pair_of(r).map_or("", |p| p.case);
-        let short = |key: &str, d: usize| {
-            let m = summary(r, key);
+        let case = r.pair().map_or("", |p| p.case);
+        let short = |metric: Metric, d: usize| {
+            let m = summary(r, metric);
             let f = |v: Option<f64>| v.map_or_else(|| "–".to_string(), |v| format!("{v:.d$}"));
             format!("{} [{}–{}]", f(m.median), f(m.q25), f(m.q75))
         };
@@ -230,10 +244,10 @@ pub fn terminal(rows: &[CaseRuns]) -> String {
             r.case.lambda,
             r.case.rho,
             format!("{}/{}", r.bursts(), r.outcomes.len()),
-            short("peak_deviation_v", 2),
-            short("settling_1v_s", 2),
-            short("max_excitation_v", 1),
-            short("ise_v2s", 3),
+            short(Metric::PeakDeviation, 2),
+            short(Metric::Settling1V, 2),
+            short(Metric::MaxExcitation, 1),
+            short(Metric::Ise, 3),
         ));
     }
     s

@@ -33,7 +33,7 @@ use crate::Actuator;
 /// // the default initial input u₀ = 800 is clamped into 0–700 V
 /// let reg = SelfTuningRegulator::builder(orders, KnownModel::new(&[-0.9, 0.5])?, Gmv::minimum_variance())
 ///     .operating_point(OperatingPoint::new(0.0, 800.0)?)
-///     .actuator(Actuator::dwig())
+///     .actuator(Actuator::new(0.0, 700.0)?)
 ///     .build()?;
 /// assert_eq!(reg.last_applied(), 700.0);
 /// # Ok::<(), Box<dyn std::error::Error>>(())
@@ -318,7 +318,7 @@ where
     ///     .unwrap_err();
     /// assert_eq!(err, ControlConfigError::ParameterCount { expected: 2, found: 3 });
     /// let err = SelfTuningRegulator::builder(orders, KnownModel::new(&[-0.9, 0.5])?, Gmv::minimum_variance())
-    ///     .actuator(Actuator::dwig())
+    ///     .actuator(Actuator::new(0.0, 700.0)?)
     ///     .initial_input(800.0)
     ///     .build()
     ///     .unwrap_err();

@@ -581,7 +581,7 @@ where
     ///
     /// let orders = ArxOrders::new(1, 1, 1)?;
     /// let reg = SelfTuningRegulator::builder(orders, KnownModel::new(&[-0.9, 0.5])?, Gmv::minimum_variance())
-    ///     .actuator(Actuator::dwig())
+    ///     .actuator(Actuator::new(0.0, 700.0)?)
     ///     .build()?;
     /// assert_eq!((reg.actuator().min(), reg.actuator().max()), (0.0, 700.0));
     /// assert_eq!(reg.actuator().rate_limit(), None);

@@ -365,7 +365,7 @@ fn construction_is_validated() {
     .unwrap_err();
     assert!(matches!(err, ControlConfigError::Unsupported(_)));
     let err = SelfTuningRegulator::builder(o, Known(vec![0.0; 4]), Gmv::minimum_variance())
-        .actuator(Actuator::dwig())
+        .actuator(Actuator::new(0.0, 700.0).unwrap())
         .initial_input(800.0)
         .build()
         .unwrap_err();

@@ -49,6 +49,22 @@ pub const OUTPUT_NAMES: [&str; 12] = [
 /// The names of the DWIG's exogenous signals.
 pub const EXOGENOUS_NAMES: [&str; 2] = ["mechanical_torque", "consumer_resistance"];
 
+/// The range `(min, max)` of the reference machine's excitation source, V
+/// (RMS line-to-line): the actuator range of a controller of the control
+/// input. The nominal excitation voltage is 462 V.
+///
+/// # Examples
+///
+/// ```
+/// use selftune_plants::dwig::EXCITATION_VOLTAGE_RANGE;
+/// use selftune_plants::DwigParameters;
+///
+/// let (lo, hi) = EXCITATION_VOLTAGE_RANGE;
+/// assert_eq!((lo, hi), (0.0, 700.0));
+/// assert!((lo..=hi).contains(&DwigParameters::default().excitation_voltage));
+/// ```
+pub const EXCITATION_VOLTAGE_RANGE: (f64, f64) = (0.0, 700.0);
+
 /// Refuses a negative or non-finite excitation voltage.
 #[inline]
 pub(crate) fn check_excitation(u: f64) -> Result<(), Error> {
