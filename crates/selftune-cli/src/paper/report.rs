@@ -372,18 +372,19 @@ fn harder_section(r: &Results, s: &mut String) {
         .find(|v| v.disturbance == Disturbance::TorqueStep && v.operating == Operating::Nominal)
         .map_or(f64::NAN, |v| v.y0);
     let torque = steady(Disturbance::TorqueStep);
-    let others: Vec<String> = HARDER
+    let others: String = HARDER
         .iter()
-        .map(|&d| format!("{} {:+.2} V", d.label(&r.plan), steady(d)))
-        .collect();
+        .map(|&d| format!("{}: {:+.2} V", d.label(&r.plan), steady(d)))
+        .collect::<Vec<_>>()
+        .join("; ");
     let best = best_pair();
     let _ = writeln!(
         s,
         "\n## 6. Harder disturbances\n\n\
          In open loop the torque step moves this machine's terminal voltage by {torque:+.2} V ({:+.2} % of {y0:.1} V); the \
-         disturbances below: {}. λ = {}, ρ = {} (case {}) and the PI.\n",
+         steady changes of the disturbances below: {}. λ = {}, ρ = {} (case {}) and the PI.\n",
         100.0 * torque / y0,
-        others.join(", "),
+        others,
         best.lambda,
         best.rho,
         best.case

@@ -396,7 +396,7 @@ fn order4(runs: &Runs, s: &mut String) -> Option<OrderVerdict> {
             let k = compare_orders(o4, o5);
             cmp.push((o5.bursts() > 0, k));
             parts.push(format!(
-                "{}, case {case} (λ = {}): {}/{} against {}/{} bursts, median peak {} V against {} V — {}",
+                "{}, case {case} (λ = {:.3}): {}/{} against {}/{} bursts, median peak {} V against {} V — {}",
                 c.label(),
                 o5.case.lambda,
                 o4.bursts(),
