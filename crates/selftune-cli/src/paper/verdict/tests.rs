@@ -234,3 +234,31 @@ fn the_order_verdict_has_three_outcomes() {
     );
     assert_eq!(order_verdict(&[]), OrderVerdict::DoesNotReproduce);
 }
+
+#[test]
+fn bursts_at_both_forgetting_factors_are_not_confined_and_larger_volts_are_not_the_seeds() {
+    // Every closest run bursts, with excursions of 50–70 V: beyond the seed's 5–13 V.
+    let runs = world(|c, k| {
+        let burst = c.config == Config::Closest;
+        let peak = if burst { 50.0 + k as f64 } else { 0.15 };
+        (peak, 1.0 + c.rho, burst)
+    });
+    let o = Overall::of(&runs).unwrap();
+    assert!(!o.confined() && !o.seed_overlaps_bursts() && !o.seed_looks_like_bursts());
+    assert!(!o.low_lambda_poorer());
+    let t = text(&runs);
+    assert!(
+        t.contains("Bursts are not confined to λ = 0.990 here"),
+        "{t}"
+    );
+    assert!(
+        t.contains(
+            "do not overlap the largest |y − w| after closing of our bursting runs (51.00–70.00 V)"
+        ),
+        "{t}"
+    );
+    assert!(
+        t.contains("the seed's magnitudes do not single out our bursts"),
+        "{t}"
+    );
+}
