@@ -49,6 +49,15 @@ fn quick_paper_job_writes_a_report_a_table_plots_and_traces() {
         assert!(report.contains(heading), "report.md lacks {heading}");
     }
     assert!(report.contains("`--quick` run"));
+    // The verdict's conclusions are computed and state their criterion.
+    for phrase in [
+        "- **In short.** λ = 0.990 ",
+        "a ranking from one realization per case is reproducible when one penalty wins on at least 80 % of the seeds",
+        "Order 4 is as good or better in ",
+        "all five pairs within ",
+    ] {
+        assert!(report.contains(phrase), "report.md lacks {phrase:?}");
+    }
     // Every image the report links exists.
     for line in report.lines().filter(|l| l.starts_with("![](")) {
         let path = &line[4..line.len() - 1];
