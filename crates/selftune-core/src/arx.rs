@@ -364,14 +364,14 @@ impl<T: Scalar, B: AsRef<[T]> + AsMut<[T]>> ArxRegressor<T, B> {
     /// Records a measured output `y_t` (stored as `y_t − y₀`).
     pub fn push_output(&mut self, y: T) {
         let n = self.ny();
-        self.y_head = (self.y_head + 1) % n;
+        self.y_head = if self.y_head + 1 >= n { 0 } else { self.y_head + 1 };
         self.y.as_mut()[self.y_head] = y - self.op.y0;
     }
 
     /// Records an applied input `u_t` (stored as `u_t − u₀`).
     pub fn push_input(&mut self, u: T) {
         let n = self.nu();
-        self.u_head = (self.u_head + 1) % n;
+        self.u_head = if self.u_head + 1 >= n { 0 } else { self.u_head + 1 };
         self.u.as_mut()[self.u_head] = u - self.op.u0;
     }
 
@@ -382,7 +382,9 @@ impl<T: Scalar, B: AsRef<[T]> + AsMut<[T]>> ArxRegressor<T, B> {
         if lag >= n {
             return T::zero();
         }
-        self.y.as_ref()[(self.y_head + n - lag) % n]
+        // (`y_head + n − lag` lies in `1..2n`: one subtraction, no division)
+        let i = self.y_head + n - lag;
+        self.y.as_ref()[if i >= n { i - n } else { i }]
     }
 
     /// The input `lag` samples before the latest, in the regressor's variables
@@ -392,7 +394,8 @@ impl<T: Scalar, B: AsRef<[T]> + AsMut<[T]>> ArxRegressor<T, B> {
         if lag >= n {
             return T::zero();
         }
-        self.u.as_ref()[(self.u_head + n - lag) % n]
+        let i = self.u_head + n - lag;
+        self.u.as_ref()[if i >= n { i - n } else { i }]
     }
 
     /// Writes the regressor for predicting the *next* output into `phi`:

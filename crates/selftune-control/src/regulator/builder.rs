@@ -4,10 +4,11 @@ use alloc::vec;
 use selftune_core::{ArxOrders, Estimator, Health, OperatingPoint, Scalar};
 
 use super::options::Prbs;
+use super::variables::ModelVariables;
+use super::{AppliedInput, Settings, Signals, Status};
 use super::{B0Projection, FallbackPolicy, SelfTuningRegulator, WarmUp, WarmUpInput};
-use crate::design::{Design, DesignSetup};
+use crate::design::Design;
 use crate::error::ControlConfigError;
-use crate::history::SignalHistory;
 use crate::Actuator;
 
 /// Builds a [`SelfTuningRegulator`]; see [`SelfTuningRegulator::builder`].
@@ -327,39 +328,16 @@ where
     /// # Ok::<(), Box<dyn std::error::Error>>(())
     /// ```
     pub fn build(mut self) -> Result<SelfTuningRegulator<E, D, T>, ControlConfigError> {
-        let o = self.orders;
+        let orders = self.orders;
         let found = self.estimator.n_parameters();
-        if found != o.n_parameters() {
+        if found != orders.n_parameters() {
             return Err(ControlConfigError::ParameterCount {
-                expected: o.n_parameters(),
+                expected: orders.n_parameters(),
                 found,
             });
         }
-        if self.incremental && o.has_constant() {
-            return Err(ControlConfigError::Unsupported(
-                "an incremental model cannot carry a constant term (it would be a ramp)",
-            ));
-        }
-        let f = |x: T| x.to_f64().unwrap_or(f64::NAN);
-        let in_range = |x: T| x >= self.actuator.min() && x <= self.actuator.max();
-        let initial_input = match self.initial_input {
-            Some(u) => {
-                if !u.is_finite() {
-                    return Err(ControlConfigError::NonFinite {
-                        field: "initial_input",
-                    });
-                }
-                if !in_range(u) {
-                    return Err(ControlConfigError::OutOfRange {
-                        field: "initial_input",
-                        range: "the actuator range",
-                        value: f(u),
-                    });
-                }
-                u
-            }
-            None => self.actuator.clamp(self.op.u0),
-        };
+        let variables = ModelVariables::new(self.op, self.incremental, orders)?;
+        let initial_input = self.checked_initial_input()?;
         if let Some(y) = self.initial_output {
             if !y.is_finite() {
                 return Err(ControlConfigError::NonFinite {
@@ -367,84 +345,90 @@ where
                 });
             }
         }
-        // Every warm-up level must lie in the actuator range, or the plant
-        // would not get the excitation the warm-up promises.
-        let (levels, seed) = match self.warm_up.input() {
-            WarmUpInput::Hold(u) => ([("warm_up_input", u); 3], 1),
-            WarmUpInput::Prbs {
-                center,
-                amplitude,
-                seed,
-                ..
-            } => (
-                [
-                    ("center", center),
-                    ("center - amplitude", center - amplitude),
-                    ("center + amplitude", center + amplitude),
-                ],
-                seed,
-            ),
+        self.check_warm_up_levels()?;
+        let design_orders = variables.design_orders(orders)?;
+        self.design
+            .start(&variables.design_setup(design_orders, initial_input))?;
+        let seed = match self.warm_up.input() {
+            WarmUpInput::Prbs { seed, .. } => seed,
+            WarmUpInput::Hold(_) => 1,
         };
-        if self.warm_up.samples() > 0 {
-            if let Some(&(field, level)) = levels.iter().find(|(_, l)| !in_range(*l)) {
-                return Err(ControlConfigError::OutOfRange {
-                    field,
-                    range: "the actuator range",
-                    value: f(level),
-                });
-            }
-        }
-        let design_orders = if self.incremental {
-            ArxOrders::new(o.na() + 1, o.nb(), o.nk())?
-        } else {
-            o
-        };
-        let initial_v = if self.incremental {
-            T::zero()
-        } else {
-            initial_input - self.op.u0
-        };
-        self.design.start(&DesignSetup {
-            orders: design_orders,
-            incremental: self.incremental,
-            operating_point: self.op,
-            initial_input: initial_v,
-        })?;
-        // y_t … y_{t−na} for the design (a pole-placement S has degree na), and
-        // y_{t−1} … y_{t−na(−1)} for the regressor before y_t is pushed.
-        let y_cap = design_orders.na() + 1;
-        let v_cap = o.input_history();
         let mut reg = SelfTuningRegulator {
             estimator: self.estimator,
             design: self.design,
-            orders: o,
-            design_orders,
-            op: self.op,
-            incremental: self.incremental,
-            actuator: self.actuator,
-            projection: self.projection,
-            fallback: self.fallback,
-            warm_up: self.warm_up,
-            initial_input,
-            initial_output: self.initial_output,
-            y_hist: SignalHistory::new(y_cap, T::zero()),
-            v_hist: SignalHistory::new(v_cap, T::zero()),
-            phi: vec![T::zero(); o.n_parameters()],
-            theta_design: vec![T::zero(); design_orders.n_parameters()],
-            filled_y: 0,
-            filled_v: 0,
-            samples: 0,
-            last_applied: initial_input,
-            last_command: initial_input,
-            pending: false,
-            last_output: None,
-            adaptation: true,
-            health: Health::NONE,
-            u_star: None,
-            rejected_updates: 0,
-            prbs: Prbs::new(seed),
+            settings: Settings {
+                orders,
+                design_orders,
+                variables,
+                actuator: self.actuator,
+                projection: self.projection,
+                fallback: self.fallback,
+                warm_up: self.warm_up,
+                initial_input,
+                initial_output: self.initial_output,
+            },
+            signals: Signals::new(orders, design_orders)?,
+            input: AppliedInput {
+                last_applied: initial_input,
+                last_command: initial_input,
+                pending: false,
+            },
+            design_theta: vec![T::zero(); design_orders.n_parameters()],
+            status: Status {
+                samples: 0,
+                adaptation: true,
+                health: Health::NONE,
+                u_star: None,
+                rejected_updates: 0,
+                prbs: Prbs::new(seed),
+            },
         };
         reg.restore();
         Ok(reg)
+    }
+
+    /// The initial input: the one given, checked, or `u₀` clamped into the
+    /// actuator range.
+    fn checked_initial_input(&self) -> Result<T, ControlConfigError> {
+        let Some(u) = self.initial_input else {
+            return Ok(self.actuator.clamp(self.op.u0));
+        };
+        if !u.is_finite() {
+            return Err(ControlConfigError::NonFinite {
+                field: "initial_input",
+            });
+        }
+        self.check_in_range("initial_input", u)?;
+        Ok(u)
+    }
+
+    /// Every warm-up level must lie in the actuator range, or the plant would
+    /// not get the excitation the warm-up promises.
+    fn check_warm_up_levels(&self) -> Result<(), ControlConfigError> {
+        if self.warm_up.samples() == 0 {
+            return Ok(());
+        }
+        match self.warm_up.input() {
+            WarmUpInput::Hold(u) => self.check_in_range("warm_up_input", u),
+            WarmUpInput::Prbs {
+                center, amplitude, ..
+            } => {
+                self.check_in_range("center", center)?;
+                self.check_in_range("center - amplitude", center - amplitude)?;
+                self.check_in_range("center + amplitude", center + amplitude)
+            }
+        }
+    }
+
+    /// [`ControlConfigError::OutOfRange`] naming `field` unless `x` lies in the actuator range.
+    fn check_in_range(&self, field: &'static str, x: T) -> Result<(), ControlConfigError> {
+        if x >= self.actuator.min() && x <= self.actuator.max() {
+            return Ok(());
+        }
+        Err(ControlConfigError::OutOfRange {
+            field,
+            range: "the actuator range",
+            value: x.to_f64().unwrap_or(f64::NAN),
+        })
     }
 }

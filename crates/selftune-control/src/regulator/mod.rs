@@ -32,21 +32,24 @@
 
 mod builder;
 mod options;
+mod variables;
 
 pub use builder::SelfTuningRegulatorBuilder;
 pub use options::{B0Projection, B0Sign, FallbackPolicy, WarmUp, WarmUpInput};
 
+use alloc::vec;
 use alloc::vec::Vec;
 use selftune_core::{
-    ArxOrders, ArxParameters, Controller, Diagnostics, Estimator, EstimatorFlags, Health,
-    OperatingPoint, Scalar,
+    ArxOrders, ArxParameters, ArxRegressor, Controller, Diagnostics, Estimator, EstimatorFlags,
+    Health, Scalar,
 };
 
-use crate::design::{Action, Design, DesignInput, DesignSetup, FallbackReason};
+use crate::design::{Action, Design, DesignInput, FallbackReason};
 use crate::history::SignalHistory;
 use crate::ControlConfigError;
 use crate::{Actuator, RegulatorError};
 use options::Prbs;
+use variables::ModelVariables;
 
 /// A self-tuning regulator. See the [module docs](self) for one step.
 ///
@@ -95,33 +98,134 @@ use options::Prbs;
 pub struct SelfTuningRegulator<E, D, T: Scalar = f64> {
     estimator: E,
     design: D,
+    /// What the builder validated; fixed for the regulator's life.
+    settings: Settings<T>,
+    /// The past outputs and inputs in model variables, and `φ`.
+    signals: Signals<T>,
+    /// The input the plant received, and the command not yet confirmed.
+    input: AppliedInput<T>,
+    /// The parameters the design sees (after the `b̂₀` projection and, in an
+    /// incremental model, with `Ā = (1 − q⁻¹) Â`).
+    design_theta: Vec<T>,
+    /// What the regulator reports: counts, health, `u*`, and the warm-up clock.
+    status: Status<T>,
+}
+
+/// The regulator's validated configuration.
+#[derive(Debug, Clone)]
+struct Settings<T> {
+    /// The estimator's orders.
     orders: ArxOrders,
+    /// The orders of the model the design sees.
     design_orders: ArxOrders,
-    op: OperatingPoint<T>,
-    incremental: bool,
+    variables: ModelVariables<T>,
     actuator: Actuator<T>,
     projection: B0Projection<T>,
     fallback: FallbackPolicy,
     warm_up: WarmUp<T>,
+    /// The input applied before the first sample (absolute units).
     initial_input: T,
+    /// The output the history is filled with, if any (absolute units).
     initial_output: Option<T>,
-    // state
-    y_hist: SignalHistory<T>,
-    v_hist: SignalHistory<T>,
+}
+
+/// The signal history in model variables.
+#[derive(Debug, Clone)]
+struct Signals<T> {
+    /// The estimator's past outputs and inputs (`Δy` in an incremental model).
+    regressor: ArxRegressor<T, Vec<T>>,
+    /// `y_t … y_{t−na}` for the design, newest first.
+    outputs: SignalHistory<T>,
+    /// `v_{t−1} … v_{t−nk−nb+1}`, newest first (the design reads them; the
+    /// regressor keeps its own copy).
+    inputs: SignalHistory<T>,
+    /// The estimator's regressor `φ_t`.
     phi: Vec<T>,
-    theta_design: Vec<T>,
-    filled_y: usize,
-    filled_v: usize,
-    samples: u64,
-    last_applied: T,
-    last_command: T,
-    pending: bool,
+    /// Samples recorded in `outputs` and `inputs` since the start, capped at
+    /// their capacities: the estimator waits for both to be complete.
+    filled_outputs: usize,
+    filled_inputs: usize,
+    /// The last valid output (model variables), held when a measurement is rejected.
     last_output: Option<T>,
+}
+
+/// The applied input, as the plant received it.
+#[derive(Debug, Clone, Copy)]
+struct AppliedInput<T> {
+    /// The last input that entered the history (absolute units).
+    last_applied: T,
+    /// The last command returned by `control`.
+    last_command: T,
+    /// `last_command` has not entered the history yet: it does at the next
+    /// `control` unless `applied` tells the regulator otherwise first.
+    pending: bool,
+}
+
+/// What the regulator reports, and the warm-up clock.
+#[derive(Debug, Clone)]
+struct Status<T> {
+    samples: u64,
     adaptation: bool,
     health: Health,
     u_star: Option<T>,
     rejected_updates: u64,
     prbs: Prbs,
+}
+
+impl<T: Scalar> Signals<T> {
+    /// Empty histories for an estimator of `orders` and a design of `design_orders`.
+    fn new(orders: ArxOrders, design_orders: ArxOrders) -> Result<Self, ControlConfigError> {
+        // y_t … y_{t−na} for the design (a pole-placement S has degree na)
+        Ok(Self {
+            regressor: ArxRegressor::new(orders)?,
+            outputs: SignalHistory::new(design_orders.na() + 1, T::zero()),
+            inputs: SignalHistory::new(orders.input_history(), T::zero()),
+            phi: vec![T::zero(); orders.n_parameters()],
+            filled_outputs: 0,
+            filled_inputs: 0,
+            last_output: None,
+        })
+    }
+
+    /// Whether the estimator may update: both histories are complete.
+    #[inline]
+    fn complete(&self) -> bool {
+        self.filled_outputs >= self.outputs.capacity() && self.filled_inputs >= self.inputs.capacity()
+    }
+
+    /// Records the model output `ym` (a valid one counts towards a complete history).
+    #[inline]
+    fn record_output(&mut self, vars: &ModelVariables<T>, ym: T, valid: bool) {
+        let stored = vars.regressor_output(ym, self.outputs.lag(0));
+        self.regressor.push_output(stored);
+        self.outputs.push(ym);
+        if valid {
+            self.filled_outputs = (self.filled_outputs + 1).min(self.outputs.capacity());
+            self.last_output = Some(ym);
+        }
+    }
+
+    /// Records the model input `v`.
+    #[inline]
+    fn record_input(&mut self, v: T) {
+        self.regressor.push_input(v);
+        self.inputs.push(v);
+        self.filled_inputs = (self.filled_inputs + 1).min(self.inputs.capacity());
+    }
+
+    /// Clears the history, or fills it as if the plant had rested at
+    /// `(ym, v)` forever (model variables).
+    fn restore(&mut self, vars: &ModelVariables<T>, rest: Option<(T, T)>) {
+        let (ym, v) = rest.unwrap_or((T::zero(), T::zero()));
+        self.outputs.fill(ym);
+        self.inputs.fill(v);
+        self.regressor.fill(vars.resting_regressor_output(ym), v);
+        let filled = rest.is_some();
+        self.filled_outputs = if filled { self.outputs.capacity() } else { 0 };
+        self.filled_inputs = if filled { self.inputs.capacity() } else { 0 };
+        self.last_output = rest.map(|(ym, _)| ym);
+        self.phi.fill(T::zero());
+    }
 }
 
 impl<E, D, T> SelfTuningRegulator<E, D, T>
@@ -262,17 +366,8 @@ where
     /// # Ok::<(), Box<dyn std::error::Error>>(())
     /// ```
     pub fn set_design(&mut self, mut design: D) -> Result<D, ControlConfigError> {
-        let initial_input = if self.incremental {
-            T::zero()
-        } else {
-            self.last_applied - self.op.u0
-        };
-        design.start(&DesignSetup {
-            orders: self.design_orders,
-            incremental: self.incremental,
-            operating_point: self.op,
-            initial_input,
-        })?;
+        let s = &self.settings;
+        design.start(&s.variables.design_setup(s.design_orders, self.input.last_applied))?;
         Ok(core::mem::replace(&mut self.design, design))
     }
 
@@ -325,7 +420,7 @@ where
     /// # Ok::<(), Box<dyn std::error::Error>>(())
     /// ```
     pub fn orders(&self) -> ArxOrders {
-        self.orders
+        self.settings.orders
     }
 
     /// The orders of the model the design sees (`na + 1` in an incremental model).
@@ -347,7 +442,7 @@ where
     /// # Ok::<(), Box<dyn std::error::Error>>(())
     /// ```
     pub fn design_orders(&self) -> ArxOrders {
-        self.design_orders
+        self.settings.design_orders
     }
 
     /// The parameters the design used at the last step (after projection and,
@@ -374,7 +469,7 @@ where
     /// # Ok::<(), Box<dyn std::error::Error>>(())
     /// ```
     pub fn design_parameters(&self) -> &[T] {
-        &self.theta_design
+        &self.design_theta
     }
 
     /// Freezes (`false`) or resumes (`true`) adaptation. A frozen regulator
@@ -404,7 +499,7 @@ where
     /// # Ok::<(), Box<dyn std::error::Error>>(())
     /// ```
     pub fn set_adaptation(&mut self, enabled: bool) {
-        self.adaptation = enabled;
+        self.status.adaptation = enabled;
     }
 
     /// Whether adaptation is enabled.
@@ -426,7 +521,7 @@ where
     /// # Ok::<(), Box<dyn std::error::Error>>(())
     /// ```
     pub fn adaptation_enabled(&self) -> bool {
-        self.adaptation
+        self.status.adaptation
     }
 
     /// The number of samples `control` has handled since construction or reset.
@@ -453,7 +548,7 @@ where
     /// # Ok::<(), Box<dyn std::error::Error>>(())
     /// ```
     pub fn samples(&self) -> u64 {
-        self.samples
+        self.status.samples
     }
 
     /// Whether the regulator is still in its warm-up phase.
@@ -478,7 +573,7 @@ where
     /// # Ok::<(), Box<dyn std::error::Error>>(())
     /// ```
     pub fn in_warm_up(&self) -> bool {
-        self.samples < self.warm_up.samples()
+        self.status.samples < self.settings.warm_up.samples()
     }
 
     /// The last input the plant received (absolute units).
@@ -507,7 +602,7 @@ where
     /// # Ok::<(), Box<dyn std::error::Error>>(())
     /// ```
     pub fn last_applied(&self) -> T {
-        self.last_applied
+        self.input.last_applied
     }
 
     /// The `u*` of the last step in absolute units, if the design has one.
@@ -533,7 +628,7 @@ where
     /// # Ok::<(), Box<dyn std::error::Error>>(())
     /// ```
     pub fn u_star(&self) -> Option<T> {
-        self.u_star
+        self.status.u_star
     }
 
     /// How many samples the estimator refused (its previous estimate was kept
@@ -566,7 +661,7 @@ where
     /// # Ok::<(), Box<dyn std::error::Error>>(())
     /// ```
     pub fn rejected_updates(&self) -> u64 {
-        self.rejected_updates
+        self.status.rejected_updates
     }
 
     /// The actuator limits.
@@ -588,75 +683,127 @@ where
     /// # Ok::<(), Box<dyn std::error::Error>>(())
     /// ```
     pub fn actuator(&self) -> &Actuator<T> {
-        &self.actuator
+        &self.settings.actuator
     }
 
-    fn push_applied(&mut self, u: T) {
-        let v = if self.incremental {
-            u - self.last_applied
-        } else {
-            u - self.op.u0
-        };
-        self.v_hist.push(v);
-        self.filled_v = (self.filled_v + 1).min(self.v_hist.capacity());
+    /// The applied input `u` enters the history (the one place it does), and
+    /// the design is told (a `u*` filter follows it).
+    #[inline]
+    fn record_applied(&mut self, u: T) {
+        let v = self.settings.variables.input(u, self.input.last_applied);
+        self.signals.record_input(v);
         self.design.applied(v);
-        self.last_applied = u;
-        self.pending = false;
+        self.input.last_applied = u;
+        self.input.pending = false;
     }
 
-    fn history_complete(&self) -> bool {
-        self.filled_y >= self.y_hist.capacity() && self.filled_v >= self.v_hist.capacity()
-    }
-
-    /// Builds `φ_t` from the history before `y_t` is pushed.
-    fn build_regressor(&mut self) {
-        let o = self.orders;
-        let (na, nb, nk) = (o.na(), o.nb(), o.nk());
-        let y = self.y_hist.as_slice();
-        if self.incremental {
-            for (i, p) in self.phi[..na].iter_mut().enumerate() {
-                *p = y[i + 1] - y[i];
-            }
-        } else {
-            for (p, yi) in self.phi[..na].iter_mut().zip(y) {
-                *p = -*yi;
-            }
-        }
-        let v = self.v_hist.as_slice();
-        self.phi[na..na + nb].copy_from_slice(&v[nk - 1..nk - 1 + nb]);
-        if o.has_constant() {
-            self.phi[na + nb] = T::one();
+    /// Stage 0: the last command counts as applied unless
+    /// [`applied`](Controller::applied) said otherwise.
+    #[inline]
+    fn confirm_last_command(&mut self) {
+        if self.input.pending {
+            self.record_applied(self.input.last_command);
         }
     }
 
-    /// Copies θ̂ into the design vector (incremental augmentation, projection).
-    fn prepare_design_model(&mut self) -> bool {
-        let theta = self.estimator.parameters();
-        let o = self.orders;
-        let (na, nb) = (o.na(), o.nb());
-        if self.incremental {
-            // Ā = (1 − q⁻¹) Â: ā_1 = a_1 − 1, ā_i = a_i − a_{i−1}, ā_{na+1} = −a_na
-            let a = &theta[..na];
-            let d = &mut self.theta_design;
-            let mut prev = T::one();
-            for i in 0..na {
-                d[i] = a[i] - prev;
-                prev = a[i];
-            }
-            d[na] = -prev;
-            d[na + 1..na + 1 + nb].copy_from_slice(&theta[na..na + nb]);
-        } else {
-            self.theta_design.copy_from_slice(theta);
+    /// Starts the health report of a sample; whether it is a warm-up sample.
+    #[inline]
+    fn start_health(&mut self) -> bool {
+        let mut health = Health::NONE;
+        if !self.status.adaptation {
+            health.insert(Health::FROZEN);
         }
-        let b0 = self.design_orders.na();
-        let mut v = self.theta_design[b0];
-        let changed = self.projection.apply(&mut v);
-        self.theta_design[b0] = v;
-        changed
+        let warming = self.in_warm_up();
+        if warming {
+            health.insert(Health::WARMING_UP);
+        }
+        self.status.health = health;
+        warming
     }
 
+    /// Stage 1: the measurement in model variables; `None` (and the held
+    /// output recorded, to keep the history aligned) if it is not finite.
+    #[inline]
+    fn take_measurement(&mut self, measurement: T) -> Option<T> {
+        if measurement.is_finite() {
+            return Some(self.settings.variables.output(measurement));
+        }
+        self.status.health.insert(Health::MEASUREMENT_REJECTED);
+        let held = self.signals.last_output.unwrap_or_else(T::zero);
+        self.signals
+            .record_output(&self.settings.variables, held, false);
+        None
+    }
+
+    /// Stage 2: one estimator update with `φ_t` from the history before
+    /// `y_t` (once it is complete, unless frozen); then `y_t` is recorded.
+    #[inline]
+    fn update_estimator(&mut self, ym: T) {
+        let signals = &mut self.signals;
+        if self.status.adaptation && signals.complete() {
+            signals.regressor.regressor(&mut signals.phi);
+            let target = self
+                .settings
+                .variables
+                .estimator_target(ym, signals.outputs.lag(0));
+            let guarded = match self.estimator.update(&signals.phi, target) {
+                Ok(_) => self
+                    .estimator
+                    .diagnostics()
+                    .flags
+                    .contains(EstimatorFlags::GUARD_ACTIVE),
+                Err(_) => {
+                    self.status.rejected_updates += 1;
+                    true
+                }
+            };
+            if guarded {
+                self.status.health.insert(Health::ESTIMATOR_GUARD);
+            }
+        }
+        signals.record_output(&self.settings.variables, ym, true);
+    }
+
+    /// Stage 3: the design's copy of `θ̂` (the incremental augmentation, the
+    /// `b̂₀` projection); whether the projection changed it.
+    fn check_model(&mut self) -> bool {
+        let s = &self.settings;
+        s.variables
+            .design_parameters(s.orders, self.estimator.parameters(), &mut self.design_theta);
+        let b0 = &mut self.design_theta[s.design_orders.na()];
+        s.projection.apply(b0)
+    }
+
+    /// Stage 4: the design's input in absolute units, with the
+    /// [`FallbackPolicy`] when it has none.
+    #[inline]
+    fn design_input(&mut self, reference: T) -> T {
+        let vars = self.settings.variables;
+        let last = self.input.last_applied;
+        let action = match ArxParameters::new(self.settings.design_orders, &self.design_theta) {
+            Ok(model) => self.design.compute(&DesignInput {
+                model,
+                outputs: self.signals.outputs.as_slice(),
+                inputs: self.signals.inputs.as_slice(),
+                reference: vars.reference(reference),
+            }),
+            // design_theta is sized from design_orders at construction
+            Err(_) => Action::fallback(FallbackReason::NotStarted, None),
+        };
+        self.status.u_star = action.u_star.and_then(|s| vars.plant_u_star(s));
+        if action.fallback.is_some() {
+            self.status.health.insert(Health::FALLBACK);
+        }
+        let v = action.input.or(match self.settings.fallback {
+            FallbackPolicy::Hold => None,
+            FallbackPolicy::UStar => action.u_star,
+        });
+        v.map_or(last, |v| vars.plant_input(v, last))
+    }
+
+    /// Stage 4 in warm-up: the warm-up input (the design does not run).
     fn warm_up_input(&mut self) -> T {
-        match self.warm_up.input() {
+        match self.settings.warm_up.input() {
             WarmUpInput::Hold(u) => u,
             WarmUpInput::Prbs {
                 center,
@@ -664,7 +811,7 @@ where
                 hold,
                 ..
             } => {
-                if self.prbs.next(hold) {
+                if self.status.prbs.next(hold) {
                     center + amplitude
                 } else {
                     center - amplitude
@@ -673,52 +820,47 @@ where
         }
     }
 
-    fn finish(&mut self, command: T) -> T {
-        let (mut u, h) = self.actuator.limit(command, self.last_applied);
-        self.health.insert(h);
+    /// Stage 5: the rate limit and the actuator range, a finite command
+    /// whatever the design asked for; the sample is counted.
+    #[inline]
+    fn limit(&mut self, command: T) -> T {
+        let actuator = &self.settings.actuator;
+        let last = self.input.last_applied;
+        let (mut u, h) = actuator.limit(command, last);
+        self.status.health.insert(h);
         if !u.is_finite() {
-            u = self.actuator.clamp(self.last_applied);
-            self.health.insert(Health::FALLBACK);
+            u = actuator.clamp(last);
+            self.status.health.insert(Health::FALLBACK);
             if !u.is_finite() {
-                u = self.actuator.clamp(self.initial_input);
+                u = actuator.clamp(self.settings.initial_input);
             }
         }
-        self.last_command = u;
-        self.pending = true;
-        self.samples += 1;
+        self.input.last_command = u;
+        self.input.pending = true;
+        self.status.samples += 1;
         u
     }
 
+    /// The state of construction, with the estimator and the design as they are.
     fn restore(&mut self) {
-        self.y_hist.fill(T::zero());
-        self.v_hist.fill(T::zero());
-        self.filled_y = 0;
-        self.filled_v = 0;
-        if let Some(y0) = self.initial_output {
-            let ym = y0 - self.op.y0;
-            let vm = if self.incremental {
-                T::zero()
-            } else {
-                self.initial_input - self.op.u0
-            };
-            self.y_hist.fill(ym);
-            self.v_hist.fill(vm);
-            self.filled_y = self.y_hist.capacity();
-            self.filled_v = self.v_hist.capacity();
-            self.last_output = Some(ym);
-        } else {
-            self.last_output = None;
-        }
-        self.phi.fill(T::zero());
-        self.samples = 0;
-        self.last_applied = self.initial_input;
-        self.last_command = self.initial_input;
-        self.pending = false;
-        self.health = Health::NONE;
-        self.u_star = None;
-        self.rejected_updates = 0;
-        self.prbs.reset();
-        let _ = self.prepare_design_model();
+        let s = &self.settings;
+        let vars = s.variables;
+        let rest = s
+            .initial_output
+            .map(|y| (vars.output(y), vars.resting_input(s.initial_input)));
+        self.signals.restore(&vars, rest);
+        self.input = AppliedInput {
+            last_applied: s.initial_input,
+            last_command: s.initial_input,
+            pending: false,
+        };
+        let st = &mut self.status;
+        st.samples = 0;
+        st.health = Health::NONE;
+        st.u_star = None;
+        st.rejected_updates = 0;
+        st.prbs.reset();
+        let _ = self.check_model();
     }
 }
 
@@ -741,103 +883,30 @@ where
         if !reference.is_finite() {
             return Err(RegulatorError::NonFiniteReference);
         }
-        if self.pending {
-            self.push_applied(self.last_command);
-        }
-        self.health = Health::NONE;
-        if !self.adaptation {
-            self.health.insert(Health::FROZEN);
-        }
-        let warming = self.in_warm_up();
-        if warming {
-            self.health.insert(Health::WARMING_UP);
-        }
-
-        if !measurement.is_finite() {
-            self.health.insert(Health::MEASUREMENT_REJECTED);
-            let held = self.last_output.unwrap_or_else(T::zero);
-            self.y_hist.push(held);
-            let hold = self.last_applied;
+        self.confirm_last_command();
+        let warming = self.start_health();
+        let Some(ym) = self.take_measurement(measurement) else {
             if warming {
                 // keep the PRBS clock running so the sequence stays aligned
                 let _ = self.warm_up_input();
             }
-            return Ok(self.finish(hold));
-        }
-
-        let ym = measurement - self.op.y0;
-        if self.adaptation && self.history_complete() {
-            self.build_regressor();
-            let target = if self.incremental {
-                ym - self.y_hist.lag(0)
-            } else {
-                ym
-            };
-            match self.estimator.update(&self.phi, target) {
-                Ok(_) => {
-                    if self
-                        .estimator
-                        .diagnostics()
-                        .flags
-                        .contains(EstimatorFlags::GUARD_ACTIVE)
-                    {
-                        self.health.insert(Health::ESTIMATOR_GUARD);
-                    }
-                }
-                Err(_) => {
-                    self.rejected_updates += 1;
-                    self.health.insert(Health::ESTIMATOR_GUARD);
-                }
-            }
-        }
-        self.y_hist.push(ym);
-        self.filled_y = (self.filled_y + 1).min(self.y_hist.capacity());
-        self.last_output = Some(ym);
-
-        if self.prepare_design_model() {
-            self.health.insert(Health::PROJECTED);
-        }
-        let action = match ArxParameters::new(self.design_orders, &self.theta_design) {
-            Ok(model) => self.design.compute(&DesignInput {
-                model,
-                outputs: self.y_hist.as_slice(),
-                inputs: self.v_hist.as_slice(),
-                reference: reference - self.op.y0,
-            }),
-            // theta_design is sized from design_orders at construction
-            Err(_) => Action::fallback(FallbackReason::NotStarted, None),
+            return Ok(self.limit(self.input.last_applied));
         };
-        let to_absolute = |v: T, last: T, u0: T, inc: bool| if inc { last + v } else { v + u0 };
-        self.u_star = if self.incremental {
-            None
-        } else {
-            action.u_star.map(|s| s + self.op.u0)
-        };
-
+        self.update_estimator(ym);
+        if self.check_model() {
+            self.status.health.insert(Health::PROJECTED);
+        }
         let command = if warming {
             self.warm_up_input()
         } else {
-            if action.fallback.is_some() {
-                self.health.insert(Health::FALLBACK);
-            }
-            let v = match action.input {
-                Some(v) => Some(v),
-                None => match self.fallback {
-                    FallbackPolicy::Hold => None,
-                    FallbackPolicy::UStar => action.u_star,
-                },
-            };
-            match v {
-                Some(v) => to_absolute(v, self.last_applied, self.op.u0, self.incremental),
-                None => self.last_applied,
-            }
+            self.design_input(reference)
         };
-        Ok(self.finish(command))
+        Ok(self.limit(command))
     }
 
     fn applied(&mut self, u: T) {
         if u.is_finite() {
-            self.push_applied(u);
+            self.record_applied(u);
         }
     }
 
@@ -848,7 +917,7 @@ where
     }
 
     fn health(&self) -> Health {
-        self.health
+        self.status.health
     }
 
     fn estimates(&self) -> &[T] {
@@ -859,6 +928,5 @@ where
         Some(self.estimator.diagnostics())
     }
 }
-
 #[cfg(test)]
 mod tests;

@@ -7,7 +7,7 @@ use crate::{ControlConfigError, Gmv, UStar};
 use alloc::vec;
 use alloc::vec::Vec;
 use approx::assert_abs_diff_eq;
-use selftune_core::EstimatorErrorKind;
+use selftune_core::{EstimatorErrorKind, OperatingPoint};
 
 /// Textbook RLS with forgetting (test-only reference).
 #[derive(Debug, Clone)]
