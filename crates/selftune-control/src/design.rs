@@ -57,13 +57,47 @@ pub struct DesignSetup<T> {
     pub initial_input: T,
 }
 
+impl<T: Scalar> DesignSetup<T> {
+    /// The setup for a model of `orders` in absolute variables, no
+    /// increment, the plant at rest at `u = 0` (the setup of a design used
+    /// on its own, outside a regulator).
+    ///
+    /// # Examples
+    ///
+    /// ```
+    /// use selftune_control::DesignSetup;
+    /// use selftune_core::{ArxOrders, OperatingPoint};
+    ///
+    /// let orders = ArxOrders::new(2, 2, 1)?;
+    /// let setup = DesignSetup::<f64>::absolute(orders);
+    /// assert_eq!(setup, DesignSetup {
+    ///     orders,
+    ///     incremental: false,
+    ///     operating_point: OperatingPoint::absolute(),
+    ///     initial_input: 0.0,
+    /// });
+    /// // another initial input
+    /// let at_one = DesignSetup { initial_input: 1.0, ..DesignSetup::absolute(orders) };
+    /// assert_eq!(at_one.initial_input, 1.0);
+    /// # Ok::<(), selftune_core::ConfigError>(())
+    /// ```
+    pub fn absolute(orders: ArxOrders) -> Self {
+        Self {
+            orders,
+            incremental: false,
+            operating_point: OperatingPoint::absolute(),
+            initial_input: T::zero(),
+        }
+    }
+}
+
 /// The data of one design step. See the [module docs](self).
 ///
 /// # Examples
 ///
 /// ```
 /// use selftune_control::{Design, DesignInput, DesignSetup, Gmv};
-/// use selftune_core::{ArxOrders, ArxParameters, OperatingPoint};
+/// use selftune_core::{ArxOrders, ArxParameters};
 ///
 /// let orders = ArxOrders::new(1, 2, 1)?;
 /// let theta = [-0.5, 2.0, 1.0]; // y_{t+1} = 0.5 y_t + 2 u_t + u_{t−1}
@@ -74,12 +108,7 @@ pub struct DesignSetup<T> {
 ///     reference: 3.0,
 /// };
 /// let mut mv = Gmv::minimum_variance();
-/// # let setup = DesignSetup {
-/// #     orders,
-/// #     incremental: false,
-/// #     operating_point: OperatingPoint::absolute(),
-/// #     initial_input: 0.0,
-/// # };
+/// let setup = DesignSetup::absolute(orders);
 /// mv.start(&setup)?;
 /// // ρ = 0: 2 u_t = w − 0.5 y_t − u_{t−1} = 2
 /// assert_eq!(mv.compute(&x).input, Some(1.0));
@@ -109,7 +138,7 @@ pub struct DesignInput<'a, T> {
 ///
 /// ```
 /// use selftune_control::{Design, DesignInput, DesignSetup, FallbackReason, Gmv};
-/// use selftune_core::{ArxOrders, ArxParameters, OperatingPoint};
+/// use selftune_core::{ArxOrders, ArxParameters};
 ///
 /// let orders = ArxOrders::new(1, 1, 1)?;
 /// let theta = [-0.5, 1e-12]; // b̂₀ ≈ 0: the law would divide by almost nothing
@@ -121,12 +150,7 @@ pub struct DesignInput<'a, T> {
 /// };
 /// let mut mv = Gmv::minimum_variance();
 /// assert_eq!(mv.compute(&x).fallback, Some(FallbackReason::NotStarted));
-/// # let setup = DesignSetup {
-/// #     orders,
-/// #     incremental: false,
-/// #     operating_point: OperatingPoint::absolute(),
-/// #     initial_input: 0.0,
-/// # };
+/// let setup = DesignSetup::absolute(orders);
 /// mv.start(&setup)?;
 /// let act = mv.compute(&x);
 /// assert_eq!((act.input, act.fallback), (None, Some(FallbackReason::SmallGain)));
@@ -231,7 +255,7 @@ impl<T> Action<T> {
 ///
 /// ```
 /// use selftune_control::{Action, Design, DesignInput, DesignSetup, FallbackReason, ControlConfigError};
-/// use selftune_core::{ArxOrders, ArxParameters, OperatingPoint};
+/// use selftune_core::{ArxOrders, ArxParameters};
 ///
 /// struct Deadbeat;
 /// impl Design<f64> for Deadbeat {

@@ -3,7 +3,12 @@
 use selftune_core::{ControllerError, ControllerErrorKind};
 
 /// A configuration was refused at construction (a builder's `build`, a
-/// design's `start`, an analysis' input).
+/// design's [`start`](crate::Design::start), a regulator's
+/// [`set_design`](crate::SelfTuningRegulator::set_design)).
+///
+/// A separate type from the error of a step ([`RegulatorError`]), which a
+/// loop handles at run time, and from the
+/// [`AnalysisError`](crate::analysis::AnalysisError) of a model analysis.
 ///
 /// Each variant names the field that is wrong, so a caller can show it to a
 /// user unchanged.
@@ -70,16 +75,6 @@ pub enum ControlConfigError {
         /// `estimator.n_parameters()`.
         found: usize,
     },
-    /// A slice has the wrong length.
-    #[error("`{field}` has length {found}, expected {expected}")]
-    LengthMismatch {
-        /// The field's name.
-        field: &'static str,
-        /// The length expected.
-        expected: usize,
-        /// The length given.
-        found: usize,
-    },
     /// Two options that cannot be combined.
     #[error("unsupported combination: {0}")]
     Unsupported(&'static str),
@@ -144,4 +139,26 @@ pub(crate) fn positive(field: &'static str, value: f64) -> Result<f64, ControlCo
         return Err(ControlConfigError::NotPositive { field, value });
     }
     Ok(value)
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    fn is_error<E: core::error::Error + core::fmt::Display>() {}
+
+    #[test]
+    fn every_error_type_is_an_error() {
+        is_error::<ControlConfigError>();
+        is_error::<RegulatorError>();
+        is_error::<crate::analysis::AnalysisError>();
+        assert_eq!(
+            ControlConfigError::Unsupported("a and b").to_string(),
+            "unsupported combination: a and b"
+        );
+        assert_eq!(
+            RegulatorError::NonFiniteReference.to_string(),
+            "the reference is not finite"
+        );
+    }
 }

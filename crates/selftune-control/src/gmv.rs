@@ -25,132 +25,84 @@ use alloc::vec;
 use alloc::vec::Vec;
 use selftune_core::{ArxOrders, ArxParameters, Scalar};
 
+use selftune_core::kernel::{self, UNROLLED};
+
 use crate::design::{Action, Design, DesignInput, DesignSetup, FallbackReason};
 use crate::error::{non_negative, positive, ControlConfigError};
 
 mod fixed_order;
 pub use fixed_order::FixedOrderGmv;
 
-/// `Σ pᵢ qᵢ` over the shorter of the two slices, summed left to right from
-/// the first product (`p₀q₀ + p₁q₁ + …`, not `0 + p₀q₀ + …`: the leading
-/// `0 +` would lengthen the dependency chain by one addition and turn a
-/// `−0.0` sum into `+0.0`); zero for empty slices.
-///
-/// Unrolled by four with a single accumulator: the order of the additions
-/// (and so the result, bit for bit) is that of the plain loop, without its
-/// per-element loop overhead for the short slices of an ARX model.
-#[inline(always)]
-fn dot<T: Scalar>(p: &[T], q: &[T]) -> T {
-    let n = p.len().min(q.len());
-    if n == 0 {
-        return T::zero();
-    }
-    let mut s = p[0] * q[0];
-    let (p, q) = (&p[1..n], &q[1..n]);
-    let (pc, qc) = (p.chunks_exact(4), q.chunks_exact(4));
-    let (pr, qr) = (pc.remainder(), qc.remainder());
-    for (p4, q4) in pc.zip(qc) {
-        s = s + p4[0] * q4[0];
-        s = s + p4[1] * q4[1];
-        s = s + p4[2] * q4[2];
-        s = s + p4[3] * q4[3];
-    }
-    for (&pi, &qi) in pr.iter().zip(qr) {
-        s = s + pi * qi;
-    }
-    s
+/// The length of a sum in the law, known at compile time ([`Const`]) or at
+/// run time ([`Unrolled`] up to [`UNROLLED`] terms, [`Long`] beyond): one
+/// body of the law, [`Gmv::compute_nk1`], serves all three.
+pub(crate) trait Len: Copy {
+    /// The number of terms.
+    fn get(self) -> usize;
+    /// `Σ_{i<n} pᵢ qᵢ`, from the first product; `None` if a slice is shorter.
+    fn dot<T: Scalar>(self, p: &[T], q: &[T]) -> Option<T>;
+    /// `Σ_{1≤j<n} pⱼ qⱼ₋₁`, from the first product; `None` if `p` is shorter
+    /// than `n` or `q` than `n − 1`.
+    fn dot_tail<T: Scalar>(self, p: &[T], q: &[T]) -> Option<T>;
 }
 
-/// `Σ pᵢ qᵢ` over the first `N` entries, summed as [`dot`] (from the first
-/// product), or `None` if either slice is shorter.
-#[inline(always)]
-fn dot_fixed<T: Scalar, const N: usize>(p: &[T], q: &[T]) -> Option<T> {
-    let p = <&[T; N]>::try_from(p.get(..N)?).ok()?;
-    let q = <&[T; N]>::try_from(q.get(..N)?).ok()?;
-    if N == 0 {
-        return Some(T::zero());
-    }
-    let mut s = p[0] * q[0];
-    for i in 1..N {
-        s = s + p[i] * q[i];
-    }
-    Some(s)
-}
+/// A length known at compile time (straight-line sums, no dispatch).
+#[derive(Debug, Clone, Copy)]
+pub(crate) struct Const<const N: usize>;
 
-/// The longest sums [`compute`](Design::compute) unrolls; longer orders take
-/// the out-of-line general path.
-const UNROLLED: usize = 8;
-
-/// [`dot`] over the first `n ≤ UNROLLED` entries as a fully unrolled body
-/// behind one jump, or `None` if either slice is shorter than `n` (or
-/// `n > UNROLLED`). The same additions in the same order as [`dot`], so the
-/// same result bit for bit; the length checks are those of the fixed bodies,
-/// so a caller needs none of its own.
-#[inline(always)]
-fn dot_n<T: Scalar>(n: usize, p: &[T], q: &[T]) -> Option<T> {
-    match n {
-        0 => Some(T::zero()),
-        1 => dot_fixed::<T, 1>(p, q),
-        2 => dot_fixed::<T, 2>(p, q),
-        3 => dot_fixed::<T, 3>(p, q),
-        4 => dot_fixed::<T, 4>(p, q),
-        5 => dot_fixed::<T, 5>(p, q),
-        6 => dot_fixed::<T, 6>(p, q),
-        7 => dot_fixed::<T, 7>(p, q),
-        8 => dot_fixed::<T, 8>(p, q),
-        _ => None,
+impl<const N: usize> Len for Const<N> {
+    #[inline(always)]
+    fn get(self) -> usize {
+        N
+    }
+    #[inline(always)]
+    fn dot<T: Scalar>(self, p: &[T], q: &[T]) -> Option<T> {
+        kernel::dot_fixed::<T, N>(p, q)
+    }
+    #[inline(always)]
+    fn dot_tail<T: Scalar>(self, p: &[T], q: &[T]) -> Option<T> {
+        kernel::dot_tail_fixed::<T, N>(p, q)
     }
 }
 
-/// `start + Σ pᵢ` over the first `N` entries, or `None` if `p` is shorter.
-#[inline(always)]
-fn sum_fixed<T: Scalar, const N: usize>(start: T, p: &[T]) -> Option<T> {
-    let p = <&[T; N]>::try_from(p.get(..N)?).ok()?;
-    let mut s = start;
-    for pi in p {
-        s = s + *pi;
-    }
-    Some(s)
-}
+/// A run-time length of at most [`UNROLLED`] terms: the compile-time bodies
+/// behind one jump on the length.
+#[derive(Debug, Clone, Copy)]
+struct Unrolled(usize);
 
-/// [`sum_from`] with a fully unrolled body for `p.len() ≤ 8`, as [`dot_n`]:
-/// the same additions in the same order, so the same result bit for bit.
-#[inline(always)]
-fn sum_n<T: Scalar>(start: T, p: &[T]) -> T {
-    let fixed = match p.len() {
-        0 => Some(start),
-        1 => sum_fixed::<T, 1>(start, p),
-        2 => sum_fixed::<T, 2>(start, p),
-        3 => sum_fixed::<T, 3>(start, p),
-        4 => sum_fixed::<T, 4>(start, p),
-        5 => sum_fixed::<T, 5>(start, p),
-        6 => sum_fixed::<T, 6>(start, p),
-        7 => sum_fixed::<T, 7>(start, p),
-        8 => sum_fixed::<T, 8>(start, p),
-        _ => None,
-    };
-    match fixed {
-        Some(s) => s,
-        None => sum_from(start, p),
+impl Len for Unrolled {
+    #[inline(always)]
+    fn get(self) -> usize {
+        self.0
+    }
+    #[inline(always)]
+    fn dot<T: Scalar>(self, p: &[T], q: &[T]) -> Option<T> {
+        kernel::dot_n(self.0, p, q)
+    }
+    #[inline(always)]
+    fn dot_tail<T: Scalar>(self, p: &[T], q: &[T]) -> Option<T> {
+        kernel::dot_n(self.0.checked_sub(1)?, p.get(1..)?, q)
     }
 }
 
-/// `start + Σ pᵢ`, summed left to right (as [`dot`], unrolled by four).
-#[inline(always)]
-fn sum_from<T: Scalar>(start: T, p: &[T]) -> T {
-    let pc = p.chunks_exact(4);
-    let pr = pc.remainder();
-    let mut s = start;
-    for p4 in pc {
-        s = s + p4[0];
-        s = s + p4[1];
-        s = s + p4[2];
-        s = s + p4[3];
+/// Any run-time length: the loop of [`kernel::dot`].
+#[derive(Debug, Clone, Copy)]
+struct Long(usize);
+
+impl Len for Long {
+    #[inline(always)]
+    fn get(self) -> usize {
+        self.0
     }
-    for &pi in pr {
-        s = s + pi;
+    #[inline(always)]
+    fn dot<T: Scalar>(self, p: &[T], q: &[T]) -> Option<T> {
+        Some(kernel::dot(p.get(..self.0)?, q.get(..self.0)?))
     }
-    s
+    #[inline(always)]
+    fn dot_tail<T: Scalar>(self, p: &[T], q: &[T]) -> Option<T> {
+        let n = self.0.checked_sub(1)?;
+        Some(kernel::dot(p.get(1..1 + n)?, q.get(..n)?))
+    }
 }
 
 /// `Â`, `B̂` and the constant `ĉ` (zero without one) of a model.
@@ -183,15 +135,10 @@ fn split<'a, T: Scalar>(m: &ArxParameters<'a, T>) -> (&'a [T], &'a [T], T) {
 ///
 /// ```
 /// use selftune_control::{Design, DesignInput, DesignSetup, Gmv, UStar};
-/// use selftune_core::{ArxOrders, ArxParameters, OperatingPoint};
+/// use selftune_core::{ArxOrders, ArxParameters};
 ///
 /// let orders = ArxOrders::new(1, 1, 1)?;
-/// # let setup = DesignSetup {
-/// #     orders: orders,
-/// #     incremental: false,
-/// #     operating_point: OperatingPoint::absolute(),
-/// #     initial_input: 0.0,
-/// # };
+/// let setup = DesignSetup::absolute(orders);
 /// let run = |strategy| -> Result<f64, Box<dyn std::error::Error>> {
 ///     let mut law = Gmv::builder().control_penalty(1.0).u_star(strategy).build()?;
 ///     law.start(&setup)?;
@@ -236,16 +183,11 @@ pub enum UStar<T> {
 ///
 /// ```
 /// use selftune_control::{Design, DesignInput, DesignSetup, Gmv, UStar};
-/// use selftune_core::{ArxOrders, ArxParameters, OperatingPoint};
+/// use selftune_core::{ArxOrders, ArxParameters};
 ///
 /// let orders = ArxOrders::new(1, 2, 1)?;
 /// let mut law = Gmv::<f64>::builder().control_penalty(0.5).u_star(UStar::Fixed(1.0)).build()?;
-/// law.start(&DesignSetup {
-///     orders,
-///     incremental: false,
-///     operating_point: OperatingPoint::absolute(),
-///     initial_input: 0.0,
-/// })?;
+/// law.start(&DesignSetup::absolute(orders))?; // absolute variables, at rest at u = 0
 /// let theta = [-0.8, 1.0, 0.5]; // y_{t+1} = 0.8 y_t + u_t + 0.5 u_{t−1}
 /// let x = DesignInput {
 ///     model: ArxParameters::new(orders, &theta)?,
@@ -316,15 +258,10 @@ impl<T: Scalar> GmvBuilder<T> {
     ///
     /// ```
     /// use selftune_control::{ControlConfigError, Design, DesignInput, DesignSetup, Gmv, UStar};
-    /// use selftune_core::{ArxOrders, ArxParameters, OperatingPoint};
+    /// use selftune_core::{ArxOrders, ArxParameters};
     ///
     /// let orders = ArxOrders::new(1, 1, 1)?;
-    /// # let setup = DesignSetup {
-    /// #     orders: orders,
-    /// #     incremental: false,
-    /// #     operating_point: OperatingPoint::absolute(),
-    /// #     initial_input: 0.0,
-    /// # };
+    /// let setup = DesignSetup::absolute(orders);
     /// let theta = [-0.5, 2.0]; // b̂₀ = 2
     /// let x = DesignInput {
     ///     model: ArxParameters::new(orders, &theta)?,
@@ -354,15 +291,10 @@ impl<T: Scalar> GmvBuilder<T> {
     ///
     /// ```
     /// use selftune_control::{Design, DesignInput, DesignSetup, Gmv, UStar};
-    /// use selftune_core::{ArxOrders, ArxParameters, OperatingPoint};
+    /// use selftune_core::{ArxOrders, ArxParameters};
     ///
     /// let orders = ArxOrders::new(1, 1, 1)?;
-    /// # let setup = DesignSetup {
-    /// #     orders: orders,
-    /// #     incremental: false,
-    /// #     operating_point: OperatingPoint::absolute(),
-    /// #     initial_input: 0.0,
-    /// # };
+    /// let setup = DesignSetup::absolute(orders);
     /// let x = DesignInput {
     ///     model: ArxParameters::new(orders, &[-0.5, 2.0])?,
     ///     outputs: &[0.0],
@@ -389,15 +321,10 @@ impl<T: Scalar> GmvBuilder<T> {
     /// ```
     /// use selftune_control::{ControlConfigError, Design, DesignInput, DesignSetup};
     /// use selftune_control::{FallbackReason, Gmv};
-    /// use selftune_core::{ArxOrders, ArxParameters, OperatingPoint};
+    /// use selftune_core::{ArxOrders, ArxParameters};
     ///
     /// let orders = ArxOrders::new(1, 1, 1)?;
-    /// # let setup = DesignSetup {
-    /// #     orders: orders,
-    /// #     incremental: false,
-    /// #     operating_point: OperatingPoint::absolute(),
-    /// #     initial_input: 0.0,
-    /// # };
+    /// let setup = DesignSetup::absolute(orders);
     /// let x = DesignInput {
     ///     model: ArxParameters::new(orders, &[-0.5, 0.3])?,
     ///     outputs: &[1.0],
@@ -427,15 +354,10 @@ impl<T: Scalar> GmvBuilder<T> {
     ///
     /// ```
     /// use selftune_control::{Design, DesignInput, DesignSetup, FallbackReason, Gmv};
-    /// use selftune_core::{ArxOrders, ArxParameters, OperatingPoint};
+    /// use selftune_core::{ArxOrders, ArxParameters};
     ///
     /// let orders = ArxOrders::new(1, 1, 1)?;
-    /// # let setup = DesignSetup {
-    /// #     orders: orders,
-    /// #     incremental: false,
-    /// #     operating_point: OperatingPoint::absolute(),
-    /// #     initial_input: 0.0,
-    /// # };
+    /// let setup = DesignSetup::absolute(orders);
     /// let x = DesignInput {
     ///     model: ArxParameters::new(orders, &[-0.5, 0.3])?,
     ///     outputs: &[0.0],
@@ -582,15 +504,10 @@ impl<T: Scalar> Gmv<T> {
     ///
     /// ```
     /// use selftune_control::{Design, DesignSetup, Gmv, UStar};
-    /// use selftune_core::{ArxOrders, OperatingPoint};
+    /// use selftune_core::ArxOrders;
     ///
     /// let orders = ArxOrders::new(1, 1, 1)?;
-    /// # let setup = DesignSetup {
-    /// #     orders: orders,
-    /// #     incremental: false,
-    /// #     operating_point: OperatingPoint::absolute(),
-    /// #     initial_input: 1.0,
-    /// # };
+    /// let setup = DesignSetup { initial_input: 1.0, ..DesignSetup::absolute(orders) };
     /// let mut law = Gmv::builder().u_star(UStar::LowPass { smoothing: 0.5 }).build()?;
     /// law.start(&setup)?; // initial input 1
     /// assert_eq!(law.u_star(), 1.0);
@@ -604,25 +521,53 @@ impl<T: Scalar> Gmv<T> {
         self.u_star
     }
 
+    /// The law (14) for `nk = 1` with sums of the lengths `na` and `nb`,
+    /// known at compile time or at run time: the one body of the law for
+    /// every `nk = 1` path ([`Gmv`]'s two and [`FixedOrderGmv`]'s).
+    #[inline(always)]
+    pub(crate) fn compute_nk1<A: Len, B: Len>(
+        &mut self,
+        na: A,
+        nb: B,
+        x: &DesignInput<'_, T>,
+    ) -> Action<T> {
+        let theta = x.model.as_slice();
+        let (n_a, n_b) = (na.get(), nb.get());
+        // `ArxParameters` guarantees `θ` has `na + nb (+ 1)` entries, with
+        // orders checked by the caller; the `None`s are for the compiler.
+        let (Some(a), Some(b)) = (theta.get(..n_a), theta.get(n_a..n_a + n_b)) else {
+            return Action::fallback(FallbackReason::NotStarted, None);
+        };
+        let c = theta.get(n_a + n_b).copied().unwrap_or_else(T::zero);
+        let (y, v, w) = (x.outputs, x.inputs, x.reference);
+        // ŷ_{t+1} without the u_t term: Σ −aᵢ y_{t+1−i} + Σ_{j≥1} b_j v_{t−j} + c,
+        // as two independent sums (half the dependency chain); `None` when a
+        // history slice is shorter than the orders need.
+        let (Some(bv), Some(ay), Some(&b0)) = (nb.dot_tail(b, v), na.dot(a, y), b.first()) else {
+            return Action::fallback(FallbackReason::NotStarted, None);
+        };
+        let (u_star, static_fallback) = self.u_star_for(a, b, c, w);
+        self.finish(b0, w, c + (bv - ay), u_star, static_fallback)
+    }
+
     /// The law for `nk = d > 1`, through the d-step predictor, and for
     /// `nk = 1` with more than [`UNROLLED`] terms in a sum.
     #[inline(never)]
     fn compute_general(&mut self, x: &DesignInput<'_, T>) -> Action<T> {
         let o = x.model.orders();
+        if o.nk() == 1 {
+            return self.compute_nk1(Long(o.na()), Long(o.nb()), x);
+        }
         let (y, v, w) = (x.outputs, x.inputs, x.reference);
         if y.len() < o.na() || v.len() + 2 < o.nk() + o.nb() {
             return Action::fallback(FallbackReason::NotStarted, None);
         }
         let (a, b, c) = split(&x.model);
         let (u_star, static_fallback) = self.u_star_for(a, b, c, w);
-        let prediction = if o.nk() == 1 {
-            c + (dot(&b[1..], v) - dot(a, y))
-        } else {
-            crate::poly::predictor_polynomials(a, &mut self.f, &mut self.g);
-            crate::poly::mul(&self.f, b, &mut self.fb);
-            let f1 = crate::poly::at_one(&self.f);
-            f1 * c + dot(&self.g, y) + dot(&self.fb[1..], v)
-        };
+        crate::poly::predictor_polynomials(a, &mut self.f, &mut self.g);
+        crate::poly::mul(&self.f, b, &mut self.fb);
+        let f1 = crate::poly::at_one(&self.f);
+        let prediction = f1 * c + kernel::dot(&self.g, y) + kernel::dot(&self.fb[1..], v);
         self.finish(b[0], w, prediction, u_star, static_fallback)
     }
 
@@ -663,10 +608,10 @@ impl<T: Scalar> Gmv<T> {
     fn model_u_star(&mut self, a: &[T], b: &[T], c: T, w: T) -> (T, bool) {
         // B̂(1) = b̂₀ + b̂₁ + … from b̂₀, as the dot products (no leading `0 +`)
         let b_at_one = match b.split_first() {
-            Some((&b0, rest)) => sum_n(b0, rest),
+            Some((&b0, rest)) => kernel::sum_n(b0, rest),
             None => T::zero(),
         };
-        let a_at_one = sum_n(T::one(), a);
+        let a_at_one = kernel::sum_n(T::one(), a);
         if b_at_one.abs() < self.min_static_gain {
             return (self.u_star, true);
         }
@@ -716,8 +661,7 @@ impl<T: Scalar> Design<T> for Gmv<T> {
     // inline path needs few registers and no loops.
     #[inline(always)]
     fn compute(&mut self, x: &DesignInput<'_, T>) -> Action<T> {
-        let m = &x.model;
-        let o = m.orders();
+        let o = x.model.orders();
         if self.orders != Some(o) {
             return Action::fallback(FallbackReason::NotStarted, None);
         }
@@ -725,16 +669,7 @@ impl<T: Scalar> Design<T> for Gmv<T> {
         if !self.unrolled {
             return self.compute_general(x);
         }
-        let (y, v, w) = (x.outputs, x.inputs, x.reference);
-        let (a, b, c) = split(m);
-        // ŷ_{t+1} without the u_t term: Σ −aᵢ y_{t+1−i} + Σ_{j≥1} b_j v_{t−j} + c,
-        // as two independent sums (half the dependency chain); `None` when a
-        // history slice is shorter than the orders need.
-        let (Some(bv), Some(ay)) = (dot_n(o.nb() - 1, &b[1..], v), dot_n(o.na(), a, y)) else {
-            return Action::fallback(FallbackReason::NotStarted, None);
-        };
-        let (u_star, static_fallback) = self.u_star_for(a, b, c, w);
-        self.finish(b[0], w, c + (bv - ay), u_star, static_fallback)
+        self.compute_nk1(Unrolled(o.na()), Unrolled(o.nb()), x)
     }
 
     #[inline]
@@ -758,50 +693,10 @@ impl<T: Scalar> Design<T> for Gmv<T> {
 #[cfg(test)]
 mod tests {
     use super::*;
-    use selftune_core::{ArxParameters, OperatingPoint};
+    use selftune_core::ArxParameters;
 
     fn setup(orders: ArxOrders) -> DesignSetup<f64> {
-        DesignSetup {
-            orders,
-            incremental: false,
-            operating_point: OperatingPoint::absolute(),
-            initial_input: 0.0,
-        }
-    }
-
-    #[test]
-    fn unrolled_dot_products_equal_the_loop_bit_for_bit() {
-        // irrational-ish values so that the order of the additions matters
-        let p: Vec<f64> = (0..12).map(|i| (i as f64 * 0.731).sin() * 1e3).collect();
-        let q: Vec<f64> = (0..12).map(|i| (i as f64 * 1.37).cos() / 7.0).collect();
-        for n in 0..=11 {
-            // from the first product, as `dot` documents
-            let mut products = p[..n].iter().zip(&q).map(|(a, b)| a * b);
-            let looped = products
-                .next()
-                .map_or(0.0, |first| products.fold(first, |s, x| s + x));
-            if n <= UNROLLED {
-                assert_eq!(
-                    dot_n(n, &p, &q).unwrap().to_bits(),
-                    looped.to_bits(),
-                    "n = {n}"
-                );
-            } else {
-                assert_eq!(dot_n(n, &p, &q), None, "n = {n}");
-            }
-            if (1..=UNROLLED).contains(&n) {
-                assert_eq!(dot_n(n, &p[..n], &q[..n - 1]), None, "n = {n}");
-                assert_eq!(dot_n(n, &p[..n - 1], &q[..n]), None, "n = {n}");
-            }
-            assert_eq!(dot(&p[..n], &q).to_bits(), looped.to_bits(), "n = {n}");
-            let summed = p[..n].iter().fold(0.5, |s, a| s + a);
-            assert_eq!(sum_n(0.5, &p[..n]).to_bits(), summed.to_bits(), "n = {n}");
-            assert_eq!(
-                sum_from(0.5, &p[..n]).to_bits(),
-                summed.to_bits(),
-                "n = {n}"
-            );
-        }
+        DesignSetup::absolute(orders)
     }
 
     #[test]

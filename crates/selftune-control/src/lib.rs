@@ -31,6 +31,8 @@ extern crate alloc;
 pub mod actuator;
 pub mod analysis;
 pub mod design;
+#[doc(hidden)]
+pub mod doc_fixture;
 mod error;
 pub mod gmv;
 pub mod history;

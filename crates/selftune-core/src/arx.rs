@@ -364,14 +364,22 @@ impl<T: Scalar, B: AsRef<[T]> + AsMut<[T]>> ArxRegressor<T, B> {
     /// Records a measured output `y_t` (stored as `y_t − y₀`).
     pub fn push_output(&mut self, y: T) {
         let n = self.ny();
-        self.y_head = if self.y_head + 1 >= n { 0 } else { self.y_head + 1 };
+        self.y_head = if self.y_head + 1 >= n {
+            0
+        } else {
+            self.y_head + 1
+        };
         self.y.as_mut()[self.y_head] = y - self.op.y0;
     }
 
     /// Records an applied input `u_t` (stored as `u_t − u₀`).
     pub fn push_input(&mut self, u: T) {
         let n = self.nu();
-        self.u_head = if self.u_head + 1 >= n { 0 } else { self.u_head + 1 };
+        self.u_head = if self.u_head + 1 >= n {
+            0
+        } else {
+            self.u_head + 1
+        };
         self.u.as_mut()[self.u_head] = u - self.op.u0;
     }
 

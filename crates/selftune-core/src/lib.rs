@@ -60,6 +60,8 @@ pub mod controller;
 pub mod error;
 pub mod estimator;
 mod flags;
+#[doc(hidden)]
+pub mod kernel;
 pub mod plant;
 
 pub use arx::{ArxOrders, ArxParameters, ArxRegressor, OperatingPoint};

@@ -13,38 +13,14 @@
 use faer::Mat;
 use selftune_core::Scalar;
 
-/// Calls the fixed-size instance `$fixed::<N>` for `n` in `1..=16` (the sizes
-/// of adaptive loops, where a compile-time length lets the compiler unroll and
-/// vectorize without remainder handling), `$dynamic` otherwise.
-macro_rules! dispatch_impl {
-    ($n:expr, $fixed:ident, $dynamic:ident, ($($arg:expr),*)) => {
-        match $n {
-            1 => $fixed::<T, 1>($($arg),*),
-            2 => $fixed::<T, 2>($($arg),*),
-            3 => $fixed::<T, 3>($($arg),*),
-            4 => $fixed::<T, 4>($($arg),*),
-            5 => $fixed::<T, 5>($($arg),*),
-            6 => $fixed::<T, 6>($($arg),*),
-            7 => $fixed::<T, 7>($($arg),*),
-            8 => $fixed::<T, 8>($($arg),*),
-            9 => $fixed::<T, 9>($($arg),*),
-            10 => $fixed::<T, 10>($($arg),*),
-            11 => $fixed::<T, 11>($($arg),*),
-            12 => $fixed::<T, 12>($($arg),*),
-            13 => $fixed::<T, 13>($($arg),*),
-            14 => $fixed::<T, 14>($($arg),*),
-            15 => $fixed::<T, 15>($($arg),*),
-            16 => $fixed::<T, 16>($($arg),*),
-            _ => $dynamic($($arg),*),
-        }
-    };
-}
-pub(crate) use dispatch_impl as dispatch;
+/// The size dispatch of the shared kernels: `$fixed::<T, N>` for `n` in
+/// `1..=16`, `$dynamic` otherwise.
+pub(crate) use selftune_core::kernel::dispatch;
 
 /// `out = P φ`, column by column (`P` is `n × n`, `n = phi.len() = out.len()`).
 #[inline]
 pub(crate) fn mat_vec<T: Scalar>(p: &Mat<T>, phi: &[T], out: &mut [T]) {
-    dispatch_impl!(phi.len(), mat_vec_fixed, mat_vec_dyn, (p, phi, out))
+    dispatch!(phi.len(), mat_vec_fixed, mat_vec_dyn, (p, phi, out))
 }
 
 fn mat_vec_dyn<T: Scalar>(p: &Mat<T>, phi: &[T], out: &mut [T]) {
@@ -77,16 +53,16 @@ fn mat_vec_fixed<T: Scalar, const N: usize>(p: &Mat<T>, phi: &[T], out: &mut [T]
     out.copy_from_slice(&acc);
 }
 
-/// `aᵀ b`.
+/// `aᵀ b`, summed from zero (`0 + a₀b₀ + …`), the shared kernel's.
 #[inline]
 pub(crate) fn dot<T: Scalar>(a: &[T], b: &[T]) -> T {
-    a.iter().zip(b).fold(T::zero(), |s, (&x, &y)| s + x * y)
+    selftune_core::kernel::dot_from(T::zero(), a, b)
 }
 
 /// `P ← (P − c·g gᵀ)·scale`, exactly symmetric for a symmetric `P`.
 #[inline]
 pub(crate) fn sym_rank1<T: Scalar>(p: &mut Mat<T>, g: &[T], c: T, scale: T) {
-    dispatch_impl!(g.len(), sym_rank1_fixed, sym_rank1_dyn, (p, g, c, scale))
+    dispatch!(g.len(), sym_rank1_fixed, sym_rank1_dyn, (p, g, c, scale))
 }
 
 fn sym_rank1_dyn<T: Scalar>(p: &mut Mat<T>, g: &[T], c: T, scale: T) {
@@ -152,7 +128,7 @@ pub(crate) fn plain_step<T: Scalar>(
     g: &mut [T],
     k: &mut [T],
 ) -> Option<PlainStep<T>> {
-    dispatch_impl!(
+    dispatch!(
         phi.len(),
         plain_step_fixed,
         plain_step_dyn,

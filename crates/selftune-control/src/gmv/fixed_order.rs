@@ -2,7 +2,7 @@
 
 use selftune_core::{ArxOrders, Scalar};
 
-use super::Gmv;
+use super::{Const, Gmv};
 use crate::design::{Action, Design, DesignInput, DesignSetup, FallbackReason};
 use crate::error::ControlConfigError;
 
@@ -147,46 +147,18 @@ impl<T: Scalar, const NA: usize, const NB: usize> Design<T> for FixedOrderGmv<T,
         Ok(())
     }
 
-    // The inline path of `Gmv::compute` with the sums' lengths known: the
-    // same expressions in the same order (each sum from its first product),
-    // so the same result bit for bit.
+    // `Gmv`'s own body of the law with the sums' lengths known at compile
+    // time: the same expressions in the same order, so the same result bit
+    // for bit, with straight-line sums.
     #[inline(always)]
     fn compute(&mut self, x: &DesignInput<'_, T>) -> Action<T> {
-        let m = &x.model;
-        let o = m.orders();
+        let o = x.model.orders();
         // The orders compared with the constants themselves (not with the
         // ones `start` stored), so that θ's layout is known at compile time.
         if o.na() != NA || o.nb() != NB || o.nk() != 1 || Some(o.has_constant()) != self.constant {
             return Action::fallback(FallbackReason::NotStarted, None);
         }
-        let theta = m.as_slice();
-        // (`ArxParameters` guarantees `NA + NB (+ 1)` entries; the checks are for the compiler)
-        let (Some(a), Some(b), Some(y), Some(v)) = (
-            theta.get(..NA).and_then(|a| <&[T; NA]>::try_from(a).ok()),
-            theta
-                .get(NA..NA + NB)
-                .and_then(|b| <&[T; NB]>::try_from(b).ok()),
-            x.outputs.get(..NA),
-            x.inputs.get(..NB - 1),
-        ) else {
-            return Action::fallback(FallbackReason::NotStarted, None);
-        };
-        let c = match theta.get(NA + NB) {
-            Some(&c) if o.has_constant() => c,
-            _ => T::zero(),
-        };
-        let mut bv = if NB > 1 { b[1] * v[0] } else { T::zero() };
-        for j in 2..NB {
-            bv = bv + b[j] * v[j - 1];
-        }
-        let mut ay = a[0] * y[0];
-        for i in 1..NA {
-            ay = ay + a[i] * y[i];
-        }
-        let w = x.reference;
-        let (u_star, static_fallback) = self.law.u_star_for(a, b, c, w);
-        self.law
-            .finish(b[0], w, c + (bv - ay), u_star, static_fallback)
+        self.law.compute_nk1(Const::<NA>, Const::<NB>, x)
     }
 
     #[inline]

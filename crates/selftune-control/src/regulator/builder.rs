@@ -22,8 +22,7 @@ use crate::Actuator;
 /// ```
 /// use selftune_control::{Actuator, Gmv, SelfTuningRegulator};
 /// use selftune_core::{ArxOrders, OperatingPoint};
-/// use selftune_control::KnownModel; // a known, fixed θ: the numbers below are exact
-/// # use selftune_core::Estimator;
+/// # use selftune_control::doc_fixture::*; // KnownModel: a known, fixed θ, so the numbers are exact
 ///
 /// let orders = ArxOrders::new(1, 1, 1)?;
 /// let reg = SelfTuningRegulator::builder(orders, KnownModel::new(&[-0.9, 0.5])?, Gmv::minimum_variance())
@@ -83,8 +82,7 @@ where
     /// ```
     /// use selftune_control::{Gmv, SelfTuningRegulator};
     /// use selftune_core::{ArxOrders, Controller, OperatingPoint};
-    /// use selftune_control::KnownModel; // a known, fixed θ: the numbers below are exact
-    /// # use selftune_core::Estimator;
+    /// # use selftune_control::doc_fixture::*; // KnownModel: a known, fixed θ, so the numbers are exact
     ///
     /// let orders = ArxOrders::new(1, 1, 1)?;
     /// let mut reg = SelfTuningRegulator::builder(orders, KnownModel::new(&[-0.9, 0.5])?, Gmv::minimum_variance())
@@ -107,8 +105,7 @@ where
     /// ```
     /// use selftune_control::{ControlConfigError, Gmv, SelfTuningRegulator};
     /// use selftune_core::{ArxOrders, Controller};
-    /// use selftune_control::KnownModel; // a known, fixed θ: the numbers below are exact
-    /// # use selftune_core::Estimator;
+    /// # use selftune_control::doc_fixture::*; // KnownModel: a known, fixed θ, so the numbers are exact
     ///
     /// let orders = ArxOrders::new(1, 1, 1)?;
     /// let mut reg = SelfTuningRegulator::builder(orders, KnownModel::new(&[-0.9, 0.5])?, Gmv::minimum_variance())
@@ -136,8 +133,7 @@ where
     /// ```
     /// use selftune_control::{Actuator, Gmv, SelfTuningRegulator};
     /// use selftune_core::{ArxOrders, Controller, Health};
-    /// use selftune_control::KnownModel; // a known, fixed θ: the numbers below are exact
-    /// # use selftune_core::Estimator;
+    /// # use selftune_control::doc_fixture::*; // KnownModel: a known, fixed θ, so the numbers are exact
     ///
     /// let orders = ArxOrders::new(1, 1, 1)?;
     /// let mut reg = SelfTuningRegulator::builder(orders, KnownModel::new(&[-0.9, 0.5])?, Gmv::minimum_variance())
@@ -161,8 +157,7 @@ where
     /// ```
     /// use selftune_control::{B0Projection, Gmv, SelfTuningRegulator};
     /// use selftune_core::{ArxOrders, Controller, Health};
-    /// use selftune_control::KnownModel; // a known, fixed θ: the numbers below are exact
-    /// # use selftune_core::Estimator;
+    /// # use selftune_control::doc_fixture::*; // KnownModel: a known, fixed θ, so the numbers are exact
     ///
     /// let orders = ArxOrders::new(1, 1, 1)?;
     /// let mut reg = SelfTuningRegulator::builder(orders, KnownModel::new(&[-0.9, -0.5])?, Gmv::minimum_variance())
@@ -188,8 +183,7 @@ where
     /// ```
     /// use selftune_control::{FallbackPolicy, Gmv, SelfTuningRegulator, UStar};
     /// use selftune_core::{ArxOrders, Controller, Health};
-    /// use selftune_control::KnownModel; // a known, fixed θ: the numbers below are exact
-    /// # use selftune_core::Estimator;
+    /// # use selftune_control::doc_fixture::*; // KnownModel: a known, fixed θ, so the numbers are exact
     ///
     /// let orders = ArxOrders::new(1, 1, 1)?;
     /// let law = Gmv::builder().u_star(UStar::Fixed(3.0)).build()?;
@@ -212,8 +206,7 @@ where
     /// ```
     /// use selftune_control::{Gmv, SelfTuningRegulator, WarmUp};
     /// use selftune_core::{ArxOrders, Controller, Health};
-    /// use selftune_control::KnownModel; // a known, fixed θ: the numbers below are exact
-    /// # use selftune_core::Estimator;
+    /// # use selftune_control::doc_fixture::*; // KnownModel: a known, fixed θ, so the numbers are exact
     ///
     /// let orders = ArxOrders::new(1, 1, 1)?;
     /// let mut reg = SelfTuningRegulator::builder(orders, KnownModel::new(&[-0.9, 0.5])?, Gmv::minimum_variance())
@@ -241,8 +234,7 @@ where
     /// ```
     /// use selftune_control::{Gmv, SelfTuningRegulator};
     /// use selftune_core::{ArxOrders, Controller};
-    /// use selftune_control::KnownModel; // a known, fixed θ: the numbers below are exact
-    /// # use selftune_core::Estimator;
+    /// # use selftune_control::doc_fixture::*; // KnownModel: a known, fixed θ, so the numbers are exact
     ///
     /// let orders = ArxOrders::new(1, 1, 1)?;
     /// let mut reg = SelfTuningRegulator::builder(orders, KnownModel::new(&[-0.9, 0.0])?, Gmv::minimum_variance())
@@ -269,8 +261,7 @@ where
     /// ```
     /// use selftune_control::{Gmv, SelfTuningRegulator};
     /// use selftune_core::{ArxOrders, Controller};
-    /// use selftune_control::KnownModel; // a known, fixed θ: the numbers below are exact
-    /// # use selftune_core::Estimator;
+    /// # use selftune_control::doc_fixture::*; // KnownModel: a known, fixed θ, so the numbers are exact
     ///
     /// let orders = ArxOrders::new(1, 1, 1)?;
     /// let mut filled = SelfTuningRegulator::builder(orders, KnownModel::new(&[-0.9, 0.5])?, Gmv::minimum_variance())
@@ -310,8 +301,7 @@ where
     /// ```
     /// use selftune_control::{Actuator, ControlConfigError, Gmv, SelfTuningRegulator};
     /// use selftune_core::ArxOrders;
-    /// use selftune_control::KnownModel; // a known, fixed θ: the numbers below are exact
-    /// # use selftune_core::Estimator;
+    /// # use selftune_control::doc_fixture::*; // KnownModel: a known, fixed θ, so the numbers are exact
     ///
     /// let orders = ArxOrders::new(1, 1, 1)?;
     /// let err = SelfTuningRegulator::builder(orders, KnownModel::new(&[-0.9, 0.5, 0.0])?, Gmv::minimum_variance())

@@ -190,7 +190,8 @@ impl<T: Scalar> Signals<T> {
     /// Whether the estimator may update: both histories are complete.
     #[inline]
     fn complete(&self) -> bool {
-        self.filled_outputs >= self.outputs.capacity() && self.filled_inputs >= self.inputs.capacity()
+        self.filled_outputs >= self.outputs.capacity()
+            && self.filled_inputs >= self.inputs.capacity()
     }
 
     /// Records the model output `ym` (a valid one counts towards a complete history).
@@ -246,8 +247,7 @@ where
     /// ```
     /// use selftune_control::{Gmv, SelfTuningRegulator};
     /// use selftune_core::{ArxOrders, Controller};
-    /// use selftune_control::KnownModel; // a known, fixed θ: the numbers below are exact
-    /// # use selftune_core::Estimator;
+    /// # use selftune_control::doc_fixture::*; // KnownModel: a known, fixed θ, so the numbers are exact
     ///
     /// let orders = ArxOrders::new(1, 1, 1)?;
     /// let mut reg = SelfTuningRegulator::builder(orders, KnownModel::new(&[-0.9, 0.5])?, Gmv::minimum_variance())
@@ -271,8 +271,7 @@ where
     /// ```
     /// use selftune_control::{Gmv, SelfTuningRegulator};
     /// use selftune_core::{ArxOrders, Controller};
-    /// use selftune_control::KnownModel; // a known, fixed θ: the numbers below are exact
-    /// # use selftune_core::Estimator;
+    /// # use selftune_control::doc_fixture::*; // KnownModel: a known, fixed θ, so the numbers are exact
     ///
     /// let orders = ArxOrders::new(1, 1, 1)?;
     /// let mut reg = SelfTuningRegulator::builder(orders, KnownModel::new(&[-0.9, 0.5])?, Gmv::minimum_variance())
@@ -296,8 +295,7 @@ where
     /// ```
     /// use selftune_control::{Gmv, SelfTuningRegulator};
     /// use selftune_core::{ArxOrders, Controller};
-    /// use selftune_control::KnownModel; // a known, fixed θ: the numbers below are exact
-    /// # use selftune_core::Estimator;
+    /// # use selftune_control::doc_fixture::*; // KnownModel: a known, fixed θ, so the numbers are exact
     ///
     /// let orders = ArxOrders::new(1, 1, 1)?;
     /// let mut reg = SelfTuningRegulator::builder(orders, KnownModel::new(&[-0.9, 0.5])?, Gmv::minimum_variance())
@@ -318,8 +316,7 @@ where
     /// ```
     /// use selftune_control::{Design, Gmv, SelfTuningRegulator, UStar};
     /// use selftune_core::ArxOrders;
-    /// use selftune_control::KnownModel; // a known, fixed θ: the numbers below are exact
-    /// # use selftune_core::Estimator;
+    /// # use selftune_control::doc_fixture::*; // KnownModel: a known, fixed θ, so the numbers are exact
     ///
     /// let orders = ArxOrders::new(1, 1, 1)?;
     /// let law = Gmv::builder().control_penalty(0.5).u_star(UStar::Fixed(1.0)).build()?;
@@ -353,7 +350,7 @@ where
     /// ```
     /// use selftune_control::{Design, Gmv, SelfTuningRegulator, UStar};
     /// use selftune_core::{ArxOrders, Controller};
-    /// use selftune_control::KnownModel; // a known, fixed θ: the numbers below are exact
+    /// # use selftune_control::doc_fixture::*; // KnownModel: a known, fixed θ, so the numbers are exact
     ///
     /// let orders = ArxOrders::new(1, 1, 1)?;
     /// let mut reg = SelfTuningRegulator::builder(orders, KnownModel::new(&[-0.9, 0.5])?, Gmv::minimum_variance())
@@ -367,7 +364,10 @@ where
     /// ```
     pub fn set_design(&mut self, mut design: D) -> Result<D, ControlConfigError> {
         let s = &self.settings;
-        design.start(&s.variables.design_setup(s.design_orders, self.input.last_applied))?;
+        design.start(
+            &s.variables
+                .design_setup(s.design_orders, self.input.last_applied),
+        )?;
         Ok(core::mem::replace(&mut self.design, design))
     }
 
@@ -383,16 +383,14 @@ where
     ///
     /// ```
     /// use selftune_control::{Design, DesignSetup, Gmv, SelfTuningRegulator, UStar};
-    /// use selftune_core::{ArxOrders, Controller, OperatingPoint};
-    /// use selftune_control::KnownModel; // a known, fixed θ: the numbers below are exact
-    /// # use selftune_core::Estimator;
+    /// use selftune_core::{ArxOrders, Controller};
+    /// # use selftune_control::doc_fixture::*; // KnownModel: a known, fixed θ, so the numbers are exact
     ///
     /// let orders = ArxOrders::new(1, 1, 1)?;
     /// let mut reg = SelfTuningRegulator::builder(orders, KnownModel::new(&[-0.9, 0.5])?, Gmv::minimum_variance())
     ///     .build()?;
     /// let mut law = Gmv::builder().control_penalty(0.5).u_star(UStar::Fixed(0.0)).build()?;
-    /// let operating_point = OperatingPoint::absolute();
-    /// law.start(&DesignSetup { orders: reg.design_orders(), incremental: false, operating_point, initial_input: 0.0 })?;
+    /// law.start(&DesignSetup::absolute(reg.design_orders()))?;
     /// *reg.design_mut() = law;
     /// // (b̂₀ + ρ) u = w − 0.9 y + ρ u*  ⇒  u = 1 / (0.5 + 0.5)
     /// assert_eq!(reg.control(1.0, 0.0)?, 1.0);
@@ -409,8 +407,7 @@ where
     /// ```
     /// use selftune_control::{Gmv, SelfTuningRegulator};
     /// use selftune_core::ArxOrders;
-    /// use selftune_control::KnownModel; // a known, fixed θ: the numbers below are exact
-    /// # use selftune_core::Estimator;
+    /// # use selftune_control::doc_fixture::*; // KnownModel: a known, fixed θ, so the numbers are exact
     ///
     /// let orders = ArxOrders::new(1, 1, 1)?;
     /// let reg = SelfTuningRegulator::builder(orders, KnownModel::new(&[-0.9, 0.5])?, Gmv::minimum_variance())
@@ -430,8 +427,7 @@ where
     /// ```
     /// use selftune_control::{Gmv, SelfTuningRegulator};
     /// use selftune_core::ArxOrders;
-    /// use selftune_control::KnownModel; // a known, fixed θ: the numbers below are exact
-    /// # use selftune_core::Estimator;
+    /// # use selftune_control::doc_fixture::*; // KnownModel: a known, fixed θ, so the numbers are exact
     ///
     /// let orders = ArxOrders::new(1, 1, 1)?;
     /// let reg = SelfTuningRegulator::builder(orders, KnownModel::new(&[-0.9, 0.5])?, Gmv::minimum_variance())
@@ -455,8 +451,7 @@ where
     /// ```
     /// use selftune_control::{Gmv, SelfTuningRegulator};
     /// use selftune_core::{ArxOrders, Controller};
-    /// use selftune_control::KnownModel; // a known, fixed θ: the numbers below are exact
-    /// # use selftune_core::Estimator;
+    /// # use selftune_control::doc_fixture::*; // KnownModel: a known, fixed θ, so the numbers are exact
     ///
     /// let orders = ArxOrders::new(1, 1, 1)?;
     /// let mut reg = SelfTuningRegulator::builder(orders, KnownModel::new(&[-0.9, 0.5])?, Gmv::minimum_variance())
@@ -481,8 +476,7 @@ where
     /// ```
     /// use selftune_control::{Gmv, SelfTuningRegulator};
     /// use selftune_core::{ArxOrders, Controller, Health};
-    /// use selftune_control::KnownModel; // a known, fixed θ: the numbers below are exact
-    /// # use selftune_core::Estimator;
+    /// # use selftune_control::doc_fixture::*; // KnownModel: a known, fixed θ, so the numbers are exact
     ///
     /// let orders = ArxOrders::new(1, 1, 1)?;
     /// let mut reg = SelfTuningRegulator::builder(orders, KnownModel::new(&[-0.9, 0.5])?, Gmv::minimum_variance())
@@ -509,8 +503,7 @@ where
     /// ```
     /// use selftune_control::{Gmv, SelfTuningRegulator};
     /// use selftune_core::ArxOrders;
-    /// use selftune_control::KnownModel; // a known, fixed θ: the numbers below are exact
-    /// # use selftune_core::Estimator;
+    /// # use selftune_control::doc_fixture::*; // KnownModel: a known, fixed θ, so the numbers are exact
     ///
     /// let orders = ArxOrders::new(1, 1, 1)?;
     /// let mut reg = SelfTuningRegulator::builder(orders, KnownModel::new(&[-0.9, 0.5])?, Gmv::minimum_variance())
@@ -533,8 +526,7 @@ where
     /// ```
     /// use selftune_control::{Gmv, SelfTuningRegulator};
     /// use selftune_core::{ArxOrders, Controller};
-    /// use selftune_control::KnownModel; // a known, fixed θ: the numbers below are exact
-    /// # use selftune_core::Estimator;
+    /// # use selftune_control::doc_fixture::*; // KnownModel: a known, fixed θ, so the numbers are exact
     ///
     /// let orders = ArxOrders::new(1, 1, 1)?;
     /// let mut reg = SelfTuningRegulator::builder(orders, KnownModel::new(&[-0.9, 0.5])?, Gmv::minimum_variance())
@@ -558,8 +550,7 @@ where
     /// ```
     /// use selftune_control::{Gmv, SelfTuningRegulator, WarmUp};
     /// use selftune_core::{ArxOrders, Controller};
-    /// use selftune_control::KnownModel; // a known, fixed θ: the numbers below are exact
-    /// # use selftune_core::Estimator;
+    /// # use selftune_control::doc_fixture::*; // KnownModel: a known, fixed θ, so the numbers are exact
     ///
     /// let orders = ArxOrders::new(1, 1, 1)?;
     /// let mut reg = SelfTuningRegulator::builder(orders, KnownModel::new(&[-0.9, 0.5])?, Gmv::minimum_variance())
@@ -586,8 +577,7 @@ where
     /// ```
     /// use selftune_control::{Gmv, SelfTuningRegulator};
     /// use selftune_core::{ArxOrders, Controller};
-    /// use selftune_control::KnownModel; // a known, fixed θ: the numbers below are exact
-    /// # use selftune_core::Estimator;
+    /// # use selftune_control::doc_fixture::*; // KnownModel: a known, fixed θ, so the numbers are exact
     ///
     /// let orders = ArxOrders::new(1, 1, 1)?;
     /// let mut reg = SelfTuningRegulator::builder(orders, KnownModel::new(&[-0.9, 0.5])?, Gmv::minimum_variance())
@@ -614,8 +604,7 @@ where
     /// ```
     /// use selftune_control::{Gmv, SelfTuningRegulator, UStar};
     /// use selftune_core::{ArxOrders, Controller, OperatingPoint};
-    /// use selftune_control::KnownModel; // a known, fixed θ: the numbers below are exact
-    /// # use selftune_core::Estimator;
+    /// # use selftune_control::doc_fixture::*; // KnownModel: a known, fixed θ, so the numbers are exact
     ///
     /// let orders = ArxOrders::new(1, 1, 1)?;
     /// let law = Gmv::builder().control_penalty(0.5).u_star(UStar::Fixed(462.0)).build()?;
@@ -671,8 +660,7 @@ where
     /// ```
     /// use selftune_control::{Actuator, Gmv, SelfTuningRegulator};
     /// use selftune_core::ArxOrders;
-    /// use selftune_control::KnownModel; // a known, fixed θ: the numbers below are exact
-    /// # use selftune_core::Estimator;
+    /// # use selftune_control::doc_fixture::*; // KnownModel: a known, fixed θ, so the numbers are exact
     ///
     /// let orders = ArxOrders::new(1, 1, 1)?;
     /// let reg = SelfTuningRegulator::builder(orders, KnownModel::new(&[-0.9, 0.5])?, Gmv::minimum_variance())
@@ -768,8 +756,11 @@ where
     /// `b̂₀` projection); whether the projection changed it.
     fn check_model(&mut self) -> bool {
         let s = &self.settings;
-        s.variables
-            .design_parameters(s.orders, self.estimator.parameters(), &mut self.design_theta);
+        s.variables.design_parameters(
+            s.orders,
+            self.estimator.parameters(),
+            &mut self.design_theta,
+        );
         let b0 = &mut self.design_theta[s.design_orders.na()];
         s.projection.apply(b0)
     }

@@ -14,8 +14,7 @@ use crate::error::{finite, non_negative, ControlConfigError};
 /// ```
 /// use selftune_control::{FallbackPolicy, Gmv, SelfTuningRegulator};
 /// use selftune_core::{ArxOrders, Controller, Health};
-/// use selftune_control::KnownModel; // a known, fixed θ: the numbers below are exact
-/// # use selftune_core::Estimator;
+/// # use selftune_control::doc_fixture::*; // KnownModel: a known, fixed θ, so the numbers are exact
 ///
 /// assert_eq!(FallbackPolicy::default(), FallbackPolicy::Hold);
 /// let orders = ArxOrders::new(1, 1, 1)?;
@@ -298,9 +297,10 @@ pub enum WarmUpInput<T> {
         amplitude: T,
         /// Samples per level (≥ 1).
         hold: u32,
-        /// The seed; scrambled into the register's (non-zero) initial state, so
-        /// that small and nearby seeds give unrelated sequences.
-        seed: u32,
+        /// The seed (a `u64`, as the simulator's seeds); scrambled into the
+        /// register's (non-zero) initial state, so that small and nearby seeds
+        /// give unrelated sequences.
+        seed: u64,
     },
 }
 
@@ -383,8 +383,7 @@ impl<T: Scalar> WarmUp<T> {
     /// ```
     /// use selftune_control::{ControlConfigError, Gmv, SelfTuningRegulator, WarmUp};
     /// use selftune_core::{ArxOrders, Controller};
-    /// use selftune_control::KnownModel; // a known, fixed θ: the numbers below are exact
-    /// # use selftune_core::Estimator;
+    /// # use selftune_control::doc_fixture::*; // KnownModel: a known, fixed θ, so the numbers are exact
     ///
     /// let orders = ArxOrders::new(1, 1, 1)?;
     /// let mut reg = SelfTuningRegulator::builder(orders, KnownModel::new(&[-0.9, 0.5])?, Gmv::minimum_variance())
@@ -403,7 +402,7 @@ impl<T: Scalar> WarmUp<T> {
         center: T,
         amplitude: T,
         hold: u32,
-        seed: u32,
+        seed: u64,
     ) -> Result<Self, ControlConfigError> {
         finite("center", center.to_f64().unwrap_or(f64::NAN))?;
         non_negative("amplitude", amplitude.to_f64().unwrap_or(f64::NAN))?;
@@ -433,8 +432,7 @@ impl<T: Scalar> WarmUp<T> {
     /// ```
     /// use selftune_control::{Gmv, SelfTuningRegulator, WarmUp};
     /// use selftune_core::{ArxOrders, Controller};
-    /// use selftune_control::KnownModel; // a known, fixed θ: the numbers below are exact
-    /// # use selftune_core::Estimator;
+    /// # use selftune_control::doc_fixture::*; // KnownModel: a known, fixed θ, so the numbers are exact
     ///
     /// let w = WarmUp::hold(3, 0.5)?;
     /// assert_eq!(w.samples(), 3);
@@ -481,12 +479,14 @@ pub(crate) struct Prbs {
 }
 
 impl Prbs {
-    pub(crate) fn new(seed: u32) -> Self {
+    pub(crate) fn new(seed: u64) -> Self {
         // The seed is scrambled (a multiplication by an odd 64-bit constant,
         // a bijection, then its top 31 bits): used as the register directly,
         // a small seed such as 1 starts with 27 equal levels and excites
         // nothing for the first 27 holds.
-        let mixed = (u64::from(seed) + 1).wrapping_mul(0x9E37_79B9_7F4A_7C15);
+        // (`seed + 1` wraps only for `u64::MAX`, which then scrambles as 0;
+        // seeds below 2³² give the sequences of the former `u32` seed)
+        let mixed = seed.wrapping_add(1).wrapping_mul(0x9E37_79B9_7F4A_7C15);
         let s = (mixed >> 33) as u32 & 0x7FFF_FFFF;
         let s = if s == 0 { 1 } else { s };
         Self {

@@ -198,9 +198,18 @@ mod tests {
         let inc = ModelVariables::new(op, true, o).unwrap();
         assert_eq!(dev.plant_input(dev.input(462.0, 450.0), 450.0), 462.0);
         assert_eq!(inc.plant_input(inc.input(462.0, 450.0), 450.0), 462.0);
-        assert_eq!((dev.resting_input(462.0), inc.resting_input(462.0)), (62.0, 0.0));
-        assert_eq!((dev.plant_u_star(62.0), inc.plant_u_star(0.0)), (Some(462.0), None));
-        assert_eq!(inc.design_orders(o).unwrap(), ArxOrders::new(3, 2, 1).unwrap());
+        assert_eq!(
+            (dev.resting_input(462.0), inc.resting_input(462.0)),
+            (62.0, 0.0)
+        );
+        assert_eq!(
+            (dev.plant_u_star(62.0), inc.plant_u_star(0.0)),
+            (Some(462.0), None)
+        );
+        assert_eq!(
+            inc.design_orders(o).unwrap(),
+            ArxOrders::new(3, 2, 1).unwrap()
+        );
         let mut d = [0.0; 5];
         inc.design_parameters(o, &[-0.5, 0.25, 0.5, 0.1], &mut d);
         assert_eq!(d, [-1.5, 0.75, -0.25, 0.5, 0.1]);
