@@ -233,18 +233,18 @@ mod tests {
 
     #[test]
     fn dispatch_reaches_the_fixed_and_the_dynamic_bodies() {
-        fn fixed<T: Scalar, const N: usize>(n: usize) -> (usize, bool) {
-            (N + n - n, true)
+        fn fixed<T: Scalar, const N: usize>(x: T) -> (usize, bool) {
+            (N + usize::from(x != x), true)
         }
-        fn dynamic(n: usize) -> (usize, bool) {
-            (n, false)
+        fn dynamic<T: Scalar>(x: T) -> (usize, bool) {
+            (usize::from(x != x), false)
         }
         fn run<T: Scalar>(n: usize) -> (usize, bool) {
-            dispatch!(n, fixed, dynamic, (n))
+            dispatch!(n, fixed, dynamic, (T::zero()))
         }
         assert_eq!(run::<f64>(1), (1, true));
         assert_eq!(run::<f64>(16), (16, true));
-        assert_eq!(run::<f64>(17), (17, false));
+        assert_eq!(run::<f64>(17), (0, false));
         assert_eq!(run::<f64>(0), (0, false));
     }
 }
