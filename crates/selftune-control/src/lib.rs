@@ -8,11 +8,17 @@
 //!   adaptive designs implement it: [`Gmv`] (generalized minimum variance with
 //!   control penalty `ρ` and a steady-state input [`UStar`]; `ρ = 0` is plain
 //!   minimum variance) and [`PolePlacement`] (indirect RST with integral action);
-//!   [`FixedOrderGmv`] is [`Gmv`] for orders known at compile time.
+//!   [`FixedOrderGmv`] is [`Gmv`]'s one body of the law with the orders known
+//!   at compile time (a name, not a copy); the short sums are the shared
+//!   kernels of `selftune_core::kernel`.
 //! - [`SelfTuningRegulator`]: any [`Estimator`](selftune_core::Estimator)
 //!   composed with any [`Design`], behind the core [`Controller`](selftune_core::Controller)
 //!   trait, with actuator and rate limits, a `b̂₀` projection, fallbacks,
 //!   warm-up, freezing, deviation variables, a bias term or an incremental model.
+//!   Its parts: `regulator/variables.rs` (every conversion between the
+//!   plant's variables and the model's), `regulator/options.rs` (warm-up,
+//!   projection, fallback), `regulator/builder.rs` (validation), and the
+//!   stages of one sample in `regulator/mod.rs`.
 //! - [`Pi`]: a fixed-gain discrete PI with anti-windup, the non-adaptive baseline.
 //! - [`analysis`]: poles, zeros, the minimum-phase check and `ρ_crit`.
 //! - [`poly`]: the polynomial identities (the d-step predictor).

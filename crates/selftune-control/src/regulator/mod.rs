@@ -13,16 +13,22 @@
 //!    was [filled](SelfTuningRegulatorBuilder::initial_output));
 //! 4. copies `θ̂` for the design, projects `b̂₀` if configured, and in an
 //!    incremental model multiplies `Â` by `1 − q⁻¹`;
-//! 5. asks the design for the input (or, while warming up, applies the warm-up
-//!    input); a design that returns none triggers the [`FallbackPolicy`];
+//! 5. asks the design for the input (while warming up the design does not
+//!    run: the regulator applies the warm-up input); a design that returns
+//!    none triggers the [`FallbackPolicy`];
 //! 6. applies the rate limit and the actuator range and returns the command,
-//!    which is always finite.
+//!    which is always finite, with the health of the sample.
+//!
+//! [`control`](Controller::control) is these stages as named calls, in this
+//! order; the one place an applied input enters the history is
+//! [`applied`](Controller::applied) (step 1 confirms the regulator's own
+//! command through the same call when the loop did not report one).
 //!
 //! # Model variables
 //!
 //! - *Absolute*: `v = u`, the model's `y` is the measurement; a constant
 //!   `c` ([`ArxOrders::with_constant`]) absorbs the operating point (a bias term).
-//! - *Deviation*: with an [`OperatingPoint`], `v = u − u₀` and the model's
+//! - *Deviation*: with an [`OperatingPoint`](selftune_core::OperatingPoint), `v = u − u₀` and the model's
 //!   output is `y − y₀`.
 //! - *Incremental*: `v = Δu_t = u_t − u_{t−1}` and the estimator fits
 //!   `Â Δy_t = B̂ Δu_{t−nk} + e_t`; the law then acts on `Δu` and the
