@@ -127,10 +127,13 @@ fn fixed_order_law_and_its_regulator_do_not_allocate() {
 #[test]
 fn whole_regulator_step_with_rls_does_not_allocate() {
     let o = ArxOrders::new(4, 5, 1).unwrap();
-    for (label, incremental, warm) in [
-        ("absolute", false, 0),
-        ("incremental", true, 0),
-        ("warm-up", false, 500),
+    // (the last case never calls `applied`: the regulator confirms its own
+    // command at the next sample, through the same path)
+    for (label, incremental, warm, tell) in [
+        ("absolute", false, 0, true),
+        ("incremental", true, 0, true),
+        ("warm-up", false, 500, true),
+        ("own command", true, 0, false),
     ] {
         let est = Rls::builder(9)
             .forgetting_factor(0.995)
@@ -166,7 +169,9 @@ fn whole_regulator_step_with_rls_does_not_allocate() {
                     measurement(k)
                 };
                 let u = reg.control(400.0, y).unwrap();
-                reg.applied(u);
+                if tell {
+                    reg.applied(u);
+                }
                 let _ = reg.health();
                 let _ = reg.estimator_diagnostics();
             }

@@ -9,6 +9,9 @@
 //! `(i, j)` with the same floating-point expression as `(j, i)` (products are
 //! commutative in IEEE arithmetic), so a symmetric `P` stays bit-for-bit
 //! symmetric.
+//!
+//! The size dispatch and the short dot product are the shared kernels of
+//! `selftune_core::kernel`, which the control laws use too.
 
 use faer::Mat;
 use selftune_core::Scalar;
