@@ -1,7 +1,7 @@
 //! The ARX model structure, with MATLAB's names `na`, `nb`, `nk`.
 //!
 //! ```text
-//! A(q⁻¹) y_t = B(q⁻¹) u_{t−nk} + c + e_t
+//! A(q⁻¹) y_t = B(q⁻¹) u_{t−nk} + bias + e_t
 //! A(q⁻¹) = 1 + a1 q⁻¹ + … + a_na q⁻ⁿᵃ
 //! B(q⁻¹) = b0 + b1 q⁻¹ + … + b_{nb−1} q^{−(nb−1)}
 //! ```
@@ -10,18 +10,17 @@
 //!
 //! ```text
 //! φ_t = [−y_{t−1} … −y_{t−na},  u_{t−nk} … u_{t−nk−nb+1}  (, 1)]
-//! θ   = [ a1 … a_na,            b0 … b_{nb−1}             (, c)]
+//! θ   = [ a1 … a_na,            b0 … b_{nb−1}             (, bias)]
 //! ```
 //!
-//! The constant `c` is optional ([`ArxOrders::with_constant`]). So is an
+//! The constant `bias` is optional ([`ArxOrders::with_constant`]); the names
+//! of θ's entries come from [`ArxOrders::parameter_name`]. So is an
 //! [`OperatingPoint`]: in deviation variables the regression is written in
 //! `ỹ = y − y₀` and `ũ = u − u₀`, which keeps the regressor zero-mean around
 //! the operating point (in absolute volts the DWIG's regressor is nearly
 //! constant and forgetting winds the covariance up).
 //!
-//! [`ArxRegressor`] keeps the past in two ring buffers. Before the first
-//! sample the history is zero (in the chosen variables), as in MATLAB's
-//! `recursiveARX`, unless it is [filled](ArxRegressor::fill).
+//! [`ArxRegressor`](crate::ArxRegressor) keeps the past and forms `φ_t`.
 //!
 //! The seed's model is `ArxOrders::new(4, 5, 1)`: nine parameters.
 
@@ -76,7 +75,7 @@ impl ArxOrders {
         })
     }
 
-    /// The same orders with (`true`) or without a constant term `c`.
+    /// The same orders with (`true`) or without a constant term `bias`.
     #[must_use]
     pub const fn with_constant(self, constant: bool) -> Self {
         Self { constant, ..self }
@@ -94,7 +93,7 @@ impl ArxOrders {
     pub const fn nk(&self) -> usize {
         self.nk
     }
-    /// Whether the model has a constant term `c`.
+    /// Whether the model has a constant term `bias`.
     pub const fn has_constant(&self) -> bool {
         self.constant
     }
@@ -123,6 +122,59 @@ impl ArxOrders {
     /// The degree `n = max(na, nk + nb − 1)` of the closed-loop polynomials in `z`.
     pub const fn degree(&self) -> usize {
         self.first_complete_sample()
+    }
+
+    /// The name of θ's entry `index`: `a1 … a_na`, `b0 … b_{nb−1}`, `bias`
+    /// (MATLAB's names; the one naming used by traces, scenarios and `identify`).
+    ///
+    /// # Panics
+    ///
+    /// If `index >= n_parameters()`.
+    ///
+    /// # Examples
+    ///
+    /// ```
+    /// use selftune_core::ArxOrders;
+    ///
+    /// let o = ArxOrders::new(2, 1, 1).unwrap().with_constant(true);
+    /// let names: Vec<String> = (0..o.n_parameters()).map(|i| o.parameter_name(i).to_string()).collect();
+    /// assert_eq!(names, ["a1", "a2", "b0", "bias"]);
+    /// ```
+    #[track_caller]
+    pub fn parameter_name(&self, index: usize) -> ParameterName {
+        assert!(
+            index < self.n_parameters(),
+            "parameter index {index} out of range for {} parameters",
+            self.n_parameters()
+        );
+        if index < self.na {
+            ParameterName::A(index + 1)
+        } else if index < self.na + self.nb {
+            ParameterName::B(index - self.na)
+        } else {
+            ParameterName::Bias
+        }
+    }
+}
+
+/// The name of an entry of an ARX θ; `Display` writes `a1`, `b0` or `bias`.
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Hash)]
+pub enum ParameterName {
+    /// `a_i`, `i = 1 … na`.
+    A(usize),
+    /// `b_j`, `j = 0 … nb − 1`.
+    B(usize),
+    /// The constant term.
+    Bias,
+}
+
+impl core::fmt::Display for ParameterName {
+    fn fmt(&self, f: &mut core::fmt::Formatter<'_>) -> core::fmt::Result {
+        match self {
+            ParameterName::A(i) => write!(f, "a{i}"),
+            ParameterName::B(j) => write!(f, "b{j}"),
+            ParameterName::Bias => f.write_str("bias"),
+        }
     }
 }
 
@@ -160,7 +212,7 @@ impl<T: Scalar> OperatingPoint<T> {
     }
 }
 
-/// A read-only view of an ARX parameter vector `θ = [a…, b…(, c)]`.
+/// A read-only view of an ARX parameter vector `θ = [a…, b…(, bias)]`.
 ///
 /// # Examples
 ///
@@ -172,7 +224,7 @@ impl<T: Scalar> OperatingPoint<T> {
 /// let p = ArxParameters::new(orders, &theta).unwrap();
 /// assert_eq!(p.a(), &[-0.5]);
 /// assert_eq!(p.b(), &[1.0, 0.5]);
-/// assert_eq!(p.c(), Some(0.25));
+/// assert_eq!(p.bias(), Some(0.25));
 /// assert_eq!(p.a_at_one(), 0.5);
 /// assert_eq!(p.b_at_one(), 1.5);
 /// assert_eq!(p.static_gain(), Some(3.0));
@@ -212,8 +264,8 @@ impl<'a, T: Scalar> ArxParameters<'a, T> {
     pub fn b(&self) -> &'a [T] {
         &self.theta[self.orders.na..self.orders.na + self.orders.nb]
     }
-    /// The constant `c`, if the model has one.
-    pub fn c(&self) -> Option<T> {
+    /// The constant `bias`, if the model has one.
+    pub fn bias(&self) -> Option<T> {
         self.orders
             .constant
             .then(|| self.theta[self.orders.na + self.orders.nb])
@@ -237,277 +289,9 @@ impl<'a, T: Scalar> ArxParameters<'a, T> {
     }
 }
 
-/// The regressor of an ARX model, kept in two ring buffers.
-///
-/// `B` is the buffer type: a fixed array `[T; CAP]` for allocation-free use
-/// ([`ArxRegressor::fixed`]), or `Vec<T>` under the `alloc` feature
-/// ([`ArxRegressor::new`]) for orders known only at run time.
-///
-/// Values are stored in the chosen variables: with an [`OperatingPoint`],
-/// [`push_output`](Self::push_output) stores `y − y₀` and
-/// [`push_input`](Self::push_input) stores `u − u₀`.
-///
-/// # Examples
-///
-/// ```
-/// use selftune_core::{ArxOrders, ArxRegressor};
-///
-/// let orders = ArxOrders::new(2, 2, 1).unwrap();
-/// let mut reg = ArxRegressor::<f64, [f64; 8]>::fixed(orders).unwrap();
-/// reg.push_output(1.0);
-/// reg.push_input(10.0);
-/// reg.push_output(2.0);
-/// reg.push_input(20.0);
-/// let mut phi = [0.0; 4];
-/// reg.regressor(&mut phi);
-/// // [−y_t, −y_{t−1}, u_t, u_{t−1}] for predicting y_{t+1}
-/// assert_eq!(phi, [-2.0, -1.0, 20.0, 10.0]);
-/// ```
-#[derive(Debug, Clone)]
-pub struct ArxRegressor<T, B> {
-    orders: ArxOrders,
-    op: OperatingPoint<T>,
-    y: B,
-    u: B,
-    /// Index of the most recent output in `y`.
-    y_head: usize,
-    /// Index of the most recent input in `u`.
-    u_head: usize,
-}
-
-impl<T: Scalar, const CAP: usize> ArxRegressor<T, [T; CAP]> {
-    /// A regressor in fixed arrays of capacity `CAP`, absolute variables.
-    ///
-    /// # Errors
-    ///
-    /// [`ConfigError::CapacityExceeded`] if `CAP < max(na, nk + nb − 1)`.
-    pub fn fixed(orders: ArxOrders) -> Result<Self, ConfigError> {
-        Self::from_buffers(orders, [T::zero(); CAP], [T::zero(); CAP])
-    }
-}
-
-#[cfg(feature = "alloc")]
-impl<T: Scalar> ArxRegressor<T, alloc::vec::Vec<T>> {
-    /// A regressor with run-time sized buffers, absolute variables.
-    ///
-    /// # Errors
-    ///
-    /// None today (the buffers are sized from the orders); the `Result` keeps
-    /// the signature of [`fixed`](ArxRegressor::fixed).
-    pub fn new(orders: ArxOrders) -> Result<Self, ConfigError> {
-        let y = alloc::vec![T::zero(); orders.output_history()];
-        let u = alloc::vec![T::zero(); orders.input_history()];
-        Self::from_buffers(orders, y, u)
-    }
-}
-
-impl<T: Scalar, B: AsRef<[T]> + AsMut<[T]>> ArxRegressor<T, B> {
-    /// A regressor over caller-provided buffers (their contents are cleared to zero).
-    ///
-    /// # Errors
-    ///
-    /// [`ConfigError::CapacityExceeded`] if a buffer is shorter than the
-    /// history the orders need.
-    pub fn from_buffers(orders: ArxOrders, mut y: B, mut u: B) -> Result<Self, ConfigError> {
-        let (ny, nu) = (y.as_ref().len(), u.as_ref().len());
-        if ny < orders.output_history() {
-            return Err(ConfigError::CapacityExceeded {
-                field: "na",
-                needed: orders.output_history(),
-                capacity: ny,
-            });
-        }
-        if nu < orders.input_history() {
-            return Err(ConfigError::CapacityExceeded {
-                field: "nb",
-                needed: orders.input_history(),
-                capacity: nu,
-            });
-        }
-        y.as_mut().fill(T::zero());
-        u.as_mut().fill(T::zero());
-        Ok(Self {
-            orders,
-            op: OperatingPoint::absolute(),
-            y,
-            u,
-            y_head: 0,
-            u_head: 0,
-        })
-    }
-
-    /// The same regressor in deviation variables around `op`.
-    #[must_use]
-    pub fn with_operating_point(mut self, op: OperatingPoint<T>) -> Self {
-        self.op = op;
-        self
-    }
-
-    /// The orders.
-    pub fn orders(&self) -> ArxOrders {
-        self.orders
-    }
-
-    /// The operating point (the origin for absolute variables).
-    pub fn operating_point(&self) -> OperatingPoint<T> {
-        self.op
-    }
-
-    fn ny(&self) -> usize {
-        self.orders.output_history()
-    }
-
-    fn nu(&self) -> usize {
-        self.orders.input_history()
-    }
-
-    /// Records a measured output `y_t` (stored as `y_t − y₀`).
-    pub fn push_output(&mut self, y: T) {
-        let n = self.ny();
-        self.y_head = if self.y_head + 1 >= n {
-            0
-        } else {
-            self.y_head + 1
-        };
-        self.y.as_mut()[self.y_head] = y - self.op.y0;
-    }
-
-    /// Records an applied input `u_t` (stored as `u_t − u₀`).
-    pub fn push_input(&mut self, u: T) {
-        let n = self.nu();
-        self.u_head = if self.u_head + 1 >= n {
-            0
-        } else {
-            self.u_head + 1
-        };
-        self.u.as_mut()[self.u_head] = u - self.op.u0;
-    }
-
-    /// The output `lag` samples before the latest, in the regressor's variables
-    /// (`0` is the latest). Zero beyond the stored history.
-    pub fn output_lag(&self, lag: usize) -> T {
-        let n = self.ny();
-        if lag >= n {
-            return T::zero();
-        }
-        // (`y_head + n − lag` lies in `1..2n`: one subtraction, no division)
-        let i = self.y_head + n - lag;
-        self.y.as_ref()[if i >= n { i - n } else { i }]
-    }
-
-    /// The input `lag` samples before the latest, in the regressor's variables
-    /// (`0` is the latest). Zero beyond the stored history.
-    pub fn input_lag(&self, lag: usize) -> T {
-        let n = self.nu();
-        if lag >= n {
-            return T::zero();
-        }
-        let i = self.u_head + n - lag;
-        self.u.as_ref()[if i >= n { i - n } else { i }]
-    }
-
-    /// Writes the regressor for predicting the *next* output into `phi`:
-    /// `[−y_t … −y_{t−na+1}, u_{t+1−nk} … u_{t+2−nk−nb}(, 1)]`, where `y_t` and
-    /// `u_t` are the latest pushed values.
-    ///
-    /// # Panics
-    ///
-    /// If `phi.len() != orders.n_parameters()`.
-    pub fn regressor(&self, phi: &mut [T]) {
-        let o = self.orders;
-        assert_eq!(
-            phi.len(),
-            o.n_parameters(),
-            "regressor length must be na + nb (+1 with a constant)"
-        );
-        for (i, p) in phi[..o.na].iter_mut().enumerate() {
-            *p = -self.output_lag(i);
-        }
-        for (j, p) in phi[o.na..o.na + o.nb].iter_mut().enumerate() {
-            *p = self.input_lag(o.nk - 1 + j);
-        }
-        if o.constant {
-            phi[o.na + o.nb] = T::one();
-        }
-    }
-
-    /// The measurement `y` in the regressor's variables, `y − y₀`.
-    pub fn to_model_output(&self, y: T) -> T {
-        y - self.op.y0
-    }
-
-    /// The input `u` in the regressor's variables, `u − u₀`.
-    pub fn to_model_input(&self, u: T) -> T {
-        u - self.op.u0
-    }
-
-    /// Clears the history to zero (in the regressor's variables).
-    pub fn clear(&mut self) {
-        self.y.as_mut().fill(T::zero());
-        self.u.as_mut().fill(T::zero());
-    }
-
-    /// Fills the history as if the plant had rested at `(y, u)` forever
-    /// (absolute values; the operating point is subtracted).
-    pub fn fill(&mut self, y: T, u: T) {
-        let (dy, du) = (y - self.op.y0, u - self.op.u0);
-        self.y.as_mut().fill(dy);
-        self.u.as_mut().fill(du);
-    }
-}
-
 #[cfg(test)]
 mod tests {
     use super::*;
-
-    #[test]
-    fn regressor_follows_matlab_layout_with_delay() {
-        let o = ArxOrders::new(2, 2, 2).unwrap().with_constant(true);
-        let mut r = ArxRegressor::<f64, [f64; 4]>::fixed(o).unwrap();
-        for t in 1..=5 {
-            r.push_output(t as f64);
-            r.push_input(10.0 * t as f64);
-        }
-        let mut phi = [0.0; 5];
-        r.regressor(&mut phi);
-        // predicting y_6: −y5, −y4, u4, u3, 1
-        assert_eq!(phi, [-5.0, -4.0, 40.0, 30.0, 1.0]);
-    }
-
-    #[test]
-    fn deviation_variables_subtract_the_operating_point() {
-        let o = ArxOrders::new(1, 1, 1).unwrap();
-        let mut r = ArxRegressor::<f64, [f64; 2]>::fixed(o)
-            .unwrap()
-            .with_operating_point(OperatingPoint::new(400.0, 462.0).unwrap());
-        r.push_output(401.0);
-        r.push_input(460.0);
-        let mut phi = [0.0; 2];
-        r.regressor(&mut phi);
-        assert_eq!(phi, [-1.0, -2.0]);
-        r.fill(400.0, 462.0);
-        r.regressor(&mut phi);
-        assert_eq!(phi, [0.0, 0.0]);
-    }
-
-    #[test]
-    fn history_starts_at_zero_and_capacity_is_checked() {
-        let o = ArxOrders::new(4, 5, 1).unwrap();
-        let r = ArxRegressor::<f64, [f64; 5]>::fixed(o).unwrap();
-        let mut phi = [1.0; 9];
-        r.regressor(&mut phi);
-        assert!(phi.iter().all(|&v| v == 0.0));
-        let err = ArxRegressor::<f64, [f64; 4]>::fixed(o).unwrap_err();
-        assert_eq!(
-            err,
-            ConfigError::CapacityExceeded {
-                field: "nb",
-                needed: 5,
-                capacity: 4
-            }
-        );
-        assert_eq!(o.first_complete_sample(), 5);
-    }
 
     #[test]
     fn orders_reject_zero() {

@@ -31,10 +31,6 @@ pub trait ControllerError: core::fmt::Debug {
 pub enum ControllerErrorKind {
     /// The reference or the measurement is not finite and the controller does not hold.
     NonFiniteInput,
-    /// The estimator refused the sample.
-    Estimator,
-    /// The design step failed (for example a singular Diophantine equation).
-    Design,
     /// Another error.
     Other,
 }
@@ -50,6 +46,17 @@ impl ControllerError for ControllerErrorKind {
         *self
     }
 }
+
+impl core::fmt::Display for ControllerErrorKind {
+    fn fmt(&self, f: &mut core::fmt::Formatter<'_>) -> core::fmt::Result {
+        f.write_str(match self {
+            ControllerErrorKind::NonFiniteInput => "the reference or the measurement is not finite",
+            ControllerErrorKind::Other => "controller error",
+        })
+    }
+}
+
+impl core::error::Error for ControllerErrorKind {}
 
 crate::flags::flag_set! {
     /// Per-step health of a controller (a small bit set).
@@ -146,7 +153,8 @@ pub trait Controller<T: Scalar = f64> {
     }
 
     /// The model parameters an adaptive controller currently uses
-    /// (`a1…a_na, b0…b_{nb−1}[, c]` for an ARX model); empty by default.
+    /// (`a1…a_na, b0…b_{nb−1}[, bias]` for an ARX model, named by
+    /// [`ArxOrders::parameter_name`](crate::ArxOrders::parameter_name)); empty by default.
     fn estimates(&self) -> &[T] {
         &[]
     }

@@ -55,17 +55,18 @@ impl EstimatorError for EstimatorErrorKind {
     }
 }
 
-/// Returned by a provided method an implementation does not support.
-#[derive(Debug, Clone, Copy, PartialEq, Eq, Hash, Default)]
-pub struct Unsupported;
-
-impl core::fmt::Display for Unsupported {
+impl core::fmt::Display for EstimatorErrorKind {
     fn fmt(&self, f: &mut core::fmt::Formatter<'_>) -> core::fmt::Result {
-        f.write_str("not supported by this implementation")
+        f.write_str(match self {
+            EstimatorErrorKind::NonFiniteSample => "the sample is not finite",
+            EstimatorErrorKind::DimensionMismatch => "the regressor has the wrong length",
+            EstimatorErrorKind::NumericalFailure => "the update failed numerically",
+            EstimatorErrorKind::Other => "estimator error",
+        })
     }
 }
 
-impl core::error::Error for Unsupported {}
+impl core::error::Error for EstimatorErrorKind {}
 
 crate::flags::flag_set! {
     /// Per-step flags an estimator raises (a small bit set).
@@ -138,8 +139,9 @@ impl<T: Scalar> Diagnostics<T> {
 /// An online estimator of `θ` in `y_t = φ_tᵀ θ + e_t`.
 ///
 /// Required: [`update`](Self::update), [`parameters`](Self::parameters) and
-/// [`reset`](Self::reset). The rest is provided; implementations with a
-/// covariance, diagnostics or a freeze switch override those methods.
+/// [`reset`](Self::reset). The rest is provided; implementations that
+/// report [`diagnostics`](Self::diagnostics) override it. A covariance and a
+/// freeze switch are the extension traits [`Covariance`] and [`Freeze`].
 ///
 /// # Examples
 ///
@@ -217,43 +219,97 @@ pub trait Estimator<T: Scalar = f64> {
         y - self.predict(phi)
     }
 
-    /// Copies the covariance `P` (row-major, `n × n`) into `out`.
-    ///
-    /// # Errors
-    ///
-    /// [`Unsupported`] where the estimator has no covariance (the default).
-    ///
-    /// # Panics
-    ///
-    /// Implementations panic if `out.len() != n²`.
-    fn covariance(&self, out: &mut [T]) -> Result<(), Unsupported> {
-        let _ = out;
-        Err(Unsupported)
-    }
-
     /// What the estimator reports about its last update.
     fn diagnostics(&self) -> Diagnostics<T> {
         Diagnostics::new()
     }
 
-    /// Enables (`true`) or freezes (`false`) adaptation. A frozen estimator
-    /// still returns the a-priori error from `update` but changes nothing.
-    ///
-    /// # Errors
-    ///
-    /// [`Unsupported`] where the implementation cannot freeze (the default).
-    fn set_adaptation(&mut self, enabled: bool) -> Result<(), Unsupported> {
-        let _ = enabled;
-        Err(Unsupported)
-    }
-
-    /// Whether adaptation is enabled (`true` unless frozen).
-    fn adaptation_enabled(&self) -> bool {
-        true
-    }
 }
 
-macro_rules! forward_estimator {
+/// An estimator with a covariance `P` (RLS and its variants, the Kalman filter).
+///
+/// # Examples
+///
+/// ```
+/// use selftune_core::{Covariance, Estimator, EstimatorErrorKind};
+///
+/// /// Scalar RLS without forgetting: θ̂ = mean of y/φ weighted by φ².
+/// struct Scalar1 { theta: [f64; 1], p: f64 }
+/// impl Estimator for Scalar1 {
+///     type Error = EstimatorErrorKind;
+///     fn update(&mut self, phi: &[f64], y: f64) -> Result<f64, Self::Error> {
+///         let e = y - self.predict(phi);
+///         let k = self.p * phi[0] / (1.0 + phi[0] * self.p * phi[0]);
+///         self.theta[0] += k * e;
+///         self.p -= k * phi[0] * self.p;
+///         Ok(e)
+///     }
+///     fn parameters(&self) -> &[f64] { &self.theta }
+///     fn reset(&mut self) { *self = Scalar1 { theta: [0.0], p: 100.0 }; }
+/// }
+/// impl Covariance for Scalar1 {
+///     fn covariance(&self, out: &mut [f64]) { out[0] = self.p; }
+/// }
+///
+/// let mut est = Scalar1 { theta: [0.0], p: 100.0 };
+/// est.update(&[1.0], 2.0).unwrap();
+/// let mut p = [0.0];
+/// est.covariance(&mut p);
+/// assert!((p[0] - 100.0 / 101.0).abs() < 1e-12);
+/// ```
+pub trait Covariance<T: Scalar = f64>: Estimator<T> {
+    /// Copies the covariance `P` (row-major, `n × n`) into `out`, without allocating.
+    ///
+    /// # Panics
+    ///
+    /// Implementations panic if `out.len() != n²`.
+    fn covariance(&self, out: &mut [T]);
+}
+
+/// An estimator whose adaptation can be frozen: a frozen estimator still
+/// returns the a-priori error from `update`, raises
+/// [`EstimatorFlags::FROZEN`] and changes nothing else.
+///
+/// # Examples
+///
+/// ```
+/// use selftune_core::{Estimator, EstimatorErrorKind, Freeze};
+///
+/// struct Mean { theta: [f64; 1], n: f64, frozen: bool }
+/// impl Estimator for Mean {
+///     type Error = EstimatorErrorKind;
+///     fn update(&mut self, phi: &[f64], y: f64) -> Result<f64, Self::Error> {
+///         let e = y - self.predict(phi);
+///         if !self.frozen {
+///             self.n += 1.0;
+///             self.theta[0] += e / self.n;
+///         }
+///         Ok(e)
+///     }
+///     fn parameters(&self) -> &[f64] { &self.theta }
+///     fn reset(&mut self) { self.theta = [0.0]; self.n = 0.0; }
+/// }
+/// impl Freeze for Mean {
+///     fn set_adaptation(&mut self, enabled: bool) { self.frozen = !enabled; }
+///     fn adaptation_enabled(&self) -> bool { !self.frozen }
+/// }
+///
+/// let mut est = Mean { theta: [0.0], n: 0.0, frozen: false };
+/// est.update(&[1.0], 2.0).unwrap();
+/// est.set_adaptation(false);
+/// assert_eq!(est.update(&[1.0], 4.0).unwrap(), 2.0); // the error, but no update
+/// assert_eq!(est.parameters(), &[2.0]);
+/// assert!(!est.adaptation_enabled());
+/// ```
+pub trait Freeze<T: Scalar = f64>: Estimator<T> {
+    /// Enables (`true`) or freezes (`false`) adaptation.
+    fn set_adaptation(&mut self, enabled: bool);
+
+    /// Whether adaptation is enabled (`true` unless frozen).
+    fn adaptation_enabled(&self) -> bool;
+}
+
+macro_rules! forward {
     ($($ptr:ty),*) => {$(
         impl<T: Scalar, E: Estimator<T> + ?Sized> Estimator<T> for $ptr {
             type Error = E::Error;
@@ -272,13 +328,22 @@ macro_rules! forward_estimator {
             fn predict(&self, phi: &[T]) -> T {
                 (**self).predict(phi)
             }
-            fn covariance(&self, out: &mut [T]) -> Result<(), Unsupported> {
-                (**self).covariance(out)
+            fn residual(&self, phi: &[T], y: T) -> T {
+                (**self).residual(phi, y)
             }
             fn diagnostics(&self) -> Diagnostics<T> {
                 (**self).diagnostics()
             }
-            fn set_adaptation(&mut self, enabled: bool) -> Result<(), Unsupported> {
+        }
+
+        impl<T: Scalar, E: Covariance<T> + ?Sized> Covariance<T> for $ptr {
+            fn covariance(&self, out: &mut [T]) {
+                (**self).covariance(out)
+            }
+        }
+
+        impl<T: Scalar, E: Freeze<T> + ?Sized> Freeze<T> for $ptr {
+            fn set_adaptation(&mut self, enabled: bool) {
                 (**self).set_adaptation(enabled)
             }
             fn adaptation_enabled(&self) -> bool {
@@ -288,6 +353,6 @@ macro_rules! forward_estimator {
     )*};
 }
 
-forward_estimator!(&mut E);
+forward!(&mut E);
 #[cfg(feature = "alloc")]
-forward_estimator!(alloc::boxed::Box<E>);
+forward!(alloc::boxed::Box<E>);

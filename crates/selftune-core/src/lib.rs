@@ -10,12 +10,28 @@
 //! adaptive law learns from what the plant saw.
 //!
 //! This crate holds only the contracts and the small, allocation-free types
-//! at their boundary (slices, [`ArxOrders`], [`ArxRegressor`], error kinds). It is
-//! `#![no_std]`, forbids `unsafe` and depends on `num-traits` alone, so a
-//! controller written against it runs on a microcontroller as well as in the
-//! simulator. Implementations live in other crates (`selftune-rls`,
-//! `selftune-control`, `selftune-plants`); no type of a linear-algebra crate
-//! crosses these traits.
+//! at their boundary. It is `#![no_std]`, forbids `unsafe` and depends on
+//! `num-traits` alone, so a controller written against it runs on a
+//! microcontroller as well as in the simulator. No type of a linear-algebra
+//! crate crosses these traits.
+//!
+//! # What lives where
+//!
+//! - [`plant`]: [`Plant`] and its capabilities [`Exogenous`] (signals by name),
+//!   [`IntegrationStep`] (a changeable internal step) and [`SteadyState`];
+//! - [`estimator`]: [`Estimator`] and its capabilities [`Covariance`] and
+//!   [`Freeze`], with [`Diagnostics`] and [`EstimatorFlags`];
+//! - [`controller`]: [`Controller`] and [`Health`];
+//! - [`arx`]: the model structure [`ArxOrders`], the parameter view
+//!   [`ArxParameters`], the names of θ's entries ([`ParameterName`]) and
+//!   [`OperatingPoint`];
+//! - [`regressor`]: [`ArxRegressor`], the one regressor `φ` every user builds;
+//! - [`error`]: [`ConfigError`], refused configurations of these types.
+//!
+//! Implementations live elsewhere: estimators in `selftune-rls`, laws and the
+//! regulator in `selftune-control`, plants and their RK4 integrator in
+//! `selftune-plants`. A missing capability is a compile error: a plant without
+//! exogenous signals simply does not implement [`Exogenous`].
 //!
 //! Every trait is generic over the scalar `T: num_traits::Float`, `f64` by
 //! default, so `f32` targets work.
@@ -63,17 +79,16 @@ mod flags;
 #[doc(hidden)]
 pub mod kernel;
 pub mod plant;
+pub mod regressor;
 
-pub use arx::{ArxOrders, ArxParameters, ArxRegressor, OperatingPoint};
+pub use arx::{ArxOrders, ArxParameters, OperatingPoint, ParameterName};
 pub use controller::{Controller, ControllerError, ControllerErrorKind, Health};
 pub use error::ConfigError;
 pub use estimator::{
-    Diagnostics, Estimator, EstimatorError, EstimatorErrorKind, EstimatorFlags, Unsupported,
+    Covariance, Diagnostics, Estimator, EstimatorError, EstimatorErrorKind, EstimatorFlags, Freeze,
 };
-pub use plant::{
-    rk4_step, ContinuousPlant, Equilibrium, Plant, PlantError, PlantErrorKind, Rk4, Rk4Work,
-    SteadyState,
-};
+pub use plant::{Exogenous, IntegrationStep, Plant, PlantError, PlantErrorKind, SteadyState};
+pub use regressor::ArxRegressor;
 
 /// The scalar every selftune trait is generic over: `f64` by default, `f32` on small targets.
 ///

@@ -2,21 +2,23 @@
 //! tests and examples, since an estimator run on it must recover θ.
 //!
 //! ```text
-//! A(q⁻¹) y_t = B(q⁻¹) u_{t−nk} + c + d + e_t,   e_t ~ N(0, σ²) (optional, seeded)
+//! A(q⁻¹) y_t = B(q⁻¹) u_{t−nk} + bias + d + e_t,   e_t ~ N(0, σ²) (optional, seeded)
 //! ```
 //!
-//! with θ laid out as in [`ArxParameters`] (`[a1…a_na, b0…b_{nb−1}(, c)]`) and
+//! with θ laid out as in [`ArxParameters`] (`[a1…a_na, b0…b_{nb−1}(, bias)]`) and
 //! `d` the exogenous signal `offset` (a step load disturbance, zero by default).
 //! One [`Plant::step`] is one sample: `dt` must equal the plant's sample time.
 
 use rand::SeedableRng;
 use rand_chacha::ChaCha8Rng;
 use rand_distr::{Distribution, Normal};
-use selftune_core::{ArxOrders, ArxParameters, ArxRegressor, Plant, PlantErrorKind, SteadyState};
+use selftune_core::{
+    ArxOrders, ArxParameters, ArxRegressor, Exogenous, Plant, PlantErrorKind, SteadyState,
+};
 
 use crate::error::{positive, Error, ParameterError};
 
-/// A discrete ARX plant `A(q⁻¹) y = B(q⁻¹) u_{t−nk} + c + d + e` with known θ.
+/// A discrete ARX plant `A(q⁻¹) y = B(q⁻¹) u_{t−nk} + bias + d + e` with known θ.
 ///
 /// It starts at rest (zero history) unless put into a steady state with
 /// [`SteadyState::initialize_steady_state`].
@@ -137,7 +139,7 @@ impl ArxPlant {
     }
 
     fn constant(&self) -> f64 {
-        self.parameters().c().unwrap_or(0.0) + self.offset
+        self.parameters().bias().unwrap_or(0.0) + self.offset
     }
 }
 
@@ -186,7 +188,9 @@ impl Plant<f64> for ArxPlant {
     fn output_names(&self) -> &[&'static str] {
         &["y"]
     }
+}
 
+impl Exogenous<f64> for ArxPlant {
     fn exogenous_names(&self) -> &[&'static str] {
         &["offset"]
     }

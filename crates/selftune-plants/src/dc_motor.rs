@@ -1,5 +1,5 @@
-//! A permanent-magnet DC motor: a small physical plant built on the core's
-//! [`Rk4`] and [`ContinuousPlant`]/[`Equilibrium`] traits.
+//! A permanent-magnet DC motor: a small physical plant built on this crate's
+//! [`Rk4`] and the [`ContinuousPlant`]/[`Equilibrium`] traits.
 //!
 //! ```text
 //! L di/dt = V − R i − K ω          (armature)
@@ -9,7 +9,9 @@
 //! Input: the armature voltage `V`; controlled output: the speed ω (rad/s);
 //! exogenous: `load_torque`. Steady state: `ω = (K V − R T) / (R b + K²)`.
 
-use selftune_core::{ContinuousPlant, Equilibrium, PlantErrorKind, Rk4};
+use selftune_core::PlantErrorKind;
+
+use crate::{ContinuousPlant, Equilibrium, Rk4};
 
 use crate::error::{non_negative, positive, Error};
 
@@ -101,24 +103,21 @@ impl DcMotorModel {
     }
 }
 
-impl ContinuousPlant<f64> for DcMotorModel {
+impl ContinuousPlant<f64, 2> for DcMotorModel {
     type Error = PlantErrorKind;
 
-    fn n_states(&self) -> usize {
-        2
-    }
-
-    fn derivative(&self, x: &[f64], u: f64, dx: &mut [f64]) {
+    #[inline]
+    fn derivative(&self, x: &[f64; 2], u: f64, dx: &mut [f64; 2]) {
         let p = &self.p;
         dx[0] = (u - p.resistance * x[0] - p.motor_constant * x[1]) / p.inductance;
         dx[1] = (p.motor_constant * x[0] - p.friction * x[1] - p.load_torque) / p.inertia;
     }
 
-    fn output(&self, x: &[f64], _u: f64) -> f64 {
+    fn output(&self, x: &[f64; 2], _u: f64) -> f64 {
         x[1]
     }
 
-    fn outputs(&self, x: &[f64], _u: f64, out: &mut [f64]) {
+    fn outputs(&self, x: &[f64; 2], _u: f64, out: &mut [f64]) {
         out[0] = x[1];
         out[1] = x[0];
     }
@@ -150,8 +149,8 @@ impl ContinuousPlant<f64> for DcMotorModel {
     }
 }
 
-impl Equilibrium<f64> for DcMotorModel {
-    fn equilibrium(&self, u: f64, x: &mut [f64]) -> Result<(), PlantErrorKind> {
+impl Equilibrium<f64, 2> for DcMotorModel {
+    fn equilibrium(&self, u: f64, x: &mut [f64; 2]) -> Result<(), PlantErrorKind> {
         let p = &self.p;
         let k = p.motor_constant;
         let w = (k * u - p.resistance * p.load_torque) / (p.resistance * p.friction + k * k);

@@ -12,7 +12,7 @@
 
 use std::collections::VecDeque;
 
-use selftune_core::{Plant, PlantErrorKind, SteadyState};
+use selftune_core::{Exogenous, Plant, PlantErrorKind, SteadyState};
 
 use crate::error::{non_negative, positive, Error, ParameterError};
 
@@ -161,7 +161,9 @@ impl Plant<f64> for Fopdt {
     fn output_names(&self) -> &[&'static str] {
         &["y"]
     }
+}
 
+impl Exogenous<f64> for Fopdt {
     fn exogenous_names(&self) -> &[&'static str] {
         &["disturbance"]
     }

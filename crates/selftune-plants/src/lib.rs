@@ -7,18 +7,30 @@
 //!   solver, linearization and sampled linear model.
 //! - [`ArxPlant`]: a discrete ARX plant with known θ and optional seeded noise.
 //! - [`Fopdt`]: first order plus dead time, solved exactly.
-//! - [`DcMotor`]: a DC motor, the core's [`Rk4`](selftune_core::Rk4) over
-//!   [`DcMotorModel`].
+//! - [`DcMotor`]: a DC motor, [`Rk4`] over [`DcMotorModel`].
 //!
-//! Every plant implements [`Plant`](selftune_core::Plant) and
-//! [`SteadyState`](selftune_core::SteadyState); errors are typed
+//! # What lives where
+//!
+//! - `rk4`: the one integrator of every continuous plant — [`rk4_step`] on
+//!   fixed arrays, [`substeps`] (a hold interval split into equal steps) and
+//!   [`Rk4`], which turns a [`ContinuousPlant`] into a sampled plant;
+//! - `continuous`: [`ContinuousPlant`] (`dx/dt = f(x, u)` with `N` states) and
+//!   [`Equilibrium`];
+//! - [`dwig`]: the reference plant (model, parameters, sensor, steady state,
+//!   linearization), stepped by the same [`rk4_step`];
+//! - `arx_plant`, `fopdt`, `dc_motor`: the small plants; `error`: their errors.
+//!
+//! Every plant implements [`Plant`](selftune_core::Plant),
+//! [`Exogenous`](selftune_core::Exogenous) and
+//! [`SteadyState`](selftune_core::SteadyState); the DWIG and [`Rk4`] also
+//! [`IntegrationStep`](selftune_core::IntegrationStep). Errors are typed
 //! ([`Error`], [`ParameterError`]) and map onto the core's
 //! [`PlantErrorKind`](selftune_core::PlantErrorKind).
 //!
 //! # Example
 //!
 //! ```
-//! use selftune_core::{Plant, SteadyState};
+//! use selftune_core::{Exogenous, Plant, SteadyState};
 //! use selftune_plants::{Dwig, Sensor};
 //!
 //! let mut dwig = Dwig::reference().with_sensor(Sensor::MovingRms);
@@ -34,13 +46,16 @@
 #![allow(clippy::needless_range_loop)]
 
 mod arx_plant;
+mod continuous;
 mod dc_motor;
 pub mod dwig;
 mod error;
 mod fopdt;
 mod linalg;
+mod rk4;
 
 pub use arx_plant::ArxPlant;
+pub use continuous::{ContinuousPlant, Equilibrium};
 pub use dc_motor::{DcMotor, DcMotorModel, DcMotorParameters};
 pub use dwig::{
     Dwig, DwigCircuit, DwigModel, DwigParameters, InductanceMatrix, Linearization, PowerFlows,
@@ -49,3 +64,4 @@ pub use dwig::{
 pub use error::{Error, ParameterError};
 pub use fopdt::Fopdt;
 pub use linalg::Root;
+pub use rk4::{rk4_step, substeps, Rk4};

@@ -11,7 +11,9 @@
 //! dω/dt  = (p/J_m) (T_m − Te − F ω/p)
 //! ```
 
-use selftune_core::{ContinuousPlant, PlantErrorKind};
+use selftune_core::PlantErrorKind;
+
+use crate::ContinuousPlant;
 
 use super::params::DwigCircuit;
 use crate::error::ParameterError;
@@ -267,33 +269,21 @@ impl DwigModel {
     }
 }
 
-impl ContinuousPlant<f64> for DwigModel {
+impl ContinuousPlant<f64, N_STATES> for DwigModel {
     type Error = PlantErrorKind;
 
-    fn n_states(&self) -> usize {
-        N_STATES
-    }
-
     #[inline(always)]
-    fn derivative(&self, x: &[f64], u: f64, dx: &mut [f64]) {
-        let mut xa = [0.0; N_STATES];
-        xa.copy_from_slice(&x[..N_STATES]);
-        let mut d = [0.0; N_STATES];
-        self.rhs(&xa, u, &mut d);
-        dx[..N_STATES].copy_from_slice(&d);
+    fn derivative(&self, x: &[f64; N_STATES], u: f64, dx: &mut [f64; N_STATES]) {
+        self.rhs(x, u, dx);
     }
 
-    fn output(&self, x: &[f64], _u: f64) -> f64 {
-        let mut xa = [0.0; N_STATES];
-        xa.copy_from_slice(&x[..N_STATES]);
-        self.terminal_voltage(&xa)
+    fn output(&self, x: &[f64; N_STATES], _u: f64) -> f64 {
+        self.terminal_voltage(x)
     }
 
-    fn outputs(&self, x: &[f64], u: f64, out: &mut [f64]) {
-        let mut xa = [0.0; N_STATES];
-        xa.copy_from_slice(&x[..N_STATES]);
-        let y = self.terminal_voltage(&xa);
-        super::write_outputs(self, &xa, u, y, out);
+    fn outputs(&self, x: &[f64; N_STATES], u: f64, out: &mut [f64]) {
+        let y = self.terminal_voltage(x);
+        super::write_outputs(self, x, u, y, out);
     }
 
     fn output_names(&self) -> &[&'static str] {

@@ -1,7 +1,7 @@
 //! [`Dwig`]: the DWIG model integrated by fixed-step RK4 behind the sampled `Plant` trait.
 
-use selftune_core::plant::substeps;
-use selftune_core::{Plant, PlantErrorKind, SteadyState};
+use crate::{rk4_step, substeps};
+use selftune_core::{Exogenous, IntegrationStep, Plant, PlantErrorKind, SteadyState};
 
 use super::linear::{Linearization, SampledModel};
 use super::model::{DwigModel, PowerFlows, N_STATES};
@@ -402,29 +402,11 @@ impl Dwig {
     }
 }
 
-/// One classical RK4 step on fixed arrays (the core's `rk4_step` works on
-/// slices through `ContinuousPlant`; this is the same scheme without the
-/// slice-to-array copies, so the hot loop matches a hand-written one).
+/// One RK4 step of the DWIG's equations: the crate's one [`rk4_step`] over
+/// [`DwigModel::rhs`], inlined into the hot loop.
 #[inline(always)]
 fn rk4(m: &DwigModel, x: &mut [f64; N_STATES], u: f64, h: f64) {
-    let (mut k1, mut k2, mut k3, mut k4) = (
-        [0.0; N_STATES],
-        [0.0; N_STATES],
-        [0.0; N_STATES],
-        [0.0; N_STATES],
-    );
-    let half = 0.5 * h;
-    m.rhs(x, u, &mut k1);
-    let t: [f64; N_STATES] = core::array::from_fn(|i| x[i] + half * k1[i]);
-    m.rhs(&t, u, &mut k2);
-    let t: [f64; N_STATES] = core::array::from_fn(|i| x[i] + half * k2[i]);
-    m.rhs(&t, u, &mut k3);
-    let t: [f64; N_STATES] = core::array::from_fn(|i| x[i] + h * k3[i]);
-    m.rhs(&t, u, &mut k4);
-    let sixth = h / 6.0;
-    for i in 0..N_STATES {
-        x[i] += sixth * (k1[i] + 2.0 * (k2[i] + k3[i]) + k4[i]);
-    }
+    rk4_step(|x, dx| m.rhs(x, u, dx), x, h);
 }
 
 impl Plant<f64> for Dwig {
@@ -468,7 +450,12 @@ impl Plant<f64> for Dwig {
     fn input_name(&self) -> &'static str {
         "excitation_voltage"
     }
+    fn integration_step(&self) -> Option<f64> {
+        Some(self.h)
+    }
+}
 
+impl Exogenous<f64> for Dwig {
     fn exogenous_names(&self) -> &[&'static str] {
         &EXOGENOUS_NAMES
     }
@@ -488,11 +475,9 @@ impl Plant<f64> for Dwig {
             _ => Err(PlantErrorKind::UnknownSignal),
         }
     }
+}
 
-    fn integration_step(&self) -> Option<f64> {
-        Some(self.h)
-    }
-
+impl IntegrationStep<f64> for Dwig {
     fn set_integration_step(&mut self, h: f64) -> Result<(), PlantErrorKind> {
         self.set_step(h).map_err(Into::into)
     }
