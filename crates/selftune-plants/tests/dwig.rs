@@ -6,6 +6,8 @@ use selftune_core::{Plant, PlantError, PlantErrorKind, SteadyState};
 use selftune_plants::{
     Dwig, DwigCircuit, DwigParameters, Error, InductanceMatrix, Sensor, N_STATES, OUTPUT_NAMES,
 };
+use selftune_core::Exogenous;
+use selftune_core::IntegrationStep;
 
 const U0: f64 = 462.0;
 
@@ -416,7 +418,7 @@ proptest! {
 
 #[test]
 fn the_model_under_the_core_rk4_gives_the_same_trajectory() {
-    use selftune_core::Rk4;
+    use selftune_plants::Rk4;
     let mut d = Dwig::reference();
     d.set_mechanical_torque(39.6).unwrap();
     let mut r = Rk4::new(d.model().clone(), *d.state(), 5e-5).unwrap();

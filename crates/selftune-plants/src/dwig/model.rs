@@ -41,12 +41,11 @@ pub const STATE_NAMES: [&str; N_STATES] = [
 /// # Examples
 ///
 /// ```
-/// use selftune_core::ContinuousPlant;
-/// use selftune_plants::{Dwig, DwigModel};
+/// use selftune_plants::{ContinuousPlant, Dwig, DwigModel};
 ///
 /// let dwig = Dwig::reference();
 /// let model: &DwigModel = dwig.model();
-/// let mut dx = [0.0; 7];
+/// let mut dx = [0.0f64; 7];
 /// model.derivative(dwig.state(), 462.0, &mut dx);
 /// // At the operating point every derivative vanishes.
 /// assert!(dx.iter().all(|d| d.abs() < 1e-6));
