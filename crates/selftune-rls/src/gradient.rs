@@ -12,7 +12,7 @@
 //! Goodwin & Sin, *Adaptive Filtering, Prediction and Control*, ch. 3). Slow
 //! on poorly conditioned regressors; robust and cheap.
 
-use selftune_core::{Diagnostics, Estimator, EstimatorFlags, Scalar, Unsupported};
+use selftune_core::{Diagnostics, Estimator, EstimatorFlags, Freeze, Scalar};
 
 use crate::builder::{check_nonneg, resolve_theta0};
 use crate::defaults;
@@ -206,10 +206,11 @@ impl<T: Scalar> Estimator<T> for NormalizedGradient<T> {
     fn diagnostics(&self) -> Diagnostics<T> {
         self.diag
     }
+}
 
-    fn set_adaptation(&mut self, enabled: bool) -> Result<(), Unsupported> {
+impl<T: Scalar> Freeze<T> for NormalizedGradient<T> {
+    fn set_adaptation(&mut self, enabled: bool) {
         self.adapting = enabled;
-        Ok(())
     }
 
     fn adaptation_enabled(&self) -> bool {

@@ -16,7 +16,7 @@
 //! a [`Guard`], a [`CovarianceReset`] and a dead zone.
 
 use faer::Mat;
-use selftune_core::{Diagnostics, Estimator, EstimatorFlags, Scalar, Unsupported};
+use selftune_core::{Covariance, Diagnostics, Estimator, EstimatorFlags, Freeze, Scalar};
 
 use crate::builder::{fresh_diagnostics, RlsBuilder};
 use crate::covariance;
@@ -457,24 +457,25 @@ impl<T: Scalar> Estimator<T> for Rls<T> {
         self.adapting = true;
         self.diag = fresh_diagnostics(&self.p, Some(self.config.lambda));
     }
-
-    /// # Panics
-    ///
-    /// If `out.len() != n²`.
-    fn covariance(&self, out: &mut [T]) -> Result<(), Unsupported> {
-        let n = self.theta.len();
-        assert_eq!(out.len(), n * n, "covariance output must hold n² values");
-        kernel::copy_row_major(&self.p, out);
-        Ok(())
-    }
-
     fn diagnostics(&self) -> Diagnostics<T> {
         self.diag
     }
+}
 
-    fn set_adaptation(&mut self, enabled: bool) -> Result<(), Unsupported> {
+impl<T: Scalar> Covariance<T> for Rls<T> {
+    /// # Panics
+    ///
+    /// If `out.len() != n²`.
+    fn covariance(&self, out: &mut [T]) {
+        let n = self.theta.len();
+        assert_eq!(out.len(), n * n, "covariance output must hold n² values");
+        kernel::copy_row_major(&self.p, out);
+    }
+}
+
+impl<T: Scalar> Freeze<T> for Rls<T> {
+    fn set_adaptation(&mut self, enabled: bool) {
         self.adapting = enabled;
-        Ok(())
     }
 
     fn adaptation_enabled(&self) -> bool {

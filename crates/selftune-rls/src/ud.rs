@@ -21,7 +21,7 @@
 //! `U D Uᵀ`), computed in `f64`.
 
 use faer::{Mat, Side};
-use selftune_core::{Diagnostics, Estimator, EstimatorFlags, Scalar, Unsupported};
+use selftune_core::{Covariance, Diagnostics, Estimator, EstimatorFlags, Freeze, Scalar};
 
 use crate::builder::{resolve_lambda, resolve_theta0, LambdaSpec};
 use crate::covariance::InitialCovariance;
@@ -89,14 +89,14 @@ impl<T: Scalar> UdRlsBuilder<T> {
     /// # Examples
     ///
     /// ```
-    /// use selftune_core::Estimator;
+    /// use selftune_core::Covariance;
     /// use selftune_rls::UdRls;
     ///
     /// let est: UdRls = UdRls::builder(2)
     ///     .initial_covariance(&[4.0, 1.0, 1.0, 2.0])
     ///     .build()?;
     /// let mut p = [0.0; 4];
-    /// est.covariance(&mut p).unwrap();
+    /// est.covariance(&mut p);
     /// for (a, b) in p.iter().zip([4.0, 1.0, 1.0, 2.0]) { assert!((a - b).abs() < 1e-12); }
     /// # Ok::<(), Box<dyn std::error::Error>>(())
     /// ```
@@ -413,13 +413,21 @@ impl<T: Scalar> Estimator<T> for UdRls<T> {
         self.adapting = true;
         self.diag = Diagnostics::new();
     }
+    fn diagnostics(&self) -> Diagnostics<T> {
+        let mut d = self.diag;
+        d.trace_p = Some(self.trace());
+        d.forgetting_factor = Some(self.lambda);
+        d
+    }
+}
 
+impl<T: Scalar> Covariance<T> for UdRls<T> {
     /// `P = U D Uᵀ`, evaluated on the upper triangle and mirrored.
     ///
     /// # Panics
     ///
     /// If `out.len() != n²`.
-    fn covariance(&self, out: &mut [T]) -> Result<(), Unsupported> {
+    fn covariance(&self, out: &mut [T]) {
         let n = self.theta.len();
         assert_eq!(out.len(), n * n, "covariance output must hold n² values");
         for i in 0..n {
@@ -434,19 +442,12 @@ impl<T: Scalar> Estimator<T> for UdRls<T> {
                 out[j * n + i] = s;
             }
         }
-        Ok(())
     }
+}
 
-    fn diagnostics(&self) -> Diagnostics<T> {
-        let mut d = self.diag;
-        d.trace_p = Some(self.trace());
-        d.forgetting_factor = Some(self.lambda);
-        d
-    }
-
-    fn set_adaptation(&mut self, enabled: bool) -> Result<(), Unsupported> {
+impl<T: Scalar> Freeze<T> for UdRls<T> {
+    fn set_adaptation(&mut self, enabled: bool) {
         self.adapting = enabled;
-        Ok(())
     }
 
     fn adaptation_enabled(&self) -> bool {

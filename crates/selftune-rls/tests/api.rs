@@ -7,14 +7,39 @@ mod common;
 use common::*;
 use proptest::prelude::*;
 use selftune_core::{
-    ArxOrders, Estimator, EstimatorError, EstimatorErrorKind, EstimatorFlags, OperatingPoint,
+    ArxOrders, Covariance, Estimator, EstimatorError, EstimatorErrorKind, EstimatorFlags, Freeze,
+    OperatingPoint,
 };
 use selftune_rls::{
     batch, CovarianceReset, Forgetting, Guard, KalmanEstimator, NormalizedGradient, Rls, RlsError,
     UdRls,
 };
 
-fn all_estimators(n: usize) -> Vec<Box<dyn Estimator<f64, Error = RlsError>>> {
+/// An estimator under test: every one can freeze; `covariance_into` copies
+/// `P` and returns `true` where there is one (the [`Covariance`] capability).
+trait UnderTest: Freeze<f64> + Estimator<f64, Error = RlsError> {
+    fn covariance_into(&self, out: &mut [f64]) -> bool;
+}
+
+macro_rules! under_test {
+    ($($t:ty => $cov:expr),*) => {$(
+        impl UnderTest for $t {
+            fn covariance_into(&self, out: &mut [f64]) -> bool {
+                let copy: fn(&Self, &mut [f64]) -> bool = $cov;
+                copy(self, out)
+            }
+        }
+    )*};
+}
+
+under_test!(
+    Rls => |e, out| { e.covariance(out); true },
+    UdRls => |e, out| { e.covariance(out); true },
+    KalmanEstimator => |e, out| { e.covariance(out); true },
+    NormalizedGradient => |_, _| false
+);
+
+fn all_estimators(n: usize) -> Vec<Box<dyn UnderTest>> {
     vec![
         Box::new(Rls::builder(n).forgetting_factor(0.99).build().unwrap()),
         Box::new(
@@ -283,7 +308,7 @@ fn every_estimator_rejects_bad_samples_and_keeps_its_state() {
         }
         let theta = est.parameters().to_vec();
         let mut p_before = vec![0.0; n * n];
-        let has_p = est.covariance(&mut p_before).is_ok();
+        let has_p = est.covariance_into(&mut p_before);
         let diag = est.diagnostics();
         for (bad_phi, bad_y) in [
             (vec![f64::NAN, 0.0, 0.0], 1.0),
@@ -300,7 +325,7 @@ fn every_estimator_rejects_bad_samples_and_keeps_its_state() {
         assert_eq!(est.parameters(), &theta[..]);
         if has_p {
             let mut p_after = vec![0.0; n * n];
-            est.covariance(&mut p_after).unwrap();
+            assert!(est.covariance_into(&mut p_after));
             assert_eq!(p_before, p_after);
         }
         assert_eq!(est.diagnostics(), diag);
@@ -315,18 +340,18 @@ fn freeze_and_reset_restore_the_documented_state() {
     for mut est in all_estimators(n) {
         let theta0 = est.parameters().to_vec();
         let mut p0 = vec![0.0; n * n];
-        let has_p = est.covariance(&mut p0).is_ok();
+        let has_p = est.covariance_into(&mut p0);
         for (row, &yt) in phi.chunks(n).zip(&y).take(20) {
             est.update(row, yt).unwrap();
         }
-        est.set_adaptation(false).unwrap();
+        est.set_adaptation(false);
         assert!(!est.adaptation_enabled());
         let frozen = est.parameters().to_vec();
         let e = est.update(&phi[..n], y[0] + 1.0).unwrap();
         assert_eq!(e, est.residual(&phi[..n], y[0] + 1.0));
         assert_eq!(est.parameters(), &frozen[..]);
         assert!(est.diagnostics().flags.contains(EstimatorFlags::FROZEN));
-        est.set_adaptation(true).unwrap();
+        est.set_adaptation(true);
         est.update(&phi[..n], y[0]).unwrap();
         assert_ne!(est.parameters(), &frozen[..]);
         est.reset();
@@ -334,7 +359,7 @@ fn freeze_and_reset_restore_the_documented_state() {
         assert_eq!(est.diagnostics().samples, 0);
         if has_p {
             let mut p = vec![0.0; n * n];
-            est.covariance(&mut p).unwrap();
+            assert!(est.covariance_into(&mut p));
             assert_eq!(p, p0);
         }
         // the same data after a reset gives the same estimate

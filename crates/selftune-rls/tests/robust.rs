@@ -8,13 +8,14 @@ use common::*;
 use faer::Mat;
 use proptest::prelude::*;
 use rand::Rng;
-use selftune_core::{ArxOrders, ArxRegressor, Estimator, EstimatorFlags};
+use selftune_core::{ArxOrders, ArxRegressor, Covariance, Estimator, EstimatorFlags};
 use selftune_rls::{
     CovarianceReset, CovarianceUpdate, Forgetting, KalmanEstimator, NormalizedGradient, Rls,
     RlsError, UdRls,
 };
 
 type Boxed = Box<dyn Estimator<f64, Error = RlsError>>;
+type WithP = Box<dyn Covariance<f64, Error = RlsError>>;
 
 fn config(cases: u32) -> ProptestConfig {
     proptest_config(cases)
@@ -80,7 +81,7 @@ enum Promise {
 }
 
 /// Every variant with a covariance, with a name and the promise it makes on trace(P).
-fn guarded_variants(n: usize, lambda: f64, alpha: f64) -> Vec<(&'static str, Boxed, Promise)> {
+fn guarded_variants(n: usize, lambda: f64, alpha: f64) -> Vec<(&'static str, WithP, Promise)> {
     let b = || {
         Rls::builder(n)
             .forgetting_factor(lambda)
@@ -92,7 +93,7 @@ fn guarded_variants(n: usize, lambda: f64, alpha: f64) -> Vec<(&'static str, Box
     vec![
         (
             "directional",
-            Box::new(b().forgetting(Forgetting::Directional).build().unwrap()) as Boxed,
+            Box::new(b().forgetting(Forgetting::Directional).build().unwrap()) as WithP,
             Promise::NoWindup,
         ),
         (
@@ -275,7 +276,7 @@ proptest! {
         let p0 = random_spd(&mut r, n, 1.0);
         let b = || Rls::builder(n).forgetting_factor(lambda).initial_covariance(&p0);
         let mut standard = b().build().unwrap();
-        let mut others: Vec<(&str, Boxed)> = vec![
+        let mut others: Vec<(&str, WithP)> = vec![
             ("symmetrized", Box::new(b().covariance_update(CovarianceUpdate::Symmetrized).build().unwrap())),
             ("joseph", Box::new(b().covariance_update(CovarianceUpdate::Joseph).build().unwrap())),
             ("ud", Box::new(UdRls::builder(n).forgetting_factor(lambda).initial_covariance(&p0).build().unwrap())),
@@ -500,7 +501,7 @@ fn ud_keeps_positive_definiteness_in_f32_where_the_standard_form_fails() {
         let _ = standard.update(&phi, y);
         ud.update(&phi, y).unwrap();
         let mut p = [0f32; 4];
-        standard.covariance(&mut p).unwrap();
+        standard.covariance(&mut p);
         let min_eig = min_eigenvalue_2x2(&p);
         if standard_lost.is_none() && (min_eig.is_nan() || min_eig <= 0.0) {
             standard_lost = Some(t);

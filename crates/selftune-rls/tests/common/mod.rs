@@ -5,7 +5,7 @@
 use faer::{Mat, Side};
 use rand::{Rng, SeedableRng};
 use rand_chacha::ChaCha8Rng;
-use selftune_core::{ArxOrders, ArxRegressor, Estimator};
+use selftune_core::{ArxOrders, ArxRegressor, Covariance, Estimator};
 
 /// A random stable `A` and a random `B`. Returns
 /// `θ = [a1 … a_na, b0 … b_{nb−1}]`.
@@ -162,10 +162,10 @@ pub fn rng(seed: u64) -> ChaCha8Rng {
 }
 
 /// The covariance of an estimator, row-major.
-pub fn covariance_of<E: Estimator<f64> + ?Sized>(est: &E) -> Vec<f64> {
+pub fn covariance_of<E: Covariance<f64> + ?Sized>(est: &E) -> Vec<f64> {
     let n = est.n_parameters();
     let mut p = vec![0.0; n * n];
-    est.covariance(&mut p).unwrap();
+    est.covariance(&mut p);
     p
 }
 
