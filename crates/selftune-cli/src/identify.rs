@@ -357,7 +357,7 @@ pub fn run(args: IdentifyArgs) -> Result<()> {
         "  B(q⁻¹): {}",
         terms(model.b(), &names[orders.na()..orders.na() + orders.nb()])
     );
-    if let Some(c) = model.c() {
+    if let Some(c) = model.bias() {
         say!("  bias = {c:.6}");
     }
     let fmt_fit = |f: f64| {

@@ -230,14 +230,14 @@ proptest! {
                                                    rho in 0.0..5.0f64, w in -5.0..5.0f64) {
         let p = ArxParameters::new(o, &theta).unwrap();
         prop_assume!(p.b_at_one().abs() > 0.1 && (theta[o.na()] + rho).abs() > 0.1);
-        let u_star = (p.a_at_one() * w - p.c().unwrap_or(0.0)) / p.b_at_one();
+        let u_star = (p.a_at_one() * w - p.bias().unwrap_or(0.0)) / p.b_at_one();
         let y = vec![w; o.na() + 1];
         let v = vec![u_star; o.input_history()];
         let mut g = law(rho, UStar::Model, o);
         let u = compute(&mut g, o, &theta, &y, &v, w).unwrap();
         assert_relative_eq!(u, u_star, epsilon = 1e-9, max_relative = 1e-9);
         // and the model's output at that input is w
-        let steady_y = (p.b_at_one() * u + p.c().unwrap_or(0.0)) / p.a_at_one();
+        let steady_y = (p.b_at_one() * u + p.bias().unwrap_or(0.0)) / p.a_at_one();
         prop_assume!(p.a_at_one().abs() > 0.1);
         assert_relative_eq!(steady_y, w, epsilon = 1e-8, max_relative = 1e-8);
     }
