@@ -20,7 +20,9 @@
 use crate::{Diagnostics, Scalar};
 
 /// The error a [`Controller`] returns.
-pub trait ControllerError: core::fmt::Debug {
+///
+/// It is `Debug` and `Display`, so a runner reports it as a sentence.
+pub trait ControllerError: core::fmt::Debug + core::fmt::Display {
     /// The kind of error, for generic code.
     fn kind(&self) -> ControllerErrorKind;
 }

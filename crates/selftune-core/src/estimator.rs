@@ -24,7 +24,9 @@
 use crate::Scalar;
 
 /// The error an [`Estimator`] returns.
-pub trait EstimatorError: core::fmt::Debug {
+///
+/// It is `Debug` and `Display`, so a runner reports it as a sentence.
+pub trait EstimatorError: core::fmt::Debug + core::fmt::Display {
     /// The kind of error, for generic code.
     fn kind(&self) -> EstimatorErrorKind;
 }
@@ -223,7 +225,6 @@ pub trait Estimator<T: Scalar = f64> {
     fn diagnostics(&self) -> Diagnostics<T> {
         Diagnostics::new()
     }
-
 }
 
 /// An estimator with a covariance `P` (RLS and its variants, the Kalman filter).

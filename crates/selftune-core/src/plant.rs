@@ -15,7 +15,9 @@
 use crate::Scalar;
 
 /// The error a [`Plant`] returns.
-pub trait PlantError: core::fmt::Debug {
+///
+/// It is `Debug` and `Display`, so a runner reports it as a sentence.
+pub trait PlantError: core::fmt::Debug + core::fmt::Display {
     /// The kind of error, for generic code.
     fn kind(&self) -> PlantErrorKind;
 }

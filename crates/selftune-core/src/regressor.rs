@@ -205,7 +205,10 @@ impl<T: Scalar, B: AsRef<[T]> + AsMut<[T]>> ArxRegressor<T, B> {
     pub fn differenced_regressor(&self, phi: &mut [T]) {
         let (na, nb, nk) = self.check(phi);
         let y = self.outputs();
-        assert!(y.len() > na, "the differenced regressor needs na + 1 past outputs");
+        assert!(
+            y.len() > na,
+            "the differenced regressor needs na + 1 past outputs"
+        );
         for (i, p) in phi[..na].iter_mut().enumerate() {
             *p = y[i + 1] - y[i];
         }

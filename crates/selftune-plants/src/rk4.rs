@@ -30,14 +30,15 @@ use crate::{ContinuousPlant, Equilibrium};
 /// assert!((x[0] - (-1.0f64).exp()).abs() < 1e-9);
 /// ```
 #[inline(always)]
-pub fn rk4_step<T: Scalar, const N: usize>(
-    f: impl Fn(&[T; N], &mut [T; N]),
-    x: &mut [T; N],
-    h: T,
-) {
+pub fn rk4_step<T: Scalar, const N: usize>(f: impl Fn(&[T; N], &mut [T; N]), x: &mut [T; N], h: T) {
     let two = T::one() + T::one();
     let half = h / two;
-    let (mut k1, mut k2, mut k3, mut k4) = ([T::zero(); N], [T::zero(); N], [T::zero(); N], [T::zero(); N]);
+    let (mut k1, mut k2, mut k3, mut k4) = (
+        [T::zero(); N],
+        [T::zero(); N],
+        [T::zero(); N],
+        [T::zero(); N],
+    );
     f(x, &mut k1);
     let t: [T; N] = core::array::from_fn(|i| x[i] + half * k1[i]);
     f(&t, &mut k2);

@@ -2,12 +2,12 @@
 
 use approx::assert_relative_eq;
 use proptest::prelude::*;
+use selftune_core::Exogenous;
+use selftune_core::IntegrationStep;
 use selftune_core::{Plant, PlantError, PlantErrorKind, SteadyState};
 use selftune_plants::{
     Dwig, DwigCircuit, DwigParameters, Error, InductanceMatrix, Sensor, N_STATES, OUTPUT_NAMES,
 };
-use selftune_core::Exogenous;
-use selftune_core::IntegrationStep;
 
 const U0: f64 = 462.0;
 

@@ -2,9 +2,9 @@
 
 use approx::assert_relative_eq;
 use proptest::prelude::*;
+use selftune_core::Exogenous;
 use selftune_core::{ArxOrders, Plant, PlantError, PlantErrorKind, SteadyState};
 use selftune_plants::{ArxPlant, DcMotorModel, DcMotorParameters, Error, Fopdt};
-use selftune_core::Exogenous;
 
 #[test]
 fn arx_plant_follows_its_difference_equation() {

@@ -25,8 +25,9 @@
 //! does not allocate (`tests/alloc_sim.rs` checks that the allocations of a
 //! run do not grow with its duration).
 
-use selftune_core::{plant::substeps, Controller, Health, Plant, PlantError};
+use selftune_core::{Controller, Exogenous, Health, IntegrationStep, Plant, PlantError};
 use selftune_core::{PlantErrorKind, SteadyState};
+use selftune_plants::substeps;
 
 use crate::events::{ActiveRamp, Event, Signal};
 use crate::noise::{NoiseEntry, NoiseSpec, PrbsSpec};
@@ -68,10 +69,11 @@ struct Observed<'a> {
 ///
 /// # Examples
 ///
-/// A first-order lag in open loop, its input stepped at t = 1 s:
+/// A first-order lag in open loop, its input stepped at t = 1 s (events need
+/// the plant's [`Exogenous`] capability, here with no signal of its own):
 ///
 /// ```
-/// use selftune_core::{Plant, PlantErrorKind};
+/// use selftune_core::{Exogenous, Plant, PlantErrorKind};
 /// use selftune_sim::{Event, Signal, Simulation};
 ///
 /// struct Lag { y: f64 }
@@ -85,6 +87,13 @@ struct Observed<'a> {
 ///     fn output(&self) -> f64 { self.y }
 ///     fn outputs(&self, out: &mut [f64]) { out[0] = self.y; }
 ///     fn output_names(&self) -> &[&'static str] { &["y"] }
+/// }
+/// impl Exogenous for Lag {
+///     fn exogenous_names(&self) -> &[&'static str] { &[] }
+///     fn exogenous(&self, _: &str) -> Result<f64, PlantErrorKind> { Err(PlantErrorKind::UnknownSignal) }
+///     fn set_exogenous(&mut self, _: &str, _: f64) -> Result<(), PlantErrorKind> {
+///         Err(PlantErrorKind::UnknownSignal)
+///     }
 /// }
 ///
 /// let result = Simulation::open_loop(Lag { y: 0.0 }, 0.0, 0.01)?
@@ -112,6 +121,33 @@ pub struct Simulation<'a, P, C> {
     parameter_names: Option<Vec<String>>,
     record: bool,
     invalid: Option<SimError>,
+    /// The plant's exogenous signals, set by the event methods (which need [`Exogenous`]).
+    signals: Option<Signals<P>>,
+}
+
+/// How the runner reaches a plant's exogenous signals: captured where `P: Exogenous`
+/// is known (the event methods), so a plant without signals still runs.
+struct Signals<P> {
+    names: fn(&P) -> &[&'static str],
+    get: fn(&P, &str) -> Result<f64, PlantErrorKind>,
+    set: fn(&mut P, &str, f64) -> Result<(), PlantErrorKind>,
+}
+
+impl<P> Clone for Signals<P> {
+    fn clone(&self) -> Self {
+        *self
+    }
+}
+impl<P> Copy for Signals<P> {}
+
+impl<P: Exogenous> Signals<P> {
+    fn of() -> Self {
+        Self {
+            names: |p| p.exogenous_names(),
+            get: |p, name| p.exogenous(name),
+            set: |p, name, v| p.set_exogenous(name, v),
+        }
+    }
 }
 
 fn check_positive(field: &'static str, v: f64) -> Result<f64, SimError> {
@@ -169,6 +205,7 @@ impl<'a, P: Plant, C: Controller> Simulation<'a, P, C> {
             parameter_names: None,
             record: true,
             invalid: None,
+            signals: None,
         })
     }
 
@@ -195,22 +232,6 @@ impl<'a, P: Plant, C: Controller> Simulation<'a, P, C> {
         }
     }
 
-    /// The plant's internal integration step (s), set on the plant at once.
-    ///
-    /// [`run`](Self::run) reports [`SimError::Plant`] if the plant refused it
-    /// (not positive, or the plant has none).
-    #[must_use]
-    pub fn plant_step(mut self, h: f64) -> Self {
-        let result = self
-            .plant
-            .set_integration_step(h)
-            .map_err(|kind| SimError::Plant {
-                what: format!("plant_step = {h}"),
-                kind,
-            });
-        self.invalid(result)
-    }
-
     /// The initial reference; by default the plant's output at the start.
     ///
     /// [`run`](Self::run) reports [`SimError::InvalidSetting`] for a non-finite value.
@@ -220,20 +241,6 @@ impl<'a, P: Plant, C: Controller> Simulation<'a, P, C> {
             return self.invalid(Err(SimError::setting("reference", "must be finite")));
         }
         self.reference = Some(w);
-        self
-    }
-
-    /// Adds a scheduled event.
-    #[must_use]
-    pub fn event(mut self, event: Event) -> Self {
-        self.events.push(event);
-        self
-    }
-
-    /// Adds scheduled events.
-    #[must_use]
-    pub fn events(mut self, events: impl IntoIterator<Item = Event>) -> Self {
-        self.events.extend(events);
         self
     }
 
@@ -344,10 +351,17 @@ impl<'a, P: Plant, C: Controller> Simulation<'a, P, C> {
                         self.plant.input_name()
                     )));
                 }
-                Signal::Exogenous(name) if self.plant.exogenous(name).is_err() => {
+                Signal::Exogenous(name) => {
+                    let known = self
+                        .signals
+                        .map(|s| ((s.get)(&self.plant, name), (s.names)(&self.plant)));
+                    if let Some((Ok(_), _)) = known {
+                        continue;
+                    }
+                    let names = known.map_or(&[][..], |(_, n)| n);
                     return Err(invalid(format!(
                         "the plant has no signal `{name}` (it has: {})",
-                        self.plant.exogenous_names().join(", ")
+                        names.join(", ")
                     )));
                 }
                 _ => {}
@@ -386,6 +400,7 @@ impl<'a, P: Plant, C: Controller> Simulation<'a, P, C> {
             observers,
             parameter_names,
             record,
+            signals,
             ..
         } = self;
         let n_params = match &law {
@@ -425,6 +440,7 @@ impl<'a, P: Plant, C: Controller> Simulation<'a, P, C> {
             sample_time,
             n_sub,
             h_sub,
+            signals,
         };
         state.outputs = vec![0.0; state.plant.n_outputs()];
         state.assign_slots();
@@ -437,6 +453,42 @@ impl<'a, P: Plant, C: Controller> Simulation<'a, P, C> {
             trace: state.trace,
             sample_time,
         })
+    }
+}
+
+impl<'a, P: Exogenous, C: Controller> Simulation<'a, P, C> {
+    /// Adds a scheduled event.
+    #[must_use]
+    pub fn event(mut self, event: Event) -> Self {
+        self.signals = Some(Signals::of());
+        self.events.push(event);
+        self
+    }
+
+    /// Adds scheduled events.
+    #[must_use]
+    pub fn events(mut self, events: impl IntoIterator<Item = Event>) -> Self {
+        self.signals = Some(Signals::of());
+        self.events.extend(events);
+        self
+    }
+}
+
+impl<'a, P: IntegrationStep, C: Controller> Simulation<'a, P, C> {
+    /// The plant's internal integration step (s), set on the plant at once.
+    ///
+    /// [`run`](Self::run) reports [`SimError::Plant`] if the plant refused it
+    /// (not positive and finite).
+    #[must_use]
+    pub fn plant_step(mut self, h: f64) -> Self {
+        let result = self
+            .plant
+            .set_integration_step(h)
+            .map_err(|kind| SimError::Plant {
+                what: format!("plant_step = {h}"),
+                kind,
+            });
+        self.invalid(result)
     }
 }
 
@@ -479,6 +531,7 @@ struct LoopState<'a, P, C> {
     sample_time: f64,
     n_sub: usize,
     h_sub: f64,
+    signals: Option<Signals<P>>,
 }
 
 enum Stop {
@@ -500,7 +553,10 @@ impl<P: Plant, C: Controller> LoopState<'_, P, C> {
 
     fn value_of(&self, signal: &Signal) -> f64 {
         match signal {
-            Signal::Exogenous(name) => self.plant.exogenous(name).unwrap_or(f64::NAN),
+            Signal::Exogenous(name) => self
+                .signals
+                .and_then(|s| (s.get)(&self.plant, name).ok())
+                .unwrap_or(f64::NAN),
             Signal::Input => match self.law {
                 Law::Open { value } => value,
                 Law::Closed(_) => f64::NAN,
@@ -511,10 +567,14 @@ impl<P: Plant, C: Controller> LoopState<'_, P, C> {
 
     fn set_value(&mut self, event: usize, v: f64) -> Result<(), Stop> {
         match &self.events[event].signal {
-            Signal::Exogenous(name) => self
-                .plant
-                .set_exogenous(name, v)
-                .map_err(|kind| Stop::Failed(format!("the plant refused {name} = {v}: {kind}"))),
+            Signal::Exogenous(name) => {
+                let set = self
+                    .signals
+                    .map_or(Err(PlantErrorKind::UnknownSignal), |s| {
+                        (s.set)(&mut self.plant, name, v)
+                    });
+                set.map_err(|kind| Stop::Failed(format!("the plant refused {name} = {v}: {kind}")))
+            }
             Signal::Input => {
                 if let Law::Open { value } = &mut self.law {
                     *value = v;
@@ -662,7 +722,7 @@ impl<P: Plant, C: Controller> LoopState<'_, P, C> {
             Law::Open { value } => *value,
             Law::Closed(c) => c
                 .control(self.reference, measurement)
-                .map_err(|e| Stop::Failed(format!("the controller failed: {e:?}")))?,
+                .map_err(|e| Stop::Failed(format!("the controller failed: {e}")))?,
         };
         if !command.is_finite() {
             return Err(Stop::NonFinite("command"));

@@ -1,7 +1,9 @@
 //! Tests of the runner's semantics on plants with exactly known responses.
 
 use approx::assert_relative_eq;
-use selftune_core::{Controller, ControllerErrorKind, Health, Plant, PlantErrorKind};
+use selftune_core::{
+    Controller, ControllerErrorKind, Exogenous, Health, IntegrationStep, Plant, PlantErrorKind,
+};
 
 use crate::*;
 
@@ -31,8 +33,7 @@ impl Plant for Integrator {
         if !u.is_finite() {
             return Err(PlantErrorKind::InvalidInput);
         }
-        let (n, h) =
-            selftune_core::plant::substeps(dt, self.h).ok_or(PlantErrorKind::InvalidStep)?;
+        let (n, h) = selftune_plants::substeps(dt, self.h).ok_or(PlantErrorKind::InvalidStep)?;
         for _ in 0..n {
             self.x += self.gain * u * h;
             self.steps += 1;
@@ -52,15 +53,23 @@ impl Plant for Integrator {
     fn output_names(&self) -> &[&'static str] {
         &["x", "gain"]
     }
+    fn integration_step(&self) -> Option<f64> {
+        Some(self.h)
+    }
+}
+
+impl Exogenous for Integrator {
     fn exogenous_names(&self) -> &[&'static str] {
         &["gain"]
     }
+
     fn exogenous(&self, name: &str) -> Result<f64, PlantErrorKind> {
         match name {
             "gain" => Ok(self.gain),
             _ => Err(PlantErrorKind::UnknownSignal),
         }
     }
+
     fn set_exogenous(&mut self, name: &str, value: f64) -> Result<(), PlantErrorKind> {
         match name {
             "gain" if value.is_finite() && value >= 0.0 => {
@@ -71,9 +80,9 @@ impl Plant for Integrator {
             _ => Err(PlantErrorKind::UnknownSignal),
         }
     }
-    fn integration_step(&self) -> Option<f64> {
-        Some(self.h)
-    }
+}
+
+impl IntegrationStep for Integrator {
     fn set_integration_step(&mut self, h: f64) -> Result<(), PlantErrorKind> {
         if h > 0.0 && h.is_finite() {
             self.h = h;

@@ -1,7 +1,7 @@
 //! The plants a scenario can name, behind one enum.
 
 use selftune_core::ArxOrders;
-use selftune_core::{Plant, PlantErrorKind, SteadyState};
+use selftune_core::{Exogenous, IntegrationStep, Plant, PlantErrorKind, SteadyState};
 use selftune_plants::{
     ArxPlant, DcMotor, DcMotorModel, DcMotorParameters, Dwig, DwigParameters, Fopdt, Sensor,
 };
@@ -53,6 +53,12 @@ impl Plant for ScenarioPlant {
     fn input_name(&self) -> &'static str {
         dispatch!(self, p => p.input_name())
     }
+    fn integration_step(&self) -> Option<f64> {
+        dispatch!(self, p => p.integration_step())
+    }
+}
+
+impl Exogenous for ScenarioPlant {
     fn exogenous_names(&self) -> &[&'static str] {
         dispatch!(self, p => p.exogenous_names())
     }
@@ -62,11 +68,19 @@ impl Plant for ScenarioPlant {
     fn set_exogenous(&mut self, name: &str, value: f64) -> Result<(), PlantErrorKind> {
         dispatch!(self, p => p.set_exogenous(name, value))
     }
-    fn integration_step(&self) -> Option<f64> {
-        dispatch!(self, p => p.integration_step())
-    }
-    fn set_integration_step(&mut self, h: f64) -> Result<(), PlantErrorKind> {
-        dispatch!(self, p => p.set_integration_step(h))
+}
+
+impl ScenarioPlant {
+    /// Changes the internal step of a plant that has one (the DWIG, the DC motor).
+    fn set_integration_step(&mut self, h: f64) -> Result<(), String> {
+        let set = match self {
+            ScenarioPlant::Dwig(p) => p.set_integration_step(h),
+            ScenarioPlant::DcMotor(p) => p.set_integration_step(h),
+            ScenarioPlant::Arx(_) | ScenarioPlant::Fopdt(_) => {
+                return Err("this plant is solved exactly and has no integration step".into())
+            }
+        };
+        set.map_err(|kind| kind.to_string())
     }
 }
 
@@ -103,7 +117,7 @@ pub(crate) fn build_plant(s: &Scenario) -> Result<(ScenarioPlant, f64), Scenario
     if let Some(h) = s.simulation.plant_step {
         plant
             .set_integration_step(h)
-            .map_err(|kind| s.error_at("simulation.plant_step", kind.to_string()))?;
+            .map_err(|reason| s.error_at("simulation.plant_step", reason))?;
     }
     plant.initialize_steady_state(u0).map_err(|kind| {
         s.error_at(

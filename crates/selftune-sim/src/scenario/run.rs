@@ -15,6 +15,7 @@ use crate::{
     Event, EventAction, Law, LoopMetrics, MetricsConfig, NoiseEntry, NoiseSpec, PrbsSpec, Signal,
     SimResult, Simulation, Target, Trace,
 };
+use selftune_core::Exogenous;
 
 /// The simulation a scenario builds (add observers, then [`Simulation::run`]).
 pub type ScenarioSimulation = Simulation<'static, ScenarioPlant, ScenarioController>;
