@@ -7,13 +7,37 @@ mod counting_alloc;
 static GLOBAL: counting_alloc::Counting = counting_alloc::Counting;
 
 use counting_alloc::allocations_in;
-use selftune::core::{ArxOrders, ArxRegressor, Estimator};
+use selftune::core::{ArxOrders, ArxRegressor, Covariance, Estimator};
 use selftune::rls::{
     CovarianceReset, CovarianceUpdate, Forgetting, Guard, KalmanEstimator, NormalizedGradient, Rls,
     RlsError, UdRls,
 };
 
-type Boxed = Box<dyn Estimator<f64, Error = RlsError>>;
+/// An estimator under test; `copy_covariance` copies `P` where there is one
+/// (the [`Covariance`] capability) and says whether it did.
+trait Probe: Estimator<f64, Error = RlsError> {
+    fn copy_covariance(&self, out: &mut [f64]) -> bool;
+}
+
+macro_rules! probe {
+    ($($t:ty),* ; $($none:ty),*) => {
+        $(impl Probe for $t {
+            fn copy_covariance(&self, out: &mut [f64]) -> bool {
+                self.covariance(out);
+                true
+            }
+        })*
+        $(impl Probe for $none {
+            fn copy_covariance(&self, _: &mut [f64]) -> bool {
+                false
+            }
+        })*
+    };
+}
+
+probe!(Rls, UdRls, KalmanEstimator; NormalizedGradient);
+
+type Boxed = Box<dyn Probe>;
 
 fn estimators(n: usize) -> Vec<(&'static str, Boxed)> {
     let rls = |f: fn(selftune::rls::RlsBuilder<f64>) -> selftune::rls::RlsBuilder<f64>| {
@@ -115,7 +139,7 @@ fn covariance_copy_does_not_allocate() {
     let n = 9;
     for (name, est) in estimators(n) {
         let mut p = vec![0.0; n * n];
-        let (count, _) = allocations_in(|| est.covariance(&mut p).is_ok());
+        let (count, _) = allocations_in(|| est.copy_covariance(&mut p));
         assert_eq!(count, 0, "{name}: covariance copy allocated");
     }
 }
