@@ -13,6 +13,32 @@ use plotters::style::FontStyle;
 
 const SIZE: (u32, u32) = (960, 540);
 
+/// A drawing failure as a sentence (the bitmap backend's own message is a
+/// `Debug` dump, so it is not shown; an I/O error of the SVG backend is).
+fn plot_error<E: std::error::Error + Send + Sync + 'static>(e: DrawingAreaErrorKind<E>) -> anyhow::Error {
+    use plotters::prelude::DrawingAreaErrorKind as Area;
+    use plotters_backend::DrawingErrorKind as Drawing;
+    match e {
+        Area::BackendError(Drawing::DrawingError(b)) => {
+            match (&b as &dyn std::any::Any).downcast_ref::<std::io::Error>() {
+                Some(io) => anyhow!("the plot could not be written: {io}"),
+                None => anyhow!("the plot could not be drawn or encoded"),
+            }
+        }
+        Area::BackendError(Drawing::FontError(f)) => anyhow!("the plot font failed: {f}"),
+        Area::SharingError => anyhow!("the plot's drawing area is in use elsewhere"),
+        Area::LayoutError => anyhow!("the plot's layout could not be computed"),
+    }
+}
+
+/// Opens `path` for writing before a backend does, so an unwritable path is
+/// reported as the operating system's sentence.
+fn check_writable(path: &Path) -> Result<()> {
+    std::fs::File::create(path)
+        .map(drop)
+        .with_context(|| format!("cannot write {}", path.display()))
+}
+
 fn register_font() -> Result<()> {
     static REGISTERED: OnceLock<bool> = OnceLock::new();
     let ok = *REGISTERED.get_or_init(|| {
@@ -83,7 +109,7 @@ fn draw_lines<DB: DrawingBackend>(root: DrawingArea<DB, Shift>, chart: &LineChar
 where
     DB::ErrorType: 'static,
 {
-    let err = |e: DrawingAreaErrorKind<DB::ErrorType>| anyhow!("plot: {e:?}");
+    let err = plot_error::<DB::ErrorType>;
     root.fill(&WHITE).map_err(err)?;
     let (x0, x1) = bounds(chart.series.iter().flat_map(|s| s.x.iter())).unwrap_or((0.0, 1.0));
     let (y0, y1) = bounds(chart.series.iter().flat_map(|s| s.y.iter())).unwrap_or((0.0, 1.0));
@@ -133,6 +159,8 @@ pub fn line_chart(stem: &Path, chart: &LineChart<'_>) -> Result<()> {
     register_font()?;
     let png = stem.with_extension("png");
     let svg = stem.with_extension("svg");
+    check_writable(&png)?;
+    check_writable(&svg)?;
     draw_lines(BitMapBackend::new(&png, SIZE).into_drawing_area(), chart)
         .with_context(|| format!("writing {}", png.display()))?;
     draw_lines(SVGBackend::new(&svg, SIZE).into_drawing_area(), chart)
@@ -192,7 +220,7 @@ fn draw_heat<DB: DrawingBackend>(root: DrawingArea<DB, Shift>, map: &HeatMap<'_>
 where
     DB::ErrorType: 'static,
 {
-    let err = |e: DrawingAreaErrorKind<DB::ErrorType>| anyhow!("plot: {e:?}");
+    let err = plot_error::<DB::ErrorType>;
     root.fill(&WHITE).map_err(err)?;
     let (main, bar) = root.split_horizontally(SIZE.0 - 130);
     let xe = cell_edges(map.x);
@@ -262,6 +290,8 @@ pub fn heat_map(stem: &Path, map: &HeatMap<'_>) -> Result<()> {
     register_font()?;
     let png = stem.with_extension("png");
     let svg = stem.with_extension("svg");
+    check_writable(&png)?;
+    check_writable(&svg)?;
     draw_heat(BitMapBackend::new(&png, SIZE).into_drawing_area(), map)
         .with_context(|| format!("writing {}", png.display()))?;
     draw_heat(SVGBackend::new(&svg, SIZE).into_drawing_area(), map)
