@@ -32,7 +32,7 @@
 // The hand-written baseline is written as plain indexed loops on purpose.
 #![allow(clippy::needless_range_loop)]
 use criterion::{criterion_group, BatchSize, Criterion};
-use selftune::core::{Plant, SteadyState};
+use selftune::core::{Exogenous, Plant, SteadyState};
 use selftune::plants::{Dwig, Sensor};
 use selftune::sim::scenario::{Scenario, ScenarioSimulation};
 use selftune::sim::SimResult;

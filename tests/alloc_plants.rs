@@ -6,9 +6,9 @@ mod counting_alloc;
 static GLOBAL: counting_alloc::Counting = counting_alloc::Counting;
 
 use counting_alloc::allocations_in;
+use selftune::core::Exogenous;
 use selftune::core::{ArxOrders, Plant};
 use selftune::plants::{ArxPlant, DcMotorModel, DcMotorParameters, Dwig, Fopdt, Sensor};
-use selftune::core::Exogenous;
 
 fn assert_steps_do_not_allocate<P: Plant>(plant: &mut P, u: f64, dt: f64, n: usize) {
     let mut out = vec![0.0; plant.n_outputs()];

@@ -12,11 +12,11 @@ use selftune::control::analysis::{rho_crit, RhoCrit, RhoCritOptions};
 use selftune::control::{
     Actuator, B0Projection, Gmv, PolePlacement, SelfTuningRegulator, UStar, WarmUp,
 };
+use selftune::core::Exogenous;
 use selftune::core::Plant;
 use selftune::core::{ArxOrders, ArxParameters, Controller, Health};
 use selftune::plants::ArxPlant;
 use selftune::rls::Rls;
-use selftune::core::Exogenous;
 
 /// The known ARX plant of `selftune-plants` (one step = one sample, Ts = 1).
 fn arx_plant(a: &[f64], b: &[f64], c: Option<f64>, sigma: f64, seed: u64) -> ArxPlant {

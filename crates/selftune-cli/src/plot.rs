@@ -15,7 +15,9 @@ const SIZE: (u32, u32) = (960, 540);
 
 /// A drawing failure as a sentence (the bitmap backend's own message is a
 /// `Debug` dump, so it is not shown; an I/O error of the SVG backend is).
-fn plot_error<E: std::error::Error + Send + Sync + 'static>(e: DrawingAreaErrorKind<E>) -> anyhow::Error {
+fn plot_error<E: std::error::Error + Send + Sync + 'static>(
+    e: DrawingAreaErrorKind<E>,
+) -> anyhow::Error {
     use plotters::prelude::DrawingAreaErrorKind as Area;
     use plotters_backend::DrawingErrorKind as Drawing;
     match e {

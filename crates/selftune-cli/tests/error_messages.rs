@@ -86,7 +86,10 @@ fn the_shape_detector_sees_the_old_plot_message() {
     let shapes = debug_shapes(old);
     assert!(shapes.contains(&"BackendError(".to_string()), "{shapes:?}");
     assert!(shapes.contains(&"Os {".to_string()), "{shapes:?}");
-    assert!(debug_shapes("error: cannot read s.toml: No such file or directory (os error 2)").is_empty());
+    assert!(
+        debug_shapes("error: cannot read s.toml: No such file or directory (os error 2)")
+            .is_empty()
+    );
     assert!(debug_shapes("error: line 3, column 2 (`u`): `x` is not a number").is_empty());
 }
 
@@ -165,7 +168,11 @@ fn unwritable_outputs_are_sentences() {
 fn identify_errors_are_sentences() {
     let dir = temp("identify");
     let bad = write(&dir, "bad.csv", "time,u,y\n0,1,2\n1,x,3\n");
-    let good = write(&dir, "good.csv", "time,u,y\n0,1,0\n1,-1,0.5\n2,1,0.1\n3,1,0.7\n");
+    let good = write(
+        &dir,
+        "good.csv",
+        "time,u,y\n0,1,0\n1,-1,0.5\n2,1,0.1\n3,1,0.7\n",
+    );
     let run = |args: &[&str], data: &Path, out: &Path| {
         bin()
             .arg("identify")
@@ -178,18 +185,29 @@ fn identify_errors_are_sentences() {
             .unwrap()
     };
     let out = dir.join("o.csv");
-    assert_sentence(&run(&["--na", "1", "--nb", "1"], &bad, &out), "not a number");
+    assert_sentence(
+        &run(&["--na", "1", "--nb", "1"], &bad, &out),
+        "not a number",
+    );
     assert_sentence(
         &run(&["--na", "1", "--nb", "1"], &dir.join("none.csv"), &out),
         "none.csv",
     );
     assert_sentence(&run(&["--na", "0", "--nb", "1"], &good, &out), "na");
     assert_sentence(
-        &run(&["--na", "1", "--nb", "1", "--method", "magic"], &good, &out),
+        &run(
+            &["--na", "1", "--nb", "1", "--method", "magic"],
+            &good,
+            &out,
+        ),
         "magic",
     );
     assert_sentence(
-        &run(&["--na", "1", "--nb", "1"], &good, Path::new("/dev/full/x/o.csv")),
+        &run(
+            &["--na", "1", "--nb", "1"],
+            &good,
+            Path::new("/dev/full/x/o.csv"),
+        ),
         "/dev/full/x",
     );
 }

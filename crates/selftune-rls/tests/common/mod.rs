@@ -5,7 +5,7 @@
 use faer::{Mat, Side};
 use rand::{Rng, SeedableRng};
 use rand_chacha::ChaCha8Rng;
-use selftune_core::{ArxOrders, ArxRegressor, Covariance, Estimator};
+use selftune_core::{ArxOrders, ArxRegressor, Covariance};
 
 /// A random stable `A` and a random `B`. Returns
 /// `θ = [a1 … a_na, b0 … b_{nb−1}]`.
