@@ -10,8 +10,8 @@ use selftune_control::{
     PolePlacement, SelfTuningRegulator, UStar, WarmUp,
 };
 use selftune_core::{
-    ArxOrders, Controller, ControllerError, ControllerErrorKind, Diagnostics, Estimator, Health,
-    OperatingPoint, Unsupported,
+    ArxOrders, Controller, ControllerError, ControllerErrorKind, Diagnostics, Estimator, Freeze,
+    Health, OperatingPoint,
 };
 use selftune_rls::{
     defaults, BuildError, CovarianceUpdate, Forgetting, KalmanEstimator, NormalizedGradient, Rls,
@@ -64,13 +64,15 @@ impl Estimator<f64> for ScenarioEstimator {
     fn residual(&self, phi: &[f64], y: f64) -> f64 {
         estimator!(self, e => e.residual(phi, y))
     }
-    fn covariance(&self, out: &mut [f64]) -> Result<(), Unsupported> {
-        estimator!(self, e => e.covariance(out))
-    }
     fn diagnostics(&self) -> Diagnostics<f64> {
         estimator!(self, e => e.diagnostics())
     }
-    fn set_adaptation(&mut self, enabled: bool) -> Result<(), Unsupported> {
+}
+
+/// Every estimator a scenario names can freeze (the normalized gradient has
+/// no covariance, so the enum does not implement `Covariance`).
+impl Freeze<f64> for ScenarioEstimator {
+    fn set_adaptation(&mut self, enabled: bool) {
         estimator!(self, e => e.set_adaptation(enabled))
     }
     fn adaptation_enabled(&self) -> bool {
