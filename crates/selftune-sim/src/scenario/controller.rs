@@ -199,12 +199,9 @@ pub(crate) fn orders(s: &Scenario, e: &EstimatorSection) -> Result<ArxOrders, Sc
 
 /// The names `a1…a_na, b0…b_{nb−1}(, bias)` of θ's entries.
 pub fn parameter_names(orders: ArxOrders) -> Vec<String> {
-    let mut names: Vec<String> = (1..=orders.na()).map(|i| format!("a{i}")).collect();
-    names.extend((0..orders.nb()).map(|j| format!("b{j}")));
-    if orders.has_constant() {
-        names.push("bias".into());
-    }
-    names
+    (0..orders.n_parameters())
+        .map(|i| orders.parameter_name(i).to_string())
+        .collect()
 }
 
 /// The prior of an estimator: θ₀ and P₀ (row-major), from the scenario or an identification run.
