@@ -26,7 +26,7 @@ pub const DEFAULT_STEP: f64 = 5e-5;
 ///
 /// It starts in the steady state of its nominal inputs. [`Plant::step`] holds
 /// `u` over `dt` and takes `⌈dt/h⌉` equal RK4 steps of at most `h`
-/// ([`DEFAULT_STEP`] unless [set](Plant::set_integration_step)); it does not
+/// ([`DEFAULT_STEP`] unless [set](selftune_core::IntegrationStep::set_integration_step)); it does not
 /// allocate (the moving-RMS window is sized at construction for steps down to
 /// `h/2`, and regrown only if a hold interval shorter than that is used).
 ///
