@@ -80,7 +80,7 @@ impl Scenario {
 
     fn limits(&self) -> Option<(f64, f64)> {
         self.controller.limits.or(match self.plant.model() {
-            PlantModel::Dwig => Some((0.0, 700.0)),
+            PlantModel::Dwig => Some(selftune_plants::dwig::EXCITATION_VOLTAGE_RANGE),
             _ => None,
         })
     }
