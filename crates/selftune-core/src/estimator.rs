@@ -95,6 +95,12 @@ crate::flags::flag_set! {
         FROZEN = 3,
         /// The prediction error lay inside the dead zone: nothing was updated.
         DEAD_ZONE = 4,
+        /// A finite-history estimator's window is not full yet: the estimate
+        /// is the growing-window fit.
+        WINDOW_FILLING = 5,
+        /// The estimate was held (not refitted): the information matrix was
+        /// too ill-conditioned to fit.
+        HELD = 6,
     }
 }
 

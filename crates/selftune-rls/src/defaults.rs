@@ -14,6 +14,10 @@
 //! | normalized gradient gain γ | [`GRADIENT_GAIN`] | 1 | `AdaptationGain` = 1 |
 //! | normalized gradient bias `b` | [`GRADIENT_NORMALIZATION_BIAS`] | `f64::EPSILON` | `NormalizationBias` = eps |
 //! | poorly-excited threshold on `φᵀPφ` | [`EXCITATION_THRESHOLD`] | 10⁻⁶ | — |
+//! | finite-history window length `L` | [`WINDOW_LENGTH`] | 200 | `WindowLength` = 200 |
+//! | window: hold above `tr(M)·tr(M⁻¹)` | [`WINDOW_CONDITION_LIMIT`] | 10¹² (`f64`) | — |
+//! | window: `κ(R)·ε` kept below `1/margin` | [`WINDOW_ROUNDING_MARGIN`] | 10⁴ (sets the `f32` threshold, ≈ 7·10⁵) | — |
+//! | window: re-factorize every `k·L` samples | [`WINDOW_REFACTOR_INTERVAL`] | 4 | — |
 
 /// The default `α` of `P₀ = α·I` (MATLAB's `InitialParameterCovariance`).
 pub const INITIAL_COVARIANCE_SCALE: f64 = 1.0e4;
@@ -32,3 +36,18 @@ pub const GRADIENT_NORMALIZATION_BIAS: f64 = f64::EPSILON;
 /// The default threshold on `φᵀPφ` below which a sample is flagged poorly
 /// exciting.
 pub const EXCITATION_THRESHOLD: f64 = 1.0e-6;
+/// The default finite-history window length `L` in samples (MATLAB's
+/// `WindowLength`).
+pub const WINDOW_LENGTH: usize = 200;
+/// The largest `tr(M)·tr(M⁻¹)` (an upper bound on `κ₂(M)` of the window's
+/// information matrix `M`, at most `n²κ₂(M)`) at which a
+/// [`WindowRls`](crate::WindowRls) still fits; above it the estimate is held.
+pub const WINDOW_CONDITION_LIMIT: f64 = 1.0e12;
+/// The default condition threshold is also at most `(margin·ε)⁻²` with `ε` the
+/// scalar's machine epsilon, so that `κ(R)·ε ≤ 1/margin` (this is what sets the
+/// `f32` threshold, about 7·10⁵).
+pub const WINDOW_ROUNDING_MARGIN: f64 = 1.0e4;
+/// A [`WindowRls`](crate::WindowRls) rebuilds its factor from the stored
+/// window every `WINDOW_REFACTOR_INTERVAL · L` samples, which bounds the
+/// accumulation of downdating errors.
+pub const WINDOW_REFACTOR_INTERVAL: usize = 4;

@@ -10,7 +10,8 @@ use selftune_core::{EstimatorError, EstimatorErrorKind};
 /// Returned by the `build` of every builder of this crate
 /// ([`RlsBuilder`](crate::RlsBuilder), [`UdRlsBuilder`](crate::UdRlsBuilder),
 /// [`KalmanBuilder`](crate::KalmanBuilder),
-/// [`NormalizedGradientBuilder`](crate::NormalizedGradientBuilder)). Values
+/// [`NormalizedGradientBuilder`](crate::NormalizedGradientBuilder),
+/// [`WindowRlsBuilder`](crate::WindowRlsBuilder)). Values
 /// are reported as `f64` whatever the estimator's scalar.
 ///
 /// # Examples
@@ -83,6 +84,23 @@ pub enum BuildError {
         /// What is wrong with it.
         reason: &'static str,
     },
+    /// A finite-history window shorter than `n + 1` samples.
+    #[error("the window length must be at least {minimum} samples (n + 1), got {window_length}")]
+    InvalidWindowLength {
+        /// The window length given.
+        window_length: usize,
+        /// The smallest accepted, `n + 1`.
+        minimum: usize,
+    },
+    /// A finite-history window of `L × n` values overflows or cannot be
+    /// allocated.
+    #[error("a window of {window_length} samples of {n_parameters} parameters is too large to allocate")]
+    WindowTooLarge {
+        /// The window length given.
+        window_length: usize,
+        /// The number of parameters.
+        n_parameters: usize,
+    },
     /// A factorization needed to validate a matrix did not converge.
     #[error("`{field}` could not be checked: {reason}")]
     NumericalFailure {
@@ -107,7 +125,8 @@ impl EstimatorError for BuildError {
 /// The `Estimator::Error` of every estimator of this crate
 /// ([`Rls`](crate::Rls), [`UdRls`](crate::UdRls),
 /// [`KalmanEstimator`](crate::KalmanEstimator),
-/// [`NormalizedGradient`](crate::NormalizedGradient)), so a runner can hold
+/// [`NormalizedGradient`](crate::NormalizedGradient),
+/// [`WindowRls`](crate::WindowRls)), so a runner can hold
 /// `Box<dyn Estimator<f64, Error = RlsError>>`.
 ///
 /// # Examples

@@ -17,6 +17,7 @@
 //! | [`UdRls`] | Bierman's UD-factorized RLS | `P = U D Uᵀ` |
 //! | [`KalmanEstimator`] | Kalman filter for random-walk parameters (`R1`, `R2`) | `P` |
 //! | [`NormalizedGradient`] | normalized gradient (adaptation gain, bias) | none |
+//! | [`WindowRls`] | exact least squares over the last `L` samples (sliding window) | `(ΦᵀΦ + P₀⁻¹)⁻¹ = R⁻¹R⁻ᵀ` |
 //!
 //! [`batch`] holds offline least squares (faer QR), an ARX fit and the
 //! regularized solution RLS computes recursively. The maths, the knobs and a
@@ -66,6 +67,7 @@ mod matrix;
 mod options;
 pub mod rls;
 pub mod ud;
+pub mod window;
 
 pub use builder::RlsBuilder;
 pub use error::{BatchError, BuildError, RlsError};
@@ -75,3 +77,4 @@ pub use matrix::MatrixView;
 pub use options::{CovarianceReset, CovarianceUpdate, Forgetting, Guard};
 pub use rls::Rls;
 pub use ud::{UdRls, UdRlsBuilder};
+pub use window::{WindowRls, WindowRlsBuilder};
