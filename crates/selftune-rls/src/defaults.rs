@@ -15,8 +15,8 @@
 //! | normalized gradient bias `b` | [`GRADIENT_NORMALIZATION_BIAS`] | `f64::EPSILON` | `NormalizationBias` = eps |
 //! | poorly-excited threshold on `φᵀPφ` | [`EXCITATION_THRESHOLD`] | 10⁻⁶ | — |
 //! | finite-history window length `L` | [`WINDOW_LENGTH`] | 200 | `WindowLength` = 200 |
-//! | window: hold above `tr(M)·tr(M⁻¹)` | [`WINDOW_CONDITION_LIMIT`] | 10¹² (`f64`) | — |
-//! | window: `κ(R)·ε` kept below `1/margin` | [`WINDOW_ROUNDING_MARGIN`] | 10⁴ (sets the `f32` threshold, ≈ 7·10⁵) | — |
+//! | window: hold above `tr(M)·tr(M⁻¹)` | [`WINDOW_CONDITION_LIMIT`] | 10¹⁰ (`f64`) | — |
+//! | window: `κ(M)·ε` kept below `1/margin` | [`WINDOW_ROUNDING_MARGIN`] | 100 (sets the `f32` threshold, ≈ 8.4·10⁴) | — |
 //! | window: re-factorize every `k·L` samples | [`WINDOW_REFACTOR_INTERVAL`] | 4 | — |
 
 /// The default `α` of `P₀ = α·I` (MATLAB's `InitialParameterCovariance`).
@@ -42,11 +42,12 @@ pub const WINDOW_LENGTH: usize = 200;
 /// The largest `tr(M)·tr(M⁻¹)` (an upper bound on `κ₂(M)` of the window's
 /// information matrix `M`, at most `n²κ₂(M)`) at which a
 /// [`WindowRls`](crate::WindowRls) still fits; above it the estimate is held.
-pub const WINDOW_CONDITION_LIMIT: f64 = 1.0e12;
-/// The default condition threshold is also at most `(margin·ε)⁻²` with `ε` the
-/// scalar's machine epsilon, so that `κ(R)·ε ≤ 1/margin` (this is what sets the
-/// `f32` threshold, about 7·10⁵).
-pub const WINDOW_ROUNDING_MARGIN: f64 = 1.0e4;
+pub const WINDOW_CONDITION_LIMIT: f64 = 1.0e10;
+/// The default condition threshold is also at most `1/(margin·ε)` with `ε`
+/// the scalar's machine epsilon, so that the recursive fit's rounding error,
+/// about `κ(M)·ε`, stays below `1/margin` (this is what sets the `f32`
+/// threshold, about 8.4·10⁴; in `f64` the limit of 10¹⁰ is the smaller).
+pub const WINDOW_ROUNDING_MARGIN: f64 = 100.0;
 /// A [`WindowRls`](crate::WindowRls) rebuilds its factor from the stored
 /// window every `WINDOW_REFACTOR_INTERVAL · L` samples, which bounds the
 /// accumulation of downdating errors.

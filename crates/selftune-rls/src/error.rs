@@ -94,7 +94,9 @@ pub enum BuildError {
     },
     /// A finite-history window of `L × n` values overflows or cannot be
     /// allocated.
-    #[error("a window of {window_length} samples of {n_parameters} parameters is too large to allocate")]
+    #[error(
+        "a window of {window_length} samples of {n_parameters} parameters is too large to allocate"
+    )]
     WindowTooLarge {
         /// The window length given.
         window_length: usize,

@@ -116,9 +116,14 @@ impl<T: Scalar> WindowRlsBuilder<T> {
     /// The bound on `tr(M)·tr(M⁻¹)` (which lies between `κ₂(M)` and
     /// `n²κ₂(M)`) above which the estimate is held. Default
     /// `min(`[`WINDOW_CONDITION_LIMIT`](defaults::WINDOW_CONDITION_LIMIT)`,
-    /// (`[`WINDOW_ROUNDING_MARGIN`](defaults::WINDOW_ROUNDING_MARGIN)` · ε)⁻²)`
-    /// with `ε` the scalar's machine epsilon: 10¹² in `f64`, about 7·10⁵ in
-    /// `f32` (there `κ(R)·ε ≤ 10⁻⁴`).
+    /// 1/(`[`WINDOW_ROUNDING_MARGIN`](defaults::WINDOW_ROUNDING_MARGIN)` · ε))`
+    /// with `ε` the scalar's machine epsilon: 10¹⁰ in `f64`, about 8.4·10⁴ in
+    /// `f32`. The recursive fit's rounding error is about `κ(M)·ε`, so this
+    /// keeps it near or below 10⁻⁶ (`f64`) and 10⁻² (`f32`).
+    ///
+    /// The threshold is numerical: with output noise of size `σ` on a signal
+    /// of size `Y` a window without excitation has `κ(M) ≈ (Y/σ)²`, and holding
+    /// there needs a threshold below that.
     pub fn condition_threshold(mut self, threshold: T) -> Self {
         self.threshold = Some(threshold);
         self
@@ -194,8 +199,7 @@ impl<T: Scalar> WindowRlsBuilder<T> {
             Some(c) => c,
             None => {
                 let margin = from_f64::<T>(defaults::WINDOW_ROUNDING_MARGIN) * T::epsilon();
-                let by_rounding = T::one() / (margin * margin);
-                by_rounding.min(from_f64(defaults::WINDOW_CONDITION_LIMIT))
+                (T::one() / margin).min(from_f64(defaults::WINDOW_CONDITION_LIMIT))
             }
         };
         if threshold.is_nan() || threshold <= T::one() {
@@ -567,7 +571,8 @@ impl<T: Scalar> Estimator<T> for WindowRls<T> {
         let full = self.len == l;
         let y_old = self.ys[slot];
         if full {
-            self.old.copy_from_slice(&self.phis[slot * n..(slot + 1) * n]);
+            self.old
+                .copy_from_slice(&self.phis[slot * n..(slot + 1) * n]);
         }
         self.phis[slot * n..(slot + 1) * n].copy_from_slice(phi);
         self.ys[slot] = y;
@@ -760,19 +765,40 @@ mod tests {
         let mut r = vec![0.0; 9];
         let mut z = vec![0.0; 3];
         let (mut c, mut s) = (vec![0.0; 3], vec![0.0; 3]);
-        let rows = [[1.0, 0.2, -0.3], [0.5, -1.0, 0.1], [0.3, 0.4, 1.2], [-0.7, 0.1, 0.2]];
+        let rows = [
+            [1.0, 0.2, -0.3],
+            [0.5, -1.0, 0.1],
+            [0.3, 0.4, 1.2],
+            [-0.7, 0.1, 0.2],
+        ];
         for (k, x) in rows.iter().enumerate() {
             givens_update(n, &mut r, &mut z, x, k as f64, &mut c, &mut s);
         }
         let (r4, z4) = (r.clone(), z.clone());
         givens_update(n, &mut r, &mut z, &[0.9, -0.2, 0.4], 7.0, &mut c, &mut s);
-        assert!(saunders_downdate(n, &mut r, &mut z, &[0.9, -0.2, 0.4], 7.0, &mut c, &mut s));
+        assert!(saunders_downdate(
+            n,
+            &mut r,
+            &mut z,
+            &[0.9, -0.2, 0.4],
+            7.0,
+            &mut c,
+            &mut s
+        ));
         for (a, b) in r.iter().zip(&r4).chain(z.iter().zip(&z4)) {
             assert!((a - b).abs() < 1e-14, "{a} vs {b}");
         }
         // removing a row that is not there makes M indefinite: refused
         let before = r.clone();
-        assert!(!saunders_downdate(n, &mut r, &mut z, &[10.0, 0.0, 0.0], 0.0, &mut c, &mut s));
+        assert!(!saunders_downdate(
+            n,
+            &mut r,
+            &mut z,
+            &[10.0, 0.0, 0.0],
+            0.0,
+            &mut c,
+            &mut s
+        ));
         assert_eq!(r, before);
     }
 }
