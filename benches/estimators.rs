@@ -6,6 +6,8 @@
 //!   `Estimator` trait: sample checks, exact symmetry, diagnostics;
 //! - `rls_update/faer_kernels/n`: the same update built from faer `matmul`
 //!   calls on `Mat` (what the per-step path would cost on faer's kernels);
+//! - `rls_update/window/9`: `selftune_rls::WindowRls`, finite-history least
+//!   squares over the last 200 samples (target: ≤ 3× `rls_update/selftune/9`);
 //! - `variants/*/n`: UD, Kalman, directional forgetting, trace bound, Joseph,
 //!   normalized gradient.
 //!
@@ -20,6 +22,7 @@ use rand_chacha::ChaCha8Rng;
 use selftune::core::Estimator;
 use selftune::rls::{
     CovarianceUpdate, Forgetting, KalmanEstimator, NormalizedGradient, Rls, RlsError, UdRls,
+    WindowRls,
 };
 
 const LAMBDA: f64 = 0.995;
@@ -203,6 +206,12 @@ fn rls_update(c: &mut Criterion) {
         }
         let est = Rls::builder(n).forgetting_factor(LAMBDA).build().unwrap();
         bench_estimator(&mut group, "selftune", n, est);
+        if n == 9 {
+            // finite-history least squares (L = 200, MATLAB's default), beside
+            // `Rls::update` in the same group: target ≤ 3× it
+            let est = WindowRls::builder(n).window_length(200).build().unwrap();
+            bench_estimator(&mut group, "window", n, est);
+        }
         let (phi, y) = data(n);
         let mut est = FaerRls::new(n, 1e4, LAMBDA);
         let mut k = 0;

@@ -10,7 +10,7 @@ use counting_alloc::allocations_in;
 use selftune::core::{ArxOrders, ArxRegressor, Covariance, Estimator};
 use selftune::rls::{
     CovarianceReset, CovarianceUpdate, Forgetting, Guard, KalmanEstimator, NormalizedGradient, Rls,
-    RlsError, UdRls,
+    RlsError, UdRls, WindowRls,
 };
 
 /// An estimator under test; `copy_covariance` copies `P` where there is one
@@ -93,6 +93,22 @@ fn estimators(n: usize) -> Vec<(&'static str, Boxed)> {
             "normalized gradient",
             Box::new(NormalizedGradient::builder(n).build().unwrap()),
         ),
+        // 500 samples slide a 50-sample window through several scheduled
+        // re-factorizations (every 4·L)
+        (
+            "window",
+            Box::new(WindowRls::builder(n).window_length(50).build().unwrap()),
+        ),
+        (
+            "window with prior",
+            Box::new(
+                WindowRls::builder(n)
+                    .window_length(12)
+                    .prior_covariance_scalar(100.0)
+                    .build()
+                    .unwrap(),
+            ),
+        ),
     ]
 }
 
@@ -142,4 +158,28 @@ fn covariance_copy_does_not_allocate() {
         let (count, _) = allocations_in(|| est.copy_covariance(&mut p));
         assert_eq!(count, 0, "{name}: covariance copy allocated");
     }
+}
+
+/// The window estimator's fallback paths (a failed downdate, the end of a
+/// held stretch: both re-factorize from the stored window) allocate nothing.
+#[test]
+fn window_hold_and_refactorization_do_not_allocate() {
+    let mut est = WindowRls::builder(2).window_length(10).build().unwrap();
+    let (count, _) = allocations_in(|| {
+        let mut y = 0.0;
+        for t in 0..300 {
+            let u = if t % 100 < 50 {
+                1.0
+            } else if t % 3 == 0 {
+                -1.0
+            } else {
+                1.0
+            };
+            let phi = [-y, u];
+            y = 0.6 * y + 0.8 * u;
+            est.update(&phi, y).unwrap();
+        }
+    });
+    assert!(est.refactorizations() > 2);
+    assert_eq!(count, 0, "window: update allocated {count} times");
 }
