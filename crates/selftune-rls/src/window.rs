@@ -495,7 +495,8 @@ fn saunders_downdate<T: Scalar>(
         s[j] = a;
         norm2 = norm2 + a * a;
     }
-    if !(norm2 < T::one()) {
+    // NaN (a zero pivot) fails too
+    if norm2.is_nan() || norm2 >= T::one() {
         return false;
     }
     let mut alpha = (T::one() - norm2).sqrt();
