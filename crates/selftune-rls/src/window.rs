@@ -446,10 +446,10 @@ fn givens_update<T: Scalar>(
     for j in 0..n {
         let col = &mut r[j * n..(j + 1) * n];
         let mut xj = x[j];
-        for i in 0..j {
-            let t = c[i] * col[i] + s[i] * xj;
-            xj = c[i] * xj - s[i] * col[i];
-            col[i] = t;
+        for ((ri, &ci), &si) in col[..j].iter_mut().zip(&c[..j]).zip(&s[..j]) {
+            let t = ci * *ri + si * xj;
+            xj = ci * xj - si * *ri;
+            *ri = t;
         }
         let rjj = col[j];
         let h = (rjj * rjj + xj * xj).sqrt();
@@ -487,10 +487,10 @@ fn saunders_downdate<T: Scalar>(
     let mut norm2 = T::zero();
     for j in 0..n {
         let col = &r[j * n..(j + 1) * n];
-        let mut v = x[j];
-        for i in 0..j {
-            v = v - col[i] * s[i];
-        }
+        let v = col[..j]
+            .iter()
+            .zip(&s[..j])
+            .fold(x[j], |v, (&r, &a)| v - r * a);
         let a = v / col[j];
         s[j] = a;
         norm2 = norm2 + a * a;
@@ -538,8 +538,8 @@ fn invert_upper<T: Scalar>(n: usize, r: &[T], out: &mut [T]) {
             let e = if k == j { T::one() } else { T::zero() };
             let xk = (e - col[k]) / rk[k];
             col[k] = xk;
-            for i in 0..k {
-                col[i] = col[i] + rk[i] * xk;
+            for (ci, &ri) in col[..k].iter_mut().zip(&rk[..k]) {
+                *ci = *ci + ri * xk;
             }
         }
     }
@@ -633,8 +633,8 @@ impl<T: Scalar> Estimator<T> for WindowRls<T> {
                 let rk = &self.r[k * n..(k + 1) * n];
                 let t = sol[k] / rk[k];
                 sol[k] = t;
-                for i in 0..k {
-                    sol[i] = sol[i] - rk[i] * t;
+                for (si, &ri) in sol[..k].iter_mut().zip(&rk[..k]) {
+                    *si = *si - ri * t;
                 }
             }
             for (t, &v) in self.theta.iter_mut().zip(&sol) {
