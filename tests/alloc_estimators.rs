@@ -35,7 +35,7 @@ macro_rules! probe {
     };
 }
 
-probe!(Rls, UdRls, KalmanEstimator; NormalizedGradient);
+probe!(Rls, UdRls, KalmanEstimator, WindowRls; NormalizedGradient);
 
 type Boxed = Box<dyn Probe>;
 

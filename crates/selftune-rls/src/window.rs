@@ -49,7 +49,7 @@
 //! ch. 10 (`dchud`, `dchdd`); Golub & Van Loan, *Matrix Computations*, 4th ed.,
 //! §6.5.4 (downdating the Cholesky factor).
 
-use selftune_core::{Diagnostics, Estimator, EstimatorFlags, Scalar, Unsupported};
+use selftune_core::{Covariance, Diagnostics, Estimator, EstimatorFlags, Freeze, Scalar};
 
 use crate::builder::resolve_theta0;
 use crate::defaults;
@@ -696,6 +696,12 @@ impl<T: Scalar> Estimator<T> for WindowRls<T> {
         self.diag = d;
     }
 
+    fn diagnostics(&self) -> Diagnostics<T> {
+        self.diag
+    }
+}
+
+impl<T: Scalar> Covariance<T> for WindowRls<T> {
     /// `M⁻¹ = R⁻¹R⁻ᵀ` of the current window (the unscaled covariance:
     /// multiply by the noise variance for the parameter covariance), row-major.
     /// Filled with `+∞` while `M` is singular.
@@ -703,12 +709,12 @@ impl<T: Scalar> Estimator<T> for WindowRls<T> {
     /// # Panics
     ///
     /// If `out.len() != n²`.
-    fn covariance(&self, out: &mut [T]) -> Result<(), Unsupported> {
+    fn covariance(&self, out: &mut [T]) {
         let n = self.theta.len();
         assert_eq!(out.len(), n * n, "covariance output must hold n² values");
         if !self.condition.is_finite() {
             out.fill(T::infinity());
-            return Ok(());
+            return;
         }
         for i in 0..n {
             for j in i..n {
@@ -722,17 +728,13 @@ impl<T: Scalar> Estimator<T> for WindowRls<T> {
                 out[j * n + i] = s;
             }
         }
-        Ok(())
     }
+}
 
-    fn diagnostics(&self) -> Diagnostics<T> {
-        self.diag
-    }
-
+impl<T: Scalar> Freeze<T> for WindowRls<T> {
     /// A frozen window estimator stores nothing: the window does not slide.
-    fn set_adaptation(&mut self, enabled: bool) -> Result<(), Unsupported> {
+    fn set_adaptation(&mut self, enabled: bool) {
         self.adapting = enabled;
-        Ok(())
     }
 
     fn adaptation_enabled(&self) -> bool {

@@ -7,7 +7,7 @@ use faer::prelude::SolveLstsq;
 use faer::Mat;
 use rand::{Rng, SeedableRng};
 use rand_chacha::ChaCha8Rng;
-use selftune_core::{Estimator, EstimatorFlags};
+use selftune_core::{Covariance, Estimator, EstimatorFlags, Freeze};
 use selftune_rls::{BuildError, RlsError, WindowRls};
 
 /// The least-squares fit of the rows `phi` (each of length `n`) to `y`, with an
@@ -335,7 +335,7 @@ fn prior_is_added_to_the_information_matrix() {
     });
     let inv = m.llt(faer::Side::Lower).unwrap().inverse();
     let mut p = vec![0.0; n * n];
-    est.covariance(&mut p).unwrap();
+    est.covariance(&mut p);
     for i in 0..n {
         for j in 0..n {
             assert!((p[i * n + j] - inv[(i, j)]).abs() < 1e-12 * inv[(i, i)].abs());
@@ -530,7 +530,7 @@ fn rejected_samples_leave_the_state_unchanged() {
     assert_eq!(a.window_fill(), 0);
     assert_eq!(a.parameters(), &[0.0, 0.0]);
     // a frozen estimator does not slide its window
-    b.set_adaptation(false).unwrap();
+    b.set_adaptation(false);
     let fill = b.window_fill();
     let theta = b.parameters().to_vec();
     b.update(&[0.3, 1.0], 5.0).unwrap();
