@@ -327,6 +327,7 @@ pub fn run(args: &PaperArgs) -> Result<()> {
     if seeds == 0 {
         return Err(anyhow!("--seeds must be at least 1"));
     }
+    selftune_sim::budget::check_size("--seeds", seeds as f64).map_err(|e| anyhow!("{e}"))?;
     let out = &args.out;
     for sub in ["", "plots", "traces", "scenarios"] {
         crate::output::ensure_dir(&out.join(sub))?;
@@ -336,6 +337,11 @@ pub fn run(args: &PaperArgs) -> Result<()> {
     let validation = open_loop::validation(&plan)?;
     let far = open_loop::far_point()?;
     let job = Job::new(plan, far)?;
+    selftune_sim::budget::check_size(
+        "the paper's runs (cases × seeds)",
+        job.closed_loop_runs() as f64,
+    )
+    .map_err(|e| anyhow!("{e}; use fewer --seeds"))?;
     let scales = open_loop::scales(&job.plan, &job.scales)?;
     write_scenarios(&job, out)?;
 

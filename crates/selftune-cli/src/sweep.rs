@@ -10,6 +10,7 @@ use std::path::PathBuf;
 use anyhow::{anyhow, Context, Result};
 use clap::Args;
 use indicatif::{ProgressBar, ProgressStyle};
+use selftune_sim::budget::check_size;
 use selftune_sim::scenario::{Identification, Scenario};
 use selftune_sim::sweep::{par_map, Range, Summary};
 use selftune_sim::LoopMetrics;
@@ -96,6 +97,12 @@ fn check(args: &SweepArgs, base: &Scenario) -> Result<()> {
     if args.seeds == 0 {
         return Err(anyhow!("--seeds must be at least 1"));
     }
+    // The sizes before anything is allocated: the grid's runs, and the seeds
+    // `seed … seed + seeds − 1` (no wrap past the largest seed).
+    let runs = (args.lambda.n as f64) * (args.rho.n as f64) * (args.seeds as f64);
+    check_size("the sweep's runs (λ points × ρ points × seeds)", runs)
+        .map_err(|e| anyhow!("{e}; use fewer points or --seeds"))?;
+    last_seed(base.simulation.seed, args.seeds)?;
     for (name, r) in [("--lambda", &args.lambda), ("--rho", &args.rho)] {
         let bad = r.points().into_iter().find(|&v| match name {
             "--lambda" => !(v > 0.0 && v <= 1.0),
@@ -115,6 +122,16 @@ fn check(args: &SweepArgs, base: &Scenario) -> Result<()> {
     Ok(())
 }
 
+/// The last of `seeds` seeds from `first`: an error past the largest seed.
+pub(crate) fn last_seed(first: u64, seeds: u64) -> Result<u64> {
+    first.checked_add(seeds - 1).ok_or_else(|| {
+        anyhow!(
+            "--seeds {seeds} from the seed {first} passes the largest seed ({})",
+            u64::MAX
+        )
+    })
+}
+
 /// The grid and its runs, in job order (λ, then ρ, then the seed).
 struct Grid {
     lambdas: Vec<f64>,
@@ -127,6 +144,7 @@ impl Grid {
     fn new(args: &SweepArgs, base: &Scenario) -> Self {
         let lambdas = args.lambda.points();
         let rhos = args.rho.points();
+        // `check` bounded the last seed: the sums do not wrap.
         let seeds: Vec<u64> = (0..args.seeds).map(|s| base.simulation.seed + s).collect();
         let jobs = (0..lambdas.len())
             .flat_map(|i| (0..rhos.len()).map(move |j| (i, j)))
@@ -339,4 +357,17 @@ pub fn run(args: SweepArgs) -> Result<()> {
         out.display()
     );
     Ok(())
+}
+
+#[cfg(test)]
+mod tests {
+    use super::last_seed;
+
+    #[test]
+    fn the_seeds_do_not_wrap_past_the_largest() {
+        assert_eq!(last_seed(5, 3).unwrap(), 7);
+        assert_eq!(last_seed(u64::MAX, 1).unwrap(), u64::MAX);
+        let err = last_seed(u64::MAX, 2).unwrap_err().to_string();
+        assert!(err.contains("passes the largest seed"), "{err}");
+    }
 }

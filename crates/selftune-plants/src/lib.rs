@@ -53,6 +53,7 @@ mod error;
 mod fopdt;
 mod linalg;
 mod rk4;
+pub mod rk4_region;
 
 pub use arx_plant::ArxPlant;
 pub use continuous::{ContinuousPlant, Equilibrium};

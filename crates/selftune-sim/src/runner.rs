@@ -379,13 +379,19 @@ impl<'a, P: Plant, C: Controller> Simulation<'a, P, C> {
     /// The first invalid setting ([`SimError::InvalidSetting`], or
     /// [`SimError::Plant`] for a refused `plant_step`);
     /// [`SimError::InvalidEvent`] for an event on an unknown signal, an input
-    /// event in closed loop or bad event numbers. Failures during the run are
+    /// event in closed loop or bad event numbers; a recorded run of more
+    /// samples than [`SIZE_LIMIT`](crate::budget::SIZE_LIMIT). Failures during the run are
     /// not errors: see [`Termination`].
     pub fn run(mut self) -> Result<SimResult, SimError> {
         if let Some(e) = self.invalid.take() {
             return Err(e);
         }
         let events = self.validate_events()?;
+        if self.record {
+            let samples = (self.duration / self.sample_time + 1e-9).floor() + 1.0;
+            crate::budget::check_size("the samples to record", samples)
+                .map_err(|e| SimError::setting("duration", e))?;
+        }
         let n_samples = self.n_samples();
         let Simulation {
             plant,

@@ -14,6 +14,8 @@ use crate::SimError;
 
 /// A parameter range `A:B:N`: `N` points from `A` to `B` inclusive.
 ///
+/// Parsing refuses an `N` above [`SIZE_LIMIT`](crate::budget::SIZE_LIMIT).
+///
 /// # Examples
 ///
 /// ```
@@ -24,6 +26,8 @@ use crate::SimError;
 /// assert!((r.points()[1] - 0.9925).abs() < 1e-12);
 /// assert_eq!("1:2:1".parse::<Range>().unwrap().points(), vec![1.0]);
 /// assert!("1:2".parse::<Range>().is_err());
+/// // More points than the size budget are refused before any is made.
+/// assert!("0:1:1000000000000".parse::<Range>().is_err());
 /// ```
 #[derive(Debug, Clone, Copy, PartialEq)]
 pub struct Range {
@@ -69,6 +73,7 @@ impl core::str::FromStr for Range {
             .ok()
             .filter(|&n| n >= 1)
             .ok_or_else(|| bad("N must be an integer ≥ 1"))?;
+        crate::budget::check_size("N points", n as f64).map_err(|e| bad(&e))?;
         Ok(Self { start, end, n })
     }
 }

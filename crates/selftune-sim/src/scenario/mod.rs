@@ -39,6 +39,7 @@ mod controller;
 mod plant;
 mod reader;
 mod run;
+mod schedule;
 mod schema;
 
 pub use controller::{
@@ -47,6 +48,7 @@ pub use controller::{
 };
 pub use plant::ScenarioPlant;
 pub use run::{Identification, ScenarioRun, ScenarioSimulation};
+pub use schedule::RK4_STEP_MARGIN;
 
 pub use reader::{Choice, ScenarioError};
 pub use schema::{
@@ -58,6 +60,7 @@ pub use schema::{
     UStarKind, UdSection, VariablesKind,
 };
 
+use crate::budget::check_size;
 use reader::{LineMap, Lines, TableReader};
 use toml::de::DeTable;
 
@@ -213,6 +216,7 @@ impl Scenario {
             lines: seen,
         };
         s.check_consistency()?;
+        schedule::check_schedule(&s)?;
         Ok(s)
     }
 
@@ -251,6 +255,8 @@ impl Scenario {
                 "must not exceed `simulation.duration`",
             ));
         }
+        self.check_sizes()?;
+        self.check_times()?;
         if let Some(e) = &self.estimator {
             if let Some(theta0) = &e.theta0 {
                 let n = e.na + e.nb + usize::from(e.constant);
@@ -271,6 +277,65 @@ impl Scenario {
                 if end <= e.time {
                     return Err(self.error_at(&key("end"), "a ramp must end after its `time`"));
                 }
+            }
+        }
+        Ok(())
+    }
+}
+
+impl Scenario {
+    /// Refuses a size above [`SIZE_LIMIT`](crate::budget::SIZE_LIMIT) before
+    /// anything is allocated: the samples of the run and of the identification
+    /// pre-run, and the DWIG's moving-RMS window (one supply cycle in half
+    /// internal steps).
+    fn check_sizes(&self) -> Result<(), ScenarioError> {
+        let sim = &self.simulation;
+        let samples = |duration: f64| (duration / sim.sample_time + 1e-9).floor() + 1.0;
+        check_size(
+            "the run's samples (duration / sample_time + 1)",
+            samples(sim.duration),
+        )
+        .map_err(|e| self.error_at("simulation.duration", e))?;
+        if let Some(id) = &self.identification {
+            check_size(
+                "the identification's samples (duration / sample_time + 1)",
+                samples(id.duration),
+            )
+            .map_err(|e| self.error_at("identification.duration", e))?;
+        }
+        if let (PlantSection::Dwig(_), Some(h)) = (&self.plant, sim.plant_step) {
+            let frequency = self
+                .plant
+                .parameter("frequency")
+                .unwrap_or(selftune_plants::DwigParameters::default().frequency);
+            if frequency > 0.0 {
+                check_size(
+                    "the moving-RMS window's entries (2 / (frequency · plant_step))",
+                    2.0 / (frequency * h),
+                )
+                .map_err(|e| self.error_at("simulation.plant_step", e))?;
+            }
+        }
+        Ok(())
+    }
+
+    /// Refuses an event or a `[metrics] from` at or after the end of the run
+    /// (it would change or measure nothing).
+    fn check_times(&self) -> Result<(), ScenarioError> {
+        let end = self.simulation.duration;
+        let after = |what: &str, t: f64| {
+            format!(
+                "{what} {t} s is at or after the end of the run (`simulation.duration` = {end} s)"
+            )
+        };
+        if let Some(from) = self.metrics.from {
+            if from >= end {
+                return Err(self.error_at("metrics.from", after("the start", from)));
+            }
+        }
+        for (i, e) in self.events.iter().enumerate() {
+            if e.time >= end {
+                return Err(self.error_at(&format!("event[{i}].time"), after("the time", e.time)));
             }
         }
         Ok(())

@@ -14,8 +14,12 @@ use toml::de::{DeTable, DeValue};
 use toml::Spanned;
 
 /// An error in a scenario file, naming the key and its line.
+///
+/// It reads `line 3: `simulation.sample_time`: …`; an error of the whole file
+/// (a missing section, an empty file) reads `the file: `plant`: …`, and a
+/// syntax error, which has no key, reads `line 3: …`.
 #[derive(Debug, Clone, PartialEq, Eq, thiserror::Error)]
-#[error("line {line}: `{key}`: {message}")]
+#[error("{}", describe(*.line, .key, .message))]
 pub struct ScenarioError {
     /// The 1-based line of the offending key or value (0 when not from a file).
     pub line: usize,
@@ -33,6 +37,19 @@ impl ScenarioError {
             key: key.into(),
             message: message.into(),
         }
+    }
+}
+
+fn describe(line: usize, key: &str, message: &str) -> String {
+    let place = if line == 0 {
+        "the file".to_string()
+    } else {
+        format!("line {line}")
+    };
+    if key.is_empty() {
+        format!("{place}: {message}")
+    } else {
+        format!("{place}: `{key}`: {message}")
     }
 }
 
@@ -262,15 +279,24 @@ impl<'a, 'i> TableReader<'a, 'i> {
             .map_or(self.line, |(k, _)| self.lines.line(k.span().start))
     }
 
-    /// A non-negative integer, if present.
+    /// A non-negative integer within TOML's range (at most `i64::MAX`), if present.
     pub fn u64(&mut self, key: &'static str) -> Result<Option<u64>, ScenarioError> {
         let Some((v, line)) = self.get(key) else {
             return Ok(None);
         };
         match v.get_ref() {
-            DeValue::Integer(i) => u64::from_str_radix(&i.as_str().replace('_', ""), i.radix())
-                .map(Some)
-                .map_err(|_| self.err(key, line, "must be a non-negative integer")),
+            // TOML integers are 64-bit signed: a larger literal is not TOML.
+            DeValue::Integer(i) => {
+                match i64::from_str_radix(&i.as_str().replace('_', ""), i.radix()) {
+                    Ok(v) if v >= 0 => Ok(Some(v as u64)),
+                    Ok(_) => Err(self.err(key, line, "must be a non-negative integer")),
+                    Err(_) => Err(self.err(
+                        key,
+                        line,
+                        format!("is outside TOML's integer range (at most {})", i64::MAX),
+                    )),
+                }
+            }
             other => Err(self.err(
                 key,
                 line,
