@@ -2,7 +2,7 @@
 //! a ramp reaches is one the plant accepts, and the plant's RK4 step is
 //! stable at the initial parameters and at each of those values.
 
-use selftune_core::Plant;
+use selftune_core::{Exogenous, Plant};
 use selftune_plants::{rk4_region, Dwig};
 
 use super::plant::{build_plant, ScenarioPlant};
