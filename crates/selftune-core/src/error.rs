@@ -27,6 +27,13 @@ pub enum ConfigError {
         /// The field's name.
         field: &'static str,
     },
+    /// An order is larger than the largest the type accepts.
+    OrderTooLarge {
+        /// The field's name.
+        field: &'static str,
+        /// The largest value accepted.
+        max: usize,
+    },
     /// The requested orders need more history than a fixed-capacity buffer holds.
     CapacityExceeded {
         /// The field's name.
@@ -56,6 +63,9 @@ impl fmt::Display for ConfigError {
     fn fmt(&self, f: &mut fmt::Formatter<'_>) -> fmt::Result {
         match *self {
             ConfigError::ZeroOrder { field } => write!(f, "`{field}` must be at least 1"),
+            ConfigError::OrderTooLarge { field, max } => {
+                write!(f, "`{field}` must be at most {max}")
+            }
             ConfigError::CapacityExceeded {
                 field,
                 needed,

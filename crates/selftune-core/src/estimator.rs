@@ -18,8 +18,15 @@
 //! - `update` does not allocate.
 //!
 //! A shape mismatch (a `φ` whose length is not
-//! [`n_parameters`](Estimator::n_parameters)) is a programming error: it returns
+//! [`n_regressors`](Estimator::n_regressors)) is a programming error: it returns
 //! [`EstimatorErrorKind::DimensionMismatch`], never a panic.
+//!
+//! For a plain regression `φ` and `θ̂` have the same length. An ARMAX
+//! estimator (extended least squares, recursive maximum likelihood) keeps the
+//! past residuals that multiply `c1 … c_nc` itself: its caller passes the ARX
+//! part of `φ` (length [`ArxOrders::n_regressors`](crate::ArxOrders::n_regressors)),
+//! `θ̂` has `nc` more entries, and it overrides [`predict`](Estimator::predict)
+//! and [`residual`](Estimator::residual) to include its residual history.
 
 use crate::Scalar;
 
@@ -101,6 +108,10 @@ crate::flags::flag_set! {
         /// The estimate was held (not refitted): the information matrix was
         /// too ill-conditioned to fit.
         HELD = 6,
+        /// The estimate was projected back into its admissible set this step
+        /// (recursive maximum likelihood: the noise polynomial `Ĉ` into the
+        /// stability region).
+        PROJECTED = 7,
     }
 }
 
@@ -207,6 +218,13 @@ pub trait Estimator<T: Scalar = f64> {
     /// The number of parameters, `parameters().len()`.
     fn n_parameters(&self) -> usize {
         self.parameters().len()
+    }
+
+    /// The length of the `φ` that [`update`](Self::update) takes: `n_parameters()`
+    /// unless the estimator forms part of the regressor itself (an ARMAX
+    /// estimator's residual history), then fewer.
+    fn n_regressors(&self) -> usize {
+        self.n_parameters()
     }
 
     /// The one-step prediction `φᵀθ̂`.
@@ -331,6 +349,9 @@ macro_rules! forward {
             }
             fn n_parameters(&self) -> usize {
                 (**self).n_parameters()
+            }
+            fn n_regressors(&self) -> usize {
+                (**self).n_regressors()
             }
             fn predict(&self, phi: &[T]) -> T {
                 (**self).predict(phi)

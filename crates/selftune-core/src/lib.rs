@@ -22,10 +22,12 @@
 //! - [`estimator`]: [`Estimator`] and its capabilities [`Covariance`] and
 //!   [`Freeze`], with [`Diagnostics`] and [`EstimatorFlags`];
 //! - [`controller`]: [`Controller`] and [`Health`];
-//! - [`arx`]: the model structure [`ArxOrders`], the parameter view
+//! - [`arx`]: the model structure [`ArxOrders`] (ARX, and ARMAX with `nc`), the parameter view
 //!   [`ArxParameters`], the names of θ's entries ([`ParameterName`]) and
 //!   [`OperatingPoint`];
 //! - [`regressor`]: [`ArxRegressor`], the one regressor `φ` every user builds;
+//! - [`poly`]: the Schur–Cohn stability test of polynomials in `q⁻¹`
+//!   ([`poly::is_schur_stable`]), for noise polynomials and closed loops;
 //! - [`error`]: [`ConfigError`], refused configurations of these types.
 //!
 //! Implementations live elsewhere: estimators in `selftune-rls`, laws and the
@@ -79,6 +81,7 @@ mod flags;
 #[doc(hidden)]
 pub mod kernel;
 pub mod plant;
+pub mod poly;
 pub mod regressor;
 
 pub use arx::{ArxOrders, ArxParameters, OperatingPoint, ParameterName};

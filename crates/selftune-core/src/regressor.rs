@@ -180,7 +180,7 @@ impl<T: Scalar, B: AsRef<[T]> + AsMut<[T]>> ArxRegressor<T, B> {
     ///
     /// # Panics
     ///
-    /// If `phi.len() != orders.n_parameters()`.
+    /// If `phi.len() != orders.n_regressors()`.
     #[inline]
     #[track_caller]
     pub fn regressor(&self, phi: &mut [T]) {
@@ -198,7 +198,7 @@ impl<T: Scalar, B: AsRef<[T]> + AsMut<[T]>> ArxRegressor<T, B> {
     ///
     /// # Panics
     ///
-    /// If `phi.len() != orders.n_parameters()`, or if the output buffer holds
+    /// If `phi.len() != orders.n_regressors()`, or if the output buffer holds
     /// fewer than `na + 1` values.
     #[inline]
     #[track_caller]
@@ -221,7 +221,7 @@ impl<T: Scalar, B: AsRef<[T]> + AsMut<[T]>> ArxRegressor<T, B> {
         let o = self.orders;
         assert_eq!(
             phi.len(),
-            o.n_parameters(),
+            o.n_regressors(),
             "regressor length must be na + nb (+1 with a constant)"
         );
         (o.na(), o.nb(), o.nk())
