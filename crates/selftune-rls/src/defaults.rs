@@ -18,6 +18,11 @@
 //! | window: hold above `tr(M)·tr(M⁻¹)` | [`WINDOW_CONDITION_LIMIT`] | 10¹⁰ (`f64`) | — |
 //! | window: `κ(M)·ε` kept below `1/margin` | [`WINDOW_ROUNDING_MARGIN`] | 100 (sets the `f32` threshold, ≈ 8.4·10⁴) | — |
 //! | window: re-factorize every `k·L` samples | [`WINDOW_REFACTOR_INTERVAL`] | 4 | — |
+//! | RML: `Ĉ`'s roots kept inside `|z| < ρ` | [`RML_STABILITY_RADIUS`] | 0.99 | (`rarmax` reflects roots outside `|z| = 1`) |
+//!
+//! ELS and RML ([`Els`](crate::Els), [`Rml`](crate::Rml)) take every RLS
+//! default above (P₀, λ, the excitation threshold) for their
+//! `na + nb + nc (+1)` parameters.
 
 /// The default `α` of `P₀ = α·I` (MATLAB's `InitialParameterCovariance`).
 pub const INITIAL_COVARIANCE_SCALE: f64 = 1.0e4;
@@ -52,3 +57,7 @@ pub const WINDOW_ROUNDING_MARGIN: f64 = 100.0;
 /// window every `WINDOW_REFACTOR_INTERVAL · L` samples, which bounds the
 /// accumulation of downdating errors.
 pub const WINDOW_REFACTOR_INTERVAL: usize = 4;
+/// The default projection radius `ρ` of [`Rml`](crate::Rml): after every
+/// update the estimated noise polynomial `Ĉ` is contracted until its roots lie
+/// inside `|z| < ρ`, so the filter `1/Ĉ` decays at least as fast as `ρᵗ`.
+pub const RML_STABILITY_RADIUS: f64 = 0.99;

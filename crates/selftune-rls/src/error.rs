@@ -11,7 +11,8 @@ use selftune_core::{EstimatorError, EstimatorErrorKind};
 /// ([`RlsBuilder`](crate::RlsBuilder), [`UdRlsBuilder`](crate::UdRlsBuilder),
 /// [`KalmanBuilder`](crate::KalmanBuilder),
 /// [`NormalizedGradientBuilder`](crate::NormalizedGradientBuilder),
-/// [`WindowRlsBuilder`](crate::WindowRlsBuilder)). Values
+/// [`WindowRlsBuilder`](crate::WindowRlsBuilder),
+/// [`ElsBuilder`](crate::ElsBuilder), [`RmlBuilder`](crate::RmlBuilder)). Values
 /// are reported as `f64` whatever the estimator's scalar.
 ///
 /// # Examples
@@ -128,7 +129,7 @@ impl EstimatorError for BuildError {
 /// ([`Rls`](crate::Rls), [`UdRls`](crate::UdRls),
 /// [`KalmanEstimator`](crate::KalmanEstimator),
 /// [`NormalizedGradient`](crate::NormalizedGradient),
-/// [`WindowRls`](crate::WindowRls)), so a runner can hold
+/// [`WindowRls`](crate::WindowRls), [`Els`](crate::Els), [`Rml`](crate::Rml)), so a runner can hold
 /// `Box<dyn Estimator<f64, Error = RlsError>>`.
 ///
 /// # Examples

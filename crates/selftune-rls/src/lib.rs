@@ -18,6 +18,13 @@
 //! | [`KalmanEstimator`] | Kalman filter for random-walk parameters (`R1`, `R2`) | `P` |
 //! | [`NormalizedGradient`] | normalized gradient (adaptation gain, bias) | none |
 //! | [`WindowRls`] | exact least squares over the last `L` samples (sliding window) | `(ΦᵀΦ + P₀⁻¹)⁻¹ = R⁻¹R⁻ᵀ` |
+//! | [`Els`] | ARMAX: extended least squares (past a-posteriori residuals in `φ`) | `P` of the inner [`Rls`] |
+//! | [`Rml`] | ARMAX: recursive maximum likelihood (`φ` filtered by `1/Ĉ`, `Ĉ` projected stable) | `P` of the inner [`Rls`] |
+//!
+//! The ARMAX estimators are fed as [`Rls`] is, with the ARX part of the
+//! regressor (`na + nb (+1)` entries, as
+//! [`ArxRegressor`](selftune_core::ArxRegressor) forms it); they keep the
+//! residual history that multiplies `c1 … c_nc` themselves.
 //!
 //! [`batch`] holds offline least squares (faer QR), an ARX fit and the
 //! regularized solution RLS computes recursively. The maths, the knobs and a
@@ -55,10 +62,12 @@
 #![forbid(unsafe_code)]
 #![deny(missing_docs)]
 
+mod armax;
 pub mod batch;
 mod builder;
 mod covariance;
 pub mod defaults;
+pub mod els;
 mod error;
 pub mod gradient;
 pub mod kalman;
@@ -66,15 +75,18 @@ mod kernel;
 mod matrix;
 mod options;
 pub mod rls;
+pub mod rml;
 pub mod ud;
 pub mod window;
 
 pub use builder::RlsBuilder;
+pub use els::{Els, ElsBuilder};
 pub use error::{BatchError, BuildError, RlsError};
 pub use gradient::{NormalizedGradient, NormalizedGradientBuilder};
 pub use kalman::{KalmanBuilder, KalmanEstimator};
 pub use matrix::MatrixView;
 pub use options::{CovarianceReset, CovarianceUpdate, Forgetting, Guard};
 pub use rls::Rls;
+pub use rml::{Rml, RmlBuilder};
 pub use ud::{UdRls, UdRlsBuilder};
 pub use window::{WindowRls, WindowRlsBuilder};

@@ -115,6 +115,12 @@ impl<T: Scalar> Rls<T> {
         }
     }
 
+    /// θ̂ for writing: the ARMAX estimators project `Ĉ` into the stability
+    /// region in place (the covariance is left as it is).
+    pub(crate) fn parameters_mut(&mut self) -> &mut [T] {
+        &mut self.theta
+    }
+
     /// The configured forgetting factor `λ`.
     pub fn forgetting_factor(&self) -> T {
         self.config.lambda

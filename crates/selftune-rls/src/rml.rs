@@ -1,0 +1,410 @@
+//! Recursive maximum likelihood (RML, the recursive prediction-error method
+//! for ARMAX; MATLAB's `rarmax`, `recursiveARMAX`).
+//!
+//! The regressor `φ_t` is ELS's (past outputs, inputs and a-posteriori
+//! residuals, see [`Els`](crate::Els)); the gain uses the gradient of the
+//! prediction error instead, `ψ_t = φ_t / Ĉ(q⁻¹)`:
+//!
+//! ```text
+//! ψ_t = φ_t − ĉ1 ψ_{t−1} − … − ĉ_nc ψ_{t−nc}     (Ĉ from θ̂_{t−1})
+//! ε_t = y_t − φ_tᵀ θ̂_{t−1}                       a-priori error (returned by `update`)
+//! P_t = (P_{t−1} − P_{t−1} ψ_t ψ_tᵀ P_{t−1} / (λ + ψ_tᵀ P_{t−1} ψ_t)) / λ
+//! θ̂_t = θ̂_{t−1} + P_t ψ_t ε_t
+//! Ĉ_t projected into |z| < ρ (below)
+//! ε̄_t = y_t − φ_tᵀ θ̂_t                           a-posteriori residual, shifted into φ_{t+1}
+//! ```
+//!
+//! (Ljung, *System Identification*, 2nd ed., §11.4–11.7; Ljung & Söderström,
+//! *Theory and Practice of Recursive Identification*, 1983, §3.7.) The
+//! covariance step is [`Rls`]'s, with all its options: it runs on `ψ_t` with
+//! the target `ψ_tᵀθ̂_{t−1} + ε_t`, whose a-priori error is `ε_t`.
+//!
+//! RML converges to the true parameters (locally, and globally for
+//! `nc = 1`) without ELS's positive-real condition on `C`; it needs the
+//! filter `1/Ĉ` to be stable at every step.
+//!
+//! # The projection
+//!
+//! After each update, if `Ĉ_t` fails the Schur–Cohn test
+//! [`is_schur_stable`](selftune_core::poly::is_schur_stable) with radius
+//! `ρ` ([`RmlBuilder::stability_radius`], default
+//! [`defaults::RML_STABILITY_RADIUS`] = 0.99), its roots are contracted
+//! radially, `Ĉ(q⁻¹) ← Ĉ(μ q⁻¹)`, i.e. `ĉ_k ← μᵏ ĉ_k`, which maps every root
+//! `z_i` to `μ z_i`. `μ ∈ [0, 1)` is the largest value (by bisection on the
+//! Schur–Cohn test, to 2⁻⁴⁰) for which the contracted `Ĉ` passes, so the
+//! largest root lands just inside `|z| = ρ` and the directions of the roots
+//! are kept. No root finder is used, the step allocates nothing, and `P` is
+//! left alone. The step is flagged
+//! [`PROJECTED`](selftune_core::EstimatorFlags::PROJECTED). MATLAB's `rarmax`
+//! reflects unstable roots (`z → 1/z̄`) instead, which needs the roots.
+
+use selftune_core::{
+    ArxOrders, Covariance, Diagnostics, Estimator, EstimatorFlags, Freeze, Scalar,
+};
+
+use crate::armax::{self, forward_rls_options, ResidualHistory};
+use crate::builder::RlsBuilder;
+use crate::defaults;
+use crate::kernel::{self, from_f64};
+use crate::matrix::MatrixView;
+use crate::{BuildError, Rls, RlsError};
+
+/// Bisection steps of the projection: `μ` to within `2⁻⁴⁰`.
+const PROJECTION_STEPS: usize = 40;
+
+/// Recursive maximum likelihood for ARMAX orders (`nc` from [`ArxOrders::armax`]).
+///
+/// Fed exactly as [`Els`](crate::Els) and [`Rls`]: the ARX part of the
+/// regressor (length [`n_regressors`](Estimator::n_regressors)) and `y`; the
+/// estimator owns the residual history and the filtered regressors `ψ`.
+/// With `nc = 0`, `ψ = φ` and it is [`Rls`] on the same data.
+///
+/// # Examples
+///
+/// ```
+/// use selftune_core::{ArxOrders, Estimator, EstimatorFlags};
+/// use selftune_rls::Rml;
+///
+/// let orders = ArxOrders::armax(1, 1, 1, 1)?;
+/// let mut est = Rml::builder(orders).forgetting_factor(0.999).build()?;
+/// assert_eq!((est.n_regressors(), est.n_parameters()), (2, 3));
+/// est.update(&[0.0, 1.0], 1.0)?;
+/// assert!(est.noise_polynomial_is_stable());
+/// assert!(!est.diagnostics().flags.contains(EstimatorFlags::PROJECTED));
+/// # Ok::<(), Box<dyn std::error::Error>>(())
+/// ```
+#[derive(Debug, Clone)]
+pub struct Rml<T: Scalar = f64> {
+    inner: Rls<T>,
+    hist: ResidualHistory<T>,
+    /// `ψ_{t−1} … ψ_{t−nc}`, newest first, `nc × n` row-wise.
+    psi_hist: Vec<T>,
+    /// Scratch: `ψ_t`.
+    psi: Vec<T>,
+    /// Scratch: `θ̂_{t−1}`.
+    theta_prev: Vec<T>,
+    radius: T,
+    diag: Diagnostics<T>,
+    projections: u64,
+}
+
+/// Builds an [`Rml`]; see [`Rml::builder`].
+///
+/// Every option of [`RlsBuilder`] with its defaults (the
+/// [table of defaults](crate::defaults)), plus the projection's radius.
+#[derive(Debug, Clone)]
+#[must_use]
+pub struct RmlBuilder<T: Scalar = f64> {
+    orders: ArxOrders,
+    rls: RlsBuilder<T>,
+    radius: T,
+}
+
+impl<T: Scalar> Rml<T> {
+    /// A builder for the ARMAX orders `orders`.
+    pub fn builder(orders: ArxOrders) -> RmlBuilder<T> {
+        RmlBuilder {
+            orders,
+            rls: RlsBuilder::new(orders.n_parameters()),
+            radius: from_f64(defaults::RML_STABILITY_RADIUS),
+        }
+    }
+
+    /// The orders.
+    pub fn orders(&self) -> ArxOrders {
+        self.hist.orders
+    }
+
+    /// The residual history `ε̄_{t−1} … ε̄_{t−nc}`, newest first.
+    pub fn residual_history(&self) -> &[T] {
+        &self.hist.resid
+    }
+
+    /// `ĉ1 … ĉ_nc`, the estimated noise polynomial without its leading 1.
+    pub fn noise_polynomial(&self) -> &[T] {
+        self.hist.c_of(self.inner.parameters())
+    }
+
+    /// Whether `Ĉ` has every root strictly inside the unit circle (always,
+    /// after the projection: inside `|z| < ρ`).
+    pub fn noise_polynomial_is_stable(&self) -> bool {
+        armax::c_is_stable(self.noise_polynomial(), T::one())
+    }
+
+    /// The projection radius `ρ`.
+    pub fn stability_radius(&self) -> T {
+        self.radius
+    }
+
+    /// How many steps projected `Ĉ` since construction or the last reset.
+    pub fn projections(&self) -> u64 {
+        self.projections
+    }
+
+    /// The configured forgetting factor `λ`.
+    pub fn forgetting_factor(&self) -> T {
+        self.inner.forgetting_factor()
+    }
+
+    /// The covariance `P` (`n_parameters()²`), a read-only view.
+    pub fn covariance_matrix(&self) -> MatrixView<'_, T> {
+        self.inner.covariance_matrix()
+    }
+
+    /// `ψ_t = φ_t − Σ ĉ_k ψ_{t−k}` into the scratch.
+    #[inline]
+    fn filter(&mut self) {
+        let n = self.psi.len();
+        self.psi.copy_from_slice(&self.hist.phi);
+        let c = self.hist.c_of(self.inner.parameters());
+        for (k, &ck) in c.iter().enumerate() {
+            let row = &self.psi_hist[k * n..(k + 1) * n];
+            for (p, &h) in self.psi.iter_mut().zip(row) {
+                *p = *p - ck * h;
+            }
+        }
+    }
+
+    /// Shifts `ψ_t` into the filter history.
+    #[inline]
+    fn push_psi(&mut self) {
+        let n = self.psi.len();
+        let nc = self.hist.orders.nc();
+        if nc > 0 {
+            self.psi_hist.copy_within(..(nc - 1) * n, n);
+            self.psi_hist[..n].copy_from_slice(&self.psi);
+        }
+    }
+}
+
+/// Projects `C(q⁻¹) = 1 + c1 q⁻¹ + … + c_nc q⁻ⁿᶜ` into `|z| < radius`:
+/// `c_k ← μᵏ c_k` with the largest `μ ∈ [0, 1]` (to `2⁻⁴⁰`, by bisection on
+/// the Schur–Cohn test) for which the result passes. Returns whether `c`
+/// changed (it does not when `C` already passes).
+///
+/// This is [`Rml`]'s projection; see the [module docs](crate::rml).
+///
+/// # Panics
+///
+/// If `c.len() > ArxOrders::MAX_NC`, or if `radius` is not positive and finite.
+///
+/// # Examples
+///
+/// ```
+/// use selftune_core::poly::is_schur_stable;
+/// use selftune_rls::rml::project_noise_polynomial;
+///
+/// // C = 1 − 2.5 q⁻¹ + q⁻² = (1 − 2 q⁻¹)(1 − 0.5 q⁻¹): roots 2 and 0.5.
+/// let mut c = [-2.5, 1.0];
+/// assert!(project_noise_polynomial(&mut c, 0.99));
+/// assert!(is_schur_stable(&[1.0, c[0], c[1]], 0.99));
+/// // μ ≈ 0.99/2: the roots become ≈ 0.99 and ≈ 0.2475
+/// assert!((c[1] - (0.99f64 / 2.0).powi(2)).abs() < 1e-9);
+/// let mut stable = [0.5];
+/// assert!(!project_noise_polynomial(&mut stable, 0.99));
+/// assert_eq!(stable, [0.5]);
+/// ```
+#[track_caller]
+pub fn project_noise_polynomial<T: Scalar>(c: &mut [T], radius: T) -> bool {
+    assert!(
+        c.len() <= ArxOrders::MAX_NC,
+        "the noise polynomial has {} coefficients, at most {} are supported",
+        c.len(),
+        ArxOrders::MAX_NC
+    );
+    assert!(
+        radius.is_finite() && radius > T::zero(),
+        "the stability radius must be positive and finite"
+    );
+    if armax::c_is_stable(c, radius) {
+        return false;
+    }
+    let scaled = |mu: T, out: &mut [T; ArxOrders::MAX_NC]| {
+        let mut m = T::one();
+        for (o, &ck) in out.iter_mut().zip(c.iter()) {
+            m = m * mu;
+            *o = ck * m;
+        }
+    };
+    let mut buf = [T::zero(); ArxOrders::MAX_NC];
+    let n = c.len();
+    let (mut lo, mut hi) = (T::zero(), T::one());
+    let half = from_f64::<T>(0.5);
+    for _ in 0..PROJECTION_STEPS {
+        let mid = (lo + hi) * half;
+        if mid <= lo || mid >= hi {
+            break;
+        }
+        scaled(mid, &mut buf);
+        if armax::c_is_stable(&buf[..n], radius) {
+            lo = mid;
+        } else {
+            hi = mid;
+        }
+    }
+    // lo passes (μ = 0 gives C = 1, which always does).
+    scaled(lo, &mut buf);
+    c.copy_from_slice(&buf[..n]);
+    true
+}
+
+impl<T: Scalar> RmlBuilder<T> {
+    forward_rls_options!();
+
+    /// The projection radius `ρ ∈ (0, 1]`: after every update `Ĉ`'s roots are
+    /// kept inside `|z| < ρ` (default [`defaults::RML_STABILITY_RADIUS`]).
+    pub fn stability_radius(mut self, radius: T) -> Self {
+        self.radius = radius;
+        self
+    }
+
+    /// Validates the configuration and builds the estimator.
+    ///
+    /// # Errors
+    ///
+    /// Those of [`RlsBuilder::build`] for the `n_parameters()` entries of
+    /// the ARMAX `θ`; [`BuildError::InvalidOption`] naming
+    /// `stability_radius` if `ρ ∉ (0, 1]`, or `initial_parameters` if the
+    /// initial `Ĉ` is not inside `|z| < ρ` (the filter `1/Ĉ` would be
+    /// unstable from the first step).
+    pub fn build(self) -> Result<Rml<T>, BuildError> {
+        let r = self.radius;
+        if !r.is_finite() {
+            return Err(BuildError::NonFinite {
+                field: "stability_radius",
+            });
+        }
+        if !(r > T::zero() && r <= T::one()) {
+            return Err(BuildError::InvalidOption {
+                field: "stability_radius",
+                reason: "must lie in (0, 1]",
+            });
+        }
+        let inner = self.rls.build()?;
+        let hist = ResidualHistory::new(self.orders);
+        if !armax::c_is_stable(hist.c_of(inner.parameters()), r) {
+            return Err(BuildError::InvalidOption {
+                field: "initial_parameters",
+                reason: "the initial noise polynomial C must have every root inside the stability radius",
+            });
+        }
+        let n = self.orders.n_parameters();
+        let nc = self.orders.nc();
+        let diag = inner.diagnostics();
+        Ok(Rml {
+            inner,
+            hist,
+            psi_hist: vec![T::zero(); nc * n],
+            psi: vec![T::zero(); n],
+            theta_prev: vec![T::zero(); n],
+            radius: r,
+            diag,
+            projections: 0,
+        })
+    }
+}
+
+impl<T: Scalar> Estimator<T> for Rml<T> {
+    type Error = RlsError;
+
+    /// One RML step on the ARX part `phi` of the regressor; returns the
+    /// a-priori error. See the [module docs](crate::rml).
+    ///
+    /// # Errors
+    ///
+    /// [`RlsError::DimensionMismatch`] if `phi.len() != n_regressors()`,
+    /// [`RlsError::NonFiniteSample`], or [`RlsError::NumericalFailure`] as
+    /// for [`Rls`] (also if the filtered regressor is not finite); in every
+    /// case the state (residual and filter histories included) is unchanged.
+    fn update(&mut self, phi: &[T], y: T) -> Result<T, RlsError> {
+        self.hist.check(phi, y)?;
+        if self.hist.orders.nc() == 0 {
+            // ψ = φ: plain RLS, bit for bit.
+            let eps = self.inner.update(phi, y)?;
+            self.diag = self.inner.diagnostics();
+            return Ok(eps);
+        }
+        self.hist.assemble(phi);
+        self.filter();
+        self.theta_prev.copy_from_slice(self.inner.parameters());
+        let eps = y - kernel::dot(&self.theta_prev, &self.hist.phi);
+        let target = kernel::dot(&self.theta_prev, &self.psi) + eps;
+        if !target.is_finite() || self.psi.iter().any(|v| !v.is_finite()) {
+            return Err(RlsError::NumericalFailure {
+                reason: "the regressor filtered by 1/C is not finite",
+            });
+        }
+        self.inner.update(&self.psi, target)?;
+        let mut d = self.inner.diagnostics();
+        let ab = self.hist.orders.na() + self.hist.orders.nb();
+        let nc = self.hist.orders.nc();
+        let radius = self.radius;
+        let c = &mut self.inner.parameters_mut()[ab..ab + nc];
+        if project_noise_polynomial(c, radius) {
+            self.projections += 1;
+            d.flags |= EstimatorFlags::PROJECTED;
+            let mut step2 = T::zero();
+            for (t, p) in self.inner.parameters().iter().zip(&self.theta_prev) {
+                step2 = step2 + (*t - *p) * (*t - *p);
+            }
+            d.delta_theta_norm = step2.sqrt();
+        }
+        let post = y - kernel::dot(self.inner.parameters(), &self.hist.phi);
+        d.a_priori_error = eps;
+        d.a_posteriori_error = post;
+        self.diag = d;
+        self.push_psi();
+        self.hist.push(post);
+        Ok(eps)
+    }
+
+    fn parameters(&self) -> &[T] {
+        self.inner.parameters()
+    }
+
+    fn reset(&mut self) {
+        self.inner.reset();
+        self.hist.clear();
+        self.psi_hist.fill(T::zero());
+        self.projections = 0;
+        self.diag = self.inner.diagnostics();
+    }
+
+    fn n_regressors(&self) -> usize {
+        self.hist.orders.n_regressors()
+    }
+
+    /// The one-step prediction `φᵀθ̂` with the ARX part `phi` and the
+    /// residual history.
+    fn predict(&self, phi: &[T]) -> T {
+        self.hist.predict(self.inner.parameters(), phi)
+    }
+
+    fn residual(&self, phi: &[T], y: T) -> T {
+        y - self.predict(phi)
+    }
+
+    fn diagnostics(&self) -> Diagnostics<T> {
+        self.diag
+    }
+}
+
+impl<T: Scalar> Covariance<T> for Rml<T> {
+    /// # Panics
+    ///
+    /// If `out.len() != n_parameters()²`.
+    fn covariance(&self, out: &mut [T]) {
+        self.inner.covariance(out);
+    }
+}
+
+impl<T: Scalar> Freeze<T> for Rml<T> {
+    /// A frozen RML still shifts its residual and filter histories.
+    fn set_adaptation(&mut self, enabled: bool) {
+        self.inner.set_adaptation(enabled);
+    }
+
+    fn adaptation_enabled(&self) -> bool {
+        self.inner.adaptation_enabled()
+    }
+}
