@@ -1,7 +1,9 @@
 //! The `selftune` command line: `run`, `identify`, `sweep` and `paper`.
 //!
-//! Every failure prints one line, `error: <cause>`, to standard error and
-//! exits with status 1.
+//! Every failure prints one line, `error: <cause>`, to standard error. The
+//! exit status is documented in [`status`]: 0 success, 1 bad input or an
+//! unwritable output, 2 a usage error, 3 a run that ended early (its outputs
+//! written).
 #![forbid(unsafe_code)]
 #![deny(missing_docs)]
 
@@ -19,16 +21,19 @@ macro_rules! say {
     }};
 }
 
+mod atomic;
 mod identify;
+mod merge;
 mod output;
 mod paper;
 mod plot;
 mod run;
+mod status;
 mod sweep;
 
 /// selftune: adaptive (self-tuning) control, from scenario files and logged data.
 #[derive(Debug, Parser)]
-#[command(name = "selftune", version, about, long_about = None)]
+#[command(name = "selftune", version, about, long_about = None, after_help = status::HELP)]
 struct Cli {
     #[command(subcommand)]
     command: Command,
@@ -44,6 +49,8 @@ enum Command {
     Sweep(sweep::SweepArgs),
     /// Reproduce the seed paper's study cases (report, tables, plots).
     Paper(paper::PaperArgs),
+    /// Merge the shards of a sweep (`sweep --shard i/N`) into one sweep's files.
+    Merge(merge::MergeArgs),
 }
 
 /// The default output folder of a subcommand.
@@ -73,7 +80,7 @@ fn main() -> ExitCode {
                     let _ = e.print();
                     if e.kind() == clap::error::ErrorKind::DisplayHelpOnMissingArgumentOrSubcommand
                     {
-                        ExitCode::from(2)
+                        ExitCode::from(status::USAGE)
                     } else {
                         ExitCode::SUCCESS
                     }
@@ -86,7 +93,7 @@ fn main() -> ExitCode {
                         .unwrap_or("invalid arguments")
                         .trim_start_matches("error: ");
                     eprintln!("error: {first} (see `selftune --help`)");
-                    ExitCode::from(2)
+                    ExitCode::from(status::USAGE)
                 }
             };
         }
@@ -96,13 +103,14 @@ fn main() -> ExitCode {
         Command::Identify(a) => identify::run(a),
         Command::Sweep(a) => sweep::run(a),
         Command::Paper(a) => paper::run(&a),
+        Command::Merge(a) => merge::run(a),
     };
     match result {
-        Ok(()) => ExitCode::SUCCESS,
+        Ok(()) => ExitCode::from(status::SUCCESS),
         Err(e) => {
             let chain: Vec<String> = e.chain().map(|c| c.to_string()).collect();
             eprintln!("error: {}", chain.join(": ").replace('\n', " "));
-            ExitCode::FAILURE
+            status::exit_code(&e)
         }
     }
 }

@@ -6,7 +6,22 @@ use std::path::Path;
 use anyhow::{Context, Result};
 use selftune_sim::Trace;
 
+use crate::atomic::{write_file, Staged};
 use crate::plot::{line_chart, LineChart, Series};
+
+/// The plots of [`standard_plots`], by stem (each as `.png` and `.svg`).
+pub const PLOT_STEMS: [&str; 3] = ["output", "input", "parameters"];
+
+/// The plot formats.
+pub const PLOT_EXTS: [&str; 2] = ["png", "svg"];
+
+/// The file names of the plots `stems`, each as PNG and SVG.
+pub fn plot_files(stems: &[&str]) -> Vec<String> {
+    stems
+        .iter()
+        .flat_map(|s| PLOT_EXTS.iter().map(move |e| format!("{s}.{e}")))
+        .collect()
+}
 
 /// Creates `dir` (and its parents).
 pub fn ensure_dir(dir: &Path) -> Result<()> {
@@ -35,10 +50,16 @@ pub fn trace_header(trace: &Trace) -> Vec<String> {
     h
 }
 
-/// Writes the trace as CSV (header first; empty cells where a value does not exist).
+/// Writes the trace as CSV (header first; empty cells where a value does not
+/// exist), whole or not at all (a temporary file renamed into place).
 pub fn write_trace(path: &Path, trace: &Trace) -> Result<()> {
+    write_file(path, |tmp| write_trace_to(tmp, path, trace))
+}
+
+/// Writes the trace as CSV to `tmp`; errors name `path` (the file's final name).
+pub fn write_trace_to(tmp: &Path, path: &Path, trace: &Trace) -> Result<()> {
     let ctx = || format!("writing {}", path.display());
-    let mut w = csv::Writer::from_path(path).with_context(ctx)?;
+    let mut w = csv::Writer::from_path(tmp).with_context(ctx)?;
     w.write_record(trace_header(trace)).with_context(ctx)?;
     let mut row: Vec<String> = Vec::new();
     for k in 0..trace.len() {
@@ -58,21 +79,21 @@ pub fn write_trace(path: &Path, trace: &Trace) -> Result<()> {
     Ok(())
 }
 
-/// Writes `value` as pretty JSON.
-pub fn write_json(path: &Path, value: &serde_json::Value) -> Result<()> {
+/// Writes `value` as pretty JSON to `tmp`; errors name `path`.
+pub fn write_json_to(tmp: &Path, path: &Path, value: &serde_json::Value) -> Result<()> {
     let text = serde_json::to_string_pretty(value).context("serializing JSON")?;
-    fs::write(path, text + "\n").with_context(|| format!("writing {}", path.display()))
+    fs::write(tmp, text + "\n").with_context(|| format!("writing {}", path.display()))
 }
 
-/// Writes `output`, `input` and (with an estimator) `parameters` plots into `dir`.
+/// Writes the `output`, `input` and `parameters` plots into the staged folder.
 pub fn standard_plots(
-    dir: &Path,
+    stage: &mut Staged,
     trace: &Trace,
     output_unit: &str,
     input_name: &str,
 ) -> Result<()> {
     line_chart(
-        &dir.join("output"),
+        &stage.stem("output", &PLOT_EXTS),
         &LineChart {
             title: "Output and reference".into(),
             x_label: "time (s)".into(),
@@ -92,7 +113,7 @@ pub fn standard_plots(
         },
     )?;
     line_chart(
-        &dir.join("input"),
+        &stage.stem("input", &PLOT_EXTS),
         &LineChart {
             title: format!("Input ({input_name})"),
             x_label: "time (s)".into(),
@@ -115,7 +136,7 @@ pub fn standard_plots(
         })
         .collect();
     line_chart(
-        &dir.join("parameters"),
+        &stage.stem("parameters", &PLOT_EXTS),
         &LineChart {
             title: "Parameter estimates".into(),
             x_label: "time (s)".into(),

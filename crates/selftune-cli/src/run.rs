@@ -1,4 +1,9 @@
 //! `selftune run SCENARIO.toml --out DIR`.
+//!
+//! The output folder is checked before the run starts and written whole or
+//! not at all ([`crate::atomic`]). A run that ends early (diverged,
+//! non-finite, a value the plant refused) still writes its outputs — the
+//! traces up to the end — and exits with [`status::ENDED_EARLY`](crate::status::ENDED_EARLY).
 
 use std::fs;
 use std::path::PathBuf;
@@ -7,19 +12,36 @@ use anyhow::{Context, Result};
 use clap::Args;
 use selftune_sim::scenario::{PlantModel, Scenario};
 
-use crate::output::{ensure_dir, standard_plots, write_json, write_trace};
+use crate::atomic::Staged;
+use crate::output::{plot_files, standard_plots, write_json_to, write_trace_to, PLOT_STEMS};
+use crate::status::EndedEarly;
 
 /// Arguments of `selftune run`.
 #[derive(Debug, Args)]
 pub struct RunArgs {
     /// The scenario file (TOML; see docs/scenarios.md).
     pub scenario: PathBuf,
-    /// The output folder (default: selftune-out/run).
+    /// The output folder (default: selftune-out/run); refused if not empty, unless --force.
     #[arg(long)]
     pub out: Option<PathBuf>,
+    /// Write into a non-empty output folder: the files of a previous run
+    /// (trace.csv, identification.csv, metrics.json, the plots) are replaced
+    /// or removed; other files are left alone.
+    #[arg(long)]
+    pub force: bool,
     /// Skip the plots (write only trace.csv and metrics.json).
     #[arg(long)]
     pub no_plots: bool,
+}
+
+/// The files `selftune run` may write.
+fn owned_files() -> Vec<String> {
+    let mut v: Vec<String> = ["trace.csv", "identification.csv", "metrics.json"]
+        .iter()
+        .map(|s| s.to_string())
+        .collect();
+    v.extend(plot_files(&PLOT_STEMS));
+    v
 }
 
 /// Reads a scenario file; errors name the file, the line and the key.
@@ -33,12 +55,13 @@ pub fn load_scenario(path: &std::path::Path) -> Result<Scenario> {
 pub fn run(args: RunArgs) -> Result<()> {
     let scenario = load_scenario(&args.scenario)?;
     let out = args.out.unwrap_or_else(|| crate::default_out("run"));
+    let mut stage = Staged::open(&out, &owned_files(), args.force)?;
     let run = scenario
         .run()
         .with_context(|| format!("{}", args.scenario.display()))?;
-    ensure_dir(&out)?;
     let trace = &run.result.trace;
-    write_trace(&out.join("trace.csv"), trace)?;
+    let tmp = stage.file("trace.csv");
+    write_trace_to(&tmp, &out.join("trace.csv"), trace)?;
     let identification = run.identification.as_ref().map(|id| {
         serde_json::json!({
             "parameter_names": id.parameter_names,
@@ -49,7 +72,8 @@ pub fn run(args: RunArgs) -> Result<()> {
         })
     });
     if let Some(id) = &run.identification {
-        write_trace(&out.join("identification.csv"), &id.trace)?;
+        let tmp = stage.file("identification.csv");
+        write_trace_to(&tmp, &out.join("identification.csv"), &id.trace)?;
     }
     let termination = &run.result.termination;
     let json = serde_json::json!({
@@ -61,7 +85,8 @@ pub fn run(args: RunArgs) -> Result<()> {
         "metrics": serde_json::to_value(&run.metrics).context("serializing the metrics")?,
         "identification": identification,
     });
-    write_json(&out.join("metrics.json"), &json)?;
+    let tmp = stage.file("metrics.json");
+    write_json_to(&tmp, &out.join("metrics.json"), &json)?;
     if !args.no_plots {
         let input_name = if scenario.plant.model() == PlantModel::Dwig {
             "excitation_voltage (V)"
@@ -73,8 +98,9 @@ pub fn run(args: RunArgs) -> Result<()> {
         } else {
             ""
         };
-        standard_plots(&out, trace, unit, input_name)?;
+        standard_plots(&mut stage, trace, unit, input_name)?;
     }
+    stage.commit()?;
     let m = &run.metrics;
     let fmt = |v: Option<f64>| v.map_or_else(|| "—".to_string(), |v| format!("{v:.4}"));
     say!(
@@ -93,5 +119,14 @@ pub fn run(args: RunArgs) -> Result<()> {
         fmt(m.peak_input),
         fmt(m.steady_input)
     );
+    if !termination.is_finished() {
+        return Err(EndedEarly(format!(
+            "{}: the run ended early: {termination} (the {} samples up to then are written to {})",
+            args.scenario.display(),
+            trace.len(),
+            out.display()
+        ))
+        .into());
+    }
     Ok(())
 }

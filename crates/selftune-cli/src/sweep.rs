@@ -4,19 +4,30 @@
 //! `[identification]` section the pre-run depends only on the seed, so it runs
 //! once per seed and its prior is shared by the grid. Results are collected in
 //! job order, so the files do not depend on the number of threads.
+//!
+//! `--shard i/N` runs the i-th of N contiguous blocks of the job list and
+//! writes its rows of `runs.csv` with a `shard.json` that describes the grid;
+//! `selftune merge` (`crate::merge`) joins the shards into the files one
+//! unsharded sweep writes, byte for byte.
+//!
+//! A sweep in which some runs end early still writes every file (the
+//! `termination` column of `runs.csv`, the `finished` count of `sweep.csv`)
+//! and exits with [`status::ENDED_EARLY`](crate::status::ENDED_EARLY).
 
-use std::path::PathBuf;
+use std::path::{Path, PathBuf};
 
 use anyhow::{anyhow, Context, Result};
 use clap::Args;
 use indicatif::{ProgressBar, ProgressStyle};
 use selftune_sim::budget::check_size;
 use selftune_sim::scenario::{Identification, Scenario};
-use selftune_sim::sweep::{par_map, Range, Summary};
+use selftune_sim::sweep::{par_map, Range, Shard, Summary};
 use selftune_sim::LoopMetrics;
 
-use crate::output::ensure_dir;
+use crate::atomic::Staged;
+use crate::output::{plot_files, PLOT_EXTS};
 use crate::plot::{heat_map, HeatMap};
+use crate::status::EndedEarly;
 
 /// Arguments of `selftune sweep`.
 #[derive(Debug, Args)]
@@ -32,19 +43,47 @@ pub struct SweepArgs {
     /// Noise seeds per grid point.
     #[arg(long, default_value_t = 1)]
     pub seeds: u64,
-    /// The output folder (default: selftune-out/sweep).
+    /// The output folder (default: selftune-out/sweep); refused if not empty, unless --force.
     #[arg(long)]
     pub out: Option<PathBuf>,
-    /// Worker threads (default: all cores).
+    /// Write into a non-empty output folder, replacing or removing the files
+    /// of a previous sweep (runs.csv, sweep.csv, shard.json, the heat maps).
     #[arg(long)]
+    pub force: bool,
+    /// Worker threads, from 1 to the machine's available parallelism (default: all of it).
+    #[arg(long, value_parser = parse_threads)]
     pub threads: Option<usize>,
     /// Skip the heat maps.
     #[arg(long)]
     pub no_plots: bool,
+    /// Run only the i-th of N parts of the grid × seeds (`i/N`, 1 ≤ i ≤ N)
+    /// and write its runs.csv and shard.json; `selftune merge` joins the parts.
+    #[arg(long)]
+    pub shard: Option<Shard>,
+}
+
+/// The most worker threads: the available parallelism (at least 1).
+pub(crate) fn max_threads() -> usize {
+    std::thread::available_parallelism().map_or(1, |n| n.get())
+}
+
+/// `--threads`: a whole number from 1 to [`max_threads`].
+fn parse_threads(s: &str) -> Result<usize, String> {
+    let max = max_threads();
+    let n: usize = s
+        .trim()
+        .parse()
+        .map_err(|_| format!("`{s}` is not a whole number"))?;
+    if n == 0 || n > max {
+        return Err(format!(
+            "{n} is out of range: from 1 to {max}, the available parallelism of this machine"
+        ));
+    }
+    Ok(n)
 }
 
 /// The figures a sweep summarizes, by column name.
-const METRICS: [&str; 9] = [
+pub(crate) const METRICS: [&str; 9] = [
     "peak_deviation",
     "settling_time_absolute",
     "settling_time_relative",
@@ -70,19 +109,19 @@ fn figures(m: &LoopMetrics) -> [Option<f64>; 9] {
     ]
 }
 
-struct Job {
-    i: usize,
-    j: usize,
+pub(crate) struct Job {
+    pub(crate) i: usize,
+    pub(crate) j: usize,
     seed_index: usize,
-    seed: u64,
+    pub(crate) seed: u64,
 }
 
-struct Outcome {
-    termination: String,
-    figures: [Option<f64>; 9],
+pub(crate) struct Outcome {
+    pub(crate) termination: String,
+    pub(crate) figures: [Option<f64>; 9],
 }
 
-fn opt(v: Option<f64>) -> String {
+pub(crate) fn opt(v: Option<f64>) -> String {
     v.map_or_else(String::new, |v| v.to_string())
 }
 
@@ -133,19 +172,24 @@ pub(crate) fn last_seed(first: u64, seeds: u64) -> Result<u64> {
 }
 
 /// The grid and its runs, in job order (λ, then ρ, then the seed).
-struct Grid {
-    lambdas: Vec<f64>,
-    rhos: Vec<f64>,
-    seeds: Vec<u64>,
-    jobs: Vec<Job>,
+pub(crate) struct Grid {
+    pub(crate) lambdas: Vec<f64>,
+    pub(crate) rhos: Vec<f64>,
+    pub(crate) seeds: Vec<u64>,
+    pub(crate) jobs: Vec<Job>,
 }
 
 impl Grid {
     fn new(args: &SweepArgs, base: &Scenario) -> Self {
-        let lambdas = args.lambda.points();
-        let rhos = args.rho.points();
-        // `check` bounded the last seed: the sums do not wrap.
-        let seeds: Vec<u64> = (0..args.seeds).map(|s| base.simulation.seed + s).collect();
+        Self::of(args.lambda, args.rho, base.simulation.seed, args.seeds)
+    }
+
+    /// The grid of `lambda × rho × seeds` seeds from `first_seed` (the last
+    /// seed was checked not to wrap).
+    pub(crate) fn of(lambda: Range, rho: Range, first_seed: u64, seeds: u64) -> Self {
+        let lambdas = lambda.points();
+        let rhos = rho.points();
+        let seeds: Vec<u64> = (0..seeds).map(|s| first_seed + s).collect();
         let jobs = (0..lambdas.len())
             .flat_map(|i| (0..rhos.len()).map(move |j| (i, j)))
             .flat_map(|(i, j)| {
@@ -194,18 +238,30 @@ fn run_job(
     })
 }
 
-/// Runs the identification pre-runs (one per seed) and the grid, in parallel.
-fn execute(args: &SweepArgs, base: &Scenario, grid: &Grid) -> Result<Vec<Outcome>> {
+/// Runs the identification pre-runs (one per seed the jobs need) and the
+/// jobs `part` of the grid, in parallel.
+fn execute(
+    args: &SweepArgs,
+    base: &Scenario,
+    grid: &Grid,
+    part: std::ops::Range<usize>,
+) -> Result<Vec<Outcome>> {
     let pool = rayon::ThreadPoolBuilder::new()
         .num_threads(args.threads.unwrap_or(0))
         .build()
         .context("starting the worker threads")?;
-    let n_id = if base.identification.is_some() {
-        grid.seeds.len()
-    } else {
-        0
-    };
-    let bar = ProgressBar::new((grid.jobs.len() + n_id) as u64);
+    let jobs = &grid.jobs[part];
+    let mut needed = vec![false; grid.seeds.len()];
+    for j in jobs {
+        needed[j.seed_index] = base.identification.is_some();
+    }
+    let id_seeds: Vec<Option<u64>> = grid
+        .seeds
+        .iter()
+        .zip(&needed)
+        .map(|(&s, &n)| n.then_some(s))
+        .collect();
+    let bar = ProgressBar::new((jobs.len() + id_seeds.len()) as u64);
     bar.set_style(
         ProgressStyle::with_template("{bar:40} {pos}/{len} runs  {elapsed} (eta {eta})")
             .unwrap_or_else(|_| ProgressStyle::default_bar()),
@@ -214,8 +270,11 @@ fn execute(args: &SweepArgs, base: &Scenario, grid: &Grid) -> Result<Vec<Outcome
     let identifications: Vec<Option<Identification>> = pool
         .install(|| {
             par_map(
-                &grid.seeds,
-                |&seed| base.with_seed(seed).identify().map_err(|e| e.to_string()),
+                &id_seeds,
+                |seed| match seed {
+                    Some(seed) => base.with_seed(*seed).identify().map_err(|e| e.to_string()),
+                    None => Ok(None),
+                },
                 &tick,
             )
         })
@@ -223,11 +282,7 @@ fn execute(args: &SweepArgs, base: &Scenario, grid: &Grid) -> Result<Vec<Outcome
         .collect::<Result<Vec<_>, String>>()
         .map_err(|e| anyhow!("{}: identification: {e}", args.scenario.display()))?;
     let outcomes: Vec<Result<Outcome, String>> = pool.install(|| {
-        par_map(
-            &grid.jobs,
-            |job| run_job(base, grid, job, &identifications),
-            &tick,
-        )
+        par_map(jobs, |job| run_job(base, grid, job, &identifications), &tick)
     });
     bar.finish_and_clear();
     outcomes
@@ -236,17 +291,28 @@ fn execute(args: &SweepArgs, base: &Scenario, grid: &Grid) -> Result<Vec<Outcome
         .map_err(|e| anyhow!("{}: {e}", args.scenario.display()))
 }
 
-fn ctx(p: &std::path::Path) -> String {
+fn ctx(p: &Path) -> String {
     format!("writing {}", p.display())
 }
 
-/// `runs.csv`: every run.
-fn write_runs(path: &std::path::Path, grid: &Grid, outcomes: &[Outcome]) -> Result<()> {
-    let mut w = csv::Writer::from_path(path).with_context(|| ctx(path))?;
+/// The header of `runs.csv`.
+pub(crate) fn runs_header() -> Vec<&'static str> {
     let mut header = vec!["lambda", "rho", "seed", "termination"];
     header.extend(METRICS);
-    w.write_record(&header).with_context(|| ctx(path))?;
-    for (job, o) in grid.jobs.iter().zip(outcomes) {
+    header
+}
+
+/// `runs.csv` of the jobs `part` of the grid: written to `tmp`, errors name `path`.
+pub(crate) fn write_runs(
+    tmp: &Path,
+    path: &Path,
+    grid: &Grid,
+    part: std::ops::Range<usize>,
+    outcomes: &[Outcome],
+) -> Result<()> {
+    let mut w = csv::Writer::from_path(tmp).with_context(|| ctx(path))?;
+    w.write_record(runs_header()).with_context(|| ctx(path))?;
+    for (job, o) in grid.jobs[part].iter().zip(outcomes) {
         let mut row = vec![
             grid.lambdas[job.i].to_string(),
             grid.rhos[job.j].to_string(),
@@ -262,11 +328,12 @@ fn write_runs(path: &std::path::Path, grid: &Grid, outcomes: &[Outcome]) -> Resu
 /// `sweep.csv`: medians and spreads per grid point; returns the median grid of
 /// each metric (`[metric][λ][ρ]`).
 fn write_summary(
-    path: &std::path::Path,
+    tmp: &Path,
+    path: &Path,
     grid: &Grid,
     outcomes: &[Outcome],
 ) -> Result<Vec<Vec<Vec<f64>>>> {
-    let mut w = csv::Writer::from_path(path).with_context(|| ctx(path))?;
+    let mut w = csv::Writer::from_path(tmp).with_context(|| ctx(path))?;
     let mut header: Vec<String> = ["lambda", "rho", "seeds", "finished"]
         .iter()
         .map(|s| s.to_string())
@@ -303,27 +370,94 @@ fn write_summary(
     Ok(medians)
 }
 
-/// The heat maps of four medians.
-fn plot(out: &std::path::Path, grid: &Grid, medians: &[Vec<Vec<f64>>]) -> Result<()> {
-    for (m, title) in [
-        (0, "median |peak deviation| after the disturbance"),
-        (1, "median settling time (absolute band), s"),
-        (4, "median ISE"),
-        (5, "median peak input after the disturbance"),
-    ] {
-        heat_map(
-            &out.join(format!("heat_{}", METRICS[m])),
-            &HeatMap {
-                title: title.into(),
-                x_label: "forgetting factor λ".into(),
-                y_label: "control penalty ρ".into(),
-                x: &grid.lambdas,
-                y: &grid.rhos,
-                values: medians[m].clone(),
-            },
-        )?;
+/// The heat maps: `(metric index, title)`.
+const HEAT_MAPS: [(usize, &str); 4] = [
+    (0, "median |peak deviation| after the disturbance"),
+    (1, "median settling time (absolute band), s"),
+    (4, "median ISE"),
+    (5, "median peak input after the disturbance"),
+];
+
+fn heat_stem(m: usize) -> String {
+    format!("heat_{}", METRICS[m])
+}
+
+/// The files a sweep (or a merge) may write.
+pub(crate) fn owned_files() -> Vec<String> {
+    let stems: Vec<String> = HEAT_MAPS.iter().map(|(m, _)| heat_stem(*m)).collect();
+    let stems: Vec<&str> = stems.iter().map(String::as_str).collect();
+    let mut v: Vec<String> = ["runs.csv", "sweep.csv", SHARD_FILE]
+        .iter()
+        .map(|s| s.to_string())
+        .collect();
+    v.extend(plot_files(&stems));
+    v
+}
+
+/// The description of a shard's grid, beside its `runs.csv`.
+pub(crate) const SHARD_FILE: &str = "shard.json";
+
+/// Writes the whole sweep's files (`runs.csv`, `sweep.csv`, the heat maps)
+/// into the staged folder.
+pub(crate) fn write_all(
+    stage: &mut Staged,
+    grid: &Grid,
+    outcomes: &[Outcome],
+    plots: bool,
+) -> Result<()> {
+    let out = stage.dir().to_path_buf();
+    let tmp = stage.file("runs.csv");
+    write_runs(&tmp, &out.join("runs.csv"), grid, 0..grid.jobs.len(), outcomes)?;
+    let tmp = stage.file("sweep.csv");
+    let medians = write_summary(&tmp, &out.join("sweep.csv"), grid, outcomes)?;
+    if plots {
+        for (m, title) in HEAT_MAPS {
+            let stem = stage.stem(&heat_stem(m), &PLOT_EXTS);
+            heat_map(
+                &stem,
+                &HeatMap {
+                    title: title.into(),
+                    x_label: "forgetting factor λ".into(),
+                    y_label: "control penalty ρ".into(),
+                    x: &grid.lambdas,
+                    y: &grid.rhos,
+                    values: medians[m].clone(),
+                },
+            )?;
+        }
     }
     Ok(())
+}
+
+/// The error of a sweep whose runs ended early (the files are written).
+pub(crate) fn ended_early(what: &str, outcomes: &[Outcome]) -> Result<()> {
+    let early = outcomes
+        .iter()
+        .filter(|o| o.termination != "finished")
+        .count();
+    if early == 0 {
+        return Ok(());
+    }
+    Err(EndedEarly(format!(
+        "{what}: {early} of {} runs ended early (the termination column of runs.csv says how; \
+         every file is written)",
+        outcomes.len()
+    ))
+    .into())
+}
+
+/// The grid of a shard, as `shard.json` records it.
+pub(crate) fn shard_json(args: &SweepArgs, base: &Scenario, shard: Shard) -> serde_json::Value {
+    let range = |r: &Range| serde_json::json!({"start": r.start, "end": r.end, "n": r.n});
+    serde_json::json!({
+        "scenario": args.scenario.display().to_string(),
+        "lambda": range(&args.lambda),
+        "rho": range(&args.rho),
+        "first_seed": base.simulation.seed,
+        "seeds": args.seeds,
+        "shard": shard.index,
+        "shards": shard.count,
+    })
 }
 
 /// Runs `selftune sweep`.
@@ -334,21 +468,41 @@ pub fn run(args: SweepArgs) -> Result<()> {
         .out
         .clone()
         .unwrap_or_else(|| crate::default_out("sweep"));
+    // The folder is checked before any run starts.
+    let mut stage = Staged::open(&out, &owned_files(), args.force)?;
     let grid = Grid::new(&args, &base);
-    let outcomes = execute(&args, &base, &grid)?;
-    ensure_dir(&out)?;
-    write_runs(&out.join("runs.csv"), &grid, &outcomes)?;
-    let medians = write_summary(&out.join("sweep.csv"), &grid, &outcomes)?;
-    if !args.no_plots {
-        plot(&out, &grid, &medians)?;
+    let shard = args.shard.unwrap_or(Shard::WHOLE);
+    let part = shard.jobs(grid.jobs.len());
+    let outcomes = execute(&args, &base, &grid, part.clone())?;
+    let what = args.scenario.display().to_string();
+    if let Some(shard) = args.shard {
+        let tmp = stage.file("runs.csv");
+        write_runs(&tmp, &out.join("runs.csv"), &grid, part.clone(), &outcomes)?;
+        let tmp = stage.file(SHARD_FILE);
+        crate::output::write_json_to(
+            &tmp,
+            &out.join(SHARD_FILE),
+            &shard_json(&args, &base, shard),
+        )?;
+        stage.commit()?;
+        say!(
+            "{what}: shard {shard}: runs {}–{} of {} → {}",
+            part.start + 1,
+            part.end,
+            grid.jobs.len(),
+            out.display()
+        );
+        return ended_early(&what, &outcomes);
     }
+    write_all(&mut stage, &grid, &outcomes, !args.no_plots)?;
+    stage.commit()?;
     let finished = outcomes
         .iter()
         .filter(|o| o.termination == "finished")
         .count();
     say!(
         "{}: {} runs ({} λ × {} ρ × {} seeds), {} finished → {}",
-        args.scenario.display(),
+        what,
         outcomes.len(),
         grid.lambdas.len(),
         grid.rhos.len(),
@@ -356,7 +510,7 @@ pub fn run(args: SweepArgs) -> Result<()> {
         finished,
         out.display()
     );
-    Ok(())
+    ended_early(&what, &outcomes)
 }
 
 #[cfg(test)]

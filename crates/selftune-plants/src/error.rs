@@ -96,6 +96,20 @@ pub enum Error {
         /// The step refused.
         value: f64,
     },
+    /// An integration step (or a hold interval shorter than it) so small that
+    /// one supply period of the moving-RMS window would hold more than
+    /// [`MAX_RMS_WINDOW`](crate::dwig::MAX_RMS_WINDOW) entries; nothing was
+    /// allocated and the plant is unchanged.
+    #[error(
+        "the step {value} s is too small: the moving-RMS window would hold more than \
+         10000000 entries (the smallest step is {smallest} s)"
+    )]
+    StepTooSmall {
+        /// The step refused.
+        value: f64,
+        /// The smallest step the window allows.
+        smallest: f64,
+    },
     /// No exogenous signal of that name.
     #[error("unknown signal (this plant has: {known})")]
     UnknownSignal {
@@ -144,7 +158,7 @@ impl PlantError for Error {
                 PlantErrorKind::InvalidValue
             }
             Error::InvalidInput { .. } => PlantErrorKind::InvalidInput,
-            Error::InvalidStep { .. } => PlantErrorKind::InvalidStep,
+            Error::InvalidStep { .. } | Error::StepTooSmall { .. } => PlantErrorKind::InvalidStep,
             Error::UnknownSignal { .. } => PlantErrorKind::UnknownSignal,
             Error::NonFiniteState => PlantErrorKind::NonFiniteState,
             Error::NoSteadyState { .. } | Error::Linearization { .. } => PlantErrorKind::Other,

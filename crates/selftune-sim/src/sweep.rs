@@ -78,6 +78,70 @@ impl core::str::FromStr for Range {
     }
 }
 
+/// One of `count` disjoint parts of a sweep's jobs, `index/count` with
+/// `1 ≤ index ≤ count` (a scheduler's array task: Slurm's
+/// `--array=1-count` gives `index = $SLURM_ARRAY_TASK_ID`).
+///
+/// The parts are contiguous blocks of the job list in job order, as equal as
+/// they can be; together they cover every job once, so concatenating the
+/// parts' rows in index order gives the unsharded list.
+///
+/// # Examples
+///
+/// ```
+/// use selftune_sim::sweep::Shard;
+///
+/// let parts: Vec<_> = (1..=3)
+///     .map(|i| format!("{i}/3").parse::<Shard>().unwrap().jobs(10))
+///     .collect();
+/// assert_eq!(parts, vec![0..3, 3..6, 6..10]);
+/// assert!("0/3".parse::<Shard>().is_err());
+/// assert!("4/3".parse::<Shard>().is_err());
+/// assert!("1-3".parse::<Shard>().is_err());
+/// ```
+#[derive(Debug, Clone, Copy, PartialEq, Eq)]
+pub struct Shard {
+    /// The part, from 1.
+    pub index: usize,
+    /// The number of parts (≥ 1).
+    pub count: usize,
+}
+
+impl Shard {
+    /// The whole job list as one part.
+    pub const WHOLE: Shard = Shard { index: 1, count: 1 };
+
+    /// The jobs (indices into a list of `total`) of this part.
+    pub fn jobs(&self, total: usize) -> core::ops::Range<usize> {
+        let at = |i: usize| ((total as u128 * i as u128) / self.count as u128) as usize;
+        at(self.index - 1)..at(self.index)
+    }
+}
+
+impl core::fmt::Display for Shard {
+    fn fmt(&self, f: &mut core::fmt::Formatter<'_>) -> core::fmt::Result {
+        write!(f, "{}/{}", self.index, self.count)
+    }
+}
+
+impl core::str::FromStr for Shard {
+    type Err = SimError;
+    fn from_str(s: &str) -> Result<Self, SimError> {
+        let bad = |reason: &str| SimError::setting("shard", format!("`{s}`: {reason}"));
+        let (i, n) = s.split_once('/').ok_or_else(|| bad("expected i/N"))?;
+        let int = |p: &str| p.trim().parse::<usize>().ok();
+        let (index, count) = match (int(i), int(n)) {
+            (Some(i), Some(n)) => (i, n),
+            _ => return Err(bad("expected i/N with whole numbers")),
+        };
+        if count == 0 || index == 0 || index > count {
+            return Err(bad("i must be between 1 and N"));
+        }
+        crate::budget::check_size("N shards", count as f64).map_err(|e| bad(&e))?;
+        Ok(Self { index, count })
+    }
+}
+
 /// Maps `f` over `jobs` in parallel; results come back in the jobs' order.
 /// `progress` is called (from the worker threads) after each job.
 ///
@@ -217,5 +281,20 @@ mod tests {
         assert_eq!(Summary::of([Some(4.0)]).iqr(), Some(0.0));
         assert!("a:1:2".parse::<Range>().is_err());
         assert!("0:1:0".parse::<Range>().is_err());
+    }
+
+    #[test]
+    fn shards_cover_every_job_once_in_order() {
+        for total in [0, 1, 2, 7, 100, 101] {
+            for count in 1..=7 {
+                let all: Vec<usize> = (1..=count)
+                    .flat_map(|index| Shard { index, count }.jobs(total))
+                    .collect();
+                assert_eq!(all, (0..total).collect::<Vec<_>>(), "{total} in {count}");
+            }
+        }
+        assert_eq!("2/5".parse::<Shard>().unwrap().to_string(), "2/5");
+        assert!("1/0".parse::<Shard>().is_err());
+        assert!("a/2".parse::<Shard>().is_err());
     }
 }

@@ -23,7 +23,7 @@ pub use linear::{Linearization, SampledModel};
 pub use model::{DwigModel, PowerFlows, N_STATES, STATE_NAMES};
 pub use params::{DwigCircuit, DwigParameters, InductanceMatrix};
 pub use plant::{Dwig, DEFAULT_STEP};
-pub use sensor::Sensor;
+pub use sensor::{Sensor, MAX_RMS_WINDOW};
 
 use crate::error::Error;
 

@@ -121,7 +121,7 @@ impl Dwig {
         let u = circuit.excitation_voltage;
         let x = model.steady_state(u)?;
         let period = 1.0 / circuit.frequency;
-        let window = RmsWindow::new(period, DEFAULT_STEP, model.terminal_voltage_sq(&x));
+        let window = RmsWindow::new(period, DEFAULT_STEP, model.terminal_voltage_sq(&x))?;
         Ok(Self {
             model,
             params: None,
@@ -151,7 +151,11 @@ impl Dwig {
     ///
     /// # Errors
     ///
-    /// [`Error::InvalidStep`] for an `h` that is not positive and finite.
+    /// [`Error::InvalidStep`] for an `h` that is not positive and finite;
+    /// [`Error::StepTooSmall`] for an `h` whose moving-RMS window (one supply
+    /// period in steps of `h / 2`) would exceed
+    /// [`MAX_RMS_WINDOW`](super::MAX_RMS_WINDOW) entries (nothing is
+    /// allocated, the plant is unchanged).
     pub fn with_integration_step(mut self, h: f64) -> Result<Self, Error> {
         self.set_step(h)?;
         Ok(self)
@@ -161,9 +165,15 @@ impl Dwig {
         if !(h > 0.0 && h.is_finite()) {
             return Err(Error::InvalidStep { value: h });
         }
+        // Sized (or refused) first: a refused step leaves the plant unchanged.
+        self.window
+            .reserve_for(h / 2.0)
+            .map_err(|smallest| Error::StepTooSmall {
+                value: h,
+                smallest: 2.0 * smallest,
+            })?;
         self.h = h;
         self.split = Split::single(h);
-        self.window.reserve_for(h / 2.0);
         Ok(())
     }
 
@@ -356,7 +366,11 @@ impl Dwig {
         // `dt == split.dt` is false for a NaN `dt`, which `substeps` refuses.
         if dt != self.split.dt {
             let (n, h) = substeps(dt, self.h).ok_or(Error::InvalidStep { value: dt })?;
-            self.window.reserve_for(h);
+            // The window holds steps down to half the internal step; a
+            // shorter hold is one step of `dt` and may not fit.
+            self.window
+                .reserve_for(h)
+                .map_err(|smallest| Error::StepTooSmall { value: h, smallest })?;
             self.split = Split { dt, n, h };
         }
         let Split { n, h, .. } = self.split;
@@ -495,5 +509,48 @@ impl SteadyState<f64> for Dwig {
 
     fn steady_input(&self, y: f64) -> Result<f64, Error> {
         self.model.steady_input(y)
+    }
+}
+
+#[cfg(test)]
+mod window_bound_tests {
+    use super::*;
+    use crate::dwig::MAX_RMS_WINDOW;
+    use selftune_core::{IntegrationStep, Plant, PlantErrorKind};
+
+    /// A step whose moving-RMS window would pass the bound is a typed error
+    /// before anything is allocated (it used to size the buffer at 10⁹
+    /// entries and abort), and the plant keeps its step.
+    #[test]
+    fn a_tiny_step_or_hold_is_refused_not_allocated() {
+        let d = Dwig::reference().with_sensor(Sensor::MovingRms);
+        let smallest = 2.0 * 0.02 / MAX_RMS_WINDOW as f64;
+        match d.clone().with_integration_step(1e-12) {
+            Err(Error::StepTooSmall { value, smallest: s }) => {
+                assert_eq!(value, 1e-12);
+                assert!((s - smallest).abs() < 1e-20, "{s}");
+            }
+            other => panic!("expected StepTooSmall, got {:?}", other.map(|_| ())),
+        }
+        // The step just above the bound is accepted.
+        assert!(d.clone().with_integration_step(smallest * 1.01).is_ok());
+        // Through the core trait (a library user's path): a typed kind.
+        let mut e = d.clone();
+        assert_eq!(
+            e.set_integration_step(1e-12),
+            Err(PlantErrorKind::InvalidStep)
+        );
+        assert_eq!(e.h, DEFAULT_STEP);
+        // A hold interval shorter than the window allows: refused, state kept.
+        let mut f = d.clone();
+        let before = f.output();
+        assert!(f.step(462.0, 1e-12).is_err());
+        assert_eq!(f.output(), before);
+        // A supply frequency so low that the default step's window would not fit.
+        let p = DwigParameters {
+            frequency: 1e-6,
+            ..DwigParameters::default()
+        };
+        assert!(matches!(Dwig::new(p), Err(Error::StepTooSmall { .. })));
     }
 }

@@ -11,6 +11,8 @@
 
 use serde::{Deserialize, Serialize};
 
+use crate::error::Error;
+
 /// Which terminal-voltage measurement the plant reports as its controlled output.
 ///
 /// # Examples
@@ -30,6 +32,20 @@ pub enum Sensor {
     Instantaneous,
     /// The one-cycle (1/f1) RMS over the internal steps.
     MovingRms,
+}
+
+/// The most entries the moving-RMS window holds: 10⁷ (two `f64` buffers of
+/// 80 MB each), so one supply period in internal steps of half the plant's
+/// step is at most this many (at 50 Hz: a plant step of at least 4 ns).
+///
+/// A smaller step is refused with [`Error::StepTooSmall`] before anything is
+/// allocated. It equals `selftune_sim::budget::SIZE_LIMIT`, the budget of
+/// every other user-controlled size.
+pub const MAX_RMS_WINDOW: usize = 10_000_000;
+
+/// The smallest internal step whose window of `period` fits [`MAX_RMS_WINDOW`].
+fn smallest_step(period: f64) -> f64 {
+    2.0 * period / MAX_RMS_WINDOW as f64
 }
 
 /// A time-weighted ring buffer of squared voltages spanning one period.
@@ -55,8 +71,16 @@ pub(crate) struct RmsWindow {
 
 impl RmsWindow {
     /// A window of `period` seconds sized for internal steps of at least `h / 2`.
-    pub(crate) fn new(period: f64, h: f64, value_sq: f64) -> Self {
-        let cap = Self::capacity_for(period, h / 2.0);
+    ///
+    /// # Errors
+    ///
+    /// [`Error::StepTooSmall`] if one period holds more than
+    /// [`MAX_RMS_WINDOW`] steps of `h / 2`.
+    pub(crate) fn new(period: f64, h: f64, value_sq: f64) -> Result<Self, Error> {
+        let cap = Self::capacity_for(period, h / 2.0).ok_or(Error::StepTooSmall {
+            value: h,
+            smallest: smallest_step(period),
+        })?;
         let mut w = Self {
             min_step: h / 2.0,
             drop_at: period * (1.0 - 1e-12),
@@ -70,35 +94,42 @@ impl RmsWindow {
             since_refresh: 0,
         };
         w.fill(value_sq);
-        w
+        Ok(w)
     }
 
-    fn capacity_for(period: f64, h: f64) -> usize {
-        // Finite by construction: period and h are positive and finite, and
-        // the ratio is bounded by the caller's choice of step.
+    /// The entries a window of `period` needs for steps of `h`, or `None`
+    /// above [`MAX_RMS_WINDOW`] (or for a ratio that is not finite).
+    fn capacity_for(period: f64, h: f64) -> Option<usize> {
         let n = (period / h).ceil();
-        if n.is_finite() && n < 1e9 {
-            n as usize + 3
+        if n.is_finite() && n >= 0.0 && n <= MAX_RMS_WINDOW as f64 {
+            Some(n as usize + 3)
         } else {
-            1_000_000_003
+            None
         }
     }
 
     /// Makes room for steps of length `h` (allocates only when `h` is smaller
     /// than any step the window was sized for).
+    ///
+    /// # Errors
+    ///
+    /// The smallest step that fits, if one period holds more than
+    /// [`MAX_RMS_WINDOW`] steps of `h`; the window is left unchanged.
     #[inline]
-    pub(crate) fn reserve_for(&mut self, h: f64) {
+    pub(crate) fn reserve_for(&mut self, h: f64) -> Result<(), f64> {
         if h >= self.min_step {
-            return;
+            return Ok(());
         }
+        let cap = Self::capacity_for(self.period, h)
+            .ok_or(self.period / MAX_RMS_WINDOW as f64)?;
         self.min_step = h;
-        let cap = Self::capacity_for(self.period, h);
         if cap > self.values.len() {
             let fill = self.mean_sq();
             self.values = vec![0.0; cap];
             self.weights = vec![0.0; cap];
             self.fill(fill);
         }
+        Ok(())
     }
 
     /// Fills the window with one constant squared value.
@@ -184,7 +215,7 @@ mod tests {
 
     #[test]
     fn window_spans_one_period_exactly() {
-        let mut w = RmsWindow::new(0.02, 1e-3, 4.0);
+        let mut w = RmsWindow::new(0.02, 1e-3, 4.0).unwrap();
         assert_relative_eq!(w.rms(), 2.0);
         // 10 ms of 1.0: half the window.
         for _ in 0..10 {
@@ -192,7 +223,11 @@ mod tests {
         }
         assert_relative_eq!(w.mean_sq(), 2.5, epsilon = 1e-12);
         // Uneven steps: 7 steps of 3e-3 → the window holds only 1.0.
-        w.reserve_for(3e-3);
+        w.reserve_for(3e-3).unwrap();
+        // A step that would need more than the limit is refused, the window unchanged.
+        let before = w.values.len();
+        assert_eq!(w.reserve_for(1e-12), Err(0.02 / 1e7));
+        assert_eq!(w.values.len(), before);
         for _ in 0..7 {
             w.push(1.0, 3e-3);
         }
@@ -208,7 +243,7 @@ mod tests {
 
     #[test]
     fn long_runs_do_not_drift() {
-        let mut w = RmsWindow::new(0.02, 5e-5, 1.0);
+        let mut w = RmsWindow::new(0.02, 5e-5, 1.0).unwrap();
         for k in 0..200_000 {
             w.push(2e5 + (k as f64 * 0.01).sin() * 1e5, 5e-5);
         }

@@ -1,0 +1,69 @@
+//! The exit status of `selftune`, one documented code per outcome.
+//!
+//! | code | meaning |
+//! |------|---------|
+//! | 0 | success: every output written |
+//! | 1 | an error: bad input (scenario, data, options), or an output that cannot be written; nothing half-written is left |
+//! | 2 | a usage error (unknown option, missing argument) |
+//! | 3 | a run ended early (diverged, non-finite, or the plant refused a value): every output is still written, the traces up to the end |
+//!
+//! A command returns [`EndedEarly`] (through `anyhow`) for code 3; `main`
+//! finds it with [`exit_code`].
+
+use std::process::ExitCode;
+
+/// Success.
+pub const SUCCESS: u8 = 0;
+/// Bad input or an output that cannot be written.
+pub const ERROR: u8 = 1;
+/// A usage error (clap).
+pub const USAGE: u8 = 2;
+/// A run ended early; the outputs (traces up to the end) are written.
+pub const ENDED_EARLY: u8 = 3;
+
+/// The text of `--help` that lists the codes.
+pub const HELP: &str = "Exit status: 0 success; 1 bad input or an output that cannot be \
+written (nothing half-written is left); 2 usage error; 3 a run ended early (diverged, \
+non-finite, or a value the plant refused) — its outputs, the traces up to the end, \
+are written.";
+
+/// A run (or some runs of a sweep) ended before the end of the scenario.
+///
+/// The command has written its outputs; the message says which runs ended
+/// and why.
+#[derive(Debug)]
+pub struct EndedEarly(pub String);
+
+impl std::fmt::Display for EndedEarly {
+    fn fmt(&self, f: &mut std::fmt::Formatter<'_>) -> std::fmt::Result {
+        f.write_str(&self.0)
+    }
+}
+
+impl std::error::Error for EndedEarly {}
+
+/// The exit code of a command's error: [`ENDED_EARLY`] for [`EndedEarly`]
+/// anywhere in the chain, [`ERROR`] otherwise.
+pub fn exit_code(e: &anyhow::Error) -> ExitCode {
+    if e.chain().any(|c| c.downcast_ref::<EndedEarly>().is_some()) {
+        ExitCode::from(ENDED_EARLY)
+    } else {
+        ExitCode::from(ERROR)
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn codes_are_distinct_and_ended_early_is_found_in_a_chain() {
+        let codes = [SUCCESS, ERROR, USAGE, ENDED_EARLY];
+        for (i, a) in codes.iter().enumerate() {
+            assert!(codes[i + 1..].iter().all(|b| b != a));
+        }
+        let e = anyhow::Error::new(EndedEarly("diverged".into())).context("s.toml");
+        assert_eq!(exit_code(&e), ExitCode::from(ENDED_EARLY));
+        assert_eq!(exit_code(&anyhow::anyhow!("bad")), ExitCode::from(ERROR));
+    }
+}
