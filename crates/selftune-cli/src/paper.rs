@@ -320,7 +320,10 @@ fn render(out: &Path, results: &Results) -> Result<()> {
 /// # Errors
 ///
 /// If the output folder cannot be written, a run cannot be set up, or a
-/// plot fails. A run that bursts or diverges is a result, not an error.
+/// plot fails. A run that bursts or diverges is a result of the study, listed
+/// in the report; if a closed-loop run ended early the job still writes
+/// everything, then returns [`EndedEarly`](crate::status::EndedEarly)
+/// (exit status 3).
 pub fn run(args: &PaperArgs) -> Result<()> {
     let start = Instant::now();
     let seeds = args.seeds.unwrap_or(if args.quick { 2 } else { 20 });
@@ -370,5 +373,16 @@ pub fn run(args: &PaperArgs) -> Result<()> {
         identification_runs: done.ids.len(),
         elapsed: start.elapsed().as_secs_f64(),
     };
-    render(out, &results)
+    render(out, &results)?;
+    let adaptive = results.runs.iter().flat_map(|(_, g)| g.iter());
+    let outcomes = adaptive
+        .flat_map(|x| x.outcomes.iter())
+        .chain(results.pi_runs.iter().flat_map(|(_, _, o)| o.iter()));
+    let (early, total) = outcomes.fold((0, 0), |(e, t), o| (e + usize::from(!o.finished), t + 1));
+    crate::status::check_runs(
+        "paper",
+        early,
+        total,
+        "listed in report.md under “Runs that ended early”",
+    )
 }

@@ -42,6 +42,22 @@ impl std::fmt::Display for EndedEarly {
 
 impl std::error::Error for EndedEarly {}
 
+/// `Ok` when no run of `total` ended early; else an [`EndedEarly`] that
+/// says how many did and `where_listed` (where the outputs say how each ended).
+///
+/// # Errors
+///
+/// [`EndedEarly`] when `early > 0`.
+pub fn check_runs(what: &str, early: usize, total: usize, where_listed: &str) -> anyhow::Result<()> {
+    if early == 0 {
+        return Ok(());
+    }
+    Err(EndedEarly(format!(
+        "{what}: {early} of {total} runs ended early ({where_listed}; every file is written)"
+    ))
+    .into())
+}
+
 /// The exit code of a command's error: [`ENDED_EARLY`] for [`EndedEarly`]
 /// anywhere in the chain, [`ERROR`] otherwise.
 pub fn exit_code(e: &anyhow::Error) -> ExitCode {
@@ -65,5 +81,12 @@ mod tests {
         let e = anyhow::Error::new(EndedEarly("diverged".into())).context("s.toml");
         assert_eq!(exit_code(&e), ExitCode::from(ENDED_EARLY));
         assert_eq!(exit_code(&anyhow::anyhow!("bad")), ExitCode::from(ERROR));
+        assert!(check_runs("paper", 0, 60, "report.md").is_ok());
+        let e = check_runs("paper", 2, 60, "listed in report.md").unwrap_err();
+        assert_eq!(exit_code(&e), ExitCode::from(ENDED_EARLY));
+        assert_eq!(
+            e.to_string(),
+            "paper: 2 of 60 runs ended early (listed in report.md; every file is written)"
+        );
     }
 }

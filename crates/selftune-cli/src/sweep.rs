@@ -27,7 +27,6 @@ use selftune_sim::LoopMetrics;
 use crate::atomic::Staged;
 use crate::output::{plot_files, PLOT_EXTS};
 use crate::plot::{heat_map, HeatMap};
-use crate::status::EndedEarly;
 
 /// Arguments of `selftune sweep`.
 #[derive(Debug, Args)]
@@ -435,29 +434,41 @@ pub(crate) fn ended_early(what: &str, outcomes: &[Outcome]) -> Result<()> {
         .iter()
         .filter(|o| o.termination != "finished")
         .count();
-    if early == 0 {
-        return Ok(());
-    }
-    Err(EndedEarly(format!(
-        "{what}: {early} of {} runs ended early (the termination column of runs.csv says how; \
-         every file is written)",
-        outcomes.len()
-    ))
-    .into())
+    crate::status::check_runs(
+        what,
+        early,
+        outcomes.len(),
+        "the termination column of runs.csv says how",
+    )
+}
+
+/// The 64-bit FNV-1a hash of `bytes` (the scenario file a shard ran, so
+/// that shards of different scenario files are not merged).
+fn fnv1a(bytes: &[u8]) -> u64 {
+    bytes.iter().fold(0xcbf2_9ce4_8422_2325, |h, &b| {
+        (h ^ u64::from(b)).wrapping_mul(0x0000_0100_0000_01b3)
+    })
 }
 
 /// The grid of a shard, as `shard.json` records it.
-pub(crate) fn shard_json(args: &SweepArgs, base: &Scenario, shard: Shard) -> serde_json::Value {
+pub(crate) fn shard_json(
+    args: &SweepArgs,
+    base: &Scenario,
+    shard: Shard,
+) -> Result<serde_json::Value> {
     let range = |r: &Range| serde_json::json!({"start": r.start, "end": r.end, "n": r.n});
-    serde_json::json!({
+    let source = std::fs::read(&args.scenario)
+        .with_context(|| format!("cannot read {}", args.scenario.display()))?;
+    Ok(serde_json::json!({
         "scenario": args.scenario.display().to_string(),
+        "scenario_fnv1a": format!("{:016x}", fnv1a(&source)),
         "lambda": range(&args.lambda),
         "rho": range(&args.rho),
         "first_seed": base.simulation.seed,
         "seeds": args.seeds,
         "shard": shard.index,
         "shards": shard.count,
-    })
+    }))
 }
 
 /// Runs `selftune sweep`.
@@ -482,7 +493,7 @@ pub fn run(args: SweepArgs) -> Result<()> {
         crate::output::write_json_to(
             &tmp,
             &out.join(SHARD_FILE),
-            &shard_json(&args, &base, shard),
+            &shard_json(&args, &base, shard)?,
         )?;
         stage.commit()?;
         say!(
@@ -516,6 +527,13 @@ pub fn run(args: SweepArgs) -> Result<()> {
 #[cfg(test)]
 mod tests {
     use super::last_seed;
+
+    #[test]
+    fn fnv1a_matches_its_published_test_vectors() {
+        // From the FNV reference (draft-eastlake-fnv): "" and "a".
+        assert_eq!(super::fnv1a(b""), 0xcbf2_9ce4_8422_2325);
+        assert_eq!(super::fnv1a(b"a"), 0xaf63_dc4c_8601_ec8c);
+    }
 
     #[test]
     fn the_seeds_do_not_wrap_past_the_largest() {
