@@ -6,9 +6,26 @@
 //! a-priori error); `batch` fits once on the rows with a complete regressor
 //! (`t ≥ max(na, nk + nb − 1)`) and writes the constant estimate with each
 //! row's residual.
+//!
+//! The data are checked before anything is fitted: duplicated column names,
+//! `--out` equal to `--data`, options the method does not use, orders above
+//! [`MAX_ORDER`] and fewer complete rows than parameters are refused. Every
+//! method reports the excitation, the condition number of the scaled
+//! information matrix ΦᵀΦ of the complete rows
+//! ([`selftune_rls::excitation`]); above
+//! [`POOR_EXCITATION`] the recursive methods warn and `batch` refuses. The
+//! fit figures are left out when the output has no variance; the simulation
+//! starts from the measured outputs before the first complete row (as
+//! MATLAB's `compare` starts from the data). The residuals are validated as
+//! MATLAB's `resid` does (whiteness and independence from the input, 99 %
+//! bounds); `--resid FILE` writes the correlations.
 
 use std::fs::File;
 use std::path::{Path, PathBuf};
+
+use crate::resid;
+use selftune_rls::excitation::{InformationMatrix, POOR_EXCITATION};
+use selftune_sim::scenario::MAX_ORDER;
 
 use anyhow::{anyhow, bail, Context, Result};
 use clap::{Args, ValueEnum};
@@ -46,14 +63,14 @@ pub struct IdentifyArgs {
     /// The output column's name.
     #[arg(long, default_value = "y")]
     pub y: String,
-    /// The number of poles, na ≥ 1.
-    #[arg(long)]
+    /// The number of poles, 1 ≤ na ≤ 32 (the scenarios' limit).
+    #[arg(long, value_parser = order)]
     pub na: usize,
-    /// The number of B coefficients, nb ≥ 1.
-    #[arg(long)]
+    /// The number of B coefficients, 1 ≤ nb ≤ 32.
+    #[arg(long, value_parser = order)]
     pub nb: usize,
-    /// The input delay in samples, nk ≥ 1.
-    #[arg(long, default_value_t = 1)]
+    /// The input delay in samples, 1 ≤ nk ≤ 32.
+    #[arg(long, default_value_t = 1, value_parser = order)]
     pub nk: usize,
     /// The method.
     #[arg(long, value_enum, default_value_t = Method::Rls)]
@@ -80,9 +97,92 @@ pub struct IdentifyArgs {
     /// Add a constant term `bias` to the model.
     #[arg(long)]
     pub constant: bool,
-    /// The output CSV: one row per sample, `k,a1…,b0…[,bias],error`.
+    /// The output CSV: one row per sample, `k,a1…,b0…[,bias],error`
+    /// (written whole, replacing an existing file; never the --data file).
     #[arg(long)]
     pub out: Option<PathBuf>,
+    /// Also write the residual analysis (autocorrelation of the residuals,
+    /// their cross-correlation with the input, the 99 % bound) to this CSV.
+    #[arg(long)]
+    pub resid: Option<PathBuf>,
+}
+
+/// A model order: a whole number from 1 to [`MAX_ORDER`].
+fn order(s: &str) -> Result<usize, String> {
+    let n: usize = s
+        .trim()
+        .parse()
+        .map_err(|_| format!("`{s}` is not a whole number"))?;
+    if n == 0 || n > MAX_ORDER {
+        return Err(format!("{n} is out of range: from 1 to {MAX_ORDER}"));
+    }
+    Ok(n)
+}
+
+/// The methods' options: the flag, whether it was given, and the methods
+/// that use it. A new method adds itself to the lists of the options it
+/// takes (and a new option adds a row).
+fn method_options(args: &IdentifyArgs) -> [(&'static str, bool, &'static [Method]); 6] {
+    use Method::*;
+    [
+        ("--forgetting-factor", args.forgetting_factor.is_some(), &[Rls, Ud]),
+        ("--p0", args.p0.is_some(), &[Rls, Ud, Kalman]),
+        ("--r1", args.r1.is_some(), &[Kalman]),
+        ("--r2", args.r2.is_some(), &[Kalman]),
+        ("--gain", args.gain.is_some(), &[Ngrad]),
+        ("--normalization-bias", args.normalization_bias.is_some(), &[Ngrad]),
+    ]
+}
+
+/// The method's name as on the command line.
+fn method_name(m: Method) -> String {
+    m.to_possible_value()
+        .map_or_else(|| format!("{m:?}"), |v| v.get_name().to_string())
+}
+
+/// Refuses an option the chosen method does not use.
+fn check_options(args: &IdentifyArgs) -> Result<()> {
+    for (flag, given, methods) in method_options(args) {
+        if given && !methods.contains(&args.method) {
+            let users: Vec<String> = methods.iter().map(|&m| method_name(m)).collect();
+            bail!(
+                "{flag} does not apply to --method {} (it is an option of {})",
+                method_name(args.method),
+                users.join(", ")
+            );
+        }
+    }
+    Ok(())
+}
+
+/// `path` made absolute with its folder resolved (the file itself need not exist).
+fn resolved(path: &Path) -> Option<PathBuf> {
+    if let Ok(p) = path.canonicalize() {
+        return Some(p);
+    }
+    let name = path.file_name()?;
+    let dir = match path.parent().filter(|d| !d.as_os_str().is_empty()) {
+        Some(d) => d.canonicalize().ok()?,
+        None => std::env::current_dir().ok()?,
+    };
+    Some(dir.join(name))
+}
+
+/// Refuses an output that would overwrite the data.
+fn check_outputs(data: &Path, outs: &[&Path]) -> Result<()> {
+    let data_r = resolved(data);
+    for (i, out) in outs.iter().enumerate() {
+        if data_r.is_some() && resolved(out) == data_r {
+            bail!(
+                "{} is the --data file: choose another output, the data would be overwritten",
+                out.display()
+            );
+        }
+        if outs[..i].iter().any(|o| resolved(o) == resolved(out)) {
+            bail!("--out and --resid are the same file {}", out.display());
+        }
+    }
+    Ok(())
 }
 
 /// Reads columns `u` and `y` of a CSV; errors name the line and the column.
@@ -98,6 +198,10 @@ pub fn read_columns(path: &Path, u_name: &str, y_name: &str) -> Result<(Vec<f64>
         .map_err(|e| anyhow!("{name}: line 1: cannot read the header: {e}"))?
         .clone();
     let find = |col: &str| -> Result<usize> {
+        let count = headers.iter().filter(|h| *h == col).count();
+        if count > 1 {
+            bail!("{name}: line 1: the column `{col}` appears {count} times in the header; rename the copies");
+        }
         headers.iter().position(|h| h == col).ok_or_else(|| {
             anyhow!(
                 "{name}: line 1: no column `{col}` in the header (found: {})",
@@ -235,18 +339,43 @@ pub fn identify(
     Ok(Identified { theta, error })
 }
 
-/// `100·(1 − ‖y − ŷ‖/‖y − ȳ‖)`, the NRMSE fit in percent.
-pub fn nrmse_fit(y: &[f64], yhat: &[f64]) -> f64 {
+/// `100·(1 − ‖y − ŷ‖/‖y − ȳ‖)`, the NRMSE fit in percent; `None` where it is
+/// undefined (an output without variance: `‖y − ȳ‖ = 0`).
+pub fn nrmse_fit(y: &[f64], yhat: &[f64]) -> Option<f64> {
     let mean = y.iter().sum::<f64>() / y.len() as f64;
     let num: f64 = y.iter().zip(yhat).map(|(a, b)| (a - b).powi(2)).sum();
     let den: f64 = y.iter().map(|a| (a - mean).powi(2)).sum();
-    if den == 0.0 {
-        return if num == 0.0 { 100.0 } else { f64::NEG_INFINITY };
+    if den == 0.0 || !den.is_finite() {
+        return None;
     }
-    100.0 * (1.0 - (num / den).sqrt())
+    Some(100.0 * (1.0 - (num / den).sqrt()))
+}
+
+/// The excitation of the data: the condition number of the scaled
+/// information matrix of the complete rows' regressors.
+pub fn excitation(orders: ArxOrders, u: &[f64], y: &[f64]) -> Result<f64> {
+    let n = orders.n_parameters();
+    let mut reg = ArxRegressor::<f64, Vec<f64>>::new(orders).map_err(|e| anyhow!("{e}"))?;
+    let mut phi = vec![0.0; n];
+    let mut m = InformationMatrix::new(n);
+    for (t, (&ut, &yt)) in u.iter().zip(y).enumerate() {
+        if t >= orders.first_complete_sample() {
+            reg.regressor(&mut phi);
+            m.add(&phi, 1.0);
+        }
+        reg.push_output(yt);
+        reg.push_input(ut);
+    }
+    m.condition_number()
+        .map_err(|e| anyhow!("the excitation cannot be computed: {e}"))
 }
 
 /// The one-step predictions and the free-run simulation of a fixed model.
+///
+/// The simulation is fed the measured outputs before the first complete row
+/// (`t < max(na, nk + nb − 1)`), then its own: it starts from the data's
+/// initial state, not from zero history (MATLAB's `compare` starts from the
+/// data too).
 pub fn predictions(orders: ArxOrders, theta: &[f64], u: &[f64], y: &[f64]) -> (Vec<f64>, Vec<f64>) {
     let dot = |phi: &[f64]| phi.iter().zip(theta).map(|(p, t)| p * t).sum::<f64>();
     let n = orders.n_parameters();
@@ -259,11 +388,12 @@ pub fn predictions(orders: ArxOrders, theta: &[f64], u: &[f64], y: &[f64]) -> (V
         _ => return (vec![f64::NAN; y.len()], vec![f64::NAN; y.len()]),
     };
     let (mut one, mut sim) = (Vec::with_capacity(y.len()), Vec::with_capacity(y.len()));
-    for (&ut, &yt) in u.iter().zip(y) {
+    let from = orders.first_complete_sample();
+    for (t, (&ut, &yt)) in u.iter().zip(y).enumerate() {
         r1.regressor(&mut phi);
         one.push(dot(&phi));
         r2.regressor(&mut phi);
-        let s = dot(&phi);
+        let s = if t < from { yt } else { dot(&phi) };
         sim.push(s);
         r1.push_output(yt);
         r1.push_input(ut);
@@ -292,55 +422,79 @@ fn format_roots(roots: &[analysis::Root]) -> String {
 
 /// Runs `selftune identify`.
 pub fn run(args: IdentifyArgs) -> Result<()> {
+    check_options(&args)?;
     let orders = ArxOrders::new(args.na, args.nb, args.nk)
         .map_err(|e| anyhow!("{e}"))?
         .with_constant(args.constant);
-    let (u, y) = read_columns(&args.data, &args.u, &args.y)?;
-    if y.len() <= orders.first_complete_sample() {
-        bail!(
-            "{}: {} rows are too few for na = {}, nb = {}, nk = {}",
-            args.data.display(),
-            y.len(),
-            orders.na(),
-            orders.nb(),
-            orders.nk()
-        );
-    }
-    let result = identify(&args, orders, &u, &y)?;
     let out = args
         .out
         .clone()
         .unwrap_or_else(|| crate::default_out("identify").with_extension("csv"));
+    let mut outs = vec![out.as_path()];
+    outs.extend(args.resid.as_deref());
+    check_outputs(&args.data, &outs)?;
+    let (u, y) = read_columns(&args.data, &args.u, &args.y)?;
+    let from = orders.first_complete_sample();
+    let n = orders.n_parameters();
+    let complete = y.len().saturating_sub(from);
+    if complete < n {
+        bail!(
+            "{}: {} rows give {complete} complete regressor rows (from sample {from}), fewer \
+             than the {n} parameters of ARX({}, {}, {}){}: the data cannot determine the model",
+            args.data.display(),
+            y.len(),
+            orders.na(),
+            orders.nb(),
+            orders.nk(),
+            if orders.has_constant() { " with a constant" } else { "" }
+        );
+    }
+    let kappa = excitation(orders, &u, &y)?;
+    let poor = !(kappa <= POOR_EXCITATION);
+    if poor && args.method == Method::Batch {
+        bail!(
+            "{}: the data do not excite ARX({}, {}, {}): the condition number of the scaled \
+             information matrix ΦᵀΦ is {kappa:.3e}, above {POOR_EXCITATION:e} (is the input \
+             constant, or too slow for nb = {}?)",
+            args.data.display(),
+            orders.na(),
+            orders.nb(),
+            orders.nk(),
+            orders.nb()
+        );
+    }
+    let result = identify(&args, orders, &u, &y)?;
+    let last = result.theta.last().cloned().unwrap_or_default();
+    let model = ArxParameters::new(orders, &last).map_err(|e| anyhow!("{e}"))?;
+    let (one, sim) = predictions(orders, &last, &u, &y);
+    let residuals: Vec<f64> = y[from..].iter().zip(&one[from..]).map(|(a, b)| a - b).collect();
+    let validation = resid::analyse(&residuals, &u[from..], resid::MAX_LAG);
+
+    // The files, each whole or not at all.
     if let Some(dir) = out.parent().filter(|d| !d.as_os_str().is_empty()) {
         crate::output::ensure_dir(dir)?;
     }
     let names = parameter_names(orders);
-    let ctx = || format!("writing {}", out.display());
-    let mut w = csv::Writer::from_path(&out).with_context(ctx)?;
-    let mut header = vec!["k".to_string()];
-    header.extend(names.iter().cloned());
-    header.push("error".into());
-    w.write_record(&header).with_context(ctx)?;
-    for (k, (theta, e)) in result.theta.iter().zip(&result.error).enumerate() {
-        let mut row = vec![k.to_string()];
-        row.extend(theta.iter().map(|v| v.to_string()));
-        row.push(e.to_string());
-        w.write_record(&row).with_context(ctx)?;
+    crate::atomic::write_file(&out, |tmp| write_rows(tmp, &out, &names, &result))?;
+    if let Some(path) = &args.resid {
+        let v = validation.as_ref().ok_or_else(|| {
+            anyhow!(
+                "{}: the residuals or the input have no variance: their correlations are undefined",
+                path.display()
+            )
+        })?;
+        if let Some(dir) = path.parent().filter(|d| !d.as_os_str().is_empty()) {
+            crate::output::ensure_dir(dir)?;
+        }
+        crate::atomic::write_file(path, |tmp| v.write_csv(tmp, path))?;
     }
-    w.flush().with_context(ctx)?;
 
-    let last = result.theta.last().cloned().unwrap_or_default();
-    let model = ArxParameters::new(orders, &last).map_err(|e| anyhow!("{e}"))?;
-    let (one, sim) = predictions(orders, &last, &u, &y);
-    let from = orders.first_complete_sample();
-    let fit1 = nrmse_fit(&y[from..], &one[from..]);
-    let fits = nrmse_fit(&y[from..], &sim[from..]);
     say!(
-        "ARX({}, {}, {}) by {:?} on {} samples → {}",
+        "ARX({}, {}, {}) by {} on {} samples → {}",
         orders.na(),
         orders.nb(),
         orders.nk(),
-        args.method,
+        method_name(args.method),
         y.len(),
         out.display()
     );
@@ -360,18 +514,35 @@ pub fn run(args: IdentifyArgs) -> Result<()> {
     if let Some(c) = model.bias() {
         say!("  bias = {c:.6}");
     }
-    let fmt_fit = |f: f64| {
-        if f.is_finite() {
-            format!("{f:.2} %")
-        } else {
-            "— (diverges)".into()
-        }
-    };
     say!(
-        "  fit (NRMSE): one-step prediction {}, simulation {}",
-        fmt_fit(fit1),
-        fmt_fit(fits)
+        "  excitation: condition number of the scaled information matrix ΦᵀΦ {kappa:.3e} \
+         ({} {POOR_EXCITATION:e})",
+        if poor { "poor: above" } else { "good: at most" }
     );
+    if poor {
+        eprintln!(
+            "warning: {}: the data do not excite the model (condition number {kappa:.3e} above \
+             {POOR_EXCITATION:e}): the estimates are not determined by the data",
+            args.data.display()
+        );
+    }
+    let fit1 = nrmse_fit(&y[from..], &one[from..]);
+    let fits = nrmse_fit(&y[from..], &sim[from..]);
+    let fmt_fit = |f: Option<f64>| match f {
+        Some(f) if f.is_finite() => format!("{f:.2} %"),
+        Some(_) => "— (diverges)".into(),
+        None => "undefined".into(),
+    };
+    if fit1.is_none() {
+        say!("  fit (NRMSE): undefined (the output has no variance after sample {from})");
+    } else {
+        say!(
+            "  fit (NRMSE): one-step prediction {}, simulation {} (started from the measured \
+             outputs before sample {from})",
+            fmt_fit(fit1),
+            fmt_fit(fits)
+        );
+    }
     match analysis::poles(&model) {
         Ok(p) => say!("  poles: {}", format_roots(&p)),
         Err(e) => say!("  poles: not computed ({e})"),
@@ -380,7 +551,32 @@ pub fn run(args: IdentifyArgs) -> Result<()> {
         Ok(z) => say!("  zeros: {}", format_roots(&z)),
         Err(e) => say!("  zeros: not computed ({e})"),
     }
+    match &validation {
+        Some(v) => {
+            for line in v.report() {
+                say!("{line}");
+            }
+        }
+        None => say!("  residuals: not analysed (the residuals or the input have no variance)"),
+    }
     Ok(())
+}
+
+/// The output rows: `k, θ̂ after sample k, error`.
+fn write_rows(tmp: &Path, out: &Path, names: &[String], result: &Identified) -> Result<()> {
+    let ctx = || format!("writing {}", out.display());
+    let mut w = csv::Writer::from_path(tmp).with_context(ctx)?;
+    let mut header = vec!["k".to_string()];
+    header.extend(names.iter().cloned());
+    header.push("error".into());
+    w.write_record(&header).with_context(ctx)?;
+    for (k, (theta, e)) in result.theta.iter().zip(&result.error).enumerate() {
+        let mut row = vec![k.to_string()];
+        row.extend(theta.iter().map(|v| v.to_string()));
+        row.push(e.to_string());
+        w.write_record(&row).with_context(ctx)?;
+    }
+    w.flush().with_context(ctx)
 }
 
 #[cfg(test)]
@@ -390,7 +586,9 @@ mod tests {
     #[test]
     fn nrmse_of_a_perfect_and_of_a_mean_model() {
         let y = [1.0, 2.0, 3.0];
-        assert_eq!(nrmse_fit(&y, &y), 100.0);
-        assert_eq!(nrmse_fit(&y, &[2.0; 3]), 0.0);
+        assert_eq!(nrmse_fit(&y, &y), Some(100.0));
+        assert_eq!(nrmse_fit(&y, &[2.0; 3]), Some(0.0));
+        // Undefined for an output without variance (it was "100 %").
+        assert_eq!(nrmse_fit(&[0.0; 3], &[0.0; 3]), None);
     }
 }

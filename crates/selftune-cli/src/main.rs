@@ -27,6 +27,7 @@ mod merge;
 mod output;
 mod paper;
 mod plot;
+mod resid;
 mod run;
 mod status;
 mod sweep;

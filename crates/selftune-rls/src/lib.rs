@@ -69,6 +69,7 @@ mod covariance;
 pub mod defaults;
 pub mod els;
 mod error;
+pub mod excitation;
 pub mod gradient;
 pub mod kalman;
 mod kernel;

@@ -501,12 +501,16 @@ fn read_controller(mut t: TableReader<'_, '_>) -> Result<ControllerSection, Scen
     })
 }
 
+/// The largest model order (`na`, `nb`, `nk`) of an `[estimator]` section and
+/// of `selftune identify`: one limit everywhere.
+pub const MAX_ORDER: usize = 32;
+
 fn read_estimator(mut t: TableReader<'_, '_>) -> Result<EstimatorSection, ScenarioError> {
     let kind = t.choice("kind")?.unwrap_or(EstimatorKind::Rls);
     let mut e = EstimatorSection {
-        na: t.usize_in("na", 1, 32)?.unwrap_or(4),
-        nb: t.usize_in("nb", 1, 32)?.unwrap_or(5),
-        nk: t.usize_in("nk", 1, 32)?.unwrap_or(1),
+        na: t.usize_in("na", 1, MAX_ORDER)?.unwrap_or(4),
+        nb: t.usize_in("nb", 1, MAX_ORDER)?.unwrap_or(5),
+        nk: t.usize_in("nk", 1, MAX_ORDER)?.unwrap_or(1),
         constant: t.bool("constant")?.unwrap_or(false),
         theta0: t.f64_array("theta0")?,
         ..EstimatorSection::default()
