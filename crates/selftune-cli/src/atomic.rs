@@ -102,8 +102,7 @@ impl Staged {
         };
         // Can the folder be written? (A read-only folder fails here, before any run.)
         let probe = dir.join(format!("{PART}probe"));
-        fs::write(&probe, b"")
-            .with_context(|| format!("cannot write into the folder {shown}"))?;
+        fs::write(&probe, b"").with_context(|| format!("cannot write into the folder {shown}"))?;
         let _ = fs::remove_file(&probe);
         Ok(staged)
     }

@@ -125,12 +125,20 @@ fn order(s: &str) -> Result<usize, String> {
 fn method_options(args: &IdentifyArgs) -> [(&'static str, bool, &'static [Method]); 6] {
     use Method::*;
     [
-        ("--forgetting-factor", args.forgetting_factor.is_some(), &[Rls, Ud]),
+        (
+            "--forgetting-factor",
+            args.forgetting_factor.is_some(),
+            &[Rls, Ud],
+        ),
         ("--p0", args.p0.is_some(), &[Rls, Ud, Kalman]),
         ("--r1", args.r1.is_some(), &[Kalman]),
         ("--r2", args.r2.is_some(), &[Kalman]),
         ("--gain", args.gain.is_some(), &[Ngrad]),
-        ("--normalization-bias", args.normalization_bias.is_some(), &[Ngrad]),
+        (
+            "--normalization-bias",
+            args.normalization_bias.is_some(),
+            &[Ngrad],
+        ),
     ]
 }
 
@@ -446,7 +454,11 @@ pub fn run(args: IdentifyArgs) -> Result<()> {
             orders.na(),
             orders.nb(),
             orders.nk(),
-            if orders.has_constant() { " with a constant" } else { "" }
+            if orders.has_constant() {
+                " with a constant"
+            } else {
+                ""
+            }
         );
     }
     let kappa = excitation(orders, &u, &y)?;
@@ -467,7 +479,11 @@ pub fn run(args: IdentifyArgs) -> Result<()> {
     let last = result.theta.last().cloned().unwrap_or_default();
     let model = ArxParameters::new(orders, &last).map_err(|e| anyhow!("{e}"))?;
     let (one, sim) = predictions(orders, &last, &u, &y);
-    let residuals: Vec<f64> = y[from..].iter().zip(&one[from..]).map(|(a, b)| a - b).collect();
+    let residuals: Vec<f64> = y[from..]
+        .iter()
+        .zip(&one[from..])
+        .map(|(a, b)| a - b)
+        .collect();
     let validation = resid::analyse(&residuals, &u[from..], resid::MAX_LAG);
 
     // The files, each whole or not at all.

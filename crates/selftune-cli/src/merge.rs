@@ -87,7 +87,10 @@ fn read_part(dir: &Path) -> Result<Part> {
         .map_err(|e| anyhow!("{}: line 1: {e}", runs.display()))?
         .clone();
     if header.iter().collect::<Vec<_>>() != runs_header() {
-        bail!("{}: line 1: not the header of a sweep's runs.csv", runs.display());
+        bail!(
+            "{}: line 1: not the header of a sweep's runs.csv",
+            runs.display()
+        );
     }
     let rows = reader
         .records()
@@ -103,7 +106,13 @@ fn read_part(dir: &Path) -> Result<Part> {
 }
 
 /// The outcome of a row, checked against the grid's job `k`.
-fn outcome(part: &Part, line: usize, row: &csv::StringRecord, grid: &Grid, k: usize) -> Result<Outcome> {
+fn outcome(
+    part: &Part,
+    line: usize,
+    row: &csv::StringRecord,
+    grid: &Grid,
+    k: usize,
+) -> Result<Outcome> {
     let at = || format!("{}: line {line}", part.dir.join("runs.csv").display());
     let job = &grid.jobs[k];
     let want = [
@@ -124,9 +133,10 @@ fn outcome(part: &Part, line: usize, row: &csv::StringRecord, grid: &Grid, k: us
     for (m, f) in figures.iter_mut().enumerate() {
         let cell = &row[4 + m];
         if !cell.is_empty() {
-            *f = Some(cell.parse::<f64>().map_err(|_| {
-                anyhow!("{}: `{}` = `{cell}` is not a number", at(), METRICS[m])
-            })?);
+            *f =
+                Some(cell.parse::<f64>().map_err(|_| {
+                    anyhow!("{}: `{}` = `{cell}` is not a number", at(), METRICS[m])
+                })?);
         }
     }
     Ok(Outcome {
@@ -166,7 +176,10 @@ pub fn run(args: MergeArgs) -> Result<()> {
         bail!("the shards {} are missing", missing.join(", "));
     }
     let g = &first.grid;
-    let (lambda, rho) = (range(g, "lambda", &first.dir)?, range(g, "rho", &first.dir)?);
+    let (lambda, rho) = (
+        range(g, "lambda", &first.dir)?,
+        range(g, "rho", &first.dir)?,
+    );
     let (first_seed, seeds) = match (g["first_seed"].as_u64(), g["seeds"].as_u64()) {
         (Some(f), Some(n)) if n >= 1 => (f, n),
         _ => bail!("{}: no seeds", first.dir.join(SHARD_FILE).display()),

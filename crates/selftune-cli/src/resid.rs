@@ -200,7 +200,11 @@ mod tests {
         let v = analyse(&e, &u, MAX_LAG).unwrap();
         for tau in 1..=3 {
             let want = 0.5f64.powi(tau as i32);
-            assert!((v.auto[tau] - want).abs() < 4.0 / (n as f64).sqrt(), "{tau}: {}", v.auto[tau]);
+            assert!(
+                (v.auto[tau] - want).abs() < 4.0 / (n as f64).sqrt(),
+                "{tau}: {}",
+                v.auto[tau]
+            );
         }
         assert!(!v.whiteness().pass);
         assert_eq!(v.whiteness().at, 1);

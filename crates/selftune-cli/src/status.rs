@@ -48,7 +48,12 @@ impl std::error::Error for EndedEarly {}
 /// # Errors
 ///
 /// [`EndedEarly`] when `early > 0`.
-pub fn check_runs(what: &str, early: usize, total: usize, where_listed: &str) -> anyhow::Result<()> {
+pub fn check_runs(
+    what: &str,
+    early: usize,
+    total: usize,
+    where_listed: &str,
+) -> anyhow::Result<()> {
     if early == 0 {
         return Ok(());
     }

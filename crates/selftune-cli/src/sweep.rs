@@ -281,7 +281,11 @@ fn execute(
         .collect::<Result<Vec<_>, String>>()
         .map_err(|e| anyhow!("{}: identification: {e}", args.scenario.display()))?;
     let outcomes: Vec<Result<Outcome, String>> = pool.install(|| {
-        par_map(jobs, |job| run_job(base, grid, job, &identifications), &tick)
+        par_map(
+            jobs,
+            |job| run_job(base, grid, job, &identifications),
+            &tick,
+        )
     });
     bar.finish_and_clear();
     outcomes
@@ -406,7 +410,13 @@ pub(crate) fn write_all(
 ) -> Result<()> {
     let out = stage.dir().to_path_buf();
     let tmp = stage.file("runs.csv");
-    write_runs(&tmp, &out.join("runs.csv"), grid, 0..grid.jobs.len(), outcomes)?;
+    write_runs(
+        &tmp,
+        &out.join("runs.csv"),
+        grid,
+        0..grid.jobs.len(),
+        outcomes,
+    )?;
     let tmp = stage.file("sweep.csv");
     let medians = write_summary(&tmp, &out.join("sweep.csv"), grid, outcomes)?;
     if plots {

@@ -222,3 +222,65 @@ fn argument_errors_are_sentences() {
     let o = bin().args(["run", "--frobnicate"]).output().unwrap();
     assert_sentence(&o, "frobnicate");
 }
+
+#[test]
+fn the_new_refusals_of_issue_17_are_sentences() {
+    let dir = temp("issue17");
+    let s = write(&dir, "s.toml", ARX);
+    let full = dir.join("full");
+    std::fs::create_dir_all(&full).unwrap();
+    write(&full, "old.txt", "");
+    let o = bin()
+        .arg("run")
+        .arg(&s)
+        .arg("--out")
+        .arg(&full)
+        .output()
+        .unwrap();
+    assert_sentence(&o, "not empty");
+    let o = bin()
+        .arg("sweep")
+        .arg(&s)
+        .args([
+            "--lambda",
+            "0.9:1:2",
+            "--rho",
+            "0.1:0.2:2",
+            "--threads",
+            "99999",
+        ])
+        .output()
+        .unwrap();
+    assert_sentence(&o, "available parallelism");
+    let o = bin()
+        .arg("sweep")
+        .arg(&s)
+        .args([
+            "--lambda",
+            "0.9:1:2",
+            "--rho",
+            "0.1:0.2:2",
+            "--shard",
+            "3/2",
+        ])
+        .output()
+        .unwrap();
+    assert_sentence(&o, "between 1 and N");
+    let o = bin().arg("merge").arg(&full).output().unwrap();
+    assert_sentence(&o, "shard.json");
+    let d = write(&dir, "dup.csv", "u,u,y\n1,2,3\n");
+    let o = bin()
+        .args(["identify", "--na", "1", "--nb", "1", "--data"])
+        .arg(&d)
+        .output()
+        .unwrap();
+    assert_sentence(&o, "appears 2 times");
+    let o = bin()
+        .args([
+            "identify", "--na", "1", "--nb", "1", "--method", "batch", "--gain", "1", "--data",
+        ])
+        .arg(&d)
+        .output()
+        .unwrap();
+    assert_sentence(&o, "does not apply");
+}

@@ -77,17 +77,29 @@ fn a_constant_input_is_reported_by_every_method_and_refused_by_batch() {
         let o = identify(&good, &out, &["--na", "1", "--nb", "2", "--method", method]);
         assert!(o.status.success(), "{method}: {}", text(&o.stderr));
         let s = text(&o.stdout);
-        assert!(s.contains("excitation: condition number") && s.contains("good"), "{s}");
+        assert!(
+            s.contains("excitation: condition number") && s.contains("good"),
+            "{s}"
+        );
         assert!(!text(&o.stderr).contains("warning"), "{}", text(&o.stderr));
         let o = identify(&flat, &out, &["--na", "1", "--nb", "2", "--method", method]);
         if method == "batch" {
             assert_eq!(o.status.code(), Some(1));
-            assert!(text(&o.stderr).contains("do not excite"), "{}", text(&o.stderr));
+            assert!(
+                text(&o.stderr).contains("do not excite"),
+                "{}",
+                text(&o.stderr)
+            );
         } else {
             assert!(o.status.success(), "{method}");
-            assert!(text(&o.stdout).contains("poor"), "{method}: {}", text(&o.stdout));
             assert!(
-                text(&o.stderr).starts_with("warning:") && text(&o.stderr).contains("do not excite"),
+                text(&o.stdout).contains("poor"),
+                "{method}: {}",
+                text(&o.stdout)
+            );
+            assert!(
+                text(&o.stderr).starts_with("warning:")
+                    && text(&o.stderr).contains("do not excite"),
                 "{method}: {}",
                 text(&o.stderr)
             );
@@ -119,7 +131,10 @@ fn fewer_complete_rows_than_parameters_are_refused() {
     let o = identify(&d, &dir.join("o.csv"), &["--na", "2", "--nb", "2"]);
     assert_eq!(o.status.code(), Some(1));
     let e = text(&o.stderr);
-    assert!(e.contains("3 complete regressor rows") && e.contains("4 parameters"), "{e}");
+    assert!(
+        e.contains("3 complete regressor rows") && e.contains("4 parameters"),
+        "{e}"
+    );
     assert!(!dir.join("o.csv").exists());
 }
 
@@ -139,7 +154,11 @@ fn outputs_that_would_overwrite_the_data_are_refused() {
             identify(&d, &dir.join("o.csv"), &a)
         };
         assert_eq!(o.status.code(), Some(1));
-        assert!(text(&o.stderr).contains("is the --data file"), "{}", text(&o.stderr));
+        assert!(
+            text(&o.stderr).contains("is the --data file"),
+            "{}",
+            text(&o.stderr)
+        );
     }
     assert_eq!(std::fs::read(&d).unwrap(), before);
 }
@@ -151,7 +170,11 @@ fn a_duplicated_column_is_refused() {
     std::fs::write(&d, "u,y,y\n1,2,3\n-1,3,4\n1,2,2\n").unwrap();
     let o = identify(&d, &dir.join("o.csv"), &["--na", "1", "--nb", "1"]);
     assert_eq!(o.status.code(), Some(1));
-    assert!(text(&o.stderr).contains("`y` appears 2 times"), "{}", text(&o.stderr));
+    assert!(
+        text(&o.stderr).contains("`y` appears 2 times"),
+        "{}",
+        text(&o.stderr)
+    );
 }
 
 #[test]
@@ -188,13 +211,19 @@ fn the_order_limit_is_the_scenarios_limit() {
         a[at + 1] = "33";
         let o = identify(&d, &dir.join("o.csv"), &a);
         assert!(!o.status.success());
-        assert!(text(&o.stderr).contains("from 1 to 32"), "{}", text(&o.stderr));
+        assert!(
+            text(&o.stderr).contains("from 1 to 32"),
+            "{}",
+            text(&o.stderr)
+        );
     }
     assert_eq!(selftune_sim::scenario::MAX_ORDER, 32);
     // A scenario refuses na = 33 with the same limit.
     let s = "[plant]\nmodel = \"arx\"\na = [-0.5]\nb = [1.0]\n[controller]\nkind = \"gmv\"\n\
              control_penalty = 0.1\n[estimator]\nna = 33\nnb = 1\n";
-    let e = selftune_sim::scenario::Scenario::from_toml(s).unwrap_err().to_string();
+    let e = selftune_sim::scenario::Scenario::from_toml(s)
+        .unwrap_err()
+        .to_string();
     assert!(e.contains("32"), "{e}");
 }
 
@@ -216,10 +245,17 @@ fn the_simulation_starts_from_the_measured_outputs() {
     }
     let d = dir.join("d.csv");
     std::fs::write(&d, text_csv).unwrap();
-    let o = identify(&d, &dir.join("o.csv"), &["--na", "1", "--nb", "1", "--method", "batch"]);
+    let o = identify(
+        &d,
+        &dir.join("o.csv"),
+        &["--na", "1", "--nb", "1", "--method", "batch"],
+    );
     assert!(o.status.success(), "{}", text(&o.stderr));
     let s = text(&o.stdout);
-    assert!(s.contains("simulation 100.00 % (started from the measured outputs"), "{s}");
+    assert!(
+        s.contains("simulation 100.00 % (started from the measured outputs"),
+        "{s}"
+    );
 }
 
 #[test]
@@ -230,18 +266,39 @@ fn residual_analysis_passes_a_right_model_and_fails_a_missing_input_term() {
     let o = identify(
         &d,
         &dir.join("o.csv"),
-        &["--na", "1", "--nb", "2", "--method", "batch", "--resid", r.to_str().unwrap()],
+        &[
+            "--na",
+            "1",
+            "--nb",
+            "2",
+            "--method",
+            "batch",
+            "--resid",
+            r.to_str().unwrap(),
+        ],
     );
     assert!(o.status.success(), "{}", text(&o.stderr));
     let s = text(&o.stdout);
-    assert!(s.contains("residuals × input, lags 0…25 (input effect missed): pass"), "{s}");
+    assert!(
+        s.contains("residuals × input, lags 0…25 (input effect missed): pass"),
+        "{s}"
+    );
     let csv = std::fs::read_to_string(&r).unwrap();
     assert!(csv.starts_with("lag,autocorrelation,cross_correlation,bound\n"));
     assert_eq!(csv.lines().count(), 1 + 51);
-    let zero: Vec<&str> = csv.lines().find(|l| l.starts_with("0,")).unwrap().split(',').collect();
+    let zero: Vec<&str> = csv
+        .lines()
+        .find(|l| l.starts_with("0,"))
+        .unwrap()
+        .split(',')
+        .collect();
     assert_eq!(zero[1], "1", "ρ_e(0) = 1");
     // Without b1 the residual carries u(t − 2): the cross-correlation fails at lag 2.
-    let o = identify(&d, &dir.join("o.csv"), &["--na", "1", "--nb", "1", "--method", "batch"]);
+    let o = identify(
+        &d,
+        &dir.join("o.csv"),
+        &["--na", "1", "--nb", "1", "--method", "batch"],
+    );
     let s = text(&o.stdout);
     assert!(
         s.contains("(input effect missed): FAIL") && s.contains("at lag 2,"),

@@ -204,7 +204,14 @@ fn threads_above_the_available_parallelism_are_refused_at_once() {
     for n in ["1000000", "0"] {
         let e = refused(
             &[
-                "sweep", s, "--lambda", "0.99:1:2", "--rho", "0.1:0.2:2", "--threads", n,
+                "sweep",
+                s,
+                "--lambda",
+                "0.99:1:2",
+                "--rho",
+                "0.1:0.2:2",
+                "--threads",
+                n,
             ],
             &["--threads", "available parallelism"],
         );
@@ -230,9 +237,15 @@ fn a_run_that_ends_early_exits_3_with_its_traces_written() {
     assert!(e.contains("ended early") && e.contains("diverged"), "{e}");
     assert_eq!(e.trim_end().lines().count(), 1, "{e}");
     let trace = std::fs::read_to_string(out.join("trace.csv")).unwrap();
-    assert!(trace.lines().count() > 10, "the trace up to the end is written");
+    assert!(
+        trace.lines().count() > 10,
+        "the trace up to the end is written"
+    );
     let metrics = std::fs::read_to_string(out.join("metrics.json")).unwrap();
-    assert!(metrics.contains("\"termination\": \"diverged\""), "{metrics}");
+    assert!(
+        metrics.contains("\"termination\": \"diverged\""),
+        "{metrics}"
+    );
     // Bad input is 1, a usage error 2: distinct from an early end.
     let bad = scenario("bad-input", "[plant]\nmodel = \"boiler\"\n");
     let o = bin().arg("run").arg(&bad).output().unwrap();
@@ -242,12 +255,24 @@ fn a_run_that_ends_early_exits_3_with_its_traces_written() {
     // The codes are in --help.
     let o = bin().arg("--help").output().unwrap();
     let help = String::from_utf8_lossy(&o.stdout);
-    assert!(help.contains("Exit status") && help.contains("3 a run ended early"), "{help}");
+    assert!(
+        help.contains("Exit status") && help.contains("3 a run ended early"),
+        "{help}"
+    );
 }
 
 fn sweep_args<'a>(s: &'a str, out: &'a str) -> Vec<&'a str> {
     vec![
-        "sweep", s, "--lambda", "0.99:1:2", "--rho", "0.01:1e6:2", "--seeds", "2", "--out", out,
+        "sweep",
+        s,
+        "--lambda",
+        "0.99:1:2",
+        "--rho",
+        "0.01:1e6:2",
+        "--seeds",
+        "2",
+        "--out",
+        out,
     ]
 }
 
@@ -261,7 +286,11 @@ fn a_sweep_with_some_runs_ending_early_writes_everything_and_exits_3() {
         .output()
         .unwrap();
     assert_eq!(code(&o), 3, "{}", stderr(&o));
-    assert!(stderr(&o).contains("4 of 8 runs ended early"), "{}", stderr(&o));
+    assert!(
+        stderr(&o).contains("4 of 8 runs ended early"),
+        "{}",
+        stderr(&o)
+    );
     let runs = std::fs::read_to_string(out.join("runs.csv")).unwrap();
     assert_eq!(runs.lines().count(), 9);
     assert_eq!(runs.matches(",diverged,").count(), 4);
@@ -355,7 +384,29 @@ fn shards_merge_into_the_unsharded_files_byte_for_byte() {
         .unwrap();
     assert_eq!(code(&o), 1);
     assert!(stderr(&o).contains("different sweeps"), "{}", stderr(&o));
-    assert!(!dir.join("m-mixed").exists(), "a refused merge leaves no folder");
+    assert!(
+        !dir.join("m-mixed").exists(),
+        "a refused merge leaves no folder"
+    );
+    // A shard of an edited scenario file (same grid) is another sweep.
+    let edited = dir.join("edited.toml");
+    std::fs::write(&edited, MIXED.replace("variance = 1e-2", "variance = 2e-2")).unwrap();
+    let e3 = dir.join("edited-3-3");
+    let o = bin()
+        .args(sweep_args(edited.to_str().unwrap(), e3.to_str().unwrap()))
+        .args(["--shard", "3/3"])
+        .output()
+        .unwrap();
+    assert!([0, 3].contains(&code(&o)), "{}", stderr(&o));
+    let o = bin()
+        .arg("merge")
+        .args([&one, &two, &e3])
+        .arg("--out")
+        .arg(dir.join("m-edited"))
+        .output()
+        .unwrap();
+    assert_eq!(code(&o), 1);
+    assert!(stderr(&o).contains("different sweeps"), "{}", stderr(&o));
 }
 
 #[test]
@@ -400,13 +451,26 @@ fn a_non_empty_folder_is_refused_and_force_replaces_exactly_the_commands_files()
     let s = scenario("rerun", &ARX_GMV.replace("SEED", "1"));
     let dir = s.parent().unwrap().to_path_buf();
     let out = dir.join("out");
-    let run = |extra: &[&str]| bin().arg("run").arg(&s).arg("--out").arg(&out).args(extra).output().unwrap();
+    let run = |extra: &[&str]| {
+        bin()
+            .arg("run")
+            .arg(&s)
+            .arg("--out")
+            .arg(&out)
+            .args(extra)
+            .output()
+            .unwrap()
+    };
     assert_eq!(code(&run(&[])), 0);
     assert!(out.join("output.png").exists());
     std::fs::write(out.join("notes.txt"), "mine").unwrap();
     let o = run(&["--no-plots"]);
     assert_eq!(code(&o), 1);
-    assert!(stderr(&o).contains("not empty") && stderr(&o).contains("--force"), "{}", stderr(&o));
+    assert!(
+        stderr(&o).contains("not empty") && stderr(&o).contains("--force"),
+        "{}",
+        stderr(&o)
+    );
     let o = run(&["--no-plots", "--force"]);
     assert_eq!(code(&o), 0, "{}", stderr(&o));
     assert_eq!(

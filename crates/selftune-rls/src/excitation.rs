@@ -171,7 +171,11 @@ mod tests {
         let rows: Vec<[f64; 3]> = (0..50)
             .map(|t| {
                 let t = t as f64;
-                [1.0, (0.4 * t).sin() * 100.0, 0.9 * (0.4 * t).sin() + 0.1 * (1.3 * t).cos()]
+                [
+                    1.0,
+                    (0.4 * t).sin() * 100.0,
+                    0.9 * (0.4 * t).sin() + 0.1 * (1.3 * t).cos(),
+                ]
             })
             .collect();
         let mut m = InformationMatrix::new(n);
@@ -188,7 +192,10 @@ mod tests {
         assert!((got / want - 1.0).abs() < 1e-9, "{got} vs {want}");
         assert!(got > 10.0, "the regressors are correlated: {got}");
         // A zero column and bad input.
-        assert_eq!(condition_of_information(&[1.0, 0.0, 0.0, 0.0], 2).unwrap(), f64::INFINITY);
+        assert_eq!(
+            condition_of_information(&[1.0, 0.0, 0.0, 0.0], 2).unwrap(),
+            f64::INFINITY
+        );
         assert!(condition_of_information(&[1.0, 0.0, 0.0], 2).is_err());
         assert!(condition_of_information(&[f64::NAN, 0.0, 0.0, 1.0], 2).is_err());
         let mut f = m.clone();

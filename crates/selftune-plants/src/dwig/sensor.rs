@@ -120,8 +120,7 @@ impl RmsWindow {
         if h >= self.min_step {
             return Ok(());
         }
-        let cap = Self::capacity_for(self.period, h)
-            .ok_or(self.period / MAX_RMS_WINDOW as f64)?;
+        let cap = Self::capacity_for(self.period, h).ok_or(self.period / MAX_RMS_WINDOW as f64)?;
         self.min_step = h;
         if cap > self.values.len() {
             let fill = self.mean_sq();
