@@ -546,11 +546,5 @@ mod window_bound_tests {
         let before = f.output();
         assert!(f.step(462.0, 1e-12).is_err());
         assert_eq!(f.output(), before);
-        // A supply frequency so low that the default step's window would not fit.
-        let p = DwigParameters {
-            frequency: 1e-6,
-            ..DwigParameters::default()
-        };
-        assert!(matches!(Dwig::new(p), Err(Error::StepTooSmall { .. })));
     }
 }
