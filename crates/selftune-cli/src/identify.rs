@@ -462,7 +462,8 @@ pub fn run(args: IdentifyArgs) -> Result<()> {
         );
     }
     let kappa = excitation(orders, &u, &y)?;
-    let poor = !(kappa <= POOR_EXCITATION);
+    // κ is never NaN (the excitation refuses non-finite data); ∞ is poor.
+    let poor = kappa > POOR_EXCITATION;
     if poor && args.method == Method::Batch {
         bail!(
             "{}: the data do not excite ARX({}, {}, {}): the condition number of the scaled \
