@@ -26,7 +26,6 @@ mod identify;
 mod merge;
 mod output;
 mod paper;
-mod plot;
 mod resid;
 mod run;
 mod status;

@@ -32,7 +32,7 @@ mod verdict;
 use std::path::{Path, PathBuf};
 use std::time::Instant;
 
-use anyhow::{anyhow, Result};
+use anyhow::{anyhow, Context, Result};
 use indicatif::{ProgressBar, ProgressStyle};
 
 use exec::{run_cases, Identifications, Scale};
@@ -240,8 +240,19 @@ fn case_figures(
         &jobs,
         |(case, t, w)| -> Result<figures::CaseFigures> {
             let id = |s: u64| &ids[&(case.ident_key(), s)];
-            let rt = exec::run_one(plan, case, *t, id(*t))?;
-            let rw = exec::run_one(plan, case, *w, id(*w))?;
+            // Every seed again, with its traces: the figures show their quartiles.
+            let all = plan
+                .seeds
+                .iter()
+                .map(|&s| exec::run_one(plan, case, s, id(s)))
+                .collect::<Result<Vec<_>>>()?;
+            let of = |seed: u64| {
+                let i = plan.seeds.iter().position(|&s| s == seed);
+                i.map(|i| &all[i].trace)
+                    .with_context(|| format!("seed {seed} is not among the plan's seeds"))
+            };
+            let (rt, rw) = (of(*t)?, of(*w)?);
+            let traces: Vec<&selftune_sim::Trace> = all.iter().map(|r| &r.trace).collect();
             let pair = pair_name(case);
             let title = format!(
                 "{} case {pair} (λ = {}, ρ = {})",
@@ -250,7 +261,11 @@ fn case_figures(
                 case.rho
             );
             let stem = format!("{}_case{pair}", case.config.key());
-            figures::case(out, &stem, &title, (*t, &rt.trace), (*w, &rw.trace))
+            let events = figures::Events {
+                close: plan.close,
+                step: plan.step,
+            };
+            figures::case(out, &stem, &title, events, &traces, (*t, rt), (*w, rw))
         },
         &|| {},
     );
@@ -263,6 +278,7 @@ fn case_figures(
 /// Figures 3–5 and the open-loop traces.
 fn open_loop_figures(
     out: &Path,
+    step: f64,
     validation: &[open_loop::Response],
 ) -> Result<Vec<(Disturbance, String)>> {
     let mut list = Vec::new();
@@ -285,7 +301,7 @@ fn open_loop_figures(
     ] {
         let rs: Vec<&open_loop::Response> =
             validation.iter().filter(|r| r.disturbance == d).collect();
-        list.push((d, figures::open_loop(out, stem, title, &rs)?));
+        list.push((d, figures::open_loop(out, stem, title, step, &rs)?));
         for r in &rs {
             crate::output::write_trace(
                 &out.join("traces")
@@ -354,7 +370,7 @@ pub fn run(args: &PaperArgs) -> Result<()> {
     let done = execute(&job, &validation, &scales, &stats, &bar)?;
     bar.finish_and_clear();
     let figures = case_figures(&job.plan, out, &done.runs, &done.ids)?;
-    let open_loop_figures = open_loop_figures(out, &validation)?;
+    let open_loop_figures = open_loop_figures(out, job.plan.step, &validation)?;
 
     // Render.
     table::write_csv(&out.join("table1.csv"), done.runs.study(StudyId::TableI))?;

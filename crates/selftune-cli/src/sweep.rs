@@ -26,7 +26,7 @@ use selftune_sim::LoopMetrics;
 
 use crate::atomic::Staged;
 use crate::output::{plot_files, PLOT_EXTS};
-use crate::plot::{heat_map, HeatMap};
+use selftune_plot::{heat_map, HeatMap};
 
 /// Arguments of `selftune sweep`.
 #[derive(Debug, Args)]
