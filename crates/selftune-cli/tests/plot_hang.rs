@@ -38,7 +38,7 @@ fn plots_in_time(file: &Path) -> String {
             "--out",
             out.to_str().unwrap(),
         ])
-        .stdout(Stdio::null())
+        .stdout(Stdio::piped())
         .stderr(Stdio::piped())
         .spawn()
         .unwrap();
@@ -54,7 +54,8 @@ fn plots_in_time(file: &Path) -> String {
         std::thread::sleep(Duration::from_millis(20));
     }
     let o = child.wait_with_output().unwrap();
-    let stderr = String::from_utf8_lossy(&o.stderr).into_owned();
+    let stderr =
+        String::from_utf8_lossy(&o.stdout).into_owned() + &String::from_utf8_lossy(&o.stderr);
     for f in ["output.png", "output.svg", "input.png", "trace.csv"] {
         let len = std::fs::metadata(out.join(f)).map_or(0, |m| m.len());
         assert!(len > 0, "{f} missing after {}: {stderr}", file.display());
