@@ -324,7 +324,7 @@ fn render(out: &Path, results: &Results) -> Result<()> {
         results.closed_loop_runs,
         results.mean_run_seconds * 1e3,
         results.identification_runs,
-        2 * results.figures.len(),
+        results.plan.seeds.len() * results.figures.len(),
         results.elapsed,
         path.display()
     );

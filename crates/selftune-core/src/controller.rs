@@ -165,6 +165,15 @@ pub trait Controller<T: Scalar = f64> {
     fn estimator_diagnostics(&self) -> Option<Diagnostics<T>> {
         None
     }
+
+    /// The orders of the model behind [`estimates`](Self::estimates), so a recorder can
+    /// name them ([`ArxOrders::parameter_name`](crate::ArxOrders::parameter_name)):
+    /// `Some` only if `estimates()` has
+    /// [`n_parameters`](crate::ArxOrders::n_parameters) entries in that order; `None`
+    /// by default.
+    fn model_orders(&self) -> Option<crate::ArxOrders> {
+        None
+    }
 }
 
 macro_rules! forward_controller {
@@ -188,6 +197,9 @@ macro_rules! forward_controller {
             }
             fn estimator_diagnostics(&self) -> Option<Diagnostics<T>> {
                 (**self).estimator_diagnostics()
+            }
+            fn model_orders(&self) -> Option<crate::ArxOrders> {
+                (**self).model_orders()
             }
         }
     )*};

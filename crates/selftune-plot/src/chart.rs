@@ -27,6 +27,9 @@ pub struct Series<'a> {
     pub color: Option<(u8, u8, u8)>,
     /// Drawn in a lighter tint of its colour (a secondary curve: a worst seed, a raw signal).
     pub light: bool,
+    /// Whether the curve sets the y range of the zoom panel (`true` by default); if not,
+    /// it is clipped at the zoom's frame and the legend says so.
+    pub zoom_range: bool,
 }
 
 impl<'a> Series<'a> {
@@ -38,7 +41,15 @@ impl<'a> Series<'a> {
             y,
             color: None,
             light: false,
+            zoom_range: true,
         }
+    }
+
+    /// The same curve, left out of the zoom panel's y range (clipped at its frame).
+    #[must_use]
+    pub fn outside_zoom_range(mut self) -> Self {
+        self.zoom_range = false;
+        self
     }
 
     /// The same curve in `color`.
@@ -349,7 +360,7 @@ enum EntryKind {
     Note,
 }
 
-fn entries(chart: &LineChart<'_>, outliers: usize) -> Vec<Entry> {
+fn entries(chart: &LineChart<'_>, outliers: usize, clipped_in_zoom: &[String]) -> Vec<Entry> {
     let mut v = Vec::new();
     for b in &chart.bands {
         v.push(Entry {
@@ -384,18 +395,30 @@ fn entries(chart: &LineChart<'_>, outliers: usize) -> Vec<Entry> {
             kind: EntryKind::Note,
         });
     }
+    if !clipped_in_zoom.is_empty() {
+        v.push(Entry {
+            label: format!(
+                "zoom: the range shows the others; {} clipped at its frame",
+                clipped_in_zoom.join(", ")
+            ),
+            color: (0, 0, 0),
+            kind: EntryKind::Note,
+        });
+    }
     v
 }
 
 const TITLE_H: i32 = 34;
 const ROW_H: i32 = 20;
 
-/// The x range of a panel showing `window` (all the data if `None`), its y range
-/// and how many samples that range leaves out.
+/// The x range of a panel showing `window` (all the data if `None`), its y range,
+/// how many samples that range leaves out and (in a `zoom` panel) the labels of the
+/// curves left out of the range that cross its frame.
 fn panel_ranges(
     chart: &LineChart<'_>,
     window: Option<(f64, f64)>,
-) -> (AxisRange, AxisRange, usize) {
+    zoom: bool,
+) -> (AxisRange, AxisRange, usize, Vec<String>) {
     let xr = match window {
         Some((a, b)) if a.is_finite() && b.is_finite() && a < b => {
             // The window's ends exactly, not padded.
@@ -414,7 +437,7 @@ fn panel_ranges(
         d >= xr.lo && d <= xr.hi
     };
     let mut ys = Vec::new();
-    for s in &chart.series {
+    for s in chart.series.iter().filter(|s| !zoom || s.zoom_range) {
         ys.extend(
             s.x.iter()
                 .zip(s.y)
@@ -431,7 +454,19 @@ fn panel_ranges(
         }
     }
     let (yr, outliers) = y_range(ys, chart.robust_y);
-    (xr, yr, outliers)
+    let left_out = chart
+        .series
+        .iter()
+        .filter(|s| zoom && !s.zoom_range)
+        .filter(|s| {
+            s.x.iter().zip(s.y).any(|(x, y)| {
+                let d = yr.to_display(*y);
+                in_window(*x) && d.is_finite() && (d < yr.lo || d > yr.hi)
+            })
+        })
+        .map(|s| s.label.clone())
+        .collect();
+    (xr, yr, outliers, left_out)
 }
 
 /// Draws the axes, bands, markers and curves of one panel; returns its plotting area.
@@ -525,11 +560,12 @@ where
     let err = drawing::<DB::ErrorType>(path);
     root.fill(&WHITE).map_err(&err)?;
     let (width, height) = root.dim_in_pixel();
-    let (xr, yr, outliers) = panel_ranges(chart, chart.x_range);
-    let zoomed = chart.zoom.map(|w| panel_ranges(chart, Some(w)));
+    let (xr, yr, outliers, _) = panel_ranges(chart, chart.x_range, false);
+    let zoomed = chart.zoom.map(|w| panel_ranges(chart, Some(w), true));
 
     // Title and legend strip.
-    let legend = entries(chart, outliers);
+    let clipped_in_zoom = zoomed.as_ref().map_or(&[][..], |z| &z.3[..]);
+    let legend = entries(chart, outliers, clipped_in_zoom);
     let font = TextStyle::from(("sans-serif", 14).into_font());
     let mut placed = Vec::new();
     let (mut cx, mut row) = (16i32, 0i32);
@@ -611,7 +647,7 @@ where
             draw_panel(&body, chart, (xr, yr), chart.x_label.clone(), &err)?,
             None,
         ),
-        Some((zx, zy, _)) => {
+        Some((zx, zy, _, _)) => {
             let (_, body_h) = body.dim_in_pixel();
             let (top, bottom) = body.split_vertically(body_h * 11 / 20);
             let plot = draw_panel(&top, chart, (xr, yr), chart.x_label.clone(), &err)?;

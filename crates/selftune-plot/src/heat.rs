@@ -121,7 +121,7 @@ where
         .margin_bottom(54)
         .margin_right(10)
         .y_label_area_size(70)
-        .caption(vr.label_suffix().trim().to_string(), ("sans-serif", 12))
+        .caption(vr.label_suffix().trim(), ("sans-serif", 12))
         .build_cartesian_2d(0.0..1.0, lo..hi)
         .map_err(&err)?;
     let fv = |v: &f64| vr.tick(*v);

@@ -307,7 +307,12 @@ impl<'a, P: Plant, C: Controller> Simulation<'a, P, C> {
         self
     }
 
-    /// Names the controller's parameters in the trace (default `theta1…`).
+    /// Names the controller's parameters in the trace. By default they are named from
+    /// the controller's [`model_orders`](selftune_core::Controller::model_orders)
+    /// (`a1…, b0…`), or `theta1…` if it has none.
+    ///
+    /// A list of another length than the controller's estimates makes
+    /// [`run`](Self::run) fail with [`SimError::InvalidSetting`] naming `parameter_names`.
     #[must_use]
     pub fn parameter_names(mut self, names: Vec<String>) -> Self {
         self.parameter_names = Some(names);
@@ -409,13 +414,29 @@ impl<'a, P: Plant, C: Controller> Simulation<'a, P, C> {
             signals,
             ..
         } = self;
-        let n_params = match &law {
-            Law::Closed(c) => c.estimates().len(),
-            Law::Open { .. } => 0,
+        let (n_params, orders) = match &law {
+            Law::Closed(c) => (c.estimates().len(), c.model_orders()),
+            Law::Open { .. } => (0, None),
         };
-        let parameter_names = parameter_names
-            .filter(|names| names.len() == n_params)
-            .unwrap_or_else(|| (1..=n_params).map(|j| format!("theta{j}")).collect());
+        let parameter_names = match parameter_names {
+            Some(names) if names.len() != n_params => {
+                return Err(SimError::setting(
+                    "parameter_names",
+                    format!(
+                        "{} names given for the controller's {n_params} parameters",
+                        names.len()
+                    ),
+                ))
+            }
+            Some(names) => names,
+            // The controller's model orders name its estimates (`a1…, b0…`).
+            None => match orders.filter(|o| o.n_parameters() == n_params) {
+                Some(o) => (0..n_params)
+                    .map(|j| o.parameter_name(j).to_string())
+                    .collect(),
+                None => (1..=n_params).map(|j| format!("theta{j}")).collect(),
+            },
+        };
         let output_names: Vec<String> =
             plant.output_names().iter().map(|s| s.to_string()).collect();
         let trace = if record {

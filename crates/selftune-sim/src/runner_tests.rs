@@ -378,3 +378,55 @@ fn splitting_keeps_the_integration_grid() {
     let expected = 0.5 + m * h + (0.5 - m * h) * 2.0;
     assert_relative_eq!(*r.trace.output.last().unwrap(), expected, epsilon = 1e-12);
 }
+
+/// A fixed law that reports two estimates, with or without model orders.
+struct Named(Option<selftune_core::ArxOrders>);
+
+impl Controller for Named {
+    type Error = ControllerErrorKind;
+    fn control(&mut self, _: f64, _: f64) -> Result<f64, ControllerErrorKind> {
+        Ok(0.0)
+    }
+    fn applied(&mut self, _: f64) {}
+    fn reset(&mut self) {}
+    fn health(&self) -> Health {
+        Health::NONE
+    }
+    fn estimates(&self) -> &[f64] {
+        &[1.0, 2.0]
+    }
+    fn model_orders(&self) -> Option<selftune_core::ArxOrders> {
+        self.0
+    }
+}
+
+#[test]
+fn trace_parameter_names_come_from_the_model_orders_and_a_wrong_count_is_an_error() {
+    let orders = selftune_core::ArxOrders::new(1, 1, 1).unwrap();
+    let run = |c: Named, names: Option<Vec<String>>| {
+        let mut s = Simulation::closed_loop(Integrator::new(), c, 0.1)
+            .unwrap()
+            .duration(0.2);
+        if let Some(n) = names {
+            s = s.parameter_names(n);
+        }
+        s.run()
+    };
+    let t = run(Named(Some(orders)), None).unwrap().trace;
+    assert_eq!(t.parameter_names, ["a1", "b0"]);
+    assert_eq!(t.estimates[1], [2.0, 2.0, 2.0]);
+    let t = run(Named(None), None).unwrap().trace;
+    assert_eq!(t.parameter_names, ["theta1", "theta2"]);
+    let t = run(Named(None), Some(vec!["k".into(), "tau".into()]))
+        .unwrap()
+        .trace;
+    assert_eq!(t.parameter_names, ["k", "tau"]);
+    let err = run(Named(Some(orders)), Some(vec!["k".into()])).unwrap_err();
+    assert!(
+        err.to_string().contains("parameter_names")
+            && err
+                .to_string()
+                .contains("1 names given for the controller's 2"),
+        "{err}"
+    );
+}

@@ -184,21 +184,26 @@ fn seeds_figure(
         hi: &q75,
         color: MEDIAN,
     }];
-    chart.series = vec![
+    // The reference below the curves, the median on top; the zoom's range follows the
+    // seeds' bulk (the worst seed is clipped there, and the legend says so).
+    if reference {
+        chart
+            .series
+            .push(Series::new("reference", &worst.1.time, &worst.1.reference).color(REFERENCE));
+    }
+    chart.series.push(
         Series::new(
             format!("worst seed {}", worst.0),
             &worst.1.time,
             column(worst.1),
         )
         .color(WORST)
-        .light(),
-        Series::new("median", &time, &q50).color(MEDIAN),
-    ];
-    if reference {
-        chart
-            .series
-            .push(Series::new("reference", &worst.1.time, &worst.1.reference).color(REFERENCE));
-    }
+        .light()
+        .outside_zoom_range(),
+    );
+    chart
+        .series
+        .push(Series::new("median", &time, &q50).color(MEDIAN));
     chart.markers = events.markers("disturbance");
     chart.zoom = Some(events.zoom());
     plot(stem, &chart)

@@ -460,7 +460,7 @@ fn files_section(r: &Results, s: &mut String) {
         r.mean_run_seconds * 1e3,
         r.identification_runs,
         r.elapsed,
-        2 * r.figures.len()
+        r.plan.seeds.len() * r.figures.len()
     );
 }
 

@@ -924,6 +924,10 @@ where
     fn estimator_diagnostics(&self) -> Option<Diagnostics<T>> {
         Some(self.estimator.diagnostics())
     }
+
+    fn model_orders(&self) -> Option<ArxOrders> {
+        Some(self.settings.orders)
+    }
 }
 #[cfg(test)]
 mod tests;

@@ -188,6 +188,9 @@ impl Controller for ScenarioController {
     fn estimator_diagnostics(&self) -> Option<Diagnostics<f64>> {
         ctrl!(self, c => c.estimator_diagnostics())
     }
+    fn model_orders(&self) -> Option<selftune_core::ArxOrders> {
+        ctrl!(self, c => c.model_orders())
+    }
 }
 
 /// The model orders of an estimator section.
