@@ -60,7 +60,8 @@ pub use continuous::{ContinuousPlant, Equilibrium};
 pub use dc_motor::{DcMotor, DcMotorModel, DcMotorParameters};
 pub use dwig::{
     Dwig, DwigCircuit, DwigModel, DwigParameters, InductanceMatrix, Linearization, PowerFlows,
-    SampledModel, Sensor, DEFAULT_STEP, EXOGENOUS_NAMES, N_STATES, OUTPUT_NAMES, STATE_NAMES,
+    SampledModel, Sensor, CHANGEABLE_PARAMETERS, DEFAULT_STEP, EXOGENOUS_NAMES, N_STATES,
+    OUTPUT_NAMES, STATE_NAMES,
 };
 pub use error::{Error, ParameterError};
 pub use fopdt::Fopdt;

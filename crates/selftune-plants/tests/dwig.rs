@@ -438,3 +438,32 @@ fn the_model_under_the_core_rk4_gives_the_same_trajectory() {
     }
     assert_eq!(r.step(-1.0, 0.005), Err(PlantErrorKind::InvalidInput));
 }
+
+/// A parameter step (a fault) acts like a plant built with the new value
+/// from the same state: the same derivative at the switch.
+#[test]
+fn a_parameter_change_equals_a_plant_built_with_it() {
+    use selftune_plants::CHANGEABLE_PARAMETERS;
+    for &key in &CHANGEABLE_PARAMETERS {
+        let mut a = Dwig::reference();
+        let v0 = a.parameter(key).unwrap();
+        a.set_parameter(key, 1.1 * v0).unwrap();
+        assert_eq!(a.parameter(key), Some(1.1 * v0), "{key}");
+        assert_eq!(a.exogenous(key), Ok(1.1 * v0), "{key}");
+        let mut p = DwigParameters::default();
+        let mut value = serde_json::to_value(p).unwrap();
+        value[key] = serde_json::json!(1.1 * v0);
+        p = serde_json::from_value(value).unwrap();
+        let mut b = Dwig::new(p).unwrap();
+        b.set_state(*a.state()).unwrap();
+        for _ in 0..20 {
+            a.step(462.0, 0.01).unwrap();
+            b.step(462.0, 0.01).unwrap();
+        }
+        assert!((a.output() - b.output()).abs() < 1e-9, "{key}");
+    }
+    let mut d = Dwig::reference();
+    assert!(d.set_parameter("frequency", 60.0).is_err());
+    assert!(d.set_parameter("inertia", -1.0).is_err());
+    assert_eq!(d.parameter("inertia"), Some(DwigParameters::default().inertia));
+}

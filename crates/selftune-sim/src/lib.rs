@@ -27,6 +27,7 @@
 pub mod budget;
 mod error;
 mod events;
+mod fault;
 pub mod metrics;
 mod noise;
 mod record;
@@ -36,6 +37,7 @@ pub mod sweep;
 
 pub use error::SimError;
 pub use events::{Event, EventAction, Signal, Target};
+pub use fault::{Fault, FaultKind};
 pub use metrics::{LoopMetrics, MetricsConfig};
 pub use noise::{NoiseEntry, NoiseSource, NoiseSpec, Prbs, PrbsSpec};
 pub use record::{Observer, Record, SimResult, Termination, Trace};

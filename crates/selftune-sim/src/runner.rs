@@ -3,11 +3,13 @@
 //! Each sample `k` at `t_k = k·Ts` the runner
 //!
 //! 1. applies the events due at `t_k` and advances any reference ramp;
-//! 2. reads the plant's outputs; the controller sees `y_k` (+ measurement noise);
+//! 2. reads the plant's outputs; the controller sees `y_k` (+ measurement noise,
+//!    through the sensor [`Fault`]s in force);
 //! 3. asks the law for a command `u_c` (`Controller::control(w_k, y_k)`, or the
 //!    open-loop value), adds the PRBS and the input noise, clamps the sum to the
 //!    input limits and tells the controller what the plant will receive
-//!    (`Controller::applied`);
+//!    (`Controller::applied`); the actuator [`Fault`]s in force then change
+//!    what the plant receives;
 //! 4. records the sample and hands it to the observers;
 //! 5. holds the input over `[t_k, t_{k+1})` (zero-order hold) and steps the
 //!    plant, splitting the interval at the internal step where an event
@@ -30,6 +32,7 @@ use selftune_core::{PlantErrorKind, SteadyState};
 use selftune_plants::substeps;
 
 use crate::events::{ActiveRamp, Event, Signal};
+use crate::fault::{Fault, FaultInjector};
 use crate::noise::{NoiseEntry, NoiseSpec, PrbsSpec};
 use crate::record::{Observer, Record, SimResult, Termination, Trace};
 use crate::SimError;
@@ -123,6 +126,7 @@ pub struct Simulation<'a, P, C> {
     invalid: Option<SimError>,
     /// The plant's exogenous signals, set by the event methods (which need [`Exogenous`]).
     signals: Option<Signals<P>>,
+    faults: Vec<Fault>,
 }
 
 /// How the runner reaches a plant's exogenous signals: captured where `P: Exogenous`
@@ -206,6 +210,7 @@ impl<'a, P: Plant, C: Controller> Simulation<'a, P, C> {
             record: true,
             invalid: None,
             signals: None,
+            faults: Vec::new(),
         })
     }
 
@@ -314,6 +319,16 @@ impl<'a, P: Plant, C: Controller> Simulation<'a, P, C> {
         self
     }
 
+    /// Adds sensor and actuator faults (see [`Fault`]): a sensor fault
+    /// changes the measurement the controller reads, an actuator fault the
+    /// input the plant receives (recorded as `input`; the controller is told
+    /// the input it commanded). Plant faults are [`event`](Self::event)s.
+    #[must_use]
+    pub fn faults(mut self, faults: impl IntoIterator<Item = Fault>) -> Self {
+        self.faults.extend(faults);
+        self
+    }
+
     /// Keeps (`true`, the default) or drops the traces; observers are called either way.
     #[must_use]
     pub fn record(mut self, record: bool) -> Self {
@@ -407,6 +422,7 @@ impl<'a, P: Plant, C: Controller> Simulation<'a, P, C> {
             parameter_names,
             record,
             signals,
+            faults,
             ..
         } = self;
         let n_params = match &law {
@@ -447,6 +463,7 @@ impl<'a, P: Plant, C: Controller> Simulation<'a, P, C> {
             n_sub,
             h_sub,
             signals,
+            faults: FaultInjector::new(&faults, sample_time),
         };
         state.outputs = vec![0.0; state.plant.n_outputs()];
         state.assign_slots();
@@ -538,6 +555,7 @@ struct LoopState<'a, P, C> {
     n_sub: usize,
     h_sub: f64,
     signals: Option<Signals<P>>,
+    faults: FaultInjector,
 }
 
 enum Stop {
@@ -673,7 +691,9 @@ impl<P: Plant, C: Controller> LoopState<'_, P, C> {
             }
             // The input in force: an open-loop value may have changed at tm.
             let u_now = match self.law {
-                Law::Open { value } if value != command => self.clamp(value + extra),
+                Law::Open { value } if value != command => {
+                    self.faults.actuate(t, self.clamp(value + extra))
+                }
                 _ => u,
             };
             let steps = if self.plant_ramp_active() {
@@ -723,7 +743,8 @@ impl<P: Plant, C: Controller> LoopState<'_, P, C> {
             Some((NoiseEntry::Measurement, src)) => (0.0, src.sample()),
             None => (0.0, 0.0),
         };
-        let measurement = y + measurement_noise;
+        // The fault hook: the sensor's faults (none: the measurement itself).
+        let measurement = self.faults.sense(t, y + measurement_noise);
         let command = match &mut self.law {
             Law::Open { value } => *value,
             Law::Closed(c) => c
@@ -739,6 +760,8 @@ impl<P: Plant, C: Controller> LoopState<'_, P, C> {
         if let Law::Closed(c) = &mut self.law {
             c.applied(u);
         }
+        // The fault hook: the actuator's faults (none: the input itself).
+        let u = self.faults.actuate(t, u);
         let (estimates, diagnostics, health): (&[f64], _, _) = match &self.law {
             Law::Closed(c) => (c.estimates(), c.estimator_diagnostics(), c.health()),
             Law::Open { .. } => (&[], None, Health::NONE),

@@ -49,6 +49,26 @@ pub const OUTPUT_NAMES: [&str; 12] = [
 /// The names of the DWIG's exogenous signals.
 pub const EXOGENOUS_NAMES: [&str; 2] = ["mechanical_torque", "consumer_resistance"];
 
+/// The parameters of the reference table a run may change (a fault's
+/// parameter step or ramp): every key of [`DwigParameters`] except the
+/// structural `frequency` and `pole_pairs` and the input `excitation_voltage`.
+/// [`Dwig::set_parameter`] changes one; the exogenous signals are among them.
+pub const CHANGEABLE_PARAMETERS: [&str; 13] = [
+    "r1",
+    "r2",
+    "r3",
+    "leakage1",
+    "leakage2",
+    "leakage3",
+    "mutual_leakage",
+    "magnetizing",
+    "turns_ratio",
+    "inertia",
+    "friction",
+    "consumer_resistance",
+    "mechanical_torque",
+];
+
 /// The range `(min, max)` of the reference machine's excitation source, V
 /// (RMS line-to-line): the actuator range of a controller of the control
 /// input. The nominal excitation voltage is 462 V.

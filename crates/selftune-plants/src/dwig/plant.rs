@@ -20,7 +20,10 @@ pub const DEFAULT_STEP: f64 = 5e-5;
 /// - input: `excitation_voltage`, U_exc (RMS line-to-line, V; a magnitude:
 ///   negative or non-finite values are refused);
 /// - exogenous signals: `mechanical_torque` (N·m) and `consumer_resistance`
-///   (Ω per phase, positive and finite: an open circuit is refused);
+///   (Ω per phase, positive and finite: an open circuit is refused); the
+///   other [`CHANGEABLE_PARAMETERS`](super::CHANGEABLE_PARAMETERS) are reached
+///   by name through the same methods (a fault's parameter step) but are not
+///   listed in `exogenous_names`;
 /// - outputs: [`OUTPUT_NAMES`](super::OUTPUT_NAMES), the controlled output
 ///   `terminal_voltage` first, measured by the chosen [`Sensor`].
 ///
@@ -275,6 +278,80 @@ impl Dwig {
         Ok(())
     }
 
+    /// A parameter of [`CHANGEABLE_PARAMETERS`](super::CHANGEABLE_PARAMETERS)
+    /// in force, by its key (`None` for another key, or for a table parameter
+    /// of a plant built [`from_circuit`](Self::from_circuit)).
+    pub fn parameter(&self, key: &str) -> Option<f64> {
+        match key {
+            "mechanical_torque" => return Some(self.model.tm),
+            "consumer_resistance" => return Some(self.model.rc),
+            _ => {}
+        }
+        let p = self.params.as_ref()?;
+        Some(match key {
+            "r1" => p.r1,
+            "r2" => p.r2,
+            "r3" => p.r3,
+            "leakage1" => p.leakage1,
+            "leakage2" => p.leakage2,
+            "leakage3" => p.leakage3,
+            "mutual_leakage" => p.mutual_leakage,
+            "magnetizing" => p.magnetizing,
+            "turns_ratio" => p.turns_ratio,
+            "inertia" => p.inertia,
+            "friction" => p.friction,
+            _ => return None,
+        })
+    }
+
+    /// Changes a parameter of [`CHANGEABLE_PARAMETERS`](super::CHANGEABLE_PARAMETERS)
+    /// from the next step (a fault: a winding's resistance, an inductance, the
+    /// inertia...). The state (the fluxes and the speed) is kept; the currents
+    /// follow the new inductances at once. The model's Γ = L⁻¹ is recomputed
+    /// (no allocation).
+    ///
+    /// # Errors
+    ///
+    /// [`Error::UnknownSignal`] for another key, or a table parameter of a
+    /// plant built [`from_circuit`](Self::from_circuit); [`Error::Parameter`]
+    /// when the changed table is invalid (the plant is then unchanged); as
+    /// [`set_mechanical_torque`](Self::set_mechanical_torque) and
+    /// [`set_consumer_resistance`](Self::set_consumer_resistance).
+    pub fn set_parameter(&mut self, key: &str, value: f64) -> Result<(), Error> {
+        match key {
+            "mechanical_torque" => return self.set_mechanical_torque(value),
+            "consumer_resistance" => return self.set_consumer_resistance(value),
+            _ => {}
+        }
+        let unknown = Error::UnknownSignal {
+            known: "the keys of CHANGEABLE_PARAMETERS (for a plant built from its parameters)",
+        };
+        let Some(mut p) = self.params else {
+            return Err(unknown);
+        };
+        let field = match key {
+            "r1" => &mut p.r1,
+            "r2" => &mut p.r2,
+            "r3" => &mut p.r3,
+            "leakage1" => &mut p.leakage1,
+            "leakage2" => &mut p.leakage2,
+            "leakage3" => &mut p.leakage3,
+            "mutual_leakage" => &mut p.mutual_leakage,
+            "magnetizing" => &mut p.magnetizing,
+            "turns_ratio" => &mut p.turns_ratio,
+            "inertia" => &mut p.inertia,
+            "friction" => &mut p.friction,
+            _ => return Err(unknown),
+        };
+        *field = value;
+        let mut model = DwigModel::new(p.circuit()?)?;
+        model.set_rc(self.model.rc);
+        model.set_tm(self.model.tm);
+        self.model = model;
+        self.params = Some(p);
+        Ok(())
+    }
+
     /// The power flows at the current state and input.
     pub fn power_flows(&self) -> PowerFlows {
         self.model.power_flows(&self.x, self.u)
@@ -478,7 +555,8 @@ impl Exogenous<f64> for Dwig {
         match name {
             "mechanical_torque" => Ok(self.model.tm),
             "consumer_resistance" => Ok(self.model.rc),
-            _ => Err(PlantErrorKind::UnknownSignal),
+            // The other changeable parameters, for fault injection (not listed as signals).
+            key => self.parameter(key).ok_or(PlantErrorKind::UnknownSignal),
         }
     }
 
@@ -486,7 +564,7 @@ impl Exogenous<f64> for Dwig {
         match name {
             "mechanical_torque" => self.set_mechanical_torque(value).map_err(Into::into),
             "consumer_resistance" => self.set_consumer_resistance(value).map_err(Into::into),
-            _ => Err(PlantErrorKind::UnknownSignal),
+            key => self.set_parameter(key, value).map_err(Into::into),
         }
     }
 }
