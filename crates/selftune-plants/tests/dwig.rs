@@ -465,5 +465,8 @@ fn a_parameter_change_equals_a_plant_built_with_it() {
     let mut d = Dwig::reference();
     assert!(d.set_parameter("frequency", 60.0).is_err());
     assert!(d.set_parameter("inertia", -1.0).is_err());
-    assert_eq!(d.parameter("inertia"), Some(DwigParameters::default().inertia));
+    assert_eq!(
+        d.parameter("inertia"),
+        Some(DwigParameters::default().inertia)
+    );
 }

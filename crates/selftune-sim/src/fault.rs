@@ -114,8 +114,10 @@ impl FaultKind {
         if ok {
             Ok(())
         } else {
-            Err("its values must be finite (a positive spike period, a non-negative \
-                 noise σ, limits with low < high)")
+            Err(
+                "its values must be finite (a positive spike period, a non-negative \
+                 noise σ, limits with low < high)",
+            )
         }
     }
 }
@@ -293,7 +295,9 @@ mod tests {
             seed: 3,
         };
         let mut f = one(noise, 0.0, None);
-        let x: Vec<f64> = (0..4000).map(|k| f.sense(k as f64 * 0.01, 1.0) - 1.0).collect();
+        let x: Vec<f64> = (0..4000)
+            .map(|k| f.sense(k as f64 * 0.01, 1.0) - 1.0)
+            .collect();
         let var = x.iter().map(|v| v * v).sum::<f64>() / x.len() as f64;
         assert!((var - 4.0).abs() < 0.3, "{var}");
     }

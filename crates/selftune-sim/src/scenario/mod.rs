@@ -36,6 +36,7 @@ macro_rules! delegate {
 pub(crate) use delegate;
 
 mod controller;
+mod faults;
 mod plant;
 mod reader;
 mod run;
@@ -46,6 +47,7 @@ pub use controller::{
     build_estimator, parameter_names, ControllerFailure, Prior, ScenarioController, ScenarioDesign,
     ScenarioEstimator, ScenarioRegulator,
 };
+pub use faults::{FaultAction, FaultKindName, FaultSection, DISCONNECTED_RESISTANCE};
 pub use plant::ScenarioPlant;
 pub use run::{Identification, ScenarioRun, ScenarioSimulation};
 pub use schedule::RK4_STEP_MARGIN;
@@ -117,6 +119,8 @@ pub struct Scenario {
     pub metrics: MetricsSection,
     /// `[[event]]`, in file order.
     pub events: Vec<EventSection>,
+    /// `[[fault]]`, in file order.
+    pub faults: Vec<FaultSection>,
     lines: LineMap,
 }
 
@@ -202,6 +206,14 @@ impl Scenario {
             let t = TableReader::new(lines, format!("event[{i}]"), table, span, seen);
             events.push(read_event(t)?);
         }
+        let fault_tables = root.array_of_tables("fault")?;
+        let mut faults = Vec::with_capacity(fault_tables.len());
+        for (i, (table, span)) in fault_tables.into_iter().enumerate() {
+            let (lines, seen) = root.parts();
+            let t = TableReader::new(lines, format!("fault[{i}]"), table, span, seen);
+            let seed = faults::fault_seed(simulation.seed, i);
+            faults.push(faults::read_fault(t, noise.as_ref(), seed)?);
+        }
         root.finish()?;
         let s = Scenario {
             simulation,
@@ -213,10 +225,12 @@ impl Scenario {
             identification,
             metrics,
             events,
+            faults,
             lines: seen,
         };
         s.check_consistency()?;
         schedule::check_schedule(&s)?;
+        s.check_faults()?;
         Ok(s)
     }
 

@@ -268,7 +268,8 @@ impl Scenario {
     ) -> Result<ScenarioSimulation, ScenarioError> {
         let (plant, u0) = build_plant(self)?;
         let y0 = plant.output();
-        let events = self.events(&plant)?;
+        let mut events = self.events(&plant)?;
+        events.extend(self.fault_events(&plant)?);
         let ts = self.simulation.sample_time;
         let limits = self.limits();
         let sim_err = |key: &str, e: crate::SimError| self.error_at(key, e.to_string());
@@ -299,6 +300,7 @@ impl Scenario {
             .map_err(|e| sim_err("simulation", e))?
             .duration(self.simulation.duration)
             .events(events)
+            .faults(self.injected_faults()?)
             .parameter_names(names);
         // The reader checked these values: the setters cannot refuse them.
         if let Some(w) = self.controller.reference {

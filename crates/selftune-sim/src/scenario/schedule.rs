@@ -59,7 +59,7 @@ pub(crate) fn check_schedule(s: &Scenario) -> Result<(), ScenarioError> {
 /// Refuses an RK4 step outside the stability region (with the margin) of the
 /// DWIG's linearization at its steady state (or at its present state when
 /// the new parameters have no steady state).
-fn check_step(
+pub(super) fn check_step(
     s: &Scenario,
     plant: &ScenarioPlant,
     event: Option<(&str, &str, f64)>,
