@@ -20,6 +20,9 @@
 //!   projection, fallback), `regulator/builder.rs` (validation), and the
 //!   stages of one sample in `regulator/mod.rs`.
 //! - [`Pi`]: a fixed-gain discrete PI with anti-windup, the non-adaptive baseline.
+//! - [`supervisor`]: the model checks (a Schur–Cohn test on a list of
+//!   polynomials), the excitation monitor, and [`Supervised`](supervisor::Supervised):
+//!   a performance watch with bumpless fallback to a backup controller.
 //! - [`analysis`]: poles, zeros, the minimum-phase check and `ρ_crit`.
 //! - [`poly`]: the polynomial identities (the d-step predictor).
 //!
@@ -47,6 +50,7 @@ pub mod pi;
 pub mod pole_placement;
 pub mod poly;
 pub mod regulator;
+pub mod supervisor;
 
 pub use actuator::Actuator;
 pub use design::{Action, Design, DesignInput, DesignSetup, FallbackReason};

@@ -1,0 +1,166 @@
+//! Supervision of a self-tuning loop (Isermann's "jacketing"): checks around
+//! the estimator and the design that decide which model to trust and when to
+//! hand over to a safe controller.
+//!
+//! The parts, each usable alone:
+//!
+//! - [`schur_stable`]: the Schur–Cohn (Jury) test, roots inside a radius
+//!   decided from the coefficients;
+//! - [`ModelCheck`]: a candidate model passes if `b̂₀` has the stated sign and
+//!   size and every polynomial of a list (the closed loop `B + ρA` of a GMV
+//!   law, a design's own closed-loop polynomial, `Ĉ` of an ARMAX model) is
+//!   Schur stable inside its radius — one mechanism for all of them;
+//! - [`ExcitationMonitor`]: a windowed information matrix and a lower bound on
+//!   its inverse condition number ([`excitation_measure`]);
+//! - [`Supervised`]: any adaptive [`Controller`] with a backup controller (the
+//!   PI baseline), a performance watch, and bumpless transfer between them
+//!   with hysteresis.
+//!
+//! `docs/control.md` ("Supervision") gives each check, its thresholds and
+//! their defaults.
+
+mod excitation;
+mod jury;
+mod supervised;
+
+pub use excitation::{excitation_measure, ExcitationMonitor};
+pub use jury::{schur_stable, MAX_DEGREE};
+pub use supervised::{Supervised, SupervisorConfig, SupervisorCounts, SupervisorState};
+
+use selftune_core::Scalar;
+
+/// Why a model was not used.
+#[derive(Debug, Clone, Copy, PartialEq, Eq)]
+#[non_exhaustive]
+pub enum ModelRejection {
+    /// `b̂₀` has the wrong sign.
+    B0Sign,
+    /// `|b̂₀|` is below the minimum.
+    B0Small,
+    /// The polynomial at this index of the list has a root outside its radius.
+    Unstable(usize),
+}
+
+impl core::fmt::Display for ModelRejection {
+    fn fmt(&self, f: &mut core::fmt::Formatter<'_>) -> core::fmt::Result {
+        match self {
+            Self::B0Sign => f.write_str("b0 has the wrong sign"),
+            Self::B0Small => f.write_str("|b0| is below its minimum"),
+            Self::Unstable(i) => write!(f, "polynomial {i} has a root outside its radius"),
+        }
+    }
+}
+
+/// The checks a new estimate must pass before it is used, and when to run
+/// them.
+///
+/// # Examples
+///
+/// The closed loop of a GMV law on `A = 1 − 0.9q⁻¹`, `B = 0.5` with ρ = 0.1 is
+/// `B + ρA = 0.6 − 0.09q⁻¹` (root 0.15); a wrong-signed `b̂₀` is refused:
+///
+/// ```
+/// use selftune_control::supervisor::{ModelCheck, ModelRejection};
+///
+/// let check = ModelCheck::new().b0_sign(1.0).b0_min(1e-3).radius(0.95);
+/// assert_eq!(check.check(0.5, &[&[0.6, -0.09]]), Ok(()));
+/// assert_eq!(check.check(-0.5, &[&[0.6, -0.09]]), Err(ModelRejection::B0Sign));
+/// // A closed-loop root at 0.97 is outside the radius 0.95.
+/// assert_eq!(check.check(0.5, &[&[1.0, -0.97]]), Err(ModelRejection::Unstable(0)));
+/// ```
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct ModelCheck<T: Scalar = f64> {
+    b0_sign: Option<T>,
+    b0_min: T,
+    radius: T,
+    recheck: T,
+}
+
+impl<T: Scalar> Default for ModelCheck<T> {
+    fn default() -> Self {
+        Self::new()
+    }
+}
+
+impl<T: Scalar> ModelCheck<T> {
+    /// No sign, `b0_min = 0`, radius 1 (stable), re-check when `θ̂` moved by
+    /// more than `1e-3` (2-norm) since the last check.
+    pub fn new() -> Self {
+        Self {
+            b0_sign: None,
+            b0_min: T::zero(),
+            radius: T::one(),
+            recheck: T::from(1e-3).unwrap_or_else(T::zero),
+        }
+    }
+
+    /// `b̂₀` must have the sign of `sign` (`0` or NaN: no sign check).
+    #[must_use]
+    pub fn b0_sign(mut self, sign: T) -> Self {
+        self.b0_sign = (sign != T::zero() && sign.is_finite()).then_some(sign.signum());
+        self
+    }
+
+    /// `|b̂₀| ≥ min` (a non-finite or negative value is taken as 0).
+    #[must_use]
+    pub fn b0_min(mut self, min: T) -> Self {
+        self.b0_min = if min.is_finite() && min > T::zero() {
+            min
+        } else {
+            T::zero()
+        };
+        self
+    }
+
+    /// The radius every polynomial's roots must lie inside (a non-positive
+    /// or non-finite value is taken as 1).
+    #[must_use]
+    pub fn radius(mut self, radius: T) -> Self {
+        self.radius = if radius.is_finite() && radius > T::zero() {
+            radius
+        } else {
+            T::one()
+        };
+        self
+    }
+
+    /// The movement of `θ̂` (2-norm since the last check) that triggers a new check.
+    #[must_use]
+    pub fn recheck(mut self, moved: T) -> Self {
+        self.recheck = if moved.is_finite() && moved >= T::zero() {
+            moved
+        } else {
+            T::zero()
+        };
+        self
+    }
+
+    /// The re-check threshold.
+    pub fn recheck_threshold(&self) -> T {
+        self.recheck
+    }
+
+    /// Checks a candidate: `b̂₀` and each polynomial (coefficients in `q⁻¹`,
+    /// leading first) of `polynomials`.
+    ///
+    /// # Errors
+    ///
+    /// The first [`ModelRejection`] found (a non-finite `b̂₀` fails the sign
+    /// or size check).
+    pub fn check(&self, b0: T, polynomials: &[&[T]]) -> Result<(), ModelRejection> {
+        if let Some(s) = self.b0_sign {
+            if !(b0 * s > T::zero()) {
+                return Err(ModelRejection::B0Sign);
+            }
+        }
+        if !(b0.abs() >= self.b0_min) {
+            return Err(ModelRejection::B0Small);
+        }
+        for (i, p) in polynomials.iter().enumerate() {
+            if !schur_stable(p, self.radius) {
+                return Err(ModelRejection::Unstable(i));
+            }
+        }
+        Ok(())
+    }
+}

@@ -1,0 +1,609 @@
+//! [`Supervised`]: an adaptive controller jacketed by a performance watch and
+//! a backup controller, with bumpless transfer.
+
+use alloc::vec;
+use alloc::vec::Vec;
+use selftune_core::{Controller, Diagnostics, Health};
+
+use super::{ModelCheck, ModelRejection};
+use crate::RegulatorError;
+
+/// Which controller acts.
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Default)]
+#[non_exhaustive]
+pub enum SupervisorState {
+    /// The adaptive law.
+    #[default]
+    Adaptive,
+    /// The backup controller (after a watch alarm).
+    Backup,
+}
+
+/// What the supervisor counted (for `metrics.json` and the campaign).
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Default)]
+pub struct SupervisorCounts {
+    /// Switches between the laws (both directions).
+    pub switches: u64,
+    /// Samples with the backup acting.
+    pub backup_samples: u64,
+    /// Candidate models the [`ModelCheck`] refused.
+    pub models_rejected: u64,
+    /// Alarms of the prediction-error CUSUM.
+    pub residual_alarms: u64,
+    /// Alarms of `|y − w|` outside the band for `band_time`.
+    pub band_alarms: u64,
+    /// Alarms of the adaptive command saturated for `saturation_time`.
+    pub saturation_alarms: u64,
+    /// Alarms of a failed or non-finite adaptive command.
+    pub non_finite_alarms: u64,
+}
+
+/// The supervisor's thresholds (every time in seconds, converted to samples
+/// of `sample_time`). The defaults and their reasons are in `docs/control.md`.
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct SupervisorConfig {
+    /// The sample time, s.
+    pub sample_time: f64,
+    /// The output band `|y − w| ≤ band` (output unit).
+    pub band: f64,
+    /// An alarm after `|y − w| > band` for this long, s (2).
+    pub band_time: f64,
+    /// An alarm after the adaptive command is saturated this long, s (2).
+    pub saturation_time: f64,
+    /// The CUSUM's allowance `k` on the normalized squared prediction error
+    /// `r = ε²/σ̂²`: `S ← max(0, S + r − 1 − k)` (4).
+    pub cusum_drift: f64,
+    /// The CUSUM's alarm threshold `h` (200).
+    pub cusum_threshold: f64,
+    /// The running scale `σ̂²` of `ε²`: an exponential window of this many samples (1000).
+    pub residual_window: f64,
+    /// The smallest `σ̂²` (squared output unit) (1e-6).
+    pub residual_floor: f64,
+    /// Back to the adaptive law after `|y − w| ≤ band/2` this long with no
+    /// alarm, s; also the least time in the backup (hysteresis) (5).
+    pub return_time: f64,
+    /// The bumpless offset decays with this time constant, s (0.5).
+    pub transfer_time: f64,
+}
+
+impl SupervisorConfig {
+    /// The defaults for a sample time and an output band.
+    pub fn new(sample_time: f64, band: f64) -> Self {
+        Self {
+            sample_time,
+            band,
+            band_time: 2.0,
+            saturation_time: 2.0,
+            cusum_drift: 4.0,
+            cusum_threshold: 200.0,
+            residual_window: 1000.0,
+            residual_floor: 1e-6,
+            return_time: 5.0,
+            transfer_time: 0.5,
+        }
+    }
+
+    fn validate(&self) -> Result<(), crate::ControlConfigError> {
+        let positive = [
+            ("sample_time", self.sample_time),
+            ("band", self.band),
+            ("band_time", self.band_time),
+            ("saturation_time", self.saturation_time),
+            ("cusum_threshold", self.cusum_threshold),
+            ("residual_window", self.residual_window),
+            ("residual_floor", self.residual_floor),
+            ("return_time", self.return_time),
+            ("transfer_time", self.transfer_time),
+            ("cusum_drift", self.cusum_drift),
+        ];
+        for (field, value) in positive {
+            if !(value > 0.0 && value.is_finite()) {
+                return Err(crate::ControlConfigError::NotPositive { field, value });
+            }
+        }
+        Ok(())
+    }
+}
+
+/// The model check of the adaptive law's estimates: `θ̂ = [a₁…a_na, b₀…]`
+/// and the closed loop `B + ρA` of a GMV law.
+#[derive(Debug, Clone)]
+struct EstimateCheck {
+    check: ModelCheck,
+    na: usize,
+    nb: usize,
+    rho: f64,
+    /// `B + ρA`, allocated once.
+    poly: Vec<f64>,
+    /// `θ̂` at the last check.
+    checked: Vec<f64>,
+    passed: bool,
+}
+
+/// An adaptive controller `A` supervised, with a backup `B`.
+///
+/// Each sample both laws compute (the adaptive one keeps estimating while the
+/// backup acts; both are told the applied input, so their states stay
+/// aligned). The watch raises an alarm on a failed or non-finite adaptive
+/// command, the prediction-error CUSUM above its threshold, `|y − w|` outside
+/// the band for `band_time`, the adaptive command saturated for
+/// `saturation_time`, or (with [`with_model_check`](Self::with_model_check))
+/// an estimate that fails its [`ModelCheck`]. On an alarm the backup takes
+/// over; after `return_time` with `|y − w| ≤ band/2` and no alarm the
+/// adaptive law takes back. At each switch the new law's command is offset to
+/// the last applied input and the offset decays with `transfer_time`
+/// (bumpless transfer). [`health`](Controller::health) adds
+/// [`Health::FALLBACK`] while the backup acts.
+///
+/// A step does not allocate.
+#[derive(Debug, Clone)]
+pub struct Supervised<A, B> {
+    adaptive: A,
+    backup: B,
+    config: SupervisorConfig,
+    model: Option<EstimateCheck>,
+    state: SupervisorState,
+    counts: SupervisorCounts,
+    scale: f64,
+    cusum: f64,
+    out_of_band: u64,
+    saturated: u64,
+    calm: u64,
+    in_backup: u64,
+    offset: f64,
+    last_u: f64,
+    health: Health,
+    limits: (u64, u64, u64, f64, f64),
+}
+
+impl<A: Controller, B: Controller> Supervised<A, B> {
+    /// Supervises `adaptive` with `backup`, starting on the adaptive law at
+    /// the input `u0` (the input in force).
+    ///
+    /// # Errors
+    ///
+    /// [`ControlConfigError::NotPositive`](crate::ControlConfigError::NotPositive)
+    /// for a threshold that is not positive and finite, or a non-finite `u0`.
+    pub fn new(
+        adaptive: A,
+        backup: B,
+        config: SupervisorConfig,
+        u0: f64,
+    ) -> Result<Self, crate::ControlConfigError> {
+        config.validate()?;
+        if !u0.is_finite() {
+            return Err(crate::ControlConfigError::NonFinite { field: "u0" });
+        }
+        let samples = |t: f64| (t / config.sample_time).ceil().max(1.0) as u64;
+        let limits = (
+            samples(config.band_time),
+            samples(config.saturation_time),
+            samples(config.return_time),
+            1.0 / config.residual_window,
+            (-config.sample_time / config.transfer_time).exp(),
+        );
+        Ok(Self {
+            adaptive,
+            backup,
+            config,
+            model: None,
+            state: SupervisorState::Adaptive,
+            counts: SupervisorCounts::default(),
+            scale: f64::NAN,
+            cusum: 0.0,
+            out_of_band: 0,
+            saturated: 0,
+            calm: 0,
+            in_backup: 0,
+            offset: 0.0,
+            last_u: u0,
+            health: Health::NONE,
+            limits,
+        })
+    }
+
+    /// Checks the adaptive law's estimates `θ̂ = [a₁…a_na, b₀…b_{nb−1}, …]`
+    /// with `check` on `b̂₀` and the closed loop `B + ρA` of a GMV law
+    /// (`rho = ρ`), re-checked when `θ̂` moved by more than the check's
+    /// threshold. A failed check is an alarm (the backup acts).
+    ///
+    /// # Panics
+    ///
+    /// If `na + nb` exceeds the adaptive law's number of estimates.
+    #[must_use]
+    #[track_caller]
+    pub fn with_model_check(mut self, check: ModelCheck, na: usize, nb: usize, rho: f64) -> Self {
+        let n = self.adaptive.estimates().len();
+        assert!(na + nb <= n && nb >= 1, "θ̂ has na + nb estimates at least");
+        self.model = Some(EstimateCheck {
+            check,
+            na,
+            nb,
+            rho,
+            poly: vec![0.0; (na + 1).max(nb)],
+            checked: vec![f64::NAN; na + nb],
+            passed: true,
+        });
+        self
+    }
+
+    /// Which law acts.
+    pub fn state(&self) -> SupervisorState {
+        self.state
+    }
+
+    /// The counts so far.
+    pub fn counts(&self) -> SupervisorCounts {
+        self.counts
+    }
+
+    /// The adaptive law.
+    pub fn adaptive(&self) -> &A {
+        &self.adaptive
+    }
+
+    /// The backup law.
+    pub fn backup(&self) -> &B {
+        &self.backup
+    }
+
+    /// The prediction-error CUSUM statistic `S`.
+    pub fn cusum(&self) -> f64 {
+        self.cusum
+    }
+
+    /// Runs the model check if `θ̂` moved enough; `false` if it fails.
+    fn model_ok(&mut self) -> bool {
+        let Some(m) = &mut self.model else {
+            return true;
+        };
+        let theta = self.adaptive.estimates();
+        let n = m.na + m.nb;
+        let moved = theta[..n]
+            .iter()
+            .zip(&m.checked)
+            .map(|(a, b)| (a - b) * (a - b))
+            .sum::<f64>();
+        // NaN (the first sample) re-checks.
+        if moved.sqrt() <= m.check.recheck_threshold() {
+            return m.passed;
+        }
+        m.checked.copy_from_slice(&theta[..n]);
+        m.poly.iter_mut().for_each(|c| *c = 0.0);
+        for (j, &b) in theta[m.na..n].iter().enumerate() {
+            m.poly[j] += b;
+        }
+        m.poly[0] += m.rho;
+        for (j, &a) in theta[..m.na].iter().enumerate() {
+            m.poly[j + 1] += m.rho * a;
+        }
+        let result: Result<(), ModelRejection> = m.check.check(theta[m.na], &[&m.poly]);
+        m.passed = result.is_ok();
+        if !m.passed {
+            self.counts.models_rejected += 1;
+        }
+        m.passed
+    }
+
+    /// The watch's verdict for this sample (and its counts).
+    fn alarm(&mut self, w: f64, y: f64, adaptive_ok: bool) -> bool {
+        let (band_n, sat_n, _, alpha, _) = self.limits;
+        if !adaptive_ok {
+            self.counts.non_finite_alarms += 1;
+            return true;
+        }
+        let mut alarm = false;
+        if let Some(d) = self.adaptive.estimator_diagnostics() {
+            let e2 = d.a_priori_error * d.a_priori_error;
+            if e2.is_finite() {
+                let floor = self.config.residual_floor;
+                if self.scale.is_nan() {
+                    self.scale = e2.max(floor);
+                }
+                let r = e2 / self.scale;
+                self.cusum = (self.cusum + r - 1.0 - self.config.cusum_drift).max(0.0);
+                if self.cusum > self.config.cusum_threshold {
+                    self.counts.residual_alarms += 1;
+                    self.cusum = 0.0;
+                    alarm = true;
+                } else {
+                    self.scale = ((1.0 - alpha) * self.scale + alpha * e2).max(floor);
+                }
+            }
+        }
+        let e = y - w;
+        if e.is_finite() && e.abs() > self.config.band {
+            self.out_of_band += 1;
+            if self.out_of_band == band_n {
+                self.counts.band_alarms += 1;
+                alarm = true;
+            }
+        } else {
+            self.out_of_band = 0;
+        }
+        if self.adaptive.health().contains(Health::SATURATED) {
+            self.saturated += 1;
+            if self.saturated == sat_n {
+                self.counts.saturation_alarms += 1;
+                alarm = true;
+            }
+        } else {
+            self.saturated = 0;
+        }
+        if !self.model_ok() {
+            alarm = true;
+        }
+        alarm
+    }
+}
+
+impl<A: Controller, B: Controller> Controller for Supervised<A, B> {
+    type Error = RegulatorError;
+
+    /// # Errors
+    ///
+    /// [`RegulatorError::NonFiniteReference`] for a non-finite reference; a
+    /// failing adaptive law is an alarm (the backup acts), a failing backup
+    /// holds the last input with [`Health::FALLBACK`].
+    fn control(&mut self, w: f64, y: f64) -> Result<f64, Self::Error> {
+        if !w.is_finite() {
+            return Err(RegulatorError::NonFiniteReference);
+        }
+        let ua = self.adaptive.control(w, y).ok().filter(|u| u.is_finite());
+        let ub = self.backup.control(w, y).ok().filter(|u| u.is_finite());
+        let alarm = self.alarm(w, y, ua.is_some());
+        let (_, _, return_n, _, decay) = self.limits;
+        let previous = self.state;
+        match self.state {
+            SupervisorState::Adaptive if alarm => {
+                self.state = SupervisorState::Backup;
+                self.in_backup = 0;
+                self.calm = 0;
+            }
+            SupervisorState::Backup => {
+                self.in_backup += 1;
+                let calm = !alarm && ua.is_some() && (y - w).abs() <= 0.5 * self.config.band;
+                self.calm = if calm { self.calm + 1 } else { 0 };
+                if self.calm >= return_n && self.in_backup >= return_n {
+                    self.state = SupervisorState::Adaptive;
+                }
+            }
+            SupervisorState::Adaptive => {}
+        }
+        let raw = match self.state {
+            SupervisorState::Adaptive => ua,
+            SupervisorState::Backup => ub,
+        };
+        self.health = Health::NONE;
+        let u = match raw {
+            Some(raw) => {
+                if self.state != previous {
+                    self.counts.switches += 1;
+                    // Bumpless: start the new law from the input in force.
+                    self.offset = self.last_u - raw;
+                } else {
+                    self.offset *= decay;
+                }
+                raw + self.offset
+            }
+            None => {
+                self.health.insert(Health::FALLBACK);
+                self.last_u
+            }
+        };
+        if self.state == SupervisorState::Backup {
+            self.counts.backup_samples += 1;
+            self.health.insert(Health::FALLBACK);
+            self.health.insert(self.backup.health());
+        } else {
+            self.health.insert(self.adaptive.health());
+        }
+        self.last_u = u;
+        Ok(u)
+    }
+
+    fn applied(&mut self, u: f64) {
+        self.adaptive.applied(u);
+        self.backup.applied(u);
+        self.last_u = u;
+    }
+
+    fn reset(&mut self) {
+        self.adaptive.reset();
+        self.backup.reset();
+        self.state = SupervisorState::Adaptive;
+        self.cusum = 0.0;
+        self.scale = f64::NAN;
+        self.offset = 0.0;
+        self.out_of_band = 0;
+        self.saturated = 0;
+        self.calm = 0;
+    }
+
+    fn health(&self) -> Health {
+        self.health
+    }
+
+    fn estimates(&self) -> &[f64] {
+        self.adaptive.estimates()
+    }
+
+    fn estimator_diagnostics(&self) -> Option<Diagnostics<f64>> {
+        self.adaptive.estimator_diagnostics()
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use crate::Pi;
+
+    /// A proportional law `u = u0 + g(w − y)` whose gain turns to `bad` at
+    /// sample `from` (until `until`); its "estimates" are `[a1, b0]`.
+    struct Scripted {
+        k: usize,
+        good: f64,
+        bad: f64,
+        from: usize,
+        until: usize,
+        theta: [f64; 2],
+        bad_theta: Option<[f64; 2]>,
+        nan: bool,
+    }
+    impl Scripted {
+        fn new(bad: f64, from: usize, until: usize) -> Self {
+            Self {
+                k: 0,
+                good: 2.0,
+                bad,
+                from,
+                until,
+                theta: [-0.9, 0.1],
+                bad_theta: None,
+                nan: false,
+            }
+        }
+        fn faulty(&self) -> bool {
+            (self.from..self.until).contains(&self.k)
+        }
+    }
+    impl Controller for Scripted {
+        type Error = RegulatorError;
+        fn control(&mut self, w: f64, y: f64) -> Result<f64, RegulatorError> {
+            self.k += 1;
+            let g = if self.faulty() { self.bad } else { self.good };
+            if self.faulty() && self.nan {
+                return Ok(f64::NAN);
+            }
+            Ok(w + g * (w - y))
+        }
+        fn applied(&mut self, _: f64) {}
+        fn estimates(&self) -> &[f64] {
+            match (&self.bad_theta, self.faulty()) {
+                (Some(t), true) => t,
+                _ => &self.theta,
+            }
+        }
+    }
+
+    /// The plant y⁺ = 0.9 y + 0.1 u; returns (y, u) per sample.
+    fn run(mut c: impl Controller, n: usize) -> (Vec<f64>, Vec<f64>) {
+        let (mut y, w) = (10.0, 10.0);
+        let (mut ys, mut us) = (Vec::new(), Vec::new());
+        for k in 0..n {
+            let u = c.control(w, y).unwrap().clamp(-1e6, 1e6);
+            c.applied(u);
+            ys.push(y);
+            us.push(u);
+            y = plant(k, y, u);
+        }
+        (ys, us)
+    }
+
+    /// With a small deterministic disturbance (so an unstable loop moves).
+    fn plant(k: usize, y: f64, u: f64) -> f64 {
+        0.9 * y + 0.1 * u + 0.01 * (k as f64).sin()
+    }
+
+    fn pi() -> Pi {
+        Pi::builder(1.0, 1.0, 0.1).bias(10.0).build().unwrap()
+    }
+
+    fn config() -> SupervisorConfig {
+        SupervisorConfig {
+            band_time: 1.0,
+            return_time: 3.0,
+            ..SupervisorConfig::new(0.1, 1.0)
+        }
+    }
+
+    #[test]
+    fn an_unstable_law_is_handed_over_and_taken_back_without_a_bump() {
+        // The gain −25 makes the loop unstable (pole 0.9 + 2.5 = 3.4) from
+        // sample 100 to 160.
+        let (y_bare, _) = run(Scripted::new(-25.0, 100, 160), 300);
+        assert!(
+            y_bare.iter().any(|y| (y - 10.0).abs() > 1e3),
+            "the bare loop diverges"
+        );
+        let sup = Supervised::new(Scripted::new(-25.0, 100, 160), pi(), config(), 10.0).unwrap();
+        let mut sup = sup;
+        let (mut y, w) = (10.0, 10.0);
+        let mut us = Vec::new();
+        let mut states = Vec::new();
+        for k in 0..300 {
+            let u = sup.control(w, y).unwrap();
+            sup.applied(u);
+            us.push(u);
+            states.push(sup.state());
+            y = plant(k, y, u);
+        }
+        assert!((y - w).abs() < 0.1, "recovered: {y}");
+        let counts = sup.counts();
+        assert_eq!(counts.switches, 2, "{counts:?}");
+        assert!(counts.band_alarms >= 1, "{counts:?}");
+        assert_eq!(sup.state(), SupervisorState::Adaptive);
+        // Bumpless: at each switch |Δu| is within the largest step-to-step
+        // change of the adaptive law in its normal stretch (before sample
+        // 100) plus a margin of 0.5 (the new law's own first move).
+        let normal = us[1..100]
+            .windows(2)
+            .map(|p| (p[1] - p[0]).abs())
+            .fold(0.0, f64::max);
+        for k in 1..300 {
+            if states[k] != states[k - 1] {
+                let jump = (us[k] - us[k - 1]).abs();
+                assert!(jump <= normal + 0.5, "switch at {k}: |Δu| = {jump}");
+            }
+        }
+    }
+
+    #[test]
+    fn a_bad_estimate_is_refused_and_counted() {
+        let mut law = Scripted::new(2.0, 50, 80);
+        law.bad_theta = Some([-0.9, -0.1]); // wrong sign of b0
+        let check = ModelCheck::new().b0_sign(1.0);
+        let sup = Supervised::new(law, pi(), config(), 10.0)
+            .unwrap()
+            .with_model_check(check, 1, 1, 0.1);
+        let mut sup = sup;
+        let mut backup_at_60 = false;
+        let mut y = 10.0;
+        for k in 0..200 {
+            let u = sup.control(10.0, y).unwrap();
+            sup.applied(u);
+            if k == 60 {
+                backup_at_60 = sup.state() == SupervisorState::Backup
+                    && sup.health().contains(Health::FALLBACK);
+            }
+            y = plant(k, y, u);
+        }
+        assert!(backup_at_60);
+        assert_eq!(
+            sup.counts().models_rejected,
+            1,
+            "checked once: θ̂ did not move again"
+        );
+        assert_eq!(sup.state(), SupervisorState::Adaptive);
+    }
+
+    #[test]
+    fn a_non_finite_command_switches_at_once() {
+        let mut law = Scripted::new(2.0, 50, 1000);
+        law.nan = true;
+        let mut sup = Supervised::new(law, pi(), config(), 10.0).unwrap();
+        let mut y = 10.0;
+        for k in 0..100 {
+            let u = sup.control(10.0, y).unwrap();
+            assert!(u.is_finite(), "k = {k}");
+            sup.applied(u);
+            if k == 49 {
+                assert_eq!(sup.state(), SupervisorState::Backup);
+            }
+            y = plant(k, y, u);
+        }
+        assert!(sup.counts().non_finite_alarms >= 50);
+        assert!((y - 10.0).abs() < 0.5);
+        assert!(Supervised::new(pi(), pi(), SupervisorConfig::new(0.0, 1.0), 0.0).is_err());
+    }
+}
