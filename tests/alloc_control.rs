@@ -215,3 +215,77 @@ fn pole_placement_and_pi_steps_do_not_allocate() {
     });
     assert_eq!(n, 0, "pole placement / PI step allocated");
 }
+
+/// A supervised step (the watch, the model check on every sample since θ̂
+/// moves, the excitation monitor, the backup PI and the switches) allocates nothing.
+#[test]
+fn supervised_step_does_not_allocate() {
+    use selftune::control::supervisor::{
+        ExcitationMonitor, ModelCheck, Supervised, SupervisorConfig,
+    };
+    let o = ArxOrders::new(4, 5, 1).unwrap();
+    let est = Rls::builder(9)
+        .forgetting_factor(0.995)
+        .initial_parameters(&seed_theta())
+        .initial_covariance_scalar(1e2)
+        .build()
+        .unwrap();
+    let law = Gmv::builder()
+        .control_penalty(0.0725)
+        .u_star(UStar::Model)
+        .build()
+        .unwrap();
+    let reg = SelfTuningRegulator::builder(o, est, law)
+        .operating_point(OperatingPoint::new(400.0, 462.0).unwrap())
+        .actuator(dwig_actuator())
+        .initial_input(462.0)
+        .initial_output(400.0)
+        .build()
+        .unwrap();
+    let pi = Pi::builder(0.5, 0.2, 0.01)
+        .bias(462.0)
+        .actuator(dwig_actuator())
+        .build()
+        .unwrap();
+    // A tight band and short times so the loop switches back and forth.
+    let config = SupervisorConfig {
+        band_time: 0.05,
+        return_time: 0.05,
+        ..SupervisorConfig::new(0.01, 0.5)
+    };
+    let check = ModelCheck::new().b0_sign(1.0).recheck(0.0);
+    let mut sup = Supervised::new(reg, pi, config, 462.0)
+        .unwrap()
+        .with_model_check(check, 4, 5, 0.0725);
+    let mut monitor = ExcitationMonitor::new(9, 200, 1e-8, 1).unwrap();
+    for k in 0..20 {
+        let u = sup.control(400.0, measurement(k)).unwrap();
+        sup.applied(u);
+    }
+    let (n, _) = allocations_in(|| {
+        for k in 20..1020 {
+            let u = sup
+                .control(400.0, 400.0 + 2.0 * (k as f64 * 0.05).sin())
+                .unwrap();
+            sup.applied(u);
+            let phi = [
+                measurement(k),
+                measurement(k + 1),
+                measurement(k + 2),
+                1.0,
+                u,
+                u,
+                0.5,
+                0.1,
+                0.2,
+            ];
+            monitor.update(&phi);
+            let _ = sup.health();
+        }
+    });
+    assert_eq!(n, 0, "supervised step allocated");
+    assert!(
+        sup.counts().switches > 0,
+        "the test must exercise the switches"
+    );
+}

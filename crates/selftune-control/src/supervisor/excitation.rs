@@ -55,7 +55,7 @@ pub fn excitation_measure<T: Scalar>(info: &[T], n: usize, scratch: &mut [T]) ->
         for k in 0..j {
             d = d - l[j * n + k] * l[j * n + k];
         }
-        if !(d > T::zero()) {
+        if d.is_nan() || d <= T::zero() {
             return T::zero();
         }
         let djj = d.sqrt();
@@ -242,7 +242,7 @@ mod tests {
     fn flags_a_constant_input_and_clears_on_a_prbs() {
         let mut m = ExcitationMonitor::new(4, 200, 1e-8, 1).unwrap();
         let (mut y, mut u) = ([0.0f64; 3], [0.0f64; 3]);
-        let mut lfsr = 0b1011_0110_1u16;
+        let mut lfsr = 0b1_0110_1101_u16;
         let mut noise = 0.0f64;
         let mut step = |u_now: f64, y: &mut [f64; 3], u: &mut [f64; 3]| {
             noise = (noise * 1.618 + 0.37).fract();

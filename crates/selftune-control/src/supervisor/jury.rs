@@ -61,7 +61,7 @@ pub fn schur_stable<T: Scalar>(poly: &[T], radius: T) -> bool {
     let mut m = n;
     while m > 0 {
         let k = c[m] / c[0];
-        if !(k.abs() < T::one()) {
+        if k.is_nan() || k.abs() >= T::one() {
             return false;
         }
         // (P − k P*)/z: q_i = c_i − k c_{m−i}, i = 0..m−1 (from the old values).

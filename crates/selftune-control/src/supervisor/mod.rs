@@ -149,11 +149,11 @@ impl<T: Scalar> ModelCheck<T> {
     /// or size check).
     pub fn check(&self, b0: T, polynomials: &[&[T]]) -> Result<(), ModelRejection> {
         if let Some(s) = self.b0_sign {
-            if !(b0 * s > T::zero()) {
+            if b0.is_nan() || b0 * s <= T::zero() {
                 return Err(ModelRejection::B0Sign);
             }
         }
-        if !(b0.abs() >= self.b0_min) {
+        if b0.is_nan() || b0.abs() < self.b0_min {
             return Err(ModelRejection::B0Small);
         }
         for (i, p) in polynomials.iter().enumerate() {
