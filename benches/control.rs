@@ -733,7 +733,50 @@ fn paired(rounds: usize) {
     }
 }
 
-criterion_group!(benches, bench_law, bench_step);
+/// The supervisor's cost (issue 16): a `Supervised` step around the
+/// `Rls` + `Gmv` regulator, beside the bare regulator in the same group. On
+/// `no_recheck` θ̂ never moves enough to re-run the model check (the
+/// threshold is infinite); on `full_check` every sample runs it (threshold 0:
+/// `B + ρA` built and the Schur–Cohn test).
+fn bench_supervisor(c: &mut Criterion) {
+    use selftune::control::supervisor::{ModelCheck, Supervised, SupervisorConfig};
+    let (ys, dither) = measurements();
+    let mut g = c.benchmark_group("supervisor");
+    bench_regulator(
+        &mut g,
+        "regulator_gmv_rls",
+        gmv_regulator(|g| g),
+        &ys,
+        &dither,
+    );
+    for (name, recheck) in [("no_recheck", f64::INFINITY), ("full_check", 0.0)] {
+        let pi = Pi::builder(0.5, 0.2, 0.01)
+            .bias(462.0)
+            .actuator(dwig_actuator())
+            .build()
+            .unwrap();
+        // A wide band: the bench times the watch, not the backup.
+        let config = SupervisorConfig::new(0.01, 1e6);
+        let check = ModelCheck::new().b0_sign(1.0).recheck(recheck);
+        let mut sup = Supervised::new(gmv_regulator(|g| g), pi, config, 462.0)
+            .unwrap()
+            .with_model_check(check, 4, 5, RHO);
+        g.bench_function(name, |bch| {
+            let mut k = 0;
+            bch.iter(|| {
+                k = (k + 1) & 1023;
+                let u = sup.control(400.0, black_box(ys[k])).unwrap();
+                let u = (u + dither[k]).clamp(0.0, 700.0);
+                sup.applied(u);
+                black_box(u)
+            });
+        });
+        assert_eq!(sup.counts().switches, 0, "the bench timed a switch");
+    }
+    g.finish();
+}
+
+criterion_group!(benches, bench_law, bench_step, bench_supervisor);
 
 fn main() {
     if let Ok(rounds) = std::env::var("CONTROL_BENCH_PAIRED") {
