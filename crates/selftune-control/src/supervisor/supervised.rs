@@ -53,8 +53,11 @@ pub struct SupervisorConfig {
     /// The CUSUM's allowance `k` on the normalized squared prediction error
     /// `r = ε²/σ̂²`: `S ← max(0, S + r − 1 − k)` (4).
     pub cusum_drift: f64,
-    /// The CUSUM's alarm threshold `h` (200).
+    /// The CUSUM's alarm threshold `h` (400).
     pub cusum_threshold: f64,
+    /// `r` is clipped to this before it enters the CUSUM, so that one
+    /// outlier (a load step's first sample) cannot raise an alarm alone (25).
+    pub residual_clip: f64,
     /// The running scale `σ̂²` of `ε²`: an exponential window of this many samples (1000).
     pub residual_window: f64,
     /// The smallest `σ̂²` (squared output unit) (1e-6).
@@ -75,7 +78,8 @@ impl SupervisorConfig {
             band_time: 2.0,
             saturation_time: 2.0,
             cusum_drift: 4.0,
-            cusum_threshold: 200.0,
+            cusum_threshold: 400.0,
+            residual_clip: 25.0,
             residual_window: 1000.0,
             residual_floor: 1e-6,
             return_time: 5.0,
@@ -95,6 +99,7 @@ impl SupervisorConfig {
             ("return_time", self.return_time),
             ("transfer_time", self.transfer_time),
             ("cusum_drift", self.cusum_drift),
+            ("residual_clip", self.residual_clip),
         ];
         for (field, value) in positive {
             if !(value > 0.0 && value.is_finite()) {
@@ -122,6 +127,9 @@ struct EstimateCheck {
 
 /// An adaptive controller `A` supervised, with a backup `B`.
 ///
+/// The prediction-error scale is learnt over the first `residual_window/10`
+/// samples (a plain mean) before the CUSUM runs.
+///
 /// Each sample both laws compute (the adaptive one keeps estimating while the
 /// backup acts; both are told the applied input, so their states stay
 /// aligned). The watch raises an alarm on a failed or non-finite adaptive
@@ -145,6 +153,9 @@ pub struct Supervised<A, B> {
     state: SupervisorState,
     counts: SupervisorCounts,
     scale: f64,
+    /// Prediction errors seen (the scale is a plain mean over the first
+    /// `residual_window / 10`, and the CUSUM waits for them).
+    residuals: u64,
     cusum: f64,
     out_of_band: u64,
     saturated: u64,
@@ -190,6 +201,7 @@ impl<A: Controller, B: Controller> Supervised<A, B> {
             state: SupervisorState::Adaptive,
             counts: SupervisorCounts::default(),
             scale: f64::NAN,
+            residuals: 0,
             cusum: 0.0,
             out_of_band: 0,
             saturated: 0,
@@ -297,11 +309,16 @@ impl<A: Controller, B: Controller> Supervised<A, B> {
             let e2 = d.a_priori_error * d.a_priori_error;
             if e2.is_finite() {
                 let floor = self.config.residual_floor;
+                self.residuals += 1;
+                let learning = (self.residuals as f64) < 0.1 * self.config.residual_window;
                 if self.scale.is_nan() {
                     self.scale = e2.max(floor);
                 }
-                let r = e2 / self.scale;
-                self.cusum = (self.cusum + r - 1.0 - self.config.cusum_drift).max(0.0);
+                let r = (e2 / self.scale).min(self.config.residual_clip);
+                if !learning {
+                    self.cusum = (self.cusum + r - 1.0 - self.config.cusum_drift).max(0.0);
+                }
+                let alpha = alpha.max(1.0 / self.residuals as f64);
                 if self.cusum > self.config.cusum_threshold {
                     self.counts.residual_alarms += 1;
                     self.cusum = 0.0;
@@ -414,6 +431,7 @@ impl<A: Controller, B: Controller> Controller for Supervised<A, B> {
         self.state = SupervisorState::Adaptive;
         self.cusum = 0.0;
         self.scale = f64::NAN;
+        self.residuals = 0;
         self.offset = 0.0;
         self.out_of_band = 0;
         self.saturated = 0;

@@ -124,11 +124,13 @@ pub enum ScenarioController {
     Regulator(Box<ScenarioRegulator>),
     /// A fixed-gain PI.
     Pi(Box<Pi<f64>>),
+    /// A self-tuning regulator inside the supervisor, with a PI backup (`[supervisor]`).
+    Supervised(Box<selftune_control::supervisor::Supervised<ScenarioRegulator, Pi<f64>>>),
 }
 
 macro_rules! ctrl {
     ($self:expr, $c:ident => $e:expr) => {
-        super::delegate!($self, ScenarioController { Regulator, Pi }, $c => $e)
+        super::delegate!($self, ScenarioController { Regulator, Pi, Supervised }, $c => $e)
     };
 }
 
@@ -141,6 +143,11 @@ impl core::fmt::Debug for ScenarioController {
                 .field("samples", &r.samples())
                 .finish_non_exhaustive(),
             ScenarioController::Pi(p) => p.fmt(f),
+            ScenarioController::Supervised(s) => f
+                .debug_struct("Supervised")
+                .field("state", &s.state())
+                .field("counts", &s.counts())
+                .finish_non_exhaustive(),
         }
     }
 }

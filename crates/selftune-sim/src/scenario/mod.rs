@@ -42,6 +42,7 @@ mod reader;
 mod run;
 mod schedule;
 mod schema;
+mod supervision;
 
 pub use controller::{
     build_estimator, parameter_names, ControllerFailure, Prior, ScenarioController, ScenarioDesign,
@@ -51,6 +52,7 @@ pub use faults::{FaultAction, FaultKindName, FaultSection, DISCONNECTED_RESISTAN
 pub use plant::ScenarioPlant;
 pub use run::{Identification, ScenarioRun, ScenarioSimulation};
 pub use schedule::RK4_STEP_MARGIN;
+pub use supervision::SupervisorSection;
 
 pub use reader::{Choice, ScenarioError};
 pub use schema::{
@@ -121,6 +123,8 @@ pub struct Scenario {
     pub events: Vec<EventSection>,
     /// `[[fault]]`, in file order.
     pub faults: Vec<FaultSection>,
+    /// `[supervisor]`.
+    pub supervisor: Option<SupervisorSection>,
     lines: LineMap,
 }
 
@@ -199,6 +203,10 @@ impl Scenario {
             Some(t) => read_metrics(t)?,
             None => MetricsSection::default(),
         };
+        let supervisor = root
+            .table("supervisor")?
+            .map(supervision::read_supervisor)
+            .transpose()?;
         let event_tables = root.array_of_tables("event")?;
         let mut events = Vec::with_capacity(event_tables.len());
         for (i, (table, span)) in event_tables.into_iter().enumerate() {
@@ -226,6 +234,7 @@ impl Scenario {
             metrics,
             events,
             faults,
+            supervisor,
             lines: seen,
         };
         s.check_consistency()?;
@@ -261,6 +270,12 @@ impl Scenario {
             return Err(self.error_at(
                 "controller.kind",
                 format!("`{kind}` needs an [estimator] section"),
+            ));
+        }
+        if self.supervisor.is_some() && !kind.is_adaptive() {
+            return Err(self.error_at(
+                "supervisor",
+                format!("`{kind}` is not adaptive: a supervisor needs gmv, mv or pole-placement"),
             ));
         }
         if self.simulation.sample_time > self.simulation.duration {

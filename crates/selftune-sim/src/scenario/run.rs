@@ -288,6 +288,7 @@ impl Scenario {
                 limits,
             };
             let c = build_controller(self, start, &prior)?;
+            let c = self.supervise(c, u0, limits)?;
             let names = self
                 .estimator
                 .as_ref()
