@@ -4,8 +4,9 @@
 //!
 //! The parts, each usable alone:
 //!
-//! - [`schur_stable`]: the Schur–Cohn (Jury) test, roots inside a radius
-//!   decided from the coefficients;
+//! - the Schur–Cohn (Jury) test of the core,
+//!   [`is_schur_stable`](selftune_core::poly::is_schur_stable): roots inside
+//!   a radius decided from the coefficients, without a root finder;
 //! - [`ModelCheck`]: a candidate model passes if `b̂₀` has the stated sign and
 //!   size and every polynomial of a list (the closed loop `B + ρA` of a GMV
 //!   law, a design's own closed-loop polynomial, `Ĉ` of an ARMAX model) is
@@ -20,13 +21,14 @@
 //! their defaults.
 
 mod excitation;
+#[cfg(test)]
 mod jury;
 mod supervised;
 
 pub use excitation::{excitation_measure, ExcitationMonitor};
-pub use jury::{schur_stable, MAX_DEGREE};
 pub use supervised::{Supervised, SupervisorConfig, SupervisorCounts, SupervisorState};
 
+use selftune_core::poly::is_schur_stable;
 use selftune_core::Scalar;
 
 /// Why a model was not used.
@@ -141,12 +143,18 @@ impl<T: Scalar> ModelCheck<T> {
     }
 
     /// Checks a candidate: `b̂₀` and each polynomial (coefficients in `q⁻¹`,
-    /// leading first) of `polynomials`.
+    /// leading first) of `polynomials`, with the core's Schur–Cohn test
+    /// [`is_schur_stable`].
     ///
     /// # Errors
     ///
     /// The first [`ModelRejection`] found (a non-finite `b̂₀` fails the sign
     /// or size check).
+    ///
+    /// # Panics
+    ///
+    /// If a polynomial has more than
+    /// [`MAX_DEGREE`](selftune_core::poly::MAX_DEGREE)` + 1` coefficients.
     pub fn check(&self, b0: T, polynomials: &[&[T]]) -> Result<(), ModelRejection> {
         if let Some(s) = self.b0_sign {
             if b0.is_nan() || b0 * s <= T::zero() {
@@ -157,7 +165,7 @@ impl<T: Scalar> ModelCheck<T> {
             return Err(ModelRejection::B0Small);
         }
         for (i, p) in polynomials.iter().enumerate() {
-            if !schur_stable(p, self.radius) {
+            if !is_schur_stable(p, self.radius) {
                 return Err(ModelRejection::Unstable(i));
             }
         }
