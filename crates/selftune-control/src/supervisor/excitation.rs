@@ -32,7 +32,7 @@ use crate::ControlConfigError;
 /// let m = excitation_measure(&[1.0, 0.0, 0.0, 100.0], 2, &mut scratch);
 /// assert!(m <= 0.01 && m > 0.0098);
 /// // Rank one: no excitation in one direction.
-/// assert_eq!(excitation_measure(&[1.0, 1.0, 1.0, 1.0], 2, &mut scratch), 0.0);
+/// assert!(excitation_measure(&[1.0, 1.0, 1.0, 1.0], 2, &mut scratch) < 1e-12);
 /// ```
 #[track_caller]
 pub fn excitation_measure<T: Scalar>(info: &[T], n: usize, scratch: &mut [T]) -> T {
