@@ -5,7 +5,7 @@
 //! The parts, each usable alone:
 //!
 //! - the Schur–Cohn (Jury) test of the core,
-//!   [`is_schur_stable`](selftune_core::poly::is_schur_stable): roots inside
+//!   [`selftune_core::poly::is_schur_stable`]: roots inside
 //!   a radius decided from the coefficients, without a root finder;
 //! - [`ModelCheck`]: a candidate model passes if `b̂₀` has the stated sign and
 //!   size and every polynomial of a list (the closed loop `B + ρA` of a GMV
@@ -13,7 +13,7 @@
 //!   Schur stable inside its radius — one mechanism for all of them;
 //! - [`ExcitationMonitor`]: a windowed information matrix and a lower bound on
 //!   its inverse condition number ([`excitation_measure`]);
-//! - [`Supervised`]: any adaptive [`Controller`] with a backup controller (the
+//! - [`Supervised`]: any adaptive [`Controller`](selftune_core::Controller) with a backup controller (the
 //!   PI baseline), a performance watch, and bumpless transfer between them
 //!   with hysteresis.
 //!
