@@ -36,19 +36,23 @@ macro_rules! delegate {
 pub(crate) use delegate;
 
 mod controller;
+mod faults;
 mod plant;
 mod reader;
 mod run;
 mod schedule;
 mod schema;
+mod supervision;
 
 pub use controller::{
     build_estimator, parameter_names, ControllerFailure, Prior, ScenarioController, ScenarioDesign,
     ScenarioEstimator, ScenarioRegulator,
 };
+pub use faults::{FaultAction, FaultKindName, FaultSection, DISCONNECTED_RESISTANCE};
 pub use plant::ScenarioPlant;
 pub use run::{Identification, ScenarioRun, ScenarioSimulation};
 pub use schedule::RK4_STEP_MARGIN;
+pub use supervision::SupervisorSection;
 
 pub use reader::{Choice, ScenarioError};
 pub use schema::{
@@ -117,6 +121,10 @@ pub struct Scenario {
     pub metrics: MetricsSection,
     /// `[[event]]`, in file order.
     pub events: Vec<EventSection>,
+    /// `[[fault]]`, in file order.
+    pub faults: Vec<FaultSection>,
+    /// `[supervisor]`.
+    pub supervisor: Option<SupervisorSection>,
     lines: LineMap,
 }
 
@@ -195,12 +203,24 @@ impl Scenario {
             Some(t) => read_metrics(t)?,
             None => MetricsSection::default(),
         };
+        let supervisor = root
+            .table("supervisor")?
+            .map(supervision::read_supervisor)
+            .transpose()?;
         let event_tables = root.array_of_tables("event")?;
         let mut events = Vec::with_capacity(event_tables.len());
         for (i, (table, span)) in event_tables.into_iter().enumerate() {
             let (lines, seen) = root.parts();
             let t = TableReader::new(lines, format!("event[{i}]"), table, span, seen);
             events.push(read_event(t)?);
+        }
+        let fault_tables = root.array_of_tables("fault")?;
+        let mut faults = Vec::with_capacity(fault_tables.len());
+        for (i, (table, span)) in fault_tables.into_iter().enumerate() {
+            let (lines, seen) = root.parts();
+            let t = TableReader::new(lines, format!("fault[{i}]"), table, span, seen);
+            let seed = faults::fault_seed(simulation.seed, i);
+            faults.push(faults::read_fault(t, noise.as_ref(), seed)?);
         }
         root.finish()?;
         let s = Scenario {
@@ -213,10 +233,13 @@ impl Scenario {
             identification,
             metrics,
             events,
+            faults,
+            supervisor,
             lines: seen,
         };
         s.check_consistency()?;
         schedule::check_schedule(&s)?;
+        s.check_faults()?;
         Ok(s)
     }
 
@@ -247,6 +270,12 @@ impl Scenario {
             return Err(self.error_at(
                 "controller.kind",
                 format!("`{kind}` needs an [estimator] section"),
+            ));
+        }
+        if self.supervisor.is_some() && !kind.is_adaptive() {
+            return Err(self.error_at(
+                "supervisor",
+                format!("`{kind}` is not adaptive: a supervisor needs gmv, mv or pole-placement"),
             ));
         }
         if self.simulation.sample_time > self.simulation.duration {

@@ -268,7 +268,8 @@ impl Scenario {
     ) -> Result<ScenarioSimulation, ScenarioError> {
         let (plant, u0) = build_plant(self)?;
         let y0 = plant.output();
-        let events = self.events(&plant)?;
+        let mut events = self.events(&plant)?;
+        events.extend(self.fault_events(&plant)?);
         let ts = self.simulation.sample_time;
         let limits = self.limits();
         let sim_err = |key: &str, e: crate::SimError| self.error_at(key, e.to_string());
@@ -287,6 +288,7 @@ impl Scenario {
                 limits,
             };
             let c = build_controller(self, start, &prior)?;
+            let c = self.supervise(c, u0, limits)?;
             let names = self
                 .estimator
                 .as_ref()
@@ -299,6 +301,7 @@ impl Scenario {
             .map_err(|e| sim_err("simulation", e))?
             .duration(self.simulation.duration)
             .events(events)
+            .faults(self.injected_faults()?)
             .parameter_names(names);
         // The reader checked these values: the setters cannot refuse them.
         if let Some(w) = self.controller.reference {
