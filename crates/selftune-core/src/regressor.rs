@@ -263,13 +263,31 @@ impl<T: Scalar, B: AsRef<[T]> + AsMut<[T]>> ArxRegressor<T, B> {
 }
 
 /// Shifts `buf` one place towards the past and writes `v` as the latest value;
-/// returns the saturated push count.
+/// returns the saturated push count. Buffers of 1 to 16 values shift as
+/// fixed-size arrays (a few register moves, no `memmove` call).
 #[inline]
 fn push_front<T: Copy>(buf: &mut [T], v: T, filled: usize) -> usize {
     let n = buf.len();
-    buf.copy_within(..n - 1, 1);
-    buf[0] = v;
+    crate::kernel::dispatch!(n, shift_fixed, shift, (buf, v));
     (filled + 1).min(n)
+}
+
+#[inline(always)]
+fn shift_fixed<T: Copy, const N: usize>(buf: &mut [T], v: T) {
+    match <&mut [T; N]>::try_from(&mut *buf) {
+        Ok(b) => {
+            b.copy_within(..N - 1, 1);
+            b[0] = v;
+        }
+        Err(_) => shift(buf, v),
+    }
+}
+
+fn shift<T: Copy>(buf: &mut [T], v: T) {
+    if let Some(last) = buf.len().checked_sub(1) {
+        buf.copy_within(..last, 1);
+        buf[0] = v;
+    }
 }
 
 #[cfg(test)]

@@ -51,7 +51,6 @@ use selftune_core::{
 };
 
 use crate::design::{Action, Design, DesignInput, FallbackReason};
-use crate::history::SignalHistory;
 use crate::ControlConfigError;
 use crate::{Actuator, RegulatorError};
 use options::Prbs;
@@ -138,17 +137,14 @@ struct Settings<T> {
 /// The signal history in model variables.
 #[derive(Debug, Clone)]
 struct Signals<T> {
-    /// The estimator's past outputs and inputs (`Δy` in an incremental model).
-    regressor: ArxRegressor<T, Vec<T>>,
-    /// `y_t … y_{t−na}` for the design, newest first.
-    outputs: SignalHistory<T>,
-    /// `v_{t−1} … v_{t−nk−nb+1}`, newest first (the design reads them; the
-    /// regressor keeps its own copy).
-    inputs: SignalHistory<T>,
+    /// The past model outputs `y_t … y_{t−na}` (one lag more in an
+    /// incremental model) and inputs `v_{t−1} … v_{t−nk−nb+1}`, newest first:
+    /// the estimator's `φ` and the design's histories both read them.
+    history: ArxRegressor<T, Vec<T>>,
     /// The estimator's regressor `φ_t`.
     phi: Vec<T>,
-    /// Samples recorded in `outputs` and `inputs` since the start, capped at
-    /// their capacities: the estimator waits for both to be complete.
+    /// Valid outputs and inputs recorded since the start, capped at the
+    /// history's lengths: the estimator waits for both to be complete.
     filled_outputs: usize,
     filled_inputs: usize,
     /// The last valid output (model variables), held when a measurement is rejected.
@@ -181,11 +177,12 @@ struct Status<T> {
 impl<T: Scalar> Signals<T> {
     /// Empty histories for an estimator of `orders` and a design of `design_orders`.
     fn new(orders: ArxOrders, design_orders: ArxOrders) -> Result<Self, ControlConfigError> {
-        // y_t … y_{t−na} for the design (a pole-placement S has degree na)
+        // y_t … y_{t−na} for the design (a pole-placement S has degree na);
+        // at least na + 1 outputs, as the differenced regressor needs
+        let outputs = vec![T::zero(); design_orders.na() + 1];
+        let inputs = vec![T::zero(); orders.input_history()];
         Ok(Self {
-            regressor: ArxRegressor::new(orders)?,
-            outputs: SignalHistory::new(design_orders.na() + 1, T::zero()),
-            inputs: SignalHistory::new(orders.input_history(), T::zero()),
+            history: ArxRegressor::from_buffers(orders, outputs, inputs)?,
             phi: vec![T::zero(); orders.n_parameters()],
             filled_outputs: 0,
             filled_inputs: 0,
@@ -196,18 +193,16 @@ impl<T: Scalar> Signals<T> {
     /// Whether the estimator may update: both histories are complete.
     #[inline]
     fn complete(&self) -> bool {
-        self.filled_outputs >= self.outputs.capacity()
-            && self.filled_inputs >= self.inputs.capacity()
+        self.filled_outputs >= self.history.outputs().len()
+            && self.filled_inputs >= self.history.inputs().len()
     }
 
     /// Records the model output `ym` (a valid one counts towards a complete history).
     #[inline]
-    fn record_output(&mut self, vars: &ModelVariables<T>, ym: T, valid: bool) {
-        let stored = vars.regressor_output(ym, self.outputs.lag(0));
-        self.regressor.push_output(stored);
-        self.outputs.push(ym);
+    fn record_output(&mut self, ym: T, valid: bool) {
+        self.history.push_output(ym);
         if valid {
-            self.filled_outputs = (self.filled_outputs + 1).min(self.outputs.capacity());
+            self.filled_outputs = (self.filled_outputs + 1).min(self.history.outputs().len());
             self.last_output = Some(ym);
         }
     }
@@ -215,21 +210,28 @@ impl<T: Scalar> Signals<T> {
     /// Records the model input `v`.
     #[inline]
     fn record_input(&mut self, v: T) {
-        self.regressor.push_input(v);
-        self.inputs.push(v);
-        self.filled_inputs = (self.filled_inputs + 1).min(self.inputs.capacity());
+        self.history.push_input(v);
+        self.filled_inputs = (self.filled_inputs + 1).min(self.history.inputs().len());
     }
 
     /// Clears the history, or fills it as if the plant had rested at
     /// `(ym, v)` forever (model variables).
-    fn restore(&mut self, vars: &ModelVariables<T>, rest: Option<(T, T)>) {
-        let (ym, v) = rest.unwrap_or((T::zero(), T::zero()));
-        self.outputs.fill(ym);
-        self.inputs.fill(v);
-        self.regressor.fill(vars.resting_regressor_output(ym), v);
+    fn restore(&mut self, rest: Option<(T, T)>) {
+        match rest {
+            Some((ym, v)) => self.history.fill(ym, v),
+            None => self.history.clear(),
+        }
         let filled = rest.is_some();
-        self.filled_outputs = if filled { self.outputs.capacity() } else { 0 };
-        self.filled_inputs = if filled { self.inputs.capacity() } else { 0 };
+        self.filled_outputs = if filled {
+            self.history.outputs().len()
+        } else {
+            0
+        };
+        self.filled_inputs = if filled {
+            self.history.inputs().len()
+        } else {
+            0
+        };
         self.last_output = rest.map(|(ym, _)| ym);
         self.phi.fill(T::zero());
     }
@@ -724,8 +726,7 @@ where
         }
         self.status.health.insert(Health::MEASUREMENT_REJECTED);
         let held = self.signals.last_output.unwrap_or_else(T::zero);
-        self.signals
-            .record_output(&self.settings.variables, held, false);
+        self.signals.record_output(held, false);
         None
     }
 
@@ -735,11 +736,9 @@ where
     fn update_estimator(&mut self, ym: T) {
         let signals = &mut self.signals;
         if self.status.adaptation && signals.complete() {
-            signals.regressor.regressor(&mut signals.phi);
-            let target = self
-                .settings
-                .variables
-                .estimator_target(ym, signals.outputs.lag(0));
+            let vars = &self.settings.variables;
+            vars.regressor(&signals.history, &mut signals.phi);
+            let target = vars.estimator_target(ym, signals.history.output_lag(0));
             let guarded = match self.estimator.update(&signals.phi, target) {
                 Ok(_) => self
                     .estimator
@@ -755,7 +754,7 @@ where
                 self.status.health.insert(Health::ESTIMATOR_GUARD);
             }
         }
-        signals.record_output(&self.settings.variables, ym, true);
+        signals.record_output(ym, true);
     }
 
     /// Stage 3: the design's copy of `θ̂` (the incremental augmentation, the
@@ -780,8 +779,8 @@ where
         let action = match ArxParameters::new(self.settings.design_orders, &self.design_theta) {
             Ok(model) => self.design.compute(&DesignInput {
                 model,
-                outputs: self.signals.outputs.as_slice(),
-                inputs: self.signals.inputs.as_slice(),
+                outputs: self.signals.history.outputs(),
+                inputs: self.signals.history.inputs(),
                 reference: vars.reference(reference),
             }),
             // design_theta is sized from design_orders at construction
@@ -845,7 +844,7 @@ where
         let rest = s
             .initial_output
             .map(|y| (vars.output(y), vars.resting_input(s.initial_input)));
-        self.signals.restore(&vars, rest);
+        self.signals.restore(rest);
         self.input = AppliedInput {
             last_applied: s.initial_input,
             last_command: s.initial_input,

@@ -15,7 +15,8 @@
 //! ([`OperatingPoint::absolute`]): the subtractions of zero are exact, so the
 //! two share one code path.
 
-use selftune_core::{ArxOrders, OperatingPoint, Scalar};
+use alloc::vec::Vec;
+use selftune_core::{ArxOrders, ArxRegressor, OperatingPoint, Scalar};
 
 use crate::design::DesignSetup;
 use crate::ControlConfigError;
@@ -146,24 +147,16 @@ impl<T: Scalar> ModelVariables<T> {
         }
     }
 
-    /// The output stored in the estimator's regressor for the model output
-    /// `ym` that follows `prev`: `ym`, or the increment.
-    ///
-    /// The increment is stored as `−(prev − ym)`, so that the regressor's
-    /// entry `−stored` is `prev − ym` bit for bit (also the sign of a zero).
+    /// Writes the estimator's regressor `φ_t` from the history of model
+    /// outputs and inputs: `[−y_{t−1} …, v …]`, or in an incremental model
+    /// `[−Δy_{t−1} …, Δu …]` with `−Δy_{t−1} = y_{t−2} − y_{t−1}` formed
+    /// from the stored levels (the history holds `na + 1` outputs or more).
     #[inline]
-    pub(crate) fn regressor_output(&self, ym: T, prev: T) -> T {
+    pub(crate) fn regressor(&self, history: &ArxRegressor<T, Vec<T>>, phi: &mut [T]) {
         match self {
-            Self::Deviation(_) => ym,
-            Self::Incremental(_) => -(prev - ym),
+            Self::Deviation(_) => history.regressor(phi),
+            Self::Incremental(_) => history.differenced_regressor(phi),
         }
-    }
-
-    /// [`regressor_output`](Self::regressor_output) for an output that has
-    /// rested at `ym`.
-    #[inline]
-    pub(crate) fn resting_regressor_output(&self, ym: T) -> T {
-        self.regressor_output(ym, ym)
     }
 
     /// Writes the design's parameters for the estimate `theta` of `orders`
@@ -189,6 +182,7 @@ impl<T: Scalar> ModelVariables<T> {
 #[cfg(test)]
 mod tests {
     use super::*;
+    use alloc::vec;
 
     #[test]
     fn conversions_round_trip() {
@@ -213,9 +207,17 @@ mod tests {
         let mut d = [0.0; 5];
         inc.design_parameters(o, &[-0.5, 0.25, 0.5, 0.1], &mut d);
         assert_eq!(d, [-1.5, 0.75, -0.25, 0.5, 0.1]);
-        // the regressor's `−stored` is `prev − ym`, also for a zero increment
-        let stored: f64 = inc.regressor_output(3.0, 3.0);
-        assert_eq!((-stored).to_bits(), (3.0f64 - 3.0).to_bits());
+        // the incremental regressor's output entries are `prev − ym` from
+        // the stored levels, also the sign of a zero increment
+        let mut h = ArxRegressor::from_buffers(o, vec![0.0f64; 4], vec![0.0; 2]).unwrap();
+        h.fill(3.0, 0.0);
+        h.push_output(2.5);
+        let mut phi = [1.0; 4];
+        inc.regressor(&h, &mut phi);
+        assert_eq!(phi[0], 0.5);
+        assert_eq!(phi[1].to_bits(), (3.0f64 - 3.0).to_bits());
+        dev.regressor(&h, &mut phi);
+        assert_eq!(phi[..2], [-2.5, -3.0]);
         assert!(ModelVariables::new(op, true, o.with_constant(true)).is_err());
     }
 }
