@@ -28,7 +28,7 @@ fn main() -> Result<(), Box<dyn Error>> {
         .with_integration_step(1e-4)?;
     let y0 = plant.output();
     let u0 = 462.0;
-    let prbs = PrbsSpec::new(5.0, 0.05, 1)?;
+    let prbs = PrbsSpec::new(5.0, 10, 1)?; // ±5 V held 10 samples (50 ms)
     let result = Simulation::open_loop(plant, u0, 0.005)?
         .steady_state(u0)?
         .duration(10.0)

@@ -13,11 +13,12 @@
 //!
 //! **PRBS.** [`PrbsSpec`] is a maximal-length pseudo-random binary sequence
 //! from an `order`-bit Fibonacci linear-feedback shift register: period
-//! `2^order − 1` holds, each of `hold` seconds, values `±amplitude`. It is
+//! `2^order − 1` holds, each of `hold` samples, values `±amplitude`. It is
 //! added to the input (around the operating point in an open-loop
-//! identification run, or as a probing signal in closed loop). It is sampled
-//! at the loop's samples: it switches at the first sample at or after each
-//! multiple of `hold`, so choose `hold` as a multiple of the sample time.
+//! identification run, or as a probing signal in closed loop). Like the
+//! regulator's warm-up PRBS (`selftune_control::WarmUp::prbs`) it counts in
+//! samples with a `u64` seed; a scenario file gives the hold in seconds and
+//! it is converted once, checked to be a whole number of samples.
 
 use rand::SeedableRng;
 use rand_chacha::ChaCha8Rng;
@@ -144,57 +145,58 @@ const TAPS: [&[u32]; 19] = [
     &[20, 17],
 ];
 
-/// A maximal-length PRBS of `±amplitude` switching every `hold` seconds.
+/// A maximal-length PRBS of `±amplitude` switching every `hold` samples.
 ///
 /// # Examples
 ///
-/// The identification input of the paper job: ±5 V with a 50 ms hold.
+/// The identification input of the paper job: ±5 V held 5 samples (50 ms at
+/// `Ts` = 10 ms).
 ///
 /// ```
 /// use selftune_sim::PrbsSpec;
 ///
-/// let prbs = PrbsSpec::new(5.0, 0.05, 1).unwrap();
+/// let prbs = PrbsSpec::new(5.0, 5, 1).unwrap();
 /// let mut g = prbs.generator();
-/// let v0 = g.value_at(0.0);
+/// let v0 = g.value(0);
 /// assert!(v0 == 5.0 || v0 == -5.0);
-/// assert_eq!(g.value_at(0.049), v0); // held for 50 ms
-/// assert_eq!(prbs.period(), 2047.0 * 0.05);
+/// assert_eq!(g.value(4), v0); // held for 5 samples
+/// assert_eq!(prbs.period(), 2047 * 5);
 /// ```
 #[derive(Debug, Clone, Copy, PartialEq)]
 pub struct PrbsSpec {
     amplitude: f64,
-    hold: f64,
+    hold: u32,
     order: u32,
     seed: u64,
-    start: f64,
-    end: f64,
+    start: u64,
+    end: u64,
 }
 
 impl PrbsSpec {
-    /// A PRBS of order 11 (period 2047 holds) from t = 0 on; `seed` picks the
-    /// register's initial state.
+    /// A PRBS of order 11 (period 2047 holds of `hold` samples) from the
+    /// first sample on; `seed` picks the register's initial state.
     ///
     /// # Errors
     ///
     /// [`SimError::InvalidSetting`] naming `amplitude` (negative or not finite)
-    /// or `hold` (not positive and finite).
-    pub fn new(amplitude: f64, hold: f64, seed: u64) -> Result<Self, SimError> {
+    /// or `hold` (zero).
+    pub fn new(amplitude: f64, hold: u32, seed: u64) -> Result<Self, SimError> {
         if !(amplitude >= 0.0 && amplitude.is_finite()) {
             return Err(SimError::setting(
                 "amplitude",
                 "must be finite and non-negative",
             ));
         }
-        if !(hold > 0.0 && hold.is_finite()) {
-            return Err(SimError::setting("hold", "must be positive and finite"));
+        if hold == 0 {
+            return Err(SimError::setting("hold", "must be at least one sample"));
         }
         Ok(Self {
             amplitude,
             hold,
             order: 11,
             seed,
-            start: 0.0,
-            end: f64::INFINITY,
+            start: 0,
+            end: u64::MAX,
         })
     }
 
@@ -210,19 +212,14 @@ impl PrbsSpec {
         Ok(Self { order, ..self })
     }
 
-    /// Active only for `start ≤ t < end` (zero outside).
+    /// Active only for the samples `start ≤ k < end` (zero outside); the
+    /// first hold starts at `start`.
     ///
     /// # Errors
     ///
-    /// [`SimError::InvalidSetting`] naming `start`/`end` unless `0 ≤ start < end`.
-    pub fn with_window(self, start: f64, end: f64) -> Result<Self, SimError> {
-        if !(start >= 0.0 && start.is_finite()) {
-            return Err(SimError::setting(
-                "start",
-                "must be finite and non-negative",
-            ));
-        }
-        if end.partial_cmp(&start) != Some(core::cmp::Ordering::Greater) {
+    /// [`SimError::InvalidSetting`] naming `end` unless `start < end`.
+    pub fn with_window(self, start: u64, end: u64) -> Result<Self, SimError> {
+        if end <= start {
             return Err(SimError::setting("end", "must be after `start`"));
         }
         Ok(Self { start, end, ..self })
@@ -232,17 +229,17 @@ impl PrbsSpec {
     pub fn amplitude(&self) -> f64 {
         self.amplitude
     }
-    /// The hold time (s).
-    pub fn hold(&self) -> f64 {
+    /// The hold, in samples.
+    pub fn hold(&self) -> u32 {
         self.hold
     }
     /// The register length.
     pub fn order(&self) -> u32 {
         self.order
     }
-    /// The period of the sequence (s).
-    pub fn period(&self) -> f64 {
-        ((1u64 << self.order) - 1) as f64 * self.hold
+    /// The period of the sequence, in samples.
+    pub fn period(&self) -> u64 {
+        ((1u64 << self.order) - 1) * u64::from(self.hold)
     }
 
     /// A generator at the start of the sequence.
@@ -262,7 +259,7 @@ impl PrbsSpec {
     }
 }
 
-/// The running generator of a [`PrbsSpec`]; query it at non-decreasing times.
+/// The running generator of a [`PrbsSpec`]; query it at non-decreasing samples.
 #[derive(Debug, Clone)]
 pub struct Prbs {
     spec: PrbsSpec,
@@ -286,13 +283,13 @@ impl Prbs {
         self.state & 1 == 1
     }
 
-    /// The value at time `t` (s); times must not decrease between calls.
-    pub fn value_at(&mut self, t: f64) -> f64 {
+    /// The value at sample `k`; samples must not decrease between calls.
+    pub fn value(&mut self, k: u64) -> f64 {
         let s = self.spec;
-        if t < s.start || t >= s.end {
+        if k < s.start || k >= s.end {
             return 0.0;
         }
-        let j = ((t - s.start) / s.hold + 1e-9).floor() as u64;
+        let j = (k - s.start) / u64::from(s.hold);
         while self.index < j {
             self.shift();
             self.index += 1;
@@ -312,10 +309,7 @@ mod tests {
     #[test]
     fn every_order_has_maximal_period() {
         for order in 2..=16u32 {
-            let spec = PrbsSpec::new(1.0, 1.0, 3)
-                .unwrap()
-                .with_order(order)
-                .unwrap();
+            let spec = PrbsSpec::new(1.0, 1, 3).unwrap().with_order(order).unwrap();
             let mut g = spec.generator();
             let start = g.state;
             let mut n = 0u64;
@@ -333,20 +327,19 @@ mod tests {
 
     #[test]
     fn prbs_is_balanced_and_windowed() {
-        let spec = PrbsSpec::new(5.0, 0.05, 9).unwrap().with_order(7).unwrap();
+        let spec = PrbsSpec::new(5.0, 5, 9).unwrap().with_order(7).unwrap();
         let mut g = spec.generator();
-        let ones = (0..127)
-            .filter(|&j| g.value_at(j as f64 * 0.05 + 0.01) > 0.0)
-            .count();
+        let ones = (0..127).filter(|&j| g.value(j * 5 + 1) > 0.0).count();
         // a maximal-length sequence has 2^(n−1) ones per period
         assert_eq!(ones, 64);
-        let w = spec.with_window(1.0, 2.0).unwrap();
+        let w = spec.with_window(100, 200).unwrap();
         let mut g = w.generator();
-        assert_eq!(g.value_at(0.5), 0.0);
-        assert_eq!(g.value_at(1.0).abs(), 5.0);
-        assert_eq!(g.value_at(2.0), 0.0);
+        assert_eq!(g.value(50), 0.0);
+        assert_eq!(g.value(100).abs(), 5.0);
+        assert_eq!(g.value(200), 0.0);
         assert!(spec.with_order(1).is_err());
-        assert!(PrbsSpec::new(1.0, 0.0, 1).is_err());
+        assert!(spec.with_window(3, 3).is_err());
+        assert!(PrbsSpec::new(1.0, 0, 1).is_err());
     }
 
     #[test]

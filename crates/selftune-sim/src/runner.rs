@@ -754,7 +754,7 @@ impl<P: Plant, C: Controller> LoopState<'_, P, C> {
         if !command.is_finite() {
             return Err(Stop::NonFinite("command"));
         }
-        let prbs = self.prbs.as_mut().map_or(0.0, |p| p.value_at(t));
+        let prbs = self.prbs.as_mut().map_or(0.0, |p| p.value(k as u64));
         let extra = prbs + input_noise;
         let u = self.clamp(command + extra);
         if let Law::Closed(c) = &mut self.law {

@@ -167,7 +167,7 @@ fn input_events_and_prbs_in_open_loop() {
     assert_eq!(r.trace.input[3], 1.0);
     assert_eq!(r.trace.input[4], -1.0);
 
-    let prbs = PrbsSpec::new(0.5, 0.2, 3).unwrap();
+    let prbs = PrbsSpec::new(0.5, 2, 3).unwrap(); // 2 samples of 0.1 s
     let r = Simulation::open_loop(Integrator::new(), 10.0, 0.1)
         .unwrap()
         .duration(2.0)
@@ -178,7 +178,7 @@ fn input_events_and_prbs_in_open_loop() {
         let d = r.trace.input[k] - 10.0;
         assert_eq!(d.abs(), 0.5);
         if k % 2 == 1 {
-            assert_eq!(r.trace.input[k], r.trace.input[k - 1], "held for 0.2 s");
+            assert_eq!(r.trace.input[k], r.trace.input[k - 1], "held for 2 samples");
         }
     }
 }

@@ -257,6 +257,12 @@ impl Scenario {
         }
         self.check_sizes()?;
         self.check_times()?;
+        // a PRBS hold is a whole number of samples (checked here, converted
+        // by the same code when the run is built)
+        self.prbs_spec()?;
+        if let Some(id) = &self.identification {
+            self.identification_prbs(id)?;
+        }
         if let Some(e) = &self.estimator {
             if let Some(theta0) = &e.theta0 {
                 let n = e.na + e.nb + usize::from(e.constant);

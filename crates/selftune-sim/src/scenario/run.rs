@@ -8,8 +8,8 @@ use super::controller::{
 };
 use super::plant::{build_plant, ScenarioPlant};
 use super::{
-    ControllerKind, ControllerLaw, NoiseEntryKind, PlantModel, Scenario, ScenarioError,
-    VariablesKind,
+    ControllerKind, ControllerLaw, IdentificationSection, NoiseEntryKind, PlantModel, Scenario,
+    ScenarioError, VariablesKind,
 };
 use crate::{
     Event, EventAction, Law, LoopMetrics, MetricsConfig, NoiseEntry, NoiseSpec, PrbsSpec, Signal,
@@ -175,9 +175,7 @@ impl Scenario {
         let (plant, u0) = build_plant(self)?;
         let y0 = plant.output();
         let sim_err = |key: &str, e: crate::SimError| self.error_at(key, e.to_string());
-        let prbs = PrbsSpec::new(id.amplitude, id.hold, self.simulation.seed)
-            .and_then(|p| p.with_order(id.order))
-            .map_err(|e| sim_err("identification", e))?;
+        let prbs = self.identification_prbs(id)?;
         let mut sim = Simulation::<_, ScenarioController>::with_law(
             plant,
             Law::Open { value: u0 },
@@ -313,16 +311,7 @@ impl Scenario {
         if let Some(n) = self.noise_spec()? {
             sim = sim.noise(n);
         }
-        if let Some(p) = &self.prbs {
-            let mut spec =
-                PrbsSpec::new(p.amplitude, p.hold, p.seed.unwrap_or(self.simulation.seed))
-                    .and_then(|s| s.with_order(p.order))
-                    .map_err(|e| sim_err("prbs", e))?;
-            if p.start > 0.0 || p.end.is_some() {
-                spec = spec
-                    .with_window(p.start, p.end.unwrap_or(f64::INFINITY))
-                    .map_err(|e| sim_err("prbs", e))?;
-            }
+        if let Some(spec) = self.prbs_spec()? {
             sim = sim.prbs(spec);
         }
         Ok(sim)
@@ -361,4 +350,89 @@ impl Scenario {
         }
         s
     }
+}
+
+impl Scenario {
+    /// The `[prbs]` section as the runner's [`PrbsSpec`], in samples of
+    /// `simulation.sample_time`: the hold a whole number of samples, the
+    /// window from the first sample at or after `start` to the first at or
+    /// after `end` (the samples the runner's times `k·Ts` fall in).
+    ///
+    /// # Errors
+    ///
+    /// A [`ScenarioError`] at `prbs.hold` for a hold that is not a whole
+    /// number of samples, at `prbs.end` for a window that holds no sample.
+    pub(crate) fn prbs_spec(&self) -> Result<Option<PrbsSpec>, ScenarioError> {
+        let Some(p) = &self.prbs else {
+            return Ok(None);
+        };
+        let hold = self.hold_samples("prbs.hold", p.hold)?;
+        let seed = p.seed.unwrap_or(self.simulation.seed);
+        let mut spec = PrbsSpec::new(p.amplitude, hold, seed)
+            .and_then(|s| s.with_order(p.order))
+            .map_err(|e| self.error_at("prbs", e.to_string()))?;
+        if p.start > 0.0 || p.end.is_some() {
+            let ts = self.simulation.sample_time;
+            let end = p.end.map_or(u64::MAX, |e| first_sample_at(e, ts));
+            spec = spec
+                .with_window(first_sample_at(p.start, ts), end)
+                .map_err(|_| {
+                    self.error_at(
+                        "prbs.end",
+                        "the window from `start` to `end` holds no sample of `simulation.sample_time`",
+                    )
+                })?;
+        }
+        Ok(Some(spec))
+    }
+
+    /// The identification pre-run's PRBS, in samples of `simulation.sample_time`.
+    ///
+    /// # Errors
+    ///
+    /// A [`ScenarioError`] at `identification.hold` for a hold that is not a
+    /// whole number of samples.
+    pub(crate) fn identification_prbs(
+        &self,
+        id: &IdentificationSection,
+    ) -> Result<PrbsSpec, ScenarioError> {
+        let hold = self.hold_samples("identification.hold", id.hold)?;
+        PrbsSpec::new(id.amplitude, hold, self.simulation.seed)
+            .and_then(|p| p.with_order(id.order))
+            .map_err(|e| self.error_at("identification", e.to_string()))
+    }
+
+    /// A hold of the file (s) in samples of `simulation.sample_time`: the one
+    /// conversion of a PRBS hold from seconds.
+    fn hold_samples(&self, key: &str, hold: f64) -> Result<u32, ScenarioError> {
+        let ts = self.simulation.sample_time;
+        let n = hold / ts;
+        let m = n.round();
+        if m >= 1.0 && m <= f64::from(u32::MAX) && (n - m).abs() <= 1e-9 * m {
+            return Ok(m as u32);
+        }
+        Err(self.error_at(
+            key,
+            format!(
+                "{hold} s is not a whole number of samples of `simulation.sample_time` \
+                 ({ts} s): it is {n:.3} samples"
+            ),
+        ))
+    }
+}
+
+/// The first sample `k` whose time `k·ts` is at or after `t` (`u64::MAX` for
+/// an infinite `t`), by the runner's own expression for the time of a sample.
+fn first_sample_at(t: f64, ts: f64) -> u64 {
+    if !t.is_finite() {
+        return u64::MAX;
+    }
+    let mut k = (t / ts).ceil().max(0.0) as u64;
+    while k > 0 && (k - 1) as f64 * ts >= t {
+        k -= 1;
+    }
+    while (k as f64) * ts < t {
+        k += 1;
+    }
+    k
 }

@@ -564,13 +564,14 @@ impl Default for NoiseSection {
 }
 
 /// `[prbs]`: a PRBS added to the input during the run. The file gives times
-/// in seconds; they become samples of `simulation.sample_time` when the run
-/// is built.
+/// in seconds; they become samples of `simulation.sample_time` (the unit of
+/// [`PrbsSpec`](crate::PrbsSpec)): the hold must be a whole number of
+/// samples, checked when the file is read.
 #[derive(Debug, Clone, PartialEq)]
 pub struct PrbsSection {
     /// `amplitude` (5), input unit.
     pub amplitude: f64,
-    /// `hold`, s (0.05).
+    /// `hold`, s (0.05): a whole number of samples.
     pub hold: f64,
     /// `order` (11): period 2^order − 1 holds.
     pub order: u32,
@@ -603,7 +604,7 @@ pub struct IdentificationSection {
     pub duration: f64,
     /// `amplitude` (5), input unit.
     pub amplitude: f64,
-    /// `hold`, s (0.05).
+    /// `hold`, s (0.05): a whole number of samples.
     pub hold: f64,
     /// `order` (11).
     pub order: u32,

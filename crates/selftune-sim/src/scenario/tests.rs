@@ -1,4 +1,5 @@
 use super::*;
+use crate::PrbsSpec;
 
 const SEED_CASE: &str = r#"
 [simulation]
@@ -218,4 +219,87 @@ fn a_pi_needs_its_gains() {
     let e = err("[plant]\nmodel = \"dwig\"\n[controller]\nkind = \"pi\"\nkp = 1.0\n");
     assert_eq!((e.line, e.key.as_str()), (4, "controller.kind"));
     assert_eq!(e.message, "a PI needs `controller.ti`");
+}
+
+/// An open-loop DWIG scenario with a `[prbs]` section.
+fn with_prbs(ts: f64, prbs: &str) -> String {
+    format!(
+        "[simulation]\nduration = 20.0\nsample_time = {ts:?}\n[plant]\nmodel = \"dwig\"\n\
+         [controller]\nkind = \"open-loop\"\n[prbs]\n{prbs}"
+    )
+}
+
+#[test]
+fn a_prbs_hold_must_be_a_whole_number_of_samples() {
+    let e = err(&with_prbs(0.02, "amplitude = 1.0\nhold = 0.05\n"));
+    assert_eq!((e.key.as_str(), e.line), ("prbs.hold", 10));
+    assert!(
+        e.message
+            .contains("0.05 s is not a whole number of samples"),
+        "{e}"
+    );
+    assert!(e.message.contains("(0.02 s): it is 2.500 samples"), "{e}");
+    assert!(err(&with_prbs(0.02, "hold = 0.01\n"))
+        .message
+        .contains("0.500 samples"));
+    // the identification pre-run's default hold (0.05 s) too
+    let src = "[simulation]\nsample_time = 0.02\n[plant]\nmodel = \"dwig\"\n\
+               [controller]\nkind = \"open-loop\"\n[identification]\nduration = 1.0\n";
+    assert_eq!(err(src).key, "identification.hold");
+    let s = Scenario::from_toml(&with_prbs(0.02, "hold = 0.06\n")).unwrap();
+    assert_eq!(s.prbs_spec().unwrap().unwrap().hold(), 3);
+    // a window between two samples holds none
+    let e = err(&with_prbs(0.1, "hold = 0.1\nstart = 1.01\nend = 1.09\n"));
+    assert_eq!(e.key, "prbs.end");
+}
+
+/// The PRBS counts in samples; it switches where the former time-based
+/// clock did: active while `start ≤ k·Ts < end`, level
+/// `⌊(k·Ts − start)/hold + 10⁻⁹⌋` of the sequence.
+#[test]
+fn the_prbs_in_samples_switches_where_the_time_based_clock_did() {
+    let cases: [(f64, f64, f64, Option<f64>); 8] = [
+        (0.01, 0.05, 0.0, None),
+        (0.005, 0.05, 0.0, None),
+        (0.1, 0.1, 0.0, Some(12.0)),
+        (0.02, 0.02, 0.0, Some(0.5)),
+        (0.01, 0.03, 0.25, Some(7.3)),
+        (0.01, 0.05, 0.005, Some(3.0)),
+        (0.001, 0.007, 0.0123, None),
+        (0.1, 0.3, 0.7, Some(19.95)),
+    ];
+    for (ts, hold, start, end) in cases {
+        let end_key = end.map_or(String::new(), |e| format!("end = {e:?}\n"));
+        let src = with_prbs(
+            ts,
+            &format!("amplitude = 1.0\nhold = {hold:?}\nstart = {start:?}\n{end_key}seed = 5\n"),
+        );
+        let s = Scenario::from_toml(&src).unwrap();
+        let spec = s.prbs_spec().unwrap().unwrap();
+        let n = (20.0 / ts) as u64;
+        // the sequence's levels, one per sample
+        let mut levels = PrbsSpec::new(1.0, 1, 5).unwrap().generator();
+        let levels: Vec<f64> = (0..n).map(|j| levels.value(j)).collect();
+        let mut g = spec.generator();
+        let (mut active, mut switches, mut last) = (0, 0, 0.0);
+        for k in 0..n {
+            let t = k as f64 * ts;
+            let end = end.unwrap_or(f64::INFINITY);
+            let expected = if t >= start && t < end {
+                levels[((t - start) / hold + 1e-9).floor() as usize]
+            } else {
+                0.0
+            };
+            let v = g.value(k);
+            assert_eq!(v, expected, "ts {ts}, hold {hold}, sample {k}");
+            active += usize::from(v != 0.0);
+            switches += usize::from(v != 0.0 && last != 0.0 && v != last);
+            last = v;
+        }
+        // not vacuous: each case runs the sequence through many switches
+        assert!(
+            active >= 25 && switches >= 5,
+            "ts {ts}: {active} active, {switches} switches"
+        );
+    }
 }
