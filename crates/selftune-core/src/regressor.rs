@@ -313,6 +313,24 @@ mod tests {
     }
 
     #[test]
+    fn every_buffer_length_keeps_the_latest_values_in_order() {
+        // the fixed-size shifts (1 to 16 values) and the general one (17 on)
+        let (mut ys, mut us) = ([0.0f64; 18], [0.0f64; 1]);
+        for len in 1..=18 {
+            let o = ArxOrders::new(len, 1, 1).unwrap();
+            let mut r = ArxRegressor::from_buffers(o, &mut ys[..len], &mut us[..]).unwrap();
+            for t in 1..=40 {
+                r.push_output(f64::from(t));
+                r.push_input(-f64::from(t));
+            }
+            for (k, &y) in r.outputs().iter().enumerate() {
+                assert_eq!(y, (40 - k) as f64, "length {len}, lag {k}");
+            }
+            assert_eq!((r.outputs().len(), r.inputs()), (len, &[-40.0][..]));
+        }
+    }
+
+    #[test]
     fn deviation_variables_subtract_the_operating_point() {
         let o = ArxOrders::new(1, 1, 1).unwrap();
         let mut r = ArxRegressor::<f64, [f64; 2]>::fixed(o)
