@@ -263,13 +263,31 @@ impl<T: Scalar, B: AsRef<[T]> + AsMut<[T]>> ArxRegressor<T, B> {
 }
 
 /// Shifts `buf` one place towards the past and writes `v` as the latest value;
-/// returns the saturated push count.
+/// returns the saturated push count. Buffers of 1 to 16 values shift as
+/// fixed-size arrays (a few register moves, no `memmove` call).
 #[inline]
 fn push_front<T: Copy>(buf: &mut [T], v: T, filled: usize) -> usize {
     let n = buf.len();
-    buf.copy_within(..n - 1, 1);
-    buf[0] = v;
+    crate::kernel::dispatch!(n, shift_fixed, shift, (buf, v));
     (filled + 1).min(n)
+}
+
+#[inline(always)]
+fn shift_fixed<T: Copy, const N: usize>(buf: &mut [T], v: T) {
+    match <&mut [T; N]>::try_from(&mut *buf) {
+        Ok(b) => {
+            b.copy_within(..N - 1, 1);
+            b[0] = v;
+        }
+        Err(_) => shift(buf, v),
+    }
+}
+
+fn shift<T: Copy>(buf: &mut [T], v: T) {
+    if let Some(last) = buf.len().checked_sub(1) {
+        buf.copy_within(..last, 1);
+        buf[0] = v;
+    }
 }
 
 #[cfg(test)]
@@ -292,6 +310,24 @@ mod tests {
         r.differenced_regressor(&mut phi);
         // −(y5 − y4), −(y4 − y3), then the inputs as stored
         assert_eq!(phi, [-1.0, -1.0, 40.0, 30.0, 1.0]);
+    }
+
+    #[test]
+    fn every_buffer_length_keeps_the_latest_values_in_order() {
+        // the fixed-size shifts (1 to 16 values) and the general one (17 on)
+        let (mut ys, mut us) = ([0.0f64; 18], [0.0f64; 1]);
+        for len in 1..=18 {
+            let o = ArxOrders::new(len, 1, 1).unwrap();
+            let mut r = ArxRegressor::from_buffers(o, &mut ys[..len], &mut us[..]).unwrap();
+            for t in 1..=40 {
+                r.push_output(f64::from(t));
+                r.push_input(-f64::from(t));
+            }
+            for (k, &y) in r.outputs().iter().enumerate() {
+                assert_eq!(y, (40 - k) as f64, "length {len}, lag {k}");
+            }
+            assert_eq!((r.outputs().len(), r.inputs()), (len, &[-40.0][..]));
+        }
     }
 
     #[test]
