@@ -20,9 +20,26 @@
 //!   (LINPACK `dchdd`): solve `R_tᵀ a = φ_old`, then `n` rotations that zero
 //!   `a` against `√(1 − ‖a‖²)`. It fails exactly when `‖a‖ ≥ 1`, i.e. when the
 //!   downdated matrix is not positive definite in floating point;
-//! - forms `R_t⁻¹`, the bound `c_t = tr(M_t) · tr(M_t⁻¹) = ‖R_t‖_F² ‖R_t⁻¹‖_F²`
-//!   with `κ₂(M_t) ≤ c_t ≤ n² κ₂(M_t)`, and back-substitutes `θ̂_t` unless the
-//!   estimate is held.
+//! - estimates the condition of `M_t` in `O(n²)` (below), and back-substitutes
+//!   `θ̂_t` unless the estimate is held.
+//!
+//! **The condition estimate.** `R_t⁻¹` is never formed. The estimator keeps a
+//! unit probe vector `v` and does one step of inverse iteration per sample,
+//! warm-started from the last sample's vector: two triangular solves give
+//! `x = M_t⁻¹ v` (`O(n²)`), then `μ_t = ‖x‖` and `v ← x/‖x‖`. For a unit `v`,
+//! `μ_t ≤ λ_max(M_t⁻¹)` always, and while the window changes slowly the probe
+//! converges to the direction of least excitation, so `μ_t → λ_max(M_t⁻¹)`
+//! geometrically (ratio `λ₂/λ₁` of `M_t⁻¹` per sample; fast exactly when the
+//! window goes ill-conditioned, where the gap is large). The test quantity is
+//!
+//! ```text
+//! ĉ_t = n · tr(M_t) · μ_t,      tr(M_t) = ‖R_t‖_F²,
+//! ```
+//!
+//! which once `μ_t` has converged lies between `tr(M_t)·tr(M_t⁻¹)` (≥ κ₂(M_t))
+//! and `n²κ₂(M_t)` — the range the threshold is documented in. It is never
+//! above `n·tr(M_t)·λ_max(M_t⁻¹) ≤ n²κ₂(M_t)`; the tests measure how close
+//! it stays to `tr(M_t)·tr(M_t⁻¹)` (`crates/selftune-rls/tests/window.rs`).
 //!
 //! The factor is re-factorized from the stored window (`O(L n²)`, no
 //! allocation) when the downdate fails, when a held stretch ends, and every
@@ -113,8 +130,10 @@ impl<T: Scalar> WindowRlsBuilder<T> {
         self
     }
 
-    /// The bound on `tr(M)·tr(M⁻¹)` (which lies between `κ₂(M)` and
-    /// `n²κ₂(M)`) above which the estimate is held. Default
+    /// The bound on the condition estimate `ĉ = n·tr(M)·μ` (see the
+    /// [module docs](crate::window): `μ` is a warm-started inverse-iteration
+    /// estimate of `λ_max(M⁻¹)`, so `ĉ` lies between `tr(M)·tr(M⁻¹) ≥ κ₂(M)`
+    /// and `n²κ₂(M)` once converged) above which the estimate is held. Default
     /// `min(`[`WINDOW_CONDITION_LIMIT`](defaults::WINDOW_CONDITION_LIMIT)`,
     /// 1/(`[`WINDOW_ROUNDING_MARGIN`](defaults::WINDOW_ROUNDING_MARGIN)` · ε))`
     /// with `ε` the scalar's machine epsilon: 10¹⁰ in `f64`, about 8.4·10⁴ in
@@ -238,7 +257,8 @@ impl<T: Scalar> WindowRlsBuilder<T> {
             theta: theta0,
             r: r0,
             z: z0,
-            rinv: vec![T::zero(); n * n],
+            probe: vec![T::zero(); n],
+            inv_diag: vec![T::zero(); n],
             phis,
             ys,
             head: 0,
@@ -314,8 +334,11 @@ pub struct WindowRls<T: Scalar = f64> {
     r: Vec<T>,
     /// `z` with `θ̂ = R⁻¹ z`.
     z: Vec<T>,
-    /// `R⁻¹` of the last step (upper triangular, column-major).
-    rinv: Vec<T>,
+    /// The unit probe vector of the inverse iteration (the estimated
+    /// direction of least excitation).
+    probe: Vec<T>,
+    /// `1/R_kk` of the current factor.
+    inv_diag: Vec<T>,
     /// The window's regressors, one row of `n` per slot.
     phis: Vec<T>,
     /// The window's outputs.
@@ -362,8 +385,8 @@ impl<T: Scalar> WindowRls<T> {
         self.config.threshold
     }
 
-    /// `tr(M)·tr(M⁻¹)` of the current window (infinite if `M` is singular):
-    /// an upper bound on `κ₂(M)`, at most `n²` times it.
+    /// The condition estimate `ĉ = n·tr(M)·μ` of the current window (infinite
+    /// if `M` is singular); see the [module docs](crate::window).
     pub fn condition_bound(&self) -> T {
         self.condition
     }
@@ -415,20 +438,61 @@ impl<T: Scalar> WindowRls<T> {
         self.refactorizations += 1;
     }
 
-    /// Forms `R⁻¹` and the condition bound.
+    /// The condition estimate `ĉ = n·tr(M)·μ`: one warm-started step of
+    /// inverse iteration on `M = RᵀR` (two triangular solves, `O(n²)`).
+    /// Also refreshes `inv_diag`.
     fn condition(&mut self) -> T {
         let n = self.theta.len();
         let tr_m = self.r.iter().fold(T::zero(), |a, &v| a + v * v);
-        if (0..n).any(|k| self.r[k * n + k] == T::zero()) {
+        for k in 0..n {
+            let d = self.r[k * n + k];
+            if d == T::zero() {
+                return T::infinity();
+            }
+            self.inv_diag[k] = T::one() / d;
+        }
+        // Rᵀ u = v (forward), then R x = u (backward), in `s`
+        let x = &mut self.s;
+        for j in 0..n {
+            let col = &self.r[j * n..(j + 1) * n];
+            let v = self.probe[j] - dot(&col[..j], &x[..j]);
+            x[j] = v * self.inv_diag[j];
+        }
+        back_substitute(n, &self.r, &self.inv_diag, x);
+        let norm2 = x.iter().fold(T::zero(), |a, &v| a + v * v);
+        let mu = norm2.sqrt();
+        if !(mu.is_finite() && mu > T::zero()) {
+            reset_probe(&mut self.probe);
             return T::infinity();
         }
-        invert_upper(n, &self.r, &mut self.rinv);
-        let tr_p = self.rinv.iter().fold(T::zero(), |a, &v| a + v * v);
-        let c = tr_m * tr_p;
+        let inv = T::one() / mu;
+        for (p, &v) in self.probe.iter_mut().zip(x.iter()) {
+            *p = v * inv;
+        }
+        let c = from_f64::<T>(n as f64) * tr_m * mu;
         if c.is_finite() {
             c
         } else {
             T::infinity()
+        }
+    }
+}
+
+/// The probe's starting direction, `(1, …, 1)/√n`.
+fn reset_probe<T: Scalar>(probe: &mut [T]) {
+    let v = T::one() / from_f64::<T>(probe.len() as f64).sqrt();
+    probe.fill(v);
+}
+
+/// Solves `R x = b` in place (`R` upper triangular, column-major, with
+/// `inv_diag = 1/diag(R)`), column-oriented.
+fn back_substitute<T: Scalar>(n: usize, r: &[T], inv_diag: &[T], x: &mut [T]) {
+    for k in (0..n).rev() {
+        let rk = &r[k * n..(k + 1) * n];
+        let t = x[k] * inv_diag[k];
+        x[k] = t;
+        for (xi, &ri) in x[..k].iter_mut().zip(&rk[..k]) {
+            *xi = *xi - ri * t;
         }
     }
 }
@@ -626,17 +690,11 @@ impl<T: Scalar> Estimator<T> for WindowRls<T> {
         if cond <= self.config.threshold {
             self.held = false;
             self.fitted = true;
-            // θ̂ = R⁻¹ z by back substitution, column-oriented
+            // θ̂ = R⁻¹ z by back substitution (`inv_diag` is fresh: the
+            // condition estimate just ran on this factor)
             let mut sol = core::mem::take(&mut self.old);
             sol.copy_from_slice(&self.z);
-            for k in (0..n).rev() {
-                let rk = &self.r[k * n..(k + 1) * n];
-                let t = sol[k] / rk[k];
-                sol[k] = t;
-                for (si, &ri) in sol[..k].iter_mut().zip(&rk[..k]) {
-                    *si = *si - ri * t;
-                }
-            }
+            back_substitute(n, &self.r, &self.inv_diag, &mut sol);
             for (t, &v) in self.theta.iter_mut().zip(&sol) {
                 let d = v - *t;
                 step2 = step2 + d * d;
@@ -653,11 +711,8 @@ impl<T: Scalar> Estimator<T> for WindowRls<T> {
         d.a_priori_error = eps;
         d.a_posteriori_error = y - dot(&self.theta, phi);
         d.delta_theta_norm = step2.sqrt();
-        d.trace_p = if cond.is_finite() {
-            Some(self.rinv.iter().fold(T::zero(), |a, &v| a + v * v))
-        } else {
-            None
-        };
+        // tr(M⁻¹) would need R⁻¹ (O(n³)); `covariance` forms M⁻¹ on demand
+        d.trace_p = None;
         d.excitation = None;
         d.forgetting_factor = None;
         d.flags = flags;
@@ -683,17 +738,14 @@ impl<T: Scalar> Estimator<T> for WindowRls<T> {
         self.refactorizations = 0;
         self.fitted = false;
         self.adapting = true;
+        reset_probe(&mut self.probe);
         self.condition = if self.config.has_prior {
             self.condition()
         } else {
             T::infinity()
         };
         self.held = true;
-        let mut d = Diagnostics::new();
-        if self.condition.is_finite() {
-            d.trace_p = Some(self.rinv.iter().fold(T::zero(), |a, &v| a + v * v));
-        }
-        self.diag = d;
+        self.diag = Diagnostics::new();
     }
 
     fn diagnostics(&self) -> Diagnostics<T> {
@@ -703,8 +755,9 @@ impl<T: Scalar> Estimator<T> for WindowRls<T> {
 
 impl<T: Scalar> Covariance<T> for WindowRls<T> {
     /// `M⁻¹ = R⁻¹R⁻ᵀ` of the current window (the unscaled covariance:
-    /// multiply by the noise variance for the parameter covariance), row-major.
-    /// Filled with `+∞` while `M` is singular.
+    /// multiply by the noise variance for the parameter covariance), row-major;
+    /// formed on demand (`O(n³)`, no allocation). Filled with `+∞` while `M`
+    /// is singular.
     ///
     /// # Panics
     ///
@@ -716,16 +769,19 @@ impl<T: Scalar> Covariance<T> for WindowRls<T> {
             out.fill(T::infinity());
             return;
         }
+        // R⁻¹ into `out` (column-major, upper), then P = R⁻¹R⁻ᵀ in place:
+        // P_ij (i ≤ j) needs (R⁻¹)_ik, (R⁻¹)_jk for k ≥ j only, so computing
+        // row i left to right may overwrite (R⁻¹)_ij with P_ij, and P_ji goes
+        // to the (zero) lower triangle
+        invert_upper(n, &self.r, out);
         for i in 0..n {
             for j in i..n {
-                // P_ij = Σ_{k ≥ j} (R⁻¹)_ik (R⁻¹)_jk
                 let mut s = T::zero();
                 for k in j..n {
-                    let col = &self.rinv[k * n..(k + 1) * n];
-                    s = s + col[i] * col[j];
+                    s = s + out[k * n + i] * out[k * n + j];
                 }
-                out[i * n + j] = s;
                 out[j * n + i] = s;
+                out[i * n + j] = s;
             }
         }
     }

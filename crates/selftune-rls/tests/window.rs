@@ -537,3 +537,67 @@ fn rejected_samples_leave_the_state_unchanged() {
     assert!(b.diagnostics().flags.contains(EstimatorFlags::FROZEN));
     assert_eq!((b.window_fill(), b.parameters()), (fill, &theta[..]));
 }
+
+/// The `O(n²)` condition estimate `ĉ = n·tr(M)·μ` (warm-started inverse
+/// iteration, see the module docs) against the exact quantities from faer's
+/// eigenvalues of `M = ΦᵀΦ`: never above `n²κ₂(M)` (a theorem: `μ ≤
+/// λ_max(M⁻¹)`), and once converged not below the former bound
+/// `tr(M)·tr(M⁻¹) ≥ κ₂(M)`, on the n = 9 ARX run and through a constant-input
+/// stretch where the window goes singular.
+#[test]
+fn condition_estimate_tracks_the_exact_bound() {
+    let (na, nb, l) = (4usize, 5usize, 60usize);
+    let n = na + nb;
+    let a = [-1.2, 0.5, 0.1, -0.05];
+    let b = [0.3, 0.2, -0.1, 0.05, 0.02];
+    let mut rng = ChaCha8Rng::seed_from_u64(33);
+    let mut est = WindowRls::builder(n).window_length(l).build().unwrap();
+    let (mut yh, mut uh) = (vec![0.0; na], vec![0.0; nb]);
+    let (mut lo, mut hi) = (f64::INFINITY, 0.0_f64);
+    let mut checked = 0;
+    for t in 0..3_000 {
+        // excited, but constant input over 1000..1300 (the window degenerates)
+        let flip = !(1000..1300).contains(&t) && rng.random_bool(0.3);
+        let u = if flip { -uh[0] } else { uh[0] } + 0.0;
+        let u = if u == 0.0 { 1.0 } else { u };
+        uh.rotate_right(1);
+        uh[0] = u;
+        let phi: Vec<f64> = yh.iter().map(|v| -v).chain(uh.iter().copied()).collect();
+        let y = -a.iter().zip(&yh).map(|(p, q)| p * q).sum::<f64>()
+            + b.iter().zip(&uh).map(|(p, q)| p * q).sum::<f64>()
+            + 0.01 * rng.random_range(-1.0..1.0);
+        est.update(&phi, y).unwrap();
+        yh.rotate_right(1);
+        yh[0] = y;
+        if t < l || t % 5 != 0 {
+            continue;
+        }
+        let (phis, _) = window_of(&est);
+        let m = Mat::<f64>::from_fn(n, n, |i, j| phis.iter().map(|r| r[i] * r[j]).sum());
+        let ev = m.self_adjoint_eigenvalues(faer::Side::Lower).unwrap();
+        let (emin, emax) = (ev[0], ev[n - 1]);
+        if emin <= 1e-300 {
+            assert!(est.condition_bound() > est.condition_threshold(), "t = {t}");
+            continue;
+        }
+        let kappa = emax / emin;
+        if kappa > 1e12 {
+            // beyond the threshold by a wide margin: only the decision matters
+            assert!(est.condition_bound() > est.condition_threshold(), "t = {t}");
+            continue;
+        }
+        let tr: f64 = ev.iter().sum();
+        let tr_inv: f64 = ev.iter().map(|e| 1.0 / e).sum();
+        let exact = tr * tr_inv;
+        let c = est.condition_bound();
+        let nn = (n * n) as f64;
+        assert!(c <= nn * kappa * (1.0 + 1e-6), "t = {t}: ĉ = {c:e} > n²κ = {:e}", nn * kappa);
+        let r = c / exact;
+        lo = lo.min(r);
+        hi = hi.max(r);
+        checked += 1;
+    }
+    println!("ĉ / (tr(M)·tr(M⁻¹)) over {checked} windows: {lo:.3} … {hi:.3}");
+    assert!(checked > 400);
+    assert!(lo >= 1.0, "the estimate fell to {lo} of tr(M)·tr(M⁻¹)");
+}
