@@ -33,7 +33,7 @@ use selftune_control::analysis;
 use selftune_core::{ArxOrders, ArxParameters, ArxRegressor, Estimator, OperatingPoint};
 use selftune_sim::scenario::{
     build_estimator, parameter_names, EstimatorMethod, EstimatorSection, KalmanSection,
-    NgradSection, Prior, RlsSection, UdSection,
+    NgradSection, Prior, RlsSection, UdSection, WindowSection,
 };
 
 /// The identification method.
@@ -47,6 +47,8 @@ pub enum Method {
     Kalman,
     /// Normalized gradient.
     Ngrad,
+    /// Finite-history least squares over the last `--window-length` samples.
+    Window,
     /// Batch least squares (one fit on all complete rows).
     Batch,
 }
@@ -79,7 +81,8 @@ pub struct IdentifyArgs {
     /// The forgetting factor λ ∈ (0, 1] (rls, ud); default 1.
     #[arg(long)]
     pub forgetting_factor: Option<f64>,
-    /// P₀ = α·I (rls, ud, kalman); default 1e4.
+    /// P₀ = α·I (rls, ud, kalman); default 1e4. For window: a fixed
+    /// regularizing prior P₀ = α·I (default none).
     #[arg(long)]
     pub p0: Option<f64>,
     /// The parameters' random-walk variance R1 (kalman); default 0.1.
@@ -94,6 +97,10 @@ pub struct IdentifyArgs {
     /// The normalization bias (ngrad); default f64::EPSILON.
     #[arg(long)]
     pub normalization_bias: Option<f64>,
+    /// The window length L in samples, at least the number of parameters + 1
+    /// (window); default 200.
+    #[arg(long)]
+    pub window_length: Option<usize>,
     /// Add a constant term `bias` to the model.
     #[arg(long)]
     pub constant: bool,
@@ -291,6 +298,9 @@ pub fn identify(
     let mut phi = vec![0.0; n];
     let mut theta = Vec::with_capacity(y.len());
     let mut error = Vec::with_capacity(y.len());
+    if args.window_length.is_some() && args.method != Method::Window {
+        bail!("--window-length applies only to --method window");
+    }
     if args.method == Method::Batch {
         let fit = selftune_rls::batch::fit_arx(orders, u, y, OperatingPoint::absolute())
             .map_err(|e| anyhow!("batch least squares: {e}"))?;
@@ -322,6 +332,11 @@ pub fn identify(
         Method::Ngrad => EstimatorMethod::Ngrad(NgradSection {
             gain: args.gain,
             normalization_bias: args.normalization_bias,
+        }),
+        Method::Window => EstimatorMethod::Window(WindowSection {
+            window_length: args.window_length,
+            p0: args.p0,
+            condition_threshold: None,
         }),
         Method::Batch => unreachable!("handled above"),
     };

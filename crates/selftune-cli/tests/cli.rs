@@ -475,3 +475,39 @@ fn help_is_available_everywhere() {
         assert!(String::from_utf8_lossy(&o.stdout).contains("Usage"));
     }
 }
+
+/// `identify --method window --window-length L`: noise-free data, so the
+/// window's fit is exact once the window holds `n` independent rows; a window
+/// shorter than `n + 1` and `--window-length` with another method are refused.
+#[test]
+fn identify_by_a_finite_window() {
+    let dir = temp("identify-window");
+    let data = arx_csv(&dir);
+    let out = dir.join("window.csv");
+    let run = |extra: &[&str], out: &Path| {
+        bin()
+            .args(["identify", "--na", "1", "--nb", "2", "--nk", "1"])
+            .args(extra)
+            .arg("--data")
+            .arg(&data)
+            .arg("--out")
+            .arg(out)
+            .output()
+            .unwrap()
+    };
+    let o = run(&["--method", "window", "--window-length", "30"], &out);
+    assert!(o.status.success(), "{}", stderr(&o));
+    let text = std::fs::read_to_string(&out).unwrap();
+    assert!(text.starts_with("k,a1,b0,b1,error\n"));
+    let row = last_row(&out);
+    for (got, want) in row[1..4].iter().zip([-0.8, 0.5, 0.2]) {
+        assert!((got - want).abs() < 1e-10, "{got} vs {want}");
+    }
+    let o = run(&["--method", "window", "--window-length", "3"], &out);
+    assert!(!o.status.success());
+    let err = stderr(&o);
+    assert!(err.contains("window") && err.contains('4'), "{err}");
+    let o = run(&["--method", "rls", "--window-length", "30"], &out);
+    assert!(!o.status.success());
+    assert!(stderr(&o).contains("--window-length"), "{}", stderr(&o));
+}

@@ -15,7 +15,7 @@ use selftune_core::{
 };
 use selftune_rls::{
     defaults, BuildError, CovarianceUpdate, Forgetting, KalmanEstimator, NormalizedGradient, Rls,
-    RlsError, UdRls,
+    RlsError, UdRls, WindowRls,
 };
 
 use super::{
@@ -36,11 +36,13 @@ pub enum ScenarioEstimator {
     Kalman(Box<KalmanEstimator<f64>>),
     /// The normalized gradient.
     Ngrad(Box<NormalizedGradient<f64>>),
+    /// Finite-history (sliding-window) least squares.
+    Window(Box<WindowRls<f64>>),
 }
 
 macro_rules! estimator {
     ($self:expr, $e:ident => $body:expr) => {
-        super::delegate!($self, ScenarioEstimator { Rls, Ud, Kalman, Ngrad }, $e => $body)
+        super::delegate!($self, ScenarioEstimator { Rls, Ud, Kalman, Ngrad, Window }, $e => $body)
     };
 }
 
@@ -228,7 +230,8 @@ pub struct Prior {
 ///
 /// A key the section leaves out takes the library's default, from
 /// [`selftune_rls::defaults`] (the same as the estimator's builder): λ = 1,
-/// P₀ = 10⁴·I, θ₀ = 0; `kalman` R1 = 0.1·I, R2 = 1; `ngrad` γ = 1, bias = ε.
+/// P₀ = 10⁴·I, θ₀ = 0; `kalman` R1 = 0.1·I, R2 = 1; `ngrad` γ = 1, bias = ε;
+/// `window` L = 200, no prior.
 ///
 /// # Errors
 ///
@@ -311,6 +314,27 @@ pub fn build_estimator(
                 b = b.initial_parameters(t);
             }
             ScenarioEstimator::Ngrad(Box::new(b.build()?))
+        }
+        EstimatorMethod::Window(w) => {
+            let mut b = WindowRls::builder(n)
+                .window_length(w.window_length.unwrap_or(defaults::WINDOW_LENGTH));
+            if let Some(t) = theta0 {
+                b = b.initial_parameters(t);
+            }
+            // the prior is the diagonal of a P₀ matrix (WindowRls takes a
+            // diagonal prior), or `p0·I`; none by default
+            b = match (&prior.p0, w.p0) {
+                (Some(p), _) => {
+                    let diag: Vec<f64> = (0..n).map(|i| p[i * n + i]).collect();
+                    b.prior_covariance_diagonal(&diag)
+                }
+                (None, Some(a)) => b.prior_covariance_scalar(a),
+                (None, None) => b,
+            };
+            if let Some(c) = w.condition_threshold {
+                b = b.condition_threshold(c);
+            }
+            ScenarioEstimator::Window(Box::new(b.build()?))
         }
     })
 }

@@ -61,7 +61,7 @@ pub use schema::{
     EventSection, FallbackKind, FopdtSection, ForgettingKind, GmvSection, IdentificationSection,
     KalmanSection, MetricsSection, NgradSection, NoiseEntryKind, NoiseSection, PiSection,
     PlantModel, PlantSection, PrbsSection, RegulatorSection, RlsSection, SimulationSection,
-    UStarKind, UdSection, VariablesKind,
+    UStarKind, UdSection, VariablesKind, WindowSection,
 };
 
 use crate::budget::check_size;
@@ -573,6 +573,15 @@ fn read_estimator(mut t: TableReader<'_, '_>) -> Result<EstimatorSection, Scenar
         EstimatorKind::Ngrad => EstimatorMethod::Ngrad(NgradSection {
             gain: t.positive("gain")?,
             normalization_bias: t.non_negative("normalization_bias")?,
+        }),
+        EstimatorKind::Window => EstimatorMethod::Window(WindowSection {
+            window_length: t.usize_in("window_length", 2, 1_000_000)?,
+            p0: t.positive("p0")?,
+            condition_threshold: t.f64_where(
+                "condition_threshold",
+                |c| c > 1.0,
+                "must be greater than 1",
+            )?,
         }),
     };
     t.finish()?;

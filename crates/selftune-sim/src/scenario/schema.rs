@@ -383,6 +383,8 @@ choice! {
         Kalman = "kalman",
         /// `"ngrad"`: the normalized gradient.
         Ngrad = "ngrad",
+        /// `"window"`: finite-history (sliding-window) least squares.
+        Window = "window",
     }
 }
 
@@ -446,6 +448,7 @@ impl EstimatorSection {
             EstimatorMethod::Ud(_) => EstimatorKind::Ud,
             EstimatorMethod::Kalman(_) => EstimatorKind::Kalman,
             EstimatorMethod::Ngrad(_) => EstimatorKind::Ngrad,
+            EstimatorMethod::Window(_) => EstimatorKind::Window,
         }
     }
 
@@ -482,6 +485,8 @@ pub enum EstimatorMethod {
     Kalman(KalmanSection),
     /// `"ngrad"`.
     Ngrad(NgradSection),
+    /// `"window"`.
+    Window(WindowSection),
 }
 
 /// `[estimator]` with `kind = "rls"`.
@@ -530,6 +535,20 @@ pub struct NgradSection {
     pub gain: Option<f64>,
     /// `normalization_bias` ([`GRADIENT_NORMALIZATION_BIAS`](selftune_rls::defaults::GRADIENT_NORMALIZATION_BIAS)).
     pub normalization_bias: Option<f64>,
+}
+
+/// `[estimator]` with `kind = "window"`.
+#[derive(Debug, Clone, PartialEq, Default)]
+pub struct WindowSection {
+    /// `window_length` L in samples, at least n + 1 and at most 10⁶
+    /// ([`WINDOW_LENGTH`](selftune_rls::defaults::WINDOW_LENGTH)).
+    pub window_length: Option<usize>,
+    /// `p0`: a fixed regularizing prior P₀ = p0·I around `theta0`, added to the
+    /// window's information matrix (none).
+    pub p0: Option<f64>,
+    /// `condition_threshold`: the condition estimate above which the estimate
+    /// is held (the library's default).
+    pub condition_threshold: Option<f64>,
 }
 
 choice! {

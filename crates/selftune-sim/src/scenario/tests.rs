@@ -219,3 +219,51 @@ fn a_pi_needs_its_gains() {
     assert_eq!((e.line, e.key.as_str()), (4, "controller.kind"));
     assert_eq!(e.message, "a PI needs `controller.ti`");
 }
+
+/// `[estimator] kind = "window"`: its keys are read and checked, the estimator
+/// is a `WindowRls` of that length (with the optional prior), and a closed
+/// loop on a known ARX plant identifies it exactly (noise-free, PRBS-excited).
+#[test]
+fn a_window_estimator_is_read_built_and_runs() {
+    let head = "[simulation]\nduration = 20.0\nsample_time = 0.1\n\
+                [plant]\nmodel = \"arx\"\na = [-0.5]\nb = [1.0]\n\
+                [controller]\nkind = \"gmv\"\ncontrol_penalty = 0.5\nreference = 1.0\n\
+                [prbs]\namplitude = 0.5\nhold = 0.1\n";
+    let src = format!(
+        "{head}[estimator]\nkind = \"window\"\nna = 1\nnb = 1\nwindow_length = 30\n"
+    );
+    let s = Scenario::from_toml(&src).unwrap();
+    let e = s.estimator.clone().unwrap();
+    assert_eq!(e.kind(), EstimatorKind::Window);
+    let EstimatorMethod::Window(w) = &e.method else {
+        panic!("a window section")
+    };
+    assert_eq!((w.window_length, w.p0), (Some(30), None));
+    let ScenarioEstimator::Window(est) = build_estimator(&e, 2, &Prior::default()).unwrap() else {
+        panic!("a WindowRls")
+    };
+    assert_eq!(est.window_length(), 30);
+    let run = s.run().unwrap();
+    let est = &run.result.trace.estimates;
+    let last = [*est[0].last().unwrap(), *est[1].last().unwrap()];
+    assert!(
+        (last[0] + 0.5).abs() < 1e-9 && (last[1] - 1.0).abs() < 1e-9,
+        "{last:?}"
+    );
+    // a prior and a threshold are accepted; a window shorter than n + 1 is
+    // refused when the estimator is built, naming the section
+    let with_prior = format!("{src}p0 = 100.0\ncondition_threshold = 1e8\n");
+    let s = Scenario::from_toml(&with_prior).unwrap();
+    let EstimatorMethod::Window(w) = &s.estimator.as_ref().unwrap().method else {
+        panic!("a window section")
+    };
+    assert_eq!((w.p0, w.condition_threshold), (Some(100.0), Some(1e8)));
+    let short = src.replace("window_length = 30", "window_length = 2");
+    let e = Scenario::from_toml(&short).unwrap().run().unwrap_err();
+    assert_eq!(e.key, "estimator", "{e}");
+    assert!(e.message.contains("window"), "{e}");
+    let e = err(&src.replace("window_length = 30", "window_length = 1"));
+    assert_eq!(e.key, "estimator.window_length", "{e}");
+    let e = err(&format!("{src}forgetting_factor = 0.99\n"));
+    assert_eq!(e.key, "estimator.forgetting_factor", "{e}");
+}
