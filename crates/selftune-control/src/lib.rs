@@ -10,7 +10,9 @@
 //!   minimum variance) and [`PolePlacement`] (indirect RST with integral action);
 //!   [`FixedOrderGmv`] is [`Gmv`]'s one body of the law with the orders known
 //!   at compile time (a name, not a copy); the short sums are the shared
-//!   kernels of `selftune_core::kernel`.
+//!   kernels of `selftune_core::kernel`. [`Gpc`] is adaptive generalized
+//!   predictive control on the incremental (CARIMA) model, with amplitude and
+//!   rate limits solved as a small QP.
 //! - [`SelfTuningRegulator`]: any [`Estimator`](selftune_core::Estimator)
 //!   composed with any [`Design`], behind the core [`Controller`](selftune_core::Controller)
 //!   trait, with actuator and rate limits, a `b̂₀` projection, fallbacks,
@@ -44,6 +46,7 @@ pub mod design;
 pub mod doc_fixture;
 mod error;
 pub mod gmv;
+pub mod gpc;
 pub mod history;
 pub mod known;
 pub mod pi;
@@ -56,6 +59,7 @@ pub use actuator::Actuator;
 pub use design::{Action, Design, DesignInput, DesignSetup, FallbackReason};
 pub use error::{ControlConfigError, RegulatorError};
 pub use gmv::{FixedOrderGmv, Gmv, GmvBuilder, UStar};
+pub use gpc::{Gpc, GpcBuilder};
 pub use history::SignalHistory;
 pub use known::KnownModel;
 pub use pi::{Pi, PiBuilder};

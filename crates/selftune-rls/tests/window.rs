@@ -591,7 +591,11 @@ fn condition_estimate_tracks_the_exact_bound() {
         let exact = tr * tr_inv;
         let c = est.condition_bound();
         let nn = (n * n) as f64;
-        assert!(c <= nn * kappa * (1.0 + 1e-6), "t = {t}: ĉ = {c:e} > n²κ = {:e}", nn * kappa);
+        assert!(
+            c <= nn * kappa * (1.0 + 1e-6),
+            "t = {t}: ĉ = {c:e} > n²κ = {:e}",
+            nn * kappa
+        );
         let r = c / exact;
         lo = lo.min(r);
         hi = hi.max(r);

@@ -229,9 +229,7 @@ fn a_window_estimator_is_read_built_and_runs() {
                 [plant]\nmodel = \"arx\"\na = [-0.5]\nb = [1.0]\n\
                 [controller]\nkind = \"gmv\"\ncontrol_penalty = 0.5\nreference = 1.0\n\
                 [prbs]\namplitude = 0.5\nhold = 0.1\n";
-    let src = format!(
-        "{head}[estimator]\nkind = \"window\"\nna = 1\nnb = 1\nwindow_length = 30\n"
-    );
+    let src = format!("{head}[estimator]\nkind = \"window\"\nna = 1\nnb = 1\nwindow_length = 30\n");
     let s = Scenario::from_toml(&src).unwrap();
     let e = s.estimator.clone().unwrap();
     assert_eq!(e.kind(), EstimatorKind::Window);
