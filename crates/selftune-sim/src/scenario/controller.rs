@@ -6,7 +6,7 @@
 
 use selftune_control::{Action, ControlConfigError};
 use selftune_control::{
-    Actuator, B0Projection, B0Sign, Design, DesignInput, DesignSetup, FallbackPolicy, Gmv, Pi,
+    Actuator, B0Projection, B0Sign, Design, DesignInput, DesignSetup, FallbackPolicy, Gmv, Gpc, Pi,
     PolePlacement, SelfTuningRegulator, UStar, WarmUp,
 };
 use selftune_core::{
@@ -20,7 +20,7 @@ use selftune_rls::{
 
 use super::{
     B0SignKind, ControllerLaw, CovarianceForm, EstimatorMethod, EstimatorSection, FallbackKind,
-    ForgettingKind, GmvSection, RegulatorSection, Scenario, ScenarioError, UStarKind,
+    ForgettingKind, GmvSection, GpcSection, RegulatorSection, Scenario, ScenarioError, UStarKind,
     VariablesKind,
 };
 
@@ -90,11 +90,13 @@ pub enum ScenarioDesign {
     Gmv(Gmv<f64>),
     /// Indirect pole placement with integral action.
     PolePlacement(Box<PolePlacement>),
+    /// Generalized predictive control on the incremental model.
+    Gpc(Box<Gpc<f64>>),
 }
 
 macro_rules! design {
     ($self:expr, $d:ident => $e:expr) => {
-        super::delegate!($self, ScenarioDesign { Gmv, PolePlacement }, $d => $e)
+        super::delegate!($self, ScenarioDesign { Gmv, PolePlacement, Gpc }, $d => $e)
     };
 }
 
@@ -413,6 +415,7 @@ pub(crate) fn build_controller(
             let law = b.build().map_err(|err| control_error(s, err))?;
             (ScenarioDesign::PolePlacement(Box::new(law)), regulator)
         }
+        ControllerLaw::Gpc { law, regulator } => (gpc(s, law, start)?, regulator),
         ControllerLaw::OpenLoop { .. } => {
             return Err(s.error_at("controller.kind", "an open loop has no controller"))
         }
@@ -449,6 +452,29 @@ fn gmv(s: &Scenario, law: &GmvSection, start: Start) -> Result<ScenarioDesign, S
         .build()
         .map_err(|err| control_error(s, err))?;
     Ok(ScenarioDesign::Gmv(law))
+}
+
+/// The GPC law of `[controller]`: its horizons and move penalty, the
+/// reference trajectory's time constant converted to samples, and the
+/// actuator's limits (`rate_limit` per second → per sample) as its QP
+/// constraints, integrated from the initial input.
+fn gpc(s: &Scenario, law: &GpcSection, start: Start) -> Result<ScenarioDesign, ScenarioError> {
+    let mut b = Gpc::builder()
+        .horizons(law.n1.unwrap_or(1), law.n2.unwrap_or(10))
+        .control_horizon(law.nu.unwrap_or(1))
+        .move_penalty(law.move_penalty.unwrap_or(0.0))
+        .initial_input_level(start.u0);
+    if let Some(tau) = law.reference_time_constant {
+        b = b.reference_time_constant(tau / start.sample_time);
+    }
+    if let Some((lo, hi)) = start.limits {
+        b = b.input_limits(lo, hi);
+    }
+    if let Some(rate) = s.controller.rate_limit {
+        b = b.rate_limit(rate * start.sample_time);
+    }
+    let law = b.build().map_err(|err| control_error(s, err))?;
+    Ok(ScenarioDesign::Gpc(Box::new(law)))
 }
 
 type RegulatorBuilder =

@@ -58,10 +58,10 @@ pub use reader::{Choice, ScenarioError};
 pub use schema::{
     ArxSection, B0SignKind, ControllerKind, ControllerLaw, ControllerSection, CovarianceForm,
     DcMotorSection, DwigSection, DwigSensor, EstimatorKind, EstimatorMethod, EstimatorSection,
-    EventSection, FallbackKind, FopdtSection, ForgettingKind, GmvSection, IdentificationSection,
-    KalmanSection, MetricsSection, NgradSection, NoiseEntryKind, NoiseSection, PiSection,
-    PlantModel, PlantSection, PrbsSection, RegulatorSection, RlsSection, SimulationSection,
-    UStarKind, UdSection, VariablesKind, WindowSection,
+    EventSection, FallbackKind, FopdtSection, ForgettingKind, GmvSection, GpcSection,
+    IdentificationSection, KalmanSection, MetricsSection, NgradSection, NoiseEntryKind,
+    NoiseSection, PiSection, PlantModel, PlantSection, PrbsSection, RegulatorSection, RlsSection,
+    SimulationSection, UStarKind, UdSection, VariablesKind, WindowSection,
 };
 
 use crate::budget::check_size;
@@ -501,6 +501,16 @@ fn read_controller(mut t: TableReader<'_, '_>) -> Result<ControllerSection, Scen
                 regulator: read_regulator(&mut t)?,
             }
         }
+        ControllerKind::Gpc => ControllerLaw::Gpc {
+            law: GpcSection {
+                n1: t.usize_in("n1", 1, 1000)?,
+                n2: t.usize_in("n2", 1, 1000)?,
+                nu: t.usize_in("nu", 1, 32)?,
+                move_penalty: t.non_negative("move_penalty")?,
+                reference_time_constant: t.positive("reference_time_constant")?,
+            },
+            regulator: read_regulator(&mut t)?,
+        },
         ControllerKind::Pi => {
             let kp = t.f64("kp")?;
             let ti = t.positive("ti")?;

@@ -177,13 +177,15 @@ choice! {
         PolePlacement = "pole-placement",
         /// `"pi"`: a fixed-gain PI.
         Pi = "pi",
+        /// `"gpc"`: generalized predictive control (needs `incremental = true`).
+        Gpc = "gpc",
     }
 }
 
 impl ControllerKind {
     /// Whether the controller is a self-tuning regulator (needs `[estimator]`).
     pub fn is_adaptive(self) -> bool {
-        matches!(self, Self::Gmv | Self::Mv | Self::PolePlacement)
+        matches!(self, Self::Gmv | Self::Mv | Self::PolePlacement | Self::Gpc)
     }
 }
 
@@ -264,6 +266,7 @@ impl ControllerSection {
             ControllerLaw::Mv { .. } => ControllerKind::Mv,
             ControllerLaw::PolePlacement { .. } => ControllerKind::PolePlacement,
             ControllerLaw::Pi(_) => ControllerKind::Pi,
+            ControllerLaw::Gpc { .. } => ControllerKind::Gpc,
         }
     }
 
@@ -272,7 +275,8 @@ impl ControllerSection {
         match &self.law {
             ControllerLaw::Gmv { regulator, .. }
             | ControllerLaw::Mv { regulator, .. }
-            | ControllerLaw::PolePlacement { regulator, .. } => Some(regulator),
+            | ControllerLaw::PolePlacement { regulator, .. }
+            | ControllerLaw::Gpc { regulator, .. } => Some(regulator),
             _ => None,
         }
     }
@@ -329,6 +333,30 @@ pub enum ControllerLaw {
     },
     /// `"pi"`.
     Pi(PiSection),
+    /// `"gpc"`.
+    Gpc {
+        /// The law's keys.
+        law: GpcSection,
+        /// The regulator's keys.
+        regulator: RegulatorSection,
+    },
+}
+
+/// The GPC law's keys of `[controller]` (`kind = "gpc"`). The law plans its
+/// moves within `controller.limits` and `controller.rate_limit` (a QP over the
+/// `nu` moves).
+#[derive(Debug, Clone, PartialEq, Default)]
+pub struct GpcSection {
+    /// `n1`: the first predicted sample in the cost (1).
+    pub n1: Option<usize>,
+    /// `n2`: the last predicted sample in the cost (10).
+    pub n2: Option<usize>,
+    /// `nu`: the number of planned moves (1).
+    pub nu: Option<usize>,
+    /// `move_penalty` λ on Δu² (0).
+    pub move_penalty: Option<f64>,
+    /// `reference_time_constant`, s: a first-order reference trajectory (none).
+    pub reference_time_constant: Option<f64>,
 }
 
 /// The GMV law's keys of `[controller]`.

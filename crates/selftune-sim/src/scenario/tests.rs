@@ -265,3 +265,47 @@ fn a_window_estimator_is_read_built_and_runs() {
     let e = err(&format!("{src}forgetting_factor = 0.99\n"));
     assert_eq!(e.key, "estimator.forgetting_factor", "{e}");
 }
+
+/// `[controller] kind = "gpc"`: the keys are read, the law runs in a
+/// self-tuning regulator with RLS on an ARX plant, the output settles on the
+/// reference with no offset and the input stays within `limits`; a
+/// non-incremental model is refused naming the controller.
+#[test]
+fn a_gpc_controller_is_read_and_runs() {
+    let src = "[simulation]\nduration = 60.0\nsample_time = 0.1\n\
+               [plant]\nmodel = \"arx\"\na = [-0.7]\nb = [0.5]\n\
+               [controller]\nkind = \"gpc\"\nn1 = 1\nn2 = 8\nnu = 3\nmove_penalty = 0.2\n\
+               reference = 2.0\nincremental = true\nlimits = [-5.0, 5.0]\nrate_limit = 20.0\n\
+               reference_time_constant = 0.3\n\
+               [estimator]\nkind = \"rls\"\nna = 1\nnb = 1\n\
+               [prbs]\namplitude = 0.2\nhold = 0.1\nend = 10.0\n";
+    let s = Scenario::from_toml(src).unwrap();
+    assert_eq!(s.controller.kind(), ControllerKind::Gpc);
+    let ControllerLaw::Gpc { law, regulator } = &s.controller.law else {
+        panic!("a GPC law")
+    };
+    assert_eq!(
+        (law.n1, law.n2, law.nu, law.move_penalty),
+        (Some(1), Some(8), Some(3), Some(0.2))
+    );
+    assert!(regulator.incremental);
+    let run = s.run().unwrap();
+    let tr = &run.result.trace;
+    let n = tr.output.len();
+    for k in n - 50..n {
+        assert!(
+            (tr.output[k] - 2.0).abs() < 1e-6,
+            "y[{k}] = {}",
+            tr.output[k]
+        );
+    }
+    assert!(tr.input.iter().all(|u| (-5.0..=5.0).contains(u)));
+    let e = Scenario::from_toml(&src.replace("incremental = true", "incremental = false"))
+        .unwrap()
+        .run()
+        .unwrap_err();
+    assert_eq!(e.key, "controller", "{e}");
+    assert!(e.message.contains("incremental"), "{e}");
+    let e = err(&src.replace("nu = 3", "nu = 0"));
+    assert_eq!(e.key, "controller.nu", "{e}");
+}
