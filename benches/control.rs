@@ -776,7 +776,164 @@ fn bench_supervisor(c: &mut Criterion) {
     g.finish();
 }
 
-criterion_group!(benches, bench_law, bench_step, bench_supervisor);
+/// GPC on the incremental model of the seed's orders (n = 9 estimated
+/// parameters: the design sees `Ā = (1 − q⁻¹)Â` of degree 5 and 5 `b`s),
+/// `N₁ = 1`, `N₂ = 10`, `N_u = 3`, `λ = 0.1`: one design step.
+mod gpc_bench {
+    pub const NA: usize = 5;
+    pub const NB: usize = 5;
+    pub const N2: usize = 10;
+    pub const NU: usize = 3;
+    pub const LAMBDA: f64 = 0.1;
+
+    /// The same algorithm as `selftune_control::Gpc` (impulse response, free
+    /// response, `GᵀG + λI`, `Gᵀ(w − f)`, 3 × 3 Cholesky), by hand over fixed
+    /// arrays, `nk = 1`, `N₁ = 1`, no constraints, no checks.
+    #[inline(never)]
+    pub fn hand_gpc(theta: &[f64; NA + NB], y: &[f64; NA + 1], v: &[f64; NB - 1], w: f64) -> f64 {
+        let (a, b) = theta.split_at(NA);
+        let mut h = [0.0; N2 + 1];
+        for k in 1..=N2 {
+            let mut s = if k - 1 < NB { b[k - 1] } else { 0.0 };
+            for i in 0..NA.min(k) {
+                s -= a[i] * h[k - 1 - i];
+            }
+            h[k] = s;
+        }
+        let mut yb = [0.0; NA + N2];
+        for i in 0..NA {
+            yb[NA - 1 - i] = y[i];
+        }
+        let mut vb = [0.0; NB - 1];
+        for i in 0..NB - 1 {
+            vb[NB - 2 - i] = v[i];
+        }
+        let mut e = [0.0; N2];
+        for j in 1..=N2 {
+            let p = NA - 1 + j;
+            let mut s = 0.0;
+            for i in 0..NA {
+                s -= a[i] * yb[p - 1 - i];
+            }
+            for m in 0..NB {
+                let q = NB - 1 + j;
+                if q >= 1 + m && q - 1 - m < NB - 1 {
+                    s += b[m] * vb[q - 1 - m];
+                }
+            }
+            yb[p] = s;
+            e[j - 1] = w - s;
+        }
+        let mut hm = [[0.0; NU]; NU];
+        let mut g = [0.0; NU];
+        for i in 0..NU {
+            for j in (1.max(i))..=N2 {
+                g[i] += h[j - i] * e[j - 1];
+            }
+            for k in 0..=i {
+                let mut s = 0.0;
+                for j in (1.max(i))..=N2 {
+                    s += h[j - i] * h[j - k];
+                }
+                hm[i][k] = s;
+                hm[k][i] = s;
+            }
+            hm[i][i] += LAMBDA;
+        }
+        let mut l = [[0.0; NU]; NU];
+        for i in 0..NU {
+            for j in 0..=i {
+                let mut s = hm[i][j];
+                for k in 0..j {
+                    s -= l[i][k] * l[j][k];
+                }
+                l[i][j] = if i == j { s.sqrt() } else { s / l[j][j] };
+            }
+        }
+        let mut x = [0.0; NU];
+        for i in 0..NU {
+            let mut s = g[i];
+            for k in 0..i {
+                s -= l[i][k] * x[k];
+            }
+            x[i] = s / l[i][i];
+        }
+        for i in (0..NU).rev() {
+            let mut s = x[i];
+            for k in i + 1..NU {
+                s -= l[k][i] * x[k];
+            }
+            x[i] = s / l[i][i];
+        }
+        x[0]
+    }
+}
+
+fn bench_gpc(c: &mut Criterion) {
+    use gpc_bench::*;
+    use selftune::control::Gpc;
+    let a = [-1.2, 0.4, -0.1, 0.02];
+    let mut theta = [0.0; NA + NB];
+    let mut prev = 1.0;
+    for i in 0..4 {
+        theta[i] = a[i] - prev;
+        prev = a[i];
+    }
+    theta[4] = -prev;
+    theta[5..].copy_from_slice(&[0.3, 0.1, 0.05, 0.02, 0.01]);
+    let y = [400.0, 399.5, 399.8, 400.2, 400.1, 399.9];
+    let v = [0.5, -0.2, 0.1, 0.0];
+    let o = ArxOrders::new(NA, NB, 1).unwrap();
+    let mut gpc = Gpc::builder()
+        .horizons(1, N2)
+        .control_horizon(NU)
+        .move_penalty(LAMBDA)
+        .build()
+        .unwrap();
+    gpc.start(&DesignSetup {
+        orders: o,
+        incremental: true,
+        operating_point: OperatingPoint::absolute(),
+        initial_input: 0.0,
+    })
+    .unwrap();
+    let x = DesignInput {
+        model: ArxParameters::new(o, &theta).unwrap(),
+        outputs: &y,
+        inputs: &v,
+        reference: 401.0,
+    };
+    let (lib, hand) = (gpc.compute(&x).input.unwrap(), hand_gpc(&theta, &y, &v, 401.0));
+    assert!((lib - hand).abs() <= 1e-9 * hand.abs().max(1.0), "{lib} vs {hand}");
+    let mut g = c.benchmark_group("gpc");
+    let mut k = 0u32;
+    g.bench_function("selftune/n9_n2_10_nu3", |bch| {
+        bch.iter(|| {
+            k = k.wrapping_add(1);
+            let x = DesignInput {
+                model: ArxParameters::new(o, black_box(&theta)).unwrap(),
+                outputs: black_box(&y),
+                inputs: black_box(&v),
+                reference: 401.0 + f64::from(k & 7) * 1e-3,
+            };
+            gpc.compute(&x).input
+        })
+    });
+    g.bench_function("hand_written/n9_n2_10_nu3", |bch| {
+        bch.iter(|| {
+            k = k.wrapping_add(1);
+            hand_gpc(
+                black_box(&theta),
+                black_box(&y),
+                black_box(&v),
+                401.0 + f64::from(k & 7) * 1e-3,
+            )
+        })
+    });
+    g.finish();
+}
+
+criterion_group!(benches, bench_law, bench_step, bench_supervisor, bench_gpc);
 
 fn main() {
     if let Ok(rounds) = std::env::var("CONTROL_BENCH_PAIRED") {

@@ -289,3 +289,51 @@ fn supervised_step_does_not_allocate() {
         "the test must exercise the switches"
     );
 }
+
+/// GPC (issue 15): the unconstrained law and the constrained one (its QP
+/// active on most samples) allocate nothing per step.
+#[test]
+fn gpc_does_not_allocate() {
+    use selftune::control::Gpc;
+    let o = ArxOrders::new(5, 5, 1).unwrap();
+    // Ā = (1 − q⁻¹)Â of the seed's Â, and its B̂
+    let theta = [-2.2, 1.6, -0.5, 0.12, -0.02, 0.3, 0.1, 0.05, 0.02, 0.01];
+    let setup = DesignSetup {
+        orders: o,
+        incremental: true,
+        operating_point: OperatingPoint::absolute(),
+        initial_input: 0.0,
+    };
+    let laws = [
+        Gpc::builder().horizons(1, 10).control_horizon(3).move_penalty(0.1),
+        Gpc::builder()
+            .horizons(1, 10)
+            .control_horizon(3)
+            .move_penalty(0.1)
+            .input_limits(400.0, 500.0)
+            .rate_limit(2.0)
+            .initial_input_level(462.0),
+    ];
+    for (i, b) in laws.into_iter().enumerate() {
+        let mut law = b.build().unwrap();
+        law.start(&setup).unwrap();
+        let y = [400.0; 6];
+        let v = [0.0; 4];
+        let (n, _) = allocations_in(|| {
+            let mut acc = 0.0;
+            for k in 0..1000 {
+                let x = DesignInput {
+                    model: ArxParameters::new(o, &theta).unwrap(),
+                    outputs: &y,
+                    inputs: &v,
+                    reference: 400.0 + (k % 7) as f64 * 3.0,
+                };
+                let du = law.compute(&x).input.unwrap();
+                law.applied(du);
+                acc += du;
+            }
+            acc
+        });
+        assert_eq!(n, 0, "GPC law {i} allocated");
+    }
+}
