@@ -817,7 +817,7 @@ mod gpc_bench {
             }
             for m in 0..NB {
                 let q = NB - 1 + j;
-                if q >= 1 + m && q - 1 - m < NB - 1 {
+                if q > m && q - 1 - m < NB - 1 {
                     s += b[m] * vb[q - 1 - m];
                 }
             }
@@ -903,8 +903,14 @@ fn bench_gpc(c: &mut Criterion) {
         inputs: &v,
         reference: 401.0,
     };
-    let (lib, hand) = (gpc.compute(&x).input.unwrap(), hand_gpc(&theta, &y, &v, 401.0));
-    assert!((lib - hand).abs() <= 1e-9 * hand.abs().max(1.0), "{lib} vs {hand}");
+    let (lib, hand) = (
+        gpc.compute(&x).input.unwrap(),
+        hand_gpc(&theta, &y, &v, 401.0),
+    );
+    assert!(
+        (lib - hand).abs() <= 1e-9 * hand.abs().max(1.0),
+        "{lib} vs {hand}"
+    );
     let mut g = c.benchmark_group("gpc");
     let mut k = 0u32;
     g.bench_function("selftune/n9_n2_10_nu3", |bch| {

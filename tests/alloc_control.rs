@@ -305,7 +305,10 @@ fn gpc_does_not_allocate() {
         initial_input: 0.0,
     };
     let laws = [
-        Gpc::builder().horizons(1, 10).control_horizon(3).move_penalty(0.1),
+        Gpc::builder()
+            .horizons(1, 10)
+            .control_horizon(3)
+            .move_penalty(0.1),
         Gpc::builder()
             .horizons(1, 10)
             .control_horizon(3)

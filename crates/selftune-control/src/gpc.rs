@@ -611,7 +611,7 @@ fn cholesky_solve<T: Scalar>(n: usize, h: &[T], l: &mut [T], g: &[T], x: &mut [T
                 s = s - l[i * n + k] * l[j * n + k];
             }
             if i == j {
-                if !(s > tiny) {
+                if s.is_nan() || s <= tiny {
                     return false;
                 }
                 l[i * n + i] = s.sqrt();

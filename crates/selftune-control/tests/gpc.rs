@@ -329,17 +329,18 @@ fn a_load_step_leaves_no_steady_offset() {
     }
 }
 
+/// A random case: orders, θ, outputs, past moves, `(N₁, N₂, N_u)`, `λ`.
+type Case = (
+    ArxOrders,
+    Vec<f64>,
+    Vec<f64>,
+    Vec<f64>,
+    (usize, usize, usize),
+    f64,
+);
+
 /// Random stable models of random orders, random histories and settings.
-fn random_case() -> impl Strategy<
-    Value = (
-        ArxOrders,
-        Vec<f64>,
-        Vec<f64>,
-        Vec<f64>,
-        (usize, usize, usize),
-        f64,
-    ),
-> {
+fn random_case() -> impl Strategy<Value = Case> {
     (
         1usize..=4,
         1usize..=4,

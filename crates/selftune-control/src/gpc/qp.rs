@@ -183,7 +183,8 @@ fn gauss_solve<T: Scalar>(m: &mut [T], k: usize, out: &mut [T]) -> Result<(), Qp
                 piv = r;
             }
         }
-        if !(m[piv * cols + col].abs() > tiny) {
+        let pivot = m[piv * cols + col].abs();
+        if pivot.is_nan() || pivot <= tiny {
             return Err(QpStop::Singular);
         }
         if piv != col {
