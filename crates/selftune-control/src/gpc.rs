@@ -264,7 +264,7 @@ pub const MAX_MOVES: usize = 32;
 /// // Â = 1 − 0.5q⁻¹, B̂ = 2: Ā = (1 − q⁻¹)Â = 1 − 1.5q⁻¹ + 0.5q⁻²
 /// let orders = ArxOrders::new(2, 1, 1)?;
 /// let theta = [-1.5, 0.5, 2.0];
-/// let mut gpc = Gpc::builder().horizons(1, 1).build()?;
+/// let mut gpc = Gpc::<f64>::builder().horizons(1, 1).build()?;
 /// gpc.start(&DesignSetup { orders, incremental: true, ..DesignSetup::absolute(orders) })?;
 /// let x = DesignInput {
 ///     model: ArxParameters::new(orders, &theta)?,
