@@ -6,7 +6,7 @@
 
 use selftune_control::{Action, ControlConfigError};
 use selftune_control::{
-    Actuator, B0Projection, B0Sign, Design, DesignInput, DesignSetup, FallbackPolicy, Gmv, Pi,
+    Actuator, B0Projection, B0Sign, Design, DesignInput, DesignSetup, FallbackPolicy, Gmv, Gpc, Pi,
     PolePlacement, SelfTuningRegulator, UStar, WarmUp,
 };
 use selftune_core::{
@@ -15,12 +15,12 @@ use selftune_core::{
 };
 use selftune_rls::{
     defaults, BuildError, CovarianceUpdate, Forgetting, KalmanEstimator, NormalizedGradient, Rls,
-    RlsError, UdRls,
+    RlsError, UdRls, WindowRls,
 };
 
 use super::{
     B0SignKind, ControllerLaw, CovarianceForm, EstimatorMethod, EstimatorSection, FallbackKind,
-    ForgettingKind, GmvSection, RegulatorSection, Scenario, ScenarioError, UStarKind,
+    ForgettingKind, GmvSection, GpcSection, RegulatorSection, Scenario, ScenarioError, UStarKind,
     VariablesKind,
 };
 
@@ -36,11 +36,13 @@ pub enum ScenarioEstimator {
     Kalman(Box<KalmanEstimator<f64>>),
     /// The normalized gradient.
     Ngrad(Box<NormalizedGradient<f64>>),
+    /// Finite-history (sliding-window) least squares.
+    Window(Box<WindowRls<f64>>),
 }
 
 macro_rules! estimator {
     ($self:expr, $e:ident => $body:expr) => {
-        super::delegate!($self, ScenarioEstimator { Rls, Ud, Kalman, Ngrad }, $e => $body)
+        super::delegate!($self, ScenarioEstimator { Rls, Ud, Kalman, Ngrad, Window }, $e => $body)
     };
 }
 
@@ -88,11 +90,13 @@ pub enum ScenarioDesign {
     Gmv(Gmv<f64>),
     /// Indirect pole placement with integral action.
     PolePlacement(Box<PolePlacement>),
+    /// Generalized predictive control on the incremental model.
+    Gpc(Box<Gpc<f64>>),
 }
 
 macro_rules! design {
     ($self:expr, $d:ident => $e:expr) => {
-        super::delegate!($self, ScenarioDesign { Gmv, PolePlacement }, $d => $e)
+        super::delegate!($self, ScenarioDesign { Gmv, PolePlacement, Gpc }, $d => $e)
     };
 }
 
@@ -228,7 +232,8 @@ pub struct Prior {
 ///
 /// A key the section leaves out takes the library's default, from
 /// [`selftune_rls::defaults`] (the same as the estimator's builder): λ = 1,
-/// P₀ = 10⁴·I, θ₀ = 0; `kalman` R1 = 0.1·I, R2 = 1; `ngrad` γ = 1, bias = ε.
+/// P₀ = 10⁴·I, θ₀ = 0; `kalman` R1 = 0.1·I, R2 = 1; `ngrad` γ = 1, bias = ε;
+/// `window` L = 200, no prior.
 ///
 /// # Errors
 ///
@@ -312,6 +317,27 @@ pub fn build_estimator(
             }
             ScenarioEstimator::Ngrad(Box::new(b.build()?))
         }
+        EstimatorMethod::Window(w) => {
+            let mut b = WindowRls::builder(n)
+                .window_length(w.window_length.unwrap_or(defaults::WINDOW_LENGTH));
+            if let Some(t) = theta0 {
+                b = b.initial_parameters(t);
+            }
+            // the prior is the diagonal of a P₀ matrix (WindowRls takes a
+            // diagonal prior), or `p0·I`; none by default
+            b = match (&prior.p0, w.p0) {
+                (Some(p), _) => {
+                    let diag: Vec<f64> = (0..n).map(|i| p[i * n + i]).collect();
+                    b.prior_covariance_diagonal(&diag)
+                }
+                (None, Some(a)) => b.prior_covariance_scalar(a),
+                (None, None) => b,
+            };
+            if let Some(c) = w.condition_threshold {
+                b = b.condition_threshold(c);
+            }
+            ScenarioEstimator::Window(Box::new(b.build()?))
+        }
     })
 }
 
@@ -389,6 +415,7 @@ pub(crate) fn build_controller(
             let law = b.build().map_err(|err| control_error(s, err))?;
             (ScenarioDesign::PolePlacement(Box::new(law)), regulator)
         }
+        ControllerLaw::Gpc { law, regulator } => (gpc(s, law, start)?, regulator),
         ControllerLaw::OpenLoop { .. } => {
             return Err(s.error_at("controller.kind", "an open loop has no controller"))
         }
@@ -425,6 +452,29 @@ fn gmv(s: &Scenario, law: &GmvSection, start: Start) -> Result<ScenarioDesign, S
         .build()
         .map_err(|err| control_error(s, err))?;
     Ok(ScenarioDesign::Gmv(law))
+}
+
+/// The GPC law of `[controller]`: its horizons and move penalty, the
+/// reference trajectory's time constant converted to samples, and the
+/// actuator's limits (`rate_limit` per second → per sample) as its QP
+/// constraints, integrated from the initial input.
+fn gpc(s: &Scenario, law: &GpcSection, start: Start) -> Result<ScenarioDesign, ScenarioError> {
+    let mut b = Gpc::builder()
+        .horizons(law.n1.unwrap_or(1), law.n2.unwrap_or(10))
+        .control_horizon(law.nu.unwrap_or(1))
+        .move_penalty(law.move_penalty.unwrap_or(0.0))
+        .initial_input_level(start.u0);
+    if let Some(tau) = law.reference_time_constant {
+        b = b.reference_time_constant(tau / start.sample_time);
+    }
+    if let Some((lo, hi)) = start.limits {
+        b = b.input_limits(lo, hi);
+    }
+    if let Some(rate) = s.controller.rate_limit {
+        b = b.rate_limit(rate * start.sample_time);
+    }
+    let law = b.build().map_err(|err| control_error(s, err))?;
+    Ok(ScenarioDesign::Gpc(Box::new(law)))
 }
 
 type RegulatorBuilder =

@@ -303,3 +303,93 @@ fn the_prbs_in_samples_switches_where_the_time_based_clock_did() {
         );
     }
 }
+
+/// `[estimator] kind = "window"`: its keys are read and checked, the estimator
+/// is a `WindowRls` of that length (with the optional prior), and a closed
+/// loop on a known ARX plant identifies it exactly (noise-free, PRBS-excited).
+#[test]
+fn a_window_estimator_is_read_built_and_runs() {
+    let head = "[simulation]\nduration = 20.0\nsample_time = 0.1\n\
+                [plant]\nmodel = \"arx\"\na = [-0.5]\nb = [1.0]\n\
+                [controller]\nkind = \"gmv\"\ncontrol_penalty = 0.5\nreference = 1.0\n\
+                [prbs]\namplitude = 0.5\nhold = 0.1\n";
+    let src = format!("{head}[estimator]\nkind = \"window\"\nna = 1\nnb = 1\nwindow_length = 30\n");
+    let s = Scenario::from_toml(&src).unwrap();
+    let e = s.estimator.clone().unwrap();
+    assert_eq!(e.kind(), EstimatorKind::Window);
+    let EstimatorMethod::Window(w) = &e.method else {
+        panic!("a window section")
+    };
+    assert_eq!((w.window_length, w.p0), (Some(30), None));
+    let ScenarioEstimator::Window(est) = build_estimator(&e, 2, &Prior::default()).unwrap() else {
+        panic!("a WindowRls")
+    };
+    assert_eq!(est.window_length(), 30);
+    let run = s.run().unwrap();
+    let est = &run.result.trace.estimates;
+    let last = [*est[0].last().unwrap(), *est[1].last().unwrap()];
+    assert!(
+        (last[0] + 0.5).abs() < 1e-9 && (last[1] - 1.0).abs() < 1e-9,
+        "{last:?}"
+    );
+    // a prior and a threshold are accepted; a window shorter than n + 1 is
+    // refused when the estimator is built, naming the section
+    let with_prior = format!("{src}p0 = 100.0\ncondition_threshold = 1e8\n");
+    let s = Scenario::from_toml(&with_prior).unwrap();
+    let EstimatorMethod::Window(w) = &s.estimator.as_ref().unwrap().method else {
+        panic!("a window section")
+    };
+    assert_eq!((w.p0, w.condition_threshold), (Some(100.0), Some(1e8)));
+    let short = src.replace("window_length = 30", "window_length = 2");
+    let e = Scenario::from_toml(&short).unwrap().run().unwrap_err();
+    assert_eq!(e.key, "estimator", "{e}");
+    assert!(e.message.contains("window"), "{e}");
+    let e = err(&src.replace("window_length = 30", "window_length = 1"));
+    assert_eq!(e.key, "estimator.window_length", "{e}");
+    let e = err(&format!("{src}forgetting_factor = 0.99\n"));
+    assert_eq!(e.key, "estimator.forgetting_factor", "{e}");
+}
+
+/// `[controller] kind = "gpc"`: the keys are read, the law runs in a
+/// self-tuning regulator with RLS on an ARX plant, the output settles on the
+/// reference with no offset and the input stays within `limits`; a
+/// non-incremental model is refused naming the controller.
+#[test]
+fn a_gpc_controller_is_read_and_runs() {
+    let src = "[simulation]\nduration = 60.0\nsample_time = 0.1\n\
+               [plant]\nmodel = \"arx\"\na = [-0.7]\nb = [0.5]\n\
+               [controller]\nkind = \"gpc\"\nn1 = 1\nn2 = 8\nnu = 3\nmove_penalty = 0.2\n\
+               reference = 2.0\nincremental = true\nlimits = [-5.0, 5.0]\nrate_limit = 20.0\n\
+               reference_time_constant = 0.3\n\
+               [estimator]\nkind = \"rls\"\nna = 1\nnb = 1\n\
+               [prbs]\namplitude = 0.2\nhold = 0.1\nend = 10.0\n";
+    let s = Scenario::from_toml(src).unwrap();
+    assert_eq!(s.controller.kind(), ControllerKind::Gpc);
+    let ControllerLaw::Gpc { law, regulator } = &s.controller.law else {
+        panic!("a GPC law")
+    };
+    assert_eq!(
+        (law.n1, law.n2, law.nu, law.move_penalty),
+        (Some(1), Some(8), Some(3), Some(0.2))
+    );
+    assert!(regulator.incremental);
+    let run = s.run().unwrap();
+    let tr = &run.result.trace;
+    let n = tr.output.len();
+    for k in n - 50..n {
+        assert!(
+            (tr.output[k] - 2.0).abs() < 1e-6,
+            "y[{k}] = {}",
+            tr.output[k]
+        );
+    }
+    assert!(tr.input.iter().all(|u| (-5.0..=5.0).contains(u)));
+    let e = Scenario::from_toml(&src.replace("incremental = true", "incremental = false"))
+        .unwrap()
+        .run()
+        .unwrap_err();
+    assert_eq!(e.key, "controller", "{e}");
+    assert!(e.message.contains("incremental"), "{e}");
+    let e = err(&src.replace("nu = 3", "nu = 0"));
+    assert_eq!(e.key, "controller.nu", "{e}");
+}
