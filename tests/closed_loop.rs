@@ -179,3 +179,69 @@ fn scenario_errors_name_the_key_and_line() {
     let err = Scenario::from_toml(closed).unwrap().run().unwrap_err();
     assert!(err.message.contains("open-loop"), "{err}");
 }
+
+/// A heated room, `y_{t+1} = 0.9 y_t + 0.1 u_t`, sampled exactly (a user's own plant).
+struct Room {
+    y: f64,
+}
+
+impl selftune_core::Plant for Room {
+    type Error = core::convert::Infallible;
+    fn step(&mut self, u: f64, _dt: f64) -> Result<(), Self::Error> {
+        self.y = 0.9 * self.y + 0.1 * u;
+        Ok(())
+    }
+    fn output(&self) -> f64 {
+        self.y
+    }
+    fn outputs(&self, out: &mut [f64]) {
+        out[0] = self.y;
+    }
+    fn output_names(&self) -> &[&'static str] {
+        &["y"]
+    }
+}
+
+fn room_loop(theta0: [f64; 2]) -> selftune_sim::SimResult {
+    use selftune_control::{Gmv, SelfTuningRegulator};
+    let orders = selftune_core::ArxOrders::new(1, 1, 1).unwrap();
+    let est = selftune_rls::Rls::builder(2)
+        .initial_parameters(&theta0)
+        .build()
+        .unwrap();
+    let reg = SelfTuningRegulator::builder(orders, est, Gmv::minimum_variance())
+        .build()
+        .unwrap();
+    selftune_sim::Simulation::closed_loop(Room { y: 0.0 }, reg, 1.0)
+        .unwrap()
+        .duration(100.0)
+        .reference(1.0)
+        .run()
+        .unwrap()
+}
+
+/// θ₀ = 0, ρ = 0 and no warm-up: the law falls back to holding u = 0 at every
+/// sample and nothing ever excites the estimator. The run finishes, and says
+/// that it stalled — in the result, the termination detail and the metrics.
+#[test]
+fn a_loop_that_only_holds_is_reported_as_stalled() {
+    let run = room_loop([0.0, 0.0]);
+    assert!(run.termination.is_finished());
+    assert!(run.trace.input.iter().all(|&u| u == 0.0));
+    assert_eq!(run.fallback.closed_samples, 101);
+    assert_eq!(run.fallback.fallback_samples, 101);
+    assert!(run.is_stalled());
+    assert_eq!(
+        run.termination_detail(),
+        "finished; stalled: the law was in fallback for 101 of the 101 samples after the loop closed (100 %)"
+    );
+    let m = selftune_sim::LoopMetrics::compute(&run.trace, Default::default());
+    assert_eq!(m.fallback_share, Some(1.0));
+    // A b̂₀ to start from: the same loop controls and is not stalled.
+    let run = room_loop([-0.5, 0.2]);
+    assert!(!run.is_stalled());
+    assert_eq!(run.termination_detail(), "finished");
+    assert!((run.trace.output[100] - 1.0).abs() < 1e-6);
+    let m = selftune_sim::LoopMetrics::compute(&run.trace, Default::default());
+    assert_eq!(m.fallback_share, Some(0.0));
+}

@@ -30,7 +30,8 @@ use selftune_sim::scenario::MAX_ORDER;
 use anyhow::{anyhow, bail, Context, Result};
 use clap::{Args, ValueEnum};
 use selftune_control::analysis;
-use selftune_core::{ArxOrders, ArxParameters, ArxRegressor, Estimator, OperatingPoint};
+use selftune_core::{ArxOrders, ArxParameters, ArxRegressor, OperatingPoint};
+use selftune_core::{RecursiveArx, RecursiveArxError};
 use selftune_sim::scenario::{
     build_estimator, parameter_names, EstimatorMethod, EstimatorSection, KalmanSection,
     NgradSection, Prior, RlsSection, UdSection,
@@ -333,16 +334,15 @@ pub fn identify(
         theta0: None,
         method,
     };
-    let mut est = build_estimator(&section, n, &Prior::default()).map_err(|e| anyhow!("{e}"))?;
+    let est = build_estimator(&section, n, &Prior::default()).map_err(|e| anyhow!("{e}"))?;
+    let mut arx = RecursiveArx::new(est, orders).map_err(|e| anyhow!("{e}"))?;
     for (t, (&ut, &yt)) in u.iter().zip(y).enumerate() {
-        reg.regressor(&mut phi);
-        let e = est
-            .update(&phi, yt)
-            .map_err(|e| anyhow!("sample {t}: the estimator refused it: {e}"))?;
-        theta.push(est.parameters().to_vec());
-        error.push(e);
-        reg.push_output(yt);
-        reg.push_input(ut);
+        let step = arx.step(yt, ut).map_err(|e| match e {
+            RecursiveArxError::Estimator(e) => anyhow!("sample {t}: the estimator refused it: {e}"),
+            e => anyhow!("sample {t}: {e}"),
+        })?;
+        theta.push(step.parameters.to_vec());
+        error.push(step.error);
     }
     Ok(Identified { theta, error })
 }

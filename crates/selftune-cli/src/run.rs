@@ -79,7 +79,7 @@ pub fn run(args: RunArgs) -> Result<()> {
     let json = serde_json::json!({
         "scenario": args.scenario.display().to_string(),
         "termination": termination.name(),
-        "termination_detail": termination.to_string(),
+        "termination_detail": run.result.termination_detail(),
         "samples": trace.len(),
         "sample_time": run.result.sample_time,
         "metrics": serde_json::to_value(&run.metrics).context("serializing the metrics")?,
@@ -101,6 +101,13 @@ pub fn run(args: RunArgs) -> Result<()> {
         standard_plots(&mut stage, trace, unit, input_name)?;
     }
     stage.commit()?;
+    if run.result.is_stalled() {
+        eprintln!(
+            "warning: {}: the loop stalled: {}; check the warm-up, θ₀ and ρ (docs/tuning.md)",
+            args.scenario.display(),
+            run.result.fallback
+        );
+    }
     let m = &run.metrics;
     let fmt = |v: Option<f64>| v.map_or_else(|| "—".to_string(), |v| format!("{v:.4}"));
     say!(

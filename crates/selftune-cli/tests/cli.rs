@@ -475,3 +475,69 @@ fn help_is_available_everywhere() {
         assert!(String::from_utf8_lossy(&o.stdout).contains("Usage"));
     }
 }
+
+/// θ₀ = 0, ρ = 0, no warm-up and a plant at rest at zero: the law holds u = 0
+/// for the whole run. The run still finishes (exit 0), but says it stalled:
+/// on stderr, in `termination_detail` and in `metrics.fallback_share`.
+#[test]
+fn run_reports_a_stalled_loop() {
+    let dir = temp("stall");
+    let text = r#"
+[simulation]
+duration = 3.0
+sample_time = 0.01
+[plant]
+model = "arx"
+a = [-1.5, 0.56]
+b = [0.1, 0.06]
+initial_input = 0.0
+[controller]
+kind = "gmv"
+control_penalty = 0.0
+reference = 4.0
+[estimator]
+na = 2
+nb = 2
+theta0 = [0.0, 0.0, 0.0, 0.0]
+"#;
+    let scenario = write(&dir, "stall.toml", text);
+    let out = dir.join("out");
+    let o = bin()
+        .arg("run")
+        .arg(&scenario)
+        .arg("--out")
+        .arg(&out)
+        .arg("--no-plots")
+        .output()
+        .unwrap();
+    assert!(o.status.success(), "{}", stderr(&o));
+    let e = stderr(&o);
+    assert!(e.starts_with("warning: "), "{e}");
+    assert!(
+        e.contains("the loop stalled: the law was in fallback for 301 of the 301 samples"),
+        "{e}"
+    );
+    let json: serde_json::Value =
+        serde_json::from_str(&std::fs::read_to_string(out.join("metrics.json")).unwrap()).unwrap();
+    assert_eq!(json["termination"], "finished");
+    assert!(json["termination_detail"]
+        .as_str()
+        .unwrap()
+        .starts_with("finished; stalled:"));
+    assert_eq!(json["metrics"]["fallback_share"], 1.0);
+    // the golden-style scenario above controls: no warning
+    let scenario = write(&dir, "s.toml", ARX_GMV);
+    let o = bin()
+        .arg("run")
+        .arg(&scenario)
+        .arg("--out")
+        .arg(dir.join("out2"))
+        .arg("--no-plots")
+        .output()
+        .unwrap();
+    assert!(
+        o.status.success() && !stderr(&o).contains("stalled"),
+        "{}",
+        stderr(&o)
+    );
+}

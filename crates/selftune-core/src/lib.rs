@@ -28,6 +28,8 @@
 //! - [`regressor`]: [`ArxRegressor`], the one regressor `φ` every user builds;
 //! - [`poly`]: the Schur–Cohn stability test of polynomials in `q⁻¹`
 //!   ([`poly::is_schur_stable`]), for noise polynomials and closed loops;
+//! - [`recursive`]: [`RecursiveArx`], a regressor and an estimator stepped
+//!   with `(y, u)`, the operating point handled on both sides;
 //! - [`error`]: [`ConfigError`], refused configurations of these types.
 //!
 //! Implementations live elsewhere: estimators in `selftune-rls`, laws and the
@@ -82,6 +84,7 @@ mod flags;
 pub mod kernel;
 pub mod plant;
 pub mod poly;
+pub mod recursive;
 pub mod regressor;
 
 pub use arx::{ArxOrders, ArxParameters, OperatingPoint, ParameterName};
@@ -91,6 +94,7 @@ pub use estimator::{
     Covariance, Diagnostics, Estimator, EstimatorError, EstimatorErrorKind, EstimatorFlags, Freeze,
 };
 pub use plant::{Exogenous, IntegrationStep, Plant, PlantError, PlantErrorKind, SteadyState};
+pub use recursive::{ArxStep, RecursiveArx, RecursiveArxError};
 pub use regressor::ArxRegressor;
 
 /// The scalar every selftune trait is generic over: `f64` by default, `f32` on small targets.

@@ -472,3 +472,100 @@ proptest! {
         if a <= 0.0 || c <= 0.0 || a * c - b * b < -1e-12 { prop_assert!(res.is_err()); }
     }
 }
+
+/// Data of `ỹ_t = 1.5 ỹ_{t−1} − 0.7 ỹ_{t−2} + 0.5 ũ_{t−1} + 0.3 ũ_{t−2} + e_t` around
+/// `(y₀, u₀) = (400, 462)`: absolute `(y, u)` per sample.
+fn operating_point_data(noise: f64) -> Vec<(f64, f64)> {
+    use rand::{Rng, SeedableRng};
+    let mut rng = rand_chacha::ChaCha8Rng::seed_from_u64(18);
+    let (mut y1, mut y2, mut u1, mut u2) = (0.0, 0.0, 0.0, 0.0);
+    (0..600)
+        .map(|_| {
+            let u: f64 = if rng.random::<bool>() { 1.0 } else { -1.0 };
+            let y = 1.5 * y1 - 0.7 * y2 + 0.5 * u1 + 0.3 * u2 + noise * rng.random::<f64>();
+            (y2, y1, u2, u1) = (y1, y, u1, u);
+            (400.0 + y, 462.0 + u)
+        })
+        .collect()
+}
+
+/// `RecursiveArx` is the hand-written loop (regressor, update with `y − y₀`,
+/// push), bit for bit, with run-time and fixed buffers.
+#[test]
+fn recursive_arx_is_the_hand_written_loop_bit_for_bit() {
+    let orders = ArxOrders::new(2, 2, 1).unwrap().with_constant(true);
+    let op = OperatingPoint::new(400.0, 462.0).unwrap();
+    let rls = || Rls::builder(5).forgetting_factor(0.99).build().unwrap();
+    let mut arx = selftune_core::RecursiveArx::new(rls(), orders)
+        .unwrap()
+        .with_operating_point(op);
+    let mut fixed = selftune_core::RecursiveArx::<_, f64, [f64; 5]>::fixed(rls(), orders)
+        .unwrap()
+        .with_operating_point(op);
+    let mut est = rls();
+    let mut reg = selftune_core::ArxRegressor::<f64, Vec<f64>>::new(orders)
+        .unwrap()
+        .with_operating_point(op);
+    let mut phi = [0.0; 5];
+    for (y, u) in operating_point_data(0.01) {
+        reg.regressor(&mut phi);
+        let e = est.update(&phi, reg.to_model_output(y)).unwrap();
+        reg.push_output(y);
+        reg.push_input(u);
+        let step = arx.step(y, u).unwrap();
+        assert_eq!(step.error.to_bits(), e.to_bits());
+        assert_eq!(step.prediction, y - e);
+        let bits = |t: &[f64]| t.iter().map(|v| v.to_bits()).collect::<Vec<_>>();
+        assert_eq!(bits(step.parameters), bits(est.parameters()));
+        let step = fixed.step(y, u).unwrap();
+        assert_eq!(bits(step.parameters), bits(est.parameters()));
+    }
+}
+
+/// Forgetting `to_model_output(y)` in a hand-written loop biases θ̂ (the
+/// target carries the constant `y₀` the regressor does not); `RecursiveArx`
+/// cannot forget it. A non-finite sample is refused and changes nothing.
+#[test]
+fn recursive_arx_translates_the_target_by_the_operating_point() {
+    let orders = ArxOrders::new(2, 2, 1).unwrap();
+    let op = OperatingPoint::new(400.0, 462.0).unwrap();
+    let truth = [-1.5, 0.7, 0.5, 0.3];
+    let mut arx = selftune_core::RecursiveArx::new(Rls::builder(4).build().unwrap(), orders)
+        .unwrap()
+        .with_operating_point(op);
+    let mut forgot = Rls::builder(4).build().unwrap();
+    let mut reg = selftune_core::ArxRegressor::<f64, Vec<f64>>::new(orders)
+        .unwrap()
+        .with_operating_point(op);
+    let mut phi = [0.0; 4];
+    for (y, u) in operating_point_data(0.0) {
+        arx.step(y, u).unwrap();
+        reg.regressor(&mut phi);
+        forgot.update(&phi, y).unwrap(); // the silent bias: y, not y − y₀
+        reg.push_output(y);
+        reg.push_input(u);
+    }
+    let worst = |theta: &[f64]| {
+        theta
+            .iter()
+            .zip(&truth)
+            .map(|(a, b)| (a - b).abs())
+            .fold(0.0, f64::max)
+    };
+    assert!(worst(arx.parameters()) < 1e-6, "{:?}", arx.parameters());
+    assert!(
+        worst(forgot.parameters()) > 1e-2,
+        "{:?}",
+        forgot.parameters()
+    );
+    let before = arx.parameters().to_vec();
+    let err = arx.step(f64::NAN, 462.0).unwrap_err();
+    assert_eq!(err.kind(), EstimatorErrorKind::NonFiniteSample);
+    assert!(arx.step(400.0, f64::INFINITY).is_err());
+    assert_eq!(arx.parameters(), &before[..]);
+    let wrong = selftune_core::RecursiveArx::<_, f64, Vec<f64>>::new(
+        Rls::builder(3).build().unwrap(),
+        orders,
+    );
+    assert!(wrong.is_err());
+}

@@ -13,11 +13,97 @@
 //! - **rise time** from 10 % to 90 % of a step (linear interpolation between samples);
 //! - **IAE** `∫|e|dt` and **ISE** `∫e²dt` by the trapezoidal rule;
 //! - **peak** and **steady** control (the mean over a final window) and the
-//!   control's **total variation** `Σ|u_k − u_{k−1}|`.
+//!   control's **total variation** `Σ|u_k − u_{k−1}|`;
+//! - the **fallback share**: of the samples after the loop closed (the
+//!   controller no longer [warming up](Health::WARMING_UP)), the share the law
+//!   spent in [fallback](Health::FALLBACK) — a [`FallbackSummary`]. Above
+//!   [`STALL_SHARE`] the run is *stalled*: the law held or fell back instead
+//!   of controlling, typically because nothing excited the estimator.
 
+use selftune_core::Health;
 use serde::Serialize;
 
 use crate::Trace;
+
+/// The share of the closed-loop samples spent in fallback above which a run
+/// is reported as stalled ([`FallbackSummary::is_stalled`]): one half.
+pub const STALL_SHARE: f64 = 0.5;
+
+/// How many samples after the loop closed the controller spent in fallback.
+///
+/// A sample counts as closed-loop once the controller's [`Health`] no longer
+/// reports [`WARMING_UP`](Health::WARMING_UP); it counts as fallback when the
+/// health reports [`FALLBACK`](Health::FALLBACK) (the law held its input or
+/// returned `u*` instead of dividing by a near-zero gain). An open-loop run
+/// has no closed-loop samples.
+///
+/// # Examples
+///
+/// ```
+/// use selftune_core::Health;
+/// use selftune_sim::metrics::FallbackSummary;
+///
+/// let health = [Health::WARMING_UP, Health::FALLBACK, Health::FALLBACK, Health::NONE];
+/// let s = FallbackSummary::from_health(&health);
+/// assert_eq!((s.closed_samples, s.fallback_samples), (3, 2));
+/// assert!(s.is_stalled()); // 2 of 3 > one half
+/// assert_eq!(
+///     s.to_string(),
+///     "the law was in fallback for 2 of the 3 samples after the loop closed (67 %)"
+/// );
+/// ```
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Default, Serialize)]
+pub struct FallbackSummary {
+    /// The samples after the loop closed (not warming up).
+    pub closed_samples: usize,
+    /// Of those, the samples with [`Health::FALLBACK`].
+    pub fallback_samples: usize,
+}
+
+impl FallbackSummary {
+    /// Counts a trace's health column.
+    pub fn from_health(health: &[Health]) -> Self {
+        let mut s = Self::default();
+        for &h in health {
+            s.count(h);
+        }
+        s
+    }
+
+    /// Counts one sample's health.
+    #[inline]
+    pub fn count(&mut self, health: Health) {
+        if !health.contains(Health::WARMING_UP) {
+            self.closed_samples += 1;
+            if health.contains(Health::FALLBACK) {
+                self.fallback_samples += 1;
+            }
+        }
+    }
+
+    /// `fallback_samples / closed_samples`; `None` with no closed-loop sample.
+    pub fn share(&self) -> Option<f64> {
+        (self.closed_samples > 0).then(|| self.fallback_samples as f64 / self.closed_samples as f64)
+    }
+
+    /// Whether the law spent more than [`STALL_SHARE`] of the closed-loop
+    /// samples in fallback.
+    pub fn is_stalled(&self) -> bool {
+        self.share().is_some_and(|s| s > STALL_SHARE)
+    }
+}
+
+impl core::fmt::Display for FallbackSummary {
+    fn fmt(&self, f: &mut core::fmt::Formatter<'_>) -> core::fmt::Result {
+        write!(
+            f,
+            "the law was in fallback for {} of the {} samples after the loop closed ({:.0} %)",
+            self.fallback_samples,
+            self.closed_samples,
+            100.0 * self.share().unwrap_or(0.0)
+        )
+    }
+}
 
 fn start(time: &[f64], from: f64) -> usize {
     time.partition_point(|&t| t < from - 1e-12)
@@ -357,6 +443,13 @@ pub struct LoopMetrics {
     pub input_total_variation: f64,
     /// The largest `trace(P)` after `from`, if the estimator has a covariance.
     pub max_trace_p: Option<f64>,
+    /// The share of the samples after the loop closed (over the whole run,
+    /// not only after `from`) that the law spent in fallback; `None` with no
+    /// closed-loop sample. Above [`STALL_SHARE`] the run stalled: see
+    /// [`FallbackSummary`]. [`compute`](Self::compute) counts the trace's
+    /// health column; [`of_run`](Self::of_run) takes the runner's count (which
+    /// knows an open-loop run: `None`).
+    pub fallback_share: Option<f64>,
 }
 
 impl LoopMetrics {
@@ -364,8 +457,26 @@ impl LoopMetrics {
     ///
     /// # Examples
     ///
-    /// See `tests/closed_loop.rs`; on an empty trace every optional figure is `None`.
+    /// On an empty trace every optional figure is `None`:
+    ///
+    /// ```
+    /// use selftune_sim::{LoopMetrics, MetricsConfig, Trace};
+    ///
+    /// let m = LoopMetrics::compute(&Trace::default(), MetricsConfig::default());
+    /// assert_eq!((m.peak_deviation, m.fallback_share), (None, None));
+    /// assert_eq!(m.ise, 0.0);
+    /// ```
     pub fn compute(trace: &Trace, config: MetricsConfig) -> Self {
+        Self::with_fallback(trace, config, FallbackSummary::from_health(&trace.health))
+    }
+
+    /// The metrics of a run: [`compute`](Self::compute) on its trace, with
+    /// the fallback share the runner counted ([`SimResult::fallback`](crate::SimResult::fallback)).
+    pub fn of_run(result: &crate::SimResult, config: MetricsConfig) -> Self {
+        Self::with_fallback(&result.trace, config, result.fallback)
+    }
+
+    fn with_fallback(trace: &Trace, config: MetricsConfig, fallback: FallbackSummary) -> Self {
         let t = &trace.time;
         let from = config.from;
         let error: Vec<f64> = trace
@@ -418,6 +529,7 @@ impl LoopMetrics {
             steady_output: steady_value(t, &trace.output, config.steady_window),
             input_total_variation: total_variation(t, &trace.input, from),
             max_trace_p,
+            fallback_share: fallback.share(),
         }
     }
 }

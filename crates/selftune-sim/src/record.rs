@@ -241,4 +241,8 @@ pub struct SimResult {
     pub trace: Trace,
     /// The sample time (s).
     pub sample_time: f64,
+    /// How many samples after the loop closed the law spent in fallback
+    /// (counted even when the traces are not recorded); see
+    /// [`SimResult::is_stalled`].
+    pub fallback: crate::metrics::FallbackSummary,
 }

@@ -23,6 +23,13 @@
 //! refuses an input or the controller fails ([`Failed`](Termination::Failed));
 //! the traces up to that sample are kept.
 //!
+//! A run that reaches its end may still have done nothing useful: a law that
+//! spends more than [`STALL_SHARE`](crate::metrics::STALL_SHARE) of the samples
+//! after the loop closed in fallback (holding its input instead of
+//! controlling) has *stalled*. The runner counts those samples whether or not
+//! it records the traces ([`SimResult::fallback`]), and
+//! [`SimResult::termination_detail`] says so after the termination reason.
+//!
 //! The traces are allocated once, before the first sample: the loop itself
 //! does not allocate (`tests/alloc_sim.rs` checks that the allocations of a
 //! run do not grow with its duration).
@@ -33,6 +40,7 @@ use selftune_plants::substeps;
 
 use crate::events::{ActiveRamp, Event, Signal};
 use crate::fault::{Fault, FaultInjector};
+use crate::metrics::FallbackSummary;
 use crate::noise::{NoiseEntry, NoiseSpec, PrbsSpec};
 use crate::record::{Observer, Record, SimResult, Termination, Trace};
 use crate::SimError;
@@ -485,6 +493,7 @@ impl<'a, P: Plant, C: Controller> Simulation<'a, P, C> {
             h_sub,
             signals,
             faults: FaultInjector::new(&faults, sample_time),
+            fallback: FallbackSummary::default(),
         };
         state.outputs = vec![0.0; state.plant.n_outputs()];
         state.assign_slots();
@@ -496,6 +505,7 @@ impl<'a, P: Plant, C: Controller> Simulation<'a, P, C> {
             termination,
             trace: state.trace,
             sample_time,
+            fallback: state.fallback,
         })
     }
 }
@@ -554,6 +564,26 @@ impl<'a, P: SteadyState, C: Controller> Simulation<'a, P, C> {
     }
 }
 
+impl SimResult {
+    /// Whether the law spent more than
+    /// [`STALL_SHARE`](crate::metrics::STALL_SHARE) of the samples after the
+    /// loop closed in fallback (see [`FallbackSummary`]).
+    pub fn is_stalled(&self) -> bool {
+        self.fallback.is_stalled()
+    }
+
+    /// The termination reason, followed for a stalled run by the fallback
+    /// count: `finished; stalled: the law was in fallback for 301 of the 301
+    /// samples after the loop closed (100 %)`.
+    pub fn termination_detail(&self) -> String {
+        if self.is_stalled() {
+            format!("{}; stalled: {}", self.termination, self.fallback)
+        } else {
+            self.termination.to_string()
+        }
+    }
+}
+
 /// The mutable state of a run in progress.
 struct LoopState<'a, P, C> {
     plant: P,
@@ -577,6 +607,8 @@ struct LoopState<'a, P, C> {
     h_sub: f64,
     signals: Option<Signals<P>>,
     faults: FaultInjector,
+    /// The closed-loop samples and those in fallback.
+    fallback: FallbackSummary,
 }
 
 enum Stop {
@@ -787,6 +819,9 @@ impl<P: Plant, C: Controller> LoopState<'_, P, C> {
             Law::Closed(c) => (c.estimates(), c.estimator_diagnostics(), c.health()),
             Law::Open { .. } => (&[], None, Health::NONE),
         };
+        if matches!(self.law, Law::Closed(_)) {
+            self.fallback.count(health);
+        }
         let record = Record {
             k,
             time: t,

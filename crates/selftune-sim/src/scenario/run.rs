@@ -343,7 +343,7 @@ impl Scenario {
             .simulation(identification.as_ref())?
             .run()
             .map_err(|e| self.error_at("event", e.to_string()))?;
-        let metrics = LoopMetrics::compute(&result.trace, self.metrics_config());
+        let metrics = LoopMetrics::of_run(&result, self.metrics_config());
         Ok(ScenarioRun {
             identification,
             result,

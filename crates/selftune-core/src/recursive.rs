@@ -1,0 +1,242 @@
+//! [`RecursiveArx`]: an online ARX estimator that takes `(y, u)` per sample,
+//! as MATLAB's `[A, B, yhat] = step(recursiveARX, y, u)`.
+
+use crate::{ArxOrders, ArxRegressor, ConfigError, Estimator, EstimatorError};
+use crate::{EstimatorErrorKind, OperatingPoint, Scalar};
+
+/// An [`ArxRegressor`] and any [`Estimator`], stepped with the measured output
+/// and the applied input.
+///
+/// [`step(y_t, u_t)`](Self::step) forms `φ_t` from the past, updates the
+/// estimate with the target `y_t − y₀` (the operating point is subtracted from
+/// the regressor *and* the target, so deviation variables cannot bias the
+/// fit), then records `y_t` and `u_t` for the next sample. An estimator with a
+/// noise model (ARMAX) keeps its own residual history: it is fed the same
+/// ARX part of `φ`. `B` is the buffer type, as for [`ArxRegressor`]: `Vec<T>`
+/// from [`new`](Self::new) or `[T; CAP]` from [`fixed`](Self::fixed)
+/// (allocation-free; `CAP` must hold the history and `φ`). Stepping does not
+/// allocate.
+///
+/// # Examples
+///
+/// A heater around 20 °C and 500 W, `y_t = 0.9 y_{t−1} + 0.05 u_{t−1}` in
+/// deviation variables (a small RLS, hidden, stands in for `selftune_rls::Rls`):
+///
+/// ```
+/// # use selftune_core::{ArxOrders, Estimator, EstimatorErrorKind, OperatingPoint, RecursiveArx};
+/// # struct Rls2 { th: [f64; 2], p: [[f64; 2]; 2] }
+/// # impl Estimator for Rls2 {
+/// #     type Error = EstimatorErrorKind;
+/// #     fn update(&mut self, f: &[f64], y: f64) -> Result<f64, Self::Error> {
+/// #         let (p, e) = (self.p, y - self.predict(f));
+/// #         let pf = [p[0][0] * f[0] + p[0][1] * f[1], p[1][0] * f[0] + p[1][1] * f[1]];
+/// #         let den = 1.0 + f[0] * pf[0] + f[1] * pf[1];
+/// #         for i in 0..2 {
+/// #             self.th[i] += pf[i] / den * e;
+/// #             for j in 0..2 { self.p[i][j] -= pf[i] * pf[j] / den; }
+/// #         }
+/// #         Ok(e)
+/// #     }
+/// #     fn parameters(&self) -> &[f64] { &self.th }
+/// #     fn reset(&mut self) {}
+/// # }
+/// let orders = ArxOrders::new(1, 1, 1)?;
+/// let op = OperatingPoint::new(20.0, 500.0)?;
+/// let rls = Rls2 { th: [0.0; 2], p: [[1e4, 0.0], [0.0, 1e4]] };
+/// let mut arx = RecursiveArx::new(rls, orders)?.with_operating_point(op);
+/// arx.fill(20.0, 500.0); // at rest at the operating point
+/// let mut y = 20.0;
+/// for k in 0..200 {
+///     let u = 500.0 + if k % 7 < 3 { 20.0 } else { -20.0 };
+///     let step = arx.step(y, u)?; // the target y − y₀ is formed inside
+///     if k > 100 {
+///         assert!(step.error.abs() < 1e-6 && (step.prediction - y).abs() < 1e-6);
+///     }
+///     y = 20.0 + 0.9 * (y - 20.0) + 0.05 * (u - 500.0);
+/// }
+/// let theta = arx.parameters(); // [a1, b0]
+/// assert!((theta[0] + 0.9).abs() < 1e-6 && (theta[1] - 0.05).abs() < 1e-6);
+/// # Ok::<(), Box<dyn std::error::Error>>(())
+/// ```
+#[derive(Debug, Clone)]
+pub struct RecursiveArx<E, T, B> {
+    estimator: E,
+    regressor: ArxRegressor<T, B>,
+    /// The regressor buffer; its first `orders.n_parameters()` entries are `φ`.
+    phi: B,
+}
+
+/// What one [`RecursiveArx::step`] returns (the errors and the prediction in
+/// the caller's, absolute variables).
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct ArxStep<'a, T> {
+    /// `θ̂_t` after the update (`a…, b…(, bias)`, as [`ArxOrders::parameter_name`] names them).
+    pub parameters: &'a [T],
+    /// The one-step prediction `ŷ_t` from `θ̂_{t−1}`: `y_t − ε_t`.
+    pub prediction: T,
+    /// The a-priori prediction error `ε_t = y_t − ŷ_t`.
+    pub error: T,
+}
+
+/// Why [`RecursiveArx::step`] refused a sample.
+#[derive(Debug, Clone, Copy, PartialEq, Eq)]
+pub enum RecursiveArxError<E> {
+    /// `y` or `u` was not finite: nothing was updated or recorded.
+    NonFinite,
+    /// The estimator refused the update (the sample was still recorded).
+    Estimator(E),
+}
+
+impl<E: EstimatorError> EstimatorError for RecursiveArxError<E> {
+    fn kind(&self) -> EstimatorErrorKind {
+        match self {
+            RecursiveArxError::NonFinite => EstimatorErrorKind::NonFiniteSample,
+            RecursiveArxError::Estimator(e) => e.kind(),
+        }
+    }
+}
+
+impl<E: core::fmt::Display> core::fmt::Display for RecursiveArxError<E> {
+    fn fmt(&self, f: &mut core::fmt::Formatter<'_>) -> core::fmt::Result {
+        match self {
+            RecursiveArxError::NonFinite => f.write_str("the output or the input is not finite"),
+            RecursiveArxError::Estimator(e) => write!(f, "the estimator refused the sample: {e}"),
+        }
+    }
+}
+
+impl<E: core::fmt::Debug + core::fmt::Display> core::error::Error for RecursiveArxError<E> {}
+
+#[cfg(feature = "alloc")]
+impl<E: Estimator<T>, T: Scalar> RecursiveArx<E, T, alloc::vec::Vec<T>> {
+    /// Run-time sized buffers, absolute variables, zero history.
+    ///
+    /// # Errors
+    ///
+    /// [`ConfigError::LengthMismatch`] naming `estimator` if its number of
+    /// parameters is not `orders.n_parameters()`.
+    pub fn new(estimator: E, orders: ArxOrders) -> Result<Self, ConfigError> {
+        let phi = alloc::vec![T::zero(); orders.n_parameters()];
+        Self::from_parts(estimator, ArxRegressor::new(orders)?, phi)
+    }
+}
+
+impl<E: Estimator<T>, T: Scalar, const CAP: usize> RecursiveArx<E, T, [T; CAP]> {
+    /// Fixed arrays of capacity `CAP`, absolute variables, zero history.
+    ///
+    /// # Errors
+    ///
+    /// As [`from_parts`](Self::from_parts), and [`ConfigError::CapacityExceeded`]
+    /// if `CAP` cannot hold the history.
+    pub fn fixed(estimator: E, orders: ArxOrders) -> Result<Self, ConfigError> {
+        Self::from_parts(estimator, ArxRegressor::fixed(orders)?, [T::zero(); CAP])
+    }
+}
+
+impl<E: Estimator<T>, T: Scalar, B: AsRef<[T]> + AsMut<[T]>> RecursiveArx<E, T, B> {
+    /// From an estimator, a regressor (its history and operating point are
+    /// kept) and a buffer for `φ`.
+    ///
+    /// # Errors
+    ///
+    /// [`ConfigError::CapacityExceeded`] naming `phi` if the buffer is shorter
+    /// than `orders.n_parameters()`; [`ConfigError::LengthMismatch`] naming
+    /// `estimator` if its number of parameters differs.
+    pub fn from_parts(
+        estimator: E,
+        regressor: ArxRegressor<T, B>,
+        phi: B,
+    ) -> Result<Self, ConfigError> {
+        let n = regressor.orders().n_parameters();
+        if phi.as_ref().len() < n {
+            return Err(ConfigError::CapacityExceeded {
+                field: "phi",
+                needed: n,
+                capacity: phi.as_ref().len(),
+            });
+        }
+        if estimator.n_parameters() != n {
+            return Err(ConfigError::LengthMismatch {
+                field: "estimator",
+                expected: n,
+                found: estimator.n_parameters(),
+            });
+        }
+        Ok(Self {
+            estimator,
+            regressor,
+            phi,
+        })
+    }
+
+    /// The same object in deviation variables around `op`.
+    #[must_use]
+    pub fn with_operating_point(mut self, op: OperatingPoint<T>) -> Self {
+        self.regressor = self.regressor.with_operating_point(op);
+        self
+    }
+
+    /// Takes the output `y_t` measured now and the input `u_t` applied now:
+    /// updates `θ̂` from `φ_t` (the past) and `y_t`, then records both.
+    ///
+    /// # Errors
+    ///
+    /// [`RecursiveArxError::NonFinite`] (nothing changes) for a non-finite `y`
+    /// or `u`; [`RecursiveArxError::Estimator`] if the estimator refused the
+    /// update (its state is unchanged, the sample is recorded so the history
+    /// stays aligned in time).
+    pub fn step(&mut self, y: T, u: T) -> Result<ArxStep<'_, T>, RecursiveArxError<E::Error>> {
+        if !(y.is_finite() && u.is_finite()) {
+            return Err(RecursiveArxError::NonFinite);
+        }
+        let phi = &mut self.phi.as_mut()[..self.regressor.orders().n_parameters()];
+        self.regressor.regressor(phi);
+        let updated = self
+            .estimator
+            .update(phi, self.regressor.to_model_output(y));
+        self.regressor.push_output(y);
+        self.regressor.push_input(u);
+        let error = updated.map_err(RecursiveArxError::Estimator)?;
+        Ok(ArxStep {
+            parameters: self.estimator.parameters(),
+            prediction: y - error,
+            error,
+        })
+    }
+
+    /// Fills the history as if the plant had rested at `(y, u)` (absolute values).
+    pub fn fill(&mut self, y: T, u: T) {
+        self.regressor.fill(y, u);
+    }
+
+    /// Resets the estimator and clears the history.
+    pub fn reset(&mut self) {
+        self.estimator.reset();
+        self.regressor.clear();
+    }
+
+    /// `θ̂` after the last update.
+    pub fn parameters(&self) -> &[T] {
+        self.estimator.parameters()
+    }
+
+    /// The orders.
+    pub fn orders(&self) -> ArxOrders {
+        self.regressor.orders()
+    }
+
+    /// The estimator.
+    pub fn estimator(&self) -> &E {
+        &self.estimator
+    }
+
+    /// The estimator, mutably (to freeze it, for example).
+    pub fn estimator_mut(&mut self) -> &mut E {
+        &mut self.estimator
+    }
+
+    /// The regressor and its history.
+    pub fn regressor(&self) -> &ArxRegressor<T, B> {
+        &self.regressor
+    }
+}
