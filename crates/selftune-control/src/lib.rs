@@ -15,10 +15,9 @@
 //!   composed with any [`Design`], behind the core [`Controller`](selftune_core::Controller)
 //!   trait, with actuator and rate limits, a `b̂₀` projection, fallbacks,
 //!   warm-up, freezing, deviation variables, a bias term or an incremental model.
-//!   Its parts: `regulator/variables.rs` (every conversion between the
-//!   plant's variables and the model's), `regulator/options.rs` (warm-up,
-//!   projection, fallback), `regulator/builder.rs` (validation), and the
-//!   stages of one sample in `regulator/mod.rs`.
+//!   Its options are [`WarmUp`], [`B0Projection`] and [`FallbackPolicy`];
+//!   [`SelfTuningRegulatorBuilder::build`] validates them; the stages of one
+//!   sample are listed on [`SelfTuningRegulator`].
 //! - [`Pi`]: a fixed-gain discrete PI with anti-windup, the non-adaptive baseline.
 //! - [`supervisor`]: the model checks (a Schur–Cohn test on a list of
 //!   polynomials), the excitation monitor, and [`Supervised`](supervisor::Supervised):
@@ -27,13 +26,16 @@
 //! - [`poly`]: the polynomial identities (the d-step predictor).
 //!
 //! Nothing here depends on an estimator or plant crate: the regulator is
-//! generic over the core traits. The maths is in `docs/control.md`.
+//! generic over the core traits. Each law's page gives its formula; choosing
+//! `ρ` from [`analysis::rho_crit`] is in the facade's tuning guide
+//! (`selftune::tuning`).
 //!
 //! # Example
 //!
 //! See [`SelfTuningRegulator`].
 #![forbid(unsafe_code)]
 #![deny(missing_docs)]
+#![deny(rustdoc::broken_intra_doc_links)]
 
 extern crate alloc;
 
@@ -52,14 +54,23 @@ pub mod poly;
 pub mod regulator;
 pub mod supervisor;
 
+#[doc(inline)]
 pub use actuator::Actuator;
+#[doc(inline)]
 pub use design::{Action, Design, DesignInput, DesignSetup, FallbackReason};
+#[doc(inline)]
 pub use error::{ControlConfigError, RegulatorError};
+#[doc(inline)]
 pub use gmv::{FixedOrderGmv, Gmv, GmvBuilder, UStar};
+#[doc(inline)]
 pub use history::SignalHistory;
+#[doc(inline)]
 pub use known::KnownModel;
+#[doc(inline)]
 pub use pi::{Pi, PiBuilder};
+#[doc(inline)]
 pub use pole_placement::{PolePlacement, PolePlacementBuilder};
+#[doc(inline)]
 pub use regulator::{
     B0Projection, B0Sign, FallbackPolicy, SelfTuningRegulator, SelfTuningRegulatorBuilder, WarmUp,
     WarmUpInput,

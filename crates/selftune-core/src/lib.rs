@@ -71,6 +71,7 @@
 #![no_std]
 #![forbid(unsafe_code)]
 #![deny(missing_docs)]
+#![deny(rustdoc::broken_intra_doc_links)]
 
 #[cfg(feature = "alloc")]
 extern crate alloc;
@@ -87,14 +88,21 @@ pub mod poly;
 pub mod recursive;
 pub mod regressor;
 
+#[doc(inline)]
 pub use arx::{ArxOrders, ArxParameters, OperatingPoint, ParameterName};
+#[doc(inline)]
 pub use controller::{Controller, ControllerError, ControllerErrorKind, Health};
+#[doc(inline)]
 pub use error::ConfigError;
+#[doc(inline)]
 pub use estimator::{
     Covariance, Diagnostics, Estimator, EstimatorError, EstimatorErrorKind, EstimatorFlags, Freeze,
 };
+#[doc(inline)]
 pub use plant::{Exogenous, IntegrationStep, Plant, PlantError, PlantErrorKind, SteadyState};
+#[doc(inline)]
 pub use recursive::{ArxStep, RecursiveArx, RecursiveArxError};
+#[doc(inline)]
 pub use regressor::ArxRegressor;
 
 /// The scalar every selftune trait is generic over: `f64` by default, `f32` on small targets.

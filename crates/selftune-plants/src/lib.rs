@@ -42,6 +42,7 @@
 //! ```
 #![forbid(unsafe_code)]
 #![deny(missing_docs)]
+#![deny(rustdoc::broken_intra_doc_links)]
 // Dense numerical kernels index several matrices in lockstep; index loops read best there.
 #![allow(clippy::needless_range_loop)]
 
@@ -58,6 +59,7 @@ pub mod rk4_region;
 pub use arx_plant::ArxPlant;
 pub use continuous::{ContinuousPlant, Equilibrium};
 pub use dc_motor::{DcMotor, DcMotorModel, DcMotorParameters};
+#[doc(inline)]
 pub use dwig::{
     Dwig, DwigCircuit, DwigModel, DwigParameters, InductanceMatrix, Linearization, PowerFlows,
     SampledModel, Sensor, CHANGEABLE_PARAMETERS, DEFAULT_STEP, EXOGENOUS_NAMES, N_STATES,

@@ -27,8 +27,9 @@
 //! residual history that multiplies `c1 … c_nc` themselves.
 //!
 //! [`batch`] holds offline least squares (faer QR), an ARX fit and the
-//! regularized solution RLS computes recursively. The maths, the knobs and a
-//! "which estimator when" table are in `docs/estimation.md`.
+//! regularized solution RLS computes recursively. Each estimator's page gives
+//! its update and its knobs; choosing λ and P₀ is in the facade's tuning guide
+//! (`selftune::tuning`).
 //!
 //! faer does the numerically delicate work (Cholesky and LDLᵀ factorizations
 //! of `P₀`, eigenvalues for conditioning, QR for batch problems), always in
@@ -61,6 +62,7 @@
 //! ```
 #![forbid(unsafe_code)]
 #![deny(missing_docs)]
+#![deny(rustdoc::broken_intra_doc_links)]
 
 mod armax;
 pub mod batch;
@@ -80,14 +82,25 @@ pub mod rml;
 pub mod ud;
 pub mod window;
 
+#[doc(inline)]
 pub use builder::RlsBuilder;
+#[doc(inline)]
 pub use els::{Els, ElsBuilder};
+#[doc(inline)]
 pub use error::{BatchError, BuildError, RlsError};
+#[doc(inline)]
 pub use gradient::{NormalizedGradient, NormalizedGradientBuilder};
+#[doc(inline)]
 pub use kalman::{KalmanBuilder, KalmanEstimator};
+#[doc(inline)]
 pub use matrix::MatrixView;
+#[doc(inline)]
 pub use options::{CovarianceReset, CovarianceUpdate, Forgetting, Guard};
+#[doc(inline)]
 pub use rls::Rls;
+#[doc(inline)]
 pub use rml::{Rml, RmlBuilder};
+#[doc(inline)]
 pub use ud::{UdRls, UdRlsBuilder};
+#[doc(inline)]
 pub use window::{WindowRls, WindowRlsBuilder};

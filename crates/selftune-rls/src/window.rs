@@ -41,7 +41,8 @@
 //!   window is well conditioned again.
 //!
 //! The reasoning behind the chosen form, with the test that justifies it, is in
-//! `docs/estimation.md` ("Finite-history least squares").
+//! the repository's estimation notes ("Finite-history least squares"); this
+//! page states the result.
 //!
 //! ## Reference
 //!

@@ -5,7 +5,7 @@
 //! pre-run's), the DWIG's moving-RMS window (one supply cycle in internal
 //! steps), the points of a sweep range and a sweep's or the paper's runs (grid
 //! points × seeds) are each at most [`SIZE_LIMIT`]. A larger job is refused
-//! with its size and the limit (`docs/scenarios.md`); nothing streams, so a
+//! with its size and the limit; nothing streams, so a
 //! refused job has written nothing.
 
 /// The largest size (samples of a run, entries of a buffer, points of a range,

@@ -11,9 +11,22 @@
 //! [`Record`] per sample; the run returns a [`SimResult`] with its
 //! [`Termination`] reason and the [`Trace`]. [`metrics`] turns traces into
 //! figures; [`sweep`] runs grids in parallel, deterministically; [`scenario`]
-//! reads TOML scenario files (documented in `docs/scenarios.md`) and runs them.
+//! reads TOML scenario files (every key is documented on
+//! [`Scenario`](scenario::Scenario)'s sections) and runs them.
 //!
 //! The runner is `f64`: scenarios, noise and metrics are.
+//!
+//! # Features
+//!
+//! | feature | default | what it adds | dependencies |
+//! |---|---|---|---|
+//! | `scenario` | yes | [`scenario`]: TOML scenario files, their plants (the DWIG reference plant among them) and runs; implies `serde` | serde, toml |
+//! | `parallel` | yes | [`sweep::par_map`] on rayon's pool (without it, the jobs run in turn, with the same results) | rayon |
+//! | `serde` | with `scenario` | `Serialize` on [`LoopMetrics`] and [`sweep::Summary`] | serde |
+//!
+//! With `default-features = false` the crate is the runner, events, noise,
+//! observers, metrics and sweeps over any [`Plant`](selftune_core::Plant) and
+//! [`Controller`](selftune_core::Controller).
 //!
 //! # Determinism
 //!
@@ -23,6 +36,7 @@
 //! machines with a tolerance.)
 #![forbid(unsafe_code)]
 #![deny(missing_docs)]
+#![deny(rustdoc::broken_intra_doc_links)]
 
 pub mod budget;
 mod error;
@@ -32,15 +46,23 @@ pub mod metrics;
 mod noise;
 mod record;
 mod runner;
+#[cfg(feature = "scenario")]
 pub mod scenario;
 pub mod sweep;
 
+#[doc(inline)]
 pub use error::SimError;
+#[doc(inline)]
 pub use events::{Event, EventAction, Signal, Target};
+#[doc(inline)]
 pub use fault::{Fault, FaultKind};
+#[doc(inline)]
 pub use metrics::{LoopMetrics, MetricsConfig};
+#[doc(inline)]
 pub use noise::{NoiseEntry, NoiseSource, NoiseSpec, Prbs, PrbsSpec};
+#[doc(inline)]
 pub use record::{Observer, Record, SimResult, Termination, Trace};
+#[doc(inline)]
 pub use runner::{Law, OpenLoop, Simulation};
 
 #[cfg(test)]

@@ -21,7 +21,6 @@
 //!   of controlling, typically because nothing excited the estimator.
 
 use selftune_core::Health;
-use serde::Serialize;
 
 use crate::Trace;
 
@@ -52,7 +51,8 @@ pub const STALL_SHARE: f64 = 0.5;
 ///     "the law was in fallback for 2 of the 3 samples after the loop closed (67 %)"
 /// );
 /// ```
-#[derive(Debug, Clone, Copy, PartialEq, Eq, Default, Serialize)]
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Default)]
+#[cfg_attr(feature = "serde", derive(serde::Serialize))]
 pub struct FallbackSummary {
     /// The samples after the loop closed (not warming up).
     pub closed_samples: usize,
@@ -110,7 +110,8 @@ fn start(time: &[f64], from: f64) -> usize {
 }
 
 /// The largest deviation from a target.
-#[derive(Debug, Clone, Copy, PartialEq, Serialize)]
+#[derive(Debug, Clone, Copy, PartialEq)]
+#[cfg_attr(feature = "serde", derive(serde::Serialize))]
 pub struct Peak {
     /// When it happened (s).
     pub time: f64,
@@ -187,8 +188,9 @@ pub fn step_overshoot(
 }
 
 /// A settling band `|y − target| ≤ δ`.
-#[derive(Debug, Clone, Copy, PartialEq, Serialize)]
-#[serde(tag = "kind", rename_all = "snake_case")]
+#[derive(Debug, Clone, Copy, PartialEq)]
+#[cfg_attr(feature = "serde", derive(serde::Serialize))]
+#[cfg_attr(feature = "serde", serde(tag = "kind", rename_all = "snake_case"))]
 pub enum Band {
     /// `δ` in the output's unit.
     Absolute {
@@ -383,7 +385,8 @@ pub fn total_variation(time: &[f64], u: &[f64], from: f64) -> f64 {
 }
 
 /// What [`LoopMetrics::compute`] measures and against what.
-#[derive(Debug, Clone, Copy, PartialEq, Serialize)]
+#[derive(Debug, Clone, Copy, PartialEq)]
+#[cfg_attr(feature = "serde", derive(serde::Serialize))]
 pub struct MetricsConfig {
     /// The start of the evaluation window (s), usually the disturbance time.
     pub from: f64,
@@ -410,7 +413,8 @@ impl Default for MetricsConfig {
 }
 
 /// The metrics of one run, as written to `metrics.json`.
-#[derive(Debug, Clone, PartialEq, Serialize)]
+#[derive(Debug, Clone, PartialEq)]
+#[cfg_attr(feature = "serde", derive(serde::Serialize))]
 #[non_exhaustive]
 pub struct LoopMetrics {
     /// The configuration used.

@@ -31,8 +31,8 @@
 //! [`SimResult::termination_detail`] says so after the termination reason.
 //!
 //! The traces are allocated once, before the first sample: the loop itself
-//! does not allocate (`tests/alloc_sim.rs` checks that the allocations of a
-//! run do not grow with its duration).
+//! does not allocate (a counting-allocator test of the repository checks that
+//! the allocations of a run do not grow with its duration).
 
 use selftune_core::{Controller, Exogenous, Health, IntegrationStep, Plant, PlantError};
 use selftune_core::{PlantErrorKind, SteadyState};
@@ -187,6 +187,61 @@ impl<'a, P: Plant> Simulation<'a, P, OpenLoop> {
 
 impl<'a, P: Plant, C: Controller> Simulation<'a, P, C> {
     /// A closed-loop run of `controller` on `plant` sampled every `sample_time` seconds.
+    ///
+    /// # Examples
+    ///
+    /// A plant of your own (a heated room, exactly ARX(1,1,1) when sampled
+    /// every 60 s) under a generalized-minimum-variance self-tuning regulator
+    /// that identifies for 20 samples under a PRBS, then follows the set
+    /// point up by 1 K:
+    ///
+    /// ```
+    /// use core::convert::Infallible;
+    /// use selftune_control::{Actuator, Gmv, SelfTuningRegulator, UStar, WarmUp};
+    /// use selftune_core::{ArxOrders, OperatingPoint, Plant};
+    /// use selftune_rls::Rls;
+    /// use selftune_sim::{Event, Signal, Simulation};
+    /// # use selftune_core::{Exogenous, PlantErrorKind};
+    ///
+    /// /// `T_{k+1} − 20 = 0.9 (T_k − 20) + 4e-4 (u_k − 500)`: °C and W.
+    /// struct Room { t: f64 }
+    /// impl Plant for Room {
+    ///     type Error = Infallible;
+    ///     fn step(&mut self, u: f64, _dt: f64) -> Result<(), Infallible> {
+    ///         self.t = 20.0 + 0.9 * (self.t - 20.0) + 4e-4 * (u - 500.0);
+    ///         Ok(())
+    ///     }
+    ///     fn output(&self) -> f64 { self.t }
+    ///     fn outputs(&self, out: &mut [f64]) { out[0] = self.t; }
+    ///     fn output_names(&self) -> &[&'static str] { &["temperature"] }
+    /// }
+    /// # impl Exogenous for Room { // reference events need the capability; a room has no signals
+    /// #     fn exogenous_names(&self) -> &[&'static str] { &[] }
+    /// #     fn exogenous(&self, _: &str) -> Result<f64, PlantErrorKind> { Err(PlantErrorKind::UnknownSignal) }
+    /// #     fn set_exogenous(&mut self, _: &str, _: f64) -> Result<(), PlantErrorKind> { Err(PlantErrorKind::UnknownSignal) }
+    /// # }
+    ///
+    /// let orders = ArxOrders::new(1, 1, 1)?;
+    /// let law = Gmv::builder()
+    ///     .control_penalty(4e-4) // ρ = b₀: see the facade's tuning guide
+    ///     .u_star(UStar::Model) // u* from the model: no offset
+    ///     .build()?;
+    /// let regulator = SelfTuningRegulator::builder(orders, Rls::builder(2).build()?, law)
+    ///     .operating_point(OperatingPoint::new(20.0, 500.0)?)
+    ///     .actuator(Actuator::new(0.0, 2000.0)?)
+    ///     .warm_up(WarmUp::prbs(20, 500.0, 100.0, 1, 7)?)
+    ///     .build()?;
+    /// let result = Simulation::closed_loop(Room { t: 20.0 }, regulator, 60.0)?
+    ///     .duration(60.0 * 100.0)
+    ///     .reference(20.0)
+    ///     .event(Event::set(60.0 * 40.0, Signal::Reference, 21.0))
+    ///     .run()?;
+    /// assert!(result.termination.is_finished() && !result.is_stalled());
+    /// let t = &result.trace;
+    /// assert!((t.output[t.len() - 1] - 21.0).abs() < 1e-3);
+    /// assert!((t.estimates[1][t.len() - 1] - 4e-4).abs() < 1e-7); // b̂₀
+    /// # Ok::<(), Box<dyn std::error::Error>>(())
+    /// ```
     ///
     /// # Errors
     ///

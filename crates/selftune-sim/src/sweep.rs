@@ -1,14 +1,15 @@
 //! Parallel, deterministic sweeps and their summaries.
 //!
-//! [`par_map`] runs a closure over a list of jobs on rayon's pool and returns
+//! [`par_map`] runs a closure over a list of jobs on rayon's pool (with the
+//! `parallel` feature; one after the other without it) and returns
 //! the results **in the jobs' order**, so the output does not depend on the
 //! number of threads or on scheduling (each job seeds its own RNG; nothing is
 //! shared). A progress callback is called once per finished job (the CLI
 //! drives an indicatif bar with it). [`Summary`] gives the median and the
 //! spread of a metric over seeds.
 
+#[cfg(feature = "parallel")]
 use rayon::prelude::*;
-use serde::Serialize;
 
 use crate::SimError;
 
@@ -145,6 +146,9 @@ impl core::str::FromStr for Shard {
 /// Maps `f` over `jobs` in parallel; results come back in the jobs' order.
 /// `progress` is called (from the worker threads) after each job.
 ///
+/// Without the `parallel` feature (rayon) the jobs run one after the other,
+/// with the same results.
+///
 /// # Examples
 ///
 /// ```
@@ -159,13 +163,15 @@ where
     O: Send,
     F: Fn(&J) -> O + Sync,
 {
-    jobs.par_iter()
-        .map(|j| {
-            let o = f(j);
-            progress();
-            o
-        })
-        .collect()
+    let run = |j| {
+        let o = f(j);
+        progress();
+        o
+    };
+    #[cfg(feature = "parallel")]
+    return jobs.par_iter().map(run).collect();
+    #[cfg(not(feature = "parallel"))]
+    return jobs.iter().map(run).collect();
 }
 
 /// The median and spread of a metric over seeds (non-finite values and
@@ -185,7 +191,8 @@ where
 /// assert_eq!((s.min, s.max), (Some(1.0), Some(3.0)));
 /// assert_eq!(s.q25, Some(1.5));
 /// ```
-#[derive(Debug, Clone, Copy, PartialEq, Serialize, Default)]
+#[derive(Debug, Clone, Copy, PartialEq, Default)]
+#[cfg_attr(feature = "serde", derive(serde::Serialize))]
 pub struct Summary {
     /// Finite values.
     pub count: usize,
@@ -248,6 +255,7 @@ impl Summary {
 mod tests {
     use super::*;
 
+    #[cfg(feature = "parallel")]
     #[test]
     fn par_map_is_ordered_and_thread_count_independent() {
         let jobs: Vec<u64> = (0..200).collect();

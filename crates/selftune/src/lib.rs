@@ -1,6 +1,7 @@
 #![doc = include_str!("../../../README.md")]
 #![forbid(unsafe_code)]
 #![deny(missing_docs)]
+#![deny(rustdoc::broken_intra_doc_links)]
 
 /// Control laws and the self-tuning regulator ([`selftune_control`]).
 pub use selftune_control as control;
@@ -12,3 +13,8 @@ pub use selftune_plants as plants;
 pub use selftune_rls as rls;
 /// The closed-loop simulator ([`selftune_sim`]).
 pub use selftune_sim as sim;
+
+pub mod prelude;
+
+#[doc = include_str!("../tuning.md")]
+pub mod tuning {}

@@ -6,7 +6,7 @@
 //! control input), and a prime mover drives the shaft with torque `T_m`. The
 //! controlled output is the terminal voltage of winding 1.
 //!
-//! The model (see [`DwigModel`] and `docs/reference-plant.md`) is written in a
+//! The model (see [`DwigModel`] and [`DwigParameters`]) is written in a
 //! synchronous dq frame with the amplitude-invariant Park transform: six flux
 //! linkages and the rotor's electrical speed. [`Dwig`] integrates it with
 //! classical RK4 at a fixed internal step behind the sampled

@@ -17,7 +17,7 @@ use serde::{Deserialize, Serialize};
 use crate::error::{finite, non_negative, positive, ParameterError};
 
 /// The equivalent-circuit parameters of a double-winded induction generator,
-/// with the reference machine's key names (see `docs/reference-plant.md`).
+/// with the reference machine's key names (each field's documentation names its unit).
 ///
 /// Quantities of winding 2 and of the rotor marked "referred" are referred to
 /// winding 1. `Default` is the reference machine: 7.5 kW frame, 400 V, 50 Hz,

@@ -10,9 +10,9 @@ use super::sensor::{RmsWindow, Sensor};
 use super::{check_excitation, write_outputs, EXOGENOUS_NAMES, OUTPUT_NAMES};
 use crate::error::Error;
 
-/// The default internal RK4 step, s: the accuracy study in
-/// `docs/reference-plant.md` puts its terminal-voltage error at 5e-5 V
-/// (0.13 ppm) on the validation steps; RK4 diverges on this plant near 6e-4 s.
+/// The default internal RK4 step, s: the accuracy study of the reference
+/// plant (in the repository's reference-plant notes) puts its terminal-voltage
+/// error at 5e-5 V (0.13 ppm) on the validation steps; RK4 diverges on this plant near 6e-4 s.
 pub const DEFAULT_STEP: f64 = 5e-5;
 
 /// The double-winded induction generator as a sampled plant.

@@ -20,8 +20,9 @@
 //! [`Scenario::from_toml`] reads a file in two passes: toml parses it into its
 //! spanned tree, then a checked reader walks the tree, so that an unknown key,
 //! a wrong type or an out-of-range value is a [`ScenarioError`] naming the
-//! key's dotted path and its line. Every key, its unit and its default are in
-//! `docs/scenarios.md`.
+//! key's dotted path and its line. Every key, its unit and its default are
+//! documented on the sections of [`Scenario`] (the repository's scenario
+//! reference lists them in one table).
 
 /// Forwards an expression to the variant of an enum of implementations:
 /// `delegate!(self, Enum { A, B }, x => x.method())`. The scenario layer's one

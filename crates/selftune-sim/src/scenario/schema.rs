@@ -4,7 +4,7 @@
 //! A section whose keys depend on a `kind` (or the plant's `model`) is an enum
 //! with one struct per kind: a key of another kind is an unknown key. Values
 //! spelled as one of a few strings are [`Choice`](super::Choice) enums.
-//! `docs/scenarios.md` documents every key with its unit and default; the
+//! Each field's documentation names its key, its unit and its default; the
 //! estimator defaults are [`selftune_rls::defaults`].
 
 use super::reader::choice;

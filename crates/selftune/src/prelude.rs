@@ -1,0 +1,40 @@
+//! The names a self-tuning loop needs, in one import: `use selftune::prelude::*;`.
+//!
+//! The traits ([`Plant`], [`Estimator`], [`Controller`] and their
+//! capabilities), the ARX model types, the estimators, the laws and the
+//! regulator, and the simulator's builder and results. Everything else stays
+//! in its crate's module ([`crate::rls`], [`crate::control`], …).
+//!
+//! # Examples
+//!
+//! ```
+//! use selftune::prelude::*;
+//!
+//! let orders = ArxOrders::new(1, 1, 1)?;
+//! let est = Rls::builder(2).initial_parameters(&[-0.9, 0.1]).build()?;
+//! let mut reg = SelfTuningRegulator::builder(orders, est, Gmv::minimum_variance()).build()?;
+//! let u = reg.control(1.0, 0.0)?;
+//! reg.applied(u);
+//! assert!(u.is_finite());
+//! # Ok::<(), Box<dyn std::error::Error>>(())
+//! ```
+
+pub use selftune_core::{
+    ArxOrders, ArxParameters, ArxRegressor, ArxStep, Controller, Covariance, Estimator, Exogenous,
+    Freeze, Health, IntegrationStep, OperatingPoint, Plant, RecursiveArx, SteadyState,
+};
+
+pub use selftune_rls::{KalmanEstimator, NormalizedGradient, Rls, UdRls, WindowRls};
+
+pub use selftune_control::{
+    Actuator, B0Projection, FallbackPolicy, Gmv, Pi, PolePlacement, SelfTuningRegulator, UStar,
+    WarmUp,
+};
+
+pub use selftune_sim::metrics::FallbackSummary;
+#[cfg(feature = "scenario")]
+pub use selftune_sim::scenario::Scenario;
+pub use selftune_sim::{
+    Event, LoopMetrics, MetricsConfig, NoiseSpec, Observer, PrbsSpec, Record, Signal, SimResult,
+    Simulation, Termination, Trace,
+};
