@@ -62,7 +62,7 @@ use crate::{EstimatorErrorKind, OperatingPoint, Scalar};
 pub struct RecursiveArx<E, T, B> {
     estimator: E,
     regressor: ArxRegressor<T, B>,
-    /// The regressor buffer; its first `orders.n_parameters()` entries are `φ`.
+    /// The regressor buffer; its first `orders.n_regressors()` entries are `φ`.
     phi: B,
 }
 
@@ -113,10 +113,9 @@ impl<E: Estimator<T>, T: Scalar> RecursiveArx<E, T, alloc::vec::Vec<T>> {
     ///
     /// # Errors
     ///
-    /// [`ConfigError::LengthMismatch`] naming `estimator` if its number of
-    /// parameters is not `orders.n_parameters()`.
+    /// As [`from_parts`](Self::from_parts).
     pub fn new(estimator: E, orders: ArxOrders) -> Result<Self, ConfigError> {
-        let phi = alloc::vec![T::zero(); orders.n_parameters()];
+        let phi = alloc::vec![T::zero(); orders.n_regressors()];
         Self::from_parts(estimator, ArxRegressor::new(orders)?, phi)
     }
 }
@@ -140,14 +139,15 @@ impl<E: Estimator<T>, T: Scalar, B: AsRef<[T]> + AsMut<[T]>> RecursiveArx<E, T, 
     /// # Errors
     ///
     /// [`ConfigError::CapacityExceeded`] naming `phi` if the buffer is shorter
-    /// than `orders.n_parameters()`; [`ConfigError::LengthMismatch`] naming
-    /// `estimator` if its number of parameters differs.
+    /// than `orders.n_regressors()`; [`ConfigError::LengthMismatch`] naming
+    /// `estimator` if its number of parameters or of regressors differs from
+    /// the orders' (an ARMAX estimator has `nc` more parameters than regressors).
     pub fn from_parts(
         estimator: E,
         regressor: ArxRegressor<T, B>,
         phi: B,
     ) -> Result<Self, ConfigError> {
-        let n = regressor.orders().n_parameters();
+        let (o, n) = (regressor.orders(), regressor.orders().n_regressors());
         if phi.as_ref().len() < n {
             return Err(ConfigError::CapacityExceeded {
                 field: "phi",
@@ -155,11 +155,12 @@ impl<E: Estimator<T>, T: Scalar, B: AsRef<[T]> + AsMut<[T]>> RecursiveArx<E, T, 
                 capacity: phi.as_ref().len(),
             });
         }
-        if estimator.n_parameters() != n {
+        let found = (estimator.n_parameters(), estimator.n_regressors());
+        if found != (o.n_parameters(), n) {
             return Err(ConfigError::LengthMismatch {
                 field: "estimator",
-                expected: n,
-                found: estimator.n_parameters(),
+                expected: o.n_parameters(),
+                found: found.0,
             });
         }
         Ok(Self {
@@ -189,7 +190,7 @@ impl<E: Estimator<T>, T: Scalar, B: AsRef<[T]> + AsMut<[T]>> RecursiveArx<E, T, 
         if !(y.is_finite() && u.is_finite()) {
             return Err(RecursiveArxError::NonFinite);
         }
-        let phi = &mut self.phi.as_mut()[..self.regressor.orders().n_parameters()];
+        let phi = &mut self.phi.as_mut()[..self.regressor.orders().n_regressors()];
         self.regressor.regressor(phi);
         let updated = self
             .estimator

@@ -569,3 +569,33 @@ fn recursive_arx_translates_the_target_by_the_operating_point() {
     );
     assert!(wrong.is_err());
 }
+
+/// ARMAX orders: the estimator keeps the residual history, `RecursiveArx`
+/// feeds it the ARX part of `φ`, bit for bit as the hand-written loop.
+#[test]
+fn recursive_arx_feeds_an_armax_estimator_the_arx_part() {
+    let orders = ArxOrders::armax(2, 2, 1, 1).unwrap();
+    let op = OperatingPoint::new(400.0, 462.0).unwrap();
+    let els = || selftune_rls::Els::builder(orders).build().unwrap();
+    let mut arx = selftune_core::RecursiveArx::new(els(), orders)
+        .unwrap()
+        .with_operating_point(op);
+    let mut est = els();
+    let mut reg = selftune_core::ArxRegressor::<f64, Vec<f64>>::new(orders)
+        .unwrap()
+        .with_operating_point(op);
+    let mut phi = [0.0; 4];
+    for (y, u) in operating_point_data(0.01) {
+        reg.regressor(&mut phi);
+        let e = est.update(&phi, reg.to_model_output(y)).unwrap();
+        reg.push_output(y);
+        reg.push_input(u);
+        let step = arx.step(y, u).unwrap();
+        assert_eq!(step.error.to_bits(), e.to_bits());
+        assert_eq!(step.parameters.len(), 5);
+        assert_eq!(step.parameters, est.parameters());
+    }
+    // an ARX estimator for ARMAX orders is refused
+    let rls = Rls::builder(4).build().unwrap();
+    assert!(selftune_core::RecursiveArx::<_, f64, Vec<f64>>::new(rls, orders).is_err());
+}
