@@ -13,7 +13,7 @@
 //! let orders = ArxOrders::new(1, 1, 1)?;
 //! let est = Rls::builder(2).initial_parameters(&[-0.9, 0.1]).build()?;
 //! let mut reg = SelfTuningRegulator::builder(orders, est, Gmv::minimum_variance()).build()?;
-//! let u = reg.control(1.0, 0.0)?;
+//! let u: f64 = reg.control(1.0, 0.0)?;
 //! reg.applied(u);
 //! assert!(u.is_finite());
 //! # Ok::<(), Box<dyn std::error::Error>>(())
