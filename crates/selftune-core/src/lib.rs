@@ -28,6 +28,8 @@
 //! - [`regressor`]: [`ArxRegressor`], the one regressor `φ` every user builds;
 //! - [`poly`]: the Schur–Cohn stability test of polynomials in `q⁻¹`
 //!   ([`poly::is_schur_stable`]), for noise polynomials and closed loops;
+//! - [`recursive`]: [`RecursiveArx`], a regressor and an estimator stepped
+//!   with `(y, u)`, the operating point handled on both sides;
 //! - [`error`]: [`ConfigError`], refused configurations of these types.
 //!
 //! Implementations live elsewhere: estimators in `selftune-rls`, laws and the
@@ -69,6 +71,7 @@
 #![no_std]
 #![forbid(unsafe_code)]
 #![deny(missing_docs)]
+#![deny(rustdoc::broken_intra_doc_links)]
 
 #[cfg(feature = "alloc")]
 extern crate alloc;
@@ -82,15 +85,24 @@ mod flags;
 pub mod kernel;
 pub mod plant;
 pub mod poly;
+pub mod recursive;
 pub mod regressor;
 
+#[doc(inline)]
 pub use arx::{ArxOrders, ArxParameters, OperatingPoint, ParameterName};
+#[doc(inline)]
 pub use controller::{Controller, ControllerError, ControllerErrorKind, Health};
+#[doc(inline)]
 pub use error::ConfigError;
+#[doc(inline)]
 pub use estimator::{
     Covariance, Diagnostics, Estimator, EstimatorError, EstimatorErrorKind, EstimatorFlags, Freeze,
 };
+#[doc(inline)]
 pub use plant::{Exogenous, IntegrationStep, Plant, PlantError, PlantErrorKind, SteadyState};
+#[doc(inline)]
+pub use recursive::{ArxStep, RecursiveArx, RecursiveArxError};
+#[doc(inline)]
 pub use regressor::ArxRegressor;
 
 /// The scalar every selftune trait is generic over: `f64` by default, `f32` on small targets.
