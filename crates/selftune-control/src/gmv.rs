@@ -29,6 +29,7 @@ use selftune_core::kernel::{self, UNROLLED};
 
 use crate::design::{Action, Design, DesignInput, DesignSetup, FallbackReason};
 use crate::error::{non_negative, positive, ControlConfigError};
+use crate::history::SignalHistory;
 
 mod fixed_order;
 pub use fixed_order::FixedOrderGmv;
@@ -105,15 +106,23 @@ impl Len for Long {
     }
 }
 
-/// `Â`, `B̂` and the constant `ĉ` (zero without one) of a model.
+/// The order `nc` of the noise polynomial `C` of a model's orders.
 #[inline(always)]
-fn split<'a, T: Scalar>(m: &ArxParameters<'a, T>) -> (&'a [T], &'a [T], T) {
+pub(crate) fn noise_order(o: ArxOrders) -> usize {
+    let _ = o;
+    0
+}
+
+/// `Â`, `B̂`, `Ĉ`'s `c1 … c_nc` and the constant `ĉ` (zero without one) of a model.
+#[inline(always)]
+fn split<'a, T: Scalar>(m: &ArxParameters<'a, T>) -> (&'a [T], &'a [T], &'a [T], T) {
     let o = m.orders();
-    // `ArxParameters` guarantees `θ` has `na + nb (+ 1)` entries.
+    // `ArxParameters` guarantees `θ` has `na + nb + nc (+ 1)` entries.
     let (a, rest) = m.as_slice().split_at(o.na());
     let (b, rest) = rest.split_at(o.nb());
-    // (`rest` is `[c]` with a constant and empty without one)
-    (a, b, rest.first().copied().unwrap_or_else(T::zero))
+    let (c, rest) = rest.split_at(noise_order(o));
+    // (`rest` is `[bias]` with a constant and empty without one)
+    (a, b, c, rest.first().copied().unwrap_or_else(T::zero))
 }
 
 /// How the law chooses the steady-state input `u*`.
@@ -219,6 +228,11 @@ pub struct Gmv<T = f64> {
     f: Vec<T>,
     g: Vec<T>,
     fb: Vec<T>,
+    /// `z_{t−1} … z_{t−nc}` of `z = w + ρ u*` (model variables), newest
+    /// first: the past of `Ĉ w + ρ Ĉ u*` (only read with `nc > 0`).
+    z: SignalHistory<T>,
+    /// Whether `z` holds values of this run (otherwise the first step fills it).
+    z_primed: bool,
 }
 
 /// Builds a [`Gmv`] law; see [`Gmv::builder`].
@@ -473,6 +487,8 @@ impl<T: Scalar> Gmv<T> {
             f: Vec::new(),
             g: Vec::new(),
             fb: Vec::new(),
+            z: SignalHistory::new(1, T::zero()),
+            z_primed: false,
         }
     }
 
@@ -521,24 +537,30 @@ impl<T: Scalar> Gmv<T> {
         self.u_star
     }
 
-    /// The law (14) for `nk = 1` with sums of the lengths `na` and `nb`,
+    /// The law for `nk = 1` with sums of the lengths `na`, `nb` and `nc`,
     /// known at compile time or at run time: the one body of the law for
-    /// every `nk = 1` path ([`Gmv`]'s two and [`FixedOrderGmv`]'s).
+    /// every `nk = 1` path ([`Gmv`]'s two and [`FixedOrderGmv`]'s), law (14)
+    /// for `nc = 0` and GMV with `Ĉ` otherwise.
     #[inline(always)]
-    pub(crate) fn compute_nk1<A: Len, B: Len>(
+    pub(crate) fn compute_nk1<A: Len, B: Len, C: Len>(
         &mut self,
         na: A,
         nb: B,
+        nc: C,
         x: &DesignInput<'_, T>,
     ) -> Action<T> {
         let theta = x.model.as_slice();
-        let (n_a, n_b) = (na.get(), nb.get());
-        // `ArxParameters` guarantees `θ` has `na + nb (+ 1)` entries, with
-        // orders checked by the caller; the `None`s are for the compiler.
-        let (Some(a), Some(b)) = (theta.get(..n_a), theta.get(n_a..n_a + n_b)) else {
+        let (n_a, n_b, n_c) = (na.get(), nb.get(), nc.get());
+        // `ArxParameters` guarantees `θ` has `na + nb + nc (+ 1)` entries,
+        // with orders checked by the caller; the `None`s are for the compiler.
+        let (Some(a), Some(b), Some(cn)) = (
+            theta.get(..n_a),
+            theta.get(n_a..n_a + n_b),
+            theta.get(n_a + n_b..n_a + n_b + n_c),
+        ) else {
             return Action::fallback(FallbackReason::NotStarted, None);
         };
-        let c = theta.get(n_a + n_b).copied().unwrap_or_else(T::zero);
+        let c = theta.get(n_a + n_b + n_c).copied().unwrap_or_else(T::zero);
         let (y, v, w) = (x.outputs, x.inputs, x.reference);
         // ŷ_{t+1} without the u_t term: Σ −aᵢ y_{t+1−i} + Σ_{j≥1} b_j v_{t−j} + c,
         // as two independent sums (half the dependency chain); `None` when a
@@ -547,7 +569,33 @@ impl<T: Scalar> Gmv<T> {
             return Action::fallback(FallbackReason::NotStarted, None);
         };
         let (u_star, static_fallback) = self.u_star_for(a, b, c, w);
-        self.finish(b0, w, c + (bv - ay), u_star, static_fallback)
+        let mut prediction = c + (bv - ay);
+        if n_c > 0 {
+            // G = q (C − A): the `Ĉ` part of `G y_t`, then `ρ Ĉ v − Ĉ z`'s past.
+            let (Some(cy), Some(past)) = (nc.dot(cn, y), self.noise_terms(nc, cn, v, w, u_star))
+            else {
+                return Action::fallback(FallbackReason::NotStarted, Some(u_star));
+            };
+            prediction = prediction + (cy + past);
+        }
+        self.finish(b0, w, prediction, u_star, static_fallback)
+    }
+
+    /// The past of `ρ Ĉ v − Ĉ z` with `z = w + ρ u*`,
+    /// `Σ_{i=1}^{nc} ĉᵢ (ρ v_{t−i} − z_{t−i})`; then records `z_t`. `None`
+    /// when `v` is shorter than `nc` (the history is not recorded then).
+    #[inline(always)]
+    fn noise_terms<C: Len>(&mut self, nc: C, cn: &[T], v: &[T], w: T, u_star: T) -> Option<T> {
+        let z_t = w + self.rho * u_star;
+        if !self.z_primed {
+            // as if `w` and `u*` had rested at their first values
+            self.z.fill(z_t);
+            self.z_primed = true;
+        }
+        let cv = nc.dot(cn, v)?;
+        let cz = nc.dot(cn, self.z.as_slice())?;
+        self.z.push(z_t);
+        Some(self.rho * cv - cz)
     }
 
     /// The law for `nk = d > 1`, through the d-step predictor, and for
@@ -555,19 +603,26 @@ impl<T: Scalar> Gmv<T> {
     #[inline(never)]
     fn compute_general(&mut self, x: &DesignInput<'_, T>) -> Action<T> {
         let o = x.model.orders();
+        let nc = noise_order(o);
         if o.nk() == 1 {
-            return self.compute_nk1(Long(o.na()), Long(o.nb()), x);
+            return self.compute_nk1(Long(o.na()), Long(o.nb()), Long(nc), x);
         }
         let (y, v, w) = (x.outputs, x.inputs, x.reference);
-        if y.len() < o.na() || v.len() + 2 < o.nk() + o.nb() {
+        if y.len() < self.g.len() || v.len() + 2 < o.nk() + o.nb() || v.len() < nc {
             return Action::fallback(FallbackReason::NotStarted, None);
         }
-        let (a, b, c) = split(&x.model);
+        let (a, b, cn, c) = split(&x.model);
         let (u_star, static_fallback) = self.u_star_for(a, b, c, w);
-        crate::poly::predictor_polynomials(a, &mut self.f, &mut self.g);
+        crate::poly::carma_predictor_polynomials(a, cn, &mut self.f, &mut self.g);
         crate::poly::mul(&self.f, b, &mut self.fb);
         let f1 = crate::poly::at_one(&self.f);
-        let prediction = f1 * c + kernel::dot(&self.g, y) + kernel::dot(&self.fb[1..], v);
+        let mut prediction = f1 * c + kernel::dot(&self.g, y) + kernel::dot(&self.fb[1..], v);
+        if nc > 0 {
+            let Some(past) = self.noise_terms(Long(nc), cn, v, w, u_star) else {
+                return Action::fallback(FallbackReason::NotStarted, Some(u_star));
+            };
+            prediction = prediction + past;
+        }
         self.finish(b[0], w, prediction, u_star, static_fallback)
     }
 
@@ -632,7 +687,10 @@ impl<T: Scalar> Design<T> for Gmv<T> {
         self.orders = Some(o);
         self.incremental = setup.incremental;
         self.from_model = !setup.incremental && matches!(self.strategy, UStar::Model);
-        self.unrolled = d == 1 && o.na() <= UNROLLED && o.nb() <= UNROLLED + 1;
+        let nc = noise_order(o);
+        self.unrolled = d == 1 && o.na() <= UNROLLED && o.nb() <= UNROLLED + 1 && nc <= UNROLLED;
+        self.z = SignalHistory::new(nc, T::zero());
+        self.z_primed = false;
         // An incremental model has `u* = 0`; a fixed `u*` is converted to model
         // variables once; the filter and `u*` from the model start at the
         // initial input. `applied` changes `u_star` only for the filter.
@@ -644,7 +702,7 @@ impl<T: Scalar> Design<T> for Gmv<T> {
         self.u_star = self.initial;
         if d > 1 {
             self.f = vec![T::zero(); d];
-            self.g = vec![T::zero(); o.na()];
+            self.g = vec![T::zero(); crate::poly::predictor_g_len(o.na(), nc, d)];
             self.fb = vec![T::zero(); d + o.nb() - 1];
         } else {
             self.f.clear();
@@ -669,7 +727,12 @@ impl<T: Scalar> Design<T> for Gmv<T> {
         if !self.unrolled {
             return self.compute_general(x);
         }
-        self.compute_nk1(Unrolled(o.na()), Unrolled(o.nb()), x)
+        self.compute_nk1(
+            Unrolled(o.na()),
+            Unrolled(o.nb()),
+            Unrolled(noise_order(o)),
+            x,
+        )
     }
 
     #[inline]
@@ -683,6 +746,7 @@ impl<T: Scalar> Design<T> for Gmv<T> {
 
     fn reset(&mut self) {
         self.u_star = self.initial;
+        self.z_primed = false;
     }
 
     fn control_penalty(&self) -> Option<T> {

@@ -21,6 +21,9 @@
 //!   plant's variables and the model's), `regulator/options.rs` (warm-up,
 //!   projection, fallback), `regulator/builder.rs` (validation), and the
 //!   stages of one sample in `regulator/mod.rs`.
+//! - [`DirectMv`]: the direct self-tuner (Åström & Wittenmark 1973), which
+//!   estimates the minimum-variance predictor's `R`, `S` directly with any
+//!   estimator, behind the same [`Controller`](selftune_core::Controller) trait.
 //! - [`Pi`]: a fixed-gain discrete PI with anti-windup, the non-adaptive baseline.
 //! - [`supervisor`]: the model checks (a Schur–Cohn test on a list of
 //!   polynomials), the excitation monitor, and [`Supervised`](supervisor::Supervised):
@@ -42,6 +45,7 @@ extern crate alloc;
 pub mod actuator;
 pub mod analysis;
 pub mod design;
+pub mod direct;
 #[doc(hidden)]
 pub mod doc_fixture;
 mod error;
@@ -57,6 +61,7 @@ pub mod supervisor;
 
 pub use actuator::Actuator;
 pub use design::{Action, Design, DesignInput, DesignSetup, FallbackReason};
+pub use direct::{DirectMv, DirectMvBuilder, LeadingCoefficient};
 pub use error::{ControlConfigError, RegulatorError};
 pub use gmv::{FixedOrderGmv, Gmv, GmvBuilder, UStar};
 pub use gpc::{Gpc, GpcBuilder};

@@ -46,20 +46,84 @@ use selftune_core::Scalar;
 /// ```
 #[track_caller]
 pub fn predictor_polynomials<T: Scalar>(a: &[T], f: &mut [T], g: &mut [T]) {
+    assert_eq!(g.len(), a.len(), "g must have na coefficients");
+    carma_predictor_polynomials(a, &[], f, g);
+}
+
+/// The number of coefficients of `G` in `A F + q^{−d} G = C`:
+/// `deg G + 1 = max(na, nc + 1 − d)` (`deg G = max(na − 1, nc − d)`).
+///
+/// # Examples
+///
+/// ```
+/// use selftune_control::poly::predictor_g_len;
+///
+/// assert_eq!(predictor_g_len(2, 0, 1), 2); // C = 1: deg G = na − 1
+/// assert_eq!(predictor_g_len(1, 3, 1), 3); // deg G = nc − d
+/// assert_eq!(predictor_g_len(2, 2, 2), 2);
+/// ```
+pub const fn predictor_g_len(na: usize, nc: usize, d: usize) -> usize {
+    let from_c = (nc + 1).saturating_sub(d);
+    if na > from_c {
+        na
+    } else {
+        from_c
+    }
+}
+
+/// Solves `A F + q^{−d} G = C` for the `d`-step predictor of a CARMA
+/// (ARMAX) model `A y_t = q^{−d} B u_t + bias + C e_t`.
+///
+/// `a` holds `a1 … a_na` and `c` holds `c1 … c_nc` (the leading 1s of `A`
+/// and `C` are implicit); `f` receives `f0 … f_{d−1}` (`f0 = 1`) and `g`
+/// receives `g0 … g_{deg G}`: the horizon `d ≥ 1` is `f.len()` and `g.len()`
+/// must be [`predictor_g_len`]`(na, nc, d)`. The long division of `C` by `A`
+/// is exact in exact arithmetic: for integer coefficients the identity holds
+/// exactly in floating point while the values stay below `2^53`. With `c`
+/// empty the operations are those of [`predictor_polynomials`], so the
+/// results are the same bit for bit.
+///
+/// Multiplying the model by `F` gives
+/// `C y_{t+d} = G y_t + F B u_t + F(1) bias + C F e_{t+d}`, so the predictor
+/// `ŷ_{t+d|t}` solves `C ŷ_{t+d|t} = G y_t + F B u_t + F(1) bias` and its
+/// error `F e_{t+d}` is a moving average of order `d − 1`.
+///
+/// # Panics
+///
+/// If `f` is empty or `g.len()` is not `predictor_g_len(a.len(), c.len(), f.len())`.
+///
+/// # Examples
+///
+/// `A = 1 − 0.5 q⁻¹`, `C = 1 + 0.7 q⁻¹`, `d = 2`: `F = 1 + 1.2 q⁻¹`, `G = 0.6`.
+///
+/// ```
+/// use selftune_control::poly::carma_predictor_polynomials;
+///
+/// let (mut f, mut g) = ([0.0; 2], [0.0; 1]);
+/// carma_predictor_polynomials(&[-0.5], &[0.7], &mut f, &mut g);
+/// assert!((f[1] - 1.2).abs() < 1e-15 && (g[0] - 0.6).abs() < 1e-15);
+/// ```
+#[track_caller]
+pub fn carma_predictor_polynomials<T: Scalar>(a: &[T], c: &[T], f: &mut [T], g: &mut [T]) {
     let d = f.len();
-    let na = a.len();
+    let (na, nc) = (a.len(), c.len());
     assert!(
         d >= 1,
         "the predictor horizon d = f.len() must be at least 1"
     );
-    assert_eq!(g.len(), na, "g must have na coefficients");
+    assert_eq!(
+        g.len(),
+        predictor_g_len(na, nc, d),
+        "g must have max(na, nc + 1 − d) coefficients"
+    );
     f[0] = T::one();
     for k in 1..d {
         let mut s = T::zero();
         for i in 1..=k.min(na) {
             s = s + a[i - 1] * f[k - i];
         }
-        f[k] = -s;
+        // (c_k − s, or −s where C has no term: the C = 1 operations)
+        f[k] = if k <= nc { c[k - 1] - s } else { -s };
     }
     for (m, gm) in g.iter_mut().enumerate() {
         let p = d + m; // power of q⁻¹ in A F
@@ -72,7 +136,7 @@ pub fn predictor_polynomials<T: Scalar>(a: &[T], f: &mut [T], g: &mut [T]) {
             let ai = if i == 0 { T::one() } else { a[i - 1] };
             s = s + ai * f[p - i];
         }
-        *gm = -s;
+        *gm = if p <= nc { c[p - 1] - s } else { -s };
     }
 }
 

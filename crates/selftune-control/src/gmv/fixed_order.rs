@@ -158,7 +158,8 @@ impl<T: Scalar, const NA: usize, const NB: usize> Design<T> for FixedOrderGmv<T,
         if o.na() != NA || o.nb() != NB || o.nk() != 1 || Some(o.has_constant()) != self.constant {
             return Action::fallback(FallbackReason::NotStarted, None);
         }
-        self.law.compute_nk1(Const::<NA>, Const::<NB>, x)
+        self.law
+            .compute_nk1(Const::<NA>, Const::<NB>, Const::<0>, x)
     }
 
     #[inline]
