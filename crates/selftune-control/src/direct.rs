@@ -100,6 +100,7 @@ pub struct DirectMvBuilder<E, T> {
     actuator: Actuator<T>,
     min_gain: T,
     initial_input: T,
+    initial_output: Option<T>,
 }
 
 /// The direct self-tuning regulator (see the [module docs](self)).
@@ -140,6 +141,7 @@ pub struct DirectMv<E, T: Scalar = f64> {
     actuator: Actuator<T>,
     min_gain: T,
     initial_input: T,
+    initial_output: Option<T>,
     /// `y_{t−1} … y_{t−d−ns+1}` before `y_t` is recorded, newest first.
     outputs: SignalHistory<T>,
     /// `u_{t−1} … u_{t−d−nr+1}`, newest first.
@@ -188,6 +190,16 @@ impl<E: Estimator<T>, T: Scalar> DirectMvBuilder<E, T> {
         self
     }
 
+    /// Fills the history as if the plant had rested at this output and the
+    /// initial input forever, so the estimator updates from the first sample
+    /// (default: an empty history; the estimator waits until it is complete).
+    /// The same option as the regulator's
+    /// [`initial_output`](crate::SelfTuningRegulatorBuilder::initial_output).
+    pub fn initial_output(mut self, y: T) -> Self {
+        self.initial_output = Some(y);
+        self
+    }
+
     /// Validates and builds the controller.
     ///
     /// # Errors
@@ -226,6 +238,9 @@ impl<E: Estimator<T>, T: Scalar> DirectMvBuilder<E, T> {
         }
         let min_gain = positive("min_gain", f64_of(self.min_gain))?;
         finite("initial_input", f64_of(self.initial_input))?;
+        if let Some(y) = self.initial_output {
+            finite("initial_output", f64_of(y))?;
+        }
         if let LeadingCoefficient::Fixed(b) = self.leading {
             let b = finite("beta0", f64_of(b))?;
             if b.abs() < min_gain {
@@ -250,6 +265,7 @@ impl<E: Estimator<T>, T: Scalar> DirectMvBuilder<E, T> {
             actuator: self.actuator,
             min_gain: self.min_gain,
             initial_input: self.actuator.clamp(self.initial_input),
+            initial_output: self.initial_output,
             outputs: SignalHistory::new(self.d + self.ns - 1, T::zero()),
             inputs: SignalHistory::new(self.d + self.nr - 1, T::zero()),
             phi: vec![T::zero(); expected],
@@ -297,6 +313,7 @@ impl<E: Estimator<T>, T: Scalar> DirectMv<E, T> {
             actuator: Actuator::unlimited(),
             min_gain: T::from(1e-9).unwrap_or_else(T::epsilon),
             initial_input: T::zero(),
+            initial_output: None,
         }
     }
 
@@ -350,11 +367,14 @@ impl<E: Estimator<T>, T: Scalar> DirectMv<E, T> {
     }
 
     fn restore(&mut self) {
-        self.outputs.fill(T::zero());
-        self.inputs.fill(T::zero());
-        self.filled_outputs = 0;
-        self.filled_inputs = 0;
-        self.last_output = None;
+        let rest = self.initial_output;
+        self.outputs.fill(rest.unwrap_or_else(T::zero));
+        self.inputs
+            .fill(rest.map_or_else(T::zero, |_| self.initial_input));
+        let filled = rest.is_some();
+        self.filled_outputs = if filled { self.outputs.capacity() } else { 0 };
+        self.filled_inputs = if filled { self.inputs.capacity() } else { 0 };
+        self.last_output = rest;
         self.last_applied = self.initial_input;
         self.last_command = self.initial_input;
         self.pending = false;
