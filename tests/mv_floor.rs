@@ -29,7 +29,10 @@ const SKIP: usize = 5_000;
 const N: usize = 20_000;
 
 fn envf(name: &str, default: f64) -> f64 {
-    std::env::var(name).ok().and_then(|v| v.parse().ok()).unwrap_or(default)
+    std::env::var(name)
+        .ok()
+        .and_then(|v| v.parse().ok())
+        .unwrap_or(default)
 }
 const ADAPT: f64 = 0.01;
 
@@ -105,13 +108,19 @@ fn run<C: Controller>(plant: &mut Armax, mut ctrl: C) -> (f64, C) {
 
 /// `F` of `A F + q^{−d} G = C`, by long division (the floor is `Σ fᵢ²`).
 fn floor(a: &[f64], c: &[f64], d: usize) -> f64 {
-    let (mut f, mut g) = (vec![0.0; d], vec![0.0; selftune::control::poly::predictor_g_len(a.len(), c.len(), d)]);
+    let (mut f, mut g) = (
+        vec![0.0; d],
+        vec![0.0; selftune::control::poly::predictor_g_len(a.len(), c.len(), d)],
+    );
     selftune::control::poly::carma_predictor_polynomials(a, c, &mut f, &mut g);
     f.iter().map(|v| v * v).sum()
 }
 
 fn band(a: &[f64], c: &[f64], d: usize) -> f64 {
-    let (mut f, mut g) = (vec![0.0; d], vec![0.0; selftune::control::poly::predictor_g_len(a.len(), c.len(), d)]);
+    let (mut f, mut g) = (
+        vec![0.0; d],
+        vec![0.0; selftune::control::poly::predictor_g_len(a.len(), c.len(), d)],
+    );
     selftune::control::poly::carma_predictor_polynomials(a, c, &mut f, &mut g);
     // 4 σ of 2 Σ_{i<j} fᵢ f_j ρ̂_{j−i}, bounded by 2 Σ |fᵢ f_j| / √N each
     let mut cross = 0.0;
@@ -139,9 +148,10 @@ const C1: [f64; 1] = [0.5];
 #[test]
 fn rls_mv_reaches_the_floor_at_d1_with_biased_estimates() {
     let o = ArxOrders::new(2, 2, 1).unwrap();
-    let reg = SelfTuningRegulator::builder(o, rls(4, &[0.0, 0.0, 1.0, 0.0]), Gmv::minimum_variance())
-        .build()
-        .unwrap();
+    let reg =
+        SelfTuningRegulator::builder(o, rls(4, &[0.0, 0.0, 1.0, 0.0]), Gmv::minimum_variance())
+            .build()
+            .unwrap();
     let mut plant = Armax::new(&A1, &B1, &C1, 1, 11);
     let (v, reg) = run(&mut plant, reg);
     let th = reg.estimates();
@@ -179,17 +189,21 @@ fn direct_equals_rls_mv_at_d1() {
     // θ₀ = [s0, s1, r0, r1] = [0, 0, 1, 0] (S = −q(A − 1) flips the signs of zeros).
     let o = ArxOrders::new(2, 2, 1).unwrap();
     // Both histories filled at rest, so both update from the first sample.
-    let mut reg = SelfTuningRegulator::builder(o, rls(4, &[0.0, 0.0, 1.0, 0.0]), Gmv::minimum_variance())
-        .initial_output(0.0)
-        .build()
-        .unwrap();
+    let mut reg =
+        SelfTuningRegulator::builder(o, rls(4, &[0.0, 0.0, 1.0, 0.0]), Gmv::minimum_variance())
+            .initial_output(0.0)
+            .build()
+            .unwrap();
     let mut direct = DirectMv::builder(rls(4, &[0.0, 0.0, 1.0, 0.0]))
         .orders(2, 2, 1)
         .leading(LeadingCoefficient::Estimated)
         .initial_output(0.0)
         .build()
         .unwrap();
-    let (mut p1, mut p2) = (Armax::new(&A1, &B1, &C1, 1, 13), Armax::new(&A1, &B1, &C1, 1, 13));
+    let (mut p1, mut p2) = (
+        Armax::new(&A1, &B1, &C1, 1, 13),
+        Armax::new(&A1, &B1, &C1, 1, 13),
+    );
     let mut worst: f64 = 0.0;
     for _ in 0..3_000 {
         let (y1, _) = p1.output();
@@ -204,7 +218,13 @@ fn direct_equals_rls_mv_at_d1() {
     }
     let (a, s) = (reg.estimates(), direct.estimates());
     for i in 0..2 {
-        assert!((a[i] + s[i]).abs() < 1e-12, "a{} = {}, s{i} = {}", i + 1, a[i], s[i]);
+        assert!(
+            (a[i] + s[i]).abs() < 1e-12,
+            "a{} = {}, s{i} = {}",
+            i + 1,
+            a[i],
+            s[i]
+        );
         assert!((a[2 + i] - s[2 + i]).abs() < 1e-12);
     }
     assert!(worst < 1e-12, "largest input difference {worst:e}");
@@ -229,14 +249,21 @@ fn direct_mv_reaches_the_floor_at_d2() {
         .unwrap();
     let mut plant = Armax::new(&A2, &B2, &C2, 2, 21);
     let (v, ctrl) = run(&mut plant, ctrl);
-    eprintln!("direct d=2: V = {v:.5} (floor {floor2}), θ̂ = {:?}", ctrl.estimates());
+    eprintln!(
+        "direct d=2: V = {v:.5} (floor {floor2}), θ̂ = {:?}",
+        ctrl.estimates()
+    );
     assert!((v - floor2).abs() <= band(&A2, &C2, 2), "V = {v}");
     // The limit is the MV law scaled by β0/b0: Ŝ = α G, R̂ = α F B with
     // G = [0.49, −0.245], F B = 1 + 1.1 q⁻¹ + 0.28 q⁻² (by hand from A F + q⁻² G = C).
     let alpha = 0.8 / B2[0];
     let expected = [0.49 * alpha, -0.245 * alpha, 1.1 * alpha, 0.28 * alpha];
     for (th, ex) in ctrl.estimates().iter().zip(expected) {
-        assert!((th - ex).abs() < 0.05, "{:?} vs {expected:?}", ctrl.estimates());
+        assert!(
+            (th - ex).abs() < 0.05,
+            "{:?} vs {expected:?}",
+            ctrl.estimates()
+        );
     }
 }
 
@@ -244,12 +271,16 @@ fn direct_mv_reaches_the_floor_at_d2() {
 fn indirect_mv_with_c_one_misses_the_floor_at_d2() {
     let floor2 = floor(&A2, &C2, 2);
     let o = ArxOrders::new(2, 2, 2).unwrap();
-    let reg = SelfTuningRegulator::builder(o, rls(4, &[0.0, 0.0, 1.0, 0.0]), Gmv::minimum_variance())
-        .build()
-        .unwrap();
+    let reg =
+        SelfTuningRegulator::builder(o, rls(4, &[0.0, 0.0, 1.0, 0.0]), Gmv::minimum_variance())
+            .build()
+            .unwrap();
     let mut plant = Armax::new(&A2, &B2, &C2, 2, 22);
     let (v, reg) = run(&mut plant, reg);
-    eprintln!("indirect C=1 d=2: V = {v:.5} (floor {floor2}), θ̂ = {:?}", reg.estimates());
+    eprintln!(
+        "indirect C=1 d=2: V = {v:.5} (floor {floor2}), θ̂ = {:?}",
+        reg.estimates()
+    );
     // measured: V ≈ 1.79, 20 % above the floor (the band is ±0.05)
     assert!(v - floor2 > 0.1 * floor2, "V = {v}");
 }
@@ -263,9 +294,10 @@ fn explore() {
     let beta0 = envf("BETA0", 0.8);
     let fl = floor(&a, &c, 2);
     let o = ArxOrders::new(2, 2, 2).unwrap();
-    let reg = SelfTuningRegulator::builder(o, rls(4, &[0.0, 0.0, 1.0, 0.0]), Gmv::minimum_variance())
-        .build()
-        .unwrap();
+    let reg =
+        SelfTuningRegulator::builder(o, rls(4, &[0.0, 0.0, 1.0, 0.0]), Gmv::minimum_variance())
+            .build()
+            .unwrap();
     let (v, _) = run(&mut Armax::new(&a, &b, &c, 2, 22), reg);
     let ctrl = DirectMv::builder(rls(4, &[0.0; 4]))
         .orders(3, 2, 2)
@@ -273,5 +305,9 @@ fn explore() {
         .build()
         .unwrap();
     let (vd, ctrl) = run(&mut Armax::new(&a, &b, &c, 2, 21), ctrl);
-    eprintln!("floor {fl:.4} indirect {v:.4} direct {vd:.4} {:?} band {}", ctrl.estimates(), band(&a, &c, 2));
+    eprintln!(
+        "floor {fl:.4} indirect {v:.4} direct {vd:.4} {:?} band {}",
+        ctrl.estimates(),
+        band(&a, &c, 2)
+    );
 }

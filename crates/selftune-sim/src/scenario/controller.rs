@@ -9,6 +9,7 @@ use selftune_control::{
     Actuator, B0Projection, B0Sign, Design, DesignInput, DesignSetup, FallbackPolicy, Gmv, Gpc, Pi,
     PolePlacement, SelfTuningRegulator, UStar, WarmUp,
 };
+use selftune_control::{DirectMv, LeadingCoefficient};
 use selftune_core::{
     ArxOrders, Controller, ControllerError, ControllerErrorKind, Diagnostics, Estimator, Freeze,
     Health, OperatingPoint,
@@ -19,9 +20,9 @@ use selftune_rls::{
 };
 
 use super::{
-    B0SignKind, ControllerLaw, CovarianceForm, EstimatorMethod, EstimatorSection, FallbackKind,
-    ForgettingKind, GmvSection, GpcSection, RegulatorSection, Scenario, ScenarioError, UStarKind,
-    VariablesKind,
+    B0SignKind, ControllerLaw, CovarianceForm, DirectMvSection, EstimatorMethod, EstimatorSection,
+    FallbackKind, ForgettingKind, GmvSection, GpcSection, RegulatorSection, Scenario,
+    ScenarioError, UStarKind, VariablesKind,
 };
 
 /// The estimators a scenario can name (they share the error type [`RlsError`]).
@@ -130,11 +131,13 @@ pub enum ScenarioController {
     Pi(Box<Pi<f64>>),
     /// A self-tuning regulator inside the supervisor, with a PI backup (`[supervisor]`).
     Supervised(Box<selftune_control::supervisor::Supervised<ScenarioRegulator, Pi<f64>>>),
+    /// The direct self-tuner.
+    DirectMv(Box<DirectMv<ScenarioEstimator, f64>>),
 }
 
 macro_rules! ctrl {
     ($self:expr, $c:ident => $e:expr) => {
-        super::delegate!($self, ScenarioController { Regulator, Pi, Supervised }, $c => $e)
+        super::delegate!($self, ScenarioController { Regulator, Pi, Supervised, DirectMv }, $c => $e)
     };
 }
 
@@ -151,6 +154,11 @@ impl core::fmt::Debug for ScenarioController {
                 .debug_struct("Supervised")
                 .field("state", &s.state())
                 .field("counts", &s.counts())
+                .finish_non_exhaustive(),
+            ScenarioController::DirectMv(c) => f
+                .debug_struct("DirectMv")
+                .field("orders", &c.orders())
+                .field("samples", &c.samples())
                 .finish_non_exhaustive(),
         }
     }
@@ -416,6 +424,7 @@ pub(crate) fn build_controller(
             (ScenarioDesign::PolePlacement(Box::new(law)), regulator)
         }
         ControllerLaw::Gpc { law, regulator } => (gpc(s, law, start)?, regulator),
+        ControllerLaw::DirectMv(d) => return direct_mv(s, d, actuator, start, prior),
         ControllerLaw::OpenLoop { .. } => {
             return Err(s.error_at("controller.kind", "an open loop has no controller"))
         }
@@ -432,6 +441,36 @@ pub(crate) fn build_controller(
     let b = configure_regulator(s, b, regulator, actuator, start)?;
     let reg = b.build().map_err(|err| control_error(s, err))?;
     Ok(ScenarioController::Regulator(Box::new(reg)))
+}
+
+/// The direct self-tuner of `[controller] kind = "direct-mv"`, with the
+/// estimator of `[estimator]` for its `ns + nr (− 1)` parameters.
+fn direct_mv(
+    s: &Scenario,
+    d: &DirectMvSection,
+    actuator: Option<Actuator<f64>>,
+    start: Start,
+    prior: &Prior,
+) -> Result<ScenarioController, ScenarioError> {
+    let e = s
+        .estimator
+        .as_ref()
+        .ok_or_else(|| s.error_at("controller.kind", "needs an [estimator] section"))?;
+    let estimator = scenario_estimator(s, e, d.n_parameters(), prior)?;
+    let leading = match (d.estimate_r0, d.beta0) {
+        (false, Some(b)) => LeadingCoefficient::Fixed(b),
+        _ => LeadingCoefficient::Estimated,
+    };
+    let mut b = DirectMv::builder(estimator)
+        .orders(d.nr, d.ns, d.d)
+        .leading(leading)
+        .initial_input(start.u0)
+        .initial_output(start.y0);
+    if let Some(a) = actuator {
+        b = b.actuator(a);
+    }
+    let c = b.build().map_err(|err| control_error(s, err))?;
+    Ok(ScenarioController::DirectMv(Box::new(c)))
 }
 
 /// The GMV law of `[controller]` (`mv`: ρ = 0).

@@ -57,9 +57,9 @@ pub use supervision::SupervisorSection;
 pub use reader::{Choice, ScenarioError};
 pub use schema::{
     ArxSection, B0SignKind, ControllerKind, ControllerLaw, ControllerSection, CovarianceForm,
-    DcMotorSection, DwigSection, DwigSensor, EstimatorKind, EstimatorMethod, EstimatorSection,
-    EventSection, FallbackKind, FopdtSection, ForgettingKind, GmvSection, GpcSection,
-    IdentificationSection, KalmanSection, MetricsSection, NgradSection, NoiseEntryKind,
+    DcMotorSection, DirectMvSection, DwigSection, DwigSensor, EstimatorKind, EstimatorMethod,
+    EstimatorSection, EventSection, FallbackKind, FopdtSection, ForgettingKind, GmvSection,
+    GpcSection, IdentificationSection, KalmanSection, MetricsSection, NgradSection, NoiseEntryKind,
     NoiseSection, PiSection, PlantModel, PlantSection, PrbsSection, RegulatorSection, RlsSection,
     SimulationSection, UStarKind, UdSection, VariablesKind, WindowSection,
 };
@@ -272,10 +272,16 @@ impl Scenario {
                 format!("`{kind}` needs an [estimator] section"),
             ));
         }
-        if self.supervisor.is_some() && !kind.is_adaptive() {
+        if self.supervisor.is_some() && (!kind.is_adaptive() || kind == ControllerKind::DirectMv) {
             return Err(self.error_at(
                 "supervisor",
                 format!("`{kind}` is not adaptive: a supervisor needs gmv, mv or pole-placement"),
+            ));
+        }
+        if kind == ControllerKind::DirectMv && self.identification.is_some() {
+            return Err(self.error_at(
+                "identification",
+                "`direct-mv` estimates R and S, not an ARX model: it takes no identification pre-run",
             ));
         }
         if self.simulation.sample_time > self.simulation.duration {
@@ -535,6 +541,35 @@ fn read_controller(mut t: TableReader<'_, '_>) -> Result<ControllerSection, Scen
                 ti,
                 tracking_time,
             })
+        }
+        ControllerKind::DirectMv => {
+            let section = DirectMvSection {
+                nr: t.usize_in("nr", 1, 32)?.unwrap_or(2),
+                ns: t.usize_in("ns", 1, 32)?.unwrap_or(2),
+                d: t.usize_in("d", 1, 32)?.unwrap_or(1),
+                beta0: t.f64_where("beta0", |b| b != 0.0, "must not be zero")?,
+                estimate_r0: t.bool("estimate_r0")?.unwrap_or(false),
+            };
+            match (section.beta0.is_some(), section.estimate_r0) {
+                (false, false) => {
+                    let line = t.line_if_present("kind").unwrap_or(t.line());
+                    return Err(ScenarioError {
+                        line,
+                        key: t.key_path("kind"),
+                        message: "`direct-mv` needs `controller.beta0` (r0 fixed) or \
+                                  `controller.estimate_r0 = true`"
+                            .into(),
+                    });
+                }
+                (true, true) => {
+                    return Err(t.error_here(
+                        "beta0",
+                        "`beta0` fixes r0; it cannot be combined with `estimate_r0 = true`",
+                    ))
+                }
+                _ => {}
+            }
+            ControllerLaw::DirectMv(section)
         }
     };
     t.finish()?;

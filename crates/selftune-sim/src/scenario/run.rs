@@ -287,12 +287,15 @@ impl Scenario {
             };
             let c = build_controller(self, start, &prior)?;
             let c = self.supervise(c, u0, limits)?;
-            let names = self
-                .estimator
-                .as_ref()
-                .map(|e| orders(self, e).map(parameter_names))
-                .transpose()?
-                .unwrap_or_default();
+            let names = match &self.controller.law {
+                ControllerLaw::DirectMv(d) => d.parameter_names(),
+                _ => self
+                    .estimator
+                    .as_ref()
+                    .map(|e| orders(self, e).map(parameter_names))
+                    .transpose()?
+                    .unwrap_or_default(),
+            };
             (Law::Closed(c), names)
         };
         let mut sim = Simulation::with_law(plant, law, ts)

@@ -179,13 +179,18 @@ choice! {
         Pi = "pi",
         /// `"gpc"`: generalized predictive control (needs `incremental = true`).
         Gpc = "gpc",
+        /// `"direct-mv"`: the direct self-tuner (Åström & Wittenmark 1973).
+        DirectMv = "direct-mv",
     }
 }
 
 impl ControllerKind {
     /// Whether the controller is a self-tuning regulator (needs `[estimator]`).
     pub fn is_adaptive(self) -> bool {
-        matches!(self, Self::Gmv | Self::Mv | Self::PolePlacement | Self::Gpc)
+        matches!(
+            self,
+            Self::Gmv | Self::Mv | Self::PolePlacement | Self::Gpc | Self::DirectMv
+        )
     }
 }
 
@@ -267,6 +272,7 @@ impl ControllerSection {
             ControllerLaw::PolePlacement { .. } => ControllerKind::PolePlacement,
             ControllerLaw::Pi(_) => ControllerKind::Pi,
             ControllerLaw::Gpc { .. } => ControllerKind::Gpc,
+            ControllerLaw::DirectMv(_) => ControllerKind::DirectMv,
         }
     }
 
@@ -340,6 +346,9 @@ pub enum ControllerLaw {
         /// The regulator's keys.
         regulator: RegulatorSection,
     },
+    /// `"direct-mv"` (its estimator is `[estimator]`'s kind and prior; the
+    /// section's `na`, `nb`, `nk` are not used).
+    DirectMv(DirectMvSection),
 }
 
 /// The GPC law's keys of `[controller]` (`kind = "gpc"`). The law plans its
@@ -357,6 +366,39 @@ pub struct GpcSection {
     pub move_penalty: Option<f64>,
     /// `reference_time_constant`, s: a first-order reference trajectory (none).
     pub reference_time_constant: Option<f64>,
+}
+
+/// `[controller]` with `kind = "direct-mv"`: the direct self-tuner's
+/// predictor `y_{t+d} = R u_t + S y_t + ε`.
+#[derive(Debug, Clone, PartialEq)]
+pub struct DirectMvSection {
+    /// `nr` (2): the coefficients of `R`.
+    pub nr: usize,
+    /// `ns` (2): the coefficients of `S`.
+    pub ns: usize,
+    /// `d` (1): the prediction horizon (the plant's delay).
+    pub d: usize,
+    /// `beta0`: `r0` fixed at this value; required unless `estimate_r0`.
+    pub beta0: Option<f64>,
+    /// `estimate_r0` (false): estimate `r0` instead of fixing it.
+    pub estimate_r0: bool,
+}
+
+impl DirectMvSection {
+    /// The number of estimated parameters, `ns + nr − 1 (+ 1 with r0 estimated)`.
+    pub fn n_parameters(&self) -> usize {
+        self.ns + self.nr - 1 + usize::from(self.estimate_r0)
+    }
+
+    /// The names of θ's entries: `s0 … s_{ns−1}`, then `r0 … r_{nr−1}`
+    /// (from `r1` when `r0` is fixed).
+    pub fn parameter_names(&self) -> Vec<String> {
+        let first = usize::from(!self.estimate_r0);
+        (0..self.ns)
+            .map(|i| format!("s{i}"))
+            .chain((first..self.nr).map(|j| format!("r{j}")))
+            .collect()
+    }
 }
 
 /// The GMV law's keys of `[controller]`.
