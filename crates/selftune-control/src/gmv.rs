@@ -106,13 +106,6 @@ impl Len for Long {
     }
 }
 
-/// The order `nc` of the noise polynomial `C` of a model's orders.
-#[inline(always)]
-pub(crate) fn noise_order(o: ArxOrders) -> usize {
-    let _ = o;
-    0
-}
-
 /// `Â`, `B̂`, `Ĉ`'s `c1 … c_nc` and the constant `ĉ` (zero without one) of a model.
 #[inline(always)]
 fn split<'a, T: Scalar>(m: &ArxParameters<'a, T>) -> (&'a [T], &'a [T], &'a [T], T) {
@@ -120,7 +113,7 @@ fn split<'a, T: Scalar>(m: &ArxParameters<'a, T>) -> (&'a [T], &'a [T], &'a [T],
     // `ArxParameters` guarantees `θ` has `na + nb + nc (+ 1)` entries.
     let (a, rest) = m.as_slice().split_at(o.na());
     let (b, rest) = rest.split_at(o.nb());
-    let (c, rest) = rest.split_at(noise_order(o));
+    let (c, rest) = rest.split_at(o.nc());
     // (`rest` is `[bias]` with a constant and empty without one)
     (a, b, c, rest.first().copied().unwrap_or_else(T::zero))
 }
@@ -603,7 +596,7 @@ impl<T: Scalar> Gmv<T> {
     #[inline(never)]
     fn compute_general(&mut self, x: &DesignInput<'_, T>) -> Action<T> {
         let o = x.model.orders();
-        let nc = noise_order(o);
+        let nc = o.nc();
         if o.nk() == 1 {
             return self.compute_nk1(Long(o.na()), Long(o.nb()), Long(nc), x);
         }
@@ -687,7 +680,7 @@ impl<T: Scalar> Design<T> for Gmv<T> {
         self.orders = Some(o);
         self.incremental = setup.incremental;
         self.from_model = !setup.incremental && matches!(self.strategy, UStar::Model);
-        let nc = noise_order(o);
+        let nc = o.nc();
         self.unrolled = d == 1 && o.na() <= UNROLLED && o.nb() <= UNROLLED + 1 && nc <= UNROLLED;
         self.z = SignalHistory::new(nc, T::zero());
         self.z_primed = false;
@@ -727,12 +720,7 @@ impl<T: Scalar> Design<T> for Gmv<T> {
         if !self.unrolled {
             return self.compute_general(x);
         }
-        self.compute_nk1(
-            Unrolled(o.na()),
-            Unrolled(o.nb()),
-            Unrolled(noise_order(o)),
-            x,
-        )
+        self.compute_nk1(Unrolled(o.na()), Unrolled(o.nb()), Unrolled(o.nc()), x)
     }
 
     #[inline]

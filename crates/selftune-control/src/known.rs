@@ -9,7 +9,7 @@
 //! exact.
 
 use alloc::vec::Vec;
-use selftune_core::{ConfigError, Estimator, EstimatorErrorKind, Scalar};
+use selftune_core::{ArxOrders, ConfigError, Estimator, EstimatorErrorKind, Scalar};
 
 /// A fixed parameter vector `θ` behind the [`Estimator`] trait.
 ///
@@ -35,6 +35,11 @@ use selftune_core::{ConfigError, Estimator, EstimatorErrorKind, Scalar};
 #[derive(Debug, Clone, PartialEq)]
 pub struct KnownModel<T = f64> {
     theta: Vec<T>,
+    /// The length of `φ` that `update` takes (`θ`'s length but for an ARMAX
+    /// model, whose `c1 … c_nc` have no regressor entries here).
+    n_regressors: usize,
+    /// `na + nb` of an ARMAX model (`θ`'s length otherwise).
+    n_ab: usize,
     updates: u64,
 }
 
@@ -71,8 +76,47 @@ impl<T: Scalar> KnownModel<T> {
         }
         Ok(Self {
             theta: theta.to_vec(),
+            n_regressors: theta.len(),
+            n_ab: theta.len(),
             updates: 0,
         })
+    }
+
+    /// A known ARMAX model: `θ = [a…, b…, c1 … c_nc (, bias)]` of `orders`,
+    /// whose [`update`](Estimator::update) takes the ARX part of the
+    /// regressor (`orders.n_regressors()` entries, as the regulator passes
+    /// it) and returns the ARX part's error `y − φᵀθ_ARX` (the known `Ĉ` is
+    /// for the design; this estimator keeps no residual history).
+    ///
+    /// # Errors
+    ///
+    /// As [`new`](Self::new), and [`ConfigError::LengthMismatch`] naming
+    /// `theta` when it does not have `orders.n_parameters()` entries.
+    ///
+    /// # Examples
+    ///
+    /// ```
+    /// use selftune_control::KnownModel;
+    /// use selftune_core::{ArxOrders, Estimator};
+    ///
+    /// let o = ArxOrders::armax(1, 1, 1, 1)?;
+    /// let mut m = KnownModel::armax(o, &[-0.5, 0.5, 0.7])?;
+    /// assert_eq!(m.n_regressors(), 2);
+    /// assert_eq!(m.update(&[-2.0, 1.0], 2.5), Ok(1.0)); // 2.5 − (1.0 + 0.5)
+    /// # Ok::<(), Box<dyn std::error::Error>>(())
+    /// ```
+    pub fn armax(orders: ArxOrders, theta: &[T]) -> Result<Self, ConfigError> {
+        if theta.len() != orders.n_parameters() {
+            return Err(ConfigError::LengthMismatch {
+                field: "theta",
+                expected: orders.n_parameters(),
+                found: theta.len(),
+            });
+        }
+        let mut m = Self::new(theta)?;
+        m.n_regressors = orders.n_regressors();
+        m.n_ab = orders.na() + orders.nb();
+        Ok(m)
     }
 
     /// How many samples [`update`](Estimator::update) accepted since the
@@ -120,14 +164,30 @@ impl<T: Scalar> Estimator<T> for KnownModel<T> {
     type Error = EstimatorErrorKind;
 
     fn update(&mut self, phi: &[T], y: T) -> Result<T, Self::Error> {
-        if phi.len() != self.theta.len() {
+        if phi.len() != self.n_regressors {
             return Err(EstimatorErrorKind::DimensionMismatch);
         }
         if !y.is_finite() || phi.iter().any(|v| !v.is_finite()) {
             return Err(EstimatorErrorKind::NonFiniteSample);
         }
         self.updates += 1;
-        Ok(self.residual(phi, y))
+        if self.n_regressors == self.theta.len() {
+            return Ok(self.residual(phi, y));
+        }
+        // the ARX part: θ's a…, b… against φ's first entries, and a bias
+        // (θ's last entry) against φ's last
+        let mut s = T::zero();
+        for (p, t) in phi[..self.n_ab].iter().zip(&self.theta) {
+            s = s + *p * *t;
+        }
+        if self.n_ab < self.n_regressors {
+            s = s + phi[self.n_ab] * self.theta[self.theta.len() - 1];
+        }
+        Ok(y - s)
+    }
+
+    fn n_regressors(&self) -> usize {
+        self.n_regressors
     }
 
     fn parameters(&self) -> &[T] {

@@ -99,7 +99,7 @@ pub const fn predictor_g_len(na: usize, nc: usize, d: usize) -> usize {
 /// ```
 /// use selftune_control::poly::carma_predictor_polynomials;
 ///
-/// let (mut f, mut g) = ([0.0; 2], [0.0; 1]);
+/// let (mut f, mut g) = ([0.0f64; 2], [0.0f64; 1]);
 /// carma_predictor_polynomials(&[-0.5], &[0.7], &mut f, &mut g);
 /// assert!((f[1] - 1.2).abs() < 1e-15 && (g[0] - 0.6).abs() < 1e-15);
 /// ```

@@ -7,7 +7,7 @@ use crate::design::{Action, Design, DesignInput, DesignSetup, FallbackReason};
 use crate::error::ControlConfigError;
 
 /// [`Gmv`] for a model structure known at compile time: ARX(`NA`, `NB`, 1),
-/// with or without a constant.
+/// with or without a constant (no noise polynomial: `nc = 0`, law (14)).
 ///
 /// The same law, the same `u*` strategies, the same guards and the same
 /// results bit for bit as the [`Gmv`] it wraps; only the sums have lengths
@@ -136,9 +136,9 @@ impl<T: Scalar, const NA: usize, const NB: usize> Design<T> for FixedOrderGmv<T,
     /// 1), with or without a constant.
     fn start(&mut self, setup: &DesignSetup<T>) -> Result<(), ControlConfigError> {
         let o: ArxOrders = setup.orders;
-        if o.na() != NA || o.nb() != NB || o.nk() != 1 {
+        if o.na() != NA || o.nb() != NB || o.nk() != 1 || o.nc() != 0 {
             return Err(ControlConfigError::Unsupported(
-                "FixedOrderGmv<T, NA, NB> needs a model with na = NA, nb = NB and nk = 1",
+                "FixedOrderGmv<T, NA, NB> needs an ARX model (nc = 0) with na = NA, nb = NB and nk = 1",
             ));
         }
         self.constant = None;
@@ -155,7 +155,12 @@ impl<T: Scalar, const NA: usize, const NB: usize> Design<T> for FixedOrderGmv<T,
         let o = x.model.orders();
         // The orders compared with the constants themselves (not with the
         // ones `start` stored), so that θ's layout is known at compile time.
-        if o.na() != NA || o.nb() != NB || o.nk() != 1 || Some(o.has_constant()) != self.constant {
+        if o.na() != NA
+            || o.nb() != NB
+            || o.nk() != 1
+            || o.nc() != 0
+            || Some(o.has_constant()) != self.constant
+        {
             return Action::fallback(FallbackReason::NotStarted, None);
         }
         self.law

@@ -364,6 +364,7 @@ where
                 pending: false,
             },
             design_theta: vec![T::zero(); design_orders.n_parameters()],
+            noise: super::NoiseModelCheck::new(orders.nc()),
             status: Status {
                 samples: 0,
                 adaptation: true,

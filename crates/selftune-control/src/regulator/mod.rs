@@ -37,6 +37,7 @@
 //!   after a load change. Combinable with deviation variables, not with a constant.
 
 mod builder;
+mod noise;
 mod options;
 mod variables;
 
@@ -53,6 +54,7 @@ use selftune_core::{
 use crate::design::{Action, Design, DesignInput, FallbackReason};
 use crate::ControlConfigError;
 use crate::{Actuator, RegulatorError};
+use noise::NoiseModelCheck;
 use options::Prbs;
 use variables::ModelVariables;
 
@@ -114,6 +116,8 @@ pub struct SelfTuningRegulator<E, D, T: Scalar = f64> {
     design_theta: Vec<T>,
     /// What the regulator reports: counts, health, `u*`, and the warm-up clock.
     status: Status<T>,
+    /// The stability check of `Ĉ` (a model with `nc > 0`).
+    noise: NoiseModelCheck<T>,
 }
 
 /// The regulator's validated configuration.
@@ -178,12 +182,15 @@ impl<T: Scalar> Signals<T> {
     /// Empty histories for an estimator of `orders` and a design of `design_orders`.
     fn new(orders: ArxOrders, design_orders: ArxOrders) -> Result<Self, ControlConfigError> {
         // y_t … y_{t−na} for the design (a pole-placement S has degree na);
-        // at least na + 1 outputs, as the differenced regressor needs
-        let outputs = vec![T::zero(); design_orders.na() + 1];
-        let inputs = vec![T::zero(); orders.input_history()];
+        // at least na + 1 outputs, as the differenced regressor needs, and
+        // `nc` values of each for GMV with `Ĉ`
+        let nc = orders.nc();
+        let outputs = vec![T::zero(); (design_orders.na() + 1).max(nc)];
+        let inputs = vec![T::zero(); orders.input_history().max(nc)];
         Ok(Self {
             history: ArxRegressor::from_buffers(orders, outputs, inputs)?,
-            phi: vec![T::zero(); orders.n_parameters()],
+            // the ARX part: an ARMAX estimator keeps its own residual history
+            phi: vec![T::zero(); orders.n_regressors()],
             filled_outputs: 0,
             filled_inputs: 0,
             last_output: None,
@@ -661,6 +668,34 @@ where
         self.status.rejected_updates
     }
 
+    /// How many samples' `Ĉ` failed the Schur–Cohn stability test (or was not
+    /// finite) since the start or the last reset, so that the design used the
+    /// last stable `Ĉ` (or `C = 1` before there was one) and the sample's
+    /// health has [`Health::PROJECTED`]. Always 0 for an ARX model (`nc = 0`).
+    ///
+    /// # Examples
+    ///
+    /// A known ARMAX model whose `Ĉ = 1 − 2.5 q⁻¹ + q⁻²` has a root at `z = 2`:
+    ///
+    /// ```
+    /// use selftune_control::{Gmv, SelfTuningRegulator};
+    /// use selftune_core::{ArxOrders, Controller, Health};
+    /// # use selftune_control::doc_fixture::*;
+    ///
+    /// let orders = ArxOrders::armax(1, 1, 2, 1)?;
+    /// let theta = [-0.9, 0.5, -2.5, 1.0];
+    /// let mut reg = SelfTuningRegulator::builder(orders, KnownModel::new(&theta)?, Gmv::minimum_variance())
+    ///     .build()?;
+    /// reg.control(1.0, 0.0)?;
+    /// assert!(reg.health().contains(Health::PROJECTED));
+    /// assert_eq!(reg.noise_model_rejections(), 1);
+    /// assert_eq!(reg.design_parameters(), &[-0.9, 0.5, 0.0, 0.0]); // C = 1 until a good Ĉ
+    /// # Ok::<(), Box<dyn std::error::Error>>(())
+    /// ```
+    pub fn noise_model_rejections(&self) -> u64 {
+        self.noise.rejections()
+    }
+
     /// The actuator limits.
     ///
     /// # Examples
@@ -758,7 +793,8 @@ where
     }
 
     /// Stage 3: the design's copy of `θ̂` (the incremental augmentation, the
-    /// `b̂₀` projection); whether the projection changed it.
+    /// `b̂₀` projection, `Ĉ` replaced by the last Schur-stable one if it is
+    /// not stable); whether the projection or the `Ĉ` check changed it.
     fn check_model(&mut self) -> bool {
         let s = &self.settings;
         s.variables.design_parameters(
@@ -766,8 +802,14 @@ where
             self.estimator.parameters(),
             &mut self.design_theta,
         );
-        let b0 = &mut self.design_theta[s.design_orders.na()];
-        s.projection.apply(b0)
+        let (na, nb, nc) = (
+            s.design_orders.na(),
+            s.design_orders.nb(),
+            s.design_orders.nc(),
+        );
+        let projected = s.projection.apply(&mut self.design_theta[na]);
+        let c = &mut self.design_theta[na + nb..na + nb + nc];
+        self.noise.check(c) | projected
     }
 
     /// Stage 4: the design's input in absolute units, with the
@@ -856,7 +898,10 @@ where
         st.u_star = None;
         st.rejected_updates = 0;
         st.prbs.reset();
+        self.noise.reset();
         let _ = self.check_model();
+        // (a prior's unstable `Ĉ` is replaced, but not counted as a sample's)
+        self.noise.reset();
     }
 }
 

@@ -9,7 +9,7 @@
 //! |---|---|---|---|---|
 //! | absolute | `y` | `u` | `Â y = B̂ v (+ ĉ)` | `Â`, `B̂` |
 //! | deviation around `(y₀, u₀)` | `y − y₀` | `u − u₀` | the same | the same |
-//! | incremental around `(y₀, u₀)` | `y − y₀` | `Δu_t = u_t − u_{t−1}` | `Â Δy = B̂ Δu` | `Ā = (1 − q⁻¹) Â`, `B̂` |
+//! | incremental around `(y₀, u₀)` | `y − y₀` | `Δu_t = u_t − u_{t−1}` | `Â Δy = B̂ Δu (+ Ĉ e)` | `Ā = (1 − q⁻¹) Â`, `B̂` (, `Ĉ` unchanged) |
 //!
 //! Absolute variables are deviation variables around the origin
 //! ([`OperatingPoint::absolute`]): the subtractions of zero are exact, so the
@@ -70,7 +70,13 @@ impl<T: Scalar> ModelVariables<T> {
     pub(crate) fn design_orders(&self, orders: ArxOrders) -> Result<ArxOrders, ControlConfigError> {
         match self {
             Self::Deviation(_) => Ok(orders),
-            Self::Incremental(_) => Ok(ArxOrders::new(orders.na() + 1, orders.nb(), orders.nk())?),
+            // (`C` is unchanged: `Â Δy = B̂ Δu + Ĉ e` is `Ā y = B̂ Δu + Ĉ e`)
+            Self::Incremental(_) => Ok(ArxOrders::armax(
+                orders.na() + 1,
+                orders.nb(),
+                orders.nc(),
+                orders.nk(),
+            )?),
         }
     }
 
@@ -160,8 +166,9 @@ impl<T: Scalar> ModelVariables<T> {
     }
 
     /// Writes the design's parameters for the estimate `theta` of `orders`
-    /// into `out`: `θ̂` itself, or `Ā = (1 − q⁻¹) Â` and `B̂`
-    /// (`ā₁ = â₁ − 1`, `āᵢ = âᵢ − âᵢ₋₁`, `ā_{na+1} = −â_na`).
+    /// into `out`: `θ̂` itself, or `Ā = (1 − q⁻¹) Â`, `B̂` and `Ĉ`
+    /// (`ā₁ = â₁ − 1`, `āᵢ = âᵢ − âᵢ₋₁`, `ā_{na+1} = −â_na`; the noise
+    /// polynomial is the same in `Δy` and in `y`).
     pub(crate) fn design_parameters(&self, orders: ArxOrders, theta: &[T], out: &mut [T]) {
         match self {
             Self::Deviation(_) => out.copy_from_slice(theta),
@@ -173,7 +180,9 @@ impl<T: Scalar> ModelVariables<T> {
                     prev = a;
                 }
                 out[na] = -prev;
-                out[na + 1..na + 1 + nb].copy_from_slice(&theta[na..na + nb]);
+                // `B̂` and `Ĉ` unchanged
+                let nbc = nb + orders.nc();
+                out[na + 1..na + 1 + nbc].copy_from_slice(&theta[na..na + nbc]);
             }
         }
     }
