@@ -939,7 +939,50 @@ fn bench_gpc(c: &mut Criterion) {
     g.finish();
 }
 
-criterion_group!(benches, bench_law, bench_step, bench_supervisor, bench_gpc);
+/// GMV with the noise polynomial C (issue 14 §6): the law for ARMAX(4, 5, 2, 1)
+/// beside today's law at the same ARX orders (4, 5, 1), the same θ's
+/// `a`, `b`, the same histories; `u*` from the model, ρ = 0.0725.
+fn bench_law_with_c(c: &mut Criterion) {
+    let mut g = c.benchmark_group("law_with_c");
+    let (ys, vs) = measurements();
+    let a_b = [-1.2, 0.4, -0.1, 0.02, 0.3, 0.1, 0.05, 0.02, 0.01];
+    for (name, nc) in [("gmv_4_5_1", 0usize), ("gmv_with_c_4_5_2_1", 2)] {
+        let o = ArxOrders::armax(4, 5, nc, 1).unwrap();
+        let mut theta = a_b.to_vec();
+        theta.extend([0.5, 0.06].iter().take(nc));
+        let mut law = Gmv::builder()
+            .control_penalty(0.0725)
+            .u_star(UStar::Model)
+            .build()
+            .unwrap();
+        law.start(&DesignSetup::absolute(o)).unwrap();
+        g.bench_function(name, |bch| {
+            let mut k = 0usize;
+            bch.iter(|| {
+                k = (k + 1) % (ys.len() - 8);
+                let x = DesignInput {
+                    model: ArxParameters::new(o, &theta).unwrap(),
+                    outputs: &ys[k..k + 5],
+                    inputs: &vs[k..k + 5],
+                    reference: 400.0,
+                };
+                let u = black_box(law.compute(black_box(&x)).input);
+                law.applied(462.0);
+                u
+            })
+        });
+    }
+    g.finish();
+}
+
+criterion_group!(
+    benches,
+    bench_law,
+    bench_step,
+    bench_supervisor,
+    bench_gpc,
+    bench_law_with_c
+);
 
 fn main() {
     if let Ok(rounds) = std::env::var("CONTROL_BENCH_PAIRED") {

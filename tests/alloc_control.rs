@@ -340,3 +340,80 @@ fn gpc_does_not_allocate() {
         assert_eq!(n, 0, "GPC law {i} allocated");
     }
 }
+
+#[test]
+fn gmv_with_c_and_the_direct_self_tuner_do_not_allocate() {
+    // GMV with Ĉ (nc = 2) for d = 1 (the one body) and d = 3 (the predictor),
+    // standalone and in a regulator with a known ARMAX model (the Ĉ check runs)
+    for nk in [1, 3] {
+        let o = ArxOrders::armax(4, 5, 2, nk).unwrap();
+        let mut theta = seed_theta();
+        theta.extend([0.5, 0.06]);
+        let mut law = Gmv::builder()
+            .control_penalty(0.0725)
+            .u_star(UStar::Model)
+            .build()
+            .unwrap();
+        law.start(&DesignSetup::absolute(o)).unwrap();
+        let y = [400.0; 5];
+        let v = vec![462.0; o.input_history()];
+        let (n, _) = allocations_in(|| {
+            let mut acc = 0.0;
+            for k in 0..1000 {
+                let x = DesignInput {
+                    model: ArxParameters::new(o, &theta).unwrap(),
+                    outputs: &y,
+                    inputs: &v,
+                    reference: 400.0 + k as f64 * 1e-3,
+                };
+                acc += law.compute(&x).input.unwrap();
+                law.applied(462.0);
+            }
+            acc
+        });
+        assert_eq!(n, 0, "GMV with C (nk = {nk}) allocated");
+        let known = selftune::control::KnownModel::armax(o, &theta).unwrap();
+        let mut reg = SelfTuningRegulator::builder(o, known, Gmv::minimum_variance())
+            .initial_output(400.0)
+            .initial_input(462.0)
+            .build()
+            .unwrap();
+        let (n, _) = allocations_in(|| {
+            for k in 0..1000 {
+                let u = reg.control(400.0, measurement(k)).unwrap();
+                reg.applied(u);
+                if k == 500 {
+                    // an unstable Ĉ: the check replaces it
+                    reg.estimator_mut().parameters_mut()[9] = -2.5;
+                    reg.estimator_mut().parameters_mut()[10] = 1.0;
+                }
+            }
+        });
+        assert_eq!(n, 0, "regulator with Ĉ (nk = {nk}) allocated");
+        assert!(reg.noise_model_rejections() > 0);
+    }
+    // the direct self-tuner with RLS, with NaN samples
+    let est = Rls::builder(4)
+        .initial_covariance_scalar(1e2)
+        .build()
+        .unwrap();
+    let mut c = selftune::control::DirectMv::builder(est)
+        .orders(3, 2, 2)
+        .leading(selftune::control::LeadingCoefficient::Fixed(0.5))
+        .actuator(dwig_actuator())
+        .initial_output(400.0)
+        .build()
+        .unwrap();
+    let (n, _) = allocations_in(|| {
+        for k in 0..1000 {
+            let y = if k % 97 == 0 {
+                f64::NAN
+            } else {
+                measurement(k)
+            };
+            let u = c.control(400.0, y).unwrap();
+            c.applied(u);
+        }
+    });
+    assert_eq!(n, 0, "direct self-tuner allocated");
+}

@@ -40,9 +40,10 @@
 //! is the minimum-variance controller for the ARMAX plant
 //! `A y = q^{−d} B u + C e`, although the noise is coloured and no `C` is
 //! estimated. Convergence is not part of the theorem (Ljung 1977 gives a
-//! sufficient condition: `β0/b0 · 1/C − 1/2` strictly positive real). The
-//! tests `direct_mv_reaches_the_floor_*` check the floor `σ² F(1)²`'s
-//! variance `σ² Σ fᵢ²` (see `docs/control.md`).
+//! sufficient condition: `(b0/β0)/C − 1/2` strictly positive real). The
+//! tests `direct_mv_reaches_the_floor_at_d1` and `…_at_d2` (top-level
+//! `tests/mv_floor.rs`) check that the output variance reaches the floor
+//! `σ² Σ fᵢ²` of `C = A F + q^{−d} G` (see `docs/control.md`, §1b–1c).
 //!
 //! # Reference
 //!
