@@ -23,17 +23,11 @@ use rand_chacha::ChaCha8Rng;
 use rand_distr::{Distribution, StandardNormal};
 use selftune::control::{DirectMv, Gmv, LeadingCoefficient, SelfTuningRegulator};
 use selftune::core::{ArxOrders, Controller};
-use selftune::rls::Rls;
+use selftune::rls::{Rls, Rml};
 
 const SKIP: usize = 5_000;
 const N: usize = 20_000;
 
-fn envf(name: &str, default: f64) -> f64 {
-    std::env::var(name)
-        .ok()
-        .and_then(|v| v.parse().ok())
-        .unwrap_or(default)
-}
 const ADAPT: f64 = 0.01;
 
 /// An ARMAX plant `A y = q^{−d} B u + C e`, by its difference equation.
@@ -169,6 +163,61 @@ fn rls_mv_reaches_the_floor_at_d1_with_biased_estimates() {
     assert!((th[3] - alpha * B1[1]).abs() < 0.05, "{th:?}");
 }
 
+/// RML for ARMAX(na, nb, nc, d) with the prior `b0 = 1`, P₀ = 100 I.
+fn rml(o: ArxOrders) -> Rml<f64> {
+    let mut theta0 = vec![0.0; o.n_parameters()];
+    theta0[o.na()] = 1.0;
+    Rml::builder(o)
+        .initial_parameters(&theta0)
+        .initial_covariance_scalar(100.0)
+        .build()
+        .unwrap()
+}
+
+#[test]
+fn gmv_with_c_by_rml_reaches_the_floor_at_d1() {
+    let o = ArxOrders::armax(2, 2, 1, 1).unwrap();
+    let reg = SelfTuningRegulator::builder(o, rml(o), Gmv::minimum_variance())
+        .build()
+        .unwrap();
+    let mut plant = Armax::new(&A1, &B1, &C1, 1, 14);
+    let (v, reg) = run(&mut plant, reg);
+    eprintln!("gmv+C rml d=1: V = {v:.5}, θ̂ = {:?}", reg.estimates());
+    assert!((v - 1.0).abs() <= band(&A1, &C1, 1), "V = {v}");
+    // Under MV regulation at d = 1 (y = e, no excitation) A, B, C are not
+    // identifiable one by one; the law is: Ĝ/B̂ = q(Ĉ − Â)/B̂ → q(C − A)/B.
+    let th = reg.estimates();
+    let b0 = th[2];
+    assert!(
+        ((th[4] - th[0]) / b0 - (C1[0] - A1[0])).abs() < 0.05,
+        "{th:?}"
+    );
+    assert!((th[1] / b0 - A1[1]).abs() < 0.05, "{th:?}");
+    assert!((th[3] / b0 - B1[1] / B1[0]).abs() < 0.05, "{th:?}");
+}
+
+#[test]
+fn gmv_with_c_by_rml_reaches_the_floor_at_d2() {
+    let floor2 = floor(&A2, &C2, 2);
+    let o = ArxOrders::armax(2, 2, 1, 2).unwrap();
+    let reg = SelfTuningRegulator::builder(o, rml(o), Gmv::minimum_variance())
+        .build()
+        .unwrap();
+    let mut plant = Armax::new(&A2, &B2, &C2, 2, 23);
+    let (v, reg) = run(&mut plant, reg);
+    eprintln!(
+        "gmv+C rml d=2: V = {v:.5} (floor {floor2}), θ̂ = {:?}",
+        reg.estimates()
+    );
+    assert!((v - floor2).abs() <= band(&A2, &C2, 2), "V = {v}");
+    // at d = 2 the loop's output y = F e excites enough: RML's estimates are
+    // the truth within 0.05 (RLS's are biased, see the test below)
+    let truth = [A2[0], A2[1], B2[0], B2[1], C2[0]];
+    for (th, tr) in reg.estimates().iter().zip(truth) {
+        assert!((th - tr).abs() < 0.05, "{:?}", reg.estimates());
+    }
+}
+
 #[test]
 fn direct_mv_reaches_the_floor_at_d1() {
     let est = rls(3, &[0.0; 3]); // θ = [s0, s1, r1], r0 = β0 = 0.8
@@ -283,31 +332,4 @@ fn indirect_mv_with_c_one_misses_the_floor_at_d2() {
     );
     // measured: V ≈ 1.79, 20 % above the floor (the band is ±0.05)
     assert!(v - floor2 > 0.1 * floor2, "V = {v}");
-}
-
-#[test]
-#[ignore]
-fn explore() {
-    let a = [envf("A1", -1.2), envf("A2", 0.35)];
-    let b = [1.0, envf("B1", 0.4)];
-    let c = [envf("C1", -0.5)];
-    let beta0 = envf("BETA0", 0.8);
-    let fl = floor(&a, &c, 2);
-    let o = ArxOrders::new(2, 2, 2).unwrap();
-    let reg =
-        SelfTuningRegulator::builder(o, rls(4, &[0.0, 0.0, 1.0, 0.0]), Gmv::minimum_variance())
-            .build()
-            .unwrap();
-    let (v, _) = run(&mut Armax::new(&a, &b, &c, 2, 22), reg);
-    let ctrl = DirectMv::builder(rls(4, &[0.0; 4]))
-        .orders(3, 2, 2)
-        .leading(LeadingCoefficient::Fixed(beta0))
-        .build()
-        .unwrap();
-    let (vd, ctrl) = run(&mut Armax::new(&a, &b, &c, 2, 21), ctrl);
-    eprintln!(
-        "floor {fl:.4} indirect {v:.4} direct {vd:.4} {:?} band {}",
-        ctrl.estimates(),
-        band(&a, &c, 2)
-    );
 }
