@@ -300,7 +300,10 @@ impl Scenario {
         }
         if let Some(e) = &self.estimator {
             if let Some(theta0) = &e.theta0 {
-                let n = e.na + e.nb + usize::from(e.constant);
+                let n = match &self.controller.law {
+                    ControllerLaw::DirectMv(d) => d.n_parameters(),
+                    _ => e.na + e.nb + usize::from(e.constant),
+                };
                 if theta0.len() != n {
                     return Err(self.error_at(
                         "estimator.theta0",

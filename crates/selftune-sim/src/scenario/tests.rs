@@ -393,3 +393,75 @@ fn a_gpc_controller_is_read_and_runs() {
     let e = err(&src.replace("nu = 3", "nu = 0"));
     assert_eq!(e.key, "controller.nu", "{e}");
 }
+
+/// `kind = "direct-mv"` on a known ARX plant: `y_{t+1} = 0.8 y_t + u_t + e`
+/// has the MV predictor `S = 0.8`, `R = 1`, which the estimates reach; the
+/// trace names them `s0, r1…` (r0 = β0 fixed).
+const DIRECT_MV: &str = r#"
+[simulation]
+duration = 400.0
+sample_time = 1.0
+seed = 3
+
+[plant]
+model = "arx"
+a = [-0.8]
+b = [1.0]
+noise_variance = 0.01
+
+[controller]
+kind = "direct-mv"
+nr = 1
+ns = 1
+d = 1
+beta0 = 1.0
+reference = 1.0
+
+[estimator]
+kind = "rls"
+p0 = 100.0
+"#;
+
+#[test]
+fn a_direct_mv_scenario_runs_and_estimates_s_and_r() {
+    let s = Scenario::from_toml(DIRECT_MV).unwrap();
+    let run = s.run().unwrap();
+    let trace = &run.result.trace;
+    assert_eq!(trace.parameter_names, ["s0"]);
+    let s0 = trace.estimates[0].last().copied().unwrap();
+    assert!((s0 - 0.8).abs() < 0.05, "ŝ0 = {s0}");
+    let n = trace.output.len();
+    let tail = &trace.output[n / 2..];
+    let mean = tail.iter().sum::<f64>() / tail.len() as f64;
+    assert!((mean - 1.0).abs() < 0.05, "mean output {mean}");
+    // with r0 estimated: s0, r0
+    let s = Scenario::from_toml(&DIRECT_MV.replace("beta0 = 1.0", "estimate_r0 = true")).unwrap();
+    let run = s.run().unwrap();
+    assert_eq!(run.result.trace.parameter_names, ["s0", "r0"]);
+}
+
+#[test]
+fn a_direct_mv_section_out_of_range_is_refused_by_name() {
+    let e = err(&DIRECT_MV.replace("beta0 = 1.0\n", ""));
+    assert_eq!(e.key, "controller.kind");
+    assert!(e.message.contains("`controller.beta0`"), "{e}");
+    let e = err(&DIRECT_MV.replace("beta0 = 1.0", "beta0 = 0.0"));
+    assert_eq!(e.key, "controller.beta0");
+    let e = err(&DIRECT_MV.replace("beta0 = 1.0", "beta0 = 1.0\nestimate_r0 = true"));
+    assert_eq!(e.key, "controller.beta0");
+    let e = err(&DIRECT_MV.replace("nr = 1", "nr = 0"));
+    assert_eq!(e.key, "controller.nr");
+    let e = err(&DIRECT_MV.replace("d = 1", "d = 99"));
+    assert_eq!(e.key, "controller.d");
+    let e = err(&DIRECT_MV
+        .replace("control_penalty", "x")
+        .replace("d = 1", "d = 1\ncontrol_penalty = 1"));
+    assert_eq!(e.key, "controller.control_penalty");
+    let e = err(&format!("{DIRECT_MV}[identification]\nduration = 10.0\n"));
+    assert_eq!(e.key, "identification");
+    // the estimator's θ₀ must have ns + nr − 1 entries
+    let e = err(&DIRECT_MV.replace("p0 = 100.0", "theta0 = [0.0, 0.0]"));
+    assert_eq!(e.key, "estimator.theta0");
+    assert!(e.message.contains("1 parameters"), "{e}");
+    assert!(Scenario::from_toml(&DIRECT_MV.replace("p0 = 100.0", "theta0 = [0.5]")).is_ok());
+}
