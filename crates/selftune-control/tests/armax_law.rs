@@ -258,3 +258,46 @@ proptest! {
         }
     }
 }
+
+#[test]
+fn fixed_order_gmv_refuses_an_armax_model() {
+    use selftune_control::{ControlConfigError, FixedOrderGmv};
+    let mut law = FixedOrderGmv::<f64, 2, 2>::new(Gmv::minimum_variance());
+    let o = ArxOrders::armax(2, 2, 1, 1).unwrap();
+    assert!(matches!(
+        law.start(&DesignSetup::absolute(o)),
+        Err(ControlConfigError::Unsupported(_))
+    ));
+    assert!(law.start(&DesignSetup::absolute(o.arx_part())).is_ok());
+}
+
+#[test]
+fn the_direct_self_tuner_holds_on_nan_small_gain_and_limits() {
+    use selftune_control::{Actuator, DirectMv, KnownModel, LeadingCoefficient};
+    use selftune_core::{Controller, Health};
+    // θ = [s0, r0] with r0 estimated ≈ 0: the law holds the last input
+    let mut c = DirectMv::builder(KnownModel::new(&[0.5, 1e-12]).unwrap())
+        .orders(1, 1, 1)
+        .leading(LeadingCoefficient::Estimated)
+        .initial_input(0.25)
+        .build()
+        .unwrap();
+    assert_eq!(c.control(1.0, 0.0).unwrap(), 0.25);
+    assert!(c.health().contains(Health::FALLBACK));
+    assert!(c.control(f64::NAN, 0.0).is_err());
+    // r0 = β0 = 0.5 fixed, S = 0.5: u = (w − 0.5 y)/0.5, clamped to [−1, 1]
+    let mut c = DirectMv::builder(KnownModel::new(&[0.5]).unwrap())
+        .orders(1, 1, 1)
+        .leading(LeadingCoefficient::Fixed(0.5))
+        .actuator(Actuator::new(-1.0, 1.0).unwrap())
+        .build()
+        .unwrap();
+    assert_eq!(c.control(0.25, 0.0).unwrap(), 0.5);
+    c.applied(0.5);
+    assert_eq!(c.control(10.0, 0.0).unwrap(), 1.0);
+    assert!(c.health().contains(Health::SATURATED));
+    c.applied(1.0);
+    assert_eq!(c.control(0.0, f64::NAN).unwrap(), 1.0);
+    assert!(c.health().contains(Health::MEASUREMENT_REJECTED));
+    assert_eq!(c.samples(), 3);
+}

@@ -86,6 +86,8 @@ impl Freeze<f64> for ScenarioEstimator {
 /// The adaptive designs a scenario can name.
 #[derive(Debug)]
 #[non_exhaustive]
+// `Gmv` inline (its law is the hot path; one regulator holds one design)
+#[allow(clippy::large_enum_variant)]
 pub enum ScenarioDesign {
     /// Generalized minimum variance (ρ = 0: minimum variance).
     Gmv(Gmv<f64>),
