@@ -20,6 +20,9 @@
 //!   Its options are [`WarmUp`], [`B0Projection`] and [`FallbackPolicy`];
 //!   [`SelfTuningRegulatorBuilder::build`] validates them; the stages of one
 //!   sample are listed on [`SelfTuningRegulator`].
+//! - [`DirectMv`]: the direct self-tuner (Åström & Wittenmark 1973), which
+//!   estimates the minimum-variance predictor's `R`, `S` directly with any
+//!   estimator, behind the same [`Controller`](selftune_core::Controller) trait.
 //! - [`Pi`]: a fixed-gain discrete PI with anti-windup, the non-adaptive baseline.
 //! - [`supervisor`]: the model checks (a Schur–Cohn test on a list of
 //!   polynomials), the excitation monitor, and [`Supervised`](supervisor::Supervised):
@@ -44,6 +47,7 @@ extern crate alloc;
 pub mod actuator;
 pub mod analysis;
 pub mod design;
+pub mod direct;
 #[doc(hidden)]
 pub mod doc_fixture;
 mod error;
@@ -61,6 +65,8 @@ pub mod supervisor;
 pub use actuator::Actuator;
 #[doc(inline)]
 pub use design::{Action, Design, DesignInput, DesignSetup, FallbackReason};
+#[doc(inline)]
+pub use direct::{DirectMv, DirectMvBuilder, LeadingCoefficient};
 #[doc(inline)]
 pub use error::{ControlConfigError, RegulatorError};
 #[doc(inline)]
