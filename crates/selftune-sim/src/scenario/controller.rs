@@ -19,9 +19,9 @@ use selftune_rls::{
 };
 
 use super::{
-    B0SignKind, ControllerLaw, CovarianceForm, EstimatorMethod, EstimatorSection, FallbackKind,
-    ForgettingKind, GmvSection, GpcSection, RegulatorSection, Scenario, ScenarioError, UStarKind,
-    VariablesKind,
+    AdaptationKind, B0SignKind, ControllerLaw, CovarianceForm, EstimatorMethod, EstimatorSection,
+    FallbackKind, ForgettingKind, GmvSection, GpcSection, RegulatorSection, Scenario,
+    ScenarioError, UStarKind, VariablesKind,
 };
 
 /// The estimators a scenario can name (they share the error type [`RlsError`]).
@@ -430,7 +430,10 @@ pub(crate) fn build_controller(
         .initial_input(start.u0)
         .initial_output(start.y0);
     let b = configure_regulator(s, b, regulator, actuator, start)?;
-    let reg = b.build().map_err(|err| control_error(s, err))?;
+    let mut reg = b.build().map_err(|err| control_error(s, err))?;
+    if regulator.adaptation == Some(AdaptationKind::Frozen) {
+        reg.set_adaptation(false);
+    }
     Ok(ScenarioController::Regulator(Box::new(reg)))
 }
 

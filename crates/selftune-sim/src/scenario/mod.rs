@@ -56,6 +56,7 @@ pub use schedule::RK4_STEP_MARGIN;
 pub use supervision::SupervisorSection;
 
 pub use reader::{Choice, ScenarioError};
+pub use schema::AdaptationKind;
 pub use schema::{
     ArxSection, B0SignKind, ControllerKind, ControllerLaw, ControllerSection, CovarianceForm,
     DcMotorSection, DwigSection, DwigSensor, EstimatorKind, EstimatorMethod, EstimatorSection,
@@ -478,6 +479,7 @@ fn read_regulator(t: &mut TableReader<'_, '_>) -> Result<RegulatorSection, Scena
         b0_sign: t.choice("b0_sign")?,
         b0_min: t.non_negative("b0_min")?,
         fallback: t.choice("fallback")?,
+        adaptation: t.choice("adaptation")?,
     })
 }
 

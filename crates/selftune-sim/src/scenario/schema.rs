@@ -233,6 +233,17 @@ choice! {
     }
 }
 
+choice! {
+    /// `controller.adaptation`: whether the regulator updates its estimator.
+    pub enum AdaptationKind {
+        /// `"on"`: the estimator is updated every sample (the default).
+        On = "on",
+        /// `"frozen"`: the estimator is never updated; the law acts on the
+        /// starting model (θ₀, or the identification pre-run's fit) throughout.
+        Frozen = "frozen",
+    }
+}
+
 /// `[controller]`: the keys every kind takes, and the kind's own section.
 #[derive(Debug, Clone, PartialEq)]
 pub struct ControllerSection {
@@ -387,6 +398,8 @@ pub struct RegulatorSection {
     pub b0_min: Option<f64>,
     /// `fallback` (`"hold"`).
     pub fallback: Option<FallbackKind>,
+    /// `adaptation` (`"on"`): `"frozen"` keeps the starting model throughout.
+    pub adaptation: Option<AdaptationKind>,
 }
 
 /// `[controller]` with `kind = "pi"`.

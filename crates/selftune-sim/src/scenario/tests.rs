@@ -1,5 +1,7 @@
 use super::*;
 use crate::PrbsSpec;
+use crate::Trace;
+use selftune_core::Health;
 
 const SEED_CASE: &str = r#"
 [simulation]
@@ -392,4 +394,123 @@ fn a_gpc_controller_is_read_and_runs() {
     assert!(e.message.contains("incremental"), "{e}");
     let e = err(&src.replace("nu = 3", "nu = 0"));
     assert_eq!(e.key, "controller.nu", "{e}");
+}
+
+/// An ARX loop with a pre-run, forgetting (λ = 0.98, so P winds up) and a
+/// load step: the frozen option against the tiny-P₀ trick.
+const FROZEN_CASE: &str = r#"
+[simulation]
+duration = 20.0
+sample_time = 0.01
+seed = 3
+
+[plant]
+model = "arx"
+a = [-1.5, 0.56]
+b = [0.1, 0.06]
+noise_variance = 1e-4
+initial_input = 1.0
+
+[controller]
+kind = "gmv"
+control_penalty = 0.05
+reference = 1.5
+ADAPTATION
+
+[estimator]
+kind = "rls"
+na = 2
+nb = 2
+forgetting_factor = 0.98
+
+[identification]
+duration = 2.0
+amplitude = 0.2
+hold = 0.02
+P0_SCALE
+
+[[event]]
+time = 1.0
+signal = "offset"
+value = 0.05
+"#;
+
+fn frozen_case(adaptation: &str, p0_scale: &str) -> ScenarioRun {
+    let src = FROZEN_CASE
+        .replace("ADAPTATION", adaptation)
+        .replace("P0_SCALE", p0_scale);
+    Scenario::from_toml(&src).unwrap().run().unwrap()
+}
+
+#[test]
+fn adaptation_frozen_is_read_and_checked() {
+    let s = Scenario::from_toml(
+        &FROZEN_CASE
+            .replace("ADAPTATION", "adaptation = \"frozen\"")
+            .replace("P0_SCALE", ""),
+    )
+    .unwrap();
+    assert_eq!(
+        s.controller.regulator().and_then(|r| r.adaptation),
+        Some(AdaptationKind::Frozen)
+    );
+    let e = err(&FROZEN_CASE
+        .replace("ADAPTATION", "adaptation = \"off\"")
+        .replace("P0_SCALE", ""));
+    let msg = e.to_string();
+    assert!(
+        msg.contains("line 18") && msg.contains("controller.adaptation") && msg.contains("frozen"),
+        "{msg}"
+    );
+}
+
+#[test]
+fn a_frozen_regulator_keeps_the_starting_model_exactly_unlike_a_tiny_p0() {
+    let frozen = frozen_case("adaptation = \"frozen\"", "");
+    let tiny = frozen_case("", "p0_scale = 1e-12");
+    let adaptive = frozen_case("", "");
+    let theta0 = &frozen.identification.as_ref().unwrap().theta;
+    // The same pre-run (same seed) gives the same starting model to all three.
+    assert_eq!(theta0, &tiny.identification.as_ref().unwrap().theta);
+    assert_eq!(theta0, &adaptive.identification.as_ref().unwrap().theta);
+
+    // Frozen: θ̂ and P never move, every sample says FROZEN.
+    let ft = &frozen.result.trace;
+    assert!(frozen.result.termination.is_finished());
+    // `estimates[i]` is the series of parameter i.
+    assert_eq!(ft.estimates.len(), theta0.len());
+    for (series, th0) in ft.estimates.iter().zip(theta0) {
+        assert_eq!(series.len(), ft.time.len());
+        assert!(series.iter().all(|th| th == th0));
+    }
+    assert!(ft.trace_p.iter().all(|p| *p == ft.trace_p[0]));
+    assert!(ft.health.iter().all(|h| h.contains(Health::FROZEN)));
+
+    // The tiny-P₀ trick: θ̂ does move and P winds up under forgetting (by
+    // λ⁻ᵗ ≈ e^40 over 2000 samples), so late in the run it is no longer frozen.
+    let tt = &tiny.result.trace;
+    assert!(tt.health.iter().all(|h| !h.contains(Health::FROZEN)));
+    let moved = |t: &Trace| {
+        t.estimates
+            .iter()
+            .zip(theta0)
+            .flat_map(|(series, th0)| series.iter().map(move |a| (a - th0).abs()))
+            .fold(0.0_f64, f64::max)
+    };
+    assert!(moved(tt) > 0.0);
+    let (p_first, p_last) = (tt.trace_p[0].unwrap(), tt.trace_p.last().unwrap().unwrap());
+    assert!(p_last > 1e6 * p_first, "trace(P) {p_first} -> {p_last}");
+    // Early on (before P has grown) the two inputs coincide to the fifth digit…
+    let early = 100; // 1 s
+    let close = ft.input[..early]
+        .iter()
+        .zip(&tt.input[..early])
+        .all(|(a, b)| (a - b).abs() <= 1e-5 * a.abs().max(1.0));
+    assert!(close);
+    // …and the full adaptive loop moves θ̂ far more than the trick.
+    // …but by the end the wound-up P (trace 1e-15 → ~170 here) has made the
+    // trick adaptive: θ̂ moves by a large fraction of the adaptive loop's
+    // excursion (0.40 against 0.82 on this seed), where frozen moves by 0.
+    assert!(moved(tt) > 0.2 * moved(&adaptive.result.trace));
+    assert!(moved(&frozen.result.trace) == 0.0);
 }
