@@ -1,12 +1,15 @@
-//! A discrete ARX plant with known parameters: the workhorse of property
-//! tests and examples, since an estimator run on it must recover θ.
+//! A discrete ARX or ARMAX plant with known parameters: the workhorse of
+//! property tests and examples, since an estimator run on it must recover θ.
 //!
 //! ```text
-//! A(q⁻¹) y_t = B(q⁻¹) u_{t−nk} + bias + d + e_t,   e_t ~ N(0, σ²) (optional, seeded)
+//! A(q⁻¹) y_t = B(q⁻¹) u_{t−nk} + bias + d + C(q⁻¹) e_t,   e_t ~ N(0, σ²) (optional, seeded)
 //! ```
 //!
-//! with θ laid out as in [`ArxParameters`] (`[a1…a_na, b0…b_{nb−1}(, bias)]`) and
-//! `d` the exogenous signal `offset` (a step load disturbance, zero by default).
+//! with θ laid out as in [`ArxParameters`]
+//! (`[a1…a_na, b0…b_{nb−1}, c1…c_nc(, bias)]`) and `d` the exogenous signal
+//! `offset` (a step load disturbance, zero by default). The ARX plant is the
+//! `nc = 0` case (`C = 1`, [`ArxOrders::new`]); ARMAX orders come from
+//! [`ArxOrders::armax`], and `C` must have every root inside the unit circle.
 //! One [`Plant::step`] is one sample: `dt` must equal the plant's sample time.
 
 use rand::SeedableRng;
@@ -18,7 +21,7 @@ use selftune_core::{
 
 use crate::error::{positive, Error, ParameterError};
 
-/// A discrete ARX plant `A(q⁻¹) y = B(q⁻¹) u_{t−nk} + bias + d + e` with known θ.
+/// A discrete ARX/ARMAX plant `A(q⁻¹) y = B(q⁻¹) u_{t−nk} + bias + d + C(q⁻¹) e` with known θ.
 ///
 /// It starts at rest (zero history) unless put into a steady state with
 /// [`SteadyState::initialize_steady_state`].
@@ -38,6 +41,11 @@ use crate::error::{positive, Error, ParameterError};
 /// assert_eq!(p.output(), 3.0);
 /// assert_eq!(p.steady_input(4.0).unwrap(), 1.0);
 /// assert!(p.step(1.0, 0.02).is_err()); // one step is one sample
+///
+/// // ARMAX: C = 1 + 0.5 q⁻¹ colours the noise; C = 1 + 2 q⁻¹ is refused.
+/// let armax = ArxOrders::armax(1, 1, 1, 1).unwrap();
+/// assert!(ArxPlant::new(armax, &[-0.5, 2.0, 0.5], 0.01).is_ok());
+/// assert!(ArxPlant::new(armax, &[-0.5, 2.0, 2.0], 0.01).is_err());
 /// ```
 #[derive(Debug, Clone)]
 pub struct ArxPlant {
@@ -49,6 +57,8 @@ pub struct ArxPlant {
     y: f64,
     offset: f64,
     noise: Option<(Normal<f64>, ChaCha8Rng)>,
+    /// `e_{t−1} … e_{t−nc}`, newest first (empty for ARX).
+    noise_history: Vec<f64>,
 }
 
 impl ArxPlant {
@@ -56,19 +66,30 @@ impl ArxPlant {
     ///
     /// # Errors
     ///
-    /// [`Error::Parameter`] naming `theta` (wrong length or a non-finite entry)
-    /// or `sample_time` (not positive and finite).
+    /// [`Error::Parameter`] naming `theta` (wrong length or a non-finite entry),
+    /// `c` (a noise polynomial with a root on or outside the unit circle,
+    /// Schur–Cohn test) or `sample_time` (not positive and finite).
     pub fn new(orders: ArxOrders, theta: &[f64], sample_time: f64) -> Result<Self, Error> {
-        if ArxParameters::new(orders, theta).is_err() {
+        let Ok(params) = ArxParameters::new(orders, theta) else {
             return Err(ParameterError::new(
                 "theta",
                 theta.len() as f64,
-                "must have na + nb (+1 with a constant) entries",
+                "must have na + nb + nc (+1 with a constant) entries",
             )
             .into());
-        }
+        };
         if let Some(v) = theta.iter().copied().find(|v| !v.is_finite()) {
             return Err(ParameterError::new("theta", v, "every entry must be finite").into());
+        }
+        let mut c = vec![1.0];
+        c.extend_from_slice(params.c());
+        if !selftune_core::poly::is_schur_stable(&c, 1.0) {
+            return Err(ParameterError::new(
+                "c",
+                params.c().first().copied().unwrap_or(0.0),
+                "the noise polynomial C must have every root inside the unit circle",
+            )
+            .into());
         }
         positive("sample_time", sample_time)?;
         let regressor = ArxRegressor::new(orders)
@@ -77,11 +98,12 @@ impl ArxPlant {
             orders,
             theta: theta.to_vec(),
             regressor,
-            phi: vec![0.0; orders.n_parameters()],
+            phi: vec![0.0; orders.n_regressors()],
             sample_time,
             y: 0.0,
             offset: 0.0,
             noise: None,
+            noise_history: vec![0.0; orders.nc()],
         })
     }
 
@@ -168,9 +190,24 @@ impl Plant<f64> for ArxPlant {
             .map(|(p, t)| p * t)
             .sum();
         self.phi = phi;
+        let nc = self.noise_history.len();
+        if nc > 0 {
+            let c = &self.theta[n..n + nc];
+            y += c
+                .iter()
+                .zip(&self.noise_history)
+                .map(|(c, e)| c * e)
+                .sum::<f64>();
+        }
         y += self.constant();
+        let mut e = 0.0;
         if let Some((normal, rng)) = &mut self.noise {
-            y += normal.sample(rng);
+            e = normal.sample(rng);
+            y += e;
+        }
+        if nc > 0 {
+            self.noise_history.copy_within(..nc - 1, 1);
+            self.noise_history[0] = e;
         }
         self.regressor.push_output(y);
         self.y = y;
@@ -236,5 +273,57 @@ impl SteadyState<f64> for ArxPlant {
             });
         }
         Ok((p.a_at_one() * y - self.constant()) / b1)
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    /// The ARMAX plant's output equals `(B u + C e)/A` by a hand recursion,
+    /// with `e` recovered from the ARX plant of the same seed (`A e_t = …`).
+    #[test]
+    fn armax_output_is_the_coloured_recursion() {
+        let (a, b, c) = ([-1.5, 0.7], [1.0, 0.5], [-0.5, 0.2]);
+        let arx = ArxOrders::new(2, 2, 1).unwrap();
+        let armax = ArxOrders::armax(2, 2, 2, 1).unwrap();
+        let theta_arx = [a[0], a[1], b[0], b[1]];
+        let theta = [a[0], a[1], b[0], b[1], c[0], c[1]];
+        let mut p_arx = ArxPlant::new(arx, &theta_arx, 1.0)
+            .unwrap()
+            .with_noise(0.3, 11)
+            .unwrap();
+        let mut p = ArxPlant::new(armax, &theta, 1.0)
+            .unwrap()
+            .with_noise(0.3, 11)
+            .unwrap();
+        let (mut y, mut ya, mut u, mut e) = ([0.0; 3], [0.0; 3], [0.0; 3], [0.0; 3]);
+        for t in 0..500 {
+            let ut = if (t * 7) % 5 < 2 { 1.0 } else { -1.0 };
+            p_arx.step(ut, 1.0).unwrap();
+            p.step(ut, 1.0).unwrap();
+            // shift: index 0 is the newest
+            u = [ut, u[0], u[1]];
+            ya = [p_arx.output(), ya[0], ya[1]];
+            // the ARX plant: A ya = B u + e  ⇒  e_t = A ya − B u
+            let et = ya[0] + a[0] * ya[1] + a[1] * ya[2] - b[0] * u[0] - b[1] * u[1];
+            e = [et, e[0], e[1]];
+            let yt = -a[0] * y[0] - a[1] * y[1] + b[0] * u[0] + b[1] * u[1]
+                + e[0]
+                + c[0] * e[1]
+                + c[1] * e[2];
+            y = [yt, y[0], y[1]];
+            assert!((p.output() - yt).abs() < 1e-9, "t = {t}");
+        }
+    }
+
+    #[test]
+    fn an_unstable_noise_polynomial_is_refused() {
+        let o = ArxOrders::armax(1, 1, 2, 1).unwrap();
+        // C = 1 − 2.5 q⁻¹ + q⁻²: a root at z = 2
+        let err = ArxPlant::new(o, &[-0.5, 1.0, -2.5, 1.0], 1.0).unwrap_err();
+        assert!(err.to_string().contains("noise polynomial"), "{err}");
+        assert!(matches!(&err, Error::Parameter(p) if p.field == "c"));
+        assert!(ArxPlant::new(o, &[-0.5, 1.0, -1.5, 0.7], 1.0).is_ok());
     }
 }
