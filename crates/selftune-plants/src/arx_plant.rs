@@ -308,7 +308,9 @@ mod tests {
             // the ARX plant: A ya = B u + e  ⇒  e_t = A ya − B u
             let et = ya[0] + a[0] * ya[1] + a[1] * ya[2] - b[0] * u[0] - b[1] * u[1];
             e = [et, e[0], e[1]];
-            let yt = -a[0] * y[0] - a[1] * y[1] + b[0] * u[0] + b[1] * u[1]
+            let yt = -a[0] * y[0] - a[1] * y[1]
+                + b[0] * u[0]
+                + b[1] * u[1]
                 + e[0]
                 + c[0] * e[1]
                 + c[1] * e[2];

@@ -184,6 +184,13 @@ pub fn fit_arx(
     op: OperatingPoint<f64>,
 ) -> Result<BatchFit, BatchError> {
     check_len("u", y.len(), u.len())?;
+    if orders.nc() > 0 {
+        return Err(BuildError::InvalidOption {
+            field: "orders",
+            reason: "batch least squares fits ARX models (nc = 0); use Els or Rml for ARMAX",
+        }
+        .into());
+    }
     if !op.y0.is_finite() || !op.u0.is_finite() {
         return Err(BuildError::NonFinite {
             field: "operating_point",

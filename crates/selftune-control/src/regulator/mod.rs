@@ -183,7 +183,7 @@ impl<T: Scalar> Signals<T> {
         let inputs = vec![T::zero(); orders.input_history()];
         Ok(Self {
             history: ArxRegressor::from_buffers(orders, outputs, inputs)?,
-            phi: vec![T::zero(); orders.n_parameters()],
+            phi: vec![T::zero(); orders.n_regressors()],
             filled_outputs: 0,
             filled_inputs: 0,
             last_output: None,

@@ -14,8 +14,8 @@ use selftune_core::{
     Health, OperatingPoint,
 };
 use selftune_rls::{
-    defaults, BuildError, CovarianceUpdate, Forgetting, KalmanEstimator, NormalizedGradient, Rls,
-    RlsError, UdRls, WindowRls,
+    defaults, BuildError, CovarianceUpdate, Els, Forgetting, KalmanEstimator, NormalizedGradient,
+    Rls, RlsError, Rml, UdRls, WindowRls,
 };
 
 use super::{
@@ -38,11 +38,15 @@ pub enum ScenarioEstimator {
     Ngrad(Box<NormalizedGradient<f64>>),
     /// Finite-history (sliding-window) least squares.
     Window(Box<WindowRls<f64>>),
+    /// Extended least squares (ARMAX).
+    Els(Box<Els<f64>>),
+    /// Recursive maximum likelihood (ARMAX).
+    Rml(Box<Rml<f64>>),
 }
 
 macro_rules! estimator {
     ($self:expr, $e:ident => $body:expr) => {
-        super::delegate!($self, ScenarioEstimator { Rls, Ud, Kalman, Ngrad, Window }, $e => $body)
+        super::delegate!($self, ScenarioEstimator { Rls, Ud, Kalman, Ngrad, Window, Els, Rml }, $e => $body)
     };
 }
 
@@ -59,6 +63,9 @@ impl Estimator<f64> for ScenarioEstimator {
     }
     fn n_parameters(&self) -> usize {
         estimator!(self, e => e.n_parameters())
+    }
+    fn n_regressors(&self) -> usize {
+        estimator!(self, e => e.n_regressors())
     }
     fn predict(&self, phi: &[f64]) -> f64 {
         estimator!(self, e => e.predict(phi))
@@ -206,12 +213,12 @@ impl Controller for ScenarioController {
 
 /// The model orders of an estimator section.
 pub(crate) fn orders(s: &Scenario, e: &EstimatorSection) -> Result<ArxOrders, ScenarioError> {
-    ArxOrders::new(e.na, e.nb, e.nk)
+    ArxOrders::armax(e.na, e.nb, e.nc(), e.nk)
         .map(|o| o.with_constant(e.constant))
         .map_err(|err| s.error_at("estimator", err.to_string()))
 }
 
-/// The names `a1…a_na, b0…b_{nb−1}(, bias)` of θ's entries.
+/// The names `a1…a_na, b0…b_{nb−1}, c1…c_nc(, bias)` of θ's entries.
 pub fn parameter_names(orders: ArxOrders) -> Vec<String> {
     (0..orders.n_parameters())
         .map(|i| orders.parameter_name(i).to_string())
@@ -337,6 +344,50 @@ pub fn build_estimator(
                 b = b.condition_threshold(c);
             }
             ScenarioEstimator::Window(Box::new(b.build()?))
+        }
+        EstimatorMethod::Els(a) | EstimatorMethod::Rml(a) => {
+            let orders = ArxOrders::armax(e.na, e.nb, a.nc, e.nk)
+                .map_err(|_| BuildError::InvalidOption {
+                    field: "nc",
+                    reason: "must be between 1 and 32",
+                })?
+                .with_constant(e.constant);
+            if orders.n_parameters() != n {
+                return Err(BuildError::LengthMismatch {
+                    field: "parameters",
+                    expected: orders.n_parameters(),
+                    found: n,
+                });
+            }
+            let lambda = a.forgetting_factor.unwrap_or(defaults::FORGETTING_FACTOR);
+            macro_rules! armax_builder {
+                ($b:expr) => {{
+                    let mut b = $b.forgetting_factor(lambda);
+                    if let Some(t) = theta0 {
+                        b = b.initial_parameters(t);
+                    }
+                    b = match p0(a.p0) {
+                        Covariance::Matrix(p) => b.initial_covariance(p),
+                        Covariance::Scalar(s) => b.initial_covariance_scalar(s),
+                    };
+                    if let Some(t) = a.trace_bound {
+                        b = b.trace_bound(t);
+                    }
+                    if let Some(w) = a.dead_zone {
+                        b = b.dead_zone(w);
+                    }
+                    b
+                }};
+            }
+            if matches!(e.method, EstimatorMethod::Els(_)) {
+                ScenarioEstimator::Els(Box::new(armax_builder!(Els::builder(orders)).build()?))
+            } else {
+                let mut b = armax_builder!(Rml::builder(orders));
+                if let Some(r) = a.stability_radius {
+                    b = b.stability_radius(r);
+                }
+                ScenarioEstimator::Rml(Box::new(b.build()?))
+            }
         }
     })
 }

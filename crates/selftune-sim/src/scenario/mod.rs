@@ -57,12 +57,13 @@ pub use supervision::SupervisorSection;
 
 pub use reader::{Choice, ScenarioError};
 pub use schema::{
-    ArxSection, B0SignKind, ControllerKind, ControllerLaw, ControllerSection, CovarianceForm,
-    DcMotorSection, DwigSection, DwigSensor, EstimatorKind, EstimatorMethod, EstimatorSection,
-    EventSection, FallbackKind, FopdtSection, ForgettingKind, GmvSection, GpcSection,
-    IdentificationSection, KalmanSection, MetricsSection, NgradSection, NoiseEntryKind,
-    NoiseSection, PiSection, PlantModel, PlantSection, PrbsSection, RegulatorSection, RlsSection,
-    SimulationSection, UStarKind, UdSection, VariablesKind, WindowSection,
+    ArmaxEstimatorSection, ArmaxSection, ArxSection, B0SignKind, ControllerKind, ControllerLaw,
+    ControllerSection, CovarianceForm, DcMotorSection, DwigSection, DwigSensor, EstimatorKind,
+    EstimatorMethod, EstimatorSection, EventSection, FallbackKind, FopdtSection, ForgettingKind,
+    GmvSection, GpcSection, IdentificationSection, KalmanSection, MetricsSection, NgradSection,
+    NoiseEntryKind, NoiseSection, PiSection, PlantModel, PlantSection, PrbsSection,
+    RegulatorSection, RlsSection, SimulationSection, UStarKind, UdSection, VariablesKind,
+    WindowSection,
 };
 
 use crate::budget::check_size;
@@ -430,6 +431,28 @@ fn read_plant(mut t: TableReader<'_, '_>) -> Result<PlantSection, ScenarioError>
                 initial_input: t.f64("initial_input")?.unwrap_or(0.0),
             })
         }
+        PlantModel::Armax => PlantSection::Armax(ArmaxSection {
+            a: required(t.f64_array("a")?, &t, "a")?,
+            b: required(t.f64_array("b")?, &t, "b")?,
+            c: {
+                let c = required(t.f64_array("c")?, &t, "c")?;
+                if c.is_empty() || c.len() > selftune_core::ArxOrders::MAX_NC {
+                    return Err(t.error_at_key(
+                        "c",
+                        format!(
+                            "must have 1 to {} coefficients [c1, …] (without the leading 1)",
+                            selftune_core::ArxOrders::MAX_NC
+                        ),
+                    ));
+                }
+                c
+            },
+            nk: t.usize_in("nk", 1, 1024)?.unwrap_or(1),
+            bias: t.f64("bias")?,
+            noise_variance: t.non_negative("noise_variance")?,
+            noise_seed: t.u64("noise_seed")?,
+            initial_input: t.f64("initial_input")?.unwrap_or(0.0),
+        }),
         PlantModel::Fopdt => {
             let d = FopdtSection::default();
             PlantSection::Fopdt(FopdtSection {
@@ -568,6 +591,36 @@ fn read_estimator(mut t: TableReader<'_, '_>) -> Result<EstimatorSection, Scenar
             "must be in (0, 1]",
         )
     };
+    let armax = matches!(kind, EstimatorKind::Els | EstimatorKind::Rml);
+    if !armax && t.line_if_present("nc").is_some() {
+        return Err(t.error_at_key(
+            "nc",
+            format!(
+                "`nc` needs kind = \"els\" or \"rml\" (kind `{kind}` estimates an ARX model, C = 1)"
+            ),
+        ));
+    }
+    if kind != EstimatorKind::Rml && t.line_if_present("stability_radius").is_some() {
+        return Err(t.error_at_key(
+            "stability_radius",
+            "`stability_radius` needs kind = \"rml\"",
+        ));
+    }
+    let armax_section = |t: &mut TableReader<'_, '_>| -> Result<_, ScenarioError> {
+        let nc = t.usize_in("nc", 1, selftune_core::ArxOrders::MAX_NC)?;
+        Ok(ArmaxEstimatorSection {
+            nc: required(nc, t, "nc")?,
+            forgetting_factor: lambda(t)?,
+            p0: t.positive("p0")?,
+            trace_bound: t.positive("trace_bound")?,
+            dead_zone: t.non_negative("dead_zone")?,
+            stability_radius: t.f64_where(
+                "stability_radius",
+                |r| r > 0.0 && r <= 1.0,
+                "must be in (0, 1]",
+            )?,
+        })
+    };
     e.method = match kind {
         EstimatorKind::Rls => EstimatorMethod::Rls(RlsSection {
             forgetting_factor: lambda(&mut t)?,
@@ -600,6 +653,8 @@ fn read_estimator(mut t: TableReader<'_, '_>) -> Result<EstimatorSection, Scenar
                 "must be greater than 1",
             )?,
         }),
+        EstimatorKind::Els => EstimatorMethod::Els(armax_section(&mut t)?),
+        EstimatorKind::Rml => EstimatorMethod::Rml(armax_section(&mut t)?),
     };
     t.finish()?;
     Ok(e)

@@ -7,8 +7,8 @@ use selftune_plants::{
 };
 
 use super::{
-    ArxSection, DcMotorSection, DwigSection, DwigSensor, PlantModel, PlantSection, Scenario,
-    ScenarioError,
+    ArmaxSection, ArxSection, DcMotorSection, DwigSection, DwigSensor, PlantModel, PlantSection,
+    Scenario, ScenarioError,
 };
 
 /// The plant a scenario builds (enum dispatch: no virtual call per step).
@@ -100,6 +100,7 @@ pub(crate) fn build_plant(s: &Scenario) -> Result<(ScenarioPlant, f64), Scenario
     let (mut plant, u0) = match &s.plant {
         PlantSection::Dwig(d) => dwig(s, d)?,
         PlantSection::Arx(a) => arx(s, a)?,
+        PlantSection::Armax(a) => armax(s, a)?,
         PlantSection::Fopdt(f) => (
             ScenarioPlant::Fopdt(Box::new(
                 Fopdt::new(
@@ -184,6 +185,25 @@ fn arx(s: &Scenario, a: &ArxSection) -> Result<(ScenarioPlant, f64), ScenarioErr
     Ok((ScenarioPlant::Arx(Box::new(p)), a.initial_input))
 }
 
+fn armax(s: &Scenario, a: &ArmaxSection) -> Result<(ScenarioPlant, f64), ScenarioError> {
+    let orders = ArxOrders::armax(a.a.len(), a.b.len(), a.c.len(), a.nk)
+        .map_err(|e| s.error_at("plant", e.to_string()))?
+        .with_constant(a.bias.is_some());
+    let mut theta = a.a.clone();
+    theta.extend_from_slice(&a.b);
+    theta.extend_from_slice(&a.c);
+    theta.extend(a.bias);
+    let mut p =
+        ArxPlant::new(orders, &theta, s.simulation.sample_time).map_err(|e| plant_error(s, &e))?;
+    if let Some(variance) = a.noise_variance {
+        // The file gives a variance; the plant takes the standard deviation.
+        p = p
+            .with_noise(variance.sqrt(), a.noise_seed.unwrap_or(s.simulation.seed))
+            .map_err(|e| plant_error(s, &e))?;
+    }
+    Ok((ScenarioPlant::Arx(Box::new(p)), a.initial_input))
+}
+
 fn dc_motor(s: &Scenario, d: &DcMotorSection) -> Result<(ScenarioPlant, f64), ScenarioError> {
     let params: DcMotorParameters = parameter_table(s, &d.parameters)?;
     let h = s.simulation.plant_step.unwrap_or(1e-4);
@@ -240,6 +260,7 @@ fn plant_error(s: &Scenario, e: &selftune_plants::Error) -> ScenarioError {
         PlantModel::Dwig => &super::DWIG_KEYS,
         PlantModel::DcMotor => &super::DC_MOTOR_KEYS,
         PlantModel::Arx => &["a", "b", "nk", "bias", "noise_variance"],
+        PlantModel::Armax => &["a", "b", "c", "nk", "bias", "noise_variance"],
         _ => &["gain", "time_constant", "dead_time"],
     };
     let key = keys

@@ -172,6 +172,18 @@ impl Scenario {
             .as_ref()
             .ok_or_else(|| self.error_at("identification", "needs an [estimator] section"))?;
         let orders = orders(self, e)?;
+        if orders.nc() > 0 {
+            return Err(self.error_at(
+                "identification",
+                format!(
+                    "the identification run fits an ARX model by batch least squares; \
+                     estimator kind `{}` (nc = {}) starts from its own prior instead: \
+                     leave [identification] out",
+                    e.kind(),
+                    orders.nc()
+                ),
+            ));
+        }
         let (plant, u0) = build_plant(self)?;
         let y0 = plant.output();
         let sim_err = |key: &str, e: crate::SimError| self.error_at(key, e.to_string());

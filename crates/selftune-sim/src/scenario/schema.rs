@@ -43,6 +43,8 @@ choice! {
         Dwig = "dwig",
         /// `"arx"`: a discrete ARX plant with known θ.
         Arx = "arx",
+        /// `"armax"`: a discrete ARMAX plant with known θ (noise coloured by `C`).
+        Armax = "armax",
         /// `"fopdt"`: first order plus dead time.
         Fopdt = "fopdt",
         /// `"dc-motor"`: a DC motor.
@@ -68,6 +70,8 @@ pub enum PlantSection {
     Dwig(DwigSection),
     /// `model = "arx"`.
     Arx(ArxSection),
+    /// `model = "armax"`.
+    Armax(ArmaxSection),
     /// `model = "fopdt"`.
     Fopdt(FopdtSection),
     /// `model = "dc-motor"`.
@@ -80,6 +84,7 @@ impl PlantSection {
         match self {
             Self::Dwig(_) => PlantModel::Dwig,
             Self::Arx(_) => PlantModel::Arx,
+            Self::Armax(_) => PlantModel::Armax,
             Self::Fopdt(_) => PlantModel::Fopdt,
             Self::DcMotor(_) => PlantModel::DcMotor,
         }
@@ -121,6 +126,29 @@ pub struct ArxSection {
     /// `bias`: the constant term of the equation (none).
     pub bias: Option<f64>,
     /// `noise_variance`: the variance σ² of the equation noise `e` (none).
+    pub noise_variance: Option<f64>,
+    /// `noise_seed` (default `simulation.seed`).
+    pub noise_seed: Option<u64>,
+    /// `initial_input` (0).
+    pub initial_input: f64,
+}
+
+/// `[plant]` with `model = "armax"`: the ARX plant's keys and the noise
+/// polynomial `c`, `A y = B u_{t−nk} + bias + C e`.
+#[derive(Debug, Clone, PartialEq, Default)]
+pub struct ArmaxSection {
+    /// `a = [a1, …]` (required).
+    pub a: Vec<f64>,
+    /// `b = [b0, …]` (required).
+    pub b: Vec<f64>,
+    /// `c = [c1, …]` (required, 1 to 32 entries): `C = 1 + c1 q⁻¹ + …`, every
+    /// root inside the unit circle.
+    pub c: Vec<f64>,
+    /// `nk` (1): the input delay in samples.
+    pub nk: usize,
+    /// `bias`: the constant term of the equation (none).
+    pub bias: Option<f64>,
+    /// `noise_variance`: the variance σ² of the white noise `e` (none: `e = 0`).
     pub noise_variance: Option<f64>,
     /// `noise_seed` (default `simulation.seed`).
     pub noise_seed: Option<u64>,
@@ -413,6 +441,10 @@ choice! {
         Ngrad = "ngrad",
         /// `"window"`: finite-history (sliding-window) least squares.
         Window = "window",
+        /// `"els"`: extended least squares for an ARMAX model (needs `nc`).
+        Els = "els",
+        /// `"rml"`: recursive maximum likelihood for an ARMAX model (needs `nc`).
+        Rml = "rml",
     }
 }
 
@@ -477,6 +509,16 @@ impl EstimatorSection {
             EstimatorMethod::Kalman(_) => EstimatorKind::Kalman,
             EstimatorMethod::Ngrad(_) => EstimatorKind::Ngrad,
             EstimatorMethod::Window(_) => EstimatorKind::Window,
+            EstimatorMethod::Els(_) => EstimatorKind::Els,
+            EstimatorMethod::Rml(_) => EstimatorKind::Rml,
+        }
+    }
+
+    /// The noise order `nc` (0 for the ARX kinds).
+    pub fn nc(&self) -> usize {
+        match &self.method {
+            EstimatorMethod::Els(a) | EstimatorMethod::Rml(a) => a.nc,
+            _ => 0,
         }
     }
 
@@ -485,15 +527,18 @@ impl EstimatorSection {
         match &self.method {
             EstimatorMethod::Rls(r) => r.forgetting_factor,
             EstimatorMethod::Ud(u) => u.forgetting_factor,
+            EstimatorMethod::Els(a) | EstimatorMethod::Rml(a) => a.forgetting_factor,
             _ => None,
         }
     }
 
-    /// Sets λ of an `rls` or `ud` estimator; `false` (and nothing changed) for another kind.
+    /// Sets λ of an `rls`, `ud`, `els` or `rml` estimator; `false` (and
+    /// nothing changed) for another kind.
     pub fn set_forgetting_factor(&mut self, lambda: f64) -> bool {
         match &mut self.method {
             EstimatorMethod::Rls(r) => r.forgetting_factor = Some(lambda),
             EstimatorMethod::Ud(u) => u.forgetting_factor = Some(lambda),
+            EstimatorMethod::Els(a) | EstimatorMethod::Rml(a) => a.forgetting_factor = Some(lambda),
             _ => return false,
         }
         true
@@ -515,6 +560,29 @@ pub enum EstimatorMethod {
     Ngrad(NgradSection),
     /// `"window"`.
     Window(WindowSection),
+    /// `"els"`.
+    Els(ArmaxEstimatorSection),
+    /// `"rml"`.
+    Rml(ArmaxEstimatorSection),
+}
+
+/// `[estimator]` with `kind = "els"` or `"rml"`: an ARMAX model with `nc`
+/// noise coefficients `c1 … c_nc` in θ (after `b…`, before `bias`).
+#[derive(Debug, Clone, PartialEq, Default)]
+pub struct ArmaxEstimatorSection {
+    /// `nc` (required, 1 to 32): the order of the noise polynomial `C`.
+    pub nc: usize,
+    /// `forgetting_factor` λ ([`FORGETTING_FACTOR`](selftune_rls::defaults::FORGETTING_FACTOR)).
+    pub forgetting_factor: Option<f64>,
+    /// `p0`: P₀ = p0·I ([`INITIAL_COVARIANCE_SCALE`](selftune_rls::defaults::INITIAL_COVARIANCE_SCALE)).
+    pub p0: Option<f64>,
+    /// `trace_bound`: an upper bound on trace(P) (none).
+    pub trace_bound: Option<f64>,
+    /// `dead_zone`: no update when |ε| is below it (none).
+    pub dead_zone: Option<f64>,
+    /// `stability_radius` (rml only): `Ĉ`'s roots are kept inside it
+    /// ([`RML_STABILITY_RADIUS`](selftune_rls::defaults::RML_STABILITY_RADIUS)).
+    pub stability_radius: Option<f64>,
 }
 
 /// `[estimator]` with `kind = "rls"`.

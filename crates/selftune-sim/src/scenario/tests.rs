@@ -393,3 +393,77 @@ fn a_gpc_controller_is_read_and_runs() {
     let e = err(&src.replace("nu = 3", "nu = 0"));
     assert_eq!(e.key, "controller.nu", "{e}");
 }
+
+const ARMAX_PLANT: &str = "[simulation]\nduration = 20.0\nsample_time = 0.01\n\
+[plant]\nmodel = \"armax\"\na = [-1.5, 0.7]\nb = [1.0, 0.5]\nc = [-0.5, 0.2]\n\
+noise_variance = 0.01\nnoise_seed = 3\n";
+
+#[test]
+fn an_armax_scenario_runs_with_els_and_rml() {
+    for kind in ["els", "rml"] {
+        let src = format!(
+            "{ARMAX_PLANT}[controller]\nkind = \"mv\"\n\
+             [estimator]\nkind = \"{kind}\"\nna = 2\nnb = 2\nnc = 2\nforgetting_factor = 0.999\n"
+        );
+        let s = Scenario::from_toml(&src).unwrap();
+        let e = s.estimator.as_ref().unwrap();
+        assert_eq!((e.kind().to_string().as_str(), e.nc()), (kind, 2));
+        let PlantSection::Armax(p) = &s.plant else {
+            panic!("an ARMAX plant")
+        };
+        assert_eq!(p.c, [-0.5, 0.2]);
+        let run = s.run().unwrap();
+        let names = &run.result.trace.parameter_names;
+        assert_eq!(names, &["a1", "a2", "b0", "b1", "c1", "c2"]);
+        let last = run.result.trace.estimates.last().unwrap();
+        // MV control on a minimum-phase plant: the estimates stay finite and
+        // the loop does not diverge
+        assert!(last.iter().all(|v| v.is_finite()), "{last:?}");
+    }
+}
+
+#[test]
+fn armax_keys_are_checked_with_key_and_line() {
+    let est = |body: &str| {
+        format!("{ARMAX_PLANT}[controller]\nkind = \"mv\"\n[estimator]\nna = 2\nnb = 2\n{body}")
+    };
+    let e = err(&est("kind = \"els\"\nnc = 33\n"));
+    assert_eq!((e.line, e.key.as_str()), (17, "estimator.nc"));
+    assert!(e.message.contains("between 1 and 32"), "{e}");
+    let e = err(&est("kind = \"rml\"\n"));
+    assert_eq!(e.key, "estimator.nc");
+    assert!(e.message.contains("required"), "{e}");
+    let e = err(&est("kind = \"rls\"\nnc = 2\n"));
+    assert_eq!((e.line, e.key.as_str()), (17, "estimator.nc"));
+    assert!(e.message.contains("needs kind = \"els\" or \"rml\""), "{e}");
+    let e = err(&est("nc = 2\n"));
+    assert!(e.message.contains("kind `rls`"), "{e}");
+    let e = err(&est("kind = \"els\"\nnc = 1\nstability_radius = 0.9\n"));
+    assert_eq!(e.key, "estimator.stability_radius");
+    let e = err(&est("kind = \"rml\"\nnc = 1\nstability_radius = 1.5\n"));
+    assert!(e.message.contains("(0, 1]"), "{e}");
+    let plant = |c: &str| {
+        format!("[plant]\nmodel = \"armax\"\na = [-0.5]\nb = [1.0]\n{c}[controller]\nkind = \"open-loop\"\n")
+    };
+    let e = err(&plant(""));
+    assert_eq!(e.key, "plant.c");
+    let e = err(&plant("c = []\n"));
+    assert_eq!((e.line, e.key.as_str()), (5, "plant.c"));
+    assert!(e.message.contains("1 to 32"), "{e}");
+}
+
+#[test]
+fn an_unstable_noise_polynomial_is_a_clear_error() {
+    // C = 1 − 2.5 q⁻¹ + q⁻²: a root at z = 2
+    let s = Scenario::from_toml(
+        "[plant]\nmodel = \"armax\"\na = [-0.5]\nb = [1.0]\nc = [-2.5, 1.0]\n\
+         [controller]\nkind = \"open-loop\"\n",
+    )
+    .unwrap();
+    let e = s.run().unwrap_err();
+    assert_eq!((e.line, e.key.as_str()), (5, "plant.c"));
+    assert!(
+        e.message.contains("every root inside the unit circle"),
+        "{e}"
+    );
+}
