@@ -33,8 +33,8 @@ use selftune_control::analysis;
 use selftune_core::{ArxOrders, ArxParameters, ArxRegressor, OperatingPoint};
 use selftune_core::{RecursiveArx, RecursiveArxError};
 use selftune_sim::scenario::{
-    build_estimator, parameter_names, EstimatorMethod, EstimatorSection, KalmanSection,
-    NgradSection, Prior, RlsSection, UdSection, WindowSection,
+    build_estimator, parameter_names, ArmaxEstimatorSection, EstimatorMethod, EstimatorSection,
+    KalmanSection, NgradSection, Prior, RlsSection, UdSection, WindowSection,
 };
 
 /// The identification method.
@@ -52,6 +52,10 @@ pub enum Method {
     Window,
     /// Batch least squares (one fit on all complete rows).
     Batch,
+    /// Extended least squares for an ARMAX model (needs `--nc`).
+    Els,
+    /// Recursive maximum likelihood for an ARMAX model (needs `--nc`).
+    Rml,
 }
 
 /// Arguments of `selftune identify`.
@@ -78,11 +82,14 @@ pub struct IdentifyArgs {
     /// The method.
     #[arg(long, value_enum, default_value_t = Method::Rls)]
     pub method: Method,
+    /// The order of the noise polynomial C, 1 ≤ nc ≤ 32 (els, rml only).
+    #[arg(long)]
+    pub nc: Option<usize>,
     // The defaults below are `selftune_rls::defaults` (MATLAB's values).
-    /// The forgetting factor λ ∈ (0, 1] (rls, ud); default 1.
+    /// The forgetting factor λ ∈ (0, 1] (rls, ud, els, rml); default 1.
     #[arg(long)]
     pub forgetting_factor: Option<f64>,
-    /// P₀ = α·I (rls, ud, kalman); default 1e4. For window: a fixed
+    /// P₀ = α·I (rls, ud, kalman, els, rml); default 1e4. For window: a fixed
     /// regularizing prior P₀ = α·I (default none).
     #[arg(long)]
     pub p0: Option<f64>,
@@ -105,7 +112,7 @@ pub struct IdentifyArgs {
     /// Add a constant term `bias` to the model.
     #[arg(long)]
     pub constant: bool,
-    /// The output CSV: one row per sample, `k,a1…,b0…[,bias],error`
+    /// The output CSV: one row per sample, `k,a1…,b0…[,c1…][,bias],error`
     /// (written whole, replacing an existing file; never the --data file).
     #[arg(long)]
     pub out: Option<PathBuf>,
@@ -130,15 +137,16 @@ fn order(s: &str) -> Result<usize, String> {
 /// The methods' options: the flag, whether it was given, and the methods
 /// that use it. A new method adds itself to the lists of the options it
 /// takes (and a new option adds a row).
-fn method_options(args: &IdentifyArgs) -> [(&'static str, bool, &'static [Method]); 6] {
+fn method_options(args: &IdentifyArgs) -> [(&'static str, bool, &'static [Method]); 7] {
     use Method::*;
     [
         (
             "--forgetting-factor",
             args.forgetting_factor.is_some(),
-            &[Rls, Ud],
+            &[Rls, Ud, Els, Rml],
         ),
-        ("--p0", args.p0.is_some(), &[Rls, Ud, Kalman]),
+        ("--p0", args.p0.is_some(), &[Rls, Ud, Kalman, Els, Rml]),
+        ("--nc", args.nc.is_some(), &[Els, Rml]),
         ("--r1", args.r1.is_some(), &[Kalman]),
         ("--r2", args.r2.is_some(), &[Kalman]),
         ("--gain", args.gain.is_some(), &[Ngrad]),
@@ -296,7 +304,7 @@ pub fn identify(
 ) -> Result<Identified> {
     let n = orders.n_parameters();
     let mut reg = ArxRegressor::<f64, Vec<f64>>::new(orders).map_err(|e| anyhow!("{e}"))?;
-    let mut phi = vec![0.0; n];
+    let mut phi = vec![0.0; orders.n_regressors()];
     let mut theta = Vec::with_capacity(y.len());
     let mut error = Vec::with_capacity(y.len());
     if args.window_length.is_some() && args.method != Method::Window {
@@ -338,6 +346,18 @@ pub fn identify(
             window_length: args.window_length,
             p0: args.p0,
             condition_threshold: None,
+        }),
+        Method::Els => EstimatorMethod::Els(ArmaxEstimatorSection {
+            nc: orders.nc(),
+            forgetting_factor: args.forgetting_factor,
+            p0: args.p0,
+            ..ArmaxEstimatorSection::default()
+        }),
+        Method::Rml => EstimatorMethod::Rml(ArmaxEstimatorSection {
+            nc: orders.nc(),
+            forgetting_factor: args.forgetting_factor,
+            p0: args.p0,
+            ..ArmaxEstimatorSection::default()
         }),
         Method::Batch => unreachable!("handled above"),
     };
@@ -399,10 +419,22 @@ pub fn excitation(orders: ArxOrders, u: &[f64], y: &[f64]) -> Result<f64> {
 /// (`t < max(na, nk + nb − 1)`), then its own: it starts from the data's
 /// initial state, not from zero history (MATLAB's `compare` starts from the
 /// data too).
+///
+/// For ARMAX orders the one-step predictor is `ŷ_t = y_t − ε_t` with the
+/// residuals `C ε = A y − B u − bias` (zero before the first sample); the
+/// simulation is noise-free, so `C` does not enter it.
 pub fn predictions(orders: ArxOrders, theta: &[f64], u: &[f64], y: &[f64]) -> (Vec<f64>, Vec<f64>) {
-    let dot = |phi: &[f64]| phi.iter().zip(theta).map(|(p, t)| p * t).sum::<f64>();
-    let n = orders.n_parameters();
-    let mut phi = vec![0.0; n];
+    let (ab, nc) = (orders.na() + orders.nb(), orders.nc());
+    // θ of the ARX part, [a…, b…(, bias)], aligned with the regressor
+    let arx: Vec<f64> = theta[..ab]
+        .iter()
+        .chain(&theta[ab + nc..])
+        .copied()
+        .collect();
+    let c = &theta[ab..ab + nc];
+    let mut resid = vec![0.0; nc];
+    let dot = |phi: &[f64]| phi.iter().zip(&arx).map(|(p, t)| p * t).sum::<f64>();
+    let mut phi = vec![0.0; orders.n_regressors()];
     let (mut r1, mut r2) = match (
         ArxRegressor::<f64, Vec<f64>>::new(orders),
         ArxRegressor::<f64, Vec<f64>>::new(orders),
@@ -414,7 +446,12 @@ pub fn predictions(orders: ArxOrders, theta: &[f64], u: &[f64], y: &[f64]) -> (V
     let from = orders.first_complete_sample();
     for (t, (&ut, &yt)) in u.iter().zip(y).enumerate() {
         r1.regressor(&mut phi);
-        one.push(dot(&phi));
+        let pred = dot(&phi) + c.iter().zip(&resid).map(|(c, e)| c * e).sum::<f64>();
+        one.push(pred);
+        if nc > 0 {
+            resid.rotate_right(1);
+            resid[0] = yt - pred;
+        }
         r2.regressor(&mut phi);
         let s = if t < from { yt } else { dot(&phi) };
         sim.push(s);
@@ -446,7 +483,16 @@ fn format_roots(roots: &[analysis::Root]) -> String {
 /// Runs `selftune identify`.
 pub fn run(args: IdentifyArgs) -> Result<()> {
     check_options(&args)?;
-    let orders = ArxOrders::new(args.na, args.nb, args.nk)
+    let nc = match (args.method, args.nc) {
+        (Method::Els | Method::Rml, Some(nc)) if nc >= 1 => nc,
+        (Method::Els | Method::Rml, _) => bail!(
+            "--method {} estimates an ARMAX model and needs --nc N (1 ≤ N ≤ {})",
+            method_name(args.method),
+            ArxOrders::MAX_NC
+        ),
+        _ => 0,
+    };
+    let orders = ArxOrders::armax(args.na, args.nb, nc, args.nk)
         .map_err(|e| anyhow!("{e}"))?
         .with_constant(args.constant);
     let out = args
@@ -476,7 +522,9 @@ pub fn run(args: IdentifyArgs) -> Result<()> {
             }
         );
     }
-    let kappa = excitation(orders, &u, &y)?;
+    // the excitation of the ARX part of the regressor (the residuals an
+    // ARMAX estimator adds are not data)
+    let kappa = excitation(orders.arx_part(), &u, &y)?;
     // κ is never NaN (the excitation refuses non-finite data); ∞ is poor.
     let poor = kappa > POOR_EXCITATION;
     if poor && args.method == Method::Batch {
@@ -521,15 +569,28 @@ pub fn run(args: IdentifyArgs) -> Result<()> {
         crate::atomic::write_file(path, |tmp| v.write_csv(tmp, path))?;
     }
 
-    say!(
-        "ARX({}, {}, {}) by {} on {} samples → {}",
-        orders.na(),
-        orders.nb(),
-        orders.nk(),
-        method_name(args.method),
-        y.len(),
-        out.display()
-    );
+    if orders.nc() == 0 {
+        say!(
+            "ARX({}, {}, {}) by {} on {} samples → {}",
+            orders.na(),
+            orders.nb(),
+            orders.nk(),
+            method_name(args.method),
+            y.len(),
+            out.display()
+        );
+    } else {
+        say!(
+            "ARMAX({}, {}, {}, {}) by {} on {} samples → {}",
+            orders.na(),
+            orders.nb(),
+            orders.nc(),
+            orders.nk(),
+            method_name(args.method),
+            y.len(),
+            out.display()
+        );
+    }
     let terms = |coef: &[f64], names: &[String]| {
         names
             .iter()
@@ -543,6 +604,13 @@ pub fn run(args: IdentifyArgs) -> Result<()> {
         "  B(q⁻¹): {}",
         terms(model.b(), &names[orders.na()..orders.na() + orders.nb()])
     );
+    if orders.nc() > 0 {
+        let ab = orders.na() + orders.nb();
+        say!(
+            "  C(q⁻¹): {}",
+            terms(model.c(), &names[ab..ab + orders.nc()])
+        );
+    }
     if let Some(c) = model.bias() {
         say!("  bias = {c:.6}");
     }
@@ -583,6 +651,9 @@ pub fn run(args: IdentifyArgs) -> Result<()> {
         Ok(z) => say!("  zeros: {}", format_roots(&z)),
         Err(e) => say!("  zeros: not computed ({e})"),
     }
+    if orders.nc() > 0 {
+        say!("  {}", noise_roots(model.c()));
+    }
     match &validation {
         Some(v) => {
             for line in v.report() {
@@ -609,6 +680,28 @@ fn write_rows(tmp: &Path, out: &Path, names: &[String], result: &Identified) -> 
         w.write_record(&row).with_context(ctx)?;
     }
     w.flush().with_context(ctx)
+}
+
+/// Ĉ's roots and whether they lie inside the unit circle (Schur–Cohn).
+fn noise_roots(c: &[f64]) -> String {
+    let mut poly = vec![1.0];
+    poly.extend_from_slice(c);
+    let inside = selftune_core::poly::is_schur_stable(&poly, 1.0);
+    let verdict = if inside {
+        "inside the unit circle"
+    } else {
+        "NOT inside the unit circle: 1/C is unstable"
+    };
+    // The roots of zⁿᶜ C(z⁻¹) are the poles of a model whose A is C.
+    let roots = ArxOrders::new(c.len(), 1, 1).ok().and_then(|o| {
+        let theta = [c, &[1.0]].concat();
+        let p = ArxParameters::new(o, &theta).ok()?;
+        analysis::poles(&p).ok()
+    });
+    match roots {
+        Some(r) => format!("C roots: {} ({verdict})", format_roots(&r)),
+        None => format!("C roots: not computed ({verdict})"),
+    }
 }
 
 #[cfg(test)]

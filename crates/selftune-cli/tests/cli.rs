@@ -577,3 +577,83 @@ theta0 = [0.0, 0.0, 0.0, 0.0]
         stderr(&o)
     );
 }
+
+/// ARMAX(1, 1, 1, 1) data, `y_t = 0.5 y_{t−1} + u_{t−1} + e_t + 0.5 e_{t−1}`,
+/// with a deterministic pseudo-random input and noise.
+fn armax_csv(dir: &Path) -> PathBuf {
+    let path = dir.join("armax.csv");
+    let mut s = String::from("u,y\n");
+    let (mut seed, mut y, mut u_prev, mut e_prev) = (7u64, 0.0f64, 0.0f64, 0.0f64);
+    let mut uniform = move || {
+        seed = seed
+            .wrapping_mul(6364136223846793005)
+            .wrapping_add(1442695040888963407);
+        (seed >> 11) as f64 / (1u64 << 53) as f64 - 0.5
+    };
+    for _ in 0..20_000 {
+        let u = if uniform() > 0.0 { 1.0 } else { -1.0 };
+        let e = 0.5 * uniform();
+        y = 0.5 * y + u_prev + e + 0.5 * e_prev;
+        s.push_str(&format!("{u},{y}\n"));
+        (u_prev, e_prev) = (u, e);
+    }
+    std::fs::write(&path, s).unwrap();
+    path
+}
+
+#[test]
+fn identify_estimates_armax_by_els_and_rml() {
+    let dir = temp("identify-armax");
+    let data = armax_csv(&dir);
+    for method in ["els", "rml"] {
+        let out = dir.join(format!("{method}.csv"));
+        let o = bin()
+            .args([
+                "identify", "--na", "1", "--nb", "1", "--nc", "1", "--method", method,
+            ])
+            .arg("--data")
+            .arg(&data)
+            .arg("--out")
+            .arg(&out)
+            .output()
+            .unwrap();
+        assert!(o.status.success(), "{method}: {}", stderr(&o));
+        let text = std::fs::read_to_string(&out).unwrap();
+        assert!(text.starts_with("k,a1,b0,c1,error\n"), "{method}");
+        let row = last_row(&out);
+        for (got, want) in row[1..4].iter().zip([-0.5, 1.0, 0.5]) {
+            assert!((got - want).abs() < 0.05, "{method}: {got} vs {want}");
+        }
+        let stdout = String::from_utf8_lossy(&o.stdout);
+        assert!(stdout.contains("ARMAX(1, 1, 1, 1)"), "{stdout}");
+        assert!(stdout.contains("C(q⁻¹): c1 = 0."), "{stdout}");
+        assert!(stdout.contains("C roots: -0."), "{stdout}");
+        assert!(stdout.contains("(inside the unit circle)"), "{stdout}");
+    }
+    // --nc belongs to els and rml only, and they need it
+    let o = bin()
+        .args([
+            "identify", "--na", "1", "--nb", "1", "--nc", "2", "--method", "rls",
+        ])
+        .arg("--data")
+        .arg(&data)
+        .output()
+        .unwrap();
+    assert_one_line_error(&o, "--nc does not apply to --method rls");
+    let o = bin()
+        .args(["identify", "--na", "1", "--nb", "1", "--method", "els"])
+        .arg("--data")
+        .arg(&data)
+        .output()
+        .unwrap();
+    assert_one_line_error(&o, "needs --nc N");
+    let o = bin()
+        .args([
+            "identify", "--na", "1", "--nb", "1", "--nc", "33", "--method", "rml",
+        ])
+        .arg("--data")
+        .arg(&data)
+        .output()
+        .unwrap();
+    assert_one_line_error(&o, "`nc` must be at most 32");
+}
