@@ -183,3 +183,68 @@ fn window_hold_and_refactorization_do_not_allocate() {
     assert!(est.refactorizations() > 2);
     assert_eq!(count, 0, "window: update allocated {count} times");
 }
+
+/// ELS and RML (ARMAX, issue 14) allocate nothing per step either: the
+/// residual and filter histories and the projection (RML's Schur–Cohn test
+/// and bisection run on stack buffers) live in the estimator.
+#[test]
+fn armax_estimator_updates_do_not_allocate() {
+    use selftune::rls::{Els, Rml};
+    let orders = ArxOrders::armax(2, 2, 2, 1).unwrap().with_constant(true);
+    let els = || {
+        Els::builder(orders)
+            .forgetting_factor(0.99)
+            .build()
+            .unwrap()
+    };
+    let rml = || {
+        Rml::builder(orders)
+            .forgetting_factor(0.99)
+            .build()
+            .unwrap()
+    };
+    let cases: Vec<(&str, Box<dyn Estimator<f64, Error = RlsError>>)> = vec![
+        ("els", Box::new(els())),
+        ("rml", Box::new(rml())),
+        (
+            "rml trace bound",
+            Box::new(Rml::builder(orders).trace_bound(1e5).build().unwrap()),
+        ),
+    ];
+    for (name, mut est) in cases {
+        let mut reg = ArxRegressor::<f64, [f64; 8]>::fixed(orders).unwrap();
+        let mut phi = [0.0; 5];
+        let (mut y, mut e1, mut projections) = (0.0, 0.0, 0);
+        let (count, sum) = allocations_in(|| {
+            let mut sum = 0.0;
+            for t in 0..2000 {
+                let u = if (t * 7919) % 13 < 6 { 1.0 } else { -1.0 };
+                reg.push_input(u);
+                reg.regressor(&mut phi);
+                // C = 1 + 2 q⁻¹ (a root outside): RML's projection acts
+                let e = 0.1 * (((t * 37) % 11) as f64 - 5.0);
+                y = 0.6 * y + 0.3 * u + e + 2.0 * e1;
+                e1 = e;
+                sum += est.update(&phi, y).unwrap();
+                if est
+                    .diagnostics()
+                    .flags
+                    .contains(selftune::core::EstimatorFlags::PROJECTED)
+                {
+                    projections += 1;
+                }
+                sum += est.predict(&phi);
+                reg.push_output(y);
+            }
+            assert!(est.update(&[f64::NAN; 5], 0.0).is_err());
+            assert!(est.update(&[0.0; 7], 0.0).is_err());
+            est.reset();
+            sum
+        });
+        assert!(sum.is_finite());
+        if name.starts_with("rml") {
+            assert!(projections > 0, "{name}: the projection must be exercised");
+        }
+        assert_eq!(count, 0, "{name}: update allocated {count} times");
+    }
+}
