@@ -11,6 +11,10 @@
 //! - `variants/*/n`: UD, Kalman, directional forgetting, trace bound, Joseph,
 //!   normalized gradient.
 //!
+//! - `armax/{rls,els,rml}/n`: the ARMAX estimators (issue 14 §6) beside
+//!   `Rls::update` at the same number of parameters, n = 6 (ARMAX(2,2,2,1))
+//!   and n = 9 (ARMAX(3,3,3,1)); targets ELS ≤ 1.3×, RML ≤ 2× `rls`.
+//!
 //! Run: `cargo bench -p selftune --bench estimators -- --warm-up-time 1 --measurement-time 3`
 use std::hint::black_box;
 
@@ -19,10 +23,10 @@ use faer::linalg::matmul::matmul;
 use faer::{Accum, Mat, Par};
 use rand::{Rng, SeedableRng};
 use rand_chacha::ChaCha8Rng;
-use selftune::core::Estimator;
+use selftune::core::{ArxOrders, Estimator};
 use selftune::rls::{
-    CovarianceUpdate, Forgetting, KalmanEstimator, NormalizedGradient, Rls, RlsError, UdRls,
-    WindowRls,
+    CovarianceUpdate, Els, Forgetting, KalmanEstimator, NormalizedGradient, Rls, RlsError, Rml,
+    UdRls, WindowRls,
 };
 
 const LAMBDA: f64 = 0.995;
@@ -281,5 +285,53 @@ fn variants(c: &mut Criterion) {
     group.finish();
 }
 
-criterion_group!(benches, rls_update, variants);
+/// [`bench_estimator`] for an estimator of `n` parameters fed `nr`-entry regressors.
+fn bench_armax(
+    c: &mut criterion::BenchmarkGroup<'_, criterion::measurement::WallTime>,
+    name: &str,
+    n: usize,
+    nr: usize,
+    mut est: impl Estimator<f64, Error = RlsError>,
+) {
+    let (phi, y) = data(nr);
+    let mut k = 0;
+    c.bench_function(BenchmarkId::new(name, n), |b| {
+        b.iter(|| {
+            k = (k + 1) % SAMPLES;
+            black_box(est.update(black_box(&phi[k * nr..(k + 1) * nr]), black_box(y[k])))
+        })
+    });
+}
+
+/// ELS and RML beside `Rls` at the same number of parameters. The ARMAX
+/// estimators take the ARX part of φ (`n − nc` entries) of a nearly
+/// noise-free regression, so `Ĉ` stays near 1 and RML's projection does not
+/// act: the figures are the per-step cost of the histories, the filter and
+/// the Schur–Cohn check.
+fn armax(c: &mut Criterion) {
+    let mut group = c.benchmark_group("armax");
+    for (order, n) in [(2usize, 6usize), (3, 9)] {
+        let orders = ArxOrders::armax(order, order, order, 1).unwrap();
+        assert_eq!(orders.n_parameters(), n);
+        bench_estimator(
+            &mut group,
+            "rls",
+            n,
+            Rls::builder(n).forgetting_factor(LAMBDA).build().unwrap(),
+        );
+        let els = Els::builder(orders)
+            .forgetting_factor(LAMBDA)
+            .build()
+            .unwrap();
+        bench_armax(&mut group, "els", n, orders.n_regressors(), els);
+        let rml = Rml::builder(orders)
+            .forgetting_factor(LAMBDA)
+            .build()
+            .unwrap();
+        bench_armax(&mut group, "rml", n, orders.n_regressors(), rml);
+    }
+    group.finish();
+}
+
+criterion_group!(benches, rls_update, variants, armax);
 criterion_main!(benches);
