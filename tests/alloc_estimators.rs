@@ -203,7 +203,8 @@ fn armax_estimator_updates_do_not_allocate() {
             .build()
             .unwrap()
     };
-    let cases: Vec<(&str, Box<dyn Estimator<f64, Error = RlsError>>)> = vec![
+    type Dyn = Box<dyn Estimator<f64, Error = RlsError>>;
+    let cases: Vec<(&str, Dyn)> = vec![
         ("els", Box::new(els())),
         ("rml", Box::new(rml())),
         (
