@@ -195,6 +195,117 @@ pub fn write_file(path: &Path, write: impl FnOnce(&Path) -> Result<()>) -> Resul
     }
 }
 
+/// The folder name, inside the output folder, that a [`StagedTree`] writes to.
+const TREE: &str = ".selftune-part-tree";
+
+/// An output folder with subfolders (the paper job's), written whole or not
+/// at all: everything is written under a staging folder inside it
+/// (`.selftune-part-tree`) and moved into place file by file once the job
+/// has succeeded, each file by one rename (a file of a previous run with the
+/// same name is replaced, other files are left alone). If the job fails,
+/// dropping the [`StagedTree`] removes the staging folder, and the output
+/// folder itself if this command created it: the folder is as it was.
+#[derive(Debug)]
+pub struct StagedTree {
+    dir: PathBuf,
+    stage: PathBuf,
+    created: bool,
+    committed: bool,
+}
+
+impl StagedTree {
+    /// Checks and opens the output folder `dir` (created if missing), with an
+    /// empty staging folder inside it.
+    ///
+    /// # Errors
+    ///
+    /// If `dir` exists and is not a folder, or the folders cannot be created.
+    pub fn open(dir: &Path) -> Result<Self> {
+        let shown = dir.display();
+        let created = match fs::metadata(dir) {
+            Ok(m) if !m.is_dir() => {
+                return Err(anyhow!("the output {shown} exists and is not a folder"));
+            }
+            Ok(_) => false,
+            Err(_) => true,
+        };
+        fs::create_dir_all(dir).with_context(|| format!("cannot create the folder {shown}"))?;
+        let stage = dir.join(TREE);
+        if fs::symlink_metadata(&stage).is_ok() {
+            // left by an interrupted run: it is this command's own
+            remove_any(&stage).with_context(|| format!("cannot remove {}", stage.display()))?;
+        }
+        fs::create_dir(&stage).with_context(|| format!("cannot write in the folder {shown}"))?;
+        Ok(Self {
+            dir: dir.to_path_buf(),
+            stage,
+            created,
+            committed: false,
+        })
+    }
+
+    /// The staging folder the job writes to.
+    pub fn path(&self) -> &Path {
+        &self.stage
+    }
+
+    /// Moves every staged file into place and removes the staging folder.
+    ///
+    /// # Errors
+    ///
+    /// If a file cannot be moved (the files not yet moved are removed with the
+    /// staging folder).
+    pub fn commit(mut self) -> Result<()> {
+        self.committed = true;
+        let moved = publish(&self.stage, &self.dir);
+        let _ = fs::remove_dir_all(&self.stage);
+        moved
+    }
+}
+
+impl Drop for StagedTree {
+    fn drop(&mut self) {
+        if self.committed {
+            return;
+        }
+        let _ = fs::remove_dir_all(&self.stage);
+        if self.created {
+            let _ = fs::remove_dir(&self.dir);
+        }
+    }
+}
+
+/// Removes a file, a symbolic link or a folder tree.
+fn remove_any(path: &Path) -> std::io::Result<()> {
+    if fs::symlink_metadata(path)?.is_dir() {
+        fs::remove_dir_all(path)
+    } else {
+        fs::remove_file(path)
+    }
+}
+
+/// Moves the files under `from` to the same relative paths under `to`,
+/// creating folders as needed.
+fn publish(from: &Path, to: &Path) -> Result<()> {
+    let mut entries: Vec<_> = fs::read_dir(from)
+        .with_context(|| format!("cannot read {}", from.display()))?
+        .filter_map(|e| e.ok())
+        .collect();
+    entries.sort_by_key(|e| e.file_name());
+    for e in entries {
+        let src = e.path();
+        let dst = to.join(e.file_name());
+        if e.file_type().map(|t| t.is_dir()).unwrap_or(false) {
+            fs::create_dir_all(&dst)
+                .with_context(|| format!("cannot create the folder {}", dst.display()))?;
+            publish(&src, &dst)?;
+        } else {
+            fs::rename(&src, &dst).with_context(|| format!("writing {}", dst.display()))?;
+        }
+    }
+    Ok(())
+}
+
 #[cfg(test)]
 mod tests {
     use super::*;
@@ -203,6 +314,51 @@ mod tests {
         let d = std::env::temp_dir().join(format!("selftune-atomic-{}-{name}", std::process::id()));
         let _ = fs::remove_dir_all(&d);
         d
+    }
+
+    /// The paper's folder: a failed job leaves a previous run's files as they
+    /// were (and no staging folder); a job that succeeds replaces the files
+    /// it wrote, in subfolders too, and leaves other files alone.
+    #[test]
+    fn a_staged_tree_is_published_whole_or_not_at_all() {
+        let d = temp("tree");
+        fs::create_dir_all(d.join("traces")).unwrap();
+        fs::write(d.join("report.md"), "old").unwrap();
+        fs::write(d.join("traces/a.csv"), "old").unwrap();
+        fs::write(d.join("notes.txt"), "mine").unwrap();
+        let write = |t: &StagedTree| {
+            fs::create_dir_all(t.path().join("traces")).unwrap();
+            fs::write(t.path().join("report.md"), "new").unwrap();
+            fs::write(t.path().join("traces/a.csv"), "new").unwrap();
+            fs::write(t.path().join("traces/b.csv"), "new").unwrap();
+        };
+        // a job that fails after writing everything: nothing changes
+        let t = StagedTree::open(&d).unwrap();
+        write(&t);
+        drop(t);
+        assert_eq!(fs::read_to_string(d.join("report.md")).unwrap(), "old");
+        assert_eq!(fs::read_to_string(d.join("traces/a.csv")).unwrap(), "old");
+        assert!(!d.join("traces/b.csv").exists());
+        assert!(!d.join(TREE).exists());
+        // a stale staging folder of an interrupted run is cleared, and a job
+        // that succeeds is published
+        fs::create_dir_all(d.join(TREE).join("plots")).unwrap();
+        fs::write(d.join(TREE).join("plots/stale.png"), "x").unwrap();
+        let t = StagedTree::open(&d).unwrap();
+        write(&t);
+        t.commit().unwrap();
+        assert_eq!(fs::read_to_string(d.join("report.md")).unwrap(), "new");
+        assert_eq!(fs::read_to_string(d.join("traces/a.csv")).unwrap(), "new");
+        assert_eq!(fs::read_to_string(d.join("traces/b.csv")).unwrap(), "new");
+        assert_eq!(fs::read_to_string(d.join("notes.txt")).unwrap(), "mine");
+        assert!(!d.join("plots").exists() && !d.join(TREE).exists());
+        // a folder this command created is removed again if the job fails
+        let fresh = temp("tree-fresh");
+        drop(StagedTree::open(&fresh).unwrap());
+        assert!(!fresh.exists());
+        // an output that is a file is refused before anything runs
+        assert!(StagedTree::open(&d.join("notes.txt")).is_err());
+        let _ = fs::remove_dir_all(&d);
     }
 
     #[test]

@@ -314,7 +314,7 @@ fn open_loop_figures(
 }
 
 /// Writes `report.md` and prints Table I and the job's figures.
-fn render(out: &Path, results: &Results) -> Result<()> {
+fn render(out: &Path, shown: &Path, results: &Results) -> Result<()> {
     let text = report::render(results);
     let path = out.join("report.md");
     std::fs::write(&path, text).map_err(|e| anyhow!("writing {}: {e}", path.display()))?;
@@ -326,7 +326,7 @@ fn render(out: &Path, results: &Results) -> Result<()> {
         results.identification_runs,
         results.plan.seeds.len() * results.figures.len(),
         results.elapsed,
-        path.display()
+        shown.join("report.md").display()
     );
     Ok(())
 }
@@ -341,13 +341,26 @@ fn render(out: &Path, results: &Results) -> Result<()> {
 /// everything, then returns [`EndedEarly`](crate::status::EndedEarly)
 /// (exit status 3).
 pub fn run(args: &PaperArgs) -> Result<()> {
-    let start = Instant::now();
     let seeds = args.seeds.unwrap_or(if args.quick { 2 } else { 20 });
     if seeds == 0 {
         return Err(anyhow!("--seeds must be at least 1"));
     }
     selftune_sim::budget::check_size("--seeds", seeds as f64).map_err(|e| anyhow!("{e}"))?;
-    let out = &args.out;
+    let staging = crate::atomic::StagedTree::open(&args.out)?;
+    let (early, total) = job(args, seeds, staging.path())?;
+    staging.commit()?;
+    crate::status::check_runs(
+        "paper",
+        early,
+        total,
+        "listed in report.md under “Runs that ended early”",
+    )
+}
+
+/// The whole job, written under `out` (the staging folder): the number of
+/// closed-loop runs that ended early, and of all of them.
+fn job(args: &PaperArgs, seeds: usize, out: &Path) -> Result<(usize, usize)> {
+    let start = Instant::now();
     for sub in ["", "plots", "traces", "scenarios"] {
         crate::output::ensure_dir(&out.join(sub))?;
     }
@@ -389,16 +402,10 @@ pub fn run(args: &PaperArgs) -> Result<()> {
         identification_runs: done.ids.len(),
         elapsed: start.elapsed().as_secs_f64(),
     };
-    render(out, &results)?;
+    render(out, &args.out, &results)?;
     let adaptive = results.runs.iter().flat_map(|(_, g)| g.iter());
     let outcomes = adaptive
         .flat_map(|x| x.outcomes.iter())
         .chain(results.pi_runs.iter().flat_map(|(_, _, o)| o.iter()));
-    let (early, total) = outcomes.fold((0, 0), |(e, t), o| (e + usize::from(!o.finished), t + 1));
-    crate::status::check_runs(
-        "paper",
-        early,
-        total,
-        "listed in report.md under “Runs that ended early”",
-    )
+    Ok(outcomes.fold((0, 0), |(e, t), o| (e + usize::from(!o.finished), t + 1)))
 }

@@ -305,7 +305,8 @@ impl Scenario {
             if let Some(theta0) = &e.theta0 {
                 let n = match &self.controller.law {
                     ControllerLaw::DirectMv(d) => d.n_parameters(),
-                    _ => e.na + e.nb + usize::from(e.constant),
+                    // θ = [a…, b…, c… (ELS/RML), bias]
+                    _ => e.na + e.nb + e.nc() + usize::from(e.constant),
                 };
                 if theta0.len() != n {
                     return Err(self.error_at(

@@ -660,3 +660,26 @@ fn an_unstable_noise_polynomial_is_a_clear_error() {
         "{e}"
     );
 }
+
+/// θ₀ of an ARMAX estimator has `na + nb + nc` entries: the C part is read
+/// and starts the estimate (a θ₀ of the ARX length is refused).
+#[test]
+fn an_armax_estimators_theta0_includes_c() {
+    for kind in ["els", "rml"] {
+        let src = |theta0: &str| {
+            format!(
+                "{ARMAX_PLANT}[controller]\nkind = \"mv\"\n[estimator]\nkind = \"{kind}\"\n\
+                 na = 2\nnb = 2\nnc = 2\ntheta0 = {theta0}\n"
+            )
+        };
+        let s = Scenario::from_toml(&src("[0.0, 0.0, 1.0, 0.0, 0.3, 0.0]")).unwrap();
+        let run = s.run().unwrap();
+        assert_eq!(
+            run.result.trace.estimates[4][0], 0.3,
+            "{kind}: ĉ1 starts at θ₀"
+        );
+        let e = err(&src("[0.0, 0.0, 1.0, 0.0]"));
+        assert_eq!(e.key, "estimator.theta0", "{e}");
+        assert!(e.message.contains("6 parameters"), "{e}");
+    }
+}
