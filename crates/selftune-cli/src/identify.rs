@@ -145,7 +145,11 @@ fn method_options(args: &IdentifyArgs) -> [(&'static str, bool, &'static [Method
             args.forgetting_factor.is_some(),
             &[Rls, Ud, Els, Rml],
         ),
-        ("--p0", args.p0.is_some(), &[Rls, Ud, Kalman, Els, Rml]),
+        (
+            "--p0",
+            args.p0.is_some(),
+            &[Rls, Ud, Kalman, Window, Els, Rml],
+        ),
         ("--nc", args.nc.is_some(), &[Els, Rml]),
         ("--r1", args.r1.is_some(), &[Kalman]),
         ("--r2", args.r2.is_some(), &[Kalman]),

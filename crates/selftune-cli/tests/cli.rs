@@ -503,6 +503,17 @@ fn identify_by_a_finite_window() {
     for (got, want) in row[1..4].iter().zip([-0.8, 0.5, 0.2]) {
         assert!((got - want).abs() < 1e-10, "{got} vs {want}");
     }
+    // `--p0` is the window's optional prior (P₀⁻¹ added to M), not an
+    // option of another method: accepted, and the fit stays close
+    let o = run(
+        &["--method", "window", "--window-length", "30", "--p0", "1e6"],
+        &out,
+    );
+    assert!(o.status.success(), "{}", stderr(&o));
+    let row = last_row(&out);
+    for (got, want) in row[1..4].iter().zip([-0.8, 0.5, 0.2]) {
+        assert!((got - want).abs() < 1e-4, "{got} vs {want}");
+    }
     let o = run(&["--method", "window", "--window-length", "3"], &out);
     assert!(!o.status.success());
     let err = stderr(&o);
