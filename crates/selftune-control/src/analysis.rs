@@ -29,6 +29,8 @@
 use alloc::vec;
 use alloc::vec::Vec;
 use faer::Mat;
+#[cfg(not(feature = "std"))]
+use num_traits::Float;
 use selftune_core::ArxParameters;
 
 /// A root in the complex plane.

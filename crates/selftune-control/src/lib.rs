@@ -38,6 +38,7 @@
 //! # Example
 //!
 //! See [`SelfTuningRegulator`].
+#![cfg_attr(not(feature = "std"), no_std)]
 #![forbid(unsafe_code)]
 #![deny(missing_docs)]
 #![deny(rustdoc::broken_intra_doc_links)]

@@ -15,6 +15,8 @@
 //!
 //! with `ε̄_t = y_t − φ_tᵀ θ̂_t` the a-posteriori residual.
 
+use alloc::vec;
+use alloc::vec::Vec;
 use selftune_core::{ArxOrders, Scalar};
 
 use crate::kernel;

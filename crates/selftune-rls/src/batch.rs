@@ -15,8 +15,12 @@
 //! with `P₀ = L Lᵀ` (faer Cholesky). Everything here allocates; it is not for
 //! the per-step path.
 
+use alloc::vec;
+use alloc::vec::Vec;
 use faer::prelude::*;
 use faer::{Mat, Side};
+#[cfg(not(feature = "std"))]
+use num_traits::Float;
 use selftune_core::{ArxOrders, OperatingPoint};
 
 use crate::covariance::{check_len, symmetric_from_row_major};

@@ -1,5 +1,7 @@
 //! The builder of [`Rls`]: every option is validated in [`RlsBuilder::build`].
 
+use alloc::vec;
+use alloc::vec::Vec;
 use faer::Mat;
 use selftune_core::{Diagnostics, Scalar};
 

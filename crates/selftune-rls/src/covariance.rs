@@ -6,6 +6,7 @@
 //! a faer Cholesky factorization `P₀ = L Lᵀ`, computed in `f64` whatever the
 //! estimator's scalar.
 
+use alloc::vec::Vec;
 use faer::{Mat, Side};
 use selftune_core::Scalar;
 

@@ -23,7 +23,11 @@
 //! Stoica, *System Identification*, §5.4: a persistently exciting input of
 //! order `n` makes the `n × n` covariance of the lagged inputs nonsingular.
 
+use alloc::vec;
+use alloc::vec::Vec;
 use faer::{Mat, Side};
+#[cfg(not(feature = "std"))]
+use num_traits::Float;
 
 use crate::BatchError;
 

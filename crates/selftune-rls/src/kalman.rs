@@ -16,6 +16,8 @@
 //! Åström & Wittenmark, *Adaptive Control*, §2.3). With `R1 = 0` and `P₀`
 //! scaled by `R2` it is RLS with `λ = 1`.
 
+use alloc::vec;
+use alloc::vec::Vec;
 use faer::Mat;
 use selftune_core::{Covariance, Diagnostics, Estimator, EstimatorFlags, Freeze, Scalar};
 

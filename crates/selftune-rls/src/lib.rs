@@ -60,9 +60,12 @@
 //! assert!(!d.flags.contains(EstimatorFlags::FROZEN));
 //! # Ok::<(), Box<dyn std::error::Error>>(())
 //! ```
+#![cfg_attr(not(feature = "std"), no_std)]
 #![forbid(unsafe_code)]
 #![deny(missing_docs)]
 #![deny(rustdoc::broken_intra_doc_links)]
+
+extern crate alloc;
 
 mod armax;
 pub mod batch;

@@ -1,6 +1,8 @@
 //! [`MatrixView`]: a read-only view of an estimator's square matrix, so that no
 //! faer type appears in this crate's public API.
 
+use alloc::vec;
+use alloc::vec::Vec;
 use core::fmt;
 use core::ops::Index;
 

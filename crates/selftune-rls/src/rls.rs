@@ -15,6 +15,8 @@
 //! how `P` is updated: [`CovarianceUpdate`], [`Forgetting::Directional`],
 //! a [`Guard`], a [`CovarianceReset`] and a dead zone.
 
+use alloc::vec;
+use alloc::vec::Vec;
 use faer::Mat;
 use selftune_core::{Covariance, Diagnostics, Estimator, EstimatorFlags, Freeze, Scalar};
 

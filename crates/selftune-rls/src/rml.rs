@@ -38,6 +38,8 @@
 //! [`PROJECTED`](selftune_core::EstimatorFlags::PROJECTED). MATLAB's `rarmax`
 //! reflects unstable roots (`z → 1/z̄`) instead, which needs the roots.
 
+use alloc::vec;
+use alloc::vec::Vec;
 use selftune_core::{
     ArxOrders, Covariance, Diagnostics, Estimator, EstimatorFlags, Freeze, Scalar,
 };

@@ -20,6 +20,8 @@
 //! factorization of `P₀` (of the reversed matrix, which turns `L D Lᵀ` into
 //! `U D Uᵀ`), computed in `f64`.
 
+use alloc::vec;
+use alloc::vec::Vec;
 use faer::{Mat, Side};
 use selftune_core::{Covariance, Diagnostics, Estimator, EstimatorFlags, Freeze, Scalar};
 

@@ -67,6 +67,8 @@
 //! ch. 10 (`dchud`, `dchdd`); Golub & Van Loan, *Matrix Computations*, 4th ed.,
 //! §6.5.4 (downdating the Cholesky factor).
 
+use alloc::vec;
+use alloc::vec::Vec;
 use selftune_core::{Covariance, Diagnostics, Estimator, EstimatorFlags, Freeze, Scalar};
 
 use crate::builder::resolve_theta0;

@@ -3,6 +3,8 @@
 
 use alloc::vec;
 use alloc::vec::Vec;
+#[cfg(not(feature = "std"))]
+use num_traits::Float;
 use selftune_core::{Controller, Diagnostics, Health};
 
 use super::{ModelCheck, ModelRejection};
