@@ -4,7 +4,8 @@
 
 use selftune_control::analysis::{closed_loop_radius, rho_crit, RhoCrit, RhoCritOptions};
 use selftune_core::{ArxOrders, ArxParameters};
-use selftune_sim::scenario::{ControllerLaw, Scenario, ScenarioRun};
+use selftune_sim::scenario::{ControllerLaw, EstimatorMethod, Scenario, ScenarioRun};
+use selftune_sim::Trace;
 
 const SEEDS: [u64; 5] = [1, 2, 3, 4, 5];
 
@@ -104,4 +105,314 @@ fn non_minimum_phase_pole_placement_is_stable_and_tracks() {
         let peak = y.iter().fold(0.0_f64, |m, v| m.max((v - 1.0).abs()));
         assert!(peak < 0.2, "seed {seed}: peak |y − w| {peak}");
     }
+}
+
+// ---------------------------------------------------------------------------
+// Gain ×5 mid-run: gain5_{pi,frozen,str}.toml
+
+/// The gain step's time, s, and the sample time.
+const GAIN_STEP: f64 = 30.0;
+const GAIN_TS: f64 = 0.1;
+
+/// `∫|y − w| dt` over `[from, to)`.
+fn iae(t: &Trace, from: f64, to: f64) -> f64 {
+    (0..t.len())
+        .filter(|&k| t.time[k] >= from - 1e-9 && t.time[k] < to - 1e-9)
+        .map(|k| (t.output[k] - t.reference[k]).abs() * GAIN_TS)
+        .sum()
+}
+
+/// The roots of `z² + p z + q` (complex as `(re, im)`).
+fn quadratic_roots(p: f64, q: f64) -> [(f64, f64); 2] {
+    let d = p * p - 4.0 * q;
+    if d >= 0.0 {
+        [
+            (-p / 2.0 + d.sqrt() / 2.0, 0.0),
+            (-p / 2.0 - d.sqrt() / 2.0, 0.0),
+        ]
+    } else {
+        [
+            (-p / 2.0, (-d).sqrt() / 2.0),
+            (-p / 2.0, -(-d).sqrt() / 2.0),
+        ]
+    }
+}
+
+/// The closed-loop poles of the PI `u = K e + K (Ts/Ti) Σ e` on the plant
+/// `y_{t+1} = a y_t + g b u_t`: the roots of
+/// `(z − 1)(z − a) + g b K (z − (1 − Ts/Ti))`.
+fn pi_loop_poles(a: f64, b: f64, g: f64, k: f64, ts_over_ti: f64) -> [(f64, f64); 2] {
+    let gbk = g * b * k;
+    quadratic_roots(gbk - 1.0 - a, a - gbk * (1.0 - ts_over_ti))
+}
+
+fn radius(roots: [(f64, f64); 2]) -> f64 {
+    roots
+        .iter()
+        .map(|(re, im)| re.hypot(*im))
+        .fold(0.0, f64::max)
+}
+
+/// The samples after the gain step until `|y − w| < 0.05` for good (up to
+/// the next reference step, 5 s later).
+fn recovery_samples(t: &Trace) -> usize {
+    let ks: Vec<usize> = (0..t.len())
+        .filter(|&k| t.time[k] >= GAIN_STEP - 1e-9 && t.time[k] < GAIN_STEP + 5.0 - 1e-9)
+        .collect();
+    ks.iter()
+        .rposition(|&k| (t.output[k] - t.reference[k]).abs() >= 0.05)
+        .map_or(0, |i| i + 1)
+}
+
+#[test]
+fn gain_x5_theory_the_pi_loop_goes_unstable() {
+    let s = load("gain5_pi.toml");
+    let ControllerLaw::Pi(pi) = &s.controller.law else {
+        panic!("a pi benchmark")
+    };
+    let c = s.simulation.sample_time / pi.ti;
+    // the tuning: both poles at 0.7 for the starting gain
+    for (re, im) in pi_loop_poles(0.9, 0.1, 1.0, pi.kp, c) {
+        assert!((re - 0.7).abs() < 1e-6 && im.abs() < 1e-3, "{re} {im}");
+    }
+    // ×5: a real pole at −1.41 (an oscillation at the Nyquist frequency)
+    let poles = pi_loop_poles(0.9, 0.1, 5.0, pi.kp, c);
+    assert!((radius(poles) - 1.4136).abs() < 1e-3, "{poles:?}");
+    assert!(poles.iter().any(|&(re, im)| re < -1.0 && im == 0.0));
+}
+
+#[test]
+fn gain_x5_pi_and_frozen_self_tuner_oscillate_the_self_tuner_recovers() {
+    let (pi, frozen, str_) = (
+        load("gain5_pi.toml"),
+        load("gain5_frozen.toml"),
+        load("gain5_str.toml"),
+    );
+    for seed in SEEDS {
+        // The same 20 s of reference (two steps) before and after the gain step.
+        let ratio = |t: &Trace| iae(t, 40.0, 60.0) / iae(t, 10.0, 30.0);
+        for (name, s) in [("pi", &pi), ("frozen", &frozen)] {
+            let r = run(s, seed);
+            let t = &r.result.trace;
+            let after: Vec<f64> = (0..t.len())
+                .filter(|&k| t.time[k] >= 40.0)
+                .map(|k| t.command[k])
+                .collect();
+            // unstable: the input on a limit most of the time, IAE ×20 or more
+            let frac = on_limit(&after, (-10.0, 10.0));
+            assert!(frac > 0.5, "{name} seed {seed}: on a limit {frac}");
+            assert!(
+                ratio(t) > 20.0,
+                "{name} seed {seed}: IAE ratio {}",
+                ratio(t)
+            );
+        }
+        let r = run(&str_, seed);
+        let t = &r.result.trace;
+        assert!(
+            ratio(t) < 1.5,
+            "self-tuner seed {seed}: IAE ratio {}",
+            ratio(t)
+        );
+        let n = recovery_samples(t);
+        assert!(
+            n <= 40,
+            "self-tuner seed {seed}: recovered after {n} samples"
+        );
+        // b̂0 has found the new gain: 0.5 within 20 % (λ = 0.95 keeps only
+        // about 20 samples, so the estimate is noisy)
+        let b0 = *t.estimates[1].last().unwrap();
+        assert!((b0 - 0.5).abs() < 0.1, "seed {seed}: b0 {b0}");
+    }
+}
+
+/// The measured numbers of docs/benchmarks.md ("Gain ×5"), seeds 1–5.
+#[test]
+#[ignore = "prints the table of docs/benchmarks.md: cargo test -p selftune --test benchmarks gain_x5_table -- --ignored --nocapture"]
+fn gain_x5_table() {
+    for name in ["gain5_pi.toml", "gain5_frozen.toml", "gain5_str.toml"] {
+        let s = load(name);
+        for seed in SEEDS {
+            let t = run(&s, seed).result.trace;
+            println!(
+                "{name} seed {seed}: IAE before {:.3} after {:.3} recovery {} samples",
+                iae(&t, 10.0, 30.0),
+                iae(&t, 40.0, 60.0),
+                recovery_samples(&t)
+            );
+        }
+    }
+}
+
+// ---------------------------------------------------------------------------
+// Wind-up and bursting: windup_{plain,trace_bound,constant_trace,directional}.toml
+
+/// The open-loop effect of the benchmark's load step: 0.05/A(1) = 0.05/0.15.
+const WINDUP_OPEN_LOOP_PEAK: f64 = 0.05 / 0.15;
+
+/// Samples without the burst condition that end a burst.
+const BURST_GAP: usize = 20;
+
+/// Bursts by the paper job's rule (`selftune paper`, `exec::outcome`):
+/// `|y − w|` above twice the disturbance's open-loop peak, or the command on
+/// an end of the actuator's range; counted as episodes (a burst ends after
+/// [`BURST_GAP`] samples without the condition), from sample `from` on.
+fn bursts(t: &Trace, open_loop_peak: f64, (lo, hi): (f64, f64), from: usize) -> usize {
+    let threshold = 2.0 * open_loop_peak.abs();
+    let (mut n, mut quiet) = (0, BURST_GAP);
+    for k in from..t.len() {
+        let hit = (t.output[k] - t.reference[k]).abs() > threshold
+            || t.command[k] <= lo
+            || t.command[k] >= hi;
+        if hit {
+            if quiet >= BURST_GAP {
+                n += 1;
+            }
+            quiet = 0;
+        } else {
+            quiet += 1;
+        }
+    }
+    n
+}
+
+fn max_trace(t: &Trace) -> f64 {
+    t.trace_p.iter().flatten().copied().fold(0.0, f64::max)
+}
+
+/// Bursts per hour and the largest trace(P) of each seed.
+fn windup(name: &str) -> Vec<(f64, f64)> {
+    let s = load(name);
+    SEEDS
+        .iter()
+        .map(|&seed| {
+            let r = run(&s, seed);
+            let t = &r.result.trace;
+            let hours = s.simulation.duration / 3600.0;
+            let b = bursts(t, WINDUP_OPEN_LOOP_PEAK, (-10.0, 10.0), 0) as f64;
+            (b / hours, max_trace(t))
+        })
+        .collect()
+}
+
+#[test]
+fn windup_plain_forgetting_bursts_and_every_bounded_variant_bursts_less() {
+    let plain = windup("windup_plain.toml");
+    let total = |v: &[(f64, f64)]| v.iter().map(|x| x.0).sum::<f64>();
+    let p = total(&plain);
+    let plain_min_trace = plain.iter().map(|x| x.1).fold(f64::INFINITY, f64::min);
+    // wind-up: trace(P) ≥ 10⁶ on every seed, and bursts on most seeds
+    for (seed, (_, tr)) in SEEDS.iter().zip(&plain) {
+        assert!(*tr > 1e6, "seed {seed}: max trace(P) {tr}");
+    }
+    let bursting = plain.iter().filter(|x| x.0 > 0.0).count();
+    assert!(bursting >= 4 && p >= 5.0, "plain: {plain:?}");
+    for (name, bound) in [
+        ("windup_trace_bound.toml", Some(100.0)),
+        ("windup_constant_trace.toml", Some(100.0)),
+        ("windup_directional.toml", None),
+    ] {
+        let v = windup(name);
+        // at most a quarter of plain forgetting's bursts
+        assert!(total(&v) <= p / 4.0, "{name}: {v:?} vs plain {p}");
+        for (seed, (_, tr)) in SEEDS.iter().zip(&v) {
+            match bound {
+                Some(b) => assert!(*tr <= b * (1.0 + 1e-9), "{name} seed {seed}: trace {tr}"),
+                // directional forgetting: no wind-up (10⁴ × below plain's)
+                None => assert!(
+                    *tr < 1e-4 * plain_min_trace,
+                    "{name} seed {seed}: trace {tr}"
+                ),
+            }
+        }
+    }
+}
+
+#[test]
+fn the_burst_rule_counts_excursions_and_limits() {
+    let mut t = Trace::default();
+    for k in 0..200 {
+        let e = if (50..55).contains(&k) || (60..62).contains(&k) {
+            1.0
+        } else {
+            0.0
+        };
+        t.time.push(k as f64);
+        t.reference.push(0.0);
+        t.output.push(e);
+        t.command.push(if k == 150 { 10.0 } else { 0.0 });
+    }
+    // two excursions 5 samples apart are one burst; the limit is another
+    assert_eq!(bursts(&t, 0.4, (-10.0, 10.0), 0), 2);
+    assert_eq!(bursts(&t, 0.5, (-10.0, 10.0), 0), 1);
+    assert_eq!(bursts(&t, 0.4, (-10.0, 10.0), 100), 1);
+}
+
+/// The measured numbers of docs/benchmarks.md ("Wind-up and bursting").
+#[test]
+#[ignore = "prints the table of docs/benchmarks.md: cargo test -p selftune --test benchmarks windup_table -- --ignored --nocapture"]
+fn windup_table() {
+    for name in [
+        "windup_plain.toml",
+        "windup_trace_bound.toml",
+        "windup_constant_trace.toml",
+        "windup_directional.toml",
+    ] {
+        println!("{name}: {:?}", windup(name));
+    }
+}
+
+// ---------------------------------------------------------------------------
+// The projection keys of a scenario file.
+
+#[test]
+fn projection_keys_are_read_and_checked() {
+    let mut s = load("windup_plain.toml");
+    let Some(EstimatorMethod::Rls(r)) = s.estimator.as_ref().map(|e| e.method.clone()) else {
+        panic!("an rls benchmark")
+    };
+    assert_eq!(
+        (r.projection_radius, r.projection_box.clone()),
+        (None, None)
+    );
+    let src = std::fs::read_to_string(format!(
+        "{}/../../examples/benchmarks/windup_plain.toml",
+        env!("CARGO_MANIFEST_DIR")
+    ))
+    .unwrap();
+    let with = |keys: &str| {
+        Scenario::from_toml(&src.replace(
+            "forgetting_factor = 0.95\n",
+            &format!("forgetting_factor = 0.95\n{keys}\n"),
+        ))
+    };
+    let ball = with("projection_radius = 0.5").unwrap();
+    let Some(EstimatorMethod::Rls(r)) = ball.estimator.as_ref().map(|e| &e.method) else {
+        panic!()
+    };
+    assert_eq!(r.projection_radius, Some(0.5));
+    let e = with("projection_lower = [-1.0]").unwrap_err();
+    assert!(e.to_string().contains("projection_upper"), "{e}");
+    let e = with("projection_radius = 1.0\nprojection_lower = [0.0]\nprojection_upper = [1.0]")
+        .unwrap_err();
+    assert!(e.to_string().contains("not both"), "{e}");
+    // a box of the wrong length is refused when the run is built
+    let bad = with("projection_lower = [-1.0]\nprojection_upper = [1.0]").unwrap();
+    assert!(bad.run().is_err());
+    // the ball around the identification's fit keeps θ̂ within 0.5 of it
+    s = ball;
+    let r = s.run().unwrap();
+    let theta0 = r.identification.as_ref().unwrap().theta.clone();
+    let t = &r.result.trace;
+    for k in 0..t.len() {
+        let d: f64 = (0..theta0.len())
+            .map(|i| (t.estimates[i][k] - theta0[i]).powi(2))
+            .sum::<f64>()
+            .sqrt();
+        assert!(d <= 0.5 + 1e-9, "sample {k}: ‖θ̂ − θ₀‖ = {d}");
+    }
+    assert!(t
+        .estimator_flags
+        .iter()
+        .any(|f| f.contains(selftune_core::EstimatorFlags::PROJECTED)));
 }

@@ -6,8 +6,10 @@
 //! ```
 //!
 //! with θ laid out as in [`ArxParameters`]
-//! (`[a1…a_na, b0…b_{nb−1}, c1…c_nc(, bias)]`) and `d` the exogenous signal
-//! `offset` (a step load disturbance, zero by default). The ARX plant is the
+//! (`[a1…a_na, b0…b_{nb−1}, c1…c_nc(, bias)]`), `d` the exogenous signal
+//! `offset` (a step load disturbance, zero by default) and `B` scaled by the
+//! exogenous signal `gain` (1 by default: a scenario `[[event]]` with
+//! `signal = "gain"`, `scale = 5` makes the plant five times as sensitive). The ARX plant is the
 //! `nc = 0` case (`C = 1`, [`ArxOrders::new`]); ARMAX orders come from
 //! [`ArxOrders::armax`], and `C` must have every root inside the unit circle.
 //! One [`Plant::step`] is one sample: `dt` must equal the plant's sample time.
@@ -56,6 +58,8 @@ pub struct ArxPlant {
     sample_time: f64,
     y: f64,
     offset: f64,
+    /// The factor on `B` (the exogenous signal `gain`, 1 by default).
+    gain: f64,
     noise: Option<(Normal<f64>, ChaCha8Rng)>,
     /// `e_{t−1} … e_{t−nc}`, newest first (empty for ARX).
     noise_history: Vec<f64>,
@@ -102,6 +106,7 @@ impl ArxPlant {
             sample_time,
             y: 0.0,
             offset: 0.0,
+            gain: 1.0,
             noise: None,
             noise_history: vec![0.0; orders.nc()],
         })
@@ -181,13 +186,18 @@ impl Plant<f64> for ArxPlant {
             return Err(Error::InvalidStep { value: dt });
         }
         self.regressor.push_input(u);
-        let n = self.orders.na() + self.orders.nb();
+        let na = self.orders.na();
+        let n = na + self.orders.nb();
         let mut phi = core::mem::take(&mut self.phi);
         self.regressor.regressor(&mut phi);
+        // B's coefficients times `gain` (exact for the default gain 1, so the
+        // output is bit-identical to the unscaled plant's)
+        let gain = self.gain;
         let mut y: f64 = phi[..n]
             .iter()
             .zip(&self.theta[..n])
-            .map(|(p, t)| p * t)
+            .enumerate()
+            .map(|(i, (p, t))| if i < na { p * t } else { p * (t * gain) })
             .sum();
         self.phi = phi;
         let nc = self.noise_history.len();
@@ -227,17 +237,25 @@ impl Plant<f64> for ArxPlant {
     }
 }
 
+/// The exogenous signals: `offset` (the load `d`, 0) and `gain` (the factor
+/// on `B`, 1).
 impl Exogenous<f64> for ArxPlant {
     fn exogenous_names(&self) -> &[&'static str] {
-        &["offset"]
+        &["offset", "gain"]
     }
 
     fn exogenous(&self, name: &str) -> Result<f64, PlantErrorKind> {
-        crate::error::get_signal(name, "offset", self.offset)
+        match name {
+            "gain" => Ok(self.gain),
+            _ => crate::error::get_signal(name, "offset", self.offset),
+        }
     }
 
     fn set_exogenous(&mut self, name: &str, value: f64) -> Result<(), PlantErrorKind> {
-        crate::error::set_signal(name, "offset", &mut self.offset, value)
+        match name {
+            "gain" => crate::error::set_signal(name, "gain", &mut self.gain, value),
+            _ => crate::error::set_signal(name, "offset", &mut self.offset, value),
+        }
     }
 }
 
@@ -258,7 +276,7 @@ impl SteadyState<f64> for ArxPlant {
                 reason: "A(1) = 0: the plant integrates",
             });
         }
-        let y = (p.b_at_one() * u + self.constant()) / a1;
+        let y = (self.gain * p.b_at_one() * u + self.constant()) / a1;
         self.regressor.fill(y, u);
         self.y = y;
         Ok(())
@@ -266,7 +284,7 @@ impl SteadyState<f64> for ArxPlant {
 
     fn steady_input(&self, y: f64) -> Result<f64, Error> {
         let p = self.parameters();
-        let b1 = p.b_at_one();
+        let b1 = self.gain * p.b_at_one();
         if b1 == 0.0 || !y.is_finite() {
             return Err(Error::NoSteadyState {
                 reason: "B(1) = 0 (no static gain) or a non-finite output",
@@ -317,6 +335,47 @@ mod tests {
             y = [yt, y[0], y[1]];
             assert!((p.output() - yt).abs() < 1e-9, "t = {t}");
         }
+    }
+
+    /// `gain = g` is the plant with `B` replaced by `g·B`, sample for sample,
+    /// and its steady state has `g` times the static gain.
+    #[test]
+    fn the_gain_signal_scales_b() {
+        let o = ArxOrders::new(2, 2, 1).unwrap();
+        let theta = [-1.2, 0.5, 0.3, 0.2];
+        let scaled = [-1.2, 0.5, 1.5, 1.0];
+        let mut p = ArxPlant::new(o, &theta, 1.0)
+            .unwrap()
+            .with_noise(0.1, 3)
+            .unwrap();
+        let mut q = ArxPlant::new(o, &scaled, 1.0)
+            .unwrap()
+            .with_noise(0.1, 3)
+            .unwrap();
+        assert_eq!(p.exogenous("gain"), Ok(1.0));
+        p.set_exogenous("gain", 5.0).unwrap();
+        assert_eq!(p.exogenous_names(), &["offset", "gain"]);
+        for t in 0..200 {
+            let u = if (t * 7) % 5 < 2 { 1.0 } else { -1.0 };
+            p.step(u, 1.0).unwrap();
+            q.step(u, 1.0).unwrap();
+            assert!((p.output() - q.output()).abs() < 1e-12, "t = {t}");
+        }
+        // static gain B(1)/A(1) = 0.5/0.3, times 5
+        assert!((p.steady_input(5.0 * 0.5 / 0.3).unwrap() - 1.0).abs() < 1e-12);
+        assert_eq!(
+            p.set_exogenous("gain", f64::NAN),
+            Err(PlantErrorKind::InvalidValue)
+        );
+        assert_eq!(
+            p.set_exogenous("gian", 1.0),
+            Err(PlantErrorKind::UnknownSignal)
+        );
+        p.set_exogenous("offset", 2.0).unwrap();
+        assert_eq!(
+            (p.exogenous("offset"), p.exogenous("gain")),
+            (Ok(2.0), Ok(5.0))
+        );
     }
 
     #[test]

@@ -9,6 +9,7 @@ use crate::covariance::InitialCovariance;
 use crate::defaults;
 use crate::kernel::{from_f64, to_f64, trace};
 use crate::options::{CovarianceReset, CovarianceUpdate, Forgetting, Guard};
+use crate::projection::ParameterSet;
 use crate::rls::{Rls, RlsConfig};
 use crate::BuildError;
 
@@ -101,6 +102,7 @@ pub struct RlsBuilder<T: Scalar = f64> {
     reset: CovarianceReset<T>,
     dead_zone: T,
     excitation_threshold: T,
+    projection: Option<ParameterSet<T>>,
 }
 
 impl<T: Scalar> RlsBuilder<T> {
@@ -116,6 +118,7 @@ impl<T: Scalar> RlsBuilder<T> {
             reset: CovarianceReset::Never,
             dead_zone: T::zero(),
             excitation_threshold: from_f64(defaults::EXCITATION_THRESHOLD),
+            projection: None,
         }
     }
 
@@ -215,6 +218,32 @@ impl<T: Scalar> RlsBuilder<T> {
         self
     }
 
+    /// Projects `θ̂` onto `set` after every update (none by default): see
+    /// [`projection`](crate::projection). `θ₀` must lie in the set. A step
+    /// the projection changed is flagged
+    /// [`PROJECTED`](selftune_core::EstimatorFlags::PROJECTED).
+    ///
+    /// # Examples
+    ///
+    /// ```
+    /// use selftune_core::{Estimator, EstimatorFlags};
+    /// use selftune_rls::{ParameterSet, Rls};
+    ///
+    /// // the data say θ = 3; the prior set is the box [0, 2]
+    /// let mut est = Rls::builder(1)
+    ///     .initial_parameters(&[1.0])
+    ///     .projection(ParameterSet::box_set(&[0.0], &[2.0]))
+    ///     .build()?;
+    /// est.update(&[1.0], 3.0)?;
+    /// assert_eq!(est.parameters(), &[2.0]);
+    /// assert!(est.diagnostics().flags.contains(EstimatorFlags::PROJECTED));
+    /// # Ok::<(), Box<dyn std::error::Error>>(())
+    /// ```
+    pub fn projection(mut self, set: ParameterSet<T>) -> Self {
+        self.projection = Some(set);
+        self
+    }
+
     /// Validates the configuration and builds the estimator.
     ///
     /// # Errors
@@ -226,7 +255,9 @@ impl<T: Scalar> RlsBuilder<T> {
     /// - [`BuildError::NonFinite`], [`BuildError::NotSymmetric`],
     ///   [`BuildError::NotPositiveDefinite`] for a bad `θ₀` or `P₀`;
     /// - [`BuildError::InvalidOption`] for a guard, reset, dead zone or threshold
-    ///   out of range (a bound below what `P₀` already has, a zero period, …).
+    ///   out of range (a bound below what `P₀` already has, a zero period, …),
+    ///   or a projection set that is empty, of the wrong length or does not
+    ///   contain `θ₀`.
     ///
     /// # Examples
     ///
@@ -255,6 +286,9 @@ impl<T: Scalar> RlsBuilder<T> {
         check_nonneg(self.excitation_threshold, "excitation_threshold")?;
         validate_guard(&self.guard, &p0)?;
         validate_reset(&self.reset, &p0)?;
+        if let Some(set) = &self.projection {
+            set.validate(n, &theta0)?;
+        }
         let config = RlsConfig {
             lambda,
             theta0: theta0.clone(),
@@ -265,6 +299,7 @@ impl<T: Scalar> RlsBuilder<T> {
             reset: self.reset,
             dead_zone: self.dead_zone,
             excitation_threshold: self.excitation_threshold,
+            projection: self.projection,
         };
         Ok(Rls::from_parts(config, theta0, p0))
     }

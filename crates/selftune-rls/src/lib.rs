@@ -13,7 +13,7 @@
 //!
 //! | type | update | covariance |
 //! |---|---|---|
-//! | [`Rls`] | RLS with exponential or directional forgetting, guards, resets, dead zone | `P`, exactly symmetric |
+//! | [`Rls`] | RLS with exponential or directional forgetting, guards, resets, dead zone, [projection](projection) onto a prior set | `P`, exactly symmetric |
 //! | [`UdRls`] | Bierman's UD-factorized RLS | `P = U D Uᵀ` |
 //! | [`KalmanEstimator`] | Kalman filter for random-walk parameters (`R1`, `R2`) | `P` |
 //! | [`NormalizedGradient`] | normalized gradient (adaptation gain, bias) | none |
@@ -80,6 +80,7 @@ pub mod kalman;
 mod kernel;
 mod matrix;
 mod options;
+pub mod projection;
 pub mod rls;
 pub mod rml;
 pub mod ud;
@@ -99,6 +100,8 @@ pub use kalman::{KalmanBuilder, KalmanEstimator};
 pub use matrix::MatrixView;
 #[doc(inline)]
 pub use options::{CovarianceReset, CovarianceUpdate, Forgetting, Guard};
+#[doc(inline)]
+pub use projection::ParameterSet;
 #[doc(inline)]
 pub use rls::Rls;
 #[doc(inline)]

@@ -13,7 +13,8 @@
 //! (Ljung, *System Identification*, 2nd ed., §11.2; Åström & Wittenmark,
 //! *Adaptive Control*, 2nd ed., §2.2). The options of [`RlsBuilder`] change
 //! how `P` is updated: [`CovarianceUpdate`], [`Forgetting::Directional`],
-//! a [`Guard`], a [`CovarianceReset`] and a dead zone.
+//! a [`Guard`], a [`CovarianceReset`], a dead zone and a
+//! [projection](crate::projection) of `θ̂` onto a prior set.
 
 use alloc::vec;
 use alloc::vec::Vec;
@@ -25,6 +26,7 @@ use crate::covariance;
 use crate::kernel::{self, dot, mat_vec, sym_rank1, trace};
 use crate::matrix::MatrixView;
 use crate::options::{CovarianceReset, CovarianceUpdate, Forgetting, Guard};
+use crate::projection::ParameterSet;
 use crate::RlsError;
 
 /// The immutable configuration of an [`Rls`].
@@ -39,6 +41,7 @@ pub(crate) struct RlsConfig<T> {
     pub(crate) reset: CovarianceReset<T>,
     pub(crate) dead_zone: T,
     pub(crate) excitation_threshold: T,
+    pub(crate) projection: Option<ParameterSet<T>>,
 }
 
 /// Recursive least squares with forgetting.
@@ -82,6 +85,8 @@ pub struct Rls<T: Scalar = f64> {
     k: Vec<T>,
     /// Scratch: Joseph's second correction.
     h: Vec<T>,
+    /// Scratch: θ̂ before a projected step (empty without a projection).
+    prev: Vec<T>,
     samples: u64,
     adapting: bool,
     diag: Diagnostics<T>,
@@ -102,7 +107,9 @@ impl<T: Scalar> Rls<T> {
         let plain = matches!(config.forgetting, Forgetting::Exponential)
             && matches!(config.update, CovarianceUpdate::Standard)
             && matches!(config.guard, Guard::None)
-            && matches!(config.reset, CovarianceReset::Never);
+            && matches!(config.reset, CovarianceReset::Never)
+            && config.projection.is_none();
+        let prev = vec![T::zero(); if config.projection.is_some() { n } else { 0 }];
         Self {
             plain,
             config,
@@ -111,6 +118,7 @@ impl<T: Scalar> Rls<T> {
             g: vec![T::zero(); n],
             k: vec![T::zero(); n],
             h: vec![T::zero(); n],
+            prev,
             samples: 0,
             adapting: true,
             diag,
@@ -378,10 +386,14 @@ impl<T: Scalar> Rls<T> {
         };
 
         let mut step2 = T::zero();
-        for (t, &k) in self.theta.iter_mut().zip(&self.k) {
-            let d = k * eps;
-            *t = *t + d;
-            step2 = step2 + d * d;
+        if self.prev.is_empty() {
+            for (t, &k) in self.theta.iter_mut().zip(&self.k) {
+                let d = k * eps;
+                *t = *t + d;
+                step2 = step2 + d * d;
+            }
+        } else {
+            step2 = self.projected_step(eps, &mut flags);
         }
         self.samples += 1;
         if self.apply_guard() {
@@ -398,6 +410,29 @@ impl<T: Scalar> Rls<T> {
         };
         self.record_step(eps, st, lambda_used, flags);
         Ok(eps)
+    }
+
+    /// `θ̂ ← Π(θ̂ + K ε)` onto the projection set; returns `‖Δθ̂‖²` of the
+    /// projected step and raises `PROJECTED` if the projection moved `θ̂`.
+    fn projected_step(&mut self, eps: T, flags: &mut EstimatorFlags) -> T {
+        self.prev.copy_from_slice(&self.theta);
+        for (t, &k) in self.theta.iter_mut().zip(&self.k) {
+            *t = *t + k * eps;
+        }
+        if let Some(set) = &self.config.projection {
+            if set.project(&mut self.theta) {
+                *flags |= EstimatorFlags::PROJECTED;
+            }
+        }
+        self.theta
+            .iter()
+            .zip(&self.prev)
+            .fold(T::zero(), |s, (&t, &p)| s + (t - p) * (t - p))
+    }
+
+    /// The projection onto a prior set, if any.
+    pub fn projection(&self) -> Option<&ParameterSet<T>> {
+        self.config.projection.as_ref()
     }
 
     /// The diagnostics of an update that adapted.

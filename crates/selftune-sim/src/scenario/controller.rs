@@ -16,7 +16,7 @@ use selftune_core::{
 };
 use selftune_rls::{
     defaults, BuildError, CovarianceUpdate, Els, Forgetting, KalmanEstimator, NormalizedGradient,
-    Rls, RlsError, Rml, UdRls, WindowRls,
+    ParameterSet, Rls, RlsError, Rml, UdRls, WindowRls,
 };
 
 use super::{
@@ -294,6 +294,13 @@ pub fn build_estimator(
             }
             if let Some(w) = r.dead_zone {
                 b = b.dead_zone(w);
+            }
+            if let Some(radius) = r.projection_radius {
+                let zeros = vec![0.0; n];
+                b = b.projection(ParameterSet::ball(theta0.unwrap_or(&zeros), radius));
+            }
+            if let Some((lower, upper)) = &r.projection_box {
+                b = b.projection(ParameterSet::box_set(lower, upper));
             }
             ScenarioEstimator::Rls(Box::new(b.build()?))
         }

@@ -671,6 +671,8 @@ fn read_estimator(mut t: TableReader<'_, '_>) -> Result<EstimatorSection, Scenar
             trace_bound: t.positive("trace_bound")?,
             constant_trace: t.positive("constant_trace")?,
             dead_zone: t.non_negative("dead_zone")?,
+            projection_radius: t.positive("projection_radius")?,
+            projection_box: read_projection_box(&mut t)?,
         }),
         EstimatorKind::Ud => EstimatorMethod::Ud(UdSection {
             forgetting_factor: lambda(&mut t)?,
@@ -699,6 +701,34 @@ fn read_estimator(mut t: TableReader<'_, '_>) -> Result<EstimatorSection, Scenar
     };
     t.finish()?;
     Ok(e)
+}
+
+/// `projection_lower` and `projection_upper` (both or neither, and not with
+/// `projection_radius`).
+fn read_projection_box(
+    t: &mut TableReader<'_, '_>,
+) -> Result<Option<(Vec<f64>, Vec<f64>)>, ScenarioError> {
+    match (
+        t.f64_array("projection_lower")?,
+        t.f64_array("projection_upper")?,
+    ) {
+        (Some(_), Some(_)) if t.line_if_present("projection_radius").is_some() => Err(t
+            .error_at_key(
+                "projection_radius",
+                "give either `projection_radius` (a ball) or `projection_lower` and \
+                 `projection_upper` (a box), not both",
+            )),
+        (Some(l), Some(u)) => Ok(Some((l, u))),
+        (None, None) => Ok(None),
+        (Some(_), None) => Err(t.error_at_key(
+            "projection_lower",
+            "`projection_lower` needs `projection_upper` (the box's other corner)",
+        )),
+        (None, Some(_)) => Err(t.error_at_key(
+            "projection_upper",
+            "`projection_upper` needs `projection_lower` (the box's other corner)",
+        )),
+    }
 }
 
 fn read_noise(mut t: TableReader<'_, '_>) -> Result<NoiseSection, ScenarioError> {

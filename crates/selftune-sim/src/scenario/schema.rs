@@ -657,6 +657,13 @@ pub struct RlsSection {
     pub constant_trace: Option<f64>,
     /// `dead_zone`: no update when |ε| is below it (none).
     pub dead_zone: Option<f64>,
+    /// `projection_radius`: θ̂ is projected onto the ball of this radius
+    /// around θ₀ (the identification's fit, `theta0` or zeros) after each
+    /// update (none).
+    pub projection_radius: Option<f64>,
+    /// `projection_lower` and `projection_upper`: θ̂ is projected onto this
+    /// box after each update (none; both or neither).
+    pub projection_box: Option<(Vec<f64>, Vec<f64>)>,
 }
 
 /// `[estimator]` with `kind = "ud"`.
