@@ -416,3 +416,83 @@ fn projection_keys_are_read_and_checked() {
         .iter()
         .any(|f| f.contains(selftune_core::EstimatorFlags::PROJECTED)));
 }
+
+// ---------------------------------------------------------------------------
+// Unmodelled dynamics (Rohrs type): rohrs_{plain,projection,dead_zone,trace_bound}.toml
+
+/// The largest `‖θ̂ − θ₀‖` of a run (θ₀: the pre-run's fit), and the mean
+/// square of `y − w` over the second half of the run (the measured output
+/// carries the noise, `output` does not).
+fn drift_and_late_mse(r: &ScenarioRun) -> (f64, f64) {
+    let theta0 = &r.identification.as_ref().unwrap().theta;
+    let t = &r.result.trace;
+    let drift = (0..t.len())
+        .map(|k| {
+            (0..theta0.len())
+                .map(|i| (t.estimates[i][k] - theta0[i]).powi(2))
+                .sum::<f64>()
+                .sqrt()
+        })
+        .fold(0.0, f64::max);
+    let n = t.len() / 2;
+    let mse = (n..t.len())
+        .map(|k| (t.output[k] - t.reference[k]).powi(2))
+        .sum::<f64>()
+        / (t.len() - n) as f64;
+    (drift, mse)
+}
+
+fn rohrs(name: &str) -> Vec<(f64, f64)> {
+    let s = load(name);
+    SEEDS
+        .iter()
+        .map(|&seed| drift_and_late_mse(&run(&s, seed)))
+        .collect()
+}
+
+#[test]
+fn unmodelled_dynamics_the_unprotected_estimate_drifts_projection_and_dead_zone_bound_it() {
+    let plain = rohrs("rohrs_plain.toml");
+    let projection = rohrs("rohrs_projection.toml");
+    let dead_zone = rohrs("rohrs_dead_zone.toml");
+    let mean =
+        |v: &[(f64, f64)], f: fn(&(f64, f64)) -> f64| v.iter().map(f).sum::<f64>() / v.len() as f64;
+    for (seed, p) in SEEDS.iter().zip(&plain) {
+        // drift: θ̂ moves far from the pre-run's model (θ₀ ≈ [−0.9, 0.1])
+        assert!(p.0 > 1.0, "plain seed {seed}: drift {}", p.0);
+    }
+    for (seed, p) in SEEDS.iter().zip(&projection) {
+        assert!(p.0 <= 0.05 + 1e-9, "projection seed {seed}: drift {}", p.0);
+    }
+    for (seed, p) in SEEDS.iter().zip(&dead_zone) {
+        assert!(p.0 < 1.0, "dead zone seed {seed}: drift {}", p.0);
+    }
+    // bounded P alone does not stop the drift (it slows it)
+    for (seed, p) in SEEDS.iter().zip(&rohrs("rohrs_trace_bound.toml")) {
+        assert!(p.0 > 1.0, "trace bound seed {seed}: drift {}", p.0);
+    }
+    // the bounded estimate regulates better: half the late mean-square error
+    let (mp, mj, md) = (
+        mean(&plain, |x| x.1),
+        mean(&projection, |x| x.1),
+        mean(&dead_zone, |x| x.1),
+    );
+    assert!(
+        mj < 0.5 * mp && md < 0.5 * mp,
+        "mse plain {mp}, projection {mj}, dead zone {md}"
+    );
+}
+
+/// The measured numbers of docs/benchmarks.md ("Unmodelled dynamics").
+#[test]
+#[ignore = "prints the table of docs/benchmarks.md: cargo test -p selftune --test benchmarks rohrs_table -- --ignored --nocapture"]
+fn rohrs_table() {
+    for name in [
+        "rohrs_plain.toml",
+        "rohrs_projection.toml",
+        "rohrs_dead_zone.toml",
+        "rohrs_trace_bound.toml",
+    ] {
+        println!("{name}: {:?}", rohrs(name));
+    }
+}
