@@ -249,3 +249,44 @@ fn armax_estimator_updates_do_not_allocate() {
         assert_eq!(count, 0, "{name}: update allocated {count} times");
     }
 }
+
+/// RLS with a projection onto a box or a ball: the projected step (and its
+/// scratch copy of θ̂) allocates nothing, with the projection acting.
+#[test]
+fn projected_rls_updates_do_not_allocate() {
+    use selftune::rls::ParameterSet;
+    let n = 3;
+    let sets = [
+        ParameterSet::box_set(&[-0.5, 0.0, -1.0], &[0.5, 0.2, 1.0]),
+        ParameterSet::ball(&[0.0; 3], 0.3),
+    ];
+    for set in sets {
+        let mut est = Rls::builder(n)
+            .forgetting_factor(0.98)
+            .projection(set)
+            .build()
+            .unwrap();
+        let mut projections = 0;
+        let (count, sum) = allocations_in(|| {
+            let mut sum = 0.0;
+            for t in 0..500 {
+                let phi = [(t as f64 * 0.3).sin(), 1.0, (t as f64 * 0.7).cos()];
+                // θ = [0.8, 1.0, 0.0] lies outside both sets
+                let y = 0.8 * phi[0] + phi[1];
+                sum += est.update(&phi, y).unwrap();
+                if est
+                    .diagnostics()
+                    .flags
+                    .contains(selftune::core::EstimatorFlags::PROJECTED)
+                {
+                    projections += 1;
+                }
+            }
+            est.reset();
+            sum
+        });
+        assert!(sum.is_finite());
+        assert!(projections > 100, "the projection must act: {projections}");
+        assert_eq!(count, 0, "projected update allocated {count} times");
+    }
+}

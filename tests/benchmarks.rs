@@ -446,7 +446,16 @@ fn rohrs(name: &str) -> Vec<(f64, f64)> {
     let s = load(name);
     SEEDS
         .iter()
-        .map(|&seed| drift_and_late_mse(&run(&s, seed)))
+        .map(|&seed| {
+            let r = run(&s, seed);
+            // drift, not (yet) a burst: the input never reaches a limit
+            assert_eq!(
+                on_limit(&r.result.trace.command, (-10.0, 10.0)),
+                0.0,
+                "{name} seed {seed}"
+            );
+            drift_and_late_mse(&r)
+        })
         .collect()
 }
 
