@@ -13,7 +13,7 @@
 //!
 //! | type | update | covariance |
 //! |---|---|---|
-//! | [`Rls`] | RLS with exponential or directional forgetting, guards, resets, dead zone, [projection](projection) onto a prior set | `P`, exactly symmetric |
+//! | [`Rls`] | RLS with exponential or directional forgetting, guards, resets, dead zone, [`projection`] onto a prior set | `P`, exactly symmetric |
 //! | [`UdRls`] | Bierman's UD-factorized RLS | `P = U D Uᵀ` |
 //! | [`KalmanEstimator`] | Kalman filter for random-walk parameters (`R1`, `R2`) | `P` |
 //! | [`NormalizedGradient`] | normalized gradient (adaptation gain, bias) | none |

@@ -703,11 +703,12 @@ fn read_estimator(mut t: TableReader<'_, '_>) -> Result<EstimatorSection, Scenar
     Ok(e)
 }
 
+/// A box's lower and upper corners.
+type BoxBounds = (Vec<f64>, Vec<f64>);
+
 /// `projection_lower` and `projection_upper` (both or neither, and not with
 /// `projection_radius`).
-fn read_projection_box(
-    t: &mut TableReader<'_, '_>,
-) -> Result<Option<(Vec<f64>, Vec<f64>)>, ScenarioError> {
+fn read_projection_box(t: &mut TableReader<'_, '_>) -> Result<Option<BoxBounds>, ScenarioError> {
     match (
         t.f64_array("projection_lower")?,
         t.f64_array("projection_upper")?,
