@@ -42,8 +42,8 @@ use crate::BuildError;
 /// assert!(cube.project(&mut theta)); // moved
 /// assert_eq!(theta, [1.0, 0.0]);
 ///
-/// let ball = ParameterSet::ball(&[0.0, 0.0], 1.0);
-/// let mut theta = [3.0, 4.0]; // ‖θ‖ = 5
+/// let ball = ParameterSet::<f64>::ball(&[0.0, 0.0], 1.0);
+/// let mut theta = [3.0_f64, 4.0]; // ‖θ‖ = 5
 /// ball.project(&mut theta);
 /// assert!((theta[0] - 0.6).abs() < 1e-15 && (theta[1] - 0.8).abs() < 1e-15);
 /// assert!(!ball.project(&mut theta)); // already inside: untouched
