@@ -26,6 +26,7 @@
 //! `projection_radius`, or `projection_lower` and `projection_upper`, of
 //! `[estimator] kind = "rls"`).
 
+use alloc::vec::Vec;
 use selftune_core::Scalar;
 
 use crate::BuildError;
