@@ -35,7 +35,7 @@ use std::time::Instant;
 use anyhow::{anyhow, Context, Result};
 use indicatif::{ProgressBar, ProgressStyle};
 
-use exec::{run_cases, Identifications, Scale};
+use exec::{run_cases, CaseTraces, Identifications, Scale};
 use setup::{Case, Disturbance, Operating, Plan, TABLE_I};
 use study::{Runs, Study, StudyId};
 
@@ -141,7 +141,7 @@ impl Job {
         })
     }
 
-    /// The number of closed-loop runs (without the reruns for the plots).
+    /// The number of closed-loop runs.
     fn closed_loop_runs(&self) -> usize {
         (self.cases.len() + self.pi_cases.len()) * self.plan.seeds.len()
     }
@@ -150,6 +150,8 @@ impl Job {
 /// The adaptive runs and the PI baseline of a job.
 struct Executed {
     runs: Runs,
+    /// The traces of the figure cases (Table I), from the main runs.
+    traces: CaseTraces,
     ids: Identifications,
     pi: baseline::PiTuning,
     pi_runs: Vec<(Disturbance, Operating, Vec<exec::Outcome>)>,
@@ -190,7 +192,15 @@ fn execute(
     let tick = || bar.inc(1);
     let scale = |c: &Case| scale_of(scales, c.disturbance, c.operating);
     let mut ids = Identifications::new();
-    let all = run_cases(plan, &job.cases, &scale, &mut ids, stats, &tick)?;
+    // The figures draw every seed of each Table I case: keep those traces.
+    let figure_cases: Vec<String> = job
+        .studies
+        .iter()
+        .filter(|s| s.id == StudyId::TableI)
+        .flat_map(|s| s.cases.iter().map(Case::key))
+        .collect();
+    let keep = |c: &Case| figure_cases.contains(&c.key());
+    let (all, traces) = run_cases(plan, &job.cases, &scale, &mut ids, stats, &keep, &tick)?;
     let runs = Runs::collect(&job.studies, all)?;
 
     let excitation_rms = validation
@@ -206,6 +216,7 @@ fn execute(
     }
     Ok(Executed {
         runs,
+        traces,
         ids,
         pi,
         pi_runs,
@@ -220,13 +231,13 @@ fn pair_name(case: &Case) -> &'static str {
         .map_or("", |p| p.case)
 }
 
-/// The figures of the typical and the worst seed of every Table I case
-/// (each rerun with its traces).
+/// The figures of the typical and the worst seed of every Table I case, from
+/// the traces of its main runs (`traces`, in seed order).
 fn case_figures(
     plan: &Plan,
     out: &Path,
     runs: &Runs,
-    ids: &Identifications,
+    traces: &CaseTraces,
 ) -> Result<Vec<(Case, u64, u64, figures::CaseFigures)>> {
     let jobs: Vec<(Case, u64, u64)> = runs
         .study(StudyId::TableI)
@@ -239,20 +250,18 @@ fn case_figures(
     let rendered = selftune_sim::sweep::par_map(
         &jobs,
         |(case, t, w)| -> Result<figures::CaseFigures> {
-            let id = |s: u64| &ids[&(case.ident_key(), s)];
-            // Every seed again, with its traces: the figures show their quartiles.
-            let all = plan
-                .seeds
-                .iter()
-                .map(|&s| exec::run_one(plan, case, s, id(s)))
-                .collect::<Result<Vec<_>>>()?;
+            // Every seed's trace: the figures show their quartiles.
+            let all = traces
+                .get(&case.key())
+                .filter(|a| a.len() == plan.seeds.len())
+                .with_context(|| format!("no traces of every seed of {}", case.key()))?;
             let of = |seed: u64| {
                 let i = plan.seeds.iter().position(|&s| s == seed);
-                i.map(|i| &all[i].trace)
+                i.map(|i| &all[i])
                     .with_context(|| format!("seed {seed} is not among the plan's seeds"))
             };
             let (rt, rw) = (of(*t)?, of(*w)?);
-            let traces: Vec<&selftune_sim::Trace> = all.iter().map(|r| &r.trace).collect();
+            let traces: Vec<&selftune_sim::Trace> = all.iter().collect();
             let pair = pair_name(case);
             let title = format!(
                 "{} case {pair} (λ = {}, ρ = {})",
@@ -320,11 +329,10 @@ fn render(out: &Path, shown: &Path, results: &Results) -> Result<()> {
     std::fs::write(&path, text).map_err(|e| anyhow!("writing {}: {e}", path.display()))?;
     print!("{}", table::terminal(results.runs.study(StudyId::TableI)));
     println!(
-        "{} closed-loop runs ({:.1} ms each on average) + {} identification pre-runs + {} reruns for the plots in {:.1} s → {}",
+        "{} closed-loop runs ({:.1} ms each on average) + {} identification pre-runs in {:.1} s → {}",
         results.closed_loop_runs,
         results.mean_run_seconds * 1e3,
         results.identification_runs,
-        results.plan.seeds.len() * results.figures.len(),
         results.elapsed,
         shown.join("report.md").display()
     );
@@ -382,7 +390,8 @@ fn job(args: &PaperArgs, seeds: usize, out: &Path) -> Result<(usize, usize)> {
     let stats = exec::RunStats::default();
     let done = execute(&job, &validation, &scales, &stats, &bar)?;
     bar.finish_and_clear();
-    let figures = case_figures(&job.plan, out, &done.runs, &done.ids)?;
+    let figures = case_figures(&job.plan, out, &done.runs, &done.traces)?;
+    drop(done.traces);
     let open_loop_figures = open_loop_figures(out, job.plan.step, &validation)?;
 
     // Render.

@@ -243,8 +243,12 @@ pub fn outcome(
 /// The identifications of a set of cases, keyed by `(ident_key, seed)`.
 pub type Identifications = HashMap<(String, u64), Identification>;
 
+/// The traces kept from the main runs, keyed by [`Case::key`], in seed order.
+pub type CaseTraces = HashMap<String, Vec<Trace>>;
+
 /// Runs every case over every seed of the plan; `scale` gives each case's
-/// open-loop scale; `tick` is called after each job.
+/// open-loop scale; `tick` is called after each job. The traces of the cases
+/// `keep` selects are returned too (the figures draw them: no rerun).
 ///
 /// # Errors
 ///
@@ -256,8 +260,9 @@ pub fn run_cases(
     scale: &(dyn Fn(&Case) -> Scale + Sync),
     ids: &mut Identifications,
     stats: &RunStats,
+    keep: &(dyn Fn(&Case) -> bool + Sync),
     tick: &(dyn Fn() + Sync),
-) -> Result<Vec<CaseRuns>> {
+) -> Result<(Vec<CaseRuns>, CaseTraces)> {
     // The missing identifications, one job per key and seed.
     let mut jobs: Vec<(Case, u64)> = Vec::new();
     for case in cases {
@@ -279,11 +284,12 @@ pub fn run_cases(
         .collect();
     let results = par_map(
         &runs,
-        |&(i, seed)| -> Result<Outcome> {
+        |&(i, seed)| -> Result<(Outcome, Option<Trace>)> {
             let case = &cases[i];
             let id = &ids[&(case.ident_key(), seed)];
             let result = stats.time(|| run_one(plan, case, seed, id))?;
-            Ok(outcome(plan, Some(case), seed, &result, scale(case)))
+            let o = outcome(plan, Some(case), seed, &result, scale(case));
+            Ok((o, keep(case).then_some(result.trace)))
         },
         tick,
     );
@@ -302,8 +308,13 @@ pub fn run_cases(
                 .collect(),
         })
         .collect();
+    let mut traces = CaseTraces::new();
     for ((i, _), r) in runs.iter().zip(results) {
-        out[*i].outcomes.push(r?);
+        let (o, trace) = r?;
+        out[*i].outcomes.push(o);
+        if let Some(t) = trace {
+            traces.entry(cases[*i].key()).or_default().push(t);
+        }
     }
-    Ok(out)
+    Ok((out, traces))
 }

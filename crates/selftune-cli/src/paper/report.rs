@@ -454,13 +454,12 @@ fn files_section(r: &Results, s: &mut String) {
          - `traces/`: CSV traces of the typical and worst seed of each Table I case and of the open-loop runs (columns as `selftune run`).\n\
          - `scenarios/`: the scenario file of every adaptive case (seed 1); `selftune run scenarios/<file>.toml --out DIR` reruns one \
          (change `seed` for another realization).\n\n\
-         Job: {} closed-loop runs (mean {:.1} ms of one thread each) and {} identification pre-runs in {:.1} s (wall clock, \
-         including the {} reruns for the plots).\n",
+         Job: {} closed-loop runs (mean {:.1} ms of one thread each) and {} identification pre-runs in {:.1} s (wall clock; \
+         the plots draw the traces of the main runs).\n",
         r.closed_loop_runs,
         r.mean_run_seconds * 1e3,
         r.identification_runs,
         r.elapsed,
-        r.plan.seeds.len() * r.figures.len()
     );
 }
 
