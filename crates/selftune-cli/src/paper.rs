@@ -18,6 +18,7 @@
 //! invocation; runs are deterministic (each seeds its own generators; results
 //! come back in job order whatever the thread count).
 
+mod adaptation;
 mod baseline;
 mod exec;
 mod figures;
@@ -64,6 +65,7 @@ pub(crate) struct Results {
     pi_runs: Vec<(Disturbance, Operating, Vec<exec::Outcome>)>,
     figures: Vec<(Case, u64, u64, figures::CaseFigures)>,
     open_loop_figures: Vec<(Disturbance, String)>,
+    adaptation: adaptation::Results,
     closed_loop_runs: usize,
     mean_run_seconds: f64,
     identification_runs: usize,
@@ -284,6 +286,34 @@ fn case_figures(
         .collect()
 }
 
+/// The section "Does it tune itself?": its runs, plots and `adaptation.csv`.
+fn adaptation_study(
+    plan: &Plan,
+    out: &Path,
+    scales: &[open_loop::Response],
+    done: &Executed,
+    stats: &exec::RunStats,
+) -> Result<adaptation::Results> {
+    let torque = scale_of(scales, Disturbance::TorqueStep, Operating::Nominal);
+    let base = adaptation::base_case();
+    let table = done
+        .runs
+        .table(base.config, pair_name(&base))
+        .ok_or_else(|| anyhow!("no Table I runs of {}", base.key()))?;
+    let mut a = adaptation::run(
+        plan,
+        &done.ids,
+        &done.traces,
+        &table.outcomes,
+        done.pi,
+        torque,
+        stats,
+    )?;
+    a.plots = adaptation::plots(out, &a, plan)?;
+    adaptation::write_csv(&out.join("adaptation.csv"), &a, plan)?;
+    Ok(a)
+}
+
 /// Figures 3–5 and the open-loop traces.
 fn open_loop_figures(
     out: &Path,
@@ -391,6 +421,7 @@ fn job(args: &PaperArgs, seeds: usize, out: &Path) -> Result<(usize, usize)> {
     let done = execute(&job, &validation, &scales, &stats, &bar)?;
     bar.finish_and_clear();
     let figures = case_figures(&job.plan, out, &done.runs, &done.traces)?;
+    let adaptation = adaptation_study(&job.plan, out, &scales, &done, &stats)?;
     drop(done.traces);
     let open_loop_figures = open_loop_figures(out, job.plan.step, &validation)?;
 
@@ -406,6 +437,7 @@ fn job(args: &PaperArgs, seeds: usize, out: &Path) -> Result<(usize, usize)> {
         pi_runs: done.pi_runs,
         figures,
         open_loop_figures,
+        adaptation,
         closed_loop_runs: stats.runs(),
         mean_run_seconds: stats.mean_seconds(),
         identification_runs: done.ids.len(),

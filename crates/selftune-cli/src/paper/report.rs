@@ -450,6 +450,7 @@ fn files_section(r: &Results, s: &mut String) {
         "## Files\n\n\
          - `table1.csv`: one row per configuration and pair (`seeds`, `bursts`, and per metric its median, quartiles, min, max and \
          the number of runs where it does not exist).\n\
+         - `adaptation.csv`: the section “Does it tune itself?”, one row per study, controller and metric (median, quartiles, min, max).\n\
          - `plots/`: PNG and SVG of every figure above.\n\
          - `traces/`: CSV traces of the typical and worst seed of each Table I case and of the open-loop runs (columns as `selftune run`).\n\
          - `scenarios/`: the scenario file of every adaptive case (seed 1); `selftune run scenarios/<file>.toml --out DIR` reruns one \
@@ -486,6 +487,7 @@ pub fn render(r: &Results) -> String {
     sensitivity_section(r, &mut s);
     pi_section(r, &mut s);
     harder_section(r, &mut s);
+    super::adaptation::render(&r.adaptation, &r.plan, &mut s);
     files_section(r, &mut s);
     s
 }
