@@ -758,7 +758,7 @@ fn sig(v: Option<f64>) -> String {
             let d = (2 - v.abs().log10().floor() as i32).clamp(0, 9) as usize;
             format!("{v:.d$}")
         }
-        Some(v) if v == 0.0 => "0".to_string(),
+        Some(0.0) => "0".to_string(),
         _ => "n/a".to_string(),
     }
 }
@@ -858,12 +858,15 @@ fn bursts(runs: &[Measured]) -> String {
     )
 }
 
+/// A metric's value in a run.
+type Getter = Box<dyn Fn(&Measured) -> Option<f64>>;
+
 /// One metric of the CSV and the tables.
 struct Column {
     key: String,
     label: String,
     digits: usize,
-    get: Box<dyn Fn(&Measured) -> Option<f64>>,
+    get: Getter,
 }
 
 fn column(
