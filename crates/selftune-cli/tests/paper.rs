@@ -49,6 +49,30 @@ fn quick_paper_job_writes_a_report_a_table_plots_and_traces() {
         assert!(report.contains(heading), "report.md lacks {heading}");
     }
     assert!(report.contains("`--quick` run"));
+    // Does it tune itself? Four studies, each with a computed verdict, and its table.
+    assert!(report.contains("## Does it tune itself?"));
+    for study in [
+        "### Cold start",
+        "### Wrong prior",
+        "### Drift",
+        "### Nominal",
+    ] {
+        let at = report
+            .find(study)
+            .unwrap_or_else(|| panic!("report.md lacks {study}"));
+        let rest = &report[at..];
+        let end = rest[4..].find("\n### ").map_or(rest.len(), |i| i + 4);
+        assert!(
+            rest[..end].contains("**adaptation ")
+                || rest[..end].contains("**adaptive and frozen coincide**")
+                || rest[..end].contains("**no verdict**"),
+            "{study} has no verdict"
+        );
+    }
+    let adaptation = std::fs::read_to_string(a.join("adaptation.csv")).expect("adaptation.csv");
+    assert!(adaptation.starts_with("study,controller,metric,seeds,median"));
+    assert!(adaptation.contains("drift,frozen,iae_total_vs,2,"));
+    assert!(a.join("plots/adaptation_cold_start.png").is_file());
     // The verdict's conclusions are computed and state their criterion.
     for phrase in [
         "- **In short.** λ = 0.990 ",
