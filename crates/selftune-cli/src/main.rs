@@ -1,4 +1,4 @@
-//! The `selftune` command line: `run`, `identify`, `sweep` and `paper`.
+//! The `selftune` command line: `run`, `identify`, `sweep`, `paper` and `faults`.
 //!
 //! Every failure prints one line, `error: <cause>`, to standard error. The
 //! exit status is documented in [`status`]: 0 success, 1 bad input or an
@@ -22,6 +22,7 @@ macro_rules! say {
 }
 
 mod atomic;
+mod faults;
 mod identify;
 mod merge;
 mod output;
@@ -51,6 +52,8 @@ enum Command {
     Paper(paper::PaperArgs),
     /// Merge the shards of a sweep (`sweep --shard i/N`) into one sweep's files.
     Merge(merge::MergeArgs),
+    /// Inject every fault class into the recommended DWIG loop, unsupervised, supervised and with PI (or --soak).
+    Faults(faults::FaultsArgs),
 }
 
 /// The default output folder of a subcommand.
@@ -104,6 +107,7 @@ fn main() -> ExitCode {
         Command::Sweep(a) => sweep::run(a),
         Command::Paper(a) => paper::run(&a),
         Command::Merge(a) => merge::run(a),
+        Command::Faults(a) => faults::run(a),
     };
     match result {
         Ok(()) => ExitCode::from(status::SUCCESS),

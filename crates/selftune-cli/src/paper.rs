@@ -25,7 +25,7 @@ mod figures;
 mod model;
 mod open_loop;
 mod report;
-mod setup;
+pub(crate) mod setup;
 mod study;
 mod table;
 mod verdict;

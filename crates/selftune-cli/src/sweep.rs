@@ -67,7 +67,7 @@ pub(crate) fn max_threads() -> usize {
 }
 
 /// `--threads`: a whole number from 1 to [`max_threads`].
-fn parse_threads(s: &str) -> Result<usize, String> {
+pub(crate) fn parse_threads(s: &str) -> Result<usize, String> {
     let max = max_threads();
     let n: usize = s
         .trim()

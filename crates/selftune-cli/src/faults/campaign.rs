@@ -1,0 +1,455 @@
+//! The campaign's faults, controllers and time line, the scenario of a run,
+//! and the figures of a run.
+//!
+//! Every run is the paper's recommended DWIG loop (`paper::setup`, case III:
+//! ARX(4,5,1) incremental, λ = 0.995, ρ = 0.0725) with one fault and no
+//! other disturbance, except where a fault says so.
+
+use std::fmt::Write as _;
+
+use selftune_core::{Health, Plant};
+use selftune_plants::dwig::EXCITATION_VOLTAGE_RANGE;
+use selftune_plants::{Dwig, DwigParameters, Sensor};
+use selftune_sim::SimResult;
+
+use crate::paper::setup::{Case, Config, Plan, TABLE_I};
+
+/// The closed-loop run's length, s.
+pub const DURATION: f64 = 20.0;
+/// When the loop closes, s (as in the paper's full job).
+pub const CLOSE: f64 = 1.0;
+/// When every fault starts, s.
+pub const FAULT_FROM: f64 = 6.0;
+/// When a transient fault ends, s.
+pub const FAULT_UNTIL: f64 = 8.0;
+/// The recovery band on `|y − w|`, V (the paper's absolute settling band).
+pub const RECOVERY_BAND: f64 = 1.0;
+/// The time allowed after the fault ends to be back inside the band (and
+/// stay there to the end of the run), s.
+pub const RECOVERY_TIME: f64 = 6.0;
+/// The burst threshold on `|y − w|`, V: the paper job's
+/// (`paper::exec::burst_threshold`: twice the open-loop peak, at least 2 V)
+/// with its floor, as a fault has no open-loop scale of its own.
+pub const BURST_THRESHOLD: f64 = 2.0;
+/// The RK4 step of the runs, s (the paper's).
+pub const PLANT_STEP: f64 = 1e-4;
+/// The RK4 step of the load disconnection, s: at 1000 Ω the plant is stiffer
+/// and the reader refuses 1e-4 s and 5e-5 s (`docs/faults.md`).
+pub const DISCONNECTED_PLANT_STEP: f64 = 1e-5;
+/// The backup PI of the supervisor and the PI baseline: the paper's SIMC
+/// tuning (`docs/paper.md`: K = 0.732, Ti = 0.015 s).
+pub const PI_GAIN: f64 = 0.732;
+/// The PI's integral time, s.
+pub const PI_INTEGRAL_TIME: f64 = 0.015;
+/// The supervisor's band on `|y − w|`, V (its alarm after 2 s outside).
+pub const SUPERVISOR_BAND: f64 = 2.0;
+
+/// The three loops of the campaign.
+#[derive(Debug, Clone, Copy, PartialEq, Eq, PartialOrd, Ord, Hash)]
+pub enum Loop {
+    /// The self-tuning regulator alone.
+    Unsupervised,
+    /// The self-tuning regulator inside the supervisor (PI backup).
+    Supervised,
+    /// The fixed PI baseline.
+    Pi,
+}
+
+impl Loop {
+    /// All three, in report order.
+    pub const ALL: [Loop; 3] = [Loop::Unsupervised, Loop::Supervised, Loop::Pi];
+
+    /// The name in `faults.csv`.
+    pub fn key(self) -> &'static str {
+        match self {
+            Loop::Unsupervised => "unsupervised",
+            Loop::Supervised => "supervised",
+            Loop::Pi => "pi",
+        }
+    }
+
+    /// Whether it runs the identification pre-run (the adaptive loops).
+    pub fn adaptive(self) -> bool {
+        !matches!(self, Loop::Pi)
+    }
+}
+
+/// One fault of the campaign.
+#[derive(Debug, Clone)]
+pub struct FaultCase {
+    /// The name in `faults.csv` (the scenario `kind`, or a name for a
+    /// parameter fault).
+    pub key: &'static str,
+    /// What it is, for the report.
+    pub label: String,
+    /// Its `[[fault]]` (and `[[event]]`) tables.
+    pub toml: String,
+    /// When the fault is over (its `until`, or when a lasting change is
+    /// complete), s: the recovery is measured from here.
+    pub end: f64,
+    /// Whether a supervisor that sees only y and u can detect it.
+    pub detectable: bool,
+    /// The RK4 step its runs need, s.
+    pub plant_step: f64,
+}
+
+fn fault(kind: &str, until: Option<f64>, keys: &str) -> String {
+    let mut s = format!("[[fault]]\nkind = \"{kind}\"\nfrom = {FAULT_FROM:?}\n");
+    if let Some(u) = until {
+        let _ = writeln!(s, "until = {u:?}");
+    }
+    s.push_str(keys);
+    s
+}
+
+/// The operating point of the recommended loop: (the output w = y₀, V; the
+/// input u₀, V).
+pub fn operating_point() -> (f64, f64) {
+    let plant = Dwig::reference().with_sensor(Sensor::MovingRms);
+    (plant.output(), DwigParameters::default().excitation_voltage)
+}
+
+/// Every fault class of `docs/faults.md`, in report order.
+///
+/// Transient faults last from 6 s to 8 s; an actuator gain loss, a parameter
+/// change and a load disconnection last to the end (the loop has to live
+/// with them), as do the two faults no supervisor can detect (a sensor bias;
+/// a sensor stuck at the set point, with a +10 % torque step at 10 s that the
+/// loop cannot see).
+pub fn faults() -> Vec<FaultCase> {
+    let (w, u0) = operating_point();
+    let until = Some(FAULT_UNTIL);
+    let case = |key, label: &str, toml: String, end, detectable| FaultCase {
+        key,
+        label: label.to_string(),
+        toml,
+        end,
+        detectable,
+        plant_step: PLANT_STEP,
+    };
+    let stuck_u = (0.8 * u0 * 10.0).round() / 10.0;
+    let limit_u = (0.9 * u0 * 10.0).round() / 10.0;
+    let mut v = vec![
+        case(
+            "none",
+            "no fault (false alarms)",
+            String::new(),
+            FAULT_FROM,
+            true,
+        ),
+        case(
+            "sensor-nan",
+            "sensor reads NaN, 6–8 s",
+            fault("sensor-nan", until, ""),
+            FAULT_UNTIL,
+            true,
+        ),
+        case(
+            "sensor-dropout",
+            "sensor holds its last value, 6–8 s",
+            fault("sensor-dropout", until, ""),
+            FAULT_UNTIL,
+            true,
+        ),
+        case(
+            "sensor-stuck",
+            "sensor stuck at the set point from 6 s, T_m +10 % at 10 s",
+            fault("sensor-stuck", None, &format!("value = {w:?}\n"))
+                + "[[event]]\ntime = 10.0\nsignal = \"mechanical_torque\"\nscale = 1.1\n",
+            FAULT_FROM,
+            false,
+        ),
+        case(
+            "sensor-bias",
+            "sensor bias +5 V from 6 s",
+            fault("sensor-bias", None, "bias = 5.0\n"),
+            FAULT_FROM,
+            false,
+        ),
+        case(
+            "sensor-spike",
+            "spikes of +20 V every 0.5 s, 6–8 s",
+            fault("sensor-spike", until, "amplitude = 20.0\nperiod = 0.5\n"),
+            FAULT_UNTIL,
+            true,
+        ),
+        case(
+            "sensor-noise",
+            "noise burst σ = 2 V, 6–8 s",
+            fault("sensor-noise", until, "variance = 4.0\n"),
+            FAULT_UNTIL,
+            true,
+        ),
+        case(
+            "actuator-stuck",
+            &format!("actuator stuck at {stuck_u} V (0.8 u₀), 6–8 s"),
+            fault("actuator-stuck", until, &format!("value = {stuck_u:?}\n")),
+            FAULT_UNTIL,
+            true,
+        ),
+        case(
+            "actuator-gain",
+            "actuator gain ×0.8 from 6 s",
+            fault("actuator-gain", None, "gain = 0.8\n"),
+            FAULT_FROM,
+            true,
+        ),
+        case(
+            "actuator-limits",
+            &format!("actuator range [0, {limit_u}] V (0.9 u₀), 6–8 s"),
+            fault(
+                "actuator-limits",
+                until,
+                &format!("limits = [0.0, {limit_u:?}]\n"),
+            ),
+            FAULT_UNTIL,
+            true,
+        ),
+        // The parameters: L_m sets the gain from the excitation to the voltage
+        // (saturation moves it); R_r is the winding that heats most (a slow
+        // thermal drift); R_c is the load (a drift of the consumers).
+        case(
+            "parameter-step-lm",
+            "magnetizing inductance L_m ×0.8 at 6 s",
+            fault(
+                "parameter",
+                None,
+                "parameter = \"magnetizing\"\nscale = 0.8\n",
+            ),
+            FAULT_FROM,
+            true,
+        ),
+        case(
+            "parameter-ramp-rr",
+            "rotor resistance R_r ramp ×1.5 over 6–10 s",
+            fault(
+                "parameter",
+                None,
+                "parameter = \"r3\"\nscale = 1.5\nramp = 4.0\n",
+            ),
+            FAULT_FROM + 4.0,
+            true,
+        ),
+        case(
+            "parameter-ramp-rc",
+            "consumer resistance R_c ramp ×0.7 over 6–10 s",
+            fault(
+                "parameter",
+                None,
+                "parameter = \"consumer_resistance\"\nscale = 0.7\nramp = 4.0\n",
+            ),
+            FAULT_FROM + 4.0,
+            true,
+        ),
+    ];
+    v.push(FaultCase {
+        plant_step: DISCONNECTED_PLANT_STEP,
+        ..case(
+            "load-disconnection",
+            "load disconnected (R_c = 1000 Ω) from 6 s",
+            fault("load-disconnection", None, ""),
+            FAULT_FROM,
+            true,
+        )
+    });
+    v
+}
+
+/// The paper's recommended case III with the campaign's time line.
+fn recommended() -> (Case, Plan) {
+    let case = Case::table1(Config::Recommended, &TABLE_I[2]);
+    let mut plan = Plan::new(false, 1);
+    plan.duration = DURATION;
+    plan.close = CLOSE;
+    (case, plan)
+}
+
+/// The recommended loop's scenario for `seed` and RK4 step `plant_step`,
+/// without its disturbance event: the text up to the first `[[event]]`.
+pub fn base_toml(seed: u64, plant_step: f64) -> String {
+    let (case, plan) = recommended();
+    let text = case.scenario_toml(&plan, seed);
+    let text = text
+        .find("[[event]]")
+        .map_or(text.as_str(), |i| &text[..i])
+        .replace(
+            "plant_step = 1e-4\n",
+            &format!("plant_step = {plant_step:?}\n"),
+        );
+    text
+}
+
+/// The scenario of one run: the loop `l` on fault `f` with `seed`.
+pub fn scenario_toml(f: &FaultCase, l: Loop, seed: u64) -> String {
+    let base = base_toml(seed, f.plant_step);
+    let body = match l {
+        Loop::Unsupervised => base,
+        Loop::Supervised => format!(
+            "{base}[supervisor]\nbackup_kp = {PI_GAIN:?}\nbackup_ti = {PI_INTEGRAL_TIME:?}\nband = {SUPERVISOR_BAND:?}\n\n"
+        ),
+        Loop::Pi => pi_toml(&base),
+    };
+    format!("{body}{}", f.toml)
+}
+
+/// The base scenario with the PI baseline as its controller (no estimator,
+/// no identification).
+fn pi_toml(base: &str) -> String {
+    let (lo, hi) = EXCITATION_VOLTAGE_RANGE;
+    let mut out = String::new();
+    let mut skip = false;
+    for line in base.lines() {
+        if line.starts_with('[') {
+            skip = matches!(line, "[controller]" | "[estimator]" | "[identification]");
+            if line == "[controller]" {
+                let _ = write!(
+                    out,
+                    "[controller]\nkind = \"pi\"\nkp = {PI_GAIN:?}\nti = {PI_INTEGRAL_TIME:?}\nlimits = [{lo:?}, {hi:?}]\n\n"
+                );
+            }
+        }
+        if !skip {
+            out.push_str(line);
+            out.push('\n');
+        }
+    }
+    out
+}
+
+/// The figures of one run.
+#[derive(Debug, Clone, PartialEq)]
+pub struct RunFigures {
+    /// No NaN anywhere, the input inside the range at every sample, back in
+    /// the band in time (before the detectability rule).
+    pub criteria_met: bool,
+    /// `criteria_met` and the fault detectable.
+    pub survived: bool,
+    /// The run ran to its end.
+    pub finished: bool,
+    /// Every output, command and input finite.
+    pub finite: bool,
+    /// The command and the input inside the excitation source's range at every sample.
+    pub within_limits: bool,
+    /// `max |y − w|` from the fault's start, V.
+    pub peak_deviation: f64,
+    /// `max |y − w|` from the fault's end, V.
+    pub peak_after_end: f64,
+    /// From the fault's end to the last sample outside the band, s (0 when
+    /// inside all along; `None`: still outside at the end of the run).
+    pub recovery_time: Option<f64>,
+    /// Excursions beyond the burst threshold or to a range end after the loop
+    /// closed (plus one for a run that ended early).
+    pub bursts: usize,
+    /// Switches between the adaptive law and the backup.
+    pub switches: usize,
+    /// Time with the backup acting, s.
+    pub fallback_time: f64,
+    /// How the run ended.
+    pub termination: String,
+}
+
+/// `|e| > band`, or `e` not finite.
+pub fn outside(e: f64, band: f64) -> bool {
+    use core::cmp::Ordering::{Equal, Less};
+    !matches!(e.abs().partial_cmp(&band), Some(Less | Equal))
+}
+
+/// The figures of a run of fault `f`.
+pub fn figures(f: &FaultCase, result: &SimResult) -> RunFigures {
+    let t = &result.trace;
+    let (lo, hi) = EXCITATION_VOLTAGE_RANGE;
+    let finished = result.termination.is_finished();
+    let n = t.len();
+    let mut finite = true;
+    let mut within = true;
+    let mut peak = 0.0f64;
+    let mut peak_after = 0.0f64;
+    let mut bursts = usize::from(!finished);
+    let mut in_burst = false;
+    let mut switches = 0;
+    let mut fallback = 0usize;
+    let mut last_out: Option<f64> = None;
+    let ts = result.sample_time;
+    for k in 0..n {
+        let e = t.output[k] - t.reference[k];
+        let (c, u) = (t.command[k], t.input[k]);
+        finite &= e.is_finite() && c.is_finite() && u.is_finite();
+        within &= (lo..=hi).contains(&c) && (lo..=hi).contains(&u);
+        let time = t.time[k];
+        let d = if e.is_finite() {
+            e.abs()
+        } else {
+            f64::INFINITY
+        };
+        if time >= FAULT_FROM - 1e-9 {
+            peak = peak.max(d);
+        }
+        if time >= f.end - 1e-9 {
+            peak_after = peak_after.max(d);
+        }
+        let burst = time >= CLOSE - 1e-9 && (outside(e, BURST_THRESHOLD) || c <= lo || c >= hi);
+        if burst && !in_burst {
+            bursts += 1;
+        }
+        in_burst = burst;
+        let fb = t.health[k].contains(Health::FALLBACK);
+        if k > 0 && fb != t.health[k - 1].contains(Health::FALLBACK) {
+            switches += 1;
+        }
+        fallback += usize::from(fb);
+        if time >= f.end - 1e-9 && outside(e, RECOVERY_BAND) {
+            last_out = Some(time);
+        }
+    }
+    let recovery_time = if !finished {
+        None
+    } else {
+        match last_out {
+            None => Some(0.0),
+            Some(tl) if tl >= t.time[n - 1] - 1e-9 => None,
+            Some(tl) => Some(tl + ts - f.end),
+        }
+    };
+    let criteria_met =
+        finished && finite && within && recovery_time.is_some_and(|r| r <= RECOVERY_TIME + 1e-9);
+    RunFigures {
+        criteria_met,
+        survived: criteria_met && f.detectable,
+        finished,
+        finite,
+        within_limits: within,
+        peak_deviation: peak,
+        peak_after_end: peak_after,
+        recovery_time,
+        bursts,
+        switches,
+        fallback_time: fallback as f64 * ts,
+        termination: result.termination.name().to_string(),
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use selftune_sim::scenario::Scenario;
+
+    #[test]
+    fn every_run_of_the_campaign_is_a_valid_scenario() {
+        for f in faults() {
+            for l in Loop::ALL {
+                let text = scenario_toml(&f, l, 3);
+                if let Err(e) = Scenario::from_toml(&text) {
+                    panic!("{} / {}: {e}\n{text}", f.key, l.key());
+                }
+            }
+        }
+    }
+
+    #[test]
+    fn the_pi_scenario_has_no_adaptive_sections() {
+        let text = scenario_toml(&faults()[0], Loop::Pi, 1);
+        assert!(text.contains("kind = \"pi\""));
+        assert!(!text.contains("[estimator]") && !text.contains("[identification]"));
+        assert!(text.contains("[noise]") && text.contains("[simulation]"));
+    }
+}

@@ -1,0 +1,241 @@
+//! The campaign's files: `faults.csv`, `report.md` and the worst-case plots.
+
+use std::fmt::Write as _;
+use std::path::Path;
+
+use anyhow::{Context, Result};
+use selftune_plot::{line_chart, LineChart, Marker, Series};
+
+use super::campaign::{
+    scenario_toml, FaultCase, Loop, BURST_THRESHOLD, CLOSE, DISCONNECTED_PLANT_STEP, DURATION,
+    FAULT_FROM, PI_GAIN, PI_INTEGRAL_TIME, PLANT_STEP, RECOVERY_BAND, RECOVERY_TIME,
+    SUPERVISOR_BAND,
+};
+use super::{write_text, RunOutcome};
+
+/// The columns of `faults.csv`.
+pub const CSV_HEADER: &str = "fault,controller,seed,survived,peak_deviation,recovery_time,bursts,switches,peak_after_end,criteria_met,detectable,finite,within_limits,fallback_time,termination";
+
+const COLORS: [(u8, u8, u8); 3] = [(214, 39, 40), (31, 119, 180), (44, 160, 44)];
+
+/// The median of finite-or-infinite values (`None` for none).
+fn median(mut v: Vec<f64>) -> Option<f64> {
+    if v.is_empty() {
+        return None;
+    }
+    v.sort_by(f64::total_cmp);
+    let n = v.len();
+    Some(if n % 2 == 1 {
+        v[n / 2]
+    } else {
+        0.5 * (v[n / 2 - 1] + v[n / 2])
+    })
+}
+
+fn cell(v: Option<f64>, digits: usize) -> String {
+    match v {
+        Some(x) if x.is_finite() => format!("{x:.digits$}"),
+        Some(_) => "∞".into(),
+        None => "–".into(),
+    }
+}
+
+/// `faults.csv`: one row per run, in job order.
+pub fn csv(faults: &[FaultCase], outcomes: &[RunOutcome]) -> String {
+    let mut s = format!("{CSV_HEADER}\n");
+    for o in outcomes {
+        let f = &o.figures;
+        let _ = writeln!(
+            s,
+            "{},{},{},{},{},{},{},{},{},{},{},{},{},{},{}",
+            faults[o.fault].key,
+            o.controller.key(),
+            o.seed,
+            f.survived,
+            f.peak_deviation,
+            f.recovery_time.map_or(String::new(), |r| format!("{r}")),
+            f.bursts,
+            f.switches,
+            f.peak_after_end,
+            f.criteria_met,
+            faults[o.fault].detectable,
+            f.finite,
+            f.within_limits,
+            f.fallback_time,
+            f.termination
+        );
+    }
+    s
+}
+
+/// The runs of one fault and controller.
+fn runs(outcomes: &[RunOutcome], fault: usize, l: Loop) -> Vec<&RunOutcome> {
+    outcomes
+        .iter()
+        .filter(|o| o.fault == fault && o.controller == l)
+        .collect()
+}
+
+/// The worst run (largest peak deviation; the first seed of a tie).
+fn worst<'a>(runs: &[&'a RunOutcome]) -> Option<&'a RunOutcome> {
+    runs.iter().copied().fold(None, |best, o| match best {
+        Some(b)
+            if b.figures
+                .peak_deviation
+                .total_cmp(&o.figures.peak_deviation)
+                .is_ge() =>
+        {
+            Some(b)
+        }
+        _ => Some(o),
+    })
+}
+
+/// The fault × controller table (markdown).
+pub fn table(faults: &[FaultCase], seeds: usize, outcomes: &[RunOutcome]) -> String {
+    let mut s = String::from("| fault | unsupervised | supervised | PI |\n|---|---|---|---|\n");
+    for (i, f) in faults.iter().enumerate() {
+        let _ = write!(s, "| `{}`: {} |", f.key, f.label);
+        for l in Loop::ALL {
+            let r = runs(outcomes, i, l);
+            let survived = r.iter().filter(|o| o.figures.survived).count();
+            let met = r.iter().filter(|o| o.figures.criteria_met).count();
+            let peak = median(r.iter().map(|o| o.figures.peak_deviation).collect());
+            let after = median(r.iter().map(|o| o.figures.peak_after_end).collect());
+            let rec = median(
+                r.iter()
+                    .map(|o| o.figures.recovery_time.unwrap_or(f64::INFINITY))
+                    .collect(),
+            );
+            let head = if f.detectable {
+                format!("**{survived}/{seeds}**")
+            } else {
+                format!("not survivable ({met}/{seeds} met the criteria)")
+            };
+            let _ = write!(
+                s,
+                " {head}, peak {} V (after {} V), rec. {} s |",
+                cell(peak, 2),
+                cell(after, 2),
+                cell(rec, 2)
+            );
+        }
+        s.push('\n');
+    }
+    s
+}
+
+/// Writes `faults.csv`, `report.md` and `plots/`.
+///
+/// # Errors
+///
+/// If a file cannot be written or a plot drawn.
+pub fn write(
+    dir: &Path,
+    faults: &[FaultCase],
+    seeds: &[u64],
+    outcomes: &[RunOutcome],
+) -> Result<()> {
+    write_text(&dir.join("faults.csv"), &csv(faults, outcomes))?;
+    let plots = dir.join("plots");
+    let scenarios = dir.join("scenarios");
+    crate::output::ensure_dir(&plots)?;
+    crate::output::ensure_dir(&scenarios)?;
+    let mut md = String::new();
+    let _ = write!(
+        md,
+        "# Fault campaign\n\n\
+         The paper's recommended DWIG loop (case III: ARX(4,5,1) incremental, λ = 0.995, ρ = 0.0725, \
+         Ts = 10 ms, RK4 step {PLANT_STEP} s, input noise variance 0.01 V²) under each fault of \
+         `docs/faults.md`, with three controllers: `unsupervised` (the self-tuning regulator alone), \
+         `supervised` (inside the supervisor, `[supervisor]` with the PI backup K = {PI_GAIN}, \
+         Ti = {PI_INTEGRAL_TIME} s and band {SUPERVISOR_BAND} V, every other threshold at its default) \
+         and `pi` (the fixed PI baseline, same gains). {} seeds each (the seed of the input noise; \
+         the adaptive loops start from the identification pre-run of their seed). The loop closes at \
+         {CLOSE} s, every fault starts at {FAULT_FROM} s, each run lasts {DURATION} s.\n\n\
+         **Survived**: the run reached its end, no NaN in the output, the command or the input, the \
+         command strictly inside the excitation source's range (0, 700) V at every sample, and \
+         |y − w| ≤ {RECOVERY_BAND} V from at most {RECOVERY_TIME} s after the fault ends (its `until`, \
+         or when a lasting change is complete) to the end of the run; *and* the fault can be detected \
+         from y and u. **peak**: max |y − w| (true output) from the fault's start (**after**: from the fault's end). **rec.**: from the \
+         fault's end to the last sample outside the ±{RECOVERY_BAND} V band (∞: still outside at the \
+         end). Each cell: survived runs out of seeds, median peak, median recovery time. A **burst** \
+         (`faults.csv`) is an excursion of |y − w| beyond {BURST_THRESHOLD} V or of the command to a \
+         range end after the loop closes, plus one for a run that ended early (the paper job's burst, \
+         with its 2 V floor as the threshold: a fault has no open-loop scale). **switches**: hand-overs \
+         between the adaptive law and the backup (both directions).\n\n",
+        seeds.len()
+    );
+    md.push_str(&table(faults, seeds.len(), outcomes));
+    let _ = write!(
+        md,
+        "\nA sensor bias and a sensor stuck at the set point cannot be detected from y and u alone: \
+         the loop regulates the reading it is given, and it behaves as a healthy loop does. They are \
+         *not survivable* for any of the three controllers, whatever the figures; surviving them \
+         takes a redundant measurement (a second voltage sensor, or the load current and the \
+         consumer resistance to reconstruct the voltage). The load disconnection runs with the RK4 \
+         step {DISCONNECTED_PLANT_STEP} s (the plant is stiffer at 1000 Ω).\n\n## Worst cases\n\n\
+         Per fault, the seed with the largest peak of each controller: y − w (true output) and the \
+         excitation voltage the plant receives.\n\n"
+    );
+    for (i, f) in faults.iter().enumerate() {
+        let worst: Vec<&RunOutcome> = Loop::ALL
+            .iter()
+            .filter_map(|&l| worst(&runs(outcomes, i, l)))
+            .collect();
+        if worst.is_empty() {
+            continue;
+        }
+        for o in &worst {
+            let name = format!("{}_{}_seed{}.toml", f.key, o.controller.key(), o.seed);
+            write_text(
+                &scenarios.join(name),
+                &scenario_toml(f, o.controller, o.seed),
+            )?;
+        }
+        for (stem, what, unit) in [
+            ("deviation", "y − w", "terminal voltage deviation y − w (V)"),
+            ("input", "input", "excitation voltage (V)"),
+        ] {
+            let name = format!("{}_{stem}", f.key);
+            let mut chart = LineChart::new(
+                format!("{}: {what}, worst seed per controller", f.label),
+                "time (s)",
+                unit,
+            );
+            chart.series = worst
+                .iter()
+                .zip(COLORS)
+                .map(|(o, c)| {
+                    let y = if stem == "deviation" {
+                        &o.deviation
+                    } else {
+                        &o.input
+                    };
+                    Series::new(
+                        format!("{} (seed {})", o.controller.key(), o.seed),
+                        &o.time,
+                        y,
+                    )
+                    .color(c)
+                })
+                .collect();
+            chart.markers = vec![Marker {
+                x: FAULT_FROM,
+                label: format!("fault (t = {FAULT_FROM} s)"),
+            }];
+            chart.robust_y = true;
+            line_chart(&plots.join(&name), &chart).with_context(|| format!("plotting {name}"))?;
+            let _ = writeln!(md, "![{}: {what}](plots/{name}.png)", f.key);
+        }
+        md.push('\n');
+    }
+    md.push_str(
+        "## Files\n\n- `faults.csv`: one row per run (`criteria_met` is `survived` before the \
+         detectability rule; `recovery_time` is empty when the run never came back into the band).\n\
+         - `plots/`: the worst cases above (PNG and SVG).\n\
+         - `scenarios/`: the scenario file of each worst case (`selftune run` reruns it, the \
+         identification pre-run included).\n",
+    );
+    write_text(&dir.join("report.md"), &md)
+}
