@@ -10,7 +10,7 @@ use std::fmt::Write as _;
 use selftune_core::{Health, Plant};
 use selftune_plants::dwig::EXCITATION_VOLTAGE_RANGE;
 use selftune_plants::{Dwig, DwigParameters, Sensor};
-use selftune_sim::SimResult;
+use selftune_sim::{SimResult, Trace};
 
 use crate::paper::setup::{Case, Config, Plan, TABLE_I};
 
@@ -356,9 +356,18 @@ pub fn outside(e: f64, band: f64) -> bool {
 
 /// The figures of a run of fault `f`.
 pub fn figures(f: &FaultCase, result: &SimResult) -> RunFigures {
-    let t = &result.trace;
+    figures_of(
+        f,
+        &result.trace,
+        result.sample_time,
+        result.termination.is_finished(),
+        result.termination.name(),
+    )
+}
+
+/// The figures of a run's trace (`finished`: it ran to its end).
+fn figures_of(f: &FaultCase, t: &Trace, ts: f64, finished: bool, termination: &str) -> RunFigures {
     let (lo, hi) = EXCITATION_VOLTAGE_RANGE;
-    let finished = result.termination.is_finished();
     let n = t.len();
     let mut finite = true;
     let mut within = true;
@@ -369,7 +378,6 @@ pub fn figures(f: &FaultCase, result: &SimResult) -> RunFigures {
     let mut switches = 0;
     let mut fallback = 0usize;
     let mut last_out: Option<f64> = None;
-    let ts = result.sample_time;
     for k in 0..n {
         let e = t.output[k] - t.reference[k];
         let (c, u) = (t.command[k], t.input[k]);
@@ -424,7 +432,7 @@ pub fn figures(f: &FaultCase, result: &SimResult) -> RunFigures {
         bursts,
         switches,
         fallback_time: fallback as f64 * ts,
-        termination: result.termination.name().to_string(),
+        termination: termination.to_string(),
     }
 }
 
@@ -443,6 +451,116 @@ mod tests {
                 }
             }
         }
+    }
+
+    /// A hand-made run of 20 s at 0.1 s: `e(t)` is the deviation, `c(t)`
+    /// the command, FALLBACK over `[7, 9)`.
+    fn synthetic(e: impl Fn(f64) -> f64, c: impl Fn(f64) -> f64) -> Trace {
+        let mut t = Trace::default();
+        for k in 0..200 {
+            let time = k as f64 * 0.1;
+            t.time.push(time);
+            t.reference.push(100.0);
+            t.output.push(100.0 + e(time));
+            t.command.push(c(time));
+            t.input.push(c(time).clamp(0.0, 700.0));
+            t.health.push(if (7.0..9.0).contains(&time) {
+                Health::FALLBACK
+            } else {
+                Health::NONE
+            });
+        }
+        t
+    }
+
+    fn figures(f: &FaultCase, t: &Trace) -> RunFigures {
+        figures_of(f, t, 0.1, true, "finished")
+    }
+
+    /// The figures against values worked out by hand.
+    #[test]
+    fn figures_follow_their_definitions() {
+        let f = &faults()[2]; // sensor-dropout: ends at 8 s, detectable
+        assert_eq!(f.key, "sensor-dropout");
+        // 5 V off over [7, 10.5): out of the 1 V band until 10.4 s, so the
+        // recovery is 10.5 − 8 = 2.5 s; one burst (> 2 V), two switches.
+        let r = figures(
+            f,
+            &synthetic(
+                |t| if (7.0..10.5).contains(&t) { -5.0 } else { 0.1 },
+                |_| 400.0,
+            ),
+        );
+        assert!(
+            r.criteria_met && r.survived && r.finite && r.within_limits,
+            "{r:?}"
+        );
+        assert_eq!(r.peak_deviation, 5.0);
+        assert!((r.recovery_time.unwrap() - 2.5).abs() < 1e-9, "{r:?}");
+        assert_eq!((r.bursts, r.switches), (1, 2));
+        assert!((r.fallback_time - 2.0).abs() < 1e-9);
+        // Out of the band until 14.5 s: recovery 6.5 s > 6 s, not survived.
+        let r = figures(
+            f,
+            &synthetic(
+                |t| if (7.0..14.5).contains(&t) { 1.5 } else { 0.0 },
+                |_| 400.0,
+            ),
+        );
+        assert!(
+            !r.criteria_met && (r.recovery_time.unwrap() - 6.5).abs() < 1e-9,
+            "{r:?}"
+        );
+        assert_eq!(r.bursts, 0);
+        // Still out at the end: no recovery.
+        let r = figures(
+            f,
+            &synthetic(|t| if t > 7.0 { 1.5 } else { 0.0 }, |_| 400.0),
+        );
+        assert_eq!(r.recovery_time, None);
+        // A command beyond the range, once: not within limits; a range end is a burst.
+        let r = figures(
+            f,
+            &synthetic(
+                |_| 0.0,
+                |t| {
+                    if (3.0..3.05).contains(&t) {
+                        700.5
+                    } else {
+                        400.0
+                    }
+                },
+            ),
+        );
+        assert!(
+            !r.within_limits && !r.criteria_met && r.bursts == 1,
+            "{r:?}"
+        );
+        // A NaN output: not finite, an infinite peak.
+        let r = figures(
+            f,
+            &synthetic(
+                |t| {
+                    if (9.0..9.05).contains(&t) {
+                        f64::NAN
+                    } else {
+                        0.0
+                    }
+                },
+                |_| 400.0,
+            ),
+        );
+        assert!(
+            !r.finite && !r.criteria_met && r.peak_deviation.is_infinite(),
+            "{r:?}"
+        );
+        // An undetectable fault never counts as survived.
+        let bias = faults()
+            .into_iter()
+            .find(|f| f.key == "sensor-bias")
+            .unwrap();
+        let r = figures(&bias, &synthetic(|_| 0.0, |_| 400.0));
+        assert!(r.criteria_met && !r.survived);
     }
 
     #[test]
