@@ -35,6 +35,13 @@
 //! `ρ` from [`analysis::rho_crit`] is in the facade's tuning guide
 //! (`selftune::tuning`).
 //!
+//! # Features
+//!
+//! - `std` (default): the standard library. Without it the crate is
+//!   `#![no_std]` and needs only `alloc` (and a global allocator); faer then
+//!   uses only the SIMD the target is compiled for (no run-time detection),
+//!   and the float functions come from `libm`.
+//!
 //! # Example
 //!
 //! See [`SelfTuningRegulator`].

@@ -38,6 +38,13 @@
 //! `P` exactly symmetric. faer stays inside: the public API takes and returns
 //! slices, and a matrix is read through a [`MatrixView`].
 //!
+//! # Features
+//!
+//! - `std` (default): the standard library. Without it the crate is
+//!   `#![no_std]` and needs only `alloc` (and a global allocator); faer then
+//!   uses only the SIMD the target is compiled for (no run-time detection),
+//!   and the float functions come from `libm`.
+//!
 //! # Example
 //!
 //! ```
