@@ -9,6 +9,10 @@ pub use selftune_control as control;
 pub use selftune_core as core;
 /// The reference plant and simple plants ([`selftune_plants`]).
 pub use selftune_plants as plants;
+/// Traces and plots of any run ([`selftune_plot`]): the trace CSV writer with
+/// the feature `csv`, line charts and heat maps (PNG and SVG) with `plot`.
+#[cfg(any(feature = "csv", feature = "plot"))]
+pub use selftune_plot as plot;
 /// The estimator family ([`selftune_rls`]).
 pub use selftune_rls as rls;
 /// The closed-loop simulator ([`selftune_sim`]).

@@ -18,6 +18,23 @@
 //! assert!(u.is_finite());
 //! # Ok::<(), Box<dyn std::error::Error>>(())
 //! ```
+//!
+//! With the feature `csv`, the prelude has the trace writer too (and with
+//! `plot`, `standard_plots`):
+//!
+//! ```
+//! # #[cfg(feature = "csv")] {
+//! use selftune::plants::Fopdt;
+//! use selftune::prelude::*;
+//!
+//! let plant = Fopdt::new(1.0, 0.2, 0.0, 0.01)?;
+//! let result = Simulation::open_loop(plant, 0.5, 0.01)?.duration(0.1).run()?;
+//! let mut csv = Vec::new();
+//! write_trace(&mut csv, &result.trace)?;
+//! assert_eq!(csv.iter().filter(|&&b| b == b'\n').count(), 1 + result.trace.len());
+//! # }
+//! # Ok::<(), Box<dyn std::error::Error>>(())
+//! ```
 
 pub use selftune_core::{
     ArxOrders, ArxParameters, ArxRegressor, ArxStep, Controller, Covariance, Estimator, Exogenous,
@@ -31,6 +48,10 @@ pub use selftune_control::{
     WarmUp,
 };
 
+#[cfg(feature = "plot")]
+pub use selftune_plot::standard_plots;
+#[cfg(feature = "csv")]
+pub use selftune_plot::{write_trace, write_trace_file};
 pub use selftune_sim::metrics::FallbackSummary;
 #[cfg(feature = "scenario")]
 pub use selftune_sim::scenario::Scenario;
