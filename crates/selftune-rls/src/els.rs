@@ -31,9 +31,12 @@
 
 use selftune_core::{ArxOrders, Covariance, Diagnostics, Estimator, Freeze, Scalar};
 
-use crate::armax::{self, forward_rls_options, ResidualHistory};
+use crate::armax::{
+    armax_accessors, armax_covariance_and_freeze, armax_estimator_methods, forward_rls_options,
+    ResidualHistory,
+};
 use crate::builder::RlsBuilder;
-use crate::matrix::MatrixView;
+use crate::kernel;
 use crate::{BuildError, Rls, RlsError};
 
 /// Extended least squares for ARMAX orders (`nc` from [`ArxOrders::armax`]).
@@ -107,36 +110,10 @@ impl<T: Scalar> Els<T> {
         }
     }
 
-    /// The orders.
-    pub fn orders(&self) -> ArxOrders {
-        self.hist.orders
-    }
-
-    /// The residual history `ε̄_{t−1} … ε̄_{t−nc}`, newest first.
-    pub fn residual_history(&self) -> &[T] {
-        &self.hist.resid
-    }
-
-    /// `ĉ1 … ĉ_nc`, the estimated noise polynomial without its leading 1.
-    pub fn noise_polynomial(&self) -> &[T] {
-        self.hist.c_of(self.inner.parameters())
-    }
-
-    /// Whether `Ĉ` has every root strictly inside the unit circle
-    /// (Schur–Cohn test; `true` for `nc = 0`).
-    pub fn noise_polynomial_is_stable(&self) -> bool {
-        armax::c_is_stable(self.noise_polynomial(), T::one())
-    }
-
-    /// The configured forgetting factor `λ`.
-    pub fn forgetting_factor(&self) -> T {
-        self.inner.forgetting_factor()
-    }
-
-    /// The covariance `P` (`n_parameters()²`), a read-only view.
-    pub fn covariance_matrix(&self) -> MatrixView<'_, T> {
-        self.inner.covariance_matrix()
-    }
+    armax_accessors!(
+        "Whether `Ĉ` has every root strictly inside the unit circle \
+         (Schur–Cohn test; `true` for `nc = 0`)."
+    );
 }
 
 impl<T: Scalar> ElsBuilder<T> {
@@ -170,16 +147,13 @@ impl<T: Scalar> Estimator<T> for Els<T> {
     /// unchanged.
     #[inline]
     fn update(&mut self, phi: &[T], y: T) -> Result<T, RlsError> {
-        self.hist.check(phi, y)?;
-        self.hist.assemble(phi);
-        let eps = self.inner.update(&self.hist.phi, y)?;
+        self.hist.load(phi, y)?;
+        let phi = &self.hist.phi;
+        let eps = y - kernel::dot(self.inner.parameters(), phi);
+        self.inner.step_checked(phi, eps, phi, y)?;
         let post = self.inner.diagnostics().a_posteriori_error;
         self.hist.push(post);
         Ok(eps)
-    }
-
-    fn parameters(&self) -> &[T] {
-        self.inner.parameters()
     }
 
     fn reset(&mut self) {
@@ -187,41 +161,10 @@ impl<T: Scalar> Estimator<T> for Els<T> {
         self.hist.clear();
     }
 
-    fn n_regressors(&self) -> usize {
-        self.hist.orders.n_regressors()
-    }
-
-    /// The one-step prediction `φᵀθ̂` with the ARX part `phi` and the
-    /// residual history.
-    fn predict(&self, phi: &[T]) -> T {
-        self.hist.predict(self.inner.parameters(), phi)
-    }
-
-    fn residual(&self, phi: &[T], y: T) -> T {
-        y - self.predict(phi)
-    }
-
-    fn diagnostics(&self) -> Diagnostics<T> {
-        self.inner.diagnostics()
-    }
+    armax_estimator_methods!();
 }
 
-impl<T: Scalar> Covariance<T> for Els<T> {
-    /// # Panics
-    ///
-    /// If `out.len() != n_parameters()²`.
-    fn covariance(&self, out: &mut [T]) {
-        self.inner.covariance(out);
-    }
-}
-
-impl<T: Scalar> Freeze<T> for Els<T> {
-    /// A frozen ELS still shifts its residuals (`ε̄ = ε` while frozen).
-    fn set_adaptation(&mut self, enabled: bool) {
-        self.inner.set_adaptation(enabled);
-    }
-
-    fn adaptation_enabled(&self) -> bool {
-        self.inner.adaptation_enabled()
-    }
-}
+armax_covariance_and_freeze!(
+    Els,
+    "A frozen ELS still shifts its residuals (`ε̄ = ε` while frozen)."
+);

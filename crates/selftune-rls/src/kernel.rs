@@ -112,7 +112,9 @@ pub(crate) struct PlainStep<T> {
 /// One whole RLS step with exponential forgetting and the standard covariance
 /// update, fused over arrays of a compile-time length for `n ≤ 16`:
 /// `g = Pφ`, `r = φᵀg`, `K = g/(λ + r)`, `θ ← θ + Kε`,
-/// `P ← (P − g gᵀ/(λ + r))/λ`, then `y − φᵀθ` and `trace(P)`.
+/// `P ← (P − g gᵀ/(λ + r))/λ`, then the a-posteriori error
+/// `y − post_phiᵀθ` (`post_phi = φ` for RLS; RML steps on the filtered `ψ`
+/// and takes the error of `φ`) and `trace(P)`.
 ///
 /// Each quantity is evaluated with the same expressions in the same order as
 /// the separate kernels ([`mat_vec`], [`dot`], [`sym_rank1`], [`trace`]), so
@@ -125,6 +127,7 @@ pub(crate) fn plain_step<T: Scalar>(
     p: &mut Mat<T>,
     theta: &mut [T],
     phi: &[T],
+    post_phi: &[T],
     y: T,
     eps: T,
     lambda: T,
@@ -135,7 +138,7 @@ pub(crate) fn plain_step<T: Scalar>(
         phi.len(),
         plain_step_fixed,
         plain_step_dyn,
-        (p, theta, phi, y, eps, lambda, g, k)
+        (p, theta, phi, post_phi, y, eps, lambda, g, k)
     )
 }
 
@@ -144,6 +147,7 @@ fn plain_step_dyn<T: Scalar>(
     p: &mut Mat<T>,
     theta: &mut [T],
     phi: &[T],
+    post_phi: &[T],
     y: T,
     eps: T,
     lambda: T,
@@ -170,7 +174,7 @@ fn plain_step_dyn<T: Scalar>(
     Some(PlainStep {
         r,
         step2,
-        a_posteriori: y - dot(theta, phi),
+        a_posteriori: y - dot(theta, post_phi),
         trace: trace(p),
     })
 }
@@ -181,25 +185,27 @@ fn plain_step_fixed<T: Scalar, const N: usize>(
     p: &mut Mat<T>,
     theta: &mut [T],
     phi: &[T],
+    post_phi: &[T],
     y: T,
     eps: T,
     lambda: T,
     g: &mut [T],
     k: &mut [T],
 ) -> Option<PlainStep<T>> {
-    let (Ok(phi_n), true, true, true) = (
+    let (Ok(phi_n), Ok(post_n), true, true, true) = (
         <&[T; N]>::try_from(phi),
+        <&[T; N]>::try_from(post_phi),
         theta.len() == N && g.len() == N && k.len() == N,
         p.nrows() == N,
         p.ncols() == N,
     ) else {
-        return plain_step_dyn(p, theta, phi, y, eps, lambda, g, k);
+        return plain_step_dyn(p, theta, phi, post_phi, y, eps, lambda, g, k);
     };
     // g = P φ, column by column
     let mut gn = [T::zero(); N];
     for (j, &pj) in phi_n.iter().enumerate() {
         let Ok(col) = <&[T; N]>::try_from(p.col_as_slice(j)) else {
-            return plain_step_dyn(p, theta, phi, y, eps, lambda, g, k);
+            return plain_step_dyn(p, theta, phi, post_phi, y, eps, lambda, g, k);
         };
         for (a, &c) in gn.iter_mut().zip(col) {
             *a = *a + c * pj;
@@ -231,19 +237,75 @@ fn plain_step_fixed<T: Scalar, const N: usize>(
         tr = tr + col[j];
     }
     let mut step2 = T::zero();
-    let mut post = T::zero();
-    for ((t, &ki), &x) in theta.iter_mut().zip(&kn).zip(phi_n) {
+    let mut fit = T::zero();
+    for ((t, &ki), &x) in theta.iter_mut().zip(&kn).zip(post_n) {
         let d = ki * eps;
         *t = *t + d;
         step2 = step2 + d * d;
-        post = post + *t * x;
+        fit = fit + *t * x;
     }
     Some(PlainStep {
         r,
         step2,
-        a_posteriori: y - post,
+        a_posteriori: y - fit,
         trace: tr,
     })
+}
+
+/// `dst ← src` (equal lengths): a fixed-size copy of a few register moves
+/// for `1..=16` entries, where `copy_from_slice` of a run-time length calls
+/// `memcpy`.
+///
+/// # Panics
+///
+/// If the lengths differ.
+#[inline]
+#[track_caller]
+pub(crate) fn copy_short<T: Scalar>(dst: &mut [T], src: &[T]) {
+    assert_eq!(dst.len(), src.len(), "copy_short: lengths differ");
+    if !src.is_empty() {
+        dispatch!(src.len(), copy_fixed, copy_dyn, (dst, src));
+    }
+}
+
+#[inline(always)]
+fn copy_fixed<T: Scalar, const N: usize>(dst: &mut [T], src: &[T]) {
+    match (<&mut [T; N]>::try_from(&mut *dst), <&[T; N]>::try_from(src)) {
+        (Ok(d), Ok(s)) => *d = *s,
+        _ => copy_dyn(dst, src),
+    }
+}
+
+fn copy_dyn<T: Scalar>(dst: &mut [T], src: &[T]) {
+    dst.copy_from_slice(src);
+}
+
+/// Shifts `buf` one place towards the past and writes `v` first (a history,
+/// newest first); as a fixed-size array for `1..=16` entries, as
+/// `ArxRegressor` shifts its histories. Nothing for an empty `buf`.
+#[inline]
+pub(crate) fn shift_in<T: Scalar>(buf: &mut [T], v: T) {
+    if !buf.is_empty() {
+        dispatch!(buf.len(), shift_fixed, shift_dyn, (buf, v));
+    }
+}
+
+#[inline(always)]
+fn shift_fixed<T: Scalar, const N: usize>(buf: &mut [T], v: T) {
+    match <&mut [T; N]>::try_from(&mut *buf) {
+        Ok(b) => {
+            b.copy_within(..N - 1, 1);
+            b[0] = v;
+        }
+        Err(_) => shift_dyn(buf, v),
+    }
+}
+
+fn shift_dyn<T: Scalar>(buf: &mut [T], v: T) {
+    if let Some(last) = buf.len().checked_sub(1) {
+        buf.copy_within(..last, 1);
+        buf[0] = v;
+    }
 }
 
 /// `P ← P·s`.
@@ -343,8 +405,10 @@ mod tests {
 
             let (mut p1, mut t1) = (p0.clone(), theta0.clone());
             let (mut g1, mut k1) = (vec![0.0; n], vec![0.0; n]);
-            let fused = plain_step(&mut p1, &mut t1, &phi, y, eps, lambda, &mut g1, &mut k1)
-                .expect("a valid step");
+            let fused = plain_step(
+                &mut p1, &mut t1, &phi, &phi, y, eps, lambda, &mut g1, &mut k1,
+            )
+            .expect("a valid step");
 
             let (mut p2, mut t2) = (p0.clone(), theta0.clone());
             let (mut g2, mut k2) = (vec![0.0; n], vec![0.0; n]);
@@ -380,11 +444,29 @@ mod tests {
     }
 
     #[test]
+    fn short_copies_and_shifts_match_the_slice_methods() {
+        for n in 0..=20 {
+            let src: Vec<f64> = (0..n).map(|i| i as f64 + 0.5).collect();
+            let mut dst = vec![0.0; n];
+            copy_short(&mut dst, &src);
+            assert_eq!(dst, src, "n = {n}");
+            let mut want = src.clone();
+            if n > 0 {
+                want.rotate_right(1);
+                want[0] = -1.0;
+            }
+            shift_in(&mut dst, -1.0);
+            assert_eq!(dst, want, "n = {n}");
+        }
+    }
+
+    #[test]
     fn fused_step_refuses_a_negative_excitation() {
         let mut p = Mat::<f64>::from_fn(2, 2, |i, j| if i == j { -1.0 } else { 0.0 });
         let (mut t, mut g, mut k) = (vec![0.0; 2], vec![0.0; 2], vec![0.0; 2]);
         let before = p.clone();
-        assert!(plain_step(&mut p, &mut t, &[1.0, 1.0], 1.0, 1.0, 0.99, &mut g, &mut k).is_none());
+        let phi = [1.0, 1.0];
+        assert!(plain_step(&mut p, &mut t, &phi, &phi, 1.0, 1.0, 0.99, &mut g, &mut k).is_none());
         assert_eq!(p, before);
         assert_eq!(t, vec![0.0; 2]);
     }

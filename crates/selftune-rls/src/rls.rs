@@ -315,9 +315,35 @@ impl<T: Scalar> Rls<T> {
         fire
     }
 
-    fn update_inner(&mut self, phi: &[T], y: T) -> Result<T, RlsError> {
-        kernel::check_sample(self.theta.len(), phi, y)?;
-        let eps = y - dot(&self.theta, phi);
+    /// θ̂'s gain of the last adapting step (`θ̂_t − θ̂_{t−1} = K ε_t`).
+    pub(crate) fn gain(&self) -> &[T] {
+        &self.k
+    }
+
+    /// The diagnostics for writing: an ARMAX estimator flags its projection.
+    pub(crate) fn diagnostics_mut(&mut self) -> &mut Diagnostics<T> {
+        &mut self.diag
+    }
+
+    /// One step on a sample the caller has checked ([`kernel::check_sample`]
+    /// on `phi` and `y`) with the a-priori error `eps` it has computed
+    /// (`y − φᵀθ̂`); the a-posteriori error in the diagnostics is
+    /// `y − post_phiᵀθ̂_t` (`post_phi = phi` for RLS itself; RML steps on the
+    /// filtered `ψ` with `φ`'s error). Returns whether `θ̂` moved (`false`
+    /// when frozen or in the dead zone).
+    ///
+    /// # Errors
+    ///
+    /// [`RlsError::NumericalFailure`] if `φᵀPφ` is negative or not finite;
+    /// the state is then unchanged.
+    #[inline(always)]
+    pub(crate) fn step_checked(
+        &mut self,
+        phi: &[T],
+        eps: T,
+        post_phi: &[T],
+        y: T,
+    ) -> Result<bool, RlsError> {
         let mut flags = EstimatorFlags::NONE;
         if !self.adapting
             || (self.config.dead_zone > T::zero() && eps.abs() <= self.config.dead_zone)
@@ -333,7 +359,7 @@ impl<T: Scalar> Rls<T> {
             d.delta_theta_norm = T::zero();
             d.excitation = None;
             d.flags = flags;
-            return Ok(eps);
+            return Ok(false);
         }
 
         if self.plain {
@@ -341,6 +367,7 @@ impl<T: Scalar> Rls<T> {
                 &mut self.p,
                 &mut self.theta,
                 phi,
+                post_phi,
                 y,
                 eps,
                 self.config.lambda,
@@ -356,7 +383,7 @@ impl<T: Scalar> Rls<T> {
             }
             self.samples += 1;
             self.record_step(eps, st, self.config.lambda, flags);
-            return Ok(eps);
+            return Ok(true);
         }
 
         mat_vec(&self.p, phi, &mut self.g);
@@ -405,11 +432,11 @@ impl<T: Scalar> Rls<T> {
         let st = kernel::PlainStep {
             r,
             step2,
-            a_posteriori: y - dot(&self.theta, phi),
+            a_posteriori: y - dot(&self.theta, post_phi),
             trace: trace(&self.p),
         };
         self.record_step(eps, st, lambda_used, flags);
-        Ok(eps)
+        Ok(true)
     }
 
     /// `θ̂ ← Π(θ̂ + K ε)` onto the projection set; returns `‖Δθ̂‖²` of the
@@ -482,7 +509,10 @@ impl<T: Scalar> Estimator<T> for Rls<T> {
     /// [`RlsError::NumericalFailure`] if `φᵀPφ` is negative or not finite; in
     /// every case the state is unchanged.
     fn update(&mut self, phi: &[T], y: T) -> Result<T, RlsError> {
-        self.update_inner(phi, y)
+        kernel::check_sample(self.theta.len(), phi, y)?;
+        let eps = y - dot(&self.theta, phi);
+        self.step_checked(phi, eps, phi, y)?;
+        Ok(eps)
     }
 
     fn parameters(&self) -> &[T] {

@@ -44,11 +44,13 @@ use selftune_core::{
     ArxOrders, Covariance, Diagnostics, Estimator, EstimatorFlags, Freeze, Scalar,
 };
 
-use crate::armax::{self, forward_rls_options, ResidualHistory};
+use crate::armax::{
+    self, armax_accessors, armax_covariance_and_freeze, armax_estimator_methods,
+    forward_rls_options, ResidualHistory,
+};
 use crate::builder::RlsBuilder;
 use crate::defaults;
 use crate::kernel::{self, from_f64};
-use crate::matrix::MatrixView;
 use crate::{BuildError, Rls, RlsError};
 
 /// Bisection steps of the projection: `μ` to within `2⁻⁴⁰`.
@@ -79,14 +81,15 @@ const PROJECTION_STEPS: usize = 40;
 pub struct Rml<T: Scalar = f64> {
     inner: Rls<T>,
     hist: ResidualHistory<T>,
-    /// `ψ_{t−1} … ψ_{t−nc}`, newest first, `nc × n` row-wise.
+    /// `ψ_{t−1} … ψ_{t−nc}`, `nc` rows of `n` in a ring: `ψ_{t−1−k}` is row
+    /// `(head + k) mod nc`.
     psi_hist: Vec<T>,
+    head: usize,
     /// Scratch: `ψ_t`.
     psi: Vec<T>,
-    /// Scratch: `θ̂_{t−1}`.
-    theta_prev: Vec<T>,
+    /// Scratch: `ĉ` of `θ̂_{t−1}`, for the step norm of a projected step.
+    c_prev: Vec<T>,
     radius: T,
-    diag: Diagnostics<T>,
     projections: u64,
 }
 
@@ -112,26 +115,10 @@ impl<T: Scalar> Rml<T> {
         }
     }
 
-    /// The orders.
-    pub fn orders(&self) -> ArxOrders {
-        self.hist.orders
-    }
-
-    /// The residual history `ε̄_{t−1} … ε̄_{t−nc}`, newest first.
-    pub fn residual_history(&self) -> &[T] {
-        &self.hist.resid
-    }
-
-    /// `ĉ1 … ĉ_nc`, the estimated noise polynomial without its leading 1.
-    pub fn noise_polynomial(&self) -> &[T] {
-        self.hist.c_of(self.inner.parameters())
-    }
-
-    /// Whether `Ĉ` has every root strictly inside the unit circle (always,
-    /// after the projection: inside `|z| < ρ`).
-    pub fn noise_polynomial_is_stable(&self) -> bool {
-        armax::c_is_stable(self.noise_polynomial(), T::one())
-    }
+    armax_accessors!(
+        "Whether `Ĉ` has every root strictly inside the unit circle (always, \
+         after the projection: inside `|z| < ρ`)."
+    );
 
     /// The projection radius `ρ`.
     pub fn stability_radius(&self) -> T {
@@ -143,40 +130,108 @@ impl<T: Scalar> Rml<T> {
         self.projections
     }
 
-    /// The configured forgetting factor `λ`.
-    pub fn forgetting_factor(&self) -> T {
-        self.inner.forgetting_factor()
-    }
-
-    /// The covariance `P` (`n_parameters()²`), a read-only view.
-    pub fn covariance_matrix(&self) -> MatrixView<'_, T> {
-        self.inner.covariance_matrix()
-    }
-
-    /// `ψ_t = φ_t − Σ ĉ_k ψ_{t−k}` into the scratch.
+    /// `ψ_t = φ_t − Σ ĉ_k ψ_{t−k}` into the scratch (`nc ≥ 1`), `k`
+    /// ascending; whether every entry is finite.
     #[inline]
-    fn filter(&mut self) {
-        let n = self.psi.len();
-        self.psi.copy_from_slice(&self.hist.phi);
+    fn filter(&mut self) -> bool {
         let c = self.hist.c_of(self.inner.parameters());
-        for (k, &ck) in c.iter().enumerate() {
-            let row = &self.psi_hist[k * n..(k + 1) * n];
-            for (p, &h) in self.psi.iter_mut().zip(row) {
-                *p = *p - ck * h;
-            }
-        }
+        let args = (&mut self.psi[..], &self.hist.phi[..], &self.psi_hist[..]);
+        kernel::dispatch!(
+            args.0.len(),
+            filter_fixed,
+            filter_dyn,
+            (args.0, args.1, args.2, c, self.head)
+        )
     }
 
-    /// Shifts `ψ_t` into the filter history.
+    /// Writes `ψ_t` over the oldest row, `ψ_{t−nc}`, which becomes `ψ_{t−1}`'s.
     #[inline]
     fn push_psi(&mut self) {
         let n = self.psi.len();
         let nc = self.hist.orders.nc();
-        if nc > 0 {
-            self.psi_hist.copy_within(..(nc - 1) * n, n);
-            self.psi_hist[..n].copy_from_slice(&self.psi);
-        }
+        self.head = if self.head == 0 {
+            nc - 1
+        } else {
+            self.head - 1
+        };
+        let h = self.head;
+        kernel::copy_short(&mut self.psi_hist[h * n..(h + 1) * n], &self.psi);
     }
+
+    /// After a step that moved `θ̂`: projects `Ĉ` if it left `|z| < ρ`, and
+    /// then corrects the step's diagnostics (the a-posteriori error and the
+    /// step norm with the projected `Ĉ`).
+    #[inline]
+    fn project(&mut self, y: T) {
+        let c_range = self.hist.c_range();
+        let radius = self.radius;
+        let c = &mut self.inner.parameters_mut()[c_range.clone()];
+        // the cheap sufficient test decides most steps without Schur–Cohn
+        if armax::c_is_surely_stable(c, radius) || !project_noise_polynomial(c, radius) {
+            return;
+        }
+        self.projections += 1;
+        // θ̂_t − θ̂_{t−1}: K ε off Ĉ, the projected minus the previous Ĉ on it
+        let eps = self.inner.diagnostics().a_priori_error;
+        let mut step2 = T::zero();
+        for (i, &k) in self.inner.gain().iter().enumerate() {
+            let d = if c_range.contains(&i) {
+                self.inner.parameters()[i] - self.c_prev[i - c_range.start]
+            } else {
+                k * eps
+            };
+            step2 = step2 + d * d;
+        }
+        let post = y - kernel::dot(self.inner.parameters(), &self.hist.phi);
+        let d = self.inner.diagnostics_mut();
+        d.flags |= EstimatorFlags::PROJECTED;
+        d.delta_theta_norm = step2.sqrt();
+        d.a_posteriori_error = post;
+    }
+}
+
+/// `psi = phi − Σ_k c_k·(row (head + k) mod nc of hist)`, `k` ascending
+/// (rows of `phi.len()`); whether every entry of `psi` is finite.
+fn filter_dyn<T: Scalar>(psi: &mut [T], phi: &[T], hist: &[T], c: &[T], head: usize) -> bool {
+    let n = psi.len();
+    psi.copy_from_slice(phi);
+    let mut row = head;
+    for &ck in c {
+        for (p, &h) in psi.iter_mut().zip(&hist[row * n..(row + 1) * n]) {
+            *p = *p - ck * h;
+        }
+        row = if row + 1 == c.len() { 0 } else { row + 1 };
+    }
+    psi.iter().all(|v| v.is_finite())
+}
+
+/// [`filter_dyn`] over arrays of the compile-time length `N` (the same
+/// operations in the same order, so the same `ψ` bit for bit).
+#[inline(always)]
+fn filter_fixed<T: Scalar, const N: usize>(
+    psi: &mut [T],
+    phi: &[T],
+    hist: &[T],
+    c: &[T],
+    head: usize,
+) -> bool {
+    let (Ok(out), Ok(&phi_n)) = (<&mut [T; N]>::try_from(&mut *psi), <&[T; N]>::try_from(phi))
+    else {
+        return filter_dyn(psi, phi, hist, c, head);
+    };
+    let mut acc = phi_n;
+    let mut row = head;
+    for &ck in c {
+        let Some(Ok(h)) = hist.get(row * N..(row + 1) * N).map(<&[T; N]>::try_from) else {
+            return filter_dyn(psi, phi, hist, c, head);
+        };
+        for (a, &hi) in acc.iter_mut().zip(h) {
+            *a = *a - ck * hi;
+        }
+        row = if row + 1 == c.len() { 0 } else { row + 1 };
+    }
+    *out = acc;
+    acc.iter().all(|v| v.is_finite())
 }
 
 /// Projects `C(q⁻¹) = 1 + c1 q⁻¹ + … + c_nc q⁻ⁿᶜ` into `|z| < radius`:
@@ -292,15 +347,14 @@ impl<T: Scalar> RmlBuilder<T> {
         }
         let n = self.orders.n_parameters();
         let nc = self.orders.nc();
-        let diag = inner.diagnostics();
         Ok(Rml {
             inner,
             hist,
             psi_hist: vec![T::zero(); nc * n],
+            head: 0,
             psi: vec![T::zero(); n],
-            theta_prev: vec![T::zero(); n],
+            c_prev: vec![T::zero(); nc],
             radius: r,
-            diag,
             projections: 0,
         })
     }
@@ -319,94 +373,42 @@ impl<T: Scalar> Estimator<T> for Rml<T> {
     /// for [`Rls`] (also if the filtered regressor is not finite); in every
     /// case the state (residual and filter histories included) is unchanged.
     fn update(&mut self, phi: &[T], y: T) -> Result<T, RlsError> {
-        self.hist.check(phi, y)?;
+        self.hist.load(phi, y)?;
+        let eps = y - kernel::dot(self.inner.parameters(), &self.hist.phi);
         if self.hist.orders.nc() == 0 {
             // ψ = φ: plain RLS, bit for bit.
-            let eps = self.inner.update(phi, y)?;
-            self.diag = self.inner.diagnostics();
+            let phi = &self.hist.phi;
+            self.inner.step_checked(phi, eps, phi, y)?;
             return Ok(eps);
         }
-        self.hist.assemble(phi);
-        self.filter();
-        self.theta_prev.copy_from_slice(self.inner.parameters());
-        let eps = y - kernel::dot(&self.theta_prev, &self.hist.phi);
-        let target = kernel::dot(&self.theta_prev, &self.psi) + eps;
-        if !target.is_finite() || self.psi.iter().any(|v| !v.is_finite()) {
+        if !self.filter() {
             return Err(RlsError::NumericalFailure {
                 reason: "the regressor filtered by 1/C is not finite",
             });
         }
-        self.inner.update(&self.psi, target)?;
-        let mut d = self.inner.diagnostics();
-        let ab = self.hist.orders.na() + self.hist.orders.nb();
-        let nc = self.hist.orders.nc();
-        let radius = self.radius;
-        let c = &mut self.inner.parameters_mut()[ab..ab + nc];
-        if project_noise_polynomial(c, radius) {
-            self.projections += 1;
-            d.flags |= EstimatorFlags::PROJECTED;
-            let mut step2 = T::zero();
-            for (t, p) in self.inner.parameters().iter().zip(&self.theta_prev) {
-                step2 = step2 + (*t - *p) * (*t - *p);
-            }
-            d.delta_theta_norm = step2.sqrt();
+        kernel::copy_short(&mut self.c_prev, self.hist.c_of(self.inner.parameters()));
+        // the gain from ψ, the a-priori error (and the a-posteriori one) of φ
+        if self.inner.step_checked(&self.psi, eps, &self.hist.phi, y)? {
+            self.project(y);
         }
-        let post = y - kernel::dot(self.inner.parameters(), &self.hist.phi);
-        d.a_priori_error = eps;
-        d.a_posteriori_error = post;
-        self.diag = d;
+        let post = self.inner.diagnostics().a_posteriori_error;
         self.push_psi();
         self.hist.push(post);
         Ok(eps)
-    }
-
-    fn parameters(&self) -> &[T] {
-        self.inner.parameters()
     }
 
     fn reset(&mut self) {
         self.inner.reset();
         self.hist.clear();
         self.psi_hist.fill(T::zero());
+        self.head = 0;
         self.projections = 0;
-        self.diag = self.inner.diagnostics();
     }
 
-    fn n_regressors(&self) -> usize {
-        self.hist.orders.n_regressors()
-    }
-
-    /// The one-step prediction `φᵀθ̂` with the ARX part `phi` and the
-    /// residual history.
-    fn predict(&self, phi: &[T]) -> T {
-        self.hist.predict(self.inner.parameters(), phi)
-    }
-
-    fn residual(&self, phi: &[T], y: T) -> T {
-        y - self.predict(phi)
-    }
-
-    fn diagnostics(&self) -> Diagnostics<T> {
-        self.diag
-    }
+    armax_estimator_methods!();
 }
 
-impl<T: Scalar> Covariance<T> for Rml<T> {
-    /// # Panics
-    ///
-    /// If `out.len() != n_parameters()²`.
-    fn covariance(&self, out: &mut [T]) {
-        self.inner.covariance(out);
-    }
-}
-
-impl<T: Scalar> Freeze<T> for Rml<T> {
-    /// A frozen RML still shifts its residual and filter histories.
-    fn set_adaptation(&mut self, enabled: bool) {
-        self.inner.set_adaptation(enabled);
-    }
-
-    fn adaptation_enabled(&self) -> bool {
-        self.inner.adaptation_enabled()
-    }
-}
+armax_covariance_and_freeze!(
+    Rml,
+    "A frozen RML still shifts its residual and filter histories."
+);
