@@ -251,15 +251,10 @@ impl<T: Scalar> Estimator<T> for KalmanEstimator<T> {
     /// state is then unchanged.
     fn update(&mut self, phi: &[T], y: T) -> Result<T, RlsError> {
         let n = self.theta.len();
-        kernel::check_sample(n, phi, y)?;
-        let eps = y - dot(&self.theta, phi);
-        if !self.adapting {
-            self.diag.a_priori_error = eps;
-            self.diag.a_posteriori_error = eps;
-            self.diag.delta_theta_norm = T::zero();
-            self.diag.flags = EstimatorFlags::FROZEN;
-            return Ok(eps);
-        }
+        let eps = match kernel::begin_step(&self.theta, phi, y, self.adapting, &mut self.diag)? {
+            kernel::Begin::Frozen(eps) => return Ok(eps),
+            kernel::Begin::Adapt(eps) => eps,
+        };
         mat_vec(&self.p, phi, &mut self.g);
         let r = dot(phi, &self.g);
         if !r.is_finite() || r < T::zero() {

@@ -367,6 +367,43 @@ pub(crate) fn to_f64_mat<T: Scalar>(p: &Mat<T>) -> Mat<f64> {
     Mat::from_fn(p.nrows(), p.ncols(), |i, j| to_f64(p.col_as_slice(j)[i]))
 }
 
+/// How an estimator's step begins, from [`begin_step`].
+#[derive(Debug, Clone, Copy)]
+pub(crate) enum Begin<T> {
+    /// Adaptation is off: the diagnostics record a frozen step with this
+    /// a-priori error, and the step is over.
+    Frozen(T),
+    /// Adapt with this a-priori error.
+    Adapt(T),
+}
+
+/// The start the covariance estimators share: [`check_sample`] (length
+/// `theta.len()`), the a-priori error `ε = y − φᵀθ̂`, and, when `adapting`
+/// is off, the frozen step in `diag` (`ε̄ = ε`, no step, `FROZEN`).
+///
+/// # Errors
+///
+/// Those of [`check_sample`]; nothing is written then.
+#[inline]
+pub(crate) fn begin_step<T: Scalar>(
+    theta: &[T],
+    phi: &[T],
+    y: T,
+    adapting: bool,
+    diag: &mut selftune_core::Diagnostics<T>,
+) -> Result<Begin<T>, crate::RlsError> {
+    check_sample(theta.len(), phi, y)?;
+    let eps = y - dot(theta, phi);
+    if adapting {
+        return Ok(Begin::Adapt(eps));
+    }
+    diag.a_priori_error = eps;
+    diag.a_posteriori_error = eps;
+    diag.delta_theta_norm = T::zero();
+    diag.flags = selftune_core::EstimatorFlags::FROZEN;
+    Ok(Begin::Frozen(eps))
+}
+
 /// The sample checks every estimator makes before touching its state.
 #[inline]
 pub(crate) fn check_sample<T: Scalar>(n: usize, phi: &[T], y: T) -> Result<(), crate::RlsError> {
