@@ -412,3 +412,56 @@ armax_covariance_and_freeze!(
     Rml,
     "A frozen RML still shifts its residual and filter histories."
 );
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    /// The fixed-length filter gives the run-time-length one's `ψ` bit for
+    /// bit, for every dispatched length and beyond (17 and 20 run the
+    /// dynamic path), from every ring position; a non-finite `ψ` is reported.
+    /// The dispatching filter of `Rml::filter`, on plain slices.
+    fn filter<T: Scalar>(psi: &mut [T], phi: &[T], hist: &[T], c: &[T], head: usize) -> bool {
+        kernel::dispatch!(
+            psi.len(),
+            filter_fixed,
+            filter_dyn,
+            (psi, phi, hist, c, head)
+        )
+    }
+
+    #[test]
+    fn fixed_filter_equals_the_dynamic_one_bit_for_bit() {
+        let mut seed = 5_u64;
+        let mut value = || {
+            seed = seed
+                .wrapping_mul(6364136223846793005)
+                .wrapping_add(1442695040888963407);
+            (seed >> 11) as f64 / (1u64 << 53) as f64 * 2.0 - 1.0
+        };
+        for n in [1, 2, 5, 6, 9, 16, 17, 20] {
+            for nc in 1..=4 {
+                let phi: Vec<f64> = (0..n).map(|_| value()).collect();
+                let hist: Vec<f64> = (0..n * nc).map(|_| value()).collect();
+                let c: Vec<f64> = (0..nc).map(|_| 0.5 * value()).collect();
+                for head in 0..nc {
+                    let (mut a, mut b) = (vec![0.0; n], vec![0.0; n]);
+                    let ok = filter(&mut a, &phi, &hist, &c, head);
+                    assert!(ok && filter_dyn(&mut b, &phi, &hist, &c, head));
+                    let bits = |v: &[f64]| v.iter().map(|x| x.to_bits()).collect::<Vec<_>>();
+                    assert_eq!(bits(&a), bits(&b), "n = {n}, nc = {nc}, head = {head}");
+                    // the textbook sum, row of ψ_{t−1−k} at (head + k) mod nc
+                    for i in 0..n {
+                        let want =
+                            (0..nc).fold(phi[i], |p, k| p - c[k] * hist[((head + k) % nc) * n + i]);
+                        assert_eq!(a[i].to_bits(), want.to_bits());
+                    }
+                }
+                let mut bad = hist.clone();
+                bad[0] = f64::INFINITY;
+                let mut a = vec![0.0; n];
+                assert!(!filter(&mut a, &phi, &bad, &c, 0));
+            }
+        }
+    }
+}
