@@ -37,6 +37,10 @@
 //! left alone. The step is flagged
 //! [`PROJECTED`](selftune_core::EstimatorFlags::PROJECTED). MATLAB's `rarmax`
 //! reflects unstable roots (`z → 1/z̄`) instead, which needs the roots.
+//!
+//! The check costs little per step: it is skipped when `θ̂` did not move
+//! (frozen, dead zone), and the sufficient bound `Σ |ĉ_k| ρ⁻ᵏ < 1` (every
+//! root inside `|z| < ρ` by Rouché) decides it before Schur–Cohn runs.
 
 use alloc::vec;
 use alloc::vec::Vec;
