@@ -367,13 +367,9 @@ mod tests {
     /// and it decides the polynomials well inside the region.
     #[test]
     fn the_sufficient_test_agrees_with_schur_cohn() {
-        let mut seed = 99_u64;
-        let mut uniform = || {
-            seed = seed
-                .wrapping_mul(6364136223846793005)
-                .wrapping_add(1442695040888963407);
-            (seed >> 11) as f64 / (1u64 << 53) as f64
-        };
+        use rand::{Rng, SeedableRng};
+        let mut rng = rand_chacha::ChaCha8Rng::seed_from_u64(99);
+        let mut uniform = || rng.random_range(0.0..1.0);
         let (mut decided, mut tried) = (0, 0);
         for nc in 1..=8 {
             for _ in 0..2_000 {

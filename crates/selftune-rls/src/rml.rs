@@ -436,13 +436,9 @@ mod tests {
 
     #[test]
     fn fixed_filter_equals_the_dynamic_one_bit_for_bit() {
-        let mut seed = 5_u64;
-        let mut value = || {
-            seed = seed
-                .wrapping_mul(6364136223846793005)
-                .wrapping_add(1442695040888963407);
-            (seed >> 11) as f64 / (1u64 << 53) as f64 * 2.0 - 1.0
-        };
+        use rand::{Rng, SeedableRng};
+        let mut rng = rand_chacha::ChaCha8Rng::seed_from_u64(5);
+        let mut value = || rng.random_range(-1.0..1.0);
         for n in [1, 2, 5, 6, 9, 16, 17, 20] {
             for nc in 1..=4 {
                 let phi: Vec<f64> = (0..n).map(|_| value()).collect();
