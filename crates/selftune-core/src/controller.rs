@@ -88,6 +88,15 @@ crate::flags::flag_set! {
         MEASUREMENT_REJECTED = 6,
         /// The regulator is in its warm-up phase: it identifies but does not act.
         WARMING_UP = 7,
+        /// The new estimate failed the regulator's model check: the design
+        /// used the last model that passed (or held the input before any did).
+        MODEL_REJECTED = 8,
+        /// Adaptation is paused by the supervisor (poor excitation).
+        ADAPTATION_PAUSED = 9,
+        /// The excitation monitor finds the data poorly exciting.
+        POORLY_EXCITED = 10,
+        /// A probing dither is added to the command (poor excitation).
+        PROBING = 11,
     }
 }
 

@@ -9,6 +9,7 @@ use super::{AppliedInput, Settings, Signals, Status};
 use super::{B0Projection, FallbackPolicy, SelfTuningRegulator, WarmUp, WarmUpInput};
 use crate::design::Design;
 use crate::error::ControlConfigError;
+use crate::supervisor::ModelCheck;
 use crate::Actuator;
 
 /// Builds a [`SelfTuningRegulator`]; see [`SelfTuningRegulator::builder`].
@@ -51,6 +52,7 @@ pub struct SelfTuningRegulatorBuilder<E, D, T> {
     warm_up: WarmUp<T>,
     initial_input: Option<T>,
     initial_output: Option<T>,
+    model_check: Option<ModelCheck<T>>,
 }
 
 impl<E, D, T> SelfTuningRegulatorBuilder<E, D, T>
@@ -72,6 +74,7 @@ where
             warm_up: WarmUp::none(),
             initial_input: None,
             initial_output: None,
+            model_check: None,
         }
     }
 
@@ -171,6 +174,45 @@ where
     /// ```
     pub fn b0_projection(mut self, projection: B0Projection<T>) -> Self {
         self.projection = projection;
+        self
+    }
+
+    /// Checks every new estimate before the design uses it (default: none;
+    /// only an ARMAX model's `Ĉ` is checked): `b̂₀`'s sign and size, the
+    /// closed loop `B̂ + ρÂ` of a law with a penalty `ρ`
+    /// ([`Design::control_penalty`]) inside the check's radius, and `Ĉ`;
+    /// only when `θ̂` moved by more than the check's re-check threshold. A
+    /// model that fails is not used: the last good one is
+    /// ([`Health::MODEL_REJECTED`](selftune_core::Health::MODEL_REJECTED)).
+    /// The check runs after the [`b0_projection`](Self::b0_projection).
+    ///
+    /// # Examples
+    ///
+    /// A model whose closed loop `B̂ + ρÂ = 0.5 + 0.1(1 − 1.2q⁻¹)` has its
+    /// root at 0.2 passes; the prior is the last good model:
+    ///
+    /// ```
+    /// use selftune_control::supervisor::ModelCheck;
+    /// use selftune_control::{Gmv, SelfTuningRegulator, UStar};
+    /// use selftune_core::{ArxOrders, Controller, Health};
+    /// # use selftune_control::doc_fixture::*;
+    ///
+    /// let orders = ArxOrders::new(1, 1, 1)?;
+    /// let law = Gmv::builder().control_penalty(0.1).u_star(UStar::Fixed(0.0)).build()?;
+    /// let mut reg = SelfTuningRegulator::builder(orders, KnownModel::new(&[-1.2, 0.5])?, law)
+    ///     .model_check(ModelCheck::new().radius(0.9))
+    ///     .build()?;
+    /// reg.control(1.0, 0.0)?;
+    /// assert!(!reg.health().contains(Health::MODEL_REJECTED));
+    /// // b̂₀ = 0.01: B̂ + ρÂ = 0.11 − 0.12q⁻¹ has its root at 1.09
+    /// reg.estimator_mut().parameters_mut()[1] = 0.01;
+    /// reg.control(1.0, 0.0)?;
+    /// assert!(reg.health().contains(Health::MODEL_REJECTED));
+    /// assert_eq!(reg.design_parameters(), &[-1.2, 0.5]);
+    /// # Ok::<(), Box<dyn std::error::Error>>(())
+    /// ```
+    pub fn model_check(mut self, check: ModelCheck<T>) -> Self {
+        self.model_check = Some(check);
         self
     }
 
@@ -364,7 +406,7 @@ where
                 pending: false,
             },
             design_theta: vec![T::zero(); design_orders.n_parameters()],
-            noise: super::NoiseModelCheck::new(orders.nc()),
+            supervision: super::ModelSupervision::new(design_orders, self.model_check),
             status: Status {
                 samples: 0,
                 adaptation: true,

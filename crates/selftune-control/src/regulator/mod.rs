@@ -39,6 +39,7 @@
 mod builder;
 mod noise;
 mod options;
+mod supervision;
 mod variables;
 
 pub use builder::SelfTuningRegulatorBuilder;
@@ -54,8 +55,8 @@ use selftune_core::{
 use crate::design::{Action, Design, DesignInput, FallbackReason};
 use crate::ControlConfigError;
 use crate::{Actuator, RegulatorError};
-use noise::NoiseModelCheck;
 use options::Prbs;
+use supervision::{ModelSupervision, Verdict};
 use variables::ModelVariables;
 
 /// A self-tuning regulator. See the [module docs](self) for one step.
@@ -116,8 +117,9 @@ pub struct SelfTuningRegulator<E, D, T: Scalar = f64> {
     design_theta: Vec<T>,
     /// What the regulator reports: counts, health, `u*`, and the warm-up clock.
     status: Status<T>,
-    /// The stability check of `Ĉ` (a model with `nc > 0`).
-    noise: NoiseModelCheck<T>,
+    /// The model checks before use: `Ĉ`, and with a [`ModelCheck`](crate::supervisor::ModelCheck)
+    /// `b̂₀` and the closed loop, with the last good model.
+    supervision: ModelSupervision<T>,
 }
 
 /// The regulator's validated configuration.
@@ -693,7 +695,59 @@ where
     /// # Ok::<(), Box<dyn std::error::Error>>(())
     /// ```
     pub fn noise_model_rejections(&self) -> u64 {
-        self.noise.rejections()
+        self.supervision.noise_rejections()
+    }
+
+    /// How many samples the design did not get the estimate because it failed
+    /// the [`ModelCheck`](crate::supervisor::ModelCheck) (see
+    /// [`model_check`](SelfTuningRegulatorBuilder::model_check)): it used the
+    /// last good model, or, before any model passed, the input was held. Such
+    /// a sample's health has [`Health::MODEL_REJECTED`]. Always 0 without a check.
+    ///
+    /// # Examples
+    ///
+    /// A wrong-signed `b̂₀` is refused; the prior passed, so the design keeps it:
+    ///
+    /// ```
+    /// use selftune_control::supervisor::ModelCheck;
+    /// use selftune_control::{Gmv, SelfTuningRegulator};
+    /// use selftune_core::{ArxOrders, Controller, Health};
+    /// # use selftune_control::doc_fixture::*;
+    ///
+    /// let orders = ArxOrders::new(1, 1, 1)?;
+    /// let mut reg = SelfTuningRegulator::builder(orders, KnownModel::new(&[-0.9, 0.5])?, Gmv::minimum_variance())
+    ///     .model_check(ModelCheck::new().b0_sign(1.0))
+    ///     .build()?;
+    /// assert_eq!(reg.control(1.0, 0.0)?, 2.0);
+    /// reg.estimator_mut().parameters_mut()[1] = -0.5;
+    /// assert_eq!(reg.control(1.0, 0.0)?, 2.0); // still u = w / 0.5
+    /// assert!(reg.health().contains(Health::MODEL_REJECTED));
+    /// assert_eq!(reg.model_rejections(), 1);
+    /// assert_eq!(reg.design_parameters(), &[-0.9, 0.5]);
+    /// # Ok::<(), Box<dyn std::error::Error>>(())
+    /// ```
+    pub fn model_rejections(&self) -> u64 {
+        self.supervision.model_rejections()
+    }
+
+    /// The model check of new estimates, if one was configured.
+    ///
+    /// # Examples
+    ///
+    /// ```
+    /// use selftune_control::supervisor::ModelCheck;
+    /// use selftune_control::{Gmv, SelfTuningRegulator};
+    /// use selftune_core::ArxOrders;
+    /// # use selftune_control::doc_fixture::*;
+    ///
+    /// let orders = ArxOrders::new(1, 1, 1)?;
+    /// let reg = SelfTuningRegulator::builder(orders, KnownModel::new(&[-0.9, 0.5])?, Gmv::minimum_variance())
+    ///     .build()?;
+    /// assert!(reg.model_check().is_none());
+    /// # Ok::<(), Box<dyn std::error::Error>>(())
+    /// ```
+    pub fn model_check(&self) -> Option<&crate::supervisor::ModelCheck<T>> {
+        self.supervision.model_check()
     }
 
     /// The actuator limits.
@@ -793,23 +847,24 @@ where
     }
 
     /// Stage 3: the design's copy of `θ̂` (the incremental augmentation, the
-    /// `b̂₀` projection, `Ĉ` replaced by the last Schur-stable one if it is
-    /// not stable); whether the projection or the `Ĉ` check changed it.
-    fn check_model(&mut self) -> bool {
+    /// `b̂₀` projection), then the model supervision (`Ĉ` replaced by the last
+    /// Schur-stable one if it is not stable; with a model check, the last good
+    /// model for one that fails); the verdict, with `projected` whether the
+    /// projection changed `b̂₀`.
+    fn check_model(&mut self) -> (Verdict, bool) {
         let s = &self.settings;
         s.variables.design_parameters(
             s.orders,
             self.estimator.parameters(),
             &mut self.design_theta,
         );
-        let (na, nb, nc) = (
-            s.design_orders.na(),
-            s.design_orders.nb(),
-            s.design_orders.nc(),
-        );
+        let na = s.design_orders.na();
         let projected = s.projection.apply(&mut self.design_theta[na]);
-        let c = &mut self.design_theta[na + nb..na + nb + nc];
-        self.noise.check(c) | projected
+        let rho = self.design.control_penalty();
+        let verdict = self
+            .supervision
+            .supervise(&mut self.design_theta, s.design_orders, rho);
+        (verdict, projected)
     }
 
     /// Stage 4: the design's input in absolute units, with the
@@ -898,10 +953,10 @@ where
         st.u_star = None;
         st.rejected_updates = 0;
         st.prbs.reset();
-        self.noise.reset();
+        self.supervision.reset();
         let _ = self.check_model();
-        // (a prior's unstable `Ĉ` is replaced, but not counted as a sample's)
-        self.noise.reset();
+        // (a prior's unstable `Ĉ` or failed model is replaced, but not counted as a sample's)
+        self.supervision.reset_counts();
     }
 }
 
@@ -934,11 +989,15 @@ where
             return Ok(self.limit(self.input.last_applied));
         };
         self.update_estimator(ym);
-        if self.check_model() {
+        let (verdict, projected) = self.check_model();
+        if projected {
             self.status.health.insert(Health::PROJECTED);
         }
+        self.status.health.insert(verdict.health());
         let command = if warming {
             self.warm_up_input()
+        } else if verdict == Verdict::NoModel {
+            self.input.last_applied
         } else {
             self.design_input(reference)
         };

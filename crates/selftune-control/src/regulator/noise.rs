@@ -8,6 +8,10 @@
 //! ([`selftune_core::poly::is_schur_stable_in`], no root finder, no
 //! allocation); a `Ĉ` that fails it (or is not finite) is replaced by the last
 //! one that passed, or by `C = 1` before any did, and counted.
+//!
+//! It is one part of the regulator's model supervision
+//! ([`supervision`](super::supervision)): without a model check it runs
+//! alone, every sample; with one, after `b̂₀` and the closed loop passed.
 
 use alloc::vec;
 use alloc::vec::Vec;
@@ -57,9 +61,24 @@ impl<T: Scalar> NoiseModelCheck<T> {
         }
     }
 
+    /// Replaces `c` by the last good `Ĉ` without a test (the verdict of a
+    /// test on a model that has not moved since), and counts it.
+    #[inline]
+    pub(crate) fn replace(&mut self, c: &mut [T]) {
+        if !c.is_empty() {
+            c.copy_from_slice(&self.last_good);
+            self.rejections += 1;
+        }
+    }
+
     /// How many times a `Ĉ` was replaced since the start or the last reset.
     pub(crate) fn rejections(&self) -> u64 {
         self.rejections
+    }
+
+    /// Zeroes the count (the last good `Ĉ` is kept).
+    pub(crate) fn reset_count(&mut self) {
+        self.rejections = 0;
     }
 
     /// Forgets the last good `Ĉ` (back to `C = 1`) and the count.

@@ -28,7 +28,7 @@ mod supervised;
 pub use excitation::{excitation_measure, ExcitationMonitor};
 pub use supervised::{Supervised, SupervisorConfig, SupervisorCounts, SupervisorState};
 
-use selftune_core::poly::is_schur_stable;
+use selftune_core::poly::{is_schur_stable, is_schur_stable_in};
 use selftune_core::Scalar;
 
 /// Why a model was not used.
@@ -71,7 +71,7 @@ impl core::fmt::Display for ModelRejection {
 /// assert_eq!(check.check(0.5, &[&[1.0, -0.97]]), Err(ModelRejection::Unstable(0)));
 /// ```
 #[derive(Debug, Clone, Copy, PartialEq)]
-pub struct ModelCheck<T: Scalar = f64> {
+pub struct ModelCheck<T = f64> {
     b0_sign: Option<T>,
     b0_min: T,
     radius: T,
@@ -156,6 +156,58 @@ impl<T: Scalar> ModelCheck<T> {
     /// If a polynomial has more than
     /// [`MAX_DEGREE`](selftune_core::poly::MAX_DEGREE)` + 1` coefficients.
     pub fn check(&self, b0: T, polynomials: &[&[T]]) -> Result<(), ModelRejection> {
+        self.check_b0(b0)?;
+        for (i, p) in polynomials.iter().enumerate() {
+            if !is_schur_stable(p, self.radius) {
+                return Err(ModelRejection::Unstable(i));
+            }
+        }
+        Ok(())
+    }
+
+    /// [`check`](Self::check) with a caller-provided scratch buffer for the
+    /// Schur–Cohn recursion ([`is_schur_stable_in`]), for any degree and
+    /// without the stack buffer of [`is_schur_stable`].
+    ///
+    /// # Errors
+    ///
+    /// The first [`ModelRejection`] found, as [`check`](Self::check).
+    ///
+    /// # Panics
+    ///
+    /// If `scratch` is shorter than a polynomial.
+    ///
+    /// # Examples
+    ///
+    /// ```
+    /// use selftune_control::supervisor::{ModelCheck, ModelRejection};
+    ///
+    /// let check = ModelCheck::new().radius(0.95);
+    /// let mut scratch = [0.0; 2];
+    /// assert_eq!(check.check_in(0.5, &[&[0.6, -0.09]], &mut scratch), Ok(()));
+    /// assert_eq!(
+    ///     check.check_in(0.5, &[&[1.0, -0.97]], &mut scratch),
+    ///     Err(ModelRejection::Unstable(0))
+    /// );
+    /// ```
+    #[track_caller]
+    pub fn check_in(
+        &self,
+        b0: T,
+        polynomials: &[&[T]],
+        scratch: &mut [T],
+    ) -> Result<(), ModelRejection> {
+        self.check_b0(b0)?;
+        for (i, p) in polynomials.iter().enumerate() {
+            if !is_schur_stable_in(p, self.radius, scratch) {
+                return Err(ModelRejection::Unstable(i));
+            }
+        }
+        Ok(())
+    }
+
+    /// The sign and size of `b̂₀`.
+    fn check_b0(&self, b0: T) -> Result<(), ModelRejection> {
         if let Some(s) = self.b0_sign {
             if b0.is_nan() || b0 * s <= T::zero() {
                 return Err(ModelRejection::B0Sign);
@@ -164,11 +216,11 @@ impl<T: Scalar> ModelCheck<T> {
         if b0.is_nan() || b0.abs() < self.b0_min {
             return Err(ModelRejection::B0Small);
         }
-        for (i, p) in polynomials.iter().enumerate() {
-            if !is_schur_stable(p, self.radius) {
-                return Err(ModelRejection::Unstable(i));
-            }
-        }
         Ok(())
+    }
+
+    /// The radius every polynomial's roots must lie inside.
+    pub fn radius_limit(&self) -> T {
+        self.radius
     }
 }

@@ -1,0 +1,437 @@
+//! Stage 3's model supervision: which model the design may use.
+//!
+//! One mechanism for every check of a new estimate before use:
+//!
+//! - without a [`ModelCheck`] (the default) only the noise polynomial `Ĉ` of
+//!   an ARMAX model is checked, every sample, as before: a `Ĉ` that is not
+//!   Schur stable is replaced by the last stable one
+//!   ([`NoiseModelCheck`], [`Health::PROJECTED`]);
+//! - with a [`ModelCheck`] ([`model_check`](super::SelfTuningRegulatorBuilder::model_check))
+//!   the design's copy of `θ̂` is checked only when it moved by more than the
+//!   check's [`recheck_threshold`](ModelCheck::recheck_threshold) (2-norm)
+//!   since the last check: `b̂₀`'s sign and size, the law's closed-loop
+//!   polynomial `B̂ + ρÂ` (when the design has a penalty `ρ`; with `ρ = 0`,
+//!   minimum variance, `B̂` alone) inside the check's radius, and `Ĉ` Schur
+//!   stable. A model that fails `b̂₀` or the closed loop is not used: the
+//!   design gets the **last good model** ([`Health::MODEL_REJECTED`]), or,
+//!   before any model passed, the regulator holds its input
+//!   ([`Health::FALLBACK`] as well). A `Ĉ` that fails alone is replaced as
+//!   without a check. Between checks the last verdict stands: a sample costs
+//!   the distance `‖θ̂ − θ̂_checked‖²` (`n` multiply–adds and one comparison),
+//!   plus a copy of the last good model while one is in force.
+//!
+//! Both counts are of samples: [`model_rejections`](ModelSupervision::model_rejections)
+//! the samples on which the design did not get the estimate (or got nothing),
+//! [`noise_rejections`](ModelSupervision::noise_rejections) the samples whose
+//! `Ĉ` was replaced.
+
+use alloc::vec;
+use alloc::vec::Vec;
+use selftune_core::{ArxOrders, Health, Scalar};
+
+use super::noise::NoiseModelCheck;
+use crate::supervisor::ModelCheck;
+
+/// What the design gets this sample.
+#[derive(Debug, Clone, Copy, PartialEq, Eq)]
+pub(crate) enum Verdict {
+    /// The estimate, as it is.
+    Estimate,
+    /// The estimate with the last stable `Ĉ`.
+    NoiseReplaced,
+    /// The last good model.
+    LastGood,
+    /// Nothing: no model has passed yet (the regulator holds its input).
+    NoModel,
+}
+
+impl Verdict {
+    /// The health flags of the verdict.
+    #[inline]
+    pub(crate) fn health(self) -> Health {
+        match self {
+            Self::Estimate => Health::NONE,
+            Self::NoiseReplaced => Health::PROJECTED,
+            Self::LastGood => Health::MODEL_REJECTED,
+            Self::NoModel => Health::MODEL_REJECTED | Health::FALLBACK,
+        }
+    }
+}
+
+/// The regulator's model supervision (see the [module](self)).
+#[derive(Debug, Clone)]
+pub(crate) struct ModelSupervision<T> {
+    /// The configured check; `None`: only `Ĉ`, every sample.
+    check: Option<ModelCheck<T>>,
+    /// The last stable `Ĉ` and its count.
+    noise: NoiseModelCheck<T>,
+    /// The design's `θ` at the last full check (NaN: none yet).
+    checked: Vec<T>,
+    /// The design's `θ` of the last model that passed.
+    last_good: Vec<T>,
+    /// Whether `last_good` holds a model.
+    have_good: bool,
+    /// The verdict of the last full check, repeated until `θ̂` moves.
+    verdict: Verdict,
+    /// `B̂ + ρÂ`.
+    closed_loop: Vec<T>,
+    /// The Schur–Cohn recursion's buffer.
+    scratch: Vec<T>,
+    /// Samples on which the design did not get the estimate.
+    rejections: u64,
+}
+
+impl<T: Scalar> ModelSupervision<T> {
+    /// The supervision of a design model of `orders` (the design's orders).
+    pub(crate) fn new(orders: ArxOrders, check: Option<ModelCheck<T>>) -> Self {
+        let n = orders.n_parameters();
+        let len = (orders.na() + 1).max(orders.nb());
+        Self {
+            check,
+            noise: NoiseModelCheck::new(orders.nc()),
+            checked: vec![T::nan(); n],
+            last_good: vec![T::zero(); n],
+            have_good: false,
+            verdict: Verdict::Estimate,
+            closed_loop: vec![T::zero(); len],
+            scratch: vec![T::zero(); len.max(orders.nc() + 1)],
+            rejections: 0,
+        }
+    }
+
+    /// The configured check.
+    pub(crate) fn model_check(&self) -> Option<&ModelCheck<T>> {
+        self.check.as_ref()
+    }
+
+    /// Checks the design's `theta` of a model of `orders` for a law with
+    /// penalty `rho`; replaces it (in place) by what the design may use.
+    #[inline]
+    pub(crate) fn supervise(
+        &mut self,
+        theta: &mut [T],
+        orders: ArxOrders,
+        rho: Option<T>,
+    ) -> Verdict {
+        let (na, nb, nc) = (orders.na(), orders.nb(), orders.nc());
+        let Some(check) = self.check else {
+            let c = &mut theta[na + nb..na + nb + nc];
+            return if self.noise.check(c) {
+                Verdict::NoiseReplaced
+            } else {
+                Verdict::Estimate
+            };
+        };
+        let mut moved = T::zero();
+        for (a, b) in theta.iter().zip(&self.checked) {
+            let d = *a - *b;
+            moved = moved + d * d;
+        }
+        let threshold = check.recheck_threshold();
+        // NaN (no check yet, or a non-finite θ̂) re-checks
+        if moved <= threshold * threshold {
+            return self.repeat(theta, na + nb, nc);
+        }
+        self.checked.copy_from_slice(theta);
+        self.verdict = self.full_check(&check, theta, na, nb, nc, rho);
+        self.count(self.verdict);
+        self.verdict
+    }
+
+    /// The last verdict, applied to this sample's `theta`.
+    #[inline]
+    fn repeat(&mut self, theta: &mut [T], c_from: usize, nc: usize) -> Verdict {
+        match self.verdict {
+            Verdict::Estimate => {}
+            Verdict::NoiseReplaced => {
+                self.noise.replace(&mut theta[c_from..c_from + nc]);
+            }
+            Verdict::LastGood => theta.copy_from_slice(&self.last_good),
+            Verdict::NoModel => {}
+        }
+        self.count(self.verdict);
+        self.verdict
+    }
+
+    #[inline]
+    fn count(&mut self, verdict: Verdict) {
+        if matches!(verdict, Verdict::LastGood | Verdict::NoModel) {
+            self.rejections += 1;
+        }
+    }
+
+    /// `b̂₀`, `B̂ + ρÂ` and `Ĉ`.
+    fn full_check(
+        &mut self,
+        check: &ModelCheck<T>,
+        theta: &mut [T],
+        na: usize,
+        nb: usize,
+        nc: usize,
+        rho: Option<T>,
+    ) -> Verdict {
+        let b0 = theta[na];
+        let passed = match rho {
+            Some(rho) => {
+                // B̂ + ρÂ, Â = 1 + a₁q⁻¹ + … (θ holds a₁ … a_na, b₀ … b_{nb−1})
+                let p = &mut self.closed_loop;
+                p.fill(T::zero());
+                for (pj, &b) in p.iter_mut().zip(&theta[na..na + nb]) {
+                    *pj = b;
+                }
+                p[0] = p[0] + rho;
+                for (pj, &a) in p[1..].iter_mut().zip(&theta[..na]) {
+                    *pj = *pj + rho * a;
+                }
+                check.check_in(b0, &[p], &mut self.scratch)
+            }
+            None => check.check_in(b0, &[], &mut self.scratch),
+        };
+        if passed.is_err() {
+            if self.have_good {
+                theta.copy_from_slice(&self.last_good);
+                return Verdict::LastGood;
+            }
+            return Verdict::NoModel;
+        }
+        let replaced = self.noise.check(&mut theta[na + nb..na + nb + nc]);
+        self.last_good.copy_from_slice(theta);
+        self.have_good = true;
+        if replaced {
+            Verdict::NoiseReplaced
+        } else {
+            Verdict::Estimate
+        }
+    }
+
+    /// Samples on which the design did not get the estimate.
+    pub(crate) fn model_rejections(&self) -> u64 {
+        self.rejections
+    }
+
+    /// Samples whose `Ĉ` was replaced.
+    pub(crate) fn noise_rejections(&self) -> u64 {
+        self.noise.rejections()
+    }
+
+    /// Forgets every model (back to construction).
+    pub(crate) fn reset(&mut self) {
+        self.noise.reset();
+        self.checked.fill(T::nan());
+        self.have_good = false;
+        self.verdict = Verdict::Estimate;
+        self.rejections = 0;
+    }
+
+    /// Zeroes the counts; the last good model is kept. Without a model check
+    /// the last stable `Ĉ` is forgotten too (back to `C = 1`, as the
+    /// regulator always did after checking a prior: the `Ĉ` check runs again
+    /// at the first sample); with one it is kept, since the check runs again
+    /// only when `θ̂` moves.
+    pub(crate) fn reset_counts(&mut self) {
+        if self.check.is_some() {
+            self.noise.reset_count();
+        } else {
+            self.noise.reset();
+        }
+        self.rejections = 0;
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use selftune_core::{ArxOrders, Controller, Health};
+
+    use crate::analysis::closed_loop_radius;
+    use crate::supervisor::ModelCheck;
+    use crate::{Gmv, KnownModel, SelfTuningRegulator, UStar};
+
+    type Reg = SelfTuningRegulator<KnownModel, Gmv>;
+
+    fn regulator(orders: ArxOrders, theta: &[f64], rho: f64, check: ModelCheck) -> Reg {
+        let law = Gmv::builder()
+            .control_penalty(rho)
+            .u_star(UStar::Fixed(0.0))
+            .build()
+            .unwrap();
+        SelfTuningRegulator::builder(orders, KnownModel::new(theta).unwrap(), law)
+            .initial_output(0.0)
+            .model_check(check)
+            .build()
+            .unwrap()
+    }
+
+    /// A wrong-signed `b̂₀`: the design keeps the previous model, says so,
+    /// and counts it; a good estimate afterwards is used again.
+    #[test]
+    fn a_wrong_signed_b0_is_not_used_the_last_good_model_is() {
+        let o = ArxOrders::new(2, 2, 1).unwrap();
+        let good = [-1.5, 0.7, 0.5, 0.3];
+        let mut reg = regulator(o, &good, 0.1, ModelCheck::new().b0_sign(1.0));
+        reg.control(1.0, 0.2).unwrap();
+        assert!(!reg.health().contains(Health::MODEL_REJECTED));
+        assert_eq!(reg.design_parameters(), &good);
+        // a twin that always has the good model, on the same signals
+        let mut twin = regulator(o, &good, 0.1, ModelCheck::new());
+        twin.control(1.0, 0.2).unwrap();
+
+        let bad = [-1.4, 0.6, -0.5, 0.3];
+        reg.estimator_mut().parameters_mut().copy_from_slice(&bad);
+        for k in 0..3 {
+            let u = reg.control(1.0, 0.2).unwrap();
+            assert!(reg.health().contains(Health::MODEL_REJECTED), "sample {k}");
+            assert_eq!(reg.design_parameters(), &good, "sample {k}");
+            assert_eq!(reg.model_rejections(), k + 1);
+            // the command is the good model's, not the bad one's
+            assert_eq!(u, twin.control(1.0, 0.2).unwrap(), "sample {k}");
+        }
+        // the bad model, on the same signals, would have asked for another input
+        let mut unchecked = twin.clone();
+        unchecked
+            .estimator_mut()
+            .parameters_mut()
+            .copy_from_slice(&bad);
+        let u = reg.control(1.0, 0.2).unwrap();
+        assert_eq!(u, twin.control(1.0, 0.2).unwrap());
+        assert!((u - unchecked.control(1.0, 0.2).unwrap()).abs() > 0.1);
+
+        let better = [-1.45, 0.65, 0.45, 0.25];
+        reg.estimator_mut()
+            .parameters_mut()
+            .copy_from_slice(&better);
+        reg.control(1.0, 0.2).unwrap();
+        assert!(!reg.health().contains(Health::MODEL_REJECTED));
+        assert_eq!(reg.design_parameters(), &better);
+        assert_eq!(reg.model_rejections(), 4);
+    }
+
+    /// An estimate whose closed loop `B̂ + ρÂ` is unstable is refused; the
+    /// verdict agrees, over 2000 random ARX(2,2) models and radii, with the
+    /// largest root modulus from `analysis::closed_loop_radius` (the
+    /// companion matrix's eigenvalues: an independent reference).
+    #[test]
+    fn an_unstable_closed_loop_is_refused_as_its_roots_say() {
+        let o = ArxOrders::new(2, 2, 1).unwrap();
+        let good = [-0.5, 0.06, 1.0, 0.2];
+        let mut seed = 0x9E37_79B9_7F4A_7C15_u64;
+        let mut uniform = move || {
+            seed ^= seed << 13;
+            seed ^= seed >> 7;
+            seed ^= seed << 17;
+            (seed >> 11) as f64 / (1u64 << 53) as f64
+        };
+        let (mut refused, mut used) = (0, 0);
+        for case in 0..2000 {
+            let rho = 0.5 * uniform();
+            let radius = 0.6 + 0.5 * uniform();
+            let theta = [
+                3.0 * uniform() - 1.5,
+                1.5 * uniform() - 0.75,
+                0.05 + uniform(),
+                2.0 * uniform() - 1.0,
+            ];
+            let r = closed_loop_radius(&theta[..2], &theta[2..], rho).unwrap();
+            if (r - radius).abs() < 1e-9 {
+                continue;
+            }
+            let mut reg = regulator(o, &good, rho, ModelCheck::new().radius(radius));
+            let prior_ok = closed_loop_radius(&good[..2], &good[2..], rho).unwrap() < radius;
+            reg.control(0.0, 0.0).unwrap();
+            reg.estimator_mut().parameters_mut().copy_from_slice(&theta);
+            reg.control(0.0, 0.0).unwrap();
+            let rejected = reg.health().contains(Health::MODEL_REJECTED);
+            assert_eq!(rejected, r >= radius, "case {case}: radius {r} vs {radius}");
+            if rejected {
+                refused += 1;
+                if prior_ok {
+                    assert_eq!(reg.design_parameters(), &good, "case {case}");
+                } else {
+                    // no model has passed: the input is held
+                    assert!(reg.health().contains(Health::FALLBACK), "case {case}");
+                }
+            } else {
+                used += 1;
+                assert_eq!(reg.design_parameters(), &theta, "case {case}");
+            }
+        }
+        assert!(
+            refused > 300 && used > 300,
+            "{refused} refused, {used} used"
+        );
+    }
+
+    /// Before any model passed the regulator holds its input; the first model
+    /// that passes becomes the last good one.
+    #[test]
+    fn with_no_good_model_yet_the_input_is_held() {
+        let o = ArxOrders::new(1, 1, 1).unwrap();
+        let law = Gmv::minimum_variance();
+        let mut reg = SelfTuningRegulator::builder(o, KnownModel::new(&[-0.9, -0.5]).unwrap(), law)
+            .initial_input(0.25)
+            .model_check(ModelCheck::new().b0_sign(1.0))
+            .build()
+            .unwrap();
+        assert_eq!(reg.control(1.0, 0.0).unwrap(), 0.25);
+        let h = reg.health();
+        assert!(
+            h.contains(Health::MODEL_REJECTED | Health::FALLBACK),
+            "{h:?}"
+        );
+        assert_eq!(reg.model_rejections(), 1);
+        reg.estimator_mut().parameters_mut()[1] = 0.5;
+        assert_eq!(reg.control(1.0, 0.0).unwrap(), 2.0);
+        assert!(reg.health().is_empty());
+        reg.estimator_mut().parameters_mut()[1] = -0.5;
+        assert_eq!(reg.control(1.0, 0.0).unwrap(), 2.0);
+        assert_eq!(reg.model_rejections(), 2);
+        // a reset forgets the last good model and the counts
+        reg.reset();
+        assert_eq!(reg.model_rejections(), 0);
+    }
+
+    /// The check runs only when `θ̂` moved by more than the threshold since
+    /// the last check: a wrong sign within 0.1 of a checked model is used
+    /// with `recheck(0.1)`, refused with `recheck(0.01)`.
+    #[test]
+    fn the_check_reruns_only_when_the_estimate_moved() {
+        let o = ArxOrders::new(1, 1, 1).unwrap();
+        for (threshold, refused) in [(0.1, false), (0.01, true)] {
+            let check = ModelCheck::new().b0_sign(1.0).recheck(threshold);
+            let mut reg = regulator(o, &[-0.9, 0.04], 0.0, check);
+            reg.control(1.0, 0.0).unwrap();
+            reg.estimator_mut().parameters_mut()[1] = -0.04;
+            reg.control(1.0, 0.0).unwrap();
+            assert_eq!(
+                reg.health().contains(Health::MODEL_REJECTED),
+                refused,
+                "threshold {threshold}"
+            );
+        }
+    }
+
+    /// With a check, an unstable `Ĉ` alone is still replaced by the last
+    /// stable one and counted as before (one mechanism), on every sample
+    /// it stands, also between checks.
+    #[test]
+    fn an_unstable_c_is_part_of_the_check() {
+        let o = ArxOrders::armax(1, 1, 2, 1).unwrap();
+        let theta = [-0.9, 0.5, 1.2, 0.5];
+        let law = Gmv::minimum_variance();
+        let mut reg = SelfTuningRegulator::builder(o, KnownModel::new(&theta).unwrap(), law)
+            .model_check(ModelCheck::new().b0_sign(1.0))
+            .build()
+            .unwrap();
+        reg.control(1.0, 0.0).unwrap();
+        assert!(reg.health().is_empty());
+        let bad = [-0.9, 0.5, -2.5, 1.0];
+        reg.estimator_mut().parameters_mut().copy_from_slice(&bad);
+        for k in 1..=2 {
+            reg.control(1.0, 0.0).unwrap();
+            assert!(reg.health().contains(Health::PROJECTED), "sample {k}");
+            assert!(!reg.health().contains(Health::MODEL_REJECTED));
+            assert_eq!(reg.design_parameters(), &theta);
+            assert_eq!(reg.noise_model_rejections(), k);
+        }
+        assert_eq!(reg.model_rejections(), 0);
+    }
+}
