@@ -9,7 +9,7 @@ use super::{AppliedInput, Settings, Signals, Status};
 use super::{B0Projection, FallbackPolicy, SelfTuningRegulator, WarmUp, WarmUpInput};
 use crate::design::Design;
 use crate::error::ControlConfigError;
-use crate::supervisor::ModelCheck;
+use crate::supervisor::{ExcitationPolicy, ModelCheck};
 use crate::Actuator;
 
 /// Builds a [`SelfTuningRegulator`]; see [`SelfTuningRegulator::builder`].
@@ -53,6 +53,7 @@ pub struct SelfTuningRegulatorBuilder<E, D, T> {
     initial_input: Option<T>,
     initial_output: Option<T>,
     model_check: Option<ModelCheck<T>>,
+    excitation: Option<ExcitationPolicy<T>>,
 }
 
 impl<E, D, T> SelfTuningRegulatorBuilder<E, D, T>
@@ -75,6 +76,7 @@ where
             initial_input: None,
             initial_output: None,
             model_check: None,
+            excitation: None,
         }
     }
 
@@ -213,6 +215,42 @@ where
     /// ```
     pub fn model_check(mut self, check: ModelCheck<T>) -> Self {
         self.model_check = Some(check);
+        self
+    }
+
+    /// Watches the excitation of the estimator's regressor `φ` with an
+    /// [`ExcitationMonitor`](crate::supervisor::ExcitationMonitor) (default:
+    /// none): the health says when the data excite the model poorly
+    /// ([`Health::POORLY_EXCITED`](selftune_core::Health::POORLY_EXCITED)), and the policy says
+    /// whether adaptation pauses meanwhile and whether a probing dither is
+    /// added to the command. Validated by [`build`](Self::build).
+    ///
+    /// # Examples
+    ///
+    /// A dither of ±0.1 while excitation is poor (a constant regressor):
+    ///
+    /// ```
+    /// use selftune_control::supervisor::ExcitationPolicy;
+    /// use selftune_control::{Gmv, SelfTuningRegulator};
+    /// use selftune_core::{ArxOrders, Controller, Health};
+    /// # use selftune_control::doc_fixture::*;
+    ///
+    /// let orders = ArxOrders::new(1, 1, 1)?;
+    /// let mut reg = SelfTuningRegulator::builder(orders, KnownModel::new(&[-0.9, 0.5])?, Gmv::minimum_variance())
+    ///     .initial_output(0.0)
+    ///     .excitation(ExcitationPolicy::new().every(1).dither(0.1, 1))
+    ///     .build()?;
+    /// let u: f64 = reg.control(0.0, 0.0)?; // MV asks for 0
+    /// assert_eq!(u.abs(), 0.1);
+    /// assert!(reg.health().contains(Health::PROBING));
+    /// let err = SelfTuningRegulator::builder(orders, KnownModel::new(&[-0.9, 0.5])?, Gmv::minimum_variance())
+    ///     .excitation(ExcitationPolicy::new().window(1))
+    ///     .build();
+    /// assert!(err.is_err());
+    /// # Ok::<(), Box<dyn std::error::Error>>(())
+    /// ```
+    pub fn excitation(mut self, policy: ExcitationPolicy<T>) -> Self {
+        self.excitation = Some(policy);
         self
     }
 
@@ -406,7 +444,12 @@ where
                 pending: false,
             },
             design_theta: vec![T::zero(); design_orders.n_parameters()],
-            supervision: super::ModelSupervision::new(design_orders, self.model_check),
+            supervision: super::Supervision::new(
+                design_orders,
+                orders.n_regressors(),
+                self.model_check,
+                self.excitation,
+            )?,
             status: Status {
                 samples: 0,
                 adaptation: true,

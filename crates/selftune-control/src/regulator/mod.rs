@@ -56,7 +56,7 @@ use crate::design::{Action, Design, DesignInput, FallbackReason};
 use crate::ControlConfigError;
 use crate::{Actuator, RegulatorError};
 use options::Prbs;
-use supervision::{ModelSupervision, Verdict};
+use supervision::{Supervision, Verdict};
 use variables::ModelVariables;
 
 /// A self-tuning regulator. See the [module docs](self) for one step.
@@ -119,7 +119,7 @@ pub struct SelfTuningRegulator<E, D, T: Scalar = f64> {
     status: Status<T>,
     /// The model checks before use: `Ĉ`, and with a [`ModelCheck`](crate::supervisor::ModelCheck)
     /// `b̂₀` and the closed loop, with the last good model.
-    supervision: ModelSupervision<T>,
+    supervision: Supervision<T>,
 }
 
 /// The regulator's validated configuration.
@@ -730,6 +730,64 @@ where
         self.supervision.model_rejections()
     }
 
+    /// The excitation supervision's counts since the start or the last
+    /// reset, if a policy was set
+    /// ([`excitation`](SelfTuningRegulatorBuilder::excitation)): samples
+    /// poorly excited ([`Health::POORLY_EXCITED`]), with the update paused
+    /// ([`Health::ADAPTATION_PAUSED`]), and with the dither on
+    /// ([`Health::PROBING`]).
+    ///
+    /// # Examples
+    ///
+    /// A constant regressor never excites a first-order model (the measure
+    /// stays 0); paused, the estimator is not updated:
+    ///
+    /// ```
+    /// use selftune_control::supervisor::{ExcitationPolicy, OnPoorExcitation};
+    /// use selftune_control::{Gmv, SelfTuningRegulator};
+    /// use selftune_core::{ArxOrders, Controller, Health};
+    /// # use selftune_control::doc_fixture::*;
+    ///
+    /// let orders = ArxOrders::new(1, 1, 1)?;
+    /// let policy = ExcitationPolicy::new().every(1).on_poor(OnPoorExcitation::Pause);
+    /// let mut reg = SelfTuningRegulator::builder(orders, KnownModel::new(&[-0.9, 0.5])?, Gmv::minimum_variance())
+    ///     .initial_output(0.0)
+    ///     .excitation(policy)
+    ///     .build()?;
+    /// for _ in 0..5 {
+    ///     let u = reg.control(0.0, 0.0)?;
+    ///     reg.applied(u);
+    /// }
+    /// assert!(reg.health().contains(Health::POORLY_EXCITED | Health::ADAPTATION_PAUSED));
+    /// assert_eq!(reg.excitation_counts(), Some((5, 5, 0)));
+    /// assert_eq!(reg.estimator().updates(), 0);
+    /// # Ok::<(), Box<dyn std::error::Error>>(())
+    /// ```
+    pub fn excitation_counts(&self) -> Option<(u64, u64, u64)> {
+        self.supervision.excitation_counts()
+    }
+
+    /// The excitation monitor's last measure (a lower bound on the inverse
+    /// condition number of the windowed information matrix of `φ`), if a
+    /// policy was set.
+    ///
+    /// # Examples
+    ///
+    /// ```
+    /// use selftune_control::{Gmv, SelfTuningRegulator};
+    /// use selftune_core::ArxOrders;
+    /// # use selftune_control::doc_fixture::*;
+    ///
+    /// let orders = ArxOrders::new(1, 1, 1)?;
+    /// let reg = SelfTuningRegulator::builder(orders, KnownModel::new(&[-0.9, 0.5])?, Gmv::minimum_variance())
+    ///     .build()?;
+    /// assert_eq!(reg.excitation_measure(), None);
+    /// # Ok::<(), Box<dyn std::error::Error>>(())
+    /// ```
+    pub fn excitation_measure(&self) -> Option<T> {
+        self.supervision.excitation_measure()
+    }
+
     /// The model check of new estimates, if one was configured.
     ///
     /// # Examples
@@ -824,7 +882,14 @@ where
     #[inline]
     fn update_estimator(&mut self, ym: T) {
         let signals = &mut self.signals;
-        if self.status.adaptation && signals.complete() {
+        let paused = self.supervision.watch_excitation(
+            &self.settings.variables,
+            &signals.history,
+            signals.complete(),
+            self.status.adaptation,
+            &mut self.status.health,
+        );
+        if self.status.adaptation && !paused && signals.complete() {
             let vars = &self.settings.variables;
             vars.regressor(&signals.history, &mut signals.phi);
             let target = vars.estimator_target(ym, signals.history.output_lag(0));
@@ -999,7 +1064,7 @@ where
         } else if verdict == Verdict::NoModel {
             self.input.last_applied
         } else {
-            self.design_input(reference)
+            self.design_input(reference) + self.supervision.dither(&mut self.status.health)
         };
         Ok(self.limit(command))
     }

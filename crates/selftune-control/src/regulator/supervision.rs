@@ -20,17 +20,29 @@
 //!   the distance `‖θ̂ − θ̂_checked‖²` (`n` multiply–adds and one comparison),
 //!   plus a copy of the last good model while one is in force.
 //!
-//! Both counts are of samples: [`model_rejections`](ModelSupervision::model_rejections)
+//! - with an [`ExcitationPolicy`] ([`excitation`](super::SelfTuningRegulatorBuilder::excitation))
+//!   stage 2 feeds `φ_t` to an [`ExcitationMonitor`] (also while the
+//!   estimator is not updated), the health says when the data excite the
+//!   model poorly ([`Health::POORLY_EXCITED`]), the update is skipped while
+//!   they do with [`OnPoorExcitation::Pause`] ([`Health::ADAPTATION_PAUSED`]),
+//!   and a configured dither of `±amplitude` is added to the design's command
+//!   meanwhile ([`Health::PROBING`]). Without a policy stage 2 costs one
+//!   branch.
+//!
+//! Both model counts are of samples: [`model_rejections`](Supervision::model_rejections)
 //! the samples on which the design did not get the estimate (or got nothing),
-//! [`noise_rejections`](ModelSupervision::noise_rejections) the samples whose
+//! [`noise_rejections`](Supervision::noise_rejections) the samples whose
 //! `Ĉ` was replaced.
 
 use alloc::vec;
 use alloc::vec::Vec;
-use selftune_core::{ArxOrders, Health, Scalar};
+use selftune_core::{ArxOrders, ArxRegressor, Health, Scalar};
 
 use super::noise::NoiseModelCheck;
-use crate::supervisor::ModelCheck;
+use super::options::Prbs;
+use super::variables::ModelVariables;
+use crate::supervisor::{ExcitationMonitor, ExcitationPolicy, ModelCheck, OnPoorExcitation};
+use crate::ControlConfigError;
 
 /// What the design gets this sample.
 #[derive(Debug, Clone, Copy, PartialEq, Eq)]
@@ -58,9 +70,25 @@ impl Verdict {
     }
 }
 
-/// The regulator's model supervision (see the [module](self)).
+/// The excitation part: the monitor on `φ`, the policy, the dither.
 #[derive(Debug, Clone)]
-pub(crate) struct ModelSupervision<T> {
+struct ExcitationWatch<T> {
+    policy: ExcitationPolicy<T>,
+    monitor: ExcitationMonitor<T>,
+    /// `φ_t` for the monitor (also while the estimator is not updated).
+    phi: Vec<T>,
+    poor: bool,
+    prbs: Prbs,
+    poor_samples: u64,
+    paused_samples: u64,
+    probing_samples: u64,
+}
+
+/// The regulator's supervision (see the [module](self)).
+#[derive(Debug, Clone)]
+pub(crate) struct Supervision<T> {
+    /// The excitation monitor, if configured.
+    excitation: Option<ExcitationWatch<T>>,
     /// The configured check; `None`: only `Ĉ`, every sample.
     check: Option<ModelCheck<T>>,
     /// The last stable `Ĉ` and its count.
@@ -81,12 +109,36 @@ pub(crate) struct ModelSupervision<T> {
     rejections: u64,
 }
 
-impl<T: Scalar> ModelSupervision<T> {
-    /// The supervision of a design model of `orders` (the design's orders).
-    pub(crate) fn new(orders: ArxOrders, check: Option<ModelCheck<T>>) -> Self {
+impl<T: Scalar> Supervision<T> {
+    /// The supervision of a design model of `orders` (the design's orders)
+    /// and an estimator with `n_regressors` regressors.
+    ///
+    /// # Errors
+    ///
+    /// The excitation policy's [`monitor`](ExcitationPolicy::monitor) error.
+    pub(crate) fn new(
+        orders: ArxOrders,
+        n_regressors: usize,
+        check: Option<ModelCheck<T>>,
+        excitation: Option<ExcitationPolicy<T>>,
+    ) -> Result<Self, ControlConfigError> {
         let n = orders.n_parameters();
         let len = (orders.na() + 1).max(orders.nb());
-        Self {
+        let excitation = match excitation {
+            Some(policy) => Some(ExcitationWatch {
+                monitor: policy.monitor(n_regressors)?,
+                policy,
+                phi: vec![T::zero(); n_regressors],
+                poor: false,
+                prbs: Prbs::new(1),
+                poor_samples: 0,
+                paused_samples: 0,
+                probing_samples: 0,
+            }),
+            None => None,
+        };
+        Ok(Self {
+            excitation,
             check,
             noise: NoiseModelCheck::new(orders.nc()),
             checked: vec![T::nan(); n],
@@ -96,7 +148,73 @@ impl<T: Scalar> ModelSupervision<T> {
             closed_loop: vec![T::zero(); len],
             scratch: vec![T::zero(); len.max(orders.nc() + 1)],
             rejections: 0,
+        })
+    }
+
+    /// Stage 2's hook: with an excitation policy, `φ_t` (when the history is
+    /// `complete`) enters the monitor, and the health says whether the data
+    /// excite the model; whether the estimator's update is to be skipped
+    /// ([`OnPoorExcitation::Pause`] while poor, counted when `adapting`).
+    /// Without a policy: `false`, nothing else.
+    #[inline]
+    pub(crate) fn watch_excitation(
+        &mut self,
+        vars: &ModelVariables<T>,
+        history: &ArxRegressor<T, Vec<T>>,
+        complete: bool,
+        adapting: bool,
+        health: &mut Health,
+    ) -> bool {
+        let Some(w) = &mut self.excitation else {
+            return false;
+        };
+        if complete {
+            vars.regressor(history, &mut w.phi);
+            w.poor = w.monitor.update(&w.phi);
         }
+        if !w.poor {
+            return false;
+        }
+        health.insert(Health::POORLY_EXCITED);
+        w.poor_samples += 1;
+        let pause = w.policy.action() == OnPoorExcitation::Pause;
+        if pause && adapting {
+            health.insert(Health::ADAPTATION_PAUSED);
+            w.paused_samples += 1;
+        }
+        pause
+    }
+
+    /// Stage 4's hook: the probing dither to add to the design's command
+    /// (0 unless a dither is configured and excitation is poor).
+    #[inline]
+    pub(crate) fn dither(&mut self, health: &mut Health) -> T {
+        let Some(w) = &mut self.excitation else {
+            return T::zero();
+        };
+        let a = w.policy.dither_amplitude();
+        if !w.poor || a == T::zero() {
+            return T::zero();
+        }
+        health.insert(Health::PROBING);
+        w.probing_samples += 1;
+        if w.prbs.next(w.policy.dither_hold()) {
+            a
+        } else {
+            -a
+        }
+    }
+
+    /// The excitation counts: samples poorly excited, paused, probing.
+    pub(crate) fn excitation_counts(&self) -> Option<(u64, u64, u64)> {
+        self.excitation
+            .as_ref()
+            .map(|w| (w.poor_samples, w.paused_samples, w.probing_samples))
+    }
+
+    /// The monitor's last measure.
+    pub(crate) fn excitation_measure(&self) -> Option<T> {
+        self.excitation.as_ref().map(|w| w.monitor.measure())
     }
 
     /// The configured check.
@@ -214,8 +332,13 @@ impl<T: Scalar> ModelSupervision<T> {
         self.noise.rejections()
     }
 
-    /// Forgets every model (back to construction).
+    /// Forgets every model and the excitation data (back to construction).
     pub(crate) fn reset(&mut self) {
+        if let Some(w) = &mut self.excitation {
+            w.monitor.reset();
+            w.poor = false;
+            w.prbs.reset();
+        }
         self.noise.reset();
         self.checked.fill(T::nan());
         self.have_good = false;
@@ -235,6 +358,11 @@ impl<T: Scalar> ModelSupervision<T> {
             self.noise.reset();
         }
         self.rejections = 0;
+        if let Some(w) = &mut self.excitation {
+            w.poor_samples = 0;
+            w.paused_samples = 0;
+            w.probing_samples = 0;
+        }
     }
 }
 
@@ -243,7 +371,7 @@ mod tests {
     use selftune_core::{ArxOrders, Controller, Health};
 
     use crate::analysis::closed_loop_radius;
-    use crate::supervisor::ModelCheck;
+    use crate::supervisor::{ExcitationPolicy, ModelCheck, OnPoorExcitation};
     use crate::{Gmv, KnownModel, SelfTuningRegulator, UStar};
 
     type Reg = SelfTuningRegulator<KnownModel, Gmv>;
@@ -433,5 +561,128 @@ mod tests {
             assert_eq!(reg.noise_model_rejections(), k);
         }
         assert_eq!(reg.model_rejections(), 0);
+    }
+
+    /// The closed loop `y_{t+1} = 1.5 y_t − 0.7 y_{t−1} + 0.5 u_t + 0.3 u_{t−1}`
+    /// under MV with the true model (fixed), a reference held constant
+    /// (samples 0–599) then a ±1 PRBS held 3 samples (600–1199); the
+    /// policy's monitor (window 200, every sample, threshold 1e-8: the
+    /// thresholds of the monitor's own test). Returns per sample
+    /// (poorly excited, paused, estimator updates so far, command, design's command).
+    fn excitation_run(policy: ExcitationPolicy) -> Vec<(bool, bool, u64, f64)> {
+        let o = ArxOrders::new(2, 2, 1).unwrap();
+        let theta = [-1.5, 0.7, 0.5, 0.3];
+        let mut reg = SelfTuningRegulator::builder(
+            o,
+            KnownModel::new(&theta).unwrap(),
+            Gmv::minimum_variance(),
+        )
+        .initial_output(0.0)
+        .excitation(policy)
+        .build()
+        .unwrap();
+        let (mut y, mut y1, mut u1) = (0.0, 0.0, 0.0);
+        let mut lfsr = 0b1_0110_1101_u16;
+        let mut out = Vec::new();
+        for t in 0..1200 {
+            let w = if t < 600 {
+                1.0
+            } else {
+                if t % 3 == 0 {
+                    let bit = ((lfsr >> 8) ^ (lfsr >> 4)) & 1;
+                    lfsr = (lfsr << 1 | bit) & 0x1ff;
+                }
+                if lfsr & 1 == 1 {
+                    2.0
+                } else {
+                    0.0
+                }
+            };
+            let u = reg.control(w, y).unwrap();
+            reg.applied(u);
+            let h = reg.health();
+            out.push((
+                h.contains(Health::POORLY_EXCITED),
+                h.contains(Health::ADAPTATION_PAUSED),
+                reg.estimator().updates(),
+                u,
+            ));
+            let next = 1.5 * y - 0.7 * y1 + 0.5 * u + 0.3 * u1;
+            (y1, y, u1) = (y, next, u);
+        }
+        out
+    }
+
+    /// A constant set point (the loop at rest: the same φ every sample) is
+    /// flagged; the PRBS clears the flag. Paused, the estimator is not
+    /// updated while the flag stands and is again after; with `Continue` it
+    /// is updated every sample.
+    #[test]
+    fn poor_excitation_is_flagged_and_pauses_adaptation_when_asked() {
+        let pause = excitation_run(
+            ExcitationPolicy::new()
+                .every(1)
+                .on_poor(OnPoorExcitation::Pause),
+        );
+        assert!(pause[550].0, "a constant set point excites nothing");
+        assert!(!pause[1199].0, "the PRBS excites the model");
+        let cleared = (600..1200).find(|&t| !pause[t].0).unwrap();
+        for t in 1..1200 {
+            let (poor, paused, updates, _) = pause[t];
+            assert_eq!(paused, poor, "sample {t}");
+            let grew = updates - pause[t - 1].2;
+            assert_eq!(grew, u64::from(!paused), "sample {t}");
+        }
+        assert!(cleared < 900, "cleared at {cleared}");
+        let go_on = excitation_run(ExcitationPolicy::new().every(1));
+        assert_eq!(go_on[1199].2, 1200, "Continue updates every sample");
+        assert!(go_on[550].0 && !go_on[550].1);
+        // the flag does not depend on the action (the loop is the same: the model is fixed)
+        assert!((0..1200).all(|t| go_on[t].0 == pause[t].0));
+    }
+
+    /// The dither adds ±amplitude to the command only while excitation is
+    /// poor: against a twin without a policy fed the same signals (so its
+    /// law sees the same histories), the difference is ±0.25 on exactly
+    /// the samples flagged [`Health::PROBING`], and 0 on the others.
+    #[test]
+    fn the_dither_acts_only_while_excitation_is_poor() {
+        let o = ArxOrders::new(1, 1, 1).unwrap();
+        let build = |policy: Option<ExcitationPolicy>| {
+            let b = SelfTuningRegulator::builder(
+                o,
+                KnownModel::new(&[-0.9, 0.5]).unwrap(),
+                Gmv::minimum_variance(),
+            )
+            .initial_output(0.0);
+            match policy {
+                Some(p) => b.excitation(p),
+                None => b,
+            }
+            .build()
+            .unwrap()
+        };
+        let mut reg = build(Some(ExcitationPolicy::new().every(1).dither(0.25, 2)));
+        let mut twin = build(None);
+        let (mut y, mut probing, mut quiet) = (0.0, 0, 0);
+        for t in 0..2000 {
+            let u = reg.control(0.0, y).unwrap();
+            let plain = twin.control(0.0, y).unwrap();
+            reg.applied(u);
+            twin.applied(u);
+            let h = reg.health();
+            let d = u - plain;
+            if h.contains(Health::PROBING) {
+                assert!(h.contains(Health::POORLY_EXCITED), "sample {t}");
+                assert!((d.abs() - 0.25).abs() < 1e-12, "sample {t}: {d}");
+                probing += 1;
+            } else {
+                assert!(d.abs() < 1e-12, "sample {t}: {d}");
+                quiet += 1;
+            }
+            y = 0.9 * y + 0.5 * u;
+        }
+        assert!(probing > 0 && quiet > 0, "{probing} probing, {quiet} quiet");
+        assert_eq!(reg.excitation_counts().unwrap().2, probing);
     }
 }

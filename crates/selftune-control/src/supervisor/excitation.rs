@@ -104,7 +104,7 @@ pub fn excitation_measure<T: Scalar>(info: &[T], n: usize, scratch: &mut [T]) ->
 /// # Ok::<(), selftune_control::ControlConfigError>(())
 /// ```
 #[derive(Debug, Clone)]
-pub struct ExcitationMonitor<T: Scalar = f64> {
+pub struct ExcitationMonitor<T = f64> {
     n: usize,
     forgetting: T,
     threshold: T,
@@ -207,6 +207,153 @@ impl<T: Scalar> ExcitationMonitor<T> {
         self.info.iter_mut().for_each(|v| *v = T::zero());
         self.count = 0;
         self.measure = T::zero();
+    }
+}
+
+/// What a self-tuning regulator does while its [`ExcitationMonitor`] finds
+/// the data poorly exciting.
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Default)]
+#[non_exhaustive]
+pub enum OnPoorExcitation {
+    /// Keep adapting (only the health says so). The default: the paper's
+    /// loops adapt throughout, and an estimator with a guard (the RLS
+    /// excitation-dependent forgetting) bounds its own covariance.
+    #[default]
+    Continue,
+    /// Skip the estimator's update while excitation is poor (the estimate
+    /// and its covariance are kept: no covariance wind-up under forgetting).
+    Pause,
+}
+
+/// The regulator's excitation supervision: an [`ExcitationMonitor`] on the
+/// estimator's regressor, what to do while it is poor, and an optional
+/// probing dither. Set with
+/// [`SelfTuningRegulatorBuilder::excitation`](crate::SelfTuningRegulatorBuilder::excitation);
+/// validated when the regulator is built.
+///
+/// Defaults: a 200-sample window, poor below `1e-8`, evaluated every 10
+/// samples, [`OnPoorExcitation::Continue`], no dither.
+///
+/// # Examples
+///
+/// ```
+/// use selftune_control::supervisor::{ExcitationPolicy, OnPoorExcitation};
+///
+/// let p = ExcitationPolicy::new()
+///     .on_poor(OnPoorExcitation::Pause)
+///     .dither(0.5, 3);
+/// assert_eq!(p.dither_amplitude(), 0.5);
+/// assert_eq!(p.window_samples(), 200);
+/// ```
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct ExcitationPolicy<T = f64> {
+    window: usize,
+    threshold: T,
+    every: usize,
+    on_poor: OnPoorExcitation,
+    dither: T,
+    dither_hold: u32,
+}
+
+impl<T: Scalar> Default for ExcitationPolicy<T> {
+    fn default() -> Self {
+        Self::new()
+    }
+}
+
+impl<T: Scalar> ExcitationPolicy<T> {
+    /// The defaults (see the type).
+    pub fn new() -> Self {
+        Self {
+            window: 200,
+            threshold: T::from(1e-8).unwrap_or_else(T::zero),
+            every: 10,
+            on_poor: OnPoorExcitation::Continue,
+            dither: T::zero(),
+            dither_hold: 1,
+        }
+    }
+
+    /// The monitor's window (samples; at least 2).
+    #[must_use]
+    pub fn window(mut self, samples: usize) -> Self {
+        self.window = samples;
+        self
+    }
+
+    /// Poor below this [`excitation_measure`] (in `[0, 1]`).
+    #[must_use]
+    pub fn threshold(mut self, threshold: T) -> Self {
+        self.threshold = threshold;
+        self
+    }
+
+    /// The measure is re-evaluated every `samples` samples (at least 1).
+    #[must_use]
+    pub fn every(mut self, samples: usize) -> Self {
+        self.every = samples;
+        self
+    }
+
+    /// What to do while excitation is poor.
+    #[must_use]
+    pub fn on_poor(mut self, action: OnPoorExcitation) -> Self {
+        self.on_poor = action;
+        self
+    }
+
+    /// While excitation is poor, add `±amplitude` (input units, a PRBS that
+    /// holds each level `hold` samples) to the command, before the actuator
+    /// limits (0: no dither, the default).
+    #[must_use]
+    pub fn dither(mut self, amplitude: T, hold: u32) -> Self {
+        self.dither = amplitude;
+        self.dither_hold = hold;
+        self
+    }
+
+    /// The window, samples.
+    pub fn window_samples(&self) -> usize {
+        self.window
+    }
+
+    /// The dither's amplitude (0: none).
+    pub fn dither_amplitude(&self) -> T {
+        self.dither
+    }
+
+    /// What to do while excitation is poor.
+    pub fn action(&self) -> OnPoorExcitation {
+        self.on_poor
+    }
+
+    /// The monitor of `n` regressors.
+    ///
+    /// # Errors
+    ///
+    /// [`ControlConfigError::OutOfRange`] as [`ExcitationMonitor::new`], or
+    /// for a dither amplitude that is negative or not finite, or a hold of 0.
+    pub fn monitor(&self, n: usize) -> Result<ExcitationMonitor<T>, ControlConfigError> {
+        if !(self.dither >= T::zero() && self.dither.is_finite()) {
+            return Err(ControlConfigError::OutOfRange {
+                field: "dither",
+                range: "[0, ∞)",
+                value: self.dither.to_f64().unwrap_or(f64::NAN),
+            });
+        }
+        if self.dither_hold == 0 {
+            return Err(ControlConfigError::OutOfRange {
+                field: "dither_hold",
+                range: "[1, ∞)",
+                value: 0.0,
+            });
+        }
+        ExcitationMonitor::new(n, self.window, self.threshold, self.every)
+    }
+
+    /// The dither's hold, samples.
+    pub fn dither_hold(&self) -> u32 {
+        self.dither_hold
     }
 }
 

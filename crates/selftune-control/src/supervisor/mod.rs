@@ -25,7 +25,7 @@ mod excitation;
 mod jury;
 mod supervised;
 
-pub use excitation::{excitation_measure, ExcitationMonitor};
+pub use excitation::{excitation_measure, ExcitationMonitor, ExcitationPolicy, OnPoorExcitation};
 pub use supervised::{Supervised, SupervisorConfig, SupervisorCounts, SupervisorState};
 
 use selftune_core::poly::{is_schur_stable, is_schur_stable_in};
