@@ -97,6 +97,8 @@ crate::flags::flag_set! {
         POORLY_EXCITED = 10,
         /// A probing dither is added to the command (poor excitation).
         PROBING = 11,
+        /// A supervisor's backup controller acts instead of the adaptive law.
+        BACKUP = 12,
     }
 }
 

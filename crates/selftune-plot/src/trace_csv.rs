@@ -41,8 +41,9 @@ fn cell(v: f64) -> String {
     }
 }
 
-/// The trace's CSV header: `time,reference,output,input,<plant outputs>,<parameters>,trace_p`
-/// (the parameter columns and `trace_p` only when the trace has parameters).
+/// The trace's CSV header: `time,reference,output,input,<plant outputs>,<parameters>,trace_p,supervisor`
+/// (the parameter columns and `trace_p` only when the trace has parameters, `supervisor`
+/// — [`selftune_sim::supervisor_state`] — only for a [supervised](selftune_sim::Trace::supervised) run).
 ///
 /// # Examples
 ///
@@ -59,6 +60,9 @@ pub fn trace_header(trace: &Trace) -> Vec<String> {
     if !trace.parameter_names.is_empty() {
         h.extend(trace.parameter_names.iter().cloned());
         h.push("trace_p".into());
+    }
+    if trace.supervised {
+        h.push("supervisor".into());
     }
     h
 }
@@ -83,6 +87,9 @@ pub fn write_trace<W: Write>(out: W, trace: &Trace) -> Result<(), TraceCsvError>
         if !trace.parameter_names.is_empty() {
             row.extend(trace.estimates.iter().map(|c| cell(c[k])));
             row.push(trace.trace_p[k].map_or_else(String::new, cell));
+        }
+        if trace.supervised {
+            row.push(selftune_sim::supervisor_state(trace.health[k]).into());
         }
         w.write_record(&row)?;
     }

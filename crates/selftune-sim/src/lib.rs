@@ -61,7 +61,7 @@ pub use metrics::{LoopMetrics, MetricsConfig};
 #[doc(inline)]
 pub use noise::{NoiseEntry, NoiseSource, NoiseSpec, Prbs, PrbsSpec};
 #[doc(inline)]
-pub use record::{Observer, Record, SimResult, Termination, Trace};
+pub use record::{supervisor_state, Observer, Record, SimResult, Termination, Trace};
 #[doc(inline)]
 pub use runner::{Law, OpenLoop, Simulation};
 

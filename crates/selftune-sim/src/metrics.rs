@@ -454,6 +454,72 @@ pub struct LoopMetrics {
     /// health column; [`of_run`](Self::of_run) takes the runner's count (which
     /// knows an open-loop run: `None`).
     pub fallback_share: Option<f64>,
+    /// What the supervisor decided, for a [supervised](Trace::supervised)
+    /// run only (absent from `metrics.json` otherwise).
+    #[cfg_attr(feature = "serde", serde(skip_serializing_if = "Option::is_none"))]
+    pub supervisor: Option<SupervisorSummary>,
+}
+
+/// The supervisor's decisions over a run, counted from the trace's health
+/// (`supervisor` in `metrics.json`).
+///
+/// # Examples
+///
+/// ```
+/// use selftune_core::Health;
+/// use selftune_sim::metrics::SupervisorSummary;
+///
+/// let b = Health::BACKUP | Health::FALLBACK;
+/// let h = [Health::NONE, b, b, Health::MODEL_REJECTED, Health::ADAPTATION_PAUSED];
+/// let s = SupervisorSummary::from_health(&h, 0.01);
+/// assert_eq!((s.switches, s.backup_samples, s.models_rejected, s.adaptation_paused), (2, 2, 1, 1));
+/// assert!((s.backup_time - 0.02).abs() < 1e-15);
+/// ```
+#[derive(Debug, Clone, Copy, PartialEq, Default)]
+#[cfg_attr(feature = "serde", derive(serde::Serialize))]
+#[non_exhaustive]
+pub struct SupervisorSummary {
+    /// Switches between the adaptive law and the backup (both directions).
+    pub switches: u64,
+    /// Samples with the backup acting ([`Health::BACKUP`]).
+    pub backup_samples: u64,
+    /// The time in the backup, s.
+    pub backup_time: f64,
+    /// Samples on which the design did not get the estimate: it failed the
+    /// model check ([`Health::MODEL_REJECTED`]).
+    pub models_rejected: u64,
+    /// Samples with adaptation paused ([`Health::ADAPTATION_PAUSED`]).
+    pub adaptation_paused: u64,
+    /// Samples the excitation monitor found poor ([`Health::POORLY_EXCITED`]).
+    pub poorly_excited: u64,
+    /// Samples with the probing dither on ([`Health::PROBING`]).
+    pub probing: u64,
+}
+
+impl SupervisorSummary {
+    /// Counts a run's health column (sample time `sample_time`, s); the run
+    /// starts on the adaptive law.
+    pub fn from_health(health: &[Health], sample_time: f64) -> Self {
+        let mut s = Self::default();
+        let mut previous = false;
+        // a supervised loop starts on the adaptive law: a backup at the
+        // first sample is a switch
+        for h in health {
+            let backup = h.contains(Health::BACKUP);
+            if backup != previous {
+                s.switches += 1;
+            }
+            previous = backup;
+            let count = |flag: Health| u64::from(h.contains(flag));
+            s.backup_samples += u64::from(backup);
+            s.models_rejected += count(Health::MODEL_REJECTED);
+            s.adaptation_paused += count(Health::ADAPTATION_PAUSED);
+            s.poorly_excited += count(Health::POORLY_EXCITED);
+            s.probing += count(Health::PROBING);
+        }
+        s.backup_time = s.backup_samples as f64 * sample_time;
+        s
+    }
 }
 
 impl LoopMetrics {
@@ -534,6 +600,13 @@ impl LoopMetrics {
             input_total_variation: total_variation(t, &trace.input, from),
             max_trace_p,
             fallback_share: fallback.share(),
+            supervisor: trace.supervised.then(|| {
+                let ts = match t[..] {
+                    [t0, t1, ..] => t1 - t0,
+                    _ => 0.0,
+                };
+                SupervisorSummary::from_health(&trace.health, ts)
+            }),
         }
     }
 }

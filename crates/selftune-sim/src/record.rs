@@ -162,6 +162,47 @@ pub struct Trace {
     pub health: Vec<Health>,
     /// The estimator's flags.
     pub estimator_flags: Vec<EstimatorFlags>,
+    /// Whether the run had a supervisor (`[supervisor]`): its decisions are
+    /// in [`health`](Self::health), the CSV has a `supervisor` column
+    /// ([`supervisor_state`]) and the metrics a
+    /// [`SupervisorSummary`](crate::metrics::SupervisorSummary).
+    pub supervised: bool,
+}
+
+/// The supervisor's state in a sample, from the health: one word, the
+/// first that applies of `backup` ([`Health::BACKUP`]: the backup controller
+/// acts), `no-model` (the adaptive law holds: no model passed its check yet),
+/// `last-good` ([`Health::MODEL_REJECTED`]: the design uses the last good
+/// model), `paused` ([`Health::ADAPTATION_PAUSED`]), `probing`
+/// ([`Health::PROBING`]), `poorly-excited` ([`Health::POORLY_EXCITED`]),
+/// else `adaptive`.
+///
+/// # Examples
+///
+/// ```
+/// use selftune_core::Health;
+/// use selftune_sim::supervisor_state;
+///
+/// assert_eq!(supervisor_state(Health::NONE), "adaptive");
+/// assert_eq!(supervisor_state(Health::BACKUP | Health::FALLBACK | Health::MODEL_REJECTED), "backup");
+/// assert_eq!(supervisor_state(Health::MODEL_REJECTED | Health::ADAPTATION_PAUSED), "last-good");
+/// ```
+pub fn supervisor_state(health: Health) -> &'static str {
+    if health.contains(Health::BACKUP) {
+        "backup"
+    } else if health.contains(Health::MODEL_REJECTED | Health::FALLBACK) {
+        "no-model"
+    } else if health.contains(Health::MODEL_REJECTED) {
+        "last-good"
+    } else if health.contains(Health::ADAPTATION_PAUSED) {
+        "paused"
+    } else if health.contains(Health::PROBING) {
+        "probing"
+    } else if health.contains(Health::POORLY_EXCITED) {
+        "poorly-excited"
+    } else {
+        "adaptive"
+    }
 }
 
 impl Trace {
@@ -185,6 +226,7 @@ impl Trace {
             trace_p: Vec::with_capacity(n),
             health: Vec::with_capacity(n),
             estimator_flags: Vec::with_capacity(n),
+            supervised: false,
         }
     }
 

@@ -36,11 +36,13 @@
 
 use alloc::vec;
 use alloc::vec::Vec;
-use selftune_core::{ArxOrders, ArxRegressor, Health, Scalar};
+use selftune_core::{ArxOrders, ArxRegressor, Estimator, Health, Scalar};
 
 use super::noise::NoiseModelCheck;
 use super::options::Prbs;
 use super::variables::ModelVariables;
+use super::SelfTuningRegulator;
+use crate::design::Design;
 use crate::supervisor::{ExcitationMonitor, ExcitationPolicy, ModelCheck, OnPoorExcitation};
 use crate::ControlConfigError;
 
@@ -363,6 +365,162 @@ impl<T: Scalar> Supervision<T> {
             w.paused_samples = 0;
             w.probing_samples = 0;
         }
+    }
+}
+
+impl<E, D, T> SelfTuningRegulator<E, D, T>
+where
+    T: Scalar,
+    E: Estimator<T>,
+    D: Design<T>,
+{
+    /// How many samples the design did not get the estimate because it failed
+    /// the [`ModelCheck`](crate::supervisor::ModelCheck) (see
+    /// [`model_check`](SelfTuningRegulatorBuilder::model_check)): it used the
+    /// last good model, or, before any model passed, the input was held. Such
+    /// a sample's health has [`Health::MODEL_REJECTED`]. Always 0 without a check.
+    ///
+    /// # Examples
+    ///
+    /// A wrong-signed `b̂₀` is refused; the prior passed, so the design keeps it:
+    ///
+    /// ```
+    /// use selftune_control::supervisor::ModelCheck;
+    /// use selftune_control::{Gmv, SelfTuningRegulator};
+    /// use selftune_core::{ArxOrders, Controller, Health};
+    /// # use selftune_control::doc_fixture::*;
+    ///
+    /// let orders = ArxOrders::new(1, 1, 1)?;
+    /// let mut reg = SelfTuningRegulator::builder(orders, KnownModel::new(&[-0.9, 0.5])?, Gmv::minimum_variance())
+    ///     .model_check(ModelCheck::new().b0_sign(1.0))
+    ///     .build()?;
+    /// assert_eq!(reg.control(1.0, 0.0)?, 2.0);
+    /// reg.estimator_mut().parameters_mut()[1] = -0.5;
+    /// assert_eq!(reg.control(1.0, 0.0)?, 2.0); // still u = w / 0.5
+    /// assert!(reg.health().contains(Health::MODEL_REJECTED));
+    /// assert_eq!(reg.model_rejections(), 1);
+    /// assert_eq!(reg.design_parameters(), &[-0.9, 0.5]);
+    /// # Ok::<(), Box<dyn std::error::Error>>(())
+    /// ```
+    pub fn model_rejections(&self) -> u64 {
+        self.supervision.model_rejections()
+    }
+
+    /// The excitation supervision's counts since the start or the last
+    /// reset, if a policy was set
+    /// ([`excitation`](SelfTuningRegulatorBuilder::excitation)): samples
+    /// poorly excited ([`Health::POORLY_EXCITED`]), with the update paused
+    /// ([`Health::ADAPTATION_PAUSED`]), and with the dither on
+    /// ([`Health::PROBING`]).
+    ///
+    /// # Examples
+    ///
+    /// A constant regressor never excites a first-order model (the measure
+    /// stays 0); paused, the estimator is not updated:
+    ///
+    /// ```
+    /// use selftune_control::supervisor::{ExcitationPolicy, OnPoorExcitation};
+    /// use selftune_control::{Gmv, SelfTuningRegulator};
+    /// use selftune_core::{ArxOrders, Controller, Health};
+    /// # use selftune_control::doc_fixture::*;
+    ///
+    /// let orders = ArxOrders::new(1, 1, 1)?;
+    /// let policy = ExcitationPolicy::new().every(1).on_poor(OnPoorExcitation::Pause);
+    /// let mut reg = SelfTuningRegulator::builder(orders, KnownModel::new(&[-0.9, 0.5])?, Gmv::minimum_variance())
+    ///     .initial_output(0.0)
+    ///     .excitation(policy)
+    ///     .build()?;
+    /// for _ in 0..5 {
+    ///     let u = reg.control(0.0, 0.0)?;
+    ///     reg.applied(u);
+    /// }
+    /// assert!(reg.health().contains(Health::POORLY_EXCITED | Health::ADAPTATION_PAUSED));
+    /// assert_eq!(reg.excitation_counts(), Some((5, 5, 0)));
+    /// assert_eq!(reg.estimator().updates(), 0);
+    /// # Ok::<(), Box<dyn std::error::Error>>(())
+    /// ```
+    pub fn excitation_counts(&self) -> Option<(u64, u64, u64)> {
+        self.supervision.excitation_counts()
+    }
+
+    /// The excitation monitor's last measure (a lower bound on the inverse
+    /// condition number of the windowed information matrix of `φ`), if a
+    /// policy was set.
+    ///
+    /// # Examples
+    ///
+    /// ```
+    /// use selftune_control::{Gmv, SelfTuningRegulator};
+    /// use selftune_core::ArxOrders;
+    /// # use selftune_control::doc_fixture::*;
+    ///
+    /// let orders = ArxOrders::new(1, 1, 1)?;
+    /// let reg = SelfTuningRegulator::builder(orders, KnownModel::new(&[-0.9, 0.5])?, Gmv::minimum_variance())
+    ///     .build()?;
+    /// assert_eq!(reg.excitation_measure(), None);
+    /// # Ok::<(), Box<dyn std::error::Error>>(())
+    /// ```
+    pub fn excitation_measure(&self) -> Option<T> {
+        self.supervision.excitation_measure()
+    }
+
+    /// The model check of new estimates, if one was configured.
+    ///
+    /// # Examples
+    ///
+    /// ```
+    /// use selftune_control::supervisor::ModelCheck;
+    /// use selftune_control::{Gmv, SelfTuningRegulator};
+    /// use selftune_core::ArxOrders;
+    /// # use selftune_control::doc_fixture::*;
+    ///
+    /// let orders = ArxOrders::new(1, 1, 1)?;
+    /// let reg = SelfTuningRegulator::builder(orders, KnownModel::new(&[-0.9, 0.5])?, Gmv::minimum_variance())
+    ///     .build()?;
+    /// assert!(reg.model_check().is_none());
+    /// # Ok::<(), Box<dyn std::error::Error>>(())
+    /// ```
+    pub fn model_check(&self) -> Option<&crate::supervisor::ModelCheck<T>> {
+        self.supervision.model_check()
+    }
+
+    /// Replaces the model check and the excitation policy, as if the
+    /// regulator had been built with them (`None`: none), and checks the
+    /// current model again (a model that fails becomes "no good model yet":
+    /// the input is held until one passes). The counts start again.
+    ///
+    /// # Errors
+    ///
+    /// The policy's [`monitor`](ExcitationPolicy::monitor) error; the
+    /// regulator is then unchanged.
+    ///
+    /// # Examples
+    ///
+    /// ```
+    /// use selftune_control::supervisor::ModelCheck;
+    /// use selftune_control::{Gmv, SelfTuningRegulator};
+    /// use selftune_core::{ArxOrders, Controller, Health};
+    /// # use selftune_control::doc_fixture::*;
+    ///
+    /// let orders = ArxOrders::new(1, 1, 1)?;
+    /// let mut reg = SelfTuningRegulator::builder(orders, KnownModel::new(&[-0.9, -0.5])?, Gmv::minimum_variance())
+    ///     .build()?;
+    /// reg.set_supervision(Some(ModelCheck::new().b0_sign(1.0)), None)?;
+    /// assert_eq!(reg.control(1.0, 0.0)?, 0.0); // no good model: the input is held
+    /// assert!(reg.health().contains(Health::MODEL_REJECTED));
+    /// # Ok::<(), Box<dyn std::error::Error>>(())
+    /// ```
+    pub fn set_supervision(
+        &mut self,
+        check: Option<ModelCheck<T>>,
+        excitation: Option<ExcitationPolicy<T>>,
+    ) -> Result<(), ControlConfigError> {
+        let s = &self.settings;
+        self.supervision =
+            Supervision::new(s.design_orders, s.orders.n_regressors(), check, excitation)?;
+        let _ = self.check_model();
+        self.supervision.reset_counts();
+        Ok(())
     }
 }
 

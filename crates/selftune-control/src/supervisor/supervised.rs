@@ -10,6 +10,15 @@ use selftune_core::{Controller, Diagnostics, Health};
 use super::{ModelCheck, ModelRejection};
 use crate::RegulatorError;
 
+/// The adaptive law's own supervision decisions, reported also while the
+/// backup acts.
+const ADAPTIVE_DECISIONS: [Health; 4] = [
+    Health::MODEL_REJECTED,
+    Health::ADAPTATION_PAUSED,
+    Health::POORLY_EXCITED,
+    Health::PROBING,
+];
+
 /// Which controller acts.
 #[derive(Debug, Clone, Copy, PartialEq, Eq, Default)]
 #[non_exhaustive]
@@ -28,8 +37,13 @@ pub struct SupervisorCounts {
     pub switches: u64,
     /// Samples with the backup acting.
     pub backup_samples: u64,
-    /// Candidate models the [`ModelCheck`] refused.
+    /// Candidate models the [`ModelCheck`] of
+    /// [`with_model_check`](Supervised::with_model_check) refused, plus the
+    /// samples on which the adaptive law reported
+    /// [`Health::MODEL_REJECTED`] (its own check: the last good model).
     pub models_rejected: u64,
+    /// Samples on which the adaptive law reported [`Health::ADAPTATION_PAUSED`].
+    pub adaptation_paused: u64,
     /// Alarms of the prediction-error CUSUM.
     pub residual_alarms: u64,
     /// Alarms of `|y − w|` outside the band for `band_time`.
@@ -352,6 +366,17 @@ impl<A: Controller, B: Controller> Supervised<A, B> {
         if !self.model_ok() {
             alarm = true;
         }
+        let h = self.adaptive.health();
+        if h.contains(Health::MODEL_REJECTED) {
+            self.counts.models_rejected += 1;
+            // no model has passed yet: the adaptive law only holds its input
+            if h.contains(Health::FALLBACK) {
+                alarm = true;
+            }
+        }
+        if h.contains(Health::ADAPTATION_PAUSED) {
+            self.counts.adaptation_paused += 1;
+        }
         alarm
     }
 }
@@ -412,8 +437,15 @@ impl<A: Controller, B: Controller> Controller for Supervised<A, B> {
         };
         if self.state == SupervisorState::Backup {
             self.counts.backup_samples += 1;
-            self.health.insert(Health::FALLBACK);
+            self.health.insert(Health::FALLBACK | Health::BACKUP);
             self.health.insert(self.backup.health());
+            // what the adaptive law decided meanwhile
+            let h = self.adaptive.health();
+            for d in ADAPTIVE_DECISIONS {
+                if h.contains(d) {
+                    self.health.insert(d);
+                }
+            }
         } else {
             self.health.insert(self.adaptive.health());
         }

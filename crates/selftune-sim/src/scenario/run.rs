@@ -343,10 +343,11 @@ impl Scenario {
     /// As [`identify`](Self::identify) and [`simulation`](Self::simulation).
     pub fn run(&self) -> Result<ScenarioRun, ScenarioError> {
         let identification = self.identify()?;
-        let result = self
+        let mut result = self
             .simulation(identification.as_ref())?
             .run()
             .map_err(|e| self.error_at("event", e.to_string()))?;
+        result.trace.supervised = self.supervisor.is_some();
         let metrics = LoopMetrics::of_run(&result, self.metrics_config());
         Ok(ScenarioRun {
             identification,

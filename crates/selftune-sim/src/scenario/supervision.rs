@@ -6,13 +6,24 @@
 //! backup_kp = 0.732     # the PI baseline of docs/paper.md
 //! backup_ti = 0.015     # s
 //! band = 2.0            # output unit
+//! # optional: the regulator's excitation supervision
+//! on_poor_excitation = "pause"   # or "continue"; absent: no excitation monitor
+//! excitation_window = 200        # samples
+//! excitation_threshold = 1e-8
+//! dither = 0.0                   # ±amplitude (input unit) while excitation is poor
+//! dither_hold = 1                # samples
 //! ```
+//!
+//! With `[supervisor]` the run's trace gets a `supervisor` column and
+//! `metrics.json` a `supervisor` object (see [`SupervisorSummary`](crate::SupervisorSummary)).
 
-use selftune_control::supervisor::{ModelCheck, Supervised, SupervisorConfig};
+use selftune_control::supervisor::{
+    ExcitationPolicy, ModelCheck, OnPoorExcitation, Supervised, SupervisorConfig,
+};
 use selftune_control::{Actuator, Pi};
 
 use super::controller::ScenarioController;
-use super::reader::TableReader;
+use super::reader::{choice, TableReader};
 use super::{Scenario, ScenarioError};
 
 /// `[supervisor]` (every time in s; defaults of
@@ -37,12 +48,36 @@ pub struct SupervisorSection {
     pub cusum_threshold: Option<f64>,
     /// `cusum_drift` (4).
     pub cusum_drift: Option<f64>,
-    /// `model_check` (true): for a GMV or MV law, check b̂₀ (the
-    /// `b0_sign`/`b0_min` of `[controller]`) and `B + ρA` (of `Â`, also in
-    /// an incremental model) inside `radius`.
+    /// `model_check` (true): the regulator checks each new estimate before
+    /// use (the last good model): b̂₀ (the `b0_sign`/`b0_min` of
+    /// `[controller]`) and, for a GMV or MV law, `B̂ + ρÂ` (of the design's
+    /// `Â`, also in an incremental model) inside `radius`.
     pub model_check: bool,
     /// `radius` (1).
     pub radius: Option<f64>,
+    /// `recheck` (1e-3): the movement of `θ̂` (2-norm) that triggers a new check.
+    pub recheck: Option<f64>,
+    /// `on_poor_excitation`: with a value, the regulator watches the
+    /// excitation of `φ` and pauses or continues adapting while it is poor.
+    pub on_poor_excitation: Option<PoorExcitationKind>,
+    /// `excitation_window` (200 samples).
+    pub excitation_window: Option<usize>,
+    /// `excitation_threshold` (1e-8).
+    pub excitation_threshold: Option<f64>,
+    /// `dither` (0): the probing dither's amplitude while excitation is poor.
+    pub dither: Option<f64>,
+    /// `dither_hold` (1 sample).
+    pub dither_hold: Option<usize>,
+}
+
+choice! {
+    /// `on_poor_excitation` of `[supervisor]`.
+    pub enum PoorExcitationKind {
+        /// `"continue"`: keep adapting (the health says so).
+        Continue = "continue",
+        /// `"pause"`: skip the estimator's update while excitation is poor.
+        Pause = "pause",
+    }
 }
 
 pub(crate) fn read_supervisor(
@@ -70,7 +105,27 @@ pub(crate) fn read_supervisor(
         cusum_drift: t.positive("cusum_drift")?,
         model_check: t.bool("model_check")?.unwrap_or(true),
         radius: t.positive("radius")?,
+        recheck: t.non_negative("recheck")?,
+        on_poor_excitation: t.choice("on_poor_excitation")?,
+        excitation_window: t.usize_in("excitation_window", 2, 1 << 20)?,
+        excitation_threshold: t.f64_where(
+            "excitation_threshold",
+            |v| (0.0..=1.0).contains(&v),
+            "must be in [0, 1]",
+        )?,
+        dither: t.non_negative("dither")?,
+        dither_hold: t.usize_in("dither_hold", 1, 1 << 20)?,
     };
+    let excitation_keys = s.excitation_window.is_some()
+        || s.excitation_threshold.is_some()
+        || s.dither.is_some()
+        || s.dither_hold.is_some();
+    if excitation_keys && s.on_poor_excitation.is_none() {
+        return Err(t.error_here(
+            "on_poor_excitation",
+            "is required with the excitation keys (\"pause\" or \"continue\")",
+        ));
+    }
     t.finish()?;
     Ok(s)
 }
@@ -86,7 +141,7 @@ impl Scenario {
         let Some(sup) = &self.supervisor else {
             return Ok(c);
         };
-        let ScenarioController::Regulator(reg) = c else {
+        let ScenarioController::Regulator(mut reg) = c else {
             return Err(self.error_at(
                 "supervisor",
                 "a supervisor needs an adaptive controller (gmv, mv or pole-placement)",
@@ -112,14 +167,7 @@ impl Scenario {
             cusum_drift: sup.cusum_drift.unwrap_or(d.cusum_drift),
             ..d
         };
-        let orders = reg.orders();
-        let mut s = Supervised::new(*reg, pi, config, u0).map_err(|e| err("band", e))?;
-        // For a pole-placement design `B + ρA` is not its closed loop: no model check.
-        let gmv = matches!(
-            self.controller.kind(),
-            super::ControllerKind::Gmv | super::ControllerKind::Mv
-        );
-        if sup.model_check && gmv {
+        let check = sup.model_check.then(|| {
             let r = self.controller.regulator();
             let mut check = ModelCheck::new().radius(sup.radius.unwrap_or(1.0));
             match r.and_then(|r| r.b0_sign) {
@@ -127,11 +175,31 @@ impl Scenario {
                 Some(super::B0SignKind::Negative) => check = check.b0_sign(-1.0),
                 _ => {}
             }
-            check = check.b0_min(r.and_then(|r| r.b0_min).unwrap_or(0.0));
-            // B + ρA of the GMV law (ρ = 0 for mv: B alone).
-            let rho = self.controller.control_penalty().unwrap_or(0.0);
-            s = s.with_model_check(check, orders.na(), orders.nb(), rho);
-        }
+            if let Some(moved) = sup.recheck {
+                check = check.recheck(moved);
+            }
+            check.b0_min(r.and_then(|r| r.b0_min).unwrap_or(0.0))
+        });
+        let excitation = sup.on_poor_excitation.map(|kind| {
+            let d = ExcitationPolicy::new();
+            let mut p = d.on_poor(match kind {
+                PoorExcitationKind::Continue => OnPoorExcitation::Continue,
+                PoorExcitationKind::Pause => OnPoorExcitation::Pause,
+            });
+            if let Some(w) = sup.excitation_window {
+                p = p.window(w);
+            }
+            if let Some(th) = sup.excitation_threshold {
+                p = p.threshold(th);
+            }
+            let hold = sup.dither_hold.unwrap_or(1).min(u32::MAX as usize) as u32;
+            p.dither(sup.dither.unwrap_or(0.0), hold)
+        });
+        // The regulator's own checks: a rejected model is replaced by the last
+        // good one (not an alarm); B̂ + ρÂ only for a law with a penalty (GMV, MV).
+        reg.set_supervision(check, excitation)
+            .map_err(|e| err("on_poor_excitation", e))?;
+        let s = Supervised::new(*reg, pi, config, u0).map_err(|e| err("band", e))?;
         Ok(ScenarioController::Supervised(Box::new(s)))
     }
 }
@@ -214,5 +282,87 @@ mod tests {
         assert_eq!(err.key, "supervisor", "{err}");
         let err = Scenario::from_toml(&format!("{pi}[supervisor]\nbackup_ti = 1.0\n")).unwrap_err();
         assert_eq!(err.key, "supervisor.backup_kp", "{err}");
+    }
+
+    /// The supervisor's decisions reach the trace and the metrics: with
+    /// `[supervisor]` the 2 s dropout's hand-over and hand-back are two
+    /// switches, counted from the health column as the trace shows them;
+    /// without it the metrics have no `supervisor` entry.
+    #[test]
+    fn the_supervisor_state_and_counts_are_recorded() {
+        let f = "[[fault]]\nkind = \"sensor-dropout\"\nfrom = 6.0\nuntil = 8.0\n";
+        let bare = recommended(f).run().unwrap();
+        assert!(!bare.result.trace.supervised);
+        assert_eq!(bare.metrics.supervisor, None);
+        let sup = recommended(&format!("{SUPERVISOR}{f}")).run().unwrap();
+        let t = &sup.result.trace;
+        assert!(t.supervised);
+        let m = sup.metrics.supervisor.unwrap();
+        let states: Vec<&str> = t
+            .health
+            .iter()
+            .map(|h| crate::supervisor_state(*h))
+            .collect();
+        let switches = states
+            .windows(2)
+            .filter(|p| (p[0] == "backup") != (p[1] == "backup"))
+            .count();
+        assert_eq!(m.switches, switches as u64);
+        assert_eq!(m.switches, 2, "to the backup and back");
+        let backup = states.iter().filter(|s| **s == "backup").count() as u64;
+        assert_eq!(m.backup_samples, backup);
+        assert!(backup > 0);
+        assert!((m.backup_time - backup as f64 * sup.result.sample_time).abs() < 1e-9);
+        assert_eq!(states[0], "adaptive");
+    }
+
+    /// A radius of 1e-3 for `B̂ + ρÂ` on the recommended loop: no estimate
+    /// passes the regulator's check (nor the prior), the adaptive law holds
+    /// its input and the watch hands over to the PI from the first sample; the
+    /// metrics count every sample as rejected.
+    #[test]
+    fn a_model_that_never_passes_hands_over_to_the_backup() {
+        let sup = recommended(&format!("{SUPERVISOR}radius = 1e-3\n"))
+            .run()
+            .unwrap();
+        let m = sup.metrics.supervisor.unwrap();
+        let n = sup.result.trace.len() as u64;
+        assert_eq!(m.models_rejected, n, "{m:?}");
+        assert_eq!(m.backup_samples, n, "{m:?}");
+        assert_eq!(m.switches, 1);
+        let t = &sup.result.trace;
+        assert!(t
+            .health
+            .iter()
+            .all(|h| crate::supervisor_state(*h) == "backup"));
+        // with the default radius the same loop never rejects a model
+        let ok = recommended(SUPERVISOR)
+            .run()
+            .unwrap()
+            .metrics
+            .supervisor
+            .unwrap();
+        assert_eq!((ok.models_rejected, ok.switches), (0, 0), "{ok:?}");
+    }
+
+    #[test]
+    fn the_excitation_keys_need_a_policy() {
+        let base = include_str!("../../../../examples/scenarios/table1_recommended_case3.toml");
+        let base = &base[..base.find("[[event]]").unwrap()];
+        let err = Scenario::from_toml(&format!("{base}{SUPERVISOR}dither = 1.0\n")).unwrap_err();
+        assert_eq!(err.key, "supervisor.on_poor_excitation", "{err}");
+        let err = Scenario::from_toml(&format!(
+            "{base}{SUPERVISOR}on_poor_excitation = \"stop\"\n"
+        ))
+        .unwrap_err();
+        assert_eq!(err.key, "supervisor.on_poor_excitation", "{err}");
+        let ok = Scenario::from_toml(&format!(
+            "{base}{SUPERVISOR}on_poor_excitation = \"pause\"\nexcitation_window = 100\ndither = 0.5\n"
+        ))
+        .unwrap();
+        let sup = ok.supervisor.as_ref().unwrap();
+        assert_eq!(sup.on_poor_excitation, Some(PoorExcitationKind::Pause));
+        assert_eq!((sup.excitation_window, sup.dither), (Some(100), Some(0.5)));
+        ok.run().unwrap();
     }
 }
