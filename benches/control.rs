@@ -749,6 +749,31 @@ fn bench_supervisor(c: &mut Criterion) {
         &ys,
         &dither,
     );
+    // The regulator's own model check (the last good model, stage 3's hook):
+    // `regulator_check_no_recheck` never re-checks after the first sample
+    // (threshold ∞: the distance test only), `regulator_check_full` checks
+    // `b̂₀` and `B̂ + ρÂ` (Schur–Cohn, degree 5) every sample; the
+    // excitation monitor (9 × 9 information matrix, measure every 10
+    // samples) in `regulator_excitation`.
+    {
+        use selftune::control::supervisor::ExcitationPolicy;
+        let checked = |recheck: f64| {
+            let mut reg = gmv_regulator(|g| g);
+            let check = ModelCheck::new().b0_sign(1.0).recheck(recheck);
+            reg.set_supervision(Some(check), None).unwrap();
+            reg
+        };
+        for (name, recheck) in [
+            ("regulator_check_no_recheck", f64::INFINITY),
+            ("regulator_check_full", 0.0),
+        ] {
+            bench_regulator(&mut g, name, checked(recheck), &ys, &dither);
+        }
+        let mut reg = gmv_regulator(|g| g);
+        reg.set_supervision(None, Some(ExcitationPolicy::new()))
+            .unwrap();
+        bench_regulator(&mut g, "regulator_excitation", reg, &ys, &dither);
+    }
     for (name, recheck) in [("no_recheck", f64::INFINITY), ("full_check", 0.0)] {
         let pi = Pi::builder(0.5, 0.2, 0.01)
             .bias(462.0)

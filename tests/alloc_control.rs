@@ -417,3 +417,117 @@ fn gmv_with_c_and_the_direct_self_tuner_do_not_allocate() {
     });
     assert_eq!(n, 0, "direct self-tuner allocated");
 }
+
+/// The regulator's own supervision: the model check on every sample (θ̂
+/// moves; threshold 0) with its last good model, the excitation monitor,
+/// the pause and the dither, allocate nothing per step.
+#[test]
+fn regulator_model_check_and_excitation_do_not_allocate() {
+    use selftune::control::supervisor::{ExcitationPolicy, ModelCheck, OnPoorExcitation};
+    let o = ArxOrders::new(4, 5, 1).unwrap();
+    for (label, radius) in [("passing", 1.0), ("rejecting", 0.05)] {
+        let est = Rls::builder(9)
+            .forgetting_factor(0.995)
+            .initial_parameters(&seed_theta())
+            .initial_covariance_scalar(1e2)
+            .build()
+            .unwrap();
+        let law = Gmv::builder()
+            .control_penalty(0.0725)
+            .u_star(UStar::Model)
+            .build()
+            .unwrap();
+        let policy = ExcitationPolicy::new()
+            .every(1)
+            .on_poor(OnPoorExcitation::Pause)
+            .dither(1.0, 2);
+        let mut reg = SelfTuningRegulator::builder(o, est, law)
+            .operating_point(OperatingPoint::new(400.0, 462.0).unwrap())
+            .actuator(dwig_actuator())
+            .model_check(ModelCheck::new().b0_sign(1.0).radius(radius).recheck(0.0))
+            .excitation(policy)
+            .initial_input(462.0)
+            .initial_output(400.0)
+            .build()
+            .unwrap();
+        for k in 0..20 {
+            let u = reg.control(400.0, measurement(k)).unwrap();
+            reg.applied(u);
+        }
+        let (n, _) = allocations_in(|| {
+            for k in 20..1020 {
+                let u = reg.control(400.0, measurement(k)).unwrap();
+                reg.applied(u);
+                let _ = reg.health();
+            }
+        });
+        assert_eq!(n, 0, "regulator step with supervision ({label}) allocated");
+        if radius < 1.0 {
+            assert!(reg.model_rejections() > 0, "the test must reject models");
+        }
+    }
+}
+
+/// Not a test: the workload for callgrind's instruction counts of the
+/// regulator step with and without the model check (benches/README.md,
+/// "Supervisor (stop 13)"). `SUPERVISION_MODE` = `bare`, `no_recheck`,
+/// `full` or `excitation`; 20 000 steps of the `Rls` + `Gmv` regulator at
+/// ARX(4,5,1). Run:
+/// `SUPERVISION_MODE=full valgrind --tool=callgrind <alloc_control test binary>
+/// --ignored --exact supervision_cost_workload --test-threads=1`.
+#[test]
+#[ignore = "a callgrind workload, not a test"]
+fn supervision_cost_workload() {
+    use selftune::control::supervisor::{ExcitationPolicy, ModelCheck};
+    let mode = std::env::var("SUPERVISION_MODE").unwrap_or_else(|_| "bare".into());
+    let o = ArxOrders::new(4, 5, 1).unwrap();
+    let est = Rls::builder(9)
+        .forgetting_factor(0.995)
+        .initial_parameters(&seed_theta())
+        .initial_covariance_scalar(1e2)
+        .build()
+        .unwrap();
+    let law = Gmv::builder()
+        .control_penalty(0.0725)
+        .u_star(UStar::Model)
+        .build()
+        .unwrap();
+    let mut b = SelfTuningRegulator::builder(o, est, law)
+        .operating_point(OperatingPoint::new(400.0, 462.0).unwrap())
+        .actuator(dwig_actuator())
+        .b0_projection(B0Projection::positive(1e-3).unwrap())
+        .initial_input(462.0)
+        .initial_output(400.0);
+    match mode.as_str() {
+        "bare" => {}
+        "no_recheck" => b = b.model_check(ModelCheck::new().b0_sign(1.0).recheck(f64::INFINITY)),
+        "full" => b = b.model_check(ModelCheck::new().b0_sign(1.0).recheck(0.0)),
+        "excitation" => b = b.excitation(ExcitationPolicy::new()),
+        other => panic!("unknown SUPERVISION_MODE {other}"),
+    }
+    let mut reg = b.build().unwrap();
+    // The plant: the seed's ARX(4,5,1) model in deviation variables around
+    // (400 V, 462 V) with a small equation error, so that θ̂ stays near a
+    // model whose B + ρA is stable (every check passes).
+    let theta = seed_theta();
+    let (mut y, mut v) = ([0.0f64; 4], [0.0f64; 5]);
+    let mut e = 0.3_f64;
+    for k in 0..20_000 {
+        let u = reg
+            .control(400.0, std::hint::black_box(400.0 + y[0]))
+            .unwrap();
+        // a ±2 V dither keeps the loop exciting (no covariance wind-up)
+        let u = u + if (k / 3) % 2 == 0 { 2.0 } else { -2.0 };
+        reg.applied(u);
+        v.rotate_right(1);
+        v[0] = u - 462.0;
+        e = (e * 3.7 * (1.0 - e)).clamp(0.01, 0.99);
+        let next = -theta[..4].iter().zip(&y).map(|(a, y)| a * y).sum::<f64>()
+            + theta[4..].iter().zip(&v).map(|(b, v)| b * v).sum::<f64>()
+            + 0.05 * (e - 0.5);
+        y.rotate_right(1);
+        y[0] = next;
+    }
+    assert!(y[0].is_finite());
+    assert_eq!(reg.model_rejections(), 0, "every model passes");
+}

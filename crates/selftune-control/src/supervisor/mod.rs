@@ -126,10 +126,12 @@ impl<T: Scalar> ModelCheck<T> {
         self
     }
 
-    /// The movement of `θ̂` (2-norm since the last check) that triggers a new check.
+    /// The movement of `θ̂` (2-norm since the last check) that triggers a new
+    /// check (`0`: every sample `θ̂` moved at all; `+∞`: only the first
+    /// sample, or a non-finite `θ̂`; NaN or negative is taken as 0).
     #[must_use]
     pub fn recheck(mut self, moved: T) -> Self {
-        self.recheck = if moved.is_finite() && moved >= T::zero() {
+        self.recheck = if moved >= T::zero() {
             moved
         } else {
             T::zero()
