@@ -131,11 +131,7 @@ impl<T: Scalar> ModelCheck<T> {
     /// sample, or a non-finite `θ̂`; NaN or negative is taken as 0).
     #[must_use]
     pub fn recheck(mut self, moved: T) -> Self {
-        self.recheck = if moved >= T::zero() {
-            moved
-        } else {
-            T::zero()
-        };
+        self.recheck = if moved >= T::zero() { moved } else { T::zero() };
         self
     }
 
