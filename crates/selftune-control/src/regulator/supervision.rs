@@ -375,8 +375,8 @@ where
     D: Design<T>,
 {
     /// How many samples the design did not get the estimate because it failed
-    /// the [`ModelCheck`](crate::supervisor::ModelCheck) (see
-    /// [`model_check`](SelfTuningRegulatorBuilder::model_check)): it used the
+    /// the [`ModelCheck`] (see
+    /// [`model_check`](super::SelfTuningRegulatorBuilder::model_check)): it used the
     /// last good model, or, before any model passed, the input was held. Such
     /// a sample's health has [`Health::MODEL_REJECTED`]. Always 0 without a check.
     ///
@@ -408,7 +408,7 @@ where
 
     /// The excitation supervision's counts since the start or the last
     /// reset, if a policy was set
-    /// ([`excitation`](SelfTuningRegulatorBuilder::excitation)): samples
+    /// ([`excitation`](super::SelfTuningRegulatorBuilder::excitation)): samples
     /// poorly excited ([`Health::POORLY_EXCITED`]), with the update paused
     /// ([`Health::ADAPTATION_PAUSED`]), and with the dither on
     /// ([`Health::PROBING`]).
