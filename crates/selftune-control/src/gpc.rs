@@ -5,13 +5,16 @@
 //! The model is the one a [`SelfTuningRegulator`](crate::SelfTuningRegulator)
 //! with an incremental model gives its design: `Ā(q⁻¹) y_t = q^{−d} B̂(q⁻¹)
 //! Δu_t` with `Ā = (1 − q⁻¹) Â` (the CARIMA model `Â Δy = q^{−d} B̂ Δu + e`,
-//! `T = 1`; the `T`-filter with `Ĉ` is not offered yet). Each sample, from the
-//! current `Ā`, `B̂`:
+//! `T = 1`), or with the [`T`-filter](GpcBuilder::t_filter) and a model
+//! with a noise polynomial `Ĉ` (ELS/RML) `Â Δy = q^{−d} B̂ Δu + Ĉ e`,
+//! `T = Ĉ`. Each sample, from the current `Ā`, `B̂` (and `Ĉ`):
 //!
 //! - the impulse response `h_k` of `q^{−d} B̂ / Ā` (`Δu → y`, i.e. the step
 //!   response of `q^{−d} B̂ / Â`), `k = 0 … N₂`, by the model's recursion;
 //! - the free response `f_{t+j}`, `j = 1 … N₂`: the model run forward from
-//!   the measured history with all future moves zero;
+//!   the measured history with all future moves zero; with the `T`-filter,
+//!   from the history filtered by `1/Ĉ` and mapped back by `Ĉ` (the optimal
+//!   predictor of the model with coloured noise, `gpc/tfilter.rs`);
 //! - the reference `r_{t+j} = w` or, with a reference trajectory of time
 //!   constant `τ` samples, `r_{t+j} = w − αʲ (w − y_t)`, `α = e^{−1/τ}`;
 //! - the moves `x = (Δu_t, …, Δu_{t+N_u−1})` minimizing
@@ -33,14 +36,18 @@
 //!
 //! With `N₁ = N₂ = d`, `N_u = 1` and `T = 1` the law is
 //! `Δu_t = b̂₀ (w − f_{t+d}) / (b̂₀² + λ)`: the incremental GMV law (14) with
-//! `u* = 0` and `ρ = λ / b̂₀`, and minimum variance for `λ = 0`.
+//! `u* = 0` and `ρ = λ / b̂₀`, and minimum variance for `λ = 0`. With
+//! `T = Ĉ` it is GMV with `Ĉ` for a fixed model (and with `λ = 0` it reaches
+//! the `d`-step minimum-variance floor of a plant with coloured noise).
 //!
 //! ## Reference
 //!
 //! D. W. Clarke, C. Mohtadi, P. S. Tuffs, "Generalized predictive control —
 //! Part I. The basic algorithm", *Automatica* 23(2), 137–148 (1987);
 //! E. F. Camacho, C. Bordons, *Model Predictive Control*, 2nd ed. (Springer,
-//! 2007), ch. 4 (GPC) and ch. 7 (constraints).
+//! 2007), ch. 4 (GPC) and ch. 7 (constraints); D. W. Clarke, C. Mohtadi,
+//! P. S. Tuffs, "Generalized predictive control — Part II. Extensions and
+//! interpretations", *Automatica* 23(2), 149–160 (1987), for the `T`-filter.
 
 use alloc::vec;
 use alloc::vec::Vec;
@@ -50,8 +57,10 @@ use crate::design::{Action, Design, DesignInput, DesignSetup, FallbackReason};
 use crate::ControlConfigError;
 
 mod qp;
+mod tfilter;
 
 use qp::ActiveSetQp;
+use tfilter::TFilter;
 
 /// The builder of a [`Gpc`]: infallible setters, one fallible
 /// [`build`](Self::build).
@@ -65,6 +74,7 @@ pub struct GpcBuilder<T = f64> {
     limits: Option<(T, T)>,
     rate: Option<T>,
     level: Option<T>,
+    t_filter: bool,
 }
 
 impl<T: Scalar> GpcBuilder<T> {
@@ -113,6 +123,20 @@ impl<T: Scalar> GpcBuilder<T> {
     /// operating point's `u₀` given to [`start`](Design::start).
     pub fn initial_input_level(mut self, u: T) -> Self {
         self.level = Some(u);
+        self
+    }
+
+    /// The `T`-filter with `T = Ĉ` (default off): when the model has a noise
+    /// polynomial `Ĉ` (an ELS or RML estimator), the free response is the
+    /// optimal predictor of `Â Δy = q^{−d} B̂ Δu + Ĉ e`, from `y` and `Δu`
+    /// filtered by `1/Ĉ`. A `Ĉ` that is not Schur stable is not used (the
+    /// last stable one is). Without `Ĉ` (`nc = 0`) it changes nothing.
+    ///
+    /// With the filter the design keeps the filter states: each
+    /// [`compute`](Design::compute) advances them by one sample (call it once
+    /// per sample, as the regulator does).
+    pub fn t_filter(mut self, on: bool) -> Self {
+        self.t_filter = on;
         self
     }
 
@@ -237,6 +261,8 @@ impl<T: Scalar> GpcBuilder<T> {
             b: Vec::new(),
             neg_g: Vec::new(),
             qp: ActiveSetQp::new(0, 0),
+            t_filter: self.t_filter,
+            tf: None,
         })
     }
 }
@@ -316,6 +342,10 @@ pub struct Gpc<T = f64> {
     /// `−Gᵀ(r − f)`, the QP's linear term.
     neg_g: Vec<T>,
     qp: ActiveSetQp<T>,
+    /// Whether the `T`-filter was asked for.
+    t_filter: bool,
+    /// Its states, when asked for and the model has `Ĉ`.
+    tf: Option<TFilter<T>>,
 }
 
 impl<T: Scalar> Gpc<T> {
@@ -330,12 +360,19 @@ impl<T: Scalar> Gpc<T> {
             limits: None,
             rate: None,
             level: None,
+            t_filter: false,
         }
     }
 
     /// `(N₁, N₂, N_u)`.
     pub fn horizons(&self) -> (usize, usize, usize) {
         (self.n1, self.n2, self.nu)
+    }
+
+    /// Whether the `T`-filter with `Ĉ` was asked for (it acts only on a model
+    /// with a noise polynomial).
+    pub fn t_filter(&self) -> bool {
+        self.t_filter
     }
 
     /// The move penalty `λ`.
@@ -478,6 +515,8 @@ impl<T: Scalar> Design<T> for Gpc<T> {
             }
         }
         self.qp = ActiveSetQp::new(nu, m);
+        self.tf = (self.t_filter && o.nc() > 0)
+            .then(|| TFilter::new(na, (nk + nb).saturating_sub(2), o.nc(), n2));
         self.level0 = self.level_setting.unwrap_or(setup.operating_point.u0);
         self.level = self.level0;
         Ok(())
@@ -490,11 +529,15 @@ impl<T: Scalar> Design<T> for Gpc<T> {
         }
         let (na, nb, nk) = (o.na(), o.nb(), o.nk());
         let past = (nk + nb).saturating_sub(2);
-        if x.outputs.len() < na || x.inputs.len() < past {
+        let short = match self.tf {
+            Some(_) => x.outputs.is_empty() || x.inputs.is_empty(),
+            None => x.outputs.len() < na || x.inputs.len() < past,
+        };
+        if short {
             return Action::fallback(FallbackReason::NotStarted, None);
         }
         let (a, b) = (x.model.a(), x.model.b());
-        let (n1, n2, nu) = (self.n1, self.n2, self.nu);
+        let n2 = self.n2;
         // impulse response of q^{−d} B̂ / Ā
         for k in 0..=n2 {
             let mut v = if k >= nk && k - nk < nb {
@@ -507,7 +550,39 @@ impl<T: Scalar> Design<T> for Gpc<T> {
             }
             self.h[k] = v;
         }
-        // free response: the model run forward with zero future moves
+        if let Some(tf) = &mut self.tf {
+            if !tf.update(x.model.c(), x.outputs, x.inputs) {
+                return Action::fallback(FallbackReason::NonFinite, Some(T::zero()));
+            }
+            tf.free_response(a, b, nk, &mut self.f);
+        } else {
+            self.free_response(x, a, b, nk, past);
+        }
+        self.solve(x.outputs[0], x.reference)
+    }
+
+    /// Integrates the applied increment into the input level.
+    fn applied(&mut self, v: T) {
+        if v.is_finite() {
+            self.level = self.level + v;
+        }
+    }
+
+    fn reset(&mut self) {
+        self.level = self.level0;
+        if let Some(tf) = &mut self.tf {
+            tf.reset();
+        }
+    }
+}
+
+impl<T: Scalar> Gpc<T> {
+    /// The free response `f[1..=N₂]` with `T = 1`: the model run forward
+    /// from the measured history with zero future moves.
+    #[inline]
+    fn free_response(&mut self, x: &DesignInput<'_, T>, a: &[T], b: &[T], nk: usize, past: usize) {
+        let na = a.len();
+        let n2 = self.n2;
         for i in 0..na {
             self.ybuf[na - 1 - i] = x.outputs[i];
         }
@@ -530,9 +605,14 @@ impl<T: Scalar> Design<T> for Gpc<T> {
             self.ybuf[p] = v;
             self.f[j] = v;
         }
+    }
+
+    /// The moves from the free response (unconstrained, or the QP), and the
+    /// first one as the action.
+    #[inline]
+    fn solve(&mut self, y_t: T, w: T) -> Action<T> {
+        let (n1, n2, nu) = (self.n1, self.n2, self.nu);
         // r − f over the output horizon
-        let y_t = x.outputs[0];
-        let w = x.reference;
         let mut decay = T::one();
         for j in 1..=n2 {
             if let Some(alpha) = self.alpha {
@@ -585,17 +665,6 @@ impl<T: Scalar> Design<T> for Gpc<T> {
             return Action::fallback(FallbackReason::NonFinite, Some(T::zero()));
         }
         Action::input(du, Some(T::zero()))
-    }
-
-    /// Integrates the applied increment into the input level.
-    fn applied(&mut self, v: T) {
-        if v.is_finite() {
-            self.level = self.level + v;
-        }
-    }
-
-    fn reset(&mut self) {
-        self.level = self.level0;
     }
 }
 

@@ -430,3 +430,309 @@ proptest! {
         }
     }
 }
+
+/// `p·q` for polynomials in `q⁻¹` (coefficients from degree 0).
+fn poly_mul(p: &[f64], q: &[f64]) -> Vec<f64> {
+    let mut out = vec![0.0; p.len() + q.len() - 1];
+    for (i, &pi) in p.iter().enumerate() {
+        for (k, &qk) in q.iter().enumerate() {
+            out[i + k] += pi * qk;
+        }
+    }
+    out
+}
+
+/// `num = Q den + q^{−j} R`: the first `j` coefficients `Q` of the series
+/// `num/den` (`den[0] = 1`) and the remainder `R` (shifted by `q^j`).
+fn divide(num: &[f64], den: &[f64], j: usize) -> (Vec<f64>, Vec<f64>) {
+    let mut rem: Vec<f64> = num.to_vec();
+    rem.resize(num.len().max(den.len() + j), 0.0);
+    let mut quo = vec![0.0; j];
+    for k in 0..j {
+        let qk = rem[k];
+        quo[k] = qk;
+        for (i, &di) in den.iter().enumerate() {
+            rem[k + i] -= qk * di;
+        }
+    }
+    assert!(rem[..j].iter().all(|v| v.abs() < 1e-12));
+    (quo, rem[j..].to_vec())
+}
+
+/// The textbook `T`-filtered GPC move (Clarke, Mohtadi & Tuffs 1987 part II;
+/// Camacho & Bordons §4.3), by polynomial division: `C = E_j Ā + q^{−j}F_j`,
+/// `E_j B′ = G′_j C + q^{−j}Γ_j`, free response `F_j y_f(t) + Γ_j Δu_f(t−1)`
+/// from the filtered histories `yf = [y_f(t), …]`, `uf = [Δu_f(t−1), …]`, and
+/// the move from the first row of `(GᵀG + λI)⁻¹Gᵀ` (faer).
+#[allow(clippy::too_many_arguments)]
+fn textbook_t_move(
+    abar: &[f64],
+    b: &[f64],
+    c: &[f64],
+    d: usize,
+    (n1, n2, nu): (usize, usize, usize),
+    lambda: f64,
+    (yf, uf): (&[f64], &[f64]),
+    w: f64,
+) -> f64 {
+    let at: Vec<f64> = std::iter::once(1.0).chain(abar.iter().copied()).collect();
+    let ct: Vec<f64> = std::iter::once(1.0).chain(c.iter().copied()).collect();
+    let bp: Vec<f64> = std::iter::repeat_n(0.0, d - 1)
+        .chain(b.iter().copied())
+        .collect();
+    let mut free = vec![0.0; n2 + 1];
+    let mut gp = vec![Vec::new(); n2 + 1];
+    for j in 1..=n2 {
+        let (e, f) = divide(&ct, &at, j);
+        let (g, gamma) = divide(&poly_mul(&e, &bp), &ct, j);
+        free[j] = f.iter().zip(yf).map(|(a, b)| a * b).sum::<f64>()
+            + gamma.iter().zip(uf).map(|(a, b)| a * b).sum::<f64>();
+        gp[j] = g;
+    }
+    let rows = n2 - n1 + 1;
+    let gm = faer::Mat::<f64>::from_fn(rows, nu, |r, i| {
+        let j = n1 + r;
+        if i < j {
+            gp[j][j - 1 - i]
+        } else {
+            0.0
+        }
+    });
+    let h = gm.transpose() * &gm + faer::Mat::<f64>::identity(nu, nu) * faer::Scale(lambda);
+    let kmat = h.partial_piv_lu().inverse() * gm.transpose();
+    (0..rows).map(|r| kmat[(0, r)] * (w - free[n1 + r])).sum()
+}
+
+/// A stable noise polynomial `c₁ … c_nc` (roots in (−0.9, 0.9)).
+fn stable_c(rng: &mut ChaCha8Rng, nc: usize) -> Vec<f64> {
+    stable_a(rng, nc)
+}
+
+/// A standard normal draw (Box–Muller).
+fn normal(rng: &mut ChaCha8Rng) -> f64 {
+    let (u1, u2): (f64, f64) = (rng.random_range(f64::EPSILON..1.0), rng.random());
+    (-2.0 * u1.ln()).sqrt() * (2.0 * std::f64::consts::PI * u2).cos()
+}
+
+/// With the `T`-filter, the move equals the textbook `T`-filtered GPC built
+/// in the test by polynomial division (the two Diophantine equations with
+/// `T = Ĉ`) from filtered histories the test keeps itself — with a new
+/// random model, `Ĉ` included, every sample, as an adaptive loop gives it.
+#[test]
+fn the_t_filtered_move_equals_the_textbook_predictor() {
+    let mut rng = ChaCha8Rng::seed_from_u64(1988);
+    let mut worst: f64 = 0.0;
+    for (na, nb, nc, d, hz, lambda) in [
+        (1, 1, 1, 1, (1, 5, 1), 0.1),
+        (2, 2, 2, 1, (1, 10, 3), 0.5),
+        (2, 3, 1, 2, (2, 8, 2), 0.0),
+        (1, 2, 3, 3, (3, 12, 4), 1.0),
+        (3, 1, 2, 2, (1, 6, 2), 0.2),
+    ] {
+        let orders = ArxOrders::armax(na + 1, nb, nc, d).unwrap();
+        let mut gpc = Gpc::builder()
+            .horizons(hz.0, hz.1)
+            .control_horizon(hz.2)
+            .move_penalty(lambda)
+            .t_filter(true)
+            .build()
+            .unwrap();
+        gpc.start(&incremental(orders)).unwrap();
+        let (ny, nv) = ((na + 2).max(nc), (d + nb - 1).max(nc));
+        let (mut y, mut v) = (vec![0.0; ny], vec![0.0; nv]);
+        let (mut yf, mut uf) = (vec![0.0; 32], vec![0.0; 32]);
+        for t in 0..150 {
+            let mut theta = delta_a(&stable_a(&mut rng, na));
+            let b: Vec<f64> = (0..nb).map(|_| rng.random_range(0.2..1.0)).collect();
+            let c = stable_c(&mut rng, nc);
+            theta.extend(&b);
+            theta.extend(&c);
+            if t > 0 {
+                y.rotate_right(1);
+                y[0] = rng.random_range(-3.0..3.0);
+                v.rotate_right(1);
+                v[0] = rng.random_range(-1.0..1.0);
+            }
+            // the test's own filters y_f = y/C, Δu_f = Δu/C (current C)
+            let yf_t = y[0] - c.iter().zip(&yf).map(|(a, b)| a * b).sum::<f64>();
+            let uf_t = v[0] - c.iter().zip(&uf).map(|(a, b)| a * b).sum::<f64>();
+            yf.rotate_right(1);
+            yf[0] = yf_t;
+            uf.rotate_right(1);
+            uf[0] = uf_t;
+            let w = rng.random_range(-3.0..3.0);
+            let x = DesignInput {
+                model: ArxParameters::new(orders, &theta).unwrap(),
+                outputs: &y,
+                inputs: &v,
+                reference: w,
+            };
+            let got = gpc.compute(&x).input.unwrap();
+            let want = textbook_t_move(&theta[..na + 1], &b, &c, d, hz, lambda, (&yf, &uf), w);
+            let err = (got - want).abs() / (1.0 + want.abs());
+            worst = worst.max(err);
+            assert!(err < 1e-10, "t = {t}: {got} vs {want}");
+        }
+    }
+    println!("T-filtered GPC vs the textbook predictor: worst relative difference {worst:e}");
+}
+
+/// One closed-loop run on the CARIMA plant `Ā y = q^{−d} B Δu + C e` with a
+/// reference step at `t = 100`; returns the moves and the output variance
+/// after `t = 200`.
+fn carima_loop(
+    design: &mut dyn Design<f64>,
+    (abar, b, c, d): (&[f64], &[f64], &[f64], usize),
+    n: usize,
+    seed: u64,
+) -> (Vec<f64>, f64) {
+    let (na, nb, nc) = (abar.len(), b.len(), c.len());
+    let orders = ArxOrders::armax(na, nb, nc, d).unwrap();
+    let theta: Vec<f64> = abar.iter().chain(b).chain(c).copied().collect();
+    design.start(&incremental(orders)).unwrap();
+    let mut rng = ChaCha8Rng::seed_from_u64(seed);
+    let (mut y, mut v, mut e) = (
+        vec![0.0; na + nc + 2],
+        vec![0.0; d + nb + nc],
+        vec![0.0; nc + 1],
+    );
+    let (mut moves, mut ss, mut count) = (Vec::with_capacity(n), 0.0, 0);
+    for t in 0..n {
+        let w = if t >= 100 { 1.0 } else { 0.0 };
+        e.rotate_right(1);
+        e[0] = normal(&mut rng);
+        let yt = -abar.iter().zip(&y).map(|(a, y)| a * y).sum::<f64>()
+            + b.iter()
+                .enumerate()
+                .map(|(m, bm)| bm * v[d - 1 + m])
+                .sum::<f64>()
+            + e[0]
+            + c.iter().zip(&e[1..]).map(|(c, e)| c * e).sum::<f64>();
+        y.rotate_right(1);
+        y[0] = yt;
+        if t >= 200 {
+            ss += (yt - w) * (yt - w);
+            count += 1;
+        }
+        let x = DesignInput {
+            model: ArxParameters::new(orders, &theta).unwrap(),
+            outputs: &y,
+            inputs: &v,
+            reference: w,
+        };
+        let du = design.compute(&x).input.unwrap();
+        design.applied(du);
+        moves.push(du);
+        v.rotate_right(1);
+        v[0] = du;
+    }
+    (moves, ss / count.max(1) as f64)
+}
+
+/// For a fixed model, `N₁ = N₂ = d`, `N_u = 1`, the `T`-filtered GPC with
+/// `λ = ρ·b₀` is the incremental GMV law with `Ĉ` (`docs/control.md` §1a,
+/// implemented and tested independently): both make
+/// `ŷ(t+d|t) + ρ Δu_t = w`, GMV through `(F B + ρC) Δu = C w − G y`. In
+/// closed loop on a CARIMA plant their moves agree to rounding.
+#[test]
+fn t_filtered_gpc_with_unit_horizons_is_gmv_with_c() {
+    let mut worst: f64 = 0.0;
+    for (a, b, c, d, rho) in [
+        (vec![-0.7], vec![1.0, 0.5], vec![-0.6], 1, 0.3),
+        (vec![-1.2, 0.35], vec![0.5, 0.25], vec![0.5, 0.2], 2, 0.1),
+        (vec![-0.4], vec![0.8], vec![-0.9, 0.2], 3, 1.0),
+    ] {
+        let abar = delta_a(&a);
+        let mut gpc = Gpc::builder()
+            .horizons(d, d)
+            .move_penalty(rho * b[0])
+            .t_filter(true)
+            .build()
+            .unwrap();
+        let mut gmv = Gmv::builder().control_penalty(rho).build().unwrap();
+        let plant = (&abar[..], &b[..], &c[..], d);
+        let (mg, _) = carima_loop(&mut gpc, plant, 600, 5);
+        let (mr, _) = carima_loop(&mut gmv, plant, 600, 5);
+        let scale = mr.iter().fold(0.0_f64, |s, v| s.max(v.abs()));
+        for (t, (g, r)) in mg.iter().zip(&mr).enumerate() {
+            worst = worst.max((g - r).abs() / scale);
+            assert!(
+                (g - r).abs() < 1e-9 * scale,
+                "d = {d}, t = {t}: GPC {g} vs GMV {r}"
+            );
+        }
+    }
+    println!("T-filtered GPC vs GMV with C in closed loop: worst difference {worst:e} of max |Δu|");
+}
+
+/// On a plant with coloured noise `Ā y = q^{−2} B Δu + C e`, `N₁ = N₂ = d =
+/// 2`, `N_u = 1`, `λ = 0`: the `T`-filtered GPC reaches the `d`-step
+/// minimum-variance floor `σ²(1 + e₁²)`, `C = E₂ Ā + q⁻²F₂`, `e₁ = c₁ − ā₁`;
+/// GPC with `T = 1` (the filter off, `Ĉ` ignored) does not.
+#[test]
+fn the_t_filter_reaches_the_minimum_variance_floor() {
+    let (a, b, c, d) = (vec![-0.5], vec![1.0, 0.4], vec![-0.8], 2);
+    let abar = delta_a(&a);
+    let e1 = c[0] - abar[0];
+    let floor = 1.0 + e1 * e1;
+    let plant = (&abar[..], &b[..], &c[..], d);
+    let mut var = [0.0; 2];
+    for (k, on) in [true, false].into_iter().enumerate() {
+        let mut gpc = Gpc::builder().horizons(d, d).t_filter(on).build().unwrap();
+        var[k] = carima_loop(&mut gpc, plant, 40_200, 77).1;
+    }
+    println!(
+        "MV floor {floor:.4}; T-filtered GPC {:.4}; T = 1 GPC {:.4}",
+        var[0], var[1]
+    );
+    assert!(
+        (var[0] / floor - 1.0).abs() < 0.04,
+        "T = C: {} vs floor {floor}",
+        var[0]
+    );
+    assert!(var[1] > 1.2 * floor, "T = 1: {} vs floor {floor}", var[1]);
+}
+
+/// A `Ĉ` that is not Schur stable is not used: the filter keeps `T = 1`
+/// (no stable one before), so the move equals the unfiltered law's; and the
+/// filter's states start at rest, so a plant resting at `y ≠ 0` has a flat
+/// free response (the move towards `w = y` is zero).
+#[test]
+fn an_unstable_c_is_not_used_and_the_filter_starts_at_rest() {
+    let orders = ArxOrders::armax(3, 2, 1, 1).unwrap();
+    let theta = [-1.5, 0.7, -0.2, 0.5, 0.25, -1.5]; // C = 1 − 1.5 q⁻¹
+    let x = DesignInput {
+        model: ArxParameters::new(orders, &theta).unwrap(),
+        outputs: &[1.0, 0.8, 0.3],
+        inputs: &[0.2, -0.1],
+        reference: 2.0,
+    };
+    let build = |on| {
+        let mut g = Gpc::builder()
+            .horizons(1, 8)
+            .control_horizon(2)
+            .move_penalty(0.1)
+            .t_filter(on)
+            .build()
+            .unwrap();
+        g.start(&incremental(orders)).unwrap();
+        g
+    };
+    let (mut on, mut off) = (build(true), build(false));
+    let (a, b) = (
+        on.compute(&x).input.unwrap(),
+        off.compute(&x).input.unwrap(),
+    );
+    assert!((a - b).abs() <= 1e-15 * b.abs(), "{a} vs {b}");
+    let mut rest = build(true);
+    let stable = [-1.5, 0.7, -0.2, 0.5, 0.25, 0.6];
+    let x = DesignInput {
+        model: ArxParameters::new(orders, &stable).unwrap(),
+        outputs: &[3.0, 3.0, 3.0],
+        inputs: &[0.0, 0.0],
+        reference: 3.0,
+    };
+    for _ in 0..3 {
+        assert!(rest.compute(&x).input.unwrap().abs() < 1e-14);
+    }
+}
