@@ -22,6 +22,7 @@ mod adaptation;
 mod baseline;
 mod exec;
 mod figures;
+mod gpc_study;
 mod model;
 mod open_loop;
 mod report;
@@ -63,6 +64,7 @@ pub(crate) struct Results {
     runs: Runs,
     pi: baseline::PiTuning,
     pi_runs: Vec<(Disturbance, Operating, Vec<exec::Outcome>)>,
+    gpc: gpc_study::GpcRuns,
     figures: Vec<(Case, u64, u64, figures::CaseFigures)>,
     open_loop_figures: Vec<(Disturbance, String)>,
     adaptation: adaptation::Results,
@@ -422,6 +424,8 @@ fn job(args: &PaperArgs, seeds: usize, out: &Path) -> Result<(usize, usize)> {
     bar.finish_and_clear();
     let figures = case_figures(&job.plan, out, &done.runs, &done.traces)?;
     let adaptation = adaptation_study(&job.plan, out, &scales, &done, &stats)?;
+    let gpc_scale = |d: Disturbance| scale_of(&scales, d, Operating::Nominal);
+    let gpc = gpc_study::run(&job.plan, &done.pi, &done.ids, &gpc_scale, &stats, out)?;
     drop(done.traces);
     let open_loop_figures = open_loop_figures(out, job.plan.step, &validation)?;
 
@@ -435,6 +439,7 @@ fn job(args: &PaperArgs, seeds: usize, out: &Path) -> Result<(usize, usize)> {
         runs: done.runs,
         pi: done.pi,
         pi_runs: done.pi_runs,
+        gpc,
         figures,
         open_loop_figures,
         adaptation,

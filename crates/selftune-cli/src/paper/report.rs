@@ -16,7 +16,7 @@ use super::verdict::FINE;
 use super::{scale_of, Results};
 
 /// The compact row of figures used by the studies beyond Table I.
-fn row(label: &str, outcomes: &[Outcome]) -> String {
+pub(super) fn row(label: &str, outcomes: &[Outcome]) -> String {
     let bursts = outcomes.iter().filter(|o| o.burst).count();
     format!(
         "| {label} | {bursts}/{} | {} | {} | {} | {} | {} | {} |\n",
@@ -30,8 +30,8 @@ fn row(label: &str, outcomes: &[Outcome]) -> String {
     )
 }
 
-const ROW_HEAD: &str = "| bursts | peak \\|Δy\\| (V) | settling ±1 V (s) | settling ±½·open loop (s) | max U_exc after step (V) | steady U_exc (V) | ISE (V²s) |\n";
-const ROW_RULE: &str = "|---|---|---|---|---|---|---|";
+pub(super) const ROW_HEAD: &str = "| bursts | peak \\|Δy\\| (V) | settling ±1 V (s) | settling ±½·open loop (s) | max U_exc after step (V) | steady U_exc (V) | ISE (V²s) |\n";
+pub(super) const ROW_RULE: &str = "|---|---|---|---|---|---|---|";
 
 fn assumptions(r: &Results, s: &mut String) {
     let p = &r.plan;
@@ -487,6 +487,7 @@ pub fn render(r: &Results) -> String {
     sensitivity_section(r, &mut s);
     pi_section(r, &mut s);
     harder_section(r, &mut s);
+    super::gpc_study::section(r, &mut s);
     super::adaptation::render(&r.adaptation, &r.plan, &mut s);
     files_section(r, &mut s);
     s

@@ -565,6 +565,7 @@ fn gpc(s: &Scenario, law: &GpcSection, start: Start) -> Result<ScenarioDesign, S
         .horizons(law.n1.unwrap_or(1), law.n2.unwrap_or(10))
         .control_horizon(law.nu.unwrap_or(1))
         .move_penalty(law.move_penalty.unwrap_or(0.0))
+        .t_filter(law.t_filter.unwrap_or(false))
         .initial_input_level(start.u0);
     if let Some(tau) = law.reference_time_constant {
         b = b.reference_time_constant(tau / start.sample_time);

@@ -550,6 +550,7 @@ fn read_controller(mut t: TableReader<'_, '_>) -> Result<ControllerSection, Scen
                 nu: t.usize_in("nu", 1, 32)?,
                 move_penalty: t.non_negative("move_penalty")?,
                 reference_time_constant: t.positive("reference_time_constant")?,
+                t_filter: t.bool("t_filter")?,
             },
             regulator: read_regulator(&mut t)?,
         },

@@ -405,6 +405,9 @@ pub struct GpcSection {
     pub move_penalty: Option<f64>,
     /// `reference_time_constant`, s: a first-order reference trajectory (none).
     pub reference_time_constant: Option<f64>,
+    /// `t_filter`: the `T`-filter with the estimator's `Ĉ` (false; acts only
+    /// with an ELS or RML estimator, `nc > 0`).
+    pub t_filter: Option<bool>,
 }
 
 /// `[controller]` with `kind = "direct-mv"`: the direct self-tuner's

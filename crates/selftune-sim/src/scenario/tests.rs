@@ -396,6 +396,31 @@ fn a_gpc_controller_is_read_and_runs() {
     assert_eq!(e.key, "controller.nu", "{e}");
 }
 
+/// `t_filter = true` under `kind = "gpc"`: read, built into the law, and run
+/// with an ELS estimator (the `Ĉ` it filters with) on a plant with coloured
+/// noise; the loop tracks the reference; a non-boolean value is refused.
+#[test]
+fn a_gpc_t_filter_is_read_and_runs() {
+    let src = "[simulation]\nduration = 300.0\nsample_time = 0.1\nseed = 4\n\
+               [plant]\nmodel = \"armax\"\na = [-0.7]\nb = [0.5]\nc = [-0.5]\nnoise_variance = 1e-4\n\
+               [controller]\nkind = \"gpc\"\nn1 = 1\nn2 = 8\nnu = 2\nmove_penalty = 0.2\n\
+               t_filter = true\nreference = 2.0\nincremental = true\n\
+               [estimator]\nkind = \"els\"\nna = 1\nnb = 1\nnc = 1\n\
+               [prbs]\namplitude = 0.2\nhold = 0.1\nend = 10.0\n";
+    let s = Scenario::from_toml(src).unwrap();
+    let ControllerLaw::Gpc { law, .. } = &s.controller.law else {
+        panic!("a GPC law")
+    };
+    assert_eq!(law.t_filter, Some(true));
+    let run = s.run().unwrap();
+    let tr = &run.result.trace;
+    let n = tr.output.len();
+    let mean = tr.output[n - 500..].iter().sum::<f64>() / 500.0;
+    assert!((mean - 2.0).abs() < 0.01, "mean y = {mean}");
+    let e = err(&src.replace("t_filter = true", "t_filter = 1"));
+    assert_eq!(e.key, "controller.t_filter", "{e}");
+}
+
 /// `kind = "direct-mv"` on a known ARX plant: `y_{t+1} = 0.8 y_t + u_t + e`
 /// has the MV predictor `S = 0.8`, `R = 1`, which the estimates reach; the
 /// trace names them `s0, r1…` (r0 = β0 fixed).
