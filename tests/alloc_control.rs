@@ -417,3 +417,45 @@ fn gmv_with_c_and_the_direct_self_tuner_do_not_allocate() {
     });
     assert_eq!(n, 0, "direct self-tuner allocated");
 }
+
+#[test]
+fn t_filtered_gpc_does_not_allocate() {
+    use selftune::control::Gpc;
+    // the seed's Ā, B̂ with Ĉ = 1 + 0.5 q⁻¹ + 0.06 q⁻² (nc = 2)
+    let o = ArxOrders::armax(5, 5, 2, 1).unwrap();
+    let theta = [
+        -2.2, 1.6, -0.5, 0.12, -0.02, 0.3, 0.1, 0.05, 0.02, 0.01, 0.5, 0.06,
+    ];
+    let mut law = Gpc::builder()
+        .horizons(1, 10)
+        .control_horizon(3)
+        .move_penalty(0.1)
+        .t_filter(true)
+        .build()
+        .unwrap();
+    law.start(&DesignSetup {
+        orders: o,
+        incremental: true,
+        operating_point: OperatingPoint::absolute(),
+        initial_input: 0.0,
+    })
+    .unwrap();
+    let y = [400.0; 6];
+    let v = [0.0; 5];
+    let (n, _) = allocations_in(|| {
+        let mut acc = 0.0;
+        for k in 0..1000 {
+            let x = DesignInput {
+                model: ArxParameters::new(o, &theta).unwrap(),
+                outputs: &y,
+                inputs: &v,
+                reference: 400.0 + (k % 7) as f64 * 3.0,
+            };
+            let du = law.compute(&x).input.unwrap();
+            law.applied(du);
+            acc += du;
+        }
+        acc
+    });
+    assert_eq!(n, 0, "the T-filtered GPC allocated");
+}

@@ -199,11 +199,15 @@ pub const MATERIAL: f64 = 0.10;
 
 /// The verdict sentence, from the numbers: GPC helps if its median ISE is at
 /// least [`MATERIAL`] lower than GMV's on every disturbance with no more
-/// bursts, hurts if at least that much higher on every one (or it bursts
-/// more), and is on a par otherwise.
+/// bursts, does not help if it is at least that much higher on every one (or
+/// it bursts more often), and is otherwise counted disturbance by
+/// disturbance.
 pub fn verdict(rows: &[Compared]) -> String {
-    let change = |c: &Compared| c.gpc_ise / c.gmv_ise - 1.0;
-    let changes: Vec<f64> = rows.iter().map(change).filter(|v| v.is_finite()).collect();
+    let changes: Vec<f64> = rows
+        .iter()
+        .map(|c| c.gpc_ise / c.gmv_ise - 1.0)
+        .filter(|v| v.is_finite())
+        .collect();
     if changes.is_empty() || changes.len() < rows.len() {
         return "**GPC against GMV: not decided** (a median ISE is missing or zero).".into();
     }
@@ -213,11 +217,12 @@ pub fn verdict(rows: &[Compared]) -> String {
             (a.min(v), b.max(v))
         });
     let more_bursts = rows.iter().any(|c| c.gpc_bursts > c.gmv_bursts);
-    let range = |a: f64, b: f64| format!("{:.0}–{:.0} %", 100.0 * a, 100.0 * b);
+    let pct = |a: f64, b: f64| format!("{:.0}–{:.0} %", 100.0 * a, 100.0 * b);
+    let n = rows.len();
     if hi <= -MATERIAL && !more_bursts {
         format!(
             "**GPC helps on this plant:** its median ISE is {} lower than GMV's on every disturbance, with no more bursts.",
-            range(-hi, -lo)
+            pct(-hi, -lo)
         )
     } else if lo >= MATERIAL || more_bursts {
         let bursts = if more_bursts {
@@ -226,14 +231,17 @@ pub fn verdict(rows: &[Compared]) -> String {
             ""
         };
         format!(
-            "**GPC does not help on this plant:** its median ISE is {} of GMV's on the disturbances{bursts}.",
-            range(1.0 + lo, 1.0 + hi)
+            "**GPC does not help on this plant:** its median ISE is {} of GMV's over the {n} disturbances{bursts}.",
+            pct(1.0 + lo, 1.0 + hi)
         )
     } else {
+        let worse = changes.iter().filter(|&&v| v >= MATERIAL).count();
+        let better = changes.iter().filter(|&&v| v <= -MATERIAL).count();
         format!(
-            "**GPC is on a par with GMV on this plant:** its median ISE is {} of GMV's (a difference of at least {:.0} % on every \
-             disturbance would count).",
-            range(1.0 + lo, 1.0 + hi),
+            "**GPC does not clearly help or hurt on this plant:** its median ISE is {} of GMV's; at least {:.0} % higher on \
+             {worse} and at least {:.0} % lower on {better} of the {n} disturbances, with no more bursts.",
+            pct(1.0 + lo, 1.0 + hi),
+            100.0 * MATERIAL,
             100.0 * MATERIAL
         )
     }
@@ -251,7 +259,7 @@ pub fn section(r: &Results, s: &mut String) {
          (Clarke, Mohtadi & Tuffs 1987) on the same incremental model, estimator, identification pre-run, actuator range and \
          seeds. Tuning, fixed by rule before any run: N1 = {}, N2 = ⌈(θ + τ)/Ts⌉ = {} (the dead time plus the time constant of \
          the PI's open-loop fit, θ = {:.4} s, τ = {:.4} s, Ts = {} s), Nu = {}, move penalty ρ·b̂₀ with each seed's identified \
-         b̂₀ ({:.4}–{:.4}; with N1 = N2 = 1, Nu = 1 this is exactly the GMV law). The GMV and PI rows are those of sections 5–6.\n",
+         b̂₀ ({:.4}–{:.4} over the seeds; with N1 = N2 = 1, Nu = 1 this penalty makes GPC exactly the GMV law). The GMV and PI rows are those of sections 5–6.\n",
         best.case,
         best.lambda,
         best.rho,
@@ -341,8 +349,13 @@ mod tests {
             v.contains("does not help") && v.contains("bursts more"),
             "{v}"
         );
-        let v = verdict(&rows(&[0.5, 1.05, 0.7, 0.6], false));
-        assert!(v.contains("on a par"), "{v}");
+        let v = verdict(&rows(&[1.04, 1.29, 1.05, 1.2], false));
+        assert!(v.contains("not clearly help or hurt"), "{v}");
+        assert!(
+            v.contains("104–129 %") && v.contains("higher on 2 and"),
+            "{v}"
+        );
+        assert!(v.contains("lower on 0 of the 4"), "{v}");
         let v = verdict(&rows(&[0.5, f64::NAN, 0.7, 0.6], false));
         assert!(v.contains("not decided"), "{v}");
     }
