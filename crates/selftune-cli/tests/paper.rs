@@ -45,6 +45,7 @@ fn quick_paper_job_writes_a_report_a_table_plots_and_traces() {
         "## 4. Order 4",
         "## 5. The fixed PI baseline",
         "## 6. Harder disturbances",
+        "## 7. Adaptive GPC against GMV and the PI",
     ] {
         assert!(report.contains(heading), "report.md lacks {heading}");
     }
@@ -79,6 +80,7 @@ fn quick_paper_job_writes_a_report_a_table_plots_and_traces() {
         "a ranking from one realization per case is reproducible when one penalty wins on at least 80 % of the seeds",
         "Order 4 is as good or better in ",
         "all five pairs within ",
+        "**GPC ",
     ] {
         assert!(report.contains(phrase), "report.md lacks {phrase:?}");
     }

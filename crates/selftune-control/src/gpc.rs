@@ -59,6 +59,8 @@ use crate::ControlConfigError;
 mod qp;
 mod tfilter;
 
+pub use tfilter::T_FILTER_RADIUS;
+
 use qp::ActiveSetQp;
 use tfilter::TFilter;
 
@@ -129,8 +131,9 @@ impl<T: Scalar> GpcBuilder<T> {
     /// The `T`-filter with `T = Ĉ` (default off): when the model has a noise
     /// polynomial `Ĉ` (an ELS or RML estimator), the free response is the
     /// optimal predictor of `Â Δy = q^{−d} B̂ Δu + Ĉ e`, from `y` and `Δu`
-    /// filtered by `1/Ĉ`. A `Ĉ` that is not Schur stable is not used (the
-    /// last stable one is). Without `Ĉ` (`nc = 0`) it changes nothing.
+    /// filtered by `1/Ĉ`. A `Ĉ` with a root outside the circle of radius
+    /// [`T_FILTER_RADIUS`] is not used (the last one inside is; `T = 1`
+    /// before any). Without `Ĉ` (`nc = 0`) it changes nothing.
     ///
     /// With the filter the design keeps the filter states: each
     /// [`compute`](Design::compute) advances them by one sample (call it once

@@ -73,7 +73,7 @@ pub use error::{ControlConfigError, RegulatorError};
 #[doc(inline)]
 pub use gmv::{FixedOrderGmv, Gmv, GmvBuilder, UStar};
 #[doc(inline)]
-pub use gpc::{Gpc, GpcBuilder};
+pub use gpc::{Gpc, GpcBuilder, T_FILTER_RADIUS};
 #[doc(inline)]
 pub use history::SignalHistory;
 #[doc(inline)]

@@ -503,9 +503,20 @@ fn textbook_t_move(
     (0..rows).map(|r| kmat[(0, r)] * (w - free[n1 + r])).sum()
 }
 
-/// A stable noise polynomial `c₁ … c_nc` (roots in (−0.9, 0.9)).
+/// A noise polynomial `c₁ … c_nc` with real roots in (−0.8, 0.8), inside
+/// the `T`-filter's radius 0.9.
 fn stable_c(rng: &mut ChaCha8Rng, nc: usize) -> Vec<f64> {
-    stable_a(rng, nc)
+    let mut poly = vec![1.0];
+    for _ in 0..nc {
+        let r: f64 = rng.random_range(-0.8..0.8);
+        let mut next = vec![0.0; poly.len() + 1];
+        for (i, &c) in poly.iter().enumerate() {
+            next[i] += c;
+            next[i + 1] -= r * c;
+        }
+        poly = next;
+    }
+    poly[1..].to_vec()
 }
 
 /// A standard normal draw (Box–Muller).
@@ -693,8 +704,9 @@ fn the_t_filter_reaches_the_minimum_variance_floor() {
     assert!(var[1] > 1.2 * floor, "T = 1: {} vs floor {floor}", var[1]);
 }
 
-/// A `Ĉ` that is not Schur stable is not used: the filter keeps `T = 1`
-/// (no stable one before), so the move equals the unfiltered law's; and the
+/// A `Ĉ` that is not Schur stable, or has a root outside the `T`-filter's
+/// radius 0.9, is not used: the filter keeps `T = 1` (no good one before), so
+/// the move equals the unfiltered law's; and the
 /// filter's states start at rest, so a plant resting at `y ≠ 0` has a flat
 /// free response (the move towards `w = y` is zero).
 #[test]
@@ -722,6 +734,18 @@ fn an_unstable_c_is_not_used_and_the_filter_starts_at_rest() {
     let (a, b) = (
         on.compute(&x).input.unwrap(),
         off.compute(&x).input.unwrap(),
+    );
+    assert!((a - b).abs() <= 1e-15 * b.abs(), "{a} vs {b}");
+    // Schur stable, but a root at 0.95 (outside the radius)
+    let near = [-1.5, 0.7, -0.2, 0.5, 0.25, -0.95];
+    let x_near = DesignInput {
+        model: ArxParameters::new(orders, &near).unwrap(),
+        ..x
+    };
+    let (mut on, mut off) = (build(true), build(false));
+    let (a, b) = (
+        on.compute(&x_near).input.unwrap(),
+        off.compute(&x_near).input.unwrap(),
     );
     assert!((a - b).abs() <= 1e-15 * b.abs(), "{a} vs {b}");
     let mut rest = build(true);

@@ -16,14 +16,22 @@
 //! The filter states are the design's: [`update`](TFilter::update) advances
 //! them by one sample from `y_t` and `Δu_{t−1}` (the regulator calls the
 //! design once per sample). They start at rest at the first values seen
-//! (`y_f = y/Ĉ(1)`), so a plant at rest has a flat free response. A `Ĉ` that
-//! is not Schur stable (or not finite) is not used: the last stable one is
-//! (`T = 1` before any), as the regulator does before the design.
+//! (`y_f = y/Ĉ(1)`), so a plant at rest has a flat free response. A `Ĉ` with
+//! a root on or outside the circle of radius [`T_FILTER_RADIUS`] (or not
+//! finite) is not used: the last one inside is (`T = 1` before any). The
+//! regulator already replaces a `Ĉ` that is not Schur stable; the margin
+//! matters because `1/Ĉ` with a root near the unit circle is nearly an
+//! integrator: the filter states then drift with every change of `Ĉ`, and the
+//! loop with them. (An incremental model fitted to a plant with stationary
+//! noise `C e` sees `C (1 − q⁻¹) e`, so its `Ĉ` heads for such a root.)
 
 use alloc::vec;
 use alloc::vec::Vec;
 use selftune_core::poly::is_schur_stable_in;
 use selftune_core::Scalar;
+
+/// The radius `Ĉ`'s roots must be inside for the `T`-filter to use it.
+pub const T_FILTER_RADIUS: f64 = 0.9;
 
 /// The filter states and buffers of the `T`-filtered free response.
 #[derive(Debug, Clone, Default)]
@@ -43,6 +51,8 @@ pub(super) struct TFilter<T> {
     ub: Vec<T>,
     /// Whether the states hold a past (else the next update starts at rest).
     started: bool,
+    /// [`T_FILTER_RADIUS`] in `T`.
+    radius: T,
 }
 
 impl<T: Scalar> TFilter<T> {
@@ -60,6 +70,7 @@ impl<T: Scalar> TFilter<T> {
             yb: vec![T::zero(); ly + n2],
             ub: vec![T::zero(); lu + n2],
             started: false,
+            radius: T::from(T_FILTER_RADIUS).unwrap_or_else(T::one),
         }
     }
 
@@ -69,7 +80,7 @@ impl<T: Scalar> TFilter<T> {
         self.started = false;
     }
 
-    /// Takes `Ĉ` if it is Schur stable, and advances the filters by one
+    /// Takes `Ĉ` if its roots are inside [`T_FILTER_RADIUS`], and advances the filters by one
     /// sample: `y_f(t) = y_t − Σ ĉᵢ y_f(t−i)`, `Δu_f(t−1) = Δu_{t−1} − Σ ĉᵢ
     /// Δu_f(t−1−i)`, from `outputs = [y_t, y_{t−1}, …]` and `inputs =
     /// [Δu_{t−1}, …]` (both non-empty). The first time (or after a reset) the
@@ -80,7 +91,7 @@ impl<T: Scalar> TFilter<T> {
         self.poly[0] = T::one();
         self.poly[1..].copy_from_slice(c);
         if c.iter().all(|v| v.is_finite())
-            && is_schur_stable_in(&self.poly, T::one(), &mut self.scratch)
+            && is_schur_stable_in(&self.poly, self.radius, &mut self.scratch)
         {
             self.c.copy_from_slice(c);
         }
