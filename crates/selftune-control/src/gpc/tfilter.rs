@@ -145,7 +145,7 @@ impl<T: Scalar> TFilter<T> {
                 .enumerate()
                 .fold(T::zero(), |s, (i, &ci)| s - ci * self.ub[p - 1 - i]);
         }
-        for j in 1..=n2 {
+        for (j, fj) in f.iter_mut().enumerate().take(n2 + 1).skip(1) {
             let p = ly - 1 + j;
             let mut v = T::zero();
             for (i, &ai) in a.iter().enumerate() {
@@ -156,7 +156,7 @@ impl<T: Scalar> TFilter<T> {
                 v = v + bm * self.ub[lu + j - nk - m];
             }
             self.yb[p] = v;
-            f[j] = self
+            *fj = self
                 .c
                 .iter()
                 .enumerate()
