@@ -245,7 +245,7 @@ fn gain_x5_table() {
 }
 
 // ---------------------------------------------------------------------------
-// Wind-up and bursting: windup_{plain,trace_bound,constant_trace,directional}.toml
+// Wind-up and bursting: windup_{plain,trace_bound,constant_trace,diagonal_bounds,reset,kalman,directional}.toml
 
 /// The open-loop effect of the benchmark's load step: 0.05/A(1) = 0.05/0.15.
 const WINDUP_OPEN_LOOP_PEAK: f64 = 0.05 / 0.15;
@@ -310,6 +310,12 @@ fn windup_plain_forgetting_bursts_and_every_bounded_variant_bursts_less() {
     for (name, bound) in [
         ("windup_trace_bound.toml", Some(100.0)),
         ("windup_constant_trace.toml", Some(100.0)),
+        // every Pᵢᵢ ≤ 10 with n = 6: trace(P) ≤ 60
+        ("windup_diagonal_bounds.toml", Some(60.0)),
+        // P ← P₀ = I every 100 samples: trace(P) ≤ tr P₀·λ⁻¹⁰⁰
+        ("windup_reset.toml", Some(6.0 * 0.95f64.powi(-100))),
+        // Kalman: tr P ≤ tr P₀ + k·tr R1 over the 50 + 3600 samples
+        ("windup_kalman.toml", Some(6.0 + 3650.0 * 6e-6)),
         ("windup_directional.toml", None),
     ] {
         let v = windup(name);
@@ -356,6 +362,9 @@ fn windup_table() {
         "windup_plain.toml",
         "windup_trace_bound.toml",
         "windup_constant_trace.toml",
+        "windup_diagonal_bounds.toml",
+        "windup_reset.toml",
+        "windup_kalman.toml",
         "windup_directional.toml",
     ] {
         println!("{name}: {:?}", windup(name));

@@ -15,8 +15,8 @@ use selftune_core::{
     Health, OperatingPoint,
 };
 use selftune_rls::{
-    defaults, BuildError, CovarianceUpdate, Els, Forgetting, KalmanEstimator, NormalizedGradient,
-    ParameterSet, Rls, RlsError, Rml, UdRls, WindowRls,
+    defaults, BuildError, CovarianceReset, CovarianceUpdate, Els, Forgetting, KalmanEstimator,
+    NormalizedGradient, ParameterSet, Rls, RlsError, Rml, UdRls, WindowRls,
 };
 
 use super::{
@@ -291,6 +291,15 @@ pub fn build_estimator(
             }
             if let Some(t) = r.constant_trace {
                 b = b.constant_trace(t);
+            }
+            if let Some((min, max)) = r.diagonal_bounds {
+                b = b.diagonal_bounds(min, max);
+            }
+            if let Some(samples) = r.reset_every {
+                b = b.covariance_reset(CovarianceReset::Every { samples });
+            }
+            if let Some(min_trace) = r.reset_below_trace {
+                b = b.covariance_reset(CovarianceReset::WhenTraceBelow { min_trace });
             }
             if let Some(w) = r.dead_zone {
                 b = b.dead_zone(w);

@@ -671,6 +671,9 @@ fn read_estimator(mut t: TableReader<'_, '_>) -> Result<EstimatorSection, Scenar
             covariance_update: t.choice("covariance_update")?,
             trace_bound: t.positive("trace_bound")?,
             constant_trace: t.positive("constant_trace")?,
+            diagonal_bounds: read_diagonal_bounds(&mut t)?,
+            reset_every: read_reset_every(&mut t)?,
+            reset_below_trace: t.positive("reset_below_trace")?,
             dead_zone: t.non_negative("dead_zone")?,
             projection_radius: t.positive("projection_radius")?,
             projection_box: read_projection_box(&mut t)?,
@@ -702,6 +705,59 @@ fn read_estimator(mut t: TableReader<'_, '_>) -> Result<EstimatorSection, Scenar
     };
     t.finish()?;
     Ok(e)
+}
+
+/// `diagonal_min` and `diagonal_max` (both or neither, `0 < min < max`), and
+/// at most one guard on P: `trace_bound`, `constant_trace` or these bounds.
+fn read_diagonal_bounds(t: &mut TableReader<'_, '_>) -> Result<Option<(f64, f64)>, ScenarioError> {
+    let guards = ["trace_bound", "constant_trace", "diagonal_min"];
+    let given: Vec<&str> = guards
+        .iter()
+        .copied()
+        .filter(|k| t.line_if_present(k).is_some())
+        .collect();
+    if given.len() > 1 {
+        return Err(t.error_at_key(
+            given[1],
+            format!(
+                "`{}` and `{}` are both guards on P: give one of `trace_bound`, \
+                 `constant_trace` or `diagonal_min`/`diagonal_max`",
+                given[0], given[1]
+            ),
+        ));
+    }
+    match (t.positive("diagonal_min")?, t.positive("diagonal_max")?) {
+        (Some(lo), Some(hi)) if lo < hi => Ok(Some((lo, hi))),
+        (Some(_), Some(_)) => Err(t.error_at_key(
+            "diagonal_max",
+            "`diagonal_max` must be greater than `diagonal_min`",
+        )),
+        (None, None) => Ok(None),
+        (Some(_), None) => Err(t.error_at_key(
+            "diagonal_min",
+            "`diagonal_min` needs `diagonal_max` (the bounds on P's diagonal)",
+        )),
+        (None, Some(_)) => Err(t.error_at_key(
+            "diagonal_max",
+            "`diagonal_max` needs `diagonal_min` (the bounds on P's diagonal)",
+        )),
+    }
+}
+
+/// `reset_every` (at least 1, not with `reset_below_trace`).
+fn read_reset_every(t: &mut TableReader<'_, '_>) -> Result<Option<u64>, ScenarioError> {
+    if t.line_if_present("reset_every").is_some()
+        && t.line_if_present("reset_below_trace").is_some()
+    {
+        return Err(t.error_at_key(
+            "reset_below_trace",
+            "give either `reset_every` (a schedule) or `reset_below_trace`, not both",
+        ));
+    }
+    match t.u64("reset_every")? {
+        Some(0) => Err(t.error_at_key("reset_every", "`reset_every` must be at least 1")),
+        n => Ok(n),
+    }
 }
 
 /// A box's lower and upper corners.

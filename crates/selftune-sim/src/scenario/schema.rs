@@ -658,6 +658,15 @@ pub struct RlsSection {
     pub trace_bound: Option<f64>,
     /// `constant_trace`: keep trace(P) at this value (none).
     pub constant_trace: Option<f64>,
+    /// `diagonal_min` and `diagonal_max`: keep every diagonal entry of P in
+    /// `[min, max]` (none; both or neither). At most one of `trace_bound`,
+    /// `constant_trace` and these bounds (they are one guard on P).
+    pub diagonal_bounds: Option<(f64, f64)>,
+    /// `reset_every`: reset P to P₀ every this many accepted samples (none).
+    pub reset_every: Option<u64>,
+    /// `reset_below_trace`: reset P to P₀ whenever trace(P) falls below this
+    /// value (none; not with `reset_every`).
+    pub reset_below_trace: Option<f64>,
     /// `dead_zone`: no update when |ε| is below it (none).
     pub dead_zone: Option<f64>,
     /// `projection_radius`: θ̂ is projected onto the ball of this radius

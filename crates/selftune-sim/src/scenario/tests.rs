@@ -708,3 +708,60 @@ fn an_armax_estimators_theta0_includes_c() {
         assert!(e.message.contains("6 parameters"), "{e}");
     }
 }
+
+#[test]
+fn covariance_guards_and_resets_are_read_and_refused_when_they_clash() {
+    let rls = |keys: &str| format!("{MIN}[estimator]\nkind = \"rls\"\n{keys}");
+    let s = Scenario::from_toml(&rls(
+        "diagonal_min = 1e-9\ndiagonal_max = 10.0\nreset_every = 100\n",
+    ))
+    .unwrap();
+    match s.estimator.unwrap().method {
+        EstimatorMethod::Rls(r) => {
+            assert_eq!(r.diagonal_bounds, Some((1e-9, 10.0)));
+            assert_eq!((r.reset_every, r.reset_below_trace), (Some(100), None));
+        }
+        other => panic!("{other:?}"),
+    }
+    // line 7 is the first key after `kind`
+    let e = err(&rls(
+        "trace_bound = 100.0\ndiagonal_min = 1e-9\ndiagonal_max = 10.0\n",
+    ));
+    assert_eq!(
+        (e.line, e.key.as_str()),
+        (8, "estimator.diagonal_min"),
+        "{e}"
+    );
+    assert!(e.message.contains("both guards on P"), "{e}");
+    let e = err(&rls("trace_bound = 100.0\nconstant_trace = 50.0\n"));
+    assert_eq!(
+        (e.line, e.key.as_str()),
+        (8, "estimator.constant_trace"),
+        "{e}"
+    );
+    let e = err(&rls("diagonal_max = 10.0\n"));
+    assert_eq!(
+        (e.line, e.key.as_str()),
+        (7, "estimator.diagonal_max"),
+        "{e}"
+    );
+    assert!(e.message.contains("needs `diagonal_min`"), "{e}");
+    let e = err(&rls("diagonal_min = 10.0\ndiagonal_max = 1.0\n"));
+    assert_eq!(
+        (e.line, e.key.as_str()),
+        (8, "estimator.diagonal_max"),
+        "{e}"
+    );
+    let e = err(&rls("reset_every = 0\n"));
+    assert_eq!(
+        (e.line, e.key.as_str()),
+        (7, "estimator.reset_every"),
+        "{e}"
+    );
+    let e = err(&rls("reset_every = 10\nreset_below_trace = 1.0\n"));
+    assert_eq!(
+        (e.line, e.key.as_str()),
+        (8, "estimator.reset_below_trace"),
+        "{e}"
+    );
+}
