@@ -214,7 +214,8 @@ pub struct Gmv<T = f64> {
     /// `u*` from the model this structure (not incremental, [`UStar::Model`]);
     /// otherwise `u_star` holds `u*` (zero, the fixed value or the filter state).
     from_model: bool,
-    /// `nk = 1` and sums of at most [`UNROLLED`] terms: the inline path.
+    /// `nk = 1`, no noise polynomial (`nc = 0`) and sums of at most
+    /// [`UNROLLED`] terms: the inline path.
     unrolled: bool,
     initial: T,
     u_star: T,
@@ -592,12 +593,18 @@ impl<T: Scalar> Gmv<T> {
     }
 
     /// The law for `nk = d > 1`, through the d-step predictor, and for
-    /// `nk = 1` with more than [`UNROLLED`] terms in a sum.
+    /// `nk = 1` with a noise polynomial (`nc > 0`) or with more than
+    /// [`UNROLLED`] terms in a sum: the same body as the inline path,
+    /// [`compute_nk1`](Self::compute_nk1), for every `nk = 1` model.
     #[inline(never)]
     fn compute_general(&mut self, x: &DesignInput<'_, T>) -> Action<T> {
         let o = x.model.orders();
         let nc = o.nc();
         if o.nk() == 1 {
+            let short = |n: usize| n <= UNROLLED;
+            if short(o.na()) && short(o.nb() - 1) && short(nc) {
+                return self.compute_nk1(Unrolled(o.na()), Unrolled(o.nb()), Unrolled(nc), x);
+            }
             return self.compute_nk1(Long(o.na()), Long(o.nb()), Long(nc), x);
         }
         let (y, v, w) = (x.outputs, x.inputs, x.reference);
@@ -681,7 +688,7 @@ impl<T: Scalar> Design<T> for Gmv<T> {
         self.incremental = setup.incremental;
         self.from_model = !setup.incremental && matches!(self.strategy, UStar::Model);
         let nc = o.nc();
-        self.unrolled = d == 1 && o.na() <= UNROLLED && o.nb() <= UNROLLED + 1 && nc <= UNROLLED;
+        self.unrolled = d == 1 && nc == 0 && o.na() <= UNROLLED && o.nb() <= UNROLLED + 1;
         self.z = SignalHistory::new(nc, T::zero());
         self.z_primed = false;
         // An incremental model has `u* = 0`; a fixed `u*` is converted to model
@@ -707,9 +714,11 @@ impl<T: Scalar> Design<T> for Gmv<T> {
 
     // Inlined into its caller, so that the parts of the `Action` a caller
     // does not read and the branches it does not take cost nothing. Only
-    // `nk = 1` with sums of at most `UNROLLED` terms is inline; the rest is a
-    // call to an out-of-line function after which nothing is live, so the
-    // inline path needs few registers and no loops.
+    // `nk = 1` without a noise polynomial and with sums of at most `UNROLLED`
+    // terms is inline, with `nc = 0` known at compile time (the `Ĉ` terms and
+    // their history compile out); the rest is a call to an out-of-line
+    // function after which nothing is live, so the inline path needs few
+    // registers and no loops.
     #[inline(always)]
     fn compute(&mut self, x: &DesignInput<'_, T>) -> Action<T> {
         let o = x.model.orders();
@@ -720,7 +729,7 @@ impl<T: Scalar> Design<T> for Gmv<T> {
         if !self.unrolled {
             return self.compute_general(x);
         }
-        self.compute_nk1(Unrolled(o.na()), Unrolled(o.nb()), Unrolled(o.nc()), x)
+        self.compute_nk1(Unrolled(o.na()), Unrolled(o.nb()), Const::<0>, x)
     }
 
     #[inline]

@@ -147,20 +147,39 @@ impl<E: Estimator<T>, T: Scalar, B: AsRef<[T]> + AsMut<[T]>> RecursiveArx<E, T, 
         regressor: ArxRegressor<T, B>,
         phi: B,
     ) -> Result<Self, ConfigError> {
-        let (o, n) = (regressor.orders(), regressor.orders().n_regressors());
+        let o = regressor.orders();
+        let found = (estimator.n_parameters(), estimator.n_regressors());
+        if found != (o.n_parameters(), o.n_regressors()) {
+            return Err(ConfigError::LengthMismatch {
+                field: "estimator",
+                expected: o.n_parameters(),
+                found: found.0,
+            });
+        }
+        Self::from_parts_any_regressor_length(estimator, regressor, phi)
+    }
+
+    /// As [`from_parts`](Self::from_parts), without the check of the
+    /// estimator's [`n_regressors`](Estimator::n_regressors): the
+    /// self-tuning regulator's construction, which checks the number of
+    /// parameters itself and counts an update the estimator refuses (for
+    /// example one whose `φ` length it does not take) as a rejected sample.
+    ///
+    /// # Errors
+    ///
+    /// [`ConfigError::CapacityExceeded`] naming `phi` if the buffer is shorter
+    /// than `orders.n_regressors()`.
+    pub fn from_parts_any_regressor_length(
+        estimator: E,
+        regressor: ArxRegressor<T, B>,
+        phi: B,
+    ) -> Result<Self, ConfigError> {
+        let n = regressor.orders().n_regressors();
         if phi.as_ref().len() < n {
             return Err(ConfigError::CapacityExceeded {
                 field: "phi",
                 needed: n,
                 capacity: phi.as_ref().len(),
-            });
-        }
-        let found = (estimator.n_parameters(), estimator.n_regressors());
-        if found != (o.n_parameters(), n) {
-            return Err(ConfigError::LengthMismatch {
-                field: "estimator",
-                expected: o.n_parameters(),
-                found: found.0,
             });
         }
         Ok(Self {
@@ -190,11 +209,10 @@ impl<E: Estimator<T>, T: Scalar, B: AsRef<[T]> + AsMut<[T]>> RecursiveArx<E, T, 
         if !(y.is_finite() && u.is_finite()) {
             return Err(RecursiveArxError::NonFinite);
         }
-        let phi = &mut self.phi.as_mut()[..self.regressor.orders().n_regressors()];
-        self.regressor.regressor(phi);
-        let updated = self
-            .estimator
-            .update(phi, self.regressor.to_model_output(y));
+        let updated = self.update_with(|regressor, phi| {
+            regressor.regressor(phi);
+            regressor.to_model_output(y)
+        });
         self.regressor.push_output(y);
         self.regressor.push_input(u);
         let error = updated.map_err(RecursiveArxError::Estimator)?;
@@ -203,6 +221,63 @@ impl<E: Estimator<T>, T: Scalar, B: AsRef<[T]> + AsMut<[T]>> RecursiveArx<E, T, 
             prediction: y - error,
             error,
         })
+    }
+
+    /// The update stage of [`step`](Self::step) on its own, for a caller
+    /// that keeps its history in variables of its own (the self-tuning
+    /// regulator's incremental model, for example): `form` writes `φ_t`
+    /// (`orders.n_regressors()` entries) from the history and returns the
+    /// target; the estimator is updated with both. Nothing is recorded: push
+    /// the sample through [`regressor_mut`](Self::regressor_mut) afterwards.
+    /// [`step`](Self::step) is this stage with `φ_t` from
+    /// [`ArxRegressor::regressor`] and the target `y_t − y₀`, then the pushes.
+    ///
+    /// # Errors
+    ///
+    /// The estimator's, if it refused the update (its state is unchanged).
+    ///
+    /// # Examples
+    ///
+    /// A model of the increments `Δy` (a hidden stand-in estimator records
+    /// what it is given):
+    ///
+    /// ```
+    /// # use selftune_core::{ArxOrders, ArxRegressor, Estimator, EstimatorErrorKind, RecursiveArx};
+    /// # struct Seen { theta: [f64; 2], last: (Vec<f64>, f64) }
+    /// # impl Estimator for Seen {
+    /// #     type Error = EstimatorErrorKind;
+    /// #     fn update(&mut self, phi: &[f64], y: f64) -> Result<f64, Self::Error> {
+    /// #         self.last = (phi.to_vec(), y);
+    /// #         Ok(y - self.predict(phi))
+    /// #     }
+    /// #     fn parameters(&self) -> &[f64] { &self.theta }
+    /// #     fn reset(&mut self) {}
+    /// # }
+    /// let orders = ArxOrders::new(1, 1, 1)?;
+    /// let est = Seen { theta: [0.0; 2], last: (Vec::new(), 0.0) };
+    /// // two stored outputs: the differenced regressor needs na + 1
+    /// let history = ArxRegressor::from_buffers(orders, vec![0.0; 2], vec![0.0; 1])?;
+    /// let mut arx = RecursiveArx::from_parts(est, history, vec![0.0; 2])?;
+    /// arx.regressor_mut().push_output(1.0);
+    /// arx.regressor_mut().push_output(3.0);
+    /// arx.regressor_mut().push_input(0.5); // an increment Δu
+    /// let y = 4.0;
+    /// arx.update_with(|h, phi| {
+    ///     h.differenced_regressor(phi);
+    ///     y - h.output_lag(0) // the target Δy_t
+    /// })?;
+    /// assert_eq!(arx.estimator().last, (vec![-2.0, 0.5], 1.0));
+    /// arx.regressor_mut().push_output(y);
+    /// # Ok::<(), Box<dyn std::error::Error>>(())
+    /// ```
+    #[inline]
+    pub fn update_with(
+        &mut self,
+        form: impl FnOnce(&ArxRegressor<T, B>, &mut [T]) -> T,
+    ) -> Result<T, E::Error> {
+        let phi = &mut self.phi.as_mut()[..self.regressor.orders().n_regressors()];
+        let target = form(&self.regressor, phi);
+        self.estimator.update(phi, target)
     }
 
     /// Fills the history as if the plant had rested at `(y, u)` (absolute values).
@@ -239,5 +314,12 @@ impl<E: Estimator<T>, T: Scalar, B: AsRef<[T]> + AsMut<[T]>> RecursiveArx<E, T, 
     /// The regressor and its history.
     pub fn regressor(&self) -> &ArxRegressor<T, B> {
         &self.regressor
+    }
+
+    /// The regressor and its history, mutably: to push, fill or clear it
+    /// alongside [`update_with`](Self::update_with) (its orders, and so the
+    /// length of `φ`, cannot change).
+    pub fn regressor_mut(&mut self) -> &mut ArxRegressor<T, B> {
+        &mut self.regressor
     }
 }

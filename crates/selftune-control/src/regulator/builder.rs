@@ -423,8 +423,9 @@ where
             WarmUpInput::Prbs { seed, .. } => seed,
             WarmUpInput::Hold(_) => 1,
         };
+        let (arx, signals) = Signals::new(orders, design_orders, self.estimator)?;
         let mut reg = SelfTuningRegulator {
-            estimator: self.estimator,
+            arx,
             design: self.design,
             settings: Settings {
                 orders,
@@ -437,7 +438,7 @@ where
                 initial_input,
                 initial_output: self.initial_output,
             },
-            signals: Signals::new(orders, design_orders)?,
+            signals,
             input: AppliedInput {
                 last_applied: initial_input,
                 last_command: initial_input,

@@ -49,7 +49,7 @@ use alloc::vec;
 use alloc::vec::Vec;
 use selftune_core::{
     ArxOrders, ArxParameters, ArxRegressor, Controller, Diagnostics, Estimator, EstimatorFlags,
-    Health, Scalar,
+    Health, RecursiveArx, Scalar,
 };
 
 use crate::design::{Action, Design, DesignInput, FallbackReason};
@@ -104,11 +104,15 @@ use variables::ModelVariables;
 /// ```
 #[derive(Debug, Clone)]
 pub struct SelfTuningRegulator<E, D, T: Scalar = f64> {
-    estimator: E,
+    /// The estimator and the past outputs and inputs in model variables, the
+    /// history both `φ` and the design read: the estimator is fed through
+    /// [`RecursiveArx::update_with`], with `φ` and the target from the
+    /// [`ModelVariables`].
+    arx: RecursiveArx<E, T, Vec<T>>,
     design: D,
     /// What the builder validated; fixed for the regulator's life.
     settings: Settings<T>,
-    /// The past outputs and inputs in model variables, and `φ`.
+    /// How much of the history is complete, and the last valid output.
     signals: Signals<T>,
     /// The input the plant received, and the command not yet confirmed.
     input: AppliedInput<T>,
@@ -140,15 +144,10 @@ struct Settings<T> {
     initial_output: Option<T>,
 }
 
-/// The signal history in model variables.
+/// The bookkeeping of the signal history (the history itself is the
+/// regulator's [`RecursiveArx`]'s regressor).
 #[derive(Debug, Clone)]
 struct Signals<T> {
-    /// The past model outputs `y_t … y_{t−na}` (one lag more in an
-    /// incremental model) and inputs `v_{t−1} … v_{t−nk−nb+1}`, newest first:
-    /// the estimator's `φ` and the design's histories both read them.
-    history: ArxRegressor<T, Vec<T>>,
-    /// The estimator's regressor `φ_t`.
-    phi: Vec<T>,
     /// Valid outputs and inputs recorded since the start, capped at the
     /// history's lengths: the estimator waits for both to be complete.
     filled_outputs: usize,
@@ -156,6 +155,11 @@ struct Signals<T> {
     /// The last valid output (model variables), held when a measurement is rejected.
     last_output: Option<T>,
 }
+
+/// The history in model variables: the past model outputs `y_t … y_{t−na}`
+/// (one lag more in an incremental model) and inputs `v_{t−1} … v_{t−nk−nb+1}`,
+/// newest first. The estimator's `φ` and the design's histories both read it.
+type History<T> = ArxRegressor<T, Vec<T>>;
 
 /// The applied input, as the plant received it.
 #[derive(Debug, Clone, Copy)]
@@ -181,68 +185,68 @@ struct Status<T> {
 }
 
 impl<T: Scalar> Signals<T> {
-    /// Empty histories for an estimator of `orders` and a design of `design_orders`.
-    fn new(orders: ArxOrders, design_orders: ArxOrders) -> Result<Self, ControlConfigError> {
+    /// The estimator `estimator` of `orders` fed through an empty history
+    /// long enough for a design of `design_orders`, and that history's
+    /// bookkeeping. The history is in model variables (the regulator's
+    /// [`ModelVariables`] convert; the regressor's own operating point is the origin).
+    fn new<E: Estimator<T>>(
+        orders: ArxOrders,
+        design_orders: ArxOrders,
+        estimator: E,
+    ) -> Result<(RecursiveArx<E, T, Vec<T>>, Self), ControlConfigError> {
         // y_t … y_{t−na} for the design (a pole-placement S has degree na);
         // at least na + 1 outputs, as the differenced regressor needs, and
         // `nc` values of each for GMV with `Ĉ`
         let nc = orders.nc();
         let outputs = vec![T::zero(); (design_orders.na() + 1).max(nc)];
         let inputs = vec![T::zero(); orders.input_history().max(nc)];
-        Ok(Self {
-            history: ArxRegressor::from_buffers(orders, outputs, inputs)?,
-            // the ARX part: an ARMAX estimator keeps its own residual history
-            phi: vec![T::zero(); orders.n_regressors()],
+        let history = ArxRegressor::from_buffers(orders, outputs, inputs)?;
+        // φ is the ARX part: an ARMAX estimator keeps its own residual history
+        let phi = vec![T::zero(); orders.n_regressors()];
+        let arx = RecursiveArx::from_parts_any_regressor_length(estimator, history, phi)?;
+        let signals = Self {
             filled_outputs: 0,
             filled_inputs: 0,
             last_output: None,
-        })
+        };
+        Ok((arx, signals))
     }
 
     /// Whether the estimator may update: both histories are complete.
     #[inline]
-    fn complete(&self) -> bool {
-        self.filled_outputs >= self.history.outputs().len()
-            && self.filled_inputs >= self.history.inputs().len()
+    fn complete(&self, history: &History<T>) -> bool {
+        self.filled_outputs >= history.outputs().len()
+            && self.filled_inputs >= history.inputs().len()
     }
 
     /// Records the model output `ym` (a valid one counts towards a complete history).
     #[inline]
-    fn record_output(&mut self, ym: T, valid: bool) {
-        self.history.push_output(ym);
+    fn record_output(&mut self, history: &mut History<T>, ym: T, valid: bool) {
+        history.push_output(ym);
         if valid {
-            self.filled_outputs = (self.filled_outputs + 1).min(self.history.outputs().len());
+            self.filled_outputs = (self.filled_outputs + 1).min(history.outputs().len());
             self.last_output = Some(ym);
         }
     }
 
     /// Records the model input `v`.
     #[inline]
-    fn record_input(&mut self, v: T) {
-        self.history.push_input(v);
-        self.filled_inputs = (self.filled_inputs + 1).min(self.history.inputs().len());
+    fn record_input(&mut self, history: &mut History<T>, v: T) {
+        history.push_input(v);
+        self.filled_inputs = (self.filled_inputs + 1).min(history.inputs().len());
     }
 
     /// Clears the history, or fills it as if the plant had rested at
     /// `(ym, v)` forever (model variables).
-    fn restore(&mut self, rest: Option<(T, T)>) {
+    fn restore(&mut self, history: &mut History<T>, rest: Option<(T, T)>) {
         match rest {
-            Some((ym, v)) => self.history.fill(ym, v),
-            None => self.history.clear(),
+            Some((ym, v)) => history.fill(ym, v),
+            None => history.clear(),
         }
         let filled = rest.is_some();
-        self.filled_outputs = if filled {
-            self.history.outputs().len()
-        } else {
-            0
-        };
-        self.filled_inputs = if filled {
-            self.history.inputs().len()
-        } else {
-            0
-        };
+        self.filled_outputs = if filled { history.outputs().len() } else { 0 };
+        self.filled_inputs = if filled { history.inputs().len() } else { 0 };
         self.last_output = rest.map(|(ym, _)| ym);
-        self.phi.fill(T::zero());
     }
 }
 
@@ -300,7 +304,7 @@ where
     /// # Ok::<(), Box<dyn std::error::Error>>(())
     /// ```
     pub fn estimator(&self) -> &E {
-        &self.estimator
+        self.arx.estimator()
     }
 
     /// The estimator, mutably (for example to change its settings mid-run).
@@ -323,7 +327,7 @@ where
     /// # Ok::<(), Box<dyn std::error::Error>>(())
     /// ```
     pub fn estimator_mut(&mut self) -> &mut E {
-        &mut self.estimator
+        self.arx.estimator_mut()
     }
 
     /// The design.
@@ -724,7 +728,7 @@ where
     #[inline]
     fn record_applied(&mut self, u: T) {
         let v = self.settings.variables.input(u, self.input.last_applied);
-        self.signals.record_input(v);
+        self.signals.record_input(self.arx.regressor_mut(), v);
         self.design.applied(v);
         self.input.last_applied = u;
         self.input.pending = false;
@@ -763,7 +767,8 @@ where
         }
         self.status.health.insert(Health::MEASUREMENT_REJECTED);
         let held = self.signals.last_output.unwrap_or_else(T::zero);
-        self.signals.record_output(held, false);
+        self.signals
+            .record_output(self.arx.regressor_mut(), held, false);
         None
     }
 
@@ -771,21 +776,24 @@ where
     /// `y_t` (once it is complete, unless frozen); then `y_t` is recorded.
     #[inline]
     fn update_estimator(&mut self, ym: T) {
-        let signals = &mut self.signals;
+        let complete = self.signals.complete(self.arx.regressor());
         let paused = self.supervision.watch_excitation(
             &self.settings.variables,
-            &signals.history,
-            signals.complete(),
+            self.arx.regressor(),
+            complete,
             self.status.adaptation,
             &mut self.status.health,
         );
-        if self.status.adaptation && !paused && signals.complete() {
+        if self.status.adaptation && !paused && complete {
             let vars = &self.settings.variables;
-            vars.regressor(&signals.history, &mut signals.phi);
-            let target = vars.estimator_target(ym, signals.history.output_lag(0));
-            let guarded = match self.estimator.update(&signals.phi, target) {
+            let updated = self.arx.update_with(|history, phi| {
+                vars.regressor(history, phi);
+                vars.estimator_target(ym, history.output_lag(0))
+            });
+            let guarded = match updated {
                 Ok(_) => self
-                    .estimator
+                    .arx
+                    .estimator()
                     .diagnostics()
                     .flags
                     .contains(EstimatorFlags::GUARD_ACTIVE),
@@ -798,7 +806,8 @@ where
                 self.status.health.insert(Health::ESTIMATOR_GUARD);
             }
         }
-        signals.record_output(ym, true);
+        self.signals
+            .record_output(self.arx.regressor_mut(), ym, true);
     }
 
     /// Stage 3: the design's copy of `θ̂` (the incremental augmentation, the
@@ -808,11 +817,8 @@ where
     /// projection changed `b̂₀`.
     fn check_model(&mut self) -> (Verdict, bool) {
         let s = &self.settings;
-        s.variables.design_parameters(
-            s.orders,
-            self.estimator.parameters(),
-            &mut self.design_theta,
-        );
+        s.variables
+            .design_parameters(s.orders, self.arx.parameters(), &mut self.design_theta);
         let na = s.design_orders.na();
         let projected = s.projection.apply(&mut self.design_theta[na]);
         let rho = self.design.control_penalty();
@@ -831,8 +837,8 @@ where
         let action = match ArxParameters::new(self.settings.design_orders, &self.design_theta) {
             Ok(model) => self.design.compute(&DesignInput {
                 model,
-                outputs: self.signals.history.outputs(),
-                inputs: self.signals.history.inputs(),
+                outputs: self.arx.regressor().outputs(),
+                inputs: self.arx.regressor().inputs(),
                 reference: vars.reference(reference),
             }),
             // design_theta is sized from design_orders at construction
@@ -896,7 +902,7 @@ where
         let rest = s
             .initial_output
             .map(|y| (vars.output(y), vars.resting_input(s.initial_input)));
-        self.signals.restore(rest);
+        self.signals.restore(self.arx.regressor_mut(), rest);
         self.input = AppliedInput {
             last_applied: s.initial_input,
             last_command: s.initial_input,
@@ -966,7 +972,7 @@ where
     }
 
     fn reset(&mut self) {
-        self.estimator.reset();
+        self.arx.estimator_mut().reset();
         self.design.reset();
         self.restore();
     }
@@ -976,11 +982,11 @@ where
     }
 
     fn estimates(&self) -> &[T] {
-        self.estimator.parameters()
+        self.arx.parameters()
     }
 
     fn estimator_diagnostics(&self) -> Option<Diagnostics<T>> {
-        Some(self.estimator.diagnostics())
+        Some(self.arx.estimator().diagnostics())
     }
 
     fn model_orders(&self) -> Option<ArxOrders> {
