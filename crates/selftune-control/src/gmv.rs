@@ -543,28 +543,39 @@ impl<T: Scalar> Gmv<T> {
         nc: C,
         x: &DesignInput<'_, T>,
     ) -> Action<T> {
-        let theta = x.model.as_slice();
-        let (n_a, n_b, n_c) = (na.get(), nb.get(), nc.get());
+        let not_started = Action::fallback(FallbackReason::NotStarted, None);
         // `ArxParameters` guarantees `θ` has `na + nb + nc (+ 1)` entries,
         // with orders checked by the caller; the `None`s are for the compiler.
-        let (Some(a), Some(b), Some(cn)) = (
-            theta.get(..n_a),
-            theta.get(n_a..n_a + n_b),
-            theta.get(n_a + n_b..n_a + n_b + n_c),
-        ) else {
-            return Action::fallback(FallbackReason::NotStarted, None);
+        // (Each test returns at once, so that no `Option` is kept in a
+        // register until a joint test.)
+        let rest = x.model.as_slice();
+        let Some((a, rest)) = rest.split_at_checked(na.get()) else {
+            return not_started;
         };
-        let c = theta.get(n_a + n_b + n_c).copied().unwrap_or_else(T::zero);
+        let Some((b, rest)) = rest.split_at_checked(nb.get()) else {
+            return not_started;
+        };
+        let Some((cn, rest)) = rest.split_at_checked(nc.get()) else {
+            return not_started;
+        };
+        // (`rest` is `[bias]` with a constant and empty without one)
+        let c = rest.first().copied().unwrap_or_else(T::zero);
+        let Some(&b0) = b.first() else {
+            return not_started;
+        };
         let (y, v, w) = (x.outputs, x.inputs, x.reference);
         // ŷ_{t+1} without the u_t term: Σ −aᵢ y_{t+1−i} + Σ_{j≥1} b_j v_{t−j} + c,
         // as two independent sums (half the dependency chain); `None` when a
         // history slice is shorter than the orders need.
-        let (Some(bv), Some(ay), Some(&b0)) = (nb.dot_tail(b, v), na.dot(a, y), b.first()) else {
-            return Action::fallback(FallbackReason::NotStarted, None);
+        let Some(bv) = nb.dot_tail(b, v) else {
+            return not_started;
+        };
+        let Some(ay) = na.dot(a, y) else {
+            return not_started;
         };
         let (u_star, static_fallback) = self.u_star_for(a, b, c, w);
         let mut prediction = c + (bv - ay);
-        if n_c > 0 {
+        if nc.get() > 0 {
             // G = q (C − A): the `Ĉ` part of `G y_t`, then `ρ Ĉ v − Ĉ z`'s past.
             let (Some(cy), Some(past)) = (nc.dot(cn, y), self.noise_terms(nc, cn, v, w, u_star))
             else {
