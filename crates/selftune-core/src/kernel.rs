@@ -183,67 +183,6 @@ macro_rules! __kernel_dispatch {
 }
 pub use crate::__kernel_dispatch as dispatch;
 
-/// `dst.copy_from_slice(src)`, with copies of 1 to 16 values as fixed-size
-/// moves (no `memcpy` call for the short copies of a regressor or a
-/// parameter vector).
-///
-/// # Panics
-///
-/// If the lengths differ, as [`slice::copy_from_slice`].
-#[inline(always)]
-#[track_caller]
-pub fn copy<T: Copy>(dst: &mut [T], src: &[T]) {
-    dispatch!(dst.len(), copy_fixed, copy_dyn, (dst, src))
-}
-
-#[inline(always)]
-#[track_caller]
-fn copy_fixed<T: Copy, const N: usize>(dst: &mut [T], src: &[T]) {
-    match (<&mut [T; N]>::try_from(&mut *dst), <&[T; N]>::try_from(src)) {
-        (Ok(d), Ok(s)) => *d = *s,
-        _ => copy_dyn(dst, src),
-    }
-}
-
-#[inline(always)]
-#[track_caller]
-fn copy_dyn<T: Copy>(dst: &mut [T], src: &[T]) {
-    dst.copy_from_slice(src);
-}
-
-/// `dstᵢ = −srcᵢ`, with 1 to 16 values as fixed-size code (as [`copy`]).
-///
-/// # Panics
-///
-/// If the lengths differ.
-#[inline(always)]
-#[track_caller]
-pub fn negate<T: Scalar>(dst: &mut [T], src: &[T]) {
-    dispatch!(dst.len(), negate_fixed, negate_dyn, (dst, src))
-}
-
-#[inline(always)]
-#[track_caller]
-fn negate_fixed<T: Scalar, const N: usize>(dst: &mut [T], src: &[T]) {
-    match (<&mut [T; N]>::try_from(&mut *dst), <&[T; N]>::try_from(src)) {
-        (Ok(d), Ok(s)) => {
-            for (d, s) in d.iter_mut().zip(s) {
-                *d = -*s;
-            }
-        }
-        _ => negate_dyn(dst, src),
-    }
-}
-
-#[inline(always)]
-#[track_caller]
-fn negate_dyn<T: Scalar>(dst: &mut [T], src: &[T]) {
-    assert_eq!(dst.len(), src.len(), "negate: the lengths differ");
-    for (d, s) in dst.iter_mut().zip(src) {
-        *d = -*s;
-    }
-}
-
 #[cfg(test)]
 mod tests {
     extern crate std;
@@ -290,45 +229,6 @@ mod tests {
         );
         assert_eq!(dot_tail_fixed::<f64, 5>(&p, &q[..3]), None);
         assert_eq!(dot_tail_fixed::<f64, 1>(&p, &[]), Some(0.0));
-    }
-
-    /// The fixed-size copies and negations (1 to 16 values) and the general
-    /// ones (0, 17 on) write exactly `src` (or `−src`, the sign of a zero too).
-    #[test]
-    fn copies_and_negations_of_every_length() {
-        let src: Vec<f64> = (0..20).map(|i| (i as f64 - 3.0) * 0.37).collect();
-        for n in 0..=19 {
-            let mut d = [9.0f64; 20];
-            copy(&mut d[..n], &src[..n]);
-            assert_eq!(&d[..n], &src[..n], "n = {n}");
-            assert!(
-                d[n..].iter().all(|&v| v == 9.0),
-                "n = {n}: wrote past the end"
-            );
-            negate(&mut d[..n], &src[..n]);
-            for (k, (x, s)) in d[..n].iter().zip(&src).enumerate() {
-                assert_eq!(x.to_bits(), (-s).to_bits(), "n = {n}, k = {k}");
-            }
-            assert!(
-                d[n..].iter().all(|&v| v == 9.0),
-                "n = {n}: wrote past the end"
-            );
-        }
-        let mut d = [0.0f64; 3];
-        negate(&mut d, &[0.0, -0.0, 1.0]);
-        assert_eq!(d.map(f64::to_bits), [-0.0f64, 0.0, -1.0].map(f64::to_bits));
-    }
-
-    #[test]
-    #[should_panic]
-    fn a_copy_of_another_length_panics() {
-        copy(&mut [0.0f64; 4], &[1.0; 5]);
-    }
-
-    #[test]
-    #[should_panic]
-    fn a_negation_of_another_length_panics() {
-        negate(&mut [0.0f64; 17], &[1.0; 18]);
     }
 
     #[test]

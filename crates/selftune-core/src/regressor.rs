@@ -185,8 +185,9 @@ impl<T: Scalar, B: AsRef<[T]> + AsMut<[T]>> ArxRegressor<T, B> {
     #[track_caller]
     pub fn regressor(&self, phi: &mut [T]) {
         let (na, nb, nk) = self.check(phi);
-        // (the buffers hold at least `na` outputs, `from_buffers` checks)
-        crate::kernel::negate(&mut phi[..na], &self.outputs()[..na]);
+        for (p, y) in phi[..na].iter_mut().zip(self.outputs()) {
+            *p = -*y;
+        }
         self.fill_inputs(phi, na, nb, nk);
     }
 
@@ -228,7 +229,7 @@ impl<T: Scalar, B: AsRef<[T]> + AsMut<[T]>> ArxRegressor<T, B> {
 
     #[inline]
     fn fill_inputs(&self, phi: &mut [T], na: usize, nb: usize, nk: usize) {
-        crate::kernel::copy(&mut phi[na..na + nb], &self.inputs()[nk - 1..nk - 1 + nb]);
+        phi[na..na + nb].copy_from_slice(&self.inputs()[nk - 1..nk - 1 + nb]);
         if self.orders.has_constant() {
             phi[na + nb] = T::one();
         }

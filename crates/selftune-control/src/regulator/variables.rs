@@ -171,7 +171,7 @@ impl<T: Scalar> ModelVariables<T> {
     /// polynomial is the same in `Δy` and in `y`).
     pub(crate) fn design_parameters(&self, orders: ArxOrders, theta: &[T], out: &mut [T]) {
         match self {
-            Self::Deviation(_) => selftune_core::kernel::copy(out, theta),
+            Self::Deviation(_) => out.copy_from_slice(theta),
             Self::Incremental(_) => {
                 let (na, nb) = (orders.na(), orders.nb());
                 let mut prev = T::one();
