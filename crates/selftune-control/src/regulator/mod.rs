@@ -108,7 +108,7 @@ pub struct SelfTuningRegulator<E, D, T: Scalar = f64> {
     /// history both `φ` and the design read: the estimator is fed through
     /// [`RecursiveArx::update_with`], with `φ` and the target from the
     /// [`ModelVariables`].
-    arx: RecursiveArx<E, T, Vec<T>>,
+    arx: Feed<E, T>,
     design: D,
     /// What the builder validated; fixed for the regulator's life.
     settings: Settings<T>,
@@ -161,6 +161,9 @@ struct Signals<T> {
 /// newest first. The estimator's `φ` and the design's histories both read it.
 type History<T> = ArxRegressor<T, Vec<T>>;
 
+/// The estimator fed through the [`History`].
+type Feed<E, T> = RecursiveArx<E, T, Vec<T>>;
+
 /// The applied input, as the plant received it.
 #[derive(Debug, Clone, Copy)]
 struct AppliedInput<T> {
@@ -193,7 +196,7 @@ impl<T: Scalar> Signals<T> {
         orders: ArxOrders,
         design_orders: ArxOrders,
         estimator: E,
-    ) -> Result<(RecursiveArx<E, T, Vec<T>>, Self), ControlConfigError> {
+    ) -> Result<(Feed<E, T>, Self), ControlConfigError> {
         // y_t … y_{t−na} for the design (a pole-placement S has degree na);
         // at least na + 1 outputs, as the differenced regressor needs, and
         // `nc` values of each for GMV with `Ĉ`
