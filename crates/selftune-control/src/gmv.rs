@@ -214,7 +214,8 @@ pub struct Gmv<T = f64> {
     /// `u*` from the model this structure (not incremental, [`UStar::Model`]);
     /// otherwise `u_star` holds `u*` (zero, the fixed value or the filter state).
     from_model: bool,
-    /// `nk = 1` and sums of at most [`UNROLLED`] terms: the inline path.
+    /// `nk = 1`, no noise polynomial (`nc = 0`) and sums of at most
+    /// [`UNROLLED`] terms: the inline path.
     unrolled: bool,
     initial: T,
     u_star: T,
@@ -542,28 +543,39 @@ impl<T: Scalar> Gmv<T> {
         nc: C,
         x: &DesignInput<'_, T>,
     ) -> Action<T> {
-        let theta = x.model.as_slice();
-        let (n_a, n_b, n_c) = (na.get(), nb.get(), nc.get());
+        let not_started = Action::fallback(FallbackReason::NotStarted, None);
         // `ArxParameters` guarantees `θ` has `na + nb + nc (+ 1)` entries,
         // with orders checked by the caller; the `None`s are for the compiler.
-        let (Some(a), Some(b), Some(cn)) = (
-            theta.get(..n_a),
-            theta.get(n_a..n_a + n_b),
-            theta.get(n_a + n_b..n_a + n_b + n_c),
-        ) else {
-            return Action::fallback(FallbackReason::NotStarted, None);
+        // (Each test returns at once, so that no `Option` is kept in a
+        // register until a joint test.)
+        let rest = x.model.as_slice();
+        let Some((a, rest)) = rest.split_at_checked(na.get()) else {
+            return not_started;
         };
-        let c = theta.get(n_a + n_b + n_c).copied().unwrap_or_else(T::zero);
+        let Some((b, rest)) = rest.split_at_checked(nb.get()) else {
+            return not_started;
+        };
+        let Some((cn, rest)) = rest.split_at_checked(nc.get()) else {
+            return not_started;
+        };
+        // (`rest` is `[bias]` with a constant and empty without one)
+        let c = rest.first().copied().unwrap_or_else(T::zero);
+        let Some(&b0) = b.first() else {
+            return not_started;
+        };
         let (y, v, w) = (x.outputs, x.inputs, x.reference);
         // ŷ_{t+1} without the u_t term: Σ −aᵢ y_{t+1−i} + Σ_{j≥1} b_j v_{t−j} + c,
         // as two independent sums (half the dependency chain); `None` when a
         // history slice is shorter than the orders need.
-        let (Some(bv), Some(ay), Some(&b0)) = (nb.dot_tail(b, v), na.dot(a, y), b.first()) else {
-            return Action::fallback(FallbackReason::NotStarted, None);
+        let Some(bv) = nb.dot_tail(b, v) else {
+            return not_started;
+        };
+        let Some(ay) = na.dot(a, y) else {
+            return not_started;
         };
         let (u_star, static_fallback) = self.u_star_for(a, b, c, w);
         let mut prediction = c + (bv - ay);
-        if n_c > 0 {
+        if nc.get() > 0 {
             // G = q (C − A): the `Ĉ` part of `G y_t`, then `ρ Ĉ v − Ĉ z`'s past.
             let (Some(cy), Some(past)) = (nc.dot(cn, y), self.noise_terms(nc, cn, v, w, u_star))
             else {
@@ -592,12 +604,18 @@ impl<T: Scalar> Gmv<T> {
     }
 
     /// The law for `nk = d > 1`, through the d-step predictor, and for
-    /// `nk = 1` with more than [`UNROLLED`] terms in a sum.
+    /// `nk = 1` with a noise polynomial (`nc > 0`) or with more than
+    /// [`UNROLLED`] terms in a sum: the same body as the inline path,
+    /// [`compute_nk1`](Self::compute_nk1), for every `nk = 1` model.
     #[inline(never)]
     fn compute_general(&mut self, x: &DesignInput<'_, T>) -> Action<T> {
         let o = x.model.orders();
         let nc = o.nc();
         if o.nk() == 1 {
+            let short = |n: usize| n <= UNROLLED;
+            if short(o.na()) && short(o.nb() - 1) && short(nc) {
+                return self.compute_nk1(Unrolled(o.na()), Unrolled(o.nb()), Unrolled(nc), x);
+            }
             return self.compute_nk1(Long(o.na()), Long(o.nb()), Long(nc), x);
         }
         let (y, v, w) = (x.outputs, x.inputs, x.reference);
@@ -681,7 +699,7 @@ impl<T: Scalar> Design<T> for Gmv<T> {
         self.incremental = setup.incremental;
         self.from_model = !setup.incremental && matches!(self.strategy, UStar::Model);
         let nc = o.nc();
-        self.unrolled = d == 1 && o.na() <= UNROLLED && o.nb() <= UNROLLED + 1 && nc <= UNROLLED;
+        self.unrolled = d == 1 && nc == 0 && o.na() <= UNROLLED && o.nb() <= UNROLLED + 1;
         self.z = SignalHistory::new(nc, T::zero());
         self.z_primed = false;
         // An incremental model has `u* = 0`; a fixed `u*` is converted to model
@@ -707,9 +725,11 @@ impl<T: Scalar> Design<T> for Gmv<T> {
 
     // Inlined into its caller, so that the parts of the `Action` a caller
     // does not read and the branches it does not take cost nothing. Only
-    // `nk = 1` with sums of at most `UNROLLED` terms is inline; the rest is a
-    // call to an out-of-line function after which nothing is live, so the
-    // inline path needs few registers and no loops.
+    // `nk = 1` without a noise polynomial and with sums of at most `UNROLLED`
+    // terms is inline, with `nc = 0` known at compile time (the `Ĉ` terms and
+    // their history compile out); the rest is a call to an out-of-line
+    // function after which nothing is live, so the inline path needs few
+    // registers and no loops.
     #[inline(always)]
     fn compute(&mut self, x: &DesignInput<'_, T>) -> Action<T> {
         let o = x.model.orders();
@@ -720,7 +740,7 @@ impl<T: Scalar> Design<T> for Gmv<T> {
         if !self.unrolled {
             return self.compute_general(x);
         }
-        self.compute_nk1(Unrolled(o.na()), Unrolled(o.nb()), Unrolled(o.nc()), x)
+        self.compute_nk1(Unrolled(o.na()), Unrolled(o.nb()), Const::<0>, x)
     }
 
     #[inline]
