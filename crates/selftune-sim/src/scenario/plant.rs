@@ -169,39 +169,46 @@ fn dwig(s: &Scenario, d: &DwigSection) -> Result<(ScenarioPlant, f64), ScenarioE
 
 fn arx(s: &Scenario, a: &ArxSection) -> Result<(ScenarioPlant, f64), ScenarioError> {
     let orders = ArxOrders::new(a.a.len(), a.b.len(), a.nk)
-        .map_err(|e| s.error_at("plant", e.to_string()))?
-        .with_constant(a.bias.is_some());
-    let mut theta = a.a.clone();
-    theta.extend_from_slice(&a.b);
-    theta.extend(a.bias);
-    let mut p =
-        ArxPlant::new(orders, &theta, s.simulation.sample_time).map_err(|e| plant_error(s, &e))?;
-    if let Some(variance) = a.noise_variance {
-        // The file gives a variance; the plant takes the standard deviation.
-        p = p
-            .with_noise(variance.sqrt(), a.noise_seed.unwrap_or(s.simulation.seed))
-            .map_err(|e| plant_error(s, &e))?;
-    }
-    Ok((ScenarioPlant::Arx(Box::new(p)), a.initial_input))
+        .map_err(|e| s.error_at("plant", e.to_string()))?;
+    let noise = (a.noise_variance, a.noise_seed);
+    linear(s, orders, [&a.a, &a.b, &[]], a.bias, noise, a.initial_input)
 }
 
 fn armax(s: &Scenario, a: &ArmaxSection) -> Result<(ScenarioPlant, f64), ScenarioError> {
     let orders = ArxOrders::armax(a.a.len(), a.b.len(), a.c.len(), a.nk)
-        .map_err(|e| s.error_at("plant", e.to_string()))?
-        .with_constant(a.bias.is_some());
-    let mut theta = a.a.clone();
-    theta.extend_from_slice(&a.b);
-    theta.extend_from_slice(&a.c);
-    theta.extend(a.bias);
+        .map_err(|e| s.error_at("plant", e.to_string()))?;
+    let noise = (a.noise_variance, a.noise_seed);
+    linear(
+        s,
+        orders,
+        [&a.a, &a.b, &a.c],
+        a.bias,
+        noise,
+        a.initial_input,
+    )
+}
+
+/// The ARX/ARMAX plant `θ = [a…, b…, c…, bias]` of `orders` (the ARX plant is
+/// the `nc = 0` case), with equation noise of the given variance and seed.
+fn linear(
+    s: &Scenario,
+    orders: ArxOrders,
+    [a, b, c]: [&[f64]; 3],
+    bias: Option<f64>,
+    (noise_variance, noise_seed): (Option<f64>, Option<u64>),
+    initial_input: f64,
+) -> Result<(ScenarioPlant, f64), ScenarioError> {
+    let orders = orders.with_constant(bias.is_some());
+    let theta: Vec<f64> = [a, b, c].concat().into_iter().chain(bias).collect();
     let mut p =
         ArxPlant::new(orders, &theta, s.simulation.sample_time).map_err(|e| plant_error(s, &e))?;
-    if let Some(variance) = a.noise_variance {
+    if let Some(variance) = noise_variance {
         // The file gives a variance; the plant takes the standard deviation.
         p = p
-            .with_noise(variance.sqrt(), a.noise_seed.unwrap_or(s.simulation.seed))
+            .with_noise(variance.sqrt(), noise_seed.unwrap_or(s.simulation.seed))
             .map_err(|e| plant_error(s, &e))?;
     }
-    Ok((ScenarioPlant::Arx(Box::new(p)), a.initial_input))
+    Ok((ScenarioPlant::Arx(Box::new(p)), initial_input))
 }
 
 fn dc_motor(s: &Scenario, d: &DcMotorSection) -> Result<(ScenarioPlant, f64), ScenarioError> {
