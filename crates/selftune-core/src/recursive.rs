@@ -227,8 +227,12 @@ impl<E: Estimator<T>, T: Scalar, B: AsRef<[T]> + AsMut<[T]>> RecursiveArx<E, T, 
     /// that keeps its history in variables of its own (the self-tuning
     /// regulator's incremental model, for example): `form` writes `φ_t`
     /// (`orders.n_regressors()` entries) from the history and returns the
-    /// target; the estimator is updated with both. Nothing is recorded: push
-    /// the sample through [`regressor_mut`](Self::regressor_mut) afterwards.
+    /// target; the estimator is updated with both. Nothing is recorded by
+    /// this stage: `form` may push the sample once it has formed `φ_t` (the
+    /// history is then written before the estimator runs, so that a caller
+    /// that reads the history right after the update does not wait for its
+    /// writes), or push it through [`regressor_mut`](Self::regressor_mut)
+    /// afterwards.
     /// [`step`](Self::step) is this stage with `φ_t` from
     /// [`ArxRegressor::regressor`] and the target `y_t − y₀`, then the pushes.
     ///
@@ -273,10 +277,10 @@ impl<E: Estimator<T>, T: Scalar, B: AsRef<[T]> + AsMut<[T]>> RecursiveArx<E, T, 
     #[inline]
     pub fn update_with(
         &mut self,
-        form: impl FnOnce(&ArxRegressor<T, B>, &mut [T]) -> T,
+        form: impl FnOnce(&mut ArxRegressor<T, B>, &mut [T]) -> T,
     ) -> Result<T, E::Error> {
         let phi = &mut self.phi.as_mut()[..self.regressor.orders().n_regressors()];
-        let target = form(&self.regressor, phi);
+        let target = form(&mut self.regressor, phi);
         self.estimator.update(phi, target)
     }
 

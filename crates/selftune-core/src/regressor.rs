@@ -185,9 +185,9 @@ impl<T: Scalar, B: AsRef<[T]> + AsMut<[T]>> ArxRegressor<T, B> {
     #[track_caller]
     pub fn regressor(&self, phi: &mut [T]) {
         let (na, nb, nk) = self.check(phi);
-        for (p, y) in phi[..na].iter_mut().zip(self.outputs()) {
-            *p = -*y;
-        }
+        // (the buffers hold at least `na` outputs: `from_buffers` checks)
+        let (p, y) = (&mut phi[..na], &self.outputs()[..na]);
+        crate::kernel::dispatch!(na, negate_fixed, negate, (p, y));
         self.fill_inputs(phi, na, nb, nk);
     }
 
@@ -229,7 +229,8 @@ impl<T: Scalar, B: AsRef<[T]> + AsMut<[T]>> ArxRegressor<T, B> {
 
     #[inline]
     fn fill_inputs(&self, phi: &mut [T], na: usize, nb: usize, nk: usize) {
-        phi[na..na + nb].copy_from_slice(&self.inputs()[nk - 1..nk - 1 + nb]);
+        let (p, u) = (&mut phi[na..na + nb], &self.inputs()[nk - 1..nk - 1 + nb]);
+        crate::kernel::dispatch!(nb, copy_fixed, copy, (p, u));
         if self.orders.has_constant() {
             phi[na + nb] = T::one();
         }
@@ -265,6 +266,42 @@ impl<T: Scalar, B: AsRef<[T]> + AsMut<[T]>> ArxRegressor<T, B> {
 /// Shifts `buf` one place towards the past and writes `v` as the latest value;
 /// returns the saturated push count. Buffers of 1 to 16 values shift as
 /// fixed-size arrays (a few register moves, no `memmove` call).
+/// `dst = −src`, for `N` values (equal lengths): a few register moves
+/// instead of a loop.
+#[inline(always)]
+fn negate_fixed<T: Scalar, const N: usize>(dst: &mut [T], src: &[T]) {
+    match (<&mut [T; N]>::try_from(&mut *dst), <&[T; N]>::try_from(src)) {
+        (Ok(d), Ok(s)) => {
+            for (d, s) in d.iter_mut().zip(s) {
+                *d = -*s;
+            }
+        }
+        _ => negate(dst, src),
+    }
+}
+
+/// `dst = −src` (equal lengths).
+fn negate<T: Scalar>(dst: &mut [T], src: &[T]) {
+    for (d, s) in dst.iter_mut().zip(src) {
+        *d = -*s;
+    }
+}
+
+/// `dst = src` for `N` values (equal lengths): register moves, not a
+/// `memcpy` call.
+#[inline(always)]
+fn copy_fixed<T: Copy, const N: usize>(dst: &mut [T], src: &[T]) {
+    match (<&mut [T; N]>::try_from(&mut *dst), <&[T; N]>::try_from(src)) {
+        (Ok(d), Ok(s)) => *d = *s,
+        _ => copy(dst, src),
+    }
+}
+
+/// `dst = src` (equal lengths).
+fn copy<T: Copy>(dst: &mut [T], src: &[T]) {
+    dst.copy_from_slice(src);
+}
+
 #[inline]
 fn push_front<T: Copy>(buf: &mut [T], v: T, filled: usize) -> usize {
     let n = buf.len();

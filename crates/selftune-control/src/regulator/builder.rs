@@ -1,6 +1,5 @@
 //! Validated construction of a [`SelfTuningRegulator`].
 
-use alloc::vec;
 use selftune_core::{ArxOrders, Estimator, Health, OperatingPoint, Scalar};
 
 use super::options::Prbs;
@@ -444,7 +443,7 @@ where
                 last_command: initial_input,
                 pending: false,
             },
-            design_theta: vec![T::zero(); design_orders.n_parameters()],
+            design_theta: super::DesignTheta::new(design_orders.n_parameters()),
             supervision: super::Supervision::new(
                 design_orders,
                 orders.n_regressors(),

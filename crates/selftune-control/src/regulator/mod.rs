@@ -118,7 +118,7 @@ pub struct SelfTuningRegulator<E, D, T: Scalar = f64> {
     input: AppliedInput<T>,
     /// The parameters the design sees (after the `b̂₀` projection and, in an
     /// incremental model, with `Ā = (1 − q⁻¹) Â`).
-    design_theta: Vec<T>,
+    design_theta: DesignTheta<T>,
     /// What the regulator reports: counts, health, `u*`, and the warm-up clock.
     status: Status<T>,
     /// The model checks before use: `Ĉ`, and with a [`ModelCheck`](crate::supervisor::ModelCheck)
@@ -174,6 +174,36 @@ struct AppliedInput<T> {
     /// `last_command` has not entered the history yet: it does at the next
     /// `control` unless `applied` tells the regulator otherwise first.
     pending: bool,
+}
+
+/// The parameters the design sees: its own copy of `θ̂`, or `θ̂` itself
+/// when the copy would equal it.
+#[derive(Debug, Clone)]
+pub(super) struct DesignTheta<T> {
+    /// The copy (after the projection, the augmentation, the supervision).
+    copy: Vec<T>,
+    /// Whether the design reads the estimate itself this sample.
+    estimate: bool,
+}
+
+impl<T: Scalar> DesignTheta<T> {
+    /// A copy of `n` zeros, in use.
+    pub(super) fn new(n: usize) -> Self {
+        Self {
+            copy: vec![T::zero(); n],
+            estimate: false,
+        }
+    }
+
+    /// The design's parameters, given the estimate `theta`.
+    #[inline]
+    fn get<'a>(&'a self, theta: &'a [T]) -> &'a [T] {
+        if self.estimate {
+            theta
+        } else {
+            &self.copy
+        }
+    }
 }
 
 /// What the regulator reports, and the warm-up clock.
@@ -488,7 +518,7 @@ where
     /// # Ok::<(), Box<dyn std::error::Error>>(())
     /// ```
     pub fn design_parameters(&self) -> &[T] {
-        &self.design_theta
+        self.design_theta.get(self.arx.parameters())
     }
 
     /// Freezes (`false`) or resumes (`true`) adaptation. A frozen regulator
@@ -776,7 +806,8 @@ where
     }
 
     /// Stage 2: one estimator update with `φ_t` from the history before
-    /// `y_t` (once it is complete, unless frozen); then `y_t` is recorded.
+    /// `y_t` (once it is complete, unless frozen); `y_t` is recorded once
+    /// `φ_t` is formed.
     #[inline]
     fn update_estimator(&mut self, ym: T) {
         let complete = self.signals.complete(self.arx.regressor());
@@ -787,11 +818,18 @@ where
             self.status.adaptation,
             &mut self.status.health,
         );
+        let signals = &mut self.signals;
         if self.status.adaptation && !paused && complete {
             let vars = &self.settings.variables;
+            // `y_t` enters the history as soon as `φ_t` and the target are
+            // formed: the estimator's update then runs between the history's
+            // writes and the design's reads of it (a read of values still
+            // being written waits for them)
             let updated = self.arx.update_with(|history, phi| {
                 vars.regressor(history, phi);
-                vars.estimator_target(ym, history.output_lag(0))
+                let target = vars.estimator_target(ym, history.output_lag(0));
+                signals.record_output(history, ym, true);
+                target
             });
             let guarded = match updated {
                 Ok(_) => self
@@ -808,9 +846,9 @@ where
             if guarded {
                 self.status.health.insert(Health::ESTIMATOR_GUARD);
             }
+        } else {
+            signals.record_output(self.arx.regressor_mut(), ym, true);
         }
-        self.signals
-            .record_output(self.arx.regressor_mut(), ym, true);
     }
 
     /// Stage 3: the design's copy of `θ̂` (the incremental augmentation, the
@@ -820,14 +858,33 @@ where
     /// projection changed `b̂₀`.
     fn check_model(&mut self) -> (Verdict, bool) {
         let s = &self.settings;
-        s.variables
-            .design_parameters(s.orders, self.arx.parameters(), &mut self.design_theta);
         let na = s.design_orders.na();
-        let projected = s.projection.apply(&mut self.design_theta[na]);
+        let theta = self.arx.parameters();
+        let dt = &mut self.design_theta;
+        // The design reads θ̂ itself when its copy would equal it: the same
+        // variables, `b̂₀` inside the projection's range (and not zero, whose
+        // sign a projection may change), no `Ĉ` and no model check (the
+        // supervision then passes the copy unchanged). This saves the copy
+        // and the design's reads of values just written.
+        dt.estimate = false;
+        if s.variables.is_deviation()
+            && s.design_orders.nc() == 0
+            && self.supervision.model_check().is_none()
+            && theta.len() == dt.copy.len()
+        {
+            let b0 = theta[na];
+            let mut projected = b0;
+            if !s.projection.apply(&mut projected) && b0 != T::zero() {
+                dt.estimate = true;
+                return (Verdict::Estimate, false);
+            }
+        }
+        s.variables.design_parameters(s.orders, theta, &mut dt.copy);
+        let projected = s.projection.apply(&mut dt.copy[na]);
         let rho = self.design.control_penalty();
         let verdict = self
             .supervision
-            .supervise(&mut self.design_theta, s.design_orders, rho);
+            .supervise(&mut dt.copy, s.design_orders, rho);
         (verdict, projected)
     }
 
@@ -837,7 +894,8 @@ where
     fn design_input(&mut self, reference: T) -> T {
         let vars = self.settings.variables;
         let last = self.input.last_applied;
-        let action = match ArxParameters::new(self.settings.design_orders, &self.design_theta) {
+        let theta = self.design_theta.get(self.arx.parameters());
+        let action = match ArxParameters::new(self.settings.design_orders, theta) {
             Ok(model) => self.design.compute(&DesignInput {
                 model,
                 outputs: self.arx.regressor().outputs(),

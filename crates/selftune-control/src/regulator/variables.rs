@@ -92,6 +92,13 @@ impl<T: Scalar> ModelVariables<T> {
     }
 
     /// A measured output in model variables, `y − y₀`.
+    /// Whether these are deviation (or absolute) variables: the design
+    /// then sees the estimator's model unchanged.
+    #[inline]
+    pub(crate) fn is_deviation(&self) -> bool {
+        matches!(self, Self::Deviation(_))
+    }
+
     #[inline]
     pub(crate) fn output(&self, y: T) -> T {
         y - self.operating_point().y0
