@@ -16,6 +16,7 @@
 //! two share one code path.
 
 use alloc::vec::Vec;
+use selftune_core::kernel::dispatch;
 use selftune_core::{ArxOrders, ArxRegressor, OperatingPoint, Scalar};
 
 use crate::design::DesignSetup;
@@ -178,7 +179,7 @@ impl<T: Scalar> ModelVariables<T> {
     /// polynomial is the same in `Δy` and in `y`).
     pub(crate) fn design_parameters(&self, orders: ArxOrders, theta: &[T], out: &mut [T]) {
         match self {
-            Self::Deviation(_) => out.copy_from_slice(theta),
+            Self::Deviation(_) => dispatch!(out.len(), copy_fixed, copy, (out, theta)),
             Self::Incremental(_) => {
                 let (na, nb) = (orders.na(), orders.nb());
                 let mut prev = T::one();
@@ -193,6 +194,21 @@ impl<T: Scalar> ModelVariables<T> {
             }
         }
     }
+}
+
+/// `dst = src` for `N` values: register moves, not a `memcpy` call (whose
+/// wide loads would wait for the estimator's stores of `θ̂` just before).
+#[inline(always)]
+fn copy_fixed<T: Copy, const N: usize>(dst: &mut [T], src: &[T]) {
+    match (<&mut [T; N]>::try_from(&mut *dst), <&[T; N]>::try_from(src)) {
+        (Ok(d), Ok(s)) => *d = *s,
+        _ => copy(dst, src),
+    }
+}
+
+/// `dst = src`.
+fn copy<T: Copy>(dst: &mut [T], src: &[T]) {
+    dst.copy_from_slice(src);
 }
 
 #[cfg(test)]
