@@ -472,3 +472,66 @@ fn set_design_starts_a_u_star_filter_at_the_applied_input() {
     // u* is the input the loop already holds, so the switch is bumpless
     assert_abs_diff_eq!(reg.control(1.0, y).unwrap(), u, epsilon = 1e-12);
 }
+
+/// An estimator whose `b̂₀` follows a script, one value per update.
+struct ScriptedB0 {
+    theta: [f64; 2],
+    script: Vec<f64>,
+}
+
+impl Estimator for ScriptedB0 {
+    type Error = EstimatorErrorKind;
+    fn update(&mut self, _: &[f64], _: f64) -> Result<f64, Self::Error> {
+        self.theta[1] = self.script.remove(0);
+        Ok(0.0)
+    }
+    fn parameters(&self) -> &[f64] {
+        &self.theta
+    }
+    fn reset(&mut self) {}
+}
+
+#[test]
+fn the_design_sees_the_projected_model_whether_or_not_it_reads_the_estimate() {
+    // `b̂₀` inside the range (the design reads θ̂ itself), below it and zero
+    // (the design's projected copy), and back: the design's model and the
+    // minimum-variance input u = (w − 0.9 y) / b̂₀ follow on every sample
+    let script = vec![0.5, 0.1, 0.5, 0.0, -0.0, 2.0, 0.2, 0.25];
+    let expected_b0 = [0.5, 0.25, 0.5, 0.25, 0.25, 2.0, 0.25, 0.25];
+    let est = ScriptedB0 {
+        theta: [-0.9, 1.0],
+        script: script.clone(),
+    };
+    let orders = ArxOrders::new(1, 1, 1).unwrap();
+    let mut reg = SelfTuningRegulator::builder(orders, est, Gmv::minimum_variance())
+        .b0_projection(B0Projection::positive(0.25).unwrap())
+        .initial_output(0.0)
+        .build()
+        .unwrap();
+    for (k, (&b0, &projected)) in script.iter().zip(&expected_b0).enumerate() {
+        let u = reg.control(1.0, 0.0).unwrap();
+        assert_eq!(reg.estimates(), &[-0.9, b0], "sample {k}");
+        assert_eq!(reg.design_parameters(), &[-0.9, projected], "sample {k}");
+        assert_eq!(u, 1.0 / projected, "sample {k}");
+        assert_eq!(
+            reg.health().contains(Health::PROJECTED),
+            b0 != projected,
+            "sample {k}"
+        );
+        reg.applied(0.0);
+    }
+    // a bound of zero: a zero `b̂₀` is the projection's (the copy), others are θ̂'s
+    let est = ScriptedB0 {
+        theta: [-0.9, 1.0],
+        script: vec![-0.0, 0.5],
+    };
+    let mut reg = SelfTuningRegulator::builder(orders, est, Gmv::minimum_variance())
+        .b0_projection(B0Projection::positive(0.0).unwrap())
+        .initial_output(0.0)
+        .build()
+        .unwrap();
+    reg.control(1.0, 0.0).unwrap();
+    assert_eq!(reg.design_parameters(), &[-0.9, 0.0]);
+    reg.control(1.0, 0.0).unwrap();
+    assert_eq!(reg.design_parameters(), &[-0.9, 0.5]);
+}
