@@ -227,7 +227,7 @@ impl<T: Scalar, B: AsRef<[T]> + AsMut<[T]>> ArxRegressor<T, B> {
         (o.na(), o.nb(), o.nk())
     }
 
-    #[inline]
+    #[inline(always)]
     fn fill_inputs(&self, phi: &mut [T], na: usize, nb: usize, nk: usize) {
         let (p, u) = (&mut phi[na..na + nb], &self.inputs()[nk - 1..nk - 1 + nb]);
         crate::kernel::dispatch!(nb, copy_fixed, copy, (p, u));
