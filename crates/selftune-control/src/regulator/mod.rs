@@ -498,6 +498,12 @@ where
     /// The parameters the design used at the last step (after projection and,
     /// in an incremental model, with `Â` multiplied by `1 − q⁻¹`).
     ///
+    /// Where the design's model is the estimate itself (deviation variables,
+    /// `b̂₀` inside the projection's range, no `Ĉ`, no model check) the design
+    /// reads the estimator's parameters without a copy, and so does this: an
+    /// estimate changed since the step through
+    /// [`estimator_mut`](Self::estimator_mut) shows here.
+    ///
     /// # Examples
     ///
     /// In an incremental model the design sees `Ā = (1 − q⁻¹) Â`:
