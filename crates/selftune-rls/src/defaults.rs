@@ -57,6 +57,12 @@ pub const WINDOW_ROUNDING_MARGIN: f64 = 100.0;
 /// window every `WINDOW_REFACTOR_INTERVAL · L` samples, which bounds the
 /// accumulation of downdating errors.
 pub const WINDOW_REFACTOR_INTERVAL: usize = 4;
+/// The covariance form of a [`WindowRls`](crate::WindowRls) refuses to
+/// remove a sample whose downdate pivot `d = 1 − φ_oᵀPφ_o` (the ratio
+/// `det(M_new)/det(M)`, in `(0, 1]` exactly) is not above this, and
+/// re-factorizes from the stored window instead: the downdate divides by `d`,
+/// so it amplifies the rounding of `P` by up to `1/d`.
+pub const WINDOW_DOWNDATE_PIVOT: f64 = 1.0e-3;
 /// The default projection radius `ρ` of [`Rml`](crate::Rml): after every
 /// update the estimated noise polynomial `Ĉ` is contracted until its roots lie
 /// inside `|z| < ρ`, so the filter `1/Ĉ` decays at least as fast as `ρᵗ`.

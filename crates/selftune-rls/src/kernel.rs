@@ -252,6 +252,192 @@ fn plain_step_fixed<T: Scalar, const N: usize>(
     })
 }
 
+/// One step of a sliding window in covariance form: the information matrix
+/// `M = P⁻¹` gains the row `φ` and loses the row `φ_o` (`M ← M + φφᵀ −
+/// φ_oφ_oᵀ`), and `θ̂` follows exactly, fused over arrays of a compile-time
+/// length for `n ≤ 16`:
+///
+/// ```text
+/// g = Pφ, h = Pφ_o                 (one pass over P)
+/// s = 1 + φᵀg,  h₊ = h − g·(φ_oᵀg)/s = P₊φ_o,   d = 1 − φ_oᵀh₊
+/// θ̂ ← θ̂ + g·ε/s,                  then θ̂ ← θ̂ − h₊·(y_o − φ_oᵀθ̂)/d
+/// P ← P − g gᵀ/s + h₊h₊ᵀ/d         (one pass, exactly symmetric)
+/// ```
+///
+/// the RLS update at λ = 1 followed by the same kernel at weight −1
+/// (`P₊ = P − g gᵀ/s` is the covariance after adding `φ`). `d` is
+/// `det(M_new)/det(M₊)`, in `(0, 1]` in exact arithmetic. Returns `trace(P)`
+/// after the step, or `None` with nothing but `g`, `h` written when `φᵀg` is
+/// negative or not finite, or when the downdate pivot `d` is not above
+/// `min_pivot` (the downdate is then refused).
+#[inline]
+#[allow(clippy::too_many_arguments)]
+pub(crate) fn window_slide<T: Scalar>(
+    p: &mut Mat<T>,
+    theta: &mut [T],
+    phi: &[T],
+    eps: T,
+    old: &[T],
+    y_old: T,
+    min_pivot: T,
+    g: &mut [T],
+    h: &mut [T],
+) -> Option<T> {
+    dispatch!(
+        phi.len(),
+        window_slide_fixed,
+        window_slide_dyn,
+        (p, theta, phi, eps, old, y_old, min_pivot, g, h)
+    )
+}
+
+#[allow(clippy::too_many_arguments)]
+fn window_slide_dyn<T: Scalar>(
+    p: &mut Mat<T>,
+    theta: &mut [T],
+    phi: &[T],
+    eps: T,
+    old: &[T],
+    y_old: T,
+    min_pivot: T,
+    g: &mut [T],
+    h: &mut [T],
+) -> Option<T> {
+    mat_vec_dyn(p, phi, g);
+    mat_vec_dyn(p, old, h);
+    slide_finish(p, theta, phi, eps, old, y_old, min_pivot, g, h)
+}
+
+/// The part of [`window_slide`] after the two products `g`, `h`.
+#[inline(always)]
+#[allow(clippy::too_many_arguments)]
+fn slide_finish<T: Scalar>(
+    p: &mut Mat<T>,
+    theta: &mut [T],
+    phi: &[T],
+    eps: T,
+    old: &[T],
+    y_old: T,
+    min_pivot: T,
+    g: &[T],
+    h: &mut [T],
+) -> Option<T> {
+    let r = dot(phi, g);
+    if !r.is_finite() || r < T::zero() {
+        return None;
+    }
+    let inv_s = T::one() / (T::one() + r);
+    let f = dot(old, g) * inv_s;
+    for (hi, &gi) in h.iter_mut().zip(g) {
+        *hi = *hi - gi * f;
+    }
+    let d = T::one() - dot(old, h);
+    // NaN fails too
+    if !(d > min_pivot) {
+        return None;
+    }
+    let inv_d = T::one() / d;
+    let ke = eps * inv_s;
+    let mut fit = T::zero();
+    for ((t, &gi), &x) in theta.iter_mut().zip(g).zip(old) {
+        *t = *t + gi * ke;
+        fit = fit + *t * x;
+    }
+    let kd = (y_old - fit) * inv_d;
+    for (t, &hi) in theta.iter_mut().zip(h.iter()) {
+        *t = *t - hi * kd;
+    }
+    let mut tr = T::zero();
+    for (j, (&gj, &hj)) in g.iter().zip(h.iter()).enumerate() {
+        let col = p.col_as_slice_mut(j);
+        for ((pij, &gi), &hi) in col.iter_mut().zip(g).zip(h.iter()) {
+            *pij = *pij - (gi * gj) * inv_s + (hi * hj) * inv_d;
+        }
+        tr = tr + col[j];
+    }
+    Some(tr)
+}
+
+#[inline]
+#[allow(clippy::too_many_arguments)]
+fn window_slide_fixed<T: Scalar, const N: usize>(
+    p: &mut Mat<T>,
+    theta: &mut [T],
+    phi: &[T],
+    eps: T,
+    old: &[T],
+    y_old: T,
+    min_pivot: T,
+    g: &mut [T],
+    h: &mut [T],
+) -> Option<T> {
+    let (Ok(phi_n), Ok(old_n), Ok(theta_n), true, true) = (
+        <&[T; N]>::try_from(phi),
+        <&[T; N]>::try_from(old),
+        <&mut [T; N]>::try_from(&mut *theta),
+        p.nrows() == N,
+        p.ncols() == N,
+    ) else {
+        return window_slide_dyn(p, theta, phi, eps, old, y_old, min_pivot, g, h);
+    };
+    // g = P φ, h = P φ_o, column by column in one pass
+    let (mut gn, mut hn) = ([T::zero(); N], [T::zero(); N]);
+    for j in 0..N {
+        let Ok(col) = <&[T; N]>::try_from(p.col_as_slice(j)) else {
+            return None;
+        };
+        let (pj, oj) = (phi_n[j], old_n[j]);
+        for i in 0..N {
+            gn[i] = gn[i] + col[i] * pj;
+            hn[i] = hn[i] + col[i] * oj;
+        }
+    }
+    let mut r = T::zero();
+    let mut c = T::zero();
+    for i in 0..N {
+        r = r + phi_n[i] * gn[i];
+        c = c + old_n[i] * gn[i];
+    }
+    if !r.is_finite() || r < T::zero() {
+        return None;
+    }
+    let inv_s = T::one() / (T::one() + r);
+    let f = c * inv_s;
+    let mut ro = T::zero();
+    for i in 0..N {
+        hn[i] = hn[i] - gn[i] * f;
+        ro = ro + old_n[i] * hn[i];
+    }
+    let d = T::one() - ro;
+    // NaN fails too
+    if !(d > min_pivot) {
+        return None;
+    }
+    let inv_d = T::one() / d;
+    let ke = eps * inv_s;
+    let mut fit = T::zero();
+    for i in 0..N {
+        theta_n[i] = theta_n[i] + gn[i] * ke;
+        fit = fit + theta_n[i] * old_n[i];
+    }
+    let kd = (y_old - fit) * inv_d;
+    for i in 0..N {
+        theta_n[i] = theta_n[i] - hn[i] * kd;
+    }
+    let mut tr = T::zero();
+    for j in 0..N {
+        let Ok(col) = <&mut [T; N]>::try_from(p.col_as_slice_mut(j)) else {
+            return None;
+        };
+        let (gj, hj) = (gn[j], hn[j]);
+        for i in 0..N {
+            col[i] = col[i] - (gn[i] * gj) * inv_s + (hn[i] * hj) * inv_d;
+        }
+        tr = tr + col[j];
+    }
+    Some(tr)
+}
+
 /// `dst ← src` (equal lengths): a fixed-size copy of a few register moves
 /// for `1..=16` entries, where `copy_from_slice` of a run-time length calls
 /// `memcpy`.

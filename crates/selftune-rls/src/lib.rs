@@ -116,4 +116,4 @@ pub use rml::{Rml, RmlBuilder};
 #[doc(inline)]
 pub use ud::{UdRls, UdRlsBuilder};
 #[doc(inline)]
-pub use window::{WindowRls, WindowRlsBuilder};
+pub use window::{WindowForm, WindowRls, WindowRlsBuilder};

@@ -67,14 +67,39 @@
 //! ch. 10 (`dchud`, `dchdd`); Golub & Van Loan, *Matrix Computations*, 4th ed.,
 //! §6.5.4 (downdating the Cholesky factor).
 
+mod covariance;
+mod factor;
+
 use alloc::vec;
 use alloc::vec::Vec;
 use selftune_core::{Covariance, Diagnostics, Estimator, EstimatorFlags, Freeze, Scalar};
 
 use crate::builder::resolve_theta0;
 use crate::defaults;
-use crate::kernel::{self, dot, from_f64};
+use crate::kernel::{self, copy_short, dot, from_f64};
 use crate::{BuildError, RlsError};
+use covariance::CovarianceForm;
+use factor::FactorForm;
+
+/// The numerical form a [`WindowRls`] keeps its window in; see the
+/// [module docs](crate::window).
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Default)]
+#[non_exhaustive]
+pub enum WindowForm {
+    /// `P = M⁻¹` and `θ̂` kept directly: the RLS update at λ = 1 adds the new
+    /// sample, the same update at weight −1 removes the leaving one, and the
+    /// window is re-factorized from the stored samples on a schedule
+    /// (`≈ 4n²` flops per step). The default: its error is about `κ₂(M)·ε`
+    /// (`M = ΦᵀΦ`, so `κ₂(Φ)²·ε`), the normal equations'.
+    #[default]
+    Covariance,
+    /// The Cholesky/QR factor `R` of `M` (`RᵀR = M`) kept by Givens
+    /// rotations and Saunders' orthogonal downdate (`≈ 8n²` flops and `2n`
+    /// square roots per step, about 4× the covariance form's cost). Its
+    /// error grows like `κ₂(Φ)·ε` while the window is well conditioned: the
+    /// choice for badly conditioned regressions.
+    Factor,
+}
 
 /// The builder of a [`WindowRls`]: infallible setters, one fallible
 /// [`build`](Self::build).
@@ -87,6 +112,7 @@ pub struct WindowRlsBuilder<T: Scalar = f64> {
     prior_scalar: Option<T>,
     threshold: Option<T>,
     refactor_every: Option<usize>,
+    form: WindowForm,
 }
 
 impl<T: Scalar> WindowRlsBuilder<T> {
@@ -99,7 +125,14 @@ impl<T: Scalar> WindowRlsBuilder<T> {
             prior_scalar: None,
             threshold: None,
             refactor_every: None,
+            form: WindowForm::default(),
         }
+    }
+
+    /// The numerical form (default [`WindowForm::Covariance`]).
+    pub fn form(mut self, form: WindowForm) -> Self {
+        self.form = form;
+        self
     }
 
     /// The window length `L` in samples (at least `n + 1`; default
@@ -247,34 +280,42 @@ impl<T: Scalar> WindowRlsBuilder<T> {
         let mut ys = Vec::new();
         ys.try_reserve_exact(l).map_err(|_| too_large)?;
         ys.resize(l, T::zero());
+        let prior_inv = match &prior {
+            Some(p) => p.iter().map(|&pi| T::one() / pi).collect(),
+            None => vec![T::zero(); n],
+        };
         let config = WindowConfig {
             window_length: l,
             theta0: theta0.clone(),
-            r0: r0.clone(),
-            z0: z0.clone(),
+            r0,
+            z0,
+            prior_inv,
             has_prior: prior.is_some(),
             threshold,
             refactor_every: refactor,
+            min_pivot: from_f64(defaults::WINDOW_DOWNDATE_PIVOT),
+        };
+        let form = match self.form {
+            WindowForm::Covariance => Form::Covariance(CovarianceForm::new(n)),
+            WindowForm::Factor => Form::Factor(FactorForm::new(n)),
         };
         let mut est = WindowRls {
             theta: theta0,
-            r: r0,
-            z: z0,
-            probe: vec![T::zero(); n],
-            inv_diag: vec![T::zero(); n],
-            phis,
-            ys,
-            head: 0,
-            len: 0,
-            c: vec![T::zero(); n],
-            s: vec![T::zero(); n],
-            old: vec![T::zero(); n],
+            ring: Ring {
+                n,
+                window_length: l,
+                phis,
+                ys,
+                head: 0,
+                len: 0,
+                since_refactor: 0,
+                refactorizations: 0,
+            },
+            form,
             condition: T::infinity(),
             held: true,
             fitted: false,
-            since_refactor: 0,
             samples: 0,
-            refactorizations: 0,
             adapting: true,
             diag: Diagnostics::new(),
             config,
@@ -293,9 +334,85 @@ struct WindowConfig<T> {
     r0: Vec<T>,
     /// `P₀^{-1/2} θ₀` (zero without a prior).
     z0: Vec<T>,
+    /// `diag(P₀⁻¹)` (zero without a prior).
+    prior_inv: Vec<T>,
     has_prior: bool,
     threshold: T,
     refactor_every: usize,
+    /// The covariance form refuses a downdate whose pivot `1 − φ_oᵀPφ_o` is
+    /// not above this.
+    min_pivot: T,
+}
+
+/// The stored window: a ring buffer of `L` samples, and the re-factorization
+/// schedule.
+#[derive(Debug, Clone)]
+struct Ring<T> {
+    n: usize,
+    window_length: usize,
+    /// The window's regressors, one row of `n` per slot.
+    phis: Vec<T>,
+    /// The window's outputs.
+    ys: Vec<T>,
+    /// The slot the next sample goes to (the oldest sample once full).
+    head: usize,
+    /// The number of samples in the window.
+    len: usize,
+    /// Samples since the last re-factorization.
+    since_refactor: usize,
+    /// Re-factorizations since construction or the last reset.
+    refactorizations: u64,
+}
+
+impl<T: Scalar> Ring<T> {
+    fn is_full(&self) -> bool {
+        self.len == self.window_length
+    }
+
+    /// The sample in the slot the next one goes to: the oldest once the
+    /// window is full (stale otherwise).
+    fn oldest(&self) -> (&[T], T) {
+        let (n, h) = (self.n, self.head);
+        (&self.phis[h * n..(h + 1) * n], self.ys[h])
+    }
+
+    /// The `i`-th oldest sample (`i < len`).
+    fn sample(&self, i: usize) -> (&[T], T) {
+        let l = self.window_length;
+        let slot = (self.head + l - self.len + i) % l;
+        let n = self.n;
+        (&self.phis[slot * n..(slot + 1) * n], self.ys[slot])
+    }
+
+    /// Stores `(φ, y)` over the oldest sample.
+    fn push(&mut self, phi: &[T], y: T) {
+        let (n, h) = (self.n, self.head);
+        copy_short(&mut self.phis[h * n..(h + 1) * n], phi);
+        self.ys[h] = y;
+        self.head = if h + 1 == self.window_length { 0 } else { h + 1 };
+        if self.len < self.window_length {
+            self.len += 1;
+        }
+    }
+}
+
+/// What one step of a form did.
+#[derive(Debug, Clone, Copy)]
+struct Slide<T> {
+    /// The condition estimate of the new window.
+    condition: T,
+    /// Whether the window was re-factorized.
+    refactored: bool,
+    /// Whether `θ̂` was set to the fit of the new window (otherwise it is
+    /// unchanged: held).
+    fit: bool,
+}
+
+/// The numerical form's state.
+#[derive(Debug, Clone)]
+enum Form<T> {
+    Covariance(CovarianceForm<T>),
+    Factor(FactorForm<T>),
 }
 
 /// Finite-history (sliding-window) least squares; see the
@@ -333,36 +450,13 @@ struct WindowConfig<T> {
 pub struct WindowRls<T: Scalar = f64> {
     config: WindowConfig<T>,
     theta: Vec<T>,
-    /// `R` (upper triangular, column-major: `R_ij` at `j·n + i`).
-    r: Vec<T>,
-    /// `z` with `θ̂ = R⁻¹ z`.
-    z: Vec<T>,
-    /// The unit probe vector of the inverse iteration (the estimated
-    /// direction of least excitation).
-    probe: Vec<T>,
-    /// `1/R_kk` of the current factor.
-    inv_diag: Vec<T>,
-    /// The window's regressors, one row of `n` per slot.
-    phis: Vec<T>,
-    /// The window's outputs.
-    ys: Vec<T>,
-    /// The slot the next sample goes to (the oldest sample once full).
-    head: usize,
-    /// The number of samples in the window.
-    len: usize,
-    /// Scratch: rotation cosines.
-    c: Vec<T>,
-    /// Scratch: rotation sines (and the downdate's triangular solve).
-    s: Vec<T>,
-    /// Scratch: the regressor leaving the window.
-    old: Vec<T>,
+    ring: Ring<T>,
+    form: Form<T>,
     condition: T,
     held: bool,
     /// Whether `θ̂` has been fitted since the last reset.
     fitted: bool,
-    since_refactor: usize,
     samples: u64,
-    refactorizations: u64,
     adapting: bool,
     diag: Diagnostics<T>,
 }
@@ -380,7 +474,15 @@ impl<T: Scalar> WindowRls<T> {
 
     /// The number of samples in the window (`L` once it is full).
     pub fn window_fill(&self) -> usize {
-        self.len
+        self.ring.len
+    }
+
+    /// The numerical form in use.
+    pub fn form(&self) -> WindowForm {
+        match self.form {
+            Form::Covariance(_) => WindowForm::Covariance,
+            Form::Factor(_) => WindowForm::Factor,
+        }
     }
 
     /// The condition threshold in force.
@@ -388,8 +490,10 @@ impl<T: Scalar> WindowRls<T> {
         self.config.threshold
     }
 
-    /// The condition estimate `ĉ = n·tr(M)·μ` of the current window (infinite
-    /// if `M` is singular); see the [module docs](crate::window).
+    /// The condition estimate `ĉ` of the current window (infinite if `M` is
+    /// singular): `tr(M)·tr(M⁻¹)` in the covariance form, `n·tr(M)·μ` in the
+    /// factor form; both lie between `κ₂(M)` and `n²κ₂(M)`. See the
+    /// [module docs](crate::window).
     pub fn condition_bound(&self) -> T {
         self.condition
     }
@@ -399,11 +503,11 @@ impl<T: Scalar> WindowRls<T> {
         self.held
     }
 
-    /// How many times the factor was rebuilt from the stored window since
-    /// construction or the last reset (on schedule, after a failed downdate or
-    /// at the end of a held stretch).
+    /// How many times the window was re-factorized from the stored samples
+    /// since construction or the last reset (on schedule, after a refused
+    /// downdate, and around held stretches).
     pub fn refactorizations(&self) -> u64 {
-        self.refactorizations
+        self.ring.refactorizations
     }
 
     /// The `i`-th oldest sample of the window (`i < window_fill()`).
@@ -412,203 +516,8 @@ impl<T: Scalar> WindowRls<T> {
     ///
     /// If `i ≥ window_fill()`.
     pub fn window_sample(&self, i: usize) -> (&[T], T) {
-        assert!(i < self.len, "window sample {i} of {}", self.len);
-        let l = self.config.window_length;
-        let slot = (self.head + l - self.len + i) % l;
-        let n = self.theta.len();
-        (&self.phis[slot * n..(slot + 1) * n], self.ys[slot])
-    }
-
-    /// Rebuilds `R`, `z` from the prior and the stored window.
-    fn refactor(&mut self) {
-        let n = self.theta.len();
-        let l = self.config.window_length;
-        self.r.copy_from_slice(&self.config.r0);
-        self.z.copy_from_slice(&self.config.z0);
-        for i in 0..self.len {
-            let slot = (self.head + l - self.len + i) % l;
-            givens_update(
-                n,
-                &mut self.r,
-                &mut self.z,
-                &self.phis[slot * n..(slot + 1) * n],
-                self.ys[slot],
-                &mut self.c,
-                &mut self.s,
-            );
-        }
-        self.since_refactor = 0;
-        self.refactorizations += 1;
-    }
-
-    /// The condition estimate `ĉ = n·tr(M)·μ`: one warm-started step of
-    /// inverse iteration on `M = RᵀR` (two triangular solves, `O(n²)`).
-    /// Also refreshes `inv_diag`.
-    fn condition(&mut self) -> T {
-        let n = self.theta.len();
-        let tr_m = self.r.iter().fold(T::zero(), |a, &v| a + v * v);
-        for k in 0..n {
-            let d = self.r[k * n + k];
-            if d == T::zero() {
-                return T::infinity();
-            }
-            self.inv_diag[k] = T::one() / d;
-        }
-        // Rᵀ u = v (forward), then R x = u (backward), in `s`
-        let x = &mut self.s;
-        for j in 0..n {
-            let col = &self.r[j * n..(j + 1) * n];
-            let v = self.probe[j] - dot(&col[..j], &x[..j]);
-            x[j] = v * self.inv_diag[j];
-        }
-        back_substitute(n, &self.r, &self.inv_diag, x);
-        let norm2 = x.iter().fold(T::zero(), |a, &v| a + v * v);
-        let mu = norm2.sqrt();
-        if !(mu.is_finite() && mu > T::zero()) {
-            reset_probe(&mut self.probe);
-            return T::infinity();
-        }
-        let inv = T::one() / mu;
-        for (p, &v) in self.probe.iter_mut().zip(x.iter()) {
-            *p = v * inv;
-        }
-        let c = from_f64::<T>(n as f64) * tr_m * mu;
-        if c.is_finite() {
-            c
-        } else {
-            T::infinity()
-        }
-    }
-}
-
-/// The probe's starting direction, `(1, …, 1)/√n`.
-fn reset_probe<T: Scalar>(probe: &mut [T]) {
-    let v = T::one() / from_f64::<T>(probe.len() as f64).sqrt();
-    probe.fill(v);
-}
-
-/// Solves `R x = b` in place (`R` upper triangular, column-major, with
-/// `inv_diag = 1/diag(R)`), column-oriented.
-fn back_substitute<T: Scalar>(n: usize, r: &[T], inv_diag: &[T], x: &mut [T]) {
-    for k in (0..n).rev() {
-        let rk = &r[k * n..(k + 1) * n];
-        let t = x[k] * inv_diag[k];
-        x[k] = t;
-        for (xi, &ri) in x[..k].iter_mut().zip(&rk[..k]) {
-            *xi = *xi - ri * t;
-        }
-    }
-}
-
-/// Adds the row `(x, y)`: `Rᵀ R += x xᵀ`, `Rᵀ z += x y` (LINPACK `dchud`).
-fn givens_update<T: Scalar>(
-    n: usize,
-    r: &mut [T],
-    z: &mut [T],
-    x: &[T],
-    y: T,
-    c: &mut [T],
-    s: &mut [T],
-) {
-    for j in 0..n {
-        let col = &mut r[j * n..(j + 1) * n];
-        let mut xj = x[j];
-        for ((ri, &ci), &si) in col[..j].iter_mut().zip(&c[..j]).zip(&s[..j]) {
-            let t = ci * *ri + si * xj;
-            xj = ci * xj - si * *ri;
-            *ri = t;
-        }
-        let rjj = col[j];
-        let h = (rjj * rjj + xj * xj).sqrt();
-        if h == T::zero() {
-            c[j] = T::one();
-            s[j] = T::zero();
-        } else {
-            c[j] = rjj / h;
-            s[j] = xj / h;
-            col[j] = h;
-        }
-    }
-    let mut zeta = y;
-    for i in 0..n {
-        let t = c[i] * z[i] + s[i] * zeta;
-        zeta = c[i] * zeta - s[i] * z[i];
-        z[i] = t;
-    }
-}
-
-/// Removes the row `(x, y)`: `Rᵀ R −= x xᵀ`, `Rᵀ z −= x y` (Saunders'
-/// downdate, LINPACK `dchdd`). Returns `false`, with `R` and `z` untouched,
-/// when the downdated matrix would not be positive definite (`‖R⁻ᵀx‖ ≥ 1`) or
-/// the solve is not finite.
-fn saunders_downdate<T: Scalar>(
-    n: usize,
-    r: &mut [T],
-    z: &mut [T],
-    x: &[T],
-    y: T,
-    c: &mut [T],
-    s: &mut [T],
-) -> bool {
-    // Rᵀ a = x (forward substitution), a in s
-    let mut norm2 = T::zero();
-    for j in 0..n {
-        let col = &r[j * n..(j + 1) * n];
-        let v = col[..j]
-            .iter()
-            .zip(&s[..j])
-            .fold(x[j], |v, (&r, &a)| v - r * a);
-        let a = v / col[j];
-        s[j] = a;
-        norm2 = norm2 + a * a;
-    }
-    // NaN (a zero pivot) fails too
-    if norm2.is_nan() || norm2 >= T::one() {
-        return false;
-    }
-    let mut alpha = (T::one() - norm2).sqrt();
-    for i in (0..n).rev() {
-        let scale = alpha + s[i].abs();
-        let a = alpha / scale;
-        let b = s[i] / scale;
-        let norm = (a * a + b * b).sqrt();
-        c[i] = a / norm;
-        s[i] = b / norm;
-        alpha = scale * norm;
-    }
-    for j in 0..n {
-        let col = &mut r[j * n..(j + 1) * n];
-        let mut xx = T::zero();
-        for i in (0..=j).rev() {
-            let t = c[i] * xx + s[i] * col[i];
-            col[i] = c[i] * col[i] - s[i] * xx;
-            xx = t;
-        }
-    }
-    let mut zeta = y;
-    for i in 0..n {
-        z[i] = (z[i] - s[i] * zeta) / c[i];
-        zeta = c[i] * zeta - s[i] * z[i];
-    }
-    true
-}
-
-/// `R⁻¹` of an upper-triangular `R` with a nonzero diagonal, column by column
-/// (both column-major).
-fn invert_upper<T: Scalar>(n: usize, r: &[T], out: &mut [T]) {
-    for j in 0..n {
-        let col = &mut out[j * n..(j + 1) * n];
-        col.fill(T::zero());
-        // solve R x = e_j; rows > j stay zero
-        for k in (0..=j).rev() {
-            let rk = &r[k * n..(k + 1) * n];
-            let e = if k == j { T::one() } else { T::zero() };
-            let xk = (e - col[k]) / rk[k];
-            col[k] = xk;
-            for (ci, &ri) in col[..k].iter_mut().zip(&rk[..k]) {
-                *ci = *ci + ri * xk;
-            }
-        }
+        assert!(i < self.ring.len, "window sample {i} of {}", self.ring.len);
+        self.ring.sample(i)
     }
 }
 
@@ -621,87 +530,52 @@ impl<T: Scalar> Estimator<T> for WindowRls<T> {
     /// # Errors
     ///
     /// [`RlsError::DimensionMismatch`] or [`RlsError::NonFiniteSample`]; the
-    /// state is then unchanged. A finite sample is always accepted (a failed
+    /// state is then unchanged. A finite sample is always accepted (a refused
     /// downdate falls back to a re-factorization).
     fn update(&mut self, phi: &[T], y: T) -> Result<T, RlsError> {
-        let n = self.theta.len();
         let eps = match kernel::begin_step(&self.theta, phi, y, self.adapting, &mut self.diag)? {
             kernel::Begin::Frozen(eps) => return Ok(eps),
             kernel::Begin::Adapt(eps) => eps,
         };
-        let l = self.config.window_length;
-        let slot = self.head;
-        let full = self.len == l;
-        let y_old = self.ys[slot];
-        if full {
-            self.old
-                .copy_from_slice(&self.phis[slot * n..(slot + 1) * n]);
+        let mut before = [T::zero(); STEP_COPY];
+        let short = self.theta.len() <= STEP_COPY;
+        if short {
+            copy_short(&mut before[..self.theta.len()], &self.theta);
         }
-        self.phis[slot * n..(slot + 1) * n].copy_from_slice(phi);
-        self.ys[slot] = y;
-        self.head = (slot + 1) % l;
-        if !full {
-            self.len += 1;
-        }
-        givens_update(
-            n,
-            &mut self.r,
-            &mut self.z,
-            phi,
-            y,
-            &mut self.c,
-            &mut self.s,
-        );
-        self.since_refactor += 1;
-        let mut refactored = false;
-        if full
-            && !saunders_downdate(
-                n,
-                &mut self.r,
-                &mut self.z,
-                &self.old,
-                y_old,
-                &mut self.c,
-                &mut self.s,
-            )
-        {
-            self.refactor();
-            refactored = true;
-        }
-        if !refactored && self.since_refactor >= self.config.refactor_every {
-            self.refactor();
-            refactored = true;
-        }
-        let mut cond = self.condition();
-        if cond <= self.config.threshold && self.held && !refactored && self.fitted {
-            // leaving a held stretch: the factor was downdated while nearly
-            // singular, rebuild it before trusting it
-            self.refactor();
-            cond = self.condition();
-        }
-        self.condition = cond;
+        let slide = match &mut self.form {
+            Form::Covariance(c) => c.step(&self.config, &mut self.ring, &mut self.theta, phi, y, eps),
+            Form::Factor(f) => f.step(
+                &self.config,
+                &mut self.ring,
+                &mut self.theta,
+                phi,
+                y,
+                self.held,
+                self.fitted,
+            ),
+        };
+        self.condition = slide.condition;
         let mut flags = EstimatorFlags::NONE;
-        if self.len < l {
+        if !self.ring.is_full() {
             flags.insert(EstimatorFlags::WINDOW_FILLING);
         }
         let mut step2 = T::zero();
-        if cond <= self.config.threshold {
+        if slide.fit {
             self.held = false;
             self.fitted = true;
-            // θ̂ = R⁻¹ z by back substitution (`inv_diag` is fresh: the
-            // condition estimate just ran on this factor)
-            let mut sol = core::mem::take(&mut self.old);
-            sol.copy_from_slice(&self.z);
-            back_substitute(n, &self.r, &self.inv_diag, &mut sol);
-            for (t, &v) in self.theta.iter_mut().zip(&sol) {
-                let d = v - *t;
-                step2 = step2 + d * d;
-                *t = v;
+            if short {
+                for (&t, &b) in self.theta.iter().zip(&before) {
+                    step2 = step2 + (t - b) * (t - b);
+                }
+            } else {
+                step2 = T::nan();
             }
-            self.old = sol;
         } else {
             self.held = true;
             flags.insert(EstimatorFlags::HELD | EstimatorFlags::POORLY_EXCITED);
+        }
+        if slide.refactored {
+            flags.insert(EstimatorFlags::RESET);
         }
         self.samples += 1;
         let d = &mut self.diag;
@@ -709,14 +583,11 @@ impl<T: Scalar> Estimator<T> for WindowRls<T> {
         d.a_priori_error = eps;
         d.a_posteriori_error = y - dot(&self.theta, phi);
         d.delta_theta_norm = step2.sqrt();
-        // tr(M⁻¹) would need R⁻¹ (O(n³)); `covariance` forms M⁻¹ on demand
+        // not every form keeps M⁻¹; `covariance` forms it on demand
         d.trace_p = None;
         d.excitation = None;
         d.forgetting_factor = None;
         d.flags = flags;
-        if refactored {
-            d.flags.insert(EstimatorFlags::RESET);
-        }
         Ok(eps)
     }
 
@@ -727,21 +598,17 @@ impl<T: Scalar> Estimator<T> for WindowRls<T> {
     /// Empties the window and restores `θ₀` and the prior.
     fn reset(&mut self) {
         self.theta.copy_from_slice(&self.config.theta0);
-        self.r.copy_from_slice(&self.config.r0);
-        self.z.copy_from_slice(&self.config.z0);
-        self.head = 0;
-        self.len = 0;
-        self.since_refactor = 0;
+        self.ring.head = 0;
+        self.ring.len = 0;
         self.samples = 0;
-        self.refactorizations = 0;
         self.fitted = false;
         self.adapting = true;
-        reset_probe(&mut self.probe);
-        self.condition = if self.config.has_prior {
-            self.condition()
-        } else {
-            T::infinity()
+        self.condition = match &mut self.form {
+            Form::Covariance(c) => c.reset(&self.config, &self.ring),
+            Form::Factor(f) => f.reset(&self.config),
         };
+        self.ring.since_refactor = 0;
+        self.ring.refactorizations = 0;
         self.held = true;
         self.diag = Diagnostics::new();
     }
@@ -751,11 +618,16 @@ impl<T: Scalar> Estimator<T> for WindowRls<T> {
     }
 }
 
+/// The longest `θ̂` whose step `‖Δθ̂‖` is reported (longer ones report NaN):
+/// the copy of `θ̂` before the step lives on the stack.
+const STEP_COPY: usize = 64;
+
 impl<T: Scalar> Covariance<T> for WindowRls<T> {
-    /// `M⁻¹ = R⁻¹R⁻ᵀ` of the current window (the unscaled covariance:
-    /// multiply by the noise variance for the parameter covariance), row-major;
-    /// formed on demand (`O(n³)`, no allocation). Filled with `+∞` while `M`
-    /// is singular.
+    /// `M⁻¹` of the current window (the unscaled covariance: multiply by the
+    /// noise variance for the parameter covariance), row-major: the kept `P`
+    /// in the covariance form while the fit runs, otherwise formed from the
+    /// factor of `M` on demand (`O(n³)`, no allocation). Filled with `+∞`
+    /// while `M` is singular.
     ///
     /// # Panics
     ///
@@ -767,19 +639,14 @@ impl<T: Scalar> Covariance<T> for WindowRls<T> {
             out.fill(T::infinity());
             return;
         }
-        // R⁻¹ into `out` (column-major, upper), then P = R⁻¹R⁻ᵀ in place:
-        // P_ij (i ≤ j) needs (R⁻¹)_ik, (R⁻¹)_jk for k ≥ j only, so computing
-        // row i left to right may overwrite (R⁻¹)_ij with P_ij, and P_ji goes
-        // to the (zero) lower triangle
-        invert_upper(n, &self.r, out);
-        for i in 0..n {
-            for j in i..n {
-                let mut s = T::zero();
-                for k in j..n {
-                    s = s + out[k * n + i] * out[k * n + j];
+        match &self.form {
+            Form::Covariance(c) => {
+                if !c.covariance(out) {
+                    out.fill(T::infinity());
                 }
-                out[j * n + i] = s;
-                out[i * n + j] = s;
+            }
+            Form::Factor(f) => {
+                factor::inverse_gram(n, &f.r, out);
             }
         }
     }
@@ -793,69 +660,5 @@ impl<T: Scalar> Freeze<T> for WindowRls<T> {
 
     fn adaptation_enabled(&self) -> bool {
         self.adapting
-    }
-}
-
-#[cfg(test)]
-mod tests {
-    use super::*;
-
-    #[test]
-    fn invert_upper_inverts() {
-        let n = 3;
-        // column-major upper triangular
-        let r = [2.0, 0.0, 0.0, 1.0, 3.0, 0.0, -1.0, 0.5, 4.0];
-        let mut inv = [0.0; 9];
-        invert_upper(n, &r, &mut inv);
-        for i in 0..n {
-            for j in 0..n {
-                let v: f64 = (0..n).map(|k| r[k * n + i] * inv[j * n + k]).sum();
-                let e = if i == j { 1.0 } else { 0.0 };
-                assert!((v - e).abs() < 1e-15, "({i},{j}) = {v}");
-            }
-        }
-    }
-
-    #[test]
-    fn downdate_undoes_update() {
-        let n = 3;
-        let mut r = vec![0.0; 9];
-        let mut z = vec![0.0; 3];
-        let (mut c, mut s) = (vec![0.0; 3], vec![0.0; 3]);
-        let rows = [
-            [1.0, 0.2, -0.3],
-            [0.5, -1.0, 0.1],
-            [0.3, 0.4, 1.2],
-            [-0.7, 0.1, 0.2],
-        ];
-        for (k, x) in rows.iter().enumerate() {
-            givens_update(n, &mut r, &mut z, x, k as f64, &mut c, &mut s);
-        }
-        let (r4, z4) = (r.clone(), z.clone());
-        givens_update(n, &mut r, &mut z, &[0.9, -0.2, 0.4], 7.0, &mut c, &mut s);
-        assert!(saunders_downdate(
-            n,
-            &mut r,
-            &mut z,
-            &[0.9, -0.2, 0.4],
-            7.0,
-            &mut c,
-            &mut s
-        ));
-        for (a, b) in r.iter().zip(&r4).chain(z.iter().zip(&z4)) {
-            assert!((a - b).abs() < 1e-14, "{a} vs {b}");
-        }
-        // removing a row that is not there makes M indefinite: refused
-        let before = r.clone();
-        assert!(!saunders_downdate(
-            n,
-            &mut r,
-            &mut z,
-            &[10.0, 0.0, 0.0],
-            0.0,
-            &mut c,
-            &mut s
-        ));
-        assert_eq!(r, before);
     }
 }
