@@ -438,6 +438,80 @@ fn window_slide_fixed<T: Scalar, const N: usize>(
     Some(tr)
 }
 
+/// `M ← M + φφᵀ − w·φ_oφ_oᵀ` for a column-major `n × n` slice `m` (both
+/// triangles, exactly symmetric: element `(i, j)` and `(j, i)` evaluate the
+/// same expression), with `w` either one or zero (`φ_o` is then not read:
+/// `M ← M + φφᵀ`), and
+/// `b ← b + φ·y` when `b` is not empty; fixed-size for `n ≤ 16`.
+#[inline]
+pub(crate) fn gram_slide<T: Scalar>(m: &mut [T], b: &mut [T], phi: &[T], y: T, old: &[T], w: T) {
+    dispatch!(
+        phi.len(),
+        gram_slide_fixed,
+        gram_slide_dyn,
+        (m, b, phi, y, old, w)
+    )
+}
+
+fn gram_slide_dyn<T: Scalar>(m: &mut [T], b: &mut [T], phi: &[T], y: T, old: &[T], w: T) {
+    let n = phi.len();
+    for (j, col) in m.chunks_exact_mut(n).enumerate() {
+        let xj = phi[j];
+        if w == T::zero() {
+            for (mij, &xi) in col.iter_mut().zip(phi) {
+                *mij = *mij + xi * xj;
+            }
+        } else {
+            let oj = old[j] * w;
+            for ((mij, &xi), &oi) in col.iter_mut().zip(phi).zip(old) {
+                *mij = *mij + xi * xj - oi * oj;
+            }
+        }
+    }
+    for (bi, &xi) in b.iter_mut().zip(phi) {
+        *bi = *bi + xi * y;
+    }
+}
+
+#[inline]
+fn gram_slide_fixed<T: Scalar, const N: usize>(
+    m: &mut [T],
+    b: &mut [T],
+    phi: &[T],
+    y: T,
+    old: &[T],
+    w: T,
+) {
+    let (Ok(phi_n), Ok(old_n), true) = (
+        <&[T; N]>::try_from(phi),
+        <&[T; N]>::try_from(old),
+        m.len() == N * N,
+    ) else {
+        return gram_slide_dyn(m, b, phi, y, old, w);
+    };
+    for (j, col) in m.chunks_exact_mut(N).enumerate() {
+        let Ok(col) = <&mut [T; N]>::try_from(col) else {
+            return;
+        };
+        let xj = phi_n[j];
+        if w == T::zero() {
+            for i in 0..N {
+                col[i] = col[i] + phi_n[i] * xj;
+            }
+        } else {
+            let oj = old_n[j] * w;
+            for i in 0..N {
+                col[i] = col[i] + phi_n[i] * xj - old_n[i] * oj;
+            }
+        }
+    }
+    if let Ok(b) = <&mut [T; N]>::try_from(b) {
+        for i in 0..N {
+            b[i] = b[i] + phi_n[i] * y;
+        }
+    }
+}
+
 /// `dst ← src` (equal lengths): a fixed-size copy of a few register moves
 /// for `1..=16` entries, where `copy_from_slice` of a run-time length calls
 /// `memcpy`.

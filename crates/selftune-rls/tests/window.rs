@@ -8,7 +8,7 @@ use faer::Mat;
 use rand::{Rng, SeedableRng};
 use rand_chacha::ChaCha8Rng;
 use selftune_core::{Covariance, Estimator, EstimatorFlags, Freeze};
-use selftune_rls::{BuildError, RlsError, WindowRls};
+use selftune_rls::{BuildError, RlsError, WindowForm, WindowRls};
 
 /// The least-squares fit of the rows `phi` (each of length `n`) to `y`, with an
 /// optional diagonal prior `(θ₀, p₀)` appended as rows `p₀^{-1/2}(θ − θ₀)`:
@@ -106,19 +106,47 @@ fn every_sample_equals_the_batch_fit_of_the_window() {
 }
 
 /// An ARX plant with n = 9 (the seed's na = 4, nb = 5), L = 60, 10⁴ samples:
-/// the windows are worse conditioned (κ₂(Φ) up to a few hundred); θ̂ stays
-/// within `c·κ₂(Φ)·ε` of faer's fit with `c = 100`.
+/// the windows are worse conditioned (κ₂(Φ) up to about 1100). In the factor
+/// form θ̂ stays within `c·κ₂(Φ)·ε` of faer's fit with `c = 100` (measured
+/// 4.0). The default covariance form solves the normal equations, whose
+/// error is `κ₂(M)·ε = κ₂(Φ)²·ε`: it stays within `c·κ₂(Φ)²·ε` with `c = 10`
+/// (measured 1.4) and below the 10⁻⁹ relative target (measured 1.7·10⁻¹⁰),
+/// but not within `100·κ₂(Φ)·ε` (measured 950·κ₂(Φ)·ε): the difference the
+/// two forms make on a worse-conditioned window.
 #[test]
 fn arx_windows_match_the_batch_fit_to_c_kappa_eps() {
+    let factor = arx_run(WindowForm::Factor);
+    let cov = arx_run(WindowForm::Covariance);
+    println!(
+        "ARX n = 9, L = 60: worst relative error factor form {:e} ({:.2}·κε), \
+         covariance form {:e} ({:.1}·κε, {:.2}·κ²ε)",
+        factor.0, factor.1, cov.0, cov.1, cov.2
+    );
+    assert!(factor.1 <= 100.0, "factor form: {:.1}·κε", factor.1);
+    assert!(cov.2 <= 10.0, "covariance form: {:.2}·κ²ε", cov.2);
+    assert!(cov.0 < 1e-9, "covariance form: {:e}", cov.0);
+    // the forms differ measurably here (not a test that cannot fail: the
+    // factor form's bound is two orders tighter)
+    assert!(cov.1 > 10.0 * factor.1, "{:.1} vs {:.1}", cov.1, factor.1);
+}
+
+/// The ARX run of [`arx_windows_match_the_batch_fit_to_c_kappa_eps`] in one
+/// form: the worst relative error, and the worst `e/(κ₂(Φ)·ε)` and
+/// `e/(κ₂(Φ)²·ε)`, over every 7th sample after `2L`.
+fn arx_run(form: WindowForm) -> (f64, f64, f64) {
     let (na, nb, l) = (4usize, 5usize, 60usize);
     let n = na + nb;
     let a = [-1.2, 0.5, 0.1, -0.05];
     let b = [0.3, 0.2, -0.1, 0.05, 0.02];
     let mut rng = ChaCha8Rng::seed_from_u64(9);
-    let mut est = WindowRls::builder(n).window_length(l).build().unwrap();
+    let mut est = WindowRls::builder(n)
+        .window_length(l)
+        .form(form)
+        .build()
+        .unwrap();
+    assert_eq!(est.form(), form);
     let (mut yh, mut uh) = (vec![0.0; na], vec![0.0; nb]);
-    let mut worst: f64 = 0.0;
-    let mut worst_ratio: f64 = 0.0;
+    let (mut worst, mut worst_k, mut worst_k2) = (0.0_f64, 0.0_f64, 0.0_f64);
     for t in 0..10_000 {
         let u = if rng.random_bool(0.3) { -uh[0] } else { uh[0] } + 0.0;
         let u = if u == 0.0 { 1.0 } else { u };
@@ -139,13 +167,10 @@ fn arx_windows_match_the_batch_fit_to_c_kappa_eps() {
         let (reference, kappa) = faer_window_fit(n, &phis, &ys, None);
         let e = rel_err(est.parameters(), &reference);
         worst = worst.max(e);
-        worst_ratio = worst_ratio.max(e / (kappa * f64::EPSILON));
-        assert!(
-            e <= 100.0 * kappa * f64::EPSILON,
-            "t = {t}: error {e:e}, κ = {kappa:e}"
-        );
+        worst_k = worst_k.max(e / (kappa * f64::EPSILON));
+        worst_k2 = worst_k2.max(e / (kappa * kappa * f64::EPSILON));
     }
-    println!("ARX n = 9, L = 60: worst relative error {worst:e}, worst e/(κε) = {worst_ratio:.2}");
+    (worst, worst_k, worst_k2)
 }
 
 /// Noise-free, no prior: from `L` samples after an abrupt change on, the
@@ -343,23 +368,40 @@ fn prior_is_added_to_the_information_matrix() {
     }
 }
 
-/// The numerically sound downdate (Saunders' orthogonal downdate of `R`) does
-/// not drift where the plain covariance-form downdate does: an
-/// ill-conditioned regression (κ₂(M) ≈ 10⁸, two nearly collinear columns),
-/// 10⁵ samples, L = 50. The naive form keeps `P = M⁻¹` by Sherman–Morrison
-/// update and downdate, `θ̂ = P Φᵀy`; its errors never leave the window.
-/// `WindowRls` is run twice, with the default re-factorization schedule and
-/// with none at all, to show that the downdate alone does not drift.
+/// The two forms on a badly conditioned window, and the naive covariance
+/// downdate: an ill-conditioned regression (κ₂(M) ≈ 10⁸, two nearly
+/// collinear columns), 10⁵ samples, L = 50.
+///
+/// - The factor form (Saunders' orthogonal downdate of `R`) does not drift,
+///   with the default re-factorization schedule or with none at all: below
+///   10⁻⁸ relative.
+/// - The naive form keeps `P = M⁻¹` by Sherman–Morrison update and downdate
+///   and `θ̂ = P·b` with a running `b = Φᵀy`: its errors never leave the
+///   window (above 10⁻⁶).
+/// - The default covariance form (θ̂ updated by the innovations, `P` by the
+///   fused rank-one update/downdate, re-factorized on schedule) has the
+///   normal equations' error, `c·κ₂(Φ)²·ε` with `c = 10` (measured 3.8); it
+///   is measurably less accurate than the factor form here (by more than
+///   10×), and without the schedule it drifts (more than 3× its scheduled
+///   error).
 #[test]
 fn the_downdate_does_not_drift_where_the_naive_one_does() {
     let (n, l) = (3usize, 50usize);
     let mut rng = ChaCha8Rng::seed_from_u64(77);
-    let mut est = WindowRls::builder(n).window_length(l).build().unwrap();
-    let mut bare = WindowRls::builder(n)
-        .window_length(l)
-        .refactor_every(usize::MAX)
-        .build()
-        .unwrap();
+    let build = |form, every| {
+        WindowRls::builder(n)
+            .window_length(l)
+            .form(form)
+            .refactor_every(every)
+            .build()
+            .unwrap()
+    };
+    let default_every = selftune_rls::defaults::WINDOW_REFACTOR_INTERVAL * l;
+    let mut est = build(WindowForm::Factor, default_every);
+    let mut bare = build(WindowForm::Factor, usize::MAX);
+    let mut cov = WindowRls::builder(n).window_length(l).build().unwrap();
+    let mut cov_bare = build(WindowForm::Covariance, usize::MAX);
+    let (mut worst_cov, mut worst_cov_bare, mut worst_cov_k2) = (0.0_f64, 0.0_f64, 0.0_f64);
     // naive: P and b = Φᵀy, started once the window is full
     let mut p = vec![0.0; n * n];
     let mut b = vec![0.0; n];
@@ -388,6 +430,8 @@ fn the_downdate_does_not_drift_where_the_naive_one_does() {
         let y = phi[0] + phi[1] - phi[2] + 1e-3 * rng.random_range(-1.0..1.0);
         est.update(&phi, y).unwrap();
         bare.update(&phi, y).unwrap();
+        cov.update(&phi, y).unwrap();
+        cov_bare.update(&phi, y).unwrap();
         phis.push(phi.clone());
         ys.push(y);
         if phis.len() > l {
@@ -412,7 +456,11 @@ fn the_downdate_does_not_drift_where_the_naive_one_does() {
             }
         }
         if t > l && t % 100 == 0 {
-            let (reference, _) = faer_window_fit(n, &phis, &ys, None);
+            let (reference, kappa) = faer_window_fit(n, &phis, &ys, None);
+            let e_cov = rel_err(cov.parameters(), &reference);
+            worst_cov = worst_cov.max(e_cov);
+            worst_cov_k2 = worst_cov_k2.max(e_cov / (kappa * kappa * f64::EPSILON));
+            worst_cov_bare = worst_cov_bare.max(rel_err(cov_bare.parameters(), &reference));
             let naive: Vec<f64> = (0..n)
                 .map(|i| (0..n).map(|j| p[i * n + j] * b[j]).sum())
                 .collect();
@@ -422,8 +470,19 @@ fn the_downdate_does_not_drift_where_the_naive_one_does() {
         }
     }
     println!(
-        "κ(M) ≈ 1e8, 1e5 samples: worst relative error WindowRls {worst_est:e}, \
-         without re-factorization {worst_bare:e}, naive covariance downdate {worst_naive:e}"
+        "κ(M) ≈ 1e8, 1e5 samples: worst relative error factor form {worst_est:e}, \
+         without re-factorization {worst_bare:e}; covariance form {worst_cov:e} \
+         ({worst_cov_k2:.2}·κ(Φ)²ε), without re-factorization {worst_cov_bare:e}; \
+         naive covariance downdate {worst_naive:e}"
+    );
+    assert!(worst_cov_k2 <= 10.0, "{worst_cov_k2:.2}·κ(Φ)²ε");
+    assert!(
+        worst_cov > 10.0 * worst_est,
+        "{worst_cov:e} vs {worst_est:e}"
+    );
+    assert!(
+        worst_cov_bare > 3.0 * worst_cov,
+        "{worst_cov_bare:e} vs {worst_cov:e}"
     );
     assert!(worst_est < 1e-8, "{worst_est:e}");
     assert!(worst_bare < 1e-8, "{worst_bare:e}");
@@ -538,20 +597,45 @@ fn rejected_samples_leave_the_state_unchanged() {
     assert_eq!((b.window_fill(), b.parameters()), (fill, &theta[..]));
 }
 
-/// The `O(n²)` condition estimate `ĉ = n·tr(M)·μ` (warm-started inverse
-/// iteration, see the module docs) against the exact quantities from faer's
-/// eigenvalues of `M = ΦᵀΦ`: never above `n²κ₂(M)` (a theorem: `μ ≤
-/// λ_max(M⁻¹)`), and once converged not below the former bound
-/// `tr(M)·tr(M⁻¹) ≥ κ₂(M)`, on the n = 9 ARX run and through a constant-input
-/// stretch where the window goes singular.
+/// The condition estimates against the exact quantities from faer's
+/// eigenvalues of `M = ΦᵀΦ`, on the n = 9 ARX run and through a
+/// constant-input stretch where the window goes singular; every window with
+/// `κ₂(M) > 10¹²` is held in both forms.
+///
+/// - Covariance form: `ĉ = tr(M)·tr(P)` with the kept `P` and the running
+///   `tr(M)` equals `tr(M)·tr(M⁻¹)` to rounding (within 10⁻⁶ relative;
+///   measured 5·10⁻¹⁰), so it lies in `[κ₂(M), n²κ₂(M)]`.
+/// - Factor form: `ĉ = n·tr(M)·μ` (warm-started inverse iteration, see the
+///   module docs) is never above `n²κ₂(M)` (a theorem: `μ ≤ λ_max(M⁻¹)`), and
+///   once converged not below `tr(M)·tr(M⁻¹) ≥ κ₂(M)`.
 #[test]
 fn condition_estimate_tracks_the_exact_bound() {
+    let (lo, hi, checked) = condition_run(WindowForm::Covariance);
+    println!("covariance form: ĉ / (tr(M)·tr(M⁻¹)) over {checked} windows: {lo:.10} … {hi:.10}");
+    assert!(checked > 400);
+    assert!(
+        (1.0 - lo).abs() <= 1e-6 && (hi - 1.0).abs() <= 1e-6,
+        "{lo} … {hi}"
+    );
+    let (lo, hi, checked) = condition_run(WindowForm::Factor);
+    println!("factor form: ĉ / (tr(M)·tr(M⁻¹)) over {checked} windows: {lo:.3} … {hi:.3}");
+    assert!(checked > 400);
+    assert!(lo >= 1.0, "the estimate fell to {lo} of tr(M)·tr(M⁻¹)");
+}
+
+/// The run of [`condition_estimate_tracks_the_exact_bound`] in one form: the
+/// range of `ĉ/(tr(M)·tr(M⁻¹))` and the number of windows checked.
+fn condition_run(form: WindowForm) -> (f64, f64, usize) {
     let (na, nb, l) = (4usize, 5usize, 60usize);
     let n = na + nb;
     let a = [-1.2, 0.5, 0.1, -0.05];
     let b = [0.3, 0.2, -0.1, 0.05, 0.02];
     let mut rng = ChaCha8Rng::seed_from_u64(33);
-    let mut est = WindowRls::builder(n).window_length(l).build().unwrap();
+    let mut est = WindowRls::builder(n)
+        .window_length(l)
+        .form(form)
+        .build()
+        .unwrap();
     let (mut yh, mut uh) = (vec![0.0; na], vec![0.0; nb]);
     let (mut lo, mut hi) = (f64::INFINITY, 0.0_f64);
     let mut checked = 0;
@@ -601,7 +685,5 @@ fn condition_estimate_tracks_the_exact_bound() {
         hi = hi.max(r);
         checked += 1;
     }
-    println!("ĉ / (tr(M)·tr(M⁻¹)) over {checked} windows: {lo:.3} … {hi:.3}");
-    assert!(checked > 400);
-    assert!(lo >= 1.0, "the estimate fell to {lo} of tr(M)·tr(M⁻¹)");
+    (lo, hi, checked)
 }

@@ -83,15 +83,8 @@ impl<T: Scalar> CovarianceForm<T> {
         }
         // the window is a set: the slots in storage order
         for (row, &y) in ring.phis.chunks_exact(n).zip(&ring.ys).take(ring.len) {
-            for (j, &xj) in row.iter().enumerate() {
-                let col = &mut m[j * n..j * n + j + 1];
-                for (mij, &xi) in col.iter_mut().zip(row) {
-                    *mij = *mij + xi * xj;
-                }
-                self.b[j] = self.b[j] + xj * y;
-            }
+            kernel::gram_slide(m, &mut self.b, row, y, row, T::zero());
         }
-        mirror_upper(n, m);
         self.trace_m = diagonal_sum(n, m);
         let c = self.cholesky_condition();
         if c <= config.threshold {
@@ -198,14 +191,17 @@ impl<T: Scalar> CovarianceForm<T> {
                 condition,
                 refactored: false,
                 fit: true,
+                step2: distance2(theta, &self.prev),
             };
         }
         // refused, scheduled, or the recursion's estimate is above the
         // threshold: the fresh fit of the window decides
         let condition = self.refactor_counted(config, ring);
         let fit = !self.held;
+        let mut step2 = T::zero();
         if fit {
             copy_short(theta, &self.b);
+            step2 = distance2(theta, &self.prev);
         } else {
             copy_short(theta, &self.prev);
         }
@@ -213,6 +209,7 @@ impl<T: Scalar> CovarianceForm<T> {
             condition,
             refactored: true,
             fit,
+            step2,
         }
     }
 
@@ -230,22 +227,8 @@ impl<T: Scalar> CovarianceForm<T> {
         scheduled: bool,
     ) -> Slide<T> {
         let n = theta.len();
-        {
-            let (old, _) = ring.oldest();
-            let m = &mut self.m;
-            for (j, (&xj, &oj)) in phi.iter().zip(old).enumerate() {
-                let col = &mut m[j * n..(j + 1) * n];
-                if full {
-                    for ((mij, &xi), &oi) in col.iter_mut().zip(phi).zip(old) {
-                        *mij = *mij + xi * xj - oi * oj;
-                    }
-                } else {
-                    for (mij, &xi) in col.iter_mut().zip(phi) {
-                        *mij = *mij + xi * xj;
-                    }
-                }
-            }
-        }
+        let w = if full { T::one() } else { T::zero() };
+        kernel::gram_slide(&mut self.m, &mut [], phi, y, ring.oldest().0, w);
         ring.push(phi, y);
         let test = if scheduled {
             T::nan()
@@ -258,18 +241,22 @@ impl<T: Scalar> CovarianceForm<T> {
                 condition: test,
                 refactored: false,
                 fit: false,
+                step2: T::zero(),
             };
         }
         // the kept M passes (or the schedule is due): confirm on the window
         let condition = self.refactor_counted(config, ring);
         let fit = !self.held;
+        let mut step2 = T::zero();
         if fit {
+            step2 = distance2(theta, &self.b);
             copy_short(theta, &self.b);
         }
         Slide {
             condition,
             refactored: true,
             fit,
+            step2,
         }
     }
 
@@ -297,13 +284,11 @@ impl<T: Scalar> CovarianceForm<T> {
     }
 }
 
-/// Copies the upper triangle of the column-major `m` into the lower one.
-fn mirror_upper<T: Scalar>(n: usize, m: &mut [T]) {
-    for j in 0..n {
-        for i in 0..j {
-            m[i * n + j] = m[j * n + i];
-        }
-    }
+/// `‖a − b‖²`.
+pub(super) fn distance2<T: Scalar>(a: &[T], b: &[T]) -> T {
+    a.iter()
+        .zip(b)
+        .fold(T::zero(), |s, (&x, &y)| s + (x - y) * (x - y))
 }
 
 /// `Σ m_ii` of the column-major `n × n` matrix `m`.
@@ -316,6 +301,17 @@ fn diagonal_sum<T: Scalar>(n: usize, m: &[T]) -> T {
 /// is read); `false` when `M` is not positive definite in floating point (a
 /// pivot not positive or not finite).
 fn cholesky_upper<T: Scalar>(n: usize, m: &[T], r: &mut [T]) -> bool {
+    kernel::dispatch!(n, cholesky_fixed, cholesky_dyn, (n, m, r))
+}
+
+#[inline(always)]
+fn cholesky_fixed<T: Scalar, const N: usize>(_n: usize, m: &[T], r: &mut [T]) -> bool {
+    cholesky_dyn(N, m, r)
+}
+
+#[inline(always)]
+fn cholesky_dyn<T: Scalar>(n: usize, m: &[T], r: &mut [T]) -> bool {
+    let (m, r) = (&m[..n * n], &mut r[..n * n]);
     r.fill(T::zero());
     for j in 0..n {
         // column j of R: R_ij = (M_ij − Σ_{k<i} R_ki R_kj)/R_ii for i < j

@@ -9,6 +9,7 @@ use alloc::vec;
 use alloc::vec::Vec;
 use selftune_core::Scalar;
 
+use super::covariance::distance2;
 use super::{Ring, Slide, WindowConfig};
 use crate::kernel::{dot, from_f64};
 
@@ -66,7 +67,15 @@ impl<T: Scalar> FactorForm<T> {
         self.z.copy_from_slice(&config.z0);
         for i in 0..ring.len {
             let (phi, y) = ring.sample(i);
-            givens_update(n, &mut self.r, &mut self.z, phi, y, &mut self.c, &mut self.s);
+            givens_update(
+                n,
+                &mut self.r,
+                &mut self.z,
+                phi,
+                y,
+                &mut self.c,
+                &mut self.s,
+            );
         }
     }
 
@@ -89,7 +98,15 @@ impl<T: Scalar> FactorForm<T> {
             self.old.copy_from_slice(ring.oldest().0);
         }
         ring.push(phi, y);
-        givens_update(n, &mut self.r, &mut self.z, phi, y, &mut self.c, &mut self.s);
+        givens_update(
+            n,
+            &mut self.r,
+            &mut self.z,
+            phi,
+            y,
+            &mut self.c,
+            &mut self.s,
+        );
         ring.since_refactor += 1;
         let mut refactored = false;
         if full
@@ -123,17 +140,20 @@ impl<T: Scalar> FactorForm<T> {
             ring.refactorizations += 1;
         }
         let fit = cond <= config.threshold;
+        let mut step2 = T::zero();
         if fit {
             // θ̂ = R⁻¹ z by back substitution (`inv_diag` is fresh: the
             // condition estimate just ran on this factor)
             self.old.copy_from_slice(&self.z);
             back_substitute(n, &self.r, &self.inv_diag, &mut self.old);
+            step2 = distance2(theta, &self.old);
             theta.copy_from_slice(&self.old);
         }
         Slide {
             condition: cond,
             refactored,
             fit,
+            step2,
         }
     }
 

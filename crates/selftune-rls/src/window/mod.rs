@@ -389,7 +389,11 @@ impl<T: Scalar> Ring<T> {
         let (n, h) = (self.n, self.head);
         copy_short(&mut self.phis[h * n..(h + 1) * n], phi);
         self.ys[h] = y;
-        self.head = if h + 1 == self.window_length { 0 } else { h + 1 };
+        self.head = if h + 1 == self.window_length {
+            0
+        } else {
+            h + 1
+        };
         if self.len < self.window_length {
             self.len += 1;
         }
@@ -406,6 +410,8 @@ struct Slide<T> {
     /// Whether `θ̂` was set to the fit of the new window (otherwise it is
     /// unchanged: held).
     fit: bool,
+    /// `‖Δθ̂‖²` of the step (zero when held).
+    step2: T,
 }
 
 /// The numerical form's state.
@@ -537,13 +543,10 @@ impl<T: Scalar> Estimator<T> for WindowRls<T> {
             kernel::Begin::Frozen(eps) => return Ok(eps),
             kernel::Begin::Adapt(eps) => eps,
         };
-        let mut before = [T::zero(); STEP_COPY];
-        let short = self.theta.len() <= STEP_COPY;
-        if short {
-            copy_short(&mut before[..self.theta.len()], &self.theta);
-        }
         let slide = match &mut self.form {
-            Form::Covariance(c) => c.step(&self.config, &mut self.ring, &mut self.theta, phi, y, eps),
+            Form::Covariance(c) => {
+                c.step(&self.config, &mut self.ring, &mut self.theta, phi, y, eps)
+            }
             Form::Factor(f) => f.step(
                 &self.config,
                 &mut self.ring,
@@ -563,13 +566,7 @@ impl<T: Scalar> Estimator<T> for WindowRls<T> {
         if slide.fit {
             self.held = false;
             self.fitted = true;
-            if short {
-                for (&t, &b) in self.theta.iter().zip(&before) {
-                    step2 = step2 + (t - b) * (t - b);
-                }
-            } else {
-                step2 = T::nan();
-            }
+            step2 = slide.step2;
         } else {
             self.held = true;
             flags.insert(EstimatorFlags::HELD | EstimatorFlags::POORLY_EXCITED);
@@ -617,10 +614,6 @@ impl<T: Scalar> Estimator<T> for WindowRls<T> {
         self.diag
     }
 }
-
-/// The longest `θ̂` whose step `‖Δθ̂‖` is reported (longer ones report NaN):
-/// the copy of `θ̂` before the step lives on the stack.
-const STEP_COPY: usize = 64;
 
 impl<T: Scalar> Covariance<T> for WindowRls<T> {
     /// `M⁻¹` of the current window (the unscaled covariance: multiply by the
