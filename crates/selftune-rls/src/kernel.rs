@@ -740,6 +740,106 @@ mod tests {
         }
     }
 
+    /// The fused sliding-window step against the definition: `P_new` is
+    /// `(P⁻¹ + φφᵀ − φ_oφ_oᵀ)⁻¹` (faer's inverse) and `θ̂_new` solves
+    /// `M_new θ = P⁻¹θ̂ + φy − φ_o y_o`; the fixed-size and dynamic paths
+    /// agree bit for bit, and `P` stays exactly symmetric. A downdate that
+    /// would make `M` indefinite is refused with `P` and `θ̂` untouched.
+    #[test]
+    fn window_slide_equals_the_definition() {
+        use faer::linalg::solvers::DenseSolveCore;
+        let mut rng = rand_chacha::ChaCha8Rng::seed_from_u64(11);
+        for n in 1..=17 {
+            // M = AᵀA + I over 3n random rows, P = M⁻¹
+            let a = Mat::<f64>::from_fn(3 * n, n, |_, _| rng.random_range(-1.0..1.0));
+            let m = Mat::<f64>::from_fn(n, n, |i, j| {
+                (0..3 * n).map(|k| a[(k, i)] * a[(k, j)]).sum::<f64>() + f64::from(u8::from(i == j))
+            });
+            let p0 = m.llt(faer::Side::Lower).unwrap().inverse();
+            // exactly symmetric
+            let p0 = Mat::<f64>::from_fn(n, n, |i, j| if i <= j { p0[(i, j)] } else { p0[(j, i)] });
+            let theta0: Vec<f64> = (0..n).map(|_| rng.random_range(-1.0..1.0)).collect();
+            let phi: Vec<f64> = (0..n).map(|_| rng.random_range(-1.0..1.0)).collect();
+            // a row of A leaves: M_new stays positive definite
+            let old: Vec<f64> = (0..n).map(|j| a[(0, j)]).collect();
+            let (y, y_old) = (0.4, -0.2);
+            let eps = y - dot(&theta0, &phi);
+
+            let (mut p1, mut t1) = (p0.clone(), theta0.clone());
+            let (mut g, mut h) = (vec![0.0; n], vec![0.0; n]);
+            let tr = window_slide(
+                &mut p1, &mut t1, &phi, eps, &old, y_old, 1e-3, &mut g, &mut h,
+            )
+            .expect("a valid step");
+            let (mut p2, mut t2) = (p0.clone(), theta0.clone());
+            let tr2 = window_slide_dyn(
+                &mut p2, &mut t2, &phi, eps, &old, y_old, 1e-3, &mut g, &mut h,
+            )
+            .expect("a valid step");
+            assert_eq!(tr.to_bits(), tr2.to_bits(), "n = {n}");
+            assert_eq!(t1, t2, "n = {n}");
+            let m_new =
+                Mat::<f64>::from_fn(n, n, |i, j| m[(i, j)] + phi[i] * phi[j] - old[i] * old[j]);
+            let p_ref = m_new.llt(faer::Side::Lower).unwrap().inverse();
+            let rhs: Vec<f64> = (0..n)
+                .map(|i| {
+                    (0..n).map(|j| m[(i, j)] * theta0[j]).sum::<f64>() + phi[i] * y - old[i] * y_old
+                })
+                .collect();
+            let t_ref: Vec<f64> = (0..n)
+                .map(|i| (0..n).map(|j| p_ref[(i, j)] * rhs[j]).sum())
+                .collect();
+            let scale = (0..n).map(|i| p_ref[(i, i)]).fold(0.0, f64::max);
+            let mut tr_ref = 0.0;
+            for j in 0..n {
+                tr_ref += p_ref[(j, j)];
+                for i in 0..n {
+                    assert_eq!(p1[(i, j)].to_bits(), p2[(i, j)].to_bits(), "n = {n}");
+                    assert_eq!(p1[(i, j)].to_bits(), p1[(j, i)].to_bits(), "n = {n}");
+                    assert!(
+                        (p1[(i, j)] - p_ref[(i, j)]).abs() < 1e-12 * scale,
+                        "n = {n}"
+                    );
+                }
+            }
+            assert!((tr - tr_ref).abs() < 1e-12 * tr_ref, "n = {n}");
+            for (x, r) in t1.iter().zip(&t_ref) {
+                assert!((x - r).abs() < 1e-10, "n = {n}: {x} vs {r}");
+            }
+            // removing a row far outside the window: refused, untouched
+            let big: Vec<f64> = old.iter().map(|v| 100.0 * v + 10.0).collect();
+            let (mut p3, mut t3) = (p0.clone(), theta0.clone());
+            assert!(
+                window_slide(&mut p3, &mut t3, &phi, eps, &big, 0.0, 1e-3, &mut g, &mut h)
+                    .is_none(),
+                "n = {n}"
+            );
+            assert_eq!((p3, t3), (p0, theta0), "n = {n}");
+        }
+    }
+
+    /// `gram_slide` against the plain sums, both weights.
+    #[test]
+    fn gram_slide_adds_and_removes_rows() {
+        let mut rng = rand_chacha::ChaCha8Rng::seed_from_u64(12);
+        for n in [1, 4, 9, 17] {
+            let m0: Vec<f64> = (0..n * n).map(|_| rng.random_range(-1.0..1.0)).collect();
+            let phi: Vec<f64> = (0..n).map(|_| rng.random_range(-1.0..1.0)).collect();
+            let old: Vec<f64> = (0..n).map(|_| rng.random_range(-1.0..1.0)).collect();
+            for w in [0.0, 1.0] {
+                let (mut m, mut b) = (m0.clone(), vec![1.0; n]);
+                gram_slide(&mut m, &mut b, &phi, 2.0, &old, w);
+                for j in 0..n {
+                    for i in 0..n {
+                        let want = m0[j * n + i] + phi[i] * phi[j] - w * old[i] * old[j];
+                        assert!((m[j * n + i] - want).abs() < 1e-15, "n = {n}");
+                    }
+                    assert!((b[j] - (1.0 + 2.0 * phi[j])).abs() < 1e-15);
+                }
+            }
+        }
+    }
+
     #[test]
     fn short_copies_and_shifts_match_the_slice_methods() {
         for n in 0..=20 {

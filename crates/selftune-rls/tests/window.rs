@@ -492,6 +492,98 @@ fn the_downdate_does_not_drift_where_the_naive_one_does() {
     );
 }
 
+/// Why the covariance form re-factorizes on a schedule: its rounding errors
+/// never leave the window (the recursion neither damps nor forgets them), so
+/// without re-factorization they accumulate over a long run. n = 3, L = 25,
+/// a moderately conditioned regression (two columns 10⁻² apart, κ₂(Φ) of a
+/// few hundred), 2·10⁵ samples, checked every 97th sample against faer's QR
+/// fit: with the default schedule (every 4·L samples) the worst relative
+/// error stays below 10⁻⁹ (measured 8·10⁻¹¹); without it the error grows
+/// past 10⁻⁹ (measured 2.4·10⁻⁹), more than 5× the scheduled one.
+#[test]
+fn the_schedule_keeps_the_covariance_form_from_drifting() {
+    let (n, l) = (3usize, 25usize);
+    let mut rng = ChaCha8Rng::seed_from_u64(15);
+    let mut scheduled = WindowRls::builder(n).window_length(l).build().unwrap();
+    let mut bare = WindowRls::builder(n)
+        .window_length(l)
+        .refactor_every(usize::MAX)
+        .build()
+        .unwrap();
+    let (mut worst, mut worst_bare) = (0.0_f64, 0.0_f64);
+    for t in 0..200_000 {
+        let u: f64 = rng.random_range(-1.0..1.0);
+        let phi = [
+            u,
+            u + 1e-2 * rng.random_range(-1.0..1.0),
+            rng.random_range(-1.0..1.0),
+        ];
+        let y = phi[0] + phi[1] - phi[2] + 0.1 * rng.random_range(-1.0..1.0);
+        scheduled.update(&phi, y).unwrap();
+        bare.update(&phi, y).unwrap();
+        if t > l && t % 97 == 0 {
+            let (phis, ys) = window_of(&scheduled);
+            let (reference, _) = faer_window_fit(n, &phis, &ys, None);
+            worst = worst.max(rel_err(scheduled.parameters(), &reference));
+            worst_bare = worst_bare.max(rel_err(bare.parameters(), &reference));
+        }
+    }
+    println!(
+        "2e5 samples: worst relative error with the schedule {worst:e} \
+         ({} re-factorizations), without {worst_bare:e} ({})",
+        scheduled.refactorizations(),
+        bare.refactorizations()
+    );
+    assert!(worst < 1e-9, "{worst:e}");
+    assert!(worst_bare > 1e-9, "{worst_bare:e}");
+    assert!(worst_bare > 5.0 * worst, "{worst_bare:e} vs {worst:e}");
+}
+
+/// A downdate that would leave the window singular is refused: the only
+/// sample exciting the second parameter leaves the window, the covariance
+/// form re-factorizes (counted, flagged `RESET`) and holds; when excitation
+/// returns the fit resumes and equals the window's batch fit.
+#[test]
+fn a_refused_downdate_refactorizes_and_holds() {
+    for form in [WindowForm::Covariance, WindowForm::Factor] {
+        let l = 5;
+        let mut est = WindowRls::builder(2)
+            .window_length(l)
+            .form(form)
+            .build()
+            .unwrap();
+        let theta = [2.0, -1.0];
+        let y = |phi: &[f64; 2]| theta[0] * phi[0] + theta[1] * phi[1];
+        // one sample excites the second parameter, then l − 1 that do not
+        let first = [1.0, 1.0];
+        est.update(&first, y(&first)).unwrap();
+        for k in 0..l - 1 {
+            let phi = [1.0 + 0.1 * k as f64, 0.0];
+            est.update(&phi, y(&phi)).unwrap();
+        }
+        assert!(!est.is_held(), "{form:?}");
+        assert!(rel_err(est.parameters(), &theta) < 1e-12, "{form:?}");
+        let fitted = est.parameters().to_vec();
+        let before = est.refactorizations();
+        // the exciting sample leaves: the window is singular
+        let phi = [0.7, 0.0];
+        est.update(&phi, y(&phi)).unwrap();
+        let flags = est.diagnostics().flags;
+        assert!(flags.contains(EstimatorFlags::HELD), "{form:?}");
+        assert!(flags.contains(EstimatorFlags::RESET), "{form:?}");
+        assert_eq!(est.refactorizations(), before + 1, "{form:?}");
+        assert_eq!(est.parameters(), &fitted[..], "{form:?}");
+        assert!(!est.condition_bound().is_nan(), "{form:?}");
+        // excitation returns
+        let phi = [0.3, -0.8];
+        est.update(&phi, y(&phi)).unwrap();
+        assert!(!est.is_held(), "{form:?}");
+        let (phis, ys) = window_of(&est);
+        let (reference, _) = faer_window_fit(2, &phis, &ys, None);
+        assert!(rel_err(est.parameters(), &reference) < 1e-12, "{form:?}");
+    }
+}
+
 #[test]
 fn build_errors_are_typed() {
     let err = WindowRls::<f64>::builder(3)

@@ -403,9 +403,9 @@ mod tests {
     fn the_in_place_inverse_equals_the_column_solves() {
         let n = 4;
         let r = [
-            2.0, 0.0, 0.0, 0.0, 1.0, 3.0, 0.0, 0.0, -1.0, 0.5, 4.0, 0.0, 0.3, -0.2, 0.7, 1.5,
+            2.0_f64, 0.0, 0.0, 0.0, 1.0, 3.0, 0.0, 0.0, -1.0, 0.5, 4.0, 0.0, 0.3, -0.2, 0.7, 1.5,
         ];
-        let mut a = [0.0; 16];
+        let mut a = [0.0_f64; 16];
         invert_upper(n, &r, &mut a);
         let mut b = r;
         invert_upper_in_place(n, &mut b);
