@@ -10,7 +10,7 @@ use counting_alloc::allocations_in;
 use selftune::core::{ArxOrders, ArxRegressor, Covariance, Estimator};
 use selftune::rls::{
     CovarianceReset, CovarianceUpdate, Forgetting, Guard, KalmanEstimator, NormalizedGradient, Rls,
-    RlsError, UdRls, WindowRls,
+    RlsError, UdRls, WindowForm, WindowRls,
 };
 
 /// An estimator under test; `copy_covariance` copies `P` where there is one
@@ -98,6 +98,16 @@ fn estimators(n: usize) -> Vec<(&'static str, Boxed)> {
         (
             "window",
             Box::new(WindowRls::builder(n).window_length(50).build().unwrap()),
+        ),
+        (
+            "window, factor form",
+            Box::new(
+                WindowRls::builder(n)
+                    .window_length(50)
+                    .form(WindowForm::Factor)
+                    .build()
+                    .unwrap(),
+            ),
         ),
         (
             "window with prior",

@@ -114,14 +114,12 @@ impl<T: Scalar> CovarianceForm<T> {
     /// `O(n³/3)`.
     fn cholesky_condition(&mut self) -> T {
         let n = self.b.len();
-        if !cholesky_upper(n, &self.m, &mut self.chol) {
+        let Some(tr_inv) = cholesky_trace_inverse(n, &self.m, &mut self.chol, &mut self.inv) else {
             return T::infinity();
-        }
+        };
         for (d, k) in self.inv_diag.iter_mut().zip(0..n) {
             *d = T::one() / self.chol[k * n + k];
         }
-        invert_upper(n, &self.chol, &mut self.inv);
-        let tr_inv = self.inv.iter().fold(T::zero(), |a, &v| a + v * v);
         let c = self.trace_m * tr_inv;
         if c.is_finite() {
             c
@@ -329,6 +327,17 @@ fn cholesky_dyn<T: Scalar>(n: usize, m: &[T], r: &mut [T]) -> bool {
     true
 }
 
+/// The Cholesky factor `R` of `m` into `r` ([`cholesky_upper`]) and
+/// `tr(M⁻¹) = ‖R⁻¹‖_F²` (`R⁻¹` into `inv`), or `None` when `M` is not
+/// positive definite in floating point.
+fn cholesky_trace_inverse<T: Scalar>(n: usize, m: &[T], r: &mut [T], inv: &mut [T]) -> Option<T> {
+    if !cholesky_upper(n, m, r) {
+        return None;
+    }
+    invert_upper(n, r, inv);
+    Some(inv.iter().fold(T::zero(), |a, &v| a + v * v))
+}
+
 #[cfg(test)]
 mod tests {
     use super::*;
@@ -347,8 +356,13 @@ mod tests {
                 assert!((v - m[j * n + i]).abs() < 1e-14, "({i},{j})");
             }
         }
+        // tr(M⁻¹) of this M by hand (cofactors 29, 20, 16; det = 64)
+        let mut inv = [0.0; 9];
+        let tr = cholesky_trace_inverse(n, &m, &mut r, &mut inv).unwrap();
+        assert!((tr - (29.0 + 20.0 + 16.0) / 64.0).abs() < 1e-14, "{tr}");
         // rank one
         let s = [1.0, 2.0, 3.0, 2.0, 4.0, 6.0, 3.0, 6.0, 9.0];
         assert!(!cholesky_upper(n, &s, &mut r));
+        assert!(cholesky_trace_inverse(n, &s, &mut r, &mut inv).is_none());
     }
 }
