@@ -7,7 +7,9 @@
 //! - `rls_update/faer_kernels/n`: the same update built from faer `matmul`
 //!   calls on `Mat` (what the per-step path would cost on faer's kernels);
 //! - `rls_update/window/9`: `selftune_rls::WindowRls`, finite-history least
-//!   squares over the last 200 samples (target: ≤ 3× `rls_update/selftune/9`);
+//!   squares over the last 200 samples in its default covariance form
+//!   (target: ≤ 3× `rls_update/selftune/9`); `rls_update/window_factor/9`:
+//!   the same in `WindowForm::Factor` (Givens update, Saunders downdate);
 //! - `variants/*/n`: UD, Kalman, directional forgetting, trace bound, Joseph,
 //!   normalized gradient.
 //!
@@ -26,7 +28,7 @@ use rand_chacha::ChaCha8Rng;
 use selftune::core::{ArxOrders, Estimator};
 use selftune::rls::{
     CovarianceUpdate, Els, Forgetting, KalmanEstimator, NormalizedGradient, Rls, RlsError, Rml,
-    UdRls, WindowRls,
+    UdRls, WindowForm, WindowRls,
 };
 
 const LAMBDA: f64 = 0.995;
@@ -215,6 +217,12 @@ fn rls_update(c: &mut Criterion) {
             // `Rls::update` in the same group: target ≤ 3× it
             let est = WindowRls::builder(n).window_length(200).build().unwrap();
             bench_estimator(&mut group, "window", n, est);
+            let est = WindowRls::builder(n)
+                .window_length(200)
+                .form(WindowForm::Factor)
+                .build()
+                .unwrap();
+            bench_estimator(&mut group, "window_factor", n, est);
         }
         let (phi, y) = data(n);
         let mut est = FaerRls::new(n, 1e4, LAMBDA);

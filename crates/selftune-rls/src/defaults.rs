@@ -15,9 +15,10 @@
 //! | normalized gradient bias `b` | [`GRADIENT_NORMALIZATION_BIAS`] | `f64::EPSILON` | `NormalizationBias` = eps |
 //! | poorly-excited threshold on `φᵀPφ` | [`EXCITATION_THRESHOLD`] | 10⁻⁶ | — |
 //! | finite-history window length `L` | [`WINDOW_LENGTH`] | 200 | `WindowLength` = 200 |
-//! | window: hold above `tr(M)·tr(M⁻¹)` | [`WINDOW_CONDITION_LIMIT`] | 10¹⁰ (`f64`) | — |
+//! | window: hold above `ĉ ∈ [κ₂(M), n²κ₂(M)]` | [`WINDOW_CONDITION_LIMIT`] | 10¹⁰ (`f64`) | — |
 //! | window: `κ(M)·ε` kept below `1/margin` | [`WINDOW_ROUNDING_MARGIN`] | 100 (sets the `f32` threshold, ≈ 8.4·10⁴) | — |
 //! | window: re-factorize every `k·L` samples | [`WINDOW_REFACTOR_INTERVAL`] | 4 | — |
+//! | window: refuse a downdate with pivot `1 − φ_oᵀPφ_o` at or below | [`WINDOW_DOWNDATE_PIVOT`] | 10⁻³ | — |
 //! | RML: `Ĉ`'s roots kept inside `|z| < ρ` | [`RML_STABILITY_RADIUS`] | 0.99 | (`rarmax` reflects roots outside `|z| = 1`) |
 //!
 //! ELS and RML ([`Els`](crate::Els), [`Rml`](crate::Rml)) take every RLS
@@ -44,18 +45,26 @@ pub const EXCITATION_THRESHOLD: f64 = 1.0e-6;
 /// The default finite-history window length `L` in samples (MATLAB's
 /// `WindowLength`).
 pub const WINDOW_LENGTH: usize = 200;
-/// The largest `tr(M)·tr(M⁻¹)` (an upper bound on `κ₂(M)` of the window's
-/// information matrix `M`, at most `n²κ₂(M)`) at which a
+/// The largest condition estimate `ĉ` at which a
 /// [`WindowRls`](crate::WindowRls) still fits; above it the estimate is held.
+/// `ĉ` is `tr(M)·tr(M⁻¹)` of the window's information matrix `M` in the
+/// default covariance form (exactly, to rounding) and `n·tr(M)·μ` in the
+/// factor form; both lie in `[κ₂(M), n²κ₂(M)]`.
 pub const WINDOW_CONDITION_LIMIT: f64 = 1.0e10;
 /// The default condition threshold is also at most `1/(margin·ε)` with `ε`
 /// the scalar's machine epsilon, so that the recursive fit's rounding error,
 /// about `κ(M)·ε`, stays below `1/margin` (this is what sets the `f32`
 /// threshold, about 8.4·10⁴; in `f64` the limit of 10¹⁰ is the smaller).
 pub const WINDOW_ROUNDING_MARGIN: f64 = 100.0;
-/// A [`WindowRls`](crate::WindowRls) rebuilds its factor from the stored
+/// A [`WindowRls`](crate::WindowRls) rebuilds its state from the stored
 /// window every `WINDOW_REFACTOR_INTERVAL · L` samples, which bounds the
-/// accumulation of downdating errors.
+/// accumulation of rounding errors (they never leave the window by
+/// themselves). Chosen from measurements (n = 9, L = 200): a
+/// re-factorization costs about 68 000 instructions, 86 per step amortized
+/// at this interval (5 % of a step; 4× that at every `L`), and on the
+/// drifting run of the tests (`the_schedule_keeps_the_covariance_form_from_drifting`)
+/// the worst error is 3·10⁻¹¹ at every `L`, 8·10⁻¹¹ at `4L`, 2.4·10⁻⁹
+/// without re-factorization.
 pub const WINDOW_REFACTOR_INTERVAL: usize = 4;
 /// The covariance form of a [`WindowRls`](crate::WindowRls) refuses to
 /// remove a sample whose downdate pivot `d = 1 − φ_oᵀPφ_o` (the ratio

@@ -17,7 +17,7 @@
 //! | [`UdRls`] | Bierman's UD-factorized RLS | `P = U D Uᵀ` |
 //! | [`KalmanEstimator`] | Kalman filter for random-walk parameters (`R1`, `R2`) | `P` |
 //! | [`NormalizedGradient`] | normalized gradient (adaptation gain, bias) | none |
-//! | [`WindowRls`] | exact least squares over the last `L` samples (sliding window) | `(ΦᵀΦ + P₀⁻¹)⁻¹ = R⁻¹R⁻ᵀ` |
+//! | [`WindowRls`] | exact least squares over the last `L` samples (sliding window) | `(ΦᵀΦ + P₀⁻¹)⁻¹` (kept, or `R⁻¹R⁻ᵀ` in the factor form) |
 //! | [`Els`] | ARMAX: extended least squares (past a-posteriori residuals in `φ`) | `P` of the inner [`Rls`] |
 //! | [`Rml`] | ARMAX: recursive maximum likelihood (`φ` filtered by `1/Ĉ`, `Ĉ` projected stable) | `P` of the inner [`Rls`] |
 //!

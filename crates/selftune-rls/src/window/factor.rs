@@ -81,6 +81,7 @@ impl<T: Scalar> FactorForm<T> {
 
     /// One step: adds `(φ, y)`, removes the sample leaving the window, and
     /// writes the fit into `theta` unless the window is too ill-conditioned.
+    #[allow(clippy::too_many_arguments)]
     pub(super) fn step(
         &mut self,
         config: &WindowConfig<T>,

@@ -13,59 +13,90 @@
 //! fit abruptly after `L` steps: there is no exponential wind-up, but a window
 //! without excitation makes `M_t` singular.
 //!
-//! The estimator keeps the upper-triangular factor `R_t` (`R_tᵀ R_t = M_t`)
-//! and `z_t = R_t⁻ᵀ (Φ_tᵀ Y_t + P₀⁻¹θ₀)`, so `θ̂_t = R_t⁻¹ z_t`. Each step
-//! - adds the new row `(φ_t, y_t)` by `n` Givens rotations (LINPACK `dchud`);
-//! - removes the row leaving the window by Saunders' orthogonal downdate
-//!   (LINPACK `dchdd`): solve `R_tᵀ a = φ_old`, then `n` rotations that zero
-//!   `a` against `√(1 − ‖a‖²)`. It fails exactly when `‖a‖ ≥ 1`, i.e. when the
-//!   downdated matrix is not positive definite in floating point;
-//! - estimates the condition of `M_t` in `O(n²)` (below), and back-substitutes
-//!   `θ̂_t` unless the estimate is held.
+//! **Two numerical forms** ([`WindowForm`], set by
+//! [`form`](WindowRlsBuilder::form)):
 //!
-//! **The condition estimate.** `R_t⁻¹` is never formed. The estimator keeps a
-//! unit probe vector `v` and does one step of inverse iteration per sample,
-//! warm-started from the last sample's vector: two triangular solves give
-//! `x = M_t⁻¹ v` (`O(n²)`), then `μ_t = ‖x‖` and `v ← x/‖x‖`. For a unit `v`,
-//! `μ_t ≤ λ_max(M_t⁻¹)` always, and while the window changes slowly the probe
-//! converges to the direction of least excitation, so `μ_t → λ_max(M_t⁻¹)`
-//! geometrically (ratio `λ₂/λ₁` of `M_t⁻¹` per sample; fast exactly when the
-//! window goes ill-conditioned, where the gap is large). The test quantity is
+//! - [`WindowForm::Covariance`] (the default) keeps `P_t = M_t⁻¹` and `θ̂_t`
+//!   directly. Each step adds the new sample by the RLS update at λ = 1
+//!   (`g = Pφ`, `K = g/(1 + φᵀg)`, `θ̂ += Kε`, `P −= K gᵀ`) and removes the
+//!   leaving one `(φ_o, y_o)` by the same update at weight −1
+//!   (`h = P₊φ_o`, `d = 1 − φ_oᵀh`, `θ̂ −= h (y_o − φ_oᵀθ̂)/d`,
+//!   `P += h hᵀ/d`), fused into one pass that reads `P` once and writes it
+//!   once (`≈ 4n²` flops, `P` exactly symmetric). The downdate is refused
+//!   when its pivot `d = det(M_new)/det(M₊)` is not above
+//!   [`WINDOW_DOWNDATE_PIVOT`](crate::defaults::WINDOW_DOWNDATE_PIVOT) (it
+//!   divides by `d`); the window is then re-factorized. The condition test
+//!   costs `O(n)`: `ĉ_t = tr(M_t)·tr(P_t)`, with `tr(M_t)` kept as the prior's
+//!   trace plus a running `Σ‖φ‖²` (reset at each re-factorization).
+//!   Its error is that of the normal equations, about `κ₂(M)·ε = κ₂(Φ)²·ε`.
+//! - [`WindowForm::Factor`] keeps the upper-triangular factor `R_t`
+//!   (`R_tᵀR_t = M_t`) and `z_t = R_t⁻ᵀ(Φ_tᵀY_t + P₀⁻¹θ₀)`, adds the new row
+//!   by `n` Givens rotations (LINPACK `dchud`), removes the leaving one by
+//!   Saunders' orthogonal downdate (LINPACK `dchdd`, which fails exactly when
+//!   the downdated matrix is not positive definite in floating point), and
+//!   estimates the condition by one warm-started step of inverse iteration
+//!   per sample (below). About 3× the covariance form's cost per step, but its
+//!   error grows like `κ₂(Φ)·ε`: the choice for badly conditioned regressions
+//!   (the tests show the difference on an ARX window with κ₂(Φ) ≈ 10³ and on
+//!   one with κ₂(M) ≈ 10⁸).
 //!
-//! ```text
-//! ĉ_t = n · tr(M_t) · μ_t,      tr(M_t) = ‖R_t‖_F²,
-//! ```
-//!
-//! which once `μ_t` has converged lies between `tr(M_t)·tr(M_t⁻¹)` (≥ κ₂(M_t))
-//! and `n²κ₂(M_t)` — the range the threshold is documented in. It is never
-//! above `n·tr(M_t)·λ_max(M_t⁻¹) ≤ n²κ₂(M_t)`; the tests measure how close
-//! it stays to `tr(M_t)·tr(M_t⁻¹)` (`crates/selftune-rls/tests/window.rs`).
-//!
-//! The factor is re-factorized from the stored window (`O(L n²)`, no
-//! allocation) when the downdate fails, when a held stretch ends, and every
+//! **Re-factorization.** Both forms rebuild their state from the stored
+//! window (`O(L n²)`, no allocation; the covariance form forms
+//! `M = ΦᵀΦ + P₀⁻¹` and `Φᵀ Y + P₀⁻¹θ₀`, factors `M = RᵀR` and takes
+//! `P = R⁻¹R⁻ᵀ`, `θ̂ = R⁻¹R⁻ᵀ b` by triangular solves) every
 //! [`refactor_every`](WindowRlsBuilder::refactor_every) samples (by default
-//! [`WINDOW_REFACTOR_INTERVAL`](crate::defaults::WINDOW_REFACTOR_INTERVAL)
-//! window lengths), so downdating errors cannot accumulate without bound.
+//! [`WINDOW_REFACTOR_INTERVAL`](crate::defaults::WINDOW_REFACTOR_INTERVAL) = 4
+//! window lengths), when a downdate is refused, and around held stretches,
+//! so rounding errors — which never leave the window by themselves — cannot
+//! accumulate without bound.
+//!
+//! **The condition estimates.** Both lie in `[κ₂(M), n²κ₂(M)]`, the range the
+//! [threshold](WindowRlsBuilder::condition_threshold) is documented in.
+//!
+//! - Covariance form: `ĉ_t = tr(M_t)·tr(M_t⁻¹)` exactly (to rounding), with
+//!   no iteration: `tr(M) ∈ [λ_max, nλ_max]` and `tr(M⁻¹) ∈ [1/λ_min,
+//!   n/λ_min]`. When `ĉ_t` from the recursion exceeds the threshold, a
+//!   re-factorization decides. While held, `P` is not kept: `M_t` itself is
+//!   (rank-one add and subtract, `O(n²)`) and tested by its Cholesky factor
+//!   every sample (`tr(M⁻¹) = ‖R⁻¹‖_F²`, `O(n³/3)`); a passing test is
+//!   confirmed by a re-factorization before the fit resumes.
+//! - Factor form: `R_t⁻¹` is never formed. The estimator keeps a unit probe
+//!   vector `v` and does one step of inverse iteration per sample,
+//!   warm-started from the last sample's vector: two triangular solves give
+//!   `x = M_t⁻¹ v`, then `μ_t = ‖x‖` and `v ← x/‖x‖`, and
+//!   `ĉ_t = n·tr(M_t)·μ_t` (`tr(M_t) = ‖R_t‖_F²`). For a unit `v`,
+//!   `μ_t ≤ λ_max(M_t⁻¹)` always, so `ĉ_t ≤ n²κ₂(M_t)`; while the window
+//!   changes slowly the probe converges to the direction of least excitation
+//!   geometrically, and then `ĉ_t ≥ tr(M_t)·tr(M_t⁻¹) ≥ κ₂(M_t)`. A held
+//!   stretch ends with a re-factorization (the factor was downdated while
+//!   nearly singular).
 //!
 //! - **Filling.** Until `L` samples have arrived the estimate is the
 //!   growing-window fit and [`EstimatorFlags::WINDOW_FILLING`] is raised.
-//! - **Held.** When `c_t` exceeds the
-//!   [condition threshold](WindowRlsBuilder::condition_threshold), or `R_t`
+//! - **Held.** When `ĉ_t` exceeds the
+//!   [condition threshold](WindowRlsBuilder::condition_threshold), or `M_t`
 //!   is singular (fewer than `n` independent rows and no prior), `θ̂` keeps its
 //!   last fitted value (or `θ₀` before the first fit) and
 //!   [`EstimatorFlags::HELD`] and [`EstimatorFlags::POORLY_EXCITED`] are
 //!   raised. The window keeps sliding, and the fit resumes as soon as the
 //!   window is well conditioned again.
 //!
-//! The reasoning behind the chosen form, with the test that justifies it, is in
-//! the repository's estimation notes ("Finite-history least squares"); this
-//! page states the result.
+//! **Cost** (callgrind instructions per step, n = 9, L = 200, the
+//! `rls_update` bench's data; `crates/selftune-rls/examples/window_cost.rs`):
+//! `Rls::update` 1003; the covariance form 1844 (1.8×), of which 86 are the
+//! re-factorization schedule amortized (about 68 000 per re-factorization);
+//! a held sample 4855 (4.8×); the factor form 5420 (5.4×).
+//!
+//! The reasoning behind the chosen forms, with the tests that justify them,
+//! is in the repository's estimation notes ("Finite-history least squares");
+//! this page states the result.
 //!
 //! ## Reference
 //!
 //! Dongarra, Bunch, Moler & Stewart, *LINPACK Users' Guide* (SIAM, 1979),
 //! ch. 10 (`dchud`, `dchdd`); Golub & Van Loan, *Matrix Computations*, 4th ed.,
-//! §6.5.4 (downdating the Cholesky factor).
+//! §6.5.4 (downdating the Cholesky factor); Ljung, *System Identification*,
+//! 2nd ed., §11.2 (the RLS update).
 
 mod covariance;
 mod factor;
@@ -166,10 +197,11 @@ impl<T: Scalar> WindowRlsBuilder<T> {
         self
     }
 
-    /// The bound on the condition estimate `ĉ = n·tr(M)·μ` (see the
-    /// [module docs](crate::window): `μ` is a warm-started inverse-iteration
-    /// estimate of `λ_max(M⁻¹)`, so `ĉ` lies between `tr(M)·tr(M⁻¹) ≥ κ₂(M)`
-    /// and `n²κ₂(M)` once converged) above which the estimate is held. Default
+    /// The bound on the condition estimate `ĉ` above which the estimate is
+    /// held (see the [module docs](crate::window)): `ĉ = tr(M)·tr(M⁻¹)` in the
+    /// covariance form, `n·tr(M)·μ` in the factor form (`μ` a warm-started
+    /// inverse-iteration estimate of `λ_max(M⁻¹)`, so between `tr(M)·tr(M⁻¹)`
+    /// and `n²κ₂(M)` once converged); both lie in `[κ₂(M), n²κ₂(M)]`. Default
     /// `min(`[`WINDOW_CONDITION_LIMIT`](defaults::WINDOW_CONDITION_LIMIT)`,
     /// 1/(`[`WINDOW_ROUNDING_MARGIN`](defaults::WINDOW_ROUNDING_MARGIN)` · ε))`
     /// with `ε` the scalar's machine epsilon: 10¹⁰ in `f64`, about 8.4·10⁴ in
@@ -185,7 +217,7 @@ impl<T: Scalar> WindowRlsBuilder<T> {
     }
 
     /// Re-factorize from the stored window every `samples` samples (at least
-    /// 1). Default:
+    /// 1; `usize::MAX` for never on schedule). Default:
     /// [`WINDOW_REFACTOR_INTERVAL`](defaults::WINDOW_REFACTOR_INTERVAL) window
     /// lengths.
     pub fn refactor_every(mut self, samples: usize) -> Self {
