@@ -224,6 +224,7 @@ fn constant_input_stretch(noise: f64, threshold: Option<f64>) {
     let mut est = builder.build().unwrap();
     let (mut y, mut u) = (0.0, 1.0);
     let (mut held_steps, mut theta_held) = (0, None::<Vec<f64>>);
+    let mut held_refactors = 0;
     let mut resumed_at = None;
     let mut worst: f64 = 0.0;
     for t in 0..600 {
@@ -240,6 +241,9 @@ fn constant_input_stretch(noise: f64, threshold: Option<f64>) {
         let flags = est.diagnostics().flags;
         (y, u) = (y_next, u_next);
         if flags.contains(EstimatorFlags::HELD) {
+            if flags.contains(EstimatorFlags::RESET) {
+                held_refactors += 1;
+            }
             // one sample of two parameters is held too
             assert!(t == 0 || t > 200, "held at t = {t} with excitation");
             assert!(flags.contains(EstimatorFlags::POORLY_EXCITED));
@@ -279,6 +283,13 @@ fn constant_input_stretch(noise: f64, threshold: Option<f64>) {
         held_steps > 100,
         "σ = {noise}: held only {held_steps} steps"
     );
+    // while held the kept M's Cholesky test decides, not a re-factorization
+    // per sample: the schedule (every 4·L) and the entry, at most a few more
+    let budget = held_steps / (4 * l) + 3;
+    assert!(
+        held_refactors <= budget,
+        "σ = {noise}: {held_refactors} re-factorizations in {held_steps} held steps"
+    );
     let resumed = resumed_at.expect("the fit never resumed");
     assert!((400..400 + l).contains(&resumed), "resumed at {resumed}");
     // the resumed fit is good (exact, noise-free); the held value is the fit
@@ -289,7 +300,7 @@ fn constant_input_stretch(noise: f64, threshold: Option<f64>) {
     assert!(rel_err(th, &[a1, b0]) < tol, "{th:?}");
     println!(
         "σ = {noise}: held {held_steps} steps at {held:?}, resumed at t = {resumed}, \
-         worst e/(κ(Φ)²ε) = {worst:.2}"
+         worst e/(κ(Φ)²ε) = {worst:.2}, {held_refactors} re-factorizations while held"
     );
 }
 
