@@ -333,7 +333,7 @@ fn slide_finish<T: Scalar>(
     }
     let d = T::one() - dot(old, h);
     // NaN fails too
-    if d.is_nan() || d <= min_pivot {
+    if d.partial_cmp(&min_pivot) != Some(core::cmp::Ordering::Greater) {
         return None;
     }
     let inv_d = T::one() / d;
@@ -410,7 +410,7 @@ fn window_slide_fixed<T: Scalar, const N: usize>(
     }
     let d = T::one() - ro;
     // NaN fails too
-    if d.is_nan() || d <= min_pivot {
+    if d.partial_cmp(&min_pivot) != Some(core::cmp::Ordering::Greater) {
         return None;
     }
     let inv_d = T::one() / d;

@@ -126,9 +126,9 @@ pub enum WindowForm {
     Covariance,
     /// The Cholesky/QR factor `R` of `M` (`RᵀR = M`) kept by Givens
     /// rotations and Saunders' orthogonal downdate (`≈ 8n²` flops and `2n`
-    /// square roots per step, about 4× the covariance form's cost). Its
-    /// error grows like `κ₂(Φ)·ε` while the window is well conditioned: the
-    /// choice for badly conditioned regressions.
+    /// square roots per step, about 3× the covariance form's cost). Its
+    /// error is about `κ₂(Φ)·ε` (it grows to `κ₂(M)·ε` only in a window
+    /// going singular): the choice for badly conditioned regressions.
     Factor,
 }
 
