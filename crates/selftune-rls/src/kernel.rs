@@ -252,6 +252,266 @@ fn plain_step_fixed<T: Scalar, const N: usize>(
     })
 }
 
+/// One step of a sliding window in covariance form: the information matrix
+/// `M = P⁻¹` gains the row `φ` and loses the row `φ_o` (`M ← M + φφᵀ −
+/// φ_oφ_oᵀ`), and `θ̂` follows exactly, fused over arrays of a compile-time
+/// length for `n ≤ 16`:
+///
+/// ```text
+/// g = Pφ, h = Pφ_o                 (one pass over P)
+/// s = 1 + φᵀg,  h₊ = h − g·(φ_oᵀg)/s = P₊φ_o,   d = 1 − φ_oᵀh₊
+/// θ̂ ← θ̂ + g·ε/s,                  then θ̂ ← θ̂ − h₊·(y_o − φ_oᵀθ̂)/d
+/// P ← P − g gᵀ/s + h₊h₊ᵀ/d         (one pass, exactly symmetric)
+/// ```
+///
+/// the RLS update at λ = 1 followed by the same kernel at weight −1
+/// (`P₊ = P − g gᵀ/s` is the covariance after adding `φ`). `d` is
+/// `det(M_new)/det(M₊)`, in `(0, 1]` in exact arithmetic. Returns `trace(P)`
+/// after the step, or `None` with nothing but `g`, `h` written when `φᵀg` is
+/// negative or not finite, or when the downdate pivot `d` is not above
+/// `min_pivot` (the downdate is then refused).
+#[inline]
+#[allow(clippy::too_many_arguments)]
+pub(crate) fn window_slide<T: Scalar>(
+    p: &mut Mat<T>,
+    theta: &mut [T],
+    phi: &[T],
+    eps: T,
+    old: &[T],
+    y_old: T,
+    min_pivot: T,
+    g: &mut [T],
+    h: &mut [T],
+) -> Option<T> {
+    dispatch!(
+        phi.len(),
+        window_slide_fixed,
+        window_slide_dyn,
+        (p, theta, phi, eps, old, y_old, min_pivot, g, h)
+    )
+}
+
+#[allow(clippy::too_many_arguments)]
+fn window_slide_dyn<T: Scalar>(
+    p: &mut Mat<T>,
+    theta: &mut [T],
+    phi: &[T],
+    eps: T,
+    old: &[T],
+    y_old: T,
+    min_pivot: T,
+    g: &mut [T],
+    h: &mut [T],
+) -> Option<T> {
+    mat_vec_dyn(p, phi, g);
+    mat_vec_dyn(p, old, h);
+    slide_finish(p, theta, phi, eps, old, y_old, min_pivot, g, h)
+}
+
+/// The part of [`window_slide`] after the two products `g`, `h`.
+#[inline(always)]
+#[allow(clippy::too_many_arguments)]
+fn slide_finish<T: Scalar>(
+    p: &mut Mat<T>,
+    theta: &mut [T],
+    phi: &[T],
+    eps: T,
+    old: &[T],
+    y_old: T,
+    min_pivot: T,
+    g: &[T],
+    h: &mut [T],
+) -> Option<T> {
+    let r = dot(phi, g);
+    if !r.is_finite() || r < T::zero() {
+        return None;
+    }
+    let inv_s = T::one() / (T::one() + r);
+    let f = dot(old, g) * inv_s;
+    for (hi, &gi) in h.iter_mut().zip(g) {
+        *hi = *hi - gi * f;
+    }
+    let d = T::one() - dot(old, h);
+    // NaN fails too
+    if d.partial_cmp(&min_pivot) != Some(core::cmp::Ordering::Greater) {
+        return None;
+    }
+    let inv_d = T::one() / d;
+    let ke = eps * inv_s;
+    let mut fit = T::zero();
+    for ((t, &gi), &x) in theta.iter_mut().zip(g).zip(old) {
+        *t = *t + gi * ke;
+        fit = fit + *t * x;
+    }
+    let kd = (y_old - fit) * inv_d;
+    for (t, &hi) in theta.iter_mut().zip(h.iter()) {
+        *t = *t - hi * kd;
+    }
+    let mut tr = T::zero();
+    for (j, (&gj, &hj)) in g.iter().zip(h.iter()).enumerate() {
+        let col = p.col_as_slice_mut(j);
+        for ((pij, &gi), &hi) in col.iter_mut().zip(g).zip(h.iter()) {
+            *pij = *pij - (gi * gj) * inv_s + (hi * hj) * inv_d;
+        }
+        tr = tr + col[j];
+    }
+    Some(tr)
+}
+
+#[inline]
+#[allow(clippy::too_many_arguments)]
+fn window_slide_fixed<T: Scalar, const N: usize>(
+    p: &mut Mat<T>,
+    theta: &mut [T],
+    phi: &[T],
+    eps: T,
+    old: &[T],
+    y_old: T,
+    min_pivot: T,
+    g: &mut [T],
+    h: &mut [T],
+) -> Option<T> {
+    let (Ok(phi_n), Ok(old_n), Ok(theta_n), true, true) = (
+        <&[T; N]>::try_from(phi),
+        <&[T; N]>::try_from(old),
+        <&mut [T; N]>::try_from(&mut *theta),
+        p.nrows() == N,
+        p.ncols() == N,
+    ) else {
+        return window_slide_dyn(p, theta, phi, eps, old, y_old, min_pivot, g, h);
+    };
+    // g = P φ, h = P φ_o, column by column in one pass
+    let (mut gn, mut hn) = ([T::zero(); N], [T::zero(); N]);
+    for j in 0..N {
+        let Ok(col) = <&[T; N]>::try_from(p.col_as_slice(j)) else {
+            return None;
+        };
+        let (pj, oj) = (phi_n[j], old_n[j]);
+        for i in 0..N {
+            gn[i] = gn[i] + col[i] * pj;
+            hn[i] = hn[i] + col[i] * oj;
+        }
+    }
+    let mut r = T::zero();
+    let mut c = T::zero();
+    for i in 0..N {
+        r = r + phi_n[i] * gn[i];
+        c = c + old_n[i] * gn[i];
+    }
+    if !r.is_finite() || r < T::zero() {
+        return None;
+    }
+    let inv_s = T::one() / (T::one() + r);
+    let f = c * inv_s;
+    let mut ro = T::zero();
+    for i in 0..N {
+        hn[i] = hn[i] - gn[i] * f;
+        ro = ro + old_n[i] * hn[i];
+    }
+    let d = T::one() - ro;
+    // NaN fails too
+    if d.partial_cmp(&min_pivot) != Some(core::cmp::Ordering::Greater) {
+        return None;
+    }
+    let inv_d = T::one() / d;
+    let ke = eps * inv_s;
+    let mut fit = T::zero();
+    for i in 0..N {
+        theta_n[i] = theta_n[i] + gn[i] * ke;
+        fit = fit + theta_n[i] * old_n[i];
+    }
+    let kd = (y_old - fit) * inv_d;
+    for i in 0..N {
+        theta_n[i] = theta_n[i] - hn[i] * kd;
+    }
+    let mut tr = T::zero();
+    for j in 0..N {
+        let Ok(col) = <&mut [T; N]>::try_from(p.col_as_slice_mut(j)) else {
+            return None;
+        };
+        let (gj, hj) = (gn[j], hn[j]);
+        for i in 0..N {
+            col[i] = col[i] - (gn[i] * gj) * inv_s + (hn[i] * hj) * inv_d;
+        }
+        tr = tr + col[j];
+    }
+    Some(tr)
+}
+
+/// `M ← M + φφᵀ − w·φ_oφ_oᵀ` for a column-major `n × n` slice `m` (both
+/// triangles, exactly symmetric: element `(i, j)` and `(j, i)` evaluate the
+/// same expression), with `w` either one or zero (`φ_o` is then not read:
+/// `M ← M + φφᵀ`), and
+/// `b ← b + φ·y` when `b` is not empty; fixed-size for `n ≤ 16`.
+#[inline]
+pub(crate) fn gram_slide<T: Scalar>(m: &mut [T], b: &mut [T], phi: &[T], y: T, old: &[T], w: T) {
+    dispatch!(
+        phi.len(),
+        gram_slide_fixed,
+        gram_slide_dyn,
+        (m, b, phi, y, old, w)
+    )
+}
+
+fn gram_slide_dyn<T: Scalar>(m: &mut [T], b: &mut [T], phi: &[T], y: T, old: &[T], w: T) {
+    let n = phi.len();
+    for (j, col) in m.chunks_exact_mut(n).enumerate() {
+        let xj = phi[j];
+        if w == T::zero() {
+            for (mij, &xi) in col.iter_mut().zip(phi) {
+                *mij = *mij + xi * xj;
+            }
+        } else {
+            let oj = old[j] * w;
+            for ((mij, &xi), &oi) in col.iter_mut().zip(phi).zip(old) {
+                *mij = *mij + xi * xj - oi * oj;
+            }
+        }
+    }
+    for (bi, &xi) in b.iter_mut().zip(phi) {
+        *bi = *bi + xi * y;
+    }
+}
+
+#[inline]
+fn gram_slide_fixed<T: Scalar, const N: usize>(
+    m: &mut [T],
+    b: &mut [T],
+    phi: &[T],
+    y: T,
+    old: &[T],
+    w: T,
+) {
+    let (Ok(phi_n), Ok(old_n), true) = (
+        <&[T; N]>::try_from(phi),
+        <&[T; N]>::try_from(old),
+        m.len() == N * N,
+    ) else {
+        return gram_slide_dyn(m, b, phi, y, old, w);
+    };
+    for (j, col) in m.chunks_exact_mut(N).enumerate() {
+        let Ok(col) = <&mut [T; N]>::try_from(col) else {
+            return;
+        };
+        let xj = phi_n[j];
+        if w == T::zero() {
+            for i in 0..N {
+                col[i] = col[i] + phi_n[i] * xj;
+            }
+        } else {
+            let oj = old_n[j] * w;
+            for i in 0..N {
+                col[i] = col[i] + phi_n[i] * xj - old_n[i] * oj;
+            }
+        }
+    }
+    if let Ok(b) = <&mut [T; N]>::try_from(b) {
+        for i in 0..N {
+            b[i] = b[i] + phi_n[i] * y;
+        }
+    }
+}
+
 /// `dst ← src` (equal lengths): a fixed-size copy of a few register moves
 /// for `1..=16` entries, where `copy_from_slice` of a run-time length calls
 /// `memcpy`.
@@ -475,6 +735,106 @@ mod tests {
                 for i in 0..n {
                     assert_eq!(p1[(i, j)].to_bits(), p2[(i, j)].to_bits(), "n = {n}");
                     assert_eq!(p1[(i, j)].to_bits(), p1[(j, i)].to_bits(), "n = {n}");
+                }
+            }
+        }
+    }
+
+    /// The fused sliding-window step against the definition: `P_new` is
+    /// `(P⁻¹ + φφᵀ − φ_oφ_oᵀ)⁻¹` (faer's inverse) and `θ̂_new` solves
+    /// `M_new θ = P⁻¹θ̂ + φy − φ_o y_o`; the fixed-size and dynamic paths
+    /// agree bit for bit, and `P` stays exactly symmetric. A downdate that
+    /// would make `M` indefinite is refused with `P` and `θ̂` untouched.
+    #[test]
+    fn window_slide_equals_the_definition() {
+        use faer::linalg::solvers::DenseSolveCore;
+        let mut rng = rand_chacha::ChaCha8Rng::seed_from_u64(11);
+        for n in 1..=17 {
+            // M = AᵀA + I over 3n random rows, P = M⁻¹
+            let a = Mat::<f64>::from_fn(3 * n, n, |_, _| rng.random_range(-1.0..1.0));
+            let m = Mat::<f64>::from_fn(n, n, |i, j| {
+                (0..3 * n).map(|k| a[(k, i)] * a[(k, j)]).sum::<f64>() + f64::from(u8::from(i == j))
+            });
+            let p0 = m.llt(faer::Side::Lower).unwrap().inverse();
+            // exactly symmetric
+            let p0 = Mat::<f64>::from_fn(n, n, |i, j| if i <= j { p0[(i, j)] } else { p0[(j, i)] });
+            let theta0: Vec<f64> = (0..n).map(|_| rng.random_range(-1.0..1.0)).collect();
+            let phi: Vec<f64> = (0..n).map(|_| rng.random_range(-1.0..1.0)).collect();
+            // a row of A leaves: M_new stays positive definite
+            let old: Vec<f64> = (0..n).map(|j| a[(0, j)]).collect();
+            let (y, y_old) = (0.4, -0.2);
+            let eps = y - dot(&theta0, &phi);
+
+            let (mut p1, mut t1) = (p0.clone(), theta0.clone());
+            let (mut g, mut h) = (vec![0.0; n], vec![0.0; n]);
+            let tr = window_slide(
+                &mut p1, &mut t1, &phi, eps, &old, y_old, 1e-3, &mut g, &mut h,
+            )
+            .expect("a valid step");
+            let (mut p2, mut t2) = (p0.clone(), theta0.clone());
+            let tr2 = window_slide_dyn(
+                &mut p2, &mut t2, &phi, eps, &old, y_old, 1e-3, &mut g, &mut h,
+            )
+            .expect("a valid step");
+            assert_eq!(tr.to_bits(), tr2.to_bits(), "n = {n}");
+            assert_eq!(t1, t2, "n = {n}");
+            let m_new =
+                Mat::<f64>::from_fn(n, n, |i, j| m[(i, j)] + phi[i] * phi[j] - old[i] * old[j]);
+            let p_ref = m_new.llt(faer::Side::Lower).unwrap().inverse();
+            let rhs: Vec<f64> = (0..n)
+                .map(|i| {
+                    (0..n).map(|j| m[(i, j)] * theta0[j]).sum::<f64>() + phi[i] * y - old[i] * y_old
+                })
+                .collect();
+            let t_ref: Vec<f64> = (0..n)
+                .map(|i| (0..n).map(|j| p_ref[(i, j)] * rhs[j]).sum())
+                .collect();
+            let scale = (0..n).map(|i| p_ref[(i, i)]).fold(0.0, f64::max);
+            let mut tr_ref = 0.0;
+            for j in 0..n {
+                tr_ref += p_ref[(j, j)];
+                for i in 0..n {
+                    assert_eq!(p1[(i, j)].to_bits(), p2[(i, j)].to_bits(), "n = {n}");
+                    assert_eq!(p1[(i, j)].to_bits(), p1[(j, i)].to_bits(), "n = {n}");
+                    assert!(
+                        (p1[(i, j)] - p_ref[(i, j)]).abs() < 1e-12 * scale,
+                        "n = {n}"
+                    );
+                }
+            }
+            assert!((tr - tr_ref).abs() < 1e-12 * tr_ref, "n = {n}");
+            for (x, r) in t1.iter().zip(&t_ref) {
+                assert!((x - r).abs() < 1e-10, "n = {n}: {x} vs {r}");
+            }
+            // removing a row far outside the window: refused, untouched
+            let big: Vec<f64> = old.iter().map(|v| 100.0 * v + 10.0).collect();
+            let (mut p3, mut t3) = (p0.clone(), theta0.clone());
+            assert!(
+                window_slide(&mut p3, &mut t3, &phi, eps, &big, 0.0, 1e-3, &mut g, &mut h)
+                    .is_none(),
+                "n = {n}"
+            );
+            assert_eq!((p3, t3), (p0, theta0), "n = {n}");
+        }
+    }
+
+    /// `gram_slide` against the plain sums, both weights.
+    #[test]
+    fn gram_slide_adds_and_removes_rows() {
+        let mut rng = rand_chacha::ChaCha8Rng::seed_from_u64(12);
+        for n in [1, 4, 9, 17] {
+            let m0: Vec<f64> = (0..n * n).map(|_| rng.random_range(-1.0..1.0)).collect();
+            let phi: Vec<f64> = (0..n).map(|_| rng.random_range(-1.0..1.0)).collect();
+            let old: Vec<f64> = (0..n).map(|_| rng.random_range(-1.0..1.0)).collect();
+            for w in [0.0, 1.0] {
+                let (mut m, mut b) = (m0.clone(), vec![1.0; n]);
+                gram_slide(&mut m, &mut b, &phi, 2.0, &old, w);
+                for j in 0..n {
+                    for i in 0..n {
+                        let want = m0[j * n + i] + phi[i] * phi[j] - w * old[i] * old[j];
+                        assert!((m[j * n + i] - want).abs() < 1e-15, "n = {n}");
+                    }
+                    assert!((b[j] - (1.0 + 2.0 * phi[j])).abs() < 1e-15);
                 }
             }
         }
