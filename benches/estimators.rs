@@ -7,7 +7,8 @@
 //! - `rls_update/faer_kernels/n`: the same update built from faer `matmul`
 //!   calls on `Mat` (what the per-step path would cost on faer's kernels);
 //! - `rls_update/window/9`: `selftune_rls::WindowRls`, finite-history least
-//!   squares over the last 200 samples in its default covariance form
+//!   squares over the last 200 samples in its default automatic form (on
+//!   these white regressors it runs on the covariance form)
 //!   (target: ≤ 3× `rls_update/selftune/9`); `rls_update/window_factor/9`:
 //!   the same in `WindowForm::Factor` (Givens update, Saunders downdate);
 //! - `variants/*/n`: UD, Kalman, directional forgetting, trace bound, Joseph,

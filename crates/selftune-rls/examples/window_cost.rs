@@ -19,6 +19,9 @@
 //! - `window9_bare_step`: the same without scheduled re-factorization
 //!   (`refactor_every(usize::MAX)`): the difference to `window9_step` is the
 //!   amortized cost of the schedule;
+//! - `window9_covariance_step`: the same data in [`WindowForm::Covariance`]
+//!   (the default [`WindowForm::Auto`] runs on it here: the difference is the
+//!   automatic form's hand-over test);
 //! - `window9_factor_step`: the same data in [`WindowForm::Factor`];
 //! - `window9_held_step`: a window that stays ill-conditioned (the last four
 //!   regressors are 10⁻⁷ of the others' size), so every sample is held.
@@ -77,6 +80,7 @@ steps! {
     window9_bare_step: WindowRls<f64> = 3;
     window9_factor_step: WindowRls<f64> = 4;
     window9_held_step: WindowRls<f64> = 5;
+    window9_covariance_step: WindowRls<f64> = 6;
 }
 
 /// Runs `step` over the rows of `(phi, y)` cyclically, `STEPS` times.
@@ -106,6 +110,8 @@ fn main() -> Result<(), Box<dyn std::error::Error>> {
     sum += run(window().build()?, &well, window9_step);
     let bare = window().refactor_every(usize::MAX).build()?;
     sum += run(bare, &well, window9_bare_step);
+    let covariance = window().form(WindowForm::Covariance).build()?;
+    sum += run(covariance, &well, window9_covariance_step);
     let factor = window().form(WindowForm::Factor).build()?;
     sum += run(factor, &well, window9_factor_step);
     let mut held = window().build()?;

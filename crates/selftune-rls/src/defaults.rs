@@ -18,6 +18,7 @@
 //! | window: hold above `ĉ ∈ [κ₂(M), n²κ₂(M)]` | [`WINDOW_CONDITION_LIMIT`] | 10¹⁰ (`f64`) | — |
 //! | window: `κ(M)·ε` kept below `1/margin` | [`WINDOW_ROUNDING_MARGIN`] | 100 (sets the `f32` threshold, ≈ 8.4·10⁴) | — |
 //! | window: re-factorize every `k·L` samples | [`WINDOW_REFACTOR_INTERVAL`] | 4 | — |
+//! | window (`Auto` form): covariance form while `tr(M)·tr(M⁻¹)` is at or below | [`WINDOW_FORM_SWITCH`] | 10³ | — |
 //! | window: refuse a downdate with pivot `1 − φ_oᵀPφ_o` at or below | [`WINDOW_DOWNDATE_PIVOT`] | 10⁻³ | — |
 //! | RML: `Ĉ`'s roots kept inside `|z| < ρ` | [`RML_STABILITY_RADIUS`] | 0.99 | (`rarmax` reflects roots outside `|z| = 1`) |
 //!
@@ -48,7 +49,7 @@ pub const WINDOW_LENGTH: usize = 200;
 /// The largest condition estimate `ĉ` at which a
 /// [`WindowRls`](crate::WindowRls) still fits; above it the estimate is held.
 /// `ĉ` is `tr(M)·tr(M⁻¹)` of the window's information matrix `M` in the
-/// default covariance form (exactly, to rounding) and `n·tr(M)·μ` in the
+/// covariance form (exactly, to rounding) and `n·tr(M)·μ` in the
 /// factor form; both lie in `[κ₂(M), n²κ₂(M)]`.
 pub const WINDOW_CONDITION_LIMIT: f64 = 1.0e10;
 /// The default condition threshold is also at most `1/(margin·ε)` with `ε`
@@ -76,3 +77,12 @@ pub const WINDOW_DOWNDATE_PIVOT: f64 = 1.0e-3;
 /// update the estimated noise polynomial `Ĉ` is contracted until its roots lie
 /// inside `|z| < ρ`, so the filter `1/Ĉ` decays at least as fast as `ρᵗ`.
 pub const RML_STABILITY_RADIUS: f64 = 0.99;
+
+/// The automatic window form's switch `S`: the covariance form while the
+/// window's `tr(M)·tr(M⁻¹) ≤ S`, the factor form above. `κ₂(Φ) ≤ √S ≈ 32`
+/// there, so the covariance form's `κ₂(Φ)²·ε` error stays within
+/// `32·κ₂(Φ)·ε` (times its measured constant, 1.4–3.8), while a
+/// well-excited window of white regressors (`tr(M)·tr(M⁻¹) ≈ n²` to `1.5n²`;
+/// about 90 for the `rls_update` bench's n = 9, L = 200) runs on the faster
+/// covariance form with margin.
+pub const WINDOW_FORM_SWITCH: f64 = 1.0e3;

@@ -108,7 +108,7 @@ fn every_sample_equals_the_batch_fit_of_the_window() {
 /// An ARX plant with n = 9 (the seed's na = 4, nb = 5), L = 60, 10⁴ samples:
 /// the windows are worse conditioned (κ₂(Φ) up to about 1100). In the factor
 /// form θ̂ stays within `c·κ₂(Φ)·ε` of faer's fit with `c = 100` (measured
-/// 4.0). The default covariance form solves the normal equations, whose
+/// 4.0). The covariance form solves the normal equations, whose
 /// error is `κ₂(M)·ε = κ₂(Φ)²·ε`: it stays within `c·κ₂(Φ)²·ε` with `c = 10`
 /// (measured 1.4) and below the 10⁻⁹ relative target (measured 1.7·10⁻¹⁰),
 /// but not within `100·κ₂(Φ)·ε` (measured 950·κ₂(Φ)·ε): the difference the
@@ -117,11 +117,22 @@ fn every_sample_equals_the_batch_fit_of_the_window() {
 fn arx_windows_match_the_batch_fit_to_c_kappa_eps() {
     let factor = arx_run(WindowForm::Factor);
     let cov = arx_run(WindowForm::Covariance);
+    let auto = arx_run(WindowForm::Auto);
     println!(
         "ARX n = 9, L = 60: worst relative error factor form {:e} ({:.2}·κε), \
-         covariance form {:e} ({:.1}·κε, {:.2}·κ²ε)",
-        factor.0, factor.1, cov.0, cov.1, cov.2
+         covariance form {:e} ({:.1}·κε, {:.2}·κ²ε), automatic form {:e} ({:.1}·κε)",
+        factor.0, factor.1, cov.0, cov.1, cov.2, auto.0, auto.1
     );
+    // the automatic form: within c·κ₂(Φ)·ε with c = 10·√S (S the default
+    // switch), the bound its switch guarantees with the covariance form's
+    // constant (≤ 10) — the issue's "c·κ(Φ)·ε with c stated"
+    let c_auto = 10.0 * selftune_rls::defaults::WINDOW_FORM_SWITCH.sqrt();
+    assert!(
+        auto.1 <= c_auto,
+        "automatic form: {:.1}·κε (c = {c_auto:.0})",
+        auto.1
+    );
+    assert!(auto.0 < 1e-9, "automatic form: {:e}", auto.0);
     assert!(factor.1 <= 100.0, "factor form: {:.1}·κε", factor.1);
     assert!(cov.2 <= 10.0, "covariance form: {:.2}·κ²ε", cov.2);
     assert!(cov.0 < 1e-9, "covariance form: {:e}", cov.0);
@@ -389,7 +400,7 @@ fn prior_is_added_to_the_information_matrix() {
 /// - The naive form keeps `P = M⁻¹` by Sherman–Morrison update and downdate
 ///   and `θ̂ = P·b` with a running `b = Φᵀy`: its errors never leave the
 ///   window (above 10⁻⁶).
-/// - The default covariance form (θ̂ updated by the innovations, `P` by the
+/// - The covariance form (θ̂ updated by the innovations, `P` by the
 ///   fused rank-one update/downdate, re-factorized on schedule) has the
 ///   normal equations' error, `c·κ₂(Φ)²·ε` with `c = 10` (measured 3.8); it
 ///   is measurably less accurate than the factor form here (by more than
@@ -410,7 +421,9 @@ fn the_downdate_does_not_drift_where_the_naive_one_does() {
     let default_every = selftune_rls::defaults::WINDOW_REFACTOR_INTERVAL * l;
     let mut est = build(WindowForm::Factor, default_every);
     let mut bare = build(WindowForm::Factor, usize::MAX);
-    let mut cov = WindowRls::builder(n).window_length(l).build().unwrap();
+    let mut cov = build(WindowForm::Covariance, default_every);
+    let mut auto = WindowRls::builder(n).window_length(l).build().unwrap();
+    let mut worst_auto = 0.0_f64;
     let mut cov_bare = build(WindowForm::Covariance, usize::MAX);
     let (mut worst_cov, mut worst_cov_bare, mut worst_cov_k2) = (0.0_f64, 0.0_f64, 0.0_f64);
     // naive: P and b = Φᵀy, started once the window is full
@@ -443,6 +456,7 @@ fn the_downdate_does_not_drift_where_the_naive_one_does() {
         bare.update(&phi, y).unwrap();
         cov.update(&phi, y).unwrap();
         cov_bare.update(&phi, y).unwrap();
+        auto.update(&phi, y).unwrap();
         phis.push(phi.clone());
         ys.push(y);
         if phis.len() > l {
@@ -472,6 +486,7 @@ fn the_downdate_does_not_drift_where_the_naive_one_does() {
             worst_cov = worst_cov.max(e_cov);
             worst_cov_k2 = worst_cov_k2.max(e_cov / (kappa * kappa * f64::EPSILON));
             worst_cov_bare = worst_cov_bare.max(rel_err(cov_bare.parameters(), &reference));
+            worst_auto = worst_auto.max(rel_err(auto.parameters(), &reference));
             let naive: Vec<f64> = (0..n)
                 .map(|i| (0..n).map(|j| p[i * n + j] * b[j]).sum())
                 .collect();
@@ -485,6 +500,19 @@ fn the_downdate_does_not_drift_where_the_naive_one_does() {
          without re-factorization {worst_bare:e}; covariance form {worst_cov:e} \
          ({worst_cov_k2:.2}·κ(Φ)²ε), without re-factorization {worst_cov_bare:e}; \
          naive covariance downdate {worst_naive:e}"
+    );
+    println!(
+        "automatic form: worst relative error {worst_auto:e}, on {:?} at the end, {} switches",
+        auto.active_form(),
+        auto.form_switches()
+    );
+    // κ(M) ≈ 1e8 is far above the switch: the automatic form runs on the
+    // factor form and has its accuracy
+    assert_eq!(auto.active_form(), WindowForm::Factor);
+    assert!(worst_auto < 1e-8, "{worst_auto:e}");
+    assert!(
+        worst_cov > 10.0 * worst_auto,
+        "{worst_cov:e} vs {worst_auto:e}"
     );
     assert!(worst_cov_k2 <= 10.0, "{worst_cov_k2:.2}·κ(Φ)²ε");
     assert!(
@@ -515,9 +543,14 @@ fn the_downdate_does_not_drift_where_the_naive_one_does() {
 fn the_schedule_keeps_the_covariance_form_from_drifting() {
     let (n, l) = (3usize, 25usize);
     let mut rng = ChaCha8Rng::seed_from_u64(15);
-    let mut scheduled = WindowRls::builder(n).window_length(l).build().unwrap();
+    let mut scheduled = WindowRls::builder(n)
+        .window_length(l)
+        .form(WindowForm::Covariance)
+        .build()
+        .unwrap();
     let mut bare = WindowRls::builder(n)
         .window_length(l)
+        .form(WindowForm::Covariance)
         .refactor_every(usize::MAX)
         .build()
         .unwrap();
@@ -789,4 +822,69 @@ fn condition_run(form: WindowForm) -> (f64, f64, usize) {
         checked += 1;
     }
     (lo, hi, checked)
+}
+
+/// The automatic form on the `rls_update` bench's kind of data (n = 9,
+/// L = 200, white regressors, `tr(M)·tr(M⁻¹)` about 90): after the window has
+/// filled it runs on the covariance form and stays there, equal to faer's fit
+/// to 1e-9; on a window whose regressors become nearly collinear it hands over
+/// to the factor form, and back when they separate again.
+#[test]
+fn the_automatic_form_switches_with_the_conditioning() {
+    let (n, l) = (9usize, 200usize);
+    let mut rng = ChaCha8Rng::seed_from_u64(42);
+    let mut est = WindowRls::builder(n).window_length(l).build().unwrap();
+    assert_eq!(est.form(), WindowForm::Auto);
+    let theta: Vec<f64> = (0..n).map(|_| rng.random_range(-1.0..1.0)).collect();
+    let mut worst = 0.0_f64;
+    let mut phase_form = Vec::new();
+    // white, nearly collinear (two columns 1e-3 apart: tr(M)·tr(M⁻¹) ≈ 1e7),
+    // white again
+    for (phase, collinear) in [(0, false), (1, true), (2, false)] {
+        let mut switches_at_start = est.form_switches();
+        for t in 0..5 * l {
+            let mut phi: Vec<f64> = (0..n).map(|_| rng.random_range(-1.0..1.0)).collect();
+            if collinear {
+                phi[1] = phi[0] + 1e-3 * rng.random_range(-1.0..1.0);
+            }
+            let y = phi.iter().zip(&theta).map(|(a, b)| a * b).sum::<f64>()
+                + 0.01 * rng.random_range(-1.0..1.0);
+            est.update(&phi, y).unwrap();
+            if phase == 0 && t == 2 * l {
+                // filled and settled: from here on the covariance form only
+                assert_eq!(est.active_form(), WindowForm::Covariance);
+                switches_at_start = est.form_switches();
+            }
+            if t > l && t % 31 == 0 {
+                let (phis, ys) = window_of(&est);
+                let (reference, kappa) = faer_window_fit(n, &phis, &ys, None);
+                let e = rel_err(est.parameters(), &reference);
+                worst = worst.max(e / (kappa * f64::EPSILON));
+                assert!(e < 1e-9, "phase {phase}, t = {t}: {e:e}");
+            }
+        }
+        if phase == 0 {
+            assert_eq!(
+                est.form_switches(),
+                switches_at_start,
+                "switched on white data"
+            );
+        }
+        phase_form.push(est.active_form());
+    }
+    println!(
+        "automatic form, n = 9, L = 200: {:?}, {} switches, worst {worst:.1}·κ(Φ)ε",
+        phase_form,
+        est.form_switches()
+    );
+    assert_eq!(
+        phase_form,
+        [
+            WindowForm::Covariance,
+            WindowForm::Factor,
+            WindowForm::Covariance
+        ]
+    );
+    let c_auto = 10.0 * selftune_rls::defaults::WINDOW_FORM_SWITCH.sqrt();
+    assert!(worst <= c_auto, "{worst:.1}·κε");
 }

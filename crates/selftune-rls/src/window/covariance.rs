@@ -259,10 +259,15 @@ impl<T: Scalar> CovarianceForm<T> {
     }
 
     /// [`refactor`](Self::refactor), counted and restarting the schedule.
-    fn refactor_counted(&mut self, config: &WindowConfig<T>, ring: &mut Ring<T>) -> T {
+    pub(super) fn refactor_counted(&mut self, config: &WindowConfig<T>, ring: &mut Ring<T>) -> T {
         ring.since_refactor = 0;
         ring.refactorizations += 1;
         self.refactor(config, ring)
+    }
+
+    /// Whether `P` and the last re-factorization's fit are valid (not held).
+    pub(super) fn is_fitted(&self) -> bool {
+        !self.held
     }
 
     /// `M⁻¹` of the current window into `out` (row-major): `P`, or while held

@@ -79,6 +79,26 @@ impl<T: Scalar> FactorForm<T> {
         }
     }
 
+    /// Rebuilds the factor from the stored window and writes its fit into
+    /// `theta` (the caller counts the re-factorization). `false`, with
+    /// `theta` unchanged, if the factor is singular.
+    pub(super) fn refit(
+        &mut self,
+        config: &WindowConfig<T>,
+        ring: &Ring<T>,
+        theta: &mut [T],
+    ) -> bool {
+        let n = theta.len();
+        self.refactor(config, ring);
+        if !self.condition().is_finite() {
+            return false;
+        }
+        self.old.copy_from_slice(&self.z);
+        back_substitute(n, &self.r, &self.inv_diag, &mut self.old);
+        theta.copy_from_slice(&self.old);
+        true
+    }
+
     /// One step: adds `(φ, y)`, removes the sample leaving the window, and
     /// writes the fit into `theta` unless the window is too ill-conditioned.
     #[allow(clippy::too_many_arguments)]

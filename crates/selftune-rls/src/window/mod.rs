@@ -13,10 +13,23 @@
 //! fit abruptly after `L` steps: there is no exponential wind-up, but a window
 //! without excitation makes `M_t` singular.
 //!
-//! **Two numerical forms** ([`WindowForm`], set by
+//! **Three numerical forms** ([`WindowForm`], set by
 //! [`form`](WindowRlsBuilder::form)):
 //!
-//! - [`WindowForm::Covariance`] (the default) keeps `P_t = M_t⁻¹` and `θ̂_t`
+//! - [`WindowForm::Auto`] (the default) runs the covariance form while the
+//!   window's `ĉ = tr(M)·tr(M⁻¹)` is at or below the
+//!   [form switch](WindowRlsBuilder::form_switch) `S` (default
+//!   [`WINDOW_FORM_SWITCH`](crate::defaults::WINDOW_FORM_SWITCH) = 10³) and
+//!   the factor form above it. `κ₂(Φ)² = κ₂(M) ≤ ĉ`, so on the covariance
+//!   form the error `≈ c₁·κ₂(Φ)²·ε` is within `c₁·√S·κ₂(Φ)·ε`: the fit stays
+//!   within `c·κ₂(Φ)·ε` (`c = 10·√S ≈ 316` asserted) on every window, at the
+//!   covariance form's cost on well-conditioned ones. A fit with `ĉ > S` is
+//!   re-done by the factor form (re-factorized from the stored window) and
+//!   the factor form continues; it hands back after at least `L` samples when
+//!   its estimate is at or below `S/2` and a covariance re-factorization
+//!   confirms `ĉ ≤ S/4` (hysteresis), and a held stretch goes to the
+//!   covariance form's held state (below).
+//! - [`WindowForm::Covariance`] keeps `P_t = M_t⁻¹` and `θ̂_t`
 //!   directly. Each step adds the new sample by the RLS update at λ = 1
 //!   (`g = Pφ`, `K = g/(1 + φᵀg)`, `θ̂ += Kε`, `P −= K gᵀ`) and removes the
 //!   leaving one `(φ_o, y_o)` by the same update at weight −1
@@ -82,10 +95,12 @@
 //!   window is well conditioned again.
 //!
 //! **Cost** (callgrind instructions per step, n = 9, L = 200, the
-//! `rls_update` bench's data; `crates/selftune-rls/examples/window_cost.rs`):
-//! `Rls::update` 1003; the covariance form 1844 (1.8×), of which 86 are the
-//! re-factorization schedule amortized (about 68 000 per re-factorization);
-//! a held sample 4855 (4.8×); the factor form 5420 (5.4×).
+//! `rls_update` bench's data, 2·10⁴ steps from an empty window;
+//! `crates/selftune-rls/examples/window_cost.rs`): `Rls::update` 1003; the
+//! automatic form 1964 (2.0×: it runs on the covariance form once the window
+//! has filled); the covariance form 1899 (1.9×), of which about 20 are the
+//! re-factorization schedule amortized (about 68 000 per re-factorization,
+//! every `4L`); a held sample 4931 (4.9×); the factor form 5759 (5.7×).
 //!
 //! The reasoning behind the chosen forms, with the tests that justify them,
 //! is in the repository's estimation notes ("Finite-history least squares");
@@ -98,6 +113,7 @@
 //! §6.5.4 (downdating the Cholesky factor); Ljung, *System Identification*,
 //! 2nd ed., §11.2 (the RLS update).
 
+mod auto;
 mod covariance;
 mod factor;
 
@@ -109,6 +125,7 @@ use crate::builder::resolve_theta0;
 use crate::defaults;
 use crate::kernel::{self, copy_short, dot, from_f64};
 use crate::{BuildError, RlsError};
+use auto::AutoForm;
 use covariance::CovarianceForm;
 use factor::FactorForm;
 
@@ -117,12 +134,20 @@ use factor::FactorForm;
 #[derive(Debug, Clone, Copy, PartialEq, Eq, Default)]
 #[non_exhaustive]
 pub enum WindowForm {
+    /// The default: [`Covariance`](Self::Covariance) while the window's
+    /// `ĉ = tr(M)·tr(M⁻¹)` is at or below the
+    /// [form switch](WindowRlsBuilder::form_switch) `S`, where its error is
+    /// within `√S·κ₂(Φ)·ε` (times its constant), and
+    /// [`Factor`](Self::Factor) above it, with hysteresis. The covariance
+    /// form's speed on well-conditioned windows, the factor form's
+    /// `κ₂(Φ)·ε` accuracy on the others.
+    #[default]
+    Auto,
     /// `P = M⁻¹` and `θ̂` kept directly: the RLS update at λ = 1 adds the new
     /// sample, the same update at weight −1 removes the leaving one, and the
     /// window is re-factorized from the stored samples on a schedule
-    /// (`≈ 4n²` flops per step). The default: its error is about `κ₂(M)·ε`
-    /// (`M = ΦᵀΦ`, so `κ₂(Φ)²·ε`), the normal equations'.
-    #[default]
+    /// (`≈ 4n²` flops per step). Its error is about `κ₂(M)·ε` (`M = ΦᵀΦ`, so
+    /// `κ₂(Φ)²·ε`), the normal equations', whatever the window.
     Covariance,
     /// The Cholesky/QR factor `R` of `M` (`RᵀR = M`) kept by Givens
     /// rotations and Saunders' orthogonal downdate (`≈ 8n²` flops and `2n`
@@ -144,6 +169,7 @@ pub struct WindowRlsBuilder<T: Scalar = f64> {
     threshold: Option<T>,
     refactor_every: Option<usize>,
     form: WindowForm,
+    form_switch: Option<T>,
 }
 
 impl<T: Scalar> WindowRlsBuilder<T> {
@@ -157,12 +183,22 @@ impl<T: Scalar> WindowRlsBuilder<T> {
             threshold: None,
             refactor_every: None,
             form: WindowForm::default(),
+            form_switch: None,
         }
     }
 
-    /// The numerical form (default [`WindowForm::Covariance`]).
+    /// The numerical form (default [`WindowForm::Auto`]).
     pub fn form(mut self, form: WindowForm) -> Self {
         self.form = form;
+        self
+    }
+
+    /// The switch `S` of [`WindowForm::Auto`]: the covariance form while
+    /// `tr(M)·tr(M⁻¹) ≤ S`, the factor form above (greater than 1; default
+    /// [`WINDOW_FORM_SWITCH`](defaults::WINDOW_FORM_SWITCH)). Ignored by the
+    /// other forms.
+    pub fn form_switch(mut self, threshold: T) -> Self {
+        self.form_switch = Some(threshold);
         self
     }
 
@@ -235,7 +271,8 @@ impl<T: Scalar> WindowRlsBuilder<T> {
     /// allocated (checked before allocating);
     /// [`BuildError::LengthMismatch`] / [`BuildError::NonFinite`] for `θ₀`
     /// or the prior; [`BuildError::InvalidOption`] for a prior that is not
-    /// positive, a threshold that is not above 1, or `refactor_every(0)`.
+    /// positive, a condition threshold or form switch that is not above 1, or
+    /// `refactor_every(0)`.
     pub fn build(self) -> Result<WindowRls<T>, BuildError> {
         let n = self.n;
         if n == 0 {
@@ -295,6 +332,15 @@ impl<T: Scalar> WindowRlsBuilder<T> {
                 reason: "must be greater than 1",
             });
         }
+        let form_switch = self
+            .form_switch
+            .unwrap_or_else(|| from_f64(defaults::WINDOW_FORM_SWITCH));
+        if form_switch.is_nan() || form_switch <= T::one() {
+            return Err(BuildError::InvalidOption {
+                field: "form_switch",
+                reason: "must be greater than 1",
+            });
+        }
         let refactor = match self.refactor_every {
             Some(0) => {
                 return Err(BuildError::InvalidOption {
@@ -326,8 +372,10 @@ impl<T: Scalar> WindowRlsBuilder<T> {
             threshold,
             refactor_every: refactor,
             min_pivot: from_f64(defaults::WINDOW_DOWNDATE_PIVOT),
+            form_switch,
         };
         let form = match self.form {
+            WindowForm::Auto => Form::Auto(AutoForm::new(n)),
             WindowForm::Covariance => Form::Covariance(CovarianceForm::new(n)),
             WindowForm::Factor => Form::Factor(FactorForm::new(n)),
         };
@@ -374,6 +422,8 @@ struct WindowConfig<T> {
     /// The covariance form refuses a downdate whose pivot `1 − φ_oᵀPφ_o` is
     /// not above this.
     min_pivot: T,
+    /// The automatic form's switch `S` on `tr(M)·tr(M⁻¹)`.
+    form_switch: T,
 }
 
 /// The stored window: a ring buffer of `L` samples, and the re-factorization
@@ -447,8 +497,12 @@ struct Slide<T> {
 }
 
 /// The numerical form's state.
+// one per estimator, never moved on the hot path: boxing the large variant
+// would only add an indirection to every step
+#[allow(clippy::large_enum_variant)]
 #[derive(Debug, Clone)]
 enum Form<T> {
+    Auto(AutoForm<T>),
     Covariance(CovarianceForm<T>),
     Factor(FactorForm<T>),
 }
@@ -515,11 +569,31 @@ impl<T: Scalar> WindowRls<T> {
         self.ring.len
     }
 
-    /// The numerical form in use.
+    /// The numerical form chosen at build time.
     pub fn form(&self) -> WindowForm {
         match self.form {
+            Form::Auto(_) => WindowForm::Auto,
             Form::Covariance(_) => WindowForm::Covariance,
             Form::Factor(_) => WindowForm::Factor,
+        }
+    }
+
+    /// The form the last step ran on: [`WindowForm::Covariance`] or
+    /// [`WindowForm::Factor`] (for [`WindowForm::Auto`], the one in use).
+    pub fn active_form(&self) -> WindowForm {
+        match &self.form {
+            Form::Auto(a) if a.on_factor => WindowForm::Factor,
+            Form::Auto(_) | Form::Covariance(_) => WindowForm::Covariance,
+            Form::Factor(_) => WindowForm::Factor,
+        }
+    }
+
+    /// How many times [`WindowForm::Auto`] handed over between the forms
+    /// since construction or the last reset (zero for the other forms).
+    pub fn form_switches(&self) -> u64 {
+        match &self.form {
+            Form::Auto(a) => a.switches,
+            _ => 0,
         }
     }
 
@@ -576,6 +650,16 @@ impl<T: Scalar> Estimator<T> for WindowRls<T> {
             kernel::Begin::Adapt(eps) => eps,
         };
         let slide = match &mut self.form {
+            Form::Auto(a) => a.step(
+                &self.config,
+                &mut self.ring,
+                &mut self.theta,
+                phi,
+                y,
+                eps,
+                self.held,
+                self.fitted,
+            ),
             Form::Covariance(c) => {
                 c.step(&self.config, &mut self.ring, &mut self.theta, phi, y, eps)
             }
@@ -633,6 +717,7 @@ impl<T: Scalar> Estimator<T> for WindowRls<T> {
         self.fitted = false;
         self.adapting = true;
         self.condition = match &mut self.form {
+            Form::Auto(a) => a.reset(&self.config, &self.ring),
             Form::Covariance(c) => c.reset(&self.config, &self.ring),
             Form::Factor(f) => f.reset(&self.config),
         };
@@ -665,7 +750,10 @@ impl<T: Scalar> Covariance<T> for WindowRls<T> {
             return;
         }
         match &self.form {
-            Form::Covariance(c) => {
+            Form::Auto(a) if a.on_factor => {
+                factor::inverse_gram(n, &a.factor.r, out);
+            }
+            Form::Auto(AutoForm { cov: c, .. }) | Form::Covariance(c) => {
                 if !c.covariance(out) {
                     out.fill(T::infinity());
                 }
