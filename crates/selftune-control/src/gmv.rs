@@ -29,7 +29,6 @@ use selftune_core::kernel::{self, UNROLLED};
 
 use crate::design::{Action, Design, DesignInput, DesignSetup, FallbackReason};
 use crate::error::{non_negative, positive, ControlConfigError};
-use crate::history::SignalHistory;
 
 mod fixed_order;
 pub use fixed_order::FixedOrderGmv;
@@ -45,6 +44,73 @@ pub(crate) trait Len: Copy {
     /// `Σ_{1≤j<n} pⱼ qⱼ₋₁`, from the first product; `None` if `p` is shorter
     /// than `n` or `q` than `n − 1`.
     fn dot_tail<T: Scalar>(self, p: &[T], q: &[T]) -> Option<T>;
+    /// The `Ĉ` terms of the prediction for `n = nc > 0` (see [`Noise`]).
+    fn noise<T: Scalar>(self, k: Noise<'_, T>) -> Option<T>;
+}
+
+/// The operands of the `Ĉ` terms of the prediction, `Σ ĉᵢ y_{t+1−i} +
+/// (ρ Σ ĉᵢ v_{t−i} − Σ ĉᵢ z_{t−i})` with `z = w + ρ u*`, newest first.
+pub(crate) struct Noise<'a, T> {
+    /// `ĉ₁ … ĉ_nc`.
+    c: &'a [T],
+    /// `y_t, y_{t−1}, …`.
+    y: &'a [T],
+    /// `v_{t−1}, v_{t−2}, …`.
+    v: &'a [T],
+    /// `z_{t−1} … z_{t−nc}`: `z_t` is shifted in once it is read.
+    z: &'a mut [T],
+    /// `z_t`.
+    z_t: T,
+    /// `ρ`.
+    rho: T,
+}
+
+impl<T: Scalar> Noise<'_, T> {
+    /// The `Ĉ` terms with `N = nc` known at compile time: straight-line sums
+    /// and an `N − 1` move shift of `z`, with the additions of [`kernel::dot`]
+    /// in the order of the slice version ([`Noise::terms`]), so its result
+    /// bit for bit. `None` (and `z` not shifted) when `v` is shorter than
+    /// `N`; `None` (with `z` shifted) when `y` is.
+    #[inline(always)]
+    fn terms_fixed<const N: usize>(self) -> Option<T> {
+        let cy = kernel::dot_fixed::<T, N>(self.c, self.y);
+        let cv = kernel::dot_fixed::<T, N>(self.c, self.v)?;
+        let z = <&mut [T; N]>::try_from(self.z.get_mut(..N)?).ok()?;
+        let cz = kernel::dot_fixed::<T, N>(self.c, &z[..])?;
+        for i in (1..N).rev() {
+            z[i] = z[i - 1];
+        }
+        if let Some(z0) = z.first_mut() {
+            *z0 = self.z_t;
+        }
+        Some(cy? + (self.rho * cv - cz))
+    }
+
+    /// [`Noise::terms_fixed`] for any `nc` (the loops of [`kernel::dot`]).
+    #[inline(always)]
+    fn terms(self, n: usize) -> Option<T> {
+        let cy = match (self.c.get(..n), self.y.get(..n)) {
+            (Some(c), Some(y)) => Some(kernel::dot(c, y)),
+            _ => None,
+        };
+        let past = self.past(n)?;
+        Some(cy? + past)
+    }
+
+    /// Only the past of `ρ Ĉ v − Ĉ z` (`y` is not read), then `z_t` shifted
+    /// in; `None` (and `z` not shifted) when `v` is shorter than `n`.
+    #[inline(always)]
+    fn past(self, n: usize) -> Option<T> {
+        let c = self.c.get(..n)?;
+        let cv = kernel::dot(c, self.v.get(..n)?);
+        let z = self.z.get_mut(..n)?;
+        let cz = kernel::dot(c, z);
+        z.copy_within(..n.saturating_sub(1), 1);
+        if let Some(z0) = z.first_mut() {
+            *z0 = self.z_t;
+        }
+        Some(self.rho * cv - cz)
+    }
 }
 
 /// A length known at compile time (straight-line sums, no dispatch).
@@ -63,6 +129,10 @@ impl<const N: usize> Len for Const<N> {
     #[inline(always)]
     fn dot_tail<T: Scalar>(self, p: &[T], q: &[T]) -> Option<T> {
         kernel::dot_tail_fixed::<T, N>(p, q)
+    }
+    #[inline(always)]
+    fn noise<T: Scalar>(self, k: Noise<'_, T>) -> Option<T> {
+        k.terms_fixed::<N>()
     }
 }
 
@@ -84,6 +154,23 @@ impl Len for Unrolled {
     fn dot_tail<T: Scalar>(self, p: &[T], q: &[T]) -> Option<T> {
         kernel::dot_n(self.0.checked_sub(1)?, p.get(1..)?, q)
     }
+    /// All three sums and the shift behind one jump on `nc`; `None` beyond
+    /// [`UNROLLED`].
+    #[inline(always)]
+    fn noise<T: Scalar>(self, k: Noise<'_, T>) -> Option<T> {
+        match self.0 {
+            1 => k.terms_fixed::<1>(),
+            2 => k.terms_fixed::<2>(),
+            3 => k.terms_fixed::<3>(),
+            4 => k.terms_fixed::<4>(),
+            5 => k.terms_fixed::<5>(),
+            6 => k.terms_fixed::<6>(),
+            7 => k.terms_fixed::<7>(),
+            8 => k.terms_fixed::<8>(),
+            // (beyond `UNROLLED` the law takes the `Long` path)
+            _ => None,
+        }
+    }
 }
 
 /// Any run-time length: the loop of [`kernel::dot`].
@@ -104,6 +191,10 @@ impl Len for Long {
         let n = self.0.checked_sub(1)?;
         Some(kernel::dot(p.get(1..1 + n)?, q.get(..n)?))
     }
+    #[inline(always)]
+    fn noise<T: Scalar>(self, k: Noise<'_, T>) -> Option<T> {
+        k.terms(self.0)
+    }
 }
 
 /// `Â`, `B̂`, `Ĉ`'s `c1 … c_nc` and the constant `ĉ` (zero without one) of a model.
@@ -116,6 +207,20 @@ fn split<'a, T: Scalar>(m: &ArxParameters<'a, T>) -> (&'a [T], &'a [T], &'a [T],
     let (c, rest) = rest.split_at(o.nc());
     // (`rest` is `[bias]` with a constant and empty without one)
     (a, b, c, rest.first().copied().unwrap_or_else(T::zero))
+}
+
+/// The body of the law for a model structure, chosen by [`Design::start`].
+#[derive(Debug, Clone, Copy, PartialEq, Eq)]
+enum Path {
+    /// `nk = 1`, no noise polynomial (`nc = 0`) and sums of at most
+    /// [`UNROLLED`] terms: inline in [`Design::compute`], with `nc = 0` known
+    /// at compile time.
+    Inline,
+    /// `nk = 1` with `0 < nc ≤` [`UNROLLED`] and short sums: the same body out
+    /// of line ([`Gmv::compute_general`]).
+    ShortWithC,
+    /// `nk > 1` or a sum longer than [`UNROLLED`] ([`Gmv::compute_long`]).
+    Long,
 }
 
 /// How the law chooses the steady-state input `u*`.
@@ -214,17 +319,17 @@ pub struct Gmv<T = f64> {
     /// `u*` from the model this structure (not incremental, [`UStar::Model`]);
     /// otherwise `u_star` holds `u*` (zero, the fixed value or the filter state).
     from_model: bool,
-    /// `nk = 1`, no noise polynomial (`nc = 0`) and sums of at most
-    /// [`UNROLLED`] terms: the inline path.
-    unrolled: bool,
+    /// Which body of the law serves the orders `start` accepted.
+    path: Path,
     initial: T,
     u_star: T,
     f: Vec<T>,
     g: Vec<T>,
     fb: Vec<T>,
     /// `z_{t−1} … z_{t−nc}` of `z = w + ρ u*` (model variables), newest
-    /// first: the past of `Ĉ w + ρ Ĉ u*` (only read with `nc > 0`).
-    z: SignalHistory<T>,
+    /// first: the past of `Ĉ w + ρ Ĉ u*` (`nc` entries; shifted by one each
+    /// step, which costs no more than the sums over it).
+    z: Vec<T>,
     /// Whether `z` holds values of this run (otherwise the first step fills it).
     z_primed: bool,
 }
@@ -475,13 +580,13 @@ impl<T: Scalar> Gmv<T> {
             orders: None,
             incremental: false,
             from_model: false,
-            unrolled: false,
+            path: Path::Long,
             initial: T::zero(),
             u_star: T::zero(),
             f: Vec::new(),
             g: Vec::new(),
             fb: Vec::new(),
-            z: SignalHistory::new(1, T::zero()),
+            z: Vec::new(),
             z_primed: false,
         }
     }
@@ -543,79 +648,128 @@ impl<T: Scalar> Gmv<T> {
         nc: C,
         x: &DesignInput<'_, T>,
     ) -> Action<T> {
-        let not_started = Action::fallback(FallbackReason::NotStarted, None);
         // `ArxParameters` guarantees `θ` has `na + nb + nc (+ 1)` entries,
         // with orders checked by the caller; the `None`s are for the compiler.
         // (Each test returns at once, so that no `Option` is kept in a
         // register until a joint test.)
         let rest = x.model.as_slice();
         let Some((a, rest)) = rest.split_at_checked(na.get()) else {
-            return not_started;
+            return Action::fallback(FallbackReason::NotStarted, None);
         };
         let Some((b, rest)) = rest.split_at_checked(nb.get()) else {
-            return not_started;
+            return Action::fallback(FallbackReason::NotStarted, None);
         };
         let Some((cn, rest)) = rest.split_at_checked(nc.get()) else {
-            return not_started;
+            return Action::fallback(FallbackReason::NotStarted, None);
         };
         // (`rest` is `[bias]` with a constant and empty without one)
         let c = rest.first().copied().unwrap_or_else(T::zero);
         let Some(&b0) = b.first() else {
-            return not_started;
+            return Action::fallback(FallbackReason::NotStarted, None);
         };
         let (y, v, w) = (x.outputs, x.inputs, x.reference);
         // ŷ_{t+1} without the u_t term: Σ −aᵢ y_{t+1−i} + Σ_{j≥1} b_j v_{t−j} + c,
         // as two independent sums (half the dependency chain); `None` when a
         // history slice is shorter than the orders need.
         let Some(bv) = nb.dot_tail(b, v) else {
-            return not_started;
+            return Action::fallback(FallbackReason::NotStarted, None);
         };
         let Some(ay) = na.dot(a, y) else {
-            return not_started;
+            return Action::fallback(FallbackReason::NotStarted, None);
         };
         let (u_star, static_fallback) = self.u_star_for(a, b, c, w);
         let mut prediction = c + (bv - ay);
         if nc.get() > 0 {
             // G = q (C − A): the `Ĉ` part of `G y_t`, then `ρ Ĉ v − Ĉ z`'s past.
-            let (Some(cy), Some(past)) = (nc.dot(cn, y), self.noise_terms(nc, cn, v, w, u_star))
-            else {
+            let Some(terms) = self.noise_terms(nc, cn, y, v, w, u_star) else {
                 return Action::fallback(FallbackReason::NotStarted, Some(u_star));
             };
-            prediction = prediction + (cy + past);
+            prediction = prediction + terms;
         }
         self.finish(b0, w, prediction, u_star, static_fallback)
     }
 
-    /// The past of `ρ Ĉ v − Ĉ z` with `z = w + ρ u*`,
-    /// `Σ_{i=1}^{nc} ĉᵢ (ρ v_{t−i} − z_{t−i})`; then records `z_t`. `None`
-    /// when `v` is shorter than `nc` (the history is not recorded then).
+    /// The `Ĉ` terms of the prediction: `Σ_{i=1}^{nc} ĉᵢ y_{t+1−i}` (the
+    /// `Ĉ` part of `G y_t`) plus the past of `ρ Ĉ v − Ĉ z` with
+    /// `z = w + ρ u*`, `Σ_{i=1}^{nc} ĉᵢ (ρ v_{t−i} − z_{t−i})`; then records
+    /// `z_t`. `None` when `v` is shorter than `nc` (the history is not
+    /// recorded then) or `y` is.
     #[inline(always)]
-    fn noise_terms<C: Len>(&mut self, nc: C, cn: &[T], v: &[T], w: T, u_star: T) -> Option<T> {
-        let z_t = w + self.rho * u_star;
+    fn noise_terms<C: Len>(
+        &mut self,
+        nc: C,
+        c: &[T],
+        y: &[T],
+        v: &[T],
+        w: T,
+        u_star: T,
+    ) -> Option<T> {
+        let rho = self.rho;
+        let z_t = w + rho * u_star;
         if !self.z_primed {
             // as if `w` and `u*` had rested at their first values
             self.z.fill(z_t);
             self.z_primed = true;
         }
-        let cv = nc.dot(cn, v)?;
-        let cz = nc.dot(cn, self.z.as_slice())?;
-        self.z.push(z_t);
-        Some(self.rho * cv - cz)
+        let z = &mut self.z;
+        nc.noise(Noise {
+            c,
+            y,
+            v,
+            z,
+            z_t,
+            rho,
+        })
+    }
+
+    /// The past of `ρ Ĉ v − Ĉ z` alone, for the d-step predictor (whose `G`
+    /// holds `Ĉ`'s part of the outputs); then records `z_t`, as
+    /// [`noise_terms`](Self::noise_terms).
+    fn noise_past(&mut self, c: &[T], v: &[T], w: T, u_star: T) -> Option<T> {
+        let rho = self.rho;
+        let z_t = w + rho * u_star;
+        if !self.z_primed {
+            self.z.fill(z_t);
+            self.z_primed = true;
+        }
+        let z = &mut self.z;
+        Noise {
+            c,
+            y: &[],
+            v,
+            z,
+            z_t,
+            rho,
+        }
+        .past(c.len())
     }
 
     /// The law for `nk = d > 1`, through the d-step predictor, and for
     /// `nk = 1` with a noise polynomial (`nc > 0`) or with more than
     /// [`UNROLLED`] terms in a sum: the same body as the inline path,
     /// [`compute_nk1`](Self::compute_nk1), for every `nk = 1` model.
+    ///
+    /// The short `nk = 1` case (ARMAX with `nc ≤` [`UNROLLED`]) is the body
+    /// here; the rest is a tail call of [`compute_long`](Self::compute_long),
+    /// so that this function needs only the registers and the frame of the
+    /// short law.
     #[inline(never)]
     fn compute_general(&mut self, x: &DesignInput<'_, T>) -> Action<T> {
+        // (`compute` checked that these are the orders `start` chose the path for)
+        if self.path == Path::ShortWithC {
+            let o = x.model.orders();
+            return self.compute_nk1(Unrolled(o.na()), Unrolled(o.nb()), Unrolled(o.nc()), x);
+        }
+        self.compute_long(x)
+    }
+
+    /// [`compute_general`](Self::compute_general) for `nk > 1` and for sums
+    /// longer than [`UNROLLED`].
+    #[inline(never)]
+    fn compute_long(&mut self, x: &DesignInput<'_, T>) -> Action<T> {
         let o = x.model.orders();
         let nc = o.nc();
         if o.nk() == 1 {
-            let short = |n: usize| n <= UNROLLED;
-            if short(o.na()) && short(o.nb() - 1) && short(nc) {
-                return self.compute_nk1(Unrolled(o.na()), Unrolled(o.nb()), Unrolled(nc), x);
-            }
             return self.compute_nk1(Long(o.na()), Long(o.nb()), Long(nc), x);
         }
         let (y, v, w) = (x.outputs, x.inputs, x.reference);
@@ -629,7 +783,7 @@ impl<T: Scalar> Gmv<T> {
         let f1 = crate::poly::at_one(&self.f);
         let mut prediction = f1 * c + kernel::dot(&self.g, y) + kernel::dot(&self.fb[1..], v);
         if nc > 0 {
-            let Some(past) = self.noise_terms(Long(nc), cn, v, w, u_star) else {
+            let Some(past) = self.noise_past(cn, v, w, u_star) else {
                 return Action::fallback(FallbackReason::NotStarted, Some(u_star));
             };
             prediction = prediction + past;
@@ -699,8 +853,14 @@ impl<T: Scalar> Design<T> for Gmv<T> {
         self.incremental = setup.incremental;
         self.from_model = !setup.incremental && matches!(self.strategy, UStar::Model);
         let nc = o.nc();
-        self.unrolled = d == 1 && nc == 0 && o.na() <= UNROLLED && o.nb() <= UNROLLED + 1;
-        self.z = SignalHistory::new(nc, T::zero());
+        let short = d == 1 && o.na() <= UNROLLED && o.nb() <= UNROLLED + 1 && nc <= UNROLLED;
+        self.path = match (short, nc) {
+            (true, 0) => Path::Inline,
+            (true, _) => Path::ShortWithC,
+            (false, _) => Path::Long,
+        };
+        self.z.clear();
+        self.z.resize(nc, T::zero());
         self.z_primed = false;
         // An incremental model has `u* = 0`; a fixed `u*` is converted to model
         // variables once; the filter and `u*` from the model start at the
@@ -736,8 +896,8 @@ impl<T: Scalar> Design<T> for Gmv<T> {
         if self.orders != Some(o) {
             return Action::fallback(FallbackReason::NotStarted, None);
         }
-        // (`self.unrolled` was set for these orders by `start`)
-        if !self.unrolled {
+        // (`self.path` was set for these orders by `start`)
+        if self.path != Path::Inline {
             return self.compute_general(x);
         }
         self.compute_nk1(Unrolled(o.na()), Unrolled(o.nb()), Const::<0>, x)
