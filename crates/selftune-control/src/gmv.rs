@@ -46,6 +46,39 @@ pub(crate) trait Len: Copy {
     fn dot_tail<T: Scalar>(self, p: &[T], q: &[T]) -> Option<T>;
     /// The `Ĉ` terms of the prediction for `n = nc > 0` (see [`Noise`]).
     fn noise<T: Scalar>(self, k: Noise<'_, T>) -> Option<T>;
+    /// Whether there are no terms.
+    #[inline(always)]
+    fn is_zero(self) -> bool {
+        self.get() == 0
+    }
+}
+
+/// A length known to be at least one (`nc` on [`Path::ShortWithC`]): the
+/// law skips the test for no `Ĉ` terms.
+#[derive(Debug, Clone, Copy)]
+struct AtLeastOne<L>(L);
+
+impl<L: Len> Len for AtLeastOne<L> {
+    #[inline(always)]
+    fn get(self) -> usize {
+        self.0.get()
+    }
+    #[inline(always)]
+    fn dot<T: Scalar>(self, p: &[T], q: &[T]) -> Option<T> {
+        self.0.dot(p, q)
+    }
+    #[inline(always)]
+    fn dot_tail<T: Scalar>(self, p: &[T], q: &[T]) -> Option<T> {
+        self.0.dot_tail(p, q)
+    }
+    #[inline(always)]
+    fn noise<T: Scalar>(self, k: Noise<'_, T>) -> Option<T> {
+        self.0.noise(k)
+    }
+    #[inline(always)]
+    fn is_zero(self) -> bool {
+        false
+    }
 }
 
 /// The operands of the `Ĉ` terms of the prediction, `Σ ĉᵢ y_{t+1−i} +
@@ -209,9 +242,18 @@ fn split<'a, T: Scalar>(m: &ArxParameters<'a, T>) -> (&'a [T], &'a [T], &'a [T],
     (a, b, c, rest.first().copied().unwrap_or_else(T::zero))
 }
 
+/// The orders of a law before [`Design::start`] (any valid orders: the path
+/// says the law is not started).
+const UNSTARTED: ArxOrders = match ArxOrders::new(1, 1, 1) {
+    Ok(o) => o,
+    Err(_) => panic!("ARX(1, 1, 1) is valid"),
+};
+
 /// The body of the law for a model structure, chosen by [`Design::start`].
 #[derive(Debug, Clone, Copy, PartialEq, Eq)]
 enum Path {
+    /// Before [`Design::start`]: every step falls back ([`FallbackReason::NotStarted`]).
+    NotStarted,
     /// `nk = 1`, no noise polynomial (`nc = 0`) and sums of at most
     /// [`UNROLLED`] terms: inline in [`Design::compute`], with `nc = 0` known
     /// at compile time.
@@ -314,7 +356,10 @@ pub struct Gmv<T = f64> {
     min_gain: T,
     min_static_gain: T,
     // state, set by `start`
-    orders: Option<ArxOrders>,
+    /// The orders `start` accepted ([`UNSTARTED`] before, with
+    /// [`Path::NotStarted`]: not an `Option`, so that the check of every step
+    /// is one comparison of the orders, with no tag).
+    orders: ArxOrders,
     incremental: bool,
     /// `u*` from the model this structure (not incremental, [`UStar::Model`]);
     /// otherwise `u_star` holds `u*` (zero, the fixed value or the filter state).
@@ -577,10 +622,10 @@ impl<T: Scalar> Gmv<T> {
             strategy: b.strategy,
             min_gain: b.min_gain,
             min_static_gain: b.min_static_gain,
-            orders: None,
+            orders: UNSTARTED,
             incremental: false,
             from_model: false,
-            path: Path::Long,
+            path: Path::NotStarted,
             initial: T::zero(),
             u_star: T::zero(),
             f: Vec::new(),
@@ -669,17 +714,21 @@ impl<T: Scalar> Gmv<T> {
         };
         let (y, v, w) = (x.outputs, x.inputs, x.reference);
         // ŷ_{t+1} without the u_t term: Σ −aᵢ y_{t+1−i} + Σ_{j≥1} b_j v_{t−j} + c,
-        // as two independent sums (half the dependency chain); `None` when a
-        // history slice is shorter than the orders need.
-        let Some(bv) = nb.dot_tail(b, v) else {
+        // as two independent sums (half the dependency chain). The histories
+        // are cut to the sums' lengths first, so that no slice length is kept
+        // in a register past its test (the sums' own tests then compile out).
+        let (Some(ya), Some(vb)) = (y.get(..na.get()), v.get(..nb.get() - 1)) else {
             return Action::fallback(FallbackReason::NotStarted, None);
         };
-        let Some(ay) = na.dot(a, y) else {
+        let Some(ay) = na.dot(a, ya) else {
+            return Action::fallback(FallbackReason::NotStarted, None);
+        };
+        let Some(bv) = nb.dot_tail(b, vb) else {
             return Action::fallback(FallbackReason::NotStarted, None);
         };
         let (u_star, static_fallback) = self.u_star_for(a, b, c, w);
         let mut prediction = c + (bv - ay);
-        if nc.get() > 0 {
+        if !nc.is_zero() {
             // G = q (C − A): the `Ĉ` part of `G y_t`, then `ρ Ĉ v − Ĉ z`'s past.
             let Some(terms) = self.noise_terms(nc, cn, y, v, w, u_star) else {
                 return Action::fallback(FallbackReason::NotStarted, Some(u_star));
@@ -758,7 +807,8 @@ impl<T: Scalar> Gmv<T> {
         // (`compute` checked that these are the orders `start` chose the path for)
         if self.path == Path::ShortWithC {
             let o = x.model.orders();
-            return self.compute_nk1(Unrolled(o.na()), Unrolled(o.nb()), Unrolled(o.nc()), x);
+            let nc = AtLeastOne(Unrolled(o.nc()));
+            return self.compute_nk1(Unrolled(o.na()), Unrolled(o.nb()), nc, x);
         }
         self.compute_long(x)
     }
@@ -767,6 +817,9 @@ impl<T: Scalar> Gmv<T> {
     /// longer than [`UNROLLED`].
     #[inline(never)]
     fn compute_long(&mut self, x: &DesignInput<'_, T>) -> Action<T> {
+        if self.path == Path::NotStarted {
+            return Action::fallback(FallbackReason::NotStarted, None);
+        }
         let o = x.model.orders();
         let nc = o.nc();
         if o.nk() == 1 {
@@ -849,7 +902,7 @@ impl<T: Scalar> Design<T> for Gmv<T> {
     fn start(&mut self, setup: &DesignSetup<T>) -> Result<(), ControlConfigError> {
         let o = setup.orders;
         let d = o.nk();
-        self.orders = Some(o);
+        self.orders = o;
         self.incremental = setup.incremental;
         self.from_model = !setup.incremental && matches!(self.strategy, UStar::Model);
         let nc = o.nc();
@@ -893,7 +946,7 @@ impl<T: Scalar> Design<T> for Gmv<T> {
     #[inline(always)]
     fn compute(&mut self, x: &DesignInput<'_, T>) -> Action<T> {
         let o = x.model.orders();
-        if self.orders != Some(o) {
+        if self.orders != o {
             return Action::fallback(FallbackReason::NotStarted, None);
         }
         // (`self.path` was set for these orders by `start`)
