@@ -37,6 +37,9 @@ pub use fixed_order::FixedOrderGmv;
 /// run time ([`Unrolled`] up to [`UNROLLED`] terms, [`Long`] beyond): one
 /// body of the law, [`Gmv::compute_nk1`], serves all three.
 pub(crate) trait Len: Copy {
+    /// Whether the length is at most [`UNROLLED`] (then `z` is [`Gmv`]'s
+    /// fixed array, not its `Vec`).
+    const SHORT: bool;
     /// The number of terms.
     fn get(self) -> usize;
     /// `Σ_{i<n} pᵢ qᵢ`, from the first product; `None` if a slice is shorter.
@@ -59,6 +62,7 @@ pub(crate) trait Len: Copy {
 struct AtLeastOne<L>(L);
 
 impl<L: Len> Len for AtLeastOne<L> {
+    const SHORT: bool = L::SHORT;
     #[inline(always)]
     fn get(self) -> usize {
         self.0.get()
@@ -151,6 +155,7 @@ impl<T: Scalar> Noise<'_, T> {
 pub(crate) struct Const<const N: usize>;
 
 impl<const N: usize> Len for Const<N> {
+    const SHORT: bool = N <= UNROLLED;
     #[inline(always)]
     fn get(self) -> usize {
         N
@@ -175,6 +180,7 @@ impl<const N: usize> Len for Const<N> {
 struct Unrolled(usize);
 
 impl Len for Unrolled {
+    const SHORT: bool = true;
     #[inline(always)]
     fn get(self) -> usize {
         self.0
@@ -211,6 +217,7 @@ impl Len for Unrolled {
 struct Long(usize);
 
 impl Len for Long {
+    const SHORT: bool = false;
     #[inline(always)]
     fn get(self) -> usize {
         self.0
@@ -375,6 +382,9 @@ pub struct Gmv<T = f64> {
     /// first: the past of `Ĉ w + ρ Ĉ u*` (`nc` entries; shifted by one each
     /// step, which costs no more than the sums over it).
     z: Vec<T>,
+    /// `z` for `nc ≤` [`UNROLLED`] on the short path (in its first `nc`
+    /// entries): no pointer to load and no length to test.
+    z_short: [T; UNROLLED],
     /// Whether `z` holds values of this run (otherwise the first step fills it).
     z_primed: bool,
 }
@@ -632,6 +642,7 @@ impl<T: Scalar> Gmv<T> {
             g: Vec::new(),
             fb: Vec::new(),
             z: Vec::new(),
+            z_short: [T::zero(); UNROLLED],
             z_primed: false,
         }
     }
@@ -755,12 +766,16 @@ impl<T: Scalar> Gmv<T> {
     ) -> Option<T> {
         let rho = self.rho;
         let z_t = w + rho * u_star;
+        let z: &mut [T] = if C::SHORT {
+            &mut self.z_short
+        } else {
+            &mut self.z
+        };
         if !self.z_primed {
             // as if `w` and `u*` had rested at their first values
-            self.z.fill(z_t);
+            z.fill(z_t);
             self.z_primed = true;
         }
-        let z = &mut self.z;
         nc.noise(Noise {
             c,
             y,
@@ -982,6 +997,69 @@ mod tests {
 
     fn setup(orders: ArxOrders) -> DesignSetup<f64> {
         DesignSetup::absolute(orders)
+    }
+
+    /// The short ARMAX path (`Ĉ`'s three sums and the shift of `z` behind
+    /// one jump, `z` in the fixed array) against the loop bodies of the
+    /// `Long` path (`kernel::dot`, `copy_within`, `z` in the `Vec`), bit for
+    /// bit, step after step — also across steps whose histories are too
+    /// short for `Ĉ` (the fallback, and whether `z` recorded the step, must
+    /// agree, or every later step differs).
+    #[test]
+    fn short_armax_path_equals_the_loop_path_bit_for_bit() {
+        let wave = |k: usize, f: f64| (k as f64 * f).sin() * 3.0 + 0.1 * k as f64;
+        for (na, nb, nc) in [(1, 1, 1), (2, 3, 2), (4, 5, 2), (3, 2, 5), (1, 2, 8)] {
+            for constant in [false, true] {
+                for strategy in [
+                    UStar::Model,
+                    UStar::Fixed(0.5),
+                    UStar::LowPass { smoothing: 0.3 },
+                ] {
+                    let o = ArxOrders::armax(na, nb, nc, 1)
+                        .unwrap()
+                        .with_constant(constant);
+                    let mut short = Gmv::builder()
+                        .control_penalty(0.2)
+                        .u_star(strategy)
+                        .build()
+                        .unwrap();
+                    short.start(&setup(o)).unwrap();
+                    assert_eq!(short.path, Path::ShortWithC);
+                    let mut long = short.clone();
+                    let n = o.n_parameters();
+                    for k in 0..40 {
+                        let theta: Vec<f64> = (0..n)
+                            .map(|i| 0.3 * wave(k + 3 * i, 0.7) / (1.0 + i as f64))
+                            .collect();
+                        let y: Vec<f64> = (0..9).map(|i| wave(k + i, 1.3)).collect();
+                        let v: Vec<f64> = (0..9).map(|i| wave(k + i, 0.9)).collect();
+                        // every 7th step a `y` too short for `Ĉ` (not for `Â`),
+                        // every 11th a `v` too short for `Ĉ`
+                        let ny = if k % 7 == 3 && nc > na { na } else { 9 };
+                        let nv = if k % 11 == 5 && nc > nb { nb - 1 } else { 9 };
+                        let x = DesignInput {
+                            model: ArxParameters::new(o, &theta).unwrap(),
+                            outputs: &y[..ny],
+                            inputs: &v[..nv],
+                            reference: wave(k, 0.2),
+                        };
+                        let a = short.compute(&x);
+                        let b = long.compute_nk1(Long(na), Long(nb), Long(nc), &x);
+                        let bits = |a: Action<f64>| {
+                            (
+                                a.input.map(f64::to_bits),
+                                a.u_star.map(f64::to_bits),
+                                a.fallback,
+                            )
+                        };
+                        assert_eq!(bits(a), bits(b), "({na}, {nb}, {nc}) step {k}");
+                        let applied = a.input.unwrap_or(0.0);
+                        short.applied(applied);
+                        long.applied(applied);
+                    }
+                }
+            }
+        }
     }
 
     #[test]
