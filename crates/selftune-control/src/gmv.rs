@@ -90,10 +90,11 @@ impl<L: Len> Len for AtLeastOne<L> {
 pub(crate) struct Noise<'a, T> {
     /// `ĉ₁ … ĉ_nc`.
     c: &'a [T],
-    /// `y_t, y_{t−1}, …`.
-    y: &'a [T],
-    /// `v_{t−1}, v_{t−2}, …`.
-    v: &'a [T],
+    /// `y_t … y_{t+1−nc}`, or `None` if the history is shorter (cut to
+    /// `nc` by the caller, early, so that no history length stays live).
+    y: Option<&'a [T]>,
+    /// `v_{t−1} … v_{t−nc}`, or `None` if the history is shorter.
+    v: Option<&'a [T]>,
     /// `z_{t−1} … z_{t−nc}`: `z_t` is shifted in once it is read.
     z: &'a mut [T],
     /// `z_t`.
@@ -110,8 +111,8 @@ impl<T: Scalar> Noise<'_, T> {
     /// `N`; `None` (with `z` shifted) when `y` is.
     #[inline(always)]
     fn terms_fixed<const N: usize>(self) -> Option<T> {
-        let cy = kernel::dot_fixed::<T, N>(self.c, self.y);
-        let cv = kernel::dot_fixed::<T, N>(self.c, self.v)?;
+        let cy = self.y.and_then(|y| kernel::dot_fixed::<T, N>(self.c, y));
+        let cv = kernel::dot_fixed::<T, N>(self.c, self.v?)?;
         let z = <&mut [T; N]>::try_from(self.z.get_mut(..N)?).ok()?;
         let cz = kernel::dot_fixed::<T, N>(self.c, &z[..])?;
         for i in (1..N).rev() {
@@ -126,7 +127,7 @@ impl<T: Scalar> Noise<'_, T> {
     /// [`Noise::terms_fixed`] for any `nc` (the loops of [`kernel::dot`]).
     #[inline(always)]
     fn terms(self, n: usize) -> Option<T> {
-        let cy = match (self.c.get(..n), self.y.get(..n)) {
+        let cy = match (self.c.get(..n), self.y.and_then(|y| y.get(..n))) {
             (Some(c), Some(y)) => Some(kernel::dot(c, y)),
             _ => None,
         };
@@ -139,7 +140,7 @@ impl<T: Scalar> Noise<'_, T> {
     #[inline(always)]
     fn past(self, n: usize) -> Option<T> {
         let c = self.c.get(..n)?;
-        let cv = kernel::dot(c, self.v.get(..n)?);
+        let cv = kernel::dot(c, self.v?.get(..n)?);
         let z = self.z.get_mut(..n)?;
         let cz = kernel::dot(c, z);
         z.copy_within(..n.saturating_sub(1), 1);
@@ -731,6 +732,8 @@ impl<T: Scalar> Gmv<T> {
         let (Some(ya), Some(vb)) = (y.get(..na.get()), v.get(..nb.get() - 1)) else {
             return Action::fallback(FallbackReason::NotStarted, None);
         };
+        // (`Ĉ`'s histories: `None` makes the `Ĉ` terms fall back)
+        let (yc, vc) = (y.get(..nc.get()), v.get(..nc.get()));
         let Some(ay) = na.dot(a, ya) else {
             return Action::fallback(FallbackReason::NotStarted, None);
         };
@@ -741,7 +744,7 @@ impl<T: Scalar> Gmv<T> {
         let mut prediction = c + (bv - ay);
         if !nc.is_zero() {
             // G = q (C − A): the `Ĉ` part of `G y_t`, then `ρ Ĉ v − Ĉ z`'s past.
-            let Some(terms) = self.noise_terms(nc, cn, y, v, w, u_star) else {
+            let Some(terms) = self.noise_terms(nc, cn, yc, vc, w, u_star) else {
                 return Action::fallback(FallbackReason::NotStarted, Some(u_star));
             };
             prediction = prediction + terms;
@@ -759,8 +762,8 @@ impl<T: Scalar> Gmv<T> {
         &mut self,
         nc: C,
         c: &[T],
-        y: &[T],
-        v: &[T],
+        y: Option<&[T]>,
+        v: Option<&[T]>,
         w: T,
         u_star: T,
     ) -> Option<T> {
@@ -799,8 +802,8 @@ impl<T: Scalar> Gmv<T> {
         let z = &mut self.z;
         Noise {
             c,
-            y: &[],
-            v,
+            y: None,
+            v: v.get(..c.len()),
             z,
             z_t,
             rho,
