@@ -40,6 +40,8 @@ pub(crate) trait Len: Copy {
     /// Whether the length is at most [`UNROLLED`] (then `z` is [`Gmv`]'s
     /// fixed array, not its `Vec`).
     const SHORT: bool;
+    /// Whether the length is a compile-time constant ([`Const`]).
+    const CONST: bool = false;
     /// The number of terms.
     fn get(self) -> usize;
     /// `Σ_{i<n} pᵢ qᵢ`, from the first product; `None` if a slice is shorter.
@@ -157,6 +159,7 @@ pub(crate) struct Const<const N: usize>;
 
 impl<const N: usize> Len for Const<N> {
     const SHORT: bool = N <= UNROLLED;
+    const CONST: bool = true;
     #[inline(always)]
     fn get(self) -> usize {
         N
@@ -710,6 +713,11 @@ impl<T: Scalar> Gmv<T> {
         // (Each test returns at once, so that no `Option` is kept in a
         // register until a joint test.)
         let rest = x.model.as_slice();
+        if A::CONST && B::CONST && C::CONST && rest.len() < na.get() + nb.get() + nc.get() {
+            // (one test of θ's length that implies the three below, when
+            // the lengths are constants)
+            return Action::fallback(FallbackReason::NotStarted, None);
+        }
         let Some((a, rest)) = rest.split_at_checked(na.get()) else {
             return Action::fallback(FallbackReason::NotStarted, None);
         };
