@@ -260,6 +260,12 @@ const UNSTARTED: ArxOrders = match ArxOrders::new(1, 1, 1) {
     Err(_) => panic!("ARX(1, 1, 1) is valid"),
 };
 
+/// Marks the branch that calls it as unlikely (a fallback), so that the
+/// acting path is laid out straight, without taken jumps.
+#[cold]
+#[inline(never)]
+fn cold() {}
+
 /// The body of the law for a model structure, chosen by [`Design::start`].
 #[derive(Debug, Clone, Copy, PartialEq, Eq)]
 enum Path {
@@ -888,10 +894,12 @@ impl<T: Scalar> Gmv<T> {
         let rho = self.rho;
         let gain = b0 + rho;
         if gain.is_nan() || gain.abs() < self.min_gain {
+            cold();
             return Action::fallback(FallbackReason::SmallGain, Some(u_star));
         }
         let u = (w - prediction + rho * u_star) / gain;
         if !u.is_finite() {
+            cold();
             return Action::fallback(FallbackReason::NonFinite, Some(u_star));
         }
         Action {
