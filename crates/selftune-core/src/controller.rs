@@ -99,6 +99,9 @@ crate::flags::flag_set! {
         PROBING = 11,
         /// A supervisor's backup controller acts instead of the adaptive law.
         BACKUP = 12,
+        /// Poor excitation: the estimator adapts with its forgetting factor
+        /// raised to the supervisor's bound (no covariance wind-up).
+        FORGETTING_BOUNDED = 13,
     }
 }
 

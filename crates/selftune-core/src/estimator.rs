@@ -334,6 +334,67 @@ pub trait Freeze<T: Scalar = f64>: Estimator<T> {
     fn adaptation_enabled(&self) -> bool;
 }
 
+/// An estimator whose exponential forgetting factor `λ` can be changed
+/// between updates: the capability a supervisor needs to bound forgetting
+/// while the data excite the model poorly (with `λ = 1` the covariance
+/// cannot wind up). An estimator without a forgetting factor (a sliding
+/// window, a Kalman filter's random walk) does not implement it, so a
+/// policy that needs it does not compile for that estimator.
+///
+/// Contract: [`forgetting_factor`](Self::forgetting_factor) returns the
+/// factor the next update uses (before any guard of the estimator raises
+/// it for one step); a refused value leaves the estimator unchanged;
+/// [`reset`](Estimator::reset) does not change the factor (it is
+/// configuration, not state).
+///
+/// # Examples
+///
+/// ```
+/// use selftune_core::{Estimator, EstimatorErrorKind, Forgetting};
+///
+/// struct Mean { theta: [f64; 1], lambda: f64, w: f64 }
+/// impl Estimator for Mean {
+///     type Error = EstimatorErrorKind;
+///     fn update(&mut self, phi: &[f64], y: f64) -> Result<f64, Self::Error> {
+///         let e = y - self.predict(phi);
+///         self.w = self.lambda * self.w + 1.0;
+///         self.theta[0] += e / self.w;
+///         Ok(e)
+///     }
+///     fn parameters(&self) -> &[f64] { &self.theta }
+///     fn reset(&mut self) { self.theta = [0.0]; self.w = 0.0; }
+/// }
+/// impl Forgetting for Mean {
+///     fn forgetting_factor(&self) -> f64 { self.lambda }
+///     fn set_forgetting_factor(&mut self, lambda: f64) -> Result<(), Self::Error> {
+///         if !(lambda > 0.0 && lambda <= 1.0) {
+///             return Err(EstimatorErrorKind::Other);
+///         }
+///         self.lambda = lambda;
+///         Ok(())
+///     }
+/// }
+///
+/// let mut est = Mean { theta: [0.0], lambda: 0.9, w: 0.0 };
+/// est.set_forgetting_factor(1.0)?;
+/// assert_eq!(est.forgetting_factor(), 1.0);
+/// assert!(est.set_forgetting_factor(1.5).is_err());
+/// assert_eq!(est.forgetting_factor(), 1.0);
+/// # Ok::<(), EstimatorErrorKind>(())
+/// ```
+pub trait Forgetting<T: Scalar = f64>: Estimator<T> {
+    /// The forgetting factor `λ ∈ (0, 1]` the next update uses.
+    fn forgetting_factor(&self) -> T;
+
+    /// Sets `λ` for the following updates.
+    ///
+    /// # Errors
+    ///
+    /// A `λ` outside `(0, 1]` (or NaN): the implementation's error, the
+    /// factor unchanged.
+    fn set_forgetting_factor(&mut self, lambda: T) -> Result<(), Self::Error>;
+}
+
 macro_rules! forward {
     ($($ptr:ty),*) => {$(
         impl<T: Scalar, E: Estimator<T> + ?Sized> Estimator<T> for $ptr {
@@ -367,6 +428,15 @@ macro_rules! forward {
         impl<T: Scalar, E: Covariance<T> + ?Sized> Covariance<T> for $ptr {
             fn covariance(&self, out: &mut [T]) {
                 (**self).covariance(out)
+            }
+        }
+
+        impl<T: Scalar, E: Forgetting<T> + ?Sized> Forgetting<T> for $ptr {
+            fn forgetting_factor(&self) -> T {
+                (**self).forgetting_factor()
+            }
+            fn set_forgetting_factor(&mut self, lambda: T) -> Result<(), Self::Error> {
+                (**self).set_forgetting_factor(lambda)
             }
         }
 

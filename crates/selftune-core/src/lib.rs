@@ -19,8 +19,10 @@
 //!
 //! - [`plant`]: [`Plant`] and its capabilities [`Exogenous`] (signals by name),
 //!   [`IntegrationStep`] (a changeable internal step) and [`SteadyState`];
-//! - [`estimator`]: [`Estimator`] and its capabilities [`Covariance`] and
-//!   [`Freeze`], with [`Diagnostics`] and [`EstimatorFlags`];
+//! - [`estimator`]: [`Estimator`] and its capabilities [`Covariance`],
+//!   [`Forgetting`] and [`Freeze`], with [`Diagnostics`] and [`EstimatorFlags`];
+//! - [`excitation`]: the one excitation measure of the project (a windowed
+//!   information matrix and a bound on its inverse condition number);
 //! - [`controller`]: [`Controller`] and [`Health`];
 //! - [`arx`]: the model structure [`ArxOrders`] (ARX, and ARMAX with `nc`), the parameter view
 //!   [`ArxParameters`], the names of θ's entries ([`ParameterName`]) and
@@ -80,6 +82,7 @@ pub mod arx;
 pub mod controller;
 pub mod error;
 pub mod estimator;
+pub mod excitation;
 mod flags;
 #[doc(hidden)]
 pub mod kernel;
@@ -96,7 +99,8 @@ pub use controller::{Controller, ControllerError, ControllerErrorKind, Health};
 pub use error::ConfigError;
 #[doc(inline)]
 pub use estimator::{
-    Covariance, Diagnostics, Estimator, EstimatorError, EstimatorErrorKind, EstimatorFlags, Freeze,
+    Covariance, Diagnostics, Estimator, EstimatorError, EstimatorErrorKind, EstimatorFlags,
+    Forgetting, Freeze,
 };
 #[doc(inline)]
 pub use plant::{Exogenous, IntegrationStep, Plant, PlantError, PlantErrorKind, SteadyState};

@@ -3,7 +3,7 @@
 //! `Estimator::Error` of every estimator here), one for a batch problem
 //! ([`BatchError`]).
 
-use selftune_core::{EstimatorError, EstimatorErrorKind};
+use selftune_core::{EstimatorError, EstimatorErrorKind, Scalar};
 
 /// Why a builder refused a configuration.
 ///
@@ -165,6 +165,26 @@ pub enum RlsError {
         /// What failed.
         reason: &'static str,
     },
+    /// [`set_forgetting_factor`](selftune_core::Forgetting::set_forgetting_factor)
+    /// was given a factor outside `(0, 1]`; the factor is unchanged.
+    #[error("the forgetting factor must lie in (0, 1], got {value}")]
+    InvalidForgettingFactor {
+        /// The value given.
+        value: f64,
+    },
+}
+
+impl RlsError {
+    /// `Ok` for a forgetting factor in `(0, 1]`.
+    pub(crate) fn check_forgetting<T: Scalar>(lambda: T) -> Result<(), RlsError> {
+        if lambda > T::zero() && lambda <= T::one() {
+            Ok(())
+        } else {
+            Err(RlsError::InvalidForgettingFactor {
+                value: lambda.to_f64().unwrap_or(f64::NAN),
+            })
+        }
+    }
 }
 
 impl EstimatorError for RlsError {
@@ -173,6 +193,7 @@ impl EstimatorError for RlsError {
             RlsError::NonFiniteSample => EstimatorErrorKind::NonFiniteSample,
             RlsError::DimensionMismatch { .. } => EstimatorErrorKind::DimensionMismatch,
             RlsError::NumericalFailure { .. } => EstimatorErrorKind::NumericalFailure,
+            RlsError::InvalidForgettingFactor { .. } => EstimatorErrorKind::Other,
         }
     }
 }

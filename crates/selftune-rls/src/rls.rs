@@ -555,3 +555,21 @@ impl<T: Scalar> Freeze<T> for Rls<T> {
         self.adapting
     }
 }
+
+/// The configured `λ`, changeable between updates (a guard's variable
+/// forgetting keeps it as its floor; directional forgetting uses it as its
+/// `λ`). [`reset`](Estimator::reset) keeps it.
+impl<T: Scalar> selftune_core::Forgetting<T> for Rls<T> {
+    fn forgetting_factor(&self) -> T {
+        self.config.lambda
+    }
+
+    /// # Errors
+    ///
+    /// [`RlsError::InvalidForgettingFactor`] outside `(0, 1]`.
+    fn set_forgetting_factor(&mut self, lambda: T) -> Result<(), RlsError> {
+        RlsError::check_forgetting(lambda)?;
+        self.config.lambda = lambda;
+        Ok(())
+    }
+}

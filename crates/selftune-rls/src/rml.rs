@@ -417,6 +417,21 @@ armax_covariance_and_freeze!(
     "A frozen RML still shifts its residual and filter histories."
 );
 
+
+/// The inner [`Rls`]'s `λ`, changeable between updates; [`reset`](Estimator::reset) keeps it.
+impl<T: Scalar> selftune_core::Forgetting<T> for Rml<T> {
+    fn forgetting_factor(&self) -> T {
+        selftune_core::Forgetting::forgetting_factor(&self.inner)
+    }
+
+    /// # Errors
+    ///
+    /// [`RlsError::InvalidForgettingFactor`] outside `(0, 1]`.
+    fn set_forgetting_factor(&mut self, lambda: T) -> Result<(), RlsError> {
+        self.inner.set_forgetting_factor(lambda)
+    }
+}
+
 #[cfg(test)]
 mod tests {
     use super::*;

@@ -451,3 +451,19 @@ impl<T: Scalar> Freeze<T> for UdRls<T> {
         self.adapting
     }
 }
+
+/// `λ`, changeable between updates; [`reset`](Estimator::reset) keeps it.
+impl<T: Scalar> selftune_core::Forgetting<T> for UdRls<T> {
+    fn forgetting_factor(&self) -> T {
+        self.lambda
+    }
+
+    /// # Errors
+    ///
+    /// [`RlsError::InvalidForgettingFactor`] outside `(0, 1]`.
+    fn set_forgetting_factor(&mut self, lambda: T) -> Result<(), RlsError> {
+        RlsError::check_forgetting(lambda)?;
+        self.lambda = lambda;
+        Ok(())
+    }
+}

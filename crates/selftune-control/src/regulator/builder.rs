@@ -52,7 +52,7 @@ pub struct SelfTuningRegulatorBuilder<E, D, T> {
     initial_input: Option<T>,
     initial_output: Option<T>,
     model_check: Option<ModelCheck<T>>,
-    excitation: Option<ExcitationPolicy<T>>,
+    pub(super) excitation: Option<super::supervision::ExcitationSetup<T, E>>,
 }
 
 impl<E, D, T> SelfTuningRegulatorBuilder<E, D, T>
@@ -249,7 +249,7 @@ where
     /// # Ok::<(), Box<dyn std::error::Error>>(())
     /// ```
     pub fn excitation(mut self, policy: ExcitationPolicy<T>) -> Self {
-        self.excitation = Some(policy);
+        self.excitation = Some(super::supervision::ExcitationSetup::plain(policy));
         self
     }
 

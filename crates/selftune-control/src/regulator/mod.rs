@@ -123,7 +123,7 @@ pub struct SelfTuningRegulator<E, D, T: Scalar = f64> {
     status: Status<T>,
     /// The model checks before use: `Ĉ`, and with a [`ModelCheck`](crate::supervisor::ModelCheck)
     /// `b̂₀` and the closed loop, with the last good model.
-    supervision: Supervision<T>,
+    supervision: Supervision<T, E>,
 }
 
 /// The regulator's validated configuration.
@@ -819,7 +819,7 @@ where
         let complete = self.signals.complete(self.arx.regressor());
         let paused = self.supervision.watch_excitation(
             &self.settings.variables,
-            self.arx.regressor(),
+            &mut self.arx,
             complete,
             self.status.adaptation,
             &mut self.status.health,

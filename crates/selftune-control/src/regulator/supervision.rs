@@ -36,12 +36,12 @@
 
 use alloc::vec;
 use alloc::vec::Vec;
-use selftune_core::{ArxOrders, ArxRegressor, Estimator, Health, Scalar};
+use selftune_core::{ArxOrders, Estimator, Forgetting, Health, Scalar};
 
 use super::noise::NoiseModelCheck;
 use super::options::Prbs;
 use super::variables::ModelVariables;
-use super::SelfTuningRegulator;
+use super::{Feed, SelfTuningRegulator, SelfTuningRegulatorBuilder};
 use crate::design::Design;
 use crate::supervisor::{ExcitationMonitor, ExcitationPolicy, ModelCheck, OnPoorExcitation};
 use crate::ControlConfigError;
@@ -72,11 +72,44 @@ impl Verdict {
     }
 }
 
+/// Sets an estimator's forgetting factor; returns the one it replaced (the
+/// estimator unchanged if it refused the value).
+pub(crate) type ForgettingHook<E, T> = fn(&mut E, T) -> T;
+
+/// The hook of an estimator with [`Forgetting`].
+fn swap_forgetting<T: Scalar, E: Forgetting<T>>(estimator: &mut E, lambda: T) -> T {
+    let old = estimator.forgetting_factor();
+    // a refused value leaves the factor as it was
+    let _ = estimator.set_forgetting_factor(lambda);
+    old
+}
+
+/// An excitation policy as the builder holds it, with the forgetting hook
+/// when [`OnPoorExcitation::BoundForgetting`] was selected (only possible
+/// for an estimator with [`Forgetting`]).
+#[derive(Debug, Clone)]
+pub(crate) struct ExcitationSetup<T, E> {
+    policy: ExcitationPolicy<T>,
+    hook: Option<ForgettingHook<E, T>>,
+}
+
+impl<T, E> ExcitationSetup<T, E> {
+    /// A policy without the forgetting hook.
+    pub(crate) fn plain(policy: ExcitationPolicy<T>) -> Self {
+        Self { policy, hook: None }
+    }
+}
+
 /// The excitation part: the monitor on `φ`, the policy, the dither.
 #[derive(Debug, Clone)]
-struct ExcitationWatch<T> {
+struct ExcitationWatch<T, E> {
     policy: ExcitationPolicy<T>,
     monitor: ExcitationMonitor<T>,
+    /// Sets the estimator's `λ` ([`OnPoorExcitation::BoundForgetting`]).
+    hook: Option<ForgettingHook<E, T>>,
+    /// The estimator's own `λ` while the bound is in force.
+    saved_forgetting: Option<T>,
+    bounded_samples: u64,
     /// `φ_t` for the monitor (also while the estimator is not updated).
     phi: Vec<T>,
     poor: bool,
@@ -86,11 +119,28 @@ struct ExcitationWatch<T> {
     probing_samples: u64,
 }
 
+impl<T: Scalar, E> ExcitationWatch<T, E> {
+    /// Raises the estimator's `λ` to the bound, once per poor stretch (the
+    /// estimator's own `λ` is kept to restore).
+    #[inline]
+    fn bound_forgetting(&mut self, hook: ForgettingHook<E, T>, estimator: &mut E) {
+        if self.saved_forgetting.is_none() {
+            let bound = self.policy.forgetting_bound();
+            let own = hook(estimator, bound);
+            if own > bound {
+                // never lower λ: the bound only raises it
+                hook(estimator, own);
+            }
+            self.saved_forgetting = Some(own);
+        }
+    }
+}
+
 /// The regulator's supervision (see the [module](self)).
 #[derive(Debug, Clone)]
-pub(crate) struct Supervision<T> {
+pub(crate) struct Supervision<T, E> {
     /// The excitation monitor, if configured.
-    excitation: Option<ExcitationWatch<T>>,
+    excitation: Option<ExcitationWatch<T, E>>,
     /// The configured check; `None`: only `Ĉ`, every sample.
     check: Option<ModelCheck<T>>,
     /// The last stable `Ĉ` and its count.
@@ -111,24 +161,34 @@ pub(crate) struct Supervision<T> {
     rejections: u64,
 }
 
-impl<T: Scalar> Supervision<T> {
+impl<T: Scalar, E: Estimator<T>> Supervision<T, E> {
     /// The supervision of a design model of `orders` (the design's orders)
     /// and an estimator with `n_regressors` regressors.
     ///
     /// # Errors
     ///
-    /// The excitation policy's [`monitor`](ExcitationPolicy::monitor) error.
+    /// The excitation policy's [`monitor`](ExcitationPolicy::monitor) error;
+    /// [`ControlConfigError::Unsupported`] for [`OnPoorExcitation::BoundForgetting`]
+    /// without the estimator's hook.
     pub(crate) fn new(
         orders: ArxOrders,
         n_regressors: usize,
         check: Option<ModelCheck<T>>,
-        excitation: Option<ExcitationPolicy<T>>,
+        excitation: Option<ExcitationSetup<T, E>>,
     ) -> Result<Self, ControlConfigError> {
         let n = orders.n_parameters();
         let len = (orders.na() + 1).max(orders.nb());
         let excitation = match excitation {
-            Some(policy) => Some(ExcitationWatch {
+            Some(ExcitationSetup { policy, hook }) => Some(ExcitationWatch {
                 monitor: policy.monitor(n_regressors)?,
+                hook: match policy.action() {
+                    OnPoorExcitation::BoundForgetting(_) => Some(hook.ok_or(ControlConfigError::Unsupported(
+                        "bounded forgetting needs an estimator with a forgetting factor",
+                    ))?),
+                    _ => None,
+                },
+                saved_forgetting: None,
+                bounded_samples: 0,
                 policy,
                 phi: vec![T::zero(); n_regressors],
                 poor: false,
@@ -157,12 +217,14 @@ impl<T: Scalar> Supervision<T> {
     /// `complete`) enters the monitor, and the health says whether the data
     /// excite the model; whether the estimator's update is to be skipped
     /// ([`OnPoorExcitation::Pause`] while poor, counted when `adapting`).
-    /// Without a policy: `false`, nothing else.
+    /// With [`OnPoorExcitation::BoundForgetting`] the estimator's `λ` is
+    /// raised to the bound when the data become poor and restored when they
+    /// no longer are. Without a policy: `false`, nothing else.
     #[inline]
     pub(crate) fn watch_excitation(
         &mut self,
         vars: &ModelVariables<T>,
-        history: &ArxRegressor<T, Vec<T>>,
+        arx: &mut Feed<E, T>,
         complete: bool,
         adapting: bool,
         health: &mut Health,
@@ -171,20 +233,47 @@ impl<T: Scalar> Supervision<T> {
             return false;
         };
         if complete {
-            vars.regressor(history, &mut w.phi);
+            vars.regressor(arx.regressor(), &mut w.phi);
             w.poor = w.monitor.update(&w.phi);
         }
         if !w.poor {
+            if let (Some(lambda), Some(hook)) = (w.saved_forgetting.take(), w.hook) {
+                hook(arx.estimator_mut(), lambda);
+            }
             return false;
         }
         health.insert(Health::POORLY_EXCITED);
         w.poor_samples += 1;
-        let pause = w.policy.action() == OnPoorExcitation::Pause;
-        if pause && adapting {
-            health.insert(Health::ADAPTATION_PAUSED);
-            w.paused_samples += 1;
+        match w.policy.action() {
+            OnPoorExcitation::Pause => {
+                if adapting {
+                    health.insert(Health::ADAPTATION_PAUSED);
+                    w.paused_samples += 1;
+                }
+                true
+            }
+            OnPoorExcitation::BoundForgetting(_) => {
+                if let Some(hook) = w.hook {
+                    w.bound_forgetting(hook, arx.estimator_mut());
+                    if adapting {
+                        health.insert(Health::FORGETTING_BOUNDED);
+                        w.bounded_samples += 1;
+                    }
+                }
+                false
+            }
+            _ => false,
         }
-        pause
+    }
+
+    /// Restores the estimator's own forgetting factor if a bound is in
+    /// force (before the supervision is replaced).
+    pub(crate) fn restore_forgetting(&mut self, estimator: &mut E) {
+        if let Some(w) = &mut self.excitation {
+            if let (Some(lambda), Some(hook)) = (w.saved_forgetting.take(), w.hook) {
+                hook(estimator, lambda);
+            }
+        }
     }
 
     /// Stage 4's hook: the probing dither to add to the design's command
@@ -212,6 +301,11 @@ impl<T: Scalar> Supervision<T> {
         self.excitation
             .as_ref()
             .map(|w| (w.poor_samples, w.paused_samples, w.probing_samples))
+    }
+
+    /// Samples adapted with the forgetting factor bounded.
+    pub(crate) fn forgetting_bounded_samples(&self) -> Option<u64> {
+        self.excitation.as_ref().map(|w| w.bounded_samples)
     }
 
     /// The monitor's last measure.
@@ -335,6 +429,9 @@ impl<T: Scalar> Supervision<T> {
     }
 
     /// Forgets every model and the excitation data (back to construction).
+    /// A forgetting factor bounded now stays saved: the first sample after
+    /// the reset finds the data not poor (the measure starts again) and
+    /// restores it.
     pub(crate) fn reset(&mut self) {
         if let Some(w) = &mut self.excitation {
             w.monitor.reset();
@@ -364,6 +461,7 @@ impl<T: Scalar> Supervision<T> {
             w.poor_samples = 0;
             w.paused_samples = 0;
             w.probing_samples = 0;
+            w.bounded_samples = 0;
         }
     }
 }
@@ -485,7 +583,8 @@ where
     }
 
     /// Replaces the model check and the excitation policy, as if the
-    /// regulator had been built with them (`None`: none), and checks the
+    /// regulator had been built with them (`None`: none; a forgetting factor
+    /// bounded by the old policy is restored first), and checks the
     /// current model again (a model that fails becomes "no good model yet":
     /// the input is held until one passes). The counts start again.
     ///
@@ -516,11 +615,85 @@ where
         excitation: Option<ExcitationPolicy<T>>,
     ) -> Result<(), ControlConfigError> {
         let s = &self.settings;
-        self.supervision =
-            Supervision::new(s.design_orders, s.orders.n_regressors(), check, excitation)?;
+        let next = Supervision::new(
+            s.design_orders,
+            s.orders.n_regressors(),
+            check,
+            excitation.map(ExcitationSetup::plain),
+        )?;
+        self.supervision.restore_forgetting(self.arx.estimator_mut());
+        self.supervision = next;
         let _ = self.check_model();
         self.supervision.reset_counts();
         Ok(())
+    }
+}
+
+impl<E, D, T> SelfTuningRegulator<E, D, T>
+where
+    T: Scalar,
+    E: Estimator<T>,
+    D: Design<T>,
+{
+    /// How many samples adapted with the forgetting factor raised to the
+    /// policy's bound ([`OnPoorExcitation::BoundForgetting`],
+    /// [`Health::FORGETTING_BOUNDED`]) since the start or the last reset, if
+    /// an excitation policy was set (0 for another mode).
+    ///
+    /// # Examples
+    ///
+    /// See [`excitation_bounding_forgetting`](SelfTuningRegulatorBuilder::excitation_bounding_forgetting).
+    pub fn forgetting_bounded_samples(&self) -> Option<u64> {
+        self.supervision.forgetting_bounded_samples()
+    }
+}
+
+impl<E, D, T> SelfTuningRegulatorBuilder<E, D, T>
+where
+    T: Scalar,
+    E: Forgetting<T>,
+    D: Design<T>,
+{
+    /// Watches the excitation as [`excitation`](Self::excitation) does, and
+    /// while it is poor keeps adapting with the estimator's forgetting
+    /// factor raised to `bound` (`λ ← max(λ, bound)`; `bound = 1`: no
+    /// forgetting, so the covariance cannot wind up), restored when the
+    /// data excite the model again: [`OnPoorExcitation::BoundForgetting`]
+    /// in place of the policy's action, [`Health::FORGETTING_BOUNDED`]
+    /// meanwhile. Only an estimator with a changeable forgetting factor
+    /// ([`Forgetting`]) has this method. The bound is validated by
+    /// [`build`](Self::build) (`(0, 1]`).
+    ///
+    /// # Examples
+    ///
+    /// ```
+    /// use selftune_control::supervisor::{ExcitationPolicy, OnPoorExcitation};
+    /// use selftune_control::{Gmv, SelfTuningRegulator};
+    /// use selftune_core::{ArxOrders, Controller, Forgetting, Health};
+    /// # use selftune_control::doc_fixture::*;
+    ///
+    /// let orders = ArxOrders::new(1, 1, 1)?;
+    /// // any estimator with `Forgetting`: `selftune_rls::Rls`, `UdRls`, `Els`, `Rml`
+    /// let est = ForgettingLs::new(2, 0.95, 100.0);
+    /// let mut reg = SelfTuningRegulator::builder(orders, est, Gmv::minimum_variance())
+    ///     .initial_output(0.0)
+    ///     .excitation_bounding_forgetting(ExcitationPolicy::new().every(1), 1.0)
+    ///     .build()?;
+    /// for _ in 0..5 {
+    ///     let u = reg.control(0.0, 0.0)?; // at rest: nothing excites the model
+    ///     reg.applied(u);
+    /// }
+    /// assert!(reg.health().contains(Health::POORLY_EXCITED | Health::FORGETTING_BOUNDED));
+    /// assert_eq!(reg.estimator().forgetting_factor(), 1.0);
+    /// assert_eq!(reg.forgetting_bounded_samples(), Some(4));
+    /// # Ok::<(), Box<dyn std::error::Error>>(())
+    /// ```
+    pub fn excitation_bounding_forgetting(mut self, policy: ExcitationPolicy<T>, bound: T) -> Self {
+        self.excitation = Some(ExcitationSetup {
+            policy: policy.bounding_forgetting(bound),
+            hook: Some(swap_forgetting::<T, E>),
+        });
+        self
     }
 }
 
@@ -724,10 +897,12 @@ mod tests {
     /// The closed loop `y_{t+1} = 1.5 y_t − 0.7 y_{t−1} + 0.5 u_t + 0.3 u_{t−1}`
     /// under MV with the true model (fixed), a reference held constant
     /// (samples 0–599) then a ±1 PRBS held 3 samples (600–1199); the
-    /// policy's monitor (window 200, every sample, threshold 1e-8: the
-    /// thresholds of the monitor's own test). Returns per sample
+    /// policy's monitor (window 200, every sample, threshold 1e-4: the
+    /// defaults, as the monitor's own test). Measured: 7.5e-4 at sample 100,
+    /// 1.2e-4 at 300, 2.5e-5 at 550 (the transient of the start forgotten),
+    /// 0.014–0.025 from sample 650 on. Returns per sample
     /// (poorly excited, paused, estimator updates so far, command, design's command).
-    fn excitation_run(policy: ExcitationPolicy) -> Vec<(bool, bool, u64, f64)> {
+    fn excitation_run(policy: ExcitationPolicy) -> Vec<(bool, bool, u64, f64, f64)> {
         let o = ArxOrders::new(2, 2, 1).unwrap();
         let theta = [-1.5, 0.7, 0.5, 0.3];
         let mut reg = SelfTuningRegulator::builder(
@@ -764,6 +939,7 @@ mod tests {
                 h.contains(Health::ADAPTATION_PAUSED),
                 reg.estimator().updates(),
                 u,
+                reg.excitation_measure().unwrap(),
             ));
             let next = 1.5 * y - 0.7 * y1 + 0.5 * u + 0.3 * u1;
             (y1, y, u1) = (y, next, u);
@@ -786,7 +962,7 @@ mod tests {
         assert!(!pause[1199].0, "the PRBS excites the model");
         let cleared = (600..1200).find(|&t| !pause[t].0).unwrap();
         for t in 1..1200 {
-            let (poor, paused, updates, _) = pause[t];
+            let (poor, paused, updates, _, _) = pause[t];
             assert_eq!(paused, poor, "sample {t}");
             let grew = updates - pause[t - 1].2;
             assert_eq!(grew, u64::from(!paused), "sample {t}");

@@ -1,87 +1,21 @@
-//! The excitation monitor: a windowed information matrix and a cheap lower
-//! bound on its inverse condition number.
+//! The excitation monitor: the project's one excitation measure
+//! ([`selftune_core::excitation`]) over a window of the regressors, with a
+//! threshold and an evaluation period, and the regulator's policy on it.
 
 use alloc::vec;
 use alloc::vec::Vec;
+use selftune_core::excitation::{self, ExcitationWindow, Window};
 use selftune_core::Scalar;
 
 use crate::ControlConfigError;
 
-/// A lower bound on `1/cond(R) = λ_min/λ_max` of a symmetric positive
-/// definite `n × n` matrix `R` (row-major in `info`), without an eigen-decomposition:
-///
-/// `λ_min ≥ det R / (tr R/(n−1))^(n−1)` (the other eigenvalues' product is at
-/// most their mean to the power `n−1`, by the AM–GM inequality) and
-/// `λ_max ≤ tr R`, so the result is `det R / ((tr R/(n−1))^(n−1) · tr R)`,
-/// computed in logarithms from a Cholesky factor (`n³/6` multiply–adds; the
-/// factor is written to `scratch`). It is 0 when `R` is not positive definite
-/// (a direction without excitation) and 1 for `n = 1` (when `R > 0`); for
-/// `R = cI` it is `((n−1)/n)^(n−1)/n`, not 1 (the AM–GM slack).
-///
-/// # Panics
-///
-/// If `info` or `scratch` has fewer than `n²` elements.
-///
-/// # Examples
-///
-/// ```
-/// use selftune_control::supervisor::excitation_measure;
-///
-/// let mut scratch = [0.0; 4];
-/// // diag(1, 100): 1/cond = 0.01; the bound: 100 / (101 · 101) ≈ 0.0098.
-/// let m = excitation_measure(&[1.0, 0.0, 0.0, 100.0], 2, &mut scratch);
-/// assert!(m <= 0.01 && m > 0.0098);
-/// // Rank one: no excitation in one direction.
-/// assert!(excitation_measure(&[1.0, 1.0, 1.0, 1.0], 2, &mut scratch) < 1e-12);
-/// ```
-#[track_caller]
-pub fn excitation_measure<T: Scalar>(info: &[T], n: usize, scratch: &mut [T]) -> T {
-    assert!(
-        info.len() >= n * n && scratch.len() >= n * n,
-        "an n × n matrix"
-    );
-    if n == 0 {
-        return T::zero();
-    }
-    let trace = (0..n).fold(T::zero(), |s, i| s + info[i * n + i]);
-    if !(trace > T::zero() && trace.is_finite()) {
-        return T::zero();
-    }
-    // Cholesky R = L Lᵀ on R/tr (scaled to avoid overflow), lower triangle in scratch.
-    let l = scratch;
-    let mut log_det = T::zero();
-    for j in 0..n {
-        let mut d = info[j * n + j] / trace;
-        for k in 0..j {
-            d = d - l[j * n + k] * l[j * n + k];
-        }
-        if d.is_nan() || d <= T::zero() {
-            return T::zero();
-        }
-        let djj = d.sqrt();
-        l[j * n + j] = djj;
-        log_det = log_det + d.ln();
-        for i in (j + 1)..n {
-            let mut s = info[i * n + j] / trace;
-            for k in 0..j {
-                s = s - l[i * n + k] * l[j * n + k];
-            }
-            l[i * n + j] = s / djj;
-        }
-    }
-    if n == 1 {
-        return T::one();
-    }
-    // With R' = R/tr: det R' / (1/(n−1))^(n−1) / 1.
-    let m = T::from(n - 1).unwrap_or_else(T::one);
-    (log_det + m * m.ln()).exp().min(T::one())
-}
-
 /// A windowed measure of how well the data excite a model of `n`
-/// parameters: `R_t = λ_w R_{t−1} + φ_t φ_tᵀ` (an exponential window of about
-/// `1/(1 − λ_w)` samples) and [`excitation_measure`] of it, evaluated every
-/// `every` samples (the update of `R` is `n²` multiply–adds per sample, the
-/// measure a Cholesky factorization).
+/// parameters: the core's [`ExcitationWindow`] (`R_t = λ_w R_{t−1} + φ_t φ_tᵀ`,
+/// an exponential window of `window` samples, `λ_w = 1 − 1/window`) and its
+/// [`excitation_measure`](selftune_core::excitation::excitation_measure)
+/// `m`, evaluated every `every` samples (the update of `R` is `n(n+1)/2`
+/// multiply–adds per sample, the measure about `n³/2`). `m ≤ 1/κ₂ ≤ n·m` of
+/// the unit-diagonal scaled `R` (see [`selftune_core::excitation`]).
 ///
 /// Poor excitation is a measure below the threshold. Allocated once; an
 /// update does not allocate.
@@ -105,13 +39,10 @@ pub fn excitation_measure<T: Scalar>(info: &[T], n: usize, scratch: &mut [T]) ->
 /// ```
 #[derive(Debug, Clone)]
 pub struct ExcitationMonitor<T = f64> {
-    n: usize,
-    forgetting: T,
+    window: ExcitationWindow<T, Vec<T>>,
     threshold: T,
     every: usize,
     count: usize,
-    info: Vec<T>,
-    scratch: Vec<T>,
     measure: T,
 }
 
@@ -152,15 +83,19 @@ impl<T: Scalar> ExcitationMonitor<T> {
                 threshold.to_f64().unwrap_or(f64::NAN),
             );
         }
-        let w = T::from(window).unwrap_or_else(T::one);
+        let storage = vec![T::zero(); ExcitationWindow::<T, Vec<T>>::storage_len(n)];
+        let window = ExcitationWindow::new(n, Window::Samples(window), storage).map_err(|_| {
+            ControlConfigError::OutOfRange {
+                field: "n",
+                range: "[1, ∞)",
+                value: n as f64,
+            }
+        })?;
         Ok(Self {
-            n,
-            forgetting: T::one() - T::one() / w,
+            window,
             threshold,
             every,
             count: 0,
-            info: vec![T::zero(); n * n],
-            scratch: vec![T::zero(); n * n],
             measure: T::zero(),
         })
     }
@@ -173,26 +108,17 @@ impl<T: Scalar> ExcitationMonitor<T> {
     /// If `phi.len()` is not `n`.
     #[track_caller]
     pub fn update(&mut self, phi: &[T]) -> bool {
-        assert_eq!(phi.len(), self.n, "the regressor's length");
-        if phi.iter().all(|p| p.is_finite()) {
-            let n = self.n;
-            for i in 0..n {
-                for j in 0..=i {
-                    let v = self.forgetting * self.info[i * n + j] + phi[i] * phi[j];
-                    self.info[i * n + j] = v;
-                    self.info[j * n + i] = v;
-                }
-            }
-        }
+        self.window.add(phi);
         self.count += 1;
         if self.count >= self.every {
             self.count = 0;
-            self.measure = excitation_measure(&self.info, self.n, &mut self.scratch);
+            self.measure = self.window.measure();
         }
         self.is_poor()
     }
 
-    /// The last measure (a lower bound on `1/cond` of the windowed information matrix).
+    /// The last measure `m` (`m ≤ 1/κ₂ ≤ n·m` of the scaled windowed
+    /// information matrix).
     pub fn measure(&self) -> T {
         self.measure
     }
@@ -204,7 +130,7 @@ impl<T: Scalar> ExcitationMonitor<T> {
 
     /// Forgets the data (as at construction).
     pub fn reset(&mut self) {
-        self.info.iter_mut().for_each(|v| *v = T::zero());
+        self.window.reset();
         self.count = 0;
         self.measure = T::zero();
     }
@@ -212,6 +138,13 @@ impl<T: Scalar> ExcitationMonitor<T> {
 
 /// What a self-tuning regulator does while its [`ExcitationMonitor`] finds
 /// the data poorly exciting.
+///
+/// Under exponential forgetting `P` grows like `λ^{−t}` along the
+/// directions the data do not excite (covariance wind-up, and then a burst
+/// when excitation returns). `Pause` stops it by not updating; `BoundForgetting`
+/// keeps updating with the forgetting factor raised to its bound (default 1:
+/// no forgetting, so `P` cannot grow: with `λ = 1` every update makes `P`
+/// smaller or leaves it).
 #[derive(Debug, Clone, Copy, PartialEq, Eq, Default)]
 #[non_exhaustive]
 pub enum OnPoorExcitation {
@@ -223,7 +156,22 @@ pub enum OnPoorExcitation {
     /// Skip the estimator's update while excitation is poor (the estimate
     /// and its covariance are kept: no covariance wind-up under forgetting).
     Pause,
+    /// Keep adapting with the estimator's forgetting factor raised to the
+    /// policy's [`forgetting_bound`](ExcitationPolicy::forgetting_bound)
+    /// (`λ ← max(λ, bound)`) while excitation is poor; the factor is
+    /// restored when it clears ([`Health::FORGETTING_BOUNDED`](selftune_core::Health::FORGETTING_BOUNDED)
+    /// meanwhile). It needs an estimator with a changeable forgetting factor
+    /// ([`Forgetting`](selftune_core::Forgetting)), so it is selected only by
+    /// [`SelfTuningRegulatorBuilder::excitation_bounding_forgetting`](crate::SelfTuningRegulatorBuilder::excitation_bounding_forgetting),
+    /// which exists only for such an estimator: the token cannot be made elsewhere.
+    BoundForgetting(ForgettingToken),
 }
+
+/// The proof that [`OnPoorExcitation::BoundForgetting`] was selected for an
+/// estimator with a changeable forgetting factor (made only by
+/// [`SelfTuningRegulatorBuilder::excitation_bounding_forgetting`](crate::SelfTuningRegulatorBuilder::excitation_bounding_forgetting)).
+#[derive(Debug, Clone, Copy, PartialEq, Eq)]
+pub struct ForgettingToken(pub(crate) ());
 
 /// The regulator's excitation supervision: an [`ExcitationMonitor`] on the
 /// estimator's regressor, what to do while it is poor, and an optional
@@ -231,8 +179,12 @@ pub enum OnPoorExcitation {
 /// [`SelfTuningRegulatorBuilder::excitation`](crate::SelfTuningRegulatorBuilder::excitation);
 /// validated when the regulator is built.
 ///
-/// Defaults: a 200-sample window, poor below `1e-8`, evaluated every 10
-/// samples, [`OnPoorExcitation::Continue`], no dither.
+/// Defaults: a [`DEFAULT_WINDOW`](excitation::DEFAULT_WINDOW) `= 200`-sample
+/// window, poor below [`DEFAULT_THRESHOLD`](excitation::DEFAULT_THRESHOLD)
+/// `= 1e-4` (the project's one measure and threshold, as `selftune
+/// identify`'s report), evaluated every 10 samples,
+/// [`OnPoorExcitation::Continue`], a forgetting bound of 1 (used only by
+/// [`OnPoorExcitation::BoundForgetting`]), no dither.
 ///
 /// # Examples
 ///
@@ -251,6 +203,7 @@ pub struct ExcitationPolicy<T = f64> {
     threshold: T,
     every: usize,
     on_poor: OnPoorExcitation,
+    forgetting_bound: T,
     dither: T,
     dither_hold: u32,
 }
@@ -265,10 +218,11 @@ impl<T: Scalar> ExcitationPolicy<T> {
     /// The defaults (see the type).
     pub fn new() -> Self {
         Self {
-            window: 200,
-            threshold: T::from(1e-8).unwrap_or_else(T::zero),
+            window: excitation::DEFAULT_WINDOW,
+            threshold: T::from(excitation::DEFAULT_THRESHOLD).unwrap_or_else(T::zero),
             every: 10,
             on_poor: OnPoorExcitation::Continue,
+            forgetting_bound: T::one(),
             dither: T::zero(),
             dither_hold: 1,
         }
@@ -281,7 +235,7 @@ impl<T: Scalar> ExcitationPolicy<T> {
         self
     }
 
-    /// Poor below this [`excitation_measure`] (in `[0, 1]`).
+    /// Poor below this [`excitation_measure`](selftune_core::excitation::excitation_measure) (in `[0, 1]`).
     #[must_use]
     pub fn threshold(mut self, threshold: T) -> Self {
         self.threshold = threshold;
@@ -300,6 +254,21 @@ impl<T: Scalar> ExcitationPolicy<T> {
     pub fn on_poor(mut self, action: OnPoorExcitation) -> Self {
         self.on_poor = action;
         self
+    }
+
+    /// [`OnPoorExcitation::BoundForgetting`] with `λ ← max(λ, bound)`
+    /// (the regulator builder's
+    /// [`excitation_bounding_forgetting`](crate::SelfTuningRegulatorBuilder::excitation_bounding_forgetting)).
+    pub(crate) fn bounding_forgetting(mut self, bound: T) -> Self {
+        self.on_poor = OnPoorExcitation::BoundForgetting(ForgettingToken(()));
+        self.forgetting_bound = bound;
+        self
+    }
+
+    /// The forgetting factor [`OnPoorExcitation::BoundForgetting`] raises
+    /// the estimator's to while excitation is poor (default 1).
+    pub fn forgetting_bound(&self) -> T {
+        self.forgetting_bound
     }
 
     /// While excitation is poor, add `±amplitude` (input units, a PRBS that
@@ -332,13 +301,21 @@ impl<T: Scalar> ExcitationPolicy<T> {
     /// # Errors
     ///
     /// [`ControlConfigError::OutOfRange`] as [`ExcitationMonitor::new`], or
-    /// for a dither amplitude that is negative or not finite, or a hold of 0.
+    /// for a dither amplitude that is negative or not finite, a hold of 0,
+    /// or a forgetting bound outside `(0, 1]`.
     pub fn monitor(&self, n: usize) -> Result<ExcitationMonitor<T>, ControlConfigError> {
         if !(self.dither >= T::zero() && self.dither.is_finite()) {
             return Err(ControlConfigError::OutOfRange {
                 field: "dither",
                 range: "[0, ∞)",
                 value: self.dither.to_f64().unwrap_or(f64::NAN),
+            });
+        }
+        if !(self.forgetting_bound > T::zero() && self.forgetting_bound <= T::one()) {
+            return Err(ControlConfigError::OutOfRange {
+                field: "forgetting_bound",
+                range: "(0, 1]",
+                value: self.forgetting_bound.to_f64().unwrap_or(f64::NAN),
             });
         }
         if self.dither_hold == 0 {
@@ -361,33 +338,14 @@ impl<T: Scalar> ExcitationPolicy<T> {
 mod tests {
     use super::*;
 
-    /// The bound against the eigenvalues of 2×2 matrices (closed form).
-    #[test]
-    fn the_measure_is_a_lower_bound_on_the_inverse_condition_number() {
-        let mut scratch = [0.0; 4];
-        for &(a, b, c) in &[
-            (2.0f64, 0.5, 1.0),
-            (1.0, 0.0, 1.0),
-            (5.0, 2.0, 1.0),
-            (1.0, 0.999, 1.0),
-        ] {
-            let m = excitation_measure(&[a, b, b, c], 2, &mut scratch);
-            let mean = 0.5 * (a + c);
-            let r = (0.25 * (a - c) * (a - c) + b * b).sqrt();
-            let inv_cond = (mean - r) / (mean + r);
-            assert!(m <= inv_cond + 1e-12 && m > 0.0, "{m} vs {inv_cond}");
-            // For n = 2 the bound is λ_min λ_max / (λ_min + λ_max)²: within a factor 4.
-            assert!(m >= 0.25 * inv_cond - 1e-12, "{m} vs {inv_cond}");
-        }
-        assert_eq!(excitation_measure(&[0.0; 4], 2, &mut scratch), 0.0);
-    }
-
     /// A constant input on an ARX(2,2) plant flags poor excitation; a PRBS
-    /// (±0.5, hold 3 samples) clears it. Threshold 1e-8 over a 200-sample
-    /// window: measured 8e-17 with the constant input, 4e-6 with the PRBS.
+    /// (±0.5, hold 3 samples) clears it. Threshold 1e-4 (the default) over a
+    /// 200-sample window: measured 8.3e-7 with the constant input (the start's
+    /// transient, forgotten as 0.995ᵗ, is what is left), 2.9e-3 with the PRBS.
+    /// (With the former AM–GM measure and threshold 1e-8: 8e-17 and 4e-6.)
     #[test]
     fn flags_a_constant_input_and_clears_on_a_prbs() {
-        let mut m = ExcitationMonitor::new(4, 200, 1e-8, 1).unwrap();
+        let mut m = ExcitationMonitor::new(4, 200, 1e-4, 1).unwrap();
         let (mut y, mut u) = ([0.0f64; 3], [0.0f64; 3]);
         let mut lfsr = 0b1_0110_1101_u16;
         let mut noise = 0.0f64;

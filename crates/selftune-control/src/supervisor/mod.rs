@@ -11,8 +11,10 @@
 //!   size and every polynomial of a list (the closed loop `B + ρA` of a GMV
 //!   law, a design's own closed-loop polynomial, `Ĉ` of an ARMAX model) is
 //!   Schur stable inside its radius — one mechanism for all of them;
-//! - [`ExcitationMonitor`]: a windowed information matrix and a lower bound on
-//!   its inverse condition number ([`excitation_measure`]);
+//! - [`ExcitationMonitor`]: the project's one excitation measure
+//!   ([`selftune_core::excitation`]: a windowed information matrix and the
+//!   inverse Frobenius condition number of its scaling, within a factor `n`
+//!   of `1/κ₂`) with a threshold;
 //! - [`Supervised`]: any adaptive [`Controller`](selftune_core::Controller) with a backup controller (the
 //!   PI baseline), a performance watch, and bumpless transfer between them
 //!   with hysteresis.
@@ -25,7 +27,7 @@ mod excitation;
 mod jury;
 mod supervised;
 
-pub use excitation::{excitation_measure, ExcitationMonitor, ExcitationPolicy, OnPoorExcitation};
+pub use excitation::{ExcitationMonitor, ExcitationPolicy, ForgettingToken, OnPoorExcitation};
 pub use supervised::{Supervised, SupervisorConfig, SupervisorCounts, SupervisorState};
 
 use selftune_core::poly::{is_schur_stable, is_schur_stable_in};
