@@ -10,10 +10,13 @@
 //! The data are checked before anything is fitted: duplicated column names,
 //! `--out` equal to `--data`, options the method does not use, orders above
 //! [`MAX_ORDER`] and fewer complete rows than parameters are refused. Every
-//! method reports the excitation, the condition number of the scaled
-//! information matrix ΦᵀΦ of the complete rows
-//! ([`selftune_rls::excitation`]); above
-//! [`POOR_EXCITATION`] the recursive methods warn and `batch` refuses. The
+//! method reports the excitation by the project's one measure
+//! ([`selftune_core::excitation`], the same as the regulator's
+//! `POORLY_EXCITED` flag): the Frobenius condition number `κ_F = 1/m` of the
+//! scaled information matrix ΦᵀΦ of the complete rows, with the exact `κ₂`
+//! ([`selftune_rls::excitation`]) beside it as a cross-check
+//! (`κ₂ ≤ κ_F ≤ n·κ₂`); above `1/DEFAULT_THRESHOLD = 10⁴` the recursive
+//! methods warn and `batch` refuses. The
 //! fit figures are left out when the output has no variance; the simulation
 //! starts from the measured outputs before the first complete row (as
 //! MATLAB's `compare` starts from the data). The residuals are validated as
@@ -24,7 +27,8 @@ use std::fs::File;
 use std::path::{Path, PathBuf};
 
 use crate::resid;
-use selftune_rls::excitation::{InformationMatrix, POOR_EXCITATION};
+use selftune_core::excitation::{ExcitationWindow, Window, DEFAULT_THRESHOLD};
+use selftune_rls::excitation::condition_of_information;
 use selftune_sim::scenario::MAX_ORDER;
 
 use anyhow::{anyhow, bail, Context, Result};
@@ -398,23 +402,61 @@ pub fn nrmse_fit(y: &[f64], yhat: &[f64]) -> Option<f64> {
     Some(100.0 * (1.0 - (num / den).sqrt()))
 }
 
-/// The excitation of the data: the condition number of the scaled
-/// information matrix of the complete rows' regressors.
-pub fn excitation(orders: ArxOrders, u: &[f64], y: &[f64]) -> Result<f64> {
+/// The excitation of the data by the project's one measure
+/// ([`selftune_core::excitation`]) over the whole record: `m`, the inverse
+/// Frobenius condition number of the scaled information matrix of the
+/// complete rows' regressors (poor below
+/// [`DEFAULT_THRESHOLD`](selftune_core::excitation::DEFAULT_THRESHOLD)), and,
+/// as a cross-check, the exact `κ₂` of the same matrix by faer's eigenvalues
+/// (`m ≤ 1/κ₂ ≤ n·m`).
+pub fn excitation(orders: ArxOrders, u: &[f64], y: &[f64]) -> Result<Excitation> {
     let n = orders.n_parameters();
     let mut reg = ArxRegressor::<f64, Vec<f64>>::new(orders).map_err(|e| anyhow!("{e}"))?;
     let mut phi = vec![0.0; n];
-    let mut m = InformationMatrix::new(n);
+    let storage = vec![0.0; ExcitationWindow::<f64, Vec<f64>>::storage_len(n)];
+    let mut w = ExcitationWindow::new(n, Window::Unbounded, storage).map_err(|e| anyhow!("{e}"))?;
     for (t, (&ut, &yt)) in u.iter().zip(y).enumerate() {
         if t >= orders.first_complete_sample() {
             reg.regressor(&mut phi);
-            m.add(&phi, 1.0);
+            if !w.add(&phi) {
+                bail!("the excitation cannot be computed: a regressor is not finite");
+            }
         }
         reg.push_output(yt);
         reg.push_input(ut);
     }
-    m.condition_number()
-        .map_err(|e| anyhow!("the excitation cannot be computed: {e}"))
+    let kappa = condition_of_information(w.matrix(), n)
+        .map_err(|e| anyhow!("the excitation cannot be computed: {e}"))?;
+    Ok(Excitation {
+        measure: w.measure(),
+        kappa,
+    })
+}
+
+/// What [`excitation`] found.
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct Excitation {
+    /// The one measure `m` (`0`: a direction without excitation).
+    pub measure: f64,
+    /// The exact `κ₂` (`∞` when singular), a cross-check.
+    pub kappa: f64,
+}
+
+impl Excitation {
+    /// Whether the data excite the model poorly: `m` below the threshold.
+    pub fn is_poor(&self) -> bool {
+        self.measure < DEFAULT_THRESHOLD
+    }
+
+    /// `κ_F = 1/m`, the condition number the verdict compares with
+    /// `1/DEFAULT_THRESHOLD`.
+    pub fn frobenius_condition(&self) -> f64 {
+        if self.measure > 0.0 {
+            1.0 / self.measure
+        } else {
+            f64::INFINITY
+        }
+    }
 }
 
 /// The one-step predictions and the free-run simulation of a fixed model.
@@ -528,13 +570,14 @@ pub fn run(args: IdentifyArgs) -> Result<()> {
     }
     // the excitation of the ARX part of the regressor (the residuals an
     // ARMAX estimator adds are not data)
-    let kappa = excitation(orders.arx_part(), &u, &y)?;
-    // κ is never NaN (the excitation refuses non-finite data); ∞ is poor.
-    let poor = kappa > POOR_EXCITATION;
+    let exc = excitation(orders.arx_part(), &u, &y)?;
+    let limit = 1.0 / DEFAULT_THRESHOLD;
+    let (kappa_f, kappa) = (exc.frobenius_condition(), exc.kappa);
+    let poor = exc.is_poor();
     if poor && args.method == Method::Batch {
         bail!(
             "{}: the data do not excite ARX({}, {}, {}): the condition number of the scaled \
-             information matrix ΦᵀΦ is {kappa:.3e}, above {POOR_EXCITATION:e} (is the input \
+             information matrix ΦᵀΦ is {kappa_f:.3e}, above {limit:e} (is the input \
              constant, or too slow for nb = {}?)",
             args.data.display(),
             orders.na(),
@@ -619,14 +662,14 @@ pub fn run(args: IdentifyArgs) -> Result<()> {
         say!("  bias = {c:.6}");
     }
     say!(
-        "  excitation: condition number of the scaled information matrix ΦᵀΦ {kappa:.3e} \
-         ({} {POOR_EXCITATION:e})",
+        "  excitation: condition number of the scaled information matrix ΦᵀΦ {kappa_f:.3e} \
+         (κ_F = ‖S‖_F‖S⁻¹‖_F; {} {limit:e}; exact κ₂ {kappa:.3e})",
         if poor { "poor: above" } else { "good: at most" }
     );
     if poor {
         eprintln!(
-            "warning: {}: the data do not excite the model (condition number {kappa:.3e} above \
-             {POOR_EXCITATION:e}): the estimates are not determined by the data",
+            "warning: {}: the data do not excite the model (condition number {kappa_f:.3e} above \
+             {limit:e}): the estimates are not determined by the data",
             args.data.display()
         );
     }

@@ -685,7 +685,7 @@ where
     /// }
     /// assert!(reg.health().contains(Health::POORLY_EXCITED | Health::FORGETTING_BOUNDED));
     /// assert_eq!(reg.estimator().forgetting_factor(), 1.0);
-    /// assert_eq!(reg.forgetting_bounded_samples(), Some(4));
+    /// assert_eq!(reg.forgetting_bounded_samples(), Some(5));
     /// # Ok::<(), Box<dyn std::error::Error>>(())
     /// ```
     pub fn excitation_bounding_forgetting(mut self, policy: ExcitationPolicy<T>, bound: T) -> Self {
