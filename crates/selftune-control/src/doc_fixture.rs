@@ -47,6 +47,11 @@ impl ForgettingLs {
         (0..n).map(|i| self.p[i * n + i]).sum()
     }
 
+    /// Sets `θ̂` (a test's starting estimate).
+    pub fn parameters_mut_for_tests(&mut self, theta: [f64; 2]) {
+        self.theta.copy_from_slice(&theta);
+    }
+
     /// The updates since construction or the last reset.
     pub fn updates(&self) -> u64 {
         self.updates

@@ -1019,4 +1019,139 @@ mod tests {
         assert!(probing > 0 && quiet > 0, "{probing} probing, {quiet} quiet");
         assert_eq!(reg.excitation_counts().unwrap().2, probing);
     }
+
+    /// One run of the three modes on the same loop: the plant
+    /// `y_{t+1} = 0.9 y_t + 0.5 u_t + e_t` (`e` uniform ±1e-3, deterministic)
+    /// under adaptive MV with plain RLS (`λ = 0.98`, `P₀ = 100 I`), a ±1 PRBS
+    /// reference (hold 3) for samples 0–399, a constant reference for
+    /// 400–1399 (the loop at rest: only the noise moves `φ`), the PRBS again
+    /// for 1400–1799; the monitor's window 50 samples, every sample,
+    /// threshold 1e-2 (the measure falls from 0.48 at sample 450 to 1e-2 at
+    /// about 780: the PRBS's information is forgotten as 0.98ᵗ; the default
+    /// 1e-4 is reached at about 1000). Per sample: (poorly excited, bounded,
+    /// θ̂, trace P, λ).
+    fn forgetting_run(mode: &str) -> Vec<(bool, bool, [f64; 2], f64, f64)> {
+        use crate::doc_fixture::ForgettingLs;
+        use selftune_core::{Estimator, Forgetting};
+        let o = ArxOrders::new(1, 1, 1).unwrap();
+        let mut est = ForgettingLs::new(2, 0.98, 100.0);
+        est.parameters_mut_for_tests([-0.5, 1.0]);
+        let policy = ExcitationPolicy::new().window(50).threshold(1e-2).every(1);
+        let b = SelfTuningRegulator::builder(o, est, Gmv::minimum_variance()).initial_output(0.0);
+        let mut reg = match mode {
+            "continue" => b.excitation(policy),
+            "pause" => b.excitation(policy.on_poor(OnPoorExcitation::Pause)),
+            _ => b.excitation_bounding_forgetting(policy, 1.0),
+        }
+        .build()
+        .unwrap();
+        let (mut y, mut lfsr, mut noise) = (0.0f64, 0b1_0110_1101_u16, 0.0f64);
+        let mut out = Vec::new();
+        for t in 0..1800 {
+            if t % 3 == 0 {
+                let bit = ((lfsr >> 8) ^ (lfsr >> 4)) & 1;
+                lfsr = (lfsr << 1 | bit) & 0x1ff;
+            }
+            let w = if (400..1400).contains(&t) {
+                1.0
+            } else if lfsr & 1 == 1 {
+                2.0
+            } else {
+                0.0
+            };
+            let u = reg.control(w, y).unwrap();
+            reg.applied(u);
+            let h = reg.health();
+            let e = reg.estimator();
+            let th = e.parameters();
+            out.push((
+                h.contains(Health::POORLY_EXCITED),
+                h.contains(Health::FORGETTING_BOUNDED),
+                [th[0], th[1]],
+                e.trace_p(),
+                e.forgetting_factor(),
+            ));
+            noise = (noise * 1.618_034 + 0.377).fract();
+            y = 0.9 * y + 0.5 * u.clamp(-50.0, 50.0) + 2e-3 * (noise - 0.5);
+        }
+        out
+    }
+
+    /// The poorly excited stretch (the constant reference) under the three
+    /// modes: `Continue` winds `trace P` up (by more than 100× from the first
+    /// flagged sample to the last; measured: 1045×, samples 772–1399), `Pause`
+    /// freezes `θ̂` and `P` on every flagged sample, `BoundForgetting` keeps
+    /// `trace P` at or below its value at the stretch's first flagged sample
+    /// while `θ̂` still moves (measured: 12.75 → 12.62, θ̂ moved on all 628
+    /// samples), with `λ = 1` exactly while the flag stands and
+    /// the estimator's own `0.98` exactly on every other sample.
+    #[test]
+    fn the_three_modes_on_a_poorly_excited_stretch() {
+        let go_on = forgetting_run("continue");
+        let pause = forgetting_run("pause");
+        let bound = forgetting_run("bound");
+        let flagged = |run: &[(bool, bool, [f64; 2], f64, f64)]| {
+            let first = (400..1400).find(|&t| run[t].0).expect("the stretch is flagged");
+            let last = (first..1400).take_while(|&t| run[t].0).last().unwrap();
+            (first, last)
+        };
+        // the PRBS excites: nothing flagged at its end
+        for run in [&go_on, &pause, &bound] {
+            assert!(!run[399].0 && !run[1799].0);
+        }
+
+        let (a, z) = flagged(&go_on);
+        assert!(z - a > 300, "flagged {a}..{z}");
+        let growth = go_on[z].3 / go_on[a].3;
+        assert!(growth > 100.0, "Continue: trace P grew {growth}× over {a}..{z}");
+        assert!(go_on.iter().all(|s| !s.1 && s.4 == 0.98));
+
+        let (a, z) = flagged(&pause);
+        for t in a..=z {
+            assert_eq!(pause[t].2, pause[t - 1].2, "Pause: θ̂ moved at {t}");
+            assert_eq!(pause[t].3, pause[t - 1].3, "Pause: P moved at {t}");
+        }
+
+        let (a, z) = flagged(&bound);
+        let start = bound[a].3;
+        let mut moved = 0;
+        for t in a..=z {
+            assert!(bound[t].3 <= start, "BoundForgetting: trace P {} > {start} at {t}", bound[t].3);
+            moved += usize::from(bound[t].2 != bound[t - 1].2);
+        }
+        assert!(moved > (z - a) / 2, "θ̂ moved on {moved} of {} samples", z - a);
+        for (t, s) in bound.iter().enumerate() {
+            assert_eq!(s.1, s.0, "sample {t}: the flag follows poor excitation");
+            let want = if s.1 { 1.0 } else { 0.98 };
+            assert_eq!(s.4, want, "sample {t}: λ");
+        }
+        assert!((a..=z).all(|t| bound[t].1));
+    }
+
+    /// A bound below the estimator's own `λ` never lowers it; a bound outside
+    /// `(0, 1]` is refused when the regulator is built; replacing the
+    /// supervision restores the estimator's own factor.
+    #[test]
+    fn the_bound_only_raises_lambda_and_is_validated() {
+        use crate::doc_fixture::ForgettingLs;
+        use selftune_core::Forgetting;
+        let o = ArxOrders::new(1, 1, 1).unwrap();
+        let build = |bound: f64| {
+            SelfTuningRegulator::builder(o, ForgettingLs::new(2, 0.98, 100.0), Gmv::minimum_variance())
+                .initial_output(0.0)
+                .excitation_bounding_forgetting(ExcitationPolicy::new().every(1), bound)
+                .build()
+        };
+        assert!(build(0.0).is_err() && build(1.5).is_err() && build(f64::NAN).is_err());
+        let mut reg = build(0.9).unwrap();
+        reg.control(0.0, 0.0).unwrap();
+        assert!(reg.health().contains(Health::FORGETTING_BOUNDED));
+        assert_eq!(reg.estimator().forgetting_factor(), 0.98);
+        let mut reg = build(0.999).unwrap();
+        reg.control(0.0, 0.0).unwrap();
+        assert_eq!(reg.estimator().forgetting_factor(), 0.999);
+        reg.set_supervision(None, None).unwrap();
+        assert_eq!(reg.estimator().forgetting_factor(), 0.98);
+        assert_eq!(reg.forgetting_bounded_samples(), None);
+    }
 }
