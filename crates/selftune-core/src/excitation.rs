@@ -316,7 +316,10 @@ mod tests {
             assert!(m <= inv_cond + 1e-15 && 2.0 * m >= inv_cond - 1e-15);
         }
         assert_eq!(excitation_measure(&[0.0; 4], 2, &mut scratch), 0.0);
-        assert_eq!(excitation_measure(&[f64::NAN, 0.0, 0.0, 1.0], 2, &mut scratch), 0.0);
+        assert_eq!(
+            excitation_measure(&[f64::NAN, 0.0, 0.0, 1.0], 2, &mut scratch),
+            0.0
+        );
         assert_eq!(excitation_measure(&[3.0], 1, &mut scratch), 1.0);
         assert_eq!(excitation_measure::<f64>(&[], 0, &mut scratch), 0.0);
     }
@@ -328,7 +331,10 @@ mod tests {
         let e = ExcitationWindow::<f64, _>::new(2, Window::Samples(0), [0.0; 12]);
         assert_eq!(e.unwrap_err(), ConfigError::ZeroOrder { field: "window" });
         let e = ExcitationWindow::<f64, _>::new(2, Window::Unbounded, [0.0; 11]);
-        assert!(matches!(e, Err(ConfigError::LengthMismatch { expected: 12, .. })));
+        assert!(matches!(
+            e,
+            Err(ConfigError::LengthMismatch { expected: 12, .. })
+        ));
         let mut w = ExcitationWindow::new(2, Window::Samples(4), [1.0f32; 12]).unwrap();
         assert_eq!(w.forgetting(), 0.75);
         assert!(w.add(&[1.0, 2.0]));

@@ -131,9 +131,15 @@ mod tests {
         let mut tightest = f64::INFINITY;
         for case in 0..400 {
             let n = 1 + case % 9;
-            let window = if case % 2 == 0 { Window::Samples(50) } else { Window::Unbounded };
+            let window = if case % 2 == 0 {
+                Window::Samples(50)
+            } else {
+                Window::Unbounded
+            };
             let mut w = ExcitationWindow::new(n, window, vec![0.0; 3 * n * n]).unwrap();
-            let scale: Vec<f64> = (0..n).map(|_| 10f64.powf(6.0 * uniform(&mut seed))).collect();
+            let scale: Vec<f64> = (0..n)
+                .map(|_| 10f64.powf(6.0 * uniform(&mut seed)))
+                .collect();
             let mix = 2.0 * uniform(&mut seed) + 1.0; // how strongly the columns are shared
             let mut phi = vec![0.0; n];
             for _ in 0..(n + 30) {
@@ -146,8 +152,14 @@ mod tests {
             let exact = 1.0 / condition_of_information(w.matrix(), n).unwrap();
             let m = w.measure();
             assert!(m > 0.0, "case {case}: {m}");
-            assert!(m <= exact * (1.0 + 1e-9), "case {case} n {n}: {m} > 1/κ = {exact}");
-            assert!(n as f64 * m >= exact * (1.0 - 1e-9), "case {case} n {n}: n·{m} < {exact}");
+            assert!(
+                m <= exact * (1.0 + 1e-9),
+                "case {case} n {n}: {m} > 1/κ = {exact}"
+            );
+            assert!(
+                n as f64 * m >= exact * (1.0 - 1e-9),
+                "case {case} n {n}: n·{m} < {exact}"
+            );
             tightest = tightest.min(exact / m);
         }
         // The bound is attained in places: some cases have m close to 1/κ.
@@ -175,7 +187,10 @@ mod tests {
                 u.rotate_right(1);
                 u[0] = u_now;
                 y.rotate_right(1);
-                y[0] = 1.5 * y[1] - 0.7 * y[2] + 0.5 * u[1] + 0.3 * u[2] + 0.1 * u[3]
+                y[0] = 1.5 * y[1] - 0.7 * y[2]
+                    + 0.5 * u[1]
+                    + 0.3 * u[2]
+                    + 0.1 * u[3]
                     + 1e-4 * uniform(&mut seed);
                 if t > 3 {
                     w.add(&[-y[1], -y[2], u[1], u[2], u[3]]);

@@ -417,7 +417,6 @@ armax_covariance_and_freeze!(
     "A frozen RML still shifts its residual and filter histories."
 );
 
-
 /// The inner [`Rls`]'s `λ`, changeable between updates; [`reset`](Estimator::reset) keeps it.
 impl<T: Scalar> selftune_core::Forgetting<T> for Rml<T> {
     fn forgetting_factor(&self) -> T {

@@ -470,9 +470,10 @@ pub struct LoopMetrics {
 /// use selftune_sim::metrics::SupervisorSummary;
 ///
 /// let b = Health::BACKUP | Health::FALLBACK;
-/// let h = [Health::NONE, b, b, Health::MODEL_REJECTED, Health::ADAPTATION_PAUSED];
+/// let h = [Health::NONE, b, b, Health::MODEL_REJECTED, Health::ADAPTATION_PAUSED, Health::FORGETTING_BOUNDED];
 /// let s = SupervisorSummary::from_health(&h, 0.01);
 /// assert_eq!((s.switches, s.backup_samples, s.models_rejected, s.adaptation_paused), (2, 2, 1, 1));
+/// assert_eq!(s.forgetting_bounded, 1);
 /// assert!((s.backup_time - 0.02).abs() < 1e-15);
 /// ```
 #[derive(Debug, Clone, Copy, PartialEq, Default)]
@@ -490,6 +491,9 @@ pub struct SupervisorSummary {
     pub models_rejected: u64,
     /// Samples with adaptation paused ([`Health::ADAPTATION_PAUSED`]).
     pub adaptation_paused: u64,
+    /// Samples adapted with the forgetting factor raised to the policy's
+    /// bound ([`Health::FORGETTING_BOUNDED`]).
+    pub forgetting_bounded: u64,
     /// Samples the excitation monitor found poor ([`Health::POORLY_EXCITED`]).
     pub poorly_excited: u64,
     /// Samples with the probing dither on ([`Health::PROBING`]).
@@ -514,6 +518,7 @@ impl SupervisorSummary {
             s.backup_samples += u64::from(backup);
             s.models_rejected += count(Health::MODEL_REJECTED);
             s.adaptation_paused += count(Health::ADAPTATION_PAUSED);
+            s.forgetting_bounded += count(Health::FORGETTING_BOUNDED);
             s.poorly_excited += count(Health::POORLY_EXCITED);
             s.probing += count(Health::PROBING);
         }

@@ -173,7 +173,8 @@ pub struct Trace {
 /// first that applies of `backup` ([`Health::BACKUP`]: the backup controller
 /// acts), `no-model` (the adaptive law holds: no model passed its check yet),
 /// `last-good` ([`Health::MODEL_REJECTED`]: the design uses the last good
-/// model), `paused` ([`Health::ADAPTATION_PAUSED`]), `probing`
+/// model), `paused` ([`Health::ADAPTATION_PAUSED`]), `forgetting-bounded`
+/// ([`Health::FORGETTING_BOUNDED`]), `probing`
 /// ([`Health::PROBING`]), `poorly-excited` ([`Health::POORLY_EXCITED`]),
 /// else `adaptive`.
 ///
@@ -186,6 +187,7 @@ pub struct Trace {
 /// assert_eq!(supervisor_state(Health::NONE), "adaptive");
 /// assert_eq!(supervisor_state(Health::BACKUP | Health::FALLBACK | Health::MODEL_REJECTED), "backup");
 /// assert_eq!(supervisor_state(Health::MODEL_REJECTED | Health::ADAPTATION_PAUSED), "last-good");
+/// assert_eq!(supervisor_state(Health::POORLY_EXCITED | Health::FORGETTING_BOUNDED), "forgetting-bounded");
 /// ```
 pub fn supervisor_state(health: Health) -> &'static str {
     if health.contains(Health::BACKUP) {
@@ -196,6 +198,8 @@ pub fn supervisor_state(health: Health) -> &'static str {
         "last-good"
     } else if health.contains(Health::ADAPTATION_PAUSED) {
         "paused"
+    } else if health.contains(Health::FORGETTING_BOUNDED) {
+        "forgetting-bounded"
     } else if health.contains(Health::PROBING) {
         "probing"
     } else if health.contains(Health::POORLY_EXCITED) {

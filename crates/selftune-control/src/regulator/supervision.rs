@@ -182,9 +182,11 @@ impl<T: Scalar, E: Estimator<T>> Supervision<T, E> {
             Some(ExcitationSetup { policy, hook }) => Some(ExcitationWatch {
                 monitor: policy.monitor(n_regressors)?,
                 hook: match policy.action() {
-                    OnPoorExcitation::BoundForgetting(_) => Some(hook.ok_or(ControlConfigError::Unsupported(
-                        "bounded forgetting needs an estimator with a forgetting factor",
-                    ))?),
+                    OnPoorExcitation::BoundForgetting(_) => {
+                        Some(hook.ok_or(ControlConfigError::Unsupported(
+                            "bounded forgetting needs an estimator with a forgetting factor",
+                        ))?)
+                    }
                     _ => None,
                 },
                 saved_forgetting: None,
@@ -614,14 +616,18 @@ where
         check: Option<ModelCheck<T>>,
         excitation: Option<ExcitationPolicy<T>>,
     ) -> Result<(), ControlConfigError> {
+        self.replace_supervision(check, excitation.map(ExcitationSetup::plain))
+    }
+
+    fn replace_supervision(
+        &mut self,
+        check: Option<ModelCheck<T>>,
+        excitation: Option<ExcitationSetup<T, E>>,
+    ) -> Result<(), ControlConfigError> {
         let s = &self.settings;
-        let next = Supervision::new(
-            s.design_orders,
-            s.orders.n_regressors(),
-            check,
-            excitation.map(ExcitationSetup::plain),
-        )?;
-        self.supervision.restore_forgetting(self.arx.estimator_mut());
+        let next = Supervision::new(s.design_orders, s.orders.n_regressors(), check, excitation)?;
+        self.supervision
+            .restore_forgetting(self.arx.estimator_mut());
         self.supervision = next;
         let _ = self.check_model();
         self.supervision.reset_counts();
@@ -645,6 +651,53 @@ where
     /// See [`excitation_bounding_forgetting`](SelfTuningRegulatorBuilder::excitation_bounding_forgetting).
     pub fn forgetting_bounded_samples(&self) -> Option<u64> {
         self.supervision.forgetting_bounded_samples()
+    }
+}
+
+impl<E, D, T> SelfTuningRegulator<E, D, T>
+where
+    T: Scalar,
+    E: Forgetting<T>,
+    D: Design<T>,
+{
+    /// [`set_supervision`](Self::set_supervision) with the excitation policy
+    /// of [`excitation_bounding_forgetting`](SelfTuningRegulatorBuilder::excitation_bounding_forgetting):
+    /// while excitation is poor, the estimator adapts with `λ ← max(λ, bound)`.
+    ///
+    /// # Errors
+    ///
+    /// The policy's [`monitor`](ExcitationPolicy::monitor) error (a bound
+    /// outside `(0, 1]` among them); the regulator is then unchanged.
+    ///
+    /// # Examples
+    ///
+    /// ```
+    /// use selftune_control::supervisor::ExcitationPolicy;
+    /// use selftune_control::{Gmv, SelfTuningRegulator};
+    /// use selftune_core::{ArxOrders, Controller, Forgetting};
+    /// # use selftune_control::doc_fixture::*;
+    ///
+    /// let orders = ArxOrders::new(1, 1, 1)?;
+    /// let mut reg = SelfTuningRegulator::builder(orders, ForgettingLs::new(2, 0.95, 100.0), Gmv::minimum_variance())
+    ///     .initial_output(0.0)
+    ///     .build()?;
+    /// reg.set_supervision_bounding_forgetting(None, ExcitationPolicy::new().every(1), 0.999)?;
+    /// reg.control(0.0, 0.0)?; // no data yet: poor
+    /// assert_eq!(reg.estimator().forgetting_factor(), 0.999);
+    /// assert!(reg.set_supervision_bounding_forgetting(None, ExcitationPolicy::new(), 1.5).is_err());
+    /// # Ok::<(), Box<dyn std::error::Error>>(())
+    /// ```
+    pub fn set_supervision_bounding_forgetting(
+        &mut self,
+        check: Option<ModelCheck<T>>,
+        policy: ExcitationPolicy<T>,
+        bound: T,
+    ) -> Result<(), ControlConfigError> {
+        let setup = ExcitationSetup {
+            policy: policy.bounding_forgetting(bound),
+            hook: Some(swap_forgetting::<T, E>),
+        };
+        self.replace_supervision(check, Some(setup))
     }
 }
 
@@ -1091,7 +1144,9 @@ mod tests {
         let pause = forgetting_run("pause");
         let bound = forgetting_run("bound");
         let flagged = |run: &[(bool, bool, [f64; 2], f64, f64)]| {
-            let first = (400..1400).find(|&t| run[t].0).expect("the stretch is flagged");
+            let first = (400..1400)
+                .find(|&t| run[t].0)
+                .expect("the stretch is flagged");
             let last = (first..1400).take_while(|&t| run[t].0).last().unwrap();
             (first, last)
         };
@@ -1103,7 +1158,10 @@ mod tests {
         let (a, z) = flagged(&go_on);
         assert!(z - a > 300, "flagged {a}..{z}");
         let growth = go_on[z].3 / go_on[a].3;
-        assert!(growth > 100.0, "Continue: trace P grew {growth}× over {a}..{z}");
+        assert!(
+            growth > 100.0,
+            "Continue: trace P grew {growth}× over {a}..{z}"
+        );
         assert!(go_on.iter().all(|s| !s.1 && s.4 == 0.98));
 
         let (a, z) = flagged(&pause);
@@ -1116,10 +1174,18 @@ mod tests {
         let start = bound[a].3;
         let mut moved = 0;
         for t in a..=z {
-            assert!(bound[t].3 <= start, "BoundForgetting: trace P {} > {start} at {t}", bound[t].3);
+            assert!(
+                bound[t].3 <= start,
+                "BoundForgetting: trace P {} > {start} at {t}",
+                bound[t].3
+            );
             moved += usize::from(bound[t].2 != bound[t - 1].2);
         }
-        assert!(moved > (z - a) / 2, "θ̂ moved on {moved} of {} samples", z - a);
+        assert!(
+            moved > (z - a) / 2,
+            "θ̂ moved on {moved} of {} samples",
+            z - a
+        );
         for (t, s) in bound.iter().enumerate() {
             assert_eq!(s.1, s.0, "sample {t}: the flag follows poor excitation");
             let want = if s.1 { 1.0 } else { 0.98 };
@@ -1137,10 +1203,14 @@ mod tests {
         use selftune_core::Forgetting;
         let o = ArxOrders::new(1, 1, 1).unwrap();
         let build = |bound: f64| {
-            SelfTuningRegulator::builder(o, ForgettingLs::new(2, 0.98, 100.0), Gmv::minimum_variance())
-                .initial_output(0.0)
-                .excitation_bounding_forgetting(ExcitationPolicy::new().every(1), bound)
-                .build()
+            SelfTuningRegulator::builder(
+                o,
+                ForgettingLs::new(2, 0.98, 100.0),
+                Gmv::minimum_variance(),
+            )
+            .initial_output(0.0)
+            .excitation_bounding_forgetting(ExcitationPolicy::new().every(1), bound)
+            .build()
         };
         assert!(build(0.0).is_err() && build(1.5).is_err() && build(f64::NAN).is_err());
         let mut reg = build(0.9).unwrap();

@@ -90,6 +90,32 @@ impl Freeze<f64> for ScenarioEstimator {
     }
 }
 
+/// The forgetting factor of the kinds that have one (rls, ud, els, rml);
+/// the others (kalman, ngrad, window) report 1 and refuse every value (the
+/// scenario reader refuses `on_poor_excitation = "bound-forgetting"` for them).
+impl selftune_core::Forgetting<f64> for ScenarioEstimator {
+    fn forgetting_factor(&self) -> f64 {
+        match self {
+            Self::Rls(e) => selftune_core::Forgetting::forgetting_factor(e.as_ref()),
+            Self::Ud(e) => selftune_core::Forgetting::forgetting_factor(e.as_ref()),
+            Self::Els(e) => selftune_core::Forgetting::forgetting_factor(e.as_ref()),
+            Self::Rml(e) => selftune_core::Forgetting::forgetting_factor(e.as_ref()),
+            Self::Kalman(_) | Self::Ngrad(_) | Self::Window(_) => 1.0,
+        }
+    }
+    fn set_forgetting_factor(&mut self, lambda: f64) -> Result<(), RlsError> {
+        match self {
+            Self::Rls(e) => selftune_core::Forgetting::set_forgetting_factor(e.as_mut(), lambda),
+            Self::Ud(e) => selftune_core::Forgetting::set_forgetting_factor(e.as_mut(), lambda),
+            Self::Els(e) => selftune_core::Forgetting::set_forgetting_factor(e.as_mut(), lambda),
+            Self::Rml(e) => selftune_core::Forgetting::set_forgetting_factor(e.as_mut(), lambda),
+            Self::Kalman(_) | Self::Ngrad(_) | Self::Window(_) => {
+                Err(RlsError::InvalidForgettingFactor { value: lambda })
+            }
+        }
+    }
+}
+
 /// The adaptive designs a scenario can name.
 #[derive(Debug)]
 #[non_exhaustive]

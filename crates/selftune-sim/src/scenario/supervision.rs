@@ -7,9 +7,10 @@
 //! backup_ti = 0.015     # s
 //! band = 2.0            # output unit
 //! # optional: the regulator's excitation supervision
-//! on_poor_excitation = "pause"   # or "continue"; absent: no excitation monitor
+//! on_poor_excitation = "pause"   # "continue", or "bound-forgetting"; absent: no excitation monitor
 //! excitation_window = 200        # samples
-//! excitation_threshold = 1e-8
+//! excitation_threshold = 1e-4    # the core's one measure (selftune_core::excitation)
+//! forgetting_bound = 1.0         # "bound-forgetting": λ ← max(λ, bound) while poor
 //! dither = 0.0                   # ±amplitude (input unit) while excitation is poor
 //! dither_hold = 1                # samples
 //! ```
@@ -23,8 +24,8 @@ use selftune_control::supervisor::{
 use selftune_control::{Actuator, Pi};
 
 use super::controller::ScenarioController;
-use super::reader::{choice, TableReader};
-use super::{Scenario, ScenarioError};
+use super::reader::{choice, Choice, TableReader};
+use super::{EstimatorKind, Scenario, ScenarioError};
 
 /// `[supervisor]` (every time in s; defaults of
 /// [`SupervisorConfig::new`](selftune_control::supervisor::SupervisorConfig::new)).
@@ -58,12 +59,16 @@ pub struct SupervisorSection {
     /// `recheck` (1e-3): the movement of `θ̂` (2-norm) that triggers a new check.
     pub recheck: Option<f64>,
     /// `on_poor_excitation`: with a value, the regulator watches the
-    /// excitation of `φ` and pauses or continues adapting while it is poor.
+    /// excitation of `φ` and pauses, continues, or continues with its
+    /// forgetting bounded while it is poor.
     pub on_poor_excitation: Option<PoorExcitationKind>,
-    /// `excitation_window` (200 samples).
+    /// `excitation_window` (200 samples, `selftune_core::excitation::DEFAULT_WINDOW`).
     pub excitation_window: Option<usize>,
-    /// `excitation_threshold` (1e-8).
+    /// `excitation_threshold` (1e-4, `selftune_core::excitation::DEFAULT_THRESHOLD`).
     pub excitation_threshold: Option<f64>,
+    /// `forgetting_bound` (1, only with `"bound-forgetting"`): the estimator's
+    /// forgetting factor while excitation is poor is at least this.
+    pub forgetting_bound: Option<f64>,
     /// `dither` (0): the probing dither's amplitude while excitation is poor.
     pub dither: Option<f64>,
     /// `dither_hold` (1 sample).
@@ -77,6 +82,10 @@ choice! {
         Continue = "continue",
         /// `"pause"`: skip the estimator's update while excitation is poor.
         Pause = "pause",
+        /// `"bound-forgetting"`: keep adapting with the forgetting factor
+        /// raised to `forgetting_bound` while excitation is poor (rls, ud,
+        /// els, rml only: the other estimators have no forgetting factor).
+        BoundForgetting = "bound-forgetting",
     }
 }
 
@@ -113,9 +122,22 @@ pub(crate) fn read_supervisor(
             |v| (0.0..=1.0).contains(&v),
             "must be in [0, 1]",
         )?,
+        forgetting_bound: t.f64_where(
+            "forgetting_bound",
+            |v| v > 0.0 && v <= 1.0,
+            "must be in (0, 1]",
+        )?,
         dither: t.non_negative("dither")?,
         dither_hold: t.usize_in("dither_hold", 1, 1 << 20)?,
     };
+    if s.forgetting_bound.is_some()
+        && s.on_poor_excitation != Some(PoorExcitationKind::BoundForgetting)
+    {
+        return Err(t.error_here(
+            "forgetting_bound",
+            "is used only with on_poor_excitation = \"bound-forgetting\"",
+        ));
+    }
     let excitation_keys = s.excitation_window.is_some()
         || s.excitation_threshold.is_some()
         || s.dither.is_some()
@@ -123,7 +145,7 @@ pub(crate) fn read_supervisor(
     if excitation_keys && s.on_poor_excitation.is_none() {
         return Err(t.error_here(
             "on_poor_excitation",
-            "is required with the excitation keys (\"pause\" or \"continue\")",
+            "is required with the excitation keys (\"pause\", \"continue\" or \"bound-forgetting\")",
         ));
     }
     t.finish()?;
@@ -181,10 +203,9 @@ impl Scenario {
             check.b0_min(r.and_then(|r| r.b0_min).unwrap_or(0.0))
         });
         let excitation = sup.on_poor_excitation.map(|kind| {
-            let d = ExcitationPolicy::new();
-            let mut p = d.on_poor(match kind {
-                PoorExcitationKind::Continue => OnPoorExcitation::Continue,
+            let mut p = ExcitationPolicy::new().on_poor(match kind {
                 PoorExcitationKind::Pause => OnPoorExcitation::Pause,
+                _ => OnPoorExcitation::Continue,
             });
             if let Some(w) = sup.excitation_window {
                 p = p.window(w);
@@ -197,8 +218,28 @@ impl Scenario {
         });
         // The regulator's own checks: a rejected model is replaced by the last
         // good one (not an alarm); B̂ + ρÂ only for a law with a penalty (GMV, MV).
-        reg.set_supervision(check, excitation)
-            .map_err(|e| err("on_poor_excitation", e))?;
+        match (sup.on_poor_excitation, excitation) {
+            (Some(PoorExcitationKind::BoundForgetting), Some(policy)) => {
+                let kind = self.estimator.as_ref().map(|e| e.kind());
+                if let Some(
+                    k @ (EstimatorKind::Kalman | EstimatorKind::Ngrad | EstimatorKind::Window),
+                ) = kind
+                {
+                    return Err(self.error_at(
+                        "supervisor.on_poor_excitation",
+                        format!(
+                            "\"bound-forgetting\" needs an estimator with a forgetting factor \
+                             (rls, ud, els or rml); estimator.kind = \"{}\" has none",
+                            k.name()
+                        ),
+                    ));
+                }
+                let bound = sup.forgetting_bound.unwrap_or(1.0);
+                reg.set_supervision_bounding_forgetting(check, policy, bound)
+            }
+            (_, excitation) => reg.set_supervision(check, excitation),
+        }
+        .map_err(|e| err("on_poor_excitation", e))?;
         let s = Supervised::new(*reg, pi, config, u0).map_err(|e| err("band", e))?;
         Ok(ScenarioController::Supervised(Box::new(s)))
     }
@@ -364,5 +405,55 @@ mod tests {
         assert_eq!(sup.on_poor_excitation, Some(PoorExcitationKind::Pause));
         assert_eq!((sup.excitation_window, sup.dither), (Some(100), Some(0.5)));
         ok.run().unwrap();
+    }
+
+    /// `"bound-forgetting"`: on the recommended loop with a threshold of 1
+    /// (every sample poor) the estimator adapts throughout with its factor
+    /// bounded, counted in the metrics like `adaptation_paused`; refused
+    /// for an estimator without a forgetting factor, and `forgetting_bound`
+    /// without the mode is refused.
+    #[test]
+    fn bounded_forgetting_is_counted_and_refused_without_a_forgetting_factor() {
+        let keys = "on_poor_excitation = \"bound-forgetting\"\nexcitation_threshold = 1.0\nforgetting_bound = 0.9999\n";
+        let run = recommended(&format!("{SUPERVISOR}{keys}")).run().unwrap();
+        let m = run.metrics.supervisor.unwrap();
+        let n = run.result.trace.len() as u64;
+        assert_eq!(m.poorly_excited, n, "{m:?}");
+        assert!(m.forgetting_bounded > n / 2, "{m:?}");
+        assert_eq!(m.adaptation_paused, 0);
+        let t = &run.result.trace;
+        let bounded = t
+            .health
+            .iter()
+            .filter(|h| h.contains(selftune_core::Health::FORGETTING_BOUNDED))
+            .count() as u64;
+        assert_eq!(m.forgetting_bounded, bounded);
+
+        let base = include_str!("../../../../examples/scenarios/table1_recommended_case3.toml");
+        let base = &base[..base.find("[[event]]").unwrap()];
+        let err = Scenario::from_toml(&format!("{base}{SUPERVISOR}forgetting_bound = 0.99\n"))
+            .unwrap_err();
+        assert_eq!(err.key, "supervisor.forgetting_bound", "{err}");
+        let from = base.find("[estimator]").unwrap();
+        let to = from + 1 + base[from + 1..].find("\n[").unwrap();
+        for kind in ["kalman", "window"] {
+            let window = if kind == "window" {
+                "window_length = 50\n"
+            } else {
+                ""
+            };
+            let toml = format!(
+                "{}[estimator]\nkind = \"{kind}\"\nna = 4\nnb = 5\nnk = 1\n{window}{}{SUPERVISOR}{keys}",
+                &base[..from],
+                &base[to..]
+            );
+            let err = Scenario::from_toml(&toml).unwrap().run().unwrap_err();
+            let text = err.to_string();
+            assert!(
+                text.contains("needs an estimator with a forgetting factor"),
+                "{text}"
+            );
+            assert!(text.contains(kind), "{text}");
+        }
     }
 }
