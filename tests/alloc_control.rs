@@ -468,6 +468,62 @@ fn regulator_model_check_and_excitation_do_not_allocate() {
     }
 }
 
+/// `OnPoorExcitation::BoundForgetting` allocates nothing per step, also on
+/// the samples where the forgetting factor is raised and restored: a
+/// constant set point (the loop at rest: poor) alternating with a ±20 V
+/// square wave of the set point (excited), monitor window 50, threshold 1e-2.
+#[test]
+fn regulator_bounded_forgetting_does_not_allocate() {
+    use selftune::control::supervisor::ExcitationPolicy;
+    use selftune::core::Forgetting;
+    let o = ArxOrders::new(4, 5, 1).unwrap();
+    let est = Rls::builder(9)
+        .forgetting_factor(0.995)
+        .initial_parameters(&seed_theta())
+        .initial_covariance_scalar(1e2)
+        .build()
+        .unwrap();
+    let law = Gmv::builder()
+        .control_penalty(0.0725)
+        .u_star(UStar::Model)
+        .build()
+        .unwrap();
+    let policy = ExcitationPolicy::new().window(50).threshold(1e-2).every(1);
+    let mut reg = SelfTuningRegulator::builder(o, est, law)
+        .operating_point(OperatingPoint::new(400.0, 462.0).unwrap())
+        .actuator(dwig_actuator())
+        .excitation_bounding_forgetting(policy, 1.0)
+        .initial_input(462.0)
+        .initial_output(400.0)
+        .build()
+        .unwrap();
+    let reference = |k: usize| {
+        if (k / 400) % 2 == 0 {
+            400.0
+        } else if (k / 7) % 2 == 0 {
+            420.0
+        } else {
+            380.0
+        }
+    };
+    for k in 0..20 {
+        let u = reg.control(reference(k), measurement(k)).unwrap();
+        reg.applied(u);
+    }
+    let (mut transitions, mut was) = (0, reg.estimator().forgetting_factor());
+    let (n, _) = allocations_in(|| {
+        for k in 20..4020 {
+            let u = reg.control(reference(k), measurement(k)).unwrap();
+            reg.applied(u);
+            let lambda = reg.estimator().forgetting_factor();
+            transitions += usize::from(lambda != was);
+            was = lambda;
+        }
+    });
+    assert_eq!(n, 0, "regulator step with bounded forgetting allocated");
+    assert!(transitions >= 2, "λ raised and restored in the span: {transitions}");
+}
+
 /// Not a test: the workload for callgrind's instruction counts of the
 /// regulator step with and without the model check (benches/README.md,
 /// "Supervisor (stop 13)"). `SUPERVISION_MODE` = `bare`, `no_recheck`,
