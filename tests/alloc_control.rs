@@ -475,7 +475,6 @@ fn regulator_model_check_and_excitation_do_not_allocate() {
 #[test]
 fn regulator_bounded_forgetting_does_not_allocate() {
     use selftune::control::supervisor::ExcitationPolicy;
-    use selftune::core::Forgetting;
     let o = ArxOrders::new(4, 5, 1).unwrap();
     let est = Rls::builder(9)
         .forgetting_factor(0.995)
@@ -521,7 +520,10 @@ fn regulator_bounded_forgetting_does_not_allocate() {
         }
     });
     assert_eq!(n, 0, "regulator step with bounded forgetting allocated");
-    assert!(transitions >= 2, "λ raised and restored in the span: {transitions}");
+    assert!(
+        transitions >= 2,
+        "λ raised and restored in the span: {transitions}"
+    );
 }
 
 /// Not a test: the workload for callgrind's instruction counts of the

@@ -125,7 +125,7 @@ pub fn excitation_measure<T: Float>(info: &[T], n: usize, scratch: &mut [T]) -> 
         for k in 0..j {
             d = d - l[j * n + k] * l[j * n + k];
         }
-        if !(d > T::zero()) {
+        if d.is_nan() || d <= T::zero() {
             return T::zero();
         }
         let djj = d.sqrt();

@@ -3,7 +3,7 @@
 //! with that `λ` (bit for bit); a refused `λ` changes nothing; `reset` keeps
 //! the factor.
 
-use selftune_core::{ArxOrders, Covariance, Estimator, Forgetting};
+use selftune_core::{ArxOrders, Covariance, Forgetting};
 use selftune_rls::{CovarianceUpdate, Els, Forgetting as Kind, Guard, Rls, RlsError, Rml, UdRls};
 
 /// A deterministic ARMAX-ish record: `φ = [−y₁, u₁, u₂]`, `y`.
