@@ -529,7 +529,8 @@ fn regulator_bounded_forgetting_does_not_allocate() {
 /// Not a test: the workload for callgrind's instruction counts of the
 /// regulator step with and without the model check (benches/README.md,
 /// "Supervisor (stop 13)"). `SUPERVISION_MODE` = `bare`, `no_recheck`,
-/// `full` or `excitation`; 20 000 steps of the `Rls` + `Gmv` regulator at
+/// `full`, `excitation` or `bounded` (the excitation policy with
+/// bounded forgetting); 20 000 steps of the `Rls` + `Gmv` regulator at
 /// ARX(4,5,1). Run:
 /// `SUPERVISION_MODE=full valgrind --tool=callgrind <alloc_control test binary>
 /// --ignored --exact supervision_cost_workload --test-threads=1`.
@@ -561,6 +562,7 @@ fn supervision_cost_workload() {
         "no_recheck" => b = b.model_check(ModelCheck::new().b0_sign(1.0).recheck(f64::INFINITY)),
         "full" => b = b.model_check(ModelCheck::new().b0_sign(1.0).recheck(0.0)),
         "excitation" => b = b.excitation(ExcitationPolicy::new()),
+        "bounded" => b = b.excitation_bounding_forgetting(ExcitationPolicy::new(), 1.0),
         other => panic!("unknown SUPERVISION_MODE {other}"),
     }
     let mut reg = b.build().unwrap();
