@@ -431,9 +431,9 @@ impl<T: Scalar, E: Estimator<T>> Supervision<T, E> {
     }
 
     /// Forgets every model and the excitation data (back to construction).
-    /// A forgetting factor bounded now stays saved: the first sample after
-    /// the reset finds the data not poor (the measure starts again) and
-    /// restores it.
+    /// A forgetting factor bounded now stays bounded, with the estimator's
+    /// own factor saved: after the reset the window is empty, so the data
+    /// are poor until they excite the model again, and then it is restored.
     pub(crate) fn reset(&mut self) {
         if let Some(w) = &mut self.excitation {
             w.monitor.reset();
@@ -1219,6 +1219,11 @@ mod tests {
         assert_eq!(reg.estimator().forgetting_factor(), 0.98);
         let mut reg = build(0.999).unwrap();
         reg.control(0.0, 0.0).unwrap();
+        assert_eq!(reg.estimator().forgetting_factor(), 0.999);
+        // a reset keeps the bound while the (empty) window is poor
+        reg.reset();
+        reg.control(0.0, 0.0).unwrap();
+        assert!(reg.health().contains(Health::FORGETTING_BOUNDED));
         assert_eq!(reg.estimator().forgetting_factor(), 0.999);
         reg.set_supervision(None, None).unwrap();
         assert_eq!(reg.estimator().forgetting_factor(), 0.98);
