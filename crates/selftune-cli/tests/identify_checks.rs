@@ -305,3 +305,31 @@ fn residual_analysis_passes_a_right_model_and_fails_a_missing_input_term() {
         "{s}"
     );
 }
+
+/// The excitation report's verdict comes from the project's one measure
+/// (`κ_F = 1/m`), with the exact `κ₂` beside it as a cross-check: the two
+/// printed numbers satisfy the measure's bound `κ₂ ≤ κ_F ≤ n·κ₂` (n = 3
+/// parameters of ARX(1, 2, 1)).
+#[test]
+fn the_excitation_report_prints_the_measure_and_its_exact_cross_check() {
+    let dir = temp("excitation-bound");
+    let good = data(&dir, "good.csv", &prbs(400));
+    let o = identify(&good, &dir.join("o.csv"), &["--na", "1", "--nb", "2"]);
+    assert!(o.status.success(), "{}", text(&o.stderr));
+    let s = text(&o.stdout);
+    let line = s.lines().find(|l| l.contains("excitation:")).unwrap();
+    let number_after = |key: &str| -> f64 {
+        let at = line.find(key).unwrap_or_else(|| panic!("{key} in {line}")) + key.len();
+        line[at..]
+            .trim_start()
+            .split(|c: char| c == ' ' || c == ')' || c == '(')
+            .next()
+            .unwrap()
+            .parse()
+            .unwrap_or_else(|e| panic!("{e}: {line}"))
+    };
+    let kappa_f = number_after("information matrix ΦᵀΦ");
+    let kappa = number_after("exact κ₂");
+    assert!(kappa >= 1.0 && kappa_f >= kappa * (1.0 - 1e-3), "{line}");
+    assert!(kappa_f <= 3.0 * kappa * (1.0 + 1e-3), "{line}");
+}
