@@ -322,7 +322,7 @@ fn the_excitation_report_prints_the_measure_and_its_exact_cross_check() {
         let at = line.find(key).unwrap_or_else(|| panic!("{key} in {line}")) + key.len();
         line[at..]
             .trim_start()
-            .split(|c: char| c == ' ' || c == ')' || c == '(')
+            .split([' ', ')', '('])
             .next()
             .unwrap()
             .parse()
