@@ -120,6 +120,54 @@ struct ExcitationWatch<T, E> {
 }
 
 impl<T: Scalar, E> ExcitationWatch<T, E> {
+    /// [`Supervision::watch_excitation`] with a policy.
+    #[inline(never)]
+    fn watch(
+        &mut self,
+        vars: &ModelVariables<T>,
+        arx: &mut Feed<E, T>,
+        complete: bool,
+        adapting: bool,
+        health: &mut Health,
+    ) -> bool
+    where
+        E: Estimator<T>,
+    {
+        let w = self;
+        if complete {
+            vars.regressor(arx.regressor(), &mut w.phi);
+            w.poor = w.monitor.update(&w.phi);
+        }
+        if !w.poor {
+            if let (Some(lambda), Some(hook)) = (w.saved_forgetting.take(), w.hook) {
+                hook(arx.estimator_mut(), lambda);
+            }
+            return false;
+        }
+        health.insert(Health::POORLY_EXCITED);
+        w.poor_samples += 1;
+        match w.policy.action() {
+            OnPoorExcitation::Pause => {
+                if adapting {
+                    health.insert(Health::ADAPTATION_PAUSED);
+                    w.paused_samples += 1;
+                }
+                true
+            }
+            OnPoorExcitation::BoundForgetting(_) => {
+                if let Some(hook) = w.hook {
+                    w.bound_forgetting(hook, arx.estimator_mut());
+                    if adapting {
+                        health.insert(Health::FORGETTING_BOUNDED);
+                        w.bounded_samples += 1;
+                    }
+                }
+                false
+            }
+            _ => false,
+        }
+    }
+
     /// Raises the estimator's `λ` to the bound, once per poor stretch (the
     /// estimator's own `λ` is kept to restore).
     #[inline]
@@ -221,8 +269,9 @@ impl<T: Scalar, E: Estimator<T>> Supervision<T, E> {
     /// ([`OnPoorExcitation::Pause`] while poor, counted when `adapting`).
     /// With [`OnPoorExcitation::BoundForgetting`] the estimator's `λ` is
     /// raised to the bound when the data become poor and restored when they
-    /// no longer are. Without a policy: `false`, nothing else.
-    #[inline]
+    /// no longer are. Without a policy: `false`, nothing else (one branch,
+    /// inlined into the regulator's step; the policy's work is out of line).
+    #[inline(always)]
     pub(crate) fn watch_excitation(
         &mut self,
         vars: &ModelVariables<T>,
@@ -231,40 +280,9 @@ impl<T: Scalar, E: Estimator<T>> Supervision<T, E> {
         adapting: bool,
         health: &mut Health,
     ) -> bool {
-        let Some(w) = &mut self.excitation else {
-            return false;
-        };
-        if complete {
-            vars.regressor(arx.regressor(), &mut w.phi);
-            w.poor = w.monitor.update(&w.phi);
-        }
-        if !w.poor {
-            if let (Some(lambda), Some(hook)) = (w.saved_forgetting.take(), w.hook) {
-                hook(arx.estimator_mut(), lambda);
-            }
-            return false;
-        }
-        health.insert(Health::POORLY_EXCITED);
-        w.poor_samples += 1;
-        match w.policy.action() {
-            OnPoorExcitation::Pause => {
-                if adapting {
-                    health.insert(Health::ADAPTATION_PAUSED);
-                    w.paused_samples += 1;
-                }
-                true
-            }
-            OnPoorExcitation::BoundForgetting(_) => {
-                if let Some(hook) = w.hook {
-                    w.bound_forgetting(hook, arx.estimator_mut());
-                    if adapting {
-                        health.insert(Health::FORGETTING_BOUNDED);
-                        w.bounded_samples += 1;
-                    }
-                }
-                false
-            }
-            _ => false,
+        match &mut self.excitation {
+            None => false,
+            Some(w) => w.watch(vars, arx, complete, adapting, health),
         }
     }
 
