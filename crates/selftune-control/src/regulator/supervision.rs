@@ -36,12 +36,12 @@
 
 use alloc::vec;
 use alloc::vec::Vec;
-use selftune_core::{ArxOrders, ArxRegressor, Estimator, Health, Scalar};
+use selftune_core::{ArxOrders, Estimator, Forgetting, Health, Scalar};
 
 use super::noise::NoiseModelCheck;
 use super::options::Prbs;
 use super::variables::ModelVariables;
-use super::SelfTuningRegulator;
+use super::{Feed, SelfTuningRegulator, SelfTuningRegulatorBuilder};
 use crate::design::Design;
 use crate::supervisor::{ExcitationMonitor, ExcitationPolicy, ModelCheck, OnPoorExcitation};
 use crate::ControlConfigError;
@@ -72,11 +72,44 @@ impl Verdict {
     }
 }
 
+/// Sets an estimator's forgetting factor; returns the one it replaced (the
+/// estimator unchanged if it refused the value).
+pub(crate) type ForgettingHook<E, T> = fn(&mut E, T) -> T;
+
+/// The hook of an estimator with [`Forgetting`].
+fn swap_forgetting<T: Scalar, E: Forgetting<T>>(estimator: &mut E, lambda: T) -> T {
+    let old = estimator.forgetting_factor();
+    // a refused value leaves the factor as it was
+    let _ = estimator.set_forgetting_factor(lambda);
+    old
+}
+
+/// An excitation policy as the builder holds it, with the forgetting hook
+/// when [`OnPoorExcitation::BoundForgetting`] was selected (only possible
+/// for an estimator with [`Forgetting`]).
+#[derive(Debug, Clone)]
+pub(crate) struct ExcitationSetup<T, E> {
+    policy: ExcitationPolicy<T>,
+    hook: Option<ForgettingHook<E, T>>,
+}
+
+impl<T, E> ExcitationSetup<T, E> {
+    /// A policy without the forgetting hook.
+    pub(crate) fn plain(policy: ExcitationPolicy<T>) -> Self {
+        Self { policy, hook: None }
+    }
+}
+
 /// The excitation part: the monitor on `φ`, the policy, the dither.
 #[derive(Debug, Clone)]
-struct ExcitationWatch<T> {
+struct ExcitationWatch<T, E> {
     policy: ExcitationPolicy<T>,
     monitor: ExcitationMonitor<T>,
+    /// Sets the estimator's `λ` ([`OnPoorExcitation::BoundForgetting`]).
+    hook: Option<ForgettingHook<E, T>>,
+    /// The estimator's own `λ` while the bound is in force.
+    saved_forgetting: Option<T>,
+    bounded_samples: u64,
     /// `φ_t` for the monitor (also while the estimator is not updated).
     phi: Vec<T>,
     poor: bool,
@@ -86,11 +119,76 @@ struct ExcitationWatch<T> {
     probing_samples: u64,
 }
 
+impl<T: Scalar, E> ExcitationWatch<T, E> {
+    /// [`Supervision::watch_excitation`] with a policy.
+    #[inline(never)]
+    fn watch(
+        &mut self,
+        vars: &ModelVariables<T>,
+        arx: &mut Feed<E, T>,
+        complete: bool,
+        adapting: bool,
+        health: &mut Health,
+    ) -> bool
+    where
+        E: Estimator<T>,
+    {
+        let w = self;
+        if complete {
+            vars.regressor(arx.regressor(), &mut w.phi);
+            w.poor = w.monitor.update(&w.phi);
+        }
+        if !w.poor {
+            if let (Some(lambda), Some(hook)) = (w.saved_forgetting.take(), w.hook) {
+                hook(arx.estimator_mut(), lambda);
+            }
+            return false;
+        }
+        health.insert(Health::POORLY_EXCITED);
+        w.poor_samples += 1;
+        match w.policy.action() {
+            OnPoorExcitation::Pause => {
+                if adapting {
+                    health.insert(Health::ADAPTATION_PAUSED);
+                    w.paused_samples += 1;
+                }
+                true
+            }
+            OnPoorExcitation::BoundForgetting(_) => {
+                if let Some(hook) = w.hook {
+                    w.bound_forgetting(hook, arx.estimator_mut());
+                    if adapting {
+                        health.insert(Health::FORGETTING_BOUNDED);
+                        w.bounded_samples += 1;
+                    }
+                }
+                false
+            }
+            _ => false,
+        }
+    }
+
+    /// Raises the estimator's `λ` to the bound, once per poor stretch (the
+    /// estimator's own `λ` is kept to restore).
+    #[inline]
+    fn bound_forgetting(&mut self, hook: ForgettingHook<E, T>, estimator: &mut E) {
+        if self.saved_forgetting.is_none() {
+            let bound = self.policy.forgetting_bound();
+            let own = hook(estimator, bound);
+            if own > bound {
+                // never lower λ: the bound only raises it
+                hook(estimator, own);
+            }
+            self.saved_forgetting = Some(own);
+        }
+    }
+}
+
 /// The regulator's supervision (see the [module](self)).
 #[derive(Debug, Clone)]
-pub(crate) struct Supervision<T> {
+pub(crate) struct Supervision<T, E> {
     /// The excitation monitor, if configured.
-    excitation: Option<ExcitationWatch<T>>,
+    excitation: Option<ExcitationWatch<T, E>>,
     /// The configured check; `None`: only `Ĉ`, every sample.
     check: Option<ModelCheck<T>>,
     /// The last stable `Ĉ` and its count.
@@ -111,24 +209,36 @@ pub(crate) struct Supervision<T> {
     rejections: u64,
 }
 
-impl<T: Scalar> Supervision<T> {
+impl<T: Scalar, E: Estimator<T>> Supervision<T, E> {
     /// The supervision of a design model of `orders` (the design's orders)
     /// and an estimator with `n_regressors` regressors.
     ///
     /// # Errors
     ///
-    /// The excitation policy's [`monitor`](ExcitationPolicy::monitor) error.
+    /// The excitation policy's [`monitor`](ExcitationPolicy::monitor) error;
+    /// [`ControlConfigError::Unsupported`] for [`OnPoorExcitation::BoundForgetting`]
+    /// without the estimator's hook.
     pub(crate) fn new(
         orders: ArxOrders,
         n_regressors: usize,
         check: Option<ModelCheck<T>>,
-        excitation: Option<ExcitationPolicy<T>>,
+        excitation: Option<ExcitationSetup<T, E>>,
     ) -> Result<Self, ControlConfigError> {
         let n = orders.n_parameters();
         let len = (orders.na() + 1).max(orders.nb());
         let excitation = match excitation {
-            Some(policy) => Some(ExcitationWatch {
+            Some(ExcitationSetup { policy, hook }) => Some(ExcitationWatch {
                 monitor: policy.monitor(n_regressors)?,
+                hook: match policy.action() {
+                    OnPoorExcitation::BoundForgetting(_) => {
+                        Some(hook.ok_or(ControlConfigError::Unsupported(
+                            "bounded forgetting needs an estimator with a forgetting factor",
+                        ))?)
+                    }
+                    _ => None,
+                },
+                saved_forgetting: None,
+                bounded_samples: 0,
                 policy,
                 phi: vec![T::zero(); n_regressors],
                 poor: false,
@@ -157,34 +267,33 @@ impl<T: Scalar> Supervision<T> {
     /// `complete`) enters the monitor, and the health says whether the data
     /// excite the model; whether the estimator's update is to be skipped
     /// ([`OnPoorExcitation::Pause`] while poor, counted when `adapting`).
-    /// Without a policy: `false`, nothing else.
-    #[inline]
+    /// With [`OnPoorExcitation::BoundForgetting`] the estimator's `λ` is
+    /// raised to the bound when the data become poor and restored when they
+    /// no longer are. Without a policy: `false`, nothing else (one branch,
+    /// inlined into the regulator's step; the policy's work is out of line).
+    #[inline(always)]
     pub(crate) fn watch_excitation(
         &mut self,
         vars: &ModelVariables<T>,
-        history: &ArxRegressor<T, Vec<T>>,
+        arx: &mut Feed<E, T>,
         complete: bool,
         adapting: bool,
         health: &mut Health,
     ) -> bool {
-        let Some(w) = &mut self.excitation else {
-            return false;
-        };
-        if complete {
-            vars.regressor(history, &mut w.phi);
-            w.poor = w.monitor.update(&w.phi);
+        match &mut self.excitation {
+            None => false,
+            Some(w) => w.watch(vars, arx, complete, adapting, health),
         }
-        if !w.poor {
-            return false;
+    }
+
+    /// Restores the estimator's own forgetting factor if a bound is in
+    /// force (before the supervision is replaced).
+    pub(crate) fn restore_forgetting(&mut self, estimator: &mut E) {
+        if let Some(w) = &mut self.excitation {
+            if let (Some(lambda), Some(hook)) = (w.saved_forgetting.take(), w.hook) {
+                hook(estimator, lambda);
+            }
         }
-        health.insert(Health::POORLY_EXCITED);
-        w.poor_samples += 1;
-        let pause = w.policy.action() == OnPoorExcitation::Pause;
-        if pause && adapting {
-            health.insert(Health::ADAPTATION_PAUSED);
-            w.paused_samples += 1;
-        }
-        pause
     }
 
     /// Stage 4's hook: the probing dither to add to the design's command
@@ -212,6 +321,11 @@ impl<T: Scalar> Supervision<T> {
         self.excitation
             .as_ref()
             .map(|w| (w.poor_samples, w.paused_samples, w.probing_samples))
+    }
+
+    /// Samples adapted with the forgetting factor bounded.
+    pub(crate) fn forgetting_bounded_samples(&self) -> Option<u64> {
+        self.excitation.as_ref().map(|w| w.bounded_samples)
     }
 
     /// The monitor's last measure.
@@ -335,6 +449,9 @@ impl<T: Scalar> Supervision<T> {
     }
 
     /// Forgets every model and the excitation data (back to construction).
+    /// A forgetting factor bounded now stays bounded, with the estimator's
+    /// own factor saved: after the reset the window is empty, so the data
+    /// are poor until they excite the model again, and then it is restored.
     pub(crate) fn reset(&mut self) {
         if let Some(w) = &mut self.excitation {
             w.monitor.reset();
@@ -364,6 +481,7 @@ impl<T: Scalar> Supervision<T> {
             w.poor_samples = 0;
             w.paused_samples = 0;
             w.probing_samples = 0;
+            w.bounded_samples = 0;
         }
     }
 }
@@ -485,7 +603,8 @@ where
     }
 
     /// Replaces the model check and the excitation policy, as if the
-    /// regulator had been built with them (`None`: none), and checks the
+    /// regulator had been built with them (`None`: none; a forgetting factor
+    /// bounded by the old policy is restored first), and checks the
     /// current model again (a model that fails becomes "no good model yet":
     /// the input is held until one passes). The counts start again.
     ///
@@ -515,12 +634,137 @@ where
         check: Option<ModelCheck<T>>,
         excitation: Option<ExcitationPolicy<T>>,
     ) -> Result<(), ControlConfigError> {
+        self.replace_supervision(check, excitation.map(ExcitationSetup::plain))
+    }
+
+    fn replace_supervision(
+        &mut self,
+        check: Option<ModelCheck<T>>,
+        excitation: Option<ExcitationSetup<T, E>>,
+    ) -> Result<(), ControlConfigError> {
         let s = &self.settings;
-        self.supervision =
-            Supervision::new(s.design_orders, s.orders.n_regressors(), check, excitation)?;
+        let next = Supervision::new(s.design_orders, s.orders.n_regressors(), check, excitation)?;
+        self.supervision
+            .restore_forgetting(self.arx.estimator_mut());
+        self.supervision = next;
         let _ = self.check_model();
         self.supervision.reset_counts();
         Ok(())
+    }
+}
+
+impl<E, D, T> SelfTuningRegulator<E, D, T>
+where
+    T: Scalar,
+    E: Estimator<T>,
+    D: Design<T>,
+{
+    /// How many samples adapted with the forgetting factor raised to the
+    /// policy's bound ([`OnPoorExcitation::BoundForgetting`],
+    /// [`Health::FORGETTING_BOUNDED`]) since the start or the last reset, if
+    /// an excitation policy was set (0 for another mode).
+    ///
+    /// # Examples
+    ///
+    /// See [`excitation_bounding_forgetting`](SelfTuningRegulatorBuilder::excitation_bounding_forgetting).
+    pub fn forgetting_bounded_samples(&self) -> Option<u64> {
+        self.supervision.forgetting_bounded_samples()
+    }
+}
+
+impl<E, D, T> SelfTuningRegulator<E, D, T>
+where
+    T: Scalar,
+    E: Forgetting<T>,
+    D: Design<T>,
+{
+    /// [`set_supervision`](Self::set_supervision) with the excitation policy
+    /// of [`excitation_bounding_forgetting`](SelfTuningRegulatorBuilder::excitation_bounding_forgetting):
+    /// while excitation is poor, the estimator adapts with `λ ← max(λ, bound)`.
+    ///
+    /// # Errors
+    ///
+    /// The policy's [`monitor`](ExcitationPolicy::monitor) error (a bound
+    /// outside `(0, 1]` among them); the regulator is then unchanged.
+    ///
+    /// # Examples
+    ///
+    /// ```
+    /// use selftune_control::supervisor::ExcitationPolicy;
+    /// use selftune_control::{Gmv, SelfTuningRegulator};
+    /// use selftune_core::{ArxOrders, Controller, Forgetting};
+    /// # use selftune_control::doc_fixture::*;
+    ///
+    /// let orders = ArxOrders::new(1, 1, 1)?;
+    /// let mut reg = SelfTuningRegulator::builder(orders, ForgettingLs::new(2, 0.95, 100.0), Gmv::minimum_variance())
+    ///     .initial_output(0.0)
+    ///     .build()?;
+    /// reg.set_supervision_bounding_forgetting(None, ExcitationPolicy::new().every(1), 0.999)?;
+    /// reg.control(0.0, 0.0)?; // no data yet: poor
+    /// assert_eq!(reg.estimator().forgetting_factor(), 0.999);
+    /// assert!(reg.set_supervision_bounding_forgetting(None, ExcitationPolicy::new(), 1.5).is_err());
+    /// # Ok::<(), Box<dyn std::error::Error>>(())
+    /// ```
+    pub fn set_supervision_bounding_forgetting(
+        &mut self,
+        check: Option<ModelCheck<T>>,
+        policy: ExcitationPolicy<T>,
+        bound: T,
+    ) -> Result<(), ControlConfigError> {
+        let setup = ExcitationSetup {
+            policy: policy.bounding_forgetting(bound),
+            hook: Some(swap_forgetting::<T, E>),
+        };
+        self.replace_supervision(check, Some(setup))
+    }
+}
+
+impl<E, D, T> SelfTuningRegulatorBuilder<E, D, T>
+where
+    T: Scalar,
+    E: Forgetting<T>,
+    D: Design<T>,
+{
+    /// Watches the excitation as [`excitation`](Self::excitation) does, and
+    /// while it is poor keeps adapting with the estimator's forgetting
+    /// factor raised to `bound` (`λ ← max(λ, bound)`; `bound = 1`: no
+    /// forgetting, so the covariance cannot wind up), restored when the
+    /// data excite the model again: [`OnPoorExcitation::BoundForgetting`]
+    /// in place of the policy's action, [`Health::FORGETTING_BOUNDED`]
+    /// meanwhile. Only an estimator with a changeable forgetting factor
+    /// ([`Forgetting`]) has this method. The bound is validated by
+    /// [`build`](Self::build) (`(0, 1]`).
+    ///
+    /// # Examples
+    ///
+    /// ```
+    /// use selftune_control::supervisor::{ExcitationPolicy, OnPoorExcitation};
+    /// use selftune_control::{Gmv, SelfTuningRegulator};
+    /// use selftune_core::{ArxOrders, Controller, Forgetting, Health};
+    /// # use selftune_control::doc_fixture::*;
+    ///
+    /// let orders = ArxOrders::new(1, 1, 1)?;
+    /// // any estimator with `Forgetting`: `selftune_rls::Rls`, `UdRls`, `Els`, `Rml`
+    /// let est = ForgettingLs::new(2, 0.95, 100.0);
+    /// let mut reg = SelfTuningRegulator::builder(orders, est, Gmv::minimum_variance())
+    ///     .initial_output(0.0)
+    ///     .excitation_bounding_forgetting(ExcitationPolicy::new().every(1), 1.0)
+    ///     .build()?;
+    /// for _ in 0..5 {
+    ///     let u = reg.control(0.0, 0.0)?; // at rest: nothing excites the model
+    ///     reg.applied(u);
+    /// }
+    /// assert!(reg.health().contains(Health::POORLY_EXCITED | Health::FORGETTING_BOUNDED));
+    /// assert_eq!(reg.estimator().forgetting_factor(), 1.0);
+    /// assert_eq!(reg.forgetting_bounded_samples(), Some(5));
+    /// # Ok::<(), Box<dyn std::error::Error>>(())
+    /// ```
+    pub fn excitation_bounding_forgetting(mut self, policy: ExcitationPolicy<T>, bound: T) -> Self {
+        self.excitation = Some(ExcitationSetup {
+            policy: policy.bounding_forgetting(bound),
+            hook: Some(swap_forgetting::<T, E>),
+        });
+        self
     }
 }
 
@@ -724,10 +968,12 @@ mod tests {
     /// The closed loop `y_{t+1} = 1.5 y_t − 0.7 y_{t−1} + 0.5 u_t + 0.3 u_{t−1}`
     /// under MV with the true model (fixed), a reference held constant
     /// (samples 0–599) then a ±1 PRBS held 3 samples (600–1199); the
-    /// policy's monitor (window 200, every sample, threshold 1e-8: the
-    /// thresholds of the monitor's own test). Returns per sample
+    /// policy's monitor (window 200, every sample, threshold 1e-4: the
+    /// defaults, as the monitor's own test). Measured: 7.5e-4 at sample 100,
+    /// 1.2e-4 at 300, 2.5e-5 at 550 (the transient of the start forgotten),
+    /// 0.014–0.025 from sample 650 on. Returns per sample
     /// (poorly excited, paused, estimator updates so far, command, design's command).
-    fn excitation_run(policy: ExcitationPolicy) -> Vec<(bool, bool, u64, f64)> {
+    fn excitation_run(policy: ExcitationPolicy) -> Vec<(bool, bool, u64, f64, f64)> {
         let o = ArxOrders::new(2, 2, 1).unwrap();
         let theta = [-1.5, 0.7, 0.5, 0.3];
         let mut reg = SelfTuningRegulator::builder(
@@ -764,6 +1010,7 @@ mod tests {
                 h.contains(Health::ADAPTATION_PAUSED),
                 reg.estimator().updates(),
                 u,
+                reg.excitation_measure().unwrap(),
             ));
             let next = 1.5 * y - 0.7 * y1 + 0.5 * u + 0.3 * u1;
             (y1, y, u1) = (y, next, u);
@@ -786,7 +1033,7 @@ mod tests {
         assert!(!pause[1199].0, "the PRBS excites the model");
         let cleared = (600..1200).find(|&t| !pause[t].0).unwrap();
         for t in 1..1200 {
-            let (poor, paused, updates, _) = pause[t];
+            let (poor, paused, updates, _, _) = pause[t];
             assert_eq!(paused, poor, "sample {t}");
             let grew = updates - pause[t - 1].2;
             assert_eq!(grew, u64::from(!paused), "sample {t}");
@@ -842,5 +1089,162 @@ mod tests {
         }
         assert!(probing > 0 && quiet > 0, "{probing} probing, {quiet} quiet");
         assert_eq!(reg.excitation_counts().unwrap().2, probing);
+    }
+
+    /// One run of the three modes on the same loop: the plant
+    /// `y_{t+1} = 0.9 y_t + 0.5 u_t + e_t` (`e` uniform ±1e-3, deterministic)
+    /// under adaptive MV with plain RLS (`λ = 0.98`, `P₀ = 100 I`), a ±1 PRBS
+    /// reference (hold 3) for samples 0–399, a constant reference for
+    /// 400–1399 (the loop at rest: only the noise moves `φ`), the PRBS again
+    /// for 1400–1799; the monitor's window 50 samples, every sample,
+    /// threshold 1e-2 (the measure falls from 0.48 at sample 450 to 1e-2 at
+    /// about 780: the PRBS's information is forgotten as 0.98ᵗ; the default
+    /// 1e-4 is reached at about 1000). Per sample: (poorly excited, bounded,
+    /// θ̂, trace P, λ).
+    fn forgetting_run(mode: &str) -> Vec<(bool, bool, [f64; 2], f64, f64)> {
+        use crate::doc_fixture::ForgettingLs;
+        use selftune_core::{Estimator, Forgetting};
+        let o = ArxOrders::new(1, 1, 1).unwrap();
+        let mut est = ForgettingLs::new(2, 0.98, 100.0);
+        est.parameters_mut_for_tests([-0.5, 1.0]);
+        let policy = ExcitationPolicy::new().window(50).threshold(1e-2).every(1);
+        let b = SelfTuningRegulator::builder(o, est, Gmv::minimum_variance()).initial_output(0.0);
+        let mut reg = match mode {
+            "continue" => b.excitation(policy),
+            "pause" => b.excitation(policy.on_poor(OnPoorExcitation::Pause)),
+            _ => b.excitation_bounding_forgetting(policy, 1.0),
+        }
+        .build()
+        .unwrap();
+        let (mut y, mut lfsr, mut noise) = (0.0f64, 0b1_0110_1101_u16, 0.0f64);
+        let mut out = Vec::new();
+        for t in 0..1800 {
+            if t % 3 == 0 {
+                let bit = ((lfsr >> 8) ^ (lfsr >> 4)) & 1;
+                lfsr = (lfsr << 1 | bit) & 0x1ff;
+            }
+            let w = if (400..1400).contains(&t) {
+                1.0
+            } else if lfsr & 1 == 1 {
+                2.0
+            } else {
+                0.0
+            };
+            let u = reg.control(w, y).unwrap();
+            reg.applied(u);
+            let h = reg.health();
+            let e = reg.estimator();
+            let th = e.parameters();
+            out.push((
+                h.contains(Health::POORLY_EXCITED),
+                h.contains(Health::FORGETTING_BOUNDED),
+                [th[0], th[1]],
+                e.trace_p(),
+                e.forgetting_factor(),
+            ));
+            noise = (noise * 1.618_034 + 0.377).fract();
+            y = 0.9 * y + 0.5 * u.clamp(-50.0, 50.0) + 2e-3 * (noise - 0.5);
+        }
+        out
+    }
+
+    /// The poorly excited stretch (the constant reference) under the three
+    /// modes: `Continue` winds `trace P` up (by more than 100× from the first
+    /// flagged sample to the last; measured: 1045×, samples 772–1399), `Pause`
+    /// freezes `θ̂` and `P` on every flagged sample, `BoundForgetting` keeps
+    /// `trace P` at or below its value at the stretch's first flagged sample
+    /// while `θ̂` still moves (measured: 12.75 → 12.62, θ̂ moved on all 628
+    /// samples), with `λ = 1` exactly while the flag stands and
+    /// the estimator's own `0.98` exactly on every other sample.
+    #[test]
+    fn the_three_modes_on_a_poorly_excited_stretch() {
+        let go_on = forgetting_run("continue");
+        let pause = forgetting_run("pause");
+        let bound = forgetting_run("bound");
+        let flagged = |run: &[(bool, bool, [f64; 2], f64, f64)]| {
+            let first = (400..1400)
+                .find(|&t| run[t].0)
+                .expect("the stretch is flagged");
+            let last = (first..1400).take_while(|&t| run[t].0).last().unwrap();
+            (first, last)
+        };
+        // the PRBS excites: nothing flagged at its end
+        for run in [&go_on, &pause, &bound] {
+            assert!(!run[399].0 && !run[1799].0);
+        }
+
+        let (a, z) = flagged(&go_on);
+        assert!(z - a > 300, "flagged {a}..{z}");
+        let growth = go_on[z].3 / go_on[a].3;
+        assert!(
+            growth > 100.0,
+            "Continue: trace P grew {growth}× over {a}..{z}"
+        );
+        assert!(go_on.iter().all(|s| !s.1 && s.4 == 0.98));
+
+        let (a, z) = flagged(&pause);
+        for t in a..=z {
+            assert_eq!(pause[t].2, pause[t - 1].2, "Pause: θ̂ moved at {t}");
+            assert_eq!(pause[t].3, pause[t - 1].3, "Pause: P moved at {t}");
+        }
+
+        let (a, z) = flagged(&bound);
+        let start = bound[a].3;
+        let mut moved = 0;
+        for t in a..=z {
+            assert!(
+                bound[t].3 <= start,
+                "BoundForgetting: trace P {} > {start} at {t}",
+                bound[t].3
+            );
+            moved += usize::from(bound[t].2 != bound[t - 1].2);
+        }
+        assert!(
+            moved > (z - a) / 2,
+            "θ̂ moved on {moved} of {} samples",
+            z - a
+        );
+        for (t, s) in bound.iter().enumerate() {
+            assert_eq!(s.1, s.0, "sample {t}: the flag follows poor excitation");
+            let want = if s.1 { 1.0 } else { 0.98 };
+            assert_eq!(s.4, want, "sample {t}: λ");
+        }
+        assert!((a..=z).all(|t| bound[t].1));
+    }
+
+    /// A bound below the estimator's own `λ` never lowers it; a bound outside
+    /// `(0, 1]` is refused when the regulator is built; replacing the
+    /// supervision restores the estimator's own factor.
+    #[test]
+    fn the_bound_only_raises_lambda_and_is_validated() {
+        use crate::doc_fixture::ForgettingLs;
+        use selftune_core::Forgetting;
+        let o = ArxOrders::new(1, 1, 1).unwrap();
+        let build = |bound: f64| {
+            SelfTuningRegulator::builder(
+                o,
+                ForgettingLs::new(2, 0.98, 100.0),
+                Gmv::minimum_variance(),
+            )
+            .initial_output(0.0)
+            .excitation_bounding_forgetting(ExcitationPolicy::new().every(1), bound)
+            .build()
+        };
+        assert!(build(0.0).is_err() && build(1.5).is_err() && build(f64::NAN).is_err());
+        let mut reg = build(0.9).unwrap();
+        reg.control(0.0, 0.0).unwrap();
+        assert!(reg.health().contains(Health::FORGETTING_BOUNDED));
+        assert_eq!(reg.estimator().forgetting_factor(), 0.98);
+        let mut reg = build(0.999).unwrap();
+        reg.control(0.0, 0.0).unwrap();
+        assert_eq!(reg.estimator().forgetting_factor(), 0.999);
+        // a reset keeps the bound while the (empty) window is poor
+        reg.reset();
+        reg.control(0.0, 0.0).unwrap();
+        assert!(reg.health().contains(Health::FORGETTING_BOUNDED));
+        assert_eq!(reg.estimator().forgetting_factor(), 0.999);
+        reg.set_supervision(None, None).unwrap();
+        assert_eq!(reg.estimator().forgetting_factor(), 0.98);
+        assert_eq!(reg.forgetting_bounded_samples(), None);
     }
 }
