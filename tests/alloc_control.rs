@@ -29,6 +29,25 @@ fn seed_theta() -> Vec<f64> {
     vec![-1.2, 0.4, -0.1, 0.02, 0.3, 0.1, 0.05, 0.02, 0.01]
 }
 
+/// The paper's estimator for ARX(4, 5, 1): λ = 0.995 from the seed's θ, P₀ = 100·I.
+fn seed_rls() -> Rls<f64> {
+    Rls::builder(9)
+        .forgetting_factor(0.995)
+        .initial_parameters(&seed_theta())
+        .initial_covariance_scalar(1e2)
+        .build()
+        .unwrap()
+}
+
+/// The paper's law: GMV with ρ = 0.0725 and `u*` from the model.
+fn seed_gmv() -> Gmv<f64> {
+    Gmv::builder()
+        .control_penalty(0.0725)
+        .u_star(UStar::Model)
+        .build()
+        .unwrap()
+}
+
 /// Allocations in 1000 `compute` + `applied` calls of a started law for the
 /// seed's θ with orders `o`.
 fn law_allocations<D: Design<f64>>(law: &mut D, o: ArxOrders) -> u64 {
@@ -82,13 +101,7 @@ fn gmv_law_step_does_not_allocate() {
 #[test]
 fn fixed_order_law_and_its_regulator_do_not_allocate() {
     let o = ArxOrders::new(4, 5, 1).unwrap();
-    let gmv = || {
-        Gmv::builder()
-            .control_penalty(0.0725)
-            .u_star(UStar::Model)
-            .build()
-            .unwrap()
-    };
+    let gmv = || seed_gmv();
     let mut law = FixedOrderGmv::<f64, 4, 5>::new(gmv());
     law.start(&DesignSetup {
         orders: o,
@@ -102,12 +115,7 @@ fn fixed_order_law_and_its_regulator_do_not_allocate() {
         0,
         "FixedOrderGmv law allocated"
     );
-    let est = Rls::builder(9)
-        .forgetting_factor(0.995)
-        .initial_parameters(&seed_theta())
-        .initial_covariance_scalar(1e2)
-        .build()
-        .unwrap();
+    let est = seed_rls();
     let mut reg = SelfTuningRegulator::builder(o, est, FixedOrderGmv::<f64, 4, 5>::new(gmv()))
         .operating_point(OperatingPoint::new(400.0, 462.0).unwrap())
         .actuator(dwig_actuator())
@@ -135,17 +143,8 @@ fn whole_regulator_step_with_rls_does_not_allocate() {
         ("warm-up", false, 500, true),
         ("own command", true, 0, false),
     ] {
-        let est = Rls::builder(9)
-            .forgetting_factor(0.995)
-            .initial_parameters(&seed_theta())
-            .initial_covariance_scalar(1e2)
-            .build()
-            .unwrap();
-        let law = Gmv::builder()
-            .control_penalty(0.0725)
-            .u_star(UStar::Model)
-            .build()
-            .unwrap();
+        let est = seed_rls();
+        let law = seed_gmv();
         let mut reg = SelfTuningRegulator::builder(o, est, law)
             .operating_point(OperatingPoint::new(400.0, 462.0).unwrap())
             .incremental(incremental)
@@ -224,17 +223,8 @@ fn supervised_step_does_not_allocate() {
         ExcitationMonitor, ModelCheck, Supervised, SupervisorConfig,
     };
     let o = ArxOrders::new(4, 5, 1).unwrap();
-    let est = Rls::builder(9)
-        .forgetting_factor(0.995)
-        .initial_parameters(&seed_theta())
-        .initial_covariance_scalar(1e2)
-        .build()
-        .unwrap();
-    let law = Gmv::builder()
-        .control_penalty(0.0725)
-        .u_star(UStar::Model)
-        .build()
-        .unwrap();
+    let est = seed_rls();
+    let law = seed_gmv();
     let reg = SelfTuningRegulator::builder(o, est, law)
         .operating_point(OperatingPoint::new(400.0, 462.0).unwrap())
         .actuator(dwig_actuator())
@@ -349,11 +339,7 @@ fn gmv_with_c_and_the_direct_self_tuner_do_not_allocate() {
         let o = ArxOrders::armax(4, 5, 2, nk).unwrap();
         let mut theta = seed_theta();
         theta.extend([0.5, 0.06]);
-        let mut law = Gmv::builder()
-            .control_penalty(0.0725)
-            .u_star(UStar::Model)
-            .build()
-            .unwrap();
+        let mut law = seed_gmv();
         law.start(&DesignSetup::absolute(o)).unwrap();
         let y = [400.0; 5];
         let v = vec![462.0; o.input_history()];
@@ -426,17 +412,8 @@ fn regulator_model_check_and_excitation_do_not_allocate() {
     use selftune::control::supervisor::{ExcitationPolicy, ModelCheck, OnPoorExcitation};
     let o = ArxOrders::new(4, 5, 1).unwrap();
     for (label, radius) in [("passing", 1.0), ("rejecting", 0.05)] {
-        let est = Rls::builder(9)
-            .forgetting_factor(0.995)
-            .initial_parameters(&seed_theta())
-            .initial_covariance_scalar(1e2)
-            .build()
-            .unwrap();
-        let law = Gmv::builder()
-            .control_penalty(0.0725)
-            .u_star(UStar::Model)
-            .build()
-            .unwrap();
+        let est = seed_rls();
+        let law = seed_gmv();
         let policy = ExcitationPolicy::new()
             .every(1)
             .on_poor(OnPoorExcitation::Pause)
@@ -476,17 +453,8 @@ fn regulator_model_check_and_excitation_do_not_allocate() {
 fn regulator_bounded_forgetting_does_not_allocate() {
     use selftune::control::supervisor::ExcitationPolicy;
     let o = ArxOrders::new(4, 5, 1).unwrap();
-    let est = Rls::builder(9)
-        .forgetting_factor(0.995)
-        .initial_parameters(&seed_theta())
-        .initial_covariance_scalar(1e2)
-        .build()
-        .unwrap();
-    let law = Gmv::builder()
-        .control_penalty(0.0725)
-        .u_star(UStar::Model)
-        .build()
-        .unwrap();
+    let est = seed_rls();
+    let law = seed_gmv();
     let policy = ExcitationPolicy::new().window(50).threshold(1e-2).every(1);
     let mut reg = SelfTuningRegulator::builder(o, est, law)
         .operating_point(OperatingPoint::new(400.0, 462.0).unwrap())
@@ -540,17 +508,8 @@ fn supervision_cost_workload() {
     use selftune::control::supervisor::{ExcitationPolicy, ModelCheck};
     let mode = std::env::var("SUPERVISION_MODE").unwrap_or_else(|_| "bare".into());
     let o = ArxOrders::new(4, 5, 1).unwrap();
-    let est = Rls::builder(9)
-        .forgetting_factor(0.995)
-        .initial_parameters(&seed_theta())
-        .initial_covariance_scalar(1e2)
-        .build()
-        .unwrap();
-    let law = Gmv::builder()
-        .control_penalty(0.0725)
-        .u_star(UStar::Model)
-        .build()
-        .unwrap();
+    let est = seed_rls();
+    let law = seed_gmv();
     let mut b = SelfTuningRegulator::builder(o, est, law)
         .operating_point(OperatingPoint::new(400.0, 462.0).unwrap())
         .actuator(dwig_actuator())
