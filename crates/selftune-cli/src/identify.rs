@@ -116,6 +116,11 @@ pub struct IdentifyArgs {
     /// Add a constant term `bias` to the model.
     #[arg(long)]
     pub constant: bool,
+    /// Fit by `batch` even when the data excite the model poorly (above the
+    /// excitation threshold; the report still warns). Data that leave the
+    /// information matrix singular are still refused.
+    #[arg(long)]
+    pub allow_poor_excitation: bool,
     /// The output CSV: one row per sample, `k,a1…,b0…[,c1…][,bias],error`
     /// (written whole, replacing an existing file; never the --data file).
     #[arg(long)]
@@ -141,7 +146,7 @@ fn order(s: &str) -> Result<usize, String> {
 /// The methods' options: the flag, whether it was given, and the methods
 /// that use it. A new method adds itself to the lists of the options it
 /// takes (and a new option adds a row).
-fn method_options(args: &IdentifyArgs) -> [(&'static str, bool, &'static [Method]); 7] {
+fn method_options(args: &IdentifyArgs) -> [(&'static str, bool, &'static [Method]); 8] {
     use Method::*;
     [
         (
@@ -162,6 +167,11 @@ fn method_options(args: &IdentifyArgs) -> [(&'static str, bool, &'static [Method
             "--normalization-bias",
             args.normalization_bias.is_some(),
             &[Ngrad],
+        ),
+        (
+            "--allow-poor-excitation",
+            args.allow_poor_excitation,
+            &[Batch],
         ),
     ]
 }
@@ -574,11 +584,11 @@ pub fn run(args: IdentifyArgs) -> Result<()> {
     let limit = 1.0 / DEFAULT_THRESHOLD;
     let (kappa_f, kappa) = (exc.frobenius_condition(), exc.kappa);
     let poor = exc.is_poor();
-    if poor && args.method == Method::Batch {
+    if poor && args.method == Method::Batch && !args.allow_poor_excitation {
         bail!(
             "{}: the data do not excite ARX({}, {}, {}): the condition number of the scaled \
              information matrix ΦᵀΦ is {kappa_f:.3e}, above {limit:e} (is the input \
-             constant, or too slow for nb = {}?)",
+             constant, or too slow for nb = {}? --allow-poor-excitation fits anyway)",
             args.data.display(),
             orders.na(),
             orders.nb(),

@@ -333,3 +333,54 @@ fn the_excitation_report_prints_the_measure_and_its_exact_cross_check() {
     assert!(kappa >= 1.0 && kappa_f >= kappa * (1.0 - 1e-3), "{line}");
     assert!(kappa_f <= 3.0 * kappa * (1.0 + 1e-3), "{line}");
 }
+
+/// Poorly exciting but not degenerate data (an input of 1 ± 10⁻³: two lagged
+/// inputs nearly equal, κ_F far above 10⁴ but the least-squares problem still
+/// solvable): `batch` refuses by default and fits with
+/// `--allow-poor-excitation`, still warning; a constant input (a singular
+/// information matrix) stays an error either way.
+#[test]
+fn batch_fits_poorly_exciting_data_when_allowed() {
+    let dir = temp("allow");
+    let u: Vec<f64> = white(400, 5).iter().map(|v| 1.0 + 1e-3 * v).collect();
+    let weak = data(&dir, "weak.csv", &u);
+    let flat = data(&dir, "flat.csv", &vec![1.0; 400]);
+    let out = dir.join("o.csv");
+    let args = ["--na", "1", "--nb", "2", "--method", "batch"];
+    let o = identify(&weak, &out, &args);
+    assert_eq!(o.status.code(), Some(1), "{}", text(&o.stdout));
+    assert!(
+        text(&o.stderr).contains("--allow-poor-excitation"),
+        "{}",
+        text(&o.stderr)
+    );
+    let allowed = [&args[..], &["--allow-poor-excitation"]].concat();
+    let o = identify(&weak, &out, &allowed);
+    assert!(o.status.success(), "{}", text(&o.stderr));
+    assert!(text(&o.stdout).contains("poor"), "{}", text(&o.stdout));
+    assert!(
+        text(&o.stderr).starts_with("warning:"),
+        "{}",
+        text(&o.stderr)
+    );
+    assert!(std::fs::read_to_string(&out).unwrap().lines().count() > 1);
+    let o = identify(&flat, &out, &allowed);
+    assert_eq!(o.status.code(), Some(1), "{}", text(&o.stdout));
+    assert!(
+        text(&o.stderr).contains("rank deficient"),
+        "{}",
+        text(&o.stderr)
+    );
+    // an option of batch only
+    let o = identify(
+        &weak,
+        &out,
+        &["--na", "1", "--nb", "2", "--allow-poor-excitation"],
+    );
+    assert_eq!(o.status.code(), Some(1));
+    assert!(
+        text(&o.stderr).contains("--allow-poor-excitation does not apply to --method rls"),
+        "{}",
+        text(&o.stderr)
+    );
+}
