@@ -48,6 +48,34 @@ fn seed_gmv() -> Gmv<f64> {
         .unwrap()
 }
 
+/// Allocations in 1000 `compute` + `applied` calls of a started law on an
+/// incremental model (each move applied as computed), with a reference that
+/// steps through seven levels.
+fn incremental_law_allocations<D: Design<f64>>(
+    law: &mut D,
+    o: ArxOrders,
+    theta: &[f64],
+    y: &[f64],
+    v: &[f64],
+) -> u64 {
+    let (n, _) = allocations_in(|| {
+        let mut acc = 0.0;
+        for k in 0..1000 {
+            let x = DesignInput {
+                model: ArxParameters::new(o, theta).unwrap(),
+                outputs: y,
+                inputs: v,
+                reference: 400.0 + (k % 7) as f64 * 3.0,
+            };
+            let du = law.compute(&x).input.unwrap();
+            law.applied(du);
+            acc += du;
+        }
+        acc
+    });
+    n
+}
+
 /// Allocations in 1000 `compute` + `applied` calls of a started law for the
 /// seed's θ with orders `o`.
 fn law_allocations<D: Design<f64>>(law: &mut D, o: ArxOrders) -> u64 {
@@ -312,21 +340,7 @@ fn gpc_does_not_allocate() {
         law.start(&setup).unwrap();
         let y = [400.0; 6];
         let v = [0.0; 4];
-        let (n, _) = allocations_in(|| {
-            let mut acc = 0.0;
-            for k in 0..1000 {
-                let x = DesignInput {
-                    model: ArxParameters::new(o, &theta).unwrap(),
-                    outputs: &y,
-                    inputs: &v,
-                    reference: 400.0 + (k % 7) as f64 * 3.0,
-                };
-                let du = law.compute(&x).input.unwrap();
-                law.applied(du);
-                acc += du;
-            }
-            acc
-        });
+        let n = incremental_law_allocations(&mut law, o, &theta, &y, &v);
         assert_eq!(n, 0, "GPC law {i} allocated");
     }
 }
@@ -575,20 +589,6 @@ fn t_filtered_gpc_does_not_allocate() {
     .unwrap();
     let y = [400.0; 6];
     let v = [0.0; 5];
-    let (n, _) = allocations_in(|| {
-        let mut acc = 0.0;
-        for k in 0..1000 {
-            let x = DesignInput {
-                model: ArxParameters::new(o, &theta).unwrap(),
-                outputs: &y,
-                inputs: &v,
-                reference: 400.0 + (k % 7) as f64 * 3.0,
-            };
-            let du = law.compute(&x).input.unwrap();
-            law.applied(du);
-            acc += du;
-        }
-        acc
-    });
+    let n = incremental_law_allocations(&mut law, o, &theta, &y, &v);
     assert_eq!(n, 0, "the T-filtered GPC allocated");
 }
