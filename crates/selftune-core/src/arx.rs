@@ -32,6 +32,22 @@
 //!
 //! [`ArxRegressor`](crate::ArxRegressor) keeps the past and forms `φ_t`.
 //!
+//! # Several inputs (MISO)
+//!
+//! [`ArxOrders::miso`] gives each of up to [`MAX_INPUTS`] inputs its own
+//! `nb_i` and `nk_i` (MATLAB's `recursiveARX` with `nb`, `nk` vectors):
+//!
+//! ```text
+//! A(q⁻¹) y_t = B_1(q⁻¹) u_{1,t−nk_1} + … + B_m(q⁻¹) u_{m,t−nk_m} + bias + C(q⁻¹) e_t
+//! φ_t = [−y_{t−1} … −y_{t−na},  u_{1,t−nk_1} … u_{1,t−nk_1−nb_1+1},  …,  u_{m,t−nk_m} …  (, 1)]
+//! θ   = [ a1 … a_na,            b0_1 … b_{nb_1−1}_1,                  …,  b0_m …        (, c…)(, bias)]
+//! ```
+//!
+//! `nb_i = 0` leaves input `i` out (no entry); `nk_i = 0` lets it act in the
+//! sample it is measured (a measured disturbance). Input 0 is the manipulated
+//! input `u`: [`ArxOrders::nb`], [`ArxOrders::nk`], [`ArxParameters::b`]
+//! are its. [`MisoRegressor`](crate::MisoRegressor) forms this `φ_t`.
+//!
 //! The seed's model is `ArxOrders::new(4, 5, 1)`: nine parameters.
 
 use crate::{ConfigError, Scalar};
@@ -61,10 +77,38 @@ use crate::{ConfigError, Scalar};
 #[derive(Debug, Clone, Copy, PartialEq, Eq, Hash)]
 pub struct ArxOrders {
     na: usize,
-    nb: usize,
+    /// `(nb, nk)` per input; entries at and beyond `n_inputs` are zero.
+    inputs: [InputOrders; MAX_INPUTS],
+    n_inputs: usize,
+    /// `Σ nb` over the inputs: where `C` starts in θ, after `na`.
+    nb_total: usize,
     nc: usize,
-    nk: usize,
     constant: bool,
+}
+
+/// The largest number of inputs an [`ArxOrders`] carries, 8: the orders stay
+/// `Copy` and fixed-size (no allocation, `no_std` without `alloc`).
+pub const MAX_INPUTS: usize = 8;
+
+/// The orders of one input of a MISO model: `nb` coefficients of its
+/// polynomial `B_i`, `nk` samples of delay.
+///
+/// `nb = 0` leaves the input out of the model (no entry in θ or φ);
+/// `nk = 0` lets the input act in the same sample (a measured disturbance
+/// measured with `y`). See [`ArxOrders::miso`].
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Hash, Default)]
+pub struct InputOrders {
+    /// The number of coefficients `b0 … b_{nb−1}` (0: the input is left out).
+    pub nb: usize,
+    /// The delay in samples (0: the input acts in the same sample).
+    pub nk: usize,
+}
+
+impl InputOrders {
+    /// `nb` coefficients, `nk` samples of delay.
+    pub const fn new(nb: usize, nk: usize) -> Self {
+        Self { nb, nk }
+    }
 }
 
 impl ArxOrders {
@@ -74,6 +118,14 @@ impl ArxOrders {
     /// The cap keeps `C` within the stack buffer of the allocation-free
     /// stability test [`is_schur_stable`](crate::poly::is_schur_stable).
     pub const MAX_NC: usize = 32;
+
+    /// The largest `nb` and `nk` of one input [`miso`](Self::miso) accepts,
+    /// 256: far beyond any model the estimators fit, and small enough that
+    /// no length formed from the orders can overflow.
+    pub const MAX_INPUT_ORDER: usize = 256;
+
+    /// The largest number of inputs, [`MAX_INPUTS`] (8).
+    pub const MAX_INPUTS: usize = MAX_INPUTS;
 
     /// ARX orders `na ≥ 1`, `nb ≥ 1`, `nk ≥ 1` (`nc = 0`), without a constant term.
     ///
@@ -123,13 +175,172 @@ impl ArxOrders {
                 max: Self::MAX_NC,
             });
         }
+        let mut inputs = [InputOrders { nb: 0, nk: 0 }; MAX_INPUTS];
+        inputs[0] = InputOrders { nb, nk };
         Ok(Self {
             na,
-            nb,
+            inputs,
+            n_inputs: 1,
+            nb_total: nb,
             nc,
-            nk,
             constant: false,
         })
+    }
+
+    /// MISO orders (several inputs, MATLAB's `recursiveARX` with `nb` and
+    /// `nk` vectors): `na ≥ 1` poles, one [`InputOrders`] per input, `nc`
+    /// noise coefficients (0 for ARX), without a constant term.
+    ///
+    /// ```text
+    /// A(q⁻¹) y_t = Σ_i B_i(q⁻¹) u_{i, t−nk_i} + bias + C(q⁻¹) e_t
+    /// θ = [a1 … a_na, b0_1 … b_{nb_1−1}_1, …, b0_m … , c1 … c_nc (, bias)]
+    /// ```
+    ///
+    /// The rules, checked in this order:
+    ///
+    /// - `na ≥ 1`; `1 ≤ inputs.len() ≤` [`MAX_INPUTS`];
+    /// - every `nb_i` and `nk_i` at most [`MAX_INPUT_ORDER`](Self::MAX_INPUT_ORDER);
+    ///   `nb_i = 0` leaves input `i` out, but at least one `nb_i ≥ 1`;
+    /// - `nk_i = 0` is allowed for every input (as MATLAB's identification
+    ///   allows). A *controller* needs `nk ≥ 1` on the manipulated input,
+    ///   input 0 (the loop cannot act on the sample it measures): that rule
+    ///   belongs to the control laws, not to the model structure. With one
+    ///   input the SISO rule holds: `miso(na, &[InputOrders::new(nb, nk)], nc)`
+    ///   with `nb ≥ 1` and `nk ≥ 1` equals [`armax(na, nb, nc, nk)`](Self::armax),
+    ///   and `nk = 0` or `nb = 0` with one input is refused, so every
+    ///   single-input `ArxOrders` has `nb ≥ 1`, `nk ≥ 1` as before;
+    /// - `nc ≤` [`MAX_NC`](Self::MAX_NC).
+    ///
+    /// Input 0 is the manipulated input `u`: [`nb`](Self::nb) and
+    /// [`nk`](Self::nk) are its orders.
+    ///
+    /// # Errors
+    ///
+    /// - [`ConfigError::ZeroOrder`] naming `na`, `inputs` (none given), `nb`
+    ///   (every `nb_i` zero, or the only input's) or `nk` (the only input's);
+    /// - [`ConfigError::OrderTooLarge`] naming `inputs` (more than
+    ///   [`MAX_INPUTS`]), `nb`, `nk` or `nc`.
+    ///
+    /// # Examples
+    ///
+    /// ```
+    /// use selftune_core::{ArxOrders, ConfigError, InputOrders};
+    ///
+    /// // u with nb = 2, nk = 1; a measured disturbance v with nb = 1, nk = 0
+    /// let o = ArxOrders::miso(2, &[InputOrders::new(2, 1), InputOrders::new(1, 0)], 0)?;
+    /// assert_eq!((o.n_inputs(), o.nb_total(), o.n_parameters()), (2, 3, 5));
+    /// assert_eq!((o.nb_of(1), o.nk_of(1)), (1, 0));
+    /// assert_eq!(o.b_range(1), 4..5); // θ = [a1 a2 b0_1 b1_1 b0_2]
+    /// assert_eq!(
+    ///     ArxOrders::miso(2, &[InputOrders::new(0, 1), InputOrders::new(0, 0)], 0),
+    ///     Err(ConfigError::ZeroOrder { field: "nb" })
+    /// );
+    /// // one input: the SISO constructor's rules and value
+    /// assert_eq!(ArxOrders::miso(4, &[InputOrders::new(5, 1)], 0), ArxOrders::new(4, 5, 1));
+    /// assert!(ArxOrders::miso(4, &[InputOrders::new(5, 0)], 0).is_err());
+    /// # Ok::<(), ConfigError>(())
+    /// ```
+    pub const fn miso(na: usize, inputs: &[InputOrders], nc: usize) -> Result<Self, ConfigError> {
+        if na == 0 {
+            return Err(ConfigError::ZeroOrder { field: "na" });
+        }
+        let m = inputs.len();
+        if m == 0 {
+            return Err(ConfigError::ZeroOrder { field: "inputs" });
+        }
+        if m > MAX_INPUTS {
+            return Err(ConfigError::OrderTooLarge {
+                field: "inputs",
+                max: MAX_INPUTS,
+            });
+        }
+        if m == 1 {
+            return Self::armax(na, inputs[0].nb, nc, inputs[0].nk);
+        }
+        let mut all = [InputOrders { nb: 0, nk: 0 }; MAX_INPUTS];
+        let (mut i, mut nb_total) = (0, 0);
+        while i < m {
+            let io = inputs[i];
+            if io.nb > Self::MAX_INPUT_ORDER {
+                return Err(ConfigError::OrderTooLarge {
+                    field: "nb",
+                    max: Self::MAX_INPUT_ORDER,
+                });
+            }
+            if io.nk > Self::MAX_INPUT_ORDER {
+                return Err(ConfigError::OrderTooLarge {
+                    field: "nk",
+                    max: Self::MAX_INPUT_ORDER,
+                });
+            }
+            all[i] = io;
+            nb_total += io.nb;
+            i += 1;
+        }
+        if nb_total == 0 {
+            return Err(ConfigError::ZeroOrder { field: "nb" });
+        }
+        if nc > Self::MAX_NC {
+            return Err(ConfigError::OrderTooLarge {
+                field: "nc",
+                max: Self::MAX_NC,
+            });
+        }
+        Ok(Self {
+            na,
+            inputs: all,
+            n_inputs: m,
+            nb_total,
+            nc,
+            constant: false,
+        })
+    }
+
+    /// [`miso`](Self::miso) from separate `nb` and `nk` lists (the shape of
+    /// MATLAB's `[na nb nk]` with vectors, and of the scenario keys).
+    ///
+    /// # Errors
+    ///
+    /// [`ConfigError::LengthMismatch`] naming `nk` if `nk.len() != nb.len()`
+    /// (checked first, before anything else), then those of [`miso`](Self::miso).
+    ///
+    /// # Examples
+    ///
+    /// ```
+    /// use selftune_core::{ArxOrders, ConfigError};
+    ///
+    /// let o = ArxOrders::from_lists(4, &[5, 3], &[1, 0], 0)?;
+    /// assert_eq!(o.n_parameters(), 12);
+    /// assert_eq!(
+    ///     ArxOrders::from_lists(4, &[5, 3], &[1], 0),
+    ///     Err(ConfigError::LengthMismatch { field: "nk", expected: 2, found: 1 })
+    /// );
+    /// # Ok::<(), ConfigError>(())
+    /// ```
+    pub fn from_lists(
+        na: usize,
+        nb: &[usize],
+        nk: &[usize],
+        nc: usize,
+    ) -> Result<Self, ConfigError> {
+        if nk.len() != nb.len() {
+            return Err(ConfigError::LengthMismatch {
+                field: "nk",
+                expected: nb.len(),
+                found: nk.len(),
+            });
+        }
+        if nb.len() > MAX_INPUTS {
+            return Err(ConfigError::OrderTooLarge {
+                field: "inputs",
+                max: MAX_INPUTS,
+            });
+        }
+        let mut buf = [InputOrders { nb: 0, nk: 0 }; MAX_INPUTS];
+        for (slot, (&b, &k)) in buf.iter_mut().zip(nb.iter().zip(nk)) {
+            *slot = InputOrders { nb: b, nk: k };
+        }
+        Self::miso(na, &buf[..nb.len()], nc)
     }
 
     /// The same orders with (`true`) or without a constant term `bias`.
@@ -142,9 +353,74 @@ impl ArxOrders {
     pub const fn na(&self) -> usize {
         self.na
     }
-    /// The number of `B` coefficients, `nb`.
+    /// The number of `B` coefficients of input 0 (the manipulated input), `nb`.
+    ///
+    /// With several inputs θ holds [`nb_total`](Self::nb_total) `B`
+    /// coefficients; [`nb_of`](Self::nb_of) gives each input's.
     pub const fn nb(&self) -> usize {
-        self.nb
+        self.inputs[0].nb
+    }
+    /// The number of inputs (1 for [`new`](Self::new) and [`armax`](Self::armax)).
+    pub const fn n_inputs(&self) -> usize {
+        self.n_inputs
+    }
+    /// Whether the model has one input (SISO).
+    pub const fn is_siso(&self) -> bool {
+        self.n_inputs == 1
+    }
+    /// The orders of every input, input 0 first.
+    pub fn inputs(&self) -> &[InputOrders] {
+        &self.inputs[..self.n_inputs]
+    }
+    /// `nb` of input `input`.
+    ///
+    /// # Panics
+    ///
+    /// If `input >= n_inputs()`.
+    #[track_caller]
+    pub fn nb_of(&self, input: usize) -> usize {
+        self.inputs()[input].nb
+    }
+    /// `nk` of input `input`.
+    ///
+    /// # Panics
+    ///
+    /// If `input >= n_inputs()`.
+    #[track_caller]
+    pub fn nk_of(&self, input: usize) -> usize {
+        self.inputs()[input].nk
+    }
+    /// `Σ nb_i`, the number of `B` coefficients of every input together
+    /// (`nb` for one input).
+    pub const fn nb_total(&self) -> usize {
+        self.nb_total
+    }
+    /// Where `a1 … a_na` stand in θ: `0..na`.
+    pub const fn a_range(&self) -> core::ops::Range<usize> {
+        0..self.na
+    }
+    /// Where input `input`'s `b0 … b_{nb_i−1}` stand in θ (empty for `nb_i = 0`).
+    ///
+    /// # Panics
+    ///
+    /// If `input >= n_inputs()`.
+    #[track_caller]
+    pub fn b_range(&self, input: usize) -> core::ops::Range<usize> {
+        let start = self.na + self.inputs()[..input].iter().map(|i| i.nb).sum::<usize>();
+        start..start + self.inputs[input].nb
+    }
+    /// Where `c1 … c_nc` stand in θ (empty for ARX).
+    pub const fn c_range(&self) -> core::ops::Range<usize> {
+        let start = self.na + self.nb_total;
+        start..start + self.nc
+    }
+    /// Where the constant `bias` stands in θ, if the model has one (the last entry).
+    pub const fn bias_index(&self) -> Option<usize> {
+        if self.constant {
+            Some(self.na + self.nb_total + self.nc)
+        } else {
+            None
+        }
     }
     /// The number of coefficients of the noise polynomial `C`, `nc` (0 for ARX).
     pub const fn nc(&self) -> usize {
@@ -159,41 +435,49 @@ impl ArxOrders {
     pub const fn arx_part(self) -> Self {
         Self { nc: 0, ..self }
     }
-    /// The input delay in samples, `nk`.
+    /// The delay in samples of input 0 (the manipulated input), `nk`
+    /// ([`nk_of`](Self::nk_of) for the others).
     pub const fn nk(&self) -> usize {
-        self.nk
+        self.inputs[0].nk
     }
     /// Whether the model has a constant term `bias`.
     pub const fn has_constant(&self) -> bool {
         self.constant
     }
-    /// The number of parameters, the length of θ: `na + nb + nc (+ 1)`.
+    /// The number of parameters, the length of θ: `na + Σ nb_i + nc (+ 1)`.
     pub const fn n_parameters(&self) -> usize {
-        self.na + self.nb + self.nc + self.constant as usize
+        self.na + self.nb_total + self.nc + self.constant as usize
     }
     /// The length of the ARX part of the regressor that
-    /// [`ArxRegressor`](crate::ArxRegressor) forms, `na + nb (+ 1)`: equal to
-    /// [`n_parameters`](Self::n_parameters) for ARX, `nc` shorter for ARMAX.
+    /// [`ArxRegressor`](crate::ArxRegressor) (or
+    /// [`MisoRegressor`](crate::MisoRegressor)) forms, `na + Σ nb_i (+ 1)`:
+    /// equal to [`n_parameters`](Self::n_parameters) for ARX, `nc` shorter for ARMAX.
     pub const fn n_regressors(&self) -> usize {
-        self.na + self.nb + self.constant as usize
+        self.na + self.nb_total + self.constant as usize
     }
     /// How many past outputs the regressor needs, `na`.
     pub const fn output_history(&self) -> usize {
         self.na
     }
-    /// How many past inputs the regressor needs, `nk + nb − 1`.
+    /// How many past values of input 0 the SISO regressor
+    /// [`ArxRegressor`](crate::ArxRegressor) needs, `nk + nb − 1` (0 for
+    /// `nb = 0`).
     pub const fn input_history(&self) -> usize {
-        self.nk + self.nb - 1
+        (self.inputs[0].nk + self.inputs[0].nb).saturating_sub(1)
     }
     /// The first sample index with a complete regressor (no zero-padded
-    /// history): `max(na, nk + nb − 1)`.
+    /// history): `max(na, nk_i + nb_i − 1)` over the inputs with `nb_i ≥ 1`.
     pub const fn first_complete_sample(&self) -> usize {
-        let u = self.nk + self.nb - 1;
-        if self.na > u {
-            self.na
-        } else {
-            u
+        let mut first = self.na;
+        let mut i = 0;
+        while i < self.n_inputs {
+            let io = self.inputs[i];
+            if io.nb > 0 && io.nk + io.nb - 1 > first {
+                first = io.nk + io.nb - 1;
+            }
+            i += 1;
         }
+        first
     }
     /// The degree `n = max(na, nk + nb − 1)` of the closed-loop polynomials in `z`.
     pub const fn degree(&self) -> usize {
@@ -203,6 +487,12 @@ impl ArxOrders {
     /// The name of θ's entry `index`: `a1 … a_na`, `b0 … b_{nb−1}`,
     /// `c1 … c_nc`, `bias` (MATLAB's names; the one naming used by traces,
     /// scenarios and `identify`).
+    ///
+    /// With several inputs the `B` entries are [`ParameterName::InputB`]
+    /// (input and lag), written `b0_u1`, `b1_u1`, `b0_u2`, … by `Display`
+    /// (MATLAB's default input names `u1`, `u2`, …);
+    /// [`ParameterName::labelled`] writes them with the caller's input names,
+    /// `b0_torque`. With one input they stay [`ParameterName::B`], `b0`, `b1`.
     ///
     /// # Panics
     ///
@@ -228,12 +518,26 @@ impl ArxOrders {
             "parameter index {index} out of range for {} parameters",
             self.n_parameters()
         );
+        let b_end = self.na + self.nb_total;
         if index < self.na {
             ParameterName::A(index + 1)
-        } else if index < self.na + self.nb {
-            ParameterName::B(index - self.na)
-        } else if index < self.na + self.nb + self.nc {
-            ParameterName::C(index - self.na - self.nb + 1)
+        } else if index < b_end {
+            if self.n_inputs == 1 {
+                return ParameterName::B(index - self.na);
+            }
+            let mut start = self.na;
+            for (input, io) in self.inputs().iter().enumerate() {
+                if index < start + io.nb {
+                    return ParameterName::InputB {
+                        input,
+                        lag: index - start,
+                    };
+                }
+                start += io.nb;
+            }
+            unreachable!("index < na + Σ nb lies in some input's B")
+        } else if index < b_end + self.nc {
+            ParameterName::C(index - b_end + 1)
         } else {
             ParameterName::Bias
         }
@@ -252,6 +556,39 @@ pub enum ParameterName {
     C(usize),
     /// The constant term.
     Bias,
+    /// `b_lag` of input `input` (0-based) in a model with several inputs;
+    /// `Display` writes `b{lag}_u{input + 1}`, [`labelled`](Self::labelled)
+    /// `b{lag}_{name}`.
+    InputB {
+        /// The input, 0-based (input 0 is the manipulated input).
+        input: usize,
+        /// The lag `j` of `b_j`, `0 … nb_i − 1`.
+        lag: usize,
+    },
+}
+
+impl ParameterName {
+    /// The name with the caller's input names: `b0_torque` for
+    /// [`InputB`](Self::InputB) `{ input: 1, lag: 0 }` and
+    /// `inputs = ["u", "torque"]`; every other name (and an input without a
+    /// name in `inputs`) is written as by `Display`.
+    ///
+    /// # Examples
+    ///
+    /// ```
+    /// use selftune_core::{ArxOrders, InputOrders};
+    ///
+    /// let o = ArxOrders::miso(1, &[InputOrders::new(2, 1), InputOrders::new(1, 0)], 0)?;
+    /// let names: Vec<String> = (0..o.n_parameters())
+    ///     .map(|i| o.parameter_name(i).labelled(&["u", "torque"]).to_string())
+    ///     .collect();
+    /// assert_eq!(names, ["a1", "b0_u", "b1_u", "b0_torque"]);
+    /// assert_eq!(o.parameter_name(3).to_string(), "b0_u2");
+    /// # Ok::<(), selftune_core::ConfigError>(())
+    /// ```
+    pub fn labelled<'a, S: AsRef<str>>(self, inputs: &'a [S]) -> LabelledName<'a, S> {
+        LabelledName { name: self, inputs }
+    }
 }
 
 impl core::fmt::Display for ParameterName {
@@ -261,6 +598,27 @@ impl core::fmt::Display for ParameterName {
             ParameterName::B(j) => write!(f, "b{j}"),
             ParameterName::C(k) => write!(f, "c{k}"),
             ParameterName::Bias => f.write_str("bias"),
+            ParameterName::InputB { input, lag } => write!(f, "b{lag}_u{}", input + 1),
+        }
+    }
+}
+
+/// A [`ParameterName`] written with the caller's input names; see
+/// [`ParameterName::labelled`].
+#[derive(Debug, Clone, Copy)]
+pub struct LabelledName<'a, S> {
+    name: ParameterName,
+    inputs: &'a [S],
+}
+
+impl<S: AsRef<str>> core::fmt::Display for LabelledName<'_, S> {
+    fn fmt(&self, f: &mut core::fmt::Formatter<'_>) -> core::fmt::Result {
+        match self.name {
+            ParameterName::InputB { input, lag } => match self.inputs.get(input) {
+                Some(n) => write!(f, "b{lag}_{}", n.as_ref()),
+                None => self.name.fmt(f),
+            },
+            other => other.fmt(f),
         }
     }
 }
@@ -354,29 +712,38 @@ impl<'a, T: Scalar> ArxParameters<'a, T> {
     pub fn a(&self) -> &'a [T] {
         &self.theta[..self.orders.na]
     }
-    /// `b0 … b_{nb−1}`.
+    /// `b0 … b_{nb−1}` of input 0 (the only input of a SISO model).
     pub fn b(&self) -> &'a [T] {
-        &self.theta[self.orders.na..self.orders.na + self.orders.nb]
+        &self.theta[self.orders.b_range(0)]
+    }
+    /// `b0 … b_{nb_i−1}` of input `input` (empty for `nb_i = 0`): MATLAB's
+    /// `B` row of that input, without its `nk` leading zeros.
+    ///
+    /// # Panics
+    ///
+    /// If `input >= orders.n_inputs()`.
+    #[track_caller]
+    pub fn b_of(&self, input: usize) -> &'a [T] {
+        &self.theta[self.orders.b_range(input)]
     }
     /// `c1 … c_nc` (the leading 1 of `C` is implicit; empty for ARX).
     pub fn c(&self) -> &'a [T] {
-        let o = self.orders;
-        &self.theta[o.na + o.nb..o.na + o.nb + o.nc]
+        &self.theta[self.orders.c_range()]
     }
     /// The constant `bias`, if the model has one.
     pub fn bias(&self) -> Option<T> {
-        let o = self.orders;
-        o.constant.then(|| self.theta[o.na + o.nb + o.nc])
+        self.orders.bias_index().map(|i| self.theta[i])
     }
     /// `A(1) = 1 + Σ aᵢ`.
     pub fn a_at_one(&self) -> T {
         self.a().iter().fold(T::one(), |s, &v| s + v)
     }
-    /// `B(1) = Σ bᵢ`.
+    /// `B(1) = Σ bᵢ` of input 0.
     pub fn b_at_one(&self) -> T {
         self.b().iter().fold(T::zero(), |s, &v| s + v)
     }
-    /// The static gain `B(1)/A(1)`, `None` when `A(1)` is zero or the result is not finite.
+    /// The static gain of input 0, `B(1)/A(1)`, `None` when `A(1)` is zero
+    /// or the result is not finite.
     pub fn static_gain(&self) -> Option<T> {
         let g = self.b_at_one() / self.a_at_one();
         g.is_finite().then_some(g)

@@ -86,13 +86,14 @@ pub mod excitation;
 mod flags;
 #[doc(hidden)]
 pub mod kernel;
+pub mod miso;
 pub mod plant;
 pub mod poly;
 pub mod recursive;
 pub mod regressor;
 
 #[doc(inline)]
-pub use arx::{ArxOrders, ArxParameters, OperatingPoint, ParameterName};
+pub use arx::{ArxOrders, ArxParameters, InputOrders, LabelledName, OperatingPoint, ParameterName};
 #[doc(inline)]
 pub use controller::{Controller, ControllerError, ControllerErrorKind, Health};
 #[doc(inline)]
@@ -102,6 +103,8 @@ pub use estimator::{
     Covariance, Diagnostics, Estimator, EstimatorError, EstimatorErrorKind, EstimatorFlags,
     Forgetting, Freeze, Weighting,
 };
+#[doc(inline)]
+pub use miso::MisoRegressor;
 #[doc(inline)]
 pub use plant::{Exogenous, IntegrationStep, Plant, PlantError, PlantErrorKind, SteadyState};
 #[doc(inline)]

@@ -57,7 +57,9 @@ impl<T: Scalar, const CAP: usize> ArxRegressor<T, [T; CAP]> {
     ///
     /// # Errors
     ///
-    /// [`ConfigError::CapacityExceeded`] if `CAP < max(na, nk + nb − 1)`.
+    /// [`ConfigError::CapacityExceeded`] if `CAP < max(na, nk + nb − 1)`;
+    /// [`ConfigError::LengthMismatch`] naming `inputs` for orders with
+    /// several inputs (use [`MisoRegressor`](crate::MisoRegressor)).
     pub fn fixed(orders: ArxOrders) -> Result<Self, ConfigError> {
         Self::from_buffers(orders, [T::zero(); CAP], [T::zero(); CAP])
     }
@@ -70,8 +72,8 @@ impl<T: Scalar> ArxRegressor<T, alloc::vec::Vec<T>> {
     ///
     /// # Errors
     ///
-    /// None today (the buffers are sized from the orders); the `Result` keeps
-    /// the signature of [`fixed`](ArxRegressor::fixed).
+    /// [`ConfigError::LengthMismatch`] naming `inputs` for orders with
+    /// several inputs (use [`MisoRegressor`](crate::MisoRegressor)).
     pub fn new(orders: ArxOrders) -> Result<Self, ConfigError> {
         let y = alloc::vec![T::zero(); orders.output_history()];
         let u = alloc::vec![T::zero(); orders.input_history()];
@@ -84,9 +86,18 @@ impl<T: Scalar, B: AsRef<[T]> + AsMut<[T]>> ArxRegressor<T, B> {
     ///
     /// # Errors
     ///
+    /// [`ConfigError::LengthMismatch`] naming `inputs` for orders with
+    /// several inputs (use [`MisoRegressor`](crate::MisoRegressor)),
     /// [`ConfigError::CapacityExceeded`] if a buffer is shorter than the
     /// history the orders need.
     pub fn from_buffers(orders: ArxOrders, mut y: B, mut u: B) -> Result<Self, ConfigError> {
+        if !orders.is_siso() {
+            return Err(ConfigError::LengthMismatch {
+                field: "inputs",
+                expected: 1,
+                found: orders.n_inputs(),
+            });
+        }
         let (ny, nu) = (y.as_ref().len(), u.as_ref().len());
         if ny < orders.output_history() {
             return Err(ConfigError::CapacityExceeded {
@@ -270,7 +281,7 @@ impl<T: Scalar, B: AsRef<[T]> + AsMut<[T]>> ArxRegressor<T, B> {
 /// `dst = −src`, for `N` values (equal lengths): a few register moves
 /// instead of a loop.
 #[inline(always)]
-fn negate_fixed<T: Scalar, const N: usize>(dst: &mut [T], src: &[T]) {
+pub(crate) fn negate_fixed<T: Scalar, const N: usize>(dst: &mut [T], src: &[T]) {
     match (<&mut [T; N]>::try_from(&mut *dst), <&[T; N]>::try_from(src)) {
         (Ok(d), Ok(s)) => {
             for (d, s) in d.iter_mut().zip(s) {
@@ -282,19 +293,19 @@ fn negate_fixed<T: Scalar, const N: usize>(dst: &mut [T], src: &[T]) {
 }
 
 /// `dst = −src` (equal lengths).
-fn negate<T: Scalar>(dst: &mut [T], src: &[T]) {
+pub(crate) fn negate<T: Scalar>(dst: &mut [T], src: &[T]) {
     for (d, s) in dst.iter_mut().zip(src) {
         *d = -*s;
     }
 }
 
 /// `dst = src` (equal lengths).
-fn copy<T: Copy>(dst: &mut [T], src: &[T]) {
+pub(crate) fn copy<T: Copy>(dst: &mut [T], src: &[T]) {
     dst.copy_from_slice(src);
 }
 
 #[inline]
-fn push_front<T: Copy>(buf: &mut [T], v: T, filled: usize) -> usize {
+pub(crate) fn push_front<T: Copy>(buf: &mut [T], v: T, filled: usize) -> usize {
     let n = buf.len();
     crate::kernel::dispatch!(n, shift_fixed, shift, (buf, v));
     (filled + 1).min(n)

@@ -29,7 +29,7 @@ use crate::RlsError;
 #[derive(Debug, Clone)]
 pub(crate) struct ResidualHistory<T> {
     pub(crate) orders: ArxOrders,
-    /// `na + nb`: where the residual entries start.
+    /// `na + Σ nb_i`: where the residual entries start.
     ab: usize,
     /// `[φ_arx[..na+nb], ε̄_{t−1} … ε̄_{t−nc}, φ_arx[na+nb..]]`; the ARX entries
     /// are scratch (the last sample's), the residual entries are state.
@@ -40,7 +40,7 @@ impl<T: Scalar> ResidualHistory<T> {
     pub(crate) fn new(orders: ArxOrders) -> Self {
         Self {
             orders,
-            ab: orders.na() + orders.nb(),
+            ab: orders.na() + orders.nb_total(),
             phi: vec![T::zero(); orders.n_parameters()],
         }
     }
