@@ -484,6 +484,83 @@ impl ArxOrders {
         self.first_complete_sample()
     }
 
+    /// Writes θ from its polynomials into `theta` (length
+    /// [`n_parameters`](Self::n_parameters)): `a = [a1 … a_na]`, one `B` per
+    /// input (`b[i]` of length `nb_i`; MATLAB's `InitialB` row without its
+    /// `nk` leading zeros), `c = [c1 … c_nc]`, and the constant `bias`
+    /// (ignored without a constant term). This is how an initial estimate
+    /// `θ₀` per input is given to any estimator's builder
+    /// (`initial_parameters(&theta)`). Nothing is written on an error.
+    ///
+    /// # Errors
+    ///
+    /// [`ConfigError::LengthMismatch`] naming `theta`, `a`, `b` (the number
+    /// of inputs), `b_i` (an input's length) or `c`;
+    /// [`ConfigError::NonFinite`] naming the polynomial with a NaN or infinite entry.
+    ///
+    /// # Examples
+    ///
+    /// ```
+    /// use selftune_core::{ArxOrders, ArxParameters, InputOrders};
+    ///
+    /// let o = ArxOrders::miso(1, &[InputOrders::new(2, 1), InputOrders::new(1, 0)], 0)?;
+    /// let mut theta0 = [0.0; 4];
+    /// o.assemble_theta(&[-0.9], &[&[0.5, 0.25], &[2.0]], &[], 0.0, &mut theta0)?;
+    /// assert_eq!(theta0, [-0.9, 0.5, 0.25, 2.0]);
+    /// let p = ArxParameters::new(o, &theta0)?;
+    /// assert_eq!(p.b_of(1), &[2.0]);
+    /// # Ok::<(), selftune_core::ConfigError>(())
+    /// ```
+    pub fn assemble_theta<T: Scalar>(
+        &self,
+        a: &[T],
+        b: &[&[T]],
+        c: &[T],
+        bias: T,
+        theta: &mut [T],
+    ) -> Result<(), ConfigError> {
+        let mismatch = |field, expected, found| {
+            if expected == found {
+                Ok(())
+            } else {
+                Err(ConfigError::LengthMismatch {
+                    field,
+                    expected,
+                    found,
+                })
+            }
+        };
+        mismatch("theta", self.n_parameters(), theta.len())?;
+        mismatch("a", self.na, a.len())?;
+        mismatch("b", self.n_inputs, b.len())?;
+        for (io, bi) in self.inputs().iter().zip(b) {
+            mismatch("b_i", io.nb, bi.len())?;
+        }
+        mismatch("c", self.nc, c.len())?;
+        let finite = |v: &[T]| v.iter().all(|x| x.is_finite());
+        if !finite(a) {
+            return Err(ConfigError::NonFinite { field: "a" });
+        }
+        if !b.iter().all(|bi| finite(bi)) {
+            return Err(ConfigError::NonFinite { field: "b" });
+        }
+        if !finite(c) {
+            return Err(ConfigError::NonFinite { field: "c" });
+        }
+        if self.constant && !bias.is_finite() {
+            return Err(ConfigError::NonFinite { field: "bias" });
+        }
+        theta[self.a_range()].copy_from_slice(a);
+        for (i, bi) in b.iter().enumerate() {
+            theta[self.b_range(i)].copy_from_slice(bi);
+        }
+        theta[self.c_range()].copy_from_slice(c);
+        if let Some(k) = self.bias_index() {
+            theta[k] = bias;
+        }
+        Ok(())
+    }
+
     /// The name of θ's entry `index`: `a1 … a_na`, `b0 … b_{nb−1}`,
     /// `c1 … c_nc`, `bias` (MATLAB's names; the one naming used by traces,
     /// scenarios and `identify`).

@@ -261,6 +261,18 @@ macro_rules! armax_accessors {
             self.hist.resid()
         }
 
+        /// `b̂0 … b̂_{nb_i−1}` of input `input` (MATLAB's `B` row without
+        /// its `nk` leading zeros; empty for `nb_i = 0`); input 0 is the
+        /// only input of a SISO model.
+        ///
+        /// # Panics
+        ///
+        /// If `input >= orders().n_inputs()`.
+        #[track_caller]
+        pub fn b_of(&self, input: usize) -> &[T] {
+            &self.inner.parameters()[self.hist.orders.b_range(input)]
+        }
+
         /// `ĉ1 … ĉ_nc`, the estimated noise polynomial without its leading 1.
         pub fn noise_polynomial(&self) -> &[T] {
             self.hist.c_of(self.inner.parameters())

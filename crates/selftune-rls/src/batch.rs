@@ -297,6 +297,13 @@ pub fn fit_arx(
     op: OperatingPoint<f64>,
 ) -> Result<BatchFit, BatchError> {
     check_len("u", y.len(), u.len())?;
+    if !orders.is_siso() {
+        return Err(BuildError::InvalidOption {
+            field: "orders",
+            reason: "fit_arx takes one input; use fit_miso for several",
+        }
+        .into());
+    }
     if orders.nc() > 0 {
         return Err(BuildError::InvalidOption {
             field: "orders",
@@ -327,6 +334,104 @@ pub fn fit_arx(
             phi.push(1.0);
         }
         target.push(y[t] - op.y0);
+    }
+    least_squares(&phi, n, &target)
+}
+
+/// Fits a MISO ARX model
+/// `A(q⁻¹) y_t = Σ_i B_i(q⁻¹) u_{i,t−nk_i} (+ c)` (orders from
+/// [`ArxOrders::miso`]) to records `inputs[i]` (one column per input) and
+/// `y`, all of the same length, in absolute values: the operating point
+/// `y0`, `u0[i]` is subtracted. Only samples `t ≥ max(na, nk_i + nb_i − 1)`,
+/// whose regressor is complete, are used; an input with `nb_i = 0` has no
+/// column (its record is still length-checked). `theta` follows
+/// [`ArxOrders::parameter_name`]:
+/// `[a1 … a_na, b0_1 … b_{nb_1−1}_1, …, b0_m … (, c)]`. With one input it
+/// is [`fit_arx`] with the operating point `(y0, u0[0])`.
+///
+/// The orders and records are checked before anything is allocated.
+///
+/// # Errors
+///
+/// [`BatchError::Input`] with
+/// - [`BuildError::LengthMismatch`] naming `inputs` if
+///   `inputs.len() != orders.n_inputs()`, `u0` if
+///   `u0.len() != orders.n_inputs()`, `u` if a record's length differs from `y`'s;
+/// - [`BuildError::InvalidOption`] naming `orders` for `nc > 0`;
+/// - [`BuildError::NonFinite`] naming `operating_point`, `phi` or `y`;
+///
+/// [`BatchError::NotEnoughRows`] if fewer than `n + 1` complete rows remain
+/// (orders too large for the records), [`BatchError::RankDeficient`] as
+/// for [`fit_arx`] (for example two inputs that are the same signal).
+///
+/// # Examples
+///
+/// ```
+/// use selftune_core::{ArxOrders, InputOrders};
+/// use selftune_rls::batch;
+///
+/// // y_t = 0.5 y_{t−1} + u_{t−1} − 2 v_t
+/// let u: Vec<f64> = (0..60).map(|t| ((t * 37) % 11) as f64 - 5.0).collect();
+/// let v: Vec<f64> = (0..60).map(|t| ((t * 13) % 7) as f64 - 3.0).collect();
+/// let mut y = vec![0.0; 60];
+/// for t in 1..60 { y[t] = 0.5 * y[t - 1] + u[t - 1] - 2.0 * v[t]; }
+/// let orders = ArxOrders::miso(1, &[InputOrders::new(1, 1), InputOrders::new(1, 0)], 0)?;
+/// let fit = batch::fit_miso(orders, &[&u, &v], &y, 0.0, &[0.0, 0.0])?;
+/// for (got, want) in fit.theta.iter().zip([-0.5, 1.0, -2.0]) {
+///     assert!((got - want).abs() < 1e-10);
+/// }
+/// # Ok::<(), Box<dyn std::error::Error>>(())
+/// ```
+pub fn fit_miso(
+    orders: ArxOrders,
+    inputs: &[&[f64]],
+    y: &[f64],
+    y0: f64,
+    u0: &[f64],
+) -> Result<BatchFit, BatchError> {
+    let m = orders.n_inputs();
+    check_len("inputs", m, inputs.len())?;
+    check_len("u0", m, u0.len())?;
+    for u in inputs {
+        check_len("u", y.len(), u.len())?;
+    }
+    if orders.nc() > 0 {
+        return Err(BuildError::InvalidOption {
+            field: "orders",
+            reason: "batch least squares fits ARX models (nc = 0); use Els or Rml for ARMAX",
+        }
+        .into());
+    }
+    if !y0.is_finite() || u0.iter().any(|v| !v.is_finite()) {
+        return Err(BuildError::NonFinite {
+            field: "operating_point",
+        }
+        .into());
+    }
+    let n = orders.n_parameters();
+    let first = orders.first_complete_sample();
+    let rows = y.len().saturating_sub(first);
+    if rows < n + 1 {
+        return Err(BatchError::NotEnoughRows {
+            rows,
+            needed: n + 1,
+        });
+    }
+    let mut phi = Vec::with_capacity(rows * n);
+    let mut target = Vec::with_capacity(rows);
+    for t in first..y.len() {
+        for i in 1..=orders.na() {
+            phi.push(-(y[t - i] - y0));
+        }
+        for (i, io) in orders.inputs().iter().enumerate() {
+            for j in 0..io.nb {
+                phi.push(inputs[i][t - io.nk - j] - u0[i]);
+            }
+        }
+        if orders.has_constant() {
+            phi.push(1.0);
+        }
+        target.push(y[t] - y0);
     }
     least_squares(&phi, n, &target)
 }
