@@ -14,6 +14,7 @@ static GLOBAL: counting_alloc::Counting = counting_alloc::Counting;
 
 mod alloc_control;
 mod alloc_estimators;
+mod alloc_miso;
 mod alloc_mrac;
 mod alloc_plants;
 #[cfg(feature = "scenario")]

@@ -348,6 +348,10 @@ fn bad_orders_and_records_give_typed_errors() {
         })
     );
     assert_eq!(
+        fit(&[&u[..48], &v], &y, &[0.0, 0.0]),
+        input(BuildError::LengthMismatch { field: "u", expected: 50, found: 48 })
+    );
+    assert_eq!(
         fit(&[&u[..5], &v[..5]], &y[..5], &[0.0, 0.0]),
         Err(BatchError::NotEnoughRows { rows: 3, needed: 6 })
     );
