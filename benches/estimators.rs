@@ -18,6 +18,14 @@
 //!   `Rls::update` at the same number of parameters, n = 6 (ARMAX(2,2,2,1))
 //!   and n = 9 (ARMAX(3,3,3,1)); targets ELS ≤ 1.3×, RML ≤ 2× `rls`.
 //!
+//! - `miso/{selftune_miso,selftune_siso,hand_written}/12` (issue 30 §6): one
+//!   sample of recursive identification *including forming φ*, n = 12:
+//!   `MisoRegressor` (na = 4, nb = [5, 3], nk = [1, 0]) + `Rls::update`;
+//!   `ArxRegressor` (na = 6, nb = 6, nk = 1) + `Rls::update`; and the same
+//!   MISO sample in plain loops over arrays (history shifts, φ, the
+//!   hand-written RLS above). Targets: `selftune_miso` ≤ 1.3×
+//!   `selftune_siso` and ≤ 1.5× `hand_written`.
+//!
 //! Run: `cargo bench -p selftune --bench estimators -- --warm-up-time 1 --measurement-time 3`
 use std::hint::black_box;
 
@@ -26,7 +34,7 @@ use faer::linalg::matmul::matmul;
 use faer::{Accum, Mat, Par};
 use rand::{Rng, SeedableRng};
 use rand_chacha::ChaCha8Rng;
-use selftune::core::{ArxOrders, Estimator};
+use selftune::core::{ArxOrders, ArxRegressor, Estimator, InputOrders, MisoRegressor};
 use selftune::rls::{
     CovarianceUpdate, Els, Forgetting, KalmanEstimator, NormalizedGradient, Rls, RlsError, Rml,
     UdRls, WindowForm, WindowRls,
@@ -342,5 +350,110 @@ fn armax(c: &mut Criterion) {
     group.finish();
 }
 
-criterion_group!(benches, rls_update, variants, armax);
+/// Input records for the MISO bench: `u` binary, `v` smooth, `y` from a
+/// stable two-input plant.
+fn miso_data() -> (Vec<f64>, Vec<f64>, Vec<f64>) {
+    let mut rng = ChaCha8Rng::seed_from_u64(7);
+    let (mut u, mut v, mut y) = (vec![0.0; SAMPLES], vec![0.0; SAMPLES], vec![0.0; SAMPLES]);
+    for t in 1..SAMPLES {
+        u[t] = if rng.random::<bool>() { 1.0 } else { -1.0 };
+        v[t] = 0.9 * v[t - 1] + rng.random_range(-0.5..0.5);
+        y[t] = 0.6 * y[t - 1] + 0.5 * u[t - 1] + 0.8 * v[t] + 0.01 * rng.random_range(-1.0..1.0);
+    }
+    (u, v, y)
+}
+
+/// One MISO sample in plain loops: shift the histories, form
+/// `φ = [−y_{t−1..t−4}, u_{t−1..t−5}, v_{t..t−2}]`, the hand-written RLS.
+struct HandMiso {
+    y: [f64; 4],
+    /// `u_t … u_{t−5}` (nk + nb = 6 values)
+    u: [f64; 6],
+    /// `v_t … v_{t−2}` (nk + nb = 3 values)
+    v: [f64; 3],
+    phi: [f64; 12],
+    rls: HandRls<12>,
+}
+
+impl HandMiso {
+    #[inline(never)]
+    fn step(&mut self, u: f64, v: f64, y: f64) -> f64 {
+        self.u.copy_within(..5, 1);
+        self.u[0] = u;
+        self.v.copy_within(..2, 1);
+        self.v[0] = v;
+        for i in 0..4 {
+            self.phi[i] = -self.y[i];
+        }
+        self.phi[4..9].copy_from_slice(&self.u[1..6]);
+        self.phi[9..12].copy_from_slice(&self.v);
+        let eps = self.rls.update(&self.phi, y);
+        self.y.copy_within(..3, 1);
+        self.y[0] = y;
+        eps
+    }
+}
+
+fn miso(c: &mut Criterion) {
+    let mut group = c.benchmark_group("miso");
+    let (u, v, y) = miso_data();
+    let orders = ArxOrders::miso(4, &[InputOrders::new(5, 1), InputOrders::new(3, 0)], 0).unwrap();
+    assert_eq!(orders.n_parameters(), 12);
+    let mut est = Rls::builder(12).forgetting_factor(LAMBDA).build().unwrap();
+    let mut reg = MisoRegressor::<f64, [f64; 16]>::fixed(orders).unwrap();
+    let mut phi = [0.0; 12];
+    let mut k = 0;
+    group.bench_function(BenchmarkId::new("selftune_miso", 12), |b| {
+        b.iter(|| {
+            k = (k + 1) % SAMPLES;
+            reg.push_inputs(black_box(&[u[k], v[k]]));
+            reg.regressor(&mut phi);
+            let e = est.update(black_box(&phi), black_box(y[k]));
+            reg.push_output(y[k]);
+            black_box(e)
+        })
+    });
+
+    let siso = ArxOrders::new(6, 6, 1).unwrap();
+    let mut est = Rls::builder(12).forgetting_factor(LAMBDA).build().unwrap();
+    let mut reg = ArxRegressor::<f64, [f64; 16]>::fixed(siso).unwrap();
+    let mut k = 0;
+    group.bench_function(BenchmarkId::new("selftune_siso", 12), |b| {
+        b.iter(|| {
+            k = (k + 1) % SAMPLES;
+            reg.regressor(&mut phi);
+            let e = est.update(black_box(&phi), black_box(y[k]));
+            reg.push_output(y[k]);
+            reg.push_input(black_box(u[k]));
+            black_box(e)
+        })
+    });
+
+    let mut hand = HandMiso {
+        y: [0.0; 4],
+        u: [0.0; 6],
+        v: [0.0; 3],
+        phi: [0.0; 12],
+        rls: HandRls::<12>::new(1e4, LAMBDA),
+    };
+    // the hand-written sample forms the same φ as `MisoRegressor`
+    let mut reg = MisoRegressor::<f64, [f64; 16]>::fixed(orders).unwrap();
+    for t in 0..40 {
+        reg.push_inputs(&[u[t], v[t]]);
+        reg.regressor(&mut phi);
+        reg.push_output(y[t]);
+        hand.step(u[t], v[t], y[t]);
+        assert_eq!(hand.phi, phi, "t = {t}");
+    }
+    let mut k = 0;
+    group.bench_function(BenchmarkId::new("hand_written", 12), |b| {
+        b.iter(|| {
+            k = (k + 1) % SAMPLES;
+            black_box(hand.step(black_box(u[k]), black_box(v[k]), black_box(y[k])))
+        })
+    });
+    group.finish();
+}
+
+criterion_group!(benches, rls_update, variants, armax, miso);
 criterion_main!(benches);

@@ -48,9 +48,9 @@ fn bad_miso_records_are_refused_before_allocating() {
     let orders = ArxOrders::from_lists(2, &[2, 1], &[1, 0], 0).unwrap();
     let (u, y) = (vec![0.0; 100], vec![0.0; 100]);
     let cases: [(&[&[f64]], &[f64], &[f64]); 4] = [
-        (&[&u], &y, &[0.0, 0.0]),         // one record for two inputs
-        (&[&u, &u[..99]], &y, &[0.0, 0.0]), // a short record
-        (&[&u, &u], &y, &[0.0]),          // u0 of the wrong length
+        (&[&u], &y, &[0.0, 0.0]),                    // one record for two inputs
+        (&[&u, &u[..99]], &y, &[0.0, 0.0]),          // a short record
+        (&[&u, &u], &y, &[0.0]),                     // u0 of the wrong length
         (&[&u[..6], &u[..6]], &y[..6], &[0.0, 0.0]), // too few rows for n = 5
     ];
     for (inputs, y, u0) in cases {

@@ -90,6 +90,7 @@ pub mod miso;
 pub mod plant;
 pub mod poly;
 pub mod recursive;
+pub mod recursive_miso;
 pub mod regressor;
 
 #[doc(inline)]
@@ -109,6 +110,8 @@ pub use miso::MisoRegressor;
 pub use plant::{Exogenous, IntegrationStep, Plant, PlantError, PlantErrorKind, SteadyState};
 #[doc(inline)]
 pub use recursive::{ArxStep, RecursiveArx, RecursiveArxError};
+#[doc(inline)]
+pub use recursive_miso::RecursiveMiso;
 #[doc(inline)]
 pub use regressor::ArxRegressor;
 

@@ -184,6 +184,20 @@ macro_rules! forward_rls_options {
             self.rls = self.rls.initial_parameters(theta0);
             self
         }
+        /// `θ₀` from `A₀`, one `B₀` per input and `C₀` (MATLAB's `InitialA`,
+        /// `InitialB`, `InitialC`); see
+        /// [`RlsBuilder::initial_polynomials`](crate::RlsBuilder::initial_polynomials).
+        /// `orders` are normally the estimator's own.
+        pub fn initial_polynomials(
+            mut self,
+            orders: selftune_core::ArxOrders,
+            a: &[T],
+            b: &[&[T]],
+            c: &[T],
+        ) -> Self {
+            self.rls = self.rls.initial_polynomials(orders, a, b, c);
+            self
+        }
         /// `P₀ = α·I`; see
         /// [`RlsBuilder::initial_covariance_scalar`](crate::RlsBuilder::initial_covariance_scalar).
         pub fn initial_covariance_scalar(mut self, alpha: T) -> Self {

@@ -3,7 +3,7 @@
 use alloc::vec;
 use alloc::vec::Vec;
 use faer::Mat;
-use selftune_core::{Diagnostics, Scalar};
+use selftune_core::{ArxOrders, ConfigError, Diagnostics, Scalar};
 
 use crate::covariance::InitialCovariance;
 use crate::defaults;
@@ -48,14 +48,79 @@ pub(crate) fn resolve_lambda<T: Scalar>(spec: LambdaSpec<T>) -> Result<T, BuildE
     Ok(lambda)
 }
 
+/// A builder's `θ₀` as given: by `initial_parameters` (`Ok`), or by
+/// `initial_polynomials` (its assembly's result, reported by `build`).
+pub(crate) type Theta0<T> = Option<Result<Vec<T>, BuildError>>;
+
+/// `θ₀` from `A₀`, one `B₀` per input and `C₀` ([`ArxOrders::assemble_theta`],
+/// bias 0), its errors as [`BuildError`]s naming `initial_polynomials`' fields.
+pub(crate) fn theta0_from_polynomials<T: Scalar>(
+    orders: ArxOrders,
+    a: &[T],
+    b: &[&[T]],
+    c: &[T],
+) -> Result<Vec<T>, BuildError> {
+    let mut theta = vec![T::zero(); orders.n_parameters()];
+    orders
+        .assemble_theta(a, b, c, T::zero(), &mut theta)
+        .map_err(|e| match e {
+            ConfigError::LengthMismatch {
+                field,
+                expected,
+                found,
+            } => BuildError::LengthMismatch {
+                field,
+                expected,
+                found,
+            },
+            ConfigError::NonFinite { field } => BuildError::NonFinite { field },
+            _ => BuildError::InvalidOption {
+                field: "initial_polynomials",
+                reason: "the polynomials do not fit the orders",
+            },
+        })?;
+    Ok(theta)
+}
+
+/// The `initial_polynomials` setter of a builder with a `theta0: Theta0<T>` field.
+macro_rules! initial_polynomials_setter {
+    () => {
+        /// The initial estimate `θ₀` from polynomials, as MATLAB's
+        /// `InitialA`, `InitialB` (one row per input, without its `nk`
+        /// leading zeros) and `InitialC`: `a = [a1 … a_na]`, `b[i]` of
+        /// length `nb_i`, `c = [c1 … c_nc]` (empty for ARX), the constant 0;
+        /// laid out by [`ArxOrders::assemble_theta`](selftune_core::ArxOrders::assemble_theta).
+        /// Replaces an earlier `initial_parameters`.
+        ///
+        /// `build` reports a polynomial of the wrong length
+        /// ([`BuildError::LengthMismatch`](crate::BuildError::LengthMismatch)
+        /// naming `a`, `b`, `b_i` or `c`), a non-finite one
+        /// ([`BuildError::NonFinite`](crate::BuildError::NonFinite)), and
+        /// orders whose `n_parameters()` is not the estimator's `n`
+        /// (`LengthMismatch` naming `initial_parameters`).
+        pub fn initial_polynomials(
+            mut self,
+            orders: selftune_core::ArxOrders,
+            a: &[T],
+            b: &[&[T]],
+            c: &[T],
+        ) -> Self {
+            self.theta0 = Some(crate::builder::theta0_from_polynomials(orders, a, b, c));
+            self
+        }
+    };
+}
+pub(crate) use initial_polynomials_setter;
+
 /// Validates `θ₀` (or zeros).
 pub(crate) fn resolve_theta0<T: Scalar>(
-    theta0: Option<&Vec<T>>,
+    theta0: Option<&Result<Vec<T>, BuildError>>,
     n: usize,
 ) -> Result<Vec<T>, BuildError> {
     match theta0 {
         None => Ok(vec![T::zero(); n]),
-        Some(t) => {
+        Some(Err(e)) => Err(e.clone()),
+        Some(Ok(t)) => {
             crate::covariance::check_len("initial_parameters", n, t.len())?;
             if t.iter().any(|v| !v.is_finite()) {
                 return Err(BuildError::NonFinite {
@@ -94,7 +159,7 @@ pub(crate) fn check_nonneg<T: Scalar>(v: T, field: &'static str) -> Result<(), B
 pub struct RlsBuilder<T: Scalar = f64> {
     n: usize,
     lambda: LambdaSpec<T>,
-    theta0: Option<Vec<T>>,
+    theta0: Theta0<T>,
     p0: InitialCovariance<T>,
     update: CovarianceUpdate,
     forgetting: Forgetting,
@@ -141,9 +206,11 @@ impl<T: Scalar> RlsBuilder<T> {
 
     /// The initial estimate `θ₀` (length `n`, finite).
     pub fn initial_parameters(mut self, theta0: &[T]) -> Self {
-        self.theta0 = Some(theta0.to_vec());
+        self.theta0 = Some(Ok(theta0.to_vec()));
         self
     }
+
+    initial_polynomials_setter!();
 
     /// `P₀ = α·I` with `α > 0`.
     pub fn initial_covariance_scalar(mut self, alpha: T) -> Self {

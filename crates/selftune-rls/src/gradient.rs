@@ -33,7 +33,7 @@ pub struct NormalizedGradientBuilder<T: Scalar = f64> {
     n: usize,
     gain: T,
     bias: T,
-    theta0: Option<Vec<T>>,
+    theta0: crate::builder::Theta0<T>,
     projection: Option<ParameterSet<T>>,
 }
 
@@ -50,9 +50,11 @@ impl<T: Scalar> NormalizedGradientBuilder<T> {
     }
     /// The initial estimate `θ₀`.
     pub fn initial_parameters(mut self, theta0: &[T]) -> Self {
-        self.theta0 = Some(theta0.to_vec());
+        self.theta0 = Some(Ok(theta0.to_vec()));
         self
     }
+
+    crate::builder::initial_polynomials_setter!();
     /// Projects `θ̂` onto `set` after every update (none by default), as
     /// [`RlsBuilder::projection`](crate::RlsBuilder::projection): `θ₀` must
     /// lie in the set, a step the projection changed is flagged

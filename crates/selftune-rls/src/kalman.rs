@@ -46,7 +46,7 @@ enum ProcessNoise<T> {
 #[must_use]
 pub struct KalmanBuilder<T: Scalar = f64> {
     n: usize,
-    theta0: Option<Vec<T>>,
+    theta0: crate::builder::Theta0<T>,
     p0: InitialCovariance<T>,
     r1: ProcessNoise<T>,
     r2: T,
@@ -65,9 +65,11 @@ impl<T: Scalar> KalmanBuilder<T> {
     }
     /// The initial estimate `θ₀`.
     pub fn initial_parameters(mut self, theta0: &[T]) -> Self {
-        self.theta0 = Some(theta0.to_vec());
+        self.theta0 = Some(Ok(theta0.to_vec()));
         self
     }
+
+    crate::builder::initial_polynomials_setter!();
     /// `P₀ = α·I`, `α > 0`.
     pub fn initial_covariance_scalar(mut self, alpha: T) -> Self {
         self.p0 = InitialCovariance::Scalar(alpha);

@@ -42,7 +42,7 @@ use crate::{BuildError, RlsError};
 pub struct UdRlsBuilder<T: Scalar = f64> {
     n: usize,
     lambda: LambdaSpec<T>,
-    theta0: Option<Vec<T>>,
+    theta0: crate::builder::Theta0<T>,
     p0: InitialCovariance<T>,
     projection: Option<ParameterSet<T>>,
 }
@@ -71,9 +71,11 @@ impl<T: Scalar> UdRlsBuilder<T> {
     }
     /// The initial estimate `θ₀`.
     pub fn initial_parameters(mut self, theta0: &[T]) -> Self {
-        self.theta0 = Some(theta0.to_vec());
+        self.theta0 = Some(Ok(theta0.to_vec()));
         self
     }
+
+    crate::builder::initial_polynomials_setter!();
     /// `P₀ = α·I`, `α > 0`.
     pub fn initial_covariance_scalar(mut self, alpha: T) -> Self {
         self.p0 = InitialCovariance::Scalar(alpha);

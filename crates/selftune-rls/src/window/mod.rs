@@ -164,7 +164,7 @@ pub enum WindowForm {
 pub struct WindowRlsBuilder<T: Scalar = f64> {
     n: usize,
     window_length: usize,
-    theta0: Option<Vec<T>>,
+    theta0: crate::builder::Theta0<T>,
     prior: Option<Vec<T>>,
     prior_scalar: Option<T>,
     threshold: Option<T>,
@@ -213,9 +213,11 @@ impl<T: Scalar> WindowRlsBuilder<T> {
     /// `θ₀`: the mean of the prior if one is set, and the estimate reported
     /// before the first fit (default zeros).
     pub fn initial_parameters(mut self, theta0: &[T]) -> Self {
-        self.theta0 = Some(theta0.to_vec());
+        self.theta0 = Some(Ok(theta0.to_vec()));
         self
     }
+
+    crate::builder::initial_polynomials_setter!();
 
     /// A fixed regularizing prior `P₀ = α·I`: `P₀⁻¹ = I/α` is added to the
     /// window's information matrix at every step (it never leaves the window).

@@ -349,7 +349,11 @@ fn bad_orders_and_records_give_typed_errors() {
     );
     assert_eq!(
         fit(&[&u[..48], &v], &y, &[0.0, 0.0]),
-        input(BuildError::LengthMismatch { field: "u", expected: 50, found: 48 })
+        input(BuildError::LengthMismatch {
+            field: "u",
+            expected: 50,
+            found: 48
+        })
     );
     assert_eq!(
         fit(&[&u[..5], &v[..5]], &y[..5], &[0.0, 0.0]),
@@ -406,6 +410,124 @@ fn bad_orders_and_records_give_typed_errors() {
         })
     );
     assert_eq!(theta0, [0.0; 5]);
+}
+
+/// MATLAB's `InitialA`/`InitialB`/`InitialC` through every builder:
+/// `initial_polynomials` lays θ₀ out per input, and its errors are the
+/// builders' typed errors, reported by `build`.
+#[test]
+fn every_builder_takes_the_initial_polynomials_per_input() {
+    use selftune_rls::{KalmanEstimator, NormalizedGradient, UdRls, WindowRls};
+    let orders = two_input_orders();
+    let (a, b): (&[f64], &[&[f64]]) = (&[-1.0, 0.25], &[&[0.5, 0.1], &[1.0]]);
+    let want = [-1.0, 0.25, 0.5, 0.1, 1.0];
+    let n = orders.n_parameters();
+    let thetas: Vec<(&str, Vec<f64>)> = vec![
+        (
+            "rls",
+            Rls::builder(n)
+                .initial_polynomials(orders, a, b, &[])
+                .build()
+                .unwrap()
+                .parameters()
+                .to_vec(),
+        ),
+        (
+            "ud",
+            UdRls::builder(n)
+                .initial_polynomials(orders, a, b, &[])
+                .build()
+                .unwrap()
+                .parameters()
+                .to_vec(),
+        ),
+        (
+            "kalman",
+            KalmanEstimator::builder(n)
+                .initial_polynomials(orders, a, b, &[])
+                .build()
+                .unwrap()
+                .parameters()
+                .to_vec(),
+        ),
+        (
+            "ng",
+            NormalizedGradient::builder(n)
+                .initial_polynomials(orders, a, b, &[])
+                .build()
+                .unwrap()
+                .parameters()
+                .to_vec(),
+        ),
+        (
+            "window",
+            WindowRls::builder(n)
+                .window_length(50)
+                .initial_polynomials(orders, a, b, &[])
+                .build()
+                .unwrap()
+                .parameters()
+                .to_vec(),
+        ),
+    ];
+    for (name, theta) in thetas {
+        assert_eq!(theta, want, "{name}");
+    }
+    let armax = ArxOrders::miso(2, &[InputOrders::new(2, 1), InputOrders::new(1, 0)], 1).unwrap();
+    let els = Els::builder(armax)
+        .initial_polynomials(armax, a, b, &[0.3])
+        .build()
+        .unwrap();
+    assert_eq!(
+        (els.b_of(1), els.noise_polynomial()),
+        (&[1.0][..], &[0.3][..])
+    );
+    let rml = Rml::builder(armax)
+        .initial_polynomials(armax, a, b, &[0.3])
+        .build()
+        .unwrap();
+    assert_eq!(rml.b_of(0), &[0.5, 0.1]);
+    // typed errors, from build
+    assert_eq!(
+        Rls::builder(n)
+            .initial_polynomials(orders, a, &[&[0.5], &[1.0]], &[])
+            .build()
+            .unwrap_err(),
+        BuildError::LengthMismatch {
+            field: "b_i",
+            expected: 2,
+            found: 1
+        }
+    );
+    assert_eq!(
+        UdRls::builder(n)
+            .initial_polynomials(orders, a, &b[..1], &[])
+            .build()
+            .unwrap_err(),
+        BuildError::LengthMismatch {
+            field: "b",
+            expected: 2,
+            found: 1
+        }
+    );
+    assert_eq!(
+        Rls::builder(n + 1)
+            .initial_polynomials(orders, a, b, &[])
+            .build()
+            .unwrap_err(),
+        BuildError::LengthMismatch {
+            field: "initial_parameters",
+            expected: 6,
+            found: 5
+        }
+    );
+    assert_eq!(
+        Els::builder(armax)
+            .initial_polynomials(armax, a, b, &[f64::NAN])
+            .build()
+            .unwrap_err(),
+        BuildError::NonFinite { field: "c" }
+    );
 }
 
 /// MATLAB's `InitialB` per input: θ₀ assembled from `A₀` and one `B₀` per
