@@ -27,9 +27,13 @@
 //!   `selftune_siso` and ≤ 1.5× `hand_written`.
 //!
 //! Run: `cargo bench -p selftune --bench estimators -- --warm-up-time 1 --measurement-time 3`
+//!
+//! `MISO_BENCH_PAIRED=rounds cargo bench -p selftune --bench estimators`
+//! instead times the three `miso` workloads interleaved round by round and
+//! prints the medians of the per-round ratios (see `miso_paired`).
 use std::hint::black_box;
 
-use criterion::{criterion_group, criterion_main, BenchmarkId, Criterion};
+use criterion::{criterion_group, BenchmarkId, Criterion};
 use faer::linalg::matmul::matmul;
 use faer::{Accum, Mat, Par};
 use rand::{Rng, SeedableRng};
@@ -394,57 +398,107 @@ impl HandMiso {
     }
 }
 
-fn miso(c: &mut Criterion) {
-    let mut group = c.benchmark_group("miso");
-    let (u, v, y) = miso_data();
-    let orders = ArxOrders::miso(4, &[InputOrders::new(5, 1), InputOrders::new(3, 0)], 0).unwrap();
-    assert_eq!(orders.n_parameters(), 12);
-    let mut est = Rls::builder(12).forgetting_factor(LAMBDA).build().unwrap();
-    let mut reg = MisoRegressor::<f64, [f64; 16]>::fixed(orders).unwrap();
-    let mut phi = [0.0; 12];
-    let mut k = 0;
-    group.bench_function(BenchmarkId::new("selftune_miso", 12), |b| {
-        b.iter(|| {
-            k = (k + 1) % SAMPLES;
-            reg.push_inputs(black_box(&[u[k], v[k]]));
-            reg.regressor(&mut phi);
-            let e = est.update(black_box(&phi), black_box(y[k]));
-            reg.push_output(y[k]);
-            black_box(e)
-        })
-    });
+/// One MISO sample through the library: `MisoRegressor` + `Rls::update`.
+struct LibMiso {
+    est: Rls,
+    reg: MisoRegressor<f64, [f64; 16]>,
+    phi: [f64; 12],
+}
 
-    let siso = ArxOrders::new(6, 6, 1).unwrap();
-    let mut est = Rls::builder(12).forgetting_factor(LAMBDA).build().unwrap();
-    let mut reg = ArxRegressor::<f64, [f64; 16]>::fixed(siso).unwrap();
-    let mut k = 0;
-    group.bench_function(BenchmarkId::new("selftune_siso", 12), |b| {
-        b.iter(|| {
-            k = (k + 1) % SAMPLES;
-            reg.regressor(&mut phi);
-            let e = est.update(black_box(&phi), black_box(y[k]));
-            reg.push_output(y[k]);
-            reg.push_input(black_box(u[k]));
-            black_box(e)
-        })
-    });
+impl LibMiso {
+    fn new() -> Self {
+        let orders =
+            ArxOrders::miso(4, &[InputOrders::new(5, 1), InputOrders::new(3, 0)], 0).unwrap();
+        assert_eq!(orders.n_parameters(), 12);
+        Self {
+            est: Rls::builder(12).forgetting_factor(LAMBDA).build().unwrap(),
+            reg: MisoRegressor::fixed(orders).unwrap(),
+            phi: [0.0; 12],
+        }
+    }
 
-    let mut hand = HandMiso {
+    #[inline(never)]
+    fn sample(&mut self, u: f64, v: f64, y: f64) -> f64 {
+        self.reg.push_inputs(&[u, v]);
+        self.reg.regressor(&mut self.phi);
+        let e = self.est.update(&self.phi, y).unwrap_or(f64::NAN);
+        self.reg.push_output(y);
+        e
+    }
+}
+
+/// One single-input sample through the library, the same n = 12:
+/// `ArxRegressor` (na = 6, nb = 6, nk = 1) + `Rls::update`.
+struct LibSiso {
+    est: Rls,
+    reg: ArxRegressor<f64, [f64; 16]>,
+    phi: [f64; 12],
+}
+
+impl LibSiso {
+    fn new() -> Self {
+        Self {
+            est: Rls::builder(12).forgetting_factor(LAMBDA).build().unwrap(),
+            reg: ArxRegressor::fixed(ArxOrders::new(6, 6, 1).unwrap()).unwrap(),
+            phi: [0.0; 12],
+        }
+    }
+
+    #[inline(never)]
+    fn sample(&mut self, u: f64, y: f64) -> f64 {
+        self.reg.regressor(&mut self.phi);
+        let e = self.est.update(&self.phi, y).unwrap_or(f64::NAN);
+        self.reg.push_output(y);
+        self.reg.push_input(u);
+        e
+    }
+}
+
+fn hand_miso() -> HandMiso {
+    HandMiso {
         y: [0.0; 4],
         u: [0.0; 6],
         v: [0.0; 3],
         phi: [0.0; 12],
         rls: HandRls::<12>::new(1e4, LAMBDA),
-    };
-    // the hand-written sample forms the same φ as `MisoRegressor`
-    let mut reg = MisoRegressor::<f64, [f64; 16]>::fixed(orders).unwrap();
-    for t in 0..40 {
-        reg.push_inputs(&[u[t], v[t]]);
-        reg.regressor(&mut phi);
-        reg.push_output(y[t]);
-        hand.step(u[t], v[t], y[t]);
-        assert_eq!(hand.phi, phi, "t = {t}");
     }
+}
+
+/// The hand-written sample forms the same φ as `MisoRegressor`, and the
+/// same estimate to rounding.
+fn check_hand_miso(u: &[f64], v: &[f64], y: &[f64]) {
+    let (mut lib, mut hand) = (LibMiso::new(), hand_miso());
+    for t in 0..SAMPLES {
+        lib.sample(u[t], v[t], y[t]);
+        hand.step(u[t], v[t], y[t]);
+        assert_eq!(hand.phi, lib.phi, "t = {t}");
+    }
+    for (a, b) in lib.est.parameters().iter().zip(&hand.rls.theta) {
+        assert!((a - b).abs() < 1e-6, "{a} vs {b}");
+    }
+}
+
+fn miso(c: &mut Criterion) {
+    let mut group = c.benchmark_group("miso");
+    let (u, v, y) = miso_data();
+    check_hand_miso(&u, &v, &y);
+    let mut lib = LibMiso::new();
+    let mut k = 0;
+    group.bench_function(BenchmarkId::new("selftune_miso", 12), |b| {
+        b.iter(|| {
+            k = (k + 1) % SAMPLES;
+            black_box(lib.sample(black_box(u[k]), black_box(v[k]), black_box(y[k])))
+        })
+    });
+    let mut siso = LibSiso::new();
+    let mut k = 0;
+    group.bench_function(BenchmarkId::new("selftune_siso", 12), |b| {
+        b.iter(|| {
+            k = (k + 1) % SAMPLES;
+            black_box(siso.sample(black_box(u[k]), black_box(y[k])))
+        })
+    });
+    let mut hand = hand_miso();
     let mut k = 0;
     group.bench_function(BenchmarkId::new("hand_written", 12), |b| {
         b.iter(|| {
@@ -455,5 +509,73 @@ fn miso(c: &mut Criterion) {
     group.finish();
 }
 
+/// `MISO_BENCH_PAIRED=rounds`: the three MISO workloads interleaved round
+/// by round in a rotating order (each round 2¹⁶ samples of each, timed with
+/// a wall clock); prints the median time per sample and the medians of the
+/// per-round ratios, so that a change of load hits all three alike. Round 0
+/// is discarded (warm-up). Each sample is one `#[inline(never)]` function,
+/// so `MISO_BENCH_PAIRED=1 valgrind --tool=callgrind <bench binary>` then
+/// `callgrind_annotate` gives load-independent instruction counts
+/// (2 × 2¹⁶ calls of each).
+fn miso_paired(rounds: usize) {
+    const STEPS: usize = 1 << 16;
+    let (u, v, y) = miso_data();
+    check_hand_miso(&u, &v, &y);
+    let (mut lib, mut siso, mut hand) = (LibMiso::new(), LibSiso::new(), hand_miso());
+    let mut t: [Vec<f64>; 3] = [Vec::new(), Vec::new(), Vec::new()];
+    for r in 0..=rounds {
+        for i in 0..3 {
+            let w = (r + i) % 3;
+            let start = std::time::Instant::now();
+            let mut acc = 0.0;
+            for s in 0..STEPS {
+                let k = s % SAMPLES;
+                acc += match w {
+                    0 => lib.sample(black_box(u[k]), black_box(v[k]), black_box(y[k])),
+                    1 => siso.sample(black_box(u[k]), black_box(y[k])),
+                    _ => hand.step(black_box(u[k]), black_box(v[k]), black_box(y[k])),
+                };
+            }
+            black_box(acc);
+            let ns = start.elapsed().as_secs_f64() * 1e9 / STEPS as f64;
+            if r > 0 {
+                t[w].push(ns);
+            }
+        }
+    }
+    let median = |mut v: Vec<f64>| {
+        v.sort_by(f64::total_cmp);
+        v[v.len() / 2]
+    };
+    let ratio = |a: usize, b: usize| median(t[a].iter().zip(&t[b]).map(|(x, y)| x / y).collect());
+    println!("rounds: {rounds} (2^16 samples of each per round)");
+    for (w, name) in [
+        "miso/selftune_miso/12",
+        "miso/selftune_siso/12",
+        "miso/hand_written/12",
+    ]
+    .iter()
+    .enumerate()
+    {
+        println!("{name}: median {:.1} ns/sample", median(t[w].clone()));
+    }
+    println!(
+        "median per-round ratio miso / siso: {:.3} (target <= 1.3)",
+        ratio(0, 1)
+    );
+    println!(
+        "median per-round ratio miso / hand: {:.3} (target <= 1.5)",
+        ratio(0, 2)
+    );
+}
+
 criterion_group!(benches, rls_update, variants, armax, miso);
-criterion_main!(benches);
+
+fn main() {
+    if let Ok(rounds) = std::env::var("MISO_BENCH_PAIRED") {
+        miso_paired(rounds.parse().expect("MISO_BENCH_PAIRED=<rounds>"));
+        return;
+    }
+    benches();
+    Criterion::default().configure_from_args().final_summary();
+}

@@ -47,7 +47,9 @@ fn miso_regressor_and_rls_step_do_not_allocate() {
 fn bad_miso_records_are_refused_before_allocating() {
     let orders = ArxOrders::from_lists(2, &[2, 1], &[1, 0], 0).unwrap();
     let (u, y) = (vec![0.0; 100], vec![0.0; 100]);
-    let cases: [(&[&[f64]], &[f64], &[f64]); 4] = [
+    /// The records, `y` and `u0` of one refused fit.
+    type Case<'a> = (&'a [&'a [f64]], &'a [f64], &'a [f64]);
+    let cases: [Case<'_>; 4] = [
         (&[&u], &y, &[0.0, 0.0]),                    // one record for two inputs
         (&[&u, &u[..99]], &y, &[0.0, 0.0]),          // a short record
         (&[&u, &u], &y, &[0.0]),                     // u0 of the wrong length

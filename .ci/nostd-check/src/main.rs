@@ -12,7 +12,9 @@ use core::cell::UnsafeCell;
 use core::sync::atomic::{AtomicUsize, Ordering};
 
 use selftune_control::{Gmv, SelfTuningRegulator, UStar};
-use selftune_core::{ArxOrders, ArxRegressor, Controller, Estimator, EstimatorErrorKind};
+use selftune_core::{
+    ArxOrders, ArxRegressor, Controller, Estimator, EstimatorErrorKind, InputOrders, MisoRegressor,
+};
 use selftune_rls::Rls;
 
 /// A bump allocator over a static array: `dealloc` frees nothing, which is
@@ -99,10 +101,21 @@ fn core_only() -> Result<(), isize> {
     }
     // sqrt through libm: Float works without std.
     let norm = num_traits::Float::sqrt(est.parameters()[0] * est.parameters()[0]);
-    if norm.is_finite() {
+    if !norm.is_finite() {
+        return Err(3);
+    }
+    // MISO orders and regressor (issue 30): fixed arrays, no allocation
+    let miso = ArxOrders::miso(1, &[InputOrders::new(1, 1), InputOrders::new(1, 0)], 0)
+        .map_err(code(4))?;
+    let mut reg = MisoRegressor::<f32, [f32; 4]>::fixed(miso).map_err(code(5))?;
+    let mut phi = [0.0f32; 3];
+    reg.push_inputs(&[1.0, 2.0]);
+    reg.regressor(&mut phi);
+    reg.push_output(3.0);
+    if phi == [0.0, 0.0, 2.0] {
         Ok(())
     } else {
-        Err(3)
+        Err(6)
     }
 }
 
