@@ -419,6 +419,23 @@ mod tests {
     }
 
     #[test]
+    fn differenced_regressor_uses_one_more_output() {
+        let o = ArxOrders::miso(2, &[InputOrders::new(1, 1), InputOrders::new(1, 0)], 0).unwrap();
+        let mut r = MisoRegressor::from_buffers(o, [0.0f64; 3], [0.0; 3]).unwrap();
+        for t in 1..=4 {
+            r.push_inputs(&[f64::from(t), 10.0 * f64::from(t)]);
+            r.push_output(f64::from(t * t));
+        }
+        r.push_inputs(&[5.0, 50.0]);
+        let mut phi = [0.0; 4];
+        r.differenced_regressor(&mut phi);
+        // −(y4 − y3), −(y3 − y2), then u_4 and v_5 as stored
+        assert_eq!(phi, [-7.0, -5.0, 4.0, 50.0]);
+        r.regressor(&mut phi);
+        assert_eq!(phi, [-16.0, -9.0, 4.0, 50.0]);
+    }
+
+    #[test]
     fn operating_point_fill_and_capacity() {
         let o = ArxOrders::miso(2, &[InputOrders::new(1, 1), InputOrders::new(2, 0)], 0).unwrap();
         let r = MisoRegressor::<f64, [f64; 4]>::fixed(o).unwrap();

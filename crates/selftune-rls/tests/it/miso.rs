@@ -556,3 +556,67 @@ fn initial_b_per_input_and_freezing() {
     est.update(&[1.0, 0.0, 1.0, 0.0, 1.0], 10.0).unwrap();
     assert_ne!(est.parameters(), theta0);
 }
+
+/// `RecursiveMiso` with `Rls`, in deviation variables from a zero history,
+/// against `batch::regularized` (the batch solution RLS computes from
+/// `(θ₀, P₀)`) on rows written out here, zero-padded before `t = 0`: the
+/// wrapper's sample order (inputs of `t`, `φ_t`, `y_t`), its operating point
+/// and its one-step prediction `ŷ_t = φ_tᵀ θ̂_{t−1}`; then freezing.
+#[test]
+fn recursive_miso_matches_the_regularized_batch_solution() {
+    use selftune_core::{Freeze, RecursiveMiso};
+    let (u, v, y) = two_input_records(13, 300, 0.05);
+    let (y0, u0) = (2.0, [1.0, -0.5]);
+    let (y, u, v): (Vec<f64>, Vec<f64>, Vec<f64>) = (
+        y.iter().map(|x| x + y0).collect(),
+        u.iter().map(|x| x + u0[0]).collect(),
+        v.iter().map(|x| x + u0[1]).collect(),
+    );
+    let orders = two_input_orders();
+    let alpha = 100.0;
+    let rls = Rls::builder(5)
+        .initial_covariance_scalar(alpha)
+        .build()
+        .unwrap();
+    let reg = MisoRegressor::<f64, Vec<f64>>::new(orders)
+        .unwrap()
+        .with_operating_point(y0, &u0)
+        .unwrap();
+    let mut arx = RecursiveMiso::from_parts(rls, reg, vec![0.0; 5]).unwrap();
+    let (mut rows, mut target) = (Vec::new(), Vec::new());
+    let lag = |x: &[f64], x0: f64, t: usize, k: usize| if t >= k { x[t - k] - x0 } else { 0.0 };
+    let mut theta_prev = vec![0.0; 5];
+    for t in 0..y.len() {
+        let row = [
+            -lag(&y, y0, t, 1),
+            -lag(&y, y0, t, 2),
+            lag(&u, u0[0], t, 1),
+            lag(&u, u0[0], t, 2),
+            lag(&v, u0[1], t, 0),
+        ];
+        let by_hand: f64 = row.iter().zip(&theta_prev).map(|(a, b)| a * b).sum::<f64>() + y0;
+        let step = arx.step(y[t], &[u[t], v[t]]).unwrap();
+        assert!((step.prediction - by_hand).abs() < 1e-9, "t = {t}");
+        theta_prev = step.parameters.to_vec();
+        rows.extend_from_slice(&row);
+        target.push(y[t] - y0);
+    }
+    let mut p0 = vec![0.0; 25];
+    for i in 0..5 {
+        p0[i * 6] = alpha;
+    }
+    let reference = batch::regularized(&rows, 5, &target, &[0.0; 5], &p0, 1.0).unwrap();
+    let diff = max_abs_diff(arx.parameters(), &reference);
+    println!("RecursiveMiso + Rls vs batch::regularized: max |Δθ| = {diff:.3e}");
+    assert!(diff < 1e-9, "{diff:e}");
+    assert_eq!(arx.b_of(1), &arx.parameters()[4..5]);
+    assert_eq!(arx.a(), &arx.parameters()[..2]);
+    // frozen: the prediction is still made, θ̂ stays
+    arx.estimator_mut().set_adaptation(false);
+    let before = arx.parameters().to_vec();
+    let step = arx.step(y0 + 10.0, &[u0[0], u0[1]]).unwrap();
+    assert!(step.error.abs() > 1.0);
+    assert_eq!(arx.parameters(), before);
+    // a non-finite input changes nothing
+    assert!(arx.step(y0, &[f64::NAN, 0.0]).is_err());
+}
