@@ -161,6 +161,14 @@ impl<T: Scalar> Diagnostics<T> {
 /// `θ̂` has `nc` more entries, and it overrides [`predict`](Estimator::predict)
 /// and [`residual`](Estimator::residual) to include its residual history.
 ///
+/// An output-error or Box–Jenkins estimator (`selftune-rls`'s `Oe`, `Bj`)
+/// forms *all* of its regressor from its own signals — past inputs, its
+/// simulated outputs, residuals and noise estimates — so its caller passes
+/// the current input sample `u_t` as `φ` (one entry per input,
+/// `n_regressors()` of them) and `y_t`; it says so by implementing
+/// [`InputOutputEstimator`], whose [`update_io`](InputOutputEstimator::update_io)
+/// is this `update` under its own name.
+///
 /// Required: [`update`](Self::update), [`parameters`](Self::parameters) and
 /// [`reset`](Self::reset). The rest is provided; implementations that
 /// report [`diagnostics`](Self::diagnostics) override it. A covariance and a
@@ -479,6 +487,92 @@ pub trait Forgetting<T: Scalar = f64>: Estimator<T> {
     fn set_forgetting_factor(&mut self, lambda: T) -> Result<(), Self::Error>;
 }
 
+/// An estimator that forms its whole regressor from the input and output
+/// samples itself: output error (`y = (B/F) u + e`) and Box–Jenkins
+/// (`y = (B/F) u + (C/D) e`), whose regressors hold the model's own
+/// *simulated* outputs `(B̂/F̂) u` and noise estimates, which no caller can
+/// form.
+///
+/// # Contract
+///
+/// - [`Estimator::update`]`(u, y)` takes the **current inputs** `u_t` (one
+///   entry per input, [`n_inputs`](Self::n_inputs) of them, which is also
+///   [`n_regressors`](Estimator::n_regressors)) and the output `y_t`, not a
+///   regressor; the delays `nk` are applied inside (an input with `nk = 0`
+///   acts at once). It returns the a-priori prediction error `ε_t = y_t − ŷ_t`.
+/// - [`Estimator::predict`]`(u)` is the one-step prediction `ŷ_t` given `u_t`
+///   and the histories, before `y_t` is seen (for output error, the
+///   simulated output).
+/// - Every other rule of the [`Estimator`] protocol holds: a NaN or infinite
+///   `u` or `y` is refused with the state (histories included) untouched, a
+///   `u` of the wrong length is [`EstimatorErrorKind::DimensionMismatch`],
+///   `reset` clears the histories too, `update` does not allocate.
+///
+/// Keeping these estimators behind [`Estimator`] lets a runner hold them with
+/// the others (and gives them [`Covariance`], [`Freeze`], [`Forgetting`]);
+/// the extension trait says, in the type, that `φ` is `u_t`: code that forms
+/// an ARX regressor asks for `Estimator`, code that feeds raw samples asks
+/// for `InputOutputEstimator`.
+///
+/// # Examples
+///
+/// A first-order output-error model `y = b/(1 + f q⁻¹) u_{t−1}` with known
+/// parameters, written against the trait:
+///
+/// ```
+/// use selftune_core::{Estimator, EstimatorErrorKind, InputOutputEstimator};
+///
+/// /// Simulates `w_t = b u_{t−1} − f w_{t−1}`; a fixed model (no adaptation).
+/// struct FixedOe { theta: [f64; 2], u1: f64, w1: f64 }
+/// impl Estimator for FixedOe {
+///     type Error = EstimatorErrorKind;
+///     fn update(&mut self, u: &[f64], y: f64) -> Result<f64, Self::Error> {
+///         if u.len() != 1 { return Err(EstimatorErrorKind::DimensionMismatch); }
+///         if !(y.is_finite() && u[0].is_finite()) {
+///             return Err(EstimatorErrorKind::NonFiniteSample);
+///         }
+///         let w = self.predict(u);
+///         (self.u1, self.w1) = (u[0], w);
+///         Ok(y - w)
+///     }
+///     fn parameters(&self) -> &[f64] { &self.theta }
+///     fn reset(&mut self) { (self.u1, self.w1) = (0.0, 0.0); }
+///     fn n_regressors(&self) -> usize { 1 }
+///     fn predict(&self, _u: &[f64]) -> f64 { self.theta[0] * self.u1 - self.theta[1] * self.w1 }
+/// }
+/// impl InputOutputEstimator for FixedOe {
+///     fn n_inputs(&self) -> usize { 1 }
+/// }
+///
+/// let mut m = FixedOe { theta: [0.5, -0.8], u1: 0.0, w1: 0.0 };
+/// assert_eq!(m.update_io(&[1.0], 0.0)?, 0.0); // ŷ_0 = 0
+/// assert_eq!(m.predict_io(&[0.0]), 0.5); // ŷ_1 = b·u_0
+/// assert_eq!(m.update_io(&[0.0], 0.5)?, 0.0);
+/// assert!((m.predict_io(&[0.0]) - 0.4).abs() < 1e-15); // 0.8·0.5
+/// assert!(m.update_io(&[f64::NAN], 0.0).is_err());
+/// # Ok::<(), EstimatorErrorKind>(())
+/// ```
+pub trait InputOutputEstimator<T: Scalar = f64>: Estimator<T> {
+    /// The number of inputs, the length of the `u` that `update` takes.
+    fn n_inputs(&self) -> usize;
+
+    /// [`Estimator::update`] under the name of what it takes: one sample of
+    /// the inputs `u_t` and the output `y_t`; returns `y_t − ŷ_t`.
+    ///
+    /// # Errors
+    ///
+    /// As [`Estimator::update`].
+    fn update_io(&mut self, u: &[T], y: T) -> Result<T, Self::Error> {
+        self.update(u, y)
+    }
+
+    /// [`Estimator::predict`] under its own name: the prediction `ŷ_t` given
+    /// the current inputs `u_t`.
+    fn predict_io(&self, u: &[T]) -> T {
+        self.predict(u)
+    }
+}
+
 macro_rules! forward {
     ($($ptr:ty),*) => {$(
         impl<T: Scalar, E: Estimator<T> + ?Sized> Estimator<T> for $ptr {
@@ -527,6 +621,18 @@ macro_rules! forward {
             }
             fn set_forgetting_factor(&mut self, lambda: T) -> Result<(), Self::Error> {
                 (**self).set_forgetting_factor(lambda)
+            }
+        }
+
+        impl<T: Scalar, E: InputOutputEstimator<T> + ?Sized> InputOutputEstimator<T> for $ptr {
+            fn n_inputs(&self) -> usize {
+                (**self).n_inputs()
+            }
+            fn update_io(&mut self, u: &[T], y: T) -> Result<T, Self::Error> {
+                (**self).update_io(u, y)
+            }
+            fn predict_io(&self, u: &[T]) -> T {
+                (**self).predict_io(u)
             }
         }
 

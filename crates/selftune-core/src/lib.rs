@@ -21,6 +21,8 @@
 //!   [`IntegrationStep`] (a changeable internal step) and [`SteadyState`];
 //! - [`estimator`]: [`Estimator`] and its capabilities [`Covariance`],
 //!   [`Forgetting`] and [`Freeze`], with [`Diagnostics`] and [`EstimatorFlags`];
+//!   [`InputOutputEstimator`] for the estimators that form their regressor
+//!   from `u` and `y` themselves (output error, Box–Jenkins);
 //! - [`excitation`]: the one excitation measure of the project (a windowed
 //!   information matrix and a bound on its inverse condition number);
 //! - [`controller`]: [`Controller`] and [`Health`];
@@ -100,7 +102,7 @@ pub use error::ConfigError;
 #[doc(inline)]
 pub use estimator::{
     Covariance, Diagnostics, Estimator, EstimatorError, EstimatorErrorKind, EstimatorFlags,
-    Forgetting, Freeze, Weighting,
+    Forgetting, Freeze, InputOutputEstimator, Weighting,
 };
 #[doc(inline)]
 pub use plant::{Exogenous, IntegrationStep, Plant, PlantError, PlantErrorKind, SteadyState};

@@ -20,11 +20,17 @@
 //! | [`WindowRls`] | exact least squares over the last `L` samples (sliding window) | `(ΦᵀΦ + P₀⁻¹)⁻¹` (kept, or `R⁻¹R⁻ᵀ` in the factor form) |
 //! | [`Els`] | ARMAX: extended least squares (past a-posteriori residuals in `φ`) | `P` of the inner [`Rls`] |
 //! | [`Rml`] | ARMAX: recursive maximum likelihood (`φ` filtered by `1/Ĉ`, `Ĉ` projected stable) | `P` of the inner [`Rls`] |
+//! | [`Oe`] | output error, one `F` per input (gradient filtered by `1/F̂`, `F̂` projected stable) | `P` of the inner [`Rls`] |
+//! | [`Bj`] | Box–Jenkins (gradient filtered by `D̂/(Ĉ F̂)`, `F̂` and `Ĉ` projected stable) | `P` of the inner [`Rls`] |
 //!
 //! The ARMAX estimators are fed as [`Rls`] is, with the ARX part of the
 //! regressor (`na + nb (+1)` entries, as
 //! [`ArxRegressor`](selftune_core::ArxRegressor) forms it); they keep the
-//! residual history that multiplies `c1 … c_nc` themselves.
+//! residual history that multiplies `c1 … c_nc` themselves. [`Oe`] and [`Bj`]
+//! form their whole regressor from their own simulated outputs, so they take
+//! the current inputs `u_t` instead
+//! ([`InputOutputEstimator`](selftune_core::InputOutputEstimator)); [`pem`]
+//! fits the same models offline by Levenberg–Marquardt.
 //!
 //! [`batch`] holds offline least squares (faer QR), an ARX fit and the
 //! regularized solution RLS computes recursively. Each estimator's page gives
@@ -76,6 +82,7 @@ extern crate alloc;
 
 mod armax;
 pub mod batch;
+pub mod bj;
 mod builder;
 mod covariance;
 pub mod defaults;
@@ -83,10 +90,13 @@ pub mod els;
 mod error;
 pub mod excitation;
 pub mod gradient;
+mod io_model;
 pub mod kalman;
 mod kernel;
 mod matrix;
+pub mod oe;
 mod options;
+pub mod pem;
 pub mod projection;
 pub mod rls;
 pub mod rml;
@@ -117,3 +127,8 @@ pub use rml::{Rml, RmlBuilder};
 pub use ud::{UdRls, UdRlsBuilder};
 #[doc(inline)]
 pub use window::{WindowForm, WindowRls, WindowRlsBuilder};
+// output error, Box–Jenkins and the batch prediction-error fit (issue 30 §2)
+#[doc(inline)]
+pub use bj::{Bj, BjBuilder, BjOrders};
+#[doc(inline)]
+pub use oe::{Oe, OeBuilder, OeOrders, RecursionForm};
