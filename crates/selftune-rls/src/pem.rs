@@ -365,7 +365,7 @@ fn cholesky_solve(a: &[f64], b: &[f64]) -> Option<Vec<f64>> {
                 if s.is_nan() || s <= 0.0 || !s.is_finite() {
                     return None;
                 }
-                l[i * n + i] = s.sqrt();
+                l[i * n + i] = num_traits::Float::sqrt(s);
             } else {
                 l[i * n + j] = s / l[j * n + j];
             }
