@@ -6,6 +6,7 @@ mod api;
 mod armax;
 mod common;
 mod forgetting;
+mod oe;
 mod pem;
 mod properties;
 mod robust;
