@@ -15,6 +15,7 @@ static GLOBAL: counting_alloc::Counting = counting_alloc::Counting;
 mod alloc_control;
 mod alloc_estimators;
 mod alloc_mrac;
+mod alloc_oe;
 mod alloc_plants;
 #[cfg(feature = "scenario")]
 mod alloc_sim;

@@ -4,6 +4,7 @@
 
 mod api;
 mod armax;
+mod bj;
 mod common;
 mod forgetting;
 mod oe;
