@@ -383,6 +383,7 @@ fn the_contract() {
     let p = est.predict_io(&[1.0]);
     let e = est.update_io(&[1.0], 3.0).unwrap();
     assert!((3.0 - e - p).abs() < 1e-12, "{p} vs {}", 3.0 - e);
+    assert_eq!(est.last_prediction().to_bits(), (3.0 - e).to_bits());
     // frozen: the error is returned, θ̂ stays
     est.set_adaptation(false);
     let th = est.parameters().to_vec();

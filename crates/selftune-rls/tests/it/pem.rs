@@ -219,3 +219,63 @@ fn the_fit_keeps_f_stable() {
     // the exact, unstable parameters would have had zero loss
     assert!(loss(0.5, -1.02, &u, &y) < 1e-20);
 }
+
+/// The Box–Jenkins prediction error of `θ = [b0, c1, d1, f1]` (nk = 1) by a
+/// plain recursion: `w = (b0 q⁻¹/F) u`, `v = y − w`, `C ε = D v`.
+fn bj_loss(theta: &[f64; 4], u: &[f64], y: &[f64]) -> f64 {
+    let [b0, c1, d1, f1] = *theta;
+    let w = simulate(&[b0], &[f1], 1, u);
+    let (mut v1, mut e1, mut sum) = (0.0, 0.0, 0.0);
+    for t in 0..y.len() {
+        let v = y[t] - w[t];
+        let e = v + d1 * v1 - c1 * e1;
+        sum += e * e;
+        (v1, e1) = (v, e);
+    }
+    sum / y.len() as f64
+}
+
+/// A Box–Jenkins fit with every polynomial (`nb = nc = nd = nf = 1`) is a
+/// stationary point of the prediction-error loss computed here: its
+/// central-difference gradient vanishes in all four directions (this needs
+/// the gradient the fit uses, `ψ` through `D/(C F)` and `1/C`, to be right).
+#[test]
+fn a_box_jenkins_fit_is_a_stationary_point_of_the_prediction_error() {
+    let mut rng = ChaCha8Rng::seed_from_u64(16);
+    let n = 2_000;
+    let u = binary(&mut rng, n);
+    let w = simulate(&[0.5], &[-0.8], 1, &u);
+    let (mut e1, mut v1) = (0.0, 0.0);
+    let y: Vec<f64> = w
+        .iter()
+        .map(|w| {
+            let e = 0.3 * gauss(&mut rng);
+            let v = e + 0.7 * e1 + 0.6 * v1; // C = 1 + 0.7 q⁻¹, D = 1 − 0.6 q⁻¹
+            (e1, v1) = (e, v);
+            w + v
+        })
+        .collect();
+    let fit = pem::fit_bj(
+        &BjOrders::siso(1, 1, 1, 1, 1).unwrap(),
+        &[&u],
+        &y,
+        &PemOptions::default(),
+    )
+    .unwrap();
+    let th: [f64; 4] = fit.theta.clone().try_into().unwrap();
+    let v = bj_loss(&th, &u, &y);
+    assert!((v - fit.loss).abs() < 1e-12 * v, "{v} vs {}", fit.loss);
+    let h = 1e-5;
+    for k in 0..4 {
+        let (mut p, mut m) = (th, th);
+        p[k] += h;
+        m[k] -= h;
+        let g = (bj_loss(&p, &u, &y) - bj_loss(&m, &u, &y)) / (2.0 * h);
+        assert!(g.abs() < 1e-6, "∂V/∂θ_{k} = {g} at {th:?}");
+    }
+    println!("{fit:?}");
+    let truth = [0.5, 0.7, -0.6, -0.8];
+    for (a, b) in th.iter().zip(truth) {
+        assert!((a - b).abs() < 0.06, "{th:?}");
+    }
+}
