@@ -13,7 +13,9 @@ use selftune_core::{EstimatorError, EstimatorErrorKind, Scalar};
 /// [`KalmanBuilder`](crate::KalmanBuilder),
 /// [`NormalizedGradientBuilder`](crate::NormalizedGradientBuilder),
 /// [`WindowRlsBuilder`](crate::WindowRlsBuilder),
-/// [`ElsBuilder`](crate::ElsBuilder), [`RmlBuilder`](crate::RmlBuilder)). Values
+/// [`ElsBuilder`](crate::ElsBuilder), [`RmlBuilder`](crate::RmlBuilder),
+/// [`OeBuilder`](crate::OeBuilder), [`BjBuilder`](crate::BjBuilder), and the
+/// order types [`OeOrders`](crate::OeOrders), [`BjOrders`](crate::BjOrders)). Values
 /// are reported as `f64` whatever the estimator's scalar.
 ///
 /// # Examples
@@ -130,7 +132,8 @@ impl EstimatorError for BuildError {
 /// ([`Rls`](crate::Rls), [`UdRls`](crate::UdRls),
 /// [`KalmanEstimator`](crate::KalmanEstimator),
 /// [`NormalizedGradient`](crate::NormalizedGradient),
-/// [`WindowRls`](crate::WindowRls), [`Els`](crate::Els), [`Rml`](crate::Rml)), so a runner can hold
+/// [`WindowRls`](crate::WindowRls), [`Els`](crate::Els), [`Rml`](crate::Rml),
+/// [`Oe`](crate::Oe), [`Bj`](crate::Bj)), so a runner can hold
 /// `Box<dyn Estimator<f64, Error = RlsError>>`.
 ///
 /// # Examples

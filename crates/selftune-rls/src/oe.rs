@@ -33,7 +33,7 @@
 //! the output-error criterion without a positive-real condition, but the
 //! filter `1/F̂_i` must be stable at every step: after each update every `F̂_i`
 //! outside `|z| < ρ` ([`OeBuilder::stability_radius`], default
-//! [`defaults::RML_STABILITY_RADIUS`](crate::defaults::RML_STABILITY_RADIUS))
+//! [`defaults::RML_STABILITY_RADIUS`])
 //! is contracted radially, `f_k ← μᵏ f_k`, as [`Rml`](crate::Rml) does with
 //! `Ĉ` ([`project_noise_polynomial`](crate::rml::project_noise_polynomial)),
 //! and the step is flagged
