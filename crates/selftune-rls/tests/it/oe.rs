@@ -489,3 +489,25 @@ fn the_projection_keeps_f_stable() {
     );
     assert!(est.projections() > 0, "the data should drive F̂ out");
 }
+
+/// `f32` works as `f64` does, to single precision.
+#[test]
+fn oe_in_f32() {
+    let mut rng = ChaCha8Rng::seed_from_u64(8);
+    let u = binary(&mut rng, 2_000);
+    let y = simulate(&[0.5], &[-0.8], 1, &u);
+    let mut est = Oe::<f32>::builder(OeOrders::siso(1, 1, 1).unwrap())
+        .forgetting_factor(1.0)
+        .initial_covariance_scalar(100.0)
+        .build()
+        .unwrap();
+    for t in 0..u.len() {
+        est.update_io(&[u[t] as f32], y[t] as f32).unwrap();
+    }
+    let th = est.parameters();
+    assert!(
+        (th[0] - 0.5).abs() < 1e-2 && (th[1] + 0.8).abs() < 1e-2,
+        "{th:?}"
+    );
+    assert!(est.update_io(&[f32::NAN], 0.0).is_err());
+}
