@@ -3,7 +3,7 @@
 //! 20-unit measurement spike that moves the input by no more than a normal
 //! sample-to-sample change (it moves the bare loop's input by far more).
 
-use selftune::control::supervisor::{Supervised, SupervisorConfig};
+use selftune::control::supervisor::{GateConfig, Supervised, SupervisorConfig};
 use selftune::control::{Gmv, Pi, SelfTuningRegulator, UStar};
 use selftune::core::{ArxOrders, Controller, Health, OperatingPoint, Plant};
 use selftune::plants::ArxPlant;
@@ -142,4 +142,78 @@ fn the_prediction_is_phi_transpose_theta() {
         p.step(u, 1.0).unwrap();
         (y_prev, u_prev) = (y, u);
     }
+}
+
+/// A lasting change (the measurement steps by +3 and stays): the gate
+/// replaces its first sample by the prediction, the second outlier of the
+/// run passes and the gated measurement goes back into the regulator's
+/// history. Checked through the prediction of an ARX(2, 1) regulator, whose
+/// `ŷ_t = −a₁ y_{t−1} − a₂ y_{t−2} + b₀ u_{t−1}` reads the gated sample at
+/// lag 2: computed by hand from the measurements, not from the history.
+#[test]
+fn a_lasting_change_puts_the_gated_measurement_back() {
+    let orders = ArxOrders::new(2, 1, 1).unwrap();
+    let est = Rls::builder(3)
+        .initial_parameters(&[-0.7, 0.0, 0.4])
+        .initial_covariance_scalar(10.0)
+        .forgetting_factor(0.99)
+        .build()
+        .unwrap();
+    let law = Gmv::builder()
+        .control_penalty(0.1)
+        .u_star(UStar::Model)
+        .build()
+        .unwrap();
+    let reg = SelfTuningRegulator::builder(orders, est, law)
+        .operating_point(OperatingPoint::new(0.0, 0.0).unwrap())
+        .initial_output(0.0)
+        .build()
+        .unwrap();
+    let pi = Pi::builder(0.5, 2.0, 1.0).build().unwrap();
+    let config = SupervisorConfig {
+        gate: Some(GateConfig {
+            restore: true,
+            ..GateConfig::default()
+        }),
+        ..SupervisorConfig::new(1.0, 10.0)
+    };
+    let mut sup = Supervised::new(reg, pi, config, 0.0).unwrap();
+    let mut p = plant(7);
+    let at = 900;
+    let (mut ys, mut us): (Vec<f64>, Vec<f64>) = (Vec::new(), Vec::new());
+    for k in 0..at + 3 {
+        let y = p.output() + if k >= at { 3.0 } else { 0.0 };
+        if k == at + 2 {
+            // ŷ_{at+2} by hand, from the measurements themselves
+            let th = sup.estimates().to_vec();
+            let by_hand = -th[0] * ys[at + 1] - th[1] * ys[at] + th[2] * us[at + 1];
+            let predicted = sup.predicted_measurement().unwrap();
+            assert!(
+                (predicted - by_hand).abs() < 1e-9,
+                "ŷ = {predicted}, by hand {by_hand}: the gated sample stayed a prediction"
+            );
+        }
+        let u = sup.control(1.0, y).unwrap();
+        if k == at {
+            assert!(
+                sup.health().contains(Health::OUTLIER_GATED),
+                "the step's first sample is gated"
+            );
+        }
+        sup.applied(u);
+        ys.push(y);
+        us.push(u);
+        p.step(u, 1.0).unwrap();
+    }
+    assert_eq!(sup.counts().outliers_gated, 1, "{:?}", sup.counts());
+    assert_eq!(sup.counts().outliers_restored, 1, "{:?}", sup.counts());
+}
+
+/// An isolated spike is not put back: its run ends with one outlier.
+#[test]
+fn an_isolated_spike_stays_replaced() {
+    let mut sup = supervised();
+    let _ = run(&mut sup, 1500, 1290, 20.0);
+    assert_eq!(sup.counts().outliers_gated, 1, "{:?}", sup.counts());
+    assert_eq!(sup.counts().outliers_restored, 0, "{:?}", sup.counts());
 }

@@ -75,3 +75,7 @@ pub const GATE_SCALE_FLOOR: f64 = 1e-3;
 /// burst (a spike is one-signed and isolated; a load step's transient is
 /// one-signed).
 pub const GATE_BURST_SPAN: u32 = 4;
+/// Whether the gated measurements of a run that proves a lasting change go
+/// back into the adaptive law's history: `false`, by the campaign's numbers
+/// (`docs/control.md`: no class gains, the sensor dropout loses 1 V).
+pub const GATE_RESTORE: bool = false;

@@ -294,6 +294,24 @@ pub trait Controller<T: Scalar = f64> {
         false
     }
 
+    /// Revises the measurement that the [`control`](Self::control) call
+    /// `lag` calls ago received (`0`: the last one) to `measurement`: the
+    /// controller rewrites the sample in the history its model and its law
+    /// read from then on. What was already computed from the old value (the
+    /// inputs applied, an update made with it) stays. A supervisor's outlier
+    /// gate calls it, before the next `control`, for the samples it replaced
+    /// by [`predicted_measurement`](Self::predicted_measurement) once the
+    /// run of outliers proves to be a lasting change (a step of the plant or
+    /// of its load), so that the prediction does not stay in the history.
+    ///
+    /// Returns whether the controller revised the sample; the default keeps
+    /// no history of measurements and revises nothing (`false`). A
+    /// non-finite `measurement` is not recorded (`false`).
+    fn revise_measurement(&mut self, lag: usize, measurement: T) -> bool {
+        let _ = (lag, measurement);
+        false
+    }
+
     /// Writes the current value of each signal of
     /// [`signal_names`](Self::signal_names), in that order, into `out`
     /// (`out.len() == signal_names().len()`). A signal without a value yet
@@ -351,6 +369,9 @@ macro_rules! forward_controller {
             }
             fn weight_next_update(&mut self, weight: T) -> bool {
                 (**self).weight_next_update(weight)
+            }
+            fn revise_measurement(&mut self, lag: usize, measurement: T) -> bool {
+                (**self).revise_measurement(lag, measurement)
             }
         }
     )*};
@@ -416,6 +437,9 @@ mod tests {
         fn weight_next_update(&mut self, weight: f64) -> bool {
             weight == 0.5
         }
+        fn revise_measurement(&mut self, lag: usize, measurement: f64) -> bool {
+            lag == 2 && measurement == 9.0
+        }
     }
 
     /// Every provided method of `Controller` reaches the inner controller
@@ -433,6 +457,7 @@ mod tests {
         assert_eq!(out, [7.0]);
         assert_eq!(c.predicted_measurement(), Some(42.0));
         assert!(c.weight_next_update(0.5) && !c.weight_next_update(1.0));
+        assert!(c.revise_measurement(2, 9.0) && !c.revise_measurement(0, 9.0));
         c.reset();
     }
 
@@ -470,6 +495,7 @@ mod tests {
         assert!(c.estimate_names().is_empty() && c.signal_names().is_empty());
         assert_eq!(c.predicted_measurement(), None);
         assert!(!c.weight_next_update(0.0));
+        assert!(!c.revise_measurement(0, 1.0));
         let mut out = [5.0];
         c.signals(&mut out);
         assert_eq!(out, [5.0]);

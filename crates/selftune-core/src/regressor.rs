@@ -144,6 +144,40 @@ impl<T: Scalar, B: AsRef<[T]> + AsMut<[T]>> ArxRegressor<T, B> {
         self.filled.1 = push_front(self.u.as_mut(), v, self.filled.1);
     }
 
+    /// Replaces the output recorded `lag` pushes ago (`0`: the latest) by
+    /// `y` (stored as `y − y₀`, as [`push_output`](Self::push_output)
+    /// would have): a supervisor that passed a prediction in place of a
+    /// measurement it took for an outlier puts the measurement back once it
+    /// proves to be a lasting change. The history's length and fill are
+    /// unchanged.
+    ///
+    /// Returns `false`, changing nothing, if no push is stored at `lag`.
+    ///
+    /// # Examples
+    ///
+    /// ```
+    /// use selftune_core::{ArxOrders, ArxRegressor};
+    ///
+    /// let mut reg = ArxRegressor::<f64, [f64; 4]>::fixed(ArxOrders::new(2, 1, 1).unwrap()).unwrap();
+    /// reg.push_output(1.0);
+    /// reg.push_output(2.0);
+    /// assert!(reg.replace_output(1, 5.0));
+    /// assert_eq!(&reg.outputs()[..2], &[2.0, 5.0]);
+    /// assert!(!reg.replace_output(2, 5.0)); // only two pushes so far
+    /// ```
+    pub fn replace_output(&mut self, lag: usize, y: T) -> bool {
+        if lag >= self.filled.0 {
+            return false;
+        }
+        match self.y.as_mut().get_mut(lag) {
+            Some(slot) => {
+                *slot = y - self.op.y0;
+                true
+            }
+            None => false,
+        }
+    }
+
     /// The stored outputs in the regressor's variables, latest first
     /// (`outputs()[k]` is `k` samples before the latest).
     #[inline]

@@ -105,4 +105,23 @@ where
         self.status.next_weight = selftune_core::estimator::clamp_weight(weight);
         true
     }
+
+    /// Honoured while the sample is in the history (the last
+    /// `outputs().len()` calls): the history the estimator's regressor and
+    /// the design read holds `measurement` (in the model's variables) in
+    /// place of what the call received; with `lag = 0` it is also the output
+    /// held for a later non-finite measurement.
+    fn revise_measurement(&mut self, lag: usize, measurement: T) -> bool {
+        if !measurement.is_finite() {
+            return false;
+        }
+        let ym = self.settings.variables.output(measurement);
+        if !self.arx.regressor_mut().replace_output(lag, ym) {
+            return false;
+        }
+        if lag == 0 && self.signals.last_output.is_some() {
+            self.signals.last_output = Some(ym);
+        }
+        true
+    }
 }

@@ -23,7 +23,9 @@
 //!   outliers (default 1: an isolated one) is **gated**: the laws get `ŷ_t`
 //!   and the estimator skips the update. The next outlier of the run passes
 //!   through: a step of the plant or the load is a lasting change, and the
-//!   law must see it.
+//!   law must see it. With [`GateConfig::restore`] the supervisor then puts
+//!   the gated measurements back into the adaptive law's history
+//!   ([`Controller::revise_measurement`](selftune_core::Controller::revise_measurement)).
 //! - A **burst** begins when two outliers of opposite signs fall within
 //!   `span` samples of each other (default 4), the new one at least a
 //!   quarter of the previous same-signed lobe's peak ([`BURST_LOBE_RATIO`]:
@@ -69,6 +71,10 @@ pub struct GateConfig {
     pub scale_floor: f64,
     /// Two outliers of opposite signs within this many samples begin a burst.
     pub span: u32,
+    /// Whether the gated measurements of a run of outliers that outlives
+    /// `max_run` (a lasting change) go back into the adaptive law's history
+    /// ([`Controller::revise_measurement`](selftune_core::Controller::revise_measurement)).
+    pub restore: bool,
 }
 
 impl Default for GateConfig {
@@ -79,12 +85,20 @@ impl Default for GateConfig {
             max_run: defaults::GATE_MAX_RUN,
             scale_floor: defaults::GATE_SCALE_FLOOR,
             span: defaults::GATE_BURST_SPAN,
+            restore: defaults::GATE_RESTORE,
         }
     }
 }
 
 impl GateConfig {
     pub(crate) fn validate(&self) -> Result<(), crate::ControlConfigError> {
+        if self.max_run as usize > super::supervised::MAX_GATED_RUN {
+            return Err(crate::ControlConfigError::OutOfRange {
+                field: "gate_max_run",
+                range: "0 … 64",
+                value: f64::from(self.max_run),
+            });
+        }
         if !(2..=64).contains(&self.window) {
             return Err(crate::ControlConfigError::NotPositive {
                 field: "gate_window (2 … 64)",
@@ -184,6 +198,12 @@ impl OutlierGate {
     /// Whether a burst is in force.
     pub fn in_burst(&self) -> bool {
         self.burst
+    }
+
+    /// The number of consecutive outliers ending with the last observed
+    /// sample (0: it was no outlier).
+    pub fn run(&self) -> u32 {
+        self.run
     }
 
     /// The number of outliers among the last `N` samples.

@@ -32,7 +32,9 @@ pub use excitation::{
     ExcitationMonitor, ExcitationPolicy, ForgettingToken, OnPoorExcitation, DEFAULT_EVERY,
 };
 pub use gate::{GateConfig, GateVerdict, OutlierGate};
-pub use supervised::{OnBurst, Supervised, SupervisorConfig, SupervisorCounts, SupervisorState};
+pub use supervised::{
+    OnBurst, Supervised, SupervisorConfig, SupervisorCounts, SupervisorState, MAX_GATED_RUN,
+};
 
 use selftune_core::poly::{is_schur_stable, is_schur_stable_in};
 use selftune_core::Scalar;

@@ -67,6 +67,10 @@ pub struct SupervisorCounts {
     /// Samples whose measurement the outlier gate replaced by the adaptive
     /// law's prediction ([`Health::OUTLIER_GATED`]).
     pub outliers_gated: u64,
+    /// Gated measurements put back into the adaptive law's history
+    /// ([`Controller::revise_measurement`]) because the run of outliers they
+    /// began proved to be a lasting change.
+    pub outliers_restored: u64,
     /// Noise bursts the gate found (each one an alarm with
     /// [`OnBurst::Backup`]).
     pub bursts: u64,
@@ -235,7 +239,13 @@ pub struct Supervised<A, B> {
     limits: (u64, u64, u64, f64, f64),
     /// The last [`RECENT`] applied inputs (ring position, values).
     inputs: (usize, [f64; RECENT]),
+    /// The measurements the gate replaced in the current run of outliers,
+    /// oldest first (count, values).
+    gated: (usize, [f64; MAX_GATED_RUN]),
 }
+
+/// The longest run of gated outliers (`gate_max_run`) the supervisor accepts.
+pub const MAX_GATED_RUN: usize = 64;
 
 /// The depth of the ring of recent inputs.
 const RECENT: usize = 16;
@@ -286,6 +296,7 @@ impl<A: Controller, B: Controller> Supervised<A, B> {
             health: Health::NONE,
             limits,
             inputs: (0, [u0; RECENT]),
+            gated: (0, [0.0; MAX_GATED_RUN]),
         })
     }
 
@@ -397,18 +408,36 @@ impl<A: Controller, B: Controller> Supervised<A, B> {
         };
         let e = y - predicted;
         if !e.is_finite() {
-            // a non-finite measurement: the laws' own rules apply
+            // a non-finite measurement: the laws' own rules apply (and the
+            // lags of the gated samples would shift: they stay as gated)
+            self.gated.0 = 0;
             return (y, Residual::Skip, Health::NONE, false);
         }
         let was_burst = gate.in_burst();
         match gate.observe(e) {
-            GateVerdict::Pass => (y, Residual::Gate(e), Health::NONE, false),
+            GateVerdict::Pass => {
+                if gate.run() > 0 && gate.config().restore {
+                    // an outlier past the gated head of its run: a lasting
+                    // change, so the gated samples were measurements too
+                    self.restore_gated();
+                } else {
+                    self.gated.0 = 0;
+                }
+                (y, Residual::Gate(e), Health::NONE, false)
+            }
             GateVerdict::Gated => {
                 self.counts.outliers_gated += 1;
                 self.adaptive.weight_next_update(0.0);
+                let (n, values) = &mut self.gated;
+                if let Some(slot) = values.get_mut(*n) {
+                    *slot = y;
+                    *n += 1;
+                }
                 (predicted, Residual::Skip, Health::OUTLIER_GATED, false)
             }
             GateVerdict::Burst(huber) => {
+                // a burst's samples are noise: the predictions stay
+                self.gated.0 = 0;
                 self.counts.burst_samples += 1;
                 if !was_burst {
                     self.counts.bursts += 1;
@@ -428,6 +457,21 @@ impl<A: Controller, B: Controller> Supervised<A, B> {
                 (y, Residual::Gate(e), health, alarm)
             }
         }
+    }
+
+    /// Puts the measurements of the current run's gated head back into the
+    /// adaptive law's history: the last gated sample was the previous call
+    /// (lag 0), the first `n − 1` calls before it. The backup keeps what it
+    /// got (a PI has no history of measurements to revise).
+    #[cold]
+    fn restore_gated(&mut self) {
+        let (n, values) = self.gated;
+        for (i, &y) in values[..n].iter().enumerate() {
+            if self.adaptive.revise_measurement(n - 1 - i, y) {
+                self.counts.outliers_restored += 1;
+            }
+        }
+        self.gated.0 = 0;
     }
 
     /// Keeps `u` in the ring of recent inputs.
@@ -634,6 +678,7 @@ impl<A: Controller, B: Controller> Controller for Supervised<A, B> {
         self.out_of_band = 0;
         self.saturated = 0;
         self.calm = 0;
+        self.gated.0 = 0;
         if let Some(g) = &mut self.gate {
             g.reset();
         }
@@ -661,6 +706,10 @@ impl<A: Controller, B: Controller> Controller for Supervised<A, B> {
 
     fn weight_next_update(&mut self, weight: f64) -> bool {
         self.adaptive.weight_next_update(weight)
+    }
+
+    fn revise_measurement(&mut self, lag: usize, measurement: f64) -> bool {
+        self.adaptive.revise_measurement(lag, measurement)
     }
 }
 

@@ -287,6 +287,9 @@ impl Controller for ScenarioController {
     fn weight_next_update(&mut self, weight: f64) -> bool {
         ctrl!(self, c => c.weight_next_update(weight))
     }
+    fn revise_measurement(&mut self, lag: usize, measurement: f64) -> bool {
+        ctrl!(self, c => c.revise_measurement(lag, measurement))
+    }
 }
 
 /// The model orders of an estimator section.

@@ -17,7 +17,8 @@
 //! outlier_gate = false           # true: the gate and the burst detector
 //! gate_window = 64               # samples (2 … 64): the MAD's window
 //! gate_threshold = 5.0           # robust σ
-//! gate_max_run = 3               # the longest run of outliers replaced
+//! gate_max_run = 1               # the longest run of outliers replaced (0 … 64)
+//! gate_restore = false           # true: a lasting change's gated samples go back
 //! on_burst = "ignore"            # "backup", "pause" or "huber"
 //! ```
 //!
@@ -93,8 +94,10 @@ pub struct SupervisorSection {
     pub gate_window: Option<usize>,
     /// `gate_threshold` (5).
     pub gate_threshold: Option<f64>,
-    /// `gate_max_run` (3 samples).
+    /// `gate_max_run` (1 sample, `selftune_control::defaults::GATE_MAX_RUN`).
     pub gate_max_run: Option<usize>,
+    /// `gate_restore` (false, `selftune_control::defaults::GATE_RESTORE`).
+    pub gate_restore: Option<bool>,
     /// `on_burst` (`"ignore"`).
     pub on_burst: Option<BurstKind>,
 }
@@ -171,6 +174,7 @@ pub(crate) fn read_supervisor(
         gate_window: t.usize_in("gate_window", 2, 64)?,
         gate_threshold: t.positive("gate_threshold")?,
         gate_max_run: t.usize_in("gate_max_run", 0, 64)?,
+        gate_restore: t.bool("gate_restore")?,
         on_burst: t.choice("on_burst")?,
     };
     if s.forgetting_bound.is_some()
@@ -312,6 +316,7 @@ fn supervisor_config(sup: &SupervisorSection, ts: f64, band: f64) -> SupervisorC
                 window: sup.gate_window.unwrap_or(g.window),
                 threshold: sup.gate_threshold.unwrap_or(g.threshold),
                 max_run: sup.gate_max_run.map_or(g.max_run, |r| r as u32),
+                restore: sup.gate_restore.unwrap_or(g.restore),
                 ..g
             })
         } else {
@@ -468,11 +473,13 @@ mod tests {
         }
         assert!(c.predicted_measurement().is_some());
         assert!(c.weight_next_update(0.0));
+        assert!(c.revise_measurement(0, 400.0));
         let pi = "[plant]\nmodel = \"dwig\"\n[controller]\nkind = \"pi\"\nkp = 1.0\nti = 1.0\n";
         let s = Scenario::from_toml(pi).unwrap();
         let mut c = build_controller(&s, start, &Prior::default()).unwrap();
         assert_eq!(c.predicted_measurement(), None);
         assert!(!c.weight_next_update(0.0));
+        assert!(!c.revise_measurement(0, 400.0));
     }
 
     #[test]
@@ -543,6 +550,30 @@ mod tests {
             .supervisor
             .unwrap();
         assert_eq!((ok.models_rejected, ok.switches), (0, 0), "{ok:?}");
+    }
+
+    /// The gate's keys reach its configuration; unset ones take the
+    /// defaults of `selftune_control::defaults`, and a wrong type names the key.
+    #[test]
+    fn the_gate_keys_reach_the_gate() {
+        let base = include_str!("../../../../examples/scenarios/table1_recommended_case3.toml");
+        let base = &base[..base.find("[[event]]").unwrap()];
+        let keys = "outlier_gate = true\ngate_window = 32\ngate_max_run = 2\ngate_restore = true\n";
+        let s = Scenario::from_toml(&format!("{base}{SUPERVISOR}{keys}")).unwrap();
+        let g = supervisor_config(s.supervisor.as_ref().unwrap(), 0.01, 2.0)
+            .gate
+            .unwrap();
+        assert_eq!((g.window, g.max_run, g.restore), (32, 2, true));
+        assert_eq!(g.threshold, selftune_control::defaults::GATE_THRESHOLD);
+        let s = Scenario::from_toml(&format!("{base}{SUPERVISOR}outlier_gate = true\n")).unwrap();
+        let g = supervisor_config(s.supervisor.as_ref().unwrap(), 0.01, 2.0)
+            .gate
+            .unwrap();
+        assert_eq!(g.restore, selftune_control::defaults::GATE_RESTORE);
+        assert_eq!(g.max_run, selftune_control::defaults::GATE_MAX_RUN);
+        let err = Scenario::from_toml(&format!("{base}{SUPERVISOR}gate_restore = \"yes\"\n"))
+            .unwrap_err();
+        assert_eq!(err.key, "supervisor.gate_restore", "{err}");
     }
 
     #[test]
