@@ -511,3 +511,49 @@ fn oe_in_f32() {
     );
     assert!(est.update_io(&[f32::NAN], 0.0).is_err());
 }
+
+/// Forgetting works as for `Rls`: after the plant's gain steps from 0.5 to
+/// 1.0, λ = 0.98 (a memory of about 50 samples) tracks it, λ = 1 keeps
+/// averaging over the whole record; `Forgetting` changes λ between updates
+/// and refuses a λ outside (0, 1].
+#[test]
+fn forgetting_tracks_a_change() {
+    use selftune_core::Forgetting;
+    let mut rng = ChaCha8Rng::seed_from_u64(9);
+    let n = 2_000;
+    let u = binary(&mut rng, n);
+    let before = simulate(&[0.5], &[-0.6], 1, &u);
+    let after = simulate(&[1.0], &[-0.6], 1, &u);
+    let y: Vec<f64> = (0..n)
+        .map(|t| if t < n / 2 { before[t] } else { after[t] } + 0.05 * gauss(&mut rng))
+        .collect();
+    let build = |lambda: f64| {
+        Oe::<f64>::builder(OeOrders::siso(1, 1, 1).unwrap())
+            .forgetting_factor(lambda)
+            .initial_covariance_scalar(100.0)
+            .build()
+            .unwrap()
+    };
+    let (mut fast, mut slow) = (build(0.98), build(1.0));
+    run(&mut fast, &[&u], &y);
+    run(&mut slow, &[&u], &y);
+    println!(
+        "λ = 0.98: {:?}; λ = 1: {:?}",
+        fast.parameters(),
+        slow.parameters()
+    );
+    assert!(
+        (fast.parameters()[0] - 1.0).abs() < 0.05,
+        "{:?}",
+        fast.parameters()
+    );
+    assert!(
+        (slow.parameters()[0] - 1.0).abs() > 0.1,
+        "{:?}",
+        slow.parameters()
+    );
+    assert_eq!(Forgetting::forgetting_factor(&fast), 0.98);
+    assert!(fast.set_forgetting_factor(1.5).is_err());
+    fast.set_forgetting_factor(0.99).unwrap();
+    assert_eq!(Forgetting::forgetting_factor(&fast), 0.99);
+}
