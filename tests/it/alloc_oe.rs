@@ -57,6 +57,11 @@ fn output_error_and_box_jenkins_updates_do_not_allocate() {
             drive(&mut bj2, 2, 10, 500);
             oe.set_adaptation(false);
             drive(&mut oe, 1, 500, 600);
+            oe.set_adaptation(true);
+            for t in 600..650 {
+                selftune::core::Estimator::update_weighted(&mut oe, &[1.0], t as f64 * 1e-3, 0.5)
+                    .unwrap();
+            }
         });
         assert_eq!(n, 0, "{form:?}: {n} allocations");
     }

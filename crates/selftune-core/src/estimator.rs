@@ -282,6 +282,9 @@ pub trait Estimator<T: Scalar = f64> {
     ///   criterion: a residual history or a window downdate would see the
     ///   scaled sample): `w = 1` is [`update`](Self::update), any `w < 1`
     ///   skips the update (influence 0) and returns the residual.
+    ///   An [`InputOutputEstimator`] (output error, Box–Jenkins) pauses by a
+    ///   frozen step instead: its simulated outputs and histories advance
+    ///   with the sample, `θ̂` and `P` stay.
     ///
     /// # Errors
     ///

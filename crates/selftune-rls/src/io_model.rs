@@ -413,9 +413,11 @@ impl<T: Scalar> Recursive<T> {
         self.last_prediction
     }
 
-    /// One step; see the module docs of [`oe`](crate::oe).
+    /// One step; see the module docs of [`oe`](crate::oe). With `adapt =
+    /// false` (a paused, weight-0 sample) the signals advance as in a frozen
+    /// step and `θ̂`, `P` stay.
     #[inline]
-    pub(crate) fn update(&mut self, u: &[T], y: T) -> Result<T, RlsError> {
+    pub(crate) fn update(&mut self, u: &[T], y: T, adapt: bool) -> Result<T, RlsError> {
         let m = self.n_inputs();
         if u.len() != m {
             return Err(RlsError::DimensionMismatch {
@@ -434,12 +436,20 @@ impl<T: Scalar> Recursive<T> {
             });
         }
         let filtered = self.form == RecursionForm::PredictionError;
-        let moved = if filtered {
-            if !self.state.filter(self.inner.parameters()) {
-                return Err(RlsError::NumericalFailure {
-                    reason: "the regressor filtered by D/(C F) is not finite",
-                });
-            }
+        if filtered && !self.state.filter(self.inner.parameters()) {
+            return Err(RlsError::NumericalFailure {
+                reason: "the regressor filtered by D/(C F) is not finite",
+            });
+        }
+        let moved = if !adapt {
+            let d = self.inner.diagnostics_mut();
+            d.a_priori_error = eps;
+            d.a_posteriori_error = eps;
+            d.delta_theta_norm = T::zero();
+            d.excitation = None;
+            d.flags = EstimatorFlags::NONE;
+            false
+        } else if filtered {
             let (psi, phi) = (&self.state.psi, &self.state.phi);
             self.inner.step_checked(psi, eps, phi, y)?
         } else {
@@ -518,7 +528,26 @@ macro_rules! io_estimator_impls {
             /// prediction or the filtered regressor is not finite or the covariance
             /// step fails; in every case the state (histories included) is unchanged.
             fn update(&mut self, phi: &[T], y: T) -> Result<T, crate::RlsError> {
-                self.engine.update(phi, y)
+                self.engine.update(phi, y, true)
+            }
+
+            /// [`Weighting::Pause`](selftune_core::Weighting::Pause): `w = 1` is
+            /// `update`; any `w < 1` (NaN included) is a paused step — the
+            /// simulated outputs and every history still advance with `u_t`,
+            /// `y_t` (as in a frozen step), `θ̂` and `P` stay. Skipping the
+            /// sample altogether would put the simulation out of step with
+            /// time.
+            ///
+            /// # Errors
+            ///
+            /// As `update`.
+            fn update_weighted(
+                &mut self,
+                phi: &[T],
+                y: T,
+                weight: T,
+            ) -> Result<T, crate::RlsError> {
+                self.engine.update(phi, y, weight >= T::one())
             }
 
             fn parameters(&self) -> &[T] {

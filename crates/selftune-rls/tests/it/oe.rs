@@ -557,3 +557,37 @@ fn forgetting_tracks_a_change() {
     fast.set_forgetting_factor(0.99).unwrap();
     assert_eq!(Forgetting::forgetting_factor(&fast), 0.99);
 }
+
+/// A paused sample (`update_weighted` with `w < 1`) still advances the
+/// simulation: it is a frozen step, not a skipped one, so the errors that
+/// follow are those of an estimator frozen for that sample.
+#[test]
+fn a_paused_sample_is_a_frozen_step() {
+    use selftune_core::Weighting;
+    let mut rng = ChaCha8Rng::seed_from_u64(10);
+    let u = binary(&mut rng, 300);
+    let w = simulate(&[1.0, 0.5], &[-1.5, 0.7], 1, &u);
+    let y: Vec<f64> = w.iter().map(|w| w + 0.1 * gauss(&mut rng)).collect();
+    let mut est = oe(
+        OeOrders::siso(2, 2, 1).unwrap(),
+        RecursionForm::PredictionError,
+    );
+    run(&mut est, &[&u[..100]], &y[..100]);
+    let mut frozen = est.clone();
+    assert_eq!(est.weighting(), Weighting::Pause);
+    for t in 100..110 {
+        let a = est.update_weighted(&[u[t]], y[t], 0.5).unwrap();
+        frozen.set_adaptation(false);
+        let b = frozen.update(&[u[t]], y[t]).unwrap();
+        frozen.set_adaptation(true);
+        assert_eq!(a.to_bits(), b.to_bits());
+    }
+    assert_eq!(est.parameters(), frozen.parameters());
+    for t in 110..300 {
+        assert_eq!(
+            est.update(&[u[t]], y[t]).unwrap().to_bits(),
+            frozen.update(&[u[t]], y[t]).unwrap().to_bits()
+        );
+    }
+    assert!(est.update_weighted(&[f64::NAN], 0.0, 0.0).is_err());
+}
