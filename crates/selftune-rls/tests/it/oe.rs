@@ -329,17 +329,27 @@ fn closed_loop_oe_is_biased() {
     for (j, truth) in [(0, F1), (1, B1)] {
         let (m, se) = col(j);
         println!(
-            "OE bias {:.4} = {:.1} SE",
+            "batch OE bias {:.4} = {:.1} SE",
             m - truth,
             (m - truth).abs() / se
         );
         assert!((m - truth).abs() > 10.0 * se, "OE col {j}: {m} ± {se}");
         let (m, se) = col(j + 5);
+        println!(
+            "recursive OE bias {:.4} = {:.1} SE",
+            m - truth,
+            (m - truth).abs() / se
+        );
         assert!(
             (m - truth).abs() > 10.0 * se,
             "recursive OE col {j}: {m} ± {se}"
         );
         let (m, se) = col(j + 2);
+        println!(
+            "BJ error {:.4} = {:.1} SE",
+            m - truth,
+            (m - truth).abs() / se
+        );
         assert!(
             (m - truth).abs() < 4.0 * se + STARTUP_ALLOWANCE,
             "BJ col {j}: {m} ± {se}"
