@@ -16,6 +16,7 @@ mod alloc_control;
 mod alloc_estimators;
 mod alloc_miso;
 mod alloc_mrac;
+mod alloc_oe;
 mod alloc_plants;
 #[cfg(feature = "scenario")]
 mod alloc_sim;
