@@ -77,12 +77,20 @@ use crate::{ConfigError, Scalar};
 #[derive(Debug, Clone, Copy, PartialEq, Eq, Hash)]
 pub struct ArxOrders {
     na: usize,
-    /// `(nb, nk)` per input; entries at and beyond `n_inputs` are zero.
-    inputs: [InputOrders; MAX_INPUTS],
-    n_inputs: usize,
-    /// `Σ nb` over the inputs: where `C` starts in θ, after `na`.
-    nb_total: usize,
+    /// `nb` of input 0 (the manipulated input).
+    nb: usize,
     nc: usize,
+    /// `nk` of input 0.
+    nk: usize,
+    /// `nb` and `nk` of inputs 1 … 7, one byte each (byte `i − 1` for input
+    /// `i`, zero beyond `n_inputs`; [`MAX_INPUT_ORDER`](Self::MAX_INPUT_ORDER)
+    /// = 255): the orders stay 56 bytes and compare in a few words, which
+    /// the control laws do with every model.
+    more_nb: u64,
+    more_nk: u64,
+    /// `Σ nb` over the inputs (at most 8 · 255): where `C` starts in θ, after `na`.
+    nb_total: u16,
+    n_inputs: u8,
     constant: bool,
 }
 
@@ -119,10 +127,10 @@ impl ArxOrders {
     /// stability test [`is_schur_stable`](crate::poly::is_schur_stable).
     pub const MAX_NC: usize = 32;
 
-    /// The largest `nb` and `nk` of one input [`miso`](Self::miso) accepts,
-    /// 256: far beyond any model the estimators fit, and small enough that
-    /// no length formed from the orders can overflow.
-    pub const MAX_INPUT_ORDER: usize = 256;
+    /// The largest `nb` and `nk` of one input [`miso`](Self::miso) accepts
+    /// with several inputs, 255: far beyond any model the estimators fit;
+    /// each fits in a byte, so the orders stay small to copy.
+    pub const MAX_INPUT_ORDER: usize = u8::MAX as usize;
 
     /// The largest number of inputs, [`MAX_INPUTS`] (8).
     pub const MAX_INPUTS: usize = MAX_INPUTS;
@@ -175,14 +183,17 @@ impl ArxOrders {
                 max: Self::MAX_NC,
             });
         }
-        let mut inputs = [InputOrders { nb: 0, nk: 0 }; MAX_INPUTS];
-        inputs[0] = InputOrders { nb, nk };
         Ok(Self {
             na,
-            inputs,
-            n_inputs: 1,
-            nb_total: nb,
+            nb,
             nc,
+            nk,
+            // (a SISO nb beyond u16 is kept exactly in `nb`; `nb_total`
+            // is only read for several inputs, see `nb_total()`)
+            nb_total: 0,
+            more_nb: 0,
+            more_nk: 0,
+            n_inputs: 1,
             constant: false,
         })
     }
@@ -257,7 +268,7 @@ impl ArxOrders {
         if m == 1 {
             return Self::armax(na, inputs[0].nb, nc, inputs[0].nk);
         }
-        let mut all = [InputOrders { nb: 0, nk: 0 }; MAX_INPUTS];
+        let (mut more_nb, mut more_nk) = (0u64, 0u64);
         let (mut i, mut nb_total) = (0, 0);
         while i < m {
             let io = inputs[i];
@@ -273,7 +284,11 @@ impl ArxOrders {
                     max: Self::MAX_INPUT_ORDER,
                 });
             }
-            all[i] = io;
+            if i > 0 {
+                // (both at most MAX_INPUT_ORDER = u8::MAX: checked above)
+                more_nb |= (io.nb as u64) << (8 * (i - 1));
+                more_nk |= (io.nk as u64) << (8 * (i - 1));
+            }
             nb_total += io.nb;
             i += 1;
         }
@@ -288,10 +303,13 @@ impl ArxOrders {
         }
         Ok(Self {
             na,
-            inputs: all,
-            n_inputs: m,
-            nb_total,
+            nb: inputs[0].nb,
             nc,
+            nk: inputs[0].nk,
+            nb_total: nb_total as u16,
+            more_nb,
+            more_nk,
+            n_inputs: m as u8,
             constant: false,
         })
     }
@@ -358,19 +376,40 @@ impl ArxOrders {
     /// With several inputs θ holds [`nb_total`](Self::nb_total) `B`
     /// coefficients; [`nb_of`](Self::nb_of) gives each input's.
     pub const fn nb(&self) -> usize {
-        self.inputs[0].nb
+        self.nb
     }
     /// The number of inputs (1 for [`new`](Self::new) and [`armax`](Self::armax)).
     pub const fn n_inputs(&self) -> usize {
-        self.n_inputs
+        self.n_inputs as usize
     }
     /// Whether the model has one input (SISO).
     pub const fn is_siso(&self) -> bool {
         self.n_inputs == 1
     }
+    /// The orders of input `input` (input 0 is the manipulated input).
+    ///
+    /// # Panics
+    ///
+    /// If `input >= n_inputs()`.
+    #[track_caller]
+    pub const fn input(&self, input: usize) -> InputOrders {
+        assert!(input < self.n_inputs as usize, "input out of range");
+        if input == 0 {
+            InputOrders {
+                nb: self.nb,
+                nk: self.nk,
+            }
+        } else {
+            let shift = 8 * (input as u32 - 1);
+            InputOrders {
+                nb: ((self.more_nb >> shift) & 0xff) as usize,
+                nk: ((self.more_nk >> shift) & 0xff) as usize,
+            }
+        }
+    }
     /// The orders of every input, input 0 first.
-    pub fn inputs(&self) -> &[InputOrders] {
-        &self.inputs[..self.n_inputs]
+    pub fn inputs(&self) -> impl ExactSizeIterator<Item = InputOrders> + '_ {
+        (0..self.n_inputs()).map(|i| self.input(i))
     }
     /// `nb` of input `input`.
     ///
@@ -378,8 +417,8 @@ impl ArxOrders {
     ///
     /// If `input >= n_inputs()`.
     #[track_caller]
-    pub fn nb_of(&self, input: usize) -> usize {
-        self.inputs()[input].nb
+    pub const fn nb_of(&self, input: usize) -> usize {
+        self.input(input).nb
     }
     /// `nk` of input `input`.
     ///
@@ -387,13 +426,17 @@ impl ArxOrders {
     ///
     /// If `input >= n_inputs()`.
     #[track_caller]
-    pub fn nk_of(&self, input: usize) -> usize {
-        self.inputs()[input].nk
+    pub const fn nk_of(&self, input: usize) -> usize {
+        self.input(input).nk
     }
     /// `Σ nb_i`, the number of `B` coefficients of every input together
     /// (`nb` for one input).
     pub const fn nb_total(&self) -> usize {
-        self.nb_total
+        if self.n_inputs == 1 {
+            self.nb
+        } else {
+            self.nb_total as usize
+        }
     }
     /// Where `a1 … a_na` stand in θ: `0..na`.
     pub const fn a_range(&self) -> core::ops::Range<usize> {
@@ -406,18 +449,19 @@ impl ArxOrders {
     /// If `input >= n_inputs()`.
     #[track_caller]
     pub fn b_range(&self, input: usize) -> core::ops::Range<usize> {
-        let start = self.na + self.inputs()[..input].iter().map(|i| i.nb).sum::<usize>();
-        start..start + self.inputs[input].nb
+        let nb = self.input(input).nb;
+        let start = self.na + (0..input).map(|i| self.input(i).nb).sum::<usize>();
+        start..start + nb
     }
     /// Where `c1 … c_nc` stand in θ (empty for ARX).
     pub const fn c_range(&self) -> core::ops::Range<usize> {
-        let start = self.na + self.nb_total;
+        let start = self.na + self.nb_total();
         start..start + self.nc
     }
     /// Where the constant `bias` stands in θ, if the model has one (the last entry).
     pub const fn bias_index(&self) -> Option<usize> {
         if self.constant {
-            Some(self.na + self.nb_total + self.nc)
+            Some(self.na + self.nb_total() + self.nc)
         } else {
             None
         }
@@ -438,7 +482,7 @@ impl ArxOrders {
     /// The delay in samples of input 0 (the manipulated input), `nk`
     /// ([`nk_of`](Self::nk_of) for the others).
     pub const fn nk(&self) -> usize {
-        self.inputs[0].nk
+        self.nk
     }
     /// Whether the model has a constant term `bias`.
     pub const fn has_constant(&self) -> bool {
@@ -446,14 +490,14 @@ impl ArxOrders {
     }
     /// The number of parameters, the length of θ: `na + Σ nb_i + nc (+ 1)`.
     pub const fn n_parameters(&self) -> usize {
-        self.na + self.nb_total + self.nc + self.constant as usize
+        self.na + self.nb_total() + self.nc + self.constant as usize
     }
     /// The length of the ARX part of the regressor that
     /// [`ArxRegressor`](crate::ArxRegressor) (or
     /// [`MisoRegressor`](crate::MisoRegressor)) forms, `na + Σ nb_i (+ 1)`:
     /// equal to [`n_parameters`](Self::n_parameters) for ARX, `nc` shorter for ARMAX.
     pub const fn n_regressors(&self) -> usize {
-        self.na + self.nb_total + self.constant as usize
+        self.na + self.nb_total() + self.constant as usize
     }
     /// How many past outputs the regressor needs, `na`.
     pub const fn output_history(&self) -> usize {
@@ -463,15 +507,15 @@ impl ArxOrders {
     /// [`ArxRegressor`](crate::ArxRegressor) needs, `nk + nb − 1` (0 for
     /// `nb = 0`).
     pub const fn input_history(&self) -> usize {
-        (self.inputs[0].nk + self.inputs[0].nb).saturating_sub(1)
+        (self.nk + self.nb).saturating_sub(1)
     }
     /// The first sample index with a complete regressor (no zero-padded
     /// history): `max(na, nk_i + nb_i − 1)` over the inputs with `nb_i ≥ 1`.
     pub const fn first_complete_sample(&self) -> usize {
         let mut first = self.na;
         let mut i = 0;
-        while i < self.n_inputs {
-            let io = self.inputs[i];
+        while i < self.n_inputs as usize {
+            let io = self.input(i);
             if io.nb > 0 && io.nk + io.nb - 1 > first {
                 first = io.nk + io.nb - 1;
             }
@@ -532,8 +576,8 @@ impl ArxOrders {
         };
         mismatch("theta", self.n_parameters(), theta.len())?;
         mismatch("a", self.na, a.len())?;
-        mismatch("b", self.n_inputs, b.len())?;
-        for (io, bi) in self.inputs().iter().zip(b) {
+        mismatch("b", self.n_inputs(), b.len())?;
+        for (io, bi) in self.inputs().zip(b) {
             mismatch("b_i", io.nb, bi.len())?;
         }
         mismatch("c", self.nc, c.len())?;
@@ -595,7 +639,7 @@ impl ArxOrders {
             "parameter index {index} out of range for {} parameters",
             self.n_parameters()
         );
-        let b_end = self.na + self.nb_total;
+        let b_end = self.na + self.nb_total();
         if index < self.na {
             ParameterName::A(index + 1)
         } else if index < b_end {
@@ -603,7 +647,7 @@ impl ArxOrders {
                 return ParameterName::B(index - self.na);
             }
             let mut start = self.na;
-            for (input, io) in self.inputs().iter().enumerate() {
+            for (input, io) in self.inputs().enumerate() {
                 if index < start + io.nb {
                     return ParameterName::InputB {
                         input,
@@ -869,6 +913,14 @@ mod tests {
             ArxOrders::armax(0, 2, 33, 2),
             Err(ConfigError::ZeroOrder { field: "na" })
         );
+    }
+
+    /// The control laws copy the orders with every model (`ArxParameters`):
+    /// the MISO fields must not make that copy much dearer than the five
+    /// words it was (a 168-byte layout cost the GMV law 56 instructions per call).
+    #[test]
+    fn orders_stay_small_to_copy() {
+        assert!(core::mem::size_of::<ArxOrders>() <= 56);
     }
 
     #[test]

@@ -82,7 +82,7 @@ pub struct MisoRegressor<T, B> {
 
 /// The history input `i` needs: `nk_i + nb_i` values, none for `nb_i = 0`.
 fn history_of(orders: &ArxOrders, i: usize) -> usize {
-    let io = orders.inputs()[i];
+    let io = orders.input(i);
     if io.nb == 0 {
         0
     } else {
@@ -324,7 +324,7 @@ impl<T: Scalar, B: AsRef<[T]> + AsMut<[T]>> MisoRegressor<T, B> {
     fn fill_inputs(&self, phi: &mut [T], na: usize) {
         let u = self.u.as_ref();
         let mut at = na;
-        for (i, io) in self.orders.inputs().iter().enumerate() {
+        for (i, io) in self.orders.inputs().enumerate() {
             let nb = io.nb;
             if nb == 0 {
                 continue;

@@ -423,7 +423,7 @@ pub fn fit_miso(
         for i in 1..=orders.na() {
             phi.push(-(y[t - i] - y0));
         }
-        for (i, io) in orders.inputs().iter().enumerate() {
+        for (i, io) in orders.inputs().enumerate() {
             for j in 0..io.nb {
                 phi.push(inputs[i][t - io.nk - j] - u0[i]);
             }

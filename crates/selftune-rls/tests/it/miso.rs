@@ -287,17 +287,17 @@ fn bad_orders_and_records_give_typed_errors() {
         Err(ConfigError::ZeroOrder { field: "nb" })
     );
     assert_eq!(
-        ArxOrders::from_lists(2, &[1, 257], &[1, 0], 0),
+        ArxOrders::from_lists(2, &[1, 256], &[1, 0], 0),
         Err(ConfigError::OrderTooLarge {
             field: "nb",
-            max: 256
+            max: 255
         })
     );
     assert_eq!(
-        ArxOrders::from_lists(2, &[1, 1], &[1, 257], 0),
+        ArxOrders::from_lists(2, &[1, 1], &[1, 256], 0),
         Err(ConfigError::OrderTooLarge {
             field: "nk",
-            max: 256
+            max: 255
         })
     );
     assert_eq!(
