@@ -74,7 +74,7 @@ use crate::{ConfigError, Scalar};
 /// assert_eq!(armax.n_regressors(), 4);
 /// assert!(ArxOrders::armax(2, 2, ArxOrders::MAX_NC + 1, 1).is_err());
 /// ```
-#[derive(Debug, Clone, Copy, PartialEq, Eq, Hash)]
+#[derive(Debug, Clone, Copy, Eq)]
 pub struct ArxOrders {
     na: usize,
     /// `nb` of input 0 (the manipulated input).
@@ -92,6 +92,30 @@ pub struct ArxOrders {
     nb_total: u16,
     n_inputs: u8,
     constant: bool,
+}
+
+/// Field by field, without `nb_total` (a function of the others): the
+/// control laws compare the orders with every model.
+impl PartialEq for ArxOrders {
+    #[inline]
+    fn eq(&self, other: &Self) -> bool {
+        self.na == other.na
+            && self.nb == other.nb
+            && self.nc == other.nc
+            && self.nk == other.nk
+            && self.constant == other.constant
+            && self.more_nb == other.more_nb
+            && self.more_nk == other.more_nk
+            && self.n_inputs == other.n_inputs
+    }
+}
+
+/// The fields [`PartialEq`] compares.
+impl core::hash::Hash for ArxOrders {
+    fn hash<H: core::hash::Hasher>(&self, state: &mut H) {
+        (self.na, self.nb, self.nc, self.nk, self.constant).hash(state);
+        (self.more_nb, self.more_nk, self.n_inputs).hash(state);
+    }
 }
 
 /// The largest number of inputs an [`ArxOrders`] carries, 8: the orders stay
