@@ -76,6 +76,12 @@ pub struct MisoRegressor<T, B> {
     /// `start[i]..start[i + 1]`.
     u: B,
     start: [usize; MAX_INPUTS + 1],
+    /// Per input: `nb_i`, and where `φ`'s entries start in `u` (`start[i] + nk_i`),
+    /// unpacked from the orders once.
+    nb: [usize; MAX_INPUTS],
+    from: [usize; MAX_INPUTS],
+    /// The longest input history: the pushes that make the inputs complete.
+    longest: usize,
     /// Pushes since the last clear, saturated: outputs, input samples.
     filled: (usize, usize),
 }
@@ -152,8 +158,13 @@ impl<T: Scalar, B: AsRef<[T]> + AsMut<[T]>> MisoRegressor<T, B> {
         }
         let mut start = [needed; MAX_INPUTS + 1];
         start[0] = 0;
-        for i in 0..orders.n_inputs() {
-            start[i + 1] = start[i] + history_of(&orders, i);
+        let (mut nb, mut from, mut longest) = ([0; MAX_INPUTS], [0; MAX_INPUTS], 0);
+        for (i, io) in orders.inputs().enumerate() {
+            let h = history_of(&orders, i);
+            start[i + 1] = start[i] + h;
+            nb[i] = io.nb;
+            from[i] = start[i] + io.nk;
+            longest = longest.max(h);
         }
         y.as_mut().fill(T::zero());
         u.as_mut().fill(T::zero());
@@ -164,6 +175,9 @@ impl<T: Scalar, B: AsRef<[T]> + AsMut<[T]>> MisoRegressor<T, B> {
             y,
             u,
             start,
+            nb,
+            from,
+            longest,
             filled: (0, 0),
         })
     }
@@ -233,8 +247,7 @@ impl<T: Scalar, B: AsRef<[T]> + AsMut<[T]>> MisoRegressor<T, B> {
             let seg = &mut buf[self.start[i]..self.start[i + 1]];
             push_front(seg, u[i] - self.u0[i], 0);
         }
-        let longest = (0..m).map(|i| self.start[i + 1] - self.start[i]).max();
-        self.filled.1 = (self.filled.1 + 1).min(longest.unwrap_or(0));
+        self.filled.1 = (self.filled.1 + 1).min(self.longest);
     }
 
     /// The stored outputs in the regressor's variables, latest first.
@@ -261,11 +274,7 @@ impl<T: Scalar, B: AsRef<[T]> + AsMut<[T]>> MisoRegressor<T, B> {
     /// [`fill`](Self::fill), with no zero padding left from construction or
     /// [`clear`](Self::clear).
     pub fn is_complete(&self) -> bool {
-        let longest = (0..self.orders.n_inputs())
-            .map(|i| self.start[i + 1] - self.start[i])
-            .max()
-            .unwrap_or(0);
-        self.filled.0 >= self.orders.na() && self.filled.1 >= longest
+        self.filled.0 >= self.orders.na() && self.filled.1 >= self.longest
     }
 
     /// Writes `φ_t` (the regressor of the output of the sample whose inputs
@@ -324,12 +333,11 @@ impl<T: Scalar, B: AsRef<[T]> + AsMut<[T]>> MisoRegressor<T, B> {
     fn fill_inputs(&self, phi: &mut [T], na: usize) {
         let u = self.u.as_ref();
         let mut at = na;
-        for (i, io) in self.orders.inputs().enumerate() {
-            let nb = io.nb;
+        for i in 0..self.orders.n_inputs() {
+            let (nb, from) = (self.nb[i], self.from[i]);
             if nb == 0 {
                 continue;
             }
-            let from = self.start[i] + io.nk;
             let (p, src) = (&mut phi[at..at + nb], &u[from..from + nb]);
             crate::kernel::dispatch!(nb, copy_fixed, copy, (p, src));
             at += nb;
