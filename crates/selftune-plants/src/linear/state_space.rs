@@ -308,9 +308,12 @@ impl StateSpacePlant {
     /// and the step needs no dispatch on the order.
     ///
     /// The checks: the caller compared `dt` with the hold length of the
-    /// copy, which is only ever a valid `dt`; a non-finite `u` makes `Γ u`
-    /// non-finite (`0·∞` is NaN too), so the finiteness test of the new
-    /// state catches it, and [`small_failure`] tells the two errors apart.
+    /// copy, which is only ever a valid `dt`. One finiteness test, of the
+    /// new output `y`: a non-finite entry of the new state makes `y`
+    /// non-finite (`c·∞` is ±∞; `0·∞` and `∞ − ∞` are NaN), so `y` is finite
+    /// only when the whole state is (or a sum of finite terms overflowed,
+    /// which counts as diverged, as for the DWIG); a non-finite `u` makes
+    /// `Γ u` non-finite, and [`small_failure`] tells the two errors apart.
     #[inline(always)]
     fn step_small(&mut self, u: f64) -> Result<(), Error> {
         let hot = &self.hot;
@@ -326,11 +329,12 @@ impl StateSpacePlant {
                 next[i] += col[i] * x[j];
             }
         }
-        if !next.iter().sum::<f64>().is_finite() {
+        let y = hot.c.iter().zip(&next).map(|(c, x)| c * x).sum::<f64>();
+        if !y.is_finite() {
             return Err(small_failure(u));
         }
         self.xs = next;
-        self.y = hot.c.iter().zip(&next).map(|(c, x)| c * x).sum();
+        self.y = y;
         Ok(())
     }
 }

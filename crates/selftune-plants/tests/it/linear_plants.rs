@@ -239,6 +239,15 @@ fn initial_state_and_refused_steps_leave_the_state() {
     let x = q.state_space().state().to_vec();
     assert_eq!(q.step(1.0, 1.0), Err(Error::NonFiniteState));
     assert_eq!(q.state_space().state(), &x[..]);
+    // So does a diverging mode the output does not see (C = [0, 1]): the
+    // small path tests only y, which `0·∞ = NaN` makes non-finite too.
+    let a = vec![vec![800.0, 0.0], vec![0.0, -1.0]];
+    let mut r = StateSpacePlant::new(a, vec![1.0, 1.0], vec![0.0, 1.0]).unwrap();
+    r.step(1.0, 0.5).unwrap();
+    let x = r.state().to_vec();
+    assert!(x[0] > 1e170 && r.output().is_finite());
+    assert_eq!(r.step(1.0, 0.5), Err(Error::NonFiniteState));
+    assert_eq!(r.state(), &x[..]);
     assert_eq!(q.output_names(), &["y"]);
     assert_eq!(q.input_name(), "u");
 }
