@@ -312,6 +312,24 @@ pub trait Controller<T: Scalar = f64> {
         false
     }
 
+    /// The input the plant was measured to receive at the last sample (an
+    /// input readback), told after [`applied`](Self::applied). The two can
+    /// differ: `applied` is what the controller's integrators track (the
+    /// back-calculation of a PI, the base of an incremental law), and a
+    /// loop may pass it only the differences of the limit type (a
+    /// saturation, a stuck actuator), because tracking a gain loss would
+    /// turn it into an offset; `measured_input` is every difference, for a
+    /// controller with a model of the plant, whose history then holds the
+    /// input the plant really had (its estimator need not learn an
+    /// actuator's gain loss as a change of the plant).
+    ///
+    /// Returns whether the controller used it; the default ignores it
+    /// (`false`). A non-finite value is ignored.
+    fn measured_input(&mut self, u: T) -> bool {
+        let _ = u;
+        false
+    }
+
     /// Writes the current value of each signal of
     /// [`signal_names`](Self::signal_names), in that order, into `out`
     /// (`out.len() == signal_names().len()`). A signal without a value yet
@@ -372,6 +390,9 @@ macro_rules! forward_controller {
             }
             fn revise_measurement(&mut self, lag: usize, measurement: T) -> bool {
                 (**self).revise_measurement(lag, measurement)
+            }
+            fn measured_input(&mut self, u: T) -> bool {
+                (**self).measured_input(u)
             }
         }
     )*};
@@ -440,6 +461,9 @@ mod tests {
         fn revise_measurement(&mut self, lag: usize, measurement: f64) -> bool {
             lag == 2 && measurement == 9.0
         }
+        fn measured_input(&mut self, u: f64) -> bool {
+            u == 4.0
+        }
     }
 
     /// Every provided method of `Controller` reaches the inner controller
@@ -458,6 +482,7 @@ mod tests {
         assert_eq!(c.predicted_measurement(), Some(42.0));
         assert!(c.weight_next_update(0.5) && !c.weight_next_update(1.0));
         assert!(c.revise_measurement(2, 9.0) && !c.revise_measurement(0, 9.0));
+        assert!(c.measured_input(4.0) && !c.measured_input(3.0));
         c.reset();
     }
 
@@ -496,6 +521,7 @@ mod tests {
         assert_eq!(c.predicted_measurement(), None);
         assert!(!c.weight_next_update(0.0));
         assert!(!c.revise_measurement(0, 1.0));
+        assert!(!c.measured_input(1.0));
         let mut out = [5.0];
         c.signals(&mut out);
         assert_eq!(out, [5.0]);

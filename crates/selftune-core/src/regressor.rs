@@ -166,16 +166,16 @@ impl<T: Scalar, B: AsRef<[T]> + AsMut<[T]>> ArxRegressor<T, B> {
     /// assert!(!reg.replace_output(2, 5.0)); // only two pushes so far
     /// ```
     pub fn replace_output(&mut self, lag: usize, y: T) -> bool {
-        if lag >= self.filled.0 {
-            return false;
-        }
-        match self.y.as_mut().get_mut(lag) {
-            Some(slot) => {
-                *slot = y - self.op.y0;
-                true
-            }
-            None => false,
-        }
+        replace_at(self.y.as_mut(), self.filled.0, lag, y - self.op.y0)
+    }
+
+    /// Replaces the input recorded `lag` pushes ago (`0`: the latest) by `u`
+    /// (stored as `u − u₀`): the input the plant was measured to receive, in
+    /// place of the one the controller commanded. As
+    /// [`replace_output`](Self::replace_output), `false` if no push is
+    /// stored at `lag`.
+    pub fn replace_input(&mut self, lag: usize, u: T) -> bool {
+        replace_at(self.u.as_mut(), self.filled.1, lag, u - self.op.u0)
     }
 
     /// The stored outputs in the regressor's variables, latest first
@@ -349,6 +349,17 @@ fn shift<T: Copy>(buf: &mut [T], v: T) {
     if let Some(last) = buf.len().checked_sub(1) {
         buf.copy_within(..last, 1);
         buf[0] = v;
+    }
+}
+
+/// Writes `v` at `lag` of a latest-first buffer with `filled` pushes stored.
+fn replace_at<T>(buf: &mut [T], filled: usize, lag: usize, v: T) -> bool {
+    match buf.get_mut(lag) {
+        Some(slot) if lag < filled => {
+            *slot = v;
+            true
+        }
+        _ => false,
     }
 }
 

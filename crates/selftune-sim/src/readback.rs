@@ -8,7 +8,14 @@
 //! only when their difference is of the **limit type**: the plant's input
 //! does not follow the command, as against a saturation, a stuck actuator, a
 //! cut range or a rate limit. Otherwise it passes `u_t`, as without a
-//! readback.
+//! readback. Then it passes `r_t` itself, every difference, to
+//! [`Controller::measured_input`](selftune_core::Controller::measured_input):
+//! a self-tuning regulator's model history holds the input the plant
+//! received, while its integrator (the incremental law's base) and a PI's
+//! back-calculation keep the limit-type value. On the campaign's actuator
+//! gain ×0.8 the adaptive loops' median peak falls from 29.3 V (the model
+//! told the commands, the estimator learning the gain loss) to 21.2 V
+//! (`selftune faults`, 10 seeds).
 //!
 //! The rule, per sample, with `Δr = r_t − r_{t−1}` and `Δu = u_t − u_{t−1}`:
 //!
@@ -33,8 +40,8 @@
 //! DWIG's campaign gain loss ×0.8 at `v ≈ 580 V`, `Tt = Ti`, `K = 0.73`:
 //! 160 V); the incremental law, which adds its `Δu` to the last applied
 //! input, would need a standing error to keep `Δu = (1 − g) u` every sample.
-//! A gain loss is a change of the plant's gain, for the estimator to learn
-//! and the integral to absorb, not a limit.
+//! A gain loss is for the integral to absorb, not a limit; the model, told
+//! the measured input, need not learn it as a change of the plant.
 //!
 //! The simulator's readback is exact; a real one is noisy, and the
 //! comparisons above would need a tolerance of its noise (not modelled).
@@ -233,5 +240,63 @@ mod runs {
         // e = (1 − g) v Ti/(K Tt) with Tt = Ti and v ≈ w/g is 10 here.
         let offset = (1.0 - 0.8) * (w / 0.8) / K;
         assert!(offset > 1.0);
+    }
+
+    /// A self-tuner (RLS + GMV, ARX(1, 1), incremental) on the lag
+    /// `y⁺ = 0.9 y + 0.1 u` behind an actuator whose gain falls to 0.8 at
+    /// 5 s (an *effective* difference: `applied` gets the command), the
+    /// reference a square wave. With the readback the model is told the
+    /// input the plant received (`measured_input`), so the estimate stays
+    /// the plant's own `b₀ = 0.1`; without it the estimator sees the
+    /// commands, and `b̂₀` goes to the actuator-and-plant gain `0.08`.
+    #[test]
+    fn the_model_sees_the_measured_input_the_integrator_the_limit_type() {
+        use crate::Waveform;
+        use selftune_control::{Gmv, SelfTuningRegulator};
+        use selftune_core::{ArxOrders, Controller};
+        use selftune_rls::Rls;
+        let run = |readback: bool| {
+            let orders = ArxOrders::new(1, 1, 1).unwrap();
+            let est = Rls::builder(2)
+                .initial_parameters(&[-0.9, 0.1])
+                .initial_covariance_scalar(1.0)
+                .forgetting_factor(0.98)
+                .build()
+                .unwrap();
+            let law = Gmv::builder().control_penalty(0.005).build().unwrap();
+            let reg = SelfTuningRegulator::builder(orders, est, law)
+                .incremental(true)
+                .initial_output(0.0)
+                .build()
+                .unwrap();
+            let gain = Fault::new(FaultKind::ActuatorGain { gain: 0.8 }, 5.0, None).unwrap();
+            let sim = Simulation::closed_loop(Lag { y: 0.0 }, reg, 0.1)
+                .unwrap()
+                .duration(60.0)
+                .reference(1.0)
+                .reference_waveform(Waveform::square(0.5, 4.0).unwrap())
+                .faults([gain])
+                .input_readback(readback);
+            let (result, c) = sim.run_keeping_controller();
+            let t = result.unwrap().trace;
+            // the sample before the square wave's last switch (at 60 s)
+            let k = t.len() - 2;
+            (c.unwrap().estimates()[1], t.output[k] - t.reference[k])
+        };
+        let (b0_with, e_with) = run(true);
+        let (b0_without, e_without) = run(false);
+        assert!(
+            (b0_with - 0.1).abs() < 0.005,
+            "with the readback b̂₀ = {b0_with}"
+        );
+        assert!(
+            (b0_without - 0.08).abs() < 0.005,
+            "without it b̂₀ = {b0_without}"
+        );
+        // both loops still regulate (the incremental law integrates)
+        assert!(
+            e_with.abs() < 0.05 && e_without.abs() < 0.05,
+            "{e_with}, {e_without}"
+        );
     }
 }

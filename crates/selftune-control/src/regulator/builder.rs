@@ -442,6 +442,8 @@ where
                 last_applied: initial_input,
                 last_command: initial_input,
                 pending: false,
+                model_last: initial_input,
+                model_prev: initial_input,
             },
             design_theta: super::DesignTheta::new(design_orders.n_parameters()),
             supervision: super::Supervision::new(

@@ -111,6 +111,18 @@ where
     /// the design read holds `measurement` (in the model's variables) in
     /// place of what the call received; with `lag = 0` it is also the output
     /// held for a later non-finite measurement.
+    /// Honoured: the history the estimator's regressor and the design read
+    /// holds the measured input (a command not confirmed by `applied` is
+    /// confirmed first); the incremental law's base and the design's `u*`
+    /// filter keep the applied input.
+    fn measured_input(&mut self, u: T) -> bool {
+        if !u.is_finite() {
+            return false;
+        }
+        self.confirm_last_command();
+        self.record_measured(u)
+    }
+
     fn revise_measurement(&mut self, lag: usize, measurement: T) -> bool {
         if !measurement.is_finite() {
             return false;

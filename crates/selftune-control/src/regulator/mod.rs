@@ -176,6 +176,11 @@ struct AppliedInput<T> {
     /// `last_command` has not entered the history yet: it does at the next
     /// `control` unless `applied` tells the regulator otherwise first.
     pending: bool,
+    /// The inputs the history's latest and previous entries stand for
+    /// (absolute units): the applied ones, or the measured ones where
+    /// [`measured_input`](Controller::measured_input) told them.
+    model_last: T,
+    model_prev: T,
 }
 
 /// The parameters the design sees: its own copy of `θ̂`, or `θ̂` itself
@@ -336,7 +341,22 @@ where
         self.design.applied(v);
         self.input.last_applied = u;
         self.input.pending = false;
+        self.input.model_prev = self.input.model_last;
+        self.input.model_last = u;
         self.status.phi_formed = false;
+    }
+
+    /// The measured input `r` replaces the latest input of the history (as
+    /// a model input: `r − u₀`, or `r` less the previous entry's input); the
+    /// integrator's base stays the applied input.
+    fn record_measured(&mut self, r: T) -> bool {
+        let v = self.settings.variables.input(r, self.input.model_prev);
+        if !self.arx.regressor_mut().replace_input(0, v) {
+            return false;
+        }
+        self.input.model_last = r;
+        self.status.phi_formed = false;
+        true
     }
 
     /// Stage 0: the last command counts as applied unless
@@ -543,6 +563,8 @@ where
             last_applied: s.initial_input,
             last_command: s.initial_input,
             pending: false,
+            model_last: s.initial_input,
+            model_prev: s.initial_input,
         };
         let st = &mut self.status;
         st.samples = 0;

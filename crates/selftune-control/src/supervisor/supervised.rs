@@ -711,6 +711,12 @@ impl<A: Controller, B: Controller> Controller for Supervised<A, B> {
     fn revise_measurement(&mut self, lag: usize, measurement: f64) -> bool {
         self.adaptive.revise_measurement(lag, measurement)
     }
+
+    /// Told to both laws.
+    fn measured_input(&mut self, u: f64) -> bool {
+        let a = self.adaptive.measured_input(u);
+        self.backup.measured_input(u) || a
+    }
 }
 
 #[cfg(test)]
@@ -886,11 +892,27 @@ mod tests {
                 self.1 = Some(w);
                 true
             }
+            fn revise_measurement(&mut self, lag: usize, y: f64) -> bool {
+                self.0 = y + lag as f64;
+                true
+            }
+            fn measured_input(&mut self, u: f64) -> bool {
+                self.1 = Some(u);
+                true
+            }
         }
         let mut sup = Supervised::new(Predicts(3.5, None), pi(), config(), 10.0).unwrap();
         assert_eq!(sup.predicted_measurement(), Some(3.5));
         assert!(sup.weight_next_update(0.25));
         assert_eq!(sup.adaptive().1, Some(0.25));
+        assert!(sup.revise_measurement(2, 7.0));
+        assert_eq!(sup.adaptive().0, 9.0);
+        assert!(sup.measured_input(11.0));
+        assert_eq!(sup.adaptive().1, Some(11.0));
+        // the backup is told too (the PI ignores it)
+        let mut twice = Supervised::new(pi(), Predicts(0.0, None), config(), 10.0).unwrap();
+        assert!(twice.measured_input(12.0));
+        assert_eq!(twice.backup().1, Some(12.0));
     }
 
     #[test]

@@ -328,7 +328,12 @@ impl<P: Plant, C: Controller> LoopState<'_, P, C> {
         let u = self.faults.actuate(t, limited);
         if let Law::Closed(c) = &mut self.law {
             match &mut self.readback {
-                Some(rb) => c.applied(rb.applied(limited, u)),
+                Some(rb) => {
+                    // the integrators: the limit-type differences; the
+                    // model: every one (the readback is a measurement)
+                    c.applied(rb.applied(limited, u));
+                    c.measured_input(u);
+                }
                 None => c.applied(limited),
             }
         }

@@ -290,6 +290,9 @@ impl Controller for ScenarioController {
     fn revise_measurement(&mut self, lag: usize, measurement: f64) -> bool {
         ctrl!(self, c => c.revise_measurement(lag, measurement))
     }
+    fn measured_input(&mut self, u: f64) -> bool {
+        ctrl!(self, c => c.measured_input(u))
+    }
 }
 
 /// The model orders of an estimator section.

@@ -474,12 +474,14 @@ mod tests {
         assert!(c.predicted_measurement().is_some());
         assert!(c.weight_next_update(0.0));
         assert!(c.revise_measurement(0, 400.0));
+        assert!(c.measured_input(462.0));
         let pi = "[plant]\nmodel = \"dwig\"\n[controller]\nkind = \"pi\"\nkp = 1.0\nti = 1.0\n";
         let s = Scenario::from_toml(pi).unwrap();
         let mut c = build_controller(&s, start, &Prior::default()).unwrap();
         assert_eq!(c.predicted_measurement(), None);
         assert!(!c.weight_next_update(0.0));
         assert!(!c.revise_measurement(0, 400.0));
+        assert!(!c.measured_input(462.0));
     }
 
     #[test]
