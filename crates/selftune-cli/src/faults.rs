@@ -1,30 +1,17 @@
-//! `selftune faults`: every fault class of `docs/faults.md` on the paper's
-//! recommended DWIG loop, unsupervised, supervised and with the PI baseline,
-//! over seeds; and (`--soak`) the long soak run.
+//! `selftune faults`: the fault campaign of [`selftune_studies::faults`] on
+//! the DWIG loop ([`Campaign::dwig`]), or (`--soak`) the long soak.
 //!
-//! The campaign writes `faults.csv` (one row per run), `report.md` (the
-//! fault × controller table and the definitions) and `plots/` (the worst
-//! seed of each controller, per fault). The runs go in parallel (rayon,
-//! `--threads`); results are collected in job order, so the files do not
-//! depend on the number of threads. The output folder is written whole or
-//! not at all ([`crate::atomic::StagedTree`]). A run that ends early is a
-//! result of the campaign (a row with `survived = false`), and the exit
-//! status says so (3, [`crate::status`]).
+//! The output folder is written whole or not at all
+//! ([`crate::atomic::StagedTree`]). A run that ends early is a result of the
+//! campaign (a row with `survived = false`), and the exit status says so (3,
+//! [`crate::status`]).
 
-mod campaign;
-mod report;
-mod soak;
-
-use std::collections::BTreeMap;
-use std::path::{Path, PathBuf};
+use std::path::PathBuf;
 use std::time::Instant;
 
 use anyhow::{anyhow, Context, Result};
 use clap::Args;
-use selftune_sim::scenario::{Identification, Scenario};
-use selftune_sim::sweep::par_map;
-
-use campaign::{FaultCase, Loop, RunFigures};
+use selftune_studies::faults::{soak, Campaign};
 
 /// `selftune faults`.
 #[derive(Debug, Args)]
@@ -50,26 +37,6 @@ pub struct FaultsArgs {
     pub threads: Option<usize>,
 }
 
-/// One run of the campaign.
-#[derive(Debug, Clone, Copy)]
-struct Job {
-    fault: usize,
-    controller: Loop,
-    seed: u64,
-}
-
-/// What a run leaves: its figures and the series of the plots.
-#[derive(Debug, Clone)]
-pub(crate) struct RunOutcome {
-    fault: usize,
-    controller: Loop,
-    seed: u64,
-    figures: RunFigures,
-    time: Vec<f64>,
-    deviation: Vec<f64>,
-    input: Vec<f64>,
-}
-
 /// Runs `selftune faults`.
 ///
 /// # Errors
@@ -84,23 +51,21 @@ pub fn run(args: FaultsArgs) -> Result<()> {
         return Err(anyhow!("--seeds must be at least 1"));
     }
     selftune_sim::budget::check_size("--seeds", seeds as f64).map_err(|e| anyhow!("{e}"))?;
-    let all = campaign::faults();
-    let chosen: Vec<FaultCase> = if args.only.is_empty() {
-        all
-    } else {
-        let known: Vec<&str> = all.iter().map(|f| f.key).collect();
-        for name in &args.only {
-            if !known.contains(&name.as_str()) {
-                return Err(anyhow!(
-                    "--only: unknown fault `{name}`; the faults are {}",
-                    known.join(", ")
-                ));
-            }
+    let mut campaign = Campaign::dwig();
+    let known: Vec<&str> = campaign.classes.iter().map(|f| f.key).collect();
+    for name in &args.only {
+        if !known.contains(&name.as_str()) {
+            return Err(anyhow!(
+                "--only: unknown fault `{name}`; the faults are {}",
+                known.join(", ")
+            ));
         }
-        all.into_iter()
-            .filter(|f| args.only.iter().any(|n| n == f.key))
-            .collect()
-    };
+    }
+    if !args.only.is_empty() {
+        campaign
+            .classes
+            .retain(|f| args.only.iter().any(|n| n == f.key));
+    }
     if args.soak && !args.only.is_empty() {
         return Err(anyhow!("--only applies to the campaign, not to --soak"));
     }
@@ -125,12 +90,13 @@ pub fn run(args: FaultsArgs) -> Result<()> {
         .build()
         .context("starting the worker threads")?;
     let seeds: Vec<u64> = (1..=seeds as u64).collect();
+    let bar = selftune_studies::progress::Terminal::shown(true);
     let (early, total) = if args.soak {
-        let early = pool.install(|| soak::run(&seeds, hours, staging.path()))?;
+        let early = pool.install(|| soak::run(&seeds, hours, staging.path(), &bar))?;
         (early, seeds.len() * soak::LOOPS.len())
     } else {
-        let outcomes = pool.install(|| campaign_runs(&chosen, &seeds))?;
-        report::write(staging.path(), &chosen, &seeds, &outcomes)?;
+        let outcomes = pool.install(|| campaign.run(&seeds, &bar))?;
+        selftune_studies::faults::write_report(staging.path(), &campaign, &seeds, &outcomes)?;
         let early = outcomes.iter().filter(|o| !o.figures.finished).count();
         (early, outcomes.len())
     };
@@ -147,104 +113,4 @@ pub fn run(args: FaultsArgs) -> Result<()> {
         "see the termination column of faults.csv"
     };
     crate::status::check_runs("faults", early, total, listed)
-}
-
-/// The identification of each (RK4 step, seed) the adaptive loops need.
-type Identifications = BTreeMap<(u64, u64), Identification>;
-
-fn step_key(h: f64) -> u64 {
-    h.to_bits()
-}
-
-/// Identifies once per seed and RK4 step (the pre-run does not see the
-/// faults, and is the same for the supervised and the unsupervised loop).
-pub(crate) fn identifications(
-    steps: &[f64],
-    seeds: &[u64],
-    tick: &(dyn Fn() + Sync),
-) -> Result<Identifications> {
-    let keys: Vec<(f64, u64)> = steps
-        .iter()
-        .flat_map(|&h| seeds.iter().map(move |&s| (h, s)))
-        .collect();
-    let ids = par_map(
-        &keys,
-        |&(h, seed)| -> Result<Identification> {
-            let s = Scenario::from_toml(&campaign::base_toml(seed, h))
-                .map_err(|e| anyhow!("the campaign's scenario (a bug): {e}"))?;
-            let mut id = s
-                .identify()
-                .map_err(|e| anyhow!("identification (seed {seed}): {e}"))?
-                .ok_or_else(|| anyhow!("the campaign's scenario has no identification"))?;
-            id.trace = selftune_sim::Trace::default();
-            Ok(id)
-        },
-        tick,
-    );
-    keys.iter()
-        .zip(ids)
-        .map(|(&(h, s), id)| Ok(((step_key(h), s), id?)))
-        .collect()
-}
-
-fn campaign_runs(faults: &[FaultCase], seeds: &[u64]) -> Result<Vec<RunOutcome>> {
-    let mut steps: Vec<f64> = faults.iter().map(|f| f.plant_step).collect();
-    steps.sort_by(f64::total_cmp);
-    steps.dedup();
-    let total = steps.len() * seeds.len() + faults.len() * Loop::ALL.len() * seeds.len();
-    let bar = crate::progress::Progress::new("faults", total, rayon::current_num_threads());
-    let tick = || bar.inc();
-    let ids = identifications(&steps, seeds, &tick)?;
-    let jobs: Vec<Job> = (0..faults.len())
-        .flat_map(|fault| {
-            Loop::ALL.into_iter().flat_map(move |controller| {
-                seeds.iter().map(move |&seed| Job {
-                    fault,
-                    controller,
-                    seed,
-                })
-            })
-        })
-        .collect();
-    let outcomes = par_map(&jobs, |j| run_one(&faults[j.fault], j, &ids), &tick);
-    bar.finish();
-    outcomes.into_iter().collect()
-}
-
-fn run_one(f: &FaultCase, j: &Job, ids: &Identifications) -> Result<RunOutcome> {
-    let what = || format!("{} / {} / seed {}", f.key, j.controller.key(), j.seed);
-    let s = Scenario::from_toml(&campaign::scenario_toml(f, j.controller, j.seed))
-        .map_err(|e| anyhow!("{} (a bug): {e}", what()))?;
-    let id = if j.controller.adaptive() {
-        ids.get(&(step_key(f.plant_step), j.seed))
-    } else {
-        None
-    };
-    let result = s
-        .simulation(id)
-        .map_err(|e| anyhow!("{}: {e}", what()))?
-        .run()
-        .map_err(|e| anyhow!("{}: {e}", what()))?;
-    let figures = campaign::figures(f, &result);
-    let t = result.trace;
-    let deviation = t
-        .output
-        .iter()
-        .zip(&t.reference)
-        .map(|(y, w)| y - w)
-        .collect();
-    Ok(RunOutcome {
-        fault: j.fault,
-        controller: j.controller,
-        seed: j.seed,
-        figures,
-        time: t.time,
-        deviation,
-        input: t.input,
-    })
-}
-
-/// Writes `text` to `path` (inside the staging folder).
-fn write_text(path: &Path, text: &str) -> Result<()> {
-    std::fs::write(path, text).with_context(|| format!("writing {}", path.display()))
 }

@@ -37,9 +37,9 @@ use std::fs::File;
 use std::path::{Path, PathBuf};
 
 use crate::resid;
-use selftune_core::excitation::{ExcitationWindow, Window, DEFAULT_THRESHOLD};
-use selftune_rls::batch::{numerical_rank, Rank};
-use selftune_rls::excitation::condition_of_information;
+use selftune_core::excitation::DEFAULT_THRESHOLD;
+use selftune_rls::residuals::{self, Validation};
+use selftune_rls::validation::{excitation, nrmse_fit, predictions, Excitation};
 use selftune_sim::scenario::MAX_ORDER;
 
 use anyhow::{anyhow, bail, Context, Result};
@@ -427,149 +427,6 @@ fn estimator_method(args: &IdentifyArgs, orders: ArxOrders) -> Option<EstimatorM
     })
 }
 
-/// `100·(1 − ‖y − ŷ‖/‖y − ȳ‖)`, the NRMSE fit in percent; `None` where it is
-/// undefined (an output without variance: `‖y − ȳ‖ = 0`).
-pub fn nrmse_fit(y: &[f64], yhat: &[f64]) -> Option<f64> {
-    let mean = y.iter().sum::<f64>() / y.len() as f64;
-    let num: f64 = y.iter().zip(yhat).map(|(a, b)| (a - b).powi(2)).sum();
-    let den: f64 = y.iter().map(|a| (a - mean).powi(2)).sum();
-    if den == 0.0 || !den.is_finite() {
-        return None;
-    }
-    Some(100.0 * (1.0 - (num / den).sqrt()))
-}
-
-/// The excitation of the data by the project's one measure
-/// ([`selftune_core::excitation`]) over the whole record: `m`, the inverse
-/// Frobenius condition number of the scaled information matrix of the
-/// complete rows' regressors (poor below
-/// [`DEFAULT_THRESHOLD`](selftune_core::excitation::DEFAULT_THRESHOLD)), and,
-/// as a cross-check, the exact `κ₂` of the same matrix by faer's eigenvalues
-/// (`m ≤ 1/κ₂ ≤ n·m`).
-pub fn excitation(orders: ArxOrders, u: &[f64], y: &[f64]) -> Result<Excitation> {
-    let n = orders.n_parameters();
-    let mut reg = ArxRegressor::<f64, Vec<f64>>::new(orders).map_err(|e| anyhow!("{e}"))?;
-    let mut phi = vec![0.0; n];
-    let mut rows = Vec::with_capacity(n * y.len().saturating_sub(orders.first_complete_sample()));
-    let storage = vec![0.0; ExcitationWindow::<f64, Vec<f64>>::storage_len(n)];
-    let mut w = ExcitationWindow::new(n, Window::Unbounded, storage).map_err(|e| anyhow!("{e}"))?;
-    for (t, (&ut, &yt)) in u.iter().zip(y).enumerate() {
-        if t >= orders.first_complete_sample() {
-            reg.regressor(&mut phi);
-            if !w.add(&phi) {
-                bail!("the excitation cannot be computed: a regressor is not finite");
-            }
-            rows.extend_from_slice(&phi);
-        }
-        reg.push_output(yt);
-        reg.push_input(ut);
-    }
-    let kappa = condition_of_information(w.matrix(), n)
-        .map_err(|e| anyhow!("the excitation cannot be computed: {e}"))?;
-    let rank = numerical_rank(&rows, n).map_err(|e| anyhow!("the rank cannot be computed: {e}"))?;
-    Ok(Excitation {
-        measure: w.measure(),
-        kappa,
-        rank,
-    })
-}
-
-/// What [`excitation`] found.
-#[derive(Debug, Clone, PartialEq)]
-pub struct Excitation {
-    /// The one measure `m` (`0`: a direction without excitation).
-    pub measure: f64,
-    /// The exact `κ₂` (`∞` when singular), a cross-check.
-    pub kappa: f64,
-    /// The numerical rank of the column-scaled regressors (the refusal rule).
-    pub rank: Rank,
-}
-
-impl Excitation {
-    /// A sentence stating the rank, the singular values and the tolerance.
-    pub fn rank_statement(&self) -> String {
-        let sv: Vec<String> = self
-            .rank
-            .singular_values
-            .iter()
-            .map(|v| format!("{v:.3e}"))
-            .collect();
-        format!(
-            "the column-scaled regressor matrix Φ has numerical rank {} of {} (singular values \
-             [{}]; tolerance max(N, n)·ε·σ_max = {:.3e})",
-            self.rank.rank,
-            self.rank.columns,
-            sv.join(", "),
-            self.rank.tolerance
-        )
-    }
-
-    /// Whether the data excite the model poorly: `m` below the threshold.
-    pub fn is_poor(&self) -> bool {
-        self.measure < DEFAULT_THRESHOLD
-    }
-
-    /// `κ_F = 1/m`, the condition number the verdict compares with
-    /// `1/DEFAULT_THRESHOLD`.
-    pub fn frobenius_condition(&self) -> f64 {
-        if self.measure > 0.0 {
-            1.0 / self.measure
-        } else {
-            f64::INFINITY
-        }
-    }
-}
-
-/// The one-step predictions and the free-run simulation of a fixed model.
-///
-/// The simulation is fed the measured outputs before the first complete row
-/// (`t < max(na, nk + nb − 1)`), then its own: it starts from the data's
-/// initial state, not from zero history (MATLAB's `compare` starts from the
-/// data too).
-///
-/// For ARMAX orders the one-step predictor is `ŷ_t = y_t − ε_t` with the
-/// residuals `C ε = A y − B u − bias` (zero before the first sample); the
-/// simulation is noise-free, so `C` does not enter it.
-pub fn predictions(orders: ArxOrders, theta: &[f64], u: &[f64], y: &[f64]) -> (Vec<f64>, Vec<f64>) {
-    let (ab, nc) = (orders.na() + orders.nb(), orders.nc());
-    // θ of the ARX part, [a…, b…(, bias)], aligned with the regressor
-    let arx: Vec<f64> = theta[..ab]
-        .iter()
-        .chain(&theta[ab + nc..])
-        .copied()
-        .collect();
-    let c = &theta[ab..ab + nc];
-    let mut resid = vec![0.0; nc];
-    let dot = |phi: &[f64]| phi.iter().zip(&arx).map(|(p, t)| p * t).sum::<f64>();
-    let mut phi = vec![0.0; orders.n_regressors()];
-    let (mut r1, mut r2) = match (
-        ArxRegressor::<f64, Vec<f64>>::new(orders),
-        ArxRegressor::<f64, Vec<f64>>::new(orders),
-    ) {
-        (Ok(a), Ok(b)) => (a, b),
-        _ => return (vec![f64::NAN; y.len()], vec![f64::NAN; y.len()]),
-    };
-    let (mut one, mut sim) = (Vec::with_capacity(y.len()), Vec::with_capacity(y.len()));
-    let from = orders.first_complete_sample();
-    for (t, (&ut, &yt)) in u.iter().zip(y).enumerate() {
-        r1.regressor(&mut phi);
-        let pred = dot(&phi) + c.iter().zip(&resid).map(|(c, e)| c * e).sum::<f64>();
-        one.push(pred);
-        if nc > 0 {
-            resid.rotate_right(1);
-            resid[0] = yt - pred;
-        }
-        r2.regressor(&mut phi);
-        let s = if t < from { yt } else { dot(&phi) };
-        sim.push(s);
-        r1.push_output(yt);
-        r1.push_input(ut);
-        r2.push_output(if s.is_finite() { s } else { f64::NAN });
-        r2.push_input(ut);
-    }
-    (one, sim)
-}
-
 fn format_roots(roots: &[analysis::Root]) -> String {
     if roots.is_empty() {
         return "none".into();
@@ -630,7 +487,7 @@ pub fn run(args: IdentifyArgs) -> Result<()> {
         .zip(&one[from..])
         .map(|(a, b)| a - b)
         .collect();
-    let validation = resid::analyse(&residuals, &u[from..], resid::MAX_LAG);
+    let validation = residuals::analyse(&residuals, &u[from..], residuals::MAX_LAG);
     let names = parameter_names(orders);
     write_outputs(&args, &out, &names, &result, validation.as_ref())?;
     say_model(&args, &model, &names, y.len(), &out);
@@ -687,7 +544,7 @@ fn write_outputs(
     out: &Path,
     names: &[String],
     result: &Identified,
-    validation: Option<&resid::Validation>,
+    validation: Option<&Validation>,
 ) -> Result<()> {
     if let Some(dir) = out.parent().filter(|d| !d.as_os_str().is_empty()) {
         crate::output::ensure_dir(dir)?;
@@ -703,7 +560,7 @@ fn write_outputs(
         if let Some(dir) = path.parent().filter(|d| !d.as_os_str().is_empty()) {
             crate::output::ensure_dir(dir)?;
         }
-        crate::atomic::write_file(path, |tmp| v.write_csv(tmp, path))?;
+        crate::atomic::write_file(path, |tmp| resid::write_csv(v, tmp, path))?;
     }
     Ok(())
 }
@@ -812,7 +669,7 @@ fn say_fit(y: &[f64], one: &[f64], sim: &[f64], from: usize) {
 }
 
 /// The poles, zeros, noise roots and the residual analysis.
-fn say_structure(model: &ArxParameters<'_, f64>, validation: Option<&resid::Validation>) {
+fn say_structure(model: &ArxParameters<'_, f64>, validation: Option<&Validation>) {
     match analysis::poles(model) {
         Ok(p) => say!("  poles: {}", format_roots(&p)),
         Err(e) => say!("  poles: not computed ({e})"),
@@ -826,7 +683,7 @@ fn say_structure(model: &ArxParameters<'_, f64>, validation: Option<&resid::Vali
     }
     match validation {
         Some(v) => {
-            for line in v.report() {
+            for line in resid::report(v) {
                 say!("{line}");
             }
         }
@@ -870,19 +727,5 @@ fn noise_roots(c: &[f64]) -> String {
     match roots {
         Some(r) => format!("C roots: {} ({verdict})", format_roots(&r)),
         None => format!("C roots: not computed ({verdict})"),
-    }
-}
-
-#[cfg(test)]
-mod tests {
-    use super::*;
-
-    #[test]
-    fn nrmse_of_a_perfect_and_of_a_mean_model() {
-        let y = [1.0, 2.0, 3.0];
-        assert_eq!(nrmse_fit(&y, &y), Some(100.0));
-        assert_eq!(nrmse_fit(&y, &[2.0; 3]), Some(0.0));
-        // Undefined for an output without variance (it was "100 %").
-        assert_eq!(nrmse_fit(&[0.0; 3], &[0.0; 3]), None);
     }
 }

@@ -28,8 +28,6 @@ mod identify;
 mod merge;
 mod output;
 mod paper;
-mod progress;
-mod relay_pi;
 mod resid;
 mod run;
 mod status;

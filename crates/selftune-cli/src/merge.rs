@@ -16,9 +16,8 @@ use clap::Args;
 use selftune_sim::sweep::{Range, Shard};
 
 use crate::atomic::Staged;
-use crate::sweep::{
-    ended_early, owned_files, runs_header, write_all, Grid, Outcome, METRICS, SHARD_FILE,
-};
+use crate::sweep::{ended_early, owned_files, write_all, SHARD_FILE};
+use selftune_studies::sweep::{runs_header, Grid, Outcome, METRICS};
 
 /// Arguments of `selftune merge`.
 #[derive(Debug, Args)]

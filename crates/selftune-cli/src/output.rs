@@ -6,7 +6,7 @@ use std::path::Path;
 use anyhow::{Context, Result};
 use selftune_sim::Trace;
 
-use crate::atomic::{write_file, Staged};
+use crate::atomic::Staged;
 
 /// The plots of [`standard_plots`], by stem (each as `.png` and `.svg`).
 pub const PLOT_STEMS: [&str; 3] = ["output", "input", "parameters"];
@@ -25,12 +25,6 @@ pub fn plot_files(stems: &[&str]) -> Vec<String> {
 /// Creates `dir` (and its parents).
 pub fn ensure_dir(dir: &Path) -> Result<()> {
     fs::create_dir_all(dir).with_context(|| format!("cannot create the folder {}", dir.display()))
-}
-
-/// Writes the trace as CSV (header first; empty cells where a value does not
-/// exist), whole or not at all (a temporary file renamed into place).
-pub fn write_trace(path: &Path, trace: &Trace) -> Result<()> {
-    write_file(path, |tmp| write_trace_to(tmp, path, trace))
 }
 
 /// Writes the trace as CSV to `tmp` (the library's [`selftune_plot::write_trace`]);

@@ -88,9 +88,11 @@ mod kernel;
 mod matrix;
 mod options;
 pub mod projection;
+pub mod residuals;
 pub mod rls;
 pub mod rml;
 pub mod ud;
+pub mod validation;
 pub mod window;
 
 #[doc(inline)]

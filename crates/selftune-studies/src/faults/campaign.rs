@@ -1,7 +1,8 @@
 //! The campaign's faults, controllers and time line, the scenario of a run,
 //! and the figures of a run.
 //!
-//! Every run is the paper's recommended DWIG loop (`paper::setup`, case III:
+//! The default campaign ([`super::Campaign::dwig`]) runs the paper's
+//! recommended DWIG loop (`paper::setup`, case III:
 //! ARX(4,5,1) incremental, λ = 0.995, ρ = 0.0725) with one fault and no
 //! other disturbance, except where a fault says so. The DWIG's excitation
 //! voltage is measurable: every run has `[simulation] input_readback = true`
@@ -15,6 +16,7 @@ use selftune_plants::dwig::EXCITATION_VOLTAGE_RANGE;
 use selftune_plants::{Dwig, DwigParameters, Sensor};
 use selftune_sim::{SimResult, Trace};
 
+use super::Criteria;
 use crate::paper::setup::{Case, Config, Plan, TABLE_I};
 
 /// The closed-loop run's length, s.
@@ -74,7 +76,8 @@ pub const NO_ALARM: [&str; 5] = [
 /// peak (a supervisor should matter there).
 pub const HALVE: [&str; 2] = ["sensor-spike", "sensor-noise"];
 
-/// The three loops of the campaign.
+/// The three loops of the DWIG campaign, in the order of
+/// [`Campaign::dwig`](super::Campaign::dwig)'s controllers.
 #[derive(Debug, Clone, Copy, PartialEq, Eq, PartialOrd, Ord, Hash)]
 pub enum Loop {
     /// The self-tuning regulator alone.
@@ -102,6 +105,11 @@ impl Loop {
     pub fn adaptive(self) -> bool {
         !matches!(self, Loop::Pi)
     }
+
+    /// Its index among [`Loop::ALL`] (and the DWIG campaign's controllers).
+    pub fn index(self) -> usize {
+        self as usize
+    }
 }
 
 /// One fault of the campaign.
@@ -121,6 +129,27 @@ pub struct FaultCase {
     pub detectable: bool,
     /// The RK4 step its runs need, s.
     pub plant_step: f64,
+}
+
+impl FaultCase {
+    /// A detectable fault class `key` (its `[[fault]]`/`[[event]]` tables
+    /// `toml`, over at `end` s) whose runs use the RK4 step `plant_step` s.
+    pub fn new(
+        key: &'static str,
+        label: impl Into<String>,
+        toml: impl Into<String>,
+        end: f64,
+        plant_step: f64,
+    ) -> Self {
+        Self {
+            key,
+            label: label.into(),
+            toml: toml.into(),
+            end,
+            detectable: true,
+            plant_step,
+        }
+    }
 }
 
 fn fault(kind: &str, until: Option<f64>, keys: &str) -> String {
@@ -416,15 +445,18 @@ pub fn base_toml(seed: u64, plant_step: f64) -> String {
 
 /// The scenario of one run: the loop `l` on fault `f` with `seed`.
 pub fn scenario_toml(f: &FaultCase, l: Loop, seed: u64) -> String {
-    let base = base_toml(seed, f.plant_step);
-    let body = match l {
-        Loop::Unsupervised => base,
+    format!("{}{}", loop_toml(l, &base_toml(seed, f.plant_step)), f.toml)
+}
+
+/// The loop `l` made from the recommended loop's fault-free scenario `base`.
+pub fn loop_toml(l: Loop, base: &str) -> String {
+    match l {
+        Loop::Unsupervised => base.to_string(),
         Loop::Supervised => format!(
             "{base}[supervisor]\nbackup_kp = {PI_GAIN:?}\nbackup_ti = {PI_INTEGRAL_TIME:?}\nband = {SUPERVISOR_BAND:?}\n\n"
         ),
-        Loop::Pi => pi_toml(&base),
-    };
-    format!("{body}{}", f.toml)
+        Loop::Pi => pi_toml(base),
+    }
 }
 
 /// The base scenario with the PI baseline as its controller (no estimator,
@@ -499,10 +531,11 @@ pub fn outside(e: f64, band: f64) -> bool {
     !matches!(e.abs().partial_cmp(&band), Some(Less | Equal))
 }
 
-/// The figures of a run of fault `f`.
-pub fn figures(f: &FaultCase, result: &SimResult) -> RunFigures {
+/// The figures of a run of fault `f` by the criteria `c`.
+pub fn figures(f: &FaultCase, c: &Criteria, result: &SimResult) -> RunFigures {
     figures_of(
         f,
+        c,
         &result.trace,
         result.sample_time,
         result.termination.is_finished(),
@@ -511,8 +544,15 @@ pub fn figures(f: &FaultCase, result: &SimResult) -> RunFigures {
 }
 
 /// The figures of a run's trace (`finished`: it ran to its end).
-fn figures_of(f: &FaultCase, t: &Trace, ts: f64, finished: bool, termination: &str) -> RunFigures {
-    let (lo, hi) = EXCITATION_VOLTAGE_RANGE;
+fn figures_of(
+    f: &FaultCase,
+    c: &Criteria,
+    t: &Trace,
+    ts: f64,
+    finished: bool,
+    termination: &str,
+) -> RunFigures {
+    let (lo, hi) = c.input_range;
     let n = t.len();
     let mut finite = true;
     let mut within = true;
@@ -528,29 +568,29 @@ fn figures_of(f: &FaultCase, t: &Trace, ts: f64, finished: bool, termination: &s
     let (mut held, mut held_max) = (0usize, 0usize);
     for k in 0..n {
         let e = t.output[k] - t.reference[k];
-        let (c, u) = (t.command[k], t.input[k]);
-        finite &= e.is_finite() && c.is_finite() && u.is_finite();
-        within &= (lo..=hi).contains(&c) && (lo..=hi).contains(&u);
+        let (cmd, u) = (t.command[k], t.input[k]);
+        finite &= e.is_finite() && cmd.is_finite() && u.is_finite();
+        within &= (lo..=hi).contains(&cmd) && (lo..=hi).contains(&u);
         let time = t.time[k];
         let d = if e.is_finite() {
             e.abs()
         } else {
             f64::INFINITY
         };
-        if time >= FAULT_FROM - 1e-9 {
+        if time >= c.fault_from - 1e-9 {
             peak = peak.max(d);
         }
         if time >= f.end - 1e-9 {
             peak_after = peak_after.max(d);
         }
-        let at_end = c <= lo || c >= hi;
-        held = if time >= CLOSE - 1e-9 && at_end {
+        let at_end = cmd <= lo || cmd >= hi;
+        held = if time >= c.close - 1e-9 && at_end {
             held + 1
         } else {
             0
         };
         held_max = held_max.max(held);
-        let burst = time >= CLOSE - 1e-9 && (outside(e, BURST_THRESHOLD) || at_end);
+        let burst = time >= c.close - 1e-9 && (outside(e, c.burst_threshold) || at_end);
         if burst && !in_burst {
             bursts += 1;
         }
@@ -566,7 +606,7 @@ fn figures_of(f: &FaultCase, t: &Trace, ts: f64, finished: bool, termination: &s
             t.health[k].intersects(Health::MODEL_REJECTED | Health::CERTIFICATE_REFUSED),
         );
         fallback += usize::from(fb);
-        if time >= f.end - 1e-9 && outside(e, RECOVERY_BAND) {
+        if time >= f.end - 1e-9 && outside(e, c.recovery_band) {
             last_out = Some(time);
         }
     }
@@ -584,8 +624,8 @@ fn figures_of(f: &FaultCase, t: &Trace, ts: f64, finished: bool, termination: &s
     let criteria_met = finished
         && finite
         && within
-        && held_at_limit <= HELD_LIMIT + 1e-9
-        && recovery_time.is_some_and(|r| r <= RECOVERY_TIME + 1e-9);
+        && held_at_limit <= c.held_limit + 1e-9
+        && recovery_time.is_some_and(|r| r <= c.recovery_time + 1e-9);
     RunFigures {
         criteria_met,
         survived: criteria_met && f.detectable,
@@ -648,7 +688,7 @@ mod tests {
     }
 
     fn figures(f: &FaultCase, t: &Trace) -> RunFigures {
-        figures_of(f, t, 0.1, true, "finished")
+        figures_of(f, &Criteria::dwig(), t, 0.1, true, "finished")
     }
 
     fn by_key(key: &str) -> FaultCase {

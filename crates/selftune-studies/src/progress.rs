@@ -1,4 +1,5 @@
-//! What a long job says while it runs (sweep, paper, faults, soak).
+//! What a long job says while it runs (sweep, paper, faults, soak): the
+//! [`Terminal`] implementation of [`crate::Progress`].
 //!
 //! At its start a job prints how many runs it will make and on how many
 //! threads; once the first runs are done (one per thread and at least
@@ -10,11 +11,11 @@
 //! as before; off a terminal (a CI log, a job scheduler), where the bar does
 //! not draw, a plain line `label: done/total runs, elapsed …, about … left`
 //! is printed every [`PLAIN_INTERVAL`]. Everything goes to stderr, so a job's
-//! stdout is unchanged. [`Progress::hidden`] says nothing (`--quick`).
+//! stdout is unchanged. [`Terminal::shown`]`(false)` says nothing (`--quick`).
 
 use std::io::IsTerminal as _;
 use std::sync::atomic::{AtomicBool, AtomicU64, Ordering};
-use std::sync::Mutex;
+use std::sync::{Mutex, RwLock};
 use std::time::{Duration, Instant};
 
 use indicatif::{ProgressBar, ProgressDrawTarget, ProgressStyle};
@@ -30,9 +31,9 @@ pub const ESTIMATE_FRACTION: f64 = 0.02;
 /// that are done.
 pub const ESTIMATE_AFTER: Duration = Duration::from_secs(10);
 
-/// A job's progress: the bar on a terminal, plain lines off one.
+/// One batch's progress: the bar on a terminal, plain lines off one.
 #[derive(Debug)]
-pub struct Progress {
+pub struct Meter {
     bar: ProgressBar,
     label: String,
     total: u64,
@@ -69,7 +70,7 @@ pub fn estimate_after_runs(total: u64, threads: u64) -> u64 {
     threads.max(share).min(total)
 }
 
-impl Progress {
+impl Meter {
     /// Starts the progress of `total` runs of the job `label` on `threads`
     /// worker threads, printing the first line.
     pub fn new(label: &str, total: usize, threads: usize) -> Self {
@@ -186,6 +187,47 @@ impl Progress {
     }
 }
 
+/// A study's [`Progress`](crate::Progress) on stderr: one [`Meter`] per
+/// batch of runs (or none: [`Terminal::shown`]`(false)`).
+#[derive(Debug)]
+pub struct Terminal {
+    shown: bool,
+    current: RwLock<Option<Meter>>,
+}
+
+impl Terminal {
+    /// A bar that draws (`shown`) or says nothing.
+    pub fn shown(shown: bool) -> Self {
+        Self {
+            shown,
+            current: RwLock::new(None),
+        }
+    }
+}
+
+impl crate::Progress for Terminal {
+    fn start(&self, label: &str, total: usize) {
+        let p = if self.shown {
+            Meter::new(label, total, rayon::current_num_threads())
+        } else {
+            Meter::hidden()
+        };
+        *self.current.write().unwrap_or_else(|e| e.into_inner()) = Some(p);
+    }
+
+    fn tick(&self) {
+        if let Some(p) = &*self.current.read().unwrap_or_else(|e| e.into_inner()) {
+            p.inc();
+        }
+    }
+
+    fn finish(&self) {
+        if let Some(p) = &*self.current.read().unwrap_or_else(|e| e.into_inner()) {
+            p.finish();
+        }
+    }
+}
+
 #[cfg(test)]
 mod tests {
     use super::*;
@@ -212,8 +254,8 @@ mod tests {
     }
 
     /// A plain (off-terminal) progress of `total` runs started at `start`.
-    fn plain(total: u64, start: Instant) -> Progress {
-        Progress {
+    fn plain(total: u64, start: Instant) -> Meter {
+        Meter {
             bar: ProgressBar::hidden(),
             label: "sweep".to_string(),
             total,
@@ -263,6 +305,6 @@ mod tests {
         bar.plain = false;
         assert_eq!(bar.lines_at(10, at(5.0)).1, None);
         // a hidden progress says nothing
-        assert_eq!(Progress::hidden().lines_at(10, at(50.0)), (None, None));
+        assert_eq!(Meter::hidden().lines_at(10, at(50.0)), (None, None));
     }
 }

@@ -14,7 +14,7 @@
 
 use std::fmt::Write as _;
 
-use anyhow::{anyhow, Result};
+use crate::{Result, StudyError};
 use selftune_sim::scenario::Scenario;
 use selftune_sim::sweep::par_map;
 
@@ -94,10 +94,10 @@ pub fn scenario_toml(
         case.rho
     );
     if !src.contains(&law) {
-        return Err(anyhow!(
+        return Err(StudyError::Plan(format!(
             "the GMV scenario of {} changed its law",
             case.key()
-        ));
+        )));
     }
     let gpc = format!(
         "kind = \"gpc\"\nn1 = {}\nn2 = {}\nnu = {}\nmove_penalty = {move_penalty:?}\n",
@@ -127,9 +127,9 @@ pub fn run(
     let rho = best_pair().rho;
     let penalty = |seed: u64| -> Result<f64> {
         let c = gmv_case(Disturbance::TorqueStep);
-        let id = ids
-            .get(&(c.ident_key(), seed))
-            .ok_or_else(|| anyhow!("no identification of {} seed {seed}", c.key()))?;
+        let id = ids.get(&(c.ident_key(), seed)).ok_or_else(|| {
+            StudyError::plan(format!("no identification of {} seed {seed}", c.key()))
+        })?;
         let b0 = id.theta.get(c.na).copied().unwrap_or(f64::NAN).abs();
         Ok(rho * b0)
     };
@@ -149,9 +149,12 @@ pub fn run(
         |&(d, i)| -> Result<Outcome> {
             let seed = plan.seeds[i];
             let src = scenario_toml(plan, tuning, d, seed, penalties[i])?;
-            let s = Scenario::from_toml(&src).map_err(|e| anyhow!("GPC scenario: {e}"))?;
+            let s =
+                Scenario::from_toml(&src).map_err(|e| StudyError::scenario("GPC scenario", e))?;
             let id = &ids[&(gmv_case(d).ident_key(), seed)];
-            let fail = |e: &dyn std::fmt::Display| anyhow!("GPC {} (seed {seed}): {e}", d.key());
+            let fail = |e: &dyn std::fmt::Display| {
+                StudyError::run(format!("GPC {} (seed {seed})", d.key()), e)
+            };
             let sim = s.simulation(Some(id)).map_err(|e| fail(&e))?;
             let result = stats.time(|| sim.run()).map_err(|e| fail(&e))?;
             Ok(outcome(plan, None, seed, &result, scale(d)))
@@ -169,8 +172,7 @@ pub fn run(
         let path = out
             .join("scenarios")
             .join(format!("gpc_{}.toml", gmv_case(d).key()));
-        std::fs::write(&path, scenario_toml(plan, tuning, d, 1, penalties[0])?)
-            .map_err(|e| anyhow!("writing {}: {e}", path.display()))?;
+        crate::write_text(&path, &scenario_toml(plan, tuning, d, 1, penalties[0])?)?;
     }
     Ok(GpcRuns {
         tuning,

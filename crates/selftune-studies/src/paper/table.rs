@@ -2,7 +2,7 @@
 
 use std::path::Path;
 
-use anyhow::{Context, Result};
+use crate::{Result, StudyError};
 use selftune_sim::sweep::Summary;
 
 use super::exec::{CaseRuns, Outcome};
@@ -121,8 +121,7 @@ pub fn fmt_summary(s: &Summary, digits: usize) -> String {
 ///
 /// If the file cannot be written.
 pub fn write_csv(path: &Path, rows: &[CaseRuns]) -> Result<()> {
-    let ctx = || format!("writing {}", path.display());
-    let mut w = csv::Writer::from_path(path).with_context(ctx)?;
+    let mut w = csv::Writer::from_path(path).map_err(StudyError::csv(path))?;
     let mut header: Vec<String> = [
         "configuration",
         "case",
@@ -145,7 +144,7 @@ pub fn write_csv(path: &Path, rows: &[CaseRuns]) -> Result<()> {
             header.push(format!("{}_{s}", m.key()));
         }
     }
-    w.write_record(&header).with_context(ctx)?;
+    w.write_record(&header).map_err(StudyError::csv(path))?;
     let cell = |v: Option<f64>| v.map_or_else(String::new, |v| format!("{v}"));
     for r in rows {
         let pair = r.pair();
@@ -174,9 +173,12 @@ pub fn write_csv(path: &Path, rows: &[CaseRuns]) -> Result<()> {
                 s.missing.to_string(),
             ]);
         }
-        w.write_record(&row).with_context(ctx)?;
+        w.write_record(&row).map_err(StudyError::csv(path))?;
     }
-    w.flush().with_context(ctx)?;
+    w.flush().map_err(|source| StudyError::Write {
+        path: path.to_path_buf(),
+        source,
+    })?;
     Ok(())
 }
 

@@ -222,24 +222,24 @@ pub fn run(
                 Arm::Pi => pi_toml(plan, study, pi, seed),
                 _ => regulator_toml(plan, study, arm, seed)?,
             };
-            let s = Scenario::from_toml(&src)
-                .map_err(|e| anyhow!("{} {} scenario: {e}", study.key(), arm.key()))?;
+            let s = Scenario::from_toml(&src).map_err(|e| {
+                StudyError::scenario(format!("{} {} scenario", study.key(), arm.key()), e)
+            })?;
             let i = plan.seeds.iter().position(|&x| x == seed).unwrap_or(0);
             let id = match start {
                 Start::None => None,
-                Start::Nominal => Some(
-                    ids.get(&(case.ident_key(), seed))
-                        .with_context(|| format!("no identification of seed {seed}"))?,
-                ),
+                Start::Nominal => Some(ids.get(&(case.ident_key(), seed)).ok_or_else(|| {
+                    StudyError::plan(format!("no identification of seed {seed}"))
+                })?),
                 Start::Wrong => Some(&wrong[i]),
             };
             let err = |e: selftune_sim::scenario::ScenarioError| {
-                anyhow!("{} {} (seed {seed}): {e}", study.key(), arm.key())
+                StudyError::scenario(format!("{} {} (seed {seed})", study.key(), arm.key()), e)
             };
             let sim = s.simulation(id).map_err(err)?;
-            let r = stats
-                .time(|| sim.run())
-                .map_err(|e| anyhow!("{} {} (seed {seed}): {e}", study.key(), arm.key()))?;
+            let r = stats.time(|| sim.run()).map_err(|e| {
+                StudyError::run(format!("{} {} (seed {seed})", study.key(), arm.key()), e)
+            })?;
             let o = outcome(plan, None, seed, &r, scale);
             Ok(measure(plan, study, arm, &r.trace, o))
         },
@@ -286,11 +286,14 @@ fn wrong_identifications(plan: &Plan) -> Result<Vec<Identification>> {
         &plan.seeds,
         |&seed| -> Result<Identification> {
             let src = wrong_machine_scenario(plan, seed)?;
-            let s = Scenario::from_toml(&src).map_err(|e| anyhow!("wrong-prior scenario: {e}"))?;
+            let s = Scenario::from_toml(&src)
+                .map_err(|e| StudyError::scenario("wrong-prior scenario", e))?;
             let mut id = s
                 .identify()
-                .map_err(|e| anyhow!("wrong-prior identification (seed {seed}): {e}"))?
-                .ok_or_else(|| anyhow!("wrong-prior scenario: no identification"))?;
+                .map_err(|e| {
+                    StudyError::run(format!("wrong-prior identification (seed {seed})"), e)
+                })?
+                .ok_or_else(|| StudyError::plan("wrong-prior scenario: no identification"))?;
             id.trace = Trace::default();
             Ok(id)
         },
@@ -330,14 +333,14 @@ fn nominal_runs(
     let traces = table_traces
         .get(&case.key())
         .filter(|t| t.len() == plan.seeds.len())
-        .with_context(|| format!("no traces of every seed of {}", case.key()))?;
+        .ok_or_else(|| StudyError::plan(format!("no traces of every seed of {}", case.key())))?;
     if table_outcomes.len() != traces.len() {
-        return Err(anyhow!(
+        return Err(StudyError::Plan(format!(
             "Table I's {} has {} outcomes for {} traces",
             case.key(),
             table_outcomes.len(),
             traces.len()
-        ));
+        )));
     }
     Ok(traces
         .iter()

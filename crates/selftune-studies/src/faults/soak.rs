@@ -19,7 +19,7 @@ use std::fmt::Write as _;
 use std::path::Path;
 use std::rc::Rc;
 
-use anyhow::{anyhow, Result};
+use crate::{Progress, Result, StudyError};
 use selftune_core::Health;
 use selftune_plants::dwig::EXCITATION_VOLTAGE_RANGE;
 use selftune_plants::DwigParameters;
@@ -188,10 +188,10 @@ impl Observer for Collect {
 
 fn soak_one(seed: u64, l: Loop, duration: f64) -> Result<SoakStats> {
     let s = Scenario::from_toml(&scenario_toml(seed, l, duration))
-        .map_err(|e| anyhow!("the soak's scenario (a bug): {e}"))?;
+        .map_err(|e| StudyError::scenario("the soak's scenario (a bug)", e))?;
     let id = s
         .identify()
-        .map_err(|e| anyhow!("soak identification (seed {seed}): {e}"))?;
+        .map_err(|e| StudyError::run(format!("soak identification (seed {seed})"), e))?;
     let changes: Vec<f64> = changes(seed, duration).iter().map(|c| c.0).collect();
     let stats = Rc::new(RefCell::new(SoakStats {
         max_dev: vec![0.0; changes.len() + 1],
@@ -200,11 +200,11 @@ fn soak_one(seed: u64, l: Loop, duration: f64) -> Result<SoakStats> {
         ..SoakStats::default()
     }));
     s.simulation(id.as_ref())
-        .map_err(|e| anyhow!("soak (seed {seed}): {e}"))?
+        .map_err(|e| StudyError::scenario(format!("soak (seed {seed})"), e))?
         .record(false)
         .observer(Collect(Rc::clone(&stats)), 1)
         .run()
-        .map_err(|e| anyhow!("soak (seed {seed}): {e}"))?;
+        .map_err(|e| StudyError::run(format!("soak (seed {seed})"), e))?;
     let out = stats.borrow().clone();
     Ok(out)
 }
@@ -215,17 +215,19 @@ fn soak_one(seed: u64, l: Loop, duration: f64) -> Result<SoakStats> {
 /// # Errors
 ///
 /// If a run cannot be set up or a file cannot be written.
-pub fn run(seeds: &[u64], hours: f64, dir: &Path) -> Result<usize> {
+pub fn run(seeds: &[u64], hours: f64, dir: &Path, progress: &dyn Progress) -> Result<usize> {
     let duration = hours * 3600.0;
     let jobs: Vec<(u64, Loop)> = LOOPS
         .iter()
         .flat_map(|&l| seeds.iter().map(move |&s| (s, l)))
         .collect();
-    let bar = crate::progress::Progress::new("soak", jobs.len(), rayon::current_num_threads());
-    let results: Vec<SoakStats> = par_map(&jobs, |&(s, l)| soak_one(s, l, duration), &|| bar.inc())
-        .into_iter()
-        .collect::<Result<_>>()?;
-    bar.finish();
+    progress.start("soak", jobs.len());
+    let results: Vec<SoakStats> = par_map(&jobs, |&(s, l)| soak_one(s, l, duration), &|| {
+        progress.tick()
+    })
+    .into_iter()
+    .collect::<Result<_>>()?;
+    progress.finish();
     let mut csv = String::from(
         "controller,seed,bursts,blowups,disturbance_responses,max_trace_p,max_deviation_after_change_max,max_deviation_after_change_median,fallback_time,non_finite,termination\n",
     );

@@ -42,7 +42,7 @@
 use std::fmt;
 use std::sync::OnceLock;
 
-use anyhow::{anyhow, bail, Context, Result};
+use crate::{Result, StudyError};
 use selftune_control::autotune::{
     amigo, certificate::scratch_len, certify, AutotuneReport, Certificate, CertificateInput,
     Complex, ExperimentRefusal, ProcessModel, RelayResult, TuningForm,
@@ -139,12 +139,14 @@ pub fn fine_scenario() -> String {
 
 /// Runs an autotune scenario: the tuner's report and the trace.
 fn run_autotune(src: &str) -> Result<(AutotuneReport, Trace)> {
-    let s = Scenario::from_toml(src).map_err(|e| anyhow!("relay scenario: {e}"))?;
+    let s = Scenario::from_toml(src).map_err(|e| StudyError::scenario("relay scenario", e))?;
     let (run, controller) = s
         .run_keeping_controller()
-        .map_err(|e| anyhow!("relay experiment: {e}"))?;
+        .map_err(|e| StudyError::run("relay experiment", e))?;
     let Some(ScenarioController::Autotune(tuner)) = controller else {
-        bail!("internal error: the auto-tuner did not come back from the run");
+        return Err(StudyError::plan(
+            "internal error: the auto-tuner did not come back from the run",
+        ));
     };
     Ok((*tuner.report(), run.result.trace))
 }
@@ -207,7 +209,8 @@ pub fn design_for_rate(
     ts: f64,
 ) -> Result<(PiGains, ProcessModel, Certificate)> {
     let design = with_hold(model, ts);
-    let g = amigo(&design, TuningForm::Pi).map_err(|e| anyhow!("AMIGO at {ts} s: {e}"))?;
+    let g = amigo(&design, TuningForm::Pi)
+        .map_err(|e| StudyError::design(format!("AMIGO at {ts} s"), e))?;
     let (re, im) = relay.nyquist_point();
     let w = relay.frequency();
     let input = CertificateInput {
@@ -221,17 +224,20 @@ pub fn design_for_rate(
     let mut scratch = vec![0.0; scratch_len(design.dead_time(), ts)];
     let cert = certify(g, &input, &mut scratch);
     if let Some(why) = cert.failure {
-        bail!(
-            "the certificate refused kp = {}, Ti = {} s at Ts = {ts} s: {why}",
-            g.kp,
-            g.ti
-        );
+        return Err(StudyError::design(
+            format!(
+                "the certificate refused kp = {}, Ti = {} s at Ts = {ts} s",
+                g.kp, g.ti
+            ),
+            why,
+        ));
     }
     Ok((pi_of(g), design, cert))
 }
 
 fn compute() -> Result<TunedPi> {
-    let (report, trace) = run_autotune(&loop_rate_scenario()).context("at the loop's rate")?;
+    let (report, trace) = run_autotune(&loop_rate_scenario())
+        .map_err(|e| StudyError::design("at the loop's rate", e))?;
     let samples_per_period = match report.refusal {
         Some(selftune_control::autotune::AutotuneRefusal::Experiment(
             ExperimentRefusal::TooFewSamples {
@@ -257,13 +263,19 @@ fn compute() -> Result<TunedPi> {
             fine: None,
         });
     }
-    let (report, _) = run_autotune(&fine_scenario()).context("at 1 ms")?;
+    let (report, _) =
+        run_autotune(&fine_scenario()).map_err(|e| StudyError::design("at 1 ms", e))?;
     if let Some(why) = report.refusal {
-        bail!("the relay experiment at {FINE_SAMPLE_TIME} s was refused: {why}");
+        return Err(StudyError::design(
+            format!("the relay experiment at {FINE_SAMPLE_TIME} s was refused"),
+            why,
+        ));
     }
     let (Some(relay), Some(model), Some(at_fine)) = (report.relay, report.model, report.running)
     else {
-        bail!("the relay experiment at {FINE_SAMPLE_TIME} s did not finish");
+        return Err(StudyError::plan(format!(
+            "the relay experiment at {FINE_SAMPLE_TIME} s did not finish"
+        )));
     };
     let (gains, design_model, certificate) = design_for_rate(&relay, model, LOOP_SAMPLE_TIME)?;
     Ok(TunedPi {
@@ -288,9 +300,21 @@ fn compute() -> Result<TunedPi> {
 /// the gains at the loop's rate: there are then no gains.
 pub fn tuned() -> Result<&'static TunedPi> {
     static CELL: OnceLock<Result<TunedPi, String>> = OnceLock::new();
-    CELL.get_or_init(|| compute().map_err(|e| format!("{e:#}")))
+    CELL.get_or_init(|| compute().map_err(|e| error_chain(&e)))
         .as_ref()
-        .map_err(|e| anyhow!("the relay-tuned PI: {e}"))
+        .map_err(|e| StudyError::design("the relay-tuned PI", e))
+}
+
+/// `e` and its sources, joined by `": "` (as the command line prints an error).
+fn error_chain(e: &StudyError) -> String {
+    let mut text = e.to_string();
+    let mut source = std::error::Error::source(e);
+    while let Some(s) = source {
+        text.push_str(": ");
+        text.push_str(&s.to_string());
+        source = s.source();
+    }
+    text
 }
 
 /// One of the tuned gains, formatted as the `f64` it stands for (`{}` and

@@ -12,7 +12,7 @@
 //! comparison of the report. The same gains then run at the far operating
 //! point.
 
-use anyhow::{anyhow, Result};
+use crate::{Result, StudyError};
 use selftune_control::{Actuator, Pi};
 use selftune_plants::dwig::{CONSUMER_RESISTANCE, EXCITATION_VOLTAGE_RANGE, MECHANICAL_TORQUE};
 use selftune_plants::{Dwig, DwigParameters, Sensor};
@@ -63,9 +63,9 @@ pub fn tune(plan: &Plan, excitation_step: &Response) -> Result<PiTuning> {
     let du = 0.1 * DwigParameters::default().excitation_voltage;
     let k = excitation_step.steady / du;
     let t28 = crossing(excitation_step, plan.step, 0.283)
-        .ok_or_else(|| anyhow!("the excitation step never reaches 28 %"))?;
+        .ok_or_else(|| StudyError::plan("the excitation step never reaches 28 %"))?;
     let t63 = crossing(excitation_step, plan.step, 0.632)
-        .ok_or_else(|| anyhow!("the excitation step never reaches 63 %"))?;
+        .ok_or_else(|| StudyError::plan("the excitation step never reaches 63 %"))?;
     let tau = (1.5 * (t63 - t28)).max(SAMPLE_TIME);
     let theta = (t63 - tau).max(0.0) + SAMPLE_TIME / 2.0;
     let tau_c = tau.max(theta);
@@ -117,30 +117,32 @@ pub fn run(
                 target: Target::Scale(1.2),
             },
         ),
-        Disturbance::ExcitationStep => return Err(anyhow!("the PI controls the excitation")),
+        Disturbance::ExcitationStep => {
+            return Err(StudyError::plan("the PI controls the excitation"))
+        }
     };
     let (lo, hi) = EXCITATION_VOLTAGE_RANGE;
-    let actuator = Actuator::new(lo, hi).map_err(|e| anyhow!("PI actuator: {e}"))?;
+    let actuator = Actuator::new(lo, hi).map_err(|e| StudyError::design("PI actuator", e))?;
     let results = par_map(
         &plan.seeds,
         |&seed| -> Result<Outcome> {
             let plant = Dwig::new(params)
-                .map_err(|e| anyhow!("PI plant: {e}"))?
+                .map_err(|e| StudyError::design("PI plant", e))?
                 .with_sensor(Sensor::MovingRms);
             let law = Pi::builder(pi.kp, pi.ti, SAMPLE_TIME)
                 .bias(params.excitation_voltage)
                 .actuator(actuator)
                 .build()
-                .map_err(|e| anyhow!("PI: {e}"))?;
+                .map_err(|e| StudyError::design("PI", e))?;
             let noise = NoiseSpec::with_std_dev(0.01f64.sqrt(), seed, NoiseEntry::Input)
-                .map_err(|e| anyhow!("{e}"))?;
+                .map_err(|e| StudyError::plan(e.to_string()))?;
             let sim = Simulation::closed_loop(plant, law, SAMPLE_TIME)
                 .map(|s| {
                     s.duration(plan.duration)
                         .plant_step(1e-4)
                         .input_limits(lo, hi)
                 })
-                .map_err(|e| anyhow!("PI run: {e}"))?
+                .map_err(|e| StudyError::scenario("PI run", e))?
                 .noise(noise)
                 .event(Event {
                     time: plan.step,
@@ -149,7 +151,7 @@ pub fn run(
                 });
             let result = stats
                 .time(|| sim.run())
-                .map_err(|e| anyhow!("PI run: {e}"))?;
+                .map_err(|e| StudyError::run("PI run", e))?;
             Ok(outcome(plan, None, seed, &result, scale))
         },
         &|| {},

@@ -6,7 +6,7 @@
 //! in per unit of its pre-step value, with both sensors (the instantaneous
 //! value and the one-cycle RMS transducer).
 
-use anyhow::{anyhow, Result};
+use crate::{Result, StudyError};
 use selftune_core::{Plant, SteadyState};
 use selftune_plants::{Dwig, DwigParameters};
 use selftune_sim::scenario::Scenario;
@@ -66,13 +66,12 @@ fn respond(
     let src = toml(plan, d, op, sensor, duration);
     let run = Scenario::from_toml(&src)
         .and_then(|s| s.run())
-        .map_err(|e| anyhow!("open-loop run {}: {e}", d.key()))?;
+        .map_err(|e| StudyError::run(format!("open-loop run {}", d.key()), e))?;
     let trace = run.result.trace;
     if !run.result.termination.is_finished() {
-        return Err(anyhow!(
-            "open-loop run {} ended early: {}",
-            d.key(),
-            run.result.termination
+        return Err(StudyError::run(
+            format!("open-loop run {} ended early", d.key()),
+            &run.result.termination,
         ));
     }
     let k0 = trace.time.partition_point(|&t| t < plan.step - 1e-9);
@@ -114,10 +113,13 @@ pub fn far_point() -> Result<Operating> {
         consumer_resistance: 2.0 * DwigParameters::default().consumer_resistance,
         ..DwigParameters::default()
     };
-    let far = Dwig::new(params).map_err(|e| anyhow!("far operating point: {e}"))?;
-    let u = far
-        .steady_input(y)
-        .map_err(|e| anyhow!("far operating point: no steady input for {y} V: {e}"))?;
+    let far = Dwig::new(params).map_err(|e| StudyError::design("far operating point", e))?;
+    let u = far.steady_input(y).map_err(|e| {
+        StudyError::design(
+            "far operating point",
+            format!("no steady input for {y} V: {e}"),
+        )
+    })?;
     Ok(Operating::Far {
         consumer_resistance: params.consumer_resistance,
         excitation_voltage: u,

@@ -8,12 +8,12 @@
 
 use std::path::{Path, PathBuf};
 
-use anyhow::{Context, Result};
+use crate::{Result, StudyError};
 use selftune_plot::{line_chart, Band, LineChart, Marker, Series};
 use selftune_sim::Trace;
 
 use super::open_loop::Response;
-use crate::output::write_trace;
+use crate::write_trace;
 
 /// The files of one case's figures (relative to the output folder).
 #[derive(Debug, Clone)]
@@ -66,7 +66,7 @@ const WORST: (u8, u8, u8) = (214, 39, 40);
 const REFERENCE: (u8, u8, u8) = (0, 0, 0);
 
 fn plot(stem: &Path, chart: &LineChart<'_>) -> Result<()> {
-    line_chart(stem, chart).with_context(|| format!("plotting {}", stem.display()))
+    line_chart(stem, chart).map_err(StudyError::plot(stem.display()))
 }
 
 /// Figures 3–5: the per-unit terminal voltage of one disturbance, both sensors, with a

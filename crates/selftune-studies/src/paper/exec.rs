@@ -10,7 +10,7 @@ use std::collections::HashMap;
 use std::sync::atomic::{AtomicU64, AtomicUsize, Ordering};
 use std::time::Instant;
 
-use anyhow::{anyhow, Result};
+use crate::{Result, StudyError};
 use selftune_plants::dwig::EXCITATION_VOLTAGE_RANGE;
 use selftune_sim::scenario::{Identification, Scenario};
 use selftune_sim::sweep::par_map;
@@ -149,15 +149,15 @@ pub fn burst_threshold(s: Scale) -> f64 {
 /// If the generated file does not parse (a bug).
 pub fn scenario(plan: &Plan, case: &Case, seed: u64) -> Result<Scenario> {
     Scenario::from_toml(&case.scenario_toml(plan, seed))
-        .map_err(|e| anyhow!("internal scenario of {}: {e}", case.key()))
+        .map_err(|e| StudyError::scenario(format!("internal scenario of {}", case.key()), e))
 }
 
 fn identify(plan: &Plan, case: &Case, seed: u64) -> Result<Identification> {
     let s = scenario(plan, case, seed)?;
     let mut id = s
         .identify()
-        .map_err(|e| anyhow!("identification of {} (seed {seed}): {e}", case.key()))?
-        .ok_or_else(|| anyhow!("{}: no identification section", case.key()))?;
+        .map_err(|e| StudyError::run(format!("identification of {} (seed {seed})", case.key()), e))?
+        .ok_or_else(|| StudyError::plan(format!("{}: no identification section", case.key())))?;
     id.trace = Trace::default();
     Ok(id)
 }
@@ -170,9 +170,9 @@ fn identify(plan: &Plan, case: &Case, seed: u64) -> Result<Identification> {
 pub fn run_one(plan: &Plan, case: &Case, seed: u64, id: &Identification) -> Result<SimResult> {
     let s = scenario(plan, case, seed)?;
     s.simulation(Some(id))
-        .map_err(|e| anyhow!("{} (seed {seed}): {e}", case.key()))?
+        .map_err(|e| StudyError::run(format!("{} (seed {seed})", case.key()), e))?
         .run()
-        .map_err(|e| anyhow!("{} (seed {seed}): {e}", case.key()))
+        .map_err(|e| StudyError::run(format!("{} (seed {seed})", case.key()), e))
 }
 
 /// The metrics configuration of a case.

@@ -26,7 +26,7 @@ use std::collections::BTreeMap;
 use std::fmt::Write as _;
 use std::path::Path;
 
-use anyhow::{anyhow, Context, Result};
+use crate::{Result, StudyError};
 use selftune_plants::dwig::EXCITATION_VOLTAGE_RANGE;
 use selftune_plants::DwigParameters;
 use selftune_plot::{line_chart, LineChart, Marker, Series};

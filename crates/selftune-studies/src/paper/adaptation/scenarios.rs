@@ -5,7 +5,7 @@ use super::*;
 pub(super) fn insert_after(src: &str, anchor: &str, text: &str) -> Result<String> {
     let at = src
         .find(anchor)
-        .ok_or_else(|| anyhow!("internal scenario has no `{}`", anchor.trim()))?
+        .ok_or_else(|| StudyError::plan(format!("internal scenario has no `{}`", anchor.trim())))?
         + anchor.len();
     Ok(format!("{}{text}{}", &src[..at], &src[at..]))
 }
@@ -15,7 +15,7 @@ pub(super) fn without_section(src: &str, name: &str) -> Result<String> {
     let head = format!("\n[{name}]\n");
     let start = src
         .find(&head)
-        .ok_or_else(|| anyhow!("internal scenario has no [{name}]"))?;
+        .ok_or_else(|| StudyError::plan(format!("internal scenario has no [{name}]")))?;
     let rest = &src[start + head.len()..];
     let end = rest
         .find("\n[")
@@ -28,12 +28,12 @@ pub(super) fn with_timeline(src: &str, plan: &Plan, duration: f64, events: &str)
     let old = format!("[simulation]\nduration = {:?}\n", plan.duration);
     let new = format!("[simulation]\nduration = {duration:?}\n");
     if !src.contains(&old) {
-        return Err(anyhow!("internal scenario has no run length"));
+        return Err(StudyError::plan("internal scenario has no run length"));
     }
     let s = src.replacen(&old, &new, 1);
     let at = s
         .find("[[event]]")
-        .ok_or_else(|| anyhow!("internal scenario has no event"))?;
+        .ok_or_else(|| StudyError::plan("internal scenario has no event"))?;
     Ok(format!("{}{events}", &s[..at]))
 }
 

@@ -63,8 +63,7 @@ pub fn plots(dir: &Path, r: &Results, plan: &Plan) -> Result<Vec<(Study, String)
         chart.zoom = Some((at - 0.5, at + 2.0));
         chart.robust_y = true;
         let stem = format!("adaptation_{}", study.key());
-        line_chart(&dir.join("plots").join(&stem), &chart)
-            .with_context(|| format!("plotting {stem}"))?;
+        line_chart(&dir.join("plots").join(&stem), &chart).map_err(StudyError::plot(&stem))?;
         out.push((study, format!("plots/{stem}.png")));
     }
     out.push(prediction_error_plot(dir, r, plan)?);
@@ -128,7 +127,6 @@ fn prediction_error_plot(dir: &Path, r: &Results, plan: &Plan) -> Result<(Study,
     chart.x_range = Some((0.0, plan.step));
     chart.robust_y = true;
     let stem = "adaptation_cold_start_prediction_error";
-    line_chart(&dir.join("plots").join(stem), &chart)
-        .with_context(|| format!("plotting {stem}"))?;
+    line_chart(&dir.join("plots").join(stem), &chart).map_err(StudyError::plot(&stem))?;
     Ok((Study::ColdStart, format!("plots/{stem}.png")))
 }

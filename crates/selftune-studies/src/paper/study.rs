@@ -9,7 +9,7 @@
 
 use std::collections::{BTreeMap, HashMap};
 
-use anyhow::{anyhow, Result};
+use crate::{Result, StudyError};
 
 use super::exec::CaseRuns;
 use super::setup::{Case, Config, Disturbance, Operating, Pair, TABLE_I};
@@ -191,15 +191,15 @@ impl Runs {
             runs.into_iter().map(|r| (r.case.key(), r)).collect();
         let mut by_study = BTreeMap::new();
         for s in studies {
-            let list =
-                s.cases
-                    .iter()
-                    .map(|c| {
-                        by_key.get(&c.key()).cloned().ok_or_else(|| {
-                            anyhow!("no runs for the case {} of {}", c.key(), s.name)
-                        })
+            let list = s
+                .cases
+                .iter()
+                .map(|c| {
+                    by_key.get(&c.key()).cloned().ok_or_else(|| {
+                        StudyError::plan(format!("no runs for the case {} of {}", c.key(), s.name))
                     })
-                    .collect::<Result<Vec<_>>>()?;
+                })
+                .collect::<Result<Vec<_>>>()?;
             by_study.insert(s.id, list);
         }
         Ok(Self { by_study })

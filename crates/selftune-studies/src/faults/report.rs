@@ -3,15 +3,15 @@
 use std::fmt::Write as _;
 use std::path::Path;
 
-use anyhow::{Context, Result};
+use crate::{Result, StudyError};
 use selftune_plot::{line_chart, LineChart, Marker, Series};
 
 use super::campaign::{
-    scenario_toml, FaultCase, Loop, BURST_THRESHOLD, CLOSE, DISCONNECTED_PLANT_STEP, DURATION,
-    FAULT_FROM, HALVE, HELD_LIMIT, NO_ALARM, PI_GAIN, PI_INTEGRAL_TIME, PLANT_STEP, RECOVERY_BAND,
-    RECOVERY_TIME, SUPERVISOR_BAND,
+    FaultCase, Loop, BURST_THRESHOLD, CLOSE, DISCONNECTED_PLANT_STEP, DURATION, FAULT_FROM, HALVE,
+    HELD_LIMIT, NO_ALARM, PI_GAIN, PI_INTEGRAL_TIME, PLANT_STEP, RECOVERY_BAND, RECOVERY_TIME,
+    SUPERVISOR_BAND,
 };
-use super::{write_text, RunOutcome};
+use super::{write_text, Campaign, RunOutcome};
 use selftune_plants::dwig::EXCITATION_VOLTAGE_RANGE;
 
 /// The columns of `faults.csv`.
@@ -41,8 +41,8 @@ fn cell(v: Option<f64>, digits: usize) -> String {
     }
 }
 
-/// `faults.csv`: one row per run, in job order.
-pub fn csv(faults: &[FaultCase], outcomes: &[RunOutcome]) -> String {
+/// `faults.csv`: one row per run, in job order (`keys`: the controllers' names).
+pub fn csv(faults: &[FaultCase], keys: &[&str], outcomes: &[RunOutcome]) -> String {
     let mut s = format!("{CSV_HEADER}\n");
     for o in outcomes {
         let f = &o.figures;
@@ -50,7 +50,7 @@ pub fn csv(faults: &[FaultCase], outcomes: &[RunOutcome]) -> String {
             s,
             "{},{},{},{},{},{},{},{},{},{},{},{},{},{},{},{},{},{}",
             faults[o.fault].key,
-            o.controller.key(),
+            keys[o.controller],
             o.seed,
             f.survived,
             f.peak_deviation,
@@ -227,7 +227,7 @@ pub fn false_alarms(faults: &[FaultCase], outcomes: &[RunOutcome]) -> String {
 fn runs(outcomes: &[RunOutcome], fault: usize, l: Loop) -> Vec<&RunOutcome> {
     outcomes
         .iter()
-        .filter(|o| o.fault == fault && o.controller == l)
+        .filter(|o| o.fault == fault && o.controller == l.index())
         .collect()
 }
 
@@ -313,22 +313,39 @@ pub fn undetectable(faults: &[FaultCase], outcomes: &[RunOutcome]) -> String {
     )
 }
 
-/// Writes `faults.csv`, `report.md` and `plots/`.
+/// Writes the DWIG campaign's `faults.csv`, `report.md`, `plots/` and
+/// `scenarios/` into `dir` from the outcomes of [`Campaign::run`]
+/// (`campaign`: [`Campaign::dwig`], its classes possibly narrowed; the
+/// report's text describes that loop and compares its three controllers).
 ///
 /// # Errors
 ///
-/// If a file cannot be written or a plot drawn.
+/// [`StudyError::Options`] if `campaign` does not have the DWIG campaign's
+/// three controllers; [`StudyError::CreateDir`], [`StudyError::Write`] or
+/// [`StudyError::Plot`] if a file cannot be written or a plot drawn.
 pub fn write(
     dir: &Path,
-    faults: &[FaultCase],
+    campaign: &Campaign,
     seeds: &[u64],
     outcomes: &[RunOutcome],
 ) -> Result<()> {
-    write_text(&dir.join("faults.csv"), &csv(faults, outcomes))?;
+    let keys: Vec<&str> = campaign
+        .controllers
+        .iter()
+        .map(|c| c.key.as_str())
+        .collect();
+    if keys != Loop::ALL.map(Loop::key) {
+        return Err(StudyError::Options(format!(
+            "the fault report needs the DWIG campaign's controllers {:?} (got {keys:?})",
+            Loop::ALL.map(Loop::key)
+        )));
+    }
+    let faults = &campaign.classes[..];
+    write_text(&dir.join("faults.csv"), &csv(faults, &keys, outcomes))?;
     let plots = dir.join("plots");
     let scenarios = dir.join("scenarios");
-    crate::output::ensure_dir(&plots)?;
-    crate::output::ensure_dir(&scenarios)?;
+    crate::ensure_dir(&plots)?;
+    crate::ensure_dir(&scenarios)?;
     let mut md = introduction(seeds.len());
     md.push_str(&table(faults, seeds.len(), outcomes));
     md.push_str(&undetectable(faults, outcomes));
@@ -341,7 +358,7 @@ pub fn write(
          Per fault, the seed with the largest peak of each controller: y − w (true output) and the \
          excitation voltage the plant receives.\n\n"
     );
-    worst_cases(&mut md, &plots, &scenarios, faults, outcomes)?;
+    worst_cases(&mut md, &plots, &scenarios, campaign, outcomes)?;
     md.push_str(
         "## Files\n\n- `faults.csv`: one row per run (`criteria_met` is `survived` before the \
          detectability rule; `recovery_time` is empty when the run never came back into the band).\n\
@@ -395,10 +412,10 @@ fn worst_cases(
     md: &mut String,
     plots: &Path,
     scenarios: &Path,
-    faults: &[FaultCase],
+    campaign: &Campaign,
     outcomes: &[RunOutcome],
 ) -> Result<()> {
-    for (i, f) in faults.iter().enumerate() {
+    for (i, f) in campaign.classes.iter().enumerate() {
         let worst: Vec<&RunOutcome> = Loop::ALL
             .iter()
             .filter_map(|&l| worst(&runs(outcomes, i, l)))
@@ -407,10 +424,11 @@ fn worst_cases(
             continue;
         }
         for o in &worst {
-            let name = format!("{}_{}_seed{}.toml", f.key, o.controller.key(), o.seed);
+            let key = Loop::ALL[o.controller].key();
+            let name = format!("{}_{key}_seed{}.toml", f.key, o.seed);
             write_text(
                 &scenarios.join(name),
-                &scenario_toml(f, o.controller, o.seed),
+                &campaign.scenario(i, o.controller, o.seed),
             )?;
         }
         for (stem, what, unit) in [
@@ -433,7 +451,7 @@ fn worst_cases(
                         &o.input
                     };
                     Series::new(
-                        format!("{} (seed {})", o.controller.key(), o.seed),
+                        format!("{} (seed {})", Loop::ALL[o.controller].key(), o.seed),
                         &o.time,
                         y,
                     )
@@ -445,7 +463,7 @@ fn worst_cases(
                 label: format!("fault (t = {FAULT_FROM} s)"),
             }];
             chart.robust_y = true;
-            line_chart(&plots.join(&name), &chart).with_context(|| format!("plotting {name}"))?;
+            line_chart(&plots.join(&name), &chart).map_err(StudyError::plot(&name))?;
             let _ = writeln!(md, "![{}: {what}](plots/{name}.png)", f.key);
         }
         md.push('\n');
@@ -461,7 +479,7 @@ mod tests {
     fn outcome(fault: usize, controller: Loop, seed: u64, met: bool) -> RunOutcome {
         RunOutcome {
             fault,
-            controller,
+            controller: controller.index(),
             seed,
             figures: RunFigures {
                 criteria_met: met,
@@ -565,7 +583,7 @@ mod tests {
             .collect();
         let text = false_alarms(&chosen, &outcomes);
         assert!(text.contains("**2 of 2** runs"), "{text}");
-        let sup = |o: &RunOutcome, seed| o.controller == Loop::Supervised && o.seed == seed;
+        let sup = |o: &RunOutcome, seed| o.controller == Loop::Supervised.index() && o.seed == seed;
         outcomes
             .iter_mut()
             .find(|o| sup(o, 2))

@@ -263,8 +263,7 @@ fn render_note(study: Study, runs: [&[Measured]; 3], times: &[Vec<Option<f64>>],
 ///
 /// If the file cannot be written.
 pub fn write_csv(path: &Path, r: &Results, plan: &Plan) -> Result<()> {
-    let ctx = || format!("writing {}", path.display());
-    let mut w = csv::Writer::from_path(path).with_context(ctx)?;
+    let mut w = csv::Writer::from_path(path).map_err(StudyError::csv(path))?;
     w.write_record([
         "study",
         "controller",
@@ -277,7 +276,7 @@ pub fn write_csv(path: &Path, r: &Results, plan: &Plan) -> Result<()> {
         "max",
         "missing",
     ])
-    .with_context(ctx)?;
+    .map_err(StudyError::csv(path))?;
     let reference = r.runs(Study::Nominal, Arm::Adaptive).to_vec();
     let f = |v: Option<f64>| v.map_or_else(String::new, |v| format!("{v:?}"));
     for study in Study::ALL {
@@ -313,9 +312,12 @@ pub fn write_csv(path: &Path, r: &Results, plan: &Plan) -> Result<()> {
                     f(x.max),
                     x.missing.to_string(),
                 ])
-                .with_context(ctx)?;
+                .map_err(StudyError::csv(path))?;
             }
         }
     }
-    w.flush().with_context(ctx)
+    w.flush().map_err(|source| StudyError::Write {
+        path: path.to_path_buf(),
+        source,
+    })
 }
