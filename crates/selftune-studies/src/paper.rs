@@ -392,7 +392,9 @@ fn open_loop_figures(
 /// a run cannot be set up.
 pub fn run(options: &Options, out: &Path, progress: &dyn Progress) -> Result<Summary> {
     if options.seeds == 0 {
-        return Err(StudyError::Options("--seeds must be at least 1".into()));
+        return Err(StudyError::Options(
+            "the paper job needs at least one seed".into(),
+        ));
     }
     let start = Instant::now();
     for sub in ["", "plots", "traces", "scenarios"] {

@@ -139,3 +139,19 @@ fn an_invalid_loop_is_an_error_naming_the_run() {
         "{text}"
     );
 }
+
+/// The report's text describes the DWIG loop and compares its three
+/// controllers: it refuses another campaign's outcomes (and writes nothing)
+/// rather than mislabel them.
+#[test]
+fn the_dwig_report_refuses_another_campaign() {
+    let c = campaign();
+    let runs = c.run(&[1], &Silent).expect("the campaign runs");
+    let dir = std::env::temp_dir().join(format!("selftune-studies-report-{}", std::process::id()));
+    let _ = std::fs::remove_dir_all(&dir);
+    std::fs::create_dir_all(&dir).unwrap();
+    let e = selftune_studies::faults::write_report(&dir, &c, &[1], &runs).unwrap_err();
+    assert!(matches!(e, selftune_studies::StudyError::Options(_)), "{e}");
+    assert_eq!(std::fs::read_dir(&dir).unwrap().count(), 0);
+    let _ = std::fs::remove_dir_all(&dir);
+}
