@@ -4,8 +4,11 @@
 
 mod api;
 mod armax;
+mod bj;
 mod common;
 mod forgetting;
+mod oe;
+mod pem;
 mod properties;
 mod robust;
 mod weighted;
