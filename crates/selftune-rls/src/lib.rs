@@ -98,9 +98,11 @@ pub mod oe;
 mod options;
 pub mod pem;
 pub mod projection;
+pub mod residuals;
 pub mod rls;
 pub mod rml;
 pub mod ud;
+pub mod validation;
 pub mod window;
 
 #[doc(inline)]
