@@ -33,7 +33,10 @@
 //! fits the same models offline by Levenberg–Marquardt.
 //!
 //! [`batch`] holds offline least squares (faer QR), an ARX fit and the
-//! regularized solution RLS computes recursively. Each estimator's page gives
+//! regularized solution RLS computes recursively. A fitted model is judged
+//! by [`validation`] (NRMSE fit, one-step and simulated predictions, the
+//! excitation of a record) and [`residuals`] (whiteness of the residuals,
+//! their independence of the input). Each estimator's page gives
 //! its update and its knobs; choosing λ and P₀ is in the facade's tuning guide
 //! (`selftune::tuning`).
 //!

@@ -17,6 +17,11 @@ pub use selftune_plot as plot;
 pub use selftune_rls as rls;
 /// The closed-loop simulator ([`selftune_sim`]).
 pub use selftune_sim as sim;
+/// The studies of `selftune paper` and `selftune faults` as a library
+/// ([`selftune_studies`]; feature `studies`): Table I and the studies beyond
+/// it, the fault campaign on a plant and controllers of your own, the soak.
+#[cfg(feature = "studies")]
+pub use selftune_studies as studies;
 
 pub mod prelude;
 
