@@ -47,6 +47,8 @@ pub enum ModelRejection {
     B0Sign,
     /// `|b̂₀|` is below the minimum.
     B0Small,
+    /// `|b̂₀|` is above the maximum.
+    B0Large,
     /// The polynomial at this index of the list has a root outside its radius.
     Unstable(usize),
     /// The static gain `B̂(1)/Â(1)` has the wrong sign (or is not finite).
@@ -58,6 +60,7 @@ impl core::fmt::Display for ModelRejection {
         match self {
             Self::B0Sign => f.write_str("b0 has the wrong sign"),
             Self::B0Small => f.write_str("|b0| is below its minimum"),
+            Self::B0Large => f.write_str("|b0| is above its maximum"),
             Self::Unstable(i) => write!(f, "polynomial {i} has a root outside its radius"),
             Self::GainSign => f.write_str("the static gain has the wrong sign"),
         }
@@ -86,6 +89,7 @@ pub struct ModelCheck<T = f64> {
     b0_sign: Option<T>,
     gain_sign: Option<T>,
     b0_min: T,
+    b0_max: T,
     radius: T,
     recheck: T,
 }
@@ -97,13 +101,14 @@ impl<T: Scalar> Default for ModelCheck<T> {
 }
 
 impl<T: Scalar> ModelCheck<T> {
-    /// No sign, `b0_min = 0`, radius 1 (stable), re-check when `θ̂` moved by
-    /// more than `1e-3` (2-norm) since the last check.
+    /// No sign, `b0_min = 0`, `b0_max = ∞`, radius 1 (stable), re-check when
+    /// `θ̂` moved by more than `1e-3` (2-norm) since the last check.
     pub fn new() -> Self {
         Self {
             b0_sign: None,
             gain_sign: None,
             b0_min: T::zero(),
+            b0_max: T::infinity(),
             radius: T::one(),
             recheck: T::from(1e-3).unwrap_or_else(T::zero),
         }
@@ -158,6 +163,30 @@ impl<T: Scalar> ModelCheck<T> {
         } else {
             T::zero()
         };
+        self
+    }
+
+    /// `|b̂₀| ≤ max`: a bound on the input's one-step gain (a NaN or
+    /// non-positive value is taken as no bound, `+∞`). A `b̂₀` far above the
+    /// plant's makes a GMV or MV law's gain (`∝ b̂₀/(b̂₀² + ρ)`) far too small
+    /// and its `u*` far too close; an estimate that drifts there during poor
+    /// excitation is refused like one below `b0_min`. Below `b0_min` it
+    /// leaves no room: a `max < min` refuses every `b̂₀`.
+    ///
+    /// # Examples
+    ///
+    /// ```
+    /// use selftune_control::supervisor::{ModelCheck, ModelRejection};
+    ///
+    /// let check = ModelCheck::new().b0_min(0.1).b0_max(2.0);
+    /// assert_eq!(check.check(1.5, &[]), Ok(()));
+    /// assert_eq!(check.check(-2.5, &[]), Err(ModelRejection::B0Large));
+    /// assert_eq!(check.check(0.05, &[]), Err(ModelRejection::B0Small));
+    /// assert_eq!(ModelCheck::new().b0_max(f64::NAN).check(1e300, &[]), Ok(()));
+    /// ```
+    #[must_use]
+    pub fn b0_max(mut self, max: T) -> Self {
+        self.b0_max = if max > T::zero() { max } else { T::infinity() };
         self
     }
 
@@ -260,6 +289,9 @@ impl<T: Scalar> ModelCheck<T> {
         }
         if b0.is_nan() || b0.abs() < self.b0_min {
             return Err(ModelRejection::B0Small);
+        }
+        if b0.abs() > self.b0_max {
+            return Err(ModelRejection::B0Large);
         }
         Ok(())
     }

@@ -13,6 +13,7 @@
 //! forgetting_bound = 1.0         # "bound-forgetting": λ ← max(λ, bound) while poor
 //! dither = 0.0                   # ±amplitude (input unit) while excitation is poor
 //! dither_hold = 1                # samples
+//! b0_max = 10.0                  # optional: the model check's bound on |b̂₀|
 //! # the outlier gate on the prediction error (docs/control.md, "Supervision")
 //! outlier_gate = false           # true: the gate and the burst detector
 //! gate_window = 64               # samples (2 … 64): the MAD's window
@@ -71,6 +72,9 @@ pub struct SupervisorSection {
     pub model_check: bool,
     /// `radius` (1).
     pub radius: Option<f64>,
+    /// `b0_max` (none): with `model_check`, the largest `|b̂₀|` a model may
+    /// have (`ModelCheck::b0_max`).
+    pub b0_max: Option<f64>,
     /// `recheck` (1e-3): the movement of `θ̂` (2-norm) that triggers a new check.
     pub recheck: Option<f64>,
     /// `on_poor_excitation`: with a value, the regulator watches the
@@ -155,6 +159,7 @@ pub(crate) fn read_supervisor(
         cusum_drift: t.positive("cusum_drift")?,
         model_check: t.bool("model_check")?.unwrap_or(true),
         radius: t.positive("radius")?,
+        b0_max: t.positive("b0_max")?,
         recheck: t.non_negative("recheck")?,
         on_poor_excitation: t.choice("on_poor_excitation")?,
         excitation_window: t.usize_in("excitation_window", 2, 1 << 20)?,
@@ -295,7 +300,9 @@ impl Scenario {
             if let Some(moved) = sup.recheck {
                 check = check.recheck(moved);
             }
-            check.b0_min(r.and_then(|r| r.b0_min).unwrap_or(0.0))
+            check
+                .b0_min(r.and_then(|r| r.b0_min).unwrap_or(0.0))
+                .b0_max(sup.b0_max.unwrap_or(f64::INFINITY))
         })
     }
 }
@@ -552,6 +559,22 @@ mod tests {
             .supervisor
             .unwrap();
         assert_eq!((ok.models_rejected, ok.switches), (0, 0), "{ok:?}");
+        // b̂₀ ≈ 0.24 on this loop: a bound of 1e-3 refuses every model, a
+        // bound of 10 none
+        let low = recommended(&format!("{SUPERVISOR}b0_max = 1e-3\n"))
+            .run()
+            .unwrap()
+            .metrics
+            .supervisor
+            .unwrap();
+        assert_eq!(low.models_rejected, n, "{low:?}");
+        let high = recommended(&format!("{SUPERVISOR}b0_max = 10.0\n"))
+            .run()
+            .unwrap()
+            .metrics
+            .supervisor
+            .unwrap();
+        assert_eq!(high.models_rejected, 0, "{high:?}");
     }
 
     /// The gate's keys reach its configuration; unset ones take the
