@@ -88,13 +88,15 @@ pub mod excitation;
 mod flags;
 #[doc(hidden)]
 pub mod kernel;
+pub mod miso;
 pub mod plant;
 pub mod poly;
 pub mod recursive;
+pub mod recursive_miso;
 pub mod regressor;
 
 #[doc(inline)]
-pub use arx::{ArxOrders, ArxParameters, OperatingPoint, ParameterName};
+pub use arx::{ArxOrders, ArxParameters, InputOrders, LabelledName, OperatingPoint, ParameterName};
 #[doc(inline)]
 pub use controller::{Controller, ControllerError, ControllerErrorKind, Health};
 #[doc(inline)]
@@ -105,9 +107,13 @@ pub use estimator::{
     Forgetting, Freeze, InputOutputEstimator, Weighting,
 };
 #[doc(inline)]
+pub use miso::MisoRegressor;
+#[doc(inline)]
 pub use plant::{Exogenous, IntegrationStep, Plant, PlantError, PlantErrorKind, SteadyState};
 #[doc(inline)]
 pub use recursive::{ArxStep, RecursiveArx, RecursiveArxError};
+#[doc(inline)]
+pub use recursive_miso::RecursiveMiso;
 #[doc(inline)]
 pub use regressor::ArxRegressor;
 

@@ -29,7 +29,7 @@ use crate::RlsError;
 #[derive(Debug, Clone)]
 pub(crate) struct ResidualHistory<T> {
     pub(crate) orders: ArxOrders,
-    /// `na + nb`: where the residual entries start.
+    /// `na + Σ nb_i`: where the residual entries start.
     ab: usize,
     /// `[φ_arx[..na+nb], ε̄_{t−1} … ε̄_{t−nc}, φ_arx[na+nb..]]`; the ARX entries
     /// are scratch (the last sample's), the residual entries are state.
@@ -40,7 +40,7 @@ impl<T: Scalar> ResidualHistory<T> {
     pub(crate) fn new(orders: ArxOrders) -> Self {
         Self {
             orders,
-            ab: orders.na() + orders.nb(),
+            ab: orders.na() + orders.nb_total(),
             phi: vec![T::zero(); orders.n_parameters()],
         }
     }
@@ -184,6 +184,20 @@ macro_rules! forward_rls_options {
             self.rls = self.rls.initial_parameters(theta0);
             self
         }
+        /// `θ₀` from `A₀`, one `B₀` per input and `C₀` (MATLAB's `InitialA`,
+        /// `InitialB`, `InitialC`); see
+        /// [`RlsBuilder::initial_polynomials`](crate::RlsBuilder::initial_polynomials).
+        /// `orders` are normally the estimator's own.
+        pub fn initial_polynomials(
+            mut self,
+            orders: selftune_core::ArxOrders,
+            a: &[T],
+            b: &[&[T]],
+            c: &[T],
+        ) -> Self {
+            self.rls = self.rls.initial_polynomials(orders, a, b, c);
+            self
+        }
         /// `P₀ = α·I`; see
         /// [`RlsBuilder::initial_covariance_scalar`](crate::RlsBuilder::initial_covariance_scalar).
         pub fn initial_covariance_scalar(mut self, alpha: T) -> Self {
@@ -259,6 +273,18 @@ macro_rules! armax_accessors {
         /// The residual history `ε̄_{t−1} … ε̄_{t−nc}`, newest first.
         pub fn residual_history(&self) -> &[T] {
             self.hist.resid()
+        }
+
+        /// `b̂0 … b̂_{nb_i−1}` of input `input` (MATLAB's `B` row without
+        /// its `nk` leading zeros; empty for `nb_i = 0`); input 0 is the
+        /// only input of a SISO model.
+        ///
+        /// # Panics
+        ///
+        /// If `input >= orders().n_inputs()`.
+        #[track_caller]
+        pub fn b_of(&self, input: usize) -> &[T] {
+            &self.inner.parameters()[self.hist.orders.b_range(input)]
         }
 
         /// `ĉ1 … ĉ_nc`, the estimated noise polynomial without its leading 1.

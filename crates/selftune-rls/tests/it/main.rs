@@ -7,6 +7,7 @@ mod armax;
 mod bj;
 mod common;
 mod forgetting;
+mod miso;
 mod oe;
 mod pem;
 mod properties;
