@@ -1,5 +1,7 @@
 //! `selftune identify`: offline ARX identification from logged data, in the
-//! manner of MATLAB's `recursiveARX` used from a shell.
+//! manner of MATLAB's `recursiveARX` used from a shell, with one input or
+//! several (`--u u1,u2 --nb 2,3 --nk 1,0`: `nb` and `nk` per input, one value
+//! for all; the estimation is the library's [`selftune_rls::offline`]).
 //!
 //! The regressor's history before the first sample is zero. The recursive
 //! methods write one row per sample (the estimate after that sample and its
@@ -39,14 +41,16 @@ use std::path::{Path, PathBuf};
 use crate::resid;
 use selftune_core::excitation::DEFAULT_THRESHOLD;
 use selftune_rls::residuals::{self, Validation};
-use selftune_rls::validation::{excitation, nrmse_fit, predictions, Excitation};
+use selftune_rls::validation::{
+    excitation_of_record, nrmse_fit, predictions_of_record, Excitation,
+};
 use selftune_sim::scenario::MAX_ORDER;
 
 use anyhow::{anyhow, bail, Context, Result};
 use clap::{Args, ValueEnum};
 use selftune_control::analysis;
-use selftune_core::{ArxOrders, ArxParameters, ArxRegressor, OperatingPoint};
-use selftune_core::{RecursiveArx, RecursiveArxError};
+use selftune_core::{ArxOrders, ArxParameters};
+use selftune_rls::offline::{self, Identified};
 use selftune_sim::scenario::{
     build_estimator, parameter_names, ArmaxEstimatorSection, EstimatorMethod, EstimatorSection,
     KalmanSection, NgradSection, Prior, RlsSection, UdSection, WindowSection,
@@ -79,21 +83,26 @@ pub struct IdentifyArgs {
     /// The logged data: a CSV with a header.
     #[arg(long)]
     pub data: PathBuf,
-    /// The input column's name.
-    #[arg(long, default_value = "u")]
-    pub u: String,
+    /// The input columns' names, comma-separated: one (`u`) or several
+    /// (`u1,u2`, a MISO model; the first is the manipulated input).
+    #[arg(long, default_value = "u", value_delimiter = ',', num_args = 1..)]
+    pub u: Vec<String>,
     /// The output column's name.
     #[arg(long, default_value = "y")]
     pub y: String,
     /// The number of poles, 1 ≤ na ≤ 32 (the scenarios' limit).
     #[arg(long, value_parser = order)]
     pub na: usize,
-    /// The number of B coefficients, 1 ≤ nb ≤ 32.
-    #[arg(long, value_parser = order)]
-    pub nb: usize,
-    /// The input delay in samples, 1 ≤ nk ≤ 32.
-    #[arg(long, default_value_t = 1, value_parser = order)]
-    pub nk: usize,
+    /// The number of B coefficients per input, comma-separated (one value
+    /// applies to every input), 1 ≤ nb ≤ 32; with several inputs nb = 0
+    /// leaves an input out.
+    #[arg(long, value_parser = lag_order, value_delimiter = ',', num_args = 1..)]
+    pub nb: Vec<usize>,
+    /// The input delay in samples per input, comma-separated (one value
+    /// applies to every input; default 1 for each), 1 ≤ nk ≤ 32; with
+    /// several inputs nk = 0 (a measured input acting at once) is allowed.
+    #[arg(long, value_parser = lag_order, value_delimiter = ',', num_args = 1..)]
+    pub nk: Vec<usize>,
     /// The method.
     #[arg(long, value_enum, default_value_t = Method::Rls)]
     pub method: Method,
@@ -140,6 +149,17 @@ pub struct IdentifyArgs {
     /// their cross-correlation with the input, the 99 % bound) to this CSV.
     #[arg(long)]
     pub resid: Option<PathBuf>,
+}
+
+/// An `nb` or `nk` entry: a whole number from 0 to [`MAX_ORDER`] (the
+/// model's rules, `nb, nk ≥ 1` for one input, apply when the orders are formed).
+fn lag_order(s: &str) -> Result<usize, String> {
+    match s.trim().parse::<usize>() {
+        Ok(n) if n <= MAX_ORDER => Ok(n),
+        _ => Err(format!(
+            "`{s}` is out of range: from 1 to {MAX_ORDER} (0 only with several inputs)"
+        )),
+    }
 }
 
 /// A model order: a whole number from 1 to [`MAX_ORDER`].
@@ -238,8 +258,9 @@ fn check_outputs(data: &Path, outs: &[&Path]) -> Result<()> {
     Ok(())
 }
 
-/// Reads columns `u` and `y` of a CSV; errors name the line and the column.
-pub fn read_columns(path: &Path, u_name: &str, y_name: &str) -> Result<(Vec<f64>, Vec<f64>)> {
+/// Reads the input columns `u_names` and the output column `y` of a CSV;
+/// errors name the line and the column.
+fn read_record(path: &Path, u_names: &[&str], y_name: &str) -> Result<(Vec<Vec<f64>>, Vec<f64>)> {
     let file = File::open(path).with_context(|| format!("cannot read {}", path.display()))?;
     let name = path.display().to_string();
     let mut reader = csv::ReaderBuilder::new()
@@ -262,8 +283,12 @@ pub fn read_columns(path: &Path, u_name: &str, y_name: &str) -> Result<(Vec<f64>
             )
         })
     };
-    let (iu, iy) = (find(u_name)?, find(y_name)?);
-    let (mut u, mut y) = (Vec::new(), Vec::new());
+    let iu = u_names
+        .iter()
+        .map(|n| find(n))
+        .collect::<Result<Vec<_>>>()?;
+    let iy = find(y_name)?;
+    let (mut u, mut y) = (vec![Vec::new(); u_names.len()], Vec::new());
     for record in reader.records() {
         let record = record.map_err(|e| match e.position() {
             Some(p) => anyhow!("{name}: line {}: {}", p.line(), e.kind_message()),
@@ -286,7 +311,9 @@ pub fn read_columns(path: &Path, u_name: &str, y_name: &str) -> Result<(Vec<f64>
             }
             Ok(v)
         };
-        u.push(cell(iu, u_name)?);
+        for ((col, &i), name) in u.iter_mut().zip(&iu).zip(u_names) {
+            col.push(cell(i, name)?);
+        }
         y.push(cell(iy, y_name)?);
     }
     if y.is_empty() {
@@ -316,69 +343,33 @@ impl KindMessage for csv::Error {
     }
 }
 
-/// The rows of the output: the estimate after each sample and its error.
-pub struct Identified {
-    /// `theta[k]` after sample `k`.
-    pub theta: Vec<Vec<f64>>,
-    /// The a-priori error of sample `k` (batch: the residual).
-    pub error: Vec<f64>,
-}
-
-/// Identifies an ARX model of `orders` from `u`, `y`.
+/// Identifies a model of `orders` from the inputs `u` (one column per
+/// input) and `y` (the library's [`offline`] functions).
 pub fn identify(
     args: &IdentifyArgs,
     orders: ArxOrders,
-    u: &[f64],
+    u: &[&[f64]],
     y: &[f64],
 ) -> Result<Identified> {
     if args.window_length.is_some() && args.method != Method::Window {
         bail!("--window-length applies only to --method window");
     }
     let Some(method) = estimator_method(args, orders) else {
-        return identify_batch(orders, u, y);
+        return offline::batch(orders, u, y).map_err(|e| anyhow!("{e}"));
     };
+    // The estimator needs the regressor's length and nc only: for several
+    // inputs the section stands for one input of Σ nb coefficients.
     let section = EstimatorSection {
         na: orders.na(),
-        nb: orders.nb(),
-        nk: orders.nk(),
+        nb: orders.nb_total(),
+        nk: orders.nk().max(1),
         constant: orders.has_constant(),
         theta0: None,
         method,
     };
     let n = orders.n_parameters();
     let est = build_estimator(&section, n, &Prior::default()).map_err(|e| anyhow!("{e}"))?;
-    let mut arx = RecursiveArx::new(est, orders).map_err(|e| anyhow!("{e}"))?;
-    let mut theta = Vec::with_capacity(y.len());
-    let mut error = Vec::with_capacity(y.len());
-    for (t, (&ut, &yt)) in u.iter().zip(y).enumerate() {
-        let step = arx.step(yt, ut).map_err(|e| match e {
-            RecursiveArxError::Estimator(e) => anyhow!("sample {t}: the estimator refused it: {e}"),
-            e => anyhow!("sample {t}: {e}"),
-        })?;
-        theta.push(step.parameters.to_vec());
-        error.push(step.error);
-    }
-    Ok(Identified { theta, error })
-}
-
-/// The batch fit, with its residual at every sample (and the same θ̂ at
-/// every sample).
-fn identify_batch(orders: ArxOrders, u: &[f64], y: &[f64]) -> Result<Identified> {
-    let mut reg = ArxRegressor::<f64, Vec<f64>>::new(orders).map_err(|e| anyhow!("{e}"))?;
-    let mut phi = vec![0.0; orders.n_regressors()];
-    let mut theta = Vec::with_capacity(y.len());
-    let mut error = Vec::with_capacity(y.len());
-    let fit = selftune_rls::batch::fit_arx(orders, u, y, OperatingPoint::absolute())
-        .map_err(|e| anyhow!("batch least squares: {e}"))?;
-    for (&ut, &yt) in u.iter().zip(y) {
-        reg.regressor(&mut phi);
-        let pred: f64 = phi.iter().zip(&fit.theta).map(|(p, t)| p * t).sum();
-        theta.push(fit.theta.clone());
-        error.push(yt - pred);
-        reg.push_output(yt);
-        reg.push_input(ut);
-    }
-    Ok(Identified { theta, error })
+    offline::recursive(est, orders, u, y).map_err(|e| anyhow!("{e}"))
 }
 
 /// The scenario estimator section a recursive `--method` stands for, with
@@ -455,19 +446,21 @@ pub fn run(args: IdentifyArgs) -> Result<()> {
     let mut outs = vec![out.as_path()];
     outs.extend(args.resid.as_deref());
     check_outputs(&args.data, &outs)?;
-    let (u, y) = read_columns(&args.data, &args.u, &args.y)?;
+    let u_names: Vec<&str> = args.u.iter().map(String::as_str).collect();
+    let (columns, y) = read_record(&args.data, &u_names, &args.y)?;
+    let inputs: Vec<&[f64]> = columns.iter().map(Vec::as_slice).collect();
     check_enough_rows(&args, orders, y.len())?;
     // the excitation of the ARX part of the regressor (the residuals an
     // ARMAX estimator adds are not data)
-    let exc = excitation(orders.arx_part(), &u, &y)?;
-    let model_name = format!("ARX({}, {}, {})", orders.na(), orders.nb(), orders.nk());
+    let exc = excitation_of_record(orders.arx_part(), &inputs, &y)?;
+    let model_name = arx_name(orders);
     if !exc.rank.is_full() && args.method == Method::Batch {
         bail!(
             "{}: the data do not excite {model_name} in every direction (rank deficient): {} \
              (is the input constant, or too slow for nb = {}?)",
             args.data.display(),
             exc.rank_statement(),
-            orders.nb()
+            orders.nb_total()
         );
     }
     if args.allow_poor_excitation {
@@ -477,28 +470,41 @@ pub fn run(args: IdentifyArgs) -> Result<()> {
              data are refused"
         );
     }
-    let result = identify(&args, orders, &u, &y)?;
+    let result = identify(&args, orders, &inputs, &y)?;
     let last = result.theta.last().cloned().unwrap_or_default();
-    let model = ArxParameters::new(orders, &last).map_err(|e| anyhow!("{e}"))?;
     let from = orders.first_complete_sample();
-    let (one, sim) = predictions(orders, &last, &u, &y);
+    let (one, sim) = predictions_of_record(orders, &last, &inputs, &y);
+    let u = inputs[0];
     let residuals: Vec<f64> = y[from..]
         .iter()
         .zip(&one[from..])
         .map(|(a, b)| a - b)
         .collect();
     let validation = residuals::analyse(&residuals, &u[from..], residuals::MAX_LAG);
-    let names = parameter_names(orders);
+    let names: Vec<String> = if orders.is_siso() {
+        parameter_names(orders)
+    } else {
+        (0..orders.n_parameters())
+            .map(|i| orders.parameter_name(i).labelled(&u_names).to_string())
+            .collect()
+    };
     write_outputs(&args, &out, &names, &result, validation.as_ref())?;
-    say_model(&args, &model, &names, y.len(), &out);
+    say_model(&args, orders, &last, &names, y.len(), &out);
     say_excitation(&args, &exc, &model_name);
     say_fit(&y[from..], &one[from..], &sim[from..], from);
-    say_structure(&model, validation.as_ref());
+    match first_input_model(orders, &last) {
+        Some((o, theta)) => {
+            let model = ArxParameters::new(o, &theta).map_err(|e| anyhow!("{e}"))?;
+            say_structure(&model, validation.as_ref());
+        }
+        None => say!("  poles, zeros: not computed (the first input has nb = 0 or nk = 0)"),
+    }
     Ok(())
 }
 
 /// The model's orders from the flags (`--nc` is required by the ARMAX
-/// methods and ignored by the others).
+/// methods and ignored by the others; one `--nb` or `--nk` value applies to
+/// every input, `--nk` is 1 for each by default).
 fn model_orders(args: &IdentifyArgs) -> Result<ArxOrders> {
     let nc = match (args.method, args.nc) {
         (Method::Els | Method::Rml, Some(nc)) if nc >= 1 => nc,
@@ -509,9 +515,69 @@ fn model_orders(args: &IdentifyArgs) -> Result<ArxOrders> {
         ),
         _ => 0,
     };
-    Ok(ArxOrders::armax(args.na, args.nb, nc, args.nk)
+    let m = args.u.len();
+    let per_input = |flag: &str, v: &[usize], default: usize| -> Result<Vec<usize>> {
+        match v.len() {
+            0 => Ok(vec![default; m]),
+            1 => Ok(vec![v[0]; m]),
+            n if n == m => Ok(v.to_vec()),
+            n => bail!("{flag} has {n} values for {m} inputs (--u): give one, or one per input"),
+        }
+    };
+    if args.nb.is_empty() {
+        bail!("--nb is required (one value, or one per input)");
+    }
+    let nb = per_input("--nb", &args.nb, 1)?;
+    let nk = per_input("--nk", &args.nk, 1)?;
+    let orders = if m == 1 {
+        for (flag, v) in [("--nb", nb[0]), ("--nk", nk[0])] {
+            if v == 0 {
+                bail!("{flag} 0: with one input it must be from 1 to {MAX_ORDER}");
+            }
+        }
+        ArxOrders::armax(args.na, nb[0], nc, nk[0])
+    } else {
+        if args.method == Method::Batch && nc > 0 {
+            bail!("--method batch fits ARX models only");
+        }
+        ArxOrders::from_lists(args.na, &nb, &nk, nc)
+    };
+    Ok(orders
         .map_err(|e| anyhow!("{e}"))?
         .with_constant(args.constant))
+}
+
+/// `ARX(na, nb, nk)`, with several inputs `ARX(na, [nb…], [nk…])`.
+fn arx_name(orders: ArxOrders) -> String {
+    if orders.is_siso() {
+        return format!("ARX({}, {}, {})", orders.na(), orders.nb(), orders.nk());
+    }
+    let list = |f: &dyn Fn(usize) -> usize| {
+        (0..orders.n_inputs())
+            .map(|i| f(i).to_string())
+            .collect::<Vec<_>>()
+            .join(", ")
+    };
+    format!(
+        "ARX({}, [{}], [{}])",
+        orders.na(),
+        list(&|i| orders.nb_of(i)),
+        list(&|i| orders.nk_of(i))
+    )
+}
+
+/// The single-input model of A and the first input's B (the poles, and the
+/// zeros from u): the orders themselves with one input; `None` when the
+/// first input has no coefficient or no delay.
+fn first_input_model(orders: ArxOrders, theta: &[f64]) -> Option<(ArxOrders, Vec<f64>)> {
+    if orders.is_siso() {
+        return Some((orders, theta.to_vec()));
+    }
+    let (nb, nk) = (orders.nb_of(0), orders.nk_of(0));
+    let o = ArxOrders::new(orders.na(), nb, nk).ok()?;
+    let mut t = theta[..orders.na()].to_vec();
+    t.extend_from_slice(&theta[orders.b_range(0)]);
+    Some((o, t))
 }
 
 /// At least as many complete regressor rows as parameters.
@@ -522,11 +588,9 @@ fn check_enough_rows(args: &IdentifyArgs, orders: ArxOrders, rows: usize) -> Res
     if complete < n {
         bail!(
             "{}: {rows} rows give {complete} complete regressor rows (from sample {from}), fewer \
-             than the {n} parameters of ARX({}, {}, {}){}: the data cannot determine the model",
+             than the {n} parameters of {}{}: the data cannot determine the model",
             args.data.display(),
-            orders.na(),
-            orders.nb(),
-            orders.nk(),
+            arx_name(orders),
             if orders.has_constant() {
                 " with a constant"
             } else {
@@ -565,57 +629,55 @@ fn write_outputs(
     Ok(())
 }
 
-/// The model line and its polynomials.
+/// The model line and its polynomials (one `B` per input).
 fn say_model(
     args: &IdentifyArgs,
-    model: &ArxParameters<'_, f64>,
+    orders: ArxOrders,
+    theta: &[f64],
     names: &[String],
     rows: usize,
     out: &Path,
 ) {
-    let orders = model.orders();
-    if orders.nc() == 0 {
-        say!(
-            "ARX({}, {}, {}) by {} on {rows} samples → {}",
-            orders.na(),
-            orders.nb(),
-            orders.nk(),
-            method_name(args.method),
-            out.display()
-        );
-    } else {
-        say!(
-            "ARMAX({}, {}, {}, {}) by {} on {rows} samples → {}",
+    let name = if orders.nc() == 0 {
+        arx_name(orders)
+    } else if orders.is_siso() {
+        format!(
+            "ARMAX({}, {}, {}, {})",
             orders.na(),
             orders.nb(),
             orders.nc(),
-            orders.nk(),
-            method_name(args.method),
-            out.display()
-        );
-    }
-    let terms = |coef: &[f64], names: &[String]| {
-        names
+            orders.nk()
+        )
+    } else {
+        arx_name(orders).replacen("ARX(", "ARMAX(", 1) + &format!(" with nc = {}", orders.nc())
+    };
+    say!(
+        "{name} by {} on {rows} samples → {}",
+        method_name(args.method),
+        out.display()
+    );
+    let terms = |range: std::ops::Range<usize>| {
+        names[range.clone()]
             .iter()
-            .zip(coef)
+            .zip(&theta[range])
             .map(|(n, v)| format!("{n} = {v:.6}"))
             .collect::<Vec<_>>()
             .join(", ")
     };
-    say!("  A(q⁻¹): {}", terms(model.a(), &names[..orders.na()]));
-    say!(
-        "  B(q⁻¹): {}",
-        terms(model.b(), &names[orders.na()..orders.na() + orders.nb()])
-    );
-    if orders.nc() > 0 {
-        let ab = orders.na() + orders.nb();
-        say!(
-            "  C(q⁻¹): {}",
-            terms(model.c(), &names[ab..ab + orders.nc()])
-        );
+    say!("  A(q⁻¹): {}", terms(orders.a_range()));
+    for i in 0..orders.n_inputs() {
+        let label = if orders.is_siso() {
+            String::new()
+        } else {
+            format!(" of {}", args.u[i])
+        };
+        say!("  B(q⁻¹){label}: {}", terms(orders.b_range(i)));
     }
-    if let Some(c) = model.bias() {
-        say!("  bias = {c:.6}");
+    if orders.nc() > 0 {
+        say!("  C(q⁻¹): {}", terms(orders.c_range()));
+    }
+    if let Some(i) = orders.bias_index() {
+        say!("  bias = {:.6}", theta[i]);
     }
 }
 

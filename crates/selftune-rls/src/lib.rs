@@ -98,6 +98,7 @@ pub mod kalman;
 mod kernel;
 mod matrix;
 pub mod oe;
+pub mod offline;
 mod options;
 pub mod pem;
 pub mod projection;

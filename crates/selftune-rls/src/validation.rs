@@ -48,7 +48,7 @@ use alloc::vec::Vec;
 #[cfg(not(feature = "std"))]
 use num_traits::Float as _;
 use selftune_core::excitation::{ExcitationWindow, Window, DEFAULT_THRESHOLD};
-use selftune_core::{ArxOrders, ArxRegressor, ConfigError};
+use selftune_core::{ArxOrders, ArxRegressor, ConfigError, MisoRegressor};
 
 use crate::batch::{numerical_rank, Rank};
 use crate::excitation::condition_of_information;
@@ -229,6 +229,132 @@ pub fn predictions(orders: ArxOrders, theta: &[f64], u: &[f64], y: &[f64]) -> (V
         r1.push_input(ut);
         r2.push_output(if s.is_finite() { s } else { f64::NAN });
         r2.push_input(ut);
+    }
+    (one, sim)
+}
+
+/// One regressor per sample of a record of several inputs (the orders'
+/// [`n_inputs`](ArxOrders::n_inputs) columns), in [`MisoRegressor`]'s order:
+/// the inputs of sample `t` are pushed before `φ_t` is formed (an input with
+/// `nk = 0` enters `φ_t`), the output after.
+struct Record<'a> {
+    reg: MisoRegressor<f64, Vec<f64>>,
+    inputs: &'a [&'a [f64]],
+    ut: Vec<f64>,
+}
+
+impl<'a> Record<'a> {
+    fn new(orders: ArxOrders, inputs: &'a [&'a [f64]]) -> Result<Self, ConfigError> {
+        if inputs.len() != orders.n_inputs() {
+            return Err(ConfigError::LengthMismatch {
+                field: "inputs",
+                expected: orders.n_inputs(),
+                found: inputs.len(),
+            });
+        }
+        Ok(Self {
+            reg: MisoRegressor::new(orders)?,
+            inputs,
+            ut: vec![0.0; inputs.len()],
+        })
+    }
+
+    /// Pushes sample `t`'s inputs and forms `φ_t` into `phi`.
+    fn phi(&mut self, t: usize, phi: &mut [f64]) {
+        for (slot, u) in self.ut.iter_mut().zip(self.inputs) {
+            *slot = u.get(t).copied().unwrap_or(f64::NAN);
+        }
+        self.reg.push_inputs(&self.ut);
+        self.reg.regressor(phi);
+    }
+}
+
+/// [`excitation`] of a record of several inputs (`inputs[i]` is the orders'
+/// input `i`); with one input it is [`excitation`] itself.
+///
+/// # Errors
+///
+/// As [`excitation`]; [`ValidationError::Orders`] also if
+/// `inputs.len() != orders.n_inputs()`.
+pub fn excitation_of_record(
+    orders: ArxOrders,
+    inputs: &[&[f64]],
+    y: &[f64],
+) -> Result<Excitation, ValidationError> {
+    if orders.is_siso() && inputs.len() == 1 {
+        return excitation(orders, inputs[0], y);
+    }
+    let n = orders.n_regressors();
+    let mut rec = Record::new(orders, inputs).map_err(ValidationError::Orders)?;
+    let mut phi = vec![0.0; n];
+    let from = orders.first_complete_sample();
+    let mut rows = Vec::with_capacity(n * y.len().saturating_sub(from));
+    let storage = vec![0.0; ExcitationWindow::<f64, Vec<f64>>::storage_len(n)];
+    let mut w =
+        ExcitationWindow::new(n, Window::Unbounded, storage).map_err(ValidationError::Orders)?;
+    for (t, &yt) in y.iter().enumerate() {
+        rec.phi(t, &mut phi);
+        if t >= from {
+            if !w.add(&phi) {
+                return Err(ValidationError::NotFinite);
+            }
+            rows.extend_from_slice(&phi);
+        }
+        rec.reg.push_output(yt);
+    }
+    let kappa = condition_of_information(w.matrix(), n).map_err(ValidationError::Condition)?;
+    let rank = numerical_rank(&rows, n).map_err(ValidationError::Rank)?;
+    Ok(Excitation {
+        measure: w.measure(),
+        kappa,
+        rank,
+    })
+}
+
+/// [`predictions`] of a record of several inputs (`inputs[i]` is the
+/// orders' input `i`); with one input it is [`predictions`] itself.
+///
+/// # Panics
+///
+/// If `theta` is shorter than `orders.n_parameters()`.
+pub fn predictions_of_record(
+    orders: ArxOrders,
+    theta: &[f64],
+    inputs: &[&[f64]],
+    y: &[f64],
+) -> (Vec<f64>, Vec<f64>) {
+    if orders.is_siso() && inputs.len() == 1 {
+        return predictions(orders, theta, inputs[0], y);
+    }
+    let (ab, nc) = (orders.na() + orders.nb_total(), orders.nc());
+    let arx: Vec<f64> = theta[..ab]
+        .iter()
+        .chain(&theta[ab + nc..])
+        .copied()
+        .collect();
+    let c = &theta[ab..ab + nc];
+    let mut resid = vec![0.0; nc];
+    let dot = |phi: &[f64]| phi.iter().zip(&arx).map(|(p, t)| p * t).sum::<f64>();
+    let mut phi = vec![0.0; orders.n_regressors()];
+    let (mut r1, mut r2) = match (Record::new(orders, inputs), Record::new(orders, inputs)) {
+        (Ok(a), Ok(b)) => (a, b),
+        _ => return (vec![f64::NAN; y.len()], vec![f64::NAN; y.len()]),
+    };
+    let (mut one, mut sim) = (Vec::with_capacity(y.len()), Vec::with_capacity(y.len()));
+    let from = orders.first_complete_sample();
+    for (t, &yt) in y.iter().enumerate() {
+        r1.phi(t, &mut phi);
+        let pred = dot(&phi) + c.iter().zip(&resid).map(|(c, e)| c * e).sum::<f64>();
+        one.push(pred);
+        if nc > 0 {
+            resid.rotate_right(1);
+            resid[0] = yt - pred;
+        }
+        r2.phi(t, &mut phi);
+        let s = if t < from { yt } else { dot(&phi) };
+        sim.push(s);
+        r1.reg.push_output(yt);
+        r2.reg.push_output(if s.is_finite() { s } else { f64::NAN });
     }
     (one, sim)
 }

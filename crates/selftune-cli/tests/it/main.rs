@@ -9,6 +9,7 @@ mod faults;
 mod golden;
 mod identifiability;
 mod identify_checks;
+mod identify_miso;
 mod paper;
 mod paper_values;
 mod plot_hang;
