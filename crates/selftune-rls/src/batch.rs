@@ -346,7 +346,7 @@ pub fn fit_arx(
 /// whose regressor is complete, are used; an input with `nb_i = 0` has no
 /// column (its record is still length-checked). `theta` follows
 /// [`ArxOrders::parameter_name`]:
-/// `[a1 … a_na, b0_1 … b_{nb_1−1}_1, …, b0_m … (, c)]`. With one input it
+/// `[a1 … a_na, b0_u1 … b{nb_1−1}_u1, …, b0_um … (, c)]`. With one input it
 /// is [`fit_arx`] with the operating point `(y0, u0[0])`.
 ///
 /// The orders and records are checked before anything is allocated.

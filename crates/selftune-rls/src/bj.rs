@@ -124,14 +124,16 @@ impl BjOrders {
     }
 
     /// The names of `θ`'s entries in order (`b…, c…, d…, f…`), with the
-    /// input number as a suffix (`b0_2`) when there are several inputs.
+    /// input as a suffix (`b0_u2`, the core's default input names of
+    /// [`ParameterName`](selftune_core::ParameterName)) when there are
+    /// several inputs.
     pub fn parameter_names(&self) -> Vec<String> {
         let m = self.plant.n_inputs();
         let suffix = |i: usize| {
             if m == 1 {
                 String::new()
             } else {
-                format!("_{}", i + 1)
+                format!("_u{}", i + 1)
             }
         };
         let mut names = Vec::with_capacity(self.n_parameters());

@@ -80,7 +80,7 @@ use crate::BuildError;
 /// assert_eq!((siso.n_inputs(), siso.n_parameters()), (1, 4));
 /// let miso = OeOrders::new(&[2, 1], &[1, 1], &[1, 0])?;
 /// assert_eq!(miso.n_parameters(), 5);
-/// assert_eq!(miso.parameter_names(), ["b0_1", "b1_1", "b0_2", "f1_1", "f1_2"]);
+/// assert_eq!(miso.parameter_names(), ["b0_u1", "b1_u1", "b0_u2", "f1_u1", "f1_u2"]);
 /// assert!(OeOrders::new(&[1, 1], &[1], &[1, 1]).is_err());
 /// assert!(OeOrders::new(&[0], &[1], &[1]).is_err()); // F without B
 /// # Ok::<(), selftune_rls::BuildError>(())
@@ -192,7 +192,8 @@ impl OeOrders {
     }
 
     /// The names of `θ`'s entries in order: `b0 … f1 …` for one input,
-    /// `b0_1 …, b0_2 …, f1_1 …, f1_2 …` (input numbers from 1) for several.
+    /// `b0_u1 …, b0_u2 …, f1_u1 …, f1_u2 …` (the core's default input names)
+    /// for several.
     pub fn parameter_names(&self) -> Vec<alloc::string::String> {
         BjOrders::from(self.clone()).parameter_names()
     }

@@ -81,7 +81,7 @@ fn miso_bj_agrees_with_the_batch_fit() {
         est.parameters(),
         fit.theta
     );
-    // [b0_1, b0_2, d1, f1_1, f1_2]
+    // [b0_u1, b0_u2, d1, f1_u1, f1_u2]
     let truth = [1.0, -0.5, -0.8, -0.7, 0.4];
     for ((r, p), t) in est.parameters().iter().zip(&fit.theta).zip(truth) {
         assert!((r - p).abs() < 0.02, "recursive {r} vs batch {p}");
