@@ -353,6 +353,7 @@ fn law_call<const K: usize>(d: &LawData, laws: &mut Laws, x: &mut DesignInput<'_
                 outputs: black_box(&d.y),
                 inputs: black_box(&d.v),
                 reference: w,
+                measured: &[],
             };
             black_box(gmv_law(&mut laws.fixed, &x));
         }
@@ -371,6 +372,7 @@ fn run_law<const K: usize>(n: u64, d: &LawData, laws: &mut Laws) {
         outputs: &d.y,
         inputs: &d.v,
         reference: 0.0,
+        measured: &[],
     };
     let mut w = 0.0;
     for _ in 0..n {
@@ -955,6 +957,7 @@ fn bench_gpc(c: &mut Criterion) {
         outputs: &y,
         inputs: &v,
         reference: 401.0,
+        measured: &[],
     };
     let (lib, hand) = (
         gpc.compute(&x).input.unwrap(),
@@ -974,6 +977,7 @@ fn bench_gpc(c: &mut Criterion) {
                 outputs: black_box(&y),
                 inputs: black_box(&v),
                 reference: 401.0 + f64::from(k & 7) * 1e-3,
+                measured: &[],
             };
             gpc.compute(&x).input
         })
@@ -1018,6 +1022,7 @@ fn bench_law_with_c(c: &mut Criterion) {
                     outputs: &ys[k..k + 5],
                     inputs: &vs[k..k + 5],
                     reference: 400.0,
+                    measured: &[],
                 };
                 let u = black_box(law.compute(black_box(&x)).input);
                 law.applied(462.0);

@@ -61,6 +61,7 @@ fn incremental_law_allocations<D: Design<f64>>(
                 outputs: y,
                 inputs: v,
                 reference: 400.0 + (k % 7) as f64 * 3.0,
+                measured: &[],
             };
             let du = law.compute(&x).input.unwrap();
             law.applied(du);
@@ -85,6 +86,7 @@ fn law_allocations<D: Design<f64>>(law: &mut D, o: ArxOrders) -> u64 {
                 outputs: &y,
                 inputs: &v,
                 reference: 400.0 + k as f64 * 1e-3,
+                measured: &[],
             };
             acc += law.compute(&x).input.unwrap();
             law.applied(462.0);
@@ -368,6 +370,7 @@ fn gmv_with_c_and_the_direct_self_tuner_do_not_allocate() {
                     outputs: &y,
                     inputs: &v,
                     reference: 400.0 + k as f64 * 1e-3,
+                    measured: &[],
                 };
                 acc += law.compute(&x).input.unwrap();
                 law.applied(462.0);

@@ -106,6 +106,7 @@ impl<T: Scalar> DesignSetup<T> {
 ///     outputs: &[1.0, 0.0], // y_t, y_{t−1}
 ///     inputs: &[0.5],       // u_{t−1}
 ///     reference: 3.0,
+///     measured: &[],
 /// };
 /// let mut mv = Gmv::minimum_variance();
 /// let setup = DesignSetup::absolute(orders);
@@ -130,6 +131,66 @@ pub struct DesignInput<'a, T> {
     pub inputs: &'a [T],
     /// The reference `w_t` in model variables.
     pub reference: T,
+    /// The measured inputs' histories (inputs `1 … m − 1` of a MISO model:
+    /// measured disturbances, see [`feedforward`](crate::feedforward)), one
+    /// after the other, input 1 first; input `i` with `nb_i ≥ 1` holds
+    /// `nk_i + nb_i` values `v_{i,t}, v_{i,t−1}, …` (the value at `t` first,
+    /// in model variables), an input with `nb_i = 0` none. Empty for a
+    /// single-input model. [`measured_history`](Self::measured_history)
+    /// cuts out one input's part.
+    pub measured: &'a [T],
+}
+
+impl<'a, T: Scalar> DesignInput<'a, T> {
+    /// The history `v_{i,t}, v_{i,t−1}, …` of measured input `input`
+    /// (`1 ≤ input < n_inputs`) from [`measured`](Self::measured):
+    /// `nk_i + nb_i` values, empty for `nb_i = 0`; `None` when `input` is
+    /// not a measured input of the model or `measured` is shorter than the
+    /// model's orders need.
+    ///
+    /// # Examples
+    ///
+    /// ```
+    /// use selftune_control::DesignInput;
+    /// use selftune_core::{ArxOrders, ArxParameters, InputOrders};
+    ///
+    /// // u: nb = 1, nk = 1; v: nb = 2, nk = 0
+    /// let orders = ArxOrders::miso(1, &[InputOrders::new(1, 1), InputOrders::new(2, 0)], 0)?;
+    /// let theta = [-0.5, 1.0, 0.3, 0.2];
+    /// let x = DesignInput {
+    ///     model: ArxParameters::new(orders, &theta)?,
+    ///     outputs: &[0.0, 0.0],
+    ///     inputs: &[0.0],
+    ///     reference: 0.0,
+    ///     measured: &[3.0, 2.0], // v_t, v_{t−1}
+    /// };
+    /// assert_eq!(x.measured_history(1), Some(&[3.0, 2.0][..]));
+    /// assert_eq!(x.measured_history(2), None);
+    /// # Ok::<(), Box<dyn std::error::Error>>(())
+    /// ```
+    pub fn measured_history(&self, input: usize) -> Option<&'a [T]> {
+        let o = self.model.orders();
+        if input == 0 || input >= o.n_inputs() {
+            return None;
+        }
+        let len = |i: usize| match o.nb_of(i) {
+            0 => 0,
+            nb => nb + o.nk_of(i),
+        };
+        let start: usize = (1..input).map(len).sum();
+        self.measured.get(start..start + len(input))
+    }
+}
+
+/// The length of [`DesignInput::measured`] for `orders`: `Σ (nk_i + nb_i)`
+/// over the measured inputs `i ≥ 1` with `nb_i ≥ 1`.
+pub fn measured_history_len(orders: ArxOrders) -> usize {
+    (1..orders.n_inputs())
+        .map(|i| match orders.nb_of(i) {
+            0 => 0,
+            nb => nb + orders.nk_of(i),
+        })
+        .sum()
 }
 
 /// Why a design produced no input, or fell back for part of it.
@@ -147,6 +208,7 @@ pub struct DesignInput<'a, T> {
 ///     outputs: &[1.0],
 ///     inputs: &[0.0],
 ///     reference: 1.0,
+///     measured: &[],
 /// };
 /// let mut mv = Gmv::minimum_variance();
 /// assert_eq!(mv.compute(&x).fallback, Some(FallbackReason::NotStarted));
@@ -274,6 +336,7 @@ impl<T> Action<T> {
 ///     outputs: &[1.0, 0.0],
 ///     inputs: &[0.0],
 ///     reference: 3.0,
+///     measured: &[],
 /// };
 /// // y_{t+1} = 0.5 y_t + 2 u_t = 3  ⇒  u_t = 1.25
 /// assert_eq!(Deadbeat.compute(&x).input, Some(1.25));

@@ -75,6 +75,9 @@ enum Path {
     ShortWithC,
     /// `nk > 1` or a sum longer than [`UNROLLED`] ([`Gmv::compute_long`]).
     Long,
+    /// A model with measured inputs (MISO): the `d`-step predictor with the
+    /// held feedforward term ([`Gmv::compute_miso`]).
+    Miso,
 }
 
 /// How the law chooses the steady-state input `u*`.
@@ -106,7 +109,7 @@ enum Path {
 ///     let (mut y, mut u) = (0.0, 0.0);
 ///     for _ in 0..50 {
 ///         let model = ArxParameters::new(orders, &[-0.5, 2.0])?;
-///         let x = DesignInput { model, outputs: &[y], inputs: &[u], reference: 4.0 };
+///         let x = DesignInput { model, outputs: &[y], inputs: &[u], reference: 4.0, measured: &[] };
 ///         u = law.compute(&x).input.unwrap_or(u);
 ///         law.applied(u);
 ///         y = 0.5 * y + 2.0 * u;
@@ -155,6 +158,7 @@ pub enum UStar<T> {
 ///     outputs: &[2.0],
 ///     inputs: &[1.0],
 ///     reference: 3.0,
+///     measured: &[],
 /// };
 /// let u = law.compute(&x).input.unwrap();
 /// // (b0 + ρ) u = w − 0.8·2 − 0.5·1 + ρ u*  ⇒  1.5 u = 1.4
@@ -241,6 +245,7 @@ impl<T: Scalar> GmvBuilder<T> {
     ///     outputs: &[1.0],
     ///     inputs: &[0.0],
     ///     reference: 3.0,
+    ///     measured: &[],
     /// };
     /// for (rho, u) in [(0.0, 1.25), (0.5, 1.0)] {
     ///     let mut law = Gmv::builder().control_penalty(rho).u_star(UStar::Fixed(0.0)).build()?;
@@ -273,6 +278,7 @@ impl<T: Scalar> GmvBuilder<T> {
     ///     outputs: &[0.0],
     ///     inputs: &[0.0],
     ///     reference: 4.0,
+    ///     measured: &[],
     /// };
     /// for (strategy, u_star) in [(UStar::Fixed(3.0), 3.0), (UStar::Model, 1.0)] {
     ///     let mut law = Gmv::builder().control_penalty(1.0).u_star(strategy).build()?;
@@ -303,6 +309,7 @@ impl<T: Scalar> GmvBuilder<T> {
     ///     outputs: &[1.0],
     ///     inputs: &[0.0],
     ///     reference: 1.0,
+    ///     measured: &[],
     /// };
     /// let mut cautious = Gmv::builder().min_gain(0.5).build()?; // |b̂₀ + ρ| = 0.3 < 0.5
     /// cautious.start(&setup)?;
@@ -336,6 +343,7 @@ impl<T: Scalar> GmvBuilder<T> {
     ///     outputs: &[0.0],
     ///     inputs: &[0.0],
     ///     reference: 1.0,
+    ///     measured: &[],
     /// };
     /// let mut law = Gmv::builder().control_penalty(1.0).min_static_gain(0.5).build()?;
     /// law.start(&setup)?;
@@ -647,6 +655,9 @@ impl<T: Scalar> Gmv<T> {
         if self.path == Path::NotStarted {
             return Action::fallback(FallbackReason::NotStarted, None);
         }
+        if self.path == Path::Miso {
+            return self.compute_miso(x);
+        }
         let o = x.model.orders();
         let nc = o.nc();
         if o.nk() == 1 {
@@ -669,6 +680,47 @@ impl<T: Scalar> Gmv<T> {
             prediction = prediction + past;
         }
         self.finish(b[0], w, prediction, u_star, static_fallback)
+    }
+
+    /// The law for a model with measured inputs, `A y = q^{−d} B u +
+    /// Σ q^{−k_i} D_i v_i + C e` (any `d ≥ 1`): the `d`-step predictor of
+    /// [`compute_long`](Self::compute_long) with the held feedforward term
+    /// `Σ F D̂_i v̄_i` ([`feedforward`](crate::feedforward)) in the
+    /// prediction, so `ŷ_{t+d|t} = w_t + ρ (u*_t − u_t)` with the predictable
+    /// part of `v` cancelled. The gain is still `b̂₀ + ρ`: `B̂` is not
+    /// inverted. `u*` from the model holds `v` at `v_t`:
+    /// `(Â(1) w − ĉ − Σ D̂_i(1) v_{i,t}) / B̂(1)`.
+    #[inline(never)]
+    fn compute_miso(&mut self, x: &DesignInput<'_, T>) -> Action<T> {
+        let o = x.model.orders();
+        let nc = o.nc();
+        let (y, v, w) = (x.outputs, x.inputs, x.reference);
+        if y.len() < self.g.len() || v.len() + 2 < o.nk() + o.nb() || v.len() < nc {
+            return Action::fallback(FallbackReason::NotStarted, None);
+        }
+        let (a, b, cn) = (x.model.a(), x.model.b(), x.model.c());
+        let c = x.model.bias().unwrap_or_else(T::zero);
+        let Some(&b0) = b.first() else {
+            return Action::fallback(FallbackReason::NotStarted, None);
+        };
+        let Some(level) = crate::feedforward::held_level(x, self.incremental) else {
+            return Action::fallback(FallbackReason::NotStarted, None);
+        };
+        let (u_star, static_fallback) = self.u_star_for(a, b, c + level, w);
+        crate::poly::carma_predictor_polynomials(a, cn, &mut self.f, &mut self.g);
+        crate::poly::mul(&self.f, b, &mut self.fb);
+        let Some(ff) = crate::feedforward::held_prediction(&self.f, x, self.incremental) else {
+            return Action::fallback(FallbackReason::NotStarted, Some(u_star));
+        };
+        let f1 = crate::poly::at_one(&self.f);
+        let mut prediction = f1 * c + kernel::dot(&self.g, y) + kernel::dot(&self.fb[1..], v) + ff;
+        if nc > 0 {
+            let Some(past) = self.noise_past(cn, v, w, u_star) else {
+                return Action::fallback(FallbackReason::NotStarted, Some(u_star));
+            };
+            prediction = prediction + past;
+        }
+        self.finish(b0, w, prediction, u_star, static_fallback)
     }
 
     /// `u*` in model variables for this step, and whether `u*` from the
@@ -736,7 +788,9 @@ impl<T: Scalar> Design<T> for Gmv<T> {
         self.from_model = !setup.incremental && matches!(self.strategy, UStar::Model);
         let nc = o.nc();
         let short = d == 1 && o.na() <= UNROLLED && o.nb() <= UNROLLED + 1 && nc <= UNROLLED;
+        let miso = !o.is_siso();
         self.path = match (short, nc) {
+            _ if miso => Path::Miso,
             (true, 0) => Path::Inline,
             (true, _) => Path::ShortWithC,
             (false, _) => Path::Long,
@@ -753,7 +807,7 @@ impl<T: Scalar> Design<T> for Gmv<T> {
             (false, _) => setup.initial_input,
         };
         self.u_star = self.initial;
-        if d > 1 {
+        if d > 1 || miso {
             self.f = vec![T::zero(); d];
             self.g = vec![T::zero(); crate::poly::predictor_g_len(o.na(), nc, d)];
             self.fb = vec![T::zero(); d + o.nb() - 1];
@@ -856,6 +910,7 @@ mod tests {
                             outputs: &y[..ny],
                             inputs: &v[..nv],
                             reference: wave(k, 0.2),
+                            measured: &[],
                         };
                         let a = short.compute(&x);
                         let b = long.compute_nk1(Long(na), Long(nb), Long(nc), &x);
@@ -900,6 +955,7 @@ mod tests {
             outputs: &[1.0],
             inputs: &[0.0],
             reference: 1.0,
+            measured: &[],
         };
         let act = law.compute(&x);
         assert_eq!(act.input, None);
@@ -916,6 +972,7 @@ mod tests {
             outputs: &[1.0],
             inputs: &[0.0],
             reference: 1.0,
+            measured: &[],
         };
         assert_eq!(law.compute(&x).fallback, Some(FallbackReason::NotStarted));
     }
@@ -941,6 +998,7 @@ mod tests {
                 outputs: &y[..2],
                 inputs: &u[..3],
                 reference: w,
+                measured: &[],
             };
             let ut = law.compute(&x).input.unwrap();
             u.rotate_right(1);

@@ -311,6 +311,7 @@ pub const MAX_MOVES: usize = 32;
 ///     outputs: &[1.0, 0.8, 0.0], // y_t, y_{t−1}, …
 ///     inputs: &[0.0],            // Δu_{t−1}, …
 ///     reference: 2.0,
+///     measured: &[],
 /// };
 /// // free response f = 1.5·1 − 0.5·0.8 = 1.1; Δu = (2 − 1.1)/2
 /// let du = gpc.compute(&x).input.unwrap();

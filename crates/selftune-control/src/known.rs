@@ -115,7 +115,7 @@ impl<T: Scalar> KnownModel<T> {
         }
         let mut m = Self::new(theta)?;
         m.n_regressors = orders.n_regressors();
-        m.n_ab = orders.na() + orders.nb();
+        m.n_ab = orders.c_range().start;
         Ok(m)
     }
 

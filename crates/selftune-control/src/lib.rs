@@ -64,6 +64,7 @@ pub mod direct;
 #[doc(hidden)]
 pub mod doc_fixture;
 mod error;
+pub mod feedforward;
 pub mod gmv;
 pub mod gpc;
 pub mod history;

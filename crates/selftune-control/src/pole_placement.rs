@@ -45,7 +45,7 @@ use crate::error::{positive, ControlConfigError};
 /// let mut pp = PolePlacement::builder().closed_loop_poles(&[0.5, 0.5])?.build()?;
 /// pp.start(&DesignSetup { orders, incremental: false, operating_point: OperatingPoint::absolute(), initial_input: 0.0 })?;
 /// let theta = [-1.5, 0.7, 1.0, 0.5];
-/// let x = DesignInput { model: ArxParameters::new(orders, &theta)?, outputs: &[0.0; 3], inputs: &[0.0; 2], reference: 1.0 };
+/// let x = DesignInput { model: ArxParameters::new(orders, &theta)?, outputs: &[0.0; 3], inputs: &[0.0; 2], reference: 1.0, measured: &[] };
 /// assert!(pp.compute(&x).input.is_some());
 /// // A Δ R' + q⁻¹ B S = P = (1 − 0.5 q⁻¹)² (padded with zeros)
 /// let (r, s) = (pp.r_prime(), pp.s());
@@ -224,7 +224,7 @@ impl PolePlacementBuilder {
     /// let orders = ArxOrders::new(1, 2, 1)?;
     /// let setup = DesignSetup { orders, incremental: false, operating_point: OperatingPoint::absolute(), initial_input: 0.0 };
     /// let theta = [-0.5, 1.0, -0.4999];
-    /// let x = DesignInput { model: ArxParameters::new(orders, &theta)?, outputs: &[0.0; 2], inputs: &[0.0; 2], reference: 1.0 };
+    /// let x = DesignInput { model: ArxParameters::new(orders, &theta)?, outputs: &[0.0; 2], inputs: &[0.0; 2], reference: 1.0, measured: &[] };
     /// let mut fine = PolePlacement::builder().build()?;
     /// fine.start(&setup)?;
     /// assert!(fine.compute(&x).input.is_some());
@@ -326,7 +326,7 @@ impl PolePlacement {
     /// let mut pp = PolePlacement::builder().closed_loop_poles(&[0.5])?.build()?;
     /// pp.start(&DesignSetup { orders, incremental: false, operating_point: OperatingPoint::absolute(), initial_input: 0.0 })?;
     /// let theta = [-0.5, 0.5];
-    /// # let x = DesignInput { model: ArxParameters::new(orders, &theta)?, outputs: &[0.0; 2], inputs: &[0.0], reference: 1.0 };
+    /// # let x = DesignInput { model: ArxParameters::new(orders, &theta)?, outputs: &[0.0; 2], inputs: &[0.0], reference: 1.0, measured: &[] };
     /// # assert!(pp.compute(&x).input.is_some());
     /// // … after one `compute` with this model:
     /// assert_eq!(pp.r_prime().len(), 1);
@@ -353,7 +353,7 @@ impl PolePlacement {
     /// let mut pp = PolePlacement::builder().closed_loop_poles(&[0.5])?.build()?;
     /// pp.start(&DesignSetup { orders, incremental: false, operating_point: OperatingPoint::absolute(), initial_input: 0.0 })?;
     /// let theta = [-0.5, 0.5];
-    /// let x = DesignInput { model: ArxParameters::new(orders, &theta)?, outputs: &[0.0; 2], inputs: &[0.0], reference: 1.0 };
+    /// let x = DesignInput { model: ArxParameters::new(orders, &theta)?, outputs: &[0.0; 2], inputs: &[0.0], reference: 1.0, measured: &[] };
     /// let u = pp.compute(&x).input.unwrap();
     /// approx::assert_abs_diff_eq!(pp.s(), &[2.0, -1.0][..], epsilon = 1e-12);
     /// approx::assert_abs_diff_eq!(u, 1.0, epsilon = 1e-12);
@@ -556,6 +556,7 @@ mod tests {
             outputs: &[0.0; 2],
             inputs: &[0.0; 2],
             reference: 1.0,
+            measured: &[],
         };
         assert_eq!(
             pp.compute(&x).fallback,

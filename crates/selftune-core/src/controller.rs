@@ -124,7 +124,13 @@ crate::flags::flag_set! {
 ///   [`weight_next_update`](Self::weight_next_update) before the `control`
 ///   whose update it weights) have defaults that change nothing; a wrapper
 ///   forwards every one of them.
-/// - Neither `control` nor `applied` allocates.
+/// - A loop that measures disturbances (inputs of the plant the controller
+///   does not set, such as a prime mover's torque) calls
+///   [`measured_inputs`](Self::measured_inputs)`(v_t)` each sample *before*
+///   `control`, with the values at `t` in the order the controller was
+///   configured with; a feedforward law reads them in that `control`. The
+///   default ignores them.
+/// - Neither `control` nor `applied` (nor `measured_inputs`) allocates.
 ///
 /// Required: [`control`](Self::control) and [`applied`](Self::applied).
 /// Adaptive controllers also override [`estimates`](Self::estimates) and
@@ -278,6 +284,20 @@ pub trait Controller<T: Scalar = f64> {
         None
     }
 
+    /// Tells the controller the measured disturbances `v_t` (one value per
+    /// measured input, in the order the controller was configured with)
+    /// before this sample's [`control`](Self::control).
+    ///
+    /// A feedforward law records them in its history; its model's
+    /// prediction ([`predicted_measurement`](Self::predicted_measurement))
+    /// then includes `D̂ v`. A value not given this sample is held (the last
+    /// one given is used again). A wrong number of values, or a non-finite
+    /// one, is the implementation's to refuse (it holds the last values and
+    /// reports it in its [`Health`]); it never panics. The default ignores `v`.
+    fn measured_inputs(&mut self, v: &[T]) {
+        let _ = v;
+    }
+
     /// Weights the estimator update of the next [`control`](Self::control)
     /// call by `weight`: `1` is the ordinary update, `0` skips it (the law
     /// acts on the estimate it has; the history still records the sample),
@@ -352,6 +372,9 @@ macro_rules! forward_controller {
             fn weight_next_update(&mut self, weight: T) -> bool {
                 (**self).weight_next_update(weight)
             }
+            fn measured_inputs(&mut self, v: &[T]) {
+                (**self).measured_inputs(v)
+            }
         }
     )*};
 }
@@ -370,6 +393,7 @@ mod tests {
     struct Marked {
         reset: bool,
         theta: [f64; 2],
+        measured: f64,
     }
 
     impl Controller for Marked {
@@ -416,6 +440,9 @@ mod tests {
         fn weight_next_update(&mut self, weight: f64) -> bool {
             weight == 0.5
         }
+        fn measured_inputs(&mut self, v: &[f64]) {
+            self.measured = v.iter().sum();
+        }
     }
 
     /// Every provided method of `Controller` reaches the inner controller
@@ -433,6 +460,7 @@ mod tests {
         assert_eq!(out, [7.0]);
         assert_eq!(c.predicted_measurement(), Some(42.0));
         assert!(c.weight_next_update(0.5) && !c.weight_next_update(1.0));
+        c.measured_inputs(&[2.0, 3.0]);
         c.reset();
     }
 
@@ -441,17 +469,21 @@ mod tests {
         let mut m = Marked {
             reset: false,
             theta: [3.0, 4.0],
+            measured: 0.0,
         };
         check_forwards(&mut &mut m);
         assert!(m.reset, "reset was not forwarded by &mut");
+        assert_eq!(m.measured, 5.0, "measured_inputs was not forwarded by &mut");
         #[cfg(feature = "alloc")]
         {
             let mut b = alloc::boxed::Box::new(Marked {
                 reset: false,
                 theta: [3.0, 4.0],
+                measured: 0.0,
             });
             check_forwards(&mut b);
             assert!(b.reset, "reset was not forwarded by Box");
+            assert_eq!(b.measured, 5.0, "measured_inputs was not forwarded by Box");
         }
     }
 
@@ -470,6 +502,8 @@ mod tests {
         assert!(c.estimate_names().is_empty() && c.signal_names().is_empty());
         assert_eq!(c.predicted_measurement(), None);
         assert!(!c.weight_next_update(0.0));
+        c.measured_inputs(&[1.0]); // ignored
+        assert_eq!(c.control(3.0, 1.0), Ok(2.0));
         let mut out = [5.0];
         c.signals(&mut out);
         assert_eq!(out, [5.0]);

@@ -423,6 +423,9 @@ where
             WarmUpInput::Hold(_) => 1,
         };
         let (arx, signals) = Signals::new(orders, design_orders, self.estimator)?;
+        let measured = super::Measured::new(orders, &variables);
+        // (the excitation monitor watches the `y`, `u` part of φ)
+        let watched = super::siso_part(orders)?.n_regressors();
         let mut reg = SelfTuningRegulator {
             arx,
             design: self.design,
@@ -446,7 +449,7 @@ where
             design_theta: super::DesignTheta::new(design_orders.n_parameters()),
             supervision: super::Supervision::new(
                 design_orders,
-                orders.n_regressors(),
+                watched,
                 self.model_check,
                 self.excitation,
             )?,
@@ -460,6 +463,7 @@ where
                 next_weight: T::one(),
                 phi_formed: false,
             },
+            measured,
         };
         reg.restore();
         Ok(reg)

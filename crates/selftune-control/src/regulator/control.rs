@@ -24,31 +24,18 @@ where
             return Err(RegulatorError::NonFiniteReference);
         }
         self.confirm_last_command();
-        let weight = core::mem::replace(&mut self.status.next_weight, T::one());
-        // φ_t formed by a prediction serves this sample's update only
-        let formed = core::mem::take(&mut self.status.phi_formed);
-        let warming = self.start_health();
-        let Some(ym) = self.take_measurement(measurement) else {
-            if warming {
-                // keep the PRBS clock running so the sequence stays aligned
-                let _ = self.warm_up_input();
+        let refused = match self.measured.as_mut() {
+            Some(m) => {
+                m.ensure();
+                m.refused
             }
-            return Ok(self.limit(self.input.last_applied));
+            None => false,
         };
-        self.update_estimator(ym, weight, formed);
-        let (verdict, projected) = self.check_model();
-        if projected {
-            self.status.health.insert(Health::PROJECTED);
+        let command = self.sample(reference, measurement, refused);
+        if let Some(m) = self.measured.as_mut() {
+            m.end_sample();
         }
-        self.status.health.insert(verdict.health());
-        let command = if warming {
-            self.warm_up_input()
-        } else if verdict == Verdict::NoModel {
-            self.input.last_applied
-        } else {
-            self.design_input(reference) + self.supervision.dither(&mut self.status.health)
-        };
-        Ok(self.limit(command))
+        Ok(command)
     }
 
     fn applied(&mut self, u: T) {
@@ -57,6 +44,16 @@ where
         }
     }
 
+    /// Records the measured inputs `v_t` of a MISO model (a SISO regulator
+    /// ignores them); a wrong count or a non-finite value is refused: the
+    /// last values are held and the sample reports
+    /// [`Health::MEASUREMENT_REJECTED`].
+    fn measured_inputs(&mut self, v: &[T]) {
+        if let Some(m) = self.measured.as_mut() {
+            m.give(v);
+            self.status.phi_formed = false;
+        }
+    }
     fn reset(&mut self) {
         self.arx.estimator_mut().reset();
         self.design.reset();
@@ -80,7 +77,10 @@ where
     }
 
     /// `φ_tᵀθ̂_{t−1}` (the estimator's [`predict`](Estimator::predict), an
-    /// ARMAX estimator's with its residual history) turned into a
+    /// ARMAX estimator's with its residual history; with measured inputs,
+    /// `φ_t` carries them, so the prediction includes `D̂ v` — give
+    /// [`measured_inputs`](Controller::measured_inputs) first, or the last
+    /// values are held) turned into a
     /// measurement: `y₀ + ŷ` in deviation variables, `y_{t−1} + Δŷ_t` in an
     /// incremental model. `None` until the history is complete. A command
     /// not confirmed by [`applied`](Controller::applied) is confirmed first,
@@ -92,7 +92,17 @@ where
         }
         let vars = self.settings.variables;
         let prev = self.arx.regressor().output_lag(0);
-        let target = self.arx.predict_with(|h, phi| vars.regressor(h, phi));
+        let target = if let Some(m) = self.measured.as_mut() {
+            // with D̂ v: this sample's measured inputs (held if not given yet)
+            m.ensure();
+            if !m.complete() {
+                return None;
+            }
+            m.form(&vars, self.arx.regressor());
+            self.arx.estimator().predict(&m.phi)
+        } else {
+            self.arx.predict_with(|h, phi| vars.regressor(h, phi))
+        };
         self.status.phi_formed = true;
         let y = vars.predicted_measurement(target, prev);
         y.is_finite().then_some(y)
@@ -104,5 +114,48 @@ where
     fn weight_next_update(&mut self, weight: T) -> bool {
         self.status.next_weight = selftune_core::estimator::clamp_weight(weight);
         true
+    }
+}
+
+impl<E, D, T> SelfTuningRegulator<E, D, T>
+where
+    T: Scalar,
+    E: Estimator<T>,
+    D: Design<T>,
+{
+    /// The stages of one sample after the last command is confirmed and
+    /// the measured inputs are in their history (`refused`: the loop's
+    /// values were refused and held).
+    #[inline(always)]
+    fn sample(&mut self, reference: T, measurement: T, refused: bool) -> T {
+        let weight = core::mem::replace(&mut self.status.next_weight, T::one());
+
+        // φ_t formed by a prediction serves this sample's update only
+        let formed = core::mem::take(&mut self.status.phi_formed);
+        let warming = self.start_health();
+        if refused {
+            self.status.health.insert(Health::MEASUREMENT_REJECTED);
+        }
+        let Some(ym) = self.take_measurement(measurement) else {
+            if warming {
+                // keep the PRBS clock running so the sequence stays aligned
+                let _ = self.warm_up_input();
+            }
+            return self.limit(self.input.last_applied);
+        };
+        self.update_estimator(ym, weight, formed);
+        let (verdict, projected) = self.check_model();
+        if projected {
+            self.status.health.insert(Health::PROJECTED);
+        }
+        self.status.health.insert(verdict.health());
+        let command = if warming {
+            self.warm_up_input()
+        } else if verdict == Verdict::NoModel {
+            self.input.last_applied
+        } else {
+            self.design_input(reference) + self.supervision.dither(&mut self.status.health)
+        };
+        self.limit(command)
     }
 }

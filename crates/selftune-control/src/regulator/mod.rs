@@ -39,6 +39,7 @@
 mod access;
 mod builder;
 mod control;
+mod measured;
 mod noise;
 mod options;
 mod supervision;
@@ -57,6 +58,7 @@ use selftune_core::{
 use crate::design::{Action, Design, DesignInput, FallbackReason};
 use crate::ControlConfigError;
 use crate::{Actuator, RegulatorError};
+use measured::Measured;
 use options::Prbs;
 use supervision::{Supervision, Verdict};
 use variables::ModelVariables;
@@ -126,6 +128,9 @@ pub struct SelfTuningRegulator<E, D, T: Scalar = f64> {
     /// The model checks before use: `Ĉ`, and with a [`ModelCheck`](crate::supervisor::ModelCheck)
     /// `b̂₀` and the closed loop, with the last good model.
     supervision: Supervision<T, E>,
+    /// The measured inputs of a MISO model (their history and the full
+    /// `φ_t`); `None` for one input.
+    measured: Option<Measured<T>>,
 }
 
 /// The regulator's validated configuration.
@@ -226,6 +231,18 @@ struct Status<T> {
     phi_formed: bool,
 }
 
+/// The orders of input 0 alone (the same orders for a SISO model): the
+/// shape of the `y`, `u` history.
+pub(super) fn siso_part(orders: ArxOrders) -> Result<ArxOrders, ControlConfigError> {
+    if orders.is_siso() {
+        return Ok(orders);
+    }
+    Ok(
+        ArxOrders::armax(orders.na(), orders.nb(), orders.nc(), orders.nk())?
+            .with_constant(orders.has_constant()),
+    )
+}
+
 impl<T: Scalar> Signals<T> {
     /// The estimator `estimator` of `orders` fed through an empty history
     /// long enough for a design of `design_orders`, and that history's
@@ -242,6 +259,9 @@ impl<T: Scalar> Signals<T> {
         let nc = orders.nc();
         let outputs = vec![T::zero(); (design_orders.na() + 1).max(nc)];
         let inputs = vec![T::zero(); orders.input_history().max(nc)];
+        // (a MISO model's measured inputs have their own history: this one
+        // holds `y` and `u`, with the SISO part of the orders)
+        let orders = siso_part(orders)?;
         let history = ArxRegressor::from_buffers(orders, outputs, inputs)?;
         // φ is the ARX part: an ARMAX estimator keeps its own residual history
         let phi = vec![T::zero(); orders.n_regressors()];
@@ -391,20 +411,37 @@ where
             &mut self.status.health,
         );
         let signals = &mut self.signals;
+        let complete = complete && self.measured.as_ref().is_none_or(Measured::complete);
         if self.status.adaptation && !paused && complete && weight > T::zero() {
             let vars = &self.settings.variables;
-            // `y_t` enters the history as soon as `φ_t` and the target are
-            // formed: the estimator's update then runs between the history's
-            // writes and the design's reads of it (a read of values still
-            // being written waits for them)
-            let updated = self.arx.update_weighted_with(weight, |history, phi| {
+            let updated = if let Some(m) = self.measured.as_mut() {
+                // MISO: the full φ_t (the SISO part and the measured inputs)
                 if !formed {
-                    vars.regressor(history, phi);
+                    m.form(vars, self.arx.regressor());
                 }
+                let history = self.arx.regressor_mut();
                 let target = vars.estimator_target(ym, history.output_lag(0));
                 signals.record_output(history, ym, true);
-                target
-            });
+                let est = self.arx.estimator_mut();
+                if weight == T::one() {
+                    est.update(&m.phi, target)
+                } else {
+                    est.update_weighted(&m.phi, target, weight)
+                }
+            } else {
+                // `y_t` enters the history as soon as `φ_t` and the target are
+                // formed: the estimator's update then runs between the history's
+                // writes and the design's reads of it (a read of values still
+                // being written waits for them)
+                self.arx.update_weighted_with(weight, |history, phi| {
+                    if !formed {
+                        vars.regressor(history, phi);
+                    }
+                    let target = vars.estimator_target(ym, history.output_lag(0));
+                    signals.record_output(history, ym, true);
+                    target
+                })
+            };
             let guarded = match updated {
                 Ok(_) => self
                     .arx
@@ -476,6 +513,7 @@ where
                 outputs: self.arx.regressor().outputs(),
                 inputs: self.arx.regressor().inputs(),
                 reference: vars.reference(reference),
+                measured: self.measured.as_ref().map_or(&[], |m| m.values()),
             }),
             // design_theta is sized from design_orders at construction
             Err(_) => Action::fallback(FallbackReason::NotStarted, None),
@@ -539,6 +577,9 @@ where
             .initial_output
             .map(|y| (vars.output(y), vars.resting_input(s.initial_input)));
         self.signals.restore(self.arx.regressor_mut(), rest);
+        if let Some(m) = self.measured.as_mut() {
+            m.restore(rest.is_some());
+        }
         self.input = AppliedInput {
             last_applied: s.initial_input,
             last_command: s.initial_input,

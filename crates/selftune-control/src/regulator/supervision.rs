@@ -353,8 +353,10 @@ impl<T: Scalar, E: Estimator<T>> Supervision<T, E> {
         incremental: bool,
     ) -> Verdict {
         let (na, nb, nc) = (orders.na(), orders.nb(), orders.nc());
+        // (`Ĉ` after every input's `B̂`: `na + nb` for one input)
+        let c_from = orders.c_range().start;
         let Some(check) = self.check else {
-            let c = &mut theta[na + nb..na + nb + nc];
+            let c = &mut theta[c_from..c_from + nc];
             return if self.noise.check(c) {
                 Verdict::NoiseReplaced
             } else {
@@ -369,10 +371,10 @@ impl<T: Scalar, E: Estimator<T>> Supervision<T, E> {
         let threshold = check.recheck_threshold();
         // NaN (no check yet, or a non-finite θ̂) re-checks
         if moved <= threshold * threshold {
-            return self.repeat(theta, na + nb, nc);
+            return self.repeat(theta, c_from, nc);
         }
         self.checked.copy_from_slice(theta);
-        self.verdict = self.full_check(&check, theta, (na, nb, nc), rho, incremental);
+        self.verdict = self.full_check(&check, theta, (na, nb, nc), c_from, rho, incremental);
         self.count(self.verdict);
         self.verdict
     }
@@ -405,6 +407,7 @@ impl<T: Scalar, E: Estimator<T>> Supervision<T, E> {
         check: &ModelCheck<T>,
         theta: &mut [T],
         (na, nb, nc): (usize, usize, usize),
+        c_from: usize,
         rho: Option<T>,
         incremental: bool,
     ) -> Verdict {
@@ -449,7 +452,7 @@ impl<T: Scalar, E: Estimator<T>> Supervision<T, E> {
             }
             return Verdict::NoModel;
         }
-        let replaced = self.noise.check(&mut theta[na + nb..na + nb + nc]);
+        let replaced = self.noise.check(&mut theta[c_from..c_from + nc]);
         self.last_good.copy_from_slice(theta);
         self.have_good = true;
         if replaced {

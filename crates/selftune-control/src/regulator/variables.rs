@@ -72,11 +72,17 @@ impl<T: Scalar> ModelVariables<T> {
         match self {
             Self::Deviation(_) => Ok(orders),
             // (`C` is unchanged: `Â Δy = B̂ Δu + Ĉ e` is `Ā y = B̂ Δu + Ĉ e`)
-            Self::Incremental(_) => Ok(ArxOrders::armax(
+            Self::Incremental(_) if orders.is_siso() => Ok(ArxOrders::armax(
                 orders.na() + 1,
                 orders.nb(),
                 orders.nc(),
                 orders.nk(),
+            )?),
+            // (a measured input's `D̂` is unchanged: `Ā y = B̂ Δu + D̂ Δv + Ĉ e`)
+            Self::Incremental(_) => Ok(ArxOrders::miso(
+                orders.na() + 1,
+                orders.inputs(),
+                orders.nc(),
             )?),
         }
     }
@@ -193,15 +199,15 @@ impl<T: Scalar> ModelVariables<T> {
         match self {
             Self::Deviation(_) => dispatch!(out.len(), copy_fixed, copy, (out, theta)),
             Self::Incremental(_) => {
-                let (na, nb) = (orders.na(), orders.nb());
+                let na = orders.na();
                 let mut prev = T::one();
                 for (d, &a) in out[..na].iter_mut().zip(&theta[..na]) {
                     *d = a - prev;
                     prev = a;
                 }
                 out[na] = -prev;
-                // `B̂` and `Ĉ` unchanged
-                let nbc = nb + orders.nc();
+                // every input's `B̂` and `Ĉ` unchanged
+                let nbc = orders.nb_total() + orders.nc();
                 out[na + 1..na + 1 + nbc].copy_from_slice(&theta[na..na + nbc]);
             }
         }

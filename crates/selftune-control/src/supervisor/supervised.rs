@@ -662,6 +662,13 @@ impl<A: Controller, B: Controller> Controller for Supervised<A, B> {
     fn weight_next_update(&mut self, weight: f64) -> bool {
         self.adaptive.weight_next_update(weight)
     }
+
+    /// Forwarded to both laws: the adaptive law keeps its history aligned
+    /// while the backup acts, and a backup with feedforward reads them too.
+    fn measured_inputs(&mut self, v: &[f64]) {
+        self.adaptive.measured_inputs(v);
+        self.backup.measured_inputs(v);
+    }
 }
 
 #[cfg(test)]
@@ -823,7 +830,7 @@ mod tests {
     /// `None` and `false`).
     #[test]
     fn the_prediction_and_the_weight_are_forwarded() {
-        struct Predicts(f64, Option<f64>);
+        struct Predicts(f64, Option<f64>, f64);
         impl Controller for Predicts {
             type Error = RegulatorError;
             fn control(&mut self, _: f64, _: f64) -> Result<f64, RegulatorError> {
@@ -837,11 +844,16 @@ mod tests {
                 self.1 = Some(w);
                 true
             }
+            fn measured_inputs(&mut self, v: &[f64]) {
+                self.2 = v[0];
+            }
         }
-        let mut sup = Supervised::new(Predicts(3.5, None), pi(), config(), 10.0).unwrap();
+        let mut sup = Supervised::new(Predicts(3.5, None, 0.0), pi(), config(), 10.0).unwrap();
         assert_eq!(sup.predicted_measurement(), Some(3.5));
         assert!(sup.weight_next_update(0.25));
         assert_eq!(sup.adaptive().1, Some(0.25));
+        sup.measured_inputs(&[7.5]);
+        assert_eq!(sup.adaptive().2, 7.5, "measured_inputs was not forwarded");
     }
 
     #[test]

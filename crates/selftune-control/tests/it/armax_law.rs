@@ -127,6 +127,7 @@ fn closed_loop(
             outputs: &outputs,
             inputs: &inputs,
             reference: w[t],
+            measured: &[],
         };
         u[t] = law.compute(&x).input.expect("the law acts");
     }
@@ -249,7 +250,7 @@ proptest! {
         for k in 0..20 {
             let y = &r[k * 9..k * 9 + 5];
             let v = &r[k * 9 + 5..k * 9 + 5 + 4 + d];
-            let x0 = DesignInput { model: ArxParameters::new(arx, &th0).unwrap(), outputs: y, inputs: v, reference: r[190 - k] };
+            let x0 = DesignInput { model: ArxParameters::new(arx, &th0).unwrap(), outputs: y, inputs: v, reference: r[190 - k], measured: &[] };
             let x1 = DesignInput { model: ArxParameters::new(armax, &th1).unwrap(), ..x0 };
             let (u0, u1) = (l0.compute(&x0), l1.compute(&x1));
             prop_assert_eq!(u0.input.map(f64::to_bits), u1.input.map(f64::to_bits));

@@ -91,6 +91,7 @@ fn gpc_with_unit_horizons_is_incremental_gmv() {
                     outputs: &y,
                     inputs: &v,
                     reference: rng.random_range(-3.0..3.0),
+                    measured: &[],
                 };
                 gpc.set_move_penalty(rho * b0);
                 let (g, r) = (
@@ -239,6 +240,7 @@ fn closed_loop_poles_equal_the_textbook_gpc() {
                 outputs: y,
                 inputs: v,
                 reference: w,
+                measured: &[],
             };
             gpc.compute(&x).input.unwrap()
         };
@@ -331,6 +333,7 @@ fn a_load_step_leaves_no_steady_offset() {
                 outputs: &y,
                 inputs: &dv,
                 reference: w,
+                measured: &[],
             };
             let du = gpc.compute(&x).input.unwrap();
             gpc.applied(du);
@@ -402,7 +405,7 @@ proptest! {
         let mut gpc = b.build().unwrap();
         gpc.start(&incremental(o)).unwrap();
         let mut at = |w: f64| {
-            let x = DesignInput { model: ArxParameters::new(o, &theta).unwrap(), outputs: &y, inputs: &v, reference: w };
+            let x = DesignInput { model: ArxParameters::new(o, &theta).unwrap(), outputs: &y, inputs: &v, reference: w, measured: &[] };
             gpc.compute(&x).input.unwrap()
         };
         let (u1, u2, um) = (at(w1), at(w2), at(alpha * w1 + (1.0 - alpha) * w2));
@@ -535,6 +538,7 @@ fn the_constrained_move_is_the_qp_solution_and_within_limits() {
             outputs: &y,
             inputs: &v,
             reference: w,
+            measured: &[],
         };
         let du = gpc.compute(&x).input.unwrap();
         let du_free = free.compute(&x).input.unwrap();
@@ -738,6 +742,7 @@ fn the_t_filtered_move_equals_the_textbook_predictor() {
                 outputs: &y,
                 inputs: &v,
                 reference: w,
+                measured: &[],
             };
             let got = gpc.compute(&x).input.unwrap();
             let want = textbook_t_move(&theta[..na + 1], &b, &c, d, hz, lambda, (&yf, &uf), w);
@@ -791,6 +796,7 @@ fn carima_loop(
             outputs: &y,
             inputs: &v,
             reference: w,
+            measured: &[],
         };
         let du = design.compute(&x).input.unwrap();
         design.applied(du);
@@ -879,6 +885,7 @@ fn an_unstable_c_is_not_used_and_the_filter_starts_at_rest() {
         outputs: &[1.0, 0.8, 0.3],
         inputs: &[0.2, -0.1],
         reference: 2.0,
+        measured: &[],
     };
     let build = |on| {
         let mut g = Gpc::builder()
@@ -916,6 +923,7 @@ fn an_unstable_c_is_not_used_and_the_filter_starts_at_rest() {
         outputs: &[3.0, 3.0, 3.0],
         inputs: &[0.0, 0.0],
         reference: 3.0,
+        measured: &[],
     };
     for _ in 0..3 {
         assert!(rest.compute(&x).input.unwrap().abs() < 1e-14);

@@ -3,6 +3,7 @@
 //! Run one file's tests with `cargo test -p <crate> --test it <file>::`.
 
 mod armax_law;
+mod feedforward;
 mod gpc;
 mod mrac;
 mod properties;

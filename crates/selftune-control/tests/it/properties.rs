@@ -65,6 +65,7 @@ fn compute(
         outputs: y,
         inputs: v,
         reference: w,
+        measured: &[],
     })
     .input
 }
@@ -168,6 +169,7 @@ proptest! {
             outputs: y_short,
             inputs: v_short,
             reference: 1.0,
+            measured: &[],
         };
         prop_assert_eq!(g.compute(&x).fallback, Some(FallbackReason::NotStarted));
         prop_assert_eq!(g.compute(&x).input, None);
@@ -182,6 +184,7 @@ proptest! {
             outputs: &y_other,
             inputs: &v,
             reference: 1.0,
+            measured: &[],
         };
         prop_assert_eq!(g.compute(&x).fallback, Some(FallbackReason::NotStarted));
     }
@@ -287,6 +290,7 @@ proptest! {
             outputs: &vec![0.0; na + 1],
             inputs: &vec![0.0; d + nb - 1],
             reference: 1.0,
+            measured: &[],
         });
         prop_assume!(act.input.is_some()); // (nearly) common factors are reported, not solved
         let (a, b) = (&theta[..na], &theta[na..]);
@@ -441,6 +445,7 @@ fn fixed_order_matches_gmv<const NA: usize, const NB: usize>(
             outputs: y,
             inputs: v,
             reference: w[0],
+            measured: &[],
         };
         let (af, ad) = (fixed.compute(&x), dynamic.compute(&x));
         prop_assert_eq!(action_bits(&af), action_bits(&ad), "{:?} {:?}", o, strategy);
@@ -483,6 +488,7 @@ fn fixed_order_matches_gmv<const NA: usize, const NB: usize>(
         outputs: &[0.0; NA],
         inputs: &[0.0; NB],
         reference: 1.0,
+        measured: &[],
     };
     prop_assert_eq!(fixed.compute(&x).fallback, Some(FallbackReason::NotStarted));
     Ok(())

@@ -287,6 +287,9 @@ impl Controller for ScenarioController {
     fn weight_next_update(&mut self, weight: f64) -> bool {
         ctrl!(self, c => c.weight_next_update(weight))
     }
+    fn measured_inputs(&mut self, v: &[f64]) {
+        ctrl!(self, c => c.measured_inputs(v))
+    }
 }
 
 /// The model orders of an estimator section.
