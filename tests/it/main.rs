@@ -23,6 +23,8 @@ mod alloc_sim;
 mod benchmarks;
 #[cfg(feature = "scenario")]
 mod closed_loop;
+#[cfg(feature = "scenario")]
+mod feedforward_dwig;
 mod mv_floor;
 mod regulator;
 mod supervision_gate;

@@ -153,6 +153,9 @@ pub struct Simulation<'a, P, C> {
     signals: Option<Signals<P>>,
     faults: Vec<Fault>,
     input_readback: bool,
+    /// The exogenous signals read every sample and given to the controller
+    /// ([`measured_signals`](Simulation::measured_signals)).
+    measured_signals: Vec<String>,
 }
 
 /// How the runner reaches a plant's exogenous signals: captured where `P: Exogenous`
@@ -294,6 +297,7 @@ impl<'a, P: Plant, C: Controller> Simulation<'a, P, C> {
             signals: None,
             faults: Vec::new(),
             input_readback: false,
+            measured_signals: Vec::new(),
         })
     }
 
@@ -536,6 +540,22 @@ impl<'a, P: Plant, C: Controller> Simulation<'a, P, C> {
 
     /// The events, sorted and validated, and the recording budget checked.
     fn checked_events(&self) -> Result<Vec<Event>, SimError> {
+        for name in &self.measured_signals {
+            let known = self
+                .signals
+                .map(|s| ((s.get)(&self.plant, name), (s.names)(&self.plant)));
+            if let Some((Ok(_), _)) = known {
+                continue;
+            }
+            let names = known.map_or(&[][..], |(_, n)| n);
+            return Err(SimError::setting(
+                "measured_signals",
+                format!(
+                    "the plant has no signal `{name}` (it has: {})",
+                    names.join(", ")
+                ),
+            ));
+        }
         let events = self.validate_events()?;
         if self.record {
             let samples = (self.duration / self.sample_time + 1e-9).floor() + 1.0;
@@ -601,6 +621,21 @@ impl<'a, P: Exogenous, C: Controller> Simulation<'a, P, C> {
     pub fn event(mut self, event: Event) -> Self {
         self.signals = Some(Signals::of());
         self.events.push(event);
+        self
+    }
+
+    /// The measured-signal channel: every sample, before the controller's
+    /// `control`, the runner reads these exogenous signals of the plant (at
+    /// the sample instant, after the events due then) and gives their values,
+    /// in this order, to [`Controller::measured_inputs`] — the measured
+    /// disturbances of a feedforward law.
+    ///
+    /// [`run`](Self::run) reports [`SimError::InvalidSetting`] naming
+    /// `measured_signals` for a name the plant does not have.
+    #[must_use]
+    pub fn measured_signals<S: Into<String>>(mut self, names: impl IntoIterator<Item = S>) -> Self {
+        self.signals = Some(Signals::of());
+        self.measured_signals = names.into_iter().map(Into::into).collect();
         self
     }
 

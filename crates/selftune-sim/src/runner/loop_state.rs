@@ -30,6 +30,7 @@ impl<P: Plant, C: Controller> Simulation<'_, P, C> {
             signals,
             faults,
             input_readback,
+            measured_signals,
             ..
         } = self;
         let w0 = reference.unwrap_or_else(|| plant.output());
@@ -64,6 +65,8 @@ impl<P: Plant, C: Controller> Simulation<'_, P, C> {
             faults: FaultInjector::new(&faults, sample_time),
             readback: input_readback.then(crate::readback::Readback::default),
             fallback: FallbackSummary::default(),
+            measured_values: vec![0.0; measured_signals.len()],
+            measured_signals,
         };
         state.outputs = vec![0.0; state.plant.n_outputs()];
         state.measured = vec![0.0; state.plant.n_outputs()];
@@ -117,6 +120,10 @@ pub(super) struct LoopState<'a, P, C> {
     pub(super) readback: Option<crate::readback::Readback>,
     /// The closed-loop samples and those in fallback.
     pub(super) fallback: FallbackSummary,
+    /// The measured-signal channel: the exogenous signals given to the
+    /// controller every sample, and their values this sample.
+    pub(super) measured_signals: Vec<String>,
+    pub(super) measured_values: Vec<f64>,
 }
 
 enum Stop {
@@ -310,6 +317,16 @@ impl<P: Plant, C: Controller> LoopState<'_, P, C> {
         let command = match &mut self.law {
             Law::Open { value } => *value,
             Law::Closed(c) => {
+                if !self.measured_signals.is_empty() {
+                    if let Some(sig) = self.signals {
+                        for (v, name) in self.measured_values.iter_mut().zip(&self.measured_signals)
+                        {
+                            // (checked before the run: a known signal)
+                            *v = (sig.get)(&self.plant, name).unwrap_or(f64::NAN);
+                        }
+                    }
+                    c.measured_inputs(&self.measured_values);
+                }
                 self.measured.copy_from_slice(&self.outputs);
                 if let Some(m) = self.measured.get_mut(self.plant.controlled_output()) {
                     *m = measurement;

@@ -294,8 +294,23 @@ impl Controller for ScenarioController {
 
 /// The model orders of an estimator section.
 pub(crate) fn orders(s: &Scenario, e: &EstimatorSection) -> Result<ArxOrders, ScenarioError> {
+    if let Some(inputs) = &s.estimator_inputs {
+        return inputs
+            .arx_orders(e.na, e.nc(), e.constant)
+            .map_err(|err| s.error_at("estimator.inputs", err));
+    }
     ArxOrders::armax(e.na, e.nb, e.nc(), e.nk)
         .map(|o| o.with_constant(e.constant))
+        .map_err(|err| s.error_at("estimator", err.to_string()))
+}
+
+/// Input 0's part of MISO `orders` (the same orders for one input).
+pub(crate) fn siso_orders(s: &Scenario, orders: ArxOrders) -> Result<ArxOrders, ScenarioError> {
+    if orders.is_siso() {
+        return Ok(orders);
+    }
+    ArxOrders::armax(orders.na(), orders.nb(), orders.nc(), orders.nk())
+        .map(|o| o.with_constant(orders.has_constant()))
         .map_err(|err| s.error_at("estimator", err.to_string()))
 }
 

@@ -40,6 +40,7 @@ mod autotune;
 mod controller;
 mod faults;
 mod linear_plant;
+mod measured;
 mod mrac;
 mod plant;
 mod reader;
@@ -59,6 +60,7 @@ pub use controller::{
 };
 pub use faults::{FaultAction, FaultKindName, FaultSection, DISCONNECTED_RESISTANCE};
 pub use linear_plant::{StateSpaceSection, TransferFunctionSection};
+pub use measured::{signal_of, EstimatorInputs};
 pub use mrac::{
     ModificationKind, MracLawKind, MracSection, RegressorKind, SchemeKind, StructureKind,
 };
@@ -143,6 +145,9 @@ pub struct Scenario {
     pub faults: Vec<FaultSection>,
     /// `[supervisor]`.
     pub supervisor: Option<SupervisorSection>,
+    /// `[estimator]`'s `inputs` with several names: the manipulated input
+    /// and the measured disturbances, with their orders (`None` for one input).
+    pub estimator_inputs: Option<EstimatorInputs>,
     lines: LineMap,
 }
 
@@ -198,7 +203,13 @@ impl Scenario {
             .table("reference")?
             .map(reference::read_reference)
             .transpose()?;
-        let estimator = root.table("estimator")?.map(read_estimator).transpose()?;
+        let (estimator, estimator_inputs) = match root.table("estimator")?.map(read_estimator) {
+            Some(r) => {
+                let (e, inputs) = r?;
+                (Some(e), inputs)
+            }
+            None => (None, None),
+        };
         let noise = root.table("noise")?.map(read_noise).transpose()?;
         let prbs = root.table("prbs")?.map(read_prbs).transpose()?;
         let identification = root
@@ -229,6 +240,7 @@ impl Scenario {
             events,
             faults,
             supervisor,
+            estimator_inputs,
             lines: seen,
         };
         s.check_consistency()?;
@@ -250,6 +262,38 @@ impl Scenario {
             key: key.to_string(),
             message: message.into(),
         }
+    }
+
+    /// Several inputs: a self-tuning regulator's law, and on the DWIG
+    /// measured signals the plant has (other plants are checked when built).
+    fn check_estimator_inputs(&self) -> Result<(), ScenarioError> {
+        let Some(inputs) = &self.estimator_inputs else {
+            return Ok(());
+        };
+        if self.controller.regulator().is_none() {
+            return Err(self.error_at(
+                "estimator.inputs",
+                format!(
+                    "measured inputs need a self-tuning regulator (gmv, mv, pole-placement, gpc), not `{}`",
+                    self.controller.kind()
+                ),
+            ));
+        }
+        if self.plant.model() == PlantModel::Dwig {
+            let known = selftune_plants::dwig::EXOGENOUS_NAMES;
+            for (name, signal) in inputs.names[1..].iter().zip(inputs.signals()) {
+                if !known.contains(&signal) {
+                    return Err(self.error_at(
+                        "estimator.inputs",
+                        format!(
+                            "the plant has no signal `{name}` (it has: {}; `torque` and `load` stand for the first two)",
+                            known.join(", ")
+                        ),
+                    ));
+                }
+            }
+        }
+        Ok(())
     }
 
     /// Checks the relations between sections (the controller needs an
@@ -279,6 +323,7 @@ impl Scenario {
                 format!("`{kind}` is not adaptive: a supervisor needs gmv, mv or pole-placement"),
             ));
         }
+        self.check_estimator_inputs()?;
         if kind == ControllerKind::DirectMv && self.identification.is_some() {
             return Err(self.error_at(
                 "identification",
@@ -303,8 +348,8 @@ impl Scenario {
             if let Some(theta0) = &e.theta0 {
                 let n = match &self.controller.law {
                     ControllerLaw::DirectMv(d) => d.n_parameters(),
-                    // θ = [a…, b…, c… (ELS/RML), bias]
-                    _ => e.na + e.nb + e.nc() + usize::from(e.constant),
+                    // θ = [a…, b… of every input, c… (ELS/RML), bias]
+                    _ => controller::orders(self, e)?.n_parameters(),
                 };
                 if theta0.len() != n {
                     return Err(self.error_at(
@@ -668,12 +713,16 @@ fn read_faults(
 /// of `selftune identify`: one limit everywhere.
 pub const MAX_ORDER: usize = 32;
 
-fn read_estimator(mut t: TableReader<'_, '_>) -> Result<EstimatorSection, ScenarioError> {
+fn read_estimator(
+    mut t: TableReader<'_, '_>,
+) -> Result<(EstimatorSection, Option<EstimatorInputs>), ScenarioError> {
     let kind = t.choice("kind")?.unwrap_or(EstimatorKind::Rls);
+    let na = t.usize_in("na", 1, MAX_ORDER)?.unwrap_or(4);
+    let (nb, nk, inputs) = measured::read_inputs(&mut t)?;
     let mut e = EstimatorSection {
-        na: t.usize_in("na", 1, MAX_ORDER)?.unwrap_or(4),
-        nb: t.usize_in("nb", 1, MAX_ORDER)?.unwrap_or(5),
-        nk: t.usize_in("nk", 1, MAX_ORDER)?.unwrap_or(1),
+        na,
+        nb,
+        nk,
         constant: t.bool("constant")?.unwrap_or(false),
         theta0: t.f64_array("theta0")?,
         ..EstimatorSection::default()
@@ -681,7 +730,7 @@ fn read_estimator(mut t: TableReader<'_, '_>) -> Result<EstimatorSection, Scenar
     refuse_keys_of_other_kinds(&t, kind)?;
     e.method = read_estimator_method(&mut t, kind)?;
     t.finish()?;
-    Ok(e)
+    Ok((e, inputs))
 }
 
 /// `forgetting_factor` in (0, 1].
@@ -928,6 +977,8 @@ fn read_identification(mut t: TableReader<'_, '_>) -> Result<IdentificationSecti
         p0_scale: t.positive("p0_scale")?.unwrap_or(d.p0_scale),
         p0: t.positive("p0")?,
         noise: t.bool("noise")?.unwrap_or(d.noise),
+        disturbance_amplitude: t.positive("disturbance_amplitude")?,
+        disturbance_p0: t.positive("disturbance_p0")?.unwrap_or(d.disturbance_p0),
     };
     t.finish()?;
     Ok(s)

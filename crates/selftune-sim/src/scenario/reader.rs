@@ -324,6 +324,88 @@ impl<'a, 'i> TableReader<'a, 'i> {
         }
     }
 
+    /// An integer in `lo..=hi` or an array of them, if present (a single
+    /// integer is a list of one).
+    pub fn usize_list_in(
+        &mut self,
+        key: &'static str,
+        lo: usize,
+        hi: usize,
+    ) -> Result<Option<Vec<usize>>, ScenarioError> {
+        let Some((v, line)) = self.get(key) else {
+            return Ok(None);
+        };
+        let one = |item: &DeValue<'_>, line: usize, what: &str| -> Result<usize, ScenarioError> {
+            let n = match item {
+                DeValue::Integer(i) => {
+                    i64::from_str_radix(&i.as_str().replace('_', ""), i.radix()).ok()
+                }
+                _ => None,
+            };
+            match n {
+                Some(n) if n >= lo as i64 && n <= hi as i64 => Ok(n as usize),
+                Some(n) => Err(self.err(
+                    key,
+                    line,
+                    format!("{what}{n} is out of range: must be between {lo} and {hi}"),
+                )),
+                None => Err(self.err(
+                    key,
+                    line,
+                    format!("{what}expected an integer, found {}", type_name(item)),
+                )),
+            }
+        };
+        match v.get_ref() {
+            DeValue::Array(items) => items
+                .iter()
+                .enumerate()
+                .map(|(i, item)| {
+                    one(
+                        item.get_ref(),
+                        self.lines.line(item.span().start),
+                        &format!("element {i}: "),
+                    )
+                })
+                .collect::<Result<Vec<_>, _>>()
+                .map(Some),
+            other => one(other, line, "").map(|n| Some(vec![n])),
+        }
+    }
+
+    /// An array of strings, if present.
+    pub fn string_array(
+        &mut self,
+        key: &'static str,
+    ) -> Result<Option<Vec<String>>, ScenarioError> {
+        let Some((v, line)) = self.get(key) else {
+            return Ok(None);
+        };
+        let DeValue::Array(items) = v.get_ref() else {
+            return Err(self.err(
+                key,
+                line,
+                format!(
+                    "expected an array of strings, found {}",
+                    type_name(v.get_ref())
+                ),
+            ));
+        };
+        items
+            .iter()
+            .enumerate()
+            .map(|(i, item)| match item.get_ref() {
+                DeValue::String(s) => Ok(s.to_string()),
+                other => Err(self.err(
+                    key,
+                    self.lines.line(item.span().start),
+                    format!("element {i}: expected a string, found {}", type_name(other)),
+                )),
+            })
+            .collect::<Result<Vec<_>, _>>()
+            .map(Some)
+    }
+
     /// A boolean, if present.
     pub fn bool(&mut self, key: &'static str) -> Result<Option<bool>, ScenarioError> {
         let Some((v, line)) = self.get(key) else {

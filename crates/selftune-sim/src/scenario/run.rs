@@ -184,41 +184,63 @@ impl Scenario {
                 ),
             ));
         }
-        let (trace, y0, u0) = self.identification_run(id)?;
+        let (trace, y0, u0, v) = self.identification_run(id)?;
         let (u, y, op) = self.identification_data(&trace, y0, u0);
-        let fit = batch::fit_arx(orders, &u, &y, op).map_err(|err| {
+        let failed = |err: selftune_rls::BatchError| {
             self.error_at(
                 "identification",
                 format!("batch least squares failed: {err}"),
             )
-        })?;
+        };
         let n = orders.n_parameters();
+        let (fit, covariance) = if orders.is_siso() {
+            let fit = batch::fit_arx(orders, &u, &y, op).map_err(failed)?;
+            let cov = fit.covariance.clone();
+            (fit, cov)
+        } else if id.disturbance_amplitude.is_some() {
+            // the measured inputs in the same variables as u
+            let v: Vec<Vec<f64>> = v.iter().map(|v| self.model_signal(v)).collect();
+            let mut inputs: Vec<&[f64]> = vec![&u];
+            inputs.extend(v.iter().map(Vec::as_slice));
+            let mut u0s = vec![0.0; orders.n_inputs()];
+            u0s[0] = op.u0;
+            let fit = batch::fit_miso(orders, &inputs, &y, op.y0, &u0s).map_err(failed)?;
+            let cov = fit.covariance.clone();
+            (fit, cov)
+        } else {
+            // v constant in the pre-run: the SISO part from the data, D̂ = 0
+            let siso = super::controller::siso_orders(self, orders)?;
+            let fit = batch::fit_arx(siso, &u, &y, op).map_err(failed)?;
+            let (theta, cov) =
+                extend_prior(orders, siso, &fit.theta, &fit.covariance, id.disturbance_p0);
+            let mut fit = fit;
+            fit.theta = theta;
+            (fit, cov)
+        };
         let p0 = match id.p0 {
             Some(alpha) => (0..n * n)
                 .map(|i| if i % (n + 1) == 0 { alpha } else { 0.0 })
                 .collect(),
-            None => fit.covariance.iter().map(|v| v * id.p0_scale).collect(),
+            None => covariance.iter().map(|v| v * id.p0_scale).collect(),
         };
         Ok(Some(Identification {
             theta: fit.theta.clone(),
             p0,
-            covariance: fit.covariance.clone(),
+            covariance,
             residual_variance: fit.residual_variance,
             rows: fit.rows,
             condition_number: fit.condition_number,
-            parameter_names: parameter_names(orders),
+            parameter_names: self.labelled_names(orders),
             trace,
         }))
     }
 
     /// The open-loop pre-run with its PRBS (and the noise, if it has one):
     /// its trace, and the output and input it started from.
-    fn identification_run(
-        &self,
-        id: &IdentificationSection,
-    ) -> Result<(crate::Trace, f64, f64), ScenarioError> {
+    fn identification_run(&self, id: &IdentificationSection) -> Result<PreRun, ScenarioError> {
         let (plant, u0) = build_plant(self)?;
         let y0 = plant.output();
+        let (events, v) = self.disturbance_prbs(id, &plant)?;
         let sim_err = |key: &str, e: crate::SimError| self.error_at(key, e.to_string());
         let prbs = self.identification_prbs(id)?;
         let mut sim = Simulation::<_, ScenarioController>::with_law(
@@ -228,7 +250,8 @@ impl Scenario {
         )
         .map_err(|e| sim_err("identification", e))?
         .duration(id.duration)
-        .prbs(prbs);
+        .prbs(prbs)
+        .events(events);
         if let Some((lo, hi)) = self.limits() {
             sim = sim.input_limits(lo, hi);
         }
@@ -244,7 +267,82 @@ impl Scenario {
                 format!("the pre-run did not finish: {}", result.termination),
             ));
         }
-        Ok((result.trace, y0, u0))
+        let n = result.trace.input.len();
+        let v = v.into_iter().map(|mut v| {
+            v.truncate(n);
+            v
+        });
+        Ok((result.trace, y0, u0, v.collect()))
+    }
+
+    /// The pre-run's PRBS on the measured inputs (`identification.disturbance_amplitude`)
+    /// as events, and each measured input's value at every sample (constant
+    /// without it).
+    fn disturbance_prbs(
+        &self,
+        id: &IdentificationSection,
+        plant: &ScenarioPlant,
+    ) -> Result<(Vec<crate::Event>, Vec<Vec<f64>>), ScenarioError> {
+        let Some(inputs) = &self.estimator_inputs else {
+            return Ok((Vec::new(), Vec::new()));
+        };
+        let ts = self.simulation.sample_time;
+        let n = (id.duration / ts + 1e-9).floor() as usize + 1;
+        let hold = self.hold_samples("identification.hold", id.hold)?;
+        let mut events = Vec::new();
+        let mut values = Vec::new();
+        for (i, signal) in inputs.signals().into_iter().enumerate() {
+            let v0 = selftune_core::Exogenous::exogenous(plant, signal).map_err(|e| {
+                self.error_at(
+                    "estimator.inputs",
+                    format!("the plant has no signal `{signal}`: {e}"),
+                )
+            })?;
+            let Some(amp) = id.disturbance_amplitude else {
+                values.push(vec![v0; n]);
+                continue;
+            };
+            let seed = derived_seed(self.simulation.seed, 100 + i as u64);
+            let mut g = PrbsSpec::new(amp, hold, seed)
+                .and_then(|p| p.with_order(id.order))
+                .map_err(|e| self.error_at("identification.disturbance_amplitude", e.to_string()))?
+                .generator();
+            let mut last = f64::NAN;
+            let mut vs = Vec::with_capacity(n);
+            for k in 0..n {
+                let v = v0 + g.value(k as u64);
+                if v != last {
+                    events.push(crate::Event::set(
+                        k as f64 * ts,
+                        crate::events::Signal::Exogenous(signal.to_string()),
+                        v,
+                    ));
+                    last = v;
+                }
+                vs.push(v);
+            }
+            values.push(vs);
+        }
+        Ok((events, values))
+    }
+
+    /// A measured signal of the pre-run in the regulator's variables, as
+    /// [`identification_data`](Self::identification_data) converts the input:
+    /// increments, deviations from its first value, or absolute values.
+    fn model_signal(&self, v: &[f64]) -> Vec<f64> {
+        let regulator = self.controller.regulator();
+        let incremental = regulator.is_some_and(|r| r.incremental);
+        let deviation = regulator.is_some_and(|r| r.variables == Some(VariablesKind::Deviation));
+        if incremental {
+            std::iter::once(0.0)
+                .chain(v.windows(2).map(|w| w[1] - w[0]))
+                .collect()
+        } else if deviation {
+            let v0 = v.first().copied().unwrap_or(0.0);
+            v.iter().map(|x| x - v0).collect()
+        } else {
+            v.to_vec()
+        }
     }
 
     /// The pre-run's data in the regulator's variables: increments for an
@@ -298,6 +396,20 @@ impl Scenario {
     ) -> Result<ScenarioSimulation, ScenarioError> {
         let (plant, u0) = build_plant(self)?;
         let y0 = plant.output();
+        if let Some(inputs) = &self.estimator_inputs {
+            let known = selftune_core::Exogenous::exogenous_names(&plant);
+            for (name, signal) in inputs.names[1..].iter().zip(inputs.signals()) {
+                if !known.contains(&signal) {
+                    return Err(self.error_at(
+                        "estimator.inputs",
+                        format!(
+                            "the plant has no signal `{name}` (it has: {})",
+                            known.join(", ")
+                        ),
+                    ));
+                }
+            }
+        }
         let mut events = self.events(&plant)?;
         events.extend(self.fault_events(&plant)?);
         let ts = self.simulation.sample_time;
@@ -328,7 +440,7 @@ impl Scenario {
                 _ => self
                     .estimator
                     .as_ref()
-                    .map(|e| orders(self, e).map(parameter_names))
+                    .map(|e| orders(self, e).map(|o| self.labelled_names(o)))
                     .transpose()?
                     .unwrap_or_default(),
             };
@@ -340,6 +452,9 @@ impl Scenario {
             .events(events)
             .faults(self.injected_faults()?)
             .parameter_names(names);
+        if let Some(inputs) = &self.estimator_inputs {
+            sim = sim.measured_signals(inputs.signals());
+        }
         // The reader checked these values: the setters cannot refuse them.
         if let Some(w) = self.controller.reference {
             sim = sim.reference(w);
@@ -364,6 +479,17 @@ impl Scenario {
             sim = sim.prbs(spec);
         }
         Ok(sim)
+    }
+
+    /// θ's names: `a1…, b0…` for one input, `b0_<input>` per input with
+    /// several (`b0_u, …, b0_torque, …`).
+    fn labelled_names(&self, orders: selftune_core::ArxOrders) -> Vec<String> {
+        match &self.estimator_inputs {
+            Some(inputs) => (0..orders.n_parameters())
+                .map(|i| orders.parameter_name(i).labelled(&inputs.names).to_string())
+                .collect(),
+            None => parameter_names(orders),
+        }
     }
 
     /// Runs the scenario: the identification pre-run if there is one, then the
@@ -486,4 +612,40 @@ fn first_sample_at(t: f64, ts: f64) -> u64 {
         k += 1;
     }
     k
+}
+
+/// The pre-run's trace, the output and input it started from, and each
+/// measured input's value at every sample.
+type PreRun = (crate::Trace, f64, f64, Vec<Vec<f64>>);
+
+/// The prior of a MISO model from a fit of its SISO part: θ₀ with `D̂ = 0`,
+/// and `P₀` with the SISO block and `p_d · I` for every `D` coefficient
+/// (no cross terms).
+fn extend_prior(
+    orders: selftune_core::ArxOrders,
+    siso: selftune_core::ArxOrders,
+    theta: &[f64],
+    cov: &[f64],
+    p_d: f64,
+) -> (Vec<f64>, Vec<f64>) {
+    let n = orders.n_parameters();
+    let m = siso.n_parameters();
+    // where each SISO entry goes: a…, b… of input 0 in place, then (after
+    // the measured inputs' B) the constant
+    let ab = siso.na() + siso.nb();
+    let map = |j: usize| if j < ab { j } else { j + (n - m) };
+    let mut th = vec![0.0; n];
+    let mut p = vec![0.0; n * n];
+    for j in 0..m {
+        th[map(j)] = theta[j];
+        for k in 0..m {
+            p[map(j) * n + map(k)] = cov[j * m + k];
+        }
+    }
+    for i in 1..orders.n_inputs() {
+        for j in orders.b_range(i) {
+            p[j * n + j] = p_d;
+        }
+    }
+    (th, p)
 }

@@ -898,6 +898,16 @@ pub struct IdentificationSection {
     pub p0: Option<f64>,
     /// `noise` (true): excite the pre-run with the scenario's noise too.
     pub noise: bool,
+    /// `disturbance_amplitude`: a PRBS of this amplitude (signal units) on
+    /// every measured input of `[estimator] inputs` around its value at the
+    /// start (another seed, the same hold and order), so the pre-run
+    /// identifies `D` too. Without it the measured inputs stay constant,
+    /// their `D̂` starts at 0 with `P₀ = disturbance_p0 · I`, and the first
+    /// change of `v` teaches the model `D`: that first change gets no feedforward.
+    pub disturbance_amplitude: Option<f64>,
+    /// `disturbance_p0` (1): the prior covariance of `D̂` when the pre-run
+    /// does not excite the measured inputs.
+    pub disturbance_p0: f64,
 }
 
 impl Default for IdentificationSection {
@@ -910,6 +920,8 @@ impl Default for IdentificationSection {
             p0_scale: 1.0,
             p0: None,
             noise: true,
+            disturbance_amplitude: None,
+            disturbance_p0: 1.0,
         }
     }
 }
