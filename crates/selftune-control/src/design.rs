@@ -134,8 +134,9 @@ pub struct DesignInput<'a, T> {
     /// The measured inputs' histories (inputs `1 … m − 1` of a MISO model:
     /// measured disturbances, see [`feedforward`](crate::feedforward)), one
     /// after the other, input 1 first; input `i` with `nb_i ≥ 1` holds
-    /// `nk_i + nb_i` values `v_{i,t}, v_{i,t−1}, …` (the value at `t` first,
-    /// in model variables), an input with `nb_i = 0` none. Empty for a
+    /// [`measured_segment_len`] values `v_{i,t}, v_{i,t−1}, …` (at least
+    /// `nk_i + nb_i`; the value at `t` first, in model variables), an input
+    /// with `nb_i = 0` none. Empty for a
     /// single-input model. [`measured_history`](Self::measured_history)
     /// cuts out one input's part.
     pub measured: &'a [T],
@@ -144,7 +145,7 @@ pub struct DesignInput<'a, T> {
 impl<'a, T: Scalar> DesignInput<'a, T> {
     /// The history `v_{i,t}, v_{i,t−1}, …` of measured input `input`
     /// (`1 ≤ input < n_inputs`) from [`measured`](Self::measured):
-    /// `nk_i + nb_i` values, empty for `nb_i = 0`; `None` when `input` is
+    /// [`measured_segment_len`] values, empty for `nb_i = 0`; `None` when `input` is
     /// not a measured input of the model or `measured` is shorter than the
     /// model's orders need.
     ///
@@ -173,24 +174,34 @@ impl<'a, T: Scalar> DesignInput<'a, T> {
         if input == 0 || input >= o.n_inputs() {
             return None;
         }
-        let len = |i: usize| match o.nb_of(i) {
-            0 => 0,
-            nb => nb + o.nk_of(i),
-        };
-        let start: usize = (1..input).map(len).sum();
-        self.measured.get(start..start + len(input))
+        let start: usize = (1..input).map(|i| measured_segment_len(o, i)).sum();
+        self.measured
+            .get(start..start + measured_segment_len(o, input))
     }
 }
 
-/// The length of [`DesignInput::measured`] for `orders`: `Σ (nk_i + nb_i)`
-/// over the measured inputs `i ≥ 1` with `nb_i ≥ 1`.
+/// The length of [`DesignInput::measured`] for `orders`: the sum of
+/// [`measured_segment_len`] over the measured inputs.
 pub fn measured_history_len(orders: ArxOrders) -> usize {
     (1..orders.n_inputs())
-        .map(|i| match orders.nb_of(i) {
-            0 => 0,
-            nb => nb + orders.nk_of(i),
-        })
+        .map(|i| measured_segment_len(orders, i))
         .sum()
+}
+
+/// How many values `v_{i,t}, v_{i,t−1}, …` of measured input `i ≥ 1`
+/// [`DesignInput::measured`] holds: none for `nb_i = 0`, otherwise
+/// `max(nk_i + nb_i, nk + nb)` with `nk`, `nb` of input 0 (the model's
+/// terms need `nk_i + nb_i`; pole placement's feedforward filters `Δv`
+/// through `R′`, of `nk + nb − 1` coefficients).
+///
+/// # Panics
+///
+/// If `input >= orders.n_inputs()`.
+pub fn measured_segment_len(orders: ArxOrders, input: usize) -> usize {
+    match orders.nb_of(input) {
+        0 => 0,
+        nb => (nb + orders.nk_of(input)).max(orders.nk() + orders.nb()),
+    }
 }
 
 /// Why a design produced no input, or fell back for part of it.

@@ -529,6 +529,11 @@ impl<T: Scalar> Design<T> for Gpc<T> {
                 k += 2;
             }
         }
+        if !o.is_siso() && self.t_filter && o.nc() > 0 {
+            return Err(ControlConfigError::Unsupported(
+                "GPC feedforward from measured inputs is not implemented with the T-filter",
+            ));
+        }
         self.qp = ActiveSetQp::new(nu, m);
         self.tf = (self.t_filter && o.nc() > 0)
             .then(|| TFilter::new(na, (nk + nb).saturating_sub(2), o.nc(), n2));
@@ -548,7 +553,8 @@ impl<T: Scalar> Design<T> for Gpc<T> {
             Some(_) => x.outputs.is_empty() || x.inputs.is_empty(),
             None => x.outputs.len() < na || x.inputs.len() < past,
         };
-        if short {
+        let measured_short = (1..o.n_inputs()).any(|i| x.measured_history(i).is_none());
+        if short || measured_short {
             return Action::fallback(FallbackReason::NotStarted, None);
         }
         let (a, b) = (x.model.a(), x.model.b());
@@ -617,6 +623,9 @@ impl<T: Scalar> Gpc<T> {
                     v = v + bm * self.vbuf[q - nk - m];
                 }
             }
+            // the measured inputs: Δv_{i,t+j−k_i−m}, the future ones zero
+            // (each signal held at its value at t)
+            v = v + held_increments(x, j);
             self.ybuf[p] = v;
             self.f[j] = v;
         }
@@ -713,4 +722,26 @@ fn cholesky_solve<T: Scalar>(n: usize, h: &[T], l: &mut [T], g: &[T], x: &mut [T
         x[i] = s / l[i * n + i];
     }
     true
+}
+
+/// `Σ_i Σ_m d_{i,m} Δv_{i,t+j−k_i−m}` over the known increments (lag
+/// `k_i + m − j ≥ 0`): the measured inputs' part of the free response
+/// `f_{t+j}`, each signal held at its value at `t` (a zero future increment,
+/// see [`feedforward`](crate::feedforward)). Zero for one input.
+#[inline]
+fn held_increments<T: Scalar>(x: &DesignInput<'_, T>, j: usize) -> T {
+    let o = x.model.orders();
+    let mut sum = T::zero();
+    for i in 1..o.n_inputs() {
+        let Some(h) = x.measured_history(i) else {
+            continue;
+        };
+        let k = o.nk_of(i);
+        for (m, &dm) in x.model.b_of(i).iter().enumerate() {
+            if k + m >= j {
+                sum = sum + dm * h[k + m - j];
+            }
+        }
+    }
+    sum
 }

@@ -19,6 +19,13 @@
 //! The closed-loop response to `w` is `q^{−d} B S(1) / P`: the zeros of `B` are
 //! kept, not cancelled, so non-minimum-phase models are fine (unlike minimum
 //! variance).
+//!
+//! With measured inputs (a MISO model `A y = q^{−d} B u + Σ q^{−k_i} D_i v_i`,
+//! see [`feedforward`](crate::feedforward)) the law adds the static
+//! feedforward `u_ff = −Σ (D̂_i(1)/B̂(1)) v_i` through `R`:
+//! `R u = T w − S y + R u_ff`, so the response to `v` becomes
+//! `R (q^{−k} D̂ − q^{−d} B̂ g) / P` (zero gain at 1 twice over); the
+//! dynamics of `B̂` are not inverted.
 
 use alloc::vec;
 use alloc::vec::Vec;
@@ -491,12 +498,45 @@ impl Design<f64> for PolePlacement {
             let du = v[j - 1] - v[j];
             acc -= self.r_prime[j] * du;
         }
-        let du = acc / self.r_prime[0];
+        let Some(ff) = self.feedforward(x) else {
+            return Action::fallback(FallbackReason::NotStarted, None);
+        };
+        let du = (acc + ff) / self.r_prime[0];
         let u = v[0] + du;
         if !u.is_finite() {
             return Action::fallback(FallbackReason::NonFinite, None);
         }
         Action::input(u, None)
+    }
+}
+
+impl PolePlacement {
+    /// The feedforward term of a model with measured inputs, `R′ Δu_ff`
+    /// with `Δu_ff = −Σ_i (D̂_i(1)/B̂(1)) Δv_i`: the input that cancels each
+    /// measured input's steady-state effect, added to the RST law
+    /// (`R u = T w − S y + R u_ff`). The closed loop's response to `v` is
+    /// then `R (q^{−k} D̂ − q^{−d} B̂ g) / P`, with a second zero at 1 beside
+    /// `R`'s integrator; `B̂` is not inverted. Zero for one input or for
+    /// `|B̂(1)|` below 1e-9; `None` when a history is too short.
+    fn feedforward(&self, x: &DesignInput<'_, f64>) -> Option<f64> {
+        let o = x.model.orders();
+        let b1: f64 = x.model.b().iter().sum();
+        if o.is_siso() || b1.abs() < 1e-9 {
+            return Some(0.0);
+        }
+        let mut ff = 0.0;
+        for i in 1..o.n_inputs() {
+            let h = x.measured_history(i)?;
+            if h.is_empty() {
+                continue;
+            }
+            let g = x.model.b_of(i).iter().sum::<f64>() / b1;
+            for (j, r) in self.r_prime.iter().enumerate() {
+                let dv = h.get(j)? - h.get(j + 1)?;
+                ff -= g * r * dv;
+            }
+        }
+        Some(ff)
     }
 }
 

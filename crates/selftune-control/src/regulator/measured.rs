@@ -10,8 +10,10 @@
 //!   plant is taken to start at its operating point, as for `(y₀, u₀)`);
 //! - *incremental*: `Δv_t = v_t − v_{t−1}` (the first value's increment is zero).
 //!
-//! The history of input `i` holds `nk_i + nb_i` values, `v_{i,t}` first: the
-//! layout of [`DesignInput::measured`](crate::DesignInput::measured).
+//! The history of input `i` holds
+//! [`measured_segment_len`](crate::design::measured_segment_len) values
+//! (at least `nk_i + nb_i`), `v_{i,t}` first: the layout of
+//! [`DesignInput::measured`](crate::DesignInput::measured).
 
 use alloc::vec;
 use alloc::vec::Vec;
@@ -79,10 +81,7 @@ impl<T: Scalar> Measured<T> {
     }
 
     fn segment_len(orders: ArxOrders, i: usize) -> usize {
-        match orders.nb_of(i) {
-            0 => 0,
-            nb => nb + orders.nk_of(i),
-        }
+        crate::design::measured_segment_len(orders, i)
     }
 
     /// The histories, in the layout of [`DesignInput::measured`](crate::DesignInput::measured).
@@ -187,7 +186,7 @@ impl<T: Scalar> Measured<T> {
             }
             let r = o.b_range(i);
             self.phi[r].copy_from_slice(&self.values[start + nk..start + nk + nb]);
-            start += nb + nk;
+            start += Self::segment_len(o, i);
         }
         if o.has_constant() {
             let n = self.phi.len();

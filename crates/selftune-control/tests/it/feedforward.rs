@@ -125,6 +125,7 @@ fn unpredictable(p: &Plant) -> f64 {
 
 fn assert_close(found: f64, expected: f64, what: &str) {
     let rel = (found / expected - 1.0).abs();
+    eprintln!("{what}: variance {found:.5}, closed form {expected:.5}");
     assert!(
         rel < 0.03,
         "{what}: variance {found:.5}, closed form {expected:.5} ({:.2} %)",
@@ -186,6 +187,108 @@ fn with_a_shorter_delay_the_held_future_of_v_adds_its_closed_form() {
             output_variance(&p, true, seed),
             expected,
             &format!("k = {k}"),
+        );
+    }
+}
+
+/// A plant `A y = q⁻¹ B u + D v + e` with `v` a measured piecewise-constant
+/// signal (a new N(0, 1) level every 40 samples: steps, the case "held" is
+/// made for), under an incremental regulator with the known model, `law`
+/// built for the MISO model (`D` known, `v` given every sample) or for the
+/// SISO one (`v` unmeasured). Returns the output variance.
+fn step_disturbance_variance<D: selftune_control::Design>(
+    law: D,
+    feedforward: bool,
+    incremental: bool,
+    seed: u64,
+) -> f64 {
+    let (a1, b, dv) = (-0.8, [0.5, 0.3], [0.6, 0.4]);
+    let mut theta = vec![a1, b[0], b[1]];
+    let orders = if feedforward {
+        theta.extend_from_slice(&dv);
+        ArxOrders::miso(1, &[InputOrders::new(2, 1), InputOrders::new(2, 0)], 0).unwrap()
+    } else {
+        ArxOrders::new(1, 2, 1).unwrap()
+    };
+    let est = KnownModel::new(&theta).unwrap();
+    let mut reg = SelfTuningRegulator::builder(orders, est, law)
+        .incremental(incremental)
+        .build()
+        .unwrap();
+    let mut rng = ChaCha8Rng::seed_from_u64(seed);
+    let n = 20_000;
+    let (mut y, mut u, mut v) = (vec![0.0; n], vec![0.0; n], vec![0.0; n]);
+    let at = |x: &[f64], t: usize, lag: usize| if t >= lag { x[t - lag] } else { 0.0 };
+    let mut level = 0.0;
+    let mut sum2 = 0.0;
+    for t in 0..n {
+        if t % 40 == 0 {
+            level = normal(&mut rng);
+        }
+        v[t] = level;
+        let e = 0.05 * normal(&mut rng);
+        y[t] = -a1 * at(&y, t, 1)
+            + b[0] * at(&u, t, 1)
+            + b[1] * at(&u, t, 2)
+            + dv[0] * v[t]
+            + dv[1] * at(&v, t, 1)
+            + e;
+        if feedforward {
+            reg.measured_inputs(&[v[t]]);
+        }
+        u[t] = reg.control(0.0, y[t]).unwrap();
+        reg.applied(u[t]);
+        if t >= SKIP {
+            sum2 += y[t] * y[t];
+        }
+    }
+    sum2 / (n - SKIP) as f64
+}
+
+/// GPC with `v` in the free response (held: zero future increments)
+/// against the same GPC on the SISO model, on the same plant and seeds.
+/// Mutation caught: `held_increments` returning zero (the free response
+/// without `v`: the two laws' variances then agree).
+#[test]
+fn gpc_feedforward_lowers_the_output_variance() {
+    let gpc = || {
+        selftune_control::Gpc::builder()
+            .horizons(1, 10)
+            .control_horizon(3)
+            .move_penalty(0.05)
+            .build()
+            .unwrap()
+    };
+    for seed in [31, 32] {
+        let with = step_disturbance_variance(gpc(), true, true, seed);
+        let without = step_disturbance_variance(gpc(), false, true, seed);
+        eprintln!("seed {seed}: output variance with {with:.5}, without {without:.5}");
+        assert!(
+            with < 0.75 * without,
+            "seed {seed}: with {with:.5}, without {without:.5}"
+        );
+    }
+}
+
+/// Pole placement with the static feedforward through `R` against the same
+/// RST law on the SISO model. Mutation caught: `feedforward` returning
+/// `Some(0.0)` for every model (the variances then agree).
+#[test]
+fn pole_placement_feedforward_lowers_the_output_variance() {
+    let pp = || {
+        selftune_control::PolePlacement::builder()
+            .closed_loop_poles(&[0.5, 0.5])
+            .unwrap()
+            .build()
+            .unwrap()
+    };
+    for seed in [41, 42] {
+        let with = step_disturbance_variance(pp(), true, false, seed);
+        let without = step_disturbance_variance(pp(), false, false, seed);
+        eprintln!("seed {seed}: output variance with {with:.5}, without {without:.5}");
+        assert!(
+            with < 0.75 * without,
+            "seed {seed}: with {with:.5}, without {without:.5}"
         );
     }
 }

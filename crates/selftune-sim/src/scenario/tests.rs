@@ -951,3 +951,56 @@ fn covariance_guards_and_resets_are_read_and_refused_when_they_clash() {
         "{e}"
     );
 }
+
+/// Several inputs in `[estimator]`: named errors from `from_toml`, before
+/// any plant, estimator or controller is built. Mutations caught: the
+/// length check of `per_input` removed (a list of 3 for 2 inputs is then
+/// cut or panics); the DWIG signal check in `check_estimator_inputs` removed.
+#[test]
+fn several_inputs_are_checked_when_read() {
+    let base = |est: &str| {
+        format!(
+            "[plant]\nmodel = \"dwig\"\n[controller]\nkind = \"gmv\"\ncontrol_penalty = 0.1\n[estimator]\n{est}"
+        )
+    };
+    // nb with 3 values for 2 inputs
+    let e = err(&base(
+        "inputs = [\"u\", \"torque\"]\nnb = [5, 2, 1]\nnk = [1, 0]\n",
+    ));
+    assert_eq!(e.key, "estimator.nb", "{e}");
+    assert!(e.message.contains("3 values for the 2 inputs"), "{e}");
+    // nk with 1 value too few
+    let e = err(&base(
+        "inputs = [\"u\", \"torque\", \"load\"]\nnb = [5, 2, 2]\nnk = [1, 0]\n",
+    ));
+    assert_eq!(e.key, "estimator.nk", "{e}");
+    // an input missing: two nb values, one input
+    let e = err(&base("nb = [5, 2]\n"));
+    assert_eq!(e.key, "estimator.nb", "{e}");
+    assert!(e.message.contains("for one input"), "{e}");
+    // a disturbance signal the plant does not have
+    let e = err(&base(
+        "inputs = [\"u\", \"wind\"]\nnb = [5, 2]\nnk = [1, 0]\n",
+    ));
+    assert_eq!(e.key, "estimator.inputs", "{e}");
+    assert!(e.message.contains("no signal `wind`"), "{e}");
+    // the manipulated input needs nk ≥ 1
+    let e = err(&base(
+        "inputs = [\"u\", \"torque\"]\nnb = [5, 2]\nnk = [0, 0]\n",
+    ));
+    assert_eq!(e.key, "estimator.nk", "{e}");
+    // the accepted form: names, orders, θ's names
+    let s = Scenario::from_toml(&base(
+        "inputs = [\"u\", \"torque\"]\nnb = [5, 2]\nnk = [1, 0]\n",
+    ))
+    .unwrap();
+    let inputs = s.estimator_inputs.as_ref().unwrap();
+    assert_eq!(inputs.signals(), ["mechanical_torque"]);
+    let e = s.estimator.as_ref().unwrap();
+    assert_eq!((e.nb, e.nk), (5, 1));
+    let o = inputs.arx_orders(e.na, 0, false).unwrap();
+    assert_eq!((o.nb_of(1), o.nk_of(1), o.n_parameters()), (2, 0, 11));
+    // a PI has no model for the measured inputs
+    let e = err("[plant]\nmodel = \"dwig\"\n[controller]\nkind = \"pi\"\nkp = 1\nti = 1\n[estimator]\ninputs = [\"u\", \"torque\"]\nnb = [5, 2]\nnk = [1, 0]\n");
+    assert_eq!(e.key, "estimator.inputs", "{e}");
+}
