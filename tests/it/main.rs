@@ -14,6 +14,7 @@ static GLOBAL: counting_alloc::Counting = counting_alloc::Counting;
 
 mod alloc_control;
 mod alloc_estimators;
+mod alloc_feedforward;
 mod alloc_miso;
 mod alloc_mrac;
 mod alloc_plants;
@@ -25,6 +26,7 @@ mod benchmarks;
 mod closed_loop;
 #[cfg(feature = "scenario")]
 mod feedforward_dwig;
+mod measured_channel;
 mod mv_floor;
 mod regulator;
 mod supervision_gate;
