@@ -1,5 +1,5 @@
 //! The MISO self-tuning regulator (issue 30 §3) allocates nothing per
-//! sample: `measured_inputs`, `predicted_measurement`, `control` and
+//! sample: `measured_disturbances`, `predicted_measurement`, `control` and
 //! `applied` with RLS on `nb = [5, 2]`, `nk = [1, 0]`, for GMV (the d-step
 //! path with the held feedforward), GPC and pole placement; and its
 //! adaptive loop learns `D` (an independent check: the converged estimate
@@ -30,7 +30,7 @@ fn run<D: Design>(law: D, incremental: bool) -> (u64, Vec<f64>) {
         let v = if (t / 37) % 2 == 0 { 1.0 } else { -1.0 };
         let dither = if (t * 7919) % 13 < 6 { 0.2 } else { -0.2 };
         y = 0.8 * y1 + 0.5 * u1 + 0.3 * u2 + 0.6 * v + 0.4 * v1;
-        reg.measured_inputs(&[v]);
+        reg.measured_disturbances(&[v]);
         let _ = reg.predicted_measurement();
         let u = reg.control(0.0, y).unwrap() + dither;
         reg.applied(u);

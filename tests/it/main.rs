@@ -17,6 +17,7 @@ mod alloc_estimators;
 mod alloc_feedforward;
 mod alloc_miso;
 mod alloc_mrac;
+mod alloc_oe;
 mod alloc_plants;
 #[cfg(feature = "scenario")]
 mod alloc_sim;

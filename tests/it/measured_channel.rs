@@ -1,6 +1,6 @@
 //! The runner's measured-signal channel (issue 30 §3): every sample the
 //! named exogenous signals are read (after the events due at that instant)
-//! and given to `Controller::measured_inputs` before `control`; an unknown
+//! and given to `Controller::measured_disturbances` before `control`; an unknown
 //! name is refused before the run, naming the setting.
 
 use selftune_core::{Controller, ControllerErrorKind, Exogenous, Plant, PlantErrorKind};
@@ -68,7 +68,7 @@ impl Controller for Recorder {
         Ok(0.0)
     }
     fn applied(&mut self, _: f64) {}
-    fn measured_inputs(&mut self, v: &[f64]) {
+    fn measured_disturbances(&mut self, v: &[f64]) {
         self.given.extend_from_slice(v);
         self.pending = true;
     }

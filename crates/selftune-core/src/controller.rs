@@ -126,11 +126,11 @@ crate::flags::flag_set! {
 ///   forwards every one of them.
 /// - A loop that measures disturbances (inputs of the plant the controller
 ///   does not set, such as a prime mover's torque) calls
-///   [`measured_inputs`](Self::measured_inputs)`(v_t)` each sample *before*
+///   [`measured_disturbances`](Self::measured_disturbances)`(v_t)` each sample *before*
 ///   `control`, with the values at `t` in the order the controller was
 ///   configured with; a feedforward law reads them in that `control`. The
 ///   default ignores them.
-/// - Neither `control` nor `applied` (nor `measured_inputs`) allocates.
+/// - Neither `control` nor `applied` (nor `measured_disturbances`) allocates.
 ///
 /// Required: [`control`](Self::control) and [`applied`](Self::applied).
 /// Adaptive controllers also override [`estimates`](Self::estimates) and
@@ -286,7 +286,9 @@ pub trait Controller<T: Scalar = f64> {
 
     /// Tells the controller the measured disturbances `v_t` (one value per
     /// measured input, in the order the controller was configured with)
-    /// before this sample's [`control`](Self::control).
+    /// before this sample's [`control`](Self::control). (Not to be confused
+    /// with [`measured_input`](Self::measured_input), the readback of the
+    /// manipulated input `u`.)
     ///
     /// A feedforward law records them in its history; its model's
     /// prediction ([`predicted_measurement`](Self::predicted_measurement))
@@ -294,7 +296,7 @@ pub trait Controller<T: Scalar = f64> {
     /// one given is used again). A wrong number of values, or a non-finite
     /// one, is the implementation's to refuse (it holds the last values and
     /// reports it in its [`Health`]); it never panics. The default ignores `v`.
-    fn measured_inputs(&mut self, v: &[T]) {
+    fn measured_disturbances(&mut self, v: &[T]) {
         let _ = v;
     }
 
@@ -311,6 +313,42 @@ pub trait Controller<T: Scalar = f64> {
     /// does not implement the path, adapts as usual.
     fn weight_next_update(&mut self, weight: T) -> bool {
         let _ = weight;
+        false
+    }
+
+    /// Revises the measurement that the [`control`](Self::control) call
+    /// `lag` calls ago received (`0`: the last one) to `measurement`: the
+    /// controller rewrites the sample in the history its model and its law
+    /// read from then on. What was already computed from the old value (the
+    /// inputs applied, an update made with it) stays. A supervisor's outlier
+    /// gate calls it, before the next `control`, for the samples it replaced
+    /// by [`predicted_measurement`](Self::predicted_measurement) once the
+    /// run of outliers proves to be a lasting change (a step of the plant or
+    /// of its load), so that the prediction does not stay in the history.
+    ///
+    /// Returns whether the controller revised the sample; the default keeps
+    /// no history of measurements and revises nothing (`false`). A
+    /// non-finite `measurement` is not recorded (`false`).
+    fn revise_measurement(&mut self, lag: usize, measurement: T) -> bool {
+        let _ = (lag, measurement);
+        false
+    }
+
+    /// The input the plant was measured to receive at the last sample (an
+    /// input readback), told after [`applied`](Self::applied). The two can
+    /// differ: `applied` is what the controller's integrators track (the
+    /// back-calculation of a PI, the base of an incremental law), and a
+    /// loop may pass it only the differences of the limit type (a
+    /// saturation, a stuck actuator), because tracking a gain loss would
+    /// turn it into an offset; `measured_input` is every difference, for a
+    /// controller with a model of the plant, whose history then holds the
+    /// input the plant really had (its estimator need not learn an
+    /// actuator's gain loss as a change of the plant).
+    ///
+    /// Returns whether the controller used it; the default ignores it
+    /// (`false`). A non-finite value is ignored.
+    fn measured_input(&mut self, u: T) -> bool {
+        let _ = u;
         false
     }
 
@@ -372,8 +410,14 @@ macro_rules! forward_controller {
             fn weight_next_update(&mut self, weight: T) -> bool {
                 (**self).weight_next_update(weight)
             }
-            fn measured_inputs(&mut self, v: &[T]) {
-                (**self).measured_inputs(v)
+            fn measured_disturbances(&mut self, v: &[T]) {
+                (**self).measured_disturbances(v)
+            }
+            fn revise_measurement(&mut self, lag: usize, measurement: T) -> bool {
+                (**self).revise_measurement(lag, measurement)
+            }
+            fn measured_input(&mut self, u: T) -> bool {
+                (**self).measured_input(u)
             }
         }
     )*};
@@ -440,8 +484,14 @@ mod tests {
         fn weight_next_update(&mut self, weight: f64) -> bool {
             weight == 0.5
         }
-        fn measured_inputs(&mut self, v: &[f64]) {
+        fn measured_disturbances(&mut self, v: &[f64]) {
             self.measured = v.iter().sum();
+        }
+        fn revise_measurement(&mut self, lag: usize, measurement: f64) -> bool {
+            lag == 2 && measurement == 9.0
+        }
+        fn measured_input(&mut self, u: f64) -> bool {
+            u == 4.0
         }
     }
 
@@ -460,7 +510,9 @@ mod tests {
         assert_eq!(out, [7.0]);
         assert_eq!(c.predicted_measurement(), Some(42.0));
         assert!(c.weight_next_update(0.5) && !c.weight_next_update(1.0));
-        c.measured_inputs(&[2.0, 3.0]);
+        c.measured_disturbances(&[2.0, 3.0]);
+        assert!(c.revise_measurement(2, 9.0) && !c.revise_measurement(0, 9.0));
+        assert!(c.measured_input(4.0) && !c.measured_input(3.0));
         c.reset();
     }
 
@@ -473,7 +525,10 @@ mod tests {
         };
         check_forwards(&mut &mut m);
         assert!(m.reset, "reset was not forwarded by &mut");
-        assert_eq!(m.measured, 5.0, "measured_inputs was not forwarded by &mut");
+        assert_eq!(
+            m.measured, 5.0,
+            "measured_disturbances was not forwarded by &mut"
+        );
         #[cfg(feature = "alloc")]
         {
             let mut b = alloc::boxed::Box::new(Marked {
@@ -483,7 +538,10 @@ mod tests {
             });
             check_forwards(&mut b);
             assert!(b.reset, "reset was not forwarded by Box");
-            assert_eq!(b.measured, 5.0, "measured_inputs was not forwarded by Box");
+            assert_eq!(
+                b.measured, 5.0,
+                "measured_disturbances was not forwarded by Box"
+            );
         }
     }
 
@@ -502,8 +560,10 @@ mod tests {
         assert!(c.estimate_names().is_empty() && c.signal_names().is_empty());
         assert_eq!(c.predicted_measurement(), None);
         assert!(!c.weight_next_update(0.0));
-        c.measured_inputs(&[1.0]); // ignored
+        c.measured_disturbances(&[1.0]); // ignored
         assert_eq!(c.control(3.0, 1.0), Ok(2.0));
+        assert!(!c.revise_measurement(0, 1.0));
+        assert!(!c.measured_input(1.0));
         let mut out = [5.0];
         c.signals(&mut out);
         assert_eq!(out, [5.0]);

@@ -20,14 +20,23 @@
 //! | [`WindowRls`] | exact least squares over the last `L` samples (sliding window) | `(ΦᵀΦ + P₀⁻¹)⁻¹` (kept, or `R⁻¹R⁻ᵀ` in the factor form) |
 //! | [`Els`] | ARMAX: extended least squares (past a-posteriori residuals in `φ`) | `P` of the inner [`Rls`] |
 //! | [`Rml`] | ARMAX: recursive maximum likelihood (`φ` filtered by `1/Ĉ`, `Ĉ` projected stable) | `P` of the inner [`Rls`] |
+//! | [`Oe`] | output error, one `F` per input (gradient filtered by `1/F̂`, `F̂` projected stable) | `P` of the inner [`Rls`] |
+//! | [`Bj`] | Box–Jenkins (gradient filtered by `D̂/(Ĉ F̂)`, `F̂` and `Ĉ` projected stable) | `P` of the inner [`Rls`] |
 //!
 //! The ARMAX estimators are fed as [`Rls`] is, with the ARX part of the
 //! regressor (`na + nb (+1)` entries, as
 //! [`ArxRegressor`](selftune_core::ArxRegressor) forms it); they keep the
-//! residual history that multiplies `c1 … c_nc` themselves.
+//! residual history that multiplies `c1 … c_nc` themselves. [`Oe`] and [`Bj`]
+//! form their whole regressor from their own simulated outputs, so they take
+//! the current inputs `u_t` instead
+//! ([`InputOutputEstimator`](selftune_core::InputOutputEstimator)); [`pem`]
+//! fits the same models offline by Levenberg–Marquardt.
 //!
 //! [`batch`] holds offline least squares (faer QR), an ARX fit and the
-//! regularized solution RLS computes recursively. Each estimator's page gives
+//! regularized solution RLS computes recursively. A fitted model is judged
+//! by [`validation`] (NRMSE fit, one-step and simulated predictions, the
+//! excitation of a record) and [`residuals`] (whiteness of the residuals,
+//! their independence of the input). Each estimator's page gives
 //! its update and its knobs; choosing λ and P₀ is in the facade's tuning guide
 //! (`selftune::tuning`).
 //!
@@ -76,6 +85,7 @@ extern crate alloc;
 
 mod armax;
 pub mod batch;
+pub mod bj;
 mod builder;
 mod covariance;
 pub mod defaults;
@@ -83,14 +93,19 @@ pub mod els;
 mod error;
 pub mod excitation;
 pub mod gradient;
+mod io_model;
 pub mod kalman;
 mod kernel;
 mod matrix;
+pub mod oe;
 mod options;
+pub mod pem;
 pub mod projection;
+pub mod residuals;
 pub mod rls;
 pub mod rml;
 pub mod ud;
+pub mod validation;
 pub mod window;
 
 #[doc(inline)]
@@ -117,3 +132,8 @@ pub use rml::{Rml, RmlBuilder};
 pub use ud::{UdRls, UdRlsBuilder};
 #[doc(inline)]
 pub use window::{WindowForm, WindowRls, WindowRlsBuilder};
+// output error, Box–Jenkins and the batch prediction-error fit (issue 30 §2)
+#[doc(inline)]
+pub use bj::{Bj, BjBuilder, BjOrders};
+#[doc(inline)]
+pub use oe::{Oe, OeBuilder, OeOrders, RecursionForm};

@@ -627,7 +627,7 @@ impl<'a, P: Exogenous, C: Controller> Simulation<'a, P, C> {
     /// The measured-signal channel: every sample, before the controller's
     /// `control`, the runner reads these exogenous signals of the plant (at
     /// the sample instant, after the events due then) and gives their values,
-    /// in this order, to [`Controller::measured_inputs`] — the measured
+    /// in this order, to [`Controller::measured_disturbances`] — the measured
     /// disturbances of a feedforward law.
     ///
     /// [`run`](Self::run) reports [`SimError::InvalidSetting`] naming

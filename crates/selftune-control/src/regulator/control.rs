@@ -48,7 +48,7 @@ where
     /// ignores them); a wrong count or a non-finite value is refused: the
     /// last values are held and the sample reports
     /// [`Health::MEASUREMENT_REJECTED`].
-    fn measured_inputs(&mut self, v: &[T]) {
+    fn measured_disturbances(&mut self, v: &[T]) {
         if let Some(m) = self.measured.as_mut() {
             m.give(v);
             self.status.phi_formed = false;
@@ -79,7 +79,7 @@ where
     /// `φ_tᵀθ̂_{t−1}` (the estimator's [`predict`](Estimator::predict), an
     /// ARMAX estimator's with its residual history; with measured inputs,
     /// `φ_t` carries them, so the prediction includes `D̂ v` — give
-    /// [`measured_inputs`](Controller::measured_inputs) first, or the last
+    /// [`measured_disturbances`](Controller::measured_disturbances) first, or the last
     /// values are held) turned into a
     /// measurement: `y₀ + ŷ` in deviation variables, `y_{t−1} + Δŷ_t` in an
     /// incremental model. `None` until the history is complete. A command
@@ -113,6 +113,37 @@ where
     /// [`update_weighted`](Estimator::update_weighted).
     fn weight_next_update(&mut self, weight: T) -> bool {
         self.status.next_weight = selftune_core::estimator::clamp_weight(weight);
+        true
+    }
+
+    /// Honoured while the sample is in the history (the last
+    /// `outputs().len()` calls): the history the estimator's regressor and
+    /// the design read holds `measurement` (in the model's variables) in
+    /// place of what the call received; with `lag = 0` it is also the output
+    /// held for a later non-finite measurement.
+    /// Honoured: the history the estimator's regressor and the design read
+    /// holds the measured input (a command not confirmed by `applied` is
+    /// confirmed first); the incremental law's base and the design's `u*`
+    /// filter keep the applied input.
+    fn measured_input(&mut self, u: T) -> bool {
+        if !u.is_finite() {
+            return false;
+        }
+        self.confirm_last_command();
+        self.record_measured(u)
+    }
+
+    fn revise_measurement(&mut self, lag: usize, measurement: T) -> bool {
+        if !measurement.is_finite() {
+            return false;
+        }
+        let ym = self.settings.variables.output(measurement);
+        if !self.arx.regressor_mut().replace_output(lag, ym) {
+            return false;
+        }
+        if lag == 0 && self.signals.last_output.is_some() {
+            self.signals.last_output = Some(ym);
+        }
         true
     }
 }

@@ -1,7 +1,7 @@
 //! The measured inputs of a MISO regulator: their history in model
 //! variables and the full regressor `φ_t` formed from it and the SISO history.
 //!
-//! Each sample the loop gives `v_t` ([`Controller::measured_inputs`](selftune_core::Controller::measured_inputs))
+//! Each sample the loop gives `v_t` ([`Controller::measured_disturbances`](selftune_core::Controller::measured_disturbances))
 //! before `control`; a sample without it holds the last values. In model
 //! variables a measured value is
 //!

@@ -81,7 +81,7 @@ impl<T: Scalar> ModelVariables<T> {
             // (a measured input's `D̂` is unchanged: `Ā y = B̂ Δu + D̂ Δv + Ĉ e`)
             Self::Incremental(_) => Ok(ArxOrders::miso(
                 orders.na() + 1,
-                orders.inputs(),
+                &orders.inputs().collect::<Vec<_>>(),
                 orders.nc(),
             )?),
         }

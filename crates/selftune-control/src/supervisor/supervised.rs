@@ -67,6 +67,10 @@ pub struct SupervisorCounts {
     /// Samples whose measurement the outlier gate replaced by the adaptive
     /// law's prediction ([`Health::OUTLIER_GATED`]).
     pub outliers_gated: u64,
+    /// Gated measurements put back into the adaptive law's history
+    /// ([`Controller::revise_measurement`]) because the run of outliers they
+    /// began proved to be a lasting change.
+    pub outliers_restored: u64,
     /// Noise bursts the gate found (each one an alarm with
     /// [`OnBurst::Backup`]).
     pub bursts: u64,
@@ -235,7 +239,13 @@ pub struct Supervised<A, B> {
     limits: (u64, u64, u64, f64, f64),
     /// The last [`RECENT`] applied inputs (ring position, values).
     inputs: (usize, [f64; RECENT]),
+    /// The measurements the gate replaced in the current run of outliers,
+    /// oldest first (count, values).
+    gated: (usize, [f64; MAX_GATED_RUN]),
 }
+
+/// The longest run of gated outliers (`gate_max_run`) the supervisor accepts.
+pub const MAX_GATED_RUN: usize = 64;
 
 /// The depth of the ring of recent inputs.
 const RECENT: usize = 16;
@@ -286,6 +296,7 @@ impl<A: Controller, B: Controller> Supervised<A, B> {
             health: Health::NONE,
             limits,
             inputs: (0, [u0; RECENT]),
+            gated: (0, [0.0; MAX_GATED_RUN]),
         })
     }
 
@@ -397,18 +408,36 @@ impl<A: Controller, B: Controller> Supervised<A, B> {
         };
         let e = y - predicted;
         if !e.is_finite() {
-            // a non-finite measurement: the laws' own rules apply
+            // a non-finite measurement: the laws' own rules apply (and the
+            // lags of the gated samples would shift: they stay as gated)
+            self.gated.0 = 0;
             return (y, Residual::Skip, Health::NONE, false);
         }
         let was_burst = gate.in_burst();
         match gate.observe(e) {
-            GateVerdict::Pass => (y, Residual::Gate(e), Health::NONE, false),
+            GateVerdict::Pass => {
+                if gate.run() > 0 && gate.config().restore {
+                    // an outlier past the gated head of its run: a lasting
+                    // change, so the gated samples were measurements too
+                    self.restore_gated();
+                } else {
+                    self.gated.0 = 0;
+                }
+                (y, Residual::Gate(e), Health::NONE, false)
+            }
             GateVerdict::Gated => {
                 self.counts.outliers_gated += 1;
                 self.adaptive.weight_next_update(0.0);
+                let (n, values) = &mut self.gated;
+                if let Some(slot) = values.get_mut(*n) {
+                    *slot = y;
+                    *n += 1;
+                }
                 (predicted, Residual::Skip, Health::OUTLIER_GATED, false)
             }
             GateVerdict::Burst(huber) => {
+                // a burst's samples are noise: the predictions stay
+                self.gated.0 = 0;
                 self.counts.burst_samples += 1;
                 if !was_burst {
                     self.counts.bursts += 1;
@@ -428,6 +457,21 @@ impl<A: Controller, B: Controller> Supervised<A, B> {
                 (y, Residual::Gate(e), health, alarm)
             }
         }
+    }
+
+    /// Puts the measurements of the current run's gated head back into the
+    /// adaptive law's history: the last gated sample was the previous call
+    /// (lag 0), the first `n − 1` calls before it. The backup keeps what it
+    /// got (a PI has no history of measurements to revise).
+    #[cold]
+    fn restore_gated(&mut self) {
+        let (n, values) = self.gated;
+        for (i, &y) in values[..n].iter().enumerate() {
+            if self.adaptive.revise_measurement(n - 1 - i, y) {
+                self.counts.outliers_restored += 1;
+            }
+        }
+        self.gated.0 = 0;
     }
 
     /// Keeps `u` in the ring of recent inputs.
@@ -634,6 +678,7 @@ impl<A: Controller, B: Controller> Controller for Supervised<A, B> {
         self.out_of_band = 0;
         self.saturated = 0;
         self.calm = 0;
+        self.gated.0 = 0;
         if let Some(g) = &mut self.gate {
             g.reset();
         }
@@ -665,9 +710,18 @@ impl<A: Controller, B: Controller> Controller for Supervised<A, B> {
 
     /// Forwarded to both laws: the adaptive law keeps its history aligned
     /// while the backup acts, and a backup with feedforward reads them too.
-    fn measured_inputs(&mut self, v: &[f64]) {
-        self.adaptive.measured_inputs(v);
-        self.backup.measured_inputs(v);
+    fn measured_disturbances(&mut self, v: &[f64]) {
+        self.adaptive.measured_disturbances(v);
+        self.backup.measured_disturbances(v);
+    }
+    fn revise_measurement(&mut self, lag: usize, measurement: f64) -> bool {
+        self.adaptive.revise_measurement(lag, measurement)
+    }
+
+    /// Told to both laws.
+    fn measured_input(&mut self, u: f64) -> bool {
+        let a = self.adaptive.measured_input(u);
+        self.backup.measured_input(u) || a
     }
 }
 
@@ -844,16 +898,36 @@ mod tests {
                 self.1 = Some(w);
                 true
             }
-            fn measured_inputs(&mut self, v: &[f64]) {
+            fn measured_disturbances(&mut self, v: &[f64]) {
                 self.2 = v[0];
+            }
+            fn revise_measurement(&mut self, lag: usize, y: f64) -> bool {
+                self.0 = y + lag as f64;
+                true
+            }
+            fn measured_input(&mut self, u: f64) -> bool {
+                self.1 = Some(u);
+                true
             }
         }
         let mut sup = Supervised::new(Predicts(3.5, None, 0.0), pi(), config(), 10.0).unwrap();
         assert_eq!(sup.predicted_measurement(), Some(3.5));
         assert!(sup.weight_next_update(0.25));
         assert_eq!(sup.adaptive().1, Some(0.25));
-        sup.measured_inputs(&[7.5]);
-        assert_eq!(sup.adaptive().2, 7.5, "measured_inputs was not forwarded");
+        sup.measured_disturbances(&[7.5]);
+        assert_eq!(
+            sup.adaptive().2,
+            7.5,
+            "measured_disturbances was not forwarded"
+        );
+        assert!(sup.revise_measurement(2, 7.0));
+        assert_eq!(sup.adaptive().0, 9.0);
+        assert!(sup.measured_input(11.0));
+        assert_eq!(sup.adaptive().1, Some(11.0));
+        // the backup is told too (the PI ignores it)
+        let mut twice = Supervised::new(pi(), Predicts(0.0, None, 0.0), config(), 10.0).unwrap();
+        assert!(twice.measured_input(12.0));
+        assert_eq!(twice.backup().1, Some(12.0));
     }
 
     #[test]

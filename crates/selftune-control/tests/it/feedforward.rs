@@ -78,7 +78,7 @@ fn output_variance(p: &Plant, feedforward: bool, seed: u64) -> f64 {
             + e[t]
             + p.c1 * at(&e, t, 1);
         if feedforward {
-            reg.measured_inputs(&[v[t]]);
+            reg.measured_disturbances(&[v[t]]);
         }
         u[t] = reg.control(0.0, y[t]).unwrap();
         reg.applied(u[t]);
@@ -234,7 +234,7 @@ fn step_disturbance_variance<D: selftune_control::Design>(
             + dv[1] * at(&v, t, 1)
             + e;
         if feedforward {
-            reg.measured_inputs(&[v[t]]);
+            reg.measured_disturbances(&[v[t]]);
         }
         u[t] = reg.control(0.0, y[t]).unwrap();
         reg.applied(u[t]);

@@ -4,9 +4,12 @@
 
 mod api;
 mod armax;
+mod bj;
 mod common;
 mod forgetting;
 mod miso;
+mod oe;
+mod pem;
 mod properties;
 mod robust;
 mod weighted;

@@ -325,7 +325,7 @@ impl<P: Plant, C: Controller> LoopState<'_, P, C> {
                             *v = (sig.get)(&self.plant, name).unwrap_or(f64::NAN);
                         }
                     }
-                    c.measured_inputs(&self.measured_values);
+                    c.measured_disturbances(&self.measured_values);
                 }
                 self.measured.copy_from_slice(&self.outputs);
                 if let Some(m) = self.measured.get_mut(self.plant.controlled_output()) {
@@ -345,7 +345,12 @@ impl<P: Plant, C: Controller> LoopState<'_, P, C> {
         let u = self.faults.actuate(t, limited);
         if let Law::Closed(c) = &mut self.law {
             match &mut self.readback {
-                Some(rb) => c.applied(rb.applied(limited, u)),
+                Some(rb) => {
+                    // the integrators: the limit-type differences; the
+                    // model: every one (the readback is a measurement)
+                    c.applied(rb.applied(limited, u));
+                    c.measured_input(u);
+                }
                 None => c.applied(limited),
             }
         }

@@ -287,8 +287,14 @@ impl Controller for ScenarioController {
     fn weight_next_update(&mut self, weight: f64) -> bool {
         ctrl!(self, c => c.weight_next_update(weight))
     }
-    fn measured_inputs(&mut self, v: &[f64]) {
-        ctrl!(self, c => c.measured_inputs(v))
+    fn measured_disturbances(&mut self, v: &[f64]) {
+        ctrl!(self, c => c.measured_disturbances(v))
+    }
+    fn revise_measurement(&mut self, lag: usize, measurement: f64) -> bool {
+        ctrl!(self, c => c.revise_measurement(lag, measurement))
+    }
+    fn measured_input(&mut self, u: f64) -> bool {
+        ctrl!(self, c => c.measured_input(u))
     }
 }
 
