@@ -49,7 +49,18 @@ impl EstimatorInputs {
     }
 }
 
-/// The plant signal a measured input's name stands for (see the [module docs](self)).
+/// The plant signal a measured input's name stands for: `torque` →
+/// `mechanical_torque` (the DWIG's T_m), `load` → `consumer_resistance`
+/// (R_c), any other name itself.
+///
+/// # Examples
+///
+/// ```
+/// use selftune_sim::scenario::signal_of;
+///
+/// assert_eq!(signal_of("torque"), "mechanical_torque");
+/// assert_eq!(signal_of("consumer_resistance"), "consumer_resistance");
+/// ```
 pub fn signal_of(name: &str) -> &str {
     match name {
         "torque" => selftune_plants::dwig::MECHANICAL_TORQUE,
