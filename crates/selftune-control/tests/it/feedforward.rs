@@ -292,3 +292,33 @@ fn pole_placement_feedforward_lowers_the_output_variance() {
         );
     }
 }
+
+/// `predicted_measurement` includes `D̂ v`: with the known model
+/// `y_t = 0.5 y_{t−1} + 2 u_{t−1} + 3 v_t + v_{t−1}` the prediction after
+/// `v_t` is given is the hand-computed `φ_tᵀθ`, and a sample without
+/// `measured_disturbances` holds the last value. Mutation caught: the
+/// MISO branch of `predicted_measurement` replaced by the SISO `φ` (no `v`
+/// terms: 0.5·1 + 2·0.25 = 1.0 instead of 10.0).
+#[test]
+fn the_prediction_includes_the_measured_disturbance() {
+    let orders = ArxOrders::miso(1, &[InputOrders::new(1, 1), InputOrders::new(2, 0)], 0).unwrap();
+    let est = KnownModel::new(&[-0.5, 2.0, 3.0, 1.0]).unwrap();
+    // the history filled as at rest at y = u = v = 0
+    let mut reg = SelfTuningRegulator::builder(orders, est, Gmv::minimum_variance())
+        .initial_output(0.0)
+        .build()
+        .unwrap();
+    // t = 0: y = 1, u = 0.25, v = 2
+    reg.measured_disturbances(&[2.0]);
+    let _ = reg.control(0.0, 1.0).unwrap();
+    reg.applied(0.25);
+    // t = 1: v = 3 → ŷ_1 = 0.5·1 + 2·0.25 + 3·3 + 1·2
+    reg.measured_disturbances(&[3.0]);
+    let p: f64 = reg.predicted_measurement().unwrap();
+    assert!((p - (0.5 + 0.5 + 9.0 + 2.0)).abs() < 1e-12, "ŷ = {p}");
+    let _ = reg.control(0.0, 12.0).unwrap();
+    reg.applied(0.0);
+    // t = 2 without a value: v held at 3 → ŷ_2 = 0.5·12 + 0 + 3·3 + 1·3
+    let p: f64 = reg.predicted_measurement().unwrap();
+    assert!((p - (6.0 + 9.0 + 3.0)).abs() < 1e-12, "ŷ = {p}");
+}

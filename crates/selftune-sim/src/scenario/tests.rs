@@ -1004,3 +1004,36 @@ fn several_inputs_are_checked_when_read() {
     let e = err("[plant]\nmodel = \"dwig\"\n[controller]\nkind = \"pi\"\nkp = 1\nti = 1\n[estimator]\ninputs = [\"u\", \"torque\"]\nnb = [5, 2]\nnk = [1, 0]\n");
     assert_eq!(e.key, "estimator.inputs", "{e}");
 }
+
+/// The scenario's controller enum forwards `measured_disturbances`: the
+/// MISO regulator's prediction moves with the torque it is given, by
+/// `d̂₀ Δv` (θ₀ with `d0 = 2`, adaptation frozen). Mutation caught: the forward in
+/// `ScenarioController` removed (the default ignores `v`: both predictions agree).
+#[test]
+fn the_scenario_controller_forwards_the_measured_disturbances() {
+    use super::controller::{build_controller, Prior, Start};
+    use selftune_core::Controller;
+    let text = "[plant]\nmodel = \"dwig\"\n[controller]\nkind = \"gmv\"\ncontrol_penalty = 0.1\nadaptation = \"frozen\"\n\
+                [estimator]\nna = 1\ninputs = [\"u\", \"torque\"]\nnb = [1, 1]\nnk = [1, 0]\n";
+    let s = Scenario::from_toml(text).unwrap();
+    let start = Start {
+        y0: 400.0,
+        u0: 460.0,
+        sample_time: 0.01,
+        limits: None,
+    };
+    let prior = Prior {
+        theta0: Some(vec![-0.5, 0.1, 2.0]),
+        p0: None,
+    };
+    let predict = |v: f64| {
+        let mut c = build_controller(&s, start, &prior).unwrap();
+        c.measured_disturbances(&[36.0]);
+        let u = c.control(400.0, 400.0).unwrap();
+        c.applied(u);
+        c.measured_disturbances(&[v]);
+        c.predicted_measurement().unwrap()
+    };
+    let (p36, p40) = (predict(36.0), predict(40.0));
+    assert!((p40 - p36 - 2.0 * 4.0).abs() < 1e-9, "{p36} {p40}");
+}
