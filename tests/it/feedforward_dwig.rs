@@ -22,6 +22,8 @@ const WITH: &str = include_str!("../../examples/scenarios/dwig_torque_feedforwar
 const SEEDS: u64 = 20;
 const SETTLE_BAND: f64 = 0.05;
 const STEP: f64 = 5.0;
+/// The smallest mean lowering of the peak that counts, V.
+const MIN_EFFECT: f64 = 0.002;
 
 /// `[peak |y − w|, ISE, settling time]` of one seed, from the step on;
 /// `channel`: whether the loop gives the controller the measured torque
@@ -69,10 +71,11 @@ fn mean_sd(x: &[f64]) -> (f64, f64) {
 /// Feedforward lowers the mean peak deviation of the torque step against
 /// the same MISO loop without the measured-signal channel (the same model,
 /// pre-run, prior and noise: only `v` given or not), paired over the 20
-/// seeds: the mean paired difference is more than two standard errors
-/// below zero. The SISO recommended loop is printed beside them.
-/// Mutation caught: the held feedforward term dropped from GMV's MISO
-/// prediction (the two MISO loops then agree).
+/// seeds: the mean paired difference is more than two standard errors and
+/// more than 2 mV below zero. The SISO recommended loop is printed beside
+/// them. Mutation caught: the held feedforward term dropped from GMV's
+/// MISO prediction (`+ ff * T::zero()`: the two MISO loops then differ by
+/// −0.00000 V).
 #[test]
 fn torque_feedforward_lowers_the_peak_of_the_torque_step() {
     let (mut without, mut with, mut off) = (Vec::new(), Vec::new(), Vec::new());
@@ -123,8 +126,11 @@ fn torque_feedforward_lowers_the_peak_of_the_torque_step() {
     }
     // the feedforward itself: the same model, prior and noise, v given or not
     let (d, se) = verdict;
+    // more than two standard errors below zero, and by at least 2 mV
+    // (a loop whose feedforward does nothing differs by micro-volts with
+    // a micro-volt SE: the significance alone would not catch it)
     assert!(
-        d < -2.0 * se,
-        "feedforward does not lower the peak: {d:+.4} V, SE {se:.4}"
+        d < -2.0 * se && d < -MIN_EFFECT,
+        "feedforward does not lower the peak: {d:+.5} V, SE {se:.5}"
     );
 }
