@@ -74,9 +74,9 @@ impl Controller for Recorder {
     }
 }
 
-/// Mutations caught: the channel's call removed from the loop (no values,
-/// every `control` without them); the values read before the events due
-/// at the sample (the value at 5 s would be the old one).
+/// Mutation caught: the channel's call removed from the loop (no values,
+/// every `control` without them). The assertion on the value at 5 s
+/// would catch values read before the events due then (not run as a mutation).
 #[test]
 fn the_channel_gives_every_sample_the_signal_after_its_events() {
     let room = Room {
