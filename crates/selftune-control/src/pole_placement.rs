@@ -19,6 +19,13 @@
 //! The closed-loop response to `w` is `q^{−d} B S(1) / P`: the zeros of `B` are
 //! kept, not cancelled, so non-minimum-phase models are fine (unlike minimum
 //! variance).
+//!
+//! With measured inputs (a MISO model `A y = q^{−d} B u + Σ q^{−k_i} D_i v_i`,
+//! see [`feedforward`](crate::feedforward)) the law adds the static
+//! feedforward `u_ff = −Σ (D̂_i(1)/B̂(1)) v_i` through `R`:
+//! `R u = T w − S y + R u_ff`, so the response to `v` becomes
+//! `R (q^{−k} D̂ − q^{−d} B̂ g) / P` (zero gain at 1 twice over); the
+//! dynamics of `B̂` are not inverted.
 
 use alloc::vec;
 use alloc::vec::Vec;
@@ -45,7 +52,7 @@ use crate::error::{positive, ControlConfigError};
 /// let mut pp = PolePlacement::builder().closed_loop_poles(&[0.5, 0.5])?.build()?;
 /// pp.start(&DesignSetup { orders, incremental: false, operating_point: OperatingPoint::absolute(), initial_input: 0.0 })?;
 /// let theta = [-1.5, 0.7, 1.0, 0.5];
-/// let x = DesignInput { model: ArxParameters::new(orders, &theta)?, outputs: &[0.0; 3], inputs: &[0.0; 2], reference: 1.0 };
+/// let x = DesignInput { model: ArxParameters::new(orders, &theta)?, outputs: &[0.0; 3], inputs: &[0.0; 2], reference: 1.0, measured: &[] };
 /// assert!(pp.compute(&x).input.is_some());
 /// // A Δ R' + q⁻¹ B S = P = (1 − 0.5 q⁻¹)² (padded with zeros)
 /// let (r, s) = (pp.r_prime(), pp.s());
@@ -224,7 +231,7 @@ impl PolePlacementBuilder {
     /// let orders = ArxOrders::new(1, 2, 1)?;
     /// let setup = DesignSetup { orders, incremental: false, operating_point: OperatingPoint::absolute(), initial_input: 0.0 };
     /// let theta = [-0.5, 1.0, -0.4999];
-    /// let x = DesignInput { model: ArxParameters::new(orders, &theta)?, outputs: &[0.0; 2], inputs: &[0.0; 2], reference: 1.0 };
+    /// let x = DesignInput { model: ArxParameters::new(orders, &theta)?, outputs: &[0.0; 2], inputs: &[0.0; 2], reference: 1.0, measured: &[] };
     /// let mut fine = PolePlacement::builder().build()?;
     /// fine.start(&setup)?;
     /// assert!(fine.compute(&x).input.is_some());
@@ -326,7 +333,7 @@ impl PolePlacement {
     /// let mut pp = PolePlacement::builder().closed_loop_poles(&[0.5])?.build()?;
     /// pp.start(&DesignSetup { orders, incremental: false, operating_point: OperatingPoint::absolute(), initial_input: 0.0 })?;
     /// let theta = [-0.5, 0.5];
-    /// # let x = DesignInput { model: ArxParameters::new(orders, &theta)?, outputs: &[0.0; 2], inputs: &[0.0], reference: 1.0 };
+    /// # let x = DesignInput { model: ArxParameters::new(orders, &theta)?, outputs: &[0.0; 2], inputs: &[0.0], reference: 1.0, measured: &[] };
     /// # assert!(pp.compute(&x).input.is_some());
     /// // … after one `compute` with this model:
     /// assert_eq!(pp.r_prime().len(), 1);
@@ -353,7 +360,7 @@ impl PolePlacement {
     /// let mut pp = PolePlacement::builder().closed_loop_poles(&[0.5])?.build()?;
     /// pp.start(&DesignSetup { orders, incremental: false, operating_point: OperatingPoint::absolute(), initial_input: 0.0 })?;
     /// let theta = [-0.5, 0.5];
-    /// let x = DesignInput { model: ArxParameters::new(orders, &theta)?, outputs: &[0.0; 2], inputs: &[0.0], reference: 1.0 };
+    /// let x = DesignInput { model: ArxParameters::new(orders, &theta)?, outputs: &[0.0; 2], inputs: &[0.0], reference: 1.0, measured: &[] };
     /// let u = pp.compute(&x).input.unwrap();
     /// approx::assert_abs_diff_eq!(pp.s(), &[2.0, -1.0][..], epsilon = 1e-12);
     /// approx::assert_abs_diff_eq!(u, 1.0, epsilon = 1e-12);
@@ -491,12 +498,45 @@ impl Design<f64> for PolePlacement {
             let du = v[j - 1] - v[j];
             acc -= self.r_prime[j] * du;
         }
-        let du = acc / self.r_prime[0];
+        let Some(ff) = self.feedforward(x) else {
+            return Action::fallback(FallbackReason::NotStarted, None);
+        };
+        let du = (acc + ff) / self.r_prime[0];
         let u = v[0] + du;
         if !u.is_finite() {
             return Action::fallback(FallbackReason::NonFinite, None);
         }
         Action::input(u, None)
+    }
+}
+
+impl PolePlacement {
+    /// The feedforward term of a model with measured inputs, `R′ Δu_ff`
+    /// with `Δu_ff = −Σ_i (D̂_i(1)/B̂(1)) Δv_i`: the input that cancels each
+    /// measured input's steady-state effect, added to the RST law
+    /// (`R u = T w − S y + R u_ff`). The closed loop's response to `v` is
+    /// then `R (q^{−k} D̂ − q^{−d} B̂ g) / P`, with a second zero at 1 beside
+    /// `R`'s integrator; `B̂` is not inverted. Zero for one input or for
+    /// `|B̂(1)|` below 1e-9; `None` when a history is too short.
+    fn feedforward(&self, x: &DesignInput<'_, f64>) -> Option<f64> {
+        let o = x.model.orders();
+        let b1: f64 = x.model.b().iter().sum();
+        if o.is_siso() || b1.abs() < 1e-9 {
+            return Some(0.0);
+        }
+        let mut ff = 0.0;
+        for i in 1..o.n_inputs() {
+            let h = x.measured_history(i)?;
+            if h.is_empty() {
+                continue;
+            }
+            let g = x.model.b_of(i).iter().sum::<f64>() / b1;
+            for (j, r) in self.r_prime.iter().enumerate() {
+                let dv = h.get(j)? - h.get(j + 1)?;
+                ff -= g * r * dv;
+            }
+        }
+        Some(ff)
     }
 }
 
@@ -556,6 +596,7 @@ mod tests {
             outputs: &[0.0; 2],
             inputs: &[0.0; 2],
             reference: 1.0,
+            measured: &[],
         };
         assert_eq!(
             pp.compute(&x).fallback,

@@ -708,6 +708,12 @@ impl<A: Controller, B: Controller> Controller for Supervised<A, B> {
         self.adaptive.weight_next_update(weight)
     }
 
+    /// Forwarded to both laws: the adaptive law keeps its history aligned
+    /// while the backup acts, and a backup with feedforward reads them too.
+    fn measured_disturbances(&mut self, v: &[f64]) {
+        self.adaptive.measured_disturbances(v);
+        self.backup.measured_disturbances(v);
+    }
     fn revise_measurement(&mut self, lag: usize, measurement: f64) -> bool {
         self.adaptive.revise_measurement(lag, measurement)
     }
@@ -878,7 +884,7 @@ mod tests {
     /// `None` and `false`).
     #[test]
     fn the_prediction_and_the_weight_are_forwarded() {
-        struct Predicts(f64, Option<f64>);
+        struct Predicts(f64, Option<f64>, f64);
         impl Controller for Predicts {
             type Error = RegulatorError;
             fn control(&mut self, _: f64, _: f64) -> Result<f64, RegulatorError> {
@@ -892,6 +898,9 @@ mod tests {
                 self.1 = Some(w);
                 true
             }
+            fn measured_disturbances(&mut self, v: &[f64]) {
+                self.2 = v[0];
+            }
             fn revise_measurement(&mut self, lag: usize, y: f64) -> bool {
                 self.0 = y + lag as f64;
                 true
@@ -901,16 +910,22 @@ mod tests {
                 true
             }
         }
-        let mut sup = Supervised::new(Predicts(3.5, None), pi(), config(), 10.0).unwrap();
+        let mut sup = Supervised::new(Predicts(3.5, None, 0.0), pi(), config(), 10.0).unwrap();
         assert_eq!(sup.predicted_measurement(), Some(3.5));
         assert!(sup.weight_next_update(0.25));
         assert_eq!(sup.adaptive().1, Some(0.25));
+        sup.measured_disturbances(&[7.5]);
+        assert_eq!(
+            sup.adaptive().2,
+            7.5,
+            "measured_disturbances was not forwarded"
+        );
         assert!(sup.revise_measurement(2, 7.0));
         assert_eq!(sup.adaptive().0, 9.0);
         assert!(sup.measured_input(11.0));
         assert_eq!(sup.adaptive().1, Some(11.0));
         // the backup is told too (the PI ignores it)
-        let mut twice = Supervised::new(pi(), Predicts(0.0, None), config(), 10.0).unwrap();
+        let mut twice = Supervised::new(pi(), Predicts(0.0, None, 0.0), config(), 10.0).unwrap();
         assert!(twice.measured_input(12.0));
         assert_eq!(twice.backup().1, Some(12.0));
     }

@@ -287,6 +287,9 @@ impl Controller for ScenarioController {
     fn weight_next_update(&mut self, weight: f64) -> bool {
         ctrl!(self, c => c.weight_next_update(weight))
     }
+    fn measured_disturbances(&mut self, v: &[f64]) {
+        ctrl!(self, c => c.measured_disturbances(v))
+    }
     fn revise_measurement(&mut self, lag: usize, measurement: f64) -> bool {
         ctrl!(self, c => c.revise_measurement(lag, measurement))
     }
@@ -297,8 +300,23 @@ impl Controller for ScenarioController {
 
 /// The model orders of an estimator section.
 pub(crate) fn orders(s: &Scenario, e: &EstimatorSection) -> Result<ArxOrders, ScenarioError> {
+    if let Some(inputs) = &s.estimator_inputs {
+        return inputs
+            .arx_orders(e.na, e.nc(), e.constant)
+            .map_err(|err| s.error_at("estimator.inputs", err));
+    }
     ArxOrders::armax(e.na, e.nb, e.nc(), e.nk)
         .map(|o| o.with_constant(e.constant))
+        .map_err(|err| s.error_at("estimator", err.to_string()))
+}
+
+/// Input 0's part of MISO `orders` (the same orders for one input).
+pub(crate) fn siso_orders(s: &Scenario, orders: ArxOrders) -> Result<ArxOrders, ScenarioError> {
+    if orders.is_siso() {
+        return Ok(orders);
+    }
+    ArxOrders::armax(orders.na(), orders.nb(), orders.nc(), orders.nk())
+        .map(|o| o.with_constant(orders.has_constant()))
         .map_err(|err| s.error_at("estimator", err.to_string()))
 }
 
