@@ -22,6 +22,7 @@
 mod adaptation;
 mod baseline;
 mod exec;
+mod feedforward;
 mod figures;
 mod gpc_study;
 mod model;
@@ -82,6 +83,7 @@ pub(crate) struct Results {
     pi_runs: Vec<(Disturbance, Operating, Vec<exec::Outcome>)>,
     hand_runs: Vec<(Disturbance, Operating, Vec<exec::Outcome>)>,
     gpc: gpc_study::GpcRuns,
+    feedforward: feedforward::FfRuns,
     figures: Vec<(Case, u64, u64, figures::CaseFigures)>,
     open_loop_figures: Vec<(Disturbance, String)>,
     adaptation: adaptation::measure::Results,
@@ -422,6 +424,7 @@ pub fn run(options: &Options, out: &Path, progress: &dyn Progress) -> Result<Sum
     let adaptation = adaptation_study(&job.plan, out, &scales, &done, &stats)?;
     let gpc_scale = |d: Disturbance| scale_of(&scales, d, Operating::Nominal);
     let gpc = gpc_study::run(&job.plan, &done.pi, &done.ids, &gpc_scale, &stats, out)?;
+    let feedforward = feedforward::run(&job.plan, &stats)?;
     drop(done.traces);
     let open_loop_figures = open_loop_figures(out, job.plan.step, &validation)?;
 
@@ -438,6 +441,7 @@ pub fn run(options: &Options, out: &Path, progress: &dyn Progress) -> Result<Sum
         pi_runs: done.pi_runs,
         hand_runs: done.hand_runs,
         gpc,
+        feedforward,
         figures,
         open_loop_figures,
         adaptation,

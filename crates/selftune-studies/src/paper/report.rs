@@ -527,6 +527,7 @@ pub fn render(r: &Results) -> String {
     harder_section(r, &mut s);
     super::gpc_study::section(r, &mut s);
     super::adaptation::render::render(&r.adaptation, &r.plan, &mut s);
+    super::feedforward::section(&r.feedforward, r.plan.seeds.len(), &mut s);
     files_section(r, &mut s);
     s
 }
