@@ -89,6 +89,7 @@ mod flags;
 #[doc(hidden)]
 pub mod kernel;
 pub mod miso;
+pub mod parameter_name;
 pub mod plant;
 pub mod poly;
 pub mod recursive;
@@ -96,7 +97,7 @@ pub mod recursive_miso;
 pub mod regressor;
 
 #[doc(inline)]
-pub use arx::{ArxOrders, ArxParameters, InputOrders, LabelledName, OperatingPoint, ParameterName};
+pub use arx::{ArxOrders, ArxParameters, InputOrders, OperatingPoint};
 #[doc(inline)]
 pub use controller::{Controller, ControllerError, ControllerErrorKind, Health};
 #[doc(inline)]
@@ -108,6 +109,7 @@ pub use estimator::{
 };
 #[doc(inline)]
 pub use miso::MisoRegressor;
+pub use parameter_name::{LabelledName, ParameterName};
 #[doc(inline)]
 pub use plant::{Exogenous, IntegrationStep, Plant, PlantError, PlantErrorKind, SteadyState};
 #[doc(inline)]

@@ -381,14 +381,8 @@ fn cholesky_solve(a: &[f64], b: &[f64]) -> Option<Vec<f64>> {
     Some(x)
 }
 
-fn minimize(
-    orders: &BjOrders,
-    u: &[&[f64]],
-    y: &[f64],
-    mut theta: Vec<f64>,
-    options: &PemOptions,
-) -> Result<PemFit, BatchError> {
-    let n = orders.n_parameters();
+/// The starting point's checks: `n` finite values, `F` (and `C`) stable.
+fn check_start(state: &IoState<f64>, n: usize, theta: &[f64]) -> Result<(), BatchError> {
     if theta.len() != n {
         return Err(BuildError::LengthMismatch {
             field: "initial_parameters",
@@ -403,14 +397,26 @@ fn minimize(
         }
         .into());
     }
-    let mut state = IoState::<f64>::new(orders);
-    if !stable(&state, &theta) {
+    if !stable(state, theta) {
         return Err(BuildError::InvalidOption {
             field: "initial_parameters",
             reason: "the initial F (and C) must have every root inside the unit circle",
         }
         .into());
     }
+    Ok(())
+}
+
+fn minimize(
+    orders: &BjOrders,
+    u: &[&[f64]],
+    y: &[f64],
+    mut theta: Vec<f64>,
+    options: &PemOptions,
+) -> Result<PemFit, BatchError> {
+    let n = orders.n_parameters();
+    let mut state = IoState::<f64>::new(orders);
+    check_start(&state, n, &theta)?;
     let (mut h, mut g) = (vec![0.0; n * n], vec![0.0; n]);
     let mut loss = evaluate(&mut state, u, y, &theta, Some((&mut h, &mut g)));
     let initial_loss = loss;

@@ -382,6 +382,29 @@ impl Scenario {
         }
     }
 
+    /// Every measured input of `[estimator] inputs` is a signal of the plant.
+    fn check_measured_signals(
+        &self,
+        plant: &impl selftune_core::Exogenous,
+    ) -> Result<(), ScenarioError> {
+        let Some(inputs) = &self.estimator_inputs else {
+            return Ok(());
+        };
+        let known = plant.exogenous_names();
+        for (name, signal) in inputs.names[1..].iter().zip(inputs.signals()) {
+            if !known.contains(&signal) {
+                return Err(self.error_at(
+                    "estimator.inputs",
+                    format!(
+                        "the plant has no signal `{name}` (it has: {})",
+                        known.join(", ")
+                    ),
+                ));
+            }
+        }
+        Ok(())
+    }
+
     /// Builds the main run (with the prior of `identification`, if given): the
     /// plant at its steady state, the law, the events, the noise, the PRBS and
     /// the limits. Add observers to it, then run it.
@@ -396,20 +419,7 @@ impl Scenario {
     ) -> Result<ScenarioSimulation, ScenarioError> {
         let (plant, u0) = build_plant(self)?;
         let y0 = plant.output();
-        if let Some(inputs) = &self.estimator_inputs {
-            let known = selftune_core::Exogenous::exogenous_names(&plant);
-            for (name, signal) in inputs.names[1..].iter().zip(inputs.signals()) {
-                if !known.contains(&signal) {
-                    return Err(self.error_at(
-                        "estimator.inputs",
-                        format!(
-                            "the plant has no signal `{name}` (it has: {})",
-                            known.join(", ")
-                        ),
-                    ));
-                }
-            }
-        }
+        self.check_measured_signals(&plant)?;
         let mut events = self.events(&plant)?;
         events.extend(self.fault_events(&plant)?);
         let ts = self.simulation.sample_time;
