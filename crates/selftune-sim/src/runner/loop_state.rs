@@ -294,6 +294,45 @@ impl<P: Plant, C: Controller> LoopState<'_, P, C> {
         Termination::Finished
     }
 
+    /// The law's command: the measured signals first, then `control` with
+    /// the measurement in place of the controlled output.
+    fn command(&mut self, reference: f64, measurement: f64) -> Result<f64, Stop> {
+        let c = match &mut self.law {
+            Law::Open { value } => return Ok(*value),
+            Law::Closed(c) => c,
+        };
+        if !self.measured_signals.is_empty() {
+            if let Some(sig) = self.signals {
+                for (v, name) in self.measured_values.iter_mut().zip(&self.measured_signals) {
+                    // (checked before the run: a known signal)
+                    *v = (sig.get)(&self.plant, name).unwrap_or(f64::NAN);
+                }
+            }
+            c.measured_disturbances(&self.measured_values);
+        }
+        self.measured.copy_from_slice(&self.outputs);
+        if let Some(m) = self.measured.get_mut(self.plant.controlled_output()) {
+            *m = measurement;
+        }
+        c.control_with_outputs(reference, measurement, &self.measured)
+            .map_err(|e| Stop::Failed(format!("the controller failed: {e}")))
+    }
+
+    /// Tells the law what the plant received: the limited input, or with a
+    /// readback the limit-type differences to `applied` (the integrators)
+    /// and every one to `measured_input` (the model).
+    fn tell_applied(&mut self, limited: f64, u: f64) {
+        if let Law::Closed(c) = &mut self.law {
+            match &mut self.readback {
+                Some(rb) => {
+                    c.applied(rb.applied(limited, u));
+                    c.measured_input(u);
+                }
+                None => c.applied(limited),
+            }
+        }
+    }
+
     fn sample(&mut self, k: usize, t: f64, last: bool) -> Result<Option<Termination>, Stop> {
         self.fire_due(t)?;
         let y = self.plant.output();
@@ -314,27 +353,7 @@ impl<P: Plant, C: Controller> LoopState<'_, P, C> {
         // The fault hook: the sensor's faults (none: the measurement itself).
         let measurement = self.faults.sense(t, y + measurement_noise);
         let reference = self.reference + self.waveform.value(t);
-        let command = match &mut self.law {
-            Law::Open { value } => *value,
-            Law::Closed(c) => {
-                if !self.measured_signals.is_empty() {
-                    if let Some(sig) = self.signals {
-                        for (v, name) in self.measured_values.iter_mut().zip(&self.measured_signals)
-                        {
-                            // (checked before the run: a known signal)
-                            *v = (sig.get)(&self.plant, name).unwrap_or(f64::NAN);
-                        }
-                    }
-                    c.measured_disturbances(&self.measured_values);
-                }
-                self.measured.copy_from_slice(&self.outputs);
-                if let Some(m) = self.measured.get_mut(self.plant.controlled_output()) {
-                    *m = measurement;
-                }
-                c.control_with_outputs(reference, measurement, &self.measured)
-                    .map_err(|e| Stop::Failed(format!("the controller failed: {e}")))?
-            }
-        };
+        let command = self.command(reference, measurement)?;
         if !command.is_finite() {
             return Err(Stop::NonFinite("command"));
         }
@@ -343,17 +362,7 @@ impl<P: Plant, C: Controller> LoopState<'_, P, C> {
         let limited = self.clamp(command + extra);
         // The fault hook: the actuator's faults (none: the input itself).
         let u = self.faults.actuate(t, limited);
-        if let Law::Closed(c) = &mut self.law {
-            match &mut self.readback {
-                Some(rb) => {
-                    // the integrators: the limit-type differences; the
-                    // model: every one (the readback is a measurement)
-                    c.applied(rb.applied(limited, u));
-                    c.measured_input(u);
-                }
-                None => c.applied(limited),
-            }
-        }
+        self.tell_applied(limited, u);
         let (estimates, diagnostics, health): (&[f64], _, _) = match &self.law {
             Law::Closed(c) => {
                 c.signals(&mut self.signal_values);
