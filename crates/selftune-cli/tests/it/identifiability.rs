@@ -17,12 +17,12 @@ fn temp(name: &str) -> PathBuf {
     dir
 }
 
-fn text(b: &[u8]) -> String {
+pub(super) fn text(b: &[u8]) -> String {
     String::from_utf8_lossy(b).into_owned()
 }
 
 /// A reproducible white sequence on (−1, 1) (xorshift).
-fn white(n: usize, seed: u64) -> Vec<f64> {
+pub(super) fn white(n: usize, seed: u64) -> Vec<f64> {
     let mut s = seed;
     (0..n)
         .map(|_| {

@@ -9,28 +9,14 @@ use std::process::{Command, Output};
 use faer::prelude::*;
 use faer::Mat;
 
+// the record's white sequences and the output's text, as the identifiability tests make them
+use super::identifiability::{text, white};
+
 fn temp(name: &str) -> PathBuf {
     let dir = std::env::temp_dir().join(format!("selftune-miso-{}-{name}", std::process::id()));
     let _ = std::fs::remove_dir_all(&dir);
     std::fs::create_dir_all(&dir).unwrap();
     dir
-}
-
-fn text(b: &[u8]) -> String {
-    String::from_utf8_lossy(b).into_owned()
-}
-
-/// A reproducible white sequence on (−1, 1) (xorshift).
-fn white(n: usize, seed: u64) -> Vec<f64> {
-    let mut s = seed;
-    (0..n)
-        .map(|_| {
-            s ^= s << 13;
-            s ^= s >> 7;
-            s ^= s << 17;
-            (s >> 11) as f64 / (1u64 << 53) as f64 * 2.0 - 1.0
-        })
-        .collect()
 }
 
 /// `y_t = 0.6 y_{t−1} − 0.1 y_{t−2} + 1.0 u_{t−1} + 0.4 u_{t−2} − 2.0 v_t + σ e_t`
