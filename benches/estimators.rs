@@ -38,7 +38,8 @@ use faer::linalg::matmul::matmul;
 use faer::{Accum, Mat, Par};
 use rand::{Rng, SeedableRng};
 use rand_chacha::ChaCha8Rng;
-use selftune::core::{ArxOrders, ArxRegressor, Estimator, InputOrders, MisoRegressor};
+use selftune::core::{ArxOrders, Estimator, InputOrders};
+use selftune::kernels::{ArxRegressor, MisoRegressor};
 use selftune::rls::{
     CovarianceUpdate, Els, Forgetting, KalmanEstimator, NormalizedGradient, Rls, RlsError, Rml,
     UdRls, WindowForm, WindowRls,

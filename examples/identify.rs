@@ -16,7 +16,8 @@
 use std::error::Error;
 use std::fmt::Write as _;
 
-use selftune::core::{ArxOrders, ArxRegressor, Estimator, OperatingPoint, Plant};
+use selftune::core::{ArxOrders, Estimator, OperatingPoint, Plant};
+use selftune::kernels::ArxRegressor;
 use selftune::plants::{Dwig, Sensor};
 use selftune::rls::{batch, Rls};
 use selftune::sim::{PrbsSpec, Simulation};

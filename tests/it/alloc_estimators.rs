@@ -2,7 +2,8 @@
 //! configuration (counting global allocator, per thread).
 
 use crate::counting_alloc::allocations_in;
-use selftune::core::{ArxOrders, ArxRegressor, Covariance, Estimator};
+use selftune::core::{ArxOrders, Covariance, Estimator};
+use selftune::kernels::ArxRegressor;
 use selftune::rls::{
     CovarianceReset, CovarianceUpdate, Forgetting, Guard, KalmanEstimator, NormalizedGradient, Rls,
     RlsError, UdRls, WindowForm, WindowRls,

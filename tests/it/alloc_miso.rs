@@ -4,7 +4,8 @@
 //! allocated.
 
 use crate::counting_alloc::allocations_in;
-use selftune::core::{ArxOrders, Estimator, InputOrders, MisoRegressor};
+use selftune::core::{ArxOrders, Estimator, InputOrders};
+use selftune::kernels::MisoRegressor;
 use selftune::rls::{batch, Els, Rls};
 
 #[test]

@@ -12,9 +12,8 @@ use core::cell::UnsafeCell;
 use core::sync::atomic::{AtomicUsize, Ordering};
 
 use selftune_control::{Gmv, SelfTuningRegulator, UStar};
-use selftune_core::{
-    ArxOrders, ArxRegressor, Controller, Estimator, EstimatorErrorKind, InputOrders, MisoRegressor,
-};
+use selftune_core::{ArxOrders, Controller, Estimator, EstimatorErrorKind, InputOrders};
+use selftune_kernels::{ArxRegressor, MisoRegressor};
 use selftune_rls::Rls;
 
 /// A bump allocator over a static array: `dealloc` frees nothing, which is

@@ -21,7 +21,7 @@
 //! values; the recursive methods, whose prior P₀ keeps the unexcited
 //! directions where they started, warn with the same figures. Full-rank data
 //! are fitted; how well they excite the model is a warning, never a refusal,
-//! by the project's one measure ([`selftune_core::excitation`], the same as
+//! by the project's one measure ([`selftune_kernels::persistent_excitation`], the same as
 //! the regulator's `POORLY_EXCITED` flag): the Frobenius condition number
 //! `κ_F = 1/m` of the scaled information matrix `S = (ΦD)ᵀ(ΦD)`, with the
 //! exact `κ₂(S) = κ₂(ΦD)²` ([`selftune_rls::excitation`]) beside it as a
@@ -39,7 +39,7 @@ use std::fs::File;
 use std::path::{Path, PathBuf};
 
 use crate::resid;
-use selftune_core::excitation::DEFAULT_THRESHOLD;
+use selftune_kernels::persistent_excitation::DEFAULT_THRESHOLD;
 use selftune_rls::residuals::{self, Validation};
 use selftune_rls::validation::{
     excitation_of_record, nrmse_fit, predictions_of_record, Excitation,
@@ -774,7 +774,7 @@ fn write_rows(tmp: &Path, out: &Path, names: &[String], result: &Identified) -> 
 fn noise_roots(c: &[f64]) -> String {
     let mut poly = vec![1.0];
     poly.extend_from_slice(c);
-    let inside = selftune_core::poly::is_schur_stable(&poly, 1.0);
+    let inside = selftune_kernels::schur_cohn::is_schur_stable(&poly, 1.0);
     let verdict = if inside {
         "inside the unit circle"
     } else {

@@ -25,7 +25,7 @@ use alloc::vec;
 use alloc::vec::Vec;
 use selftune_core::{ArxOrders, ArxParameters, Scalar};
 
-use selftune_core::kernel::{self, UNROLLED};
+use selftune_kernels::unrolled::{self as kernel, UNROLLED};
 
 use crate::design::{Action, Design, DesignInput, DesignSetup, FallbackReason};
 use crate::error::{non_negative, positive, ControlConfigError};

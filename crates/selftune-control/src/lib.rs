@@ -10,7 +10,7 @@
 //!   minimum variance) and [`PolePlacement`] (indirect RST with integral action);
 //!   [`FixedOrderGmv`] is [`Gmv`]'s one body of the law with the orders known
 //!   at compile time (a name, not a copy); the short sums are the shared
-//!   kernels of `selftune_core::kernel`. [`Gpc`] is adaptive generalized
+//!   kernels of `selftune_kernels::unrolled`. [`Gpc`] is adaptive generalized
 //!   predictive control on the incremental (CARIMA) model, with amplitude and
 //!   rate limits solved as a small QP.
 //! - [`SelfTuningRegulator`]: any [`Estimator`](selftune_core::Estimator)

@@ -17,7 +17,7 @@
 //!
 //! With `nc ≥ 1` ([`ArxOrders::armax`]) θ carries C's coefficients after B's
 //! and before the bias, `θ = [a1 … a_na, b0 … b_{nb−1}, c1 … c_nc (, bias)]`.
-//! The regressor [`ArxRegressor`](crate::ArxRegressor) forms is still the ARX
+//! The regressor `selftune_kernels::ArxRegressor` forms is still the ARX
 //! part above, of length [`ArxOrders::n_regressors`]; the entries that
 //! multiply `c1 … c_nc` are past noise estimates (residuals), which only an
 //! ARMAX estimator knows, so the estimator keeps them (see `selftune-rls`'s
@@ -30,7 +30,7 @@
 //! the operating point (in absolute volts the DWIG's regressor is nearly
 //! constant and forgetting winds the covariance up).
 //!
-//! [`ArxRegressor`](crate::ArxRegressor) keeps the past and forms `φ_t`.
+//! `selftune_kernels::ArxRegressor` keeps the past and forms `φ_t`.
 //!
 //! # Several inputs (MISO)
 //!
@@ -46,7 +46,7 @@
 //! `nb_i = 0` leaves input `i` out (no entry); `nk_i = 0` lets it act in the
 //! sample it is measured (a measured disturbance). Input 0 is the manipulated
 //! input `u`: [`ArxOrders::nb`], [`ArxOrders::nk`], [`ArxParameters::b`]
-//! are its. [`MisoRegressor`](crate::MisoRegressor) forms this `φ_t`.
+//! are its. `selftune_kernels::MisoRegressor` forms this `φ_t`.
 //!
 //! The seed's model is `ArxOrders::new(4, 5, 1)`: nine parameters.
 
@@ -149,7 +149,7 @@ impl ArxOrders {
     /// order cap the scenarios and the CLI apply to `na` and `nb`).
     ///
     /// The cap keeps `C` within the stack buffer of the allocation-free
-    /// stability test [`is_schur_stable`](crate::poly::is_schur_stable).
+    /// stability test `selftune_kernels::schur_cohn::is_schur_stable`.
     pub const MAX_NC: usize = 32;
 
     /// The largest `nb` and `nk` of one input [`miso`](Self::miso) accepts
@@ -518,8 +518,8 @@ impl ArxOrders {
         self.na + self.nb_total() + self.nc + self.constant as usize
     }
     /// The length of the ARX part of the regressor that
-    /// [`ArxRegressor`](crate::ArxRegressor) (or
-    /// [`MisoRegressor`](crate::MisoRegressor)) forms, `na + Σ nb_i (+ 1)`:
+    /// `selftune_kernels::ArxRegressor` (or
+    /// `selftune_kernels::MisoRegressor`) forms, `na + Σ nb_i (+ 1)`:
     /// equal to [`n_parameters`](Self::n_parameters) for ARX, `nc` shorter for ARMAX.
     pub const fn n_regressors(&self) -> usize {
         self.na + self.nb_total() + self.constant as usize
@@ -529,7 +529,7 @@ impl ArxOrders {
         self.na
     }
     /// How many past values of input 0 the SISO regressor
-    /// [`ArxRegressor`](crate::ArxRegressor) needs, `nk + nb − 1` (0 for
+    /// `selftune_kernels::ArxRegressor` needs, `nk + nb − 1` (0 for
     /// `nb = 0`).
     pub const fn input_history(&self) -> usize {
         (self.nk + self.nb).saturating_sub(1)

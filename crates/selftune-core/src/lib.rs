@@ -23,23 +23,22 @@
 //!   [`Forgetting`] and [`Freeze`], with [`Diagnostics`] and [`EstimatorFlags`];
 //!   [`InputOutputEstimator`] for the estimators that form their regressor
 //!   from `u` and `y` themselves (output error, Box–Jenkins);
-//! - [`excitation`]: the one excitation measure of the project (a windowed
-//!   information matrix and a bound on its inverse condition number);
 //! - [`controller`]: [`Controller`] and [`Health`];
-//! - [`arx`]: the model structure [`ArxOrders`] (ARX, and ARMAX with `nc`), the parameter view
-//!   [`ArxParameters`], the names of θ's entries ([`ParameterName`]) and
-//!   [`OperatingPoint`];
-//! - [`regressor`]: [`ArxRegressor`], the one regressor `φ` every user builds;
-//! - [`poly`]: the Schur–Cohn stability test of polynomials in `q⁻¹`
-//!   ([`poly::is_schur_stable`]), for noise polynomials and closed loops;
-//! - [`recursive`]: [`RecursiveArx`], a regressor and an estimator stepped
-//!   with `(y, u)`, the operating point handled on both sides;
+//! - [`arx`]: the model structure [`ArxOrders`] (ARX, ARMAX with `nc`, and
+//!   several inputs with [`InputOrders`]), the parameter view
+//!   [`ArxParameters`] and [`OperatingPoint`];
+//! - [`parameter_name`]: the names of θ's entries ([`ParameterName`]);
 //! - [`error`]: [`ConfigError`], refused configurations of these types.
 //!
-//! Implementations live elsewhere: estimators in `selftune-rls`, laws and the
-//! regulator in `selftune-control`, plants and their RK4 integrator in
-//! `selftune-plants`. A missing capability is a compile error: a plant without
-//! exogenous signals simply does not implement [`Exogenous`].
+//! The algorithms that compute with these types and are shared by several
+//! implementation crates (the regressors `ArxRegressor` and `MisoRegressor`,
+//! the recursive wrappers `RecursiveArx` and `RecursiveMiso`, the
+//! Schur–Cohn test, the excitation measure, the small-`n` kernels) live in
+//! `selftune-kernels`. The implementations live elsewhere: estimators in
+//! `selftune-rls`, laws and the regulator in `selftune-control`, plants and
+//! their RK4 integrator in `selftune-plants`. A missing capability is a
+//! compile error: a plant without exogenous signals simply does not
+//! implement [`Exogenous`].
 //!
 //! Every trait is generic over the scalar `T: num_traits::Float`, `f64` by
 //! default, so `f32` targets work.
@@ -84,17 +83,9 @@ pub mod arx;
 pub mod controller;
 pub mod error;
 pub mod estimator;
-pub mod excitation;
 mod flags;
-#[doc(hidden)]
-pub mod kernel;
-pub mod miso;
 pub mod parameter_name;
 pub mod plant;
-pub mod poly;
-pub mod recursive;
-pub mod recursive_miso;
-pub mod regressor;
 
 #[doc(inline)]
 pub use arx::{ArxOrders, ArxParameters, InputOrders, OperatingPoint};
@@ -107,17 +98,9 @@ pub use estimator::{
     Covariance, Diagnostics, Estimator, EstimatorError, EstimatorErrorKind, EstimatorFlags,
     Forgetting, Freeze, InputOutputEstimator, Weighting,
 };
-#[doc(inline)]
-pub use miso::MisoRegressor;
 pub use parameter_name::{LabelledName, ParameterName};
 #[doc(inline)]
 pub use plant::{Exogenous, IntegrationStep, Plant, PlantError, PlantErrorKind, SteadyState};
-#[doc(inline)]
-pub use recursive::{ArxStep, RecursiveArx, RecursiveArxError};
-#[doc(inline)]
-pub use recursive_miso::RecursiveMiso;
-#[doc(inline)]
-pub use regressor::ArxRegressor;
 
 /// The scalar every selftune trait is generic over: `f64` by default, `f32` on small targets.
 ///

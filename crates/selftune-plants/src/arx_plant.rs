@@ -17,9 +17,8 @@
 use rand::SeedableRng;
 use rand_chacha::ChaCha8Rng;
 use rand_distr::{Distribution, Normal};
-use selftune_core::{
-    ArxOrders, ArxParameters, ArxRegressor, Exogenous, Plant, PlantErrorKind, SteadyState,
-};
+use selftune_core::{ArxOrders, ArxParameters, Exogenous, Plant, PlantErrorKind, SteadyState};
+use selftune_kernels::ArxRegressor;
 
 use crate::error::{positive, Error, ParameterError};
 
@@ -87,7 +86,7 @@ impl ArxPlant {
         }
         let mut c = vec![1.0];
         c.extend_from_slice(params.c());
-        if !selftune_core::poly::is_schur_stable(&c, 1.0) {
+        if !selftune_kernels::schur_cohn::is_schur_stable(&c, 1.0) {
             return Err(ParameterError::new(
                 "c",
                 params.c().first().copied().unwrap_or(0.0),

@@ -5,7 +5,7 @@
 //! The caller passes the ARX part of the regressor,
 //! `φ_arx = [−y_{t−1} … −y_{t−na}, u_{t−nk} … u_{t−nk−nb+1} (, 1)]`
 //! (length [`ArxOrders::n_regressors`], as
-//! [`ArxRegressor`](selftune_core::ArxRegressor) forms it); the estimator
+//! [`ArxRegressor`](selftune_kernels::ArxRegressor) forms it); the estimator
 //! inserts its own past residuals to form the full ARMAX regressor
 //!
 //! ```text
@@ -134,7 +134,7 @@ pub(crate) fn c_is_stable<T: Scalar>(c: &[T], radius: T) -> bool {
     }
     let (buf, len) = with_leading_one(c);
     let mut scratch = [T::zero(); ArxOrders::MAX_NC + 1];
-    selftune_core::poly::is_schur_stable_in(&buf[..len], radius, &mut scratch[..len])
+    selftune_kernels::schur_cohn::is_schur_stable_in(&buf[..len], radius, &mut scratch[..len])
 }
 
 /// A sufficient condition for `C` to have every root inside `|z| < ρ`:
@@ -403,7 +403,7 @@ mod tests {
                 let c: Vec<f64> = (0..nc).map(|_| scale * (2.0 * uniform() - 1.0)).collect();
                 for radius in [1.0, 0.99, 0.5] {
                     let (buf, len) = with_leading_one(&c);
-                    let exact = selftune_core::poly::is_schur_stable(&buf[..len], radius);
+                    let exact = selftune_kernels::schur_cohn::is_schur_stable(&buf[..len], radius);
                     let cheap = c_is_surely_stable(&c, radius);
                     assert!(!cheap || exact, "{c:?} at {radius}");
                     assert_eq!(c_is_stable(&c, radius), exact, "{c:?} at {radius}");

@@ -12,7 +12,7 @@
 //! `matrix_rank` and LAPACK's `xGELSD` (Golub & Van Loan, *Matrix
 //! Computations*, 4th ed., §5.4.1). Full-rank but poorly exciting data are
 //! fitted: how poorly is a warning for the caller to give
-//! ([`selftune_core::excitation`]), not a refusal. [`fit_arx`] builds `Φ` from input/output records, using only rows
+//! ([`selftune_kernels::persistent_excitation`]), not a refusal. [`fit_arx`] builds `Φ` from input/output records, using only rows
 //! whose regressor is complete (no zero-padded history). [`regularized`] is the
 //! batch counterpart of RLS from `(θ₀, P₀)` with forgetting factor `λ`:
 //!

@@ -43,7 +43,7 @@ use crate::{BuildError, Rls, RlsError};
 ///
 /// [`update`](Estimator::update) takes the ARX part of the regressor (length
 /// [`n_regressors`](Estimator::n_regressors) `= na + nb (+1)`, as
-/// [`ArxRegressor`](selftune_core::ArxRegressor) forms it) and `y`, exactly as
+/// [`ArxRegressor`](selftune_kernels::ArxRegressor) forms it) and `y`, exactly as
 /// for [`Rls`]; the estimator keeps the residual history that multiplies
 /// `c1 … c_nc` itself, and `θ̂` has [`n_parameters`](Estimator::n_parameters)
 /// `= na + nb + nc (+1)` entries. [`predict`](Estimator::predict) and

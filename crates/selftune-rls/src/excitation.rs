@@ -1,12 +1,12 @@
 //! The exact condition number of an information matrix, by faer's
 //! symmetric eigensolver: the reference the project's one excitation
-//! measure, [`selftune_core::excitation`], is checked against (and the
+//! measure, [`selftune_kernels::persistent_excitation`], is checked against (and the
 //! cross-check column of `selftune identify`'s excitation report).
 //!
 //! The verdict "poorly excited" comes from the core's measure `m` (the
 //! inverse Frobenius condition number of the unit-diagonal scaled
 //! information matrix `S`, `m ≤ 1/κ₂(S) ≤ n·m`, with its threshold
-//! [`DEFAULT_THRESHOLD`](selftune_core::excitation::DEFAULT_THRESHOLD)); this
+//! [`DEFAULT_THRESHOLD`](selftune_kernels::persistent_excitation::DEFAULT_THRESHOLD)); this
 //! module gives `κ₂(S) = λ_max(S)/λ_min(S)` itself, `O(n³)` and allocating,
 //! for reports and tests.
 //!
@@ -26,7 +26,7 @@ use crate::BatchError;
 
 /// `κ₂` of the unit-diagonal scaling of the symmetric `n × n` information
 /// matrix `m` (row-major; the lower triangle is read, as
-/// [`ExcitationWindow::matrix`](selftune_core::excitation::ExcitationWindow::matrix)
+/// [`ExcitationWindow::matrix`](selftune_kernels::persistent_excitation::ExcitationWindow::matrix)
 /// keeps it): `λ_max/λ_min`, `∞` when `λ_min ≤ 0` or a diagonal entry is zero.
 ///
 /// # Errors
@@ -73,7 +73,7 @@ pub fn condition_of_information(m: &[f64], n: usize) -> Result<f64, BatchError> 
 mod tests {
     use super::*;
     use alloc::vec;
-    use selftune_core::excitation::{excitation_measure, ExcitationWindow, Window};
+    use selftune_kernels::persistent_excitation::{excitation_measure, ExcitationWindow, Window};
 
     /// The exact κ₂ against an independent reference: κ₂(ΦᵀΦ) = cond₂(Φ)²,
     /// with cond₂(Φ) from faer's singular values of Φ (columns scaled to unit
@@ -172,7 +172,7 @@ mod tests {
     /// above it, and within the bound of the exact value.
     #[test]
     fn a_constant_input_window_is_poor_by_both_and_a_prbs_is_not() {
-        use selftune_core::excitation::DEFAULT_THRESHOLD;
+        use selftune_kernels::persistent_excitation::DEFAULT_THRESHOLD;
         let n = 5;
         for prbs in [false, true] {
             let mut w = ExcitationWindow::new(n, Window::Samples(200), vec![0.0; 75]).unwrap();

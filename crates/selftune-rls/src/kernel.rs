@@ -11,14 +11,14 @@
 //! symmetric.
 //!
 //! The size dispatch and the short dot product are the shared kernels of
-//! `selftune_core::kernel`, which the control laws use too.
+//! `selftune_kernels::unrolled`, which the control laws use too.
 
 use faer::Mat;
 use selftune_core::Scalar;
 
 /// The size dispatch of the shared kernels: `$fixed::<T, N>` for `n` in
 /// `1..=16`, `$dynamic` otherwise.
-pub(crate) use selftune_core::kernel::dispatch;
+pub(crate) use selftune_kernels::unrolled::dispatch;
 
 /// `out = P φ`, column by column (`P` is `n × n`, `n = phi.len() = out.len()`).
 #[inline]
@@ -59,7 +59,7 @@ fn mat_vec_fixed<T: Scalar, const N: usize>(p: &Mat<T>, phi: &[T], out: &mut [T]
 /// `aᵀ b`, summed from zero (`0 + a₀b₀ + …`), the shared kernel's.
 #[inline]
 pub(crate) fn dot<T: Scalar>(a: &[T], b: &[T]) -> T {
-    selftune_core::kernel::dot_from(T::zero(), a, b)
+    selftune_kernels::unrolled::dot_from(T::zero(), a, b)
 }
 
 /// `P ← (P − c·g gᵀ)·scale`, exactly symmetric for a symmetric `P`.
@@ -515,7 +515,7 @@ fn gram_slide_fixed<T: Scalar, const N: usize>(
 /// `dst ← src` (equal lengths): the core kernel's fixed-size copy of a few
 /// register moves for `1..=16` entries, where `copy_from_slice` of a
 /// run-time length calls `memcpy`.
-pub(crate) use selftune_core::kernel::copy_short;
+pub(crate) use selftune_kernels::unrolled::copy_short;
 
 /// Shifts `buf` one place towards the past and writes `v` first (a history,
 /// newest first); as a fixed-size array for `1..=16` entries, as

@@ -25,7 +25,7 @@
 //!
 //! The ARMAX estimators are fed as [`Rls`] is, with the ARX part of the
 //! regressor (`na + nb (+1)` entries, as
-//! [`ArxRegressor`](selftune_core::ArxRegressor) forms it); they keep the
+//! [`ArxRegressor`](selftune_kernels::ArxRegressor) forms it); they keep the
 //! residual history that multiplies `c1 … c_nc` themselves. [`Oe`] and [`Bj`]
 //! form their whole regressor from their own simulated outputs, so they take
 //! the current inputs `u_t` instead

@@ -22,9 +22,9 @@
 use alloc::vec;
 use alloc::vec::Vec;
 
-use selftune_core::{
-    ArxOrders, ArxRegressor, ConfigError, Estimator, MisoRegressor, OperatingPoint, RecursiveArx,
-    RecursiveArxError, RecursiveMiso,
+use selftune_core::{ArxOrders, ConfigError, Estimator, OperatingPoint};
+use selftune_kernels::{
+    ArxRegressor, MisoRegressor, RecursiveArx, RecursiveArxError, RecursiveMiso,
 };
 
 use crate::batch::{fit_arx, fit_miso};

@@ -26,7 +26,7 @@
 //! # The projection
 //!
 //! After each update, if `Ĉ_t` fails the Schur–Cohn test
-//! [`is_schur_stable`](selftune_core::poly::is_schur_stable) with radius
+//! [`is_schur_stable`](selftune_kernels::schur_cohn::is_schur_stable) with radius
 //! `ρ` ([`RmlBuilder::stability_radius`], default
 //! [`defaults::RML_STABILITY_RADIUS`] = 0.99), its roots are contracted
 //! radially, `Ĉ(q⁻¹) ← Ĉ(μ q⁻¹)`, i.e. `ĉ_k ← μᵏ ĉ_k`, which maps every root
@@ -252,7 +252,7 @@ fn filter_fixed<T: Scalar, const N: usize>(
 /// # Examples
 ///
 /// ```
-/// use selftune_core::poly::is_schur_stable;
+/// use selftune_kernels::schur_cohn::is_schur_stable;
 /// use selftune_rls::rml::project_noise_polynomial;
 ///
 /// // C = 1 − 2.5 q⁻¹ + q⁻² = (1 − 2 q⁻¹)(1 − 0.5 q⁻¹): roots 2 and 0.5.

@@ -14,7 +14,7 @@
 //!   `t < max(na, nk + nb − 1)` (it starts from the data's state, not from
 //!   zero history, as `compare` does).
 //! - **Excitation** ([`excitation`]) by the project's one measure
-//!   ([`selftune_core::excitation`]): `m = 1/κ_F`, the inverse Frobenius
+//!   ([`selftune_kernels::persistent_excitation`]): `m = 1/κ_F`, the inverse Frobenius
 //!   condition number `κ_F = ‖S‖_F ‖S⁻¹‖_F` of the information matrix of the
 //!   column-scaled regressors `S = (ΦD)ᵀ(ΦD)` of the complete rows; the exact
 //!   `κ₂(S)` beside it as a cross-check (`κ₂ ≤ κ_F ≤ n·κ₂`); and the
@@ -47,8 +47,9 @@ use alloc::vec::Vec;
 
 #[cfg(not(feature = "std"))]
 use num_traits::Float as _;
-use selftune_core::excitation::{ExcitationWindow, Window, DEFAULT_THRESHOLD};
-use selftune_core::{ArxOrders, ArxRegressor, ConfigError, MisoRegressor};
+use selftune_core::{ArxOrders, ConfigError};
+use selftune_kernels::persistent_excitation::{ExcitationWindow, Window, DEFAULT_THRESHOLD};
+use selftune_kernels::{ArxRegressor, MisoRegressor};
 
 use crate::batch::{numerical_rank, Rank};
 use crate::excitation::condition_of_information;

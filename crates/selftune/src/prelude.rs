@@ -37,9 +37,10 @@
 //! ```
 
 pub use selftune_core::{
-    ArxOrders, ArxParameters, ArxRegressor, ArxStep, Controller, Covariance, Estimator, Exogenous,
-    Freeze, Health, IntegrationStep, OperatingPoint, Plant, RecursiveArx, SteadyState,
+    ArxOrders, ArxParameters, Controller, Covariance, Estimator, Exogenous, Freeze, Health,
+    IntegrationStep, OperatingPoint, Plant, SteadyState,
 };
+pub use selftune_kernels::{ArxRegressor, ArxStep, RecursiveArx};
 
 pub use selftune_rls::{KalmanEstimator, NormalizedGradient, Rls, UdRls, WindowRls};
 

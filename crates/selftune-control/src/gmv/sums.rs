@@ -3,8 +3,8 @@
 //! `Ĉ` terms of the prediction ([`Noise`]): one body of the law,
 //! [`Gmv::compute_nk1`](super::Gmv), serves all three.
 
-use selftune_core::kernel::{self, UNROLLED};
 use selftune_core::Scalar;
+use selftune_kernels::unrolled::{self as kernel, UNROLLED};
 
 /// The length of a sum in the law, known at compile time ([`Const`]) or at
 /// run time ([`Unrolled`] up to [`UNROLLED`] terms, [`Long`] beyond): one

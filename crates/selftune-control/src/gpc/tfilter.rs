@@ -27,8 +27,8 @@
 
 use alloc::vec;
 use alloc::vec::Vec;
-use selftune_core::poly::is_schur_stable_in;
 use selftune_core::Scalar;
+use selftune_kernels::schur_cohn::is_schur_stable_in;
 
 /// The radius `Ĉ`'s roots must be inside for the `T`-filter to use it.
 pub const T_FILTER_RADIUS: f64 = 0.9;

@@ -51,9 +51,9 @@ pub use options::{B0Projection, B0Sign, FallbackPolicy, WarmUp, WarmUpInput};
 use alloc::vec;
 use alloc::vec::Vec;
 use selftune_core::{
-    ArxOrders, ArxParameters, ArxRegressor, Controller, Diagnostics, Estimator, EstimatorFlags,
-    Health, RecursiveArx, Scalar,
+    ArxOrders, ArxParameters, Controller, Diagnostics, Estimator, EstimatorFlags, Health, Scalar,
 };
+use selftune_kernels::{ArxRegressor, RecursiveArx};
 
 use crate::design::{Action, Design, DesignInput, FallbackReason};
 use crate::ControlConfigError;

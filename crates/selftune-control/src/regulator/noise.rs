@@ -5,7 +5,7 @@
 //! exact model (see `docs/control.md`), and the law filters its past through
 //! `1/Ĉ`: a `Ĉ` with a root on or outside the unit circle would make the loop
 //! unstable. The check is the shared Schur–Cohn recursion
-//! ([`selftune_core::poly::is_schur_stable_in`], no root finder, no
+//! ([`selftune_kernels::schur_cohn::is_schur_stable_in`], no root finder, no
 //! allocation); a `Ĉ` that fails it (or is not finite) is replaced by the last
 //! one that passed, or by `C = 1` before any did, and counted.
 //!
@@ -15,8 +15,8 @@
 
 use alloc::vec;
 use alloc::vec::Vec;
-use selftune_core::poly::is_schur_stable_in;
 use selftune_core::Scalar;
+use selftune_kernels::schur_cohn::is_schur_stable_in;
 
 /// The last good `Ĉ` and the buffers of the stability test.
 #[derive(Debug, Clone)]

@@ -16,8 +16,9 @@
 //! two share one code path.
 
 use alloc::vec::Vec;
-use selftune_core::kernel::{copy_fixed, dispatch};
-use selftune_core::{ArxOrders, ArxRegressor, OperatingPoint, Scalar};
+use selftune_core::{ArxOrders, OperatingPoint, Scalar};
+use selftune_kernels::unrolled::{copy_fixed, dispatch};
+use selftune_kernels::ArxRegressor;
 
 use crate::design::DesignSetup;
 use crate::ControlConfigError;

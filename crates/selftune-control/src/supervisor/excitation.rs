@@ -1,21 +1,21 @@
 //! The excitation monitor: the project's one excitation measure
-//! ([`selftune_core::excitation`]) over a window of the regressors, with a
+//! ([`selftune_kernels::persistent_excitation`]) over a window of the regressors, with a
 //! threshold and an evaluation period, and the regulator's policy on it.
 
 use alloc::vec;
 use alloc::vec::Vec;
-use selftune_core::excitation::{self, ExcitationWindow, Window};
 use selftune_core::Scalar;
+use selftune_kernels::persistent_excitation::{self as excitation, ExcitationWindow, Window};
 
 use crate::ControlConfigError;
 
 /// A windowed measure of how well the data excite a model of `n`
 /// parameters: the core's [`ExcitationWindow`] (`R_t = λ_w R_{t−1} + φ_t φ_tᵀ`,
 /// an exponential window of `window` samples, `λ_w = 1 − 1/window`) and its
-/// [`excitation_measure`](selftune_core::excitation::excitation_measure)
+/// [`excitation_measure`](selftune_kernels::persistent_excitation::excitation_measure)
 /// `m`, evaluated every `every` samples (the update of `R` is `n(n+1)/2`
 /// multiply–adds per sample, the measure about `n³/2`). `m ≤ 1/κ₂ ≤ n·m` of
-/// the unit-diagonal scaled `R` (see [`selftune_core::excitation`]).
+/// the unit-diagonal scaled `R` (see [`selftune_kernels::persistent_excitation`]).
 ///
 /// Poor excitation is a measure below the threshold. Before the first
 /// evaluation (the first `every` samples, and again after a reset) there is
@@ -250,7 +250,7 @@ impl<T: Scalar> ExcitationPolicy<T> {
         self
     }
 
-    /// Poor below this [`excitation_measure`](selftune_core::excitation::excitation_measure) (in `[0, 1]`).
+    /// Poor below this [`excitation_measure`](selftune_kernels::persistent_excitation::excitation_measure) (in `[0, 1]`).
     #[must_use]
     pub fn threshold(mut self, threshold: T) -> Self {
         self.threshold = threshold;

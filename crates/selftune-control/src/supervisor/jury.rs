@@ -1,10 +1,10 @@
 //! Cross-checks of the Schur–Cohn test the supervisor uses,
-//! [`selftune_core::poly::is_schur_stable`] (one test for the closed loop and
+//! [`selftune_kernels::schur_cohn::is_schur_stable`] (one test for the closed loop and
 //! Ĉ), against the roots of polynomials built from known roots.
 
 #[cfg(test)]
 mod tests {
-    use selftune_core::poly::{is_schur_stable as schur_stable, MAX_DEGREE};
+    use selftune_kernels::schur_cohn::{is_schur_stable as schur_stable, MAX_DEGREE};
 
     /// The coefficients (in q⁻¹) of Π (1 − r_i q⁻¹) times a gain.
     fn from_roots(gain: f64, roots: &[f64], pairs: &[(f64, f64)]) -> Vec<f64> {

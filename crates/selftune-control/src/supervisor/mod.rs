@@ -5,14 +5,14 @@
 //! The parts, each usable alone:
 //!
 //! - the Schur–Cohn (Jury) test of the core,
-//!   [`selftune_core::poly::is_schur_stable`]: roots inside
+//!   [`selftune_kernels::schur_cohn::is_schur_stable`]: roots inside
 //!   a radius decided from the coefficients, without a root finder;
 //! - [`ModelCheck`]: a candidate model passes if `b̂₀` has the stated sign and
 //!   size and every polynomial of a list (the closed loop `B + ρA` of a GMV
 //!   law, a design's own closed-loop polynomial, `Ĉ` of an ARMAX model) is
 //!   Schur stable inside its radius — one mechanism for all of them;
 //! - [`ExcitationMonitor`]: the project's one excitation measure
-//!   ([`selftune_core::excitation`]: a windowed information matrix and the
+//!   ([`selftune_kernels::persistent_excitation`]: a windowed information matrix and the
 //!   inverse Frobenius condition number of its scaling, within a factor `n`
 //!   of `1/κ₂`) with a threshold;
 //! - [`Supervised`]: any adaptive [`Controller`](selftune_core::Controller) with a backup controller (the
@@ -36,8 +36,8 @@ pub use supervised::{
     OnBurst, Supervised, SupervisorConfig, SupervisorCounts, SupervisorState, MAX_GATED_RUN,
 };
 
-use selftune_core::poly::{is_schur_stable, is_schur_stable_in};
 use selftune_core::Scalar;
+use selftune_kernels::schur_cohn::{is_schur_stable, is_schur_stable_in};
 
 /// Why a model was not used.
 #[derive(Debug, Clone, Copy, PartialEq, Eq)]
@@ -228,7 +228,7 @@ impl<T: Scalar> ModelCheck<T> {
     /// # Panics
     ///
     /// If a polynomial has more than
-    /// [`MAX_DEGREE`](selftune_core::poly::MAX_DEGREE)` + 1` coefficients.
+    /// [`MAX_DEGREE`](selftune_kernels::schur_cohn::MAX_DEGREE)` + 1` coefficients.
     pub fn check(&self, b0: T, polynomials: &[&[T]]) -> Result<(), ModelRejection> {
         self.check_b0(b0)?;
         for (i, p) in polynomials.iter().enumerate() {

@@ -685,14 +685,14 @@ fn recursive_arx_is_the_hand_written_loop_bit_for_bit() {
     let orders = ArxOrders::new(2, 2, 1).unwrap().with_constant(true);
     let op = OperatingPoint::new(400.0, 462.0).unwrap();
     let rls = || Rls::builder(5).forgetting_factor(0.99).build().unwrap();
-    let mut arx = selftune_core::RecursiveArx::new(rls(), orders)
+    let mut arx = selftune_kernels::RecursiveArx::new(rls(), orders)
         .unwrap()
         .with_operating_point(op);
-    let mut fixed = selftune_core::RecursiveArx::<_, f64, [f64; 5]>::fixed(rls(), orders)
+    let mut fixed = selftune_kernels::RecursiveArx::<_, f64, [f64; 5]>::fixed(rls(), orders)
         .unwrap()
         .with_operating_point(op);
     let mut est = rls();
-    let mut reg = selftune_core::ArxRegressor::<f64, Vec<f64>>::new(orders)
+    let mut reg = selftune_kernels::ArxRegressor::<f64, Vec<f64>>::new(orders)
         .unwrap()
         .with_operating_point(op);
     let mut phi = [0.0; 5];
@@ -719,11 +719,11 @@ fn recursive_arx_translates_the_target_by_the_operating_point() {
     let orders = ArxOrders::new(2, 2, 1).unwrap();
     let op = OperatingPoint::new(400.0, 462.0).unwrap();
     let truth = [-1.5, 0.7, 0.5, 0.3];
-    let mut arx = selftune_core::RecursiveArx::new(Rls::builder(4).build().unwrap(), orders)
+    let mut arx = selftune_kernels::RecursiveArx::new(Rls::builder(4).build().unwrap(), orders)
         .unwrap()
         .with_operating_point(op);
     let mut forgot = Rls::builder(4).build().unwrap();
-    let mut reg = selftune_core::ArxRegressor::<f64, Vec<f64>>::new(orders)
+    let mut reg = selftune_kernels::ArxRegressor::<f64, Vec<f64>>::new(orders)
         .unwrap()
         .with_operating_point(op);
     let mut phi = [0.0; 4];
@@ -752,7 +752,7 @@ fn recursive_arx_translates_the_target_by_the_operating_point() {
     assert_eq!(err.kind(), EstimatorErrorKind::NonFiniteSample);
     assert!(arx.step(400.0, f64::INFINITY).is_err());
     assert_eq!(arx.parameters(), &before[..]);
-    let wrong = selftune_core::RecursiveArx::<_, f64, Vec<f64>>::new(
+    let wrong = selftune_kernels::RecursiveArx::<_, f64, Vec<f64>>::new(
         Rls::builder(3).build().unwrap(),
         orders,
     );
@@ -766,11 +766,11 @@ fn recursive_arx_feeds_an_armax_estimator_the_arx_part() {
     let orders = ArxOrders::armax(2, 2, 1, 1).unwrap();
     let op = OperatingPoint::new(400.0, 462.0).unwrap();
     let els = || selftune_rls::Els::builder(orders).build().unwrap();
-    let mut arx = selftune_core::RecursiveArx::new(els(), orders)
+    let mut arx = selftune_kernels::RecursiveArx::new(els(), orders)
         .unwrap()
         .with_operating_point(op);
     let mut est = els();
-    let mut reg = selftune_core::ArxRegressor::<f64, Vec<f64>>::new(orders)
+    let mut reg = selftune_kernels::ArxRegressor::<f64, Vec<f64>>::new(orders)
         .unwrap()
         .with_operating_point(op);
     let mut phi = [0.0; 4];
@@ -786,5 +786,5 @@ fn recursive_arx_feeds_an_armax_estimator_the_arx_part() {
     }
     // an ARX estimator for ARMAX orders is refused
     let rls = Rls::builder(4).build().unwrap();
-    assert!(selftune_core::RecursiveArx::<_, f64, Vec<f64>>::new(rls, orders).is_err());
+    assert!(selftune_kernels::RecursiveArx::<_, f64, Vec<f64>>::new(rls, orders).is_err());
 }

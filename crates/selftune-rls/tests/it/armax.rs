@@ -8,10 +8,10 @@ use faer::Mat;
 use rand::{Rng, SeedableRng};
 use rand_chacha::ChaCha8Rng;
 use rand_distr::{Distribution, StandardNormal};
-use selftune_core::poly::is_schur_stable;
 use selftune_core::{
     ArxOrders, Covariance, Estimator, EstimatorError, EstimatorErrorKind, EstimatorFlags, Freeze,
 };
+use selftune_kernels::schur_cohn::is_schur_stable;
 use selftune_rls::rml::project_noise_polynomial;
 use selftune_rls::{BuildError, Els, Rls, RlsError, Rml};
 

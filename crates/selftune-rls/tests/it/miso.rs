@@ -9,7 +9,8 @@ use faer::Mat;
 use rand::{Rng, SeedableRng};
 use rand_chacha::ChaCha8Rng;
 use rand_distr::{Distribution, Normal};
-use selftune_core::{ArxOrders, ArxParameters, ConfigError, Estimator, InputOrders, MisoRegressor};
+use selftune_core::{ArxOrders, ArxParameters, ConfigError, Estimator, InputOrders};
+use selftune_kernels::MisoRegressor;
 use selftune_rls::{batch, BatchError, BuildError, Els, Rls, Rml};
 
 /// Records of a two-input ARX plant, `u` a random binary signal and `v` a
@@ -564,7 +565,8 @@ fn initial_b_per_input_and_freezing() {
 /// and its one-step prediction `ŷ_t = φ_tᵀ θ̂_{t−1}`; then freezing.
 #[test]
 fn recursive_miso_matches_the_regularized_batch_solution() {
-    use selftune_core::{Freeze, RecursiveMiso};
+    use selftune_core::Freeze;
+    use selftune_kernels::RecursiveMiso;
     let (u, v, y) = two_input_records(13, 300, 0.05);
     let (y0, u0) = (2.0, [1.0, -0.5]);
     let (y, u, v): (Vec<f64>, Vec<f64>, Vec<f64>) = (

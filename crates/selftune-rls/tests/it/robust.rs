@@ -8,7 +8,8 @@ use common::*;
 use faer::Mat;
 use proptest::prelude::*;
 use rand::Rng;
-use selftune_core::{ArxOrders, ArxRegressor, Covariance, Estimator, EstimatorFlags};
+use selftune_core::{ArxOrders, Covariance, Estimator, EstimatorFlags};
+use selftune_kernels::ArxRegressor;
 use selftune_rls::{
     CovarianceReset, CovarianceUpdate, Forgetting, KalmanEstimator, NormalizedGradient, Rls,
     RlsError, UdRls,

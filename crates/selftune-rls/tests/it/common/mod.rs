@@ -5,7 +5,8 @@
 use faer::{Mat, Side};
 use rand::{Rng, SeedableRng};
 use rand_chacha::ChaCha8Rng;
-use selftune_core::{ArxOrders, ArxRegressor, Covariance};
+use selftune_core::{ArxOrders, Covariance};
+use selftune_kernels::ArxRegressor;
 
 /// A random stable `A` and a random `B`. Returns
 /// `θ = [a1 … a_na, b0 … b_{nb−1}]`.

@@ -1,8 +1,9 @@
 //! [`RecursiveArx`]: an online ARX estimator that takes `(y, u)` per sample,
 //! as MATLAB's `[A, B, yhat] = step(recursiveARX, y, u)`.
 
-use crate::{ArxOrders, ArxRegressor, ConfigError, Estimator, EstimatorError};
-use crate::{EstimatorErrorKind, OperatingPoint, Scalar};
+use crate::ArxRegressor;
+use selftune_core::{ArxOrders, ConfigError, Estimator, EstimatorError};
+use selftune_core::{EstimatorErrorKind, OperatingPoint, Scalar};
 
 /// An [`ArxRegressor`] and any [`Estimator`], stepped with the measured output
 /// and the applied input.
@@ -23,7 +24,8 @@ use crate::{EstimatorErrorKind, OperatingPoint, Scalar};
 /// deviation variables (a small RLS, hidden, stands in for `selftune_rls::Rls`):
 ///
 /// ```
-/// # use selftune_core::{ArxOrders, Estimator, EstimatorErrorKind, OperatingPoint, RecursiveArx};
+/// # use selftune_core::{ArxOrders, Estimator, EstimatorErrorKind, OperatingPoint};
+/// # use selftune_kernels::RecursiveArx;
 /// # struct Rls2 { th: [f64; 2], p: [[f64; 2]; 2] }
 /// # impl Estimator for Rls2 {
 /// #     type Error = EstimatorErrorKind;
@@ -246,7 +248,8 @@ impl<E: Estimator<T>, T: Scalar, B: AsRef<[T]> + AsMut<[T]>> RecursiveArx<E, T, 
     /// what it is given):
     ///
     /// ```
-    /// # use selftune_core::{ArxOrders, ArxRegressor, Estimator, EstimatorErrorKind, RecursiveArx};
+    /// # use selftune_core::{ArxOrders, Estimator, EstimatorErrorKind};
+    /// # use selftune_kernels::{ArxRegressor, RecursiveArx};
     /// # struct Seen { theta: [f64; 2], last: (Vec<f64>, f64) }
     /// # impl Estimator for Seen {
     /// #     type Error = EstimatorErrorKind;

@@ -10,7 +10,7 @@
 //! no allocation, `O(n²)` multiply–adds — so estimators and control laws can
 //! call it at every step.
 
-use crate::Scalar;
+use selftune_core::Scalar;
 
 /// The largest degree [`is_schur_stable`] accepts (its stack buffer holds
 /// `MAX_DEGREE + 1` coefficients); longer polynomials go through
@@ -38,7 +38,7 @@ pub const MAX_DEGREE: usize = 128;
 /// # Examples
 ///
 /// ```
-/// use selftune_core::poly::is_schur_stable;
+/// use selftune_kernels::schur_cohn::is_schur_stable;
 ///
 /// // C = 1 − 1.5 q⁻¹ + 0.7 q⁻²: roots 0.75 ± 0.37i, |z| ≈ 0.84.
 /// assert!(is_schur_stable(&[1.0, -1.5, 0.7], 1.0));
@@ -69,7 +69,7 @@ pub fn is_schur_stable<T: Scalar>(poly: &[T], radius: T) -> bool {
 /// # Examples
 ///
 /// ```
-/// use selftune_core::poly::is_schur_stable_in;
+/// use selftune_kernels::schur_cohn::is_schur_stable_in;
 ///
 /// let mut scratch = vec![0.0; 3];
 /// assert!(is_schur_stable_in(&[1.0, 0.0, 0.25], 1.0, &mut scratch)); // z = ±0.5i

@@ -5,8 +5,8 @@
 //! sample the history is zero (in the chosen variables), as in MATLAB's
 //! `recursiveARX`, unless it is [filled](ArxRegressor::fill).
 
-use crate::kernel::copy_fixed;
-use crate::{ArxOrders, ConfigError, OperatingPoint, Scalar};
+use crate::unrolled::copy_fixed;
+use selftune_core::{ArxOrders, ConfigError, OperatingPoint, Scalar};
 
 /// The past outputs and applied inputs of an ARX model, latest first, and the
 /// regressor built from them.
@@ -26,7 +26,8 @@ use crate::{ArxOrders, ConfigError, OperatingPoint, Scalar};
 /// # Examples
 ///
 /// ```
-/// use selftune_core::{ArxOrders, ArxRegressor};
+/// use selftune_core::ArxOrders;
+/// use selftune_kernels::ArxRegressor;
 ///
 /// let orders = ArxOrders::new(2, 2, 1).unwrap();
 /// let mut reg = ArxRegressor::<f64, [f64; 8]>::fixed(orders).unwrap();
@@ -167,7 +168,8 @@ impl<T: Scalar, B: AsRef<[T]> + AsMut<[T]>> ArxRegressor<T, B> {
     /// # Examples
     ///
     /// ```
-    /// use selftune_core::{ArxOrders, ArxRegressor};
+    /// use selftune_core::ArxOrders;
+    /// use selftune_kernels::ArxRegressor;
     ///
     /// let mut reg = ArxRegressor::<f64, [f64; 4]>::fixed(ArxOrders::new(2, 1, 1).unwrap()).unwrap();
     /// reg.push_output(1.0);
@@ -233,7 +235,7 @@ impl<T: Scalar, B: AsRef<[T]> + AsMut<[T]>> ArxRegressor<T, B> {
         let (na, nb, nk) = self.check(phi);
         // (the buffers hold at least `na` outputs: `from_buffers` checks)
         let (p, y) = (&mut phi[..na], &self.outputs()[..na]);
-        crate::kernel::dispatch!(na, negate_fixed, negate, (p, y));
+        crate::unrolled::dispatch!(na, negate_fixed, negate, (p, y));
         self.fill_inputs(phi, na, nb, nk);
     }
 
@@ -276,7 +278,7 @@ impl<T: Scalar, B: AsRef<[T]> + AsMut<[T]>> ArxRegressor<T, B> {
     #[inline(always)]
     fn fill_inputs(&self, phi: &mut [T], na: usize, nb: usize, nk: usize) {
         let (p, u) = (&mut phi[na..na + nb], &self.inputs()[nk - 1..nk - 1 + nb]);
-        crate::kernel::dispatch!(nb, copy_fixed, copy, (p, u));
+        crate::unrolled::dispatch!(nb, copy_fixed, copy, (p, u));
         if self.orders.has_constant() {
             phi[na + nb] = T::one();
         }
@@ -341,7 +343,7 @@ pub(crate) fn copy<T: Copy>(dst: &mut [T], src: &[T]) {
 #[inline]
 pub(crate) fn push_front<T: Copy>(buf: &mut [T], v: T, filled: usize) -> usize {
     let n = buf.len();
-    crate::kernel::dispatch!(n, shift_fixed, shift, (buf, v));
+    crate::unrolled::dispatch!(n, shift_fixed, shift, (buf, v));
     (filled + 1).min(n)
 }
 

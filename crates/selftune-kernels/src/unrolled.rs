@@ -1,9 +1,11 @@
-//! Short dot products, sums and the size dispatch shared by the estimators
-//! (`selftune-rls`) and the control laws (`selftune-control`).
+//! The small-`n` kernels: short dot products, sums, the one fixed-size copy
+//! ([`copy_fixed`]) and the size dispatch ([`dispatch!`](crate::dispatch)),
+//! shared by the regressors of this crate, the estimators (`selftune-rls`)
+//! and the control laws (`selftune-control`).
 //!
-//! Not part of the public API (hidden from the docs; it may change in any
-//! release): it lives here so that the implementation crates share one copy
-//! without depending on each other.
+//! They live here so that the implementation crates share one copy without
+//! depending on each other. They are building blocks for those crates, not
+//! a stable interface for users: they may change in any minor release.
 //!
 //! Every sum is evaluated left to right with a single accumulator, so its
 //! result is that of the plain loop, bit for bit: unrolling and compile-time
@@ -12,7 +14,7 @@
 //! which would lengthen the dependency chain by one addition and turn a
 //! `−0.0` sum into `+0.0`.
 
-use crate::Scalar;
+use selftune_core::Scalar;
 
 /// The longest sums [`dot_n`] and [`sum_n`] unroll.
 pub const UNROLLED: usize = 8;

@@ -2,7 +2,8 @@
 //! inputs of each sample, as MATLAB's `[A, B, yhat] = step(recursiveARX, y, u)`
 //! with a row `u` of several inputs.
 
-use crate::{ArxOrders, ArxStep, ConfigError, Estimator, MisoRegressor, RecursiveArxError, Scalar};
+use crate::{ArxStep, MisoRegressor, RecursiveArxError};
+use selftune_core::{ArxOrders, ConfigError, Estimator, Scalar};
 
 /// A [`MisoRegressor`] and any [`Estimator`], stepped with the measured
 /// output and the inputs of the same sample.
@@ -12,7 +13,7 @@ use crate::{ArxOrders, ArxStep, ConfigError, Estimator, MisoRegressor, Recursive
 /// updates the estimate with the target `y_t − y₀`, then records `y_t`;
 /// it returns `θ̂_t`, the one-step prediction `ŷ_t` from `θ̂_{t−1}` and the
 /// error. Adaptation is switched on and off through the estimator
-/// ([`Freeze`](crate::Freeze) on [`estimator_mut`](Self::estimator_mut));
+/// ([`Freeze`](selftune_core::Freeze) on [`estimator_mut`](Self::estimator_mut));
 /// a finite history is the estimator's too (`selftune_rls::WindowRls`). An
 /// ARMAX estimator (ELS, RML) is fed the same ARX part of `φ`. Stepping does
 /// not allocate; with `[T; CAP]` buffers ([`fixed`](Self::fixed)) nothing does.
@@ -23,7 +24,8 @@ use crate::{ArxOrders, ArxStep, ConfigError, Estimator, MisoRegressor, Recursive
 /// stand-in for `selftune_rls::Rls`):
 ///
 /// ```
-/// # use selftune_core::{ArxOrders, Estimator, EstimatorErrorKind, InputOrders, RecursiveMiso};
+/// # use selftune_core::{ArxOrders, Estimator, EstimatorErrorKind, InputOrders};
+/// # use selftune_kernels::RecursiveMiso;
 /// # struct Rls3 { th: [f64; 3], p: [[f64; 3]; 3] }
 /// # impl Estimator for Rls3 {
 /// #     type Error = EstimatorErrorKind;

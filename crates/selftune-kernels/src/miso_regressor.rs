@@ -33,10 +33,10 @@
 //! not allocate; with fixed arrays ([`MisoRegressor::fixed`]) nothing
 //! allocates at all.
 
-use crate::arx::MAX_INPUTS;
-use crate::kernel::copy_fixed;
-use crate::regressor::{copy, negate, negate_fixed, push_front};
-use crate::{ArxOrders, ConfigError, Scalar};
+use crate::arx_regressor::{copy, negate, negate_fixed, push_front};
+use crate::unrolled::copy_fixed;
+use selftune_core::arx::MAX_INPUTS;
+use selftune_core::{ArxOrders, ConfigError, Scalar};
 
 /// The past outputs and inputs of a MISO ARX model, latest first, and the
 /// regressor built from them; see the [module docs](self) for the order of
@@ -52,7 +52,8 @@ use crate::{ArxOrders, ConfigError, Scalar};
 /// `y_t = 0.5 y_{t−1} + 2 u_{t−1} + 3 v_t` (nb = [1, 1], nk = [1, 0]):
 ///
 /// ```
-/// use selftune_core::{ArxOrders, InputOrders, MisoRegressor};
+/// use selftune_core::{ArxOrders, InputOrders};
+/// use selftune_kernels::MisoRegressor;
 ///
 /// let orders = ArxOrders::miso(1, &[InputOrders::new(1, 1), InputOrders::new(1, 0)], 0)?;
 /// let mut reg = MisoRegressor::<f64, [f64; 4]>::fixed(orders)?;
@@ -289,7 +290,7 @@ impl<T: Scalar, B: AsRef<[T]> + AsMut<[T]>> MisoRegressor<T, B> {
     pub fn regressor(&self, phi: &mut [T]) {
         let na = self.check(phi);
         let (p, y) = (&mut phi[..na], &self.outputs()[..na]);
-        crate::kernel::dispatch!(na, negate_fixed, negate, (p, y));
+        crate::unrolled::dispatch!(na, negate_fixed, negate, (p, y));
         self.fill_inputs(phi, na);
     }
 
@@ -339,7 +340,7 @@ impl<T: Scalar, B: AsRef<[T]> + AsMut<[T]>> MisoRegressor<T, B> {
                 continue;
             }
             let (p, src) = (&mut phi[at..at + nb], &u[from..from + nb]);
-            crate::kernel::dispatch!(nb, copy_fixed, copy, (p, src));
+            crate::unrolled::dispatch!(nb, copy_fixed, copy, (p, src));
             at += nb;
         }
         if self.orders.has_constant() {
@@ -377,7 +378,8 @@ impl<T: Scalar, B: AsRef<[T]> + AsMut<[T]>> MisoRegressor<T, B> {
 #[cfg(test)]
 mod tests {
     use super::*;
-    use crate::{ArxRegressor, InputOrders};
+    use crate::ArxRegressor;
+    use selftune_core::InputOrders;
 
     #[test]
     fn one_input_gives_the_siso_regressor() {

@@ -47,7 +47,7 @@
 
 use num_traits::Float;
 
-use crate::ConfigError;
+use selftune_core::ConfigError;
 
 /// The measure below which data excite a model poorly: `10⁻⁴` (see the
 /// [module](self)).
@@ -76,7 +76,7 @@ pub enum Window {
 /// # Examples
 ///
 /// ```
-/// use selftune_core::excitation::excitation_measure;
+/// use selftune_kernels::persistent_excitation::excitation_measure;
 ///
 /// let mut scratch = [0.0; 8];
 /// // Orthogonal regressors, whatever their scale: 1/n.
@@ -175,7 +175,7 @@ pub fn excitation_measure<T: Float>(info: &[T], n: usize, scratch: &mut [T]) -> 
 /// # Examples
 ///
 /// ```
-/// use selftune_core::excitation::{ExcitationWindow, Window, DEFAULT_THRESHOLD};
+/// use selftune_kernels::persistent_excitation::{ExcitationWindow, Window, DEFAULT_THRESHOLD};
 ///
 /// let mut w = ExcitationWindow::new(2, Window::Samples(100), [0.0; 12])?;
 /// for _ in 0..200 {
