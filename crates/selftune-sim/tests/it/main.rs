@@ -2,6 +2,8 @@
 //! binary (one link against faer instead of one per file; issue 25 §7).
 //! Run one file's tests with `cargo test -p selftune-sim --test it <file>::`.
 
+#[cfg(feature = "scenario")]
+mod forwarding;
 mod linear_scenarios;
 mod mrac_scenarios;
 mod robust;
