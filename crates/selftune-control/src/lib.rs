@@ -10,7 +10,10 @@
 //!   minimum variance) and [`PolePlacement`] (indirect RST with integral action);
 //!   [`FixedOrderGmv`] is [`Gmv`]'s one body of the law with the orders known
 //!   at compile time (a name, not a copy); the short sums are the shared
-//!   kernels of `selftune_kernels::unrolled`. [`Gpc`] is adaptive generalized
+//!   kernels of [`selftune_kernels::unrolled`] (the regulator's history is a
+//!   [`selftune_kernels::ArxRegressor`], its stability checks
+//!   [`selftune_kernels::schur_cohn`], its excitation monitor
+//!   [`selftune_kernels::persistent_excitation`]). [`Gpc`] is adaptive generalized
 //!   predictive control on the incremental (CARIMA) model, with amplitude and
 //!   rate limits solved as a small QP.
 //! - [`SelfTuningRegulator`]: any [`Estimator`](selftune_core::Estimator)

@@ -30,7 +30,9 @@
 //! [`SteadyState`](selftune_core::SteadyState); the DWIG and [`Rk4`] also
 //! [`IntegrationStep`](selftune_core::IntegrationStep). Errors are typed
 //! ([`Error`], [`ParameterError`]) and map onto the core's
-//! [`PlantErrorKind`](selftune_core::PlantErrorKind).
+//! [`PlantErrorKind`](selftune_core::PlantErrorKind). The ARX plant forms
+//! its regressor with [`selftune_kernels::ArxRegressor`] and checks its noise
+//! polynomial with [`selftune_kernels::schur_cohn`], the estimators' own code.
 //!
 //! # Example
 //!

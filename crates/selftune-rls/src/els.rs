@@ -55,7 +55,8 @@ use crate::{BuildError, Rls, RlsError};
 /// Identify `y_t = 0.5 y_{t−1} + u_{t−1} + e_t + 0.5 e_{t−1}` (ARMAX(1, 1, 1, 1)):
 ///
 /// ```
-/// use selftune_core::{ArxOrders, ArxRegressor, Estimator};
+/// use selftune_core::{ArxOrders, Estimator};
+/// use selftune_kernels::ArxRegressor;
 /// use selftune_rls::Els;
 ///
 /// let orders = ArxOrders::armax(1, 1, 1, 1)?;

@@ -3,7 +3,7 @@
 //! measure, [`selftune_kernels::persistent_excitation`], is checked against (and the
 //! cross-check column of `selftune identify`'s excitation report).
 //!
-//! The verdict "poorly excited" comes from the core's measure `m` (the
+//! The verdict "poorly excited" comes from the project's one measure `m` (the
 //! inverse Frobenius condition number of the unit-diagonal scaled
 //! information matrix `S`, `m ≤ 1/κ₂(S) ≤ n·m`, with its threshold
 //! [`DEFAULT_THRESHOLD`](selftune_kernels::persistent_excitation::DEFAULT_THRESHOLD)); this

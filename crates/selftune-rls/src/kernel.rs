@@ -512,9 +512,9 @@ fn gram_slide_fixed<T: Scalar, const N: usize>(
     }
 }
 
-/// `dst ← src` (equal lengths): the core kernel's fixed-size copy of a few
-/// register moves for `1..=16` entries, where `copy_from_slice` of a
-/// run-time length calls `memcpy`.
+/// `dst ← src` (equal lengths): the shared fixed-size copy
+/// (`selftune_kernels::unrolled::copy_fixed`) of a few register moves for
+/// `1..=16` entries, where `copy_from_slice` of a run-time length calls `memcpy`.
 pub(crate) use selftune_kernels::unrolled::copy_short;
 
 /// Shifts `buf` one place towards the past and writes `v` first (a history,

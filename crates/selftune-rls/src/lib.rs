@@ -32,6 +32,11 @@
 //! ([`InputOutputEstimator`](selftune_core::InputOutputEstimator)); [`pem`]
 //! fits the same models offline by Levenberg–Marquardt.
 //!
+//! The regressor, the recursive ARX/MISO wrappers, the Schur–Cohn test, the
+//! excitation measure and the small-`n` kernels these estimators use are
+//! shared with the control laws and live in [`selftune_kernels`]; the traits
+//! they implement are [`selftune_core`]'s.
+//!
 //! [`batch`] holds offline least squares (faer QR), an ARX fit and the
 //! regularized solution RLS computes recursively. A fitted model is judged
 //! by [`validation`] (NRMSE fit, one-step and simulated predictions, the
