@@ -31,7 +31,7 @@
 //! - [`unrolled`]: short dot products and sums evaluated left to right (bit
 //!   for bit the plain loop's), the one fixed-size copy
 //!   [`copy_fixed`](unrolled::copy_fixed) and the size dispatch
-//!   [`dispatch!`] for `n = 1 … 16`.
+//!   `unrolled::dispatch!` for `n = 1 … 16`.
 //!
 //! # Features
 //!

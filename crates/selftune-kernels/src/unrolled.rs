@@ -1,5 +1,5 @@
 //! The small-`n` kernels: short dot products, sums, the one fixed-size copy
-//! ([`copy_fixed`]) and the size dispatch ([`dispatch!`](crate::dispatch)),
+//! ([`copy_fixed`]) and the size dispatch (`dispatch!`),
 //! shared by the regressors of this crate, the estimators (`selftune-rls`)
 //! and the control laws (`selftune-control`).
 //!
