@@ -29,125 +29,16 @@
 //! ([`RlsError::NonFiniteSample`](crate::RlsError::NonFiniteSample)) and
 //! changes nothing; `update` allocates nothing.
 
-use alloc::format;
-use alloc::string::String;
-use alloc::vec::Vec;
-use selftune_core::{ArxOrders, Scalar};
+use selftune_core::Scalar;
 
 use crate::armax::forward_rls_options;
-use crate::builder::RlsBuilder;
 use crate::defaults;
 use crate::io_model::{io_estimator_impls, Recursive};
+pub use crate::io_orders::BjOrders;
 use crate::kernel::from_f64;
-use crate::oe::{OeOrders, RecursionForm};
+use crate::oe::RecursionForm;
+use crate::rls_builder::RlsBuilder;
 use crate::BuildError;
-
-/// The orders of a Box–Jenkins model: the plant's [`OeOrders`] (per input
-/// `nb`, `nf`, `nk`) and the noise model's `nc`, `nd` (each at most
-/// [`ArxOrders::MAX_NC`]).
-///
-/// # Examples
-///
-/// ```
-/// use selftune_rls::bj::BjOrders;
-///
-/// let o = BjOrders::siso(2, 1, 1, 1, 1)?; // MATLAB's [nb nc nd nf nk]
-/// assert_eq!(o.n_parameters(), 5);
-/// assert_eq!(o.parameter_names(), ["b0", "b1", "c1", "d1", "f1"]);
-/// assert!(BjOrders::siso(1, 33, 0, 1, 1).is_err());
-/// # Ok::<(), selftune_rls::BuildError>(())
-/// ```
-#[derive(Debug, Clone, PartialEq, Eq, Hash)]
-pub struct BjOrders {
-    plant: OeOrders,
-    nc: usize,
-    nd: usize,
-}
-
-impl From<OeOrders> for BjOrders {
-    /// The output-error model as Box–Jenkins with `C = D = 1`.
-    fn from(plant: OeOrders) -> Self {
-        Self {
-            plant,
-            nc: 0,
-            nd: 0,
-        }
-    }
-}
-
-impl BjOrders {
-    /// Single-input orders in MATLAB's order, `recursiveBJ([nb nc nd nf nk])`.
-    ///
-    /// # Errors
-    ///
-    /// As [`OeOrders::siso`] and [`new`](Self::new).
-    pub fn siso(nb: usize, nc: usize, nd: usize, nf: usize, nk: usize) -> Result<Self, BuildError> {
-        Self::new(OeOrders::siso(nb, nf, nk)?, nc, nd)
-    }
-
-    /// The plant's orders with the noise model's `nc`, `nd`.
-    ///
-    /// # Errors
-    ///
-    /// [`BuildError::InvalidOption`] naming `nc` or `nd` above
-    /// [`ArxOrders::MAX_NC`].
-    pub fn new(plant: OeOrders, nc: usize, nd: usize) -> Result<Self, BuildError> {
-        for (field, v) in [("nc", nc), ("nd", nd)] {
-            if v > ArxOrders::MAX_NC {
-                return Err(BuildError::InvalidOption {
-                    field,
-                    reason: "must be at most ArxOrders::MAX_NC (32)",
-                });
-            }
-        }
-        Ok(Self { plant, nc, nd })
-    }
-
-    /// The plant's orders.
-    pub fn plant(&self) -> &OeOrders {
-        &self.plant
-    }
-
-    /// `nc`.
-    pub fn nc(&self) -> usize {
-        self.nc
-    }
-
-    /// `nd`.
-    pub fn nd(&self) -> usize {
-        self.nd
-    }
-
-    /// The length of `θ`.
-    pub fn n_parameters(&self) -> usize {
-        self.plant.n_parameters() + self.nc + self.nd
-    }
-
-    /// The names of `θ`'s entries in order (`b…, c…, d…, f…`), with the
-    /// input as a suffix (`b0_u2`, the core's default input names of
-    /// [`ParameterName`](selftune_core::ParameterName)) when there are
-    /// several inputs.
-    pub fn parameter_names(&self) -> Vec<String> {
-        let m = self.plant.n_inputs();
-        let suffix = |i: usize| {
-            if m == 1 {
-                String::new()
-            } else {
-                format!("_u{}", i + 1)
-            }
-        };
-        let mut names = Vec::with_capacity(self.n_parameters());
-        for i in 0..m {
-            names.extend((0..self.plant.nb(i)).map(|k| format!("b{k}{}", suffix(i))));
-        }
-        names.extend((1..=self.nc).map(|k| format!("c{k}")));
-        names.extend((1..=self.nd).map(|k| format!("d{k}")));
-        for i in 0..m {
-            names.extend((1..=self.plant.nf(i)).map(|k| format!("f{k}{}", suffix(i))));
-        }
-        names
-    }
-}
 
 /// Recursive Box–Jenkins estimation; see the [module docs](self).
 ///

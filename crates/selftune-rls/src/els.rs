@@ -35,8 +35,8 @@ use crate::armax::{
     armax_accessors, armax_covariance_and_freeze, armax_estimator_methods, forward_rls_options,
     ResidualHistory,
 };
-use crate::builder::RlsBuilder;
 use crate::kernel;
+use crate::rls_builder::RlsBuilder;
 use crate::{BuildError, Rls, RlsError};
 
 /// Extended least squares for ARMAX orders (`nc` from [`ArxOrders::armax`]).

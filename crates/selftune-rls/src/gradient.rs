@@ -16,7 +16,7 @@ use alloc::vec;
 use alloc::vec::Vec;
 use selftune_core::{Diagnostics, Estimator, EstimatorFlags, Freeze, Scalar};
 
-use crate::builder::{check_nonneg, resolve_theta0};
+use crate::build_checks::{check_nonneg, resolve_theta0};
 use crate::defaults;
 use crate::kernel::{self, dot, from_f64};
 use crate::projection::ParameterSet;
@@ -33,7 +33,7 @@ pub struct NormalizedGradientBuilder<T: Scalar = f64> {
     n: usize,
     gain: T,
     bias: T,
-    theta0: crate::builder::Theta0<T>,
+    theta0: crate::build_checks::Theta0<T>,
     projection: Option<ParameterSet<T>>,
 }
 
@@ -54,7 +54,7 @@ impl<T: Scalar> NormalizedGradientBuilder<T> {
         self
     }
 
-    crate::builder::initial_polynomials_setter!();
+    crate::build_checks::initial_polynomials_setter!();
     /// Projects `θ̂` onto `set` after every update (none by default), as
     /// [`RlsBuilder::projection`](crate::RlsBuilder::projection): `θ₀` must
     /// lie in the set, a step the projection changed is flagged

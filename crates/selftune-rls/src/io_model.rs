@@ -25,9 +25,9 @@ use selftune_core::Scalar;
 use selftune_core::{Estimator, EstimatorFlags};
 
 use crate::armax;
-use crate::bj::BjOrders;
-use crate::builder::RlsBuilder;
+use crate::io_orders::BjOrders;
 use crate::kernel;
+use crate::rls_builder::RlsBuilder;
 use crate::rml::project_noise_polynomial;
 use crate::{BuildError, Rls, RlsError};
 

@@ -21,7 +21,7 @@ use alloc::vec::Vec;
 use faer::Mat;
 use selftune_core::{Covariance, Diagnostics, Estimator, EstimatorFlags, Freeze, Scalar};
 
-use crate::builder::{fresh_diagnostics, resolve_theta0};
+use crate::build_checks::{fresh_diagnostics, resolve_theta0};
 use crate::covariance::{self, check_len, InitialCovariance};
 use crate::defaults;
 use crate::kernel::{self, dot, from_f64, mat_vec, sym_rank1, trace};
@@ -46,7 +46,7 @@ enum ProcessNoise<T> {
 #[must_use]
 pub struct KalmanBuilder<T: Scalar = f64> {
     n: usize,
-    theta0: crate::builder::Theta0<T>,
+    theta0: crate::build_checks::Theta0<T>,
     p0: InitialCovariance<T>,
     r1: ProcessNoise<T>,
     r2: T,
@@ -69,7 +69,7 @@ impl<T: Scalar> KalmanBuilder<T> {
         self
     }
 
-    crate::builder::initial_polynomials_setter!();
+    crate::build_checks::initial_polynomials_setter!();
     /// `P₀ = α·I`, `α > 0`.
     pub fn initial_covariance_scalar(mut self, alpha: T) -> Self {
         self.p0 = InitialCovariance::Scalar(alpha);
@@ -139,7 +139,7 @@ impl<T: Scalar> KalmanBuilder<T> {
         let field = "process_noise";
         let (r1, r1_diagonal) = match &self.r1 {
             ProcessNoise::Scalar(q) => {
-                crate::builder::check_nonneg(*q, field)?;
+                crate::build_checks::check_nonneg(*q, field)?;
                 let q = *q;
                 (
                     Mat::from_fn(n, n, |i, j| if i == j { q } else { T::zero() }),
@@ -149,7 +149,7 @@ impl<T: Scalar> KalmanBuilder<T> {
             ProcessNoise::Diagonal(q) => {
                 check_len(field, n, q.len())?;
                 for &v in q {
-                    crate::builder::check_nonneg(v, field)?;
+                    crate::build_checks::check_nonneg(v, field)?;
                 }
                 (
                     Mat::from_fn(n, n, |i, j| if i == j { q[i] } else { T::zero() }),

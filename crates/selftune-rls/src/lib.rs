@@ -86,7 +86,7 @@ extern crate alloc;
 mod armax;
 pub mod batch;
 pub mod bj;
-mod builder;
+mod build_checks;
 mod covariance;
 pub mod defaults;
 pub mod els;
@@ -94,6 +94,7 @@ mod error;
 pub mod excitation;
 pub mod gradient;
 mod io_model;
+mod io_orders;
 pub mod kalman;
 mod kernel;
 mod matrix;
@@ -104,13 +105,12 @@ pub mod pem;
 pub mod projection;
 pub mod residuals;
 pub mod rls;
+mod rls_builder;
 pub mod rml;
 pub mod ud;
 pub mod validation;
 pub mod window;
 
-#[doc(inline)]
-pub use builder::RlsBuilder;
 #[doc(inline)]
 pub use els::{Els, ElsBuilder};
 #[doc(inline)]
@@ -127,6 +127,8 @@ pub use options::{CovarianceReset, CovarianceUpdate, Forgetting, Guard};
 pub use projection::ParameterSet;
 #[doc(inline)]
 pub use rls::Rls;
+#[doc(inline)]
+pub use rls_builder::RlsBuilder;
 #[doc(inline)]
 pub use rml::{Rml, RmlBuilder};
 #[doc(inline)]

@@ -52,152 +52,17 @@
 //! ([`RlsError::NonFiniteSample`](crate::RlsError::NonFiniteSample)) and
 //! changes nothing; `update` allocates nothing.
 
-use alloc::vec::Vec;
-use selftune_core::{ArxOrders, Scalar};
+use selftune_core::Scalar;
 
 use crate::armax::forward_rls_options;
-use crate::bj::BjOrders;
-use crate::builder::RlsBuilder;
 use crate::defaults;
 pub use crate::io_model::RecursionForm;
 use crate::io_model::{io_estimator_impls, Recursive};
+use crate::io_orders::BjOrders;
+pub use crate::io_orders::OeOrders;
 use crate::kernel::from_f64;
+use crate::rls_builder::RlsBuilder;
 use crate::BuildError;
-
-/// The orders of an output-error model, per input: `nb ≥ 0`, `0 ≤ nf ≤`
-/// [`MAX_NF`](Self::MAX_NF), `nk ≥ 0` (MATLAB's `[nb nf nk]`, one row per
-/// input).
-///
-/// An input with `nb = 0` is left out (and then needs `nf = 0`); `nk = 0`
-/// lets an input act at once (a measured disturbance).
-///
-/// # Examples
-///
-/// ```
-/// use selftune_rls::oe::OeOrders;
-///
-/// let siso = OeOrders::siso(2, 2, 1)?;
-/// assert_eq!((siso.n_inputs(), siso.n_parameters()), (1, 4));
-/// let miso = OeOrders::new(&[2, 1], &[1, 1], &[1, 0])?;
-/// assert_eq!(miso.n_parameters(), 5);
-/// assert_eq!(miso.parameter_names(), ["b0_u1", "b1_u1", "b0_u2", "f1_u1", "f1_u2"]);
-/// assert!(OeOrders::new(&[1, 1], &[1], &[1, 1]).is_err());
-/// assert!(OeOrders::new(&[0], &[1], &[1]).is_err()); // F without B
-/// # Ok::<(), selftune_rls::BuildError>(())
-/// ```
-#[derive(Debug, Clone, PartialEq, Eq, Hash)]
-pub struct OeOrders {
-    /// `(nb, nf, nk)` per input.
-    inputs: Vec<(usize, usize, usize)>,
-}
-
-impl OeOrders {
-    /// The largest `nf` accepted (the projection's limit,
-    /// [`ArxOrders::MAX_NC`]).
-    pub const MAX_NF: usize = ArxOrders::MAX_NC;
-
-    /// Single-input orders (MATLAB's `recursiveOE([nb nf nk])`).
-    ///
-    /// # Errors
-    ///
-    /// As [`new`](Self::new).
-    pub fn siso(nb: usize, nf: usize, nk: usize) -> Result<Self, BuildError> {
-        Self::new(&[nb], &[nf], &[nk])
-    }
-
-    /// Orders for `nb.len()` inputs, `nb`, `nf` and `nk` given per input.
-    ///
-    /// # Errors
-    ///
-    /// [`BuildError::LengthMismatch`] if `nf` or `nk` is not as long as `nb`
-    /// (or `nb` is empty: `expected` 1); [`BuildError::InvalidOption`]
-    /// naming `nb` if every `nb` is 0, `nf` if an `nf` exceeds
-    /// [`MAX_NF`](Self::MAX_NF) or an input with `nb = 0` has `nf > 0`.
-    pub fn new(nb: &[usize], nf: &[usize], nk: &[usize]) -> Result<Self, BuildError> {
-        if nb.is_empty() {
-            return Err(BuildError::LengthMismatch {
-                field: "nb",
-                expected: 1,
-                found: 0,
-            });
-        }
-        for (field, v) in [("nf", nf), ("nk", nk)] {
-            if v.len() != nb.len() {
-                return Err(BuildError::LengthMismatch {
-                    field,
-                    expected: nb.len(),
-                    found: v.len(),
-                });
-            }
-        }
-        if nb.iter().all(|&b| b == 0) {
-            return Err(BuildError::InvalidOption {
-                field: "nb",
-                reason: "at least one input needs nb >= 1",
-            });
-        }
-        for (&b, &f) in nb.iter().zip(nf) {
-            if f > Self::MAX_NF {
-                return Err(BuildError::InvalidOption {
-                    field: "nf",
-                    reason: "nf must be at most OeOrders::MAX_NF (32)",
-                });
-            }
-            if b == 0 && f > 0 {
-                return Err(BuildError::InvalidOption {
-                    field: "nf",
-                    reason: "an input with nb = 0 is left out and must have nf = 0",
-                });
-            }
-        }
-        let inputs = (0..nb.len()).map(|i| (nb[i], nf[i], nk[i])).collect();
-        Ok(Self { inputs })
-    }
-
-    /// The number of inputs.
-    pub fn n_inputs(&self) -> usize {
-        self.inputs.len()
-    }
-
-    /// `nb` of input `i`.
-    ///
-    /// # Panics
-    ///
-    /// If `i ≥ n_inputs()`.
-    pub fn nb(&self, i: usize) -> usize {
-        self.inputs[i].0
-    }
-
-    /// `nf` of input `i`.
-    ///
-    /// # Panics
-    ///
-    /// If `i ≥ n_inputs()`.
-    pub fn nf(&self, i: usize) -> usize {
-        self.inputs[i].1
-    }
-
-    /// `nk` of input `i`.
-    ///
-    /// # Panics
-    ///
-    /// If `i ≥ n_inputs()`.
-    pub fn nk(&self, i: usize) -> usize {
-        self.inputs[i].2
-    }
-
-    /// `Σ (nb_i + nf_i)`, the length of `θ`.
-    pub fn n_parameters(&self) -> usize {
-        self.inputs.iter().map(|&(b, f, _)| b + f).sum()
-    }
-
-    /// The names of `θ`'s entries in order: `b0 … f1 …` for one input,
-    /// `b0_u1 …, b0_u2 …, f1_u1 …, f1_u2 …` (the core's default input names)
-    /// for several.
-    pub fn parameter_names(&self) -> Vec<alloc::string::String> {
-        BjOrders::from(self.clone()).parameter_names()
-    }
-}
 
 /// Recursive output-error estimation; see the [module docs](self).
 ///

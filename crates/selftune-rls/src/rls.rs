@@ -11,7 +11,7 @@
 //!
 //! which minimizes `Σ λ^{t−k} e_k² + λ^t (θ − θ₀)ᵀ P₀⁻¹ (θ − θ₀)` exactly
 //! (Ljung, *System Identification*, 2nd ed., §11.2; Åström & Wittenmark,
-//! *Adaptive Control*, 2nd ed., §2.2). The options of [`RlsBuilder`] change
+//! *Adaptive Control*, 2nd ed., §2.2). The options of [`RlsBuilder`](crate::RlsBuilder) change
 //! how `P` is updated: [`CovarianceUpdate`], [`Forgetting::Directional`],
 //! a [`Guard`], a [`CovarianceReset`], a dead zone and a
 //! [projection](crate::projection) of `θ̂` onto a prior set.
@@ -21,7 +21,7 @@ use alloc::vec::Vec;
 use faer::Mat;
 use selftune_core::{Covariance, Diagnostics, Estimator, EstimatorFlags, Freeze, Scalar};
 
-use crate::builder::{fresh_diagnostics, RlsBuilder};
+use crate::build_checks::fresh_diagnostics;
 use crate::covariance;
 use crate::kernel::{self, dot, mat_vec, sym_rank1, trace};
 use crate::matrix::MatrixView;
@@ -98,11 +98,6 @@ pub struct Rls<T: Scalar = f64> {
 }
 
 impl<T: Scalar> Rls<T> {
-    /// A builder for an estimator of `n` parameters; see [`RlsBuilder`].
-    pub fn builder(n: usize) -> RlsBuilder<T> {
-        RlsBuilder::new(n)
-    }
-
     pub(crate) fn from_parts(config: RlsConfig<T>, theta: Vec<T>, p: Mat<T>) -> Self {
         let n = theta.len();
         let diag = fresh_diagnostics(&p, Some(config.lambda));

@@ -52,9 +52,9 @@ use crate::armax::{
     self, armax_accessors, armax_covariance_and_freeze, armax_estimator_methods,
     forward_rls_options, ResidualHistory,
 };
-use crate::builder::RlsBuilder;
 use crate::defaults;
 use crate::kernel::{self, from_f64};
+use crate::rls_builder::RlsBuilder;
 use crate::{BuildError, Rls, RlsError};
 
 /// Bisection steps of the projection: `μ` to within `2⁻⁴⁰`.

@@ -25,7 +25,7 @@ use alloc::vec::Vec;
 use faer::{Mat, Side};
 use selftune_core::{Covariance, Diagnostics, Estimator, EstimatorFlags, Freeze, Scalar};
 
-use crate::builder::{resolve_lambda, resolve_theta0, LambdaSpec};
+use crate::build_checks::{resolve_lambda, resolve_theta0, LambdaSpec};
 use crate::covariance::InitialCovariance;
 use crate::defaults;
 use crate::kernel::{self, dot, from_f64, to_f64};
@@ -42,7 +42,7 @@ use crate::{BuildError, RlsError};
 pub struct UdRlsBuilder<T: Scalar = f64> {
     n: usize,
     lambda: LambdaSpec<T>,
-    theta0: crate::builder::Theta0<T>,
+    theta0: crate::build_checks::Theta0<T>,
     p0: InitialCovariance<T>,
     projection: Option<ParameterSet<T>>,
 }
@@ -75,7 +75,7 @@ impl<T: Scalar> UdRlsBuilder<T> {
         self
     }
 
-    crate::builder::initial_polynomials_setter!();
+    crate::build_checks::initial_polynomials_setter!();
     /// `P₀ = α·I`, `α > 0`.
     pub fn initial_covariance_scalar(mut self, alpha: T) -> Self {
         self.p0 = InitialCovariance::Scalar(alpha);

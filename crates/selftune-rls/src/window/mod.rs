@@ -122,7 +122,7 @@ use alloc::vec;
 use alloc::vec::Vec;
 use selftune_core::{Covariance, Diagnostics, Estimator, EstimatorFlags, Freeze, Scalar};
 
-use crate::builder::resolve_theta0;
+use crate::build_checks::resolve_theta0;
 use crate::defaults;
 use crate::kernel::{self, copy_short, dot, from_f64};
 use crate::{BuildError, RlsError};
@@ -164,7 +164,7 @@ pub enum WindowForm {
 pub struct WindowRlsBuilder<T: Scalar = f64> {
     n: usize,
     window_length: usize,
-    theta0: crate::builder::Theta0<T>,
+    theta0: crate::build_checks::Theta0<T>,
     prior: Option<Vec<T>>,
     prior_scalar: Option<T>,
     threshold: Option<T>,
@@ -217,7 +217,7 @@ impl<T: Scalar> WindowRlsBuilder<T> {
         self
     }
 
-    crate::builder::initial_polynomials_setter!();
+    crate::build_checks::initial_polynomials_setter!();
 
     /// A fixed regularizing prior `P₀ = α·I`: `P₀⁻¹ = I/α` is added to the
     /// window's information matrix at every step (it never leaves the window).

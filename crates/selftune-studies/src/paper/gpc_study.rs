@@ -283,15 +283,15 @@ pub fn section(r: &Results, s: &mut String) {
             d.label(&r.plan),
             sc.steady,
             sc.peak,
-            super::report::ROW_HEAD,
-            super::report::ROW_RULE
+            super::table::ROW_HEAD,
+            super::table::ROW_RULE
         );
         if let Some((_, _, o)) = r
             .pi_runs
             .iter()
             .find(|x| x.0 == *d && x.1 == super::setup::Operating::Nominal)
         {
-            s.push_str(&super::report::row("PI", o));
+            s.push_str(&super::table::row("PI", o));
         }
         let gmv = r
             .runs
@@ -304,7 +304,7 @@ pub fn section(r: &Results, s: &mut String) {
                     && x.pair().is_some_and(|p| p.case == best.case)
             });
         if let Some(x) = gmv {
-            s.push_str(&super::report::row("GMV (recommended)", &x.outcomes));
+            s.push_str(&super::table::row("GMV (recommended)", &x.outcomes));
             let ise = |o: &[Outcome]| summary_of(o, Metric::Ise).median.unwrap_or(f64::NAN);
             rows.push(Compared {
                 disturbance: *d,
@@ -314,7 +314,7 @@ pub fn section(r: &Results, s: &mut String) {
                 gpc_bursts: gpc.iter().filter(|o| o.burst).count(),
             });
         }
-        s.push_str(&super::report::row("GPC (recommended)", gpc));
+        s.push_str(&super::table::row("GPC (recommended)", gpc));
         let _ = writeln!(s);
     }
     let _ = writeln!(s, "{}\n", verdict(&rows));

@@ -7,31 +7,13 @@ use selftune_sim::sweep::Summary;
 
 use selftune_plants::dwig::EXCITATION_VOLTAGE_RANGE;
 
-use super::exec::{CaseRuns, Outcome, BAND_FRACTION};
+use super::exec::{CaseRuns, BAND_FRACTION};
 use super::model::ModelCheck;
 use super::setup::{nominal_point, op_label, Config, Disturbance, Operating, TABLE_I, TRACE_BOUND};
 use super::study::{best_pair, pair, StudyId, HARDER, ORDER4_PAIRS};
-use super::table::{fmt_summary, markdown, summary_of, Metric};
+use super::table::{fmt_summary, markdown, row, summary_of, Metric, ROW_HEAD, ROW_RULE};
 use super::verdict::FINE;
 use super::{scale_of, Results};
-
-/// The compact row of figures used by the studies beyond Table I.
-pub(super) fn row(label: &str, outcomes: &[Outcome]) -> String {
-    let bursts = outcomes.iter().filter(|o| o.burst).count();
-    format!(
-        "| {label} | {bursts}/{} | {} | {} | {} | {} | {} | {} |\n",
-        outcomes.len(),
-        fmt_summary(&summary_of(outcomes, Metric::PeakDeviation), 2),
-        fmt_summary(&summary_of(outcomes, Metric::Settling1V), 2),
-        fmt_summary(&summary_of(outcomes, Metric::SettlingRelative), 2),
-        fmt_summary(&summary_of(outcomes, Metric::MaxExcitation), 1),
-        fmt_summary(&summary_of(outcomes, Metric::SteadyExcitation), 1),
-        fmt_summary(&summary_of(outcomes, Metric::Ise), 3),
-    )
-}
-
-pub(super) const ROW_HEAD: &str = "| bursts | peak \\|Δy\\| (V) | settling ±1 V (s) | settling ±½·open loop (s) | max U_exc after step (V) | steady U_exc (V) | ISE (V²s) |\n";
-pub(super) const ROW_RULE: &str = "|---|---|---|---|---|---|---|";
 
 fn assumptions(r: &Results, s: &mut String) {
     let p = &r.plan;

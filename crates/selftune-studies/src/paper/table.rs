@@ -266,3 +266,21 @@ mod tests {
         assert_eq!(fmt_summary(&Summary::of([None]), 2), "– (1 n/a)");
     }
 }
+
+/// The compact row of figures used by the studies beyond Table I.
+pub(super) fn row(label: &str, outcomes: &[Outcome]) -> String {
+    let bursts = outcomes.iter().filter(|o| o.burst).count();
+    format!(
+        "| {label} | {bursts}/{} | {} | {} | {} | {} | {} | {} |\n",
+        outcomes.len(),
+        fmt_summary(&summary_of(outcomes, Metric::PeakDeviation), 2),
+        fmt_summary(&summary_of(outcomes, Metric::Settling1V), 2),
+        fmt_summary(&summary_of(outcomes, Metric::SettlingRelative), 2),
+        fmt_summary(&summary_of(outcomes, Metric::MaxExcitation), 1),
+        fmt_summary(&summary_of(outcomes, Metric::SteadyExcitation), 1),
+        fmt_summary(&summary_of(outcomes, Metric::Ise), 3),
+    )
+}
+
+pub(super) const ROW_HEAD: &str = "| bursts | peak \\|Δy\\| (V) | settling ±1 V (s) | settling ±½·open loop (s) | max U_exc after step (V) | steady U_exc (V) | ISE (V²s) |\n";
+pub(super) const ROW_RULE: &str = "|---|---|---|---|---|---|---|";
