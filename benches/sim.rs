@@ -409,6 +409,12 @@ fn paired(rounds: usize) {
             }
         }
     }
+    report_paired(rounds, t);
+}
+
+/// Prints the medians of the paired rounds `t` (one vector per workload, in
+/// the order of [`paired`]) and the medians of their per-round ratios.
+fn report_paired(rounds: usize, mut t: [Vec<f64>; 6]) {
     let median = |v: &mut Vec<f64>| {
         v.sort_by(f64::total_cmp);
         v[v.len() / 2]

@@ -169,71 +169,83 @@ fn main() -> Result<(), Box<dyn Error>> {
     )?;
     let mut conclusions = String::new();
     for case in &CASES {
-        let amplitude = if case.name == "dc_motor" {
-            MOTOR_AMPLITUDE
-        } else {
-            AMPLITUDE
-        };
-        let n = (case.period * case.periods as f64 / case.sample_time).round() as usize;
-        let r: Vec<f64> = (0..n)
-            .map(|k| square(k as f64 * case.sample_time, case.period, amplitude))
-            .collect();
-        let ym = reference_model(case, &r)?;
-        let runs = [
-            ("MRAC", mrac(case, &r)?),
-            ("GMV", gmv(case, &r)?),
-            ("PP", pole_placement(case, &r)?),
-            ("PI", relay_pi(case, &r)?),
-        ];
-        let last = (case.period / case.sample_time).round() as usize;
-        let mut best: Option<(&str, f64)> = None;
-        let mut calm: Option<(&str, f64)> = None;
-        let mut fastest: Option<(&str, f64)> = None;
-        for (name, run) in &runs {
-            let m = measures(&run.y, &run.u, &ym, last, case.sample_time, amplitude);
-            writeln!(
-                md,
-                "| {} | {name} | {:.4} | {:.4} | {:.4} | {:.3} | {:.4} | {} | {} |",
-                case.name,
-                m.rms,
-                m.rms_last,
-                m.max_last,
-                m.effort,
-                m.moves,
-                m.adapted
-                    .map_or("never".to_string(), |t| format!("{t:.1} s")),
-                run.note
-            )?;
-            if m.rms_last.is_finite() && best.is_none_or(|(_, b)| m.rms_last < b) {
-                best = Some((name, m.rms_last));
-            }
-            if m.moves.is_finite() && calm.is_none_or(|(_, b)| m.moves < b) {
-                calm = Some((name, m.moves));
-            }
-            if let Some(t) = m.adapted {
-                if fastest.is_none_or(|(_, b)| t < b) {
-                    fastest = Some((name, t));
-                }
-            }
-        }
-        if let (Some((name, v)), Some((quiet, dv))) = (best, calm) {
-            let adapted = fastest.map_or_else(
-                || "none stays within 5 % of the amplitude for the last period".to_string(),
-                |(f, t)| format!("{f} is the first to stay within 5 % of the amplitude ({t:.1} s)"),
-            );
-            writeln!(
-                conclusions,
-                "- {}: the smallest tracking error over the last period is {name}'s ({v:.4}); \
-                 the least control activity is {quiet}'s (mean |Δu| {dv:.4}); {adapted}.",
-                case.name
-            )?;
-        }
-        plot(&out, case, &ym, &runs)?;
+        compare_case(&out, case, &mut md, &mut conclusions)?;
     }
     let dwig = dwig_zeros()?;
     let text = format!("{md}\n{conclusions}\n{dwig}");
     std::fs::write(out.join("comparison.md"), &text)?;
     print!("{text}");
+    Ok(())
+}
+
+/// One plant: the four controllers' runs against its reference model, a row
+/// each in `md`, the computed conclusion in `conclusions`, and the figure.
+fn compare_case(
+    out: &Path,
+    case: &Case,
+    md: &mut String,
+    conclusions: &mut String,
+) -> Result<(), Box<dyn Error>> {
+    let amplitude = if case.name == "dc_motor" {
+        MOTOR_AMPLITUDE
+    } else {
+        AMPLITUDE
+    };
+    let n = (case.period * case.periods as f64 / case.sample_time).round() as usize;
+    let r: Vec<f64> = (0..n)
+        .map(|k| square(k as f64 * case.sample_time, case.period, amplitude))
+        .collect();
+    let ym = reference_model(case, &r)?;
+    let runs = [
+        ("MRAC", mrac(case, &r)?),
+        ("GMV", gmv(case, &r)?),
+        ("PP", pole_placement(case, &r)?),
+        ("PI", relay_pi(case, &r)?),
+    ];
+    let last = (case.period / case.sample_time).round() as usize;
+    let mut best: Option<(&str, f64)> = None;
+    let mut calm: Option<(&str, f64)> = None;
+    let mut fastest: Option<(&str, f64)> = None;
+    for (name, run) in &runs {
+        let m = measures(&run.y, &run.u, &ym, last, case.sample_time, amplitude);
+        writeln!(
+            md,
+            "| {} | {name} | {:.4} | {:.4} | {:.4} | {:.3} | {:.4} | {} | {} |",
+            case.name,
+            m.rms,
+            m.rms_last,
+            m.max_last,
+            m.effort,
+            m.moves,
+            m.adapted
+                .map_or("never".to_string(), |t| format!("{t:.1} s")),
+            run.note
+        )?;
+        if m.rms_last.is_finite() && best.is_none_or(|(_, b)| m.rms_last < b) {
+            best = Some((name, m.rms_last));
+        }
+        if m.moves.is_finite() && calm.is_none_or(|(_, b)| m.moves < b) {
+            calm = Some((name, m.moves));
+        }
+        if let Some(t) = m.adapted {
+            if fastest.is_none_or(|(_, b)| t < b) {
+                fastest = Some((name, t));
+            }
+        }
+    }
+    if let (Some((name, v)), Some((quiet, dv))) = (best, calm) {
+        let adapted = fastest.map_or_else(
+            || "none stays within 5 % of the amplitude for the last period".to_string(),
+            |(f, t)| format!("{f} is the first to stay within 5 % of the amplitude ({t:.1} s)"),
+        );
+        writeln!(
+            conclusions,
+            "- {}: the smallest tracking error over the last period is {name}'s ({v:.4}); \
+             the least control activity is {quiet}'s (mean |Δu| {dv:.4}); {adapted}.",
+            case.name
+        )?;
+    }
+    plot(out, case, &ym, &runs)?;
     Ok(())
 }
 

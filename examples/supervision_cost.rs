@@ -30,8 +30,12 @@ use selftune::rls::Rls;
 /// The seed's ARX(4, 5, 1) model `[a1 … a4, b0 … b4]`.
 const SEED_THETA: [f64; 9] = [-1.2, 0.4, -0.1, 0.02, 0.3, 0.1, 0.05, 0.02, 0.01];
 
-fn main() -> Result<(), Box<dyn Error>> {
-    let mode = std::env::args().nth(1).unwrap_or_else(|| "bare".into());
+/// The supervised loop of the workload.
+type Loop = Supervised<SelfTuningRegulator<Rls, Gmv, f64>, Pi>;
+
+/// The paper's regulator (`Rls` + `Gmv`, ARX(4, 5, 1)) with the mode's
+/// model check or excitation policy, inside `Supervised` with a PI backup.
+fn supervised_regulator(mode: &str) -> Result<Loop, Box<dyn Error>> {
     let o = ArxOrders::new(4, 5, 1)?;
     // the paper's estimator (λ = 0.995 from the seed's θ, P₀ = 100·I) and law
     // (GMV, ρ = 0.0725, u* from the model)
@@ -51,7 +55,7 @@ fn main() -> Result<(), Box<dyn Error>> {
         .b0_projection(B0Projection::positive(1e-3)?)
         .initial_input(462.0)
         .initial_output(400.0);
-    match mode.as_str() {
+    match mode {
         "bare" | "supervised" | "supervised_no_gate" => {}
         "no_recheck" => b = b.model_check(ModelCheck::new().b0_sign(1.0).recheck(f64::INFINITY)),
         "full" => b = b.model_check(ModelCheck::new().b0_sign(1.0).recheck(0.0)),
@@ -72,7 +76,12 @@ fn main() -> Result<(), Box<dyn Error>> {
     if mode == "supervised_no_gate" {
         config.gate = None;
     }
-    let mut sup = Supervised::new(reg, pi, config, 462.0)?;
+    Ok(Supervised::new(reg, pi, config, 462.0)?)
+}
+
+fn main() -> Result<(), Box<dyn Error>> {
+    let mode = std::env::args().nth(1).unwrap_or_else(|| "bare".into());
+    let mut sup = supervised_regulator(&mode)?;
     let supervised = mode.starts_with("supervised");
     // The plant: the seed's model with a small equation error, so that θ̂
     // stays near a model whose B + ρA is stable (every check passes).

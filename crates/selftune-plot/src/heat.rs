@@ -115,8 +115,23 @@ where
         }
     }
     ctx.draw_series(cells).map_err(&err)?;
-    // colour bar
-    let mut bar_ctx = ChartBuilder::on(&bar)
+    draw_colour_bar(&bar, &vr, path)?;
+    root.present().map_err(&err)?;
+    Ok(())
+}
+
+/// The colour bar beside the map: 64 bands from `vr.lo` to `vr.hi`.
+fn draw_colour_bar<DB: DrawingBackend>(
+    bar: &DrawingArea<DB, Shift>,
+    vr: &AxisRange,
+    path: &Path,
+) -> Result<(), PlotError>
+where
+    DB::ErrorType: 'static,
+{
+    let err = drawing::<DB::ErrorType>(Some(path));
+    let (lo, hi) = (vr.lo, vr.hi);
+    let mut bar_ctx = ChartBuilder::on(bar)
         .margin_top(40)
         .margin_bottom(54)
         .margin_right(10)
@@ -144,7 +159,6 @@ where
             )
         }))
         .map_err(&err)?;
-    root.present().map_err(&err)?;
     Ok(())
 }
 

@@ -339,6 +339,86 @@ impl RelayBuilder {
         self
     }
 
+    /// The relay's bias (default [`defaults::RELAY_BIAS_FRACTION`]·d),
+    /// within `|β| ≤ |d|/2`, and the experiment's shape: `hysteresis`,
+    /// `cycles`.
+    fn checked_bias(&self, d: f64) -> Result<f64, ControlConfigError> {
+        let bias = finite(
+            "relay_bias",
+            self.bias.unwrap_or(d * defaults::RELAY_BIAS_FRACTION),
+        )?;
+        if bias.abs() > 0.5 * d.abs() {
+            return Err(ControlConfigError::OutOfRange {
+                field: "relay_bias",
+                range: "[−|d|/2, |d|/2]",
+                value: bias,
+            });
+        }
+        non_negative("hysteresis", self.hysteresis)?;
+        if self.cycles % 2 != 0 || !(4..=defaults::RELAY_MAX_CYCLES).contains(&self.cycles) {
+            return Err(ControlConfigError::OutOfRange {
+                field: "cycles",
+                range: "even, 4 to 32",
+                value: self.cycles as f64,
+            });
+        }
+        Ok(bias)
+    }
+
+    /// The stopping and safety limits: `tolerance`, `max_duration` (default
+    /// 1000 samples, returned), `band`, `input_held`, `output_range`.
+    fn checked_limits(&self, ts: f64) -> Result<f64, ControlConfigError> {
+        positive("tolerance", self.tolerance)?;
+        let max_duration = positive("max_duration", self.max_duration.unwrap_or(1000.0 * ts))?;
+        if self.band.is_nan() || self.band <= 0.0 {
+            return Err(ControlConfigError::NotPositive {
+                field: "band",
+                value: self.band,
+            });
+        }
+        finite("input_held", self.input_held)?;
+        if let Some((lo, hi)) = self.output_range {
+            if lo.is_nan() || hi.is_nan() || lo >= hi {
+                return Err(ControlConfigError::EmptyRange {
+                    field: "output_range",
+                    min: lo,
+                    max: hi,
+                });
+            }
+        }
+        Ok(max_duration)
+    }
+
+    /// The controller the relay runs around (a closed-loop experiment), if
+    /// any: its gains checked and built.
+    fn inner_controller(&self, d: f64, ts: f64) -> Result<Option<Pid>, ControlConfigError> {
+        let Some(g) = self.around else {
+            return Ok(None);
+        };
+        if d < 0.0 {
+            return Err(ControlConfigError::OutOfRange {
+                field: "relay_amplitude",
+                range: "(0, ∞) around a controller (set-point units)",
+                value: d,
+            });
+        }
+        if !g.kp.is_finite() || g.kp == 0.0 {
+            return Err(ControlConfigError::OutOfRange {
+                field: "around_kp",
+                range: "(−∞, 0) ∪ (0, ∞)",
+                value: g.kp,
+            });
+        }
+        if g.ti.is_nan() || g.ti <= 0.0 {
+            return Err(ControlConfigError::NotPositive {
+                field: "around_ti",
+                value: g.ti,
+            });
+        }
+        non_negative("around_td", g.td)?;
+        Ok(Some(Pid::builder(g, ts).actuator(self.actuator).build()?))
+    }
+
     /// Validates and builds.
     ///
     /// # Errors
@@ -360,70 +440,9 @@ impl RelayBuilder {
             });
         }
         let ts = positive("sample_time", self.sample_time)?;
-        let bias = finite(
-            "relay_bias",
-            self.bias.unwrap_or(d * defaults::RELAY_BIAS_FRACTION),
-        )?;
-        if bias.abs() > 0.5 * d.abs() {
-            return Err(ControlConfigError::OutOfRange {
-                field: "relay_bias",
-                range: "[−|d|/2, |d|/2]",
-                value: bias,
-            });
-        }
-        non_negative("hysteresis", self.hysteresis)?;
-        if self.cycles % 2 != 0 || !(4..=defaults::RELAY_MAX_CYCLES).contains(&self.cycles) {
-            return Err(ControlConfigError::OutOfRange {
-                field: "cycles",
-                range: "even, 4 to 32",
-                value: self.cycles as f64,
-            });
-        }
-        positive("tolerance", self.tolerance)?;
-        let max_duration = positive("max_duration", self.max_duration.unwrap_or(1000.0 * ts))?;
-        if self.band.is_nan() || self.band <= 0.0 {
-            return Err(ControlConfigError::NotPositive {
-                field: "band",
-                value: self.band,
-            });
-        }
-        finite("input_held", self.input_held)?;
-        if let Some((lo, hi)) = self.output_range {
-            if lo.is_nan() || hi.is_nan() || lo >= hi {
-                return Err(ControlConfigError::EmptyRange {
-                    field: "output_range",
-                    min: lo,
-                    max: hi,
-                });
-            }
-        }
-        let inner = match self.around {
-            None => None,
-            Some(g) => {
-                if d < 0.0 {
-                    return Err(ControlConfigError::OutOfRange {
-                        field: "relay_amplitude",
-                        range: "(0, ∞) around a controller (set-point units)",
-                        value: d,
-                    });
-                }
-                if !g.kp.is_finite() || g.kp == 0.0 {
-                    return Err(ControlConfigError::OutOfRange {
-                        field: "around_kp",
-                        range: "(−∞, 0) ∪ (0, ∞)",
-                        value: g.kp,
-                    });
-                }
-                if g.ti.is_nan() || g.ti <= 0.0 {
-                    return Err(ControlConfigError::NotPositive {
-                        field: "around_ti",
-                        value: g.ti,
-                    });
-                }
-                non_negative("around_td", g.td)?;
-                Some(Pid::builder(g, ts).actuator(self.actuator).build()?)
-            }
-        };
+        let bias = self.checked_bias(d)?;
+        let max_duration = self.checked_limits(ts)?;
+        let inner = self.inner_controller(d, ts)?;
         Ok(RelayExperiment {
             inner,
             cfg: RelayBuilder {
@@ -653,75 +672,23 @@ impl RelayExperiment {
         if self.gain_step.is_some() {
             return self.gain_step_sample(w, y);
         }
-        let ts = self.cfg.sample_time;
-        let time = self.k as f64 * ts;
+        let time = self.k as f64 * self.cfg.sample_time;
         if self.k == 0 {
-            self.y0 = y;
-            if let Some(pid) = self.inner.as_mut() {
-                pid.initialize_bumpless(w, y, self.cfg.input_held);
+            if let Some(u) = self.start(w, y) {
+                return u;
             }
-            for high in [true, false] {
-                if self.inner.is_some() {
-                    break; // set-point levels: the PID's actuator clamps its input
-                }
-                let level = self.level(high);
-                if self.cfg.actuator.clamp(level) != level {
-                    return self.refuse(ExperimentRefusal::InputSaturates {
-                        level,
-                        min: self.cfg.actuator.min(),
-                        max: self.cfg.actuator.max(),
-                    });
-                }
-            }
-            self.high = w - y >= 0.0;
         }
-        if (y - w).abs() > self.cfg.band {
-            return self.refuse(ExperimentRefusal::OutOfBand {
-                deviation: (y - w).abs(),
-                band: self.cfg.band,
-                time,
-            });
-        }
-        if let Some((lo, hi)) = self.cfg.output_range {
-            if y <= lo || y >= hi {
-                return self.refuse(ExperimentRefusal::OutputSaturated {
-                    value: y,
-                    min: lo,
-                    max: hi,
-                });
-            }
+        if let Some(u) = self.check_safety(w, y, time) {
+            return u;
         }
         // The relay, with the direction of d folded into the error.
         let e = (w - y) * self.cfg.amplitude.signum();
         let eps = self.cfg.hysteresis;
         let switch = (self.high && e < -eps) || (!self.high && e > eps);
         if switch {
-            self.high = !self.high;
-            if self.switches > 0 {
-                self.cur.samples = self.k - self.last_switch;
-                self.ring[(self.switches - 1) % CAP] = self.cur;
-                if let Some(done) = self.check(time) {
-                    if self.inner.is_none() && done.static_gain().is_none() {
-                        let ts = self.cfg.sample_time;
-                        self.gain_step = Some(GainStep {
-                            result: done,
-                            du: defaults::GAIN_STEP_FRACTION * self.cfg.amplitude,
-                            window: num_traits::Float::round(done.period / ts).max(1.0) as usize,
-                            n: 0,
-                            sum: 0.0,
-                            windows: 0,
-                            means: [0.0; 3],
-                        });
-                        return self.gain_step_sample(w, y);
-                    }
-                    self.state = RelayState::Done(done);
-                    self.command = self.cfg.input_held;
-                    return self.command;
-                }
+            if let Some(u) = self.switch(w, y, time) {
+                return u;
             }
-            self.switches += 1;
-            self.last_switch = self.k;
-            self.cur = HalfPeriod::EMPTY;
         }
         if time >= self.max_duration() {
             return self.give_up();
@@ -736,6 +703,86 @@ impl RelayExperiment {
         self.cur.sum_u += u - self.cfg.input_held;
         self.cur.sum_y += y - self.y0;
         u
+    }
+
+    /// The first sample: the output at rest, the inner controller's bumpless
+    /// start, the relay's levels against the actuator (a refusal's command
+    /// if one saturates) and the relay's first direction.
+    fn start(&mut self, w: f64, y: f64) -> Option<f64> {
+        self.y0 = y;
+        if let Some(pid) = self.inner.as_mut() {
+            pid.initialize_bumpless(w, y, self.cfg.input_held);
+        }
+        for high in [true, false] {
+            if self.inner.is_some() {
+                break; // set-point levels: the PID's actuator clamps its input
+            }
+            let level = self.level(high);
+            if self.cfg.actuator.clamp(level) != level {
+                return Some(self.refuse(ExperimentRefusal::InputSaturates {
+                    level,
+                    min: self.cfg.actuator.min(),
+                    max: self.cfg.actuator.max(),
+                }));
+            }
+        }
+        self.high = w - y >= 0.0;
+        None
+    }
+
+    /// The safety band `|y − w| ≤ band` and the output range: a refusal's
+    /// command when either is left.
+    fn check_safety(&mut self, w: f64, y: f64, time: f64) -> Option<f64> {
+        if (y - w).abs() > self.cfg.band {
+            return Some(self.refuse(ExperimentRefusal::OutOfBand {
+                deviation: (y - w).abs(),
+                band: self.cfg.band,
+                time,
+            }));
+        }
+        if let Some((lo, hi)) = self.cfg.output_range {
+            if y <= lo || y >= hi {
+                return Some(self.refuse(ExperimentRefusal::OutputSaturated {
+                    value: y,
+                    min: lo,
+                    max: hi,
+                }));
+            }
+        }
+        None
+    }
+
+    /// A relay switch: the half-period just ended goes into the ring, and
+    /// when the last ones agree the experiment ends (the held input's
+    /// command) or goes on to the static-gain step.
+    fn switch(&mut self, w: f64, y: f64, time: f64) -> Option<f64> {
+        self.high = !self.high;
+        if self.switches > 0 {
+            self.cur.samples = self.k - self.last_switch;
+            self.ring[(self.switches - 1) % CAP] = self.cur;
+            if let Some(done) = self.check(time) {
+                if self.inner.is_none() && done.static_gain().is_none() {
+                    let ts = self.cfg.sample_time;
+                    self.gain_step = Some(GainStep {
+                        result: done,
+                        du: defaults::GAIN_STEP_FRACTION * self.cfg.amplitude,
+                        window: num_traits::Float::round(done.period / ts).max(1.0) as usize,
+                        n: 0,
+                        sum: 0.0,
+                        windows: 0,
+                        means: [0.0; 3],
+                    });
+                    return Some(self.gain_step_sample(w, y));
+                }
+                self.state = RelayState::Done(done);
+                self.command = self.cfg.input_held;
+                return Some(self.command);
+            }
+        }
+        self.switches += 1;
+        self.last_switch = self.k;
+        self.cur = HalfPeriod::EMPTY;
+        None
     }
 
     fn give_up(&mut self) -> f64 {

@@ -105,43 +105,14 @@ impl<T: Scalar> ActiveSetQp<T> {
             // optimum).
             if pnorm <= T::epsilon() * from(64.0) * xnorm || self.working.len() == n {
                 // stationary on the working set: check the multipliers
-                let w = self.working.len();
-                let mut worst = (T::zero(), usize::MAX);
-                for k in 0..w {
-                    let mu = self.sol[n + k];
-                    if mu < worst.0 {
-                        worst = (mu, k);
-                    }
-                }
-                if worst.1 == usize::MAX || -worst.0 <= tol {
-                    return Ok(iter);
-                }
-                let leaving = self.working.remove(worst.1);
-                self.in_working[leaving] = false;
-                continue;
-            }
-            // the longest feasible step along p, up to 1
-            let mut alpha = T::one();
-            let mut blocking = usize::MAX;
-            for i in 0..m {
-                if self.in_working[i] {
+                if self.drop_most_negative_multiplier(tol) {
                     continue;
                 }
-                let row = &a[i * n..(i + 1) * n];
-                let ap = row.iter().zip(p).fold(T::zero(), |s, (&r, &v)| s + r * v);
-                if ap > T::zero() {
-                    let ax = row
-                        .iter()
-                        .zip(x.iter())
-                        .fold(T::zero(), |s, (&r, &v)| s + r * v);
-                    let room = (b[i] - ax).max(T::zero());
-                    let t = room / ap;
-                    if t < alpha {
-                        alpha = t;
-                        blocking = i;
-                    }
-                }
+                return Ok(iter);
             }
+            // the longest feasible step along p, up to 1
+            let (alpha, blocking) = self.longest_step(a, b, x);
+            let p = &self.sol[..n];
             for (xi, &pi) in x.iter_mut().zip(p) {
                 *xi = *xi + alpha * pi;
             }
@@ -151,6 +122,55 @@ impl<T: Scalar> ActiveSetQp<T> {
             }
         }
         Err(QpStop::IterationLimit)
+    }
+
+    /// At a stationary point of the working set: removes the constraint of
+    /// the most negative multiplier `μ_k < −tol` (true), or none when every
+    /// multiplier is non-negative to `tol` (false: `x` is optimal).
+    fn drop_most_negative_multiplier(&mut self, tol: T) -> bool {
+        let n = self.n;
+        let mut worst = (T::zero(), usize::MAX);
+        for k in 0..self.working.len() {
+            let mu = self.sol[n + k];
+            if mu < worst.0 {
+                worst = (mu, k);
+            }
+        }
+        if worst.1 == usize::MAX || -worst.0 <= tol {
+            return false;
+        }
+        let leaving = self.working.remove(worst.1);
+        self.in_working[leaving] = false;
+        true
+    }
+
+    /// The longest feasible step `α ≤ 1` along `p = sol[..n]` from `x`, and
+    /// the constraint that blocks it (`usize::MAX` for none).
+    fn longest_step(&self, a: &[T], b: &[T], x: &[T]) -> (T, usize) {
+        let (n, m) = (self.n, self.m);
+        let p = &self.sol[..n];
+        let mut alpha = T::one();
+        let mut blocking = usize::MAX;
+        for i in 0..m {
+            if self.in_working[i] {
+                continue;
+            }
+            let row = &a[i * n..(i + 1) * n];
+            let ap = row.iter().zip(p).fold(T::zero(), |s, (&r, &v)| s + r * v);
+            if ap > T::zero() {
+                let ax = row
+                    .iter()
+                    .zip(x.iter())
+                    .fold(T::zero(), |s, (&r, &v)| s + r * v);
+                let room = (b[i] - ax).max(T::zero());
+                let t = room / ap;
+                if t < alpha {
+                    alpha = t;
+                    blocking = i;
+                }
+            }
+        }
+        (alpha, blocking)
     }
 
     /// Solves `[H Aᵀ_W; A_W 0] [p; μ] = [−(Hx + c); 0]` into `sol`.

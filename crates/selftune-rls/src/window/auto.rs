@@ -77,31 +77,58 @@ impl<T: Scalar> AutoForm<T> {
         fitted: bool,
     ) -> Slide<T> {
         if !self.on_factor {
-            copy_short(&mut self.before, theta);
-            let s = self.cov.step(config, ring, theta, phi, y, eps);
-            if !(s.fit && s.condition > config.form_switch) {
-                return s;
-            }
-            // the normal equations of a window with κ₂(M) up to ĉ > S: fit
-            // it again by the factor, and stay on the factor form
-            if !self.factor.refit(config, ring, theta) {
-                // the factor of a window the covariance form fitted is
-                // singular only at rounding level: keep that fit
-                return s;
-            }
-            ring.since_refactor = 0;
-            ring.refactorizations += 1;
-            self.on_factor = true;
-            self.dwell = 0;
-            self.switches += 1;
-            return Slide {
-                condition: s.condition,
-                refactored: true,
-                fit: true,
-                step2: distance2(theta, &self.before),
-            };
+            return self.covariance_step(config, ring, theta, phi, y, eps);
         }
         let s = self.factor.step(config, ring, theta, phi, y, held, fitted);
+        self.factor_handover(config, ring, s)
+    }
+
+    /// One step on the covariance form; on a window too ill-conditioned for
+    /// it (`κ̂ > form_switch`), the fit again by the factor, which the
+    /// estimator then stays on.
+    fn covariance_step(
+        &mut self,
+        config: &WindowConfig<T>,
+        ring: &mut Ring<T>,
+        theta: &mut [T],
+        phi: &[T],
+        y: T,
+        eps: T,
+    ) -> Slide<T> {
+        copy_short(&mut self.before, theta);
+        let s = self.cov.step(config, ring, theta, phi, y, eps);
+        if !(s.fit && s.condition > config.form_switch) {
+            return s;
+        }
+        // the normal equations of a window with κ₂(M) up to ĉ > S: fit
+        // it again by the factor, and stay on the factor form
+        if !self.factor.refit(config, ring, theta) {
+            // the factor of a window the covariance form fitted is
+            // singular only at rounding level: keep that fit
+            return s;
+        }
+        ring.since_refactor = 0;
+        ring.refactorizations += 1;
+        self.on_factor = true;
+        self.dwell = 0;
+        self.switches += 1;
+        Slide {
+            condition: s.condition,
+            refactored: true,
+            fit: true,
+            step2: distance2(theta, &self.before),
+        }
+    }
+
+    /// After a step on the factor form: the hand-over back to the
+    /// covariance form when the window confirms a hold, or a well-conditioned
+    /// window (`κ̂ ≤ form_switch/4` on the refactorized normal equations).
+    fn factor_handover(
+        &mut self,
+        config: &WindowConfig<T>,
+        ring: &mut Ring<T>,
+        s: Slide<T>,
+    ) -> Slide<T> {
         self.dwell += 1;
         if !s.fit {
             if self.dwell < ring.window_length {

@@ -122,6 +122,18 @@ fn need(t: &TableReader<'_, '_>, v: Option<f64>, key: &str) -> Result<f64, Scena
     v.ok_or_else(|| t.error_here(key, format!("this kind of fault needs `{key}`")))
 }
 
+/// The required real key `key` of a fault.
+fn required_f64(t: &mut TableReader<'_, '_>, key: &'static str) -> Result<f64, ScenarioError> {
+    let v = t.f64(key)?;
+    need(t, v, key)
+}
+
+/// The required positive key `key` of a fault.
+fn required_positive(t: &mut TableReader<'_, '_>, key: &'static str) -> Result<f64, ScenarioError> {
+    let v = t.positive(key)?;
+    need(t, v, key)
+}
+
 /// Reads one `[[fault]]` table.
 pub(crate) fn read_fault(
     mut t: TableReader<'_, '_>,
@@ -161,18 +173,12 @@ fn read_action(
     Ok(FaultAction::Injected(match kind {
         N::SensorNan => FaultKind::SensorNan,
         N::SensorDropout => FaultKind::SensorDropout,
-        N::SensorStuck => {
-            let value = t.f64("value")?;
-            FaultKind::SensorStuck {
-                value: need(t, value, "value")?,
-            }
-        }
-        N::SensorBias => {
-            let bias = t.f64("bias")?;
-            FaultKind::SensorBias {
-                bias: need(t, bias, "bias")?,
-            }
-        }
+        N::SensorStuck => FaultKind::SensorStuck {
+            value: required_f64(t, "value")?,
+        },
+        N::SensorBias => FaultKind::SensorBias {
+            bias: required_f64(t, "bias")?,
+        },
         N::SensorSpike => {
             let amplitude = t.f64("amplitude")?;
             let period = t.positive("period")?;
@@ -185,18 +191,12 @@ fn read_action(
             std_dev: noise_burst_variance(t, noise)?.sqrt(),
             seed,
         },
-        N::ActuatorStuck => {
-            let value = t.f64("value")?;
-            FaultKind::ActuatorStuck {
-                value: need(t, value, "value")?,
-            }
-        }
-        N::ActuatorGain => {
-            let gain = t.f64("gain")?;
-            FaultKind::ActuatorGain {
-                gain: need(t, gain, "gain")?,
-            }
-        }
+        N::ActuatorStuck => FaultKind::ActuatorStuck {
+            value: required_f64(t, "value")?,
+        },
+        N::ActuatorGain => FaultKind::ActuatorGain {
+            gain: required_f64(t, "gain")?,
+        },
         N::ActuatorLimits => match t.f64_array("limits")? {
             Some(v) if v.len() == 2 && v[0] < v[1] => FaultKind::ActuatorLimits {
                 low: v[0],
@@ -211,18 +211,12 @@ fn read_action(
                 .ok_or_else(|| t.error_here("samples", "this kind of fault needs `samples`"))?;
             FaultKind::SensorDelay { samples }
         }
-        N::SensorQuantization => {
-            let step = t.positive("step")?;
-            FaultKind::SensorQuantization {
-                step: need(t, step, "step")?,
-            }
-        }
-        N::ActuatorRateLimit => {
-            let rate = t.positive("rate")?;
-            FaultKind::ActuatorRateLimit {
-                rate: need(t, rate, "rate")?,
-            }
-        }
+        N::SensorQuantization => FaultKind::SensorQuantization {
+            step: required_positive(t, "step")?,
+        },
+        N::ActuatorRateLimit => FaultKind::ActuatorRateLimit {
+            rate: required_positive(t, "rate")?,
+        },
         N::SensorIntermittent => {
             let length = t.positive("length")?;
             let rate = t.non_negative("rate")?;

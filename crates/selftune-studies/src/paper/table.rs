@@ -255,18 +255,6 @@ pub fn terminal(rows: &[CaseRuns]) -> String {
     s
 }
 
-#[cfg(test)]
-mod tests {
-    use super::*;
-
-    #[test]
-    fn summaries_print_median_and_quartiles() {
-        let s = Summary::of([Some(1.0), Some(2.0), Some(3.0), None]);
-        assert_eq!(fmt_summary(&s, 1), "2.0 [1.5–2.5] (1 n/a)");
-        assert_eq!(fmt_summary(&Summary::of([None]), 2), "– (1 n/a)");
-    }
-}
-
 /// The compact row of figures used by the studies beyond Table I.
 pub(super) fn row(label: &str, outcomes: &[Outcome]) -> String {
     let bursts = outcomes.iter().filter(|o| o.burst).count();
@@ -284,3 +272,15 @@ pub(super) fn row(label: &str, outcomes: &[Outcome]) -> String {
 
 pub(super) const ROW_HEAD: &str = "| bursts | peak \\|Δy\\| (V) | settling ±1 V (s) | settling ±½·open loop (s) | max U_exc after step (V) | steady U_exc (V) | ISE (V²s) |\n";
 pub(super) const ROW_RULE: &str = "|---|---|---|---|---|---|---|";
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn summaries_print_median_and_quartiles() {
+        let s = Summary::of([Some(1.0), Some(2.0), Some(3.0), None]);
+        assert_eq!(fmt_summary(&s, 1), "2.0 [1.5–2.5] (1 n/a)");
+        assert_eq!(fmt_summary(&Summary::of([None]), 2), "– (1 n/a)");
+    }
+}
