@@ -25,12 +25,17 @@
 //!
 //! The ARMAX estimators are fed as [`Rls`] is, with the ARX part of the
 //! regressor (`na + nb (+1)` entries, as
-//! [`ArxRegressor`](selftune_core::ArxRegressor) forms it); they keep the
+//! [`ArxRegressor`](selftune_kernels::ArxRegressor) forms it); they keep the
 //! residual history that multiplies `c1 … c_nc` themselves. [`Oe`] and [`Bj`]
 //! form their whole regressor from their own simulated outputs, so they take
 //! the current inputs `u_t` instead
 //! ([`InputOutputEstimator`](selftune_core::InputOutputEstimator)); [`pem`]
 //! fits the same models offline by Levenberg–Marquardt.
+//!
+//! The regressor, the recursive ARX/MISO wrappers, the Schur–Cohn test, the
+//! excitation measure and the small-`n` kernels these estimators use are
+//! shared with the control laws and live in [`selftune_kernels`]; the traits
+//! they implement are [`selftune_core`]'s.
 //!
 //! [`batch`] holds offline least squares (faer QR), an ARX fit and the
 //! regularized solution RLS computes recursively. A fitted model is judged
