@@ -11,6 +11,8 @@
 //! recursion lay out `θ` from these orders; the types live here so that the
 //! recursion does not depend on either estimator.
 
+use alloc::format;
+use alloc::string::String;
 use alloc::vec::Vec;
 use selftune_core::ArxOrders;
 
