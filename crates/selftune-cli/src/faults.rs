@@ -29,6 +29,11 @@ pub struct FaultsArgs {
     /// With --soak: the simulated hours per seed (default 4).
     #[arg(long)]
     pub hours: Option<f64>,
+    /// With --soak: also the measured torque fed forward (three more loops,
+    /// 2.5× the CPU), every change measured: `soak_changes.csv` and a section
+    /// of `soak.md`.
+    #[arg(long)]
+    pub feedforward: bool,
     /// Only these faults (comma-separated names of `faults.csv`'s `fault` column).
     #[arg(long, value_delimiter = ',')]
     pub only: Vec<String>,
@@ -72,6 +77,9 @@ pub fn run(args: FaultsArgs) -> Result<()> {
     if args.hours.is_some() && !args.soak {
         return Err(anyhow!("--hours applies to --soak only"));
     }
+    if args.feedforward && !args.soak {
+        return Err(anyhow!("--feedforward applies to --soak only"));
+    }
     let hours = args.hours.unwrap_or(soak::HOURS);
     // At least one 10-minute change interval, at most a year.
     if !(hours * 3600.0 >= soak::PERIOD && hours <= 8760.0) {
@@ -92,8 +100,9 @@ pub fn run(args: FaultsArgs) -> Result<()> {
     let seeds: Vec<u64> = (1..=seeds as u64).collect();
     let bar = selftune_studies::progress::Terminal::shown(true);
     let (early, total) = if args.soak {
-        let early = pool.install(|| soak::run(&seeds, hours, staging.path(), &bar))?;
-        (early, seeds.len() * soak::LOOPS.len())
+        let early =
+            pool.install(|| soak::run_with(&seeds, hours, staging.path(), &bar, args.feedforward))?;
+        (early, seeds.len() * soak::runs_per_seed(args.feedforward))
     } else {
         let outcomes = pool.install(|| campaign.run(&seeds, &bar))?;
         selftune_studies::faults::write_report(staging.path(), &campaign, &seeds, &outcomes)?;

@@ -58,6 +58,7 @@
 pub mod campaign;
 mod report;
 pub mod soak;
+pub mod soak_ff;
 
 use std::collections::BTreeMap;
 use std::path::Path;

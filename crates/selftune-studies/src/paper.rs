@@ -22,7 +22,7 @@
 mod adaptation;
 mod baseline;
 mod exec;
-mod feedforward;
+pub(crate) mod feedforward;
 mod figures;
 mod gpc_study;
 mod model;

@@ -13,6 +13,11 @@
 //! later is a **blow-up**: nothing scheduled explains it. A command held at a
 //! range end for more than [`HELD_LIMIT`] is a blow-up whenever it happens
 //! (lost regulation), and so is a run that ends early.
+//!
+//! With `feedforward` ([`run_with`], `selftune faults --soak --feedforward`)
+//! the soak also runs the loops of [`soak_ff`](super::soak_ff) — the measured
+//! torque fed forward, and its controls — on the same seeds and changes, and
+//! measures every change; see there.
 
 use std::cell::RefCell;
 use std::fmt::Write as _;
@@ -21,16 +26,17 @@ use std::rc::Rc;
 
 use crate::{Progress, Result, StudyError};
 use selftune_core::Health;
-use selftune_plants::dwig::EXCITATION_VOLTAGE_RANGE;
+use selftune_plants::dwig::{CONSUMER_RESISTANCE, EXCITATION_VOLTAGE_RANGE, MECHANICAL_TORQUE};
 use selftune_plants::DwigParameters;
 use selftune_sim::scenario::Scenario;
 use selftune_sim::sweep::par_map;
-use selftune_sim::{Observer, Record, Termination};
+use selftune_sim::{Observer, Record, Termination, Trace};
 
 use super::campaign::{
     self, Loop, BURST_THRESHOLD, CLOSE, HELD_LIMIT, PI_GAIN, PI_INTEGRAL_TIME, PLANT_STEP,
     RECOVERY_TIME, SUPERVISOR_BAND,
 };
+use super::soak_ff::{self, ChangeFigures, MisoLoop, Windows};
 use super::write_text;
 
 /// The soak's length by default, h.
@@ -40,11 +46,36 @@ pub const HOURS: f64 = 4.0;
 pub const EXPLAINED: f64 = RECOVERY_TIME;
 /// The time between changes, s (10 min).
 pub const PERIOD: f64 = 600.0;
+/// The header of the soak's table (its two lines, each ended by a newline).
+pub(super) const TABLE_HEADER: &str = "| controller | runs ended early | blow-ups (total) | disturbance responses (total) | bursts (total) | runs with a burst | max trace(P) (max over seeds) | max \\|y − w\\| after a change: worst (V) | median of the per-run medians (V) | time in fallback (total, s) |\n|---|---|---|---|---|---|---|---|---|---|\n";
 /// The loops of the soak.
 pub const LOOPS: [Loop; 2] = [Loop::Unsupervised, Loop::Supervised];
 
-/// One change: its time, the signal and its new value.
-fn changes(seed: u64, duration: f64) -> Vec<(f64, &'static str, f64)> {
+/// A loop of the soak: one of [`LOOPS`], or (with the feedforward
+/// comparison) one of [`MisoLoop::ALL`].
+#[derive(Debug, Clone, Copy, PartialEq, Eq)]
+pub enum SoakLoop {
+    /// A loop of the campaign ([`LOOPS`]).
+    Campaign(Loop),
+    /// A loop with the measured torque in its model ([`soak_ff`](super::soak_ff)).
+    Miso(MisoLoop),
+}
+
+impl SoakLoop {
+    /// The name in `soak.csv`, `soak_changes.csv` and `soak.md`.
+    pub fn key(self) -> &'static str {
+        match self {
+            SoakLoop::Campaign(l) => l.key(),
+            SoakLoop::Miso(l) => l.key(),
+        }
+    }
+}
+
+/// The scheduled changes of a soak of `duration` s with one every `period`
+/// s for `seed`: `(time, signal, new value)`, the signal
+/// [`MECHANICAL_TORQUE`] or [`CONSUMER_RESISTANCE`]. The soak itself has
+/// `period` = [`PERIOD`]; the draws do not depend on `period`.
+pub fn schedule(seed: u64, duration: f64, period: f64) -> Vec<(f64, &'static str, f64)> {
     let p = DwigParameters::default();
     let mut state = seed ^ 0x5EED_50A4_0000_0000;
     let mut next = move || {
@@ -55,22 +86,38 @@ fn changes(seed: u64, duration: f64) -> Vec<(f64, &'static str, f64)> {
         z = (z ^ (z >> 27)).wrapping_mul(0x94D0_49BB_1331_11EB);
         ((z ^ (z >> 31)) >> 11) as f64 / (1u64 << 53) as f64
     };
-    let n = (duration / PERIOD).round() as usize;
+    let n = (duration / period).round() as usize;
     (1..n)
         .map(|i| {
-            let t = i as f64 * PERIOD;
+            let t = i as f64 * period;
             if next() < 0.5 {
                 let f = 0.9 + 0.2 * next();
-                (t, "mechanical_torque", p.mechanical_torque * f)
+                (t, MECHANICAL_TORQUE, p.mechanical_torque * f)
             } else {
                 let f = 0.8 + 0.45 * next();
-                (t, "consumer_resistance", p.consumer_resistance * f)
+                (t, CONSUMER_RESISTANCE, p.consumer_resistance * f)
             }
         })
         .collect()
 }
 
-fn scenario_toml(seed: u64, l: Loop, duration: f64) -> String {
+/// The scenario of one soak run: the loop `l` for `duration` s with a
+/// change every `period` s ([`schedule`]), `seed`'s noise and pre-run.
+///
+/// # Errors
+///
+/// [`StudyError`] if a [`MisoLoop`] cannot be made from the recommended
+/// loop's text (a bug: the text changed).
+pub fn scenario_toml(seed: u64, l: SoakLoop, duration: f64, period: f64) -> Result<String> {
+    match l {
+        SoakLoop::Campaign(c) => Ok(campaign_toml(seed, c, duration, period)),
+        SoakLoop::Miso(m) => {
+            m.scenario_toml(&campaign_toml(seed, Loop::Unsupervised, duration, period))
+        }
+    }
+}
+
+fn campaign_toml(seed: u64, l: Loop, duration: f64, period: f64) -> String {
     let mut s = campaign::base_toml(seed, PLANT_STEP).replacen(
         &format!("duration = {:?}\n", campaign::DURATION),
         &format!("duration = {duration:?}\n"),
@@ -82,7 +129,7 @@ fn scenario_toml(seed: u64, l: Loop, duration: f64) -> String {
             "[supervisor]\nbackup_kp = {PI_GAIN:?}\nbackup_ti = {PI_INTEGRAL_TIME:?}\nband = {SUPERVISOR_BAND:?}\n\n"
         );
     }
-    for (t, signal, value) in changes(seed, duration) {
+    for (t, signal, value) in schedule(seed, duration, period) {
         let _ = write!(
             s,
             "[[event]]\ntime = {t:?}\nsignal = \"{signal}\"\nvalue = {value:?}\n"
@@ -93,7 +140,7 @@ fn scenario_toml(seed: u64, l: Loop, duration: f64) -> String {
 
 /// The figures of one soak run.
 #[derive(Debug, Clone, Default)]
-struct SoakStats {
+pub(super) struct SoakStats {
     changes: Vec<f64>,
     bursts: usize,
     in_burst: bool,
@@ -186,27 +233,88 @@ impl Observer for Collect {
     }
 }
 
-fn soak_one(seed: u64, l: Loop, duration: f64) -> Result<SoakStats> {
-    let s = Scenario::from_toml(&scenario_toml(seed, l, duration))
+/// One soak run, as [`run_with`] makes it, with its trace on request.
+#[derive(Debug, Clone)]
+pub struct SoakRun {
+    /// The figures of each scheduled change, in time order (`None` for a
+    /// change without its figures: measured only with `windows`).
+    pub changes: Vec<ChangeFigures>,
+    /// The run reached its end.
+    pub finished: bool,
+    /// The bursts (see the [module](self)).
+    pub bursts: usize,
+    /// The blow-ups (see the [module](self)).
+    pub blowups: usize,
+    /// The trace, if asked for.
+    pub trace: Option<Trace>,
+    pub(super) stats: SoakStats,
+}
+
+/// Runs one soak run of the loop `l` for `duration` s with a change every
+/// `period` s and `seed`: the figures of every change if `windows`
+/// ([`soak_ff`](super::soak_ff)'s measure), and the whole trace if `record`
+/// (a 4-hour run's trace is about 1.4 M samples per signal).
+///
+/// # Errors
+///
+/// If the scenario cannot be made or read, or its pre-run or run fails.
+pub fn run_one(
+    seed: u64,
+    l: SoakLoop,
+    duration: f64,
+    period: f64,
+    windows: bool,
+    record: bool,
+) -> Result<SoakRun> {
+    let what = format!("soak, {} (seed {seed})", l.key());
+    let s = Scenario::from_toml(&scenario_toml(seed, l, duration, period)?)
         .map_err(|e| StudyError::scenario("the soak's scenario (a bug)", e))?;
     let id = s
         .identify()
         .map_err(|e| StudyError::run(format!("soak identification (seed {seed})"), e))?;
-    let changes: Vec<f64> = changes(seed, duration).iter().map(|c| c.0).collect();
+    let scheduled = schedule(seed, duration, period);
+    let changes: Vec<f64> = scheduled.iter().map(|c| c.0).collect();
     let stats = Rc::new(RefCell::new(SoakStats {
         max_dev: vec![0.0; changes.len() + 1],
-        changes,
+        changes: changes.clone(),
         ts: s.simulation.sample_time,
         ..SoakStats::default()
     }));
-    s.simulation(id.as_ref())
-        .map_err(|e| StudyError::scenario(format!("soak (seed {seed})"), e))?
-        .record(false)
-        .observer(Collect(Rc::clone(&stats)), 1)
-        .run()
-        .map_err(|e| StudyError::run(format!("soak (seed {seed})"), e))?;
-    let out = stats.borrow().clone();
-    Ok(out)
+    let mut sim = s
+        .simulation(id.as_ref())
+        .map_err(|e| StudyError::scenario(format!("soak (seed {seed})"), e))?;
+    if l == SoakLoop::Miso(MisoLoop::NotGiven) {
+        sim = sim.measured_signals(std::iter::empty::<String>());
+    }
+    let figures = Rc::new(RefCell::new(Windows::new(
+        if windows { changes } else { Vec::new() },
+        s.simulation.sample_time,
+    )));
+    sim = sim.record(record).observer(Collect(Rc::clone(&stats)), 1);
+    if windows {
+        sim = sim.observer(soak_ff::Observe(Rc::clone(&figures)), 1);
+    }
+    let result = sim.run().map_err(|e| StudyError::run(&what, e))?;
+    let stats = stats.borrow().clone();
+    let measured = figures.borrow_mut().finish();
+    let changes = scheduled
+        .iter()
+        .enumerate()
+        .map(|(i, &(time, signal, value))| ChangeFigures {
+            time,
+            signal,
+            value,
+            figures: measured.get(i).copied().flatten(),
+        })
+        .collect();
+    Ok(SoakRun {
+        changes,
+        finished: stats.finished,
+        bursts: stats.bursts,
+        blowups: stats.blowups,
+        trace: record.then_some(result.trace),
+        stats,
+    })
 }
 
 /// Runs the soak of `hours` simulated hours over `seeds` and writes
@@ -216,18 +324,56 @@ fn soak_one(seed: u64, l: Loop, duration: f64) -> Result<SoakStats> {
 ///
 /// If a run cannot be set up or a file cannot be written.
 pub fn run(seeds: &[u64], hours: f64, dir: &Path, progress: &dyn Progress) -> Result<usize> {
+    run_with(seeds, hours, dir, progress, false)
+}
+
+/// The number of runs per seed of [`run_with`].
+pub fn runs_per_seed(feedforward: bool) -> usize {
+    LOOPS.len() + if feedforward { MisoLoop::ALL.len() } else { 0 }
+}
+
+/// [`run`], and with `feedforward` the comparison of
+/// [`soak_ff`](super::soak_ff): the loops of [`MisoLoop::ALL`] on the same
+/// seeds and changes, `soak_changes.csv` (every change of every run) and a
+/// section of `soak.md`. `soak.csv` and the table of `soak.md` are those of
+/// [`run`] either way; the number of runs that ended early counts every loop.
+///
+/// # Errors
+///
+/// If a run cannot be set up or a file cannot be written.
+pub fn run_with(
+    seeds: &[u64],
+    hours: f64,
+    dir: &Path,
+    progress: &dyn Progress,
+    feedforward: bool,
+) -> Result<usize> {
     let duration = hours * 3600.0;
-    let jobs: Vec<(u64, Loop)> = LOOPS
+    let mut loops: Vec<SoakLoop> = LOOPS.iter().map(|&l| SoakLoop::Campaign(l)).collect();
+    if feedforward {
+        loops.extend(MisoLoop::ALL.iter().map(|&l| SoakLoop::Miso(l)));
+    }
+    let jobs: Vec<(u64, SoakLoop)> = loops
         .iter()
         .flat_map(|&l| seeds.iter().map(move |&s| (s, l)))
         .collect();
     progress.start("soak", jobs.len());
-    let results: Vec<SoakStats> = par_map(&jobs, |&(s, l)| soak_one(s, l, duration), &|| {
-        progress.tick()
-    })
+    let all: Vec<SoakRun> = par_map(
+        &jobs,
+        |&(s, l)| run_one(s, l, duration, PERIOD, feedforward, false),
+        &|| progress.tick(),
+    )
     .into_iter()
     .collect::<Result<_>>()?;
     progress.finish();
+    let early_all = all.iter().filter(|r| !r.finished).count();
+    let n_campaign = LOOPS.len() * seeds.len();
+    let results: Vec<SoakStats> = all[..n_campaign].iter().map(|r| r.stats.clone()).collect();
+    let jobs_all = jobs;
+    let jobs: Vec<(u64, Loop)> = LOOPS
+        .iter()
+        .flat_map(|&l| seeds.iter().map(move |&s| (s, l)))
+        .collect();
     let mut csv = String::from(
         "controller,seed,bursts,blowups,disturbance_responses,max_trace_p,max_deviation_after_change_max,max_deviation_after_change_median,fallback_time,non_finite,termination\n",
     );
@@ -259,9 +405,7 @@ pub fn run(seeds: &[u64], hours: f64, dir: &Path, progress: &dyn Progress) -> Re
          command held at a range end for more than {HELD_LIMIT} s and a run that ended early. \
          Max |y − w| after a change: in each \
          10-minute interval after a change, the largest deviation; then the largest and the median \
-         over the {} changes of a run.\n\n\
-         | controller | runs ended early | blow-ups (total) | disturbance responses (total) | bursts (total) | runs with a burst | max trace(P) (max over seeds) | max \\|y − w\\| after a change: worst (V) | median of the per-run medians (V) | time in fallback (total, s) |\n\
-         |---|---|---|---|---|---|---|---|---|---|\n",
+         over the {} changes of a run.\n\n{TABLE_HEADER}",
         seeds.len(),
         PERIOD / 60.0,
         ((duration / PERIOD).round() as usize).saturating_sub(1)
@@ -273,32 +417,51 @@ pub fn run(seeds: &[u64], hours: f64, dir: &Path, progress: &dyn Progress) -> Re
             .filter(|(j, _)| j.1 == l)
             .map(|(_, r)| r)
             .collect();
-        let early = rs.iter().filter(|r| !r.finished).count();
-        let bursts: usize = rs.iter().map(|r| r.bursts).sum();
-        let blowups: usize = rs.iter().map(|r| r.blowups).sum();
-        let responses: usize = rs.iter().map(|r| r.responses).sum();
-        let with = rs.iter().filter(|r| r.bursts > 0).count();
-        let tp = rs.iter().map(|r| r.max_trace_p).fold(0.0, f64::max);
-        let worst = rs
+        table_row(&mut md, l.key(), &rs);
+    }
+    if feedforward {
+        let runs: Vec<(u64, SoakLoop, &SoakRun)> = jobs_all
             .iter()
-            .flat_map(|r| r.max_dev[1..].iter().copied())
-            .fold(0.0, f64::max);
-        let med: Vec<f64> = rs.iter().map(|r| median(&r.max_dev[1..])).collect();
-        let fb: f64 = rs.iter().map(|r| r.fallback as f64 * r.ts).sum();
-        let _ = writeln!(
+            .zip(&all)
+            .map(|(&(s, l), r)| (s, l, r))
+            .collect();
+        write_text(&dir.join("soak_changes.csv"), &soak_ff::changes_csv(&runs))?;
+        soak_ff::section(&mut md, seeds.len(), hours, &runs);
+    }
+    write_text(&dir.join("soak.md"), &md)?;
+    Ok(if feedforward {
+        early_all
+    } else {
+        results.iter().filter(|r| !r.finished).count()
+    })
+}
+
+/// One row of the soak's table: the aggregates of the runs `rs` of a loop.
+pub(super) fn table_row(md: &mut String, key: &str, rs: &[&SoakStats]) {
+    let early = rs.iter().filter(|r| !r.finished).count();
+    let bursts: usize = rs.iter().map(|r| r.bursts).sum();
+    let blowups: usize = rs.iter().map(|r| r.blowups).sum();
+    let responses: usize = rs.iter().map(|r| r.responses).sum();
+    let with = rs.iter().filter(|r| r.bursts > 0).count();
+    let tp = rs.iter().map(|r| r.max_trace_p).fold(0.0, f64::max);
+    let worst = rs
+        .iter()
+        .flat_map(|r| r.max_dev[1..].iter().copied())
+        .fold(0.0, f64::max);
+    let med: Vec<f64> = rs.iter().map(|r| median(&r.max_dev[1..])).collect();
+    let fb: f64 = rs.iter().map(|r| r.fallback as f64 * r.ts).sum();
+    let _ = writeln!(
             md,
             "| {} | {early}/{} | {blowups} | {responses} | {bursts} | {with}/{} | {tp:.3} | {worst:.2} | {:.2} | {fb:.1} |",
-            l.key(),
+            key,
             rs.len(),
             rs.len(),
             median(&med)
         );
-    }
-    write_text(&dir.join("soak.md"), &md)?;
-    Ok(results.iter().filter(|r| !r.finished).count())
 }
 
-fn median(v: &[f64]) -> f64 {
+/// The median (NaN for none).
+pub(super) fn median(v: &[f64]) -> f64 {
     let mut v = v.to_vec();
     v.sort_by(f64::total_cmp);
     match v.len() {

@@ -83,26 +83,42 @@ pub struct FfRuns {
     pub runs: Vec<(FfLoop, Vec<Figures>)>,
 }
 
-/// The figures of one run's trace (see the [module](self)).
+/// The figures of one run's trace (see the [module](self)), from [`STEP`] on.
 fn figures(time: &[f64], measurement: &[f64], reference: &[f64]) -> Option<Figures> {
+    figures_from(time, measurement, reference, STEP)
+}
+
+/// The figures of a trace from the time `start` on (see the [module](self)):
+/// the peak of `|y − w|`, the ISE `Σ (y − w)² T_s` and the settling time
+/// (the last time at or after `start` the 0.1 s moving mean of `y − w` is
+/// outside [`SETTLE_BAND`], minus `start`; 0 when it never is). The moving
+/// mean reads the samples before `start` where the trace has them. `None`
+/// when the trace has fewer than two samples or none at or after `start`.
+/// The soak's feedforward comparison measures each of its changes with it.
+pub(crate) fn figures_from(
+    time: &[f64],
+    measurement: &[f64],
+    reference: &[f64],
+    start: f64,
+) -> Option<Figures> {
     let e: Vec<f64> = measurement
         .iter()
         .zip(reference)
         .map(|(y, w)| y - w)
         .collect();
-    let from = time.iter().position(|&t| t >= STEP - 1e-9)?;
+    let from = time.iter().position(|&t| t >= start - 1e-9)?;
     let ts = time.get(1)? - time[0];
     let w = (0.1 / ts).round().max(1.0) as usize;
     let peak = e[from..].iter().fold(0.0f64, |m, v| m.max(v.abs()));
     let ise = e[from..].iter().map(|v| v * v * ts).sum::<f64>();
-    let mut settled = STEP;
+    let mut settled = start;
     for k in from.max(w - 1)..e.len() {
         let mean = e[k + 1 - w..=k].iter().sum::<f64>() / w as f64;
         if mean.abs() > SETTLE_BAND {
             settled = time[k];
         }
     }
-    Some([peak, ise, settled - STEP])
+    Some([peak, ise, settled - start])
 }
 
 /// Runs the three loops over the plan's seeds.

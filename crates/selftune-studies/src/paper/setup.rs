@@ -296,7 +296,7 @@ impl Operating {
                 consumer_resistance,
                 excitation_voltage,
             } => format!(
-                "consumer_resistance = {consumer_resistance:?}\nexcitation_voltage = {excitation_voltage:?}\n"
+                "{CONSUMER_RESISTANCE} = {consumer_resistance:?}\n{EXCITATION_VOLTAGE} = {excitation_voltage:?}\n"
             ),
         }
     }

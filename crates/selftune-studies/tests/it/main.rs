@@ -2,3 +2,4 @@
 //! binary. Run one file's tests with `cargo test -p selftune-studies --test it <file>::`.
 
 mod campaign;
+mod soak_feedforward;
