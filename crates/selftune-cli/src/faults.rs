@@ -30,8 +30,8 @@ pub struct FaultsArgs {
     #[arg(long)]
     pub hours: Option<f64>,
     /// With --soak: also the measured torque fed forward (three more loops,
-    /// 2.5× the CPU), every change measured: `soak_changes.csv` and a section
-    /// of `soak.md`.
+    /// about 2–2.5× the CPU), every change measured: `soak_changes.csv` and a
+    /// section of `soak.md`.
     #[arg(long)]
     pub feedforward: bool,
     /// Only these faults (comma-separated names of `faults.csv`'s `fault` column).

@@ -34,8 +34,9 @@
 //! schedule, seeds and noise, the soak's unsupervised run as the recommended
 //! reference (not run twice), and the soak's burst and blow-up count applied
 //! to the new loops too, so a feedforward that destabilized a 4-hour run
-//! would show. Behind `--feedforward`, because the three loops cost 1.5× the
-//! soak's CPU again, and the soak without the flag — what `.ci/run`'s CLI
+//! would show. Behind `--feedforward`, because the three loops cost about
+//! 1.1–1.5× the soak's CPU again (1 h × 20 seeds, release, a shared 2-core
+//! machine: 223 s of CPU with the flag, 89–107 s without), and the soak without the flag — what `.ci/run`'s CLI
 //! test runs — stays what it was: the same files, byte for byte, at the same
 //! cost.
 //!
@@ -575,7 +576,7 @@ pub(super) fn section(
         1e3 * MIN_EFFECT,
         verdict(&pairs)
     );
-    let _ = writeln!(
+    let _ = write!(
         md,
         "The MISO loops' bursts and blow-ups (the definitions above):\n\n{TABLE_HEADER}"
     );
@@ -645,8 +646,9 @@ mod tests {
     }
 
     /// The verdict follows the numbers: most changes 5 mV lower is a
-    /// lowering; half of them higher is not; a 1 mV median is below the
-    /// smallest effect; most higher is a rise; the ISE is judged on its own.
+    /// lowering; half of them higher is not, nor a −10 mV median with three
+    /// changes in eight higher; a 1 mV median is below the smallest effect;
+    /// most higher is a rise; the ISE is judged on its own.
     #[test]
     fn the_verdict_flips_with_the_numbers() {
         let lower = vec![
@@ -657,6 +659,10 @@ mod tests {
         assert!(v.contains("torque fed forward − not given: lowers the peak (median -5.0 mV) and lowers the ISE"), "{v}");
         let half = vec![-0.005, 0.004, -0.006, 0.003, -0.005, 0.006, -0.004, 0.002];
         assert_eq!(judge(&half, MIN_EFFECT), Effect::Unclear);
+        // a large median lowering but three changes in eight higher: the
+        // upper quartile is above 0
+        let most = vec![-0.01, -0.01, -0.01, -0.01, -0.01, 0.001, 0.001, 0.001];
+        assert_eq!(judge(&most, MIN_EFFECT), Effect::Unclear);
         let small = vec![-0.001; 8];
         assert_eq!(judge(&small, MIN_EFFECT), Effect::Unclear);
         assert_eq!(judge(&small, 0.0), Effect::Lowers);
