@@ -429,11 +429,7 @@ pub fn run_with(
         soak_ff::section(&mut md, seeds.len(), hours, &runs);
     }
     write_text(&dir.join("soak.md"), &md)?;
-    Ok(if feedforward {
-        early_all
-    } else {
-        results.iter().filter(|r| !r.finished).count()
-    })
+    Ok(early_all)
 }
 
 /// One row of the soak's table: the aggregates of the runs `rs` of a loop.
@@ -461,7 +457,7 @@ pub(super) fn table_row(md: &mut String, key: &str, rs: &[&SoakStats]) {
 }
 
 /// The median (NaN for none).
-pub(super) fn median(v: &[f64]) -> f64 {
+fn median(v: &[f64]) -> f64 {
     let mut v = v.to_vec();
     v.sort_by(f64::total_cmp);
     match v.len() {
