@@ -15,7 +15,7 @@
 //! (lost regulation), and so is a run that ends early.
 //!
 //! With `feedforward` ([`run_with`], `selftune faults --soak --feedforward`)
-//! the soak also runs the loops of [`soak_ff`](super::soak_ff) — the measured
+//! the soak also runs the loops of [`soak_ff`] — the measured
 //! torque fed forward, and its controls — on the same seeds and changes, and
 //! measures every change; see there.
 
@@ -57,7 +57,7 @@ pub const LOOPS: [Loop; 2] = [Loop::Unsupervised, Loop::Supervised];
 pub enum SoakLoop {
     /// A loop of the campaign ([`LOOPS`]).
     Campaign(Loop),
-    /// A loop with the measured torque in its model ([`soak_ff`](super::soak_ff)).
+    /// A loop with the measured torque in its model ([`soak_ff`]).
     Miso(MisoLoop),
 }
 
@@ -252,7 +252,7 @@ pub struct SoakRun {
 
 /// Runs one soak run of the loop `l` for `duration` s with a change every
 /// `period` s and `seed`: the figures of every change if `windows`
-/// ([`soak_ff`](super::soak_ff)'s measure), and the whole trace if `record`
+/// ([`soak_ff`]'s measure), and the whole trace if `record`
 /// (a 4-hour run's trace is about 1.4 M samples per signal).
 ///
 /// # Errors
@@ -333,7 +333,7 @@ pub fn runs_per_seed(feedforward: bool) -> usize {
 }
 
 /// [`run`], and with `feedforward` the comparison of
-/// [`soak_ff`](super::soak_ff): the loops of [`MisoLoop::ALL`] on the same
+/// [`soak_ff`]: the loops of [`MisoLoop::ALL`] on the same
 /// seeds and changes, `soak_changes.csv` (every change of every run) and a
 /// section of `soak.md`. `soak.csv` and the table of `soak.md` are those of
 /// [`run`] either way; the number of runs that ended early counts every loop.

@@ -42,11 +42,11 @@
 //!
 //! # The figures of a change
 //!
-//! §8's figures ([`figures_from`]): from the change's time `c` on, over
+//! §8's figures (`figures_from` of `paper/feedforward.rs`): from the change's time `c` on, over
 //! [`SPAN`] (§8's span, its run's end minus its step: 10 s), of the
 //! measurement's `y − w`: the peak of `|y − w|`, the ISE `Σ (y − w)² T_s`,
 //! and the settling time, the last time in the span the 0.1 s moving mean of
-//! `y − w` is outside ±[`SETTLE_BAND`] V, minus `c`. The runs keep no trace:
+//! `y − w` is outside ±0.05 V (§8's `SETTLE_BAND`), minus `c`. The runs keep no trace:
 //! an observer keeps the samples of `[c − PRE, c + SPAN]` (the moving mean
 //! reads 0.1 s back) and measures them when the span is over. A change whose
 //! span the run does not reach has no figures.
@@ -56,10 +56,10 @@
 //! Per change kind (torque, load) and comparison `a − b`, the paired
 //! differences of a figure over every change of that kind on every seed
 //! (same seed, same change). With `q₁, m, q₃` their quartiles and median
-//! ([`quartiles`]), `a` **lowers** the figure when `q₃ < 0` (at least three
+//! ([`quantiles`]), `a` **lowers** the figure when `q₃ < 0` (at least three
 //! changes in four lower) and `m < −min`; it **raises** it when `q₁ > 0` and
 //! `m > min`; otherwise there is **no clear difference** ([`judge`]). `min` is
-//! §8's [`MIN_EFFECT`] (2 mV) for the peak and 0 for the ISE. The changes of
+//! §8's `MIN_EFFECT` (2 mV) for the peak and 0 for the ISE. The changes of
 //! one run are not independent samples (a run carries its model from one to
 //! the next), which is why the rule asks for a majority of the changes and
 //! not a standard error.
