@@ -47,35 +47,14 @@ use selftune_rls::validation::{
 use selftune_sim::scenario::MAX_ORDER;
 
 use anyhow::{anyhow, bail, Context, Result};
-use clap::{Args, ValueEnum};
+use clap::Args;
 use selftune_control::analysis;
 use selftune_core::{ArxOrders, ArxParameters};
 use selftune_rls::offline::{self, Identified};
 use selftune_sim::scenario::{
-    build_estimator, parameter_names, ArmaxEstimatorSection, EstimatorMethod, EstimatorSection,
-    KalmanSection, NgradSection, Prior, RlsSection, UdSection, WindowSection,
+    build_estimator, parameter_names, Choice, EstimatorKind, EstimatorMethod, EstimatorSection,
+    Prior,
 };
-
-/// The identification method.
-#[derive(Debug, Clone, Copy, PartialEq, Eq, ValueEnum)]
-pub enum Method {
-    /// Recursive least squares with exponential forgetting.
-    Rls,
-    /// Bierman's UD-factorized RLS.
-    Ud,
-    /// Kalman-filter estimation (random-walk parameters).
-    Kalman,
-    /// Normalized gradient.
-    Ngrad,
-    /// Finite-history least squares over the last `--window-length` samples.
-    Window,
-    /// Batch least squares (one fit on all complete rows).
-    Batch,
-    /// Extended least squares for an ARMAX model (needs `--nc`).
-    Els,
-    /// Recursive maximum likelihood for an ARMAX model (needs `--nc`).
-    Rml,
-}
 
 /// Arguments of `selftune identify`.
 #[derive(Debug, Args)]
@@ -103,36 +82,13 @@ pub struct IdentifyArgs {
     /// several inputs nk = 0 (a measured input acting at once) is allowed.
     #[arg(long, value_parser = lag_order, value_delimiter = ',', num_args = 1..)]
     pub nk: Vec<usize>,
-    /// The method.
-    #[arg(long, value_enum, default_value_t = Method::Rls)]
-    pub method: Method,
-    /// The order of the noise polynomial C, 1 ≤ nc ≤ 32 (els, rml only).
-    #[arg(long)]
-    pub nc: Option<usize>,
-    // The defaults below are `selftune_rls::defaults` (MATLAB's values).
-    /// The forgetting factor λ ∈ (0, 1] (rls, ud, els, rml); default 1.
-    #[arg(long)]
-    pub forgetting_factor: Option<f64>,
-    /// P₀ = α·I (rls, ud, kalman, els, rml); default 1e4. For window: a fixed
-    /// regularizing prior P₀ = α·I (default none).
-    #[arg(long)]
-    pub p0: Option<f64>,
-    /// The parameters' random-walk variance R1 (kalman); default 0.1.
-    #[arg(long)]
-    pub r1: Option<f64>,
-    /// The measurement variance R2 (kalman); default 1.
-    #[arg(long)]
-    pub r2: Option<f64>,
-    /// The adaptation gain γ ∈ (0, 2) (ngrad); default 1.
-    #[arg(long)]
-    pub gain: Option<f64>,
-    /// The normalization bias (ngrad); default f64::EPSILON.
-    #[arg(long)]
-    pub normalization_bias: Option<f64>,
-    /// The window length L in samples, at least the number of parameters + 1
-    /// (window); default 200.
-    #[arg(long)]
-    pub window_length: Option<usize>,
+    /// The method: `batch` (batch least squares, one fit on all complete
+    /// rows) or an estimator kind of the scenarios' `[estimator]`.
+    #[arg(long, default_value = "rls", value_parser = method_names())]
+    pub method: String,
+    /// The keys of the method's `[estimator]` kind, as flags.
+    #[command(flatten)]
+    pub keys: KeyFlags,
     /// Add a constant term `bias` to the model.
     #[arg(long)]
     pub constant: bool,
@@ -174,56 +130,102 @@ fn order(s: &str) -> Result<usize, String> {
     Ok(n)
 }
 
-/// The methods' options: the flag, whether it was given, and the methods
-/// that use it. A new method adds itself to the lists of the options it
-/// takes (and a new option adds a row).
-fn method_options(args: &IdentifyArgs) -> [(&'static str, bool, &'static [Method]); 8] {
-    use Method::*;
-    [
-        (
-            "--forgetting-factor",
-            args.forgetting_factor.is_some(),
-            &[Rls, Ud, Els, Rml],
-        ),
-        (
-            "--p0",
-            args.p0.is_some(),
-            &[Rls, Ud, Kalman, Window, Els, Rml],
-        ),
-        ("--nc", args.nc.is_some(), &[Els, Rml]),
-        ("--r1", args.r1.is_some(), &[Kalman]),
-        ("--r2", args.r2.is_some(), &[Kalman]),
-        ("--gain", args.gain.is_some(), &[Ngrad]),
-        (
-            "--normalization-bias",
-            args.normalization_bias.is_some(),
-            &[Ngrad],
-        ),
-        (
-            "--allow-poor-excitation",
-            args.allow_poor_excitation,
-            &[Batch],
-        ),
-    ]
+/// The `--method` values: every estimator kind, and `batch`.
+fn method_names() -> clap::builder::PossibleValuesParser {
+    let kinds = EstimatorKind::CHOICES.iter().map(|(n, _)| *n);
+    clap::builder::PossibleValuesParser::new(kinds.chain(["batch"]))
 }
 
-/// The method's name as on the command line.
-fn method_name(m: Method) -> String {
-    m.to_possible_value()
-        .map_or_else(|| format!("{m:?}"), |v| v.get_name().to_string())
+/// The estimator kind of `--method` (`None` for `batch`).
+fn kind_of(method: &str) -> Option<EstimatorKind> {
+    EstimatorKind::CHOICES
+        .iter()
+        .find(|(n, _)| *n == method)
+        .map(|(_, k)| *k)
 }
 
-/// Refuses an option the chosen method does not use.
+/// The flags of the estimator kinds' keys: each key of
+/// [`EstimatorKind::keys`] in kebab case (`--forgetting-factor` for
+/// `forgetting_factor`), so the flags and the scenario keys are one list.
+/// Every current flag is its key's kebab form: no alias is needed.
+#[derive(Debug, Clone, Default)]
+pub struct KeyFlags(Vec<(&'static str, String)>);
+
+/// Every kind's keys, once each, in the kinds' order.
+fn all_keys() -> Vec<&'static str> {
+    let mut keys: Vec<&'static str> = Vec::new();
+    for (_, kind) in EstimatorKind::CHOICES {
+        keys.extend(
+            kind.keys()
+                .iter()
+                .filter(|k| !keys.contains(k))
+                .collect::<Vec<_>>(),
+        );
+    }
+    keys
+}
+
+/// The kinds that take `key`.
+fn users(key: &str) -> Vec<&'static str> {
+    let takes = |k: &EstimatorKind| k.keys().contains(&key);
+    let kinds = EstimatorKind::CHOICES.iter().filter(|(_, k)| takes(k));
+    kinds.map(|(n, _)| *n).collect()
+}
+
+/// A key's flag.
+fn flag(key: &str) -> String {
+    format!("--{}", key.replace('_', "-"))
+}
+
+impl clap::FromArgMatches for KeyFlags {
+    fn from_arg_matches(m: &clap::ArgMatches) -> Result<Self, clap::Error> {
+        let given = all_keys()
+            .into_iter()
+            .filter_map(|k| Some((k, m.get_one::<String>(k)?.clone())));
+        Ok(Self(given.collect()))
+    }
+    fn update_from_arg_matches(&mut self, m: &clap::ArgMatches) -> Result<(), clap::Error> {
+        *self = Self::from_arg_matches(m)?;
+        Ok(())
+    }
+}
+
+impl Args for KeyFlags {
+    fn augment_args(cmd: clap::Command) -> clap::Command {
+        all_keys().into_iter().fold(cmd, |cmd, key| {
+            let help = format!("`{key}` of [estimator] (methods {})", users(key).join(", "));
+            cmd.arg(
+                clap::Arg::new(key)
+                    .long(flag(key)[2..].to_string())
+                    .value_name("VALUE")
+                    .help(help),
+            )
+        })
+    }
+    fn augment_args_for_update(cmd: clap::Command) -> clap::Command {
+        Self::augment_args(cmd)
+    }
+}
+
+/// Refuses a key the chosen method does not take (batch takes none), and
+/// `--allow-poor-excitation` (batch's) for the other methods.
 fn check_options(args: &IdentifyArgs) -> Result<()> {
-    for (flag, given, methods) in method_options(args) {
-        if given && !methods.contains(&args.method) {
-            let users: Vec<String> = methods.iter().map(|&m| method_name(m)).collect();
+    let kind = kind_of(&args.method);
+    for (key, _) in &args.keys.0 {
+        if !kind.is_some_and(|k| k.keys().contains(key)) {
             bail!(
-                "{flag} does not apply to --method {} (it is an option of {})",
-                method_name(args.method),
-                users.join(", ")
+                "{} does not apply to --method {} (it is an option of {})",
+                flag(key),
+                args.method,
+                users(key).join(", ")
             );
         }
+    }
+    if args.allow_poor_excitation && kind.is_some() {
+        bail!(
+            "--allow-poor-excitation does not apply to --method {} (it is an option of batch)",
+            args.method
+        );
     }
     Ok(())
 }
@@ -351,12 +353,12 @@ pub fn identify(
     u: &[&[f64]],
     y: &[f64],
 ) -> Result<Identified> {
-    if args.window_length.is_some() && args.method != Method::Window {
-        bail!("--window-length applies only to --method window");
-    }
-    let Some(method) = estimator_method(args, orders) else {
+    let Some(kind) = kind_of(&args.method) else {
         return offline::batch(orders, u, y).map_err(|e| anyhow!("{e}"));
     };
+    let flags: Vec<(&str, &str)> = args.keys.0.iter().map(|(k, v)| (*k, v.as_str())).collect();
+    let method = EstimatorMethod::from_flags(kind, &flags)
+        .map_err(|e| anyhow!("{}: {}", flag(&e.key), e.message))?;
     // The estimator needs the regressor's length and nc only: for several
     // inputs the section stands for one input of Σ nb coefficients.
     let section = EstimatorSection {
@@ -370,52 +372,6 @@ pub fn identify(
     let n = orders.n_parameters();
     let est = build_estimator(&section, n, &Prior::default()).map_err(|e| anyhow!("{e}"))?;
     offline::recursive(est, orders, u, y).map_err(|e| anyhow!("{e}"))
-}
-
-/// The scenario estimator section a recursive `--method` stands for, with
-/// its flags (`None` for `batch`).
-fn estimator_method(args: &IdentifyArgs, orders: ArxOrders) -> Option<EstimatorMethod> {
-    Some(match args.method {
-        Method::Rls => EstimatorMethod::Rls(RlsSection {
-            forgetting_factor: args.forgetting_factor,
-            p0: args.p0,
-            ..RlsSection::default()
-        }),
-        Method::Ud => EstimatorMethod::Ud(UdSection {
-            forgetting_factor: args.forgetting_factor,
-            p0: args.p0,
-            ..UdSection::default()
-        }),
-        Method::Kalman => EstimatorMethod::Kalman(KalmanSection {
-            p0: args.p0,
-            r1: args.r1,
-            r2: args.r2,
-            ..KalmanSection::default()
-        }),
-        Method::Ngrad => EstimatorMethod::Ngrad(NgradSection {
-            gain: args.gain,
-            normalization_bias: args.normalization_bias,
-            ..NgradSection::default()
-        }),
-        Method::Window => EstimatorMethod::Window(WindowSection {
-            window_length: args.window_length,
-            p0: args.p0,
-            ..WindowSection::default()
-        }),
-        Method::Els => EstimatorMethod::Els(ArmaxEstimatorSection {
-            nc: orders.nc(),
-            forgetting_factor: args.forgetting_factor,
-            p0: args.p0,
-            ..ArmaxEstimatorSection::default()
-        }),
-        Method::Rml => EstimatorMethod::Rml(ArmaxEstimatorSection {
-            nc: orders.nc(),
-            forgetting_factor: args.forgetting_factor,
-            p0: args.p0,
-            ..ArmaxEstimatorSection::default()
-        }),
-        Method::Batch => return None,
-    })
 }
 
 fn format_roots(roots: &[analysis::Root]) -> String {
@@ -454,7 +410,7 @@ pub fn run(args: IdentifyArgs) -> Result<()> {
     // ARMAX estimator adds are not data)
     let exc = excitation_of_record(orders.arx_part(), &inputs, &y)?;
     let model_name = arx_name(orders);
-    if !exc.rank.is_full() && args.method == Method::Batch {
+    if !exc.rank.is_full() && args.method == "batch" {
         bail!(
             "{}: the data do not excite {model_name} in every direction (rank deficient): {} \
              (is the input constant, or too slow for nb = {}?)",
@@ -506,15 +462,22 @@ pub fn run(args: IdentifyArgs) -> Result<()> {
 /// methods and ignored by the others; one `--nb` or `--nk` value applies to
 /// every input, `--nk` is 1 for each by default).
 fn model_orders(args: &IdentifyArgs) -> Result<ArxOrders> {
-    let nc = match (args.method, args.nc) {
-        (Method::Els | Method::Rml, Some(nc)) if nc >= 1 => nc,
-        (Method::Els | Method::Rml, _) => bail!(
-            "--method {} estimates an ARMAX model and needs --nc N (1 ≤ N ≤ {})",
-            method_name(args.method),
-            ArxOrders::MAX_NC
+    let given = args.keys.0.iter().find(|(k, _)| *k == "nc");
+    let nc = match given.map(|(_, v)| v.trim().parse::<usize>()) {
+        Some(Err(_)) => bail!(
+            "--nc: `{}` is not a whole number",
+            given.map_or("", |g| &g.1)
         ),
-        _ => 0,
+        Some(Ok(nc)) => nc,
+        None => 0,
     };
+    if kind_of(&args.method).is_some_and(|k| k.keys().contains(&"nc")) && nc == 0 {
+        bail!(
+            "--method {} estimates an ARMAX model and needs --nc N (1 ≤ N ≤ {})",
+            args.method,
+            ArxOrders::MAX_NC
+        );
+    }
     let m = args.u.len();
     let per_input = |flag: &str, v: &[usize], default: usize| -> Result<Vec<usize>> {
         match v.len() {
@@ -537,7 +500,7 @@ fn model_orders(args: &IdentifyArgs) -> Result<ArxOrders> {
         }
         ArxOrders::armax(args.na, nb[0], nc, nk[0])
     } else {
-        if args.method == Method::Batch && nc > 0 {
+        if args.method == "batch" && nc > 0 {
             bail!("--method batch fits ARX models only");
         }
         ArxOrders::from_lists(args.na, &nb, &nk, nc)
@@ -653,7 +616,7 @@ fn say_model(
     };
     say!(
         "{name} by {} on {rows} samples → {}",
-        method_name(args.method),
+        args.method,
         out.display()
     );
     let terms = |range: std::ops::Range<usize>| {

@@ -56,8 +56,12 @@ pub use autotune::{
     RuleKind, ThenKind,
 };
 pub use controller::{
-    build_estimator, parameter_names, ControllerFailure, Prior, ScenarioController, ScenarioDesign,
-    ScenarioEstimator, ScenarioRegulator,
+    parameter_names, ControllerFailure, ScenarioController, ScenarioDesign, ScenarioRegulator,
+};
+pub use estimator::{
+    build_estimator, CovarianceForm, DynForgetting, ElsSection, EstimatorKind, EstimatorMethod,
+    EstimatorSection, ForgettingKind, KalmanSection, NgradSection, Prior, RlsSection, RmlSection,
+    ScenarioEstimator, UdSection, WindowFormKind, WindowSection,
 };
 pub use faults::{FaultAction, FaultKindName, FaultSection, DISCONNECTED_RESISTANCE};
 pub use linear_plant::{StateSpaceSection, TransferFunctionSection};
@@ -74,13 +78,11 @@ pub use supervision::SupervisorSection;
 pub use reader::{Choice, ScenarioError};
 pub use schema::AdaptationKind;
 pub use schema::{
-    ArmaxEstimatorSection, ArmaxSection, ArxSection, B0SignKind, ControllerKind, ControllerLaw,
-    ControllerSection, CovarianceForm, DcMotorSection, DirectMvSection, DwigSection, DwigSensor,
-    EstimatorKind, EstimatorMethod, EstimatorSection, EventSection, FallbackKind, FopdtSection,
-    ForgettingKind, GmvSection, GpcSection, IdentificationSection, KalmanSection, MetricsSection,
-    NgradSection, NoiseEntryKind, NoiseSection, PiSection, PlantModel, PlantSection, PrbsSection,
-    RegulatorSection, RlsSection, SimulationSection, UStarKind, UdSection, VariablesKind,
-    WindowFormKind, WindowSection, WingRockSection,
+    ArmaxSection, ArxSection, B0SignKind, ControllerKind, ControllerLaw, ControllerSection,
+    DcMotorSection, DirectMvSection, DwigSection, DwigSensor, EventSection, FallbackKind,
+    FopdtSection, GmvSection, GpcSection, IdentificationSection, MetricsSection, NoiseEntryKind,
+    NoiseSection, PiSection, PlantModel, PlantSection, PrbsSection, RegulatorSection,
+    SimulationSection, UStarKind, VariablesKind, WingRockSection,
 };
 
 use crate::budget::check_size;

@@ -594,6 +594,12 @@ impl<'a, 'i> TableReader<'a, 'i> {
         (self.lines, self.seen)
     }
 
+    /// The keys asked for so far, in order.
+    #[cfg(test)]
+    pub fn asked(&self) -> &[&'static str] {
+        &self.asked
+    }
+
     /// Refuses every key that was not asked for, listing those that were.
     pub fn finish(self) -> Result<(), ScenarioError> {
         for (k, _) in self.table.iter() {

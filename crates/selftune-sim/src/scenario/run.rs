@@ -3,13 +3,11 @@
 use selftune_core::{OperatingPoint, Plant};
 use selftune_rls::batch;
 
-use super::controller::{
-    build_controller, orders, parameter_names, Prior, ScenarioController, Start,
-};
+use super::controller::{build_controller, orders, parameter_names, ScenarioController, Start};
 use super::plant::{build_plant, ScenarioPlant};
 use super::{
-    ControllerKind, ControllerLaw, IdentificationSection, NoiseEntryKind, PlantModel, Scenario,
-    ScenarioError, VariablesKind,
+    ControllerKind, ControllerLaw, IdentificationSection, NoiseEntryKind, PlantModel, Prior,
+    Scenario, ScenarioError, VariablesKind,
 };
 use crate::{
     Event, EventAction, Law, LoopMetrics, MetricsConfig, NoiseEntry, NoiseSpec, PrbsSpec, Signal,

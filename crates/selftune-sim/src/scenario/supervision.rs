@@ -235,15 +235,19 @@ impl Scenario {
         match (sup.on_poor_excitation, excitation) {
             (Some(PoorExcitationKind::BoundForgetting), Some(policy)) => {
                 let kind = self.estimator.as_ref().map(|e| e.kind());
-                if let Some(
-                    k @ (EstimatorKind::Kalman | EstimatorKind::Ngrad | EstimatorKind::Window),
-                ) = kind
-                {
+                if let Some(k) = kind.filter(|k| !k.has_forgetting_factor()) {
+                    let with: Vec<&str> = EstimatorKind::CHOICES
+                        .iter()
+                        .filter(|(_, k)| k.has_forgetting_factor())
+                        .map(|(n, _)| *n)
+                        .collect();
+                    let (last, first) = with.split_last().map_or(("", &[][..]), |(l, f)| (*l, f));
                     return Err(self.error_at(
                         "supervisor.on_poor_excitation",
                         format!(
                             "\"bound-forgetting\" needs an estimator with a forgetting factor \
-                             (rls, ud, els or rml); estimator.kind = \"{}\" has none",
+                             ({} or {last}); estimator.kind = \"{}\" has none",
+                            first.join(", "),
                             k.name()
                         ),
                     ));
@@ -454,7 +458,8 @@ mod tests {
     /// history is complete and honours the update weight; a PI does neither.
     #[test]
     fn the_scenario_controller_forwards_the_prediction_and_the_weight() {
-        use super::super::controller::{build_controller, Prior, Start};
+        use super::super::controller::{build_controller, Start};
+        use super::super::Prior;
         use selftune_core::Controller;
         let s = recommended(&format!("{SUPERVISOR}outlier_gate = true\n"));
         let start = Start {
