@@ -39,10 +39,9 @@ use std::fs::File;
 use std::path::{Path, PathBuf};
 
 use crate::resid;
-use selftune_core::excitation::DEFAULT_THRESHOLD;
 use selftune_rls::residuals::{self, Validation};
 use selftune_rls::validation::{
-    excitation_of_record, nrmse_fit, predictions_of_record, Excitation,
+    excitation_of_record, fit_report, predictions_of_record, Excitation,
 };
 use selftune_sim::scenario::MAX_ORDER;
 
@@ -136,41 +135,12 @@ fn method_names() -> clap::builder::PossibleValuesParser {
     clap::builder::PossibleValuesParser::new(kinds.chain(["batch"]))
 }
 
-/// The estimator kind of `--method` (`None` for `batch`).
-fn kind_of(method: &str) -> Option<EstimatorKind> {
-    EstimatorKind::CHOICES
-        .iter()
-        .find(|(n, _)| *n == method)
-        .map(|(_, k)| *k)
-}
-
 /// The flags of the estimator kinds' keys: each key of
 /// [`EstimatorKind::keys`] in kebab case (`--forgetting-factor` for
 /// `forgetting_factor`), so the flags and the scenario keys are one list.
 /// Every current flag is its key's kebab form: no alias is needed.
 #[derive(Debug, Clone, Default)]
 pub struct KeyFlags(Vec<(&'static str, String)>);
-
-/// Every kind's keys, once each, in the kinds' order.
-fn all_keys() -> Vec<&'static str> {
-    let mut keys: Vec<&'static str> = Vec::new();
-    for (_, kind) in EstimatorKind::CHOICES {
-        keys.extend(
-            kind.keys()
-                .iter()
-                .filter(|k| !keys.contains(k))
-                .collect::<Vec<_>>(),
-        );
-    }
-    keys
-}
-
-/// The kinds that take `key`.
-fn users(key: &str) -> Vec<&'static str> {
-    let takes = |k: &EstimatorKind| k.keys().contains(&key);
-    let kinds = EstimatorKind::CHOICES.iter().filter(|(_, k)| takes(k));
-    kinds.map(|(n, _)| *n).collect()
-}
 
 /// A key's flag.
 fn flag(key: &str) -> String {
@@ -179,7 +149,7 @@ fn flag(key: &str) -> String {
 
 impl clap::FromArgMatches for KeyFlags {
     fn from_arg_matches(m: &clap::ArgMatches) -> Result<Self, clap::Error> {
-        let given = all_keys()
+        let given = EstimatorKind::all_keys()
             .into_iter()
             .filter_map(|k| Some((k, m.get_one::<String>(k)?.clone())));
         Ok(Self(given.collect()))
@@ -192,8 +162,11 @@ impl clap::FromArgMatches for KeyFlags {
 
 impl Args for KeyFlags {
     fn augment_args(cmd: clap::Command) -> clap::Command {
-        all_keys().into_iter().fold(cmd, |cmd, key| {
-            let help = format!("`{key}` of [estimator] (methods {})", users(key).join(", "));
+        EstimatorKind::all_keys().into_iter().fold(cmd, |cmd, key| {
+            let help = format!(
+                "`{key}` of [estimator] (methods {})",
+                EstimatorKind::taking(key).join(", ")
+            );
             cmd.arg(
                 clap::Arg::new(key)
                     .long(flag(key)[2..].to_string())
@@ -210,14 +183,14 @@ impl Args for KeyFlags {
 /// Refuses a key the chosen method does not take (batch takes none), and
 /// `--allow-poor-excitation` (batch's) for the other methods.
 fn check_options(args: &IdentifyArgs) -> Result<()> {
-    let kind = kind_of(&args.method);
+    let kind = EstimatorKind::from_name(&args.method);
     for (key, _) in &args.keys.0 {
         if !kind.is_some_and(|k| k.keys().contains(key)) {
             bail!(
                 "{} does not apply to --method {} (it is an option of {})",
                 flag(key),
                 args.method,
-                users(key).join(", ")
+                EstimatorKind::taking(key).join(", ")
             );
         }
     }
@@ -353,7 +326,7 @@ pub fn identify(
     u: &[&[f64]],
     y: &[f64],
 ) -> Result<Identified> {
-    let Some(kind) = kind_of(&args.method) else {
+    let Some(kind) = EstimatorKind::from_name(&args.method) else {
         return offline::batch(orders, u, y).map_err(|e| anyhow!("{e}"));
     };
     let flags: Vec<(&str, &str)> = args.keys.0.iter().map(|(k, v)| (*k, v.as_str())).collect();
@@ -374,23 +347,6 @@ pub fn identify(
     offline::recursive(est, orders, u, y).map_err(|e| anyhow!("{e}"))
 }
 
-fn format_roots(roots: &[analysis::Root]) -> String {
-    if roots.is_empty() {
-        return "none".into();
-    }
-    roots
-        .iter()
-        .map(|r| {
-            if r.im.abs() < 1e-12 {
-                format!("{:.5}", r.re)
-            } else {
-                format!("{:.5}{:+.5}j (|z| = {:.5})", r.re, r.im, r.modulus())
-            }
-        })
-        .collect::<Vec<_>>()
-        .join(", ")
-}
-
 /// Runs `selftune identify`.
 pub fn run(args: IdentifyArgs) -> Result<()> {
     check_options(&args)?;
@@ -409,7 +365,7 @@ pub fn run(args: IdentifyArgs) -> Result<()> {
     // the excitation of the ARX part of the regressor (the residuals an
     // ARMAX estimator adds are not data)
     let exc = excitation_of_record(orders.arx_part(), &inputs, &y)?;
-    let model_name = arx_name(orders);
+    let model_name = offline::arx_name(orders);
     if !exc.rank.is_full() && args.method == "batch" {
         bail!(
             "{}: the data do not excite {model_name} in every direction (rank deficient): {} \
@@ -447,8 +403,11 @@ pub fn run(args: IdentifyArgs) -> Result<()> {
     write_outputs(&args, &out, &names, &result, validation.as_ref())?;
     say_model(&args, orders, &last, &names, y.len(), &out);
     say_excitation(&args, &exc, &model_name);
-    say_fit(&y[from..], &one[from..], &sim[from..], from);
-    match first_input_model(orders, &last) {
+    say!(
+        "{}",
+        fit_report(&y[from..], &one[from..], &sim[from..], from)
+    );
+    match offline::first_input_model(orders, &last) {
         Some((o, theta)) => {
             let model = ArxParameters::new(o, &theta).map_err(|e| anyhow!("{e}"))?;
             say_structure(&model, validation.as_ref());
@@ -471,7 +430,7 @@ fn model_orders(args: &IdentifyArgs) -> Result<ArxOrders> {
         Some(Ok(nc)) => nc,
         None => 0,
     };
-    if kind_of(&args.method).is_some_and(|k| k.keys().contains(&"nc")) && nc == 0 {
+    if EstimatorKind::from_name(&args.method).is_some_and(|k| k.keys().contains(&"nc")) && nc == 0 {
         bail!(
             "--method {} estimates an ARMAX model and needs --nc N (1 ≤ N ≤ {})",
             args.method,
@@ -510,39 +469,6 @@ fn model_orders(args: &IdentifyArgs) -> Result<ArxOrders> {
         .with_constant(args.constant))
 }
 
-/// `ARX(na, nb, nk)`, with several inputs `ARX(na, [nb…], [nk…])`.
-fn arx_name(orders: ArxOrders) -> String {
-    if orders.is_siso() {
-        return format!("ARX({}, {}, {})", orders.na(), orders.nb(), orders.nk());
-    }
-    let list = |f: &dyn Fn(usize) -> usize| {
-        (0..orders.n_inputs())
-            .map(|i| f(i).to_string())
-            .collect::<Vec<_>>()
-            .join(", ")
-    };
-    format!(
-        "ARX({}, [{}], [{}])",
-        orders.na(),
-        list(&|i| orders.nb_of(i)),
-        list(&|i| orders.nk_of(i))
-    )
-}
-
-/// The single-input model of A and the first input's B (the poles, and the
-/// zeros from u): the orders themselves with one input; `None` when the
-/// first input has no coefficient or no delay.
-fn first_input_model(orders: ArxOrders, theta: &[f64]) -> Option<(ArxOrders, Vec<f64>)> {
-    if orders.is_siso() {
-        return Some((orders, theta.to_vec()));
-    }
-    let (nb, nk) = (orders.nb_of(0), orders.nk_of(0));
-    let o = ArxOrders::new(orders.na(), nb, nk).ok()?;
-    let mut t = theta[..orders.na()].to_vec();
-    t.extend_from_slice(&theta[orders.b_range(0)]);
-    Some((o, t))
-}
-
 /// At least as many complete regressor rows as parameters.
 fn check_enough_rows(args: &IdentifyArgs, orders: ArxOrders, rows: usize) -> Result<()> {
     let from = orders.first_complete_sample();
@@ -553,7 +479,7 @@ fn check_enough_rows(args: &IdentifyArgs, orders: ArxOrders, rows: usize) -> Res
             "{}: {rows} rows give {complete} complete regressor rows (from sample {from}), fewer \
              than the {n} parameters of {}{}: the data cannot determine the model",
             args.data.display(),
-            arx_name(orders),
+            offline::arx_name(orders),
             if orders.has_constant() {
                 " with a constant"
             } else {
@@ -601,106 +527,35 @@ fn say_model(
     rows: usize,
     out: &Path,
 ) {
-    let name = if orders.nc() == 0 {
-        arx_name(orders)
-    } else if orders.is_siso() {
-        format!(
-            "ARMAX({}, {}, {}, {})",
-            orders.na(),
-            orders.nb(),
-            orders.nc(),
-            orders.nk()
-        )
-    } else {
-        arx_name(orders).replacen("ARX(", "ARMAX(", 1) + &format!(" with nc = {}", orders.nc())
-    };
+    let name = offline::model_name(orders);
     say!(
         "{name} by {} on {rows} samples → {}",
         args.method,
         out.display()
     );
-    let terms = |range: std::ops::Range<usize>| {
-        names[range.clone()]
-            .iter()
-            .zip(&theta[range])
-            .map(|(n, v)| format!("{n} = {v:.6}"))
-            .collect::<Vec<_>>()
-            .join(", ")
-    };
-    say!("  A(q⁻¹): {}", terms(orders.a_range()));
-    for i in 0..orders.n_inputs() {
-        let label = if orders.is_siso() {
-            String::new()
-        } else {
-            format!(" of {}", args.u[i])
-        };
-        say!("  B(q⁻¹){label}: {}", terms(orders.b_range(i)));
-    }
-    if orders.nc() > 0 {
-        say!("  C(q⁻¹): {}", terms(orders.c_range()));
-    }
-    if let Some(i) = orders.bias_index() {
-        say!("  bias = {:.6}", theta[i]);
+    for line in offline::polynomials(orders, theta, names, &args.u) {
+        say!("{line}");
     }
 }
 
 /// The excitation and identifiability lines, and their warnings.
 fn say_excitation(args: &IdentifyArgs, exc: &Excitation, model_name: &str) {
-    let limit = 1.0 / DEFAULT_THRESHOLD;
-    let (kappa_f, kappa) = (exc.frobenius_condition(), exc.kappa);
-    let poor = exc.is_poor();
-    say!(
-        "  excitation: condition number of the scaled information matrix ΦᵀΦ {kappa_f:.3e} \
-         (κ_F = ‖S‖_F‖S⁻¹‖_F; {} {limit:e}; exact κ₂ {kappa:.3e})",
-        if poor { "poor: above" } else { "good: at most" }
-    );
-    say!("  identifiability: {}", exc.rank_statement());
-    if !exc.rank.is_full() {
-        eprintln!(
-            "warning: {}: the data do not excite {model_name} in every direction: {}; the \
-             estimates keep their prior there",
-            args.data.display(),
-            exc.rank_statement()
-        );
-    } else if poor {
-        eprintln!(
-            "warning: {}: the data excite {model_name} poorly (condition number {kappa_f:.3e} \
-             above {limit:e}): the least-excited direction's estimate has about {kappa_f:.1e} \
-             times the variance of the best one",
-            args.data.display()
-        );
+    for line in exc.report() {
+        say!("{line}");
     }
-}
-
-/// The NRMSE fits of the one-step prediction and the simulation.
-fn say_fit(y: &[f64], one: &[f64], sim: &[f64], from: usize) {
-    let fit1 = nrmse_fit(y, one);
-    let fits = nrmse_fit(y, sim);
-    let fmt_fit = |f: Option<f64>| match f {
-        Some(f) if f.is_finite() => format!("{f:.2} %"),
-        Some(_) => "— (diverges)".into(),
-        None => "undefined".into(),
-    };
-    if fit1.is_none() {
-        say!("  fit (NRMSE): undefined (the output has no variance after sample {from})");
-    } else {
-        say!(
-            "  fit (NRMSE): one-step prediction {}, simulation {} (started from the measured \
-             outputs before sample {from})",
-            fmt_fit(fit1),
-            fmt_fit(fits)
-        );
+    if let Some(w) = exc.warning(model_name) {
+        eprintln!("warning: {}: {w}", args.data.display());
     }
 }
 
 /// The poles, zeros, noise roots and the residual analysis.
 fn say_structure(model: &ArxParameters<'_, f64>, validation: Option<&Validation>) {
     match analysis::poles(model) {
-        Ok(p) => say!("  poles: {}", format_roots(&p)),
+        Ok(p) => say!("  poles: {}", analysis::format_roots(&p)),
         Err(e) => say!("  poles: not computed ({e})"),
     }
     match analysis::zeros(model) {
-        Ok(z) => say!("  zeros: {}", format_roots(&z)),
+        Ok(z) => say!("  zeros: {}", analysis::format_roots(&z)),
         Err(e) => say!("  zeros: not computed ({e})"),
     }
     if model.orders().nc() > 0 {
@@ -708,7 +563,7 @@ fn say_structure(model: &ArxParameters<'_, f64>, validation: Option<&Validation>
     }
     match validation {
         Some(v) => {
-            for line in resid::report(v) {
+            for line in v.report() {
                 say!("{line}");
             }
         }
@@ -750,7 +605,7 @@ fn noise_roots(c: &[f64]) -> String {
         analysis::poles(&p).ok()
     });
     match roots {
-        Some(r) => format!("C roots: {} ({verdict})", format_roots(&r)),
+        Some(r) => format!("C roots: {} ({verdict})", analysis::format_roots(&r)),
         None => format!("C roots: not computed ({verdict})"),
     }
 }

@@ -21,7 +21,8 @@ macro_rules! say {
     }};
 }
 
-mod atomic;
+use selftune_cli::atomic;
+
 mod autotune;
 mod faults;
 mod identify;

@@ -1,36 +1,11 @@
-//! The printed lines and the CSV file of a residual analysis
-//! ([`selftune_rls::residuals`]): `selftune identify`'s report and `--resid FILE`.
+//! The CSV file of a residual analysis ([`selftune_rls::residuals`]):
+//! `selftune identify --resid FILE` (the printed lines are
+//! [`Validation::report`]'s).
 
 use std::path::Path;
 
 use anyhow::{Context, Result};
-use selftune_rls::residuals::{Validation, Verdict};
-
-/// The printed lines: one per lag range.
-pub fn report(v: &Validation) -> Vec<String> {
-    let m = v.max_lag as isize;
-    let line = |what: &str, r: Verdict| {
-        format!(
-            "  residuals {what}: {} (largest |ρ| = {:.3} at lag {}, 99 % bound {:.3}, N = {})",
-            if r.pass { "pass" } else { "FAIL" },
-            r.largest,
-            r.at,
-            v.bound,
-            v.samples
-        )
-    };
-    vec![
-        line(&format!("whiteness, lags 1…{m}"), v.whiteness()),
-        line(
-            &format!("× input, lags 0…{m} (input effect missed)"),
-            v.cross_range(0, m),
-        ),
-        line(
-            &format!("× input, lags −{m}…−1 (feedback)"),
-            v.cross_range(-m, -1),
-        ),
-    ]
-}
+use selftune_rls::residuals::Validation;
 
 /// Writes `lag,autocorrelation,cross_correlation,bound` for `τ = −M … M`
 /// (the autocorrelation is even: `ρ_e(−τ) = ρ_e(τ)`) to `tmp`; errors name `path`.

@@ -171,6 +171,37 @@ fn spectral_radius_of(c: &[f64]) -> Result<f64, AnalysisError> {
     Ok(roots(c)?.iter().fold(0.0_f64, |s, z| s.max(z.modulus())))
 }
 
+/// Roots as `selftune identify` prints them: a real root with 5 decimals, a
+/// complex one as `re±imj (|z| = modulus)`, comma-separated; `"none"` for
+/// no root.
+///
+/// # Examples
+///
+/// ```
+/// use selftune_control::analysis::{format_roots, Root};
+///
+/// assert_eq!(format_roots(&[]), "none");
+/// let r = [Root { re: 0.5, im: 0.0 }, Root { re: 0.0, im: -0.5 }];
+/// assert_eq!(format_roots(&r), "0.50000, 0.00000-0.50000j (|z| = 0.50000)");
+/// ```
+pub fn format_roots(roots: &[Root]) -> alloc::string::String {
+    use alloc::string::ToString;
+    if roots.is_empty() {
+        return "none".to_string();
+    }
+    let shown: Vec<alloc::string::String> = roots
+        .iter()
+        .map(|r| {
+            if r.im.abs() < 1e-12 {
+                alloc::format!("{:.5}", r.re)
+            } else {
+                alloc::format!("{:.5}{:+.5}j (|z| = {:.5})", r.re, r.im, r.modulus())
+            }
+        })
+        .collect();
+    shown.join(", ")
+}
+
 /// The poles of the model: the roots of `z^na A(z⁻¹)`.
 ///
 /// # Errors

@@ -19,6 +19,8 @@
 //! (`φ = [−y…, u₁ block, u₂ block, …(, 1)]`) and
 //! [`fit_miso`]'s.
 
+use alloc::format;
+use alloc::string::{String, ToString};
 use alloc::vec;
 use alloc::vec::Vec;
 
@@ -29,6 +31,104 @@ use selftune_core::{
 
 use crate::batch::{fit_arx, fit_miso};
 use crate::BatchError;
+
+/// The model's name: `ARX(na, nb, nk)`, with several inputs
+/// `ARX(na, [nb…], [nk…])`; with noise coefficients `ARMAX(na, nb, nc, nk)`,
+/// with several inputs `ARMAX(na, [nb…], [nk…]) with nc = …`.
+pub fn model_name(orders: ArxOrders) -> String {
+    if orders.nc() == 0 {
+        arx_name(orders)
+    } else if orders.is_siso() {
+        format!(
+            "ARMAX({}, {}, {}, {})",
+            orders.na(),
+            orders.nb(),
+            orders.nc(),
+            orders.nk()
+        )
+    } else {
+        arx_name(orders).replacen("ARX(", "ARMAX(", 1) + &format!(" with nc = {}", orders.nc())
+    }
+}
+
+/// The name of the orders' ARX part: `ARX(na, nb, nk)`, with several inputs
+/// `ARX(na, [nb…], [nk…])`.
+pub fn arx_name(orders: ArxOrders) -> String {
+    if orders.is_siso() {
+        return format!("ARX({}, {}, {})", orders.na(), orders.nb(), orders.nk());
+    }
+    let list = |f: &dyn Fn(usize) -> usize| {
+        (0..orders.n_inputs())
+            .map(|i| f(i).to_string())
+            .collect::<Vec<_>>()
+            .join(", ")
+    };
+    format!(
+        "ARX({}, [{}], [{}])",
+        orders.na(),
+        list(&|i| orders.nb_of(i)),
+        list(&|i| orders.nk_of(i))
+    )
+}
+
+/// The report's polynomial lines of an estimate `theta` whose entries are
+/// named `names`: `A(q⁻¹)`, one `B(q⁻¹)` per input (labelled `of
+/// <inputs[i]>` with several), `C(q⁻¹)` with noise coefficients, and the
+/// bias with a constant; each coefficient as `name = value` (6 decimals).
+///
+/// # Panics
+///
+/// If `theta` or `names` is shorter than `orders.n_parameters()`, or
+/// `inputs` shorter than `orders.n_inputs()` with several inputs.
+pub fn polynomials(
+    orders: ArxOrders,
+    theta: &[f64],
+    names: &[String],
+    inputs: &[String],
+) -> Vec<String> {
+    let terms = |range: core::ops::Range<usize>| {
+        names[range.clone()]
+            .iter()
+            .zip(&theta[range])
+            .map(|(n, v)| format!("{n} = {v:.6}"))
+            .collect::<Vec<_>>()
+            .join(", ")
+    };
+    let mut lines = vec![format!("  A(q⁻¹): {}", terms(orders.a_range()))];
+    for i in 0..orders.n_inputs() {
+        let label = if orders.is_siso() {
+            String::new()
+        } else {
+            format!(" of {}", inputs[i])
+        };
+        lines.push(format!("  B(q⁻¹){label}: {}", terms(orders.b_range(i))));
+    }
+    if orders.nc() > 0 {
+        lines.push(format!("  C(q⁻¹): {}", terms(orders.c_range())));
+    }
+    if let Some(i) = orders.bias_index() {
+        lines.push(format!("  bias = {:.6}", theta[i]));
+    }
+    lines
+}
+
+/// The single-input model of `A` and the first input's `B` (its poles, and
+/// the zeros from that input): the orders and `theta` themselves with one
+/// input; `None` when the first input has no coefficient or no delay.
+///
+/// # Panics
+///
+/// If `theta` is shorter than `orders.n_parameters()`.
+pub fn first_input_model(orders: ArxOrders, theta: &[f64]) -> Option<(ArxOrders, Vec<f64>)> {
+    if orders.is_siso() {
+        return Some((orders, theta.to_vec()));
+    }
+    let (nb, nk) = (orders.nb_of(0), orders.nk_of(0));
+    let o = ArxOrders::new(orders.na(), nb, nk).ok()?;
+    let mut t = theta[..orders.na()].to_vec();
+    t.extend_from_slice(&theta[orders.b_range(0)]);
+    Some((o, t))
+}
 
 /// The estimate after each sample and each sample's error.
 #[derive(Debug, Clone, PartialEq)]

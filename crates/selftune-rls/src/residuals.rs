@@ -30,6 +30,9 @@
 //! assert!(!c.pass && c.at == 1);
 //! ```
 
+use alloc::format;
+use alloc::string::String;
+use alloc::vec;
 use alloc::vec::Vec;
 #[cfg(not(feature = "std"))]
 use num_traits::Float as _;
@@ -112,6 +115,35 @@ pub fn analyse(e: &[f64], u: &[f64], max_lag: usize) -> Option<Validation> {
 }
 
 impl Validation {
+    /// The report's lines, one per lag range (`selftune identify` prints
+    /// them): whiteness over lags `1…M`, the cross-correlation with the input
+    /// over `0…M` (an input effect the model missed) and `−M…−1` (feedback),
+    /// each with its largest `|ρ|`, its lag, the 99 % bound and `N`.
+    pub fn report(&self) -> Vec<String> {
+        let m = self.max_lag as isize;
+        let line = |what: String, r: Verdict| {
+            format!(
+                "  residuals {what}: {} (largest |ρ| = {:.3} at lag {}, 99 % bound {:.3}, N = {})",
+                if r.pass { "pass" } else { "FAIL" },
+                r.largest,
+                r.at,
+                self.bound,
+                self.samples
+            )
+        };
+        vec![
+            line(format!("whiteness, lags 1…{m}"), self.whiteness()),
+            line(
+                format!("× input, lags 0…{m} (input effect missed)"),
+                self.cross_range(0, m),
+            ),
+            line(
+                format!("× input, lags −{m}…−1 (feedback)"),
+                self.cross_range(-m, -1),
+            ),
+        ]
+    }
+
     fn verdict(&self, values: impl Iterator<Item = (isize, f64)>) -> Verdict {
         let (at, largest) = values.fold((0, 0.0_f64), |(a, l), (t, v)| {
             if v.abs() > l {

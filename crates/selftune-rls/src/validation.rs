@@ -91,6 +91,30 @@ pub fn nrmse_fit(y: &[f64], yhat: &[f64]) -> Option<f64> {
     Some(100.0 * (1.0 - (num / den).sqrt()))
 }
 
+/// The fit line of a report: the NRMSE fits ([`nrmse_fit`]) of the
+/// one-step predictions `one` and the simulation `sim` of `y`, the record
+/// from sample `from` on (the simulation started from the measured outputs
+/// before it); "undefined" when `y` has no variance, "— (diverges)" for a
+/// simulation that does not stay finite.
+pub fn fit_report(y: &[f64], one: &[f64], sim: &[f64], from: usize) -> String {
+    let shown = |f: Option<f64>| match f {
+        Some(f) if f.is_finite() => format!("{f:.2} %"),
+        Some(_) => "— (diverges)".into(),
+        None => "undefined".into(),
+    };
+    match nrmse_fit(y, one) {
+        None => {
+            format!("  fit (NRMSE): undefined (the output has no variance after sample {from})")
+        }
+        one => format!(
+            "  fit (NRMSE): one-step prediction {}, simulation {} (started from the measured \
+             outputs before sample {from})",
+            shown(one),
+            shown(nrmse_fit(y, sim))
+        ),
+    }
+}
+
 /// What [`excitation`] found.
 #[derive(Debug, Clone, PartialEq)]
 pub struct Excitation {
@@ -157,6 +181,43 @@ impl Excitation {
             sv.join(", "),
             self.rank.tolerance
         )
+    }
+
+    /// The report's two lines (`selftune identify` prints them): the
+    /// excitation, `κ_F` against `1/DEFAULT_THRESHOLD` with the exact `κ₂`
+    /// beside it, and the identifiability ([`rank_statement`](Self::rank_statement)).
+    pub fn report(&self) -> [String; 2] {
+        let limit = 1.0 / DEFAULT_THRESHOLD;
+        let (kappa_f, kappa) = (self.frobenius_condition(), self.kappa);
+        [
+            format!(
+                "  excitation: condition number of the scaled information matrix ΦᵀΦ {kappa_f:.3e} \
+                 (κ_F = ‖S‖_F‖S⁻¹‖_F; {} {limit:e}; exact κ₂ {kappa:.3e})",
+                if self.is_poor() { "poor: above" } else { "good: at most" }
+            ),
+            format!("  identifiability: {}", self.rank_statement()),
+        ]
+    }
+
+    /// The warning for data that do not excite `model` in every direction
+    /// (rank deficient) or excite it poorly, `None` for well-exciting data.
+    pub fn warning(&self, model: &str) -> Option<String> {
+        let (limit, kappa_f) = (1.0 / DEFAULT_THRESHOLD, self.frobenius_condition());
+        if !self.rank.is_full() {
+            Some(format!(
+                "the data do not excite {model} in every direction: {}; the estimates keep \
+                 their prior there",
+                self.rank_statement()
+            ))
+        } else if self.is_poor() {
+            Some(format!(
+                "the data excite {model} poorly (condition number {kappa_f:.3e} above \
+                 {limit:e}): the least-excited direction's estimate has about {kappa_f:.1e} \
+                 times the variance of the best one"
+            ))
+        } else {
+            None
+        }
     }
 
     /// Whether the data excite the model poorly: `m` below the threshold.

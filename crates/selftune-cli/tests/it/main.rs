@@ -2,6 +2,7 @@
 //! binary (one link against faer instead of one per file; issue 25 §7).
 //! Run one file's tests with `cargo test -p <crate> --test it <file>::`.
 
+mod atomic;
 mod autotune;
 mod cli;
 mod error_messages;

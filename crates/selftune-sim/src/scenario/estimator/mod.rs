@@ -259,21 +259,44 @@ fn read_nc(t: &mut TableReader<'_, '_>) -> Result<usize, ScenarioError> {
     super::required(nc, t, "nc")
 }
 
+impl EstimatorKind {
+    /// The kind spelled `name` in `estimator.kind`.
+    pub fn from_name(name: &str) -> Option<Self> {
+        Self::CHOICES
+            .iter()
+            .find(|(n, _)| *n == name)
+            .map(|(_, k)| *k)
+    }
+
+    /// Every kind's keys, once each, in the kinds' order (the estimator
+    /// flags of `selftune identify`).
+    pub fn all_keys() -> Vec<&'static str> {
+        let mut keys: Vec<&'static str> = Vec::new();
+        for (_, kind) in Self::CHOICES {
+            for key in kind.keys() {
+                if !keys.contains(key) {
+                    keys.push(key);
+                }
+            }
+        }
+        keys
+    }
+
+    /// The spellings of the kinds whose keys include `key`, in order.
+    pub fn taking(key: &str) -> Vec<&'static str> {
+        let kinds = Self::CHOICES
+            .iter()
+            .filter(|(_, k)| k.keys().contains(&key));
+        kinds.map(|(n, _)| *n).collect()
+    }
+}
+
 /// The kinds whose keys include `key`, as `"a" or "b"`, or `a, b` with `quote` false.
 fn kinds_with(key: &str, quote: bool) -> String {
-    let names: Vec<String> = EstimatorKind::CHOICES
-        .iter()
-        .filter(|(_, k)| k.keys().contains(&key))
-        .map(|(n, _)| {
-            if quote {
-                format!("\"{n}\"")
-            } else {
-                n.to_string()
-            }
-        })
-        .collect();
+    let names = EstimatorKind::taking(key);
     if quote {
-        names.join(" or ")
+        let quoted: Vec<String> = names.iter().map(|n| format!("\"{n}\"")).collect();
+        quoted.join(" or ")
     } else {
         names.join(", ")
     }
