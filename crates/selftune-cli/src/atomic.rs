@@ -329,7 +329,7 @@ pub fn write_file(path: &Path, write: impl FnOnce(&Path) -> Result<()>) -> Resul
 }
 
 /// The folder name, inside the output folder, that a [`StagedTree`] writes to.
-const TREE: &str = ".selftune-part-tree";
+pub const TREE: &str = ".selftune-part-tree";
 
 /// An output folder with subfolders (the paper job's), written whole or not
 /// at all: everything is written under a staging folder inside it

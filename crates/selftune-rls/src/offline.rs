@@ -78,8 +78,8 @@ pub fn arx_name(orders: ArxOrders) -> String {
 ///
 /// # Panics
 ///
-/// If `theta` or `names` is shorter than `orders.n_parameters()`, or
-/// `inputs` shorter than `orders.n_inputs()` with several inputs.
+/// If `theta` or `names` is shorter than `orders.n_parameters()` (an
+/// input without a name in `inputs` is not labelled).
 pub fn polynomials(
     orders: ArxOrders,
     theta: &[f64],
@@ -96,10 +96,9 @@ pub fn polynomials(
     };
     let mut lines = vec![format!("  A(q⁻¹): {}", terms(orders.a_range()))];
     for i in 0..orders.n_inputs() {
-        let label = if orders.is_siso() {
-            String::new()
-        } else {
-            format!(" of {}", inputs[i])
+        let label = match inputs.get(i) {
+            Some(name) if !orders.is_siso() => format!(" of {name}"),
+            _ => String::new(),
         };
         lines.push(format!("  B(q⁻¹){label}: {}", terms(orders.b_range(i))));
     }

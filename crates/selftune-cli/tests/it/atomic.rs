@@ -4,8 +4,8 @@
 use std::fs;
 use std::path::{Path, PathBuf};
 
-use anyhow::Result;
-use selftune_cli::atomic::{write_file, Staged, StagedTree};
+use anyhow::{Context, Result};
+use selftune_cli::atomic::{write_file, Staged, StagedTree, TREE};
 
 fn temp(name: &str) -> PathBuf {
     let d = std::env::temp_dir().join(format!("selftune-atomic-{}-{name}", std::process::id()));

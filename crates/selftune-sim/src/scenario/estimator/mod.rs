@@ -8,7 +8,7 @@
 //! table, how it builds its estimator, and the capabilities it has (a noise
 //! order, a forgetting factor λ: an `Option`, never a stand-in value). As
 //! argmin's executor never matches on a solver, nothing outside this module
-//! matches on a kind: the one table of kinds, [`estimator_kinds!`] at the
+//! matches on a kind: the one table of kinds, `estimator_kinds!` at the
 //! end of this file, generates [`EstimatorKind`] (the `kind` spellings),
 //! [`EstimatorMethod`] (a section per kind), [`ScenarioEstimator`] (an
 //! estimator per kind) and the dispatch between them.
@@ -49,7 +49,7 @@ pub use window::{WindowFormKind, WindowSection};
 /// One estimator kind: its section's keys, read and checked from
 /// `[estimator]`, and the estimator they build.
 ///
-/// Implemented by each kind's section; the table [`estimator_kinds!`] lists
+/// Implemented by each kind's section; the table `estimator_kinds!` lists
 /// the implementations.
 pub(crate) trait EstimatorSpec: Sized {
     /// The spelling of `estimator.kind`.
