@@ -12,14 +12,14 @@ use selftune_control::{
 };
 use selftune_control::{DirectMv, LeadingCoefficient};
 use selftune_core::{
-    ArxOrders, Controller, ControllerError, ControllerErrorKind, Diagnostics, Health,
-    OperatingPoint,
+    ArxOrders, Controller, ControllerError, ControllerErrorKind, Diagnostics, Estimator, Freeze,
+    Health, OperatingPoint,
 };
 
 use super::{
     build_estimator, AdaptationKind, B0SignKind, ControllerLaw, DirectMvSection, EstimatorSection,
-    FallbackKind, GmvSection, GpcSection, Prior, RegulatorSection, Scenario, ScenarioError,
-    ScenarioEstimator, UStarKind, VariablesKind,
+    FallbackKind, ForgettingEstimator, GmvSection, GpcSection, Prior, RegulatorSection, Scenario,
+    ScenarioError, ScenarioEstimator, UStarKind, VariablesKind,
 };
 
 /// The adaptive designs a scenario can name.
@@ -63,6 +63,11 @@ impl Design<f64> for ScenarioDesign {
 /// The self-tuning regulator a scenario builds.
 pub type ScenarioRegulator = SelfTuningRegulator<ScenarioEstimator, ScenarioDesign, f64>;
 
+/// The self-tuning regulator of a supervisor that bounds the forgetting
+/// factor while excitation is poor (`on_poor_excitation =
+/// "bound-forgetting"`): its estimator has λ by type.
+pub type ForgettingRegulator = SelfTuningRegulator<ForgettingEstimator, ScenarioDesign, f64>;
+
 /// The feedback controller a scenario builds.
 #[non_exhaustive]
 pub enum ScenarioController {
@@ -72,6 +77,15 @@ pub enum ScenarioController {
     Pi(Box<Pi<f64>>),
     /// A self-tuning regulator inside the supervisor, with a PI backup (`[supervisor]`).
     Supervised(Box<selftune_control::supervisor::Supervised<ScenarioRegulator, Pi<f64>>>),
+    /// A self-tuning regulator whose estimator has a forgetting factor, to be
+    /// supervised with bounded forgetting (what `[supervisor]` wraps into
+    /// [`SupervisedForgetting`](Self::SupervisedForgetting)).
+    ForgettingRegulator(Box<ForgettingRegulator>),
+    /// A self-tuning regulator inside the supervisor with a PI backup, bounding
+    /// its estimator's forgetting factor while excitation is poor.
+    SupervisedForgetting(
+        Box<selftune_control::supervisor::Supervised<ForgettingRegulator, Pi<f64>>>,
+    ),
     /// The direct self-tuner.
     DirectMv(Box<DirectMv<ScenarioEstimator, f64>>),
     /// Output model-reference adaptive control (`kind = "mrac"`).
@@ -86,7 +100,7 @@ pub enum ScenarioController {
 
 macro_rules! ctrl {
     ($self:expr, $c:ident => $e:expr) => {
-        super::delegate!($self, ScenarioController { Regulator, Pi, Supervised, DirectMv, Mrac, StateMrac, Pid, Autotune }, $c => $e)
+        super::delegate!($self, ScenarioController { Regulator, Pi, Supervised, ForgettingRegulator, SupervisedForgetting, DirectMv, Mrac, StateMrac, Pid, Autotune }, $c => $e)
     };
 }
 
@@ -101,7 +115,17 @@ impl core::fmt::Debug for ScenarioController {
             ScenarioController::Pi(p) => p.fmt(f),
             ScenarioController::Pid(p) => p.fmt(f),
             ScenarioController::Autotune(a) => a.report().fmt(f),
+            ScenarioController::ForgettingRegulator(r) => f
+                .debug_struct("ForgettingRegulator")
+                .field("orders", &r.orders())
+                .field("samples", &r.samples())
+                .finish_non_exhaustive(),
             ScenarioController::Supervised(s) => f
+                .debug_struct("Supervised")
+                .field("state", &s.state())
+                .field("counts", &s.counts())
+                .finish_non_exhaustive(),
+            ScenarioController::SupervisedForgetting(s) => f
                 .debug_struct("Supervised")
                 .field("state", &s.state())
                 .field("counts", &s.counts())
@@ -316,6 +340,35 @@ pub(crate) fn build_controller(
         .ok_or_else(|| s.error_at("controller.kind", "needs an [estimator] section"))?;
     let orders = orders(s, e)?;
     let estimator = scenario_estimator(s, e, orders.n_parameters(), prior)?;
+    let parts = (orders, design, regulator, actuator, start);
+    let estimator = match estimator.with_forgetting() {
+        Ok(estimator) if s.bounds_forgetting() => {
+            let reg = self_tuning(s, estimator, parts)?;
+            return Ok(ScenarioController::ForgettingRegulator(Box::new(reg)));
+        }
+        Ok(estimator) => estimator.into_inner(),
+        // with bounded forgetting, the supervisor refuses the kind, naming it
+        Err(estimator) => estimator,
+    };
+    let reg = self_tuning(s, estimator, parts)?;
+    Ok(ScenarioController::Regulator(Box::new(reg)))
+}
+
+/// What a self-tuning regulator is built of, besides its estimator.
+type RegulatorParts<'a> = (
+    ArxOrders,
+    ScenarioDesign,
+    &'a RegulatorSection,
+    Option<Actuator<f64>>,
+    Start,
+);
+
+/// The self-tuning regulator of `[controller]` around `estimator`.
+fn self_tuning<E: Estimator<f64> + Freeze<f64>>(
+    s: &Scenario,
+    estimator: E,
+    (orders, design, regulator, actuator, start): RegulatorParts<'_>,
+) -> Result<SelfTuningRegulator<E, ScenarioDesign, f64>, ScenarioError> {
     let b = SelfTuningRegulator::builder(orders, estimator, design)
         .initial_input(start.u0)
         .initial_output(start.y0);
@@ -324,7 +377,7 @@ pub(crate) fn build_controller(
     if regulator.adaptation == Some(AdaptationKind::Frozen) {
         reg.set_adaptation(false);
     }
-    Ok(ScenarioController::Regulator(Box::new(reg)))
+    Ok(reg)
 }
 
 /// The direct self-tuner of `[controller] kind = "direct-mv"`, with the
@@ -401,17 +454,16 @@ fn gpc(s: &Scenario, law: &GpcSection, start: Start) -> Result<ScenarioDesign, S
     Ok(ScenarioDesign::Gpc(Box::new(law)))
 }
 
-type RegulatorBuilder =
-    selftune_control::SelfTuningRegulatorBuilder<ScenarioEstimator, ScenarioDesign, f64>;
+type RegulatorBuilder<E> = selftune_control::SelfTuningRegulatorBuilder<E, ScenarioDesign, f64>;
 
 /// The regulator's keys of `[controller]`.
-fn configure_regulator(
+fn configure_regulator<E: Estimator<f64>>(
     s: &Scenario,
-    mut b: RegulatorBuilder,
+    mut b: RegulatorBuilder<E>,
     r: &RegulatorSection,
     actuator: Option<Actuator<f64>>,
     start: Start,
-) -> Result<RegulatorBuilder, ScenarioError> {
+) -> Result<RegulatorBuilder<E>, ScenarioError> {
     b = b.incremental(r.incremental);
     if r.variables == Some(VariablesKind::Deviation) {
         let op = OperatingPoint::new(start.y0, start.u0)

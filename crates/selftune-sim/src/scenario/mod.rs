@@ -56,12 +56,13 @@ pub use autotune::{
     RuleKind, ThenKind,
 };
 pub use controller::{
-    parameter_names, ControllerFailure, ScenarioController, ScenarioDesign, ScenarioRegulator,
+    parameter_names, ControllerFailure, ForgettingRegulator, ScenarioController, ScenarioDesign,
+    ScenarioRegulator,
 };
 pub use estimator::{
     build_estimator, CovarianceForm, DynForgetting, ElsSection, EstimatorKind, EstimatorMethod,
-    EstimatorSection, ForgettingKind, KalmanSection, NgradSection, Prior, RlsSection, RmlSection,
-    ScenarioEstimator, UdSection, WindowFormKind, WindowSection,
+    EstimatorSection, ForgettingEstimator, ForgettingKind, KalmanSection, NgradSection, Prior,
+    RlsSection, RmlSection, ScenarioEstimator, UdSection, WindowFormKind, WindowSection,
 };
 pub use faults::{FaultAction, FaultKindName, FaultSection, DISCONNECTED_RESISTANCE};
 pub use linear_plant::{StateSpaceSection, TransferFunctionSection};

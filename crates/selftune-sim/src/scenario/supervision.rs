@@ -215,12 +215,15 @@ impl Scenario {
         let Some(sup) = &self.supervisor else {
             return Ok(c);
         };
-        let ScenarioController::Regulator(mut reg) = c else {
+        if !matches!(
+            c,
+            ScenarioController::Regulator(_) | ScenarioController::ForgettingRegulator(_)
+        ) {
             return Err(self.error_at(
                 "supervisor",
                 "a supervisor needs an adaptive controller (gmv, mv or pole-placement)",
             ));
-        };
+        }
         let ts = self.simulation.sample_time;
         let err = |key: &str, e: selftune_control::ControlConfigError| {
             self.error_at(&format!("supervisor.{key}"), e.to_string())
@@ -232,34 +235,51 @@ impl Scenario {
         let excitation = excitation_policy(sup);
         // The regulator's own checks: a rejected model is replaced by the last
         // good one (not an alarm); B̂ + ρÂ only for a law with a penalty (GMV, MV).
-        match (sup.on_poor_excitation, excitation) {
-            (Some(PoorExcitationKind::BoundForgetting), Some(policy)) => {
-                let kind = self.estimator.as_ref().map(|e| e.kind());
-                if let Some(k) = kind.filter(|k| !k.has_forgetting_factor()) {
-                    let with: Vec<&str> = EstimatorKind::CHOICES
-                        .iter()
-                        .filter(|(_, k)| k.has_forgetting_factor())
-                        .map(|(n, _)| *n)
-                        .collect();
-                    let (last, first) = with.split_last().map_or(("", &[][..]), |(l, f)| (*l, f));
-                    return Err(self.error_at(
-                        "supervisor.on_poor_excitation",
-                        format!(
-                            "\"bound-forgetting\" needs an estimator with a forgetting factor \
-                             ({} or {last}); estimator.kind = \"{}\" has none",
-                            first.join(", "),
-                            k.name()
-                        ),
-                    ));
-                }
+        let set = |e| err("on_poor_excitation", e);
+        match (c, excitation) {
+            (ScenarioController::ForgettingRegulator(mut reg), Some(policy)) => {
                 let bound = sup.forgetting_bound.unwrap_or(1.0);
                 reg.set_supervision_bounding_forgetting(check, policy, bound)
+                    .map_err(set)?;
+                let s = Supervised::new(*reg, pi, config, u0).map_err(|e| err("band", e))?;
+                Ok(ScenarioController::SupervisedForgetting(Box::new(s)))
             }
-            (_, excitation) => reg.set_supervision(check, excitation),
+            (ScenarioController::Regulator(mut reg), excitation) => {
+                if self.bounds_forgetting() {
+                    return Err(self.no_forgetting_factor());
+                }
+                reg.set_supervision(check, excitation).map_err(set)?;
+                let s = Supervised::new(*reg, pi, config, u0).map_err(|e| err("band", e))?;
+                Ok(ScenarioController::Supervised(Box::new(s)))
+            }
+            _ => Err(self.error_at("supervisor", "no regulator to supervise")),
         }
-        .map_err(|e| err("on_poor_excitation", e))?;
-        let s = Supervised::new(*reg, pi, config, u0).map_err(|e| err("band", e))?;
-        Ok(ScenarioController::Supervised(Box::new(s)))
+    }
+
+    /// Whether the supervisor bounds the forgetting factor while excitation
+    /// is poor (`on_poor_excitation = "bound-forgetting"`).
+    pub(crate) fn bounds_forgetting(&self) -> bool {
+        self.supervisor.as_ref().and_then(|s| s.on_poor_excitation)
+            == Some(PoorExcitationKind::BoundForgetting)
+    }
+
+    /// Bounded forgetting asked of an estimator kind without a forgetting factor.
+    fn no_forgetting_factor(&self) -> ScenarioError {
+        let kind = self.estimator.as_ref().map_or("rls", |e| e.kind().name());
+        let with: Vec<&str> = EstimatorKind::CHOICES
+            .iter()
+            .filter(|(_, k)| k.has_forgetting_factor())
+            .map(|(n, _)| *n)
+            .collect();
+        let (last, first) = with.split_last().map_or(("", &[][..]), |(l, f)| (*l, f));
+        self.error_at(
+            "supervisor.on_poor_excitation",
+            format!(
+                "\"bound-forgetting\" needs an estimator with a forgetting factor ({} or \
+                 {last}); estimator.kind = \"{kind}\" has none",
+                first.join(", ")
+            ),
+        )
     }
 
     /// The backup PI: the file's gains at the sample time, biased to the

@@ -678,20 +678,102 @@ impl Freeze<f64> for ScenarioEstimator {
     }
 }
 
-/// The forgetting factor of the kinds that have one
-/// ([`ScenarioEstimator::forgetting`]). The regulator's bounded forgetting
-/// needs this trait of its estimator type; the scenario reader refuses
-/// `on_poor_excitation = "bound-forgetting"` for a kind without λ (kalman,
-/// ngrad, window), for which this impl reports 1 and refuses every value.
-impl selftune_core::Forgetting<f64> for ScenarioEstimator {
+/// A [`ScenarioEstimator`] whose kind has a forgetting factor λ (rls, ud,
+/// els, rml): the capability as a type, for the regulator's bounded
+/// forgetting, which needs [`Forgetting`](selftune_core::Forgetting) of its
+/// estimator (a trait bound). Made only by
+/// [`ScenarioEstimator::with_forgetting`]; the kinds without λ (kalman,
+/// ngrad, window) have no such value, so no stand-in λ exists.
+#[derive(Debug, Clone)]
+pub struct ForgettingEstimator(ScenarioEstimator);
+
+impl ScenarioEstimator {
+    /// The estimator as a [`ForgettingEstimator`] if its kind has a
+    /// forgetting factor; itself back otherwise.
+    ///
+    /// # Errors
+    ///
+    /// The estimator itself, unchanged, for a kind without λ.
+    pub fn with_forgetting(self) -> Result<ForgettingEstimator, Self> {
+        if self.forgetting().is_some() {
+            Ok(ForgettingEstimator(self))
+        } else {
+            Err(self)
+        }
+    }
+}
+
+impl ForgettingEstimator {
+    /// The estimator.
+    pub fn get(&self) -> &ScenarioEstimator {
+        &self.0
+    }
+
+    /// The estimator, unwrapped.
+    pub fn into_inner(self) -> ScenarioEstimator {
+        self.0
+    }
+
+    /// Its forgetting factor (the kind has one by construction).
+    fn lambda(&self) -> &DynForgetting {
+        self.0
+            .forgetting()
+            .expect("a ForgettingEstimator is made only of a kind with λ")
+    }
+}
+
+impl Estimator<f64> for ForgettingEstimator {
+    type Error = RlsError;
+    fn update(&mut self, phi: &[f64], y: f64) -> Result<f64, RlsError> {
+        self.0.update(phi, y)
+    }
+    fn parameters(&self) -> &[f64] {
+        self.0.parameters()
+    }
+    fn reset(&mut self) {
+        self.0.reset()
+    }
+    fn n_parameters(&self) -> usize {
+        self.0.n_parameters()
+    }
+    fn n_regressors(&self) -> usize {
+        self.0.n_regressors()
+    }
+    fn predict(&self, phi: &[f64]) -> f64 {
+        self.0.predict(phi)
+    }
+    fn residual(&self, phi: &[f64], y: f64) -> f64 {
+        self.0.residual(phi, y)
+    }
+    fn diagnostics(&self) -> Diagnostics<f64> {
+        self.0.diagnostics()
+    }
+    fn update_weighted(&mut self, phi: &[f64], y: f64, weight: f64) -> Result<f64, RlsError> {
+        self.0.update_weighted(phi, y, weight)
+    }
+    fn weighting(&self) -> selftune_core::Weighting {
+        self.0.weighting()
+    }
+}
+
+impl Freeze<f64> for ForgettingEstimator {
+    fn set_adaptation(&mut self, enabled: bool) {
+        self.0.set_adaptation(enabled)
+    }
+    fn adaptation_enabled(&self) -> bool {
+        self.0.adaptation_enabled()
+    }
+}
+
+impl selftune_core::Forgetting<f64> for ForgettingEstimator {
     fn forgetting_factor(&self) -> f64 {
-        self.forgetting().map_or(1.0, |f| f.forgetting_factor())
+        self.lambda().forgetting_factor()
     }
     fn set_forgetting_factor(&mut self, lambda: f64) -> Result<(), RlsError> {
-        match self.forgetting_mut() {
-            Some(f) => f.set_forgetting_factor(lambda),
-            None => Err(RlsError::InvalidForgettingFactor { value: lambda }),
-        }
+        self.0
+            .forgetting_mut()
+            .expect("a ForgettingEstimator is made only of a kind with λ")
+            .set_forgetting_factor(lambda)
     }
 }
 
