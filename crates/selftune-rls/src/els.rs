@@ -35,15 +35,15 @@ use crate::armax::{
     armax_accessors, armax_covariance_and_freeze, armax_estimator_methods, forward_rls_options,
     ResidualHistory,
 };
-use crate::builder::RlsBuilder;
 use crate::kernel;
+use crate::rls_builder::RlsBuilder;
 use crate::{BuildError, Rls, RlsError};
 
 /// Extended least squares for ARMAX orders (`nc` from [`ArxOrders::armax`]).
 ///
 /// [`update`](Estimator::update) takes the ARX part of the regressor (length
 /// [`n_regressors`](Estimator::n_regressors) `= na + nb (+1)`, as
-/// [`ArxRegressor`](selftune_core::ArxRegressor) forms it) and `y`, exactly as
+/// [`ArxRegressor`](selftune_kernels::ArxRegressor) forms it) and `y`, exactly as
 /// for [`Rls`]; the estimator keeps the residual history that multiplies
 /// `c1 … c_nc` itself, and `θ̂` has [`n_parameters`](Estimator::n_parameters)
 /// `= na + nb + nc (+1)` entries. [`predict`](Estimator::predict) and
@@ -55,7 +55,8 @@ use crate::{BuildError, Rls, RlsError};
 /// Identify `y_t = 0.5 y_{t−1} + u_{t−1} + e_t + 0.5 e_{t−1}` (ARMAX(1, 1, 1, 1)):
 ///
 /// ```
-/// use selftune_core::{ArxOrders, ArxRegressor, Estimator};
+/// use selftune_core::{ArxOrders, Estimator};
+/// use selftune_kernels::ArxRegressor;
 /// use selftune_rls::Els;
 ///
 /// let orders = ArxOrders::armax(1, 1, 1, 1)?;

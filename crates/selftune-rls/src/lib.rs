@@ -25,12 +25,17 @@
 //!
 //! The ARMAX estimators are fed as [`Rls`] is, with the ARX part of the
 //! regressor (`na + nb (+1)` entries, as
-//! [`ArxRegressor`](selftune_core::ArxRegressor) forms it); they keep the
+//! [`ArxRegressor`](selftune_kernels::ArxRegressor) forms it); they keep the
 //! residual history that multiplies `c1 … c_nc` themselves. [`Oe`] and [`Bj`]
 //! form their whole regressor from their own simulated outputs, so they take
 //! the current inputs `u_t` instead
 //! ([`InputOutputEstimator`](selftune_core::InputOutputEstimator)); [`pem`]
 //! fits the same models offline by Levenberg–Marquardt.
+//!
+//! The regressor, the recursive ARX/MISO wrappers, the Schur–Cohn test, the
+//! excitation measure and the small-`n` kernels these estimators use are
+//! shared with the control laws and live in [`selftune_kernels`]; the traits
+//! they implement are [`selftune_core`]'s.
 //!
 //! [`batch`] holds offline least squares (faer QR), an ARX fit and the
 //! regularized solution RLS computes recursively. A fitted model is judged
@@ -86,7 +91,7 @@ extern crate alloc;
 mod armax;
 pub mod batch;
 pub mod bj;
-mod builder;
+mod build_checks;
 mod covariance;
 pub mod defaults;
 pub mod els;
@@ -94,6 +99,7 @@ mod error;
 pub mod excitation;
 pub mod gradient;
 mod io_model;
+mod io_orders;
 pub mod kalman;
 mod kernel;
 mod matrix;
@@ -104,13 +110,12 @@ pub mod pem;
 pub mod projection;
 pub mod residuals;
 pub mod rls;
+mod rls_builder;
 pub mod rml;
 pub mod ud;
 pub mod validation;
 pub mod window;
 
-#[doc(inline)]
-pub use builder::RlsBuilder;
 #[doc(inline)]
 pub use els::{Els, ElsBuilder};
 #[doc(inline)]
@@ -127,6 +132,8 @@ pub use options::{CovarianceReset, CovarianceUpdate, Forgetting, Guard};
 pub use projection::ParameterSet;
 #[doc(inline)]
 pub use rls::Rls;
+#[doc(inline)]
+pub use rls_builder::RlsBuilder;
 #[doc(inline)]
 pub use rml::{Rml, RmlBuilder};
 #[doc(inline)]
