@@ -59,11 +59,9 @@ pub use controller::{
     parameter_names, ControllerFailure, ForgettingRegulator, ScenarioController, ScenarioDesign,
     ScenarioRegulator,
 };
-pub use estimator::{
-    build_estimator, CovarianceForm, DynForgetting, ElsSection, EstimatorKind, EstimatorMethod,
-    EstimatorSection, ForgettingEstimator, ForgettingKind, KalmanSection, NgradSection, Prior,
-    RlsSection, RmlSection, ScenarioEstimator, UdSection, WindowFormKind, WindowSection,
-};
+// the estimator kinds' sections and the registry's types (one list: a new
+// kind adds nothing here)
+pub use estimator::*;
 pub use faults::{FaultAction, FaultKindName, FaultSection, DISCONNECTED_RESISTANCE};
 pub use linear_plant::{StateSpaceSection, TransferFunctionSection};
 pub use measured::{signal_of, EstimatorInputs};

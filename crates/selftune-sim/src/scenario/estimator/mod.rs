@@ -30,21 +30,10 @@ use selftune_rls::{defaults, BuildError, ParameterSet, RlsError};
 use super::reader::{Choice, LineMap, Lines, TableReader};
 use super::{measured, EstimatorInputs, ScenarioError, MAX_ORDER};
 
-mod els;
-mod kalman;
-mod ngrad;
-mod rls;
-mod rml;
-mod ud;
-mod window;
-
-pub use els::ElsSection;
-pub use kalman::KalmanSection;
-pub use ngrad::NgradSection;
-pub use rls::{CovarianceForm, ForgettingKind, RlsSection};
-pub use rml::RmlSection;
-pub use ud::UdSection;
-pub use window::{WindowFormKind, WindowSection};
+// each kind's module and section come from its row of `estimator_kinds!`;
+// here only the kinds' other public types
+pub use rls::{CovarianceForm, ForgettingKind};
+pub use window::WindowFormKind;
 
 /// One estimator kind: its section's keys, read and checked from
 /// `[estimator]`, and the estimator they build.
@@ -480,11 +469,13 @@ pub fn build_estimator(
 }
 
 /// The one table of estimator kinds: each row is a variant, its
-/// documentation, its section (implementing [`EstimatorSpec`]) and its
-/// estimator. It generates [`EstimatorKind`], [`EstimatorMethod`],
+/// documentation, its module and section (implementing [`EstimatorSpec`];
+/// the row declares the module and exports the section) and its estimator. It generates [`EstimatorKind`], [`EstimatorMethod`],
 /// [`ScenarioEstimator`] and every dispatch between them.
 macro_rules! estimator_kinds {
-    ($( $(#[$doc:meta])* $variant:ident($section:ty => $estimator:ty), )+) => {
+    ($( $(#[$doc:meta])* $variant:ident($module:ident::$section:ident => $estimator:ty), )+) => {
+        $( mod $module; pub use $module::$section; )+
+
         /// `estimator.kind`.
         #[derive(Debug, Clone, Copy, PartialEq, Eq)]
         #[non_exhaustive]
@@ -618,19 +609,19 @@ fn read_projection_box(t: &mut TableReader<'_, '_>) -> Result<Option<BoxBounds>,
 
 estimator_kinds! {
     /// `"rls"`: recursive least squares.
-    Rls(RlsSection => selftune_rls::Rls<f64>),
+    Rls(rls::RlsSection => selftune_rls::Rls<f64>),
     /// `"ud"`: Bierman's UD-factorized RLS.
-    Ud(UdSection => selftune_rls::UdRls<f64>),
+    Ud(ud::UdSection => selftune_rls::UdRls<f64>),
     /// `"kalman"`: Kalman-filter estimation (random-walk parameters).
-    Kalman(KalmanSection => selftune_rls::KalmanEstimator<f64>),
+    Kalman(kalman::KalmanSection => selftune_rls::KalmanEstimator<f64>),
     /// `"ngrad"`: the normalized gradient.
-    Ngrad(NgradSection => selftune_rls::NormalizedGradient<f64>),
+    Ngrad(ngrad::NgradSection => selftune_rls::NormalizedGradient<f64>),
     /// `"window"`: finite-history (sliding-window) least squares.
-    Window(WindowSection => selftune_rls::WindowRls<f64>),
+    Window(window::WindowSection => selftune_rls::WindowRls<f64>),
     /// `"els"`: extended least squares for an ARMAX model (needs `nc`).
-    Els(ElsSection => selftune_rls::Els<f64>),
+    Els(els::ElsSection => selftune_rls::Els<f64>),
     /// `"rml"`: recursive maximum likelihood for an ARMAX model (needs `nc`).
-    Rml(RmlSection => selftune_rls::Rml<f64>),
+    Rml(rml::RmlSection => selftune_rls::Rml<f64>),
 }
 
 impl Estimator<f64> for ScenarioEstimator {
