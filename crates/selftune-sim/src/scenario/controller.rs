@@ -1,4 +1,5 @@
-//! The estimators and controllers a scenario can name, behind enums.
+//! The controllers a scenario can name, behind enums (the estimators are
+//! [`super::estimator`]'s).
 //!
 //! One dispatch style for the whole scenario layer: an enum with one variant
 //! per implementation and [`delegate!`](super::delegate) forwarding each trait
@@ -14,114 +15,12 @@ use selftune_core::{
     ArxOrders, Controller, ControllerError, ControllerErrorKind, Diagnostics, Estimator, Freeze,
     Health, OperatingPoint,
 };
-use selftune_rls::{
-    defaults, BuildError, CovarianceReset, CovarianceUpdate, Els, Forgetting, KalmanEstimator,
-    NormalizedGradient, ParameterSet, Rls, RlsError, Rml, UdRls, WindowRls,
-};
 
 use super::{
-    AdaptationKind, ArmaxEstimatorSection, B0SignKind, ControllerLaw, CovarianceForm,
-    DirectMvSection, EstimatorMethod, EstimatorSection, FallbackKind, ForgettingKind, GmvSection,
-    GpcSection, KalmanSection, NgradSection, RegulatorSection, RlsSection, Scenario, ScenarioError,
-    UStarKind, UdSection, VariablesKind, WindowFormKind, WindowSection,
+    build_estimator, AdaptationKind, B0SignKind, ControllerLaw, DirectMvSection, EstimatorSection,
+    FallbackKind, ForgettingEstimator, GmvSection, GpcSection, Prior, RegulatorSection, Scenario,
+    ScenarioError, ScenarioEstimator, UStarKind, VariablesKind,
 };
-
-/// The estimators a scenario can name (they share the error type [`RlsError`]).
-#[derive(Debug, Clone)]
-#[non_exhaustive]
-pub enum ScenarioEstimator {
-    /// Recursive least squares.
-    Rls(Box<Rls<f64>>),
-    /// Bierman's UD-factorized RLS.
-    Ud(Box<UdRls<f64>>),
-    /// Kalman-filter estimation.
-    Kalman(Box<KalmanEstimator<f64>>),
-    /// The normalized gradient.
-    Ngrad(Box<NormalizedGradient<f64>>),
-    /// Finite-history (sliding-window) least squares.
-    Window(Box<WindowRls<f64>>),
-    /// Extended least squares (ARMAX).
-    Els(Box<Els<f64>>),
-    /// Recursive maximum likelihood (ARMAX).
-    Rml(Box<Rml<f64>>),
-}
-
-macro_rules! estimator {
-    ($self:expr, $e:ident => $body:expr) => {
-        super::delegate!($self, ScenarioEstimator { Rls, Ud, Kalman, Ngrad, Window, Els, Rml }, $e => $body)
-    };
-}
-
-impl Estimator<f64> for ScenarioEstimator {
-    type Error = RlsError;
-    fn update(&mut self, phi: &[f64], y: f64) -> Result<f64, RlsError> {
-        estimator!(self, e => e.update(phi, y))
-    }
-    fn parameters(&self) -> &[f64] {
-        estimator!(self, e => e.parameters())
-    }
-    fn reset(&mut self) {
-        estimator!(self, e => e.reset())
-    }
-    fn n_parameters(&self) -> usize {
-        estimator!(self, e => e.n_parameters())
-    }
-    fn n_regressors(&self) -> usize {
-        estimator!(self, e => e.n_regressors())
-    }
-    fn predict(&self, phi: &[f64]) -> f64 {
-        estimator!(self, e => e.predict(phi))
-    }
-    fn residual(&self, phi: &[f64], y: f64) -> f64 {
-        estimator!(self, e => e.residual(phi, y))
-    }
-    fn diagnostics(&self) -> Diagnostics<f64> {
-        estimator!(self, e => e.diagnostics())
-    }
-    fn update_weighted(&mut self, phi: &[f64], y: f64, weight: f64) -> Result<f64, RlsError> {
-        estimator!(self, e => e.update_weighted(phi, y, weight))
-    }
-    fn weighting(&self) -> selftune_core::Weighting {
-        estimator!(self, e => e.weighting())
-    }
-}
-
-/// Every estimator a scenario names can freeze (the normalized gradient has
-/// no covariance, so the enum does not implement `Covariance`).
-impl Freeze<f64> for ScenarioEstimator {
-    fn set_adaptation(&mut self, enabled: bool) {
-        estimator!(self, e => e.set_adaptation(enabled))
-    }
-    fn adaptation_enabled(&self) -> bool {
-        estimator!(self, e => e.adaptation_enabled())
-    }
-}
-
-/// The forgetting factor of the kinds that have one (rls, ud, els, rml);
-/// the others (kalman, ngrad, window) report 1 and refuse every value (the
-/// scenario reader refuses `on_poor_excitation = "bound-forgetting"` for them).
-impl selftune_core::Forgetting<f64> for ScenarioEstimator {
-    fn forgetting_factor(&self) -> f64 {
-        match self {
-            Self::Rls(e) => selftune_core::Forgetting::forgetting_factor(e.as_ref()),
-            Self::Ud(e) => selftune_core::Forgetting::forgetting_factor(e.as_ref()),
-            Self::Els(e) => selftune_core::Forgetting::forgetting_factor(e.as_ref()),
-            Self::Rml(e) => selftune_core::Forgetting::forgetting_factor(e.as_ref()),
-            Self::Kalman(_) | Self::Ngrad(_) | Self::Window(_) => 1.0,
-        }
-    }
-    fn set_forgetting_factor(&mut self, lambda: f64) -> Result<(), RlsError> {
-        match self {
-            Self::Rls(e) => selftune_core::Forgetting::set_forgetting_factor(e.as_mut(), lambda),
-            Self::Ud(e) => selftune_core::Forgetting::set_forgetting_factor(e.as_mut(), lambda),
-            Self::Els(e) => selftune_core::Forgetting::set_forgetting_factor(e.as_mut(), lambda),
-            Self::Rml(e) => selftune_core::Forgetting::set_forgetting_factor(e.as_mut(), lambda),
-            Self::Kalman(_) | Self::Ngrad(_) | Self::Window(_) => {
-                Err(RlsError::InvalidForgettingFactor { value: lambda })
-            }
-        }
-    }
-}
 
 /// The adaptive designs a scenario can name.
 #[derive(Debug)]
@@ -164,6 +63,11 @@ impl Design<f64> for ScenarioDesign {
 /// The self-tuning regulator a scenario builds.
 pub type ScenarioRegulator = SelfTuningRegulator<ScenarioEstimator, ScenarioDesign, f64>;
 
+/// The self-tuning regulator of a supervisor that bounds the forgetting
+/// factor while excitation is poor (`on_poor_excitation =
+/// "bound-forgetting"`): its estimator has λ by type.
+pub type ForgettingRegulator = SelfTuningRegulator<ForgettingEstimator, ScenarioDesign, f64>;
+
 /// The feedback controller a scenario builds.
 #[non_exhaustive]
 pub enum ScenarioController {
@@ -173,6 +77,15 @@ pub enum ScenarioController {
     Pi(Box<Pi<f64>>),
     /// A self-tuning regulator inside the supervisor, with a PI backup (`[supervisor]`).
     Supervised(Box<selftune_control::supervisor::Supervised<ScenarioRegulator, Pi<f64>>>),
+    /// A self-tuning regulator whose estimator has a forgetting factor, to be
+    /// supervised with bounded forgetting (what `[supervisor]` wraps into
+    /// [`SupervisedForgetting`](Self::SupervisedForgetting)).
+    ForgettingRegulator(Box<ForgettingRegulator>),
+    /// A self-tuning regulator inside the supervisor with a PI backup, bounding
+    /// its estimator's forgetting factor while excitation is poor.
+    SupervisedForgetting(
+        Box<selftune_control::supervisor::Supervised<ForgettingRegulator, Pi<f64>>>,
+    ),
     /// The direct self-tuner.
     DirectMv(Box<DirectMv<ScenarioEstimator, f64>>),
     /// Output model-reference adaptive control (`kind = "mrac"`).
@@ -187,7 +100,7 @@ pub enum ScenarioController {
 
 macro_rules! ctrl {
     ($self:expr, $c:ident => $e:expr) => {
-        super::delegate!($self, ScenarioController { Regulator, Pi, Supervised, DirectMv, Mrac, StateMrac, Pid, Autotune }, $c => $e)
+        super::delegate!($self, ScenarioController { Regulator, Pi, Supervised, ForgettingRegulator, SupervisedForgetting, DirectMv, Mrac, StateMrac, Pid, Autotune }, $c => $e)
     };
 }
 
@@ -202,7 +115,17 @@ impl core::fmt::Debug for ScenarioController {
             ScenarioController::Pi(p) => p.fmt(f),
             ScenarioController::Pid(p) => p.fmt(f),
             ScenarioController::Autotune(a) => a.report().fmt(f),
+            ScenarioController::ForgettingRegulator(r) => f
+                .debug_struct("ForgettingRegulator")
+                .field("orders", &r.orders())
+                .field("samples", &r.samples())
+                .finish_non_exhaustive(),
             ScenarioController::Supervised(s) => f
+                .debug_struct("Supervised")
+                .field("state", &s.state())
+                .field("counts", &s.counts())
+                .finish_non_exhaustive(),
+            ScenarioController::SupervisedForgetting(s) => f
                 .debug_struct("Supervised")
                 .field("state", &s.state())
                 .field("counts", &s.counts())
@@ -327,280 +250,6 @@ pub fn parameter_names(orders: ArxOrders) -> Vec<String> {
         .collect()
 }
 
-/// The prior of an estimator: θ₀ and P₀ (row-major), from the scenario or an identification run.
-#[derive(Debug, Clone, PartialEq, Default)]
-pub struct Prior {
-    /// θ₀.
-    pub theta0: Option<Vec<f64>>,
-    /// P₀, row-major `n × n`.
-    pub p0: Option<Vec<f64>>,
-}
-
-/// The projection set of the keys `projection_radius` (a ball around θ₀:
-/// the prior's, `theta0` or zeros) or `projection_lower`/`projection_upper`
-/// (a box), the same for every estimator kind that takes one.
-fn projection_set(
-    radius: Option<f64>,
-    bounds: &Option<(Vec<f64>, Vec<f64>)>,
-    theta0: Option<&[f64]>,
-    n: usize,
-) -> Option<ParameterSet<f64>> {
-    if let Some(radius) = radius {
-        let zeros = vec![0.0; n];
-        return Some(ParameterSet::ball(theta0.unwrap_or(&zeros), radius));
-    }
-    bounds
-        .as_ref()
-        .map(|(lower, upper)| ParameterSet::box_set(lower, upper))
-}
-
-/// Builds the estimator an `[estimator]` section describes, for `n` parameters,
-/// with a prior that overrides the section's `theta0`/`p0`.
-///
-/// A key the section leaves out takes the library's default, from
-/// [`selftune_rls::defaults`] (the same as the estimator's builder): λ = 1,
-/// P₀ = 10⁴·I, θ₀ = 0; `kalman` R1 = 0.1·I, R2 = 1; `ngrad` γ = 1, bias = ε;
-/// `window` L = 200, no prior.
-///
-/// # Errors
-///
-/// The estimator crate's [`BuildError`] for an option it refuses.
-pub fn build_estimator(
-    e: &EstimatorSection,
-    n: usize,
-    prior: &Prior,
-) -> Result<ScenarioEstimator, BuildError> {
-    let theta0 = prior.theta0.as_deref().or(e.theta0.as_deref());
-    let p0 = |scalar: Option<f64>| match &prior.p0 {
-        Some(p0) => Covariance::Matrix(p0),
-        None => Covariance::Scalar(scalar.unwrap_or(defaults::INITIAL_COVARIANCE_SCALE)),
-    };
-    Ok(match &e.method {
-        EstimatorMethod::Rls(r) => ScenarioEstimator::Rls(Box::new(rls(r, n, theta0, p0(r.p0))?)),
-        EstimatorMethod::Ud(u) => ScenarioEstimator::Ud(Box::new(ud(u, n, theta0, p0(u.p0))?)),
-        EstimatorMethod::Kalman(k) => {
-            ScenarioEstimator::Kalman(Box::new(kalman(k, n, theta0, p0(k.p0))?))
-        }
-        EstimatorMethod::Ngrad(g) => ScenarioEstimator::Ngrad(Box::new(ngrad(g, n, theta0)?)),
-        EstimatorMethod::Window(w) => {
-            ScenarioEstimator::Window(Box::new(window(w, n, theta0, prior.p0.as_deref())?))
-        }
-        EstimatorMethod::Els(a) | EstimatorMethod::Rml(a) => armax(e, a, n, theta0, p0(a.p0))?,
-    })
-}
-
-/// `kind = "rls"`.
-fn rls(
-    r: &RlsSection,
-    n: usize,
-    theta0: Option<&[f64]>,
-    p0: Covariance<'_>,
-) -> Result<Rls<f64>, BuildError> {
-    let mut b = Rls::builder(n)
-        .forgetting_factor(r.forgetting_factor.unwrap_or(defaults::FORGETTING_FACTOR));
-    if let Some(t) = theta0 {
-        b = b.initial_parameters(t);
-    }
-    b = match p0 {
-        Covariance::Matrix(p) => b.initial_covariance(p),
-        Covariance::Scalar(a) => b.initial_covariance_scalar(a),
-    };
-    if let Some(form) = r.covariance_update {
-        b = b.covariance_update(match form {
-            CovarianceForm::Joseph => CovarianceUpdate::Joseph,
-            CovarianceForm::Symmetric => CovarianceUpdate::Symmetrized,
-            CovarianceForm::Standard => CovarianceUpdate::Standard,
-        });
-    }
-    if r.forgetting == Some(ForgettingKind::Directional) {
-        b = b.forgetting(Forgetting::Directional);
-    }
-    if let Some(t) = r.trace_bound {
-        b = b.trace_bound(t);
-    }
-    if let Some(t) = r.constant_trace {
-        b = b.constant_trace(t);
-    }
-    if let Some((min, max)) = r.diagonal_bounds {
-        b = b.diagonal_bounds(min, max);
-    }
-    if let Some(samples) = r.reset_every {
-        b = b.covariance_reset(CovarianceReset::Every { samples });
-    }
-    if let Some(min_trace) = r.reset_below_trace {
-        b = b.covariance_reset(CovarianceReset::WhenTraceBelow { min_trace });
-    }
-    if let Some(w) = r.dead_zone {
-        b = b.dead_zone(w);
-    }
-    if let Some(set) = projection_set(r.projection_radius, &r.projection_box, theta0, n) {
-        b = b.projection(set);
-    }
-    b.build()
-}
-
-/// `kind = "ud"`.
-fn ud(
-    u: &UdSection,
-    n: usize,
-    theta0: Option<&[f64]>,
-    p0: Covariance<'_>,
-) -> Result<UdRls<f64>, BuildError> {
-    let mut b = UdRls::builder(n)
-        .forgetting_factor(u.forgetting_factor.unwrap_or(defaults::FORGETTING_FACTOR));
-    if let Some(t) = theta0 {
-        b = b.initial_parameters(t);
-    }
-    b = match p0 {
-        Covariance::Matrix(p) => b.initial_covariance(p),
-        Covariance::Scalar(a) => b.initial_covariance_scalar(a),
-    };
-    if let Some(set) = projection_set(u.projection_radius, &u.projection_box, theta0, n) {
-        b = b.projection(set);
-    }
-    b.build()
-}
-
-/// `kind = "kalman"`.
-fn kalman(
-    k: &KalmanSection,
-    n: usize,
-    theta0: Option<&[f64]>,
-    p0: Covariance<'_>,
-) -> Result<KalmanEstimator<f64>, BuildError> {
-    let mut b = KalmanEstimator::builder(n)
-        .process_noise_scalar(k.r1.unwrap_or(defaults::KALMAN_PROCESS_NOISE))
-        .measurement_variance(k.r2.unwrap_or(defaults::KALMAN_MEASUREMENT_NOISE));
-    if let Some(t) = theta0 {
-        b = b.initial_parameters(t);
-    }
-    b = match p0 {
-        Covariance::Matrix(p) => b.initial_covariance(p),
-        Covariance::Scalar(a) => b.initial_covariance_scalar(a),
-    };
-    if let Some(set) = projection_set(k.projection_radius, &k.projection_box, theta0, n) {
-        b = b.projection(set);
-    }
-    b.build()
-}
-
-/// `kind = "ngrad"`.
-fn ngrad(
-    g: &NgradSection,
-    n: usize,
-    theta0: Option<&[f64]>,
-) -> Result<NormalizedGradient<f64>, BuildError> {
-    let mut b = NormalizedGradient::builder(n)
-        .adaptation_gain(g.gain.unwrap_or(defaults::GRADIENT_GAIN))
-        .normalization_bias(
-            g.normalization_bias
-                .unwrap_or(defaults::GRADIENT_NORMALIZATION_BIAS),
-        );
-    if let Some(t) = theta0 {
-        b = b.initial_parameters(t);
-    }
-    if let Some(set) = projection_set(g.projection_radius, &g.projection_box, theta0, n) {
-        b = b.projection(set);
-    }
-    b.build()
-}
-
-/// `kind = "window"`: the prior is the diagonal of a P₀ matrix (WindowRls
-/// takes a diagonal prior), or `p0·I`; none by default.
-fn window(
-    w: &WindowSection,
-    n: usize,
-    theta0: Option<&[f64]>,
-    prior_p0: Option<&[f64]>,
-) -> Result<WindowRls<f64>, BuildError> {
-    let mut b =
-        WindowRls::builder(n).window_length(w.window_length.unwrap_or(defaults::WINDOW_LENGTH));
-    if let Some(t) = theta0 {
-        b = b.initial_parameters(t);
-    }
-    b = match (prior_p0, w.p0) {
-        (Some(p), _) => {
-            let diag: Vec<f64> = (0..n).map(|i| p[i * n + i]).collect();
-            b.prior_covariance_diagonal(&diag)
-        }
-        (None, Some(a)) => b.prior_covariance_scalar(a),
-        (None, None) => b,
-    };
-    if let Some(c) = w.condition_threshold {
-        b = b.condition_threshold(c);
-    }
-    if let Some(f) = w.form {
-        b = b.form(match f {
-            WindowFormKind::Auto => selftune_rls::WindowForm::Auto,
-            WindowFormKind::Covariance => selftune_rls::WindowForm::Covariance,
-            WindowFormKind::Factor => selftune_rls::WindowForm::Factor,
-        });
-    }
-    b.build()
-}
-
-/// `kind = "els"` or `"rml"`: the ARMAX orders, then the shared keys.
-fn armax(
-    e: &EstimatorSection,
-    a: &ArmaxEstimatorSection,
-    n: usize,
-    theta0: Option<&[f64]>,
-    p0: Covariance<'_>,
-) -> Result<ScenarioEstimator, BuildError> {
-    let orders = ArxOrders::armax(e.na, e.nb, a.nc, e.nk)
-        .map_err(|_| BuildError::InvalidOption {
-            field: "nc",
-            reason: "must be between 1 and 32",
-        })?
-        .with_constant(e.constant);
-    if orders.n_parameters() != n {
-        return Err(BuildError::LengthMismatch {
-            field: "parameters",
-            expected: orders.n_parameters(),
-            found: n,
-        });
-    }
-    let lambda = a.forgetting_factor.unwrap_or(defaults::FORGETTING_FACTOR);
-    macro_rules! armax_builder {
-        ($b:expr) => {{
-            let mut b = $b.forgetting_factor(lambda);
-            if let Some(t) = theta0 {
-                b = b.initial_parameters(t);
-            }
-            b = match p0 {
-                Covariance::Matrix(p) => b.initial_covariance(p),
-                Covariance::Scalar(s) => b.initial_covariance_scalar(s),
-            };
-            if let Some(t) = a.trace_bound {
-                b = b.trace_bound(t);
-            }
-            if let Some(w) = a.dead_zone {
-                b = b.dead_zone(w);
-            }
-            b
-        }};
-    }
-    if matches!(e.method, EstimatorMethod::Els(_)) {
-        let mut b = armax_builder!(Els::builder(orders));
-        if let Some(set) = projection_set(a.projection_radius, &a.projection_box, theta0, n) {
-            b = b.projection(set);
-        }
-        Ok(ScenarioEstimator::Els(Box::new(b.build()?)))
-    } else {
-        let mut b = armax_builder!(Rml::builder(orders));
-        if let Some(r) = a.stability_radius {
-            b = b.stability_radius(r);
-        }
-        Ok(ScenarioEstimator::Rml(Box::new(b.build()?)))
-    }
-}
-
-/// P₀ from the prior (a matrix) or the section (`p0·I`).
-enum Covariance<'a> {
-    Matrix(&'a [f64]),
-    Scalar(f64),
-}
-
 fn scenario_estimator(
     s: &Scenario,
     e: &EstimatorSection,
@@ -691,6 +340,35 @@ pub(crate) fn build_controller(
         .ok_or_else(|| s.error_at("controller.kind", "needs an [estimator] section"))?;
     let orders = orders(s, e)?;
     let estimator = scenario_estimator(s, e, orders.n_parameters(), prior)?;
+    let parts = (orders, design, regulator, actuator, start);
+    let estimator = match estimator.with_forgetting() {
+        Ok(estimator) if s.bounds_forgetting() => {
+            let reg = self_tuning(s, estimator, parts)?;
+            return Ok(ScenarioController::ForgettingRegulator(Box::new(reg)));
+        }
+        Ok(estimator) => estimator.into_inner(),
+        // with bounded forgetting, the supervisor refuses the kind, naming it
+        Err(estimator) => estimator,
+    };
+    let reg = self_tuning(s, estimator, parts)?;
+    Ok(ScenarioController::Regulator(Box::new(reg)))
+}
+
+/// What a self-tuning regulator is built of, besides its estimator.
+type RegulatorParts<'a> = (
+    ArxOrders,
+    ScenarioDesign,
+    &'a RegulatorSection,
+    Option<Actuator<f64>>,
+    Start,
+);
+
+/// The self-tuning regulator of `[controller]` around `estimator`.
+fn self_tuning<E: Estimator<f64> + Freeze<f64>>(
+    s: &Scenario,
+    estimator: E,
+    (orders, design, regulator, actuator, start): RegulatorParts<'_>,
+) -> Result<SelfTuningRegulator<E, ScenarioDesign, f64>, ScenarioError> {
     let b = SelfTuningRegulator::builder(orders, estimator, design)
         .initial_input(start.u0)
         .initial_output(start.y0);
@@ -699,7 +377,7 @@ pub(crate) fn build_controller(
     if regulator.adaptation == Some(AdaptationKind::Frozen) {
         reg.set_adaptation(false);
     }
-    Ok(ScenarioController::Regulator(Box::new(reg)))
+    Ok(reg)
 }
 
 /// The direct self-tuner of `[controller] kind = "direct-mv"`, with the
@@ -776,17 +454,16 @@ fn gpc(s: &Scenario, law: &GpcSection, start: Start) -> Result<ScenarioDesign, S
     Ok(ScenarioDesign::Gpc(Box::new(law)))
 }
 
-type RegulatorBuilder =
-    selftune_control::SelfTuningRegulatorBuilder<ScenarioEstimator, ScenarioDesign, f64>;
+type RegulatorBuilder<E> = selftune_control::SelfTuningRegulatorBuilder<E, ScenarioDesign, f64>;
 
 /// The regulator's keys of `[controller]`.
-fn configure_regulator(
+fn configure_regulator<E: Estimator<f64>>(
     s: &Scenario,
-    mut b: RegulatorBuilder,
+    mut b: RegulatorBuilder<E>,
     r: &RegulatorSection,
     actuator: Option<Actuator<f64>>,
     start: Start,
-) -> Result<RegulatorBuilder, ScenarioError> {
+) -> Result<RegulatorBuilder<E>, ScenarioError> {
     b = b.incremental(r.incremental);
     if r.variables == Some(VariablesKind::Deviation) {
         let op = OperatingPoint::new(start.y0, start.u0)
