@@ -11,7 +11,7 @@ use std::time::Instant;
 
 use anyhow::{anyhow, Context, Result};
 use clap::Args;
-use selftune_studies::faults::{soak, Campaign};
+use selftune_studies::faults::{soak, soak_ff, Campaign};
 
 /// `selftune faults`.
 #[derive(Debug, Args)]
@@ -100,8 +100,13 @@ pub fn run(args: FaultsArgs) -> Result<()> {
     let seeds: Vec<u64> = (1..=seeds as u64).collect();
     let bar = selftune_studies::progress::Terminal::shown(true);
     let (early, total) = if args.soak {
-        let early =
-            pool.install(|| soak::run_with(&seeds, hours, staging.path(), &bar, args.feedforward))?;
+        let early = pool.install(|| {
+            if args.feedforward {
+                soak_ff::run(&seeds, hours, staging.path(), &bar)
+            } else {
+                soak::run(&seeds, hours, staging.path(), &bar)
+            }
+        })?;
         (early, seeds.len() * soak::runs_per_seed(args.feedforward))
     } else {
         let outcomes = pool.install(|| campaign.run(&seeds, &bar))?;

@@ -58,6 +58,7 @@
 pub mod campaign;
 mod report;
 pub mod soak;
+pub mod soak_change;
 pub mod soak_ff;
 
 use std::collections::BTreeMap;

@@ -316,7 +316,7 @@ fn anti_windup(o: &PidOptions) -> AntiWindup {
 pub(crate) fn build_pid(
     s: &Scenario,
     p: &PidSection,
-    start: super::controller::Start,
+    start: super::start::Start,
     actuator: Option<Actuator<f64>>,
     reference: f64,
 ) -> Result<Pid<f64>, ScenarioError> {
@@ -332,7 +332,7 @@ pub(crate) fn build_pid(
 pub(crate) fn build_autotune(
     s: &Scenario,
     a: &AutotuneSection,
-    start: super::controller::Start,
+    start: super::start::Start,
     actuator: Option<Actuator<f64>>,
 ) -> Result<Autotuner, ScenarioError> {
     let mut b = Autotuner::builder(a.relay_amplitude, start.sample_time).input_held(start.u0);

@@ -5,6 +5,7 @@
 //! per implementation and [`delegate!`](super::delegate) forwarding each trait
 //! method to the variant (static dispatch, no allocation per step).
 
+use super::start::Start;
 use selftune_control::{Action, ControlConfigError};
 use selftune_control::{
     Actuator, B0Projection, B0Sign, Design, DesignInput, DesignSetup, FallbackPolicy, Gmv, Gpc, Pi,
@@ -257,15 +258,6 @@ fn scenario_estimator(
     prior: &Prior,
 ) -> Result<ScenarioEstimator, ScenarioError> {
     build_estimator(e, n, prior).map_err(|err| s.error_at("estimator", err.to_string()))
-}
-
-/// What the controller needs to know about the start of the run.
-#[derive(Debug, Clone, Copy)]
-pub(crate) struct Start {
-    pub y0: f64,
-    pub u0: f64,
-    pub sample_time: f64,
-    pub limits: Option<(f64, f64)>,
 }
 
 fn control_error(s: &Scenario, e: ControlConfigError) -> ScenarioError {

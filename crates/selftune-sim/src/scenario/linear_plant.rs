@@ -8,7 +8,6 @@
 
 use selftune_plants::{StateSpacePlant, TransferFunctionPlant};
 
-use super::plant::ScenarioPlant;
 use super::reader::TableReader;
 use super::{required, PlantSection, Scenario, ScenarioError};
 
@@ -89,10 +88,19 @@ fn error(s: &Scenario, e: &selftune_plants::Error) -> ScenarioError {
     s.error_at(&key, e.to_string())
 }
 
+/// A continuous linear plant of the scenario (the scenario's plant enum
+/// wraps it).
+pub(super) enum LinearPlant {
+    /// `model = "transfer-function"`.
+    TransferFunction(TransferFunctionPlant),
+    /// `model = "state-space"`.
+    StateSpace(StateSpacePlant),
+}
+
 /// The linear plant of the scenario at its start — the steady state for
 /// `initial_input` when it has one, else at rest; then `initial_state` if
 /// given — and its initial input. Another model is refused at `plant.model`.
-pub(super) fn build(s: &Scenario) -> Result<(ScenarioPlant, f64), ScenarioError> {
+pub(super) fn build(s: &Scenario) -> Result<(LinearPlant, f64), ScenarioError> {
     let ts = s.simulation.sample_time;
     let built = match &s.plant {
         PlantSection::TransferFunction(f) => {
@@ -106,10 +114,7 @@ pub(super) fn build(s: &Scenario) -> Result<(ScenarioPlant, f64), ScenarioError>
                         f.initial_input,
                         f.initial_state.as_deref(),
                     )?;
-                    Ok((
-                        ScenarioPlant::TransferFunction(Box::new(p)),
-                        f.initial_input,
-                    ))
+                    Ok((LinearPlant::TransferFunction(p), f.initial_input))
                 })
         }
         PlantSection::StateSpace(m) => {
@@ -120,7 +125,7 @@ pub(super) fn build(s: &Scenario) -> Result<(ScenarioPlant, f64), ScenarioError>
                 .build()
                 .and_then(|mut p| {
                     start(&mut p, m.initial_input, m.initial_state.as_deref())?;
-                    Ok((ScenarioPlant::StateSpace(Box::new(p)), m.initial_input))
+                    Ok((LinearPlant::StateSpace(p), m.initial_input))
                 })
         }
         _ => return Err(s.error_at("plant.model", "is not a continuous linear model")),

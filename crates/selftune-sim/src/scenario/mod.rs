@@ -49,6 +49,7 @@ mod reference;
 mod run;
 mod schedule;
 mod schema;
+mod start;
 mod supervision;
 
 pub use autotune::{

@@ -1,5 +1,6 @@
 //! The plants a scenario can name, behind one enum.
 
+use super::linear_plant::LinearPlant;
 use selftune_core::ArxOrders;
 use selftune_core::{Exogenous, IntegrationStep, Plant, PlantErrorKind, SteadyState};
 use selftune_plants::{
@@ -131,6 +132,10 @@ pub(crate) fn build_plant(s: &Scenario) -> Result<(ScenarioPlant, f64), Scenario
         // not every linear plant has a steady state.
         PlantSection::TransferFunction(_) | PlantSection::StateSpace(_) => {
             let (p, u0) = super::linear_plant::build(s)?;
+            let p = match p {
+                LinearPlant::TransferFunction(p) => ScenarioPlant::TransferFunction(Box::new(p)),
+                LinearPlant::StateSpace(p) => ScenarioPlant::StateSpace(Box::new(p)),
+            };
             (p, u0, false)
         }
     };

@@ -3,8 +3,9 @@
 use selftune_core::{OperatingPoint, Plant};
 use selftune_rls::batch;
 
-use super::controller::{build_controller, orders, parameter_names, ScenarioController, Start};
+use super::controller::{build_controller, orders, parameter_names, ScenarioController};
 use super::plant::{build_plant, ScenarioPlant};
+use super::start::Start;
 use super::{
     ControllerKind, ControllerLaw, IdentificationSection, NoiseEntryKind, PlantModel, Prior,
     Scenario, ScenarioError, VariablesKind,

@@ -478,7 +478,8 @@ mod tests {
     /// history is complete and honours the update weight; a PI does neither.
     #[test]
     fn the_scenario_controller_forwards_the_prediction_and_the_weight() {
-        use super::super::controller::{build_controller, Start};
+        use super::super::controller::build_controller;
+        use super::super::start::Start;
         use super::super::Prior;
         use selftune_core::Controller;
         let s = recommended(&format!("{SUPERVISOR}outlier_gate = true\n"));

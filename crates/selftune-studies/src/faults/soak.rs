@@ -36,7 +36,7 @@ use super::campaign::{
     self, Loop, BURST_THRESHOLD, CLOSE, HELD_LIMIT, PI_GAIN, PI_INTEGRAL_TIME, PLANT_STEP,
     RECOVERY_TIME, SUPERVISOR_BAND,
 };
-use super::soak_ff::{self, ChangeFigures, MisoLoop, Windows};
+use super::soak_change::{ChangeFigures, MisoLoop, Observe, Windows};
 use super::write_text;
 
 /// The soak's length by default, h.
@@ -292,7 +292,7 @@ pub fn run_one(
     )));
     sim = sim.record(record).observer(Collect(Rc::clone(&stats)), 1);
     if windows {
-        sim = sim.observer(soak_ff::Observe(Rc::clone(&figures)), 1);
+        sim = sim.observer(Observe(Rc::clone(&figures)), 1);
     }
     let result = sim.run().map_err(|e| StudyError::run(&what, e))?;
     let stats = stats.borrow().clone();
@@ -324,35 +324,31 @@ pub fn run_one(
 ///
 /// If a run cannot be set up or a file cannot be written.
 pub fn run(seeds: &[u64], hours: f64, dir: &Path, progress: &dyn Progress) -> Result<usize> {
-    run_with(seeds, hours, dir, progress, false)
+    let (_, all) = run_loops(seeds, hours * 3600.0, &campaign_loops(), false, progress)?;
+    let md = write_table(seeds, hours, dir, &all)?;
+    write_text(&dir.join("soak.md"), &md)?;
+    Ok(all.iter().filter(|r| !r.finished).count())
 }
 
-/// The number of runs per seed of [`run_with`].
+/// The number of runs per seed of [`run`] (or, with `feedforward`, of
+/// [`soak_ff::run`](super::soak_ff::run)).
 pub fn runs_per_seed(feedforward: bool) -> usize {
     LOOPS.len() + if feedforward { MisoLoop::ALL.len() } else { 0 }
 }
 
-/// [`run`], and with `feedforward` the comparison of
-/// [`soak_ff`]: the loops of [`MisoLoop::ALL`] on the same
-/// seeds and changes, `soak_changes.csv` (every change of every run) and a
-/// section of `soak.md`. `soak.csv` and the table of `soak.md` are those of
-/// [`run`] either way; the number of runs that ended early counts every loop.
+/// The runs of `loops` on every seed (`windows`: with each change's
+/// figures), in job order: the jobs `(seed, loop)` and their runs.
 ///
 /// # Errors
 ///
-/// If a run cannot be set up or a file cannot be written.
-pub fn run_with(
+/// If a run cannot be set up.
+pub(super) fn run_loops(
     seeds: &[u64],
-    hours: f64,
-    dir: &Path,
+    duration: f64,
+    loops: &[SoakLoop],
+    windows: bool,
     progress: &dyn Progress,
-    feedforward: bool,
-) -> Result<usize> {
-    let duration = hours * 3600.0;
-    let mut loops: Vec<SoakLoop> = LOOPS.iter().map(|&l| SoakLoop::Campaign(l)).collect();
-    if feedforward {
-        loops.extend(MisoLoop::ALL.iter().map(|&l| SoakLoop::Miso(l)));
-    }
+) -> Result<(Vec<(u64, SoakLoop)>, Vec<SoakRun>)> {
     let jobs: Vec<(u64, SoakLoop)> = loops
         .iter()
         .flat_map(|&l| seeds.iter().map(move |&s| (s, l)))
@@ -360,16 +356,35 @@ pub fn run_with(
     progress.start("soak", jobs.len());
     let all: Vec<SoakRun> = par_map(
         &jobs,
-        |&(s, l)| run_one(s, l, duration, PERIOD, feedforward, false),
+        |&(s, l)| run_one(s, l, duration, PERIOD, windows, false),
         &|| progress.tick(),
     )
     .into_iter()
     .collect::<Result<_>>()?;
     progress.finish();
-    let early_all = all.iter().filter(|r| !r.finished).count();
+    Ok((jobs, all))
+}
+
+/// The soak's own loops ([`LOOPS`]) as [`SoakLoop`]s.
+pub(super) fn campaign_loops() -> Vec<SoakLoop> {
+    LOOPS.iter().map(|&l| SoakLoop::Campaign(l)).collect()
+}
+
+/// `soak.csv` (written) and the table of `soak.md` (returned) from the runs
+/// of [`LOOPS`], the first `LOOPS.len() × seeds.len()` of `all`.
+///
+/// # Errors
+///
+/// If `soak.csv` cannot be written.
+pub(super) fn write_table(
+    seeds: &[u64],
+    hours: f64,
+    dir: &Path,
+    all: &[SoakRun],
+) -> Result<String> {
+    let duration = hours * 3600.0;
     let n_campaign = LOOPS.len() * seeds.len();
     let results: Vec<SoakStats> = all[..n_campaign].iter().map(|r| r.stats.clone()).collect();
-    let jobs_all = jobs;
     let jobs: Vec<(u64, Loop)> = LOOPS
         .iter()
         .flat_map(|&l| seeds.iter().map(move |&s| (s, l)))
@@ -419,17 +434,7 @@ pub fn run_with(
             .collect();
         table_row(&mut md, l.key(), &rs);
     }
-    if feedforward {
-        let runs: Vec<(u64, SoakLoop, &SoakRun)> = jobs_all
-            .iter()
-            .zip(&all)
-            .map(|(&(s, l), r)| (s, l, r))
-            .collect();
-        write_text(&dir.join("soak_changes.csv"), &soak_ff::changes_csv(&runs))?;
-        soak_ff::section(&mut md, seeds.len(), hours, &runs);
-    }
-    write_text(&dir.join("soak.md"), &md)?;
-    Ok(early_all)
+    Ok(md)
 }
 
 /// One row of the soak's table: the aggregates of the runs `rs` of a loop.

@@ -397,7 +397,8 @@ fn several_inputs_are_checked_when_read() {
 /// `ScenarioController` removed (the default ignores `v`: both predictions agree).
 #[test]
 fn the_scenario_controller_forwards_the_measured_disturbances() {
-    use super::controller::{build_controller, Start};
+    use super::controller::build_controller;
+    use super::start::Start;
     use super::Prior;
     use selftune_core::Controller;
     let text = "[plant]\nmodel = \"dwig\"\n[controller]\nkind = \"gmv\"\ncontrol_penalty = 0.1\nadaptation = \"frozen\"\n\
