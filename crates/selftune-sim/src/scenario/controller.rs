@@ -8,8 +8,8 @@
 use super::start::Start;
 use selftune_control::{Action, ControlConfigError};
 use selftune_control::{
-    Actuator, B0Projection, B0Sign, Design, DesignInput, DesignSetup, FallbackPolicy, Gmv, Gpc, Pi,
-    PolePlacement, SelfTuningRegulator, UStar, WarmUp,
+    Actuator, B0Projection, Design, DesignInput, DesignSetup, Gmv, Gpc, Pi, PolePlacement,
+    SelfTuningRegulator, UStar, WarmUp,
 };
 use selftune_control::{DirectMv, LeadingCoefficient};
 use selftune_core::{
@@ -18,9 +18,9 @@ use selftune_core::{
 };
 
 use super::{
-    build_estimator, AdaptationKind, B0SignKind, ControllerLaw, DirectMvSection, EstimatorSection,
-    FallbackKind, ForgettingEstimator, GmvSection, GpcSection, Prior, RegulatorSection, Scenario,
-    ScenarioError, ScenarioEstimator, UStarKind, VariablesKind,
+    build_estimator, AdaptationKind, ControllerLaw, DirectMvSection, EstimatorSection,
+    ForgettingEstimator, GmvSection, GpcSection, Prior, RegulatorSection, Scenario, ScenarioError,
+    ScenarioEstimator, UStarKind, VariablesKind,
 };
 
 /// The adaptive designs a scenario can name.
@@ -466,17 +466,12 @@ fn configure_regulator<E: Estimator<f64>>(
         b = b.actuator(a);
     }
     if let Some(sign) = r.b0_sign {
-        let sign = match sign {
-            B0SignKind::Positive => B0Sign::Positive,
-            B0SignKind::Negative => B0Sign::Negative,
-            B0SignKind::Free => B0Sign::Free,
-        };
         let p = B0Projection::new(sign, r.b0_min.unwrap_or(0.0))
             .map_err(|err| s.error_at("controller.b0_min", err.to_string()))?;
         b = b.b0_projection(p);
     }
-    if r.fallback == Some(FallbackKind::UStar) {
-        b = b.fallback(FallbackPolicy::UStar);
+    if let Some(f) = r.fallback {
+        b = b.fallback(f);
     }
     if let Some(close_at) = r.close_at {
         let samples = (close_at / start.sample_time).round() as u64;

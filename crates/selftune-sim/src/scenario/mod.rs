@@ -78,11 +78,11 @@ pub use supervision::SupervisorSection;
 pub use reader::{Choice, ScenarioError};
 pub use schema::AdaptationKind;
 pub use schema::{
-    ArmaxSection, ArxSection, B0SignKind, ControllerKind, ControllerLaw, ControllerSection,
-    DcMotorSection, DirectMvSection, DwigSection, DwigSensor, EventSection, FallbackKind,
-    FopdtSection, GmvSection, GpcSection, IdentificationSection, MetricsSection, NoiseEntryKind,
-    NoiseSection, PiSection, PlantModel, PlantSection, PrbsSection, RegulatorSection,
-    SimulationSection, UStarKind, VariablesKind, WingRockSection,
+    ArmaxSection, ArxSection, ControllerKind, ControllerLaw, ControllerSection, DcMotorSection,
+    DirectMvSection, DwigSection, DwigSensor, EventSection, FopdtSection, GmvSection, GpcSection,
+    IdentificationSection, MetricsSection, NoiseEntryKind, NoiseSection, PiSection, PlantModel,
+    PlantSection, PrbsSection, RegulatorSection, SimulationSection, UStarKind, VariablesKind,
+    WingRockSection,
 };
 
 use crate::budget::check_size;

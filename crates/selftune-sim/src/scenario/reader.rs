@@ -125,6 +125,18 @@ macro_rules! choice {
 }
 pub(crate) use choice;
 
+/// Makes a library's fieldless enum a [`Choice`] (its spellings in a
+/// scenario file), so the reader parses into the library's type itself and
+/// no mirror enum is needed.
+macro_rules! library_choice {
+    ($ty:ty { $( $variant:path = $spelling:literal, )+ }) => {
+        impl $crate::scenario::Choice for $ty {
+            const CHOICES: &'static [(&'static str, Self)] = &[$(($spelling, $variant)),+];
+        }
+    };
+}
+pub(crate) use library_choice;
+
 /// A table being read.
 pub(crate) struct TableReader<'a, 'i> {
     lines: &'a Lines,

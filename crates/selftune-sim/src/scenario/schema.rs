@@ -7,7 +7,8 @@
 //! Each field's documentation names its key, its unit and its default; the
 //! estimator defaults are [`selftune_rls::defaults`].
 
-use super::reader::choice;
+use super::reader::{choice, library_choice};
+use selftune_control::{B0Sign, FallbackPolicy};
 
 /// `[simulation]`.
 #[derive(Debug, Clone, PartialEq)]
@@ -286,27 +287,16 @@ choice! {
     }
 }
 
-choice! {
-    /// `controller.b0_sign`.
-    pub enum B0SignKind {
-        /// `"positive"`.
-        Positive = "positive",
-        /// `"negative"`.
-        Negative = "negative",
-        /// `"free"`.
-        Free = "free",
-    }
-}
+library_choice!(B0Sign {
+    B0Sign::Positive = "positive",
+    B0Sign::Negative = "negative",
+    B0Sign::Free = "free",
+});
 
-choice! {
-    /// `controller.fallback`: what the regulator applies when the model is unusable.
-    pub enum FallbackKind {
-        /// `"hold"`: the last input.
-        Hold = "hold",
-        /// `"u-star"`: u*.
-        UStar = "u-star",
-    }
-}
+library_choice!(FallbackPolicy {
+    FallbackPolicy::Hold = "hold",
+    FallbackPolicy::UStar = "u-star",
+});
 
 choice! {
     /// `controller.adaptation`: whether the regulator updates its estimator.
@@ -517,11 +507,11 @@ pub struct RegulatorSection {
     /// `incremental` (false): an incremental (Δu) model with integral action.
     pub incremental: bool,
     /// `b0_sign`: the sign of b̂₀ the projection keeps (no projection).
-    pub b0_sign: Option<B0SignKind>,
+    pub b0_sign: Option<B0Sign>,
     /// `b0_min` (0): the smallest |b̂₀| the projection allows.
     pub b0_min: Option<f64>,
     /// `fallback` (`"hold"`).
-    pub fallback: Option<FallbackKind>,
+    pub fallback: Option<FallbackPolicy>,
     /// `adaptation` (`"on"`): `"frozen"` keeps the starting model throughout.
     pub adaptation: Option<AdaptationKind>,
 }

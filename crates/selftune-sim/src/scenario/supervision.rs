@@ -317,8 +317,12 @@ impl Scenario {
             let r = self.controller.regulator();
             let mut check = ModelCheck::new().radius(sup.radius.unwrap_or(1.0));
             match r.and_then(|r| r.b0_sign) {
-                Some(super::B0SignKind::Positive) => check = check.b0_sign(1.0).gain_sign(1.0),
-                Some(super::B0SignKind::Negative) => check = check.b0_sign(-1.0).gain_sign(-1.0),
+                Some(selftune_control::B0Sign::Positive) => {
+                    check = check.b0_sign(1.0).gain_sign(1.0)
+                }
+                Some(selftune_control::B0Sign::Negative) => {
+                    check = check.b0_sign(-1.0).gain_sign(-1.0)
+                }
                 _ => {}
             }
             if let Some(moved) = sup.recheck {

@@ -30,11 +30,6 @@ use selftune_rls::{defaults, BuildError, ParameterSet, RlsError};
 use super::reader::{Choice, LineMap, Lines, TableReader};
 use super::{measured, EstimatorInputs, ScenarioError, MAX_ORDER};
 
-// each kind's module and section come from its row of `estimator_kinds!`;
-// here only the kinds' other public types
-pub use rls::{CovarianceForm, ForgettingKind};
-pub use window::WindowFormKind;
-
 /// One estimator kind: its section's keys, read and checked from
 /// `[estimator]`, and the estimator they build.
 ///
@@ -809,7 +804,7 @@ mod tests {
         };
         assert_eq!(r.forgetting_factor, Some(0.5));
         assert_eq!(r.p0, Some(1e4));
-        assert_eq!(r.forgetting, Some(ForgettingKind::Directional));
+        assert_eq!(r.forgetting, Some(selftune_rls::Forgetting::Directional));
         assert_eq!(r.reset_every, Some(3));
         let e = EstimatorMethod::from_flags(EstimatorKind::Rls, &[("forgetting_factor", "1.5")])
             .unwrap_err();

@@ -5,7 +5,7 @@
 use selftune_rls::{defaults, BuildError, CovarianceReset, CovarianceUpdate, Forgetting, Rls};
 
 use super::{read_lambda, read_projection_box, BuildContext, DynForgetting, EstimatorSpec};
-use crate::scenario::reader::{choice, TableReader};
+use crate::scenario::reader::{library_choice, TableReader};
 use crate::scenario::ScenarioError;
 
 /// `[estimator]` with `kind = "rls"`.
@@ -14,11 +14,11 @@ pub struct RlsSection {
     /// `forgetting_factor` λ ([`FORGETTING_FACTOR`](selftune_rls::defaults::FORGETTING_FACTOR)).
     pub forgetting_factor: Option<f64>,
     /// `forgetting` (`"exponential"`).
-    pub forgetting: Option<ForgettingKind>,
+    pub forgetting: Option<Forgetting>,
     /// `p0`: P₀ = p0·I ([`INITIAL_COVARIANCE_SCALE`](selftune_rls::defaults::INITIAL_COVARIANCE_SCALE)).
     pub p0: Option<f64>,
     /// `covariance_update` (`"standard"`).
-    pub covariance_update: Option<CovarianceForm>,
+    pub covariance_update: Option<CovarianceUpdate>,
     /// `trace_bound`: an upper bound on trace(P) (none).
     pub trace_bound: Option<f64>,
     /// `constant_trace`: keep trace(P) at this value (none).
@@ -43,27 +43,16 @@ pub struct RlsSection {
     pub projection_box: Option<(Vec<f64>, Vec<f64>)>,
 }
 
-choice! {
-    /// `estimator.forgetting` (rls).
-    pub enum ForgettingKind {
-        /// `"exponential"`.
-        Exponential = "exponential",
-        /// `"directional"`.
-        Directional = "directional",
-    }
-}
+library_choice!(Forgetting {
+    Forgetting::Exponential = "exponential",
+    Forgetting::Directional = "directional",
+});
 
-choice! {
-    /// `estimator.covariance_update` (rls).
-    pub enum CovarianceForm {
-        /// `"standard"`.
-        Standard = "standard",
-        /// `"symmetric"`: the standard form, symmetrized.
-        Symmetric = "symmetric",
-        /// `"joseph"`: Joseph's form.
-        Joseph = "joseph",
-    }
-}
+library_choice!(CovarianceUpdate {
+    CovarianceUpdate::Standard = "standard",
+    CovarianceUpdate::Symmetrized = "symmetric",
+    CovarianceUpdate::Joseph = "joseph",
+});
 
 impl EstimatorSpec for RlsSection {
     const NAME: &'static str = "rls";
@@ -108,14 +97,10 @@ impl EstimatorSpec for RlsSection {
             .forgetting_factor(r.forgetting_factor.unwrap_or(defaults::FORGETTING_FACTOR));
         let mut b = super::prior!(b, at, r.p0);
         if let Some(form) = r.covariance_update {
-            b = b.covariance_update(match form {
-                CovarianceForm::Joseph => CovarianceUpdate::Joseph,
-                CovarianceForm::Symmetric => CovarianceUpdate::Symmetrized,
-                CovarianceForm::Standard => CovarianceUpdate::Standard,
-            });
+            b = b.covariance_update(form);
         }
-        if r.forgetting == Some(ForgettingKind::Directional) {
-            b = b.forgetting(Forgetting::Directional);
+        if let Some(f) = r.forgetting {
+            b = b.forgetting(f);
         }
         if let Some(t) = r.trace_bound {
             b = b.trace_bound(t);

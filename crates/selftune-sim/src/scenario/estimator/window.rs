@@ -3,10 +3,10 @@
 //! takes no projection; it has no forgetting factor (it forgets a sample
 //! after `window_length`).
 
-use selftune_rls::{defaults, BuildError, WindowRls};
+use selftune_rls::{defaults, BuildError, WindowForm, WindowRls};
 
 use super::{BuildContext, EstimatorSpec};
-use crate::scenario::reader::{choice, TableReader};
+use crate::scenario::reader::{library_choice, TableReader};
 use crate::scenario::ScenarioError;
 
 /// `[estimator]` with `kind = "window"`.
@@ -23,21 +23,14 @@ pub struct WindowSection {
     pub condition_threshold: Option<f64>,
     /// `form`: the numerical form of the finite history (`"auto"`, the
     /// library's default [`WindowForm::Auto`](selftune_rls::WindowForm::Auto)).
-    pub form: Option<WindowFormKind>,
+    pub form: Option<WindowForm>,
 }
 
-choice! {
-    /// `estimator.form` (window): the finite-history form.
-    pub enum WindowFormKind {
-        /// `"auto"`: the covariance form on well-conditioned windows, the
-        /// factor form on the others (the default).
-        Auto = "auto",
-        /// `"covariance"`: `P = M⁻¹` kept directly.
-        Covariance = "covariance",
-        /// `"factor"`: the triangular factor of the window (QR updating).
-        Factor = "factor",
-    }
-}
+library_choice!(WindowForm {
+    WindowForm::Auto = "auto",
+    WindowForm::Covariance = "covariance",
+    WindowForm::Factor = "factor",
+});
 
 impl EstimatorSpec for WindowSection {
     const NAME: &'static str = "window";
@@ -79,11 +72,7 @@ impl EstimatorSpec for WindowSection {
             b = b.condition_threshold(c);
         }
         if let Some(f) = self.form {
-            b = b.form(match f {
-                WindowFormKind::Auto => selftune_rls::WindowForm::Auto,
-                WindowFormKind::Covariance => selftune_rls::WindowForm::Covariance,
-                WindowFormKind::Factor => selftune_rls::WindowForm::Factor,
-            });
+            b = b.form(f);
         }
         b.build()
     }
