@@ -62,6 +62,8 @@
 #![allow(clippy::needless_range_loop)]
 use std::hint::black_box;
 
+mod common;
+
 use criterion::{criterion_group, Criterion};
 use selftune::control::{
     Actuator, B0Projection, Design, DesignInput, DesignSetup, FixedOrderGmv, Gmv, Pi,
@@ -672,37 +674,21 @@ fn paired(rounds: usize) {
     const HAND_STEP: usize = LAWS.len();
     const REG_STEP: usize = HAND_STEP + 1;
     const REG_FIXED_STEP: usize = HAND_STEP + 2;
-    let n = LAWS.len() + 3;
-    let mut t: Vec<Vec<f64>> = vec![Vec::new(); n];
-    for r in 0..=rounds {
-        for i in 0..n {
-            let k = (r + i) % n;
-            let ns = match k {
-                HAND_STEP => time_hand_steps(STEPS, &mut hand, &ys, &dither),
-                REG_STEP => time_gmv_regulator_steps(STEPS, &mut reg, &ys, &dither),
-                REG_FIXED_STEP => {
-                    time_fixed_order_regulator_steps(STEPS, &mut reg_fixed, &ys, &dither)
-                }
-                0 => time_law::<0>(CALLS, &d, &mut laws),
-                1 => time_law::<1>(CALLS, &d, &mut laws),
-                2 => time_law::<2>(CALLS, &d, &mut laws),
-                3 => time_law::<3>(CALLS, &d, &mut laws),
-                4 => time_law::<4>(CALLS, &d, &mut laws),
-                5 => time_law::<5>(CALLS, &d, &mut laws),
-                6 => time_law::<6>(CALLS, &d, &mut laws),
-                7 => time_law::<7>(CALLS, &d, &mut laws),
-                8 => time_law::<8>(CALLS, &d, &mut laws),
-                _ => time_law::<9>(CALLS, &d, &mut laws),
-            };
-            if r > 0 {
-                t[k].push(ns);
-            }
-        }
-    }
-    let median = |mut v: Vec<f64>| {
-        v.sort_by(f64::total_cmp);
-        v[v.len() / 2]
-    };
+    let t = common::interleave(rounds, LAWS.len() + 3, |k| match k {
+        HAND_STEP => time_hand_steps(STEPS, &mut hand, &ys, &dither),
+        REG_STEP => time_gmv_regulator_steps(STEPS, &mut reg, &ys, &dither),
+        REG_FIXED_STEP => time_fixed_order_regulator_steps(STEPS, &mut reg_fixed, &ys, &dither),
+        0 => time_law::<0>(CALLS, &d, &mut laws),
+        1 => time_law::<1>(CALLS, &d, &mut laws),
+        2 => time_law::<2>(CALLS, &d, &mut laws),
+        3 => time_law::<3>(CALLS, &d, &mut laws),
+        4 => time_law::<4>(CALLS, &d, &mut laws),
+        5 => time_law::<5>(CALLS, &d, &mut laws),
+        6 => time_law::<6>(CALLS, &d, &mut laws),
+        7 => time_law::<7>(CALLS, &d, &mut laws),
+        8 => time_law::<8>(CALLS, &d, &mut laws),
+        _ => time_law::<9>(CALLS, &d, &mut laws),
+    });
     assert_eq!(
         reg.rejected_updates() + reg_fixed.rejected_updates(),
         0,
@@ -724,10 +710,10 @@ fn paired(rounds: usize) {
     for (name, times) in names.iter().zip(&t) {
         println!(
             "{name:34} {:6.2} ns/call (median of {rounds})",
-            median(times.clone())
+            common::median(times)
         );
     }
-    let ratio = |a: usize, b: usize| median(t[a].iter().zip(&t[b]).map(|(x, y)| x / y).collect());
+    let ratio = |a: usize, b: usize| common::median_ratio(&t[a], &t[b]);
     let pairs = [
         (5, 0),
         (5, 1),

@@ -5,9 +5,24 @@
 //! update `x ← Φ x + Γ u`, `y = C x` on fixed arrays (issue 27 §12: ≤ 1.5×).
 //!
 //! `cargo bench -p selftune --bench plants -- --warm-up-time 1 --measurement-time 3`
+//!
+//! `PLANTS_BENCH_PAIRED=rounds cargo bench -p selftune --bench plants`
+//! instead interleaves the transfer-function workloads (the baseline, the
+//! plant without and with the dead time) round by round in a rotating order,
+//! each round 2¹⁶ steps of each timed with a wall clock, and prints the
+//! median time per step and the median of the per-round ratios to the
+//! baseline, so that a change of load or clock hits all alike (round 0 is
+//! discarded). Each workload's loop is one `#[inline(never)]` function with
+//! the step inlined in it, as in the criterion benches, so an instruction
+//! count per step is load-independent:
+//! `PLANTS_BENCH_PAIRED=1 valgrind --tool=callgrind target/release/deps/plants-<hash>`,
+//! then `callgrind_annotate` (each loop runs 2 × 2¹⁶ steps).
+
 use std::hint::black_box;
 
-use criterion::{criterion_group, criterion_main, Criterion};
+mod common;
+
+use criterion::{criterion_group, Criterion};
 use selftune::core::{ArxOrders, Plant, SteadyState};
 use selftune::plants::{
     expm, ArxPlant, DcMotorModel, DcMotorParameters, Dwig, DwigParameters, Fopdt, Sensor,
@@ -202,8 +217,7 @@ fn linear(c: &mut Criterion) {
     let h = 0.01;
     let mut g = c.benchmark_group("transfer_function_step");
     // (s + 2)/(s + 1)³, realised in controllable canonical form.
-    let tf = || TransferFunctionPlant::builder(vec![1.0, 2.0], vec![1.0, 3.0, 3.0, 1.0]);
-    let mut p = tf().sample_time(h).build().unwrap();
+    let mut p = tf3(h, 0.0);
     let mut base = Zoh3::of(&p, h);
     let mut k = 0u32;
     g.bench_function("baseline_zoh_3", |b| {
@@ -221,7 +235,7 @@ fn linear(c: &mut Criterion) {
         })
     });
     // A dead time of 2.37 samples: every step integrates two segments.
-    let mut p = tf().dead_time(0.0237).sample_time(h).build().unwrap();
+    let mut p = tf3(h, 0.0237);
     g.bench_function("selftune_3_dead_time_2.37_samples", |b| {
         b.iter(|| {
             k = k.wrapping_add(1);
@@ -232,5 +246,90 @@ fn linear(c: &mut Criterion) {
     g.finish();
 }
 
+/// The third-order plant of the `transfer_function_step` group,
+/// `(s + 2)/(s + 1)³` sampled at `h`, with a dead time of `dead_time`.
+fn tf3(h: f64, dead_time: f64) -> TransferFunctionPlant {
+    TransferFunctionPlant::builder(vec![1.0, 2.0], vec![1.0, 3.0, 3.0, 1.0])
+        .dead_time(dead_time)
+        .sample_time(h)
+        .build()
+        .unwrap()
+}
+
+/// `steps` baseline steps with the input of the criterion bench (the
+/// counter `k` carried between batches), the loop that
+/// `transfer_function_step/baseline_zoh_3` times.
+#[inline(never)]
+fn run_zoh3(steps: usize, base: &mut Zoh3, k: &mut u32) -> f64 {
+    let mut y = 0.0;
+    for _ in 0..steps {
+        *k = k.wrapping_add(1);
+        base.step(black_box(f64::from(*k % 7)));
+        y = black_box(base.y);
+    }
+    y
+}
+
+/// `steps` plant steps, the loop that `transfer_function_step/selftune_3`
+/// (and the dead-time bench) times.
+#[inline(never)]
+fn run_tf(steps: usize, p: &mut TransferFunctionPlant, h: f64, k: &mut u32) -> f64 {
+    let mut y = 0.0;
+    for _ in 0..steps {
+        *k = k.wrapping_add(1);
+        p.step(black_box(f64::from(*k % 7)), black_box(h)).unwrap();
+        y = black_box(p.output());
+    }
+    y
+}
+
+/// `f` timed; nanoseconds per step of `steps`.
+fn ns_per_step(steps: usize, f: impl FnOnce() -> f64) -> f64 {
+    let s = std::time::Instant::now();
+    black_box(f());
+    s.elapsed().as_secs_f64() * 1e9 / steps as f64
+}
+
+/// `PLANTS_BENCH_PAIRED=rounds`: see the crate docs.
+fn paired(rounds: usize) {
+    const STEPS: usize = 1 << 16;
+    let h = 0.01;
+    let mut p = tf3(h, 0.0);
+    let mut base = Zoh3::of(&p, h);
+    let mut pd = tf3(h, 0.0237);
+    let mut k = 0u32;
+    let t = common::interleave(rounds, 3, |w| match w {
+        0 => ns_per_step(STEPS, || run_zoh3(STEPS, &mut base, &mut k)),
+        1 => ns_per_step(STEPS, || run_tf(STEPS, &mut p, h, &mut k)),
+        _ => ns_per_step(STEPS, || run_tf(STEPS, &mut pd, h, &mut k)),
+    });
+    let names = [
+        "transfer_function_step/baseline_zoh_3",
+        "transfer_function_step/selftune_3",
+        "transfer_function_step/selftune_3_dead_time_2.37_samples",
+    ];
+    for (name, times) in names.iter().zip(&t) {
+        println!(
+            "{name:58} {:6.2} ns/step (median of {rounds})",
+            common::median(times)
+        );
+    }
+    for w in 1..3 {
+        println!(
+            "{:>58} / baseline_zoh_3 {:.3} (median of the per-round ratios)",
+            names[w],
+            common::median_ratio(&t[w], &t[0])
+        );
+    }
+}
+
 criterion_group!(benches, dwig, simple, linear);
-criterion_main!(benches);
+
+fn main() {
+    if let Ok(rounds) = std::env::var("PLANTS_BENCH_PAIRED") {
+        paired(rounds.parse().expect("PLANTS_BENCH_PAIRED=<rounds>"));
+        return;
+    }
+    benches();
+    Criterion::default().configure_from_args().final_summary();
+}
