@@ -17,11 +17,13 @@ const SMALL: usize = 4;
 /// The discretization of the last hold length of a small plant without dead
 /// time, copied out of the cache into fixed arrays with `C`: the step then
 /// runs on compile-time sizes (no lookup, no bounds checks, no dispatch on
-/// the order but one jump).
+/// the order but a loop of `n` columns).
 #[derive(Debug, Clone)]
 struct Hot {
     /// The hold length of `phi` and `gamma` (NaN: none yet).
     h: f64,
+    /// The order `n` (the arrays are zero past it).
+    n: usize,
     /// `Φ` by columns (`phi[j][i] = Φᵢⱼ`): row `i`'s sums for two `i` at a
     /// time then load as one vector.
     phi: [[f64; SMALL]; SMALL],
@@ -63,7 +65,7 @@ pub struct StateSpacePlant {
     model: Model,
     dead_time: f64,
     /// The state of a plant of order `n ≤ SMALL`, inline (its first `n`
-    /// entries; the rest stay 0): a caller's loop reaches it without a
+    /// entries; the rest are ±0 and never read): a caller's loop reaches it without a
     /// pointer, and the small step stores and loads it whole.
     xs: [f64; SMALL],
     /// The state of a larger plant (empty for `n ≤ SMALL`).
@@ -178,6 +180,7 @@ impl StateSpacePlant {
         Ok(Self {
             hot: Hot {
                 h: f64::NAN,
+                n,
                 phi: [[0.0; SMALL]; SMALL],
                 gamma: [0.0; SMALL],
                 c,
@@ -300,12 +303,20 @@ impl StateSpacePlant {
         self.hot.h = h;
     }
 
-    /// One step of a plant of order `n ≤ SMALL` without dead time, on the
-    /// whole `SMALL`-wide arrays: `Φ`, `Γ` and `C` are zero past `n` and so
-    /// is the state, so the padding adds `0·x = +0` terms after the real
-    /// ones (the arithmetic of [`kernel::update_into`](super::kernel) and of
-    /// the output, in the same order: the same bits, a zero's sign aside)
-    /// and the step needs no dispatch on the order.
+    /// One step of a plant of order `n ≤ SMALL` without dead time:
+    /// `next = Γ v`, then `next += Φ_{·j} x_j` for the `n` columns, then
+    /// `y = C next`, on the `SMALL`-wide arrays.
+    ///
+    /// The rows are `SMALL` wide (`Φ`, `Γ` are zero past `n`, so the rows
+    /// past `n` are zeros, stored past `state()` and never read back), the
+    /// columns exactly `n`: each state entry is the sum of
+    /// [`kernel::update_into`](super::kernel), in the same order, without
+    /// padding terms (the same bits). The column loop runs `n` times, a
+    /// trip count that never changes (perfectly predicted); a loop of the
+    /// order rather than `SMALL` columns with zero padding takes the
+    /// padding's last add off the loop-carried chain `x → Φ x`. The output
+    /// sums the `SMALL` entries (`C` is zero past `n`: the same bits as the
+    /// model's output, a zero's sign aside).
     ///
     /// The checks: the caller compared `dt` with the hold length of the
     /// copy, which is only ever a valid `dt`. One finiteness test, of the
@@ -318,15 +329,13 @@ impl StateSpacePlant {
     fn step_small(&mut self, u: f64) -> Result<(), Error> {
         let hot = &self.hot;
         let v = u + self.disturbance;
-        let x = self.xs;
         let mut next = [0.0; SMALL];
         for i in 0..SMALL {
             next[i] = hot.gamma[i] * v;
         }
-        for j in 0..SMALL {
-            let col = &hot.phi[j];
+        for (col, xj) in hot.phi.iter().zip(&self.xs).take(hot.n) {
             for i in 0..SMALL {
-                next[i] += col[i] * x[j];
+                next[i] += col[i] * xj;
             }
         }
         let y = hot.c.iter().zip(&next).map(|(c, x)| c * x).sum::<f64>();
