@@ -271,7 +271,7 @@ fn run_zoh3(steps: usize, base: &mut Zoh3, k: &mut u32) -> f64 {
 }
 
 /// `steps` plant steps, the loop that `transfer_function_step/selftune_3`
-/// (and the dead-time bench) times.
+/// times.
 #[inline(never)]
 fn run_tf(steps: usize, p: &mut TransferFunctionPlant, h: f64, k: &mut u32) -> f64 {
     let mut y = 0.0;
@@ -281,6 +281,20 @@ fn run_tf(steps: usize, p: &mut TransferFunctionPlant, h: f64, k: &mut u32) -> f
         y = black_box(p.output());
     }
     y
+}
+
+/// [`run_tf`] for the plant with the dead time, a function of its own so
+/// that an instruction count separates the two plants (the doubled return
+/// value, outside the loop, keeps the two from being merged).
+#[inline(never)]
+fn run_tf_dead_time(steps: usize, p: &mut TransferFunctionPlant, h: f64, k: &mut u32) -> f64 {
+    let mut y = 0.0;
+    for _ in 0..steps {
+        *k = k.wrapping_add(1);
+        p.step(black_box(f64::from(*k % 7)), black_box(h)).unwrap();
+        y = black_box(p.output());
+    }
+    2.0 * y
 }
 
 /// `f` timed; nanoseconds per step of `steps`.
@@ -301,7 +315,7 @@ fn paired(rounds: usize) {
     let t = common::interleave(rounds, 3, |w| match w {
         0 => ns_per_step(STEPS, || run_zoh3(STEPS, &mut base, &mut k)),
         1 => ns_per_step(STEPS, || run_tf(STEPS, &mut p, h, &mut k)),
-        _ => ns_per_step(STEPS, || run_tf(STEPS, &mut pd, h, &mut k)),
+        _ => ns_per_step(STEPS, || run_tf_dead_time(STEPS, &mut pd, h, &mut k)),
     });
     let names = [
         "transfer_function_step/baseline_zoh_3",
