@@ -105,6 +105,7 @@ pub mod projection;
 pub mod residuals;
 pub mod rls;
 pub mod rml;
+mod sample;
 pub mod ud;
 pub mod validation;
 pub mod window;

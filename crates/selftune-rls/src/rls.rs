@@ -512,8 +512,7 @@ impl<T: Scalar> Estimator<T> for Rls<T> {
     /// [`RlsError::NumericalFailure`] if `φᵀPφ` is negative or not finite; in
     /// every case the state is unchanged.
     fn update(&mut self, phi: &[T], y: T) -> Result<T, RlsError> {
-        kernel::check_sample(self.theta.len(), phi, y)?;
-        let eps = y - dot(&self.theta, phi);
+        let eps = crate::sample::a_priori_error(&self.theta, phi, y)?;
         self.step_checked(phi, eps, phi, y)?;
         Ok(eps)
     }
