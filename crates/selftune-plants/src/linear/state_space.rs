@@ -65,8 +65,9 @@ pub struct StateSpacePlant {
     model: Model,
     dead_time: f64,
     /// The state of a plant of order `n ≤ SMALL`, inline (its first `n`
-    /// entries; the rest are ±0 and never read): a caller's loop reaches it without a
-    /// pointer, and the small step stores and loads it whole.
+    /// entries; the rest are ±0 and never read): a caller's loop reaches it
+    /// without a pointer; the small step stores it whole and loads its `n`
+    /// entries one by one.
     xs: [f64; SMALL],
     /// The state of a larger plant (empty for `n ≤ SMALL`).
     x: Vec<f64>,
@@ -314,7 +315,12 @@ impl StateSpacePlant {
     /// padding terms (the same bits). The column loop runs `n` times, a
     /// trip count that never changes (perfectly predicted); a loop of the
     /// order rather than `SMALL` columns with zero padding takes the
-    /// padding's last add off the loop-carried chain `x → Φ x`. The output
+    /// padding's last add off the loop-carried chain `x → Φ x`, and each
+    /// entry of `x` is loaded alone, from within one of the previous step's
+    /// 16-byte stores, which forward to it (steps sized to `n` with
+    /// compile-time lengths compiled to a 16-byte load of `x₁, x₂` across
+    /// two stores: no forwarding, 2.5× slower; see `benches/README.md`,
+    /// "Fourth pass"). The output
     /// sums the `SMALL` entries (`C` is zero past `n`: the same bits as the
     /// model's output, a zero's sign aside).
     ///
