@@ -3,13 +3,12 @@
 use selftune_core::{OperatingPoint, Plant};
 use selftune_rls::batch;
 
-use super::controller::{
-    build_controller, orders, parameter_names, Prior, ScenarioController, Start,
-};
+use super::controller::{build_controller, orders, parameter_names, ScenarioController};
 use super::plant::{build_plant, ScenarioPlant};
+use super::start::Start;
 use super::{
-    ControllerKind, ControllerLaw, IdentificationSection, NoiseEntryKind, PlantModel, Scenario,
-    ScenarioError, VariablesKind,
+    ControllerKind, ControllerLaw, IdentificationSection, NoiseEntryKind, PlantModel, Prior,
+    Scenario, ScenarioError, VariablesKind,
 };
 use crate::{
     Event, EventAction, Law, LoopMetrics, MetricsConfig, NoiseEntry, NoiseSpec, PrbsSpec, Signal,
