@@ -112,6 +112,7 @@ pub mod residuals;
 pub mod rls;
 mod rls_builder;
 pub mod rml;
+mod sample;
 pub mod ud;
 pub mod validation;
 pub mod window;
