@@ -266,7 +266,7 @@ fn read_record(path: &Path, u_names: &[&str], y_name: &str) -> Result<(Vec<Vec<f
     let (mut u, mut y) = (vec![Vec::new(); u_names.len()], Vec::new());
     for record in reader.records() {
         let record = record.map_err(|e| match e.position() {
-            Some(p) => anyhow!("{name}: line {}: {}", p.line(), e.kind_message()),
+            Some(p) => anyhow!("{name}: line {}: {}", p.line(), e.row_problem()),
             None => anyhow!("{name}: {e}"),
         })?;
         let line = record.position().map_or(0, |p| p.line());
@@ -297,12 +297,16 @@ fn read_record(path: &Path, u_names: &[&str], y_name: &str) -> Result<(Vec<Vec<f
     Ok((u, y))
 }
 
-trait KindMessage {
-    fn kind_message(&self) -> String;
+/// What is wrong with a CSV row, in a few words for the error that names
+/// the line (the csv crate's own message repeats the position).
+trait CsvRowProblem {
+    /// The row's problem: field counts, encoding, or the first line of the
+    /// csv error.
+    fn row_problem(&self) -> String;
 }
 
-impl KindMessage for csv::Error {
-    fn kind_message(&self) -> String {
+impl CsvRowProblem for csv::Error {
+    fn row_problem(&self) -> String {
         match self.kind() {
             csv::ErrorKind::UnequalLengths {
                 expected_len, len, ..

@@ -34,7 +34,7 @@ mod fixed_order;
 pub use fixed_order::FixedOrderGmv;
 
 mod sums;
-use sums::{AtLeastOne, Const, Len, Long, Noise, Unrolled};
+use sums::{AtLeastOne, Const, Long, Noise, SumLength, Unrolled};
 
 /// `Â`, `B̂`, `Ĉ`'s `c1 … c_nc` and the constant `ĉ` (zero without one) of a model.
 #[inline(always)]
@@ -510,7 +510,7 @@ impl<T: Scalar> Gmv<T> {
     /// every `nk = 1` path ([`Gmv`]'s two and [`FixedOrderGmv`]'s), law (14)
     /// for `nc = 0` and GMV with `Ĉ` otherwise.
     #[inline(always)]
-    pub(crate) fn compute_nk1<A: Len, B: Len, C: Len>(
+    pub(crate) fn compute_nk1<A: SumLength, B: SumLength, C: SumLength>(
         &mut self,
         na: A,
         nb: B,
@@ -575,7 +575,7 @@ impl<T: Scalar> Gmv<T> {
     /// `z_t`. `None` when `v` is shorter than `nc` (the history is not
     /// recorded then) or `y` is.
     #[inline(always)]
-    fn noise_terms<C: Len>(
+    fn noise_terms<C: SumLength>(
         &mut self,
         nc: C,
         c: &[T],

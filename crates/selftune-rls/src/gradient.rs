@@ -195,7 +195,7 @@ impl<T: Scalar> Estimator<T> for NormalizedGradient<T> {
         let pp = dot(phi, phi);
         let denom = self.bias + pp;
         let mut flags = EstimatorFlags::NONE;
-        let mut step2 = T::zero();
+        let mut step_norm2 = T::zero();
         if denom > T::zero() && denom.is_finite() {
             let c = self.gain * eps / denom;
             if self.projection.is_some() {
@@ -204,11 +204,11 @@ impl<T: Scalar> Estimator<T> for NormalizedGradient<T> {
             for (t, &p) in self.theta.iter_mut().zip(phi) {
                 let dt = c * p;
                 *t = *t + dt;
-                step2 = step2 + dt * dt;
+                step_norm2 = step_norm2 + dt * dt;
             }
             if let Some(set) = &self.projection {
                 let moved;
-                (moved, step2) = set.after_step(&mut self.theta, &self.prev, step2);
+                (moved, step_norm2) = set.after_step(&mut self.theta, &self.prev, step_norm2);
                 if moved {
                     flags |= EstimatorFlags::PROJECTED;
                 }
@@ -220,7 +220,7 @@ impl<T: Scalar> Estimator<T> for NormalizedGradient<T> {
         let d = &mut self.diag;
         d.samples = self.samples;
         d.a_posteriori_error = y - dot(&self.theta, phi);
-        d.delta_theta_norm = step2.sqrt();
+        d.delta_theta_norm = step_norm2.sqrt();
         d.excitation = Some(pp);
         d.flags = flags;
         Ok(eps)

@@ -292,15 +292,15 @@ impl<T: Scalar> Estimator<T> for KalmanEstimator<T> {
         if self.projection.is_some() {
             self.prev.copy_from_slice(&self.theta);
         }
-        let mut step2 = T::zero();
+        let mut step_norm2 = T::zero();
         for (t, &g) in self.theta.iter_mut().zip(&self.g) {
             let d = g * inv_s * eps;
             *t = *t + d;
-            step2 = step2 + d * d;
+            step_norm2 = step_norm2 + d * d;
         }
         let mut projected = false;
         if let Some(set) = &self.projection {
-            (projected, step2) = set.after_step(&mut self.theta, &self.prev, step2);
+            (projected, step_norm2) = set.after_step(&mut self.theta, &self.prev, step_norm2);
         }
         sym_rank1(&mut self.p, &self.g, inv_s, T::one());
         if self.r1_diagonal {
@@ -323,7 +323,7 @@ impl<T: Scalar> Estimator<T> for KalmanEstimator<T> {
         d.a_priori_error = eps;
         d.a_posteriori_error = y - dot(&self.theta, phi);
         d.trace_p = Some(trace(&self.p));
-        d.delta_theta_norm = step2.sqrt();
+        d.delta_theta_norm = step_norm2.sqrt();
         d.excitation = Some(r);
         d.flags = if projected {
             EstimatorFlags::PROJECTED

@@ -102,7 +102,7 @@ pub(crate) struct PlainStep<T> {
     /// `r = φᵀ P φ` (before the update).
     pub(crate) r: T,
     /// `Σ (Δθᵢ)²`.
-    pub(crate) step2: T,
+    pub(crate) step_norm2: T,
     /// `y − φᵀ θ̂` after the update.
     pub(crate) a_posteriori: T,
     /// `trace(P)` after the update.
@@ -165,15 +165,15 @@ fn plain_step_dyn<T: Scalar>(
         *ki = gi * inv_s;
     }
     sym_rank1_dyn(p, g, inv_s, inv_l);
-    let mut step2 = T::zero();
+    let mut step_norm2 = T::zero();
     for (t, &ki) in theta.iter_mut().zip(k.iter()) {
         let d = ki * eps;
         *t = *t + d;
-        step2 = step2 + d * d;
+        step_norm2 = step_norm2 + d * d;
     }
     Some(PlainStep {
         r,
-        step2,
+        step_norm2,
         a_posteriori: y - dot(theta, post_phi),
         trace: trace(p),
     })
@@ -236,17 +236,17 @@ fn plain_step_fixed<T: Scalar, const N: usize>(
         }
         tr = tr + col[j];
     }
-    let mut step2 = T::zero();
+    let mut step_norm2 = T::zero();
     let mut fit = T::zero();
     for ((t, &ki), &x) in theta.iter_mut().zip(&kn).zip(post_n) {
         let d = ki * eps;
         *t = *t + d;
-        step2 = step2 + d * d;
+        step_norm2 = step_norm2 + d * d;
         fit = fit + *t * x;
     }
     Some(PlainStep {
         r,
-        step2,
+        step_norm2,
         a_posteriori: y - fit,
         trace: tr,
     })
@@ -792,13 +792,13 @@ mod tests {
                 *k = g * inv_s;
             }
             sym_rank1(&mut p2, &g2, inv_s, 1.0 / lambda);
-            let mut step2 = 0.0;
+            let mut step_norm2 = 0.0;
             for (t, &k) in t2.iter_mut().zip(&k2) {
                 *t += k * eps;
-                step2 += (k * eps) * (k * eps);
+                step_norm2 += (k * eps) * (k * eps);
             }
             assert_eq!(fused.r.to_bits(), r.to_bits(), "n = {n}");
-            assert_eq!(fused.step2.to_bits(), step2.to_bits(), "n = {n}");
+            assert_eq!(fused.step_norm2.to_bits(), step_norm2.to_bits(), "n = {n}");
             assert_eq!(
                 fused.a_posteriori.to_bits(),
                 (y - dot(&t2, &phi)).to_bits(),

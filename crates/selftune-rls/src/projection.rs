@@ -160,8 +160,8 @@ impl<T: Scalar> ParameterSet<T> {
 
     /// After an unprojected step from `prev` to `theta`: projects `theta`
     /// and returns whether it moved and the squared norm of the projected
-    /// step `‖θ − prev‖²` (`step2` unchanged when it did not move).
-    pub(crate) fn after_step(&self, theta: &mut [T], prev: &[T], step2: T) -> (bool, T) {
+    /// step `‖θ − prev‖²` (`step_norm2` unchanged when it did not move).
+    pub(crate) fn after_step(&self, theta: &mut [T], prev: &[T], step_norm2: T) -> (bool, T) {
         if self.project(theta) {
             let s = theta
                 .iter()
@@ -169,7 +169,7 @@ impl<T: Scalar> ParameterSet<T> {
                 .fold(T::zero(), |s, (&t, &p)| s + (t - p) * (t - p));
             (true, s)
         } else {
-            (false, step2)
+            (false, step_norm2)
         }
     }
 

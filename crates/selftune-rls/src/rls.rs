@@ -410,15 +410,15 @@ impl<T: Scalar> Rls<T> {
             }
         };
 
-        let mut step2 = T::zero();
+        let mut step_norm2 = T::zero();
         if self.prev.is_empty() {
             for (t, &k) in self.theta.iter_mut().zip(&self.k) {
                 let d = k * eps;
                 *t = *t + d;
-                step2 = step2 + d * d;
+                step_norm2 = step_norm2 + d * d;
             }
         } else {
-            step2 = self.projected_step(eps, &mut flags);
+            step_norm2 = self.projected_step(eps, &mut flags);
         }
         self.samples += 1;
         if self.apply_guard() {
@@ -429,7 +429,7 @@ impl<T: Scalar> Rls<T> {
         }
         let st = kernel::PlainStep {
             r,
-            step2,
+            step_norm2,
             a_posteriori: y - dot(&self.theta, post_phi),
             trace: trace(&self.p),
         };
@@ -468,7 +468,7 @@ impl<T: Scalar> Rls<T> {
         d.a_priori_error = eps;
         d.a_posteriori_error = st.a_posteriori;
         d.trace_p = Some(st.trace);
-        d.delta_theta_norm = st.step2.sqrt();
+        d.delta_theta_norm = st.step_norm2.sqrt();
         d.excitation = Some(st.r);
         d.forgetting_factor = Some(lambda);
         d.flags = flags;

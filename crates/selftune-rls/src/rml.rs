@@ -177,19 +177,19 @@ impl<T: Scalar> Rml<T> {
         self.projections += 1;
         // θ̂_t − θ̂_{t−1}: K ε off Ĉ, the projected minus the previous Ĉ on it
         let eps = self.inner.diagnostics().a_priori_error;
-        let mut step2 = T::zero();
+        let mut step_norm2 = T::zero();
         for (i, &k) in self.inner.gain().iter().enumerate() {
             let d = if c_range.contains(&i) {
                 self.inner.parameters()[i] - self.c_prev[i - c_range.start]
             } else {
                 k * eps
             };
-            step2 = step2 + d * d;
+            step_norm2 = step_norm2 + d * d;
         }
         let post = y - kernel::dot(self.inner.parameters(), &self.hist.phi);
         let d = self.inner.diagnostics_mut();
         d.flags |= EstimatorFlags::PROJECTED;
-        d.delta_theta_norm = step2.sqrt();
+        d.delta_theta_norm = step_norm2.sqrt();
         d.a_posteriori_error = post;
     }
 }

@@ -404,22 +404,22 @@ impl<T: Scalar> Estimator<T> for UdRls<T> {
         if self.projection.is_some() {
             self.prev.copy_from_slice(&self.theta);
         }
-        let mut step2 = T::zero();
+        let mut step_norm2 = T::zero();
         for (t, &k) in self.theta.iter_mut().zip(&self.k) {
             let d = k * inv * eps;
             *t = *t + d;
-            step2 = step2 + d * d;
+            step_norm2 = step_norm2 + d * d;
         }
         let mut projected = false;
         if let Some(set) = &self.projection {
-            (projected, step2) = set.after_step(&mut self.theta, &self.prev, step2);
+            (projected, step_norm2) = set.after_step(&mut self.theta, &self.prev, step_norm2);
         }
         self.samples += 1;
         let d = &mut self.diag;
         d.samples = self.samples;
         d.a_priori_error = eps;
         d.a_posteriori_error = y - dot(&self.theta, phi);
-        d.delta_theta_norm = step2.sqrt();
+        d.delta_theta_norm = step_norm2.sqrt();
         d.excitation = Some(r);
         d.forgetting_factor = Some(lambda);
         d.flags = if projected {

@@ -9,7 +9,7 @@ use selftune_kernels::unrolled::{self as kernel, UNROLLED};
 /// The length of a sum in the law, known at compile time ([`Const`]) or at
 /// run time ([`Unrolled`] up to [`UNROLLED`] terms, [`Long`] beyond): one
 /// body of the law, [`Gmv::compute_nk1`], serves all three.
-pub(crate) trait Len: Copy {
+pub(crate) trait SumLength: Copy {
     /// Whether the length is at most [`UNROLLED`] (then `z` is [`Gmv`]'s
     /// fixed array, not its `Vec`).
     const SHORT: bool;
@@ -36,7 +36,7 @@ pub(crate) trait Len: Copy {
 #[derive(Debug, Clone, Copy)]
 pub(super) struct AtLeastOne<L>(pub(super) L);
 
-impl<L: Len> Len for AtLeastOne<L> {
+impl<L: SumLength> SumLength for AtLeastOne<L> {
     const SHORT: bool = L::SHORT;
     #[inline(always)]
     fn get(self) -> usize {
@@ -130,7 +130,7 @@ impl<T: Scalar> Noise<'_, T> {
 #[derive(Debug, Clone, Copy)]
 pub(crate) struct Const<const N: usize>;
 
-impl<const N: usize> Len for Const<N> {
+impl<const N: usize> SumLength for Const<N> {
     const SHORT: bool = N <= UNROLLED;
     const CONST: bool = true;
     #[inline(always)]
@@ -156,7 +156,7 @@ impl<const N: usize> Len for Const<N> {
 #[derive(Debug, Clone, Copy)]
 pub(super) struct Unrolled(pub(super) usize);
 
-impl Len for Unrolled {
+impl SumLength for Unrolled {
     const SHORT: bool = true;
     #[inline(always)]
     fn get(self) -> usize {
@@ -193,7 +193,7 @@ impl Len for Unrolled {
 #[derive(Debug, Clone, Copy)]
 pub(super) struct Long(pub(super) usize);
 
-impl Len for Long {
+impl SumLength for Long {
     const SHORT: bool = false;
     #[inline(always)]
     fn get(self) -> usize {

@@ -22,9 +22,9 @@
 
 mod delay;
 mod error;
-mod kernel;
 mod model;
 mod state_space;
+mod state_update;
 mod transfer_function;
 mod zoh;
 

@@ -285,7 +285,7 @@ impl StateSpacePlant {
     #[inline]
     fn segment(model: &Model, zoh: &mut ZohCache, next: &mut [f64], h: f64, v: f64) {
         let (phi, gamma) = zoh.get(model, h);
-        super::kernel::update(phi, gamma, next, v);
+        super::state_update::update(phi, gamma, next, v);
     }
 
     /// Copies the discretization for holds of `h` into [`Hot`] (small plants
@@ -311,7 +311,7 @@ impl StateSpacePlant {
     /// The rows are `SMALL` wide (`Φ`, `Γ` are zero past `n`, so the rows
     /// past `n` are zeros, stored past `state()` and never read back), the
     /// columns exactly `n`: each state entry is the sum of
-    /// [`kernel::update_into`](super::kernel), in the same order, without
+    /// [`state_update::update_into`](super::state_update), in the same order, without
     /// padding terms (the same bits). The column loop runs `n` times, a
     /// trip count that never changes (perfectly predicted); a loop of the
     /// order rather than `SMALL` columns with zero padding takes the
@@ -436,7 +436,7 @@ impl StateSpacePlant {
         if self.dead_time == 0.0 {
             // One segment: from x into next, without a copy.
             let (phi, gamma) = zoh.get(model, dt);
-            super::kernel::update_into(phi, gamma, x, next, u + d);
+            super::state_update::update_into(phi, gamma, x, next, u + d);
         } else {
             next.copy_from_slice(x);
             self.line
@@ -532,7 +532,7 @@ mod tests {
 
     /// The fixed-array path of orders 1–4 against the general kernel on the
     /// same model, bit for bit: `x ← Φ x + Γ (u + d)` through the cache and
-    /// `kernel::update_into`, `y = C x`, with the hold length switching
+    /// `state_update::update_into`, `y = C x`, with the hold length switching
     /// (each switch reloads the small path's copy) and a disturbance.
     #[test]
     fn the_small_path_is_bit_identical_to_the_general_kernel() {
@@ -564,7 +564,7 @@ mod tests {
                 let dt = if (k / 17) % 2 == 0 { 0.01 } else { 0.037 };
                 p.step(u, dt).unwrap();
                 let (phi, gamma) = zoh.get(&model, dt);
-                super::super::kernel::update_into(phi, gamma, &x, &mut next, u + 0.125);
+                super::super::state_update::update_into(phi, gamma, &x, &mut next, u + 0.125);
                 core::mem::swap(&mut x, &mut next);
                 let y = model.output(&x);
                 for (s, r) in p.state().iter().zip(&x) {

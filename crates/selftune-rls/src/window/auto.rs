@@ -116,7 +116,7 @@ impl<T: Scalar> AutoForm<T> {
             condition: s.condition,
             refactored: true,
             fit: true,
-            step2: distance2(theta, &self.before),
+            step_norm2: distance2(theta, &self.before),
         }
     }
 

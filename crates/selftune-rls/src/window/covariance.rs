@@ -191,17 +191,17 @@ impl<T: Scalar> CovarianceForm<T> {
                 condition,
                 refactored: false,
                 fit: true,
-                step2: distance2(theta, &self.prev),
+                step_norm2: distance2(theta, &self.prev),
             };
         }
         // refused, scheduled, or the recursion's estimate is above the
         // threshold: the fresh fit of the window decides
         let condition = self.refactor_counted(config, ring);
         let fit = !self.held;
-        let mut step2 = T::zero();
+        let mut step_norm2 = T::zero();
         if fit {
             copy_short(theta, &self.b);
-            step2 = distance2(theta, &self.prev);
+            step_norm2 = distance2(theta, &self.prev);
         } else {
             copy_short(theta, &self.prev);
         }
@@ -209,7 +209,7 @@ impl<T: Scalar> CovarianceForm<T> {
             condition,
             refactored: true,
             fit,
-            step2,
+            step_norm2,
         }
     }
 
@@ -241,22 +241,22 @@ impl<T: Scalar> CovarianceForm<T> {
                 condition: test,
                 refactored: false,
                 fit: false,
-                step2: T::zero(),
+                step_norm2: T::zero(),
             };
         }
         // the kept M passes (or the schedule is due): confirm on the window
         let condition = self.refactor_counted(config, ring);
         let fit = !self.held;
-        let mut step2 = T::zero();
+        let mut step_norm2 = T::zero();
         if fit {
-            step2 = distance2(theta, &self.b);
+            step_norm2 = distance2(theta, &self.b);
             copy_short(theta, &self.b);
         }
         Slide {
             condition,
             refactored: true,
             fit,
-            step2,
+            step_norm2,
         }
     }
 

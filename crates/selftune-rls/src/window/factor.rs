@@ -161,20 +161,20 @@ impl<T: Scalar> FactorForm<T> {
             ring.refactorizations += 1;
         }
         let fit = cond <= config.threshold;
-        let mut step2 = T::zero();
+        let mut step_norm2 = T::zero();
         if fit {
             // θ̂ = R⁻¹ z by back substitution (`inv_diag` is fresh: the
             // condition estimate just ran on this factor)
             self.old.copy_from_slice(&self.z);
             back_substitute(n, &self.r, &self.inv_diag, &mut self.old);
-            step2 = distance2(theta, &self.old);
+            step_norm2 = distance2(theta, &self.old);
             theta.copy_from_slice(&self.old);
         }
         Slide {
             condition: cond,
             refactored,
             fit,
-            step2,
+            step_norm2,
         }
     }
 

@@ -523,7 +523,7 @@ struct Slide<T> {
     /// unchanged: held).
     fit: bool,
     /// `‖Δθ̂‖²` of the step (zero when held).
-    step2: T,
+    step_norm2: T,
 }
 
 /// The numerical form's state.
@@ -708,11 +708,11 @@ impl<T: Scalar> Estimator<T> for WindowRls<T> {
         if !self.ring.is_full() {
             flags.insert(EstimatorFlags::WINDOW_FILLING);
         }
-        let mut step2 = T::zero();
+        let mut step_norm2 = T::zero();
         if slide.fit {
             self.held = false;
             self.fitted = true;
-            step2 = slide.step2;
+            step_norm2 = slide.step_norm2;
         } else {
             self.held = true;
             flags.insert(EstimatorFlags::HELD | EstimatorFlags::POORLY_EXCITED);
@@ -725,7 +725,7 @@ impl<T: Scalar> Estimator<T> for WindowRls<T> {
         d.samples = self.samples;
         d.a_priori_error = eps;
         d.a_posteriori_error = y - dot(&self.theta, phi);
-        d.delta_theta_norm = step2.sqrt();
+        d.delta_theta_norm = step_norm2.sqrt();
         // not every form keeps M⁻¹; `covariance` forms it on demand
         d.trace_p = None;
         d.excitation = None;
