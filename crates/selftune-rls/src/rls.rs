@@ -92,23 +92,38 @@ pub struct Rls<T: Scalar = f64> {
     samples: u64,
     adapting: bool,
     diag: Diagnostics<T>,
-    /// Exponential forgetting, standard update, no guard and no reset: the
-    /// step runs as one fused kernel ([`kernel::plain_step`]).
-    plain: bool,
+    /// Which step the options allow: the fused kernel or the general one.
+    path: StepPath,
+}
+
+/// The step an [`Rls`] takes, fixed by its options at construction.
+#[derive(Debug, Clone, Copy, PartialEq, Eq)]
+enum StepPath {
+    /// Exponential forgetting, standard update, no guard, no reset and no
+    /// projection: one fused kernel ([`kernel::plain_step`]).
+    Fused,
+    /// Any other option: the gain, the covariance form, the guard and the
+    /// projection in turn.
+    General,
 }
 
 impl<T: Scalar> Rls<T> {
     pub(crate) fn from_parts(config: RlsConfig<T>, theta: Vec<T>, p: Mat<T>) -> Self {
         let n = theta.len();
         let diag = fresh_diagnostics(&p, Some(config.lambda));
-        let plain = matches!(config.forgetting, Forgetting::Exponential)
+        let path = if matches!(config.forgetting, Forgetting::Exponential)
             && matches!(config.update, CovarianceUpdate::Standard)
             && matches!(config.guard, Guard::None)
             && matches!(config.reset, CovarianceReset::Never)
-            && config.projection.is_none();
+            && config.projection.is_none()
+        {
+            StepPath::Fused
+        } else {
+            StepPath::General
+        };
         let prev = vec![T::zero(); if config.projection.is_some() { n } else { 0 }];
         Self {
-            plain,
+            path,
             config,
             theta,
             p,
@@ -360,7 +375,7 @@ impl<T: Scalar> Rls<T> {
             return Ok(false);
         }
 
-        if self.plain {
+        if self.path == StepPath::Fused {
             let Some(st) = kernel::plain_step(
                 &mut self.p,
                 &mut self.theta,

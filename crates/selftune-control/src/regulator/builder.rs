@@ -405,7 +405,11 @@ where
                 found,
             });
         }
-        let variables = ModelVariables::new(self.op, self.incremental, orders)?;
+        let variables = if self.incremental {
+            ModelVariables::incremental(self.op, orders)?
+        } else {
+            ModelVariables::deviation(self.op)
+        };
         let initial_input = self.checked_initial_input()?;
         if let Some(y) = self.initial_output {
             if !y.is_finite() {

@@ -35,24 +35,28 @@ pub(crate) enum ModelVariables<T> {
 }
 
 impl<T: Scalar> ModelVariables<T> {
-    /// The variables for an estimator of `orders` around `op`, incremental or not.
+    /// Deviation variables around `op` (absolute ones at the origin).
+    pub(crate) fn deviation(op: OperatingPoint<T>) -> Self {
+        Self::Deviation(op)
+    }
+
+    /// Incremental variables `Δy`, `Δu` around `op` for an estimator of
+    /// `orders`.
     ///
     /// # Errors
     ///
-    /// [`ControlConfigError::Unsupported`] for an incremental model with a
-    /// constant (a constant in `Δy` would be a ramp in `y`).
-    pub(crate) fn new(
+    /// [`ControlConfigError::Unsupported`] for orders with a constant (a
+    /// constant in `Δy` would be a ramp in `y`).
+    pub(crate) fn incremental(
         op: OperatingPoint<T>,
-        incremental: bool,
         orders: ArxOrders,
     ) -> Result<Self, ControlConfigError> {
-        match incremental {
-            false => Ok(Self::Deviation(op)),
-            true if orders.has_constant() => Err(ControlConfigError::Unsupported(
+        if orders.has_constant() {
+            return Err(ControlConfigError::Unsupported(
                 "an incremental model cannot carry a constant term (it would be a ramp)",
-            )),
-            true => Ok(Self::Incremental(op)),
+            ));
         }
+        Ok(Self::Incremental(op))
     }
 
     /// The operating point (the origin for absolute variables).
@@ -229,8 +233,8 @@ mod tests {
     fn conversions_round_trip() {
         let op = OperatingPoint::new(10.0, 400.0).unwrap();
         let o = ArxOrders::new(2, 2, 1).unwrap();
-        let dev = ModelVariables::new(op, false, o).unwrap();
-        let inc = ModelVariables::new(op, true, o).unwrap();
+        let dev = ModelVariables::deviation(op);
+        let inc = ModelVariables::incremental(op, o).unwrap();
         assert_eq!(dev.plant_input(dev.input(462.0, 450.0), 450.0), 462.0);
         assert_eq!(inc.plant_input(inc.input(462.0, 450.0), 450.0), 462.0);
         assert_eq!(
@@ -259,6 +263,6 @@ mod tests {
         assert_eq!(phi[1].to_bits(), (3.0f64 - 3.0).to_bits());
         dev.regressor(&h, &mut phi);
         assert_eq!(phi[..2], [-2.5, -3.0]);
-        assert!(ModelVariables::new(op, true, o.with_constant(true)).is_err());
+        assert!(ModelVariables::incremental(op, o.with_constant(true)).is_err());
     }
 }

@@ -20,7 +20,7 @@
 use super::covariance::CovarianceForm;
 use super::factor::FactorForm;
 use super::triangular::distance2;
-use super::{Ring, Slide, WindowConfig};
+use super::{FitState, Ring, Slide, WindowConfig};
 use crate::kernel::copy_short;
 use alloc::vec;
 use alloc::vec::Vec;
@@ -73,13 +73,12 @@ impl<T: Scalar> AutoForm<T> {
         phi: &[T],
         y: T,
         eps: T,
-        held: bool,
-        fitted: bool,
+        fit: FitState,
     ) -> Slide<T> {
         if !self.on_factor {
             return self.covariance_step(config, ring, theta, phi, y, eps);
         }
-        let s = self.factor.step(config, ring, theta, phi, y, held, fitted);
+        let s = self.factor.step(config, ring, theta, phi, y, fit);
         self.factor_handover(config, ring, s)
     }
 

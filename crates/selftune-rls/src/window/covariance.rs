@@ -146,7 +146,7 @@ impl<T: Scalar> CovarianceForm<T> {
         ring.since_refactor += 1;
         let scheduled = ring.since_refactor >= config.refactor_every;
         if self.held {
-            return self.held_step(config, ring, theta, phi, y, full, scheduled);
+            return self.held_step(config, ring, theta, phi, y);
         }
         copy_short(&mut self.prev, theta);
         let (old, y_old) = ring.oldest();
@@ -215,7 +215,6 @@ impl<T: Scalar> CovarianceForm<T> {
 
     /// A step while held: `M` is updated by `φφᵀ − φ_oφ_oᵀ` and tested by its
     /// Cholesky factor; a passing test is confirmed by a re-factorization.
-    #[allow(clippy::too_many_arguments)]
     fn held_step(
         &mut self,
         config: &WindowConfig<T>,
@@ -223,11 +222,12 @@ impl<T: Scalar> CovarianceForm<T> {
         theta: &mut [T],
         phi: &[T],
         y: T,
-        full: bool,
-        scheduled: bool,
     ) -> Slide<T> {
         let n = theta.len();
-        let w = if full { T::one() } else { T::zero() };
+        // the window is full before this sample enters it: the oldest leaves
+        let w = if ring.is_full() { T::one() } else { T::zero() };
+        // a re-factorization is due this sample (counted by the caller)
+        let scheduled = ring.since_refactor >= config.refactor_every;
         kernel::gram_slide(&mut self.m, &mut [], phi, y, ring.oldest().0, w);
         ring.push(phi, y);
         let test = if scheduled {

@@ -10,7 +10,7 @@ use alloc::vec::Vec;
 use selftune_core::Scalar;
 
 use super::triangular::{back_substitute, distance2, givens_update, saunders_downdate};
-use super::{Ring, Slide, WindowConfig};
+use super::{FitState, Ring, Slide, WindowConfig};
 use crate::kernel::{dot, from_f64};
 
 /// The state of the factor form.
@@ -109,8 +109,7 @@ impl<T: Scalar> FactorForm<T> {
         theta: &mut [T],
         phi: &[T],
         y: T,
-        held: bool,
-        fitted: bool,
+        fit: FitState,
     ) -> Slide<T> {
         let n = theta.len();
         let full = ring.is_full();
@@ -149,7 +148,7 @@ impl<T: Scalar> FactorForm<T> {
             refactored = true;
         }
         let mut cond = self.condition();
-        if cond <= config.threshold && held && !refactored && fitted {
+        if cond <= config.threshold && fit == FitState::Held && !refactored {
             // leaving a held stretch: the factor was downdated while nearly
             // singular, rebuild it before trusting it
             self.refactor(config, ring);

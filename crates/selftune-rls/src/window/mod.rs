@@ -340,8 +340,7 @@ impl<T: Scalar> WindowRlsBuilder<T> {
             },
             form,
             condition: T::infinity(),
-            held: true,
-            fitted: false,
+            fit: FitState::Unfitted,
             samples: 0,
             adapting: true,
             diag: Diagnostics::new(),
@@ -537,6 +536,30 @@ enum Form<T> {
     Factor(FactorForm<T>),
 }
 
+/// Whether the estimate is fitted: never since the last reset (the window
+/// filling, `θ̂ = θ₀`), fitted by the last step, or held after a fit (the
+/// last step refused the window; the factor form rebuilds its factor before
+/// it trusts the window again).
+#[derive(Debug, Clone, Copy, PartialEq, Eq)]
+pub(super) enum FitState {
+    /// Not fitted since the last reset (held at `θ₀`).
+    Unfitted,
+    /// The last step fitted `θ̂`.
+    Fitted,
+    /// The last step held a `θ̂` fitted before.
+    Held,
+}
+
+impl FitState {
+    /// The state after a step that holds `θ̂`.
+    fn held(self) -> Self {
+        match self {
+            FitState::Unfitted => FitState::Unfitted,
+            FitState::Fitted | FitState::Held => FitState::Held,
+        }
+    }
+}
+
 /// Finite-history (sliding-window) least squares; see the
 /// [module docs](crate::window) for the maths.
 ///
@@ -575,9 +598,9 @@ pub struct WindowRls<T: Scalar = f64> {
     ring: Ring<T>,
     form: Form<T>,
     condition: T,
-    held: bool,
-    /// Whether `θ̂` has been fitted since the last reset.
-    fitted: bool,
+    /// Whether the last step held `θ̂`, and whether it was fitted since the
+    /// last reset.
+    fit: FitState,
     samples: u64,
     adapting: bool,
     diag: Diagnostics<T>,
@@ -642,7 +665,7 @@ impl<T: Scalar> WindowRls<T> {
 
     /// Whether the last step held the estimate.
     pub fn is_held(&self) -> bool {
-        self.held
+        self.fit != FitState::Fitted
     }
 
     /// How many times the window was re-factorized from the stored samples
@@ -687,8 +710,7 @@ impl<T: Scalar> Estimator<T> for WindowRls<T> {
                 phi,
                 y,
                 eps,
-                self.held,
-                self.fitted,
+                self.fit,
             ),
             Form::Covariance(c) => {
                 c.step(&self.config, &mut self.ring, &mut self.theta, phi, y, eps)
@@ -699,8 +721,7 @@ impl<T: Scalar> Estimator<T> for WindowRls<T> {
                 &mut self.theta,
                 phi,
                 y,
-                self.held,
-                self.fitted,
+                self.fit,
             ),
         };
         self.condition = slide.condition;
@@ -710,11 +731,10 @@ impl<T: Scalar> Estimator<T> for WindowRls<T> {
         }
         let mut step_norm2 = T::zero();
         if slide.fit {
-            self.held = false;
-            self.fitted = true;
+            self.fit = FitState::Fitted;
             step_norm2 = slide.step_norm2;
         } else {
-            self.held = true;
+            self.fit = self.fit.held();
             flags.insert(EstimatorFlags::HELD | EstimatorFlags::POORLY_EXCITED);
         }
         if slide.refactored {
@@ -744,7 +764,6 @@ impl<T: Scalar> Estimator<T> for WindowRls<T> {
         self.ring.head = 0;
         self.ring.len = 0;
         self.samples = 0;
-        self.fitted = false;
         self.condition = match &mut self.form {
             Form::Auto(a) => a.reset(&self.config, &self.ring),
             Form::Covariance(c) => c.reset(&self.config, &self.ring),
@@ -752,7 +771,7 @@ impl<T: Scalar> Estimator<T> for WindowRls<T> {
         };
         self.ring.since_refactor = 0;
         self.ring.refactorizations = 0;
-        self.held = true;
+        self.fit = FitState::Unfitted;
         self.diag = Diagnostics::new();
     }
 
