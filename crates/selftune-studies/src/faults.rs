@@ -64,7 +64,7 @@ use std::path::Path;
 
 use std::sync::Arc;
 
-use selftune_sim::scenario::{Identification, Scenario};
+use selftune_sim::scenario::{Identification, Scenario, ScenarioController};
 use selftune_sim::sweep::par_map;
 
 use crate::{Progress, Result, StudyError};
@@ -354,12 +354,15 @@ impl Campaign {
         } else {
             None
         };
-        let result = s
+        let (result, controller) = s
             .simulation(id)
             .map_err(|e| StudyError::scenario(what(), e))?
-            .run()
-            .map_err(|e| StudyError::run(what(), e))?;
-        let figures = campaign::figures(f, &self.criteria, &result);
+            .run_keeping_controller();
+        let result = result.map_err(|e| StudyError::run(what(), e))?;
+        let mut figures = campaign::figures(f, &self.criteria, &result);
+        if let Some(ScenarioController::Supervised(sup)) = &controller {
+            figures = figures.with_supervisor_counts(&sup.counts());
+        }
         let t = result.trace;
         let deviation = t
             .output

@@ -76,6 +76,11 @@ pub struct SupervisorCounts {
     pub bursts: u64,
     /// Samples inside a noise burst.
     pub burst_samples: u64,
+    /// Held measurements: bit for bit equal to the previous one
+    /// ([`SupervisorConfig::held_alarm`]).
+    pub held_samples: u64,
+    /// Alarms of a run of held measurements.
+    pub held_alarms: u64,
 }
 
 /// What the supervisor does while the outlier gate finds a noise burst
@@ -133,6 +138,26 @@ pub struct SupervisorConfig {
     pub gate: Option<GateConfig>,
     /// What a noise burst the gate finds does ([`OnBurst::Ignore`]).
     pub on_burst: OnBurst,
+    /// An alarm after this many consecutive **held** measurements, each
+    /// bit for bit equal to the one before it (`0`: no such alarm) (1). A
+    /// held measurement carries no news of the output: a frozen sensor, a
+    /// stale bus value, a quantizer whose step exceeds the output's
+    /// sample-to-sample movement. On a loop whose healthy measurement
+    /// moves every sample (the DWIG's moving RMS of a voltage driven by the
+    /// input noise: no held sample in the fault-free runs, `docs/faults.md`)
+    /// one is evidence; on a loop with a coarse converter, set `0` or the
+    /// longest run its fault-free records show plus one.
+    pub held_alarm: u32,
+    /// Whether the floor of the CUSUM's scale `σ̂²` is learnt (true): the
+    /// larger of `residual_floor` and the mean of `(y − w)²` over the
+    /// learning samples (the first `residual_window/10`). A prediction error
+    /// smaller than the output's own spread about the set point costs no
+    /// regulation; on a loop with a noise-free measurement the model's
+    /// one-step errors are far below that spread, and a slow plant drift
+    /// (the campaign's R_c ramp: 7 mV) would otherwise raise the alarm.
+    /// The same floor decides the hand-back: the backup hands back only
+    /// when the adaptive model's mean `ε²` over the calm time is at most it.
+    pub learn_floor: bool,
 }
 
 impl SupervisorConfig {
@@ -152,6 +177,8 @@ impl SupervisorConfig {
             transfer_time: 0.5,
             gate: None,
             on_burst: OnBurst::Ignore,
+            held_alarm: 1,
+            learn_floor: true,
         }
     }
 
@@ -242,6 +269,15 @@ pub struct Supervised<A, B> {
     /// The measurements the gate replaced in the current run of outliers,
     /// oldest first (count, values).
     gated: (usize, [f64; MAX_GATED_RUN]),
+    /// The last measurement received (for the held-sample check) and the
+    /// run of held ones ending with it.
+    last_y: f64,
+    held: u32,
+    /// The learnt floor: samples and sum of `(y − w)²` in the learning time.
+    spread: (u64, f64),
+    /// The mean of `ε²` while in the backup since the calm time began
+    /// (samples, sum), for the hand-back.
+    calm_errors: (u64, f64),
 }
 
 /// The longest run of gated outliers (`gate_max_run`) the supervisor accepts.
@@ -297,6 +333,10 @@ impl<A: Controller, B: Controller> Supervised<A, B> {
             limits,
             inputs: (0, [u0; RECENT]),
             gated: (0, [0.0; MAX_GATED_RUN]),
+            last_y: f64::NAN,
+            held: 0,
+            spread: (0, 0.0),
+            calm_errors: (0, 0.0),
         })
     }
 
@@ -474,6 +514,53 @@ impl<A: Controller, B: Controller> Supervised<A, B> {
         self.gated.0 = 0;
     }
 
+    /// Counts a held measurement (bit for bit the previous one, finite) and
+    /// says whether the run of them raises the alarm
+    /// ([`SupervisorConfig::held_alarm`]).
+    #[inline]
+    fn held_check(&mut self, y: f64) -> bool {
+        let held = y.is_finite() && y.to_bits() == self.last_y.to_bits();
+        self.last_y = y;
+        if !held {
+            self.held = 0;
+            return false;
+        }
+        self.held = self.held.saturating_add(1);
+        self.counts.held_samples += 1;
+        let limit = self.config.held_alarm;
+        if limit > 0 && self.held >= limit {
+            if self.held == limit {
+                self.counts.held_alarms += 1;
+            }
+            true
+        } else {
+            false
+        }
+    }
+
+    /// The floor of the CUSUM's scale: `residual_floor`, or with
+    /// `learn_floor` the larger of it and the mean of `(y − w)²` over the
+    /// learning samples so far.
+    fn floor(&self) -> f64 {
+        let floor = self.config.residual_floor;
+        match self.spread {
+            (n, sum) if self.config.learn_floor && n > 0 => floor.max(sum / n as f64),
+            _ => floor,
+        }
+    }
+
+    /// The hand-back's model condition: with `learn_floor`, the adaptive
+    /// model's mean `ε²` over the calm time is at most the floor (a model
+    /// that does not predict the loop as well as the output's fault-free
+    /// spread is not given the loop back); without it, always.
+    fn predicts_well(&self) -> bool {
+        if !self.config.learn_floor {
+            return true;
+        }
+        let (n, sum) = self.calm_errors;
+        n > 0 && sum / n as f64 <= self.floor()
+    }
+
     /// Keeps `u` in the ring of recent inputs.
     #[inline]
     fn record_input(&mut self, u: f64) {
@@ -518,11 +605,20 @@ impl<A: Controller, B: Controller> Supervised<A, B> {
                 .estimator_diagnostics()
                 .map(|d| d.a_priori_error),
         };
+        let d = y - w;
+        if (self.spread.0 as f64) < 0.1 * self.config.residual_window && d.is_finite() {
+            self.spread.0 += 1;
+            self.spread.1 += d * d;
+        }
         if let Some(error) = error {
             let e2 = error * error;
             if e2.is_finite() {
-                let floor = self.config.residual_floor;
+                let floor = self.floor();
                 self.residuals += 1;
+                if self.state == SupervisorState::Backup {
+                    self.calm_errors.0 += 1;
+                    self.calm_errors.1 += e2;
+                }
                 let learning = (self.residuals as f64) < 0.1 * self.config.residual_window;
                 if self.scale.is_nan() {
                     self.scale = e2.max(floor);
@@ -536,7 +632,9 @@ impl<A: Controller, B: Controller> Supervised<A, B> {
                     self.counts.residual_alarms += 1;
                     self.cusum = 0.0;
                     alarm = true;
-                } else {
+                } else if self.state == SupervisorState::Adaptive {
+                    // frozen while the backup acts: the fault's errors are
+                    // not learnt as the new normal
                     self.scale = ((1.0 - alpha) * self.scale + alpha * e2).max(floor);
                 }
             }
@@ -590,10 +688,11 @@ impl<A: Controller, B: Controller> Controller for Supervised<A, B> {
         if !w.is_finite() {
             return Err(RegulatorError::NonFiniteReference);
         }
+        let held_alarm = self.held_check(y);
         let (y, residual, gate_health, burst_alarm) = self.apply_gate(y);
         let ua = self.adaptive.control(w, y).ok().filter(|u| u.is_finite());
         let ub = self.backup.control(w, y).ok().filter(|u| u.is_finite());
-        let alarm = self.alarm(w, y, ua.is_some(), residual) || burst_alarm;
+        let alarm = self.alarm(w, y, ua.is_some(), residual) || burst_alarm || held_alarm;
         let (_, _, return_n, _, decay) = self.limits;
         let previous = self.state;
         match self.state {
@@ -601,12 +700,16 @@ impl<A: Controller, B: Controller> Controller for Supervised<A, B> {
                 self.state = SupervisorState::Backup;
                 self.in_backup = 0;
                 self.calm = 0;
+                self.calm_errors = (0, 0.0);
             }
             SupervisorState::Backup => {
                 self.in_backup += 1;
                 let calm = !alarm && ua.is_some() && (y - w).abs() <= 0.5 * self.config.band;
                 self.calm = if calm { self.calm + 1 } else { 0 };
-                if self.calm >= return_n && self.in_backup >= return_n {
+                if !calm {
+                    self.calm_errors = (0, 0.0);
+                }
+                if self.calm >= return_n && self.in_backup >= return_n && self.predicts_well() {
                     self.state = SupervisorState::Adaptive;
                 }
             }
@@ -679,6 +782,10 @@ impl<A: Controller, B: Controller> Controller for Supervised<A, B> {
         self.saturated = 0;
         self.calm = 0;
         self.gated.0 = 0;
+        self.last_y = f64::NAN;
+        self.held = 0;
+        self.spread = (0, 0.0);
+        self.calm_errors = (0, 0.0);
         if let Some(g) = &mut self.gate {
             g.reset();
         }

@@ -523,6 +523,14 @@ pub struct RunFigures {
     pub fallback_time: f64,
     /// How the run ended.
     pub termination: String,
+    /// Samples whose measurement the supervisor's outlier gate replaced
+    /// (`SupervisorCounts::outliers_gated`; 0 without a supervisor or a gate).
+    pub outliers_gated: u64,
+    /// Gated measurements put back into the adaptive law's history
+    /// (`SupervisorCounts::outliers_restored`).
+    pub outliers_restored: u64,
+    /// Held measurements the supervisor saw (`SupervisorCounts::held_samples`).
+    pub held_samples: u64,
 }
 
 /// `|e| > band`, or `e` not finite.
@@ -642,6 +650,24 @@ fn figures_of(
         held_at_limit,
         fallback_time: fallback as f64 * ts,
         termination: termination.to_string(),
+        outliers_gated: 0,
+        outliers_restored: 0,
+        held_samples: 0,
+    }
+}
+
+impl RunFigures {
+    /// The supervisor's own counts (the gate's and the held samples), read
+    /// from the controller after the run (they are not all in the trace's
+    /// health: a restored sample has no flag).
+    pub fn with_supervisor_counts(
+        mut self,
+        c: &selftune_control::supervisor::SupervisorCounts,
+    ) -> Self {
+        self.outliers_gated = c.outliers_gated;
+        self.outliers_restored = c.outliers_restored;
+        self.held_samples = c.held_samples;
+        self
     }
 }
 

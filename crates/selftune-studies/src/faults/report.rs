@@ -15,7 +15,7 @@ use super::{write_text, Campaign, RunOutcome};
 use selftune_plants::dwig::EXCITATION_VOLTAGE_RANGE;
 
 /// The columns of `faults.csv`.
-pub const CSV_HEADER: &str = "fault,controller,seed,survived,peak_deviation,recovery_time,bursts,switches,peak_after_end,criteria_met,detectable,finite,within_limits,fallback_time,termination,held_at_limit_time,handovers,models_refused";
+pub const CSV_HEADER: &str = "fault,controller,seed,survived,peak_deviation,recovery_time,bursts,switches,peak_after_end,criteria_met,detectable,finite,within_limits,fallback_time,termination,held_at_limit_time,handovers,models_refused,outliers_gated,outliers_restored,held_samples";
 
 const COLORS: [(u8, u8, u8); 3] = [(214, 39, 40), (31, 119, 180), (44, 160, 44)];
 
@@ -48,7 +48,7 @@ pub fn csv(faults: &[FaultCase], keys: &[&str], outcomes: &[RunOutcome]) -> Stri
         let f = &o.figures;
         let _ = writeln!(
             s,
-            "{},{},{},{},{},{},{},{},{},{},{},{},{},{},{},{},{},{}",
+            "{},{},{},{},{},{},{},{},{},{},{},{},{},{},{},{},{},{},{},{},{}",
             faults[o.fault].key,
             keys[o.controller],
             o.seed,
@@ -66,7 +66,10 @@ pub fn csv(faults: &[FaultCase], keys: &[&str], outcomes: &[RunOutcome]) -> Stri
             f.termination,
             f.held_at_limit,
             f.handovers,
-            f.models_refused
+            f.models_refused,
+            f.outliers_gated,
+            f.outliers_restored,
+            f.held_samples
         );
     }
     s
@@ -497,6 +500,9 @@ mod tests {
                 held_at_limit: 0.0,
                 fallback_time: 0.0,
                 termination: "finished".into(),
+                outliers_gated: 0,
+                outliers_restored: 0,
+                held_samples: 0,
             },
             time: Vec::new(),
             deviation: Vec::new(),
