@@ -275,9 +275,10 @@ pub struct Supervised<A, B> {
     held: u32,
     /// The learnt floor: samples and sum of `(y − w)²` in the learning time.
     spread: (u64, f64),
-    /// The mean of `ε²` while in the backup since the calm time began
-    /// (samples, sum), for the hand-back.
-    calm_errors: (u64, f64),
+    /// The hand-back's blocks of `return_time` calm samples in the backup:
+    /// the current block's (samples, sum of `ε²`), and whether the last
+    /// complete one had a mean `ε²` at most the floor.
+    calm_errors: (u64, f64, bool),
 }
 
 /// The longest run of gated outliers (`gate_max_run`) the supervisor accepts.
@@ -336,7 +337,7 @@ impl<A: Controller, B: Controller> Supervised<A, B> {
             last_y: f64::NAN,
             held: 0,
             spread: (0, 0.0),
-            calm_errors: (0, 0.0),
+            calm_errors: (0, 0.0, false),
         })
     }
 
@@ -550,15 +551,12 @@ impl<A: Controller, B: Controller> Supervised<A, B> {
     }
 
     /// The hand-back's model condition: with `learn_floor`, the adaptive
-    /// model's mean `ε²` over the calm time is at most the floor (a model
-    /// that does not predict the loop as well as the output's fault-free
-    /// spread is not given the loop back); without it, always.
+    /// model's mean `ε²` over the last complete block of `return_time` calm
+    /// samples is at most the floor (a model that does not predict the loop
+    /// as well as the output's fault-free spread is not given the loop
+    /// back); without it, always.
     fn predicts_well(&self) -> bool {
-        if !self.config.learn_floor {
-            return true;
-        }
-        let (n, sum) = self.calm_errors;
-        n > 0 && sum / n as f64 <= self.floor()
+        !self.config.learn_floor || self.calm_errors.2
     }
 
     /// Keeps `u` in the ring of recent inputs.
@@ -616,8 +614,13 @@ impl<A: Controller, B: Controller> Supervised<A, B> {
                 let floor = self.floor();
                 self.residuals += 1;
                 if self.state == SupervisorState::Backup {
-                    self.calm_errors.0 += 1;
-                    self.calm_errors.1 += e2;
+                    let (_, _, return_n, _, _) = self.limits;
+                    let (n, sum, _) = &mut self.calm_errors;
+                    *n += 1;
+                    *sum += e2;
+                    if *n >= return_n {
+                        self.calm_errors = (0, 0.0, *sum / *n as f64 <= floor);
+                    }
                 }
                 let learning = (self.residuals as f64) < 0.1 * self.config.residual_window;
                 if self.scale.is_nan() {
@@ -700,14 +703,14 @@ impl<A: Controller, B: Controller> Controller for Supervised<A, B> {
                 self.state = SupervisorState::Backup;
                 self.in_backup = 0;
                 self.calm = 0;
-                self.calm_errors = (0, 0.0);
+                self.calm_errors = (0, 0.0, false);
             }
             SupervisorState::Backup => {
                 self.in_backup += 1;
                 let calm = !alarm && ua.is_some() && (y - w).abs() <= 0.5 * self.config.band;
                 self.calm = if calm { self.calm + 1 } else { 0 };
                 if !calm {
-                    self.calm_errors = (0, 0.0);
+                    self.calm_errors = (0, 0.0, false);
                 }
                 if self.calm >= return_n && self.in_backup >= return_n && self.predicts_well() {
                     self.state = SupervisorState::Adaptive;
@@ -785,7 +788,7 @@ impl<A: Controller, B: Controller> Controller for Supervised<A, B> {
         self.last_y = f64::NAN;
         self.held = 0;
         self.spread = (0, 0.0);
-        self.calm_errors = (0, 0.0);
+        self.calm_errors = (0, 0.0, false);
         if let Some(g) = &mut self.gate {
             g.reset();
         }

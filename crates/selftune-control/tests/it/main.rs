@@ -7,3 +7,4 @@ mod feedforward;
 mod gpc;
 mod mrac;
 mod properties;
+mod supervision_held;
