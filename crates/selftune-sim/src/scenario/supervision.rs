@@ -21,6 +21,8 @@
 //! gate_max_run = 1               # the longest run of outliers replaced (0 … 64)
 //! gate_restore = false           # true: a lasting change's gated samples go back
 //! on_burst = "ignore"            # "backup", "pause" or "huber"
+//! held_alarm = 1                 # an alarm on the n-th held (repeated) measurement; 0: off
+//! learn_floor = true             # the CUSUM's floor from the output's spread; the hand-back rule
 //! ```
 //!
 //! The backup PI tracks what the plant received by back-calculation
@@ -104,6 +106,10 @@ pub struct SupervisorSection {
     pub gate_restore: Option<bool>,
     /// `on_burst` (`"ignore"`).
     pub on_burst: Option<BurstKind>,
+    /// `held_alarm` (1, `SupervisorConfig::held_alarm`; 0: off).
+    pub held_alarm: Option<usize>,
+    /// `learn_floor` (true, `SupervisorConfig::learn_floor`).
+    pub learn_floor: Option<bool>,
 }
 
 choice! {
@@ -181,6 +187,8 @@ pub(crate) fn read_supervisor(
         gate_max_run: t.usize_in("gate_max_run", 0, 64)?,
         gate_restore: t.bool("gate_restore")?,
         on_burst: t.choice("on_burst")?,
+        held_alarm: t.usize_in("held_alarm", 0, u32::MAX as usize)?,
+        learn_floor: t.bool("learn_floor")?,
     };
     if s.forgetting_bound.is_some()
         && s.on_poor_excitation != Some(PoorExcitationKind::BoundForgetting)
@@ -336,6 +344,8 @@ fn supervisor_config(sup: &SupervisorSection, ts: f64, band: f64) -> SupervisorC
             Some(BurstKind::Huber) => OnBurst::Huber,
             Some(BurstKind::Ignore) => OnBurst::Ignore,
         },
+        held_alarm: sup.held_alarm.map_or(d.held_alarm, |n| n as u32),
+        learn_floor: sup.learn_floor.unwrap_or(d.learn_floor),
         ..d
     }
 }
@@ -599,6 +609,22 @@ mod tests {
         let err = Scenario::from_toml(&format!("{base}{SUPERVISOR}gate_restore = \"yes\"\n"))
             .unwrap_err();
         assert_eq!(err.key, "supervisor.gate_restore", "{err}");
+    }
+
+    /// The held-measurement and floor keys reach the configuration; unset,
+    /// the library's defaults.
+    #[test]
+    fn the_held_and_floor_keys_reach_the_supervisor() {
+        let base = include_str!("../../../../examples/scenarios/table1_recommended_case3.toml");
+        let base = &base[..base.find("[[event]]").unwrap()];
+        let keys = "held_alarm = 3\nlearn_floor = false\n";
+        let s = Scenario::from_toml(&format!("{base}{SUPERVISOR}{keys}")).unwrap();
+        let c = supervisor_config(s.supervisor.as_ref().unwrap(), 0.01, 2.0);
+        assert_eq!((c.held_alarm, c.learn_floor), (3, false));
+        let s = Scenario::from_toml(&format!("{base}{SUPERVISOR}")).unwrap();
+        let c = supervisor_config(s.supervisor.as_ref().unwrap(), 0.01, 2.0);
+        let d = SupervisorConfig::new(0.01, 2.0);
+        assert_eq!((c.held_alarm, c.learn_floor), (d.held_alarm, d.learn_floor));
     }
 
     #[test]
