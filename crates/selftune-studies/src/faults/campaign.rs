@@ -878,6 +878,29 @@ mod tests {
         }
     }
 
+    /// The campaign reads the supervisor's own counts from the controller:
+    /// a sensor dropout over 6–8 s at Ts = 10 ms holds every measurement
+    /// from 6.00 s to 7.99 s (each equals the one before it), 200 held
+    /// samples; no gate, so nothing gated. The bare loop has no supervisor:
+    /// 0.
+    #[test]
+    fn the_supervisor_counts_reach_the_figures() {
+        let mut c = super::super::Campaign::dwig();
+        c.classes.retain(|f| f.key == "sensor-dropout");
+        let runs = c.run(&[1], &crate::Silent).unwrap();
+        let of = |l: Loop| {
+            &runs
+                .iter()
+                .find(|r| r.controller == l.index())
+                .unwrap()
+                .figures
+        };
+        let sup = of(Loop::Supervised);
+        assert_eq!(sup.held_samples, 200, "{sup:?}");
+        assert_eq!((sup.outliers_gated, sup.outliers_restored), (0, 0));
+        assert_eq!(of(Loop::Unsupervised).held_samples, 0);
+    }
+
     #[test]
     fn the_pi_scenario_has_no_adaptive_sections() {
         let text = scenario_toml(&faults()[0], Loop::Pi, 1);

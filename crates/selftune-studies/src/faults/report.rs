@@ -514,6 +514,28 @@ mod tests {
     /// controller, the runs that met the criteria (here 1 of 2, 0 of 2, 2 of
     /// 2 by construction); the detectable faults' runs are not counted, and
     /// without an undetectable fault there is no paragraph.
+    /// The supervisor's three counts are the last three columns of
+    /// `faults.csv`, in the header's order, after the columns that were
+    /// there before them.
+    #[test]
+    fn the_supervisor_counts_are_the_last_csv_columns() {
+        let mut o = outcome(0, Loop::Supervised, 1, true);
+        o.figures.outliers_gated = 3;
+        o.figures.outliers_restored = 1;
+        o.figures.held_samples = 7;
+        let text = csv(&faults(), &["unsupervised", "supervised", "pi"], &[o]);
+        let mut lines = text.lines();
+        let header: Vec<&str> = lines.next().unwrap().split(',').collect();
+        assert_eq!(header[..18].last(), Some(&"models_refused"));
+        assert_eq!(
+            header[18..],
+            ["outliers_gated", "outliers_restored", "held_samples"]
+        );
+        let row: Vec<&str> = lines.next().unwrap().split(',').collect();
+        assert_eq!(row.len(), header.len());
+        assert_eq!(row[18..], ["3", "1", "7"]);
+    }
+
     #[test]
     fn the_undetectable_paragraph_is_computed_from_the_runs() {
         let all = faults();
