@@ -233,10 +233,14 @@ struct EstimateCheck {
 /// aligned). The watch raises an alarm on a failed or non-finite adaptive
 /// command, the prediction-error CUSUM above its threshold, `|y − w|` outside
 /// the band for `band_time`, the adaptive command saturated for
-/// `saturation_time`, or (with [`with_model_check`](Self::with_model_check))
+/// `saturation_time`, a run of `held_alarm` held measurements (each bit for
+/// bit the one before it), or (with [`with_model_check`](Self::with_model_check))
 /// an estimate that fails its [`ModelCheck`]. On an alarm the backup takes
-/// over; after `return_time` with `|y − w| ≤ band/2` and no alarm the
-/// adaptive law takes back. At each switch the new law's command is offset to
+/// over; the CUSUM's scale is frozen while it acts. After `return_time` with
+/// `|y − w| ≤ band/2` and no alarm, and (with
+/// [`learn_floor`](SupervisorConfig::learn_floor)) a block of `return_time`
+/// calm samples whose mean `ε²` is at most the floor, the adaptive law takes
+/// back. At each switch the new law's command is offset to
 /// the last applied input and the offset decays with `transfer_time`
 /// (bumpless transfer). [`health`](Controller::health) adds
 /// [`Health::FALLBACK`] while the backup acts.
