@@ -237,17 +237,22 @@ fn bad_options_are_refused() {
 /// rows per class; survivable for every controller except the two faults no
 /// supervisor can see (sensor bias and sensor stuck, survived by none) and
 /// the one-sample sensor delay, which takes both adaptive loops out of
-/// regulation (survived by the PI only); the unsupervised loop and the PI never
-/// switch; the supervisor switches an even number of times (it hands back
-/// by the end), with time in fallback exactly when it switched; where the
-/// table gives the supervised loop the unsupervised loop's figures it never
-/// switches and its peak is the bare peak to the bit; where the figures
-/// differ it hands over and back once (two switches).
+/// regulation (survived by the PI only; with seed 1 the supervised loop too
+/// loses it: its backup hands back, issue 29); the unsupervised loop and the
+/// PI never switch; the supervisor switches an even number of times (it hands
+/// back by the end), with time in fallback exactly when it switched, except
+/// where the measurement repeats to the end of the run (the sensor stuck,
+/// quantization: the held-measurement alarm keeps the backup, one switch);
+/// where the table gives the supervised loop the unsupervised loop's figures
+/// it never switches and its peak is the bare peak to the bit; where the
+/// figures differ it hands over and back once (two switches).
 #[test]
 fn every_fault_class_gives_the_counts_the_docs_state() {
     const UNSEEN: [&str; 2] = ["sensor-stuck", "sensor-bias"];
     const ADAPTIVE_LOST: [&str; 1] = ["sensor-delay"];
-    const SAME_AS_BARE: [&str; 9] = [
+    const STAYS_IN_BACKUP: [&str; 2] = ["sensor-stuck", "sensor-quantization"];
+    const SAME_AS_BARE: [&str; 10] = [
+        "parameter-ramp-rc",
         "none",
         "torque-step",
         "sensor-nan",
@@ -258,14 +263,10 @@ fn every_fault_class_gives_the_counts_the_docs_state() {
         "parameter-ramp-rr",
         "load-disconnection",
     ];
-    const HANDED_OVER: [&str; 9] = [
+    const HANDED_OVER: [&str; 5] = [
         "sensor-dropout",
-        "sensor-stuck",
         "actuator-stuck",
         "actuator-limits",
-        "parameter-ramp-rc",
-        "sensor-delay",
-        "sensor-quantization",
         "sensor-intermittent",
         "actuator-rate-limit",
     ];
@@ -312,7 +313,15 @@ fn every_fault_class_gives_the_counts_the_docs_state() {
             assert_eq!((count(r, "switches"), time(r)), (0, 0.0), "{class}: {r:?}");
         }
         let switches = count(sup, "switches");
-        assert_eq!(switches % 2, 0, "{class}: handed back by the end: {sup:?}");
+        let stays = STAYS_IN_BACKUP.contains(&class);
+        assert_eq!(
+            switches % 2,
+            usize::from(stays),
+            "{class}: handed back by the end unless held: {sup:?}"
+        );
+        if stays {
+            assert_eq!(switches, 1, "{class}: {sup:?}");
+        }
         assert_eq!(switches > 0, time(sup) > 0.0, "{class}: {sup:?}");
         if SAME_AS_BARE.contains(&class) {
             assert_eq!(switches, 0, "{class}: {sup:?}");
