@@ -523,6 +523,14 @@ pub struct RunFigures {
     pub fallback_time: f64,
     /// How the run ended.
     pub termination: String,
+    /// Samples whose measurement the supervisor's outlier gate replaced
+    /// (`SupervisorCounts::outliers_gated`; 0 without a supervisor or a gate).
+    pub outliers_gated: u64,
+    /// Gated measurements put back into the adaptive law's history
+    /// (`SupervisorCounts::outliers_restored`).
+    pub outliers_restored: u64,
+    /// Held measurements the supervisor saw (`SupervisorCounts::held_samples`).
+    pub held_samples: u64,
 }
 
 /// `|e| > band`, or `e` not finite.
@@ -642,6 +650,24 @@ fn figures_of(
         held_at_limit,
         fallback_time: fallback as f64 * ts,
         termination: termination.to_string(),
+        outliers_gated: 0,
+        outliers_restored: 0,
+        held_samples: 0,
+    }
+}
+
+impl RunFigures {
+    /// The supervisor's own counts (the gate's and the held samples), read
+    /// from the controller after the run (they are not all in the trace's
+    /// health: a restored sample has no flag).
+    pub fn with_supervisor_counts(
+        mut self,
+        c: &selftune_control::supervisor::SupervisorCounts,
+    ) -> Self {
+        self.outliers_gated = c.outliers_gated;
+        self.outliers_restored = c.outliers_restored;
+        self.held_samples = c.held_samples;
+        self
     }
 }
 
@@ -850,6 +876,29 @@ mod tests {
             );
             assert!(r.within_limits && r.bursts == 1, "{end}: {r:?}");
         }
+    }
+
+    /// The campaign reads the supervisor's own counts from the controller:
+    /// a sensor dropout over 6–8 s at Ts = 10 ms holds every measurement
+    /// from 6.00 s to 7.99 s (each equals the one before it), 200 held
+    /// samples; no gate, so nothing gated. The bare loop has no supervisor:
+    /// 0.
+    #[test]
+    fn the_supervisor_counts_reach_the_figures() {
+        let mut c = super::super::Campaign::dwig();
+        c.classes.retain(|f| f.key == "sensor-dropout");
+        let runs = c.run(&[1], &crate::Silent).unwrap();
+        let of = |l: Loop| {
+            &runs
+                .iter()
+                .find(|r| r.controller == l.index())
+                .unwrap()
+                .figures
+        };
+        let sup = of(Loop::Supervised);
+        assert_eq!(sup.held_samples, 200, "{sup:?}");
+        assert_eq!((sup.outliers_gated, sup.outliers_restored), (0, 0));
+        assert_eq!(of(Loop::Unsupervised).held_samples, 0);
     }
 
     #[test]

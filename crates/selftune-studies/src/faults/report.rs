@@ -15,7 +15,7 @@ use super::{write_text, Campaign, RunOutcome};
 use selftune_plants::dwig::EXCITATION_VOLTAGE_RANGE;
 
 /// The columns of `faults.csv`.
-pub const CSV_HEADER: &str = "fault,controller,seed,survived,peak_deviation,recovery_time,bursts,switches,peak_after_end,criteria_met,detectable,finite,within_limits,fallback_time,termination,held_at_limit_time,handovers,models_refused";
+pub const CSV_HEADER: &str = "fault,controller,seed,survived,peak_deviation,recovery_time,bursts,switches,peak_after_end,criteria_met,detectable,finite,within_limits,fallback_time,termination,held_at_limit_time,handovers,models_refused,outliers_gated,outliers_restored,held_samples";
 
 const COLORS: [(u8, u8, u8); 3] = [(214, 39, 40), (31, 119, 180), (44, 160, 44)];
 
@@ -48,7 +48,7 @@ pub fn csv(faults: &[FaultCase], keys: &[&str], outcomes: &[RunOutcome]) -> Stri
         let f = &o.figures;
         let _ = writeln!(
             s,
-            "{},{},{},{},{},{},{},{},{},{},{},{},{},{},{},{},{},{}",
+            "{},{},{},{},{},{},{},{},{},{},{},{},{},{},{},{},{},{},{},{},{}",
             faults[o.fault].key,
             keys[o.controller],
             o.seed,
@@ -66,7 +66,10 @@ pub fn csv(faults: &[FaultCase], keys: &[&str], outcomes: &[RunOutcome]) -> Stri
             f.termination,
             f.held_at_limit,
             f.handovers,
-            f.models_refused
+            f.models_refused,
+            f.outliers_gated,
+            f.outliers_restored,
+            f.held_samples
         );
     }
     s
@@ -497,6 +500,9 @@ mod tests {
                 held_at_limit: 0.0,
                 fallback_time: 0.0,
                 termination: "finished".into(),
+                outliers_gated: 0,
+                outliers_restored: 0,
+                held_samples: 0,
             },
             time: Vec::new(),
             deviation: Vec::new(),
@@ -508,6 +514,28 @@ mod tests {
     /// controller, the runs that met the criteria (here 1 of 2, 0 of 2, 2 of
     /// 2 by construction); the detectable faults' runs are not counted, and
     /// without an undetectable fault there is no paragraph.
+    /// The supervisor's three counts are the last three columns of
+    /// `faults.csv`, in the header's order, after the columns that were
+    /// there before them.
+    #[test]
+    fn the_supervisor_counts_are_the_last_csv_columns() {
+        let mut o = outcome(0, Loop::Supervised, 1, true);
+        o.figures.outliers_gated = 3;
+        o.figures.outliers_restored = 1;
+        o.figures.held_samples = 7;
+        let text = csv(&faults(), &["unsupervised", "supervised", "pi"], &[o]);
+        let mut lines = text.lines();
+        let header: Vec<&str> = lines.next().unwrap().split(',').collect();
+        assert_eq!(header[..18].last(), Some(&"models_refused"));
+        assert_eq!(
+            header[18..],
+            ["outliers_gated", "outliers_restored", "held_samples"]
+        );
+        let row: Vec<&str> = lines.next().unwrap().split(',').collect();
+        assert_eq!(row.len(), header.len());
+        assert_eq!(row[18..], ["3", "1", "7"]);
+    }
+
     #[test]
     fn the_undetectable_paragraph_is_computed_from_the_runs() {
         let all = faults();
