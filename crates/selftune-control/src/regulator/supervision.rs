@@ -199,10 +199,12 @@ pub(crate) struct Supervision<T, E> {
     noise: NoiseModelCheck<T>,
     /// The design's `θ` at the last full check (NaN: none yet).
     checked: Vec<T>,
-    /// The design's `θ` of the last model that passed.
-    last_good: Vec<T>,
-    /// Whether `last_good` holds a model.
-    have_good: bool,
+    /// The design's `θ` of the last model that passed (`None` before one
+    /// has, or after a reset).
+    last_good: Option<Vec<T>>,
+    /// The buffer of `last_good` while it holds no model (allocated once, at
+    /// construction: keeping a model moves it in, a reset moves it back).
+    spare: Vec<T>,
     /// The verdict of the last full check, repeated until `θ̂` moves.
     verdict: Verdict,
     /// `B̂ + ρÂ`.
@@ -258,8 +260,8 @@ impl<T: Scalar, E: Estimator<T>> Supervision<T, E> {
             check,
             noise: NoiseModelCheck::new(orders.nc()),
             checked: vec![T::nan(); n],
-            last_good: vec![T::zero(); n],
-            have_good: false,
+            last_good: None,
+            spare: vec![T::zero(); n],
             verdict: Verdict::Estimate,
             closed_loop: vec![T::zero(); len],
             scratch: vec![T::zero(); len.max(orders.nc() + 1)],
@@ -387,7 +389,11 @@ impl<T: Scalar, E: Estimator<T>> Supervision<T, E> {
             Verdict::NoiseReplaced => {
                 self.noise.replace(&mut theta[c_from..c_from + nc]);
             }
-            Verdict::LastGood => theta.copy_from_slice(&self.last_good),
+            Verdict::LastGood => {
+                if let Some(good) = &self.last_good {
+                    theta.copy_from_slice(good);
+                }
+            }
             Verdict::NoModel => {}
         }
         self.count(self.verdict);
@@ -446,15 +452,17 @@ impl<T: Scalar, E: Estimator<T>> Supervision<T, E> {
             None => check.check_in(b0, &[], &mut self.scratch),
         };
         if passed.is_err() || gain.is_err() {
-            if self.have_good {
-                theta.copy_from_slice(&self.last_good);
+            if let Some(good) = &self.last_good {
+                theta.copy_from_slice(good);
                 return Verdict::LastGood;
             }
             return Verdict::NoModel;
         }
         let replaced = self.noise.check(&mut theta[c_from..c_from + nc]);
-        self.last_good.copy_from_slice(theta);
-        self.have_good = true;
+        let good = self
+            .last_good
+            .get_or_insert_with(|| core::mem::take(&mut self.spare));
+        good.copy_from_slice(theta);
         if replaced {
             Verdict::NoiseReplaced
         } else {
@@ -485,7 +493,9 @@ impl<T: Scalar, E: Estimator<T>> Supervision<T, E> {
         }
         self.noise.reset();
         self.checked.fill(T::nan());
-        self.have_good = false;
+        if let Some(good) = self.last_good.take() {
+            self.spare = good;
+        }
         self.verdict = Verdict::Estimate;
         self.rejections = 0;
     }

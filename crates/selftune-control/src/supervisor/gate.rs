@@ -51,6 +51,9 @@ use alloc::vec::Vec;
 
 use crate::defaults;
 
+/// The longest run of gated outliers (`gate_max_run`) the supervisor accepts.
+pub const MAX_GATED_RUN: usize = 64;
+
 /// Two opposite lobes of outliers are a burst's only if the new one is at
 /// least `1/BURST_LOBE_RATIO` of the previous one's peak (see the module).
 pub const BURST_LOBE_RATIO: f64 = 4.0;
@@ -92,7 +95,7 @@ impl Default for GateConfig {
 
 impl GateConfig {
     pub(crate) fn validate(&self) -> Result<(), crate::ControlConfigError> {
-        if self.max_run as usize > super::supervised::MAX_GATED_RUN {
+        if self.max_run as usize > MAX_GATED_RUN {
             return Err(crate::ControlConfigError::OutOfRange {
                 field: "gate_max_run",
                 range: "0 … 64",

@@ -22,19 +22,17 @@
 //! `docs/control.md` ("Supervision") gives each check, its thresholds and
 //! their defaults.
 
-mod excitation;
+mod excitation_monitor;
 pub mod gate;
 #[cfg(test)]
 mod jury;
 mod supervised;
 
-pub use excitation::{
+pub use excitation_monitor::{
     ExcitationMonitor, ExcitationPolicy, ForgettingToken, OnPoorExcitation, DEFAULT_EVERY,
 };
-pub use gate::{GateConfig, GateVerdict, OutlierGate};
-pub use supervised::{
-    OnBurst, Supervised, SupervisorConfig, SupervisorCounts, SupervisorState, MAX_GATED_RUN,
-};
+pub use gate::{GateConfig, GateVerdict, OutlierGate, MAX_GATED_RUN};
+pub use supervised::{OnBurst, Supervised, SupervisorConfig, SupervisorCounts, SupervisorState};
 
 use selftune_core::Scalar;
 use selftune_kernels::schur_cohn::{is_schur_stable, is_schur_stable_in};

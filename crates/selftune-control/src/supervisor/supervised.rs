@@ -7,7 +7,7 @@ use alloc::vec::Vec;
 use num_traits::Float;
 use selftune_core::{Controller, Diagnostics, Health};
 
-use super::gate::{GateConfig, GateVerdict, OutlierGate};
+use super::gate::{GateConfig, GateVerdict, OutlierGate, MAX_GATED_RUN};
 use super::{ModelCheck, ModelRejection};
 use crate::RegulatorError;
 
@@ -284,9 +284,6 @@ pub struct Supervised<A, B> {
     /// complete one had a mean `ε²` at most the floor.
     calm_errors: (u64, f64, bool),
 }
-
-/// The longest run of gated outliers (`gate_max_run`) the supervisor accepts.
-pub const MAX_GATED_RUN: usize = 64;
 
 /// The depth of the ring of recent inputs.
 const RECENT: usize = 16;

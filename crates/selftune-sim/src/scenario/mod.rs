@@ -50,7 +50,7 @@ mod run;
 mod schedule;
 mod schema;
 mod start;
-mod supervision;
+mod supervisor_section;
 
 pub use autotune::{
     AntiWindupKind, AutotuneSection, DiscretizationKind, FormKind, PidOptions, PidSection,
@@ -73,7 +73,7 @@ pub use plant::ScenarioPlant;
 pub use reference::{ReferenceKind, ReferenceSection};
 pub use run::{Identification, ScenarioRun, ScenarioSimulation};
 pub use schedule::RK4_STEP_MARGIN;
-pub use supervision::SupervisorSection;
+pub use supervisor_section::SupervisorSection;
 
 pub use reader::{Choice, ScenarioError};
 pub use schema::AdaptationKind;
@@ -225,7 +225,7 @@ impl Scenario {
         };
         let supervisor = root
             .table("supervisor")?
-            .map(supervision::read_supervisor)
+            .map(supervisor_section::read_supervisor)
             .transpose()?;
         let events = read_events(&mut root)?;
         let faults = read_faults(&mut root, noise.as_ref(), simulation.seed)?;
