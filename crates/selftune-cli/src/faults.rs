@@ -57,20 +57,9 @@ pub fn run(args: FaultsArgs) -> Result<()> {
     }
     selftune_sim::budget::check_size("--seeds", seeds as f64).map_err(|e| anyhow!("{e}"))?;
     let mut campaign = Campaign::dwig();
-    let known: Vec<&str> = campaign.classes.iter().map(|f| f.key).collect();
-    for name in &args.only {
-        if !known.contains(&name.as_str()) {
-            return Err(anyhow!(
-                "--only: unknown fault `{name}`; the faults are {}",
-                known.join(", ")
-            ));
-        }
-    }
-    if !args.only.is_empty() {
-        campaign
-            .classes
-            .retain(|f| args.only.iter().any(|n| n == f.key));
-    }
+    campaign
+        .retain_classes(&args.only)
+        .map_err(|e| anyhow!("--only: {e}"))?;
     if args.soak && !args.only.is_empty() {
         return Err(anyhow!("--only applies to the campaign, not to --soak"));
     }
@@ -88,10 +77,7 @@ pub fn run(args: FaultsArgs) -> Result<()> {
             soak::PERIOD / 3600.0
         ));
     }
-    let out = args
-        .out
-        .clone()
-        .unwrap_or_else(|| crate::default_out("faults"));
+    let out = args.out.unwrap_or_else(|| crate::default_out("faults"));
     let staging = crate::atomic::StagedTree::open(&out)?;
     let pool = rayon::ThreadPoolBuilder::new()
         .num_threads(args.threads.unwrap_or(0))

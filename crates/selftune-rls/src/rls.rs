@@ -399,6 +399,25 @@ impl<T: Scalar> Rls<T> {
             return Ok(true);
         }
 
+        self.general_step(phi, eps, post_phi, y, flags)
+    }
+
+    /// The step of any options but the fused kernel's: the gain, the
+    /// covariance by the configured form and forgetting, `θ̂` (projected if a
+    /// set is configured), the guard and the reset, then the diagnostics.
+    ///
+    /// # Errors
+    ///
+    /// As [`step_checked`](Self::step_checked).
+    #[inline]
+    fn general_step(
+        &mut self,
+        phi: &[T],
+        eps: T,
+        post_phi: &[T],
+        y: T,
+        mut flags: EstimatorFlags,
+    ) -> Result<bool, RlsError> {
         mat_vec(&self.p, phi, &mut self.g);
         let r = dot(phi, &self.g);
         if !r.is_finite() || r < T::zero() {

@@ -193,6 +193,27 @@ impl Default for Campaign {
 }
 
 impl Campaign {
+    /// Keeps only the classes named in `keys` (every class when `keys` is
+    /// empty), in report order.
+    ///
+    /// # Errors
+    ///
+    /// [`StudyError::Options`] naming the first key that is not a class and
+    /// listing the classes; the campaign is then unchanged.
+    pub fn retain_classes(&mut self, keys: &[String]) -> Result<()> {
+        let known: Vec<&str> = self.classes.iter().map(|f| f.key).collect();
+        if let Some(name) = keys.iter().find(|n| !known.contains(&n.as_str())) {
+            return Err(StudyError::Options(format!(
+                "unknown fault `{name}`; the faults are {}",
+                known.join(", ")
+            )));
+        }
+        if !keys.is_empty() {
+            self.classes.retain(|f| keys.iter().any(|n| n == f.key));
+        }
+        Ok(())
+    }
+
     /// The campaign `selftune faults` runs: the paper's recommended DWIG loop
     /// ([`campaign::base_toml`]) under the three [`Loop`]s, over every fault
     /// class of `docs/faults.md` ([`campaign::faults`]).

@@ -584,6 +584,69 @@ impl<A: Controller, B: Controller> Supervised<A, B> {
         }
     }
 
+    /// The CUSUM on the normalized prediction error `e2 = ε²` (and the
+    /// calm-block mean while the backup acts): whether it alarms.
+    fn residual_alarm(&mut self, e2: f64, alpha: f64) -> bool {
+        let mut alarm = false;
+        if e2.is_finite() {
+            let floor = self.floor();
+            self.residuals += 1;
+            if self.state == SupervisorState::Backup {
+                let (_, _, return_n, _, _) = self.limits;
+                let (n, sum, _) = &mut self.calm_errors;
+                *n += 1;
+                *sum += e2;
+                if *n >= return_n {
+                    self.calm_errors = (0, 0.0, *sum / *n as f64 <= floor);
+                }
+            }
+            let learning = (self.residuals as f64) < 0.1 * self.config.residual_window;
+            if self.scale.is_nan() {
+                self.scale = e2.max(floor);
+            }
+            let r = (e2 / self.scale).min(self.config.residual_clip);
+            if !learning {
+                self.cusum = (self.cusum + r - 1.0 - self.config.cusum_drift).max(0.0);
+            }
+            let alpha = alpha.max(1.0 / self.residuals as f64);
+            if self.cusum > self.config.cusum_threshold {
+                self.counts.residual_alarms += 1;
+                self.cusum = 0.0;
+                alarm = true;
+            } else if self.state == SupervisorState::Adaptive {
+                // frozen while the backup acts: the fault's errors are
+                // not learnt as the new normal
+                self.scale = ((1.0 - alpha) * self.scale + alpha * e2).max(floor);
+            }
+        }
+        alarm
+    }
+
+    /// The band (`|y − w| > band` for `band_n` samples) and saturation
+    /// (`sat_n` saturated samples) watches: whether either alarms.
+    fn band_and_saturation_alarms(&mut self, e: f64, band_n: u64, sat_n: u64) -> bool {
+        let mut alarm = false;
+        if e.is_finite() && e.abs() > self.config.band {
+            self.out_of_band += 1;
+            if self.out_of_band == band_n {
+                self.counts.band_alarms += 1;
+                alarm = true;
+            }
+        } else {
+            self.out_of_band = 0;
+        }
+        if self.adaptive.health().contains(Health::SATURATED) {
+            self.saturated += 1;
+            if self.saturated == sat_n {
+                self.counts.saturation_alarms += 1;
+                alarm = true;
+            }
+        } else {
+            self.saturated = 0;
+        }
+        alarm
+    }
+
     /// The watch's verdict for this sample (and its counts).
     ///
     /// `residual` is this sample's prediction error: `Some(ε)` from the
@@ -610,58 +673,9 @@ impl<A: Controller, B: Controller> Supervised<A, B> {
             self.spread.1 += d * d;
         }
         if let Some(error) = error {
-            let e2 = error * error;
-            if e2.is_finite() {
-                let floor = self.floor();
-                self.residuals += 1;
-                if self.state == SupervisorState::Backup {
-                    let (_, _, return_n, _, _) = self.limits;
-                    let (n, sum, _) = &mut self.calm_errors;
-                    *n += 1;
-                    *sum += e2;
-                    if *n >= return_n {
-                        self.calm_errors = (0, 0.0, *sum / *n as f64 <= floor);
-                    }
-                }
-                let learning = (self.residuals as f64) < 0.1 * self.config.residual_window;
-                if self.scale.is_nan() {
-                    self.scale = e2.max(floor);
-                }
-                let r = (e2 / self.scale).min(self.config.residual_clip);
-                if !learning {
-                    self.cusum = (self.cusum + r - 1.0 - self.config.cusum_drift).max(0.0);
-                }
-                let alpha = alpha.max(1.0 / self.residuals as f64);
-                if self.cusum > self.config.cusum_threshold {
-                    self.counts.residual_alarms += 1;
-                    self.cusum = 0.0;
-                    alarm = true;
-                } else if self.state == SupervisorState::Adaptive {
-                    // frozen while the backup acts: the fault's errors are
-                    // not learnt as the new normal
-                    self.scale = ((1.0 - alpha) * self.scale + alpha * e2).max(floor);
-                }
-            }
+            alarm |= self.residual_alarm(error * error, alpha);
         }
-        let e = y - w;
-        if e.is_finite() && e.abs() > self.config.band {
-            self.out_of_band += 1;
-            if self.out_of_band == band_n {
-                self.counts.band_alarms += 1;
-                alarm = true;
-            }
-        } else {
-            self.out_of_band = 0;
-        }
-        if self.adaptive.health().contains(Health::SATURATED) {
-            self.saturated += 1;
-            if self.saturated == sat_n {
-                self.counts.saturation_alarms += 1;
-                alarm = true;
-            }
-        } else {
-            self.saturated = 0;
-        }
+        alarm |= self.band_and_saturation_alarms(y - w, band_n, sat_n);
         if !self.model_ok() {
             alarm = true;
         }

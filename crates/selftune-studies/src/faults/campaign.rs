@@ -551,6 +551,92 @@ pub fn figures(f: &FaultCase, c: &Criteria, result: &SimResult) -> RunFigures {
     )
 }
 
+/// The running figures of a trace, sample by sample (see [`figures_of`]).
+#[derive(Debug, Clone, Copy)]
+struct Tally {
+    finite: bool,
+    within: bool,
+    peak: f64,
+    peak_after: f64,
+    bursts: usize,
+    in_burst: bool,
+    switches: usize,
+    handovers: usize,
+    refused: usize,
+    fallback: usize,
+    last_out: Option<f64>,
+    held: usize,
+    held_max: usize,
+}
+
+impl Tally {
+    /// Before the first sample (a run that ended early counts one burst).
+    fn new(finished: bool) -> Self {
+        Self {
+            finite: true,
+            within: true,
+            peak: 0.0,
+            peak_after: 0.0,
+            bursts: usize::from(!finished),
+            in_burst: false,
+            switches: 0,
+            handovers: 0,
+            refused: 0,
+            fallback: 0,
+            last_out: None,
+            held: 0,
+            held_max: 0,
+        }
+    }
+
+    /// Sample `k` of the trace.
+    fn sample(&mut self, k: usize, f: &FaultCase, c: &Criteria, t: &Trace) {
+        let (lo, hi) = c.input_range;
+        let e = t.output[k] - t.reference[k];
+        let (cmd, u) = (t.command[k], t.input[k]);
+        self.finite &= e.is_finite() && cmd.is_finite() && u.is_finite();
+        self.within &= (lo..=hi).contains(&cmd) && (lo..=hi).contains(&u);
+        let time = t.time[k];
+        let d = if e.is_finite() {
+            e.abs()
+        } else {
+            f64::INFINITY
+        };
+        if time >= c.fault_from - 1e-9 {
+            self.peak = self.peak.max(d);
+        }
+        if time >= f.end - 1e-9 {
+            self.peak_after = self.peak_after.max(d);
+        }
+        let at_end = cmd <= lo || cmd >= hi;
+        self.held = if time >= c.close - 1e-9 && at_end {
+            self.held + 1
+        } else {
+            0
+        };
+        self.held_max = self.held_max.max(self.held);
+        let burst = time >= c.close - 1e-9 && (outside(e, c.burst_threshold) || at_end);
+        if burst && !self.in_burst {
+            self.bursts += 1;
+        }
+        self.in_burst = burst;
+        // the supervisor's backup law acting (not the regulator's own
+        // FALLBACK holds, which do not switch laws)
+        let fb = t.health[k].contains(Health::BACKUP);
+        if k > 0 && fb != t.health[k - 1].contains(Health::BACKUP) {
+            self.switches += 1;
+            self.handovers += usize::from(fb);
+        }
+        self.refused += usize::from(
+            t.health[k].intersects(Health::MODEL_REJECTED | Health::CERTIFICATE_REFUSED),
+        );
+        self.fallback += usize::from(fb);
+        if time >= f.end - 1e-9 && outside(e, c.recovery_band) {
+            self.last_out = Some(time);
+        }
+    }
+}
+
 /// The figures of a run's trace (`finished`: it ran to its end).
 fn figures_of(
     f: &FaultCase,
@@ -560,95 +646,42 @@ fn figures_of(
     finished: bool,
     termination: &str,
 ) -> RunFigures {
-    let (lo, hi) = c.input_range;
     let n = t.len();
-    let mut finite = true;
-    let mut within = true;
-    let mut peak = 0.0f64;
-    let mut peak_after = 0.0f64;
-    let mut bursts = usize::from(!finished);
-    let mut in_burst = false;
-    let mut switches = 0;
-    let mut handovers = 0;
-    let mut refused = 0usize;
-    let mut fallback = 0usize;
-    let mut last_out: Option<f64> = None;
-    let (mut held, mut held_max) = (0usize, 0usize);
+    let mut s = Tally::new(finished);
     for k in 0..n {
-        let e = t.output[k] - t.reference[k];
-        let (cmd, u) = (t.command[k], t.input[k]);
-        finite &= e.is_finite() && cmd.is_finite() && u.is_finite();
-        within &= (lo..=hi).contains(&cmd) && (lo..=hi).contains(&u);
-        let time = t.time[k];
-        let d = if e.is_finite() {
-            e.abs()
-        } else {
-            f64::INFINITY
-        };
-        if time >= c.fault_from - 1e-9 {
-            peak = peak.max(d);
-        }
-        if time >= f.end - 1e-9 {
-            peak_after = peak_after.max(d);
-        }
-        let at_end = cmd <= lo || cmd >= hi;
-        held = if time >= c.close - 1e-9 && at_end {
-            held + 1
-        } else {
-            0
-        };
-        held_max = held_max.max(held);
-        let burst = time >= c.close - 1e-9 && (outside(e, c.burst_threshold) || at_end);
-        if burst && !in_burst {
-            bursts += 1;
-        }
-        in_burst = burst;
-        // the supervisor's backup law acting (not the regulator's own
-        // FALLBACK holds, which do not switch laws)
-        let fb = t.health[k].contains(Health::BACKUP);
-        if k > 0 && fb != t.health[k - 1].contains(Health::BACKUP) {
-            switches += 1;
-            handovers += usize::from(fb);
-        }
-        refused += usize::from(
-            t.health[k].intersects(Health::MODEL_REJECTED | Health::CERTIFICATE_REFUSED),
-        );
-        fallback += usize::from(fb);
-        if time >= f.end - 1e-9 && outside(e, c.recovery_band) {
-            last_out = Some(time);
-        }
+        s.sample(k, f, c, t);
     }
     let recovery_time = if !finished {
         None
     } else {
-        match last_out {
+        match s.last_out {
             None => Some(0.0),
             Some(tl) if tl >= t.time[n - 1] - 1e-9 => None,
             Some(tl) => Some(tl + ts - f.end),
         }
     };
     // Held longer than HELD_LIMIT: more than HELD_LIMIT/Ts samples in a row.
-    let held_at_limit = held_max as f64 * ts;
+    let held_at_limit = s.held_max as f64 * ts;
     let criteria_met = finished
-        && finite
-        && within
+        && s.finite
+        && s.within
         && held_at_limit <= c.held_limit + 1e-9
         && recovery_time.is_some_and(|r| r <= c.recovery_time + 1e-9);
     RunFigures {
         criteria_met,
         survived: criteria_met && f.detectable,
         finished,
-        finite,
-        within_limits: within,
-        peak_deviation: peak,
-        peak_after_end: peak_after,
+        finite: s.finite,
+        within_limits: s.within,
+        peak_deviation: s.peak,
+        peak_after_end: s.peak_after,
         recovery_time,
-        bursts,
-        switches,
-        handovers,
-        models_refused: refused,
+        bursts: s.bursts,
+        switches: s.switches,
+        handovers: s.handovers,
+        models_refused: s.refused,
         held_at_limit,
-        fallback_time: fallback as f64 * ts,
+        fallback_time: s.fallback as f64 * ts,
         termination: termination.to_string(),
         outliers_gated: 0,
         outliers_restored: 0,
