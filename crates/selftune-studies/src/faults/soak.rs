@@ -336,6 +336,9 @@ pub fn runs_per_seed(feedforward: bool) -> usize {
     LOOPS.len() + if feedforward { MisoLoop::ALL.len() } else { 0 }
 }
 
+/// A run of the soak: its seed and loop.
+pub(super) type Job = (u64, SoakLoop);
+
 /// The runs of `loops` on every seed (`windows`: with each change's
 /// figures), in job order: the jobs `(seed, loop)` and their runs.
 ///
@@ -348,8 +351,8 @@ pub(super) fn run_loops(
     loops: &[SoakLoop],
     windows: bool,
     progress: &dyn Progress,
-) -> Result<(Vec<(u64, SoakLoop)>, Vec<SoakRun>)> {
-    let jobs: Vec<(u64, SoakLoop)> = loops
+) -> Result<(Vec<Job>, Vec<SoakRun>)> {
+    let jobs: Vec<Job> = loops
         .iter()
         .flat_map(|&l| seeds.iter().map(move |&s| (s, l)))
         .collect();
