@@ -555,9 +555,12 @@ impl<A: Controller, B: Controller> Supervised<A, B> {
     /// model's mean `ε²` over the last complete block of `return_time` calm
     /// samples is at most the floor (a model that does not predict the loop
     /// as well as the output's fault-free spread is not given the loop
-    /// back); without it, always.
+    /// back); without it, always. An adaptive law that reports no
+    /// prediction error (no estimator diagnostics and no gate: no residual
+    /// has been seen) cannot be judged by it, and is given the loop back on
+    /// the calm time alone, as without `learn_floor`.
     fn predicts_well(&self) -> bool {
-        !self.config.learn_floor || self.calm_errors.2
+        !self.config.learn_floor || self.residuals == 0 || self.calm_errors.2
     }
 
     /// Keeps `u` in the ring of recent inputs.
@@ -926,10 +929,15 @@ mod tests {
         Pi::builder(1.0, 1.0, 0.1).bias(10.0).build().unwrap()
     }
 
+    /// The held-measurement alarm is off: the noise-free plant at its
+    /// equilibrium (y = u = 10, sin 0 = 0) repeats its first output exactly,
+    /// which the alarm would take for a stuck sensor; these tests are about
+    /// the band alarm and the model check.
     fn config() -> SupervisorConfig {
         SupervisorConfig {
             band_time: 1.0,
             return_time: 3.0,
+            held_alarm: 0,
             ..SupervisorConfig::new(0.1, 1.0)
         }
     }
