@@ -14,8 +14,8 @@
 //! range end for more than [`HELD_LIMIT`] is a blow-up whenever it happens
 //! (lost regulation), and so is a run that ends early.
 //!
-//! With `feedforward` ([`run_with`], `selftune faults --soak --feedforward`)
-//! the soak also runs the loops of [`soak_ff`] — the measured
+//! With `feedforward` ([`soak_ff::run`](super::soak_ff::run), `selftune faults --soak --feedforward`)
+//! the soak also runs the loops of [`soak_ff`](super::soak_ff) — the measured
 //! torque fed forward, and its controls — on the same seeds and changes, and
 //! measures every change; see there.
 
@@ -57,7 +57,7 @@ pub const LOOPS: [Loop; 2] = [Loop::Unsupervised, Loop::Supervised];
 pub enum SoakLoop {
     /// A loop of the campaign ([`LOOPS`]).
     Campaign(Loop),
-    /// A loop with the measured torque in its model ([`soak_ff`]).
+    /// A loop with the measured torque in its model ([`soak_ff`](super::soak_ff)).
     Miso(MisoLoop),
 }
 
@@ -233,7 +233,7 @@ impl Observer for Collect {
     }
 }
 
-/// One soak run, as [`run_with`] makes it, with its trace on request.
+/// One soak run, as [`run_one`] makes it, with its trace on request.
 #[derive(Debug, Clone)]
 pub struct SoakRun {
     /// The figures of each scheduled change, in time order (`None` for a
@@ -252,7 +252,7 @@ pub struct SoakRun {
 
 /// Runs one soak run of the loop `l` for `duration` s with a change every
 /// `period` s and `seed`: the figures of every change if `windows`
-/// ([`soak_ff`]'s measure), and the whole trace if `record`
+/// ([`soak_ff`](super::soak_ff)'s measure), and the whole trace if `record`
 /// (a 4-hour run's trace is about 1.4 M samples per signal).
 ///
 /// # Errors

@@ -1,7 +1,7 @@
 //! The soak's changes measured one by one: the MISO loops of the
 //! feedforward comparison ([`MisoLoop`]), the kind of a scheduled change
 //! ([`ChangeKind`]), and the windows from [`PRE`] before each change to
-//! [`SPAN`] after it, kept by an observer ([`Observe`]) and measured with
+//! [`SPAN`] after it, kept by an observer (`Observe`) and measured with
 //! §8's figures ([`ChangeFigures`]). The soak's runner
 //! ([`run_one`](super::soak::run_one)) fills them; the comparison
 //! ([`soak_ff`](super::soak_ff)) reads them.

@@ -372,7 +372,7 @@ pub(super) fn section(
     }
 }
 
-/// The soak ([`soak::run`](super::soak::run)) with the comparison of this
+/// The soak ([`soak::run`]) with the comparison of this
 /// module: the loops of [`MisoLoop::ALL`] on the same seeds and changes
 /// beside the soak's own, `soak_changes.csv` (every change of every run) and
 /// a section of `soak.md`. `soak.csv` and the table of `soak.md` are the
