@@ -263,10 +263,15 @@ fn supervised_step_does_not_allocate() {
         .build()
         .unwrap();
     // A tight band and short times so the loop switches back and forth.
+    // the gate with a confirmation channel (outputs[1]) on the
+    // control_with_outputs path
     let config = SupervisorConfig {
         band_time: 0.05,
         return_time: 0.05,
-        gate: Some(Default::default()),
+        gate: Some(selftune::control::supervisor::GateConfig {
+            confirm: 1 << 1,
+            ..Default::default()
+        }),
         ..SupervisorConfig::new(0.01, 0.5)
     };
     let check = ModelCheck::new().b0_sign(1.0).recheck(0.0);
@@ -282,9 +287,11 @@ fn supervised_step_does_not_allocate() {
         for k in 20..1020 {
             // a spike every 50 samples: the outlier gate's path
             let spike = if k % 50 == 0 { 20.0 } else { 0.0 };
-            let u = sup
-                .control(400.0, 400.0 + 2.0 * (k as f64 * 0.05).sin() + spike)
-                .unwrap();
+            // the channel jumps with every other spike: confirmed and not
+            let jump = if k % 100 == 0 { 5.0 } else { 0.0 };
+            let y = 400.0 + 2.0 * (k as f64 * 0.05).sin() + spike;
+            let channel = 7.0 + 0.01 * (k as f64 * 0.3).sin() + jump;
+            let u = sup.control_with_outputs(400.0, y, &[y, channel]).unwrap();
             sup.applied(u);
             let phi = [
                 measurement(k),
@@ -307,8 +314,8 @@ fn supervised_step_does_not_allocate() {
         "the test must exercise the switches"
     );
     assert!(
-        sup.counts().outliers_gated > 0,
-        "the test must exercise the gate: {:?}",
+        sup.counts().outliers_gated > 0 && sup.counts().outliers_confirmed > 0,
+        "the test must exercise the gate and its confirmation: {:?}",
         sup.counts()
     );
 }

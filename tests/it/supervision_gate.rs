@@ -19,9 +19,14 @@ fn plant(seed: u64) -> ArxPlant {
 }
 
 fn regulator() -> SelfTuningRegulator<Rls<f64>, Gmv<f64>> {
+    regulator_from(&[-0.7, 0.4])
+}
+
+/// The regulator starting from `theta0`.
+fn regulator_from(theta0: &[f64]) -> SelfTuningRegulator<Rls<f64>, Gmv<f64>> {
     let orders = ArxOrders::new(1, 1, 1).unwrap();
     let est = Rls::builder(2)
-        .initial_parameters(&[-0.7, 0.4])
+        .initial_parameters(theta0)
         .initial_covariance_scalar(10.0)
         .forgetting_factor(0.99)
         .build()
@@ -216,4 +221,116 @@ fn an_isolated_spike_stays_replaced() {
     let _ = run(&mut sup, 1500, 1290, 20.0);
     assert_eq!(sup.counts().outliers_gated, 1, "{:?}", sup.counts());
     assert_eq!(sup.counts().outliers_restored, 0, "{:?}", sup.counts());
+}
+
+/// The supervisor of a regulator that starts from the plant's θ (an
+/// identified model, as the DWIG campaign's pre-run gives), with the gate
+/// confirmed by `outputs[1]` (`confirm = 1 << 1`) or (`confirm = 0`) on the
+/// prediction error alone, or (`None`) without a gate. The gate knows no
+/// cause of a prediction error but the channels: with a model still far
+/// from the plant, a reference step's errors are unconfirmed outliers too
+/// (`docs/control.md`).
+fn identified(gate: Option<u32>) -> Supervised<SelfTuningRegulator<Rls<f64>, Gmv<f64>>, Pi> {
+    let pi = Pi::builder(0.5, 2.0, 1.0).build().unwrap();
+    let config = SupervisorConfig {
+        gate: gate.map(|confirm| GateConfig {
+            confirm,
+            ..GateConfig::default()
+        }),
+        ..SupervisorConfig::new(1.0, 10.0)
+    };
+    Supervised::new(regulator_from(&[-0.8, 0.5]), pi, config, 0.0).unwrap()
+}
+
+fn confirmed() -> Supervised<SelfTuningRegulator<Rls<f64>, Gmv<f64>>, Pi> {
+    identified(Some(1 << 1))
+}
+
+/// Runs `c` through `control_with_outputs` with `w = 0` for 200 samples
+/// (the loop at its operating point while the supervisor learns its floor,
+/// as the DWIG loop is when it closes), then `1`/`0.5` (the square wave of
+/// [`run`]), and the outputs `[y_measured, x]`: from sample `step_at`
+/// on the plant's output is `step` higher (a load step) and the channel `x`,
+/// a load sensor, reads it (plus its own small noise, `0.01·sin k`); at
+/// sample `spike_at` the measurement alone gets `spike`. Returns the inputs.
+fn run_with_channel(
+    c: &mut impl Controller,
+    n: usize,
+    spike_at: usize,
+    spike: f64,
+    step_at: usize,
+    step: f64,
+) -> Vec<f64> {
+    let mut p = plant(3);
+    let mut us = Vec::with_capacity(n);
+    for k in 0..n {
+        let w = match k {
+            0..200 => 0.0,
+            _ if (k / 200) % 2 == 0 => 1.0,
+            _ => 0.5,
+        };
+        let load = if k >= step_at { step } else { 0.0 };
+        let y = p.output() + load + if k == spike_at { spike } else { 0.0 };
+        let x = load + 0.01 * (k as f64).sin();
+        let u = c.control_with_outputs(w, y, &[y, x]).unwrap();
+        c.applied(u);
+        us.push(u);
+        p.step(u, 1.0).unwrap();
+    }
+    us
+}
+
+/// Issue 29 §1 with confirmation: a +20 spike no channel sees moves the
+/// input by no more than a normal sample-to-sample change.
+#[test]
+fn with_confirmation_a_spike_moves_the_input_no_more_than_a_normal_change() {
+    let (n, at) = (1500, 1290);
+    let mut sup = confirmed();
+    let us = run_with_channel(&mut sup, n, at, 20.0, usize::MAX, 0.0);
+    let normal = normal_change(&us, 1000..at);
+    let spike_move = (at..at + 3)
+        .map(|k| (us[k] - us[k - 1]).abs())
+        .fold(0.0, f64::max);
+    assert!(
+        spike_move <= normal,
+        "|Δu| = {spike_move} at the spike, normal {normal}"
+    );
+    let counts = sup.counts();
+    assert_eq!(
+        (
+            counts.outliers_gated,
+            counts.outliers_confirmed,
+            counts.switches
+        ),
+        (1, 0, 0),
+        "{counts:?}"
+    );
+}
+
+/// A real step the channel sees is answered in the same sample as without
+/// the gate: the inputs agree to the bit up to and including the step's
+/// first sample (the gate without confirmation holds that sample back).
+#[test]
+fn with_confirmation_a_real_step_is_answered_at_once() {
+    let at = 1290;
+    let mut bare = identified(None);
+    let reference = run_with_channel(&mut bare, at + 1, usize::MAX, 0.0, at, 3.0);
+    let mut sup = confirmed();
+    let us = run_with_channel(&mut sup, at + 1, usize::MAX, 0.0, at, 3.0);
+    assert_eq!(sup.counts().outliers_gated, 0, "{:?}", sup.counts());
+    assert_eq!(sup.counts().outliers_confirmed, 1, "{:?}", sup.counts());
+    for k in 0..=at {
+        assert_eq!(
+            us[k].to_bits(),
+            reference[k].to_bits(),
+            "sample {k}: {} against {}",
+            us[k],
+            reference[k]
+        );
+    }
+    // without a confirmation channel the gate holds the step's first sample
+    let mut unconfirmed = identified(Some(0));
+    let held = run_with_channel(&mut unconfirmed, at + 1, usize::MAX, 0.0, at, 3.0);
+    assert_eq!(unconfirmed.counts().outliers_gated, 1);
+    assert_ne!(held[at].to_bits(), reference[at].to_bits());
 }

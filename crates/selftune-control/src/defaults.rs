@@ -79,3 +79,13 @@ pub const GATE_BURST_SPAN: u32 = 4;
 /// back into the adaptive law's history: `false`, by the campaign's numbers
 /// (`docs/control.md`: no class gains, the sensor dropout loses 1 V).
 pub const GATE_RESTORE: bool = false;
+/// With confirmation channels, the longest run of unconfirmed outliers the
+/// gate clips outside a noise burst: the burst rule's span, so that a
+/// zero-mean burst is recognized before its samples reach the law (a
+/// lasting one-signed change no channel sees passes after it).
+pub const GATE_UNCONFIRMED_RUN: u32 = GATE_BURST_SPAN;
+/// With confirmation channels, the innovation an unconfirmed outlier passes
+/// to the laws, in nominal robust σ: 1, a typical error's worth (0, the
+/// prediction alone, leaves the laws blind through a long burst; `k`, the
+/// threshold, lets each clipped sample move the input by a 5σ answer).
+pub const GATE_CLIP: f64 = 1.0;

@@ -54,9 +54,20 @@ use crate::defaults;
 /// The longest run of gated outliers (`gate_max_run`) the supervisor accepts.
 pub const MAX_GATED_RUN: usize = 64;
 
+/// Confirmation channels are `outputs[i]` with `i` below this (the bits of
+/// [`GateConfig::confirm`]).
+pub const MAX_CONFIRM_OUTPUT: usize = 32;
+
 /// Two opposite lobes of outliers are a burst's only if the new one is at
 /// least `1/BURST_LOBE_RATIO` of the previous one's peak (see the module).
 pub const BURST_LOBE_RATIO: f64 = 4.0;
+
+/// The floor of a confirmation channel's scale relative to its level `|x|`
+/// (see the [module](self), "Confirmation").
+pub const CONFIRM_RELATIVE_FLOOR: f64 = 1e-9;
+
+/// The absolute floor of a confirmation channel's scale (channel unit).
+pub const CONFIRM_ABSOLUTE_FLOOR: f64 = 1e-12;
 
 /// `1/Φ⁻¹(3/4)`: the MAD of a Gaussian times this is its standard deviation.
 pub const MAD_TO_SIGMA: f64 = 1.482_602_218_505_602;
@@ -78,6 +89,22 @@ pub struct GateConfig {
     /// `max_run` (a lasting change) go back into the adaptive law's history
     /// ([`Controller::revise_measurement`](selftune_core::Controller::revise_measurement)).
     pub restore: bool,
+    /// The **confirmation channels** (see the [module](self), "Confirmation"):
+    /// bit `i` set makes `outputs[i]` of
+    /// [`Controller::control_with_outputs`](selftune_core::Controller::control_with_outputs)
+    /// one (indices below [`MAX_CONFIRM_OUTPUT`]). `0`, the default: none,
+    /// and the gate decides on the prediction error alone (`max_run`).
+    pub confirm: u32,
+    /// With confirmation channels: the longest run of **unconfirmed**
+    /// outliers whose innovation is clipped outside a noise burst (inside
+    /// one, every unconfirmed outlier is). After it the run passes: a
+    /// lasting change no channel saw.
+    pub unconfirmed_run: u32,
+    /// With confirmation channels: the innovation an unconfirmed outlier
+    /// passes to the laws, `m₀ ± c·σ₀`, in units of `σ₀` (at most the
+    /// threshold `k`; `0`: the prediction `ŷ + m₀` replaces the
+    /// measurement).
+    pub clip: f64,
 }
 
 impl Default for GateConfig {
@@ -89,6 +116,9 @@ impl Default for GateConfig {
             scale_floor: defaults::GATE_SCALE_FLOOR,
             span: defaults::GATE_BURST_SPAN,
             restore: defaults::GATE_RESTORE,
+            confirm: 0,
+            unconfirmed_run: defaults::GATE_UNCONFIRMED_RUN,
+            clip: defaults::GATE_CLIP,
         }
     }
 }
@@ -106,6 +136,19 @@ impl GateConfig {
             return Err(crate::ControlConfigError::NotPositive {
                 field: "gate_window (2 … 64)",
                 value: self.window as f64,
+            });
+        }
+        if self.unconfirmed_run as usize > MAX_GATED_RUN {
+            return Err(crate::ControlConfigError::OutOfRange {
+                field: "gate_unconfirmed_run",
+                range: "0 … 64",
+                value: f64::from(self.unconfirmed_run),
+            });
+        }
+        if !(self.clip >= 0.0 && self.clip.is_finite()) {
+            return Err(crate::ControlConfigError::NotPositive {
+                field: "gate_clip (0 or more)",
+                value: self.clip,
             });
         }
         for (field, value) in [
@@ -130,6 +173,13 @@ pub enum GateVerdict {
     /// A noise burst is in force; the value is this sample's Huber weight
     /// `min(1, k·σ₀/|ε − m₀|)`.
     Burst(f64),
+    /// An outlier a confirmation channel saw change in the same sample: a
+    /// real change of the plant, used at once.
+    Confirmed,
+    /// An outlier no confirmation channel saw (a sensor fault): the laws get
+    /// the prediction plus this innovation, `m₀ ± c·σ₀` (`c` =
+    /// [`GateConfig::clip`]); the update is skipped.
+    Clipped(f64),
 }
 
 /// The outlier gate and burst detector (see the [module](self)).
@@ -153,6 +203,44 @@ pub struct OutlierGate {
     mad: f64,
     nominal: Option<(f64, f64)>,
     burst: bool,
+    /// The confirmation channels, and the position in their rings.
+    channels: Vec<Channel>,
+    channel_pos: usize,
+    /// The run of consecutive unconfirmed outliers ending with the last
+    /// observed sample.
+    unconfirmed: u32,
+    /// Whether a sample of the current run of outliers was confirmed.
+    run_confirmed: bool,
+    /// The samples since the burst in force began.
+    burst_age: u32,
+    /// The floor of `σ₀` the supervisor learnt (0: none yet).
+    learnt_floor: f64,
+}
+
+/// The ring bits of the last `m` positions ending at `pos` (inclusive) of a
+/// ring of `n ≤ 64` positions.
+#[inline]
+fn last_bits(pos: usize, m: usize, n: usize) -> u64 {
+    let ones = |k: usize| if k >= 64 { u64::MAX } else { (1u64 << k) - 1 };
+    if m >= n {
+        return ones(n);
+    }
+    let start = (pos + n + 1 - m) % n;
+    if start + m <= n {
+        ones(m) << start
+    } else {
+        (ones(n - start) << start) | ones(m - (n - start))
+    }
+}
+
+/// One confirmation channel: its last reading, the ring of its
+/// sample-to-sample changes and their nominal centre and scale.
+#[derive(Debug, Clone)]
+struct Channel {
+    index: usize,
+    last: f64,
+    ring: Vec<f64>,
+    nominal: Option<(f64, f64)>,
 }
 
 impl OutlierGate {
@@ -175,6 +263,103 @@ impl OutlierGate {
             mad: f64::NAN,
             nominal: None,
             burst: false,
+            channels: (0..MAX_CONFIRM_OUTPUT)
+                .filter(|i| config.confirm & (1 << i) != 0)
+                .map(|index| Channel {
+                    index,
+                    last: f64::NAN,
+                    ring: vec![0.0; n],
+                    nominal: None,
+                })
+                .collect(),
+            channel_pos: 0,
+            unconfirmed: 0,
+            run_confirmed: false,
+            burst_age: 0,
+            learnt_floor: 0.0,
+        }
+    }
+
+    /// Raises the floor of the nominal scale `σ₀` to `floor` (output unit)
+    /// when it is above `scale_floor`, from the next block on and for the
+    /// nominal in force: the supervisor's learnt floor (the output's own
+    /// fault-free spread, [`SupervisorConfig::learn_floor`](super::SupervisorConfig::learn_floor)).
+    /// A non-finite or non-positive `floor` is ignored.
+    pub fn raise_floor(&mut self, floor: f64) {
+        if floor.is_finite() && floor > 0.0 {
+            self.learnt_floor = floor;
+            if let Some((_, s)) = &mut self.nominal {
+                *s = s.max(floor);
+            }
+        }
+    }
+
+    /// The nominal centre and scale of the sample-to-sample change of the
+    /// confirmation channel `outputs[index]`, once learnt.
+    pub fn channel_nominal(&self, index: usize) -> Option<(f64, f64)> {
+        self.channels
+            .iter()
+            .find(|c| c.index == index)
+            .and_then(|c| c.nominal)
+    }
+
+    /// Takes this sample's plant outputs (the slice of
+    /// [`Controller::control_with_outputs`](selftune_core::Controller::control_with_outputs)),
+    /// before [`observe`](Self::observe), and says whether a confirmation
+    /// channel changed by an outlier: `|Δx − m_c| > k·s_c` for at least one
+    /// (see the [module](self)). `None` without confirmation channels, or
+    /// when no channel has a learnt scale and a finite change this sample
+    /// (then the gate decides as without channels).
+    #[inline]
+    pub fn observe_outputs(&mut self, outputs: &[f64]) -> Option<bool> {
+        if self.channels.is_empty() {
+            return None;
+        }
+        let k = self.config.threshold;
+        let pos = self.channel_pos;
+        let mut seen = false;
+        let mut confirmed = false;
+        for c in &mut self.channels {
+            let x = outputs.get(c.index).copied().unwrap_or(f64::NAN);
+            let d = x - c.last;
+            c.last = x;
+            // a missing or non-finite reading: no change recorded
+            c.ring[pos] = if d.is_finite() { d } else { 0.0 };
+            if let (true, Some((m, s))) = (d.is_finite(), c.nominal) {
+                seen = true;
+                confirmed |= (d - m).abs() > k * s;
+            }
+        }
+        self.channel_pos += 1;
+        if self.channel_pos == self.config.window {
+            self.channel_pos = 0;
+            self.channel_block();
+        }
+        seen.then_some(confirmed)
+    }
+
+    /// A block of the channels' changes is complete: each channel's median
+    /// and scale `s_c = max(1.4826·MAD, floor)`, the floor
+    /// [`CONFIRM_RELATIVE_FLOOR`] times the channel's level `|x|` (at least
+    /// [`CONFIRM_ABSOLUTE_FLOOR`]).
+    #[inline(never)]
+    fn channel_block(&mut self) {
+        for c in &mut self.channels {
+            self.scratch.copy_from_slice(&c.ring);
+            let median = median_in(&mut self.scratch);
+            for (s, &d) in self.scratch.iter_mut().zip(&c.ring) {
+                *s = (d - median).abs();
+            }
+            let mad = median_in(&mut self.scratch);
+            let level = if c.last.is_finite() {
+                c.last.abs()
+            } else {
+                0.0
+            };
+            let floor = (CONFIRM_RELATIVE_FLOOR * level).max(CONFIRM_ABSOLUTE_FLOOR);
+            if median.is_finite() && mad.is_finite() {
+                c.nominal = Some((median, (MAD_TO_SIGMA * mad).max(floor)));
+            }
         }
     }
 
@@ -219,9 +404,23 @@ impl OutlierGate {
         *self = Self::new(self.config);
     }
 
-    /// Takes this sample's prediction error `e = y − ŷ` (finite) and decides.
+    /// Takes this sample's prediction error `e = y − ŷ` (finite) and decides
+    /// on it alone (no confirmation: [`observe_confirmed`](Self::observe_confirmed)
+    /// with `None`).
     #[inline]
     pub fn observe(&mut self, e: f64) -> GateVerdict {
+        self.observe_confirmed(e, None)
+    }
+
+    /// Takes this sample's prediction error `e = y − ŷ` (finite) and the
+    /// confirmation channels' verdict of this sample
+    /// ([`observe_outputs`](Self::observe_outputs)), and decides. With
+    /// `None` the rule on `e` alone applies (`max_run`); with `Some(seen)` an
+    /// outlier is [`Confirmed`](GateVerdict::Confirmed) when `seen`, else
+    /// [`Clipped`](GateVerdict::Clipped) while its unconfirmed run is at
+    /// most `unconfirmed_run` or a burst is in force.
+    #[inline]
+    pub fn observe_confirmed(&mut self, e: f64, confirmed: Option<bool>) -> GateVerdict {
         let n = self.config.window;
         let bit = 1u64 << self.pos;
         self.above &= !bit;
@@ -230,12 +429,14 @@ impl OutlierGate {
         let mut outlier = false;
         let mut weight = 1.0;
         let mut flip = false;
+        let mut clipped = 0.0;
         if let Some((m0, s0)) = self.nominal {
             let d = e - m0;
             let limit = self.config.threshold * s0;
             if d.abs() > limit {
                 outlier = true;
                 weight = limit / d.abs();
+                clipped = m0 + (self.config.clip * s0).min(limit).copysign(d);
                 let sign = if d > 0.0 {
                     self.above |= bit;
                     1
@@ -260,9 +461,25 @@ impl OutlierGate {
             self.since_outlier = self.since_outlier.saturating_add(1);
         }
         self.run = if outlier { self.run + 1 } else { 0 };
+        // A run of outliers is confirmed at its head (its first sample,
+        // before the laws have answered it: from the second on the channels
+        // show the answer too), outside a burst, and is then a real change
+        // to its end.
+        let head = outlier && self.run == 1 && !self.burst;
+        self.run_confirmed = outlier && (self.run_confirmed || (head && confirmed == Some(true)));
+        self.unconfirmed = match confirmed {
+            Some(_) if outlier && !self.run_confirmed => self.unconfirmed.saturating_add(1),
+            _ => 0,
+        };
         let count = self.outliers_in_window() as usize;
         if self.burst {
-            if 4 * count < n {
+            // the quarter rule over the samples since the burst began (the
+            // last N at most): a burst found by a flip, with few outliers in
+            // the window yet, does not end at its next sample
+            self.burst_age = self.burst_age.saturating_add(1);
+            let m = (self.burst_age as usize).min(n);
+            let recent = ((self.above | self.below) & last_bits(self.pos, m, n)).count_ones();
+            if m >= self.config.span as usize && 4 * (recent as usize) < m {
                 self.burst = false;
             }
         } else {
@@ -272,6 +489,7 @@ impl OutlierGate {
             );
             if flip || (2 * count > n && 4 * up >= count && 4 * down >= count) {
                 self.burst = true;
+                self.burst_age = 1;
             }
         }
         self.pos += 1;
@@ -280,9 +498,17 @@ impl OutlierGate {
             self.pos = 0;
             self.block();
         }
+        if let (true, Some(_)) = (outlier, confirmed) {
+            if self.run_confirmed {
+                return GateVerdict::Confirmed;
+            }
+            if self.burst || self.unconfirmed <= self.config.unconfirmed_run {
+                return GateVerdict::Clipped(clipped);
+            }
+        }
         if self.burst {
             GateVerdict::Burst(weight)
-        } else if outlier && self.run <= self.config.max_run {
+        } else if confirmed.is_none() && outlier && self.run <= self.config.max_run {
             GateVerdict::Gated
         } else {
             GateVerdict::Pass
@@ -310,7 +536,9 @@ impl OutlierGate {
             }
         }
         if !self.burst && median.is_finite() && mad.is_finite() {
-            let s = (MAD_TO_SIGMA * mad).max(self.config.scale_floor);
+            let s = (MAD_TO_SIGMA * mad)
+                .max(self.config.scale_floor)
+                .max(self.learnt_floor);
             self.nominal = Some((median, s));
         }
     }
@@ -426,6 +654,100 @@ mod tests {
         }
         let ended = ended.expect("the burst ends");
         assert!(ended >= n / 2 && ended <= n, "ended after {ended}");
+    }
+
+    /// The confirmation rule against a hand computation (window 8, k = 5,
+    /// one channel at `outputs[1]`). First block: errors
+    /// `[.01, −.01, .02, −.02, .01, −.01, 0, 0]` give `m₀ = 0`, MAD `0.01`,
+    /// `σ₀ = 0.014826`, threshold `0.07413`; the channel's changes
+    /// `[0 (no previous reading), .1, −.1, .2, −.2, .1, −.1, 0]` give
+    /// `m_c = 0`, MAD `0.1`, `s_c = 0.14826`, threshold `0.7413`.
+    #[test]
+    fn an_outlier_is_confirmed_only_by_a_channel_jump_at_its_head() {
+        let config = GateConfig {
+            window: 8,
+            confirm: 1 << 1,
+            ..GateConfig::default()
+        };
+        let mut g = OutlierGate::new(config);
+        let errors = [0.01, -0.01, 0.02, -0.02, 0.01, -0.01, 0.0, 0.0];
+        let steps = [0.0, 0.1, -0.1, 0.2, -0.2, 0.1, -0.1, 0.0];
+        let mut x = 100.0;
+        let mut feed = |g: &mut OutlierGate, e: f64, dx: f64| {
+            x += dx;
+            let seen = g.observe_outputs(&[0.0, x]);
+            (seen, g.observe_confirmed(e, seen))
+        };
+        for (&e, &dx) in errors.iter().zip(&steps) {
+            let (seen, v) = feed(&mut g, e, dx);
+            assert_eq!(seen, None, "no channel scale before the first block");
+            assert_eq!(v, GateVerdict::Pass);
+        }
+        let sigma0 = MAD_TO_SIGMA * 0.01;
+        assert_eq!(g.nominal(), Some((0.0, sigma0)));
+        let (m, s) = g.channel_nominal(1).unwrap();
+        assert_eq!(m, 0.0);
+        assert!((s - MAD_TO_SIGMA * 0.1).abs() < 1e-12, "{s}");
+        // a spike alone (channel change 0.05 < 0.7413): clipped to m₀ + σ₀
+        assert_eq!(
+            feed(&mut g, 1.0, 0.05),
+            (Some(false), GateVerdict::Clipped(sigma0))
+        );
+        assert_eq!(feed(&mut g, 0.0, 0.0), (Some(false), GateVerdict::Pass));
+        // the same spike with the channel jumping (1.0 > 0.7413): passes at
+        // once, and the rest of its run with it
+        assert_eq!(feed(&mut g, 1.0, 1.0), (Some(true), GateVerdict::Confirmed));
+        assert_eq!(
+            feed(&mut g, 1.0, 0.0),
+            (Some(false), GateVerdict::Confirmed)
+        );
+        assert_eq!(feed(&mut g, 0.0, 0.0).1, GateVerdict::Pass);
+        // a channel jump on the second sample of a run does not confirm it
+        // (the laws have answered its head by then): clipped, negative side
+        assert_eq!(feed(&mut g, -1.0, 0.0).1, GateVerdict::Clipped(-sigma0));
+        assert_eq!(feed(&mut g, -1.0, 1.0).1, GateVerdict::Clipped(-sigma0));
+    }
+
+    /// An unconfirmed one-signed run is clipped for `unconfirmed_run`
+    /// samples and then passes (a lasting change no channel saw).
+    #[test]
+    fn an_unconfirmed_run_passes_after_its_limit() {
+        let config = GateConfig {
+            window: 8,
+            confirm: 1 << 1,
+            unconfirmed_run: 2,
+            ..GateConfig::default()
+        };
+        let mut g = OutlierGate::new(config);
+        // the channel's changes alternate ±0.1 (s_c = 0.148), then stop
+        for k in 0..8 {
+            let x = if k % 2 == 0 { 0.1 } else { 0.0 };
+            let seen = g.observe_outputs(&[0.0, x]);
+            g.observe_confirmed(0.01 * noise(100 + k), seen);
+        }
+        let mut verdicts = Vec::new();
+        for _ in 0..4 {
+            let seen = g.observe_outputs(&[0.0, 0.0]);
+            verdicts.push(g.observe_confirmed(2.0, seen));
+        }
+        assert!(
+            matches!(verdicts[0], GateVerdict::Clipped(_)),
+            "{verdicts:?}"
+        );
+        assert!(
+            matches!(verdicts[1], GateVerdict::Clipped(_)),
+            "{verdicts:?}"
+        );
+        assert_eq!(&verdicts[2..], &[GateVerdict::Pass, GateVerdict::Pass]);
+    }
+
+    #[test]
+    fn the_last_bits_of_a_ring() {
+        assert_eq!(last_bits(3, 2, 8), 0b0000_1100);
+        assert_eq!(last_bits(1, 3, 8), 0b1000_0011);
+        assert_eq!(last_bits(7, 8, 8), 0xff);
+        assert_eq!(last_bits(63, 64, 64), u64::MAX);
+        assert_eq!(last_bits(0, 1, 64), 1);
     }
 
     #[test]

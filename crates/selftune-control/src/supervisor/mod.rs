@@ -31,8 +31,10 @@ mod supervised;
 pub use excitation_monitor::{
     ExcitationMonitor, ExcitationPolicy, ForgettingToken, OnPoorExcitation, DEFAULT_EVERY,
 };
-pub use gate::{GateConfig, GateVerdict, OutlierGate, MAX_GATED_RUN};
-pub use supervised::{OnBurst, Supervised, SupervisorConfig, SupervisorCounts, SupervisorState};
+pub use gate::{GateConfig, GateVerdict, OutlierGate, MAX_CONFIRM_OUTPUT, MAX_GATED_RUN};
+pub use supervised::{
+    OnBurst, Supervised, SupervisorConfig, SupervisorCounts, SupervisorState, SIGNAL_NAMES,
+};
 
 use selftune_core::Scalar;
 use selftune_kernels::schur_cohn::{is_schur_stable, is_schur_stable_in};

@@ -67,6 +67,10 @@ pub struct SupervisorCounts {
     /// Samples whose measurement the outlier gate replaced by the adaptive
     /// law's prediction ([`Health::OUTLIER_GATED`]).
     pub outliers_gated: u64,
+    /// Outliers of the prediction error that a confirmation channel saw
+    /// change in the same run ([`GateConfig::confirm`]): real changes, used
+    /// at once.
+    pub outliers_confirmed: u64,
     /// Gated measurements put back into the adaptive law's history
     /// ([`Controller::revise_measurement`]) because the run of outliers they
     /// began proved to be a lasting change.
@@ -283,7 +287,19 @@ pub struct Supervised<A, B> {
     /// the current block's (samples, sum of `ε²`), and whether the last
     /// complete one had a mean `ε²` at most the floor.
     calm_errors: (u64, f64, bool),
+    /// The learning samples the gate's floor was last raised at.
+    gate_floor_at: u64,
 }
+
+/// The names of [`Supervised`]'s signals ([`Controller::signal_names`]): its
+/// cumulative counts, each the [`SupervisorCounts`] field of that name.
+pub const SIGNAL_NAMES: [&str; 5] = [
+    "outliers_gated",
+    "outliers_confirmed",
+    "outliers_restored",
+    "held_samples",
+    "models_rejected",
+];
 
 /// The depth of the ring of recent inputs.
 const RECENT: usize = 16;
@@ -339,6 +355,7 @@ impl<A: Controller, B: Controller> Supervised<A, B> {
             held: 0,
             spread: (0, 0.0),
             calm_errors: (0, 0.0, false),
+            gate_floor_at: 0,
         })
     }
 
@@ -441,10 +458,12 @@ impl<A: Controller, B: Controller> Supervised<A, B> {
     /// burst raises an alarm. The adaptive law is told the weight of its
     /// next update (0 for a gated sample or a paused burst).
     #[inline]
-    fn apply_gate(&mut self, y: f64) -> (f64, Residual, Health, bool) {
+    fn apply_gate(&mut self, y: f64, outputs: &[f64]) -> (f64, Residual, Health, bool) {
         let Some(gate) = &mut self.gate else {
             return (y, Residual::Estimator, Health::NONE, false);
         };
+        // the channels learn every sample, the prediction or not
+        let confirmed = gate.observe_outputs(outputs);
         let Some(predicted) = self.adaptive.predicted_measurement() else {
             return (y, Residual::Estimator, Health::NONE, false);
         };
@@ -456,9 +475,43 @@ impl<A: Controller, B: Controller> Supervised<A, B> {
             return (y, Residual::Skip, Health::NONE, false);
         }
         let was_burst = gate.in_burst();
-        match gate.observe(e) {
+        let verdict = gate.observe_confirmed(e, confirmed);
+        let in_burst = gate.in_burst();
+        let (run, restore) = (gate.run(), gate.config().restore);
+        match verdict {
+            GateVerdict::Confirmed => {
+                self.counts.outliers_confirmed += 1;
+                if in_burst {
+                    self.count_burst(was_burst);
+                }
+                if restore && self.gated.0 > 0 {
+                    self.restore_gated();
+                } else {
+                    self.gated.0 = 0;
+                }
+                (y, Residual::Gate(e), Health::NONE, false)
+            }
+            GateVerdict::Clipped(innovation) => {
+                self.counts.outliers_gated += 1;
+                let alarm = in_burst && {
+                    self.count_burst(was_burst);
+                    self.config.on_burst == OnBurst::Backup
+                };
+                self.adaptive.weight_next_update(0.0);
+                let (n, values) = &mut self.gated;
+                if let Some(slot) = values.get_mut(*n) {
+                    *slot = y;
+                    *n += 1;
+                }
+                (
+                    predicted + innovation,
+                    Residual::Skip,
+                    Health::OUTLIER_GATED,
+                    alarm,
+                )
+            }
             GateVerdict::Pass => {
-                if gate.run() > 0 && gate.config().restore {
+                if run > 0 && restore {
                     // an outlier past the gated head of its run: a lasting
                     // change, so the gated samples were measurements too
                     self.restore_gated();
@@ -480,10 +533,7 @@ impl<A: Controller, B: Controller> Supervised<A, B> {
             GateVerdict::Burst(huber) => {
                 // a burst's samples are noise: the predictions stay
                 self.gated.0 = 0;
-                self.counts.burst_samples += 1;
-                if !was_burst {
-                    self.counts.bursts += 1;
-                }
+                self.count_burst(was_burst);
                 let (weight, alarm) = match self.config.on_burst {
                     OnBurst::Backup => (0.0, true),
                     OnBurst::Pause => (0.0, false),
@@ -498,6 +548,118 @@ impl<A: Controller, B: Controller> Supervised<A, B> {
                 // the CUSUM keeps watching a burst it does not hand over for
                 (y, Residual::Gate(e), health, alarm)
             }
+        }
+    }
+
+    /// One sample: the held check, the gate, both laws, the watch and the
+    /// switch (see [`Controller::control`]).
+    fn step(&mut self, w: f64, y: f64, outputs: Option<&[f64]>) -> Result<f64, RegulatorError> {
+        if !w.is_finite() {
+            return Err(RegulatorError::NonFiniteReference);
+        }
+        let held_alarm = self.held_check(y);
+        let measured = y;
+        let (y, residual, gate_health, burst_alarm) = self.apply_gate(y, outputs.unwrap_or(&[]));
+        // While the backup acts it gets the measurement itself: the gate's
+        // prediction is the adaptive model's, which the hand-over distrusts
+        // (the adaptive law, still estimating, gets the gated value).
+        let yb = match self.state {
+            SupervisorState::Backup => measured,
+            SupervisorState::Adaptive => y,
+        };
+        let (ua, ub) = match outputs {
+            Some(o) => (
+                self.adaptive.control_with_outputs(w, y, o),
+                self.backup.control_with_outputs(w, yb, o),
+            ),
+            None => (self.adaptive.control(w, y), self.backup.control(w, yb)),
+        };
+        let ua = ua.ok().filter(|u| u.is_finite());
+        let ub = ub.ok().filter(|u| u.is_finite());
+        let alarm = self.alarm(w, y, ua.is_some(), residual) || burst_alarm || held_alarm;
+        if self.config.learn_floor && self.spread.0 != self.gate_floor_at {
+            self.gate_floor_at = self.spread.0;
+            // the gate's σ₀ is at least the output's own fault-free spread
+            // (the CUSUM's learnt floor, as a standard deviation)
+            let floor = self.floor().sqrt();
+            if let Some(g) = &mut self.gate {
+                g.raise_floor(floor);
+            }
+        }
+        let (_, _, return_n, _, decay) = self.limits;
+        let previous = self.state;
+        match self.state {
+            SupervisorState::Adaptive if alarm => {
+                self.state = SupervisorState::Backup;
+                self.in_backup = 0;
+                self.calm = 0;
+                self.calm_errors = (0, 0.0, false);
+            }
+            SupervisorState::Backup => {
+                self.in_backup += 1;
+                let calm = !alarm && ua.is_some() && (y - w).abs() <= 0.5 * self.config.band;
+                self.calm = if calm { self.calm + 1 } else { 0 };
+                if !calm {
+                    self.calm_errors = (0, 0.0, false);
+                }
+                if self.calm >= return_n && self.in_backup >= return_n && self.predicts_well() {
+                    self.state = SupervisorState::Adaptive;
+                }
+            }
+            SupervisorState::Adaptive => {}
+        }
+        let raw = match self.state {
+            SupervisorState::Adaptive => ua,
+            SupervisorState::Backup => ub,
+        };
+        self.health = Health::NONE;
+        let u = match raw {
+            Some(raw) => {
+                if self.state != previous {
+                    self.counts.switches += 1;
+                    // Bumpless: start the new law from the input in force;
+                    // for a burst, the input in force before its evidence
+                    // (the gate's span and run): the adaptive law may have
+                    // answered the burst's first samples already.
+                    let from = if burst_alarm && self.state == SupervisorState::Backup {
+                        self.input_before_burst()
+                    } else {
+                        self.last_u
+                    };
+                    self.offset = from - raw;
+                } else {
+                    self.offset *= decay;
+                }
+                raw + self.offset
+            }
+            None => {
+                self.health.insert(Health::FALLBACK);
+                self.last_u
+            }
+        };
+        if self.state == SupervisorState::Backup {
+            self.counts.backup_samples += 1;
+            self.health.insert(Health::FALLBACK | Health::BACKUP);
+            self.health.insert(self.backup.health());
+            // what the adaptive law decided meanwhile
+            let h = self.adaptive.health();
+            for d in ADAPTIVE_DECISIONS {
+                if h.contains(d) {
+                    self.health.insert(d);
+                }
+            }
+        } else {
+            self.health.insert(self.adaptive.health());
+        }
+        self.health.insert(gate_health);
+        self.last_u = u;
+        Ok(u)
+    }
+    #[inline]
+    fn count_burst(&mut self, was_burst: bool) {
+        self.counts.burst_samples += 1;
+        if !was_burst {
+            self.counts.bursts += 1;
         }
     }
 
@@ -706,82 +868,24 @@ impl<A: Controller, B: Controller> Controller for Supervised<A, B> {
     /// failing adaptive law is an alarm (the backup acts), a failing backup
     /// holds the last input with [`Health::FALLBACK`].
     fn control(&mut self, w: f64, y: f64) -> Result<f64, Self::Error> {
-        if !w.is_finite() {
-            return Err(RegulatorError::NonFiniteReference);
-        }
-        let held_alarm = self.held_check(y);
-        let (y, residual, gate_health, burst_alarm) = self.apply_gate(y);
-        let ua = self.adaptive.control(w, y).ok().filter(|u| u.is_finite());
-        let ub = self.backup.control(w, y).ok().filter(|u| u.is_finite());
-        let alarm = self.alarm(w, y, ua.is_some(), residual) || burst_alarm || held_alarm;
-        let (_, _, return_n, _, decay) = self.limits;
-        let previous = self.state;
-        match self.state {
-            SupervisorState::Adaptive if alarm => {
-                self.state = SupervisorState::Backup;
-                self.in_backup = 0;
-                self.calm = 0;
-                self.calm_errors = (0, 0.0, false);
-            }
-            SupervisorState::Backup => {
-                self.in_backup += 1;
-                let calm = !alarm && ua.is_some() && (y - w).abs() <= 0.5 * self.config.band;
-                self.calm = if calm { self.calm + 1 } else { 0 };
-                if !calm {
-                    self.calm_errors = (0, 0.0, false);
-                }
-                if self.calm >= return_n && self.in_backup >= return_n && self.predicts_well() {
-                    self.state = SupervisorState::Adaptive;
-                }
-            }
-            SupervisorState::Adaptive => {}
-        }
-        let raw = match self.state {
-            SupervisorState::Adaptive => ua,
-            SupervisorState::Backup => ub,
-        };
-        self.health = Health::NONE;
-        let u = match raw {
-            Some(raw) => {
-                if self.state != previous {
-                    self.counts.switches += 1;
-                    // Bumpless: start the new law from the input in force;
-                    // for a burst, the input in force before its evidence
-                    // (the gate's span and run): the adaptive law may have
-                    // answered the burst's first samples already.
-                    let from = if burst_alarm && self.state == SupervisorState::Backup {
-                        self.input_before_burst()
-                    } else {
-                        self.last_u
-                    };
-                    self.offset = from - raw;
-                } else {
-                    self.offset *= decay;
-                }
-                raw + self.offset
-            }
-            None => {
-                self.health.insert(Health::FALLBACK);
-                self.last_u
-            }
-        };
-        if self.state == SupervisorState::Backup {
-            self.counts.backup_samples += 1;
-            self.health.insert(Health::FALLBACK | Health::BACKUP);
-            self.health.insert(self.backup.health());
-            // what the adaptive law decided meanwhile
-            let h = self.adaptive.health();
-            for d in ADAPTIVE_DECISIONS {
-                if h.contains(d) {
-                    self.health.insert(d);
-                }
-            }
-        } else {
-            self.health.insert(self.adaptive.health());
-        }
-        self.health.insert(gate_health);
-        self.last_u = u;
-        Ok(u)
+        self.step(w, y, None)
+    }
+
+    /// As [`control`](Controller::control), with the plant's outputs: the
+    /// outlier gate's confirmation channels ([`GateConfig::confirm`]) read
+    /// them, and both laws get them (as measured: the controlled output
+    /// in `outputs` is the measurement, not the gated value).
+    ///
+    /// # Errors
+    ///
+    /// As [`control`](Controller::control).
+    fn control_with_outputs(
+        &mut self,
+        w: f64,
+        y: f64,
+        outputs: &[f64],
+    ) -> Result<f64, Self::Error> {
+        self.step(w, y, Some(outputs))
     }
 
     fn applied(&mut self, u: f64) {
@@ -807,6 +911,7 @@ impl<A: Controller, B: Controller> Controller for Supervised<A, B> {
         self.held = 0;
         self.spread = (0, 0.0);
         self.calm_errors = (0, 0.0, false);
+        self.gate_floor_at = 0;
         if let Some(g) = &mut self.gate {
             g.reset();
         }
@@ -814,6 +919,28 @@ impl<A: Controller, B: Controller> Controller for Supervised<A, B> {
 
     fn health(&self) -> Health {
         self.health
+    }
+
+    /// [`SIGNAL_NAMES`]: the supervisor's cumulative counts (the adaptive
+    /// law's own signals, if it has any, are not forwarded; the regulators
+    /// a scenario supervises have none).
+    fn signal_names(&self) -> &[&'static str] {
+        &SIGNAL_NAMES
+    }
+
+    /// The counts of [`SIGNAL_NAMES`], as `f64` (exact below 2⁵³).
+    fn signals(&self, out: &mut [f64]) {
+        let c = &self.counts;
+        let values = [
+            c.outliers_gated,
+            c.outliers_confirmed,
+            c.outliers_restored,
+            c.held_samples,
+            c.models_rejected,
+        ];
+        for (o, v) in out.iter_mut().zip(values) {
+            *o = v as f64;
+        }
     }
 
     fn estimates(&self) -> &[f64] {

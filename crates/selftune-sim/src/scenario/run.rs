@@ -439,7 +439,13 @@ impl Scenario {
                 limits,
             };
             let c = build_controller(self, start, &prior)?;
-            let c = self.supervise(c, u0, limits)?;
+            let c = self.supervise(
+                c,
+                u0,
+                limits,
+                plant.output_names(),
+                plant.controlled_output(),
+            )?;
             let names = match &self.controller.law {
                 ControllerLaw::DirectMv(d) => d.parameter_names(),
                 ControllerLaw::Mrac(_) => selftune_core::Controller::estimate_names(&c)

@@ -21,6 +21,9 @@
 //! gate_max_run = 1               # the longest run of outliers replaced (0 … 64)
 //! gate_restore = false           # true: a lasting change's gated samples go back
 //! on_burst = "ignore"            # "backup", "pause" or "huber"
+//! gate_confirm = ["load_current", "excitation_current", "speed_rpm"]  # confirmation channels
+//! gate_unconfirmed_run = 4       # with gate_confirm: unconfirmed outliers held (0 … 64)
+//! gate_clip = 1.0                # with gate_confirm: their innovation, robust σ (0: ŷ alone)
 //! held_alarm = 1                 # an alarm on the n-th held (repeated) measurement; 0: off
 //! learn_floor = true             # the CUSUM's floor from the output's spread; the hand-back rule
 //! ```
@@ -106,6 +109,16 @@ pub struct SupervisorSection {
     pub gate_restore: Option<bool>,
     /// `on_burst` (`"ignore"`).
     pub on_burst: Option<BurstKind>,
+    /// `gate_confirm` (none): the plant outputs that confirm an outlier
+    /// (`GateConfig::confirm`), by name; resolved against the plant's
+    /// output names when the run is built.
+    pub gate_confirm: Option<Vec<String>>,
+    /// `gate_unconfirmed_run` (4, `selftune_control::defaults::GATE_UNCONFIRMED_RUN`).
+    pub gate_unconfirmed_run: Option<usize>,
+    /// `gate_clip` (1, `selftune_control::defaults::GATE_CLIP`): the
+    /// innovation of an unconfirmed outlier, nominal robust σ.
+    pub gate_clip: Option<f64>,
+
     /// `held_alarm` (1, `SupervisorConfig::held_alarm`; 0: off).
     pub held_alarm: Option<usize>,
     /// `learn_floor` (true, `SupervisorConfig::learn_floor`).
@@ -187,6 +200,9 @@ pub(crate) fn read_supervisor(
         gate_max_run: t.usize_in("gate_max_run", 0, 64)?,
         gate_restore: t.bool("gate_restore")?,
         on_burst: t.choice("on_burst")?,
+        gate_confirm: t.string_array("gate_confirm")?,
+        gate_unconfirmed_run: t.usize_in("gate_unconfirmed_run", 0, 64)?,
+        gate_clip: t.non_negative("gate_clip")?,
         held_alarm: t.usize_in("held_alarm", 0, u32::MAX as usize)?,
         learn_floor: t.bool("learn_floor")?,
     };
@@ -208,17 +224,32 @@ pub(crate) fn read_supervisor(
             "is required with the excitation keys (\"pause\", \"continue\" or \"bound-forgetting\")",
         ));
     }
+    let confirm_key = if s.gate_confirm.is_some() {
+        Some("gate_confirm")
+    } else if s.gate_unconfirmed_run.is_some() {
+        Some("gate_unconfirmed_run")
+    } else {
+        s.gate_clip.map(|_| "gate_clip")
+    };
+    if let (Some(key), false) = (confirm_key, s.outlier_gate == Some(true)) {
+        return Err(t.error_here(key, "is used only with outlier_gate = true"));
+    }
     t.finish()?;
     Ok(s)
 }
 
 impl Scenario {
     /// The controller, wrapped in the supervisor when the file has `[supervisor]`.
+    ///
+    /// `outputs` are the plant's output names and `controlled` the index of
+    /// the controlled one (`gate_confirm` is resolved against them).
     pub(crate) fn supervise(
         &self,
         c: ScenarioController,
         u0: f64,
         limits: Option<(f64, f64)>,
+        outputs: &[&str],
+        controlled: usize,
     ) -> Result<ScenarioController, ScenarioError> {
         let Some(sup) = &self.supervisor else {
             return Ok(c);
@@ -238,7 +269,10 @@ impl Scenario {
         };
         let band = sup.band.unwrap_or(self.metrics.band);
         let pi = self.backup_pi(sup, u0, band, limits)?;
-        let config = supervisor_config(sup, ts, band);
+        let mut config = supervisor_config(sup, ts, band);
+        if let Some(gate) = &mut config.gate {
+            gate.confirm = self.confirmation_mask(sup, outputs, controlled)?;
+        }
         let check = self.model_check(sup);
         let excitation = excitation_policy(sup);
         // The regulator's own checks: a rejected model is replaced by the last
@@ -262,6 +296,47 @@ impl Scenario {
             }
             _ => Err(self.error_at("supervisor", "no regulator to supervise")),
         }
+    }
+
+    /// `gate_confirm` as the bit mask of `GateConfig::confirm`: each name
+    /// one of the plant's `outputs`, not the controlled output (0 without
+    /// the key).
+    fn confirmation_mask(
+        &self,
+        sup: &SupervisorSection,
+        outputs: &[&str],
+        controlled: usize,
+    ) -> Result<u32, ScenarioError> {
+        let key = "supervisor.gate_confirm";
+        let mut mask = 0u32;
+        for name in sup.gate_confirm.iter().flatten() {
+            let Some(i) = outputs.iter().position(|o| o == name) else {
+                return Err(self.error_at(
+                    key,
+                    format!(
+                        "the plant has no output `{name}` (it has: {})",
+                        outputs.join(", ")
+                    ),
+                ));
+            };
+            if i == controlled {
+                return Err(self.error_at(
+                    key,
+                    format!("`{name}` is the controlled output: it cannot confirm itself"),
+                ));
+            }
+            if i >= selftune_control::supervisor::MAX_CONFIRM_OUTPUT {
+                return Err(self.error_at(
+                    key,
+                    format!(
+                        "`{name}` is output {i}: confirmation channels are the first {}",
+                        selftune_control::supervisor::MAX_CONFIRM_OUTPUT
+                    ),
+                ));
+            }
+            mask |= 1 << i;
+        }
+        Ok(mask)
     }
 
     /// Whether the supervisor bounds the forgetting factor while excitation
@@ -360,6 +435,10 @@ fn supervisor_config(sup: &SupervisorSection, ts: f64, band: f64) -> SupervisorC
                 threshold: sup.gate_threshold.unwrap_or(g.threshold),
                 max_run: sup.gate_max_run.map_or(g.max_run, |r| r as u32),
                 restore: sup.gate_restore.unwrap_or(g.restore),
+                unconfirmed_run: sup
+                    .gate_unconfirmed_run
+                    .map_or(g.unconfirmed_run, |r| r as u32),
+                clip: sup.gate_clip.unwrap_or(g.clip),
                 ..g
             })
         } else {
@@ -512,7 +591,15 @@ mod tests {
             p0: Some(p0),
         };
         let c = build_controller(&s, start, &prior).unwrap();
-        let mut c = s.supervise(c, 462.0, start.limits).unwrap();
+        let mut c = s
+            .supervise(
+                c,
+                462.0,
+                start.limits,
+                &selftune_plants::dwig::OUTPUT_NAMES,
+                0,
+            )
+            .unwrap();
         assert!(matches!(c, ScenarioController::Supervised(_)));
         for _ in 0..20 {
             let u = c.control(400.0, 400.0).unwrap();
@@ -639,6 +726,60 @@ mod tests {
         let err = Scenario::from_toml(&format!("{base}{SUPERVISOR}gate_restore = \"yes\"\n"))
             .unwrap_err();
         assert_eq!(err.key, "supervisor.gate_restore", "{err}");
+    }
+
+    /// `gate_confirm` reaches the gate as the bit mask of the named outputs
+    /// (the DWIG's `speed_rpm` is output 1, `load_current` 3,
+    /// `excitation_current` 4); an unknown name or the controlled output is
+    /// a typed error naming the key, and the key needs the gate.
+    #[test]
+    fn the_confirmation_channels_reach_the_gate() {
+        use super::super::controller::build_controller;
+        use super::super::start::Start;
+        use super::super::Prior;
+        let start = Start {
+            y0: 400.0,
+            u0: 462.0,
+            sample_time: 0.01,
+            limits: Some((0.0, 700.0)),
+        };
+        let names = &selftune_plants::dwig::OUTPUT_NAMES;
+        let mut p0 = vec![0.0; 81];
+        for i in 0..9 {
+            p0[i * 10] = 0.1;
+        }
+        let prior = Prior {
+            theta0: Some(vec![-0.8, 0.0, 0.0, 0.0, 0.5, 0.1, 0.0, 0.0, 0.0]),
+            p0: Some(p0),
+        };
+        let keys = "outlier_gate = true\ngate_confirm = [\"load_current\", \"excitation_current\", \"speed_rpm\"]\ngate_unconfirmed_run = 3\ngate_clip = 0.5\n";
+        let s = recommended(&format!("{SUPERVISOR}{keys}"));
+        let c = build_controller(&s, start, &prior).unwrap();
+        let c = s.supervise(c, 462.0, start.limits, names, 0).unwrap();
+        let ScenarioController::Supervised(sup) = c else {
+            panic!("not supervised");
+        };
+        let g = sup.gate().unwrap().config();
+        assert_eq!(g.confirm, (1 << 1) | (1 << 3) | (1 << 4));
+        assert_eq!((g.unconfirmed_run, g.clip), (3, 0.5));
+        let bad = "outlier_gate = true\ngate_confirm = [\"load_current\", \"no_such_output\"]\n";
+        let s = recommended(&format!("{SUPERVISOR}{bad}"));
+        let c = build_controller(&s, start, &prior).unwrap();
+        let err = s.supervise(c, 462.0, start.limits, names, 0).unwrap_err();
+        assert_eq!(err.key, "supervisor.gate_confirm", "{err}");
+        assert!(err.to_string().contains("no_such_output"), "{err}");
+        let own = "outlier_gate = true\ngate_confirm = [\"terminal_voltage\"]\n";
+        let s = recommended(&format!("{SUPERVISOR}{own}"));
+        let c = build_controller(&s, start, &prior).unwrap();
+        let err = s.supervise(c, 462.0, start.limits, names, 0).unwrap_err();
+        assert_eq!(err.key, "supervisor.gate_confirm", "{err}");
+        let base = include_str!("../../../../examples/scenarios/table1_recommended_case3.toml");
+        let base = &base[..base.find("[[event]]").unwrap()];
+        let err = Scenario::from_toml(&format!(
+            "{base}{SUPERVISOR}gate_confirm = [\"load_current\"]\n"
+        ))
+        .unwrap_err();
+        assert_eq!(err.key, "supervisor.gate_confirm", "{err}");
     }
 
     /// The held-measurement and floor keys reach the configuration; unset,

@@ -48,6 +48,16 @@ pub const PI_GAIN: crate::relay_pi::TunedGain = crate::relay_pi::TunedGain::Kp;
 pub const PI_INTEGRAL_TIME: crate::relay_pi::TunedGain = crate::relay_pi::TunedGain::Ti;
 /// The supervisor's band on `|y − w|`, V (its alarm after 2 s outside).
 pub const SUPERVISOR_BAND: f64 = 2.0;
+/// The outlier gate's confirmation channels of the supervised loop
+/// (`gate_confirm`): one DWIG output per physical path into the terminal
+/// voltage — the load current (the stator side: `V = R_c·I_load`, a load
+/// change), the excitation current (the excitation side: the input, `L_m`,
+/// the actuator) and the speed (the mechanical side: the prime mover's
+/// torque). A fault of the voltage sensor moves none of them; a real
+/// change of the voltage moves at least one in the same sample
+/// (`docs/faults.md`, "The outlier gate with confirmation"). Not
+/// `instantaneous_voltage`: it is the same quantity as the measurement.
+pub const GATE_CONFIRM: [&str; 3] = ["load_current", "excitation_current", "speed_rpm"];
 /// A command held at a range end for longer than this, s, has lost
 /// regulation: the run is not survived.
 pub const HELD_LIMIT: f64 = 1.0;
@@ -452,11 +462,20 @@ pub fn scenario_toml(f: &FaultCase, l: Loop, seed: u64) -> String {
 pub fn loop_toml(l: Loop, base: &str) -> String {
     match l {
         Loop::Unsupervised => base.to_string(),
-        Loop::Supervised => format!(
-            "{base}[supervisor]\nbackup_kp = {PI_GAIN:?}\nbackup_ti = {PI_INTEGRAL_TIME:?}\nband = {SUPERVISOR_BAND:?}\n\n"
-        ),
+        Loop::Supervised => format!("{base}{}", supervisor_toml()),
         Loop::Pi => pi_toml(base),
     }
+}
+
+/// The campaign's (and the soak's) `[supervisor]` section: the PI backup,
+/// the band, and the outlier gate with the [`GATE_CONFIRM`] channels.
+pub fn supervisor_toml() -> String {
+    let names: Vec<String> = GATE_CONFIRM.iter().map(|n| format!("{n:?}")).collect();
+    format!(
+        "[supervisor]\nbackup_kp = {PI_GAIN:?}\nbackup_ti = {PI_INTEGRAL_TIME:?}\nband = {SUPERVISOR_BAND:?}\n\
+         outlier_gate = true\ngate_confirm = [{}]\n\n",
+        names.join(", ")
+    )
 }
 
 /// The base scenario with the PI baseline as its controller (no estimator,

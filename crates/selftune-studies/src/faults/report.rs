@@ -383,7 +383,8 @@ fn introduction(seeds: usize) -> String {
          `docs/faults.md`, with three controllers: `unsupervised` (the self-tuning regulator alone), \
          `supervised` (inside the supervisor, `[supervisor]` with the PI backup K = {PI_GAIN:.3}, \
          Ti = {PI_INTEGRAL_TIME:.4} s — tuned by the relay experiment on the DWIG, docs/autotune.md §8 — \
-         and band {SUPERVISOR_BAND} V, every other threshold at its default) \
+         and band {SUPERVISOR_BAND} V, the outlier gate on with the confirmation channels {} — \
+         docs/faults.md, \"The outlier gate with confirmation\" —, every other threshold at its default) \
          and `pi` (the fixed PI baseline, same gains). {} seeds each (the seed of the input noise; \
          the adaptive loops start from the identification pre-run of their seed). The loop closes at \
          {CLOSE} s, every fault starts at {FAULT_FROM} s, each run lasts {DURATION} s.\n\n\
@@ -402,6 +403,7 @@ fn introduction(seeds: usize) -> String {
          with its 2 V floor as the threshold: a fault has no open-loop scale). **switches**: hand-overs \
          between the adaptive law and the supervisor's backup (both directions; the samples with \
          the supervisor's `BACKUP` flag, not the regulator's own `FALLBACK` holds).\n\n",
+        super::campaign::GATE_CONFIRM.join(", "),
         seeds,
         lo = EXCITATION_VOLTAGE_RANGE.0,
         hi = EXCITATION_VOLTAGE_RANGE.1,

@@ -32,10 +32,7 @@ use selftune_sim::scenario::Scenario;
 use selftune_sim::sweep::par_map;
 use selftune_sim::{Observer, Record, Termination, Trace};
 
-use super::campaign::{
-    self, Loop, BURST_THRESHOLD, CLOSE, HELD_LIMIT, PI_GAIN, PI_INTEGRAL_TIME, PLANT_STEP,
-    RECOVERY_TIME, SUPERVISOR_BAND,
-};
+use super::campaign::{self, Loop, BURST_THRESHOLD, CLOSE, HELD_LIMIT, PLANT_STEP, RECOVERY_TIME};
 use super::soak_change::{ChangeFigures, MisoLoop, Observe, Windows};
 use super::write_text;
 
@@ -124,10 +121,7 @@ fn campaign_toml(seed: u64, l: Loop, duration: f64, period: f64) -> String {
         1,
     );
     if l == Loop::Supervised {
-        let _ = write!(
-            s,
-            "[supervisor]\nbackup_kp = {PI_GAIN:?}\nbackup_ti = {PI_INTEGRAL_TIME:?}\nband = {SUPERVISOR_BAND:?}\n\n"
-        );
+        s.push_str(&campaign::supervisor_toml());
     }
     for (t, signal, value) in schedule(seed, duration, period) {
         let _ = write!(
