@@ -16,7 +16,9 @@
 //! `supervised` / `supervised_no_gate`: the bare regulator inside
 //! `Supervised` with a PI backup, with and without the outlier gate (issue 29
 //! §9; a wide band, bursts counted not handed over: the watch is timed, not
-//! the backup).
+//! the backup); `supervised_confirmed`: with the gate and three
+//! confirmation channels, as the fault campaign runs it
+//! (`control_with_outputs` with four outputs).
 
 use std::error::Error;
 
@@ -56,7 +58,7 @@ fn supervised_regulator(mode: &str) -> Result<Loop, Box<dyn Error>> {
         .initial_input(462.0)
         .initial_output(400.0);
     match mode {
-        "bare" | "supervised" | "supervised_no_gate" => {}
+        "bare" | "supervised" | "supervised_no_gate" | "supervised_confirmed" => {}
         "no_recheck" => b = b.model_check(ModelCheck::new().b0_sign(1.0).recheck(f64::INFINITY)),
         "full" => b = b.model_check(ModelCheck::new().b0_sign(1.0).recheck(0.0)),
         "excitation" => b = b.excitation(ExcitationPolicy::new()),
@@ -76,6 +78,12 @@ fn supervised_regulator(mode: &str) -> Result<Loop, Box<dyn Error>> {
     if mode == "supervised_no_gate" {
         config.gate = None;
     }
+    if mode == "supervised_confirmed" {
+        config.gate = Some(selftune::control::supervisor::GateConfig {
+            confirm: 0b1110,
+            ..Default::default()
+        });
+    }
     Ok(Supervised::new(reg, pi, config, 462.0)?)
 }
 
@@ -83,13 +91,19 @@ fn main() -> Result<(), Box<dyn Error>> {
     let mode = std::env::args().nth(1).unwrap_or_else(|| "bare".into());
     let mut sup = supervised_regulator(&mode)?;
     let supervised = mode.starts_with("supervised");
+    let confirmed = mode == "supervised_confirmed";
     // The plant: the seed's model with a small equation error, so that θ̂
     // stays near a model whose B + ρA is stable (every check passes).
     let (mut y, mut v) = ([0.0f64; 4], [0.0f64; 5]);
     let mut e = 0.3_f64;
     for k in 0..20_000 {
         let y_m = std::hint::black_box(400.0 + y[0]);
-        let u = if supervised {
+        let u = if confirmed {
+            // three channels that move a little every sample
+            let x = (k as f64 * 0.37).sin();
+            let outputs = [y_m, 1527.0 + 0.04 * x, 7.2 + 0.003 * x, 6.5 - 0.06 * x];
+            sup.control_with_outputs(400.0, y_m, std::hint::black_box(&outputs))?
+        } else if supervised {
             sup.control(400.0, y_m)?
         } else {
             sup_adaptive(&mut sup).control(400.0, y_m)?

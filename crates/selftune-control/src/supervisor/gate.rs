@@ -38,13 +38,66 @@
 //!   zero-mean noise, not the one-signed transient of a load step, nor an
 //!   isolated spike. The first rule finds a white burst of `σ ≫ k·σ₀` within
 //!   2–3 samples (the bare loop's excursion under such a burst peaks within
-//!   0.1 s: `docs/control.md`). The burst ends when fewer than `N/4` of the
-//!   last `N` samples are outliers, or at a block whose robust scale is at
-//!   most `2σ₀` (the centre may have moved). While it lasts the nominal
-//!   centre and scale are frozen.
+//!   0.1 s: `docs/control.md`). The burst ends when fewer than a quarter
+//!   of the samples since it began (the last `N` at most, and at least
+//!   `span`) are outliers, or at a block whose robust scale is at most
+//!   `2σ₀` (the centre may have moved). While it lasts the nominal centre
+//!   and scale are frozen.
 //!
-//! The per-sample cost is a ring write, two bit masks and one comparison;
-//! the block's selections are amortized over its `N` samples.
+//! `σ₀`'s floor is the larger of `σ_min` and what the supervisor learnt
+//! ([`OutlierGate::raise_floor`]: with `learn_floor`, the root of the mean
+//! `(y − w)²` over its learning samples — the output's own fault-free
+//! spread). A prediction error inside the output's spread costs no
+//! regulation; on the DWIG loop the model's one-step errors are about
+//! 0.2 mV and `k·σ_min` is 5 mV, so a plant drift (the R_c ramp's 7 mV
+//! error bias) was an outlier run after run; with the learnt floor the
+//! threshold is about 0.2 V.
+//!
+//! # Confirmation (analytical redundancy)
+//!
+//! A spike and the first sample of a step are the same observation on `y`
+//! alone. The plant's other outputs tell them apart: a fault of the sensor
+//! moves only its own reading, a real change of the output moves the
+//! physically coupled outputs in the same sample. With
+//! [`GateConfig::confirm`] (bit `i`: `outputs[i]` of
+//! [`Controller::control_with_outputs`](selftune_core::Controller::control_with_outputs))
+//! each channel's sample-to-sample change `Δx_t = x_t − x_{t−1}` is kept in
+//! a ring of `N` beside the errors; every `N` samples its median `m_c` and
+//! MAD give `s_c = max(1.4826·MAD, floor)`, the floor
+//! [`CONFIRM_RELATIVE_FLOOR`]`·|x|` (at least [`CONFIRM_ABSOLUTE_FLOOR`]:
+//! it guards only a channel that does not move at all — the DWIG's
+//! fault-free relative scales are 2·10⁻⁵ to 10⁻²). A channel **sees** a
+//! sample when `|Δx_t − m_c| > k·s_c` (the same `k`). Then:
+//!
+//! - an outlier of `ε` at the **head** of its run (its first sample,
+//!   outside a burst) that a channel sees is **confirmed**: it and the rest
+//!   of its run pass at once ([`GateVerdict::Confirmed`]). Only the head
+//!   can be confirmed: from the second sample on, the channels show the
+//!   laws' answer to the first too (an input move moves the excitation
+//!   current in the same sample), and a noise burst confirmed itself that
+//!   way;
+//! - an **unconfirmed** outlier is a fault of the sensor
+//!   ([`GateVerdict::Clipped`]): the laws get `ŷ + m₀ ± c·σ₀`
+//!   ([`GateConfig::clip`], `c = 1`: a typical error's worth, Huber's ψ
+//!   at one σ), the estimator skips the update, while its unconfirmed run
+//!   is at most `unconfirmed_run` (default `span`, so that a burst is
+//!   found before its samples reach the laws) or a burst is in force; an
+//!   unconfirmed run longer than that passes (a lasting change no channel
+//!   saw). `c = 0` (the prediction alone) left the laws blind through a
+//!   burst and the campaign's noise, NaN, quantization and intermittent
+//!   runs went to 196 V; `c = k` let each clipped sample move the input by
+//!   a 5σ answer, whose echo in the channels confirmed the noise burst.
+//!
+//! Without channel data (no channels, [`Controller::control`](selftune_core::Controller::control)
+//! instead of `control_with_outputs`, no learnt channel scale yet) the gate
+//! decides on `ε` alone, as above. The gate knows no other cause of a
+//! prediction error: a model far from the plant makes a reference step's
+//! errors unconfirmed outliers too, and the estimator then skips the
+//! samples it needs (the DWIG campaign's model is identified first).
+//!
+//! The per-sample cost is a ring write, two bit masks and one comparison,
+//! plus a subtraction, a ring write and one comparison per channel; the
+//! blocks' selections are amortized over their `N` samples.
 
 use alloc::vec;
 use alloc::vec::Vec;
@@ -215,6 +268,8 @@ pub struct OutlierGate {
     burst_age: u32,
     /// The floor of `σ₀` the supervisor learnt (0: none yet).
     learnt_floor: f64,
+    /// The channel whose scale the next channel block renews.
+    channel_turn: usize,
 }
 
 /// The ring bits of the last `m` positions ending at `pos` (inclusive) of a
@@ -277,6 +332,7 @@ impl OutlierGate {
             run_confirmed: false,
             burst_age: 0,
             learnt_floor: 0.0,
+            channel_turn: 0,
         }
     }
 
@@ -338,13 +394,18 @@ impl OutlierGate {
         seen.then_some(confirmed)
     }
 
-    /// A block of the channels' changes is complete: each channel's median
+    /// A block of the channels' changes is complete: one channel's median
     /// and scale `s_c = max(1.4826·MAD, floor)`, the floor
     /// [`CONFIRM_RELATIVE_FLOOR`] times the channel's level `|x|` (at least
-    /// [`CONFIRM_ABSOLUTE_FLOOR`]).
+    /// [`CONFIRM_ABSOLUTE_FLOOR`]). The channels take their turns, one a
+    /// block (each one's scale is of its last `N` changes, renewed every
+    /// `N·channels` samples), so that the blocks cost two selections
+    /// whatever the number of channels.
     #[inline(never)]
     fn channel_block(&mut self) {
-        for c in &mut self.channels {
+        let turn = self.channel_turn % self.channels.len();
+        self.channel_turn = turn + 1;
+        if let Some(c) = self.channels.get_mut(turn) {
             self.scratch.copy_from_slice(&c.ring);
             let median = median_in(&mut self.scratch);
             for (s, &d) in self.scratch.iter_mut().zip(&c.ring) {

@@ -550,6 +550,9 @@ pub struct RunFigures {
     pub outliers_restored: u64,
     /// Held measurements the supervisor saw (`SupervisorCounts::held_samples`).
     pub held_samples: u64,
+    /// Outliers a confirmation channel confirmed as real changes
+    /// (`SupervisorCounts::outliers_confirmed`).
+    pub outliers_confirmed: u64,
 }
 
 /// `|e| > band`, or `e` not finite.
@@ -705,6 +708,7 @@ fn figures_of(
         outliers_gated: 0,
         outliers_restored: 0,
         held_samples: 0,
+        outliers_confirmed: 0,
     }
 }
 
@@ -719,6 +723,7 @@ impl RunFigures {
         self.outliers_gated = c.outliers_gated;
         self.outliers_restored = c.outliers_restored;
         self.held_samples = c.held_samples;
+        self.outliers_confirmed = c.outliers_confirmed;
         self
     }
 }

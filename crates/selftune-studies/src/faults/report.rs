@@ -15,7 +15,7 @@ use super::{write_text, Campaign, RunOutcome};
 use selftune_plants::dwig::EXCITATION_VOLTAGE_RANGE;
 
 /// The columns of `faults.csv`.
-pub const CSV_HEADER: &str = "fault,controller,seed,survived,peak_deviation,recovery_time,bursts,switches,peak_after_end,criteria_met,detectable,finite,within_limits,fallback_time,termination,held_at_limit_time,handovers,models_refused,outliers_gated,outliers_restored,held_samples";
+pub const CSV_HEADER: &str = "fault,controller,seed,survived,peak_deviation,recovery_time,bursts,switches,peak_after_end,criteria_met,detectable,finite,within_limits,fallback_time,termination,held_at_limit_time,handovers,models_refused,outliers_gated,outliers_restored,held_samples,outliers_confirmed";
 
 const COLORS: [(u8, u8, u8); 3] = [(214, 39, 40), (31, 119, 180), (44, 160, 44)];
 
@@ -48,7 +48,7 @@ pub fn csv(faults: &[FaultCase], keys: &[&str], outcomes: &[RunOutcome]) -> Stri
         let f = &o.figures;
         let _ = writeln!(
             s,
-            "{},{},{},{},{},{},{},{},{},{},{},{},{},{},{},{},{},{},{},{},{}",
+            "{},{},{},{},{},{},{},{},{},{},{},{},{},{},{},{},{},{},{},{},{},{}",
             faults[o.fault].key,
             keys[o.controller],
             o.seed,
@@ -69,7 +69,8 @@ pub fn csv(faults: &[FaultCase], keys: &[&str], outcomes: &[RunOutcome]) -> Stri
             f.models_refused,
             f.outliers_gated,
             f.outliers_restored,
-            f.held_samples
+            f.held_samples,
+            f.outliers_confirmed
         );
     }
     s
@@ -505,6 +506,7 @@ mod tests {
                 outliers_gated: 0,
                 outliers_restored: 0,
                 held_samples: 0,
+                outliers_confirmed: 0,
             },
             time: Vec::new(),
             deviation: Vec::new(),
@@ -516,7 +518,7 @@ mod tests {
     /// controller, the runs that met the criteria (here 1 of 2, 0 of 2, 2 of
     /// 2 by construction); the detectable faults' runs are not counted, and
     /// without an undetectable fault there is no paragraph.
-    /// The supervisor's three counts are the last three columns of
+    /// The supervisor's four counts are the last four columns of
     /// `faults.csv`, in the header's order, after the columns that were
     /// there before them.
     #[test]
@@ -525,17 +527,23 @@ mod tests {
         o.figures.outliers_gated = 3;
         o.figures.outliers_restored = 1;
         o.figures.held_samples = 7;
+        o.figures.outliers_confirmed = 2;
         let text = csv(&faults(), &["unsupervised", "supervised", "pi"], &[o]);
         let mut lines = text.lines();
         let header: Vec<&str> = lines.next().unwrap().split(',').collect();
         assert_eq!(header[..18].last(), Some(&"models_refused"));
         assert_eq!(
             header[18..],
-            ["outliers_gated", "outliers_restored", "held_samples"]
+            [
+                "outliers_gated",
+                "outliers_restored",
+                "held_samples",
+                "outliers_confirmed"
+            ]
         );
         let row: Vec<&str> = lines.next().unwrap().split(',').collect();
         assert_eq!(row.len(), header.len());
-        assert_eq!(row[18..], ["3", "1", "7"]);
+        assert_eq!(row[18..], ["3", "1", "7", "2"]);
     }
 
     #[test]
