@@ -62,8 +62,9 @@
 //! [`GateConfig::confirm`] (bit `i`: `outputs[i]` of
 //! [`Controller::control_with_outputs`](selftune_core::Controller::control_with_outputs))
 //! each channel's sample-to-sample change `Δx_t = x_t − x_{t−1}` is kept in
-//! a ring of `N` beside the errors; every `N` samples its median `m_c` and
-//! MAD give `s_c = max(1.4826·MAD, floor)`, the floor
+//! a ring of `N` beside the errors; every `N` samples one channel in turn
+//! (each one every `N·channels` samples) renews its median `m_c` and scale
+//! `s_c = max(1.4826·MAD, floor)` from its last `N` changes, the floor
 //! [`CONFIRM_RELATIVE_FLOOR`]`·|x|` (at least [`CONFIRM_ABSOLUTE_FLOOR`]:
 //! it guards only a channel that does not move at all — the DWIG's
 //! fault-free relative scales are 2·10⁻⁵ to 10⁻²). A channel **sees** a
