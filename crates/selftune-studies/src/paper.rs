@@ -29,6 +29,8 @@ mod model;
 mod open_loop;
 mod pi_compare;
 mod report;
+#[cfg(test)]
+mod scenario_tests;
 pub mod setup;
 mod study;
 mod table;
@@ -190,7 +192,7 @@ struct Executed {
 fn write_scenarios(job: &Job, out: &Path) -> Result<()> {
     for c in &job.cases {
         let path = out.join("scenarios").join(format!("{}.toml", c.key()));
-        crate::write_text(&path, &c.scenario_toml(&job.plan, 1))?;
+        crate::write_text(&path, &c.scenario_file(&job.plan, 1))?;
     }
     Ok(())
 }

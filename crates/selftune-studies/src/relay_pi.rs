@@ -49,7 +49,12 @@ use selftune_control::autotune::{
 };
 use selftune_control::defaults;
 use selftune_core::Health;
-use selftune_sim::scenario::{Scenario, ScenarioController};
+use selftune_plants::dwig::EXCITATION_VOLTAGE_RANGE;
+use selftune_sim::scenario::{
+    AutotuneSection, ControllerLaw, ControllerSection, DwigSection, DwigSensor, FormKind,
+    NoiseEntryKind, NoiseSection, PlantSection, RuleKind, Scenario, ScenarioController,
+    SimulationSection,
+};
 use selftune_sim::Trace;
 
 /// The loop's sample time, s (the paper's PI and the campaign's).
@@ -113,33 +118,58 @@ pub struct Fine {
     pub certificate: Certificate,
 }
 
-/// The relay keys shared by both experiments.
-const RELAY_KEYS: &str = "kind = \"autotune\"\nrelay_amplitude = 60.0\nhysteresis = 2.0\n\
-tolerance = 0.05\nband = 60.0\nrule = \"amigo\"\nform = \"pi\"\nlimits = [0.0, 700.0]\n";
-
-fn scenario_at(ts: f64, duration: f64, max_duration: f64) -> String {
-    format!(
-        "# The relay experiment on the DWIG (selftune-cli relay_pi).\n\
-         [simulation]\nduration = {duration:?}\nsample_time = {ts:?}\nplant_step = 1e-4\nseed = 1\n\n\
-         [plant]\nmodel = \"dwig\"\nsensor = \"moving-rms\"\n\n\
-         [controller]\n{RELAY_KEYS}max_duration = {max_duration:?}\n\n\
-         [noise]\nvariance = 0.01\nentry = \"measurement\"\n"
-    )
+/// The relay experiment on the DWIG at sample time `ts` (s), run for
+/// `duration` s with the experiment's `max_duration` (s): d = 60 V, ε = 2 V,
+/// 5 % agreement, a 60 V band, AMIGO PI, within the excitation voltage's
+/// range, on the moving-RMS sensor with measurement noise (seed 1).
+fn scenario_at(ts: f64, duration: f64, max_duration: f64) -> Scenario {
+    let relay = AutotuneSection {
+        relay_amplitude: 60.0,
+        hysteresis: Some(2.0),
+        tolerance: Some(0.05),
+        max_duration: Some(max_duration),
+        band: Some(60.0),
+        rule: Some(RuleKind::Amigo),
+        form: Some(FormKind::Pi),
+        ..AutotuneSection::default()
+    };
+    let controller = ControllerSection {
+        limits: Some(EXCITATION_VOLTAGE_RANGE),
+        law: ControllerLaw::Autotune(relay),
+        ..ControllerSection::default()
+    };
+    let plant = PlantSection::Dwig(DwigSection {
+        sensor: Some(DwigSensor::MovingRms),
+        ..DwigSection::default()
+    });
+    let mut s = Scenario::new(plant, controller);
+    s.simulation = SimulationSection {
+        duration,
+        sample_time: ts,
+        plant_step: Some(1e-4),
+        seed: 1,
+        ..SimulationSection::default()
+    };
+    s.noise = Some(NoiseSection {
+        variance: 0.01,
+        entry: NoiseEntryKind::Measurement,
+        seed: None,
+    });
+    s
 }
 
-/// The experiment at the loop's rate (10 ms), as a scenario file.
-pub fn loop_rate_scenario() -> String {
+/// The experiment at the loop's rate (10 ms).
+pub fn loop_rate_scenario() -> Scenario {
     scenario_at(LOOP_SAMPLE_TIME, 1.0, 0.9)
 }
 
-/// The fallback experiment at 1 ms, as a scenario file.
-pub fn fine_scenario() -> String {
+/// The fallback experiment at 1 ms.
+pub fn fine_scenario() -> Scenario {
     scenario_at(FINE_SAMPLE_TIME, 0.6, 0.5)
 }
 
 /// Runs an autotune scenario: the tuner's report and the trace.
-fn run_autotune(src: &str) -> Result<(AutotuneReport, Trace)> {
-    let s = Scenario::from_toml(src).map_err(|e| StudyError::scenario("relay scenario", e))?;
+fn run_autotune(s: &Scenario) -> Result<(AutotuneReport, Trace)> {
     let (run, controller) = s
         .run_keeping_controller()
         .map_err(|e| StudyError::run("relay experiment", e))?;
@@ -482,7 +512,7 @@ mod tests {
             (loop_rate_scenario(), LOOP_SAMPLE_TIME),
             (fine_scenario(), FINE_SAMPLE_TIME),
         ] {
-            let s = Scenario::from_toml(&src).unwrap_or_else(|e| panic!("{e}\n{src}"));
+            let s = src.checked().unwrap_or_else(|e| panic!("{e}"));
             assert_eq!(s.simulation.sample_time, ts);
             assert_eq!(s.simulation.seed, 1);
         }

@@ -89,8 +89,8 @@ pub enum FaultAction {
     },
 }
 
-/// One `[[fault]]`.
-#[derive(Debug, Clone, PartialEq)]
+/// One `[[fault]]` (equal faults have equal keys, whatever their `line`).
+#[derive(Debug, Clone)]
 pub struct FaultSection {
     /// `kind` and its keys.
     pub action: FaultAction,

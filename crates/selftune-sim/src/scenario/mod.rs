@@ -37,6 +37,7 @@ macro_rules! delegate {
 pub(crate) use delegate;
 
 mod autotune;
+mod construct;
 mod controller;
 mod estimator;
 mod faults;
@@ -51,6 +52,9 @@ mod schedule;
 mod schema;
 mod start;
 mod supervisor_section;
+mod write;
+mod write_controller;
+mod writer;
 
 pub use autotune::{
     AntiWindupKind, AutotuneSection, DiscretizationKind, FormKind, PidOptions, PidSection,
@@ -122,7 +126,11 @@ pub const DC_MOTOR_KEYS: [&str; 6] = [
 ];
 
 /// A whole run: the plant, the law, the schedule and what to measure.
-#[derive(Debug, Clone, PartialEq)]
+///
+/// Read from a file by [`Scenario::from_toml`], written by
+/// [`Scenario::to_toml`], built in Rust by [`Scenario::new`] (the module
+/// `construct.rs` explains how).
+#[derive(Debug, Clone)]
 pub struct Scenario {
     /// `[simulation]`.
     pub simulation: SimulationSection,

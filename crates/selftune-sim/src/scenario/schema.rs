@@ -664,8 +664,8 @@ impl Default for MetricsSection {
     }
 }
 
-/// One `[[event]]`.
-#[derive(Debug, Clone, PartialEq)]
+/// One `[[event]]` (equal events have equal keys, whatever their `line`).
+#[derive(Debug, Clone)]
 pub struct EventSection {
     /// `time`, s (the start of a ramp).
     pub time: f64,

@@ -7,3 +7,5 @@ mod forwarding;
 mod linear_scenarios;
 mod mrac_scenarios;
 mod robust;
+#[cfg(feature = "scenario")]
+mod scenario_roundtrip;

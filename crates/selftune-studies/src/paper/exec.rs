@@ -142,14 +142,14 @@ pub fn burst_threshold(s: Scale) -> f64 {
     (2.0 * s.peak.abs()).max(2.0)
 }
 
-/// The scenario of a case and seed.
+/// The scenario of a case and seed ([`Case::scenario`]).
 ///
 /// # Errors
 ///
-/// If the generated file does not parse (a bug).
+/// None today: the `Result` is kept for the callers' `?` (a case's scenario
+/// is checked against the reader by the studies' round-trip test).
 pub fn scenario(plan: &Plan, case: &Case, seed: u64) -> Result<Scenario> {
-    Scenario::from_toml(&case.scenario_toml(plan, seed))
-        .map_err(|e| StudyError::scenario(format!("internal scenario of {}", case.key()), e))
+    Ok(case.scenario(plan, seed))
 }
 
 fn identify(plan: &Plan, case: &Case, seed: u64) -> Result<Identification> {

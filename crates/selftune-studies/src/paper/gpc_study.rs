@@ -15,7 +15,7 @@
 use std::fmt::Write as _;
 
 use crate::{Result, StudyError};
-use selftune_sim::scenario::Scenario;
+use selftune_sim::scenario::{ControllerLaw, GpcSection, Scenario};
 use selftune_sim::sweep::par_map;
 
 use super::baseline::PiTuning;
@@ -75,37 +75,58 @@ fn gmv_case(d: Disturbance) -> Case {
     }
 }
 
-/// The scenario file of GPC for `d` and a seed: GMV's with the law changed.
+/// The scenario of GPC for `d` and a seed: GMV's with the law changed (the
+/// regulator's keys, the limits and every other section kept).
 ///
 /// # Errors
 ///
-/// If GMV's scenario no longer has the `[controller]` lines this replaces.
-pub fn scenario_toml(
+/// If GMV's scenario no longer has a GMV law (a bug).
+pub fn scenario(
+    plan: &Plan,
+    tuning: GpcTuning,
+    d: Disturbance,
+    seed: u64,
+    move_penalty: f64,
+) -> Result<Scenario> {
+    let case = gmv_case(d);
+    let mut s = case.scenario(plan, seed);
+    let ControllerLaw::Gmv { regulator, .. } = &s.controller.law else {
+        return Err(StudyError::Plan(format!(
+            "the GMV scenario of {} changed its law",
+            case.key()
+        )));
+    };
+    s.controller.law = ControllerLaw::Gpc {
+        law: GpcSection {
+            n1: Some(tuning.n1),
+            n2: Some(tuning.n2),
+            nu: Some(tuning.nu),
+            move_penalty: Some(move_penalty),
+            ..GpcSection::default()
+        },
+        regulator: regulator.clone(),
+    };
+    Ok(s)
+}
+
+/// The scenario file of GPC for `d` and a seed: GMV's comment line and
+/// [`scenario`]'s TOML.
+///
+/// # Errors
+///
+/// As [`scenario`].
+pub fn scenario_file(
     plan: &Plan,
     tuning: GpcTuning,
     d: Disturbance,
     seed: u64,
     move_penalty: f64,
 ) -> Result<String> {
-    let case = gmv_case(d);
-    let src = case.scenario_toml(plan, seed);
-    let law = format!(
-        "kind = \"gmv\"\ncontrol_penalty = {:?}\nu_star = \"model\"\n",
-        case.rho
-    );
-    if !src.contains(&law) {
-        return Err(StudyError::Plan(format!(
-            "the GMV scenario of {} changed its law",
-            case.key()
-        )));
-    }
-    let gpc = format!(
-        "kind = \"gpc\"\nn1 = {}\nn2 = {}\nnu = {}\nmove_penalty = {move_penalty:?}\n",
-        tuning.n1, tuning.n2, tuning.nu
-    );
-    Ok(src
-        .replacen("# selftune paper:", "# selftune paper (GPC):", 1)
-        .replacen(&law, &gpc, 1))
+    let comment =
+        gmv_case(d)
+            .describe(plan)
+            .replacen("# selftune paper:", "# selftune paper (GPC):", 1);
+    Ok(comment + &scenario(plan, tuning, d, seed, move_penalty)?.to_toml())
 }
 
 /// Runs GPC under [`DISTURBANCES`] over the plan's seeds, from GMV's
@@ -148,9 +169,7 @@ pub fn run(
         &jobs,
         |&(d, i)| -> Result<Outcome> {
             let seed = plan.seeds[i];
-            let src = scenario_toml(plan, tuning, d, seed, penalties[i])?;
-            let s =
-                Scenario::from_toml(&src).map_err(|e| StudyError::scenario("GPC scenario", e))?;
+            let s = scenario(plan, tuning, d, seed, penalties[i])?;
             let id = &ids[&(gmv_case(d).ident_key(), seed)];
             let fail = |e: &dyn std::fmt::Display| {
                 StudyError::run(format!("GPC {} (seed {seed})", d.key()), e)
@@ -172,7 +191,7 @@ pub fn run(
         let path = out
             .join("scenarios")
             .join(format!("gpc_{}.toml", gmv_case(d).key()));
-        crate::write_text(&path, &scenario_toml(plan, tuning, d, 1, penalties[0])?)?;
+        crate::write_text(&path, &scenario_file(plan, tuning, d, 1, penalties[0])?)?;
     }
     Ok(GpcRuns {
         tuning,
@@ -370,10 +389,15 @@ mod tests {
             n2: 30,
             nu: 2,
         };
-        let src = scenario_toml(&plan, t, Disturbance::TorqueRamp, 3, 0.05).unwrap();
+        let src = scenario_file(&plan, t, Disturbance::TorqueRamp, 3, 0.05).unwrap();
         let s = Scenario::from_toml(&src).unwrap();
-        let gmv = Scenario::from_toml(&gmv_case(Disturbance::TorqueRamp).scenario_toml(&plan, 3))
-            .unwrap();
+        assert_eq!(
+            s,
+            scenario(&plan, t, Disturbance::TorqueRamp, 3, 0.05).unwrap()
+        );
+        let gmv = gmv_case(Disturbance::TorqueRamp).scenario(&plan, 3);
+        assert_eq!(s.controller.regulator(), gmv.controller.regulator());
+        assert_eq!(s.controller.limits, gmv.controller.limits);
         assert_eq!(
             s.controller.kind(),
             selftune_sim::scenario::ControllerKind::Gpc

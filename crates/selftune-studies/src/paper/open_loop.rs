@@ -9,7 +9,7 @@
 use crate::{Result, StudyError};
 use selftune_core::{Plant, SteadyState};
 use selftune_plants::{Dwig, DwigParameters};
-use selftune_sim::scenario::Scenario;
+use selftune_sim::scenario::{Choice, ControllerSection, DwigSensor, Scenario, SimulationSection};
 use selftune_sim::sweep::par_map;
 use selftune_sim::Trace;
 
@@ -47,13 +47,29 @@ impl Response {
     }
 }
 
-fn toml(plan: &Plan, d: Disturbance, op: Operating, sensor: &str, duration: f64) -> String {
-    format!(
-        "[simulation]\nduration = {duration:?}\nsample_time = 0.005\nplant_step = 5e-5\n\n\
-         [plant]\nmodel = \"dwig\"\nsensor = \"{sensor}\"\n{}\n[controller]\nkind = \"open-loop\"\n\n{}",
-        op.plant_toml(),
-        d.event_toml(plan)
-    )
+/// The open-loop run of `d` at `op`, read by `sensor` (a `plant.sensor`
+/// spelling): the excitation voltage held, 5 ms samples, the plant's step 50 µs.
+pub(super) fn scenario(
+    plan: &Plan,
+    d: Disturbance,
+    op: Operating,
+    sensor: &str,
+    duration: f64,
+) -> Result<Scenario> {
+    let sensor = DwigSensor::CHOICES
+        .iter()
+        .find(|(name, _)| *name == sensor)
+        .map(|&(_, s)| s)
+        .ok_or_else(|| StudyError::plan(format!("no DWIG sensor `{sensor}`")))?;
+    let mut s = Scenario::new(op.plant(sensor), ControllerSection::default());
+    s.simulation = SimulationSection {
+        duration,
+        sample_time: 0.005,
+        plant_step: Some(5e-5),
+        ..SimulationSection::default()
+    };
+    s.events.push(d.event(plan));
+    Ok(s)
 }
 
 fn respond(
@@ -63,9 +79,8 @@ fn respond(
     sensor: &'static str,
     duration: f64,
 ) -> Result<Response> {
-    let src = toml(plan, d, op, sensor, duration);
-    let run = Scenario::from_toml(&src)
-        .and_then(|s| s.run())
+    let run = scenario(plan, d, op, sensor, duration)?
+        .run()
         .map_err(|e| StudyError::run(format!("open-loop run {}", d.key()), e))?;
     let trace = run.result.trace;
     if !run.result.termination.is_finished() {

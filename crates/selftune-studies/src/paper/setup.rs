@@ -1,15 +1,21 @@
 //! What the paper job runs: the two configurations, Table I's pairs, the
 //! disturbances, the operating points and the scenario files they make.
 //!
-//! Every closed-loop case is a scenario file (TOML, the `selftune run`
-//! schema), written next to the report so one case can be rerun on its own.
+//! Every closed-loop case is a typed [`Scenario`] ([`Case::scenario`]); its
+//! TOML ([`Scenario::to_toml`], the `selftune run` schema) is written next to
+//! the report so one case can be rerun on its own.
 
-use std::fmt::Write as _;
-
+use selftune_control::B0Sign;
 use selftune_core::Plant as _;
 use selftune_plants::dwig::{
     Dwig, CONSUMER_RESISTANCE, EXCITATION_VOLTAGE, EXCITATION_VOLTAGE_RANGE, MECHANICAL_TORQUE,
 };
+use selftune_sim::scenario::{
+    ControllerLaw, ControllerSection, DwigSection, DwigSensor, EstimatorMethod, EstimatorSection,
+    EventSection, GmvSection, IdentificationSection, NoiseEntryKind, NoiseSection, PlantSection,
+    RegulatorSection, RlsSection, Scenario, SimulationSection, UStarKind, VariablesKind,
+};
+use selftune_sim::Target;
 
 /// The seeds and the time line of the runs.
 #[derive(Debug, Clone)]
@@ -244,8 +250,8 @@ impl Disturbance {
         }
     }
 
-    /// The `[[event]]` table.
-    pub fn event_toml(self, plan: &Plan) -> String {
+    /// The `[[event]]` of the disturbance.
+    pub fn event(self, plan: &Plan) -> EventSection {
         let (signal, scale, end) = match self {
             Disturbance::TorqueStep => (MECHANICAL_TORQUE, 1.1, None),
             Disturbance::ResistanceUp => (CONSUMER_RESISTANCE, 1.1, None),
@@ -253,14 +259,11 @@ impl Disturbance {
             Disturbance::TorqueRamp => (MECHANICAL_TORQUE, 1.2, Some(plan.ramp_end)),
             Disturbance::ExcitationStep => (EXCITATION_VOLTAGE, 1.1, None),
         };
-        let mut s = format!(
-            "[[event]]\ntime = {:?}\nsignal = \"{signal}\"\nscale = {scale:?}\n",
-            plan.step
-        );
-        if let Some(end) = end {
-            let _ = writeln!(s, "end = {end:?}");
+        let e = EventSection::new(plan.step, signal, Target::Scale(scale));
+        match end {
+            Some(end) => e.ending(end),
+            None => e,
         }
-        s
     }
 }
 
@@ -288,17 +291,24 @@ impl Operating {
         }
     }
 
-    /// The `[plant]` keys of the operating point.
-    pub fn plant_toml(self) -> String {
-        match self {
-            Operating::Nominal => String::new(),
+    /// The DWIG's `[plant]` section at the operating point, read by `sensor`.
+    pub fn plant(self, sensor: DwigSensor) -> PlantSection {
+        let parameters = match self {
+            Operating::Nominal => Vec::new(),
+            // in the order of `DWIG_KEYS` (the order a file reads to)
             Operating::Far {
                 consumer_resistance,
                 excitation_voltage,
-            } => format!(
-                "{CONSUMER_RESISTANCE} = {consumer_resistance:?}\n{EXCITATION_VOLTAGE} = {excitation_voltage:?}\n"
-            ),
-        }
+            } => vec![
+                (CONSUMER_RESISTANCE, consumer_resistance),
+                (EXCITATION_VOLTAGE, excitation_voltage),
+            ],
+        };
+        PlantSection::Dwig(DwigSection {
+            sensor: Some(sensor),
+            parameters,
+            initial_state: None,
+        })
     }
 }
 
@@ -360,30 +370,125 @@ impl Case {
         )
     }
 
-    /// The scenario file of this case with one seed.
-    pub fn scenario_toml(&self, plan: &Plan, seed: u64) -> String {
-        let c = self.config;
-        let mut s = String::new();
-        let _ = writeln!(
-            s,
-            "# selftune paper: {} configuration, ARX({},{},1), λ = {}, ρ = {}, {}.",
-            c.label(),
+    /// The comment line of this case's scenario file.
+    pub fn describe(&self, plan: &Plan) -> String {
+        format!(
+            "# selftune paper: {} configuration, ARX({},{},1), λ = {}, ρ = {}, {}.\n",
+            self.config.label(),
             self.na,
             self.nb,
             self.lambda,
             self.rho,
             self.disturbance.label(plan)
+        )
+    }
+
+    /// The scenario file of this case with one seed: its
+    /// [`describe`](Self::describe) line and the scenario's TOML.
+    pub fn scenario_file(&self, plan: &Plan, seed: u64) -> String {
+        format!(
+            "{}{}",
+            self.describe(plan),
+            self.scenario(plan, seed).to_toml()
+        )
+    }
+
+    /// The scenario of this case with one seed: the DWIG (moving-RMS sensor)
+    /// at the operating point, GMV with its regulator, RLS, an
+    /// identification pre-run, input noise and the disturbance.
+    pub fn scenario(&self, plan: &Plan, seed: u64) -> Scenario {
+        let c = self.config;
+        let mut s = Scenario::new(
+            self.operating.plant(DwigSensor::MovingRms),
+            self.controller(plan),
         );
+        s.simulation = SimulationSection {
+            duration: plan.duration,
+            sample_time: c.sample_time(),
+            plant_step: Some(1e-4),
+            seed,
+            ..SimulationSection::default()
+        };
+        s.estimator = Some(EstimatorSection {
+            na: self.na,
+            nb: self.nb,
+            nk: 1,
+            method: EstimatorMethod::Rls(RlsSection {
+                forgetting_factor: Some(self.lambda),
+                trace_bound: (c == Config::Recommended).then_some(TRACE_BOUND),
+                ..RlsSection::default()
+            }),
+            ..EstimatorSection::default()
+        });
+        s.identification = Some(IdentificationSection {
+            duration: plan.ident,
+            amplitude: 5.0,
+            hold: 0.05,
+            ..IdentificationSection::default()
+        });
+        s.noise = Some(input_noise());
+        s.events.push(self.disturbance.event(plan));
+        s
+    }
+
+    /// GMV (u* from the model) within the excitation voltage's range, the
+    /// loop closing at `plan.close`; the recommended configuration adds the
+    /// incremental model in deviation variables and the b̂₀ projection.
+    fn controller(&self, plan: &Plan) -> ControllerSection {
+        let mut regulator = RegulatorSection {
+            close_at: Some(plan.close),
+            ..RegulatorSection::default()
+        };
+        if self.config == Config::Recommended {
+            regulator.variables = Some(VariablesKind::Deviation);
+            regulator.incremental = true;
+            regulator.b0_sign = Some(B0Sign::Positive);
+            regulator.b0_min = Some(1e-3);
+        }
+        ControllerSection {
+            limits: Some(EXCITATION_VOLTAGE_RANGE),
+            law: ControllerLaw::Gmv {
+                law: GmvSection {
+                    control_penalty: Some(self.rho),
+                    u_star: Some(UStarKind::Model),
+                    ..GmvSection::default()
+                },
+                regulator,
+            },
+            ..ControllerSection::default()
+        }
+    }
+}
+
+impl Case {
+    /// The scenario file of this case with one seed, in the text the fault
+    /// campaign edits (`faults/campaign.rs`: its `plant_step` line, the text
+    /// before `[[event]]`, the `[simulation]` header). Kept, byte for byte as
+    /// before the typed scenarios, until the campaign builds typed values;
+    /// the paper itself runs [`Case::scenario`] (a test checks the two read
+    /// to the same scenario).
+    pub fn scenario_toml(&self, plan: &Plan, seed: u64) -> String {
+        use std::fmt::Write as _;
+        let c = self.config;
+        let mut s = self.describe(plan);
         let _ = write!(
             s,
             "[simulation]\nduration = {:?}\nsample_time = {:?}\nplant_step = 1e-4\nseed = {seed}\n\n",
             plan.duration,
             c.sample_time()
         );
+        let far = match self.operating {
+            Operating::Nominal => String::new(),
+            Operating::Far {
+                consumer_resistance,
+                excitation_voltage,
+            } => format!(
+                "{CONSUMER_RESISTANCE} = {consumer_resistance:?}\n{EXCITATION_VOLTAGE} = {excitation_voltage:?}\n"
+            ),
+        };
         let _ = write!(
             s,
-            "[plant]\nmodel = \"dwig\"\nsensor = \"moving-rms\"\n{}\n",
-            self.operating.plant_toml()
+            "[plant]\nmodel = \"dwig\"\nsensor = \"moving-rms\"\n{far}\n"
         );
         let _ = write!(
             s,
@@ -401,13 +506,29 @@ impl Case {
         if c == Config::Recommended {
             let _ = writeln!(s, "trace_bound = {TRACE_BOUND:?}");
         }
+        let e = self.disturbance.event(plan);
         let _ = write!(
             s,
-            "\n[identification]\nduration = {:?}\namplitude = 5.0\nhold = 0.05\n\n[noise]\nvariance = 0.01\nentry = \"input\"\n\n{}",
+            "\n[identification]\nduration = {:?}\namplitude = 5.0\nhold = 0.05\n\n[noise]\nvariance = 0.01\nentry = \"input\"\n\n\
+             [[event]]\ntime = {:?}\nsignal = \"{}\"\nscale = {:?}\n",
             plan.ident,
-            self.disturbance.event_toml(plan)
+            e.time,
+            e.signal,
+            e.scale.unwrap_or(1.0)
         );
+        if let Some(end) = e.end {
+            let _ = writeln!(s, "end = {end:?}");
+        }
         s
+    }
+}
+
+/// The measurement noise of every paper run: variance 0.01 on the input.
+pub fn input_noise() -> NoiseSection {
+    NoiseSection {
+        variance: 0.01,
+        entry: NoiseEntryKind::Input,
+        seed: None,
     }
 }
 
@@ -443,7 +564,6 @@ pub(super) fn op_label(op: Operating) -> String {
 #[cfg(test)]
 mod tests {
     use super::*;
-    use selftune_sim::scenario::Scenario;
 
     #[test]
     fn every_case_makes_a_valid_scenario() {
@@ -466,8 +586,13 @@ mod tests {
                             operating: op,
                             ..Case::table1(config, pair)
                         };
-                        let src = case.scenario_toml(&plan, 7);
-                        let s = Scenario::from_toml(&src).unwrap_or_else(|e| panic!("{e}\n{src}"));
+                        let s = case
+                            .scenario(&plan, 7)
+                            .checked()
+                            .unwrap_or_else(|e| panic!("{e}\n{}", case.scenario_file(&plan, 7)));
+                        // the campaign's text is the same scenario
+                        let legacy = Scenario::from_toml(&case.scenario_toml(&plan, 7));
+                        assert_eq!(legacy.as_ref(), Ok(&s));
                         assert_eq!(s.simulation.sample_time, config.sample_time());
                         assert_eq!(s.simulation.seed, 7);
                         assert_eq!(s.controller.control_penalty(), Some(pair.rho));

@@ -2,4 +2,5 @@
 //! binary. Run one file's tests with `cargo test -p selftune-studies --test it <file>::`.
 
 mod campaign;
+mod scenario_roundtrip;
 mod soak_feedforward;

@@ -7,6 +7,7 @@ use selftune_rls::{BuildError, Els};
 use super::{
     armax_orders, read_lambda, read_projection_box, BuildContext, DynForgetting, EstimatorSpec,
 };
+use crate::scenario::writer::TableWriter;
 use crate::scenario::reader::TableReader;
 use crate::scenario::ScenarioError;
 
@@ -56,6 +57,16 @@ impl EstimatorSpec for ElsSection {
             projection_radius: t.positive("projection_radius")?,
             projection_box: read_projection_box(t)?,
         })
+    }
+
+    fn write(&self, w: &mut TableWriter) {
+        w.put("nc", &self.nc);
+        w.put("forgetting_factor", &self.forgetting_factor);
+        w.put("p0", &self.p0);
+        w.put("trace_bound", &self.trace_bound);
+        w.put("dead_zone", &self.dead_zone);
+        w.put("projection_radius", &self.projection_radius);
+        super::write_projection_box(w, &self.projection_box);
     }
 
     fn build(&self, at: &BuildContext<'_>) -> Result<Els<f64>, BuildError> {

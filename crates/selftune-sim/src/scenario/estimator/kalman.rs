@@ -5,6 +5,7 @@
 use selftune_rls::{defaults, BuildError, KalmanEstimator};
 
 use super::{read_projection_box, BuildContext, EstimatorSpec};
+use crate::scenario::writer::TableWriter;
 use crate::scenario::reader::TableReader;
 use crate::scenario::ScenarioError;
 
@@ -46,6 +47,14 @@ impl EstimatorSpec for KalmanSection {
             projection_radius: t.positive("projection_radius")?,
             projection_box: read_projection_box(t)?,
         })
+    }
+
+    fn write(&self, w: &mut TableWriter) {
+        w.put("p0", &self.p0);
+        w.put("r1", &self.r1);
+        w.put("r2", &self.r2);
+        w.put("projection_radius", &self.projection_radius);
+        super::write_projection_box(w, &self.projection_box);
     }
 
     fn build(&self, at: &BuildContext<'_>) -> Result<KalmanEstimator<f64>, BuildError> {

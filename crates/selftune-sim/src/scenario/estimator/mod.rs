@@ -28,6 +28,7 @@ use selftune_core::{ArxOrders, Diagnostics, Estimator, Freeze};
 use selftune_rls::{defaults, BuildError, ParameterSet, RlsError};
 
 use super::reader::{Choice, LineMap, Lines, TableReader};
+use super::writer::TableWriter;
 use super::{measured, EstimatorInputs, ScenarioError, MAX_ORDER};
 
 /// One estimator kind: its section's keys, read and checked from
@@ -49,6 +50,10 @@ pub(crate) trait EstimatorSpec: Sized {
 
     /// Reads and checks the kind's keys (the shared keys are read before).
     fn read(t: &mut TableReader<'_, '_>) -> Result<Self, ScenarioError>;
+
+    /// Writes the kind's keys (the reverse of [`read`](Self::read); a
+    /// `None` field is left out).
+    fn write(&self, w: &mut TableWriter);
 
     /// Builds the estimator.
     fn build(&self, at: &BuildContext<'_>) -> Result<Self::Estimator, BuildError>;
@@ -524,6 +529,10 @@ macro_rules! estimator_kinds {
                 Ok(match kind { $( EstimatorKind::$variant => Self::$variant(<$section as EstimatorSpec>::read(t)?), )+ })
             }
 
+            pub(crate) fn write(&self, w: &mut TableWriter) {
+                match self { $( Self::$variant(s) => s.write(w), )+ }
+            }
+
             fn build(&self, at: &BuildContext<'_>) -> Result<ScenarioEstimator, BuildError> {
                 Ok(match self { $( Self::$variant(s) => ScenarioEstimator::$variant(Box::new(s.build(at)?)), )+ })
             }
@@ -599,6 +608,14 @@ fn read_projection_box(t: &mut TableReader<'_, '_>) -> Result<Option<BoxBounds>,
             "projection_upper",
             "`projection_upper` needs `projection_lower` (the box's other corner)",
         )),
+    }
+}
+
+/// `projection_lower` and `projection_upper` of a box (nothing without one).
+fn write_projection_box(w: &mut TableWriter, bounds: &Option<BoxBounds>) {
+    if let Some((lower, upper)) = bounds {
+        w.put("projection_lower", lower);
+        w.put("projection_upper", upper);
     }
 }
 

@@ -4,6 +4,7 @@
 use selftune_rls::{defaults, BuildError, NormalizedGradient};
 
 use super::{read_projection_box, BuildContext, EstimatorSpec};
+use crate::scenario::writer::TableWriter;
 use crate::scenario::reader::TableReader;
 use crate::scenario::ScenarioError;
 
@@ -41,6 +42,13 @@ impl EstimatorSpec for NgradSection {
             projection_radius: t.positive("projection_radius")?,
             projection_box: read_projection_box(t)?,
         })
+    }
+
+    fn write(&self, w: &mut TableWriter) {
+        w.put("gain", &self.gain);
+        w.put("normalization_bias", &self.normalization_bias);
+        w.put("projection_radius", &self.projection_radius);
+        super::write_projection_box(w, &self.projection_box);
     }
 
     fn build(&self, at: &BuildContext<'_>) -> Result<NormalizedGradient<f64>, BuildError> {

@@ -5,6 +5,7 @@
 use selftune_rls::{defaults, BuildError, CovarianceReset, CovarianceUpdate, Forgetting, Rls};
 
 use super::{read_lambda, read_projection_box, BuildContext, DynForgetting, EstimatorSpec};
+use crate::scenario::writer::TableWriter;
 use crate::scenario::reader::{library_choice, TableReader};
 use crate::scenario::ScenarioError;
 
@@ -89,6 +90,24 @@ impl EstimatorSpec for RlsSection {
             projection_radius: t.positive("projection_radius")?,
             projection_box: read_projection_box(t)?,
         })
+    }
+
+    fn write(&self, w: &mut TableWriter) {
+        w.put("forgetting_factor", &self.forgetting_factor);
+        w.choice("forgetting", self.forgetting);
+        w.put("p0", &self.p0);
+        w.choice("covariance_update", self.covariance_update);
+        w.put("trace_bound", &self.trace_bound);
+        w.put("constant_trace", &self.constant_trace);
+        if let Some((lo, hi)) = self.diagonal_bounds {
+            w.put("diagonal_min", &lo);
+            w.put("diagonal_max", &hi);
+        }
+        w.put("reset_every", &self.reset_every);
+        w.put("reset_below_trace", &self.reset_below_trace);
+        w.put("dead_zone", &self.dead_zone);
+        w.put("projection_radius", &self.projection_radius);
+        super::write_projection_box(w, &self.projection_box);
     }
 
     fn build(&self, at: &BuildContext<'_>) -> Result<Rls<f64>, BuildError> {

@@ -5,6 +5,7 @@
 use selftune_rls::{BuildError, Rml};
 
 use super::{armax_orders, read_lambda, BuildContext, DynForgetting, EstimatorSpec};
+use crate::scenario::writer::TableWriter;
 use crate::scenario::reader::TableReader;
 use crate::scenario::ScenarioError;
 
@@ -53,6 +54,15 @@ impl EstimatorSpec for RmlSection {
                 "must be in (0, 1]",
             )?,
         })
+    }
+
+    fn write(&self, w: &mut TableWriter) {
+        w.put("nc", &self.nc);
+        w.put("forgetting_factor", &self.forgetting_factor);
+        w.put("p0", &self.p0);
+        w.put("trace_bound", &self.trace_bound);
+        w.put("dead_zone", &self.dead_zone);
+        w.put("stability_radius", &self.stability_radius);
     }
 
     fn build(&self, at: &BuildContext<'_>) -> Result<Rml<f64>, BuildError> {

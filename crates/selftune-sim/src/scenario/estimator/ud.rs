@@ -3,6 +3,7 @@
 use selftune_rls::{defaults, BuildError, UdRls};
 
 use super::{read_lambda, read_projection_box, BuildContext, DynForgetting, EstimatorSpec};
+use crate::scenario::writer::TableWriter;
 use crate::scenario::reader::TableReader;
 use crate::scenario::ScenarioError;
 
@@ -40,6 +41,13 @@ impl EstimatorSpec for UdSection {
             projection_radius: t.positive("projection_radius")?,
             projection_box: read_projection_box(t)?,
         })
+    }
+
+    fn write(&self, w: &mut TableWriter) {
+        w.put("forgetting_factor", &self.forgetting_factor);
+        w.put("p0", &self.p0);
+        w.put("projection_radius", &self.projection_radius);
+        super::write_projection_box(w, &self.projection_box);
     }
 
     fn build(&self, at: &BuildContext<'_>) -> Result<UdRls<f64>, BuildError> {

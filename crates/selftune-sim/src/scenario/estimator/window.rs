@@ -6,6 +6,7 @@
 use selftune_rls::{defaults, BuildError, WindowForm, WindowRls};
 
 use super::{BuildContext, EstimatorSpec};
+use crate::scenario::writer::TableWriter;
 use crate::scenario::reader::{library_choice, TableReader};
 use crate::scenario::ScenarioError;
 
@@ -53,6 +54,13 @@ impl EstimatorSpec for WindowSection {
 
     /// The prior is the diagonal of a P₀ matrix (WindowRls takes a diagonal
     /// prior), or `p0·I`; none by default.
+    fn write(&self, w: &mut TableWriter) {
+        w.put("window_length", &self.window_length);
+        w.put("p0", &self.p0);
+        w.put("condition_threshold", &self.condition_threshold);
+        w.choice("form", self.form);
+    }
+
     fn build(&self, at: &BuildContext<'_>) -> Result<WindowRls<f64>, BuildError> {
         let n = at.n;
         let mut b = WindowRls::builder(n)

@@ -218,13 +218,10 @@ pub fn run(
     let done = par_map(
         &jobs,
         |&(study, arm, seed, start)| -> Result<Measured> {
-            let src = match arm {
-                Arm::Pi => pi_toml(plan, study, pi, seed),
-                _ => regulator_toml(plan, study, arm, seed)?,
+            let s = match arm {
+                Arm::Pi => scenarios::pi(plan, study, pi, seed),
+                _ => scenarios::regulator(plan, study, arm, seed)?,
             };
-            let s = Scenario::from_toml(&src).map_err(|e| {
-                StudyError::scenario(format!("{} {} scenario", study.key(), arm.key()), e)
-            })?;
             let i = plan.seeds.iter().position(|&x| x == seed).unwrap_or(0);
             let id = match start {
                 Start::None => None,
@@ -285,9 +282,7 @@ fn wrong_identifications(plan: &Plan) -> Result<Vec<Identification>> {
     par_map(
         &plan.seeds,
         |&seed| -> Result<Identification> {
-            let src = wrong_machine_scenario(plan, seed)?;
-            let s = Scenario::from_toml(&src)
-                .map_err(|e| StudyError::scenario("wrong-prior scenario", e))?;
+            let s = wrong_machine_scenario(plan, seed)?;
             let mut id = s
                 .identify()
                 .map_err(|e| {

@@ -1,93 +1,84 @@
-//! The scenario files of the adaptation study: the regulator, the wrong machine and the PI, on the study's time line.
+//! The scenarios of the adaptation study: the regulator, the wrong machine
+//! and the PI, on the study's time line, each built from the base case's
+//! typed [`Scenario`] with the study's change made to its fields.
 
+use super::super::setup::{input_noise, Operating};
 use super::*;
+use selftune_sim::scenario::{
+    AdaptationKind, ControllerLaw, ControllerSection, DwigSensor, EstimatorMethod, EventSection,
+    PiSection, PlantSection, SimulationSection,
+};
+use selftune_sim::Target;
 
-pub(super) fn insert_after(src: &str, anchor: &str, text: &str) -> Result<String> {
-    let at = src
-        .find(anchor)
-        .ok_or_else(|| StudyError::plan(format!("internal scenario has no `{}`", anchor.trim())))?
-        + anchor.len();
-    Ok(format!("{}{text}{}", &src[..at], &src[at..]))
-}
-
-/// Removes the section `[name]` (up to the next section).
-pub(super) fn without_section(src: &str, name: &str) -> Result<String> {
-    let head = format!("\n[{name}]\n");
-    let start = src
-        .find(&head)
-        .ok_or_else(|| StudyError::plan(format!("internal scenario has no [{name}]")))?;
-    let rest = &src[start + head.len()..];
-    let end = rest
-        .find("\n[")
-        .map_or(src.len(), |i| start + head.len() + i);
-    Ok(format!("{}{}", &src[..start], &src[end..]))
-}
-
-/// Replaces the run's length and the `[[event]]` tables.
-pub(super) fn with_timeline(src: &str, plan: &Plan, duration: f64, events: &str) -> Result<String> {
-    let old = format!("[simulation]\nduration = {:?}\n", plan.duration);
-    let new = format!("[simulation]\nduration = {duration:?}\n");
-    if !src.contains(&old) {
-        return Err(StudyError::plan("internal scenario has no run length"));
-    }
-    let s = src.replacen(&old, &new, 1);
-    let at = s
-        .find("[[event]]")
-        .ok_or_else(|| StudyError::plan("internal scenario has no event"))?;
-    Ok(format!("{}{events}", &s[..at]))
-}
-
-/// The drift's `[[event]]` tables: R_c ramps ×[`DRIFT_FACTOR`] from the
+/// The drift's `[[event]]`s: R_c ramps ×[`DRIFT_FACTOR`] from the
 /// loop's closing to the end, the torque steps on top.
-pub fn drift_events(plan: &Plan, d: DriftPlan) -> String {
-    let mut s = format!(
-        "[[event]]\ntime = {:?}\nsignal = \"consumer_resistance\"\nscale = {DRIFT_FACTOR:?}\nend = {:?}\n",
-        plan.close, d.duration
-    );
-    for (t, f) in d.steps() {
-        let _ = write!(
-            s,
-            "\n[[event]]\ntime = {t:?}\nsignal = \"mechanical_torque\"\nscale = {f:?}\n"
-        );
-    }
-    s
+pub fn drift_events(plan: &Plan, d: DriftPlan) -> Vec<EventSection> {
+    let ramp = EventSection::new(
+        plan.close,
+        "consumer_resistance",
+        Target::Scale(DRIFT_FACTOR),
+    )
+    .ending(d.duration);
+    let steps = d
+        .steps()
+        .into_iter()
+        .map(|(t, f)| EventSection::new(t, "mechanical_torque", Target::Scale(f)));
+    std::iter::once(ramp).chain(steps).collect()
 }
 
-/// The `[plant]` keys of the wrong-prior study's machine.
-pub fn wrong_machine_toml() -> String {
+/// The wrong-prior study's machine: [`WRONG_MACHINE`]'s parameters of the
+/// reference machine changed in a DWIG's `[plant]`.
+///
+/// # Errors
+///
+/// If the plant is not the DWIG or a key is not one of its parameters (a bug).
+pub fn make_wrong_machine(plant: &mut PlantSection) -> Result<()> {
+    let PlantSection::Dwig(dwig) = plant else {
+        return Err(StudyError::plan("the wrong machine needs the DWIG"));
+    };
     let p = DwigParameters::default();
-    WRONG_MACHINE
-        .iter()
-        .map(|&(key, factor)| {
-            let nominal = match key {
-                "inertia" => p.inertia,
-                "r1" => p.r1,
-                _ => p.consumer_resistance,
-            };
-            format!("{key} = {:?}\n", nominal * factor)
-        })
-        .collect()
+    for &(key, factor) in &WRONG_MACHINE {
+        let nominal = match key {
+            "inertia" => p.inertia,
+            "r1" => p.r1,
+            _ => p.consumer_resistance,
+        };
+        dwig.set_parameter(key, nominal * factor)
+            .map_err(|e| StudyError::scenario("wrong-machine scenario", e))?;
+    }
+    Ok(())
 }
 
 /// The scenario of a study's self-tuning run (adaptive or frozen) and seed.
 ///
 /// # Errors
 ///
-/// If the base scenario lacks a section the edit needs (a bug).
-pub fn regulator_toml(plan: &Plan, study: Study, arm: Arm, seed: u64) -> Result<String> {
-    let mut s = base_case().scenario_toml(plan, seed);
+/// If the base scenario lacks what the change needs (a bug).
+pub fn regulator(plan: &Plan, study: Study, arm: Arm, seed: u64) -> Result<Scenario> {
+    let mut s = base_case().scenario(plan, seed);
     if arm == Arm::Frozen {
-        s = insert_after(&s, "[controller]\n", "adaptation = \"frozen\"\n")?;
+        let (ControllerLaw::Gmv { regulator, .. }
+        | ControllerLaw::Mv { regulator, .. }
+        | ControllerLaw::PolePlacement { regulator, .. }
+        | ControllerLaw::Gpc { regulator, .. }) = &mut s.controller.law
+        else {
+            return Err(StudyError::plan("internal scenario has no regulator"));
+        };
+        regulator.adaptation = Some(AdaptationKind::Frozen);
     }
     match study {
         Study::Nominal | Study::WrongPrior => {}
         Study::ColdStart => {
-            s = without_section(&s, "identification")?;
-            s = insert_after(&s, "[estimator]\n", &format!("p0 = {:?}\n", cold_p0()))?;
+            s.identification = None;
+            match s.estimator.as_mut().map(|e| &mut e.method) {
+                Some(EstimatorMethod::Rls(r)) => r.p0 = Some(cold_p0()),
+                _ => return Err(StudyError::plan("internal scenario has no RLS estimator")),
+            }
         }
         Study::Drift => {
             let d = DriftPlan::of(plan);
-            s = with_timeline(&s, plan, d.duration, &drift_events(plan, d))?;
+            s.simulation.duration = d.duration;
+            s.events = drift_events(plan, d);
         }
     }
     Ok(s)
@@ -97,30 +88,40 @@ pub fn regulator_toml(plan: &Plan, study: Study, arm: Arm, seed: u64) -> Result<
 ///
 /// # Errors
 ///
-/// If the base scenario lacks a `[plant]` section (a bug).
-pub fn wrong_machine_scenario(plan: &Plan, seed: u64) -> Result<String> {
-    let s = base_case().scenario_toml(plan, seed);
-    insert_after(&s, "[plant]\n", &wrong_machine_toml())
+/// As [`make_wrong_machine`].
+pub fn wrong_machine_scenario(plan: &Plan, seed: u64) -> Result<Scenario> {
+    let mut s = base_case().scenario(plan, seed);
+    make_wrong_machine(&mut s.plant)?;
+    Ok(s)
 }
 
 /// The PI baseline's scenario in a study (the drift's time line, or the
 /// torque step of Table I).
-pub fn pi_toml(plan: &Plan, study: Study, pi: PiGains, seed: u64) -> String {
+pub fn pi(plan: &Plan, study: Study, pi: PiGains, seed: u64) -> Scenario {
     let (duration, events) = if study == Study::Drift {
         let d = DriftPlan::of(plan);
         (d.duration, drift_events(plan, d))
     } else {
-        (plan.duration, Disturbance::TorqueStep.event_toml(plan))
+        (plan.duration, vec![Disturbance::TorqueStep.event(plan)])
     };
-    let (lo, hi) = EXCITATION_VOLTAGE_RANGE;
-    format!(
-        "# selftune paper, does it tune itself: the PI baseline, {}.\n\
-         [simulation]\nduration = {duration:?}\nsample_time = {PI_SAMPLE_TIME:?}\nplant_step = 1e-4\nseed = {seed}\n\n\
-         [plant]\nmodel = \"dwig\"\nsensor = \"moving-rms\"\n\n\
-         [controller]\nkind = \"pi\"\nkp = {:?}\nti = {:?}\nlimits = [{lo:?}, {hi:?}]\n\n\
-         [noise]\nvariance = 0.01\nentry = \"input\"\n\n{events}",
-        study.label().to_lowercase(),
-        pi.kp,
-        pi.ti
-    )
+    let controller = ControllerSection {
+        limits: Some(EXCITATION_VOLTAGE_RANGE),
+        law: ControllerLaw::Pi(PiSection {
+            kp: pi.kp,
+            ti: pi.ti,
+            tracking_time: None,
+        }),
+        ..ControllerSection::default()
+    };
+    let mut s = Scenario::new(Operating::Nominal.plant(DwigSensor::MovingRms), controller);
+    s.simulation = SimulationSection {
+        duration,
+        sample_time: PI_SAMPLE_TIME,
+        plant_step: Some(1e-4),
+        seed,
+        ..SimulationSection::default()
+    };
+    s.noise = Some(input_noise());
+    s.events = events;
+    s
 }

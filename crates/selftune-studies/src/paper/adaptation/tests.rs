@@ -10,8 +10,9 @@ fn every_study_makes_the_scenario_it_states() {
     let plan = Plan::new(false, 2);
     for study in Study::ALL {
         for arm in [Arm::Adaptive, Arm::Frozen] {
-            let src = regulator_toml(&plan, study, arm, 4).expect("edited");
-            let s = Scenario::from_toml(&src).unwrap_or_else(|e| panic!("{e}\n{src}"));
+            let s = scenarios::regulator(&plan, study, arm, 4).expect("edited");
+            let src = s.to_toml();
+            assert_eq!(Scenario::from_toml(&src).as_ref(), Ok(&s), "{src}");
             let r = s.controller.regulator().expect("a regulator");
             assert_eq!(
                 r.adaptation == Some(AdaptationKind::Frozen),
@@ -23,8 +24,11 @@ fn every_study_makes_the_scenario_it_states() {
                 "{src}"
             );
             assert_eq!(
-                src.contains(&format!("p0 = {:?}\n", cold_p0())),
-                study == Study::ColdStart
+                s.estimator.as_ref().and_then(|e| match &e.method {
+                    selftune_sim::scenario::EstimatorMethod::Rls(r) => r.p0,
+                    _ => None,
+                }),
+                (study == Study::ColdStart).then(cold_p0)
             );
             let d = DriftPlan::of(&plan);
             if study == Study::Drift {
@@ -38,13 +42,14 @@ fn every_study_makes_the_scenario_it_states() {
             }
         }
         let pi = PiGains { kp: 0.7, ti: 0.1 };
-        let src = pi_toml(&plan, study, pi, 4);
-        let s = Scenario::from_toml(&src).unwrap_or_else(|e| panic!("{e}\n{src}"));
+        let s = scenarios::pi(&plan, study, pi, 4).checked().expect("valid");
         assert!(s.controller.regulator().is_none());
         assert_eq!(s.simulation.seed, 4);
     }
-    let src = wrong_machine_scenario(&plan, 3).expect("edited");
-    let s = Scenario::from_toml(&src).unwrap_or_else(|e| panic!("{e}\n{src}"));
+    let s = wrong_machine_scenario(&plan, 3)
+        .expect("edited")
+        .checked()
+        .expect("valid");
     let p = DwigParameters::default();
     assert_eq!(s.plant.parameter("inertia"), Some(2.0 * p.inertia));
     assert_eq!(s.plant.parameter("r1"), Some(1.5 * p.r1));

@@ -1,0 +1,104 @@
+//! `Scenario::to_toml` against the reader: every scenario file of the
+//! repository (`examples/scenarios`, `examples/benchmarks`, the golden
+//! traces' files) reads back from its written text to an equal value, and
+//! the written text is a fixed point (writing the re-read value gives the
+//! same text).
+
+use selftune_sim::scenario::Scenario;
+use std::path::{Path, PathBuf};
+
+fn scenario_files() -> Vec<PathBuf> {
+    let root = Path::new(env!("CARGO_MANIFEST_DIR")).join("../..");
+    let mut files = Vec::new();
+    for dir in [
+        "examples/scenarios",
+        "examples/benchmarks",
+        "tests/data/golden",
+    ] {
+        let entries = std::fs::read_dir(root.join(dir)).unwrap_or_else(|e| panic!("{dir}: {e}"));
+        for entry in entries {
+            let path = entry.unwrap().path();
+            if path.extension().is_some_and(|x| x == "toml") {
+                files.push(path);
+            }
+        }
+    }
+    files.sort();
+    files
+}
+
+/// Reads `s`'s written text back and compares; the message shows the text.
+pub fn assert_round_trip(what: &str, s: &Scenario) {
+    let text = s.to_toml();
+    let back = Scenario::from_toml(&text).unwrap_or_else(|e| panic!("{what}: {e}\n{text}"));
+    assert!(
+        back == *s,
+        "{what}: the written text reads to another scenario\n{text}\n{back:#?}\n{s:#?}"
+    );
+    assert_eq!(
+        back.to_toml(),
+        text,
+        "{what}: the text is not a fixed point"
+    );
+}
+
+#[test]
+fn every_scenario_file_reads_back_from_its_written_text() {
+    let files = scenario_files();
+    assert!(
+        files.len() >= 60,
+        "found only {} scenario files",
+        files.len()
+    );
+    for path in &files {
+        let src = std::fs::read_to_string(path).unwrap();
+        let s = Scenario::from_toml(&src).unwrap_or_else(|e| panic!("{}: {e}", path.display()));
+        assert_round_trip(&path.display().to_string(), &s);
+    }
+}
+
+/// Keys the files set to a value other than the default must be written:
+/// a file's keys (dotted paths with their lines) are all found again in
+/// the written text, except keys the writer spells in another form
+/// (`reference_model`'s inline table) — a writer that drops a key the
+/// file sets at its default still fails here.
+#[test]
+fn every_key_a_file_sets_is_written() {
+    for path in &scenario_files() {
+        let src = std::fs::read_to_string(path).unwrap();
+        let s = Scenario::from_toml(&src).unwrap();
+        let back = Scenario::from_toml(&s.to_toml()).unwrap();
+        for (key, _) in keys_of(&src) {
+            assert!(
+                back.line_of(&key) > 0,
+                "{}: `{key}` is not written\n{}",
+                path.display(),
+                s.to_toml()
+            );
+        }
+    }
+}
+
+/// The dotted keys of a file's plain `key = value` lines (`event[i].key` for
+/// the array tables), as the reader's line map names them.
+fn keys_of(src: &str) -> Vec<(String, usize)> {
+    let mut out = Vec::new();
+    let mut table = String::new();
+    let mut counts = std::collections::HashMap::<String, usize>::new();
+    for (i, line) in src.lines().enumerate() {
+        let line = line.split('#').next().unwrap_or("").trim();
+        if let Some(name) = line.strip_prefix("[[").and_then(|l| l.strip_suffix("]]")) {
+            let n = counts.entry(name.to_string()).or_insert(0);
+            table = format!("{name}[{n}]");
+            *n += 1;
+        } else if let Some(name) = line.strip_prefix('[').and_then(|l| l.strip_suffix(']')) {
+            table = name.to_string();
+        } else if let Some((key, _)) = line.split_once('=') {
+            let key = key.trim();
+            if !key.is_empty() && !key.contains(' ') {
+                out.push((format!("{table}.{key}"), i + 1));
+            }
+        }
+    }
+    out
+}
