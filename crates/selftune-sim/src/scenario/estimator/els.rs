@@ -5,7 +5,7 @@
 use selftune_rls::{BuildError, Els};
 
 use super::{
-    armax_orders, read_lambda, read_projection_box, BuildContext, DynForgetting, EstimatorSpec,
+    armax_orders, read_lambda, read_projection_box, BuildContext, EstimatorSpec,
 };
 use crate::scenario::reader::TableReader;
 use crate::scenario::ScenarioError;
@@ -71,20 +71,5 @@ impl EstimatorSpec for ElsSection {
         self.nc
     }
 
-    fn forgetting_factor(&self) -> Option<Option<f64>> {
-        Some(self.forgetting_factor)
-    }
-
-    fn set_forgetting_factor(&mut self, lambda: f64) -> bool {
-        self.forgetting_factor = Some(lambda);
-        true
-    }
-
-    fn forgetting(e: &Els<f64>) -> Option<&DynForgetting> {
-        Some(e)
-    }
-
-    fn forgetting_mut(e: &mut Els<f64>) -> Option<&mut DynForgetting> {
-        Some(e)
-    }
+    super::forgetting_capability!(Els<f64>);
 }

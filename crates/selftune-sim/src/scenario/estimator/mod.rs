@@ -410,6 +410,32 @@ macro_rules! armax_builder {
 }
 pub(crate) use armax_builder;
 
+/// The forgetting capability of a kind whose section has a
+/// `forgetting_factor: Option<f64>` and whose estimator `$e` implements
+/// [`Forgetting`](selftune_core::Forgetting): the four
+/// [`EstimatorSpec`] methods, written once.
+macro_rules! forgetting_capability {
+    ($e:ty) => {
+        fn forgetting_factor(&self) -> Option<Option<f64>> {
+            Some(self.forgetting_factor)
+        }
+
+        fn set_forgetting_factor(&mut self, lambda: f64) -> bool {
+            self.forgetting_factor = Some(lambda);
+            true
+        }
+
+        fn forgetting(e: &$e) -> Option<&super::DynForgetting> {
+            Some(e)
+        }
+
+        fn forgetting_mut(e: &mut $e) -> Option<&mut super::DynForgetting> {
+            Some(e)
+        }
+    };
+}
+pub(crate) use forgetting_capability;
+
 /// The ARMAX orders of the section with `nc`, which must give `n` parameters.
 fn armax_orders(at: &BuildContext<'_>, nc: usize) -> Result<ArxOrders, BuildError> {
     let e = at.structure;

@@ -4,7 +4,7 @@
 
 use selftune_rls::{defaults, BuildError, CovarianceReset, CovarianceUpdate, Forgetting, Rls};
 
-use super::{read_lambda, read_projection_box, BuildContext, DynForgetting, EstimatorSpec};
+use super::{read_lambda, read_projection_box, BuildContext, EstimatorSpec};
 use crate::scenario::reader::{library_choice, TableReader};
 use crate::scenario::ScenarioError;
 
@@ -126,22 +126,7 @@ impl EstimatorSpec for RlsSection {
         b.build()
     }
 
-    fn forgetting_factor(&self) -> Option<Option<f64>> {
-        Some(self.forgetting_factor)
-    }
-
-    fn set_forgetting_factor(&mut self, lambda: f64) -> bool {
-        self.forgetting_factor = Some(lambda);
-        true
-    }
-
-    fn forgetting(e: &Rls<f64>) -> Option<&DynForgetting> {
-        Some(e)
-    }
-
-    fn forgetting_mut(e: &mut Rls<f64>) -> Option<&mut DynForgetting> {
-        Some(e)
-    }
+    super::forgetting_capability!(Rls<f64>);
 }
 
 /// `diagonal_min` and `diagonal_max` (both or neither, `0 < min < max`), and

@@ -4,7 +4,7 @@
 
 use selftune_rls::{BuildError, Rml};
 
-use super::{armax_orders, read_lambda, BuildContext, DynForgetting, EstimatorSpec};
+use super::{armax_orders, read_lambda, BuildContext, EstimatorSpec};
 use crate::scenario::reader::TableReader;
 use crate::scenario::ScenarioError;
 
@@ -68,20 +68,5 @@ impl EstimatorSpec for RmlSection {
         self.nc
     }
 
-    fn forgetting_factor(&self) -> Option<Option<f64>> {
-        Some(self.forgetting_factor)
-    }
-
-    fn set_forgetting_factor(&mut self, lambda: f64) -> bool {
-        self.forgetting_factor = Some(lambda);
-        true
-    }
-
-    fn forgetting(e: &Rml<f64>) -> Option<&DynForgetting> {
-        Some(e)
-    }
-
-    fn forgetting_mut(e: &mut Rml<f64>) -> Option<&mut DynForgetting> {
-        Some(e)
-    }
+    super::forgetting_capability!(Rml<f64>);
 }

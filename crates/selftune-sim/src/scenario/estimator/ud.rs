@@ -2,7 +2,7 @@
 
 use selftune_rls::{defaults, BuildError, UdRls};
 
-use super::{read_lambda, read_projection_box, BuildContext, DynForgetting, EstimatorSpec};
+use super::{read_lambda, read_projection_box, BuildContext, EstimatorSpec};
 use crate::scenario::reader::TableReader;
 use crate::scenario::ScenarioError;
 
@@ -54,20 +54,5 @@ impl EstimatorSpec for UdSection {
         b.build()
     }
 
-    fn forgetting_factor(&self) -> Option<Option<f64>> {
-        Some(self.forgetting_factor)
-    }
-
-    fn set_forgetting_factor(&mut self, lambda: f64) -> bool {
-        self.forgetting_factor = Some(lambda);
-        true
-    }
-
-    fn forgetting(e: &UdRls<f64>) -> Option<&DynForgetting> {
-        Some(e)
-    }
-
-    fn forgetting_mut(e: &mut UdRls<f64>) -> Option<&mut DynForgetting> {
-        Some(e)
-    }
+    super::forgetting_capability!(UdRls<f64>);
 }
