@@ -102,3 +102,51 @@ fn keys_of(src: &str) -> Vec<(String, usize)> {
     }
     out
 }
+
+/// Keys no file of the repository sets: each snippet reads, and reads back
+/// from its written text to an equal value with every key it sets written.
+#[test]
+fn keys_no_repository_file_sets_are_written_too() {
+    let arx = "[plant]\nmodel = \"arx\"\na = [-0.9]\nb = [0.1]\n";
+    let fopdt = "[plant]\nmodel = \"fopdt\"\n";
+    let snippets = [
+        format!(
+            "{fopdt}[controller]\nkind = \"autotune\"\nrelay_amplitude = 0.5\naround_kp = 0.3\n\
+             around_ti = 1.0\naround_td = 0.05\noutput_limits = [-2.0, 2.0]\nrule = \"simc\"\n\
+             tau_c = 0.4\nform = \"pid\"\nthen = \"pid\"\nn = 8.0\nb = 0.9\nc = 0.1\ntt = 0.5\n\
+             discretization = \"tustin\"\nanti_windup = \"back-calculation\"\n"
+        ),
+        format!("{fopdt}[controller]\nkind = \"pi\"\nkp = 0.4\nti = 0.5\ntracking_time = 0.7\n"),
+        format!(
+            "[simulation]\ninput_readback = true\n{arx}[controller]\nkind = \"gpc\"\nincremental = true\n\
+             n1 = 1\nn2 = 10\nnu = 2\nt_filter = true\nreference_time_constant = 0.5\n\
+             [estimator]\nkind = \"els\"\nna = 1\nnb = 1\nnc = 1\n\
+             projection_lower = [-2.0, -2.0, -2.0]\nprojection_upper = [2.0, 2.0, 2.0]\n"
+        ),
+        format!(
+            "{arx}[controller]\nkind = \"direct-mv\"\nestimate_r0 = true\n\
+             [estimator]\nkind = \"ngrad\"\ngain = 0.5\nnormalization_bias = 0.1\nprojection_radius = 5.0\n"
+        ),
+        format!(
+            "{arx}[controller]\nkind = \"gmv\"\ncontrol_penalty = 0.1\n\
+             [estimator]\nkind = \"rml\"\nna = 1\nnb = 1\nnc = 1\nstability_radius = 0.98\n"
+        ),
+        format!(
+            "{arx}[controller]\nkind = \"mv\"\n\
+             [estimator]\nkind = \"window\"\nna = 1\nnb = 1\nwindow_length = 50\n\
+             condition_threshold = 1e8\nform = \"factor\"\n"
+        ),
+    ];
+    for src in &snippets {
+        let s = Scenario::from_toml(src).unwrap_or_else(|e| panic!("{e}\n{src}"));
+        assert_round_trip(src, &s);
+        let back = Scenario::from_toml(&s.to_toml()).unwrap();
+        for (key, _) in keys_of(src) {
+            assert!(
+                back.line_of(&key) > 0,
+                "`{key}` is not written\n{}",
+                s.to_toml()
+            );
+        }
+    }
+}
