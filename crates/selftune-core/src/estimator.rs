@@ -1,65 +1,29 @@
-//! Online estimators of models linear in their parameters.
-//!
-//! An [`Estimator`] fits `y_t = φ_tᵀ θ + e_t` one sample at a time. At each
-//! [`update`](Estimator::update) it forms the a-priori prediction error
-//! `ε_t = y_t − φ_tᵀ θ̂_{t−1}`, corrects `θ̂` and returns `ε_t`. Recursive least
-//! squares with forgetting, its robust variants, Kalman-filter estimation and
-//! normalized gradient all fit this shape (`selftune-rls`).
-//!
-//! The protocol an implementation upholds (what `update` may assume, what a
-//! rejected sample leaves, what `reset` restores) is on the trait's page,
-//! [`Estimator`].
+//! Online estimators of models linear in their parameters, `y_t = φ_tᵀ θ + e_t`:
+//! recursive least squares and its robust variants, Kalman-filter estimation,
+//! normalized gradient (`selftune-rls`). The protocol (what `update` may
+//! assume, what a rejected sample leaves, what `reset` restores) is on
+//! [`Estimator`]'s page.
 
 use crate::Scalar;
 
-/// The error an [`Estimator`] returns.
-///
-/// It is `Debug` and `Display`, so a runner reports it as a sentence.
-pub trait EstimatorError: core::fmt::Debug + core::fmt::Display {
-    /// The kind of error, for generic code.
-    fn kind(&self) -> EstimatorErrorKind;
-}
-
-/// What went wrong in an estimator, independent of the implementation.
-#[derive(Debug, Clone, Copy, PartialEq, Eq, Hash)]
-#[non_exhaustive]
-pub enum EstimatorErrorKind {
-    /// `φ` or `y` held a NaN or an infinity; the state is unchanged.
-    NonFiniteSample,
-    /// `φ` (or an output slice) has the wrong length.
-    DimensionMismatch,
-    /// The update would have produced a non-finite or indefinite state; it was not applied.
-    NumericalFailure,
-    /// Another error.
-    Other,
-}
-
-impl EstimatorError for core::convert::Infallible {
-    fn kind(&self) -> EstimatorErrorKind {
-        match *self {}
+crate::macros::error_kind! {
+    /// The error an [`Estimator`] returns: `Debug` and `Display`, so a runner
+    /// reports it as a sentence.
+    pub trait EstimatorError;
+    /// What went wrong in an estimator, independent of the implementation.
+    pub enum EstimatorErrorKind {
+        /// `φ` or `y` held a NaN or an infinity; the state is unchanged.
+        NonFiniteSample => "the sample is not finite",
+        /// `φ` (or an output slice) has the wrong length.
+        DimensionMismatch => "the regressor has the wrong length",
+        /// The update would have produced a non-finite or indefinite state; it was not applied.
+        NumericalFailure => "the update failed numerically",
+        /// Another error.
+        Other => "estimator error",
     }
 }
 
-impl EstimatorError for EstimatorErrorKind {
-    fn kind(&self) -> EstimatorErrorKind {
-        *self
-    }
-}
-
-impl core::fmt::Display for EstimatorErrorKind {
-    fn fmt(&self, f: &mut core::fmt::Formatter<'_>) -> core::fmt::Result {
-        f.write_str(match self {
-            EstimatorErrorKind::NonFiniteSample => "the sample is not finite",
-            EstimatorErrorKind::DimensionMismatch => "the regressor has the wrong length",
-            EstimatorErrorKind::NumericalFailure => "the update failed numerically",
-            EstimatorErrorKind::Other => "estimator error",
-        })
-    }
-}
-
-impl core::error::Error for EstimatorErrorKind {}
-
-crate::flags::flag_set! {
+crate::macros::flag_set! {
     /// Per-step flags an estimator raises (a small bit set).
     ///
     /// # Examples
@@ -139,40 +103,33 @@ impl<T: Scalar> Diagnostics<T> {
 
 /// An online estimator of `θ` in `y_t = φ_tᵀ θ + e_t`.
 ///
+/// Required: [`update`](Self::update), [`parameters`](Self::parameters) and
+/// [`reset`](Self::reset); the rest is provided (an implementation that
+/// reports [`diagnostics`](Self::diagnostics) overrides it). A covariance, a
+/// freeze switch and a changeable `λ` are the extension traits
+/// [`Covariance`], [`Freeze`] and [`Forgetting`].
+///
 /// # Protocol
 ///
 /// Implementations uphold, and the tests of `selftune-rls` check:
-/// - [`parameters`](Estimator::parameters) reflects the last successful update;
-/// - a rejected sample (a NaN or infinite `φ` or `y`) returns an error and leaves
-///   the whole state untouched;
-/// - [`reset`](Estimator::reset) restores the state the estimator was built with
+/// - `update` assumes nothing of its sample: a NaN or infinite `φ` or `y`
+///   returns an error and leaves the whole state untouched; a `φ` whose
+///   length is not [`n_regressors`](Self::n_regressors) (a programming
+///   error) returns [`EstimatorErrorKind::DimensionMismatch`], never a panic;
+/// - [`parameters`](Self::parameters) reflects the last successful update;
+/// - [`reset`](Self::reset) restores the state the estimator was built with
 ///   (`θ₀`, `P₀`, counters);
 /// - a covariance, where there is one, is symmetric and positive definite;
 /// - `update` does not allocate.
 ///
-/// A shape mismatch (a `φ` whose length is not
-/// [`n_regressors`](Estimator::n_regressors)) is a programming error: it returns
-/// [`EstimatorErrorKind::DimensionMismatch`], never a panic.
-///
 /// For a plain regression `φ` and `θ̂` have the same length. An ARMAX
 /// estimator (extended least squares, recursive maximum likelihood) keeps the
-/// past residuals that multiply `c1 … c_nc` itself: its caller passes the ARX
-/// part of `φ` (length [`ArxOrders::n_regressors`](crate::ArxOrders::n_regressors)),
-/// `θ̂` has `nc` more entries, and it overrides [`predict`](Estimator::predict)
-/// and [`residual`](Estimator::residual) to include its residual history.
-///
-/// An output-error or Box–Jenkins estimator (`selftune-rls`'s `Oe`, `Bj`)
-/// forms *all* of its regressor from its own signals — past inputs, its
-/// simulated outputs, residuals and noise estimates — so its caller passes
-/// the current input sample `u_t` as `φ` (one entry per input,
-/// `n_regressors()` of them) and `y_t`; it says so by implementing
-/// [`InputOutputEstimator`], whose [`update_io`](InputOutputEstimator::update_io)
-/// is this `update` under its own name.
-///
-/// Required: [`update`](Self::update), [`parameters`](Self::parameters) and
-/// [`reset`](Self::reset). The rest is provided; implementations that
-/// report [`diagnostics`](Self::diagnostics) override it. A covariance and a
-/// freeze switch are the extension traits [`Covariance`] and [`Freeze`].
+/// past residuals that multiply `c1 … c_nc` itself: it takes the ARX part of
+/// `φ` ([`ArxOrders::n_regressors`](crate::ArxOrders::n_regressors) entries),
+/// its `θ̂` has `nc` more, and it overrides [`predict`](Self::predict) and
+/// [`residual`](Self::residual) to include its residual history. An
+/// output-error or Box–Jenkins estimator takes the current inputs `u_t` as
+/// `φ`: see [`InputOutputEstimator`].
 ///
 /// # Examples
 ///
@@ -225,9 +182,8 @@ pub trait Estimator<T: Scalar = f64> {
     fn parameters(&self) -> &[T];
 
     /// Restores the state the estimator was built with: `θ̂`, `P` and the
-    /// sample count. Its configuration is kept, and whether adaptation is
-    /// enabled ([`Freeze`]) is configuration (as `λ` is for [`Forgetting`]):
-    /// a frozen estimator stays frozen after a reset.
+    /// sample count. Configuration is kept: `λ` ([`Forgetting`]) and whether
+    /// adaptation is enabled ([`Freeze`]), so a frozen estimator stays frozen.
     fn reset(&mut self);
 
     /// The number of parameters, `parameters().len()`.
@@ -266,31 +222,25 @@ pub trait Estimator<T: Scalar = f64> {
     }
 
     /// One sample with the weight `w ∈ [0, 1]` (a NaN or negative weight is
-    /// taken as 0, one above 1 as 1): a bounded-influence update, for
-    /// example Huber's `w = min(1, c/|ε|)` while the prediction error's
-    /// scale is high. Returns the a-priori error `y − φᵀθ̂` (unweighted).
+    /// taken as 0, one above 1 as 1), a bounded-influence update such as
+    /// Huber's `w = min(1, c/|ε|)`; returns the unweighted a-priori error
+    /// `y − φᵀθ̂`. How the weight acts is [`weighting`](Self::weighting):
     ///
-    /// How the weight acts is [`weighting`](Self::weighting):
-    ///
-    /// - [`Weighting::Exact`] (RLS, UD, Kalman in `selftune-rls`): the update
-    ///   of the weighted criterion `Σ λ^{t−k} w_k ε_k²`, by scaling `φ` and
-    ///   `y` with `√w` (for the Kalman filter the same as a measurement
-    ///   variance `R₂/w`); `w = 0` leaves the state unchanged;
-    /// - [`Weighting::Pause`] (the default, and extended least squares,
-    ///   recursive maximum likelihood, the normalized gradient and the
-    ///   sliding window, for which `√w` scaling is not the weighted
-    ///   criterion: a residual history or a window downdate would see the
-    ///   scaled sample): `w = 1` is [`update`](Self::update), any `w < 1`
-    ///   skips the update (influence 0) and returns the residual.
-    ///   An [`InputOutputEstimator`] (output error, Box–Jenkins) pauses by a
-    ///   frozen step instead: its simulated outputs and histories advance
-    ///   with the sample, `θ̂` and `P` stay.
+    /// - [`Weighting::Exact`] (RLS, UD, Kalman): the update of the weighted
+    ///   criterion `Σ λ^{t−k} w_k ε_k²`, by scaling `φ` and `y` with `√w`
+    ///   (for the Kalman filter a measurement variance `R₂/w`); `w = 0`
+    ///   leaves the state unchanged;
+    /// - [`Weighting::Pause`] (the default; ELS, RML, the normalized gradient
+    ///   and the window, where a residual history or a window downdate would
+    ///   see a `√w`-scaled sample): `w = 1` is [`update`](Self::update), any
+    ///   `w < 1` skips the update and returns the residual. An
+    ///   [`InputOutputEstimator`] pauses by a frozen step: its simulated
+    ///   outputs and histories advance, `θ̂` and `P` stay.
     ///
     /// # Errors
     ///
-    /// As [`update`](Self::update). The default's pause checks the sample
-    /// through `update` when the residual is not finite, so a non-finite
-    /// `φ` or `y` is still an error with the state untouched.
+    /// As [`update`](Self::update): the default's pause passes a sample whose
+    /// residual is not finite to `update`, which refuses it unchanged.
     fn update_weighted(&mut self, phi: &[T], y: T, weight: T) -> Result<T, Self::Error> {
         if weight >= T::one() {
             return self.update(phi, y);
@@ -383,12 +333,8 @@ pub trait Covariance<T: Scalar = f64>: Estimator<T> {
 
 /// An estimator whose adaptation can be frozen: a frozen estimator still
 /// returns the a-priori error from `update`, raises
-/// [`EstimatorFlags::FROZEN`] and changes nothing else.
-///
-/// Whether adaptation is enabled is configuration, as `λ` is for
-/// [`Forgetting`]: [`Estimator::reset`] restores the estimate and the
-/// covariance but keeps a frozen estimator frozen; only
-/// [`set_adaptation`](Self::set_adaptation) changes it.
+/// [`EstimatorFlags::FROZEN`] and changes nothing else. [`Estimator::reset`]
+/// keeps it frozen; only [`set_adaptation`](Self::set_adaptation) changes it.
 ///
 /// # Examples
 ///
@@ -429,18 +375,14 @@ pub trait Freeze<T: Scalar = f64>: Estimator<T> {
     fn adaptation_enabled(&self) -> bool;
 }
 
-/// An estimator whose exponential forgetting factor `λ` can be changed
-/// between updates: the capability a supervisor needs to bound forgetting
-/// while the data excite the model poorly (with `λ = 1` the covariance
-/// cannot wind up). An estimator without a forgetting factor (a sliding
-/// window, a Kalman filter's random walk) does not implement it, so a
-/// policy that needs it does not compile for that estimator.
+/// An estimator whose forgetting factor `λ` can be changed between updates,
+/// as a supervisor bounds forgetting while the data excite the model poorly
+/// (with `λ = 1` the covariance cannot wind up). An estimator without one (a
+/// sliding window, a Kalman filter) does not implement it.
 ///
-/// Contract: [`forgetting_factor`](Self::forgetting_factor) returns the
-/// factor the next update uses (before any guard of the estimator raises
-/// it for one step); a refused value leaves the estimator unchanged;
-/// [`reset`](Estimator::reset) does not change the factor (it is
-/// configuration, not state).
+/// Contract: [`forgetting_factor`](Self::forgetting_factor) is the factor
+/// the next update uses (before a guard raises it for one step); a refused
+/// value changes nothing; [`reset`](Estimator::reset) keeps the factor.
 ///
 /// # Examples
 ///
@@ -493,29 +435,22 @@ pub trait Forgetting<T: Scalar = f64>: Estimator<T> {
 /// An estimator that forms its whole regressor from the input and output
 /// samples itself: output error (`y = (B/F) u + e`) and Box–Jenkins
 /// (`y = (B/F) u + (C/D) e`), whose regressors hold the model's own
-/// *simulated* outputs `(B̂/F̂) u` and noise estimates, which no caller can
-/// form.
+/// *simulated* outputs and noise estimates, which no caller can form. The
+/// trait says in the type that `φ` is `u_t`: code that forms an ARX
+/// regressor asks for [`Estimator`], code that feeds raw samples for this.
 ///
 /// # Contract
 ///
-/// - [`Estimator::update`]`(u, y)` takes the **current inputs** `u_t` (one
-///   entry per input, [`n_inputs`](Self::n_inputs) of them, which is also
-///   [`n_regressors`](Estimator::n_regressors)) and the output `y_t`, not a
-///   regressor; the delays `nk` are applied inside (an input with `nk = 0`
-///   acts at once). It returns the a-priori prediction error `ε_t = y_t − ŷ_t`.
-/// - [`Estimator::predict`]`(u)` is the one-step prediction `ŷ_t` given `u_t`
-///   and the histories, before `y_t` is seen (for output error, the
-///   simulated output).
-/// - Every other rule of the [`Estimator`] protocol holds: a NaN or infinite
-///   `u` or `y` is refused with the state (histories included) untouched, a
-///   `u` of the wrong length is [`EstimatorErrorKind::DimensionMismatch`],
-///   `reset` clears the histories too, `update` does not allocate.
-///
-/// Keeping these estimators behind [`Estimator`] lets a runner hold them with
-/// the others (and gives them [`Covariance`], [`Freeze`], [`Forgetting`]);
-/// the extension trait says, in the type, that `φ` is `u_t`: code that forms
-/// an ARX regressor asks for `Estimator`, code that feeds raw samples asks
-/// for `InputOutputEstimator`.
+/// - [`Estimator::update`]`(u, y)` takes the **current inputs** `u_t`
+///   ([`n_inputs`](Self::n_inputs) entries, also
+///   [`n_regressors`](Estimator::n_regressors)) and `y_t`; the delays `nk`
+///   are applied inside (`nk = 0` acts at once). It returns `ε_t = y_t − ŷ_t`.
+/// - [`Estimator::predict`]`(u)` is the one-step prediction `ŷ_t` from `u_t`
+///   and the histories, before `y_t` is seen.
+/// - The rest of the [`Estimator`] protocol holds: a non-finite `u` or `y` is
+///   refused with the state (histories included) untouched, a `u` of the
+///   wrong length is [`EstimatorErrorKind::DimensionMismatch`], `reset`
+///   clears the histories, `update` does not allocate.
 ///
 /// # Examples
 ///
@@ -580,71 +515,45 @@ macro_rules! forward {
     ($($ptr:ty),*) => {$(
         impl<T: Scalar, E: Estimator<T> + ?Sized> Estimator<T> for $ptr {
             type Error = E::Error;
-            fn update(&mut self, phi: &[T], y: T) -> Result<T, Self::Error> {
-                (**self).update(phi, y)
-            }
-            fn parameters(&self) -> &[T] {
-                (**self).parameters()
-            }
-            fn reset(&mut self) {
-                (**self).reset()
-            }
-            fn n_parameters(&self) -> usize {
-                (**self).n_parameters()
-            }
-            fn n_regressors(&self) -> usize {
-                (**self).n_regressors()
-            }
-            fn predict(&self, phi: &[T]) -> T {
-                (**self).predict(phi)
-            }
-            fn residual(&self, phi: &[T], y: T) -> T {
-                (**self).residual(phi, y)
-            }
-            fn diagnostics(&self) -> Diagnostics<T> {
-                (**self).diagnostics()
-            }
-            fn update_weighted(&mut self, phi: &[T], y: T, weight: T) -> Result<T, Self::Error> {
-                (**self).update_weighted(phi, y, weight)
-            }
-            fn weighting(&self) -> Weighting {
-                (**self).weighting()
+            crate::macros::forward_methods! {
+                fn update(&mut self, phi: &[T], y: T) -> Result<T, Self::Error>;
+                fn parameters(&self) -> &[T];
+                fn reset(&mut self);
+                fn n_parameters(&self) -> usize;
+                fn n_regressors(&self) -> usize;
+                fn predict(&self, phi: &[T]) -> T;
+                fn residual(&self, phi: &[T], y: T) -> T;
+                fn diagnostics(&self) -> Diagnostics<T>;
+                fn update_weighted(&mut self, phi: &[T], y: T, weight: T) -> Result<T, Self::Error>;
+                fn weighting(&self) -> Weighting;
             }
         }
 
         impl<T: Scalar, E: Covariance<T> + ?Sized> Covariance<T> for $ptr {
-            fn covariance(&self, out: &mut [T]) {
-                (**self).covariance(out)
+            crate::macros::forward_methods! {
+                fn covariance(&self, out: &mut [T]);
             }
         }
 
         impl<T: Scalar, E: Forgetting<T> + ?Sized> Forgetting<T> for $ptr {
-            fn forgetting_factor(&self) -> T {
-                (**self).forgetting_factor()
-            }
-            fn set_forgetting_factor(&mut self, lambda: T) -> Result<(), Self::Error> {
-                (**self).set_forgetting_factor(lambda)
+            crate::macros::forward_methods! {
+                fn forgetting_factor(&self) -> T;
+                fn set_forgetting_factor(&mut self, lambda: T) -> Result<(), Self::Error>;
             }
         }
 
         impl<T: Scalar, E: InputOutputEstimator<T> + ?Sized> InputOutputEstimator<T> for $ptr {
-            fn n_inputs(&self) -> usize {
-                (**self).n_inputs()
-            }
-            fn update_io(&mut self, u: &[T], y: T) -> Result<T, Self::Error> {
-                (**self).update_io(u, y)
-            }
-            fn predict_io(&self, u: &[T]) -> T {
-                (**self).predict_io(u)
+            crate::macros::forward_methods! {
+                fn n_inputs(&self) -> usize;
+                fn update_io(&mut self, u: &[T], y: T) -> Result<T, Self::Error>;
+                fn predict_io(&self, u: &[T]) -> T;
             }
         }
 
         impl<T: Scalar, E: Freeze<T> + ?Sized> Freeze<T> for $ptr {
-            fn set_adaptation(&mut self, enabled: bool) {
-                (**self).set_adaptation(enabled)
-            }
-            fn adaptation_enabled(&self) -> bool {
-                (**self).adaptation_enabled()
+            crate::macros::forward_methods! {
+                fn set_adaptation(&mut self, enabled: bool);
+                fn adaptation_enabled(&self) -> bool;
             }
         }
     )*};

@@ -1,5 +1,4 @@
-//! The traits of selftune: [`Plant`], [`Estimator`] and [`Controller`], and the
-//! ARX model structure they share.
+//! The traits of selftune: [`Plant`], [`Estimator`] and [`Controller`].
 //!
 //! A self-tuning loop has three parts. A **plant** is sampled with a zero-order
 //! hold: the loop holds an input `u` over an interval `Ts`, the plant advances
@@ -9,39 +8,31 @@
 //! plant really received (after saturation and any injected noise), so that an
 //! adaptive law learns from what the plant saw.
 //!
-//! This crate holds only the contracts and the small, allocation-free types
-//! at their boundary. It is `#![no_std]`, forbids `unsafe` and depends on
-//! `num-traits` alone, so a controller written against it runs on a
-//! microcontroller as well as in the simulator. No type of a linear-algebra
-//! crate crosses these traits.
+//! This crate holds the contracts and the small, allocation-free types at
+//! their boundary: `#![no_std]`, no `unsafe`, `num-traits` (through
+//! `selftune-model`) alone, so a controller written against it runs on a
+//! microcontroller as well as in the simulator. No linear-algebra type
+//! crosses these traits.
 //!
 //! # What lives where
 //!
-//! - [`plant`]: [`Plant`] and its capabilities [`Exogenous`] (signals by name),
-//!   [`IntegrationStep`] (a changeable internal step) and [`SteadyState`];
-//! - [`estimator`]: [`Estimator`] and its capabilities [`Covariance`],
-//!   [`Forgetting`] and [`Freeze`], with [`Diagnostics`] and [`EstimatorFlags`];
-//!   [`InputOutputEstimator`] for the estimators that form their regressor
-//!   from `u` and `y` themselves (output error, Box–Jenkins);
+//! - [`plant`]: [`Plant`] and its capabilities [`Exogenous`],
+//!   [`IntegrationStep`] and [`SteadyState`];
+//! - [`estimator`]: [`Estimator`], its capabilities [`Covariance`],
+//!   [`Forgetting`], [`Freeze`] and [`InputOutputEstimator`], [`Diagnostics`]
+//!   and [`EstimatorFlags`];
 //! - [`controller`]: [`Controller`] and [`Health`];
-//! - [`arx`]: the model structure [`ArxOrders`] (ARX, ARMAX with `nc`, and
-//!   several inputs with [`InputOrders`]), the parameter view
-//!   [`ArxParameters`] and [`OperatingPoint`];
-//! - [`parameter_name`]: the names of θ's entries ([`ParameterName`]);
-//! - [`error`]: [`ConfigError`], refused configurations of these types.
+//! - from `selftune-model`, re-exported at the paths they had before the split:
+//!   [`arx`] ([`ArxOrders`], [`InputOrders`], [`ArxParameters`],
+//!   [`OperatingPoint`]), [`parameter_name`], [`error`] ([`ConfigError`]) and
+//!   [`Scalar`].
 //!
-//! The algorithms that compute with these types and are shared by several
-//! implementation crates (the regressors `ArxRegressor` and `MisoRegressor`,
-//! the recursive wrappers `RecursiveArx` and `RecursiveMiso`, the
-//! Schur–Cohn test, the excitation measure, the small-`n` kernels) live in
-//! `selftune-kernels`. The implementations live elsewhere: estimators in
-//! `selftune-rls`, laws and the regulator in `selftune-control`, plants and
-//! their RK4 integrator in `selftune-plants`. A missing capability is a
-//! compile error: a plant without exogenous signals simply does not
-//! implement [`Exogenous`].
-//!
-//! Every trait is generic over the scalar `T: num_traits::Float`, `f64` by
-//! default, so `f32` targets work.
+//! The algorithms shared by several implementation crates (regressors,
+//! recursive wrappers, the Schur–Cohn test, the excitation measure, small-`n`
+//! kernels) live in `selftune-kernels`; estimators in `selftune-rls`, laws
+//! and the regulator in `selftune-control`, plants in `selftune-plants`. A
+//! missing capability is a compile error: a plant without exogenous signals
+//! does not implement [`Exogenous`].
 //!
 //! # Errors
 //!
@@ -79,32 +70,25 @@
 #[cfg(feature = "alloc")]
 extern crate alloc;
 
-pub mod arx;
 pub mod controller;
-pub mod error;
 pub mod estimator;
-mod flags;
-pub mod parameter_name;
+mod macros;
 pub mod plant;
 
 #[doc(inline)]
-pub use arx::{ArxOrders, ArxParameters, InputOrders, OperatingPoint};
+pub use selftune_model::{arx, error, parameter_name};
+#[doc(inline)]
+pub use selftune_model::{
+    ArxOrders, ArxParameters, ConfigError, InputOrders, LabelledName, OperatingPoint,
+    ParameterName, Scalar,
+};
+
 #[doc(inline)]
 pub use controller::{Controller, ControllerError, ControllerErrorKind, Health};
-#[doc(inline)]
-pub use error::ConfigError;
 #[doc(inline)]
 pub use estimator::{
     Covariance, Diagnostics, Estimator, EstimatorError, EstimatorErrorKind, EstimatorFlags,
     Forgetting, Freeze, InputOutputEstimator, Weighting,
 };
-pub use parameter_name::{LabelledName, ParameterName};
 #[doc(inline)]
 pub use plant::{Exogenous, IntegrationStep, Plant, PlantError, PlantErrorKind, SteadyState};
-
-/// The scalar every selftune trait is generic over: `f64` by default, `f32` on small targets.
-///
-/// It is `num_traits::Float` plus the bounds the implementations need; it is
-/// implemented for every such type.
-pub trait Scalar: num_traits::Float + core::fmt::Debug + Default + 'static {}
-impl<T: num_traits::Float + core::fmt::Debug + Default + 'static> Scalar for T {}

@@ -1,71 +1,33 @@
 //! Plants: sampled processes a loop drives with a zero-order hold.
-//!
-//! [`Plant::step`] holds the input `u` constant over an interval `dt` and
-//! advances the plant with its own internal step; outputs are read into a
-//! caller's slice, one of them the *controlled output* the loop measures.
-//!
-//! Optional capabilities are extension traits, so a plant that lacks one is a
-//! compile error where it is needed, not a failure at run time:
-//!
-//! - [`Exogenous`]: signals read and changed by name during a run (the DWIG's
-//!   `mechanical_torque`), so a scenario can schedule them without the type;
-//! - [`IntegrationStep`]: a plant whose internal step can be changed;
-//! - [`SteadyState`]: a plant that can be put into, and solved for, a steady state.
+//! [`Plant::step`] holds the input `u` over an interval `dt`; the outputs are
+//! read into a caller's slice, one of them the *controlled output* the loop
+//! measures. Optional capabilities are extension traits ([`Exogenous`]: the
+//! DWIG's `mechanical_torque` scheduled by name; [`IntegrationStep`];
+//! [`SteadyState`]), so a plant that lacks one is a compile error where it is
+//! needed, not a failure at run time.
 
 use crate::Scalar;
 
-/// The error a [`Plant`] returns.
-///
-/// It is `Debug` and `Display`, so a runner reports it as a sentence.
-pub trait PlantError: core::fmt::Debug + core::fmt::Display {
-    /// The kind of error, for generic code.
-    fn kind(&self) -> PlantErrorKind;
-}
-
-/// What went wrong in a plant, independent of the implementation.
-#[derive(Debug, Clone, Copy, PartialEq, Eq, Hash)]
-#[non_exhaustive]
-pub enum PlantErrorKind {
-    /// No signal of that name.
-    UnknownSignal,
-    /// A signal or parameter value is out of its range (or not finite).
-    InvalidValue,
-    /// The input is out of the plant's range (or not finite).
-    InvalidInput,
-    /// The hold interval or the integration step is not positive and finite.
-    InvalidStep,
-    /// The state became non-finite: the integration diverged.
-    NonFiniteState,
-    /// Another error.
-    Other,
-}
-
-impl PlantError for core::convert::Infallible {
-    fn kind(&self) -> PlantErrorKind {
-        match *self {}
+crate::macros::error_kind! {
+    /// The error a [`Plant`] returns: `Debug` and `Display`, so a runner
+    /// reports it as a sentence.
+    pub trait PlantError;
+    /// What went wrong in a plant, independent of the implementation.
+    pub enum PlantErrorKind {
+        /// No signal of that name.
+        UnknownSignal => "unknown signal",
+        /// A signal or parameter value is out of its range (or not finite).
+        InvalidValue => "invalid value",
+        /// The input is out of the plant's range (or not finite).
+        InvalidInput => "invalid input",
+        /// The hold interval or the integration step is not positive and finite.
+        InvalidStep => "step must be positive and finite",
+        /// The state became non-finite: the integration diverged.
+        NonFiniteState => "the state became non-finite",
+        /// Another error.
+        Other => "plant error",
     }
 }
-
-impl PlantError for PlantErrorKind {
-    fn kind(&self) -> PlantErrorKind {
-        *self
-    }
-}
-
-impl core::fmt::Display for PlantErrorKind {
-    fn fmt(&self, f: &mut core::fmt::Formatter<'_>) -> core::fmt::Result {
-        f.write_str(match self {
-            PlantErrorKind::UnknownSignal => "unknown signal",
-            PlantErrorKind::InvalidValue => "invalid value",
-            PlantErrorKind::InvalidInput => "invalid input",
-            PlantErrorKind::InvalidStep => "step must be positive and finite",
-            PlantErrorKind::NonFiniteState => "the state became non-finite",
-            PlantErrorKind::Other => "plant error",
-        })
-    }
-}
-
-impl core::error::Error for PlantErrorKind {}
 
 /// A sampled process driven with a zero-order hold.
 ///
@@ -249,56 +211,36 @@ macro_rules! forward {
     ($($ptr:ty),*) => {$(
         impl<T: Scalar, P: Plant<T> + ?Sized> Plant<T> for $ptr {
             type Error = P::Error;
-            fn step(&mut self, u: T, dt: T) -> Result<(), Self::Error> {
-                (**self).step(u, dt)
-            }
-            fn output(&self) -> T {
-                (**self).output()
-            }
-            fn outputs(&self, out: &mut [T]) {
-                (**self).outputs(out)
-            }
-            fn output_names(&self) -> &[&'static str] {
-                (**self).output_names()
-            }
-            fn n_outputs(&self) -> usize {
-                (**self).n_outputs()
-            }
-            fn controlled_output(&self) -> usize {
-                (**self).controlled_output()
-            }
-            fn input_name(&self) -> &'static str {
-                (**self).input_name()
-            }
-            fn integration_step(&self) -> Option<T> {
-                (**self).integration_step()
+            crate::macros::forward_methods! {
+                fn step(&mut self, u: T, dt: T) -> Result<(), Self::Error>;
+                fn output(&self) -> T;
+                fn outputs(&self, out: &mut [T]);
+                fn output_names(&self) -> &[&'static str];
+                fn n_outputs(&self) -> usize;
+                fn controlled_output(&self) -> usize;
+                fn input_name(&self) -> &'static str;
+                fn integration_step(&self) -> Option<T>;
             }
         }
 
         impl<T: Scalar, P: Exogenous<T> + ?Sized> Exogenous<T> for $ptr {
-            fn exogenous_names(&self) -> &[&'static str] {
-                (**self).exogenous_names()
-            }
-            fn exogenous(&self, name: &str) -> Result<T, PlantErrorKind> {
-                (**self).exogenous(name)
-            }
-            fn set_exogenous(&mut self, name: &str, value: T) -> Result<(), PlantErrorKind> {
-                (**self).set_exogenous(name, value)
+            crate::macros::forward_methods! {
+                fn exogenous_names(&self) -> &[&'static str];
+                fn exogenous(&self, name: &str) -> Result<T, PlantErrorKind>;
+                fn set_exogenous(&mut self, name: &str, value: T) -> Result<(), PlantErrorKind>;
             }
         }
 
         impl<T: Scalar, P: IntegrationStep<T> + ?Sized> IntegrationStep<T> for $ptr {
-            fn set_integration_step(&mut self, h: T) -> Result<(), PlantErrorKind> {
-                (**self).set_integration_step(h)
+            crate::macros::forward_methods! {
+                fn set_integration_step(&mut self, h: T) -> Result<(), PlantErrorKind>;
             }
         }
 
         impl<T: Scalar, P: SteadyState<T> + ?Sized> SteadyState<T> for $ptr {
-            fn initialize_steady_state(&mut self, u: T) -> Result<(), Self::Error> {
-                (**self).initialize_steady_state(u)
-            }
-            fn steady_input(&self, y: T) -> Result<T, Self::Error> {
-                (**self).steady_input(y)
+            crate::macros::forward_methods! {
+                fn initialize_steady_state(&mut self, u: T) -> Result<(), Self::Error>;
+                fn steady_input(&self, y: T) -> Result<T, Self::Error>;
             }
         }
     )*};

@@ -161,61 +161,17 @@ pub(crate) fn c_is_surely_stable<T: Scalar>(c: &[T], radius: T) -> bool {
 }
 /// The options an ARMAX builder forwards to the [`RlsBuilder`](crate::RlsBuilder)
 /// of its inner [`Rls`](crate::Rls), one line each (the validation stays in
-/// `RlsBuilder::build`).
+/// `RlsBuilder::build`); the prior's setters write its
+/// [`Prior`](crate::build_checks::Prior) directly.
 macro_rules! forward_rls_options {
     () => {
-        /// The forgetting factor `λ ∈ (0, 1]`; see
-        /// [`RlsBuilder::forgetting_factor`](crate::RlsBuilder::forgetting_factor).
-        pub fn forgetting_factor(mut self, lambda: T) -> Self {
-            self.rls = self.rls.forgetting_factor(lambda);
-            self
-        }
-        /// `λ = 1 − Ts/τ`; see
-        /// [`RlsBuilder::forgetting_time_constant`](crate::RlsBuilder::forgetting_time_constant).
-        pub fn forgetting_time_constant(mut self, sample_time: T, time_constant: T) -> Self {
-            self.rls = self
-                .rls
-                .forgetting_time_constant(sample_time, time_constant);
-            self
-        }
-        /// The initial estimate `θ₀` (length `n_parameters()`, `c…` included); see
-        /// [`RlsBuilder::initial_parameters`](crate::RlsBuilder::initial_parameters).
-        pub fn initial_parameters(mut self, theta0: &[T]) -> Self {
-            self.rls = self.rls.initial_parameters(theta0);
-            self
-        }
-        /// `θ₀` from `A₀`, one `B₀` per input and `C₀` (MATLAB's `InitialA`,
-        /// `InitialB`, `InitialC`); see
-        /// [`RlsBuilder::initial_polynomials`](crate::RlsBuilder::initial_polynomials).
-        /// `orders` are normally the estimator's own.
-        pub fn initial_polynomials(
-            mut self,
-            orders: selftune_core::ArxOrders,
-            a: &[T],
-            b: &[&[T]],
-            c: &[T],
-        ) -> Self {
-            self.rls = self.rls.initial_polynomials(orders, a, b, c);
-            self
-        }
-        /// `P₀ = α·I`; see
-        /// [`RlsBuilder::initial_covariance_scalar`](crate::RlsBuilder::initial_covariance_scalar).
-        pub fn initial_covariance_scalar(mut self, alpha: T) -> Self {
-            self.rls = self.rls.initial_covariance_scalar(alpha);
-            self
-        }
-        /// `P₀ = diag(d)`; see
-        /// [`RlsBuilder::initial_covariance_diagonal`](crate::RlsBuilder::initial_covariance_diagonal).
-        pub fn initial_covariance_diagonal(mut self, d: &[T]) -> Self {
-            self.rls = self.rls.initial_covariance_diagonal(d);
-            self
-        }
-        /// A full `P₀`, row-major; see
-        /// [`RlsBuilder::initial_covariance`](crate::RlsBuilder::initial_covariance).
-        pub fn initial_covariance(mut self, p0_row_major: &[T]) -> Self {
-            self.rls = self.rls.initial_covariance(p0_row_major);
-            self
-        }
+        crate::build_checks::prior_setters!(forgetting: rls.prior);
+        crate::build_checks::prior_setters!(
+            initial_parameters: rls.prior,
+            "`θ₀` has an entry for every entry of this estimator's `θ` (`c1 … c_nc` included)."
+        );
+        crate::build_checks::prior_setters!(initial_covariance: rls.prior);
+
         /// How the covariance update is evaluated; see
         /// [`RlsBuilder::covariance_update`](crate::RlsBuilder::covariance_update).
         pub fn covariance_update(mut self, form: crate::CovarianceUpdate) -> Self {

@@ -21,8 +21,8 @@ use alloc::vec::Vec;
 use faer::Mat;
 use selftune_core::{Covariance, Diagnostics, Estimator, EstimatorFlags, Freeze, Scalar};
 
-use crate::build_checks::{fresh_diagnostics, resolve_theta0};
-use crate::covariance::{self, check_len, InitialCovariance};
+use crate::build_checks::{fresh_diagnostics, prior_setters, Prior, ResolvedPrior};
+use crate::covariance::{self, check_len};
 use crate::defaults;
 use crate::kernel::{self, dot, from_f64, mat_vec, sym_rank1, trace};
 use crate::projection::ParameterSet;
@@ -46,8 +46,8 @@ enum ProcessNoise<T> {
 #[must_use]
 pub struct KalmanBuilder<T: Scalar = f64> {
     n: usize,
-    theta0: crate::build_checks::Theta0<T>,
-    p0: InitialCovariance<T>,
+    /// `θ₀` and `P₀` (its `λ` stays the default 1: the filter does not forget).
+    prior: Prior<T>,
     r1: ProcessNoise<T>,
     r2: T,
     projection: Option<ParameterSet<T>>,
@@ -63,28 +63,8 @@ impl<T: Scalar> KalmanBuilder<T> {
         self.projection = Some(set);
         self
     }
-    /// The initial estimate `θ₀`.
-    pub fn initial_parameters(mut self, theta0: &[T]) -> Self {
-        self.theta0 = Some(Ok(theta0.to_vec()));
-        self
-    }
-
-    crate::build_checks::initial_polynomials_setter!();
-    /// `P₀ = α·I`, `α > 0`.
-    pub fn initial_covariance_scalar(mut self, alpha: T) -> Self {
-        self.p0 = InitialCovariance::Scalar(alpha);
-        self
-    }
-    /// `P₀ = diag(d)`, `dᵢ > 0`.
-    pub fn initial_covariance_diagonal(mut self, d: &[T]) -> Self {
-        self.p0 = InitialCovariance::Diagonal(d.to_vec());
-        self
-    }
-    /// A full SPD `P₀`, row-major.
-    pub fn initial_covariance(mut self, p0_row_major: &[T]) -> Self {
-        self.p0 = InitialCovariance::Full(p0_row_major.to_vec());
-        self
-    }
+    prior_setters!(initial_parameters: prior);
+    prior_setters!(initial_covariance: prior);
     /// `R1 = q·I`, `q ≥ 0`.
     pub fn process_noise_scalar(mut self, q: T) -> Self {
         self.r1 = ProcessNoise::Scalar(q);
@@ -134,8 +114,7 @@ impl<T: Scalar> KalmanBuilder<T> {
         if n == 0 {
             return Err(BuildError::ZeroParameters);
         }
-        let theta0 = resolve_theta0(self.theta0.as_ref(), n)?;
-        let p0 = self.p0.build(n, "initial_covariance")?;
+        let ResolvedPrior { theta0, p0, .. } = self.prior.resolve(n)?;
         let field = "process_noise";
         let (r1, r1_diagonal) = match &self.r1 {
             ProcessNoise::Scalar(q) => {
@@ -246,8 +225,7 @@ impl<T: Scalar> KalmanEstimator<T> {
     pub fn builder(n: usize) -> KalmanBuilder<T> {
         KalmanBuilder {
             n,
-            theta0: None,
-            p0: InitialCovariance::Scalar(from_f64(defaults::INITIAL_COVARIANCE_SCALE)),
+            prior: Prior::new(),
             r1: ProcessNoise::Scalar(from_f64(defaults::KALMAN_PROCESS_NOISE)),
             r2: from_f64(defaults::KALMAN_MEASUREMENT_NOISE),
             projection: None,

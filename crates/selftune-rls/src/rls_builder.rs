@@ -3,10 +3,7 @@
 use faer::Mat;
 use selftune_core::Scalar;
 
-use crate::build_checks::{
-    check_nonneg, initial_polynomials_setter, resolve_lambda, resolve_theta0, LambdaSpec, Theta0,
-};
-use crate::covariance::InitialCovariance;
+use crate::build_checks::{check_nonneg, prior_setters, Prior, ResolvedPrior};
 use crate::defaults;
 use crate::kernel::{from_f64, trace};
 use crate::options::{CovarianceReset, CovarianceUpdate, Forgetting, Guard};
@@ -33,9 +30,7 @@ impl<T: Scalar> Rls<T> {
 #[must_use]
 pub struct RlsBuilder<T: Scalar = f64> {
     n: usize,
-    lambda: LambdaSpec<T>,
-    theta0: Theta0<T>,
-    p0: InitialCovariance<T>,
+    pub(crate) prior: Prior<T>,
     update: CovarianceUpdate,
     forgetting: Forgetting,
     guard: Guard<T>,
@@ -49,9 +44,7 @@ impl<T: Scalar> RlsBuilder<T> {
     pub(crate) fn new(n: usize) -> Self {
         Self {
             n,
-            lambda: LambdaSpec::Value(from_f64(defaults::FORGETTING_FACTOR)),
-            theta0: None,
-            p0: InitialCovariance::Scalar(from_f64(defaults::INITIAL_COVARIANCE_SCALE)),
+            prior: Prior::new(),
             update: CovarianceUpdate::Standard,
             forgetting: Forgetting::Exponential,
             guard: Guard::None,
@@ -62,49 +55,9 @@ impl<T: Scalar> RlsBuilder<T> {
         }
     }
 
-    /// The forgetting factor `λ ∈ (0, 1]` (`1`: no forgetting). The memory is
-    /// about `1/(1 − λ)` samples.
-    pub fn forgetting_factor(mut self, lambda: T) -> Self {
-        self.lambda = LambdaSpec::Value(lambda);
-        self
-    }
-
-    /// The forgetting factor from a time constant: `λ = 1 − Ts/τ`
-    /// (`0 < Ts < τ`), a memory of about `τ` seconds.
-    pub fn forgetting_time_constant(mut self, sample_time: T, time_constant: T) -> Self {
-        self.lambda = LambdaSpec::TimeConstant {
-            sample_time,
-            time_constant,
-        };
-        self
-    }
-
-    /// The initial estimate `θ₀` (length `n`, finite).
-    pub fn initial_parameters(mut self, theta0: &[T]) -> Self {
-        self.theta0 = Some(Ok(theta0.to_vec()));
-        self
-    }
-
-    initial_polynomials_setter!();
-
-    /// `P₀ = α·I` with `α > 0`.
-    pub fn initial_covariance_scalar(mut self, alpha: T) -> Self {
-        self.p0 = InitialCovariance::Scalar(alpha);
-        self
-    }
-
-    /// `P₀ = diag(d)` with every `dᵢ > 0`.
-    pub fn initial_covariance_diagonal(mut self, d: &[T]) -> Self {
-        self.p0 = InitialCovariance::Diagonal(d.to_vec());
-        self
-    }
-
-    /// A full `P₀`, row-major `n × n`, symmetric positive definite (checked by
-    /// a faer Cholesky factorization).
-    pub fn initial_covariance(mut self, p0_row_major: &[T]) -> Self {
-        self.p0 = InitialCovariance::Full(p0_row_major.to_vec());
-        self
-    }
+    prior_setters!(forgetting: prior);
+    prior_setters!(initial_parameters: prior);
+    prior_setters!(initial_covariance: prior);
 
     /// How the covariance update is evaluated.
     pub fn covariance_update(mut self, form: CovarianceUpdate) -> Self {
@@ -221,9 +174,7 @@ impl<T: Scalar> RlsBuilder<T> {
         if n == 0 {
             return Err(BuildError::ZeroParameters);
         }
-        let lambda = resolve_lambda(self.lambda)?;
-        let theta0 = resolve_theta0(self.theta0.as_ref(), n)?;
-        let p0 = self.p0.build(n, "initial_covariance")?;
+        let ResolvedPrior { lambda, theta0, p0 } = self.prior.resolve(n)?;
         check_nonneg(self.dead_zone, "dead_zone")?;
         check_nonneg(self.excitation_threshold, "excitation_threshold")?;
         validate_guard(&self.guard, &p0)?;

@@ -25,9 +25,7 @@ use alloc::vec::Vec;
 use faer::{Mat, Side};
 use selftune_core::{Covariance, Diagnostics, Estimator, EstimatorFlags, Freeze, Scalar};
 
-use crate::build_checks::{resolve_lambda, resolve_theta0, LambdaSpec};
-use crate::covariance::InitialCovariance;
-use crate::defaults;
+use crate::build_checks::{prior_setters, Prior, ResolvedPrior};
 use crate::kernel::{self, dot, from_f64, to_f64};
 use crate::projection::ParameterSet;
 use crate::{BuildError, RlsError};
@@ -41,9 +39,7 @@ use crate::{BuildError, RlsError};
 #[must_use]
 pub struct UdRlsBuilder<T: Scalar = f64> {
     n: usize,
-    lambda: LambdaSpec<T>,
-    theta0: crate::build_checks::Theta0<T>,
-    p0: InitialCovariance<T>,
+    prior: Prior<T>,
     projection: Option<ParameterSet<T>>,
 }
 
@@ -56,41 +52,9 @@ impl<T: Scalar> UdRlsBuilder<T> {
         self.projection = Some(set);
         self
     }
-    /// The forgetting factor `λ ∈ (0, 1]`.
-    pub fn forgetting_factor(mut self, lambda: T) -> Self {
-        self.lambda = LambdaSpec::Value(lambda);
-        self
-    }
-    /// `λ = 1 − Ts/τ` (`0 < Ts < τ`).
-    pub fn forgetting_time_constant(mut self, sample_time: T, time_constant: T) -> Self {
-        self.lambda = LambdaSpec::TimeConstant {
-            sample_time,
-            time_constant,
-        };
-        self
-    }
-    /// The initial estimate `θ₀`.
-    pub fn initial_parameters(mut self, theta0: &[T]) -> Self {
-        self.theta0 = Some(Ok(theta0.to_vec()));
-        self
-    }
-
-    crate::build_checks::initial_polynomials_setter!();
-    /// `P₀ = α·I`, `α > 0`.
-    pub fn initial_covariance_scalar(mut self, alpha: T) -> Self {
-        self.p0 = InitialCovariance::Scalar(alpha);
-        self
-    }
-    /// `P₀ = diag(d)`, `dᵢ > 0`.
-    pub fn initial_covariance_diagonal(mut self, d: &[T]) -> Self {
-        self.p0 = InitialCovariance::Diagonal(d.to_vec());
-        self
-    }
-    /// A full SPD `P₀`, row-major.
-    pub fn initial_covariance(mut self, p0_row_major: &[T]) -> Self {
-        self.p0 = InitialCovariance::Full(p0_row_major.to_vec());
-        self
-    }
+    prior_setters!(forgetting: prior);
+    prior_setters!(initial_parameters: prior);
+    prior_setters!(initial_covariance: prior);
 
     /// Validates and builds; `U D Uᵀ = P₀` by faer's LDLᵀ.
     ///
@@ -119,9 +83,7 @@ impl<T: Scalar> UdRlsBuilder<T> {
         if n == 0 {
             return Err(BuildError::ZeroParameters);
         }
-        let lambda = resolve_lambda(self.lambda)?;
-        let theta0 = resolve_theta0(self.theta0.as_ref(), n)?;
-        let p0 = self.p0.build(n, "initial_covariance")?;
+        let ResolvedPrior { lambda, theta0, p0 } = self.prior.resolve(n)?;
         let (u0, d0) = ud_factor(&p0)?;
         if let Some(set) = &self.projection {
             set.validate(n, &theta0)?;
@@ -331,9 +293,7 @@ impl<T: Scalar> UdRls<T> {
     pub fn builder(n: usize) -> UdRlsBuilder<T> {
         UdRlsBuilder {
             n,
-            lambda: LambdaSpec::Value(from_f64(defaults::FORGETTING_FACTOR)),
-            theta0: None,
-            p0: InitialCovariance::Scalar(from_f64(defaults::INITIAL_COVARIANCE_SCALE)),
+            prior: Prior::new(),
             projection: None,
         }
     }

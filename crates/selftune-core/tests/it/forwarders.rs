@@ -1,6 +1,7 @@
 //! Every method of every trait is passed on by the forwarding impls for
 //! `&mut T` and `Box<T>` (`forward_controller!`, and the `forward!` macros
-//! of estimator.rs and plant.rs): a provided method the forwarder omits
+//! of estimator.rs and plant.rs, which list the forwarded signatures in
+//! `forward_methods!` calls): a provided method the forwarder omits
 //! would silently fall back to the trait's default for a boxed or borrowed
 //! controller. The behavioural test in controller.rs checks today's methods
 //! one by one; this one reads the sources, so it also catches a method
@@ -39,11 +40,22 @@ fn methods_after(src: &str, header: &str) -> Vec<String> {
         }
     }
     let block = &rest[open + 1..end.expect("the block closes")];
-    // only the block's own items: lines at its first indentation level
+    // only the block's own items: lines at its first indentation level; the
+    // signatures listed in a `forward_methods! { … }` call count as the
+    // block's own (the macro expands each into a forwarding `fn`)
     let mut names: Vec<String> = Vec::new();
     let mut depth = 0usize;
+    let mut macro_close: Option<String> = None;
     for line in block.lines() {
         let t = line.trim_start();
+        if depth == 0 && t.ends_with("forward_methods! {") {
+            macro_close = Some(format!("{}}}", &line[..line.len() - t.len()]));
+            continue;
+        }
+        if macro_close.as_deref() == Some(line) {
+            macro_close = None;
+            continue;
+        }
         if depth == 0 {
             if let Some(sig) = t.strip_prefix("fn ") {
                 let end = sig

@@ -122,7 +122,7 @@ use alloc::vec;
 use alloc::vec::Vec;
 use selftune_core::{Covariance, Diagnostics, Estimator, EstimatorFlags, Freeze, Scalar};
 
-use crate::build_checks::resolve_theta0;
+use crate::build_checks::{prior_setters, Prior};
 use crate::defaults;
 use crate::kernel::{self, copy_short, dot, from_f64};
 use crate::{BuildError, RlsError};
@@ -164,7 +164,9 @@ pub enum WindowForm {
 pub struct WindowRlsBuilder<T: Scalar = f64> {
     n: usize,
     window_length: usize,
-    theta0: crate::build_checks::Theta0<T>,
+    /// `θ₀` (the window takes no `λ` and no `P₀` from it: its prior
+    /// covariance is the regularizing one below).
+    initial: Prior<T>,
     prior: Option<Vec<T>>,
     prior_scalar: Option<T>,
     threshold: Option<T>,
@@ -178,7 +180,7 @@ impl<T: Scalar> WindowRlsBuilder<T> {
         Self {
             n,
             window_length: defaults::WINDOW_LENGTH,
-            theta0: None,
+            initial: Prior::new(),
             prior: None,
             prior_scalar: None,
             threshold: None,
@@ -210,14 +212,10 @@ impl<T: Scalar> WindowRlsBuilder<T> {
         self
     }
 
-    /// `θ₀`: the mean of the prior if one is set, and the estimate reported
-    /// before the first fit (default zeros).
-    pub fn initial_parameters(mut self, theta0: &[T]) -> Self {
-        self.theta0 = Some(Ok(theta0.to_vec()));
-        self
-    }
-
-    crate::build_checks::initial_polynomials_setter!();
+    prior_setters!(
+        initial_parameters: initial,
+        "`θ₀` is the mean of the prior if one is set, and the estimate reported before the first fit."
+    );
 
     /// A fixed regularizing prior `P₀ = α·I`: `P₀⁻¹ = I/α` is added to the
     /// window's information matrix at every step (it never leaves the window).
@@ -293,7 +291,7 @@ impl<T: Scalar> WindowRlsBuilder<T> {
             n_parameters: n,
         };
         let cells = l.checked_mul(n).ok_or(too_large.clone())?;
-        let theta0 = resolve_theta0(self.theta0.as_ref(), n)?;
+        let theta0 = self.initial.theta0(n)?;
         let prior = self.prior_diagonal()?;
         let (r0, z0) = prior_factor(prior.as_deref(), &theta0)?;
         let (threshold, form_switch, refactor) = self.numerics()?;

@@ -59,7 +59,7 @@ use crate::{ConfigError, Scalar};
 /// # Examples
 ///
 /// ```
-/// use selftune_core::ArxOrders;
+/// use selftune_model::ArxOrders;
 ///
 /// let seed = ArxOrders::new(4, 5, 1).unwrap();
 /// assert_eq!(seed.n_parameters(), 9);
@@ -184,7 +184,7 @@ impl ArxOrders {
     /// # Examples
     ///
     /// ```
-    /// use selftune_core::{ArxOrders, ConfigError};
+    /// use selftune_model::{ArxOrders, ConfigError};
     ///
     /// assert_eq!(ArxOrders::armax(4, 5, 0, 1), ArxOrders::new(4, 5, 1));
     /// assert_eq!(
@@ -260,7 +260,7 @@ impl ArxOrders {
     /// # Examples
     ///
     /// ```
-    /// use selftune_core::{ArxOrders, ConfigError, InputOrders};
+    /// use selftune_model::{ArxOrders, ConfigError, InputOrders};
     ///
     /// // u with nb = 2, nk = 1; a measured disturbance v with nb = 1, nk = 0
     /// let o = ArxOrders::miso(2, &[InputOrders::new(2, 1), InputOrders::new(1, 0)], 0)?;
@@ -350,7 +350,7 @@ impl ArxOrders {
     /// # Examples
     ///
     /// ```
-    /// use selftune_core::{ArxOrders, ConfigError};
+    /// use selftune_model::{ArxOrders, ConfigError};
     ///
     /// let o = ArxOrders::from_lists(4, &[5, 3], &[1, 0], 0)?;
     /// assert_eq!(o.n_parameters(), 12);
@@ -570,7 +570,7 @@ impl ArxOrders {
     /// # Examples
     ///
     /// ```
-    /// use selftune_core::{ArxOrders, ArxParameters, InputOrders};
+    /// use selftune_model::{ArxOrders, ArxParameters, InputOrders};
     ///
     /// let o = ArxOrders::miso(1, &[InputOrders::new(2, 1), InputOrders::new(1, 0)], 0)?;
     /// let mut theta0 = [0.0; 4];
@@ -578,7 +578,7 @@ impl ArxOrders {
     /// assert_eq!(theta0, [-0.9, 0.5, 0.25, 2.0]);
     /// let p = ArxParameters::new(o, &theta0)?;
     /// assert_eq!(p.b_of(1), &[2.0]);
-    /// # Ok::<(), selftune_core::ConfigError>(())
+    /// # Ok::<(), selftune_model::ConfigError>(())
     /// ```
     pub fn assemble_theta<T: Scalar>(
         &self,
@@ -647,7 +647,7 @@ impl ArxOrders {
     /// # Examples
     ///
     /// ```
-    /// use selftune_core::ArxOrders;
+    /// use selftune_model::ArxOrders;
     ///
     /// let o = ArxOrders::new(2, 1, 1).unwrap().with_constant(true);
     /// let names: Vec<String> = (0..o.n_parameters()).map(|i| o.parameter_name(i).to_string()).collect();
@@ -729,7 +729,7 @@ impl<T: Scalar> OperatingPoint<T> {
 /// # Examples
 ///
 /// ```
-/// use selftune_core::{ArxOrders, ArxParameters};
+/// use selftune_model::{ArxOrders, ArxParameters};
 ///
 /// let orders = ArxOrders::new(1, 2, 1).unwrap().with_constant(true);
 /// let theta = [-0.5, 1.0, 0.5, 0.25];

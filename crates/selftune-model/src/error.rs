@@ -1,11 +1,10 @@
-//! Errors of the core-owned types (model structures and operating points).
-//!
-//! The traits' own errors are associated types; see [`crate::PlantError`],
-//! [`crate::EstimatorError`] and [`crate::ControllerError`].
+//! The error of the model types: [`ConfigError`], a refused order, operating
+//! point or parameter slice. (The traits' own errors are associated types of
+//! the traits in `selftune-core`.)
 
 use core::fmt;
 
-/// A configuration of a core-owned type was refused at construction.
+/// A configuration of a model type was refused at construction.
 ///
 /// Each variant names the field that is wrong and why, so a caller can show
 /// it to a user unchanged.
@@ -13,7 +12,7 @@ use core::fmt;
 /// # Examples
 ///
 /// ```
-/// use selftune_core::{ArxOrders, ConfigError};
+/// use selftune_model::{ArxOrders, ConfigError};
 ///
 /// let err = ArxOrders::new(0, 5, 1).unwrap_err();
 /// assert_eq!(err, ConfigError::ZeroOrder { field: "na" });

@@ -35,7 +35,7 @@ impl ParameterName {
     /// # Examples
     ///
     /// ```
-    /// use selftune_core::{ArxOrders, InputOrders};
+    /// use selftune_model::{ArxOrders, InputOrders};
     ///
     /// let o = ArxOrders::miso(1, &[InputOrders::new(2, 1), InputOrders::new(1, 0)], 0)?;
     /// let names: Vec<String> = (0..o.n_parameters())
@@ -43,7 +43,7 @@ impl ParameterName {
     ///     .collect();
     /// assert_eq!(names, ["a1", "b0_u", "b1_u", "b0_torque"]);
     /// assert_eq!(o.parameter_name(3).to_string(), "b0_u2");
-    /// # Ok::<(), selftune_core::ConfigError>(())
+    /// # Ok::<(), selftune_model::ConfigError>(())
     /// ```
     pub fn labelled<'a, S: AsRef<str>>(self, inputs: &'a [S]) -> LabelledName<'a, S> {
         LabelledName { name: self, inputs }
