@@ -1,4 +1,5 @@
-//! A `#![no_std]`, `#![no_main]` binary that runs selftune-core's regressor, an
+//! A `#![no_std]`, `#![no_main]` binary that runs selftune-kernels' regressor
+//! on selftune-model's orders (re-exported by selftune-core), an
 //! RLS update of selftune-rls and a self-tuning GMV regulator of
 //! selftune-control, all built without their `std` feature, through a global
 //! allocator of its own. If std leaks into the graph, linking fails with a
@@ -85,7 +86,8 @@ impl Estimator<f32> for Lms {
 
 /// The core alone: a fixed-size regressor and a hand-written estimator in `f32`.
 fn core_only() -> Result<(), isize> {
-    let orders = ArxOrders::new(1, 1, 1).map_err(code(1))?;
+    // the model crate's orders are the core's (re-exported, the same type)
+    let orders: selftune_model::ArxOrders = ArxOrders::new(1, 1, 1).map_err(code(1))?;
     let mut reg = ArxRegressor::<f32, [f32; 2]>::fixed(orders).map_err(code(2))?;
     let mut est = Lms { theta: [0.0; 2] };
     let mut phi = [0.0f32; 2];

@@ -3,9 +3,10 @@
 //! the excitation measure and the small-`n` kernels.
 //!
 //! [`selftune_core`] holds the contracts ([`Plant`](selftune_core::Plant),
-//! [`Estimator`], [`Controller`](selftune_core::Controller)) and the types
-//! they name ([`ArxOrders`](selftune_core::ArxOrders),
-//! [`ArxParameters`](selftune_core::ArxParameters), …). The code that
+//! [`Estimator`], [`Controller`](selftune_core::Controller)) and re-exports
+//! the model types they name ([`ArxOrders`](selftune_core::ArxOrders),
+//! [`ArxParameters`](selftune_core::ArxParameters), …, defined in
+//! `selftune-model`); this crate takes both through the core. The code that
 //! *computes* with those types, and is needed by more than one
 //! implementation crate, lives here, so that `selftune-rls`,
 //! `selftune-control` and `selftune-plants` share one copy without depending

@@ -32,9 +32,11 @@ use crate::{BuildError, RlsError};
 
 /// Builds a [`UdRls`]; see [`UdRls::builder`].
 ///
-/// Defaults: `λ` = [`defaults::FORGETTING_FACTOR`] (1), `θ₀ = 0`,
-/// `P₀ = α·I` with `α` = [`defaults::INITIAL_COVARIANCE_SCALE`] (10⁴); see the
-/// [table of defaults](crate::defaults).
+/// Defaults: `λ` =
+/// [`defaults::FORGETTING_FACTOR`](crate::defaults::FORGETTING_FACTOR) (1),
+/// `θ₀ = 0`, `P₀ = α·I` with `α` =
+/// [`defaults::INITIAL_COVARIANCE_SCALE`](crate::defaults::INITIAL_COVARIANCE_SCALE)
+/// (10⁴); see the [table of defaults](crate::defaults).
 #[derive(Debug, Clone)]
 #[must_use]
 pub struct UdRlsBuilder<T: Scalar = f64> {

@@ -10,6 +10,7 @@ mod forgetting;
 mod miso;
 mod oe;
 mod pem;
+mod prior;
 mod properties;
 mod robust;
 mod weighted;
