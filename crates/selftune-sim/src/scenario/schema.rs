@@ -137,8 +137,9 @@ pub struct DwigSection {
     pub initial_state: Option<Vec<f64>>,
 }
 
-/// `[plant]` with `model = "arx"`.
-#[derive(Debug, Clone, PartialEq, Default)]
+/// `[plant]` with `model = "arx"` (`Default`: the reader's defaults, `a`
+/// and `b` empty — they are required).
+#[derive(Debug, Clone, PartialEq)]
 pub struct ArxSection {
     /// `a = [a1, …]` (required).
     pub a: Vec<f64>,
@@ -157,8 +158,9 @@ pub struct ArxSection {
 }
 
 /// `[plant]` with `model = "armax"`: the ARX plant's keys and the noise
-/// polynomial `c`, `A y = B u_{t−nk} + bias + C e`.
-#[derive(Debug, Clone, PartialEq, Default)]
+/// polynomial `c`, `A y = B u_{t−nk} + bias + C e` (`Default`: the
+/// reader's defaults, `a`, `b` and `c` empty — they are required).
+#[derive(Debug, Clone, PartialEq)]
 pub struct ArmaxSection {
     /// `a = [a1, …]` (required).
     pub a: Vec<f64>,
@@ -177,6 +179,35 @@ pub struct ArmaxSection {
     pub noise_seed: Option<u64>,
     /// `initial_input` (0).
     pub initial_input: f64,
+}
+
+impl Default for ArxSection {
+    fn default() -> Self {
+        Self {
+            a: Vec::new(),
+            b: Vec::new(),
+            nk: 1,
+            bias: None,
+            noise_variance: None,
+            noise_seed: None,
+            initial_input: 0.0,
+        }
+    }
+}
+
+impl Default for ArmaxSection {
+    fn default() -> Self {
+        Self {
+            a: Vec::new(),
+            b: Vec::new(),
+            c: Vec::new(),
+            nk: 1,
+            bias: None,
+            noise_variance: None,
+            noise_seed: None,
+            initial_input: 0.0,
+        }
+    }
 }
 
 /// `[plant]` with `model = "fopdt"`.

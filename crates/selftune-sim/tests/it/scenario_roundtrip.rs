@@ -150,3 +150,47 @@ fn keys_no_repository_file_sets_are_written_too() {
         }
     }
 }
+
+/// Each section's `Default` is what the reader gives the keys a file leaves
+/// out (the one source of defaults that typed construction relies on).
+#[test]
+fn each_sections_default_is_the_readers() {
+    use selftune_sim::scenario::{
+        ArmaxSection, ArxSection, ControllerSection, EstimatorSection, FopdtSection,
+        IdentificationSection, MetricsSection, NoiseSection, PlantSection, PrbsSection,
+        SimulationSection,
+    };
+    let s = Scenario::from_toml(
+        "[simulation]\n[plant]\nmodel = \"fopdt\"\n[controller]\nkind = \"open-loop\"\n\
+         [estimator]\n[noise]\n[prbs]\n[identification]\n[metrics]\n",
+    )
+    .unwrap();
+    assert_eq!(s.simulation, SimulationSection::default());
+    assert_eq!(s.plant, PlantSection::Fopdt(FopdtSection::default()));
+    assert_eq!(s.controller, ControllerSection::default());
+    assert_eq!(s.estimator, Some(EstimatorSection::default()));
+    assert_eq!(s.noise, Some(NoiseSection::default()));
+    assert_eq!(s.prbs, Some(PrbsSection::default()));
+    assert_eq!(s.identification, Some(IdentificationSection::default()));
+    assert_eq!(s.metrics, MetricsSection::default());
+    let arx =
+        "[plant]\nmodel = \"arx\"\na = [-0.5]\nb = [1.0]\n[controller]\nkind = \"open-loop\"\n";
+    let s = Scenario::from_toml(arx).unwrap();
+    let a = ArxSection {
+        a: vec![-0.5],
+        b: vec![1.0],
+        ..ArxSection::default()
+    };
+    assert_eq!(s.plant, PlantSection::Arx(a));
+    let armax = arx
+        .replace("b = [1.0]\n", "b = [1.0]\nc = [0.3]\n")
+        .replace("\"arx\"", "\"armax\"");
+    let s = Scenario::from_toml(&armax).unwrap();
+    let a = ArmaxSection {
+        a: vec![-0.5],
+        b: vec![1.0],
+        c: vec![0.3],
+        ..ArmaxSection::default()
+    };
+    assert_eq!(s.plant, PlantSection::Armax(a));
+}
