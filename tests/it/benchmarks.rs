@@ -4,7 +4,7 @@
 
 use selftune_control::analysis::{closed_loop_radius, rho_crit, RhoCrit, RhoCritOptions};
 use selftune_core::{ArxOrders, ArxParameters};
-use selftune_sim::scenario::{ControllerLaw, EstimatorMethod, Scenario, ScenarioRun};
+use selftune_sim::scenario::{ControllerLaw, EstimatorMethod, Regulated, Scenario, ScenarioRun};
 use selftune_sim::Trace;
 
 const SEEDS: [u64; 5] = [1, 2, 3, 4, 5];
@@ -66,7 +66,7 @@ fn non_minimum_phase_minimum_variance_is_unstable() {
 #[test]
 fn non_minimum_phase_gmv_above_the_estimated_rho_crit_is_stable() {
     let s = load("nmp_gmv.toml");
-    let ControllerLaw::Gmv { law, .. } = &s.controller.law else {
+    let ControllerLaw::Gmv(Regulated { law, .. }) = &s.controller.law else {
         panic!("a gmv benchmark")
     };
     let rho = law.control_penalty.unwrap();

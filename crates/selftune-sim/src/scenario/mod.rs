@@ -36,13 +36,11 @@ macro_rules! delegate {
 }
 pub(crate) use delegate;
 
-mod autotune;
 mod controller;
 mod estimator;
 mod faults;
 mod linear_plant;
 mod measured;
-mod mrac;
 mod plant;
 mod reader;
 mod reference;
@@ -52,23 +50,15 @@ mod schema;
 mod start;
 mod supervisor_section;
 
-pub use autotune::{
-    AntiWindupKind, AutotuneSection, DiscretizationKind, FormKind, PidOptions, PidSection,
-    RuleKind, ThenKind,
-};
-pub use controller::{
-    parameter_names, ControllerFailure, ForgettingRegulator, ScenarioController, ScenarioDesign,
-    ScenarioRegulator,
-};
+// the controller kinds' sections and the registry's types (one list: a new
+// kind adds nothing here)
+pub use controller::*;
 // the estimator kinds' sections and the registry's types (one list: a new
 // kind adds nothing here)
 pub use estimator::*;
 pub use faults::{FaultAction, FaultKindName, FaultSection, DISCONNECTED_RESISTANCE};
 pub use linear_plant::{StateSpaceSection, TransferFunctionSection};
 pub use measured::{signal_of, EstimatorInputs};
-pub use mrac::{
-    ModificationKind, MracLawKind, MracSection, RegressorKind, SchemeKind, StructureKind,
-};
 pub use plant::ScenarioPlant;
 pub use reference::{ReferenceKind, ReferenceSection};
 pub use run::{Identification, ScenarioRun, ScenarioSimulation};
@@ -76,13 +66,10 @@ pub use schedule::RK4_STEP_MARGIN;
 pub use supervisor_section::SupervisorSection;
 
 pub use reader::{Choice, ScenarioError};
-pub use schema::AdaptationKind;
 pub use schema::{
-    ArmaxSection, ArxSection, ControllerKind, ControllerLaw, ControllerSection, DcMotorSection,
-    DirectMvSection, DwigSection, DwigSensor, EventSection, FopdtSection, GmvSection, GpcSection,
-    IdentificationSection, MetricsSection, NoiseEntryKind, NoiseSection, PiSection, PlantModel,
-    PlantSection, PrbsSection, RegulatorSection, SimulationSection, UStarKind, VariablesKind,
-    WingRockSection,
+    ArmaxSection, ArxSection, ControllerSection, DcMotorSection, DwigSection, DwigSensor,
+    EventSection, FopdtSection, IdentificationSection, MetricsSection, NoiseEntryKind,
+    NoiseSection, PlantModel, PlantSection, PrbsSection, SimulationSection, WingRockSection,
 };
 
 use crate::budget::check_size;
@@ -277,7 +264,8 @@ impl Scenario {
             return Err(self.error_at(
                 "estimator.inputs",
                 format!(
-                    "measured inputs need a self-tuning regulator (gmv, mv, pole-placement, gpc), not `{}`",
+                    "measured inputs need a self-tuning regulator ({}), not `{}`",
+                    ControllerKind::regulators().join(", "),
                     self.controller.kind()
                 ),
             ));
@@ -320,19 +308,19 @@ impl Scenario {
                 format!("`{kind}` needs an [estimator] section"),
             ));
         }
-        if self.supervisor.is_some() && (!kind.is_adaptive() || kind == ControllerKind::DirectMv) {
+        if self.supervisor.is_some() && !kind.has_regulator() {
+            let regulators = ControllerKind::regulators();
+            let listed = match regulators.split_last() {
+                Some((last, rest)) if !rest.is_empty() => format!("{} or {last}", rest.join(", ")),
+                _ => regulators.join(", "),
+            };
             return Err(self.error_at(
                 "supervisor",
-                format!("`{kind}` is not adaptive: a supervisor needs gmv, mv or pole-placement"),
+                format!("`{kind}` is not adaptive: a supervisor needs {listed}"),
             ));
         }
         self.check_estimator_inputs()?;
-        if kind == ControllerKind::DirectMv && self.identification.is_some() {
-            return Err(self.error_at(
-                "identification",
-                "`direct-mv` estimates R and S, not an ARX model: it takes no identification pre-run",
-            ));
-        }
+        self.controller.law.check(self)?;
         if self.simulation.sample_time > self.simulation.duration {
             return Err(self.error_at(
                 "simulation.sample_time",
@@ -349,10 +337,10 @@ impl Scenario {
         }
         if let Some(e) = &self.estimator {
             if let Some(theta0) = &e.theta0 {
-                let n = match &self.controller.law {
-                    ControllerLaw::DirectMv(d) => d.n_parameters(),
+                let n = match self.controller.law.n_parameters() {
+                    Some(n) => n,
                     // θ = [a…, b… of every input, c… (ELS/RML), bias]
-                    _ => controller::orders(self, e)?.n_parameters(),
+                    None => controller::orders(self, e)?.n_parameters(),
                 };
                 if theta0.len() != n {
                     return Err(self.error_at(
@@ -536,145 +524,6 @@ fn read_plant(mut t: TableReader<'_, '_>) -> Result<PlantSection, ScenarioError>
     Ok(section)
 }
 
-fn limits(t: &mut TableReader<'_, '_>) -> Result<Option<(f64, f64)>, ScenarioError> {
-    match t.f64_array("limits")? {
-        None => Ok(None),
-        Some(v) if v.len() == 2 && v[0] < v[1] => Ok(Some((v[0], v[1]))),
-        Some(_) => Err(t.error_here("limits", "must be [low, high] with low < high")),
-    }
-}
-
-fn read_gmv(t: &mut TableReader<'_, '_>, penalty: bool) -> Result<GmvSection, ScenarioError> {
-    Ok(GmvSection {
-        control_penalty: if penalty {
-            t.non_negative("control_penalty")?
-        } else {
-            None
-        },
-        u_star: t.choice("u_star")?,
-        u_star_value: t.f64("u_star_value")?,
-        u_star_time_constant: t.positive("u_star_time_constant")?,
-    })
-}
-
-fn read_regulator(t: &mut TableReader<'_, '_>) -> Result<RegulatorSection, ScenarioError> {
-    Ok(RegulatorSection {
-        close_at: t.non_negative("close_at")?,
-        variables: t.choice("variables")?,
-        incremental: t.bool("incremental")?.unwrap_or(false),
-        b0_sign: t.choice("b0_sign")?,
-        b0_min: t.non_negative("b0_min")?,
-        fallback: t.choice("fallback")?,
-        adaptation: t.choice("adaptation")?,
-    })
-}
-
-fn read_controller(mut t: TableReader<'_, '_>) -> Result<ControllerSection, ScenarioError> {
-    let kind = required(t.choice::<ControllerKind>("kind")?, &t, "kind")?;
-    let reference = t.f64("reference")?;
-    let limits = limits(&mut t)?;
-    let rate_limit = t.positive("rate_limit")?;
-    let law = match kind {
-        ControllerKind::OpenLoop => ControllerLaw::OpenLoop {
-            value: t.f64("value")?,
-        },
-        ControllerKind::Gmv => ControllerLaw::Gmv {
-            law: read_gmv(&mut t, true)?,
-            regulator: read_regulator(&mut t)?,
-        },
-        ControllerKind::Mv => ControllerLaw::Mv {
-            law: read_gmv(&mut t, false)?,
-            regulator: read_regulator(&mut t)?,
-        },
-        ControllerKind::PolePlacement => {
-            let poles = t.f64_array("poles")?;
-            if poles.iter().flatten().any(|p| p.abs() >= 1.0) {
-                return Err(t.error_here("poles", "every pole must lie inside the unit circle"));
-            }
-            ControllerLaw::PolePlacement {
-                poles,
-                regulator: read_regulator(&mut t)?,
-            }
-        }
-        ControllerKind::Gpc => ControllerLaw::Gpc {
-            law: GpcSection {
-                n1: t.usize_in("n1", 1, 1000)?,
-                n2: t.usize_in("n2", 1, 1000)?,
-                nu: t.usize_in("nu", 1, 32)?,
-                move_penalty: t.non_negative("move_penalty")?,
-                reference_time_constant: t.positive("reference_time_constant")?,
-                t_filter: t.bool("t_filter")?,
-            },
-            regulator: read_regulator(&mut t)?,
-        },
-        ControllerKind::Pi => ControllerLaw::Pi(read_pi(&mut t)?),
-        ControllerKind::DirectMv => ControllerLaw::DirectMv(read_direct_mv(&mut t)?),
-        ControllerKind::Mrac => ControllerLaw::Mrac(Box::new(mrac::read_mrac(&mut t)?)),
-        ControllerKind::Pid => ControllerLaw::Pid(autotune::read_pid(&mut t)?),
-        ControllerKind::Autotune => ControllerLaw::Autotune(autotune::read_autotune(&mut t)?),
-    };
-    t.finish()?;
-    Ok(ControllerSection {
-        reference,
-        limits,
-        rate_limit,
-        law,
-    })
-}
-
-/// `kind = "pi"`: `kp` and `ti` (required), `tracking_time`.
-fn read_pi(t: &mut TableReader<'_, '_>) -> Result<PiSection, ScenarioError> {
-    let kp = t.f64("kp")?;
-    let ti = t.positive("ti")?;
-    let tracking_time = t.positive("tracking_time")?;
-    let (Some(kp), Some(ti)) = (kp, ti) else {
-        let key = if kp.is_none() { "kp" } else { "ti" };
-        let line = t.line_if_present("kind").unwrap_or(t.line());
-        return Err(ScenarioError {
-            line,
-            key: t.key_path("kind"),
-            message: format!("a PI needs `controller.{key}`"),
-        });
-    };
-    Ok(PiSection {
-        kp,
-        ti,
-        tracking_time,
-    })
-}
-
-/// `kind = "direct-mv"`: the orders, and `beta0` or `estimate_r0 = true`
-/// (one of the two).
-fn read_direct_mv(t: &mut TableReader<'_, '_>) -> Result<DirectMvSection, ScenarioError> {
-    let section = DirectMvSection {
-        nr: t.usize_in("nr", 1, 32)?.unwrap_or(2),
-        ns: t.usize_in("ns", 1, 32)?.unwrap_or(2),
-        d: t.usize_in("d", 1, 32)?.unwrap_or(1),
-        beta0: t.f64_where("beta0", |b| b != 0.0, "must not be zero")?,
-        estimate_r0: t.bool("estimate_r0")?.unwrap_or(false),
-    };
-    match (section.beta0.is_some(), section.estimate_r0) {
-        (false, false) => {
-            let line = t.line_if_present("kind").unwrap_or(t.line());
-            return Err(ScenarioError {
-                line,
-                key: t.key_path("kind"),
-                message: "`direct-mv` needs `controller.beta0` (r0 fixed) or \
-                          `controller.estimate_r0 = true`"
-                    .into(),
-            });
-        }
-        (true, true) => {
-            return Err(t.error_here(
-                "beta0",
-                "`beta0` fixes r0; it cannot be combined with `estimate_r0 = true`",
-            ))
-        }
-        _ => {}
-    }
-    Ok(section)
-}
-
 /// A section the file must have (`[plant]`, `[controller]`).
 fn required_table<'r, 'a, 'b>(
     root: &'r mut TableReader<'a, 'b>,
@@ -803,6 +652,7 @@ fn read_event(mut t: TableReader<'_, '_>) -> Result<EventSection, ScenarioError>
     })
 }
 
+use controller::read_controller;
 use estimator::read_estimator;
 
 #[cfg(test)]

@@ -3,12 +3,12 @@
 use selftune_core::{OperatingPoint, Plant};
 use selftune_rls::batch;
 
-use super::controller::{build_controller, orders, parameter_names, ScenarioController};
+use super::controller::{build_controller, labelled_names, orders, ScenarioController};
 use super::plant::{build_plant, ScenarioPlant};
 use super::start::Start;
 use super::{
-    ControllerKind, ControllerLaw, IdentificationSection, NoiseEntryKind, PlantModel, Prior,
-    Scenario, ScenarioError, VariablesKind,
+    IdentificationSection, NoiseEntryKind, PlantModel, Prior, Scenario, ScenarioError,
+    VariablesKind,
 };
 use crate::{
     Event, EventAction, Law, LoopMetrics, MetricsConfig, NoiseEntry, NoiseSpec, PrbsSpec, Signal,
@@ -107,7 +107,7 @@ impl Scenario {
                         ))
                     }
                 };
-                if signal == Signal::Input && self.controller.kind() != ControllerKind::OpenLoop {
+                if signal == Signal::Input && self.controller.law.held_input().is_none() {
                     return Err(self.error_at(
                         &format!("event[{i}].signal"),
                         format!("the input `{}` can only be scheduled in an open-loop run", e.signal),
@@ -229,7 +229,7 @@ impl Scenario {
             residual_variance: fit.residual_variance,
             rows: fit.rows,
             condition_number: fit.condition_number,
-            parameter_names: self.labelled_names(orders),
+            parameter_names: labelled_names(self, orders),
             trace,
         }))
     }
@@ -424,7 +424,7 @@ impl Scenario {
         let ts = self.simulation.sample_time;
         let limits = self.limits();
         let sim_err = |key: &str, e: crate::SimError| self.error_at(key, e.to_string());
-        let (law, names) = if let ControllerLaw::OpenLoop { value } = self.controller.law {
+        let (law, names) = if let Some(value) = self.controller.law.held_input() {
             let value = value.unwrap_or(u0);
             (Law::Open { value }, Vec::new())
         } else {
@@ -440,19 +440,7 @@ impl Scenario {
             };
             let c = build_controller(self, start, &prior)?;
             let c = self.supervise(c, u0, limits)?;
-            let names = match &self.controller.law {
-                ControllerLaw::DirectMv(d) => d.parameter_names(),
-                ControllerLaw::Mrac(_) => selftune_core::Controller::estimate_names(&c)
-                    .iter()
-                    .map(|n| n.to_string())
-                    .collect(),
-                _ => self
-                    .estimator
-                    .as_ref()
-                    .map(|e| orders(self, e).map(|o| self.labelled_names(o)))
-                    .transpose()?
-                    .unwrap_or_default(),
-            };
+            let names = self.controller.law.estimate_names(self, &c)?;
             (Law::Closed(c), names)
         };
         let mut sim = Simulation::with_law(plant, law, ts)
@@ -490,17 +478,6 @@ impl Scenario {
         Ok(sim)
     }
 
-    /// θ's names: `a1…, b0…` for one input, `b0_<input>` per input with
-    /// several (`b0_u, …, b0_torque, …`).
-    fn labelled_names(&self, orders: selftune_core::ArxOrders) -> Vec<String> {
-        match &self.estimator_inputs {
-            Some(inputs) => (0..orders.n_parameters())
-                .map(|i| orders.parameter_name(i).labelled(&inputs.names).to_string())
-                .collect(),
-            None => parameter_names(orders),
-        }
-    }
-
     /// Runs the scenario: the identification pre-run if there is one, then the
     /// main run from its prior, then the metrics.
     ///
@@ -514,13 +491,41 @@ impl Scenario {
             .run()
             .map_err(|e| self.error_at("event", e.to_string()))?;
         result.trace.supervised = self.supervisor.is_some();
-        result.trace.health_column = self.controller.kind() == super::ControllerKind::Autotune;
+        result.trace.health_column = self.controller.kind().health_column();
         let metrics = LoopMetrics::of_run(&result, self.metrics_config());
         Ok(ScenarioRun {
             identification,
             result,
             metrics,
         })
+    }
+
+    /// Runs the scenario as [`run`](Self::run) does and hands the controller
+    /// back (`None` for an open loop), so a caller can read what it reports
+    /// after the run — the auto-tuner's experiment and certificate.
+    ///
+    /// # Errors
+    ///
+    /// As [`run`](Self::run).
+    pub fn run_keeping_controller(
+        &self,
+    ) -> Result<(ScenarioRun, Option<ScenarioController>), ScenarioError> {
+        let identification = self.identify()?;
+        let (result, controller) = self
+            .simulation(identification.as_ref())?
+            .run_keeping_controller();
+        let mut result = result.map_err(|e| self.error_at("event", e.to_string()))?;
+        result.trace.supervised = self.supervisor.is_some();
+        result.trace.health_column = self.controller.kind().health_column();
+        let metrics = LoopMetrics::of_run(&result, self.metrics_config());
+        Ok((
+            ScenarioRun {
+                identification,
+                result,
+                metrics,
+            },
+            controller,
+        ))
     }
 
     /// A copy with the seed (of the run, its noise and its PRBS) replaced.

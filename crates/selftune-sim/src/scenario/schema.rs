@@ -7,8 +7,8 @@
 //! Each field's documentation names its key, its unit and its default; the
 //! estimator defaults are [`selftune_rls::defaults`].
 
-use super::reader::{choice, library_choice};
-use selftune_control::{B0Sign, FallbackPolicy};
+use super::reader::choice;
+use super::{ControllerKind, ControllerLaw, OpenLoopSection, RegulatorSection};
 
 /// `[simulation]`.
 #[derive(Debug, Clone, PartialEq)]
@@ -229,86 +229,6 @@ pub struct DcMotorSection {
     pub initial_state: Option<Vec<f64>>,
 }
 
-choice! {
-    /// `controller.kind`.
-    pub enum ControllerKind {
-        /// `"open-loop"`: a held input.
-        OpenLoop = "open-loop",
-        /// `"gmv"`: generalized minimum variance.
-        Gmv = "gmv",
-        /// `"mv"`: minimum variance (GMV with ρ = 0).
-        Mv = "mv",
-        /// `"pole-placement"`: indirect pole placement with integral action.
-        PolePlacement = "pole-placement",
-        /// `"pi"`: a fixed-gain PI.
-        Pi = "pi",
-        /// `"gpc"`: generalized predictive control (needs `incremental = true`).
-        Gpc = "gpc",
-        /// `"direct-mv"`: the direct self-tuner (Åström & Wittenmark 1973).
-        DirectMv = "direct-mv",
-        /// `"mrac"`: model-reference adaptive control (`law`, `reference_model`, …).
-        Mrac = "mrac",
-        /// `"pid"`: a fixed-gain PID.
-        Pid = "pid",
-        /// `"autotune"`: a relay experiment, then certified PI/PID gains.
-        Autotune = "autotune",
-    }
-}
-
-impl ControllerKind {
-    /// Whether the controller is a self-tuning regulator (needs `[estimator]`).
-    pub fn is_adaptive(self) -> bool {
-        matches!(
-            self,
-            Self::Gmv | Self::Mv | Self::PolePlacement | Self::Gpc | Self::DirectMv
-        )
-    }
-}
-
-choice! {
-    /// `controller.u_star`: how the GMV law's u* is chosen.
-    pub enum UStarKind {
-        /// `"model"`: the model's steady input for the reference.
-        Model = "model",
-        /// `"fixed"`: `u_star_value`.
-        Fixed = "fixed",
-        /// `"filtered"`: a low-pass of the applied input.
-        Filtered = "filtered",
-    }
-}
-
-choice! {
-    /// `controller.variables`.
-    pub enum VariablesKind {
-        /// `"absolute"`: the plant's own variables.
-        Absolute = "absolute",
-        /// `"deviation"`: deviations from the initial operating point.
-        Deviation = "deviation",
-    }
-}
-
-library_choice!(B0Sign {
-    B0Sign::Positive = "positive",
-    B0Sign::Negative = "negative",
-    B0Sign::Free = "free",
-});
-
-library_choice!(FallbackPolicy {
-    FallbackPolicy::Hold = "hold",
-    FallbackPolicy::UStar = "u-star",
-});
-
-choice! {
-    /// `controller.adaptation`: whether the regulator updates its estimator.
-    pub enum AdaptationKind {
-        /// `"on"`: the estimator is updated every sample (the default).
-        On = "on",
-        /// `"frozen"`: the estimator is never updated; the law acts on the
-        /// starting model (θ₀, or the identification pre-run's fit) throughout.
-        Frozen = "frozen",
-    }
-}
-
 /// `[controller]`: the keys every kind takes, and the kind's own section.
 #[derive(Debug, Clone, PartialEq)]
 pub struct ControllerSection {
@@ -328,7 +248,7 @@ impl Default for ControllerSection {
             reference: None,
             limits: None,
             rate_limit: None,
-            law: ControllerLaw::OpenLoop { value: None },
+            law: ControllerLaw::OpenLoop(OpenLoopSection::default()),
         }
     }
 }
@@ -336,195 +256,24 @@ impl Default for ControllerSection {
 impl ControllerSection {
     /// The kind.
     pub fn kind(&self) -> ControllerKind {
-        match &self.law {
-            ControllerLaw::OpenLoop { .. } => ControllerKind::OpenLoop,
-            ControllerLaw::Gmv { .. } => ControllerKind::Gmv,
-            ControllerLaw::Mv { .. } => ControllerKind::Mv,
-            ControllerLaw::PolePlacement { .. } => ControllerKind::PolePlacement,
-            ControllerLaw::Pi(_) => ControllerKind::Pi,
-            ControllerLaw::Gpc { .. } => ControllerKind::Gpc,
-            ControllerLaw::DirectMv(_) => ControllerKind::DirectMv,
-            ControllerLaw::Mrac(_) => ControllerKind::Mrac,
-            ControllerLaw::Pid(_) => ControllerKind::Pid,
-            ControllerLaw::Autotune(_) => ControllerKind::Autotune,
-        }
+        self.law.kind()
     }
 
-    /// The self-tuning regulator's keys (`None` for open loop and PI).
+    /// The self-tuning regulator's keys (`None` for a kind without a
+    /// regulator: open loop, pi, direct-mv, mrac, pid, autotune).
     pub fn regulator(&self) -> Option<&RegulatorSection> {
-        match &self.law {
-            ControllerLaw::Gmv { regulator, .. }
-            | ControllerLaw::Mv { regulator, .. }
-            | ControllerLaw::PolePlacement { regulator, .. }
-            | ControllerLaw::Gpc { regulator, .. } => Some(regulator),
-            _ => None,
-        }
+        self.law.regulator()
     }
 
-    /// The GMV control penalty ρ (`None` unless `kind = "gmv"`).
+    /// The GMV control penalty ρ (`None` unless `kind = "gmv"`, or left at its default).
     pub fn control_penalty(&self) -> Option<f64> {
-        match &self.law {
-            ControllerLaw::Gmv { law, .. } => law.control_penalty,
-            _ => None,
-        }
+        self.law.control_penalty().flatten()
     }
 
     /// Sets ρ of a GMV controller; `false` (and nothing changed) for another kind.
     pub fn set_control_penalty(&mut self, rho: f64) -> bool {
-        match &mut self.law {
-            ControllerLaw::Gmv { law, .. } => {
-                law.control_penalty = Some(rho);
-                true
-            }
-            _ => false,
-        }
+        self.law.set_control_penalty(rho)
     }
-}
-
-/// `controller.kind` and that kind's keys.
-#[derive(Debug, Clone, PartialEq)]
-#[non_exhaustive]
-pub enum ControllerLaw {
-    /// `"open-loop"`.
-    OpenLoop {
-        /// `value`: the input held (default: the plant's nominal input).
-        value: Option<f64>,
-    },
-    /// `"gmv"`.
-    Gmv {
-        /// The law's keys.
-        law: GmvSection,
-        /// The regulator's keys.
-        regulator: RegulatorSection,
-    },
-    /// `"mv"` (a GMV law with ρ = 0: `control_penalty` is refused).
-    Mv {
-        /// The law's keys (`control_penalty` is `None`).
-        law: GmvSection,
-        /// The regulator's keys.
-        regulator: RegulatorSection,
-    },
-    /// `"pole-placement"`.
-    PolePlacement {
-        /// `poles`: desired closed-loop poles (real, in z, inside the unit circle).
-        poles: Option<Vec<f64>>,
-        /// The regulator's keys.
-        regulator: RegulatorSection,
-    },
-    /// `"pi"`.
-    Pi(PiSection),
-    /// `"gpc"`.
-    Gpc {
-        /// The law's keys.
-        law: GpcSection,
-        /// The regulator's keys.
-        regulator: RegulatorSection,
-    },
-    /// `"direct-mv"` (its estimator is `[estimator]`'s kind and prior; the
-    /// section's `na`, `nb`, `nk` are not used).
-    DirectMv(DirectMvSection),
-    /// `"mrac"`: model-reference adaptive control (no `[estimator]`).
-    Mrac(Box<super::mrac::MracSection>),
-    /// `"pid"`.
-    Pid(super::autotune::PidSection),
-    /// `"autotune"`.
-    Autotune(super::autotune::AutotuneSection),
-}
-
-/// The GPC law's keys of `[controller]` (`kind = "gpc"`). The law plans its
-/// moves within `controller.limits` and `controller.rate_limit` (a QP over the
-/// `nu` moves).
-#[derive(Debug, Clone, PartialEq, Default)]
-pub struct GpcSection {
-    /// `n1`: the first predicted sample in the cost (1).
-    pub n1: Option<usize>,
-    /// `n2`: the last predicted sample in the cost (10).
-    pub n2: Option<usize>,
-    /// `nu`: the number of planned moves (1).
-    pub nu: Option<usize>,
-    /// `move_penalty` λ on Δu² (0).
-    pub move_penalty: Option<f64>,
-    /// `reference_time_constant`, s: a first-order reference trajectory (none).
-    pub reference_time_constant: Option<f64>,
-    /// `t_filter`: the `T`-filter with the estimator's `Ĉ` (false; acts only
-    /// with an ELS or RML estimator, `nc > 0`).
-    pub t_filter: Option<bool>,
-}
-
-/// `[controller]` with `kind = "direct-mv"`: the direct self-tuner's
-/// predictor `y_{t+d} = R u_t + S y_t + ε`.
-#[derive(Debug, Clone, PartialEq)]
-pub struct DirectMvSection {
-    /// `nr` (2): the coefficients of `R`.
-    pub nr: usize,
-    /// `ns` (2): the coefficients of `S`.
-    pub ns: usize,
-    /// `d` (1): the prediction horizon (the plant's delay).
-    pub d: usize,
-    /// `beta0`: `r0` fixed at this value; required unless `estimate_r0`.
-    pub beta0: Option<f64>,
-    /// `estimate_r0` (false): estimate `r0` instead of fixing it.
-    pub estimate_r0: bool,
-}
-
-impl DirectMvSection {
-    /// The number of estimated parameters, `ns + nr − 1 (+ 1 with r0 estimated)`.
-    pub fn n_parameters(&self) -> usize {
-        self.ns + self.nr - 1 + usize::from(self.estimate_r0)
-    }
-
-    /// The names of θ's entries: `s0 … s_{ns−1}`, then `r0 … r_{nr−1}`
-    /// (from `r1` when `r0` is fixed).
-    pub fn parameter_names(&self) -> Vec<String> {
-        let first = usize::from(!self.estimate_r0);
-        (0..self.ns)
-            .map(|i| format!("s{i}"))
-            .chain((first..self.nr).map(|j| format!("r{j}")))
-            .collect()
-    }
-}
-
-/// The GMV law's keys of `[controller]`.
-#[derive(Debug, Clone, PartialEq, Default)]
-pub struct GmvSection {
-    /// `control_penalty` ρ (0).
-    pub control_penalty: Option<f64>,
-    /// `u_star` (`"model"`).
-    pub u_star: Option<UStarKind>,
-    /// `u_star_value`: the fixed u* (default: the initial input).
-    pub u_star_value: Option<f64>,
-    /// `u_star_time_constant`, s (1): the low-pass of a filtered u*.
-    pub u_star_time_constant: Option<f64>,
-}
-
-/// The self-tuning regulator's keys of `[controller]` (gmv, mv, pole-placement).
-#[derive(Debug, Clone, PartialEq, Default)]
-pub struct RegulatorSection {
-    /// `close_at`, s: the loop identifies without acting before this time.
-    pub close_at: Option<f64>,
-    /// `variables` (`"absolute"`).
-    pub variables: Option<VariablesKind>,
-    /// `incremental` (false): an incremental (Δu) model with integral action.
-    pub incremental: bool,
-    /// `b0_sign`: the sign of b̂₀ the projection keeps (no projection).
-    pub b0_sign: Option<B0Sign>,
-    /// `b0_min` (0): the smallest |b̂₀| the projection allows.
-    pub b0_min: Option<f64>,
-    /// `fallback` (`"hold"`).
-    pub fallback: Option<FallbackPolicy>,
-    /// `adaptation` (`"on"`): `"frozen"` keeps the starting model throughout.
-    pub adaptation: Option<AdaptationKind>,
-}
-
-/// `[controller]` with `kind = "pi"`.
-#[derive(Debug, Clone, PartialEq, Default)]
-pub struct PiSection {
-    /// `kp`: the proportional gain K (required).
-    pub kp: f64,
-    /// `ti`: the integral time Ti, s (required).
-    pub ti: f64,
-    /// `tracking_time`: the anti-windup tracking time Tt, s (default Ti).
-    pub tracking_time: Option<f64>,
 }
 
 choice! {

@@ -458,7 +458,7 @@ fn a_gpc_controller_is_read_and_runs() {
                [prbs]\namplitude = 0.2\nhold = 0.1\nend = 10.0\n";
     let s = Scenario::from_toml(src).unwrap();
     assert_eq!(s.controller.kind(), ControllerKind::Gpc);
-    let ControllerLaw::Gpc { law, regulator } = &s.controller.law else {
+    let ControllerLaw::Gpc(Regulated { law, regulator }) = &s.controller.law else {
         panic!("a GPC law")
     };
     assert_eq!(
@@ -499,7 +499,7 @@ fn a_gpc_t_filter_is_read_and_runs() {
                [estimator]\nkind = \"els\"\nna = 1\nnb = 1\nnc = 1\n\
                [prbs]\namplitude = 0.2\nhold = 0.1\nend = 10.0\n";
     let s = Scenario::from_toml(src).unwrap();
-    let ControllerLaw::Gpc { law, .. } = &s.controller.law else {
+    let ControllerLaw::Gpc(Regulated { law, .. }) = &s.controller.law else {
         panic!("a GPC law")
     };
     assert_eq!(law.t_filter, Some(true));

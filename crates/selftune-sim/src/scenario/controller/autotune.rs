@@ -1,5 +1,6 @@
-//! `[controller] kind = "pid"` and `kind = "autotune"`: their keys, how they
-//! are read and how the controllers are built (issue 27 §8).
+//! `[controller] kind = "autotune"`: its keys, how they are read and how the
+//! relay auto-tuner is built (issue 27 §8); the tuned PID's options are
+//! `kind = "pid"`'s ([`PidOptions`](super::PidOptions)).
 //!
 //! ```toml
 //! [controller]
@@ -23,33 +24,13 @@
 //! Every default comes from [`selftune_control::defaults`].
 
 use selftune_control::autotune::{Autotuner, TuningForm, TuningRule};
-use selftune_control::pid::{AntiWindup, Discretization, PidGains};
-use selftune_control::{defaults, Actuator, ControlConfigError, Pid};
+use selftune_control::pid::PidGains;
+use selftune_control::{defaults, Actuator};
 
-use super::reader::{choice, TableReader};
-use super::{Scenario, ScenarioError};
-
-choice! {
-    /// `controller.discretization` (pid).
-    pub enum DiscretizationKind {
-        /// `"backward-euler"` (the default).
-        BackwardEuler = "backward-euler",
-        /// `"tustin"`: trapezoidal.
-        Tustin = "tustin",
-        /// `"forward-euler"`: the `pi` kind's integral.
-        ForwardEuler = "forward-euler",
-    }
-}
-
-choice! {
-    /// `controller.anti_windup` (pid).
-    pub enum AntiWindupKind {
-        /// `"back-calculation"` with `tt` (the default when `tt` is given).
-        BackCalculation = "back-calculation",
-        /// `"conditional"`: conditional integration (the default otherwise).
-        Conditional = "conditional",
-    }
-}
+use super::pid::{anti_windup, discretization, err, read_options};
+use super::{ControllerContext, ControllerSpec, PidOptions, ScenarioController};
+use crate::scenario::reader::{choice, TableReader};
+use crate::scenario::{Scenario, ScenarioError};
 
 choice! {
     /// `controller.rule` (autotune).
@@ -83,36 +64,6 @@ choice! {
         /// `"pid"`: the PID with the certified (or previous) gains.
         Pid = "pid",
     }
-}
-
-/// The PID's own keys (`kind = "pid"`, and the tuned PID of `kind = "autotune"`).
-#[derive(Debug, Clone, PartialEq, Default)]
-pub struct PidOptions {
-    /// `n`: the derivative filter `N` (10).
-    pub n: Option<f64>,
-    /// `b`: the proportional set-point weight (1).
-    pub b: Option<f64>,
-    /// `c`: the derivative set-point weight (0).
-    pub c: Option<f64>,
-    /// `tt`: the back-calculation tracking time, s (`√(Ti Td)`, or `Ti`).
-    pub tt: Option<f64>,
-    /// `discretization` (`"backward-euler"`).
-    pub discretization: Option<DiscretizationKind>,
-    /// `anti_windup` (`"back-calculation"` with `tt`, else `"conditional"`).
-    pub anti_windup: Option<AntiWindupKind>,
-}
-
-/// `[controller]` with `kind = "pid"`.
-#[derive(Debug, Clone, PartialEq, Default)]
-pub struct PidSection {
-    /// `kp` (required; negative: reverse acting).
-    pub kp: f64,
-    /// `ti`, s (none: no integral action).
-    pub ti: Option<f64>,
-    /// `td`, s (0).
-    pub td: Option<f64>,
-    /// The PID's options.
-    pub options: PidOptions,
 }
 
 /// `[controller]` with `kind = "autotune"`.
@@ -158,45 +109,10 @@ pub struct AutotuneSection {
 }
 
 /// The phase-margin rule's default target, degrees.
-pub const DEFAULT_PHASE_MARGIN_DEG: f64 = 60.0;
-
-fn read_options(t: &mut TableReader<'_, '_>) -> Result<PidOptions, ScenarioError> {
-    let o = PidOptions {
-        n: t.positive("n")?,
-        b: t.f64("b")?,
-        c: t.f64("c")?,
-        tt: t.positive("tt")?,
-        discretization: t.choice("discretization")?,
-        anti_windup: t.choice("anti_windup")?,
-    };
-    if o.anti_windup == Some(AntiWindupKind::Conditional) && o.tt.is_some() {
-        return Err(t.error_here(
-            "tt",
-            "a tracking time needs `anti_windup = \"back-calculation\"`",
-        ));
-    }
-    Ok(o)
-}
-
-/// Reads `kind = "pid"`'s keys.
-pub(crate) fn read_pid(t: &mut TableReader<'_, '_>) -> Result<PidSection, ScenarioError> {
-    let kp = t.f64_where("kp", |k| k != 0.0, "must not be zero")?;
-    let ti = t.positive("ti")?;
-    let td = t.non_negative("td")?;
-    let options = read_options(t)?;
-    let Some(kp) = kp else {
-        return Err(t.error_here("kind", "a PID needs `controller.kp`"));
-    };
-    Ok(PidSection {
-        kp,
-        ti,
-        td,
-        options,
-    })
-}
+pub(crate) const DEFAULT_PHASE_MARGIN_DEG: f64 = 60.0;
 
 /// Reads `kind = "autotune"`'s keys.
-pub(crate) fn read_autotune(t: &mut TableReader<'_, '_>) -> Result<AutotuneSection, ScenarioError> {
+fn read_autotune(t: &mut TableReader<'_, '_>) -> Result<AutotuneSection, ScenarioError> {
     let d = t.f64_where("relay_amplitude", |d| d != 0.0, "must not be zero")?;
     let output_limits = match t.f64_array("output_limits")? {
         None => None,
@@ -274,65 +190,11 @@ pub(crate) fn read_autotune(t: &mut TableReader<'_, '_>) -> Result<AutotuneSecti
     })
 }
 
-fn err(s: &Scenario, e: ControlConfigError) -> ScenarioError {
-    s.error_at("controller", e.to_string())
-}
-
-fn pid_builder(
-    gains: PidGains,
-    o: &PidOptions,
-    ts: f64,
-    actuator: Option<Actuator<f64>>,
-) -> selftune_control::PidBuilder<f64> {
-    let mut b = Pid::builder(gains, ts)
-        .derivative_filter(o.n.unwrap_or(defaults::DERIVATIVE_FILTER))
-        .setpoint_weight(o.b.unwrap_or(1.0))
-        .derivative_setpoint_weight(o.c.unwrap_or(0.0))
-        .discretization(discretization(o))
-        .anti_windup(anti_windup(o));
-    if let Some(a) = actuator {
-        b = b.actuator(a);
-    }
-    b
-}
-
-fn discretization(o: &PidOptions) -> Discretization {
-    match o.discretization {
-        Some(DiscretizationKind::Tustin) => Discretization::Tustin,
-        Some(DiscretizationKind::ForwardEuler) => Discretization::ForwardEuler,
-        _ => Discretization::BackwardEuler,
-    }
-}
-
-fn anti_windup(o: &PidOptions) -> AntiWindup {
-    match (o.anti_windup, o.tt) {
-        (Some(AntiWindupKind::Conditional), _) | (None, None) => AntiWindup::ConditionalIntegration,
-        (_, tt) => AntiWindup::BackCalculation(tt),
-    }
-}
-
-/// Builds `kind = "pid"`, starting bumpless from the initial input at the
-/// initial output.
-pub(crate) fn build_pid(
-    s: &Scenario,
-    p: &PidSection,
-    start: super::start::Start,
-    actuator: Option<Actuator<f64>>,
-    reference: f64,
-) -> Result<Pid<f64>, ScenarioError> {
-    let gains = PidGains::new(p.kp, p.ti.unwrap_or(f64::INFINITY), p.td.unwrap_or(0.0));
-    let mut pid = pid_builder(gains, &p.options, start.sample_time, actuator)
-        .build()
-        .map_err(|e| err(s, e))?;
-    pid.initialize_bumpless(reference, start.y0, start.u0);
-    Ok(pid)
-}
-
 /// Builds `kind = "autotune"`: the relay centred on the initial input.
-pub(crate) fn build_autotune(
+fn build_autotune(
     s: &Scenario,
     a: &AutotuneSection,
-    start: super::start::Start,
+    start: crate::scenario::start::Start,
     actuator: Option<Actuator<f64>>,
 ) -> Result<Autotuner, ScenarioError> {
     let mut b = Autotuner::builder(a.relay_amplitude, start.sample_time).input_held(start.u0);
@@ -391,33 +253,46 @@ pub(crate) fn build_autotune(
     b.build().map_err(|e| err(s, e))
 }
 
-impl Scenario {
-    /// Runs the scenario as [`run`](Self::run) does and hands the controller
-    /// back (`None` for an open loop), so a caller can read what it reports
-    /// after the run — the auto-tuner's experiment and certificate.
-    ///
-    /// # Errors
-    ///
-    /// As [`run`](Self::run).
-    pub fn run_keeping_controller(
-        &self,
-    ) -> Result<(super::ScenarioRun, Option<super::ScenarioController>), ScenarioError> {
-        let identification = self.identify()?;
-        let (result, controller) = self
-            .simulation(identification.as_ref())?
-            .run_keeping_controller();
-        let mut result = result.map_err(|e| self.error_at("event", e.to_string()))?;
-        result.trace.supervised = self.supervisor.is_some();
-        result.trace.health_column = self.controller.kind() == super::ControllerKind::Autotune;
-        let metrics = crate::LoopMetrics::of_run(&result, self.metrics_config());
-        Ok((
-            super::ScenarioRun {
-                identification,
-                result,
-                metrics,
-            },
-            controller,
-        ))
+impl ControllerSpec for AutotuneSection {
+    const NAME: &'static str = "autotune";
+    const KEYS: &'static [&'static str] = &[
+        "relay_amplitude",
+        "output_limits",
+        "previous_kp",
+        "previous_ti",
+        "previous_td",
+        "around_kp",
+        "around_ti",
+        "around_td",
+        "relay_bias",
+        "hysteresis",
+        "cycles",
+        "tolerance",
+        "max_duration",
+        "band",
+        "rule",
+        "tau_c",
+        "phase_margin",
+        "form",
+        "max_sensitivity",
+        "then",
+        "n",
+        "b",
+        "c",
+        "tt",
+        "discretization",
+        "anti_windup",
+    ];
+    const HEALTH_COLUMN: bool = true;
+    const MINIMAL: &'static str = "relay_amplitude = 1.0\n";
+
+    fn read(t: &mut TableReader<'_, '_>) -> Result<Self, ScenarioError> {
+        read_autotune(t)
+    }
+
+    fn build(&self, at: &ControllerContext<'_>) -> Result<ScenarioController, ScenarioError> {
+        let tuner = build_autotune(at.scenario, self, at.start, at.actuator)?;
+        Ok(ScenarioController::Autotune(Box::new(tuner)))
     }
 }
 
@@ -457,7 +332,7 @@ value = 1.0
         assert_eq!(t.signal_names, ["kp", "ti", "td"]);
         assert!(t.health[0].contains(Health::EXPERIMENT));
         assert!(t.signals[0][0].is_nan());
-        let Some(super::super::ScenarioController::Autotune(a)) = c else {
+        let Some(crate::scenario::ScenarioController::Autotune(a)) = c else {
             panic!("{c:?}")
         };
         let r = a.report();
@@ -478,7 +353,7 @@ value = 1.0
         let (run, c) = s.run_keeping_controller().unwrap();
         let t = &run.result.trace;
         assert!(t.health[0].contains(Health::EXPERIMENT));
-        let Some(super::super::ScenarioController::Autotune(a)) = c else {
+        let Some(crate::scenario::ScenarioController::Autotune(a)) = c else {
             panic!("{c:?}")
         };
         let r = a.report();

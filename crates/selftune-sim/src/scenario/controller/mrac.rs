@@ -38,8 +38,9 @@ use selftune_control::mrac::{
     StateLaw,
 };
 
-use super::reader::{choice, TableReader};
-use super::{Scenario, ScenarioController, ScenarioError};
+use super::{ControllerContext, ControllerSpec, ScenarioController};
+use crate::scenario::reader::{choice, TableReader};
+use crate::scenario::{Scenario, ScenarioError};
 
 choice! {
     /// `controller.law` of `kind = "mrac"`.
@@ -177,8 +178,67 @@ pub struct MracSection {
     pub substeps: Option<usize>,
 }
 
+impl ControllerSpec for MracSection {
+    const NAME: &'static str = "mrac";
+    const KEYS: &'static [&'static str] = &[
+        "law",
+        "reference_model",
+        "am",
+        "bm",
+        "b",
+        "q",
+        "structure",
+        "regressor",
+        "rbf_centers",
+        "rbf_width",
+        "adaptation_gain",
+        "adaptation_gain_kx",
+        "adaptation_gain_kr",
+        "adaptation_gain_theta",
+        "initial_gains",
+        "initial_rho",
+        "order",
+        "relative_degree",
+        "filter_pole",
+        "initial_kx",
+        "initial_kr",
+        "initial_theta",
+        "initial_reference_state",
+        "baseline_kx",
+        "baseline_kr",
+        "modification",
+        "sigma",
+        "dead_zone",
+        "bounds",
+        "projection_tolerance",
+        "normalization",
+        "high_frequency_gain_sign",
+        "scheme",
+        "substeps",
+    ];
+    const MINIMAL: &'static str = "law = \"mit\"\n";
+
+    fn read(t: &mut TableReader<'_, '_>) -> Result<Self, ScenarioError> {
+        read_mrac(t)
+    }
+
+    fn build(&self, at: &ControllerContext<'_>) -> Result<ScenarioController, ScenarioError> {
+        build_mrac(at.scenario, self, at.start.sample_time)
+    }
+
+    /// The controller's own names of its adapted gains.
+    fn estimate_names(
+        &self,
+        _s: &Scenario,
+        controller: &ScenarioController,
+    ) -> Result<Vec<String>, ScenarioError> {
+        let names = selftune_core::Controller::estimate_names(controller);
+        Ok(names.iter().map(|n| n.to_string()).collect())
+    }
+}
+
 /// Reads the keys of `kind = "mrac"` from `[controller]`.
-pub(crate) fn read_mrac(t: &mut TableReader<'_, '_>) -> Result<MracSection, ScenarioError> {
+fn read_mrac(t: &mut TableReader<'_, '_>) -> Result<MracSection, ScenarioError> {
     let law = t.choice::<MracLawKind>("law")?;
     if law.is_none() {
         return Err(t.error_at_key("kind", "`mrac` needs `controller.law`"));
@@ -300,7 +360,7 @@ impl MracSection {
 }
 
 /// Builds the controller of `kind = "mrac"` at the control period `ts`.
-pub(crate) fn build_mrac(
+fn build_mrac(
     s: &Scenario,
     m: &MracSection,
     ts: f64,
