@@ -432,23 +432,101 @@ mod tests {
         }
     }
 
-    /// The generated lists name the kinds the hand-written ones did.
+    /// The names of the `fn`s and `const`s at the top level of the block
+    /// after `header` in this file's source.
+    fn items_after(header: &str) -> Vec<String> {
+        let src = include_str!("mod.rs");
+        let rest = &src[src.find(header).expect("the header")..];
+        let mut depth = 0usize;
+        let mut names = Vec::new();
+        for line in rest.lines() {
+            let line = line.trim_start();
+            if depth == 1 && !line.starts_with("//") {
+                for prefix in ["fn ", "const "] {
+                    if let Some(sig) = line.strip_prefix(prefix) {
+                        let end = sig.find(|c: char| !(c.is_alphanumeric() || c == '_'));
+                        names.push(sig[..end.unwrap_or(sig.len())].to_string());
+                    }
+                }
+            }
+            depth += line.matches('{').count();
+            depth = depth.saturating_sub(line.matches('}').count());
+            if depth == 0 && !names.is_empty() {
+                break;
+            }
+        }
+        names.sort();
+        names
+    }
+
+    /// The boxed section (mrac's) forwards every item of the trait: a
+    /// provided method left out would give the boxed kind the default.
+    #[test]
+    fn a_boxed_section_forwards_every_item() {
+        let of_trait = items_after("pub(crate) trait ControllerSpec: Sized {");
+        let of_box = items_after("impl<T: ControllerSpec> ControllerSpec for Box<T> {");
+        assert!(of_trait.len() >= 14, "{of_trait:?}");
+        assert_eq!(of_box, of_trait);
+    }
+
+    /// The scenario checks that name the regulator kinds list them from the
+    /// table.
+    #[test]
+    fn the_refusals_name_the_regulator_kinds() {
+        let pi = "[plant]\nmodel = \"dwig\"\n[controller]\nkind = \"pi\"\nkp = 1.0\nti = 1.0\n";
+        let supervised = format!("{pi}[supervisor]\nbackup_kp = 1.0\nbackup_ti = 1.0\n");
+        let e = crate::scenario::Scenario::from_toml(&supervised).unwrap_err();
+        assert_eq!(
+            (e.key.as_str(), e.message.as_str()),
+            (
+                "supervisor",
+                "`pi` is not adaptive: a supervisor needs gmv, mv, pole-placement or gpc"
+            )
+        );
+        let measured = format!("{pi}[estimator]\ninputs = [\"u\", \"torque\"]\n");
+        let e = crate::scenario::Scenario::from_toml(&measured).unwrap_err();
+        assert_eq!(
+            e.message,
+            "measured inputs need a self-tuning regulator (gmv, mv, pole-placement, gpc), not `pi`"
+        );
+    }
+
+    /// The generated lists name the kinds the hand-written ones did (the
+    /// kinds of issue 25's start, in their order; a kind added later may
+    /// join a list).
     #[test]
     fn the_generated_lists_are_the_kinds() {
+        const BEFORE: [&str; 10] = [
+            "open-loop",
+            "gmv",
+            "mv",
+            "pole-placement",
+            "pi",
+            "gpc",
+            "direct-mv",
+            "mrac",
+            "pid",
+            "autotune",
+        ];
+        let before = |names: Vec<&'static str>| -> Vec<&'static str> {
+            names.into_iter().filter(|n| BEFORE.contains(n)).collect()
+        };
+        let names: Vec<_> = ControllerKind::CHOICES.iter().map(|(n, _)| *n).collect();
+        assert_eq!(before(names), BEFORE);
         assert_eq!(
-            ControllerKind::regulators(),
+            before(ControllerKind::regulators()),
             ["gmv", "mv", "pole-placement", "gpc"]
         );
-        let adaptive: Vec<_> = ControllerKind::CHOICES
-            .iter()
-            .filter(|(_, k)| k.is_adaptive())
-            .map(|(n, _)| *n)
-            .collect();
+        let kinds = |f: fn(ControllerKind) -> bool| -> Vec<&'static str> {
+            let chosen = ControllerKind::CHOICES.iter().filter(|(_, k)| f(*k));
+            before(chosen.map(|(n, _)| *n).collect())
+        };
         assert_eq!(
-            adaptive,
+            kinds(ControllerKind::is_adaptive),
             ["gmv", "mv", "pole-placement", "gpc", "direct-mv"]
         );
+        assert_eq!(kinds(ControllerKind::health_column), ["autotune"]);
         assert_eq!(ControllerKind::from_name("pid"), Some(ControllerKind::Pid));
-        assert_eq!(ControllerKind::from_name("pi2"), None);
+        assert_eq!(ControllerKind::from_name("no-such-kind"), None);
     }
 }
