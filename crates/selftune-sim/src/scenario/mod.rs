@@ -23,6 +23,13 @@
 //! key's dotted path and its line. Every key, its unit and its default are
 //! documented on the sections of [`Scenario`] (the repository's scenario
 //! reference lists them in one table).
+//!
+//! The kinds are registries: each estimator kind is one file under
+//! `estimator/` and each controller kind one file under `controller/`, each
+//! reading its own keys and building itself; one table per family
+//! (`estimator_kinds!`, `controller_kinds!`) generates the kind enums
+//! ([`EstimatorKind`], [`ControllerKind`]), the sections ([`EstimatorMethod`],
+//! [`ControllerLaw`]) and every dispatch between them.
 
 /// Forwards an expression to the variant of an enum of implementations:
 /// `delegate!(self, Enum { A, B }, x => x.method())`. The scenario layer's one
