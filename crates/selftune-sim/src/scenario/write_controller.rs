@@ -1,15 +1,13 @@
 //! The `[controller]` section as TOML: every kind's keys, in one place (the
-//! reverse of `read_controller` and of the kinds' readers in `autotune.rs`
-//! and `mrac.rs`). A field that is `None` is left out, so the reader gives
+//! reverse of the kinds' readers in `controller/<kind>.rs`; the integrator
+//! may move each kind's part into its file). A field that is `None` is left out, so the reader gives
 //! it its default; the shared keys (`reference`, `limits`, `rate_limit`)
 //! come first, then `kind` and its keys.
 
-use super::autotune::{AutotuneSection, PidOptions, PidSection};
-use super::mrac::MracSection;
 use super::writer::{TableWriter, TomlValue};
 use super::{
-    ControllerLaw, ControllerSection, DirectMvSection, GmvSection, GpcSection, PiSection,
-    RegulatorSection,
+    AutotuneSection, ControllerLaw, ControllerSection, DirectMvSection, GmvSection, GpcSection,
+    MracSection, MvSection, PiSection, PidOptions, PidSection, RegulatorSection,
 };
 
 impl ControllerSection {
@@ -21,18 +19,22 @@ impl ControllerSection {
         w.pair("limits", self.limits);
         w.put("rate_limit", &self.rate_limit);
         match &self.law {
-            ControllerLaw::OpenLoop { value } => w.put("value", value),
-            ControllerLaw::Gmv { law, regulator } | ControllerLaw::Mv { law, regulator } => {
-                write_gmv(w, law);
-                write_regulator(w, regulator);
+            ControllerLaw::OpenLoop(o) => w.put("value", &o.value),
+            ControllerLaw::Gmv(g) => {
+                write_gmv(w, &g.law);
+                write_regulator(w, &g.regulator);
             }
-            ControllerLaw::PolePlacement { poles, regulator } => {
-                w.put("poles", poles);
-                write_regulator(w, regulator);
+            ControllerLaw::Mv(m) => {
+                write_mv(w, &m.law);
+                write_regulator(w, &m.regulator);
             }
-            ControllerLaw::Gpc { law, regulator } => {
-                write_gpc(w, law);
-                write_regulator(w, regulator);
+            ControllerLaw::PolePlacement(p) => {
+                w.put("poles", &p.law.poles);
+                write_regulator(w, &p.regulator);
+            }
+            ControllerLaw::Gpc(g) => {
+                write_gpc(w, &g.law);
+                write_regulator(w, &g.regulator);
             }
             ControllerLaw::Pi(p) => write_pi(w, p),
             ControllerLaw::DirectMv(d) => write_direct_mv(w, d),
@@ -43,12 +45,19 @@ impl ControllerSection {
     }
 }
 
-/// The GMV law's keys (`control_penalty` is `None` for `mv`).
+/// The GMV law's keys.
 fn write_gmv(w: &mut TableWriter, g: &GmvSection) {
     w.put("control_penalty", &g.control_penalty);
     w.choice("u_star", g.u_star);
     w.put("u_star_value", &g.u_star_value);
     w.put("u_star_time_constant", &g.u_star_time_constant);
+}
+
+/// The MV law's keys (GMV's without `control_penalty`).
+fn write_mv(w: &mut TableWriter, m: &MvSection) {
+    w.choice("u_star", m.u_star);
+    w.put("u_star_value", &m.u_star_value);
+    w.put("u_star_time_constant", &m.u_star_time_constant);
 }
 
 fn write_regulator(w: &mut TableWriter, r: &RegulatorSection) {

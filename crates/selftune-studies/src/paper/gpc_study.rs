@@ -15,7 +15,7 @@
 use std::fmt::Write as _;
 
 use crate::{Result, StudyError};
-use selftune_sim::scenario::{ControllerLaw, GpcSection, Scenario};
+use selftune_sim::scenario::{ControllerLaw, GpcSection, Regulated, Scenario};
 use selftune_sim::sweep::par_map;
 
 use super::baseline::PiTuning;
@@ -90,13 +90,13 @@ pub fn scenario(
 ) -> Result<Scenario> {
     let case = gmv_case(d);
     let mut s = case.scenario(plan, seed);
-    let ControllerLaw::Gmv { regulator, .. } = &s.controller.law else {
+    let ControllerLaw::Gmv(gmv) = &s.controller.law else {
         return Err(StudyError::Plan(format!(
             "the GMV scenario of {} changed its law",
             case.key()
         )));
     };
-    s.controller.law = ControllerLaw::Gpc {
+    s.controller.law = ControllerLaw::Gpc(Regulated {
         law: GpcSection {
             n1: Some(tuning.n1),
             n2: Some(tuning.n2),
@@ -104,8 +104,8 @@ pub fn scenario(
             move_penalty: Some(move_penalty),
             ..GpcSection::default()
         },
-        regulator: regulator.clone(),
-    };
+        regulator: gmv.regulator.clone(),
+    });
     Ok(s)
 }
 

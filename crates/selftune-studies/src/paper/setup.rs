@@ -13,7 +13,7 @@ use selftune_plants::dwig::{
 use selftune_sim::scenario::{
     ControllerLaw, ControllerSection, DwigSection, DwigSensor, EstimatorMethod, EstimatorSection,
     EventSection, GmvSection, IdentificationSection, NoiseEntryKind, NoiseSection, PlantSection,
-    RegulatorSection, RlsSection, Scenario, SimulationSection, UStarKind, VariablesKind,
+    Regulated, RegulatorSection, RlsSection, Scenario, SimulationSection, UStarKind, VariablesKind,
 };
 use selftune_sim::Target;
 
@@ -447,14 +447,14 @@ impl Case {
         }
         ControllerSection {
             limits: Some(EXCITATION_VOLTAGE_RANGE),
-            law: ControllerLaw::Gmv {
+            law: ControllerLaw::Gmv(Regulated {
                 law: GmvSection {
                     control_penalty: Some(self.rho),
                     u_star: Some(UStarKind::Model),
                     ..GmvSection::default()
                 },
                 regulator,
-            },
+            }),
             ..ControllerSection::default()
         }
     }

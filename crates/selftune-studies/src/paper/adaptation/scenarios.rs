@@ -57,12 +57,12 @@ pub fn make_wrong_machine(plant: &mut PlantSection) -> Result<()> {
 pub fn regulator(plan: &Plan, study: Study, arm: Arm, seed: u64) -> Result<Scenario> {
     let mut s = base_case().scenario(plan, seed);
     if arm == Arm::Frozen {
-        let (ControllerLaw::Gmv { regulator, .. }
-        | ControllerLaw::Mv { regulator, .. }
-        | ControllerLaw::PolePlacement { regulator, .. }
-        | ControllerLaw::Gpc { regulator, .. }) = &mut s.controller.law
-        else {
-            return Err(StudyError::plan("internal scenario has no regulator"));
+        let regulator = match &mut s.controller.law {
+            ControllerLaw::Gmv(r) => &mut r.regulator,
+            ControllerLaw::Mv(r) => &mut r.regulator,
+            ControllerLaw::PolePlacement(r) => &mut r.regulator,
+            ControllerLaw::Gpc(r) => &mut r.regulator,
+            _ => return Err(StudyError::plan("internal scenario has no regulator")),
         };
         regulator.adaptation = Some(AdaptationKind::Frozen);
     }
