@@ -95,8 +95,9 @@ fn sym_rank1_fixed<T: Scalar, const N: usize>(p: &mut Mat<T>, g: &[T], c: T, sca
     }
 }
 
-/// What one RLS step reports for its diagnostics (from [`plain_step`], or
-/// assembled by the general path).
+/// What one RLS step reports for its diagnostics (assembled by the general
+/// path; the fused path, [`plain_step`], leaves the last three to the
+/// estimator's deferred diagnostics).
 #[derive(Debug, Clone, Copy)]
 pub(crate) struct PlainStep<T> {
     /// `r = φᵀ P φ` (before the update).
@@ -109,36 +110,51 @@ pub(crate) struct PlainStep<T> {
     pub(crate) trace: T,
 }
 
+/// `true` when `r = φᵀPφ` may be used: `0 ≤ r < ∞` (NaN fails). The same
+/// test as `r.is_finite() && !(r < 0)`, as two comparisons: generic
+/// `is_finite` followed by `r < 0` compiled to a ~20-instruction integer
+/// classification of the bits on x86-64.
+#[inline(always)]
+pub(crate) fn usable_excitation<T: Scalar>(r: T) -> bool {
+    r >= T::zero() && r <= T::max_value()
+}
+
 /// One whole RLS step with exponential forgetting and the standard covariance
 /// update, fused over arrays of a compile-time length for `n ≤ 16`:
-/// `g = Pφ`, `r = φᵀg`, `K = g/(λ + r)`, `θ ← θ + Kε`,
-/// `P ← (P − g gᵀ/(λ + r))/λ`, then the a-posteriori error
-/// `y − post_phiᵀθ` (`post_phi = φ` for RLS; RML steps on the filtered `ψ`
-/// and takes the error of `φ`) and `trace(P)`.
+/// `g = Pφ`, `r = φᵀg`, `K = g/(λ + r)` (into `k`), `θ ← θ + Kε`,
+/// `P ← (P − g gᵀ/(λ + r))/λ`; returns `r` and `trace P` after the
+/// update (summed in the update's pass). With `save = Some((x, out))`
+/// it also copies `x` into `out` (the regressor a deferred a-posteriori
+/// error needs, `φ` or RML's `ψ`: the copy costs a few stores here, where
+/// the length is known at compile time).
 ///
 /// Each quantity is evaluated with the same expressions in the same order as
-/// the separate kernels ([`mat_vec`], [`dot`], [`sym_rank1`], [`trace`]), so
-/// the results are the same bit for bit; fusing only removes the run-time
-/// lengths and the per-call checks. `None` (and nothing but the scratch `g`
-/// written) when `r` is negative or not finite.
+/// the separate kernels ([`mat_vec`], [`dot`], [`sym_rank1`]), so the
+/// results are the same bit for bit; fusing only removes the run-time
+/// lengths and the per-call checks. Nothing else is computed: the
+/// diagnostics the step used to compute every sample besides `trace P`
+/// (`Σ (Δθᵢ)²`, the a-posteriori error) are left to the caller, which
+/// computes them from `k`, `θ` and the saved regressor when they are asked
+/// for. `g` is scratch (its
+/// contents afterwards are unspecified). `None`, with `P`, `θ` and `k`
+/// untouched, when `r` is negative or not finite.
 #[inline]
 #[allow(clippy::too_many_arguments)]
 pub(crate) fn plain_step<T: Scalar>(
     p: &mut Mat<T>,
     theta: &mut [T],
     phi: &[T],
-    post_phi: &[T],
-    y: T,
     eps: T,
     lambda: T,
     g: &mut [T],
     k: &mut [T],
-) -> Option<PlainStep<T>> {
+    save: Option<(&[T], &mut [T])>,
+) -> Option<(T, T)> {
     dispatch!(
         phi.len(),
         plain_step_fixed,
         plain_step_dyn,
-        (p, theta, phi, post_phi, y, eps, lambda, g, k)
+        (p, theta, phi, eps, lambda, g, k, save)
     )
 }
 
@@ -147,16 +163,15 @@ fn plain_step_dyn<T: Scalar>(
     p: &mut Mat<T>,
     theta: &mut [T],
     phi: &[T],
-    post_phi: &[T],
-    y: T,
     eps: T,
     lambda: T,
     g: &mut [T],
     k: &mut [T],
-) -> Option<PlainStep<T>> {
+    save: Option<(&[T], &mut [T])>,
+) -> Option<(T, T)> {
     mat_vec_dyn(p, phi, g);
     let r = dot(phi, g);
-    if !r.is_finite() || r < T::zero() {
+    if !usable_excitation(r) {
         return None;
     }
     let inv_s = T::one() / (lambda + r);
@@ -165,18 +180,13 @@ fn plain_step_dyn<T: Scalar>(
         *ki = gi * inv_s;
     }
     sym_rank1_dyn(p, g, inv_s, inv_l);
-    let mut step_norm2 = T::zero();
     for (t, &ki) in theta.iter_mut().zip(k.iter()) {
-        let d = ki * eps;
-        *t = *t + d;
-        step_norm2 = step_norm2 + d * d;
+        *t = *t + ki * eps;
     }
-    Some(PlainStep {
-        r,
-        step_norm2,
-        a_posteriori: y - dot(theta, post_phi),
-        trace: trace(p),
-    })
+    if let Some((x, out)) = save {
+        out.copy_from_slice(x);
+    }
+    Some((r, trace(p)))
 }
 
 #[inline]
@@ -185,47 +195,44 @@ fn plain_step_fixed<T: Scalar, const N: usize>(
     p: &mut Mat<T>,
     theta: &mut [T],
     phi: &[T],
-    post_phi: &[T],
-    y: T,
     eps: T,
     lambda: T,
     g: &mut [T],
     k: &mut [T],
-) -> Option<PlainStep<T>> {
-    let (Ok(phi_n), Ok(post_n), true, true, true) = (
+    save: Option<(&[T], &mut [T])>,
+) -> Option<(T, T)> {
+    let (Ok(phi_n), Ok(theta_n), Ok(k_n), true, true) = (
         <&[T; N]>::try_from(phi),
-        <&[T; N]>::try_from(post_phi),
-        theta.len() == N && g.len() == N && k.len() == N,
+        <&mut [T; N]>::try_from(&mut *theta),
+        <&mut [T; N]>::try_from(&mut *k),
         p.nrows() == N,
         p.ncols() == N,
     ) else {
-        return plain_step_dyn(p, theta, phi, post_phi, y, eps, lambda, g, k);
+        return plain_step_dyn(p, theta, phi, eps, lambda, g, k, save);
     };
     // g = P φ, column by column
     let mut gn = [T::zero(); N];
     for (j, &pj) in phi_n.iter().enumerate() {
         let Ok(col) = <&[T; N]>::try_from(p.col_as_slice(j)) else {
-            return plain_step_dyn(p, theta, phi, post_phi, y, eps, lambda, g, k);
+            return plain_step_dyn(p, theta, phi, eps, lambda, g, k, save);
         };
         for (a, &c) in gn.iter_mut().zip(col) {
             *a = *a + c * pj;
         }
     }
-    g.copy_from_slice(&gn);
     let r = phi_n
         .iter()
         .zip(&gn)
         .fold(T::zero(), |s, (&x, &gi)| s + x * gi);
-    if !r.is_finite() || r < T::zero() {
+    if !usable_excitation(r) {
         return None;
     }
     let inv_s = T::one() / (lambda + r);
     let inv_l = T::one() / lambda;
-    let mut kn = [T::zero(); N];
-    for (ki, &gi) in kn.iter_mut().zip(&gn) {
+    for ((ki, t), &gi) in k_n.iter_mut().zip(theta_n.iter_mut()).zip(&gn) {
         *ki = gi * inv_s;
+        *t = *t + *ki * eps;
     }
-    k.copy_from_slice(&kn);
     let mut tr = T::zero();
     for (j, &gj) in gn.iter().enumerate() {
         let Ok(col) = <&mut [T; N]>::try_from(p.col_as_slice_mut(j)) else {
@@ -236,20 +243,13 @@ fn plain_step_fixed<T: Scalar, const N: usize>(
         }
         tr = tr + col[j];
     }
-    let mut step_norm2 = T::zero();
-    let mut fit = T::zero();
-    for ((t, &ki), &x) in theta.iter_mut().zip(&kn).zip(post_n) {
-        let d = ki * eps;
-        *t = *t + d;
-        step_norm2 = step_norm2 + d * d;
-        fit = fit + *t * x;
+    if let Some((x, out)) = save {
+        match (<&[T; N]>::try_from(x), <&mut [T; N]>::try_from(&mut *out)) {
+            (Ok(x), Ok(o)) => *o = *x,
+            _ => out.copy_from_slice(x),
+        }
     }
-    Some(PlainStep {
-        r,
-        step_norm2,
-        a_posteriori: y - fit,
-        trace: tr,
-    })
+    Some((r, tr))
 }
 
 /// One step of a sliding window in covariance form: the information matrix
@@ -777,9 +777,16 @@ mod tests {
             let eps = y - dot(&theta0, &phi);
 
             let (mut p1, mut t1) = (p0.clone(), theta0.clone());
-            let (mut g1, mut k1) = (vec![0.0; n], vec![0.0; n]);
-            let fused = plain_step(
-                &mut p1, &mut t1, &phi, &phi, y, eps, lambda, &mut g1, &mut k1,
+            let (mut g1, mut k1, mut saved) = (vec![0.0; n], vec![0.0; n], vec![0.0; n]);
+            let (r1, tr1) = plain_step(
+                &mut p1,
+                &mut t1,
+                &phi,
+                eps,
+                lambda,
+                &mut g1,
+                &mut k1,
+                Some((&phi, &mut saved)),
             )
             .expect("a valid step");
 
@@ -792,27 +799,29 @@ mod tests {
                 *k = g * inv_s;
             }
             sym_rank1(&mut p2, &g2, inv_s, 1.0 / lambda);
-            let mut step_norm2 = 0.0;
             for (t, &k) in t2.iter_mut().zip(&k2) {
                 *t += k * eps;
-                step_norm2 += (k * eps) * (k * eps);
             }
-            assert_eq!(fused.r.to_bits(), r.to_bits(), "n = {n}");
-            assert_eq!(fused.step_norm2.to_bits(), step_norm2.to_bits(), "n = {n}");
-            assert_eq!(
-                fused.a_posteriori.to_bits(),
-                (y - dot(&t2, &phi)).to_bits(),
-                "n = {n}"
-            );
-            assert_eq!(fused.trace.to_bits(), trace(&p2).to_bits(), "n = {n}");
+            assert_eq!(r1.to_bits(), r.to_bits(), "n = {n}");
+            assert_eq!(tr1.to_bits(), trace(&p2).to_bits(), "n = {n}");
             assert_eq!(t1, t2, "n = {n}");
-            assert_eq!((g1, k1), (g2, k2), "n = {n}");
+            assert_eq!(k1, k2, "n = {n}");
+            assert_eq!(saved, phi, "n = {n}");
             for j in 0..n {
                 for i in 0..n {
                     assert_eq!(p1[(i, j)].to_bits(), p2[(i, j)].to_bits(), "n = {n}");
                     assert_eq!(p1[(i, j)].to_bits(), p1[(j, i)].to_bits(), "n = {n}");
                 }
             }
+            // without a copy to save, the same step
+            let (mut p3, mut t3, mut k3) = (p0.clone(), theta0.clone(), vec![0.0; n]);
+            let r3 = plain_step(&mut p3, &mut t3, &phi, eps, lambda, &mut g1, &mut k3, None);
+            assert_eq!(r3.map(|(r, _)| r.to_bits()), Some(r.to_bits()), "n = {n}");
+            assert_eq!(
+                (p3, t3, k3),
+                (p1.clone(), t1.clone(), k1.clone()),
+                "n = {n}"
+            );
         }
     }
 
@@ -939,8 +948,20 @@ mod tests {
         let (mut t, mut g, mut k) = (vec![0.0; 2], vec![0.0; 2], vec![0.0; 2]);
         let before = p.clone();
         let phi = [1.0, 1.0];
-        assert!(plain_step(&mut p, &mut t, &phi, &phi, 1.0, 1.0, 0.99, &mut g, &mut k).is_none());
+        assert!(plain_step(&mut p, &mut t, &phi, 1.0, 0.99, &mut g, &mut k, None).is_none());
         assert_eq!(p, before);
-        assert_eq!(t, vec![0.0; 2]);
+        assert_eq!((t, k), (vec![0.0; 2], vec![0.0; 2]));
+        // NaN and +∞ are refused too, −0 is not (as `is_finite() && !(r < 0)`)
+        for (r, ok) in [
+            (f64::NAN, false),
+            (f64::INFINITY, false),
+            (-0.0, true),
+            (0.0, true),
+            (f64::MAX, true),
+            (-1e-300, false),
+        ] {
+            assert_eq!(usable_excitation(r), r.is_finite() && r >= 0.0, "{r}");
+            assert_eq!(usable_excitation(r), ok, "{r}");
+        }
     }
 }

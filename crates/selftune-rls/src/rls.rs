@@ -89,11 +89,41 @@ pub struct Rls<T: Scalar = f64> {
     prev: Vec<T>,
     /// Scratch: `√w φ` of a weighted update.
     weighted: Vec<T>,
+    /// Scratch: the regressor of the last fused step's a-posteriori error
+    /// (`φ`, or RML's `φ` beside its filtered `ψ`), kept for [`Deferred`].
+    post: Vec<T>,
     samples: u64,
     adapting: bool,
+    /// The diagnostics; after a fused step, all but the fields [`Deferred`]
+    /// names.
     diag: Diagnostics<T>,
+    /// Whether part of `diag` is still to be computed.
+    deferred: Deferred<T>,
     /// Which step the options allow: the fused kernel or the general one.
     path: StepPath,
+}
+
+/// The diagnostics a fused step leaves to be computed when they are read.
+///
+/// [`kernel::plain_step`] updates `θ̂`, `P` and the gain `K` (and sums
+/// `trace P` in its pass over `P`); the a-posteriori error `y − φᵀθ̂_t`
+/// and `‖Δθ̂‖ = √Σ (Kᵢ ε)²` are computed from that state (and the saved
+/// `φ` and `y`) by [`Rls::diagnostics`], with the expressions, in the order, the
+/// step used to evaluate them every sample — so the values are the same bit
+/// for bit, and a loop that never reads them (the self-tuning regulator
+/// reads only the flags) does not pay for them. Anything that writes `θ̂`,
+/// `P`, `K` or the diagnostics first makes them [`Deferred::None`]
+/// ([`Rls::settle`]).
+#[derive(Debug, Clone, Copy)]
+enum Deferred<T> {
+    /// `diag` is complete.
+    None,
+    /// `diag` lacks the a-posteriori error (of the target `y` on the saved
+    /// regressor) and `‖Δθ̂‖` of the last fused step.
+    Fused {
+        /// The step's target.
+        y: T,
+    },
 }
 
 /// The step an [`Rls`] takes, fixed by its options at construction.
@@ -132,16 +162,53 @@ impl<T: Scalar> Rls<T> {
             h: vec![T::zero(); n],
             prev,
             weighted: vec![T::zero(); n],
+            post: vec![T::zero(); n],
             samples: 0,
             adapting: true,
             diag,
+            deferred: Deferred::None,
         }
     }
 
     /// θ̂ for writing: the ARMAX estimators project `Ĉ` into the stability
     /// region in place (the covariance is left as it is).
     pub(crate) fn parameters_mut(&mut self) -> &mut [T] {
+        self.settle();
         &mut self.theta
+    }
+
+    /// The diagnostics of the last step with the deferred part computed
+    /// (see [`Deferred`]).
+    #[inline]
+    fn complete_diagnostics(&self) -> Diagnostics<T> {
+        let mut d = self.diag;
+        if let Deferred::Fused { y } = self.deferred {
+            // as the fused kernel used to: Δθᵢ = Kᵢ ε, Σ (Δθᵢ)² and φᵀθ̂_t
+            // from zero, left to right (slice zips and arithmetic only, so
+            // that an inlined call whose caller reads other fields is
+            // removed whole)
+            let eps = d.a_priori_error;
+            let mut step_norm2 = T::zero();
+            let mut fit = T::zero();
+            for ((&t, &k), &x) in self.theta.iter().zip(&self.k).zip(&self.post) {
+                let dt = k * eps;
+                step_norm2 = step_norm2 + dt * dt;
+                fit = fit + t * x;
+            }
+            d.a_posteriori_error = y - fit;
+            d.delta_theta_norm = step_norm2.sqrt();
+        }
+        d
+    }
+
+    /// Computes the deferred diagnostics into `diag` (before anything
+    /// changes the state they are computed from).
+    #[inline]
+    fn settle(&mut self) {
+        if matches!(self.deferred, Deferred::Fused { .. }) {
+            self.diag = self.complete_diagnostics();
+            self.deferred = Deferred::None;
+        }
     }
 
     /// The configured forgetting factor `λ`.
@@ -335,6 +402,7 @@ impl<T: Scalar> Rls<T> {
 
     /// The diagnostics for writing: an ARMAX estimator flags its projection.
     pub(crate) fn diagnostics_mut(&mut self) -> &mut Diagnostics<T> {
+        self.settle();
         &mut self.diag
     }
 
@@ -342,8 +410,9 @@ impl<T: Scalar> Rls<T> {
     /// on `phi` and `y`) with the a-priori error `eps` it has computed
     /// (`y − φᵀθ̂`); the a-posteriori error in the diagnostics is
     /// `y − post_phiᵀθ̂_t` (`post_phi = phi` for RLS itself; RML steps on the
-    /// filtered `ψ` with `φ`'s error). Returns whether `θ̂` moved (`false`
-    /// when frozen or in the dead zone).
+    /// filtered `ψ` with `φ`'s error; the fused path defers it, see
+    /// [`Deferred`]). Returns whether `θ̂` moved (`false` when frozen or in
+    /// the dead zone).
     ///
     /// # Errors
     ///
@@ -366,6 +435,9 @@ impl<T: Scalar> Rls<T> {
             } else {
                 EstimatorFlags::FROZEN
             };
+            // (settled first: the fields a deferred computation fills are
+            // written here; `trace P` and the counts stay the last step's)
+            self.settle();
             let d = &mut self.diag;
             d.a_priori_error = eps;
             d.a_posteriori_error = eps;
@@ -376,26 +448,34 @@ impl<T: Scalar> Rls<T> {
         }
 
         if self.path == StepPath::Fused {
-            let Some(st) = kernel::plain_step(
+            let lambda = self.config.lambda;
+            let Some((r, tr)) = kernel::plain_step(
                 &mut self.p,
                 &mut self.theta,
                 phi,
-                post_phi,
-                y,
                 eps,
-                self.config.lambda,
+                lambda,
                 &mut self.g,
                 &mut self.k,
+                Some((post_phi, &mut self.post)),
             ) else {
                 return Err(RlsError::NumericalFailure {
                     reason: "phi'P phi is negative or not finite",
                 });
             };
-            if st.r < self.config.excitation_threshold {
+            if r < self.config.excitation_threshold {
                 flags |= EstimatorFlags::POORLY_EXCITED;
             }
             self.samples += 1;
-            self.record_step(eps, st, self.config.lambda, flags);
+            // every field but the deferred ones (see `Deferred`)
+            let d = &mut self.diag;
+            d.samples = self.samples;
+            d.a_priori_error = eps;
+            d.trace_p = Some(tr);
+            d.excitation = Some(r);
+            d.forgetting_factor = Some(lambda);
+            d.flags = flags;
+            self.deferred = Deferred::Fused { y };
             return Ok(true);
         }
 
@@ -497,6 +577,7 @@ impl<T: Scalar> Rls<T> {
     /// The diagnostics of an update that adapted.
     #[inline]
     fn record_step(&mut self, eps: T, st: kernel::PlainStep<T>, lambda: T, flags: EstimatorFlags) {
+        self.deferred = Deferred::None;
         let d = &mut self.diag;
         d.samples = self.samples;
         d.a_priori_error = eps;
@@ -559,12 +640,51 @@ impl<T: Scalar> Estimator<T> for Rls<T> {
         }
         self.samples = 0;
         self.diag = fresh_diagnostics(&self.p, Some(self.config.lambda));
-    }
-    fn diagnostics(&self) -> Diagnostics<T> {
-        self.diag
+        self.deferred = Deferred::None;
     }
 
-    crate::kernel::exact_weighted_update!();
+    /// The diagnostics of the last update. After a step of the fused path
+    /// (exponential forgetting, standard update, no guard, reset or
+    /// projection) the a-posteriori error and `‖Δθ̂‖` are computed here, on
+    /// demand, from the state the step left (the same
+    /// values bit for bit as when the step computed them; a caller that
+    /// reads only some fields of an inlined call does not pay for the rest).
+    #[inline]
+    fn diagnostics(&self) -> Diagnostics<T> {
+        self.complete_diagnostics()
+    }
+
+    /// The exact weighted update: `φ` and `y` scaled by `√w`, the
+    /// criterion `Σ λ^{t−k} w_k ε_k²`; `w = 0` changes nothing. The
+    /// returned error and the diagnostics' errors are unweighted.
+    ///
+    /// # Errors
+    ///
+    /// As [`update`](Estimator::update).
+    fn update_weighted(&mut self, phi: &[T], y: T, weight: T) -> Result<T, RlsError> {
+        use crate::kernel::{skip_step, unscale, weight_sample, Weighted};
+        let mut buf = core::mem::take(&mut self.weighted);
+        let out = match weight_sample(self.theta.len(), phi, y, weight, &mut buf) {
+            Err(e) => Err(e),
+            Ok(Weighted::Plain) => self.update(phi, y),
+            Ok(Weighted::Skip) => {
+                // (settled first, as a frozen step: the skip writes the
+                // deferred fields; `trace P` stays the last step's)
+                self.settle();
+                Ok(skip_step(&self.theta, phi, y, &mut self.diag))
+            }
+            Ok(Weighted::Scaled(s)) => self.update(&buf, s * y).map(|e| {
+                unscale(self.diagnostics_mut(), s);
+                e / s
+            }),
+        };
+        self.weighted = buf;
+        out
+    }
+
+    fn weighting(&self) -> selftune_core::Weighting {
+        selftune_core::Weighting::Exact
+    }
 }
 
 impl<T: Scalar> Covariance<T> for Rls<T> {

@@ -167,14 +167,13 @@ impl<T: Scalar> CovarianceForm<T> {
                 &mut self.p,
                 theta,
                 phi,
-                phi,
-                y,
                 eps,
                 T::one(),
                 &mut self.g,
                 &mut self.h,
+                None,
             )
-            .map(|s| s.trace)
+            .map(|(_, tr)| tr)
         };
         let leaving = if full { dot(old, old) } else { T::zero() };
         ring.push(phi, y);

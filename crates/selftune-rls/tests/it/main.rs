@@ -6,6 +6,7 @@ mod api;
 mod armax;
 mod bj;
 mod common;
+mod deferred;
 mod forgetting;
 mod miso;
 mod oe;
