@@ -11,6 +11,7 @@ mod forgetting;
 mod miso;
 mod oe;
 mod pem;
+mod prior;
 mod properties;
 mod robust;
 mod weighted;
