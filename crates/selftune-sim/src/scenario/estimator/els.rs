@@ -5,8 +5,9 @@
 use selftune_rls::{BuildError, Els};
 
 use super::{
-    armax_orders, read_lambda, read_projection_box, BuildContext, DynForgetting, EstimatorSpec,
+    armax_orders, read_lambda, read_projection_box, BuildContext, EstimatorSpec,
 };
+use crate::scenario::writer::TableWriter;
 use crate::scenario::reader::TableReader;
 use crate::scenario::ScenarioError;
 
@@ -58,6 +59,16 @@ impl EstimatorSpec for ElsSection {
         })
     }
 
+    fn write(&self, w: &mut TableWriter) {
+        w.put("nc", &self.nc);
+        w.put("forgetting_factor", &self.forgetting_factor);
+        w.put("p0", &self.p0);
+        w.put("trace_bound", &self.trace_bound);
+        w.put("dead_zone", &self.dead_zone);
+        w.put("projection_radius", &self.projection_radius);
+        super::write_projection_box(w, &self.projection_box);
+    }
+
     fn build(&self, at: &BuildContext<'_>) -> Result<Els<f64>, BuildError> {
         let orders = armax_orders(at, self.nc)?;
         let mut b = super::armax_builder!(Els::builder(orders), self, at);
@@ -71,20 +82,5 @@ impl EstimatorSpec for ElsSection {
         self.nc
     }
 
-    fn forgetting_factor(&self) -> Option<Option<f64>> {
-        Some(self.forgetting_factor)
-    }
-
-    fn set_forgetting_factor(&mut self, lambda: f64) -> bool {
-        self.forgetting_factor = Some(lambda);
-        true
-    }
-
-    fn forgetting(e: &Els<f64>) -> Option<&DynForgetting> {
-        Some(e)
-    }
-
-    fn forgetting_mut(e: &mut Els<f64>) -> Option<&mut DynForgetting> {
-        Some(e)
-    }
+    super::forgetting_capability!(Els<f64>);
 }

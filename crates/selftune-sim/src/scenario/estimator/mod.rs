@@ -28,6 +28,7 @@ use selftune_core::{ArxOrders, Diagnostics, Estimator, Freeze};
 use selftune_rls::{defaults, BuildError, ParameterSet, RlsError};
 
 use super::reader::{Choice, LineMap, Lines, TableReader};
+use super::writer::TableWriter;
 use super::{measured, EstimatorInputs, ScenarioError, MAX_ORDER};
 
 /// One estimator kind: its section's keys, read and checked from
@@ -49,6 +50,10 @@ pub(crate) trait EstimatorSpec: Sized {
 
     /// Reads and checks the kind's keys (the shared keys are read before).
     fn read(t: &mut TableReader<'_, '_>) -> Result<Self, ScenarioError>;
+
+    /// Writes the kind's keys (the reverse of [`read`](Self::read); a
+    /// `None` field is left out).
+    fn write(&self, w: &mut TableWriter);
 
     /// Builds the estimator.
     fn build(&self, at: &BuildContext<'_>) -> Result<Self::Estimator, BuildError>;
@@ -410,6 +415,32 @@ macro_rules! armax_builder {
 }
 pub(crate) use armax_builder;
 
+/// The forgetting capability of a kind whose section has a
+/// `forgetting_factor: Option<f64>` and whose estimator `$e` implements
+/// [`Forgetting`](selftune_core::Forgetting): the four
+/// [`EstimatorSpec`] methods, written once.
+macro_rules! forgetting_capability {
+    ($e:ty) => {
+        fn forgetting_factor(&self) -> Option<Option<f64>> {
+            Some(self.forgetting_factor)
+        }
+
+        fn set_forgetting_factor(&mut self, lambda: f64) -> bool {
+            self.forgetting_factor = Some(lambda);
+            true
+        }
+
+        fn forgetting(e: &$e) -> Option<&super::DynForgetting> {
+            Some(e)
+        }
+
+        fn forgetting_mut(e: &mut $e) -> Option<&mut super::DynForgetting> {
+            Some(e)
+        }
+    };
+}
+pub(crate) use forgetting_capability;
+
 /// The ARMAX orders of the section with `nc`, which must give `n` parameters.
 fn armax_orders(at: &BuildContext<'_>, nc: usize) -> Result<ArxOrders, BuildError> {
     let e = at.structure;
@@ -524,6 +555,10 @@ macro_rules! estimator_kinds {
                 Ok(match kind { $( EstimatorKind::$variant => Self::$variant(<$section as EstimatorSpec>::read(t)?), )+ })
             }
 
+            pub(crate) fn write(&self, w: &mut TableWriter) {
+                match self { $( Self::$variant(s) => s.write(w), )+ }
+            }
+
             fn build(&self, at: &BuildContext<'_>) -> Result<ScenarioEstimator, BuildError> {
                 Ok(match self { $( Self::$variant(s) => ScenarioEstimator::$variant(Box::new(s.build(at)?)), )+ })
             }
@@ -599,6 +634,14 @@ fn read_projection_box(t: &mut TableReader<'_, '_>) -> Result<Option<BoxBounds>,
             "projection_upper",
             "`projection_upper` needs `projection_lower` (the box's other corner)",
         )),
+    }
+}
+
+/// `projection_lower` and `projection_upper` of a box (nothing without one).
+fn write_projection_box(w: &mut TableWriter, bounds: &Option<BoxBounds>) {
+    if let Some((lower, upper)) = bounds {
+        w.put("projection_lower", lower);
+        w.put("projection_upper", upper);
     }
 }
 

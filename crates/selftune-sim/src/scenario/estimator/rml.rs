@@ -4,7 +4,8 @@
 
 use selftune_rls::{BuildError, Rml};
 
-use super::{armax_orders, read_lambda, BuildContext, DynForgetting, EstimatorSpec};
+use super::{armax_orders, read_lambda, BuildContext, EstimatorSpec};
+use crate::scenario::writer::TableWriter;
 use crate::scenario::reader::TableReader;
 use crate::scenario::ScenarioError;
 
@@ -55,6 +56,15 @@ impl EstimatorSpec for RmlSection {
         })
     }
 
+    fn write(&self, w: &mut TableWriter) {
+        w.put("nc", &self.nc);
+        w.put("forgetting_factor", &self.forgetting_factor);
+        w.put("p0", &self.p0);
+        w.put("trace_bound", &self.trace_bound);
+        w.put("dead_zone", &self.dead_zone);
+        w.put("stability_radius", &self.stability_radius);
+    }
+
     fn build(&self, at: &BuildContext<'_>) -> Result<Rml<f64>, BuildError> {
         let orders = armax_orders(at, self.nc)?;
         let mut b = super::armax_builder!(Rml::builder(orders), self, at);
@@ -68,20 +78,5 @@ impl EstimatorSpec for RmlSection {
         self.nc
     }
 
-    fn forgetting_factor(&self) -> Option<Option<f64>> {
-        Some(self.forgetting_factor)
-    }
-
-    fn set_forgetting_factor(&mut self, lambda: f64) -> bool {
-        self.forgetting_factor = Some(lambda);
-        true
-    }
-
-    fn forgetting(e: &Rml<f64>) -> Option<&DynForgetting> {
-        Some(e)
-    }
-
-    fn forgetting_mut(e: &mut Rml<f64>) -> Option<&mut DynForgetting> {
-        Some(e)
-    }
+    super::forgetting_capability!(Rml<f64>);
 }

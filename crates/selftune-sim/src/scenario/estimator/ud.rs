@@ -2,7 +2,8 @@
 
 use selftune_rls::{defaults, BuildError, UdRls};
 
-use super::{read_lambda, read_projection_box, BuildContext, DynForgetting, EstimatorSpec};
+use super::{read_lambda, read_projection_box, BuildContext, EstimatorSpec};
+use crate::scenario::writer::TableWriter;
 use crate::scenario::reader::TableReader;
 use crate::scenario::ScenarioError;
 
@@ -42,6 +43,13 @@ impl EstimatorSpec for UdSection {
         })
     }
 
+    fn write(&self, w: &mut TableWriter) {
+        w.put("forgetting_factor", &self.forgetting_factor);
+        w.put("p0", &self.p0);
+        w.put("projection_radius", &self.projection_radius);
+        super::write_projection_box(w, &self.projection_box);
+    }
+
     fn build(&self, at: &BuildContext<'_>) -> Result<UdRls<f64>, BuildError> {
         let b = UdRls::builder(at.n).forgetting_factor(
             self.forgetting_factor
@@ -54,20 +62,5 @@ impl EstimatorSpec for UdSection {
         b.build()
     }
 
-    fn forgetting_factor(&self) -> Option<Option<f64>> {
-        Some(self.forgetting_factor)
-    }
-
-    fn set_forgetting_factor(&mut self, lambda: f64) -> bool {
-        self.forgetting_factor = Some(lambda);
-        true
-    }
-
-    fn forgetting(e: &UdRls<f64>) -> Option<&DynForgetting> {
-        Some(e)
-    }
-
-    fn forgetting_mut(e: &mut UdRls<f64>) -> Option<&mut DynForgetting> {
-        Some(e)
-    }
+    super::forgetting_capability!(UdRls<f64>);
 }
