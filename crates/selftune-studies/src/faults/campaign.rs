@@ -938,8 +938,10 @@ mod tests {
     /// The campaign reads the supervisor's own counts from the controller:
     /// a sensor dropout over 6–8 s at Ts = 10 ms holds every measurement
     /// from 6.00 s to 7.99 s (each equals the one before it), 200 held
-    /// samples; no gate, so nothing gated. The bare loop has no supervisor:
-    /// 0.
+    /// samples; the gate is on (with the confirmation channels, restore
+    /// off): the frozen reading's errors against the prediction are
+    /// outliers no channel sees, so some samples are gated and none is
+    /// restored. The bare loop has no supervisor: 0.
     #[test]
     fn the_supervisor_counts_reach_the_figures() {
         let mut c = super::super::Campaign::dwig();
@@ -954,7 +956,8 @@ mod tests {
         };
         let sup = of(Loop::Supervised);
         assert_eq!(sup.held_samples, 200, "{sup:?}");
-        assert_eq!((sup.outliers_gated, sup.outliers_restored), (0, 0));
+        assert!(sup.outliers_gated > 0, "{sup:?}");
+        assert_eq!(sup.outliers_restored, 0, "{sup:?}");
         assert_eq!(of(Loop::Unsupervised).held_samples, 0);
     }
 
