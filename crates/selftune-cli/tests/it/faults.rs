@@ -251,13 +251,15 @@ fn every_fault_class_gives_the_counts_the_docs_state() {
     const UNSEEN: [&str; 2] = ["sensor-stuck", "sensor-bias"];
     const ADAPTIVE_LOST: [&str; 1] = ["sensor-delay"];
     const STAYS_IN_BACKUP: [&str; 2] = ["sensor-stuck", "sensor-quantization"];
-    const SAME_AS_BARE: [&str; 10] = [
+    // the outlier gate with confirmation (issue 29): spikes and the noise
+    // burst are gated, no hand-over, below the bare peak; the undetectable
+    // bias is gated too and ends above it (docs/faults.md)
+    const GATED: [&str; 2] = ["sensor-spike", "sensor-noise"];
+    const SAME_AS_BARE: [&str; 8] = [
         "parameter-ramp-rc",
         "none",
         "torque-step",
         "sensor-nan",
-        "sensor-bias",
-        "sensor-spike",
         "actuator-gain",
         "parameter-step-lm",
         "parameter-ramp-rr",
@@ -314,11 +316,15 @@ fn every_fault_class_gives_the_counts_the_docs_state() {
         }
         let switches = count(sup, "switches");
         let stays = STAYS_IN_BACKUP.contains(&class);
-        assert_eq!(
-            switches % 2,
-            usize::from(stays),
-            "{class}: handed back by the end unless held: {sup:?}"
-        );
+        // (a lost run — the delay's seed 1, with or without the gate — may
+        // end either way: 4 switches before the confirmation channels, 3 with)
+        if !ADAPTIVE_LOST.contains(&class) {
+            assert_eq!(
+                switches % 2,
+                usize::from(stays),
+                "{class}: handed back by the end unless held: {sup:?}"
+            );
+        }
         if stays {
             assert_eq!(switches, 1, "{class}: {sup:?}");
         }
@@ -330,6 +336,12 @@ fn every_fault_class_gives_the_counts_the_docs_state() {
                 bare[col("peak_deviation")],
                 "{class}"
             );
+        }
+        if GATED.contains(&class) {
+            assert_eq!(switches, 0, "{class}: {sup:?}");
+            let peak = |r: &Vec<&str>| r[col("peak_deviation")].parse::<f64>().unwrap();
+            assert!(peak(sup) < 0.5 * peak(bare), "{class}: {sup:?} {bare:?}");
+            assert!(count(sup, "outliers_gated") > 0, "{class}: {sup:?}");
         }
         if HANDED_OVER.contains(&class) {
             assert_eq!(switches, 2, "{class}: over and back: {sup:?}");
