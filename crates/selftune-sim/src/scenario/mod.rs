@@ -324,11 +324,7 @@ impl Scenario {
             ));
         }
         if self.supervisor.is_some() && !kind.has_regulator() {
-            let regulators = ControllerKind::regulators();
-            let listed = match regulators.split_last() {
-                Some((last, rest)) if !rest.is_empty() => format!("{} or {last}", rest.join(", ")),
-                _ => regulators.join(", "),
-            };
+            let listed = ControllerKind::regulators_listed();
             return Err(self.error_at(
                 "supervisor",
                 format!("`{kind}` is not adaptive: a supervisor needs {listed}"),

@@ -260,7 +260,10 @@ impl Scenario {
         ) {
             return Err(self.error_at(
                 "supervisor",
-                "a supervisor needs an adaptive controller (gmv, mv or pole-placement)",
+                format!(
+                    "a supervisor needs an adaptive controller ({})",
+                    super::ControllerKind::regulators_listed()
+                ),
             ));
         }
         let ts = self.simulation.sample_time;

@@ -264,6 +264,16 @@ impl ControllerKind {
         let kinds = Self::CHOICES.iter().filter(|(_, k)| k.has_regulator());
         kinds.map(|(n, _)| *n).collect()
     }
+
+    /// [`regulators`](Self::regulators) as a message lists them:
+    /// "gmv, mv, pole-placement or gpc".
+    pub fn regulators_listed() -> String {
+        let regulators = Self::regulators();
+        match regulators.split_last() {
+            Some((last, rest)) if !rest.is_empty() => format!("{} or {last}", rest.join(", ")),
+            _ => regulators.join(", "),
+        }
+    }
 }
 
 /// The one table of controller kinds: each row is a variant, its
