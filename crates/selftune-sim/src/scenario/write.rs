@@ -264,6 +264,9 @@ fn write_supervisor(w: &mut TableWriter, s: &SupervisorSection) {
     w.put("gate_threshold", &s.gate_threshold);
     w.put("gate_max_run", &s.gate_max_run);
     w.put("gate_restore", &s.gate_restore);
+    w.put("gate_confirm", &s.gate_confirm);
+    w.put("gate_unconfirmed_run", &s.gate_unconfirmed_run);
+    w.put("gate_clip", &s.gate_clip);
     w.choice("on_burst", s.on_burst);
     w.put("held_alarm", &s.held_alarm);
     w.put("learn_floor", &s.learn_floor);
