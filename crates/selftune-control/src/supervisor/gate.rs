@@ -105,6 +105,15 @@ use alloc::vec::Vec;
 
 use crate::defaults;
 
+/// An outlier of this sample: its Huber weight `kσ₀/|ε − m₀|`, its clipped
+/// innovation `m₀ ± min(clip, k)·σ₀`, and whether it flips a lobe's sign.
+#[derive(Debug, Clone, Copy)]
+struct Outlier {
+    weight: f64,
+    clipped: f64,
+    flip: bool,
+}
+
 /// The longest run of gated outliers (`gate_max_run`) the supervisor accepts.
 pub const MAX_GATED_RUN: usize = 64;
 
@@ -488,51 +497,77 @@ impl OutlierGate {
         self.above &= !bit;
         self.below &= !bit;
         self.ring[self.pos] = e;
-        let mut outlier = false;
-        let mut weight = 1.0;
-        let mut flip = false;
-        let mut clipped = 0.0;
-        if let Some((m0, s0)) = self.nominal {
-            let d = e - m0;
-            let limit = self.config.threshold * s0;
-            if d.abs() > limit {
-                outlier = true;
-                weight = limit / d.abs();
-                clipped = m0 + (self.config.clip * s0).min(limit).copysign(d);
-                let sign = if d > 0.0 {
-                    self.above |= bit;
-                    1
-                } else {
-                    self.below |= bit;
-                    -1
-                };
-                let size = d.abs();
-                if self.last_sign == sign {
-                    self.lobe_peak = self.lobe_peak.max(size);
-                } else {
-                    flip = self.last_sign == -sign
-                        && self.since_outlier < self.config.span
-                        && size * BURST_LOBE_RATIO >= self.lobe_peak;
-                    self.lobe_peak = size;
-                }
-                self.last_sign = sign;
-                self.since_outlier = 0;
-            }
-        }
-        if !outlier {
+        let outlier = self.test_outlier(e, bit);
+        if outlier.is_none() {
             self.since_outlier = self.since_outlier.saturating_add(1);
         }
-        self.run = if outlier { self.run + 1 } else { 0 };
+        let is_outlier = outlier.is_some();
+        self.run = if is_outlier { self.run + 1 } else { 0 };
         // A run of outliers is confirmed at its head (its first sample,
         // before the laws have answered it: from the second on the channels
         // show the answer too), outside a burst, and is then a real change
         // to its end.
-        let head = outlier && self.run == 1 && !self.burst;
-        self.run_confirmed = outlier && (self.run_confirmed || (head && confirmed == Some(true)));
+        let head = is_outlier && self.run == 1 && !self.burst;
+        self.run_confirmed =
+            is_outlier && (self.run_confirmed || (head && confirmed == Some(true)));
         self.unconfirmed = match confirmed {
-            Some(_) if outlier && !self.run_confirmed => self.unconfirmed.saturating_add(1),
+            Some(_) if is_outlier && !self.run_confirmed => self.unconfirmed.saturating_add(1),
             _ => 0,
         };
+        self.track_burst(outlier.is_some_and(|o| o.flip));
+        self.pos += 1;
+        self.seen += 1;
+        if self.pos == n {
+            self.pos = 0;
+            self.block();
+        }
+        self.verdict(outlier, confirmed)
+    }
+
+    /// The test `|e − m₀| > k·σ₀` against the nominal centre and scale (none
+    /// before the first block), with the outlier's sign bit at `bit` and its
+    /// lobe (for the burst's sign-flip rule) recorded.
+    #[inline]
+    fn test_outlier(&mut self, e: f64, bit: u64) -> Option<Outlier> {
+        let (m0, s0) = self.nominal?;
+        let d = e - m0;
+        let limit = self.config.threshold * s0;
+        if d.abs() <= limit {
+            return None;
+        }
+        let weight = limit / d.abs();
+        let clipped = m0 + (self.config.clip * s0).min(limit).copysign(d);
+        let sign = if d > 0.0 {
+            self.above |= bit;
+            1
+        } else {
+            self.below |= bit;
+            -1
+        };
+        let size = d.abs();
+        let mut flip = false;
+        if self.last_sign == sign {
+            self.lobe_peak = self.lobe_peak.max(size);
+        } else {
+            flip = self.last_sign == -sign
+                && self.since_outlier < self.config.span
+                && size * BURST_LOBE_RATIO >= self.lobe_peak;
+            self.lobe_peak = size;
+        }
+        self.last_sign = sign;
+        self.since_outlier = 0;
+        Some(Outlier {
+            weight,
+            clipped,
+            flip,
+        })
+    }
+
+    /// A burst begins on a sign flip or the window's breakdown rule, and
+    /// ends by the quarter rule (see the [module](self)).
+    #[inline]
+    fn track_burst(&mut self, flip: bool) {
+        let n = self.config.window;
         let count = self.outliers_in_window() as usize;
         if self.burst {
             // the quarter rule over the samples since the burst began (the
@@ -554,23 +589,24 @@ impl OutlierGate {
                 self.burst_age = 1;
             }
         }
-        self.pos += 1;
-        self.seen += 1;
-        if self.pos == n {
-            self.pos = 0;
-            self.block();
-        }
-        if let (true, Some(_)) = (outlier, confirmed) {
+    }
+
+    /// The verdict on this sample, once the run, the confirmation and the
+    /// burst state are updated.
+    #[inline]
+    fn verdict(&self, outlier: Option<Outlier>, confirmed: Option<bool>) -> GateVerdict {
+        if let (Some(o), Some(_)) = (outlier, confirmed) {
             if self.run_confirmed {
                 return GateVerdict::Confirmed;
             }
             if self.burst || self.unconfirmed <= self.config.unconfirmed_run {
-                return GateVerdict::Clipped(clipped);
+                return GateVerdict::Clipped(o.clipped);
             }
         }
+        let weight = outlier.map_or(1.0, |o| o.weight);
         if self.burst {
             GateVerdict::Burst(weight)
-        } else if confirmed.is_none() && outlier && self.run <= self.config.max_run {
+        } else if confirmed.is_none() && outlier.is_some() && self.run <= self.config.max_run {
             GateVerdict::Gated
         } else {
             GateVerdict::Pass

@@ -492,17 +492,11 @@ impl<A: Controller, B: Controller> Supervised<A, B> {
                 (y, Residual::Gate(e), Health::NONE, false)
             }
             GateVerdict::Clipped(innovation) => {
-                self.counts.outliers_gated += 1;
                 let alarm = in_burst && {
                     self.count_burst(was_burst);
                     self.config.on_burst == OnBurst::Backup
                 };
-                self.adaptive.weight_next_update(0.0);
-                let (n, values) = &mut self.gated;
-                if let Some(slot) = values.get_mut(*n) {
-                    *slot = y;
-                    *n += 1;
-                }
+                self.hold_gated(y);
                 (
                     predicted + innovation,
                     Residual::Skip,
@@ -521,34 +515,50 @@ impl<A: Controller, B: Controller> Supervised<A, B> {
                 (y, Residual::Gate(e), Health::NONE, false)
             }
             GateVerdict::Gated => {
-                self.counts.outliers_gated += 1;
-                self.adaptive.weight_next_update(0.0);
-                let (n, values) = &mut self.gated;
-                if let Some(slot) = values.get_mut(*n) {
-                    *slot = y;
-                    *n += 1;
-                }
+                self.hold_gated(y);
                 (predicted, Residual::Skip, Health::OUTLIER_GATED, false)
             }
             GateVerdict::Burst(huber) => {
-                // a burst's samples are noise: the predictions stay
-                self.gated.0 = 0;
-                self.count_burst(was_burst);
-                let (weight, alarm) = match self.config.on_burst {
-                    OnBurst::Backup => (0.0, true),
-                    OnBurst::Pause => (0.0, false),
-                    OnBurst::Huber => (huber, false),
-                    OnBurst::Ignore => (1.0, false),
-                };
-                let mut health = Health::NONE;
-                if weight < 1.0 {
-                    self.adaptive.weight_next_update(weight);
-                    health = Health::ADAPTATION_PAUSED;
-                }
+                let (health, alarm) = self.burst_sample(huber, was_burst);
                 // the CUSUM keeps watching a burst it does not hand over for
                 (y, Residual::Gate(e), health, alarm)
             }
         }
+    }
+
+    /// A gated (or clipped) measurement `y`: counted, the adaptive law's
+    /// next update skipped, and `y` kept for a later restore.
+    #[inline]
+    fn hold_gated(&mut self, y: f64) {
+        self.counts.outliers_gated += 1;
+        self.adaptive.weight_next_update(0.0);
+        let (n, values) = &mut self.gated;
+        if let Some(slot) = values.get_mut(*n) {
+            *slot = y;
+            *n += 1;
+        }
+    }
+
+    /// A sample of a burst (the gate's Huber weight `huber`): what
+    /// `on_burst` does with the adaptive law's update, the health it
+    /// reports and whether it raises an alarm. A burst's samples are noise:
+    /// the gated predictions before it stay.
+    #[inline]
+    fn burst_sample(&mut self, huber: f64, was_burst: bool) -> (Health, bool) {
+        self.gated.0 = 0;
+        self.count_burst(was_burst);
+        let (weight, alarm) = match self.config.on_burst {
+            OnBurst::Backup => (0.0, true),
+            OnBurst::Pause => (0.0, false),
+            OnBurst::Huber => (huber, false),
+            OnBurst::Ignore => (1.0, false),
+        };
+        let mut health = Health::NONE;
+        if weight < 1.0 {
+            self.adaptive.weight_next_update(weight);
+            health = Health::ADAPTATION_PAUSED;
+        }
+        (health, alarm)
     }
 
     /// One sample: the held check, the gate, both laws, the watch and the
@@ -577,37 +587,10 @@ impl<A: Controller, B: Controller> Supervised<A, B> {
         let ua = ua.ok().filter(|u| u.is_finite());
         let ub = ub.ok().filter(|u| u.is_finite());
         let alarm = self.alarm(w, y, ua.is_some(), residual) || burst_alarm || held_alarm;
-        if self.config.learn_floor && self.spread.0 != self.gate_floor_at {
-            self.gate_floor_at = self.spread.0;
-            // the gate's σ₀ is at least the output's own fault-free spread
-            // (the CUSUM's learnt floor, as a standard deviation)
-            let floor = self.floor().sqrt();
-            if let Some(g) = &mut self.gate {
-                g.raise_floor(floor);
-            }
-        }
-        let (_, _, return_n, _, decay) = self.limits;
+        self.raise_gate_floor();
+        let decay = self.limits.4;
         let previous = self.state;
-        match self.state {
-            SupervisorState::Adaptive if alarm => {
-                self.state = SupervisorState::Backup;
-                self.in_backup = 0;
-                self.calm = 0;
-                self.calm_errors = (0, 0.0, false);
-            }
-            SupervisorState::Backup => {
-                self.in_backup += 1;
-                let calm = !alarm && ua.is_some() && (y - w).abs() <= 0.5 * self.config.band;
-                self.calm = if calm { self.calm + 1 } else { 0 };
-                if !calm {
-                    self.calm_errors = (0, 0.0, false);
-                }
-                if self.calm >= return_n && self.in_backup >= return_n && self.predicts_well() {
-                    self.state = SupervisorState::Adaptive;
-                }
-            }
-            SupervisorState::Adaptive => {}
-        }
+        self.switch(alarm, ua.is_some(), (y - w).abs());
         let raw = match self.state {
             SupervisorState::Adaptive => ua,
             SupervisorState::Backup => ub,
@@ -637,11 +620,63 @@ impl<A: Controller, B: Controller> Supervised<A, B> {
                 self.last_u
             }
         };
+        self.report_health(gate_health);
+        self.last_u = u;
+        Ok(u)
+    }
+
+    /// The gate's `σ₀` is at least the output's own fault-free spread (the
+    /// CUSUM's learnt floor, as a standard deviation), raised each time
+    /// that floor is learnt anew.
+    #[inline]
+    fn raise_gate_floor(&mut self) {
+        if self.config.learn_floor && self.spread.0 != self.gate_floor_at {
+            self.gate_floor_at = self.spread.0;
+            let floor = self.floor().sqrt();
+            if let Some(g) = &mut self.gate {
+                g.raise_floor(floor);
+            }
+        }
+    }
+
+    /// The switch between the laws: to the backup on an alarm; back to the
+    /// adaptive law after `return_time` calm samples (no alarm, an adaptive
+    /// command, `|y − w| ≤ band/2`, `deviation` being `|y − w|`) once the
+    /// backup has acted as long and the model predicts well.
+    #[inline]
+    fn switch(&mut self, alarm: bool, adaptive_ok: bool, deviation: f64) {
+        let return_n = self.limits.2;
+        match self.state {
+            SupervisorState::Adaptive if alarm => {
+                self.state = SupervisorState::Backup;
+                self.in_backup = 0;
+                self.calm = 0;
+                self.calm_errors = (0, 0.0, false);
+            }
+            SupervisorState::Backup => {
+                self.in_backup += 1;
+                let calm = !alarm && adaptive_ok && deviation <= 0.5 * self.config.band;
+                self.calm = if calm { self.calm + 1 } else { 0 };
+                if !calm {
+                    self.calm_errors = (0, 0.0, false);
+                }
+                if self.calm >= return_n && self.in_backup >= return_n && self.predicts_well() {
+                    self.state = SupervisorState::Adaptive;
+                }
+            }
+            SupervisorState::Adaptive => {}
+        }
+    }
+
+    /// This sample's health: the backup's flags (and the adaptive law's
+    /// decisions meanwhile) while it acts, else the adaptive law's; then
+    /// the gate's.
+    #[inline]
+    fn report_health(&mut self, gate_health: Health) {
         if self.state == SupervisorState::Backup {
             self.counts.backup_samples += 1;
             self.health.insert(Health::FALLBACK | Health::BACKUP);
             self.health.insert(self.backup.health());
-            // what the adaptive law decided meanwhile
             let h = self.adaptive.health();
             for d in ADAPTIVE_DECISIONS {
                 if h.contains(d) {
@@ -652,8 +687,6 @@ impl<A: Controller, B: Controller> Supervised<A, B> {
             self.health.insert(self.adaptive.health());
         }
         self.health.insert(gate_health);
-        self.last_u = u;
-        Ok(u)
     }
     #[inline]
     fn count_burst(&mut self, was_burst: bool) {

@@ -206,6 +206,18 @@ pub(crate) fn read_supervisor(
         held_alarm: t.usize_in("held_alarm", 0, u32::MAX as usize)?,
         learn_floor: t.bool("learn_floor")?,
     };
+    check_dependent_keys(&s, &t)?;
+    t.finish()?;
+    Ok(s)
+}
+
+/// The keys that only act with another: `forgetting_bound` with
+/// `on_poor_excitation = "bound-forgetting"`, the excitation keys with an
+/// `on_poor_excitation`, the confirmation keys with `outlier_gate = true`.
+fn check_dependent_keys(
+    s: &SupervisorSection,
+    t: &TableReader<'_, '_>,
+) -> Result<(), ScenarioError> {
     if s.forgetting_bound.is_some()
         && s.on_poor_excitation != Some(PoorExcitationKind::BoundForgetting)
     {
@@ -234,8 +246,7 @@ pub(crate) fn read_supervisor(
     if let (Some(key), false) = (confirm_key, s.outlier_gate == Some(true)) {
         return Err(t.error_here(key, "is used only with outlier_gate = true"));
     }
-    t.finish()?;
-    Ok(s)
+    Ok(())
 }
 
 impl Scenario {

@@ -136,12 +136,11 @@ fn keys_no_repository_file_sets_are_written_too() {
              [estimator]\nkind = \"window\"\nna = 1\nnb = 1\nwindow_length = 50\n\
              condition_threshold = 1e8\nform = \"factor\"\n"
         ),
-        format!(
-            "[plant]\nmodel = \"dwig\"\n[controller]\nkind = \"gmv\"\n\
+        "[plant]\nmodel = \"dwig\"\n[controller]\nkind = \"gmv\"\n\
              [estimator]\nkind = \"rls\"\nna = 2\nnb = 2\n\
              [supervisor]\nbackup_kp = 0.5\nbackup_ti = 0.1\noutlier_gate = true\n\
              gate_confirm = [\"load_current\", \"speed_rpm\"]\ngate_unconfirmed_run = 3\ngate_clip = 0.5\n"
-        ),
+            .to_string(),
     ];
     for src in &snippets {
         let s = Scenario::from_toml(src).unwrap_or_else(|e| panic!("{e}\n{src}"));
