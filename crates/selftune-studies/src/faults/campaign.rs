@@ -468,12 +468,15 @@ pub fn loop_toml(l: Loop, base: &str) -> String {
 }
 
 /// The campaign's (and the soak's) `[supervisor]` section: the PI backup,
-/// the band, and the outlier gate with the [`GATE_CONFIRM`] channels.
+/// the band, and the outlier gate with the [`GATE_CONFIRM`] channels and
+/// `gate_restore = true` (the clipped head of a run that outlives it goes
+/// back into the regulator's history: the undetectable +5 V sensor bias is
+/// 5.95 V with it, 15.08 V without; no other class changes, `docs/faults.md`).
 pub fn supervisor_toml() -> String {
     let names: Vec<String> = GATE_CONFIRM.iter().map(|n| format!("{n:?}")).collect();
     format!(
         "[supervisor]\nbackup_kp = {PI_GAIN:?}\nbackup_ti = {PI_INTEGRAL_TIME:?}\nband = {SUPERVISOR_BAND:?}\n\
-         outlier_gate = true\ngate_confirm = [{}]\n\n",
+         outlier_gate = true\ngate_confirm = [{}]\ngate_restore = true\n\n",
         names.join(", ")
     )
 }
@@ -938,10 +941,11 @@ mod tests {
     /// The campaign reads the supervisor's own counts from the controller:
     /// a sensor dropout over 6–8 s at Ts = 10 ms holds every measurement
     /// from 6.00 s to 7.99 s (each equals the one before it), 200 held
-    /// samples; the gate is on (with the confirmation channels, restore
-    /// off): the frozen reading's errors against the prediction are
-    /// outliers no channel sees, so some samples are gated and none is
-    /// restored. The bare loop has no supervisor: 0.
+    /// samples; the gate is on (with the confirmation channels and the
+    /// restore): the frozen reading's errors against the prediction are
+    /// outliers no channel sees, so some samples are gated, and the run
+    /// outlives its clipped head, so those are restored (at most as many as
+    /// were gated). The bare loop has no supervisor: 0.
     #[test]
     fn the_supervisor_counts_reach_the_figures() {
         let mut c = super::super::Campaign::dwig();
@@ -957,7 +961,10 @@ mod tests {
         let sup = of(Loop::Supervised);
         assert_eq!(sup.held_samples, 200, "{sup:?}");
         assert!(sup.outliers_gated > 0, "{sup:?}");
-        assert_eq!(sup.outliers_restored, 0, "{sup:?}");
+        assert!(
+            sup.outliers_restored > 0 && sup.outliers_restored <= sup.outliers_gated,
+            "{sup:?}"
+        );
         assert_eq!(of(Loop::Unsupervised).held_samples, 0);
     }
 
