@@ -27,14 +27,14 @@ pub mod gate;
 #[cfg(test)]
 mod jury;
 mod supervised;
+mod supervisor_config;
 
 pub use excitation_monitor::{
     ExcitationMonitor, ExcitationPolicy, ForgettingToken, OnPoorExcitation, DEFAULT_EVERY,
 };
 pub use gate::{GateConfig, GateVerdict, OutlierGate, MAX_CONFIRM_OUTPUT, MAX_GATED_RUN};
-pub use supervised::{
-    OnBurst, Supervised, SupervisorConfig, SupervisorCounts, SupervisorState, SIGNAL_NAMES,
-};
+pub use supervised::{Supervised, SupervisorState, SIGNAL_NAMES};
+pub use supervisor_config::{OnBurst, SupervisorConfig, SupervisorCounts};
 
 use selftune_core::Scalar;
 use selftune_kernels::schur_cohn::{is_schur_stable, is_schur_stable_in};
